@@ -1,0 +1,85 @@
+"""Input validation shared by the public functions.
+
+Every structural problem with an argument is reported here, as a ``ValueError``
+that says what was expected and what came.  Geometric degeneracy (a zero-length
+edge, a flat triangle, a non-finite coordinate) is *not* an error: it is
+reported per ring through :func:`curvature.ring_status` and gives NaN.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["as_rings", "as_scheme_names"]
+
+
+def _describe(x) -> str:
+    if isinstance(x, np.ndarray):
+        return f"an array of shape {x.shape} and dtype {x.dtype}"
+    return f"{type(x).__name__} {x!r:.60}"
+
+
+def as_rings(rings, name: str = "rings") -> np.ndarray:
+    """Return `rings` as a float64 ``(M, n, 3)`` array, or raise ``ValueError``.
+
+    Parameters
+    ----------
+    rings : array_like
+        Candidate ``(M, n, 3)`` one-ring offsets.
+    name : str
+        The argument's name, used in the message.
+    """
+    try:
+        arr = np.asarray(rings)
+    except Exception as exc:  # ragged nested lists and similar
+        raise ValueError(
+            f"{name}: expected a numeric (M, n, 3) array of one-ring offsets, "
+            f"could not convert {type(rings).__name__} ({exc})"
+        ) from None
+    if arr.dtype == object or not (
+        np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)
+    ):
+        raise ValueError(
+            f"{name}: expected a numeric (M, n, 3) array of one-ring offsets, got {_describe(arr)}"
+        )
+    if arr.ndim != 3 or arr.shape[2] != 3:
+        raise ValueError(
+            f"{name}: expected shape (M, n, 3) (M rings of n neighbours in 3-D), "
+            f"got shape {arr.shape}"
+        )
+    if arr.shape[0] == 0:
+        raise ValueError(f"{name}: expected at least one ring, got shape {arr.shape}")
+    if arr.shape[1] < 3:
+        raise ValueError(
+            f"{name}: a one-ring needs n >= 3 neighbours, got n = {arr.shape[1]} (shape {arr.shape})"
+        )
+    return np.asarray(arr, dtype=np.float64)
+
+
+def as_scheme_names(scheme, valid: Sequence[str]) -> tuple[list[str], bool]:
+    """Normalise `scheme` to a list of names and whether a single name was given.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, an empty sequence or a non-string entry; the
+        message lists the valid names.
+    """
+    valid_list = ", ".join(valid)
+    if isinstance(scheme, str):
+        names, single = [scheme], True
+    elif isinstance(scheme, Sequence) or isinstance(scheme, (set, frozenset, np.ndarray)):
+        names, single = list(scheme), False
+        if not names:
+            raise ValueError(f"scheme: got an empty sequence; valid names are {valid_list}")
+    else:
+        raise ValueError(
+            f"scheme: expected a name or a sequence of names, got {_describe(scheme)}; "
+            f"valid names are {valid_list}"
+        )
+    for s in names:
+        if not isinstance(s, str) or s not in valid:
+            raise ValueError(f"scheme: unknown name {s!r}; valid names are {valid_list}")
+    return list(dict.fromkeys(names)), single
