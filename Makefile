@@ -11,7 +11,8 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help install test bench clean
+.PHONY: help install test bench clean table1 table2 table2-large experiments $(EXPERIMENTS)
+EXPERIMENTS := counterexample theorem41 cubic surfaces noise valence3 twomesh
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -29,6 +30,20 @@ test: install ## run the test suite
 
 bench: install ## speed benchmarks (ring schemes, whole meshes vs libigl)
 	$(PY) -m bench.run_bench
+
+table1: install ## regenerate results/table1 (the paper's Table 1, regular vertices) from configs/table1.yaml
+	$(PY) -m experiments.table1 --config configs/table1.yaml --out results/table1
+
+table2: install ## regenerate results/table2 (the paper's Table 2, random spheres) from configs/table2.yaml
+	$(PY) -m experiments.table2 --config configs/table2.yaml --out results/table2
+
+table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yaml -> results/table2_large)
+	$(PY) -m experiments.table2 --config configs/table2_large.yaml --out results/table2_large
+
+experiments: $(EXPERIMENTS) ## every experiment beyond the tables (results/<name>/)
+
+$(EXPERIMENTS): install
+	$(PY) -m experiments.$@ --config configs/$@.yaml --out results/$@
 
 clean: ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info

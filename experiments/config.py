@@ -1,0 +1,259 @@
+"""Small, strict YAML configs.
+
+A config is a flat-ish mapping checked against a schema: an unknown key, a
+missing required key, a wrong type or a bad value is a :class:`ConfigError`
+(a ``ValueError``) naming the key and the file.
+
+A schema maps each key to a :class:`Field`::
+
+    SCHEMA = {
+        "valences": Field(list_of(int), default=[3, 4, 5], check=all_at_least(3)),
+        "M": Field(int, default=10_000, check=positive),
+        "surface": Field(dict, default={...}, schema={...}),   # nested, also strict
+    }
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import yaml
+
+__all__ = [
+    "ConfigError",
+    "Field",
+    "load_config",
+    "validate",
+    "list_of",
+    "one_of",
+    "positive",
+    "non_negative",
+    "all_at_least",
+    "all_positive",
+    "number",
+]
+
+
+class ConfigError(ValueError):
+    """A config problem; the message names the file and the key."""
+
+
+_NO_DEFAULT = object()
+
+
+@dataclass
+class Field:
+    """One key of a schema.
+
+    Parameters
+    ----------
+    kind : type, tuple of types, or callable returning a converted value
+        ``int``, ``float`` (ints accepted), ``str``, ``bool``, ``dict``
+        (with `schema`), ``list_of(...)``, or ``(int, type(None))`` etc.
+    default : optional
+        Value when the key is absent; without it the key is required.
+    check : callable, optional
+        ``check(value) -> str | None``: an error description, or None if fine.
+    schema : dict, optional
+        For ``dict`` fields: the nested schema (strict as well).
+    doc : str
+        One line shown in error messages and docs.
+    """
+
+    kind: Any
+    default: Any = _NO_DEFAULT
+    check: Callable[[Any], str | None] | None = None
+    schema: dict | None = None
+    doc: str = ""
+    choices: tuple = field(default=())
+
+
+class _ListOf:
+    def __init__(self, item):
+        self.item = item
+
+    def __repr__(self):
+        return f"list of {_kind_name(self.item)}"
+
+
+def list_of(item) -> _ListOf:
+    """A list whose entries are all of type `item`."""
+    return _ListOf(item)
+
+
+def _kind_name(kind) -> str:
+    if isinstance(kind, tuple):
+        return " or ".join(_kind_name(k) for k in kind)
+    if isinstance(kind, _ListOf):
+        return repr(kind)
+    if kind is type(None):
+        return "null"
+    return getattr(kind, "__name__", str(kind))
+
+
+def _coerce(value, kind, where: str):
+    """Return `value` as `kind`, or raise ConfigError."""
+    if isinstance(kind, tuple):
+        for k in kind:
+            try:
+                return _coerce(value, k, where)
+            except ConfigError:
+                continue
+        raise ConfigError(f"{where}: expected {_kind_name(kind)}, got {type(value).__name__} {value!r}")
+    if isinstance(kind, _ListOf):
+        if not isinstance(value, list):
+            raise ConfigError(f"{where}: expected {kind!r}, got {type(value).__name__} {value!r}")
+        return [_coerce(v, kind.item, f"{where}[{i}]") for i, v in enumerate(value)]
+    if kind is type(None):
+        if value is None:
+            return None
+    elif kind is bool:
+        if isinstance(value, bool):
+            return value
+    elif kind is int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if isinstance(value, float) and value.is_integer() and abs(value) < 2**53:
+            return int(value)
+    elif kind is float:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = float(value)
+            if not math.isfinite(value):
+                raise ConfigError(f"{where}: expected a finite number, got {value!r}")
+            return value
+        if isinstance(value, str):  # YAML 1.1 reads "1e-4" as a string
+            try:
+                v = float(value)
+            except ValueError:
+                pass
+            else:
+                if math.isfinite(v):
+                    return v
+    elif kind is str:
+        if isinstance(value, str):
+            return value
+    elif kind is dict:
+        if isinstance(value, dict):
+            return value
+    else:
+        raise TypeError(f"unsupported schema kind {kind!r}")
+    raise ConfigError(f"{where}: expected {_kind_name(kind)}, got {type(value).__name__} {value!r}")
+
+
+def validate(data: Any, schema: dict, source: str = "<config>", prefix: str = "") -> dict:
+    """Check `data` against `schema`; return a new dict with defaults filled in.
+
+    Raises
+    ------
+    ConfigError
+        Naming `source` (the file) and the dotted key.
+    """
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: {prefix or 'top level'}: expected a mapping, got {type(data).__name__}")
+    unknown = [k for k in data if k not in schema]
+    if unknown:
+        raise ConfigError(
+            f"{source}: unknown key {prefix}{unknown[0]!s}; valid keys: {', '.join(prefix + k for k in schema)}"
+        )
+    out = {}
+    for key, f in schema.items():
+        where = f"{source}: {prefix}{key}"
+        if key not in data:
+            if f.default is _NO_DEFAULT:
+                raise ConfigError(f"{where}: required key is missing{(' (' + f.doc + ')') if f.doc else ''}")
+            value = f.default
+            value = validate(value, f.schema, source, f"{prefix}{key}.") if f.schema is not None else value
+            out[key] = value
+            continue
+        value = _coerce(data[key], f.kind, where)
+        if f.schema is not None:
+            value = validate(value, f.schema, source, f"{prefix}{key}.")
+        if f.choices and value not in f.choices:
+            raise ConfigError(f"{where}: {value!r} is not one of {', '.join(map(str, f.choices))}")
+        if f.check is not None:
+            msg = f.check(value)
+            if msg:
+                raise ConfigError(f"{where}: {msg} (got {value!r})")
+        out[key] = value
+    return out
+
+
+def load_config(path: str | Path, schema: dict) -> dict:
+    """Read a YAML file and validate it against `schema`.
+
+    Raises
+    ------
+    ConfigError
+        Missing or unreadable file, malformed YAML, or any schema violation;
+        the message names the file (and the key).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: config file not found") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read config ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        loc = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"{path}: malformed YAML{loc}: {problem}") from None
+    return validate(data, schema, str(path))
+
+
+# --- checks -------------------------------------------------------------------
+
+
+def number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def positive(x) -> str | None:
+    """Value must be > 0."""
+    return None if x > 0 else "must be > 0"
+
+
+def non_negative(x) -> str | None:
+    """Value must be >= 0."""
+    return None if x >= 0 else "must be >= 0"
+
+
+def all_positive(xs) -> str | None:
+    """Every entry must be > 0 and the list non-empty."""
+    if not xs:
+        return "must not be empty"
+    bad = [x for x in xs if not x > 0]
+    return f"every entry must be > 0, {bad[0]!r} is not" if bad else None
+
+
+def all_at_least(lo):
+    """Every entry must be >= `lo` and the list non-empty."""
+
+    def check(xs):
+        if not xs:
+            return "must not be empty"
+        bad = [x for x in xs if x < lo]
+        return f"every entry must be >= {lo}, {bad[0]!r} is not" if bad else None
+
+    return check
+
+
+def one_of(*choices):
+    """Every entry (or the value) must be one of `choices`."""
+
+    def check(x):
+        xs = x if isinstance(x, list) else [x]
+        if isinstance(x, list) and not x:
+            return "must not be empty"
+        bad = [v for v in xs if v not in choices]
+        return f"{bad[0]!r} is not one of {', '.join(map(str, choices))}" if bad else None
+
+    return check
