@@ -1,0 +1,240 @@
+r"""Regular vertices on polynomial height patches (the set-up of the paper's Section 7).
+
+For a coefficient vector ``a = (a20, a11, a02)`` the paper takes the graph of
+
+.. math:: f_a(x, y) = a_{20} x^2 + a_{11} x y + a_{02} y^2
+
+(optionally, here, plus cubic terms ``a30 x^3 + a21 x^2 y + a12 x y^2 + a03 y^3``),
+places the centre vertex ``p_0`` at the origin and its ``n`` neighbours at
+
+.. math:: q_k = l_k (\cos\theta_k, \sin\theta_k), \quad
+          \theta_k = 2\pi (k-1)/n, \quad p_k = (q_k, f(q_k)),
+
+with ``l_1`` given and the other ``l_k`` chosen so that every ``|p_k|`` equals
+``eta = |p_1|`` (eq:lk).  Then the projected angles are ``beta_k = 2 pi / n`` and
+all edges ``p_0 p_k`` have the same length: ``p_0`` is a *regular vertex*
+(Definition 2.1).
+
+Numerics of eq:lk.  For the pure quadratic patch
+``|p_k|^2 = l_k^2 + e_k^2 l_k^4`` with ``e_k = f_a(cos theta_k, sin theta_k)``,
+so ``l_k^2`` is the positive root of ``e_k^2 x^2 + x - eta^2 = 0``.  eq:lk
+writes it as ``(sqrt(1 + 4 e_k^2 eta^2) - 1) / (2 e_k^2)``, which cancels
+catastrophically when ``e_k^2 eta^2`` is tiny (at ``l1 = 2^-20`` the numerator
+is below one ulp of 1) and is 0/0 at ``e_k = 0``.  We use the algebraically
+identical
+
+.. math:: l_k^2 = \frac{2\eta^2}{1 + \sqrt{1 + 4 e_k^2 \eta^2}},
+
+which is accurate to a few ulps for every ``e_k`` (including 0).  With cubic
+terms ``|p_k| = eta`` is solved per ray by a vectorised, bracketed Newton
+iteration started from the quadratic solution.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["regular_rings", "patch_curvature", "quadratic_form_on_circle", "cubic_form_on_circle"]
+
+
+def _as_coeff_array(x, width: int, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected a numeric (M, {width}) array, could not convert ({exc})") from None
+    if arr.ndim == 1 and arr.shape[0] == width:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != width or arr.shape[0] == 0:
+        raise ValueError(f"{name}: expected shape (M, {width}) with M >= 1, got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        bad = int(np.argwhere(~np.isfinite(arr))[0, 0])
+        raise ValueError(f"{name}: non-finite coefficient in row {bad}: {arr[bad].tolist()}")
+    return arr
+
+
+def _angles(n: int) -> np.ndarray:
+    """``theta_k = 2 pi (k-1) / n``, k = 1..n, (n,)."""
+    return 2.0 * np.pi * np.arange(n) / n
+
+
+def quadratic_form_on_circle(coeffs: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``e = a20 cos^2 + a11 cos sin + a02 sin^2`` at the angles `theta`, (M, n).
+
+    Parameters
+    ----------
+    coeffs : (M, 3) float ndarray
+        ``(a20, a11, a02)`` per row.
+    theta : (n,) float ndarray
+    """
+    c, s = np.cos(theta), np.sin(theta)
+    return coeffs[:, 0:1] * (c * c) + coeffs[:, 1:2] * (c * s) + coeffs[:, 2:3] * (s * s)
+
+
+def cubic_form_on_circle(cubic: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``c = a30 cos^3 + a21 cos^2 sin + a12 cos sin^2 + a03 sin^3``, (M, n).
+
+    Parameters
+    ----------
+    cubic : (M, 4) float ndarray
+        ``(a30, a21, a12, a03)`` per row.
+    theta : (n,) float ndarray
+    """
+    c, s = np.cos(theta), np.sin(theta)
+    return (
+        cubic[:, 0:1] * (c * c * c)
+        + cubic[:, 1:2] * (c * c * s)
+        + cubic[:, 2:3] * (c * s * s)
+        + cubic[:, 3:4] * (s * s * s)
+    )
+
+
+def _quadratic_radius(e: np.ndarray, eta2: np.ndarray) -> np.ndarray:
+    """Stable root of ``l^2 + e^2 l^4 = eta^2`` (eq:lk, rationalised), l >= 0."""
+    return np.sqrt(2.0 * eta2 / (1.0 + np.sqrt(1.0 + 4.0 * (e * e) * eta2)))
+
+
+def _cubic_radius(e, c, eta, l0, max_iter: int = 60):
+    """Solve ``phi(l) = l sqrt(1 + (e l + c l^2)^2) - eta = 0`` per ray.
+
+    ``|p(l)| = l sqrt(1 + s^2)`` with ``s = f(l u) / l = e l + c l^2``; ``phi(0) = -eta < 0``
+    and ``phi(eta) >= 0``, so ``[0, eta]`` brackets a root.  Newton steps that leave the
+    current bracket (or meet ``phi' <= 0``) are replaced by bisection; the bracket shrinks
+    on every iteration, so the iteration cannot diverge.  For ``eta`` small compared with
+    ``1 / |a|`` the root is unique and Newton converges quadratically from ``l0``.
+    """
+    lo = np.zeros_like(l0)
+    hi = np.broadcast_to(eta, l0.shape).astype(np.float64, copy=True)
+    eta_b = np.broadcast_to(eta, l0.shape)
+    x = np.clip(l0, lo, hi)
+    for _ in range(max_iter):
+        s = e * x + c * x * x
+        root = np.sqrt(1.0 + s * s)
+        phi = x * root - eta_b
+        dphi = root + x * s * (e + 2.0 * c * x) / root
+        neg = phi < 0.0
+        lo = np.where(neg, x, lo)
+        hi = np.where(neg, hi, x)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = phi / dphi
+        newton = x - step
+        ok = (dphi > 0.0) & (newton > lo) & (newton < hi)
+        x_new = np.where(ok, newton, 0.5 * (lo + hi))
+        done = np.abs(x_new - x) <= 4.0 * np.finfo(np.float64).eps * np.abs(x_new)
+        x = x_new
+        if done.all():
+            break
+    return x
+
+
+def regular_rings(coeffs, n: int, l1, cubic=None) -> np.ndarray:
+    """One-rings of the paper's regular vertex (Section 7) on ``z = f(x, y)``.
+
+    Parameters
+    ----------
+    coeffs : (M, 3) float array_like
+        ``(a20, a11, a02)`` of ``f = a20 x^2 + a11 x y + a02 y^2``; a single
+        ``(3,)`` vector is accepted as ``M = 1``.
+    n : int
+        Valence, ``n >= 3``.
+    l1 : float or (M,) float array_like
+        ``l_1 > 0``, the projected length of the first edge.
+    cubic : (M, 4) float array_like, optional
+        ``(a30, a21, a12, a03)``: adds ``a30 x^3 + a21 x^2 y + a12 x y^2 + a03 y^3``
+        to ``f``.  ``None`` (default) is the paper's pure quadratic patch.
+
+    Returns
+    -------
+    rings : (M, n, 3) float ndarray
+        ``rings[m, k-1] = p_k - p_0 = (l_k cos theta_k, l_k sin theta_k, f(q_k))``,
+        ``theta_k = 2 pi (k-1)/n`` (counter-clockwise seen from +z), with
+        ``l_1 = l1`` and ``|p_k| = |p_1| = eta`` for every ``k`` (eq:lk, in its
+        stable rationalised form; Newton on each ray with cubic terms).  The
+        centre ``p_0`` is the origin (an interior, regular vertex).
+
+    Raises
+    ------
+    ValueError
+        ``n < 3`` or not an integer, ``l1 <= 0`` or non-finite, wrongly shaped or
+        non-finite `coeffs` / `cubic`.
+
+    Notes
+    -----
+    ``eta = l1 sqrt(1 + (e_1 l1 + c_1 l1^2)^2)`` where ``e_1 = a20``, ``c_1 = a30``
+    are the quadratic and cubic forms in the direction ``theta_1 = 0``; it is
+    ``np.linalg.norm(rings[:, 0], axis=-1)``.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+        raise ValueError(f"n: the valence must be an integer, got {type(n).__name__} {n!r}")
+    n = int(n)
+    if n < 3:
+        raise ValueError(f"n: the valence must be >= 3, got {n}")
+    a = _as_coeff_array(coeffs, 3, "coeffs")
+    m = a.shape[0]
+    try:
+        l1a = np.asarray(l1, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"l1: expected a positive number or an (M,) array, got {l1!r:.60}") from None
+    if l1a.ndim == 0:
+        l1a = np.full(m, float(l1a))
+    if l1a.shape != (m,):
+        raise ValueError(f"l1: expected a scalar or shape ({m},), got shape {l1a.shape}")
+    if not (np.isfinite(l1a).all() and (l1a > 0.0).all()):
+        bad = l1a[~(np.isfinite(l1a) & (l1a > 0.0))][0]
+        raise ValueError(f"l1: must be finite and > 0, got {bad!r}")
+    c3 = None
+    if cubic is not None:
+        c3 = _as_coeff_array(cubic, 4, "cubic")
+        if c3.shape[0] != m:
+            raise ValueError(f"cubic: expected {m} rows (one per coefficient vector), got shape {c3.shape}")
+
+    theta = _angles(n)
+    e = quadratic_form_on_circle(a, theta)  # (M, n)
+    l1c = l1a[:, None]
+    if c3 is None:
+        eta2 = l1c * l1c * (1.0 + (e[:, :1] * l1c) ** 2)  # eta^2 = l1^2 + e_1^2 l1^4
+        lk = _quadratic_radius(e, eta2)
+    else:
+        c = cubic_form_on_circle(c3, theta)
+        s1 = e[:, :1] * l1c + c[:, :1] * l1c * l1c
+        eta = l1c * np.sqrt(1.0 + s1 * s1)
+        l0 = _quadratic_radius(e, eta * eta)
+        lk = _cubic_radius(e, c, eta, l0)
+    lk[:, 0] = l1a  # l_1 is given exactly
+    x = lk * np.cos(theta)
+    y = lk * np.sin(theta)
+    z = lk * lk * e
+    if c3 is not None:
+        z = z + lk * lk * lk * c
+    return np.stack([x, y, z], axis=-1)
+
+
+def patch_curvature(coeffs) -> dict:
+    """Exact curvatures at the origin of ``z = f(x, y)``.
+
+    Parameters
+    ----------
+    coeffs : (M, 3) float array_like
+        ``(a20, a11, a02)``; cubic terms, if any, do not change the values at
+        the origin (the gradient vanishes there, so only the Hessian
+        ``[[2 a20, a11], [a11, 2 a02]]`` matters).
+
+    Returns
+    -------
+    dict of str to (M,) float ndarray
+        ``"K"``: Gaussian curvature ``4 a20 a02 - a11^2``;
+        ``"H"``: mean curvature ``a20 + a02`` (signed, unit normal ``+z``: ``H > 0``
+        where the patch bends towards ``+z``);
+        ``"k_min"``, ``"k_max"``: principal curvatures ``H -/+ sqrt((a20 - a02)^2 + a11^2)``
+        with the same orientation (``k_min <= k_max``).
+
+    Notes
+    -----
+    The discrete ``H1`` of eq:dism is a norm, hence unsigned: compare it with
+    ``|H|``.  Orientation-free comparisons of principal curvatures should use
+    ``k_M^2 + k_m^2`` or ``(k_M - k_m)^2``.
+    """
+    a = _as_coeff_array(coeffs, 3, "coeffs")
+    a20, a11, a02 = a[:, 0], a[:, 1], a[:, 2]
+    h = a20 + a02
+    r = np.hypot(a20 - a02, a11)
+    return {"K": 4.0 * a20 * a02 - a11 * a11, "H": h, "k_min": h - r, "k_max": h + r}
