@@ -1,0 +1,180 @@
+"""Reading triangle meshes and writing per-vertex values (meshio, imported lazily).
+
+Formats: anything meshio reads with triangle (or quad) cells, in particular
+OBJ, PLY, OFF and STL.  Values are written as PLY vertex properties or as CSV.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+
+__all__ = ["read_mesh", "merge_duplicate_vertices", "write_vertex_values"]
+
+
+def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Merge vertices with identical coordinates (as in STL, one copy per facet).
+
+    Parameters
+    ----------
+    vertices : (V, 3) float ndarray
+    faces : (F, 3) int ndarray
+
+    Returns
+    -------
+    vertices : (U, 3) float64 ndarray
+        The distinct points, in order of first appearance.
+    faces : (F', 3) int64 ndarray
+        Faces re-indexed; faces that collapse (two corners merged into one
+        vertex) are dropped with a ``UserWarning``.
+    """
+    v = np.asarray(vertices, dtype=np.float64) + 0.0  # -0.0 -> 0.0
+    f = np.asarray(faces, dtype=np.int64)
+    _, first, inv = np.unique(v, axis=0, return_index=True, return_inverse=True)
+    inv = inv.reshape(-1)
+    order = np.argsort(first)  # unique rows in order of first appearance
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.shape[0])
+    new_f = rank[inv][f]
+    collapsed = (new_f[:, 0] == new_f[:, 1]) | (new_f[:, 1] == new_f[:, 2]) | (new_f[:, 2] == new_f[:, 0])
+    if collapsed.any():
+        warnings.warn(
+            f"merging duplicate vertices collapsed {int(collapsed.sum())} faces "
+            f"(first: face {int(np.flatnonzero(collapsed)[0])}); they were dropped",
+            UserWarning,
+            stacklevel=3,
+        )
+        new_f = new_f[~collapsed]
+    return v[first[order]], new_f
+
+
+def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Read a triangle mesh from a file (OBJ, PLY, OFF, STL, ... via meshio).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    merge_duplicates : bool, optional
+        Merge vertices with identical coordinates (see
+        :func:`merge_duplicate_vertices`).  Default: only for STL, which
+        stores every facet with its own copy of its corners, so that without
+        merging no vertex would have a one-ring.
+
+    Returns
+    -------
+    vertices : (V, 3) float64 ndarray
+    faces : (F, 3) int64 ndarray
+        All triangle cells of the file, followed by its quads split along
+        the diagonal ``(0, 2)``.  Other cell types (lines, points,
+        polygons) are ignored.
+
+    Raises
+    ------
+    ValueError
+        Naming the file: it does not exist, meshio cannot read it (unknown
+        format, corrupt content), its points are not 3-D, or it holds no
+        triangles.
+    """
+    import meshio
+
+    name = os.fspath(path)
+    if not os.path.exists(name):
+        raise ValueError(f"{name}: no such file")
+    if os.path.isdir(name):
+        raise ValueError(f"{name}: is a directory, not a mesh file")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            mesh = meshio.read(name)
+    except Exception as exc:  # meshio raises many types on corrupt input
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ValueError(f"{name}: cannot read mesh ({type(exc).__name__}: {msg})") from None
+    points = np.asarray(mesh.points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] not in (2, 3):
+        raise ValueError(f"{name}: expected 3-D points, got an array of shape {points.shape}")
+    if points.shape[1] == 2:
+        points = np.column_stack([points, np.zeros(points.shape[0])])
+    blocks = []
+    for block in mesh.cells:
+        data = np.asarray(block.data, dtype=np.int64)
+        if block.type == "triangle":
+            blocks.append(data)
+        elif block.type == "quad":
+            blocks.append(data[:, [0, 1, 2]])
+            blocks.append(data[:, [0, 2, 3]])
+    if not blocks or sum(b.shape[0] for b in blocks) == 0:
+        kinds = ", ".join(sorted({b.type for b in mesh.cells})) or "none"
+        raise ValueError(f"{name}: the file holds no triangles (cell types: {kinds})")
+    faces = np.concatenate(blocks)
+    if merge_duplicates is None:
+        merge_duplicates = name.lower().endswith(".stl")
+    if merge_duplicates:
+        points, faces = merge_duplicate_vertices(points, faces)
+    return points, faces
+
+
+def write_vertex_values(path, vertices, faces, values: dict, status=None) -> None:
+    """Write per-vertex values as PLY vertex properties or as CSV (by extension).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Ending in ``.ply`` (binary PLY: the mesh, with one double vertex
+        property per entry of `values` and a ``uint8`` property ``status``)
+        or ``.csv`` (one row per vertex: ``vertex, x, y, z``, one column per
+        entry of `values`, ``status`` code and ``reason`` text).
+    vertices : (V, 3) float ndarray
+    faces : (F, 3) int ndarray
+    values : dict of str to (V,) float ndarray
+        E.g. the dict returned by :func:`curvature.vertex_curvature`.  NaN is
+        written as ``nan``.
+    status : (V,) uint8 ndarray, optional
+        :class:`curvature.mesh.VertexStatus` codes.
+
+    Raises
+    ------
+    ValueError
+        For another extension or arrays of the wrong length.
+    """
+    from .mesh import VertexStatus
+
+    name = os.fspath(path)
+    v = np.asarray(vertices, dtype=np.float64)
+    nv = v.shape[0]
+    cols = {}
+    for key, val in values.items():
+        arr = np.asarray(val, dtype=np.float64)
+        if arr.shape != (nv,):
+            raise ValueError(f"{name}: values[{key!r}] has shape {arr.shape}, expected ({nv},)")
+        cols[str(key)] = arr
+    if status is not None:
+        status = np.asarray(status).astype(np.uint8)
+        if status.shape != (nv,):
+            raise ValueError(f"{name}: status has shape {status.shape}, expected ({nv},)")
+    ext = os.path.splitext(name)[1].lower()
+    if ext == ".ply":
+        import meshio
+
+        point_data = dict(cols)
+        if status is not None:
+            point_data["status"] = status
+        cells = np.asarray(faces, dtype=np.int32 if nv < 2**31 else np.int64)
+        mesh = meshio.Mesh(v, [("triangle", cells)], point_data=point_data)
+        meshio.write(name, mesh, file_format="ply", binary=True)
+    elif ext == ".csv":
+        header = ["vertex", "x", "y", "z", *cols]
+        table = np.column_stack([np.arange(nv), v, *cols.values()]) if cols else np.column_stack([np.arange(nv), v])
+        fmt = ["%d", "%.17g", "%.17g", "%.17g"] + ["%.17g"] * len(cols)
+        if status is not None:
+            header += ["status", "reason"]
+            codes, inv = np.unique(status, return_inverse=True)
+            reason = np.array([VertexStatus.describe(c) for c in codes], dtype=object)[inv.reshape(-1)]
+            table = np.column_stack([table.astype(object), status.astype(np.int64), reason])
+            table[:, 0] = table[:, 0].astype(np.int64)
+            fmt += ["%d", "%s"]
+        with open(name, "w", newline="") as fh:
+            np.savetxt(fh, table, fmt=fmt, delimiter=",", header=",".join(header), comments="")
+    else:
+        raise ValueError(f"{name}: unsupported output format {ext or '(none)'!r}; use .ply or .csv")

@@ -1,0 +1,560 @@
+r"""Per-vertex curvature of triangle meshes.
+
+A mesh is ``vertices`` ``(V, 3)`` float and ``faces`` ``(F, 3)`` int (vertex
+indices).  The one-ring of every vertex is built from the faces, fully
+vectorized over half-edges, then every scheme of :func:`curvature.ring_curvature`
+is evaluated on all rings of one valence at once.  The values are exactly
+those of :func:`curvature.ring_curvature` on the rings returned by
+:func:`one_rings` (there is a single implementation of each scheme).
+
+Ring order
+----------
+The neighbours of a vertex ``p`` are listed **counter-clockwise about the face
+orientation** (for outward-oriented faces: counter-clockwise seen from
+outside, i.e. following face ``(p, a, b)`` from ``a`` to ``b``), **starting at
+the neighbour with the smallest vertex index**.  The start matters only for
+G5 (and ``k_min``/``k_max``), whose angles ``phi_i`` are measured from
+``p_1``; this convention makes G5 on a mesh reproducible, and independent of
+how the faces are listed.  Reversing all faces reverses the ring (same start)
+and can change G5; every other scheme is invariant.
+
+How fans are found (all vectorized)
+-----------------------------------
+Half-edge ``h = 3 f + k`` of face ``f`` runs from ``faces[f, k]`` to
+``faces[f, (k + 1) % 3]``; it is also the *corner* of face ``f`` at
+``faces[f, k]``, whose fan wedge goes from ``faces[f, k + 1]`` to
+``faces[f, k + 2]``.  One sort of the undirected edge keys pairs every
+half-edge with its twin and counts the faces of each edge:
+
+* one face: boundary edge, both ends are ``BOUNDARY``;
+* more than two faces: non-manifold edge, both ends are ``NON_MANIFOLD``;
+* two faces running the edge in the same direction: inconsistent
+  orientation, an error (or fixed with ``fix_orientation=True``).
+
+The successor of corner ``c`` in the counter-clockwise fan is the twin of the
+half-edge entering ``c``'s vertex in ``c``'s face.  For every remaining
+vertex the corners form a permutation; walking it ``n`` steps (``n`` = number
+of incident faces, a loop over ring positions vectorized over all vertices
+of that valence) lists the ring and shows whether the corners form one cycle
+(a disk) or several (e.g. two spheres glued at a vertex: ``NON_MANIFOLD``).
+"""
+
+from __future__ import annotations
+
+import enum
+import warnings
+
+import numpy as np
+
+from ._validate import as_scheme_names
+from .rings import SCHEMES, RingStatus, ring_curvature, ring_status
+
+__all__ = [
+    "VertexStatus",
+    "vertex_curvature",
+    "vertex_status",
+    "one_rings",
+    "gather_rings",
+    "validate_mesh",
+    "orient_faces",
+]
+
+
+class VertexStatus(enum.IntFlag):
+    """Why a vertex's curvature is undefined (bit flags, ``OK`` = 0).
+
+    ``BOUNDARY``: the faces around the vertex form an open fan (an incident
+    edge has a single face).
+    ``NON_MANIFOLD``: an incident edge has more than two faces, or the faces
+    around the vertex form more than one fan.
+    ``UNREFERENCED``: no face uses the vertex.
+    ``DEGENERATE``: the closed one-ring exists but its curvature is undefined;
+    the reason is one of the next flags.
+    ``ZERO_EDGE``, ``DEGENERATE_TRIANGLE``: the :class:`RingStatus` reason of
+    the ring (coincident points; a flat / zero-area triangle).
+    ``LOW_VALENCE``: a closed fan of fewer than three faces (e.g. two faces
+    glued along all their edges).
+    """
+
+    OK = 0
+    BOUNDARY = 1
+    NON_MANIFOLD = 2
+    UNREFERENCED = 4
+    DEGENERATE = 8
+    ZERO_EDGE = 16
+    DEGENERATE_TRIANGLE = 32
+    LOW_VALENCE = 64
+
+    @classmethod
+    def describe(cls, code: int) -> str:
+        """Human-readable reason for a code, e.g. ``'degenerate|degenerate_triangle'``."""
+        code = int(code)
+        if code == 0:
+            return "ok"
+        return "|".join(f.name.lower() for f in cls if f and code & f)
+
+    @classmethod
+    def from_ring_status(cls, code: np.ndarray) -> np.ndarray:
+        """Map :class:`RingStatus` codes ``(M,)`` to vertex codes ``(M,)`` uint8.
+
+        ``NONFINITE`` cannot occur on a validated mesh; it maps to plain
+        ``DEGENERATE``.
+        """
+        code = np.asarray(code)
+        out = np.where(code != 0, cls.DEGENERATE, 0)
+        out |= np.where(code & RingStatus.ZERO_EDGE, cls.ZERO_EDGE, 0)
+        out |= np.where(code & RingStatus.DEGENERATE_TRIANGLE, cls.DEGENERATE_TRIANGLE, 0)
+        return out.astype(np.uint8)
+
+
+# --- validation -----------------------------------------------------------------
+
+
+def _as_vertices(vertices) -> np.ndarray:
+    try:
+        v = np.asarray(vertices)
+    except Exception as exc:
+        raise ValueError(f"vertices: expected a numeric (V, 3) array, could not convert ({exc})") from None
+    if v.dtype == object or v.dtype == bool or not (
+        np.issubdtype(v.dtype, np.floating) or np.issubdtype(v.dtype, np.integer)
+    ):
+        raise ValueError(f"vertices: expected a numeric (V, 3) array, got dtype {v.dtype}")
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"vertices: expected shape (V, 3), got shape {v.shape}")
+    if v.shape[0] == 0:
+        raise ValueError("vertices: the mesh has no vertices")
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    bad = ~np.isfinite(v).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"vertices: vertex {i} has a non-finite coordinate {v[i].tolist()} "
+            f"({int(bad.sum())} such vertices)"
+        )
+    return v
+
+
+def _as_faces(faces, n_vertices: int) -> np.ndarray:
+    try:
+        f = np.asarray(faces)
+    except Exception:
+        f = None
+    if f is None or f.dtype == object:
+        # Ragged input: name the first face that is not a triangle.
+        try:
+            for i, face in enumerate(faces):
+                if len(face) != 3:
+                    raise ValueError(
+                        f"faces: face {i} has {len(face)} vertices; only triangles are supported"
+                    )
+        except TypeError:
+            pass
+        raise ValueError("faces: expected an (F, 3) integer array of vertex indices")
+    if f.ndim != 2 or f.shape[1] != 3:
+        if f.ndim == 2:
+            raise ValueError(
+                f"faces: expected triangles, shape (F, 3); got {f.shape[1]} vertices per face "
+                f"(shape {f.shape}, face 0 = {f[0].tolist() if len(f) else []})"
+            )
+        raise ValueError(f"faces: expected shape (F, 3), got shape {f.shape}")
+    if f.shape[0] == 0:
+        raise ValueError("faces: the mesh has no faces")
+    if f.dtype == bool or not (np.issubdtype(f.dtype, np.integer) or np.issubdtype(f.dtype, np.floating)):
+        raise ValueError(f"faces: expected integer vertex indices, got dtype {f.dtype}")
+    if np.issubdtype(f.dtype, np.floating):
+        bad = ~(np.isfinite(f) & (f == np.round(f))).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"faces: face {i} = {f[i].tolist()} has a non-integer vertex index")
+    f = np.ascontiguousarray(f, dtype=np.int64)
+    neg = (f < 0).any(axis=1)
+    if neg.any():
+        i = int(np.flatnonzero(neg)[0])
+        raise ValueError(f"faces: face {i} = {f[i].tolist()} has a negative vertex index")
+    big = (f >= n_vertices).any(axis=1)
+    if big.any():
+        i = int(np.flatnonzero(big)[0])
+        raise ValueError(
+            f"faces: face {i} = {f[i].tolist()} has a vertex index out of range "
+            f"(the mesh has {n_vertices} vertices, valid indices 0..{n_vertices - 1})"
+        )
+    rep = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])
+    if rep.any():
+        i = int(np.flatnonzero(rep)[0])
+        raise ValueError(f"faces: face {i} = {f[i].tolist()} repeats a vertex ({int(rep.sum())} such faces)")
+    return f
+
+
+def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    """Check a mesh's arrays and return them as ``float64`` / ``int64``.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float array_like
+    faces : (F, 3) int array_like
+        Integer dtype, or floats with integral values.
+
+    Returns
+    -------
+    vertices : (V, 3) float64 ndarray
+    faces : (F, 3) int64 ndarray
+
+    Raises
+    ------
+    ValueError
+        Naming the first offending vertex or face: non-finite coordinate,
+        non-triangular faces, non-integer / negative / out-of-range index,
+        a face repeating a vertex.  Orientation is checked by the functions
+        that build rings.
+    """
+    v = _as_vertices(vertices)
+    return v, _as_faces(faces, v.shape[0])
+
+
+# --- topology -------------------------------------------------------------------
+
+
+class _Edges:
+    """Half-edge pairing of a face list (see the module docstring)."""
+
+    def __init__(self, faces: np.ndarray, n_vertices: int):
+        self.faces = faces
+        self.n_vertices = n_vertices
+        self.tail = faces.ravel()
+        self.head = faces[:, [1, 2, 0]].ravel()
+        tail, head = self.tail, self.head
+        key = np.minimum(tail, head) * np.int64(n_vertices) + np.maximum(tail, head)
+        order = np.argsort(key)
+        ks = key[order]
+        h = ks.shape[0]
+        first = np.empty(h, dtype=bool)
+        first[0] = True
+        np.not_equal(ks[1:], ks[:-1], out=first[1:])
+        starts = np.flatnonzero(first)
+        counts = np.diff(np.append(starts, h))
+        self.order, self.starts, self.counts = order, starts, counts
+        two = starts[counts == 2]
+        a, b = order[two], order[two + 1]
+        self.same_direction = tail[a] == tail[b]
+        self.pair_a, self.pair_b = a, b
+
+    def inconsistent_pairs(self):
+        """Half-edge pairs ``(a, b)`` of manifold edges run in the same direction."""
+        return self.pair_a[self.same_direction], self.pair_b[self.same_direction]
+
+    def twin(self) -> np.ndarray:
+        """Twin half-edge of each half-edge, ``-1`` for boundary / non-manifold / inconsistent edges."""
+        twin = np.full(self.tail.shape[0], -1, dtype=np.int64)
+        ok = ~self.same_direction
+        a, b = self.pair_a[ok], self.pair_b[ok]
+        twin[a] = b
+        twin[b] = a
+        return twin
+
+    def flagged_vertices(self, count_mask: np.ndarray) -> np.ndarray:
+        """``(V,)`` bool: endpoints of the edges whose face count satisfies `count_mask`."""
+        sel = self.starts[count_mask]
+        hs = self.order[sel]
+        out = np.zeros(self.n_vertices, dtype=bool)
+        out[self.tail[hs]] = True
+        out[self.head[hs]] = True
+        return out
+
+
+def _orientation_error(faces: np.ndarray, edges: _Edges) -> ValueError:
+    a, b = edges.inconsistent_pairs()
+    fa, fb = int(a[0] // 3), int(b[0] // 3)
+    u, w = int(edges.tail[a[0]]), int(edges.head[a[0]])
+    return ValueError(
+        f"faces: faces {fa} = {faces[fa].tolist()} and {fb} = {faces[fb].tolist()} share edge "
+        f"({u}, {w}) but are inconsistently oriented (both run it as {u} -> {w}); "
+        f"{a.shape[0]} such edges in all. Reorder the faces or pass fix_orientation=True."
+    )
+
+
+def orient_faces(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, int]:
+    """Orient faces consistently across every manifold edge.
+
+    Faces are connected through edges with exactly two faces.  In each
+    connected component the orientation held by the majority of faces is kept
+    (ties: that of the lowest-numbered face) and the other faces are flipped
+    (their last two vertices swapped).  Implemented with one
+    ``scipy.sparse.csgraph.connected_components`` call on the doubled graph
+    whose nodes are (face, keep) and (face, flip).
+
+    Parameters
+    ----------
+    faces : (F, 3) int64 ndarray
+        Validated faces.
+    n_vertices : int
+
+    Returns
+    -------
+    faces : (F, 3) int64 ndarray
+        A consistently oriented copy.
+    n_flipped : int
+
+    Raises
+    ------
+    ValueError
+        If a component is not orientable (e.g. a Moebius strip), naming a face of it.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    nf = faces.shape[0]
+    e = _Edges(faces, n_vertices)
+    fa, fb = e.pair_a // 3, e.pair_b // 3
+    flip = e.same_direction
+    rows = np.concatenate([fa, fa + nf])
+    cols = np.concatenate([np.where(flip, fb + nf, fb), np.where(flip, fb, fb + nf)])
+    graph = coo_matrix((np.ones(rows.shape[0], dtype=np.int8), (rows, cols)), shape=(2 * nf, 2 * nf))
+    _, lab = connected_components(graph, directed=False)
+    keep_lab, flip_lab = lab[:nf], lab[nf:]
+    bad = keep_lab == flip_lab
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"faces: the connected component containing face {i} = {faces[i].tolist()} "
+            "is not orientable (e.g. a Moebius strip); it cannot be oriented consistently"
+        )
+    n_lab = int(lab.max()) + 1
+    keep_count = np.bincount(keep_lab, minlength=n_lab)
+    first_face = np.full(n_lab, nf, dtype=np.int64)
+    np.minimum.at(first_face, keep_lab, np.arange(nf))
+    kf, kk = keep_count[flip_lab], keep_count[keep_lab]
+    do_flip = (kf > kk) | ((kf == kk) & (first_face[flip_lab] < first_face[keep_lab]))
+    out = faces.copy()
+    out[do_flip, 1], out[do_flip, 2] = faces[do_flip, 2], faces[do_flip, 1]
+    return out, int(do_flip.sum())
+
+
+def _topology(vertices, faces, fix_orientation: bool):
+    """Validate and build the rings: ``(v, f, groups, status)``.
+
+    ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (M, n))`` for the
+    vertices with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
+    uint8 holds the topological :class:`VertexStatus` flags.
+    """
+    v, f = validate_mesh(vertices, faces)
+    nv = v.shape[0]
+    e = _Edges(f, nv)
+    if e.same_direction.any():
+        if not fix_orientation:
+            raise _orientation_error(f, e)
+        f, n_flipped = orient_faces(f, nv)
+        warnings.warn(
+            f"fix_orientation: flipped {n_flipped} of {f.shape[0]} faces to orient the mesh consistently",
+            UserWarning,
+            stacklevel=3,
+        )
+        e = _Edges(f, nv)
+    tail, head = e.tail, e.head
+    valence = np.bincount(tail, minlength=nv)
+    status = np.zeros(nv, dtype=np.uint8)
+    status[valence == 0] |= np.uint8(VertexStatus.UNREFERENCED)
+    status[e.flagged_vertices(e.counts == 1)] |= np.uint8(VertexStatus.BOUNDARY)
+    status[e.flagged_vertices(e.counts > 2)] |= np.uint8(VertexStatus.NON_MANIFOLD)
+    # Several open fans at one vertex: more than one corner without a successor.
+    twin = e.twin()
+    # prev(3f + k) = 3f + (k + 2) % 3: the half-edge entering the corner's vertex.
+    succ = twin.reshape(-1, 3)[:, [2, 0, 1]].ravel()  # successor corner (ccw fan), -1 if none
+    open_ends = np.bincount(tail[(succ < 0)], minlength=nv)
+    status[open_ends > 1] |= np.uint8(VertexStatus.NON_MANIFOLD)
+
+    # Start corner: the one whose wedge begins at the smallest neighbour.
+    min_nb = np.full(nv, nv, dtype=np.int64)
+    np.minimum.at(min_nb, tail, head)
+    start = np.full(nv, -1, dtype=np.int64)
+    is_start = head == min_nb[tail]
+    start[tail[is_start]] = np.flatnonzero(is_start)
+
+    candidate = (status == 0) & (valence > 0)
+    low = candidate & (valence < 3)
+    status[low] |= np.uint8(VertexStatus.DEGENERATE | VertexStatus.LOW_VALENCE)
+    candidate &= ~low
+    cand = np.flatnonzero(candidate)
+    cval = valence[cand]
+    order = np.argsort(cval, kind="stable")
+    cand, cval = cand[order], cval[order]
+    bounds = np.flatnonzero(np.diff(cval)) + 1
+    groups = []
+    for vids in np.split(cand, bounds):
+        if vids.shape[0] == 0:
+            continue
+        n = int(valence[vids[0]])
+        s0 = start[vids]
+        ring = np.empty((vids.shape[0], n), dtype=np.int64)
+        pos = s0
+        early = np.zeros(vids.shape[0], dtype=bool)
+        for i in range(n):
+            ring[:, i] = head[pos]
+            pos = succ[pos]
+            if i < n - 1:
+                early |= pos == s0
+        ok = (pos == s0) & ~early
+        if not ok.all():
+            status[vids[~ok]] |= np.uint8(VertexStatus.NON_MANIFOLD)
+            vids, ring = vids[ok], ring[ok]
+            if vids.shape[0] == 0:
+                continue
+        groups.append((n, vids, ring))
+    return v, f, groups, status
+
+
+def gather_rings(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndarray) -> np.ndarray:
+    """One-ring offsets ``rings[m, i] = vertices[ring_ids[m, i]] - vertices[vertex_ids[m]]``.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float ndarray
+    vertex_ids : (M,) int ndarray
+    ring_ids : (M, n) int ndarray
+
+    Returns
+    -------
+    rings : (M, n, 3) float64 ndarray
+        Input of :func:`curvature.ring_curvature`.
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    out = v[ring_ids]
+    out -= v[vertex_ids][:, None, :]
+    return out
+
+
+def one_rings(vertices, faces, *, fix_orientation: bool = False, return_status: bool = False):
+    """Ordered one-rings of the interior manifold vertices of a mesh, grouped by valence.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float array_like
+    faces : (F, 3) int array_like
+        Consistently oriented triangles (see `fix_orientation`).
+    fix_orientation : bool
+        Re-orient inconsistently oriented faces (with a warning giving the
+        number flipped) instead of raising.
+    return_status : bool
+        Also return the topological :class:`VertexStatus` codes.
+
+    Returns
+    -------
+    rings : dict of int to (vertex_ids, ring_ids)
+        For each valence ``n >= 3`` (ascending): ``vertex_ids`` ``(M,)`` int64,
+        the centre vertices, ascending; ``ring_ids`` ``(M, n)`` int64, their
+        neighbours counter-clockwise about the face orientation, starting at
+        the smallest neighbour index.  Vertices that are boundary,
+        non-manifold, unreferenced or of valence < 3 are absent.
+        ``gather_rings(vertices, vertex_ids, ring_ids)`` gives the offsets.
+    status : (V,) uint8 ndarray
+        Only with ``return_status=True``: topological flags (``BOUNDARY``,
+        ``NON_MANIFOLD``, ``UNREFERENCED``, ``LOW_VALENCE``); geometric
+        degeneracy is not checked here (see :func:`vertex_status`).
+
+    Raises
+    ------
+    ValueError
+        For invalid arrays (see :func:`validate_mesh`) or, without
+        `fix_orientation`, two faces sharing an edge in the same direction
+        (the message names both faces and the edge).
+    """
+    _, _, groups, status = _topology(vertices, faces, fix_orientation)
+    rings = {n: (vids, ring) for n, vids, ring in groups}
+    return (rings, status) if return_status else rings
+
+
+def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fix_orientation: bool = False,
+                     n_threads: int | None = None):
+    """Per-vertex discrete curvature of a triangle mesh.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float array_like
+        Vertex positions (finite).
+    faces : (F, 3) int array_like
+        Triangles, consistently oriented.  The orientation fixes the ring
+        direction (counter-clockwise about it) and so only affects G5 and
+        ``k_min``/``k_max``.
+    scheme : str or sequence of str
+        Names from :data:`curvature.SCHEMES`, as in
+        :func:`curvature.ring_curvature`; with a sequence the shared per-ring
+        geometry is computed once.  Pointwise schemes (G1-G5, G4_mixed, H1,
+        k_min, k_max) are curvatures; ``defect`` is integrated (radians),
+        ``area_voronoi`` / ``area_mixed`` are areas.
+    return_status : bool
+        Also return the per-vertex :class:`VertexStatus` codes.
+    fix_orientation : bool
+        If two faces sharing an edge are inconsistently oriented, re-orient
+        the faces (majority orientation of each connected component, see
+        :func:`orient_faces`) and warn with the number of flipped faces,
+        instead of raising ``ValueError``.
+    n_threads : int, optional
+        Passed to :func:`curvature.ring_curvature`.
+
+    Returns
+    -------
+    values : (V,) float64 ndarray, or dict of str to (V,) float64 ndarray
+        One array for a single name, a dict in the order asked for a
+        sequence.  Value at vertex ``p`` = ``ring_curvature`` of its one-ring
+        (order: counter-clockwise, starting at the smallest neighbour index),
+        bit for bit.  NaN where the vertex status is non-zero: boundary
+        vertices (open fan), non-manifold and unreferenced vertices, and
+        degenerate rings.
+    status : (V,) uint8 ndarray
+        Only with ``return_status=True``; see :class:`VertexStatus`.
+
+    Raises
+    ------
+    ValueError
+        Invalid arrays, naming the vertex or face (see :func:`validate_mesh`);
+        inconsistent orientation without `fix_orientation`, naming both faces
+        and the edge; non-orientable component with `fix_orientation`;
+        unknown scheme names.
+
+    Examples
+    --------
+    >>> import numpy as np, curvature
+    >>> from curvature.generate import icosphere
+    >>> v, f = icosphere(3)
+    >>> k = curvature.vertex_curvature(v, f, "G2")
+    >>> bool(np.abs(k - 1).max() < 0.05)
+    True
+    """
+    names, single = as_scheme_names(scheme, SCHEMES)
+    v, _, groups, status = _topology(vertices, faces, fix_orientation)
+    nv = v.shape[0]
+    out = {s: np.full(nv, np.nan) for s in names}
+    for _, vids, ring in groups:
+        vals, st = ring_curvature(gather_rings(v, vids, ring), names, n_threads=n_threads, return_status=True)
+        for s in names:
+            out[s][vids] = vals[s]
+        if st.any():
+            status[vids] |= VertexStatus.from_ring_status(st)
+    result = out[names[0]] if single else out
+    return (result, status) if return_status else result
+
+
+def vertex_status(vertices, faces, *, fix_orientation: bool = False) -> np.ndarray:
+    """Per-vertex :class:`VertexStatus` codes: why a vertex's curvature is NaN.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float array_like
+    faces : (F, 3) int array_like
+    fix_orientation : bool
+        As for :func:`vertex_curvature`.
+
+    Returns
+    -------
+    status : (V,) uint8 ndarray
+        0 where every scheme is defined; otherwise the OR of ``BOUNDARY``,
+        ``NON_MANIFOLD``, ``UNREFERENCED``, ``DEGENERATE`` (with the ring
+        reason ``ZERO_EDGE`` / ``DEGENERATE_TRIANGLE`` / ``LOW_VALENCE``).
+        ``VertexStatus.describe(code)`` gives words.  Identical to the status
+        returned by ``vertex_curvature(..., return_status=True)``.
+    """
+    v, _, groups, status = _topology(vertices, faces, fix_orientation)
+    for _, vids, ring in groups:
+        st = ring_status(gather_rings(v, vids, ring))
+        if st.any():
+            status[vids] |= VertexStatus.from_ring_status(st)
+    return status
