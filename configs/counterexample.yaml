@@ -1,0 +1,8 @@
+# Section 6 counterexample: z = x^2 + c x y + y^2, valence-4 ring q = (+-r, 0), (0, +-r).
+# Strict: unknown keys are errors. Run: make counterexample
+c_values: [-3.0, -2.75, -2.5, -2.25, -2.0, -1.75, -1.5, -1.25, -1.0, -0.75, -0.5, -0.25, 0.0,
+           0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0]
+r: 1.0e-3                       # ring radius of summary.csv
+r_levels: [0.25, 0.125, 0.0625, 0.03125, 0.015625, 0.0078125, 0.00390625, 0.001953125,
+           0.0009765625, 0.00048828125, 0.000244140625]   # 2^-2 .. 2^-12, the r -> 0 limit
+schemes: [G1, G2, G3, G4, G4_mixed, G5]

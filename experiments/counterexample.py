@@ -1,0 +1,198 @@
+"""Section 6: no one-ring scheme can converge at the regular valence-4 vertex.
+
+For ``f = x^2 + c x y + y^2`` and the ring ``q = (r,0), (0,r), (-r,0), (0,-r)``
+the term ``c x y`` vanishes at every ``q_k``, so the mesh (``p_k = (q_k, r^2)``)
+is the same for every ``c`` -- bit for bit -- while the Gaussian curvature at
+the origin is ``K = 4 - c^2``.  Any scheme's value is therefore independent of
+``c`` and can be right for at most the ``c`` with ``4 - c^2`` equal to its limit.
+
+Outputs (``results/counterexample``):
+
+* ``summary.csv``: ``c``, ``K_exact``, one column per scheme at ``r``, and
+  ``H_exact``, ``H1`` (the mean curvature, 2 for every ``c``, is not fooled);
+* ``limit.csv``: each scheme against ``r`` (levels), evaluated at the smallest
+  and the largest ``c``, with their bit-equality;
+* ``counterexample.png``; ``findings.md``; ``provenance.json``.
+
+Run ``python -m experiments.counterexample --config configs/counterexample.yaml --out results/counterexample``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+import curvature
+
+from ._rings_common import Outcome, cli, fmt, md_table, mpl
+from .analysis import fit_power_law
+from .config import Field, all_positive, list_of, one_of, positive
+
+G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
+
+SCHEMA = {
+    "c_values": Field(list_of(float), default=[float(c) for c in np.linspace(-3.0, 3.0, 25)], doc="values of c"),
+    "r": Field(float, default=1e-3, check=positive, doc="ring radius of summary.csv"),
+    "r_levels": Field(list_of(float), default=[2.0**-k for k in range(2, 13)], check=all_positive, doc="radii of the r -> 0 limit"),
+    "schemes": Field(list_of(str), default=list(G_SCHEMES), check=one_of(*G_SCHEMES), doc="Gaussian-curvature schemes"),
+}
+
+
+def valence4_rings(c: np.ndarray, r: float) -> np.ndarray:
+    """The Section 6 ring on ``z = x^2 + c x y + y^2``, one per ``c``.
+
+    Parameters
+    ----------
+    c : (C,) float ndarray
+    r : float
+        ``r_1`` of the paper.
+
+    Returns
+    -------
+    rings : (C, 4, 3) float ndarray
+        ``p_k - p_0`` with ``z`` evaluated from the full ``f`` (including ``c x y``).
+    """
+    q = np.array([[r, 0.0], [0.0, r], [-r, 0.0], [0.0, -r]])
+    x = np.broadcast_to(q[:, 0], (c.size, 4))
+    y = np.broadcast_to(q[:, 1], (c.size, 4))
+    z = x * x + c[:, None] * x * y + y * y
+    return np.stack([x, y, z], axis=-1)
+
+
+def compute(cfg: dict) -> Outcome:
+    """Scheme values at the valence-4 counterexample, for every c and every r."""
+    c = np.asarray(cfg["c_values"], dtype=float)
+    if c.size < 2:
+        raise ValueError("c_values: need at least two values of c to show c-independence")
+    schemes = list(dict.fromkeys(cfg["schemes"]))
+    names = schemes + ["H1"]
+
+    rings = valence4_rings(c, cfg["r"])
+    vals = curvature.ring_curvature(rings, names)
+    summary = pd.DataFrame({"c": c, "K_exact": 4.0 - c * c})
+    for s in schemes:
+        summary[s] = vals[s]
+    summary["H_exact"] = 2.0  # (f_xx + f_yy) / 2 at the origin, for every c
+    summary["H1"] = vals["H1"]
+
+    # r -> 0: the two extreme c at every level.
+    r_levels = np.sort(np.asarray(cfg["r_levels"], dtype=float))[::-1]
+    c_ends = np.array([c.min(), c.max()])
+    rows = []
+    for r in r_levels:
+        v = curvature.ring_curvature(valence4_rings(c_ends, float(r)), names)
+        row = {"r": r}
+        for s in names:
+            row[f"{s}_cmin"] = v[s][0]
+            row[f"{s}_cmax"] = v[s][1]
+            row[f"{s}_bit_equal"] = bool(v[s][0] == v[s][1])
+        rows.append(row)
+    limit = pd.DataFrame(rows)
+
+    # Findings, every number from the data.
+    spread = {s: float(np.ptp(summary[s].to_numpy())) for s in names}
+    bit_equal_all = all(bool((summary[s] == summary[s].iloc[0]).all()) for s in names) and all(
+        bool(limit[f"{s}_bit_equal"].all()) for s in names
+    )
+    finest = limit.iloc[-1]
+    lim = {s: float(finest[f"{s}_cmin"]) for s in names}
+    # Richardson extrapolation of the limit from the two finest levels (value = L + a r^2 + ...).
+    r2 = limit["r"].to_numpy()[-2:]
+    q = (r2[0] / r2[1]) ** 2
+    lim_x = {s: float((q * limit[f"{s}_cmin"].iloc[-1] - limit[f"{s}_cmin"].iloc[-2]) / (q - 1.0)) for s in names}
+    # How fast each scheme approaches its limit: |value(r) - value(r_min)| over the other levels.
+    approach = {}
+    for s in names:
+        d = np.abs(limit[f"{s}_cmin"].to_numpy()[:-1] - lim[s])
+        approach[s] = fit_power_law(limit["r"].to_numpy()[:-1], d)
+    K = summary["K_exact"].to_numpy()
+    lines = [
+        "# Counterexample: the regular valence-4 vertex (Section 6)",
+        "",
+        f"Ring q = (r,0), (0,r), (-r,0), (0,-r) on z = x^2 + c x y + y^2, {c.size} values of c in "
+        f"[{fmt(c.min())}, {fmt(c.max())}], r = {fmt(cfg['r'])}; exact K = 4 - c^2 ranges over "
+        f"[{fmt(K.min())}, {fmt(K.max())}].",
+        "",
+        "**Finding.** The rings are bit-identical for every c, so every scheme returns one value for all c: "
+        + ("all scheme values are bit-equal across c at every r (spread 0)" if bit_equal_all else "NOT all values are bit-equal (check)")
+        + f". As r -> 0 (r down to {fmt(r_levels.min())}) the values tend to c-independent limits: "
+        + ", ".join(f"{s} -> {fmt(lim[s], 6)}" for s in schemes)
+        + " (Richardson-extrapolated: "
+        + ", ".join(f"{s} {fmt(lim_x[s], 9)}" for s in schemes)
+        + "). A limit L is correct only where 4 - c^2 = L, so "
+        + "; ".join(_where_right(s, lim_x[s]) for s in schemes)
+        + f"; at every other c the error does not vanish (at r = {fmt(cfg['r'])} the largest error over c is "
+        + ", ".join(f"{s} {fmt(np.max(np.abs(summary[s].to_numpy() - K)))}" for s in schemes)
+        + ").",
+        "",
+        f"Mean curvature is not fooled: H = 2 for every c and H1 -> {fmt(lim['H1'], 6)}.",
+        "",
+        f"## Values at r = {fmt(cfg['r'])} (spread over c, max |error| over c)",
+        "",
+        md_table(
+            pd.DataFrame(
+                {
+                    "scheme": names,
+                    "value": [float(summary[s].iloc[0]) for s in names],
+                    "spread over c": [spread[s] for s in names],
+                    "max abs error": [
+                        float(np.max(np.abs(summary[s].to_numpy() - (K if s != "H1" else 2.0)))) for s in names
+                    ],
+                    "limit (smallest r)": [lim[s] for s in names],
+                    "order of approach to limit": [approach[s].order for s in names],
+                }
+            ),
+            digits=6,
+        ),
+        "",
+        "The values approach their limits at the rate in the last column (fit of |value(r) - value(r_min)| against r).",
+    ]
+    fig_data = (summary, limit, schemes)
+    return Outcome(
+        tables={"summary.csv": summary, "limit.csv": limit},
+        figures={"counterexample.png": lambda p: _plot(p, *fig_data)},
+        findings="\n".join(lines),
+        seeds=None,
+        extra={"experiment": "counterexample", "bit_equal_all": bit_equal_all},
+    )
+
+
+def _where_right(scheme: str, lim: float, tol: float = 1e-6) -> str:
+    """Where a c-independent limit ``lim`` equals ``4 - c^2``."""
+    if lim > 4.0 + tol:
+        return f"{scheme} is never right ({fmt(lim, 6)} > max K = 4)"
+    if abs(lim - 4.0) <= tol:
+        return f"{scheme} is right only at c = 0 (|L - 4| = {fmt(abs(lim - 4.0))})"
+    return f"{scheme} is right only at c = +-{fmt(np.sqrt(4.0 - lim), 6)}"
+
+
+def _plot(path, summary, limit, schemes):
+    plt = mpl()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    c = summary["c"].to_numpy()
+    cc = np.linspace(c.min(), c.max(), 200)
+    ax1.plot(cc, 4.0 - cc * cc, "k-", lw=2, label="exact K = 4 - c^2")
+    markers = "os^vDx"
+    for k, s in enumerate(schemes):
+        ax1.plot(c, summary[s], markers[k % len(markers)] + "--", ms=4, label=s)
+    ax1.set_xlabel("c")
+    ax1.set_ylabel("Gaussian curvature at the origin")
+    ax1.set_title("valence-4 ring: every scheme is flat in c")
+    ax1.legend(fontsize=8)
+    for k, s in enumerate(schemes):
+        ax2.semilogx(limit["r"], limit[f"{s}_cmin"], markers[k % len(markers)] + "-", ms=4, label=s)
+    ax2.set_xlabel("r")
+    ax2.set_ylabel("scheme value (identical for every c)")
+    ax2.set_title("r -> 0: c-independent limits")
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    return cli("counterexample", SCHEMA, compute, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

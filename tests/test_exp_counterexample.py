@@ -1,0 +1,53 @@
+"""Section 6 counterexample: the valence-4 ring does not see c."""
+
+import numpy as np
+import pytest
+
+from experiments import counterexample as ce
+from experiments.config import ConfigError, load_config, validate
+
+
+def tiny():
+    return validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "r_levels": [0.1, 0.01, 0.001]}, ce.SCHEMA)
+
+
+def test_rings_and_values_are_c_independent_bit_for_bit():
+    rings = ce.valence4_rings(np.array([-2.0, 0.0, 0.7, 3.0]), 0.05)
+    assert (rings == rings[:1]).all()
+    out = ce.compute(tiny())
+    s = out.tables["summary.csv"]
+    for scheme in ce.G_SCHEMES:
+        v = s[scheme].to_numpy()
+        assert (v == v[0]).all(), scheme
+    lim = out.tables["limit.csv"]
+    for scheme in ce.G_SCHEMES:
+        assert (lim[f"{scheme}_cmin"] == lim[f"{scheme}_cmax"]).all()
+
+
+def test_limits_are_those_of_c_zero():
+    # The c-independent mesh is the c = 0 paraboloid's: G2..G5 -> 4 = K(c=0), G1 -> 6 (3 defect / A).
+    lim = ce.compute(tiny()).tables["limit.csv"].iloc[-1]
+    assert lim["G1_cmin"] == pytest.approx(6.0, abs=1e-4)
+    for s in ("G2", "G3", "G4", "G4_mixed", "G5"):
+        assert lim[f"{s}_cmin"] == pytest.approx(4.0, abs=1e-4)
+    assert lim["H1_cmin"] == pytest.approx(2.0, abs=1e-4)
+
+
+def test_cli_writes_outputs(tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nr_levels: [0.1, 0.01]\n")
+    assert ce.main(["--config", str(cfg), "--out", str(tmp_path / "out")]) == 0
+    for f in ("summary.csv", "limit.csv", "counterexample.png", "findings.md", "provenance.json"):
+        assert (tmp_path / "out" / f).exists()
+
+
+def test_config_is_strict(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("c_values: [0.0, 1.0]\nradius: 0.1\n")
+    with pytest.raises(ConfigError, match="unknown key radius"):
+        load_config(bad, ce.SCHEMA)
+    bad.write_text("r: -1.0\n")
+    assert ce.main(["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "r" in err[0] and "must be > 0" in err[0]
+    assert not (tmp_path / "o").exists()
