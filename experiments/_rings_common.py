@@ -30,6 +30,8 @@ __all__ = [
     "unsigned_principal",
     "fit_rows",
     "fmt",
+    "fmt_order",
+    "md_table",
     "Outcome",
     "cli",
 ]
@@ -139,6 +141,12 @@ def fmt(x, digits: int = 3) -> str:
     if x != 0.0 and (abs(x) < 1e-3 or abs(x) >= 1e5):
         return f"{x:.{digits - 1}e}"
     return f"{x:.{digits}g}"
+
+
+def fmt_order(x) -> str:
+    """An observed order for findings.md: two decimals."""
+    x = float(x)
+    return f"{x:.2f}" if np.isfinite(x) else "nan"
 
 
 def md_table(df: pd.DataFrame, digits: int = 3) -> str:

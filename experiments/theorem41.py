@@ -1,0 +1,256 @@
+"""Theorem 4.1: valence-6 rings under the parallelogram criterion.
+
+The parameter-domain ring of Theorem 4.1 (proof): ``u_1 = (1, 0)``,
+``u_2 = a (cos th, sin th)``, ``u_3 = u_2 - u_1``, ``u_{j+3} = -u_j``, scaled
+by ``r``, so that ``u_j = u_{j-1} + u_{j+1}`` (the parallelogram criterion).
+Each random surface is a graph ``z = f(x, y)`` with random linear (a tilted
+tangent plane), quadratic, cubic and quartic terms, and its own random
+``(a, th)``; ``p_j = (r u_j, f(r u_j))``.  The theorem claims
+``G3 = K + O(r^2)`` (and, by [xugau], ``G1 = K + O(r^2)``).  We measure the
+order of every scheme, from the mean ``|error|`` over the surfaces against ``r``.
+
+Exact values at the origin: ``K = (f_xx f_yy - f_xy^2) / (1 + |grad f|^2)^2``
+and ``|H|`` (``H1`` is unsigned); ``k_min``, ``k_max`` oriented so that the
+mean curvature is >= 0.
+
+Outputs: ``summary.csv`` (scheme, order, constant, residual, ...),
+``levels.csv`` (mean |error| per r and scheme), ``theorem41.png``,
+``findings.md``, ``provenance.json``.
+
+Run ``python -m experiments.theorem41 --config configs/theorem41.yaml --out results/theorem41``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+import curvature
+
+from ._rings_common import MONOMIALS, Outcome, cli, fit_rows, fmt, fmt_order, graph_curvature, graph_heights, md_table, mpl, unsigned_principal
+from .config import Field, all_positive, list_of, non_negative, one_of, positive
+from .runner import derive_seeds, run_tasks, runner_schema
+
+ALL_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
+
+
+def _range_check(x):
+    if len(x) != 2 or not (x[0] < x[1]):
+        return "must be [low, high] with low < high"
+    return None
+
+
+def _theta_check(x):
+    msg = _range_check(x)
+    if msg:
+        return msg
+    if not (0.0 < x[0] and x[1] < 180.0):
+        return "angles must lie strictly between 0 and 180 degrees"
+    return None
+
+
+SCHEMA = {
+    **runner_schema(),
+    "n_surfaces": Field(int, default=4000, check=positive, doc="random surfaces (each one ring per level)"),
+    "chunk": Field(int, default=1000, check=positive, doc="surfaces per task"),
+    "levels": Field(list_of(float), default=[2.0**-k for k in range(2, 11)], check=all_positive, doc="ring scales r"),
+    "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
+    "min_order": Field(float, default=0.5, doc="a scheme 'converges' if its fitted order is at least this"),
+    "schemes": Field(list_of(str), default=list(ALL_SCHEMES), check=one_of(*ALL_SCHEMES)),
+    "surface": Field(
+        dict,
+        default={},
+        schema={
+            "gradient": Field(float, default=0.5, check=non_negative, doc="linear coefficients ~ U(-g, g): tilted tangent plane"),
+            "quadratic": Field(float, default=1.0, check=non_negative, doc="a20, a11, a02 ~ U(-s, s)"),
+            "cubic": Field(float, default=1.0, check=non_negative, doc="cubic coefficients ~ U(-s, s)"),
+            "quartic": Field(float, default=1.0, check=non_negative, doc="quartic coefficients ~ U(-s, s)"),
+        },
+    ),
+    "ring": Field(
+        dict,
+        default={},
+        schema={
+            "a": Field(list_of(float), default=[0.6, 1.6], check=_range_check, doc="|u_2| ~ U(low, high)"),
+            "theta_deg": Field(list_of(float), default=[50.0, 130.0], check=_theta_check, doc="angle of u_2 ~ U(low, high)"),
+        },
+    ),
+}
+
+
+def parallelogram_ring(a: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """The Theorem 4.1 parameter ring ``u_1..u_6`` (unit scale).
+
+    Parameters
+    ----------
+    a, theta : (M,) float ndarray
+        ``u_2 = a (cos theta, sin theta)``, ``0 < theta < pi``.
+
+    Returns
+    -------
+    u : (M, 6, 2) float ndarray
+        ``u_1 = (1, 0)``, ``u_2``, ``u_3 = u_2 - u_1``, ``u_{j+3} = -u_j``:
+        counter-clockwise, and ``u_j = u_{j-1} + u_{j+1}`` for every j (cyclic).
+    """
+    u1 = np.broadcast_to(np.array([1.0, 0.0]), (a.size, 2))
+    u2 = np.stack([a * np.cos(theta), a * np.sin(theta)], axis=-1)
+    u3 = u2 - u1
+    return np.stack([u1, u2, u3, -u1, -u2, -u3], axis=1)
+
+
+def random_surfaces(rng: np.random.Generator, m: int, surface: dict) -> np.ndarray:
+    """Random coefficients ``(M, 14)`` over :data:`MONOMIALS`, each ~ U(-s, s) by degree."""
+    scale = {1: surface["gradient"], 2: surface["quadratic"], 3: surface["cubic"], 4: surface["quartic"]}
+    s = np.array([scale[i + j] for i, j in MONOMIALS])
+    return rng.uniform(-1.0, 1.0, size=(m, len(MONOMIALS))) * s
+
+
+def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: list, seed: int) -> dict:
+    """One task: ``n`` random surfaces, every level; sums of |error| per level and scheme.
+
+    Returns
+    -------
+    dict with ``"sum"`` : {scheme: (L,)}, ``"count"`` : {scheme: (L,)} (finite values),
+    ``"obtuse"`` : (L,) rings with an obtuse angle, ``"n"`` : int.
+    """
+    rng = np.random.default_rng(seed)
+    coeffs = random_surfaces(rng, n, surface)
+    a = rng.uniform(*ring["a"], size=n)
+    theta = np.deg2rad(rng.uniform(*ring["theta_deg"], size=n))
+    u = parallelogram_ring(a, theta)
+    exact = graph_curvature(coeffs)
+    kmin_u, kmax_u = unsigned_principal(exact["H"], exact["k_min"], exact["k_max"])
+    truth = {"H1": np.abs(exact["H"]), "k_min": kmin_u, "k_max": kmax_u}
+    out_sum = {s: np.zeros(len(levels)) for s in schemes}
+    out_cnt = {s: np.zeros(len(levels), dtype=np.int64) for s in schemes}
+    obtuse = np.zeros(len(levels), dtype=np.int64)
+    for li, r in enumerate(levels):  # loop over levels only
+        x, y = r * u[..., 0], r * u[..., 1]
+        rings = np.stack([x, y, graph_heights(coeffs, x, y)], axis=-1)
+        vals = curvature.ring_curvature(rings, list(schemes) + ["area_voronoi", "area_mixed"], n_threads=1)
+        obtuse[li] = int(np.sum(vals["area_voronoi"] != vals["area_mixed"]))
+        for s in schemes:
+            err = np.abs(vals[s] - truth.get(s, exact["K"]))
+            ok = np.isfinite(err)
+            out_sum[s][li] = err[ok].sum()
+            out_cnt[s][li] = int(ok.sum())
+    return {"sum": out_sum, "count": out_cnt, "obtuse": obtuse, "n": n}
+
+
+def compute(cfg: dict) -> Outcome:
+    """Observed order of every scheme at valence-6 parallelogram rings (Theorem 4.1)."""
+    levels = sorted(set(cfg["levels"]), reverse=True)
+    if len(levels) < 2:
+        raise ValueError("levels: need at least two distinct ring scales r")
+    if cfg["fit_levels"] < 2:
+        raise ValueError("fit_levels: a power-law fit needs at least 2 levels")
+    schemes = list(dict.fromkeys(cfg["schemes"]))
+    sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"])
+    if cfg["n_surfaces"] % cfg["chunk"]:
+        sizes.append(cfg["n_surfaces"] % cfg["chunk"])
+    tasks = [dict(n=k, levels=levels, surface=cfg["surface"], ring=cfg["ring"], schemes=schemes) for k in sizes]
+    parts = run_tasks(
+        surface_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
+        scheduler=cfg["scheduler"], desc="theorem41",
+    )  # fmt: skip
+    total = {s: sum(p["sum"][s] for p in parts) for s in schemes}
+    count = {s: sum(p["count"][s] for p in parts) for s in schemes}
+    obtuse = sum(p["obtuse"] for p in parts) / cfg["n_surfaces"]
+    mean_err = {s: np.where(count[s] > 0, total[s] / np.maximum(count[s], 1), np.nan) for s in schemes}
+    r = np.array(levels)
+
+    summary = pd.DataFrame(fit_rows(r, mean_err, cfg["fit_levels"], cfg["min_order"]))
+    summary.insert(1, "n_surfaces", cfg["n_surfaces"])
+    lv = pd.DataFrame({"r": r, "obtuse_fraction": obtuse, **{f"err_{s}": mean_err[s] for s in schemes}})
+
+    findings = _findings(cfg, summary, lv, schemes)
+    return Outcome(
+        tables={"summary.csv": summary, "levels.csv": lv},
+        figures={"theorem41.png": lambda p: _plot(p, lv, summary, schemes)},
+        findings=findings,
+        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
+        extra={"experiment": "theorem41"},
+    )
+
+
+def _findings(cfg, summary, lv, schemes) -> str:
+    by = summary.set_index("scheme")
+    gs = [s for s in ("G1", "G3") if s in by.index]
+    claim = " and ".join(f"{s} has order {fmt_order(by.loc[s, 'order'])}" for s in gs)
+    holds = all(by.loc[s, "order"] >= 1.8 for s in gs)
+    conv = [s for s in schemes if by.loc[s, "converges"]]
+    nonconv = [s for s in schemes if not by.loc[s, "converges"]]
+    surf = cfg["surface"]
+    rmin = fmt(lv["r"].min())
+    conv_txt = ", ".join(f"{s} (order {fmt_order(by.loc[s, 'order'])})" for s in conv) or "none"
+    nonconv_txt = (
+        ", ".join(
+            f"{s} (mean error {fmt(by.loc[s, 'err_finest'])} at r = {rmin}, order {fmt_order(by.loc[s, 'order'])})" for s in nonconv
+        )
+        or "none"
+    )
+    lines = [
+        "# Theorem 4.1: valence 6 under the parallelogram criterion",
+        "",
+        f"{cfg['n_surfaces']} random graph surfaces (gradient ~ U(+-{fmt(surf['gradient'])}), quadratic ~ U(+-{fmt(surf['quadratic'])}), "
+        f"cubic ~ U(+-{fmt(surf['cubic'])}), quartic ~ U(+-{fmt(surf['quartic'])})), each with its own parallelogram ring "
+        f"(a ~ U{tuple(cfg['ring']['a'])}, theta ~ U{tuple(cfg['ring']['theta_deg'])} deg), r = {fmt(lv['r'].max())} .. {fmt(lv['r'].min())}; "
+        f"orders fitted on the {cfg['fit_levels']} finest levels; 'converges' means order >= {fmt(cfg['min_order'])}.",
+        "",
+        f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed 2). "
+        f"Converging: {conv_txt}. Not converging: {nonconv_txt}.",
+        "",
+    ]
+    if "G4_mixed" in by.index:
+        lines += [
+            f"G4_mixed differs from G4 only on rings with an obtuse angle; here {fmt(100 * lv['obtuse_fraction'].iloc[-1])} % of the rings "
+            f"have one (at the finest r), yet G4_mixed {'converges with order ' + fmt_order(by.loc['G4_mixed', 'order']) if by.loc['G4_mixed', 'converges'] else 'does not converge'}: "
+            "a parallelogram ring is (to first order) a lattice triangulation, whose six triangles are congruent to one triangle T; "
+            "if T is obtuse, two of the six are obtuse at p (mixed area T/2 each) and four elsewhere (T/4 each), total 2T = A/3, "
+            "the same as the Voronoi area, so the mixed area does not spoil the leading term.",
+            "",
+        ]
+    if "G5" in by.index:
+        lines += [
+            f"G5 is built for regular vertices (equal edge lengths, equal angles); a parallelogram ring is neither, "
+            f"and G5 {'converges with order ' + fmt_order(by.loc['G5', 'order']) if by.loc['G5', 'converges'] else 'does not converge: its mean error tends to ' + fmt(by.loc['G5', 'err_finest'])}.",
+            "",
+        ]
+    lines += [
+        "## Fitted orders",
+        "",
+        md_table(summary[["scheme", "converges", "order", "constant", "residual", "err_coarsest", "err_finest"]]),
+        "",
+        "## Mean |error| per level",
+        "",
+        md_table(lv),
+    ]
+    return "\n".join(lines)
+
+
+def _plot(path, lv, summary, schemes):
+    plt = mpl()
+    fig, ax = plt.subplots(figsize=(7, 5))
+    markers = "os^vDx<>p"
+    by = summary.set_index("scheme")
+    for k, s in enumerate(schemes):
+        ax.loglog(lv["r"], lv[f"err_{s}"], markers[k % len(markers)] + "-", ms=4, label=f"{s} (order {by.loc[s, 'order']:.2f})")
+    r = lv["r"].to_numpy()
+    ref = lv[[f"err_{s}" for s in schemes]].to_numpy()
+    y0 = np.nanmin(ref[0]) if np.isfinite(ref[0]).any() else 1.0
+    ax.loglog(r, y0 * (r / r[0]) ** 2, "k:", label="slope 2")
+    ax.set_xlabel("r")
+    ax.set_ylabel("mean |error| over surfaces")
+    ax.set_title("valence 6, parallelogram criterion (Theorem 4.1)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    return cli("theorem41", SCHEMA, compute, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

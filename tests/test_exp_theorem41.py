@@ -1,0 +1,49 @@
+"""Theorem 4.1: G1 and G3 converge quadratically at valence-6 parallelogram rings."""
+
+import numpy as np
+import pytest
+
+from experiments import theorem41 as t41
+from experiments._rings_common import graph_curvature
+from experiments.config import ConfigError, validate
+
+
+def test_parallelogram_criterion_holds():
+    rng = np.random.default_rng(0)
+    u = t41.parallelogram_ring(rng.uniform(0.6, 1.6, 50), rng.uniform(0.9, 2.2, 50))
+    # u_j = u_{j-1} + u_{j+1}, cyclically
+    assert np.allclose(u, np.roll(u, 1, axis=1) + np.roll(u, -1, axis=1), atol=1e-14)
+
+
+def test_graph_curvature_of_a_tilted_paraboloid():
+    # f = x + x^2 + y^2 (monomials x, y, x^2, xy, y^2, ...): f_x = 1, f_xx = f_yy = 2
+    c = np.zeros((1, 14))
+    c[0, 0], c[0, 2], c[0, 4] = 1.0, 1.0, 1.0
+    e = graph_curvature(c)
+    assert e["K"][0] == pytest.approx(4.0 / 4.0)  # 4 / (1 + 1)^2
+    assert e["H"][0] == pytest.approx((2.0 + 2.0 * 2.0) / (2.0 * 2.0**1.5))
+
+
+def test_g1_g3_order_two_on_random_surfaces():
+    cfg = validate(
+        {"n_surfaces": 300, "chunk": 150, "backend": "sequential", "levels": [2.0**-k for k in range(3, 8)], "fit_levels": 4},
+        t41.SCHEMA,
+    )
+    s = t41.compute(cfg).tables["summary.csv"].set_index("scheme")
+    for scheme in ("G1", "G3"):
+        assert s.loc[scheme, "order"] >= 1.8, s.loc[scheme].to_dict()
+        assert s.loc[scheme, "converges"]
+
+
+def test_results_do_not_depend_on_backend():
+    base = {"n_surfaces": 40, "chunk": 20, "levels": [0.1, 0.05], "fit_levels": 2, "schemes": ["G1"]}
+    a = t41.compute(validate({**base, "backend": "sequential"}, t41.SCHEMA)).tables["levels.csv"]
+    b = t41.compute(validate({**base, "backend": "threading", "n_jobs": 2}, t41.SCHEMA)).tables["levels.csv"]
+    assert np.array_equal(a["err_G1"].to_numpy(), b["err_G1"].to_numpy())
+
+
+def test_config_rejects_bad_theta():
+    with pytest.raises(ConfigError, match="ring.theta_deg"):
+        validate({"ring": {"theta_deg": [10.0, 190.0]}}, t41.SCHEMA, "x.yaml")
+    with pytest.raises(ConfigError, match="unknown key surface.sextic"):
+        validate({"surface": {"sextic": 1.0}}, t41.SCHEMA, "x.yaml")
