@@ -6,6 +6,8 @@ OBJ, PLY, OFF and STL.  Values are written as PLY vertex properties or as CSV.
 
 from __future__ import annotations
 
+import contextlib
+import io as _io
 import os
 import warnings
 
@@ -84,13 +86,15 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
         raise ValueError(f"{name}: no such file")
     if os.path.isdir(name):
         raise ValueError(f"{name}: is a directory, not a mesh file")
+    chatter = _io.StringIO()  # meshio prints its complaints; keep them for the message
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), contextlib.redirect_stdout(chatter), contextlib.redirect_stderr(chatter):
             warnings.simplefilter("ignore")
             mesh = meshio.read(name)
-    except Exception as exc:  # meshio raises many types on corrupt input
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ValueError(f"{name}: cannot read mesh ({type(exc).__name__}: {msg})") from None
+    except (Exception, SystemExit) as exc:  # meshio raises many types, and sys.exit()s on some
+        text = str(exc).strip() if not isinstance(exc, SystemExit) else ""
+        text = text or " ".join(chatter.getvalue().split()) or type(exc).__name__
+        raise ValueError(f"{name}: cannot read mesh ({text.splitlines()[0][:300]})") from None
     points = np.asarray(mesh.points, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] not in (2, 3):
         raise ValueError(f"{name}: expected 3-D points, got an array of shape {points.shape}")
@@ -105,7 +109,7 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
             blocks.append(data[:, [0, 1, 2]])
             blocks.append(data[:, [0, 2, 3]])
     if not blocks or sum(b.shape[0] for b in blocks) == 0:
-        kinds = ", ".join(sorted({b.type for b in mesh.cells})) or "none"
+        kinds = ", ".join(sorted({b.type for b in mesh.cells if len(b.data)})) or "none"
         raise ValueError(f"{name}: the file holds no triangles (cell types: {kinds})")
     faces = np.concatenate(blocks)
     if merge_duplicates is None:

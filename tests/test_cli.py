@@ -1,0 +1,107 @@
+"""The ``curvature`` command."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+meshio = pytest.importorskip("meshio")
+
+from curvature.cli import main  # noqa: E402
+from curvature.generate import icosphere  # noqa: E402
+from curvature.mesh import vertex_curvature  # noqa: E402
+
+SEVEN = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+
+
+@pytest.fixture
+def sphere_file(tmp_path):
+    v, f = icosphere(2)
+    p = tmp_path / "sphere.obj"
+    meshio.write(p, meshio.Mesh(v, [("triangle", f)]))
+    return p
+
+
+def _rows(out):
+    return {line.split()[0]: line.split()[1:] for line in out.splitlines() if line.split() and line.split()[0] in SEVEN}
+
+
+def test_default_summary(sphere_file, capsys):
+    assert main([str(sphere_file)]) == 0
+    out = capsys.readouterr().out
+    rows = _rows(out)
+    assert list(rows) == SEVEN
+    v, f = icosphere(2)
+    g2 = vertex_curvature(v, f, "G2")
+    lo, med, hi, nan = rows["G2"]
+    assert float(lo) == pytest.approx(g2.min(), rel=1e-5)
+    assert float(med) == pytest.approx(np.median(g2), rel=1e-5)
+    assert float(hi) == pytest.approx(g2.max(), rel=1e-5)
+    assert nan == "0"
+
+
+def test_open_mesh_reports_nan_reasons(tmp_path, capsys):
+    v, f = icosphere(2)
+    g = f[v[f].mean(axis=1)[:, 2] < 0.7]
+    p = tmp_path / "cap.ply"
+    meshio.write(p, meshio.Mesh(v, [("triangle", g)]))
+    assert main([str(p), "--scheme", "G2", "H1"]) == 0
+    out = capsys.readouterr().out
+    _, st = vertex_curvature(v, g, "G2", return_status=True)
+    rows = _rows(out)
+    assert int(rows["G2"][3]) == int((st != 0).sum()) > 0
+    assert "boundary" in out and "unreferenced" in out
+
+
+def test_out_csv_and_ply_and_plot(sphere_file, tmp_path, capsys):
+    csv_path, ply_path, png = tmp_path / "o.csv", tmp_path / "o.ply", tmp_path / "o.png"
+    assert main([str(sphere_file), "--scheme", "G5", "G2", "--out", str(csv_path), "--plot", str(png)]) == 0
+    assert csv_path.read_text().splitlines()[0] == "vertex,x,y,z,G5,G2,status,reason"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main([str(sphere_file), "--scheme", "H1", "--out", str(ply_path)]) == 0
+    m = meshio.read(ply_path)
+    assert set(m.point_data) == {"H1", "status"}
+
+
+@pytest.mark.parametrize("content", [None, b"garbage\x00\x01\x02"])
+def test_missing_or_corrupt_file(tmp_path, capsys, content):
+    p = tmp_path / "m.off"
+    if content is not None:
+        p.write_bytes(content)
+    assert main([str(p)]) == 1
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "m.off" in err and "Traceback" not in err
+
+
+def test_bad_output_extension(sphere_file, tmp_path, capsys):
+    assert main([str(sphere_file), "--scheme", "G2", "--out", str(tmp_path / "o.txt")]) == 1
+    assert "unsupported output format" in capsys.readouterr().err
+
+
+def test_unknown_scheme_is_usage_error(sphere_file, capsys):
+    assert main([str(sphere_file), "--scheme", "G9"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+
+
+def test_orientation_error_and_fix(tmp_path, capsys):
+    v, f = icosphere(1)
+    g = f.copy()
+    g[5] = g[5, [0, 2, 1]]
+    p = tmp_path / "bad.obj"
+    meshio.write(p, meshio.Mesh(v, [("triangle", g)]))
+    assert main([str(p), "--scheme", "G2"]) == 1
+    err = capsys.readouterr().err
+    assert "inconsistently oriented" in err and len(err.strip().splitlines()) == 1
+    assert main([str(p), "--scheme", "G2", "--fix-orientation"]) == 0
+    assert "flipped 1 of 80 faces" in capsys.readouterr().err
+
+
+def test_module_entry_point_no_traceback(tmp_path):
+    r = subprocess.run(
+        [sys.executable, "-m", "curvature.cli", str(tmp_path / "missing.stl")], capture_output=True, text=True
+    )
+    assert r.returncode == 1
+    assert "Traceback" not in r.stderr and "missing.stl: no such file" in r.stderr
