@@ -1,0 +1,266 @@
+"""Regular vertices (Section 7, eq:lk) on patches with and without cubic terms, valences 3..10.
+
+Table 1's set-up (``curvature.sampling.regular_rings``): ``z = a20 x^2 + a11 x y
++ a02 y^2`` (``quadratic``) or that plus random ``a30 x^3 + a21 x^2 y + a12 x y^2
++ a03 y^3`` (``cubic``), neighbours at projected angles ``2 pi (k-1)/n`` with
+all ``|p_k| = eta``, ``l_1 -> 0``.  The curvatures at the origin do not depend
+on the cubic terms.
+
+Question: Lemma 5.1 says ``H1`` converges *linearly* at regular vertices;
+where does linear convergence appear?  Expectation (to be checked by the
+data): on a pure quadratic patch ``z -> -z`` maps the patch ``a`` to ``-a``
+with the same mesh up to reflection, so every error is even in ``eta`` and
+converging schemes have order 2; cubic terms break the symmetry and give
+order 1.
+
+Outputs: ``summary.csv`` (surface, valence, scheme, converges, order,
+constant, residual, err_finest), ``levels.csv`` (mean |error| per surface,
+valence, level, scheme), ``cubic_orders.png``, ``cubic_errors.png``,
+``findings.md``, ``provenance.json``.
+
+Run ``python -m experiments.cubic --config configs/cubic.yaml --out results/cubic``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+import curvature
+from curvature.sampling import patch_curvature, regular_rings
+
+from ._rings_common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, unsigned_principal
+from .config import Field, all_at_least, all_positive, list_of, non_negative, one_of, positive
+from .runner import derive_seeds, run_tasks, runner_schema
+
+ALL_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
+SURFACES = ("quadratic", "cubic")
+
+SCHEMA = {
+    **runner_schema(),
+    "n_surfaces": Field(int, default=2000, check=positive, doc="random patches per surface kind"),
+    "chunk": Field(int, default=500, check=positive, doc="patches per task"),
+    "valences": Field(list_of(int), default=list(range(3, 11)), check=all_at_least(3)),
+    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive, doc="l_1 values"),
+    "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
+    "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
+    "linear_band": Field(list_of(float), default=[0.75, 1.25], doc="an order in this band counts as linear"),
+    "schemes": Field(list_of(str), default=list(ALL_SCHEMES), check=one_of(*ALL_SCHEMES)),
+    "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
+    "quadratic_scale": Field(float, default=1.0, check=positive, doc="a20, a11, a02 ~ U(-s, s)"),
+    "cubic_scale": Field(float, default=1.0, check=non_negative, doc="a30, a21, a12, a03 ~ U(-s, s) (cubic kind)"),
+}
+
+
+def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int) -> dict:
+    """One task: ``n`` random patches; sums of |error| for every kind, valence, level and scheme.
+
+    The same quadratic coefficients serve both kinds (the cubic kind adds
+    random cubic terms), so the two differ only by the cubic terms.
+
+    Returns
+    -------
+    dict ``(kind, valence) -> {"sum": {scheme: (L,)}, "count": {scheme: (L,)}, "eta": (L,)}``
+    """
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(-qscale, qscale, size=(n, 3))
+    c3 = rng.uniform(-cscale, cscale, size=(n, 4))
+    exact = patch_curvature(a)
+    kmin, kmax = unsigned_principal(exact["H"], exact["k_min"], exact["k_max"])
+    truth = {"H1": np.abs(exact["H"]), "k_min": kmin, "k_max": kmax}
+    out = {}
+    for kind in kinds:
+        cubic = c3 if kind == "cubic" else None
+        for nv in valences:
+            sums = {s: np.zeros(len(levels)) for s in schemes}
+            cnts = {s: np.zeros(len(levels), dtype=np.int64) for s in schemes}
+            eta = np.zeros(len(levels))
+            for li, l1 in enumerate(levels):
+                rings = regular_rings(a, nv, l1, cubic=cubic)
+                eta[li] = np.linalg.norm(rings[:, 0], axis=-1).sum()
+                vals = curvature.ring_curvature(rings, schemes, n_threads=1)
+                for s in schemes:
+                    err = np.abs(vals[s] - truth.get(s, exact["K"]))
+                    ok = np.isfinite(err)
+                    sums[s][li] = err[ok].sum()
+                    cnts[s][li] = int(ok.sum())
+            out[(kind, nv)] = {"sum": sums, "count": cnts, "eta": eta}
+    return out
+
+
+def compute(cfg: dict) -> Outcome:
+    """Observed orders per valence and scheme at regular vertices, quadratic vs cubic patches."""
+    levels = sorted(set(cfg["levels"]), reverse=True)
+    if len(levels) < 2 or cfg["fit_levels"] < 2:
+        raise ValueError("levels/fit_levels: a power-law fit needs at least 2 levels")
+    band = cfg["linear_band"]
+    if len(band) != 2 or not band[0] < band[1]:
+        raise ValueError(f"linear_band: must be [low, high] with low < high, got {band!r}")
+    schemes = list(dict.fromkeys(cfg["schemes"]))
+    kinds = list(dict.fromkeys(cfg["surfaces"]))
+    valences = sorted(set(cfg["valences"]))
+    sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
+    tasks = [
+        dict(n=k, kinds=kinds, valences=valences, levels=levels, schemes=schemes, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"])
+        for k in sizes
+    ]
+    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="cubic")
+
+    rows, lv_rows = [], []
+    for kind in kinds:
+        for nv in valences:
+            key = (kind, nv)
+            eta = sum(p[key]["eta"] for p in parts) / cfg["n_surfaces"]
+            mean_err = {}
+            for s in schemes:
+                tot = sum(p[key]["sum"][s] for p in parts)
+                cnt = sum(p[key]["count"][s] for p in parts)
+                mean_err[s] = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
+            for r in fit_rows(eta, mean_err, cfg["fit_levels"], cfg["min_order"]):
+                rows.append({"surface": kind, "valence": nv, **r})
+            for li, l1 in enumerate(levels):
+                lv_rows.append({"surface": kind, "valence": nv, "l1": l1, "eta": eta[li], **{f"err_{s}": mean_err[s][li] for s in schemes}})
+    summary = pd.DataFrame(rows)
+    summary["linear"] = summary["converges"] & summary["order"].between(band[0], band[1])
+    cols = ["surface", "valence", "scheme", "converges", "order", "constant", "residual", "linear", "err_coarsest", "err_finest", "n_points"]
+    summary = summary[cols]
+    lv = pd.DataFrame(lv_rows)
+    return Outcome(
+        tables={"summary.csv": summary, "levels.csv": lv},
+        figures={
+            "cubic_orders.png": lambda p: _plot_orders(p, summary, kinds, valences, schemes),
+            "cubic_errors.png": lambda p: _plot_errors(p, lv, kinds, valences),
+        },
+        findings=_findings(cfg, summary, kinds, schemes, valences),
+        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
+        extra={"experiment": "cubic"},
+    )
+
+
+def _cells(df) -> str:
+    return ", ".join(f"{r.scheme}@{r.valence} ({fmt_order(r.order)})" for r in df.itertuples()) or "none"
+
+
+def _findings(cfg, summary, kinds, schemes, valences) -> str:
+    band = cfg["linear_band"]
+    lines = [
+        "# Regular vertices with and without cubic terms",
+        "",
+        f"{cfg['n_surfaces']} random patches per kind (a ~ U(+-{fmt(cfg['quadratic_scale'])})"
+        + (f", cubic terms ~ U(+-{fmt(cfg['cubic_scale'])})" if "cubic" in kinds else "")
+        + f"), valences {valences[0]}..{valences[-1]}, l1 = {fmt(max(cfg['levels']))} .. {fmt(min(cfg['levels']))}; "
+        f"orders fitted against eta on the {cfg['fit_levels']} finest levels; 'converges' means order >= {fmt(cfg['min_order'])}, "
+        f"'linear' means converging with order in [{fmt(band[0])}, {fmt(band[1])}].",
+        "",
+    ]
+    conv = summary[summary["converges"]]
+    parts = []
+    for kind in kinds:
+        c = conv[conv["surface"] == kind]
+        lin = c[c["linear"]]
+        rest = c[~c["linear"]]
+        parts.append(
+            f"on {kind} patches {len(c)} of {int((summary['surface'] == kind).sum())} (scheme@valence) cells converge; "
+            f"linear ones: {_cells(lin)}; the other {len(rest)} have orders "
+            f"{fmt_order(rest['order'].min()) if len(rest) else 'nan'}..{fmt_order(rest['order'].max()) if len(rest) else 'nan'}"
+        )
+    lines += ["**Finding.** " + "; ".join(parts) + ".", ""]
+    if "cubic" in kinds:
+        cc = conv[conv["surface"] == "cubic"]
+        lin_n = sorted(set(cc[cc["linear"]]["valence"]))
+        lines += [
+            "So the expectation 'cubic terms give order 1 for H1 and for the converging G-schemes' holds only at valence(s) "
+            f"{', '.join(map(str, lin_n)) or 'none'}; elsewhere the order stays 2. This matches a symmetry/scaling argument: the "
+            "O(eta) error term is odd under z -> -z, hence linear in the cubic coefficients c; by scaling it is c times a "
+            "polynomial of degree (d - 1) in the quadratic coefficients a, where d = 1 for H1 and d = 2 for G; the cubic form on "
+            "the circle has angular harmonics 1 and 3 and the quadratic form 0 and 2, so H1's O(eta) term has harmonics 1, 3 and "
+            "G's 1, 3, 5; a sum over n equally spaced directions keeps harmonic m only if n divides m. Hence linear terms survive "
+            "for H1 only at n = 3 and for G (G5, and k_min/k_max through it) only at n = 3 or 5.",
+            "",
+            "Converging schemes per valence (cubic patches): "
+            + "; ".join(f"n={nv}: {', '.join(cc[cc['valence'] == nv]['scheme']) or 'none'}" for nv in valences)
+            + ".",
+            "",
+        ]
+    if {"quadratic", "cubic"} <= set(kinds):
+        q = summary[summary["surface"] == "quadratic"].set_index(["valence", "scheme"])
+        cu = summary[summary["surface"] == "cubic"].set_index(["valence", "scheme"])
+        both = q["converges"] & cu["converges"]
+        drop = (q["order"] - cu["order"])[both]
+        if len(drop):
+            lines += [
+                f"Where a scheme converges on both kinds ({int(both.sum())} cells) the cubic terms lower the order by "
+                f"{fmt_order(drop.min())}..{fmt_order(drop.max())} (median {fmt_order(drop.median())}).",
+                "",
+            ]
+        nc = ~q["converges"] & ~cu["converges"]
+        if nc.any():
+            rel = ((cu["err_finest"] - q["err_finest"]).abs() / q["err_finest"])[nc]
+            worst = rel.idxmax()
+            lines += [
+                f"Non-converging cells ({int(nc.sum())}) have nearly the same limit error with or without cubic terms (the limit is "
+                f"set by the quadratic part): median relative difference {fmt(rel.median())}, largest {fmt(rel.max())} at "
+                f"{worst[1]}@{worst[0]}.",
+                "",
+            ]
+    lines += ["## Non-converging cells (mean |error| at the finest level)", ""]
+    for kind in kinds:
+        nc = summary[(summary["surface"] == kind) & ~summary["converges"]]
+        lines.append(
+            f"- {kind}: " + (", ".join(f"{r.scheme}@{r.valence} ({fmt(r.err_finest)})" for r in nc.itertuples()) or "none")
+        )
+    lines += ["", "## Orders (all cells)", ""]
+    for kind in kinds:
+        piv = summary[summary["surface"] == kind].pivot(index="valence", columns="scheme", values="order")[schemes].reset_index()
+        lines += [f"### {kind}", "", md_table(piv, digits=3), ""]
+    return "\n".join(lines)
+
+
+def _plot_orders(path, summary, kinds, valences, schemes):
+    plt = mpl()
+    fig, axes = plt.subplots(1, len(kinds), figsize=(5.5 * len(kinds), 4.5), squeeze=False)
+    for ax, kind in zip(axes[0], kinds):
+        d = summary[summary["surface"] == kind]
+        order = d.pivot(index="valence", columns="scheme", values="order").loc[valences, schemes].to_numpy()
+        conv = d.pivot(index="valence", columns="scheme", values="converges").loc[valences, schemes].to_numpy().astype(bool)
+        shown = np.where(conv, order, np.nan)
+        im = ax.imshow(shown, vmin=0.0, vmax=2.5, cmap="viridis", aspect="auto")
+        for i in range(len(valences)):
+            for j in range(len(schemes)):
+                txt = f"{order[i, j]:.2f}" if conv[i, j] else "x"
+                ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w" if conv[i, j] and order[i, j] < 1.5 else "k")
+        ax.set_xticks(range(len(schemes)), schemes, rotation=45, fontsize=8)
+        ax.set_yticks(range(len(valences)), valences)
+        ax.set_ylabel("valence")
+        ax.set_title(f"{kind} patches: observed order (x = no convergence)", fontsize=9)
+    fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8, label="order")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+
+def _plot_errors(path, lv, kinds, valences):
+    plt = mpl()
+    shown = [s for s in ("G5", "H1") if f"err_{s}" in lv.columns]
+    fig, axes = plt.subplots(1, len(shown), figsize=(5.5 * max(len(shown), 1), 4.2), squeeze=False)
+    styles = {"quadratic": "-", "cubic": "--"}
+    cmap = plt.get_cmap("tab10")
+    for ax, s in zip(axes[0], shown):
+        for k, nv in enumerate(valences):
+            for kind in kinds:
+                d = lv[(lv["surface"] == kind) & (lv["valence"] == nv)]
+                ax.loglog(d["eta"], d[f"err_{s}"], styles[kind], color=cmap(k % 10), label=f"n={nv}" if kind == kinds[0] else None)
+        ax.set_xlabel("eta")
+        ax.set_ylabel(f"mean |error| of {s}")
+        ax.set_title(f"{s}: solid quadratic, dashed cubic", fontsize=9)
+        ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    return cli("cubic", SCHEMA, compute, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
