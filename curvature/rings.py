@@ -67,7 +67,7 @@ TWO_PI = 2.0 * np.pi
 DEGENERATE_SIN = 1e-12
 
 #: Chunk length (rings) of the blocked evaluation; keeps temporaries in cache.
-_CHUNK = 16384
+_CHUNK = 8192
 
 
 class RingStatus(enum.IntFlag):
@@ -94,6 +94,19 @@ class RingStatus(enum.IntFlag):
         return "|".join(f.name.lower() for f in cls if f and code & f)
 
 
+def _corner_sum(a: np.ndarray) -> np.ndarray:
+    """Sum of a corner-major ``(n, ...)`` array over its corners, left to right.
+
+    A fixed order, so that a ring's value does not depend on the batch it comes
+    in: ``ndarray.sum(axis=0)`` switches to pairwise summation when the batch
+    holds a single ring (the reduced axis is then contiguous).
+    """
+    s = a[0].copy()
+    for row in a[1:]:
+        s += row
+    return s
+
+
 class RingGeometry:
     """Shared per-ring quantities of a batch, each computed once, on demand.
 
@@ -105,164 +118,277 @@ class RingGeometry:
     Attributes are ``(M, n)`` per-corner or ``(M,)`` per-ring arrays; corner
     ``i`` is the triangle ``p_i p p_{i+1}``.  Values for degenerate rings are
     meaningless (they are masked by :func:`ring_curvature`).
+
+    Notes
+    -----
+    Internally every per-corner quantity is stored *corner-major*, as an
+    ``(n, M)`` array (private names with a leading underscore; the public
+    ``(M, n)`` attributes are transposed views of them).  Coordinates are kept
+    as one ``(3, n + 1, M)`` array whose last corner row repeats the first, so
+    ``e_i`` and ``e_{i+1}`` are the contiguous views ``[:, :n]`` and
+    ``[:, 1:]`` (no ``np.roll``), and every elementwise operation and every sum
+    over the corners of a ring runs over whole contiguous rows of ``M``
+    values.
     """
 
     def __init__(self, rings: np.ndarray):
-        # Component arrays (M, n) of e_i and e_{i+1}.
-        self.x, self.y, self.z = (np.ascontiguousarray(rings[..., k]) for k in range(3))
-        self.xn, self.yn, self.zn = (np.roll(c, -1, axis=1) for c in (self.x, self.y, self.z))
+        m, n, _ = rings.shape
+        e = np.empty((3, n + 1, m))
+        e[:, :n] = rings.transpose(2, 1, 0)
+        e[:, n] = e[:, 0]  # wrap-around: p_{n+1} = p_1
+        self._n = n
+        self._e = e  # (3, n+1, M)
+        self._cur = e[:, :n]  # e_i,     (3, n, M)
+        self._nxt = e[:, 1:]  # e_{i+1}, (3, n, M)
 
-    # --- corner quantities -------------------------------------------------
-    @cached_property
-    def eta2(self):
-        """``eta_i^2 = |p_i - p|^2``, (M, n)."""
-        return self.x * self.x + self.y * self.y + self.z * self.z
+    # --- coordinates, (M, n) views ------------------------------------------
+    x = property(lambda self: self._cur[0].T, doc="x of ``e_i = p_i - p``, (M, n).")
+    y = property(lambda self: self._cur[1].T, doc="y of ``e_i``, (M, n).")
+    z = property(lambda self: self._cur[2].T, doc="z of ``e_i``, (M, n).")
+    xn = property(lambda self: self._nxt[0].T, doc="x of ``e_{i+1}``, (M, n).")
+    yn = property(lambda self: self._nxt[1].T, doc="y of ``e_{i+1}``, (M, n).")
+    zn = property(lambda self: self._nxt[2].T, doc="z of ``e_{i+1}``, (M, n).")
 
+    # --- corner quantities, corner-major (n, M) -----------------------------
     @cached_property
-    def eta2_next(self):
-        """``eta_{i+1}^2``, (M, n)."""
-        return np.roll(self.eta2, -1, axis=1)
-
-    @cached_property
-    def eta(self):
-        """``eta_i``, (M, n)."""
-        return np.sqrt(self.eta2)
-
-    @cached_property
-    def eta_eta(self):
-        """``eta_i eta_{i+1}``, (M, n)."""
-        return self.eta * np.roll(self.eta, -1, axis=1)
+    def _eta2_wrap(self):
+        """``eta_i^2`` for ``i = 1 .. n+1``, (n+1, M)."""
+        return np.einsum("kim,kim->im", self._e, self._e)
 
     @cached_property
-    def cross_norm(self):
-        """``|e_i x e_{i+1}| = 2 area(p_i p p_{i+1})``, (M, n)."""
-        cx = self.y * self.zn - self.z * self.yn
-        cy = self.z * self.xn - self.x * self.zn
-        cz = self.x * self.yn - self.y * self.xn
-        return np.sqrt(cx * cx + cy * cy + cz * cz)
+    def _eta_wrap(self):
+        """``eta_i`` for ``i = 1 .. n+1``, (n+1, M)."""
+        return np.sqrt(self._eta2_wrap)
+
+    @property
+    def _eta2(self):
+        """``eta_i^2``, (n, M)."""
+        return self._eta2_wrap[:-1]
+
+    @property
+    def _eta2_next(self):
+        """``eta_{i+1}^2``, (n, M)."""
+        return self._eta2_wrap[1:]
 
     @cached_property
-    def dot(self):
-        """``e_i . e_{i+1}``, (M, n)."""
-        return self.x * self.xn + self.y * self.yn + self.z * self.zn
+    def _eta_eta(self):
+        """``eta_i eta_{i+1}``, (n, M)."""
+        return self._eta_wrap[:-1] * self._eta_wrap[1:]
 
     @cached_property
-    def d2(self):
-        """``d_i^2 = |p_{i+1} - p_i|^2``, (M, n)."""
-        dx, dy, dz = self.xn - self.x, self.yn - self.y, self.zn - self.z
-        return dx * dx + dy * dy + dz * dz
+    def _cross_norm(self):
+        """``|e_i x e_{i+1}| = 2 area(p_i p p_{i+1})``, (n, M)."""
+        (x, y, z), (xn, yn, zn) = self._cur, self._nxt
+        c = np.empty_like(self._cur)
+        np.multiply(y, zn, out=c[0])
+        c[0] -= z * yn
+        np.multiply(z, xn, out=c[1])
+        c[1] -= x * zn
+        np.multiply(x, yn, out=c[2])
+        c[2] -= y * xn
+        return np.sqrt(np.einsum("kim,kim->im", c, c))
 
     @cached_property
-    def gamma(self):
-        """Corner angle ``gamma_i = atan2(|e_i x e_{i+1}|, e_i . e_{i+1})``, (M, n)."""
-        return np.arctan2(self.cross_norm, self.dot)
+    def _dot(self):
+        """``e_i . e_{i+1}``, (n, M)."""
+        return np.einsum("kim,kim->im", self._cur, self._nxt)
 
     @cached_property
-    def sin_gamma(self):
-        """``sin(gamma_i)``, (M, n)."""
-        return self.cross_norm / self.eta_eta
+    def _d2(self):
+        """``d_i^2 = |p_{i+1} - p_i|^2``, (n, M)."""
+        d = self._nxt - self._cur
+        return np.einsum("kim,kim->im", d, d)
 
     @cached_property
-    def cos_gamma(self):
-        """``cos(gamma_i)``, (M, n)."""
-        return self.dot / self.eta_eta
+    def _gamma(self):
+        """``gamma_i = atan2(|e_i x e_{i+1}|, e_i . e_{i+1})``, (n, M)."""
+        return np.arctan2(self._cross_norm, self._dot)
 
     @cached_property
-    def cot_p(self):
-        """Cotangent of the angle at ``p`` (``gamma_i``), (M, n)."""
-        return self.dot / self.cross_norm
+    def _sin_gamma(self):
+        """``sin(gamma_i)``, (n, M)."""
+        return self._cross_norm / self._eta_eta
 
     @cached_property
-    def cot_a(self):
-        """Cotangent of the angle at ``p_i`` of triangle ``i`` (opposite edge ``p p_{i+1}``)."""
-        return (self.eta2 - self.dot) / self.cross_norm
+    def _cos_gamma(self):
+        """``cos(gamma_i)``, (n, M)."""
+        return self._dot / self._eta_eta
 
     @cached_property
-    def cot_b(self):
-        """Cotangent of the angle at ``p_{i+1}`` of triangle ``i`` (opposite edge ``p p_i``)."""
-        return (self.eta2_next - self.dot) / self.cross_norm
+    def _inv_cross(self):
+        """``1 / |e_i x e_{i+1}|``, the denominator shared by the three cotangents, (n, M)."""
+        return 1.0 / self._cross_norm
 
     @cached_property
-    def voronoi_part(self):
-        """Circumcentric Voronoi part of triangle ``i`` at ``p`` (signed), (M, n)."""
-        return 0.125 * (self.eta2 * self.cot_b + self.eta2_next * self.cot_a)
-
-    # --- ring quantities ---------------------------------------------------
-    @cached_property
-    def defect(self):
-        """Angular defect ``2 pi - sum_i gamma_i`` (integrated Gaussian curvature), (M,)."""
-        return TWO_PI - self.gamma.sum(axis=1)
+    def _cot_p(self):
+        """Cotangent of the angle at ``p`` (``gamma_i``), (n, M)."""
+        return self._dot * self._inv_cross
 
     @cached_property
-    def area(self):
-        """``A(p)``: total area of the ``n`` triangles, (M,)."""
-        return 0.5 * self.cross_norm.sum(axis=1)
+    def _cot_a(self):
+        """Cotangent of the angle at ``p_i`` of triangle ``i`` (opposite edge ``p p_{i+1}``), (n, M)."""
+        t = self._eta2 - self._dot
+        t *= self._inv_cross
+        return t
 
     @cached_property
-    def module(self):
-        """The module ``S_p`` of eq:k2, by the paper's sine/cosine formula, (M,)."""
-        t = self.eta_eta - 0.5 * self.cos_gamma * (self.eta2 + self.eta2_next)
-        return (t / (4.0 * self.sin_gamma)).sum(axis=1)
+    def _cot_b(self):
+        """Cotangent of the angle at ``p_{i+1}`` of triangle ``i`` (opposite edge ``p p_i``), (n, M)."""
+        t = self._eta2_next - self._dot
+        t *= self._inv_cross
+        return t
 
     @cached_property
-    def area_k3(self):
-        """Denominator of eq:k3, ``sum area / 2 - sum cot(gamma_i) d_i^2 / 8``, (M,)."""
-        return 0.5 * self.area - 0.125 * (self.cot_p * self.d2).sum(axis=1)
+    def _voronoi_part(self):
+        """Circumcentric Voronoi part of triangle ``i`` at ``p`` (signed), (n, M)."""
+        t = self._eta2 * self._cot_b
+        t += self._eta2_next * self._cot_a
+        t *= 0.125
+        return t
 
     @cached_property
-    def area_voronoi(self):
-        """Circumcentric Voronoi area ``sum_i (cot a_i + cot d_i) eta_i^2 / 8``, (M,)."""
-        return self.voronoi_part.sum(axis=1)
+    def _cos2phi_wrap(self):
+        """``cos(2 phi_i)`` for ``i = 1 .. n+1``, ``phi_i = gamma_1 + ... + gamma_i``, (n+1, M).
 
-    @cached_property
-    def area_mixed(self):
-        """Mixed Voronoi area of Meyer et al. 2003 (obtuse triangles: area/2 or area/4), (M,)."""
-        tri = 0.5 * self.cross_norm
-        part = np.where(
-            self.dot < 0.0,
-            0.5 * tri,
-            np.where((self.cot_a < 0.0) | (self.cot_b < 0.0), 0.25 * tri, self.voronoi_part),
-        )
-        return part.sum(axis=1)
+        ``phi_{n+1} = phi_n + gamma_1`` (the paper's sum with ``gamma_{n+1} =
+        gamma_1``).  Computed without trigonometric calls, as the real part of
+        ``exp(2 i phi_i) = prod_{j <= i} exp(2 i gamma_j)``: one rotation by
+        ``2 gamma_j`` per step, ``cos 2 gamma = (cos - sin)(cos + sin)`` and
+        ``sin 2 gamma = 2 sin cos``.  A loop over the ``n`` corner positions,
+        each step vectorised over all ``M`` rings.
+        """
+        c, s = self._cos_gamma, self._sin_gamma
+        c2 = (c - s) * (c + s)  # cos(2 gamma_j)
+        s2 = 2.0 * s * c  # sin(2 gamma_j)
+        n = self._n
+        re = np.empty((n + 1, c.shape[1]))
+        im = np.empty_like(re)
+        re[0], im[0] = c2[0], s2[0]
+        for i in range(1, n + 1):
+            j = i % n  # gamma_{n+1} = gamma_1
+            np.multiply(re[i - 1], c2[j], out=re[i])
+            re[i] -= im[i - 1] * s2[j]
+            np.multiply(re[i - 1], s2[j], out=im[i])
+            im[i] += im[i - 1] * c2[j]
+        return re
+
+    # --- public (M, n) corner quantities: transposed views ------------------
+    eta2 = property(lambda self: self._eta2.T, doc="``eta_i^2 = |p_i - p|^2``, (M, n).")
+    eta2_next = property(lambda self: self._eta2_next.T, doc="``eta_{i+1}^2``, (M, n).")
+    eta = property(lambda self: self._eta_wrap[:-1].T, doc="``eta_i``, (M, n).")
+    eta_eta = property(lambda self: self._eta_eta.T, doc="``eta_i eta_{i+1}``, (M, n).")
+    cross_norm = property(lambda self: self._cross_norm.T, doc="``|e_i x e_{i+1}| = 2 area(p_i p p_{i+1})``, (M, n).")
+    dot = property(lambda self: self._dot.T, doc="``e_i . e_{i+1}``, (M, n).")
+    d2 = property(lambda self: self._d2.T, doc="``d_i^2 = |p_{i+1} - p_i|^2``, (M, n).")
+    gamma = property(lambda self: self._gamma.T, doc="Corner angle ``gamma_i = atan2(|e_i x e_{i+1}|, e_i . e_{i+1})``, (M, n).")
+    sin_gamma = property(lambda self: self._sin_gamma.T, doc="``sin(gamma_i)``, (M, n).")
+    cos_gamma = property(lambda self: self._cos_gamma.T, doc="``cos(gamma_i)``, (M, n).")
+    cot_p = property(lambda self: self._cot_p.T, doc="Cotangent of the angle at ``p`` (``gamma_i``), (M, n).")
+    cot_a = property(lambda self: self._cot_a.T, doc="Cotangent of the angle at ``p_i`` of triangle ``i`` (opposite edge ``p p_{i+1}``), (M, n).")
+    cot_b = property(lambda self: self._cot_b.T, doc="Cotangent of the angle at ``p_{i+1}`` of triangle ``i`` (opposite edge ``p p_i``), (M, n).")
+    voronoi_part = property(lambda self: self._voronoi_part.T, doc="Circumcentric Voronoi part of triangle ``i`` at ``p`` (signed), (M, n).")
 
     @cached_property
     def edge_weight(self):
         """Cotangent weight ``cot alpha_i + cot delta_i`` of edge ``p p_i``, (M, n)."""
-        return self.cot_b + np.roll(self.cot_a, 1, axis=1)
+        return (self._cot_b + np.roll(self._cot_a, 1, axis=0)).T
+
+    # --- ring quantities, (M,) ----------------------------------------------
+    @cached_property
+    def defect(self):
+        """Angular defect ``2 pi - sum_i gamma_i`` (integrated Gaussian curvature), (M,)."""
+        return TWO_PI - _corner_sum(self._gamma)
+
+    @cached_property
+    def area(self):
+        """``A(p)``: total area of the ``n`` triangles, (M,)."""
+        return 0.5 * _corner_sum(self._cross_norm)
+
+    @cached_property
+    def module(self):
+        """The module ``S_p`` of eq:k2, by the paper's sine/cosine formula, (M,).
+
+        ``S_p = sum_i [eta_i eta_{i+1} - cos(gamma_i) (eta_i^2 + eta_{i+1}^2) / 2] / (4 sin gamma_i)``.
+        """
+        t = self._eta2 + self._eta2_next
+        t *= self._cos_gamma
+        t *= -0.5
+        t += self._eta_eta
+        t /= self._sin_gamma
+        return 0.25 * _corner_sum(t)
+
+    @cached_property
+    def area_k3(self):
+        """Denominator of eq:k3, ``sum area / 2 - sum cot(gamma_i) d_i^2 / 8``, (M,)."""
+        return 0.5 * self.area - 0.125 * _corner_sum(self._cot_p * self._d2)
+
+    @cached_property
+    def area_voronoi(self):
+        """Circumcentric Voronoi area ``sum_i (cot a_i + cot d_i) eta_i^2 / 8``, (M,)."""
+        return _corner_sum(self._voronoi_part)
+
+    @cached_property
+    def area_mixed(self):
+        """Mixed Voronoi area of Meyer et al. 2003 (obtuse triangles: area/2 or area/4), (M,)."""
+        tri = 0.5 * self._cross_norm
+        part = self._voronoi_part.copy()
+        # obtuse at p_i or p_{i+1} (cot < 0 there): a quarter of the triangle ...
+        np.multiply(0.25, tri, out=part, where=(self._cot_a < 0.0) | (self._cot_b < 0.0))
+        # ... obtuse at p: half of it.
+        np.multiply(0.5, tri, out=part, where=self._dot < 0.0)
+        return _corner_sum(part)
 
     @cached_property
     def mean_curvature(self):
-        """``H1`` of eq:dism (unsigned), (M,)."""
-        w = self.edge_weight
-        vx, vy, vz = ((w * c).sum(axis=1) for c in (self.x, self.y, self.z))
-        den = (w * self.eta2).sum(axis=1)
-        return 2.0 * np.sqrt(vx * vx + vy * vy + vz * vz) / np.abs(den)
+        """``H1`` of eq:dism (unsigned), (M,).
+
+        ``sum_i (cot alpha_i + cot delta_i) e_i`` is regrouped by triangle,
+        ``sum_i (cot_b_i e_i + cot_a_i e_{i+1})``, whose ``eta^2``-weighted
+        counterpart (the denominator) is ``8 * area_voronoi``.
+        """
+        t = self._cur * self._cot_b
+        t += self._nxt * self._cot_a
+        v = _corner_sum(t.transpose(1, 0, 2))  # (3, M)
+        den = 8.0 * self.area_voronoi
+        return 2.0 * np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / np.abs(den)
 
     @cached_property
     def area_g5(self):
         """The quantity ``A`` of Section 5 (defining G5), with ``phi_i = gamma_1 + ... + gamma_i``, (M,).
 
-        ``phi_{n+1} = phi_n + gamma_1`` (the paper's sum with ``gamma_{n+1} = gamma_1``).
+        ``A = sum_i [eta_i eta_{i+1} (1 - cos 2phi_i cos 2phi_{i+1}) / 2
+        - cos(gamma_i) (eta_i^2 sin^2 phi_i + eta_{i+1}^2 sin^2 phi_{i+1}) / 4] / (4 sin gamma_i)``,
+        with ``phi_{n+1} = phi_n + gamma_1`` and ``sin^2 phi = (1 - cos 2 phi) / 2``.
         """
-        g = self.gamma
-        phi = np.cumsum(g, axis=1)
-        phi_next = np.concatenate([phi[:, 1:], phi[:, -1:] + g[:, :1]], axis=1)
-        s2 = np.sin(phi) ** 2
-        s2n = np.sin(phi_next) ** 2
-        t = 0.5 * self.eta_eta * (1.0 - np.cos(2.0 * phi) * np.cos(2.0 * phi_next)) - 0.25 * self.cos_gamma * (
-            self.eta2 * s2 + self.eta2_next * s2n
-        )
-        return (t / (4.0 * self.sin_gamma)).sum(axis=1)
+        c2 = self._cos2phi_wrap  # (n+1, M)
+        w = 1.0 - c2
+        w *= 0.5  # sin^2(phi_i)
+        w *= self._eta2_wrap  # eta_i^2 sin^2(phi_i), i = 1 .. n+1
+        b = w[:-1] + w[1:]
+        b *= self._cos_gamma
+        b *= -0.25
+        t = c2[:-1] * c2[1:]
+        np.subtract(1.0, t, out=t)
+        t *= self._eta_eta
+        t *= 0.5
+        t += b
+        t /= self._sin_gamma
+        return 0.25 * _corner_sum(t)
 
     @cached_property
     def status(self):
-        """:class:`RingStatus` codes, (M,) uint8."""
-        coords = np.stack([self.x, self.y, self.z])
-        code = np.where(~np.isfinite(coords).all(axis=(0, 2)), RingStatus.NONFINITE, 0)
-        zero = ((self.eta2 == 0.0) | (self.d2 == 0.0)).any(axis=1)
-        code |= np.where(zero, RingStatus.ZERO_EDGE, 0)
-        flat = ~(self.cross_norm > DEGENERATE_SIN * self.eta_eta).all(axis=1)
-        code |= np.where(flat & ~zero, RingStatus.DEGENERATE_TRIANGLE, 0)
+        """:class:`RingStatus` codes, (M,) uint8.
+
+        ``NONFINITE`` alone for a ring with a NaN or infinite coordinate
+        (its other tests are meaningless); otherwise ``ZERO_EDGE`` and/or
+        ``DEGENERATE_TRIANGLE`` (the latter only when no edge is zero).
+        """
+        nonfinite = ~np.isfinite(self._e).all(axis=(0, 1))
+        zero = ((self._eta2 == 0.0) | (self._d2 == 0.0)).any(axis=0) & ~nonfinite
+        flat = ~(self._cross_norm > DEGENERATE_SIN * self._eta_eta).all(axis=0) & ~zero & ~nonfinite
+        code = nonfinite * np.uint8(RingStatus.NONFINITE)
+        code |= zero * np.uint8(RingStatus.ZERO_EDGE)
+        code |= flat * np.uint8(RingStatus.DEGENERATE_TRIANGLE)
         return code.astype(np.uint8)
 
 
@@ -299,9 +425,12 @@ def _h1(g: RingGeometry):  # eq:dism
 
 
 def _discriminant(g: RingGeometry, cache: dict):
+    """``sqrt(max(H1^2 - G5, 0))``, shared by ``k_min`` and ``k_max``."""
     if "_disc" not in cache:
+        if "G5" not in cache:
+            cache["G5"] = _g5(g)
         h = g.mean_curvature
-        cache["_disc"] = np.sqrt(np.maximum(h * h - cache.setdefault("G5", _g5(g)), 0.0))
+        cache["_disc"] = np.sqrt(np.maximum(h * h - cache["G5"], 0.0))
     return cache["_disc"]
 
 
@@ -324,6 +453,7 @@ SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max", "de
 
 
 def _evaluate(rings: np.ndarray, names: list[str]) -> tuple[dict, np.ndarray]:
+    """All `names` on one block of rings; degenerate rings set to NaN."""
     g = RingGeometry(rings)
     out: dict[str, np.ndarray] = {}
     with np.errstate(all="ignore"):
@@ -339,25 +469,36 @@ def _evaluate(rings: np.ndarray, names: list[str]) -> tuple[dict, np.ndarray]:
         status = g.status
     bad = status != 0
     if bad.any():
-        for s in out:
+        for s in names:
             out[s] = np.where(bad, np.nan, out[s])
     return {s: out[s] for s in names}, status
 
 
 def _blocked(rings: np.ndarray, names: list[str], n_threads: int | None):
+    """Evaluate block by block (threads over blocks), writing into preallocated outputs."""
     m = rings.shape[0]
+    if m <= _CHUNK:
+        return _evaluate(rings, names)
+    values = {s: np.empty(m) for s in names}
+    status = np.empty(m, dtype=np.uint8)
+
+    def run(start: int) -> None:
+        stop = min(start + _CHUNK, m)
+        part, code = _evaluate(rings[start:stop], names)
+        for s in names:
+            values[s][start:stop] = part[s]
+        status[start:stop] = code
+
     starts = range(0, m, _CHUNK)
     if n_threads is None:
         n_threads = min(2, os.cpu_count() or 1)
-    if len(starts) == 1 or n_threads <= 1:
-        parts = [_evaluate(rings[s : s + _CHUNK], names) for s in starts]
+    if n_threads <= 1:
+        for start in starts:
+            run(start)
     else:
         with ThreadPoolExecutor(max_workers=n_threads) as pool:
-            parts = list(pool.map(lambda s: _evaluate(rings[s : s + _CHUNK], names), starts))
-    if len(parts) == 1:
-        return parts[0]
-    values = {s: np.concatenate([p[0][s] for p in parts]) for s in names}
-    return values, np.concatenate([p[1] for p in parts])
+            list(pool.map(run, starts))
+    return values, status
 
 
 def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status: bool = False):
