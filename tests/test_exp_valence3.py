@@ -1,0 +1,65 @@
+"""Regular valence-3 vertices: G5's denominator vanishes, the defect sees only H, K is ambiguous."""
+
+import numpy as np
+import pytest
+
+from curvature.rings import RingGeometry
+from curvature.sampling import quadratic_form_on_circle, regular_rings
+from experiments import valence3 as v3
+from experiments.config import validate
+
+
+@pytest.fixture(scope="module")
+def out():
+    cfg = validate(
+        {
+            "n_surfaces": 150,
+            "chunk": 75,
+            "backend": "sequential",
+            "levels": [2.0**-k for k in range(3, 8)],
+            "fit_levels": 4,
+            "ambiguity": {"n_patches": 40, "n_starts": 32},
+        },
+        v3.SCHEMA,
+    )
+    return v3.compute(cfg)
+
+
+def test_g5_denominator_vanishes_relative_to_sp():
+    # A' - 2B' = 0 at n = 3: (2A - S_p) / S_p = O(eta^2) on every ring.
+    rng = np.random.default_rng(3)
+    a = rng.uniform(-1, 1, (50, 3))
+    ratio = []
+    for l1 in (0.1, 0.05, 0.025):
+        g = RingGeometry(regular_rings(a, 3, l1))
+        ratio.append(np.abs(2 * g.area_g5 - g.module) / g.module)
+    ratio = np.array(ratio)
+    assert (ratio[1] < 0.3 * ratio[0]).all() and (ratio[2] < 0.3 * ratio[1]).all()
+    assert ratio[-1].max() < 1e-2
+
+
+def test_summary_truths(out):
+    s = out.tables["summary.csv"].set_index(["surface", "scheme"])
+    assert s.loc[("quadratic", "G5_den_over_Sp"), "order"] >= 1.8
+    for g in ("G1", "G2", "G4", "G5"):
+        assert not s.loc[("quadratic", g), "converges"]
+    # the defect carries H^2 only: G2 -> H^2 at valence 3
+    assert s.loc[("quadratic", "G2_vs_H2"), "order"] >= 1.8
+    assert s.loc[("quadratic", "m_k_error"), "order"] >= 1.8
+
+
+def test_leading_order_invariants_and_ambiguity(out):
+    a = np.array([[0.3, -0.7, 0.5]])
+    e = quadratic_form_on_circle(a, v3.THETA3)
+    assert v3.k_of_e(e)[0] == pytest.approx(4 * 0.3 * 0.5 - 0.49)
+    m = v3.m_of_e(e)
+    err = [np.abs(v3.measured_m(regular_rings(a, 3, h)) - m).max() for h in (0.02, 0.01)]
+    assert err[1] < 0.3 * err[0]
+    amb = out.tables["ambiguity.csv"]
+    assert amb["true_K_found"].all()
+    assert (amb["n_distinct_K"] >= 2).mean() > 0.5
+    # an alternative patch reproduces the same m exactly
+    ok = amb["K_alt"].notna()
+    assert ok.any() and (np.abs(amb.loc[ok, "K_alt"] - amb.loc[ok, "K_true"]) > 1e-6).all()
+    tw = out.tables["twins.csv"]
+    assert tw["gamma_diff"].iloc[-1] < 1e-3 * tw["gamma_diff"].iloc[0]
