@@ -52,3 +52,86 @@ def fit_power_law(eta, err, n_finest: int | None = None) -> PowerFit:
     p, c = np.polyfit(x, y, 1)
     res = float(np.sqrt(np.mean((y - (p * x + c)) ** 2)))
     return PowerFit(float(p), float(10.0**c), res, int(eta.size))
+
+
+# --- convergence verdicts, calibration, paper-style formatting -------------------
+
+__all__ += ["Convergence", "classify_convergence", "log_scale_factor", "format_paper_cell"]
+
+
+@dataclass(frozen=True)
+class Convergence:
+    """Verdict on one error sequence ``err(eta)``.
+
+    ``converges``: the fitted order over the finest levels is at least
+    ``min_order``.  ``order``, ``constant``, ``residual``, ``n_points``: the
+    :class:`PowerFit` over those levels (reported in every case).  ``limit``:
+    the error at the finest level (the estimate of ``eps_inf`` when it does not
+    converge; 0 is not claimed when it does).  ``limit_change``: relative change
+    of the error between the two finest levels (small for a settled limit).
+    """
+
+    converges: bool
+    order: float
+    constant: float
+    residual: float
+    n_points: int
+    limit: float
+    limit_change: float
+
+
+def classify_convergence(eta, err, n_finest: int = 4, min_order: float = 0.5) -> Convergence:
+    """Fit ``err ~ C eta^p`` over the `n_finest` smallest ``eta`` and decide convergence.
+
+    Parameters
+    ----------
+    eta, err : (L,) float array_like
+        Mesh size and error per level (any order).
+    n_finest : int
+        Levels used by the fit (at least 2).
+    min_order : float
+        ``p >= min_order`` counts as convergent; a bounded, non-vanishing
+        error has ``p ~ 0``.
+    """
+    if n_finest < 2:
+        raise ValueError(f"n_finest: need at least 2 levels for a fit, got {n_finest}")
+    eta = np.asarray(eta, dtype=float)
+    err = np.asarray(err, dtype=float)
+    fit = fit_power_law(eta, err, n_finest=n_finest)
+    idx = np.argsort(eta)
+    e_sorted = err[idx]
+    limit = float(e_sorted[0]) if e_sorted.size else np.nan
+    change = float(abs(e_sorted[0] - e_sorted[1]) / abs(e_sorted[1])) if e_sorted.size > 1 and e_sorted[1] != 0 else np.nan
+    conv = bool(np.isfinite(fit.order) and fit.order >= min_order)
+    return Convergence(conv, fit.order, fit.constant, fit.residual, fit.n_points, limit, change)
+
+
+def log_scale_factor(ours, reference) -> tuple[float, float]:
+    """The factor ``s`` minimising ``sum (log(s * ours) - log(reference))^2``.
+
+    Returns ``(s, rms)``: the geometric mean of ``reference / ours`` and the RMS of
+    the remaining log10 ratios.  Non-positive or non-finite pairs are ignored.
+    """
+    ours = np.asarray(ours, dtype=float)
+    ref = np.asarray(reference, dtype=float)
+    ok = np.isfinite(ours) & np.isfinite(ref) & (ours > 0) & (ref > 0)
+    if not ok.any():
+        return float("nan"), float("nan")
+    r = np.log10(ref[ok] / ours[ok])
+    c = float(np.mean(r))
+    return float(10.0**c), float(np.sqrt(np.mean((r - c) ** 2)))
+
+
+def format_paper_cell(value: float, order: float | None = None) -> str:
+    """Format like the paper's Table 1: ``"4.6016e+01"`` or ``"1.2226e+01 eta^2"``.
+
+    With `order` (a converging cell) the value is the constant ``C`` of
+    ``C eta^p``; ``p`` is printed as an integer when within 0.1 of one.
+    """
+    if value is None or not np.isfinite(value):
+        return "nan"
+    if order is None:
+        return f"{value:.4e}"
+    p = round(order)
+    ps = f"{p:d}" if abs(order - p) <= 0.1 else f"{order:.2f}"
+    return f"{value:.4e} eta^{ps}"

@@ -1,0 +1,32 @@
+# make table1: the paper's Table 1 (Section 7) at regular vertices.
+# Every key is checked (experiments/table1.py SCHEMA); an unknown key is an error.
+
+# Valences n of the regular vertex (the paper has 4..8).
+valences: [3, 4, 5, 6, 7, 8, 9, 10]
+# Schemes (curvature.SCHEMES); errors |G - K| for G*, |H1 - |H|| for H1.
+schemes: [G1, G2, G3, G4, G4_mixed, G5, H1]
+# Number of random coefficient vectors a = (a20, a11, a02) (the paper: 10^4).
+M: 10000
+# Coefficient vectors per task (each task draws its own a's from its own derived seed,
+# so the numbers do not depend on n_jobs or the backend).
+chunk_size: 2500
+# The paper does not say how a is drawn.  Default: independent uniform on
+# [-10, 10]; with it the published valence-4 cells G2/G4/G5 (whose limit is
+# exactly E[a11^2]) are reproduced (E[a11^2] = 100/3 = 33.33, paper 33.57).
+coefficients: {family: uniform, scale: 10.0}   # family: uniform | uniform_positive (on [0, scale]) | normal (sd = scale)
+# The paper's pure quadratic patch, or `cubic` adding a30 x^3 + ... + a03 y^3
+# drawn from the same family with scale cubic_scale.
+surface: {kind: quadratic, cubic_scale: 10.0}
+# l1 = coarsest * ratio^k, k = 0 .. n_levels-1  (1/8 down to 2^-12 by halving).
+levels: {coarsest: 0.125, n_levels: 10, ratio: 0.5}
+# Power-law fit over the n_finest smallest eta; order >= min_order counts as convergent.
+fit: {n_finest: 4, min_order: 0.5}
+# A second, smaller run on the other surface (cubic if the main one is quadratic)
+# to test the parity argument: even orders only on pure quadratic patches.
+symmetry_check: {enabled: true, M: 2000, cubic_scale: 10.0}
+# The published numbers.
+published: configs/published/table1.yaml
+seed: 20260101
+n_jobs: 2
+backend: threading   # numpy releases the GIL; numbers are identical for every backend
+scheduler: null

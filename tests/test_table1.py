@@ -1,0 +1,279 @@
+"""make table1: config strictness, reproducibility across backends, atomic output, theory, convergence."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import curvature
+from curvature.sampling import patch_curvature, regular_rings
+from experiments import table1 as T
+from experiments.config import ConfigError
+from experiments.table1_theory import beta, borrelli_coefficients, leading_defect, theory_limits
+
+PUBLISHED = "configs/published/table1.yaml"
+
+TINY = """
+valences: [5, 6]
+schemes: [G1, G2, G5, H1]
+M: 30
+chunk_size: 8
+levels: {coarsest: 0.015625, n_levels: 4, ratio: 0.5}
+fit: {n_finest: 3, min_order: 0.5}
+symmetry_check: {enabled: false}
+published: %s
+seed: 7
+n_jobs: 1
+backend: sequential
+"""
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    from pathlib import Path
+
+    pub = Path(__file__).resolve().parents[1] / PUBLISHED
+    p = tmp_path / "tiny.yaml"
+    p.write_text(TINY % pub)
+    return p
+
+
+def _write(tmp_path, text, name="c.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+# --- config strictness ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("valences: [4, 5]\nbogus: 1\n", "unknown key bogus"),
+        ("levels: {coarsest: 0.1, n_level: 3}\n", "unknown key levels.n_level"),
+        ("M: ten\n", "M: expected int"),
+        ("valences: 5\n", "valences: expected list of int"),
+        ("valences: [2, 5]\n", "valences: every entry must be >= 3"),
+        ("valences: [5, 5]\n", "valences: 5 is listed twice"),
+        ("M: 0\n", "M: must be > 0"),
+        ("levels: {coarsest: 0.0}\n", "levels.coarsest: must be > 0"),
+        ("levels: {coarsest: -0.125}\n", "levels.coarsest: must be > 0"),
+        ("levels: {ratio: 1.5}\n", "levels.ratio: must be strictly between 0 and 1"),
+        ("schemes: [G2, G7]\n", "schemes: 'G7' is not one of"),
+        ("coefficients: {family: cauchy}\n", "coefficients.family: 'cauchy' is not one of"),
+        ("surface: {kind: quartic}\n", "surface.kind: 'quartic' is not one of"),
+        ("backend: mpi\n", "backend: 'mpi' is not one of"),
+        ("fit: {n_finest: 20}\n", "fit.n_finest: 20 exceeds levels.n_levels"),
+        ("valences: [4, 5\n", "malformed YAML"),
+    ],
+)
+def test_config_errors_name_key_and_file(tmp_path, text, key):
+    p = _write(tmp_path, text)
+    with pytest.raises(ConfigError) as exc:
+        T.load_table1_config(p)
+    msg = str(exc.value)
+    assert key in msg
+    assert str(p) in msg
+    assert "\n" not in msg
+
+
+def test_default_config_loads_and_matches_defaults():
+    cfg = T.load_table1_config("configs/table1.yaml")
+    assert cfg["valences"] == list(range(3, 11))
+    assert cfg["M"] == 10_000
+    assert list(T.l1_levels(cfg)) == [2.0**-k for k in range(3, 13)]
+    assert set(cfg["schemes"]) == set(T.SCHEMES)
+
+
+def test_cli_bad_config_one_line_no_traceback(tmp_path, capsys):
+    p = _write(tmp_path, "M: -3\n")
+    rc = T.main(["--config", str(p), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc != 0
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "M: must be > 0" in err and str(p) in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_missing_config(tmp_path, capsys):
+    rc = T.main(["--config", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc != 0 and "config file not found" in err and err.count("\n") == 1
+
+
+# --- published table ----------------------------------------------------------------
+
+
+def test_published_table_transcription():
+    pub = T.load_published(PUBLISHED)
+    assert len(pub) == 20  # 5 valences x 4 columns
+    assert pub[(4, "G1")] == {"value": 46.016, "eta": False, "text": "4.6016e+01"}
+    assert pub[(6, "G2")]["eta"] and pub[(6, "G2")]["value"] == 12.903
+    assert [n for n in range(4, 9) if pub[(n, "G5")]["eta"]] == [5, 6, 7, 8]
+    assert [n for n in range(4, 9) if pub[(n, "G1")]["eta"]] == [6]
+
+
+@pytest.mark.parametrize(
+    "cell, match",
+    [('"1.0 eps"', "expected '<number>' or '<number> eta'"), ("1.0", "quoted string"), ('"x eta"', "is not a number")],
+)
+def test_published_table_rejects_bad_cells(tmp_path, cell, match):
+    p = _write(tmp_path, f"table:\n  5: {{G2: {cell}}}\n")
+    with pytest.raises(ConfigError, match=match):
+        T.load_published(p)
+
+
+# --- reproducibility ------------------------------------------------------------------
+
+
+def _numbers(cfg):
+    res = T.compute(cfg)
+    return res["errors"], res["eta"]
+
+
+def test_identical_for_n_jobs_and_backends(tiny):
+    cfg = T.load_table1_config(tiny)
+    e1, eta1 = _numbers(cfg)
+    assert e1.shape == (2, 4, 4, 30)
+    for backend, n_jobs in (("threading", 2), ("loky", 2), ("loky", 1)):
+        cfg2 = dict(cfg, backend=backend, n_jobs=n_jobs)
+        e2, eta2 = _numbers(cfg2)
+        np.testing.assert_array_equal(e1, e2)
+        np.testing.assert_array_equal(eta1, eta2)
+    # a different seed gives different coefficients
+    e3, _ = _numbers(dict(cfg, seed=8))
+    assert not np.array_equal(e1, e3)
+
+
+def test_identical_with_dask_local_cluster(tiny):
+    pytest.importorskip("dask.distributed")
+    cfg = T.load_table1_config(tiny)
+    e1, _ = _numbers(cfg)
+    e2, _ = _numbers(dict(cfg, backend="dask", scheduler=None))
+    np.testing.assert_array_equal(e1, e2)
+
+
+# --- outputs --------------------------------------------------------------------------
+
+
+def test_run_writes_every_output(tiny, tmp_path):
+    cfg = T.load_table1_config(tiny)
+    out = tmp_path / "res"
+    T.run(cfg, out, config_path=str(tiny))
+    names = {p.name for p in out.iterdir()}
+    assert {"errors.csv", "summary.csv", "table1.md", "table1.tex", "comparison.md", "convergence.png", "provenance.json"} <= names
+    ef = pd.read_csv(out / "errors.csv")
+    assert list(ef.columns) == ["valence", "scheme", "level", "l1", "eta", "mean_abs_error", "median_abs_error", "max_abs_error", "n_samples"]
+    assert len(ef) == 2 * 4 * 4 and (ef.n_samples == 30).all()
+    sm = pd.read_csv(out / "summary.csv")
+    assert list(sm.columns[:9]) == ["valence", "scheme", "converges", "order", "constant", "limit", "theory_limit", "published", "verdict"]
+    prov = json.loads((out / "provenance.json").read_text())
+    assert prov["wall_time_s"] > 0 and prov["config"]["M"] == 30
+
+
+def test_atomic_output_keeps_previous_results_on_failure(tiny, tmp_path, monkeypatch):
+    cfg = T.load_table1_config(tiny)
+    out = tmp_path / "res"
+    out.mkdir()
+    (out / "errors.csv").write_text("previous\n")
+
+    def boom(*a, **k):
+        raise RuntimeError("plot failed")
+
+    monkeypatch.setattr(T, "plot_convergence", boom)
+    with pytest.raises(RuntimeError, match="plot failed"):
+        T.run(cfg, out)
+    assert (out / "errors.csv").read_text() == "previous\n"
+    assert sorted(p.name for p in out.iterdir()) == ["errors.csv"]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+
+
+# --- theory ---------------------------------------------------------------------------
+
+
+A_FEW = np.array([[1.0, 0.5, -2.0], [3.0, -1.0, 1.0], [-0.7, 2.0, 0.4], [2.0, 0.0, 2.0]])
+
+
+@pytest.mark.parametrize("n", [3, 5, 7, 8, 9])
+def test_gauss_map_defect_equals_borrelli(n):
+    pc = patch_curvature(A_FEW)
+    b = borrelli_coefficients(n)
+    bor = b["A"] * pc["K"] + b["B"] * (pc["k_max"] ** 2 + pc["k_min"] ** 2)
+    np.testing.assert_allclose(leading_defect(A_FEW, n), bor, rtol=1e-12, atol=1e-12)
+    assert b["A"] + 2 * b["B"] == pytest.approx(b["S"], rel=1e-14)  # S_p' = A' + 2B'
+    assert b["A_sum"] == pytest.approx(b["A"], rel=1e-13)
+
+
+def test_valence4_defect_and_A():
+    np.testing.assert_allclose(leading_defect(A_FEW, 4), 4 * A_FEW[:, 0] * A_FEW[:, 2], rtol=1e-13)
+    b = borrelli_coefficients(4)
+    assert b["A"] == pytest.approx(0.75) and b["A_sum"] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 7, 8])
+def test_theory_limit_matches_measured_at_small_eta(n):
+    lim = theory_limits(A_FEW, n)
+    schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "H1"] + (["G5"] if n != 3 else [])
+    prev = None
+    for l1 in (2.0**-8, 2.0**-10):
+        vals = curvature.ring_curvature(regular_rings(A_FEW, n, l1), schemes)
+        dev = max(np.max(np.abs(vals[s] - lim[s])) for s in schemes)
+        assert dev < 1000 * l1**2  # O(eta^2 |a|^4) with |a| <= 3 (values are O(10))
+        if prev is not None:
+            assert dev < prev / 8  # and shrinking like eta^2 (factor 16 per halving)
+        prev = dev
+
+
+@pytest.mark.parametrize("n", [5, 7, 8])
+def test_g2_limit_is_beta_times_principal_gap(n):
+    a = np.array([[1.3, -0.4, 0.2]])
+    pc = patch_curvature(a)
+    g2 = curvature.ring_curvature(regular_rings(a, n, 2.0**-11), "G2")
+    gap2 = (pc["k_max"] - pc["k_min"]) ** 2
+    assert (g2 - pc["K"]) / gap2 == pytest.approx(beta(n), abs=1e-5)
+
+
+def test_beta_values():
+    assert beta(6) == pytest.approx(0.0, abs=1e-15)
+    assert beta(5) == pytest.approx(0.0477458, rel=1e-5)
+    assert beta(7) == pytest.approx(-0.0308725, rel=1e-5)
+    assert beta(8) == pytest.approx(-0.0517767, rel=1e-5)
+    assert abs(beta(7)) / abs(beta(8)) == pytest.approx(0.5963, abs=1e-4)
+    assert abs(beta(5)) / abs(beta(8)) == pytest.approx(0.9221, abs=1e-4)
+
+
+# --- convergence behaviour ------------------------------------------------------------
+
+
+def test_g5_converges_for_valence_5_to_8_and_g2_only_at_6(tmp_path):
+    p = _write(
+        tmp_path,
+        "valences: [5, 6, 7, 8]\nschemes: [G2, G5]\nM: 40\nchunk_size: 20\n"
+        "levels: {coarsest: 0.0078125, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
+        "symmetry_check: {enabled: false}\nbackend: sequential\n",
+    )
+    cfg = T.load_table1_config(p)
+    res = T.compute(cfg)
+    sm = T.analyse(res, cfg, {}).set_index(["valence", "scheme"])
+    for n in (5, 6, 7, 8):
+        assert sm.loc[(n, "G5"), "converges"]
+        assert sm.loc[(n, "G5"), "order"] == pytest.approx(2.0, abs=0.1)  # even powers only
+    assert sm.loc[(6, "G2"), "converges"] and sm.loc[(6, "G2"), "order"] == pytest.approx(2.0, abs=0.1)
+    for n in (5, 7, 8):
+        assert not sm.loc[(n, "G2"), "converges"]
+        assert sm.loc[(n, "G2"), "limit"] == pytest.approx(sm.loc[(n, "G2"), "theory_limit"], rel=1e-3)
+
+
+def test_cubic_terms_give_linear_order_at_valence_5_only(tmp_path):
+    p = _write(
+        tmp_path,
+        "valences: [5, 7]\nschemes: [G5]\nM: 40\nchunk_size: 20\nsurface: {kind: cubic, cubic_scale: 10.0}\n"
+        "levels: {coarsest: 0.0078125, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
+        "symmetry_check: {enabled: false}\nbackend: sequential\n",
+    )
+    cfg = T.load_table1_config(p)
+    sm = T.analyse(T.compute(cfg), cfg, {}).set_index(["valence", "scheme"])
+    assert sm.loc[(5, "G5"), "order"] == pytest.approx(1.0, abs=0.15)
+    assert sm.loc[(7, "G5"), "order"] == pytest.approx(2.0, abs=0.15)
