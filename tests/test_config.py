@@ -1,0 +1,59 @@
+"""experiments.config: strict schemas, messages naming file and key."""
+
+import pytest
+
+from experiments.config import ConfigError, Field, all_at_least, list_of, load_config, one_of, positive, validate
+
+SCHEMA = {
+    "n": Field(int, default=3, check=positive),
+    "xs": Field(list_of(int), default=[3], check=all_at_least(3)),
+    "name": Field(str, default="a", check=one_of("a", "b")),
+    "tol": Field(float, default=1e-3),
+    "sub": Field(dict, default={}, schema={"k": Field(int, default=1)}),
+    "req": Field(str),
+}
+
+
+def test_defaults_filled_and_nested():
+    out = validate({"req": "x"}, SCHEMA, "f.yaml")
+    assert out == {"n": 3, "xs": [3], "name": "a", "tol": 1e-3, "sub": {"k": 1}, "req": "x"}
+
+
+def test_int_accepts_integral_float_and_float_accepts_yaml_string(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text("req: x\nn: 4.0\ntol: 1e-4\n")  # YAML 1.1 reads 1e-4 as a string
+    out = load_config(p, SCHEMA)
+    assert out["n"] == 4 and isinstance(out["n"], int) and out["tol"] == 1e-4
+
+
+@pytest.mark.parametrize(
+    "data, msg",
+    [
+        ({"req": "x", "zz": 1}, "f.yaml: unknown key zz"),
+        ({"req": "x", "sub": {"q": 1}}, "f.yaml: unknown key sub.q"),
+        ({}, "f.yaml: req: required key is missing"),
+        ({"req": "x", "n": 2.5}, "f.yaml: n: expected int"),
+        ({"req": "x", "n": True}, "f.yaml: n: expected int"),
+        ({"req": "x", "n": 0}, "f.yaml: n: must be > 0"),
+        ({"req": "x", "xs": [3, 2]}, "f.yaml: xs: every entry must be >= 3"),
+        ({"req": "x", "xs": []}, "f.yaml: xs: must not be empty"),
+        ({"req": "x", "xs": [3, "a"]}, "f.yaml: xs[1]: expected int"),
+        ({"req": "x", "name": "c"}, "f.yaml: name: 'c' is not one of a, b"),
+        ({"req": "x", "tol": float("inf")}, "f.yaml: tol: expected a finite number"),
+        ([1, 2], "f.yaml: top level: expected a mapping"),
+    ],
+)
+def test_errors(data, msg):
+    with pytest.raises(ConfigError) as exc:
+        validate(data, SCHEMA, "f.yaml")
+    assert msg in str(exc.value)
+
+
+def test_malformed_yaml_and_missing_file(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text("req: [x\n")
+    with pytest.raises(ConfigError, match=r"bad.yaml: malformed YAML at line \d+"):
+        load_config(p, SCHEMA)
+    with pytest.raises(ConfigError, match="config file not found"):
+        load_config(tmp_path / "none.yaml", SCHEMA)
+    assert issubclass(ConfigError, ValueError)

@@ -1,0 +1,68 @@
+"""experiments.runner: derived seeds, task order, backends, atomic output folders, provenance."""
+
+import json
+
+import numpy as np
+import pytest
+
+from experiments.runner import atomic_output_dir, derive_seeds, run_tasks, write_provenance
+
+
+def _draw(k, seed):
+    return k, float(np.random.default_rng(seed).random())
+
+
+def test_derived_seeds_are_stable_prefixes_and_distinct():
+    a = derive_seeds(5, 4)
+    assert a == derive_seeds(5, 4)
+    assert derive_seeds(5, 6)[:4] == a  # task i's seed does not depend on the number of tasks
+    assert len(set(a)) == 4
+    assert derive_seeds(6, 4) != a
+    assert derive_seeds(5, 4, salt=(1,)) != a
+
+
+@pytest.mark.parametrize("backend, n_jobs", [("sequential", 1), ("threading", 2), ("loky", 2), ("loky", 1)])
+def test_results_in_task_order_and_independent_of_backend(backend, n_jobs):
+    tasks = [dict(k=k) for k in range(7)]
+    ref = run_tasks(_draw, tasks, seed=3, backend="sequential", n_jobs=1)
+    out = run_tasks(_draw, tasks, seed=3, backend=backend, n_jobs=n_jobs)
+    assert out == ref
+    assert [k for k, _ in out] == list(range(7))
+
+
+def test_bad_backend_and_n_jobs():
+    with pytest.raises(ValueError, match="backend: 'mpi' is not one of"):
+        run_tasks(_draw, [dict(k=0)], seed=1, backend="mpi")
+    with pytest.raises(ValueError, match="n_jobs: must be >= 1"):
+        run_tasks(_draw, [dict(k=0)], seed=1, n_jobs=0)
+
+
+def test_atomic_output_dir_replaces_on_success(tmp_path):
+    final = tmp_path / "res"
+    final.mkdir()
+    (final / "old.txt").write_text("old")
+    with atomic_output_dir(final) as tmp:
+        assert tmp != final and tmp.parent == tmp_path
+        (tmp / "new.txt").write_text("new")
+        assert (final / "old.txt").exists()  # untouched until the block ends
+    assert sorted(p.name for p in final.iterdir()) == ["new.txt"]
+    assert [p.name for p in tmp_path.iterdir()] == ["res"]
+
+
+def test_atomic_output_dir_keeps_previous_on_error(tmp_path):
+    final = tmp_path / "res"
+    final.mkdir()
+    (final / "old.txt").write_text("old")
+    with pytest.raises(KeyError):
+        with atomic_output_dir(final) as tmp:
+            (tmp / "half.txt").write_text("half")
+            raise KeyError("boom")
+    assert sorted(p.name for p in final.iterdir()) == ["old.txt"]
+    assert [p.name for p in tmp_path.iterdir()] == ["res"]
+
+
+def test_provenance_record(tmp_path):
+    p = write_provenance(tmp_path, {"M": np.int64(3)}, config_path="c.yaml", seeds=[1, 2], wall_time_s=1.5, extra=np.float64(2.0))
+    rec = json.loads(p.read_text())
+    assert rec["config"] == {"M": 3} and rec["seeds"] == [1, 2] and rec["wall_time_s"] == 1.5 and rec["extra"] == 2.0
+    assert rec["packages"]["numpy"] == np.__version__
