@@ -279,7 +279,7 @@ def _theory_check(conv, limit, theory) -> str:
     if conv.converges:
         return "agrees (theory 0, converges)" if theory <= 1e-9 * max(1.0, limit) else f"disagrees: theory {theory:.4e} but converges"
     if theory <= 1e-9:
-        return f"disagrees: theory 0 but no convergence"
+        return "disagrees: theory 0 but no convergence"
     d = abs(limit - theory) / theory
     return f"{'agrees' if d <= 0.02 else 'disagrees'} (rel. diff {d:.1e})"
 
