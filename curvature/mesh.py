@@ -124,7 +124,10 @@ def _as_vertices(vertices) -> np.ndarray:
     if v.shape[0] == 0:
         raise ValueError("vertices: the mesh has no vertices")
     v = np.ascontiguousarray(v, dtype=np.float64)
-    bad = ~np.isfinite(v).all(axis=1)
+    if not np.isfinite(v.sum()):  # one pass; NaN/inf (or overflow) propagate into the sum
+        bad = ~np.isfinite(v).all(axis=1)
+    else:
+        bad = np.zeros(1, dtype=bool)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise ValueError(
@@ -167,18 +170,22 @@ def _as_faces(faces, n_vertices: int) -> np.ndarray:
             i = int(np.flatnonzero(bad)[0])
             raise ValueError(f"faces: face {i} = {f[i].tolist()} has a non-integer vertex index")
     f = np.ascontiguousarray(f, dtype=np.int64)
-    neg = (f < 0).any(axis=1)
-    if neg.any():
+    lo, hi = int(f.min()), int(f.max())  # cheap global checks; per-face search only on error
+    if lo < 0:
+        neg = (f < 0).any(axis=1)
         i = int(np.flatnonzero(neg)[0])
         raise ValueError(f"faces: face {i} = {f[i].tolist()} has a negative vertex index")
-    big = (f >= n_vertices).any(axis=1)
-    if big.any():
+    if hi >= n_vertices:
+        big = (f >= n_vertices).any(axis=1)
         i = int(np.flatnonzero(big)[0])
         raise ValueError(
             f"faces: face {i} = {f[i].tolist()} has a vertex index out of range "
             f"(the mesh has {n_vertices} vertices, valid indices 0..{n_vertices - 1})"
         )
-    rep = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])
+    a, b, c = f[:, 0], f[:, 1], f[:, 2]
+    rep = a == b
+    rep |= b == c
+    rep |= c == a
     if rep.any():
         i = int(np.flatnonzero(rep)[0])
         raise ValueError(f"faces: face {i} = {f[i].tolist()} repeats a vertex ({int(rep.sum())} such faces)")
@@ -221,12 +228,30 @@ class _Edges:
         self.faces = faces
         self.n_vertices = n_vertices
         self.tail = faces.ravel()
-        self.head = faces[:, [1, 2, 0]].ravel()
-        tail, head = self.tail, self.head
-        key = np.minimum(tail, head) * np.int64(n_vertices) + np.maximum(tail, head)
-        order = np.argsort(key)
-        ks = key[order]
-        h = ks.shape[0]
+        head = np.empty_like(faces)
+        head[:, :2] = faces[:, 1:]
+        head[:, 2] = faces[:, 0]
+        self.head = head = head.ravel()
+        tail = self.tail
+        h = tail.shape[0]
+        key = np.minimum(tail, head)  # undirected edge key lo * V + hi, in place
+        key *= np.int64(n_vertices)
+        key += np.maximum(tail, head)
+        key_bits = int(n_vertices * n_vertices - 1).bit_length()
+        h_bits = int(h - 1).bit_length()
+        if key_bits + h_bits <= 64:
+            # Pack (edge key, half-edge id) into one uint64 and sort values: numpy's
+            # SIMD sort of integers is several times faster than argsort.
+            packed = key.view(np.uint64)  # keys are non-negative
+            packed <<= np.uint64(h_bits)
+            packed |= np.arange(h, dtype=np.uint64)
+            packed.sort()
+            order = (packed & np.uint64((1 << h_bits) - 1)).view(np.int64)
+            packed >>= np.uint64(h_bits)
+            ks = packed
+        else:
+            order = np.argsort(key)
+            ks = key[order]
         first = np.empty(h, dtype=bool)
         first[0] = True
         np.not_equal(ks[1:], ks[:-1], out=first[1:])
@@ -235,7 +260,8 @@ class _Edges:
         self.order, self.starts, self.counts = order, starts, counts
         two = starts[counts == 2]
         a, b = order[two], order[two + 1]
-        self.same_direction = tail[a] == tail[b]
+        forward = tail < head  # 1 byte per half-edge: cheaper to gather than tail itself
+        self.same_direction = forward[a] == forward[b]
         self.pair_a, self.pair_b = a, b
 
     def inconsistent_pairs(self):

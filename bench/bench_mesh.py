@@ -1,0 +1,105 @@
+"""Whole-mesh benchmark: all seven schemes in one ``vertex_curvature`` call vs libigl.
+
+On a random sphere triangulation (``curvature.generate.random_sphere``, default
+10^6 vertices) it times, in the same process and interleaved (best of
+``--repeat``):
+
+* ours: ``vertex_curvature(V, F, [G1, G2, G3, G4, G4_mixed, G5, H1])``
+  (validation, orientation check, one-ring building and all schemes);
+* libigl: ``igl.gaussian_curvature`` + ``igl.massmatrix(VORONOI)`` +
+  ``igl.cotmatrix`` with the mean curvature ``|L V| / (2 mass)`` and the
+  pointwise Gaussian curvature ``K / mass``: three quantities.
+
+It prints both times, the ratio ours/libigl (must be <= 1.0; goal 0.5),
+the peak memory traced by ``tracemalloc`` during one extra call of ours
+(numpy allocations), the process's peak RSS, and a consistency check
+(G4_mixed against libigl's ``K / mass``).
+
+Usage: ``python -m bench.bench_mesh [--n N] [--repeat R] [--seed S]``; run by
+``make bench`` through ``bench/run_bench.py``.  Returns 1 if the ratio
+exceeds 1.0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import sys
+import time
+import tracemalloc
+
+import numpy as np
+
+SEVEN = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+
+
+def _libigl(igl, v, f):
+    k = igl.gaussian_curvature(v, f)
+    mass = igl.massmatrix(v, f, igl.MASSMATRIX_TYPE_VORONOI).diagonal()
+    lap = igl.cotmatrix(v, f)
+    h = np.linalg.norm(lap @ v, axis=1) / (2.0 * mass)
+    return k / mass, h
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="bench_mesh", description=__doc__.splitlines()[0])
+    p.add_argument("--n", type=int, default=1_000_000, help="vertices of the random sphere (default 10^6)")
+    p.add_argument("--repeat", type=int, default=3, help="timed runs of each side, best taken (default 3)")
+    p.add_argument("--seed", type=int, default=2024)
+    args, _ = p.parse_known_args(argv)  # run_bench passes one argv to every bench module
+
+    try:
+        import igl
+    except ImportError:
+        print("bench_mesh: libigl (import igl) is not installed; skipped")
+        return 0
+    from curvature.generate import random_sphere
+    from curvature.mesh import one_rings, vertex_curvature
+
+    t0 = time.perf_counter()
+    v, f = random_sphere(args.n, args.seed)
+    print(f"random sphere: {v.shape[0]} vertices, {f.shape[0]} faces (generated in {time.perf_counter() - t0:.1f} s)")
+    f = np.ascontiguousarray(f, dtype=np.int64)
+
+    ours_t, igl_t, rings_t, ours_c, igl_c = [], [], [], [], []
+    for _ in range(max(1, args.repeat)):
+        t0, c0 = time.perf_counter(), time.process_time()
+        ours = vertex_curvature(v, f, SEVEN)
+        ours_t.append(time.perf_counter() - t0)
+        ours_c.append(time.process_time() - c0)
+        t0, c0 = time.perf_counter(), time.process_time()
+        k_igl, h_igl = _libigl(igl, v, f)
+        igl_t.append(time.perf_counter() - t0)
+        igl_c.append(time.process_time() - c0)
+        t0 = time.perf_counter()
+        one_rings(v, f)
+        rings_t.append(time.perf_counter() - t0)
+    t_ours, t_igl, t_rings = min(ours_t), min(igl_t), min(rings_t)
+    ratio = t_ours / t_igl
+
+    tracemalloc.start()
+    vertex_curvature(v, f, SEVEN)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
+
+    dk = np.nanmax(np.abs(ours["G4_mixed"] - k_igl) / np.abs(k_igl))
+    dh = np.nanmax(np.abs(ours["H1"] - h_igl) / np.abs(h_igl))
+    print(f"ours   vertex_curvature, 7 schemes (G1 G2 G3 G4 G4_mixed G5 H1): {t_ours:7.3f} s wall, "
+          f"{min(ours_c):.3f} s CPU (one-ring building alone ~{t_rings:.3f} s wall)")
+    print(f"libigl gaussian_curvature + massmatrix(VORONOI) + cotmatrix |LV|/2M: {t_igl:7.3f} s wall, "
+          f"{min(igl_c):.3f} s CPU")
+    print(f"ratio ours/libigl (wall): {ratio:.2f}  (must be <= 1.0, goal 0.5); CPU-time ratio "
+          f"{min(ours_c) / min(igl_c):.2f}; best of {len(ours_t)} interleaved runs")
+    print(f"peak memory: ours {peak / 2**20:.0f} MiB traced (tracemalloc, one call); "
+          f"process peak RSS {rss:.0f} MiB")
+    print(f"check: max rel |G4_mixed - K_igl/M| = {dk:.1e}; "
+          f"max rel |H1 - |LV|/2M_mixed| = {dh:.1e} (H1 uses the circumcentric area: differs on obtuse rings)")
+    if ratio > 1.0:
+        print("FAIL: vertex_curvature is slower than libigl")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
