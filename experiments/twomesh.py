@@ -1,0 +1,297 @@
+r"""Borrelli et al.'s two-valence method: K and the principal curvatures from two regular rings.
+
+At a regular vertex of valence ``n`` (Theorem 3 of [angular], used in the
+proof of Theorem 5.2)
+
+.. math:: 2\pi - \sum_i \gamma_i = A'_n G + B'_n (k_M^2 + k_m^2) + o(\eta^2),
+
+.. math:: A'_n = \frac{2n - n\cos 2\theta - n\cos\theta}{16\sin\theta}\eta^2,\quad
+          B'_n = \frac{n + \frac n2\cos 2\theta - \frac{3n}2\cos\theta}{16\sin\theta}\eta^2,
+          \quad \theta = 2\pi/n.
+
+Two regular rings of different valences ``n1 != n2`` (neither 4, where the
+defect also depends on the principal directions) around the same point, at the
+same ``eta`` (the same ``l_1``; ``eta = |p_1|`` does not depend on ``n``), give
+two equations for ``G`` and ``S = k_M^2 + k_m^2``.  Then
+``(k_1 + k_2)^2 = S + 2G`` and ``(k_1 - k_2)^2 = S - 2G`` (both clamped at 0)
+give ``|H| = sqrt(S + 2G) / 2`` and ``k_max - k_min = sqrt(S - 2G)``.  The sign of
+``H`` is not recoverable from angles (they are invariant under ``z -> -z``):
+like ``H1``, the method is unsigned, and ``k_min``, ``k_max`` are oriented so that
+the mean curvature is >= 0.
+
+Compared with ``G5`` (and ``k_min``, ``k_max`` from ``G5`` and ``H1``) on each of the two
+rings at the same ``eta``, on quadratic and cubic patches.
+
+Outputs: ``summary.csv`` (pair, surface, quantity, method, converges, order,
+constant, residual, err_finest), ``levels.csv``, ``twomesh.png``,
+``findings.md``, ``provenance.json``.
+
+Run ``python -m experiments.twomesh --config configs/twomesh.yaml --out results/twomesh``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+import curvature
+from curvature.sampling import patch_curvature, regular_rings
+
+from ._rings_common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, unsigned_principal
+from .config import Field, all_positive, list_of, non_negative, one_of, positive
+from .runner import derive_seeds, run_tasks, runner_schema
+
+SURFACES = ("quadratic", "cubic")
+
+
+def _pairs_check(pairs):
+    if not pairs:
+        return "must not be empty"
+    for p in pairs:
+        if len(p) != 2:
+            return f"every pair must have two valences, {p!r} does not"
+        if p[0] == p[1]:
+            return f"the two valences of a pair must differ, {p!r} does not"
+        if min(p) < 3 or 4 in p:
+            return f"valences must be >= 3 and not 4 (the defect depends on principal directions there), {p!r} is not"
+        if abs(borrelli_det(*p)) < 1e-9:
+            return f"the 2x2 system of {p!r} is singular"
+    return None
+
+
+def borrelli_coefficients(n) -> tuple[np.ndarray, np.ndarray]:
+    """``A'_n / eta^2`` and ``B'_n / eta^2`` of the proof of Theorem 5.2.
+
+    Parameters
+    ----------
+    n : int or int array_like
+        Valence(s).
+    """
+    n = np.asarray(n, dtype=float)
+    t = 2.0 * np.pi / n
+    s = 16.0 * np.sin(t)
+    a = (2.0 * n - n * np.cos(2.0 * t) - n * np.cos(t)) / s
+    b = (n + 0.5 * n * np.cos(2.0 * t) - 1.5 * n * np.cos(t)) / s
+    return a, b
+
+
+def borrelli_det(n1: int, n2: int) -> float:
+    """Determinant ``A'_1 B'_2 - A'_2 B'_1`` (per eta^4) of the two-valence system."""
+    a1, b1 = borrelli_coefficients(n1)
+    a2, b2 = borrelli_coefficients(n2)
+    return float(a1 * b2 - a2 * b1)
+
+
+SCHEMA = {
+    **runner_schema(),
+    "n_surfaces": Field(int, default=2000, check=positive, doc="random patches per kind"),
+    "chunk": Field(int, default=500, check=positive, doc="patches per task"),
+    "pairs": Field(list_of(list_of(int)), default=[[3, 5], [3, 7], [5, 6], [5, 7], [5, 8], [6, 8], [7, 9]], check=_pairs_check),
+    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive, doc="l_1 values (same eta for both rings)"),
+    "fit_levels": Field(int, default=5, check=positive),
+    "min_order": Field(float, default=0.5),
+    "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
+    "quadratic_scale": Field(float, default=1.0, check=positive),
+    "cubic_scale": Field(float, default=1.0, check=non_negative),
+}
+
+
+def two_valence_curvature(defect1, defect2, eta2, n1: int, n2: int) -> dict:
+    """Solve Borrelli's expansion at two valences for ``G`` and ``S = k_M^2 + k_m^2``.
+
+    Parameters
+    ----------
+    defect1, defect2 : (M,) float ndarray
+        Angular defects of the valence-``n1`` and valence-``n2`` rings.
+    eta2 : (M,) float ndarray
+        ``eta^2`` (common to both rings).
+    n1, n2 : int
+        Different valences, neither 4.
+
+    Returns
+    -------
+    dict of (M,) float ndarrays
+        ``"K"``, ``"S"``, ``"H"`` (unsigned, ``sqrt(max(S + 2K, 0)) / 2``),
+        ``"k_min"``, ``"k_max"`` (``H -/+ sqrt(max(S - 2K, 0)) / 2``).
+    """
+    a1, b1 = borrelli_coefficients(n1)
+    a2, b2 = borrelli_coefficients(n2)
+    det = a1 * b2 - a2 * b1
+    if abs(det) < 1e-12:
+        raise ValueError(f"valences ({n1}, {n2}): the two-valence system is singular")
+    r1, r2 = defect1 / eta2, defect2 / eta2
+    k = (r1 * b2 - r2 * b1) / det
+    s = (a1 * r2 - a2 * r1) / det
+    h = 0.5 * np.sqrt(np.maximum(s + 2.0 * k, 0.0))
+    d = 0.5 * np.sqrt(np.maximum(s - 2.0 * k, 0.0))
+    return {"K": k, "S": s, "H": h, "k_min": h - d, "k_max": h + d}
+
+
+QUANTITIES = ("K", "H", "k_min", "k_max")
+
+
+def chunk_errors(n: int, kinds: list, pairs: list, levels: list, qscale: float, cscale: float, seed: int) -> dict:
+    """One task: ``n`` random patches; sums of |error| per (kind, pair, method, quantity) and level."""
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(-qscale, qscale, size=(n, 3))
+    c3 = rng.uniform(-cscale, cscale, size=(n, 4))
+    ex = patch_curvature(a)
+    kmin, kmax = unsigned_principal(ex["H"], ex["k_min"], ex["k_max"])
+    truth = {"K": ex["K"], "H": np.abs(ex["H"]), "k_min": kmin, "k_max": kmax}
+    valences = sorted({v for p in pairs for v in p})
+    L = len(levels)
+    out = {}
+    for kind in kinds:
+        cubic = c3 if kind == "cubic" else None
+        acc = {}
+        eta_sum = np.zeros(L)
+        for li, l1 in enumerate(levels):
+            vals, eta2 = {}, None
+            for nv in valences:
+                rings = regular_rings(a, nv, l1, cubic=cubic)
+                vals[nv] = curvature.ring_curvature(rings, ["defect", "G5", "H1", "k_min", "k_max"], n_threads=1)
+                if eta2 is None:
+                    eta2 = (rings[:, 0] ** 2).sum(axis=1)
+            eta_sum[li] = np.sqrt(eta2).sum()
+            for n1, n2 in pairs:
+                est = {("twomesh", q): v for q, v in two_valence_curvature(vals[n1]["defect"], vals[n2]["defect"], eta2, n1, n2).items()}
+                for tag, nv in (("n1", n1), ("n2", n2)):
+                    est[(f"G5_{tag}", "K")] = vals[nv]["G5"]
+                    est[(f"G5_{tag}", "H")] = vals[nv]["H1"]  # H from H1 (G5 needs it)
+                    est[(f"G5_{tag}", "k_min")] = vals[nv]["k_min"]
+                    est[(f"G5_{tag}", "k_max")] = vals[nv]["k_max"]
+                for (method, q), v in est.items():
+                    if q not in truth:
+                        continue
+                    key = (n1, n2, method, q)
+                    if key not in acc:
+                        acc[key] = [np.zeros(L), np.zeros(L, dtype=np.int64)]
+                    err = np.abs(v - truth[q])
+                    ok = np.isfinite(err)
+                    acc[key][0][li] = err[ok].sum()
+                    acc[key][1][li] = int(ok.sum())
+        out[kind] = {"acc": acc, "eta": eta_sum}
+    return out
+
+
+def compute(cfg: dict) -> Outcome:
+    """Errors and orders of the two-valence method against G5 at the same eta."""
+    levels = sorted(set(cfg["levels"]), reverse=True)
+    if len(levels) < 2 or cfg["fit_levels"] < 2:
+        raise ValueError("levels/fit_levels: a power-law fit needs at least 2 levels")
+    pairs = [tuple(p) for p in cfg["pairs"]]
+    kinds = list(dict.fromkeys(cfg["surfaces"]))
+    sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
+    tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"]) for k in sizes]
+    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="twomesh")
+    N = cfg["n_surfaces"]
+    rows, lv_rows = [], []
+    for kind in kinds:
+        eta = sum(p[kind]["eta"] for p in parts) / N
+        keys = list(parts[0][kind]["acc"])
+        for key in keys:
+            tot = sum(p[kind]["acc"][key][0] for p in parts)
+            cnt = sum(p[kind]["acc"][key][1] for p in parts)
+            err = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
+            n1, n2, method, q = key
+            (r,) = fit_rows(eta, {method: err}, cfg["fit_levels"], cfg["min_order"])
+            label = {"twomesh": "twomesh", "G5_n1": f"G5@{n1}", "G5_n2": f"G5@{n2}"}[method]
+            if q != "K" and method != "twomesh":
+                label = label.replace("G5", "H1" if q == "H" else "G5+H1")
+            rows.append({"pair": f"{n1}-{n2}", "n1": n1, "n2": n2, "surface": kind, "quantity": q, "method": label, **{k: v for k, v in r.items() if k != "scheme"}})
+            for li in range(len(levels)):
+                lv_rows.append({"pair": f"{n1}-{n2}", "surface": kind, "quantity": q, "method": label, "l1": levels[li], "eta": eta[li], "err": err[li]})
+    summary = pd.DataFrame(rows)
+    summary["det"] = [borrelli_det(a, b) for a, b in zip(summary["n1"], summary["n2"])]
+    summary = summary[["pair", "surface", "quantity", "method", "converges", "order", "constant", "residual", "err_coarsest", "err_finest", "n_points", "det"]]
+    lv = pd.DataFrame(lv_rows)
+    return Outcome(
+        tables={"summary.csv": summary, "levels.csv": lv},
+        figures={"twomesh.png": lambda p: _plot(p, lv, pairs, kinds)},
+        findings=_findings(cfg, summary, pairs, kinds),
+        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
+        extra={"experiment": "twomesh", "borrelli": {str(n): list(map(float, borrelli_coefficients(n))) for n in sorted({v for p in pairs for v in p})}},
+    )
+
+
+def _findings(cfg, summary, pairs, kinds) -> str:
+    lines = [
+        "# Two regular rings of different valences (Borrelli et al.'s expansion)",
+        "",
+        f"{cfg['n_surfaces']} random patches per kind (a ~ U(+-{fmt(cfg['quadratic_scale'])})"
+        + (f", cubic ~ U(+-{fmt(cfg['cubic_scale'])})" if "cubic" in kinds else "")
+        + f"), pairs {', '.join(f'{a}-{b}' for a, b in pairs)}, l1 = {fmt(max(cfg['levels']))} .. {fmt(min(cfg['levels']))}, "
+        f"orders on the {cfg['fit_levels']} finest levels; G5@n is G5 on the valence-n ring at the same eta; "
+        "H and the principal curvatures are unsigned (oriented so that H >= 0).",
+        "",
+    ]
+    for kind in kinds:
+        d = summary[(summary["surface"] == kind)]
+        tk = d[(d["method"] == "twomesh") & (d["quantity"] == "K")].set_index("pair")
+        tm = d[(d["method"] == "twomesh") & (d["quantity"].isin(["k_min", "k_max"]))]
+        g5 = d[(d["quantity"] == "K") & d["method"].str.startswith("G5@")]
+        g5c = g5[g5["converges"]]
+        better, ratio = [], []
+        for pr in tk.index:
+            g = g5c[g5c["pair"] == pr]
+            if len(g):
+                better.append(tk.loc[pr, "err_finest"] < g["err_finest"].min())
+                ratio.append(tk.loc[pr, "err_finest"] / g["err_finest"].min())
+        lin = tk[tk["converges"] & (tk["order"] < 1.5)]
+        lines += [
+            f"**{kind} patches.** The two-valence K converges for "
+            f"{int(tk['converges'].sum())} of {len(tk)} pairs, orders {fmt_order(tk['order'].min())}..{fmt_order(tk['order'].max())}; "
+            f"finest-level mean |error| {fmt(tk['err_finest'].min())}..{fmt(tk['err_finest'].max())}; "
+            f"its k_min/k_max converge with orders {fmt_order(tm['order'].min())}..{fmt_order(tm['order'].max())}. "
+            f"G5 on the same rings: orders of the converging ones {fmt_order(g5c['order'].min()) if len(g5c) else 'nan'}.."
+            f"{fmt_order(g5c['order'].max()) if len(g5c) else 'nan'}, and it does not converge on "
+            + (", ".join(sorted(set(g5[~g5["converges"]]["method"]))) or "none")
+            + f". Against the better converging G5 of each pair, the two-valence K is more accurate at the finest level for "
+            f"{sum(better)} of {len(better)} pairs (error ratio two-valence / best G5: median {fmt(np.median(ratio)) if ratio else 'nan'}, "
+            f"range {fmt(min(ratio)) if ratio else 'nan'}..{fmt(max(ratio)) if ratio else 'nan'}). "
+            f"Pairs with a linear K: {', '.join(lin.index) or 'none'}.",
+            "",
+        ]
+        piv = d[d["quantity"] == "K"][["pair", "method", "order", "err_finest"]]
+        lines += [f"### {kind}: K", "", md_table(piv), ""]
+        piv = d[(d["method"] == "twomesh") & (d["quantity"] != "K")][["pair", "quantity", "order", "err_finest"]]
+        lines += [f"### {kind}: two-valence H, k_min, k_max", "", md_table(piv), ""]
+    lines += [
+        "Notes. With valence 6 in a pair, B'_6 = 0 and K comes from the valence-6 defect alone (K = defect_6 / A'_6, the "
+        "classical G1/G4 at a regular hexagon), while S needs the other ring. On cubic patches the defect of a valence-3 or "
+        "valence-5 ring has an O(eta) term (see the cubic experiment), which enters K unless the pair contains 6, and enters S "
+        "(hence H, k_min, k_max) for every pair containing 3 or 5. H, k_min and k_max come through square roots of "
+        "S + 2K = (k1 + k2)^2 and S - 2K = (k1 - k2)^2; near H = 0 or near umbilics an O(eta^p) error there becomes "
+        "O(eta^(p/2)), which is why their mean-error orders sit a little below those of K. A valence-3 ring, useless alone "
+        "(see valence3), is a valid partner: the pair (3, n) determines K.",
+    ]
+    return "\n".join(lines)
+
+
+def _plot(path, lv, pairs, kinds):
+    plt = mpl()
+    fig, axes = plt.subplots(1, len(kinds), figsize=(6.5 * len(kinds), 4.8), squeeze=False)
+    cmap = plt.get_cmap("tab10")
+    for ax, kind in zip(axes[0], kinds):
+        for j, (n1, n2) in enumerate(pairs):
+            pr = f"{n1}-{n2}"
+            d = lv[(lv["surface"] == kind) & (lv["pair"] == pr) & (lv["quantity"] == "K")]
+            t = d[d["method"] == "twomesh"]
+            ax.loglog(t["eta"], t["err"], "-", color=cmap(j % 10), label=f"two-valence {pr}")
+            g = d[d["method"] == f"G5@{max(n1, n2)}"]
+            ax.loglog(g["eta"], g["err"], ":", color=cmap(j % 10), label=f"G5@{max(n1, n2)}")
+        ax.set_xlabel("eta")
+        ax.set_ylabel("mean |K error|")
+        ax.set_title(f"{kind} patches: two-valence K (solid) vs G5 (dotted)", fontsize=9)
+        ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    return cli("twomesh", SCHEMA, compute, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,50 @@
+"""Borrelli's two-valence method recovers K, k_min, k_max of a quadratic patch to O(eta^2)."""
+
+import numpy as np
+import pytest
+
+import curvature
+from curvature.sampling import patch_curvature, regular_rings
+from experiments import twomesh as tm
+from experiments.config import ConfigError, validate
+
+
+def test_coefficients_known_values():
+    a6, b6 = tm.borrelli_coefficients(6)
+    assert b6 == pytest.approx(0.0, abs=1e-14)  # defect = A' G at the regular hexagon
+    assert a6 == pytest.approx(6 * np.sqrt(3) / 4 / 3)  # a third of six equilateral triangles (eta = 1)
+    a3, b3 = tm.borrelli_coefficients(3)
+    assert a3 == pytest.approx(2 * b3)  # A' - 2B' = 0 at n = 3
+
+
+@pytest.mark.parametrize("pair", [(5, 7), (3, 5), (6, 8)])
+def test_recovers_known_quadratic_patch(pair):
+    a = np.array([[0.7, -0.4, 0.2], [-0.5, 0.3, 0.9]])
+    ex = patch_curvature(a)
+    errs = []
+    for l1 in (0.02, 0.01):
+        d = {}
+        for n in pair:
+            rings = regular_rings(a, n, l1)
+            d[n] = curvature.ring_curvature(rings, "defect")
+            eta2 = (rings[:, 0] ** 2).sum(axis=1)
+        est = tm.two_valence_curvature(d[pair[0]], d[pair[1]], eta2, *pair)
+        kmin = np.where(ex["H"] < 0, -ex["k_max"], ex["k_min"])
+        kmax = np.where(ex["H"] < 0, -ex["k_min"], ex["k_max"])
+        errs.append([np.abs(est["K"] - ex["K"]).max(), np.abs(est["k_min"] - kmin).max(), np.abs(est["k_max"] - kmax).max()])
+    errs = np.array(errs)
+    assert (errs[1] < 1e-3).all()
+    assert (errs[0] / errs[1] > 3.0).all()  # O(eta^2): halving eta divides the error by ~4
+
+
+def test_compute_tiny_and_strict_config():
+    cfg = validate(
+        {"n_surfaces": 100, "chunk": 50, "backend": "sequential", "pairs": [[5, 7]], "levels": [2.0**-k for k in range(4, 8)], "fit_levels": 3, "surfaces": ["quadratic"]},
+        tm.SCHEMA,
+    )
+    s = tm.compute(cfg).tables["summary.csv"].set_index(["quantity", "method"])
+    assert s.loc[("K", "twomesh"), "order"] >= 1.8
+    with pytest.raises(ConfigError, match="not 4"):
+        validate({"pairs": [[4, 6]]}, tm.SCHEMA, "t.yaml")
+    with pytest.raises(ConfigError, match="must differ"):
+        validate({"pairs": [[5, 5]]}, tm.SCHEMA, "t.yaml")
