@@ -1,0 +1,447 @@
+"""Normal noise of size sigma = c eta^p: which schemes still converge?
+
+Every vertex is displaced along the surface normal by ``sigma * xi`` with
+``xi ~ N(0, 1)`` independent per vertex and ``sigma = c * eta^p``,
+``p in {1, 2, 3}``.  Heuristic: the angular defect is ``O(eta^2) K``; it is
+an even function of the vertices' heights over the tangent plane (heights
+``O(kappa eta^2)``), so a displacement ``sigma`` changes it by
+``O(kappa sigma) + O(sigma^2 / eta^2)``; divided by the ``O(eta^2)`` area,
+the error of a defect-based scheme is
+``O(kappa sigma / eta^2 + sigma^2 / eta^4)``, i.e. order
+``min(p - 2, 2 p - 4)`` in ``eta``.  H1's numerator ``sum w_i (p_i - p)`` is
+linear in the normal displacements, so its error is ``O(sigma / eta^2)``,
+order ``p - 2``.  Hence ``p = 1`` should destroy convergence (``eta^-2``
+for G1-G5, ``eta^-1`` for H1), ``p = 2`` leave an ``O(1)`` error (linear in
+``c`` for small ``c``, quadratic for large) and ``p = 3`` keep an ``O(eta)``
+error.  The predicted order is the minimum of that and the noiseless order
+(0 for a scheme that does not converge without noise).
+
+Two settings:
+
+* ``regular``: the paper's regular vertex (Section 7, :func:`curvature.sampling.regular_rings`)
+  on random quadratic patches ``z = a20 x^2 + a11 x y + a02 y^2``, valences
+  from the config (6 and 7: every scheme converges at 6; only G5 and H1 at 7);
+  the ring vertices are displaced along the patch normal
+  ``(-f_x, -f_y, 1) / |.|`` and (optionally) the centre along ``+z``.
+  Error: mean over the patches of ``|G - K|`` (Table 1's epsilon).
+* ``sphere``: random unit spheres (Table 2's meshes,
+  :func:`curvature.generate.random_sphere`), vertices displaced radially.
+  Error: mean over the vertices of ``|G - 1|``.
+
+The same patches, meshes and standard normal draws ``xi`` are used for every
+``(p, c)`` (common random numbers), so ``sigma = 0`` reproduces the noiseless
+errors exactly.  H1 is compared with ``|H|``.
+
+Outputs (``results/noise``): ``summary.csv`` (setting, p, c, scheme, order,
+limit, converges, ...), ``levels.csv`` (error per level), ``noise.png``,
+``findings.md``, ``provenance.json``.
+
+Run ``python -m experiments.noise --config configs/noise.yaml --out results/noise``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+import curvature
+from curvature.generate import random_sphere
+from curvature.mesh import vertex_curvature
+from curvature.sampling import patch_curvature, regular_rings
+
+from ._meshgen import mean_edge_length
+from ._rings_common import Outcome, cli, fmt, md_table, mpl
+from .analysis import fit_power_law
+from .config import Field, all_at_least, all_positive, list_of, non_negative, one_of, positive
+from .runner import derive_seeds, run_tasks, runner_schema
+
+SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
+SETTINGS = ("regular", "sphere")
+
+
+def _powers_check(xs):
+    if not xs:
+        return "must not be empty"
+    bad = [x for x in xs if x not in (1, 2, 3)]
+    return f"every power must be 1, 2 or 3, {bad[0]!r} is not" if bad else None
+
+
+SCHEMA = {
+    **runner_schema(),
+    "settings": Field(list_of(str), default=list(SETTINGS), check=one_of(*SETTINGS), doc="regular vertex and/or sphere"),
+    "powers": Field(list_of(int), default=[1, 2, 3], check=_powers_check, doc="p in sigma = c eta^p"),
+    "c": Field(list_of(float), default=[0.05, 0.5], check=all_positive, doc="c in sigma = c eta^p"),
+    "schemes": Field(list_of(str), default=["G1", "G2", "G4", "G5", "H1"], check=one_of(*SCHEMES), doc="schemes"),
+    "regular": Field(dict, default={}, schema={
+        "valences": Field(list_of(int), default=[6, 7], check=all_at_least(3), doc="valences n"),
+        "M": Field(int, default=2000, check=positive, doc="random patches per valence"),
+        "coeff_range": Field(float, default=1.0, check=positive, doc="a20, a11, a02 uniform in [-range, range]"),
+        "l1": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive,
+                    doc="l_1 of eq:lk per level"),
+        "displace_centre": Field(bool, default=True, doc="also displace the centre vertex"),
+    }),
+    "sphere": Field(dict, default={}, schema={
+        "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000], check=all_at_least(4),
+                   doc="vertex counts"),
+        "trials": Field(int, default=2, check=positive, doc="random spheres per N"),
+    }),
+    "fit": Field(dict, default={}, schema={
+        "n_finest": Field((int, type(None)), default=4, doc="levels used by the power-law fits"),
+        "converge_order": Field(float, default=0.3, check=non_negative,
+                                doc="converges if order >= this; diverges if order <= -this"),
+        "agree_tol": Field(float, default=0.35, check=non_negative,
+                           doc="fitted order agrees with the prediction if within this"),
+    }),
+}
+
+
+def noise_cases(powers, cs) -> list[tuple[int, float]]:
+    """``(p, c)`` pairs, the noiseless case ``(0, 0.0)`` first."""
+    return [(0, 0.0)] + [(int(p), float(c)) for p in powers for c in cs]
+
+
+def patch_normals(coeffs: np.ndarray, rings: np.ndarray) -> np.ndarray:
+    """Unit normals ``(-f_x, -f_y, 1) / |.|`` of ``z = f_a(x, y)`` at the ring vertices.
+
+    Parameters
+    ----------
+    coeffs : (M, 3) float ndarray
+    rings : (M, n, 3) float ndarray
+        Ring vertices (the centre is the origin).
+
+    Returns
+    -------
+    (M, n, 3) float ndarray
+    """
+    a20, a11, a02 = (coeffs[:, k : k + 1] for k in range(3))
+    x, y = rings[..., 0], rings[..., 1]
+    fx = 2.0 * a20 * x + a11 * y
+    fy = a11 * x + 2.0 * a02 * y
+    nrm = np.stack([-fx, -fy, np.ones_like(fx)], axis=-1)
+    return nrm / np.linalg.norm(nrm, axis=-1, keepdims=True)
+
+
+def noisy_rings(rings: np.ndarray, normals: np.ndarray, xi: np.ndarray, sigma: np.ndarray, displace_centre: bool):
+    """Ring offsets after displacing the vertices along their normals.
+
+    Parameters
+    ----------
+    rings : (M, n, 3) float ndarray
+        Noiseless ``p_i - p`` with the centre ``p`` at the origin, normal ``+z``.
+    normals : (M, n, 3) float ndarray
+        Unit normals at the ring vertices.
+    xi : (M, n + 1) float ndarray
+        Standard normal draws; column 0 for the centre.
+    sigma : (M,) float ndarray
+        Noise level per ring.
+    displace_centre : bool
+
+    Returns
+    -------
+    (M, n, 3) float ndarray
+        ``(p_i + sigma xi_i n_i) - (p + sigma xi_0 e_z)`` (no centre term if
+        not `displace_centre`); exactly `rings` where ``sigma = 0``.
+    """
+    out = rings + (sigma[:, None] * xi[:, 1:])[..., None] * normals
+    if displace_centre:
+        out[..., 2] -= (sigma * xi[:, 0])[:, None]
+    return out
+
+
+def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, schemes: list,
+                   displace_centre: bool, seed: int) -> list[dict]:
+    """Mean ``|G - K|`` over `M` random patches at the regular vertex of valence `n`, per level and noise case."""
+    rng = np.random.default_rng(seed)
+    coeffs = rng.uniform(-coeff_range, coeff_range, (M, 3))
+    xi = rng.standard_normal((M, n + 1))
+    exact = patch_curvature(coeffs)
+    rows = []
+    for level, l in enumerate(l1):
+        rings0 = regular_rings(coeffs, n, l)
+        eta = np.linalg.norm(rings0[:, 0], axis=-1)  # every edge has this length (regular vertex)
+        normals = patch_normals(coeffs, rings0)
+        for p, c in cases:
+            sigma = c * eta**p if p > 0 else np.zeros(M)
+            vals = curvature.ring_curvature(noisy_rings(rings0, normals, xi, sigma, displace_centre), schemes)
+            for s in schemes:
+                err = np.abs(vals[s] - (np.abs(exact["H"]) if s == "H1" else exact["K"]))
+                ok = np.isfinite(err)
+                rows.append({"setting": f"regular n={n}", "level": level, "eta": float(eta.mean()), "p": p, "c": c,
+                             "sigma_mean": float(sigma.mean()), "scheme": s,
+                             "mean": float(err[ok].mean()) if ok.any() else np.nan,
+                             "median": float(np.median(err[ok])) if ok.any() else np.nan,
+                             "n_undefined": int((~ok).sum()), "n_samples": int(M)})
+    return rows
+
+
+def sphere_errors(N: int, trial: int, cases: list, schemes: list, seed: int) -> list[dict]:
+    """Mean ``|G - 1|`` over the vertices of one random unit sphere, per noise case (radial noise)."""
+    mesh_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
+    v, f = random_sphere(N, mesh_seed)
+    xi = np.random.default_rng(noise_seed).standard_normal(N)
+    eta = mean_edge_length(v, f)
+    rows = []
+    for p, c in cases:
+        sigma = c * eta**p if p > 0 else 0.0
+        vals = vertex_curvature(v * (1.0 + sigma * xi)[:, None], f, schemes)
+        for s in schemes:
+            err = np.abs(vals[s] - 1.0)
+            ok = np.isfinite(err)
+            rows.append({"setting": "sphere", "N": N, "trial": trial, "eta": eta, "p": p, "c": c, "sigma_mean": sigma,
+                         "scheme": s, "mean": float(err[ok].mean()) if ok.any() else np.nan,
+                         "median": float(np.median(err[ok])) if ok.any() else np.nan,
+                         "n_undefined": int((~ok).sum()), "n_samples": int(N)})
+    return rows
+
+
+def predicted_noise_order(scheme: str, p: int) -> float:
+    """Order in ``eta`` of the noise-induced error: ``p - 2`` for H1, ``min(p - 2, 2 p - 4)`` otherwise."""
+    return float(p - 2) if scheme == "H1" else float(min(p - 2, 2 * p - 4))
+
+
+def _behaviour(order: float, conv: float, noiseless_order: float) -> str:
+    """'diverges', 'bounded', 'converges' or 'to noiseless limit' (shrinking towards a non-zero noiseless error)."""
+    if not np.isfinite(order):
+        return "undefined"
+    if order <= -conv:
+        return "diverges"
+    if order < conv:
+        return "bounded"
+    return "converges" if np.isfinite(noiseless_order) and noiseless_order >= conv else "to noiseless limit"
+
+
+def compute(cfg: dict) -> Outcome:
+    """Errors of the schemes under normal noise sigma = c eta^p, regular vertices and random spheres."""
+    settings = list(dict.fromkeys(cfg["settings"]))
+    schemes = list(dict.fromkeys(cfg["schemes"]))
+    cases = noise_cases(sorted(set(cfg["powers"])), sorted(set(cfg["c"])))
+    reg, sph = cfg["regular"], cfg["sphere"]
+    l1 = sorted(set(reg["l1"]), reverse=True)
+    Ns = sorted(set(sph["N"]))
+    if "regular" in settings and len(l1) < 2:
+        raise ValueError("regular.l1: need at least two levels to fit convergence orders")
+    if "sphere" in settings and len(Ns) < 2:
+        raise ValueError("sphere.N: need at least two vertex counts to fit convergence orders")
+
+    tasks, kinds = [], []
+    if "regular" in settings:
+        for n in dict.fromkeys(reg["valences"]):
+            tasks.append({"n": n, "M": reg["M"], "coeff_range": reg["coeff_range"], "l1": l1, "cases": cases,
+                          "schemes": schemes, "displace_centre": reg["displace_centre"]})
+            kinds.append("regular")
+    if "sphere" in settings:
+        for N in Ns:
+            for t in range(sph["trials"]):
+                tasks.append({"N": N, "trial": t, "cases": cases, "schemes": schemes})
+                kinds.append("sphere")
+    seeds = derive_seeds(cfg["seed"], len(tasks))
+    for t, s in zip(tasks, seeds):
+        t["seed"] = s
+    # one runner call per kind (different functions); seeds fixed above per task index
+    results = []
+    for kind, func in (("regular", regular_errors), ("sphere", sphere_errors)):
+        sub = [t for t, k in zip(tasks, kinds) if k == kind]
+        if sub:
+            for r in run_tasks(func, sub, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
+                               desc=f"noise/{kind}"):
+                results.extend(r)
+    raw = pd.DataFrame(results)
+    # sphere: pool the trials of each N (mean of the per-mesh means; every mesh has N vertices)
+    sph_rows = raw[raw.setting == "sphere"]
+    if len(sph_rows):
+        pooled = (sph_rows.groupby(["setting", "N", "p", "c", "scheme"], as_index=False)
+                  .agg(eta=("eta", "mean"), sigma_mean=("sigma_mean", "mean"), mean=("mean", "mean"),
+                       median=("median", "mean"), n_undefined=("n_undefined", "sum"), n_samples=("n_samples", "sum")))
+        pooled["level"] = pooled.groupby(["p", "c", "scheme"]).cumcount()
+        levels = pd.concat([raw[raw.setting != "sphere"], pooled.drop(columns="N")], ignore_index=True)
+    else:
+        levels = raw
+    levels = levels[["setting", "level", "eta", "p", "c", "sigma_mean", "scheme", "mean", "median", "n_undefined",
+                     "n_samples"]]
+
+    nf, conv, tol = cfg["fit"]["n_finest"], cfg["fit"]["converge_order"], cfg["fit"]["agree_tol"]
+    rows = []
+    for (setting, scheme), g0 in levels.groupby(["setting", "scheme"], sort=False):
+        base = g0[g0.p == 0].sort_values("eta")
+        base_fit = fit_power_law(base["eta"], base["mean"], nf)
+        for (p, c), g in g0.groupby(["p", "c"], sort=True):
+            g = g.sort_values("eta")
+            fit = fit_power_law(g["eta"], g["mean"], nf)
+            fit_med = fit_power_law(g["eta"], g["median"], nf)
+            noiseless = max(base_fit.order, 0.0) if np.isfinite(base_fit.order) else np.nan
+            if np.isfinite(noiseless) and noiseless < conv:
+                noiseless = 0.0  # a non-convergent scheme stays non-convergent
+            predicted = noiseless if p == 0 else min(predicted_noise_order(scheme, int(p)), noiseless)
+            rows.append({"setting": setting, "p": int(p), "c": float(c), "scheme": scheme,
+                         "order": fit.order, "order_median": fit_med.order, "residual": fit.residual,
+                         "limit": float(g["mean"].iloc[0]), "err_coarsest": float(g["mean"].iloc[-1]),
+                         "eta_finest": float(g["eta"].iloc[0]), "eta_coarsest": float(g["eta"].iloc[-1]),
+                         "noiseless_order": base_fit.order, "predicted_order": predicted,
+                         "agrees": bool(np.isfinite(fit.order) and abs(fit.order - predicted) <= tol),
+                         "behaviour": _behaviour(fit.order, conv, base_fit.order),
+                         "converges": _behaviour(fit.order, conv, base_fit.order) == "converges",
+                         "n_undefined": int(g["n_undefined"].sum())})
+    summary = pd.DataFrame(rows)
+    findings = _findings(cfg, summary, levels, schemes)
+    return Outcome(
+        tables={"summary.csv": summary, "levels.csv": levels},
+        figures={"noise.png": lambda path: _plot(path, levels, schemes, cases)},
+        findings=findings,
+        seeds={"master": cfg["seed"], "per_task": [{k: t[k] for k in ("n", "N", "trial", "seed") if k in t} for t in tasks]},
+    )
+
+
+def _plot(path, levels, schemes, cases):
+    plt = mpl()
+    from matplotlib.ticker import NullFormatter
+
+    settings = list(dict.fromkeys(levels["setting"]))
+    powers = sorted({p for p, _ in cases if p > 0})
+    cs = sorted({c for p, c in cases if p > 0})
+    styles = ["-", "--", "-.", ":"]
+    colours = {s: f"C{i}" for i, s in enumerate(schemes)}
+    fig, axs = plt.subplots(len(settings), len(powers), figsize=(4.3 * len(powers), 3.4 * len(settings)), squeeze=False)
+    for i, st in enumerate(settings):
+        for j, p in enumerate(powers):
+            ax = axs[i, j]
+            for s in schemes:
+                g = levels[(levels.setting == st) & (levels.scheme == s)]
+                b = g[g.p == 0].sort_values("eta")
+                ax.loglog(b["eta"], b["mean"], color=colours[s], lw=0.8, alpha=0.45, marker=".", ms=2)
+                for k, c in enumerate(cs):
+                    h = g[(g.p == p) & (g.c == c)].sort_values("eta")
+                    ax.loglog(h["eta"], h["mean"], styles[k % 4], color=colours[s], marker="o", ms=2.5,
+                              label=s if k == 0 else None)
+            ax.set_title(f"{st}, sigma = c eta^{p}")
+            ax.set_xlabel("eta")
+            ax.set_ylabel("mean |G - K|")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.xaxis.set_minor_formatter(NullFormatter())
+    axs[0, 0].legend(fontsize=7, title="thin: noiseless; " + ", ".join(f"{styles[k % 4]} c={fmt(c)}" for k, c in enumerate(cs)),
+                     title_fontsize=6)
+    fig.suptitle("Errors under normal noise sigma = c eta^p")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _findings(cfg, summary, levels, schemes) -> str:
+    conv = cfg["fit"]["converge_order"]
+    settings = list(dict.fromkeys(summary["setting"]))
+    powers = sorted(p for p in summary["p"].unique() if p > 0)
+    cs = sorted(summary[summary.p > 0]["c"].unique())
+
+    def row(st, p, c, s):
+        r = summary[(summary.setting == st) & (summary.p == p) & (summary.c == c) & (summary.scheme == s)]
+        return r.iloc[0]
+
+    def conv_list(st, p, c):
+        return [s for s in schemes if row(st, p, c, s)["converges"]]
+
+    n_agree = int(summary[summary.p > 0]["agrees"].sum())
+    n_total = int((summary.p > 0).sum())
+    noisy = summary[summary.p > 0]
+    lines = [
+        "# Normal noise sigma = c eta^p",
+        "",
+        f"Settings: {', '.join(settings)}; p in {{{', '.join(map(str, powers))}}}, c in {{{', '.join(fmt(c) for c in cs)}}}; "
+        f"schemes {', '.join(schemes)}. Error: mean |G - K| (H1: |H1 - |H||) per level; orders are least-squares slopes "
+        f"of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
+        f"{fmt(conv)} for a scheme that also converges without noise ('to noiseless limit' if it does not), 'diverges' "
+        f"order <= -{fmt(conv)}, else 'bounded'. Predicted order: min(p - 2, 2p - 4) for G1-G5 (defect change "
+        "kappa sigma + sigma^2 / eta^2 over an eta^2 area), p - 2 for H1, capped by the noiseless order "
+        "(0 where the scheme does not converge without noise).",
+        "",
+    ]
+    head = []
+    for p in powers:
+        g = noisy[noisy.p == p]
+        conv_by = []
+        for st in settings:
+            for c in cs:
+                cl = conv_list(st, p, c)
+                conv_by.append(f"{st} c={fmt(c)}: {', '.join(cl) if cl else 'none'}")
+        gg, hh = g[g.scheme != "H1"], g[g.scheme == "H1"]
+        rng_txt = (f"orders of G-schemes in [{fmt(gg.order.min(), 2)}, {fmt(gg.order.max(), 2)}]" if len(gg) else "")
+        if len(hh):
+            rng_txt += f"{', ' if rng_txt else ''}H1 in [{fmt(hh.order.min(), 2)}, {fmt(hh.order.max(), 2)}]"
+        head.append(f"p = {p}: {rng_txt}; converging: " + "; ".join(conv_by))
+    same = []
+    if 3 in powers:
+        for st in settings:
+            base = {s for s in schemes if row(st, 0, 0.0, s)["behaviour"] == "converges"}
+            for c in cs:
+                same.append(set(conv_list(st, 3, c)) == base)
+    verdict = []
+    if 1 in powers:
+        g = noisy[noisy.p == 1]
+        nd = int((g.behaviour == "diverges").sum())
+        verdict.append(f"p = 1 {'destroys' if nd == len(g) else 'does not always destroy'} convergence "
+                       f"({nd} of {len(g)} cases diverge)")
+    if 2 in powers:
+        g = noisy[noisy.p == 2]
+        nb = g[g.behaviour == "bounded"]
+        ex = g[g.behaviour != "bounded"]
+        txt = (f"p = 2 leaves {'an O(1) error' if 2 * len(nb) > len(g) else 'mostly growing errors'} "
+               f"({len(nb)} of {len(g)} cases bounded")
+        if len(ex):
+            txt += ("; the others, " + ", ".join(f"{r.setting} c={fmt(r.c)} {r.scheme} (order {fmt(r.order, 2)})"
+                                                  for r in ex.itertuples())
+                    + f", grow in the mean while their median-error orders are in [{fmt(ex.order_median.min(), 2)}, "
+                    f"{fmt(ex.order_median.max(), 2)}]")
+        verdict.append(txt + ")")
+    if 3 in powers:
+        verdict.append(f"p = 3 keeps convergence, at order ~1, for {'exactly ' if same and all(same) else ''}the schemes that "
+                       "converge without noise" + ("" if not same or all(same) else " (not exactly: see the table)"))
+    lines += [
+        "**Finding.** "
+        + ("; ".join(verdict) + ". " if verdict else "")
+        + ". ".join(head)
+        + f". The fitted orders agree with the prediction (within {fmt(cfg['fit']['agree_tol'])}) in {n_agree} of "
+        f"{n_total} (setting, p, c, scheme) cases.",
+        "",
+    ]
+    # p = 2: O(1) limit, scaling with c
+    if 2 in powers and len(cs) >= 2:
+        parts = []
+        for st in settings:
+            ex = []
+            for s in schemes:
+                l1, l2 = row(st, 2, cs[0], s)["limit"], row(st, 2, cs[-1], s)["limit"]
+                b = row(st, 0, 0.0, s)["limit"]
+                ex.append(f"{s} {fmt(l1)} -> {fmt(l2)} (noiseless {fmt(b)}; c-exponent "
+                          f"{fmt(np.log(l2 / l1) / np.log(cs[-1] / cs[0]), 2)})")
+            parts.append(f"{st}: " + ", ".join(ex))
+        lines += [
+            f"**p = 2 leaves an O(1) error.** Error at the finest level for c = {fmt(cs[0])} -> c = {fmt(cs[-1])}: "
+            + "; ".join(parts)
+            + ". A c-exponent near 1 means the linear kappa sigma / eta^2 term dominates, near 2 the sigma^2 / eta^4 term "
+            "(the exponent is meaningful only where the noise error exceeds the noiseless one).",
+            "",
+        ]
+    disagree = summary[(summary.p > 0) & ~summary["agrees"]]
+    if len(disagree):
+        lines += [
+            "**Disagreements with the prediction** (|order - predicted| > "
+            f"{fmt(cfg['fit']['agree_tol'])}): "
+            + "; ".join(f"{r.setting} p={r.p} c={fmt(r.c)} {r.scheme}: order {fmt(r.order, 2)} vs {fmt(r.predicted_order, 2)}"
+                        for r in disagree.itertuples())
+            + ".",
+            "",
+        ]
+    lines += ["## Orders and finest-level errors", ""]
+    tab = summary[["setting", "p", "c", "scheme", "order", "order_median", "predicted_order", "limit", "err_coarsest",
+                   "behaviour"]].rename(columns={"limit": "err finest", "err_coarsest": "err coarsest",
+                                                 "order_median": "order (median err)"})
+    lines += [md_table(tab), ""]
+    und = int(summary["n_undefined"].sum())
+    lines.append(f"Undefined values (degenerate noisy rings) over all levels and cases: {und}.")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    return cli("noise", SCHEMA, compute, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
