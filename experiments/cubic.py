@@ -164,7 +164,8 @@ def _findings(cfg, summary, kinds, schemes, valences) -> str:
             f"linear ones: {_cells(lin)}; the other {len(rest)} have orders "
             f"{fmt_order(rest['order'].min()) if len(rest) else 'nan'}..{fmt_order(rest['order'].max()) if len(rest) else 'nan'}"
         )
-    lines += ["**Finding.** " + "; ".join(parts) + ".", ""]
+    text = "; ".join(parts)
+    lines += ["**Finding.** " + text[:1].upper() + text[1:] + ".", ""]
     if "cubic" in kinds:
         cc = conv[conv["surface"] == "cubic"]
         lin_n = sorted(set(cc[cc["linear"]]["valence"]))
