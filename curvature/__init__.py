@@ -2,10 +2,38 @@
 
 Implements every scheme of Z. Xu and G. Xu, "Discrete Schemes for Gaussian
 Curvature and Their Convergence" (G1-G5, H1, principal curvatures) on batches
-of one-rings (:func:`ring_curvature`).
+of one-rings (:func:`ring_curvature`) and on whole meshes
+(:func:`vertex_curvature`), with mesh I/O (:func:`read_mesh`,
+:func:`write_vertex_values`), surface generators (:mod:`curvature.generate`)
+and the paper's regular-vertex construction (:mod:`curvature.sampling`).
 """
 
+from . import generate, sampling
+from .io import merge_duplicate_vertices, read_mesh, write_vertex_values
+from .mesh import VertexStatus, gather_rings, one_rings, orient_faces, validate_mesh, vertex_curvature, vertex_status
 from .rings import DEGENERATE_SIN, SCHEMES, RingGeometry, RingStatus, ring_curvature, ring_status
+from .sampling import patch_curvature, regular_rings
 
-__all__ = ["SCHEMES", "RingStatus", "RingGeometry", "ring_curvature", "ring_status", "DEGENERATE_SIN"]
+__all__ = [
+    "SCHEMES",
+    "DEGENERATE_SIN",
+    "RingStatus",
+    "RingGeometry",
+    "ring_curvature",
+    "ring_status",
+    "VertexStatus",
+    "vertex_curvature",
+    "vertex_status",
+    "one_rings",
+    "gather_rings",
+    "orient_faces",
+    "validate_mesh",
+    "read_mesh",
+    "write_vertex_values",
+    "merge_duplicate_vertices",
+    "regular_rings",
+    "patch_curvature",
+    "generate",
+    "sampling",
+]
 __version__ = "0.1.0"
