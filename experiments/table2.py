@@ -1,0 +1,468 @@
+"""Table 2 of Xu & Xu (Section 7, second part): random triangulations of the unit sphere.
+
+For every ``N`` of the config and every trial, ``N`` independent uniform points
+on the unit sphere are triangulated by their convex hull
+(:func:`curvature.generate.random_sphere`, faces outward) and every scheme is
+evaluated at every vertex (:func:`curvature.mesh.vertex_curvature`).  The unit
+sphere has ``K = 1`` and ``H = 1`` (and ``k_min = k_max = 1``), so the error of
+a scheme at vertex ``p_i`` is ``|G(p_i) - 1|``; the paper's ``eps`` is its mean
+over the vertices, ``eta`` the mean length of the (unique) edges.  Per trial we
+also keep the median, the 95th percentile and the maximum over the vertices.
+
+Seeds: trial ``t`` of size ``N`` uses ``derive_seeds(seed, trials_N, salt=(N,))[t]``
+(:func:`experiments.runner.derive_seeds`), so a mesh depends only on
+``(seed, N, t)``: not on ``n_jobs``, the backend, or the other sizes listed.
+
+Usage::
+
+    python -m experiments.table2 --config configs/table2.yaml --out results/table2
+
+writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``g5_starts.csv``, ``table2.md``,
+``table2.tex``, ``comparison.md``, ``convergence.png``, ``triangulations.png``
+and ``provenance.json`` into the output folder, atomically.
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .config import ConfigError, Field, list_of, load_config, non_negative, one_of, validate
+from .runner import atomic_output_dir, derive_seeds, run_tasks, runner_schema, write_provenance
+
+__all__ = [
+    "SCHEME_CHOICES",
+    "schema",
+    "load",
+    "check_config",
+    "mean_edge_length",
+    "obtuse_fraction",
+    "error_stats",
+    "run_trial",
+    "trial_plan",
+    "run",
+    "main",
+]
+
+DEFAULT_CONFIG = "configs/table2.yaml"
+DEFAULT_OUT = "results/table2"
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+#: Schemes whose exact value on the unit sphere is 1 (K, H, k_min, k_max).
+SCHEME_CHOICES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
+DEFAULT_SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+
+ERROR_COLUMNS = [
+    "N", "trial", "seed", "eta", "scheme",
+    "mean_abs_error", "median_abs_error", "p95_abs_error", "max_abs_error", "n_undefined",
+]
+MESH_COLUMNS = [
+    "N", "trial", "seed", "n_vertices", "n_faces", "n_edges", "eta", "eta_std",
+    "obtuse_fraction", "hull_time_s", "curvature_time_s", "worker_maxrss_mib",
+]
+
+
+def _at_least(lo):
+    def check(x):
+        return None if x >= lo else f"must be >= {lo}"
+
+    return check
+
+
+def schema() -> dict:
+    """The strict schema of ``configs/table2*.yaml``."""
+    return {
+        "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000], doc="numbers of vertices (each >= 4)"),
+        "trials": Field((int, list_of(int)), default=20, doc="trials per N: one int, or one per entry of N"),
+        "schemes": Field(list_of(str), default=list(DEFAULT_SCHEMES), check=one_of(*SCHEME_CHOICES),
+                         doc="schemes to evaluate"),
+        "published": Field((str, type(None)), default="configs/published/table2.yaml",
+                           doc="the paper's Table 2 (YAML), or null"),
+        "figure_scheme": Field(str, default="G2", doc="scheme whose |error| colours triangulations.png"),
+        "figure_max_n": Field(int, default=5000, check=non_negative,
+                              doc="draw trial 0 of every N <= this in triangulations.png (0: no figure)"),
+        "g5_starts": Field(bool, default=True,
+                           doc="also evaluate G5 for every ring start (g5_starts.csv; needs G5 in schemes)"),
+        "fit_finest": Field(int, default=3, check=_at_least(2),
+                            doc="levels used for the 'asymptotic' order fit (the finest ones)"),
+        **runner_schema(),
+    }
+
+
+def check_config(cfg: dict, source: str = "<config>") -> dict:
+    """Cross-key checks after :func:`experiments.config.validate`; returns `cfg` with ``trials`` as a list.
+
+    Raises
+    ------
+    ConfigError
+        Naming `source` and the key.
+    """
+    ns = cfg["N"]
+    if not ns:
+        raise ConfigError(f"{source}: N: must not be empty")
+    bad = [n for n in ns if n < 4]
+    if bad:
+        raise ConfigError(f"{source}: N: every entry must be >= 4 (a closed triangulation), {bad[0]!r} is not")
+    dup = sorted({n for n in ns if ns.count(n) > 1})
+    if dup:
+        raise ConfigError(f"{source}: N: duplicate entry {dup[0]}")
+    trials = cfg["trials"]
+    if isinstance(trials, int):
+        trials = [trials] * len(ns)
+    elif len(trials) != len(ns):
+        raise ConfigError(
+            f"{source}: trials: a list must have one entry per N ({len(ns)} entries), got {len(trials)}"
+        )
+    bad = [t for t in trials if t < 1]
+    if bad:
+        raise ConfigError(f"{source}: trials: every entry must be >= 1, {bad[0]!r} is not")
+    schemes = cfg["schemes"]
+    dup = sorted({s for s in schemes if schemes.count(s) > 1})
+    if dup:
+        raise ConfigError(f"{source}: schemes: duplicate entry {dup[0]}")
+    if cfg["figure_max_n"] > 0 and any(n <= cfg["figure_max_n"] for n in ns) and cfg["figure_scheme"] not in schemes:
+        raise ConfigError(
+            f"{source}: figure_scheme: {cfg['figure_scheme']!r} is not one of the configured schemes "
+            f"({', '.join(schemes)})"
+        )
+    if cfg["g5_starts"] and "G5" not in schemes:
+        raise ConfigError(f"{source}: g5_starts: true needs G5 in schemes")
+    if cfg["scheduler"] is not None and cfg["backend"] != "dask":
+        raise ConfigError(f"{source}: scheduler: only used with backend: dask (backend is {cfg['backend']!r})")
+    out = dict(cfg)
+    out["trials"] = list(trials)
+    return out
+
+
+def load(path: str | Path) -> dict:
+    """Load and check a Table 2 config file."""
+    return check_config(load_config(path, schema()), str(path))
+
+
+def from_dict(data: dict, source: str = "<dict>") -> dict:
+    """Validate and check a config given as a mapping (tests, notebooks)."""
+    return check_config(validate(data, schema(), source), source)
+
+
+# --- per-trial measures --------------------------------------------------------
+
+
+def unique_edges(faces: np.ndarray) -> np.ndarray:
+    """The undirected edges of a triangle mesh.
+
+    Parameters
+    ----------
+    faces : (F, 3) int ndarray
+
+    Returns
+    -------
+    edges : (E, 2) int64 ndarray
+        Each edge once, as ``(i, j)`` with ``i < j``, sorted.
+    """
+    f = np.asarray(faces, dtype=np.int64)
+    a = f.ravel()
+    b = f[:, [1, 2, 0]].ravel()
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    n = int(f.max()) + 1 if f.size else 1
+    key = np.sort(lo * n + hi)  # (np.unique is much slower here for 10^6-vertex meshes)
+    key = key[np.concatenate([[True], key[1:] != key[:-1]])] if key.size else key
+    return np.stack([key // n, key % n], axis=1)
+
+
+def mean_edge_length(vertices: np.ndarray, faces: np.ndarray) -> tuple[float, float]:
+    """Mean and standard deviation of the lengths of the unique edges (the paper's ``eta``).
+
+    Parameters
+    ----------
+    vertices : (V, 3) float ndarray
+    faces : (F, 3) int ndarray
+
+    Returns
+    -------
+    eta, eta_std : float
+    """
+    e = unique_edges(faces)
+    v = np.asarray(vertices, dtype=np.float64)
+    length = np.linalg.norm(v[e[:, 1]] - v[e[:, 0]], axis=1)
+    return float(length.mean()), float(length.std())
+
+
+def obtuse_fraction(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """Fraction of triangles with an angle > 90 degrees (where the mixed and circumcentric areas differ).
+
+    Parameters
+    ----------
+    vertices : (V, 3) float ndarray
+    faces : (F, 3) int ndarray
+
+    Returns
+    -------
+    float
+        In ``[0, 1]``; a corner is obtuse when the dot product of its two edge vectors is negative.
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    a, b, c = (v[np.asarray(faces)[:, k]] for k in range(3))
+    da = np.einsum("ij,ij->i", b - a, c - a)
+    db = np.einsum("ij,ij->i", a - b, c - b)
+    dc = np.einsum("ij,ij->i", a - c, b - c)
+    return float(np.mean((da < 0) | (db < 0) | (dc < 0)))
+
+
+def error_stats(values: np.ndarray, exact: float = 1.0) -> dict:
+    """Statistics of ``|values - exact|`` over the vertices where the scheme is defined.
+
+    Parameters
+    ----------
+    values : (V,) float ndarray
+        Pointwise curvature per vertex, NaN where undefined.
+    exact : float
+
+    Returns
+    -------
+    dict
+        ``mean_abs_error``, ``median_abs_error``, ``p95_abs_error`` (linear
+        interpolation, ``numpy.percentile``), ``max_abs_error`` over the finite
+        entries (NaN if none) and ``n_undefined`` (the non-finite count).
+    """
+    err = np.abs(np.asarray(values, dtype=np.float64) - exact)
+    ok = np.isfinite(err)
+    n_bad = int(err.size - ok.sum())
+    if not ok.any():
+        nan = float("nan")
+        return dict(mean_abs_error=nan, median_abs_error=nan, p95_abs_error=nan, max_abs_error=nan, n_undefined=n_bad)
+    e = err[ok]
+    med, p95 = np.percentile(e, [50.0, 95.0])
+    return dict(
+        mean_abs_error=float(e.mean()),
+        median_abs_error=float(med),
+        p95_abs_error=float(p95),
+        max_abs_error=float(e.max()),
+        n_undefined=n_bad,
+    )
+
+
+def _maxrss_mib(who=resource.RUSAGE_SELF) -> float:
+    return resource.getrusage(who).ru_maxrss / 1024.0  # Linux: KiB
+
+
+def sphere_curvature(n_points: int, seed: int, schemes, n_threads: int | None = None):
+    """One random sphere and the pointwise values of `schemes` at its vertices.
+
+    `n_threads` goes to :func:`curvature.mesh.vertex_curvature` (values are
+    bit-identical for any thread count).
+
+    Returns
+    -------
+    vertices : (N, 3) float ndarray
+    faces : (2N - 4, 3) int64 ndarray
+    values : dict name -> (N,) float ndarray
+    hull_time_s : float
+    """
+    from curvature.generate import random_sphere
+    from curvature.mesh import vertex_curvature
+
+    t0 = time.perf_counter()
+    v, f = random_sphere(n_points, seed)
+    t_hull = time.perf_counter() - t0
+    vals = vertex_curvature(v, f, list(schemes), n_threads=n_threads)
+    if not isinstance(vals, dict):  # a single scheme
+        vals = {list(schemes)[0]: vals}
+    return v, f, vals, t_hull
+
+
+G5_START_COLUMNS = ["N", "trial", "seed", "eps5_smallest", "eps5_random", "eps5_start_mean", "eps5_best",
+                    "eps5_worst", "start_spread_mean"]
+
+
+def g5_start_study(vertices, faces, seed, n_threads: int | None = None) -> dict:
+    """How much the paper's start-dependent G5 (Section 5) moves with the ring's first neighbour.
+
+    Every ring (counter-clockwise about the outward normal) is evaluated with
+    each of its ``n`` neighbours as ``p_1``.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float ndarray
+    faces : (F, 3) int ndarray
+    seed : int
+        For the random start (``numpy.random.default_rng(seed)``, one start per vertex).
+
+    Returns
+    -------
+    dict
+        Means over the vertices of ``|G5 - 1|`` with the smallest-index start
+        (``eps5_smallest``: the mesh module's convention, equal to the main
+        G5 column), a uniformly random start (``eps5_random``), averaged over
+        the starts (``eps5_start_mean``), the best and the worst start per
+        vertex (``eps5_best``, ``eps5_worst``), and the mean over vertices of
+        ``max - min`` of G5 over the starts (``start_spread_mean``).
+        Vertices with any undefined start are left out.
+    """
+    from curvature import ring_curvature
+    from curvature.mesh import gather_rings, one_rings
+
+    rng = np.random.default_rng([int(seed), 5])
+    parts = {k: [] for k in ("smallest", "random", "mean", "best", "worst", "spread")}
+    for n, (vids, ring_ids) in one_rings(vertices, faces).items():  # loop over distinct valences
+        rings = gather_rings(vertices, vids, ring_ids)
+        g = np.stack([ring_curvature(np.roll(rings, -k, axis=1), "G5", n_threads=n_threads) for k in range(n)],
+                     axis=1)  # (M, n): start k
+        ok = np.isfinite(g).all(axis=1)
+        g = g[ok]
+        e = np.abs(g - 1.0)
+        parts["smallest"].append(e[:, 0])
+        parts["random"].append(e[np.arange(len(e)), rng.integers(0, n, size=len(e))])
+        parts["mean"].append(e.mean(axis=1))
+        parts["best"].append(e.min(axis=1))
+        parts["worst"].append(e.max(axis=1))
+        parts["spread"].append(g.max(axis=1) - g.min(axis=1))
+    out = {k: float(np.concatenate(v).mean()) for k, v in parts.items()}
+    return dict(eps5_smallest=out["smallest"], eps5_random=out["random"], eps5_start_mean=out["mean"],
+                eps5_best=out["best"], eps5_worst=out["worst"], start_spread_mean=out["spread"])
+
+
+def run_trial(N: int, trial: int, seed: int, schemes, n_threads: int | None = None, g5_starts: bool = False) -> dict:
+    """One trial: mesh, ``eta``, and the error statistics of every scheme.
+
+    Returns
+    -------
+    dict
+        ``mesh``: one row of ``meshes.csv``; ``errors``: one row of
+        ``errors.csv`` per scheme; ``g5_starts``: one row of ``g5_starts.csv``
+        (:func:`g5_start_study`) or None.
+    """
+    t0 = time.perf_counter()
+    v, f, vals, t_hull = sphere_curvature(N, seed, schemes, n_threads)
+    t_curv = time.perf_counter() - t0 - t_hull
+    eta, eta_std = mean_edge_length(v, f)
+    mesh = dict(
+        N=N, trial=trial, seed=seed, n_vertices=int(v.shape[0]), n_faces=int(f.shape[0]),
+        n_edges=int(unique_edges(f).shape[0]), eta=eta, eta_std=eta_std,
+        obtuse_fraction=obtuse_fraction(v, f), hull_time_s=t_hull, curvature_time_s=t_curv,
+        worker_maxrss_mib=_maxrss_mib(),
+    )
+    rows = [dict(N=N, trial=trial, seed=seed, eta=eta, scheme=s, **error_stats(vals[s])) for s in schemes]
+    g5 = dict(N=N, trial=trial, seed=seed, **g5_start_study(v, f, seed, n_threads)) if g5_starts else None
+    return {"mesh": mesh, "errors": rows, "g5_starts": g5}
+
+
+def trial_plan(cfg: dict) -> list[dict]:
+    """The tasks of a checked config: one dict ``(N, trial, seed, schemes, n_threads)`` per trial, largest N first."""
+    tasks = []
+    # Worker processes share the 2 cores: one thread each; a single worker may use them all.
+    n_threads = 1 if cfg["n_jobs"] > 1 and cfg["backend"] != "sequential" else None
+    for n, t in zip(cfg["N"], cfg["trials"]):
+        for i, s in enumerate(derive_seeds(cfg["seed"], t, salt=(n,))):
+            tasks.append(dict(N=n, trial=i, seed=s, schemes=tuple(cfg["schemes"]), n_threads=n_threads,
+                              g5_starts=cfg["g5_starts"]))
+    # Largest meshes first: better load balance across workers.
+    tasks.sort(key=lambda d: (-d["N"], d["trial"]))
+    return tasks
+
+
+def _resolve(path: str) -> Path:
+    p = Path(path)
+    if p.is_absolute() or p.exists():
+        return p
+    return REPO_ROOT / p
+
+
+def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress: bool | None = None) -> Path:
+    """Run the experiment of a checked config and write the results folder `out` atomically."""
+    from . import table2_report as report
+
+    t_start = time.perf_counter()
+    published = None
+    if cfg["published"] is not None:
+        published = report.load_published(_resolve(cfg["published"]))
+    tasks = trial_plan(cfg)
+    total_vertices = sum(n * t for n, t in zip(cfg["N"], cfg["trials"]))
+    results = run_tasks(
+        run_trial, tasks, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
+        desc=f"table2 ({len(tasks)} meshes, {total_vertices:,} vertices)", progress=progress,
+    )
+    t_trials = time.perf_counter() - t_start
+    meshes = pd.DataFrame([r["mesh"] for r in results], columns=MESH_COLUMNS).sort_values(["N", "trial"])
+    errors = pd.DataFrame([row for r in results for row in r["errors"]], columns=ERROR_COLUMNS)
+    order = {s: i for i, s in enumerate(cfg["schemes"])}
+    errors = errors.assign(_o=errors["scheme"].map(order)).sort_values(["N", "trial", "_o"]).drop(columns="_o")
+    meshes = meshes.reset_index(drop=True)
+    g5 = None
+    if cfg["g5_starts"]:
+        g5 = pd.DataFrame([r["g5_starts"] for r in results], columns=G5_START_COLUMNS)
+        g5 = g5.sort_values(["N", "trial"]).reset_index(drop=True)
+    errors = errors.reset_index(drop=True)
+
+    summary = report.summarize(errors, published, cfg["schemes"])
+    fits = report.fit_orders(summary, cfg["fit_finest"])
+
+    with atomic_output_dir(out) as tmp:
+        errors.to_csv(tmp / "errors.csv", index=False)
+        meshes.to_csv(tmp / "meshes.csv", index=False)
+        summary.to_csv(tmp / "summary.csv", index=False)
+        if g5 is not None:
+            g5.to_csv(tmp / "g5_starts.csv", index=False)
+        (tmp / "table2.md").write_text(report.table_markdown(summary, published, cfg["schemes"]))
+        (tmp / "table2.tex").write_text(report.table_latex(summary, published))
+        from . import table2_plots as plots
+
+        plots.convergence_plot(summary, published, fits, tmp / "convergence.png")
+        t_fig = time.perf_counter()
+        fig_ns = [n for n in cfg["N"] if n <= cfg["figure_max_n"]]
+        if fig_ns:
+            seeds0 = {n: derive_seeds(cfg["seed"], 1, salt=(n,))[0] for n in fig_ns}
+            drawn = []
+            for n in fig_ns:
+                v, f, vals, _ = sphere_curvature(n, seeds0[n], [cfg["figure_scheme"]])
+                drawn.append((n, v, f, np.abs(vals[cfg["figure_scheme"]] - 1.0)))
+            plots.triangulations_plot(drawn, cfg["figure_scheme"], tmp / "triangulations.png")
+        t_fig = time.perf_counter() - t_fig
+        wall = time.perf_counter() - t_start
+        memory = {
+            "self_maxrss_mib": _maxrss_mib(resource.RUSAGE_SELF),
+            "children_maxrss_mib": _maxrss_mib(resource.RUSAGE_CHILDREN),
+            "max_worker_maxrss_mib": float(meshes["worker_maxrss_mib"].max()),
+            "note": "ru_maxrss (Linux, KiB -> MiB); children counts only terminated, waited-for children, "
+            "so live pool workers report their own peak per task (max_worker_maxrss_mib)",
+        }
+        timing = {"trials_s": t_trials, "triangulations_figure_s": t_fig, "total_s": wall,
+                  "hull_time_s_sum": float(meshes["hull_time_s"].sum()),
+                  "curvature_time_s_sum": float(meshes["curvature_time_s"].sum())}
+        (tmp / "comparison.md").write_text(
+            report.comparison_markdown(cfg, errors, meshes, summary, fits, published, timing=timing, memory=memory,
+                                       g5_starts=g5)
+        )
+        seeds = {str(n): derive_seeds(cfg["seed"], t, salt=(n,)) for n, t in zip(cfg["N"], cfg["trials"])}
+        write_provenance(
+            tmp, cfg, config_path=config_path, seeds=seeds, wall_time_s=wall,
+            seed_rule="trial t of size N: experiments.runner.derive_seeds(seed, trials_N, salt=(N,))[t]",
+            timing=timing, peak_memory=memory,
+            published=str(cfg["published"]) if cfg["published"] else None,
+        )
+    return Path(out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m experiments.table2", description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default=DEFAULT_CONFIG, help=f"YAML config (default {DEFAULT_CONFIG})")
+    ap.add_argument("--out", default=DEFAULT_OUT, help=f"results folder (default {DEFAULT_OUT})")
+    args = ap.parse_args(argv)
+    try:
+        cfg = load(args.config)
+        out = run(cfg, args.out, config_path=args.config)
+    except ValueError as exc:  # ConfigError is a ValueError
+        msg = " ".join(str(exc).split())
+        print(f"table2: error: {msg}", file=sys.stderr)
+        return 2
+    print(f"table2: wrote {out}/", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
