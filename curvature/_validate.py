@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["as_rings", "as_scheme_names"]
+__all__ = ["as_rings", "as_scheme_names", "as_n_threads"]
 
 
 def _describe(x) -> str:
@@ -35,7 +35,8 @@ def as_rings(rings, name: str = "rings") -> np.ndarray:
         arr = np.asarray(rings)
     except Exception as exc:  # ragged nested lists and similar
         raise ValueError(
-            f"{name}: expected a numeric (M, n, 3) array of one-ring offsets, "
+            f"{name}: expected a numeric (M, n, 3) array of one-ring offsets (all rings of one "
+            f"valence n; group rings of different valences into separate batches), "
             f"could not convert {type(rings).__name__} ({exc})"
         ) from None
     if arr.dtype == object or not (
@@ -45,9 +46,10 @@ def as_rings(rings, name: str = "rings") -> np.ndarray:
             f"{name}: expected a numeric (M, n, 3) array of one-ring offsets, got {_describe(arr)}"
         )
     if arr.ndim != 3 or arr.shape[2] != 3:
+        hint = "; a single ring of shape (n, 3) is rings[None]" if arr.ndim == 2 and arr.shape[1] == 3 else ""
         raise ValueError(
             f"{name}: expected shape (M, n, 3) (M rings of n neighbours in 3-D), "
-            f"got shape {arr.shape}"
+            f"got shape {arr.shape}{hint}"
         )
     if arr.shape[0] == 0:
         raise ValueError(f"{name}: expected at least one ring, got shape {arr.shape}")
@@ -80,6 +82,17 @@ def as_scheme_names(scheme, valid: Sequence[str]) -> tuple[list[str], bool]:
             f"valid names are {valid_list}"
         )
     for s in names:
-        if not isinstance(s, str) or s not in valid:
+        if not isinstance(s, str):
+            raise ValueError(f"scheme: expected names (str), got {_describe(s)}; valid names are {valid_list}")
+        if s not in valid:
             raise ValueError(f"scheme: unknown name {s!r}; valid names are {valid_list}")
     return list(dict.fromkeys(names)), single
+
+
+def as_n_threads(n_threads) -> int | None:
+    """Return `n_threads` (None or a positive int), or raise ``ValueError``."""
+    if n_threads is None:
+        return None
+    if isinstance(n_threads, bool) or not isinstance(n_threads, (int, np.integer)) or n_threads < 1:
+        raise ValueError(f"n_threads: expected None or a positive integer, got {_describe(n_threads)}")
+    return int(n_threads)

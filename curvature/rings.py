@@ -49,7 +49,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ._validate import as_rings, as_scheme_names
+from ._validate import as_n_threads, as_rings, as_scheme_names
 
 __all__ = [
     "SCHEMES",
@@ -554,7 +554,8 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     ------
     ValueError
         If `rings` is not a non-empty numeric ``(M, n, 3)`` array with
-        ``n >= 3``, or `scheme` holds an unknown name.
+        ``n >= 3``, or `scheme` holds an unknown name, or `n_threads` is not
+        None or a positive integer.
 
     Examples
     --------
@@ -566,7 +567,7 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     """
     names, single = as_scheme_names(scheme, SCHEMES)
     arr = as_rings(rings)
-    values, status = _blocked(arr, names, n_threads)
+    values, status = _blocked(arr, names, as_n_threads(n_threads))
     result = values[names[0]] if single else values
     return (result, status) if return_status else result
 
