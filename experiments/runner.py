@@ -165,6 +165,7 @@ def atomic_output_dir(final: str | Path) -> Iterator[Path]:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    os.chmod(tmp, 0o755)  # mkdtemp makes it private; results are meant to be read
     old = None
     if final.exists():
         old = final.parent / f".tmp-old-{final.name}-{os.getpid()}"
