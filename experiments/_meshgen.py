@@ -198,8 +198,9 @@ def random_torus(n_points: int, seed, R: float = 1.0, r: float = 0.4, area_unifo
     Parameters
     ----------
     n_points : int
-        Number of vertices, ``N >= 50`` (smaller periodic triangulations can
-        have edges that wrap around the torus).
+        Number of vertices, ``N >= 100`` (coarser periodic Delaunay
+        triangulations can join two vertices by two different edges, which is
+        not a simplicial mesh; this is detected and raised).
     seed : int, SeedSequence or Generator
     R, r : float
         Major and minor radii.
@@ -215,12 +216,12 @@ def random_torus(n_points: int, seed, R: float = 1.0, r: float = 0.4, area_unifo
     Raises
     ------
     ValueError
-        If ``N < 50``, the radii are invalid, or the periodic triangulation is
+        If ``N < 100``, the radii are invalid, or the periodic triangulation is
         not a closed manifold (names the failing check).
     """
     n = int(n_points)
-    if n < 50:
-        raise ValueError(f"random_torus: n_points must be >= 50, got {n_points!r}")
+    if n < 100:
+        raise ValueError(f"random_torus: n_points must be >= 100, got {n_points!r}")
     _check_radii(R, r)
     rng = np.random.default_rng(seed)
     two_pi = 2.0 * np.pi

@@ -317,10 +317,12 @@ def _plot(path, levels, schemes, cases):
             ax.set_ylabel("mean |G - K|")
             ax.grid(True, which="both", alpha=0.3)
             ax.xaxis.set_minor_formatter(NullFormatter())
-    axs[0, 0].legend(fontsize=7, title="thin: noiseless; " + ", ".join(f"{styles[k % 4]} c={fmt(c)}" for k, c in enumerate(cs)),
-                     title_fontsize=6)
+    handles, labels = axs[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(schemes), fontsize=8,
+               title="thin lines: noiseless; " + ", ".join(f"'{styles[k % 4]}' c = {fmt(c)}" for k, c in enumerate(cs)),
+               title_fontsize=8)
     fig.suptitle("Errors under normal noise sigma = c eta^p")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
 

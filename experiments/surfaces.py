@@ -60,7 +60,7 @@ def _axes_check(x):
 SCHEMA = {
     **runner_schema(),
     "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES), doc="surfaces to mesh"),
-    "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000, 50000], check=all_at_least(50),
+    "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000, 50000], check=all_at_least(100),
                doc="vertex counts"),
     "trials": Field(int, default=3, check=positive, doc="random meshes per surface and N"),
     "schemes": Field(list_of(str), default=list(SCHEMES), check=one_of(*SCHEMES), doc="schemes (H1 vs |H|)"),

@@ -1,0 +1,138 @@
+"""experiments.noise: normal noise sigma = c eta^p."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import curvature
+from curvature.generate import random_sphere
+from curvature.mesh import vertex_curvature
+from curvature.sampling import patch_curvature, regular_rings
+from experiments import noise
+from experiments._meshgen import mean_edge_length
+
+
+def test_patch_normals_are_normal():
+    rng = np.random.default_rng(1)
+    a = rng.uniform(-2, 2, (50, 3))
+    rings = regular_rings(a, 7, 0.3)
+    nrm = noise.patch_normals(a, rings)
+    x, y = rings[..., 0], rings[..., 1]
+    fx = 2 * a[:, :1] * x + a[:, 1:2] * y
+    fy = a[:, 1:2] * x + 2 * a[:, 2:] * y
+    tu = np.stack([np.ones_like(x), np.zeros_like(x), fx], axis=-1)
+    tv = np.stack([np.zeros_like(x), np.ones_like(x), fy], axis=-1)
+    np.testing.assert_allclose(np.linalg.norm(nrm, axis=-1), 1.0, rtol=1e-15)
+    assert np.abs((nrm * tu).sum(-1)).max() < 1e-15 and np.abs((nrm * tv).sum(-1)).max() < 1e-15
+    assert np.all(nrm[..., 2] > 0)
+
+
+def test_noisy_rings_displacement():
+    rng = np.random.default_rng(2)
+    a = rng.uniform(-1, 1, (20, 3))
+    rings = regular_rings(a, 6, 0.1)
+    nrm = noise.patch_normals(a, rings)
+    xi = rng.standard_normal((20, 7))
+    sigma = np.full(20, 1e-3)
+    # sigma = 0 is bit-identical
+    assert np.array_equal(noise.noisy_rings(rings, nrm, xi, np.zeros(20), True), rings)
+    out = noise.noisy_rings(rings, nrm, xi, sigma, False)
+    np.testing.assert_allclose(out - rings, 1e-3 * xi[:, 1:, None] * nrm, atol=1e-18)
+    out_c = noise.noisy_rings(rings, nrm, xi, sigma, True)
+    np.testing.assert_allclose((out_c - out)[..., 2], -1e-3 * np.repeat(xi[:, :1], 6, axis=1), atol=1e-18)
+
+
+def test_sigma_zero_reproduces_noiseless_regular():
+    cases = [(0, 0.0), (3, 0.0), (1, 0.0)]  # c = 0: sigma = 0 whatever p
+    l1 = [0.1, 0.05]
+    rows = pd.DataFrame(noise.regular_errors(7, 64, 1.0, l1, cases, ["G2", "G5", "H1"], True, seed=123))
+    rng = np.random.default_rng(123)
+    a = rng.uniform(-1.0, 1.0, (64, 3))
+    ex = patch_curvature(a)
+    for level, l in enumerate(l1):
+        vals = curvature.ring_curvature(regular_rings(a, 7, l), ["G2", "G5", "H1"])
+        for s in ("G2", "G5", "H1"):
+            ref = np.mean(np.abs(vals[s] - (np.abs(ex["H"]) if s == "H1" else ex["K"])))
+            got = rows[(rows.level == level) & (rows.scheme == s)]["mean"].to_numpy()
+            assert got.shape == (3,) and np.all(got == ref)  # exactly, for every p
+
+
+def test_sigma_zero_reproduces_noiseless_sphere():
+    rows = pd.DataFrame(noise.sphere_errors(300, 0, [(0, 0.0), (2, 0.0)], ["G2", "G4", "H1"], seed=99))
+    mesh_seed, _ = np.random.SeedSequence(99).spawn(2)
+    v, f = random_sphere(300, mesh_seed)
+    vals = vertex_curvature(v, f, ["G2", "G4", "H1"])
+    for s in ("G2", "G4", "H1"):
+        ref = np.mean(np.abs(vals[s] - 1.0))
+        assert np.all(rows[rows.scheme == s]["mean"].to_numpy() == ref)
+    assert rows["eta"].iloc[0] == mean_edge_length(v, f)
+
+
+def test_predicted_orders():
+    assert [noise.predicted_noise_order("G5", p) for p in (1, 2, 3)] == [-2.0, 0.0, 1.0]
+    assert [noise.predicted_noise_order("H1", p) for p in (1, 2, 3)] == [-1.0, 0.0, 1.0]
+
+
+TINY = """
+seed: 3
+n_jobs: 1
+backend: sequential
+settings: [regular]
+powers: [1, 3]
+c: [0.5]
+schemes: [G2, G5, H1]
+regular:
+  valences: [7]
+  M: 200
+  l1: [0.0625, 0.03125, 0.015625, 0.0078125, 0.00390625]
+fit: {n_finest: 4}
+"""
+
+
+def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
+    cfg = tmp_path / "n.yaml"
+    cfg.write_text(TINY)
+    out = tmp_path / "out"
+    assert noise.main(["--config", str(cfg), "--out", str(out)]) == 0
+    s = pd.read_csv(out / "summary.csv")
+    r = s[(s.setting == "regular n=7") & (s.scheme == "G5")].set_index("p")
+    assert bool(r.loc[3, "converges"]) and abs(r.loc[3, "order"] - 1.0) < 0.2  # sigma = c eta^3: O(eta)
+    assert r.loc[1, "behaviour"] == "diverges" and r.loc[1, "order"] < -1.5  # sigma = c eta: ~ eta^-2
+    assert r.loc[0, "order"] > 1.5  # noiseless: converges
+    g2 = s[(s.scheme == "G2")].set_index("p")
+    assert not g2.loc[3, "converges"]  # G2 does not converge at n = 7 even without noise
+    assert {"setting", "p", "c", "scheme", "order", "limit", "converges"} <= set(s.columns)
+    for name in ("levels.csv", "noise.png", "findings.md", "provenance.json"):
+        assert (out / name).is_file()
+
+
+@pytest.mark.parametrize(
+    "body, match",
+    [
+        ("powers: [4]\n", "powers"),
+        ("c: [-1.0]\n", "c"),
+        ("regular: {M: 10, bogus: 1}\n", "unknown key regular.bogus"),
+        ("settings: [plane]\n", "plane"),
+        ("regular: {l1: [0.1]}\nsettings: [regular]\n", "at least two levels"),
+    ],
+)
+def test_config_strict(tmp_path, body, match):
+    p = tmp_path / "bad.yaml"
+    p.write_text(body)
+    proc = subprocess.run([sys.executable, "-m", "experiments.noise", "--config", str(p), "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True)
+    assert proc.returncode != 0
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_shipped_config_is_valid():
+    from pathlib import Path
+
+    from experiments.config import load_config
+
+    load_config(Path(__file__).resolve().parents[1] / "configs" / "noise.yaml", noise.SCHEMA)
