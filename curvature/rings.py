@@ -73,7 +73,8 @@ _CHUNK = 8192
 class RingStatus(enum.IntFlag):
     """Why a ring's curvature is undefined (bit flags; ``OK`` = 0).
 
-    ``NONFINITE``: a coordinate is NaN or infinite.
+    ``NONFINITE``: a coordinate is NaN or infinite (such a ring carries this
+    flag alone: the geometric tests below are meaningless for it).
     ``ZERO_EDGE``: a neighbour coincides with the centre, or two consecutive
     neighbours coincide.
     ``DEGENERATE_TRIANGLE``: a triangle ``p_i p p_{i+1}`` is flat (collinear
