@@ -345,8 +345,8 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
         "sphere's Delaunay mesh stretched by the axes), not Delaunay on the ellipsoid: at the finest N "
         f"{fmt(100 * float(ell_fine.frac_area_voronoi_nonpositive.mean()))} % of the vertices have a circumcentric "
         "Voronoi area <= 0, and at the vertex where G4 = defect / A_voronoi is worst, |A_voronoi / A_mixed| is at most "
-        f"{fmt(float(np.abs(ell_fine.voronoi_over_mixed_at_worst_G4).max()))} over the meshes (G2, G3 and H1 share "
-        "that near-zero denominator, G5's 2A - S_p vanishes there too). At the finest N, mean / median / max of "
+        f"{fmt(float(np.abs(ell_fine.voronoi_over_mixed_at_worst_G4).max()))} over the meshes (G2 and G3 coincide with "
+        "G4, and H1's denominator is 8 A_voronoi). At the finest N, mean / median / max of "
         + ", ".join(
             f"{sc} {fmt(finest(s, sc, sg, 'mean'))} / {fmt(finest(s, sc, sg, 'median'))} / {fmt(finest(s, sc, sg, 'max'))}"
             for s, sg in regions[:1] for sc in schemes
