@@ -11,7 +11,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help install test bench clean table1 table2 table2-large experiments $(EXPERIMENTS)
+.PHONY: help install test bench clean table1 table2 table2-large experiments readme $(EXPERIMENTS)
 EXPERIMENTS := counterexample theorem41 cubic surfaces noise valence3 twomesh
 
 help: ## list the targets
@@ -44,6 +44,9 @@ experiments: $(EXPERIMENTS) ## every experiment beyond the tables (results/<name
 
 $(EXPERIMENTS): install
 	$(PY) -m experiments.$@ --config configs/$@.yaml --out results/$@
+
+readme: install ## splice the generated tables from results/ into README.md
+	$(PY) -m experiments.readme
 
 clean: ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info
