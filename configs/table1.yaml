@@ -28,5 +28,5 @@ symmetry_check: {enabled: true, M: 2000, cubic_scale: 10.0}
 published: configs/published/table1.yaml
 seed: 20260101
 n_jobs: 2
-backend: threading   # numpy releases the GIL; numbers are identical for every backend
+backend: loky       # loky | threading | sequential | dask (with scheduler); numbers are identical for every backend
 scheduler: null
