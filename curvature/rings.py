@@ -132,10 +132,12 @@ class RingGeometry:
     values.
     """
 
-    def __init__(self, rings: np.ndarray):
+    def __init__(self, rings: np.ndarray, _exponent: np.ndarray | None = None):
         m, n, _ = rings.shape
         e = np.empty((3, n + 1, m))
         e[:, :n] = rings.transpose(2, 1, 0)
+        if _exponent is not None:  # private: ring m scaled by 2**-_exponent[m] (exact)
+            np.ldexp(e[:, :n], -_exponent, out=e[:, :n])
         e[:, n] = e[:, 0]  # wrap-around: p_{n+1} = p_1
         self._n = n
         self._e = e  # (3, n+1, M)
@@ -426,12 +428,12 @@ def _h1(g: RingGeometry):  # eq:dism
 
 
 def _discriminant(g: RingGeometry, cache: dict):
-    """``sqrt(max(H1^2 - G5, 0))``, shared by ``k_min`` and ``k_max``."""
+    """``H1^2 - G5`` (unclamped), shared by ``k_min``, ``k_max`` and ``discriminant``."""
     if "_disc" not in cache:
         if "G5" not in cache:
             cache["G5"] = _g5(g)
         h = g.mean_curvature
-        cache["_disc"] = np.sqrt(np.maximum(h * h - cache["G5"], 0.0))
+        cache["_disc"] = h * h - cache["G5"]
     return cache["_disc"]
 
 
@@ -450,24 +452,49 @@ _SCHEMES = {
 
 #: Valid scheme names, in display order.  ``defect`` (integrated angular
 #: defect) and the two areas are auxiliary quantities.
-SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max", "defect", "area_voronoi", "area_mixed")
+SCHEMES = (
+    "G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max",
+    "discriminant", "defect", "area_voronoi", "area_mixed",
+)  # fmt: skip
+
+#: How each quantity scales with the ring: value(s * ring) = s**power * value(ring).
+_SCALE_POWER = {"H1": -1, "k_min": -1, "k_max": -1, "defect": 0, "area_voronoi": 2, "area_mixed": 2}
+
+
+def _exponents(rings: np.ndarray) -> np.ndarray:
+    """Per-ring binary exponent ``k`` with ``max |coordinate| = f 2**k``, ``0.5 <= f < 1``.
+
+    Scaling a ring by ``2**-k`` is exact and brings its coordinates to
+    ``[0.5, 1)``, so no intermediate (``|e|^4`` in the cross product, say)
+    overflows or underflows, whatever the ring's size; the values are scaled
+    back exactly.  Non-finite rings get 0.
+    """
+    mag = np.abs(rings).max(axis=(1, 2))
+    return np.frexp(np.where(np.isfinite(mag), mag, 0.0))[1]
 
 
 def _evaluate(rings: np.ndarray, names: list[str]) -> tuple[dict, np.ndarray]:
     """All `names` on one block of rings; degenerate rings set to NaN."""
-    g = RingGeometry(rings)
+    k = _exponents(rings)
+    g = RingGeometry(rings, _exponent=k)
     out: dict[str, np.ndarray] = {}
     with np.errstate(all="ignore"):
         for s in names:
             if s in out:
                 continue
-            if s in ("k_min", "k_max"):
-                root = _discriminant(g, out)
+            if s == "discriminant":
+                out[s] = _discriminant(g, out)
+            elif s in ("k_min", "k_max"):
+                root = np.sqrt(np.maximum(_discriminant(g, out), 0.0))
                 h = g.mean_curvature
                 out[s] = h - root if s == "k_min" else h + root
             else:
                 out[s] = _SCHEMES[s](g)
         status = g.status
+        for s in names:  # undo the exact per-ring scaling by 2**-k
+            power = _SCALE_POWER.get(s, -2)
+            if power:
+                out[s] = np.ldexp(out[s], power * k)
     bad = status != 0
     if bad.any():
         for s in names:
@@ -533,6 +560,8 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         smooth surface, it comes from discretisation error) is clamped to 0, so
         both equal ``H1``.  Since ``H1 >= 0`` the pair is oriented so that the
         mean curvature is non-negative.
+        ``"discriminant"``: ``H1^2 - G5`` before that clamp, so the rings
+        where it bites (``< 0``) can be found.
 
         Integrated / auxiliary: ``"defect"`` (angular defect, radians),
         ``"area_voronoi"``, ``"area_mixed"`` (areas).
@@ -589,4 +618,5 @@ def ring_status(rings) -> np.ndarray:
     """
     arr = as_rings(rings)
     with np.errstate(all="ignore"):
-        return np.concatenate([RingGeometry(arr[s : s + _CHUNK]).status for s in range(0, arr.shape[0], _CHUNK)])
+        blocks = (arr[s : s + _CHUNK] for s in range(0, arr.shape[0], _CHUNK))
+        return np.concatenate([RingGeometry(b, _exponent=_exponents(b)).status for b in blocks])
