@@ -11,8 +11,8 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help install test bench clean table1 table2 table2-large experiments readme $(EXPERIMENTS)
 EXPERIMENTS := counterexample theorem41 cubic surfaces noise valence3 twomesh
+.PHONY: help install test bench clean table1 table2 table2-large experiments readme $(EXPERIMENTS)
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'

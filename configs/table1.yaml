@@ -11,8 +11,8 @@ M: 10000
 # so the numbers do not depend on n_jobs or the backend).
 chunk_size: 2500
 # The paper does not say how a is drawn.  Default: independent uniform on
-# [-10, 10]; with it the published valence-4 cells G2/G4/G5 (whose limit is
-# exactly E[a11^2]) are reproduced (E[a11^2] = 100/3 = 33.33, paper 33.57).
+# [-10, 10], chosen so that the published valence-4 cells G2/G4/G5 (whose limit
+# is exactly E[a11^2]) are matched: E[a11^2] = 100/3 = 33.33, paper 33.57.
 coefficients: {family: uniform, scale: 10.0}   # family: uniform | uniform_positive (on [0, scale]) | normal (sd = scale)
 # The paper's pure quadratic patch, or `cubic` adding a30 x^3 + ... + a03 y^3
 # drawn from the same family with scale cubic_scale.
@@ -26,6 +26,9 @@ fit: {n_finest: 4, min_order: 0.5}
 symmetry_check: {enabled: true, M: 2000, cubic_scale: 10.0}
 # The published numbers.
 published: configs/published/table1.yaml
+# Published cells that were used to choose `coefficients` above: they agree by
+# construction, so their verdict is "calibration cell", not "reproduced".
+calibration_cells: ["4:G2", "4:G4", "4:G5"]
 seed: 20260101
 n_jobs: 2
 backend: loky       # loky | threading | sequential | dask (with scheduler); numbers are identical for every backend

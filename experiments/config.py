@@ -34,7 +34,14 @@ __all__ = [
     "all_at_least",
     "all_positive",
     "number",
+    "no_duplicates",
+    "all_of",
+    "resolve_path",
+    "REPO_ROOT",
 ]
+
+#: The repository root: relative paths inside configs are resolved against it.
+REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 class ConfigError(ValueError):
@@ -183,6 +190,34 @@ def validate(data: Any, schema: dict, source: str = "<config>", prefix: str = ""
     return out
 
 
+class _DuplicateKey(Exception):
+    pass
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a key given twice in one mapping."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                m = key_node.start_mark
+                raise _DuplicateKey(f"key {key!r} is given twice (line {m.line + 1}, column {m.column + 1})")
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def resolve_path(path: str | Path) -> Path:
+    """A path named in a config: absolute, or relative to the repository root.
+
+    So ``published: configs/published/table1.yaml`` works whatever the
+    current directory is.
+    """
+    p = Path(path)
+    return p if p.is_absolute() else REPO_ROOT / p
+
+
 def load_config(path: str | Path, schema: dict) -> dict:
     """Read a YAML file and validate it against `schema`.
 
@@ -200,7 +235,9 @@ def load_config(path: str | Path, schema: dict) -> dict:
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read config ({exc.strerror})") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_StrictLoader)
+    except _DuplicateKey as exc:
+        raise ConfigError(f"{path}: {exc}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         loc = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -242,6 +279,25 @@ def all_at_least(lo):
             return "must not be empty"
         bad = [x for x in xs if x < lo]
         return f"every entry must be >= {lo}, {bad[0]!r} is not" if bad else None
+
+    return check
+
+
+def no_duplicates(xs) -> str | None:
+    """No entry of the list appears twice."""
+    dup = [x for i, x in enumerate(xs) if x in xs[:i]]
+    return f"{dup[0]!r} is listed twice" if dup else None
+
+
+def all_of(*checks):
+    """Combine checks: the first failing one's message."""
+
+    def check(x):
+        for c in checks:
+            msg = c(x)
+            if msg:
+                return msg
+        return None
 
     return check
 

@@ -19,6 +19,7 @@ for a throw-away local cluster.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import platform
@@ -41,6 +42,7 @@ __all__ = [
     "atomic_output_dir",
     "provenance",
     "write_provenance",
+    "sha256_file",
     "runner_schema",
 ]
 
@@ -184,7 +186,7 @@ def _git_commit() -> dict:
         ).stdout.strip()
         dirty = bool(
             subprocess.run(
-                ["git", "status", "--porcelain", "--untracked-files=no"], cwd=root, capture_output=True, text=True
+                ["git", "status", "--porcelain"], cwd=root, capture_output=True, text=True
             ).stdout.strip()
         )
         return {"commit": commit, "dirty": dirty}
@@ -196,7 +198,9 @@ _PACKAGES = ("curvature", "numpy", "scipy", "pandas", "matplotlib", "joblib", "P
 
 
 def provenance(config: dict, *, config_path: str | None = None, seeds: Any = None, wall_time_s: float | None = None, **extra) -> dict:
-    """A provenance record: config, seeds, package versions, git commit, machine, wall time."""
+    """A provenance record: command, config (and its file's SHA-256), seeds, package versions,
+    git commit (``dirty`` if the work tree has any change, untracked files included),
+    machine, wall time; `extra` keys are added as they are (e.g. the published table's hash)."""
     versions = {}
     for p in _PACKAGES:
         try:
@@ -204,7 +208,9 @@ def provenance(config: dict, *, config_path: str | None = None, seeds: Any = Non
         except metadata.PackageNotFoundError:
             versions[p] = None
     rec = {
+        "argv": [Path(sys.argv[0]).name, *sys.argv[1:]],
         "config_path": config_path,
+        "config_sha256": sha256_file(config_path),
         "config": config,
         "seeds": seeds,
         "git": _git_commit(),
@@ -217,6 +223,16 @@ def provenance(config: dict, *, config_path: str | None = None, seeds: Any = Non
     }
     rec.update(extra)
     return rec
+
+
+def sha256_file(path) -> str | None:
+    """SHA-256 of a file's bytes (None if there is no such file)."""
+    if path is None:
+        return None
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def write_provenance(folder: str | Path, config: dict, **kwargs) -> Path:

@@ -30,8 +30,10 @@ import curvature
 from curvature.sampling import patch_curvature, regular_rings
 
 from .analysis import classify_convergence, format_paper_cell, log_scale_factor
-from .config import ConfigError, Field, all_at_least, list_of, load_config, one_of, positive, validate
-from .runner import atomic_output_dir, derive_seeds, run_tasks, runner_schema, write_provenance
+from .config import (
+    ConfigError, Field, all_at_least, all_of, list_of, load_config, no_duplicates, one_of, positive, resolve_path, validate,
+)  # fmt: skip
+from .runner import sha256_file, atomic_output_dir, derive_seeds, run_tasks, runner_schema, write_provenance
 from .table1_theory import beta, borrelli_coefficients, theory_limit_errors
 
 __all__ = ["SCHEMA", "SCHEMES", "load_table1_config", "load_published", "compute", "analyse", "run", "main"]
@@ -44,25 +46,17 @@ def _in_open_unit(x):
     return None if 0.0 < x < 1.0 else "must be strictly between 0 and 1"
 
 
-def _no_duplicates(xs):
-    dup = [x for i, x in enumerate(xs) if x in xs[:i]]
-    return f"{dup[0]!r} is listed twice" if dup else None
-
-
-def _all(*checks):
-    def check(x):
-        for c in checks:
-            msg = c(x)
-            if msg:
-                return msg
-        return None
-
-    return check
+def _cell_names(xs):
+    for x in xs:
+        n, _, scheme = x.partition(":")
+        if not n.isdigit() or scheme not in SCHEMES:
+            return f"{x!r} is not of the form 'n:scheme' with a valence n and a scheme of {', '.join(SCHEMES)}"
+    return None
 
 
 SCHEMA = {
-    "valences": Field(list_of(int), default=list(range(3, 11)), check=_all(all_at_least(3), _no_duplicates), doc="valences n >= 3"),
-    "schemes": Field(list_of(str), default=list(SCHEMES), check=_all(one_of(*SCHEMES), _no_duplicates), doc="schemes"),
+    "valences": Field(list_of(int), default=list(range(3, 11)), check=all_of(all_at_least(3), no_duplicates), doc="valences n >= 3"),
+    "schemes": Field(list_of(str), default=list(SCHEMES), check=all_of(one_of(*SCHEMES), no_duplicates), doc="schemes"),
     "M": Field(int, default=10_000, check=positive, doc="number of coefficient vectors"),
     "chunk_size": Field(int, default=2500, check=positive, doc="coefficient vectors per task"),
     "coefficients": Field(
@@ -108,6 +102,10 @@ SCHEMA = {
         },
     ),
     "published": Field(str, default="configs/published/table1.yaml", doc="published table"),
+    "calibration_cells": Field(
+        list_of(str), default=[], check=all_of(_cell_names, no_duplicates),
+        doc="published cells 'n:scheme' that were used to choose the coefficient distribution",
+    ),
     **runner_schema(),
 }
 
@@ -251,8 +249,13 @@ def errors_frame(res: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _verdict(conv, limit, published) -> tuple[str, str, float]:
-    """(verdict, reason, ratio ours/published) for one cell."""
+def _verdict(conv, limit, published, calibration: bool = False) -> tuple[str, str, float]:
+    """(verdict, reason, ratio ours/published) for one cell.
+
+    A `calibration` cell informed the choice of the coefficient distribution
+    (config ``calibration_cells``), so agreement there is by construction and
+    is not counted as a reproduction.
+    """
     if published is None:
         return "not in the paper", "the paper prints no such cell", np.nan
     pv = published["value"]
@@ -268,6 +271,12 @@ def _verdict(conv, limit, published) -> tuple[str, str, float]:
     if conv.converges:
         return "contradicts", f"the paper gives a constant error {published['text']}; ours converges (order {conv.order:.2f})", np.nan
     r = limit / pv
+    if calibration:
+        return (
+            "calibration cell",
+            f"the coefficient distribution was chosen to match this cell, so agreement is by construction; ours/paper = {r:.3f}",
+            r,
+        )
     if abs(r - 1.0) <= 0.10:
         return "reproduced within 10%", f"both bounded away from 0; ours/paper = {r:.3f}", r
     return "same behaviour, different constant", f"both bounded away from 0; ours/paper = {r:.3f}", r
@@ -299,7 +308,7 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
             conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg["fit"]["n_finest"], cfg["fit"]["min_order"])
             th = float(theory_mean[i, k])
             pub = published.get((n, s))
-            verdict, reason, ratio = _verdict(conv, conv.limit, pub)
+            verdict, reason, ratio = _verdict(conv, conv.limit, pub, f"{n}:{s}" in cfg["calibration_cells"])
             rows.append(
                 dict(
                     valence=n, scheme=s, converges=conv.converges,
@@ -557,7 +566,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published) 
 def run(cfg: dict, out: Path, config_path: str | None = None) -> pd.DataFrame:
     """Compute, analyse and write every output into `out` (atomically)."""
     t0 = time.perf_counter()
-    published = load_published(cfg["published"])
+    published = load_published(resolve_path(cfg["published"]))
     res = compute(cfg)
     summary = analyse(res, cfg, published)
     ef = errors_frame(res)
@@ -597,6 +606,7 @@ def run(cfg: dict, out: Path, config_path: str | None = None) -> pd.DataFrame:
             tmp, cfg, config_path=config_path, seeds={"master": cfg["seed"], "tasks": res["task_seeds"]},
             wall_time_s=round(wall, 3),
             calibrations={k: {"factor": v["factor"], "rms_log10": v["rms_log10"]} for k, v in cal.items()},
+            published_sha256=sha256_file(resolve_path(cfg["published"])),
         )
     print(ours_md)
     print(published_markdown(published))

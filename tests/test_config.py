@@ -57,3 +57,30 @@ def test_malformed_yaml_and_missing_file(tmp_path):
     with pytest.raises(ConfigError, match="config file not found"):
         load_config(tmp_path / "none.yaml", SCHEMA)
     assert issubclass(ConfigError, ValueError)
+
+
+def test_duplicate_key_is_an_error_naming_key_line_and_file(tmp_path):
+    from experiments.config import ConfigError, Field, load_config
+
+    p = tmp_path / "dup.yaml"
+    p.write_text("seed: 1\nM: 3\nseed: 2\n")
+    with pytest.raises(ConfigError, match=r"dup\.yaml: key 'seed' is given twice \(line 3"):
+        load_config(p, {"seed": Field(int), "M": Field(int)})
+
+
+def test_resolve_path_is_relative_to_the_repository(tmp_path, monkeypatch):
+    from experiments.config import REPO_ROOT, resolve_path
+
+    monkeypatch.chdir(tmp_path)
+    assert resolve_path("configs/table1.yaml") == REPO_ROOT / "configs/table1.yaml"
+    assert resolve_path("configs/table1.yaml").is_file()
+    assert resolve_path(tmp_path / "x.yaml") == tmp_path / "x.yaml"
+
+
+def test_shared_list_checks():
+    from experiments.config import all_at_least, all_of, no_duplicates
+
+    check = all_of(all_at_least(3), no_duplicates)
+    assert check([3, 4]) is None
+    assert "listed twice" in check([3, 4, 3])
+    assert ">= 3" in check([2])

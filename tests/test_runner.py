@@ -66,3 +66,15 @@ def test_provenance_record(tmp_path):
     rec = json.loads(p.read_text())
     assert rec["config"] == {"M": 3} and rec["seeds"] == [1, 2] and rec["wall_time_s"] == 1.5 and rec["extra"] == 2.0
     assert rec["packages"]["numpy"] == np.__version__
+
+
+def test_provenance_hashes_the_config_file_and_records_the_command(tmp_path):
+    import hashlib
+    import json
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("seed: 1\n")
+    rec = json.loads(write_provenance(tmp_path, {"seed": 1}, config_path=str(cfg)).read_text())
+    assert rec["config_sha256"] == hashlib.sha256(b"seed: 1\n").hexdigest()
+    assert isinstance(rec["argv"], list) and rec["argv"]
+    assert set(rec["git"]) == {"commit", "dirty"}

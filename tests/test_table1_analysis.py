@@ -58,3 +58,15 @@ def test_format_like_the_paper():
     assert format_paper_cell(0.90676, 1.0) == "9.0676e-01 eta^1"
     assert format_paper_cell(3.0, 1.5) == "3.0000e+00 eta^1.50"
     assert format_paper_cell(float("nan")) == "nan"
+
+
+def test_calibration_cells_are_not_counted_as_reproduced():
+    from types import SimpleNamespace
+
+    from experiments.table1 import _verdict
+
+    conv = SimpleNamespace(converges=False, order=0.0, constant=float("nan"))
+    pub = {"value": 33.571, "eta": False, "text": "3.3571e+01"}
+    assert _verdict(conv, 33.0, pub)[0] == "reproduced within 10%"
+    verdict, reason, ratio = _verdict(conv, 33.0, pub, calibration=True)
+    assert verdict == "calibration cell" and "by construction" in reason and abs(ratio - 33.0 / 33.571) < 1e-12
