@@ -355,76 +355,159 @@ def orient_faces(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, int]:
     return out, int(do_flip.sum())
 
 
+def _sorted_corners(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+    """Corner wedges sorted by ``(vertex, head, third)``: ``heads, thirds`` ``(3F,)``.
+
+    Corner ``3 f + k`` sits at ``faces[f, k]``; its wedge runs from its head
+    ``faces[f, k + 1]`` to its third vertex ``faces[f, k + 2]``.  After the
+    sort the corners of vertex ``p`` are ``offsets[p]:offsets[p + 1]``, in
+    increasing head order.
+    """
+    bits = max(1, int(n_vertices - 1).bit_length())
+    rot = [faces[:, k] for k in range(3)]
+    if 3 * bits <= 64:
+        # Pack (vertex, head, third) into one uint64 and sort values: numpy's SIMD
+        # sort of integers is several times faster than argsort or lexsort.
+        u = [np.ascontiguousarray(c).view(np.uint64) for c in rot]
+        sh2, sh1 = np.uint64(2 * bits), np.uint64(bits)
+        key = np.empty(faces.shape, dtype=np.uint64)
+        for k in range(3):
+            col = u[k] << sh2
+            col |= u[(k + 1) % 3] << sh1
+            col |= u[(k + 2) % 3]
+            key[:, k] = col
+        key = key.ravel()
+        key.sort()
+        mask = np.uint64((1 << bits) - 1)
+        thirds = (key & mask).view(np.int64)
+        key >>= sh1
+        key &= mask
+        return key.view(np.int64), thirds
+    tail = faces.ravel()
+    head = faces[:, [1, 2, 0]].ravel()
+    third = faces[:, [2, 0, 1]].ravel()
+    order = np.lexsort((third, head, tail))
+    return head[order], third[order]
+
+
+def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Walk the fans of ``M`` vertices of one valence ``n``.
+
+    Parameters
+    ----------
+    heads, thirds : (M, n) int64 ndarray
+        Each row: the wedges ``heads[m, j] -> thirds[m, j]`` of one vertex,
+        heads ascending (from :func:`_sorted_corners`).
+
+    Returns
+    -------
+    ring : (M, n) int64 ndarray
+        The neighbours counter-clockwise from the smallest one; meaningful where `ok`.
+    ok : (M,) bool ndarray
+        The wedges form one closed fan: every neighbour is the head of exactly
+        one wedge and the third vertex of exactly one (each incident edge has
+        two consistently oriented faces), and following "the wedge whose head
+        is my third vertex" visits all ``n`` wedges in one cycle.
+    """
+    m, n = heads.shape
+    ok = (heads[:, 1:] > heads[:, :-1]).all(axis=1)  # distinct heads
+    # nxt[m, j] = k with heads[m, k] == thirds[m, j] (the wedge that follows j): the
+    # rank of thirds[m, j] among the sorted heads, #{k >= 1: heads[m, k] <= thirds[m, j]};
+    # checked afterwards.  A loop over ring positions.
+    nxt = np.zeros((m, n), dtype=np.int64)
+    for k in range(1, n):
+        nxt += heads[:, k : k + 1] <= thirds
+    ok &= (np.take_along_axis(heads, nxt, axis=1) == thirds).all(axis=1)
+    base = np.arange(0, m * n, n)
+    nxt += base[:, None]
+    nxt, flat_heads = nxt.ravel(), heads.ravel()
+    ring = np.empty((m, n), dtype=np.int64)
+    ring[:, 0] = heads[:, 0]
+    pos = base
+    early = np.zeros(m, dtype=bool)
+    for i in range(1, n):
+        pos = nxt[pos]
+        ring[:, i] = flat_heads[pos]
+        early |= pos == base
+    ok &= (nxt[pos] == base) & ~early
+    return ring, ok
+
+
+def _edge_status(edges: _Edges, n_vertices: int) -> np.ndarray:
+    """``(V,)`` uint8 ``BOUNDARY`` / ``NON_MANIFOLD`` flags from the edge pairing.
+
+    ``BOUNDARY``: an incident edge with one face; ``NON_MANIFOLD``: an incident
+    edge with more than two faces, or more than one open fan (corners whose
+    entering edge, ``faces[f, k + 2] -> faces[f, k]``, has no twin).  Assumes a
+    consistent orientation.
+    """
+    status = np.zeros(n_vertices, dtype=np.uint8)
+    status[edges.flagged_vertices(edges.counts == 1)] |= np.uint8(VertexStatus.BOUNDARY)
+    status[edges.flagged_vertices(edges.counts > 2)] |= np.uint8(VertexStatus.NON_MANIFOLD)
+    paired = np.zeros(edges.tail.shape[0], dtype=bool)
+    paired[edges.pair_a] = True
+    paired[edges.pair_b] = True
+    # The half-edge entering corner 3f + k is 3f + (k + 2) % 3.
+    open_corner = ~paired.reshape(-1, 3)[:, [2, 0, 1]].ravel()
+    open_ends = np.bincount(edges.tail[open_corner], minlength=n_vertices)
+    status[open_ends > 1] |= np.uint8(VertexStatus.NON_MANIFOLD)
+    return status
+
+
 def _topology(vertices, faces, fix_orientation: bool):
     """Validate and build the rings: ``(v, f, groups, status)``.
 
     ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (M, n))`` for the
     vertices with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
     uint8 holds the topological :class:`VertexStatus` flags.
+
+    Every vertex's wedges are checked locally (:func:`_fans`); a vertex passes
+    iff all its edges have two consistently oriented faces and its faces form
+    one fan.  Only if some referenced vertex fails is the global edge pairing
+    (:class:`_Edges`) built, for the orientation check and the flags.
     """
     v, f = validate_mesh(vertices, faces)
     nv = v.shape[0]
-    e = _Edges(f, nv)
-    if e.same_direction.any():
-        if not fix_orientation:
-            raise _orientation_error(f, e)
-        f, n_flipped = orient_faces(f, nv)
-        warnings.warn(
-            f"fix_orientation: flipped {n_flipped} of {f.shape[0]} faces to orient the mesh consistently",
-            UserWarning,
-            stacklevel=3,
-        )
-        e = _Edges(f, nv)
-    tail, head = e.tail, e.head
-    valence = np.bincount(tail, minlength=nv)
+    valence = np.bincount(f.ravel(), minlength=nv)
+    offsets = np.zeros(nv + 1, dtype=np.int64)
+    np.cumsum(valence, out=offsets[1:])
+    heads, thirds = _sorted_corners(f, nv)
+    small = np.uint16 if valence.max() < 2**16 else np.int64  # 16-bit keys: radix sort
+    by_valence = np.argsort(valence.astype(small), kind="stable")
+    bounds = np.cumsum(np.bincount(valence))
+    fans = []  # (n, vertex ids ascending, ring ids, ok)
+    closed = np.zeros(nv, dtype=bool)  # one closed fan with two consistent faces per edge
+    for n in np.flatnonzero(np.bincount(valence)):
+        if n == 0:
+            continue
+        vids = by_valence[bounds[n - 1] : bounds[n]]
+        idx = offsets[vids][:, None] + np.arange(n)
+        ring, ok = _fans(heads[idx], thirds[idx])
+        closed[vids] = ok
+        fans.append((int(n), vids, ring, ok))
+
     status = np.zeros(nv, dtype=np.uint8)
     status[valence == 0] |= np.uint8(VertexStatus.UNREFERENCED)
-    status[e.flagged_vertices(e.counts == 1)] |= np.uint8(VertexStatus.BOUNDARY)
-    status[e.flagged_vertices(e.counts > 2)] |= np.uint8(VertexStatus.NON_MANIFOLD)
-    # Several open fans at one vertex: more than one corner without a successor.
-    twin = e.twin()
-    # prev(3f + k) = 3f + (k + 2) % 3: the half-edge entering the corner's vertex.
-    succ = twin.reshape(-1, 3)[:, [2, 0, 1]].ravel()  # successor corner (ccw fan), -1 if none
-    open_ends = np.bincount(tail[(succ < 0)], minlength=nv)
-    status[open_ends > 1] |= np.uint8(VertexStatus.NON_MANIFOLD)
-
-    # Start corner: the one whose wedge begins at the smallest neighbour.
-    min_nb = np.full(nv, nv, dtype=np.int64)
-    np.minimum.at(min_nb, tail, head)
-    start = np.full(nv, -1, dtype=np.int64)
-    is_start = head == min_nb[tail]
-    start[tail[is_start]] = np.flatnonzero(is_start)
-
-    candidate = (status == 0) & (valence > 0)
-    low = candidate & (valence < 3)
+    if not closed[valence > 0].all():
+        e = _Edges(f, nv)
+        if e.same_direction.any():
+            if not fix_orientation:
+                raise _orientation_error(f, e)
+            f, n_flipped = orient_faces(f, nv)
+            warnings.warn(
+                f"fix_orientation: flipped {n_flipped} of {f.shape[0]} faces to orient the mesh consistently",
+                UserWarning,
+                stacklevel=3,
+            )
+            return _topology(v, f, False)
+        status |= _edge_status(e, nv)
+        # Every edge consistent and two-faced, yet several closed fans (e.g. two
+        # spheres glued at a vertex).
+        status[(status == 0) & (valence > 0) & ~closed] |= np.uint8(VertexStatus.NON_MANIFOLD)
+    low = (status == 0) & (valence > 0) & (valence < 3)
     status[low] |= np.uint8(VertexStatus.DEGENERATE | VertexStatus.LOW_VALENCE)
-    candidate &= ~low
-    cand = np.flatnonzero(candidate)
-    cval = valence[cand]
-    order = np.argsort(cval, kind="stable")
-    cand, cval = cand[order], cval[order]
-    bounds = np.flatnonzero(np.diff(cval)) + 1
-    groups = []
-    for vids in np.split(cand, bounds):
-        if vids.shape[0] == 0:
-            continue
-        n = int(valence[vids[0]])
-        s0 = start[vids]
-        ring = np.empty((vids.shape[0], n), dtype=np.int64)
-        pos = s0
-        early = np.zeros(vids.shape[0], dtype=bool)
-        for i in range(n):
-            ring[:, i] = head[pos]
-            pos = succ[pos]
-            if i < n - 1:
-                early |= pos == s0
-        ok = (pos == s0) & ~early
-        if not ok.all():
-            status[vids[~ok]] |= np.uint8(VertexStatus.NON_MANIFOLD)
-            vids, ring = vids[ok], ring[ok]
-            if vids.shape[0] == 0:
-                continue
-        groups.append((n, vids, ring))
+    groups = [(n, vids[ok], ring[ok]) if not ok.all() else (n, vids, ring)
+              for n, vids, ring, ok in fans if n >= 3 and ok.any()]
     return v, f, groups, status
 
 
@@ -443,8 +526,8 @@ def gather_rings(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndar
         Input of :func:`curvature.ring_curvature`.
     """
     v = np.asarray(vertices, dtype=np.float64)
-    out = v[ring_ids]
-    out -= v[vertex_ids][:, None, :]
+    out = v.take(ring_ids, axis=0)  # take: about twice as fast as v[ring_ids]
+    out -= v.take(vertex_ids, axis=0)[:, None, :]
     return out
 
 
