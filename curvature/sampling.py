@@ -34,7 +34,13 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["regular_rings", "patch_curvature", "quadratic_form_on_circle", "cubic_form_on_circle"]
+__all__ = [
+    "regular_rings",
+    "patch_curvature",
+    "quadratic_form_on_circle",
+    "cubic_form_on_circle",
+    "borrelli_coefficients",
+]
 
 
 def _as_coeff_array(x, width: int, name: str) -> np.ndarray:
@@ -238,3 +244,59 @@ def patch_curvature(coeffs) -> dict:
     h = a20 + a02
     r = np.hypot(a20 - a02, a11)
     return {"K": 4.0 * a20 * a02 - a11 * a11, "H": h, "k_min": h - r, "k_max": h + r}
+
+
+def borrelli_coefficients(n):
+    r"""Borrelli et al.'s coefficients ``A'(n)``, ``B'(n)`` per unit ``eta^2`` (proof of Theorem 5.2).
+
+    At a regular vertex of valence ``n`` (Definition 2.1; ``theta = 2 pi / n``),
+    Theorem 3 of Borrelli, Cazals and Morvan (the paper's reference [angular]),
+    quoted in the proof of Theorem 5.2 (th:disg), expands the angular defect as
+
+    .. math:: 2\pi - \sum_i \gamma_i = A' G + B' (k_M^2 + k_m^2) + o(\eta^2),
+
+    .. math:: A' = \frac{2n - n\cos 2\theta - n\cos\theta}{16\sin\theta}\eta^2,\qquad
+              B' = \frac{n + \frac n2\cos 2\theta - \frac{3n}2\cos\theta}{16\sin\theta}\eta^2,
+
+    and ``S_p' = A' + 2B' = n (1 - cos theta) / (4 sin theta) eta^2`` is the
+    leading term of G5's ``S_p``.  ``A' - 2B' = 0`` exactly at ``n = 3`` (G5's
+    denominator ``2A' - S_p'`` vanishes there) and ``B' = 0`` at ``n = 6``.
+
+    Parameters
+    ----------
+    n : int or int array_like
+        Valence(s), every entry an integer ``>= 3``.
+
+    Returns
+    -------
+    a, b : float64 ndarray, shaped like `n` (0-d for a scalar)
+        ``A'(n) / eta^2`` and ``B'(n) / eta^2``.
+
+    Raises
+    ------
+    ValueError
+        If `n` is not numeric, or an entry is not an integer ``>= 3``.
+
+    Notes
+    -----
+    ``n = 4`` is excluded from Borrelli's expansion: at valence 4 the defect
+    also depends on the principal directions (Section 6), so
+    ``A' G + B' (k_M^2 + k_m^2)`` is *not* its leading term there.  The closed
+    forms are still evaluated at ``n = 4`` (``A' = 3/4``, ``B' = 1/8``,
+    ``S_p' = A' + 2B' = 1`` still holds), but the ``A`` of G5 does not tend to
+    ``3/4 eta^2`` at ``n = 4``: summed from its definition with
+    ``gamma_i = theta`` it tends to ``eta^2 = S_p'`` (because
+    ``sum_i cos 2phi_i cos 2phi_{i+1} = -n``, not ``(n/2) cos 2theta``).
+    """
+    try:
+        nn = np.asarray(n, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"n: expected an integer valence or an array of them, got {n!r:.60}") from None
+    bad = ~(np.isfinite(nn) & (nn == np.round(nn)) & (nn >= 3))
+    if bad.any():
+        raise ValueError(f"n: every valence must be an integer >= 3, got {nn[bad].ravel()[0]!r}")
+    t = 2.0 * np.pi / nn
+    s = 16.0 * np.sin(t)
+    a = (2.0 * nn - nn * np.cos(2.0 * t) - nn * np.cos(t)) / s
+    b = (nn + 0.5 * nn * np.cos(2.0 * t) - 1.5 * nn * np.cos(t)) / s
+    return a, b

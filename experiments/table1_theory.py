@@ -43,25 +43,26 @@ from __future__ import annotations
 
 import numpy as np
 
+from curvature import sampling
 from curvature.sampling import patch_curvature, quadratic_form_on_circle
 
-__all__ = ["borrelli_coefficients", "beta", "leading_defect", "theory_limits", "theory_limit_errors"]
+__all__ = ["ring_coefficients", "borrelli_coefficients", "beta", "leading_defect", "theory_limits", "theory_limit_errors"]
 
 
-def borrelli_coefficients(n: int) -> dict:
+def ring_coefficients(n: int) -> dict:
     """Leading coefficients (per ``eta^2``) of a regular ring of valence `n`.
 
-    Returns ``A`` (the paper's closed form of ``A'``), ``B`` (``B'``), ``S``
-    (``S_p'``), ``area`` (``A(p)/eta^2 = (n/2) sin theta``) and ``A_sum``: the limit of
+    Returns ``A`` and ``B``: Borrelli's ``A'`` and ``B'``
+    (:func:`curvature.sampling.borrelli_coefficients`, the paper's closed forms),
+    ``S`` (``S_p'``), ``area`` (``A(p)/eta^2 = (n/2) sin theta``) and ``A_sum``: the limit of
     G5's ``A / eta^2`` summed directly from its definition with ``gamma_i = theta``,
     ``phi_i = i theta``.  ``A_sum == A`` except at ``n = 4``, where
     ``sum_i cos 2phi_i cos 2phi_{i+1} = -n`` instead of ``(n/2) cos 2theta`` and
     ``A_sum = 1`` while the closed form gives ``3/4``.
     """
     th = 2.0 * np.pi / n
-    s, c, c2 = np.sin(th), np.cos(th), np.cos(2.0 * th)
-    a_prime = (2.0 * n - n * c2 - n * c) / (16.0 * s)
-    b_prime = (n + 0.5 * n * c2 - 1.5 * n * c) / (16.0 * s)
+    s, c = np.sin(th), np.cos(th)
+    a_prime, b_prime = sampling.borrelli_coefficients(n)
     s_prime = n * (1.0 - c) / (4.0 * s)
     phi = th * np.arange(1, n + 1)
     phin = phi + th
@@ -71,9 +72,14 @@ def borrelli_coefficients(n: int) -> dict:
     return {"A": a_prime, "B": b_prime, "S": s_prime, "area": 0.5 * n * s, "A_sum": float(a_sum)}
 
 
+#: Former name of :func:`ring_coefficients` (the dict form), still imported by ``experiments.table1``;
+#: the tuple ``(A', B')`` itself is :func:`curvature.sampling.borrelli_coefficients`.
+borrelli_coefficients = ring_coefficients
+
+
 def beta(n: int) -> float:
     """``B'/S_p'``: G2 = G3 = G4 tend to ``K + beta (k_M - k_m)^2`` (``n != 4``)."""
-    b = borrelli_coefficients(n)
+    b = ring_coefficients(n)
     return float(b["B"] / b["S"])
 
 
@@ -100,7 +106,7 @@ def theory_limits(coeffs, n: int) -> dict:
     """
     pc = patch_curvature(coeffs)
     K, H = pc["K"], pc["H"]
-    b = borrelli_coefficients(n)
+    b = ring_coefficients(n)
     if n == 4:
         defect = leading_defect(coeffs, n)
     else:

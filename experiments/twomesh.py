@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 import curvature
-from curvature.sampling import patch_curvature, regular_rings
+from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
 
 from ._rings_common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, unsigned_principal
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
@@ -57,22 +57,6 @@ def _pairs_check(pairs):
         if abs(borrelli_det(*p)) < 1e-9:
             return f"the 2x2 system of {p!r} is singular"
     return None
-
-
-def borrelli_coefficients(n) -> tuple[np.ndarray, np.ndarray]:
-    """``A'_n / eta^2`` and ``B'_n / eta^2`` of the proof of Theorem 5.2.
-
-    Parameters
-    ----------
-    n : int or int array_like
-        Valence(s).
-    """
-    n = np.asarray(n, dtype=float)
-    t = 2.0 * np.pi / n
-    s = 16.0 * np.sin(t)
-    a = (2.0 * n - n * np.cos(2.0 * t) - n * np.cos(t)) / s
-    b = (n + 0.5 * n * np.cos(2.0 * t) - 1.5 * n * np.cos(t)) / s
-    return a, b
 
 
 def borrelli_det(n1: int, n2: int) -> float:

@@ -41,7 +41,7 @@ import pandas as pd
 
 import curvature
 from curvature.rings import RingGeometry
-from curvature.sampling import patch_curvature, quadratic_form_on_circle, regular_rings
+from curvature.sampling import borrelli_coefficients, patch_curvature, quadratic_form_on_circle, regular_rings
 
 from ._rings_common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, unsigned_principal
 from .analysis import fit_power_law
@@ -52,7 +52,7 @@ SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
 SURFACES = ("quadratic", "cubic")
 THETA3 = 2.0 * np.pi * np.arange(3) / 3.0
 #: B'_3 / eta^2 of the proof of Theorem 5.2 at n = 3 (theta = 2 pi / 3).
-B3 = (3.0 + 1.5 * np.cos(2.0 * THETA3[1]) - 4.5 * np.cos(THETA3[1])) / (16.0 * np.sin(THETA3[1]))
+B3 = borrelli_coefficients(3)[1]
 
 SCHEMA = {
     **runner_schema(),

@@ -4,16 +4,16 @@ import numpy as np
 import pytest
 
 import curvature
-from curvature.sampling import patch_curvature, regular_rings
+from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
 from experiments import twomesh as tm
 from experiments.config import ConfigError, validate
 
 
 def test_coefficients_known_values():
-    a6, b6 = tm.borrelli_coefficients(6)
+    a6, b6 = borrelli_coefficients(6)
     assert b6 == pytest.approx(0.0, abs=1e-14)  # defect = A' G at the regular hexagon
     assert a6 == pytest.approx(6 * np.sqrt(3) / 4 / 3)  # a third of six equilateral triangles (eta = 1)
-    a3, b3 = tm.borrelli_coefficients(3)
+    a3, b3 = borrelli_coefficients(3)
     assert a3 == pytest.approx(2 * b3)  # A' - 2B' = 0 at n = 3
 
 

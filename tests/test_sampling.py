@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from curvature.sampling import patch_curvature, regular_rings
+from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
 
 
 def _lk_as_printed(coeffs, n, l1):
@@ -132,3 +132,87 @@ def test_patch_curvature_values():
 def test_validation(args, match):
     with pytest.raises(ValueError, match=match):
         regular_rings(**args)
+
+
+# --- Borrelli's A'(n), B'(n) (proof of Theorem 5.2) ---------------------------
+
+
+def test_borrelli_closed_forms_at_special_valences():
+    r3 = np.sqrt(3.0)
+    a3, b3 = borrelli_coefficients(3)
+    assert a3 == pytest.approx(3 * r3 / 8, rel=1e-15) and b3 == pytest.approx(3 * r3 / 16, rel=1e-15)
+    assert a3 - 2 * b3 == pytest.approx(0.0, abs=1e-15)  # G5's denominator 2A' - S_p' = A' - 2B' vanishes at n = 3
+    a6, b6 = borrelli_coefficients(6)
+    assert a6 == pytest.approx(r3 / 2, rel=1e-15) and b6 == pytest.approx(0.0, abs=1e-15)
+    a4, b4 = borrelli_coefficients(4)  # evaluated, though n = 4 is outside the expansion (see below)
+    assert a4 == pytest.approx(0.75, rel=1e-15) and b4 == pytest.approx(0.125, rel=1e-14)
+
+
+def test_borrelli_vectorised_and_module_identity():
+    ns = np.arange(3, 40)
+    a, b = borrelli_coefficients(ns)
+    assert a.shape == b.shape == ns.shape
+    for k, n in enumerate(ns):  # the vectorised values are the scalar ones
+        an, bn = borrelli_coefficients(int(n))
+        assert np.ndim(an) == 0 and an == a[k] and bn == b[k]
+    a2, b2 = borrelli_coefficients(ns.reshape(1, -1, 1))
+    assert a2.shape == (1, ns.size, 1) and np.array_equal(a2.ravel(), a)
+    th = 2 * np.pi / ns
+    np.testing.assert_allclose(a + 2 * b, ns * (1 - np.cos(th)) / (4 * np.sin(th)), rtol=1e-14)  # S_p' = A' + 2B'
+    # n -> infinity: S_p' = n tan(theta / 2) / 4 = (pi / 4) (1 + theta^2 / 12 + ...)
+    a_big, b_big = borrelli_coefficients(1000)
+    assert a_big + 2 * b_big == pytest.approx(np.pi / 4 * (1 + (2 * np.pi / 1000) ** 2 / 12), rel=1e-9)
+
+
+@pytest.mark.parametrize("n", [3, 5, 7, 8])
+def test_borrelli_is_the_leading_defect_of_regular_rings(n):
+    """Independent of the paper's formula: angular defects of actual regular rings, eta -> 0."""
+    import curvature
+
+    coeffs = RNG.uniform(-2, 2, (40, 3))
+    pc = patch_curvature(coeffs)
+    a, b = borrelli_coefficients(n)
+    pred = a * pc["K"] + b * (pc["k_max"] ** 2 + pc["k_min"] ** 2)
+    errs = []
+    for l1 in (2.0**-6, 2.0**-8):
+        rings = regular_rings(coeffs, n, l1)
+        eta2 = np.sum(rings[:, 0] ** 2, axis=-1)
+        errs.append(np.max(np.abs(curvature.ring_curvature(rings, "defect") / eta2 - pred)))
+    scale = np.max(np.abs(pred))
+    assert errs[1] < 1e-3 * scale
+    assert errs[1] < errs[0] / 8  # O(eta^2): l1 / 4 should divide the error by 16
+
+
+def test_borrelli_at_valence_4_is_not_the_defect():
+    """n = 4: the mesh of x^2 + c xy + y^2 does not depend on c (Section 6), Borrelli's formula does."""
+    import curvature
+
+    coeffs = np.array([[1.0, c, 1.0] for c in (0.0, 0.5, 1.0)])
+    pc = patch_curvature(coeffs)
+    a, b = borrelli_coefficients(4)
+    pred = a * pc["K"] + b * (pc["k_max"] ** 2 + pc["k_min"] ** 2)
+    rings = regular_rings(coeffs, 4, 2.0**-10)
+    eta2 = np.sum(rings[:, 0] ** 2, axis=-1)
+    d = curvature.ring_curvature(rings, "defect") / eta2
+    np.testing.assert_allclose(d, d[0], rtol=1e-12)  # the same defect for every c
+    assert np.ptp(pred) > 0.2  # the formula moves with c
+    np.testing.assert_allclose(d, 4.0, rtol=1e-4)  # Gauss-map limit 4 a20 a02
+
+
+@pytest.mark.parametrize("n", [4, 5, 7])
+def test_g5_area_tends_to_borrelli_a_except_at_4(n):
+    from curvature.rings import RingGeometry
+
+    coeffs = RNG.uniform(-2, 2, (20, 3))
+    rings = regular_rings(coeffs, n, 2.0**-12)
+    eta2 = np.sum(rings[:, 0] ** 2, axis=-1)
+    a_lim = RingGeometry(rings).area_g5 / eta2
+    expected = 1.0 if n == 4 else float(borrelli_coefficients(n)[0])  # n = 4: A -> eta^2 = S_p', not 3/4 eta^2
+    np.testing.assert_allclose(a_lim, expected, rtol=1e-5)
+
+
+@pytest.mark.parametrize("n, match", [(2, "integer >= 3"), (3.5, "integer >= 3"), ([5, 1], "integer >= 3"),
+                                      (np.nan, "integer >= 3"), ("six", "expected an integer valence")])
+def test_borrelli_validation(n, match):
+    with pytest.raises(ValueError, match=match):
+        borrelli_coefficients(n)

@@ -7,10 +7,10 @@ import pandas as pd
 import pytest
 
 import curvature
-from curvature.sampling import patch_curvature, regular_rings
+from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
 from experiments import table1 as T
 from experiments.config import ConfigError
-from experiments.table1_theory import beta, borrelli_coefficients, leading_defect, theory_limits
+from experiments.table1_theory import beta, leading_defect, ring_coefficients, theory_limits
 
 PUBLISHED = "configs/published/table1.yaml"
 
@@ -199,7 +199,8 @@ A_FEW = np.array([[1.0, 0.5, -2.0], [3.0, -1.0, 1.0], [-0.7, 2.0, 0.4], [2.0, 0.
 @pytest.mark.parametrize("n", [3, 5, 7, 8, 9])
 def test_gauss_map_defect_equals_borrelli(n):
     pc = patch_curvature(A_FEW)
-    b = borrelli_coefficients(n)
+    b = ring_coefficients(n)
+    assert (b["A"], b["B"]) == borrelli_coefficients(n)  # one source for A', B'
     bor = b["A"] * pc["K"] + b["B"] * (pc["k_max"] ** 2 + pc["k_min"] ** 2)
     np.testing.assert_allclose(leading_defect(A_FEW, n), bor, rtol=1e-12, atol=1e-12)
     assert b["A"] + 2 * b["B"] == pytest.approx(b["S"], rel=1e-14)  # S_p' = A' + 2B'
@@ -208,7 +209,7 @@ def test_gauss_map_defect_equals_borrelli(n):
 
 def test_valence4_defect_and_A():
     np.testing.assert_allclose(leading_defect(A_FEW, 4), 4 * A_FEW[:, 0] * A_FEW[:, 2], rtol=1e-13)
-    b = borrelli_coefficients(4)
+    b = ring_coefficients(4)
     assert b["A"] == pytest.approx(0.75) and b["A_sum"] == pytest.approx(1.0)
 
 
