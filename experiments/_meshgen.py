@@ -38,6 +38,7 @@ __all__ = [
     "torus_conformal_w",
     "euler_characteristic",
     "check_closed_manifold",
+    "unique_edges",
     "mean_edge_length",
 ]
 
@@ -281,15 +282,44 @@ def torus_curvature(vertices, R: float = 1.0, r: float = 0.4):
 
 
 def _edges(faces: np.ndarray) -> np.ndarray:
+    """Directed half-edges ``(i, j)`` of every face, (3F, 2) int64."""
     f = np.asarray(faces, dtype=np.int64)
     return np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+
+
+def unique_edges(faces: np.ndarray) -> np.ndarray:
+    """The undirected edges of a triangle mesh.
+
+    Parameters
+    ----------
+    faces : (F, 3) int ndarray
+
+    Returns
+    -------
+    edges : (E, 2) int64 ndarray
+        Each edge once, as ``(i, j)`` with ``i < j``, sorted lexicographically
+        (the same rows as ``np.unique(np.sort(edges, axis=1), axis=0)``).
+
+    Notes
+    -----
+    Each edge is packed into one int64 key ``i * V + j`` and deduplicated by a
+    sort and a neighbour comparison: ``np.unique(..., axis=0)`` on the 6e6
+    half-edges of a 10^6-vertex mesh is several times slower.
+    """
+    f = np.asarray(faces, dtype=np.int64)
+    a = f.ravel()
+    b = f[:, [1, 2, 0]].ravel()
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    n = int(f.max()) + 1 if f.size else 1
+    key = np.sort(lo * n + hi)
+    key = key[np.concatenate([[True], key[1:] != key[:-1]])] if key.size else key
+    return np.stack([key // n, key % n], axis=1)
 
 
 def euler_characteristic(vertices, faces) -> int:
     """``V - E + F`` over referenced vertices, (int)."""
     f = np.asarray(faces, dtype=np.int64)
-    e = np.unique(np.sort(_edges(f), axis=1), axis=0)
-    return int(np.unique(f).size - e.shape[0] + f.shape[0])
+    return int(np.unique(f).size - unique_edges(f).shape[0] + f.shape[0])
 
 
 def check_closed_manifold(vertices, faces, expected_chi: int | None = None, where: str = "mesh") -> None:
@@ -327,15 +357,32 @@ def check_closed_manifold(vertices, faces, expected_chi: int | None = None, wher
     if np.any(status):
         i = int(np.flatnonzero(status)[0])
         raise ValueError(f"{where}: vertex {i} is {VertexStatus.describe(int(status[i]))} (not a closed disk fan)")
-    ue = np.unique(np.sort(he, axis=1), axis=0)
     if expected_chi is not None:
-        chi = nv - ue.shape[0] + f.shape[0]
+        chi = nv - unique_edges(f).shape[0] + f.shape[0]
         if chi != expected_chi:
             raise ValueError(f"{where}: Euler characteristic {chi}, expected {expected_chi}")
 
 
-def mean_edge_length(vertices, faces) -> float:
-    """Mean length of the undirected edges (the paper's ``eta`` of Table 2)."""
+def mean_edge_length(vertices, faces, *, return_std: bool = False):
+    """Mean length of the undirected edges (the paper's ``eta`` of Table 2).
+
+    Parameters
+    ----------
+    vertices : (V, 3) float ndarray
+    faces : (F, 3) int ndarray
+    return_std : bool
+        Also return the standard deviation of the edge lengths.
+
+    Returns
+    -------
+    eta : float
+        Mean over :func:`unique_edges` (each edge counted once).
+    eta_std : float
+        Only with ``return_std``: their (population) standard deviation.
+    """
+    e = unique_edges(faces)
     v = np.asarray(vertices, dtype=np.float64)
-    e = np.unique(np.sort(_edges(faces), axis=1), axis=0)
-    return float(np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1).mean())
+    length = np.linalg.norm(v[e[:, 1]] - v[e[:, 0]], axis=1)
+    if return_std:
+        return float(length.mean()), float(length.std())
+    return float(length.mean())

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ._meshgen import mean_edge_length, unique_edges
 from .config import ConfigError, Field, list_of, load_config, non_negative, one_of, validate
 from .runner import atomic_output_dir, derive_seeds, run_tasks, runner_schema, write_provenance
 
@@ -41,7 +42,6 @@ __all__ = [
     "schema",
     "load",
     "check_config",
-    "mean_edge_length",
     "obtuse_fraction",
     "error_stats",
     "run_trial",
@@ -151,46 +151,6 @@ def from_dict(data: dict, source: str = "<dict>") -> dict:
 
 
 # --- per-trial measures --------------------------------------------------------
-
-
-def unique_edges(faces: np.ndarray) -> np.ndarray:
-    """The undirected edges of a triangle mesh.
-
-    Parameters
-    ----------
-    faces : (F, 3) int ndarray
-
-    Returns
-    -------
-    edges : (E, 2) int64 ndarray
-        Each edge once, as ``(i, j)`` with ``i < j``, sorted.
-    """
-    f = np.asarray(faces, dtype=np.int64)
-    a = f.ravel()
-    b = f[:, [1, 2, 0]].ravel()
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    n = int(f.max()) + 1 if f.size else 1
-    key = np.sort(lo * n + hi)  # (np.unique is much slower here for 10^6-vertex meshes)
-    key = key[np.concatenate([[True], key[1:] != key[:-1]])] if key.size else key
-    return np.stack([key // n, key % n], axis=1)
-
-
-def mean_edge_length(vertices: np.ndarray, faces: np.ndarray) -> tuple[float, float]:
-    """Mean and standard deviation of the lengths of the unique edges (the paper's ``eta``).
-
-    Parameters
-    ----------
-    vertices : (V, 3) float ndarray
-    faces : (F, 3) int ndarray
-
-    Returns
-    -------
-    eta, eta_std : float
-    """
-    e = unique_edges(faces)
-    v = np.asarray(vertices, dtype=np.float64)
-    length = np.linalg.norm(v[e[:, 1]] - v[e[:, 0]], axis=1)
-    return float(length.mean()), float(length.std())
 
 
 def obtuse_fraction(vertices: np.ndarray, faces: np.ndarray) -> float:
@@ -340,7 +300,7 @@ def run_trial(N: int, trial: int, seed: int, schemes, n_threads: int | None = No
     t0 = time.perf_counter()
     v, f, vals, t_hull = sphere_curvature(N, seed, schemes, n_threads)
     t_curv = time.perf_counter() - t0 - t_hull
-    eta, eta_std = mean_edge_length(v, f)
+    eta, eta_std = mean_edge_length(v, f, return_std=True)
     mesh = dict(
         N=N, trial=trial, seed=seed, n_vertices=int(v.shape[0]), n_faces=int(f.shape[0]),
         n_edges=int(unique_edges(f).shape[0]), eta=eta, eta_std=eta_std,

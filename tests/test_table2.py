@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from curvature.generate import icosphere, random_sphere
+from experiments import _meshgen as mg
 from experiments import table2 as t2
 from experiments import table2_report as rep
 from experiments.config import ConfigError
@@ -96,11 +97,16 @@ def test_published_bad_entry_is_a_config_error(tmp_path):
 # --- per-mesh measures --------------------------------------------------------------
 
 
+def test_table2_uses_the_shared_edge_helpers():
+    assert t2.unique_edges is mg.unique_edges and t2.mean_edge_length is mg.mean_edge_length
+
+
 def test_unique_edges_and_eta_on_the_icosahedron():
     v, f = icosphere(0)
-    e = t2.unique_edges(f)
+    e = mg.unique_edges(f)
     assert e.shape == (30, 2) and (e[:, 0] < e[:, 1]).all()
-    eta, eta_std = t2.mean_edge_length(v, f)
+    eta, eta_std = mg.mean_edge_length(v, f, return_std=True)
+    assert mg.mean_edge_length(v, f) == eta
     # Edge of the icosahedron inscribed in the unit sphere: 4 / sqrt(10 + 2 sqrt 5).
     assert eta == pytest.approx(4.0 / math.sqrt(10.0 + 2.0 * math.sqrt(5.0)), rel=1e-12)
     assert eta_std < 1e-12
@@ -109,10 +115,12 @@ def test_unique_edges_and_eta_on_the_icosahedron():
 
 def test_unique_edges_match_numpy_unique_and_euler():
     v, f = random_sphere(300, 7)
-    e = t2.unique_edges(f)
+    e = mg.unique_edges(f)
     ref = np.unique(np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1), axis=0)
     assert np.array_equal(e, ref)
     assert len(e) == 3 * len(v) - 6  # closed genus-0 triangulation
+    assert mg.euler_characteristic(v, f) == 2
+    assert mg.unique_edges(np.zeros((0, 3), int)).shape == (0, 2)
 
 
 def test_obtuse_fraction_counts_obtuse_triangles():
@@ -253,7 +261,7 @@ def test_results_identical_for_one_and_two_jobs(tmp_path):
     # The per-trial seed reproduces the mesh: eta recomputed from random_sphere(N, seed).
     row = err.iloc[0]
     v, f = random_sphere(int(row["N"]), int(row["seed"]))
-    assert t2.mean_edge_length(v, f)[0] == row["eta"]
+    assert mg.mean_edge_length(v, f) == row["eta"]
 
 
 def test_failed_run_leaves_previous_results(tmp_path, monkeypatch):
