@@ -34,7 +34,9 @@ import numpy as np
 import pandas as pd
 
 from ._meshgen import mean_edge_length, unique_edges
-from .config import ConfigError, Field, list_of, load_config, non_negative, one_of, validate
+from .config import (
+    ConfigError, Field, all_at_least, all_of, list_of, load_config, no_duplicates, non_negative, one_of, validate,
+)
 from .runner import atomic_output_dir, derive_seeds, run_tasks, runner_schema, write_provenance
 
 __all__ = [
@@ -69,6 +71,8 @@ MESH_COLUMNS = [
 
 
 def _at_least(lo):
+    """A single value must be >= `lo` (experiments.config has only the list form, all_at_least)."""
+
     def check(x):
         return None if x >= lo else f"must be >= {lo}"
 
@@ -78,9 +82,10 @@ def _at_least(lo):
 def schema() -> dict:
     """The strict schema of ``configs/table2*.yaml``."""
     return {
-        "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000], doc="numbers of vertices (each >= 4)"),
+        "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000], check=all_of(all_at_least(4), no_duplicates),
+                   doc="numbers of vertices (each >= 4: a closed triangulation)"),
         "trials": Field((int, list_of(int)), default=20, doc="trials per N: one int, or one per entry of N"),
-        "schemes": Field(list_of(str), default=list(DEFAULT_SCHEMES), check=one_of(*SCHEME_CHOICES),
+        "schemes": Field(list_of(str), default=list(DEFAULT_SCHEMES), check=all_of(one_of(*SCHEME_CHOICES), no_duplicates),
                          doc="schemes to evaluate"),
         "published": Field((str, type(None)), default="configs/published/table2.yaml",
                            doc="the paper's Table 2 (YAML), or null"),
@@ -103,15 +108,7 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
     ConfigError
         Naming `source` and the key.
     """
-    ns = cfg["N"]
-    if not ns:
-        raise ConfigError(f"{source}: N: must not be empty")
-    bad = [n for n in ns if n < 4]
-    if bad:
-        raise ConfigError(f"{source}: N: every entry must be >= 4 (a closed triangulation), {bad[0]!r} is not")
-    dup = sorted({n for n in ns if ns.count(n) > 1})
-    if dup:
-        raise ConfigError(f"{source}: N: duplicate entry {dup[0]}")
+    ns = cfg["N"]  # non-empty, every entry >= 4, no duplicates: checked by the schema
     trials = cfg["trials"]
     if isinstance(trials, int):
         trials = [trials] * len(ns)
@@ -123,9 +120,6 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
     if bad:
         raise ConfigError(f"{source}: trials: every entry must be >= 1, {bad[0]!r} is not")
     schemes = cfg["schemes"]
-    dup = sorted({s for s in schemes if schemes.count(s) > 1})
-    if dup:
-        raise ConfigError(f"{source}: schemes: duplicate entry {dup[0]}")
     if cfg["figure_max_n"] > 0 and any(n <= cfg["figure_max_n"] for n in ns) and cfg["figure_scheme"] not in schemes:
         raise ConfigError(
             f"{source}: figure_scheme: {cfg['figure_scheme']!r} is not one of the configured schemes "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +57,23 @@ def test_default_config_matches_the_paper_sizes():
 )
 def test_bad_config_values_name_the_key(bad, key):
     with pytest.raises(ConfigError, match=rf"cfg\.yaml: .*{key}"):
+        t2.from_dict(bad, "cfg.yaml")
+
+
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ({"N": [30, 3]}, "N: every entry must be >= 4, 3 is not"),
+        ({"N": [30, 100, 30]}, "N: 30 is listed twice"),
+        ({"N": []}, "N: must not be empty"),
+        ({"schemes": ["G2", "G7"]}, "schemes: 'G7' is not one of G1"),
+        ({"schemes": ["G2", "G5", "G2"]}, "schemes: 'G2' is listed twice"),
+        ({"fit_finest": 1}, "fit_finest: must be >= 2"),
+        ({"trials": [2, 0, 2, 2, 2]}, "trials: every entry must be >= 1, 0 is not"),
+    ],
+)
+def test_bad_config_messages_are_precise(bad, message):
+    with pytest.raises(ConfigError, match="^cfg\\.yaml: " + re.escape(message)):
         t2.from_dict(bad, "cfg.yaml")
 
 
