@@ -56,6 +56,11 @@ SCHEMA = {
     "levels": Field(list_of(float), default=[2.0**-k for k in range(2, 11)], check=all_positive, doc="ring scales r"),
     "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
     "min_order": Field(float, default=0.5, doc="a scheme 'converges' if its fitted order is at least this"),
+    "claimed_order": Field(float, default=2.0, check=positive, doc="the order Theorem 4.1 claims for G1 and G3"),
+    "order_tol": Field(
+        float, default=0.2, check=non_negative,
+        doc="'the theorem holds' if G1 and G3 have fitted order >= claimed_order - order_tol",
+    ),
     "schemes": Field(list_of(str), default=list(ALL_SCHEMES), check=one_of(*ALL_SCHEMES)),
     "surface": Field(
         dict,
@@ -177,7 +182,8 @@ def _findings(cfg, summary, lv, schemes) -> str:
     by = summary.set_index("scheme")
     gs = [s for s in ("G1", "G3") if s in by.index]
     claim = " and ".join(f"{s} has order {fmt_order(by.loc[s, 'order'])}" for s in gs)
-    holds = all(by.loc[s, "order"] >= 1.8 for s in gs)
+    threshold = cfg["claimed_order"] - cfg["order_tol"]
+    holds = all(by.loc[s, "order"] >= threshold for s in gs)
     conv = [s for s in schemes if by.loc[s, "converges"]]
     nonconv = [s for s in schemes if not by.loc[s, "converges"]]
     surf = cfg["surface"]
@@ -197,7 +203,8 @@ def _findings(cfg, summary, lv, schemes) -> str:
         f"(a ~ U{tuple(cfg['ring']['a'])}, theta ~ U{tuple(cfg['ring']['theta_deg'])} deg), r = {fmt(lv['r'].max())} .. {fmt(lv['r'].min())}; "
         f"orders fitted on the {cfg['fit_levels']} finest levels; 'converges' means order >= {fmt(cfg['min_order'])}.",
         "",
-        f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed 2). "
+        f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed {fmt(cfg['claimed_order'])}; "
+        f"'holds' means order >= claimed_order - order_tol = {fmt(cfg['claimed_order'])} - {fmt(cfg['order_tol'])} = {fmt(threshold)}). "
         f"Converging: {conv_txt}. Not converging: {nonconv_txt}.",
         "",
     ]

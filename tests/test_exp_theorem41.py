@@ -47,3 +47,23 @@ def test_config_rejects_bad_theta():
         validate({"ring": {"theta_deg": [10.0, 190.0]}}, t41.SCHEMA, "x.yaml")
     with pytest.raises(ConfigError, match="unknown key surface.sextic"):
         validate({"surface": {"sextic": 1.0}}, t41.SCHEMA, "x.yaml")
+
+
+def test_verdict_threshold_comes_from_the_config():
+    base = {"n_surfaces": 60, "chunk": 30, "backend": "sequential", "levels": [2.0**-k for k in range(3, 8)],
+            "fit_levels": 4, "schemes": ["G1", "G3", "G5"]}
+    out = t41.compute(validate(base, t41.SCHEMA))
+    order = out.tables["summary.csv"].set_index("scheme")["order"]
+    assert (order[["G1", "G3"]] > 1.8).all()  # the measured orders the two verdicts below are judged on
+    assert "The theorem holds" in out.findings
+    assert "order >= claimed_order - order_tol = 2 - 0.2 = 1.8" in out.findings
+    strict = t41.compute(validate({**base, "claimed_order": 3.0, "order_tol": 0.1}, t41.SCHEMA))
+    assert "The theorem does NOT hold" in strict.findings
+    assert "(claimed 3; 'holds' means order >= claimed_order - order_tol = 3 - 0.1 = 2.9)" in strict.findings
+
+
+def test_config_rejects_bad_order_keys():
+    with pytest.raises(ConfigError, match="claimed_order: must be > 0"):
+        validate({"claimed_order": 0.0}, t41.SCHEMA, "x.yaml")
+    with pytest.raises(ConfigError, match="order_tol: must be >= 0"):
+        validate({"order_tol": -0.1}, t41.SCHEMA, "x.yaml")
