@@ -355,39 +355,40 @@ def orient_faces(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, int]:
     return out, int(do_flip.sum())
 
 
-def _sorted_corners(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
-    """Corner wedges sorted by ``(vertex, head, third)``: ``heads, thirds`` ``(3F,)``.
+def _sorted_corners(faces: np.ndarray, rank: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Corner wedges sorted by ``(rank[vertex], head, third)``: ``heads, thirds`` ``(3F,)``.
 
     Corner ``3 f + k`` sits at ``faces[f, k]``; its wedge runs from its head
-    ``faces[f, k + 1]`` to its third vertex ``faces[f, k + 2]``.  After the
-    sort the corners of vertex ``p`` are ``offsets[p]:offsets[p + 1]``, in
-    increasing head order.
+    ``faces[f, k + 1]`` to its third vertex ``faces[f, k + 2]``.  `rank` ``(V,)``
+    is a permutation of the vertices; after the sort the corners of the vertex
+    of rank ``r`` are contiguous, in increasing head order, after those of the
+    vertices of rank ``< r``.  Vertex ids come back as int32 when they fit.
     """
+    n_vertices = rank.shape[0]
     bits = max(1, int(n_vertices - 1).bit_length())
-    rot = [faces[:, k] for k in range(3)]
+    dtype = np.int32 if n_vertices <= 2**31 else np.int64
     if 3 * bits <= 64:
-        # Pack (vertex, head, third) into one uint64 and sort values: numpy's SIMD
+        # Pack (rank, head, third) into one uint64 and sort values: numpy's SIMD
         # sort of integers is several times faster than argsort or lexsort.
-        u = [np.ascontiguousarray(c).view(np.uint64) for c in rot]
         sh2, sh1 = np.uint64(2 * bits), np.uint64(bits)
-        key = np.empty(faces.shape, dtype=np.uint64)
+        fu = faces.view(np.uint64)  # validated indices are non-negative
+        key = rank.take(faces).view(np.uint64)
+        key <<= sh2
+        shifted = fu << sh1
         for k in range(3):
-            col = u[k] << sh2
-            col |= u[(k + 1) % 3] << sh1
-            col |= u[(k + 2) % 3]
-            key[:, k] = col
+            key[:, k] |= shifted[:, (k + 1) % 3]
+            key[:, k] |= fu[:, (k + 2) % 3]
         key = key.ravel()
         key.sort()
         mask = np.uint64((1 << bits) - 1)
-        thirds = (key & mask).view(np.int64)
+        thirds = (key & mask).astype(dtype)
         key >>= sh1
         key &= mask
-        return key.view(np.int64), thirds
-    tail = faces.ravel()
+        return key.astype(dtype), thirds
     head = faces[:, [1, 2, 0]].ravel()
     third = faces[:, [2, 0, 1]].ravel()
-    order = np.lexsort((third, head, tail))
-    return head[order], third[order]
+    order = np.lexsort((third, head, rank.take(faces.ravel())))
+    return head[order].astype(dtype), third[order].astype(dtype)
 
 
 def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -395,7 +396,7 @@ def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
     Parameters
     ----------
-    heads, thirds : (M, n) int64 ndarray
+    heads, thirds : (M, n) int ndarray
         Each row: the wedges ``heads[m, j] -> thirds[m, j]`` of one vertex,
         heads ascending (from :func:`_sorted_corners`).
 
@@ -410,26 +411,31 @@ def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray
         is my third vertex" visits all ``n`` wedges in one cycle.
     """
     m, n = heads.shape
-    ok = (heads[:, 1:] > heads[:, :-1]).all(axis=1)  # distinct heads
     # nxt[m, j] = k with heads[m, k] == thirds[m, j] (the wedge that follows j): the
-    # rank of thirds[m, j] among the sorted heads, #{k >= 1: heads[m, k] <= thirds[m, j]};
-    # checked afterwards.  A loop over ring positions.
-    nxt = np.zeros((m, n), dtype=np.int64)
+    # rank of thirds[m, j] among the sorted heads, #{k >= 1: heads[m, k] <= thirds[m, j]}.
+    # A loop over ring positions.  Where some third vertex is not a head the check
+    # below fails; where heads[m, k] == heads[m, k + 1], no rank is k, so nxt is not
+    # a permutation and the walk fails.
+    nxt = np.zeros((m, n), dtype=np.min_scalar_type(n))
     for k in range(1, n):
         nxt += heads[:, k : k + 1] <= thirds
-    ok &= (np.take_along_axis(heads, nxt, axis=1) == thirds).all(axis=1)
     base = np.arange(0, m * n, n)
-    nxt += base[:, None]
-    nxt, flat_heads = nxt.ravel(), heads.ravel()
+    nxt = (nxt + base[:, None]).ravel()  # flat indices into heads.ravel()
+    flat_heads = heads.ravel()
+    ok = np.ones(m, dtype=bool)
+    ok[np.flatnonzero(flat_heads[nxt] != thirds.ravel()) // n] = False
+    # Walk from wedge 0 (smallest head).  Its cycle has length L = the first return
+    # to wedge 0; it is back at step n iff L divides n, and then L < n iff it is
+    # back at some proper divisor of n (namely L): only those steps are tested.
     ring = np.empty((m, n), dtype=np.int64)
     ring[:, 0] = heads[:, 0]
     pos = base
-    early = np.zeros(m, dtype=bool)
     for i in range(1, n):
         pos = nxt[pos]
         ring[:, i] = flat_heads[pos]
-        early |= pos == base
-    ok &= (nxt[pos] == base) & ~early
+        if n % i == 0:
+            ok &= pos != base
+    ok &= nxt[pos] == base
     return ring, ok
 
 
@@ -469,22 +475,26 @@ def _topology(vertices, faces, fix_orientation: bool):
     v, f = validate_mesh(vertices, faces)
     nv = v.shape[0]
     valence = np.bincount(f.ravel(), minlength=nv)
-    offsets = np.zeros(nv + 1, dtype=np.int64)
-    np.cumsum(valence, out=offsets[1:])
-    heads, thirds = _sorted_corners(f, nv)
+    # Vertices ordered by valence (ascending ids within a valence): the corners of
+    # one valence are then one block of the sorted corners, an (M, n) array.
     small = np.uint16 if valence.max() < 2**16 else np.int64  # 16-bit keys: radix sort
     by_valence = np.argsort(valence.astype(small), kind="stable")
-    bounds = np.cumsum(np.bincount(valence))
+    rank = np.empty(nv, dtype=np.int64)
+    rank[by_valence] = np.arange(nv)
+    heads, thirds = _sorted_corners(f, rank)
+    per_valence = np.bincount(valence)
+    first_vertex = np.cumsum(per_valence) - per_valence
     fans = []  # (n, vertex ids ascending, ring ids, ok)
     closed = np.zeros(nv, dtype=bool)  # one closed fan with two consistent faces per edge
-    for n in np.flatnonzero(np.bincount(valence)):
-        if n == 0:
-            continue
-        vids = by_valence[bounds[n - 1] : bounds[n]]
-        idx = offsets[vids][:, None] + np.arange(n)
-        ring, ok = _fans(heads[idx], thirds[idx])
+    corner = 0
+    for n in np.flatnonzero(per_valence[1:]) + 1:
+        n, start, m = int(n), first_vertex[n], per_valence[n]
+        vids = by_valence[start : start + m]
+        block = slice(corner, corner + m * n)
+        corner += m * n
+        ring, ok = _fans(heads[block].reshape(m, n), thirds[block].reshape(m, n))
         closed[vids] = ok
-        fans.append((int(n), vids, ring, ok))
+        fans.append((n, vids, ring, ok))
 
     status = np.zeros(nv, dtype=np.uint8)
     status[valence == 0] |= np.uint8(VertexStatus.UNREFERENCED)
