@@ -24,7 +24,7 @@ import pandas as pd
 
 import curvature
 
-from ._rings_common import Outcome, cli, fmt, md_table, mpl
+from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
 from .analysis import fit_power_law
 from .config import Field, all_positive, list_of, one_of, positive
 
@@ -185,9 +185,7 @@ def _plot(path, summary, limit, schemes):
     ax2.set_ylabel("scheme value (identical for every c)")
     ax2.set_title("r -> 0: c-independent limits")
     ax2.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None) -> int:

@@ -29,7 +29,7 @@ import pandas as pd
 import curvature
 from curvature.sampling import patch_curvature, regular_rings
 
-from ._rings_common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, unsigned_principal
+from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
 from .config import Field, all_at_least, all_positive, list_of, non_negative, one_of, positive
 from .runner import derive_seeds, run_tasks, runner_schema
 
@@ -235,8 +235,7 @@ def _plot_orders(path, summary, kinds, valences, schemes):
         ax.set_ylabel("valence")
         ax.set_title(f"{kind} patches: observed order (x = no convergence)", fontsize=9)
     fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8, label="order")
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, tight_layout=False, bbox_inches="tight")
 
 
 def _plot_errors(path, lv, kinds, valences):
@@ -254,9 +253,7 @@ def _plot_errors(path, lv, kinds, valences):
         ax.set_ylabel(f"mean |error| of {s}")
         ax.set_title(f"{s}: solid quadratic, dashed cubic", fontsize=9)
         ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None) -> int:

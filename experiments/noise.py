@@ -50,7 +50,7 @@ from curvature.mesh import vertex_curvature
 from curvature.sampling import patch_curvature, regular_rings
 
 from ._meshgen import mean_edge_length
-from ._rings_common import Outcome, cli, fmt, md_table, mpl
+from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
 from .analysis import fit_power_law
 from .config import Field, all_at_least, all_positive, list_of, non_negative, one_of, positive
 from .runner import derive_seeds, run_tasks, runner_schema
@@ -322,9 +322,7 @@ def _plot(path, levels, schemes, cases):
                title="thin lines: noiseless; " + ", ".join(f"'{styles[k % 4]}' c = {fmt(c)}" for k, c in enumerate(cs)),
                title_fontsize=8)
     fig.suptitle("Errors under normal noise sigma = c eta^p")
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, tight_layout={"rect": (0, 0.06, 1, 1)})
 
 
 def _findings(cfg, summary, levels, schemes) -> str:

@@ -41,7 +41,7 @@ from ._meshgen import (
     random_torus,
     torus_curvature,
 )
-from ._rings_common import Outcome, cli, fmt, md_table, mpl
+from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
 from .analysis import fit_power_law
 from .config import Field, all_at_least, list_of, non_negative, one_of, positive
 from .runner import derive_seeds, run_tasks, runner_schema
@@ -259,9 +259,7 @@ def _plot(path, summary, surfaces, schemes):
             ax.xaxis.set_minor_formatter(NullFormatter())
     axs[0, 0].legend(fontsize=7, title="G2, G3, G4 coincide", title_fontsize=7)
     fig.suptitle("Pointwise errors on random irregular meshes of non-umbilic surfaces")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def _label(s: str, sign: str) -> str:

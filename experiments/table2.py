@@ -24,20 +24,19 @@ and ``provenance.json`` into the output folder, atomically.
 
 from __future__ import annotations
 
-import argparse
 import resource
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from ._common import Outcome, run_cli, write_outcome
 from ._meshgen import mean_edge_length, unique_edges
 from .config import (
     ConfigError, Field, all_at_least, all_of, list_of, load_config, no_duplicates, non_negative, one_of, validate,
 )
-from .runner import atomic_output_dir, derive_seeds, run_tasks, runner_schema, write_provenance
+from .runner import derive_seeds, run_tasks, runner_schema
 
 __all__ = [
     "SCHEME_CHOICES",
@@ -48,12 +47,11 @@ __all__ = [
     "error_stats",
     "run_trial",
     "trial_plan",
+    "compute",
     "run",
     "main",
 ]
 
-DEFAULT_CONFIG = "configs/table2.yaml"
-DEFAULT_OUT = "results/table2"
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
 #: Schemes whose exact value on the unit sphere is 1 (K, H, k_min, k_max).
@@ -327,11 +325,16 @@ def _resolve(path: str) -> Path:
     return REPO_ROOT / p
 
 
-def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress: bool | None = None) -> Path:
-    """Run the experiment of a checked config and write the results folder `out` atomically."""
+def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = None) -> Outcome:
+    """Every trial, the summary, the tables and the figure data of a checked config.
+
+    `t_start` (a ``time.perf_counter()`` value, default now) is where the
+    wall time in ``comparison.md`` is counted from.
+    """
+    from . import table2_plots as plots
     from . import table2_report as report
 
-    t_start = time.perf_counter()
+    t_start = time.perf_counter() if t_start is None else t_start
     published = None
     if cfg["published"] is not None:
         published = report.load_published(_resolve(cfg["published"]))
@@ -355,68 +358,62 @@ def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress:
 
     summary = report.summarize(errors, published, cfg["schemes"])
     fits = report.fit_orders(summary, cfg["fit_finest"])
+    figures = {"convergence.png": lambda path: plots.convergence_plot(summary, published, fits, path)}
 
-    with atomic_output_dir(out) as tmp:
-        errors.to_csv(tmp / "errors.csv", index=False)
-        meshes.to_csv(tmp / "meshes.csv", index=False)
-        summary.to_csv(tmp / "summary.csv", index=False)
-        if g5 is not None:
-            g5.to_csv(tmp / "g5_starts.csv", index=False)
-        (tmp / "table2.md").write_text(report.table_markdown(summary, published, cfg["schemes"]))
-        (tmp / "table2.tex").write_text(report.table_latex(summary, published))
-        from . import table2_plots as plots
-
-        plots.convergence_plot(summary, published, fits, tmp / "convergence.png")
-        t_fig = time.perf_counter()
-        fig_ns = [n for n in cfg["N"] if n <= cfg["figure_max_n"]]
-        if fig_ns:
-            seeds0 = {n: derive_seeds(cfg["seed"], 1, salt=(n,))[0] for n in fig_ns}
-            drawn = []
-            for n in fig_ns:
-                v, f, vals, _ = sphere_curvature(n, seeds0[n], [cfg["figure_scheme"]])
-                drawn.append((n, v, f, np.abs(vals[cfg["figure_scheme"]] - 1.0)))
-            plots.triangulations_plot(drawn, cfg["figure_scheme"], tmp / "triangulations.png")
-        t_fig = time.perf_counter() - t_fig
-        wall = time.perf_counter() - t_start
-        memory = {
-            "self_maxrss_mib": _maxrss_mib(resource.RUSAGE_SELF),
-            "children_maxrss_mib": _maxrss_mib(resource.RUSAGE_CHILDREN),
-            "max_worker_maxrss_mib": float(meshes["worker_maxrss_mib"].max()),
-            "note": "ru_maxrss (Linux, KiB -> MiB); children counts only terminated, waited-for children, "
-            "so live pool workers report their own peak per task (max_worker_maxrss_mib)",
-        }
-        timing = {"trials_s": t_trials, "triangulations_figure_s": t_fig, "total_s": wall,
-                  "hull_time_s_sum": float(meshes["hull_time_s"].sum()),
-                  "curvature_time_s_sum": float(meshes["curvature_time_s"].sum())}
-        (tmp / "comparison.md").write_text(
-            report.comparison_markdown(cfg, errors, meshes, summary, fits, published, timing=timing, memory=memory,
-                                       g5_starts=g5)
-        )
-        seeds = {str(n): derive_seeds(cfg["seed"], t, salt=(n,)) for n, t in zip(cfg["N"], cfg["trials"])}
-        write_provenance(
-            tmp, cfg, config_path=config_path, seeds=seeds, wall_time_s=wall,
+    t_fig = time.perf_counter()
+    fig_ns = [n for n in cfg["N"] if n <= cfg["figure_max_n"]]
+    if fig_ns:
+        seeds0 = {n: derive_seeds(cfg["seed"], 1, salt=(n,))[0] for n in fig_ns}
+        drawn = []
+        for n in fig_ns:
+            v, f, vals, _ = sphere_curvature(n, seeds0[n], [cfg["figure_scheme"]])
+            drawn.append((n, v, f, np.abs(vals[cfg["figure_scheme"]] - 1.0)))
+        figures["triangulations.png"] = lambda path: plots.triangulations_plot(drawn, cfg["figure_scheme"], path)
+    t_fig = time.perf_counter() - t_fig
+    wall = time.perf_counter() - t_start
+    memory = {
+        "self_maxrss_mib": _maxrss_mib(resource.RUSAGE_SELF),
+        "children_maxrss_mib": _maxrss_mib(resource.RUSAGE_CHILDREN),
+        "max_worker_maxrss_mib": float(meshes["worker_maxrss_mib"].max()),
+        "note": "ru_maxrss (Linux, KiB -> MiB); children counts only terminated, waited-for children, "
+        "so live pool workers report their own peak per task (max_worker_maxrss_mib)",
+    }
+    timing = {"trials_s": t_trials, "triangulations_figure_s": t_fig, "total_s": wall,
+              "hull_time_s_sum": float(meshes["hull_time_s"].sum()),
+              "curvature_time_s_sum": float(meshes["curvature_time_s"].sum())}
+    tables = {"errors.csv": errors, "meshes.csv": meshes, "summary.csv": summary}
+    if g5 is not None:
+        tables["g5_starts.csv"] = g5
+    texts = {
+        "table2.md": report.table_markdown(summary, published, cfg["schemes"]),
+        "table2.tex": report.table_latex(summary, published),
+        "comparison.md": report.comparison_markdown(cfg, errors, meshes, summary, fits, published, timing=timing,
+                                                    memory=memory, g5_starts=g5),
+    }
+    seeds = {str(n): derive_seeds(cfg["seed"], t, salt=(n,)) for n, t in zip(cfg["N"], cfg["trials"])}
+    return Outcome(
+        tables=tables, texts=texts, figures=figures, findings=None, seeds=seeds, float_format=None,
+        extra=dict(
             seed_rule="trial t of size N: experiments.runner.derive_seeds(seed, trials_N, salt=(N,))[t]",
-            timing=timing, peak_memory=memory,
-            published=str(cfg["published"]) if cfg["published"] else None,
-        )
+            timing=timing, peak_memory=memory, published=str(cfg["published"]) if cfg["published"] else None,
+        ),
+    )
+
+
+def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress: bool | None = None,
+        t_start: float | None = None) -> Path:
+    """Run the experiment of a checked config and write the results folder `out` atomically."""
+    t_start = time.perf_counter() if t_start is None else t_start
+    write_outcome(compute(cfg, progress=progress, t_start=t_start), Path(out), cfg, config_path, t_start)
     return Path(out)
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m experiments.table2", description=__doc__.splitlines()[0])
-    ap.add_argument("--config", default=DEFAULT_CONFIG, help=f"YAML config (default {DEFAULT_CONFIG})")
-    ap.add_argument("--out", default=DEFAULT_OUT, help=f"results folder (default {DEFAULT_OUT})")
-    args = ap.parse_args(argv)
-    try:
-        cfg = load(args.config)
-        out = run(cfg, args.out, config_path=args.config)
-    except ValueError as exc:  # ConfigError is a ValueError
-        msg = " ".join(str(exc).split())
-        print(f"table2: error: {msg}", file=sys.stderr)
-        return 2
-    print(f"table2: wrote {out}/", file=sys.stderr)
-    return 0
+    return run_cli(
+        "table2", lambda config, out, t0: run(load(config), out, config_path=config, t_start=t0), argv,
+        description=__doc__.splitlines()[0],
+    )
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

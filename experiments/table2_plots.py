@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ._common import mpl, save_figure
 from .table2_report import PUBLISHED_OF
 
 __all__ = ["convergence_plot", "triangulations_plot"]
@@ -18,15 +19,6 @@ _COLOURS = {"G1": "tab:red", "G2": "tab:blue", "G3": "tab:cyan", "G4": "tab:purp
             "G5": "tab:green", "H1": "tab:brown", "k_min": "tab:olive", "k_max": "tab:gray"}
 _MARKERS = {"G1": "o", "G2": "s", "G3": "v", "G4": "x", "G4_mixed": "^", "G5": "D", "H1": "P", "k_min": "<",
             "k_max": ">"}
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits: pd.DataFrame,
@@ -42,7 +34,7 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     fits : DataFrame
         :func:`experiments.table2_report.fit_orders` (slope over all levels in the legend).
     """
-    plt = _pyplot()
+    plt = mpl()
     fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=120)
     order = dict(zip(fits["scheme"], fits["order_all"]))
     shown_paper = set()
@@ -71,9 +63,7 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     ax.set_title("Random triangulations of the unit sphere (Table 2)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="best")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save_figure(fig, path, dpi=None)
     return Path(path)
 
 
@@ -88,7 +78,7 @@ def triangulations_plot(meshes, scheme: str, path: str | Path) -> Path:
     scheme : str
         For the colour-bar label.
     """
-    plt = _pyplot()
+    plt = mpl()
     from matplotlib.colors import LogNorm
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
@@ -125,6 +115,5 @@ def triangulations_plot(meshes, scheme: str, path: str | Path) -> Path:
     fig.colorbar(sm, cax=cax, label=f"|{scheme} − 1| (face mean of vertices)")
     fig.suptitle("Random triangulations of the unit sphere (paper's Fig. 3), one trial per N", fontsize=10)
     fig.subplots_adjust(left=0.01, right=0.91, top=0.85, bottom=0.02, wspace=0.02)
-    fig.savefig(path)
-    plt.close(fig)
+    save_figure(fig, path, tight_layout=False, dpi=None)
     return Path(path)

@@ -353,10 +353,10 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     ]
     if timing is not None:
         L.append(
-            f"Wall time {timing['total_s']:.1f} s (trials {timing['trials_s']:.1f} s with n_jobs = {cfg['n_jobs']}, "
-            f"backend {cfg['backend']}; summed over trials: convex hulls {timing['hull_time_s_sum']:.1f} s, "
-            f"vertex_curvature {timing['curvature_time_s_sum']:.1f} s; triangulation figure "
-            f"{timing['triangulations_figure_s']:.1f} s)."
+            f"Wall time {timing['total_s']:.1f} s before writing the files (trials {timing['trials_s']:.1f} s with "
+            f"n_jobs = {cfg['n_jobs']}, backend {cfg['backend']}; summed over trials: convex hulls "
+            f"{timing['hull_time_s_sum']:.1f} s, vertex_curvature {timing['curvature_time_s_sum']:.1f} s; meshes of the "
+            f"triangulation figure {timing['triangulations_figure_s']:.1f} s)."
         )
     if memory is not None:
         L.append(

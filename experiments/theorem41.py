@@ -27,7 +27,7 @@ import pandas as pd
 
 import curvature
 
-from ._rings_common import MONOMIALS, Outcome, cli, fit_rows, fmt, fmt_order, graph_curvature, graph_heights, md_table, mpl, unsigned_principal
+from ._common import MONOMIALS, Outcome, cli, fit_rows, fmt, fmt_order, graph_curvature, graph_heights, md_table, mpl, save_figure, unsigned_principal
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
 from .runner import derive_seeds, run_tasks, runner_schema
 
@@ -250,9 +250,7 @@ def _plot(path, lv, summary, schemes):
     ax.set_ylabel("mean |error| over surfaces")
     ax.set_title("valence 6, parallelogram criterion (Theorem 4.1)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None) -> int:

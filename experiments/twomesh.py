@@ -37,7 +37,7 @@ import pandas as pd
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
 
-from ._rings_common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, unsigned_principal
+from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
 from .runner import derive_seeds, run_tasks, runner_schema
 
@@ -268,9 +268,7 @@ def _plot(path, lv, pairs, kinds):
         ax.set_ylabel("mean |K error|")
         ax.set_title(f"{kind} patches: two-valence K (solid) vs G5 (dotted)", fontsize=9)
         ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None) -> int:

@@ -43,7 +43,7 @@ import curvature
 from curvature.rings import RingGeometry
 from curvature.sampling import borrelli_coefficients, patch_curvature, quadratic_form_on_circle, regular_rings
 
-from ._rings_common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, unsigned_principal
+from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
 from .analysis import fit_power_law
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
 from .runner import derive_seeds, run_tasks, runner_schema
@@ -445,9 +445,7 @@ def _plot(path, lv, amb, kinds):
     ax.set_ylabel("K consistent with the ring (leading order)")
     ax.set_title("valence 3: K is not determined by the ring", fontsize=9)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None) -> int:

@@ -180,7 +180,7 @@ def test_experiment_end_to_end(tmp_path):
     text = (out / "findings.md").read_text()
     # a number in findings.md comes from the data: the finest-N median error of G2 on the ellipsoid
     g = s[(s.surface == "ellipsoid") & (s.scheme == "G2") & (s.sign == "all")]
-    from experiments._rings_common import fmt
+    from experiments._common import fmt
 
     assert fmt(float(g.loc[g.eta.idxmin(), "median"])) in text
 

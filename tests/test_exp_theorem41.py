@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from experiments import theorem41 as t41
-from experiments._rings_common import graph_curvature
+from experiments._common import graph_curvature
 from experiments.config import ConfigError, validate
 
 

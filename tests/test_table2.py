@@ -84,6 +84,7 @@ def test_cli_bad_config_exits_nonzero_with_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code != 0
     assert err.count("\n") == 1 and "N" in err and str(p) in err
+    assert err.startswith(f"experiments.table2: error: {p}: N: every entry must be >= 4, 2 is not")
     assert not (tmp_path / "out").exists()
 
 

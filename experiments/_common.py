@@ -1,10 +1,12 @@
-"""Helpers shared by the ring experiments (counterexample, theorem41, cubic, valence3, twomesh).
+"""Helpers shared by the experiments (counterexample, theorem41, cubic, valence3, twomesh,
+noise, surfaces, table2).
 
 * polynomial graph surfaces ``z = f(x, y)`` with exact curvature at the origin;
-* per-level error tables and power-law fits;
-* the common command line (``--config``, ``--out``), error handling and the
-  atomic writing of ``summary.csv``, figures, ``findings.md`` and
-  ``provenance.json``.
+* per-level error tables and power-law fits, number formatting for findings.md;
+* the common command line (:func:`run_cli`: ``--config``, ``--out``, one-line
+  errors, exit status), :class:`Outcome` and its atomic writing with
+  ``provenance.json`` (:func:`write_outcome`, :func:`cli`);
+* lazy matplotlib (:func:`mpl`) and :func:`save_figure`.
 """
 
 from __future__ import annotations
@@ -33,7 +35,11 @@ __all__ = [
     "fmt_order",
     "md_table",
     "Outcome",
+    "write_outcome",
+    "run_cli",
     "cli",
+    "mpl",
+    "save_figure",
 ]
 
 #: Exponents ``(i, j)`` of the monomials ``x^i y^j`` of a graph patch, degree 1..4.
@@ -161,56 +167,80 @@ def md_table(df: pd.DataFrame, digits: int = 3) -> str:
 
 @dataclass
 class Outcome:
-    """What an experiment hands to :func:`cli` for writing.
+    """What an experiment hands to :func:`write_outcome` (via :func:`cli`).
 
-    ``tables``: file name -> DataFrame (``summary.csv`` must be one);
-    ``figures``: file name -> ``plot(path)``; ``findings``: the Markdown text;
-    ``seeds``: recorded in provenance; ``extra``: more provenance fields.
+    ``tables``: file name -> DataFrame (``summary.csv`` must be one), written
+    with ``float_format`` (``None``: pandas' shortest round-trip repr);
+    ``figures``: file name -> ``plot(path)``; ``findings``: the Markdown text of
+    ``findings.md`` (None: no such file); ``texts``: more text files, name ->
+    content, written as they are; ``seeds``: recorded in provenance;
+    ``extra``: more provenance fields.
     """
 
     tables: dict
     figures: dict
-    findings: str
+    findings: str | None
     seeds: object = None
     extra: dict = field(default_factory=dict)
+    texts: dict = field(default_factory=dict)
+    float_format: str | None = "%.10g"
 
 
-def write_outcome(out: Outcome, folder: Path, cfg: dict, config_path: str, t0: float) -> None:
-    """Write every table, figure and findings.md into `folder` (atomically replaced)."""
+def write_outcome(out: Outcome, folder: Path, cfg: dict, config_path: str | None, t0: float) -> None:
+    """Write every table, text, figure and findings.md, then ``provenance.json``, into `folder`.
+
+    The folder is replaced atomically (:func:`experiments.runner.atomic_output_dir`):
+    on any error it is left untouched.  ``wall_time_s`` in the provenance is
+    measured from `t0` (a ``time.perf_counter()`` value).
+    """
     if "summary.csv" not in out.tables:
         raise ValueError("internal: the experiment produced no summary.csv")
     with atomic_output_dir(folder) as tmp:
         for name, df in out.tables.items():
-            df.to_csv(tmp / name, index=False, float_format="%.10g")
+            df.to_csv(tmp / name, index=False, float_format=out.float_format)
+        for name, text in out.texts.items():
+            (tmp / name).write_text(text)
         for name, plot in out.figures.items():
             plot(tmp / name)
-        (tmp / "findings.md").write_text(out.findings.rstrip() + "\n")
+        if out.findings is not None:
+            (tmp / "findings.md").write_text(out.findings.rstrip() + "\n")
         write_provenance(
             tmp, cfg, config_path=config_path, seeds=out.seeds, wall_time_s=round(time.perf_counter() - t0, 3), **out.extra
         )
 
 
-def cli(name: str, schema: dict, compute: Callable[[dict], Outcome], argv=None) -> int:
+def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, description: str = "") -> int:
     """``python -m experiments.<name> [--config C] [--out O]``; returns the exit status.
 
-    A :class:`ConfigError` or ``ValueError`` is printed as one line on stderr
-    (exit status 2); the output folder is then left untouched.
+    ``work(config_path, out, t0)`` loads the config and writes the results
+    folder (``t0``: ``time.perf_counter()`` at the start).  A ``ValueError``
+    (:class:`ConfigError` included) is printed as one line on stderr and gives
+    exit status 2 (the output folder is then left untouched); success prints
+    one line on stdout.
     """
-    parser = argparse.ArgumentParser(prog=f"python -m experiments.{name}", description=(compute.__doc__ or "").split("\n")[0])
+    parser = argparse.ArgumentParser(prog=f"python -m experiments.{name}", description=description)
     parser.add_argument("--config", default=f"configs/{name}.yaml", help="strict YAML config (default: %(default)s)")
     parser.add_argument("--out", default=f"results/{name}", help="results folder, replaced atomically (default: %(default)s)")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     try:
-        cfg = load_config(args.config, schema)
-        out = compute(cfg)
-        write_outcome(out, Path(args.out), cfg, str(args.config), t0)
-    except (ConfigError, ValueError) as exc:
+        work(args.config, args.out, t0)
+    except ValueError as exc:  # ConfigError is a ValueError
         msg = " ".join(str(exc).split())
         print(f"experiments.{name}: error: {msg}", file=sys.stderr)
         return 2
     print(f"experiments.{name}: wrote {args.out} in {time.perf_counter() - t0:.1f} s")
     return 0
+
+
+def cli(name: str, schema: dict, compute: Callable[[dict], Outcome], argv=None) -> int:
+    """:func:`run_cli` for an experiment given as ``compute(cfg) -> Outcome`` and its config schema."""
+
+    def work(config_path: str, out: str, t0: float) -> None:
+        cfg = load_config(config_path, schema)
+        write_outcome(compute(cfg), Path(out), cfg, str(config_path), t0)
+
+    return run_cli(name, work, argv, description=(compute.__doc__ or "").split("\n")[0])
 
 
 def mpl():
@@ -221,3 +251,14 @@ def mpl():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save_figure(fig, path, *, tight_layout: bool | dict = True, dpi: float | None = 120, **savefig) -> None:
+    """``fig.tight_layout()`` (False: skip; a dict: its arguments), ``fig.savefig(path, dpi=dpi, **savefig)``
+    (``dpi=None``: matplotlib's ``savefig.dpi``), then close `fig`."""
+    if tight_layout is not False:
+        fig.tight_layout(**(tight_layout if isinstance(tight_layout, dict) else {}))
+    if dpi is not None:
+        savefig["dpi"] = dpi
+    fig.savefig(path, **savefig)
+    mpl().close(fig)

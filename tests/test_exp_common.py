@@ -1,0 +1,109 @@
+"""experiments._common: the shared command line, atomic writing with provenance, figures."""
+
+import json
+
+import pandas as pd
+import pytest
+
+from experiments._common import Outcome, cli, mpl, run_cli, save_figure, write_outcome
+from experiments.config import ConfigError, Field, positive
+
+
+def _outcome(**over):
+    base = dict(
+        tables={"summary.csv": pd.DataFrame({"x": [0.1, 1 / 3]})},
+        figures={},
+        findings="# F\n\ntext\n\n\n",
+        texts={"note.txt": "as is\n\n"},
+        seeds=[1, 2],
+        extra={"experiment": "t"},
+    )
+    base.update(over)
+    return Outcome(**base)
+
+
+def test_write_outcome_files_and_provenance(tmp_path):
+    write_outcome(_outcome(), tmp_path / "out", {"k": 1}, "c.yaml", 0.0)
+    out = tmp_path / "out"
+    assert sorted(p.name for p in out.iterdir()) == ["findings.md", "note.txt", "provenance.json", "summary.csv"]
+    assert (out / "summary.csv").read_text() == "x\n0.1\n0.3333333333\n"  # %.10g by default
+    assert (out / "findings.md").read_text() == "# F\n\ntext\n"  # trailing blank lines folded to one newline
+    assert (out / "note.txt").read_text() == "as is\n\n"  # other texts verbatim
+    prov = json.loads((out / "provenance.json").read_text())
+    assert prov["config"] == {"k": 1} and prov["seeds"] == [1, 2] and prov["experiment"] == "t"
+    assert prov["config_path"] == "c.yaml" and prov["wall_time_s"] > 0
+
+
+def test_write_outcome_without_findings_and_full_precision(tmp_path):
+    write_outcome(_outcome(findings=None, texts={}, float_format=None), tmp_path / "o", {}, None, 0.0)
+    assert not (tmp_path / "o" / "findings.md").exists()
+    assert (tmp_path / "o" / "summary.csv").read_text() == f"x\n0.1\n{1 / 3!r}\n"
+
+
+def test_write_outcome_needs_summary_and_leaves_old_folder_on_error(tmp_path):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "old.txt").write_text("keep")
+    with pytest.raises(ValueError, match="no summary.csv"):
+        write_outcome(_outcome(tables={"other.csv": pd.DataFrame()}), out, {}, None, 0.0)
+
+    def boom(path):
+        raise RuntimeError("plot failed")
+
+    with pytest.raises(RuntimeError, match="plot failed"):
+        write_outcome(_outcome(figures={"f.png": boom}), out, {}, None, 0.0)
+    assert [p.name for p in out.iterdir()] == ["old.txt"]
+    assert [p.name for p in tmp_path.iterdir()] == ["o"]  # no temporary folder left behind
+
+
+def test_run_cli_error_is_one_line_and_exit_2(tmp_path, capsys):
+    def work(config, out, t0):
+        raise ConfigError(f"{config}: key: must be\n   > 0")
+
+    code = run_cli("demo", work, ["--config", "c.yaml", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and err == "experiments.demo: error: c.yaml: key: must be > 0\n"
+    assert not (tmp_path / "o").exists()
+
+
+def test_run_cli_defaults_and_success_line(capsys):
+    seen = {}
+
+    def work(config, out, t0):
+        seen.update(config=config, out=out)
+
+    assert run_cli("demo", work, []) == 0
+    assert seen == {"config": "configs/demo.yaml", "out": "results/demo"}
+    assert capsys.readouterr().out.startswith("experiments.demo: wrote results/demo in ")
+
+
+def test_cli_validates_config_then_writes(tmp_path, capsys):
+    schema = {"m": Field(int, default=1, check=positive)}
+
+    def compute(cfg):
+        """Demo."""
+        return _outcome(findings=f"m = {cfg['m']}")
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("m: 0\n")
+    assert cli("demo", schema, compute, ["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert f"{bad}: m: must be > 0" in capsys.readouterr().err
+    good = tmp_path / "good.yaml"
+    good.write_text("m: 3\n")
+    assert cli("demo", schema, compute, ["--config", str(good), "--out", str(tmp_path / "o")]) == 0
+    assert (tmp_path / "o" / "findings.md").read_text() == "m = 3\n"
+
+
+def test_save_figure_writes_and_closes(tmp_path):
+    plt = mpl()
+    fig, ax = plt.subplots(figsize=(2, 2))
+    ax.plot([0, 1], [0, 1])
+    n_before = len(plt.get_fignums())
+    save_figure(fig, tmp_path / "a.png", tight_layout={"rect": (0, 0.1, 1, 1)})
+    assert len(plt.get_fignums()) == n_before - 1
+    assert (tmp_path / "a.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    fig, _ = plt.subplots(figsize=(2, 2))
+    save_figure(fig, tmp_path / "b.png", tight_layout=False, dpi=50)
+    from matplotlib.image import imread
+
+    assert imread(tmp_path / "b.png").shape[:2] == (100, 100)  # 2 in x 50 dpi
