@@ -156,14 +156,16 @@ def main(argv: list[str] | None = None) -> int:
     from .io import read_mesh, write_vertex_values
 
     try:
-        vertices, faces = read_mesh(args.mesh)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            values, status = vertex_curvature(
-                vertices, faces, args.scheme, return_status=True, fix_orientation=args.fix_orientation
-            )
-        for w in caught:
-            print(f"curvature: warning: {w.message}", file=sys.stderr)
+            try:
+                vertices, faces = read_mesh(args.mesh)  # warns about polygons split and cells skipped
+                values, status = vertex_curvature(
+                    vertices, faces, args.scheme, return_status=True, fix_orientation=args.fix_orientation
+                )
+            finally:
+                for w in caught:
+                    print(f"curvature: warning: {w.message}", file=sys.stderr)
     except ValueError as exc:
         print(f"curvature: error: {exc}", file=sys.stderr)
         return 1

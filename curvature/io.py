@@ -52,6 +52,42 @@ def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[n
     return v[first[order]], new_f
 
 
+def _triangulate_cells(cells) -> tuple[list, dict, dict]:
+    """Triangle blocks from meshio cell blocks, in file order.
+
+    ``triangle`` blocks are kept; ``quad`` and ``polygon*`` blocks with ``k >= 3``
+    vertices per cell are fan-triangulated, ``(c_0, c_i, c_{i+1})`` for
+    ``i = 1 .. k-2`` (one block per ``i``: for quads the split along the
+    diagonal ``(0, 2)``); every other cell type (``line``, ``vertex``, volume
+    or higher-order cells) is skipped.
+
+    Returns
+    -------
+    blocks : list of (F_b, 3) int64 ndarray
+    polygons : dict int -> int
+        Number of polygon cells (not triangles or quads) fan-triangulated, per ``k``.
+    skipped : dict str -> int
+        Number of skipped cells per cell type.
+    """
+    blocks, polygons, skipped = [], {}, {}
+    for block in cells:
+        data = np.asarray(block.data, dtype=np.int64)
+        n = data.shape[0] if data.ndim else 0
+        k = data.shape[1] if data.ndim == 2 else 0
+        surface = block.type in ("triangle", "quad") or block.type.startswith("polygon")
+        if not surface or k < 3:
+            if n:
+                skipped[block.type] = skipped.get(block.type, 0) + n
+            continue
+        if k == 3:
+            blocks.append(data)
+            continue
+        blocks.extend(data[:, [0, i, i + 1]] for i in range(1, k - 1))  # loop over the corners of one cell size
+        if block.type != "quad" and n:
+            polygons[k] = polygons.get(k, 0) + n
+    return blocks, polygons, skipped
+
+
 def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Read a triangle mesh from a file (OBJ, PLY, OFF, STL, ... via meshio).
 
@@ -68,9 +104,14 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
     -------
     vertices : (V, 3) float64 ndarray
     faces : (F, 3) int64 ndarray
-        All triangle cells of the file, followed by its quads split along
-        the diagonal ``(0, 2)``.  Other cell types (lines, points,
-        polygons) are ignored.
+        The triangle cells of the file, in file order, with every quad or
+        polygon cell of ``k`` vertices fan-triangulated into the ``k - 2``
+        triangles ``(c_0, c_i, c_{i+1})`` (a quad is split along its diagonal
+        ``(0, 2)``; a fan is a valid triangulation of convex and star-shaped-from-``c_0``
+        polygons).  Polygons other than quads raise a ``UserWarning`` with
+        their count; cells that are not surface polygons (``line``,
+        ``vertex``, volume cells, ...) are skipped with a ``UserWarning``
+        naming their type and count.
 
     Raises
     ------
@@ -100,17 +141,23 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
         raise ValueError(f"{name}: expected 3-D points, got an array of shape {points.shape}")
     if points.shape[1] == 2:
         points = np.column_stack([points, np.zeros(points.shape[0])])
-    blocks = []
-    for block in mesh.cells:
-        data = np.asarray(block.data, dtype=np.int64)
-        if block.type == "triangle":
-            blocks.append(data)
-        elif block.type == "quad":
-            blocks.append(data[:, [0, 1, 2]])
-            blocks.append(data[:, [0, 2, 3]])
+    blocks, polygons, skipped = _triangulate_cells(mesh.cells)
     if not blocks or sum(b.shape[0] for b in blocks) == 0:
         kinds = ", ".join(sorted({b.type for b in mesh.cells if len(b.data)})) or "none"
         raise ValueError(f"{name}: the file holds no triangles (cell types: {kinds})")
+    if polygons:
+        n_cells = sum(polygons.values())
+        sizes = ", ".join(f"{n} with {k} vertices" for k, n in sorted(polygons.items()))
+        n_tri = sum(n * (k - 2) for k, n in polygons.items())
+        warnings.warn(
+            f"{name}: fan-triangulated {n_cells} polygon cell{'s' if n_cells != 1 else ''} ({sizes}) "
+            f"into {n_tri} triangles",
+            UserWarning,
+            stacklevel=2,
+        )
+    if skipped:
+        what = ", ".join(f"{n} {t!r} cell{'s' if n != 1 else ''}" for t, n in skipped.items())
+        warnings.warn(f"{name}: skipped {what} (not surface polygons)", UserWarning, stacklevel=2)
     faces = np.concatenate(blocks)
     if merge_duplicates is None:
         merge_duplicates = name.lower().endswith(".stl")

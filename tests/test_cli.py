@@ -81,6 +81,18 @@ def test_bad_output_extension(sphere_file, tmp_path, capsys):
     assert "unsupported output format" in capsys.readouterr().err
 
 
+def test_polygon_cells_are_reported_and_used(tmp_path, capsys):
+    t = 2 * np.pi * np.arange(5) / 5
+    v = np.vstack([np.column_stack([np.cos(t), np.sin(t), np.zeros(5)]), [[0.0, 0.0, 1.0]]])
+    p = tmp_path / "pyramid.obj"
+    p.write_text("".join(f"v {float(x)!r} {float(y)!r} {float(z)!r}\n" for x, y, z in v)
+                 + "".join(f"f {k + 1} {(k + 1) % 5 + 1} 6\n" for k in range(5)) + "f 5 4 3 2 1\n")
+    assert main([str(p), "--scheme", "G2"]) == 0
+    cap = capsys.readouterr()
+    assert f"curvature: warning: {p}: fan-triangulated 1 polygon cell (1 with 5 vertices) into 3 triangles" in cap.err
+    assert "6 vertices, 8 faces" in cap.out and "undefined: 0" in cap.out  # closed: the base is not dropped
+
+
 def test_unknown_scheme_is_usage_error(sphere_file, capsys):
     assert main([str(sphere_file), "--scheme", "G9"]) == 2
     assert "invalid choice" in capsys.readouterr().err

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import warnings
 
 import numpy as np
 import pytest
@@ -66,10 +67,51 @@ def test_quads_are_triangulated(tmp_path):
     path = tmp_path / "cube.obj"
     path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in c) + "".join(
         "f " + " ".join(str(i + 1) for i in q) + "\n" for q in quads))
-    v, f = read_mesh(path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # quads are split silently
+        v, f = read_mesh(path)
     assert f.shape == (12, 3)
     k = vertex_curvature(v, f, "defect", fix_orientation=True)
     assert np.allclose(k, np.pi / 2) and abs(k.sum() - 4 * np.pi) < 1e-12
+
+
+def _obj(path, vertices, faces):
+    path.write_text("".join(f"v {float(x)!r} {float(y)!r} {float(z)!r}\n" for x, y, z in vertices)
+                    + "".join("f " + " ".join(str(i + 1) for i in q) + "\n" for q in faces))
+    return path
+
+
+def test_pentagon_among_triangles_is_fan_triangulated(tmp_path):
+    """A closed pentagonal pyramid: five triangles and a pentagonal base."""
+    t = 2 * np.pi * np.arange(5) / 5
+    v = np.vstack([np.column_stack([np.cos(t), np.sin(t), np.zeros(5)]), [[0.0, 0.0, 1.0]]])
+    sides = [[k, (k + 1) % 5, 5] for k in range(5)]
+    base = [4, 3, 2, 1, 0]  # clockwise seen from +z: outward on the bottom
+    path = _obj(tmp_path / "pyramid.obj", v, sides[:2] + [base] + sides[2:])
+    with pytest.warns(UserWarning, match=r"pyramid\.obj: fan-triangulated 1 polygon cell \(1 with 5 vertices\) into 3 triangles"):
+        rv, rf = read_mesh(path)
+    assert np.array_equal(rf, sides[:2] + [[4, 3, 2], [4, 2, 1], [4, 1, 0]] + sides[2:])  # file order kept
+    values, status = vertex_curvature(rv, rf, ["defect", "G2"], return_status=True)
+    assert not status.any() and np.isfinite(values["G2"]).all()  # closed: no boundary vertex
+    assert values["defect"].sum() == pytest.approx(4 * np.pi, rel=1e-13)  # Gauss-Bonnet, chi = 2
+
+
+def test_polygon_sizes_are_counted(tmp_path):
+    v = [[np.cos(a), np.sin(a), 0.0] for a in 2 * np.pi * np.arange(6) / 6] + [[3.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    path = _obj(tmp_path / "poly.obj", v, [[0, 1, 2, 3, 4, 5], [0, 6, 1, 2, 3], [0, 1, 7]])
+    with pytest.warns(UserWarning, match=r"2 polygon cells \(1 with 5 vertices, 1 with 6 vertices\) into 7 triangles"):
+        _, f = read_mesh(path)
+    assert f.shape == (8, 3)
+
+
+def test_lines_and_vertices_are_skipped_with_a_warning(tmp_path, sphere):
+    v, f = sphere
+    path = tmp_path / "mixed.vtk"
+    cells = [("triangle", f), ("line", np.array([[0, 1], [1, 2]])), ("vertex", np.array([[3]]))]
+    meshio.write(path, meshio.Mesh(v, cells))
+    with pytest.warns(UserWarning, match=r"mixed\.vtk: skipped 2 'line' cells, 1 'vertex' cell \(not surface polygons\)"):
+        rv, rf = read_mesh(path)
+    assert np.array_equal(rf, f) and np.array_equal(rv, v)
 
 
 def test_missing_file(tmp_path):
