@@ -42,11 +42,13 @@ of that valence) lists the ring and shows whether the corners form one cycle
 from __future__ import annotations
 
 import enum
+import os
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from ._validate import as_scheme_names
+from ._validate import as_n_threads, as_scheme_names
 from .rings import SCHEMES, RingStatus, ring_curvature, ring_status
 
 __all__ = [
@@ -460,11 +462,30 @@ def _edge_status(edges: _Edges, n_vertices: int) -> np.ndarray:
     return status
 
 
-def _topology(vertices, faces, fix_orientation: bool):
+#: Vertices per task (one valence each) of the threaded ring building and evaluation.
+_BLOCK = 1 << 15
+
+
+def _run(fn, tasks: list, n_threads: int | None) -> list:
+    """``[fn(*task) for task in tasks]`` on `n_threads` threads (default ``min(2, cpu_count)``).
+
+    The tasks cover disjoint vertices, so `fn` may write its own vertices'
+    entries of shared arrays; numpy releases the GIL in the heavy loops.
+    """
+    if n_threads is None:
+        n_threads = min(2, os.cpu_count() or 1)
+    if n_threads <= 1 or len(tasks) <= 1:
+        return [fn(*task) for task in tasks]
+    with ThreadPoolExecutor(max_workers=n_threads) as pool:
+        return list(pool.map(lambda task: fn(*task), tasks))
+
+
+def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = None):
     """Validate and build the rings: ``(v, f, groups, status)``.
 
-    ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (M, n))`` for the
-    vertices with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
+    ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (M, n))``, blocks
+    of at most ``_BLOCK`` vertices (ascending; a valence may span several
+    blocks) with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
     uint8 holds the topological :class:`VertexStatus` flags.
 
     Every vertex's wedges are checked locally (:func:`_fans`); a vertex passes
@@ -483,18 +504,23 @@ def _topology(vertices, faces, fix_orientation: bool):
     rank[by_valence] = np.arange(nv)
     heads, thirds = _sorted_corners(f, rank)
     per_valence = np.bincount(valence)
-    first_vertex = np.cumsum(per_valence) - per_valence
-    fans = []  # (n, vertex ids ascending, ring ids, ok)
-    closed = np.zeros(nv, dtype=bool)  # one closed fan with two consistent faces per edge
+    stop_vertex = np.cumsum(per_valence)
+    tasks = []  # (n, vertex ids, their corners)
     corner = 0
     for n in np.flatnonzero(per_valence[1:]) + 1:
-        n, start, m = int(n), first_vertex[n], per_valence[n]
-        vids = by_valence[start : start + m]
-        block = slice(corner, corner + m * n)
-        corner += m * n
-        ring, ok = _fans(heads[block].reshape(m, n), thirds[block].reshape(m, n))
+        n, stop = int(n), stop_vertex[n]
+        for start in range(stop - per_valence[n], stop, _BLOCK):
+            vids = by_valence[start : min(start + _BLOCK, stop)]
+            tasks.append((n, vids, slice(corner, corner + vids.shape[0] * n)))
+            corner += vids.shape[0] * n
+    closed = np.zeros(nv, dtype=bool)  # one closed fan with two consistent faces per edge
+
+    def walk(n, vids, corners):
+        ring, ok = _fans(heads[corners].reshape(-1, n), thirds[corners].reshape(-1, n))
         closed[vids] = ok
-        fans.append((n, vids, ring, ok))
+        return n, vids, ring, ok
+
+    fans = _run(walk, tasks, n_threads)
 
     status = np.zeros(nv, dtype=np.uint8)
     status[valence == 0] |= np.uint8(VertexStatus.UNREFERENCED)
@@ -509,7 +535,7 @@ def _topology(vertices, faces, fix_orientation: bool):
                 UserWarning,
                 stacklevel=3,
             )
-            return _topology(v, f, False)
+            return _topology(v, f, False, n_threads)
         status |= _edge_status(e, nv)
         # Every edge consistent and two-faced, yet several closed fans (e.g. two
         # spheres glued at a vertex).
@@ -577,7 +603,10 @@ def one_rings(vertices, faces, *, fix_orientation: bool = False, return_status: 
         (the message names both faces and the edge).
     """
     _, _, groups, status = _topology(vertices, faces, fix_orientation)
-    rings = {n: (vids, ring) for n, vids, ring in groups}
+    parts = {}
+    for n, vids, ring in groups:
+        parts.setdefault(n, []).append((vids, ring))
+    rings = {n: p[0] if len(p) == 1 else tuple(np.concatenate(x) for x in zip(*p)) for n, p in parts.items()}
     return (rings, status) if return_status else rings
 
 
@@ -607,7 +636,9 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
         :func:`orient_faces`) and warn with the number of flipped faces,
         instead of raising ``ValueError``.
     n_threads : int, optional
-        Passed to :func:`curvature.ring_curvature`.
+        Threads over blocks of vertices (ring building and evaluation; numpy
+        releases the GIL); default ``min(2, cpu_count)``.  Results do not
+        depend on it.
 
     Returns
     -------
@@ -639,15 +670,18 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
     True
     """
     names, single = as_scheme_names(scheme, SCHEMES)
-    v, _, groups, status = _topology(vertices, faces, fix_orientation)
-    nv = v.shape[0]
-    out = {s: np.full(nv, np.nan) for s in names}
-    for _, vids, ring in groups:
-        vals, st = ring_curvature(gather_rings(v, vids, ring), names, n_threads=n_threads, return_status=True)
+    n_threads = as_n_threads(n_threads)
+    v, _, groups, status = _topology(vertices, faces, fix_orientation, n_threads)
+    out = {s: np.full(v.shape[0], np.nan) for s in names}
+
+    def evaluate(vids, ring):
+        vals, st = ring_curvature(gather_rings(v, vids, ring), names, n_threads=1, return_status=True)
         for s in names:
             out[s][vids] = vals[s]
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
+
+    _run(evaluate, [(vids, ring) for _, vids, ring in groups], n_threads)
     result = out[names[0]] if single else out
     return (result, status) if return_status else result
 
