@@ -26,6 +26,21 @@ __all__ = ["main", "summarize", "plot_mesh_values"]
 DEFAULT_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
 
 
+def _output_path(text: str) -> str:
+    """argparse type of ``--out``: reject an unsupported extension before any work is done."""
+    from .io import unsupported_output_message
+
+    msg = unsupported_output_message(text)
+    if msg:
+        raise argparse.ArgumentTypeError(msg)
+    return text
+
+
+def _named(mesh: str, message: str) -> str:
+    """`message` prefixed with ``"<mesh>: "`` unless it already starts with the file name."""
+    return message if message.startswith(f"{mesh}:") else f"{mesh}: {message}"
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="curvature",
@@ -41,7 +56,10 @@ def _parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help=f"schemes to evaluate (default: {' '.join(DEFAULT_SCHEMES)}); any of {', '.join(SCHEMES)}",
     )
-    p.add_argument("--out", metavar="FILE", help="write per-vertex values: .ply (vertex properties) or .csv")
+    p.add_argument(
+        "--out", metavar="FILE", type=_output_path,
+        help="write per-vertex values: .ply (vertex properties) or .csv (checked before the mesh is read)",
+    )
     p.add_argument("--plot", metavar="PNG", help="render the mesh coloured by the first scheme")
     p.add_argument(
         "--fix-orientation",
@@ -159,13 +177,16 @@ def main(argv: list[str] | None = None) -> int:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                vertices, faces = read_mesh(args.mesh)  # warns about polygons split and cells skipped
-                values, status = vertex_curvature(
-                    vertices, faces, args.scheme, return_status=True, fix_orientation=args.fix_orientation
-                )
+                vertices, faces = read_mesh(args.mesh)  # its errors and warnings name the file
+                try:
+                    values, status = vertex_curvature(
+                        vertices, faces, args.scheme, return_status=True, fix_orientation=args.fix_orientation
+                    )
+                except ValueError as exc:  # mesh validation: "faces: face 0 = ..." -> name the file
+                    raise ValueError(_named(args.mesh, str(exc))) from None
             finally:
                 for w in caught:
-                    print(f"curvature: warning: {w.message}", file=sys.stderr)
+                    print(f"curvature: warning: {_named(args.mesh, str(w.message))}", file=sys.stderr)
     except ValueError as exc:
         print(f"curvature: error: {exc}", file=sys.stderr)
         return 1

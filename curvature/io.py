@@ -13,7 +13,10 @@ import warnings
 
 import numpy as np
 
-__all__ = ["read_mesh", "merge_duplicate_vertices", "write_vertex_values"]
+__all__ = ["read_mesh", "merge_duplicate_vertices", "write_vertex_values", "OUTPUT_FORMATS"]
+
+#: File extensions :func:`write_vertex_values` writes.
+OUTPUT_FORMATS = (".ply", ".csv")
 
 
 def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -166,6 +169,15 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
     return points, faces
 
 
+def unsupported_output_message(path) -> str | None:
+    """``None`` if :func:`write_vertex_values` can write `path` (by its extension), else the error text."""
+    name = os.fspath(path)
+    ext = os.path.splitext(name)[1].lower()
+    if ext in OUTPUT_FORMATS:
+        return None
+    return f"{name}: unsupported output format {ext or '(none)'!r}; use {' or '.join(OUTPUT_FORMATS)}"
+
+
 def write_vertex_values(path, vertices, faces, values: dict, status=None) -> None:
     """Write per-vertex values as PLY vertex properties or as CSV (by extension).
 
@@ -228,4 +240,4 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
         with open(name, "w", newline="") as fh:
             np.savetxt(fh, table, fmt=fmt, delimiter=",", header=",".join(header), comments="")
     else:
-        raise ValueError(f"{name}: unsupported output format {ext or '(none)'!r}; use .ply or .csv")
+        raise ValueError(unsupported_output_message(name))

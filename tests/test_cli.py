@@ -76,9 +76,31 @@ def test_missing_or_corrupt_file(tmp_path, capsys, content):
     assert len(err.strip().splitlines()) == 1 and "m.off" in err and "Traceback" not in err
 
 
-def test_bad_output_extension(sphere_file, tmp_path, capsys):
-    assert main([str(sphere_file), "--scheme", "G2", "--out", str(tmp_path / "o.txt")]) == 1
-    assert "unsupported output format" in capsys.readouterr().err
+def test_bad_output_extension_is_rejected_before_reading(sphere_file, tmp_path, capsys):
+    out = tmp_path / "o.txt"
+    assert main([str(sphere_file), "--scheme", "G2", "--out", str(out)]) == 2  # a usage error
+    cap = capsys.readouterr()
+    assert f"argument --out: {out}: unsupported output format '.txt'; use .ply or .csv" in cap.err
+    assert cap.out == "" and not out.exists()  # nothing was computed or printed
+    # the mesh is not even opened: a missing mesh is not what gets reported
+    assert main([str(tmp_path / "missing.obj"), "--out", str(tmp_path / "values")]) == 2
+    err = capsys.readouterr().err
+    assert "unsupported output format '(none)'" in err and "no such file" not in err
+
+
+@pytest.mark.parametrize("out", ["v.csv", "V.PLY"])
+def test_supported_output_extensions_pass_the_check(sphere_file, tmp_path, capsys, out):
+    assert main([str(sphere_file), "--scheme", "G2", "--out", str(tmp_path / out)]) == 0
+    assert (tmp_path / out).exists()
+
+
+def test_mesh_validation_errors_name_the_file(tmp_path, capsys):
+    p = tmp_path / "rep.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 4\n")
+    assert main([str(p), "--scheme", "G2"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"curvature: error: {p}: faces: face 1 = [1, 3, 3] repeats a vertex")
+    assert len(err.strip().splitlines()) == 1
 
 
 def test_polygon_cells_are_reported_and_used(tmp_path, capsys):
@@ -107,8 +129,10 @@ def test_orientation_error_and_fix(tmp_path, capsys):
     assert main([str(p), "--scheme", "G2"]) == 1
     err = capsys.readouterr().err
     assert "inconsistently oriented" in err and len(err.strip().splitlines()) == 1
+    assert err.startswith(f"curvature: error: {p}: ")
     assert main([str(p), "--scheme", "G2", "--fix-orientation"]) == 0
-    assert "flipped 1 of 80 faces" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "flipped 1 of 80 faces" in err and err.startswith(f"curvature: warning: {p}: ")
 
 
 def test_module_entry_point_no_traceback(tmp_path):
