@@ -7,6 +7,8 @@ Usage::
 
 Prints, per scheme, the minimum, median and maximum over the vertices where
 the scheme is defined and the number of NaN vertices with their reasons.
+
+G5 depends on the vertex numbering: each one-ring starts at its smallest-index neighbour.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ from .rings import SCHEMES
 __all__ = ["main", "summarize", "plot_mesh_values"]
 
 DEFAULT_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
+#: Printed by --help and under a summary that shows G5.
+G5_NOTE = "G5 depends on the vertex numbering: each one-ring starts at its smallest-index neighbour."
 
 
 def _output_path(text: str) -> str:
@@ -46,6 +50,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="curvature",
         description="Per-vertex discrete Gaussian / mean curvature of a triangle mesh "
         "(OBJ, PLY, OFF, STL, ...), by the schemes of Xu & Xu.",
+        epilog=G5_NOTE,
     )
     p.add_argument("mesh", help="mesh file read with meshio (STL duplicate vertices are merged)")
     p.add_argument(
@@ -82,7 +87,8 @@ def summarize(values: dict, status: np.ndarray) -> str:
     -------
     str
         One header line and one line per scheme, then one line per distinct
-        non-zero status with its vertex count.
+        non-zero status with its vertex count; if G5 is shown, a last line
+        noting that it depends on the vertex numbering.
     """
     nv = status.shape[0]
     lines = [f"{'scheme':<10} {'min':>14} {'median':>14} {'max':>14} {'NaN':>8}"]
@@ -103,6 +109,8 @@ def summarize(values: dict, status: np.ndarray) -> str:
     lines.append(f"vertices: {nv}, undefined: {int((status != 0).sum())}")
     for c, k in zip(codes, counts):
         lines.append(f"  {int(k):>8} {VertexStatus.describe(c)}")
+    if "G5" in values:
+        lines.append(f"note: {G5_NOTE}")
     return "\n".join(lines)
 
 

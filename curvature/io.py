@@ -1,7 +1,8 @@
 """Reading triangle meshes and writing per-vertex values (meshio, imported lazily).
 
-Formats: anything meshio reads with triangle (or quad) cells, in particular
-OBJ, PLY, OFF and STL.  Values are written as PLY vertex properties or as CSV.
+Formats: anything meshio reads with triangle (or quad / polygon) cells, in
+particular OBJ, PLY, OFF and STL.  Values are written as PLY vertex properties or as CSV.
+The file's vertex numbering is kept, and G5 depends on it: each one-ring starts at its smallest-index neighbour.
 """
 
 from __future__ import annotations
@@ -106,6 +107,8 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
     Returns
     -------
     vertices : (V, 3) float64 ndarray
+        In file order (merged: in order of first appearance).  G5 depends on this numbering: each
+        one-ring starts at its smallest-index neighbour.
     faces : (F, 3) int64 ndarray
         The triangle cells of the file, in file order, with every quad or
         polygon cell of ``k`` vertices fan-triangulated into the ``k - 2``

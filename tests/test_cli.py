@@ -141,3 +141,32 @@ def test_module_entry_point_no_traceback(tmp_path):
     )
     assert r.returncode == 1
     assert "Traceback" not in r.stderr and "missing.stl: no such file" in r.stderr
+
+
+def test_g5_numbering_note_in_help_and_summary(sphere_file, capsys):
+    assert main(["--help"]) == 0
+    assert "G5 depends on the vertex numbering" in " ".join(capsys.readouterr().out.split())
+    assert main([str(sphere_file), "--scheme", "G5"]) == 0
+    assert capsys.readouterr().out.rstrip().splitlines()[-1] == (
+        "note: G5 depends on the vertex numbering: each one-ring starts at its smallest-index neighbour."
+    )
+    assert main([str(sphere_file), "--scheme", "G2"]) == 0
+    assert "G5 depends" not in capsys.readouterr().out
+
+
+def test_g5_really_depends_on_the_numbering(tmp_path):
+    """What the note says: renumbering the vertices moves G5 (not G2)."""
+    from curvature.generate import random_sphere
+    from curvature.io import read_mesh
+
+    v, f = random_sphere(200, 3)
+    perm = np.random.default_rng(0).permutation(len(v))  # new index of old vertex i: inv[i]
+    inv = np.argsort(perm)
+    paths = []
+    for name, (vv, ff) in {"a.obj": (v, f), "b.obj": (v[perm], inv[f])}.items():
+        meshio.write(tmp_path / name, meshio.Mesh(vv, [("triangle", ff)]))
+        assert main([str(tmp_path / name), "--scheme", "G2", "G5", "--out", str(tmp_path / (name + ".csv"))]) == 0
+        paths.append(tmp_path / (name + ".csv"))
+    a, b = (np.genfromtxt(p, delimiter=",", names=True) for p in paths)
+    np.testing.assert_allclose(b["G2"][inv], a["G2"], rtol=1e-12)
+    assert np.max(np.abs(b["G5"][inv] - a["G5"])) > 1e-3
