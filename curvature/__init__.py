@@ -12,7 +12,7 @@ from . import generate, sampling
 from .io import merge_duplicate_vertices, read_mesh, write_vertex_values
 from .mesh import VertexStatus, gather_rings, one_rings, orient_faces, validate_mesh, vertex_curvature, vertex_status
 from .rings import DEGENERATE_SIN, SCHEMES, RingGeometry, RingStatus, ring_curvature, ring_status
-from .sampling import patch_curvature, regular_rings
+from .sampling import borrelli_coefficients, patch_curvature, regular_rings
 
 __all__ = [
     "SCHEMES",
@@ -33,6 +33,7 @@ __all__ = [
     "merge_duplicate_vertices",
     "regular_rings",
     "patch_curvature",
+    "borrelli_coefficients",
     "generate",
     "sampling",
 ]

@@ -31,6 +31,7 @@ __all__ = [
     "one_of",
     "positive",
     "non_negative",
+    "at_least",
     "all_at_least",
     "all_positive",
     "number",
@@ -269,6 +270,15 @@ def all_positive(xs) -> str | None:
         return "must not be empty"
     bad = [x for x in xs if not x > 0]
     return f"every entry must be > 0, {bad[0]!r} is not" if bad else None
+
+
+def at_least(lo):
+    """The value must be >= `lo`."""
+
+    def check(x):
+        return None if x >= lo else f"must be >= {lo}"
+
+    return check
 
 
 def all_at_least(lo):

@@ -34,7 +34,7 @@ from .config import (
     ConfigError, Field, all_at_least, all_of, list_of, load_config, no_duplicates, one_of, positive, resolve_path, validate,
 )  # fmt: skip
 from .runner import sha256_file, atomic_output_dir, derive_seeds, run_tasks, runner_schema, write_provenance
-from .table1_theory import beta, borrelli_coefficients, theory_limit_errors
+from .table1_theory import beta, ring_coefficients, theory_limit_errors
 
 __all__ = ["SCHEMA", "SCHEMES", "load_table1_config", "load_published", "compute", "analyse", "run", "main"]
 
@@ -490,7 +490,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published) 
         L.append(f"| {q['scheme']} | {q['n']} | {q['m']} | {q['theory']:.4f} | {q['ours']:.4f} | {_fmt(q['published'], '.4f')} | {ot:+.2%} | {pv} |")
     L.append("")
     L.append("## Valence 4\n")
-    b4 = borrelli_coefficients(4)
+    b4 = ring_coefficients(4)
     lim = {(r.valence, r.scheme): r for r in summary.itertuples()}
     L.append(
         "At n = 4 the ring directions are the axes, e_k = (a20, a02, a20, a02) does not contain a11 (Section 6), the "

@@ -46,7 +46,7 @@ import numpy as np
 from curvature import sampling
 from curvature.sampling import patch_curvature, quadratic_form_on_circle
 
-__all__ = ["ring_coefficients", "borrelli_coefficients", "beta", "leading_defect", "theory_limits", "theory_limit_errors"]
+__all__ = ["ring_coefficients", "beta", "leading_defect", "theory_limits", "theory_limit_errors"]
 
 
 def ring_coefficients(n: int) -> dict:
@@ -70,11 +70,6 @@ def ring_coefficients(n: int) -> dict:
         (0.5 * (1.0 - np.cos(2 * phi) * np.cos(2 * phin)) - 0.25 * c * (np.sin(phi) ** 2 + np.sin(phin) ** 2)) / (4 * s)
     )
     return {"A": a_prime, "B": b_prime, "S": s_prime, "area": 0.5 * n * s, "A_sum": float(a_sum)}
-
-
-#: Former name of :func:`ring_coefficients` (the dict form), still imported by ``experiments.table1``;
-#: the tuple ``(A', B')`` itself is :func:`curvature.sampling.borrelli_coefficients`.
-borrelli_coefficients = ring_coefficients
 
 
 def beta(n: int) -> float:

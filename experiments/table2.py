@@ -34,7 +34,8 @@ import pandas as pd
 from ._common import Outcome, run_cli, write_outcome
 from ._meshgen import mean_edge_length, unique_edges
 from .config import (
-    ConfigError, Field, all_at_least, all_of, list_of, load_config, no_duplicates, non_negative, one_of, validate,
+    ConfigError, Field, all_at_least, all_of, at_least, list_of, load_config, no_duplicates, non_negative, one_of,
+    resolve_path, validate,
 )
 from .runner import derive_seeds, run_tasks, runner_schema
 
@@ -52,7 +53,6 @@ __all__ = [
     "main",
 ]
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
 
 #: Schemes whose exact value on the unit sphere is 1 (K, H, k_min, k_max).
 SCHEME_CHOICES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
@@ -66,15 +66,6 @@ MESH_COLUMNS = [
     "N", "trial", "seed", "n_vertices", "n_faces", "n_edges", "eta", "eta_std",
     "obtuse_fraction", "hull_time_s", "curvature_time_s", "worker_maxrss_mib",
 ]
-
-
-def _at_least(lo):
-    """A single value must be >= `lo` (experiments.config has only the list form, all_at_least)."""
-
-    def check(x):
-        return None if x >= lo else f"must be >= {lo}"
-
-    return check
 
 
 def schema() -> dict:
@@ -92,7 +83,7 @@ def schema() -> dict:
                               doc="draw trial 0 of every N <= this in triangulations.png (0: no figure)"),
         "g5_starts": Field(bool, default=True,
                            doc="also evaluate G5 for every ring start (g5_starts.csv; needs G5 in schemes)"),
-        "fit_finest": Field(int, default=3, check=_at_least(2),
+        "fit_finest": Field(int, default=3, check=at_least(2),
                             doc="levels used for the 'asymptotic' order fit (the finest ones)"),
         **runner_schema(),
     }
@@ -318,13 +309,6 @@ def trial_plan(cfg: dict) -> list[dict]:
     return tasks
 
 
-def _resolve(path: str) -> Path:
-    p = Path(path)
-    if p.is_absolute() or p.exists():
-        return p
-    return REPO_ROOT / p
-
-
 def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = None) -> Outcome:
     """Every trial, the summary, the tables and the figure data of a checked config.
 
@@ -337,7 +321,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     t_start = time.perf_counter() if t_start is None else t_start
     published = None
     if cfg["published"] is not None:
-        published = report.load_published(_resolve(cfg["published"]))
+        published = report.load_published(resolve_path(cfg["published"]))
     tasks = trial_plan(cfg)
     total_vertices = sum(n * t for n, t in zip(cfg["N"], cfg["trials"]))
     results = run_tasks(

@@ -183,7 +183,7 @@ def _findings(cfg, summary, lv, schemes) -> str:
     gs = [s for s in ("G1", "G3") if s in by.index]
     claim = " and ".join(f"{s} has order {fmt_order(by.loc[s, 'order'])}" for s in gs)
     threshold = cfg["claimed_order"] - cfg["order_tol"]
-    holds = all(by.loc[s, "order"] >= threshold for s in gs)
+    holds = bool(gs) and all(by.loc[s, "order"] >= threshold for s in gs)
     conv = [s for s in schemes if by.loc[s, "converges"]]
     nonconv = [s for s in schemes if not by.loc[s, "converges"]]
     surf = cfg["surface"]
@@ -203,11 +203,15 @@ def _findings(cfg, summary, lv, schemes) -> str:
         f"(a ~ U{tuple(cfg['ring']['a'])}, theta ~ U{tuple(cfg['ring']['theta_deg'])} deg), r = {fmt(lv['r'].max())} .. {fmt(lv['r'].min())}; "
         f"orders fitted on the {cfg['fit_levels']} finest levels; 'converges' means order >= {fmt(cfg['min_order'])}.",
         "",
-        f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed {fmt(cfg['claimed_order'])}; "
-        f"'holds' means order >= claimed_order - order_tol = {fmt(cfg['claimed_order'])} - {fmt(cfg['order_tol'])} = {fmt(threshold)}). "
-        f"Converging: {conv_txt}. Not converging: {nonconv_txt}.",
+        (
+            f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed {fmt(cfg['claimed_order'])}; "
+            if gs
+            else f"**Finding.** The theorem is not tested (neither G1 nor G3 is among the schemes; claimed {fmt(cfg['claimed_order'])}; "
+        )
+        + f"'holds' means order >= claimed_order - order_tol = {fmt(cfg['claimed_order'])} - {fmt(cfg['order_tol'])} = {fmt(threshold)}). "
+        + f"Converging: {conv_txt}. Not converging: {nonconv_txt}.",
         "",
-    ]
+    ]  # fmt: skip
     if "G4_mixed" in by.index:
         lines += [
             f"G4_mixed differs from G4 only on rings with an obtuse angle; here {fmt(100 * lv['obtuse_fraction'].iloc[-1])} % of the rings "
