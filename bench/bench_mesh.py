@@ -5,12 +5,14 @@ On a random sphere triangulation (``curvature.generate.random_sphere``, default
 ``--repeat``):
 
 * ours: ``vertex_curvature(V, F, [G1, G2, G3, G4, G4_mixed, G5, H1])``
-  (validation, orientation check, one-ring building and all schemes);
+  (validation, orientation check, one-ring building and all schemes), with
+  the default threads (``min(2, cpu_count)``) and, for reference, with
+  ``n_threads=1`` (libigl's functions are single-threaded);
 * libigl: ``igl.gaussian_curvature`` + ``igl.massmatrix(VORONOI)`` +
   ``igl.cotmatrix`` with the mean curvature ``|L V| / (2 mass)`` and the
   pointwise Gaussian curvature ``K / mass``: three quantities.
 
-It prints both times, the ratio ours/libigl (must be <= 1.0; goal 0.5),
+It prints the times, the ratio ours/libigl (default threads; must be <= 1.0; goal 0.5),
 the peak memory traced by ``tracemalloc`` during one extra call of ours
 (numpy allocations), the process's peak RSS, and a consistency check
 (G4_mixed against libigl's ``K / mass``).
@@ -61,12 +63,15 @@ def main(argv: list[str] | None = None) -> int:
     print(f"random sphere: {v.shape[0]} vertices, {f.shape[0]} faces (generated in {time.perf_counter() - t0:.1f} s)")
     f = np.ascontiguousarray(f, dtype=np.int64)
 
-    ours_t, igl_t, rings_t, ours_c, igl_c = [], [], [], [], []
+    ours_t, igl_t, rings_t, ours_c, igl_c, one_t = [], [], [], [], [], []
     for _ in range(max(1, args.repeat)):
         t0, c0 = time.perf_counter(), time.process_time()
         ours = vertex_curvature(v, f, SEVEN)
         ours_t.append(time.perf_counter() - t0)
         ours_c.append(time.process_time() - c0)
+        t0 = time.perf_counter()
+        vertex_curvature(v, f, SEVEN, n_threads=1)
+        one_t.append(time.perf_counter() - t0)
         t0, c0 = time.perf_counter(), time.process_time()
         k_igl, h_igl = _libigl(igl, v, f)
         igl_t.append(time.perf_counter() - t0)
@@ -85,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
 
     dk = np.nanmax(np.abs(ours["G4_mixed"] - k_igl))  # values ~1 (unit sphere)
     print(f"ours   vertex_curvature, 7 schemes (G1 G2 G3 G4 G4_mixed G5 H1): {t_ours:7.3f} s wall, "
-          f"{min(ours_c):.3f} s CPU (one-ring building alone ~{t_rings:.3f} s wall)")
+          f"{min(ours_c):.3f} s CPU (one-ring building alone ~{t_rings:.3f} s wall); "
+          f"n_threads=1: {min(one_t):.3f} s wall (ratio {min(one_t) / t_igl:.2f})")
     print(f"libigl gaussian_curvature + massmatrix(VORONOI) + cotmatrix |LV|/2M: {t_igl:7.3f} s wall, "
           f"{min(igl_c):.3f} s CPU")
     print(f"ratio ours/libigl (wall): {ratio:.2f}  (must be <= 1.0, goal 0.5); CPU-time ratio "

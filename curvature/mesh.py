@@ -20,23 +20,32 @@ and can change G5; every other scheme is invariant.
 
 How fans are found (all vectorized)
 -----------------------------------
-Half-edge ``h = 3 f + k`` of face ``f`` runs from ``faces[f, k]`` to
-``faces[f, (k + 1) % 3]``; it is also the *corner* of face ``f`` at
-``faces[f, k]``, whose fan wedge goes from ``faces[f, k + 1]`` to
-``faces[f, k + 2]``.  One sort of the undirected edge keys pairs every
-half-edge with its twin and counts the faces of each edge:
+Corner ``3 f + k`` of face ``f`` sits at ``p = faces[f, k]``; its wedge runs
+from its *head* ``faces[f, k + 1]`` to its *third* vertex ``faces[f, k + 2]``.
+One sort of the corners by ``(p, head, third)`` (packed into one uint64 and
+sorted by value; vertices ordered by valence first, so that all wedges of
+one valence ``n`` form one ``(M, n)`` block) lists every vertex's wedges
+with ascending heads.  Within each row, the wedge following wedge ``j``
+counter-clockwise is the one whose head is ``j``'s third vertex (its rank
+among the sorted heads, a loop over ring positions); walking it ``n`` steps
+from the smallest head lists the ring.  A vertex passes if every third
+vertex is a head and the walk is one cycle of length ``n``: then each of its
+edges has exactly two faces, consistently oriented, and its faces form one
+closed disk fan.
+
+Only when some vertex fails is the global half-edge pairing built (one sort
+of the undirected edge keys), which sorts the failures out:
 
 * one face: boundary edge, both ends are ``BOUNDARY``;
 * more than two faces: non-manifold edge, both ends are ``NON_MANIFOLD``;
 * two faces running the edge in the same direction: inconsistent
-  orientation, an error (or fixed with ``fix_orientation=True``).
+  orientation, an error (or fixed with ``fix_orientation=True``);
+* more than one open fan at a vertex (e.g. a bowtie): ``NON_MANIFOLD``;
+* all edges fine but several closed fans (e.g. two spheres glued at a
+  vertex): ``NON_MANIFOLD``.
 
-The successor of corner ``c`` in the counter-clockwise fan is the twin of the
-half-edge entering ``c``'s vertex in ``c``'s face.  For every remaining
-vertex the corners form a permutation; walking it ``n`` steps (``n`` = number
-of incident faces, a loop over ring positions vectorized over all vertices
-of that valence) lists the ring and shows whether the corners form one cycle
-(a disk) or several (e.g. two spheres glued at a vertex: ``NON_MANIFOLD``).
+Ring building and evaluation run in blocks of vertices of one valence,
+threaded (numpy releases the GIL); results do not depend on the blocks.
 """
 
 from __future__ import annotations
@@ -224,7 +233,7 @@ def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
 
 
 class _Edges:
-    """Half-edge pairing of a face list (see the module docstring)."""
+    """Half-edge pairing of a face list (the fallback of the module docstring)."""
 
     def __init__(self, faces: np.ndarray, n_vertices: int):
         self.faces = faces
@@ -269,15 +278,6 @@ class _Edges:
     def inconsistent_pairs(self):
         """Half-edge pairs ``(a, b)`` of manifold edges run in the same direction."""
         return self.pair_a[self.same_direction], self.pair_b[self.same_direction]
-
-    def twin(self) -> np.ndarray:
-        """Twin half-edge of each half-edge, ``-1`` for boundary / non-manifold / inconsistent edges."""
-        twin = np.full(self.tail.shape[0], -1, dtype=np.int64)
-        ok = ~self.same_direction
-        a, b = self.pair_a[ok], self.pair_b[ok]
-        twin[a] = b
-        twin[b] = a
-        return twin
 
     def flagged_vertices(self, count_mask: np.ndarray) -> np.ndarray:
         """``(V,)`` bool: endpoints of the edges whose face count satisfies `count_mask`."""
@@ -464,17 +464,19 @@ def _edge_status(edges: _Edges, n_vertices: int) -> np.ndarray:
 
 #: Vertices per task (one valence each) of the threaded ring building and evaluation.
 _BLOCK = 1 << 15
+#: Fewer vertices than this in all: no threads (their start-up and GIL hand-overs cost more).
+_THREADS_FROM = 1 << 16
 
 
-def _run(fn, tasks: list, n_threads: int | None) -> list:
+def _run(fn, tasks: list, n_threads: int | None, n_vertices: int) -> list:
     """``[fn(*task) for task in tasks]`` on `n_threads` threads (default ``min(2, cpu_count)``).
 
-    The tasks cover disjoint vertices, so `fn` may write its own vertices'
-    entries of shared arrays; numpy releases the GIL in the heavy loops.
+    The tasks cover `n_vertices` disjoint vertices, so `fn` may write its own
+    vertices' entries of shared arrays; numpy releases the GIL in the heavy loops.
     """
     if n_threads is None:
         n_threads = min(2, os.cpu_count() or 1)
-    if n_threads <= 1 or len(tasks) <= 1:
+    if n_threads <= 1 or len(tasks) <= 1 or n_vertices < _THREADS_FROM:
         return [fn(*task) for task in tasks]
     with ThreadPoolExecutor(max_workers=n_threads) as pool:
         return list(pool.map(lambda task: fn(*task), tasks))
@@ -520,7 +522,7 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
         closed[vids] = ok
         return n, vids, ring, ok
 
-    fans = _run(walk, tasks, n_threads)
+    fans = _run(walk, tasks, n_threads, nv)
 
     status = np.zeros(nv, dtype=np.uint8)
     status[valence == 0] |= np.uint8(VertexStatus.UNREFERENCED)
@@ -681,7 +683,7 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
 
-    _run(evaluate, [(vids, ring) for _, vids, ring in groups], n_threads)
+    _run(evaluate, [(vids, ring) for _, vids, ring in groups], n_threads, sum(g[1].shape[0] for g in groups))
     result = out[names[0]] if single else out
     return (result, status) if return_status else result
 
@@ -706,8 +708,11 @@ def vertex_status(vertices, faces, *, fix_orientation: bool = False) -> np.ndarr
         returned by ``vertex_curvature(..., return_status=True)``.
     """
     v, _, groups, status = _topology(vertices, faces, fix_orientation)
-    for _, vids, ring in groups:
+
+    def evaluate(vids, ring):
         st = ring_status(gather_rings(v, vids, ring))
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
+
+    _run(evaluate, [(vids, ring) for _, vids, ring in groups], None, sum(g[1].shape[0] for g in groups))
     return status

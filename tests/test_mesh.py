@@ -428,3 +428,125 @@ def test_unknown_scheme():
     v, f = icosphere(0)
     with pytest.raises(ValueError, match="unknown name 'G7'"):
         vertex_curvature(v, f, ["G2", "G7"])
+
+
+# --- fan walk: several closed fans, high valence, blocks/threads, wide ids -------
+
+
+def _bipyramids(lengths, seed):
+    """Closed bipyramids glued at their top apex, vertex 0 (outward faces), ids shuffled.
+
+    Returns ``(v, f, glued, rings)``: ``glued`` the id of the shared apex and
+    ``rings[i]`` the expected counter-clockwise ring (ids) of bipyramid i's
+    bottom apex.  Bipyramid i has its equator (``lengths[i]`` vertices, a unit
+    circle) around the direction ``d_i`` at distance 1 from the apex, bottom apex at ``2 d_i``.
+    """
+    rng = np.random.default_rng(seed)
+    pts, faces, bottoms = [np.zeros(3)], [], []
+    for i, n in enumerate(lengths):
+        d = np.array([np.cos(2.0 * i), np.sin(2.0 * i), 0.3 * i - 0.5])
+        d /= np.linalg.norm(d)
+        e1 = np.cross(d, [0.0, 0.0, 1.0]) if abs(d[2]) < 0.9 else np.cross(d, [1.0, 0.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(d, e1)
+        t = 2 * np.pi * np.arange(n) / n
+        ring = len(pts) + np.arange(n)
+        pts += list(d + np.cos(t)[:, None] * e1 + np.sin(t)[:, None] * e2)
+        bottom = len(pts)
+        pts.append(2 * d)
+        # (0, r_j, r_{j+1}) turns about -d: outward at the apex; (b, r_{j+1}, r_j) outward at b
+        faces += [[0, ring[j], ring[(j + 1) % n]] for j in range(n)]
+        faces += [[bottom, ring[(j + 1) % n], ring[j]] for j in range(n)]
+        bottoms.append((bottom, ring[::-1]))
+    perm = rng.permutation(len(pts))  # new id of old vertex k: perm[k]
+    v = np.empty((len(pts), 3))
+    v[perm] = np.array(pts)
+    f = perm[np.array(faces)]
+    expected = []
+    for b, r in bottoms:
+        r = perm[r]
+        expected.append((int(perm[b]), np.roll(r, -int(np.argmin(r)))))
+    return v, f[rng.permutation(len(f))], int(perm[0]), expected
+
+
+@pytest.mark.parametrize("lengths", [(5,), (4, 4), (3, 3, 3), (3, 5), (4, 6), (3, 6), (5, 5, 7)])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_glued_closed_fans_are_non_manifold_only_at_the_shared_vertex(lengths, seed):
+    # Every edge has two consistent faces, so only the fan walk sees the problem; cycle
+    # lengths that divide the valence (4 + 4, 3 + 3 + 3, 3 + 6) and ones that do not.
+    v, f, glued, expected = _bipyramids(lengths, seed)
+    k, st = vertex_curvature(v, f, SEVEN, return_status=True)
+    others = np.setdiff1d(np.arange(v.shape[0]), [glued])
+    assert st[glued] == (0 if len(lengths) == 1 else NM)
+    assert not st[others].any()
+    for s in SEVEN:
+        assert np.isfinite(k[s][others]).all() and np.isnan(k[s][glued]) == (len(lengths) > 1)
+    rings = one_rings(v, f)
+    where = {int(x): (n, m) for n, (vids, _) in rings.items() for m, x in enumerate(vids)}
+    assert (glued in where) == (len(lengths) == 1)
+    for b, ring in expected:
+        n, m = where[b]
+        assert n == len(ring) and np.array_equal(rings[n][1][m], ring)
+
+
+def test_high_valence_fan_ring_order():
+    # valence 300 > 255 (wider rank counters) next to valence-4 vertices
+    v, f, apex, expected = _bipyramids((300,), 3)
+    rings = one_rings(v, f)
+    assert sorted(rings) == [4, 300]
+    (b, ring), = expected
+    assert np.array_equal(rings[300][0], [apex, b] if apex < b else [b, apex])
+    m = int(np.flatnonzero(rings[300][0] == b)[0])
+    assert np.array_equal(rings[300][1][m], ring)
+    assert not vertex_status(v, f).any()
+
+
+def test_results_do_not_depend_on_blocks_or_threads(monkeypatch):
+    import curvature.mesh as mesh
+
+    v, f = random_sphere(600, 4)
+    cut = f[v[f].mean(axis=1)[:, 2] < 0.7]  # with boundary: also the edge-pairing path
+    for faces in (f, cut):
+        ref_rings, ref_st = one_rings(v, faces, return_status=True)
+        ref = vertex_curvature(v, faces, ALL, n_threads=1)
+        monkeypatch.setattr(mesh, "_BLOCK", 7)  # many blocks per valence
+        monkeypatch.setattr(mesh, "_THREADS_FROM", 0)  # threads even on a small mesh
+        rings, st = one_rings(v, faces, return_status=True)
+        assert np.array_equal(st, ref_st) and list(rings) == list(ref_rings)
+        for n in rings:
+            assert all(np.array_equal(a, b) for a, b in zip(rings[n], ref_rings[n]))
+        for threads in (1, 2, 3):
+            out = vertex_curvature(v, faces, ALL, n_threads=threads)
+            for s in ALL:
+                assert np.array_equal(out[s], ref[s], equal_nan=True), (threads, s)
+        monkeypatch.undo()
+
+
+def test_vertex_ids_wider_than_the_packed_sort_key():
+    # more than 2^21 vertices: three ids no longer fit one 64-bit key (lexsort path)
+    v, f = random_sphere(300, 8)
+    ref_rings, ref_st = one_rings(v, f, return_status=True)
+    ref = vertex_curvature(v, f, SEVEN)
+    big = 2**21 + 5
+    ids = np.random.default_rng(0).choice(big, v.shape[0], replace=False)
+    vb = np.zeros((big, 3))
+    vb[ids] = v
+    rings, st = one_rings(vb, ids[f], return_status=True)
+    assert list(rings) == list(ref_rings)
+    unused = np.ones(big, dtype=bool)
+    unused[ids] = False
+    assert (st[unused] == UN).all() and np.array_equal(st[ids], ref_st)
+    for n, (vids, ring) in rings.items():
+        order = np.argsort(ids[ref_rings[n][0]])
+        assert np.array_equal(vids, ids[ref_rings[n][0]][order])
+        # same cyclic ring, started at the smallest (new) id
+        exp = ids[ref_rings[n][1][order]]
+        start = np.argmin(exp, axis=1)
+        exp = np.take_along_axis(exp, (start[:, None] + np.arange(n)) % n, axis=1)
+        assert np.array_equal(ring, exp)
+    out = vertex_curvature(vb, ids[f], SEVEN)
+    for n, (vids, ring) in rings.items():
+        exact = ring_curvature(gather_rings(vb, vids, ring), SEVEN)
+        assert all(np.array_equal(out[s][vids], exact[s]) for s in SEVEN)
+    for s in ["G1", "H1", "G4_mixed"]:  # other ring starts: equal up to rounding
+        assert np.allclose(out[s][ids], ref[s], rtol=1e-12, atol=0) and np.isnan(out[s][unused]).all()
