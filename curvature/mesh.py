@@ -376,17 +376,17 @@ def _sorted_corners(faces: np.ndarray, rank: np.ndarray) -> tuple[np.ndarray, np
         fu = faces.view(np.uint64)  # validated indices are non-negative
         key = rank.take(faces).view(np.uint64)
         key <<= sh2
-        shifted = fu << sh1
         for k in range(3):
-            key[:, k] |= shifted[:, (k + 1) % 3]
+            key[:, k] |= fu[:, (k + 1) % 3] << sh1
             key[:, k] |= fu[:, (k + 2) % 3]
         key = key.ravel()
         key.sort()
         mask = np.uint64((1 << bits) - 1)
-        thirds = (key & mask).astype(dtype)
+        heads, thirds = np.empty(key.shape, dtype=dtype), np.empty(key.shape, dtype=dtype)
+        np.bitwise_and(key, mask, out=thirds, casting="unsafe")  # no uint64 temporaries
         key >>= sh1
-        key &= mask
-        return key.astype(dtype), thirds
+        np.bitwise_and(key, mask, out=heads, casting="unsafe")
+        return heads, thirds
     head = faces[:, [1, 2, 0]].ravel()
     third = faces[:, [2, 0, 1]].ravel()
     order = np.lexsort((third, head, rank.take(faces.ravel())))
