@@ -461,6 +461,12 @@ SCHEMES = (
 _SCALE_POWER = {"H1": -1, "k_min": -1, "k_max": -1, "defect": 0, "area_voronoi": 2, "area_mixed": 2}
 
 
+#: ``max eta_i^2`` of a ring within this range: no intermediate (at most
+#: ``|e|^4``, at least ``|e|^-4``) can overflow or underflow, so the ring is
+#: evaluated as it is.
+_SAFE_ETA2 = (2.0**-400, 2.0**400)
+
+
 def _exponents(rings: np.ndarray) -> np.ndarray:
     """Per-ring binary exponent ``k`` with ``max |coordinate| = f 2**k``, ``0.5 <= f < 1``.
 
@@ -475,8 +481,15 @@ def _exponents(rings: np.ndarray) -> np.ndarray:
 
 def _evaluate(rings: np.ndarray, names: list[str]) -> tuple[dict, np.ndarray]:
     """All `names` on one block of rings; degenerate rings set to NaN."""
-    k = _exponents(rings)
-    g = RingGeometry(rings, _exponent=k)
+    g = RingGeometry(rings)
+    k = None
+    with np.errstate(all="ignore"):
+        big = g._eta2.max(axis=0)  # max eta_i^2 per ring
+    if not ((big > _SAFE_ETA2[0]) & (big < _SAFE_ETA2[1])).all():
+        # Some ring is tiny, huge or non-finite: scale every ring exactly to [0.5, 1).
+        # In the safe range the scaled and unscaled evaluations are bit-identical.
+        k = _exponents(rings)
+        g = RingGeometry(rings, _exponent=k)
     out: dict[str, np.ndarray] = {}
     with np.errstate(all="ignore"):
         for s in names:
@@ -491,7 +504,7 @@ def _evaluate(rings: np.ndarray, names: list[str]) -> tuple[dict, np.ndarray]:
             else:
                 out[s] = _SCHEMES[s](g)
         status = g.status
-        for s in names:  # undo the exact per-ring scaling by 2**-k
+        for s in names if k is not None else ():  # undo the exact per-ring scaling by 2**-k
             power = _SCALE_POWER.get(s, -2)
             if power:
                 out[s] = np.ldexp(out[s], power * k)
@@ -619,4 +632,4 @@ def ring_status(rings) -> np.ndarray:
     arr = as_rings(rings)
     with np.errstate(all="ignore"):
         blocks = (arr[s : s + _CHUNK] for s in range(0, arr.shape[0], _CHUNK))
-        return np.concatenate([RingGeometry(b, _exponent=_exponents(b)).status for b in blocks])
+        return np.concatenate([_evaluate(b, [])[1] for b in blocks])
