@@ -50,7 +50,6 @@ threaded (numpy releases the GIL); results do not depend on the blocks.
 
 from __future__ import annotations
 
-import enum
 import os
 import warnings
 from concurrent.futures import ThreadPoolExecutor
@@ -58,7 +57,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from ._validate import as_n_threads, as_scheme_names
-from .rings import SCHEMES, RingStatus, ring_curvature, ring_status
+from .rings import SCHEMES, RingStatus, StatusFlags, ring_curvature, ring_status
 
 __all__ = [
     "VertexStatus",
@@ -71,7 +70,7 @@ __all__ = [
 ]
 
 
-class VertexStatus(enum.IntFlag):
+class VertexStatus(StatusFlags):
     """Why a vertex's curvature is undefined (bit flags, ``OK`` = 0).
 
     ``BOUNDARY``: the faces around the vertex form an open fan (an incident
@@ -95,14 +94,6 @@ class VertexStatus(enum.IntFlag):
     ZERO_EDGE = 16
     DEGENERATE_TRIANGLE = 32
     LOW_VALENCE = 64
-
-    @classmethod
-    def describe(cls, code: int) -> str:
-        """Human-readable reason for a code, e.g. ``'degenerate|degenerate_triangle'``."""
-        code = int(code)
-        if code == 0:
-            return "ok"
-        return "|".join(f.name.lower() for f in cls if f and code & f)
 
     @classmethod
     def from_ring_status(cls, code: np.ndarray) -> np.ndarray:

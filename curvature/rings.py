@@ -70,7 +70,19 @@ DEGENERATE_SIN = 1e-12
 _CHUNK = 8192
 
 
-class RingStatus(enum.IntFlag):
+class StatusFlags(enum.IntFlag):
+    """Base of the status flag enums: adds :meth:`describe`."""
+
+    @classmethod
+    def describe(cls, code: int) -> str:
+        """Human-readable reason for a status code, e.g. ``'zero_edge|degenerate_triangle'``; ``'ok'`` for 0."""
+        code = int(code)
+        if code == 0:
+            return "ok"
+        return "|".join(f.name.lower() for f in cls if f and code & f)
+
+
+class RingStatus(StatusFlags):
     """Why a ring's curvature is undefined (bit flags; ``OK`` = 0).
 
     ``NONFINITE``: a coordinate is NaN or infinite (such a ring carries this
@@ -85,14 +97,6 @@ class RingStatus(enum.IntFlag):
     NONFINITE = 1
     ZERO_EDGE = 2
     DEGENERATE_TRIANGLE = 4
-
-    @classmethod
-    def describe(cls, code: int) -> str:
-        """Human-readable reason for a status code, e.g. ``'zero_edge|degenerate_triangle'``."""
-        code = int(code)
-        if code == 0:
-            return "ok"
-        return "|".join(f.name.lower() for f in cls if f and code & f)
 
 
 def _corner_sum(a: np.ndarray) -> np.ndarray:
