@@ -186,7 +186,7 @@ def _git_commit() -> dict:
         ).stdout.strip()
         dirty = bool(
             subprocess.run(
-                ["git", "status", "--porcelain"], cwd=root, capture_output=True, text=True
+                ["git", "status", "--porcelain", "--", ".", ":(exclude)results"], cwd=root, capture_output=True, text=True
             ).stdout.strip()
         )
         return {"commit": commit, "dirty": dirty}
@@ -199,7 +199,7 @@ _PACKAGES = ("curvature", "numpy", "scipy", "pandas", "matplotlib", "joblib", "P
 
 def provenance(config: dict, *, config_path: str | None = None, seeds: Any = None, wall_time_s: float | None = None, **extra) -> dict:
     """A provenance record: command, config (and its file's SHA-256), seeds, package versions,
-    git commit (``dirty`` if the work tree has any change, untracked files included),
+    git commit (``dirty`` if the work tree has any change outside ``results/``, untracked files included),
     machine, wall time; `extra` keys are added as they are (e.g. the published table's hash)."""
     versions = {}
     for p in _PACKAGES:
