@@ -194,6 +194,26 @@ def _as_faces(faces, n_vertices: int) -> np.ndarray:
     return f
 
 
+def _warn_duplicate_faces(f: np.ndarray) -> None:
+    """Warn, naming the first pair, if two faces use the same three vertices.
+
+    Duplicate faces are a common cause of non-manifold edges (each of their
+    edges then has more than two faces), so the status alone would hide it.
+    """
+    key = np.sort(f, axis=1)
+    order = np.lexsort(key.T[::-1])
+    same = (key[order[1:]] == key[order[:-1]]).all(axis=1)
+    if same.any():
+        k = int(np.flatnonzero(same)[0])
+        i, j = sorted((int(order[k]), int(order[k + 1])))
+        warnings.warn(
+            f"faces: face {j} = {f[j].tolist()} uses the same vertices as face {i} = {f[i].tolist()} "
+            f"({int(same.sum())} duplicate faces); their edges are non-manifold, so their vertices get NaN",
+            UserWarning,
+            stacklevel=4,
+        )
+
+
 def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     """Check a mesh's arrays and return them as ``float64`` / ``int64``.
 
@@ -530,6 +550,8 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
             )
             return _topology(v, f, False, n_threads)
         status |= _edge_status(e, nv)
+        if (e.counts > 2).any():
+            _warn_duplicate_faces(f)
         # Every edge consistent and two-faced, yet several closed fans (e.g. two
         # spheres glued at a vertex).
         status[(status == 0) & (valence > 0) & ~closed] |= np.uint8(VertexStatus.NON_MANIFOLD)

@@ -550,3 +550,14 @@ def test_vertex_ids_wider_than_the_packed_sort_key():
         assert all(np.array_equal(out[s][vids], exact[s]) for s in SEVEN)
     for s in ["G1", "H1", "G4_mixed"]:  # other ring starts: equal up to rounding
         assert np.allclose(out[s][ids], ref[s], rtol=1e-12, atol=0) and np.isnan(out[s][unused]).all()
+
+
+def test_duplicate_face_is_named_in_a_warning():
+    import curvature
+
+    V, F = curvature.generate.icosphere(1)
+    F2 = np.vstack([F, F[3:4, [1, 2, 0]]])
+    with pytest.warns(UserWarning, match=rf"face {len(F)} = .* uses the same vertices as face 3"):
+        out, st = curvature.vertex_curvature(V, F2, "G2", return_status=True)
+    assert np.isnan(out[F[3]]).all()
+    assert all(curvature.VertexStatus.describe(c) == "non_manifold" for c in st[F[3]])
