@@ -92,6 +92,45 @@ def _triangulate_cells(cells) -> tuple[list, dict, dict]:
     return blocks, polygons, skipped
 
 
+class _Cells:
+    """A cell block in meshio's shape (``type``, ``data``)."""
+
+    def __init__(self, type_: str, data):
+        self.type, self.data = type_, np.asarray(data, dtype=np.int64)
+
+
+def _read_obj_geometry(name: str):
+    """Vertices and polygon cells of an OBJ file, ignoring ``vt``/``vn`` and everything else.
+
+    The fallback for OBJ files meshio refuses (it insists on as many normals
+    and texture coordinates as vertices, which most exported files do not
+    have).  ``f`` entries may be ``i``, ``i/t``, ``i//n`` or ``i/t/n``, with
+    negative (relative) indices.  Returns ``(points (V, 3), [cell blocks])``.
+    """
+    points, faces = [], {}
+    with open(name, encoding="utf-8", errors="replace") as fh:
+        for lineno, line in enumerate(fh, 1):
+            parts = line.split()
+            if not parts:
+                continue
+            if parts[0] == "v":
+                try:
+                    points.append([float(x) for x in parts[1:4]])
+                except ValueError:
+                    raise ValueError(f"{name}: line {lineno}: bad vertex {line.strip()[:80]!r}") from None
+                if len(points[-1]) != 3:
+                    raise ValueError(f"{name}: line {lineno}: a vertex needs 3 coordinates, got {line.strip()[:80]!r}")
+            elif parts[0] == "f":
+                try:
+                    ids = [int(t.split("/")[0]) for t in parts[1:]]
+                except ValueError:
+                    raise ValueError(f"{name}: line {lineno}: bad face {line.strip()[:80]!r}") from None
+                ids = [i - 1 if i > 0 else len(points) + i for i in ids]  # 1-based, or relative
+                faces.setdefault(len(ids), []).append(ids)
+    cells = [_Cells("triangle" if k == 3 else "quad" if k == 4 else "polygon", f) for k, f in sorted(faces.items())]
+    return np.asarray(points, dtype=np.float64).reshape(-1, 3), cells
+
+
 def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Read a triangle mesh from a file (OBJ, PLY, OFF, STL, ... via meshio).
 
@@ -141,15 +180,24 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
     except (Exception, SystemExit) as exc:  # meshio raises many types, and sys.exit()s on some
         text = str(exc).strip() if not isinstance(exc, SystemExit) else ""
         text = text or " ".join(chatter.getvalue().split()) or type(exc).__name__
-        raise ValueError(f"{name}: cannot read mesh ({text.splitlines()[0][:300]})") from None
-    points = np.asarray(mesh.points, dtype=np.float64)
+        if not name.lower().endswith(".obj"):
+            raise ValueError(f"{name}: cannot read mesh ({text.splitlines()[0][:300]})") from None
+        mesh = None
+    if mesh is None:  # an OBJ meshio refused (vt/vn counts differ from v): read its geometry ourselves
+        points, cells = _read_obj_geometry(name)
+        bad = [c.data for c in cells if c.data.size and ((c.data < 0) | (c.data >= len(points))).any()]
+        if bad:
+            raise ValueError(f"{name}: a face refers to a vertex that does not exist (the file has {len(points)} vertices)")
+    else:
+        points, cells = mesh.points, mesh.cells
+    points = np.asarray(points, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] not in (2, 3):
         raise ValueError(f"{name}: expected 3-D points, got an array of shape {points.shape}")
     if points.shape[1] == 2:
         points = np.column_stack([points, np.zeros(points.shape[0])])
-    blocks, polygons, skipped = _triangulate_cells(mesh.cells)
+    blocks, polygons, skipped = _triangulate_cells(cells)
     if not blocks or sum(b.shape[0] for b in blocks) == 0:
-        kinds = ", ".join(sorted({b.type for b in mesh.cells if len(b.data)})) or "none"
+        kinds = ", ".join(sorted({b.type for b in cells if len(b.data)})) or "none"
         raise ValueError(f"{name}: the file holds no triangles (cell types: {kinds})")
     if polygons:
         n_cells = sum(polygons.values())

@@ -194,3 +194,22 @@ def test_write_unknown_extension_and_bad_length(tmp_path, sphere):
         write_vertex_values(tmp_path / "x.vtk", v, f, vals)
     with pytest.raises(ValueError, match=r"values\['G2'\] has shape"):
         write_vertex_values(tmp_path / "x.csv", v, f, {"G2": np.zeros(3)})
+
+
+def test_obj_with_normals_and_texture_coordinates_is_read(tmp_path):
+    """meshio refuses OBJs whose vt/vn counts differ from v; read_mesh reads their geometry."""
+    from curvature import read_mesh, vertex_curvature
+
+    text = ["v 0 0 0", "v 1 0 0", "v 1 1 0", "v 0 1 0", "v 0 0 1", "v 1 0 1", "v 1 1 1", "v 0 1 1",
+            "vt 0 0", "vn 0 0 -1", "vn 0 0 1",
+            "f 1/1/1 4/1/1 3/1/1 2/1/1", "f 5//2 6//2 7//2 8//2", "f 1 2 6 5",
+            "f -7 -6 -2 -3",  # relative indices: 2 3 7 6
+            "f 3/1 4/1 8/1 7/1", "f 4 1 5 8"]  # fmt: skip
+    p = tmp_path / "cube.obj"
+    p.write_text("\n".join(text) + "\n")
+    V, F = read_mesh(p)
+    assert V.shape == (8, 3) and F.shape == (12, 3)
+    np.testing.assert_allclose(vertex_curvature(V, F, "defect"), np.pi / 2, rtol=1e-14)
+    p.write_text("v 0 0 0\nvn 0 0 1\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
+    with pytest.raises(ValueError, match=r"cube\.obj: a face refers to a vertex that does not exist"):
+        read_mesh(p)
