@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import warnings
 
@@ -37,7 +38,31 @@ def _output_path(text: str) -> str:
     msg = unsupported_output_message(text)
     if msg:
         raise argparse.ArgumentTypeError(msg)
+    _writable(text)
     return text
+
+
+def _writable(text: str) -> None:
+    parent = os.path.dirname(os.path.abspath(text))
+    if not os.path.isdir(parent):
+        raise argparse.ArgumentTypeError(f"{text}: the folder {parent} does not exist")
+
+
+def _plot_path(text: str) -> str:
+    """argparse type of ``--plot``: a .png in an existing folder, checked before any work."""
+    if not text.lower().endswith(".png"):
+        raise argparse.ArgumentTypeError(f"{text}: the plot is written as PNG; give a file name ending in .png")
+    _writable(text)
+    return text
+
+
+def _cli_message(message: str) -> str:
+    """Library wording turned into the command's: option names, 0-based face numbers."""
+    message = message.replace("pass fix_orientation=True", "pass --fix-orientation")
+    message = message.replace("fix_orientation=True", "--fix-orientation")
+    if re.search(r"\bfaces? \d", message):
+        message += " (faces numbered from 0, after polygons are split into triangles)"
+    return message
 
 
 def _named(mesh: str, message: str) -> str:
@@ -65,7 +90,7 @@ def _parser() -> argparse.ArgumentParser:
         "--out", metavar="FILE", type=_output_path,
         help="write per-vertex values: .ply (vertex properties) or .csv (checked before the mesh is read)",
     )
-    p.add_argument("--plot", metavar="PNG", help="render the mesh coloured by the first scheme")
+    p.add_argument("--plot", metavar="PNG", type=_plot_path, help="render the mesh coloured by the first scheme (.png)")
     p.add_argument(
         "--fix-orientation",
         action="store_true",
@@ -191,7 +216,7 @@ def main(argv: list[str] | None = None) -> int:
                         vertices, faces, args.scheme, return_status=True, fix_orientation=args.fix_orientation
                     )
                 except ValueError as exc:  # mesh validation: "faces: face 0 = ..." -> name the file
-                    raise ValueError(_named(args.mesh, str(exc))) from None
+                    raise ValueError(_named(args.mesh, _cli_message(str(exc)))) from None
             finally:
                 for w in caught:
                     print(f"curvature: warning: {_named(args.mesh, str(w.message))}", file=sys.stderr)

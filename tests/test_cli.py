@@ -170,3 +170,17 @@ def test_g5_really_depends_on_the_numbering(tmp_path):
     a, b = (np.genfromtxt(p, delimiter=",", names=True) for p in paths)
     np.testing.assert_allclose(b["G2"][inv], a["G2"], rtol=1e-12)
     assert np.max(np.abs(b["G5"][inv] - a["G5"])) > 1e-3
+
+
+def test_cli_speaks_in_options_and_checks_plot_early(tmp_path, capsys):
+    from curvature.cli import main
+
+    p = tmp_path / "bad.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 2 3 4\nf 3 1 4\n")
+    assert main([str(p)]) == 1
+    err = capsys.readouterr().err
+    assert "--fix-orientation" in err and "fix_orientation=True" not in err and "numbered from 0" in err
+    assert main([str(p), "--fix-orientation", "--plot", str(tmp_path / "p")]) == 2
+    assert "ending in .png" in capsys.readouterr().err
+    assert main([str(p), "--out", str(tmp_path / "nodir" / "x.csv")]) == 2
+    assert "does not exist" in capsys.readouterr().err
