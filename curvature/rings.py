@@ -79,7 +79,11 @@ class StatusFlags(enum.IntFlag):
         code = int(code)
         if code == 0:
             return "ok"
-        return "|".join(f.name.lower() for f in cls if f and code & f)
+        names = [f.name.lower() for f in cls if f and code & f]
+        unknown = code & ~sum(int(f) for f in cls)
+        if unknown:
+            names.append(f"unknown(0x{unknown:x})")
+        return "|".join(names)
 
 
 class RingStatus(StatusFlags):
@@ -136,7 +140,8 @@ class RingGeometry:
     values.
     """
 
-    def __init__(self, rings: np.ndarray, _exponent: np.ndarray | None = None):
+    def __init__(self, rings, _exponent: np.ndarray | None = None):
+        rings = as_rings(rings)
         m, n, _ = rings.shape
         e = np.empty((3, n + 1, m))
         e[:, :n] = rings.transpose(2, 1, 0)

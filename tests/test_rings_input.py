@@ -203,3 +203,21 @@ def test_wrong_n_threads(n_threads):
 def test_exports():
     assert set(curvature.SCHEMES) == set(ALL)
     assert curvature.DEGENERATE_SIN == 1e-12
+
+
+def test_ring_geometry_validates_like_ring_curvature():
+    import curvature
+
+    g = curvature.RingGeometry([[[1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0]]])
+    assert g.defect.shape == (1,) and g.defect[0] == 0.0
+    with pytest.raises(ValueError, match=r"expected shape \(M, n, 3\)"):
+        curvature.RingGeometry([[1, 0, 0], [0, 1, 0]])
+
+
+def test_describe_names_unknown_bits():
+    import curvature
+
+    assert curvature.RingStatus.describe(0) == "ok"
+    assert curvature.RingStatus.describe(3) == "nonfinite|zero_edge"
+    assert curvature.RingStatus.describe(99) == "nonfinite|zero_edge|unknown(0x60)"
+    assert curvature.VertexStatus.describe(128) == "unknown(0x80)"
