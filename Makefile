@@ -40,7 +40,14 @@ table2: install ## regenerate results/table2 (the paper's Table 2, random sphere
 table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yaml -> results/table2_large)
 	$(PY) -m experiments.table2 --config configs/table2_large.yaml --out results/table2_large
 
-experiments: $(EXPERIMENTS) ## every experiment beyond the tables (results/<name>/)
+experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:
+counterexample: ## Section 6: the valence-4 ring does not see c in x^2 + cxy + y^2
+theorem41: ## Theorem 4.1: valence-6 parallelogram rings, orders of every scheme
+cubic: ## regular vertices with cubic terms, valences 3..10
+surfaces: ## ellipsoid and torus, irregular meshes, non-umbilic errors
+noise: ## normal noise sigma = c eta^p, p = 1, 2, 3
+valence3: ## regular valence-3 vertices (the open problem)
+twomesh: ## Borrelli et al.'s two-valence method against G5
 
 $(EXPERIMENTS): install
 	$(PY) -m experiments.$@ --config configs/$@.yaml --out results/$@
