@@ -559,7 +559,9 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     rings : (M, n, 3) float array_like
         ``rings[m, i] = p_i - p``: the ``n >= 3`` neighbours of centre ``p`` of
         ring ``m``, relative to ``p``, in cyclic order (either orientation).
-        ``rings[:, 0]`` is the paper's ``p_1``.
+        ``rings[:, 0]`` is the paper's ``p_1``.  The fan must wind once around
+        ``p``; a ring that winds twice is not detected (its defect is near
+        ``-2 pi``).
     scheme : str or sequence of str
         One of :data:`SCHEMES`, or several.  Pointwise schemes:
 
