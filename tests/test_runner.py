@@ -78,3 +78,15 @@ def test_provenance_hashes_the_config_file_and_records_the_command(tmp_path):
     assert rec["config_sha256"] == hashlib.sha256(b"seed: 1\n").hexdigest()
     assert isinstance(rec["argv"], list) and rec["argv"]
     assert set(rec["git"]) == {"commit", "dirty"}
+
+
+def test_dask_backend_with_a_scheduler_address_on_loopback():
+    """backend 'dask' with an explicit scheduler address (a cluster started here on 127.0.0.1)."""
+    distributed = pytest.importorskip("dask.distributed")
+    tasks = [dict(k=k) for k in range(5)]
+    ref = run_tasks(_draw, tasks, seed=3, backend="sequential", n_jobs=1)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1",
+                                  dashboard_address=None) as cluster:  # fmt: skip
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        out = run_tasks(_draw, tasks, seed=3, backend="dask", scheduler=cluster.scheduler_address)
+    assert out == ref
