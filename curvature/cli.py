@@ -58,7 +58,6 @@ def _plot_path(text: str) -> str:
 
 def _cli_message(message: str) -> str:
     """Library wording turned into the command's: option names, 0-based face numbers."""
-    message = message.replace("pass fix_orientation=True", "pass --fix-orientation")
     message = message.replace("fix_orientation=True", "--fix-orientation")
     if re.search(r"\bfaces? \d", message):
         message += " (faces numbered from 0, after polygons are split into triangles)"

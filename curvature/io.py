@@ -185,9 +185,6 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
         mesh = None
     if mesh is None:  # an OBJ meshio refused (vt/vn counts differ from v): read its geometry ourselves
         points, cells = _read_obj_geometry(name)
-        bad = [c.data for c in cells if c.data.size and ((c.data < 0) | (c.data >= len(points))).any()]
-        if bad:
-            raise ValueError(f"{name}: a face refers to a vertex that does not exist (the file has {len(points)} vertices)")
     else:
         points, cells = mesh.points, mesh.cells
     points = np.asarray(points, dtype=np.float64)
@@ -213,6 +210,13 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
         what = ", ".join(f"{n} {t!r} cell{'s' if n != 1 else ''}" for t, n in skipped.items())
         warnings.warn(f"{name}: skipped {what} (not surface polygons)", UserWarning, stacklevel=2)
     faces = np.concatenate(blocks)
+    bad = ((faces < 0) | (faces >= points.shape[0])).any(axis=1)
+    if bad.any():  # for every reader: a face index past the vertex list is a broken file
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"{name}: a face refers to a vertex that does not exist: face {i} = {faces[i].tolist()} "
+            f"(0-based, after triangulation; the file has {points.shape[0]} vertices)"
+        )
     if merge_duplicates is None:
         merge_duplicates = name.lower().endswith(".stl")
     if merge_duplicates:
