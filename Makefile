@@ -22,7 +22,7 @@ install: $(STAMP) ## create .venv and install the package with its dev extra (on
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev]'
+	$(PY) -m pip install --quiet -e '.[harness,peers,dask,dev]'
 	touch $@
 
 test: install ## run the test suite
