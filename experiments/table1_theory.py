@@ -15,7 +15,22 @@ Every scheme is then (leading order) a ratio of these, so its limit, and the
 limit of its error, is a closed-form function of ``a = (a20, a11, a02)``:
 
 * G2 = G3 = G4 -> ``K + beta (k_M - k_m)^2``, ``beta = B'/S_p'``;
-* G1 -> ``rho (K + beta (k_M - k_m)^2)``, ``rho = 3 S_p' / A(p) = 3 / (2 (1 + cos theta))``;
+* G1 -> ``rho (K + beta (k_M - k_m)^2)``, ``rho = 3 S_p' / A(p) = 3 / (2 (1 + cos theta))``.
+  This, too, is a fixed multiple of one invariant (:func:`error_law`):
+  ``8 B' / A(p) = (1/2 - c)/(1 + c) = rho - 1`` (``c = cos theta``; with
+  ``cos 2 theta = 2c^2 - 1`` the numerator of ``B'`` is ``n (c - 1)(c - 1/2)`` and
+  ``sin^2 theta = (1 - c)(1 + c)``), so ``3 B' / A(p) = (3/8)(rho - 1)`` and with
+  ``(k_M - k_m)^2 = 4 (H^2 - K)``
+
+  .. math::
+
+      G^{(1)} - K \to (\rho - 1) K + \tfrac32 (\rho - 1)(H^2 - K)
+                  = \tfrac12 (\rho - 1)(3H^2 - K),
+
+  where ``3H^2 - K = (3 k_1^2 + 2 k_1 k_2 + 3 k_2^2)/4 >= 0`` (positive definite), so
+  ``|G1 - K| -> |rho - 1| (3H^2 - K) / 2`` pointwise and ``eps1(n) / eps1(m) =
+  |rho(n) - 1| / |rho(m) - 1|`` whatever the distribution of ``a`` (``n, m != 4``;
+  ``rho(6) = 1``: G1 converges at ``n = 6``);
 * G4_mixed: for ``n >= 4`` no triangle is obtuse in the limit (at ``n = 4`` the
   corner is a right angle, where the mixed and the Voronoi parts coincide), so it
   has G4's limit; at ``n = 3`` the 120-degree corner is obtuse, the mixed area is
@@ -27,6 +42,11 @@ limit of its error, is a closed-form function of ``a = (a20, a11, a02)``:
   gives ``eta^2 = S_p'``, so G5 reduces to G2 there (which is why the published
   G5 and G2 columns agree at ``n = 4``);
 * H1 -> ``|H|`` (Lemma 5.1).
+
+Likewise ``|G2 - K| -> |beta| (k_M - k_m)^2`` (``n != 4``), and at ``n = 4``
+``|G2 - K| -> a11^2``, ``|G1 - K| -> |2 a20 a02 + a11^2|``.  :func:`error_law`
+returns these laws ``factor(n) * Q(a)``; two cells of one scheme have a
+distribution-free ratio exactly when they share ``Q``.
 
 ``n = 4`` is excluded from Borrelli's formula (the defect depends on the
 principal directions there).  Its leading term is obtained here from the Gauss
@@ -41,12 +61,20 @@ and at ``n = 4`` it gives ``4 a20 a02`` (the mesh does not see ``a11``: Section 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from curvature import sampling
 from curvature.sampling import patch_curvature, quadratic_form_on_circle
 
-__all__ = ["ring_coefficients", "beta", "leading_defect", "theory_limits", "theory_limit_errors"]
+__all__ = [
+    "ring_coefficients", "beta", "rho", "leading_defect", "theory_limits", "theory_limit_errors", "ErrorLaw",
+    "error_law", "law_quantity", "ratio_theory", "NO_CLOSED_FORM",
+]
+
+#: What the theory columns say for a scheme (or cell) without a closed-form limit.
+NO_CLOSED_FORM = "no closed form"
 
 
 def ring_coefficients(n: int) -> dict:
@@ -76,6 +104,88 @@ def beta(n: int) -> float:
     """``B'/S_p'``: G2 = G3 = G4 tend to ``K + beta (k_M - k_m)^2`` (``n != 4``)."""
     b = ring_coefficients(n)
     return float(b["B"] / b["S"])
+
+
+def rho(n: int) -> float:
+    """``3 S_p' / A(p) = 3 / (2 (1 + cos(2 pi / n)))``: G1 tends to ``rho (K + beta (k_M - k_m)^2)`` (``n != 4``)."""
+    return float(1.5 / (1.0 + np.cos(2.0 * np.pi / n)))
+
+
+@dataclass(frozen=True)
+class ErrorLaw:
+    """Leading-order limit error of one cell: ``|G - K| -> factor * Q(a)``, ``Q >= 0``.
+
+    ``quantity`` names ``Q`` (:func:`law_quantity` evaluates it); ``factor`` is
+    0 for a converging cell.
+    """
+
+    factor: float
+    quantity: str
+
+
+#: ``Q(a)`` of the error laws, each >= 0 for every ``a``.
+_QUANTITIES = {
+    "3H^2-K": lambda pc, a: 3.0 * pc["H"] ** 2 - pc["K"],
+    "(k_max-k_min)^2": lambda pc, a: (pc["k_max"] - pc["k_min"]) ** 2,
+    "2H^2-K": lambda pc, a: 2.0 * pc["H"] ** 2 - pc["K"],
+    "a11^2": lambda pc, a: a[:, 1] ** 2,
+    "|2a20a02+a11^2|": lambda pc, a: np.abs(2.0 * a[:, 0] * a[:, 2] + a[:, 1] ** 2),
+    "0": lambda pc, a: np.zeros_like(pc["K"]),
+}
+
+
+def law_quantity(name: str, coeffs) -> np.ndarray:
+    """``Q(a)`` of an :class:`ErrorLaw` for coefficient vectors ``coeffs`` (M, 3), (M,)."""
+    a = np.atleast_2d(np.asarray(coeffs, dtype=np.float64))
+    return _QUANTITIES[name](patch_curvature(a), a)
+
+
+def error_law(scheme: str, n: int) -> ErrorLaw | None:
+    """The closed-form leading-order error of `scheme` at valence `n`, or None (no closed form).
+
+    Built-in schemes only (by name; a registered copy of a built-in under another
+    name has no known law).  See the module docstring for the derivations:
+
+    * G1: ``|rho - 1| / 2 * (3H^2 - K)`` (``n != 4``), ``|2 a20 a02 + a11^2|`` (``n = 4``);
+    * G2, G3, G4: ``|beta| (k_M - k_m)^2`` (``n != 4``), ``a11^2`` (``n = 4``);
+    * G4_mixed: as G4 for ``n >= 4``, ``2H^2 - K`` at ``n = 3``;
+    * G5: 0 for ``n >= 5`` (converges), ``a11^2`` at ``n = 4``, None at ``n = 3`` (0/0);
+    * H1 (compared with ``|H|``): 0.
+    """
+    law = _error_law(scheme, n)
+    if law is not None and law.factor < 1e-12:  # beta(6), rho(6) - 1: zero up to rounding
+        return ErrorLaw(0.0, "0")
+    return law
+
+
+def _error_law(scheme: str, n: int) -> ErrorLaw | None:
+    if scheme in ("G2", "G3", "G4") or (scheme == "G4_mixed" and n >= 4):
+        return ErrorLaw(1.0, "a11^2") if n == 4 else ErrorLaw(abs(beta(n)), "(k_max-k_min)^2")
+    if scheme == "G4_mixed" and n == 3:
+        return ErrorLaw(1.0, "2H^2-K")
+    if scheme == "G1":
+        return ErrorLaw(1.0, "|2a20a02+a11^2|") if n == 4 else ErrorLaw(abs(rho(n) - 1.0) / 2.0, "3H^2-K")
+    if scheme == "G5":
+        return None if n == 3 else (ErrorLaw(1.0, "a11^2") if n == 4 else ErrorLaw(0.0, "0"))
+    if scheme == "H1":
+        return ErrorLaw(0.0, "0")
+    return None
+
+
+def ratio_theory(scheme: str, n: int, m: int) -> tuple[float, str]:
+    """Distribution-free ``eps(n) / eps(m)`` of `scheme`, or ``(nan, why not)``.
+
+    The ratio is ``factor(n) / factor(m)`` when both laws (:func:`error_law`)
+    exist, share ``Q`` and ``factor(m) > 0``; the reason then is ``""``.
+    """
+    ln, lm = error_law(scheme, n), error_law(scheme, m)
+    if ln is None or lm is None:
+        return float("nan"), NO_CLOSED_FORM
+    if ln.factor == 0.0 or lm.factor == 0.0:
+        return float("nan"), "a converging cell (limit error 0)"
+    if ln.quantity != lm.quantity:
+        return float("nan"), f"depends on the distribution of a (Q = {ln.quantity} at n = {n}, {lm.quantity} at n = {m})"
+    return ln.factor / lm.factor, ""
 
 
 def leading_defect(coeffs, n: int) -> np.ndarray:
@@ -119,13 +229,18 @@ def theory_limits(coeffs, n: int) -> dict:
 
 
 def theory_limit_errors(coeffs, n: int, schemes) -> dict:
-    """Leading-order limit of ``|G - K|`` (``|H1 - |H||`` for H1) per scheme, (M,) arrays."""
+    """Leading-order limit of ``|G - K|`` (``|H1 - |H||`` for H1) per scheme, (M,) arrays.
+
+    A scheme that is not a built-in (no closed form here) gets NaN.
+    """
     pc = patch_curvature(coeffs)
     lim = theory_limits(coeffs, n)
     out = {}
     for s in schemes:
         if s == "H1":
             out[s] = np.zeros_like(pc["K"])
-        else:
+        elif s in lim:
             out[s] = np.abs(lim[s] - pc["K"])
+        else:
+            out[s] = np.full_like(pc["K"], np.nan)
     return out

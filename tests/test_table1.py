@@ -10,7 +10,10 @@ import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
 from experiments import table1 as T
 from experiments.config import ConfigError
-from experiments.table1_theory import beta, leading_defect, ring_coefficients, theory_limits
+from experiments.table1_theory import (
+    beta, error_law, law_quantity, leading_defect, ratio_theory, rho, ring_coefficients, theory_limit_errors,
+    theory_limits,
+)
 
 PUBLISHED = "configs/published/table1.yaml"
 
@@ -243,6 +246,67 @@ def test_beta_values():
     assert beta(8) == pytest.approx(-0.0517767, rel=1e-5)
     assert abs(beta(7)) / abs(beta(8)) == pytest.approx(0.5963, abs=1e-4)
     assert abs(beta(5)) / abs(beta(8)) == pytest.approx(0.9221, abs=1e-4)
+
+
+@pytest.mark.parametrize("n", [3, 5, 6, 7, 8, 9, 12])
+def test_rho_minus_one_is_eight_b_over_ring_area(n):
+    # The identity behind G1's distribution-free ratios: 8 B' / A(p) = rho - 1 = (1/2 - c) / (1 + c).
+    b = ring_coefficients(n)
+    c = np.cos(2 * np.pi / n)
+    assert 8 * b["B"] / b["area"] == pytest.approx(rho(n) - 1, abs=1e-14)
+    assert rho(n) - 1 == pytest.approx((0.5 - c) / (1 + c), abs=1e-14)
+
+
+@pytest.mark.parametrize("n", [3, 5, 7, 8, 9])
+def test_g1_error_tends_to_rho_minus_one_times_half_3h2_minus_k(n):
+    # Measured on the paper's rings, for coefficient vectors of every sign pattern: pointwise,
+    # (G1 - K) / ((3H^2 - K)/2) -> rho - 1, so eps1(n)/eps1(m) cannot depend on how a is drawn.
+    rng = np.random.default_rng(n)
+    a = np.vstack([rng.uniform(-3, 3, (50, 3)), rng.uniform(0, 3, (50, 3)), rng.normal(0, 2, (50, 3))])
+    pc = patch_curvature(a)
+    q = 3 * pc["H"] ** 2 - pc["K"]
+    assert (q > 0).all()
+    g1 = curvature.ring_curvature(regular_rings(a, n, 2.0**-11), "G1")
+    np.testing.assert_allclose((g1 - pc["K"]) / (q / 2), rho(n) - 1, atol=2e-4)
+
+
+def test_g1_ratios_are_distribution_free():
+    by_family = []
+    for draw in (lambda r: r.uniform(-10, 10, (400, 3)), lambda r: r.uniform(0, 10, (400, 3)),
+                 lambda r: r.normal(0, 3, (400, 3))):
+        a = draw(np.random.default_rng(3))
+        e = {n: np.mean(np.abs(curvature.ring_curvature(regular_rings(a, n, 2.0**-11), "G1")
+                               - patch_curvature(a)["K"])) for n in (5, 7, 8)}
+        by_family.append((e[5] / e[7], e[5] / e[8], e[7] / e[8]))
+    c = {n: np.cos(2 * np.pi / n) for n in (5, 7, 8)}
+    f = {n: abs(0.5 - c[n]) / (1 + c[n]) for n in c}
+    expected = (f[5] / f[7], f[5] / f[8], f[7] / f[8])
+    assert ratio_theory("G1", 5, 7)[0] == pytest.approx(expected[0], rel=1e-12)
+    assert expected == pytest.approx((1.91809, 1.20259, 0.62697), abs=1e-5)
+    for got in by_family:
+        assert got == pytest.approx(expected, rel=1e-3)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8])
+def test_error_laws_are_the_theory_limits(n):
+    a = np.random.default_rng(0).normal(0, 4, (200, 3))
+    schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+    te = theory_limit_errors(a, n, schemes)
+    for s in schemes:
+        law = error_law(s, n)
+        if law is None:
+            assert s == "G5" and n == 3 and np.isnan(te[s]).all()
+            continue
+        np.testing.assert_allclose(law.factor * law_quantity(law.quantity, a), te[s], rtol=1e-10, atol=1e-9)
+        assert (law_quantity(law.quantity, a) >= 0).all()
+
+
+def test_ratio_theory_says_why_there_is_none():
+    assert ratio_theory("G2", 7, 8)[0] == pytest.approx(abs(beta(7)) / abs(beta(8)))
+    assert "distribution of a" in ratio_theory("G2", 4, 5)[1]  # a11^2 at n = 4, (k_M - k_m)^2 at 5
+    assert "converging" in ratio_theory("G1", 5, 6)[1]  # rho(6) = 1
+    assert ratio_theory("my_scheme", 5, 7)[1] == "no closed form"
+    assert np.isnan(theory_limit_errors(A_FEW, 5, ["my_scheme"])["my_scheme"]).all()
 
 
 # --- convergence behaviour ------------------------------------------------------------
