@@ -63,7 +63,9 @@ def random_sphere(n_points: int, seed) -> tuple[np.ndarray, np.ndarray]:
         Points with ``|v| = 1`` (to rounding).  Every point is a hull vertex,
         so every vertex is referenced.
     faces : (2N - 4, 3) int64 ndarray
-        Triangles oriented outward: ``((b - a) x (c - a)) . centroid > 0``.
+        Triangles consistently oriented outward, for every ``N >= 4`` and
+        every seed: ``(b - a) x (c - a)`` points out of the hull (along
+        qhull's outward facet normal), so the signed volume is positive.
 
     Raises
     ------
@@ -79,7 +81,23 @@ def random_sphere(n_points: int, seed) -> tuple[np.ndarray, np.ndarray]:
     v = rng.standard_normal((n, 3))
     v /= np.linalg.norm(v, axis=1, keepdims=True)
     hull = ConvexHull(v)
-    return v, orient_outward(v, hull.simplices)
+    return v, _outward_hull_faces(v, hull)
+
+
+def _outward_hull_faces(v: np.ndarray, hull) -> np.ndarray:
+    """The hull's triangles, each ordered so that ``(b - a) x (c - a)`` points out of the hull.
+
+    qhull lists a facet's vertices in no particular order, but its plane
+    equation ``hull.equations[:, :3]`` is the outward unit normal.  Comparing
+    with it is right for every hull; comparing with the direction from the
+    origin (:func:`orient_outward`) is not when the origin lies outside the
+    hull of a few random points (most seeds at ``N = 4``).
+    """
+    f = np.array(hull.simplices, dtype=np.int64, copy=True)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    wrong = np.einsum("ij,ij->i", np.cross(b - a, c - a), hull.equations[:, :3]) < 0.0
+    f[wrong, 1], f[wrong, 2] = f[wrong, 2], f[wrong, 1].copy()
+    return f
 
 
 def icosphere(subdivisions: int = 0, radius: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
