@@ -11,11 +11,19 @@ and the paper's regular-vertex construction (:mod:`curvature.sampling`).
 from . import generate, sampling
 from .io import merge_duplicate_vertices, read_mesh, write_vertex_values
 from .mesh import VertexStatus, gather_rings, one_rings, orient_faces, validate_mesh, vertex_curvature, vertex_status
-from .rings import DEGENERATE_SIN, SCHEMES, RingGeometry, RingStatus, ring_curvature, ring_status
+from .rings import DEGENERATE_SIN, RingGeometry, RingStatus, fan_mesh, ring_curvature, ring_status
+from .schemes import SCHEMES, Scheme, SchemeError, get_scheme, list_schemes, register_scheme, scheme
 from .sampling import borrelli_coefficients, patch_curvature, regular_rings
 
 __all__ = [
     "SCHEMES",
+    "Scheme",
+    "SchemeError",
+    "register_scheme",
+    "scheme",
+    "get_scheme",
+    "list_schemes",
+    "fan_mesh",
     "DEGENERATE_SIN",
     "RingStatus",
     "RingGeometry",

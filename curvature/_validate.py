@@ -8,11 +8,9 @@ reported per ring through :func:`curvature.ring_status` and gives NaN.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
-__all__ = ["as_rings", "as_scheme_names", "as_n_threads"]
+__all__ = ["as_rings", "as_n_threads"]
 
 
 def _describe(x) -> str:
@@ -58,35 +56,6 @@ def as_rings(rings, name: str = "rings") -> np.ndarray:
             f"{name}: a one-ring needs n >= 3 neighbours, got n = {arr.shape[1]} (shape {arr.shape})"
         )
     return np.asarray(arr, dtype=np.float64)
-
-
-def as_scheme_names(scheme, valid: Sequence[str]) -> tuple[list[str], bool]:
-    """Normalise `scheme` to a list of names and whether a single name was given.
-
-    Raises
-    ------
-    ValueError
-        For an unknown name, an empty sequence or a non-string entry; the
-        message lists the valid names.
-    """
-    valid_list = ", ".join(valid)
-    if isinstance(scheme, str):
-        names, single = [scheme], True
-    elif isinstance(scheme, Sequence) or isinstance(scheme, (set, frozenset, np.ndarray)):
-        names, single = list(scheme), False
-        if not names:
-            raise ValueError(f"scheme: got an empty sequence; valid names are {valid_list}")
-    else:
-        raise ValueError(
-            f"scheme: expected a name or a sequence of names, got {_describe(scheme)}; "
-            f"valid names are {valid_list}"
-        )
-    for s in names:
-        if not isinstance(s, str):
-            raise ValueError(f"scheme: expected names (str), got {_describe(s)}; valid names are {valid_list}")
-        if s not in valid:
-            raise ValueError(f"scheme: unknown name {s!r}; valid names are {valid_list}")
-    return list(dict.fromkeys(names)), single
 
 
 def as_n_threads(n_threads) -> int | None:

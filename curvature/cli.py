@@ -22,7 +22,7 @@ import warnings
 import numpy as np
 
 from .mesh import VertexStatus, vertex_curvature
-from .rings import SCHEMES
+from .schemes import SCHEMES
 
 __all__ = ["main", "summarize", "plot_mesh_values"]
 

@@ -50,14 +50,12 @@ threaded (numpy releases the GIL); results do not depend on the blocks.
 
 from __future__ import annotations
 
-import os
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from ._validate import as_n_threads, as_scheme_names
-from .rings import SCHEMES, RingStatus, StatusFlags, ring_curvature, ring_status
+from ._validate import as_n_threads
+from .rings import DEGENERACY, RingStatus, StatusFlags, call_scheme, ring_curvature, ring_status, run_blocks
 
 __all__ = [
     "VertexStatus",
@@ -84,6 +82,14 @@ class VertexStatus(StatusFlags):
     the ring (coincident points; a flat / zero-area triangle).
     ``LOW_VALENCE``: a closed fan of fewer than three faces (e.g. two faces
     glued along all their edges).
+    ``SCALE_RANGE``: the ring's edge lengths span more than double precision
+    holds (with ``DEGENERATE``).
+
+    The next three are not ``DEGENERATE``: they make only the schemes of one
+    denominator NaN (the :class:`RingStatus` flags of the same names):
+    ``NONPOSITIVE_AREA`` (``S_p <= 0``: G2, G3, G4, H1, H1_signed, G5, principal
+    curvatures), ``NONPOSITIVE_MIXED_AREA`` (G4_mixed, H_mixed),
+    ``G5_ILL_CONDITIONED`` (G5 and the principal curvatures).
     """
 
     OK = 0
@@ -94,19 +100,33 @@ class VertexStatus(StatusFlags):
     ZERO_EDGE = 16
     DEGENERATE_TRIANGLE = 32
     LOW_VALENCE = 64
+    NONPOSITIVE_AREA = 128
+    NONPOSITIVE_MIXED_AREA = 256
+    G5_ILL_CONDITIONED = 512
+    SCALE_RANGE = 1024
 
     @classmethod
     def from_ring_status(cls, code: np.ndarray) -> np.ndarray:
-        """Map :class:`RingStatus` codes ``(M,)`` to vertex codes ``(M,)`` uint8.
+        """Map :class:`RingStatus` codes ``(M,)`` to vertex codes ``(M,)`` uint16.
 
         ``NONFINITE`` cannot occur on a validated mesh; it maps to plain
         ``DEGENERATE``.
         """
         code = np.asarray(code)
-        out = np.where(code != 0, cls.DEGENERATE, 0)
-        out |= np.where(code & RingStatus.ZERO_EDGE, cls.ZERO_EDGE, 0)
-        out |= np.where(code & RingStatus.DEGENERATE_TRIANGLE, cls.DEGENERATE_TRIANGLE, 0)
-        return out.astype(np.uint8)
+        out = np.where(code & DEGENERACY, cls.DEGENERATE, 0)
+        for flag in ("ZERO_EDGE", "DEGENERATE_TRIANGLE", "SCALE_RANGE", "NONPOSITIVE_AREA", "NONPOSITIVE_MIXED_AREA",
+                     "G5_ILL_CONDITIONED"):
+            out |= np.where(code & RingStatus[flag], cls[flag], 0)
+        return out.astype(np.uint16)
+
+    @classmethod
+    def from_denominators(cls, bits: int) -> int:
+        """The vertex flags of a scheme's :class:`RingStatus` denominator bits."""
+        return int(cls.from_ring_status(np.array([bits]))[0]) & ~int(cls.DEGENERATE)
+
+
+#: Vertex flags that make every scheme NaN (the denominator flags concern single schemes).
+_UNUSABLE = (VertexStatus.BOUNDARY | VertexStatus.NON_MANIFOLD | VertexStatus.UNREFERENCED | VertexStatus.DEGENERATE)
 
 
 # --- validation -----------------------------------------------------------------
@@ -453,14 +473,14 @@ def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 def _edge_status(edges: _Edges, n_vertices: int) -> np.ndarray:
-    """``(V,)`` uint8 ``BOUNDARY`` / ``NON_MANIFOLD`` flags from the edge pairing.
+    """``(V,)`` uint16 ``BOUNDARY`` / ``NON_MANIFOLD`` flags from the edge pairing.
 
     ``BOUNDARY``: an incident edge with one face; ``NON_MANIFOLD``: an incident
     edge with more than two faces, or more than one open fan (corners whose
     entering edge, ``faces[f, k + 2] -> faces[f, k]``, has no twin).  Assumes a
     consistent orientation.
     """
-    status = np.zeros(n_vertices, dtype=np.uint8)
+    status = np.zeros(n_vertices, dtype=np.uint16)
     status[edges.flagged_vertices(edges.counts == 1)] |= np.uint8(VertexStatus.BOUNDARY)
     status[edges.flagged_vertices(edges.counts > 2)] |= np.uint8(VertexStatus.NON_MANIFOLD)
     paired = np.zeros(edges.tail.shape[0], dtype=bool)
@@ -485,12 +505,7 @@ def _run(fn, tasks: list, n_threads: int | None, n_vertices: int) -> list:
     The tasks cover `n_vertices` disjoint vertices, so `fn` may write its own
     vertices' entries of shared arrays; numpy releases the GIL in the heavy loops.
     """
-    if n_threads is None:
-        n_threads = min(2, os.cpu_count() or 1)
-    if n_threads <= 1 or len(tasks) <= 1 or n_vertices < _THREADS_FROM:
-        return [fn(*task) for task in tasks]
-    with ThreadPoolExecutor(max_workers=n_threads) as pool:
-        return list(pool.map(lambda task: fn(*task), tasks))
+    return run_blocks(fn, tasks, 1 if n_vertices < _THREADS_FROM else n_threads)
 
 
 def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = None):
@@ -499,7 +514,7 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
     ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (M, n))``, blocks
     of at most ``_BLOCK`` vertices (ascending; a valence may span several
     blocks) with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
-    uint8 holds the topological :class:`VertexStatus` flags.
+    uint16 holds the topological :class:`VertexStatus` flags.
 
     Every vertex's wedges are checked locally (:func:`_fans`); a vertex passes
     iff all its edges have two consistently oriented faces and its faces form
@@ -535,7 +550,7 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
 
     fans = _run(walk, tasks, n_threads, nv)
 
-    status = np.zeros(nv, dtype=np.uint8)
+    status = np.zeros(nv, dtype=np.uint16)
     status[valence == 0] |= np.uint8(VertexStatus.UNREFERENCED)
     if not closed[valence > 0].all():
         e = _Edges(f, nv)
@@ -605,7 +620,7 @@ def one_rings(vertices, faces, *, fix_orientation: bool = False, return_status: 
         the smallest neighbour index.  Vertices that are boundary,
         non-manifold, unreferenced or of valence < 3 are absent.
         ``gather_rings(vertices, vertex_ids, ring_ids)`` gives the offsets.
-    status : (V,) uint8 ndarray
+    status : (V,) uint16 ndarray
         Only with ``return_status=True``: topological flags (``BOUNDARY``,
         ``NON_MANIFOLD``, ``UNREFERENCED``, ``LOW_VALENCE``); geometric
         degeneracy is not checked here (see :func:`vertex_status`).
@@ -664,7 +679,7 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
         bit for bit.  NaN where the vertex status is non-zero: boundary
         vertices (open fan), non-manifold and unreferenced vertices, and
         degenerate rings.
-    status : (V,) uint8 ndarray
+    status : (V,) uint16 ndarray
         Only with ``return_status=True``; see :class:`VertexStatus`.
 
     Raises
@@ -684,20 +699,30 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
     >>> bool(np.abs(k - 1).max() < 0.05)
     True
     """
-    names, single = as_scheme_names(scheme, SCHEMES)
+    from .schemes import resolve_schemes
+
+    recs, single = resolve_schemes(scheme)
     n_threads = as_n_threads(n_threads)
-    v, _, groups, status = _topology(vertices, faces, fix_orientation, n_threads)
-    out = {s: np.full(v.shape[0], np.nan) for s in names}
+    v, f, groups, status = _topology(vertices, faces, fix_orientation, n_threads)
+    out = {r.name: np.full(v.shape[0], np.nan) for r in recs}
+    ring_level = [r for r in recs if r.level == "ring"]
 
     def evaluate(vids, ring):
-        vals, st = ring_curvature(gather_rings(v, vids, ring), names, n_threads=1, return_status=True)
-        for s in names:
-            out[s][vids] = vals[s]
+        # mesh-level schemes are not evaluated here; [] still gives the ring status
+        vals, st = ring_curvature(gather_rings(v, vids, ring), ring_level or ["defect"], n_threads=1,
+                                  return_status=True)
+        for r in ring_level:
+            out[r.name][vids] = vals[r.name]
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
 
     _run(evaluate, [(vids, ring) for _, vids, ring in groups], n_threads, sum(g[1].shape[0] for g in groups))
-    result = out[names[0]] if single else out
+    for r in recs:
+        if r.level == "mesh":  # the whole mesh at once; NaN where the vertex or its ring is unusable
+            with np.errstate(all="ignore"):
+                val = call_scheme(r, (v, f), v.shape[0])
+            out[r.name] = np.where((status & int(_UNUSABLE)) != 0, np.nan, val)
+    result = out[recs[0].name] if single else out
     return (result, status) if return_status else result
 
 
@@ -713,7 +738,7 @@ def vertex_status(vertices, faces, *, fix_orientation: bool = False) -> np.ndarr
 
     Returns
     -------
-    status : (V,) uint8 ndarray
+    status : (V,) uint16 ndarray
         0 where every scheme is defined; otherwise the OR of ``BOUNDARY``,
         ``NON_MANIFOLD``, ``UNREFERENCED``, ``DEGENERATE`` (with the ring
         reason ``ZERO_EDGE`` / ``DEGENERATE_TRIANGLE`` / ``LOW_VALENCE``).

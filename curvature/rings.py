@@ -49,10 +49,9 @@ from functools import cached_property
 
 import numpy as np
 
-from ._validate import as_n_threads, as_rings, as_scheme_names
+from ._validate import as_n_threads, as_rings
 
 __all__ = [
-    "SCHEMES",
     "RingStatus",
     "RingGeometry",
     "ring_curvature",
@@ -95,12 +94,40 @@ class RingStatus(StatusFlags):
     neighbours coincide.
     ``DEGENERATE_TRIANGLE``: a triangle ``p_i p p_{i+1}`` is flat (collinear
     points, ``sin(gamma_i) <= DEGENERATE_SIN``).
+    ``SCALE_RANGE``: no edge is zero, but the ring's edge lengths span more than
+    double precision can hold (a neighbour ~1e200 times farther than another),
+    so a squared length underflows.
+
+    These four make every scheme NaN.  The next three make only the schemes
+    whose denominator they concern NaN (:attr:`curvature.Scheme.denominators`;
+    the other schemes of the ring keep their values); they are set only on
+    rings free of the four above:
+
+    ``NONPOSITIVE_AREA``: the circumcentric Voronoi area ``S_p`` (the module of
+    eq:k2, the denominator of eq:k3) is ``<= 0``, as at some vertices with
+    several obtuse triangles: G2, G3, G4, H1, H1_signed, G5 and the principal
+    curvatures are NaN.
+    ``NONPOSITIVE_MIXED_AREA``: the mixed area is ``<= 0``: G4_mixed, H_mixed.
+    ``G5_ILL_CONDITIONED``: ``|2A - S_p| <= G5_RTOL * |S_p|``, the denominator of
+    G5 is lost to cancellation: G5, the principal curvatures, the discriminant.
     """
 
     OK = 0
     NONFINITE = 1
     ZERO_EDGE = 2
     DEGENERATE_TRIANGLE = 4
+    NONPOSITIVE_AREA = 8
+    NONPOSITIVE_MIXED_AREA = 16
+    G5_ILL_CONDITIONED = 32
+    SCALE_RANGE = 64
+
+
+#: Status bits that make every scheme of a ring NaN (the ring itself is unusable).
+DEGENERACY = RingStatus.NONFINITE | RingStatus.ZERO_EDGE | RingStatus.DEGENERATE_TRIANGLE | RingStatus.SCALE_RANGE
+
+#: G5's denominator ``2A - S_p`` is taken as lost to cancellation at or below this fraction of ``|S_p|``
+#: (rounding leaves it accurate to about ``1e-15 |S_p|``; at ``1e-9`` some six digits survive).
+G5_RTOL = 1e-9
 
 
 def _corner_sum(a: np.ndarray) -> np.ndarray:
@@ -142,6 +169,7 @@ class RingGeometry:
 
     def __init__(self, rings, _exponent: np.ndarray | None = None):
         rings = as_rings(rings)
+        self._input = rings  # unscaled, for the exact zero-edge test
         m, n, _ = rings.shape
         e = np.empty((3, n + 1, m))
         e[:, :n] = rings.transpose(2, 1, 0)
@@ -188,8 +216,8 @@ class RingGeometry:
         return self._eta_wrap[:-1] * self._eta_wrap[1:]
 
     @cached_property
-    def _cross_norm(self):
-        """``|e_i x e_{i+1}| = 2 area(p_i p p_{i+1})``, (n, M)."""
+    def _cross(self):
+        """``e_i x e_{i+1}`` (twice the oriented area vector of triangle ``i``), (3, n, M)."""
         (x, y, z), (xn, yn, zn) = self._cur, self._nxt
         c = np.empty_like(self._cur)
         np.multiply(y, zn, out=c[0])
@@ -198,6 +226,12 @@ class RingGeometry:
         c[1] -= x * zn
         np.multiply(x, yn, out=c[2])
         c[2] -= y * xn
+        return c
+
+    @cached_property
+    def _cross_norm(self):
+        """``|e_i x e_{i+1}| = 2 area(p_i p p_{i+1})``, (n, M)."""
+        c = self._cross
         return np.sqrt(np.einsum("kim,kim->im", c, c))
 
     @cached_property
@@ -351,18 +385,50 @@ class RingGeometry:
         return _corner_sum(part)
 
     @cached_property
-    def mean_curvature(self):
-        """``H1`` of eq:dism (unsigned), (M,).
-
-        ``sum_i (cot alpha_i + cot delta_i) e_i`` is regrouped by triangle,
-        ``sum_i (cot_b_i e_i + cot_a_i e_{i+1})``, whose ``eta^2``-weighted
-        counterpart (the denominator) is ``8 * area_voronoi``.
-        """
+    def _laplacian(self):
+        """``sum_i (cot_b_i e_i + cot_a_i e_{i+1})``, coordinate-major, (3, M)."""
         t = self._cur * self._cot_b
         t += self._nxt * self._cot_a
-        v = _corner_sum(t.transpose(1, 0, 2))  # (3, M)
-        den = 8.0 * self.area_voronoi
-        return 2.0 * np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / np.abs(den)
+        return _corner_sum(t.transpose(1, 0, 2))
+
+    laplacian = property(lambda self: self._laplacian.T, doc="""``sum_i (cot alpha_i + cot delta_i) e_i``, (M, 3).
+
+        Twice the cotangent Laplacian of the centre, regrouped by triangle as
+        ``sum_i (cot_b_i e_i + cot_a_i e_{i+1})``.  It points against the outward
+        normal on a convex surface; its ``eta^2``-weighted counterpart is
+        ``8 * area_voronoi``.""")
+
+    @cached_property
+    def _laplacian_norm(self):
+        v = self._laplacian
+        return np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+    @cached_property
+    def orientation(self):
+        """Sign of the mean curvature: ``+1`` where the Laplacian points against the fan normal, (M,).
+
+        The fan normal is ``sum_i e_i x e_{i+1}`` (the ring's orientation:
+        outward for counter-clockwise rings on an outward-oriented sphere), so
+        ``+1`` on such a sphere; 0 where the Laplacian is orthogonal to it
+        (a flat ring, ``H = 0``).
+        """
+        nrm = _corner_sum(self._cross.transpose(1, 0, 2))  # (3, M)
+        v = self._laplacian
+        return -np.sign(nrm[0] * v[0] + nrm[1] * v[1] + nrm[2] * v[2])
+
+    @cached_property
+    def mean_curvature(self):
+        """``H1`` of eq:dism (unsigned), ``|laplacian| / (4 S_p)``, (M,).  Undefined (masked) where ``S_p <= 0``."""
+        return self._laplacian_norm / (4.0 * self.area_voronoi)
+
+    @cached_property
+    def mean_curvature_mixed(self):
+        """Meyer et al.'s mean curvature, ``|laplacian| / (4 A_mixed)`` with the sign of :attr:`orientation`, (M,).
+
+        This is libigl's ``0.5 |M^-1 L V|`` (Voronoi mass matrix, cotangent
+        matrix), signed.
+        """
+        return self.orientation * self._laplacian_norm / (4.0 * self.area_mixed)
 
     @cached_property
     def area_g5(self):
@@ -392,82 +458,83 @@ class RingGeometry:
         """:class:`RingStatus` codes, (M,) uint8.
 
         ``NONFINITE`` alone for a ring with a NaN or infinite coordinate
-        (its other tests are meaningless); otherwise ``ZERO_EDGE`` and/or
-        ``DEGENERATE_TRIANGLE`` (the latter only when no edge is zero).
+        (its other tests are meaningless); otherwise ``ZERO_EDGE`` (a zero
+        vector in the input, tested exactly, whatever the ring's scale),
+        ``SCALE_RANGE`` (a squared length underflows although no edge is zero),
+        ``DEGENERATE_TRIANGLE`` (only when neither of those); on rings free of
+        all these, the denominator flags ``NONPOSITIVE_AREA``,
+        ``NONPOSITIVE_MIXED_AREA`` and ``G5_ILL_CONDITIONED``.
         """
         nonfinite = ~np.isfinite(self._e).all(axis=(0, 1))
-        zero = ((self._eta2 == 0.0) | (self._d2 == 0.0)).any(axis=0) & ~nonfinite
-        flat = ~(self._cross_norm > DEGENERATE_SIN * self._eta_eta).all(axis=0) & ~zero & ~nonfinite
+        tiny = ((self._eta2 == 0.0) | (self._d2 == 0.0)).any(axis=0) & ~nonfinite
+        zero = np.zeros_like(tiny)
+        if tiny.any():  # the exact test, on the few candidate rings only
+            r = self._input[tiny]
+            zero[tiny] = ((r == 0.0).all(axis=2) | (np.roll(r, -1, axis=1) == r).all(axis=2)).any(axis=1)
+        lost = tiny & ~zero
+        flat = ~(self._cross_norm > DEGENERATE_SIN * self._eta_eta).all(axis=0) & ~tiny & ~nonfinite
         code = nonfinite * np.uint8(RingStatus.NONFINITE)
         code |= zero * np.uint8(RingStatus.ZERO_EDGE)
+        code |= lost * np.uint8(RingStatus.SCALE_RANGE)
         code |= flat * np.uint8(RingStatus.DEGENERATE_TRIANGLE)
+        ok = code == 0
+        s_p = self.module
+        code |= (ok & ((s_p <= 0) | (self.area_voronoi <= 0) | (self.area_k3 <= 0))) * np.uint8(
+            RingStatus.NONPOSITIVE_AREA)
+        code |= (ok & (self.area_mixed <= 0)) * np.uint8(RingStatus.NONPOSITIVE_MIXED_AREA)
+        code |= (ok & (np.abs(2.0 * self.area_g5 - s_p) <= G5_RTOL * np.abs(s_p))) * np.uint8(
+            RingStatus.G5_ILL_CONDITIONED)
         return code.astype(np.uint8)
 
 
-# --- the schemes: each a few lines over the shared geometry ---------------------
+# --- the built-in schemes: each a few lines over the shared geometry ----------------
+# kernel(g, cache) -> (M,); `cache` holds the values already computed for this block.
 
 
-def _g1(g: RingGeometry):  # eq:k1
-    return 3.0 * g.defect / g.area
+def _g5(g: RingGeometry, c: dict):  # Section 5
+    if "G5" not in c:
+        s_p, a, h = g.module, g.area_g5, g.mean_curvature
+        c["G5"] = (g.defect - 2.0 * (s_p - a) * h * h) / (2.0 * a - s_p)
+    return c["G5"]
 
 
-def _g2(g: RingGeometry):  # eq:k2
-    return g.defect / g.module
+def _principal(h: np.ndarray, g5: np.ndarray, sign: float) -> np.ndarray:
+    """``h -/+ sqrt(max(h^2 - G5, 0))`` (remark after Theorem 5.2)."""
+    return h + sign * np.sqrt(np.maximum(h * h - g5, 0.0))
 
 
-def _g3(g: RingGeometry):  # eq:k3
-    return g.defect / g.area_k3
-
-
-def _g4(g: RingGeometry):  # remark after Theorem 4.1, pure circumcentric Voronoi area
-    return g.defect / g.area_voronoi
-
-
-def _g4_mixed(g: RingGeometry):  # Meyer et al. 2003 mixed area
-    return g.defect / g.area_mixed
-
-
-def _g5(g: RingGeometry):  # Section 5
-    s_p, a, h = g.module, g.area_g5, g.mean_curvature
-    return (g.defect - 2.0 * (s_p - a) * h * h) / (2.0 * a - s_p)
-
-
-def _h1(g: RingGeometry):  # eq:dism
-    return g.mean_curvature
-
-
-def _discriminant(g: RingGeometry, cache: dict):
-    """``H1^2 - G5`` (unclamped), shared by ``k_min``, ``k_max`` and ``discriminant``."""
-    if "_disc" not in cache:
-        if "G5" not in cache:
-            cache["G5"] = _g5(g)
-        h = g.mean_curvature
-        cache["_disc"] = h * h - cache["G5"]
-    return cache["_disc"]
-
-
-_SCHEMES = {
-    "G1": _g1,
-    "G2": _g2,
-    "G3": _g3,
-    "G4": _g4,
-    "G4_mixed": _g4_mixed,
+#: Built-in kernels, looked up by :mod:`curvature.schemes`, which holds their metadata.
+KERNELS = {
+    "G1": lambda g, c: 3.0 * g.defect / g.area,  # eq:k1
+    "G2": lambda g, c: g.defect / g.module,  # eq:k2
+    "G3": lambda g, c: g.defect / g.area_k3,  # eq:k3
+    "G4": lambda g, c: g.defect / g.area_voronoi,  # remark after Theorem 4.1, pure circumcentric Voronoi area
+    "G4_mixed": lambda g, c: g.defect / g.area_mixed,  # Meyer et al. 2003 mixed area
     "G5": _g5,
-    "H1": _h1,
-    "defect": lambda g: g.defect,
-    "area_voronoi": lambda g: g.area_voronoi,
-    "area_mixed": lambda g: g.area_mixed,
+    "H1": lambda g, c: g.mean_curvature,  # eq:dism
+    "k_min": lambda g, c: _principal(g.mean_curvature, _g5(g, c), -1.0),
+    "k_max": lambda g, c: _principal(g.mean_curvature, _g5(g, c), +1.0),
+    "H1_signed": lambda g, c: g.orientation * g.mean_curvature,
+    "H_mixed": lambda g, c: g.mean_curvature_mixed,
+    "k_min_signed": lambda g, c: _principal(g.orientation * g.mean_curvature, _g5(g, c), -1.0),
+    "k_max_signed": lambda g, c: _principal(g.orientation * g.mean_curvature, _g5(g, c), +1.0),
+    "discriminant": lambda g, c: g.mean_curvature**2 - _g5(g, c),  # before the clamp of k_min / k_max
+    "defect": lambda g, c: g.defect,
+    "area_voronoi": lambda g, c: g.area_voronoi,
+    "area_mixed": lambda g, c: g.area_mixed,
 }
 
-#: Valid scheme names, in display order.  ``defect`` (integrated angular
-#: defect) and the two areas are auxiliary quantities.
-SCHEMES = (
-    "G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max",
-    "discriminant", "defect", "area_voronoi", "area_mixed",
-)  # fmt: skip
 
-#: How each quantity scales with the ring: value(s * ring) = s**power * value(ring).
-_SCALE_POWER = {"H1": -1, "k_min": -1, "k_max": -1, "defect": 0, "area_voronoi": 2, "area_mixed": 2}
+def _kernel_function(name: str):
+    """The public ``f(rings) -> (M,)`` of a built-in (what :attr:`Scheme.func` holds)."""
+
+    def func(rings):
+        return ring_curvature(rings, name)
+
+    func.__name__ = func.__qualname__ = name
+    func.__module__ = "curvature"
+    func.__doc__ = f"``ring_curvature(rings, {name!r})``."
+    return func
 
 
 #: ``max eta_i^2`` of a ring within this range: no intermediate (at most
@@ -488,8 +555,64 @@ def _exponents(rings: np.ndarray) -> np.ndarray:
     return np.frexp(np.where(np.isfinite(mag), mag, 0.0))[1]
 
 
-def _evaluate(rings: np.ndarray, names: list[str]) -> tuple[dict, np.ndarray]:
-    """All `names` on one block of rings; degenerate rings set to NaN."""
+def fan_mesh(rings: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A batch of one-rings as one disjoint mesh of fans.
+
+    Parameters
+    ----------
+    rings : (M, n, 3) float ndarray
+
+    Returns
+    -------
+    V : (M (n + 1), 3) float64 ndarray
+        Fan ``m`` is vertices ``m (n + 1)`` (its centre, at the origin) to
+        ``m (n + 1) + n`` (its ring, in order).
+    F : (M n, 3) int64 ndarray
+        Triangles ``(centre, p_i, p_{i+1})``, oriented like the ring.
+    """
+    m, n, _ = rings.shape
+    v = np.zeros((m, n + 1, 3))
+    v[:, 1:] = rings
+    base = (np.arange(m) * (n + 1))[:, None]
+    i = np.arange(n)
+    f = np.stack([np.broadcast_to(base, (m, n)), base + 1 + i, base + 1 + (i + 1) % n], axis=-1)
+    return v.reshape(-1, 3), f.reshape(-1, 3).astype(np.int64)
+
+
+def call_scheme(rec, args: tuple, size: int) -> np.ndarray:
+    """Call a registered (non-built-in) scheme function and check what it returns.
+
+    Raises
+    ------
+    SchemeError
+        If it raises, or returns anything but a real ``(size,)`` float array;
+        one line naming the scheme and its module.
+    """
+    from .schemes import SchemeError
+
+    try:
+        out = rec.func(*args)
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:  # noqa: BLE001 - a plugin may fail in any way: one line naming it
+        msg = str(exc).splitlines()[0] if str(exc) else ""
+        raise SchemeError(f"{rec.where} raised {type(exc).__name__}: {msg:.200}") from None
+    arr = np.asarray(out) if isinstance(out, np.ndarray) or np.isscalar(out) or isinstance(out, (list, tuple)) else out
+    if not isinstance(arr, np.ndarray):
+        raise SchemeError(f"{rec.where} returned {type(out).__name__}; expected a ({size},) float array")
+    if not np.issubdtype(arr.dtype, np.floating):
+        raise SchemeError(f"{rec.where} returned dtype {arr.dtype}; expected a ({size},) float array")
+    if arr.shape != (size,):
+        raise SchemeError(f"{rec.where} returned shape {arr.shape}; expected ({size},)")
+    return arr.astype(np.float64, copy=False)
+
+
+def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True) -> tuple[dict, np.ndarray]:
+    """Every scheme of `recs` on one block of rings; NaN where the ring or the scheme's denominator is degenerate.
+
+    With ``plugins=False`` only the built-ins are evaluated (the others are
+    called serially by :func:`_blocked`, never from worker threads).
+    """
     g = RingGeometry(rings)
     k = None
     with np.errstate(all="ignore"):
@@ -500,54 +623,69 @@ def _evaluate(rings: np.ndarray, names: list[str]) -> tuple[dict, np.ndarray]:
         k = _exponents(rings)
         g = RingGeometry(rings, _exponent=k)
     out: dict[str, np.ndarray] = {}
+    cache: dict[str, np.ndarray] = {}
     with np.errstate(all="ignore"):
-        for s in names:
-            if s in out:
-                continue
-            if s == "discriminant":
-                out[s] = _discriminant(g, out)
-            elif s in ("k_min", "k_max"):
-                root = np.sqrt(np.maximum(_discriminant(g, out), 0.0))
-                h = g.mean_curvature
-                out[s] = h - root if s == "k_min" else h + root
-            else:
-                out[s] = _SCHEMES[s](g)
         status = g.status
-        for s in names if k is not None else ():  # undo the exact per-ring scaling by 2**-k
-            power = _SCALE_POWER.get(s, -2)
-            if power:
-                out[s] = np.ldexp(out[s], power * k)
-    bad = status != 0
-    if bad.any():
-        for s in names:
-            out[s] = np.where(bad, np.nan, out[s])
-    return {s: out[s] for s in names}, status
+        for rec in recs:
+            if rec.kernel is not None:
+                val = rec.kernel(g, cache)
+            elif not plugins:
+                continue
+            else:
+                x = rings if k is None else np.ldexp(rings, -k[:, None, None])
+                if rec.level == "ring":
+                    val = call_scheme(rec, (np.ascontiguousarray(x),), x.shape[0])
+                else:
+                    v, f = fan_mesh(x)
+                    val = call_scheme(rec, (v, f), v.shape[0])[:: x.shape[1] + 1]
+            if k is not None and rec.scale_power:  # undo the exact per-ring scaling by 2**-k
+                val = np.ldexp(val, rec.scale_power * k)
+            mask = (status & (int(DEGENERACY) | rec.denominators)) != 0
+            out[rec.name] = np.where(mask, np.nan, val) if mask.any() else val
+    return out, status
 
 
-def _blocked(rings: np.ndarray, names: list[str], n_threads: int | None):
-    """Evaluate block by block (threads over blocks), writing into preallocated outputs."""
-    m = rings.shape[0]
-    if m <= _CHUNK:
-        return _evaluate(rings, names)
-    values = {s: np.empty(m) for s in names}
-    status = np.empty(m, dtype=np.uint8)
+def _blocks(m: int):
+    return range(0, m, _CHUNK)
 
-    def run(start: int) -> None:
-        stop = min(start + _CHUNK, m)
-        part, code = _evaluate(rings[start:stop], names)
-        for s in names:
-            values[s][start:stop] = part[s]
-        status[start:stop] = code
 
-    starts = range(0, m, _CHUNK)
+def run_blocks(fn, tasks, n_threads: int | None) -> list:
+    """``[fn(*t) for t in tasks]``, on ``n_threads`` threads (default ``min(2, cpu_count)``); order kept.
+
+    The one thread runner of the library (rings and meshes): numpy releases the
+    GIL, and a task's result never depends on the thread count.
+    """
+    tasks = list(tasks)
     if n_threads is None:
         n_threads = min(2, os.cpu_count() or 1)
-    if n_threads <= 1:
-        for start in starts:
-            run(start)
-    else:
-        with ThreadPoolExecutor(max_workers=n_threads) as pool:
-            list(pool.map(run, starts))
+    if n_threads <= 1 or len(tasks) <= 1:
+        return [fn(*t) for t in tasks]
+    with ThreadPoolExecutor(max_workers=min(n_threads, len(tasks))) as pool:
+        return list(pool.map(lambda t: fn(*t), tasks))
+
+
+def _blocked(rings: np.ndarray, recs: list, n_threads: int | None):
+    """Evaluate block by block: the built-ins on threads over blocks, the other schemes serially after them."""
+    m = rings.shape[0]
+    if m <= _CHUNK:
+        return _evaluate(rings, recs)
+    values = {r.name: np.empty(m) for r in recs}
+    status = np.empty(m, dtype=np.uint8)
+
+    def run(start: int, plugins: bool) -> None:
+        stop = min(start + _CHUNK, m)
+        part, code = _evaluate(rings[start:stop], recs, plugins=plugins)
+        for name, val in part.items():
+            values[name][start:stop] = val
+        status[start:stop] = code
+
+    run_blocks(run, [(s, False) for s in _blocks(m)], n_threads)
+    plugins = [r for r in recs if r.kernel is None]
+    for s in _blocks(m) if plugins else ():
+        stop = min(s + _CHUNK, m)
+        part, _ = _evaluate(rings[s:stop], plugins)
+        for name, val in part.items():
+            values[name][s:stop] = val
     return values, status
 
 
@@ -562,8 +700,14 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         ``rings[:, 0]`` is the paper's ``p_1``.  The fan must wind once around
         ``p``; a ring that winds twice is not detected (its defect is near
         ``-2 pi``).
-    scheme : str or sequence of str
-        One of :data:`SCHEMES`, or several.  Pointwise schemes:
+    scheme : str, Scheme, or sequence of them
+        A registered name (:func:`curvature.list_schemes`; the built-ins are
+        :data:`curvature.SCHEMES`), ``package.module:function``, or several.
+        Registered ring-level schemes get the rescaled ring (tiny and huge rings
+        are scaled by an exact power of two and the values scaled back by the
+        scheme's ``scale_power``); mesh-level schemes run on the fan mesh of the
+        batch (:func:`fan_mesh`) and give the centres' values.  Built-in
+        pointwise schemes:
 
         ``"G1"``  eq:k1, ``3 (2 pi - sum gamma_i) / A(p)``.
         ``"G2"``  eq:k2, defect over the module ``S_p``.
@@ -578,7 +722,13 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         which neighbour comes first**: ``A`` measures the angles ``phi_i`` from
         ``p_1 = rings[:, 0]``.  At valence 3, ``2A - S_p -> 0`` (the paper's
         ``A' - 2B' = 0``), so G5 is ill-conditioned there.
-        ``"H1"``  eq:dism, the unsigned cotangent mean curvature.
+        ``"H1"``  eq:dism, the unsigned cotangent mean curvature
+        ``|sum_i (cot alpha_i + cot delta_i) e_i| / (4 S_p)``.
+        ``"H1_signed"``: H1 with the sign of the mean curvature, positive on
+        an outward-oriented sphere (the ring counter-clockwise about the
+        outward normal).  ``"H_mixed"``: the same over the mixed area
+        (Meyer et al.; libigl's cotmatrix / Voronoi mass matrix), signed.
+        ``"k_min_signed"``, ``"k_max_signed"``: ``H1_signed -/+ sqrt(max(H1_signed^2 - G5, 0))``.
         ``"k_min"``, ``"k_max"``: ``H1 -/+ sqrt(H1^2 - G5)`` (remark after
         Theorem 5.2).  A negative discriminant (``G5 > H1^2``, impossible for a
         smooth surface, it comes from discretisation error) is clamped to 0, so
@@ -598,9 +748,12 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     Returns
     -------
     values : (M,) float ndarray, or dict of str to (M,) float ndarray
-        An array for a single name, a dict (in the order asked) for a
-        sequence.  Degenerate rings (see :func:`ring_status`) give NaN in every
-        scheme; the other rings of the batch are unaffected.
+        An array for a single name, a dict (in the order asked, keyed by the
+        registered names) for a sequence.  Degenerate rings (see
+        :func:`ring_status`) give NaN in every scheme; a ring whose scheme's
+        denominator is not positive (``NONPOSITIVE_AREA``,
+        ``NONPOSITIVE_MIXED_AREA``, ``G5_ILL_CONDITIONED``) gives NaN in the
+        schemes of that denominator only.  The other rings are unaffected.
     status : (M,) uint8 ndarray
         Only with ``return_status=True``.
 
@@ -608,8 +761,11 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     ------
     ValueError
         If `rings` is not a non-empty numeric ``(M, n, 3)`` array with
-        ``n >= 3``, or `scheme` holds an unknown name, or `n_threads` is not
-        None or a positive integer.
+        ``n >= 3``, or `n_threads` is not None or a positive integer.
+    SchemeError
+        (a ``ValueError``) for an unknown or unimportable scheme, or a
+        registered function that raises or returns anything but ``(M,)``
+        floats; one line naming the scheme and its module.
 
     Examples
     --------
@@ -619,10 +775,12 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     >>> float(curvature.ring_curvature(flat, "G2")[0])
     0.0
     """
-    names, single = as_scheme_names(scheme, SCHEMES)
+    from .schemes import resolve_schemes
+
+    recs, single = resolve_schemes(scheme)
     arr = as_rings(rings)
-    values, status = _blocked(arr, names, as_n_threads(n_threads))
-    result = values[names[0]] if single else values
+    values, status = _blocked(arr, recs, as_n_threads(n_threads))
+    result = values[recs[0].name] if single else {r.name: values[r.name] for r in recs}
     return (result, status) if return_status else result
 
 

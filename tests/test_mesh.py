@@ -184,7 +184,7 @@ def test_single_and_many_schemes_agree_and_status_function():
     for s in SEVEN:
         assert np.array_equal(vertex_curvature(v, f, s), many[s])
     assert np.array_equal(vertex_status(v, f), st)
-    assert st.dtype == np.uint8 and not st.any()
+    assert st.dtype == np.uint16 and not st.any()
 
 
 def test_icosphere_values():

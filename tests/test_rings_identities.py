@@ -125,8 +125,16 @@ def test_every_scheme_matches_the_paper_formulas_in_high_precision(n, kind):
     got = ring_curvature(rings, ALL)
     for m, ring in enumerate(rings):
         ref = {k: float(v) for k, v in _mp_reference(ring).items()}
+        # A scheme whose denominator is <= 0 in exact arithmetic is NaN (RingStatus), never a number.
+        undefined = {"G2", "G3", "G4", "H1", "G5", "k_min", "k_max"} if ref["area_voronoi"] <= 0 else set()
+        undefined |= {"G4_mixed"} if ref["area_mixed"] <= 0 else set()
+        for k in undefined:
+            assert np.isnan(got[k][m]), (k, m)
+        if "G5" in undefined:
+            continue
         for k in ["G1", "G2", "G3", "G4", "G4_mixed", "H1", "defect", "area_voronoi", "area_mixed"]:
-            assert got[k][m] == pytest.approx(ref[k], rel=1e-10, abs=1e-12), (k, m)
+            if k not in undefined:
+                assert got[k][m] == pytest.approx(ref[k], rel=1e-10, abs=1e-12), (k, m)
         # G5 loses cond = |S_p| / |2A - S_p| digits (2A - S_p -> 0 at valence 3, Sec. 5).
         assert got["G5"][m] == pytest.approx(ref["G5"], rel=1e-11 * (1 + ref["g5_cond"]), abs=1e-12), m
         # k_min/k_max: H1 -/+ sqrt(disc); check the well-conditioned sum and squared half-difference.
@@ -141,13 +149,19 @@ def test_g2_g3_g4_coincide(kind):
     rng = np.random.default_rng(11 if kind == "convex" else 12)
     z = 0.15 if kind == "convex" else 0.8
     rings = [random_ring(rng, n, irregular=0.6, z_scale=z) for n in range(3, 13) for _ in range(40)]
+    defined = 0
     for rs in rings:
-        g = ring_curvature(rs[None], ["G2", "G3", "G4", "defect"])
+        g = ring_curvature(rs[None], ["G2", "G3", "G4", "defect", "area_voronoi"])
         g2 = g["G2"][0]
+        if g["area_voronoi"][0] <= 0:  # S_p <= 0: all three undefined (NONPOSITIVE_AREA)
+            assert np.isnan([g2, g["G3"][0], g["G4"][0]]).all()
+            continue
+        defined += 1
         assert np.isfinite(g2)
         # G = defect / area: the relative difference is that of the three areas.
         assert g["G3"][0] == pytest.approx(g2, rel=1e-12, abs=1e-12 * abs(g2) + 1e-300)
         assert g["G4"][0] == pytest.approx(g2, rel=1e-12, abs=1e-12 * abs(g2) + 1e-300)
+    assert defined > 0.9 * len(rings)
     geo = curvature.RingGeometry(np.stack([r for r in rings if len(r) == 6]))
     np.testing.assert_allclose(geo.module, geo.area_voronoi, rtol=1e-12)
     np.testing.assert_allclose(geo.area_k3, geo.area_voronoi, rtol=1e-12)
@@ -199,12 +213,18 @@ def test_flat_star_shaped_rings_have_zero_curvature(n, convex):
     scale = np.linalg.norm(rings, axis=-1).max(axis=1)
     g = ring_curvature(rings, ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max", "defect"])
     assert np.all(np.abs(g["defect"]) <= 8 * np.finfo(float).eps * 2 * np.pi)
+    status = curvature.ring_status(rings)
+    for k in ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"]:
+        bits = curvature.get_scheme(k).denominators
+        assert np.array_equal(np.isnan(g[k]), (status & bits) != 0), k  # NaN exactly where its denominator <= 0
+    if convex:
+        assert not status.any()
     for k in ["G1", "G2", "G3", "G4", "G4_mixed", "G5"]:
-        assert np.all(np.abs(g[k]) * scale**2 <= 1e-12), k
-    assert np.all(np.abs(g["H1"]) * scale <= 1e-12)  # linear precision of the cotangent Laplacian
+        assert np.all(np.nan_to_num(np.abs(g[k])) * scale**2 <= 1e-12), k
+    assert np.all(np.nan_to_num(np.abs(g["H1"])) * scale <= 1e-12)  # linear precision of the cotangent Laplacian
     # k = H1 -/+ sqrt(max(H1^2 - G5, 0)): the square root of a rounding-level G5 gives ~sqrt(eps).
     for k in ["k_min", "k_max"]:
-        assert np.all(np.abs(g[k]) * scale <= 1e-7), k
+        assert np.all(np.nan_to_num(np.abs(g[k])) * scale <= 1e-7), k
 
 
 # --- closed polyhedra: Descartes / discrete Gauss-Bonnet --------------------------
@@ -257,7 +277,7 @@ def test_random_convex_polyhedron_gauss_bonnet_and_area_partitions(seed):
     for rings in _closed_surface_rings(pts, faces):
         g = ring_curvature(rings, ["defect", "area_voronoi", "area_mixed", "G1", "G4"], return_status=True)
         vals, status = g
-        assert np.all(status == 0)
+        assert not np.any(status & curvature.rings.DEGENERACY)  # G4 may be NaN where S_p <= 0; the areas are not
         defect += vals["defect"].sum()
         area_v += vals["area_voronoi"].sum()
         area_m += vals["area_mixed"].sum()

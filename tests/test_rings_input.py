@@ -219,5 +219,6 @@ def test_describe_names_unknown_bits():
 
     assert curvature.RingStatus.describe(0) == "ok"
     assert curvature.RingStatus.describe(3) == "nonfinite|zero_edge"
-    assert curvature.RingStatus.describe(99) == "nonfinite|zero_edge|unknown(0x60)"
-    assert curvature.VertexStatus.describe(128) == "unknown(0x80)"
+    assert curvature.RingStatus.describe(99) == "nonfinite|zero_edge|g5_ill_conditioned|scale_range"
+    assert curvature.RingStatus.describe(131) == "nonfinite|zero_edge|unknown(0x80)"
+    assert curvature.VertexStatus.describe(2048 + 128) == "nonpositive_area|unknown(0x800)"

@@ -72,6 +72,8 @@ def assert_same(a, b, ring, names, *, rtol):
     L, cond5 = condition(ring)
     for k in names:
         x, y = a[k] * L ** -POWER[k], b[k] * L ** -POWER[k]
+        if np.isnan(x) and np.isnan(y):  # undefined in both (a denominator <= 0): the same verdict
+            continue
         tol = rtol * (1 + abs(x)) * (1 + cond5 if k in ("G5", "k_min", "k_max") else 1)
         if k in ("k_min", "k_max"):  # sqrt(max(H^2 - G5, 0)) near 0 amplifies rounding to ~sqrt(eps)
             tol = max(tol, np.sqrt(rtol) * (1 + abs(x)))
@@ -106,7 +108,7 @@ def test_power_of_two_scaling_is_bit_exact(params, k):
     s = 2.0**k
     a, b = evaluate(ring), evaluate(s * ring)
     for name in ALL:
-        assert b[name] * s ** -POWER[name] == a[name], name
+        assert np.array_equal(b[name] * s ** -POWER[name], a[name], equal_nan=True), name
 
 
 @SETTINGS

@@ -1,0 +1,458 @@
+"""The scheme registry: one record per curvature scheme, built-in or brought by a user.
+
+Everything the library and the harness know about a scheme lives in its
+:class:`Scheme` record: its name, the function, the level it works on, what
+it estimates (and so what it is compared with), how it scales, whether it
+depends on where a ring starts, and its labels.  Nothing else in the code
+lists scheme names.
+
+Two levels of scheme function:
+
+``level="ring"``
+    ``f(rings) -> values`` with ``rings`` a ``(M, n, 3)`` float64 array of
+    one-ring offsets (see :func:`curvature.ring_curvature`) and ``values`` a
+    ``(M,)`` float array.  On a mesh it runs on the mesh's one-rings.
+``level="mesh"``
+    ``f(V, F) -> values`` with ``V`` ``(nV, 3)`` float64, ``F`` ``(nF, 3)``
+    int64 (consistently oriented) and ``values`` ``(nV,)`` float.  On rings it
+    runs on a *fan mesh*: the batch as one disjoint mesh of ``M`` fans, the
+    value of each fan's centre taken (so libigl-, trimesh- or VTK-style
+    estimators can be judged at the paper's regular vertices).
+
+Wherever a scheme name is accepted, ``package.module:function`` names a
+function by import; its ``@scheme(...)`` metadata is used, else the defaults
+of :func:`register_scheme`.  Installed packages can register schemes through
+the entry-point group ``curvature.schemes`` (each entry point is loaded, which
+registers the schemes it decorates, the first time an unknown name is asked).
+
+Sign convention of signed mean and principal curvatures (``signed=True``):
+positive on a sphere whose faces are oriented outward (libigl's and trimesh's
+convention), i.e. ``Delta x = -2 H N`` for the oriented unit normal ``N``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+import threading
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+__all__ = [
+    "Scheme",
+    "SchemeError",
+    "register_scheme",
+    "scheme",
+    "get_scheme",
+    "list_schemes",
+    "resolve_schemes",
+    "ESTIMATES",
+    "LEVELS",
+    "ENTRY_POINT_GROUP",
+]
+
+#: What a scheme may estimate (None: an auxiliary quantity, never compared with a truth).
+ESTIMATES = ("K", "H", "k_min", "k_max", None)
+LEVELS = ("ring", "mesh")
+ENTRY_POINT_GROUP = "curvature.schemes"
+_DEFAULT_POWER = {"K": -2, "H": -1, "k_min": -1, "k_max": -1}
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.+-]*$")
+
+
+class SchemeError(ValueError):
+    """A scheme that cannot be used: unknown, not importable, badly registered, or misbehaving.
+
+    The message is one line naming the scheme (and its module where known).
+    """
+
+
+@dataclass(frozen=True)
+class Scheme:
+    """One registered scheme.
+
+    Attributes
+    ----------
+    name : str
+        The registered name; outputs use it.
+    func : callable
+        ``f(rings) -> (M,)`` (ring level) or ``f(V, F) -> (nV,)`` (mesh level).
+    level : {"ring", "mesh"}
+    estimates : {"K", "H", "k_min", "k_max"} or None
+        What the values approximate; None for auxiliary quantities.
+    signed : bool
+        For ``"H"``, ``"k_min"``, ``"k_max"``: signed in the library's
+        convention (module docstring).  False (the paper's H1 and its
+        ``k_min``/``k_max``) means compared with ``|H|`` and the principal
+        pair oriented so that ``H >= 0``.
+    scale_power : int
+        ``value(s * ring) = s**scale_power * value(ring)``.
+    start_dependent : bool
+        The value depends on which neighbour is ``rings[:, 0]`` (G5).
+    label, latex, reference : str
+        Short human label, LaTeX symbol (math mode, no ``$``), citation.
+    builtin : bool
+        One of the library's own schemes.
+    module : str
+        Where the function comes from.
+    """
+
+    name: str
+    func: Callable
+    level: str = "ring"
+    estimates: str | None = "K"
+    signed: bool = True
+    scale_power: int = -2
+    start_dependent: bool = False
+    label: str = ""
+    latex: str = ""
+    reference: str = ""
+    builtin: bool = False
+    module: str = ""
+    #: Built-ins only: ``kernel(geometry, cache) -> (M,)`` over the shared RingGeometry.
+    kernel: Callable | None = field(default=None, repr=False, compare=False)
+    #: Built-ins only: RingStatus bits (non-positive denominators) that make this scheme NaN.
+    denominators: int = field(default=0, repr=False, compare=False)
+
+    @property
+    def where(self) -> str:
+        """``"scheme 'name' (module m)"``, the prefix of every message about this scheme."""
+        return f"scheme {self.name!r}" + (f" (module {self.module})" if self.module and not self.builtin else "")
+
+    def truth(self, exact) -> np.ndarray:
+        """The exact value this scheme is compared with.
+
+        Parameters
+        ----------
+        exact : mapping of str to (M,) float ndarray
+            ``"K"`` and ``"H"`` (signed, library convention, about the ring's or
+            mesh's orientation); ``"k_min"``/``"k_max"`` are derived from them
+            when absent.
+
+        Returns
+        -------
+        (M,) float ndarray
+            ``K``; ``H`` or ``|H|``; the principal curvatures (signed
+            ``k_min <= k_max`` or, unsigned, ``|H| -/+ sqrt(H^2 - K)``).
+
+        Raises
+        ------
+        SchemeError
+            For an auxiliary quantity (``estimates=None``).
+        """
+        if self.estimates is None:
+            raise SchemeError(f"{self.where}: an auxiliary quantity estimates nothing; it has no truth")
+        k = np.asarray(exact["K"], dtype=float)
+        if self.estimates == "K":
+            return k
+        h = np.asarray(exact["H"], dtype=float)
+        if self.estimates == "H":
+            return h if self.signed else np.abs(h)
+        if self.signed and self.estimates in exact:
+            return np.asarray(exact[self.estimates], dtype=float)
+        r = np.sqrt(np.maximum(h * h - k, 0.0))
+        c = h if self.signed else np.abs(h)
+        return c - r if self.estimates == "k_min" else c + r
+
+
+_LOCK = threading.RLock()
+_REGISTRY: dict[str, Scheme] = {}
+_ENTRY_POINTS_LOADED = False
+
+
+def _clean(func, name, estimates, level, scale_power, signed, start_dependent, label, latex, reference) -> Scheme:
+    module = getattr(func, "__module__", "") or ""
+    if name is None:
+        name = getattr(func, "__name__", None)
+    where = f"scheme {name!r}" + (f" (module {module})" if module else "")
+    if not callable(func):
+        raise SchemeError(f"{where}: {type(func).__name__} is not callable")
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise SchemeError(f"{where}: a scheme name must be a word (letters, digits, _ . + -), got {name!r}; "
+                          "give one with name=...")
+    if estimates not in ESTIMATES:
+        raise SchemeError(f"{where}: estimates must be one of K, H, k_min, k_max or None, got {estimates!r}")
+    if level not in LEVELS:
+        raise SchemeError(f"{where}: level must be 'ring' or 'mesh', got {level!r}")
+    if scale_power is None:
+        if estimates is None:
+            raise SchemeError(f"{where}: an auxiliary quantity (estimates=None) needs scale_power=")
+        scale_power = _DEFAULT_POWER[estimates]
+    if isinstance(scale_power, bool) or not isinstance(scale_power, (int, np.integer)):
+        raise SchemeError(f"{where}: scale_power must be an integer, got {scale_power!r}")
+    return Scheme(
+        name=name, func=func, level=level, estimates=estimates, signed=bool(signed),
+        scale_power=int(scale_power), start_dependent=bool(start_dependent),
+        label=label or name, latex=latex or r"\mathrm{" + name.replace("_", r"\_") + "}",
+        reference=reference or module, module=module,
+    )
+
+
+def _same_definition(a: Callable, b: Callable) -> bool:
+    """The same function, or the same definition executed again (a reloaded module, a re-run cell)."""
+    if a is b:
+        return True
+    return (getattr(a, "__module__", None), getattr(a, "__qualname__", None)) == (
+        getattr(b, "__module__", None), getattr(b, "__qualname__", None))
+
+
+def register_scheme(func, *, name=None, estimates="K", level="ring", scale_power=None, signed=True,
+                    start_dependent=False, label=None, latex=None, reference=None) -> Scheme:
+    """Register a curvature scheme so that every function, the CLI and every experiment accept it.
+
+    Parameters
+    ----------
+    func : callable
+        ``level="ring"``: ``f(rings (M, n, 3) float64) -> (M,) float``;
+        ``level="mesh"``: ``f(V (nV, 3) float64, F (nF, 3) int64) -> (nV,) float``.
+        Values are pointwise (a curvature), unless ``estimates=None``.
+    name : str, optional
+        Registered name; default ``func.__name__``.  Must not clash with a
+        built-in or with another registered function.
+    estimates : {"K", "H", "k_min", "k_max"} or None
+        What the scheme approximates: the harness compares it with that truth.
+    level : {"ring", "mesh"}
+    scale_power : int, optional
+        ``value(s * ring) = s**p * value``; default -2 for ``"K"``, -1 for the
+        others.  Required when ``estimates`` is None.  The library evaluates
+        tiny and huge rings rescaled by an exact power of two and scales the
+        values back with it, so it must be right (the contract tests check it).
+    signed : bool
+        For mean/principal curvatures: True (default) for the library's
+        convention (positive on an outward-oriented sphere); False for an
+        unsigned estimate such as the paper's H1, compared with ``|H|``.
+    start_dependent : bool
+        The value depends on which neighbour comes first (like G5).
+    label, latex, reference : str, optional
+        Human label, LaTeX symbol, citation.
+
+    Returns
+    -------
+    Scheme
+        The record (registering the same definition again returns the
+        existing record, updated).
+
+    Raises
+    ------
+    SchemeError
+        Bad metadata, or a name that clashes with a built-in or another function.
+    """
+    rec = _clean(func, name, estimates, level, scale_power, signed, start_dependent, label, latex, reference)
+    with _LOCK:
+        old = _REGISTRY.get(rec.name)
+        if old is not None:
+            if old.builtin:
+                raise SchemeError(f"{rec.where}: the name clashes with the built-in scheme {rec.name!r}; "
+                                  "register it under another name (name=...)")
+            if not _same_definition(old.func, func):
+                raise SchemeError(f"{rec.where}: the name is already registered for {old.module}."
+                                  f"{getattr(old.func, '__qualname__', old.func)}")
+        _REGISTRY[rec.name] = rec
+    try:
+        func.__curvature_scheme__ = rec.name
+    except (AttributeError, TypeError):  # builtins, bound methods: looked up by name instead
+        pass
+    return rec
+
+
+def scheme(*, name=None, estimates="K", level="ring", scale_power=None, signed=True, start_dependent=False,
+           label=None, latex=None, reference=None):
+    """Decorator form of :func:`register_scheme` (same keywords); returns the function unchanged.
+
+    Examples
+    --------
+    >>> import curvature
+    >>> @curvature.scheme(name="G1_copy", estimates="K")
+    ... def g1_copy(rings):
+    ...     g = curvature.RingGeometry(rings)
+    ...     return 3.0 * g.defect / g.area
+    >>> curvature.get_scheme("G1_copy").scale_power
+    -2
+    """
+
+    def wrap(func):
+        register_scheme(func, name=name, estimates=estimates, level=level, scale_power=scale_power, signed=signed,
+                        start_dependent=start_dependent, label=label, latex=latex, reference=reference)
+        return func
+
+    return wrap
+
+
+def _register_builtin(name, kernel, *, estimates, signed=True, scale_power=None, start_dependent=False,
+                      label, latex, reference, denominators=0):
+    from .rings import _kernel_function
+
+    rec = _clean(_kernel_function(name), name, estimates, "ring", scale_power, signed, start_dependent, label, latex,
+                 reference)
+    _REGISTRY[name] = Scheme(**{**rec.__dict__, "builtin": True, "module": "curvature", "kernel": kernel,
+                                "denominators": denominators})
+
+
+def _import(spec: str) -> Scheme:
+    mod_name, _, attr = spec.partition(":")
+    where = f"scheme {spec!r}"
+    if not mod_name or not attr:
+        raise SchemeError(f"{where}: expected package.module:function")
+    try:
+        obj = importlib.import_module(mod_name)
+    except SchemeError:
+        raise
+    except BaseException as exc:  # noqa: BLE001 - a plugin's import may fail in any way; one line
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        raise SchemeError(f"{where}: cannot import module {mod_name!r} ({type(exc).__name__}: {exc})") from None
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise SchemeError(f"{where}: module {mod_name!r} has no attribute {attr!r}")
+        obj = getattr(obj, part)
+    if not callable(obj):
+        raise SchemeError(f"{where}: {mod_name}.{attr} is a {type(obj).__name__}, not a function")
+    registered = getattr(obj, "__curvature_scheme__", None)
+    with _LOCK:
+        rec = _REGISTRY.get(registered) if registered else None
+        if rec is not None and _same_definition(rec.func, obj):
+            return rec
+    return register_scheme(obj)
+
+
+def _load_entry_points() -> None:
+    global _ENTRY_POINTS_LOADED
+    if _ENTRY_POINTS_LOADED:
+        return
+    _ENTRY_POINTS_LOADED = True
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            obj = ep.load()
+        except Exception as exc:  # noqa: BLE001 - one line naming the entry point
+            raise SchemeError(f"entry point {ep.name!r} ({ep.value}) of group {ENTRY_POINT_GROUP}: cannot load "
+                              f"({type(exc).__name__}: {exc})") from None
+        if callable(obj) and not getattr(obj, "__curvature_scheme__", None):
+            register_scheme(obj, name=ep.name)
+
+
+def get_scheme(name) -> Scheme:
+    """The record of a scheme: a registered name, or ``package.module:function``.
+
+    Parameters
+    ----------
+    name : str or Scheme
+
+    Returns
+    -------
+    Scheme
+
+    Raises
+    ------
+    SchemeError
+        Unknown name (the message lists the registered ones), a module that
+        cannot be imported, a missing or non-callable attribute, or bad
+        metadata; one line naming the scheme and its module.
+    """
+    if isinstance(name, Scheme):
+        return name
+    if not isinstance(name, str):
+        raise SchemeError(f"scheme: expected names (str), got {type(name).__name__} {name!r:.60}; "
+                          f"valid names are {', '.join(list_schemes())}")
+    with _LOCK:
+        rec = _REGISTRY.get(name)
+    if rec is not None:
+        return rec
+    if ":" in name:
+        return _import(name)
+    _load_entry_points()
+    with _LOCK:
+        rec = _REGISTRY.get(name)
+    if rec is None:
+        raise SchemeError(f"scheme: unknown name {name!r}; valid names are {', '.join(list_schemes())}, "
+                          "or a function as package.module:function")
+    return rec
+
+
+def resolve_schemes(scheme) -> tuple[list[Scheme], bool]:
+    """Records for a name or a sequence of names (duplicates dropped), and whether one name was given.
+
+    Raises
+    ------
+    SchemeError
+        For an empty sequence, a non-string entry or any name :func:`get_scheme` refuses.
+    """
+    if isinstance(scheme, (str, Scheme)):
+        return [get_scheme(scheme)], True
+    if isinstance(scheme, (list, tuple, set, frozenset, np.ndarray)):
+        names = list(scheme)
+        if not names:
+            raise SchemeError(f"scheme: got an empty sequence; valid names are {', '.join(list_schemes())}")
+        recs = {}
+        for s in names:
+            rec = get_scheme(s)
+            recs.setdefault(rec.name, rec)
+        return list(recs.values()), False
+    raise SchemeError(f"scheme: expected a name or a sequence of names, got {type(scheme).__name__} {scheme!r:.60}; "
+                      f"valid names are {', '.join(list_schemes())}")
+
+
+def list_schemes(*, estimates=..., level=None, builtin=None) -> tuple[str, ...]:
+    """Registered scheme names, in registration order (built-ins first).
+
+    Parameters
+    ----------
+    estimates : {"K", "H", "k_min", "k_max"} or None, optional
+        Keep only schemes estimating that (None: the auxiliary quantities).
+    level : {"ring", "mesh"}, optional
+    builtin : bool, optional
+    """
+    with _LOCK:
+        recs = list(_REGISTRY.values())
+    return tuple(r.name for r in recs
+                 if (estimates is ... or r.estimates == estimates)
+                 and (level is None or r.level == level)
+                 and (builtin is None or r.builtin == builtin))
+
+
+# --- the built-in schemes ------------------------------------------------------------------------------------
+def _register_builtins() -> None:
+    from .rings import KERNELS, RingStatus
+
+    vor, mixed, g5 = RingStatus.NONPOSITIVE_AREA, RingStatus.NONPOSITIVE_MIXED_AREA, RingStatus.G5_ILL_CONDITIONED
+    paper = "Xu & Xu, Discrete Schemes for Gaussian Curvature and Their Convergence"
+    meyer = "Meyer, Desbrun, Schroeder, Barr 2003, Discrete differential-geometry operators"
+    table = [
+        # name,     estimates, signed, start, denominators, label, latex, reference
+        ("G1", "K", True, False, 0, "G1 (eq:k1)", r"K^{(1)}", f"{paper}, eq:k1"),
+        ("G2", "K", True, False, vor, "G2 (eq:k2, module S_p)", r"K^{(2)}", f"{paper}, eq:k2; Borrelli et al. 2003"),
+        ("G3", "K", True, False, vor, "G3 (eq:k3)", r"K^{(3)}", f"{paper}, eq:k3"),
+        ("G4", "K", True, False, vor, "G4 (circumcentric Voronoi)", r"K^{(4)}", f"{paper}, remark after Theorem 4.1"),
+        ("G4_mixed", "K", True, False, mixed, "G4_mixed (mixed Voronoi)", r"K^{(4m)}", meyer),
+        ("G5", "K", True, True, vor | g5, "G5 (Section 5)", r"K^{(5)}", f"{paper}, Section 5"),
+        ("H1", "H", False, False, vor, "H1 (eq:dism, unsigned)", r"H^{(1)}", f"{paper}, eq:dism"),
+        ("k_min", "k_min", False, True, vor | g5, "k_min (H1, G5)", r"k_{\min}", f"{paper}, remark after Theorem 5.2"),
+        ("k_max", "k_max", False, True, vor | g5, "k_max (H1, G5)", r"k_{\max}", f"{paper}, remark after Theorem 5.2"),
+        ("H1_signed", "H", True, False, vor, "H1 signed", r"H^{(1)}_{\pm}", f"{paper}, eq:dism, with the sign"),
+        ("H_mixed", "H", True, False, mixed, "H_mixed (Meyer et al., signed)", r"H^{(m)}", meyer),
+        ("k_min_signed", "k_min", True, True, vor | g5, "k_min signed (H1_signed, G5)", r"k_{\min,\pm}",
+         f"{paper}, remark after Theorem 5.2, signed"),
+        ("k_max_signed", "k_max", True, True, vor | g5, "k_max signed (H1_signed, G5)", r"k_{\max,\pm}",
+         f"{paper}, remark after Theorem 5.2, signed"),
+    ]
+    for name, est, signed, start, den, label, latex, ref in table:
+        _register_builtin(name, KERNELS[name], estimates=est, signed=signed, start_dependent=start,
+                          label=label, latex=latex, reference=ref, denominators=int(den))
+    aux = [
+        ("discriminant", -2, True, vor | g5, "H1^2 - G5 (before the clamp)", r"H_1^2 - K^{(5)}"),
+        ("defect", 0, False, 0, "angular defect (integrated, radians)", r"2\pi - \sum\gamma_i"),
+        ("area_voronoi", 2, False, 0, "circumcentric Voronoi area S_p", r"S_p"),
+        ("area_mixed", 2, False, 0, "mixed Voronoi area", r"A_{\mathrm{mixed}}"),
+    ]
+    for name, power, start, den, label, latex in aux:
+        _register_builtin(name, KERNELS[name], estimates=None, scale_power=power, start_dependent=start, label=label,
+                          latex=latex, reference=paper, denominators=int(den))
+
+
+_register_builtins()
+
+#: The built-in scheme names, in display order (``list_schemes()`` adds the registered ones).
+SCHEMES = list_schemes(builtin=True)
+__all__.append("SCHEMES")
