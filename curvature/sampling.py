@@ -37,6 +37,7 @@ import numpy as np
 __all__ = [
     "regular_rings",
     "patch_curvature",
+    "ring_truth",
     "quadratic_form_on_circle",
     "cubic_form_on_circle",
     "borrelli_coefficients",
@@ -244,6 +245,28 @@ def patch_curvature(coeffs) -> dict:
     h = a20 + a02
     r = np.hypot(a20 - a02, a11)
     return {"K": 4.0 * a20 * a02 - a11 * a11, "H": h, "k_min": h - r, "k_max": h + r}
+
+
+def ring_truth(coeffs) -> dict:
+    """Exact curvatures at the centre of :func:`regular_rings`, in the library's sign convention.
+
+    The rings run counter-clockwise about ``+z``, so their oriented normal is
+    ``+z``; the library's signed curvatures are positive where the surface bends
+    *away* from the oriented normal (``Delta x = -2 H N``: positive on an
+    outward-oriented sphere).  This is the input of :meth:`curvature.Scheme.truth`.
+
+    Parameters
+    ----------
+    coeffs : (M, 3) float array_like
+        ``(a20, a11, a02)``.
+
+    Returns
+    -------
+    dict of str to (M,) float ndarray
+        ``"K"`` (``4 a20 a02 - a11^2``), ``"H"`` (``-(a20 + a02)``), ``"k_min" <= "k_max"``.
+    """
+    pc = patch_curvature(coeffs)
+    return {"K": pc["K"], "H": -pc["H"], "k_min": -pc["k_max"], "k_max": -pc["k_min"]}
 
 
 def borrelli_coefficients(n):
