@@ -3,15 +3,19 @@ noise, surfaces, table2).
 
 * polynomial graph surfaces ``z = f(x, y)`` with exact curvature at the origin;
 * per-level error tables and power-law fits, number formatting for findings.md;
-* the common command line (:func:`run_cli`: ``--config``, ``--out``, one-line
-  errors, exit status), :class:`Outcome` and its atomic writing with
-  ``provenance.json`` (:func:`write_outcome`, :func:`cli`);
+* the common command line (:func:`run_cli`: ``--config``, ``--out``,
+  ``--schemes``, one-line errors, exit status), :class:`Outcome` and its atomic
+  writing with ``provenance.json`` (:func:`write_outcome`, :func:`cli`),
+  which refuses a run whose results are all NaN/inf;
 * lazy matplotlib (:func:`mpl`) and :func:`save_figure`.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import re
 import sys
 import time
 from dataclasses import dataclass, field
@@ -22,8 +26,10 @@ import numpy as np
 import pandas as pd
 
 from .analysis import fit_power_law
-from .config import ConfigError, load_config
-from .runner import atomic_output_dir, write_provenance
+from .config import ConfigError, config_overrides, load_config
+from .runner import (
+    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, check_runner_config, write_provenance,
+)
 
 __all__ = [
     "MONOMIALS",
@@ -35,6 +41,8 @@ __all__ = [
     "fmt_order",
     "md_table",
     "Outcome",
+    "ResultError",
+    "check_results",
     "write_outcome",
     "run_cli",
     "cli",
@@ -174,7 +182,9 @@ class Outcome:
     ``figures``: file name -> ``plot(path)``; ``findings``: the Markdown text of
     ``findings.md`` (None: no such file); ``texts``: more text files, name ->
     content, written as they are; ``seeds``: recorded in provenance;
-    ``extra``: more provenance fields.
+    ``extra``: more provenance fields; ``result_columns``: table name -> the
+    columns holding the measured results, checked by :func:`check_results`
+    (``None``: the result-like float columns of ``summary.csv``).
     """
 
     tables: dict
@@ -184,18 +194,92 @@ class Outcome:
     extra: dict = field(default_factory=dict)
     texts: dict = field(default_factory=dict)
     float_format: str | None = "%.10g"
+    result_columns: dict | None = None
 
 
-def write_outcome(out: Outcome, folder: Path, cfg: dict, config_path: str | None, t0: float) -> None:
+class ResultError(RunError):
+    """A run produced no finite result (exit status 1; the previous results are kept)."""
+
+
+#: Default result columns of summary.csv: errors, orders, limits, constants, statistics, scheme values ...
+_RESULT_NAME = re.compile(r"err|order|limit|constant|mean|median|max|min|bias|^p\d|^rel_|^G\d|^H\d|^k_(min|max)")
+#: ... but not the inputs and references beside them.
+_NOT_RESULT = re.compile(r"predicted|exact|published|theory|eta|seed|^n_|count|trials")
+
+
+def _default_result_columns(tables: dict) -> dict:
+    df = tables["summary.csv"]
+    floats = [c for c in df.columns if getattr(df[c].dtype, "kind", "") == "f"]
+    named = [c for c in floats if _RESULT_NAME.search(str(c)) and not _NOT_RESULT.search(str(c))]
+    return {"summary.csv": named or floats}
+
+
+def check_results(out: Outcome) -> None:
+    """Refuse an outcome whose numeric results are all NaN or inf.
+
+    The checked values are ``out.result_columns`` (default: the float columns
+    of ``summary.csv`` named like results: errors, orders, limits, constants,
+    statistics, scheme values; not the inputs or references such as ``eta``,
+    ``published``, ``theory``).  A table without any checked column passes.
+
+    Raises
+    ------
+    ResultError
+        One line naming the tables and columns.
+    """
+    spec = out.result_columns if out.result_columns is not None else _default_result_columns(out.tables)
+    values, named = [], []
+    for name, cols in spec.items():
+        df = out.tables.get(name)
+        if df is None:
+            raise ValueError(f"internal: result_columns names {name}, which the experiment did not produce")
+        cols = [c for c in (cols if cols is not None else df.columns) if c in df.columns]
+        for c in cols:
+            v = pd.to_numeric(df[c], errors="coerce").to_numpy(dtype=float)
+            values.append(v)
+            named.append(f"{name}:{c}")
+    if not named:
+        return
+    allv = np.concatenate(values) if values else np.empty(0)
+    if allv.size == 0 or np.isfinite(allv).any():
+        return
+    shown = ", ".join(named[:6]) + (", ..." if len(named) > 6 else "")
+    raise ResultError(
+        f"no finite result: every value of {shown} is NaN or inf (scales or levels out of floating-point range?)"
+    )
+
+
+#: The experiment being run by :func:`run_cli` (its name is recorded in provenance and checked in --out).
+_RUNNING: list = []
+
+
+@contextlib.contextmanager
+def _running(name: str):
+    _RUNNING.append(name)
+    try:
+        yield
+    finally:
+        _RUNNING.pop()
+
+
+def write_outcome(
+    out: Outcome, folder: Path, cfg: dict, config_path: str | None, t0: float, experiment: str | None = None
+) -> None:
     """Write every table, text, figure and findings.md, then ``provenance.json``, into `folder`.
 
+    First :func:`check_results` (all-NaN/inf results: :class:`ResultError`).
     The folder is replaced atomically (:func:`experiments.runner.atomic_output_dir`):
-    on any error it is left untouched.  ``wall_time_s`` in the provenance is
-    measured from `t0` (a ``time.perf_counter()`` value).
+    it must be missing, empty or a previous output of `experiment` (default:
+    the experiment :func:`run_cli` is running), and on any error it is left
+    untouched.  ``wall_time_s`` in the provenance is measured from `t0` (a
+    ``time.perf_counter()`` value); ``files`` lists what was written.
     """
     if "summary.csv" not in out.tables:
         raise ValueError("internal: the experiment produced no summary.csv")
-    with atomic_output_dir(folder) as tmp:
+    check_results(out)
+    if experiment is None and _RUNNING:
+        experiment = _RUNNING[-1]
+    with atomic_output_dir(folder, experiment) as tmp:
         for name, df in out.tables.items():
             df.to_csv(tmp / name, index=False, float_format=out.float_format)
         for name, text in out.texts.items():
@@ -204,32 +288,92 @@ def write_outcome(out: Outcome, folder: Path, cfg: dict, config_path: str | None
             plot(tmp / name)
         if out.findings is not None:
             (tmp / "findings.md").write_text(out.findings.rstrip() + "\n")
+        files = [p.name for p in tmp.iterdir() if p.name != TEMP_MARKER] + ["provenance.json"]
         write_provenance(
-            tmp, cfg, config_path=config_path, seeds=out.seeds, wall_time_s=round(time.perf_counter() - t0, 3), **out.extra
+            tmp, cfg, config_path=config_path, seeds=out.seeds, wall_time_s=round(time.perf_counter() - t0, 3),
+            written_by=experiment, files=files, **out.extra,
         )
 
 
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _quiet_broken_pipe() -> None:
+    """stdout's reader went away: point stdout at /dev/null so that the final flush cannot complain."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+
+
+#: Exit status when stdout's reader went away (128 + SIGPIPE, as a shell reports a tool killed by it).
+EXIT_BROKEN_PIPE = 141
+#: Exit status after Ctrl-C (128 + SIGINT).
+EXIT_INTERRUPTED = 130
+
+
 def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, description: str = "") -> int:
-    """``python -m experiments.<name> [--config C] [--out O]``; returns the exit status.
+    """``python -m experiments.<name> [--config C] [--out O] [--schemes NAME ...]``; returns the exit status.
 
     ``work(config_path, out, t0)`` loads the config and writes the results
-    folder (``t0``: ``time.perf_counter()`` at the start).  A ``ValueError``
-    (:class:`ConfigError` included) is printed as one line on stderr and gives
-    exit status 2 (the output folder is then left untouched); success prints
-    one line on stdout.
+    folder (``t0``: ``time.perf_counter()`` at the start).  Before it runs,
+    ``--out`` is checked (:func:`experiments.runner.check_output_dir`).
+    ``--schemes`` replaces the config file's ``schemes`` key before validation
+    (:func:`experiments.config.config_overrides`); an experiment without that
+    key says so.  No traceback reaches the user: a ``ValueError``
+    (:class:`ConfigError`, :class:`OutputError` included) is one line on
+    stderr and exit status 2 (the output folder is then left untouched); a
+    failed run (:class:`ResultError`, an unreachable scheduler, an ``OSError``,
+    memory, any other error) one line and exit status 1; Ctrl-C one line and
+    130; a broken stdout pipe exits quietly with 141.  Set the environment
+    variable ``CURVATURE_TRACEBACK=1`` to get the traceback of an unexpected
+    error instead.  Success prints one line on stdout.
     """
     parser = argparse.ArgumentParser(prog=f"python -m experiments.{name}", description=description)
     parser.add_argument("--config", default=f"configs/{name}.yaml", help="strict YAML config (default: %(default)s)")
-    parser.add_argument("--out", default=f"results/{name}", help="results folder, replaced atomically (default: %(default)s)")
+    parser.add_argument(
+        "--out", default=f"results/{name}",
+        help="results folder: new, empty, or a previous output of this experiment; replaced atomically (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--schemes", nargs="+", metavar="NAME",
+        help="schemes to run, replacing the config's schemes list (checked like the config)",
+    )
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
+    prog = f"experiments.{name}"
+
+    def fail(msg: str, code: int) -> int:
+        with contextlib.suppress(OSError, ValueError):
+            print(f"{prog}: error: {msg}", file=sys.stderr, flush=True)
+        return code
+
     try:
-        work(args.config, args.out, t0)
-    except ValueError as exc:  # ConfigError is a ValueError
-        msg = " ".join(str(exc).split())
-        print(f"experiments.{name}: error: {msg}", file=sys.stderr)
-        return 2
-    print(f"experiments.{name}: wrote {args.out} in {time.perf_counter() - t0:.1f} s")
+        check_output_dir(args.out, name)
+        overrides = {"schemes": list(args.schemes)} if args.schemes else {}
+        with _running(name), config_overrides(args.config, overrides):
+            work(args.config, args.out, t0)
+        print(f"{prog}: wrote {args.out} in {time.perf_counter() - t0:.1f} s", flush=True)
+    except KeyboardInterrupt:
+        with contextlib.suppress(OSError, ValueError):
+            print(f"{prog}: interrupted; {args.out} left as it was", file=sys.stderr, flush=True)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        _quiet_broken_pipe()
+        return EXIT_BROKEN_PIPE
+    except ValueError as exc:  # ConfigError, OutputError
+        return fail(_one_line(exc), 2)
+    except RunError as exc:  # ResultError, unreachable scheduler
+        return fail(_one_line(exc), 1)
+    except MemoryError:
+        return fail("out of memory (reduce the sizes in the config)", 1)
+    except OSError as exc:
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        return fail(f"{where}{exc.strerror or _one_line(exc)}", 1)
+    except Exception as exc:  # a bug: still one line, the traceback on request
+        if os.environ.get("CURVATURE_TRACEBACK"):
+            raise
+        return fail(f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1)
     return 0
 
 
@@ -238,7 +382,9 @@ def cli(name: str, schema: dict, compute: Callable[[dict], Outcome], argv=None) 
 
     def work(config_path: str, out: str, t0: float) -> None:
         cfg = load_config(config_path, schema)
-        write_outcome(compute(cfg), Path(out), cfg, str(config_path), t0)
+        if "backend" in cfg:
+            check_runner_config(cfg, str(config_path))
+        write_outcome(compute(cfg), Path(out), cfg, str(config_path), t0, experiment=name)
 
     return run_cli(name, work, argv, description=(compute.__doc__ or "").split("\n")[0])
 

@@ -11,10 +11,22 @@ A schema maps each key to a :class:`Field`::
         "M": Field(int, default=10_000, check=positive),
         "surface": Field(dict, default={...}, schema={...}),   # nested, also strict
     }
+
+Sizes that could run for hours or exhaust memory are bounded by the shared
+limits below (:data:`MAX_VALENCE`, :data:`MAX_VERTICES`, :data:`MAX_SAMPLES`,
+:data:`MAX_TRIALS`, :data:`MAX_LEVELS`) through the checks :func:`valences`,
+:func:`count_at_most`, :func:`all_in_range`; an experiment's schema uses them so
+that every experiment refuses the same sizes with a message naming the key.
+
+An empty config file is an error (it would silently run every default); a
+file that is not UTF-8 text (or holds NUL bytes) is reported as "not a YAML
+text file".  :func:`config_overrides` replaces top-level keys of one config
+file before validation (the ``--schemes`` option of every experiment).
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,9 +49,35 @@ __all__ = [
     "number",
     "no_duplicates",
     "all_of",
+    "at_most",
+    "in_range",
+    "all_in_range",
+    "count_at_most",
+    "valences",
+    "existing_file",
+    "config_overrides",
     "resolve_path",
     "REPO_ROOT",
+    "MAX_VALENCE",
+    "MAX_VERTICES",
+    "MAX_SAMPLES",
+    "MAX_TRIALS",
+    "MAX_LEVELS",
+    "MAX_CHUNK",
 ]
+
+#: Largest valence a config may ask for (a ring of 64 neighbours is already far from any mesh).
+MAX_VALENCE = 64
+#: Largest number of mesh vertices (table2 ``N``, surfaces ``N``, ...): 2*10^6, about 2 GB of working memory.
+MAX_VERTICES = 2_000_000
+#: Largest number of random samples (coefficient vectors ``M``, patches ``n_surfaces``): 10^6.
+MAX_SAMPLES = 1_000_000
+#: Largest number of trials per size.
+MAX_TRIALS = 10_000
+#: Largest number of refinement levels (``n_levels``; a ratio of 1/2 reaches 2^-64 l1, below rounding).
+MAX_LEVELS = 64
+#: Largest chunk (samples per task): bounds a task's memory.
+MAX_CHUNK = 100_000
 
 #: The repository root: relative paths inside configs are resolved against it.
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -219,22 +257,80 @@ def resolve_path(path: str | Path) -> Path:
     return p if p.is_absolute() else REPO_ROOT / p
 
 
+#: Active overrides: (resolved config path, {key: value}, consumed flag) set by :func:`config_overrides`.
+_OVERRIDES: list = []
+
+
+@contextlib.contextmanager
+def config_overrides(path: str | Path, values: dict):
+    """Within the block, :func:`load_config` of the file `path` (and only that file) replaces the
+    top-level keys of `values` before validation, so the schema's checks apply to them.
+
+    A key that the schema does not know is a :class:`ConfigError` naming the file and the key
+    (e.g. ``--schemes`` for an experiment without ``schemes``).  Yields a dict whose ``"used"``
+    entry tells whether the file was loaded.
+    """
+    state = {"path": _same_file_key(path), "values": dict(values), "used": False}
+    _OVERRIDES.append(state)
+    try:
+        yield state
+    finally:
+        _OVERRIDES.remove(state)
+
+
+def _same_file_key(path) -> str:
+    try:
+        return str(Path(path).resolve())
+    except (OSError, RuntimeError, ValueError):
+        return str(path)
+
+
+def _apply_overrides(path: Path, data, schema: dict):
+    for state in _OVERRIDES:
+        if not state["values"] or state["path"] != _same_file_key(path):
+            continue
+        state["used"] = True
+        data = dict(data)
+        for key, value in state["values"].items():
+            if key not in schema:
+                raise ConfigError(
+                    f"{path}: --{key.replace('_', '-')}: this experiment has no {key!r} key "
+                    f"(its keys: {', '.join(schema)})"
+                )
+            data[key] = value
+    return data
+
+
+def _expected(schema: dict) -> str:
+    keys = list(schema)
+    shown = ", ".join(keys[:8]) + (", ..." if len(keys) > 8 else "")
+    return f"a YAML mapping of keys ({shown})"
+
+
 def load_config(path: str | Path, schema: dict) -> dict:
     """Read a YAML file and validate it against `schema`.
 
     Raises
     ------
     ConfigError
-        Missing or unreadable file, malformed YAML, or any schema violation;
-        the message names the file (and the key).
+        Missing, unreadable, binary or empty file, malformed YAML, or any
+        schema violation; the message names the file (and the key).
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except FileNotFoundError:
         raise ConfigError(f"{path}: config file not found") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: is a folder, not a config file") from None
     except OSError as exc:
-        raise ConfigError(f"{path}: cannot read config ({exc.strerror})") from None
+        raise ConfigError(f"{path}: cannot read config ({exc.strerror or exc})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a YAML text file (byte {exc.start} is not UTF-8 text)") from None
+    if "\0" in text:
+        raise ConfigError(f"{path}: not a YAML text file (it holds NUL bytes)")
     try:
         data = yaml.load(text, Loader=_StrictLoader)
     except _DuplicateKey as exc:
@@ -244,6 +340,12 @@ def load_config(path: str | Path, schema: dict) -> dict:
         loc = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ConfigError(f"{path}: malformed YAML{loc}: {problem}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: malformed YAML: nested too deeply") from None
+    if data is None:
+        raise ConfigError(f"{path}: empty config (no keys); expected {_expected(schema)}; write {{}} to use every default")
+    if isinstance(data, dict):
+        data = _apply_overrides(path, data, schema)
     return validate(data, schema, str(path))
 
 
@@ -310,6 +412,69 @@ def all_of(*checks):
         return None
 
     return check
+
+
+def at_most(hi):
+    """The value must be <= `hi`."""
+
+    def check(x):
+        return None if x <= hi else f"must be <= {hi}"
+
+    return check
+
+
+def in_range(lo, hi):
+    """The value must be in ``[lo, hi]``."""
+
+    def check(x):
+        return None if lo <= x <= hi else f"must be between {lo} and {hi}"
+
+    return check
+
+
+def count_at_most(hi, lo=1):
+    """A size (count) in ``[lo, hi]``: ``must be >= lo`` (``> 0`` for ``lo = 1``) / ``must be <= hi (a bound on run time and memory)``."""
+
+    def check(x):
+        if x < lo:
+            return "must be > 0" if lo == 1 else f"must be >= {lo}"
+        if x > hi:
+            return f"must be <= {hi} (a bound on run time and memory)"
+        return None
+
+    return check
+
+
+def all_in_range(lo, hi, what: str = "run time and memory"):
+    """Every entry must be in ``[lo, hi]`` and the list non-empty."""
+
+    def check(xs):
+        if not xs:
+            return "must not be empty"
+        low = [x for x in xs if x < lo]
+        if low:
+            return f"every entry must be >= {lo}, {low[0]!r} is not"
+        high = [x for x in xs if x > hi]
+        if high:
+            return f"every entry must be <= {hi} (a bound on {what}), {high[0]!r} is not"
+        return None
+
+    return check
+
+
+def valences(lo: int = 3):
+    """Valences: a non-empty list of distinct integers in ``[lo, MAX_VALENCE]``."""
+    return all_of(all_in_range(lo, MAX_VALENCE), no_duplicates)
+
+
+def existing_file(x) -> str | None:
+    """A file named in a config (:func:`resolve_path`) must exist; ``None`` passes (optional files)."""
+    if x is None:
+        return None
+    p = resolve_path(x)
+    if p.is_file():
+        return None
+    return f"no such file {p}" if not p.exists() else f"{p} is not a file"
 
 
 def one_of(*choices):

@@ -13,7 +13,25 @@ Backends
 ``sequential``: in-process loop (debugging).
 ``dask``: the same tasks on a ``dask.distributed`` cluster; needs the
 ``dask`` extra and a scheduler address (``tcp://host:port``), or ``None``
-for a throw-away local cluster.
+for a throw-away local cluster.  An unreachable scheduler is a one-line
+:class:`RunError` after :data:`DASK_CONNECT_TIMEOUT_S` seconds.
+
+``n_jobs`` larger than ``os.cpu_count()`` is capped there, with a one-line
+warning on stderr.  loky workers ignore Ctrl-C (the main process handles it and
+kills them) and exit by themselves when the main process dies (even by
+SIGKILL): each watches its parent.
+
+Output folders
+--------------
+:func:`atomic_output_dir` never deletes what we did not write: the target may
+be missing, an empty folder, or a previous output of the same experiment
+(recognised by its ``provenance.json``; files that this record does not list
+are not ours, and the folder is then refused).  Anything else, a file, the
+working directory, or a folder whose parent is not a writable folder, is an
+:class:`OutputError` (checked before computing by :func:`check_output_dir`).
+Temporary folders are named ``.tmp-<name>-<pid>-<random>`` beside the target
+and hold a marker file (:data:`TEMP_MARKER`); the next run removes those of
+dead processes (pattern, marker and pid all have to match).
 """
 
 from __future__ import annotations
@@ -23,10 +41,13 @@ import hashlib
 import json
 import os
 import platform
+import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from importlib import metadata
@@ -37,6 +58,12 @@ import numpy as np
 
 __all__ = [
     "BACKENDS",
+    "OutputError",
+    "RunError",
+    "check_output_dir",
+    "is_previous_output",
+    "clean_stale_temps",
+    "effective_n_jobs",
     "derive_seeds",
     "run_tasks",
     "atomic_output_dir",
@@ -47,6 +74,66 @@ __all__ = [
 ]
 
 BACKENDS = ("loky", "threading", "sequential", "dask")
+
+#: Seconds to wait for a dask scheduler given by address.
+DASK_CONNECT_TIMEOUT_S = 3
+
+#: ``provenance.json["written_by"]["tool"]`` of every output we write.
+TOOL = "curvature.experiments"
+
+#: File inside every temporary output folder of ours (removed just before the folder is renamed).
+TEMP_MARKER = ".curvature-partial-output"
+
+
+class OutputError(ValueError):
+    """The output folder may not be written (one line naming it; exit status 2)."""
+
+
+class RunError(RuntimeError):
+    """The run failed for a reason other than bad input (one line; exit status 1)."""
+
+
+_WARNED_JOBS: set = set()
+
+
+def effective_n_jobs(n_jobs: int, backend: str = "loky") -> int:
+    """`n_jobs` capped at ``os.cpu_count()`` (a one-line warning on stderr, once per value).
+
+    ``sequential`` and ``dask`` ignore `n_jobs` and get it back unchanged.
+    """
+    cpus = os.cpu_count() or 1
+    if backend in ("sequential", "dask") or n_jobs <= cpus:
+        return n_jobs
+    if n_jobs not in _WARNED_JOBS:
+        _WARNED_JOBS.add(n_jobs)
+        print(f"experiments: warning: n_jobs: {n_jobs} exceeds the {cpus} CPUs of this machine; using {cpus}",
+              file=sys.stderr, flush=True)
+    return cpus
+
+
+def _worker_init(parent: int) -> None:
+    """loky worker initializer: ignore Ctrl-C (the parent kills us), exit when `parent` dies."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch():
+        while True:
+            if os.getppid() != parent:
+                os._exit(70)
+            time.sleep(0.5)
+
+    threading.Thread(target=watch, name="curvature-parent-watch", daemon=True).start()
+
+
+def _kill_loky_workers() -> None:
+    """Kill the workers of joblib's reusable loky executor, if there is one (never creates one)."""
+    try:
+        from joblib.externals.loky import reusable_executor
+
+        executor = reusable_executor._executor
+        if executor is not None:
+            executor.shutdown(wait=False, kill_workers=True)
+    except Exception:  # pragma: no cover - private loky API; best effort
+        pass
 
 
 def derive_seeds(seed: int, n: int, salt: Sequence[int] = ()) -> list[int]:
@@ -88,7 +175,8 @@ def run_tasks(
     seed : int, optional
         If given, each call also receives ``seed=derive_seeds(seed, len(tasks))[i]``.
     n_jobs : int
-        Workers for ``loky``/``threading`` (default 2, the cores here).
+        Workers for ``loky``/``threading`` (default 2, the cores here); capped at
+        ``os.cpu_count()`` with a warning (:func:`effective_n_jobs`).
     backend : {"loky", "threading", "sequential", "dask"}
     scheduler : str, optional
         ``dask`` only: scheduler address; ``None`` starts a local cluster.
@@ -100,6 +188,7 @@ def run_tasks(
         raise ValueError(f"backend: {backend!r} is not one of {', '.join(BACKENDS)}")
     if n_jobs < 1:
         raise ValueError(f"n_jobs: must be >= 1, got {n_jobs}")
+    n_jobs = effective_n_jobs(n_jobs, backend)
     calls = [dict(t) for t in tasks]
     if seed is not None:
         for t, s in zip(calls, derive_seeds(seed, len(calls))):
@@ -110,11 +199,17 @@ def run_tasks(
         return [func(**t) for t in _progress(calls, len(calls), desc, progress)]
     if backend == "dask":
         return _run_dask(func, calls, scheduler, desc, progress)
-    from joblib import Parallel, delayed
+    from joblib import Parallel, delayed, parallel_config
 
-    par = Parallel(n_jobs=n_jobs, backend=backend, return_as="generator")
-    gen = par(delayed(func)(**t) for t in calls)
-    return list(_progress(gen, len(calls), desc, progress))
+    extra = dict(initializer=_worker_init, initargs=(os.getpid(),)) if backend == "loky" else {}
+    try:
+        with parallel_config(backend=backend, n_jobs=n_jobs, **extra):
+            gen = Parallel(return_as="generator")(delayed(func)(**t) for t in calls)
+            return list(_progress(gen, len(calls), desc, progress))
+    except BaseException:
+        if backend == "loky":  # Ctrl-C or a failed task: no worker outlives the run
+            _kill_loky_workers()
+        raise
 
 
 def _run_dask(func, calls, scheduler, desc, progress):
@@ -122,6 +217,8 @@ def _run_dask(func, calls, scheduler, desc, progress):
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:  # pragma: no cover - depends on the install
         raise ValueError("backend: 'dask' needs the dask extra (pip install 'curvature[dask]')") from None
+    import logging
+
     with contextlib.ExitStack() as stack:
         if scheduler is None:
             cluster = stack.enter_context(
@@ -129,7 +226,21 @@ def _run_dask(func, calls, scheduler, desc, progress):
             )
             client = stack.enter_context(Client(cluster))
         else:
-            client = stack.enter_context(Client(scheduler, timeout="20s"))
+            log = logging.getLogger("distributed")
+            level = log.level
+            log.setLevel(logging.CRITICAL)  # distributed logs every failed attempt; we say it in one line
+            try:
+                client = stack.enter_context(Client(scheduler, timeout=f"{DASK_CONNECT_TIMEOUT_S}s"))
+            except (OSError, TimeoutError) as exc:
+                raise RunError(
+                    f"scheduler: cannot reach the dask scheduler {scheduler!r} within {DASK_CONNECT_TIMEOUT_S} s "
+                    f"({type(exc).__name__})"
+                ) from None
+            except (ValueError, TypeError) as exc:
+                msg = " ".join(str(exc).split()) or type(exc).__name__
+                raise ValueError(f"scheduler: {scheduler!r} is not a dask scheduler address ({msg})") from None
+            finally:
+                log.setLevel(level)
         futures = [client.submit(func, pure=False, **t) for t in calls]
         index = {f.key: i for i, f in enumerate(futures)}
         out: list[Any] = [None] * len(futures)
@@ -144,38 +255,225 @@ def runner_schema():
 
     return {
         "seed": Field(int, default=20260101, check=non_negative, doc="master seed"),
-        "n_jobs": Field(int, default=2, check=positive, doc="parallel workers"),
+        "n_jobs": Field(int, default=2, check=positive, doc="parallel workers (capped at the CPU count, with a warning)"),
         "backend": Field(str, default="loky", check=one_of(*BACKENDS), doc="joblib backend or dask"),
         "scheduler": Field((str, type(None)), default=None, doc="dask scheduler address (backend: dask)"),
     }
 
 
+def check_runner_config(cfg: dict, source: str = "<config>") -> dict:
+    """Cross-key checks of :func:`runner_schema`'s keys: ``scheduler`` only with ``backend: dask``.
+
+    Raises
+    ------
+    ConfigError
+        Naming `source` and the key.
+    """
+    from .config import ConfigError
+
+    if cfg.get("scheduler") is not None and cfg.get("backend") != "dask":
+        raise ConfigError(f"{source}: scheduler: only used with backend: dask (backend is {cfg.get('backend')!r})")
+    return cfg
+
+
+# --- output folders -------------------------------------------------------------------
+
+
+def _read_provenance(folder: Path):
+    try:
+        rec = json.loads((folder / "provenance.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return rec if isinstance(rec, dict) else None
+
+
+def is_previous_output(folder: str | Path, experiment: str | None = None) -> bool:
+    """Whether `folder` holds an output we wrote (of `experiment`, if given).
+
+    Recognised by ``provenance.json``: ``written_by`` names :data:`TOOL` and the
+    experiment; records written before that field existed are recognised by
+    their keys and by ``argv[0] == "<experiment>.py"``.
+    """
+    rec = _read_provenance(Path(folder))
+    if rec is None:
+        return False
+    wb = rec.get("written_by")
+    if isinstance(wb, dict):
+        return wb.get("tool") == TOOL and (experiment is None or wb.get("experiment") == experiment)
+    argv = rec.get("argv")
+    legacy = isinstance(argv, list) and bool(argv) and {"config", "git", "packages", "created_utc"} <= rec.keys()
+    return legacy and (experiment is None or argv[0] == f"{experiment}.py")
+
+
+def check_output_dir(final: str | Path, experiment: str | None = None) -> Path:
+    """Check that `final` may be written as the results folder of `experiment`; return it as a Path.
+
+    Allowed: a path that does not exist, whose nearest existing parent is a
+    writable folder; an empty folder; a previous output of the same experiment
+    (:func:`is_previous_output`) holding no file its provenance does not list.
+
+    Raises
+    ------
+    OutputError
+        One line naming the folder and the reason; nothing is created or removed.
+    """
+    text = str(final)
+    if not text.strip():
+        raise OutputError("--out: empty path; give a results folder such as results/<name>")
+    p = Path(final)
+    who = f"experiments.{experiment}" if experiment else "this experiment"
+    if p.name in ("", ".", ".."):
+        raise OutputError(f"--out {text}: names the folder {p.resolve()} itself, not a results folder inside it")
+    try:
+        here, target = Path.cwd().resolve(), p.resolve()
+    except (OSError, RuntimeError) as exc:
+        raise OutputError(f"--out {text}: cannot resolve the path ({exc})") from None
+    if target == here or target in here.parents:
+        raise OutputError(f"--out {text}: is the working directory or one of its parents")
+    if p.is_symlink():
+        raise OutputError(f"--out {text}: is a symbolic link; give the folder itself")
+    if p.exists():
+        if not p.is_dir():
+            raise OutputError(f"--out {text}: exists and is not a folder; refusing to replace it")
+        try:
+            names = sorted(q.name for q in p.iterdir())
+        except OSError as exc:
+            raise OutputError(f"--out {text}: cannot list the folder ({exc.strerror or exc})") from None
+        if names:
+            if not is_previous_output(p, experiment):
+                raise OutputError(
+                    f"--out {text}: folder is not empty and is not a previous output of {who} (no provenance.json "
+                    f"of ours); refusing to delete its files: choose a new folder or empty this one"
+                )
+            listed = (_read_provenance(p) or {}).get("files")
+            if isinstance(listed, list):
+                foreign = [n for n in names if n not in listed and n != TEMP_MARKER]
+                if foreign:
+                    raise OutputError(
+                        f"--out {text}: holds {foreign[0]!r}, which the previous run did not write; move it away first"
+                    )
+    parent = target.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise OutputError(f"--out {text}: {parent} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"--out {text}: the folder {parent} is not writable")
+    return p
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except OSError:  # pragma: no cover
+        return True
+    return True
+
+
+def clean_stale_temps(final: str | Path, experiment: str | None = None) -> list[Path]:
+    """Remove the temporary folders that killed runs left beside `final`; returns what was removed.
+
+    A temporary folder ``.tmp-<name>-<pid>-<random>`` is removed only if it is a
+    real folder (not a link), holds :data:`TEMP_MARKER` naming the same pid, and
+    that process is dead.  A swap folder ``.tmp-old-<name>-<pid>-<random>`` (the
+    previous output, moved aside while the new one is renamed in) of a dead
+    process is removed if `final` exists, and renamed back to `final` if a kill
+    left `final` missing; it must hold nothing or a previous output of ours.
+    """
+    final = Path(final)
+    parent = final.parent if str(final.parent) else Path(".")
+    pat = re.compile(rf"^\.tmp-(old-)?{re.escape(final.name)}-(\d+)(-[A-Za-z0-9_]+)?$")
+    removed: list[Path] = []
+    try:
+        entries = list(parent.iterdir())
+    except OSError:
+        return removed
+    for q in entries:
+        m = pat.match(q.name)
+        if not m or q.is_symlink() or not q.is_dir():
+            continue
+        pid = int(m.group(2))
+        if pid == os.getpid() or _pid_alive(pid):
+            continue
+        try:
+            marker = json.loads((q / TEMP_MARKER).read_text())
+        except (OSError, ValueError):
+            marker = None
+        if isinstance(marker, dict) and marker.get("pid") == pid and marker.get("final") == final.name:
+            shutil.rmtree(q, ignore_errors=True)
+            removed.append(q)
+            continue
+        if m.group(1) and m.group(3):
+            try:
+                empty = not any(q.iterdir())
+            except OSError:
+                continue
+            if not (empty or is_previous_output(q, experiment)):
+                continue
+            if final.exists() or final.is_symlink():
+                shutil.rmtree(q, ignore_errors=True)
+                removed.append(q)
+            else:
+                with contextlib.suppress(OSError):
+                    os.replace(q, final)
+    return removed
+
+
 @contextlib.contextmanager
-def atomic_output_dir(final: str | Path) -> Iterator[Path]:
+def atomic_output_dir(final: str | Path, experiment: str | None = None) -> Iterator[Path]:
     """Write a results folder atomically.
 
-    Yields a fresh temporary folder beside `final`; when the block ends
+    `final` is checked first (:func:`check_output_dir`: missing, empty, or a
+    previous output of `experiment`; else :class:`OutputError` and nothing is
+    touched), and the temporary folders of killed runs beside it are removed
+    (:func:`clean_stale_temps`).  Yields a fresh temporary folder beside
+    `final` (holding :data:`TEMP_MARKER` until it is renamed); when the block ends
     without error it replaces `final` (the old one is removed only after the
     new one is in place).  On error the temporary folder is deleted and
     `final` is left untouched.
     """
-    final = Path(final)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{final.name}-", dir=final.parent))
+    final = check_output_dir(final, experiment)
     try:
+        final.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"--out {final}: cannot create {final.parent} ({exc.strerror or exc})") from None
+    clean_stale_temps(final, experiment)
+    pid = os.getpid()
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{final.name}-{pid}-", dir=final.parent))
+    except OSError as exc:
+        raise OutputError(f"--out {final}: cannot write in {final.parent} ({exc.strerror or exc})") from None
+    try:
+        (tmp / TEMP_MARKER).write_text(json.dumps({"pid": pid, "final": final.name, "experiment": experiment}) + "\n")
         yield tmp
+        check_output_dir(final, experiment)  # nobody put a foreign folder there meanwhile
+        os.chmod(tmp, 0o755)  # mkdtemp makes it private; results are meant to be read
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    os.chmod(tmp, 0o755)  # mkdtemp makes it private; results are meant to be read
     old = None
-    if final.exists():
-        old = final.parent / f".tmp-old-{final.name}-{os.getpid()}"
-        shutil.rmtree(old, ignore_errors=True)
-        os.replace(final, old)
-    os.replace(tmp, final)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+    try:
+        if final.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".tmp-old-{final.name}-{pid}-", dir=final.parent))
+            os.replace(final, old)  # onto the empty folder just made: a unique name
+        os.replace(tmp, final)
+    except BaseException:
+        if old is not None and not final.exists():
+            os.replace(old, final)
+            old = None
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    with contextlib.suppress(OSError):
+        (final / TEMP_MARKER).unlink()  # kept until now so that a kill never leaves an unmarked temp folder
 
 
 def _git_commit() -> dict:
@@ -197,10 +495,13 @@ def _git_commit() -> dict:
 _PACKAGES = ("curvature", "numpy", "scipy", "pandas", "matplotlib", "joblib", "PyYAML", "tqdm", "meshio")
 
 
-def provenance(config: dict, *, config_path: str | None = None, seeds: Any = None, wall_time_s: float | None = None, **extra) -> dict:
-    """A provenance record: command, config (and its file's SHA-256), seeds, package versions,
-    git commit (``dirty`` if the work tree has any change outside ``results/``, untracked files included),
-    machine, wall time; `extra` keys are added as they are (e.g. the published table's hash)."""
+def provenance(config: dict, *, config_path: str | None = None, seeds: Any = None, wall_time_s: float | None = None,
+               written_by: str | None = None, files: Sequence[str] | None = None, **extra) -> dict:
+    """A provenance record: who wrote it (``written_by``: :data:`TOOL` and the experiment's name), the files
+    written (`files`, so a later run can tell them from the user's), command, config (and its file's
+    SHA-256), seeds, package versions, git commit (``dirty`` if the work tree has any change outside
+    ``results/``, untracked files included), machine, wall time; `extra` keys are added as they are
+    (e.g. the published table's hash)."""
     versions = {}
     for p in _PACKAGES:
         try:
@@ -208,6 +509,8 @@ def provenance(config: dict, *, config_path: str | None = None, seeds: Any = Non
         except metadata.PackageNotFoundError:
             versions[p] = None
     rec = {
+        "written_by": {"tool": TOOL, "experiment": written_by},
+        "files": sorted(files) if files is not None else None,
         "argv": [Path(sys.argv[0]).name, *sys.argv[1:]],
         "config_path": config_path,
         "config_sha256": sha256_file(config_path),

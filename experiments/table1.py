@@ -17,7 +17,6 @@ Outputs (written atomically): ``errors.csv``, ``summary.csv``, ``table1.md``,
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import sys
 import time
@@ -31,9 +30,11 @@ from curvature.sampling import patch_curvature, regular_rings
 
 from .analysis import classify_convergence, format_paper_cell, log_scale_factor
 from .config import (
-    ConfigError, Field, all_at_least, all_of, list_of, load_config, no_duplicates, one_of, positive, resolve_path, validate,
+    MAX_CHUNK, MAX_LEVELS, MAX_SAMPLES, ConfigError, Field, all_at_least, all_of, count_at_most, existing_file, list_of,
+    load_config, no_duplicates, one_of, positive, resolve_path, validate, valences,
 )  # fmt: skip
-from .runner import sha256_file, atomic_output_dir, derive_seeds, run_tasks, runner_schema, write_provenance
+from ._common import Outcome, run_cli, write_outcome
+from .runner import check_output_dir, check_runner_config, derive_seeds, run_tasks, runner_schema, sha256_file
 from .table1_theory import beta, ring_coefficients, theory_limit_errors
 
 __all__ = ["SCHEMA", "SCHEMES", "load_table1_config", "load_published", "compute", "analyse", "run", "main"]
@@ -55,10 +56,10 @@ def _cell_names(xs):
 
 
 SCHEMA = {
-    "valences": Field(list_of(int), default=list(range(3, 11)), check=all_of(all_at_least(3), no_duplicates), doc="valences n >= 3"),
+    "valences": Field(list_of(int), default=list(range(3, 11)), check=valences(3), doc="valences n >= 3"),
     "schemes": Field(list_of(str), default=list(SCHEMES), check=all_of(one_of(*SCHEMES), no_duplicates), doc="schemes"),
-    "M": Field(int, default=10_000, check=positive, doc="number of coefficient vectors"),
-    "chunk_size": Field(int, default=2500, check=positive, doc="coefficient vectors per task"),
+    "M": Field(int, default=10_000, check=count_at_most(MAX_SAMPLES), doc="number of coefficient vectors"),
+    "chunk_size": Field(int, default=2500, check=count_at_most(MAX_CHUNK), doc="coefficient vectors per task"),
     "coefficients": Field(
         dict,
         default={},
@@ -80,7 +81,7 @@ SCHEMA = {
         default={},
         schema={
             "coarsest": Field(float, default=0.125, check=positive, doc="largest l1"),
-            "n_levels": Field(int, default=10, check=lambda x: None if x >= 2 else "must be >= 2", doc="number of levels"),
+            "n_levels": Field(int, default=10, check=count_at_most(MAX_LEVELS, lo=2), doc="number of levels"),
             "ratio": Field(float, default=0.5, check=_in_open_unit, doc="l1 ratio between levels"),
         },
     ),
@@ -97,11 +98,11 @@ SCHEMA = {
         default={},
         schema={
             "enabled": Field(bool, default=True, doc="run the other surface too"),
-            "M": Field(int, default=2000, check=positive, doc="coefficient vectors"),
+            "M": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="coefficient vectors"),
             "cubic_scale": Field(float, default=10.0, check=positive, doc="cubic scale"),
         },
     ),
-    "published": Field(str, default="configs/published/table1.yaml", doc="published table"),
+    "published": Field(str, default="configs/published/table1.yaml", check=existing_file, doc="published table"),
     "calibration_cells": Field(
         list_of(str), default=[], check=all_of(_cell_names, no_duplicates),
         doc="published cells 'n:scheme' that were used to choose the coefficient distribution",
@@ -116,13 +117,41 @@ PUBLISHED_SCHEMA = {
 }
 
 
+#: Largest number of errors a run keeps (M x valences x levels x schemes): 2*10^8 float64 = 1.6 GB.
+MAX_ERROR_VALUES = 200_000_000
+
+
 def load_table1_config(path) -> dict:
-    """Load and check ``configs/table1.yaml`` (strict; :class:`ConfigError` names file and key)."""
+    """Load and check ``configs/table1.yaml`` (strict; :class:`ConfigError` names file and key).
+
+    Besides the schema: ``fit.n_finest <= levels.n_levels``; ``scheduler`` only with
+    ``backend: dask``; every ``calibration_cells`` entry names a valence and a scheme
+    that are run; ``M x valences x levels.n_levels x schemes <=`` :data:`MAX_ERROR_VALUES`
+    (the errors are kept in memory), also for ``symmetry_check.M``.
+    """
     cfg = load_config(path, SCHEMA)
     if cfg["fit"]["n_finest"] > cfg["levels"]["n_levels"]:
         raise ConfigError(
             f"{path}: fit.n_finest: {cfg['fit']['n_finest']} exceeds levels.n_levels = {cfg['levels']['n_levels']}"
         )
+    check_runner_config(cfg, str(path))
+    for cell in cfg["calibration_cells"]:
+        n, _, scheme = cell.partition(":")
+        if int(n) not in cfg["valences"]:
+            raise ConfigError(f"{path}: calibration_cells: {cell!r} names valence {n}, which is not run "
+                              f"(valences: {', '.join(map(str, cfg['valences']))})")
+        if scheme not in cfg["schemes"]:
+            raise ConfigError(f"{path}: calibration_cells: {cell!r} names scheme {scheme}, which is not run "
+                              f"(schemes: {', '.join(cfg['schemes'])})")
+    per_sample = len(cfg["valences"]) * cfg["levels"]["n_levels"] * len(cfg["schemes"])
+    sizes = [("M", cfg["M"])] + ([("symmetry_check.M", cfg["symmetry_check"]["M"])] if cfg["symmetry_check"]["enabled"] else [])
+    for key, m in sizes:
+        if m * per_sample > MAX_ERROR_VALUES:
+            raise ConfigError(
+                f"{path}: {key}: {m} x {len(cfg['valences'])} valences x {cfg['levels']['n_levels']} levels x "
+                f"{len(cfg['schemes'])} schemes = {m * per_sample:.3g} errors exceeds {MAX_ERROR_VALUES:.0e} "
+                f"(a bound on memory); reduce {key}, valences, levels.n_levels or schemes"
+            )
     return cfg
 
 
@@ -563,9 +592,15 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published) 
     return "\n".join(L)
 
 
-def run(cfg: dict, out: Path, config_path: str | None = None) -> pd.DataFrame:
-    """Compute, analyse and write every output into `out` (atomically)."""
-    t0 = time.perf_counter()
+def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None = None) -> pd.DataFrame:
+    """Compute, analyse and write every output into `out` (atomically, through
+    :func:`experiments._common.write_outcome`: `out` must be new, empty or a previous table1
+    output, and a run whose results are all NaN/inf fails, keeping the previous results).
+
+    `t0`: ``time.perf_counter()`` at the start (default: now), for the provenance's wall time.
+    """
+    t0 = time.perf_counter() if t0 is None else t0
+    check_output_dir(out, "table1")  # before computing
     published = load_published(resolve_path(cfg["published"]))
     res = compute(cfg)
     summary = analyse(res, cfg, published)
@@ -588,44 +623,48 @@ def run(cfg: dict, out: Path, config_path: str | None = None) -> pd.DataFrame:
         ]
     schemes = list(cfg["schemes"])
     ours_md = table_markdown(summary, schemes, f"Ours ({res['surface']} surface, M = {res['M']})")
-    with atomic_output_dir(out) as tmp:
-        ef.to_csv(tmp / "errors.csv", index=False)
-        summary.to_csv(tmp / "summary.csv", index=False)
-        (tmp / "table1.md").write_text(
-            "# Table 1 (regular vertices): asymptotic error eps(n)\n\n"
-            "Constant = limit of the mean |error| (finest level); `C eta^p` = fitted convergence.\n\n"
-            + ours_md + "\n" + published_markdown(published)
-        )
-        (tmp / "table1.tex").write_text(table_tex(summary, schemes))
-        (tmp / "comparison.md").write_text(comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published))
-        if sym_res is not None:
-            errors_frame(sym_res).to_csv(tmp / f"errors_{sym_summary.attrs['surface']}.csv", index=False)
-        plot_convergence(ef, tmp / "convergence.png", f"mean error vs eta, {res['surface']} surface, M = {res['M']}")
-        wall = time.perf_counter() - t0
-        write_provenance(
-            tmp, cfg, config_path=config_path, seeds={"master": cfg["seed"], "tasks": res["task_seeds"]},
-            wall_time_s=round(wall, 3),
+    tables = {"errors.csv": ef, "summary.csv": summary}
+    if sym_res is not None:
+        tables[f"errors_{sym_summary.attrs['surface']}.csv"] = errors_frame(sym_res)
+    texts = {
+        "table1.md": "# Table 1 (regular vertices): asymptotic error eps(n)\n\n"
+        "Constant = limit of the mean |error| (finest level); `C eta^p` = fitted convergence.\n\n"
+        + ours_md + "\n" + published_markdown(published),
+        "table1.tex": table_tex(summary, schemes),
+        "comparison.md": comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published),
+    }
+    title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
+    outcome = Outcome(
+        tables=tables, texts=texts, findings=None, float_format=None,
+        figures={"convergence.png": lambda path: plot_convergence(ef, path, title)},
+        seeds={"master": cfg["seed"], "tasks": res["task_seeds"]},
+        extra=dict(
             calibrations={k: {"factor": v["factor"], "rms_log10": v["rms_log10"]} for k, v in cal.items()},
             published_sha256=sha256_file(resolve_path(cfg["published"])),
-        )
+        ),
+        result_columns=_RESULT_COLUMNS,
+    )
+    write_outcome(outcome, Path(out), cfg, config_path, t0, experiment="table1")
     print(ours_md)
     print(published_markdown(published))
-    print(f"wall time {wall:.1f} s; outputs in {out}")
     return summary
 
 
+#: The measured numbers of table1's outputs (all NaN/inf: the run fails and keeps the previous results).
+_RESULT_COLUMNS = {
+    "summary.csv": ["order", "constant", "limit", "median_limit", "max_limit"],
+    "errors.csv": ["mean_abs_error", "median_abs_error", "max_abs_error"],
+}
+
+
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m experiments.table1", description=__doc__.splitlines()[0])
-    ap.add_argument("--config", default="configs/table1.yaml")
-    ap.add_argument("--out", default="results/table1")
-    args = ap.parse_args(argv)
-    try:
-        cfg = load_table1_config(args.config)
-        run(cfg, Path(args.out), config_path=args.config)
-    except ValueError as exc:  # ConfigError is a ValueError
-        print(f"table1: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    """``python -m experiments.table1 [--config C] [--out O] [--schemes NAME ...]`` (:func:`experiments._common.run_cli`)."""
+    return run_cli(
+        "table1",
+        lambda config, out, t0: run(load_table1_config(config), Path(out), config_path=config, t0=t0),
+        argv,
+        description=__doc__.splitlines()[0],
+    )
 
 
 if __name__ == "__main__":

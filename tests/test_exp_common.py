@@ -42,17 +42,18 @@ def test_write_outcome_without_findings_and_full_precision(tmp_path):
 
 def test_write_outcome_needs_summary_and_leaves_old_folder_on_error(tmp_path):
     out = tmp_path / "o"
-    out.mkdir()
-    (out / "old.txt").write_text("keep")
+    write_outcome(_outcome(findings=None, texts={"old.txt": "keep"}), out, {}, None, 0.0, experiment="demo")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert sorted(before) == ["old.txt", "provenance.json", "summary.csv"]
     with pytest.raises(ValueError, match="no summary.csv"):
-        write_outcome(_outcome(tables={"other.csv": pd.DataFrame()}), out, {}, None, 0.0)
+        write_outcome(_outcome(tables={"other.csv": pd.DataFrame()}), out, {}, None, 0.0, experiment="demo")
 
     def boom(path):
         raise RuntimeError("plot failed")
 
     with pytest.raises(RuntimeError, match="plot failed"):
-        write_outcome(_outcome(figures={"f.png": boom}), out, {}, None, 0.0)
-    assert [p.name for p in out.iterdir()] == ["old.txt"]
+        write_outcome(_outcome(figures={"f.png": boom}), out, {}, None, 0.0, experiment="demo")
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert [p.name for p in tmp_path.iterdir()] == ["o"]  # no temporary folder left behind
 
 

@@ -37,11 +37,17 @@ def test_bad_backend_and_n_jobs():
         run_tasks(_draw, [dict(k=0)], seed=1, n_jobs=0)
 
 
-def test_atomic_output_dir_replaces_on_success(tmp_path):
-    final = tmp_path / "res"
+def _previous_output(final, experiment="demo"):
+    """A folder as a previous run of `experiment` leaves it: old.txt and a provenance listing it."""
     final.mkdir()
     (final / "old.txt").write_text("old")
-    with atomic_output_dir(final) as tmp:
+    write_provenance(final, {}, written_by=experiment, files=["old.txt", "provenance.json"])
+
+
+def test_atomic_output_dir_replaces_on_success(tmp_path):
+    final = tmp_path / "res"
+    _previous_output(final)
+    with atomic_output_dir(final, "demo") as tmp:
         assert tmp != final and tmp.parent == tmp_path
         (tmp / "new.txt").write_text("new")
         assert (final / "old.txt").exists()  # untouched until the block ends
@@ -51,13 +57,12 @@ def test_atomic_output_dir_replaces_on_success(tmp_path):
 
 def test_atomic_output_dir_keeps_previous_on_error(tmp_path):
     final = tmp_path / "res"
-    final.mkdir()
-    (final / "old.txt").write_text("old")
+    _previous_output(final)
     with pytest.raises(KeyError):
-        with atomic_output_dir(final) as tmp:
+        with atomic_output_dir(final, "demo") as tmp:
             (tmp / "half.txt").write_text("half")
             raise KeyError("boom")
-    assert sorted(p.name for p in final.iterdir()) == ["old.txt"]
+    assert sorted(p.name for p in final.iterdir()) == ["old.txt", "provenance.json"]
     assert [p.name for p in tmp_path.iterdir()] == ["res"]
 
 
