@@ -12,6 +12,9 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
 EXPERIMENTS := counterexample theorem41 cubic surfaces noise valence3 twomesh
+# SCHEMES="G2 G5 mypkg.mod:fn" replaces the config's scheme list for one run (modules found on PYTHONPATH).
+SCHEMES ?=
+WITH_SCHEMES = $(if $(strip $(SCHEMES)),--schemes $(SCHEMES))
 .PHONY: help install test bench clean table1 table2 table2-large experiments readme $(EXPERIMENTS)
 
 help: ## list the targets
@@ -32,13 +35,13 @@ bench: install ## speed benchmarks (ring schemes, whole meshes vs libigl)
 	$(PY) -m bench.run_bench
 
 table1: install ## regenerate results/table1 (the paper's Table 1, regular vertices) from configs/table1.yaml
-	$(PY) -m experiments.table1 --config configs/table1.yaml --out results/table1
+	$(PY) -m experiments.table1 --config configs/table1.yaml --out results/table1 $(WITH_SCHEMES)
 
 table2: install ## regenerate results/table2 (the paper's Table 2, random spheres) from configs/table2.yaml
-	$(PY) -m experiments.table2 --config configs/table2.yaml --out results/table2
+	$(PY) -m experiments.table2 --config configs/table2.yaml --out results/table2 $(WITH_SCHEMES)
 
 table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yaml -> results/table2_large)
-	$(PY) -m experiments.table2 --config configs/table2_large.yaml --out results/table2_large
+	$(PY) -m experiments.table2 --config configs/table2_large.yaml --out results/table2_large $(WITH_SCHEMES)
 
 experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:
 counterexample: ## Section 6: the valence-4 ring does not see c in x^2 + cxy + y^2
@@ -50,7 +53,7 @@ valence3: ## regular valence-3 vertices (the open problem)
 twomesh: ## Borrelli et al.'s two-valence method against G5
 
 $(EXPERIMENTS): install
-	$(PY) -m experiments.$@ --config configs/$@.yaml --out results/$@
+	$(PY) -m experiments.$@ --config configs/$@.yaml --out results/$@ $(WITH_SCHEMES)
 
 readme: install ## splice the generated tables from results/ into README.md
 	$(PY) -m experiments.readme

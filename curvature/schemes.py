@@ -313,7 +313,8 @@ def _import(spec: str) -> Scheme:
         rec = _REGISTRY.get(registered) if registered else None
         if rec is not None and _same_definition(rec.func, obj):
             return rec
-    return register_scheme(obj)
+    name = getattr(obj, "__name__", None)
+    return register_scheme(obj, name=name if isinstance(name, str) and _NAME.match(name) else attr.split(".")[-1])
 
 
 def _load_entry_points() -> None:
