@@ -32,7 +32,9 @@ import tracemalloc
 
 import numpy as np
 
-SEVEN = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+from curvature.schemes import DEFAULT_SCHEMES
+
+SEVEN = list(DEFAULT_SCHEMES)  # the paper's schemes and G4_mixed
 
 
 def _libigl(igl, v, f):

@@ -21,9 +21,9 @@ import time
 
 import numpy as np
 
-from curvature import ring_curvature
+from curvature import SCHEMES, get_scheme, ring_curvature
 
-NAMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"]
+NAMES = [s for s in SCHEMES if get_scheme(s).estimates is not None]  # every built-in pointwise scheme
 TARGET = 1e6
 
 

@@ -456,4 +456,6 @@ _register_builtins()
 
 #: The built-in scheme names, in display order (``list_schemes()`` adds the registered ones).
 SCHEMES = list_schemes(builtin=True)
-__all__.append("SCHEMES")
+#: What is evaluated when no scheme is named (the CLI, the benchmarks): the paper's schemes and G4_mixed.
+DEFAULT_SCHEMES = SCHEMES[:7]
+__all__ += ["SCHEMES", "DEFAULT_SCHEMES"]
