@@ -135,3 +135,78 @@ def format_paper_cell(value: float, order: float | None = None) -> str:
     p = round(order)
     ps = f"{p:d}" if abs(order - p) <= 0.1 else f"{order:.2f}"
     return f"{value:.4e} eta^{ps}"
+
+
+# --- schemes of a table config, bootstrap intervals -------------------------------
+
+__all__ += ["check_table_schemes", "table_schemes", "bootstrap_mean_ci"]
+
+
+def table_schemes(names) -> list:
+    """Registry records (:func:`curvature.get_scheme`) of a table's ``schemes:``, in order.
+
+    Raises
+    ------
+    ValueError
+        (:class:`curvature.schemes.SchemeError`) one line naming the scheme: unknown
+        or unimportable, an auxiliary quantity (nothing to compare with), or two
+        entries naming the same registered scheme.
+    """
+    import curvature
+
+    recs, seen = [], {}
+    for s in names:
+        rec = curvature.get_scheme(s)
+        if rec.estimates is None:
+            raise ValueError(f"{rec.where}: an auxiliary quantity (estimates nothing), so it has no error to tabulate; "
+                             "use a scheme that estimates K, H, k_min or k_max")
+        if rec.name in seen:
+            raise ValueError(f"{rec.where}: listed twice (as {seen[rec.name]!r} and {s!r})")
+        seen[rec.name] = s
+        recs.append(rec)
+    return recs
+
+
+def check_table_schemes(names):
+    """Config check for ``schemes:`` (:func:`table_schemes`): None or the one-line problem."""
+    try:
+        table_schemes(names)
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+def bootstrap_mean_ci(x, seed: int, resamples: int = 2000, level: float = 0.95):
+    """Percentile bootstrap interval of the mean over rows, per column (paired resampling).
+
+    Parameters
+    ----------
+    x : (T, S) float array_like
+        ``T`` trials (rows) of ``S`` quantities; every column is resampled with the
+        same row indices.  NaN entries are ignored in each resampled mean.
+    seed : int
+        ``numpy.random.default_rng(seed)`` draws the ``(resamples, T)`` indices.
+    resamples : int
+    level : float
+        Central coverage, e.g. 0.95.
+
+    Returns
+    -------
+    lo, hi : (S,) float ndarray
+        ``[lo, hi]`` with ``lo <= mean <= hi`` up to resampling noise; both equal
+        the single value when ``T = 1``.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 1:
+        x = x[:, None]
+    t = x.shape[0]
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, t, size=(resamples, t))
+    with np.errstate(invalid="ignore"):
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns
+            means = np.nanmean(x[idx], axis=1)  # (resamples, S)
+            q = np.nanpercentile(means, [50.0 * (1.0 - level), 50.0 * (1.0 + level)], axis=0)
+    return q[0], q[1]

@@ -2,12 +2,20 @@
 
 For every ``N`` of the config and every trial, ``N`` independent uniform points
 on the unit sphere are triangulated by their convex hull
-(:func:`curvature.generate.random_sphere`, faces outward) and every scheme is
-evaluated at every vertex (:func:`curvature.mesh.vertex_curvature`).  The unit
-sphere has ``K = 1`` and ``H = 1`` (and ``k_min = k_max = 1``), so the error of
-a scheme at vertex ``p_i`` is ``|G(p_i) - 1|``; the paper's ``eps`` is its mean
-over the vertices, ``eta`` the mean length of the (unique) edges.  Per trial we
-also keep the median, the 95th percentile and the maximum over the vertices.
+(:func:`curvature.generate.random_sphere`, faces outward) and every scheme of
+``schemes:`` (any registered name or ``package.module:function``,
+:func:`curvature.get_scheme`) is evaluated at every vertex
+(:func:`curvature.mesh.vertex_curvature`).  The unit sphere has ``K = 1`` and
+``H = 1`` (and ``k_min = k_max = 1``); each scheme is compared with
+``Scheme.truth`` of these, so the error at vertex ``p_i`` is ``|G(p_i) - 1|``;
+the paper's ``eps`` is its mean over the vertices, ``eta`` the mean length of the
+(unique) edges.  Per trial we also keep the median, the 95th percentile and the
+maximum over the vertices, and (pooled over the trials of one ``N``) the
+per-vertex errors for the heavy-tail study (:mod:`experiments.table2_report`).
+
+Statistics over trials: a seeded percentile-bootstrap 95 % interval of the mean
+(``ci_low``, ``ci_high``) and the central 95 % of single trials; the verdicts
+come from these intervals (:func:`experiments.table2_report.verdict_from_intervals`).
 
 Seeds: trial ``t`` of size ``N`` uses ``derive_seeds(seed, trials_N, salt=(N,))[t]``
 (:func:`experiments.runner.derive_seeds`), so a mesh depends only on
@@ -17,9 +25,9 @@ Usage::
 
     python -m experiments.table2 --config configs/table2.yaml --out results/table2
 
-writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``g5_starts.csv``, ``table2.md``,
-``table2.tex``, ``comparison.md``, ``convergence.png``, ``triangulations.png``
-and ``provenance.json`` into the output folder, atomically.
+writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``tails.csv``, ``g5_starts.csv``,
+``table2.md``, ``table2.tex``, ``comparison.md``, ``convergence.png``, ``heavy_tail.png``,
+``triangulations.png`` and ``provenance.json`` into the output folder, atomically.
 """
 
 from __future__ import annotations
@@ -33,6 +41,7 @@ import pandas as pd
 
 from ._common import Outcome, run_cli, write_outcome
 from ._meshgen import mean_edge_length, unique_edges
+from .analysis import check_table_schemes, table_schemes
 from .config import (
     ConfigError, Field, all_at_least, all_of, at_least, list_of, load_config, no_duplicates, non_negative, one_of,
     resolve_path, validate,
@@ -40,7 +49,6 @@ from .config import (
 from .runner import derive_seeds, run_tasks, runner_schema
 
 __all__ = [
-    "SCHEME_CHOICES",
     "schema",
     "load",
     "check_config",
@@ -54,9 +62,8 @@ __all__ = [
 ]
 
 
-#: Schemes whose exact value on the unit sphere is 1 (K, H, k_min, k_max).
-SCHEME_CHOICES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
-DEFAULT_SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+#: Salt of the bootstrap seeds: interval of size N uses derive_seeds(seed, 1, salt=(N, BOOTSTRAP_SALT))[0].
+BOOTSTRAP_SALT = 0xB007
 
 ERROR_COLUMNS = [
     "N", "trial", "seed", "eta", "scheme",
@@ -73,9 +80,17 @@ def schema() -> dict:
     return {
         "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000], check=all_of(all_at_least(4), no_duplicates),
                    doc="numbers of vertices (each >= 4: a closed triangulation)"),
-        "trials": Field((int, list_of(int)), default=20, doc="trials per N: one int, or one per entry of N"),
-        "schemes": Field(list_of(str), default=list(DEFAULT_SCHEMES), check=all_of(one_of(*SCHEME_CHOICES), no_duplicates),
-                         doc="schemes to evaluate"),
+        "trials": Field((int, list_of(int)), default=100, doc="trials per N: one int, or one per entry of N"),
+        "schemes": Field(list_of(str), check=all_of(no_duplicates, check_table_schemes),
+                         doc="schemes to evaluate: registered names or package.module:function (required)"),
+        "bootstrap": Field(dict, default={}, schema={
+            "resamples": Field(int, default=2000, check=at_least(100), doc="bootstrap resamples of the trials"),
+            "level": Field(float, default=0.95, check=lambda x: None if 0.5 <= x < 1.0 else "must be in [0.5, 1)",
+                           doc="coverage of the intervals"),
+        }, doc="bootstrap interval of the mean over trials"),
+        "tail_fraction": Field(float, default=0.001,
+                               check=lambda x: None if 0.0 < x < 0.5 else "must be strictly between 0 and 0.5",
+                               doc="share of worst vertices removed for the trimmed eps (heavy-tail study)"),
         "published": Field((str, type(None)), default="configs/published/table2.yaml",
                            doc="the paper's Table 2 (YAML), or null"),
         "figure_scheme": Field(str, default="G2", doc="scheme whose |error| colours triangulations.png"),
@@ -83,6 +98,9 @@ def schema() -> dict:
                               doc="draw trial 0 of every N <= this in triangulations.png (0: no figure)"),
         "g5_starts": Field(bool, default=True,
                            doc="also evaluate G5 for every ring start (g5_starts.csv; needs G5 in schemes)"),
+        "g5_starts_trials": Field((int, type(None)), default=20, check=lambda x: None if x is None or x >= 1 else
+                                  "must be >= 1 (or null: every trial)",
+                                  doc="the start study runs on the first this many trials of each N (null: all)"),
         "fit_finest": Field(int, default=3, check=at_least(2),
                             doc="levels used for the 'asymptotic' order fit (the finest ones)"),
         **runner_schema(),
@@ -108,7 +126,8 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
     bad = [t for t in trials if t < 1]
     if bad:
         raise ConfigError(f"{source}: trials: every entry must be >= 1, {bad[0]!r} is not")
-    schemes = cfg["schemes"]
+    names = [r.name for r in table_schemes(cfg["schemes"])]  # registered names (a:b -> b's registered name)
+    schemes = names
     if cfg["figure_max_n"] > 0 and any(n <= cfg["figure_max_n"] for n in ns) and cfg["figure_scheme"] not in schemes:
         raise ConfigError(
             f"{source}: figure_scheme: {cfg['figure_scheme']!r} is not one of the configured schemes "
@@ -120,6 +139,8 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
         raise ConfigError(f"{source}: scheduler: only used with backend: dask (backend is {cfg['backend']!r})")
     out = dict(cfg)
     out["trials"] = list(trials)
+    out["scheme_specs"] = list(cfg["schemes"])  # as written (what workers import)
+    out["schemes"] = names
     return out
 
 
@@ -270,18 +291,52 @@ def g5_start_study(vertices, faces, seed, n_threads: int | None = None) -> dict:
                 eps5_best=out["best"], eps5_worst=out["worst"], start_spread_mean=out["spread"])
 
 
+def sphere_truth(rec, n: int) -> np.ndarray:
+    """What scheme record `rec` is compared with on the outward unit sphere (``K = H = 1``), (n,)."""
+    one = np.ones(n)
+    return rec.truth({"K": one, "H": one, "k_min": one, "k_max": one})
+
+
+def g5_denominator_ratio(vertices, faces) -> np.ndarray:
+    """``|2A - S_p| / S_p`` per vertex (G5's denominator relative to the Voronoi area), (V,); NaN off the rings.
+
+    ``A`` is Section 5's quantity (:attr:`curvature.RingGeometry.area_g5`), ``S_p``
+    the module (circumcentric Voronoi area); G5 divides by ``2A - S_p``, so vertices
+    where this ratio is near 0 are where G5's error is large.
+    """
+    from curvature import RingGeometry
+    from curvature.mesh import gather_rings, one_rings
+
+    out = np.full(len(vertices), np.nan)
+    for _, (vids, ring_ids) in one_rings(vertices, faces).items():
+        g = RingGeometry(gather_rings(vertices, vids, ring_ids))
+        with np.errstate(all="ignore"):
+            out[vids] = np.abs(2.0 * g.area_g5 - g.module) / g.module
+    return out
+
+
 def run_trial(N: int, trial: int, seed: int, schemes, n_threads: int | None = None, g5_starts: bool = False) -> dict:
     """One trial: mesh, ``eta``, and the error statistics of every scheme.
+
+    Parameters
+    ----------
+    schemes : sequence of str
+        Registered names or ``package.module:function`` (imported here, so a
+        worker process finds a plugin too).
 
     Returns
     -------
     dict
         ``mesh``: one row of ``meshes.csv``; ``errors``: one row of
-        ``errors.csv`` per scheme; ``g5_starts``: one row of ``g5_starts.csv``
-        (:func:`g5_start_study`) or None.
+        ``errors.csv`` per scheme (its registered name); ``g5_starts``: one row
+        of ``g5_starts.csv`` (:func:`g5_start_study`) or None;
+        ``vertex_errors``: registered name -> (N,) float32 ``|G - truth|`` per
+        vertex (NaN where undefined); ``g5_denominator``: (N,)
+        :func:`g5_denominator_ratio` when G5 is among the schemes, else None.
     """
+    recs = table_schemes(schemes)
     t0 = time.perf_counter()
-    v, f, vals, t_hull = sphere_curvature(N, seed, schemes, n_threads)
+    v, f, vals, t_hull = sphere_curvature(N, seed, list(schemes), n_threads)
     t_curv = time.perf_counter() - t0 - t_hull
     eta, eta_std = mean_edge_length(v, f, return_std=True)
     mesh = dict(
@@ -290,9 +345,13 @@ def run_trial(N: int, trial: int, seed: int, schemes, n_threads: int | None = No
         obtuse_fraction=obtuse_fraction(v, f), hull_time_s=t_hull, curvature_time_s=t_curv,
         worker_maxrss_mib=_maxrss_mib(),
     )
-    rows = [dict(N=N, trial=trial, seed=seed, eta=eta, scheme=s, **error_stats(vals[s])) for s in schemes]
+    truth = {r.name: sphere_truth(r, len(v)) for r in recs}
+    rows = [dict(N=N, trial=trial, seed=seed, eta=eta, scheme=r.name, **error_stats(vals[r.name], truth[r.name]))
+            for r in recs]
+    verr = {r.name: np.abs(vals[r.name] - truth[r.name]).astype(np.float32) for r in recs}
     g5 = dict(N=N, trial=trial, seed=seed, **g5_start_study(v, f, seed, n_threads)) if g5_starts else None
-    return {"mesh": mesh, "errors": rows, "g5_starts": g5}
+    den = g5_denominator_ratio(v, f) if "G5" in verr else None
+    return {"mesh": mesh, "errors": rows, "g5_starts": g5, "vertex_errors": verr, "g5_denominator": den}
 
 
 def trial_plan(cfg: dict) -> list[dict]:
@@ -302,8 +361,9 @@ def trial_plan(cfg: dict) -> list[dict]:
     n_threads = 1 if cfg["n_jobs"] > 1 and cfg["backend"] != "sequential" else None
     for n, t in zip(cfg["N"], cfg["trials"]):
         for i, s in enumerate(derive_seeds(cfg["seed"], t, salt=(n,))):
-            tasks.append(dict(N=n, trial=i, seed=s, schemes=tuple(cfg["schemes"]), n_threads=n_threads,
-                              g5_starts=cfg["g5_starts"]))
+            k = cfg.get("g5_starts_trials")
+            tasks.append(dict(N=n, trial=i, seed=s, schemes=tuple(cfg.get("scheme_specs", cfg["schemes"])),
+                              n_threads=n_threads, g5_starts=cfg["g5_starts"] and (k is None or i < k)))
     # Largest meshes first: better load balance across workers.
     tasks.sort(key=lambda d: (-d["N"], d["trial"]))
     return tasks
@@ -336,13 +396,21 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     meshes = meshes.reset_index(drop=True)
     g5 = None
     if cfg["g5_starts"]:
-        g5 = pd.DataFrame([r["g5_starts"] for r in results], columns=G5_START_COLUMNS)
+        g5 = pd.DataFrame([r["g5_starts"] for r in results if r["g5_starts"] is not None], columns=G5_START_COLUMNS)
         g5 = g5.sort_values(["N", "trial"]).reset_index(drop=True)
     errors = errors.reset_index(drop=True)
 
-    summary = report.summarize(errors, published, cfg["schemes"])
+    boot = {n: derive_seeds(cfg["seed"], 1, salt=(n, BOOTSTRAP_SALT))[0] for n in cfg["N"]}
+    summary = report.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
+                               resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"])
     fits = report.fit_orders(summary, cfg["fit_finest"])
+    pooled = report.pool_vertex_errors(results)
+    tails = report.tail_table(pooled, cfg["tail_fraction"])
     figures = {"convergence.png": lambda path: plots.convergence_plot(summary, published, fits, path)}
+    tail_scheme = "G5" if "G5" in cfg["schemes"] else cfg["schemes"][0]
+    figures["heavy_tail.png"] = lambda path: plots.heavy_tail_plot(
+        pooled, tail_scheme, cfg["tail_fraction"], path, reference="G2" if "G2" in cfg["schemes"] else None,
+        published=published)
 
     t_fig = time.perf_counter()
     fig_ns = [n for n in cfg["N"] if n <= cfg["figure_max_n"]]
@@ -365,20 +433,22 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     timing = {"trials_s": t_trials, "triangulations_figure_s": t_fig, "total_s": wall,
               "hull_time_s_sum": float(meshes["hull_time_s"].sum()),
               "curvature_time_s_sum": float(meshes["curvature_time_s"].sum())}
-    tables = {"errors.csv": errors, "meshes.csv": meshes, "summary.csv": summary}
+    tables = {"errors.csv": errors, "meshes.csv": meshes, "summary.csv": summary, "tails.csv": tails}
     if g5 is not None:
         tables["g5_starts.csv"] = g5
     texts = {
         "table2.md": report.table_markdown(summary, published, cfg["schemes"]),
         "table2.tex": report.table_latex(summary, published),
         "comparison.md": report.comparison_markdown(cfg, errors, meshes, summary, fits, published, timing=timing,
-                                                    memory=memory, g5_starts=g5),
+                                                    memory=memory, g5_starts=g5, tails=tails, pooled=pooled),
     }
     seeds = {str(n): derive_seeds(cfg["seed"], t, salt=(n,)) for n, t in zip(cfg["N"], cfg["trials"])}
     return Outcome(
         tables=tables, texts=texts, figures=figures, findings=None, seeds=seeds, float_format=None,
         extra=dict(
             seed_rule="trial t of size N: experiments.runner.derive_seeds(seed, trials_N, salt=(N,))[t]",
+            bootstrap_seed_rule=f"intervals of size N: derive_seeds(seed, 1, salt=(N, {BOOTSTRAP_SALT}))[0]",
+            bootstrap_seeds={str(n): b for n, b in boot.items()},
             timing=timing, peak_memory=memory, published=str(cfg["published"]) if cfg["published"] else None,
         ),
     )

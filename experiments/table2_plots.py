@@ -1,4 +1,5 @@
-"""Table 2 figures: convergence (error against eta, log-log) and the random triangulations (Fig. 3).
+"""Table 2 figures: convergence (error against eta, log-log), the heavy tail of the per-vertex
+errors, and the random triangulations (Fig. 3).
 
 matplotlib is imported lazily with the Agg backend.
 """
@@ -11,14 +12,18 @@ import numpy as np
 import pandas as pd
 
 from ._common import mpl, save_figure
-from .table2_report import PUBLISHED_OF
+from .table2_report import published_of
 
-__all__ = ["convergence_plot", "triangulations_plot"]
+__all__ = ["convergence_plot", "heavy_tail_plot", "triangulations_plot"]
 
-_COLOURS = {"G1": "tab:red", "G2": "tab:blue", "G3": "tab:cyan", "G4": "tab:purple", "G4_mixed": "tab:orange",
-            "G5": "tab:green", "H1": "tab:brown", "k_min": "tab:olive", "k_max": "tab:gray"}
-_MARKERS = {"G1": "o", "G2": "s", "G3": "v", "G4": "x", "G4_mixed": "^", "G5": "D", "H1": "P", "k_min": "<",
-            "k_max": ">"}
+_COLOURS = ("tab:red", "tab:blue", "tab:cyan", "tab:purple", "tab:orange", "tab:green", "tab:brown", "tab:olive",
+            "tab:gray", "tab:pink", "k")
+_MARKERS = ("o", "s", "v", "x", "^", "D", "P", "<", ">", "*", "h")
+
+
+def _style(k: int) -> tuple[str, str]:
+    """Colour and marker of the `k`-th scheme of a run (any scheme, in config order)."""
+    return _COLOURS[k % len(_COLOURS)], _MARKERS[(k // len(_COLOURS) + k) % len(_MARKERS)]
 
 
 def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits: pd.DataFrame,
@@ -38,14 +43,13 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=120)
     order = dict(zip(fits["scheme"], fits["order_all"]))
     shown_paper = set()
-    for scheme, d in summary.groupby("scheme", sort=False):
-        c = _COLOURS.get(scheme, "k")
-        mk = _MARKERS.get(scheme, "o")
-        # Bars: [min, max] over the trials (the range the verdict uses; std bars cross zero on a log axis).
-        err = np.vstack([d["error_mean"] - d["error_min"], d["error_max"] - d["error_mean"]])
+    for k, (scheme, d) in enumerate(summary.groupby("scheme", sort=False)):
+        c, mk = _style(k)
+        # Bars: the central 95 % of single trials (std bars cross zero on a log axis).
+        err = np.vstack([d["error_mean"] - d["trial_low"], d["trial_high"] - d["error_mean"]]).clip(min=0.0)
         ax.errorbar(d["eta_mean"], d["error_mean"], yerr=err, color=c, marker=mk, ms=5, lw=1.3, capsize=2,
                     label=f"{scheme}: slope {order.get(scheme, np.nan):.2f}")
-        col = PUBLISHED_OF.get(scheme)
+        col = published_of(published, scheme)
         if published is not None and col is not None and col not in shown_paper:
             shown_paper.add(col)
             ax.plot(published["eta"], published[col], ls=":", color=c, marker=mk, mfc="none", ms=7, lw=1,
@@ -59,12 +63,94 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("η (mean edge length)")
-    ax.set_ylabel("ε = mean |G − 1| over vertices (bars: trial range)")
+    ax.set_ylabel("ε = mean |G − 1| over vertices (bars: central 95 % of trials)")
     ax.set_title("Random triangulations of the unit sphere (Table 2)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="best")
     save_figure(fig, path, dpi=None)
     return Path(path)
+
+
+def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path, reference: str | None = None,
+                    published=None) -> Path:
+    """The per-vertex distribution of ``|scheme - 1|``: survival function (log-log) and eps with the worst removed.
+
+    Parameters
+    ----------
+    pooled : dict
+        :func:`experiments.table2_report.pool_vertex_errors`.
+    scheme : str
+        The scheme shown (G5 by default in the experiment).
+    fraction : float
+        Share of worst vertices removed in the right panel.
+    reference : str, optional
+        A second scheme drawn at the largest N for contrast (dashed).
+    published : DataFrame, optional
+        The paper's values of `scheme` in the right panel.
+    """
+    plt = mpl()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.6), dpi=120)
+    ns = sorted(pooled)
+    cmap = plt.get_cmap("viridis")
+    xs_all = []
+    for i, n in enumerate(ns):
+        e = pooled[n]["errors"].get(scheme)
+        if e is None:
+            continue
+        x = np.sort(e[np.isfinite(e) & (e > 0)])
+        if not x.size:
+            continue
+        i_s = _log_spaced(x.size)
+        sf = 1.0 - i_s / x.size  # P(error >= x_i)
+        ax.loglog(x[i_s], sf, color=cmap(i / max(1, len(ns) - 1)), lw=1.2, label=f"{scheme}, N = {n} ({x.size} vertices)")
+        xs_all.append(x)
+    if reference is not None and ns and reference in pooled[ns[-1]]["errors"]:
+        e = pooled[ns[-1]]["errors"][reference]
+        x = np.sort(e[np.isfinite(e) & (e > 0)])
+        if x.size:
+            i_s = _log_spaced(x.size)
+            ax.loglog(x[i_s], 1.0 - i_s / x.size, "k--", lw=1, label=f"{reference}, N = {ns[-1]}")
+    if xs_all:
+        x = xs_all[-1]
+        x0 = np.quantile(x, 0.9)
+        xx = np.geomspace(x0, x[-1], 10)
+        ax.loglog(xx, 0.1 * x0 / xx, color="tab:red", ls=":", lw=1.5, label="∝ 1/x")
+    ax.axhline(fraction, color="0.5", lw=0.8, ls="-.")
+    ax.text(ax.get_xlim()[0] if xs_all else 1e-6, fraction * 1.15, f" worst {fraction:.1%}", fontsize=7, color="0.4")
+    ax.set_xlabel(f"|{scheme} − 1| at a vertex")
+    ax.set_ylabel("P(error ≥ x) over the pooled vertices")
+    ax.set_title("Per-vertex error: survival function")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    full, trimmed, nn = [], [], []
+    for n in ns:
+        e = pooled[n]["errors"].get(scheme)
+        if e is None:
+            continue
+        x = np.sort(e[np.isfinite(e)])
+        k = int(np.ceil(fraction * x.size))
+        if x.size > k:
+            nn.append(n)
+            full.append(x.mean())
+            trimmed.append(x[:-k].mean())
+    bx.loglog(nn, full, "o-", color="tab:green", label=f"ε ({scheme}), all vertices")
+    bx.loglog(nn, trimmed, "s--", color="tab:blue", label=f"ε ({scheme}), worst {fraction:.1%} removed")
+    col = published_of(published, scheme)
+    if col is not None:
+        bx.loglog(published.index, published[col], "D:", mfc="none", color="k", label=f"paper {col}")
+    bx.set_xlabel("N")
+    bx.set_ylabel("ε (pooled over trials)")
+    bx.set_title(f"ε with and without the worst {fraction:.1%}")
+    bx.grid(True, which="both", alpha=0.3)
+    bx.legend(fontsize=7, loc="upper right")
+    save_figure(fig, path, dpi=None)
+    return Path(path)
+
+
+def _log_spaced(m: int, k: int = 1500) -> np.ndarray:
+    """About `k` sorted indices into ``0 .. m-1``, dense towards the top (the tail of a sorted sample)."""
+    top = np.unique(np.round(np.geomspace(1, m, k)).astype(np.int64))
+    return np.unique(m - top)
 
 
 def triangulations_plot(meshes, scheme: str, path: str | Path) -> Path:

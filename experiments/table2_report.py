@@ -1,36 +1,61 @@
 """Table 2: summary statistics, comparison with the published table, Markdown/LaTeX output.
 
-Verdict (per N and scheme, published value ``p`` printed with 4 significant
-digits, so it stands for the interval ``[p - h, p + h]`` with ``h`` half a unit
-of its last digit):
+The paper prints one number per ``N`` and scheme, from one random triangulation
+(its Fig. 3 shows one mesh per ``N``); we run many trials.  Two intervals per
+``N`` and scheme, at coverage ``level`` (default 95 %):
 
-* ``inside``: that interval meets ``[min, max]`` of our trials' errors;
-* ``paper lower``: ``p + h < min`` (every one of our trials is worse);
-* ``paper higher``: ``p - h > max`` (every one of our trials is better);
+* ``[ci_low, ci_high]``: seeded percentile bootstrap of the *mean* over trials
+  (:func:`experiments.analysis.bootstrap_mean_ci`, trials resampled jointly for
+  every scheme);
+* ``[trial_low, trial_high]``: the central ``level`` of *single* trials (what one
+  mesh, like the paper's, can give).
+
+Verdict (published value ``p`` printed with 4 significant digits stands for
+``[p - h, p + h]``, ``h`` half a unit of its last digit;
+:func:`verdict_from_intervals`):
+
+* ``consistent with our mean``: that interval meets ``[ci_low, ci_high]``;
+* ``within single-trial scatter``: outside the interval of the mean, inside the
+  central ``level`` of single trials (the paper's one mesh may simply have been
+  a lucky or unlucky draw);
+* ``paper lower`` / ``paper higher``: below / above the central ``level`` of our
+  single trials;
 * ``no published value``: the paper has no such number.
 
-``z = (p - mean) / std`` (sample std over the trials, ``ddof = 1``) is given as
-well; NaN with a single trial.
+``frac_trials_le_paper`` is the share of our trials whose error is at most the
+paper's number.  A z-score is not reported: per-vertex errors of G5 have a
+heavy tail (``P(|G5 - 1| > x) ~ 1/x``, see :func:`tail_table`), so trial means
+are skewed and a standard deviation from a few trials misleads.
+
+Which published number a scheme is compared with comes from the published YAML
+(``columns:`` paper column -> scheme, ``also_compare:`` scheme -> paper column),
+never from code; any other scheme (a plug-in, say) gets the published numbers of
+its row and its ratio to the best published scheme estimating the same quantity.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .analysis import fit_power_law
+from .analysis import bootstrap_mean_ci, fit_power_law
 from .config import ConfigError, Field, list_of, load_config, validate
 
 __all__ = [
-    "PAPER_COLUMNS",
-    "PUBLISHED_OF",
     "load_published",
+    "paper_columns",
+    "published_of",
     "half_unit",
     "verdict",
+    "verdict_from_intervals",
     "summarize",
+    "pool_vertex_errors",
+    "tail_table",
+    "ranking",
     "fit_orders",
     "published_orders",
     "g4_area_evidence",
@@ -39,13 +64,25 @@ __all__ = [
     "comparison_markdown",
 ]
 
-#: The paper's columns and the scheme each one reports.
-PAPER_COLUMNS = (("eps1", "G1"), ("eps2", "G2"), ("eps4", "G4"), ("eps5", "G5"), ("epsH", "H1"))
-#: Published column to compare each scheme with (G4_mixed: the paper's eps4 too).
-PUBLISHED_OF = {"G1": "eps1", "G2": "eps2", "G4": "eps4", "G4_mixed": "eps4", "G5": "eps5", "H1": "epsH"}
-LATEX_HEAD = {"eps1": r"$\varepsilon^{(1)}$", "eps2": r"$\varepsilon^{(2)}$", "eps4": r"$\varepsilon^{(4)}$",
-              "eps5": r"$\varepsilon^{(5)}$", "epsH": r"$\varepsilon^{(H)}$"}
-MD_HEAD = {"eps1": "ε1 (G1)", "eps2": "ε2 (G2)", "eps4": "ε4 (G4)", "eps5": "ε5 (G5)", "epsH": "εH (H1)"}
+
+
+def _scheme(name):
+    import curvature
+
+    return curvature.get_scheme(name)
+
+
+def _md_head(name: str, published) -> str:
+    """Markdown column head of a scheme: ``ε1 (G1)`` for the paper's columns, ``ε (name)`` otherwise."""
+    col = published.attrs.get("columns_of", {}).get(name) if published is not None else None
+    if col is not None and col.startswith("eps"):
+        return f"ε{col[3:]} ({name})"
+    return f"ε ({name})"
+
+
+def _tex_head(name: str) -> str:
+    """LaTeX column head: ``$\\varepsilon(<the scheme's LaTeX symbol>)$`` (registry ``latex``)."""
+    return r"$\varepsilon(" + _scheme(name).latex + ")$"
 
 #: Mean edge length of the planar Poisson-Delaunay triangulation of intensity
 #: lambda is 32 / (9 pi sqrt(lambda)); with lambda = N / (4 pi) on the unit
@@ -54,25 +91,41 @@ POISSON_DELAUNAY_C = 32.0 * math.sqrt(4.0 * math.pi) / (9.0 * math.pi)
 
 
 def _published_schema():
-    row = {
-        "N": Field(int), "eta": Field(float),
-        **{c: Field(float) for c, _ in PAPER_COLUMNS},
-    }
-    return {"source": Field(str), "caption": Field(str, default=""), "rows": Field(list_of(dict))}, row
+    return {"source": Field(str), "caption": Field(str, default=""),
+            "columns": Field(dict, doc="paper column (a key of every row) -> the scheme it reports"),
+            "also_compare": Field(dict, default={}, doc="scheme -> paper column it is compared with as well"),
+            "rows": Field(list_of(dict))}
 
 
 def load_published(path: str | Path) -> pd.DataFrame:
     """The transcribed Table 2 (``configs/published/table2.yaml``) as a DataFrame indexed by N.
 
-    Columns ``eta, eps1, eps2, eps4, eps5, epsH`` (floats, as printed).
+    Columns ``eta`` and the paper's columns (``eps1, eps2, eps4, eps5, epsH``;
+    floats, as printed).  ``attrs["columns"]``: paper column -> scheme;
+    ``attrs["compare"]``: scheme -> paper column (``columns`` inverted, plus
+    ``also_compare``); ``attrs["columns_of"]``: scheme -> its own column only.
 
     Raises
     ------
     ConfigError
-        Missing file, unknown/missing key or non-numeric entry (naming the row).
+        Missing file, unknown/missing key, a scheme name that is not registered,
+        or a non-numeric entry (naming the row).
     """
-    top, row = _published_schema()
-    data = load_config(path, top)
+    data = load_config(path, _published_schema())
+    import curvature
+
+    columns = data["columns"]
+    for col, name in list(columns.items()) + [(c, s) for s, c in data["also_compare"].items()]:
+        if not isinstance(name, str) or not isinstance(col, str):
+            raise ConfigError(f"{path}: columns: expected 'column: scheme' strings, got {col!r}: {name!r}")
+        try:
+            curvature.get_scheme(name)
+        except ValueError as exc:
+            raise ConfigError(f"{path}: columns.{col}: {exc}") from None
+    for s, c in data["also_compare"].items():
+        if c not in columns:
+            raise ConfigError(f"{path}: also_compare.{s}: {c!r} is not one of the columns ({', '.join(columns)})")
+    row = {"N": Field(int), "eta": Field(float), **{c: Field(float) for c in columns}}
     rows = [validate(r, row, str(path), f"rows[{i}].") for i, r in enumerate(data["rows"])]
     if not rows:
         raise ConfigError(f"{path}: rows: must not be empty")
@@ -80,7 +133,20 @@ def load_published(path: str | Path) -> pd.DataFrame:
     if df.index.has_duplicates:
         raise ConfigError(f"{path}: rows: duplicate N {df.index[df.index.duplicated()][0]}")
     df.attrs["source"] = data["source"]
+    df.attrs["columns"] = dict(columns)
+    df.attrs["columns_of"] = {s: c for c, s in columns.items()}
+    df.attrs["compare"] = {**df.attrs["columns_of"], **data["also_compare"]}
     return df
+
+
+def paper_columns(published: pd.DataFrame | None) -> list[tuple[str, str]]:
+    """``(paper column, scheme)`` pairs of the published table, in its order (empty without one)."""
+    return [] if published is None else list(published.attrs.get("columns", {}).items())
+
+
+def published_of(published: pd.DataFrame | None, scheme: str) -> str | None:
+    """The paper column `scheme` is compared with (published YAML), or None."""
+    return None if published is None else published.attrs.get("compare", {}).get(scheme)
 
 
 def half_unit(p: float, digits: int = 4) -> float:
@@ -106,7 +172,31 @@ def verdict(published: float, lo: float, hi: float, digits: int = 4, halfwidth: 
     return "inside"
 
 
-def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes) -> pd.DataFrame:
+def verdict_from_intervals(published: float, ci: tuple[float, float], trials: tuple[float, float],
+                           digits: int = 4) -> str:
+    """The verdict of the module docstring from the interval of the mean `ci` and the single-trial band `trials`."""
+    if published is None or not np.isfinite(published):
+        return "no published value"
+    h = half_unit(published, digits)
+    lo, hi = ci
+    if published + h >= lo and published - h <= hi:
+        return "consistent with our mean"
+    if published + h < trials[0]:
+        return "paper lower"
+    if published - h > trials[1]:
+        return "paper higher"
+    return "within single-trial scatter"
+
+
+def _estimates(name: str):
+    try:
+        return _scheme(name).estimates
+    except ValueError:
+        return None
+
+
+def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, bootstrap_seeds=None,
+              resamples: int = 2000, level: float = 0.95) -> pd.DataFrame:
     """Per N and scheme: trial statistics of the mean error and the comparison with the paper.
 
     Parameters
@@ -116,14 +206,23 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes) -> 
     published : DataFrame or None
         :func:`load_published`.
     schemes : sequence of str
-        Order of the output rows within each N.
+        Order of the output rows within each N (registered names).
+    bootstrap_seeds : mapping N -> int, optional
+        Seed of the bootstrap of size N (default: N itself).
+    resamples, level : int, float
+        Bootstrap resamples; coverage of both intervals.
 
     Returns
     -------
     DataFrame
-        ``N, scheme, eta_mean, error_mean, error_std, trials, published, ratio,
-        verdict`` then ``eta_std, error_min, error_max, z, median_mean, p95_mean,
-        max_mean, published_eta``.
+        ``N, scheme, eta_mean, error_mean, ci_low, ci_high, trials, published, ratio,
+        verdict`` then ``error_std, trial_low, trial_high, frac_trials_le_paper,
+        best_published_scheme, best_published, ratio_to_best_published,
+        ratio_to_best_ours, eta_std, error_min, error_max, median_mean, p95_mean,
+        max_mean, published_eta``.  ``best_published_scheme``: of the paper's
+        schemes estimating the same quantity, the one with the smallest printed
+        error at that N; ``ratio_to_best_published`` = ours / its printed value,
+        ``ratio_to_best_ours`` = ours / our own mean of that scheme (NaN if not run).
     """
     g = errors.groupby(["N", "scheme"], sort=False)
     s = g.agg(
@@ -138,8 +237,8 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes) -> 
     s = s.assign(_o=s["scheme"].map(order)).sort_values(["N", "_o"]).drop(columns="_o").reset_index(drop=True)
 
     def pub(n, scheme):
-        col = PUBLISHED_OF.get(scheme)
-        if published is None or col is None or n not in published.index:
+        col = published_of(published, scheme)
+        if col is None or n not in published.index:
             return np.nan
         return float(published.loc[n, col])
 
@@ -147,12 +246,151 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes) -> 
     s["published_eta"] = [
         float(published.loc[n, "eta"]) if published is not None and n in published.index else np.nan for n in s["N"]
     ]
+    # Intervals: bootstrap of the mean (trials resampled jointly for every scheme) and single-trial quantiles.
+    q = (50.0 * (1.0 - level), 50.0 * (1.0 + level))
+    ci, band = {}, {}
+    for n, d in errors.groupby("N", sort=False):
+        w = d.pivot_table(index="trial", columns="scheme", values="mean_abs_error", dropna=False).sort_index()
+        seed = int(n) if bootstrap_seeds is None else int(bootstrap_seeds[n])
+        lo, hi = bootstrap_mean_ci(w.to_numpy(), seed, resamples=resamples, level=level)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN scheme
+            tl, th = np.nanpercentile(w.to_numpy(), q, axis=0)
+        for k, sc in enumerate(w.columns):
+            ci[(n, sc)], band[(n, sc)] = (float(lo[k]), float(hi[k])), (float(tl[k]), float(th[k]))
+    keys = list(zip(s["N"], s["scheme"]))
+    s["ci_low"] = [ci[k][0] for k in keys]
+    s["ci_high"] = [ci[k][1] for k in keys]
+    s["trial_low"] = [band[k][0] for k in keys]
+    s["trial_high"] = [band[k][1] for k in keys]
+    s["frac_trials_le_paper"] = [
+        float((errors[(errors["N"] == n) & (errors["scheme"] == sc)]["mean_abs_error"] <= p).mean())
+        if np.isfinite(p) else np.nan for (n, sc), p in zip(keys, s["published"])
+    ]
+    # The best published scheme estimating the same quantity, per N.
+    ours = dict(zip(keys, s["error_mean"]))
+    best_name, best_val = [], []
+    for n, sc in keys:
+        cands = []
+        if published is not None and n in published.index:
+            est = _estimates(sc)
+            cands = [(float(published.loc[n, c]), name) for c, name in paper_columns(published)
+                     if _estimates(name) == est and np.isfinite(published.loc[n, c])]
+        v, name = min(cands) if cands else (np.nan, "")
+        best_name.append(name)
+        best_val.append(v)
+    s["best_published_scheme"] = best_name
+    s["best_published"] = best_val
     with np.errstate(divide="ignore", invalid="ignore"):
         s["ratio"] = s["error_mean"] / s["published"]
-        s["z"] = (s["published"] - s["error_mean"]) / s["error_std"]
-    s["verdict"] = [verdict(p, lo, hi) for p, lo, hi in zip(s["published"], s["error_min"], s["error_max"])]
-    first = ["N", "scheme", "eta_mean", "error_mean", "error_std", "trials", "published", "ratio", "verdict"]
+        s["ratio_to_best_published"] = s["error_mean"] / s["best_published"]
+        s["ratio_to_best_ours"] = [e / ours.get((n, b), np.nan) if b else np.nan
+                                   for e, n, b in zip(s["error_mean"], s["N"], s["best_published_scheme"])]
+    s["verdict"] = [verdict_from_intervals(p, ci[k], band[k]) for p, k in zip(s["published"], keys)]
+    first = ["N", "scheme", "eta_mean", "error_mean", "ci_low", "ci_high", "trials", "published", "ratio", "verdict",
+             "error_std", "trial_low", "trial_high", "frac_trials_le_paper", "best_published_scheme",
+             "best_published", "ratio_to_best_published", "ratio_to_best_ours"]
     return s[first + [c for c in s.columns if c not in first]]
+
+
+# --- the heavy tail of the per-vertex errors ---------------------------------------
+
+
+def pool_vertex_errors(results) -> dict:
+    """Per-vertex errors of every trial pooled per N.
+
+    Parameters
+    ----------
+    results : list of dict
+        :func:`experiments.table2.run_trial` outputs.
+
+    Returns
+    -------
+    dict
+        ``N -> {"errors": {scheme: (T*N,) float64}, "g5_denominator": (T*N,) float64 or None}``,
+        trials concatenated in trial order (NaN kept).
+    """
+    by_n: dict = {}
+    for r in sorted(results, key=lambda r: (r["mesh"]["N"], r["mesh"]["trial"])):
+        d = by_n.setdefault(r["mesh"]["N"], {"errors": {}, "g5_denominator": []})
+        for name, e in r["vertex_errors"].items():
+            d["errors"].setdefault(name, []).append(np.asarray(e, dtype=np.float64))
+        if r.get("g5_denominator") is not None:
+            d["g5_denominator"].append(np.asarray(r["g5_denominator"], dtype=np.float64))
+    out = {}
+    for n, d in sorted(by_n.items()):
+        out[n] = {"errors": {k: np.concatenate(v) for k, v in d["errors"].items()},
+                  "g5_denominator": np.concatenate(d["g5_denominator"]) if d["g5_denominator"] else None}
+    return out
+
+
+def _hill(x: np.ndarray, k: int) -> float:
+    """Hill estimate of the tail index alpha (``P(X > x) ~ x^-alpha``) from the `k` largest of `x` > 0."""
+    x = np.sort(x[np.isfinite(x) & (x > 0)])
+    if x.size <= k or k < 2:
+        return float("nan")
+    top = x[-k:]
+    return float(1.0 / np.mean(np.log(top / x[-k - 1])))
+
+
+def tail_table(pooled: dict, fraction: float = 0.001) -> pd.DataFrame:
+    """How much of each eps the worst vertices carry, per N and scheme (``tails.csv``).
+
+    Columns: ``N, scheme, vertices`` (pooled over trials, finite ones), ``eps``
+    (mean of the pooled errors), ``eps_trimmed`` (the worst `fraction` removed:
+    ``removed = ceil(fraction * vertices)`` of them), ``worst_share`` (their share
+    of the sum), ``tail_index`` (Hill estimate from the largest 1 %; about 1 when
+    ``P(error > x) ~ 1/x``, where the mean is barely finite), and for G5
+    ``den_median_all`` / ``den_median_worst`` / ``den_max_worst``: the median over
+    all vertices / over the worst ones, and the largest over the worst ones, of
+    ``|2A - S_p| / S_p`` (:func:`experiments.table2.g5_denominator_ratio`).
+    """
+    rows = []
+    for n, d in pooled.items():
+        for name, e in d["errors"].items():
+            ok = np.isfinite(e)
+            x = e[ok]
+            if not x.size:
+                continue
+            k = int(math.ceil(fraction * x.size))
+            order = np.argsort(x, kind="stable")
+            worst = order[-k:]
+            total = float(x.sum())
+            row = dict(N=n, scheme=name, vertices=int(x.size), eps=float(x.mean()),
+                       eps_trimmed=float(x[order[:-k]].mean()) if x.size > k else np.nan, removed=k,
+                       worst_share=float(x[worst].sum() / total) if total > 0 else np.nan,
+                       tail_index=_hill(x, max(2, int(0.01 * x.size))))
+            den = d["g5_denominator"]
+            if name == "G5" and den is not None:
+                dv = den[ok]
+                row.update(den_median_all=float(np.nanmedian(dv)), den_median_worst=float(np.nanmedian(dv[worst])),
+                           den_max_worst=float(np.nanmax(dv[worst])))
+            rows.append(row)
+    cols = ["N", "scheme", "vertices", "eps", "eps_trimmed", "removed", "worst_share", "tail_index",
+            "den_median_all", "den_median_worst", "den_max_worst"]
+    return pd.DataFrame(rows).reindex(columns=cols)
+
+
+def ranking(summary: pd.DataFrame) -> pd.DataFrame:
+    """Every scheme run at the largest N, ranked by mean error among the schemes estimating the same quantity.
+
+    Columns ``rank, scheme, estimates, error_mean, ci_low, ci_high, vs_best``
+    (``vs_best``: ours / the best of the same kind in this run).
+    """
+    cols = ["rank", "scheme", "estimates", "error_mean", "ci_low", "ci_high", "vs_best"]
+    if summary.empty:
+        return pd.DataFrame(columns=cols)
+    n = summary["N"].max()
+    d = summary[summary["N"] == n][["scheme", "error_mean", "ci_low", "ci_high"]].copy()
+    d.insert(1, "estimates", [str(_estimates(s)) for s in d["scheme"]])
+    d = d.sort_values(["estimates", "error_mean"], na_position="last", kind="stable")
+    # Equal to 1e-9 (G2, G3, G4 are one number by three formulas): one rank.
+    key = np.round(np.log10(d["error_mean"].where(d["error_mean"] > 0)), 9)
+    d.insert(0, "rank", key.groupby(d["estimates"]).rank(method="min").astype("Int64"))
+    d["vs_best"] = d["error_mean"] / d.groupby("estimates")["error_mean"].transform("min")
+    d = d.reset_index(drop=True)[cols]
+    d.attrs["N"] = int(n)
+    return d
 
 
 def fit_orders(summary: pd.DataFrame, n_finest: int) -> pd.DataFrame:
@@ -178,7 +416,7 @@ def fit_orders(summary: pd.DataFrame, n_finest: int) -> pd.DataFrame:
 def published_orders(published: pd.DataFrame, n_finest: int) -> pd.DataFrame:
     """The same fits on the paper's own numbers (its eta and eps columns)."""
     rows = []
-    for col, scheme in PAPER_COLUMNS:
+    for col, scheme in paper_columns(published):
         a = fit_power_law(published["eta"], published[col])
         f = fit_power_law(published["eta"], published[col], n_finest=n_finest)
         rows.append(dict(column=col, scheme=scheme, order_all=a.order, order_finest=f.order,
@@ -213,8 +451,9 @@ def g4_area_evidence(errors: pd.DataFrame, published: pd.DataFrame | None) -> pd
                  rel_diff_mixed_G2_mean=x["rel_mixed"].mean(), same_4_digits_mixed=int(x["same"].sum()))
         if "rel_g4" in x:
             r["rel_diff_G4_G2_max"] = x["rel_g4"].max()
-        if published is not None and n in published.index:
-            p2, p4 = published.loc[n, "eps2"], published.loc[n, "eps4"]
+        c2, c4 = published_of(published, "G2"), published_of(published, "G4")
+        if published is not None and n in published.index and c2 and c4:
+            p2, p4 = published.loc[n, c2], published.loc[n, c4]
             r["paper_same_4_digits"] = bool(_sig(p2) == _sig(p4))
             r["paper_rel_diff"] = abs(p4 - p2) / p2
         rows.append(r)
@@ -252,70 +491,88 @@ def _cell(summary, n, scheme):
 
 
 def table_markdown(summary: pd.DataFrame, published: pd.DataFrame | None, schemes) -> str:
-    """Table 2 in the paper's layout: rows N (ours, paper, ratio), columns eta, eps1 eps2 eps4 eps5 epsH."""
+    """Table 2 in the paper's layout: rows N (ours, paper, ratio), one column per scheme run.
+
+    Schemes with a column of the paper come first (its order), then the others
+    (their ratio row is to the best published scheme of the same kind).
+    """
     ns = sorted(summary["N"].unique())
     trials = summary.groupby("N")["trials"].first()
-    cols = [(c, s) for c, s in PAPER_COLUMNS if s in set(summary["scheme"])]
-    head = "| N | | η | " + " | ".join(MD_HEAD[c] for c, _ in cols) + " |"
+    run = list(dict.fromkeys(summary["scheme"]))
+    own = [s for _, s in paper_columns(published) if s in run]
+    cols = own + [s for s in schemes if s in run and s not in own]
+    head = "| N | | η | " + " | ".join(_md_head(s, published) for s in cols) + " |"
     lines = [
         "# Table 2: random triangulations of the unit sphere",
         "",
-        "Mean over vertices of |G - 1| (|H1 - 1| for εH); *ours* is mean ± std over the trials "
-        "(trials per N in brackets), *paper* the published value, *ratio* ours / paper. "
-        "G4 is the circumcentric-Voronoi version (see comparison.md).",
+        "Mean over vertices of |G - truth| (truth 1 for every scheme on the unit sphere); *ours* is the mean over "
+        "the trials with its 95 % bootstrap interval (trials per N in brackets), *paper* the published value of "
+        "that scheme (for a scheme without a column of its own: of the best published scheme estimating the same "
+        "quantity, named), *ratio* ours / paper. G4 is the circumcentric-Voronoi version (see comparison.md).",
         "",
         head,
         "|" + "---|" * (3 + len(cols)),
     ]
     for n in ns:
-        any_row = _cell(summary, n, cols[0][1]) if cols else summary[summary["N"] == n].iloc[0]
+        any_row = summary[summary["N"] == n].iloc[0]
         eta = f"{any_row['eta_mean']:.4g} ± {any_row['eta_std']:.1e}" if np.isfinite(any_row["eta_std"]) else \
             f"{any_row['eta_mean']:.4g}"
-        ours = [_pm(r["error_mean"], r["error_std"]) for r in (_cell(summary, n, s) for _, s in cols)]
+        rows = [_cell(summary, n, s) for s in cols]
+        ours = [_ci(r["error_mean"], r["ci_low"], r["ci_high"]) for r in rows]
         lines.append(f"| {n} | ours ({trials[n]}) | {eta} | " + " | ".join(ours) + " |")
         if published is not None and n in published.index:
             p = published.loc[n]
-            lines.append(f"| | paper | {p['eta']:.3f} | " + " | ".join(_e(p[c]) for c, _ in cols) + " |")
-            ratio = [_f(_cell(summary, n, s)["ratio"], 2) for _, s in cols]
-            lines.append(f"| | ratio | {any_row['eta_mean'] / p['eta']:.3f} | " + " | ".join(ratio) + " |")
-    extra = [s for s in schemes if s not in {s for _, s in PAPER_COLUMNS}]
-    if extra:
-        lines += ["", "Schemes not in the paper's table (G4_mixed is compared with the paper's ε4):", "",
-                  "| N | " + " | ".join(extra) + " |", "|" + "---|" * (1 + len(extra))]
-        for n in ns:
-            vals = []
-            for s in extra:
-                r = _cell(summary, n, s)
-                txt = _pm(r["error_mean"], r["error_std"])
+            paper, ratio = [], []
+            for r in rows:
                 if np.isfinite(r["published"]):
-                    txt += f" (paper ε4 {r['published']:.3e}, ratio {r['ratio']:.2f})"
-                vals.append(txt)
-            lines.append(f"| {n} | " + " | ".join(vals) + " |")
+                    paper.append(_e(r["published"]))
+                    ratio.append(_f(r["ratio"], 2))
+                elif r["best_published_scheme"]:
+                    paper.append(f"{_e(r['best_published'])} (best: {r['best_published_scheme']})")
+                    ratio.append(_f(r["ratio_to_best_published"], 2))
+                else:
+                    paper.append("–")
+                    ratio.append("–")
+            lines.append(f"| | paper | {p['eta']:.3f} | " + " | ".join(paper) + " |")
+            lines.append(f"| | ratio | {any_row['eta_mean'] / p['eta']:.3f} | " + " | ".join(ratio) + " |")
     return "\n".join(lines) + "\n"
 
 
-def table_latex(summary: pd.DataFrame, published: pd.DataFrame | None) -> str:
-    """Table 2 as a LaTeX ``tabular`` in the paper's layout (ours mean ± std, then the paper's row)."""
+def _ci(mean, lo, hi, latex=False) -> str:
+    if not np.isfinite(mean):
+        return "–"
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return f"${mean:.3e}$" if latex else f"{mean:.3e}"
+    body = f"{mean:.3e}\\,[{lo:.3e}, {hi:.3e}]" if latex else f"{mean:.3e} [{lo:.3e}, {hi:.3e}]"
+    return f"${body}$" if latex else body
+
+
+def table_latex(summary: pd.DataFrame, published: pd.DataFrame | None, schemes=None) -> str:
+    """Table 2 as a LaTeX ``tabular`` in the paper's layout (ours: mean [95 % interval], then the paper's row)."""
     ns = sorted(summary["N"].unique())
-    cols = [(c, s) for c, s in PAPER_COLUMNS if s in set(summary["scheme"])]
+    run = list(dict.fromkeys(summary["scheme"]))
+    own = [s for _, s in paper_columns(published) if s in run]
+    cols = own + [s for s in (schemes or run) if s in run and s not in own]
     lines = [
-        "% Generated by python -m experiments.table2; ours = mean \\pm std over trials.",
+        "% Generated by python -m experiments.table2; ours = mean over trials [95 % bootstrap interval].",
         r"\begin{table*}[h!]",
         r"\caption{The asymptotic error $\varepsilon^{(i)}$ over random triangulations of the unit sphere: "
-        r"ours (mean $\pm$ std over trials) and the published values.}",
+        r"ours (mean over trials and its 95\,\% bootstrap interval) and the published values.}",
         r"\centerline{",
         r"\begin{tabular}{c|c|c|" + "|".join("c" for _ in cols) + "}",
         r"\hline",
-        r"N & & $\eta$ & " + " & ".join(LATEX_HEAD[c] for c, _ in cols) + r" \\",
+        r"N & & $\eta$ & " + " & ".join(_tex_head(s) for s in cols) + r" \\",
         r"\hline",
     ]
     for n in ns:
-        r0 = _cell(summary, n, cols[0][1]) if cols else summary[summary["N"] == n].iloc[0]
-        ours = [_pm(r["error_mean"], r["error_std"], latex=True) for r in (_cell(summary, n, s) for _, s in cols)]
+        r0 = summary[summary["N"] == n].iloc[0]
+        rows = [_cell(summary, n, s) for s in cols]
+        ours = [_ci(r["error_mean"], r["ci_low"], r["ci_high"], latex=True) for r in rows]
         lines.append(f"{n} & ours & {r0['eta_mean']:.3f} & " + " & ".join(ours) + r" \\")
         if published is not None and n in published.index:
             p = published.loc[n]
-            lines.append(f" & paper & {p['eta']:.3f} & " + " & ".join(f"${p[c]:.3e}$" for c, _ in cols) + r" \\")
+            pv = [f"${r['published']:.3e}$" if np.isfinite(r["published"]) else "--" for r in rows]
+            lines.append(f" & paper & {p['eta']:.3f} & " + " & ".join(pv) + r" \\")
         lines.append(r"\hline")
     lines += [r"\end{tabular}", "}", r"\end{table*}"]
     return "\n".join(lines) + "\n"
@@ -339,7 +596,7 @@ def _md_table(df: pd.DataFrame, formats: dict) -> list[str]:
 
 
 def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing=None, memory=None,
-                        g5_starts=None) -> str:
+                        g5_starts=None, tails=None, pooled=None) -> str:
     """The narrative comparison with the paper; every number is computed from the data passed in."""
     L: list[str] = []
     ns = list(cfg["N"])
@@ -396,22 +653,44 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
             L += [f"The paper's η·√N: {', '.join(f'{x:.3f}' for x in c)} (N = {', '.join(map(str, common))}).", ""]
 
     # per scheme comparison
+    level = cfg.get("bootstrap", {}).get("level", 0.95)
     L += ["## ε per scheme against the paper", "",
-          "Verdict: `inside` if the printed value (± half a unit of its 4th significant digit) meets "
-          "[min, max] of our trials; `paper lower` / `paper higher` if it lies below / above all our trials. "
-          "z = (paper − mean) / std over trials.", ""]
-    view = summary[["N", "scheme", "error_mean", "error_std", "error_min", "error_max", "published", "ratio", "z",
-                    "verdict"]]
-    L += _md_table(view, {"error_mean": ".4e", "error_std": ".2e", "error_min": ".4e", "error_max": ".4e",
-                          "published": ".4e", "ratio": ".3f", "z": ".2f"})
+          f"The paper's numbers come from one triangulation per N; ours from {', '.join(map(str, cfg['trials']))} "
+          f"trials. `ci` = {level:.0%} percentile-bootstrap interval of our mean "
+          f"({cfg.get('bootstrap', {}).get('resamples', 2000)} resamples of the trials, seeded); `trials` = the central "
+          f"{level:.0%} of single trials. Verdict: `consistent with our mean` if the printed value (± half a unit of "
+          "its 4th significant digit) meets `ci`; `within single-trial scatter` if it misses `ci` but lies within "
+          "the single-trial band (one mesh can give it); `paper lower` / `paper higher` if it lies below / above "
+          "that band. `≤ paper` = share of our trials whose ε is at most the printed value.", ""]
+    view = summary[["N", "scheme", "error_mean", "ci_low", "ci_high", "trial_low", "trial_high", "published",
+                    "ratio", "frac_trials_le_paper", "verdict"]].rename(
+        columns={"ci_low": "ci low", "ci_high": "ci high", "trial_low": "trials low", "trial_high": "trials high",
+                 "frac_trials_le_paper": "≤ paper"})
+    L += _md_table(view, {"error_mean": ".4e", "ci low": ".4e", "ci high": ".4e", "trials low": ".4e",
+                          "trials high": ".4e", "published": ".4e", "ratio": ".3f", "≤ paper": ".2f"})
     L.append("")
     compared = summary[summary["verdict"] != "no published value"]
     if len(compared):
         tally = compared.groupby("scheme", sort=False)["verdict"].agg(
             lambda v: ", ".join(f"{k}: {c}" for k, c in v.value_counts().items()))
         L += ["Verdicts per scheme: " + "; ".join(f"{s} ({t})" for s, t in tally.items()) + ".", ""]
-        L += [f"Overall: {int((compared['verdict'] == 'inside').sum())} of {len(compared)} published numbers "
-              "lie inside the range of our trials.", ""]
+        n_mean = int((compared["verdict"] == "consistent with our mean").sum())
+        n_scatter = int((compared["verdict"] == "within single-trial scatter").sum())
+        L += [f"Overall: {n_mean} of {len(compared)} published numbers are consistent with our mean, {n_scatter} more "
+              "lie within the scatter of single trials, "
+              f"{len(compared) - n_mean - n_scatter} outside it.", ""]
+    others = summary[~np.isfinite(summary["published"])]
+    if len(others):
+        L += ["Schemes without a published number of their own (a plug-in, G3, ...): compared with the best "
+              "published scheme estimating the same quantity at that N (`best`; its printed value and ours of it).",
+              ""]
+        ov = others[["N", "scheme", "error_mean", "ci_low", "ci_high", "best_published_scheme", "best_published",
+                     "ratio_to_best_published", "ratio_to_best_ours"]].rename(
+            columns={"best_published_scheme": "best", "best_published": "best printed",
+                     "ratio_to_best_published": "ours / best printed", "ratio_to_best_ours": "ours / ours of best"})
+        L += _md_table(ov, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "best printed": ".4e",
+                            "ours / best printed": ".3f", "ours / ours of best": ".3f"})
+        L.append("")
 
     # distribution of the vertex errors
     L += ["## Distribution over the vertices (means over trials)", ""]
@@ -427,8 +706,8 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         po = published_orders(published, cfg["fit_finest"])
         colmap = dict(zip(po["column"], po["order_all"]))
         colmap_f = dict(zip(po["column"], po["order_finest"]))
-        fo["paper_order_all"] = [colmap.get(PUBLISHED_OF.get(s), np.nan) for s in fo["scheme"]]
-        fo["paper_order_finest"] = [colmap_f.get(PUBLISHED_OF.get(s), np.nan) for s in fo["scheme"]]
+        fo["paper_order_all"] = [colmap.get(published_of(published, s), np.nan) for s in fo["scheme"]]
+        fo["paper_order_finest"] = [colmap_f.get(published_of(published, s), np.nan) for s in fo["scheme"]]
     keep = [c for c in ("scheme", "order_all", "residual_all", "levels_all", "order_finest", "residual_finest",
                         "levels_finest", "paper_order_all", "paper_order_finest") if c in fo]
     L += _md_table(fo[keep], {"order_all": ".3f", "residual_all": ".3f", "order_finest": ".3f",
@@ -447,9 +726,18 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         L.append("")
         L.append(_g4_conclusion(ev))
         L.append("")
+    L += ["The paper's Table 1 points the other way: at n = 4 it prints ε2 = 3.3571e+01 and ε4 = 3.3570e+01. "
+          "The circumcentric G4 equals G2 to rounding (~1e-16 relative) and cannot change the 5th digit; the mixed "
+          "area can (at n = 4 the corners at p are right angles only in the limit, so the mixed area departs from "
+          "S_p by O(η²) and its mean error is slightly smaller than G2's, as printed). See results/table1/"
+          "comparison.md, 'Which area the paper's G4 used'. So the two tables disagree on G4's area: Table 2 "
+          "needs the circumcentric one, Table 1's n = 4 row the mixed one (or a misprint).", ""]
 
     if g5_starts is not None and len(g5_starts):
         L += _g5_section(g5_starts, published)
+
+    if tails is not None and len(tails):
+        L += _tail_section(tails, summary, cfg)
 
     L += ["## Notes", "",
           "* G2, G3 and G4 (circumcentric Voronoi area) are the same number computed by three formulas "
@@ -459,15 +747,63 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
           "(curvature.mesh), so G5 numbers depend on that convention, and the paper does not state its own.",
           "* H1 is the unsigned cotangent mean curvature (eq:dism); on the unit sphere H = 1.",
           ""]
+    rk = ranking(summary)
+    if len(rk):
+        L += [f"## Ranking at the finest level (N = {rk.attrs['N']})", "",
+              "Every scheme run, by mean error, within what it estimates; `vs_best` = ours / the best of the same kind "
+              "here. Schemes whose intervals overlap are not distinguished by this run.", ""]
+        L += _md_table(rk, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "vs_best": ".2f"})
+        L.append("")
     return "\n".join(L)
+
+
+def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg) -> list[str]:
+    frac = cfg.get("tail_fraction", 0.001)
+    L = ["## Heavy tails of the per-vertex errors (heavy_tail.png, tails.csv)", "",
+         f"Per-vertex errors pooled over all trials of one N. `eps_trimmed` = ε with the worst {frac:.1%} of the "
+         f"pooled vertices removed (`removed` of them); `worst_share` = their share of ε; `tail_index` = Hill "
+         "estimate α of P(error > x) ~ x^-α from the largest 1 % (α near 1: the mean is barely finite and is "
+         "carried by rare vertices; α well above 2: a light tail). For G5, `den_*` is |2A − S_p| / S_p, "
+         "G5's denominator relative to the Voronoi area, over all vertices (median) and over the worst ones.", ""]
+    L += _md_table(tails, {"eps": ".4e", "eps_trimmed": ".4e", "worst_share": ".3f", "tail_index": ".2f",
+                           "den_median_all": ".3f", "den_median_worst": ".2e", "den_max_worst": ".2e"})
+    L.append("")
+    g5 = tails[tails["scheme"] == "G5"]
+    if len(g5):
+        last = g5.iloc[-1]
+        others = tails[(tails["N"] == last["N"]) & (tails["scheme"] != "G5")]
+        L.append(
+            f"At N = {int(last['N'])} the worst {frac:.1%} of the vertices ({int(last['removed'])} of "
+            f"{int(last['vertices'])}) carry {last['worst_share']:.0%} of ε5 (trimmed ε5 = {last['eps_trimmed']:.3e} "
+            f"vs {last['eps']:.3e}); G5's tail index is {last['tail_index']:.2f}"
+            + (f" (other schemes: {others['tail_index'].min():.2f} .. {others['tail_index'].max():.2f})"
+               if len(others) else "") + "."
+        )
+        if np.isfinite(last.get("den_median_worst", np.nan)):
+            L.append(
+                f" The tail sits where G5's denominator nearly vanishes: on the worst vertices the median of "
+                f"|2A − S_p| / S_p is {last['den_median_worst']:.2e} (at most {last['den_max_worst']:.2e}), against "
+                f"{last['den_median_all']:.3f} over all vertices; G5 divides by 2A − S_p, so a vertex with "
+                "|2A − S_p| / S_p = d gets an error of order 1/d, and a density of d that stays positive at 0 gives "
+                "exactly P(error > x) ~ 1/x."
+            )
+        L.append("")
+        s5 = summary[(summary["scheme"] == "G5") & np.isfinite(summary["published"])]
+        if len(s5):
+            parts = [f"N = {int(r.N)}: {r.frac_trials_le_paper:.0%} of trials ≤ the paper's {r.published:.3e}"
+                     for r in s5.itertuples()]
+            L += ["So trial means of ε5 are skewed by single vertices and a z-score over few trials misleads; "
+                  "the share of our trials that reach the paper's ε5: " + "; ".join(parts) + ".", ""]
+    return L
 
 
 def _g5_section(g5: pd.DataFrame, published: pd.DataFrame | None) -> list[str]:
     cols = ["eps5_smallest", "eps5_random", "eps5_start_mean", "eps5_best", "eps5_worst", "start_spread_mean"]
     t = g5.groupby("N")[cols].mean().reset_index()
     t.insert(1, "trials", g5.groupby("N").size().to_numpy())
-    if published is not None:
-        t["paper_eps5"] = [published.loc[n, "eps5"] if n in published.index else np.nan for n in t["N"]]
+    c5 = published_of(published, "G5")
+    if published is not None and c5:
+        t["paper_eps5"] = [published.loc[n, c5] if n in published.index else np.nan for n in t["N"]]
     L = ["## G5 and the ring start", "",
          "G5 of Section 5 uses phi_i = gamma_1 + ... + gamma_i, so it changes with the neighbour taken as p_1. "
          "Each ring evaluated with every start (means over vertices, then over trials): `smallest` = the "
@@ -476,7 +812,7 @@ def _g5_section(g5: pd.DataFrame, published: pd.DataFrame | None) -> list[str]:
          "per vertex, `start_spread_mean` = mean over vertices of max − min of G5 over the starts.", ""]
     L += _md_table(t, {c: ".3e" for c in cols + ["paper_eps5"]})
     L.append("")
-    if published is not None and t["paper_eps5"].notna().any():
+    if "paper_eps5" in t and t["paper_eps5"].notna().any():
         x = t[t["paper_eps5"].notna()]
         within = ((x["paper_eps5"] >= x["eps5_best"]) & (x["paper_eps5"] <= x["eps5_worst"])).sum()
         last = x.iloc[-1]

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import curvature
 from curvature.generate import icosphere, random_sphere
 from experiments import _meshgen as mg
 from experiments import table2 as t2
@@ -17,6 +18,11 @@ from experiments import table2_report as rep
 from experiments.config import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
+SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+
+
+def _cfg(d, source="<dict>"):
+    return t2.from_dict({"schemes": SCHEMES, **d}, source)
 
 
 # --- config ----------------------------------------------------------------------
@@ -26,7 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_shipped_configs_are_valid(name):
     cfg = t2.load(ROOT / "configs" / name)
     assert len(cfg["trials"]) == len(cfg["N"])
-    assert set(cfg["schemes"]) <= set(t2.SCHEME_CHOICES)
+    assert set(cfg["schemes"]) <= set(curvature.list_schemes())
+    assert cfg["trials"] == [100] * 5 or name != "table2.yaml"  # issue 13: at least 100 trials per N
 
 
 def test_default_config_matches_the_paper_sizes():
@@ -57,7 +64,7 @@ def test_default_config_matches_the_paper_sizes():
 )
 def test_bad_config_values_name_the_key(bad, key):
     with pytest.raises(ConfigError, match=rf"cfg\.yaml: .*{key}"):
-        t2.from_dict(bad, "cfg.yaml")
+        _cfg(bad, "cfg.yaml")
 
 
 @pytest.mark.parametrize(
@@ -66,20 +73,29 @@ def test_bad_config_values_name_the_key(bad, key):
         ({"N": [30, 3]}, "N: every entry must be >= 4, 3 is not"),
         ({"N": [30, 100, 30]}, "N: 30 is listed twice"),
         ({"N": []}, "N: must not be empty"),
-        ({"schemes": ["G2", "G7"]}, "schemes: 'G7' is not one of G1"),
+        ({"schemes": ["G2", "G7"]}, "schemes: scheme: unknown name 'G7'"),
+        ({"schemes": ["G2", "defect"]}, "schemes: scheme 'defect': an auxiliary quantity"),
+        ({"schemes": ["G2", "no_such_module_xyz:f"]}, "schemes: scheme 'no_such_module_xyz:f': cannot import"),
+        ({"tail_fraction": 0.7}, "tail_fraction: must be strictly between 0 and 0.5"),
         ({"schemes": ["G2", "G5", "G2"]}, "schemes: 'G2' is listed twice"),
         ({"fit_finest": 1}, "fit_finest: must be >= 2"),
         ({"trials": [2, 0, 2, 2, 2]}, "trials: every entry must be >= 1, 0 is not"),
     ],
 )
 def test_bad_config_messages_are_precise(bad, message):
-    with pytest.raises(ConfigError, match="^cfg\\.yaml: " + re.escape(message)):
-        t2.from_dict(bad, "cfg.yaml")
+    with pytest.raises(ConfigError, match="^cfg\\.yaml: " + re.escape(message)) as exc:
+        _cfg(bad, "cfg.yaml")
+    assert "\n" not in str(exc.value)
+
+
+def test_schemes_key_is_required():
+    with pytest.raises(ConfigError, match="schemes"):
+        t2.from_dict({"N": [30]}, "cfg.yaml")
 
 
 def test_cli_bad_config_exits_nonzero_with_one_line(tmp_path, capsys):
     p = tmp_path / "bad.yaml"
-    p.write_text("N: [30, 2]\ntrials: 1\n")
+    p.write_text("N: [30, 2]\ntrials: 1\nschemes: [G2]\n")
     code = t2.main(["--config", str(p), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
     assert code != 0
@@ -108,7 +124,8 @@ def test_published_table_structure_and_paper_identity():
 
 def test_published_bad_entry_is_a_config_error(tmp_path):
     p = tmp_path / "pub.yaml"
-    p.write_text("source: x\nrows:\n  - {N: 30, eta: 0.7, eps1: 1, eps2: 1, eps4: 1, eps5: one, epsH: 1}\n")
+    p.write_text("source: x\ncolumns: {eps1: G1, eps2: G2, eps4: G4, eps5: G5, epsH: H1}\n"
+                 "rows:\n  - {N: 30, eta: 0.7, eps1: 1, eps2: 1, eps4: 1, eps5: one, epsH: 1}\n")
     with pytest.raises(ConfigError, match=r"rows\[0\]\.eps5"):
         rep.load_published(p)
 
@@ -160,8 +177,8 @@ def test_error_stats_known_values_and_nan():
 
 
 def test_trial_seeds_do_not_depend_on_other_sizes():
-    a = t2.trial_plan(t2.from_dict({"N": [30], "trials": 3}))
-    b = t2.trial_plan(t2.from_dict({"N": [100, 30], "trials": [2, 3]}))
+    a = t2.trial_plan(_cfg({"N": [30], "trials": 3}))
+    b = t2.trial_plan(_cfg({"N": [100, 30], "trials": [2, 3]}))
     seeds_a = [(d["trial"], d["seed"]) for d in a]
     seeds_b = sorted((d["trial"], d["seed"]) for d in b if d["N"] == 30)
     assert sorted(seeds_a) == seeds_b
@@ -194,24 +211,82 @@ def test_fit_orders_recovers_synthetic_power_law():
     assert fits.loc["G2", "levels_finest"] == 3
 
 
-def test_summarize_statistics_and_verdicts():
-    err = _synthetic_errors()
-    pub = pd.DataFrame({"eta": [0.7, 0.4, 0.2, 0.1], "eps1": [3.0, 3.0, 3.0, 2.0], "eps2": [1e9] * 4,
-                        "eps4": [1e9] * 4, "eps5": [1.0] * 4, "epsH": [1.0] * 4},
-                       index=pd.Index([30, 100, 400, 1300], name="N"))
-    s = rep.summarize(err, pub, ["G1", "G2"])
-    g2 = s[(s["scheme"] == "G2") & (s["N"] == 100)].iloc[0]
-    x = err[(err["scheme"] == "G2") & (err["N"] == 100)]["mean_abs_error"].to_numpy()
-    assert g2["error_mean"] == pytest.approx(x.mean())
-    assert g2["error_std"] == pytest.approx(x.std(ddof=1))
-    assert g2["trials"] == 4
-    assert g2["ratio"] == pytest.approx(x.mean() / 1e9)
-    assert g2["z"] == pytest.approx((1e9 - x.mean()) / x.std(ddof=1))
-    assert g2["verdict"] == "paper higher"
-    g1 = s[s["scheme"] == "G1"].set_index("N")
-    assert list(g1["verdict"]) == ["inside", "inside", "inside", "paper lower"]
-    assert list(s.columns[:9]) == ["N", "scheme", "eta_mean", "error_mean", "error_std", "trials", "published",
-                                   "ratio", "verdict"]
+def _published(**cols):
+    pub = pd.DataFrame({"eta": [0.7, 0.4, 0.2, 0.1], **cols}, index=pd.Index([30, 100, 400, 1300], name="N"))
+    pub.attrs["columns"] = {c: {"eps1": "G1", "eps2": "G2", "epsH": "H1"}[c] for c in cols}
+    pub.attrs["columns_of"] = {v: k for k, v in pub.attrs["columns"].items()}
+    pub.attrs["compare"] = dict(pub.attrs["columns_of"])
+    return pub
+
+
+def test_summarize_statistics_and_interval_verdicts():
+    err = _synthetic_errors(trials=40)
+    rng = np.random.default_rng(1)
+    err["mean_abs_error"] *= 1 + 0.05 * rng.standard_normal(len(err))  # scatter over trials
+    g1 = err[(err["scheme"] == "G1") & (err["N"] == 100)]["mean_abs_error"].to_numpy()
+    lo_band, hi_band = np.percentile(g1, [2.5, 97.5])
+    pub = _published(eps1=[3.0, (g1.mean() + hi_band) / 2, 1e9, 1e-9], eps2=[1e9] * 4)
+    s = rep.summarize(err, pub, ["G1", "G2"], bootstrap_seeds={n: 5 for n in (30, 100, 400, 1300)})
+    r = s[(s["scheme"] == "G1") & (s["N"] == 100)].iloc[0]
+    assert r["error_mean"] == pytest.approx(g1.mean()) and r["error_std"] == pytest.approx(g1.std(ddof=1))
+    assert r["trials"] == 40
+    assert r["trial_low"] == pytest.approx(lo_band) and r["trial_high"] == pytest.approx(hi_band)
+    # The bootstrap interval of the mean is about mean +- 1.96 sd / sqrt(T), far narrower than the band.
+    half = 1.96 * g1.std(ddof=1) / math.sqrt(40)
+    assert r["ci_low"] < r["error_mean"] < r["ci_high"]
+    assert (r["ci_high"] - r["ci_low"]) / 2 == pytest.approx(half, rel=0.2)
+    assert r["verdict"] == "within single-trial scatter"  # between the interval of the mean and the band
+    assert r["frac_trials_le_paper"] == pytest.approx(np.mean(g1 <= r["published"]))
+    g1n = s[s["scheme"] == "G1"].set_index("N")
+    assert g1n.loc[30, "verdict"] == "consistent with our mean"  # exactly the constant 3.0 * (1 + noise)
+    assert g1n.loc[400, "verdict"] == "paper higher" and g1n.loc[1300, "verdict"] == "paper lower"
+    assert "z" not in s.columns
+    assert list(s.columns[:10]) == ["N", "scheme", "eta_mean", "error_mean", "ci_low", "ci_high", "trials",
+                                    "published", "ratio", "verdict"]
+    # Seeded: the same seeds give the same interval, another seed another one.
+    again = rep.summarize(err, pub, ["G1", "G2"], bootstrap_seeds={n: 5 for n in (30, 100, 400, 1300)})
+    pd.testing.assert_frame_equal(s, again)
+    other = rep.summarize(err, pub, ["G1", "G2"], bootstrap_seeds={n: 6 for n in (30, 100, 400, 1300)})
+    assert not np.array_equal(other["ci_low"], s["ci_low"])
+
+
+def test_verdict_from_intervals():
+    ci, band = (1.0, 1.1), (0.8, 1.4)
+    assert rep.verdict_from_intervals(1.05, ci, band) == "consistent with our mean"
+    assert rep.verdict_from_intervals(1.3, ci, band) == "within single-trial scatter"
+    assert rep.verdict_from_intervals(0.9, ci, band) == "within single-trial scatter"
+    assert rep.verdict_from_intervals(0.7, ci, band) == "paper lower"
+    assert rep.verdict_from_intervals(1.5, ci, band) == "paper higher"
+    assert rep.verdict_from_intervals(1.1004, ci, band) == "consistent with our mean"  # printed 1.100 meets it
+    assert rep.verdict_from_intervals(float("nan"), ci, band) == "no published value"
+
+
+def test_bootstrap_interval_covers_the_mean_and_is_paired():
+    from experiments.analysis import bootstrap_mean_ci
+
+    x = np.random.default_rng(0).normal(5.0, 2.0, (400, 1))
+    lo, hi = bootstrap_mean_ci(np.hstack([x, 2 * x]), seed=3)
+    assert lo[0] < x.mean() < hi[0]
+    assert (hi[0] - lo[0]) / 2 == pytest.approx(1.96 * 2.0 / 20, rel=0.15)
+    np.testing.assert_allclose([lo[1], hi[1]], [2 * lo[0], 2 * hi[0]])  # same resampled rows for every column
+    lo1, hi1 = bootstrap_mean_ci(x[:1], seed=3)
+    assert lo1[0] == hi1[0] == x[0, 0]
+
+
+def test_tail_table_on_a_pareto_sample():
+    rng = np.random.default_rng(0)
+    pareto = 1.0 / rng.uniform(size=200_000)  # P(X > x) = 1/x for x >= 1
+    light = np.abs(rng.normal(size=200_000))
+    pooled = {100: {"errors": {"G5": pareto, "G2": light}, "g5_denominator": 1.0 / pareto}}
+    t = rep.tail_table(pooled, 0.001).set_index("scheme")
+    assert t.loc["G5", "tail_index"] == pytest.approx(1.0, abs=0.1)
+    assert t.loc["G2", "tail_index"] > 3
+    x = np.sort(pareto)
+    assert t.loc["G5", "removed"] == 200
+    assert t.loc["G5", "eps_trimmed"] == pytest.approx(x[:-200].mean())
+    assert t.loc["G5", "worst_share"] == pytest.approx(x[-200:].sum() / x.sum())
+    assert t.loc["G5", "den_median_worst"] < 1e-3 < t.loc["G5", "den_median_all"]
+    assert np.isnan(t.loc["G2", "den_median_all"])
 
 
 def test_verdict_uses_the_printed_rounding():
@@ -239,12 +314,16 @@ def test_g4_area_evidence_detects_identical_and_different_areas():
 
 def test_tables_render_every_size_and_column():
     err = _synthetic_errors()
-    s = rep.summarize(err, None, ["G1", "G2"])
-    md = rep.table_markdown(s, None, ["G1", "G2"])
-    tex = rep.table_latex(s, None)
+    pub = _published(eps1=[1.0] * 4, eps2=[1.0] * 4)
+    s = rep.summarize(err, pub, ["G1", "G2"])
+    md = rep.table_markdown(s, pub, ["G1", "G2"])
+    tex = rep.table_latex(s, pub)
     for n in (30, 100, 400, 1300):
         assert f"| {n} |" in md and f"{n} & ours" in tex
-    assert "ε1 (G1)" in md and r"\varepsilon^{(2)}" in tex and "ε5" not in md
+    assert "ε1 (G1)" in md and "ε2 (G2)" in md and "ε5" not in md
+    assert r"\varepsilon(" + curvature.get_scheme("G2").latex + ")" in tex
+    md0 = rep.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
+    assert "ε (G1)" in md0 and "paper" not in md0.split("\n", 4)[-1]
 
 
 # --- end to end ---------------------------------------------------------------------------
@@ -263,8 +342,18 @@ def test_results_identical_for_one_and_two_jobs(tmp_path):
     b = _run(tmp_path, "par", n_jobs=2, backend="loky")
     for name in ("errors.csv", "summary.csv", "g5_starts.csv", "table2.md", "table2.tex"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
-    for name in ("comparison.md", "convergence.png", "triangulations.png", "provenance.json", "meshes.csv"):
+    for name in ("comparison.md", "convergence.png", "triangulations.png", "provenance.json", "meshes.csv",
+                 "heavy_tail.png", "tails.csv"):
         assert (a / name).stat().st_size > 0
+    sm = pd.read_csv(a / "summary.csv")
+    assert ((sm["ci_low"] <= sm["error_mean"] + 1e-15) & (sm["error_mean"] <= sm["ci_high"] + 1e-15)).all()
+    assert (sm["trial_low"] <= sm["trial_high"]).all()
+    tails = pd.read_csv(a / "tails.csv")
+    assert set(tails["scheme"]) == set(TINY["schemes"]) and (tails["eps_trimmed"] <= tails["eps"]).all()
+    # tails.csv pools the same per-vertex errors errors.csv averages per trial (every trial has N vertices).
+    g2 = tails[(tails["scheme"] == "G2") & (tails["N"] == 60)].iloc[0]
+    assert g2["eps"] == pytest.approx(sm[(sm["scheme"] == "G2") & (sm["N"] == 60)]["error_mean"].iloc[0])
+    assert "## Ranking at the finest level (N = 60)" in (a / "comparison.md").read_text()
     err = pd.read_csv(a / "errors.csv")
     assert list(err.columns[:9]) == ["N", "trial", "seed", "eta", "scheme", "mean_abs_error", "median_abs_error",
                                      "p95_abs_error", "max_abs_error"]
@@ -308,3 +397,46 @@ def test_g5_start_study_is_start_free_on_a_regular_mesh():
     assert s["start_spread_mean"] < 1e-12
     assert s["eps5_best"] == pytest.approx(s["eps5_worst"], rel=1e-10)
     assert s["eps5_smallest"] == pytest.approx(s["eps5_random"], rel=1e-10)
+
+
+PLUGIN = """
+import numpy as np
+import curvature
+
+
+@curvature.scheme(name="my_g2", estimates="K", label="G2 by hand")
+def my_g2(rings):
+    g = curvature.RingGeometry(rings)
+    return g.defect / g.module
+
+
+@curvature.scheme(name="my_h", estimates="H", signed=False)
+def my_h(rings):
+    return curvature.ring_curvature(rings, "H1")
+"""
+
+
+def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
+    (tmp_path / "c_plugin_table2.py").write_text(PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    cfg = t2.from_dict({**TINY, "schemes": ["G2", "c_plugin_table2:my_g2", "H1", "c_plugin_table2:my_h", "G5"],
+                        "published": str(ROOT / "configs" / "published" / "table2.yaml"), "N": [30, 100],
+                        "trials": [3, 2], "figure_max_n": 0, "backend": "sequential", "n_jobs": 1},
+                       "plugin.yaml")
+    assert cfg["schemes"] == ["G2", "my_g2", "H1", "my_h", "G5"]  # outputs use the registered names
+    out = t2.run(cfg, tmp_path / "res", progress=False)
+    err = pd.read_csv(out / "errors.csv")
+    w = err.pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
+    np.testing.assert_allclose(w["my_g2"], w["G2"], rtol=1e-12)  # a copy of G2 gives G2's numbers
+    np.testing.assert_allclose(w["my_h"], w["H1"], rtol=1e-12)  # an unsigned H scheme is compared with |H| = 1
+    sm = pd.read_csv(out / "summary.csv").set_index(["N", "scheme"])
+    for n in (30, 100):
+        mine = sm.loc[(n, "my_g2")]
+        assert np.isnan(mine["published"]) and mine["verdict"] == "no published value"
+        assert mine["best_published_scheme"] == "G2"  # the smallest printed eps of a K scheme at N = 30, 100
+        assert mine["ratio_to_best_ours"] == pytest.approx(1.0, rel=1e-12)
+        assert sm.loc[(n, "my_h"), "best_published_scheme"] == "H1"
+    md = (out / "table2.md").read_text()
+    assert "ε (my_g2)" in md and "(best: G2)" in md
+    comp = (out / "comparison.md").read_text()
+    assert "my_g2" in comp.split("## Ranking at the finest level")[1]

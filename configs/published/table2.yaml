@@ -7,7 +7,13 @@
 # eps1, eps2, eps4, eps5: mean over vertices of |G^(j)(p_i) - 1| for G1, G2, G4, G5
 # epsH  the same for the mean-curvature scheme H1 (eq:dism), |H1 - 1|
 # (the paper prints no eps3).  Values are as printed (4 significant digits).
+# columns: which scheme each printed column reports (registered scheme names);
+# also_compare: schemes compared with a column as well (G4_mixed with eps4: is the
+# paper's G4 the mixed-area one?).  Every other scheme run is compared with the best
+# published scheme estimating the same quantity.
 source: "Z. Xu and G. Xu, Discrete Schemes for Gaussian Curvature and Their Convergence, Table 2"
+columns: {eps1: G1, eps2: G2, eps4: G4, eps5: G5, epsH: H1}
+also_compare: {G4_mixed: eps4}
 caption: "The asymptotic error eps^(i) over a sphere with very irregular connectivity."
 rows:
   - {N: 30,   eta: 0.710, eps1: 3.798e-01, eps2: 1.905e-01, eps4: 1.905e-01, eps5: 2.126e-01, epsH: 2.840e-02}
