@@ -28,7 +28,8 @@ import pandas as pd
 from .analysis import fit_power_law
 from .config import ConfigError, config_overrides, load_config
 from .runner import (
-    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, check_runner_config, write_provenance,
+    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, check_runner_config, one_line_showwarning,
+    write_provenance,
 )
 
 __all__ = [
@@ -306,6 +307,20 @@ def _quiet_broken_pipe() -> None:
         os.dup2(devnull, sys.stdout.fileno())
 
 
+@contextlib.contextmanager
+def _one_line_warnings(prog: str):
+    """Within the block, a Python warning is one line on stderr (``<prog>: warning: <Category>: <message>``),
+    each message once, and only the first of numpy's floating-point warnings ("overflow encountered in ...")."""
+    import warnings
+
+    previous = warnings.showwarning
+    warnings.showwarning = one_line_showwarning(prog)
+    try:
+        yield
+    finally:
+        warnings.showwarning = previous
+
+
 #: Exit status when stdout's reader went away (128 + SIGPIPE, as a shell reports a tool killed by it).
 EXIT_BROKEN_PIPE = 141
 #: Exit status after Ctrl-C (128 + SIGINT).
@@ -325,7 +340,8 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     stderr and exit status 2 (the output folder is then left untouched); a
     failed run (:class:`ResultError`, an unreachable scheduler, an ``OSError``,
     memory, any other error) one line and exit status 1; Ctrl-C one line and
-    130; a broken stdout pipe exits quietly with 141.  Set the environment
+    130; a broken stdout pipe exits quietly with 141; a Python warning is one
+    line (``<prog>: warning: <Category>: <message>``).  Set the environment
     variable ``CURVATURE_TRACEBACK=1`` to get the traceback of an unexpected
     error instead.  Success prints one line on stdout.
     """
@@ -351,7 +367,7 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     try:
         check_output_dir(args.out, name)
         overrides = {"schemes": list(args.schemes)} if args.schemes else {}
-        with _running(name), config_overrides(args.config, overrides):
+        with _running(name), _one_line_warnings(prog), config_overrides(args.config, overrides):
             work(args.config, args.out, t0)
         print(f"{prog}: wrote {args.out} in {time.perf_counter() - t0:.1f} s", flush=True)
     except KeyboardInterrupt:

@@ -111,9 +111,32 @@ def effective_n_jobs(n_jobs: int, backend: str = "loky") -> int:
     return cpus
 
 
+def one_line_showwarning(prog: str):
+    """A ``warnings.showwarning`` printing ``<prog>: warning: <Category>: <message>`` as one line on stderr,
+    each message once, and only the first of numpy's floating-point warnings ("overflow encountered in ...")."""
+    seen: set = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split())
+        fp = category is RuntimeWarning and " encountered in " in text
+        key = (category, "fp" if fp else text)
+        if key in seen:
+            return
+        seen.add(key)
+        more = " (further floating-point warnings are not shown)" if fp else ""
+        with contextlib.suppress(OSError, ValueError):
+            print(f"{prog}: warning: {category.__name__}: {text}{more}", file=sys.stderr, flush=True)
+
+    return show
+
+
 def _worker_init(parent: int) -> None:
-    """loky worker initializer: ignore Ctrl-C (the parent kills us), exit when `parent` dies."""
+    """loky worker initializer: ignore Ctrl-C (the parent kills us), exit when `parent` dies,
+    print each warning as one line (once per message)."""
+    import warnings
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warnings.showwarning = one_line_showwarning("experiments (worker)")
 
     def watch():
         while True:
@@ -239,6 +262,10 @@ def _run_dask(func, calls, scheduler, desc, progress):
             except (ValueError, TypeError) as exc:
                 msg = " ".join(str(exc).split()) or type(exc).__name__
                 raise ValueError(f"scheduler: {scheduler!r} is not a dask scheduler address ({msg})") from None
+            except Exception as exc:  # e.g. MemoryError: something else answered on that port
+                raise RunError(
+                    f"scheduler: {scheduler!r} did not answer as a dask scheduler ({type(exc).__name__})"
+                ) from None
             finally:
                 log.setLevel(level)
         futures = [client.submit(func, pure=False, **t) for t in calls]
@@ -341,6 +368,8 @@ def check_output_dir(final: str | Path, experiment: str | None = None) -> Path:
             raise OutputError(f"--out {text}: cannot list the folder ({exc.strerror or exc})") from None
         if names:
             if not is_previous_output(p, experiment):
+                if experiment is not None and is_previous_output(p):
+                    raise OutputError(f"--out {text}: holds the output of another experiment, not of {who}; choose another folder")
                 raise OutputError(
                     f"--out {text}: folder is not empty and is not a previous output of {who} (no provenance.json "
                     f"of ours); refusing to delete its files: choose a new folder or empty this one"

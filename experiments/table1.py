@@ -117,6 +117,8 @@ PUBLISHED_SCHEMA = {
 }
 
 
+#: Smallest l1 a config may reach (the errors are pure rounding long before).
+MIN_L1 = 1e-30
 #: Largest number of errors a run keeps (M x valences x levels x schemes): 2*10^8 float64 = 1.6 GB.
 MAX_ERROR_VALUES = 200_000_000
 
@@ -124,7 +126,8 @@ MAX_ERROR_VALUES = 200_000_000
 def load_table1_config(path) -> dict:
     """Load and check ``configs/table1.yaml`` (strict; :class:`ConfigError` names file and key).
 
-    Besides the schema: ``fit.n_finest <= levels.n_levels``; ``scheduler`` only with
+    Besides the schema: ``fit.n_finest <= levels.n_levels``; the finest ``l1 >=`` :data:`MIN_L1`;
+    ``scheduler`` only with
     ``backend: dask``; every ``calibration_cells`` entry names a valence and a scheme
     that are run; ``M x valences x levels.n_levels x schemes <=`` :data:`MAX_ERROR_VALUES`
     (the errors are kept in memory), also for ``symmetry_check.M``.
@@ -135,6 +138,13 @@ def load_table1_config(path) -> dict:
             f"{path}: fit.n_finest: {cfg['fit']['n_finest']} exceeds levels.n_levels = {cfg['levels']['n_levels']}"
         )
     check_runner_config(cfg, str(path))
+    lv = cfg["levels"]
+    finest = lv["coarsest"] * lv["ratio"] ** (lv["n_levels"] - 1)
+    if finest < MIN_L1:
+        raise ConfigError(
+            f"{path}: levels: the finest l1 = coarsest x ratio^(n_levels - 1) = {finest:.3g} is below {MIN_L1:g} "
+            f"(far below rounding); use fewer levels.n_levels or a levels.ratio closer to 1"
+        )
     for cell in cfg["calibration_cells"]:
         n, _, scheme = cell.partition(":")
         if int(n) not in cfg["valences"]:
