@@ -8,7 +8,8 @@ the origin is ``K = 4 - c^2``.  Any scheme's value is therefore independent of
 
 Outputs (``results/counterexample``):
 
-* ``summary.csv``: ``c``, ``K_exact``, one column per scheme at ``r``, and
+* ``summary.csv``: ``c``, ``K_exact``, one column per scheme of the config's
+  ``schemes:`` (any registered scheme, ring- or mesh-level) at ``r``, and
   ``H_exact``, ``H1`` (the mean curvature, 2 for every ``c``, is not fooled);
 * ``limit.csv``: each scheme against ``r`` (levels), evaluated at the smallest
   and the largest ``c``, with their bit-equality;
@@ -25,16 +26,16 @@ import pandas as pd
 import curvature
 
 from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
+from ._schemes import exact_truths, schemes_check, spec_names, styles
 from .analysis import fit_power_law
-from .config import Field, all_positive, list_of, one_of, positive
-
-G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
+from .config import Field, all_positive, list_of, positive
 
 SCHEMA = {
     "c_values": Field(list_of(float), default=[float(c) for c in np.linspace(-3.0, 3.0, 25)], doc="values of c"),
     "r": Field(float, default=1e-3, check=positive, doc="ring radius of summary.csv"),
     "r_levels": Field(list_of(float), default=[2.0**-k for k in range(2, 13)], check=all_positive, doc="radii of the r -> 0 limit"),
-    "schemes": Field(list_of(str), default=list(G_SCHEMES), check=one_of(*G_SCHEMES), doc="Gaussian-curvature schemes"),
+    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5"], check=schemes_check(),
+                     doc="schemes (any registered name or package.module:function)"),
 }
 
 
@@ -64,23 +65,30 @@ def compute(cfg: dict) -> Outcome:
     c = np.asarray(cfg["c_values"], dtype=float)
     if c.size < 2:
         raise ValueError("c_values: need at least two values of c to show c-independence")
-    schemes = list(dict.fromkeys(cfg["schemes"]))
-    names = schemes + ["H1"]
+    specs = list(dict.fromkeys(cfg["schemes"]))
+    schemes = spec_names(specs)
+    names = schemes + ([] if "H1" in schemes else ["H1"])
+    specs_all = specs + ([] if "H1" in schemes else ["H1"])
+    # Exact values at the origin, library sign: the rings run counter-clockwise about +z and the
+    # surface bends towards +z, so H = -(f_xx + f_yy) / 2 = -2 (an unsigned scheme compares with 2).
+    K = 4.0 - c * c
+    truth = exact_truths(specs_all, {"K": K, "H": np.full(c.size, -2.0)})
 
     rings = valence4_rings(c, cfg["r"])
-    vals = curvature.ring_curvature(rings, names)
-    summary = pd.DataFrame({"c": c, "K_exact": 4.0 - c * c})
+    vals = curvature.ring_curvature(rings, specs_all)
+    summary = pd.DataFrame({"c": c, "K_exact": K})
     for s in schemes:
         summary[s] = vals[s]
     summary["H_exact"] = 2.0  # (f_xx + f_yy) / 2 at the origin, for every c
-    summary["H1"] = vals["H1"]
+    if "H1" not in schemes:
+        summary["H1"] = vals["H1"]
 
     # r -> 0: the two extreme c at every level.
     r_levels = np.sort(np.asarray(cfg["r_levels"], dtype=float))[::-1]
     c_ends = np.array([c.min(), c.max()])
     rows = []
     for r in r_levels:
-        v = curvature.ring_curvature(valence4_rings(c_ends, float(r)), names)
+        v = curvature.ring_curvature(valence4_rings(c_ends, float(r)), specs_all)
         row = {"r": r}
         for s in names:
             row[f"{s}_cmin"] = v[s][0]
@@ -105,7 +113,7 @@ def compute(cfg: dict) -> Outcome:
     for s in names:
         d = np.abs(limit[f"{s}_cmin"].to_numpy()[:-1] - lim[s])
         approach[s] = fit_power_law(limit["r"].to_numpy()[:-1], d)
-    K = summary["K_exact"].to_numpy()
+    kinds = {s: curvature.get_scheme(sp).estimates for s, sp in zip(names, specs_all)}
     lines = [
         "# Counterexample: the regular valence-4 vertex (Section 6)",
         "",
@@ -119,10 +127,10 @@ def compute(cfg: dict) -> Outcome:
         + ", ".join(f"{s} -> {fmt(lim[s], 6)}" for s in schemes)
         + " (Richardson-extrapolated: "
         + ", ".join(f"{s} {fmt(lim_x[s], 9)}" for s in schemes)
-        + "). A limit L is correct only where 4 - c^2 = L, so "
-        + "; ".join(_where_right(s, lim_x[s]) for s in schemes)
+        + "). A limit L is correct only where its exact value (4 - c^2 for K) equals L, so "
+        + "; ".join(_where_right(s, lim_x[s], truth[s], c, kinds[s]) for s in schemes)
         + f"; at every other c the error does not vanish (at r = {fmt(cfg['r'])} the largest error over c is "
-        + ", ".join(f"{s} {fmt(np.max(np.abs(summary[s].to_numpy() - K)))}" for s in schemes)
+        + ", ".join(f"{s} {fmt(np.max(np.abs(summary[s].to_numpy() - truth[s])))}" for s in schemes)
         + ").",
         "",
         f"Mean curvature is not fooled: H = 2 for every c and H1 -> {fmt(lim['H1'], 6)}.",
@@ -135,9 +143,7 @@ def compute(cfg: dict) -> Outcome:
                     "scheme": names,
                     "value": [float(summary[s].iloc[0]) for s in names],
                     "spread over c": [spread[s] for s in names],
-                    "max abs error": [
-                        float(np.max(np.abs(summary[s].to_numpy() - (K if s != "H1" else 2.0)))) for s in names
-                    ],
+                    "max abs error": [float(np.max(np.abs(summary[s].to_numpy() - truth[s]))) for s in names],
                     "limit (smallest r)": [lim[s] for s in names],
                     "order of approach to limit": [approach[s].order for s in names],
                 }
@@ -157,8 +163,24 @@ def compute(cfg: dict) -> Outcome:
     )
 
 
-def _where_right(scheme: str, lim: float, tol: float = 1e-6) -> str:
-    """Where a c-independent limit ``lim`` equals ``4 - c^2``."""
+def _where_right(scheme: str, lim: float, truth=None, c=None, estimates: str = "K", tol: float = 1e-6) -> str:
+    """Where a c-independent limit ``lim`` equals the scheme's exact value (``4 - c^2`` for K).
+
+    For schemes of K the answer is analytic.  For the others, `truth` ``(C,)``
+    over the values `c` ``(C,)``: a constant truth is not fooled; otherwise the
+    sign changes of ``truth - lim`` between neighbouring ``c`` are reported.
+    """
+    if estimates != "K":
+        truth = np.asarray(truth, dtype=float)
+        if np.ptp(truth) <= tol * max(1.0, float(np.max(np.abs(truth)))):
+            return (f"{scheme} (of {estimates}) is not fooled: its exact value {fmt(float(truth[0]), 6)} does not "
+                    f"depend on c (limit error {fmt(abs(lim - float(truth[0])))})")
+        order = np.argsort(c)
+        cs, d = np.asarray(c, dtype=float)[order], truth[order] - lim
+        at = [f"{fmt(cs[i], 3)}" for i in range(cs.size) if abs(d[i]) <= tol]
+        at += [f"({fmt(cs[i], 3)}, {fmt(cs[i + 1], 3)})" for i in range(cs.size - 1) if d[i] * d[i + 1] < 0 and min(abs(d[i]), abs(d[i + 1])) > tol]
+        return (f"{scheme} (of {estimates}, exact value {fmt(float(truth.min()))}..{fmt(float(truth.max()))} over c) "
+                + (f"is right only at c in {', '.join(at)}" if at else "is never right on the c grid"))
     if lim > 4.0 + tol:
         return f"{scheme} is never right ({fmt(lim, 6)} > max K = 4)"
     if abs(lim - 4.0) <= tol:
@@ -172,15 +194,15 @@ def _plot(path, summary, limit, schemes):
     c = summary["c"].to_numpy()
     cc = np.linspace(c.min(), c.max(), 200)
     ax1.plot(cc, 4.0 - cc * cc, "k-", lw=2, label="exact K = 4 - c^2")
-    markers = "os^vDx"
-    for k, s in enumerate(schemes):
-        ax1.plot(c, summary[s], markers[k % len(markers)] + "--", ms=4, label=s)
+    sty = styles(schemes)
+    for s in schemes:
+        ax1.plot(c, summary[s], sty[s]["marker"] + "--", ms=4, label=s)
     ax1.set_xlabel("c")
     ax1.set_ylabel("Gaussian curvature at the origin")
     ax1.set_title("valence-4 ring: every scheme is flat in c")
     ax1.legend(fontsize=8)
-    for k, s in enumerate(schemes):
-        ax2.semilogx(limit["r"], limit[f"{s}_cmin"], markers[k % len(markers)] + "-", ms=4, label=s)
+    for s in schemes:
+        ax2.semilogx(limit["r"], limit[f"{s}_cmin"], sty[s]["marker"] + "-", ms=4, label=s)
     ax2.set_xlabel("r")
     ax2.set_ylabel("scheme value (identical for every c)")
     ax2.set_title("r -> 0: c-independent limits")

@@ -6,6 +6,9 @@ import pytest
 from experiments import counterexample as ce
 from experiments.config import ConfigError, load_config, validate
 
+G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
+PLUGIN = "tests.plugins.handwritten:"
+
 
 def tiny():
     return validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "r_levels": [0.1, 0.01, 0.001]}, ce.SCHEMA)
@@ -16,11 +19,11 @@ def test_rings_and_values_are_c_independent_bit_for_bit():
     assert (rings == rings[:1]).all()
     out = ce.compute(tiny())
     s = out.tables["summary.csv"]
-    for scheme in ce.G_SCHEMES:
+    for scheme in G_SCHEMES:
         v = s[scheme].to_numpy()
         assert (v == v[0]).all(), scheme
     lim = out.tables["limit.csv"]
-    for scheme in ce.G_SCHEMES:
+    for scheme in G_SCHEMES:
         assert (lim[f"{scheme}_cmin"] == lim[f"{scheme}_cmax"]).all()
 
 
@@ -50,4 +53,33 @@ def test_config_is_strict(tmp_path, capsys):
     assert ce.main(["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "r" in err[0] and "must be > 0" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_plugin_schemes_give_the_builtins_numbers():
+    # hand-written G1 (ring level), H1 (ring level, unsigned) and G4_mixed (mesh level, through fan meshes)
+    cfg = validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "r_levels": [0.1, 0.01, 0.001],
+                    "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",
+                                PLUGIN + "G4_mixed_mesh", "H1_signed"]}, ce.SCHEMA)
+    out = ce.compute(cfg)
+    s, lim = out.tables["summary.csv"], out.tables["limit.csv"]
+    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
+        np.testing.assert_allclose(s[copy], s[orig], rtol=1e-9)
+        np.testing.assert_allclose(lim[f"{copy}_cmin"], lim[f"{orig}_cmin"], rtol=1e-8)
+        assert f"{copy} ->" in out.findings
+    # the truth comes from the registry: H1 (unsigned) against |H| = 2, H1_signed against H = -2 (library sign)
+    assert lim["H1_signed_cmin"].iloc[-1] == pytest.approx(-2.0, abs=1e-4)
+    assert "H1_signed (of H) is not fooled" in out.findings and "G1_copy is never right" in out.findings
+    assert "H1" in s.columns and list(s.columns).count("H1") == 1
+
+
+def test_bad_scheme_is_one_line_exit_2(tmp_path, capsys):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nr_levels: [0.1, 0.01]\nschemes: [G1, nope]\n")
+    assert ce.main(["--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "schemes" in err[0] and "'nope'" in err[0]
+    assert ce.main(["--config", str(cfg), "--out", str(tmp_path / "o"), "--schemes", "area_mixed"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'area_mixed'" in err[0] and "auxiliary" in err[0]
     assert not (tmp_path / "o").exists()

@@ -1,0 +1,122 @@
+"""Scheme lists of the studies (counterexample, theorem41, cubic, surfaces, noise, valence3, twomesh).
+
+Every study takes its schemes from its config's ``schemes:`` key (or the
+``--schemes`` override): built-in names, registered names or
+``package.module:function`` (:func:`curvature.get_scheme`), ring- or
+mesh-level.  This module holds what the studies share about them:
+
+* :func:`schemes_check`, the config check (one line naming the scheme);
+* :func:`study_schemes`, the records in config order;
+* :func:`exact_truths`, each scheme's truth from exact ``K`` and signed ``H``
+  (:meth:`curvature.Scheme.truth`; ``H`` in the library sign convention);
+* :func:`styles`, a colour and a marker per scheme, generated from its position.
+
+The workers of :func:`experiments.runner.run_tasks` get the config's *strings*
+(a worker process imports a plugin's module itself) and key their results by
+the registered names (:func:`spec_names`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import curvature
+
+__all__ = ["schemes_check", "study_schemes", "spec_names", "exact_truths", "styles", "listed", "MARKERS"]
+
+#: Markers cycled over the schemes of a plot, in config order.
+MARKERS = "os^vDx<>ph*"
+
+
+def study_schemes(names, estimates=("K", "H", "k_min", "k_max")) -> list:
+    """Registry records of a study's ``schemes:``, in order.
+
+    Parameters
+    ----------
+    names : list of str
+        Built-in or registered names, or ``package.module:function``.
+    estimates : tuple of str
+        What a scheme of this study may estimate.
+
+    Returns
+    -------
+    list of curvature.Scheme
+
+    Raises
+    ------
+    curvature.SchemeError
+        One line naming the scheme: unknown or unimportable, an auxiliary
+        quantity, an estimate the study cannot compare with, or two entries
+        naming the same registered scheme.
+    """
+    recs, seen = [], {}
+    for s in names:
+        rec = curvature.get_scheme(s)
+        if rec.estimates is None:
+            raise curvature.SchemeError(
+                f"{rec.where}: an auxiliary quantity (estimates nothing), so it has no error here; "
+                "use a scheme that estimates " + ", ".join(estimates))
+        if rec.estimates not in estimates:
+            raise curvature.SchemeError(f"{rec.where}: estimates {rec.estimates}, which this study does not compare "
+                                        f"(it compares {', '.join(estimates)})")
+        if rec.name in seen:
+            raise curvature.SchemeError(f"{rec.where}: listed twice (as {seen[rec.name]!r} and {s!r})")
+        seen[rec.name] = s
+        recs.append(rec)
+    return recs
+
+
+def schemes_check(estimates=("K", "H", "k_min", "k_max")):
+    """A :class:`experiments.config.Field` check of ``schemes:``: None, or the one-line problem."""
+
+    def check(names):
+        if not names:
+            return "must not be empty"
+        try:
+            study_schemes(names, estimates)
+        except ValueError as exc:  # SchemeError
+            return " ".join(str(exc).split())
+        return None
+
+    return check
+
+
+def spec_names(specs) -> list:
+    """The registered names of the config strings `specs` (imports plugin modules), in order."""
+    return [curvature.get_scheme(s).name for s in specs]
+
+
+def exact_truths(specs, exact: dict) -> dict:
+    """Each scheme's truth: registered name -> :meth:`curvature.Scheme.truth` of `exact`.
+
+    Parameters
+    ----------
+    specs : list of str
+        Config strings (or names) of the schemes.
+    exact : dict
+        ``"K"`` and ``"H"`` (signed, library convention: positive where the
+        surface bends away from the ring's oriented normal), each (M,).
+
+    Returns
+    -------
+    dict of str to (M,) float ndarray
+    """
+    return {rec.name: rec.truth(exact) for rec in (curvature.get_scheme(s) for s in specs)}
+
+
+def styles(names) -> dict:
+    """A colour (``C0``, ``C1``, ...) and a marker per scheme, by position: name -> ``{"color", "marker"}``."""
+    return {s: {"color": f"C{i % 10}", "marker": MARKERS[i % len(MARKERS)]} for i, s in enumerate(names)}
+
+
+def listed(wanted, names) -> list:
+    """The entries of `wanted` that are among `names`, in the order of `wanted`."""
+    names = set(names)
+    return [s for s in wanted if s in names]
+
+
+def finite_mean_abs(values: np.ndarray, truth: np.ndarray) -> tuple[float, int]:
+    """Sum of the finite ``|values - truth|`` and their count."""
+    err = np.abs(values - truth)
+    ok = np.isfinite(err)
+    return float(err[ok].sum()), int(ok.sum())
