@@ -10,8 +10,13 @@ tangent plane), quadratic, cubic and quartic terms, and its own random
 order of every scheme, from the mean ``|error|`` over the surfaces against ``r``.
 
 Exact values at the origin: ``K = (f_xx f_yy - f_xy^2) / (1 + |grad f|^2)^2``
-and ``|H|`` (``H1`` is unsigned); ``k_min``, ``k_max`` oriented so that the
-mean curvature is >= 0.
+and the signed ``H`` in the library's convention: the parameter ring runs
+counter-clockwise about ``+z`` and the tilted graph's normal ``(-f_x, -f_y, 1)``
+points to ``+z``, so ``H = -H_graph`` (positive where the graph bends away from
+its upward normal).  Each scheme of the config's ``schemes:`` (any registered
+scheme, ring- or mesh-level) is compared with :meth:`curvature.Scheme.truth`:
+``K``, ``|H|`` for unsigned schemes such as ``H1``, and the principal
+curvatures (oriented so that the mean curvature is >= 0 for ``k_min``/``k_max``).
 
 Outputs: ``summary.csv`` (scheme, order, constant, residual, ...),
 ``levels.csv`` (mean |error| per r and scheme), ``theorem41.png``,
@@ -27,11 +32,10 @@ import pandas as pd
 
 import curvature
 
-from ._common import MONOMIALS, Outcome, cli, fit_rows, fmt, fmt_order, graph_curvature, graph_heights, md_table, mpl, save_figure, unsigned_principal
-from .config import Field, all_positive, list_of, non_negative, one_of, positive
+from ._common import MONOMIALS, Outcome, cli, fit_rows, fmt, fmt_order, graph_curvature, graph_heights, md_table, mpl, save_figure
+from ._schemes import exact_truths, schemes_check, spec_names, styles
+from .config import Field, all_positive, list_of, non_negative, positive
 from .runner import derive_seeds, run_tasks, runner_schema
-
-ALL_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
 
 
 def _range_check(x):
@@ -61,7 +65,8 @@ SCHEMA = {
         float, default=0.2, check=non_negative,
         doc="'the theorem holds' if G1 and G3 have fitted order >= claimed_order - order_tol",
     ),
-    "schemes": Field(list_of(str), default=list(ALL_SCHEMES), check=one_of(*ALL_SCHEMES)),
+    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"],
+                     check=schemes_check(), doc="schemes (any registered name or package.module:function)"),
     "surface": Field(
         dict,
         default={},
@@ -110,8 +115,30 @@ def random_surfaces(rng: np.random.Generator, m: int, surface: dict) -> np.ndarr
     return rng.uniform(-1.0, 1.0, size=(m, len(MONOMIALS))) * s
 
 
+def graph_truth(coeffs: np.ndarray) -> dict:
+    """Exact ``K`` and signed ``H`` at the origin of the graph, in the library's sign convention.
+
+    The rings run counter-clockwise about ``+z`` and the graph's normal
+    ``(-f_x, -f_y, 1) / |.|`` has a positive ``z`` component, so the ring's
+    oriented normal is the graph's upward normal and ``H = -H_graph``.
+
+    Parameters
+    ----------
+    coeffs : (M, 14) float ndarray, columns as :data:`experiments._common.MONOMIALS`
+
+    Returns
+    -------
+    dict with ``"K"``, ``"H"`` : (M,) float ndarrays
+    """
+    g = graph_curvature(coeffs)
+    return {"K": g["K"], "H": -g["H"]}
+
+
 def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: list, seed: int) -> dict:
     """One task: ``n`` random surfaces, every level; sums of |error| per level and scheme.
+
+    ``schemes`` are the config's strings (names or ``package.module:function``);
+    the results are keyed by the registered names.
 
     Returns
     -------
@@ -123,19 +150,18 @@ def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: lis
     a = rng.uniform(*ring["a"], size=n)
     theta = np.deg2rad(rng.uniform(*ring["theta_deg"], size=n))
     u = parallelogram_ring(a, theta)
-    exact = graph_curvature(coeffs)
-    kmin_u, kmax_u = unsigned_principal(exact["H"], exact["k_min"], exact["k_max"])
-    truth = {"H1": np.abs(exact["H"]), "k_min": kmin_u, "k_max": kmax_u}
-    out_sum = {s: np.zeros(len(levels)) for s in schemes}
-    out_cnt = {s: np.zeros(len(levels), dtype=np.int64) for s in schemes}
+    truth = exact_truths(schemes, graph_truth(coeffs))
+    names = spec_names(schemes)
+    out_sum = {s: np.zeros(len(levels)) for s in names}
+    out_cnt = {s: np.zeros(len(levels), dtype=np.int64) for s in names}
     obtuse = np.zeros(len(levels), dtype=np.int64)
     for li, r in enumerate(levels):  # loop over levels only
         x, y = r * u[..., 0], r * u[..., 1]
         rings = np.stack([x, y, graph_heights(coeffs, x, y)], axis=-1)
         vals = curvature.ring_curvature(rings, list(schemes) + ["area_voronoi", "area_mixed"], n_threads=1)
         obtuse[li] = int(np.sum(vals["area_voronoi"] != vals["area_mixed"]))
-        for s in schemes:
-            err = np.abs(vals[s] - truth.get(s, exact["K"]))
+        for s in names:
+            err = np.abs(vals[s] - truth[s])
             ok = np.isfinite(err)
             out_sum[s][li] = err[ok].sum()
             out_cnt[s][li] = int(ok.sum())
@@ -149,11 +175,12 @@ def compute(cfg: dict) -> Outcome:
         raise ValueError("levels: need at least two distinct ring scales r")
     if cfg["fit_levels"] < 2:
         raise ValueError("fit_levels: a power-law fit needs at least 2 levels")
-    schemes = list(dict.fromkeys(cfg["schemes"]))
+    specs = list(dict.fromkeys(cfg["schemes"]))
+    schemes = spec_names(specs)
     sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"])
     if cfg["n_surfaces"] % cfg["chunk"]:
         sizes.append(cfg["n_surfaces"] % cfg["chunk"])
-    tasks = [dict(n=k, levels=levels, surface=cfg["surface"], ring=cfg["ring"], schemes=schemes) for k in sizes]
+    tasks = [dict(n=k, levels=levels, surface=cfg["surface"], ring=cfg["ring"], schemes=specs) for k in sizes]
     parts = run_tasks(
         surface_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
         scheduler=cfg["scheduler"], desc="theorem41",
@@ -182,6 +209,7 @@ def _findings(cfg, summary, lv, schemes) -> str:
     by = summary.set_index("scheme")
     gs = [s for s in ("G1", "G3") if s in by.index]
     claim = " and ".join(f"{s} has order {fmt_order(by.loc[s, 'order'])}" for s in gs)
+    claim += "".join(f" ({s} not run)" for s in ("G1", "G3") if s not in by.index) if gs else ""
     threshold = cfg["claimed_order"] - cfg["order_tol"]
     holds = bool(gs) and all(by.loc[s, "order"] >= threshold for s in gs)
     conv = [s for s in schemes if by.loc[s, "converges"]]
@@ -242,10 +270,10 @@ def _findings(cfg, summary, lv, schemes) -> str:
 def _plot(path, lv, summary, schemes):
     plt = mpl()
     fig, ax = plt.subplots(figsize=(7, 5))
-    markers = "os^vDx<>p"
     by = summary.set_index("scheme")
-    for k, s in enumerate(schemes):
-        ax.loglog(lv["r"], lv[f"err_{s}"], markers[k % len(markers)] + "-", ms=4, label=f"{s} (order {by.loc[s, 'order']:.2f})")
+    sty = styles(schemes)
+    for s in schemes:
+        ax.loglog(lv["r"], lv[f"err_{s}"], sty[s]["marker"] + "-", ms=4, label=f"{s} (order {by.loc[s, 'order']:.2f})")
     r = lv["r"].to_numpy()
     ref = lv[[f"err_{s}" for s in schemes]].to_numpy()
     y0 = np.nanmin(ref[0]) if np.isfinite(ref[0]).any() else 1.0

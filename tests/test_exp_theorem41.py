@@ -67,3 +67,31 @@ def test_config_rejects_bad_order_keys():
         validate({"claimed_order": 0.0}, t41.SCHEMA, "x.yaml")
     with pytest.raises(ConfigError, match="order_tol: must be >= 0"):
         validate({"order_tol": -0.1}, t41.SCHEMA, "x.yaml")
+
+
+PLUGIN = "tests.plugins.handwritten:"
+
+
+def test_plugin_schemes_give_the_builtins_numbers():
+    # loky workers import the plugin module themselves (the config holds its package.module:function)
+    cfg = validate({"n_surfaces": 120, "chunk": 60, "n_jobs": 2, "backend": "loky", "levels": [2.0**-k for k in range(3, 7)],
+                    "fit_levels": 3, "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",
+                                                 PLUGIN + "G4_mixed_mesh", "H1_signed", "k_max_signed"]}, t41.SCHEMA)
+    out = t41.compute(cfg)
+    s, lv = out.tables["summary.csv"].set_index("scheme"), out.tables["levels.csv"]
+    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
+        np.testing.assert_allclose(lv[f"err_{copy}"], lv[f"err_{orig}"], rtol=1e-7)
+        assert s.loc[copy, "order"] == pytest.approx(s.loc[orig, "order"], abs=1e-6)
+        assert f"{copy} (order" in out.findings
+    # signed H of the tilted graphs in the library convention (H = -H_graph): H1_signed converges like H1
+    assert s.loc["H1_signed", "converges"] and s.loc["H1_signed", "order"] > 1.8
+    assert s.loc["H1_signed", "err_finest"] == pytest.approx(s.loc["H1", "err_finest"], rel=1e-9)
+
+
+def test_findings_without_g1_g3_g5():
+    out = t41.compute(validate({"n_surfaces": 20, "chunk": 20, "backend": "sequential", "levels": [0.1, 0.05],
+                                "fit_levels": 2, "schemes": ["G2", "H1_signed"]}, t41.SCHEMA))
+    assert "The theorem is not tested" in out.findings and "G5 is built" not in out.findings
+    out = t41.compute(validate({"n_surfaces": 20, "chunk": 20, "backend": "sequential", "levels": [0.1, 0.05],
+                                "fit_levels": 2, "schemes": ["G3"]}, t41.SCHEMA))
+    assert "(G1 not run)" in out.findings
