@@ -14,7 +14,7 @@ A schema maps each key to a :class:`Field`::
 
 Sizes that could run for hours or exhaust memory are bounded by the shared
 limits below (:data:`MAX_VALENCE`, :data:`MAX_VERTICES`, :data:`MAX_SAMPLES`,
-:data:`MAX_TRIALS`, :data:`MAX_LEVELS`) through the checks :func:`valences`,
+:data:`MAX_TOTAL_VERTICES`, :data:`MAX_TRIALS`, :data:`MAX_LEVELS`, :data:`MAX_CHUNK`) through the checks :func:`valences`,
 :func:`count_at_most`, :func:`all_in_range`; an experiment's schema uses them so
 that every experiment refuses the same sizes with a message naming the key.
 
@@ -60,6 +60,7 @@ __all__ = [
     "REPO_ROOT",
     "MAX_VALENCE",
     "MAX_VERTICES",
+    "MAX_TOTAL_VERTICES",
     "MAX_SAMPLES",
     "MAX_TRIALS",
     "MAX_LEVELS",
@@ -72,6 +73,8 @@ MAX_VALENCE = 64
 MAX_VERTICES = 2_000_000
 #: Largest number of random samples (coefficient vectors ``M``, patches ``n_surfaces``): 10^6.
 MAX_SAMPLES = 1_000_000
+#: Largest number of mesh vertices evaluated by one run in all (sizes x trials): 5*10^7, about an hour here.
+MAX_TOTAL_VERTICES = 50_000_000
 #: Largest number of trials per size.
 MAX_TRIALS = 10_000
 #: Largest number of refinement levels (``n_levels``; a ratio of 1/2 reaches 2^-64 l1, below rounding).

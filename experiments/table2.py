@@ -43,8 +43,8 @@ from ._common import Outcome, run_cli, write_outcome
 from ._meshgen import mean_edge_length, unique_edges
 from .analysis import check_table_schemes, table_schemes
 from .config import (
-    ConfigError, Field, all_at_least, all_of, at_least, list_of, load_config, no_duplicates, non_negative, one_of,
-    resolve_path, validate,
+    MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_VERTICES, ConfigError, Field, all_at_least, all_in_range, all_of, at_least,
+    existing_file, list_of, load_config, no_duplicates, non_negative, one_of, resolve_path, validate,
 )
 from .runner import derive_seeds, run_tasks, runner_schema
 
@@ -78,7 +78,7 @@ MESH_COLUMNS = [
 def schema() -> dict:
     """The strict schema of ``configs/table2*.yaml``."""
     return {
-        "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000], check=all_of(all_at_least(4), no_duplicates),
+        "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000], check=all_of(all_in_range(4, MAX_VERTICES), no_duplicates),
                    doc="numbers of vertices (each >= 4: a closed triangulation)"),
         "trials": Field((int, list_of(int)), default=100, doc="trials per N: one int, or one per entry of N"),
         "schemes": Field(list_of(str), check=all_of(no_duplicates, check_table_schemes),
@@ -91,7 +91,7 @@ def schema() -> dict:
         "tail_fraction": Field(float, default=0.001,
                                check=lambda x: None if 0.0 < x < 0.5 else "must be strictly between 0 and 0.5",
                                doc="share of worst vertices removed for the trimmed eps (heavy-tail study)"),
-        "published": Field((str, type(None)), default="configs/published/table2.yaml",
+        "published": Field((str, type(None)), default="configs/published/table2.yaml", check=existing_file,
                            doc="the paper's Table 2 (YAML), or null"),
         "figure_scheme": Field(str, default="G2", doc="scheme whose |error| colours triangulations.png"),
         "figure_max_n": Field(int, default=5000, check=non_negative,
@@ -101,8 +101,9 @@ def schema() -> dict:
         "g5_starts_trials": Field((int, type(None)), default=20, check=lambda x: None if x is None or x >= 1 else
                                   "must be >= 1 (or null: every trial)",
                                   doc="the start study runs on the first this many trials of each N (null: all)"),
-        "fit_finest": Field(int, default=3, check=at_least(2),
-                            doc="levels used for the 'asymptotic' order fit (the finest ones)"),
+        "fit_finest": Field((int, type(None)), default=None,
+                            check=lambda x: None if x is None or x >= 2 else "must be >= 2",
+                            doc="levels used for the 'asymptotic' order fit (the finest ones; null: 3, or every N if fewer)"),
         **runner_schema(),
     }
 
@@ -126,6 +127,20 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
     bad = [t for t in trials if t < 1]
     if bad:
         raise ConfigError(f"{source}: trials: every entry must be >= 1, {bad[0]!r} is not")
+    big = [t for t in trials if t > MAX_TRIALS]
+    if big:
+        raise ConfigError(f"{source}: trials: every entry must be <= {MAX_TRIALS} (a bound on run time), {big[0]!r} is not")
+    total = sum(n * t for n, t in zip(ns, trials))
+    if total > MAX_TOTAL_VERTICES:
+        raise ConfigError(
+            f"{source}: trials: N x trials adds up to {total:.3g} vertices, more than {MAX_TOTAL_VERTICES:.0e} "
+            f"(a bound on run time); reduce N or trials"
+        )
+    fit_finest = cfg["fit_finest"]
+    if fit_finest is not None and len(ns) >= 2 and fit_finest > len(ns):  # (one N: no order fit at all)
+        raise ConfigError(
+            f"{source}: fit_finest: {fit_finest} exceeds the number of N ({len(ns)}); set fit_finest <= {len(ns)}"
+        )
     names = [r.name for r in table_schemes(cfg["schemes"])]  # registered names (a:b -> b's registered name)
     schemes = names
     if cfg["figure_max_n"] > 0 and any(n <= cfg["figure_max_n"] for n in ns) and cfg["figure_scheme"] not in schemes:
@@ -139,6 +154,7 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
         raise ConfigError(f"{source}: scheduler: only used with backend: dask (backend is {cfg['backend']!r})")
     out = dict(cfg)
     out["trials"] = list(trials)
+    out["fit_finest"] = fit_finest if fit_finest is not None else max(2, min(3, len(ns)))
     out["scheme_specs"] = list(cfg["schemes"])  # as written (what workers import)
     out["schemes"] = names
     return out
