@@ -4,7 +4,9 @@ Table 1's set-up (``curvature.sampling.regular_rings``): ``z = a20 x^2 + a11 x y
 + a02 y^2`` (``quadratic``) or that plus random ``a30 x^3 + a21 x^2 y + a12 x y^2
 + a03 y^3`` (``cubic``), neighbours at projected angles ``2 pi (k-1)/n`` with
 all ``|p_k| = eta``, ``l_1 -> 0``.  The curvatures at the origin do not depend
-on the cubic terms.
+on the cubic terms.  The schemes are the config's ``schemes:`` (any registered
+scheme, ring- or mesh-level), each compared with :meth:`curvature.Scheme.truth`
+of :func:`curvature.sampling.ring_truth` (library sign: ``H = -(a20 + a02)``).
 
 Question: Lemma 5.1 says ``H1`` converges *linearly* at regular vertices;
 where does linear convergence appear?  Expectation (to be checked by the
@@ -27,25 +29,27 @@ import numpy as np
 import pandas as pd
 
 import curvature
-from curvature.sampling import patch_curvature, regular_rings
+from curvature.sampling import regular_rings, ring_truth
 
-from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
+from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure
+from ._schemes import exact_truths, listed, schemes_check, spec_names
 from .config import Field, all_at_least, all_positive, list_of, non_negative, one_of, positive
+from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, all_in_range, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
-ALL_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
 SURFACES = ("quadratic", "cubic")
 
 SCHEMA = {
     **runner_schema(),
-    "n_surfaces": Field(int, default=2000, check=positive, doc="random patches per surface kind"),
-    "chunk": Field(int, default=500, check=positive, doc="patches per task"),
-    "valences": Field(list_of(int), default=list(range(3, 11)), check=all_at_least(3)),
+    "n_surfaces": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per surface kind"),
+    "chunk": Field(int, default=500, check=count_at_most(MAX_CHUNK), doc="patches per task"),
+    "valences": Field(list_of(int), default=list(range(3, 11)), check=all_in_range(3, MAX_VALENCE)),
     "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive, doc="l_1 values"),
     "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
     "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
     "linear_band": Field(list_of(float), default=[0.75, 1.25], doc="an order in this band counts as linear"),
-    "schemes": Field(list_of(str), default=list(ALL_SCHEMES), check=one_of(*ALL_SCHEMES)),
+    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"],
+                     check=schemes_check(), doc="schemes (any registered name or package.module:function)"),
     "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
     "quadratic_scale": Field(float, default=1.0, check=positive, doc="a20, a11, a02 ~ U(-s, s)"),
     "cubic_scale": Field(float, default=1.0, check=non_negative, doc="a30, a21, a12, a03 ~ U(-s, s) (cubic kind)"),
@@ -56,7 +60,8 @@ def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: lis
     """One task: ``n`` random patches; sums of |error| for every kind, valence, level and scheme.
 
     The same quadratic coefficients serve both kinds (the cubic kind adds
-    random cubic terms), so the two differ only by the cubic terms.
+    random cubic terms), so the two differ only by the cubic terms.  ``schemes``
+    are the config's strings; results are keyed by the registered names.
 
     Returns
     -------
@@ -65,22 +70,21 @@ def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: lis
     rng = np.random.default_rng(seed)
     a = rng.uniform(-qscale, qscale, size=(n, 3))
     c3 = rng.uniform(-cscale, cscale, size=(n, 4))
-    exact = patch_curvature(a)
-    kmin, kmax = unsigned_principal(exact["H"], exact["k_min"], exact["k_max"])
-    truth = {"H1": np.abs(exact["H"]), "k_min": kmin, "k_max": kmax}
+    truth = exact_truths(schemes, ring_truth(a))
+    names = spec_names(schemes)
     out = {}
     for kind in kinds:
         cubic = c3 if kind == "cubic" else None
         for nv in valences:
-            sums = {s: np.zeros(len(levels)) for s in schemes}
-            cnts = {s: np.zeros(len(levels), dtype=np.int64) for s in schemes}
+            sums = {s: np.zeros(len(levels)) for s in names}
+            cnts = {s: np.zeros(len(levels), dtype=np.int64) for s in names}
             eta = np.zeros(len(levels))
             for li, l1 in enumerate(levels):
                 rings = regular_rings(a, nv, l1, cubic=cubic)
                 eta[li] = np.linalg.norm(rings[:, 0], axis=-1).sum()
                 vals = curvature.ring_curvature(rings, schemes, n_threads=1)
-                for s in schemes:
-                    err = np.abs(vals[s] - truth.get(s, exact["K"]))
+                for s in names:
+                    err = np.abs(vals[s] - truth[s])
                     ok = np.isfinite(err)
                     sums[s][li] = err[ok].sum()
                     cnts[s][li] = int(ok.sum())
@@ -96,12 +100,13 @@ def compute(cfg: dict) -> Outcome:
     band = cfg["linear_band"]
     if len(band) != 2 or not band[0] < band[1]:
         raise ValueError(f"linear_band: must be [low, high] with low < high, got {band!r}")
-    schemes = list(dict.fromkeys(cfg["schemes"]))
+    specs = list(dict.fromkeys(cfg["schemes"]))
+    schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     valences = sorted(set(cfg["valences"]))
     sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
     tasks = [
-        dict(n=k, kinds=kinds, valences=valences, levels=levels, schemes=schemes, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"])
+        dict(n=k, kinds=kinds, valences=valences, levels=levels, schemes=specs, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"])
         for k in sizes
     ]
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="cubic")
@@ -129,7 +134,7 @@ def compute(cfg: dict) -> Outcome:
         tables={"summary.csv": summary, "levels.csv": lv},
         figures={
             "cubic_orders.png": lambda p: _plot_orders(p, summary, kinds, valences, schemes),
-            "cubic_errors.png": lambda p: _plot_errors(p, lv, kinds, valences),
+            "cubic_errors.png": lambda p: _plot_errors(p, lv, kinds, valences, schemes),
         },
         findings=_findings(cfg, summary, kinds, schemes, valences),
         seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
@@ -238,9 +243,10 @@ def _plot_orders(path, summary, kinds, valences, schemes):
     save_figure(fig, path, tight_layout=False, bbox_inches="tight")
 
 
-def _plot_errors(path, lv, kinds, valences):
+def _plot_errors(path, lv, kinds, valences, schemes):
+    """Error against eta per valence: G5 and H1 (those run), then every scheme that is not a built-in."""
     plt = mpl()
-    shown = [s for s in ("G5", "H1") if f"err_{s}" in lv.columns]
+    shown = listed(["G5", "H1"], schemes) + [s for s in schemes if not curvature.get_scheme(s).builtin]
     fig, axes = plt.subplots(1, len(shown), figsize=(5.5 * max(len(shown), 1), 4.2), squeeze=False)
     styles = {"quadratic": "-", "cubic": "--"}
     cmap = plt.get_cmap("tab10")

@@ -42,3 +42,31 @@ def test_config_is_strict():
         validate({"valences": [2, 5]}, cubic.SCHEMA, "c.yaml")
     with pytest.raises(ConfigError, match="surfaces"):
         validate({"surfaces": ["quartic"]}, cubic.SCHEMA, "c.yaml")
+
+
+PLUGIN = "tests.plugins.handwritten:"
+
+
+def test_plugin_schemes_give_the_builtins_numbers(tmp_path):
+    import numpy as np
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("n_surfaces: 60\nchunk: 30\nn_jobs: 2\nvalences: [5, 6]\nlevels: [0.125, 0.0625, 0.03125]\n"
+                   "fit_levels: 3\nschemes: [G1, H1, G4_mixed, k_max_signed]\n")
+    out = tmp_path / "out"
+    argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
+            PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "k_max_signed"]
+    assert cubic.main(argv) == 0
+    import pandas as pd
+
+    s = pd.read_csv(out / "summary.csv").set_index(["surface", "valence", "scheme"])
+    lv = pd.read_csv(out / "levels.csv")
+    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
+        np.testing.assert_allclose(lv[f"err_{copy}"], lv[f"err_{orig}"], rtol=1e-7)
+        for kind in ("quadratic", "cubic"):
+            for n in (5, 6):
+                assert s.loc[(kind, n, copy), "order"] == pytest.approx(s.loc[(kind, n, orig), "order"], abs=1e-6)
+    # a signed principal curvature against the signed truth of ring_truth (library sign), converging
+    assert s.loc[("quadratic", 6, "k_max_signed"), "converges"]
+    assert "G1_copy" in (out / "findings.md").read_text()
+    assert (out / "cubic_errors.png").exists()
