@@ -53,6 +53,7 @@ from ._meshgen import mean_edge_length
 from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
 from .analysis import fit_power_law
 from .config import Field, all_at_least, all_positive, list_of, non_negative, one_of, positive
+from .config import MAX_SAMPLES, MAX_TRIALS, MAX_VALENCE, MAX_VERTICES, all_in_range, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
 SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
@@ -73,17 +74,17 @@ SCHEMA = {
     "c": Field(list_of(float), default=[0.05, 0.5], check=all_positive, doc="c in sigma = c eta^p"),
     "schemes": Field(list_of(str), default=["G1", "G2", "G4", "G5", "H1"], check=one_of(*SCHEMES), doc="schemes"),
     "regular": Field(dict, default={}, schema={
-        "valences": Field(list_of(int), default=[6, 7], check=all_at_least(3), doc="valences n"),
-        "M": Field(int, default=2000, check=positive, doc="random patches per valence"),
+        "valences": Field(list_of(int), default=[6, 7], check=all_in_range(3, MAX_VALENCE), doc="valences n"),
+        "M": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per valence"),
         "coeff_range": Field(float, default=1.0, check=positive, doc="a20, a11, a02 uniform in [-range, range]"),
         "l1": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive,
                     doc="l_1 of eq:lk per level"),
         "displace_centre": Field(bool, default=True, doc="also displace the centre vertex"),
     }),
     "sphere": Field(dict, default={}, schema={
-        "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000], check=all_at_least(4),
+        "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000], check=all_in_range(4, MAX_VERTICES),
                    doc="vertex counts"),
-        "trials": Field(int, default=2, check=positive, doc="random spheres per N"),
+        "trials": Field(int, default=2, check=count_at_most(MAX_TRIALS), doc="random spheres per N"),
     }),
     "fit": Field(dict, default={}, schema={
         "n_finest": Field((int, type(None)), default=4, doc="levels used by the power-law fits"),

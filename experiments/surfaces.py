@@ -44,6 +44,7 @@ from ._meshgen import (
 from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
 from .analysis import fit_power_law
 from .config import Field, all_at_least, list_of, non_negative, one_of, positive
+from .config import MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
 SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
@@ -60,9 +61,9 @@ def _axes_check(x):
 SCHEMA = {
     **runner_schema(),
     "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES), doc="surfaces to mesh"),
-    "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000, 50000], check=all_at_least(100),
+    "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000, 50000], check=all_in_range(100, MAX_VERTICES),
                doc="vertex counts"),
-    "trials": Field(int, default=3, check=positive, doc="random meshes per surface and N"),
+    "trials": Field(int, default=3, check=count_at_most(MAX_TRIALS), doc="random meshes per surface and N"),
     "schemes": Field(list_of(str), default=list(SCHEMES), check=one_of(*SCHEMES), doc="schemes (H1 vs |H|)"),
     "area_uniform": Field(bool, default=True, doc="area-uniform vertices on the surface (else parameter-uniform)"),
     "ellipsoid": Field(dict, default={}, schema={

@@ -39,6 +39,7 @@ from curvature.sampling import borrelli_coefficients, patch_curvature, regular_r
 
 from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
+from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
 SURFACES = ("quadratic", "cubic")
@@ -52,6 +53,8 @@ def _pairs_check(pairs):
             return f"every pair must have two valences, {p!r} does not"
         if p[0] == p[1]:
             return f"the two valences of a pair must differ, {p!r} does not"
+        if max(p) > MAX_VALENCE:
+            return f"valences must be <= {MAX_VALENCE} (a bound on run time and memory), {p!r} is not"
         if min(p) < 3 or 4 in p:
             return f"valences must be >= 3 and not 4 (the defect depends on principal directions there), {p!r} is not"
         if abs(borrelli_det(*p)) < 1e-9:
@@ -68,8 +71,8 @@ def borrelli_det(n1: int, n2: int) -> float:
 
 SCHEMA = {
     **runner_schema(),
-    "n_surfaces": Field(int, default=2000, check=positive, doc="random patches per kind"),
-    "chunk": Field(int, default=500, check=positive, doc="patches per task"),
+    "n_surfaces": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per kind"),
+    "chunk": Field(int, default=500, check=count_at_most(MAX_CHUNK), doc="patches per task"),
     "pairs": Field(list_of(list_of(int)), default=[[3, 5], [3, 7], [5, 6], [5, 7], [5, 8], [6, 8], [7, 9]], check=_pairs_check),
     "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive, doc="l_1 values (same eta for both rings)"),
     "fit_levels": Field(int, default=5, check=positive),

@@ -46,6 +46,7 @@ from curvature.sampling import borrelli_coefficients, patch_curvature, quadratic
 from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
 from .analysis import fit_power_law
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
+from .config import MAX_CHUNK, MAX_SAMPLES, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
 SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
@@ -56,8 +57,8 @@ B3 = borrelli_coefficients(3)[1]
 
 SCHEMA = {
     **runner_schema(),
-    "n_surfaces": Field(int, default=4000, check=positive, doc="random patches per kind"),
-    "chunk": Field(int, default=1000, check=positive, doc="patches per task"),
+    "n_surfaces": Field(int, default=4000, check=count_at_most(MAX_SAMPLES), doc="random patches per kind"),
+    "chunk": Field(int, default=1000, check=count_at_most(MAX_CHUNK), doc="patches per task"),
     "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive, doc="l_1 values"),
     "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
     "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
@@ -68,9 +69,9 @@ SCHEMA = {
         dict,
         default={},
         schema={
-            "n_patches": Field(int, default=500, check=positive, doc="patches whose leading-order ring is inverted"),
-            "n_starts": Field(int, default=64, check=positive, doc="Newton starts per patch"),
-            "max_iter": Field(int, default=60, check=positive),
+            "n_patches": Field(int, default=500, check=count_at_most(MAX_SAMPLES), doc="patches whose leading-order ring is inverted"),
+            "n_starts": Field(int, default=64, check=count_at_most(4096), doc="Newton starts per patch"),
+            "max_iter": Field(int, default=60, check=count_at_most(10_000)),
         },
     ),
 }
