@@ -4,15 +4,25 @@ r"""Table 1 of Xu & Xu (Section 7): errors of the curvature schemes at regular v
 
 For ``M`` random coefficient vectors ``a`` and each valence ``n`` and level
 ``l1 = 1/8, 1/16, ...`` the regular ring of :func:`curvature.sampling.regular_rings`
-is evaluated by every scheme; the error is ``|G - K|`` (``|H1 - |H||`` for H1).
-Per valence and scheme we report mean (the paper's ``eps^(i)(n)``), median and
-max over the ``a``'s per level, decide convergence from a power-law fit over the
-finest levels, and compare with the leading-order theory
-(:mod:`experiments.table1_theory`) and with the published table
-(``configs/published/table1.yaml``).
+is evaluated by every scheme of ``schemes:`` (any registered name or
+``package.module:function``, :func:`curvature.get_scheme`; mesh-level schemes
+run on fan meshes); the error is ``|G - truth|`` with ``Scheme.truth`` of the
+patch's curvatures (``K`` for G1..G5, ``|H|`` for H1).  Per valence and scheme
+we report mean (the paper's ``eps^(i)(n)``), median and max over the ``a``'s per
+level, decide convergence from a power-law fit over the finest levels, and
+compare with the leading-order theory (:mod:`experiments.table1_theory`; "no
+closed form" for a scheme it does not know) and with the published table
+(``configs/published/table1.yaml``): every cell gets the published number of
+that cell and its ratio to the best published scheme at that valence.
 
-Outputs (written atomically): ``errors.csv``, ``summary.csv``, ``table1.md``,
-``table1.tex``, ``comparison.md``, ``convergence.png``, ``provenance.json``.
+Orientation: the regular ring runs counter-clockwise about ``+z``; the library's
+signed mean curvature is positive when the surface bends away from the ring's
+normal (an outward sphere), so a signed scheme is compared with ``-H`` of
+:func:`curvature.sampling.patch_curvature` (whose ``H > 0`` bends towards ``+z``).
+
+Outputs (written atomically): ``errors.csv``, ``summary.csv``, ``ratios.csv``,
+``table1.md``, ``table1.tex``, ``comparison.md``, ``convergence.png``,
+``provenance.json``.
 """
 
 from __future__ import annotations
@@ -28,18 +38,19 @@ import pandas as pd
 import curvature
 from curvature.sampling import patch_curvature, regular_rings
 
-from .analysis import classify_convergence, format_paper_cell, log_scale_factor
+from .analysis import check_table_schemes, classify_convergence, format_paper_cell, log_scale_factor, table_schemes
 from .config import (
     MAX_CHUNK, MAX_LEVELS, MAX_SAMPLES, ConfigError, Field, all_at_least, all_of, count_at_most, existing_file, list_of,
     load_config, no_duplicates, one_of, positive, resolve_path, validate, valences,
 )  # fmt: skip
 from ._common import Outcome, run_cli, write_outcome
 from .runner import check_output_dir, check_runner_config, derive_seeds, run_tasks, runner_schema, sha256_file
-from .table1_theory import beta, ring_coefficients, theory_limit_errors
+from . import table1_theory as theory
+from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
 
-__all__ = ["SCHEMA", "SCHEMES", "load_table1_config", "load_published", "compute", "analyse", "run", "main"]
+__all__ = ["SCHEMA", "load_table1_config", "load_published", "compute", "analyse", "ratio_rows", "calibrations",
+           "g4_area_evidence", "ranking", "run", "main"]
 
-SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
 FAMILIES = ("uniform", "uniform_positive", "normal")
 
 
@@ -50,14 +61,15 @@ def _in_open_unit(x):
 def _cell_names(xs):
     for x in xs:
         n, _, scheme = x.partition(":")
-        if not n.isdigit() or scheme not in SCHEMES:
-            return f"{x!r} is not of the form 'n:scheme' with a valence n and a scheme of {', '.join(SCHEMES)}"
+        if not n.isdigit() or not scheme:
+            return f"{x!r} is not of the form 'n:scheme' with a valence n and a scheme name"
     return None
 
 
 SCHEMA = {
     "valences": Field(list_of(int), default=list(range(3, 11)), check=valences(3), doc="valences n >= 3"),
-    "schemes": Field(list_of(str), default=list(SCHEMES), check=all_of(one_of(*SCHEMES), no_duplicates), doc="schemes"),
+    "schemes": Field(list_of(str), check=all_of(no_duplicates, check_table_schemes),
+                     doc="schemes: registered names or package.module:function (required)"),
     "M": Field(int, default=10_000, check=count_at_most(MAX_SAMPLES), doc="number of coefficient vectors"),
     "chunk_size": Field(int, default=2500, check=count_at_most(MAX_CHUNK), doc="coefficient vectors per task"),
     "coefficients": Field(
@@ -133,6 +145,9 @@ def load_table1_config(path) -> dict:
     (the errors are kept in memory), also for ``symmetry_check.M``.
     """
     cfg = load_config(path, SCHEMA)
+    # Registered names for the outputs; the names as written (package.module:function) for the workers.
+    cfg["scheme_specs"] = list(cfg["schemes"])
+    cfg["schemes"] = [r.name for r in table_schemes(cfg["schemes"])]
     if cfg["fit"]["n_finest"] > cfg["levels"]["n_levels"]:
         raise ConfigError(
             f"{path}: fit.n_finest: {cfg['fit']['n_finest']} exceeds levels.n_levels = {cfg['levels']['n_levels']}"
@@ -166,9 +181,14 @@ def load_table1_config(path) -> dict:
 
 
 def load_published(path) -> dict:
-    """The published table: ``{(n, scheme): {"value": float, "eta": bool, "text": str}}``."""
+    """The published table: ``{(n, scheme): {"value": float, "eta": bool, "text": str}}``.
+
+    Scheme keys must be registered scheme names (:func:`curvature.get_scheme`).
+    ``published.columns`` (attribute of the returned dict subclass) keeps the
+    paper's column order (``columns:`` of the YAML, else first appearance).
+    """
     data = load_config(path, PUBLISHED_SCHEMA)
-    out = {}
+    out = _Published()
     for n, row in data["table"].items():
         if isinstance(n, bool) or not isinstance(n, int) or n < 3:
             raise ConfigError(f"{path}: table.{n}: valence keys must be integers >= 3")
@@ -176,8 +196,10 @@ def load_published(path) -> dict:
             raise ConfigError(f"{path}: table.{n}: expected a mapping scheme -> cell")
         for s, text in row.items():
             where = f"{path}: table.{n}.{s}"
-            if s not in SCHEMES:
-                raise ConfigError(f"{where}: unknown scheme {s!r}; valid: {', '.join(SCHEMES)}")
+            try:
+                curvature.get_scheme(s)
+            except ValueError as exc:
+                raise ConfigError(f"{where}: {exc}") from None
             if not isinstance(text, str):
                 raise ConfigError(f"{where}: expected the printed cell as a quoted string, got {text!r}")
             parts = text.split()
@@ -188,7 +210,37 @@ def load_published(path) -> dict:
             except ValueError:
                 raise ConfigError(f"{where}: {parts[0]!r} is not a number") from None
             out[(n, s)] = {"value": value, "eta": len(parts) == 2, "text": text}
+    cols = [c for c in data["columns"].values() if isinstance(c, str)]
+    out.columns = list(dict.fromkeys(cols + [s for _, s in out]))
     return out
+
+
+class _Published(dict):
+    """``{(n, scheme): cell}`` plus ``columns``: the paper's schemes in its column order."""
+
+    columns: list = []
+
+
+def best_published(published: dict, n: int, estimates) -> tuple[str, dict] | None:
+    """The paper's best scheme at valence `n` among those estimating `estimates`: ``(name, cell)`` or None.
+
+    A converging cell (``C eta``) beats every constant; among converging cells the
+    smallest ``C``, among constants the smallest value.
+    """
+    cands = []
+    for (m, name), cell in published.items():
+        if m != n:
+            continue
+        try:
+            est = curvature.get_scheme(name).estimates
+        except ValueError:
+            continue
+        if est == estimates:
+            cands.append(((0 if cell["eta"] else 1, cell["value"]), name, cell))
+    if not cands:
+        return None
+    _, name, cell = min(cands, key=lambda c: c[0])
+    return name, cell
 
 
 def l1_levels(cfg: dict) -> np.ndarray:
@@ -205,30 +257,44 @@ def _draw(rng: np.random.Generator, size: int, width: int, family: str, scale: f
     return rng.normal(0.0, scale, (size, width))
 
 
+def patch_truth(rec, pc: dict) -> np.ndarray:
+    """What scheme record `rec` is compared with at the regular vertex, (M,).
+
+    `pc` is :func:`curvature.sampling.patch_curvature`; its ``H`` is positive when
+    the patch bends towards ``+z``, the ring's normal, where the library's signed
+    convention (positive on an outward sphere) is negative: ``H_lib = -H``.
+    """
+    return rec.truth({"K": pc["K"], "H": -pc["H"]})
+
+
 def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale, seed):
     """One task: ``size`` coefficient vectors drawn from `seed`, every valence and level.
 
-    Returns a dict with ``errors`` (V, L, S, size), ``eta`` (L, size),
-    ``theory`` (V, S, size) (leading-order limit errors).
+    `schemes`: names as written in the config (``package.module:function`` is
+    imported here, in the worker).  Returns a dict with ``errors`` (V, L, S, size),
+    ``eta`` (L, size), ``theory`` (V, S, size) (leading-order limit errors, NaN
+    without a closed form).
     """
     rng = np.random.default_rng(seed)
     a = _draw(rng, size, 3, family, scale)
     cubic = _draw(rng, size, 4, family, cubic_scale) if surface == "cubic" else None
     pc = patch_curvature(a)
-    exact = {s: (np.abs(pc["H"]) if s == "H1" else pc["K"]) for s in schemes}
+    recs = table_schemes(schemes)
+    exact = {r.name: patch_truth(r, pc) for r in recs}
+    names = [r.name for r in recs]
     errors = np.empty((len(valences), len(l1s), len(schemes), size))
     eta = np.empty((len(l1s), size))
     theory = np.empty((len(valences), len(schemes), size))
     for i, n in enumerate(valences):
-        th = theory_limit_errors(a, n, schemes)
-        for k, s in enumerate(schemes):
+        th = theory_limit_errors(a, n, names)
+        for k, s in enumerate(names):
             theory[i, k] = th[s]
         for j, l1 in enumerate(l1s):
             rings = regular_rings(a, n, float(l1), cubic=cubic)
             if i == 0:
                 eta[j] = np.linalg.norm(rings[:, 0], axis=-1)
             vals = curvature.ring_curvature(rings, list(schemes), n_threads=1)
-            for k, s in enumerate(schemes):
+            for k, s in enumerate(names):
                 errors[i, j, k] = np.abs(vals[s] - exact[s])
     return {"errors": errors, "eta": eta, "theory": theory}
 
@@ -243,7 +309,7 @@ def compute(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="
     common = dict(
         valences=list(cfg["valences"]),
         l1s=l1_levels(cfg),
-        schemes=list(cfg["schemes"]),
+        schemes=list(cfg.get("scheme_specs", cfg["schemes"])),
         family=cfg["coefficients"]["family"],
         scale=cfg["coefficients"]["scale"],
         surface=surface,
@@ -260,7 +326,7 @@ def compute(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="
         "theory": np.concatenate([p["theory"] for p in parts], axis=-1),
         "l1": common["l1s"],
         "valences": common["valences"],
-        "schemes": common["schemes"],
+        "schemes": [r.name for r in table_schemes(common["schemes"])],
         "surface": surface,
         "M": M,
         "task_seeds": derive_seeds(seed, len(tasks)),
@@ -321,14 +387,16 @@ def _verdict(conv, limit, published, calibration: bool = False) -> tuple[str, st
     return "same behaviour, different constant", f"both bounded away from 0; ours/paper = {r:.3f}", r
 
 
-def _theory_check(conv, limit, theory) -> str:
-    if not np.isfinite(theory):
-        return "no leading-order limit (0/0)"
+def _theory_check(conv, limit, th, scheme: str = "") -> str:
+    if not np.isfinite(th):
+        return NO_CLOSED_FORM + (" (0/0 at leading order)" if scheme in theory.KNOWN_SCHEMES else "")
+    theory_value = th
     if conv.converges:
-        return "agrees (theory 0, converges)" if theory <= 1e-9 * max(1.0, limit) else f"disagrees: theory {theory:.4e} but converges"
-    if theory <= 1e-9:
+        return ("agrees (theory 0, converges)" if theory_value <= 1e-9 * max(1.0, limit)
+                else f"disagrees: theory {theory_value:.4e} but converges")
+    if theory_value <= 1e-9:
         return "disagrees: theory 0 but no convergence"
-    d = abs(limit - theory) / theory
+    d = abs(limit - theory_value) / theory_value
     return f"{'agrees' if d <= 0.02 else 'disagrees'} (rel. diff {d:.1e})"
 
 
@@ -354,55 +422,186 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
                     order=conv.order, constant=conv.constant, limit=conv.limit, theory_limit=th,
                     published=pub["text"] if pub else "", verdict=verdict,
                     fit_residual=conv.residual, fit_points=conv.n_points, limit_rel_change=conv.limit_change,
-                    ratio_to_published=ratio, theory_check=_theory_check(conv, conv.limit, th), reason=reason,
+                    ratio_to_published=ratio, theory_check=_theory_check(conv, conv.limit, th, s), reason=reason,
                     published_value=pub["value"] if pub else np.nan, published_eta=bool(pub["eta"]) if pub else False,
                     median_limit=float(sub.sort_values("eta").median_abs_error.iloc[0]),
                     max_limit=float(sub.sort_values("eta").max_abs_error.iloc[0]),
                 )
             )
-    return pd.DataFrame(rows)
+    out = pd.DataFrame(rows)
+    return _add_best_published(out, published)
+
+
+def _add_best_published(summary: pd.DataFrame, published: dict) -> pd.DataFrame:
+    """Columns ``best_published_scheme``, ``best_published`` (its printed cell), ``ratio_to_best_published``
+    (our limit / its printed constant; NaN when either converges) and ``ratio_to_best_ours`` (our
+    finest-level mean error / ours of that scheme, NaN if it was not run)."""
+    if summary.empty:
+        return summary.assign(best_published_scheme="", best_published="", ratio_to_best_published=np.nan,
+                              ratio_to_best_ours=np.nan)
+    ours = {(r.valence, r.scheme): r.limit for r in summary.itertuples()}
+    names, texts, r_pub, r_ours = [], [], [], []
+    for r in summary.itertuples():
+        best = best_published(published, r.valence, curvature.get_scheme(r.scheme).estimates) if published else None
+        if best is None:
+            names.append(""), texts.append(""), r_pub.append(np.nan), r_ours.append(np.nan)
+            continue
+        name, cell = best
+        names.append(name)
+        texts.append(cell["text"])
+        r_pub.append(r.limit / cell["value"] if not (cell["eta"] or r.converges) else np.nan)
+        other = ours.get((r.valence, name), np.nan)
+        r_ours.append(r.limit / other if np.isfinite(other) and other > 0 else np.nan)
+    return summary.assign(best_published_scheme=names, best_published=texts, ratio_to_best_published=r_pub,
+                          ratio_to_best_ours=r_ours)
 
 
 # --- ratio analysis and calibration ------------------------------------------------
 
-#: Schemes whose limit error is |beta(n)| (k_M - k_m)^2 for every n != 4 (beta(6) = 0).
-DIST_FREE = ("G2", "G3", "G4")
+#: Columns of ``ratios.csv``.
+RATIO_COLUMNS = ["scheme", "n", "m", "theory", "ours", "published", "theory_note", "ours_vs_theory",
+                 "published_vs_theory"]
 
 
 def ratio_rows(summary: pd.DataFrame, published: dict) -> list[dict]:
-    """Distribution-free ratios eps(n)/eps(m) = |beta(n)|/|beta(m)| for G2/G3/G4 (and G4_mixed, n, m >= 5)."""
+    """``eps(n) / eps(m)`` for every scheme run and every pair ``n < m`` of published valences (``ratios.csv``).
+
+    A pair is listed when both of our cells have a constant (non-converging) limit.
+    ``theory``: the distribution-free ratio of :func:`experiments.table1_theory.ratio_theory`
+    (G1: ``|rho(n) - 1| / |rho(m) - 1|``; G2/G3/G4/G4_mixed: ``|beta(n)| / |beta(m)|``),
+    NaN with the reason in ``theory_note`` where there is none (n = 4: the limit
+    depends on how ``a`` is drawn; a scheme without closed form).  ``published``:
+    the ratio of the printed constants (NaN unless both cells are constants).
+    """
     rows = []
-    lim = {(r.valence, r.scheme): r.limit for r in summary.itertuples()}
-    vals = sorted({int(v) for v in summary.valence if v not in (4, 6)})
-    for s in ("G2", "G3", "G4", "G4_mixed"):
-        ok = [v for v in vals if (s != "G4_mixed" or v >= 5) and (v, s) in lim]
-        for n, m in itertools.combinations(ok, 2):
-            th = abs(beta(n)) / abs(beta(m))
-            ours = lim[(n, s)] / lim[(m, s)]
+    lim = {(r.valence, r.scheme): r for r in summary.itertuples()}
+    pub_vals = sorted({n for n, _ in published}) if published else []
+    vals = [v for v in pub_vals if v in set(summary.valence)]
+    for s in dict.fromkeys(summary.scheme):
+        for n, m in itertools.combinations(vals, 2):
+            rn, rm = lim.get((n, s)), lim.get((m, s))
+            if rn is None or rm is None or rn.converges or rm.converges or not rm.limit > 0:
+                continue
+            th, note = theory.ratio_theory(s, n, m)
+            ours = rn.limit / rm.limit
             pn, pm = published.get((n, s)), published.get((m, s))
             pub = pn["value"] / pm["value"] if pn and pm and not pn["eta"] and not pm["eta"] else np.nan
-            rows.append(dict(scheme=s, n=n, m=m, theory=th, ours=ours, published=pub))
+            rows.append(dict(scheme=s, n=n, m=m, theory=th, ours=ours, published=pub, theory_note=note,
+                             ours_vs_theory=ours / th - 1 if np.isfinite(th) else np.nan,
+                             published_vs_theory=pub / th - 1 if np.isfinite(th) and np.isfinite(pub) else np.nan))
     return rows
 
 
-def calibrations(summary: pd.DataFrame, published: dict) -> dict:
-    """Scale factors s^2 (limits are homogeneous of degree 2 in a).
+#: Coefficient vectors per family for the side-by-side calibrations (leading-order theory, cheap).
+CALIBRATION_M = 200_000
 
-    ``ls``: least squares in log over the distribution-free published cells
-    (G2, G4 at n in {5, 7, 8}); ``g2_n4``: the single cell G2 at n = 4, whose limit is
-    exactly ``E[a11^2]``.
+
+def family_calibrations(published: dict, seed: int, anchor=(4, "G2"), M: int = CALIBRATION_M) -> pd.DataFrame:
+    """Every printed constant cell predicted under each coefficient family, calibrated on one cell.
+
+    For each family of :data:`FAMILIES` (at scale 1: U[-1, 1], U[0, 1], N(0, 1)) the
+    mean limit error of every published constant cell with a closed-form law
+    (:func:`experiments.table1_theory.error_law`) is evaluated on `M` draws; all
+    of them are homogeneous of degree 2 in ``a``, so the scale of the family only
+    multiplies them by ``s^2``, fixed here by the `anchor` cell (G2 at n = 4,
+    whose limit is ``E[a11^2]``).
+
+    Returns
+    -------
+    DataFrame
+        One row per cell: ``n, scheme, published`` and per family ``<family>``
+        (calibrated prediction) and ``<family>_ratio`` (prediction / published);
+        ``attrs["s2"]``: family -> calibrated ``s^2``.
+    """
+    cells = sorted(k for k, c in published.items() if not c["eta"] and theory.error_law(k[1], k[0]) is not None)
+    if anchor not in cells:
+        return pd.DataFrame()
+    out = pd.DataFrame({"n": [c[0] for c in cells], "scheme": [c[1] for c in cells],
+                        "published": [published[c]["value"] for c in cells]})
+    s2 = {}
+    for k, fam in enumerate(FAMILIES):
+        a = _draw(np.random.default_rng(derive_seeds(seed, 1, salt=(2, k))[0]), M, 3, fam, 1.0)
+        unit = {}
+        for n, sc in cells:
+            law = theory.error_law(sc, n)
+            unit[(n, sc)] = float(np.mean(law.factor * theory.law_quantity(law.quantity, a)))
+        f = published[anchor]["value"] / unit[anchor]
+        s2[fam] = f
+        out[fam] = [f * unit[c] for c in cells]
+        out[f"{fam}_ratio"] = out[fam] / out["published"]
+    out.attrs["s2"] = s2
+    out.attrs["anchor"] = anchor
+    return out
+
+
+def calibrations(summary: pd.DataFrame, published: dict) -> dict:
+    """Scale factors s^2 of the run's own family (limits are homogeneous of degree 2 in a).
+
+    ``ls``: least squares in log over the published constant cells that have a
+    distribution-free theory ratio (:func:`experiments.table1_theory.ratio_theory`
+    with n != 4: G1, G2, G4 at n in {5, 7, 8}); ``g2_n4``: the single cell G2 at
+    n = 4, whose limit is exactly ``E[a11^2]``.
     """
     out = {}
-    cells = [(r.valence, r.scheme) for r in summary.itertuples()
-             if r.scheme in ("G2", "G4") and r.valence not in (4, 6) and (r.valence, r.scheme) in published
-             and not published[(r.valence, r.scheme)]["eta"]]
     lim = {(r.valence, r.scheme): r.limit for r in summary.itertuples()}
+    cells = [(r.valence, r.scheme) for r in summary.itertuples()
+             if (r.valence, r.scheme) in published and not published[(r.valence, r.scheme)]["eta"]
+             and r.scheme in ("G2", "G4") and not r.converges
+             and (law := theory.error_law(r.scheme, r.valence)) is not None and law.quantity != "a11^2"]
     if cells:
         s, rms = log_scale_factor([lim[c] for c in cells], [published[c]["value"] for c in cells])
         out["ls"] = dict(factor=s, rms_log10=rms, cells=cells)
     if (4, "G2") in lim and (4, "G2") in published:
         out["g2_n4"] = dict(factor=published[(4, "G2")]["value"] / lim[(4, "G2")], rms_log10=0.0, cells=[(4, "G2")])
     return out
+
+
+def g4_area_evidence(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFrame | None:
+    """Per level at valence `n`: relative difference of the mean errors of G4 and G4_mixed from G2.
+
+    Returns None unless G2 and G4_mixed were run at `n`.  ``attrs``: the printed
+    ``p2, p4`` and the range ``[lo, hi]`` of ``(e4 - e2) / e2`` the printed digits
+    allow (each printed value is its true value rounded to the last digit shown).
+    """
+    sub = ef[ef.valence == n]
+    have = set(sub.scheme)
+    if not {"G2", "G4_mixed"} <= have:
+        return None
+    w = sub.pivot_table(index=["level", "l1", "eta"], columns="scheme", values="mean_abs_error").reset_index()
+    out = pd.DataFrame({"level": w["level"], "l1": w["l1"], "eta": w["eta"],
+                        "rel_mixed_minus_G2": (w["G4_mixed"] - w["G2"]) / w["G2"]})
+    if "G4" in have:
+        out["rel_G4_minus_G2"] = (w["G4"] - w["G2"]) / w["G2"]
+    p2, p4 = published.get((n, "G2")), published.get((n, "G4"))
+    if p2 and p4 and not p2["eta"] and not p4["eta"]:
+        h2 = 0.5 * 10.0 ** (np.floor(np.log10(p2["value"])) - 4)  # 5 significant digits printed
+        h4 = 0.5 * 10.0 ** (np.floor(np.log10(p4["value"])) - 4)
+        lo = (p4["value"] - h4 - (p2["value"] + h2)) / (p2["value"] + h2)
+        hi = (p4["value"] + h4 - (p2["value"] - h2)) / (p2["value"] - h2)
+        lo, hi = (0.0 if abs(x) < 1e-12 else x for x in (lo, hi))  # rounding of the half-units
+        out["in_printed_range"] = (out["rel_mixed_minus_G2"] >= lo) & (out["rel_mixed_minus_G2"] <= hi)
+        out.attrs.update(p2=p2["text"], p4=p4["text"], lo=lo, hi=hi)
+    return out
+
+
+def ranking(summary: pd.DataFrame) -> pd.DataFrame:
+    """Every scheme run, by its finest-level mean error at each valence (rank within what it estimates).
+
+    Returns one row per scheme: ``scheme, estimates, mean_rank`` and per valence
+    ``n=<v>`` (``"<error> (<rank>)"``), sorted by ``estimates`` then ``mean_rank``.
+    Equal errors (to 1e-9, e.g. G2 = G3 = G4) share a rank.
+    """
+    d = summary[["valence", "scheme", "limit"]].copy()
+    d["estimates"] = [str(curvature.get_scheme(s).estimates) for s in d.scheme]
+    d["key"] = np.round(np.log10(d["limit"].where(d["limit"] > 0)), 9)
+    d["rank"] = d.groupby(["estimates", "valence"])["key"].rank(method="min")
+    rows = []
+    for s, g in d.groupby("scheme", sort=False):
+        row = {"scheme": s, "estimates": g.estimates.iloc[0], "mean_rank": float(g["rank"].mean())}
+        for r in g.itertuples():
+            row[f"n={r.valence}"] = f"{r.limit:.3e} ({int(r.rank) if np.isfinite(r.rank) else '–'})"
+        rows.append(row)
+    return pd.DataFrame(rows).sort_values(["estimates", "mean_rank"], kind="stable").reset_index(drop=True)
 
 
 # --- output ---------------------------------------------------------------------------
@@ -421,17 +620,16 @@ def table_markdown(summary: pd.DataFrame, schemes, title: str) -> str:
 
 
 def published_markdown(published: dict) -> str:
-    cols = ["G1", "G2", "G4", "G5"]
-    lines = ["### Published (Xu & Xu, Table 1)", "", "| n | " + " | ".join(cols) + " |", "|---" * 5 + "|"]
+    cols = list(getattr(published, "columns", None) or dict.fromkeys(s for _, s in published))
+    lines = ["### Published (Xu & Xu, Table 1)", "", "| n | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
     for n in sorted({k[0] for k in published}):
         lines.append(f"| {n} | " + " | ".join(published.get((n, s), {}).get("text", "") for s in cols) + " |")
     return "\n".join(lines) + "\n"
 
 
 def table_tex(summary: pd.DataFrame, schemes) -> str:
-    head = {"G1": r"$\varepsilon^{(1)}(n)$", "G2": r"$\varepsilon^{(2)}(n)$", "G3": r"$\varepsilon^{(3)}(n)$",
-            "G4": r"$\varepsilon^{(4)}(n)$", "G4_mixed": r"$\varepsilon^{(4m)}(n)$", "G5": r"$\varepsilon^{(5)}(n)$",
-            "H1": r"$\varepsilon^{(H)}(n)$"}
+    # Column heads from the registry: eps(n) of the scheme's LaTeX symbol.
+    head = {s: r"$\varepsilon(n;\," + curvature.get_scheme(s).latex + ")$" for s in schemes}
     out = [r"\begin{tabular}{c|" + "|".join("c" for _ in schemes) + "}", r"\hline",
            "n & " + " & ".join(head[s] for s in schemes) + r" \\", r"\hline"]
     for n, g in summary.groupby("valence", sort=True):
@@ -486,48 +684,84 @@ def _fmt(x, f=".4e"):
     return "" if x is None or (isinstance(x, float) and not np.isfinite(x)) else format(x, f)
 
 
-def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published) -> str:
+def _theory_cell(r) -> str:
+    return _fmt(r.theory_limit) if np.isfinite(r.theory_limit) else NO_CLOSED_FORM
+
+
+def _pct(x) -> str:
+    return "" if not np.isfinite(x) else f"{x:+.1%}"
+
+
+def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, *, fam_cal=None, area=None,
+                        table2_published=None) -> str:
     L = []
     fam = cfg["coefficients"]
     L.append("# Table 1: ours vs the paper\n")
     L.append(
         f"Regular vertices (Section 7) on z = f_a(x, y), surface `{res['surface']}`, M = {res['M']} coefficient vectors "
         f"a ~ {fam['family']}(scale {fam['scale']}) (the paper does not say how a is drawn), "
-        f"l1 = {res['l1'][0]:.6g} ... {res['l1'][-1]:.6g} ({len(res['l1'])} levels). "
-        f"'ours' is the mean |G - K| (|H1 - |H|| for H1) at the finest level for non-converging cells, "
+        f"l1 = {res['l1'][0]:.6g} ... {res['l1'][-1]:.6g} ({len(res['l1'])} levels). Schemes: "
+        + ", ".join(f"{s} ({curvature.get_scheme(s).label})" for s in res["schemes"]) + ". "
+        f"Each is compared with the truth of what it estimates (registry `Scheme.truth`: K for G1..G5, |H| for H1). "
+        f"'ours' is the mean |error| at the finest level for non-converging cells, "
         f"or C eta^p fitted over the {cfg['fit']['n_finest']} finest levels for converging ones "
         f"(order >= {cfg['fit']['min_order']}). 'theory' is the leading-order limit of the mean error from Borrelli et al.'s "
         f"expansion (n != 4) or the Gauss-map expansion (n = 4), evaluated on the same a's "
-        f"(experiments/table1_theory.py).\n"
+        f"(experiments/table1_theory.py); '{NO_CLOSED_FORM}' for a scheme it has no formula for. "
+        "'best published' is the paper's best scheme estimating the same quantity at that valence (a converging "
+        "'C eta' cell beats any constant); 'vs best' = our finest-level error / ours of that scheme.\n"
     )
     L.append("## Every cell\n")
-    L.append("| n | scheme | ours | median | theory | published | ours/paper | verdict | theory check | reason |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|")
+    L.append("| n | scheme | ours | median | theory | published | ours/paper | best published | vs best | verdict | theory check | reason |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in summary.itertuples():
+        best = f"{r.best_published_scheme}: {r.best_published}" if r.best_published_scheme else ""
         L.append(
-            f"| {r.valence} | {r.scheme} | {_cell(r)} | {_fmt(r.median_limit)} | {_fmt(r.theory_limit)} | {r.published} | "
-            f"{_fmt(r.ratio_to_published, '.3f')} | {r.verdict} | {r.theory_check} | {r.reason} |"
+            f"| {r.valence} | {r.scheme} | {_cell(r)} | {_fmt(r.median_limit)} | {_theory_cell(r)} | {r.published} | "
+            f"{_fmt(r.ratio_to_published, '.3f')} | {best} | {_fmt(r.ratio_to_best_ours, '.3g')} | {r.verdict} | "
+            f"{r.theory_check} | {r.reason} |"
         )
     counts = summary[summary.published != ""].verdict.value_counts()
     L.append("\nPublished cells by verdict: " + ", ".join(f"{k}: {v}" for k, v in counts.items()) + ".\n")
 
-    L.append("## Distribution-free ratio check\n")
+    L.append("## Distribution-free ratios (ratios.csv)\n")
     L.append(
-        "For n != 4, G2 = G3 = G4 -> K + beta(n) (k_M - k_m)^2 with beta = B'/S_p' (proof of Theorem 5.2), so "
-        "eps(n)/eps(m) = |beta(n)|/|beta(m)| whatever the distribution of a. "
-        "beta(n): " + ", ".join(f"beta({n}) = {beta(n):+.4f}" for n in res["valences"]) + ". "
-        "G4_mixed equals G4 for n >= 5 (no obtuse angle), so it obeys the same ratios; at n = 3 it is 2/3 G1 "
-        "(obtuse 120-degree corners), and G1 -> rho(n) (K + beta (k_M - k_m)^2), rho = 3/(2(1 + cos(2pi/n))), mixes K "
-        "and (k_M - k_m)^2, so neither gives distribution-free ratios.\n"
+        "For n != 4 two schemes have a limit error that is a fixed multiple of one non-negative invariant of the patch, "
+        "so eps(n)/eps(m) does not depend on how a is drawn (experiments/table1_theory.py, `error_law`): "
+        "G2 = G3 = G4 -> K + beta(n) (k_M - k_m)^2, beta = B'/S_p' (proof of Theorem 5.2), so "
+        "|G2 - K| -> |beta(n)| (k_M - k_m)^2; and G1 -> rho (K + beta (k_M - k_m)^2) with rho = 3/(2(1 + cos theta)), "
+        "theta = 2 pi/n, and the identity 8 B'/A(p) = rho - 1 give G1 - K -> (rho - 1)(3H^2 - K)/2, where "
+        "3H^2 - K = (3k_1^2 + 2k_1k_2 + 3k_2^2)/4 >= 0. So eps1(n)/eps1(m) = |rho(n) - 1|/|rho(m) - 1| and "
+        "eps2(n)/eps2(m) = |beta(n)|/|beta(m)|. G4_mixed equals G4 for n >= 4. At n = 4 (Gauss map) the errors are "
+        "a11^2 (G2, G4, G5) and |2 a20 a02 + a11^2| (G1): ratios with n = 4 depend on the distribution. "
+        "beta(n): " + ", ".join(f"{beta(n):+.4f}" for n in res["valences"]) + "; rho(n) - 1: "
+        + ", ".join(f"{theory.rho(n) - 1:+.4f}" for n in res["valences"]) + f" (n = {', '.join(map(str, res['valences']))}). "
+        "Rows: every scheme run, every pair of published valences where both of our cells have a constant limit.\n"
     )
-    L.append("| scheme | n | m | theory |beta(n)/beta(m)| | ours | published | ours vs theory | published vs theory |")
-    L.append("|---|---|---|---|---|---|---|---|")
+    L.append("| scheme | n | m | theory | ours | published | ours vs theory | published vs theory | note |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
     for q in ratios:
-        ot = q["ours"] / q["theory"] - 1
-        pt = q["published"] / q["theory"] - 1 if np.isfinite(q["published"]) else np.nan
-        pv = "" if not np.isfinite(pt) else (f"{pt:+.1%} ({'agrees' if abs(pt) <= 0.1 else 'disagrees'})")
-        L.append(f"| {q['scheme']} | {q['n']} | {q['m']} | {q['theory']:.4f} | {q['ours']:.4f} | {_fmt(q['published'], '.4f')} | {ot:+.2%} | {pv} |")
-    L.append("")
+        pv = q["published_vs_theory"]
+        pvs = "" if not np.isfinite(pv) else f"{pv:+.1%} ({'agrees' if abs(pv) <= 0.1 else 'disagrees'})"
+        th = f"{q['theory']:.4f}" if np.isfinite(q["theory"]) else NO_CLOSED_FORM
+        L.append(f"| {q['scheme']} | {q['n']} | {q['m']} | {th} | {q['ours']:.4f} | {_fmt(q['published'], '.4f')} | "
+                 f"{_pct(q['ours_vs_theory'])} | {pvs} | {q['theory_note']} |")
+    df = [q for q in ratios if np.isfinite(q["theory"])]
+    if df:
+        worst = max(abs(q["ours_vs_theory"]) for q in df)
+        pub = [q for q in df if np.isfinite(q["published"])]
+        L.append(f"\nOur measured ratios agree with the closed forms to {worst:.1e} (relative) in all {len(df)} "
+                 "distribution-free rows.")
+        if pub:
+            bad = [q for q in pub if abs(q["published_vs_theory"]) > 0.1]
+            L.append(
+                f" Of the {len(pub)} published distribution-free ratios, {len(bad)} miss the theory by more than 10 %"
+                + (": " + ", ".join(f"{q['scheme']} {q['n']}:{q['m']} {q['published_vs_theory']:+.1%}" for q in bad)
+                   if bad else "") +
+                ". Whatever the distribution of a, such printed columns cannot all be limits of the schemes they name: "
+                "this inconsistency is the one statement about the printed constants that does not depend on the "
+                "unknown distribution.")
+        L.append("\n")
     L.append("## Valence 4\n")
     b4 = ring_coefficients(4)
     lim = {(r.valence, r.scheme): r for r in summary.itertuples()}
@@ -544,26 +778,86 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published) 
             f" paper {published.get((4, 'G2'), {}).get('text', '?')}, ours {lim[(4, 'G2')].limit:.4e} "
             f"(sample E[a11^2] = {lim[(4, 'G2')].theory_limit:.4e} for {fam['family']}(scale {fam['scale']})).\n"
         )
-    L.append("## Calibrated comparison (labelled: CALIBRATED)\n")
+    L.append("## Which area the paper's G4 used\n")
+    if area is None:
+        L.append("Not determined: G2 and G4_mixed must both be run at n = 4.\n")
+    else:
+        L.append("Mean errors at n = 4 per level, relative to G2's (G4 = circumcentric Voronoi area, G4_mixed = mixed "
+                 "area of Meyer et al.):\n")
+        L.append("| level | l1 | eta | (G4_mixed - G2)/G2 | " + ("(G4 - G2)/G2 | " if "rel_G4_minus_G2" in area else "")
+                 + ("inside the printed range |" if "in_printed_range" in area else ""))
+        L.append("|---|---|---|---|" + ("---|" if "rel_G4_minus_G2" in area else "") + ("---|" if "in_printed_range" in area else ""))
+        for r in area.itertuples():
+            L.append(f"| {r.level} | {r.l1:.6g} | {r.eta:.4g} | {r.rel_mixed_minus_G2:+.2e} | "
+                     + (f"{r.rel_G4_minus_G2:+.1e} | " if "rel_G4_minus_G2" in area else "")
+                     + (f"{'yes' if r.in_printed_range else 'no'} |" if "in_printed_range" in area else ""))
+        if "lo" in area.attrs:
+            inside = area[area.in_printed_range]
+            g4max = float(area["rel_G4_minus_G2"].abs().max()) if "rel_G4_minus_G2" in area else np.nan
+            L.append(
+                f"\nThe paper prints eps2 = {area.attrs['p2']} and eps4 = {area.attrs['p4']} at n = 4: rounded to the "
+                f"digits shown, (eps4 - eps2)/eps2 lies in [{area.attrs['lo']:+.1e}, {area.attrs['hi']:+.1e}], "
+                "so eps4 <= eps2, equal only if both true values sit exactly on the rounding boundary between the two "
+                "printed numbers. "
+                + (("The circumcentric G4 equals G2 " + ("exactly" if g4max == 0 else f"to {g4max:.0e}")
+                    + " at every level (the same S_p by another formula: rounding only), which cannot change the "
+                    "5th digit; ") if np.isfinite(g4max) else "")
+                + "the mixed area can: at n = 4 the corners at p are right angles only in the limit, so it departs "
+                "from S_p by O(eta^2), and its mean error is below G2's, as printed. Our mixed-area difference falls "
+                "in the printed range at "
+                + (", ".join(f"l1 = {r.l1:.6g}" for r in inside.itertuples()) if len(inside) else "no level")
+                + ". Table 1 alone therefore points to the mixed area."
+            )
+        if table2_published is not None:
+            L.append(
+                f" Table 2 points the other way: the paper prints eps4 = eps2 to all 4 digits in {table2_published[0]} "
+                f"of {table2_published[1]} rows, while on random spheres the mixed-area G4 differs from G2 by far "
+                "more than the 4th digit at every N and the circumcentric one not at all (results/table2/comparison.md, "
+                "'Which area the paper's G4 used'). Both pieces of evidence stand: Table 2 needs the circumcentric "
+                "area, Table 1's n = 4 row the mixed one (or a misprint of one digit); the paper does not say which "
+                "area its G4 uses."
+            )
+        L.append("\n")
+
+    L.append("## Calibrations side by side (labelled: CALIBRATED)\n")
     L.append(
-        "Every non-converging limit is homogeneous of degree 2 in a, so a different scale of the (unknown) distribution "
-        "multiplies all of them by one factor s^2. Two calibrations; each cell is then compared as s^2 * ours / paper.\n"
+        "Every non-converging limit is homogeneous of degree 2 in a, so the scale of the (unknown) distribution "
+        "multiplies all of them by one factor s^2, but the shape of the distribution changes their relative sizes "
+        "(except the distribution-free ratios above). Each family below is calibrated on the single cell G2, n = 4 "
+        "(its limit is exactly E[a11^2], so s^2 = printed / E[a11^2]); every other printed constant is then predicted "
+        f"from the leading-order theory on {CALIBRATION_M} draws of that family (the theory agrees with our measured "
+        "limits: see 'theory check'). Ratio = prediction / printed.\n"
     )
-    for key, label in (("g2_n4", "on the single cell G2, n = 4 (its limit is exactly E[a11^2])"),
-                       ("ls", "by least squares in log over the distribution-free published cells G2, G4 at n = 5, 7, 8")):
-        if key not in cal:
-            continue
-        c = cal[key]
-        L.append(f"**CALIBRATED {label}: s^2 = {c['factor']:.4f}** (rms log10 misfit on the fitted cells {c['rms_log10']:.3f})\n")
-        L.append("| n | scheme | s^2 ours | published | ratio | verdict |")
-        L.append("|---|---|---|---|---|---|")
-        for r in summary.itertuples():
-            if not r.published or r.published_eta or r.converges:
-                continue
-            cr = c["factor"] * r.limit / r.published_value
-            v = "within 10%" if abs(cr - 1) <= 0.1 else "off"
-            L.append(f"| {r.valence} | {r.scheme} | {c['factor'] * r.limit:.4e} | {r.published} | {cr:.3f} | {v} |")
+    if fam_cal is not None and len(fam_cal):
+        labels = {"uniform": "U[-s, s]", "uniform_positive": "U[0, s]", "normal": "N(0, s^2)"}
+        fams = [f for f in FAMILIES if f in fam_cal]
+        L.append("| n | scheme | printed | " + " | ".join(f"{labels[f]} | ratio" for f in fams) + " |")
+        L.append("|---|---|---|" + "---|---|" * len(fams))
+        for r in fam_cal.itertuples():
+            cells = " | ".join(f"{getattr(r, f):.4e} | {getattr(r, f + '_ratio'):.3f}" for f in fams)
+            L.append(f"| {r.n} | {r.scheme} | {r.published:.4e} | {cells} |")
+        anchor = fam_cal.attrs["anchor"]
         L.append("")
+        L.append("s^2 per family: " + ", ".join(f"{labels[f]}: {fam_cal.attrs['s2'][f]:.4g}" for f in fams) + ".")
+        rest = fam_cal[(fam_cal.n != anchor[0])]
+        for f in fams:
+            rr = rest[f + "_ratio"]
+            within = rest[(rr - 1).abs() <= 0.1]
+            L.append(f" {labels[f]}: away from n = 4, ratios {rr.min():.2f} .. {rr.max():.2f}; within 10 % at "
+                     + (", ".join(f"n = {r.n} {r.scheme}" for r in within.itertuples()) or "no cell") + ".")
+        if "ls" in cal:
+            L.append(f" The run's own family ({fam['family']}) calibrated instead by least squares in log over the "
+                     f"distribution-free printed cells (G2, G4 at n = 5, 7, 8): s^2 = {cal['ls']['factor']:.4f}, "
+                     f"rms log10 misfit {cal['ls']['rms_log10']:.3f}.")
+        L.append(
+            "\n\nWhat survives: which distribution the paper used, and hence whether its constants 'reproduce', "
+            "cannot be decided from the table: one family matches one valence and misses another (see the ranges "
+            "above), so no published column can be singled out as the wrong one. What does not depend on the "
+            "distribution is the inconsistency of the printed ratios with the distribution-free theory (previous "
+            "sections): the printed constants cannot all be limits of the schemes they are printed for.\n"
+        )
+    else:
+        L.append("Not computed: the published table has no constant G2 cell at n = 4.\n")
     L.append("## Orders and the z -> -z symmetry\n")
     L.append(
         "A pure quadratic patch satisfies ring(-a, l1) = mirror image of ring(a, l1), and ring(a, l1) = l1 ring(l1 a, 1); "
@@ -599,7 +893,34 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published) 
                      f"have orders {sc.order.min():.3f} .. {sc.order.max():.3f}; order < 1.5 only at: "
                      + (", ".join(f"n = {r.valence} {r.scheme} ({r.order:.3f})" for r in low.itertuples()) or "none") + ".")
     L.append("\n")
+    rk = ranking(summary)
+    if len(rk):
+        vcols = [c for c in rk.columns if c.startswith("n=")]
+        L.append(f"## Ranking at the finest level (l1 = {res['l1'][-1]:.6g})\n")
+        L.append("Every scheme run: mean |error| at the finest level and its rank among the schemes estimating the "
+                 "same quantity at that valence (equal errors share a rank); sorted by the mean rank. A converging "
+                 "cell's finest-level error is its value at that l1, not a limit.\n")
+        L.append("| scheme | estimates | mean rank | " + " | ".join(vcols) + " |")
+        L.append("|---|---|---|" + "---|" * len(vcols))
+        for d in rk.to_dict("records"):
+            L.append(f"| {d['scheme']} | {d['estimates']} | {d['mean_rank']:.2f} | "
+                     + " | ".join("" if pd.isna(d[c]) else str(d[c]) for c in vcols) + " |")
+        L.append("")
     return "\n".join(L)
+
+
+def _table2_g4_rows(path="configs/published/table2.yaml"):
+    """``(rows where the paper's Table 2 prints eps4 == eps2, rows)`` for the G4-area text, or None."""
+    try:
+        from .table2_report import load_published as load_t2, published_of
+
+        pub = load_t2(resolve_path(path))
+    except (ValueError, OSError):
+        return None
+    c2, c4 = published_of(pub, "G2"), published_of(pub, "G4")
+    if not (c2 and c4):
+        return None
+    return int((pub[c2] == pub[c4]).sum()), len(pub)
 
 
 def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None = None) -> pd.DataFrame:
@@ -625,6 +946,9 @@ def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None =
         sym_summary.attrs.update(surface=other, M=sym_res["M"])
     ratios = ratio_rows(summary, published)
     cal = calibrations(summary, published)
+    fam_cal = family_calibrations(published, cfg["seed"])
+    area = g4_area_evidence(ef, published)
+    t2pub = _table2_g4_rows()
     if "ls" in cal:
         s = cal["ls"]["factor"]
         summary["calibrated_ratio_ls"] = [
@@ -633,7 +957,7 @@ def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None =
         ]
     schemes = list(cfg["schemes"])
     ours_md = table_markdown(summary, schemes, f"Ours ({res['surface']} surface, M = {res['M']})")
-    tables = {"errors.csv": ef, "summary.csv": summary}
+    tables = {"errors.csv": ef, "summary.csv": summary, "ratios.csv": pd.DataFrame(ratios, columns=RATIO_COLUMNS)}
     if sym_res is not None:
         tables[f"errors_{sym_summary.attrs['surface']}.csv"] = errors_frame(sym_res)
     texts = {
@@ -641,7 +965,8 @@ def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None =
         "Constant = limit of the mean |error| (finest level); `C eta^p` = fitted convergence.\n\n"
         + ours_md + "\n" + published_markdown(published),
         "table1.tex": table_tex(summary, schemes),
-        "comparison.md": comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published),
+        "comparison.md": comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, fam_cal=fam_cal,
+                                             area=area, table2_published=t2pub),
     }
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
     outcome = Outcome(

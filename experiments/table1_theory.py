@@ -70,11 +70,13 @@ from curvature.sampling import patch_curvature, quadratic_form_on_circle
 
 __all__ = [
     "ring_coefficients", "beta", "rho", "leading_defect", "theory_limits", "theory_limit_errors", "ErrorLaw",
-    "error_law", "law_quantity", "ratio_theory", "NO_CLOSED_FORM",
+    "error_law", "law_quantity", "ratio_theory", "NO_CLOSED_FORM", "KNOWN_SCHEMES",
 ]
 
 #: What the theory columns say for a scheme (or cell) without a closed-form limit.
 NO_CLOSED_FORM = "no closed form"
+#: The schemes this module has closed forms for (by name: a registered copy under another name has none).
+KNOWN_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
 
 
 def ring_coefficients(n: int) -> dict:

@@ -64,7 +64,9 @@ def _write(tmp_path, text, name="c.yaml"):
         ("levels: {coarsest: 0.0}\n", "levels.coarsest: must be > 0"),
         ("levels: {coarsest: -0.125}\n", "levels.coarsest: must be > 0"),
         ("levels: {ratio: 1.5}\n", "levels.ratio: must be strictly between 0 and 1"),
-        ("schemes: [G2, G7]\n", "schemes: 'G7' is not one of"),
+        ("schemes: [G2, G7]\n", "schemes: scheme: unknown name 'G7'"),
+        ("schemes: [G2, area_mixed]\n", "schemes: scheme 'area_mixed': an auxiliary quantity"),
+        ("schemes: [G2, not_a_module_zz:f]\n", "schemes: scheme 'not_a_module_zz:f': cannot import module"),
         ("coefficients: {family: cauchy}\n", "coefficients.family: 'cauchy' is not one of"),
         ("surface: {kind: quartic}\n", "surface.kind: 'quartic' is not one of"),
         ("backend: mpi\n", "backend: 'mpi' is not one of"),
@@ -73,6 +75,8 @@ def _write(tmp_path, text, name="c.yaml"):
     ],
 )
 def test_config_errors_name_key_and_file(tmp_path, text, key):
+    if not text.startswith("schemes:"):
+        text = "schemes: [G2, G5]\n" + text  # the required key
     p = _write(tmp_path, text)
     with pytest.raises(ConfigError) as exc:
         T.load_table1_config(p)
@@ -87,11 +91,11 @@ def test_default_config_loads_and_matches_defaults():
     assert cfg["valences"] == list(range(3, 11))
     assert cfg["M"] == 10_000
     assert list(T.l1_levels(cfg)) == [2.0**-k for k in range(3, 13)]
-    assert set(cfg["schemes"]) == set(T.SCHEMES)
+    assert cfg["schemes"] == ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]  # the YAML's list, not code
 
 
 def test_cli_bad_config_one_line_no_traceback(tmp_path, capsys):
-    p = _write(tmp_path, "M: -3\n")
+    p = _write(tmp_path, "schemes: [G2]\nM: -3\n")
     rc = T.main(["--config", str(p), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
     assert rc != 0
@@ -166,7 +170,8 @@ def test_run_writes_every_output(tiny, tmp_path):
     out = tmp_path / "res"
     T.run(cfg, out, config_path=str(tiny))
     names = {p.name for p in out.iterdir()}
-    assert {"errors.csv", "summary.csv", "table1.md", "table1.tex", "comparison.md", "convergence.png", "provenance.json"} <= names
+    assert {"errors.csv", "summary.csv", "ratios.csv", "table1.md", "table1.tex", "comparison.md", "convergence.png",
+            "provenance.json"} <= names
     ef = pd.read_csv(out / "errors.csv")
     assert list(ef.columns) == ["valence", "scheme", "level", "l1", "eta", "mean_abs_error", "median_abs_error", "max_abs_error", "n_samples"]
     assert len(ef) == 2 * 4 * 4 and (ef.n_samples == 30).all()
@@ -179,18 +184,17 @@ def test_run_writes_every_output(tiny, tmp_path):
 def test_atomic_output_keeps_previous_results_on_failure(tiny, tmp_path, monkeypatch):
     cfg = T.load_table1_config(tiny)
     out = tmp_path / "res"
-    out.mkdir()
-    (out / "errors.csv").write_text("previous\n")
+    T.run(cfg, out)  # a previous table1 output (the harness only replaces its own outputs)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def boom(*a, **k):
         raise RuntimeError("plot failed")
 
     monkeypatch.setattr(T, "plot_convergence", boom)
     with pytest.raises(RuntimeError, match="plot failed"):
-        T.run(cfg, out)
-    assert (out / "errors.csv").read_text() == "previous\n"
-    assert sorted(p.name for p in out.iterdir()) == ["errors.csv"]
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+        T.run(dict(cfg, seed=8), out)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert [p.name for p in tmp_path.iterdir() if p.name != "tiny.yaml"] == ["res"]  # no temporary folder left
 
 
 # --- theory ---------------------------------------------------------------------------
@@ -342,3 +346,127 @@ def test_cubic_terms_give_linear_order_at_valence_5_only(tmp_path):
     sm = T.analyse(T.compute(cfg), cfg, {}).set_index(["valence", "scheme"])
     assert sm.loc[(5, "G5"), "order"] == pytest.approx(1.0, abs=0.15)
     assert sm.loc[(7, "G5"), "order"] == pytest.approx(2.0, abs=0.15)
+
+
+# --- ratios, calibrations, the G4 area, any scheme ---------------------------------------------
+
+
+def _summary_of(tmp_path, text, name="c.yaml"):
+    cfg = T.load_table1_config(_write(tmp_path, text, name))
+    res = T.compute(cfg)
+    return cfg, res, T.analyse(res, cfg, T.load_published(PUBLISHED))
+
+
+RATIO_RUN = (
+    "valences: [4, 5, 6, 7, 8]\nschemes: [G1, G2, G4, G5]\nM: 200\nchunk_size: 100\n"
+    "levels: {coarsest: 0.00390625, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
+    "symmetry_check: {enabled: false}\nbackend: sequential\npublished: %s\n"
+)
+
+
+def test_ratio_rows_cover_g1_and_g2_for_every_pair_of_published_valences(tmp_path):
+    from pathlib import Path
+
+    pub_path = Path(__file__).resolve().parents[1] / PUBLISHED
+    cfg, res, sm = _summary_of(tmp_path, RATIO_RUN % pub_path)
+    rows = pd.DataFrame(T.ratio_rows(sm, T.load_published(PUBLISHED)))
+    assert list(rows.columns[:6]) == ["scheme", "n", "m", "theory", "ours", "published"]
+    for s in ("G1", "G2", "G4"):
+        pairs = set(zip(rows[rows.scheme == s].n, rows[rows.scheme == s].m))
+        # n = 6 converges (rho(6) = 1, beta(6) = 0): every other pair of the published valences 4..8.
+        assert pairs == {(4, 5), (4, 7), (4, 8), (5, 7), (5, 8), (7, 8)}
+    assert "G5" not in set(rows.scheme)  # converges at 5..8
+    g1 = rows[(rows.scheme == "G1") & (rows.n == 5) & (rows.m == 7)].iloc[0]
+    assert g1.theory == pytest.approx(1.918085, abs=1e-6)
+    assert g1.ours == pytest.approx(g1.theory, rel=2e-3)  # measured, M = 200, l1 down to 2^-11
+    assert g1.published == pytest.approx(8.2 / 3.8464)
+    n4 = rows[(rows.scheme == "G2") & (rows.n == 4)]
+    assert n4.theory.isna().all() and n4.theory_note.str.contains("distribution of a").all()
+    g2 = rows[(rows.scheme == "G2") & (rows.n == 7) & (rows.m == 8)].iloc[0]
+    assert g2.theory == pytest.approx(abs(beta(7)) / abs(beta(8)))
+
+
+def test_family_calibrations_reproduce_the_referee_numbers():
+    fc = T.family_calibrations(T.load_published(PUBLISHED), seed=1).set_index(["n", "scheme"])
+    assert fc.attrs["anchor"] == (4, "G2")
+    assert list(fc.loc[(4, "G2"), [f + "_ratio" for f in T.FAMILIES]]) == pytest.approx([1.0] * 3)
+    # U[0, s] calibrated on G2, n = 4: n = 5 within 3 %, n = 7 and 8 some 35 % high (issue 13).
+    assert fc.loc[(5, "G2"), "uniform_positive_ratio"] == pytest.approx(1.03, abs=0.02)
+    assert fc.loc[(7, "G2"), "uniform_positive_ratio"] == pytest.approx(1.36, abs=0.03)
+    assert fc.loc[(8, "G2"), "uniform_positive_ratio"] == pytest.approx(1.34, abs=0.03)
+    # U[-s, s]: E[a11^2] = s^2/3, so s^2 = 3 x 33.571; everything else twice too high.
+    assert fc.attrs["s2"]["uniform"] == pytest.approx(3 * 33.571, rel=0.01)
+    assert fc.loc[(5, "G2"), "uniform_ratio"] == pytest.approx(2.05, abs=0.05)
+
+
+def test_g4_area_evidence_at_valence_4(tmp_path):
+    from pathlib import Path
+
+    pub_path = Path(__file__).resolve().parents[1] / PUBLISHED
+    cfg = T.load_table1_config(_write(tmp_path, (
+        "valences: [4]\nschemes: [G2, G4, G4_mixed]\nM: 200\nchunk_size: 200\n"
+        "levels: {coarsest: 0.0078125, n_levels: 6, ratio: 0.5}\nfit: {n_finest: 3}\n"
+        f"symmetry_check: {{enabled: false}}\nbackend: sequential\npublished: {pub_path}\n")))
+    ev = T.g4_area_evidence(T.errors_frame(T.compute(cfg)), T.load_published(PUBLISHED))
+    assert (ev.rel_G4_minus_G2.abs() < 1e-13).all()  # circumcentric = S_p: the printed 33.570 vs 33.571 is impossible
+    d = -ev.rel_mixed_minus_G2.to_numpy()
+    assert (d > 0).all()  # the mixed area lowers the mean error, as printed
+    np.testing.assert_allclose(d[:-1] / d[1:], 4.0, rtol=0.1)  # O(eta^2)
+    assert ev.attrs["lo"] == pytest.approx(-0.002 / 33.5715) and ev.attrs["hi"] == 0.0
+    assert list(ev.in_printed_range) == [bool(ev.attrs["lo"] <= x <= 0) for x in ev.rel_mixed_minus_G2]
+
+
+PLUGIN = """
+import numpy as np
+import curvature
+
+
+@curvature.scheme(name="my_g1", estimates="K")
+def my_g1(rings):
+    g = curvature.RingGeometry(rings)
+    return 3.0 * g.defect / g.area
+
+
+@curvature.scheme(name="my_h", estimates="H", signed=False)
+def my_h(rings):
+    return curvature.ring_curvature(rings, "H1")
+
+
+@curvature.scheme(name="my_h_signed", estimates="H")
+def my_h_signed(rings):
+    return curvature.ring_curvature(rings, "H1_signed")
+"""
+
+
+def test_a_plugin_scheme_gets_every_column_of_a_builtin(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    (tmp_path / "c_plugin_table1.py").write_text(PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    pub_path = Path(__file__).resolve().parents[1] / PUBLISHED
+    text = (RATIO_RUN % pub_path).replace(
+        "schemes: [G1, G2, G4, G5]",
+        "schemes: [G1, G2, G5, H1, c_plugin_table1:my_g1, c_plugin_table1:my_h, c_plugin_table1:my_h_signed]")
+    cfg = T.load_table1_config(_write(tmp_path, text))
+    assert cfg["schemes"][-3:] == ["my_g1", "my_h", "my_h_signed"]
+    out = tmp_path / "res"
+    T.run(cfg, out)
+    ef = pd.read_csv(out / "errors.csv")
+    w = ef.pivot_table(index=["valence", "level"], columns="scheme", values="mean_abs_error")
+    np.testing.assert_allclose(w["my_g1"], w["G1"], rtol=1e-12)  # a copy of G1 gives G1's numbers
+    np.testing.assert_allclose(w["my_h"], w["H1"], rtol=1e-12)  # unsigned H: compared with |H|
+    np.testing.assert_allclose(w["my_h_signed"], w["H1"], rtol=1e-9)  # signed: with the library's sign of H
+    sm = pd.read_csv(out / "summary.csv").set_index(["valence", "scheme"])
+    mine = sm.loc[(5, "my_g1")]
+    assert mine["theory_check"] == "no closed form" and np.isnan(mine["theory_limit"])
+    assert mine["best_published_scheme"] == "G5" and mine["ratio_to_best_ours"] == pytest.approx(
+        sm.loc[(5, "G1"), "limit"] / sm.loc[(5, "G5"), "limit"])
+    assert pd.isna(sm.loc[(7, "my_h"), "best_published_scheme"])  # the paper's Table 1 has no H column
+    comp = (out / "comparison.md").read_text()
+    assert "no closed form" in comp and "0/0" not in comp.replace("(0/0 at leading order)", "")
+    assert "my_g1" in comp.split("## Ranking at the finest level")[1]
+    rows = pd.read_csv(out / "ratios.csv")
+    mg = rows[rows.scheme == "my_g1"]
+    assert len(mg) and mg.theory.isna().all() and (mg.theory_note == "no closed form").all()
+    tex = (out / "table1.tex").read_text()
+    assert curvature.get_scheme("my_g1").latex in tex
