@@ -1,0 +1,544 @@
+"""The experiment harness never loses data, never succeeds over garbage, bounds its work and prints no traceback.
+
+Issue 11, items 4-8, 10, 12 (harness side): ``--out`` checks, temp folders of killed runs, workers that die
+with their parent, all-NaN results, ``n_jobs`` and size bounds, one-line errors (Ctrl-C, broken pipe,
+dask), messages naming the key or file, ``--schemes``.
+"""
+
+import json
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments import table1 as T
+from experiments import table2 as T2
+from experiments._common import Outcome, ResultError, check_results, cli, run_cli, write_outcome
+from experiments.config import ConfigError, Field, list_of, load_config, one_of
+from experiments.runner import (
+    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, clean_stale_temps, effective_n_jobs,
+    run_tasks, runner_schema, write_provenance,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+PY = sys.executable
+
+TINY1 = f"""
+valences: [5, 6]
+schemes: [G1, G2, G5, H1]
+M: 30
+chunk_size: 8
+levels: {{coarsest: 0.015625, n_levels: 4, ratio: 0.5}}
+fit: {{n_finest: 3, min_order: 0.5}}
+symmetry_check: {{enabled: false}}
+published: {ROOT / "configs/published/table1.yaml"}
+seed: 7
+n_jobs: 1
+backend: sequential
+"""
+
+
+def _outcome(values=(0.1, 0.2), **over):
+    base = dict(tables={"summary.csv": pd.DataFrame({"err_finest": list(values)})}, figures={}, findings="# F\n")
+    base.update(over)
+    return Outcome(**base)
+
+
+def _neg(x):
+    return -x
+
+
+def _temps(*folders):
+    return sorted(str(p) for f in folders for p in Path(f).iterdir() if p.name.startswith(".tmp-"))
+
+
+def _dead_pid() -> int:
+    p = subprocess.Popen([PY, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+# --- 1. --out never deletes what we did not write --------------------------------------------------------
+
+
+@pytest.mark.parametrize("case", ["empty", "dot", "dotdot", "file", "foreign", "under_file", "other_experiment",
+                                  "foreign_file_in_output", "symlink"])
+def test_bad_out_is_one_line_exit_2_before_computing(case, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("user data\n")
+    (tmp_path / "user").mkdir()
+    (tmp_path / "user" / "notes.txt").write_text("mine\n")
+    other = tmp_path / "other"
+    write_outcome(_outcome(), other, {}, None, 0.0, experiment="cubic")
+    own = tmp_path / "own"
+    write_outcome(_outcome(), own, {}, None, 0.0, experiment="demo")
+    (own / "mine.txt").write_text("added by the user\n")
+    (tmp_path / "link").symlink_to(tmp_path / "user")
+    out, expect = {
+        "empty": ("", "empty path"),
+        "dot": (".", "names the folder"),
+        "dotdot": ("..", "names the folder"),
+        "file": ("afile", "exists and is not a folder"),
+        "foreign": ("user", "not a previous output of experiments.demo"),
+        "under_file": (str(tmp_path / "afile" / "x"), "is not a folder"),
+        "other_experiment": ("other", "output of another experiment"),
+        "foreign_file_in_output": ("own", "'mine.txt', which the previous run did not write"),
+        "symlink": ("link", "symbolic link"),
+    }[case]
+    before = sorted(str(p) for p in tmp_path.rglob("*"))
+    called = []
+    code = run_cli("demo", lambda c, o, t0: called.append(o), ["--config", "c.yaml", "--out", out])
+    err = capsys.readouterr().err
+    assert code == 2 and not called  # refused before computing
+    assert err.count("\n") == 1 and err.startswith("experiments.demo: error: --out") and expect in err, err
+    assert sorted(str(p) for p in tmp_path.rglob("*")) == before  # nothing created, nothing removed
+    assert (tmp_path / "afile").read_text() == "user data\n" and (tmp_path / "user" / "notes.txt").exists()
+
+
+def test_out_may_be_new_empty_or_a_previous_output_and_the_rest_is_untouched(tmp_path):
+    (tmp_path / "keep.txt").write_text("beside the output\n")
+    out = tmp_path / "new" / "deeper"
+    write_outcome(_outcome(), out, {}, None, 0.0, experiment="demo")  # new, parents created
+    prov = json.loads((out / "provenance.json").read_text())
+    assert prov["written_by"] == {"tool": "curvature.experiments", "experiment": "demo"}
+    assert prov["files"] == ["findings.md", "provenance.json", "summary.csv"]
+    write_outcome(_outcome(values=(0.5,)), out, {}, None, 0.0, experiment="demo")  # previous output: replaced
+    assert pd.read_csv(out / "summary.csv").err_finest.tolist() == [0.5]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    write_outcome(_outcome(), empty, {}, None, 0.0, experiment="demo")
+    assert (empty / "summary.csv").exists()
+    assert (tmp_path / "keep.txt").read_text() == "beside the output\n"
+    assert _temps(tmp_path, tmp_path / "new") == []
+
+
+def test_previous_output_written_before_written_by_existed_is_recognised(tmp_path):
+    """results/ of earlier versions: provenance with argv[0] = '<experiment>.py' and no written_by/files."""
+    out = tmp_path / "res"
+    out.mkdir()
+    (out / "summary.csv").write_text("x\n1\n")
+    rec = {"argv": ["table1.py", "--config", "c"], "config": {}, "git": {}, "packages": {}, "created_utc": "2026"}
+    (out / "provenance.json").write_text(json.dumps(rec))
+    assert check_output_dir(out, "table1") == out
+    with pytest.raises(OutputError, match="holds the output of another experiment, not of experiments.cubic"):
+        check_output_dir(out, "cubic")
+
+
+def test_failed_run_keeps_previous_results_and_leaves_no_temp(tmp_path):
+    out = tmp_path / "res"
+    write_outcome(_outcome(), out, {}, None, 0.0, experiment="demo")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def boom(path):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_outcome(_outcome(figures={"f.png": boom}), out, {}, None, 0.0, experiment="demo")
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert _temps(tmp_path) == []
+
+
+_KILLED_WRITER = """
+import os, signal, sys
+sys.path.insert(0, {root!r})
+from experiments.runner import atomic_output_dir
+with atomic_output_dir({final!r}, "demo") as tmp:
+    (tmp / "half.csv").write_text("half")
+    os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+def test_temp_folder_of_a_killed_run_is_removed_by_the_next_run_and_nothing_else(tmp_path):
+    final = tmp_path / "res"
+    p = subprocess.run([PY, "-c", _KILLED_WRITER.format(root=str(ROOT), final=str(final))])
+    assert p.returncode == -signal.SIGKILL
+    left = _temps(tmp_path)
+    assert len(left) == 1 and (Path(left[0]) / TEMP_MARKER).exists() and (Path(left[0]) / "half.csv").exists()
+    dead = _dead_pid()
+    # decoys that must survive: no marker; a live owner; a marker naming another pid; another output's temp; a file
+    alive = subprocess.Popen([PY, "-c", "import time; time.sleep(60)"])
+    try:
+        decoys = {
+            f".tmp-res-{dead}-nomarker": None,
+            f".tmp-res-{alive.pid}-alive": {"pid": alive.pid, "final": "res"},
+            f".tmp-res-{dead}-otherpid": {"pid": dead + 1, "final": "res"},
+            f".tmp-other-{dead}-x": {"pid": dead, "final": "other"},
+        }
+        for name, marker in decoys.items():
+            (tmp_path / name).mkdir()
+            (tmp_path / name / "data.txt").write_text("not yours\n")
+            if marker is not None:
+                (tmp_path / name / TEMP_MARKER).write_text(json.dumps(marker))
+        (tmp_path / f".tmp-res-{dead}-file").write_text("a file\n")
+        with atomic_output_dir(final, "demo") as tmp:
+            (tmp / "summary.csv").write_text("x\n")
+        remaining = sorted(p.name for p in tmp_path.iterdir())
+        assert remaining == sorted([*decoys, f".tmp-res-{dead}-file", "res"])
+        assert not (final / TEMP_MARKER).exists() and sorted(p.name for p in final.iterdir()) == ["summary.csv"]
+    finally:
+        alive.kill()
+        alive.wait()
+
+
+def test_swap_folder_of_a_run_killed_mid_rename_is_restored(tmp_path):
+    """Killed between moving the previous output aside and renaming the new one in: the next run puts it back."""
+    final = tmp_path / "res"
+    dead = _dead_pid()
+    old = tmp_path / f".tmp-old-res-{dead}-abc123"
+    write_outcome(_outcome(), old, {}, None, 0.0, experiment="demo")
+    assert not final.exists()
+    clean_stale_temps(final, "demo")
+    assert (final / "summary.csv").exists() and not old.exists()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "\nState:\tZ" not in state
+
+
+_LOKY_PARENT = """
+import os, sys, time
+sys.path.insert(0, {root!r})
+from experiments._common import run_cli
+from experiments.runner import run_tasks
+
+def spin(k, folder):
+    open(os.path.join(folder, f"w{{os.getpid()}}"), "w").close()
+    t = time.time()
+    while time.time() - t < 60:
+        pass
+    return k
+
+def work(config, out, t0):
+    run_tasks(spin, [dict(k=k, folder={folder!r}) for k in range(4)], n_jobs=2, backend="loky")
+
+sys.exit(run_cli("demo", work, ["--config", "c.yaml", "--out", {out!r}]))
+"""
+
+
+def _start_loky_parent(tmp_path):
+    folder = tmp_path / "pids"
+    folder.mkdir()
+    script = _LOKY_PARENT.format(root=str(ROOT), folder=str(folder), out=str(tmp_path / "out"))
+    p = subprocess.Popen([PY, "-c", script], start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    deadline = time.time() + 60
+    while len(list(folder.iterdir())) < 2 and time.time() < deadline:
+        time.sleep(0.1)
+    workers = [int(q.name[1:]) for q in folder.iterdir()]
+    assert len(workers) == 2 and all(_alive(w) for w in workers)
+    return p, workers
+
+
+def _wait_gone(pids, timeout=10.0):
+    deadline = time.time() + timeout
+    while any(_alive(w) for w in pids) and time.time() < deadline:
+        time.sleep(0.1)
+    return [w for w in pids if _alive(w)]
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
+def test_loky_workers_die_when_the_main_process_is_killed(tmp_path):
+    p, workers = _start_loky_parent(tmp_path)
+    os.kill(p.pid, signal.SIGKILL)
+    p.communicate()
+    left = _wait_gone(workers)
+    for w in left:  # clean up before failing
+        os.kill(w, signal.SIGKILL)
+    assert not left
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
+def test_ctrl_c_is_one_line_exit_130_and_kills_the_workers(tmp_path):
+    p, workers = _start_loky_parent(tmp_path)
+    os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    out, err = p.communicate(timeout=30)
+    left = _wait_gone(workers)
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert p.returncode == 130
+    assert err == f"experiments.demo: interrupted; {tmp_path / 'out'} left as it was\n"
+    assert not left and not (tmp_path / "out").exists()
+
+
+def test_broken_pipe_exits_quietly(tmp_path):
+    script = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(ROOT)!r})
+        from experiments._common import run_cli
+        def work(config, out, t0):
+            for _ in range(100000):
+                print("a line of results " * 4)
+        sys.exit(run_cli("demo", work, ["--config", "c.yaml", "--out", {str(tmp_path / "o")!r}]))
+    """)
+    p = subprocess.Popen([PY, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()  # the reader goes away (as `| head -1` does)
+    err = p.stderr.read()
+    p.wait(timeout=60)
+    assert p.returncode == 141 and err == b""
+
+
+def test_unreachable_dask_scheduler_is_one_line_within_5_s(tmp_path, capsys):
+    pytest.importorskip("dask.distributed")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]  # free once closed: nothing listens there
+    t = time.perf_counter()
+    with pytest.raises(RunError, match=f"scheduler: cannot reach the dask scheduler 'tcp://127.0.0.1:{port}'"):
+        run_tasks(_neg, [dict(x=1)], backend="dask", scheduler=f"tcp://127.0.0.1:{port}")
+    assert time.perf_counter() - t <= 5.0
+
+    def work(config, out, t0):
+        run_tasks(_neg, [dict(x=1)], backend="dask", scheduler=f"tcp://127.0.0.1:{port}")
+
+    capsys.readouterr()
+    assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot reach the dask scheduler" in err
+
+
+@pytest.mark.parametrize(
+    "exc, code, text",
+    [
+        (KeyError("x"), 1, "internal error: KeyError: 'x'"),
+        (RuntimeError("boom\n  second line"), 1, "internal error: RuntimeError: boom second line"),
+        (PermissionError(13, "Permission denied", "/x/y.csv"), 1, "/x/y.csv: Permission denied"),
+        (MemoryError(), 1, "out of memory"),
+        (ValueError("bad value"), 2, "bad value"),
+    ],
+)
+def test_every_other_error_is_one_line(exc, code, text, tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("CURVATURE_TRACEBACK", raising=False)
+
+    def work(config, out, t0):
+        raise exc
+
+    assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == code
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err and text in err, err
+
+
+def test_warnings_are_one_line_each(tmp_path, capsys):
+    def work(config, out, t0):
+        with np.errstate(over="warn"):
+            for _ in range(3):
+                np.float64(1e300) * np.float64(1e300)
+                np.array([1e300]) ** 2
+
+    assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["experiments.demo: warning: RuntimeWarning: overflow encountered in scalar multiply "
+                   "(further floating-point warnings are not shown)"]
+
+
+# --- 2. no success over garbage ---------------------------------------------------------------------------
+
+
+def test_all_nan_results_fail_and_keep_the_previous_results(tmp_path):
+    out = tmp_path / "res"
+    write_outcome(_outcome(), out, {}, None, 0.0, experiment="demo")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    for bad in ((np.nan, np.nan), (np.inf, -np.inf, np.nan)):
+        with pytest.raises(ResultError, match="no finite result: every value of summary.csv:err_finest is NaN or inf"):
+            write_outcome(_outcome(values=bad), out, {}, None, 0.0, experiment="demo")
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before and _temps(tmp_path) == []
+    check_results(_outcome(values=(np.nan, 1.0)))  # some finite result: fine
+
+
+def test_default_result_columns_skip_inputs_and_references():
+    df = pd.DataFrame({"eta": [0.1, 0.2], "predicted_order": [2.0, 2.0], "order": [np.nan, np.nan],
+                       "mean": [np.inf, np.nan], "published": [1.0, 2.0]})
+    with pytest.raises(ResultError, match="summary.csv:order, summary.csv:mean is NaN"):
+        check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None))
+    with pytest.raises(ResultError):  # explicit columns
+        check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None, result_columns={"summary.csv": ["order"]}))
+    check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None, result_columns={"summary.csv": ["eta"]}))
+
+
+@pytest.mark.parametrize("extra", ["coefficients: {family: uniform, scale: 1.0e200}\n", "levels: {coarsest: 1.0e300, n_levels: 4, ratio: 0.5}\n"])
+def test_table1_out_of_range_scales_fail_and_keep_previous_results(extra, tmp_path, capsys):
+    good = tmp_path / "good.yaml"
+    good.write_text(TINY1)
+    out = tmp_path / "res"
+    assert T.main(["--config", str(good), "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(TINY1.replace("levels: {coarsest: 0.015625, n_levels: 4, ratio: 0.5}\n", "") + extra)
+    capsys.readouterr()
+    assert T.main(["--config", str(bad), "--out", str(out)]) == 1
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ": error: " in ln]
+    assert len(err) == 1 and "no finite result" in err[0]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before and _temps(tmp_path) == []
+
+
+# --- 3. bounded work --------------------------------------------------------------------------------------
+
+
+def test_n_jobs_is_capped_at_the_cpu_count_with_one_warning(capsys):
+    cpus = os.cpu_count()
+    assert effective_n_jobs(cpus, "loky") == cpus and capsys.readouterr().err == ""
+    assert effective_n_jobs(cpus + 997, "loky") == cpus
+    assert effective_n_jobs(cpus + 997, "threading") == cpus
+    err = capsys.readouterr().err
+    assert err == f"experiments: warning: n_jobs: {cpus + 997} exceeds the {cpus} CPUs of this machine; using {cpus}\n"
+    out = run_tasks(_neg, [dict(x=-k) for k in range(5)], n_jobs=cpus + 998, backend="threading")
+    assert out == list(range(5)) and capsys.readouterr().err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    "text, msg",
+    [
+        ("valences: [4, 100000]\n", "valences: every entry must be <= 64"),
+        ("levels: {n_levels: 2000}\n", "levels.n_levels: must be <= 64"),
+        ("levels: {n_levels: 64, ratio: 0.01}\n", "levels: the finest l1"),
+        ("M: 100000000\n", "M: must be <= 1000000"),
+        ("chunk_size: 10000000\n", "chunk_size: must be <= 100000"),
+        ("M: 1000000\nvalences: [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]\n", "M: 1000000 x 10 valences"),
+    ],
+)
+def test_table1_sizes_are_bounded_naming_the_key(text, msg, tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text(f"schemes: [G1, G2, G3, G4, G4_mixed, G5, H1]\n{text}")
+    with pytest.raises(ConfigError) as exc:
+        T.load_table1_config(p)
+    assert msg in str(exc.value) and str(p) in str(exc.value)
+    assert "l1: must be finite" not in str(exc.value)
+
+
+@pytest.mark.parametrize(
+    "data, msg",
+    [
+        ({"N": [1_000_000_000]}, "N: every entry must be <= 2000000"),
+        ({"N": [100], "trials": 100_000}, "trials: every entry must be <= 10000"),
+        ({"N": [2_000_000, 1_000_000], "trials": 100}, "trials: N x trials adds up to"),
+        ({"N": [100, 200], "fit_finest": 3}, "fit_finest: 3 exceeds the number of N (2)"),
+    ],
+)
+def test_table2_sizes_and_fit_finest_are_checked_naming_the_key(data, msg):
+    with pytest.raises(ConfigError, match=re.escape(msg)):
+        T2.check_config(T2.validate(dict({"schemes": ["G2"], "g5_starts": False}, **data), T2.schema(), "t.yaml"), "t.yaml")
+
+
+def test_bounds_in_the_other_experiments_name_the_key(tmp_path):
+    from experiments import cubic, noise, surfaces, twomesh
+
+    cases = [
+        (cubic.SCHEMA, "valences: [3, 100000]\n", "valences: every entry must be <= 64"),
+        (cubic.SCHEMA, "n_surfaces: 100000000\n", "n_surfaces: must be <= 1000000"),
+        (noise.SCHEMA, "sphere: {N: [1000000000]}\n", "sphere.N: every entry must be <= 2000000"),
+        (surfaces.SCHEMA, "trials: 1000000\n", "trials: must be <= 10000"),
+        (twomesh.SCHEMA, "pairs: [[3, 1000]]\n", "pairs: valences must be <= 64"),
+    ]
+    for schema, text, msg in cases:
+        p = tmp_path / "c.yaml"
+        p.write_text(text)
+        with pytest.raises(ConfigError, match=msg):
+            load_config(p, schema)
+
+
+# --- 5. messages naming the key or file; values no longer accepted silently -------------------------------
+
+
+def test_binary_and_empty_configs_name_the_file(tmp_path):
+    schema = {"m": Field(int, default=1)}
+    for name, data in (("b.yaml", b"\x89PNG\r\n\x1a\n\xff\xfe"), ("z.yaml", b"m: 1\n\x00\x00")):
+        p = tmp_path / name
+        p.write_bytes(data)
+        with pytest.raises(ConfigError, match=f"{p}: not a YAML text file"):
+            load_config(p, schema)
+    for text in ("", "# only a comment\n", "\n\n"):
+        p = tmp_path / "e.yaml"
+        p.write_text(text)
+        with pytest.raises(ConfigError, match=rf"{p}: empty config \(no keys\); expected a YAML mapping of keys \(m\)"):
+            load_config(p, schema)
+    p.write_text("{}\n")  # explicitly every default
+    assert load_config(p, schema) == {"m": 1}
+
+
+def test_missing_published_file_names_its_key(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text(TINY1.replace(str(ROOT / "configs/published/table1.yaml"), str(tmp_path / "nope.yaml")))
+    with pytest.raises(ConfigError, match=f"{p}: published: no such file {tmp_path / 'nope.yaml'}"):
+        T.load_table1_config(p)
+    with pytest.raises(ConfigError, match="published: no such file"):
+        T2.check_config(T2.validate({"schemes": ["G2"], "g5_starts": False, "published": str(tmp_path / "x.yaml")},
+                                    T2.schema(), "t.yaml"), "t.yaml")
+
+
+@pytest.mark.parametrize(
+    "extra, msg",
+    [
+        ("calibration_cells: ['4:G2']\n", "calibration_cells: '4:G2' names valence 4, which is not run"),
+        ("calibration_cells: ['5:G4']\n", "calibration_cells: '5:G4' names scheme G4, which is not run"),
+        ("scheduler: tcp://127.0.0.1:8786\n", "scheduler: only used with backend: dask (backend is 'sequential')"),
+    ],
+)
+def test_table1_values_no_longer_silently_accepted(extra, msg, tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text(TINY1 + extra)
+    with pytest.raises(ConfigError, match=re.escape(msg)):
+        T.load_table1_config(p)
+
+
+def test_scheduler_without_dask_is_refused_for_every_cli_experiment(tmp_path, capsys):
+    schema = {"m": Field(int, default=1), **runner_schema()}
+    p = tmp_path / "c.yaml"
+    p.write_text("backend: loky\nscheduler: tcp://127.0.0.1:8786\n")
+    assert cli("demo", schema, lambda cfg: _outcome(), ["--config", str(p), "--out", str(tmp_path / "o")]) == 2
+    assert "scheduler: only used with backend: dask (backend is 'loky')" in capsys.readouterr().err
+
+
+# --- 6. --schemes -----------------------------------------------------------------------------------------
+
+
+def test_schemes_option_replaces_the_list_before_validation(tmp_path, capsys):
+    schema = {"schemes": Field(list_of(str), default=["G1", "G2"], check=one_of("G1", "G2", "G5"))}
+    p = tmp_path / "c.yaml"
+    p.write_text("schemes: [G1]\n")
+    seen = []
+
+    def compute(cfg):
+        seen.append(cfg["schemes"])
+        return _outcome()
+
+    out = str(tmp_path / "o")
+    assert cli("demo", schema, compute, ["--config", str(p), "--out", out, "--schemes", "G2", "G5"]) == 0
+    assert seen == [["G2", "G5"]] and json.loads((tmp_path / "o" / "provenance.json").read_text())["config"]["schemes"] == ["G2", "G5"]
+    capsys.readouterr()
+    assert cli("demo", schema, compute, ["--config", str(p), "--out", out, "--schemes", "G7"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{p}: schemes: 'G7' is not one of G1, G2, G5" in err
+    assert cli("demo", schema, compute, ["--config", str(p), "--out", out]) == 0 and seen[-1] == ["G1"]  # file again
+
+
+def test_schemes_option_for_an_experiment_without_schemes_says_so(tmp_path, capsys):
+    p = tmp_path / "c.yaml"
+    p.write_text("m: 2\n")
+    code = cli("demo", {"m": Field(int)}, lambda cfg: _outcome(), ["--config", str(p), "--out", str(tmp_path / "o"),
+                                                                   "--schemes", "G2"])
+    err = capsys.readouterr().err
+    assert code == 2 and err == f"experiments.demo: error: {p}: --schemes: this experiment has no 'schemes' key (its keys: m)\n"
+    assert not (tmp_path / "o").exists()
+
+
+def test_table1_takes_schemes_through_the_shared_cli(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text(TINY1)
+    out = tmp_path / "res"
+    assert T.main(["--config", str(p), "--out", str(out), "--schemes", "G2", "H1"]) == 0
+    sm = pd.read_csv(out / "summary.csv")
+    assert sorted(set(sm.scheme)) == ["G2", "H1"]
+    prov = json.loads((out / "provenance.json").read_text())
+    assert prov["written_by"]["experiment"] == "table1" and prov["config"]["schemes"] == ["G2", "H1"]
