@@ -404,13 +404,13 @@ import numpy as np
 import curvature
 
 
-@curvature.scheme(name="my_g2", estimates="K", label="G2 by hand")
+@curvature.scheme(name="t2_my_g2", estimates="K", label="G2 by hand")
 def my_g2(rings):
     g = curvature.RingGeometry(rings)
     return g.defect / g.module
 
 
-@curvature.scheme(name="my_h", estimates="H", signed=False)
+@curvature.scheme(name="t2_my_h", estimates="H", signed=False)
 def my_h(rings):
     return curvature.ring_curvature(rings, "H1")
 """
@@ -423,20 +423,20 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
                         "published": str(ROOT / "configs" / "published" / "table2.yaml"), "N": [30, 100],
                         "trials": [3, 2], "figure_max_n": 0, "backend": "sequential", "n_jobs": 1},
                        "plugin.yaml")
-    assert cfg["schemes"] == ["G2", "my_g2", "H1", "my_h", "G5"]  # outputs use the registered names
+    assert cfg["schemes"] == ["G2", "t2_my_g2", "H1", "t2_my_h", "G5"]  # outputs use the registered names
     out = t2.run(cfg, tmp_path / "res", progress=False)
     err = pd.read_csv(out / "errors.csv")
     w = err.pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
-    np.testing.assert_allclose(w["my_g2"], w["G2"], rtol=1e-12)  # a copy of G2 gives G2's numbers
-    np.testing.assert_allclose(w["my_h"], w["H1"], rtol=1e-12)  # an unsigned H scheme is compared with |H| = 1
+    np.testing.assert_allclose(w["t2_my_g2"], w["G2"], rtol=1e-12)  # a copy of G2 gives G2's numbers
+    np.testing.assert_allclose(w["t2_my_h"], w["H1"], rtol=1e-12)  # an unsigned H scheme is compared with |H| = 1
     sm = pd.read_csv(out / "summary.csv").set_index(["N", "scheme"])
     for n in (30, 100):
-        mine = sm.loc[(n, "my_g2")]
+        mine = sm.loc[(n, "t2_my_g2")]
         assert np.isnan(mine["published"]) and mine["verdict"] == "no published value"
         assert mine["best_published_scheme"] == "G2"  # the smallest printed eps of a K scheme at N = 30, 100
         assert mine["ratio_to_best_ours"] == pytest.approx(1.0, rel=1e-12)
-        assert sm.loc[(n, "my_h"), "best_published_scheme"] == "H1"
+        assert sm.loc[(n, "t2_my_h"), "best_published_scheme"] == "H1"
     md = (out / "table2.md").read_text()
-    assert "ε (my_g2)" in md and "(best: G2)" in md
+    assert "ε (t2_my_g2)" in md and "(best: G2)" in md
     comp = (out / "comparison.md").read_text()
-    assert "my_g2" in comp.split("## Ranking at the finest level")[1]
+    assert "t2_my_g2" in comp.split("## Ranking at the finest level")[1]
