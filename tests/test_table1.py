@@ -470,3 +470,25 @@ def test_a_plugin_scheme_gets_every_column_of_a_builtin(tmp_path, monkeypatch):
     assert len(mg) and mg.theory.isna().all() and (mg.theory_note == "no closed form").all()
     tex = (out / "table1.tex").read_text()
     assert curvature.get_scheme("my_g1").latex in tex
+
+
+HANDWRITTEN = "tests.plugins.handwritten:"
+
+
+def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tmp_path):
+    # Issue 9: a hand-written G1 gives G1's numbers, an estimates="H" copy H1's, and a mesh-level
+    # mixed-area scheme (run on fan meshes) G4_mixed's, cell by cell.
+    cfg = T.load_table1_config(_write(tmp_path, (
+        "valences: [3, 4, 5, 6]\nschemes: [G1, H1, G4_mixed, "
+        f"{HANDWRITTEN}G1_copy, {HANDWRITTEN}H1_copy, {HANDWRITTEN}G4_mixed_mesh]\nM: 60\nchunk_size: 30\n"
+        "levels: {coarsest: 0.0078125, n_levels: 3, ratio: 0.5}\nfit: {n_finest: 3}\n"
+        "symmetry_check: {enabled: false}\nbackend: sequential\n")))
+    assert cfg["schemes"][3:] == ["G1_copy", "H1_copy", "G4_mixed_mesh"]
+    res = T.compute(cfg)
+    w = T.errors_frame(res).pivot_table(index=["valence", "level"], columns="scheme", values="mean_abs_error")
+    np.testing.assert_allclose(w["G1_copy"], w["G1"], rtol=1e-9)
+    np.testing.assert_allclose(w["H1_copy"], w["H1"], rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(w["G4_mixed_mesh"], w["G4_mixed"], rtol=1e-9)
+    sm = T.analyse(res, cfg, T.load_published(PUBLISHED)).set_index(["valence", "scheme"])
+    assert sm.loc[(6, "G4_mixed_mesh"), "converges"] and not sm.loc[(5, "G4_mixed_mesh"), "converges"]
+    assert sm.loc[(5, "G1_copy"), "theory_check"] == "no closed form"  # by name: the theory knows only built-ins

@@ -440,3 +440,14 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
     assert "ε (t2_my_g2)" in md and "(best: G2)" in md
     comp = (out / "comparison.md").read_text()
     assert "t2_my_g2" in comp.split("## Ranking at the finest level")[1]
+
+
+def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tmp_path):
+    h = "tests.plugins.handwritten:"
+    cfg = t2.from_dict({**TINY, "schemes": ["G1", "H1", "G4_mixed", h + "G1_copy", h + "H1_copy", h + "G4_mixed_mesh"],
+                        "figure_max_n": 0, "g5_starts": False, "backend": "sequential", "n_jobs": 1}, "hw.yaml")
+    out = t2.run(cfg, tmp_path / "hw", progress=False)
+    w = pd.read_csv(out / "errors.csv").pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
+    np.testing.assert_allclose(w["G1_copy"], w["G1"], rtol=1e-9)
+    np.testing.assert_allclose(w["H1_copy"], w["H1"], rtol=1e-9)
+    np.testing.assert_allclose(w["G4_mixed_mesh"], w["G4_mixed"], rtol=1e-9)
