@@ -10,7 +10,9 @@ the error of a defect-based scheme is
 ``O(kappa sigma / eta^2 + sigma^2 / eta^4)``, i.e. order
 ``min(p - 2, 2 p - 4)`` in ``eta``.  H1's numerator ``sum w_i (p_i - p)`` is
 linear in the normal displacements, so its error is ``O(sigma / eta^2)``,
-order ``p - 2``.  Hence ``p = 1`` should destroy convergence (``eta^-2``
+order ``p - 2``; we predict ``p - 2`` for every scheme of ``H``, ``k_min`` or
+``k_max`` (the principal curvatures carry H's error, and K's through a square
+root) and ``min(p - 2, 2 p - 4)`` for every scheme of ``K``.  Hence ``p = 1`` should destroy convergence (``eta^-2``
 for G1-G5, ``eta^-1`` for H1), ``p = 2`` leave an ``O(1)`` error (linear in
 ``c`` for small ``c``, quadratic for large) and ``p = 3`` keep an ``O(eta)``
 error.  The predicted order is the minimum of that and the noiseless order
@@ -30,7 +32,10 @@ Two settings:
 
 The same patches, meshes and standard normal draws ``xi`` are used for every
 ``(p, c)`` (common random numbers), so ``sigma = 0`` reproduces the noiseless
-errors exactly.  H1 is compared with ``|H|``.
+errors exactly.  The schemes are the config's ``schemes:`` (any registered
+scheme, ring- or mesh-level), each compared with :meth:`curvature.Scheme.truth`
+(``|H|`` for unsigned schemes such as H1; the library's sign: ``H = -(a20 +
+a02)`` at the regular vertex, ``H = 1`` on the outward unit sphere).
 
 Outputs (``results/noise``): ``summary.csv`` (setting, p, c, scheme, order,
 limit, converges, ...), ``levels.csv`` (error per level), ``noise.png``,
@@ -47,16 +52,16 @@ import pandas as pd
 import curvature
 from curvature.generate import random_sphere
 from curvature.mesh import vertex_curvature
-from curvature.sampling import patch_curvature, regular_rings
+from curvature.sampling import regular_rings, ring_truth
 
 from ._meshgen import mean_edge_length
 from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
+from ._schemes import exact_truths, schemes_check, spec_names, styles
 from .analysis import fit_power_law
 from .config import Field, all_at_least, all_positive, list_of, non_negative, one_of, positive
 from .config import MAX_SAMPLES, MAX_TRIALS, MAX_VALENCE, MAX_VERTICES, all_in_range, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
-SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
 SETTINGS = ("regular", "sphere")
 
 
@@ -72,7 +77,8 @@ SCHEMA = {
     "settings": Field(list_of(str), default=list(SETTINGS), check=one_of(*SETTINGS), doc="regular vertex and/or sphere"),
     "powers": Field(list_of(int), default=[1, 2, 3], check=_powers_check, doc="p in sigma = c eta^p"),
     "c": Field(list_of(float), default=[0.05, 0.5], check=all_positive, doc="c in sigma = c eta^p"),
-    "schemes": Field(list_of(str), default=["G1", "G2", "G4", "G5", "H1"], check=one_of(*SCHEMES), doc="schemes"),
+    "schemes": Field(list_of(str), default=["G1", "G2", "G4", "G5", "H1"], check=schemes_check(),
+                     doc="schemes (any registered name or package.module:function)"),
     "regular": Field(dict, default={}, schema={
         "valences": Field(list_of(int), default=[6, 7], check=all_in_range(3, MAX_VALENCE), doc="valences n"),
         "M": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per valence"),
@@ -151,11 +157,15 @@ def noisy_rings(rings: np.ndarray, normals: np.ndarray, xi: np.ndarray, sigma: n
 
 def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, schemes: list,
                    displace_centre: bool, seed: int) -> list[dict]:
-    """Mean ``|G - K|`` over `M` random patches at the regular vertex of valence `n`, per level and noise case."""
+    """Mean ``|G - K|`` over `M` random patches at the regular vertex of valence `n`, per level and noise case.
+
+    ``schemes`` are the config's strings; rows name the registered schemes.
+    """
     rng = np.random.default_rng(seed)
     coeffs = rng.uniform(-coeff_range, coeff_range, (M, 3))
     xi = rng.standard_normal((M, n + 1))
-    exact = patch_curvature(coeffs)
+    truth = exact_truths(schemes, ring_truth(coeffs))
+    names = spec_names(schemes)
     rows = []
     for level, l in enumerate(l1):
         rings0 = regular_rings(coeffs, n, l)
@@ -164,8 +174,8 @@ def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, sc
         for p, c in cases:
             sigma = c * eta**p if p > 0 else np.zeros(M)
             vals = curvature.ring_curvature(noisy_rings(rings0, normals, xi, sigma, displace_centre), schemes)
-            for s in schemes:
-                err = np.abs(vals[s] - (np.abs(exact["H"]) if s == "H1" else exact["K"]))
+            for s in names:
+                err = np.abs(vals[s] - truth[s])
                 ok = np.isfinite(err)
                 rows.append({"setting": f"regular n={n}", "level": level, "eta": float(eta.mean()), "p": p, "c": c,
                              "sigma_mean": float(sigma.mean()), "scheme": s,
@@ -176,17 +186,23 @@ def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, sc
 
 
 def sphere_errors(N: int, trial: int, cases: list, schemes: list, seed: int) -> list[dict]:
-    """Mean ``|G - 1|`` over the vertices of one random unit sphere, per noise case (radial noise)."""
+    """Mean ``|G - 1|`` over the vertices of one random unit sphere, per noise case (radial noise).
+
+    The sphere is oriented outward, so every scheme's truth is 1 (``K = H = 1``,
+    principal curvatures 1).
+    """
     mesh_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
     v, f = random_sphere(N, mesh_seed)
     xi = np.random.default_rng(noise_seed).standard_normal(N)
     eta = mean_edge_length(v, f)
+    truth = exact_truths(schemes, {"K": np.ones(v.shape[0]), "H": np.ones(v.shape[0])})
+    names = spec_names(schemes)
     rows = []
     for p, c in cases:
         sigma = c * eta**p if p > 0 else 0.0
         vals = vertex_curvature(v * (1.0 + sigma * xi)[:, None], f, schemes)
-        for s in schemes:
-            err = np.abs(vals[s] - 1.0)
+        for s in names:
+            err = np.abs(vals[s] - truth[s])
             ok = np.isfinite(err)
             rows.append({"setting": "sphere", "N": N, "trial": trial, "eta": eta, "p": p, "c": c, "sigma_mean": sigma,
                          "scheme": s, "mean": float(err[ok].mean()) if ok.any() else np.nan,
@@ -196,8 +212,12 @@ def sphere_errors(N: int, trial: int, cases: list, schemes: list, seed: int) -> 
 
 
 def predicted_noise_order(scheme: str, p: int) -> float:
-    """Order in ``eta`` of the noise-induced error: ``p - 2`` for H1, ``min(p - 2, 2 p - 4)`` otherwise."""
-    return float(p - 2) if scheme == "H1" else float(min(p - 2, 2 * p - 4))
+    """Order in ``eta`` of the noise-induced error: ``min(p - 2, 2 p - 4)`` for a scheme of K, else ``p - 2``.
+
+    `scheme` is a registered name (or ``package.module:function``); what it
+    estimates decides (H1, H1_signed, k_min, ...: ``p - 2``).
+    """
+    return float(min(p - 2, 2 * p - 4)) if curvature.get_scheme(scheme).estimates == "K" else float(p - 2)
 
 
 def _behaviour(order: float, conv: float, noiseless_order: float) -> str:
@@ -214,7 +234,8 @@ def _behaviour(order: float, conv: float, noiseless_order: float) -> str:
 def compute(cfg: dict) -> Outcome:
     """Errors of the schemes under normal noise sigma = c eta^p, regular vertices and random spheres."""
     settings = list(dict.fromkeys(cfg["settings"]))
-    schemes = list(dict.fromkeys(cfg["schemes"]))
+    specs = list(dict.fromkeys(cfg["schemes"]))
+    schemes = spec_names(specs)
     cases = noise_cases(sorted(set(cfg["powers"])), sorted(set(cfg["c"])))
     reg, sph = cfg["regular"], cfg["sphere"]
     l1 = sorted(set(reg["l1"]), reverse=True)
@@ -228,12 +249,12 @@ def compute(cfg: dict) -> Outcome:
     if "regular" in settings:
         for n in dict.fromkeys(reg["valences"]):
             tasks.append({"n": n, "M": reg["M"], "coeff_range": reg["coeff_range"], "l1": l1, "cases": cases,
-                          "schemes": schemes, "displace_centre": reg["displace_centre"]})
+                          "schemes": specs, "displace_centre": reg["displace_centre"]})
             kinds.append("regular")
     if "sphere" in settings:
         for N in Ns:
             for t in range(sph["trials"]):
-                tasks.append({"N": N, "trial": t, "cases": cases, "schemes": schemes})
+                tasks.append({"N": N, "trial": t, "cases": cases, "schemes": specs})
                 kinds.append("sphere")
     seeds = derive_seeds(cfg["seed"], len(tasks))
     for t, s in zip(tasks, seeds):
@@ -299,8 +320,8 @@ def _plot(path, levels, schemes, cases):
     settings = list(dict.fromkeys(levels["setting"]))
     powers = sorted({p for p, _ in cases if p > 0})
     cs = sorted({c for p, c in cases if p > 0})
-    styles = ["-", "--", "-.", ":"]
-    colours = {s: f"C{i}" for i, s in enumerate(schemes)}
+    colours = {s: st["color"] for s, st in styles(schemes).items()}
+    styles_c = ["-", "--", "-.", ":"]
     fig, axs = plt.subplots(len(settings), len(powers), figsize=(4.3 * len(powers), 3.4 * len(settings)), squeeze=False)
     for i, st in enumerate(settings):
         for j, p in enumerate(powers):
@@ -311,7 +332,7 @@ def _plot(path, levels, schemes, cases):
                 ax.loglog(b["eta"], b["mean"], color=colours[s], lw=0.8, alpha=0.45, marker=".", ms=2)
                 for k, c in enumerate(cs):
                     h = g[(g.p == p) & (g.c == c)].sort_values("eta")
-                    ax.loglog(h["eta"], h["mean"], styles[k % 4], color=colours[s], marker="o", ms=2.5,
+                    ax.loglog(h["eta"], h["mean"], styles_c[k % 4], color=colours[s], marker="o", ms=2.5,
                               label=s if k == 0 else None)
             ax.set_title(f"{st}, sigma = c eta^{p}")
             ax.set_xlabel("eta")
@@ -320,7 +341,7 @@ def _plot(path, levels, schemes, cases):
             ax.xaxis.set_minor_formatter(NullFormatter())
     handles, labels = axs[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(schemes), fontsize=8,
-               title="thin lines: noiseless; " + ", ".join(f"'{styles[k % 4]}' c = {fmt(c)}" for k, c in enumerate(cs)),
+               title="thin lines: noiseless; " + ", ".join(f"'{styles_c[k % 4]}' c = {fmt(c)}" for k, c in enumerate(cs)),
                title_fontsize=8)
     fig.suptitle("Errors under normal noise sigma = c eta^p")
     save_figure(fig, path, tight_layout={"rect": (0, 0.06, 1, 1)})
@@ -339,6 +360,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
     def conv_list(st, p, c):
         return [s for s in schemes if row(st, p, c, s)["converges"]]
 
+    k_schemes = [s for s in schemes if curvature.get_scheme(s).estimates == "K"]
     n_agree = int(summary[summary.p > 0]["agrees"].sum())
     n_total = int((summary.p > 0).sum())
     noisy = summary[summary.p > 0]
@@ -346,11 +368,13 @@ def _findings(cfg, summary, levels, schemes) -> str:
         "# Normal noise sigma = c eta^p",
         "",
         f"Settings: {', '.join(settings)}; p in {{{', '.join(map(str, powers))}}}, c in {{{', '.join(fmt(c) for c in cs)}}}; "
-        f"schemes {', '.join(schemes)}. Error: mean |G - K| (H1: |H1 - |H||) per level; orders are least-squares slopes "
+        f"schemes {', '.join(schemes)}. Error: mean |G - K| per level (each scheme against its own truth: K, or |H| "
+        f"for an unsigned mean curvature such as H1); orders are least-squares slopes "
         f"of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
         f"{fmt(conv)} for a scheme that also converges without noise ('to noiseless limit' if it does not), 'diverges' "
-        f"order <= -{fmt(conv)}, else 'bounded'. Predicted order: min(p - 2, 2p - 4) for G1-G5 (defect change "
-        "kappa sigma + sigma^2 / eta^2 over an eta^2 area), p - 2 for H1, capped by the noiseless order "
+        f"order <= -{fmt(conv)}, else 'bounded'. Predicted order: min(p - 2, 2p - 4) for schemes of K (defect change "
+        "kappa sigma + sigma^2 / eta^2 over an eta^2 area), p - 2 for schemes of H (H1) and of principal curvatures, "
+        "capped by the noiseless order "
         "(0 where the scheme does not converge without noise).",
         "",
     ]
@@ -362,10 +386,12 @@ def _findings(cfg, summary, levels, schemes) -> str:
             for c in cs:
                 cl = conv_list(st, p, c)
                 conv_by.append(f"{st} c={fmt(c)}: {', '.join(cl) if cl else 'none'}")
-        gg, hh = g[g.scheme != "H1"], g[g.scheme == "H1"]
-        rng_txt = (f"orders of G-schemes in [{fmt(gg.order.min(), 2)}, {fmt(gg.order.max(), 2)}]" if len(gg) else "")
+        of_k = g.scheme.isin(k_schemes)
+        gg, hh = g[of_k], g[~of_k]
+        rng_txt = (f"orders of K schemes in [{fmt(gg.order.min(), 2)}, {fmt(gg.order.max(), 2)}]" if len(gg) else "")
         if len(hh):
-            rng_txt += f"{', ' if rng_txt else ''}H1 in [{fmt(hh.order.min(), 2)}, {fmt(hh.order.max(), 2)}]"
+            rng_txt += (f"{', ' if rng_txt else ''}{', '.join(dict.fromkeys(hh.scheme))} in "
+                        f"[{fmt(hh.order.min(), 2)}, {fmt(hh.order.max(), 2)}]")
         head.append(f"p = {p}: {rng_txt}; converging: " + "; ".join(conv_by))
     same = []
     if 3 in powers:

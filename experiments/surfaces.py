@@ -9,9 +9,14 @@ two surfaces with analytic, non-constant curvature:
 * the torus ``R = 1, r = 0.4`` (periodic Delaunay triangulation in conformal
   coordinates; ``K > 0`` on the outer half, ``K < 0`` on the inner half).
 
-For every surface, vertex count ``N`` and trial, every scheme (G1-G5,
-G4_mixed, H1) is evaluated at every vertex (:func:`curvature.mesh.vertex_curvature`)
-and compared with the exact ``K`` (``|H|`` for H1).  Statistics of
+For every surface, vertex count ``N`` and trial, every scheme of the config's
+``schemes:`` (default G1-G5, G4_mixed, H1; any registered scheme, ring- or
+mesh-level) is evaluated at every vertex (:func:`curvature.mesh.vertex_curvature`)
+and compared with its truth, :meth:`curvature.Scheme.truth` of the exact ``K``
+and signed ``H`` (``|H|`` for unsigned schemes such as H1).  The meshes are
+oriented outward and ``H`` of :mod:`experiments._meshgen` is positive where the
+surface bends away from the outward normal: the library's sign convention
+(checked: ``H1_signed`` and ``H_mixed`` have the errors of ``H1``).  Statistics of
 ``|G - K|`` (mean, median, 95th percentile, max; relative ``|G - K| / |K|``
 likewise; mean of the lowest 99 %; signed mean) are pooled over the trials, per sign of ``K`` on the
 torus, and fitted against the mean edge length ``eta``.
@@ -30,6 +35,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
+import curvature
 from curvature.mesh import vertex_curvature
 
 from ._meshgen import (
@@ -42,12 +48,12 @@ from ._meshgen import (
     torus_curvature,
 )
 from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
+from ._schemes import exact_truths, schemes_check, spec_names, styles
 from .analysis import fit_power_law
 from .config import Field, all_at_least, list_of, non_negative, one_of, positive
 from .config import MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
-SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
 SURFACES = ("ellipsoid", "torus")
 STATS = ("mean", "trimmed_mean", "median", "p95", "p99", "max")
 
@@ -64,7 +70,8 @@ SCHEMA = {
     "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000, 50000], check=all_in_range(100, MAX_VERTICES),
                doc="vertex counts"),
     "trials": Field(int, default=3, check=count_at_most(MAX_TRIALS), doc="random meshes per surface and N"),
-    "schemes": Field(list_of(str), default=list(SCHEMES), check=one_of(*SCHEMES), doc="schemes (H1 vs |H|)"),
+    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"], check=schemes_check(),
+                     doc="schemes (any registered name or package.module:function; H1 vs |H|)"),
     "area_uniform": Field(bool, default=True, doc="area-uniform vertices on the surface (else parameter-uniform)"),
     "ellipsoid": Field(dict, default={}, schema={
         "axes": Field(list_of(float), default=[1.0, 1.5, 2.0], check=_axes_check, doc="semi-axes a, b, c"),
@@ -90,9 +97,10 @@ def mesh_errors(surface: str, n_points: int, trial: int, schemes: list, area_uni
     dict
         ``"meta"``: surface, N, trial, seed, V, F, chi, eta and Gauss-Bonnet
         numbers; ``"K"``, ``"absH"``, ``"aniso"`` (V,) exact ``K``, ``|H|`` and
-        ``(k_max - k_min)^2``; ``"err"``: scheme ->
-        (V,) signed error ``G - K`` (``H1 - |H|`` for H1; NaN where a scheme
-        is undefined).
+        ``(k_max - k_min)^2``; ``"truth"``: scheme -> (V,) its exact value;
+        ``"err"``: scheme -> (V,) signed error ``G - truth`` (``H1 - |H|`` for
+        H1; NaN where a scheme is undefined).  ``schemes`` are the config's
+        strings, the keys the registered names.
     """
     if surface == "ellipsoid":
         v, f = random_ellipsoid(n_points, seed, axes=axes, area_uniform=area_uniform)
@@ -105,7 +113,8 @@ def mesh_errors(surface: str, n_points: int, trial: int, schemes: list, area_uni
     check_closed_manifold(v, f, expected_chi=chi_expected, where=f"{surface} N={n_points} trial={trial}")
     vals = vertex_curvature(v, f, list(dict.fromkeys(list(schemes) + ["defect", "area_voronoi", "area_mixed"])))
     chi = euler_characteristic(v, f)
-    err = {s: vals[s] - (np.abs(H) if s == "H1" else K) for s in schemes}
+    truth = exact_truths(schemes, {"K": K, "H": H})
+    err = {s: vals[s] - truth[s] for s in truth}
     meta = {
         "surface": surface, "N": int(n_points), "trial": int(trial), "seed": int(seed),
         "V": int(v.shape[0]), "F": int(f.shape[0]), "chi": chi, "eta": mean_edge_length(v, f),
@@ -120,11 +129,11 @@ def mesh_errors(surface: str, n_points: int, trial: int, schemes: list, area_uni
         "voronoi_over_mixed_at_worst_G4": float(
             (vals["area_voronoi"] / vals["area_mixed"])[np.nanargmax(np.abs(vals["defect"] / vals["area_voronoi"] - K))]
         ),
-        "n_undefined": {s: int(np.count_nonzero(~np.isfinite(vals[s]))) for s in schemes},
+        "n_undefined": {s: int(np.count_nonzero(~np.isfinite(vals[s]))) for s in truth},
     }
     # squared principal-curvature difference (k_max - k_min)^2 = 4 (H^2 - K): 0 at umbilics
     aniso = 4.0 * np.maximum(H * H - K, 0.0)
-    return {"meta": meta, "K": K, "absH": np.abs(H), "aniso": aniso, "err": err}
+    return {"meta": meta, "K": K, "absH": np.abs(H), "aniso": aniso, "truth": truth, "err": err}
 
 
 def _stats(signed: np.ndarray, ref: np.ndarray) -> dict:
@@ -152,7 +161,8 @@ def _stats(signed: np.ndarray, ref: np.ndarray) -> dict:
 def compute(cfg: dict) -> Outcome:
     """Pointwise errors of every scheme on random ellipsoids and tori."""
     surfaces = list(dict.fromkeys(cfg["surfaces"]))
-    schemes = list(dict.fromkeys(cfg["schemes"]))
+    specs = list(dict.fromkeys(cfg["schemes"]))
+    schemes = spec_names(specs)
     Ns = sorted(set(cfg["N"]))
     if len(Ns) < 2:
         raise ValueError("N: need at least two vertex counts to fit convergence orders")
@@ -161,7 +171,7 @@ def compute(cfg: dict) -> Outcome:
     if not R > r:
         raise ValueError(f"torus: r must be < R, got R={R!r}, r={r!r}")
     tasks = [
-        {"surface": s, "n_points": n, "trial": t, "schemes": schemes, "area_uniform": cfg["area_uniform"],
+        {"surface": s, "n_points": n, "trial": t, "schemes": specs, "area_uniform": cfg["area_uniform"],
          "axes": axes, "R": R, "r": r}
         for s in surfaces for n in Ns for t in range(cfg["trials"])
     ]
@@ -189,8 +199,8 @@ def compute(cfg: dict) -> Outcome:
                 signs += [("pos", K > 0), ("neg", K < 0)]
             for sc in schemes:
                 err = np.concatenate([g["err"][sc] for g in group])
-                # relative errors: |G - K| / |K|, |H1 - |H|| / |H|
-                ref = np.concatenate([g["absH"] for g in group]) if sc == "H1" else K
+                # relative errors: |G - truth| / |truth| (|G - K| / |K|, |H1 - |H|| / |H|)
+                ref = np.concatenate([g["truth"][sc] for g in group])
                 for sign, mask in signs:
                     rows.append({"surface": s, "N": n, "eta": eta, "scheme": sc, "sign": sign,
                                  "trials": len(group), **_stats(err[mask], ref[mask])})
@@ -243,22 +253,24 @@ def _plot(path, summary, surfaces, schemes):
     if "torus" in surfaces:
         panels += [("torus", "pos"), ("torus", "neg")]
     fig, axs = plt.subplots(2, len(panels), figsize=(4.2 * len(panels), 7.2), squeeze=False)
+    sty = styles(schemes)
     for j, (s, sign) in enumerate(panels):
         for i, stat in enumerate(("median", "p95")):
             ax = axs[i, j]
             for sc in schemes:
                 g = summary[(summary.surface == s) & (summary.sign == sign) & (summary.scheme == sc)].sort_values("eta")
-                ax.loglog(g["eta"], g[stat], "o-", ms=3, label=sc)
+                ax.loglog(g["eta"], g[stat], "o-", ms=3, color=sty[sc]["color"], label=sc)
             eta = summary[summary.surface == s]["eta"]
             e0, e1 = float(eta.min()), float(eta.max())
             ref = summary[(summary.surface == s) & (summary.sign == sign)][stat].median()
             ax.loglog([e0, e1], [ref * (e0 / e1), ref], "k:", lw=1, label="slope 1")
             ax.set_title(f"{s}, K {'>' if sign == 'pos' else '<'} 0" if sign != "all" else s)
             ax.set_xlabel("mean edge length eta")
-            ax.set_ylabel(f"{stat} |G - K|  (H1: |H1 - |H||)")
+            ax.set_ylabel(f"{stat} |G - truth|  (K; H1: |H|)")
             ax.grid(True, which="both", alpha=0.3)
             ax.xaxis.set_minor_formatter(NullFormatter())
-    axs[0, 0].legend(fontsize=7, title="G2, G3, G4 coincide", title_fontsize=7)
+    same = [sc for sc in ("G2", "G3", "G4") if sc in schemes]
+    axs[0, 0].legend(fontsize=7, title=f"{', '.join(same)} coincide" if len(same) > 1 else None, title_fontsize=7)
     fig.suptitle("Pointwise errors on random irregular meshes of non-umbilic surfaces")
     save_figure(fig, path)
 
@@ -293,7 +305,8 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
     trimmed = [f"{sc} ({_label(s, sg)})" for s, sg in regions for sc in schemes if order(s, sc, sg, "trimmed_mean") >= conv]
     weak = [f"{sc} ({_label(s, sg)})" for s, sg in regions for sc in schemes
             if order(s, sc, sg, "trimmed_bias_abs") >= conv]
-    g2 = "G2" if "G2" in schemes else schemes[0]
+    k_schemes = [sc for sc in schemes if curvature.get_scheme(sc).estimates == "K"]
+    g2 = "G2" if "G2" in schemes else (k_schemes or schemes)[0]
     ell_fine = meshes[(meshes.surface == regions[0][0]) & (meshes.N == max(Ns))]
     eta_max, eta_min = float(summary["eta"].max()), float(summary["eta"].min())
 
@@ -303,7 +316,8 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
         f"Surfaces: {', '.join(surfaces)}; N = {', '.join(map(str, Ns))} vertices, {cfg['trials']} random meshes each "
         f"(mean edge length eta from {fmt(eta_max)} down to {fmt(eta_min)}); "
         f"ellipsoid semi-axes {', '.join(fmt(a) for a in cfg['ellipsoid']['axes'])}, torus R = {fmt(cfg['torus']['R'])}, "
-        f"r = {fmt(cfg['torus']['r'])}. Errors |G - K| per vertex, pooled over the meshes of each N; H1 is compared with |H|. "
+        f"r = {fmt(cfg['torus']['r'])}. Errors |G - K| per vertex, pooled over the meshes of each N; each scheme is compared with its own truth "
+        f"(K, or |H| for an unsigned mean curvature such as H1). "
         f"Orders are least-squares slopes of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest N "
         f"(positive = the error shrinks with eta); 'converges' means order >= {fmt(conv)}.",
         "",

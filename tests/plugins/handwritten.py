@@ -8,7 +8,7 @@ through :class:`curvature.RingGeometry`).
 * ``G1_copy`` (ring level, estimates K): ``3 (2 pi - sum gamma_i) / A(p)``, eq:k1.
 * ``H1_copy`` (ring level, estimates H, unsigned): ``|sum_i (cot alpha_i + cot
   delta_i) e_i| / (4 S_p)`` with ``S_p = sum_i (cot alpha_i + cot delta_i)
-  |e_i|^2 / 8``, eq:dism.
+  |e_i|^2 / 8``, eq:dism; NaN where ``S_p <= 0``, like H1.
 * ``G4_mixed_mesh`` (mesh level, estimates K): the angle defect over Meyer et
   al.'s mixed Voronoi area, per vertex of ``(V, F)``.
 """
@@ -49,7 +49,8 @@ def H1_copy(rings: np.ndarray) -> np.ndarray:  # noqa: N802
     w = cot_a + cot_d
     lap = (w[..., None] * e).sum(axis=1)
     s_p = (w * (e * e).sum(axis=-1)).sum(axis=1) / 8.0
-    return np.linalg.norm(lap, axis=-1) / (4.0 * s_p)
+    with np.errstate(divide="ignore", invalid="ignore"):  # like H1: NaN where S_p <= 0 (non-Delaunay rings)
+        return np.where(s_p > 0.0, np.linalg.norm(lap, axis=-1) / (4.0 * s_p), np.nan)
 
 
 @curvature.scheme(name="G4_mixed_mesh", estimates="K", level="mesh", label="G4_mixed (mesh level, hand-written)")
