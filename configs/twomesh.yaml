@@ -10,5 +10,6 @@ levels: [0.125, 0.0625, 0.03125, 0.015625, 0.0078125, 0.00390625, 0.001953125, 0
 fit_levels: 5
 min_order: 0.5
 surfaces: [quadratic, cubic]
+schemes: [G5, H1, k_min, k_max]   # one-ring schemes compared on each ring (s@n); any registered name
 quadratic_scale: 1.0
 cubic_scale: 1.0

@@ -19,8 +19,13 @@ give ``|H| = sqrt(S + 2G) / 2`` and ``k_max - k_min = sqrt(S - 2G)``.  The sign 
 like ``H1``, the method is unsigned, and ``k_min``, ``k_max`` are oriented so that
 the mean curvature is >= 0.
 
-Compared with ``G5`` (and ``k_min``, ``k_max`` from ``G5`` and ``H1``) on each of the two
-rings at the same ``eta``, on quadratic and cubic patches.
+Compared with the config's ``schemes:`` (default ``G5``, ``H1`` and ``k_min``,
+``k_max`` from ``G5`` and ``H1``; any registered scheme, ring- or mesh-level) on
+each of the two rings at the same ``eta``, on quadratic and cubic patches: a
+scheme ``s`` on the valence-``n`` ring is the method ``s@n``, compared on what it
+estimates with :meth:`curvature.Scheme.truth` (library sign, ``H = -(a20 +
+a02)``; ``|H|`` for unsigned schemes).  The two-valence method itself needs only
+the angular defects, computed whatever the schemes.
 
 Outputs: ``summary.csv`` (pair, surface, quantity, method, converges, order,
 constant, residual, err_finest), ``levels.csv``, ``twomesh.png``,
@@ -35,9 +40,10 @@ import numpy as np
 import pandas as pd
 
 import curvature
-from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
+from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings, ring_truth
 
 from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
+from ._schemes import exact_truths, schemes_check, spec_names
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
 from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
@@ -78,6 +84,8 @@ SCHEMA = {
     "fit_levels": Field(int, default=5, check=positive),
     "min_order": Field(float, default=0.5),
     "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
+    "schemes": Field(list_of(str), default=["G5", "H1", "k_min", "k_max"], check=schemes_check(),
+                     doc="one-ring schemes compared with the two-valence method on each ring (any registered name)"),
     "quadratic_scale": Field(float, default=1.0, check=positive),
     "cubic_scale": Field(float, default=1.0, check=non_negative),
 }
@@ -117,14 +125,23 @@ def two_valence_curvature(defect1, defect2, eta2, n1: int, n2: int) -> dict:
 QUANTITIES = ("K", "H", "k_min", "k_max")
 
 
-def chunk_errors(n: int, kinds: list, pairs: list, levels: list, qscale: float, cscale: float, seed: int) -> dict:
-    """One task: ``n`` random patches; sums of |error| per (kind, pair, method, quantity) and level."""
+def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, qscale: float, cscale: float,
+                 seed: int) -> dict:
+    """One task: ``n`` random patches; sums of |error| per (kind, pair, method, quantity) and level.
+
+    ``schemes`` are the config's strings; a scheme's method is keyed
+    ``(tag, registered name)`` with ``tag`` ``"n1"`` or ``"n2"``, the method of
+    Borrelli's expansion ``("twomesh", None)``.
+    """
     rng = np.random.default_rng(seed)
     a = rng.uniform(-qscale, qscale, size=(n, 3))
     c3 = rng.uniform(-cscale, cscale, size=(n, 4))
     ex = patch_curvature(a)
     kmin, kmax = unsigned_principal(ex["H"], ex["k_min"], ex["k_max"])
-    truth = {"K": ex["K"], "H": np.abs(ex["H"]), "k_min": kmin, "k_max": kmax}
+    truth = {"K": ex["K"], "H": np.abs(ex["H"]), "k_min": kmin, "k_max": kmax}  # of the (unsigned) two-valence method
+    names = spec_names(schemes)
+    estimates = {name: curvature.get_scheme(sp).estimates for name, sp in zip(names, schemes)}
+    scheme_truth = exact_truths(schemes, ring_truth(a))
     valences = sorted({v for p in pairs for v in p})
     L = len(levels)
     out = {}
@@ -136,24 +153,23 @@ def chunk_errors(n: int, kinds: list, pairs: list, levels: list, qscale: float, 
             vals, eta2 = {}, None
             for nv in valences:
                 rings = regular_rings(a, nv, l1, cubic=cubic)
-                vals[nv] = curvature.ring_curvature(rings, ["defect", "G5", "H1", "k_min", "k_max"], n_threads=1)
+                vals[nv] = curvature.ring_curvature(rings, ["defect", *schemes], n_threads=1)
                 if eta2 is None:
                     eta2 = (rings[:, 0] ** 2).sum(axis=1)
             eta_sum[li] = np.sqrt(eta2).sum()
             for n1, n2 in pairs:
-                est = {("twomesh", q): v for q, v in two_valence_curvature(vals[n1]["defect"], vals[n2]["defect"], eta2, n1, n2).items()}
+                est = {(("twomesh", None), q): (v, truth.get(q))
+                       for q, v in two_valence_curvature(vals[n1]["defect"], vals[n2]["defect"], eta2, n1, n2).items()}
                 for tag, nv in (("n1", n1), ("n2", n2)):
-                    est[(f"G5_{tag}", "K")] = vals[nv]["G5"]
-                    est[(f"G5_{tag}", "H")] = vals[nv]["H1"]  # H from H1 (G5 needs it)
-                    est[(f"G5_{tag}", "k_min")] = vals[nv]["k_min"]
-                    est[(f"G5_{tag}", "k_max")] = vals[nv]["k_max"]
-                for (method, q), v in est.items():
-                    if q not in truth:
+                    for name in names:
+                        est[((tag, name), estimates[name])] = (vals[nv][name], scheme_truth[name])
+                for (method, q), (v, t) in est.items():
+                    if t is None:  # S = k_M^2 + k_m^2: no scheme estimates it
                         continue
                     key = (n1, n2, method, q)
                     if key not in acc:
                         acc[key] = [np.zeros(L), np.zeros(L, dtype=np.int64)]
-                    err = np.abs(v - truth[q])
+                    err = np.abs(v - t)
                     ok = np.isfinite(err)
                     acc[key][0][li] = err[ok].sum()
                     acc[key][1][li] = int(ok.sum())
@@ -167,9 +183,11 @@ def compute(cfg: dict) -> Outcome:
     if len(levels) < 2 or cfg["fit_levels"] < 2:
         raise ValueError("levels/fit_levels: a power-law fit needs at least 2 levels")
     pairs = [tuple(p) for p in cfg["pairs"]]
+    specs = list(dict.fromkeys(cfg["schemes"]))
+    schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
-    tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"]) for k in sizes]
+    tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, schemes=specs, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"]) for k in sizes]
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="twomesh")
     N = cfg["n_surfaces"]
     rows, lv_rows = [], []
@@ -180,11 +198,9 @@ def compute(cfg: dict) -> Outcome:
             tot = sum(p[kind]["acc"][key][0] for p in parts)
             cnt = sum(p[kind]["acc"][key][1] for p in parts)
             err = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
-            n1, n2, method, q = key
-            (r,) = fit_rows(eta, {method: err}, cfg["fit_levels"], cfg["min_order"])
-            label = {"twomesh": "twomesh", "G5_n1": f"G5@{n1}", "G5_n2": f"G5@{n2}"}[method]
-            if q != "K" and method != "twomesh":
-                label = label.replace("G5", "H1" if q == "H" else "G5+H1")
+            n1, n2, (tag, name), q = key
+            label = "twomesh" if tag == "twomesh" else f"{name}@{n1 if tag == 'n1' else n2}"
+            (r,) = fit_rows(eta, {label: err}, cfg["fit_levels"], cfg["min_order"])
             rows.append({"pair": f"{n1}-{n2}", "n1": n1, "n2": n2, "surface": kind, "quantity": q, "method": label, **{k: v for k, v in r.items() if k != "scheme"}})
             for li in range(len(levels)):
                 lv_rows.append({"pair": f"{n1}-{n2}", "surface": kind, "quantity": q, "method": label, "l1": levels[li], "eta": eta[li], "err": err[li]})
@@ -194,21 +210,29 @@ def compute(cfg: dict) -> Outcome:
     lv = pd.DataFrame(lv_rows)
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": lv},
-        figures={"twomesh.png": lambda p: _plot(p, lv, pairs, kinds)},
-        findings=_findings(cfg, summary, pairs, kinds),
+        figures={"twomesh.png": lambda p: _plot(p, lv, pairs, kinds, schemes)},
+        findings=_findings(cfg, summary, pairs, kinds, schemes),
         seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
         extra={"experiment": "twomesh", "borrelli": {str(n): list(map(float, borrelli_coefficients(n))) for n in sorted({v for p in pairs for v in p})}},
     )
 
 
-def _findings(cfg, summary, pairs, kinds) -> str:
+def _k_schemes(schemes) -> list:
+    """The schemes of K among `schemes` (registered names), in order."""
+    return [s for s in schemes if curvature.get_scheme(s).estimates == "K"]
+
+
+def _findings(cfg, summary, pairs, kinds, schemes) -> str:
+    k_schemes = _k_schemes(schemes)
+    k_txt = ", ".join(k_schemes) or "none run"
     lines = [
         "# Two regular rings of different valences (Borrelli et al.'s expansion)",
         "",
         f"{cfg['n_surfaces']} random patches per kind (a ~ U(+-{fmt(cfg['quadratic_scale'])})"
         + (f", cubic ~ U(+-{fmt(cfg['cubic_scale'])})" if "cubic" in kinds else "")
         + f"), pairs {', '.join(f'{a}-{b}' for a, b in pairs)}, l1 = {fmt(max(cfg['levels']))} .. {fmt(min(cfg['levels']))}, "
-        f"orders on the {cfg['fit_levels']} finest levels; G5@n is G5 on the valence-n ring at the same eta; "
+        f"orders on the {cfg['fit_levels']} finest levels; s@n is the one-ring scheme s on the valence-n ring at the same "
+        f"eta (schemes {', '.join(schemes)}); "
         "H and the principal curvatures are unsigned (oriented so that H >= 0).",
         "",
     ]
@@ -216,7 +240,7 @@ def _findings(cfg, summary, pairs, kinds) -> str:
         d = summary[(summary["surface"] == kind)]
         tk = d[(d["method"] == "twomesh") & (d["quantity"] == "K")].set_index("pair")
         tm = d[(d["method"] == "twomesh") & (d["quantity"].isin(["k_min", "k_max"]))]
-        g5 = d[(d["quantity"] == "K") & d["method"].str.startswith("G5@")]
+        g5 = d[(d["quantity"] == "K") & (d["method"] != "twomesh")]
         g5c = g5[g5["converges"]]
         better, ratio = [], []
         for pr in tk.index:
@@ -230,11 +254,11 @@ def _findings(cfg, summary, pairs, kinds) -> str:
             f"{int(tk['converges'].sum())} of {len(tk)} pairs, orders {fmt_order(tk['order'].min())}..{fmt_order(tk['order'].max())}; "
             f"finest-level mean |error| {fmt(tk['err_finest'].min())}..{fmt(tk['err_finest'].max())}; "
             f"its k_min/k_max converge with orders {fmt_order(tm['order'].min())}..{fmt_order(tm['order'].max())}. "
-            f"G5 on the same rings: orders of the converging ones {fmt_order(g5c['order'].min()) if len(g5c) else 'nan'}.."
-            f"{fmt_order(g5c['order'].max()) if len(g5c) else 'nan'}, and it does not converge on "
+            f"One-ring schemes of K ({k_txt}) on the same rings: orders of the converging ones {fmt_order(g5c['order'].min()) if len(g5c) else 'nan'}.."
+            f"{fmt_order(g5c['order'].max()) if len(g5c) else 'nan'}; not converging: "
             + (", ".join(sorted(set(g5[~g5["converges"]]["method"]))) or "none")
-            + f". Against the better converging G5 of each pair, the two-valence K is more accurate at the finest level for "
-            f"{sum(better)} of {len(better)} pairs (error ratio two-valence / best G5: median {fmt(np.median(ratio)) if ratio else 'nan'}, "
+            + f". Against the best converging one-ring K of each pair, the two-valence K is more accurate at the finest level for "
+            f"{sum(better)} of {len(better)} pairs (error ratio two-valence / best one-ring: median {fmt(np.median(ratio)) if ratio else 'nan'}, "
             f"range {fmt(min(ratio)) if ratio else 'nan'}..{fmt(max(ratio)) if ratio else 'nan'}). "
             f"Pairs with a linear K: {', '.join(lin.index) or 'none'}.",
             "",
@@ -255,8 +279,11 @@ def _findings(cfg, summary, pairs, kinds) -> str:
     return "\n".join(lines)
 
 
-def _plot(path, lv, pairs, kinds):
+def _plot(path, lv, pairs, kinds, schemes):
+    """Two-valence K (solid) against the first one-ring scheme of K (dotted; G5 by default) per pair."""
     plt = mpl()
+    k_schemes = _k_schemes(schemes)
+    ref = k_schemes[0] if k_schemes else None
     fig, axes = plt.subplots(1, len(kinds), figsize=(6.5 * len(kinds), 4.8), squeeze=False)
     cmap = plt.get_cmap("tab10")
     for ax, kind in zip(axes[0], kinds):
@@ -265,11 +292,12 @@ def _plot(path, lv, pairs, kinds):
             d = lv[(lv["surface"] == kind) & (lv["pair"] == pr) & (lv["quantity"] == "K")]
             t = d[d["method"] == "twomesh"]
             ax.loglog(t["eta"], t["err"], "-", color=cmap(j % 10), label=f"two-valence {pr}")
-            g = d[d["method"] == f"G5@{max(n1, n2)}"]
-            ax.loglog(g["eta"], g["err"], ":", color=cmap(j % 10), label=f"G5@{max(n1, n2)}")
+            if ref is not None:
+                g = d[d["method"] == f"{ref}@{max(n1, n2)}"]
+                ax.loglog(g["eta"], g["err"], ":", color=cmap(j % 10), label=f"{ref}@{max(n1, n2)}")
         ax.set_xlabel("eta")
         ax.set_ylabel("mean |K error|")
-        ax.set_title(f"{kind} patches: two-valence K (solid) vs G5 (dotted)", fontsize=9)
+        ax.set_title(f"{kind} patches: two-valence K (solid)" + (f" vs {ref} (dotted)" if ref else ""), fontsize=9)
         ax.legend(fontsize=6, ncol=2)
     save_figure(fig, path)
 

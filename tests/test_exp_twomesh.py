@@ -48,3 +48,38 @@ def test_compute_tiny_and_strict_config():
         validate({"pairs": [[4, 6]]}, tm.SCHEMA, "t.yaml")
     with pytest.raises(ConfigError, match="must differ"):
         validate({"pairs": [[5, 5]]}, tm.SCHEMA, "t.yaml")
+
+
+PLUGIN = "tests.plugins.handwritten:"
+
+
+def test_plugin_schemes_give_the_builtins_numbers(tmp_path):
+    import pandas as pd
+
+    cfg = tmp_path / "t.yaml"
+    cfg.write_text("n_surfaces: 60\nchunk: 30\nn_jobs: 2\npairs: [[5, 7]]\nlevels: [0.125, 0.0625, 0.03125]\n"
+                   "fit_levels: 3\nsurfaces: [quadratic]\n")
+    out = tmp_path / "out"
+    argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
+            PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "H1_signed"]
+    assert tm.main(argv) == 0
+    s = pd.read_csv(out / "summary.csv").set_index(["quantity", "method"])
+    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
+        for n in (5, 7):
+            a, b = s.loc[(s.index.get_level_values(1) == f"{copy}@{n}")], s.loc[s.index.get_level_values(1) == f"{orig}@{n}"]
+            assert len(a) == len(b) == 1
+            for col in ("order", "err_finest", "err_coarsest"):
+                assert a[col].iloc[0] == pytest.approx(b[col].iloc[0], rel=1e-7), (copy, n, col)
+    # H1_signed is compared with the signed H (library sign), H1 with |H|: same errors
+    assert s.loc[("H", "H1_signed@7"), "err_finest"] == pytest.approx(s.loc[("H", "H1@7"), "err_finest"], rel=1e-9)
+    text = (out / "findings.md").read_text()
+    assert "One-ring schemes of K (G1, G4_mixed, G1_copy, G4_mixed_mesh)" in text
+    # the default comparison (G5) still runs without the two-valence method needing it
+    assert ("K", "twomesh") in s.index and not any(m.startswith("G5@") for m in s.index.get_level_values(1))
+
+
+def test_findings_without_k_schemes():
+    cfg = validate({"n_surfaces": 20, "chunk": 20, "backend": "sequential", "pairs": [[5, 7]], "levels": [0.1, 0.05],
+                    "fit_levels": 2, "surfaces": ["quadratic"], "schemes": ["H1"]}, tm.SCHEMA)
+    out = tm.compute(cfg)
+    assert "One-ring schemes of K (none run)" in out.findings
