@@ -1,0 +1,283 @@
+"""curvature.peers: the estimators of libigl, trimesh, VTK (PyVista) and MeshLab as mesh-level schemes.
+
+Each test needing a library is skipped with a reason when it is missing (``make test``
+installs the ``peers`` extra).  ``curvature.peers`` is imported inside the tests, not at
+collection time, so that the registry seen by the contract tests does not depend on
+this file.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import curvature
+from curvature.generate import random_sphere
+from curvature.sampling import regular_rings, ring_truth
+
+LIBS = {"igl": "libigl", "trimesh": "trimesh", "pyvista": "pyvista", "pymeshlab": "pymeshlab", "rtree": "rtree"}
+NEEDS = {
+    "igl_K_mixed": ["igl"], "igl_H": ["igl"], "igl_quadric_K": ["igl"], "igl_quadric_H": ["igl"],
+    "igl_quadric_k_min": ["igl"], "igl_quadric_k_max": ["igl"], "trimesh_ball_K": ["trimesh"],
+    "trimesh_ball_H": ["trimesh", "rtree"], "vtk_K": ["pyvista"], "vtk_H": ["pyvista"],
+    "meshlab_K": ["pymeshlab"], "meshlab_H": ["pymeshlab"],
+}
+ALL = list(NEEDS)
+H_LIKE = [n for n in ALL if n.endswith("_H")]
+
+
+def _need(*modules):
+    missing = [m for m in modules if importlib.util.find_spec(m) is None]
+    if missing:
+        pytest.skip(f"{', '.join(LIBS[m] for m in missing)} not installed (pip install curvature[peers])")
+
+
+@pytest.fixture(scope="module")
+def peers():
+    import curvature.peers as p
+
+    return p
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return random_sphere(20000, 5)
+
+
+@pytest.fixture(scope="module")
+def sphere_values(peers, sphere):
+    v, f = sphere
+    out = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        for name in ALL:
+            if all(importlib.util.find_spec(m) is not None for m in NEEDS[name]):
+                out[name] = curvature.vertex_curvature(v, f, name)
+    return out
+
+
+def test_registered_as_mesh_level_signed_schemes(peers):
+    assert set(peers.PEERS) == set(ALL)
+    for name in ALL:
+        rec = curvature.get_scheme(name)
+        assert rec.level == "mesh" and rec.signed and not rec.builtin and rec.module == "curvature.peers"
+        suffix = name[-5:] if name.endswith(("k_min", "k_max")) else name[-1]
+        assert rec.estimates == ("K" if name == "igl_K_mixed" else suffix)
+        assert peers.LIBRARY[name] in ("libigl", "trimesh", "VTK", "MeshLab")
+        # package.module:function names the same record (entry points use these)
+        assert curvature.get_scheme(f"curvature.peers:{name}") is rec
+
+
+def test_library_imports_without_the_peers_extra():
+    """`import curvature.peers` imports no peer library; an adapter without its library says which extra, in one line."""
+    code = r"""
+import sys, importlib.abc
+class Block(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] in ('igl', 'trimesh', 'pyvista', 'pymeshlab', 'vtk', 'rtree'):
+            raise ImportError(f'No module named {name!r} (blocked)')
+        return None
+sys.meta_path.insert(0, Block())
+import numpy as np
+import curvature.generate, curvature.peers as p
+assert not [m for m in ('igl', 'pyvista', 'pymeshlab', 'vtk') if m in sys.modules]
+V = np.array([[1., 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]]); F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]])
+for name in p.PEERS:
+    if name == 'trimesh_ball_K':  # trimesh is a dependency of curvature itself
+        continue
+    try:
+        getattr(p, name)(V, F)
+    except ImportError as exc:
+        msg = str(exc)
+        assert '\n' not in msg and 'pip install curvature[peers]' in msg and name in msg, msg
+    else:
+        raise AssertionError(name + ' ran without its library')
+print('ok')
+"""
+    # trimesh is a core dependency of curvature (imported by curvature.io) - block it only after that import
+    code = code.replace("'trimesh', ", "")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0 and res.stdout.strip().endswith("ok"), res.stderr[-2000:]
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_shape_dtype_and_unreferenced_vertex(name, peers):
+    _need(*NEEDS[name])
+    v, f = random_sphere(600, 1)
+    v = np.vstack([v, [[3.0, 3.0, 3.0]]])  # an unreferenced vertex
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # MeshLab must not abort here
+        out = getattr(peers, name)(v, f)
+    assert isinstance(out, np.ndarray) and out.shape == (len(v),) and out.dtype == np.float64
+    assert np.isnan(out[-1]) and np.isfinite(out[:-1]).all()
+
+
+def test_igl_K_mixed_is_G4_mixed_and_igl_H_is_H_mixed(peers):
+    """On random spheres (closed): equal up to the rounding of the angle defect and the cotangent sum."""
+    _need("igl")
+    for n, seed in ((200, 0), (2000, 1), (5000, 2)):
+        v, f = random_sphere(n, seed)
+        ours = curvature.vertex_curvature(v, f, ["G4_mixed", "H_mixed", "area_mixed"])
+        k, h = peers.igl_K_mixed(v, f), peers.igl_H(v, f)
+        assert np.abs(k - ours["G4_mixed"]).max() < 1e-10
+        assert np.abs(h - ours["H_mixed"]).max() < 1e-10
+        # the difference is the defect's rounding: |dK| * area < a few eps * 2 pi
+        assert (np.abs(k - ours["G4_mixed"]) * ours["area_mixed"]).max() < 1e-14
+
+
+def test_vtk_K_is_G1(peers):
+    """VTK divides the angle defect by a third of the incident area: the paper's G1 (measured, to rounding)."""
+    _need("pyvista")
+    for n, seed in ((200, 0), (5000, 3)):
+        v, f = random_sphere(n, seed)
+        g1 = curvature.vertex_curvature(v, f, "G1")
+        np.testing.assert_allclose(peers.vtk_K(v, f), g1, rtol=1e-11, atol=0)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_signs_on_outward_and_inward_spheres(name, peers, sphere, sphere_values):
+    _need(*NEEDS[name])
+    v, f = sphere
+    out = sphere_values[name]
+    assert np.nanmedian(out) > 0.5
+    if curvature.get_scheme(name).estimates == "K":
+        return
+    flipped = getattr(peers, name)(v, f[:, ::-1].copy())  # inward orientation: signed H and k flip
+    assert np.nanmedian(flipped) < -0.5
+
+
+# The fits (quadrics, MeshLab) are accurate on a fine sphere; the one-ring defect/area and
+# dihedral-angle estimators are not (measured medians of |value - 1| at N = 20000: 0.10-0.17,
+# VTK's mean curvature is biased by ~+20 %), but every estimator's median is near 1 (this
+# catches a wrong factor or sign).
+ACCURATE = ("igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "meshlab_K", "meshlab_H")
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_close_to_one_on_a_fine_sphere(name, sphere_values):
+    _need(*NEEDS[name])
+    val = sphere_values[name]
+    assert np.isfinite(val).all()
+    assert abs(np.median(val) - 1.0) < 0.25, (name, np.median(val))
+    assert np.median(np.abs(val - 1.0)) < (0.02 if name in ACCURATE else 0.35), (name, np.median(np.abs(val - 1.0)))
+
+
+def test_quadric_fits_are_exact_on_quadratic_regular_rings(peers):
+    """Six neighbours determine the osculating quadric of z = a20 x^2 + a11 xy + a02 y^2 exactly."""
+    _need("igl")
+    rng = np.random.default_rng(4)
+    a = rng.uniform(-3, 3, (40, 3))
+    rings = regular_rings(a, 6, 0.05)
+    truth = ring_truth(a)
+    out = curvature.ring_curvature(rings, ["igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max"])
+    for q in ("K", "H", "k_min", "k_max"):
+        np.testing.assert_allclose(out[f"igl_quadric_{q}"], truth[q], rtol=1e-8, atol=1e-8)
+
+
+@pytest.mark.parametrize("name", ["igl_H", "vtk_H", "meshlab_H", "igl_quadric_H"])
+def test_signed_H_at_regular_vertices_follows_ring_truth(name):
+    """Saddles and bowls of both signs: the signed estimate has the sign of the library-convention truth."""
+    _need(*NEEDS[name])
+    import curvature.peers  # noqa: F401
+
+    rng = np.random.default_rng(5)
+    a = rng.uniform(-3, 3, (200, 3))
+    a = a[np.abs(a[:, 0] + a[:, 2]) > 0.5]
+    h = curvature.ring_curvature(regular_rings(a, 7, 1e-3), name)
+    assert np.all(np.sign(h) == np.sign(ring_truth(a)["H"]))
+
+
+def test_meshlab_abort_is_contained(peers):
+    """MeshLab's quadric fitting aborts its process on the octahedron: NaN and a warning, this process lives on."""
+    _need("pymeshlab")
+    v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
+    f = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]])
+    with pytest.warns(RuntimeWarning, match="aborted"):
+        out = peers.meshlab_K(v, f)
+    assert out.shape == (6,) and np.isnan(out).all()
+
+
+def test_meshlab_one_bad_ring_does_not_poison_the_batch():
+    """A zero edge or a non-finite coordinate in one ring: NaN there only (MeshLab sees the other fans)."""
+    _need("pymeshlab")
+    import curvature.peers  # noqa: F401
+
+    a = np.random.default_rng(6).uniform(-1, 1, (4, 3))
+    good = regular_rings(a, 6, 0.1)
+    ref = curvature.ring_curvature(good, "meshlab_K")
+    bad = good.copy()
+    bad[1, 2] = 0.0
+    bad[2, 3, 1] = np.nan
+    out = curvature.ring_curvature(bad, "meshlab_K")
+    assert np.isnan(out[1:3]).all()
+    np.testing.assert_allclose(out[[0, 3]], ref[[0, 3]], rtol=1e-12)
+
+
+def test_trimesh_ball_undefined_where_the_ball_leaves_the_surface(peers, sphere_values):
+    """On a lone one-ring fan the ball always contains boundary vertices: NaN (documented), never a number."""
+    _need("trimesh", "rtree")
+    a = np.random.default_rng(7).uniform(-1, 1, (5, 3))
+    out = curvature.ring_curvature(regular_rings(a, 6, 0.1), ["trimesh_ball_K", "trimesh_ball_H"])
+    assert np.isnan(out["trimesh_ball_K"]).all() and np.isnan(out["trimesh_ball_H"]).all()
+    assert np.isfinite(sphere_values["trimesh_ball_K"]).all()
+
+
+def test_trimesh_ball_is_the_measure_over_pi_r2(peers):
+    """K: the defects of the vertices within r, over pi r^2 (r = 2 mean edge lengths), recomputed here."""
+    _need("trimesh")
+    from scipy.spatial import cKDTree
+
+    from experiments._meshgen import mean_edge_length
+
+    v, f = random_sphere(1500, 8)
+    r = peers.BALL_FACTOR * mean_edge_length(v, f)
+    defect = curvature.vertex_curvature(v, f, "defect")
+    near = cKDTree(v).query_ball_point(v, r)
+    ref = np.array([defect[i].sum() for i in near]) / (np.pi * r * r)
+    np.testing.assert_allclose(peers.trimesh_ball_K(v, f), ref, rtol=1e-12, atol=1e-12)
+
+
+def test_factories_register_other_parameters(peers):
+    _need("igl", "trimesh")
+    recs = peers.make_igl_quadric(2)
+    assert [r.name for r in recs.values()] == ["igl_quadric_r2_K", "igl_quadric_r2_H", "igl_quadric_r2_k_min",
+                                               "igl_quadric_r2_k_max"]
+    ball = peers.make_trimesh_ball(1.5)
+    assert ball["K"].name == "trimesh_ball_c1.5_K" and peers.LIBRARY["trimesh_ball_c1.5_H"] == "trimesh"
+    v, f = random_sphere(800, 9)
+    a = curvature.vertex_curvature(v, f, ["igl_quadric_r2_K", "igl_quadric_K", "trimesh_ball_c1.5_K", "trimesh_ball_K"])
+    assert not np.allclose(a["igl_quadric_r2_K"], a["igl_quadric_K"])
+    assert not np.allclose(a["trimesh_ball_c1.5_K"], a["trimesh_ball_K"])
+    with pytest.raises(ValueError, match="radius"):
+        peers.make_igl_quadric(0)
+    with pytest.raises(ValueError, match="factor"):
+        peers.make_trimesh_ball(-1.0)
+
+
+def test_one_quadric_fit_serves_all_four(peers, monkeypatch):
+    _need("igl")
+    import igl
+
+    calls = []
+    real = igl.principal_curvature
+
+    def counting(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(igl, "principal_curvature", counting)
+    peers.clear_cache()
+    v, f = random_sphere(500, 10)
+    out = curvature.vertex_curvature(v, f, ["igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max"])
+    assert len(calls) == 1
+    np.testing.assert_allclose(out["igl_quadric_K"], out["igl_quadric_k_min"] * out["igl_quadric_k_max"], rtol=1e-14)
+    assert np.all(out["igl_quadric_k_min"] <= out["igl_quadric_k_max"])
+    v2 = v * 2.0  # another mesh: recomputed, and scaled like a curvature
+    k2 = peers.igl_quadric_K(v2, f)
+    assert len(calls) == 2
+    np.testing.assert_allclose(k2, out["igl_quadric_K"] / 4.0, rtol=1e-9)
