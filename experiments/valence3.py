@@ -6,7 +6,11 @@ cubic terms), ``l_1 -> 0``.
 
 Measured:
 
-* every scheme's limit error and order (``G1``..``G5``, ``H1``, ``k_min``, ``k_max``);
+* every scheme's limit error and order: the config's ``schemes:`` (default
+  ``G1``..``G5``, ``H1``, ``k_min``, ``k_max``; any registered scheme, ring- or
+  mesh-level), each against :meth:`curvature.Scheme.truth` of
+  :func:`curvature.sampling.ring_truth` (library sign, ``|H|`` for unsigned
+  schemes);
 * G5's denominator: ``2A' - S_p' = A' - 2B' = 0`` at ``n = 3`` (proof of
   Theorem 5.2), so ``(2A - S_p) / S_p -> 0``; its numerator
   ``defect - 2 (S_p - A) H1^2`` vanishes as well, and G5 is a 0/0 quotient;
@@ -43,13 +47,17 @@ import curvature
 from curvature.rings import RingGeometry
 from curvature.sampling import borrelli_coefficients, patch_curvature, quadratic_form_on_circle, regular_rings
 
-from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
+from curvature.sampling import ring_truth
+
+from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure
+from ._schemes import exact_truths, listed, schemes_check, spec_names
 from .analysis import fit_power_law
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
 from .config import MAX_CHUNK, MAX_SAMPLES, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
-SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max")
+#: Diagnostics measured besides the schemes (rows of summary.csv) and what they are compared with.
+DIAGNOSTICS = {"G2_vs_H2": "H^2", "H_defect": "abs(H)", "G5_den_over_Sp": "0", "G5_num_over_Sp": "0", "m_k_error": "0"}
 SURFACES = ("quadratic", "cubic")
 THETA3 = 2.0 * np.pi * np.arange(3) / 3.0
 #: B'_3 / eta^2 of the proof of Theorem 5.2 at n = 3 (theta = 2 pi / 3).
@@ -63,6 +71,8 @@ SCHEMA = {
     "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
     "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
     "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
+    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"],
+                     check=schemes_check(), doc="schemes (any registered name or package.module:function)"),
     "quadratic_scale": Field(float, default=1.0, check=positive),
     "cubic_scale": Field(float, default=1.0, check=non_negative),
     "ambiguity": Field(
@@ -164,8 +174,12 @@ def distinct_k(kc: np.ndarray, ok: np.ndarray, tol: float = 1e-6) -> tuple[np.nd
 # --- per-task work ---------------------------------------------------------------
 
 
-def chunk_errors(n: int, kinds: list, levels: list, qscale: float, cscale: float, seed: int) -> dict:
+def chunk_errors(n: int, kinds: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int) -> dict:
     """One task: ``n`` random patches at valence 3, every level; sums over the patches.
+
+    ``schemes`` are the config's strings; results are keyed by the registered
+    names, then the diagnostics ``G2_vs_H2`` (|G2 - H^2|) and ``H_defect``
+    (``sqrt(defect / 4 B'_3 eta^2)`` against ``|H|``), whatever the schemes.
 
     Returns
     -------
@@ -177,9 +191,8 @@ def chunk_errors(n: int, kinds: list, levels: list, qscale: float, cscale: float
     a = rng.uniform(-qscale, qscale, size=(n, 3))
     c3 = rng.uniform(-cscale, cscale, size=(n, 4))
     ex = patch_curvature(a)
-    kmin, kmax = unsigned_principal(ex["H"], ex["k_min"], ex["k_max"])
-    truth = {s: ex["K"] for s in ("G1", "G2", "G3", "G4", "G4_mixed", "G5")}
-    truth.update({"H1": np.abs(ex["H"]), "k_min": kmin, "k_max": kmax, "G2_vs_H2": ex["H"] ** 2, "H_defect": np.abs(ex["H"])})
+    truth = exact_truths(schemes, ring_truth(a))
+    truth.update({"G2_vs_H2": ex["H"] ** 2, "H_defect": np.abs(ex["H"])})
     m_exact = m_of_e(quadratic_form_on_circle(a, THETA3))
     out = {}
     for kind in kinds:
@@ -189,13 +202,13 @@ def chunk_errors(n: int, kinds: list, levels: list, qscale: float, cscale: float
         acc.update({k: np.zeros(L) for k in ("eta", "den", "num", "m_err")})
         for li, l1 in enumerate(levels):
             rings = regular_rings(a, 3, l1, cubic=cubic)
-            vals = curvature.ring_curvature(rings, list(SCHEMES), n_threads=1)
+            vals = curvature.ring_curvature(rings, [*schemes, "G2"], n_threads=1)
             g = RingGeometry(rings)
             with np.errstate(all="ignore"):
                 s_p, area = g.module, g.area_g5
                 h1 = g.mean_curvature
                 eta2 = g.eta2.mean(axis=1)
-                vals["G2_vs_H2"] = vals["G2"]
+                vals["G2_vs_H2"] = vals.pop("G2") if "G2" not in truth else vals["G2"]
                 vals["H_defect"] = np.sqrt(np.maximum(g.defect, 0.0) / (4.0 * B3 * eta2))
                 den = np.abs(2.0 * area - s_p) / s_p
                 num = np.abs(g.defect - 2.0 * (s_p - area) * h1 * h1) / s_p
@@ -291,8 +304,10 @@ def compute(cfg: dict) -> Outcome:
     if len(levels) < 2 or cfg["fit_levels"] < 2:
         raise ValueError("levels/fit_levels: a power-law fit needs at least 2 levels")
     kinds = list(dict.fromkeys(cfg["surfaces"]))
+    specs = list(dict.fromkeys(cfg["schemes"]))
+    schemes = spec_names(specs)
     sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
-    tasks = [dict(n=k, kinds=kinds, levels=levels, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"]) for k in sizes]
+    tasks = [dict(n=k, kinds=kinds, levels=levels, schemes=specs, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"]) for k in sizes]
     seeds = derive_seeds(cfg["seed"], len(tasks) + 1)
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="valence3")
     amb_cfg = cfg["ambiguity"]
@@ -301,7 +316,10 @@ def compute(cfg: dict) -> Outcome:
     twins = twin_rings(a_amb[has], a_alt[has], levels) if has.any() else pd.DataFrame()
 
     N = cfg["n_surfaces"]
-    targets = {"G2_vs_H2": "H^2", "H_defect": "abs(H)", "H1": "abs(H)", "k_min": "k_min", "k_max": "k_max"}
+    targets = dict(DIAGNOSTICS)
+    for name, spec in zip(schemes, specs):
+        rec = curvature.get_scheme(spec)
+        targets[name] = "abs(H)" if rec.estimates == "H" and not rec.signed else rec.estimates
     rows, lv_rows = [], []
     for kind in kinds:
         eta = sum(p[kind]["eta"] for p in parts) / N
@@ -316,7 +334,7 @@ def compute(cfg: dict) -> Outcome:
         m_err = sum(p[kind]["m_err"] for p in parts) / N
         extra = {"G5_den_over_Sp": den, "G5_num_over_Sp": num, "m_k_error": m_err}
         for r in fit_rows(eta, {**mean_err, **extra}, cfg["fit_levels"], cfg["min_order"]):
-            r["target"] = targets.get(r["scheme"], "K" if r["scheme"] in SCHEMES else "0")
+            r["target"] = targets[r["scheme"]]
             rows.append({"surface": kind, **r})
         for li in range(len(levels)):
             lv_rows.append(
@@ -326,14 +344,24 @@ def compute(cfg: dict) -> Outcome:
     lv = pd.DataFrame(lv_rows)
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": lv, "ambiguity.csv": amb, "twins.csv": twins},
-        figures={"valence3.png": lambda p: _plot(p, lv, amb, kinds)},
-        findings=_findings(cfg, summary, lv, amb, kinds, twins, cfg["fit_levels"]),
+        figures={"valence3.png": lambda p: _plot(p, lv, amb, kinds, schemes)},
+        findings=_findings(cfg, summary, lv, amb, kinds, twins, cfg["fit_levels"], schemes),
         seeds={"master": cfg["seed"], "tasks": seeds[:-1], "ambiguity": seeds[-1]},
         extra={"experiment": "valence3", "B3_over_eta2": B3},
     )
 
 
-def _findings(cfg, summary, lv, amb, kinds, twins, n_fit) -> str:
+def _scheme_text(s, name: str, what: str) -> str:
+    """``name``'s order and limit error from the summary rows `s` (indexed by scheme), or 'not run'."""
+    if name not in s.index:
+        return f"{name} ({what}) not run"
+    return (f"{name} {'converges' if s.loc[name, 'converges'] else 'does not converge'} (order "
+            f"{fmt_order(s.loc[name, 'order'])}, limit error {fmt(s.loc[name, 'err_finest'])})")
+
+
+def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
+    k_schemes = [x for x in schemes if curvature.get_scheme(x).estimates == "K"]
+    others = [x for x in schemes if x not in k_schemes and x not in ("H1", "k_min", "k_max")]
     lines = [
         "# Regular vertices of valence 3 (the open problem of Section 6)",
         "",
@@ -345,19 +373,27 @@ def _findings(cfg, summary, lv, amb, kinds, twins, n_fit) -> str:
     ]
     for kind in kinds:
         s = summary[summary["surface"] == kind].set_index("scheme")
-        g = [x for x in SCHEMES if x.startswith("G")]
-        conv_g = [x for x in g if s.loc[x, "converges"]]
+        conv_g = [x for x in k_schemes if s.loc[x, "converges"]]
+        h1 = (f"H1 converges with order {fmt_order(s.loc['H1', 'order'])}" if "H1" in s.index and s.loc["H1", "converges"]
+              else _scheme_text(s, "H1", "unsigned H"))
+        if "k_min" in s.index and "k_max" in s.index:
+            kk = (f"k_min/k_max (through G5) "
+                  f"{'converge' if s.loc['k_min', 'converges'] and s.loc['k_max', 'converges'] else 'do not converge'} "
+                  f"(limit errors {fmt(s.loc['k_min', 'err_finest'])}, {fmt(s.loc['k_max', 'err_finest'])})")
+        else:
+            kk = "; ".join(_scheme_text(s, x, "through G5") for x in ("k_min", "k_max"))
+        g5 = (f"G5 is a 0/0 quotient whose limit is wrong (error {fmt(s.loc['G5', 'err_finest'])}, order "
+              f"{fmt_order(s.loc['G5', 'order'])}) rather than a blow-up" if "G5" in s.index
+              else "G5 (not run) is a 0/0 quotient")
         lines += [
             f"**{kind} patches.** Gaussian-curvature schemes converging: {', '.join(conv_g) or 'none'}; limit errors "
-            + ", ".join(f"{x} {fmt(s.loc[x, 'err_finest'])}" for x in g)
+            + (", ".join(f"{x} {fmt(s.loc[x, 'err_finest'])}" for x in k_schemes) or "none (no scheme of K run)")
             + f" (mean |K| = {fmt(amb['K_true'].abs().mean())} on the ambiguity sample). "
-            f"H1 converges with order {fmt_order(s.loc['H1', 'order'])}; k_min/k_max (through G5) "
-            f"{'converge' if s.loc['k_min', 'converges'] and s.loc['k_max', 'converges'] else 'do not converge'} "
-            f"(limit errors {fmt(s.loc['k_min', 'err_finest'])}, {fmt(s.loc['k_max', 'err_finest'])}). "
-            f"G5's denominator: mean |2A - S_p| / S_p falls with order {fmt_order(s.loc['G5_den_over_Sp', 'order'])} "
+            f"{h1}; {kk}. "
+            + ("".join(f"{_scheme_text(s, x, curvature.get_scheme(x).estimates)}; " for x in others))
+            + f"G5's denominator: mean |2A - S_p| / S_p falls with order {fmt_order(s.loc['G5_den_over_Sp', 'order'])} "
             f"(to {fmt(s.loc['G5_den_over_Sp', 'err_finest'])}), and so does its numerator / S_p (order {fmt_order(s.loc['G5_num_over_Sp', 'order'])}): "
-            f"G5 is a 0/0 quotient whose limit is wrong (error {fmt(s.loc['G5', 'err_finest'])}, order {fmt_order(s.loc['G5', 'order'])}) "
-            f"rather than a blow-up. The defect sees only H: |G2 - H^2| -> 0 with order {fmt_order(s.loc['G2_vs_H2', 'order'])} "
+            f"{g5}. The defect sees only H: |G2 - H^2| -> 0 with order {fmt_order(s.loc['G2_vs_H2', 'order'])} "
             f"(error {fmt(s.loc['G2_vs_H2', 'err_finest'])}), and sqrt(defect / 4B'_3) recovers |H| with order {fmt_order(s.loc['H_defect', 'order'])}.",
             "",
         ]
@@ -412,13 +448,14 @@ def _twin_text(twins, n_fit) -> str:
     )
 
 
-def _plot(path, lv, amb, kinds):
+def _plot(path, lv, amb, kinds, schemes):
     plt = mpl()
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.6))
     ax = axes[0]
     styles = {"quadratic": "-", "cubic": "--"}
     cmap = plt.get_cmap("tab10")
-    shown = ["G1", "G2", "G4_mixed", "G5", "H1", "k_min", "G2_vs_H2"]
+    shown = listed(["G1", "G2", "G4_mixed", "G5", "H1", "k_min"], schemes)
+    shown += [x for x in schemes if not curvature.get_scheme(x).builtin] + ["G2_vs_H2"]
     for kind in kinds:
         d = lv[lv["surface"] == kind]
         for j, s in enumerate(shown):
@@ -432,7 +469,8 @@ def _plot(path, lv, amb, kinds):
         d = lv[lv["surface"] == kind]
         ax.loglog(d["eta"], d["G5_den_over_Sp"], styles[kind], color="C0", label="|2A - S_p| / S_p" if kind == kinds[0] else None)
         ax.loglog(d["eta"], d["G5_num_over_Sp"], styles[kind], color="C3", label="|defect - 2(S_p - A) H1^2| / S_p" if kind == kinds[0] else None)
-        ax.loglog(d["eta"], d["err_G5"], styles[kind], color="C2", label="|G5 - K|" if kind == kinds[0] else None)
+        if "err_G5" in d.columns:
+            ax.loglog(d["eta"], d["err_G5"], styles[kind], color="C2", label="|G5 - K|" if kind == kinds[0] else None)
     ax.set_xlabel("eta")
     ax.set_title("G5 at n = 3: numerator and denominator both -> 0", fontsize=9)
     ax.legend(fontsize=7)
