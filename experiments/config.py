@@ -56,6 +56,7 @@ __all__ = [
     "valences",
     "existing_file",
     "config_overrides",
+    "overridden",
     "resolve_path",
     "REPO_ROOT",
     "MAX_VALENCE",
@@ -279,6 +280,16 @@ def config_overrides(path: str | Path, values: dict):
         yield state
     finally:
         _OVERRIDES.remove(state)
+
+
+def overridden(path: str | Path) -> frozenset:
+    """The top-level keys that an active :func:`config_overrides` replaces in the config file `path`.
+
+    Cross-key checks use it to tell a value the user wrote in the file from one given on the
+    command line (e.g. ``calibration_cells`` naming a scheme that ``--schemes`` left out).
+    """
+    key = _same_file_key(path)
+    return frozenset(k for state in _OVERRIDES if state["path"] == key for k in state["values"])
 
 
 def _same_file_key(path) -> str:

@@ -84,3 +84,17 @@ def test_shared_list_checks():
     assert check([3, 4]) is None
     assert "listed twice" in check([3, 4, 3])
     assert ">= 3" in check([2])
+
+
+def test_overrides_apply_to_one_file_and_are_reported(tmp_path):
+    from experiments.config import config_overrides, overridden
+
+    schema = {"schemes": Field(list_of(str), default=["G1"]), "m": Field(int, default=1)}
+    a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    a.write_text("schemes: [G1]\nm: 2\n")
+    b.write_text("schemes: [G1]\n")
+    with config_overrides(a, {"schemes": ["G5"]}) as state:
+        assert load_config(a, schema) == {"schemes": ["G5"], "m": 2} and state["used"]
+        assert load_config(b, schema)["schemes"] == ["G1"]  # another file: as written
+        assert overridden(a) == {"schemes"} and overridden(b) == frozenset()
+    assert load_config(a, schema)["schemes"] == ["G1"] and overridden(a) == frozenset()
