@@ -141,7 +141,7 @@ def load_table1_config(path) -> dict:
     Besides the schema: ``fit.n_finest <= levels.n_levels``; the finest ``l1 >=`` :data:`MIN_L1`;
     ``scheduler`` only with
     ``backend: dask``; every ``calibration_cells`` entry names a valence and a scheme
-    that are run; ``M x valences x levels.n_levels x schemes <=`` :data:`MAX_ERROR_VALUES`
+    that are run (a scheme left out by ``--schemes`` drops its cells); ``M x valences x levels.n_levels x schemes <=`` :data:`MAX_ERROR_VALUES`
     (the errors are kept in memory), also for ``symmetry_check.M``.
     """
     cfg = load_config(path, SCHEMA)
@@ -166,6 +166,8 @@ def load_table1_config(path) -> dict:
             raise ConfigError(f"{path}: calibration_cells: {cell!r} names valence {n}, which is not run "
                               f"(valences: {', '.join(map(str, cfg['valences']))})")
         if scheme not in cfg["schemes"]:
+            if _schemes_overridden(path, cfg) and scheme in curvature.list_schemes():
+                continue  # --schemes / SCHEMES= without this scheme: its cell simply does not occur
             raise ConfigError(f"{path}: calibration_cells: {cell!r} names scheme {scheme}, which is not run "
                               f"(schemes: {', '.join(cfg['schemes'])})")
     per_sample = len(cfg["valences"]) * cfg["levels"]["n_levels"] * len(cfg["schemes"])
@@ -178,6 +180,17 @@ def load_table1_config(path) -> dict:
                 f"(a bound on memory); reduce {key}, valences, levels.n_levels or schemes"
             )
     return cfg
+
+
+def _schemes_overridden(path, cfg) -> bool:
+    """Whether ``schemes`` came from ``--schemes`` (:func:`experiments.config.config_overrides`), not the file."""
+    import yaml
+
+    try:
+        raw = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError, UnicodeDecodeError):
+        return False
+    return not isinstance(raw, dict) or raw.get("schemes") != cfg.get("scheme_specs")
 
 
 def load_published(path) -> dict:

@@ -93,11 +93,13 @@ def schema() -> dict:
                                doc="share of worst vertices removed for the trimmed eps (heavy-tail study)"),
         "published": Field((str, type(None)), default="configs/published/table2.yaml", check=existing_file,
                            doc="the paper's Table 2 (YAML), or null"),
-        "figure_scheme": Field(str, default="G2", doc="scheme whose |error| colours triangulations.png"),
+        "figure_scheme": Field((str, type(None)), default=None,
+                               doc="scheme whose |error| colours triangulations.png (null: G2 if run, else the first)"),
         "figure_max_n": Field(int, default=5000, check=non_negative,
                               doc="draw trial 0 of every N <= this in triangulations.png (0: no figure)"),
-        "g5_starts": Field(bool, default=True,
-                           doc="also evaluate G5 for every ring start (g5_starts.csv; needs G5 in schemes)"),
+        "g5_starts": Field((bool, type(None)), default=None,
+                           doc="also evaluate G5 for every ring start (g5_starts.csv); true needs G5 in schemes, "
+                               "null: whenever G5 is run"),
         "g5_starts_trials": Field((int, type(None)), default=20, check=lambda x: None if x is None or x >= 1 else
                                   "must be >= 1 (or null: every trial)",
                                   doc="the start study runs on the first this many trials of each N (null: all)"),
@@ -143,6 +145,10 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
         )
     names = [r.name for r in table_schemes(cfg["schemes"])]  # registered names (a:b -> b's registered name)
     schemes = names
+    if cfg["figure_scheme"] is None:  # auto: G2 if run, else the first scheme (so --schemes never trips on it)
+        cfg = dict(cfg, figure_scheme="G2" if "G2" in schemes else schemes[0])
+    if cfg["g5_starts"] is None:
+        cfg = dict(cfg, g5_starts="G5" in schemes)
     if cfg["figure_max_n"] > 0 and any(n <= cfg["figure_max_n"] for n in ns) and cfg["figure_scheme"] not in schemes:
         raise ConfigError(
             f"{source}: figure_scheme: {cfg['figure_scheme']!r} is not one of the configured schemes "

@@ -842,8 +842,8 @@ def _g4_conclusion(ev: pd.DataFrame) -> str:
         m = int(ev["paper_same_4_digits"].notna().sum())
         parts.append(f"The paper prints ε4 = ε2 to all 4 digits in {k} of {m} rows.")
         if k == m and same_mixed == 0:
-            parts.append("So the paper's G4 must have used the circumcentric (pure) Voronoi area, i.e. S_p: the "
-                         "mixed area would have changed the 4th digit in every trial.")
+            parts.append("So, as far as Table 2 goes, the paper's G4 used the circumcentric (pure) Voronoi area, "
+                         "i.e. S_p: the mixed area would have changed the 4th digit in every trial.")
         elif k == m:
             parts.append("The data favour the circumcentric Voronoi area (identical to G2), but some trials of "
                          "the mixed area also agree to 4 digits, so the evidence is not conclusive at every N.")

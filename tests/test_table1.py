@@ -492,3 +492,17 @@ def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tm
     sm = T.analyse(res, cfg, T.load_published(PUBLISHED)).set_index(["valence", "scheme"])
     assert sm.loc[(6, "G4_mixed_mesh"), "converges"] and not sm.loc[(5, "G4_mixed_mesh"), "converges"]
     assert sm.loc[(5, "G1_copy"), "theory_check"] == "no closed form"  # by name: the theory knows only built-ins
+
+
+def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, capsys):
+    text = TINY.replace("valences: [5, 6]", "valences: [4, 5]") % (
+        __import__("pathlib").Path(__file__).resolve().parents[1] / PUBLISHED) + 'calibration_cells: ["4:G2", "4:G5"]\n'
+    p = _write(tmp_path, text)
+    assert T.load_table1_config(p)["calibration_cells"] == ["4:G2", "4:G5"]
+    # make table1 SCHEMES="G1 G2": the G5 cell does not occur, no error; in the file itself it would be one.
+    rc = T.main(["--config", str(p), "--out", str(tmp_path / "out"), "--schemes", "G1", "G2"])
+    assert rc == 0, capsys.readouterr().err
+    sm = pd.read_csv(tmp_path / "out" / "summary.csv").set_index(["valence", "scheme"])
+    assert sm.loc[(4, "G2"), "verdict"] == "calibration cell" and set(sm.index.get_level_values(1)) == {"G1", "G2"}
+    with pytest.raises(ConfigError, match="names scheme G5, which is not run"):
+        T.load_table1_config(_write(tmp_path, text.replace("schemes: [G1, G2, G5, H1]", "schemes: [G1, G2]"), "d.yaml"))

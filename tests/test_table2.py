@@ -451,3 +451,13 @@ def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tm
     np.testing.assert_allclose(w["G1_copy"], w["G1"], rtol=1e-9)
     np.testing.assert_allclose(w["H1_copy"], w["H1"], rtol=1e-9)
     np.testing.assert_allclose(w["G4_mixed_mesh"], w["G4_mixed"], rtol=1e-9)
+
+
+def test_schemes_without_g2_or_g5_need_no_other_key(tmp_path):
+    # make table2 SCHEMES="G1 H1": the triangulation figure takes the first scheme, no G5 start study.
+    cfg = _cfg({**TINY, "schemes": ["G1", "H1"], "backend": "sequential", "n_jobs": 1})
+    assert cfg["figure_scheme"] == "G1" and cfg["g5_starts"] is False
+    out = t2.run(cfg, tmp_path / "o", progress=False)
+    assert not (out / "g5_starts.csv").exists() and (out / "triangulations.png").exists()
+    with pytest.raises(ConfigError, match="g5_starts: true needs G5"):
+        _cfg({"schemes": ["G1"], "g5_starts": True})
