@@ -321,6 +321,16 @@ def _one_line_warnings(prog: str):
         warnings.showwarning = previous
 
 
+def _default_ctrl_c() -> None:
+    """Ctrl-C raises KeyboardInterrupt again (an import-time guard may have replaced the handler; an
+    inherited SIG_IGN, as in a background job, is kept)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 #: Exit status when stdout's reader went away (128 + SIGPIPE, as a shell reports a tool killed by it).
 EXIT_BROKEN_PIPE = 141
 #: Exit status after Ctrl-C (128 + SIGINT).
@@ -358,6 +368,7 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     prog = f"experiments.{name}"
+    _default_ctrl_c()
 
     def fail(msg: str, code: int) -> int:
         with contextlib.suppress(OSError, ValueError):

@@ -235,6 +235,25 @@ def run_tasks(
         raise
 
 
+@contextlib.contextmanager
+def _local_workers_quiet():
+    """While a local dask cluster starts: its worker processes inherit an ignored Ctrl-C (the main
+    process handles it and closes the cluster) and log errors only."""
+    saved_env = os.environ.get("DASK_LOGGING__DISTRIBUTED")
+    os.environ["DASK_LOGGING__DISTRIBUTED"] = "error"
+    main = threading.current_thread() is threading.main_thread()
+    handler = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        yield
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, handler)
+        if saved_env is None:
+            os.environ.pop("DASK_LOGGING__DISTRIBUTED", None)
+        else:
+            os.environ["DASK_LOGGING__DISTRIBUTED"] = saved_env
+
+
 def _run_dask(func, calls, scheduler, desc, progress):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
@@ -242,14 +261,18 @@ def _run_dask(func, calls, scheduler, desc, progress):
         raise ValueError("backend: 'dask' needs the dask extra (pip install 'curvature[dask]')") from None
     import logging
 
+    log = logging.getLogger("distributed")
     with contextlib.ExitStack() as stack:
+        stack.callback(log.setLevel, log.level)
+        log.setLevel(logging.ERROR)  # no INFO/WARNING chatter (cancelled tasks at Ctrl-C, closing comms)
         if scheduler is None:
-            cluster = stack.enter_context(
-                LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None)
-            )
+            with _local_workers_quiet():
+                cluster = stack.enter_context(
+                    LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                 dashboard_address=None)
+                )
             client = stack.enter_context(Client(cluster))
         else:
-            log = logging.getLogger("distributed")
             level = log.level
             log.setLevel(logging.CRITICAL)  # distributed logs every failed attempt; we say it in one line
             try:
