@@ -80,6 +80,8 @@ MAX_TOTAL_VERTICES = 50_000_000
 MAX_TRIALS = 10_000
 #: Largest number of refinement levels (``n_levels``; a ratio of 1/2 reaches 2^-64 l1, below rounding).
 MAX_LEVELS = 64
+#: Largest config file read (a config is a few hundred bytes).
+MAX_CONFIG_BYTES = 4 * 2**20
 #: Largest chunk (samples per task): bounds a task's memory.
 MAX_CHUNK = 100_000
 
@@ -332,13 +334,18 @@ def load_config(path: str | Path, schema: dict) -> dict:
     """
     path = Path(path)
     try:
-        raw = path.read_bytes()
+        if path.is_dir():
+            raise ConfigError(f"{path}: is a folder, not a config file")
+        if path.exists() and not path.is_file():  # a FIFO or a device (/dev/zero) could block or never end
+            raise ConfigError(f"{path}: not a regular file, not a config file")
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_CONFIG_BYTES + 1)
     except FileNotFoundError:
         raise ConfigError(f"{path}: config file not found") from None
-    except IsADirectoryError:
-        raise ConfigError(f"{path}: is a folder, not a config file") from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read config ({exc.strerror or exc})") from None
+    if len(raw) > MAX_CONFIG_BYTES:
+        raise ConfigError(f"{path}: larger than {MAX_CONFIG_BYTES // 2**20} MiB, not a config file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -222,16 +222,16 @@ def spin(k, folder):
     return k
 
 def work(config, out, t0):
-    run_tasks(spin, [dict(k=k, folder={folder!r}) for k in range(4)], n_jobs=2, backend="loky")
+    run_tasks(spin, [dict(k=k, folder={folder!r}) for k in range(4)], n_jobs=2, backend={backend!r})
 
 sys.exit(run_cli("demo", work, ["--config", "c.yaml", "--out", {out!r}]))
 """
 
 
-def _start_loky_parent(tmp_path):
+def _start_loky_parent(tmp_path, backend="loky"):
     folder = tmp_path / "pids"
     folder.mkdir()
-    script = _LOKY_PARENT.format(root=str(ROOT), folder=str(folder), out=str(tmp_path / "out"))
+    script = _LOKY_PARENT.format(root=str(ROOT), folder=str(folder), out=str(tmp_path / "out"), backend=backend)
     p = subprocess.Popen([PY, "-c", script], start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                          text=True)
     deadline = time.time() + 60
@@ -261,8 +261,11 @@ def test_loky_workers_die_when_the_main_process_is_killed(tmp_path):
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
-def test_ctrl_c_is_one_line_exit_130_and_kills_the_workers(tmp_path):
-    p, workers = _start_loky_parent(tmp_path)
+@pytest.mark.parametrize("backend", ["loky", "dask"])
+def test_ctrl_c_is_one_line_exit_130_and_kills_the_workers(backend, tmp_path):
+    if backend == "dask":
+        pytest.importorskip("dask.distributed")
+    p, workers = _start_loky_parent(tmp_path, backend)
     os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
     out, err = p.communicate(timeout=30)
     left = _wait_gone(workers)
@@ -465,6 +468,25 @@ def test_binary_and_empty_configs_name_the_file(tmp_path):
             load_config(p, schema)
     p.write_text("{}\n")  # explicitly every default
     assert load_config(p, schema) == {"m": 1}
+
+
+def test_a_folder_device_or_huge_file_is_not_read_as_a_config(tmp_path):
+    schema = {"m": Field(int, default=1)}
+    with pytest.raises(ConfigError, match=f"{tmp_path}: is a folder"):
+        load_config(tmp_path, schema)
+    if Path("/dev/zero").exists():
+        t = time.perf_counter()
+        with pytest.raises(ConfigError, match="/dev/zero: not a regular file"):
+            load_config("/dev/zero", schema)
+        assert time.perf_counter() - t < 1.0
+    fifo = tmp_path / "fifo.yaml"
+    os.mkfifo(fifo)
+    with pytest.raises(ConfigError, match="not a regular file"):  # would block in open() otherwise
+        load_config(fifo, schema)
+    big = tmp_path / "big.yaml"
+    big.write_text("# " + "x" * (5 * 2**20) + "\nm: 1\n")
+    with pytest.raises(ConfigError, match="larger than 4 MiB"):
+        load_config(big, schema)
 
 
 def test_missing_published_file_names_its_key(tmp_path):
