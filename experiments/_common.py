@@ -321,6 +321,13 @@ def _one_line_warnings(prog: str):
         warnings.showwarning = previous
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse with its usage errors as one line (exit status 2), like every other error."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
+
+
 def _default_ctrl_c() -> None:
     """Ctrl-C raises KeyboardInterrupt again (an import-time guard may have replaced the handler; an
     inherited SIG_IGN, as in a background job, is kept)."""
@@ -355,7 +362,7 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     variable ``CURVATURE_TRACEBACK=1`` to get the traceback of an unexpected
     error instead.  Success prints one line on stdout.
     """
-    parser = argparse.ArgumentParser(prog=f"python -m experiments.{name}", description=description)
+    parser = _OneLineParser(prog=f"python -m experiments.{name}", description=description)
     parser.add_argument("--config", default=f"configs/{name}.yaml", help="strict YAML config (default: %(default)s)")
     parser.add_argument(
         "--out", default=f"results/{name}",

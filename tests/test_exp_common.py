@@ -108,3 +108,11 @@ def test_save_figure_writes_and_closes(tmp_path):
     from matplotlib.image import imread
 
     assert imread(tmp_path / "b.png").shape[:2] == (100, 100)  # 2 in x 50 dpi
+
+
+def test_usage_errors_are_one_line_exit_2(capsys):
+    for argv in (["--bogus"], ["--schemes"], ["--out"]):
+        with pytest.raises(SystemExit) as exc:
+            run_cli("demo", lambda c, o, t0: None, argv)
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and err.count("\n") == 1 and err.startswith("python -m experiments.demo: error: ")
