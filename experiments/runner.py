@@ -341,15 +341,16 @@ def is_previous_output(folder: str | Path, experiment: str | None = None) -> boo
     """Whether `folder` holds an output we wrote (of `experiment`, if given).
 
     Recognised by ``provenance.json``: ``written_by`` names :data:`TOOL` and the
-    experiment; records written before that field existed are recognised by
+    experiment (or no experiment: written by :func:`experiments._common.write_outcome`
+    called outside a command line); records written before that field existed are recognised by
     their keys and by ``argv[0] == "<experiment>.py"``.
     """
     rec = _read_provenance(Path(folder))
     if rec is None:
         return False
     wb = rec.get("written_by")
-    if isinstance(wb, dict):
-        return wb.get("tool") == TOOL and (experiment is None or wb.get("experiment") == experiment)
+    if isinstance(wb, dict):  # (a record of ours without a name: written outside run_cli, e.g. table2.run())
+        return wb.get("tool") == TOOL and (experiment is None or wb.get("experiment") in (experiment, None))
     argv = rec.get("argv")
     legacy = isinstance(argv, list) and bool(argv) and {"config", "git", "packages", "created_utc"} <= rec.keys()
     return legacy and (experiment is None or argv[0] == f"{experiment}.py")

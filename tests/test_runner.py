@@ -95,3 +95,22 @@ def test_dask_backend_with_a_scheduler_address_on_loopback():
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         out = run_tasks(_draw, tasks, seed=3, backend="dask", scheduler=cluster.scheduler_address)
     assert out == ref
+
+
+def test_previous_output_is_recognised_by_its_provenance(tmp_path):
+    from experiments.runner import is_previous_output
+
+    a = tmp_path / "a"
+    a.mkdir()
+    write_provenance(a, {}, written_by="cubic")
+    assert is_previous_output(a, "cubic") and is_previous_output(a) and not is_previous_output(a, "noise")
+    b = tmp_path / "b"
+    b.mkdir()
+    write_provenance(b, {})  # ours, no experiment named (written outside run_cli)
+    assert is_previous_output(b, "noise")
+    c = tmp_path / "c"
+    c.mkdir()
+    (c / "provenance.json").write_text('{"written_by": {"tool": "someone-else", "experiment": "cubic"}}')
+    assert not is_previous_output(c, "cubic") and not is_previous_output(c)
+    (c / "provenance.json").write_text("not json")
+    assert not is_previous_output(c)
