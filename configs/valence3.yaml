@@ -15,3 +15,9 @@ ambiguity:
   n_patches: 500
   n_starts: 64
   max_iter: 60
+sphere:                 # G5 on the unit sphere: regular, near-regular (small delta), irregular (delta = 1) valence-3 rings
+  n_rings: 4000         # rings per perturbation, at every level (the l1 values as eta)
+  perturbations: [0.0, 0.001, 0.01, 0.1, 1.0]
+  scaled_perturbations: [1, 2]   # delta = eta^q: rings regular up to O(eta^q)
+  N: [1000, 4000, 16000, 64000]   # random spheres (Table 2's meshes): their valence-3 vertices
+  trials: 4

@@ -9,6 +9,9 @@ from experiments import valence3 as v3
 from experiments.config import validate
 
 
+SMALL_SPHERE = {"n_rings": 200, "perturbations": [0.0, 0.01, 1.0], "scaled_perturbations": [2], "N": [1000, 8000], "trials": 2}
+
+
 @pytest.fixture(scope="module")
 def out():
     cfg = validate(
@@ -19,6 +22,7 @@ def out():
             "levels": [2.0**-k for k in range(3, 8)],
             "fit_levels": 4,
             "ambiguity": {"n_patches": 40, "n_starts": 32},
+            "sphere": SMALL_SPHERE,
         },
         v3.SCHEMA,
     )
@@ -70,7 +74,7 @@ PLUGIN = "tests.plugins.handwritten:"
 
 def test_plugin_schemes_give_the_builtins_numbers():
     cfg = validate({"n_surfaces": 60, "chunk": 30, "n_jobs": 2, "levels": [2.0**-k for k in range(3, 7)], "fit_levels": 3,
-                    "ambiguity": {"n_patches": 10, "n_starts": 16},
+                    "ambiguity": {"n_patches": 10, "n_starts": 16}, "sphere": SMALL_SPHERE,
                     "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh",
                                 "H1_signed"]}, v3.SCHEMA)
     out = v3.compute(cfg)
@@ -90,3 +94,52 @@ def test_plugin_schemes_give_the_builtins_numbers():
     assert ("quadratic", "G2_vs_H2") in s.index and ("quadratic", "G5") not in s.index
     assert "G5 (not run)" in out.findings and "k_min (through G5) not run" in out.findings
     assert "G1_copy" in out.findings
+
+
+def test_sphere_rings_regular_and_perturbed():
+    rng = np.random.default_rng(5)
+    u, v = rng.uniform(-1, 1, (2, 30, 3))
+    reg = v3.sphere_rings(0.05, u, v, 0.0)
+    p = reg + np.array([0.0, 0.0, 1.0])
+    assert np.allclose(np.linalg.norm(p, axis=-1), 1.0, atol=1e-15)  # on the unit sphere
+    d = np.linalg.norm(reg, axis=-1)
+    assert np.allclose(d, d[:, :1], rtol=1e-14)  # regular: equal edges, projected angles 2 pi / 3
+    assert np.allclose(np.arctan2(reg[..., 1], reg[..., 0]) % (2 * np.pi), v3.THETA3, atol=1e-14)
+    pert = v3.sphere_rings(0.05, u, v, 1.0)
+    a, b = pert[..., :2], np.roll(pert[..., :2], -1, axis=1)  # consecutive projected neighbours
+    gaps = np.arctan2(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0], (a * b).sum(axis=-1))
+    assert (gaps > np.pi / 3 - 1e-12).all() and (gaps < np.pi + 1e-12).all()  # a valid fan, counter-clockwise
+    # counter-clockwise about the outward normal: the signed mean curvature is +1
+    import curvature
+
+    h = curvature.ring_curvature(pert, "H1_signed")
+    assert np.allclose(h, 1.0, atol=0.05)
+
+
+def test_g5_fails_on_regular_and_converges_on_irregular_valence3_rings_of_the_sphere():
+    cfg = validate({"levels": [2.0**-k for k in range(3, 9)], "fit_levels": 4, "backend": "sequential",
+                    "schemes": ["G5", "G2"],
+                    "sphere": {"n_rings": 300, "perturbations": [0.0, 1.0], "scaled_perturbations": [2],
+                               "N": [1000, 8000], "trials": 2}}, v3.SCHEMA)
+    table, fits, _ = v3.sphere_study(cfg, ["G5", "G2"], sorted(cfg["levels"], reverse=True))
+    f = fits[fits.scheme == "G5"].set_index(["setting", "delta"])
+    regular, irregular = f.loc[("perturbed", 0.0)], f.loc[("perturbed", 1.0)]
+    assert not regular["converges"] and regular["err_finest"] > 0.3  # the 0/0 of the regular ring
+    assert irregular["converges"] and irregular["order"] > 1.5 and irregular["err_finest"] < 1e-3
+    scaled = fits[(fits.scheme == "G5") & (fits.setting == "delta = eta^2")].iloc[0]
+    assert not scaled["converges"]  # regular up to O(eta^2): still 0/0
+    mesh = table[(table.setting == "random sphere") & (table.scheme == "G5")].sort_values("N")
+    assert mesh["mean"].iloc[-1] < 0.5 * mesh["mean"].iloc[0] and mesh["median"].iloc[-1] < 0.2 * mesh["median"].iloc[0]
+    assert (mesh["G5_den_over_Sp_median"] > 0.05).all()  # Table 2's valence-3 vertices are irregular
+    g2 = fits[fits.scheme == "G2"].set_index(["setting", "delta"]).loc[("perturbed", 0.0)]
+    assert g2["converges"]  # umbilic: G2 -> H^2 = K even at the regular ring
+
+
+def test_sphere_findings_with_and_without_g5(out):
+    assert "G5 on the sphere: regular and near-regular valence-3 rings fail, irregular ones converge" in out.findings
+    assert {"sphere.csv", "sphere_summary.csv"} <= set(out.tables)
+    cfg = validate({"n_surfaces": 20, "chunk": 20, "backend": "sequential", "levels": [0.1, 0.05], "fit_levels": 2,
+                    "ambiguity": {"n_patches": 5, "n_starts": 8}, "schemes": ["H1"],
+                    "sphere": {"n_rings": 20, "perturbations": [0.0], "scaled_perturbations": [], "N": [500, 1000],
+                               "trials": 1}}, v3.SCHEMA)
+    assert "G5 not run" in v3.compute(cfg).findings
