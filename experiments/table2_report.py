@@ -820,7 +820,10 @@ def _g5_section(g5: pd.DataFrame, published: pd.DataFrame | None) -> list[str]:
               "that band is only a bound (no convention picks the best or worst start). At N = "
               f"{int(last['N'])} the paper's ε5 is {last['paper_eps5'] / last['eps5_smallest']:.2f}× our "
               f"smallest-index start, {last['paper_eps5'] / last['eps5_random']:.2f}× a random start and "
-              f"{last['paper_eps5'] / last['eps5_worst']:.2f}× the worst start.", ""]
+              f"{last['paper_eps5'] / last['eps5_worst']:.2f}× the worst start. These are means over the "
+              f"{int(last['trials'])} trials of the start study only; with the heavy tail of G5 (next section) a mean "
+              "over a few trials moves with the rare trial that holds an extreme vertex, so compare them with the "
+              "all-trial G5 interval above rather than read the factors as constants.", ""]
     return L
 
 
