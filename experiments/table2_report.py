@@ -215,8 +215,9 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, 
     Returns
     -------
     DataFrame
-        ``N, scheme, eta_mean, error_mean, ci_low, ci_high, trials, published, ratio,
-        verdict`` then ``error_std, trial_low, trial_high, frac_trials_le_paper,
+        ``N, scheme, eta_mean, error_mean, ci_low, ci_high, local_order, trials,
+        published, ratio, verdict`` (``local_order``: slope of log error against log
+        eta from the next coarser N; NaN at the coarsest) then ``error_std, trial_low, trial_high, frac_trials_le_paper,
         best_published_scheme, best_published, ratio_to_best_published,
         ratio_to_best_ours, eta_std, error_min, error_max, median_mean, p95_mean,
         max_mean, published_eta``.  ``best_published_scheme``: of the paper's
@@ -287,7 +288,15 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, 
         s["ratio_to_best_ours"] = [e / ours.get((n, b), np.nan) if b else np.nan
                                    for e, n, b in zip(s["error_mean"], s["N"], s["best_published_scheme"])]
     s["verdict"] = [verdict_from_intervals(p, ci[k], band[k]) for p, k in zip(s["published"], keys)]
-    first = ["N", "scheme", "eta_mean", "error_mean", "ci_low", "ci_high", "trials", "published", "ratio", "verdict",
+    # Local order of each cell: slope of log(error) against log(eta) from the next coarser N.
+    s["local_order"] = np.nan
+    for _, d in s.groupby("scheme", sort=False):
+        d = d.sort_values("N")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = np.diff(np.log(d["error_mean"].to_numpy())) / np.diff(np.log(d["eta_mean"].to_numpy()))
+        s.loc[d.index[1:], "local_order"] = slope
+    first = ["N", "scheme", "eta_mean", "error_mean", "ci_low", "ci_high", "local_order", "trials", "published",
+             "ratio", "verdict",
              "error_std", "trial_low", "trial_high", "frac_trials_le_paper", "best_published_scheme",
              "best_published", "ratio_to_best_published", "ratio_to_best_ours"]
     return s[first + [c for c in s.columns if c not in first]]

@@ -205,6 +205,8 @@ def test_fit_orders_recovers_synthetic_power_law():
     err = _synthetic_errors(order=2.0)
     s = rep.summarize(err, None, ["G1", "G2"])
     fits = rep.fit_orders(s, 3).set_index("scheme")
+    lo = s[s["scheme"] == "G2"].sort_values("N")["local_order"].to_numpy()
+    assert np.isnan(lo[0]) and lo[1:] == pytest.approx(2.0, abs=0.05)  # every cell gets its order
     # Mean of eta and of C eta^2 over trials: not exactly a power law, but close.
     assert fits.loc["G2", "order_all"] == pytest.approx(2.0, abs=0.01)
     assert fits.loc["G1", "order_all"] == pytest.approx(0.0, abs=1e-9)
@@ -241,8 +243,8 @@ def test_summarize_statistics_and_interval_verdicts():
     assert g1n.loc[30, "verdict"] == "consistent with our mean"  # exactly the constant 3.0 * (1 + noise)
     assert g1n.loc[400, "verdict"] == "paper higher" and g1n.loc[1300, "verdict"] == "paper lower"
     assert "z" not in s.columns
-    assert list(s.columns[:10]) == ["N", "scheme", "eta_mean", "error_mean", "ci_low", "ci_high", "trials",
-                                    "published", "ratio", "verdict"]
+    assert list(s.columns[:11]) == ["N", "scheme", "eta_mean", "error_mean", "ci_low", "ci_high", "local_order",
+                                    "trials", "published", "ratio", "verdict"]
     # Seeded: the same seeds give the same interval, another seed another one.
     again = rep.summarize(err, pub, ["G1", "G2"], bootstrap_seeds={n: 5 for n in (30, 100, 400, 1300)})
     pd.testing.assert_frame_equal(s, again)
