@@ -697,6 +697,18 @@ def _fmt(x, f=".4e"):
     return "" if x is None or (isinstance(x, float) and not np.isfinite(x)) else format(x, f)
 
 
+def _label(name: str) -> str:
+    lab = curvature.get_scheme(name).label
+    return lab if lab.startswith(name) else f"{name} ({lab})"
+
+
+def _truth_name(name: str) -> str:
+    rec = curvature.get_scheme(name)
+    if rec.estimates in ("K", None):
+        return str(rec.estimates)
+    return rec.estimates if rec.signed else {"H": "|H|", "k_min": "k_min (H >= 0)", "k_max": "k_max (H >= 0)"}[rec.estimates]
+
+
 def _theory_cell(r) -> str:
     return _fmt(r.theory_limit) if np.isfinite(r.theory_limit) else NO_CLOSED_FORM
 
@@ -713,9 +725,9 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
     L.append(
         f"Regular vertices (Section 7) on z = f_a(x, y), surface `{res['surface']}`, M = {res['M']} coefficient vectors "
         f"a ~ {fam['family']}(scale {fam['scale']}) (the paper does not say how a is drawn), "
-        f"l1 = {res['l1'][0]:.6g} ... {res['l1'][-1]:.6g} ({len(res['l1'])} levels). Schemes: "
-        + ", ".join(f"{s} ({curvature.get_scheme(s).label})" for s in res["schemes"]) + ". "
-        f"Each is compared with the truth of what it estimates (registry `Scheme.truth`: K for G1..G5, |H| for H1). "
+        f"l1 = {res['l1'][0]:.6g} ... {res['l1'][-1]:.6g} ({len(res['l1'])} levels). Schemes, each compared with "
+        "the truth of what it estimates (registry `Scheme.truth`): "
+        + ", ".join(f"{_label(s)} vs {_truth_name(s)}" for s in res["schemes"]) + ". "
         f"'ours' is the mean |error| at the finest level for non-converging cells, "
         f"or C eta^p fitted over the {cfg['fit']['n_finest']} finest levels for converging ones "
         f"(order >= {cfg['fit']['min_order']}). 'theory' is the leading-order limit of the mean error from Borrelli et al.'s "
