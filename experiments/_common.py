@@ -328,6 +328,29 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
 
 
+class _Terminated(BaseException):
+    """SIGTERM (``kill``, ``timeout``) raised in the main thread, so that temp folders and workers are cleaned up."""
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _default_ctrl_c() -> None:
     """Ctrl-C raises KeyboardInterrupt again (an import-time guard may have replaced the handler; an
     inherited SIG_IGN, as in a background job, is kept)."""
@@ -342,6 +365,8 @@ def _default_ctrl_c() -> None:
 EXIT_BROKEN_PIPE = 141
 #: Exit status after Ctrl-C (128 + SIGINT).
 EXIT_INTERRUPTED = 130
+#: Exit status after SIGTERM (128 + SIGTERM).
+EXIT_TERMINATED = 143
 
 
 def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, description: str = "") -> int:
@@ -357,7 +382,8 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     stderr and exit status 2 (the output folder is then left untouched); a
     failed run (:class:`ResultError`, an unreachable scheduler, an ``OSError``,
     memory, any other error) one line and exit status 1; Ctrl-C one line and
-    130; a broken stdout pipe exits quietly with 141; a Python warning is one
+    130, SIGTERM one line and 143 (temp folder and workers cleaned up in both
+    cases); a broken stdout pipe exits quietly with 141; a Python warning is one
     line (``<prog>: warning: <Category>: <message>``).  Set the environment
     variable ``CURVATURE_TRACEBACK=1`` to get the traceback of an unexpected
     error instead.  Success prints one line on stdout.
@@ -385,13 +411,17 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     try:
         check_output_dir(args.out, name)
         overrides = {"schemes": list(args.schemes)} if args.schemes else {}
-        with _running(name), _one_line_warnings(prog), config_overrides(args.config, overrides):
+        with _sigterm_raises(), _running(name), _one_line_warnings(prog), config_overrides(args.config, overrides):
             work(args.config, args.out, t0)
         print(f"{prog}: wrote {args.out} in {time.perf_counter() - t0:.1f} s", flush=True)
     except KeyboardInterrupt:
         with contextlib.suppress(OSError, ValueError):
             print(f"{prog}: interrupted; {args.out} left as it was", file=sys.stderr, flush=True)
         return EXIT_INTERRUPTED
+    except _Terminated:
+        with contextlib.suppress(OSError, ValueError):
+            print(f"{prog}: terminated; {args.out} left as it was", file=sys.stderr, flush=True)
+        return EXIT_TERMINATED
     except BrokenPipeError:
         _quiet_broken_pipe()
         return EXIT_BROKEN_PIPE

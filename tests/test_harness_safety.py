@@ -261,18 +261,22 @@ def test_loky_workers_die_when_the_main_process_is_killed(tmp_path):
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
-@pytest.mark.parametrize("backend", ["loky", "dask"])
-def test_ctrl_c_is_one_line_exit_130_and_kills_the_workers(backend, tmp_path):
+@pytest.mark.parametrize("backend, sig", [("loky", "INT"), ("dask", "INT"), ("loky", "TERM")])
+def test_ctrl_c_or_sigterm_is_one_line_exit_130_143_and_kills_the_workers(backend, sig, tmp_path):
     if backend == "dask":
         pytest.importorskip("dask.distributed")
     p, workers = _start_loky_parent(tmp_path, backend)
-    os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    if sig == "INT":
+        os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    else:
+        os.kill(p.pid, signal.SIGTERM)  # what kill and timeout do: the main process only
     out, err = p.communicate(timeout=30)
     left = _wait_gone(workers)
     for w in left:
         os.kill(w, signal.SIGKILL)
-    assert p.returncode == 130
-    assert err == f"experiments.demo: interrupted; {tmp_path / 'out'} left as it was\n"
+    word, code = {"INT": ("interrupted", 130), "TERM": ("terminated", 143)}[sig]
+    assert p.returncode == code
+    assert err == f"experiments.demo: {word}; {tmp_path / 'out'} left as it was\n"
     assert not left and not (tmp_path / "out").exists()
 
 
