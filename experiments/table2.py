@@ -428,6 +428,8 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     fits = report.fit_orders(summary, cfg["fit_finest"])
     pooled = report.pool_vertex_errors(results)
     tails = report.tail_table(pooled, cfg["tail_fraction"])
+    # Per-vertex tail index of each cell (< 2: infinite variance, the interval of the mean is not reliable).
+    summary = summary.merge(tails[["N", "scheme", "tail_index"]], on=["N", "scheme"], how="left")
     figures = {"convergence.png": lambda path: plots.convergence_plot(summary, published, fits, path)}
     tail_scheme = "G5" if "G5" in cfg["schemes"] else cfg["schemes"][0]
     figures["heavy_tail.png"] = lambda path: plots.heavy_tail_plot(

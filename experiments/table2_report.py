@@ -23,7 +23,9 @@ Verdict (published value ``p`` printed with 4 significant digits stands for
 * ``no published value``: the paper has no such number.
 
 ``frac_trials_le_paper`` is the share of our trials whose error is at most the
-paper's number.  A z-score is not reported: per-vertex errors of G5 have a
+paper's number.  Where the per-vertex errors have a tail index below 2 (G5:
+about 1), their variance is infinite, the bootstrap of the mean is not reliable
+and the comparison text says to read the single-trial band and that share instead.  A z-score is not reported: per-vertex errors of G5 have a
 heavy tail (``P(|G5 - 1| > x) ~ 1/x``, see :func:`tail_table`), so trial means
 are skewed and a standard deviation from a few trials misleads.
 
@@ -688,6 +690,16 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         L += [f"Overall: {n_mean} of {len(compared)} published numbers are consistent with our mean, {n_scatter} more "
               "lie within the scatter of single trials, "
               f"{len(compared) - n_mean - n_scatter} outside it.", ""]
+    if "tail_index" in summary:
+        heavy = summary[(summary["tail_index"] < 2) & np.isfinite(summary["published"])]
+        if len(heavy):
+            L += ["**Heavy tails.** For " + ", ".join(f"{r.scheme} at N = {r.N}" for r in heavy.itertuples())
+                  + " the per-vertex errors have a tail index below 2 (`tails.csv`: P(error > x) ~ x^-α, α < 2), "
+                  "so their variance is infinite and a few vertices dominate a trial's ε; the bootstrap interval of "
+                  "the mean is then not reliable (it can even reach beyond the single-trial band). For these cells "
+                  "read the single-trial band and `≤ paper` instead: "
+                  + "; ".join(f"{r.scheme}, N = {r.N}: {r.frac_trials_le_paper:.0%} of our trials ≤ the paper's "
+                              f"{r.published:.3e}" for r in heavy.itertuples()) + ".", ""]
     others = summary[~np.isfinite(summary["published"])]
     if len(others):
         L += ["Schemes without a published number of their own (a plug-in, G3, ...): compared with the best "

@@ -350,6 +350,7 @@ def test_results_identical_for_one_and_two_jobs(tmp_path):
     sm = pd.read_csv(a / "summary.csv")
     assert ((sm["ci_low"] <= sm["error_mean"] + 1e-15) & (sm["error_mean"] <= sm["ci_high"] + 1e-15)).all()
     assert (sm["trial_low"] <= sm["trial_high"]).all()
+    assert sm["tail_index"].notna().all()  # merged from tails.csv
     tails = pd.read_csv(a / "tails.csv")
     assert set(tails["scheme"]) == set(TINY["schemes"]) and (tails["eps_trimmed"] <= tails["eps"]).all()
     # tails.csv pools the same per-vertex errors errors.csv averages per trial (every trial has N vertices).
