@@ -429,19 +429,42 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
+def _write_marker(folder: Path, pid: int, final: Path, role: str, experiment: str | None) -> None:
+    (folder / TEMP_MARKER).write_text(
+        json.dumps({"pid": pid, "final": final.name, "role": role, "experiment": experiment}) + "\n"
+    )
+
+
+def _remove_marker_last(folder: Path) -> None:
+    """Remove `folder`, its :data:`TEMP_MARKER` last: a kill part-way leaves a folder still recognisable as ours."""
+    for q in list(folder.iterdir()):
+        if q.name == TEMP_MARKER:
+            continue
+        if q.is_dir() and not q.is_symlink():
+            shutil.rmtree(q, ignore_errors=True)
+        else:
+            with contextlib.suppress(OSError):
+                q.unlink()
+    with contextlib.suppress(OSError):
+        (folder / TEMP_MARKER).unlink()
+    with contextlib.suppress(OSError):
+        folder.rmdir()
+
+
 def clean_stale_temps(final: str | Path, experiment: str | None = None) -> list[Path]:
     """Remove the temporary folders that killed runs left beside `final`; returns what was removed.
 
-    A temporary folder ``.tmp-<name>-<pid>-<random>`` is removed only if it is a
-    real folder (not a link), holds :data:`TEMP_MARKER` naming the same pid, and
-    that process is dead.  A swap folder ``.tmp-old-<name>-<pid>-<random>`` (the
-    previous output, moved aside while the new one is renamed in) of a dead
-    process is removed if `final` exists, and renamed back to `final` if a kill
-    left `final` missing; it must hold nothing or a previous output of ours.
+    Only folders named ``.tmp-<name>-<pid>-<random>`` (a new output being
+    written) or ``.tmp-old-<name>-<pid>-<random>`` (the previous output, moved
+    aside while the new one is renamed in) whose process ``<pid>`` is dead are
+    considered, and only real folders (not links) holding :data:`TEMP_MARKER`
+    with the same pid and name are removed.  If a kill left `final` missing, the
+    swap folder is renamed back to `final` instead (also when the kill came
+    before its marker was written: it then has to hold a previous output of ours).
     """
     final = Path(final)
     parent = final.parent if str(final.parent) else Path(".")
-    pat = re.compile(rf"^\.tmp-(old-)?{re.escape(final.name)}-(\d+)(-[A-Za-z0-9_]+)?$")
+    pat = re.compile(rf"^\.tmp-(old-)?{re.escape(final.name)}-(\d+)-[A-Za-z0-9_]+$")
     removed: list[Path] = []
     try:
         entries = list(parent.iterdir())
@@ -451,30 +474,23 @@ def clean_stale_temps(final: str | Path, experiment: str | None = None) -> list[
         m = pat.match(q.name)
         if not m or q.is_symlink() or not q.is_dir():
             continue
-        pid = int(m.group(2))
+        pid, swap = int(m.group(2)), bool(m.group(1))
         if pid == os.getpid() or _pid_alive(pid):
             continue
         try:
             marker = json.loads((q / TEMP_MARKER).read_text())
         except (OSError, ValueError):
             marker = None
-        if isinstance(marker, dict) and marker.get("pid") == pid and marker.get("final") == final.name:
-            shutil.rmtree(q, ignore_errors=True)
-            removed.append(q)
+        ours = isinstance(marker, dict) and marker.get("pid") == pid and marker.get("final") == final.name
+        missing = not (final.exists() or final.is_symlink())
+        if swap and missing and (ours or is_previous_output(q, experiment)):
+            with contextlib.suppress(OSError):
+                os.replace(q, final)
+                (final / TEMP_MARKER).unlink(missing_ok=True)
             continue
-        if m.group(1) and m.group(3):
-            try:
-                empty = not any(q.iterdir())
-            except OSError:
-                continue
-            if not (empty or is_previous_output(q, experiment)):
-                continue
-            if final.exists() or final.is_symlink():
-                shutil.rmtree(q, ignore_errors=True)
-                removed.append(q)
-            else:
-                with contextlib.suppress(OSError):
-                    os.replace(q, final)
+        if ours:
+            _remove_marker_last(q)
+            removed.append(q)
     return removed
 
 
@@ -487,9 +503,9 @@ def atomic_output_dir(final: str | Path, experiment: str | None = None) -> Itera
     touched), and the temporary folders of killed runs beside it are removed
     (:func:`clean_stale_temps`).  Yields a fresh temporary folder beside
     `final` (holding :data:`TEMP_MARKER` until it is renamed); when the block ends
-    without error it replaces `final` (the old one is removed only after the
-    new one is in place).  On error the temporary folder is deleted and
-    `final` is left untouched.
+    without error it replaces `final` (the old one is moved aside, marked, and
+    removed only after the new one is in place).  On error the temporary folder
+    is deleted and `final` is left untouched.
     """
     final = check_output_dir(final, experiment)
     try:
@@ -503,7 +519,7 @@ def atomic_output_dir(final: str | Path, experiment: str | None = None) -> Itera
     except OSError as exc:
         raise OutputError(f"--out {final}: cannot write in {final.parent} ({exc.strerror or exc})") from None
     try:
-        (tmp / TEMP_MARKER).write_text(json.dumps({"pid": pid, "final": final.name, "experiment": experiment}) + "\n")
+        _write_marker(tmp, pid, final, "new", experiment)
         yield tmp
         check_output_dir(final, experiment)  # nobody put a foreign folder there meanwhile
         os.chmod(tmp, 0o755)  # mkdtemp makes it private; results are meant to be read
@@ -515,16 +531,19 @@ def atomic_output_dir(final: str | Path, experiment: str | None = None) -> Itera
         if final.exists():
             old = Path(tempfile.mkdtemp(prefix=f".tmp-old-{final.name}-{pid}-", dir=final.parent))
             os.replace(final, old)  # onto the empty folder just made: a unique name
+            _write_marker(old, pid, final, "old", experiment)
         os.replace(tmp, final)
     except BaseException:
         if old is not None and not final.exists():
             os.replace(old, final)
+            with contextlib.suppress(OSError):
+                (final / TEMP_MARKER).unlink()
             old = None
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     finally:
         if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            _remove_marker_last(old)
     with contextlib.suppress(OSError):
         (final / TEMP_MARKER).unlink()  # kept until now so that a kill never leaves an unmarked temp folder
 

@@ -200,6 +200,21 @@ def test_swap_folder_of_a_run_killed_mid_rename_is_restored(tmp_path):
     assert (final / "summary.csv").exists() and not old.exists()
 
 
+def test_half_removed_swap_folder_of_a_killed_run_is_removed_when_the_output_exists(tmp_path):
+    final = tmp_path / "res"
+    write_outcome(_outcome(), final, {}, None, 0.0, experiment="demo")
+    dead = _dead_pid()
+    half = tmp_path / f".tmp-old-res-{dead}-half01"  # killed while removing the previous output: provenance gone
+    half.mkdir()
+    (half / "figure.png").write_bytes(b"\x89PNG")
+    (half / TEMP_MARKER).write_text(json.dumps({"pid": dead, "final": "res", "role": "old"}))
+    unmarked = tmp_path / f".tmp-old-res-{dead}-nomark"
+    unmarked.mkdir()
+    (unmarked / "figure.png").write_bytes(b"\x89PNG")
+    assert clean_stale_temps(final, "demo") == [half]
+    assert not half.exists() and unmarked.exists() and (final / "summary.csv").exists()
+
+
 def _alive(pid: int) -> bool:
     try:
         state = Path(f"/proc/{pid}/status").read_text()
