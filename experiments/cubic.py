@@ -244,9 +244,10 @@ def _plot_orders(path, summary, kinds, valences, schemes):
 
 
 def _plot_errors(path, lv, kinds, valences, schemes):
-    """Error against eta per valence: G5 and H1 (those run), then every scheme that is not a built-in."""
+    """Error against eta per valence: G5 and H1 (those run), then every scheme that is not a built-in (else the first two)."""
     plt = mpl()
     shown = listed(["G5", "H1"], schemes) + [s for s in schemes if not curvature.get_scheme(s).builtin]
+    shown = shown or schemes[:2]  # neither G5 nor H1 nor a plugin run: the first schemes
     fig, axes = plt.subplots(1, len(shown), figsize=(5.5 * max(len(shown), 1), 4.2), squeeze=False)
     styles = {"quadratic": "-", "cubic": "--"}
     cmap = plt.get_cmap("tab10")
