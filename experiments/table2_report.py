@@ -351,7 +351,8 @@ def tail_table(pooled: dict, fraction: float = 0.001) -> pd.DataFrame:
     (mean of the pooled errors), ``eps_trimmed`` (the worst `fraction` removed:
     ``removed = ceil(fraction * vertices)`` of them), ``worst_share`` (their share
     of the sum), ``tail_index`` (Hill estimate from the largest 1 %; about 1 when
-    ``P(error > x) ~ 1/x``, where the mean is barely finite), and for G5
+    ``P(error > x) ~ 1/x``: at ``alpha <= 1`` the expected error is infinite, near 1
+    the sample mean settles extremely slowly), and for G5
     ``den_median_all`` / ``den_median_worst`` / ``den_max_worst``: the median over
     all vertices / over the worst ones, and the largest over the worst ones, of
     ``|2A - S_p| / S_p`` (:func:`experiments.table2.g5_denominator_ratio`).
@@ -783,8 +784,10 @@ def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg) -> list[str]:
     L = ["## Heavy tails of the per-vertex errors (heavy_tail.png, tails.csv)", "",
          f"Per-vertex errors pooled over all trials of one N. `eps_trimmed` = ε with the worst {frac:.1%} of the "
          f"pooled vertices removed (`removed` of them); `worst_share` = their share of ε; `tail_index` = Hill "
-         "estimate α of P(error > x) ~ x^-α from the largest 1 % (α near 1: the mean is barely finite and is "
-         "carried by rare vertices; α well above 2: a light tail). For G5, `den_*` is |2A − S_p| / S_p, "
+         "estimate α of P(error > x) ~ x^-α from the largest 1 % (α < 2: infinite variance; α ≤ 1: even the "
+         "expected error is infinite, diverging like the log of the sample at α = 1, so ε is carried by rare "
+         "vertices and grows with the number averaged; α well above 2: a light tail). For G5, `den_*` is "
+         "|2A − S_p| / S_p, "
          "G5's denominator relative to the Voronoi area, over all vertices (median) and over the worst ones.", ""]
     L += _md_table(tails, {"eps": ".4e", "eps_trimmed": ".4e", "worst_share": ".3f", "tail_index": ".2f",
                            "den_median_all": ".3f", "den_median_worst": ".2e", "den_max_worst": ".2e"})
@@ -806,7 +809,9 @@ def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg) -> list[str]:
                 f"|2A − S_p| / S_p is {last['den_median_worst']:.2e} (at most {last['den_max_worst']:.2e}), against "
                 f"{last['den_median_all']:.3f} over all vertices; G5 divides by 2A − S_p, so a vertex with "
                 "|2A − S_p| / S_p = d gets an error of order 1/d, and a density of d that stays positive at 0 gives "
-                "exactly P(error > x) ~ 1/x."
+                "exactly P(error > x) ~ 1/x. A tail index this close to 1 means that the expected ε5 over random "
+                "meshes is infinite or nearly so: ε5 of one mesh is finite, but averages over meshes do not settle, "
+                "and no number of trials pins the 'mean ε5' down."
             )
         L.append("")
         s5 = summary[(summary["scheme"] == "G5") & np.isfinite(summary["published"])]
