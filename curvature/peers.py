@@ -370,21 +370,26 @@ def _trimesh_ball(V, F, factor: float, which: str, who: str) -> np.ndarray:
     mesh = trimesh.Trimesh(vertices=v, faces=f, process=False, validate=False)
     eta = float(mesh.edges_unique_length.mean())
     r = factor * eta
-    if which == "K":
-        measure = trimesh.curvature.discrete_gaussian_curvature_measure(mesh, v, r)
-    else:
-        measure = trimesh.curvature.discrete_mean_curvature_measure(mesh, v, r)
-    # undefined where the ball contains a boundary vertex (an edge of a single face)
+    # undefined where the ball contains a boundary vertex (of an edge with a single face); those balls are
+    # not measured at all (on a batch of one-ring fans, all near the origin, every ball would hold every fan)
     edges = np.sort(mesh.edges, axis=1)
     key = edges[:, 0] * len(v) + edges[:, 1]
     uniq, count = np.unique(key, return_counts=True)
     once = uniq[count == 1]
-    bad = None
+    bad = np.zeros(len(v), dtype=bool)
     if once.size:
         boundary = np.unique(np.concatenate([once // len(v), once % len(v)]))
         dist, _ = cKDTree(v[boundary]).query(v, distance_upper_bound=r)
         bad = np.isfinite(dist)
-    return m.expand(np.asarray(measure, dtype=np.float64) / (np.pi * r * r), bad)
+    values = np.full(len(v), np.nan)
+    good = np.flatnonzero(~bad)
+    if good.size:
+        if which == "K":
+            measure = trimesh.curvature.discrete_gaussian_curvature_measure(mesh, v[good], r)
+        else:
+            measure = trimesh.curvature.discrete_mean_curvature_measure(mesh, v[good], r)
+        values[good] = np.asarray(measure, dtype=np.float64) / (np.pi * r * r)
+    return m.expand(values, bad)
 
 
 def make_trimesh_ball(factor: float = BALL_FACTOR, *, suffix: str | None = None) -> dict[str, Scheme]:
