@@ -318,14 +318,14 @@ def pool_vertex_errors(results) -> dict:
     Returns
     -------
     dict
-        ``N -> {"errors": {scheme: (T*N,) float64}, "g5_denominator": (T*N,) float64 or None}``,
+        ``N -> {"errors": {scheme: (T*N,) float32}, "g5_denominator": (T*N,) float64 or None}``,
         trials concatenated in trial order (NaN kept).
     """
     by_n: dict = {}
     for r in sorted(results, key=lambda r: (r["mesh"]["N"], r["mesh"]["trial"])):
         d = by_n.setdefault(r["mesh"]["N"], {"errors": {}, "g5_denominator": []})
         for name, e in r["vertex_errors"].items():
-            d["errors"].setdefault(name, []).append(np.asarray(e, dtype=np.float64))
+            d["errors"].setdefault(name, []).append(np.asarray(e, dtype=np.float32))  # half the memory at 10^6 N
         if r.get("g5_denominator") is not None:
             d["g5_denominator"].append(np.asarray(r["g5_denominator"], dtype=np.float64))
     out = {}
@@ -361,7 +361,7 @@ def tail_table(pooled: dict, fraction: float = 0.001) -> pd.DataFrame:
     for n, d in pooled.items():
         for name, e in d["errors"].items():
             ok = np.isfinite(e)
-            x = e[ok]
+            x = e[ok].astype(np.float64)
             if not x.size:
                 continue
             k = int(math.ceil(fraction * x.size))
