@@ -463,7 +463,7 @@ def test_a_plugin_scheme_gets_every_column_of_a_builtin(tmp_path, monkeypatch):
         sm.loc[(5, "G1"), "limit"] / sm.loc[(5, "G5"), "limit"])
     assert pd.isna(sm.loc[(7, "my_h"), "best_published_scheme"])  # the paper's Table 1 has no H column
     comp = (out / "comparison.md").read_text()
-    assert "no closed form" in comp and "0/0" not in comp.replace("(0/0 at leading order)", "")
+    assert "no closed form" in comp and "0/0" not in comp and "KeyError" not in comp
     assert "my_g1" in comp.split("## Ranking at the finest level")[1]
     rows = pd.read_csv(out / "ratios.csv")
     mg = rows[rows.scheme == "my_g1"]
