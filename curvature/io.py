@@ -1,15 +1,38 @@
-"""Reading triangle meshes and writing per-vertex values (meshio, imported lazily).
+"""Reading triangle meshes and writing per-vertex values (trimesh and meshio, imported lazily).
 
-Formats: anything meshio reads with triangle (or quad / polygon) cells, in
-particular OBJ, PLY, OFF and STL.  Values are written as PLY vertex properties or as CSV.
-The file's vertex numbering is kept, and G5 depends on it: each one-ring starts at its smallest-index neighbour.
+Readers, by extension:
+
+* ``.obj``: our own geometry-only reader (``v`` and ``f`` lines; ``vt``/``vn``,
+  vertex colours ``v x y z r g b``, groups and materials are ignored; negative
+  indices are relative).  trimesh and meshio are not used for OBJ: trimesh
+  splits the vertices at every ``o``/``usemtl`` and drops unreferenced ones
+  (renumbering the mesh and cutting it open along the seams), and meshio gets
+  relative indices wrong and refuses files whose ``vt``/``vn`` counts differ
+  from the ``v`` count.
+* ``.off``: our own reader too (trimesh reads a truncated OFF as a smaller
+  mesh and fails on files mixing triangles with larger polygons; meshio
+  refuses quads).
+* ``.ply``, ``.stl``, ``.glb``, ``.gltf``: trimesh with ``process=False`` (no
+  merging, no reordering of vertices).  PLY headers are checked first (a PLY
+  cut inside its header hangs meshio), and element counts are compared with
+  what was read.
+* everything else (``.vtk``, ``.vtu``, ``.msh``, ...): meshio.
+
+Values are written as PLY vertex properties or as CSV, atomically.  The file's
+vertex numbering is kept, and G5 depends on it: each one-ring starts at its
+smallest-index neighbour.
 """
 
 from __future__ import annotations
 
 import contextlib
+import csv
 import io as _io
 import os
+import re
+import tempfile
+import threading
+import time
 import warnings
 
 import numpy as np
@@ -18,15 +41,77 @@ __all__ = ["read_mesh", "merge_duplicate_vertices", "write_vertex_values", "OUTP
 
 #: File extensions :func:`write_vertex_values` writes.
 OUTPUT_FORMATS = (".ply", ".csv")
+#: Extensions read with trimesh (``process=False``); ``.obj`` has its own reader, the rest goes to meshio.
+TRIMESH_FORMATS = (".ply", ".stl", ".glb", ".gltf")
+#: Column / property names :func:`write_vertex_values` writes itself; a value key may not use them.
+RESERVED_KEYS = ("vertex", "x", "y", "z", "status", "reason")
+#: A PLY header longer than this is refused (real headers are a few hundred bytes).
+_PLY_HEADER_MAX = 1 << 16
+#: Largest vertex index accepted from a file (int64 arithmetic stays exact below it).
+_MAX_INDEX = 1 << 62
+#: Time budget of one trimesh / meshio read: ``READ_SECONDS[0] + READ_SECONDS[1] * megabytes``.
+READ_SECONDS = (10.0, 5.0)
 
 
-def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Merge vertices with identical coordinates (as in STL, one copy per facet).
+class _ReadTimeout(BaseException):
+    """Delivered into a reader that exceeded its time budget (see :func:`_bounded`)."""
+
+
+def _bounded(fn, name: str):
+    """``fn()``, stopped with a ``ValueError`` if it runs past the file's time budget.
+
+    Readers of third-party libraries can loop forever on a truncated file
+    (meshio's ANSYS reader on a cut ``.msh``, its PLY reader on a cut
+    header).  A watchdog thread raises :class:`_ReadTimeout` in the reading
+    thread once the budget (:data:`READ_SECONDS`) is spent, again every 50 ms
+    until the reader gives up (some readers swallow exceptions).  Python-level
+    loops are interrupted; a read blocked inside C is not, which is why
+    :func:`read_mesh` refuses everything but regular files.
+    """
+    import ctypes
+
+    seconds = READ_SECONDS[0] + READ_SECONDS[1] * os.path.getsize(name) / 1e6
+    tid, done = threading.get_ident(), threading.Event()
+    raise_in = ctypes.pythonapi.PyThreadState_SetAsyncExc
+
+    def watch():
+        if done.wait(seconds):
+            return
+        while not done.is_set():
+            raise_in(ctypes.c_ulong(tid), ctypes.py_object(_ReadTimeout))
+            done.wait(0.05)
+
+    watcher = threading.Thread(target=watch, name="curvature-read-watchdog", daemon=True)
+    t0 = time.monotonic()
+    try:
+        watcher.start()
+        try:
+            return fn()
+        finally:
+            done.set()
+            watcher.join()
+            raise_in(ctypes.c_ulong(tid), None)  # drop an exception sent but not yet delivered
+    except _ReadTimeout:
+        raise ValueError(
+            f"{name}: cannot read mesh (the reader was stopped after {time.monotonic() - t0:.0f} s: "
+            "a truncated or corrupt file)"
+        ) from None
+
+
+def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray, tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Merge vertices that coincide (as in STL, one copy per facet), exactly or within `tol`.
 
     Parameters
     ----------
     vertices : (V, 3) float ndarray
     faces : (F, 3) int ndarray
+    tol : float
+        0 (default): merge vertices with identical coordinates.  ``tol > 0``:
+        merge vertices at Euclidean distance ``<= tol`` (pairs found with
+        ``scipy.spatial.cKDTree.query_pairs``), and every vertex connected to
+        them through such pairs (so a chain of close points merges even if its
+        ends are farther apart than `tol`).  A merged vertex keeps the
+        coordinates of its first copy.
 
     Returns
     -------
@@ -35,12 +120,58 @@ def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[n
     faces : (F', 3) int64 ndarray
         Faces re-indexed; faces that collapse (two corners merged into one
         vertex) are dropped with a ``UserWarning``.
+
+    Raises
+    ------
+    ValueError
+        If `tol` is negative or not finite.
     """
+    try:
+        tol = float(tol)
+    except (TypeError, ValueError):
+        raise ValueError(f"tol: expected a distance >= 0, got {tol!r:.60}") from None
+    if not np.isfinite(tol) or tol < 0:
+        raise ValueError(f"tol: expected a finite distance >= 0, got {tol!r}")
     v = np.asarray(vertices, dtype=np.float64) + 0.0  # -0.0 -> 0.0
     f = np.asarray(faces, dtype=np.int64)
-    _, first, inv = np.unique(v, axis=0, return_index=True, return_inverse=True)
-    inv = inv.reshape(-1)
-    order = np.argsort(first)  # unique rows in order of first appearance
+    if tol == 0.0:
+        # Sort by a 64-bit hash of the coordinate bits (4x faster than a lexsort of the rows); stable,
+        # so within a group of equal rows the first copy comes first.  Equal rows have equal hashes;
+        # if two different rows share a hash, fall back to the exact lexsort.
+        u = np.ascontiguousarray(v).view(np.uint64)
+        h = np.zeros(v.shape[0], dtype=np.uint64)
+        for j in range(3):  # splitmix64's finaliser over the three coordinates
+            h ^= u[:, j]
+            h ^= h >> np.uint64(30)
+            h *= np.uint64(0xBF58476D1CE4E5B9)
+            h ^= h >> np.uint64(27)
+            h *= np.uint64(0x94D049BB133111EB)
+            h ^= h >> np.uint64(31)
+        order = np.argsort(h, kind="stable")
+        vs = v[order]
+        new_group = np.empty(v.shape[0], dtype=bool)
+        new_group[:1] = True
+        np.any(vs[1:] != vs[:-1], axis=1, out=new_group[1:])
+        hs = h[order]
+        if (new_group[1:] & (hs[1:] == hs[:-1])).any():  # a hash collision
+            order = np.lexsort(v.T[::-1])
+            vs = v[order]
+            np.any(vs[1:] != vs[:-1], axis=1, out=new_group[1:])
+        inv = np.empty(v.shape[0], dtype=np.int64)
+        inv[order] = np.cumsum(new_group) - 1
+        first = order[new_group]
+    else:
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(v).query_pairs(tol, output_type="ndarray")
+        graph = coo_matrix((np.ones(pairs.shape[0], dtype=np.int8), (pairs[:, 0], pairs[:, 1])),
+                           shape=(v.shape[0], v.shape[0]))
+        n_comp, inv = connected_components(graph, directed=False)
+        first = np.full(n_comp, v.shape[0], dtype=np.int64)
+        np.minimum.at(first, inv, np.arange(v.shape[0]))
+    order = np.argsort(first)  # groups in order of first appearance
     rank = np.empty_like(order)
     rank[order] = np.arange(order.shape[0])
     new_f = rank[inv][f]
@@ -57,7 +188,7 @@ def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray) -> tuple[n
 
 
 def _triangulate_cells(cells) -> tuple[list, dict, dict]:
-    """Triangle blocks from meshio cell blocks, in file order.
+    """Triangle blocks from meshio-style cell blocks (``type``, ``data``), in file order.
 
     ``triangle`` blocks are kept; ``quad`` and ``polygon*`` blocks with ``k >= 3``
     vertices per cell are fan-triangulated, ``(c_0, c_i, c_{i+1})`` for
@@ -75,7 +206,9 @@ def _triangulate_cells(cells) -> tuple[list, dict, dict]:
     """
     blocks, polygons, skipped = [], {}, {}
     for block in cells:
-        data = np.asarray(block.data, dtype=np.int64)
+        data = np.asarray(block.data)
+        if data.dtype.kind not in "iu":
+            data = data.astype(np.int64)
         n = data.shape[0] if data.ndim else 0
         k = data.shape[1] if data.ndim == 2 else 0
         surface = block.type in ("triangle", "quad") or block.type.startswith("polygon")
@@ -99,100 +232,310 @@ class _Cells:
         self.type, self.data = type_, np.asarray(data, dtype=np.int64)
 
 
-def _read_obj_geometry(name: str):
-    """Vertices and polygon cells of an OBJ file, ignoring ``vt``/``vn`` and everything else.
-
-    The fallback for OBJ files meshio refuses (it insists on as many normals
-    and texture coordinates as vertices, which most exported files do not
-    have).  ``f`` entries may be ``i``, ``i/t``, ``i//n`` or ``i/t/n``, with
-    negative (relative) indices.  Returns ``(points (V, 3), [cell blocks])``.
-    """
-    points, faces = [], {}
-    with open(name, encoding="utf-8", errors="replace") as fh:
-        for lineno, line in enumerate(fh, 1):
-            parts = line.split()
-            if not parts:
-                continue
-            if parts[0] == "v":
-                try:
-                    points.append([float(x) for x in parts[1:4]])
-                except ValueError:
-                    raise ValueError(f"{name}: line {lineno}: bad vertex {line.strip()[:80]!r}") from None
-                if len(points[-1]) != 3:
-                    raise ValueError(f"{name}: line {lineno}: a vertex needs 3 coordinates, got {line.strip()[:80]!r}")
-            elif parts[0] == "f":
-                try:
-                    ids = [int(t.split("/")[0]) for t in parts[1:]]
-                except ValueError:
-                    raise ValueError(f"{name}: line {lineno}: bad face {line.strip()[:80]!r}") from None
-                ids = [i - 1 if i > 0 else len(points) + i for i in ids]  # 1-based, or relative
-                faces.setdefault(len(ids), []).append(ids)
-    cells = [_Cells("triangle" if k == 3 else "quad" if k == 4 else "polygon", f) for k, f in sorted(faces.items())]
-    return np.asarray(points, dtype=np.float64).reshape(-1, 3), cells
+def _line(name: str, lineno: int, text: str) -> str:
+    return f"{name}: line {lineno}: {text.strip()[:80]!r}"
 
 
-def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Read a triangle mesh from a file (OBJ, PLY, OFF, STL, ... via meshio).
+def _fan_triangles(flat: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """Fan triangles ``(c_0, c_i, c_{i+1})`` of polygons given as concatenated corners, in polygon order.
 
     Parameters
     ----------
-    path : str or os.PathLike
-    merge_duplicates : bool, optional
-        Merge vertices with identical coordinates (see
-        :func:`merge_duplicate_vertices`).  Default: only for STL, which
-        stores every facet with its own copy of its corners, so that without
-        merging no vertex would have a one-ring.
+    flat : (sum(sizes),) int64 ndarray
+    sizes : (P,) int64 ndarray
+        Corners per polygon, each ``>= 3``.
 
     Returns
     -------
-    vertices : (V, 3) float64 ndarray
-        In file order (merged: in order of first appearance).  G5 depends on this numbering: each
-        one-ring starts at its smallest-index neighbour.
-    faces : (F, 3) int64 ndarray
-        The triangle cells of the file, in file order, with every quad or
-        polygon cell of ``k`` vertices fan-triangulated into the ``k - 2``
-        triangles ``(c_0, c_i, c_{i+1})`` (a quad is split along its diagonal
-        ``(0, 2)``; a fan is a valid triangulation of convex and star-shaped-from-``c_0``
-        polygons).  Polygons other than quads raise a ``UserWarning`` with
-        their count; cells that are not surface polygons (``line``,
-        ``vertex``, volume cells, ...) are skipped with a ``UserWarning``
-        naming their type and count.
+    (sum(sizes - 2), 3) int64 ndarray
+    """
+    start = np.cumsum(sizes) - sizes
+    n_tri = sizes - 2
+    owner = np.repeat(np.arange(sizes.shape[0]), n_tri)
+    i = np.arange(owner.shape[0]) - np.repeat(np.cumsum(n_tri) - n_tri, n_tri)
+    s = start[owner]
+    return np.stack([flat[s], flat[s + 1 + i], flat[s + 2 + i]], axis=1)
+
+
+def _read_obj(name: str):
+    """Vertices and triangles of an OBJ file: ``v`` and ``f`` lines only.
+
+    ``v x y z [w]`` and ``v x y z r g b`` (vertex colours) give a vertex;
+    ``f`` entries may be ``i``, ``i/t``, ``i//n`` or ``i/t/n``, 1-based or
+    negative (relative: ``-1`` is the last vertex defined above the face);
+    ``l`` and ``p`` elements are counted as skipped cells; every other line
+    (``vt``, ``vn``, ``o``, ``g``, ``usemtl``, ...) is ignored.  Vertices are
+    kept in file order, unreferenced ones included; faces are fan-triangulated
+    in file order.
 
     Raises
     ------
     ValueError
-        Naming the file: it does not exist, meshio cannot read it (unknown
-        format, corrupt content), its points are not 3-D, or it holds no
-        triangles.
+        Naming the file and line: a vertex without 3 numeric coordinates, a
+        face entry that is not an integer, a face with fewer than 3 vertices,
+        index 0, or an index that points before the first vertex or is beyond
+        any vertex count.
     """
+    points, flat, sizes, n_lines, n_points = [], [], [], 0, 0
+    with open(name, "rb") as fh:
+        text = fh.read().decode("utf-8", errors="replace")
+    for lineno, line in enumerate(text.splitlines(), 1):
+        parts = line.split()
+        if not parts:
+            continue
+        key = parts[0]
+        if key == "v":
+            if len(parts) < 4:
+                raise ValueError(f"{_line(name, lineno, line)}: a vertex needs 3 coordinates")
+            try:
+                points.append((float(parts[1]), float(parts[2]), float(parts[3])))
+            except ValueError:
+                raise ValueError(f"{_line(name, lineno, line)}: bad vertex coordinate") from None
+        elif key == "f":
+            try:
+                ids = [int(t.split("/", 1)[0]) for t in parts[1:]]
+            except ValueError:
+                raise ValueError(f"{_line(name, lineno, line)}: a face entry is not an integer index") from None
+            if len(ids) < 3:
+                raise ValueError(f"{_line(name, lineno, line)}: a face needs at least 3 vertices")
+            n = len(points)
+            if min(ids) < -n or max(ids) > _MAX_INDEX or 0 in ids:
+                i = 0 if 0 in ids else min(ids) if min(ids) < -n else max(ids)
+                why = ("vertex index 0 (OBJ indices start at 1)" if i == 0
+                       else f"relative index {i} points before the first vertex ({n} vertices defined above it)"
+                       if i < 0 else f"vertex index {i} is out of range")
+                raise ValueError(f"{_line(name, lineno, line)}: {why}")
+            flat.extend(i - 1 if i > 0 else n + i for i in ids)
+            sizes.append(len(ids))
+        elif key == "l":
+            n_lines += 1
+        elif key == "p":
+            n_points += 1
+    sizes = np.asarray(sizes, dtype=np.int64)
+    tri = _fan_triangles(np.asarray(flat, dtype=np.int64), sizes) if sizes.size else np.zeros((0, 3), np.int64)
+    ks, counts = np.unique(sizes[sizes > 4], return_counts=True)
+    cells = [_PrecomputedTriangles(tri, {int(k): int(c) for k, c in zip(ks, counts)})]
+    if n_lines:
+        cells.append(_Cells("line", np.zeros((n_lines, 2))))
+    if n_points:
+        cells.append(_Cells("vertex", np.zeros((n_points, 1))))
+    return np.asarray(points, dtype=np.float64).reshape(-1, 3), cells
+
+
+def _check_ply_header(name: str) -> dict:
+    """Refuse a PLY file whose header is not complete, before any reader parses it; return its element counts.
+
+    A header cut short (``printf 'ply\\nformat ascii 1.0\\n'``) makes some
+    readers loop forever waiting for ``end_header``.
+    """
+    with open(name, "rb") as fh:
+        head = fh.read(_PLY_HEADER_MAX)
+    if not head.startswith(b"ply"):
+        raise ValueError(f"{name}: not a PLY file (it does not start with 'ply')")
+    m = re.search(rb"^end_header[ \t]*\r?$", head, flags=re.MULTILINE)
+    if m is None:
+        where = "before the end of the file" if len(head) < _PLY_HEADER_MAX else f"in its first {_PLY_HEADER_MAX} bytes"
+        raise ValueError(f"{name}: incomplete PLY header (no 'end_header' line {where})")
+    header = head[: m.start()].decode("ascii", errors="replace")
+    fmt = re.search(r"^format\s+(\S+)", header, flags=re.MULTILINE)
+    if fmt is None or fmt.group(1) not in ("ascii", "binary_little_endian", "binary_big_endian"):
+        raise ValueError(f"{name}: bad PLY header (no 'format ascii|binary_little_endian|binary_big_endian' line)")
+    counts = {}
+    for el, count in re.findall(r"^element\s+(\S+)\s+(\S+)", header, flags=re.MULTILINE):
+        if not count.isdigit() or int(count) > os.path.getsize(name):  # every element takes at least a byte
+            raise ValueError(f"{name}: bad PLY header: element {el!r} has count {count!r} "
+                             f"(the file has {os.path.getsize(name)} bytes)")
+        counts[el] = int(count)
+    return counts
+
+
+def _read_off(name: str):
+    """Vertices and triangles of an OFF file (``OFF``/``COFF``/``NOFF`` header, ``#`` comments).
+
+    Vertex lines: the first three numbers (colours or normals after them are
+    ignored).  Face records ``k i_1 .. i_k [colour]``, fan-triangulated in file
+    order.  Counts are checked: a file with fewer vertices or faces than its
+    header announces, or a face record with fewer than ``k`` indices, is an
+    error (trimesh reads such files as a smaller mesh, and fails on files
+    mixing triangles with polygons of 5 or more vertices).
+    """
+    with open(name, "rb") as fh:
+        text = fh.read().decode("utf-8", errors="replace")
+    lines = [t for t in (line.split("#", 1)[0].split() for line in text.splitlines()) if t]
+    if not lines or not re.fullmatch(r"[A-Z0-9]*OFF", lines[0][0]):
+        raise ValueError(f"{name}: not an OFF file (it does not start with 'OFF')")
+    head = lines[0][1:] or (lines[1] if len(lines) > 1 else [])
+    body = lines[1:] if lines[0][1:] else lines[2:]
+    try:
+        n_v, n_f = int(head[0]), int(head[1])
+    except (IndexError, ValueError):
+        raise ValueError(f"{name}: bad OFF header (expected the counts 'V F E', got {' '.join(head)[:80]!r})") from None
+    if n_v < 0 or n_f < 0 or n_v + n_f > len(body):
+        raise ValueError(f"{name}: the header announces {n_v} vertices and {n_f} faces, the file holds "
+                         f"{len(body)} lines of data (truncated?)")
+    try:
+        if any(len(t) < 3 for t in body[:n_v]):
+            i = next(i for i, t in enumerate(body[:n_v]) if len(t) < 3)
+            raise ValueError(f"{name}: vertex {i} ({' '.join(body[i])[:80]!r}) needs 3 coordinates")
+        points = np.array([t[:3] for t in body[:n_v]], dtype=np.float64).reshape(-1, 3)
+        records = body[n_v : n_v + n_f]
+        sizes = np.array([int(t[0]) for t in records], dtype=np.int64)
+    except ValueError as exc:
+        if str(exc).startswith(name):
+            raise
+        raise ValueError(f"{name}: bad number in the OFF data ({exc})") from None
+    have = np.fromiter((len(t) for t in records), dtype=np.int64, count=n_f)
+    bad = (sizes < 3) | (have < sizes + 1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        why = "a face needs at least 3 vertices" if sizes[i] < 3 else "fewer indices than its size (truncated?)"
+        raise ValueError(f"{name}: face record {i} ({' '.join(records[i])[:80]!r}): {why}")
+    try:
+        flat = np.array([x for t, k in zip(records, sizes.tolist()) for x in t[1 : k + 1]], dtype=np.int64)
+    except (ValueError, OverflowError) as exc:
+        raise ValueError(f"{name}: bad vertex index in the OFF faces ({exc})") from None
+    tri = _fan_triangles(flat, sizes) if n_f else np.zeros((0, 3), dtype=np.int64)
+    ks, counts = np.unique(sizes[sizes > 4], return_counts=True)
+    return points, [_PrecomputedTriangles(tri, {int(k): int(c) for k, c in zip(ks, counts)})]
+
+
+def _read_trimesh(name: str, ext: str):
+    """Vertices and cell blocks of a PLY / STL / GLB / glTF file, read by trimesh (``process=False``)."""
+    import trimesh
+
+    counts = _check_ply_header(name) if ext == ".ply" else {}
+    kwargs = {"process": False, "force": "mesh"}
+    if ext == ".ply":
+        kwargs.update(fix_texture=False)
+    chatter = _io.StringIO()
+    with warnings.catch_warnings(), contextlib.redirect_stdout(chatter), contextlib.redirect_stderr(chatter):
+        warnings.simplefilter("ignore")
+        mesh = trimesh.load(name, file_type=ext[1:], **kwargs)
+    if not hasattr(mesh, "faces"):  # an empty scene
+        return np.zeros((0, 3)), []
+    points = np.asarray(mesh.vertices, dtype=np.float64)
+    faces = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+    polygons = {}
+    if ext == ".ply":
+        raw = (mesh.metadata or {}).get("_ply_raw", {}).get("face", {}).get("data", {})
+        idx = raw.get("vertex_indices", raw.get("vertex_index")) if hasattr(raw, "get") else None
+        # trimesh returns a truncated ASCII body as fewer elements, silently: compare with the header
+        if "vertex" in counts and points.shape[0] != counts["vertex"]:
+            raise ValueError(f"{name}: the header announces {counts['vertex']} vertices, the file holds "
+                             f"{points.shape[0]} (truncated?)")
+        if idx is not None and "face" in counts and len(idx) != counts["face"]:
+            raise ValueError(f"{name}: the header announces {counts['face']} faces, the file holds "
+                             f"{len(idx)} (truncated?)")
+        if idx is not None and np.asarray(idx).dtype == object:
+            sizes = np.fromiter((len(c) for c in idx), dtype=np.int64, count=len(idx))
+            if (sizes < 3).any():
+                i = int(np.flatnonzero(sizes < 3)[0])
+                raise ValueError(f"{name}: face {i} has {int(sizes[i])} vertices (a face needs at least 3; "
+                                 "truncated?)")
+            polygons = dict(zip(*np.unique(sizes[sizes > 4], return_counts=True)))
+    return points, [_PrecomputedTriangles(faces, {int(k): int(n) for k, n in polygons.items()})]
+
+
+class _PrecomputedTriangles(_Cells):
+    """Triangles a reader already fan-triangulated, with the polygon counts it saw."""
+
+    def __init__(self, data, polygons: dict):
+        super().__init__("triangle", data)
+        self.polygons = polygons
+
+
+def _read_meshio(name: str):
     import meshio
 
-    name = os.fspath(path)
-    if not os.path.exists(name):
-        raise ValueError(f"{name}: no such file")
-    if os.path.isdir(name):
-        raise ValueError(f"{name}: is a directory, not a mesh file")
     chatter = _io.StringIO()  # meshio prints its complaints; keep them for the message
     try:
         with warnings.catch_warnings(), contextlib.redirect_stdout(chatter), contextlib.redirect_stderr(chatter):
             warnings.simplefilter("ignore")
             mesh = meshio.read(name)
-    except (Exception, SystemExit) as exc:  # meshio raises many types, and sys.exit()s on some
-        text = str(exc).strip() if not isinstance(exc, SystemExit) else ""
-        text = text or " ".join(chatter.getvalue().split()) or type(exc).__name__
-        if not name.lower().endswith(".obj"):
-            raise ValueError(f"{name}: cannot read mesh ({text.splitlines()[0][:300]})") from None
-        mesh = None
-    if mesh is None:  # an OBJ meshio refused (vt/vn counts differ from v): read its geometry ourselves
-        points, cells = _read_obj_geometry(name)
-    else:
-        points, cells = mesh.points, mesh.cells
+    except SystemExit:  # meshio sys.exit()s on some files
+        raise ValueError(" ".join(chatter.getvalue().split()) or "meshio gave up") from None
+    return mesh.points, mesh.cells
+
+
+def read_mesh(path, *, merge_duplicates: bool | float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Read a triangle mesh from a file (OBJ, PLY, OFF, STL, GLB, VTK, VTU, ...).
+
+    OBJ and OFF are read by our own geometry-only readers, PLY/STL/GLB/glTF
+    by trimesh (``process=False``), every other format by meshio (see the
+    module docstring for why).  trimesh and meshio run under a time budget
+    (:data:`READ_SECONDS`), so that no file can hang the reader.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    merge_duplicates : bool or float, optional
+        Merge coincident vertices (see :func:`merge_duplicate_vertices`):
+        ``True`` merges identical coordinates, a float ``tol >= 0`` merges
+        vertices within distance ``tol`` (``0.0`` is the same as ``True``),
+        ``False`` never merges.  Default (None): exact merging only for STL,
+        which stores every facet with its own copy of its corners, so that
+        without merging no vertex would have a one-ring.
+
+    Returns
+    -------
+    vertices : (V, 3) float64 ndarray
+        In file order (merged: in order of first appearance), unreferenced
+        vertices included.  G5 depends on this numbering: each one-ring starts
+        at its smallest-index neighbour.
+    faces : (F, 3) int64 ndarray
+        The triangles of the file, with every quad or polygon of ``k`` vertices
+        fan-triangulated into the ``k - 2`` triangles ``(c_0, c_i, c_{i+1})``
+        (a quad is split along its diagonal ``(0, 2)``; a fan is a valid
+        triangulation of convex and star-shaped-from-``c_0`` polygons).
+        Polygons other than quads raise a ``UserWarning`` with their count;
+        cells that are not surface polygons (``line``, ``vertex``, volume
+        cells, ...) are skipped with a ``UserWarning`` naming their type and
+        count.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file (and the line or face where known): it does
+        not exist, is a directory, cannot be parsed (unknown format, corrupt
+        or truncated content, a PLY header without ``end_header``, an index
+        that is 0, too large or before the first vertex), its points are not
+        3-D, it holds no triangles, or a face refers to a vertex that does
+        not exist.
+    """
+    name = os.fspath(path)
+    if not os.path.exists(name):
+        raise ValueError(f"{name}: no such file")
+    if os.path.isdir(name):
+        raise ValueError(f"{name}: is a directory, not a mesh file")
+    if not os.path.isfile(name):  # a FIFO or device could block a reader forever
+        raise ValueError(f"{name}: not a regular file")
+    ext = os.path.splitext(name)[1].lower()
+    try:
+        if ext == ".obj":
+            points, cells = _read_obj(name)  # a bounded loop over the lines
+        elif ext == ".off":
+            points, cells = _read_off(name)
+        elif ext in TRIMESH_FORMATS:
+            points, cells = _bounded(lambda: _read_trimesh(name, ext), name)
+        else:
+            points, cells = _bounded(lambda: _read_meshio(name), name)
+    except MemoryError:
+        raise ValueError(f"{name}: cannot read mesh (out of memory)") from None
+    except (Exception, SystemExit) as exc:  # the readers raise many types
+        text = str(exc).strip()
+        if text.startswith(f"{name}:"):
+            raise ValueError(text) from None
+        text = (text.splitlines() or [""])[0][:300] or type(exc).__name__
+        raise ValueError(f"{name}: cannot read mesh ({text})") from None
     points = np.asarray(points, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] not in (2, 3):
         raise ValueError(f"{name}: expected 3-D points, got an array of shape {points.shape}")
     if points.shape[1] == 2:
         points = np.column_stack([points, np.zeros(points.shape[0])])
     blocks, polygons, skipped = _triangulate_cells(cells)
+    for c in cells:
+        for k, n in getattr(c, "polygons", {}).items():
+            polygons[k] = polygons.get(k, 0) + n
     if not blocks or sum(b.shape[0] for b in blocks) == 0:
         kinds = ", ".join(sorted({b.type for b in cells if len(b.data)})) or "none"
         raise ValueError(f"{name}: the file holds no triangles (cell types: {kinds})")
@@ -217,10 +560,12 @@ def read_mesh(path, *, merge_duplicates: bool | None = None) -> tuple[np.ndarray
             f"{name}: a face refers to a vertex that does not exist: face {i} = {faces[i].tolist()} "
             f"(0-based, after triangulation; the file has {points.shape[0]} vertices)"
         )
+    faces = faces.astype(np.int64, copy=False)
     if merge_duplicates is None:
-        merge_duplicates = name.lower().endswith(".stl")
-    if merge_duplicates:
-        points, faces = merge_duplicate_vertices(points, faces)
+        merge_duplicates = ext == ".stl"
+    if merge_duplicates is not False:
+        tol = 0.0 if merge_duplicates is True else merge_duplicates
+        points, faces = merge_duplicate_vertices(points, faces, tol=tol)
     return points, faces
 
 
@@ -233,45 +578,148 @@ def unsupported_output_message(path) -> str | None:
     return f"{name}: unsupported output format {ext or '(none)'!r}; use {' or '.join(OUTPUT_FORMATS)}"
 
 
+def output_path_problem(path) -> str | None:
+    """``None`` if `path` can be written by :func:`write_vertex_values`, else one line saying why.
+
+    Checks, without creating anything: the extension, that the name is not
+    empty and not a folder, that its folder exists, is a folder and is
+    writable, and that an existing file there may be replaced.
+    """
+    name = os.fspath(path)
+    if not name:
+        return "empty file name"
+    if name.endswith(("/", os.sep)) or os.path.isdir(name):
+        return f"{name}: is a folder; give a file name"
+    msg = unsupported_output_message(name)
+    if msg:
+        return msg
+    return _folder_problem(name)
+
+
+def _folder_problem(name: str) -> str | None:
+    """``None`` if the folder of `name` exists and a file there can be (re)placed, else why not."""
+    parent = os.path.dirname(os.path.abspath(name))
+    if not os.path.exists(parent):
+        return f"{name}: the folder {parent} does not exist"
+    if not os.path.isdir(parent):
+        return f"{name}: {parent} is not a folder"
+    if not os.access(parent, os.W_OK | os.X_OK):
+        return f"{name}: the folder {parent} is not writable"
+    if os.path.isdir(name):
+        return f"{name}: is a folder; give a file name"
+    if os.path.lexists(name) and not os.path.isfile(name):
+        return f"{name}: exists and is not a regular file"
+    if os.path.exists(name) and not os.access(name, os.W_OK):
+        return f"{name}: exists and is not writable"
+    return None
+
+
+@contextlib.contextmanager
+def _atomic(name: str, mode: str):
+    """Open a temp file beside `name`; on success move it onto `name` (``os.replace``), else delete it.
+
+    The file gets the permissions a new file would get (``0o666 & ~umask``),
+    not ``mkstemp``'s ``0o600``.
+    """
+    folder = os.path.dirname(os.path.abspath(name))
+    fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(name)}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, mode, **({"newline": ""} if "b" not in mode else {})) as fh:
+            yield fh, tmp
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, name)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _check_keys(name: str, keys, ply: bool) -> None:
+    seen = {}
+    for key in keys:
+        text = key if isinstance(key, str) else None
+        if text is None:
+            raise ValueError(f"{name}: values key {key!r:.60} is not a string")
+        if not text:
+            raise ValueError(f"{name}: values key '' is empty")
+        if text in RESERVED_KEYS:
+            raise ValueError(
+                f"{name}: values key {text!r} clashes with a column the file already has "
+                f"({', '.join(RESERVED_KEYS)}); rename it"
+            )
+        if ply and not re.fullmatch(r"[!-~]+", text):
+            raise ValueError(
+                f"{name}: values key {text!r} cannot be a PLY property name (spaces, control or non-ASCII "
+                "characters); rename it, or write .csv"
+            )
+        seen[text] = True
+
+
 def write_vertex_values(path, vertices, faces, values: dict, status=None) -> None:
-    """Write per-vertex values as PLY vertex properties or as CSV (by extension).
+    """Write per-vertex values as PLY vertex properties or as CSV, atomically.
 
     Parameters
     ----------
-    path : str or os.PathLike
+    path : str, os.PathLike or text file object
         Ending in ``.ply`` (binary PLY: the mesh, with one double vertex
-        property per entry of `values` and a ``uint8`` property ``status``)
+        property per entry of `values` and a ``uint32`` property ``status``)
         or ``.csv`` (one row per vertex: ``vertex, x, y, z``, one column per
-        entry of `values`, ``status`` code and ``reason`` text).
+        entry of `values`, ``status`` code and ``reason`` text; written with
+        the ``csv`` module, so a key or reason with a comma or quote is
+        quoted).  A file object (e.g. ``sys.stdout``) gets the CSV.  A path is
+        written to a temp file in the same folder, then moved onto `path`
+        (``os.replace``); on any failure the temp file is removed and `path`
+        is untouched.
     vertices : (V, 3) float ndarray
     faces : (F, 3) int ndarray
     values : dict of str to (V,) float ndarray
         E.g. the dict returned by :func:`curvature.vertex_curvature`.  NaN is
-        written as ``nan``.
-    status : (V,) uint8 ndarray, optional
-        :class:`curvature.mesh.VertexStatus` codes.
+        written as ``nan``.  Keys must not be ``vertex``, ``x``, ``y``, ``z``,
+        ``status`` or ``reason`` (:data:`RESERVED_KEYS`; a ``ValueError``, not
+        a silently overwritten column); for PLY they must also be printable
+        ASCII without spaces (a PLY property name is one word).
+    status : (V,) int ndarray, optional
+        :class:`curvature.mesh.VertexStatus` codes, non-negative integers
+        below ``2**32``.
 
     Raises
     ------
     ValueError
-        For another extension or arrays of the wrong length.
+        For another extension, a reserved or unwritable key, arrays of the
+        wrong length, or status codes that are not integers in
+        ``[0, 2**32)``.
+    OSError
+        If the file cannot be written (`path` is then untouched).
     """
     from .mesh import VertexStatus
 
-    name = os.fspath(path)
+    stream = hasattr(path, "write")
+    name = "<stream>" if stream else os.fspath(path)
+    ext = ".csv" if stream else os.path.splitext(name)[1].lower()
+    if ext not in OUTPUT_FORMATS:
+        raise ValueError(unsupported_output_message(name))
     v = np.asarray(vertices, dtype=np.float64)
     nv = v.shape[0]
+    _check_keys(name, values.keys(), ply=ext == ".ply")
     cols = {}
     for key, val in values.items():
         arr = np.asarray(val, dtype=np.float64)
         if arr.shape != (nv,):
             raise ValueError(f"{name}: values[{key!r}] has shape {arr.shape}, expected ({nv},)")
-        cols[str(key)] = arr
+        cols[key] = arr
     if status is not None:
-        status = np.asarray(status).astype(np.uint8)
-        if status.shape != (nv,):
-            raise ValueError(f"{name}: status has shape {status.shape}, expected ({nv},)")
-    ext = os.path.splitext(name)[1].lower()
+        raw = np.asarray(status)
+        if raw.shape != (nv,):
+            raise ValueError(f"{name}: status has shape {raw.shape}, expected ({nv},)")
+        if raw.dtype.kind not in "iub" and not (
+            raw.dtype.kind == "f" and np.isfinite(raw).all() and (raw == np.round(raw)).all()
+        ):
+            raise ValueError(f"{name}: status must hold integer codes, got dtype {raw.dtype}")
+        if nv and (raw.min() < 0 or raw.max() >= 2**32):
+            raise ValueError(f"{name}: status codes must lie in [0, 2**32), got {raw.min()} .. {raw.max()}")
+        status = raw.astype(np.uint32)
     if ext == ".ply":
         import meshio
 
@@ -280,19 +728,26 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
             point_data["status"] = status
         cells = np.asarray(faces, dtype=np.int32 if nv < 2**31 else np.int64)
         mesh = meshio.Mesh(v, [("triangle", cells)], point_data=point_data)
-        meshio.write(name, mesh, file_format="ply", binary=True)
-    elif ext == ".csv":
-        header = ["vertex", "x", "y", "z", *cols]
-        table = np.column_stack([np.arange(nv), v, *cols.values()]) if cols else np.column_stack([np.arange(nv), v])
-        fmt = ["%d", "%.17g", "%.17g", "%.17g"] + ["%.17g"] * len(cols)
-        if status is not None:
-            header += ["status", "reason"]
-            codes, inv = np.unique(status, return_inverse=True)
-            reason = np.array([VertexStatus.describe(c) for c in codes], dtype=object)[inv.reshape(-1)]
-            table = np.column_stack([table.astype(object), status.astype(np.int64), reason])
-            table[:, 0] = table[:, 0].astype(np.int64)
-            fmt += ["%d", "%s"]
-        with open(name, "w", newline="") as fh:
-            np.savetxt(fh, table, fmt=fmt, delimiter=",", header=",".join(header), comments="")
-    else:
-        raise ValueError(unsupported_output_message(name))
+        with _atomic(name, "wb") as (fh, tmp):
+            fh.close()
+            meshio.write(tmp, mesh, file_format="ply", binary=True)
+        return
+    header = ["vertex", "x", "y", "z", *cols]
+    text_cols = [np.arange(nv).astype(str), *(v[:, j].astype(str) for j in range(3)),
+                 *(c.astype(str) for c in cols.values())]  # numpy's str(): shortest repr that round-trips
+    if status is not None:
+        header += ["status", "reason"]
+        codes, inv = np.unique(status, return_inverse=True)
+        reason = np.array([VertexStatus.describe(int(c)) for c in codes], dtype=object)[inv.reshape(-1)]
+        text_cols += [status.astype(str), reason]
+
+    def dump(fh):
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(header)
+        w.writerows(zip(*text_cols))
+
+    if stream:
+        dump(path)
+        return
+    with _atomic(name, "w") as (fh, _):
+        dump(fh)

@@ -191,19 +191,22 @@ def _as_faces(faces, n_vertices: int) -> np.ndarray:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise ValueError(f"faces: face {i} = {f[i].tolist()} has a non-integer vertex index")
-    f = np.ascontiguousarray(f, dtype=np.int64)
-    lo, hi = int(f.min()), int(f.max())  # cheap global checks; per-face search only on error
+    # Range checks in the input's own dtype, before the cast to int64 (which would wrap uint64
+    # and float indices >= 2**63 to negative numbers); messages show the values as given.
+    lo, hi = f.min(), f.max()  # cheap global checks; per-face search only on error
+    given = "" if f.dtype == np.int64 else f" ({f.dtype} indices)"
     if lo < 0:
         neg = (f < 0).any(axis=1)
         i = int(np.flatnonzero(neg)[0])
-        raise ValueError(f"faces: face {i} = {f[i].tolist()} has a negative vertex index")
+        raise ValueError(f"faces: face {i} = {f[i].tolist()} has a negative vertex index{given}")
     if hi >= n_vertices:
         big = (f >= n_vertices).any(axis=1)
         i = int(np.flatnonzero(big)[0])
         raise ValueError(
-            f"faces: face {i} = {f[i].tolist()} has a vertex index out of range "
+            f"faces: face {i} = {f[i].tolist()} has a vertex index out of range{given} "
             f"(the mesh has {n_vertices} vertices, valid indices 0..{n_vertices - 1})"
         )
+    f = np.ascontiguousarray(f, dtype=np.int64)
     a, b, c = f[:, 0], f[:, 1], f[:, 2]
     rep = a == b
     rep |= b == c

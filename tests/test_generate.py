@@ -28,7 +28,8 @@ def test_random_sphere_is_oriented_outward_for_every_seed(n):
         out = np.einsum("ij,ij->i", np.cross(b - a, c - a), (a + b + c) / 3 - v.mean(axis=0))
         assert (out > 0).all(), (n, seed)
         defect, status = curvature.vertex_curvature(v, f, "defect", return_status=True)  # raises if inconsistent
-        assert not status.any(), (n, seed)
+        topo = curvature.VertexStatus.BOUNDARY | curvature.VertexStatus.NON_MANIFOLD
+        assert not (status & topo).any() and np.isfinite(defect).all(), (n, seed)  # closed, every vertex a disk
         assert defect.sum() == pytest.approx(4 * np.pi, rel=1e-12)  # Gauss-Bonnet, chi = 2
 
 

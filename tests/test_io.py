@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import csv
+import os
+import re
+import subprocess
+import sys
+import time
 import warnings
 
 import numpy as np
@@ -213,3 +218,337 @@ def test_obj_with_normals_and_texture_coordinates_is_read(tmp_path):
     p.write_text("v 0 0 0\nvn 0 0 1\nv 1 0 0\nv 0 1 0\nf 1 2 9\n")
     with pytest.raises(ValueError, match=r"cube\.obj: a face refers to a vertex that does not exist"):
         read_mesh(p)
+
+
+# --- the reader on the problem cases of issue 11 ----------------------------------------------------------
+
+
+TETRA_V = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+TETRA_F = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])  # outward
+
+
+def _tetra_defects_ok(v, f):
+    k, st = vertex_curvature(v, f, "defect", return_status=True)
+    assert not st.any()
+    assert k.sum() == pytest.approx(4 * np.pi, rel=1e-13)
+
+
+def test_obj_relative_indices_are_resolved_against_the_vertices_above(tmp_path):
+    p = tmp_path / "rel.obj"
+    # vertices interleaved with faces: -1 is the last vertex defined above the face line
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -1 -2\nv 0 0 1\nf -4 -3 -1\nf 2 3 4\nf -4 -1 -2\n")
+    v, f = read_mesh(p)
+    assert np.array_equal(v, TETRA_V) and np.array_equal(f, TETRA_F)
+    _tetra_defects_ok(v, f)
+
+
+def test_obj_vertex_colours_texture_normals_objects_and_materials(tmp_path):
+    """trimesh would split the vertices per object/material; the file numbering must survive."""
+    p = tmp_path / "c.obj"
+    p.write_text("mtllib none.mtl\nv 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nv 0 0 1 1 1 1\nv 5 5 5 0 0 0\n"
+                 "vt 0 0\nvt 1 0\nvn 0 0 1\no a\nusemtl red\nf 1/1/1 3/2/1 2/1/1\nf 1//1 2//1 4//1\n"
+                 "o b\nusemtl blue\ng side\nf 2/1 3/2 4/1\nf 1 4 3\n")
+    v, f = read_mesh(p)
+    assert np.array_equal(v[:4], TETRA_V) and v.shape == (5, 3)  # the unreferenced vertex 5 is kept
+    assert np.array_equal(f, TETRA_F)
+    st = vertex_curvature(v, f, "defect", return_status=True)[1]
+    assert st[:4].tolist() == [0, 0, 0, 0] and st[4] == VertexStatus.UNREFERENCED
+
+
+@pytest.mark.parametrize(
+    "line, message",
+    [
+        ("f 1 2 123456789012345678901", r"line 4: 'f 1 2 123456789012345678901': vertex index 123456789012345678901 is out of range"),
+        ("f 1 2 -7", r"line 4: 'f 1 2 -7': relative index -7 points before the first vertex \(3 vertices"),
+        ("f 0 1 2", r"line 4: 'f 0 1 2': vertex index 0 \(OBJ indices start at 1\)"),
+        ("f 1 2 x", r"line 4: 'f 1 2 x': a face entry is not an integer index"),
+        ("f 1 2", r"line 4: 'f 1 2': a face needs at least 3 vertices"),
+        ("f 1 2 9", r"a face refers to a vertex that does not exist: face 0 = \[0, 1, 8\]"),
+    ],
+)
+def test_obj_bad_indices_give_one_line(tmp_path, line, message):
+    p = tmp_path / "bad.obj"
+    p.write_text(f"v 0 0 0\nv 1 0 0\nv 0 1 0\n{line}\n")
+    with pytest.raises(ValueError, match=r"bad\.obj: " + message) as info:
+        read_mesh(p)
+    assert "\n" not in str(info.value)
+
+
+def test_off_with_quads_and_a_pentagon(tmp_path):
+    c = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float)
+    quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
+    body = "".join(f"{x} {y} {z}\n" for x, y, z in c) + "".join(f"4 {' '.join(map(str, q))}\n" for q in quads)
+    p = tmp_path / "cube.off"
+    p.write_text(f"OFF\n# a comment\n8 6 0\n{body}")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # quads are split silently
+        v, f = read_mesh(p)
+    assert np.array_equal(v, c) and f.shape == (12, 3)
+    k = vertex_curvature(v, f, "defect", fix_orientation=True)
+    np.testing.assert_allclose(k, np.pi / 2, rtol=1e-14)
+    t = 2 * np.pi * np.arange(5) / 5
+    ring = "".join(f"{float(np.cos(a))!r} {float(np.sin(a))!r} 0\n" for a in t)
+    p = tmp_path / "pyramid.off"
+    p.write_text(f"OFF\n6 6 0\n{ring}0 0 1\n" + "".join(f"3 {k} {(k + 1) % 5} 5\n" for k in range(5)) + "5 4 3 2 1 0\n")
+    with pytest.warns(UserWarning, match=r"pyramid\.off: fan-triangulated 1 polygon cell \(1 with 5 vertices\)"):
+        v, f = read_mesh(p)
+    assert f.shape == (8, 3)
+    assert vertex_curvature(v, f, "defect").sum() == pytest.approx(4 * np.pi, rel=1e-13)
+
+
+def test_off_truncated_face_list_is_an_error(tmp_path):
+    p = tmp_path / "cut.off"
+    p.write_text("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n")
+    with pytest.raises(ValueError, match=r"cut\.off: the header announces 4 vertices and 4 faces, the file holds 7 lines of data \(truncated\?\)"):
+        read_mesh(p)
+    p.write_text("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3\n")
+    with pytest.raises(ValueError, match=r"cut\.off: face record 3 \('3 0 3'\): fewer indices than its size"):
+        read_mesh(p)
+
+
+PLY_CAMERA = """ply
+format ascii 1.0
+comment a range scan with its scanner position
+element camera 1
+property float view_px
+property float view_py
+property float view_pz
+element vertex 4
+property float x
+property float y
+property float z
+property float confidence
+property uchar red
+element face 4
+property list uchar int vertex_indices
+end_header
+1 2 3
+0 0 0 1 9
+1 0 0 1 9
+0 1 0 1 9
+0 0 1 1 9
+3 0 2 1
+3 0 1 3
+3 1 2 3
+3 0 3 2
+"""
+
+
+def test_ply_range_scan_with_camera_element(tmp_path):
+    p = tmp_path / "scan.ply"
+    p.write_text(PLY_CAMERA)
+    v, f = read_mesh(p)
+    assert np.array_equal(v, TETRA_V) and np.array_equal(f, TETRA_F)
+    p.write_text(PLY_CAMERA.rsplit("3 0 3 2", 1)[0])  # a truncated body is not read as a smaller mesh
+    with pytest.raises(ValueError, match=r"scan\.ply: the header announces 4 faces, the file holds 3"):
+        read_mesh(p)
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"ply\nformat ascii 1.0\n", r"incomplete PLY header \(no 'end_header' line before the end of the file\)"),
+        (b"ply\nformat ascii 1.0\nelement vertex 3\n" + b"comment x\n" * 8000,
+         r"incomplete PLY header \(no 'end_header' line in its first 65536 bytes\)"),
+        (b"ply\nformat weird 1.0\nend_header\n", "bad PLY header"),
+        (b"ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nend_header\n",
+         r"element 'vertex' has count '99999999999'"),
+        (b"solid x\n", "not a PLY file"),
+    ],
+)
+def test_ply_header_is_checked_before_parsing(tmp_path, content, message):
+    """The cut header hung meshio forever at 100% CPU; it must be one line, at once."""
+    p = tmp_path / "h.ply"
+    p.write_bytes(content)
+    r = subprocess.run([sys.executable, "-c", f"from curvature.io import read_mesh; read_mesh({str(p)!r})"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1 and re.search(r"ValueError: .*h\.ply: (bad PLY header: )?" + message, r.stderr), r.stderr[-500:]
+
+
+def test_watchdog_stops_a_reader_that_loops(tmp_path, monkeypatch):
+    """meshio's ANSYS reader loops forever on a cut .msh; the watchdog turns that into one line."""
+    import curvature.io as cio
+
+    monkeypatch.setattr(cio, "READ_SECONDS", (0.5, 0.0))
+    p = tmp_path / "cut.msh"
+    p.write_bytes(b'(1 "m')
+    t0 = time.monotonic()
+    with pytest.raises(ValueError, match=r"cut\.msh: cannot read mesh \(the reader was stopped after \d+ s"):
+        read_mesh(p)
+    assert time.monotonic() - t0 < 5
+    v, f = read_mesh(_write(tmp_path / "ok.vtu", *icosphere(1)))  # and the next read is unaffected
+    assert f.shape == (80, 3)
+    time.sleep(0.2)  # no late exception from the watchdog
+
+
+def _write(path, v, f, **kw):
+    meshio.write(path, meshio.Mesh(v, [("triangle", f)]), **kw)
+    return path
+
+
+_FUZZ = r"""
+import sys, warnings
+import curvature.io as cio
+from curvature.io import read_mesh
+cio.READ_SECONDS = (2.0, 0.0)
+src, out = sys.argv[1], sys.argv[2]
+data = open(src, "rb").read()
+cuts = sorted(set(range(0, len(data), max(1, len(data) // 60))) | {len(data) - 1})
+for n in cuts:
+    open(out, "wb").write(data[:n])
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            V, F = read_mesh(out)
+        print("read", n, len(F))
+    except ValueError as exc:
+        assert "\n" not in str(exc), repr(str(exc))
+        print("error", n)
+"""
+
+
+@pytest.mark.parametrize("name, kw", [("s.obj", {}), ("a.ply", {"binary": False}), ("b.ply", {"binary": True}),
+                                      ("s.off", {}), ("a.stl", {"binary": False}), ("b.stl", {"binary": True}),
+                                      ("s.vtk", {}), ("s.vtu", {}), ("s.msh", {"file_format": "gmsh"})])
+def test_truncated_files_never_hang_or_escape(tmp_path, name, kw):
+    """Every file cut at ~60 places: one-line ValueError or a mesh, never a hang or another exception;
+    formats that announce their counts (PLY, OFF, binary STL) never give a smaller mesh."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        src = _write(tmp_path / name, *icosphere(1), **kw)
+    r = subprocess.run([sys.executable, "-c", _FUZZ, str(src), str(tmp_path / f"cut{src.suffix}")],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-800:]
+    reads = [line.split() for line in r.stdout.splitlines() if line.startswith("read")]
+    if name in ("b.ply", "b.stl"):
+        assert reads == []  # binary: any cut is missing data
+    else:
+        assert reads and reads[-1][2] == "80"  # text: the whole file minus its last newline still reads
+    if name in ("a.ply", "s.off"):
+        assert all(nf == "80" for _, _, nf in reads), reads
+
+
+def test_fifo_is_refused(tmp_path):
+    p = tmp_path / "pipe.ply"
+    os.mkfifo(p)
+    with pytest.raises(ValueError, match=r"pipe\.ply: not a regular file"):
+        read_mesh(p)
+
+
+def test_stl_near_duplicates_merge_with_a_tolerance(tmp_path):
+    v, f = icosphere(1)
+    tri = v[f]  # one copy of each corner per facet, as in STL
+    jitter = np.random.default_rng(0).uniform(-1e-7, 1e-7, tri.shape)
+    path = tmp_path / "j.stl"
+    meshio.write(path, meshio.Mesh((tri + jitter).reshape(-1, 3), [("triangle", np.arange(3 * len(f)).reshape(-1, 3))]))
+    v0, f0 = read_mesh(path)  # exact merging (the STL default) leaves the copies apart: all boundary
+    assert v0.shape[0] == 3 * len(f)
+    v1, f1 = read_mesh(path, merge_duplicates=1e-6)
+    assert v1.shape == v.shape and f1.shape == f.shape
+    k, st = vertex_curvature(v1, f1, "defect", return_status=True)
+    assert not st.any() and k.sum() == pytest.approx(4 * np.pi, abs=1e-5)
+    v2, _ = read_mesh(path, merge_duplicates=False)
+    assert v2.shape[0] == 3 * len(f)
+
+
+def test_merge_tolerance_semantics():
+    v = np.array([[0.0, 0, 0], [1e-7, 0, 0], [1, 0, 0], [0, 1, 0], [3e-7, 0, 0]])
+    f = np.array([[1, 2, 3], [0, 2, 3]])
+    with pytest.warns(UserWarning, match="collapsed"):
+        mv, mf = merge_duplicate_vertices(v, np.array([[0, 1, 2], [4, 2, 3]]), tol=2e-7)  # chain 0-1-4
+    assert mv.shape == (3, 3) and np.array_equal(mv[0], v[0]) and np.array_equal(mf, [[0, 1, 2]])
+    mv, mf = merge_duplicate_vertices(v, f, tol=1e-8)
+    assert mv.shape == v.shape and np.array_equal(mf, f)
+    for bad in (-1.0, np.nan, np.inf, "x"):
+        with pytest.raises(ValueError, match="tol: expected"):
+            merge_duplicate_vertices(v, f, tol=bad)
+
+
+@pytest.mark.parametrize(
+    "faces, message",
+    [
+        (np.array([[0, 1, 2**63 + 5]], dtype=np.uint64), r"face 0 = \[0, 1, 9223372036854775813\] has a vertex index out of range \(uint64 indices\)"),
+        (np.array([[0.0, 1.0, 1e19]]), r"face 0 = \[0.0, 1.0, 1e\+19\] has a vertex index out of range \(float64 indices\)"),
+        (np.array([[0.0, 1.0, -1e19]]), r"face 0 = \[0.0, 1.0, -1e\+19\] has a negative vertex index \(float64 indices\)"),
+        (np.array([[0, 1, 3]], dtype=np.uint8), r"face 0 = \[0, 1, 3\] has a vertex index out of range \(uint8 indices\)"),
+    ],
+)
+def test_huge_float_and_unsigned_faces_are_reported_as_given(faces, message):
+    from curvature.mesh import validate_mesh
+
+    with pytest.raises(ValueError, match=message) as info:
+        validate_mesh(np.eye(3), faces)
+    assert "-9223372036854775808" not in str(info.value)
+
+
+# --- writing ------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("key", ["x", "y", "z", "status", "vertex", "reason"])
+@pytest.mark.parametrize("ext", ["ply", "csv"])
+def test_reserved_keys_are_refused(tmp_path, sphere, key, ext):
+    v, f = sphere
+    with pytest.raises(ValueError, match=rf"values key '{key}' clashes with a column"):
+        write_vertex_values(tmp_path / f"o.{ext}", v, f, {key: np.zeros(len(v))}, np.zeros(len(v), np.uint8))
+    assert os.listdir(tmp_path) == []
+
+
+def test_ply_keys_must_be_one_word_csv_keys_are_quoted(tmp_path, sphere):
+    v, f = sphere
+    vals = {"mean curvature": np.arange(len(v)) / 7, "a,b": np.full(len(v), 2.5), 'q"uote': np.ones(len(v))}
+    with pytest.raises(ValueError, match=r"values key 'mean curvature' cannot be a PLY property name"):
+        write_vertex_values(tmp_path / "o.ply", v, f, vals)
+    p = tmp_path / "o.csv"
+    write_vertex_values(p, v, f, vals, np.full(len(v), 300, dtype=np.uint16))
+    with open(p, newline="") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["vertex", "x", "y", "z", "mean curvature", "a,b", 'q"uote', "status", "reason"]
+    assert all(len(r) == 9 for r in rows)
+    assert [float(r[4]) for r in rows[1:]] == (np.arange(len(v)) / 7).tolist()  # round trip, bit for bit
+    assert {r[5] for r in rows[1:]} == {"2.5"} and {r[7] for r in rows[1:]} == {"300"}
+    assert rows[1][8] == VertexStatus.describe(300)
+
+
+def test_ply_status_is_wide_enough_and_reads_back(tmp_path, sphere):
+    v, f = sphere
+    st = np.zeros(len(v), dtype=np.uint16)
+    st[:3] = [300, 1024 | 128, 65535]
+    p = tmp_path / "o.ply"
+    write_vertex_values(p, v, f, {"G2": np.ones(len(v)), "H_mixed": np.zeros(len(v))}, st)
+    m = meshio.read(p)
+    assert m.point_data["status"][:3].tolist() == [300, 1152, 65535]
+    v2, f2 = read_mesh(p)  # our own reader reads it back too
+    assert np.array_equal(v2, v) and np.array_equal(f2, f)
+    for bad in (np.full(len(v), -1), np.full(len(v), 2**32), np.full(len(v), 0.5)):
+        with pytest.raises(ValueError, match="status"):
+            write_vertex_values(p, v, f, {}, bad)
+
+
+def test_writes_are_atomic_and_clean_up(tmp_path, sphere, monkeypatch):
+    v, f = sphere
+    p = tmp_path / "o.ply"
+    p.write_bytes(b"precious")
+    import meshio as _meshio
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(_meshio, "write", boom)
+    with pytest.raises(OSError, match="disk full"):
+        write_vertex_values(p, v, f, {"G2": np.ones(len(v))})
+    assert p.read_bytes() == b"precious" and sorted(os.listdir(tmp_path)) == ["o.ply"]
+    monkeypatch.undo()
+    q = tmp_path / "o.csv"
+    write_vertex_values(q, v, f, {"G2": np.ones(len(v))})
+    umask = os.umask(0)
+    os.umask(umask)
+    assert os.stat(q).st_mode & 0o777 == 0o666 & ~umask  # not mkstemp's 0o600
+    assert sorted(os.listdir(tmp_path)) == ["o.csv", "o.ply"]
+
+
+def test_csv_to_a_stream(sphere):
+    v, f = sphere
+    buf = __import__("io").StringIO()
+    write_vertex_values(buf, v, f, {"G2": np.ones(len(v))})
+    lines = buf.getvalue().splitlines()
+    assert lines[0] == "vertex,x,y,z,G2" and len(lines) == len(v) + 1
