@@ -41,7 +41,7 @@ from curvature.sampling import patch_curvature, regular_rings
 from .analysis import check_table_schemes, classify_convergence, format_paper_cell, log_scale_factor, table_schemes
 from .config import (
     MAX_CHUNK, MAX_LEVELS, MAX_SAMPLES, ConfigError, Field, all_at_least, all_of, count_at_most, existing_file, list_of,
-    load_config, no_duplicates, one_of, positive, resolve_path, validate, valences,
+    load_config, no_duplicates, one_of, overridden, positive, resolve_path, validate, valences,
 )  # fmt: skip
 from ._common import Outcome, run_cli, write_outcome
 from .runner import check_output_dir, check_runner_config, derive_seeds, run_tasks, runner_schema, sha256_file
@@ -166,7 +166,7 @@ def load_table1_config(path) -> dict:
             raise ConfigError(f"{path}: calibration_cells: {cell!r} names valence {n}, which is not run "
                               f"(valences: {', '.join(map(str, cfg['valences']))})")
         if scheme not in cfg["schemes"]:
-            if _schemes_overridden(path, cfg) and scheme in curvature.list_schemes():
+            if "schemes" in overridden(path) and scheme in curvature.list_schemes():
                 continue  # --schemes / SCHEMES= without this scheme: its cell simply does not occur
             raise ConfigError(f"{path}: calibration_cells: {cell!r} names scheme {scheme}, which is not run "
                               f"(schemes: {', '.join(cfg['schemes'])})")
@@ -180,17 +180,6 @@ def load_table1_config(path) -> dict:
                 f"(a bound on memory); reduce {key}, valences, levels.n_levels or schemes"
             )
     return cfg
-
-
-def _schemes_overridden(path, cfg) -> bool:
-    """Whether ``schemes`` came from ``--schemes`` (:func:`experiments.config.config_overrides`), not the file."""
-    import yaml
-
-    try:
-        raw = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError, UnicodeDecodeError):
-        return False
-    return not isinstance(raw, dict) or raw.get("schemes") != cfg.get("scheme_specs")
 
 
 def load_published(path) -> dict:
