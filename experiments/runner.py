@@ -229,9 +229,12 @@ def run_tasks(
         with parallel_config(backend=backend, n_jobs=n_jobs, **extra):
             gen = Parallel(return_as="generator")(delayed(func)(**t) for t in calls)
             return list(_progress(gen, len(calls), desc, progress))
-    except BaseException:
+    except BaseException as exc:
         if backend == "loky":  # Ctrl-C or a failed task: no worker outlives the run
             _kill_loky_workers()
+        if type(exc).__name__ in ("TerminatedWorkerError", "BrokenProcessPool"):
+            raise RunError(f"{desc}: a worker process died unexpectedly (killed, or out of memory?); "
+                           f"reduce the sizes or n_jobs") from None
         raise
 
 

@@ -295,6 +295,21 @@ def test_ctrl_c_or_sigterm_is_one_line_exit_130_143_and_kills_the_workers(backen
     assert not left and not (tmp_path / "out").exists()
 
 
+def _die(k):
+    if k == 1:
+        os._exit(9)  # as the OOM killer would
+    return k
+
+
+def test_a_worker_that_dies_is_one_line(tmp_path, capsys):
+    def work(config, out, t0):
+        run_tasks(_die, [dict(k=k) for k in range(4)], n_jobs=2, backend="loky", desc="demo")
+
+    assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "demo: a worker process died" in err and "reduce the sizes or n_jobs" in err
+
+
 def test_broken_pipe_exits_quietly(tmp_path):
     script = textwrap.dedent(f"""
         import sys
