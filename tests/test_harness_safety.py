@@ -104,6 +104,19 @@ def test_bad_out_is_one_line_exit_2_before_computing(case, tmp_path, monkeypatch
     assert (tmp_path / "afile").read_text() == "user data\n" and (tmp_path / "user" / "notes.txt").exists()
 
 
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write anywhere")
+def test_unwritable_parent_is_refused_before_computing(tmp_path, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        called = []
+        assert run_cli("demo", lambda c, o, t0: called.append(o), ["--out", str(ro / "new" / "x")]) == 2
+        assert not called and f"the folder {ro} is not writable" in capsys.readouterr().err
+    finally:
+        ro.chmod(0o700)
+
+
 def test_out_may_be_new_empty_or_a_previous_output_and_the_rest_is_untouched(tmp_path):
     (tmp_path / "keep.txt").write_text("beside the output\n")
     out = tmp_path / "new" / "deeper"
