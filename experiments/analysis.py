@@ -143,7 +143,7 @@ __all__ += ["check_table_schemes", "table_schemes", "bootstrap_mean_ci"]
 
 
 def table_schemes(names) -> list:
-    """Registry records (:func:`curvature.get_scheme`) of a table's ``schemes:``, in order.
+    """Registry records of a table's ``schemes:``, in order (:func:`experiments._schemes.study_schemes`).
 
     Raises
     ------
@@ -152,28 +152,16 @@ def table_schemes(names) -> list:
         or unimportable, an auxiliary quantity (nothing to compare with), or two
         entries naming the same registered scheme.
     """
-    import curvature
+    from ._schemes import study_schemes
 
-    recs, seen = [], {}
-    for s in names:
-        rec = curvature.get_scheme(s)
-        if rec.estimates is None:
-            raise ValueError(f"{rec.where}: an auxiliary quantity (estimates nothing), so it has no error to tabulate; "
-                             "use a scheme that estimates K, H, k_min or k_max")
-        if rec.name in seen:
-            raise ValueError(f"{rec.where}: listed twice (as {seen[rec.name]!r} and {s!r})")
-        seen[rec.name] = s
-        recs.append(rec)
-    return recs
+    return study_schemes(names)
 
 
 def check_table_schemes(names):
-    """Config check for ``schemes:`` (:func:`table_schemes`): None or the one-line problem."""
-    try:
-        table_schemes(names)
-    except ValueError as exc:
-        return str(exc)
-    return None
+    """Config check for ``schemes:`` (:func:`experiments._schemes.schemes_check`): None or the one-line problem."""
+    from ._schemes import schemes_check
+
+    return schemes_check()(names)
 
 
 def bootstrap_mean_ci(x, seed: int, resamples: int = 2000, level: float = 0.95):
