@@ -3,7 +3,8 @@
 
 # Valences n of the regular vertex (the paper has 4..8).
 valences: [3, 4, 5, 6, 7, 8, 9, 10]
-# Schemes (curvature.SCHEMES); errors |G - K| for G*, |H1 - |H|| for H1.
+# Schemes: registered names or package.module:function (make table1 SCHEMES="..." replaces the list);
+# each is compared with Scheme.truth of what it estimates (K for G1..G5, |H| for H1).
 schemes: [G1, G2, G3, G4, G4_mixed, G5, H1]
 # Number of random coefficient vectors a = (a20, a11, a02) (the paper: 10^4).
 M: 10000
@@ -13,6 +14,8 @@ chunk_size: 2500
 # The paper does not say how a is drawn.  Default: independent uniform on
 # [-10, 10], chosen so that the published valence-4 cells G2/G4/G5 (whose limit
 # is exactly E[a11^2]) are matched: E[a11^2] = 100/3 = 33.33, paper 33.57.
+# comparison.md also shows U[0, s] and N(0, s^2), each calibrated on the n = 4 G2 cell.
+# comparison.md also shows U[0, s] and N(0, s^2), each calibrated on the n = 4 G2 cell.
 coefficients: {family: uniform, scale: 10.0}   # family: uniform | uniform_positive (on [0, scale]) | normal (sd = scale)
 # The paper's pure quadratic patch, or `cubic` adding a30 x^3 + ... + a03 y^3
 # drawn from the same family with scale cubic_scale.
