@@ -2,11 +2,19 @@
 
 Usage::
 
-    curvature MESH [--scheme G2 G5 H1 ...] [--out FILE.ply|FILE.csv] [--plot FILE.png]
-                   [--fix-orientation]
+    curvature MESH [--scheme NAME ...] [--out FILE.ply|FILE.csv|-] [--plot FILE.png]
+                   [--plot-scheme NAME] [--fix-orientation] [--merge-duplicates [TOL]]
+                   [--n-threads N] [--version]
 
 Prints, per scheme, the minimum, median and maximum over the vertices where
-the scheme is defined and the number of NaN vertices with their reasons.
+the scheme is defined and the number of NaN vertices, then the number of
+vertices per status flag with its reason (:meth:`VertexStatus.describe`).
+
+Exit status: 0 success; 1 an unreadable or invalid mesh, or a failure while
+computing or writing; 2 bad arguments (unknown scheme, unwritable or
+unsupported ``--out``/``--plot``: all checked before the mesh is read);
+130 interrupted (Ctrl-C); 141 the reader of standard output went away (e.g.
+``curvature m.obj | head -1``), silently.  Every error is one line on stderr.
 
 G5 depends on the vertex numbering: each one-ring starts at its smallest-index neighbour.
 """
@@ -14,6 +22,7 @@ G5 depends on the vertex numbering: each one-ring starts at its smallest-index n
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import re
 import sys
@@ -21,39 +30,69 @@ import warnings
 
 import numpy as np
 
-from .mesh import VertexStatus, vertex_curvature
-from .schemes import SCHEMES
-
 __all__ = ["main", "summarize", "plot_mesh_values"]
 
 DEFAULT_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
+#: Colours the ``--plot`` by default: a scheme that converges on irregular meshes.
+DEFAULT_PLOT_SCHEME = "G2"
 #: Printed by --help and under a summary that shows G5.
 G5_NOTE = "G5 depends on the vertex numbering: each one-ring starts at its smallest-index neighbour."
+#: Quantities that are never negative (sequential colour map); anything else is plotted centred at 0.
+_UNSIGNED = {"H1", "k_min", "k_max", "discriminant", "area_voronoi", "area_mixed"}
+EXIT_USAGE, EXIT_ERROR, EXIT_INTERRUPT, EXIT_PIPE = 2, 1, 130, 141
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage block), exit status 2."""
+
+    def error(self, message):  # noqa: D102 - argparse API
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
 
 
 def _output_path(text: str) -> str:
-    """argparse type of ``--out``: reject an unsupported extension before any work is done."""
-    from .io import unsupported_output_message
+    """argparse type of ``--out``: ``-`` or a writable .ply/.csv, checked before any work is done."""
+    from .io import output_path_problem
 
-    msg = unsupported_output_message(text)
+    if text == "-":
+        return text
+    msg = output_path_problem(text)
     if msg:
         raise argparse.ArgumentTypeError(msg)
-    _writable(text)
     return text
-
-
-def _writable(text: str) -> None:
-    parent = os.path.dirname(os.path.abspath(text))
-    if not os.path.isdir(parent):
-        raise argparse.ArgumentTypeError(f"{text}: the folder {parent} does not exist")
 
 
 def _plot_path(text: str) -> str:
-    """argparse type of ``--plot``: a .png in an existing folder, checked before any work."""
-    if not text.lower().endswith(".png"):
+    """argparse type of ``--plot``: a .png in a writable folder, checked before any work."""
+    from .io import _folder_problem
+
+    if not text:
+        raise argparse.ArgumentTypeError("empty file name")
+    if not text.lower().endswith(".png") or os.path.isdir(text):
         raise argparse.ArgumentTypeError(f"{text}: the plot is written as PNG; give a file name ending in .png")
-    _writable(text)
+    msg = _folder_problem(text)
+    if msg:
+        raise argparse.ArgumentTypeError(msg)
     return text
+
+
+def _tolerance(text: str) -> float:
+    try:
+        tol = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a distance >= 0, got {text!r}") from None
+    if not math.isfinite(tol) or tol < 0:
+        raise argparse.ArgumentTypeError(f"expected a finite distance >= 0, got {text!r}")
+    return tol
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return n
 
 
 def _cli_message(message: str) -> str:
@@ -69,33 +108,88 @@ def _named(mesh: str, message: str) -> str:
     return message if message.startswith(f"{mesh}:") else f"{mesh}: {message}"
 
 
+def _version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("curvature")
+    except Exception:  # not installed (run from a source tree)
+        from . import __version__
+
+        return __version__
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="curvature",
         description="Per-vertex discrete Gaussian / mean curvature of a triangle mesh "
-        "(OBJ, PLY, OFF, STL, ...), by the schemes of Xu & Xu.",
-        epilog=G5_NOTE,
+        "(OBJ, PLY, OFF, STL, GLB, VTK, VTU, ...), by the schemes of Xu & Xu and others.",
+        epilog=f"{G5_NOTE} Exit status: 0 ok, 1 unreadable/invalid mesh or failed write, 2 bad arguments "
+        "(checked before the mesh is read), 130 interrupted.",
     )
-    p.add_argument("mesh", help="mesh file read with meshio (STL duplicate vertices are merged)")
+    p.add_argument("mesh", help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
     p.add_argument(
         "--scheme",
         nargs="+",
         default=list(DEFAULT_SCHEMES),
-        choices=SCHEMES,
         metavar="NAME",
-        help=f"schemes to evaluate (default: {' '.join(DEFAULT_SCHEMES)}); any of {', '.join(SCHEMES)}",
+        help=f"schemes to evaluate (default: {' '.join(DEFAULT_SCHEMES)}): any registered name "
+        "(curvature.list_schemes()) or package.module:function",
     )
     p.add_argument(
         "--out", metavar="FILE", type=_output_path,
-        help="write per-vertex values: .ply (vertex properties) or .csv (checked before the mesh is read)",
+        help="write per-vertex values: .ply (vertex properties), .csv, or - (CSV on standard output; "
+        "the summary then goes to standard error); checked before the mesh is read",
     )
-    p.add_argument("--plot", metavar="PNG", type=_plot_path, help="render the mesh coloured by the first scheme (.png)")
-    p.add_argument(
-        "--fix-orientation",
-        action="store_true",
-        help="re-orient inconsistently oriented faces instead of failing",
-    )
+    p.add_argument("--plot", metavar="PNG", type=_plot_path,
+                   help="render the mesh coloured by --plot-scheme (.png)")
+    p.add_argument("--plot-scheme", metavar="NAME", default=DEFAULT_PLOT_SCHEME,
+                   help=f"scheme that colours --plot (default: {DEFAULT_PLOT_SCHEME}, computed even if not in "
+                   "--scheme); signed quantities get a diverging colour map centred at 0")
+    p.add_argument("--fix-orientation", action="store_true",
+                   help="re-orient inconsistently oriented faces instead of failing")
+    p.add_argument("--merge-duplicates", metavar="TOL", nargs="?", const=0.0, default=None, type=_tolerance,
+                   help="merge vertices closer than TOL (default 0: identical coordinates; STL files are always "
+                   "merged exactly unless a TOL is given)")
+    p.add_argument("--n-threads", metavar="N", type=_positive_int, default=None,
+                   help="threads for ring building and evaluation (default: min(2, CPUs)); results do not "
+                   "depend on it")
+    p.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     return p
+
+
+def _bare_merge_flag(argv: list[str]) -> list[str]:
+    """``--merge-duplicates`` followed by a non-number (e.g. the mesh) means "no TOL": make it explicit.
+
+    Otherwise argparse would take ``curvature --merge-duplicates m.stl`` as TOL = ``m.stl``.
+    """
+    out = list(argv)
+    for i, a in enumerate(out):
+        if a == "--":
+            break
+        if a == "--merge-duplicates":
+            nxt = out[i + 1] if i + 1 < len(out) else None
+            try:
+                float(nxt)
+            except (TypeError, ValueError):
+                out[i] = "--merge-duplicates=0"
+    return out
+
+
+def _scheme_names(names: list[str]) -> tuple[list[str], dict]:
+    """Registered names of the requested schemes, and their records; ``ValueError`` (one line) if unknown."""
+    try:
+        from .schemes import get_scheme
+    except ImportError:  # no registry: the library's own name check
+        from ._validate import as_scheme_names
+        from .rings import SCHEMES
+
+        return as_scheme_names(names, SCHEMES)[0], {}
+    recs = {}
+    for n in names:
+        rec = get_scheme(n)
+        recs.setdefault(rec.name, rec)
+    return list(recs), recs
 
 
 def summarize(values: dict, status: np.ndarray) -> str:
@@ -104,25 +198,29 @@ def summarize(values: dict, status: np.ndarray) -> str:
     Parameters
     ----------
     values : dict of str to (V,) float ndarray
-    status : (V,) uint8 ndarray
+    status : (V,) int ndarray
         :class:`VertexStatus` codes.
 
     Returns
     -------
     str
-        One header line and one line per scheme, then one line per distinct
-        non-zero status with its vertex count; if G5 is shown, a last line
-        noting that it depends on the vertex numbering.
+        One header line and one line per scheme, then the number of vertices
+        with a status flag and one line per distinct non-zero status with its
+        vertex count and :meth:`VertexStatus.describe` text (so flags added
+        to the library show up without a change here); if G5 is shown, a
+        last line noting that it depends on the vertex numbering.
     """
+    from .mesh import VertexStatus
+
     nv = status.shape[0]
-    lines = [f"{'scheme':<10} {'min':>14} {'median':>14} {'max':>14} {'NaN':>8}"]
+    lines = [f"{'scheme':<12} {'min':>14} {'median':>14} {'max':>14} {'NaN':>8}"]
     for name, val in values.items():
         ok = np.isfinite(val)
         if ok.any():
             lo, med, hi = np.min(val[ok]), np.median(val[ok]), np.max(val[ok])
-            row = f"{name:<10} {lo:>14.6g} {med:>14.6g} {hi:>14.6g}"
+            row = f"{name:<12} {lo:>14.6g} {med:>14.6g} {hi:>14.6g}"
         else:
-            row = f"{name:<10} {'-':>14} {'-':>14} {'-':>14}"
+            row = f"{name:<12} {'-':>14} {'-':>14} {'-':>14}"
         n_nan = int((~ok).sum())
         extra = ""
         unexplained = int((~ok & (status == 0)).sum())
@@ -130,21 +228,35 @@ def summarize(values: dict, status: np.ndarray) -> str:
             extra = f"  ({unexplained} non-finite values at vertices with status ok)"
         lines.append(f"{row} {n_nan:>8}{extra}")
     codes, counts = np.unique(status[status != 0], return_counts=True)
-    lines.append(f"vertices: {nv}, undefined: {int((status != 0).sum())}")
+    lines.append(f"vertices: {nv}, with a status flag: {int((status != 0).sum())} "
+                 "(NaN in the schemes the flag concerns)" if len(codes) else f"vertices: {nv}, with a status flag: 0")
     for c, k in zip(codes, counts):
-        lines.append(f"  {int(k):>8} {VertexStatus.describe(c)}")
+        lines.append(f"  {int(k):>8} {VertexStatus.describe(int(c))}")
     if "G5" in values:
         lines.append(f"note: {G5_NOTE}")
     return "\n".join(lines)
 
 
-def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str) -> None:
+def _is_signed(name: str, rec, values: np.ndarray) -> bool:
+    """Plot `values` with a diverging map centred at 0?  Yes unless the quantity is known never to be negative."""
+    finite = values[np.isfinite(values)]
+    if finite.size and finite.min() < 0 < finite.max():
+        return True
+    if rec is not None:
+        if rec.estimates in ("H", "k_min", "k_max") and not rec.signed:
+            return False
+        if rec.estimates is not None:
+            return True
+    return name not in _UNSIGNED
+
+
+def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, signed: bool = False) -> None:
     """Render the mesh with faces coloured by the mean of their vertex values; save a PNG.
 
     Parameters
     ----------
     path : str or os.PathLike
-        Output image.
+        Output image (written atomically).
     vertices : (V, 3) float ndarray
     faces : (F, 3) int ndarray
     values : (V,) float ndarray
@@ -153,6 +265,10 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str) -> N
         outliers do not wash out the picture.
     label : str
         Colour bar label.
+    signed : bool
+        Diverging colour map (``RdBu_r``) centred at 0, symmetric about it
+        (``[-m, m]`` with ``m`` the larger of the percentiles' magnitudes);
+        otherwise ``viridis`` over the percentile range.
     """
     import matplotlib
 
@@ -162,6 +278,8 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str) -> N
     from matplotlib.colors import Normalize
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+    from .io import _atomic
+
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     fv = np.asarray(values, dtype=np.float64)[f].mean(axis=1)
@@ -170,49 +288,65 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str) -> N
         lo, hi = np.percentile(fv[finite], [2.0, 98.0])
     else:
         lo, hi = 0.0, 1.0
-    if hi <= lo:
+    if signed:
+        m = max(abs(lo), abs(hi)) or 1.0
+        lo, hi = -m, m
+    elif hi <= lo:
         lo, hi = lo - 0.5, hi + 0.5
     norm = Normalize(vmin=lo, vmax=hi)
-    cmap = plt.get_cmap("viridis")
+    cmap = plt.get_cmap("RdBu_r" if signed else "viridis")
     colors = np.where(finite[:, None], cmap(norm(np.where(finite, fv, lo))), (0.6, 0.6, 0.6, 1.0))
     fig = plt.figure(figsize=(7, 6))
-    ax = fig.add_subplot(projection="3d")
-    ax.add_collection3d(Poly3DCollection(v[f], facecolors=colors, edgecolors="none", linewidths=0))
-    mins, maxs = v.min(axis=0), v.max(axis=0)
-    ax.set_xlim(mins[0], maxs[0])
-    ax.set_ylim(mins[1], maxs[1])
-    ax.set_zlim(mins[2], maxs[2])
-    ax.set_box_aspect(np.maximum(maxs - mins, 1e-12 * max(1.0, float(np.max(maxs - mins)))))
-    ax.set_axis_off()
-    sm = ScalarMappable(norm=norm, cmap=cmap)
-    sm.set_array([])
-    fig.colorbar(sm, ax=ax, shrink=0.7, label=label)
-    ax.set_title(f"{label} (faces: mean of vertex values; grey: undefined)")
-    fig.savefig(os.fspath(path), dpi=120, bbox_inches="tight")
-    plt.close(fig)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``curvature`` command; returns the exit status.
-
-    0 on success, 2 for bad arguments, 1 for an unreadable / invalid mesh or
-    an output that cannot be written (one line on stderr, no traceback).
-    """
-    parser = _parser()
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse already printed its message
-        return int(exc.code or 0)
-    from .io import read_mesh, write_vertex_values
+        ax = fig.add_subplot(projection="3d")
+        ax.add_collection3d(Poly3DCollection(v[f], facecolors=colors, edgecolors="none", linewidths=0))
+        mins, maxs = v.min(axis=0), v.max(axis=0)
+        ax.set_xlim(mins[0], maxs[0])
+        ax.set_ylim(mins[1], maxs[1])
+        ax.set_zlim(mins[2], maxs[2])
+        ax.set_box_aspect(np.maximum(maxs - mins, 1e-12 * max(1.0, float(np.max(maxs - mins)))))
+        ax.set_axis_off()
+        sm = ScalarMappable(norm=norm, cmap=cmap)
+        sm.set_array([])
+        fig.colorbar(sm, ax=ax, shrink=0.7, label=label)
+        ax.set_title(f"{label} (faces: mean of vertex values; grey: undefined)")
+        with _atomic(os.fspath(path), "wb") as (fh, _):
+            fig.savefig(fh, format="png", dpi=120, bbox_inches="tight")
+    finally:
+        plt.close(fig)
 
+
+def _run(args, parser) -> int:
+    try:
+        names, recs = _scheme_names(args.scheme)
+        plot_name, plot_rec = None, None
+        if args.plot:
+            pn, pr = _scheme_names([args.plot_scheme])
+            plot_name, plot_rec = pn[0], pr.get(pn[0])
+    except ValueError as exc:
+        parser.error(f"argument --scheme/--plot-scheme: {exc}")
+    from .io import RESERVED_KEYS
+
+    clash = sorted(set(names) & set(RESERVED_KEYS))
+    if args.out and clash:
+        parser.error(f"argument --out: scheme {clash[0]!r} has the name of a column the file already has")
+    if args.out and args.out != "-" and os.path.exists(args.out) and os.path.exists(args.mesh) \
+            and os.path.samefile(args.out, args.mesh):
+        parser.error(f"argument --out: {args.out} is the input mesh; refusing to replace it")
+    from .io import read_mesh, write_vertex_values
+    from .mesh import vertex_curvature
+
+    report = sys.stderr if args.out == "-" else sys.stdout
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                vertices, faces = read_mesh(args.mesh)  # its errors and warnings name the file
+                vertices, faces = read_mesh(args.mesh, merge_duplicates=args.merge_duplicates)  # errors name the file
+                wanted = names + ([plot_name] if plot_name and plot_name not in names else [])
                 try:
                     values, status = vertex_curvature(
-                        vertices, faces, args.scheme, return_status=True, fix_orientation=args.fix_orientation
+                        vertices, faces, wanted, return_status=True, fix_orientation=args.fix_orientation,
+                        n_threads=args.n_threads,
                     )
                 except ValueError as exc:  # mesh validation: "faces: face 0 = ..." -> name the file
                     raise ValueError(_named(args.mesh, _cli_message(str(exc)))) from None
@@ -221,20 +355,67 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"curvature: warning: {_named(args.mesh, str(w.message))}", file=sys.stderr)
     except ValueError as exc:
         print(f"curvature: error: {exc}", file=sys.stderr)
-        return 1
-    print(f"{args.mesh}: {vertices.shape[0]} vertices, {faces.shape[0]} faces")
-    print(summarize(values, status))
+        return EXIT_ERROR
+    shown = {n: values[n] for n in names}
+    print(f"{args.mesh}: {vertices.shape[0]} vertices, {faces.shape[0]} faces", file=report)
+    print(summarize(shown, status), file=report)
+    report.flush()
     try:
         if args.out:
-            write_vertex_values(args.out, vertices, faces, values, status)
-            print(f"wrote {args.out}")
+            write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
+            if args.out != "-":
+                print(f"wrote {args.out}", file=report)
         if args.plot:
-            plot_mesh_values(args.plot, vertices, faces, values[args.scheme[0]], args.scheme[0])
-            print(f"wrote {args.plot}")
+            plot_mesh_values(args.plot, vertices, faces, values[plot_name], plot_name,
+                             signed=_is_signed(plot_name, plot_rec, values[plot_name]))
+            print(f"wrote {args.plot}", file=report)
     except (ValueError, OSError) as exc:
+        if isinstance(exc, BrokenPipeError):
+            raise
         print(f"curvature: error: {exc}", file=sys.stderr)
-        return 1
+        return EXIT_ERROR
+    sys.stdout.flush()
     return 0
+
+
+def _quiet_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so the interpreter's final flush stays silent."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # not a real file (e.g. captured in tests)
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``curvature`` command; returns the exit status.
+
+    0 on success, 2 for bad arguments (checked before the mesh is read), 1
+    for an unreadable / invalid mesh or an output that cannot be written, 130
+    on Ctrl-C, 141 (quietly) when standard output is closed early.  Every
+    error is one line on stderr, never a traceback.
+    """
+    parser = _parser()
+    try:
+        try:
+            args = parser.parse_args(_bare_merge_flag(sys.argv[1:] if argv is None else argv))
+        except SystemExit as exc:  # argparse already printed its message (or --help / --version)
+            return int(exc.code or 0)
+        try:
+            return _run(args, parser)
+        except SystemExit as exc:  # parser.error() in _run
+            return int(exc.code or 0)
+    except KeyboardInterrupt:
+        print("curvature: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPT
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_PIPE
+    except Exception as exc:  # noqa: BLE001 - the last line of defence: one line, never a traceback
+        text = " ".join(str(exc).split()) or "no message"
+        print(f"curvature: error: {type(exc).__name__}: {text[:500]}", file=sys.stderr)
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

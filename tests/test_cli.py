@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -112,12 +113,21 @@ def test_polygon_cells_are_reported_and_used(tmp_path, capsys):
     assert main([str(p), "--scheme", "G2"]) == 0
     cap = capsys.readouterr()
     assert f"curvature: warning: {p}: fan-triangulated 1 polygon cell (1 with 5 vertices) into 3 triangles" in cap.err
-    assert "6 vertices, 8 faces" in cap.out and "undefined: 0" in cap.out  # closed: the base is not dropped
+    assert "6 vertices, 8 faces" in cap.out and "with a status flag: 0" in cap.out  # closed: the base is kept
 
 
-def test_unknown_scheme_is_usage_error(sphere_file, capsys):
-    assert main([str(sphere_file), "--scheme", "G9"]) == 2
-    assert "invalid choice" in capsys.readouterr().err
+@pytest.mark.parametrize(
+    "scheme, message",
+    [
+        ("G9", "scheme: unknown name 'G9'"),
+        ("no_such_module_xyz:f", "scheme 'no_such_module_xyz:f': cannot import module 'no_such_module_xyz'"),
+        ("numpy:no_such_function", "module 'numpy' has no attribute 'no_such_function'"),
+    ],
+)
+def test_unknown_scheme_is_usage_error_before_reading(tmp_path, capsys, scheme, message):
+    assert main([str(tmp_path / "missing.obj"), "--scheme", "G2", scheme]) == 2  # the mesh is not opened
+    err = capsys.readouterr().err
+    assert message in err and "no such file" not in err and len(err.strip().splitlines()) == 1
 
 
 def test_orientation_error_and_fix(tmp_path, capsys):
@@ -184,3 +194,187 @@ def test_cli_speaks_in_options_and_checks_plot_early(tmp_path, capsys):
     assert "ending in .png" in capsys.readouterr().err
     assert main([str(p), "--out", str(tmp_path / "nodir" / "x.csv")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+# --- issue 11: options, output checks, pipes, interrupts, plot -------------------------------------------------
+
+
+def _cli(*args, cwd=None, env=None, **kw):
+    return subprocess.run([sys.executable, "-m", "curvature.cli", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, env=env, timeout=120, **kw)
+
+
+def test_version(capsys):
+    import curvature
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"curvature {curvature.__version__}"
+
+
+def test_out_dash_writes_csv_to_stdout_and_the_summary_to_stderr(sphere_file):
+    r = _cli(sphere_file, "--scheme", "G2", "H1", "--out", "-")
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0] == "vertex,x,y,z,G2,H1,status,reason" and len(lines) == 162 + 1
+    v, f = icosphere(2)
+    g2 = np.array([float(x.split(",")[4]) for x in lines[1:]])
+    assert np.array_equal(g2, vertex_curvature(v, f, "G2"))
+    assert "vertices: 162" in r.stderr and "G2" in r.stderr
+
+
+def test_broken_pipe_exits_quietly(tmp_path):
+    v, f = icosphere(5)
+    p = tmp_path / "big.obj"
+    meshio.write(p, meshio.Mesh(v, [("triangle", f)]))
+    cmd = f"{sys.executable} -m curvature.cli {p} --scheme G2 --out - | head -1; exit ${{PIPESTATUS[0]}}"
+    r = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=120)
+    assert r.stdout == "vertex,x,y,z,G2,status,reason\n"
+    assert r.returncode == 141 and "Traceback" not in r.stderr and "Error" not in r.stderr, r.stderr
+
+
+def test_ctrl_c_prints_one_line_and_exits_130(sphere_file, tmp_path):
+    """A user scheme (package.module:function) that blocks; SIGINT while it runs."""
+    import os
+    import signal
+    import time
+
+    marker = tmp_path / "started"
+    (tmp_path / "slowscheme.py").write_text(
+        "import pathlib, time\n"
+        "def slow(rings):\n"
+        f"    pathlib.Path({str(marker)!r}).write_text('x')\n"
+        "    time.sleep(60)\n"
+        "    return rings[:, 0, 0]\n")
+    env = dict(os.environ, PYTHONPATH=f"{tmp_path}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    proc = subprocess.Popen([sys.executable, "-m", "curvature.cli", str(sphere_file), "--scheme", "slowscheme:slow"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    t0 = time.monotonic()
+    while not marker.exists() and time.monotonic() - t0 < 60 and proc.poll() is None:
+        time.sleep(0.05)
+    assert marker.exists(), proc.communicate()[1]
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and err == "curvature: interrupted\n", err
+
+
+def test_n_threads(sphere_file, tmp_path, capsys):
+    outs = []
+    for n in ("1", "3"):
+        path = tmp_path / f"t{n}.csv"
+        assert main([str(sphere_file), "--scheme", "G2", "G5", "--n-threads", n, "--out", str(path)]) == 0
+        outs.append(path.read_text())
+    assert outs[0] == outs[1]
+    for bad in ("0", "-1", "two"):
+        assert main([str(sphere_file), "--n-threads", bad]) == 2
+        err = capsys.readouterr().err
+        assert "argument --n-threads: expected a positive integer" in err and len(err.strip().splitlines()) == 1
+
+
+def test_merge_duplicates_flag(tmp_path, capsys):
+    v, f = icosphere(1)
+    tri = v[f] + np.random.default_rng(1).uniform(-1e-7, 1e-7, (len(f), 3, 3))
+    p = tmp_path / "j.stl"
+    meshio.write(p, meshio.Mesh(tri.reshape(-1, 3), [("triangle", np.arange(3 * len(f)).reshape(-1, 3))]))
+    assert main([str(p), "--scheme", "G2"]) == 0  # exact merge: the jittered copies stay apart
+    assert f"{3 * len(f)} vertices" in capsys.readouterr().out
+    for args in ([str(p), "--merge-duplicates", "1e-6"], ["--merge-duplicates", "1e-6", str(p)],
+                 ["--merge-duplicates=1e-6", str(p)]):
+        assert main([*args, "--scheme", "G2"]) == 0
+        out = capsys.readouterr().out
+        assert f"{len(v)} vertices, {len(f)} faces" in out and "with a status flag: 0" in out
+    assert main(["--merge-duplicates", str(p), "--scheme", "G2"]) == 0  # bare flag before the mesh: TOL 0
+    assert f"{3 * len(f)} vertices" in capsys.readouterr().out
+    assert main([str(p), "--merge-duplicates", "-1"]) == 2
+    assert "expected a finite distance >= 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "out, message",
+    [
+        ("", "argument --out: empty file name"),
+        (".", "argument --out: .: is a folder; give a file name"),
+        ("sub/", "is a folder; give a file name"),
+        ("/etc/passwd/x.csv", "argument --out: /etc/passwd/x.csv: /etc/passwd is not a folder"),
+        ("nodir/x.csv", "does not exist"),
+        ("x.txt", "unsupported output format '.txt'"),
+    ],
+)
+def test_bad_out_is_a_usage_error_before_reading_and_leaves_nothing(tmp_path, out, message):
+    (tmp_path / "sub").mkdir()
+    r = _cli(tmp_path / "missing.obj", "--out", out, cwd=tmp_path)
+    assert r.returncode == 2 and message in r.stderr and "no such file" not in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and r.stdout == ""
+    assert sorted(os.listdir(tmp_path)) == ["sub"] and os.listdir(tmp_path / "sub") == []
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write into any folder")
+def test_unwritable_out_and_plot_folders_are_usage_errors(tmp_path):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        for opt, name in (("--out", "x.csv"), ("--plot", "x.png")):
+            r = _cli(tmp_path / "missing.obj", opt, ro / name)
+            assert r.returncode == 2 and "is not writable" in r.stderr and "no such file" not in r.stderr
+    finally:
+        ro.chmod(0o755)
+
+
+def test_out_may_not_replace_the_input_mesh(tmp_path, capsys):
+    v, f = icosphere(1)
+    p = tmp_path / "m.ply"
+    meshio.write(p, meshio.Mesh(v, [("triangle", f)]))
+    before = p.read_bytes()
+    assert main([str(p), "--out", str(p)]) == 2
+    assert "is the input mesh; refusing to replace it" in capsys.readouterr().err and p.read_bytes() == before
+
+
+def test_plot_defaults_to_g2_with_a_diverging_map(sphere_file, tmp_path, monkeypatch, capsys):
+    import curvature.cli as cli
+
+    calls = []
+    monkeypatch.setattr(cli, "plot_mesh_values", lambda *a, **k: calls.append((a, k)))
+    assert main([str(sphere_file), "--scheme", "H1", "--plot", str(tmp_path / "p.png")]) == 0
+    (path, v, f, values, label), kw = calls[-1]
+    assert label == "G2" and kw == {"signed": True}
+    np.testing.assert_array_equal(values, vertex_curvature(*icosphere(2), "G2"))
+    assert "G2" not in _rows(capsys.readouterr().out)  # computed for the plot only
+    assert main([str(sphere_file), "--plot", str(tmp_path / "p.png"), "--plot-scheme", "H1"]) == 0
+    assert calls[-1][0][4] == "H1" and calls[-1][1] == {"signed": False}  # the paper's H1 is >= 0
+
+
+def test_plot_png_is_written_atomically(sphere_file, tmp_path):
+    png = tmp_path / "p.png"
+    assert main([str(sphere_file), "--scheme", "G2", "--plot", str(png), "--plot-scheme", "G5"]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and sorted(os.listdir(tmp_path)) == ["p.png", "sphere.obj"]
+
+
+def test_summary_counts_every_status_flag_generically():
+    from curvature.cli import summarize
+    from curvature.mesh import VertexStatus
+
+    st = np.array([0, 1, 1, 8 | 128, 1 << 13], dtype=np.uint16)
+    val = np.array([1.0, np.nan, np.nan, np.nan, np.nan])
+    text = summarize({"G2": val}, st)
+    assert "vertices: 5, with a status flag: 4" in text
+    assert f"         2 {VertexStatus.describe(1)}" in text
+    assert f"         1 {VertexStatus.describe(136)}" in text and "nonpositive_area" in text
+    assert "unknown(0x2000)" in text
+
+
+def test_unexpected_exceptions_are_one_line(sphere_file, monkeypatch, capsys):
+    import curvature.io as cio
+
+    def boom(*a, **k):
+        raise RuntimeError("something\nbroke")
+
+    monkeypatch.setattr(cio, "read_mesh", boom)
+    assert main([str(sphere_file)]) == 1
+    assert capsys.readouterr().err == "curvature: error: RuntimeError: something broke\n"
+
+    def interrupt(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cio, "read_mesh", interrupt)
+    assert main([str(sphere_file)]) == 130
+    assert capsys.readouterr().err == "curvature: interrupted\n"
