@@ -15,7 +15,6 @@ chunk_size: 2500
 # [-10, 10], chosen so that the published valence-4 cells G2/G4/G5 (whose limit
 # is exactly E[a11^2]) are matched: E[a11^2] = 100/3 = 33.33, paper 33.57.
 # comparison.md also shows U[0, s] and N(0, s^2), each calibrated on the n = 4 G2 cell.
-# comparison.md also shows U[0, s] and N(0, s^2), each calibrated on the n = 4 G2 cell.
 coefficients: {family: uniform, scale: 10.0}   # family: uniform | uniform_positive (on [0, scale]) | normal (sd = scale)
 # The paper's pure quadratic patch, or `cubic` adding a30 x^3 + ... + a03 y^3
 # drawn from the same family with scale cubic_scale.
