@@ -1,5 +1,7 @@
 """Section 6 counterexample: the valence-4 ring does not see c."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -8,6 +10,15 @@ from experiments.config import ConfigError, load_config, validate
 
 G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
 PLUGIN = "tests.plugins.handwritten:"
+
+
+@pytest.fixture
+def handwritten():
+    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
+    yield PLUGIN
+    mod = sys.modules.get("tests.plugins.handwritten")
+    if mod is not None:
+        mod.unregister()
 
 
 def tiny():
@@ -56,7 +67,7 @@ def test_config_is_strict(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_plugin_schemes_give_the_builtins_numbers():
+def test_plugin_schemes_give_the_builtins_numbers(handwritten):
     # hand-written G1 (ring level), H1 (ring level, unsigned) and G4_mixed (mesh level, through fan meshes)
     cfg = validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "r_levels": [0.1, 0.01, 0.001],
                     "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",

@@ -1,5 +1,7 @@
 """Regular vertices with cubic terms: where linear convergence appears."""
 
+import sys
+
 import pytest
 
 from experiments import cubic
@@ -47,7 +49,16 @@ def test_config_is_strict():
 PLUGIN = "tests.plugins.handwritten:"
 
 
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path):
+@pytest.fixture
+def handwritten():
+    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
+    yield PLUGIN
+    mod = sys.modules.get("tests.plugins.handwritten")
+    if mod is not None:
+        mod.unregister()
+
+
+def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
     import numpy as np
 
     cfg = tmp_path / "c.yaml"

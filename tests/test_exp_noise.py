@@ -141,7 +141,16 @@ def test_shipped_config_is_valid():
 PLUGIN = "tests.plugins.handwritten:"
 
 
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path):
+@pytest.fixture
+def handwritten():
+    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
+    yield PLUGIN
+    mod = sys.modules.get("tests.plugins.handwritten")
+    if mod is not None:
+        mod.unregister()
+
+
+def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
     # both settings: rings (G4_mixed_mesh through fan meshes) and sphere meshes (G1_copy, H1_copy through one-rings)
     cfg = tmp_path / "n.yaml"
     cfg.write_text("seed: 4\nn_jobs: 2\nsettings: [regular, sphere]\npowers: [2]\nc: [0.5]\nschemes: [G1]\n"

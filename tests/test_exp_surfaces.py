@@ -222,7 +222,16 @@ def test_shipped_config_is_valid():
 PLUGIN = "tests.plugins.handwritten:"
 
 
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path):
+@pytest.fixture
+def handwritten():
+    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
+    yield PLUGIN
+    mod = sys.modules.get("tests.plugins.handwritten")
+    if mod is not None:
+        mod.unregister()
+
+
+def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
     cfg = tmp_path / "s.yaml"
     cfg.write_text("seed: 8\nn_jobs: 2\nN: [300, 600]\ntrials: 1\nschemes: [G1]\nfit: {n_finest: 2}\n")
     out = tmp_path / "out"

@@ -1,5 +1,7 @@
 """Theorem 4.1: G1 and G3 converge quadratically at valence-6 parallelogram rings."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -72,7 +74,16 @@ def test_config_rejects_bad_order_keys():
 PLUGIN = "tests.plugins.handwritten:"
 
 
-def test_plugin_schemes_give_the_builtins_numbers():
+@pytest.fixture
+def handwritten():
+    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
+    yield PLUGIN
+    mod = sys.modules.get("tests.plugins.handwritten")
+    if mod is not None:
+        mod.unregister()
+
+
+def test_plugin_schemes_give_the_builtins_numbers(handwritten):
     # loky workers import the plugin module themselves (the config holds its package.module:function)
     cfg = validate({"n_surfaces": 120, "chunk": 60, "n_jobs": 2, "backend": "loky", "levels": [2.0**-k for k in range(3, 7)],
                     "fit_levels": 3, "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",

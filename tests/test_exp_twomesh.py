@@ -1,5 +1,7 @@
 """Borrelli's two-valence method recovers K, k_min, k_max of a quadratic patch to O(eta^2)."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -53,7 +55,16 @@ def test_compute_tiny_and_strict_config():
 PLUGIN = "tests.plugins.handwritten:"
 
 
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path):
+@pytest.fixture
+def handwritten():
+    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
+    yield PLUGIN
+    mod = sys.modules.get("tests.plugins.handwritten")
+    if mod is not None:
+        mod.unregister()
+
+
+def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
     import pandas as pd
 
     cfg = tmp_path / "t.yaml"

@@ -1,5 +1,7 @@
 """Regular valence-3 vertices: G5's denominator vanishes, the defect sees only H, K is ambiguous."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -72,7 +74,16 @@ def test_leading_order_invariants_and_ambiguity(out):
 PLUGIN = "tests.plugins.handwritten:"
 
 
-def test_plugin_schemes_give_the_builtins_numbers():
+@pytest.fixture
+def handwritten():
+    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
+    yield PLUGIN
+    mod = sys.modules.get("tests.plugins.handwritten")
+    if mod is not None:
+        mod.unregister()
+
+
+def test_plugin_schemes_give_the_builtins_numbers(handwritten):
     cfg = validate({"n_surfaces": 60, "chunk": 30, "n_jobs": 2, "levels": [2.0**-k for k in range(3, 7)], "fit_levels": 3,
                     "ambiguity": {"n_patches": 10, "n_starts": 16}, "sphere": SMALL_SPHERE,
                     "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh",

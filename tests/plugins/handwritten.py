@@ -81,3 +81,16 @@ def G4_mixed_mesh(V: np.ndarray, F: np.ndarray) -> np.ndarray:  # noqa: N802, N8
     mixed_area = np.bincount(F.ravel(), weights=mixed.ravel(), minlength=nv)
     with np.errstate(divide="ignore", invalid="ignore"):
         return (2.0 * np.pi - angle_sum) / mixed_area
+
+
+def unregister() -> None:
+    """Remove this module's schemes from the registry and the module from ``sys.modules`` (test isolation:
+    another test may register a scheme of the same name, e.g. ``G1_copy``, from its own module)."""
+    import sys
+
+    from curvature import schemes as registry
+
+    with registry._LOCK:
+        for key in [k for k, r in registry._REGISTRY.items() if r.module == __name__]:
+            del registry._REGISTRY[key]
+    sys.modules.pop(__name__, None)
