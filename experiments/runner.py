@@ -374,7 +374,21 @@ def check_output_dir(final: str | Path, experiment: str | None = None) -> Path:
     text = str(final)
     if not text.strip():
         raise OutputError("--out: empty path; give a results folder such as results/<name>")
-    p = Path(final)
+    try:
+        return _check_output_dir(Path(final), text, experiment)
+    except OSError as exc:  # e.g. a name too long for the file system, a broken mount
+        raise OutputError(f"--out {text}: {exc.strerror or exc}") from None
+    except ValueError as exc:
+        if isinstance(exc, OutputError):
+            raise
+        raise OutputError(f"--out {text!r}: {exc}") from None  # e.g. an embedded NUL byte
+
+
+#: Characters added to the output folder's name by its temporary folders (``.tmp-old-<name>-<pid>-<random>``).
+_TEMP_NAME_EXTRA = 40
+
+
+def _check_output_dir(p: Path, text: str, experiment: str | None) -> Path:
     who = f"experiments.{experiment}" if experiment else "this experiment"
     if p.name in ("", ".", ".."):
         raise OutputError(f"--out {text}: names the folder {p.resolve()} itself, not a results folder inside it")
@@ -415,6 +429,15 @@ def check_output_dir(final: str | Path, experiment: str | None = None) -> Path:
         raise OutputError(f"--out {text}: {parent} is not a folder")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputError(f"--out {text}: the folder {parent} is not writable")
+    try:
+        name_max = os.pathconf(parent, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        name_max = 255
+    if len(p.name.encode()) + _TEMP_NAME_EXTRA > name_max:
+        raise OutputError(
+            f"--out {text}: the folder name is too long ({len(p.name.encode())} bytes; at most "
+            f"{name_max - _TEMP_NAME_EXTRA} here)"
+        )
     return p
 
 

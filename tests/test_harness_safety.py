@@ -71,7 +71,7 @@ def _dead_pid() -> int:
 
 
 @pytest.mark.parametrize("case", ["empty", "dot", "dotdot", "file", "foreign", "under_file", "other_experiment",
-                                  "foreign_file_in_output", "symlink"])
+                                  "foreign_file_in_output", "symlink", "too_long", "nul"])
 def test_bad_out_is_one_line_exit_2_before_computing(case, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "afile").write_text("user data\n")
@@ -93,6 +93,8 @@ def test_bad_out_is_one_line_exit_2_before_computing(case, tmp_path, monkeypatch
         "other_experiment": ("other", "output of another experiment"),
         "foreign_file_in_output": ("own", "'mine.txt', which the previous run did not write"),
         "symlink": ("link", "symbolic link"),
+        "too_long": ("x" * 250, "the folder name is too long (250 bytes"),  # its temp folders would not fit
+        "nul": ("a\x00b", "embedded null byte"),
     }[case]
     before = sorted(str(p) for p in tmp_path.rglob("*"))
     called = []
