@@ -80,6 +80,8 @@ MAX_TOTAL_VERTICES = 50_000_000
 MAX_TRIALS = 10_000
 #: Largest number of refinement levels (``n_levels``; a ratio of 1/2 reaches 2^-64 l1, below rounding).
 MAX_LEVELS = 64
+#: Longest list in a config (valences, sizes, levels, ...).
+MAX_LIST = 10_000
 #: Largest config file read (a config is a few hundred bytes).
 MAX_CONFIG_BYTES = 4 * 2**20
 #: Largest chunk (samples per task): bounds a task's memory.
@@ -158,6 +160,8 @@ def _coerce(value, kind, where: str):
     if isinstance(kind, _ListOf):
         if not isinstance(value, list):
             raise ConfigError(f"{where}: expected {kind!r}, got {type(value).__name__} {value!r}")
+        if len(value) > MAX_LIST:
+            raise ConfigError(f"{where}: {len(value)} entries; at most {MAX_LIST} (a bound on run time)")
         return [_coerce(v, kind.item, f"{where}[{i}]") for i, v in enumerate(value)]
     if kind is type(None):
         if value is None:
@@ -417,9 +421,14 @@ def all_at_least(lo):
 
 
 def no_duplicates(xs) -> str | None:
-    """No entry of the list appears twice."""
-    dup = [x for i, x in enumerate(xs) if x in xs[:i]]
-    return f"{dup[0]!r} is listed twice" if dup else None
+    """No entry of the list appears twice (linear time: entries compared by value, lists by their repr)."""
+    seen = set()
+    for x in xs:
+        key = (type(x).__name__ == "list", repr(x) if isinstance(x, list) else x)
+        if key in seen:
+            return f"{x!r} is listed twice"
+        seen.add(key)
+    return None
 
 
 def all_of(*checks):

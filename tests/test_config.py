@@ -98,3 +98,19 @@ def test_overrides_apply_to_one_file_and_are_reported(tmp_path):
         assert load_config(b, schema)["schemes"] == ["G1"]  # another file: as written
         assert overridden(a) == {"schemes"} and overridden(b) == frozenset()
     assert load_config(a, schema)["schemes"] == ["G1"] and overridden(a) == frozenset()
+
+
+def test_long_lists_are_refused_and_duplicate_checks_are_linear(tmp_path):
+    import time
+
+    from experiments.config import MAX_LIST, no_duplicates
+
+    p = tmp_path / "c.yaml"
+    p.write_text("req: x\nxs: [" + ", ".join(["3"] * (MAX_LIST + 1)) + "]\n")
+    with pytest.raises(ConfigError, match=f"xs: {MAX_LIST + 1} entries; at most {MAX_LIST}"):
+        load_config(p, SCHEMA)
+    t = time.perf_counter()
+    assert no_duplicates(list(range(200_000))) is None  # quadratic: minutes
+    assert time.perf_counter() - t < 2.0
+    assert no_duplicates([3, 4, 3]) == "3 is listed twice"
+    assert no_duplicates([[3, 5], [5, 3], [3, 5]]) == "[3, 5] is listed twice"
