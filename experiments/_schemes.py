@@ -114,9 +114,3 @@ def listed(wanted, names) -> list:
     names = set(names)
     return [s for s in wanted if s in names]
 
-
-def finite_mean_abs(values: np.ndarray, truth: np.ndarray) -> tuple[float, int]:
-    """Sum of the finite ``|values - truth|`` and their count."""
-    err = np.abs(values - truth)
-    ok = np.isfinite(err)
-    return float(err[ok].sum()), int(ok.sum())

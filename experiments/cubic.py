@@ -29,11 +29,11 @@ import numpy as np
 import pandas as pd
 
 import curvature
-from curvature.sampling import regular_rings, ring_truth
 
 from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure
-from ._schemes import exact_truths, listed, schemes_check, spec_names
-from .config import Field, all_at_least, all_positive, list_of, non_negative, one_of, positive
+from ._schemes import listed, schemes_check, spec_names
+from .sweep import sweep_means, sweep_regular
+from .config import Field, all_positive, list_of, non_negative, one_of, positive
 from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, all_in_range, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 
@@ -65,31 +65,13 @@ def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: lis
 
     Returns
     -------
-    dict ``(kind, valence) -> {"sum": {scheme: (L,)}, "count": {scheme: (L,)}, "eta": (L,)}``
+    dict ``kind ->`` :func:`experiments.sweep.sweep_regular` table (sums and counts per valence, level, scheme)
     """
     rng = np.random.default_rng(seed)
     a = rng.uniform(-qscale, qscale, size=(n, 3))
     c3 = rng.uniform(-cscale, cscale, size=(n, 4))
-    truth = exact_truths(schemes, ring_truth(a))
-    names = spec_names(schemes)
-    out = {}
-    for kind in kinds:
-        cubic = c3 if kind == "cubic" else None
-        for nv in valences:
-            sums = {s: np.zeros(len(levels)) for s in names}
-            cnts = {s: np.zeros(len(levels), dtype=np.int64) for s in names}
-            eta = np.zeros(len(levels))
-            for li, l1 in enumerate(levels):
-                rings = regular_rings(a, nv, l1, cubic=cubic)
-                eta[li] = np.linalg.norm(rings[:, 0], axis=-1).sum()
-                vals = curvature.ring_curvature(rings, schemes, n_threads=1)
-                for s in names:
-                    err = np.abs(vals[s] - truth[s])
-                    ok = np.isfinite(err)
-                    sums[s][li] = err[ok].sum()
-                    cnts[s][li] = int(ok.sum())
-            out[(kind, nv)] = {"sum": sums, "count": cnts, "eta": eta}
-    return out
+    return {kind: sweep_regular(valences, levels, schemes, {"coeffs": a, "cubic": c3 if kind == "cubic" else None})
+            for kind in kinds}
 
 
 def compute(cfg: dict) -> Outcome:
@@ -114,13 +96,7 @@ def compute(cfg: dict) -> Outcome:
     rows, lv_rows = [], []
     for kind in kinds:
         for nv in valences:
-            key = (kind, nv)
-            eta = sum(p[key]["eta"] for p in parts) / cfg["n_surfaces"]
-            mean_err = {}
-            for s in schemes:
-                tot = sum(p[key]["sum"][s] for p in parts)
-                cnt = sum(p[key]["count"][s] for p in parts)
-                mean_err[s] = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
+            eta, mean_err = sweep_means([p[kind] for p in parts], nv, schemes)
             for r in fit_rows(eta, mean_err, cfg["fit_levels"], cfg["min_order"]):
                 rows.append({"surface": kind, "valence": nv, **r})
             for li, l1 in enumerate(levels):

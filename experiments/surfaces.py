@@ -50,7 +50,7 @@ from ._meshgen import (
 from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
 from ._schemes import exact_truths, schemes_check, spec_names, styles
 from .analysis import fit_power_law
-from .config import Field, all_at_least, list_of, non_negative, one_of, positive
+from .config import Field, list_of, non_negative, one_of, positive
 from .config import MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most
 from .runner import derive_seeds, run_tasks, runner_schema
 

@@ -61,10 +61,9 @@ from curvature.mesh import gather_rings, one_rings
 from curvature.rings import RingGeometry
 from curvature.sampling import borrelli_coefficients, patch_curvature, quadratic_form_on_circle, regular_rings
 
-from curvature.sampling import ring_truth
-
 from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure
 from ._schemes import exact_truths, listed, schemes_check, spec_names
+from .sweep import sweep_means, sweep_regular
 from .analysis import fit_power_law
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
 from .config import MAX_CHUNK, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most
@@ -211,52 +210,40 @@ def distinct_k(kc: np.ndarray, ok: np.ndarray, tol: float = 1e-6) -> tuple[np.nd
 def chunk_errors(n: int, kinds: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int) -> dict:
     """One task: ``n`` random patches at valence 3, every level; sums over the patches.
 
-    ``schemes`` are the config's strings; results are keyed by the registered
-    names, then the diagnostics ``G2_vs_H2`` (|G2 - H^2|) and ``H_defect``
-    (``sqrt(defect / 4 B'_3 eta^2)`` against ``|H|``), whatever the schemes.
+    ``schemes`` are the config's strings; the quantities are the registered
+    names, then the diagnostics (whatever the schemes): ``G2_vs_H2``
+    (|G2 - H^2|), ``H_defect`` (``sqrt(defect / 4 B'_3 eta^2)`` against
+    ``|H|``), ``G5_den_over_Sp`` (``|2A - S_p| / S_p``), ``G5_num_over_Sp``
+    (``|defect - 2 (S_p - A) H1^2| / S_p``), ``m_k_error`` (``max_k |m_k -
+    m_k^exact|``) and ``eta_rms`` (the root mean square of the ``|p_k|``).
 
     Returns
     -------
-    dict ``kind -> {"sum": {name: (L,)}, "count": {name: (L,)}, "eta": (L,),
-    "den": (L,) sum |2A - S_p| / S_p, "num": (L,) sum |defect - 2 (S_p - A) H1^2| / S_p,
-    "m_err": (L,) sum max_k |m_k - m_k^exact|}``
+    dict ``kind ->`` :func:`experiments.sweep.sweep_regular` table
     """
     rng = np.random.default_rng(seed)
     a = rng.uniform(-qscale, qscale, size=(n, 3))
     c3 = rng.uniform(-cscale, cscale, size=(n, 4))
     ex = patch_curvature(a)
-    truth = exact_truths(schemes, ring_truth(a))
-    truth.update({"G2_vs_H2": ex["H"] ** 2, "H_defect": np.abs(ex["H"])})
     m_exact = m_of_e(quadratic_form_on_circle(a, THETA3))
-    out = {}
-    for kind in kinds:
-        cubic = c3 if kind == "cubic" else None
-        L = len(levels)
-        acc = {"sum": {s: np.zeros(L) for s in truth}, "count": {s: np.zeros(L, dtype=np.int64) for s in truth}}
-        acc.update({k: np.zeros(L) for k in ("eta", "den", "num", "m_err")})
-        for li, l1 in enumerate(levels):
-            rings = regular_rings(a, 3, l1, cubic=cubic)
-            vals = curvature.ring_curvature(rings, [*schemes, "G2"], n_threads=1)
-            g = RingGeometry(rings)
-            with np.errstate(all="ignore"):
-                s_p, area = g.module, g.area_g5
-                h1 = g.mean_curvature
-                eta2 = g.eta2.mean(axis=1)
-                vals["G2_vs_H2"] = vals.pop("G2") if "G2" not in truth else vals["G2"]
-                vals["H_defect"] = np.sqrt(np.maximum(g.defect, 0.0) / (4.0 * B3 * eta2))
-                den = np.abs(2.0 * area - s_p) / s_p
-                num = np.abs(g.defect - 2.0 * (s_p - area) * h1 * h1) / s_p
-            acc["eta"][li] = np.sqrt(eta2).sum()
-            acc["den"][li] = den.sum()
-            acc["num"][li] = num.sum()
-            acc["m_err"][li] = np.abs(measured_m(rings) - m_exact).max(axis=1).sum()
-            for s in truth:
-                err = np.abs(vals[s] - truth[s])
-                ok = np.isfinite(err)
-                acc["sum"][s][li] = err[ok].sum()
-                acc["count"][s][li] = int(ok.sum())
-        out[kind] = acc
-    return out
+    names = spec_names(schemes)
+
+    def diagnostics(rings, vals):
+        g2 = vals["G2"] if "G2" in names else curvature.ring_curvature(rings, "G2", n_threads=1)
+        g = RingGeometry(rings)
+        with np.errstate(all="ignore"):
+            s_p, area = g.module, g.area_g5
+            h1 = g.mean_curvature
+            eta2 = g.eta2.mean(axis=1)
+            h_defect = np.sqrt(np.maximum(g.defect, 0.0) / (4.0 * B3 * eta2))
+            den = np.abs(2.0 * area - s_p) / s_p
+            num = np.abs(g.defect - 2.0 * (s_p - area) * h1 * h1) / s_p
+        return {"G2_vs_H2": (g2, ex["H"] ** 2), "H_defect": (h_defect, np.abs(ex["H"])),
+                "G5_den_over_Sp": (den, None), "G5_num_over_Sp": (num, None),
+                "m_k_error": (np.abs(measured_m(rings) - m_exact).max(axis=1), None), "eta_rms": (np.sqrt(eta2), None)}
+
+    return {kind: sweep_regular([3], levels, schemes, {"coeffs": a, "cubic": c3 if kind == "cubic" else None},
+                                extra=diagnostics) for kind in kinds}
 
 
 def ambiguity(n_patches: int, n_starts: int, max_iter: int, qscale: float, seed: int) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
@@ -589,24 +576,17 @@ def compute(cfg: dict) -> Outcome:
     has = np.isfinite(a_alt).all(axis=1)
     twins = twin_rings(a_amb[has], a_alt[has], levels) if has.any() else pd.DataFrame()
 
-    N = cfg["n_surfaces"]
     targets = dict(DIAGNOSTICS)
     for name, spec in zip(schemes, specs):
         rec = curvature.get_scheme(spec)
         targets[name] = "abs(H)" if rec.estimates == "H" and not rec.signed else rec.estimates
     rows, lv_rows = [], []
     for kind in kinds:
-        eta = sum(p[kind]["eta"] for p in parts) / N
-        names = list(parts[0][kind]["sum"])
-        mean_err = {}
-        for s in names:
-            tot = sum(p[kind]["sum"][s] for p in parts)
-            cnt = sum(p[kind]["count"][s] for p in parts)
-            mean_err[s] = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
-        den = sum(p[kind]["den"] for p in parts) / N
-        num = sum(p[kind]["num"] for p in parts) / N
-        m_err = sum(p[kind]["m_err"] for p in parts) / N
-        extra = {"G5_den_over_Sp": den, "G5_num_over_Sp": num, "m_k_error": m_err}
+        _, means = sweep_means([p[kind] for p in parts], 3)
+        eta = means.pop("eta_rms")
+        extra = {k: means.pop(k) for k in ("G5_den_over_Sp", "G5_num_over_Sp", "m_k_error")}
+        names = list(means)  # the schemes, G2_vs_H2, H_defect
+        mean_err = means
         for r in fit_rows(eta, {**mean_err, **extra}, cfg["fit_levels"], cfg["min_order"]):
             r["target"] = targets[r["scheme"]]
             rows.append({"surface": kind, **r})

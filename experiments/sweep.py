@@ -1,0 +1,115 @@
+"""The regular-vertex sweep: every valence, level and scheme on the paper's regular rings (Section 7).
+
+:func:`sweep_regular` is what cubic and valence3 repeat per chunk of random
+patches: build :func:`curvature.sampling.regular_rings` for every valence and
+level ``l_1``, evaluate the schemes (any registered scheme, ring- or
+mesh-level), and sum ``|value - truth|`` over the patches, the truth being
+:meth:`curvature.Scheme.truth` of :func:`curvature.sampling.ring_truth`.  The
+result is a tidy table of *sums and counts*, so that the chunks of a run are
+combined by adding them in task order (the means are then bit-for-bit those
+of the per-study loops it replaces).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+import curvature
+from curvature.sampling import regular_rings, ring_truth
+
+from ._schemes import exact_truths, spec_names
+
+__all__ = ["sweep_regular", "sweep_means"]
+
+#: Columns of :func:`sweep_regular`'s table.
+COLUMNS = ["valence", "level", "l1", "quantity", "sum", "count", "eta_sum", "n"]
+
+
+def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | None = None,
+                  n_threads: int = 1) -> pd.DataFrame:
+    """Sums of ``|scheme - truth|`` over random patches at regular vertices, per valence, level and scheme.
+
+    Parameters
+    ----------
+    valences : sequence of int
+        Valences ``n >= 3``, in the order of the output.
+    levels : sequence of float
+        ``l_1`` values (the projected length of the first edge), in the order of the output.
+    schemes : sequence of str
+        Config strings (names or ``package.module:function``); the output names
+        the registered schemes.
+    draw : dict
+        The patches: ``"coeffs"`` ``(M, 3)`` ``(a20, a11, a02)`` and optionally
+        ``"cubic"`` ``(M, 4)`` ``(a30, a21, a12, a03)`` (None: pure quadratic).
+    extra : callable, optional
+        ``extra(rings, vals) -> {name: (values, truth)}`` for more per-ring
+        quantities (``rings`` ``(M, n, 3)``, ``vals`` the schemes' values, a
+        dict keyed by registered name; ``values``, ``truth`` ``(M,)``; ``truth``
+        None sums the values themselves, else ``|values - truth|``).
+    n_threads : int
+        Threads of :func:`curvature.ring_curvature`.
+
+    Returns
+    -------
+    DataFrame
+        One row per valence, level and quantity (the schemes, then the extra
+        ones): ``valence``, ``level`` (index into `levels`), ``l1``,
+        ``quantity``, ``sum`` (of the finite terms), ``count`` (finite terms),
+        ``eta_sum`` (sum over the patches of ``eta = |p_1|``) and ``n`` (patches).
+    """
+    coeffs = np.asarray(draw["coeffs"], dtype=float)
+    cubic = draw.get("cubic")
+    names = spec_names(schemes)
+    truth = exact_truths(schemes, ring_truth(coeffs))
+    rows = []
+    for nv in valences:
+        for li, l1 in enumerate(levels):
+            rings = regular_rings(coeffs, nv, l1, cubic=cubic)
+            eta_sum = float(np.linalg.norm(rings[:, 0], axis=-1).sum())
+            vals = curvature.ring_curvature(rings, list(schemes), n_threads=n_threads)
+            terms = {s: np.abs(vals[s] - truth[s]) for s in names}
+            if extra is not None:
+                for q, (v, t) in extra(rings, vals).items():
+                    terms[q] = v if t is None else np.abs(v - t)
+            for q, err in terms.items():
+                ok = np.isfinite(err)
+                rows.append({"valence": nv, "level": li, "l1": l1, "quantity": q, "sum": err[ok].sum(),
+                             "count": int(ok.sum()), "eta_sum": eta_sum, "n": coeffs.shape[0]})
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def sweep_means(parts, valence: int, quantities=None) -> tuple[np.ndarray, dict]:
+    """Mean ``eta`` and mean value per level of one valence, over the chunks `parts` (added in order).
+
+    Parameters
+    ----------
+    parts : list of DataFrame
+        :func:`sweep_regular` tables of the chunks of one run.
+    valence : int
+    quantities : list of str, optional
+        Default: every quantity of the first chunk, in its order.
+
+    Returns
+    -------
+    eta : (L,) float ndarray
+        ``sum of eta_sum / sum of n``.
+    means : dict of str to (L,) float ndarray
+        ``sum / count`` over the chunks, NaN where no term was finite.
+    """
+    sel = [p[p["valence"] == valence] for p in parts]
+    if quantities is None:
+        quantities = list(dict.fromkeys(sel[0]["quantity"]))
+    # per chunk and quantity, the rows by level (a chunk's rows come in level order)
+    by = [{q: g for q, g in p.groupby("quantity", sort=False)} for p in sel]
+    q0 = quantities[0]
+    eta = sum(b[q0]["eta_sum"].to_numpy() for b in by)  # Python's sum, in chunk order, as the loops it replaces
+    n = sum(int(b[q0]["n"].iloc[0]) for b in by)
+    means = {}
+    for q in quantities:
+        tot = sum(b[q]["sum"].to_numpy() for b in by)
+        cnt = sum(b[q]["count"].to_numpy() for b in by)
+        means[q] = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
+    return eta / n, means

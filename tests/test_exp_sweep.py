@@ -1,0 +1,58 @@
+"""experiments.sweep: the one regular-vertex sweep (sums per valence, level and scheme)."""
+
+import numpy as np
+import pytest
+
+import curvature
+from curvature.sampling import regular_rings, ring_truth
+from experiments.sweep import sweep_means, sweep_regular
+
+
+def _draw(seed, m=80):
+    rng = np.random.default_rng(seed)
+    return {"coeffs": rng.uniform(-1, 1, (m, 3)), "cubic": rng.uniform(-1, 1, (m, 4))}
+
+
+def test_sums_are_those_of_the_loop_it_replaces():
+    d = _draw(1)
+    levels = [0.1, 0.05]
+    t = sweep_regular([4, 6], levels, ["G1", "H1", "k_max_signed"], d)
+    assert list(t.columns) == ["valence", "level", "l1", "quantity", "sum", "count", "eta_sum", "n"]
+    assert len(t) == 2 * 2 * 3
+    exact = ring_truth(d["coeffs"])
+    for nv in (4, 6):
+        for li, l1 in enumerate(levels):
+            rings = regular_rings(d["coeffs"], nv, l1, cubic=d["cubic"])
+            vals = curvature.ring_curvature(rings, ["G1", "H1", "k_max_signed"])
+            rows = t[(t.valence == nv) & (t.level == li)].set_index("quantity")
+            assert rows.loc["G1", "sum"] == np.abs(vals["G1"] - exact["K"]).sum()
+            assert rows.loc["H1", "sum"] == np.abs(vals["H1"] - np.abs(exact["H"])).sum()  # unsigned: |H|
+            assert rows.loc["k_max_signed", "sum"] == np.abs(vals["k_max_signed"] - exact["k_max"]).sum()  # signed
+            assert rows.loc["G1", "eta_sum"] == np.linalg.norm(rings[:, 0], axis=-1).sum()
+            assert (rows["count"] == 80).all() and (rows["n"] == 80).all()
+
+
+def test_means_over_chunks_and_convergence_at_valence_6():
+    levels = [2.0**-k for k in range(3, 7)]
+    parts = [sweep_regular([6], levels, ["G1", "G5"], {"coeffs": _draw(s)["coeffs"]}) for s in (2, 3)]
+    eta, means = sweep_means(parts, 6)
+    assert list(means) == ["G1", "G5"]
+    assert eta.shape == (4,) and (np.diff(eta) < 0).all()
+    for s in ("G1", "G5"):  # both converge quadratically at the regular hexagon
+        order = np.polyfit(np.log(eta), np.log(means[s]), 1)[0]
+        assert order == pytest.approx(2.0, abs=0.15), s
+    tot = parts[0].query("quantity == 'G1'")["sum"].to_numpy() + parts[1].query("quantity == 'G1'")["sum"].to_numpy()
+    np.testing.assert_array_equal(means["G1"], tot / 160)
+
+
+def test_extra_quantities_and_undefined_values():
+    d = _draw(4, m=10)
+
+    def extra(rings, vals):
+        v = vals["G2"].copy()
+        v[:3] = np.nan  # undefined rings are not counted
+        return {"G2_again": (v, ring_truth(d["coeffs"])["K"]), "plain": (np.ones(len(v)), None)}
+
+    t = sweep_regular([5], [0.1], ["G2"], d, extra=extra).set_index("quantity")
+    assert t.loc["G2_again", "count"] == 7 and t.loc["plain", "sum"] == 10.0
+    assert t.loc["G2_again", "sum"] <= t.loc["G2", "sum"]
