@@ -1,0 +1,47 @@
+# make leaderboard: the paper's schemes and the estimators of libigl, trimesh, VTK and MeshLab
+# (curvature.peers) on the same five protocols, and their speed on a 10^6-vertex sphere.
+# python -m experiments.leaderboard --config configs/leaderboard.yaml --out results/leaderboard
+# Every key is checked (experiments/leaderboard.py SCHEMA); --schemes replaces `schemes`.
+seed: 20260101          # Table 2's master seed: sphere trial t of size N is Table 2's mesh
+n_jobs: 2
+backend: loky           # loky | threading | sequential | dask
+scheduler: null
+schemes: [G1, G2, G3, G4, G4_mixed, G5, H1, k_min, k_max, H1_signed, H_mixed, k_min_signed, k_max_signed,
+          igl_K_mixed, igl_H, igl_quadric_K, igl_quadric_H, igl_quadric_k_min, igl_quadric_k_max,
+          trimesh_ball_K, trimesh_ball_H, vtk_K, vtk_H, meshlab_K, meshlab_H]
+# Schemes run only on meshes of at most slow_max_N vertices (accuracy protocols).
+slow: [igl_quadric_K, igl_quadric_H, igl_quadric_k_min, igl_quadric_k_max, trimesh_ball_H]
+slow_max_N: 20000
+protocols: [regular, sphere, ellipsoid, torus, noise]
+regular:                # Table 1's regular vertices: a ~ U[-10, 10], l1 = 1/8 halving
+  valences: [3, 4, 5, 6, 7, 8, 9, 10]
+  M: 200
+  coeff_range: 10.0
+  coarsest: 0.125
+  n_levels: 8
+sphere:                 # Table 2's random spheres, and larger ones
+  N: [30, 100, 400, 1300, 5000, 20000, 100000]
+  trials: [5, 5, 5, 5, 3, 2, 1]
+ellipsoid:
+  axes: [1.0, 1.5, 2.0]
+  N: [1000, 4000, 16000, 64000]
+  trials: 1
+torus:
+  R: 1.0
+  r: 0.4
+  N: [1000, 4000, 16000, 64000]
+  trials: 1
+noise:                  # radial noise sigma = c eta^p on random spheres (p = 0: noiseless)
+  N: [1000, 4000, 16000, 64000]
+  trials: 1
+  powers: [2, 3]
+  c: [0.5]
+fit:
+  n_finest: 4
+  min_order: 0.5
+speed:                  # seconds at N; a scheme predicted (from pilot_N) to exceed budget_s runs smaller, scaled to N
+  N: 1000000
+  pilot_N: 100000
+  budget_s: 30.0
+plot:
+  regular_valence: 6

@@ -1,0 +1,779 @@
+"""The leaderboard: the paper's schemes and the estimators of libigl, trimesh, VTK and MeshLab on the same work.
+
+Every scheme of ``schemes:`` (built-in, a peer of :mod:`curvature.peers`, or any
+registered or ``package.module:function`` scheme, ring- or mesh-level) runs on
+five protocols, each compared with :meth:`curvature.Scheme.truth` (signed ``H``
+in the library's convention, ``+1`` on an outward unit sphere):
+
+``regular``
+    The paper's Table 1 regular vertices (:func:`curvature.regular_rings`,
+    valences from the config, ``l1`` halving from ``coarsest``, ``a ~ U[-s, s]``,
+    :func:`curvature.sampling.ring_truth`); mesh-level schemes through
+    :func:`curvature.ring_curvature`, i.e. on one-ring fan meshes.  Error: mean
+    over the patches of ``|G - truth|``.
+``sphere``
+    Table 2's random unit spheres (:func:`experiments.table2.sphere_curvature`,
+    the same seeds rule, so with Table 2's master seed trial ``t`` of size ``N``
+    is Table 2's mesh).  Error: mean over the vertices (and trials).
+``ellipsoid``, ``torus``
+    Random irregular meshes of :mod:`experiments.surfaces`
+    (:func:`experiments.surfaces.mesh_errors`).  Error: median over the vertices.
+``noise``
+    Random spheres with radial noise ``sigma = c eta^p``
+    (:func:`experiments.noise.sphere_errors`); ``p = 0`` is the noiseless mesh.
+
+Per (protocol, case, scheme) the error of the protocol's statistic is fitted
+against the mean edge length ``eta`` over the finest levels
+(:func:`experiments._common.fit_rows`, the one convergence verdict:
+``converges`` = order >= ``fit.min_order``).  Schemes listed in ``slow:`` run
+only on meshes of at most ``slow_max_N`` vertices.
+
+Speed: every scheme is timed on a random sphere of ``speed.N`` (10^6) vertices:
+built-ins through :func:`curvature.vertex_curvature`, mesh-level schemes by
+calling their function.  A scheme whose time on a ``speed.pilot_N`` sphere
+predicts more than ``speed.budget_s`` at ``speed.N`` runs at the largest size it
+handles in that budget among ``pilot_N``, ``N/4``, ``N/2`` (predicted from the
+pilot), and its time is scaled linearly to ``speed.N`` (``scaled`` = True in
+``speed.csv``).  Schemes that share
+one library call (the four ``igl_quadric_*``) are timed once.
+
+Outputs (``results/leaderboard``): ``summary.csv`` (scheme, library, quantity,
+protocol, case, size, eta, error_mean, error_median, order, converges, ...),
+``levels.csv`` (every level), ``speed.csv`` (scheme, library, vertices,
+seconds, measured size and time), ``agreement.csv`` (adapters against the
+built-ins they reproduce), ``leaderboard.md`` (one table per quantity: K, H,
+principal), ``leaderboard.png``, ``findings.md`` ("which estimator when"),
+``provenance.json``.
+
+Run ``python -m experiments.leaderboard --config configs/leaderboard.yaml --out results/leaderboard``.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+import numpy as np
+import pandas as pd
+
+import curvature
+
+from ._common import Outcome, cli, fit_rows, fmt, fmt_order, mpl, save_figure
+from ._schemes import schemes_check, spec_names, study_schemes
+from .config import (
+    MAX_LEVELS, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, Field, all_at_least, all_in_range, all_of, all_positive,
+    at_least, in_range, list_of, no_duplicates, non_negative, one_of, positive, valences,
+)
+from .runner import derive_seeds, run_tasks, runner_schema
+
+PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
+#: The paper's schemes, Meyer et al.'s mixed-area pair, the signed variants and every default peer.
+SCHEMES = (
+    "G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max", "H1_signed", "H_mixed", "k_min_signed",
+    "k_max_signed", "igl_K_mixed", "igl_H", "igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min",
+    "igl_quadric_k_max", "trimesh_ball_K", "trimesh_ball_H", "vtk_K", "vtk_H", "meshlab_K", "meshlab_H",
+)
+SLOW = ("igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "trimesh_ball_H")
+#: What each quantity's table holds.
+QUANTITIES = {"K": ("K",), "H": ("H",), "principal": ("k_min", "k_max")}
+#: The statistic each protocol is judged by.
+STATISTIC = {"regular": "mean", "sphere": "mean", "ellipsoid": "median", "torus": "median", "noise": "mean"}
+
+
+def _peers() -> None:
+    """Register the peer adapters (until the ``curvature.schemes`` entry points do it)."""
+    import curvature.peers  # noqa: F401
+
+
+def _trials_check(x):
+    xs = x if isinstance(x, list) else [x]
+    bad = [t for t in xs if t < 1 or t > MAX_TRIALS]
+    return f"every entry must be in [1, {MAX_TRIALS}], {bad[0]!r} is not" if bad else None
+
+
+def _powers_check(xs):
+    bad = [p for p in xs if p not in (1, 2, 3)]
+    return "must not be empty" if not xs else (f"every power must be 1, 2 or 3, {bad[0]!r} is not" if bad else None)
+
+
+def _schemes_field_check(names):
+    _peers()
+    return schemes_check()(names)
+
+
+_N = all_of(all_at_least(4), all_in_range(4, MAX_VERTICES, "the mesh size"), no_duplicates)
+_N100 = all_of(all_at_least(100), all_in_range(100, MAX_VERTICES, "the mesh size"), no_duplicates)
+
+SCHEMA = {
+    **runner_schema(),
+    "schemes": Field(list_of(str), default=list(SCHEMES), check=all_of(no_duplicates, _schemes_field_check),
+                     doc="schemes: registered names (peers included) or package.module:function"),
+    "slow": Field(list_of(str), default=list(SLOW), doc="registered names run only on meshes of <= slow_max_N vertices"),
+    "slow_max_N": Field(int, default=20000, check=in_range(4, MAX_VERTICES), doc="largest mesh for the slow schemes"),
+    "protocols": Field(list_of(str), default=list(PROTOCOLS), check=all_of(one_of(*PROTOCOLS), no_duplicates),
+                       doc="protocols to run"),
+    "regular": Field(dict, default={}, schema={
+        "valences": Field(list_of(int), default=list(range(3, 11)), check=valences(3), doc="valences n"),
+        "M": Field(int, default=200, check=in_range(1, MAX_SAMPLES), doc="random patches per valence"),
+        "coeff_range": Field(float, default=10.0, check=positive, doc="a20, a11, a02 ~ U[-range, range] (Table 1)"),
+        "coarsest": Field(float, default=0.125, check=positive, doc="l1 of the coarsest level"),
+        "n_levels": Field(int, default=8, check=in_range(2, MAX_LEVELS), doc="levels, l1 halving"),
+    }),
+    "sphere": Field(dict, default={}, schema={
+        "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000, 20000, 100000], check=_N, doc="vertex counts"),
+        "trials": Field((int, list_of(int)), default=2, check=_trials_check, doc="trials: one int or one per N"),
+    }),
+    "ellipsoid": Field(dict, default={}, schema={
+        "axes": Field(list_of(float), default=[1.0, 1.5, 2.0],
+                      check=lambda x: None if len(x) == 3 and all(a > 0 for a in x) else "three positive semi-axes",
+                      doc="semi-axes"),
+        "N": Field(list_of(int), default=[1000, 4000, 16000, 64000], check=_N100, doc="vertex counts"),
+        "trials": Field(int, default=1, check=in_range(1, MAX_TRIALS), doc="meshes per N"),
+    }),
+    "torus": Field(dict, default={}, schema={
+        "R": Field(float, default=1.0, check=positive, doc="major radius"),
+        "r": Field(float, default=0.4, check=positive, doc="minor radius (< R)"),
+        "N": Field(list_of(int), default=[1000, 4000, 16000, 64000], check=_N100, doc="vertex counts"),
+        "trials": Field(int, default=1, check=in_range(1, MAX_TRIALS), doc="meshes per N"),
+    }),
+    "noise": Field(dict, default={}, schema={
+        "N": Field(list_of(int), default=[1000, 4000, 16000, 64000], check=_N, doc="vertex counts"),
+        "trials": Field(int, default=1, check=in_range(1, MAX_TRIALS), doc="noisy spheres per N"),
+        "powers": Field(list_of(int), default=[2, 3], check=_powers_check, doc="p in sigma = c eta^p"),
+        "c": Field(list_of(float), default=[0.5], check=all_positive, doc="c in sigma = c eta^p"),
+    }),
+    "fit": Field(dict, default={}, schema={
+        "n_finest": Field(int, default=4, check=at_least(2), doc="levels (finest) of the power-law fit"),
+        "min_order": Field(float, default=0.5, check=non_negative, doc="converges if the fitted order >= this"),
+        "rounding_floor": Field(float, default=1e-6, check=non_negative,
+                                doc="levels with error <= this x mean |truth| are at rounding: not fitted; all of them "
+                                    "there = exact"),
+    }),
+    "speed": Field(dict, default={}, schema={
+        "N": Field(int, default=1_000_000, check=in_range(100, MAX_VERTICES), doc="vertices of the timing sphere"),
+        "pilot_N": Field(int, default=100_000, check=in_range(100, MAX_VERTICES), doc="vertices of the pilot sphere"),
+        "budget_s": Field(float, default=30.0, check=positive, doc="seconds a scheme may take at speed.N"),
+    }),
+    "plot": Field(dict, default={}, schema={
+        "regular_valence": Field(int, default=6, check=in_range(3, 64), doc="valence drawn for the regular protocol"),
+    }),
+}
+
+
+# --- the tasks (run in workers: they resolve scheme names themselves) --------------------------------------------
+def _stats(err: np.ndarray, truth=1.0) -> dict:
+    """Mean and median of the finite ``|error|``, the mean ``|truth|`` (the scale of the rounding floor), counts."""
+    ok = np.isfinite(err)
+    e = err[ok]
+    t = np.abs(np.broadcast_to(np.asarray(truth, dtype=float), err.shape))[ok]
+    return {"error_mean": float(e.mean()) if e.size else np.nan,
+            "error_median": float(np.median(e)) if e.size else np.nan,
+            "truth_scale": float(t.mean()) if e.size else np.nan,
+            "n_undefined": int((~ok).sum()), "n_samples": int(err.size)}
+
+
+def regular_task(n: int, M: int, coeff_range: float, l1s: list, schemes: list, seed: int) -> list[dict]:
+    """Mean/median ``|G - truth|`` over `M` random patches at the regular vertex of valence `n`, every level.
+
+    All levels go through one :func:`curvature.ring_curvature` call (mesh-level
+    schemes then see one fan mesh per block of rings).
+    """
+    _peers()
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(-coeff_range, coeff_range, (M, 3))
+    exact = curvature.sampling.ring_truth(a)
+    rings = np.concatenate([curvature.regular_rings(a, n, float(l)) for l in l1s])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # MeshLab's aborts: NaN, counted as undefined
+        vals = curvature.ring_curvature(rings, list(schemes), n_threads=1)
+    rows = []
+    for rec in study_schemes(schemes):
+        truth = rec.truth(exact)
+        v = vals[rec.name].reshape(len(l1s), M)
+        for k, l in enumerate(l1s):
+            eta = float(np.linalg.norm(rings[k * M: (k + 1) * M, 0], axis=-1).mean())
+            rows.append({"protocol": "regular", "case": f"n={n}", "level": k, "l1": float(l), "size": M, "eta": eta,
+                         "scheme": rec.name, **_stats(np.abs(v[k] - truth), truth)})
+    return rows
+
+
+EQUIVALENT_COLUMNS = ["N", "trial", "scheme", "builtin", "max_abs_diff", "max_rel_diff", "max_diff_times_area"]
+
+
+def sphere_task(N: int, trial: int, seed: int, schemes: list) -> dict:
+    """One Table 2 sphere: error statistics of every scheme, and each adapter against the built-in it equals."""
+    _peers()
+    from curvature.peers import EQUIVALENT
+
+    from .table2 import sphere_curvature, sphere_truth
+    from ._meshgen import mean_edge_length
+
+    names = spec_names(schemes)
+    extra = [EQUIVALENT[s] for s in names if s in EQUIVALENT and EQUIVALENT[s] not in names]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        v, f, vals, _ = sphere_curvature(N, seed, list(schemes) + extra + ["area_mixed"])
+    eta = mean_edge_length(v, f)
+    rows = []
+    for rec in study_schemes(schemes):
+        rows.append({"protocol": "sphere", "case": "", "N": N, "trial": trial, "size": N, "eta": eta,
+                     "scheme": rec.name, **_stats(np.abs(vals[rec.name] - sphere_truth(rec, len(v))))})
+    agree = []
+    for s in names:
+        if s in EQUIVALENT:
+            a, b = vals[s], vals[EQUIVALENT[s]]
+            d = np.abs(a - b)
+            with np.errstate(all="ignore"):
+                agree.append({"N": N, "trial": trial, "scheme": s, "builtin": EQUIVALENT[s],
+                              "max_abs_diff": float(np.nanmax(d)), "max_rel_diff": float(np.nanmax(d / np.abs(b))),
+                              "max_diff_times_area": float(np.nanmax(d * vals["area_mixed"]))})
+    return {"rows": rows, "agree": agree}
+
+
+def surface_task(surface: str, N: int, trial: int, seed: int, schemes: list, axes: tuple, R: float, r: float) -> dict:
+    """One random ellipsoid or torus (:func:`experiments.surfaces.mesh_errors`): error statistics per scheme."""
+    _peers()
+    from .surfaces import mesh_errors
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = mesh_errors(surface, N, trial, list(schemes), True, axes, R, r, seed)
+    rows = [{"protocol": surface, "case": "", "N": N, "trial": trial, "size": N, "eta": res["meta"]["eta"],
+             "scheme": s, **_stats(np.abs(e), res["truth"][s])} for s, e in res["err"].items()]
+    return {"rows": rows}
+
+
+def noise_task(N: int, trial: int, cases: list, schemes: list, seed: int) -> dict:
+    """One noisy sphere per case (:func:`experiments.noise.sphere_errors`)."""
+    _peers()
+    from .noise import sphere_errors
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        raw = sphere_errors(N, trial, cases, list(schemes), seed)
+    rows = [{"protocol": "noise", "case": f"p={r['p']}" + (f", c={fmt(r['c'])}" if r["p"] else ""), "N": N,
+             "trial": trial, "size": N, "eta": r["eta"], "scheme": r["scheme"], "error_mean": r["mean"],
+             "error_median": r["median"], "truth_scale": 1.0, "n_undefined": r["n_undefined"],
+             "n_samples": r["n_samples"]} for r in raw]
+    return {"rows": rows}
+
+
+def _task(kind: str, **kw):
+    return {"regular": regular_task, "sphere": sphere_task, "surface": surface_task, "noise": noise_task}[kind](**kw)
+
+
+# --- speed ---------------------------------------------------------------------------------------------------------
+def _time_once(rec, v, f) -> float:
+    from curvature.peers import clear_cache
+
+    clear_cache()
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        if rec.level == "mesh" and not rec.builtin:
+            rec.func(v, f)
+        else:
+            curvature.vertex_curvature(v, f, rec.name)
+    return time.perf_counter() - t0
+
+
+#: Schemes served by another scheme's library call (timed once, under the first name).
+def _shared_call(name: str) -> str | None:
+    from curvature.peers import LIBRARY
+
+    if LIBRARY.get(name) == "libigl" and name.startswith("igl_quadric") and not name.endswith("_K"):
+        base = name.rsplit("_", 2 if name.endswith(("k_min", "k_max")) else 1)[0]
+        return f"{base}_K"
+    return None
+
+
+def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
+    """Seconds of every scheme on a ``speed.N``-vertex random sphere (measured, or scaled from a smaller one)."""
+    from curvature.generate import random_sphere
+
+    sp = cfg["speed"]
+    n_full, n_pilot, budget = sp["N"], min(sp["pilot_N"], sp["N"]), sp["budget_s"]
+    seeds = derive_seeds(seed, 1, salt=(0x5EED,))[0]
+    ladder = sorted({n_pilot, *(n for n in (n_full // 4, n_full // 2, n_full) if n > n_pilot)})
+    meshes: dict[int, tuple] = {}
+
+    def mesh(n):  # one random sphere per size, made when first needed
+        if n not in meshes:
+            meshes[n] = random_sphere(n, derive_seeds(seeds, 1, salt=(n,))[0])
+        return meshes[n]
+
+    recs = study_schemes(schemes)
+    warm = random_sphere(500, derive_seeds(seeds, 1, salt=(500,))[0])
+    for rec in recs:  # import each library and build its caches before any timing
+        _time_once(rec, *warm)
+    rows, done = [], {}
+    for rec in recs:
+        lib = _library(rec)
+        shared = _shared_call(rec.name)
+        if shared in done:
+            r = dict(done[shared])
+            r.update(scheme=rec.name, note=f"same igl.principal_curvature call as {shared}")
+            rows.append(r)
+            continue
+        t_pilot = _time_once(rec, *mesh(n_pilot))
+        # the largest size of the ladder (pilot, N/4, N/2, N) the pilot predicts within the budget
+        fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= budget]
+        n = max(fits)
+        t = t_pilot if n == n_pilot else _time_once(rec, *mesh(n))
+        row = {"scheme": rec.name, "library": lib, "vertices": n_full, "seconds": t * n_full / n,
+               "measured_vertices": n, "measured_seconds": t, "scaled": n != n_full,
+               "pilot_vertices": n_pilot, "pilot_seconds": t_pilot,
+               "call": "curvature.vertex_curvature" if rec.builtin or rec.level == "ring" else f"{rec.module}.{rec.func.__name__}",
+               "note": ""}
+        rows.append(row)
+        done[rec.name] = row
+    return pd.DataFrame(rows)
+
+
+# --- aggregation ---------------------------------------------------------------------------------------------------
+def _library(rec) -> str:
+    if rec.builtin:
+        return "curvature"
+    from curvature.peers import LIBRARY
+
+    return LIBRARY.get(rec.name, f"plugin ({rec.module})")
+
+
+def _quantity(rec) -> str:
+    return "principal" if rec.estimates in ("k_min", "k_max") else rec.estimates
+
+
+def _levels(rows: list[dict]) -> pd.DataFrame:
+    """Pool the trials: mean over trials of each statistic, per (protocol, case, size, scheme)."""
+    df = pd.DataFrame(rows)
+    keys = ["protocol", "case", "size", "scheme"]
+    agg = {"eta": ("eta", "mean"), "error_mean": ("error_mean", "mean"), "error_median": ("error_median", "mean"),
+           "truth_scale": ("truth_scale", "mean"), "n_undefined": ("n_undefined", "sum"),
+           "n_samples": ("n_samples", "sum")}
+    if "l1" in df:
+        agg["l1"] = ("l1", "first")
+    out = df.groupby(keys + (["level"] if "level" in df else []), dropna=False, as_index=False, sort=False).agg(**agg)
+    if "level" in out:
+        out = out.drop(columns="level")
+    out["trials"] = df.groupby(keys + (["level"] if "level" in df else []), dropna=False, sort=False).size().to_numpy()
+    return out
+
+
+def summarize(levels: pd.DataFrame, recs: list, cfg: dict) -> pd.DataFrame:
+    """One row per (protocol, case, scheme): the finest defined level and the power-law fit of the protocol's statistic."""
+    by = {r.name: r for r in recs}
+    rows = []
+    nf, mo, floor = cfg["fit"]["n_finest"], cfg["fit"]["min_order"], cfg["fit"]["rounding_floor"]
+    for (proto, case, scheme), g in levels.groupby(["protocol", "case", "scheme"], sort=False):
+        rec = by[scheme]
+        stat = STATISTIC[proto]
+        g = g.sort_values("eta")
+        col = f"error_{stat}"
+        ok = g[np.isfinite(g[col])]
+        # levels whose error is at the rounding floor (relative to the truth) are not fitted: an exact scheme
+        # (a quadric fit on a quadratic patch, to double or MeshLab's single precision) is "exact", and a
+        # converging one is fitted on the levels above its floor
+        at_floor = (ok[col] <= floor * ok["truth_scale"]).to_numpy()
+        exact = len(ok) > 0 and bool(at_floor.all())
+        above = ok[~at_floor]
+        fit = fit_rows(above["eta"].to_numpy(), {scheme: above[col].to_numpy()}, nf, mo)[0] if len(above) else \
+            {"order": np.nan, "converges": False, "n_points": 0}
+        fin = ok.iloc[0] if len(ok) else g.iloc[0]
+        rows.append({"scheme": scheme, "library": _library(rec), "quantity": _quantity(rec),
+                     "estimates": rec.estimates, "signed": rec.signed, "protocol": proto, "case": case,
+                     "size": int(fin["size"]), "eta": float(fin["eta"]), "error_mean": float(fin["error_mean"]),
+                     "error_median": float(fin["error_median"]), "statistic": stat,
+                     "order": np.nan if exact else fit["order"], "exact": exact,
+                     "converges": exact or (bool(fit["converges"]) and len(ok) > 0), "n_points": fit["n_points"],
+                     "n_levels_at_floor": int(at_floor.sum()),
+                     "n_levels_defined": int(len(ok)), "n_undefined": int(g["n_undefined"].sum()),
+                     "n_samples": int(g["n_samples"].sum())})
+    return pd.DataFrame(rows)
+
+
+def compute(cfg: dict) -> Outcome:
+    """Every scheme on the five protocols, and its speed on a 10^6-vertex sphere."""
+    _peers()
+    specs = list(dict.fromkeys(cfg["schemes"]))
+    recs = study_schemes(specs)
+    names = [r.name for r in recs]
+    slow = set(cfg["slow"])
+    cap = cfg["slow_max_N"]
+    protos = list(dict.fromkeys(cfg["protocols"]))
+    if cfg["torus"]["r"] >= cfg["torus"]["R"]:
+        raise ValueError(f"torus: r must be < R, got R={cfg['torus']['R']!r}, r={cfg['torus']['r']!r}")
+
+    def at(n):  # the config strings of the schemes run on a mesh of n vertices
+        return [s for s, r in zip(specs, recs) if n <= cap or r.name not in slow]
+
+    tasks = []
+    if "regular" in protos:
+        reg = cfg["regular"]
+        l1s = [reg["coarsest"] * 0.5**k for k in range(reg["n_levels"])]
+        for n, sd in zip(reg["valences"], derive_seeds(cfg["seed"], len(reg["valences"]), salt=(1,))):
+            tasks.append(({"kind": "regular", "n": n, "M": reg["M"], "coeff_range": reg["coeff_range"], "l1s": l1s,
+                           "schemes": specs, "seed": sd}, reg["M"] * reg["n_levels"] * n))
+    if "sphere" in protos:
+        sph = cfg["sphere"]
+        trials = sph["trials"] if isinstance(sph["trials"], list) else [sph["trials"]] * len(sph["N"])
+        if len(trials) != len(sph["N"]):
+            raise ValueError(f"sphere.trials: a list must have one entry per N ({len(sph['N'])}), got {len(trials)}")
+        for N, t in zip(sph["N"], trials):
+            for i, sd in enumerate(derive_seeds(cfg["seed"], t, salt=(N,))):  # Table 2's rule
+                tasks.append(({"kind": "sphere", "N": N, "trial": i, "seed": sd, "schemes": at(N)}, N))
+    for surface in ("ellipsoid", "torus"):
+        if surface in protos:
+            sc = cfg[surface]
+            for N in sc["N"]:
+                for i, sd in enumerate(derive_seeds(cfg["seed"], sc["trials"], salt=(2 if surface == "ellipsoid" else 3, N))):
+                    tasks.append(({"kind": "surface", "surface": surface, "N": N, "trial": i, "seed": sd,
+                                   "schemes": at(N), "axes": tuple(cfg["ellipsoid"]["axes"]), "R": cfg["torus"]["R"],
+                                   "r": cfg["torus"]["r"]}, 2 * N))
+    if "noise" in protos:
+        nz = cfg["noise"]
+        cases = [(0, 0.0)] + [(int(p), float(c)) for p in sorted(set(nz["powers"])) for c in sorted(set(nz["c"]))]
+        for N in nz["N"]:
+            for i, sd in enumerate(derive_seeds(cfg["seed"], nz["trials"], salt=(4, N))):
+                tasks.append(({"kind": "noise", "N": N, "trial": i, "cases": cases, "seed": sd, "schemes": at(N)},
+                              N * len(cases)))
+    tasks.sort(key=lambda t: -t[1])  # largest first: the two workers stay busy
+    t0 = time.perf_counter()
+    results = run_tasks(_task, [t for t, _ in tasks], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
+                        scheduler=cfg["scheduler"], desc="leaderboard")
+    t_protocols = time.perf_counter() - t0
+    rows = [r for res in results for r in (res if isinstance(res, list) else res["rows"])]
+    agree = pd.DataFrame([a for res in results if isinstance(res, dict) for a in res.get("agree", [])],
+                         columns=EQUIVALENT_COLUMNS)
+    levels = _levels(rows)
+    summary = summarize(levels, recs, cfg)
+    order = {s: i for i, s in enumerate(names)}
+    summary = summary.assign(_p=summary.protocol.map({p: i for i, p in enumerate(PROTOCOLS)}),
+                             _s=summary.scheme.map(order)).sort_values(["_p", "case", "_s"]).drop(columns=["_p", "_s"])
+    summary = summary.reset_index(drop=True)
+    t1 = time.perf_counter()
+    speed = speed_table(specs, cfg, cfg["seed"])
+    t_speed = time.perf_counter() - t1
+    texts = {"leaderboard.md": leaderboard_markdown(summary, speed, names, cfg)}
+    findings = _findings(cfg, summary, speed, agree, names, protos)
+    return Outcome(
+        tables={"summary.csv": summary, "levels.csv": levels, "speed.csv": speed, "agreement.csv": agree},
+        figures={"leaderboard.png": lambda path: _plot(path, levels, summary, speed, names, cfg, protos)},
+        findings=findings, texts=texts, float_format=None,
+        seeds={"master": cfg["seed"], "rule": "sphere trial t of size N: derive_seeds(seed, trials, salt=(N,))[t] "
+               "(Table 2's rule); regular: salt (1,); ellipsoid (2, N); torus (3, N); noise (4, N); speed (0x5EED,)"},
+        extra={"timing": {"protocols_s": round(t_protocols, 2), "speed_s": round(t_speed, 2)}},
+        result_columns={"summary.csv": ["error_mean", "error_median", "order"], "speed.csv": ["seconds"]},
+    )
+
+
+# --- tables ----------------------------------------------------------------------------------------------------------
+def _cell(r) -> str:
+    if r is None or r.n_levels_defined == 0:
+        return "n/a"
+    e = r.error_mean if r.statistic == "mean" else r.error_median
+    if r.exact:
+        return f"{fmt(e)} (exact)"
+    return f"{fmt(e)} ({fmt_order(r.order)}{'' if r.converges else ', no'})"
+
+
+def _regular_cell(g: pd.DataFrame) -> str:
+    if g.empty or (g.n_levels_defined == 0).all():
+        return "n/a"
+    c = g[g.converges].assign(n=lambda d: d.case.str[2:].astype(int)).sort_values("n")
+    if c.empty:
+        return "none"
+    return ",".join(f"{n}{'=' if e else ''}" for n, e in zip(c.n, c.exact))
+
+
+def leaderboard_markdown(summary: pd.DataFrame, speed: pd.DataFrame, names: list, cfg: dict) -> str:
+    """One table per quantity (K, H, principal): every scheme's cell per protocol and its time at 10^6 vertices."""
+    sp = speed.set_index("scheme")
+    protos = list(dict.fromkeys(summary.protocol))
+    noise_cases = [c for c in dict.fromkeys(summary[summary.protocol == "noise"].case) if not c.startswith("p=0")]
+    lines = ["# Leaderboard: the paper's schemes and the peer libraries on the same work", "",
+             "Cells: error at the finest level (fitted order; ', no' = does not converge, order < "
+             f"{fmt(cfg['fit']['min_order'])}; 'exact' = every level within {fmt(cfg['fit']['rounding_floor'])} x "
+             "|truth|, i.e. rounding).  regular: valences n at which the scheme converges ('=': exact, to rounding) "
+             "(mean |error| over patches); sphere: mean |error| over vertices at the largest N the scheme ran; "
+             "ellipsoid, torus: median |error|; noise: mean |error| on noisy spheres; n/a: undefined everywhere "
+             "(see findings.md).  Time: seconds on a 10^6-vertex random sphere (* scaled linearly from a smaller "
+             "sphere).", ""]
+    for q, ests in QUANTITIES.items():
+        sub = summary[summary.estimates.isin(ests)]
+        if sub.empty:
+            continue
+        cols = []
+        if "regular" in protos:
+            cols.append(("regular", None, "regular: converges at n"))
+        for p in ("sphere", "ellipsoid", "torus"):
+            if p in protos:
+                cols.append((p, "", p))
+        for c in noise_cases:
+            cols.append(("noise", c, f"noise {c}"))
+        head = ["scheme", "library"] + [c[2] for c in cols] + ["time (s)"]
+        lines += [f"## {q}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for s in [n for n in names if n in set(sub.scheme)]:
+            g = sub[sub.scheme == s]
+            cells = [s, g.library.iloc[0]]
+            for p, c, _ in cols:
+                if p == "regular":
+                    cells.append(_regular_cell(g[g.protocol == "regular"]))
+                else:
+                    r = g[(g.protocol == p) & (g.case == c)]
+                    cells.append(_cell(next(r.itertuples()) if len(r) else None))
+            if s in sp.index:
+                cells.append(fmt(sp.loc[s, "seconds"]) + ("*" if sp.loc[s, "scaled"] else ""))
+            else:
+                cells.append("")
+            lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+# --- figure ----------------------------------------------------------------------------------------------------------
+def _styles(names, libraries):
+    libs = list(dict.fromkeys(libraries[n] for n in names))
+    colours = {lib: f"C{i % 10}" for i, lib in enumerate(libs)}
+    markers, count = "os^vDx<>ph*", {}
+    out = {}
+    for n in names:
+        lib = libraries[n]
+        k = count.get(lib, 0)
+        count[lib] = k + 1
+        out[n] = {"color": colours[lib], "marker": markers[k % len(markers)]}
+    return out
+
+
+def _plot(path, levels, summary, speed, names, cfg, protos):
+    plt = mpl()
+    libraries = dict(zip(summary.scheme, summary.library))
+    st = _styles(names, libraries)
+    panels = []
+    if "regular" in protos:
+        panels.append(("regular", f"n={cfg['plot']['regular_valence']}", "regular vertex, n = "
+                       f"{cfg['plot']['regular_valence']} (mean)"))
+    for p in ("sphere", "ellipsoid", "torus"):
+        if p in protos:
+            panels.append((p, "", f"{p} ({STATISTIC[p]})"))
+    for c in dict.fromkeys(levels[levels.protocol == "noise"].case):
+        if not c.startswith("p=0"):
+            panels.append(("noise", c, f"noisy sphere, {c} (mean)"))
+    groups = [q for q, ests in QUANTITIES.items() if summary.estimates.isin(ests).any()]
+    ncol = len(panels) + 1
+    fig, axs = plt.subplots(len(groups), ncol, figsize=(3.3 * ncol, 3.0 * len(groups)), squeeze=False)
+    est_of = dict(zip(summary.scheme, summary.estimates))
+    for i, q in enumerate(groups):
+        members = [n for n in names if est_of.get(n) in QUANTITIES[q]]
+        for j, (p, c, title) in enumerate(panels):
+            ax = axs[i, j]
+            g0 = levels[(levels.protocol == p) & (levels.case == c)]
+            col = f"error_{STATISTIC[p]}"
+            for n in members:
+                g = g0[g0.scheme == n].sort_values("eta")
+                if np.isfinite(g[col]).any():
+                    ax.loglog(g["eta"], g[col], "-", marker=st[n]["marker"], color=st[n]["color"], ms=3, lw=0.8,
+                              label=n)
+            ax.set_title(f"{q}: {title}", fontsize=8)
+            ax.set_xlabel("mean edge length eta", fontsize=7)
+            ax.tick_params(labelsize=6)
+            ax.grid(True, which="both", alpha=0.25)
+        # accuracy against speed: sphere error at the largest N every member ran, seconds at 10^6
+        ax = axs[i, -1]
+        sph = summary[(summary.protocol == "sphere") & summary.scheme.isin(members)]
+        spd = speed.set_index("scheme")
+        for r in sph.itertuples():
+            if r.scheme in spd.index and np.isfinite(r.error_mean):
+                ax.loglog(spd.loc[r.scheme, "seconds"], r.error_mean, marker=st[r.scheme]["marker"],
+                          color=st[r.scheme]["color"], ls="none", ms=5, label=r.scheme)
+                ax.annotate(r.scheme, (spd.loc[r.scheme, "seconds"], r.error_mean), fontsize=5)
+        ax.set_title(f"{q}: sphere error vs time", fontsize=8)
+        ax.set_xlabel("seconds per 10^6 vertices", fontsize=7)
+        ax.tick_params(labelsize=6)
+        ax.grid(True, which="both", alpha=0.25)
+        axs[i, 0].set_ylabel("|error|", fontsize=7)
+        axs[i, 0].legend(fontsize=5, ncol=2, loc="best")
+    fig.suptitle("Leaderboard: error against mesh size per protocol (rows: K, H, principal curvatures)", fontsize=10)
+    save_figure(fig, path)
+
+
+# --- findings --------------------------------------------------------------------------------------------------------
+def _best(sub: pd.DataFrame, col: str = None):
+    """The row with the smallest finest-level error of its statistic (None if none is finite)."""
+    if sub.empty:
+        return None
+    e = np.where(sub.statistic == "mean", sub.error_mean, sub.error_median)
+    e = np.where(np.isfinite(e), e, np.inf)
+    if not np.isfinite(e).any() or np.min(e) == np.inf:
+        return None
+    return sub.iloc[int(np.argmin(e))]
+
+
+def _err(r) -> float:
+    return float(r.error_mean if r.statistic == "mean" else r.error_median)
+
+
+def _findings(cfg, summary, speed, agree, names, protos) -> str:
+    sp = speed.set_index("scheme")
+    reg = cfg["regular"]
+    lines = [
+        "# Leaderboard: which estimator when", "",
+        f"{len(names)} schemes ({', '.join(names)}) on the protocols {', '.join(protos)}.  Errors against "
+        "Scheme.truth (signed H: library convention, +1 on the outward unit sphere); orders fitted against eta over "
+        f"the {cfg['fit']['n_finest']} finest levels, 'converges' = order >= {fmt(cfg['fit']['min_order'])}.  "
+        f"Slow schemes ({', '.join(s for s in cfg['slow'] if s in names) or 'none'}) ran on meshes of at most "
+        f"{cfg['slow_max_N']} vertices.  Every number below is computed from summary.csv, speed.csv and "
+        "agreement.csv.", "",
+    ]
+    # 1. adapters that reproduce a built-in
+    if len(agree):
+        lines += ["## Adapters that reproduce a built-in", ""]
+        tab2 = agree[agree.N <= 5000]
+        for s, g in agree.groupby("scheme", sort=False):
+            t = tab2[tab2.scheme == s]
+            b = g.builtin.iloc[0]
+            txt = (f"- **{s} = {b}**: on the Table 2 spheres (N <= 5000, {len(t)} meshes) the largest |difference| "
+                   f"over all vertices is {fmt(t.max_abs_diff.max())} (relative {fmt(t.max_rel_diff.max())}); on all "
+                   f"{len(g)} spheres up to N = {int(g.N.max())}: {fmt(g.max_abs_diff.max())} (relative "
+                   f"{fmt(g.max_rel_diff.max())}).") if len(t) else (
+                   f"- **{s} = {b}**: largest |difference| {fmt(g.max_abs_diff.max())} (relative "
+                   f"{fmt(g.max_rel_diff.max())}) on {len(g)} spheres.")
+            if b == "G4_mixed":
+                txt += (f"  The difference times the mixed area stays below {fmt(g.max_diff_times_area.max())} rad: "
+                        "the rounding of the angle defect, amplified where a vertex's area is tiny.")
+            lines.append(txt)
+        lines.append("")
+    # 2. per quantity
+    for q, ests in QUANTITIES.items():
+        sub = summary[summary.estimates.isin(ests)]
+        if sub.empty:
+            continue
+        lines += [f"## {q}", ""]
+        if "regular" in protos:
+            r = sub[sub.protocol == "regular"]
+            conv = {s: sorted(int(c[2:]) for c in g[g.converges].case) for s, g in r.groupby("scheme", sort=False)}
+            exact = {s: sorted(int(c[2:]) for c in g[g.exact].case) for s, g in r.groupby("scheme", sort=False)}
+            undefined = [s for s, g in r.groupby("scheme", sort=False) if (g.n_levels_defined == 0).all()]
+            most = max((len(v) for v in conv.values()), default=0)
+            top = [s for s, v in conv.items() if len(v) == most and most > 0]
+            n6 = r[r.case == f"n={cfg['plot']['regular_valence']}"]
+            b6 = _best(n6[n6.converges]) if len(n6) else None
+            lines.append(
+                f"- **Regular vertices** (valences {', '.join(map(str, reg['valences']))}, M = {reg['M']}, "
+                f"a ~ U[-{fmt(reg['coeff_range'])}, {fmt(reg['coeff_range'])}]): converging at the most valences "
+                f"({most}): {', '.join(f'{s} (n = ' + ','.join(map(str, conv[s])) + ')' for s in top) or 'none'}."
+                + (f" At n = {cfg['plot']['regular_valence']} the smallest finest-level error among the converging "
+                   f"schemes is {b6.scheme}'s ({fmt(_err(b6))}, "
+                   + ("exact to rounding" if b6.exact else f"order {fmt_order(b6.order)}") + ")." if b6 is not None else "")
+                + (f" Undefined on a lone one-ring (NaN by design): {', '.join(undefined)}." if undefined else "")
+                + (" Exact to rounding (every level within " + fmt(cfg["fit"]["rounding_floor"]) + " x |truth|): "
+                   + "; ".join(f"{s} at n = {','.join(map(str, v))}" for s, v in exact.items() if v) + "."
+                   if any(exact.values()) else ""))
+        if "sphere" in protos:
+            r = sub[sub.protocol == "sphere"]
+            nmin = int(r[r.n_levels_defined > 0]["size"].min()) if (r.n_levels_defined > 0).any() else 0
+            lv = r.sort_values("error_mean")
+            conv = lv[lv.converges]
+            lines.append(
+                f"- **Random spheres**: converging: {', '.join(f'{x.scheme} ({fmt_order(x.order)})' for x in conv.itertuples()) or 'none'}; "
+                f"not converging: {', '.join(f'{x.scheme} ({fmt(x.error_mean)})' for x in lv[~lv.converges].itertuples()) or 'none'}. "
+                f"Smallest mean error at the finest N each ran: " + ", ".join(
+                    f"{x.scheme} {fmt(x.error_mean)} (N = {x.size})" for x in lv.head(3).itertuples()) + "."
+                + (f" (Slow schemes stop at N = {nmin}.)" if nmin and nmin < int(r["size"].max()) else ""))
+        for p in ("ellipsoid", "torus"):
+            if p in protos:
+                r = sub[sub.protocol == p].sort_values("error_median")
+                conv = r[r.converges]
+                lines.append(
+                    f"- **{p.capitalize()}** (irregular, non-umbilic; median |error|): converging pointwise: "
+                    f"{', '.join(f'{x.scheme} ({fmt_order(x.order)})' for x in conv.itertuples()) or 'none'}; smallest: "
+                    + ", ".join(f"{x.scheme} {fmt(x.error_median)} (N = {x.size})" for x in r.head(3).itertuples())
+                    + "; largest: " + ", ".join(f"{x.scheme} {fmt(x.error_median)}" for x in r.tail(2).itertuples()) + ".")
+        if "noise" in protos:
+            r = sub[sub.protocol == "noise"]
+            parts = []
+            for c in dict.fromkeys(r.case):
+                if c.startswith("p=0"):
+                    continue
+                g = r[r.case == c].sort_values("error_mean")
+                conv = g[g.converges]
+                grow = g[g.order <= -cfg["fit"]["min_order"]]
+                parts.append(f"{c}: converging {', '.join(conv.scheme) or 'none'}; growing "
+                             f"{', '.join(grow.scheme) or 'none'}; smallest {g.scheme.iloc[0]} ({fmt(g.error_mean.iloc[0])})")
+            lines.append("- **Noisy spheres**: " + "; ".join(parts) + ".")
+        s_rows = sp[sp.index.isin(sub.scheme.unique())]
+        if len(s_rows):
+            fast = s_rows.sort_values("seconds")
+            lines.append("- **Speed** (10^6 vertices): fastest " + ", ".join(
+                f"{s} {fmt(t)} s" for s, t in fast.seconds.head(3).items()) + "; slowest " + ", ".join(
+                f"{s} {fmt(t)} s{' (scaled)' if fast.loc[s, 'scaled'] else ''}" for s, t in fast.seconds.tail(2).items()) + ".")
+        lines.append("")
+        lines += _recommend(q, sub, sp, protos) + [""]
+    # 3. undefined values
+    und = summary[summary.n_undefined > 0]
+    if len(und):
+        lines += ["## Undefined values", "",
+                  "NaN counts (vertices or patches over all levels): " + "; ".join(
+                      f"{r.scheme} {r.protocol}{(' ' + r.case) if r.case else ''}: {r.n_undefined} of {r.n_samples}"
+                      for r in und.itertuples()) + ".  Reasons: see the curvature.peers docstring (igl quadric: too "
+                  "few neighbours, n <= 4; trimesh balls leave a lone one-ring; MeshLab aborts on valence-4 fans) and "
+                  "the built-ins' VertexStatus/RingStatus.", ""]
+    scaled = speed[speed.scaled]
+    lines += ["## Speed", "",
+              f"Timed on a random sphere of {int(speed.vertices.iloc[0]):,} vertices, one run each, after a pilot on "
+              f"{int(speed.pilot_vertices.iloc[0]):,} vertices.  "
+              + (("Scaled linearly from the largest size they handle in " + fmt(cfg["speed"]["budget_s"]) + " s: "
+                  + ", ".join(f"{r.scheme} (measured {fmt(r.measured_seconds)} s at {r.measured_vertices:,})"
+                              for r in scaled.itertuples()) + ".") if len(scaled) else "No scheme needed scaling.")
+              + "  The four igl_quadric schemes are one libigl call, timed once.", ""]
+    return "\n".join(lines)
+
+
+def _recommend(q, sub, sp, protos) -> list[str]:
+    """'Which estimator when' for one quantity, from the finest-level errors and the times."""
+    out = [f"**Which {q} estimator when.**"]
+    irregular = [p for p in ("ellipsoid", "torus") if p in protos]
+    if irregular:
+        g = sub[sub.protocol.isin(irregular)].groupby("scheme").error_median.apply(
+            lambda x: float(np.exp(np.mean(np.log(x)))) if np.isfinite(x).all() and (x > 0).all() else np.inf)
+        g = g[np.isfinite(g)].sort_values()
+        if len(g):
+            s = g.index[0]
+            t = f", {fmt(sp.loc[s, 'seconds'])} s per 10^6 vertices" if s in sp.index else ""
+            out.append(f"- General irregular meshes: **{s}** (geometric-mean median error {fmt(g.iloc[0])} over "
+                       f"{' and '.join(irregular)}{t}); next {', '.join(f'{k} ({fmt(v)})' for k, v in g.iloc[1:3].items())}.")
+    if "sphere" in protos and len(sp):
+        r = sub[(sub.protocol == "sphere") & sub.scheme.isin(sp.index)].copy()
+        r = r[np.isfinite(r.error_mean)]
+        if len(r):
+            r["seconds"] = [sp.loc[s, "seconds"] for s in r.scheme]
+            pareto = [x for x in r.itertuples()
+                      if not ((r.error_mean < x.error_mean) & (r.seconds <= x.seconds)).any()
+                      and not ((r.error_mean <= x.error_mean) & (r.seconds < x.seconds)).any()]
+            pareto.sort(key=lambda x: x.seconds)
+            out.append("- Accuracy against speed on random spheres (no scheme both faster and more accurate): "
+                       + ", ".join(f"{x.scheme} ({fmt(x.error_mean)} at N = {x.size}, {fmt(x.seconds)} s)" for x in pareto) + ".")
+    if "regular" in protos:
+        r = sub[sub.protocol == "regular"]
+        c = r[r.converges].groupby("scheme").agg(n=("case", "size"), err=("error_mean", lambda x: float(np.exp(np.mean(np.log(x))))))
+        if len(c):
+            c = c.sort_values(["n", "err"], ascending=[False, True])
+            out.append(f"- Regular (structured) meshes: **{c.index[0]}** converges at {int(c.n.iloc[0])} of "
+                       f"{r.case.nunique()} valences (geometric-mean finest error there {fmt(c.err.iloc[0])})"
+                       + (f"; next {', '.join(f'{k} ({int(v.n)}, {fmt(v.err)})' for k, v in c.iloc[1:3].iterrows())}"
+                          if len(c) > 1 else "") + ".")
+    if "noise" in protos:
+        r = sub[(sub.protocol == "noise") & ~sub.case.str.startswith("p=0")]
+        for c in dict.fromkeys(r.case):
+            g = r[r.case == c].sort_values("error_mean")
+            if len(g) and np.isfinite(g.error_mean.iloc[0]):
+                out.append(f"- Noisy data ({c}): **{g.scheme.iloc[0]}** has the smallest error ({fmt(g.error_mean.iloc[0])}).")
+    return out
+
+
+def main(argv=None) -> int:
+    _peers()
+    return cli("leaderboard", SCHEMA, compute, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,154 @@
+"""experiments.leaderboard: a tiny run of every protocol, the peers, a user plugin through --schemes."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import curvature
+from curvature.generate import random_sphere
+
+ROOT = Path(__file__).resolve().parents[1]
+PEER_LIBS = ("igl", "pyvista", "pymeshlab", "rtree")
+
+TINY = """
+seed: 20260101
+n_jobs: 1
+backend: sequential
+schemes: [G2, G4_mixed, H1_signed, k_max_signed, igl_K_mixed, igl_H, igl_quadric_k_min, trimesh_ball_K, vtk_K, meshlab_H]
+slow: [igl_quadric_k_min]
+slow_max_N: 300
+regular: {valences: [5, 6], M: 12, n_levels: 3}
+sphere: {N: [100, 400], trials: 1}
+ellipsoid: {N: [200, 400]}
+torus: {N: [200, 400]}
+noise: {N: [200, 400], powers: [2, 3], c: [0.5]}
+fit: {n_finest: 2}
+speed: {N: 3000, pilot_N: 1000, budget_s: 1.0}
+"""
+
+
+def _need_peers():
+    missing = [m for m in PEER_LIBS if importlib.util.find_spec(m) is None]
+    if missing:
+        pytest.skip(f"{', '.join(missing)} not installed (pip install curvature[peers])")
+
+
+def _run(args, cwd=ROOT, env=None):
+    return subprocess.run([sys.executable, "-m", "experiments.leaderboard", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=300, env=env)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    _need_peers()
+    d = tmp_path_factory.mktemp("leaderboard")
+    cfg = d / "tiny.yaml"
+    cfg.write_text(TINY)
+    out = d / "out"
+    res = _run(["--config", str(cfg), "--out", str(out)])
+    assert res.returncode == 0, res.stderr[-3000:]
+    return out
+
+
+def test_outputs(tiny):
+    for name in ("summary.csv", "levels.csv", "speed.csv", "agreement.csv", "leaderboard.md", "leaderboard.png",
+                 "findings.md", "provenance.json"):
+        assert (tiny / name).is_file(), name
+    s = pd.read_csv(tiny / "summary.csv", keep_default_na=False, na_values=[""])
+    for col in ("scheme", "library", "quantity", "protocol", "size", "error_mean", "error_median", "order", "converges"):
+        assert col in s.columns
+    assert set(s.protocol) == {"regular", "sphere", "ellipsoid", "torus", "noise"}
+    prov = json.loads((tiny / "provenance.json").read_text())
+    assert prov["written_by"]["experiment"] == "leaderboard"
+    md = (tiny / "leaderboard.md").read_text()
+    assert "## K" in md and "## H" in md and "## principal" in md
+
+
+def test_three_peer_libraries_on_all_five_protocols(tiny):
+    s = pd.read_csv(tiny / "summary.csv")
+    finite = s[np.isfinite(s.error_mean)]
+    full = [lib for lib, g in finite.groupby("library") if set(g.protocol) == {"regular", "sphere", "ellipsoid", "torus", "noise"}]
+    assert {"libigl", "VTK", "MeshLab"} <= set(full)
+    # trimesh's ball leaves a lone one-ring: undefined at regular vertices, said so, not a number
+    t = s[(s.scheme == "trimesh_ball_K") & (s.protocol == "regular")]
+    assert len(t) == 2 and t.error_mean.isna().all() and (t.n_levels_defined == 0).all()
+    assert "| trimesh_ball_K | trimesh | n/a |" in (tiny / "leaderboard.md").read_text()
+
+
+def test_adapters_reproduce_the_builtins_on_table2_spheres(tiny):
+    a = pd.read_csv(tiny / "agreement.csv")
+    pairs = dict(zip(a.scheme, a.builtin))
+    assert pairs == {"igl_K_mixed": "G4_mixed", "igl_H": "H_mixed", "vtk_K": "G1"}
+    assert a.max_abs_diff.max() < 1e-10
+    f = (tiny / "findings.md").read_text()
+    assert "igl_K_mixed = G4_mixed" in f and "vtk_K = G1" in f
+
+
+def test_sphere_numbers_are_table2s(tiny):
+    """Trial 0 of N = 100 is Table 2's mesh (same seed rule): the mean |G2 - 1| recomputed here."""
+    from experiments.runner import derive_seeds
+
+    v, f = random_sphere(100, derive_seeds(20260101, 1, salt=(100,))[0])
+    ref = np.mean(np.abs(curvature.vertex_curvature(v, f, "G2") - 1.0))
+    lv = pd.read_csv(tiny / "levels.csv", keep_default_na=False, na_values=[""])
+    got = lv[(lv.protocol == "sphere") & (lv["size"] == 100) & (lv.scheme == "G2")].error_mean
+    assert len(got) == 1 and got.iloc[0] == pytest.approx(ref, rel=1e-12)
+
+
+def test_every_scheme_timed(tiny):
+    sp = pd.read_csv(tiny / "speed.csv")
+    s = pd.read_csv(tiny / "summary.csv")
+    assert set(sp.scheme) == set(s.scheme)
+    assert (sp.seconds > 0).all() and (sp.vertices == 3000).all()
+    scaled = sp[sp.scaled]
+    np.testing.assert_allclose(scaled.seconds, scaled.measured_seconds * 3000 / scaled.measured_vertices)
+    # slow schemes stopped at slow_max_N in the accuracy protocols
+    lv = pd.read_csv(tiny / "levels.csv")
+    q = lv[(lv.scheme == "igl_quadric_k_min") & (lv.protocol == "sphere")]
+    assert list(q["size"]) == [100]
+
+
+def test_user_plugin_through_schemes(tmp_path):
+    """--schemes replaces the config's list; a plugin module (in worker processes too) is treated like a built-in."""
+    (tmp_path / "lb_plugin.py").write_text(textwrap.dedent('''
+        import curvature
+
+        @curvature.scheme(name="lb_G1_copy", estimates="K")
+        def lb_g1(rings):
+            g = curvature.RingGeometry(rings)
+            return 3.0 * g.defect / g.area
+    '''))
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(TINY.replace("n_jobs: 1\nbackend: sequential", "n_jobs: 2\nbackend: loky"))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(ROOT)]))
+    out = tmp_path / "out"
+    res = _run(["--config", str(cfg), "--out", str(out), "--schemes", "G1", "lb_plugin:lb_g1"], env=env)
+    assert res.returncode == 0, res.stderr[-3000:]
+    lv = pd.read_csv(out / "levels.csv", keep_default_na=False, na_values=[""])
+    assert set(lv.scheme) == {"G1", "lb_G1_copy"}
+    a = lv[lv.scheme == "G1"].reset_index(drop=True)
+    b = lv[lv.scheme == "lb_G1_copy"].reset_index(drop=True)
+    np.testing.assert_allclose(b.error_mean, a.error_mean, rtol=1e-9)
+    sp = pd.read_csv(out / "speed.csv")
+    assert sp.set_index("scheme").loc["lb_G1_copy", "library"] == "plugin (lb_plugin)"
+
+
+def test_bad_scheme_is_one_line_and_exit_2(tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(TINY)
+    out = tmp_path / "out"
+    res = _run(["--config", str(cfg), "--out", str(out), "--schemes", "G2", "no_such_scheme"])
+    assert res.returncode == 2
+    err = res.stderr.strip().splitlines()
+    assert len(err) == 1 and "no_such_scheme" in err[0] and "Traceback" not in res.stderr
+    assert not out.exists()
