@@ -54,6 +54,7 @@ __all__ = [
     "all_in_range",
     "count_at_most",
     "valences",
+    "level_list",
     "existing_file",
     "config_overrides",
     "overridden",
@@ -490,6 +491,13 @@ def all_in_range(lo, hi, what: str = "run time and memory"):
         return None
 
     return check
+
+
+def level_list(xs) -> str | None:
+    """Refinement levels (ring sizes ``l1``, radii): non-empty, every entry > 0, at most :data:`MAX_LEVELS` of them."""
+    if len(xs) > MAX_LEVELS:
+        return f"at most {MAX_LEVELS} levels (a bound on run time), got {len(xs)}"
+    return all_positive(xs)
 
 
 def valences(lo: int = 3):

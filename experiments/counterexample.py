@@ -28,12 +28,12 @@ import curvature
 from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
 from ._schemes import exact_truths, schemes_check, spec_names, styles
 from .analysis import fit_power_law
-from .config import Field, all_positive, list_of, positive
+from .config import Field, list_of, positive, level_list
 
 SCHEMA = {
     "c_values": Field(list_of(float), default=[float(c) for c in np.linspace(-3.0, 3.0, 25)], doc="values of c"),
     "r": Field(float, default=1e-3, check=positive, doc="ring radius of summary.csv"),
-    "r_levels": Field(list_of(float), default=[2.0**-k for k in range(2, 13)], check=all_positive, doc="radii of the r -> 0 limit"),
+    "r_levels": Field(list_of(float), default=[2.0**-k for k in range(2, 13)], check=level_list, doc="radii of the r -> 0 limit"),
     "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5"], check=schemes_check(),
                      doc="schemes (any registered name or package.module:function)"),
 }

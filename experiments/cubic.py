@@ -33,8 +33,8 @@ import curvature
 from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure
 from ._schemes import listed, schemes_check, spec_names
 from .sweep import sweep_means, sweep_regular
-from .config import Field, all_positive, list_of, non_negative, one_of, positive
-from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, all_in_range, count_at_most
+from .config import Field, list_of, non_negative, one_of, positive
+from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, all_in_range, count_at_most, level_list
 from .runner import derive_seeds, run_tasks, runner_schema
 
 SURFACES = ("quadratic", "cubic")
@@ -44,7 +44,7 @@ SCHEMA = {
     "n_surfaces": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per surface kind"),
     "chunk": Field(int, default=500, check=count_at_most(MAX_CHUNK), doc="patches per task"),
     "valences": Field(list_of(int), default=list(range(3, 11)), check=all_in_range(3, MAX_VALENCE)),
-    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive, doc="l_1 values"),
+    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=level_list, doc="l_1 values"),
     "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
     "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
     "linear_band": Field(list_of(float), default=[0.75, 1.25], doc="an order in this band counts as linear"),

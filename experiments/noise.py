@@ -59,7 +59,7 @@ from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
 from ._schemes import exact_truths, schemes_check, spec_names, styles
 from .analysis import fit_power_law
 from .config import Field, all_positive, list_of, non_negative, one_of, positive
-from .config import MAX_SAMPLES, MAX_TRIALS, MAX_VALENCE, MAX_VERTICES, all_in_range, count_at_most
+from .config import MAX_SAMPLES, MAX_TRIALS, MAX_VALENCE, MAX_VERTICES, all_in_range, count_at_most, level_list
 from .runner import derive_seeds, run_tasks, runner_schema
 
 SETTINGS = ("regular", "sphere")
@@ -83,7 +83,7 @@ SCHEMA = {
         "valences": Field(list_of(int), default=[6, 7], check=all_in_range(3, MAX_VALENCE), doc="valences n"),
         "M": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per valence"),
         "coeff_range": Field(float, default=1.0, check=positive, doc="a20, a11, a02 uniform in [-range, range]"),
-        "l1": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive,
+        "l1": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=level_list,
                     doc="l_1 of eq:lk per level"),
         "displace_centre": Field(bool, default=True, doc="also displace the centre vertex"),
     }),

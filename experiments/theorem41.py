@@ -34,8 +34,8 @@ import curvature
 
 from ._common import MONOMIALS, Outcome, cli, fit_rows, fmt, fmt_order, graph_curvature, graph_heights, md_table, mpl, save_figure
 from ._schemes import exact_truths, schemes_check, spec_names, styles
-from .config import Field, all_positive, list_of, non_negative, positive
-from .config import MAX_CHUNK, MAX_SAMPLES, count_at_most
+from .config import Field, list_of, non_negative, positive
+from .config import MAX_CHUNK, MAX_SAMPLES, count_at_most, level_list
 from .runner import derive_seeds, run_tasks, runner_schema
 
 
@@ -58,7 +58,7 @@ SCHEMA = {
     **runner_schema(),
     "n_surfaces": Field(int, default=4000, check=count_at_most(MAX_SAMPLES), doc="random surfaces (each one ring per level)"),
     "chunk": Field(int, default=1000, check=count_at_most(MAX_CHUNK), doc="surfaces per task"),
-    "levels": Field(list_of(float), default=[2.0**-k for k in range(2, 11)], check=all_positive, doc="ring scales r"),
+    "levels": Field(list_of(float), default=[2.0**-k for k in range(2, 11)], check=level_list, doc="ring scales r"),
     "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
     "min_order": Field(float, default=0.5, doc="a scheme 'converges' if its fitted order is at least this"),
     "claimed_order": Field(float, default=2.0, check=positive, doc="the order Theorem 4.1 claims for G1 and G3"),

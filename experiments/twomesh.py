@@ -44,8 +44,8 @@ from curvature.sampling import borrelli_coefficients, patch_curvature, regular_r
 
 from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
 from ._schemes import exact_truths, schemes_check, spec_names
-from .config import Field, all_positive, list_of, non_negative, one_of, positive
-from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, count_at_most
+from .config import Field, list_of, non_negative, one_of, positive
+from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, count_at_most, level_list
 from .runner import derive_seeds, run_tasks, runner_schema
 
 SURFACES = ("quadratic", "cubic")
@@ -80,7 +80,7 @@ SCHEMA = {
     "n_surfaces": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per kind"),
     "chunk": Field(int, default=500, check=count_at_most(MAX_CHUNK), doc="patches per task"),
     "pairs": Field(list_of(list_of(int)), default=[[3, 5], [3, 7], [5, 6], [5, 7], [5, 8], [6, 8], [7, 9]], check=_pairs_check),
-    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive, doc="l_1 values (same eta for both rings)"),
+    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=level_list, doc="l_1 values (same eta for both rings)"),
     "fit_levels": Field(int, default=5, check=positive),
     "min_order": Field(float, default=0.5),
     "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),

@@ -65,8 +65,8 @@ from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save
 from ._schemes import exact_truths, listed, schemes_check, spec_names
 from .sweep import sweep_means, sweep_regular
 from .analysis import fit_power_law
-from .config import Field, all_positive, list_of, non_negative, one_of, positive
-from .config import MAX_CHUNK, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most
+from .config import Field, list_of, non_negative, one_of, positive
+from .config import MAX_CHUNK, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most, level_list
 from .runner import derive_seeds, run_tasks, runner_schema
 
 #: Diagnostics measured besides the schemes (rows of summary.csv) and what they are compared with.
@@ -85,7 +85,7 @@ SCHEMA = {
     **runner_schema(),
     "n_surfaces": Field(int, default=4000, check=count_at_most(MAX_SAMPLES), doc="random patches per kind"),
     "chunk": Field(int, default=1000, check=count_at_most(MAX_CHUNK), doc="patches per task"),
-    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=all_positive, doc="l_1 values"),
+    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=level_list, doc="l_1 values"),
     "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
     "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
     "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),

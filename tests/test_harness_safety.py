@@ -613,3 +613,21 @@ def test_table1_takes_schemes_through_the_shared_cli(tmp_path):
     assert sorted(set(sm.scheme)) == ["G2", "H1"]
     prov = json.loads((out / "provenance.json").read_text())
     assert prov["written_by"]["experiment"] == "table1" and prov["config"]["schemes"] == ["G2", "H1"]
+
+
+def test_level_lists_are_bounded_in_every_experiment(tmp_path):
+    from experiments import counterexample, cubic, noise, theorem41, twomesh, valence3
+
+    many = "[" + ", ".join(str(2.0**-k) for k in range(1, 80)) + "]"
+    for schema, text, key in [
+        (cubic.SCHEMA, f"levels: {many}\n", "levels"),
+        (theorem41.SCHEMA, f"levels: {many}\n", "levels"),
+        (twomesh.SCHEMA, f"levels: {many}\n", "levels"),
+        (valence3.SCHEMA, f"levels: {many}\n", "levels"),
+        (noise.SCHEMA, f"regular: {{l1: {many}}}\n", "regular.l1"),
+        (counterexample.SCHEMA, f"r_levels: {many}\n", "r_levels"),
+    ]:
+        p = tmp_path / "c.yaml"
+        p.write_text(text)
+        with pytest.raises(ConfigError, match=f"{p}: {re.escape(key)}: at most 64 levels"):
+            load_config(p, schema)
