@@ -349,6 +349,30 @@ def _check_ply_header(name: str) -> dict:
     return counts
 
 
+def _off_uniform(vertex_lines: list, face_lines: list):
+    """``(points (V, 3), faces (F, k))`` if every vertex line is ``x y z`` and every face line ``k i_1 .. i_k``
+    with one ``k >= 3``; else None (then the line-by-line path parses, and names any problem)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # np.fromstring stops at a bad token, with a warning or an error
+            pts = np.fromstring(" ".join(vertex_lines), dtype=np.float64, sep=" ")
+            idx = np.fromstring(" ".join(face_lines), dtype=np.int64, sep=" ") if face_lines else np.zeros(0, np.int64)
+    except (ValueError, OverflowError):
+        return None
+    n_v, n_f = len(vertex_lines), len(face_lines)
+    if pts.size != 3 * n_v or (n_f and idx.size % n_f):
+        return None
+    if idx.size and (idx.max() == np.iinfo(np.int64).max or idx.min() == np.iinfo(np.int64).min):
+        return None  # np.fromstring clips numbers too large for int64: let the exact path report them
+    if not n_f:
+        return pts.reshape(-1, 3), np.zeros((0, 3), dtype=np.int64)
+    rows = idx.reshape(n_f, -1)
+    k = rows.shape[1] - 1
+    if k < 3 or (rows[:, 0] != k).any():
+        return None
+    return pts.reshape(-1, 3), rows[:, 1:]
+
+
 def _read_off(name: str):
     """Vertices and triangles of an OFF file (``OFF``/``COFF``/``NOFF`` header, ``#`` comments).
 
@@ -361,18 +385,29 @@ def _read_off(name: str):
     """
     with open(name, "rb") as fh:
         text = fh.read().decode("utf-8", errors="replace")
-    lines = [t for t in (line.split("#", 1)[0].split() for line in text.splitlines()) if t]
-    if not lines or not re.fullmatch(r"[A-Z0-9]*OFF", lines[0][0]):
+    raw = text.splitlines()
+    if "#" in text:
+        raw = [line.split("#", 1)[0] for line in raw]
+    raw = [line for line in raw if line.strip()]
+    first = raw[0].split() if raw else [""]
+    if not re.fullmatch(r"[A-Z0-9]*OFF", first[0]):
         raise ValueError(f"{name}: not an OFF file (it does not start with 'OFF')")
-    head = lines[0][1:] or (lines[1] if len(lines) > 1 else [])
-    body = lines[1:] if lines[0][1:] else lines[2:]
+    head = first[1:] or (raw[1].split() if len(raw) > 1 else [])
+    data = raw[1:] if first[1:] else raw[2:]
     try:
         n_v, n_f = int(head[0]), int(head[1])
     except (IndexError, ValueError):
         raise ValueError(f"{name}: bad OFF header (expected the counts 'V F E', got {' '.join(head)[:80]!r})") from None
-    if n_v < 0 or n_f < 0 or n_v + n_f > len(body):
+    if n_v < 0 or n_f < 0 or n_v + n_f > len(data):
         raise ValueError(f"{name}: the header announces {n_v} vertices and {n_f} faces, the file holds "
-                         f"{len(body)} lines of data (truncated?)")
+                         f"{len(data)} lines of data (truncated?)")
+    fast = _off_uniform(data[:n_v], data[n_v : n_v + n_f])
+    if fast is not None:  # plain coordinates and faces of one size: parsed in C
+        points, faces = fast
+        k = faces.shape[1]
+        tri = _fan_triangles(faces.ravel(), np.full(n_f, k, dtype=np.int64)) if n_f else np.zeros((0, 3), np.int64)
+        return points, [_PrecomputedTriangles(tri, {k: n_f} if k > 4 and n_f else {})]
+    body = [line.split() for line in data[: n_v + n_f]]
     try:
         if any(len(t) < 3 for t in body[:n_v]):
             i = next(i for i, t in enumerate(body[:n_v]) if len(t) < 3)

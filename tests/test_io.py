@@ -552,3 +552,18 @@ def test_csv_to_a_stream(sphere):
     write_vertex_values(buf, v, f, {"G2": np.ones(len(v))})
     lines = buf.getvalue().splitlines()
     assert lines[0] == "vertex,x,y,z,G2" and len(lines) == len(v) + 1
+
+
+def test_off_fast_and_line_by_line_paths_agree(tmp_path):
+    """Plain OFF is parsed in C; colours, comments or mixed sizes take the line-by-line path: same mesh."""
+    v, f = icosphere(2)
+    plain = "OFF\n%d %d 0\n" % (len(v), len(f)) + "".join("%r %r %r\n" % tuple(map(float, p)) for p in v)
+    faces = "".join("3 %d %d %d\n" % tuple(t) for t in f)
+    (tmp_path / "plain.off").write_text(plain + faces)
+    (tmp_path / "colour.off").write_text(plain.replace("\n", " # c\n", 3) + faces.replace("\n", " 255 0 0\n"))
+    a, b = read_mesh(tmp_path / "plain.off"), read_mesh(tmp_path / "colour.off")
+    assert np.array_equal(a[0], v) and np.array_equal(a[1], f)
+    assert np.array_equal(b[0], v) and np.array_equal(b[1], f)
+    (tmp_path / "big.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 99999999999999999999999\n")
+    with pytest.raises(ValueError, match=r"big\.off: bad vertex index in the OFF faces"):
+        read_mesh(tmp_path / "big.off")  # not clipped to 2**63 - 1 and reported as that
