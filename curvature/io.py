@@ -37,11 +37,11 @@ import warnings
 
 import numpy as np
 
-__all__ = ["read_mesh", "merge_duplicate_vertices", "write_vertex_values", "OUTPUT_FORMATS"]
+__all__ = ["read_mesh", "merge_duplicate_vertices", "write_vertex_values", "output_path_problem", "OUTPUT_FORMATS"]
 
 #: File extensions :func:`write_vertex_values` writes.
 OUTPUT_FORMATS = (".ply", ".csv")
-#: Extensions read with trimesh (``process=False``); ``.obj`` has its own reader, the rest goes to meshio.
+#: Extensions read with trimesh (``process=False``); ``.obj`` and ``.off`` have our own readers, the rest goes to meshio.
 TRIMESH_FORMATS = (".ply", ".stl", ".glb", ".gltf")
 #: Column / property names :func:`write_vertex_values` writes itself; a value key may not use them.
 RESERVED_KEYS = ("vertex", "x", "y", "z", "status", "reason")

@@ -567,3 +567,25 @@ def test_off_fast_and_line_by_line_paths_agree(tmp_path):
     (tmp_path / "big.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 99999999999999999999999\n")
     with pytest.raises(ValueError, match=r"big\.off: bad vertex index in the OFF faces"):
         read_mesh(tmp_path / "big.off")  # not clipped to 2**63 - 1 and reported as that
+
+
+def test_glb_scene_is_read_with_trimesh(tmp_path):
+    trimesh = pytest.importorskip("trimesh")
+    from curvature.generate import grid_torus
+
+    v, f = icosphere(2)
+    trimesh.Trimesh(v, f, process=False).export(tmp_path / "s.glb")
+    rv, rf = read_mesh(tmp_path / "s.glb")
+    assert np.array_equal(rf, f) and np.abs(rv - v).max() < 1e-7  # float32 in the file
+    scene = trimesh.Scene([trimesh.Trimesh(v, f, process=False), trimesh.Trimesh(*grid_torus(6, 4), process=False)])
+    scene.export(tmp_path / "two.glb")
+    rv, rf = read_mesh(tmp_path / "two.glb")  # the scene's meshes, concatenated
+    assert rv.shape == (162 + 24, 3) and rf.shape == (320 + 48, 3)
+    k, st = vertex_curvature(rv, rf, "defect", return_status=True)
+    assert not (st & (VertexStatus.BOUNDARY | VertexStatus.NON_MANIFOLD)).any()
+    assert k.sum() == pytest.approx(4 * np.pi, abs=1e-5)  # chi = 2 + 0
+    data = (tmp_path / "s.glb").read_bytes()
+    for n in (10, len(data) // 2, len(data) - 1):
+        (tmp_path / "cut.glb").write_bytes(data[:n])
+        with pytest.raises(ValueError, match=r"cut\.glb: "):
+            read_mesh(tmp_path / "cut.glb")
