@@ -29,7 +29,7 @@ COLUMNS = ["valence", "level", "l1", "quantity", "sum", "count", "eta_sum", "n"]
 
 
 def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | None = None,
-                  n_threads: int = 1) -> pd.DataFrame:
+                  combine: Callable | None = None, n_threads: int = 1) -> pd.DataFrame:
     """Sums of ``|scheme - truth|`` over random patches at regular vertices, per valence, level and scheme.
 
     Parameters
@@ -49,6 +49,11 @@ def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | No
         quantities (``rings`` ``(M, n, 3)``, ``vals`` the schemes' values, a
         dict keyed by registered name; ``values``, ``truth`` ``(M,)``; ``truth``
         None sums the values themselves, else ``|values - truth|``).
+    combine : callable, optional
+        ``combine(rings, vals) -> {name: (values, truth)}`` once per level with
+        every valence's rings and values (dicts keyed by valence), for
+        quantities built from several valences (twomesh); their rows have
+        ``valence`` 0 and the first valence's ``eta_sum``.
     n_threads : int
         Threads of :func:`curvature.ring_curvature`.
 
@@ -65,19 +70,29 @@ def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | No
     names = spec_names(schemes)
     truth = exact_truths(schemes, ring_truth(coeffs))
     rows = []
-    for nv in valences:
-        for li, l1 in enumerate(levels):
+
+    def add(nv, li, l1, terms, eta_sum):
+        for q, (v, t) in terms.items():
+            err = v if t is None else np.abs(v - t)
+            ok = np.isfinite(err)
+            rows.append({"valence": nv, "level": li, "l1": l1, "quantity": q, "sum": err[ok].sum(),
+                         "count": int(ok.sum()), "eta_sum": eta_sum, "n": coeffs.shape[0]})
+
+    for li, l1 in enumerate(levels):
+        by_rings, by_vals, first_eta = {}, {}, None
+        for nv in valences:
             rings = regular_rings(coeffs, nv, l1, cubic=cubic)
             eta_sum = float(np.linalg.norm(rings[:, 0], axis=-1).sum())
+            first_eta = eta_sum if first_eta is None else first_eta
             vals = curvature.ring_curvature(rings, list(schemes), n_threads=n_threads)
-            terms = {s: np.abs(vals[s] - truth[s]) for s in names}
+            terms = {s: (vals[s], truth[s]) for s in names}
             if extra is not None:
-                for q, (v, t) in extra(rings, vals).items():
-                    terms[q] = v if t is None else np.abs(v - t)
-            for q, err in terms.items():
-                ok = np.isfinite(err)
-                rows.append({"valence": nv, "level": li, "l1": l1, "quantity": q, "sum": err[ok].sum(),
-                             "count": int(ok.sum()), "eta_sum": eta_sum, "n": coeffs.shape[0]})
+                terms.update(extra(rings, vals))
+            add(nv, li, l1, terms, eta_sum)
+            if combine is not None:
+                by_rings[nv], by_vals[nv] = rings, vals
+        if combine is not None:
+            add(0, li, l1, combine(by_rings, by_vals), first_eta)
     return pd.DataFrame(rows, columns=COLUMNS)
 
 

@@ -40,10 +40,11 @@ import numpy as np
 import pandas as pd
 
 import curvature
-from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings, ring_truth
+from curvature.sampling import borrelli_coefficients, patch_curvature
 
 from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
-from ._schemes import exact_truths, schemes_check, spec_names
+from ._schemes import schemes_check, spec_names
+from .sweep import sweep_means, sweep_regular
 from .config import Field, list_of, non_negative, one_of, positive
 from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, count_at_most, level_list
 from .runner import derive_seeds, run_tasks, runner_schema
@@ -127,11 +128,16 @@ QUANTITIES = ("K", "H", "k_min", "k_max")
 
 def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, qscale: float, cscale: float,
                  seed: int) -> dict:
-    """One task: ``n`` random patches; sums of |error| per (kind, pair, method, quantity) and level.
+    """One task: ``n`` random patches; :func:`experiments.sweep.sweep_regular` over the pairs' valences.
 
-    ``schemes`` are the config's strings; a scheme's method is keyed
-    ``(tag, registered name)`` with ``tag`` ``"n1"`` or ``"n2"``, the method of
-    Borrelli's expansion ``("twomesh", None)``.
+    ``schemes`` are the config's strings: their rows (per valence, quantity =
+    registered name) are the methods ``s@n``; the two-valence method's rows
+    (valence 0) are the quantities ``"twomesh:n1-n2:q"``, ``q`` in K, H,
+    k_min, k_max, compared with the unsigned truths.
+
+    Returns
+    -------
+    dict ``kind ->`` sweep table
     """
     rng = np.random.default_rng(seed)
     a = rng.uniform(-qscale, qscale, size=(n, 3))
@@ -139,42 +145,20 @@ def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, 
     ex = patch_curvature(a)
     kmin, kmax = unsigned_principal(ex["H"], ex["k_min"], ex["k_max"])
     truth = {"K": ex["K"], "H": np.abs(ex["H"]), "k_min": kmin, "k_max": kmax}  # of the (unsigned) two-valence method
-    names = spec_names(schemes)
-    estimates = {name: curvature.get_scheme(sp).estimates for name, sp in zip(names, schemes)}
-    scheme_truth = exact_truths(schemes, ring_truth(a))
     valences = sorted({v for p in pairs for v in p})
-    L = len(levels)
-    out = {}
-    for kind in kinds:
-        cubic = c3 if kind == "cubic" else None
-        acc = {}
-        eta_sum = np.zeros(L)
-        for li, l1 in enumerate(levels):
-            vals, eta2 = {}, None
-            for nv in valences:
-                rings = regular_rings(a, nv, l1, cubic=cubic)
-                vals[nv] = curvature.ring_curvature(rings, ["defect", *schemes], n_threads=1)
-                if eta2 is None:
-                    eta2 = (rings[:, 0] ** 2).sum(axis=1)
-            eta_sum[li] = np.sqrt(eta2).sum()
-            for n1, n2 in pairs:
-                est = {(("twomesh", None), q): (v, truth.get(q))
-                       for q, v in two_valence_curvature(vals[n1]["defect"], vals[n2]["defect"], eta2, n1, n2).items()}
-                for tag, nv in (("n1", n1), ("n2", n2)):
-                    for name in names:
-                        est[((tag, name), estimates[name])] = (vals[nv][name], scheme_truth[name])
-                for (method, q), (v, t) in est.items():
-                    if t is None:  # S = k_M^2 + k_m^2: no scheme estimates it
-                        continue
-                    key = (n1, n2, method, q)
-                    if key not in acc:
-                        acc[key] = [np.zeros(L), np.zeros(L, dtype=np.int64)]
-                    err = np.abs(v - t)
-                    ok = np.isfinite(err)
-                    acc[key][0][li] = err[ok].sum()
-                    acc[key][1][li] = int(ok.sum())
-        out[kind] = {"acc": acc, "eta": eta_sum}
-    return out
+
+    def method(rings, vals):
+        defect = {nv: curvature.ring_curvature(r, "defect", n_threads=1) for nv, r in rings.items()}
+        eta2 = (rings[valences[0]][:, 0] ** 2).sum(axis=1)  # eta = |p_1| does not depend on the valence
+        out = {}
+        for n1, n2 in pairs:
+            for q, v in two_valence_curvature(defect[n1], defect[n2], eta2, n1, n2).items():
+                if q in truth:  # S = k_M^2 + k_m^2 has no truth here
+                    out[f"twomesh:{n1}-{n2}:{q}"] = (v, truth[q])
+        return out
+
+    return {kind: sweep_regular(valences, levels, schemes, {"coeffs": a, "cubic": c3 if kind == "cubic" else None},
+                                combine=method) for kind in kinds}
 
 
 def compute(cfg: dict) -> Outcome:
@@ -189,17 +173,22 @@ def compute(cfg: dict) -> Outcome:
     sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
     tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, schemes=specs, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"]) for k in sizes]
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="twomesh")
-    N = cfg["n_surfaces"]
+    valences = sorted({v for p in pairs for v in p})
+    estimates = {name: curvature.get_scheme(sp).estimates for name, sp in zip(schemes, specs)}
     rows, lv_rows = [], []
     for kind in kinds:
-        eta = sum(p[kind]["eta"] for p in parts) / N
-        keys = list(parts[0][kind]["acc"])
-        for key in keys:
-            tot = sum(p[kind]["acc"][key][0] for p in parts)
-            cnt = sum(p[kind]["acc"][key][1] for p in parts)
-            err = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
-            n1, n2, (tag, name), q = key
-            label = "twomesh" if tag == "twomesh" else f"{name}@{n1 if tag == 'n1' else n2}"
+        tabs = [p[kind] for p in parts]
+        eta, per_valence = None, {}
+        for nv in valences:
+            e, per_valence[nv] = sweep_means(tabs, nv, schemes)
+            eta = e if eta is None else eta  # the first valence's, as every valence has the same eta
+        _, two = sweep_means(tabs, 0)
+        keys = []
+        for n1, n2 in pairs:
+            keys += [(n1, n2, "twomesh", q, two[f"twomesh:{n1}-{n2}:{q}"]) for q in QUANTITIES
+                     if f"twomesh:{n1}-{n2}:{q}" in two]
+            keys += [(n1, n2, f"{name}@{nv}", estimates[name], per_valence[nv][name]) for nv in (n1, n2) for name in schemes]
+        for n1, n2, label, q, err in keys:
             (r,) = fit_rows(eta, {label: err}, cfg["fit_levels"], cfg["min_order"])
             rows.append({"pair": f"{n1}-{n2}", "n1": n1, "n2": n2, "surface": kind, "quantity": q, "method": label, **{k: v for k, v in r.items() if k != "scheme"}})
             for li in range(len(levels)):

@@ -56,3 +56,21 @@ def test_extra_quantities_and_undefined_values():
     t = sweep_regular([5], [0.1], ["G2"], d, extra=extra).set_index("quantity")
     assert t.loc["G2_again", "count"] == 7 and t.loc["plain", "sum"] == 10.0
     assert t.loc["G2_again", "sum"] <= t.loc["G2", "sum"]
+
+
+def test_combine_sees_every_valence_of_a_level():
+    d = _draw(5, m=20)
+    seen = []
+
+    def combine(rings, vals):
+        seen.append(sorted(rings))
+        assert set(vals) == {5, 7} and all(r.shape == (20, n, 3) for n, r in rings.items())
+        # eta = |p_1| does not depend on the valence: the two rings share p_1
+        np.testing.assert_array_equal(rings[5][:, 0], rings[7][:, 0])
+        return {"G2_5_minus_7": (vals[5]["G2"] - vals[7]["G2"], None)}
+
+    t = sweep_regular([5, 7], [0.1, 0.05], ["G2"], d, combine=combine)
+    assert seen == [[5, 7], [5, 7]]
+    c = t[t.valence == 0]
+    assert list(c["quantity"]) == ["G2_5_minus_7"] * 2 and list(c["level"]) == [0, 1]
+    assert (c["eta_sum"].to_numpy() == t[(t.valence == 5) & (t.quantity == "G2")]["eta_sum"].to_numpy()).all()
