@@ -41,7 +41,7 @@ fit:
   min_order: 0.5
 speed:                  # seconds at N; a scheme predicted (from pilot_N) to exceed budget_s runs smaller, scaled to N
   N: 1000000
-  pilot_N: 100000
+  pilot_N: 50000
   budget_s: 30.0
 plot:
   regular_valence: 6

@@ -32,9 +32,9 @@ Speed: every scheme is timed on a random sphere of ``speed.N`` (10^6) vertices:
 built-ins through :func:`curvature.vertex_curvature`, mesh-level schemes by
 calling their function.  A scheme whose time on a ``speed.pilot_N`` sphere
 predicts more than ``speed.budget_s`` at ``speed.N`` runs at the largest size it
-handles in that budget among ``pilot_N``, ``N/4``, ``N/2`` (predicted from the
-pilot), and its time is scaled linearly to ``speed.N`` (``scaled`` = True in
-``speed.csv``).  Schemes that share
+handles in that budget among ``pilot_N``, ``N/4``, ``N/2`` (predicted linearly
+from the pilot, with a margin: at most :data:`SPEED_MARGIN` of the budget), and
+its time is scaled linearly to ``speed.N`` (``scaled`` = True in ``speed.csv``).  Schemes that share
 one library call (the four ``igl_quadric_*``) are timed once.
 
 Outputs (``results/leaderboard``): ``summary.csv`` (scheme, library, quantity,
@@ -287,6 +287,10 @@ def _shared_call(name: str) -> str | None:
     return None
 
 
+#: A scheme runs at a ladder size only if the pilot predicts at most this share of the budget there.
+SPEED_MARGIN = 0.8
+
+
 def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
     """Seconds of every scheme on a ``speed.N``-vertex random sphere (measured, or scaled from a smaller one)."""
     from curvature.generate import random_sphere
@@ -316,8 +320,9 @@ def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
             rows.append(r)
             continue
         t_pilot = _time_once(rec, *mesh(n_pilot))
-        # the largest size of the ladder (pilot, N/4, N/2, N) the pilot predicts within the budget
-        fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= budget]
+        # the largest size of the ladder (pilot, N/4, N/2, N) the pilot predicts within the budget, with a
+        # margin (a linear prediction from the pilot is optimistic for superlinear or cache-bound codes)
+        fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= SPEED_MARGIN * budget]
         n = max(fits)
         t = t_pilot if n == n_pilot else _time_once(rec, *mesh(n))
         row = {"scheme": rec.name, "library": lib, "vertices": n_full, "seconds": t * n_full / n,
@@ -532,20 +537,18 @@ def leaderboard_markdown(summary: pd.DataFrame, speed: pd.DataFrame, names: list
 
 # --- figure ----------------------------------------------------------------------------------------------------------
 def _styles(names, libraries):
+    """A colour per scheme (tab20, in order) and a marker per library."""
+    import matplotlib
+
     libs = list(dict.fromkeys(libraries[n] for n in names))
-    colours = {lib: f"C{i % 10}" for i, lib in enumerate(libs)}
-    markers, count = "os^vDx<>ph*", {}
-    out = {}
-    for n in names:
-        lib = libraries[n]
-        k = count.get(lib, 0)
-        count[lib] = k + 1
-        out[n] = {"color": colours[lib], "marker": markers[k % len(markers)]}
-    return out
+    markers = dict(zip(libs, "os^vDx<>ph*" * 4))
+    cmap = matplotlib.colormaps["tab20"]
+    return {n: {"color": cmap(i % 20), "marker": markers[libraries[n]]} for i, n in enumerate(names)}
 
 
 def _plot(path, levels, summary, speed, names, cfg, protos):
     plt = mpl()
+    from matplotlib.ticker import NullFormatter
     libraries = dict(zip(summary.scheme, summary.library))
     st = _styles(names, libraries)
     panels = []
@@ -576,6 +579,7 @@ def _plot(path, levels, summary, speed, names, cfg, protos):
             ax.set_title(f"{q}: {title}", fontsize=8)
             ax.set_xlabel("mean edge length eta", fontsize=7)
             ax.tick_params(labelsize=6)
+            ax.xaxis.set_minor_formatter(NullFormatter())
             ax.grid(True, which="both", alpha=0.25)
         # accuracy against speed: sphere error at the largest N every member ran, seconds at 10^6
         ax = axs[i, -1]
@@ -589,10 +593,13 @@ def _plot(path, levels, summary, speed, names, cfg, protos):
         ax.set_title(f"{q}: sphere error vs time", fontsize=8)
         ax.set_xlabel("seconds per 10^6 vertices", fontsize=7)
         ax.tick_params(labelsize=6)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_minor_formatter(NullFormatter())
         ax.grid(True, which="both", alpha=0.25)
         axs[i, 0].set_ylabel("|error|", fontsize=7)
         axs[i, 0].legend(fontsize=5, ncol=2, loc="best")
-    fig.suptitle("Leaderboard: error against mesh size per protocol (rows: K, H, principal curvatures)", fontsize=10)
+    fig.suptitle("Leaderboard: error against mesh size per protocol (rows: K, H, principal curvatures; "
+                 "marker = library)", fontsize=10)
     save_figure(fig, path)
 
 
@@ -719,9 +726,12 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
                   "the built-ins' VertexStatus/RingStatus.", ""]
     scaled = speed[speed.scaled]
     lines += ["## Speed", "",
-              f"Timed on a random sphere of {int(speed.vertices.iloc[0]):,} vertices, one run each, after a pilot on "
+              f"Timed on a random sphere of {int(speed.vertices.iloc[0]):,} vertices, one run each (built-ins through "
+              "vertex_curvature, which builds the one-rings; peers by calling their function), after a warm-up and a "
+              "pilot on "
               f"{int(speed.pilot_vertices.iloc[0]):,} vertices.  "
-              + (("Scaled linearly from the largest size they handle in " + fmt(cfg["speed"]["budget_s"]) + " s: "
+              + ((f"Scaled linearly to {int(speed.vertices.iloc[0]):,} vertices from the largest size (of the pilot, N/4, N/2) whose time the pilot "
+                  f"predicts within {fmt(SPEED_MARGIN)} x {fmt(cfg['speed']['budget_s'])} s: "
                   + ", ".join(f"{r.scheme} (measured {fmt(r.measured_seconds)} s at {r.measured_vertices:,})"
                               for r in scaled.itertuples()) + ".") if len(scaled) else "No scheme needed scaling.")
               + "  The four igl_quadric schemes are one libigl call, timed once.", ""]

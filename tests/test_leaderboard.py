@@ -18,7 +18,7 @@ import curvature
 from curvature.generate import random_sphere
 
 ROOT = Path(__file__).resolve().parents[1]
-PEER_LIBS = ("igl", "pyvista", "pymeshlab", "rtree")
+PEER_LIBS = ("igl", "pyvista", "pymeshlab")
 
 TINY = """
 seed: 20260101
