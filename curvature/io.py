@@ -124,7 +124,9 @@ def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray, tol: float
     Raises
     ------
     ValueError
-        If `tol` is negative or not finite.
+        If `tol` is negative or not finite, or not smaller than half the
+        median edge length (it would then merge distinct vertices, and the
+        pair search would grow like ``V**2``).
     """
     try:
         tol = float(tol)
@@ -164,6 +166,14 @@ def merge_duplicate_vertices(vertices: np.ndarray, faces: np.ndarray, tol: float
         from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import connected_components
         from scipy.spatial import cKDTree
+
+        if f.shape[0]:
+            edge = float(np.median(np.linalg.norm(v[f[:, 1]] - v[f[:, 0]], axis=1)))
+            if tol >= 0.5 * edge:  # and the pair search below would grow like V**2
+                raise ValueError(
+                    f"tol: {tol!r} is not small against the edges (median edge length {edge:.3g}); "
+                    "merging would collapse the mesh, not join copies of a vertex"
+                )
 
         pairs = cKDTree(v).query_pairs(tol, output_type="ndarray")
         graph = coo_matrix((np.ones(pairs.shape[0], dtype=np.int8), (pairs[:, 0], pairs[:, 1])),
@@ -450,6 +460,8 @@ def _read_trimesh(name: str, ext: str):
         return np.zeros((0, 3)), []
     points = np.asarray(mesh.vertices, dtype=np.float64)
     faces = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+    if faces.shape[0] == 0:  # a point cloud, or faces trimesh could not use: "no triangles"
+        return points, []
     polygons = {}
     if ext == ".ply":
         raw = (mesh.metadata or {}).get("_ply_raw", {}).get("face", {}).get("data", {})
@@ -600,7 +612,10 @@ def read_mesh(path, *, merge_duplicates: bool | float | None = None) -> tuple[np
         merge_duplicates = ext == ".stl"
     if merge_duplicates is not False:
         tol = 0.0 if merge_duplicates is True else merge_duplicates
-        points, faces = merge_duplicate_vertices(points, faces, tol=tol)
+        try:
+            points, faces = merge_duplicate_vertices(points, faces, tol=tol)
+        except ValueError as exc:
+            raise ValueError(f"{name}: merging duplicate vertices: {exc}") from None
     return points, faces
 
 

@@ -589,3 +589,20 @@ def test_glb_scene_is_read_with_trimesh(tmp_path):
         (tmp_path / "cut.glb").write_bytes(data[:n])
         with pytest.raises(ValueError, match=r"cut\.glb: "):
             read_mesh(tmp_path / "cut.glb")
+
+
+def test_ply_point_cloud_has_no_triangles(tmp_path):
+    p = tmp_path / "cloud.ply"
+    p.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                 "end_header\n0 0 0\n1 0 0\n0 1 0\n")
+    with pytest.raises(ValueError, match=r"cloud\.ply: the file holds no triangles"):
+        read_mesh(p)
+
+
+def test_merge_tolerance_must_be_small_against_the_edges(tmp_path):
+    v, f = icosphere(3)  # edges about 0.16
+    with pytest.raises(ValueError, match=r"tol: 0.1 is not small against the edges \(median edge length 0.157\)"):
+        merge_duplicate_vertices(v, f, tol=0.1)
+    with pytest.raises(ValueError, match="not small against the edges"):
+        merge_duplicate_vertices(v, f, tol=1e300)
+    assert merge_duplicate_vertices(v, f, tol=1e-3)[0].shape == v.shape
