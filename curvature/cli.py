@@ -319,10 +319,8 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
 def _run(args, parser) -> int:
     try:
         names, recs = _scheme_names(args.scheme)
-        plot_name, plot_rec = None, None
-        if args.plot:
-            pn, pr = _scheme_names([args.plot_scheme])
-            plot_name, plot_rec = pn[0], pr.get(pn[0])
+        pn, pr = _scheme_names([args.plot_scheme])  # checked even without --plot: a typo is not ignored
+        plot_name, plot_rec = (pn[0], pr.get(pn[0])) if args.plot else (None, None)
     except ValueError as exc:
         parser.error(f"argument --scheme/--plot-scheme: {exc}")
     from .io import RESERVED_KEYS

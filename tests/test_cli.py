@@ -343,6 +343,11 @@ def test_plot_defaults_to_g2_with_a_diverging_map(sphere_file, tmp_path, monkeyp
     assert calls[-1][0][4] == "H1" and calls[-1][1] == {"signed": False}  # the paper's H1 is >= 0
 
 
+def test_plot_scheme_is_checked_even_without_plot(sphere_file, capsys):
+    assert main([str(sphere_file), "--plot-scheme", "G22"]) == 2
+    assert "unknown name 'G22'" in capsys.readouterr().err
+
+
 def test_plot_png_is_written_atomically(sphere_file, tmp_path):
     png = tmp_path / "p.png"
     assert main([str(sphere_file), "--scheme", "G2", "--plot", str(png), "--plot-scheme", "G5"]) == 0
