@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["random_sphere", "icosphere", "grid_torus", "orient_outward"]
+__all__ = ["random_sphere", "icosphere", "grid_torus", "orient_outward", "outward_hull_faces"]
 
 
 def orient_outward(vertices: np.ndarray, faces: np.ndarray, centre=(0.0, 0.0, 0.0)) -> np.ndarray:
@@ -72,27 +72,39 @@ def random_sphere(n_points: int, seed) -> tuple[np.ndarray, np.ndarray]:
     ValueError
         If ``n_points < 4``.
     """
-    from scipy.spatial import ConvexHull
-
     n = int(n_points)
     if n < 4:
         raise ValueError(f"random_sphere: n_points must be >= 4, got {n_points!r}")
     rng = np.random.default_rng(seed)
     v = rng.standard_normal((n, 3))
     v /= np.linalg.norm(v, axis=1, keepdims=True)
-    hull = ConvexHull(v)
-    return v, _outward_hull_faces(v, hull)
+    return v, outward_hull_faces(v)
 
 
-def _outward_hull_faces(v: np.ndarray, hull) -> np.ndarray:
-    """The hull's triangles, each ordered so that ``(b - a) x (c - a)`` points out of the hull.
+def outward_hull_faces(points: np.ndarray, hull=None) -> np.ndarray:
+    """The convex hull's triangles, each ordered so that ``(b - a) x (c - a)`` points out of the hull.
 
     qhull lists a facet's vertices in no particular order, but its plane
     equation ``hull.equations[:, :3]`` is the outward unit normal.  Comparing
     with it is right for every hull; comparing with the direction from the
     origin (:func:`orient_outward`) is not when the origin lies outside the
     hull of a few random points (most seeds at ``N = 4``).
+
+    Parameters
+    ----------
+    points : (N, 3) float ndarray
+    hull : scipy.spatial.ConvexHull, optional
+        The hull of `points`, if already computed.
+
+    Returns
+    -------
+    faces : (F, 3) int64 ndarray
+        ``hull.simplices`` with the last two vertices swapped where needed.
     """
+    from scipy.spatial import ConvexHull
+
+    v = np.asarray(points, dtype=np.float64)
+    hull = ConvexHull(v) if hull is None else hull
     f = np.array(hull.simplices, dtype=np.int64, copy=True)
     a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
     wrong = np.einsum("ij,ij->i", np.cross(b - a, c - a), hull.equations[:, :3]) < 0.0

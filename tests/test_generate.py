@@ -52,3 +52,17 @@ def test_other_generators_are_consistently_oriented_outward(mesh):
     v, f = mesh
     assert curvature.orient_faces(f, len(v))[1] == 0
     assert _signed_volume(v, f) > 0
+
+
+def test_outward_hull_faces_on_hulls_away_from_the_origin():
+    """orient_outward's centre test fails on a hull that does not contain the origin; this one does not."""
+    from curvature.generate import orient_outward, outward_hull_faces
+
+    rng = np.random.default_rng(5)
+    wrong_before = 0
+    for _ in range(200):
+        p = rng.standard_normal((6, 3)) + np.array([5.0, 0.0, 0.0])  # the origin is outside the hull
+        f = outward_hull_faces(p)
+        assert curvature.orient_faces(f, 6)[1] == 0 and _signed_volume(p, f) > 0
+        wrong_before += curvature.orient_faces(orient_outward(p, f), 6)[1] > 0 or _signed_volume(p, orient_outward(p, f)) < 0
+    assert wrong_before > 0  # the old method really fails here
