@@ -151,6 +151,9 @@ class Scheme:
             return h if self.signed else np.abs(h)
         if self.signed and self.estimates in exact:
             return np.asarray(exact[self.estimates], dtype=float)
+        if not self.signed and "k_min" in exact and "k_max" in exact:  # the pair of |H|: no cancellation in H^2 - K
+            lo, hi = (np.asarray(exact[x], dtype=float) for x in ("k_min", "k_max"))
+            return np.where(h < 0, -hi, lo) if self.estimates == "k_min" else np.where(h < 0, -lo, hi)
         r = np.sqrt(np.maximum(h * h - k, 0.0))
         c = h if self.signed else np.abs(h)
         return c - r if self.estimates == "k_min" else c + r
