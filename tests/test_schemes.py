@@ -89,7 +89,7 @@ def test_decorator_registers_and_names_reach_every_entry_point(plugin_dir):
     mod = plugin_dir("my_schemes", """
         import curvature
 
-        @curvature.scheme(name="G1_copy", estimates="K", label="hand-written G1")
+        @curvature.scheme(name="G1_hand", estimates="K", label="hand-written G1")
         def g1_copy(rings):
             g = curvature.RingGeometry(rings)
             return 3.0 * g.defect / g.area
@@ -104,16 +104,16 @@ def test_decorator_registers_and_names_reach_every_entry_point(plugin_dir):
     """)
     a, rings = _rings()
     out = ring_curvature(rings, [f"{mod}:g1_copy", f"{mod}:h1_copy", f"{mod}:plain", "G1", "H1", "G4"])
-    assert list(out) == ["G1_copy", "h1_copy", "plain", "G1", "H1", "G4"]  # outputs use the registered names
-    np.testing.assert_array_equal(out["G1_copy"], out["G1"])
+    assert list(out) == ["G1_hand", "h1_copy", "plain", "G1", "H1", "G4"]  # outputs use the registered names
+    np.testing.assert_array_equal(out["G1_hand"], out["G1"])
     np.testing.assert_array_equal(out["h1_copy"], out["H1"])
     np.testing.assert_allclose(out["plain"], out["G4"], rtol=1e-14)
     rec = get_scheme("h1_copy")
     assert (rec.estimates, rec.signed, rec.scale_power, rec.label) == ("H", False, -1, "h1_copy")
     assert get_scheme("plain").estimates == "K" and get_scheme("plain").scale_power == -2  # the defaults
     v, f = random_sphere(500, seed=1)
-    mesh = vertex_curvature(v, f, ["G1_copy", "G1"])
-    np.testing.assert_array_equal(mesh["G1_copy"], mesh["G1"])
+    mesh = vertex_curvature(v, f, ["G1_hand", "G1"])
+    np.testing.assert_array_equal(mesh["G1_hand"], mesh["G1"])
 
 
 def test_a_plugin_h_scheme_is_right_on_tiny_and_huge_rings(plugin_dir):
