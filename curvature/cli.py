@@ -125,7 +125,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Per-vertex discrete Gaussian / mean curvature of a triangle mesh "
         "(OBJ, PLY, OFF, STL, GLB, VTK, VTU, ...), by the schemes of Xu & Xu and others.",
         epilog=f"{G5_NOTE} Exit status: 0 ok, 1 unreadable/invalid mesh or failed write, 2 bad arguments "
-        "(checked before the mesh is read), 130 interrupted.",
+        "(checked before the mesh is read), 130 interrupted, 141 standard output closed early (silent).",
     )
     p.add_argument("mesh", help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
     p.add_argument(
@@ -149,8 +149,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fix-orientation", action="store_true",
                    help="re-orient inconsistently oriented faces instead of failing")
     p.add_argument("--merge-duplicates", metavar="TOL", nargs="?", const=0.0, default=None, type=_tolerance,
-                   help="merge vertices closer than TOL (default 0: identical coordinates; STL files are always "
-                   "merged exactly unless a TOL is given)")
+                   help="merge vertices within distance TOL, in any format (bare flag: identical coordinates "
+                   "only); STL files are merged exactly by default. TOL must be small against the edges")
     p.add_argument("--n-threads", metavar="N", type=_positive_int, default=None,
                    help="threads for ring building and evaluation (default: min(2, CPUs)); results do not "
                    "depend on it")
