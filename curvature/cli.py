@@ -178,13 +178,8 @@ def _bare_merge_flag(argv: list[str]) -> list[str]:
 
 def _scheme_names(names: list[str]) -> tuple[list[str], dict]:
     """Registered names of the requested schemes, and their records; ``ValueError`` (one line) if unknown."""
-    try:
-        from .schemes import get_scheme
-    except ImportError:  # no registry: the library's own name check
-        from ._validate import as_scheme_names
-        from .rings import SCHEMES
+    from .schemes import get_scheme  # the registry's check: SchemeError (a ValueError), one line
 
-        return as_scheme_names(names, SCHEMES)[0], {}
     recs = {}
     for n in names:
         rec = get_scheme(n)
