@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, Delaunay
 
-from curvature.generate import orient_outward
+from curvature.generate import outward_hull_faces
 from curvature.mesh import VertexStatus, one_rings
 
 __all__ = [
@@ -109,7 +109,7 @@ def random_ellipsoid(n_points: int, seed, axes=(1.0, 1.5, 2.0), area_uniform: bo
         s = _sample_rejection(rng, n, propose, lambda s: np.linalg.norm(s * inv, axis=1) / inv.max())
     else:
         s = propose(rng, n)
-    faces = orient_outward(s, ConvexHull(s).simplices)
+    faces = outward_hull_faces(s)
     return s * ax, faces
 
 
