@@ -23,7 +23,7 @@ compared with ``|H|``.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import ConvexHull, Delaunay
+from scipy.spatial import Delaunay
 
 from curvature.generate import outward_hull_faces
 from curvature.mesh import VertexStatus, one_rings

@@ -495,7 +495,7 @@ def leaderboard_markdown(summary: pd.DataFrame, speed: pd.DataFrame, names: list
     sp = speed.set_index("scheme")
     protos = list(dict.fromkeys(summary.protocol))
     noise_cases = [c for c in dict.fromkeys(summary[summary.protocol == "noise"].case) if not c.startswith("p=0")]
-    lines = ["# Leaderboard: the paper's schemes and the peer libraries on the same work", "",
+    lines = ["### Leaderboard: the paper's schemes and the peer libraries on the same work", "",
              "Cells: error at the finest level (fitted order; ', no' = does not converge, order < "
              f"{fmt(cfg['fit']['min_order'])}; 'exact' = every level within {fmt(cfg['fit']['rounding_floor'])} x "
              "|truth|, i.e. rounding).  regular: valences n at which the scheme converges ('=': exact, to rounding) "
@@ -516,7 +516,7 @@ def leaderboard_markdown(summary: pd.DataFrame, speed: pd.DataFrame, names: list
         for c in noise_cases:
             cols.append(("noise", c, f"noise {c}"))
         head = ["scheme", "library"] + [c[2] for c in cols] + ["time (s)"]
-        lines += [f"## {q}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        lines += [f"#### {q}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for s in [n for n in names if n in set(sub.scheme)]:
             g = sub[sub.scheme == s]
             cells = [s, g.library.iloc[0]]

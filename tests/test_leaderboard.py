@@ -71,7 +71,7 @@ def test_outputs(tiny):
     prov = json.loads((tiny / "provenance.json").read_text())
     assert prov["written_by"]["experiment"] == "leaderboard"
     md = (tiny / "leaderboard.md").read_text()
-    assert "## K" in md and "## H" in md and "## principal" in md
+    assert "#### K" in md and "#### H" in md and "#### principal" in md
 
 
 def test_three_peer_libraries_on_all_five_protocols(tiny):
