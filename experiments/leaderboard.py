@@ -32,7 +32,7 @@ Speed: every scheme is timed on a random sphere of ``speed.N`` (10^6) vertices:
 built-ins through :func:`curvature.vertex_curvature`, mesh-level schemes by
 calling their function.  A scheme whose time on a ``speed.pilot_N`` sphere
 predicts more than ``speed.budget_s`` at ``speed.N`` runs at the largest size it
-handles in that budget among ``pilot_N``, ``N/4``, ``N/2`` (predicted linearly
+handles in that budget among ``pilot_N``, ``N/10``, ``N/4``, ``N/2`` (predicted linearly
 from the pilot, with a margin: at most :data:`SPEED_MARGIN` of the budget), and
 its time is scaled linearly to ``speed.N`` (``scaled`` = True in ``speed.csv``).  Schemes that share
 one library call (the four ``igl_quadric_*``) are timed once.
@@ -298,7 +298,7 @@ def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
     sp = cfg["speed"]
     n_full, n_pilot, budget = sp["N"], min(sp["pilot_N"], sp["N"]), sp["budget_s"]
     seeds = derive_seeds(seed, 1, salt=(0x5EED,))[0]
-    ladder = sorted({n_pilot, *(n for n in (n_full // 4, n_full // 2, n_full) if n > n_pilot)})
+    ladder = sorted({n_pilot, *(n for n in (n_full // 10, n_full // 4, n_full // 2, n_full) if n > n_pilot)})
     meshes: dict[int, tuple] = {}
 
     def mesh(n):  # one random sphere per size, made when first needed
@@ -320,7 +320,7 @@ def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
             rows.append(r)
             continue
         t_pilot = _time_once(rec, *mesh(n_pilot))
-        # the largest size of the ladder (pilot, N/4, N/2, N) the pilot predicts within the budget, with a
+        # the largest size of the ladder (pilot, N/10, N/4, N/2, N) the pilot predicts within the budget, with a
         # margin (a linear prediction from the pilot is optimistic for superlinear or cache-bound codes)
         fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= SPEED_MARGIN * budget]
         n = max(fits)
@@ -580,6 +580,7 @@ def _plot(path, levels, summary, speed, names, cfg, protos):
             ax.set_xlabel("mean edge length eta", fontsize=7)
             ax.tick_params(labelsize=6)
             ax.xaxis.set_minor_formatter(NullFormatter())
+            ax.yaxis.set_minor_formatter(NullFormatter())
             ax.grid(True, which="both", alpha=0.25)
         # accuracy against speed: sphere error at the largest N every member ran, seconds at 10^6
         ax = axs[i, -1]
@@ -730,7 +731,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
               "vertex_curvature, which builds the one-rings; peers by calling their function), after a warm-up and a "
               "pilot on "
               f"{int(speed.pilot_vertices.iloc[0]):,} vertices.  "
-              + ((f"Scaled linearly to {int(speed.vertices.iloc[0]):,} vertices from the largest size (of the pilot, N/4, N/2) whose time the pilot "
+              + ((f"Scaled linearly to {int(speed.vertices.iloc[0]):,} vertices from the largest size (of the pilot, N/10, N/4, N/2) whose time the pilot "
                   f"predicts within {fmt(SPEED_MARGIN)} x {fmt(cfg['speed']['budget_s'])} s: "
                   + ", ".join(f"{r.scheme} (measured {fmt(r.measured_seconds)} s at {r.measured_vertices:,})"
                               for r in scaled.itertuples()) + ".") if len(scaled) else "No scheme needed scaling.")
