@@ -30,9 +30,10 @@ import warnings
 
 import numpy as np
 
+from .schemes import DEFAULT_SCHEMES
+
 __all__ = ["main", "summarize", "plot_mesh_values"]
 
-DEFAULT_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
 #: Colours the ``--plot`` by default: a scheme that converges on irregular meshes.
 DEFAULT_PLOT_SCHEME = "G2"
 #: Printed by --help and under a summary that shows G5.

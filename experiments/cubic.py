@@ -48,7 +48,7 @@ SCHEMA = {
     "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
     "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
     "linear_band": Field(list_of(float), default=[0.75, 1.25], doc="an order in this band counts as linear"),
-    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"],
+    "schemes": Field(list_of(str), default=list(curvature.schemes.DEFAULT_SCHEMES),
                      check=schemes_check(), doc="schemes (any registered name or package.module:function)"),
     "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
     "quadratic_scale": Field(float, default=1.0, check=positive, doc="a20, a11, a02 ~ U(-s, s)"),

@@ -70,7 +70,7 @@ SCHEMA = {
     "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000, 50000], check=all_in_range(100, MAX_VERTICES),
                doc="vertex counts"),
     "trials": Field(int, default=3, check=count_at_most(MAX_TRIALS), doc="random meshes per surface and N"),
-    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"], check=schemes_check(),
+    "schemes": Field(list_of(str), default=list(curvature.schemes.DEFAULT_SCHEMES), check=schemes_check(),
                      doc="schemes (any registered name or package.module:function; H1 vs |H|)"),
     "area_uniform": Field(bool, default=True, doc="area-uniform vertices on the surface (else parameter-uniform)"),
     "ellipsoid": Field(dict, default={}, schema={
