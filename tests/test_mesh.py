@@ -502,15 +502,15 @@ def test_high_valence_fan_ring_order():
 
 
 def test_results_do_not_depend_on_blocks_or_threads(monkeypatch):
-    import curvature.mesh as mesh
+    import curvature._topology as _topology
 
     v, f = random_sphere(600, 4)
     cut = f[v[f].mean(axis=1)[:, 2] < 0.7]  # with boundary: also the edge-pairing path
     for faces in (f, cut):
         ref_rings, ref_st = one_rings(v, faces, return_status=True)
         ref = vertex_curvature(v, faces, ALL, n_threads=1)
-        monkeypatch.setattr(mesh, "_BLOCK", 7)  # many blocks per valence
-        monkeypatch.setattr(mesh, "_THREADS_FROM", 0)  # threads even on a small mesh
+        monkeypatch.setattr(_topology, "_BLOCK", 7)  # many blocks per valence
+        monkeypatch.setattr(_topology, "_THREADS_FROM", 0)  # threads even on a small mesh
         rings, st = one_rings(v, faces, return_status=True)
         assert np.array_equal(st, ref_st) and list(rings) == list(ref_rings)
         for n in rings:

@@ -1,0 +1,501 @@
+r"""Mesh topology: vertex status, orientation and the ordered one-rings of a triangle mesh.
+
+A mesh is ``vertices`` ``(V, 3)`` float and ``faces`` ``(F, 3)`` int (vertex
+indices).  The one-ring of every vertex is built from the faces, fully
+vectorized over half-edges, then every scheme of :func:`curvature.ring_curvature`
+is evaluated on all rings of one valence at once.  The values are exactly
+those of :func:`curvature.ring_curvature` on the rings returned by
+:func:`one_rings` (there is a single implementation of each scheme).
+
+Ring order
+----------
+The neighbours of a vertex ``p`` are listed **counter-clockwise about the face
+orientation** (for outward-oriented faces: counter-clockwise seen from
+outside, i.e. following face ``(p, a, b)`` from ``a`` to ``b``), **starting at
+the neighbour with the smallest vertex index**.  The start matters only for
+G5 (and ``k_min``/``k_max``), whose angles ``phi_i`` are measured from
+``p_1``; this convention makes G5 on a mesh reproducible, and independent of
+how the faces are listed.  Reversing all faces reverses the ring (same start)
+and can change G5; every other scheme is invariant.
+
+How fans are found (all vectorized)
+-----------------------------------
+Corner ``3 f + k`` of face ``f`` sits at ``p = faces[f, k]``; its wedge runs
+from its *head* ``faces[f, k + 1]`` to its *third* vertex ``faces[f, k + 2]``.
+One sort of the corners by ``(p, head, third)`` (packed into one uint64 and
+sorted by value; vertices ordered by valence first, so that all wedges of
+one valence ``n`` form one ``(M, n)`` block) lists every vertex's wedges
+with ascending heads.  Within each row, the wedge following wedge ``j``
+counter-clockwise is the one whose head is ``j``'s third vertex (its rank
+among the sorted heads, a loop over ring positions); walking it ``n`` steps
+from the smallest head lists the ring.  A vertex passes if every third
+vertex is a head and the walk is one cycle of length ``n``: then each of its
+edges has exactly two faces, consistently oriented, and its faces form one
+closed disk fan.
+
+Only when some vertex fails is the global half-edge pairing built (one sort
+of the undirected edge keys), which sorts the failures out:
+
+* one face: boundary edge, both ends are ``BOUNDARY``;
+* more than two faces: non-manifold edge, both ends are ``NON_MANIFOLD``;
+* two faces running the edge in the same direction: inconsistent
+  orientation, an error (or fixed with ``fix_orientation=True``);
+* more than one open fan at a vertex (e.g. a bowtie): ``NON_MANIFOLD``;
+* all edges fine but several closed fans (e.g. two spheres glued at a
+  vertex): ``NON_MANIFOLD``.
+
+Ring building and evaluation run in blocks of vertices of one valence,
+threaded (numpy releases the GIL); results do not depend on the blocks.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from ._mesh_validate import _warn_duplicate_faces, validate_mesh
+from .rings import DEGENERACY, RingStatus, StatusFlags, run_blocks
+
+__all__ = ["VertexStatus", "one_rings", "gather_rings", "orient_faces"]
+
+
+class VertexStatus(StatusFlags):
+    """Why a vertex's curvature is undefined (bit flags, ``OK`` = 0).
+
+    ``BOUNDARY``: the faces around the vertex form an open fan (an incident
+    edge has a single face).
+    ``NON_MANIFOLD``: an incident edge has more than two faces, or the faces
+    around the vertex form more than one fan.
+    ``UNREFERENCED``: no face uses the vertex.
+    ``DEGENERATE``: the closed one-ring exists but its curvature is undefined;
+    the reason is one of the next flags.
+    ``ZERO_EDGE``, ``DEGENERATE_TRIANGLE``: the :class:`RingStatus` reason of
+    the ring (coincident points; a flat / zero-area triangle).
+    ``LOW_VALENCE``: a closed fan of fewer than three faces (e.g. two faces
+    glued along all their edges).
+    ``SCALE_RANGE``: the ring's edge lengths span more than double precision
+    holds (with ``DEGENERATE``).
+
+    The next three are not ``DEGENERATE``: they make only the schemes of one
+    denominator NaN (the :class:`RingStatus` flags of the same names):
+    ``NONPOSITIVE_AREA`` (``S_p <= 0``: G2, G3, G4, H1, H1_signed, G5, principal
+    curvatures), ``NONPOSITIVE_MIXED_AREA`` (G4_mixed, H_mixed),
+    ``G5_ILL_CONDITIONED`` (G5 and the principal curvatures).
+    """
+
+    OK = 0
+    BOUNDARY = 1
+    NON_MANIFOLD = 2
+    UNREFERENCED = 4
+    DEGENERATE = 8
+    ZERO_EDGE = 16
+    DEGENERATE_TRIANGLE = 32
+    LOW_VALENCE = 64
+    NONPOSITIVE_AREA = 128
+    NONPOSITIVE_MIXED_AREA = 256
+    G5_ILL_CONDITIONED = 512
+    SCALE_RANGE = 1024
+
+    @classmethod
+    def from_ring_status(cls, code: np.ndarray) -> np.ndarray:
+        """Map :class:`RingStatus` codes ``(M,)`` to vertex codes ``(M,)`` uint16.
+
+        ``NONFINITE`` cannot occur on a validated mesh; it maps to plain
+        ``DEGENERATE``.
+        """
+        code = np.asarray(code)
+        out = np.where(code & DEGENERACY, cls.DEGENERATE, 0)
+        for flag in ("ZERO_EDGE", "DEGENERATE_TRIANGLE", "SCALE_RANGE", "NONPOSITIVE_AREA", "NONPOSITIVE_MIXED_AREA",
+                     "G5_ILL_CONDITIONED"):
+            out |= np.where(code & RingStatus[flag], cls[flag], 0)
+        return out.astype(np.uint16)
+
+    @classmethod
+    def from_denominators(cls, bits: int) -> int:
+        """The vertex flags of a scheme's :class:`RingStatus` denominator bits."""
+        return int(cls.from_ring_status(np.array([bits]))[0]) & ~int(cls.DEGENERATE)
+
+
+#: Vertex flags that make every scheme NaN (the denominator flags concern single schemes).
+_UNUSABLE = (VertexStatus.BOUNDARY | VertexStatus.NON_MANIFOLD | VertexStatus.UNREFERENCED | VertexStatus.DEGENERATE)
+
+
+# --- topology -------------------------------------------------------------------
+
+
+class _Edges:
+    """Half-edge pairing of a face list (the fallback of the module docstring)."""
+
+    def __init__(self, faces: np.ndarray, n_vertices: int):
+        self.faces = faces
+        self.n_vertices = n_vertices
+        self.tail = faces.ravel()
+        head = np.empty_like(faces)
+        head[:, :2] = faces[:, 1:]
+        head[:, 2] = faces[:, 0]
+        self.head = head = head.ravel()
+        tail = self.tail
+        h = tail.shape[0]
+        key = np.minimum(tail, head)  # undirected edge key lo * V + hi, in place
+        key *= np.int64(n_vertices)
+        key += np.maximum(tail, head)
+        key_bits = int(n_vertices * n_vertices - 1).bit_length()
+        h_bits = int(h - 1).bit_length()
+        if key_bits + h_bits <= 64:
+            # Pack (edge key, half-edge id) into one uint64 and sort values: numpy's
+            # SIMD sort of integers is several times faster than argsort.
+            packed = key.view(np.uint64)  # keys are non-negative
+            packed <<= np.uint64(h_bits)
+            packed |= np.arange(h, dtype=np.uint64)
+            packed.sort()
+            order = (packed & np.uint64((1 << h_bits) - 1)).view(np.int64)
+            packed >>= np.uint64(h_bits)
+            ks = packed
+        else:
+            order = np.argsort(key)
+            ks = key[order]
+        first = np.empty(h, dtype=bool)
+        first[0] = True
+        np.not_equal(ks[1:], ks[:-1], out=first[1:])
+        starts = np.flatnonzero(first)
+        counts = np.diff(np.append(starts, h))
+        self.order, self.starts, self.counts = order, starts, counts
+        two = starts[counts == 2]
+        a, b = order[two], order[two + 1]
+        forward = tail < head  # 1 byte per half-edge: cheaper to gather than tail itself
+        self.same_direction = forward[a] == forward[b]
+        self.pair_a, self.pair_b = a, b
+
+    def inconsistent_pairs(self):
+        """Half-edge pairs ``(a, b)`` of manifold edges run in the same direction."""
+        return self.pair_a[self.same_direction], self.pair_b[self.same_direction]
+
+    def flagged_vertices(self, count_mask: np.ndarray) -> np.ndarray:
+        """``(V,)`` bool: endpoints of the edges whose face count satisfies `count_mask`."""
+        sel = self.starts[count_mask]
+        hs = self.order[sel]
+        out = np.zeros(self.n_vertices, dtype=bool)
+        out[self.tail[hs]] = True
+        out[self.head[hs]] = True
+        return out
+
+
+def _orientation_error(faces: np.ndarray, edges: _Edges) -> ValueError:
+    a, b = edges.inconsistent_pairs()
+    fa, fb = int(a[0] // 3), int(b[0] // 3)
+    u, w = int(edges.tail[a[0]]), int(edges.head[a[0]])
+    return ValueError(
+        f"faces: faces {fa} = {faces[fa].tolist()} and {fb} = {faces[fb].tolist()} share edge "
+        f"({u}, {w}) but are inconsistently oriented (both run it as {u} -> {w}); "
+        f"{a.shape[0]} such edges in all. Reorder the faces or pass fix_orientation=True."
+    )
+
+
+def orient_faces(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, int]:
+    """Orient faces consistently across every manifold edge.
+
+    Faces are connected through edges with exactly two faces.  In each
+    connected component the orientation held by the majority of faces is kept
+    (ties: that of the lowest-numbered face) and the other faces are flipped
+    (their last two vertices swapped).  Implemented with one
+    ``scipy.sparse.csgraph.connected_components`` call on the doubled graph
+    whose nodes are (face, keep) and (face, flip).
+
+    Parameters
+    ----------
+    faces : (F, 3) int64 ndarray
+        Validated faces.
+    n_vertices : int
+
+    Returns
+    -------
+    faces : (F, 3) int64 ndarray
+        A consistently oriented copy.
+    n_flipped : int
+
+    Raises
+    ------
+    ValueError
+        If a component is not orientable (e.g. a Moebius strip), naming a face of it.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    nf = faces.shape[0]
+    e = _Edges(faces, n_vertices)
+    fa, fb = e.pair_a // 3, e.pair_b // 3
+    flip = e.same_direction
+    rows = np.concatenate([fa, fa + nf])
+    cols = np.concatenate([np.where(flip, fb + nf, fb), np.where(flip, fb, fb + nf)])
+    graph = coo_matrix((np.ones(rows.shape[0], dtype=np.int8), (rows, cols)), shape=(2 * nf, 2 * nf))
+    _, lab = connected_components(graph, directed=False)
+    keep_lab, flip_lab = lab[:nf], lab[nf:]
+    bad = keep_lab == flip_lab
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"faces: the connected component containing face {i} = {faces[i].tolist()} "
+            "is not orientable (e.g. a Moebius strip); it cannot be oriented consistently"
+        )
+    n_lab = int(lab.max()) + 1
+    keep_count = np.bincount(keep_lab, minlength=n_lab)
+    first_face = np.full(n_lab, nf, dtype=np.int64)
+    np.minimum.at(first_face, keep_lab, np.arange(nf))
+    kf, kk = keep_count[flip_lab], keep_count[keep_lab]
+    do_flip = (kf > kk) | ((kf == kk) & (first_face[flip_lab] < first_face[keep_lab]))
+    out = faces.copy()
+    out[do_flip, 1], out[do_flip, 2] = faces[do_flip, 2], faces[do_flip, 1]
+    return out, int(do_flip.sum())
+
+
+def _sorted_corners(faces: np.ndarray, rank: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Corner wedges sorted by ``(rank[vertex], head, third)``: ``heads, thirds`` ``(3F,)``.
+
+    Corner ``3 f + k`` sits at ``faces[f, k]``; its wedge runs from its head
+    ``faces[f, k + 1]`` to its third vertex ``faces[f, k + 2]``.  `rank` ``(V,)``
+    is a permutation of the vertices; after the sort the corners of the vertex
+    of rank ``r`` are contiguous, in increasing head order, after those of the
+    vertices of rank ``< r``.  Vertex ids come back as int32 when they fit.
+    """
+    n_vertices = rank.shape[0]
+    bits = max(1, int(n_vertices - 1).bit_length())
+    dtype = np.int32 if n_vertices <= 2**31 else np.int64
+    if 3 * bits <= 64:
+        # Pack (rank, head, third) into one uint64 and sort values: numpy's SIMD
+        # sort of integers is several times faster than argsort or lexsort.
+        sh2, sh1 = np.uint64(2 * bits), np.uint64(bits)
+        fu = faces.view(np.uint64)  # validated indices are non-negative
+        key = rank.take(faces).view(np.uint64)
+        key <<= sh2
+        for k in range(3):
+            key[:, k] |= fu[:, (k + 1) % 3] << sh1
+            key[:, k] |= fu[:, (k + 2) % 3]
+        key = key.ravel()
+        key.sort()
+        mask = np.uint64((1 << bits) - 1)
+        heads, thirds = np.empty(key.shape, dtype=dtype), np.empty(key.shape, dtype=dtype)
+        np.bitwise_and(key, mask, out=thirds, casting="unsafe")  # no uint64 temporaries
+        key >>= sh1
+        np.bitwise_and(key, mask, out=heads, casting="unsafe")
+        return heads, thirds
+    head = faces[:, [1, 2, 0]].ravel()
+    third = faces[:, [2, 0, 1]].ravel()
+    order = np.lexsort((third, head, rank.take(faces.ravel())))
+    return head[order].astype(dtype), third[order].astype(dtype)
+
+
+def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Walk the fans of ``M`` vertices of one valence ``n``.
+
+    Parameters
+    ----------
+    heads, thirds : (M, n) int ndarray
+        Each row: the wedges ``heads[m, j] -> thirds[m, j]`` of one vertex,
+        heads ascending (from :func:`_sorted_corners`).
+
+    Returns
+    -------
+    ring : (M, n) int64 ndarray
+        The neighbours counter-clockwise from the smallest one; meaningful where `ok`.
+    ok : (M,) bool ndarray
+        The wedges form one closed fan: every neighbour is the head of exactly
+        one wedge and the third vertex of exactly one (each incident edge has
+        two consistently oriented faces), and following "the wedge whose head
+        is my third vertex" visits all ``n`` wedges in one cycle.
+    """
+    m, n = heads.shape
+    # nxt[m, j] = k with heads[m, k] == thirds[m, j] (the wedge that follows j): the
+    # rank of thirds[m, j] among the sorted heads, #{k >= 1: heads[m, k] <= thirds[m, j]}.
+    # A loop over ring positions.  Where some third vertex is not a head the check
+    # below fails; where heads[m, k] == heads[m, k + 1], no rank is k, so nxt is not
+    # a permutation and the walk fails.
+    nxt = np.zeros((m, n), dtype=np.min_scalar_type(n))
+    for k in range(1, n):
+        nxt += heads[:, k : k + 1] <= thirds
+    base = np.arange(0, m * n, n)
+    nxt = (nxt + base[:, None]).ravel()  # flat indices into heads.ravel()
+    flat_heads = heads.ravel()
+    ok = np.ones(m, dtype=bool)
+    ok[np.flatnonzero(flat_heads[nxt] != thirds.ravel()) // n] = False
+    # Walk from wedge 0 (smallest head).  Its cycle has length L = the first return
+    # to wedge 0; it is back at step n iff L divides n, and then L < n iff it is
+    # back at some proper divisor of n (namely L): only those steps are tested.
+    ring = np.empty((m, n), dtype=np.int64)
+    ring[:, 0] = heads[:, 0]
+    pos = base
+    for i in range(1, n):
+        pos = nxt[pos]
+        ring[:, i] = flat_heads[pos]
+        if n % i == 0:
+            ok &= pos != base
+    ok &= nxt[pos] == base
+    return ring, ok
+
+
+def _edge_status(edges: _Edges, n_vertices: int) -> np.ndarray:
+    """``(V,)`` uint16 ``BOUNDARY`` / ``NON_MANIFOLD`` flags from the edge pairing.
+
+    ``BOUNDARY``: an incident edge with one face; ``NON_MANIFOLD``: an incident
+    edge with more than two faces, or more than one open fan (corners whose
+    entering edge, ``faces[f, k + 2] -> faces[f, k]``, has no twin).  Assumes a
+    consistent orientation.
+    """
+    status = np.zeros(n_vertices, dtype=np.uint16)
+    status[edges.flagged_vertices(edges.counts == 1)] |= np.uint8(VertexStatus.BOUNDARY)
+    status[edges.flagged_vertices(edges.counts > 2)] |= np.uint8(VertexStatus.NON_MANIFOLD)
+    paired = np.zeros(edges.tail.shape[0], dtype=bool)
+    paired[edges.pair_a] = True
+    paired[edges.pair_b] = True
+    # The half-edge entering corner 3f + k is 3f + (k + 2) % 3.
+    open_corner = ~paired.reshape(-1, 3)[:, [2, 0, 1]].ravel()
+    open_ends = np.bincount(edges.tail[open_corner], minlength=n_vertices)
+    status[open_ends > 1] |= np.uint8(VertexStatus.NON_MANIFOLD)
+    return status
+
+
+#: Vertices per task (one valence each) of the threaded ring building and evaluation.
+_BLOCK = 1 << 15
+#: Fewer vertices than this in all: no threads (their start-up and GIL hand-overs cost more).
+_THREADS_FROM = 1 << 16
+
+
+def _run(fn, tasks: list, n_threads: int | None, n_vertices: int) -> list:
+    """``[fn(*task) for task in tasks]`` on `n_threads` threads (default ``min(2, cpu_count)``).
+
+    The tasks cover `n_vertices` disjoint vertices, so `fn` may write its own
+    vertices' entries of shared arrays; numpy releases the GIL in the heavy loops.
+    """
+    return run_blocks(fn, tasks, 1 if n_vertices < _THREADS_FROM else n_threads)
+
+
+def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = None):
+    """Validate and build the rings: ``(v, f, groups, status)``.
+
+    ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (M, n))``, blocks
+    of at most ``_BLOCK`` vertices (ascending; a valence may span several
+    blocks) with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
+    uint16 holds the topological :class:`VertexStatus` flags.
+
+    Every vertex's wedges are checked locally (:func:`_fans`); a vertex passes
+    iff all its edges have two consistently oriented faces and its faces form
+    one fan.  Only if some referenced vertex fails is the global edge pairing
+    (:class:`_Edges`) built, for the orientation check and the flags.
+    """
+    v, f = validate_mesh(vertices, faces)
+    nv = v.shape[0]
+    valence = np.bincount(f.ravel(), minlength=nv)
+    # Vertices ordered by valence (ascending ids within a valence): the corners of
+    # one valence are then one block of the sorted corners, an (M, n) array.
+    small = np.uint16 if valence.max() < 2**16 else np.int64  # 16-bit keys: radix sort
+    by_valence = np.argsort(valence.astype(small), kind="stable")
+    rank = np.empty(nv, dtype=np.int64)
+    rank[by_valence] = np.arange(nv)
+    heads, thirds = _sorted_corners(f, rank)
+    per_valence = np.bincount(valence)
+    stop_vertex = np.cumsum(per_valence)
+    tasks = []  # (n, vertex ids, their corners)
+    corner = 0
+    for n in np.flatnonzero(per_valence[1:]) + 1:
+        n, stop = int(n), stop_vertex[n]
+        for start in range(stop - per_valence[n], stop, _BLOCK):
+            vids = by_valence[start : min(start + _BLOCK, stop)]
+            tasks.append((n, vids, slice(corner, corner + vids.shape[0] * n)))
+            corner += vids.shape[0] * n
+    closed = np.zeros(nv, dtype=bool)  # one closed fan with two consistent faces per edge
+
+    def walk(n, vids, corners):
+        ring, ok = _fans(heads[corners].reshape(-1, n), thirds[corners].reshape(-1, n))
+        closed[vids] = ok
+        return n, vids, ring, ok
+
+    fans = _run(walk, tasks, n_threads, nv)
+
+    status = np.zeros(nv, dtype=np.uint16)
+    status[valence == 0] |= np.uint8(VertexStatus.UNREFERENCED)
+    if not closed[valence > 0].all():
+        e = _Edges(f, nv)
+        if e.same_direction.any():
+            if not fix_orientation:
+                raise _orientation_error(f, e)
+            f, n_flipped = orient_faces(f, nv)
+            warnings.warn(
+                f"fix_orientation: flipped {n_flipped} of {f.shape[0]} faces to orient the mesh consistently",
+                UserWarning,
+                stacklevel=3,
+            )
+            return _topology(v, f, False, n_threads)
+        status |= _edge_status(e, nv)
+        if (e.counts > 2).any():
+            _warn_duplicate_faces(f)
+        # Every edge consistent and two-faced, yet several closed fans (e.g. two
+        # spheres glued at a vertex).
+        status[(status == 0) & (valence > 0) & ~closed] |= np.uint8(VertexStatus.NON_MANIFOLD)
+    low = (status == 0) & (valence > 0) & (valence < 3)
+    status[low] |= np.uint8(VertexStatus.DEGENERATE | VertexStatus.LOW_VALENCE)
+    groups = [(n, vids[ok], ring[ok]) if not ok.all() else (n, vids, ring)
+              for n, vids, ring, ok in fans if n >= 3 and ok.any()]
+    return v, f, groups, status
+
+
+def gather_rings(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndarray) -> np.ndarray:
+    """One-ring offsets ``rings[m, i] = vertices[ring_ids[m, i]] - vertices[vertex_ids[m]]``.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float ndarray
+    vertex_ids : (M,) int ndarray
+    ring_ids : (M, n) int ndarray
+
+    Returns
+    -------
+    rings : (M, n, 3) float64 ndarray
+        Input of :func:`curvature.ring_curvature`.
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    out = v.take(ring_ids, axis=0)  # take: about twice as fast as v[ring_ids]
+    out -= v.take(vertex_ids, axis=0)[:, None, :]
+    return out
+
+
+def one_rings(vertices, faces, *, fix_orientation: bool = False, return_status: bool = False):
+    """Ordered one-rings of the interior manifold vertices of a mesh, grouped by valence.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float array_like
+    faces : (F, 3) int array_like
+        Consistently oriented triangles (see `fix_orientation`).
+    fix_orientation : bool
+        Re-orient inconsistently oriented faces (with a warning giving the
+        number flipped) instead of raising.
+    return_status : bool
+        Also return the topological :class:`VertexStatus` codes.
+
+    Returns
+    -------
+    rings : dict of int to (vertex_ids, ring_ids)
+        For each valence ``n >= 3`` (ascending): ``vertex_ids`` ``(M,)`` int64,
+        the centre vertices, ascending; ``ring_ids`` ``(M, n)`` int64, their
+        neighbours counter-clockwise about the face orientation, starting at
+        the smallest neighbour index.  Vertices that are boundary,
+        non-manifold, unreferenced or of valence < 3 are absent.
+        ``gather_rings(vertices, vertex_ids, ring_ids)`` gives the offsets.
+    status : (V,) uint16 ndarray
+        Only with ``return_status=True``: topological flags (``BOUNDARY``,
+        ``NON_MANIFOLD``, ``UNREFERENCED``, ``LOW_VALENCE``); geometric
+        degeneracy is not checked here (see :func:`vertex_status`).
+
+    Raises
+    ------
+    ValueError
+        For invalid arrays (see :func:`validate_mesh`) or, without
+        `fix_orientation`, two faces sharing an edge in the same direction
+        (the message names both faces and the edge).
+    """
+    _, _, groups, status = _topology(vertices, faces, fix_orientation)
+    parts = {}
+    for n, vids, ring in groups:
+        parts.setdefault(n, []).append((vids, ring))
+    rings = {n: p[0] if len(p) == 1 else tuple(np.concatenate(x) for x in zip(*p)) for n, p in parts.items()}
+    return (rings, status) if return_status else rings
