@@ -1,0 +1,5 @@
+# Smoke config of `make counterexample` (tests/test_make_targets.py): seconds, not a result.
+c_values: [-1.0, 0.0, 1.0]
+r: 1.0e-3
+r_levels: [0.25, 0.125, 0.0625, 0.03125]
+schemes: [G1, G2, G4_mixed, G5]

@@ -1,0 +1,15 @@
+# Smoke config of `make cubic` (tests/test_make_targets.py): seconds, not a result.
+seed: 53101
+n_jobs: 1
+backend: sequential
+n_surfaces: 40
+chunk: 20
+valences: [4, 6]
+levels: [0.125, 0.0625, 0.03125, 0.015625]
+fit_levels: 3
+min_order: 0.5
+linear_band: [0.75, 1.25]
+schemes: [G1, G2, G5, H1, k_max]
+surfaces: [quadratic, cubic]
+quadratic_scale: 1.0
+cubic_scale: 1.0
