@@ -55,8 +55,9 @@ Where an estimator is undefined the value is NaN, for a documented reason:
   measures of an open ball that leaves the surface are not curvatures: on a
   single one-ring, :func:`curvature.ring_curvature` of a mesh-level scheme,
   every centre is undefined);
-* ``meshlab_*``: the whole mesh, with a RuntimeWarning, when MeshLab's filter
-  aborts (it runs in a forked child process for that reason; :data:`MESHLAB_ABORT`);
+* ``meshlab_*``: the connected components on which MeshLab's filter aborts,
+  with a RuntimeWarning (it runs in forked child processes for that reason,
+  one bad component does not poison the others; :data:`MESHLAB_ABORT`);
 * every adapter: unreferenced vertices.
 
 Factories :func:`make_igl_quadric` and :func:`make_trimesh_ball` register the
@@ -506,16 +507,97 @@ def _meshlab_child(conn, v, f, colour) -> None:
 
 #: Why a MeshLab value can be NaN for a whole mesh (its filter aborted the process that ran it).
 MESHLAB_ABORT = ("MeshLab's Quadric Fitting aborted (it does on some meshes with valence-4 vertices, e.g. the "
-                 "octahedron, and on every valence-4 one-ring fan); values set to NaN")
+                 "octahedron, on every valence-4 one-ring fan and on some fans with a gap); values set to NaN")
+
+
+def _meshlab_forked(v: np.ndarray, f: np.ndarray, colour: str):
+    """MeshLab's values on one mesh, computed in a forked child; None if the child aborted."""
+    import multiprocessing
+    import warnings
+
+    ctx = multiprocessing.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # Python >= 3.12: fork of a threaded process
+        proc = ctx.Process(target=_meshlab_child, args=(send, v, f, colour), daemon=True)
+        proc.start()
+    send.close()
+    try:
+        status, payload = recv.recv()
+    except EOFError:
+        status, payload = "abort", None
+    finally:
+        recv.close()
+        proc.join()
+    if status == "error":
+        raise RuntimeError(payload)
+    return None if status == "abort" else payload
+
+
+#: An aborting group of at least this many connected components whose two halves both abort is given up
+#: (NaN) instead of being split further.
+MESHLAB_GIVE_UP = 16
+
+
+def _meshlab_by_components(v: np.ndarray, f: np.ndarray, colour: str) -> tuple[np.ndarray, int]:
+    """After an abort: the values per group of connected components, bisecting the groups that abort.
+
+    Returns the values (NaN on the components of aborting groups) and the
+    number of such components.  A group of :data:`MESHLAB_GIVE_UP` or more
+    components whose two halves both abort is not split further.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(v)
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]]])
+    _, label = connected_components(coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n)),
+                                    directed=False)
+    face_label = label[f[:, 0]]
+    out = np.full(n, np.nan)
+    lost = [0]
+
+    def run(group):
+        keep = np.isin(face_label, group)
+        used = np.unique(f[keep])
+        compact = np.zeros(n, dtype=np.int64)
+        compact[used] = np.arange(used.size)
+        vals = _meshlab_forked(np.ascontiguousarray(v[used]), np.ascontiguousarray(compact[f[keep]]), colour)
+        if vals is not None:
+            out[used] = vals
+        return vals is not None
+
+    def bisect(group):  # `group` is known to abort
+        if len(group) == 1:
+            lost[0] += 1
+            return
+        left, right = group[: len(group) // 2], group[len(group) // 2:]
+        ok_left, ok_right = run(left), run(right)
+        if not ok_left and not ok_right and len(group) >= MESHLAB_GIVE_UP:
+            lost[0] += len(group)
+            return
+        for ok, half in ((ok_left, left), (ok_right, right)):
+            if not ok:
+                bisect(half)
+
+    groups = np.unique(label[f.ravel()])
+    if groups.size > 1:
+        bisect(groups)
+    else:
+        lost[0] = 1
+    return out, lost[0]
 
 
 def _meshlab(V, F, colour: str, who: str) -> np.ndarray:
     """Run MeshLab's filter in a forked child process where the platform has ``fork`` (Linux, macOS).
 
     MeshLab's quadric fitting aborts the whole process on some meshes ("double
-    free or corruption"); in a child that only costs the child, and then every
-    value is NaN with a RuntimeWarning saying why (:data:`MESHLAB_ABORT`).
-    Without ``fork`` the filter runs in this process.
+    free or corruption"); in a child that only costs the child.  The mesh is
+    then split into its connected components, bisecting the groups that abort,
+    so that one bad component (a degenerate ring in a batch of fans) does not
+    cost the others their values; the components of aborting groups get NaN,
+    with a RuntimeWarning saying why (:data:`MESHLAB_ABORT`).  Without ``fork``
+    the filter runs in this process.
     """
     import multiprocessing
     import warnings
@@ -529,26 +611,11 @@ def _meshlab(V, F, colour: str, who: str) -> np.ndarray:
         raise ValueError(f"MeshLab takes at most 2^31 - 1 vertices, got {len(m.v)}")
     if "fork" not in multiprocessing.get_all_start_methods():
         return m.expand(_meshlab_values(m.v, m.f, colour))
-    ctx = multiprocessing.get_context("fork")
-    recv, send = ctx.Pipe(duplex=False)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)  # Python >= 3.12: fork of a threaded process
-        proc = ctx.Process(target=_meshlab_child, args=(send, m.v, m.f, colour), daemon=True)
-        proc.start()
-    send.close()
-    try:
-        status, payload = recv.recv()
-    except EOFError:
-        status, payload = "abort", None
-    finally:
-        recv.close()
-        proc.join()
-    if status == "error":
-        raise RuntimeError(payload)
-    if status == "abort":
-        warnings.warn(f"{who}: {MESHLAB_ABORT} (exit code {proc.exitcode})", RuntimeWarning, stacklevel=3)
-        return m.nan()
-    return m.expand(payload)
+    vals = _meshlab_forked(m.v, m.f, colour)
+    if vals is None:
+        vals, lost = _meshlab_by_components(m.v, m.f, colour)
+        warnings.warn(f"{who}: {MESHLAB_ABORT} on {lost} connected component(s)", RuntimeWarning, stacklevel=3)
+    return m.expand(vals)
 
 
 def meshlab_K(V, F):

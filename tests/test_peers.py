@@ -215,7 +215,30 @@ def test_meshlab_one_bad_ring_does_not_poison_the_batch():
     bad[2, 3, 1] = np.nan
     out = curvature.ring_curvature(bad, "meshlab_K")
     assert np.isnan(out[1:3]).all()
-    np.testing.assert_allclose(out[[0, 3]], ref[[0, 3]], rtol=1e-12)
+    np.testing.assert_allclose(out[[0, 3]], ref[[0, 3]], rtol=1e-6)  # MeshLab works in single precision
+
+
+def test_meshlab_aborting_component_does_not_poison_the_others():
+    """Slightly irregular fans where the zero edge and the NaN together make MeshLab abort on the whole batch:
+    the batch is bisected by connected components, and only the degenerate rings are NaN."""
+    _need("pymeshlab")
+    import curvature.peers  # noqa: F401
+
+    rng = np.random.default_rng([6, 0])
+    a = rng.uniform(-1, 1, (4, 3))
+    t = 2 * np.pi * (np.arange(6) + rng.uniform(-0.15, 0.15, (4, 6))) / 6
+    r = rng.uniform(0.08, 0.12, (4, 6))
+    x, y = r * np.cos(t), r * np.sin(t)
+    good = np.stack([x, y, a[:, :1] * x * x + a[:, 1:2] * x * y + a[:, 2:] * y * y], axis=-1)
+    ref = curvature.ring_curvature(good, "meshlab_K")
+    bad = good.copy()
+    bad[1, 2] = 0.0
+    bad[2, 3, 1] = np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        out = curvature.ring_curvature(bad, "meshlab_K")
+    assert np.isnan(out[1:3]).all()
+    np.testing.assert_allclose(out[[0, 3]], ref[[0, 3]], rtol=1e-6)  # MeshLab works in single precision
 
 
 def test_trimesh_ball_undefined_where_the_ball_leaves_the_surface(peers, sphere_values):
