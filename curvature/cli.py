@@ -22,6 +22,7 @@ G5 depends on the vertex numbering: each one-ring starts at its smallest-index n
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import re
@@ -132,10 +133,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--scheme",
         nargs="+",
-        default=list(DEFAULT_SCHEMES),
+        action="extend",  # --scheme A --scheme B runs both (the default "store" kept only B)
+        default=None,
         metavar="NAME",
         help=f"schemes to evaluate (default: {' '.join(DEFAULT_SCHEMES)}): any registered name "
-        "(curvature.list_schemes()) or package.module:function",
+        "(curvature.list_schemes()) or package.module:function; may be repeated",
     )
     p.add_argument(
         "--out", metavar="FILE", type=_output_path,
@@ -314,7 +316,7 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
 
 def _run(args, parser) -> int:
     try:
-        names, recs = _scheme_names(args.scheme)
+        names, recs = _scheme_names(list(DEFAULT_SCHEMES) if args.scheme is None else args.scheme)
         pn, pr = _scheme_names([args.plot_scheme])  # checked even without --plot: a typo is not ignored
         plot_name, plot_rec = (pn[0], pr.get(pn[0])) if args.plot else (None, None)
     except ValueError as exc:
@@ -331,8 +333,10 @@ def _run(args, parser) -> int:
     from .mesh import vertex_curvature
 
     report = sys.stderr if args.out == "-" else sys.stdout
+    # With --out -, standard output is the CSV: whatever a plugin scheme prints goes to stderr instead.
+    chatter = contextlib.redirect_stdout(sys.stderr) if args.out == "-" else contextlib.nullcontext()
     try:
-        with warnings.catch_warnings(record=True) as caught:
+        with chatter, warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
                 vertices, faces = read_mesh(args.mesh, merge_duplicates=args.merge_duplicates)  # errors name the file
@@ -344,6 +348,9 @@ def _run(args, parser) -> int:
                     )
                 except ValueError as exc:  # mesh validation: "faces: face 0 = ..." -> name the file
                     raise ValueError(_named(args.mesh, _cli_message(str(exc)))) from None
+                except SystemExit as exc:  # a plugin scheme called sys.exit(): not a success, not parser.error
+                    raise ValueError(_named(args.mesh, f"a scheme called sys.exit({exc.code!r}) while computing "
+                                            f"({', '.join(wanted)})")) from None
             finally:
                 for w in caught:
                     print(f"curvature: warning: {_named(args.mesh, str(w.message))}", file=sys.stderr)

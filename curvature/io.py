@@ -287,7 +287,7 @@ def _read_obj(name: str):
         any vertex count.
     """
     with open(name, "rb") as fh:
-        text = fh.read().decode("utf-8", errors="replace")
+        text = fh.read().decode("utf-8-sig", errors="replace")  # a byte-order mark is not part of line 1
     return _obj_lines(name, text)
 
 
@@ -364,6 +364,24 @@ def _check_ply_header(name: str) -> dict:
     return counts
 
 
+def _tokens_per_line(lines: list) -> np.ndarray:
+    """Number of whitespace-separated tokens on each of `lines`, vectorised over the joined bytes.
+
+    Returns
+    -------
+    (len(lines),) int64 ndarray
+    """
+    if not lines:
+        return np.zeros(0, dtype=np.int64)
+    b = np.frombuffer(("\n".join(lines) + "\n").encode("utf-8", errors="replace"), dtype=np.uint8)
+    space = (b <= 32) & ((b == 32) | ((b >= 9) & (b <= 13)))
+    start = np.flatnonzero(~space[1:] & space[:-1]) + 1  # first byte of every token but one at byte 0
+    if not space[0]:
+        start = np.concatenate([[0], start])
+    line = np.searchsorted(np.flatnonzero(b == 10), start)  # the line each token starts on
+    return np.bincount(line, minlength=len(lines)).astype(np.int64)[: len(lines)]
+
+
 def _off_uniform(vertex_lines: list, face_lines: list):
     """``(points (V, 3), faces (F, k))`` if every vertex line is ``x y z`` and every face line ``k i_1 .. i_k``
     with one ``k >= 3``; else None (then the line-by-line path parses, and names any problem)."""
@@ -377,6 +395,8 @@ def _off_uniform(vertex_lines: list, face_lines: list):
     n_v, n_f = len(vertex_lines), len(face_lines)
     if pts.size != 3 * n_v or (n_f and idx.size % n_f):
         return None
+    if (_tokens_per_line(vertex_lines) != 3).any() or (n_f and (_tokens_per_line(face_lines) != idx.size // n_f).any()):
+        return None  # "0 0 0 1" next to "1 0" has the right total: count per line, or the numbers shift
     if idx.size and (idx.max() == np.iinfo(np.int64).max or idx.min() == np.iinfo(np.int64).min):
         return None  # np.fromstring clips numbers too large for int64: let the exact path report them
     if not n_f:
@@ -399,7 +419,7 @@ def _read_off(name: str):
     mixing triangles with polygons of 5 or more vertices).
     """
     with open(name, "rb") as fh:
-        text = fh.read().decode("utf-8", errors="replace")
+        text = fh.read().decode("utf-8-sig", errors="replace")  # a byte-order mark is not part of line 1
     raw = text.splitlines()
     if "#" in text:
         raw = [line.split("#", 1)[0] for line in raw]

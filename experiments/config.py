@@ -96,6 +96,21 @@ class ConfigError(ValueError):
     """A config problem; the message names the file and the key."""
 
 
+def _show(value) -> str:
+    """A short repr of a config value for messages: at most a few entries per level and 3 levels.
+
+    A YAML alias "bomb" (nested lists of aliases) is tiny in memory but its full
+    ``repr`` is exponentially long: printing it in an error would never end.
+    """
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 2, 4, 4, 4, 4
+    r.maxstring, r.maxother, r.maxlong = 60, 60, 40
+    text = r.repr(value)
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
 _NO_DEFAULT = object()
 
 
@@ -157,10 +172,10 @@ def _coerce(value, kind, where: str):
                 return _coerce(value, k, where)
             except ConfigError:
                 continue
-        raise ConfigError(f"{where}: expected {_kind_name(kind)}, got {type(value).__name__} {value!r}")
+        raise ConfigError(f"{where}: expected {_kind_name(kind)}, got {type(value).__name__} {_show(value)}")
     if isinstance(kind, _ListOf):
         if not isinstance(value, list):
-            raise ConfigError(f"{where}: expected {kind!r}, got {type(value).__name__} {value!r}")
+            raise ConfigError(f"{where}: expected {kind!r}, got {type(value).__name__} {_show(value)}")
         if len(value) > MAX_LIST:
             raise ConfigError(f"{where}: {len(value)} entries; at most {MAX_LIST} (a bound on run time)")
         return [_coerce(v, kind.item, f"{where}[{i}]") for i, v in enumerate(value)]
@@ -179,7 +194,7 @@ def _coerce(value, kind, where: str):
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             value = float(value)
             if not math.isfinite(value):
-                raise ConfigError(f"{where}: expected a finite number, got {value!r}")
+                raise ConfigError(f"{where}: expected a finite number, got {_show(value)}")
             return value
         if isinstance(value, str):  # YAML 1.1 reads "1e-4" as a string
             try:
@@ -197,7 +212,7 @@ def _coerce(value, kind, where: str):
             return value
     else:
         raise TypeError(f"unsupported schema kind {kind!r}")
-    raise ConfigError(f"{where}: expected {_kind_name(kind)}, got {type(value).__name__} {value!r}")
+    raise ConfigError(f"{where}: expected {_kind_name(kind)}, got {type(value).__name__} {_show(value)}")
 
 
 def validate(data: Any, schema: dict, source: str = "<config>", prefix: str = "") -> dict:
@@ -231,11 +246,11 @@ def validate(data: Any, schema: dict, source: str = "<config>", prefix: str = ""
         if f.schema is not None:
             value = validate(value, f.schema, source, f"{prefix}{key}.")
         if f.choices and value not in f.choices:
-            raise ConfigError(f"{where}: {value!r} is not one of {', '.join(map(str, f.choices))}")
+            raise ConfigError(f"{where}: {_show(value)} is not one of {', '.join(map(str, f.choices))}")
         if f.check is not None:
             msg = f.check(value)
             if msg:
-                raise ConfigError(f"{where}: {msg} (got {value!r})")
+                raise ConfigError(f"{where}: {msg} (got {_show(value)})")
         out[key] = value
     return out
 
@@ -249,11 +264,17 @@ class _StrictLoader(yaml.SafeLoader):
 
     def construct_mapping(self, node, deep=False):
         seen = set()
-        for key_node, _ in node.value:
+        for key_node, _ in node.value if isinstance(node, yaml.MappingNode) else ():
+            if key_node.tag == "tag:yaml.org,2002:merge":  # ``<<: *defaults``: merged keys may be overridden
+                continue
             key = self.construct_object(key_node, deep=deep)
-            if key in seen:
+            try:
+                again = key in seen
+            except TypeError:  # an unhashable key: the base class names it with its line
+                continue
+            if again:
                 m = key_node.start_mark
-                raise _DuplicateKey(f"key {key!r} is given twice (line {m.line + 1}, column {m.column + 1})")
+                raise _DuplicateKey(f"key {_show(key)} is given twice (line {m.line + 1}, column {m.column + 1})")
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 

@@ -554,7 +554,7 @@ def calibrations(summary: pd.DataFrame, published: dict) -> dict:
     if cells:
         s, rms = log_scale_factor([lim[c] for c in cells], [published[c]["value"] for c in cells])
         out["ls"] = dict(factor=s, rms_log10=rms, cells=cells)
-    if (4, "G2") in lim and (4, "G2") in published:
+    if (4, "G2") in lim and (4, "G2") in published and np.isfinite(lim[(4, "G2")]) and lim[(4, "G2")] > 0:
         out["g2_n4"] = dict(factor=published[(4, "G2")]["value"] / lim[(4, "G2")], rms_log10=0.0, cells=[(4, "G2")])
     return out
 
@@ -571,6 +571,8 @@ def g4_area_evidence(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFr
     if not {"G2", "G4_mixed"} <= have:
         return None
     w = sub.pivot_table(index=["level", "l1", "eta"], columns="scheme", values="mean_abs_error").reset_index()
+    if not {"G2", "G4_mixed"} <= set(w.columns):  # pivot_table drops a scheme whose errors are all NaN
+        return None
     out = pd.DataFrame({"level": w["level"], "l1": w["l1"], "eta": w["eta"],
                         "rel_mixed_minus_G2": (w["G4_mixed"] - w["G2"]) / w["G2"]})
     if "G4" in have:

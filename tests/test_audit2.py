@@ -1,0 +1,206 @@
+"""Second hostile-input audit (issue 11): each test fails without its fix."""
+
+from __future__ import annotations
+
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import curvature
+from curvature.cli import main
+from experiments.config import ConfigError, Field, list_of, load_config
+
+TETRA = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+TETRA_FACES = "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+PLUGIN = '''
+import sys
+import numpy as np
+
+def chatty(rings):
+    print("hello from a plugin")
+    return np.zeros(rings.shape[0])
+
+def quits(rings):
+    sys.exit(0)
+'''
+
+
+# --- reading -----------------------------------------------------------------------------------
+
+
+def test_obj_with_byte_order_mark_keeps_its_first_vertex(tmp_path):
+    # Before: the BOM made line 1 '\ufeffv ...', silently skipped: every index shifted by one and,
+    # with a spare vertex at the end, a wrong mesh was read without any error.
+    p = tmp_path / "bom.obj"
+    p.write_bytes(b"\xef\xbb\xbf" + (TETRA + "v 5 5 5\n" + TETRA_FACES).encode())
+    V, F = curvature.read_mesh(p)
+    assert V.shape == (5, 3)
+    np.testing.assert_array_equal(V[0], [0, 0, 0])
+    np.testing.assert_array_equal(F[0], [0, 2, 1])
+
+
+def test_off_with_byte_order_mark(tmp_path):
+    p = tmp_path / "bom.off"
+    p.write_bytes(b"\xef\xbb\xbfOFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    V, F = curvature.read_mesh(p)
+    assert V.shape == (3, 3) and F.tolist() == [[0, 1, 2]]
+
+
+def test_off_vertex_lines_of_unequal_length_are_not_reflowed(tmp_path):
+    # Before: "0 0 0 1" and "1 0" have 6 numbers in all, so the fast path read (0,0,0), (1,1,0):
+    # a silently wrong vertex.  The line-by-line path names the bad line.
+    p = tmp_path / "mix.off"
+    p.write_text("OFF\n3 1 0\n0 0 0 1\n1 0\n0 1 0\n3 0 1 2\n")
+    with pytest.raises(ValueError, match=r"mix.off: vertex 1 \('1 0'\) needs 3 coordinates"):
+        curvature.read_mesh(p)
+
+
+def test_off_face_records_of_unequal_length_are_not_reflowed(tmp_path):
+    # "3 0 1 2 3" (an extra number) then "3 1 2" (one index missing): 8 numbers, read as two faces
+    # (0,1,2) and (3,1,2) before.
+    p = tmp_path / "mixf.off"
+    p.write_text("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2 3\n3 1 2\n")
+    with pytest.raises(ValueError, match=r"face record 1 \('3 1 2'\): fewer indices than its size"):
+        curvature.read_mesh(p)
+
+
+def test_off_token_counts_match_split():
+    from curvature.io import _tokens_per_line
+
+    lines = ["", " a  b ", "c", "\tx\ty z\r", "1\x0b2"]
+    assert _tokens_per_line(lines).tolist() == [len(s.split()) for s in lines]
+
+
+# --- command line --------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def tetra_obj(tmp_path):
+    p = tmp_path / "t.obj"
+    p.write_text(TETRA + TETRA_FACES)
+    return p
+
+
+@pytest.fixture
+def plugin(tmp_path, monkeypatch):
+    (tmp_path / "audit2_plugin.py").write_text(PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    yield "audit2_plugin"
+    sys.modules.pop("audit2_plugin", None)
+
+
+def test_repeated_scheme_option_runs_every_scheme(tetra_obj, capsys):
+    # Before: argparse's "store" kept only the last --scheme, silently dropping G2.
+    assert main([str(tetra_obj), "--scheme", "G2", "--scheme", "G1", "H1"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()[2:5]]
+    assert names == ["G2", "G1", "H1"]
+
+
+def test_default_schemes_unchanged(tetra_obj, capsys):
+    assert main([str(tetra_obj)]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()[2:9]]
+    assert names == ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+
+
+def test_plugin_output_does_not_corrupt_csv_on_stdout(tetra_obj, plugin, capsys):
+    assert main([str(tetra_obj), "--scheme", f"{plugin}:chatty", "G1", "--out", "-"]) == 0
+    cap = capsys.readouterr()
+    assert cap.out.splitlines()[0] == "vertex,x,y,z,chatty,G1,status,reason"
+    assert len(cap.out.splitlines()) == 5
+    assert "hello from a plugin" in cap.err
+
+
+def test_plugin_calling_sys_exit_is_an_error_not_a_silent_success(tetra_obj, plugin, capsys):
+    # Before: exit status 0 and no output at all (main took the SystemExit for argparse's).
+    assert main([str(tetra_obj), "--scheme", f"{plugin}:quits"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "t.obj: a scheme called sys.exit(0)" in err[0]
+
+
+# --- configs -------------------------------------------------------------------------------------
+
+SCHEMA = {"seed": Field(int, default=0), "names": Field(list_of(str), default=[]),
+          "inner": Field(dict, default={}, schema={"kind": Field(str, default="a")}),
+          "M": Field(int, default=1)}
+
+
+def _bomb(levels: int = 9) -> str:
+    parts = ["&l0 [3, 3, 3, 3, 3, 3, 3, 3, 3]"]
+    parts += [f"&l{k} [" + ", ".join([f"*l{k - 1}"] * 9) + "]" for k in range(1, levels)]
+    return "[" + ", ".join(parts) + "]"
+
+
+@pytest.mark.parametrize("text", [f"seed: {_bomb()}\n", f"inner: {{kind: {_bomb()}}}\n", f"names: [{_bomb()}]\n"])
+def test_alias_bomb_in_a_value_is_a_quick_short_error(tmp_path, text):
+    # Before: the message held repr(value), 9^9 entries long: the run never ended.
+    p = tmp_path / "bomb.yaml"
+    p.write_text(text)
+    t0 = time.perf_counter()
+    with pytest.raises(ConfigError) as info:
+        load_config(p, SCHEMA)
+    assert time.perf_counter() - t0 < 5
+    msg = str(info.value)
+    assert msg.startswith(f"{p}: ") and "expected" in msg and len(msg) < 400 and "\n" not in msg
+
+
+@pytest.mark.parametrize("text", ["? [a, b]\n: 1\n", "{[a]: 1}\n"])
+def test_unhashable_key_is_malformed_yaml_with_its_line(tmp_path, text):
+    # Before: "internal error: TypeError: unhashable type: 'list'".
+    p = tmp_path / "key.yaml"
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=r"malformed YAML at line 1, column \d+: found unhashable key"):
+        load_config(p, SCHEMA)
+
+
+def test_yaml_merge_key_works_and_explicit_keys_win(tmp_path):
+    # Before: "malformed YAML ... could not determine a constructor for the tag ...merge".
+    p = tmp_path / "merge.yaml"
+    p.write_text(textwrap.dedent("""\
+        inner: &d {kind: b}
+        <<: {seed: 5, M: 7}
+        M: 9
+        """))
+    cfg = load_config(p, SCHEMA)
+    assert (cfg["seed"], cfg["M"], cfg["inner"]["kind"]) == (5, 9, "b")
+
+
+def test_duplicate_key_still_refused(tmp_path):
+    p = tmp_path / "dup.yaml"
+    p.write_text("seed: 1\nseed: 2\n")
+    with pytest.raises(ConfigError, match=r"key 'seed' is given twice \(line 2"):
+        load_config(p, SCHEMA)
+
+
+# --- table1 --------------------------------------------------------------------------------------
+
+
+def _table1_config(tmp_path: Path, scale: str) -> Path:
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "configs" / "table1.yaml").read_text()
+    for a, b in [("valences: [3, 4, 5, 6, 7, 8, 9, 10]", "valences: [4, 6]"), ("M: 10000", "M: 50"),
+                 ("chunk_size: 2500", "chunk_size: 50"), ("n_levels: 10", "n_levels: 4"),
+                 ("symmetry_check: {enabled: true", "symmetry_check: {enabled: false"),
+                 ("n_jobs: 2", "n_jobs: 1"), ("backend: loky", "backend: sequential"),
+                 ("scale: 10.0}", f"scale: {scale}}}")]:
+        assert a in text
+        text = text.replace(a, b)
+    p = tmp_path / "t1.yaml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("scale, status", [("1e-300", 0), ("1e50", 1)])
+def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale, status):
+    # Before: 1e-300 gave "internal error: ZeroDivisionError" (the n = 4 G2 limit underflows to 0),
+    # 1e50 "internal error: KeyError: 'G4_mixed'" (a scheme NaN everywhere leaves pivot_table).
+    from experiments import table1
+
+    rc = table1.main(["--config", str(_table1_config(tmp_path, scale)), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == status and "internal error" not in err
+    if status:
+        assert "no finite result" in err and not (tmp_path / "out").exists()
