@@ -151,15 +151,16 @@ def run(target: str, cmd: str, out: Path | None = None, cfg: Path | None = None)
     try:
         res = subprocess.run([*SHELL, cmd], cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=TIMEOUT_S)
     except subprocess.TimeoutExpired as exc:
-        return Run(target, cmd, out, cfg, -1, str(exc.stdout or ""), f"timed out after {TIMEOUT_S} s", TIMEOUT_S)
+        return Run(target, cmd, out, cfg, -1, "", f"timed out after {TIMEOUT_S} s", TIMEOUT_S)
     return Run(target, cmd, out, cfg, res.returncode, res.stdout, res.stderr, time.perf_counter() - t0)
 
 
 def snapshot(folder: Path) -> dict:
-    """Every file under `folder` (and the names in its parent, for temp leftovers) with its sha256 and mtime."""
+    """Every file under `folder` with its sha256 and mtime, and the names in its parent that contain its name
+    (its temp folders ``.tmp-<name>-*``; the other targets write next to it at the same time)."""
     files = {str(p.relative_to(folder)): (hashlib.sha256(p.read_bytes()).hexdigest(), p.stat().st_mtime_ns)
              for p in sorted(folder.rglob("*")) if p.is_file()}
-    return {"files": files, "siblings": sorted(p.name for p in folder.parent.iterdir())}
+    return {"files": files, "siblings": sorted(p.name for p in folder.parent.iterdir() if folder.name in p.name)}
 
 
 def generic_targets() -> list[str]:
@@ -187,39 +188,46 @@ def smoke(tmp_path_factory):
     results = tmp / "results"
     results.mkdir()
     variables = {"CONFIG_DIR": str(SMOKE), "RESULTS_DIR": str(results)}
-    jobs = {}
+    jobs, broken_recipes = {}, {}
+
+    def build(name: str, target: str, out_parent: Path, **extra) -> None:
+        """jobs[name] = (command, output folder, smoke config) from ``make -n target``; a broken recipe
+        is recorded in broken_recipes and fails that name's test, not the fixture."""
+        try:
+            lines = recipe_of(target, **variables, **extra)
+            assert len(lines) == 1, f"make {target}: expected one command, got {lines}"
+            cmd, cfg, out = smoke_command(target, lines[0], out_parent, results)
+            jobs[name] = (cmd, out, cfg)
+        except (AssertionError, pytest.fail.Exception) as exc:
+            broken_recipes[name] = str(exc).splitlines()[0]
+            jobs[name] = None
+
     for target in generic_targets():
         missing = [m for m in NEEDS.get(target, ()) if importlib.util.find_spec(m) is None]
         if missing:
             jobs[target] = None  # skipped by its test
             continue
-        lines = recipe_of(target, **variables)
-        assert len(lines) == 1, f"make {target}: expected one command, got {lines}"
-        cmd, cfg, out = smoke_command(target, lines[0], results, results)
-        jobs[target] = (cmd, out, cfg)
+        build(target, target, results)
+    build("schemes", "theorem41", tmp / "plugin", SCHEMES=PLUGIN_SCHEMES)
+    # the broken plugin goes into counterexample's smoke output, after its good run
+    build("broken", "counterexample", results, SCHEMES="nosuchmod:f")
+    good, bad = jobs.pop("counterexample", None), jobs.pop("broken")
 
     (bench,) = make_recipe("bench", BENCH_ARGS=BENCH_ARGS)
     if "--rings" not in shlex.split(bench):
         bench = f"{bench} {BENCH_ARGS}"
     jobs["bench"] = (bench, None, None)
 
-    (plugin,) = make_recipe("theorem41", SCHEMES=PLUGIN_SCHEMES, **variables)
-    cmd, cfg, out = smoke_command("theorem41", plugin, tmp / "plugin", results)
-    jobs["schemes"] = (cmd, out, cfg)
-
-    # the broken plugin goes into counterexample's smoke output, after its good run
-    (bad,) = make_recipe("counterexample", SCHEMES="nosuchmod:f", **variables)
-    bad, _, bad_out = smoke_command("counterexample", bad, results, results)
-    good = jobs.pop("counterexample")
-    assert good[1] == bad_out
-
     def good_then_broken():
+        if good is None:
+            return None, None
         first = run("counterexample", *good)
-        if first.returncode != 0:
+        if first.returncode != 0 or bad is None:
             return first, None
-        before = snapshot(bad_out)
-        second = run("counterexample", bad, bad_out, good[2])
-        return first, (before, second, snapshot(bad_out))
+        assert bad[1] == good[1], (bad, good)
+        before = snapshot(good[1])
+        second = run("counterexample", *bad)
+        return first, (before, second, snapshot(good[1]))
 
     # longest first, so that two workers finish together
     order = sorted(jobs, key=lambda name: SLOW_FIRST.index(name) if name in SLOW_FIRST else len(SLOW_FIRST))
@@ -228,9 +236,14 @@ def smoke(tmp_path_factory):
         futures = {name: pool.submit(run, name, *jobs[name]) for name in order if jobs[name] is not None}
         chain = pool.submit(good_then_broken)
         runs = {name: f.result() for name, f in futures.items()}
-        runs["counterexample"], runs["broken"] = chain.result()
+        first, broken = chain.result()
+        if first is not None:
+            runs["counterexample"] = first
+        if broken is not None:
+            runs["broken"] = broken
     runs["_wall"], runs["_cpu"] = time.perf_counter() - t0, _children_cpu() - c0
-    runs["_skipped"] = [name for name, job in jobs.items() if job is None]
+    runs["_skipped"] = [name for name, job in jobs.items() if job is None and name not in broken_recipes]
+    runs["_broken_recipes"] = broken_recipes
     runs["_results"] = results
     timings = ", ".join(f"{n} {r.seconds:.1f}" for n, r in runs.items() if isinstance(r, Run))
     print(f"\nsmoke: {runs['_wall']:.1f} s wall on {WORKERS} workers, {runs['_cpu']:.1f} s CPU; "
@@ -262,6 +275,8 @@ def test_every_target_is_smoked():
 
 @pytest.mark.parametrize("target", generic_targets())
 def test_target_runs_on_its_smoke_config(smoke, target):
+    if target in smoke["_broken_recipes"]:
+        pytest.fail(smoke["_broken_recipes"][target])
     if target in smoke["_skipped"]:
         pytest.skip(f"make {target} needs {', '.join(NEEDS[target])} (pip install curvature[peers])")
     r = smoke[target]
@@ -304,7 +319,7 @@ def test_bench_runs_both_benchmarks_at_a_tiny_size(smoke):
         assert "ratio ours/libigl" in r.stdout
 
 
-def test_readme_splices_the_smoke_tables_into_a_copy(smoke, tmp_path):
+def test_readme_splices_the_smoke_tables_into_a_copy(smoke):
     """`make readme` on a copy of README.md next to the smoke results; the real README is not touched."""
     results = smoke["_results"]
     for t in ("table1", "table2"):
@@ -337,6 +352,8 @@ def test_readme_splices_the_smoke_tables_into_a_copy(smoke, tmp_path):
 
 def test_schemes_pass_through_make_to_an_experiment(smoke):
     """``make theorem41 SCHEMES="G2 examples.quadric_fit:quadric_K"`` replaces the config's schemes."""
+    if "schemes" in smoke["_broken_recipes"]:
+        pytest.fail(smoke["_broken_recipes"]["schemes"])
     r = smoke["schemes"]
     assert r.cmd.endswith("--schemes G2 examples.quadric_fit:quadric_K"), r.cmd
     _check_ok(r)
@@ -351,6 +368,8 @@ def test_schemes_pass_through_make_to_an_experiment(smoke):
 
 def test_a_broken_plugin_exits_2_with_one_line_and_keeps_the_previous_output(smoke):
     """``make counterexample SCHEMES=nosuchmod:f`` over the output of a good run: exit 2, one line, nothing touched."""
+    if "broken" in smoke["_broken_recipes"]:
+        pytest.fail(smoke["_broken_recipes"]["broken"])
     _check_ok(smoke["counterexample"])
     before, r, after = smoke["broken"]
     assert r.cmd.endswith("--schemes nosuchmod:f"), r.cmd
