@@ -43,5 +43,6 @@ speed:                  # seconds at N; a scheme predicted (from pilot_N) to exc
   N: 1000000
   pilot_N: 50000
   budget_s: 30.0
+  margin: 0.5           # ... predicted from the pilot at most margin x budget_s (linear predictions are optimistic)
 plot:
   regular_valence: 6

@@ -33,7 +33,7 @@ built-ins through :func:`curvature.vertex_curvature`, mesh-level schemes by
 calling their function.  A scheme whose time on a ``speed.pilot_N`` sphere
 predicts more than ``speed.budget_s`` at ``speed.N`` runs at the largest size it
 handles in that budget among ``pilot_N``, ``N/10``, ``N/4``, ``N/2`` (predicted linearly
-from the pilot, with a margin: at most :data:`SPEED_MARGIN` of the budget), and
+from the pilot, with a margin: at most ``speed.margin`` of the budget), and
 its time is scaled linearly to ``speed.N`` (``scaled`` = True in ``speed.csv``).  Schemes that share
 one library call (the four ``igl_quadric_*``) are timed once.
 
@@ -153,6 +153,8 @@ SCHEMA = {
         "N": Field(int, default=1_000_000, check=in_range(100, MAX_VERTICES), doc="vertices of the timing sphere"),
         "pilot_N": Field(int, default=100_000, check=in_range(100, MAX_VERTICES), doc="vertices of the pilot sphere"),
         "budget_s": Field(float, default=30.0, check=positive, doc="seconds a scheme may take at speed.N"),
+        "margin": Field(float, default=0.5, check=in_range(0.01, 1.0),
+                        doc="a size is used if the pilot predicts at most margin x budget_s there"),
     }),
     "plot": Field(dict, default={}, schema={
         "regular_valence": Field(int, default=6, check=in_range(3, 64), doc="valence drawn for the regular protocol"),
@@ -287,10 +289,6 @@ def _shared_call(name: str) -> str | None:
     return None
 
 
-#: A scheme runs at a ladder size only if the pilot predicts at most this share of the budget there.
-SPEED_MARGIN = 0.8
-
-
 def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
     """Seconds of every scheme on a ``speed.N``-vertex random sphere (measured, or scaled from a smaller one)."""
     from curvature.generate import random_sphere
@@ -322,7 +320,7 @@ def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
         t_pilot = _time_once(rec, *mesh(n_pilot))
         # the largest size of the ladder (pilot, N/10, N/4, N/2, N) the pilot predicts within the budget, with a
         # margin (a linear prediction from the pilot is optimistic for superlinear or cache-bound codes)
-        fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= SPEED_MARGIN * budget]
+        fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= sp["margin"] * budget]
         n = max(fits)
         t = t_pilot if n == n_pilot else _time_once(rec, *mesh(n))
         row = {"scheme": rec.name, "library": lib, "vertices": n_full, "seconds": t * n_full / n,
@@ -732,7 +730,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
               "pilot on "
               f"{int(speed.pilot_vertices.iloc[0]):,} vertices.  "
               + ((f"Scaled linearly to {int(speed.vertices.iloc[0]):,} vertices from the largest size (of the pilot, N/10, N/4, N/2) whose time the pilot "
-                  f"predicts within {fmt(SPEED_MARGIN)} x {fmt(cfg['speed']['budget_s'])} s: "
+                  f"predicts within {fmt(cfg['speed']['margin'])} x {fmt(cfg['speed']['budget_s'])} s: "
                   + ", ".join(f"{r.scheme} (measured {fmt(r.measured_seconds)} s at {r.measured_vertices:,})"
                               for r in scaled.itertuples()) + ".") if len(scaled) else "No scheme needed scaling.")
               + "  The four igl_quadric schemes are one libigl call, timed once.", ""]
