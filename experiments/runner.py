@@ -227,7 +227,8 @@ def run_tasks(
     extra = dict(initializer=_worker_init, initargs=(os.getpid(),)) if backend == "loky" else {}
     try:
         with parallel_config(backend=backend, n_jobs=n_jobs, **extra):
-            gen = Parallel(return_as="generator")(delayed(func)(**t) for t in calls)
+            with _sigint_blocked() if backend == "loky" else contextlib.nullcontext():
+                gen = Parallel(return_as="generator")(delayed(func)(**t) for t in calls)  # spawns the workers
             return list(_progress(gen, len(calls), desc, progress))
     except BaseException as exc:
         if backend == "loky":  # Ctrl-C or a failed task: no worker outlives the run
@@ -236,6 +237,34 @@ def run_tasks(
             raise RunError(f"{desc}: a worker process died unexpectedly (killed, or out of memory?); "
                            f"reduce the sizes or n_jobs") from None
         raise
+
+
+@contextlib.contextmanager
+def _sigint_blocked():
+    """Block Ctrl-C (SIGINT) in the calling main thread for the block; a Ctrl-C meanwhile arrives at its end.
+
+    Processes and threads started in the block inherit the blocked signal: loky workers
+    (and loky's manager thread, which respawns them) are then never hit by the terminal's
+    Ctrl-C, not even while their interpreter starts, before :func:`_worker_init` can
+    ignore it (a Ctrl-C there printed a "Fatal Python error" traceback per worker).
+    """
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    try:  # start the resource trackers first: the stdlib's unblocks SIGINT after spawning its process
+        from multiprocessing import resource_tracker as mp_tracker
+
+        from joblib.externals.loky.backend import resource_tracker as loky_tracker
+
+        mp_tracker.ensure_running()
+        loky_tracker.ensure_running()
+    except Exception:  # pragma: no cover - best effort; then only some workers are protected
+        pass
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 @contextlib.contextmanager

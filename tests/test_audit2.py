@@ -204,3 +204,22 @@ def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale, status):
     assert rc == status and "internal error" not in err
     if status:
         assert "no finite result" in err and not (tmp_path / "out").exists()
+
+
+# --- runner --------------------------------------------------------------------------------------
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads the signal mask from /proc")
+def test_loky_workers_start_with_ctrl_c_blocked():
+    # Before: workers got the terminal's Ctrl-C while their interpreter started (before the initializer
+    # ignores it), and each printed a "Fatal Python error" traceback of 20-50 lines.
+    import signal
+
+    from experiments.runner import run_tasks
+
+    status = run_tasks(Path.read_text, [dict(self=Path("/proc/self/status"))] * 4, n_jobs=2, backend="loky")
+    for text in status:
+        blocked = int(next(line for line in text.splitlines() if line.startswith("SigBlk:")).split()[1], 16)
+        assert blocked & (1 << (signal.SIGINT - 1))
+    # ... and the main process is interruptible again afterwards
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())
