@@ -11,5 +11,5 @@ symmetry_check: {enabled: true, M: 10, cubic_scale: 10.0}
 published: configs/published/table1.yaml
 calibration_cells: ["4:G2", "4:G5"]
 seed: 7
-n_jobs: 1
-backend: sequential
+n_jobs: 2
+backend: loky        # the process pool of configs/table1.yaml (the other smoke configs run sequential, for time)
