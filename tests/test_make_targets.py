@@ -10,8 +10,9 @@ once the Makefile honours them the command runs exactly as make prints it.  Noth
 
 Every target listed by ``make help`` is run except ``help``, ``install``, ``test`` and ``clean``
 (:data:`NOT_SMOKED` says why); a new target needs a smoke config ``tests/smoke/<name>.yaml`` or a
-test of its own, else :func:`test_every_target_is_smoked` fails.  The runs go two at a time (the
-machine's two cores) in one module fixture; the tests then check each run.
+test of its own, else :func:`test_every_target_is_smoked` fails.  ``leaderboard`` runs the command of
+:data:`PENDING` until the Makefile has the target (then the Makefile's).  The runs go two at a time
+(the machine's two cores) in one module fixture; the tests then check each run.
 
 Deselect with ``pytest -m "not smoke"``.
 """
