@@ -14,13 +14,18 @@ STAMP := $(VENV)/.installed
 EXPERIMENTS := counterexample theorem41 cubic surfaces noise valence3 twomesh
 # SCHEMES="G2 G5 mypkg.mod:fn" replaces the config's scheme list for one run (modules found on PYTHONPATH).
 SCHEMES ?=
+# Where configs are read and results written (the smoke tests point these at tiny configs and a temp folder).
+CONFIG_DIR ?= configs
+RESULTS_DIR ?= results
+README ?= README.md
+BENCH_ARGS ?=
 WITH_SCHEMES = $(if $(strip $(SCHEMES)),--schemes $(SCHEMES))
-.PHONY: help install test bench clean table1 table2 table2-large experiments readme $(EXPERIMENTS)
+.PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard readme $(EXPERIMENTS)
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
 
-install: $(STAMP) ## create .venv and install the package with its dev extra (only when needed)
+install: $(STAMP) ## create .venv and install the package with every extra: harness, peers, dask, dev (only when needed)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,16 +37,19 @@ test: install ## run the test suite
 	$(PY) -m pytest -q
 
 bench: install ## speed benchmarks (ring schemes, whole meshes vs libigl)
-	$(PY) -m bench.run_bench
+	$(PY) -m bench.run_bench $(BENCH_ARGS)
 
 table1: install ## regenerate results/table1 (the paper's Table 1, regular vertices) from configs/table1.yaml
-	$(PY) -m experiments.table1 --config configs/table1.yaml --out results/table1 $(WITH_SCHEMES)
+	$(PY) -m experiments.table1 --config $(CONFIG_DIR)/table1.yaml --out $(RESULTS_DIR)/table1 $(WITH_SCHEMES)
 
 table2: install ## regenerate results/table2 (the paper's Table 2, random spheres) from configs/table2.yaml
-	$(PY) -m experiments.table2 --config configs/table2.yaml --out results/table2 $(WITH_SCHEMES)
+	$(PY) -m experiments.table2 --config $(CONFIG_DIR)/table2.yaml --out $(RESULTS_DIR)/table2 $(WITH_SCHEMES)
 
 table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yaml -> results/table2_large)
-	$(PY) -m experiments.table2 --config configs/table2_large.yaml --out results/table2_large $(WITH_SCHEMES)
+	$(PY) -m experiments.table2 --config $(CONFIG_DIR)/table2_large.yaml --out $(RESULTS_DIR)/table2_large $(WITH_SCHEMES)
+
+leaderboard: install ## the paper's schemes against libigl, trimesh, VTK and MeshLab on five protocols (configs/leaderboard.yaml -> results/leaderboard)
+	$(PY) -m experiments.leaderboard --config $(CONFIG_DIR)/leaderboard.yaml --out $(RESULTS_DIR)/leaderboard $(WITH_SCHEMES)
 
 experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:
 counterexample: ## Section 6: the valence-4 ring does not see c in x^2 + cxy + y^2
@@ -53,10 +61,10 @@ valence3: ## regular valence-3 vertices (the open problem)
 twomesh: ## Borrelli et al.'s two-valence method against G5
 
 $(EXPERIMENTS): install
-	$(PY) -m experiments.$@ --config configs/$@.yaml --out results/$@ $(WITH_SCHEMES)
+	$(PY) -m experiments.$@ --config $(CONFIG_DIR)/$@.yaml --out $(RESULTS_DIR)/$@ $(WITH_SCHEMES)
 
 readme: install ## splice the generated tables from results/ into README.md
-	$(PY) -m experiments.readme
+	$(PY) -m experiments.readme --readme $(README)
 
 clean: ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info
