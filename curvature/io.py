@@ -732,6 +732,38 @@ def _check_keys(name: str, keys, ply: bool) -> None:
         seen[text] = True
 
 
+def _writer_array(name: str, what: str, x) -> np.ndarray:
+    """`x` as a float64 array, or a ``ValueError`` naming the file and argument (no silent loss of an
+    imaginary part, no numpy message without the file)."""
+    raw = np.asarray(x)
+    if raw.dtype.kind not in "iufb":
+        raise ValueError(f"{name}: {what}: expected real numbers, got dtype {raw.dtype}")
+    return raw.astype(np.float64, copy=False)
+
+
+def _writer_faces(name: str, faces, nv: int) -> np.ndarray:
+    """`faces` checked for a PLY: ``(F, 3)`` integer-valued indices in ``[0, nv)``; a ``ValueError`` naming
+    the file and the first bad face otherwise (such a file could not be read back).
+
+    Returns
+    -------
+    (F, 3) int64 ndarray
+    """
+    f = np.asarray(faces)
+    if f.ndim != 2 or f.shape[1] != 3 or f.dtype == bool or f.dtype.kind not in "iuf":
+        raise ValueError(f"{name}: faces: expected an (F, 3) integer array, got shape {f.shape} and dtype {f.dtype}")
+    bad = np.zeros(f.shape[0], dtype=bool)
+    if f.dtype.kind == "f":
+        bad |= ~(np.isfinite(f) & (f == np.round(f))).all(axis=1)
+    with np.errstate(invalid="ignore"):
+        bad |= ((f < 0) | (f >= nv)).any(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: faces: face {i} = {f[i].tolist()} is not three vertex indices in 0..{nv - 1} "
+                         f"({int(bad.sum())} such faces)")
+    return f.astype(np.int64)
+
+
 def write_vertex_values(path, vertices, faces, values: dict, status=None) -> None:
     """Write per-vertex values as PLY vertex properties or as CSV, atomically.
 
@@ -763,8 +795,9 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
     ------
     ValueError
         For another extension, a reserved or unwritable key, arrays of the
-        wrong length, or status codes that are not integers in
-        ``[0, 2**32)``.
+        wrong shape, length or dtype (complex or non-numeric values), faces
+        (for PLY) that are not ``(F, 3)`` integer indices of existing
+        vertices, or status codes that are not integers in ``[0, 2**32)``.
     OSError
         If the file cannot be written (`path` is then untouched).
     """
@@ -775,12 +808,16 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
     ext = ".csv" if stream else os.path.splitext(name)[1].lower()
     if ext not in OUTPUT_FORMATS:
         raise ValueError(unsupported_output_message(name))
-    v = np.asarray(vertices, dtype=np.float64)
+    v = _writer_array(name, "vertices", vertices)
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"{name}: vertices: expected shape (V, 3), got shape {v.shape}")
     nv = v.shape[0]
+    if ext == ".ply":
+        faces = _writer_faces(name, faces, nv)
     _check_keys(name, values.keys(), ply=ext == ".ply")
     cols = {}
     for key, val in values.items():
-        arr = np.asarray(val, dtype=np.float64)
+        arr = _writer_array(name, f"values[{key!r}]", val)
         if arr.shape != (nv,):
             raise ValueError(f"{name}: values[{key!r}] has shape {arr.shape}, expected ({nv},)")
         cols[key] = arr

@@ -223,3 +223,34 @@ def test_loky_workers_start_with_ctrl_c_blocked():
         assert blocked & (1 << (signal.SIGINT - 1))
     # ... and the main process is interruptible again afterwards
     assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+
+
+# --- write_vertex_values -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("faces, match", [
+    (lambda F: np.vstack([F, [[0, 1, 10**6]]]), r"face 20 = \[0, 1, 1000000\] is not three vertex indices in 0\.\.11"),
+    (lambda F: np.vstack([F, [[0, 1, -1]]]), r"face 20 = \[0, 1, -1\]"),
+    (lambda F: F + 0.5, r"face 0 = \[0\.5, "),
+    (lambda F: np.hstack([F, F[:, :1]]), r"expected an \(F, 3\) integer array, got shape \(20, 4\)"),
+    (lambda F: F.ravel(), r"got shape \(60,\)"),
+])
+def test_write_ply_refuses_faces_it_could_not_read_back(tmp_path, faces, match):
+    # Before: out-of-range or negative indices were written into a PLY that read_mesh refuses,
+    # x.5 indices were truncated silently, and (F, 4) / 1-D faces gave meshio's WriteError / IndexError.
+    V, F = curvature.generate.icosphere(0)
+    p = tmp_path / "w.ply"
+    with pytest.raises(ValueError, match=rf"^{p}: faces: .*{match}"):
+        curvature.write_vertex_values(p, V, faces(F), {"G1": np.ones(len(V))})
+    assert not p.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_write_refuses_complex_values_and_flat_vertices(tmp_path):
+    V, F = curvature.generate.icosphere(0)
+    p = tmp_path / "w.csv"
+    with pytest.raises(ValueError, match=r"w.csv: values\['G1'\]: expected real numbers, got dtype complex128"):
+        curvature.write_vertex_values(p, V, F, {"G1": np.ones(len(V)) * (1 + 1j)})  # was: imaginary part dropped
+    with pytest.raises(ValueError, match=r"w.csv: vertices: expected shape \(V, 3\), got shape \(12, 2\)"):
+        curvature.write_vertex_values(p, V[:, :2], F, {"G1": np.ones(len(V))})  # was: IndexError
+    curvature.write_vertex_values(p, V, F.astype(np.uint64), {"flag": np.ones(len(V), dtype=bool)})
+    assert p.read_text().splitlines()[1].split(",")[4] == "1.0"
