@@ -64,7 +64,9 @@ def test_output_shape_and_dtype(name, rings):
     out = _eval(name, rings)
     assert isinstance(out, np.ndarray) and out.shape == (rings.shape[0],) and out.dtype == np.float64
     rec = curvature.get_scheme(name)
-    if rec.name not in ("quadric_K", "quadric_H") or rings.shape[1] >= 5:
+    if rec.name.startswith("trimesh_ball"):  # its ball always reaches a lone fan's boundary: NaN by design
+        assert np.isnan(out).all(), name
+    elif rec.name not in ("quadric_K", "quadric_H") or rings.shape[1] >= 5:
         assert np.isfinite(out).all(), name
 
 
@@ -143,8 +145,14 @@ def test_degenerate_rings_give_nan(name):
     bad[3, 4] = bad[3, 3]  # two neighbours coincide
     out = _eval(name, bad)
     assert np.isnan(out[1:]).all(), name
-    assert np.isfinite(out[0]), name
+    if not name.startswith("trimesh_ball"):
+        assert np.isfinite(out[0]), name
 
 
 def test_every_registered_scheme_is_covered():
     assert {"G1", "G2", "G5", "H1", "H_mixed", "quadric_K", "quadric_H"} <= set(NAMES)
+    try:
+        import igl  # noqa: F401
+    except ImportError:
+        return
+    assert {"igl_K_mixed", "igl_H", "vtk_K"} <= set(NAMES)  # the peers, through the entry points
