@@ -9,16 +9,7 @@ from experiments import counterexample as ce
 from experiments.config import ConfigError, load_config, validate
 
 G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
-PLUGIN = "tests.plugins.handwritten:"
-
-
-@pytest.fixture
-def handwritten():
-    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
-    yield PLUGIN
-    mod = sys.modules.get("tests.plugins.handwritten")
-    if mod is not None:
-        mod.unregister()
+from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
 
 
 def tiny():

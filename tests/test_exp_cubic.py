@@ -1,6 +1,5 @@
 """Regular vertices with cubic terms: where linear convergence appears."""
 
-import sys
 
 import pytest
 
@@ -46,16 +45,7 @@ def test_config_is_strict():
         validate({"surfaces": ["quartic"]}, cubic.SCHEMA, "c.yaml")
 
 
-PLUGIN = "tests.plugins.handwritten:"
-
-
-@pytest.fixture
-def handwritten():
-    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
-    yield PLUGIN
-    mod = sys.modules.get("tests.plugins.handwritten")
-    if mod is not None:
-        mod.unregister()
+from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
 
 
 def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):

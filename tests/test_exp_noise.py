@@ -138,16 +138,7 @@ def test_shipped_config_is_valid():
     load_config(Path(__file__).resolve().parents[1] / "configs" / "noise.yaml", noise.SCHEMA)
 
 
-PLUGIN = "tests.plugins.handwritten:"
-
-
-@pytest.fixture
-def handwritten():
-    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
-    yield PLUGIN
-    mod = sys.modules.get("tests.plugins.handwritten")
-    if mod is not None:
-        mod.unregister()
+from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
 
 
 def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):

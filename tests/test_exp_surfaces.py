@@ -219,16 +219,7 @@ def test_shipped_config_is_valid():
     assert cfg["ellipsoid"]["axes"] == [1.0, 1.5, 2.0] and cfg["torus"] == {"R": 1.0, "r": 0.4}
 
 
-PLUGIN = "tests.plugins.handwritten:"
-
-
-@pytest.fixture
-def handwritten():
-    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
-    yield PLUGIN
-    mod = sys.modules.get("tests.plugins.handwritten")
-    if mod is not None:
-        mod.unregister()
+from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
 
 
 def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):

@@ -1,6 +1,5 @@
 """Theorem 4.1: G1 and G3 converge quadratically at valence-6 parallelogram rings."""
 
-import sys
 
 import numpy as np
 import pytest
@@ -71,16 +70,7 @@ def test_config_rejects_bad_order_keys():
         validate({"order_tol": -0.1}, t41.SCHEMA, "x.yaml")
 
 
-PLUGIN = "tests.plugins.handwritten:"
-
-
-@pytest.fixture
-def handwritten():
-    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
-    yield PLUGIN
-    mod = sys.modules.get("tests.plugins.handwritten")
-    if mod is not None:
-        mod.unregister()
+from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
 
 
 def test_plugin_schemes_give_the_builtins_numbers(handwritten):

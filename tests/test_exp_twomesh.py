@@ -1,6 +1,5 @@
 """Borrelli's two-valence method recovers K, k_min, k_max of a quadratic patch to O(eta^2)."""
 
-import sys
 
 import numpy as np
 import pytest
@@ -52,16 +51,7 @@ def test_compute_tiny_and_strict_config():
         validate({"pairs": [[5, 5]]}, tm.SCHEMA, "t.yaml")
 
 
-PLUGIN = "tests.plugins.handwritten:"
-
-
-@pytest.fixture
-def handwritten():
-    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
-    yield PLUGIN
-    mod = sys.modules.get("tests.plugins.handwritten")
-    if mod is not None:
-        mod.unregister()
+from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
 
 
 def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):

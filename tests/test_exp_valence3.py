@@ -1,6 +1,5 @@
 """Regular valence-3 vertices: G5's denominator vanishes, the defect sees only H, K is ambiguous."""
 
-import sys
 
 import numpy as np
 import pytest
@@ -71,16 +70,7 @@ def test_leading_order_invariants_and_ambiguity(out):
     assert tw["gamma_diff"].iloc[-1] < 1e-3 * tw["gamma_diff"].iloc[0]
 
 
-PLUGIN = "tests.plugins.handwritten:"
-
-
-@pytest.fixture
-def handwritten():
-    """The hand-written plugin schemes (tests/plugins/handwritten.py), unregistered afterwards."""
-    yield PLUGIN
-    mod = sys.modules.get("tests.plugins.handwritten")
-    if mod is not None:
-        mod.unregister()
+from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
 
 
 def test_plugin_schemes_give_the_builtins_numbers(handwritten):
