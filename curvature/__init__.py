@@ -8,6 +8,20 @@ of one-rings (:func:`ring_curvature`) and on whole meshes
 and the paper's regular-vertex construction (:mod:`curvature.sampling`).
 """
 
+import sys as _sys
+
+if _sys.argv[:1] and _sys.argv[0].rsplit("/", 1)[-1] == "curvature":  # the console script (curvature.cli.main)
+    import os as _os
+    import signal as _signal
+
+    def _interrupted_while_loading(signum, frame):
+        """Ctrl-C before :func:`curvature.cli.main` runs: one line and exit 130, like Ctrl-C in it."""
+        _os.write(2, b"curvature: interrupted\n")
+        _os._exit(130)
+
+    if _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler:
+        _signal.signal(_signal.SIGINT, _interrupted_while_loading)
+
 from . import generate, sampling
 from .io import merge_duplicate_vertices, read_mesh, write_vertex_values
 from .mesh import VertexStatus, gather_rings, one_rings, orient_faces, validate_mesh, vertex_curvature, vertex_status

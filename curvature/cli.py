@@ -397,6 +397,11 @@ def main(argv: list[str] | None = None) -> int:
     on Ctrl-C, 141 (quietly) when standard output is closed early.  Every
     error is one line on stderr, never a traceback.
     """
+    import signal
+
+    loading = getattr(sys.modules.get(__package__ or "curvature"), "_interrupted_while_loading", None)
+    if loading is not None and signal.getsignal(signal.SIGINT) is loading:
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # loaded: Ctrl-C is KeyboardInterrupt again
     parser = _parser()
     try:
         try:

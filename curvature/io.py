@@ -30,6 +30,7 @@ import csv
 import io as _io
 import os
 import re
+import signal
 import tempfile
 import threading
 import time
@@ -55,6 +56,31 @@ READ_SECONDS = (10.0, 5.0)
 
 class _ReadTimeout(BaseException):
     """Delivered into a reader that exceeded its time budget (see :func:`_bounded`)."""
+
+
+@contextlib.contextmanager
+def _remember_ctrl_c():
+    """Yield a list that gets an entry when Ctrl-C (SIGINT) arrives in the block (main thread only).
+
+    The signal still raises ``KeyboardInterrupt`` as usual; the list lets the caller raise it
+    again if a library swallowed it (trimesh's loaders have ``except BaseException``, so a
+    Ctrl-C during a PLY read was lost and the command ran to the end with exit status 0).
+    """
+    hits: list = []
+    prev = signal.getsignal(signal.SIGINT) if threading.current_thread() is threading.main_thread() else None
+    if not callable(prev):  # not the main thread, or Ctrl-C ignored / left to the OS
+        yield hits
+        return
+
+    def on_sigint(signum, frame):
+        hits.append(signum)
+        prev(signum, frame)
+
+    signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield hits
+    finally:
+        signal.signal(signal.SIGINT, prev)
 
 
 def _bounded(fn, name: str):
@@ -86,7 +112,11 @@ def _bounded(fn, name: str):
     try:
         watcher.start()
         try:
-            return fn()
+            with _remember_ctrl_c() as interrupted:
+                result = fn()
+            if interrupted:  # trimesh catches BaseException in its loaders: a Ctrl-C must not vanish there
+                raise KeyboardInterrupt
+            return result
         finally:
             done.set()
             watcher.join()

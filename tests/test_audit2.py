@@ -254,3 +254,51 @@ def test_write_refuses_complex_values_and_flat_vertices(tmp_path):
         curvature.write_vertex_values(p, V[:, :2], F, {"G1": np.ones(len(V))})  # was: IndexError
     curvature.write_vertex_values(p, V, F.astype(np.uint64), {"flag": np.ones(len(V), dtype=bool)})
     assert p.read_text().splitlines()[1].split(",")[4] == "1.0"
+
+
+# --- Ctrl-C --------------------------------------------------------------------------------------
+
+
+def test_ctrl_c_swallowed_by_trimesh_still_interrupts_read_mesh(tmp_path, monkeypatch):
+    # trimesh's loaders have `except BaseException`: before, a Ctrl-C during a PLY read vanished
+    # there and the command ran to the end with exit status 0.
+    import os
+    import signal
+
+    import trimesh
+
+    real_load = trimesh.load
+
+    def swallowing_load(*args, **kwargs):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.5)  # the handler runs here
+        except BaseException:  # noqa: BLE001 - what trimesh does
+            pass
+        return real_load(*args, **kwargs)
+
+    V, F = curvature.generate.icosphere(1)
+    p = tmp_path / "s.ply"
+    curvature.write_vertex_values(p, V, F, {})
+    monkeypatch.setattr(trimesh, "load", swallowing_load)
+    with pytest.raises(KeyboardInterrupt):
+        curvature.read_mesh(p)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    monkeypatch.setattr(trimesh, "load", real_load)
+    assert curvature.read_mesh(p)[0].shape == V.shape
+
+
+def test_ctrl_c_while_the_command_loads_is_one_line_and_130():
+    # Before: Ctrl-C while `curvature` imported its modules (the first ~0.5 s) gave a traceback
+    # and exit status -2 (killed by SIGINT).
+    import subprocess
+
+    code = ("import sys, os, signal, time; sys.argv[0] = '/x/bin/curvature'; import curvature; "
+            "os.kill(os.getpid(), signal.SIGINT); time.sleep(5); print('not interrupted')")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert (r.returncode, r.stderr, r.stdout) == (130, "curvature: interrupted\n", "")
+    # main() puts Python's handler back, so that a Ctrl-C while computing is its own one line
+    code = ("import sys, signal; sys.argv[0] = '/x/bin/curvature'; import curvature.cli; "
+            "curvature.cli.main(['--version']); print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.stdout.splitlines()[-1] == "True"
