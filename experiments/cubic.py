@@ -176,8 +176,8 @@ def _findings(cfg, summary, kinds, schemes, valences) -> str:
                 "",
             ]
         nc = ~q["converges"] & ~cu["converges"]
-        if nc.any():
-            rel = ((cu["err_finest"] - q["err_finest"]).abs() / q["err_finest"])[nc]
+        rel = ((cu["err_finest"] - q["err_finest"]).abs() / q["err_finest"])[nc]
+        if rel.notna().any():  # NaN everywhere (errors out of floating-point range): no sentence, not a crash
             worst = rel.idxmax()
             lines += [
                 f"Non-converging cells ({int(nc.sum())}) have nearly the same limit error with or without cubic terms (the limit is "

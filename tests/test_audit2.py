@@ -302,3 +302,21 @@ def test_ctrl_c_while_the_command_loads_is_one_line_and_130():
             "curvature.cli.main(['--version']); print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert r.stdout.splitlines()[-1] == "True"
+
+
+def test_cubic_out_of_range_scale_is_no_finite_result_not_a_pandas_message(tmp_path, capsys):
+    # Before: "experiments.cubic: error: Encountered all NA values" (pandas' idxmax on all-NaN
+    # errors in the findings), exit status 2 as if the config were malformed, naming nothing.
+    import yaml
+
+    from experiments import cubic
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = yaml.safe_load((root / "configs" / "cubic.yaml").read_text())
+    cfg.update(n_surfaces=20, chunk=20, valences=[4, 6], levels=[2.0**-k for k in range(3, 7)], fit_levels=3,
+               n_jobs=1, backend="sequential", quadratic_scale=1e300)
+    p = tmp_path / "cubic.yaml"
+    p.write_text(yaml.safe_dump(cfg))
+    rc = cubic.main(["--config", str(p), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 1 and "no finite result" in err and "NA values" not in err
