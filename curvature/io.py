@@ -412,6 +412,47 @@ def _tokens_per_line(lines: list) -> np.ndarray:
     return np.bincount(line, minlength=len(lines)).astype(np.int64)[: len(lines)]
 
 
+def _check_ascii_ply_lists(name: str) -> None:
+    """Refuse an ASCII PLY whose face records do not hold the number of indices their list count says.
+
+    trimesh ignores the count when every record has the same length (``4 0 1 2`` was read as the
+    triangle 0 1 2, ``2 0 1 2`` as well).  Checked for the common layout only: elements ``vertex``
+    then ``face``, the face element a single list property, one element per line.
+    """
+    with open(name, "rb") as fh:
+        data = fh.read()
+    m = re.search(rb"^end_header[ \t]*\r?\n", data, flags=re.MULTILINE)
+    if m is None:
+        return
+    header = data[: m.start()].decode("ascii", errors="replace")
+    if not re.search(r"^format\s+ascii\b", header, flags=re.MULTILINE):
+        return
+    elements = []  # [name, count, properties]
+    for line in header.splitlines():
+        t = line.split()
+        if t[:1] == ["element"] and len(t) >= 3 and t[2].isdigit():
+            elements.append([t[1], int(t[2]), []])
+        elif t[:1] == ["property"] and elements:
+            elements[-1][2].append(t)
+    if [e[0] for e in elements] != ["vertex", "face"] or len(elements[1][2]) != 1 or elements[1][2][0][1:2] != ["list"]:
+        return
+    n_v, n_f = elements[0][1], elements[1][1]
+    lines = [line for line in data[m.end():].decode("utf-8", errors="replace").splitlines() if line.strip()]
+    if len(lines) != n_v + n_f:  # not one element per line: leave it to trimesh and the count checks
+        return
+    records = lines[n_v:]
+    have = _tokens_per_line(records) - 1
+    try:
+        said = np.asarray([r.split(None, 1)[0] for r in records], dtype=np.float64)
+    except ValueError:
+        return  # not numbers: trimesh reports it
+    bad = said != have
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: face {i} ({records[i].strip()[:80]!r}): its list count says {records[i].split()[0]} "
+                         f"indices, the record holds {int(have[i])} ({int(bad.sum())} such faces)")
+
+
 def _off_uniform(vertex_lines: list, face_lines: list):
     """``(points (V, 3), faces (F, k))`` if every vertex line is ``x y z`` and every face line ``k i_1 .. i_k``
     with one ``k >= 3``; else None (then the line-by-line path parses, and names any problem)."""
@@ -504,6 +545,8 @@ def _read_trimesh(name: str, ext: str):
     import trimesh
 
     counts = _check_ply_header(name) if ext == ".ply" else {}
+    if ext == ".ply":
+        _check_ascii_ply_lists(name)
     kwargs = {"process": False, "force": "mesh"}
     if ext == ".ply":
         kwargs.update(fix_texture=False)
