@@ -44,9 +44,12 @@ from ._meshgen import mean_edge_length, unique_edges
 from .analysis import check_table_schemes, table_schemes
 from .config import (
     MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_VERTICES, ConfigError, Field, all_at_least, all_in_range, all_of, at_least,
-    existing_file, list_of, load_config, no_duplicates, non_negative, one_of, resolve_path, validate,
+    at_most, existing_file, list_of, load_config, no_duplicates, non_negative, one_of, resolve_path, validate,
 )
 from .runner import derive_seeds, run_tasks, runner_schema
+
+#: Most bootstrap resamples (``bootstrap.resamples``); each draws ``trials`` indices ((resamples, trials) int64 array).
+MAX_RESAMPLES = 100_000
 
 __all__ = [
     "schema",
@@ -84,7 +87,8 @@ def schema() -> dict:
         "schemes": Field(list_of(str), check=all_of(no_duplicates, check_table_schemes),
                          doc="schemes to evaluate: registered names or package.module:function (required)"),
         "bootstrap": Field(dict, default={}, schema={
-            "resamples": Field(int, default=2000, check=at_least(100), doc="bootstrap resamples of the trials"),
+            "resamples": Field(int, default=2000, check=all_of(at_least(100), at_most(MAX_RESAMPLES)),
+                               doc="bootstrap resamples of the trials"),
             "level": Field(float, default=0.95, check=lambda x: None if 0.5 <= x < 1.0 else "must be in [0.5, 1)",
                            doc="coverage of the intervals"),
         }, doc="bootstrap interval of the mean over trials"),

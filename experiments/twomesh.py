@@ -66,6 +66,12 @@ def _pairs_check(pairs):
             return f"valences must be >= 3 and not 4 (the defect depends on principal directions there), {p!r} is not"
         if abs(borrelli_det(*p)) < 1e-9:
             return f"the 2x2 system of {p!r} is singular"
+    seen = set()
+    for p in pairs:  # a pair given twice made its rows ambiguous in the summary (a pandas error, exit 2)
+        key = tuple(p)
+        if key in seen:
+            return f"the pair {p!r} is listed twice"
+        seen.add(key)
     return None
 
 

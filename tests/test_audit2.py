@@ -339,3 +339,19 @@ def test_ascii_ply_good_lists_still_read(tmp_path):
     p = tmp_path / "g.ply"
     p.write_text(PLY_HEAD + "3 0 1 2\n3 0 2 3\n")
     assert curvature.read_mesh(p)[1].tolist() == [[0, 1, 2], [0, 2, 3]]
+
+
+def test_twomesh_duplicate_pair_and_table2_huge_resamples_are_config_errors(tmp_path):
+    # Before: twomesh "The truth value of a Series is ambiguous" (exit 2, naming nothing);
+    # table2 bootstrap.resamples: 2**70 "Maximum allowed dimension exceeded".
+    from experiments import table2, twomesh
+
+    p = tmp_path / "c.yaml"
+    p.write_text("pairs: [[5, 6], [5, 6]]\n")
+    with pytest.raises(ConfigError, match=r"c.yaml: pairs: the pair \[5, 6\] is listed twice"):
+        load_config(p, twomesh.SCHEMA)
+    p.write_text("pairs: [[5, 6], [6, 8]]\n")
+    assert load_config(p, twomesh.SCHEMA)["pairs"] == [[5, 6], [6, 8]]
+    p.write_text("schemes: [G2]\nbootstrap: {resamples: 1180591620717411303424}\n")
+    with pytest.raises(ConfigError, match=r"c.yaml: bootstrap.resamples: must be <= 100000"):
+        table2.load(p)
