@@ -24,7 +24,9 @@ def _as_vertices(vertices) -> np.ndarray:
     if v.shape[0] == 0:
         raise ValueError("vertices: the mesh has no vertices")
     v = np.ascontiguousarray(v, dtype=np.float64)
-    if not np.isfinite(v.sum()):  # one pass; NaN/inf (or overflow) propagate into the sum
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflowing sum of finite values is checked exactly below
+        total = v.sum()
+    if not np.isfinite(total):  # one pass; NaN/inf (or overflow) propagate into the sum
         bad = ~np.isfinite(v).all(axis=1)
     else:
         bad = np.zeros(1, dtype=bool)

@@ -96,7 +96,8 @@ class RingStatus(StatusFlags):
     points, ``sin(gamma_i) <= DEGENERATE_SIN``).
     ``SCALE_RANGE``: no edge is zero, but the ring's edge lengths span more than
     double precision can hold (a neighbour ~1e200 times farther than another),
-    so a squared length underflows.
+    so a squared length underflows; or every coordinate of the ring is
+    subnormal (below ``2^-1022``), so its digits are lost.
 
     These four make every scheme NaN.  The next three make only the schemes
     whose denominator they concern NaN (:attr:`curvature.Scheme.denominators`;
@@ -594,7 +595,7 @@ def call_scheme(rec, args: tuple, size: int) -> np.ndarray:
         out = rec.func(*args)
     except KeyboardInterrupt:
         raise
-    except Exception as exc:  # noqa: BLE001 - a plugin may fail in any way: one line naming it
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a plugin may fail in any way (even exit): one line naming it
         msg = str(exc).splitlines()[0] if str(exc) else ""
         raise SchemeError(f"{rec.where} raised {type(exc).__name__}: {msg:.200}") from None
     arr = np.asarray(out) if isinstance(out, np.ndarray) or np.isscalar(out) or isinstance(out, (list, tuple)) else out
@@ -626,6 +627,11 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True) -> tuple[dict
     cache: dict[str, np.ndarray] = {}
     with np.errstate(all="ignore"):
         status = g.status
+        if k is not None:  # a ring whose every coordinate is subnormal has lost its digits: SCALE_RANGE
+            mag = np.abs(rings).max(axis=(1, 2))
+            sub = (mag > 0.0) & (mag < np.finfo(np.float64).tiny)
+            if sub.any():
+                status = np.where(sub, np.uint8(RingStatus.SCALE_RANGE), status).astype(np.uint8)
         for rec in recs:
             if rec.kernel is not None:
                 val = rec.kernel(g, cache)

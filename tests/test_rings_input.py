@@ -222,3 +222,20 @@ def test_describe_names_unknown_bits():
     assert curvature.RingStatus.describe(99) == "nonfinite|zero_edge|g5_ill_conditioned|scale_range"
     assert curvature.RingStatus.describe(131) == "nonfinite|zero_edge|unknown(0x80)"
     assert curvature.VertexStatus.describe(2048 + 128) == "nonpositive_area|unknown(0x800)"
+
+
+def test_extreme_but_nonzero_edges_are_scale_range_not_zero_edge():
+    """A neighbour 1e200 times farther than another: no edge is zero, the squared lengths underflow."""
+    import curvature
+    from curvature.sampling import regular_rings
+
+    ring = regular_rings([[1.0, 0.3, 2.0]], 6, 1e-3)
+    far = ring.copy()
+    far[0, 2] *= 1e200
+    sub = ring * 1e-318  # every coordinate subnormal: the digits are gone
+    vals, status = ring_curvature(np.concatenate([ring, far, sub]), ["G1", "G2", "H1"], return_status=True)
+    assert status[0] == 0 and np.isfinite(vals["G2"][0])
+    for m in (1, 2):
+        assert RingStatus.describe(status[m]) == "scale_range", (m, RingStatus.describe(status[m]))
+        assert all(np.isnan(vals[k][m]) for k in vals)
+    assert np.array_equal(curvature.ring_status(np.concatenate([ring, far, sub])), status)

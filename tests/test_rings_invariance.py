@@ -107,7 +107,11 @@ def test_power_of_two_scaling_is_bit_exact(params, k):
     ring = random_ring(np.random.default_rng(gseed), n, irregular, z_scale)
     s = 2.0**k
     a, b = evaluate(ring), evaluate(s * ring)
+    tiny = np.finfo(float).tiny
     for name in ALL:
+        if min(abs(a[name]), abs(b[name])) < tiny:  # a subnormal value has fewer digits: exactness cannot hold
+            assert abs(b[name] * s ** -POWER[name] - a[name]) <= 2.0 ** abs(POWER[name] * k) * 2 * tiny, name
+            continue
         assert np.array_equal(b[name] * s ** -POWER[name], a[name], equal_nan=True), name
 
 

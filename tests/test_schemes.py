@@ -205,6 +205,7 @@ def test_entry_points_register_installed_schemes(plugin_dir, monkeypatch):
     ("def f(rings):\n    return rings[:, 0, 0].astype(int)", "int_dtype:f", ["(module int_dtype) returned dtype int64"]),
     ("def f(rings):\n    return rings[:, :, 0]", "bad_shape:f", ["(module bad_shape) returned shape (50, 7); expected (50,)"]),
     ("def f(rings):\n    return None", "returns_none:f", ["returned NoneType"]),
+    ("import sys\ndef f(rings):\n    sys.exit(0)", "exits:f", ["scheme 'f' (module exits) raised SystemExit"]),
     ("import curvature\n@curvature.scheme(name='G1')\ndef f(rings):\n    return rings[:, 0, 0]", "clash:f",
      ["scheme 'G1' (module clash)", "clashes with the built-in scheme 'G1'"]),
     ("G2 = lambda rings: rings[:, 0, 0]", "lam:G2", ["clashes with the built-in scheme 'G2'"]),
