@@ -118,7 +118,7 @@ def test_plugin_calling_sys_exit_is_an_error_not_a_silent_success(tetra_obj, plu
     # Before: exit status 0 and no output at all (main took the SystemExit for argparse's).
     assert main([str(tetra_obj), "--scheme", f"{plugin}:quits"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "t.obj: a scheme called sys.exit(0)" in err[0]
+    assert len(err) == 1 and "t.obj: scheme 'quits' (module audit2_plugin) raised SystemExit: 0" in err[0]
 
 
 # --- configs -------------------------------------------------------------------------------------
