@@ -35,13 +35,13 @@ bench: install ## speed benchmarks (ring schemes, whole meshes vs libigl)
 	$(PY) -m bench.run_bench
 
 table1: install ## regenerate results/table1 (the paper's Table 1, regular vertices) from configs/table1.yaml
-	$(PY) -m experiments.table1 --config configs/table1.yaml --out results/table1 $(WITH_SCHEMES)
+	$(PY) -m experiments.paper.table1 --config configs/table1.yaml --out results/table1 $(WITH_SCHEMES)
 
 table2: install ## regenerate results/table2 (the paper's Table 2, random spheres) from configs/table2.yaml
-	$(PY) -m experiments.table2 --config configs/table2.yaml --out results/table2 $(WITH_SCHEMES)
+	$(PY) -m experiments.paper.table2 --config configs/table2.yaml --out results/table2 $(WITH_SCHEMES)
 
 table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yaml -> results/table2_large)
-	$(PY) -m experiments.table2 --config configs/table2_large.yaml --out results/table2_large $(WITH_SCHEMES)
+	$(PY) -m experiments.paper.table2 --config configs/table2_large.yaml --out results/table2_large $(WITH_SCHEMES)
 
 experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:
 counterexample: ## Section 6: the valence-4 ring does not see c in x^2 + cxy + y^2
@@ -53,10 +53,10 @@ valence3: ## regular valence-3 vertices (the open problem)
 twomesh: ## Borrelli et al.'s two-valence method against G5
 
 $(EXPERIMENTS): install
-	$(PY) -m experiments.$@ --config configs/$@.yaml --out results/$@ $(WITH_SCHEMES)
+	$(PY) -m experiments.studies.$@ --config configs/$@.yaml --out results/$@ $(WITH_SCHEMES)
 
 readme: install ## splice the generated tables from results/ into README.md
-	$(PY) -m experiments.readme
+	$(PY) -m tools.readme
 
 clean: ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info

@@ -1,5 +1,5 @@
-# experiments.noise: vertices displaced along the normal by N(0, sigma^2), sigma = c eta^p
-# (see experiments/noise.py). The noiseless case is always included.
+# experiments.studies.noise: vertices displaced along the normal by N(0, sigma^2), sigma = c eta^p
+# (see experiments/studies/noise.py). The noiseless case is always included.
 seed: 20260602
 n_jobs: 2
 backend: loky

@@ -1,5 +1,5 @@
-# experiments.surfaces: pointwise errors of G1-G5, G4_mixed, H1 on random irregular
-# meshes of two non-umbilic closed surfaces (see experiments/surfaces.py).
+# experiments.studies.surfaces: pointwise errors of G1-G5, G4_mixed, H1 on random irregular
+# meshes of two non-umbilic closed surfaces (see experiments/studies/surfaces.py).
 seed: 20260601
 n_jobs: 2
 backend: loky

@@ -1,5 +1,5 @@
 # make table1: the paper's Table 1 (Section 7) at regular vertices.
-# Every key is checked (experiments/table1.py SCHEMA); an unknown key is an error.
+# Every key is checked (experiments/paper/table1.py SCHEMA); an unknown key is an error.
 
 # Valences n of the regular vertex (the paper has 4..8).
 valences: [3, 4, 5, 6, 7, 8, 9, 10]

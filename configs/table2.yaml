@@ -1,5 +1,5 @@
 # Table 2 of Xu & Xu (Section 7): random triangulations of the unit sphere.
-# python -m experiments.table2 --config configs/table2.yaml --out results/table2   (make table2)
+# python -m experiments.paper.table2 --config configs/table2.yaml --out results/table2   (make table2)
 N: [30, 100, 400, 1300, 5000]      # numbers of vertices, as in the paper
 trials: 100                        # independent meshes per N (or a list, one per N); the paper shows one
 bootstrap: {resamples: 2000, level: 0.95}   # seeded interval of the mean over trials (summary.csv ci_low/ci_high)

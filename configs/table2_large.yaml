@@ -1,5 +1,5 @@
 # Table 2 at scale: random spheres up to N = 10^6 vertices (make table2-large).
-# python -m experiments.table2 --config configs/table2_large.yaml --out results/table2_large
+# python -m experiments.paper.table2 --config configs/table2_large.yaml --out results/table2_large
 # Shows the asymptotic orders that N <= 5000 cannot; N = 5000 links to the paper's last row.
 N:      [5000, 10000, 30000, 100000, 300000, 1000000]
 trials: [10,   10,    5,     5,      3,      2]       # one entry per N

@@ -1,8 +1,8 @@
-"""experiments.config: strict schemas, messages naming file and key."""
+"""experiments.core.config: strict schemas, messages naming file and key."""
 
 import pytest
 
-from experiments.config import ConfigError, Field, all_at_least, list_of, load_config, one_of, positive, validate
+from experiments.core.config import ConfigError, Field, all_at_least, list_of, load_config, one_of, positive, validate
 
 SCHEMA = {
     "n": Field(int, default=3, check=positive),
@@ -60,7 +60,7 @@ def test_malformed_yaml_and_missing_file(tmp_path):
 
 
 def test_duplicate_key_is_an_error_naming_key_line_and_file(tmp_path):
-    from experiments.config import ConfigError, Field, load_config
+    from experiments.core.config import ConfigError, Field, load_config
 
     p = tmp_path / "dup.yaml"
     p.write_text("seed: 1\nM: 3\nseed: 2\n")
@@ -69,7 +69,7 @@ def test_duplicate_key_is_an_error_naming_key_line_and_file(tmp_path):
 
 
 def test_resolve_path_is_relative_to_the_repository(tmp_path, monkeypatch):
-    from experiments.config import REPO_ROOT, resolve_path
+    from experiments.core.config import REPO_ROOT, resolve_path
 
     monkeypatch.chdir(tmp_path)
     assert resolve_path("configs/table1.yaml") == REPO_ROOT / "configs/table1.yaml"
@@ -78,7 +78,7 @@ def test_resolve_path_is_relative_to_the_repository(tmp_path, monkeypatch):
 
 
 def test_shared_list_checks():
-    from experiments.config import all_at_least, all_of, no_duplicates
+    from experiments.core.config import all_at_least, all_of, no_duplicates
 
     check = all_of(all_at_least(3), no_duplicates)
     assert check([3, 4]) is None
@@ -87,7 +87,7 @@ def test_shared_list_checks():
 
 
 def test_overrides_apply_to_one_file_and_are_reported(tmp_path):
-    from experiments.config import config_overrides, overridden
+    from experiments.core.config import config_overrides, overridden
 
     schema = {"schemes": Field(list_of(str), default=["G1"]), "m": Field(int, default=1)}
     a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
@@ -103,7 +103,7 @@ def test_overrides_apply_to_one_file_and_are_reported(tmp_path):
 def test_long_lists_are_refused_and_duplicate_checks_are_linear(tmp_path):
     import time
 
-    from experiments.config import MAX_LIST, no_duplicates
+    from experiments.core.config import MAX_LIST, no_duplicates
 
     p = tmp_path / "c.yaml"
     p.write_text("req: x\nxs: [" + ", ".join(["3"] * (MAX_LIST + 1)) + "]\n")

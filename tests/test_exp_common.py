@@ -1,12 +1,13 @@
-"""experiments._common: the shared command line, atomic writing with provenance, figures."""
+"""experiments.core.outcome: the shared command line, atomic writing with provenance, figures."""
 
 import json
 
 import pandas as pd
 import pytest
 
-from experiments._common import Outcome, cli, mpl, run_cli, save_figure, write_outcome
-from experiments.config import ConfigError, Field, positive
+from experiments.core.outcome import Outcome, cli, run_cli, write_outcome
+from experiments.core.plots import mpl, save_figure
+from experiments.core.config import ConfigError, Field, positive
 
 
 def _outcome(**over):
@@ -63,7 +64,7 @@ def test_run_cli_error_is_one_line_and_exit_2(tmp_path, capsys):
 
     code = run_cli("demo", work, ["--config", "c.yaml", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
-    assert code == 2 and err == "experiments.demo: error: c.yaml: key: must be > 0\n"
+    assert code == 2 and err == "experiments.studies.demo: error: c.yaml: key: must be > 0\n"
     assert not (tmp_path / "o").exists()
 
 
@@ -75,7 +76,7 @@ def test_run_cli_defaults_and_success_line(capsys):
 
     assert run_cli("demo", work, []) == 0
     assert seen == {"config": "configs/demo.yaml", "out": "results/demo"}
-    assert capsys.readouterr().out.startswith("experiments.demo: wrote results/demo in ")
+    assert capsys.readouterr().out.startswith("experiments.studies.demo: wrote results/demo in ")
 
 
 def test_cli_validates_config_then_writes(tmp_path, capsys):
@@ -115,4 +116,4 @@ def test_usage_errors_are_one_line_exit_2(capsys):
         with pytest.raises(SystemExit) as exc:
             run_cli("demo", lambda c, o, t0: None, argv)
         err = capsys.readouterr().err
-        assert exc.value.code == 2 and err.count("\n") == 1 and err.startswith("python -m experiments.demo: error: ")
+        assert exc.value.code == 2 and err.count("\n") == 1 and err.startswith("python -m experiments.studies.demo: error: ")

@@ -5,8 +5,8 @@ import sys
 import numpy as np
 import pytest
 
-from experiments import counterexample as ce
-from experiments.config import ConfigError, load_config, validate
+from experiments.studies import counterexample as ce
+from experiments.core.config import ConfigError, load_config, validate
 
 G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
 PLUGIN = "tests.plugins.handwritten:"

@@ -4,8 +4,8 @@ import sys
 
 import pytest
 
-from experiments import cubic
-from experiments.config import ConfigError, validate
+from experiments.studies import cubic
+from experiments.core.config import ConfigError, validate
 
 
 @pytest.fixture(scope="module")

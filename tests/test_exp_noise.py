@@ -1,4 +1,4 @@
-"""experiments.noise: normal noise sigma = c eta^p."""
+"""experiments.studies.noise: normal noise sigma = c eta^p."""
 
 import subprocess
 import sys
@@ -11,8 +11,8 @@ import curvature
 from curvature.generate import random_sphere
 from curvature.mesh import vertex_curvature
 from curvature.sampling import patch_curvature, regular_rings
-from experiments import noise
-from experiments._meshgen import mean_edge_length
+from experiments.studies import noise
+from experiments.core.meshes import mean_edge_length
 
 
 def test_patch_normals_are_normal():
@@ -122,7 +122,7 @@ def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
 def test_config_strict(tmp_path, body, match):
     p = tmp_path / "bad.yaml"
     p.write_text(body)
-    proc = subprocess.run([sys.executable, "-m", "experiments.noise", "--config", str(p), "--out", str(tmp_path / "o")],
+    proc = subprocess.run([sys.executable, "-m", "experiments.studies.noise", "--config", str(p), "--out", str(tmp_path / "o")],
                           capture_output=True, text=True)
     assert proc.returncode != 0
     lines = proc.stderr.strip().splitlines()
@@ -133,7 +133,7 @@ def test_config_strict(tmp_path, body, match):
 def test_shipped_config_is_valid():
     from pathlib import Path
 
-    from experiments.config import load_config
+    from experiments.core.config import load_config
 
     load_config(Path(__file__).resolve().parents[1] / "configs" / "noise.yaml", noise.SCHEMA)
 

@@ -1,4 +1,4 @@
-"""experiments.surfaces and its mesh generators (experiments._meshgen)."""
+"""experiments.studies.surfaces and its mesh generators (experiments.core.meshes)."""
 
 import json
 import subprocess
@@ -10,8 +10,8 @@ import pytest
 from scipy.integrate import quad
 
 from curvature.mesh import vertex_curvature
-from experiments import _meshgen as mg
-from experiments import surfaces
+from experiments.core import meshes as mg
+from experiments.studies import surfaces
 
 AXES = (1.0, 1.5, 2.0)
 
@@ -180,7 +180,7 @@ def test_experiment_end_to_end(tmp_path):
     text = (out / "findings.md").read_text()
     # a number in findings.md comes from the data: the finest-N median error of G2 on the ellipsoid
     g = s[(s.surface == "ellipsoid") & (s.scheme == "G2") & (s.sign == "all")]
-    from experiments._common import fmt
+    from experiments.core.report import fmt
 
     assert fmt(float(g.loc[g.eta.idxmin(), "median"])) in text
 
@@ -201,7 +201,7 @@ def test_config_strict(tmp_path, body, match):
     p = tmp_path / "bad.yaml"
     p.write_text(body)
     proc = subprocess.run(
-        [sys.executable, "-m", "experiments.surfaces", "--config", str(p), "--out", str(tmp_path / "o")],
+        [sys.executable, "-m", "experiments.studies.surfaces", "--config", str(p), "--out", str(tmp_path / "o")],
         capture_output=True, text=True,
     )
     assert proc.returncode != 0
@@ -213,7 +213,7 @@ def test_config_strict(tmp_path, body, match):
 def test_shipped_config_is_valid():
     from pathlib import Path
 
-    from experiments.config import load_config
+    from experiments.core.config import load_config
 
     cfg = load_config(Path(__file__).resolve().parents[1] / "configs" / "surfaces.yaml", surfaces.SCHEMA)
     assert cfg["ellipsoid"]["axes"] == [1.0, 1.5, 2.0] and cfg["torus"] == {"R": 1.0, "r": 0.4}

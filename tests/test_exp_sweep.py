@@ -1,11 +1,11 @@
-"""experiments.sweep: the one regular-vertex sweep (sums per valence, level and scheme)."""
+"""experiments.core.sweep: the one regular-vertex sweep (sums per valence, level and scheme)."""
 
 import numpy as np
 import pytest
 
 import curvature
 from curvature.sampling import regular_rings, ring_truth
-from experiments.sweep import sweep_means, sweep_regular
+from experiments.core.sweep import sweep_means, sweep_regular
 
 
 def _draw(seed, m=80):

@@ -5,9 +5,9 @@ import sys
 import numpy as np
 import pytest
 
-from experiments import theorem41 as t41
-from experiments._common import graph_curvature
-from experiments.config import ConfigError, validate
+from experiments.studies import theorem41 as t41
+from experiments.core.patches import graph_curvature
+from experiments.core.config import ConfigError, validate
 
 
 def test_parallelogram_criterion_holds():

@@ -7,8 +7,8 @@ import pytest
 
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
-from experiments import twomesh as tm
-from experiments.config import ConfigError, validate
+from experiments.studies import twomesh as tm
+from experiments.core.config import ConfigError, validate
 
 
 def test_coefficients_known_values():

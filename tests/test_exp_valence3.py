@@ -7,8 +7,8 @@ import pytest
 
 from curvature.rings import RingGeometry
 from curvature.sampling import quadratic_form_on_circle, regular_rings
-from experiments import valence3 as v3
-from experiments.config import validate
+from experiments.studies import valence3 as v3
+from experiments.core.config import validate
 
 
 SMALL_SPHERE = {"n_rings": 200, "perturbations": [0.0, 0.01, 1.0], "scaled_perturbations": [2], "N": [1000, 8000], "trials": 2}

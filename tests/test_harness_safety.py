@@ -20,11 +20,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments import table1 as T
-from experiments import table2 as T2
-from experiments._common import Outcome, ResultError, check_results, cli, run_cli, write_outcome
-from experiments.config import ConfigError, Field, list_of, load_config, one_of
-from experiments.runner import (
+from experiments.paper import table1 as T
+from experiments.paper import table2 as T2
+from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
+from experiments.core.config import ConfigError, Field, list_of, load_config, one_of
+from experiments.core.runner import (
     TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, clean_stale_temps, effective_n_jobs,
     run_tasks, runner_schema, write_provenance,
 )
@@ -88,7 +88,7 @@ def test_bad_out_is_one_line_exit_2_before_computing(case, tmp_path, monkeypatch
         "dot": (".", "names the folder"),
         "dotdot": ("..", "names the folder"),
         "file": ("afile", "exists and is not a folder"),
-        "foreign": ("user", "not a previous output of experiments.demo"),
+        "foreign": ("user", "not a previous output of experiments.studies.demo"),
         "under_file": (str(tmp_path / "afile" / "x"), "is not a folder"),
         "other_experiment": ("other", "output of another experiment"),
         "foreign_file_in_output": ("own", "'mine.txt', which the previous run did not write"),
@@ -101,7 +101,7 @@ def test_bad_out_is_one_line_exit_2_before_computing(case, tmp_path, monkeypatch
     code = run_cli("demo", lambda c, o, t0: called.append(o), ["--config", "c.yaml", "--out", out])
     err = capsys.readouterr().err
     assert code == 2 and not called  # refused before computing
-    assert err.count("\n") == 1 and err.startswith("experiments.demo: error: --out") and expect in err, err
+    assert err.count("\n") == 1 and err.startswith("experiments.studies.demo: error: --out") and expect in err, err
     assert sorted(str(p) for p in tmp_path.rglob("*")) == before  # nothing created, nothing removed
     assert (tmp_path / "afile").read_text() == "user data\n" and (tmp_path / "user" / "notes.txt").exists()
 
@@ -144,7 +144,7 @@ def test_previous_output_written_before_written_by_existed_is_recognised(tmp_pat
     rec = {"argv": ["table1.py", "--config", "c"], "config": {}, "git": {}, "packages": {}, "created_utc": "2026"}
     (out / "provenance.json").write_text(json.dumps(rec))
     assert check_output_dir(out, "table1") == out
-    with pytest.raises(OutputError, match="holds the output of another experiment, not of experiments.cubic"):
+    with pytest.raises(OutputError, match="holds the output of another experiment, not of experiments.studies.cubic"):
         check_output_dir(out, "cubic")
 
 
@@ -165,7 +165,7 @@ def test_failed_run_keeps_previous_results_and_leaves_no_temp(tmp_path):
 _KILLED_WRITER = """
 import os, signal, sys
 sys.path.insert(0, {root!r})
-from experiments.runner import atomic_output_dir
+from experiments.core.runner import atomic_output_dir
 with atomic_output_dir({final!r}, "demo") as tmp:
     (tmp / "half.csv").write_text("half")
     os.kill(os.getpid(), signal.SIGKILL)
@@ -241,8 +241,8 @@ def _alive(pid: int) -> bool:
 _LOKY_PARENT = """
 import os, sys, time
 sys.path.insert(0, {root!r})
-from experiments._common import run_cli
-from experiments.runner import run_tasks
+from experiments.core.outcome import run_cli
+from experiments.core.runner import run_tasks
 
 def spin(k, folder):
     open(os.path.join(folder, f"w{{os.getpid()}}"), "w").close()
@@ -306,7 +306,7 @@ def test_ctrl_c_or_sigterm_is_one_line_exit_130_143_and_kills_the_workers(backen
         os.kill(w, signal.SIGKILL)
     word, code = {"INT": ("interrupted", 130), "TERM": ("terminated", 143)}[sig]
     assert p.returncode == code
-    assert err == f"experiments.demo: {word}; {tmp_path / 'out'} left as it was\n"
+    assert err == f"experiments.studies.demo: {word}; {tmp_path / 'out'} left as it was\n"
     assert not left and not (tmp_path / "out").exists()
 
 
@@ -329,7 +329,7 @@ def test_broken_pipe_exits_quietly(tmp_path):
     script = textwrap.dedent(f"""
         import sys
         sys.path.insert(0, {str(ROOT)!r})
-        from experiments._common import run_cli
+        from experiments.core.outcome import run_cli
         def work(config, out, t0):
             for _ in range(100000):
                 print("a line of results " * 4)
@@ -391,7 +391,7 @@ def test_warnings_are_one_line_each(tmp_path, capsys):
 
     assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == 0
     err = capsys.readouterr().err.splitlines()
-    assert err == ["experiments.demo: warning: RuntimeWarning: overflow encountered in scalar multiply "
+    assert err == ["experiments.studies.demo: warning: RuntimeWarning: overflow encountered in scalar multiply "
                    "(further floating-point warnings are not shown)"]
 
 
@@ -484,7 +484,10 @@ def test_table2_sizes_and_fit_finest_are_checked_naming_the_key(data, msg):
 
 
 def test_bounds_in_the_other_experiments_name_the_key(tmp_path):
-    from experiments import cubic, noise, surfaces, twomesh
+    from experiments.studies import cubic
+    from experiments.studies import noise
+    from experiments.studies import surfaces
+    from experiments.studies import twomesh
 
     cases = [
         (cubic.SCHEMA, "valences: [3, 100000]\n", "valences: every entry must be <= 64"),
@@ -600,7 +603,7 @@ def test_schemes_option_for_an_experiment_without_schemes_says_so(tmp_path, caps
     code = cli("demo", {"m": Field(int)}, lambda cfg: _outcome(), ["--config", str(p), "--out", str(tmp_path / "o"),
                                                                    "--schemes", "G2"])
     err = capsys.readouterr().err
-    assert code == 2 and err == f"experiments.demo: error: {p}: --schemes: this experiment has no 'schemes' key (its keys: m)\n"
+    assert code == 2 and err == f"experiments.studies.demo: error: {p}: --schemes: this experiment has no 'schemes' key (its keys: m)\n"
     assert not (tmp_path / "o").exists()
 
 
@@ -616,7 +619,12 @@ def test_table1_takes_schemes_through_the_shared_cli(tmp_path):
 
 
 def test_level_lists_are_bounded_in_every_experiment(tmp_path):
-    from experiments import counterexample, cubic, noise, theorem41, twomesh, valence3
+    from experiments.studies import counterexample
+    from experiments.studies import cubic
+    from experiments.studies import noise
+    from experiments.studies import theorem41
+    from experiments.studies import twomesh
+    from experiments.studies import valence3
 
     many = "[" + ", ".join(str(2.0**-k) for k in range(1, 80)) + "]"
     for schema, text, key in [

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments import readme
+from tools import readme
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,11 +1,11 @@
-"""experiments.runner: derived seeds, task order, backends, atomic output folders, provenance."""
+"""experiments.core.runner: derived seeds, task order, backends, atomic output folders, provenance."""
 
 import json
 
 import numpy as np
 import pytest
 
-from experiments.runner import atomic_output_dir, derive_seeds, run_tasks, write_provenance
+from experiments.core.runner import atomic_output_dir, derive_seeds, run_tasks, write_provenance
 
 
 def _draw(k, seed):
@@ -98,7 +98,7 @@ def test_dask_backend_with_a_scheduler_address_on_loopback():
 
 
 def test_previous_output_is_recognised_by_its_provenance(tmp_path):
-    from experiments.runner import is_previous_output
+    from experiments.core.runner import is_previous_output
 
     a = tmp_path / "a"
     a.mkdir()
@@ -114,3 +114,30 @@ def test_previous_output_is_recognised_by_its_provenance(tmp_path):
     assert not is_previous_output(c, "cubic") and not is_previous_output(c)
     (c / "provenance.json").write_text("not json")
     assert not is_previous_output(c)
+
+
+def test_output_of_the_old_flat_layout_is_a_previous_output_of_the_moved_experiment(tmp_path):
+    """`python -m experiments.table1` (before experiments/paper/) wrote results/table1; the moved module reuses it."""
+    import json
+
+    from experiments.core.runner import TOOL, OutputError, check_output_dir, experiment_module, is_previous_output
+
+    assert experiment_module("table1") == "experiments.paper.table1"
+    assert experiment_module("cubic") == "experiments.studies.cubic"
+    old = tmp_path / "table1"
+    old.mkdir()
+    (old / "summary.csv").write_text("a\n1\n")
+    (old / "provenance.json").write_text(json.dumps({  # as the old layout wrote it
+        "written_by": {"tool": TOOL, "experiment": "table1"}, "files": ["provenance.json", "summary.csv"],
+        "argv": ["table1.py", "--config", "configs/table1.yaml", "--out", "results/table1"],
+        "config": {}, "git": {}, "packages": {}, "created_utc": "2026-12-01T00:00:00Z"}))
+    assert is_previous_output(old, "table1") and check_output_dir(old, "table1") == old
+    assert not is_previous_output(old, "table2")
+    with pytest.raises(OutputError, match="another experiment, not of experiments.paper.table2"):
+        check_output_dir(old, "table2")
+    legacy = tmp_path / "cubic"  # a record from before `written_by`: recognised by argv[0]
+    legacy.mkdir()
+    (legacy / "provenance.json").write_text(json.dumps({
+        "argv": ["cubic.py", "--config", "configs/cubic.yaml"], "config": {}, "git": {}, "packages": {},
+        "created_utc": "2026-11-01T00:00:00Z"}))
+    assert is_previous_output(legacy, "cubic") and not is_previous_output(legacy, "noise")

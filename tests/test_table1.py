@@ -8,9 +8,9 @@ import pytest
 
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
-from experiments import table1 as T
-from experiments.config import ConfigError
-from experiments.table1_theory import (
+from experiments.paper import table1 as T
+from experiments.core.config import ConfigError
+from experiments.paper.table1_theory import (
     beta, error_law, law_quantity, leading_defect, ratio_theory, rho, ring_coefficients, theory_limit_errors,
     theory_limits,
 )
@@ -136,7 +136,7 @@ def test_published_table_rejects_bad_cells(tmp_path, cell, match):
 
 
 def _numbers(cfg):
-    res = T.compute(cfg)
+    res = T.sample(cfg)
     return res["errors"], res["eta"]
 
 
@@ -324,7 +324,7 @@ def test_g5_converges_for_valence_5_to_8_and_g2_only_at_6(tmp_path):
         "symmetry_check: {enabled: false}\nbackend: sequential\n",
     )
     cfg = T.load_table1_config(p)
-    res = T.compute(cfg)
+    res = T.sample(cfg)
     sm = T.analyse(res, cfg, {}).set_index(["valence", "scheme"])
     for n in (5, 6, 7, 8):
         assert sm.loc[(n, "G5"), "converges"]
@@ -343,7 +343,7 @@ def test_cubic_terms_give_linear_order_at_valence_5_only(tmp_path):
         "symmetry_check: {enabled: false}\nbackend: sequential\n",
     )
     cfg = T.load_table1_config(p)
-    sm = T.analyse(T.compute(cfg), cfg, {}).set_index(["valence", "scheme"])
+    sm = T.analyse(T.sample(cfg), cfg, {}).set_index(["valence", "scheme"])
     assert sm.loc[(5, "G5"), "order"] == pytest.approx(1.0, abs=0.15)
     assert sm.loc[(7, "G5"), "order"] == pytest.approx(2.0, abs=0.15)
 
@@ -353,7 +353,7 @@ def test_cubic_terms_give_linear_order_at_valence_5_only(tmp_path):
 
 def _summary_of(tmp_path, text, name="c.yaml"):
     cfg = T.load_table1_config(_write(tmp_path, text, name))
-    res = T.compute(cfg)
+    res = T.sample(cfg)
     return cfg, res, T.analyse(res, cfg, T.load_published(PUBLISHED))
 
 
@@ -407,7 +407,7 @@ def test_g4_area_evidence_at_valence_4(tmp_path):
         "valences: [4]\nschemes: [G2, G4, G4_mixed]\nM: 200\nchunk_size: 200\n"
         "levels: {coarsest: 0.0078125, n_levels: 6, ratio: 0.5}\nfit: {n_finest: 3}\n"
         f"symmetry_check: {{enabled: false}}\nbackend: sequential\npublished: {pub_path}\n")))
-    ev = T.g4_area_evidence(T.errors_frame(T.compute(cfg)), T.load_published(PUBLISHED))
+    ev = T.g4_area_evidence(T.errors_frame(T.sample(cfg)), T.load_published(PUBLISHED))
     assert (ev.rel_G4_minus_G2.abs() < 1e-13).all()  # circumcentric = S_p: the printed 33.570 vs 33.571 is impossible
     d = -ev.rel_mixed_minus_G2.to_numpy()
     assert (d > 0).all()  # the mixed area lowers the mean error, as printed
@@ -484,7 +484,7 @@ def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tm
         "levels: {coarsest: 0.0078125, n_levels: 3, ratio: 0.5}\nfit: {n_finest: 3}\n"
         "symmetry_check: {enabled: false}\nbackend: sequential\n")))
     assert cfg["schemes"][3:] == ["G1_copy", "H1_copy", "G4_mixed_mesh"]
-    res = T.compute(cfg)
+    res = T.sample(cfg)
     w = T.errors_frame(res).pivot_table(index=["valence", "level"], columns="scheme", values="mean_abs_error")
     np.testing.assert_allclose(w["G1_copy"], w["G1"], rtol=1e-9)
     np.testing.assert_allclose(w["H1_copy"], w["H1"], rtol=1e-7, atol=1e-12)

@@ -1,9 +1,9 @@
-"""experiments.analysis: convergence verdicts, calibration and formatting on synthetic data."""
+"""experiments.core.fitting: convergence verdicts, calibration and formatting on synthetic data."""
 
 import numpy as np
 import pytest
 
-from experiments.analysis import classify_convergence, fit_power_law, format_paper_cell, log_scale_factor
+from experiments.core.fitting import classify_convergence, fit_power_law, format_paper_cell, log_scale_factor
 
 ETA = 0.125 * 0.5 ** np.arange(8)
 
@@ -63,7 +63,7 @@ def test_format_like_the_paper():
 def test_calibration_cells_are_not_counted_as_reproduced():
     from types import SimpleNamespace
 
-    from experiments.table1 import _verdict
+    from experiments.paper.table1 import _verdict
 
     conv = SimpleNamespace(converges=False, order=0.0, constant=float("nan"))
     pub = {"value": 33.571, "eta": False, "text": "3.3571e+01"}

@@ -12,10 +12,10 @@ import pytest
 
 import curvature
 from curvature.generate import icosphere, random_sphere
-from experiments import _meshgen as mg
-from experiments import table2 as t2
-from experiments import table2_report as rep
-from experiments.config import ConfigError
+from experiments.core import meshes as mg
+from experiments.paper import table2 as t2
+from experiments.paper import table2_report as rep
+from experiments.core.config import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
@@ -100,7 +100,7 @@ def test_cli_bad_config_exits_nonzero_with_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code != 0
     assert err.count("\n") == 1 and "N" in err and str(p) in err
-    assert err.startswith(f"experiments.table2: error: {p}: N: every entry must be >= 4, 2 is not")
+    assert err.startswith(f"experiments.paper.table2: error: {p}: N: every entry must be >= 4, 2 is not")
     assert not (tmp_path / "out").exists()
 
 
@@ -264,7 +264,7 @@ def test_verdict_from_intervals():
 
 
 def test_bootstrap_interval_covers_the_mean_and_is_paired():
-    from experiments.analysis import bootstrap_mean_ci
+    from experiments.core.fitting import bootstrap_mean_ci
 
     x = np.random.default_rng(0).normal(5.0, 2.0, (400, 1))
     lo, hi = bootstrap_mean_ci(np.hstack([x, 2 * x]), seed=3)
@@ -379,7 +379,7 @@ def test_failed_run_leaves_previous_results(tmp_path, monkeypatch):
     out = _run(tmp_path, "res", n_jobs=1, backend="sequential")
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
-    from experiments import table2_plots
+    from experiments.paper import table2_plots
 
     def boom(*a, **k):
         raise RuntimeError("disk full")

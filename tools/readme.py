@@ -41,7 +41,7 @@ def render(readme: str, root: Path = ROOT) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m experiments.readme", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m tools.readme", description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="only check that README.md is up to date")
     ap.add_argument("--readme", default=str(ROOT / "README.md"))
     args = ap.parse_args(argv)

@@ -89,7 +89,7 @@ MAX_CONFIG_BYTES = 4 * 2**20
 MAX_CHUNK = 100_000
 
 #: The repository root: relative paths inside configs are resolved against it.
-REPO_ROOT = Path(__file__).resolve().parents[1]
+REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
 class ConfigError(ValueError):

@@ -1,4 +1,10 @@
-"""Shared analysis helpers: power-law fits of error against mesh size."""
+"""Convergence of error against mesh size: the power-law fit and the one convergence verdict.
+
+:func:`fit_power_law` fits ``err ~ C eta^p`` over the finest levels; :func:`fit_rows` (one row per
+scheme: order, constant, ``converges = order >= min_order``) and :func:`classify_convergence`
+(Table 1's wording) both decide convergence from that fit.  Also the table helpers shared by
+Table 1 and Table 2 (scale factors, paper cells, scheme checks, bootstrap intervals).
+"""
 
 from __future__ import annotations
 
@@ -6,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PowerFit", "fit_power_law"]
+__all__ = ["PowerFit", "fit_power_law", "converges", "fit_rows"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +58,11 @@ def fit_power_law(eta, err, n_finest: int | None = None) -> PowerFit:
     p, c = np.polyfit(x, y, 1)
     res = float(np.sqrt(np.mean((y - (p * x + c)) ** 2)))
     return PowerFit(float(p), float(10.0**c), res, int(eta.size))
+
+
+def converges(order: float, min_order: float) -> bool:
+    """The convergence verdict of every experiment: the fitted order is finite and ``>= min_order``."""
+    return bool(np.isfinite(order) and order >= min_order)
 
 
 # --- convergence verdicts, calibration, paper-style formatting -------------------
@@ -102,8 +113,7 @@ def classify_convergence(eta, err, n_finest: int = 4, min_order: float = 0.5) ->
     e_sorted = err[idx]
     limit = float(e_sorted[0]) if e_sorted.size else np.nan
     change = float(abs(e_sorted[0] - e_sorted[1]) / abs(e_sorted[1])) if e_sorted.size > 1 and e_sorted[1] != 0 else np.nan
-    conv = bool(np.isfinite(fit.order) and fit.order >= min_order)
-    return Convergence(conv, fit.order, fit.constant, fit.residual, fit.n_points, limit, change)
+    return Convergence(converges(fit.order, min_order), fit.order, fit.constant, fit.residual, fit.n_points, limit, change)
 
 
 def log_scale_factor(ours, reference) -> tuple[float, float]:
@@ -143,7 +153,7 @@ __all__ += ["check_table_schemes", "table_schemes", "bootstrap_mean_ci"]
 
 
 def table_schemes(names) -> list:
-    """Registry records of a table's ``schemes:``, in order (:func:`experiments._schemes.study_schemes`).
+    """Registry records of a table's ``schemes:``, in order (:func:`experiments.core.schemes.study_schemes`).
 
     Raises
     ------
@@ -152,14 +162,14 @@ def table_schemes(names) -> list:
         or unimportable, an auxiliary quantity (nothing to compare with), or two
         entries naming the same registered scheme.
     """
-    from ._schemes import study_schemes
+    from .schemes import study_schemes
 
     return study_schemes(names)
 
 
 def check_table_schemes(names):
-    """Config check for ``schemes:`` (:func:`experiments._schemes.schemes_check`): None or the one-line problem."""
-    from ._schemes import schemes_check
+    """Config check for ``schemes:`` (:func:`experiments.core.schemes.schemes_check`): None or the one-line problem."""
+    from .schemes import schemes_check
 
     return schemes_check()(names)
 
@@ -198,3 +208,36 @@ def bootstrap_mean_ci(x, seed: int, resamples: int = 2000, level: float = 0.95):
             means = np.nanmean(x[idx], axis=1)  # (resamples, S)
             q = np.nanpercentile(means, [50.0 * (1.0 - level), 50.0 * (1.0 + level)], axis=0)
     return q[0], q[1]
+
+
+def fit_rows(eta: np.ndarray, errs: dict, n_finest: int | None, min_order: float) -> list[dict]:
+    """One row per scheme: power-law fit of ``err(eta)`` plus the finest-level error.
+
+    Parameters
+    ----------
+    eta : (L,) float ndarray
+        Mesh size per level.
+    errs : dict of str to (L,) float ndarray
+        Mean absolute error per level and scheme.
+    n_finest : int or None
+        Levels used by the fit (the finest ones).
+    min_order : float
+        ``converges`` is ``order >= min_order``.
+    """
+    finest = int(np.argmin(eta))
+    rows = []
+    for s, e in errs.items():
+        fit = fit_power_law(eta, e, n_finest)
+        rows.append(
+            {
+                "scheme": s,
+                "converges": converges(fit.order, min_order),
+                "order": fit.order,
+                "constant": fit.constant,
+                "residual": fit.residual,
+                "n_points": fit.n_points,
+                "err_finest": float(e[finest]),
+                "err_coarsest": float(e[int(np.argmax(eta))]),
+            }
+        )
+    return rows

@@ -1,13 +1,8 @@
-"""Helpers shared by the experiments (counterexample, theorem41, cubic, valence3, twomesh,
-noise, surfaces, table2).
-
-* polynomial graph surfaces ``z = f(x, y)`` with exact curvature at the origin;
-* per-level error tables and power-law fits, number formatting for findings.md;
-* the common command line (:func:`run_cli`: ``--config``, ``--out``,
-  ``--schemes``, one-line errors, exit status), :class:`Outcome` and its atomic
-  writing with ``provenance.json`` (:func:`write_outcome`, :func:`cli`),
-  which refuses a run whose results are all NaN/inf;
-* lazy matplotlib (:func:`mpl`) and :func:`save_figure`.
+"""The experiment protocol's output side: :class:`Outcome` (what ``compute(config)`` returns), its
+atomic writing with ``provenance.json`` (:func:`write_outcome`, which refuses a run whose results
+are all NaN/inf: :func:`check_results`), and the one command line of every experiment
+(:func:`run_cli`: ``--config``, ``--out``, ``--schemes``, one-line errors, exit status; :func:`cli`
+for an experiment given as its config model and ``compute``).
 """
 
 from __future__ import annotations
@@ -25,154 +20,21 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from .analysis import fit_power_law
 from .config import ConfigError, config_overrides, load_config
 from .runner import (
-    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, check_runner_config, one_line_showwarning,
+    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, check_runner_config, experiment_module,
+    one_line_showwarning,
     write_provenance,
 )
 
 __all__ = [
-    "MONOMIALS",
-    "graph_heights",
-    "graph_curvature",
-    "unsigned_principal",
-    "fit_rows",
-    "fmt",
-    "fmt_order",
-    "md_table",
     "Outcome",
     "ResultError",
     "check_results",
     "write_outcome",
     "run_cli",
     "cli",
-    "mpl",
-    "save_figure",
 ]
-
-#: Exponents ``(i, j)`` of the monomials ``x^i y^j`` of a graph patch, degree 1..4.
-MONOMIALS = (
-    (1, 0), (0, 1),
-    (2, 0), (1, 1), (0, 2),
-    (3, 0), (2, 1), (1, 2), (0, 3),
-    (4, 0), (3, 1), (2, 2), (1, 3), (0, 4),
-)  # fmt: skip
-_IDX = {m: k for k, m in enumerate(MONOMIALS)}
-
-
-def graph_heights(coeffs: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """``f(x, y) = sum_k coeffs[:, k] x^i y^j`` over :data:`MONOMIALS` (``f(0, 0) = 0``).
-
-    Parameters
-    ----------
-    coeffs : (M, 14) float ndarray
-    x, y : (M, n) float ndarray
-
-    Returns
-    -------
-    (M, n) float ndarray
-    """
-    z = np.zeros_like(x)
-    for k, (i, j) in enumerate(MONOMIALS):
-        z = z + coeffs[:, k : k + 1] * x**i * y**j
-    return z
-
-
-def graph_curvature(coeffs: np.ndarray) -> dict:
-    """Exact Gaussian and (signed) mean curvature of ``z = f(x, y)`` at the origin.
-
-    ``K = (f_xx f_yy - f_xy^2) / (1 + f_x^2 + f_y^2)^2`` and
-    ``H = ((1 + f_y^2) f_xx - 2 f_x f_y f_xy + (1 + f_x^2) f_yy) / (2 (1 + f_x^2 + f_y^2)^{3/2})``.
-
-    Parameters
-    ----------
-    coeffs : (M, 14) float ndarray, columns as :data:`MONOMIALS`
-
-    Returns
-    -------
-    dict with ``"K"``, ``"H"``, ``"k_min"``, ``"k_max"`` : (M,) float ndarrays
-    """
-    fx, fy = coeffs[:, _IDX[1, 0]], coeffs[:, _IDX[0, 1]]
-    fxx, fxy, fyy = 2.0 * coeffs[:, _IDX[2, 0]], coeffs[:, _IDX[1, 1]], 2.0 * coeffs[:, _IDX[0, 2]]
-    w = 1.0 + fx * fx + fy * fy
-    k = (fxx * fyy - fxy * fxy) / (w * w)
-    h = ((1.0 + fy * fy) * fxx - 2.0 * fx * fy * fxy + (1.0 + fx * fx) * fyy) / (2.0 * w**1.5)
-    root = np.sqrt(np.maximum(h * h - k, 0.0))
-    return {"K": k, "H": h, "k_min": h - root, "k_max": h + root}
-
-
-def unsigned_principal(h: np.ndarray, k_min: np.ndarray, k_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Principal curvatures re-oriented so that the mean curvature is >= 0 (as ``H1`` is).
-
-    If ``h < 0`` the normal is flipped: ``(k_min, k_max) -> (-k_max, -k_min)``.
-    """
-    neg = h < 0.0
-    return np.where(neg, -k_max, k_min), np.where(neg, -k_min, k_max)
-
-
-def fit_rows(eta: np.ndarray, errs: dict, n_finest: int | None, min_order: float) -> list[dict]:
-    """One row per scheme: power-law fit of ``err(eta)`` plus the finest-level error.
-
-    Parameters
-    ----------
-    eta : (L,) float ndarray
-        Mesh size per level.
-    errs : dict of str to (L,) float ndarray
-        Mean absolute error per level and scheme.
-    n_finest : int or None
-        Levels used by the fit (the finest ones).
-    min_order : float
-        ``converges`` is ``order >= min_order``.
-    """
-    finest = int(np.argmin(eta))
-    rows = []
-    for s, e in errs.items():
-        fit = fit_power_law(eta, e, n_finest)
-        rows.append(
-            {
-                "scheme": s,
-                "converges": bool(np.isfinite(fit.order) and fit.order >= min_order),
-                "order": fit.order,
-                "constant": fit.constant,
-                "residual": fit.residual,
-                "n_points": fit.n_points,
-                "err_finest": float(e[finest]),
-                "err_coarsest": float(e[int(np.argmax(eta))]),
-            }
-        )
-    return rows
-
-
-def fmt(x, digits: int = 3) -> str:
-    """A number for findings.md: ``digits`` significant digits, ``nan`` spelled out."""
-    if isinstance(x, (bool, np.bool_)):
-        return "yes" if x else "no"
-    if isinstance(x, (int, np.integer)):
-        return str(int(x))
-    x = float(x)
-    if not np.isfinite(x):
-        return "nan" if np.isnan(x) else ("inf" if x > 0 else "-inf")
-    if x != 0.0 and (abs(x) < 1e-3 or abs(x) >= 1e5):
-        return f"{x:.{digits - 1}e}"
-    return f"{x:.{digits}g}"
-
-
-def fmt_order(x) -> str:
-    """An observed order for findings.md: two decimals."""
-    x = float(x)
-    return f"{x:.2f}" if np.isfinite(x) else "nan"
-
-
-def md_table(df: pd.DataFrame, digits: int = 3) -> str:
-    """A pipe table of `df` with every number through :func:`fmt`."""
-    cols = list(df.columns)
-    lines = ["| " + " | ".join(map(str, cols)) + " |", "|" + "---|" * len(cols)]
-    for _, row in df.iterrows():
-        cells = [fmt(v, digits) if isinstance(v, (float, int, np.floating, np.integer, bool, np.bool_)) else str(v) for v in row]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
-
 
 @dataclass
 class Outcome:
@@ -185,7 +47,7 @@ class Outcome:
     content, written as they are; ``seeds``: recorded in provenance;
     ``extra``: more provenance fields; ``result_columns``: table name -> the
     columns holding the measured results, checked by :func:`check_results`
-    (``None``: the result-like float columns of ``summary.csv``).
+    (``None``: the result-like float columns of ``summary.csv``); ``stdout``: printed after writing.
     """
 
     tables: dict
@@ -196,6 +58,7 @@ class Outcome:
     texts: dict = field(default_factory=dict)
     float_format: str | None = "%.10g"
     result_columns: dict | None = None
+    stdout: str = ""
 
 
 class ResultError(RunError):
@@ -269,7 +132,7 @@ def write_outcome(
     """Write every table, text, figure and findings.md, then ``provenance.json``, into `folder`.
 
     First :func:`check_results` (all-NaN/inf results: :class:`ResultError`).
-    The folder is replaced atomically (:func:`experiments.runner.atomic_output_dir`):
+    The folder is replaced atomically (:func:`experiments.core.runner.atomic_output_dir`):
     it must be missing, empty or a previous output of `experiment` (default:
     the experiment :func:`run_cli` is running), and on any error it is left
     untouched.  ``wall_time_s`` in the provenance is measured from `t0` (a
@@ -374,9 +237,9 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
 
     ``work(config_path, out, t0)`` loads the config and writes the results
     folder (``t0``: ``time.perf_counter()`` at the start).  Before it runs,
-    ``--out`` is checked (:func:`experiments.runner.check_output_dir`).
+    ``--out`` is checked (:func:`experiments.core.runner.check_output_dir`).
     ``--schemes`` replaces the config file's ``schemes`` key before validation
-    (:func:`experiments.config.config_overrides`); an experiment without that
+    (:func:`experiments.core.config.config_overrides`); an experiment without that
     key says so.  No traceback reaches the user: a ``ValueError``
     (:class:`ConfigError`, :class:`OutputError` included) is one line on
     stderr and exit status 2 (the output folder is then left untouched); a
@@ -388,7 +251,7 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     variable ``CURVATURE_TRACEBACK=1`` to get the traceback of an unexpected
     error instead.  Success prints one line on stdout.
     """
-    parser = _OneLineParser(prog=f"python -m experiments.{name}", description=description)
+    parser = _OneLineParser(prog=f"python -m {experiment_module(name)}", description=description)
     parser.add_argument("--config", default=f"configs/{name}.yaml", help="strict YAML config (default: %(default)s)")
     parser.add_argument(
         "--out", default=f"results/{name}",
@@ -400,7 +263,7 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     )
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    prog = f"experiments.{name}"
+    prog = experiment_module(name)
     _default_ctrl_c()
 
     def fail(msg: str, code: int) -> int:
@@ -441,34 +304,35 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     return 0
 
 
-def cli(name: str, schema: dict, compute: Callable[[dict], Outcome], argv=None) -> int:
-    """:func:`run_cli` for an experiment given as ``compute(cfg) -> Outcome`` and its config schema."""
+_MAIN = object()
+
+
+def cli(name: str, config, compute: Callable[[dict], Outcome], argv=_MAIN, *,
+        load: Callable[[str], dict] | None = None, description: str | None = None):
+    """The command line of an experiment given as its config and ``compute(config) -> Outcome``.
+
+    ``main = cli("cubic", Config, compute)`` is the module's ``main(argv=None) -> int`` (:func:`run_cli`);
+    with `argv` given (``cli(name, config, compute, argv)``) it runs at once and returns the exit status.
+    The config file is read by ``load(path)`` when given, else by :func:`load_config` with `config`;
+    after writing, :attr:`Outcome.stdout` (if any) is printed.
+    """
 
     def work(config_path: str, out: str, t0: float) -> None:
-        cfg = load_config(config_path, schema)
-        if "backend" in cfg:
-            check_runner_config(cfg, str(config_path))
-        write_outcome(compute(cfg), Path(out), cfg, str(config_path), t0, experiment=name)
+        if load is not None:
+            cfg = load(config_path)
+        else:
+            cfg = load_config(config_path, config)
+            if "backend" in cfg:
+                check_runner_config(cfg, str(config_path))
+        outcome = compute(cfg)
+        write_outcome(outcome, Path(out), cfg, str(config_path), t0, experiment=name)
+        if outcome.stdout:
+            print(outcome.stdout, flush=True)
 
-    return run_cli(name, work, argv, description=(compute.__doc__ or "").split("\n")[0])
+    doc = description if description is not None else (compute.__doc__ or "").split("\n")[0]
 
+    def main(argv=None) -> int:
+        return run_cli(name, work, argv, description=doc)
 
-def mpl():
-    """matplotlib.pyplot with the Agg backend (imported lazily)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save_figure(fig, path, *, tight_layout: bool | dict = True, dpi: float | None = 120, **savefig) -> None:
-    """``fig.tight_layout()`` (False: skip; a dict: its arguments), ``fig.savefig(path, dpi=dpi, **savefig)``
-    (``dpi=None``: matplotlib's ``savefig.dpi``), then close `fig`."""
-    if tight_layout is not False:
-        fig.tight_layout(**(tight_layout if isinstance(tight_layout, dict) else {}))
-    if dpi is not None:
-        savefig["dpi"] = dpi
-    fig.savefig(path, **savefig)
-    mpl().close(fig)
+    main.__doc__ = f"``python -m {experiment_module(name)} [--config C] [--out O] [--schemes NAME ...]``: the exit status."
+    return main if argv is _MAIN else main(argv)

@@ -332,6 +332,19 @@ def check_runner_config(cfg: dict, source: str = "<config>") -> dict:
 # --- output folders -------------------------------------------------------------------
 
 
+#: Experiments of the paper's tables (``experiments.paper.<name>``); every other one is ``experiments.studies.<name>``.
+PAPER_EXPERIMENTS = ("table1", "table2")
+
+
+def experiment_module(name: str) -> str:
+    """The module of the experiment `name` (``"table1"`` -> ``"experiments.paper.table1"``).
+
+    An experiment is recorded in ``provenance.json`` by its short name, so an output written by the
+    old flat layout (``experiments.table1``) is recognised as an output of the same experiment.
+    """
+    return f"experiments.{'paper' if name in PAPER_EXPERIMENTS else 'studies'}.{name}"
+
+
 def _read_provenance(folder: Path):
     try:
         rec = json.loads((folder / "provenance.json").read_text())
@@ -344,7 +357,7 @@ def is_previous_output(folder: str | Path, experiment: str | None = None) -> boo
     """Whether `folder` holds an output we wrote (of `experiment`, if given).
 
     Recognised by ``provenance.json``: ``written_by`` names :data:`TOOL` and the
-    experiment (or no experiment: written by :func:`experiments._common.write_outcome`
+    experiment (or no experiment: written by :func:`experiments.core.outcome.write_outcome`
     called outside a command line); records written before that field existed are recognised by
     their keys and by ``argv[0] == "<experiment>.py"``.
     """
@@ -389,7 +402,7 @@ _TEMP_NAME_EXTRA = 40
 
 
 def _check_output_dir(p: Path, text: str, experiment: str | None) -> Path:
-    who = f"experiments.{experiment}" if experiment else "this experiment"
+    who = experiment_module(experiment) if experiment else "this experiment"
     if p.name in ("", ".", ".."):
         raise OutputError(f"--out {text}: names the folder {p.resolve()} itself, not a results folder inside it")
     try:
@@ -575,7 +588,7 @@ def atomic_output_dir(final: str | Path, experiment: str | None = None) -> Itera
 
 
 def _git_commit() -> dict:
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     try:
         commit = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True

@@ -11,7 +11,7 @@ mesh-level.  This module holds what the studies share about them:
   (:meth:`curvature.Scheme.truth`; ``H`` in the library sign convention);
 * :func:`styles`, a colour and a marker per scheme, generated from its position.
 
-The workers of :func:`experiments.runner.run_tasks` get the config's *strings*
+The workers of :func:`experiments.core.runner.run_tasks` get the config's *strings*
 (a worker process imports a plugin's module itself) and key their results by
 the registered names (:func:`spec_names`).
 """
@@ -67,7 +67,7 @@ def study_schemes(names, estimates=("K", "H", "k_min", "k_max")) -> list:
 
 
 def schemes_check(estimates=("K", "H", "k_min", "k_max")):
-    """A :class:`experiments.config.Field` check of ``schemes:``: None, or the one-line problem."""
+    """A :class:`experiments.core.config.Field` check of ``schemes:``: None, or the one-line problem."""
 
     def check(names):
         if not names:

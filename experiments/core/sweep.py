@@ -20,7 +20,7 @@ import pandas as pd
 import curvature
 from curvature.sampling import regular_rings, ring_truth
 
-from ._schemes import exact_truths, spec_names
+from .schemes import exact_truths, spec_names
 
 __all__ = ["sweep_regular", "sweep_means"]
 

@@ -1,6 +1,6 @@
 r"""Table 1 of Xu & Xu (Section 7): errors of the curvature schemes at regular vertices.
 
-``python -m experiments.table1 --config configs/table1.yaml --out results/table1``
+``python -m experiments.paper.table1 --config configs/table1.yaml --out results/table1``
 
 For ``M`` random coefficient vectors ``a`` and each valence ``n`` and level
 ``l1 = 1/8, 1/16, ...`` the regular ring of :func:`curvature.sampling.regular_rings`
@@ -10,7 +10,7 @@ run on fan meshes); the error is ``|G - truth|`` with ``Scheme.truth`` of the
 patch's curvatures (``K`` for G1..G5, ``|H|`` for H1).  Per valence and scheme
 we report mean (the paper's ``eps^(i)(n)``), median and max over the ``a``'s per
 level, decide convergence from a power-law fit over the finest levels, and
-compare with the leading-order theory (:mod:`experiments.table1_theory`; "no
+compare with the leading-order theory (:mod:`experiments.paper.table1_theory`; "no
 closed form" for a scheme it does not know) and with the published table
 (``configs/published/table1.yaml``): every cell gets the published number of
 that cell and its ratio to the best published scheme at that valence.
@@ -38,17 +38,17 @@ import pandas as pd
 import curvature
 from curvature.sampling import patch_curvature, regular_rings
 
-from .analysis import check_table_schemes, classify_convergence, format_paper_cell, log_scale_factor, table_schemes
-from .config import (
+from ..core.fitting import check_table_schemes, classify_convergence, format_paper_cell, log_scale_factor, table_schemes
+from ..core.config import (
     MAX_CHUNK, MAX_LEVELS, MAX_SAMPLES, ConfigError, Field, all_at_least, all_of, count_at_most, existing_file, list_of,
     load_config, no_duplicates, one_of, overridden, positive, resolve_path, validate, valences,
 )  # fmt: skip
-from ._common import Outcome, run_cli, write_outcome
-from .runner import check_output_dir, check_runner_config, derive_seeds, run_tasks, runner_schema, sha256_file
+from ..core.outcome import Outcome, cli, write_outcome
+from ..core.runner import check_output_dir, check_runner_config, derive_seeds, run_tasks, runner_schema, sha256_file
 from . import table1_theory as theory
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
 
-__all__ = ["SCHEMA", "load_table1_config", "load_published", "compute", "analyse", "ratio_rows", "calibrations",
+__all__ = ["SCHEMA", "load_table1_config", "load_published", "sample", "compute", "analyse", "ratio_rows", "calibrations",
            "g4_area_evidence", "ranking", "run", "main"]
 
 FAMILIES = ("uniform", "uniform_positive", "normal")
@@ -301,7 +301,7 @@ def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale
     return {"errors": errors, "eta": eta, "theory": theory}
 
 
-def compute(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
+def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
     """Run every chunk through :func:`run_tasks`; concatenate along the sample axis."""
     M = cfg["M"] if M is None else M
     surface = cfg["surface"]["kind"] if surface is None else surface
@@ -470,7 +470,7 @@ def ratio_rows(summary: pd.DataFrame, published: dict) -> list[dict]:
     """``eps(n) / eps(m)`` for every scheme run and every pair ``n < m`` of published valences (``ratios.csv``).
 
     A pair is listed when both of our cells have a constant (non-converging) limit.
-    ``theory``: the distribution-free ratio of :func:`experiments.table1_theory.ratio_theory`
+    ``theory``: the distribution-free ratio of :func:`experiments.paper.table1_theory.ratio_theory`
     (G1: ``|rho(n) - 1| / |rho(m) - 1|``; G2/G3/G4/G4_mixed: ``|beta(n)| / |beta(m)|``),
     NaN with the reason in ``theory_note`` where there is none (n = 4: the limit
     depends on how ``a`` is drawn; a scheme without closed form).  ``published``:
@@ -504,7 +504,7 @@ def family_calibrations(published: dict, seed: int, anchor=(4, "G2"), M: int = C
 
     For each family of :data:`FAMILIES` (at scale 1: U[-1, 1], U[0, 1], N(0, 1)) the
     mean limit error of every published constant cell with a closed-form law
-    (:func:`experiments.table1_theory.error_law`) is evaluated on `M` draws; all
+    (:func:`experiments.paper.table1_theory.error_law`) is evaluated on `M` draws; all
     of them are homogeneous of degree 2 in ``a``, so the scale of the family only
     multiplies them by ``s^2``, fixed here by the `anchor` cell (G2 at n = 4,
     whose limit is ``E[a11^2]``).
@@ -541,7 +541,7 @@ def calibrations(summary: pd.DataFrame, published: dict) -> dict:
     """Scale factors s^2 of the run's own family (limits are homogeneous of degree 2 in a).
 
     ``ls``: least squares in log over the published constant cells that have a
-    distribution-free theory ratio (:func:`experiments.table1_theory.ratio_theory`
+    distribution-free theory ratio (:func:`experiments.paper.table1_theory.ratio_theory`
     with n != 4: G1, G2, G4 at n in {5, 7, 8}); ``g2_n4``: the single cell G2 at
     n = 4, whose limit is exactly ``E[a11^2]``.
     """
@@ -722,7 +722,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         f"or C eta^p fitted over the {cfg['fit']['n_finest']} finest levels for converging ones "
         f"(order >= {cfg['fit']['min_order']}). 'theory' is the leading-order limit of the mean error from Borrelli et al.'s "
         f"expansion (n != 4) or the Gauss-map expansion (n = 4), evaluated on the same a's "
-        f"(experiments/table1_theory.py); '{NO_CLOSED_FORM}' for a scheme it has no formula for. "
+        f"(experiments/paper/table1_theory.py); '{NO_CLOSED_FORM}' for a scheme it has no formula for. "
         "'best published' is the paper's best scheme estimating the same quantity at that valence (a converging "
         "'C eta' cell beats any constant); 'vs best' = our finest-level error / ours of that scheme.\n"
     )
@@ -742,7 +742,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
     L.append("## Distribution-free ratios (ratios.csv)\n")
     L.append(
         "For n != 4 two schemes have a limit error that is a fixed multiple of one non-negative invariant of the patch, "
-        "so eps(n)/eps(m) does not depend on how a is drawn (experiments/table1_theory.py, `error_law`): "
+        "so eps(n)/eps(m) does not depend on how a is drawn (experiments/paper/table1_theory.py, `error_law`): "
         "G2 = G3 = G4 -> K + beta(n) (k_M - k_m)^2, beta = B'/S_p' (proof of Theorem 5.2), so "
         "|G2 - K| -> |beta(n)| (k_M - k_m)^2; and G1 -> rho (K + beta (k_M - k_m)^2) with rho = 3/(2(1 + cos theta)), "
         "theta = 2 pi/n, and the identity 8 B'/A(p) = rho - 1 give G1 - K -> (rho - 1)(3H^2 - K)/2, where "
@@ -938,25 +938,18 @@ def _table2_g4_rows(path="configs/published/table2.yaml"):
     return int((pub[c2] == pub[c4]).sum()), len(pub)
 
 
-def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None = None) -> pd.DataFrame:
-    """Compute, analyse and write every output into `out` (atomically, through
-    :func:`experiments._common.write_outcome`: `out` must be new, empty or a previous table1
-    output, and a run whose results are all NaN/inf fails, keeping the previous results).
-
-    `t0`: ``time.perf_counter()`` at the start (default: now), for the provenance's wall time.
-    """
-    t0 = time.perf_counter() if t0 is None else t0
-    check_output_dir(out, "table1")  # before computing
+def compute(cfg: dict) -> Outcome:
+    """The paper's Table 1 at regular vertices: every table, text and figure of a checked config."""
     published = load_published(resolve_path(cfg["published"]))
-    res = compute(cfg)
+    res = sample(cfg)
     summary = analyse(res, cfg, published)
     ef = errors_frame(res)
     sym_summary = None
     sym_res = None
     if cfg["symmetry_check"]["enabled"]:
         other = "cubic" if res["surface"] == "quadratic" else "quadratic"
-        sym_res = compute(cfg, M=cfg["symmetry_check"]["M"], surface=other,
-                          cubic_scale=cfg["symmetry_check"]["cubic_scale"], salt=1, desc="table1-symmetry")
+        sym_res = sample(cfg, M=cfg["symmetry_check"]["M"], surface=other,
+                         cubic_scale=cfg["symmetry_check"]["cubic_scale"], salt=1, desc="table1-symmetry")
         sym_summary = analyse(sym_res, cfg, {})
         sym_summary.attrs.update(surface=other, M=sym_res["M"])
     ratios = ratio_rows(summary, published)
@@ -984,7 +977,7 @@ def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None =
                                              area=area, table2_published=t2pub),
     }
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
-    outcome = Outcome(
+    return Outcome(
         tables=tables, texts=texts, findings=None, float_format=None,
         figures={"convergence.png": lambda path: plot_convergence(ef, path, title)},
         seeds={"master": cfg["seed"], "tasks": res["task_seeds"]},
@@ -993,11 +986,23 @@ def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None =
             published_sha256=sha256_file(resolve_path(cfg["published"])),
         ),
         result_columns=_RESULT_COLUMNS,
+        stdout=ours_md + "\n" + published_markdown(published),
     )
+
+
+def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None = None) -> pd.DataFrame:
+    """:func:`compute` and write every output into `out` (atomically, through
+    :func:`experiments.core.outcome.write_outcome`: `out` must be new, empty or a previous table1
+    output, and a run whose results are all NaN/inf fails, keeping the previous results); returns the summary.
+
+    `t0`: ``time.perf_counter()`` at the start (default: now), for the provenance's wall time.
+    """
+    t0 = time.perf_counter() if t0 is None else t0
+    check_output_dir(out, "table1")  # before computing
+    outcome = compute(cfg)
     write_outcome(outcome, Path(out), cfg, config_path, t0, experiment="table1")
-    print(ours_md)
-    print(published_markdown(published))
-    return summary
+    print(outcome.stdout)
+    return outcome.tables["summary.csv"]
 
 
 #: The measured numbers of table1's outputs (all NaN/inf: the run fails and keeps the previous results).
@@ -1007,14 +1012,7 @@ _RESULT_COLUMNS = {
 }
 
 
-def main(argv=None) -> int:
-    """``python -m experiments.table1 [--config C] [--out O] [--schemes NAME ...]`` (:func:`experiments._common.run_cli`)."""
-    return run_cli(
-        "table1",
-        lambda config, out, t0: run(load_table1_config(config), Path(out), config_path=config, t0=t0),
-        argv,
-        description=__doc__.splitlines()[0],
-    )
+main = cli("table1", SCHEMA, compute, load=lambda path: load_table1_config(path), description=__doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

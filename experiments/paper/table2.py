@@ -11,19 +11,19 @@ on the unit sphere are triangulated by their convex hull
 the paper's ``eps`` is its mean over the vertices, ``eta`` the mean length of the
 (unique) edges.  Per trial we also keep the median, the 95th percentile and the
 maximum over the vertices, and (pooled over the trials of one ``N``) the
-per-vertex errors for the heavy-tail study (:mod:`experiments.table2_report`).
+per-vertex errors for the heavy-tail study (:mod:`experiments.paper.table2_report`).
 
 Statistics over trials: a seeded percentile-bootstrap 95 % interval of the mean
 (``ci_low``, ``ci_high``) and the central 95 % of single trials; the verdicts
-come from these intervals (:func:`experiments.table2_report.verdict_from_intervals`).
+come from these intervals (:func:`experiments.paper.table2_report.verdict_from_intervals`).
 
 Seeds: trial ``t`` of size ``N`` uses ``derive_seeds(seed, trials_N, salt=(N,))[t]``
-(:func:`experiments.runner.derive_seeds`), so a mesh depends only on
+(:func:`experiments.core.runner.derive_seeds`), so a mesh depends only on
 ``(seed, N, t)``: not on ``n_jobs``, the backend, or the other sizes listed.
 
 Usage::
 
-    python -m experiments.table2 --config configs/table2.yaml --out results/table2
+    python -m experiments.paper.table2 --config configs/table2.yaml --out results/table2
 
 writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``tails.csv``, ``g5_starts.csv``,
 ``table2.md``, ``table2.tex``, ``comparison.md``, ``convergence.png``, ``heavy_tail.png``,
@@ -39,14 +39,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._common import Outcome, run_cli, write_outcome
-from ._meshgen import mean_edge_length, unique_edges
-from .analysis import check_table_schemes, table_schemes
-from .config import (
+from ..core.outcome import Outcome, cli, write_outcome
+from ..core.meshes import mean_edge_length, unique_edges
+from ..core.fitting import check_table_schemes, table_schemes
+from ..core.config import (
     MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_VERTICES, ConfigError, Field, all_at_least, all_in_range, all_of, at_least,
     existing_file, list_of, load_config, no_duplicates, non_negative, one_of, resolve_path, validate,
 )
-from .runner import derive_seeds, run_tasks, runner_schema
+from ..core.runner import derive_seeds, run_tasks, runner_schema
 
 __all__ = [
     "schema",
@@ -111,7 +111,7 @@ def schema() -> dict:
 
 
 def check_config(cfg: dict, source: str = "<config>") -> dict:
-    """Cross-key checks after :func:`experiments.config.validate`; returns `cfg` with ``trials`` as a list.
+    """Cross-key checks after :func:`experiments.core.config.validate`; returns `cfg` with ``trials`` as a list.
 
     Raises
     ------
@@ -392,7 +392,7 @@ def trial_plan(cfg: dict) -> list[dict]:
 
 
 def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = None) -> Outcome:
-    """Every trial, the summary, the tables and the figure data of a checked config.
+    """The paper's Table 2 on random spheres: every trial, the summary, the tables and the figures of a checked config.
 
     `t_start` (a ``time.perf_counter()`` value, default now) is where the
     wall time in ``comparison.md`` is counted from.
@@ -470,7 +470,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     return Outcome(
         tables=tables, texts=texts, figures=figures, findings=None, seeds=seeds, float_format=None,
         extra=dict(
-            seed_rule="trial t of size N: experiments.runner.derive_seeds(seed, trials_N, salt=(N,))[t]",
+            seed_rule="trial t of size N: experiments.core.runner.derive_seeds(seed, trials_N, salt=(N,))[t]",
             bootstrap_seed_rule=f"intervals of size N: derive_seeds(seed, 1, salt=(N, {BOOTSTRAP_SALT}))[0]",
             bootstrap_seeds={str(n): b for n, b in boot.items()},
             timing=timing, peak_memory=memory, published=str(cfg["published"]) if cfg["published"] else None,
@@ -486,11 +486,7 @@ def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress:
     return Path(out)
 
 
-def main(argv=None) -> int:
-    return run_cli(
-        "table2", lambda config, out, t0: run(load(config), out, config_path=config, t_start=t0), argv,
-        description=__doc__.splitlines()[0],
-    )
+main = cli("table2", schema(), compute, load=load, description=__doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

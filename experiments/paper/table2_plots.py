@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._common import mpl, save_figure
+from ..core.plots import mpl, save_figure
 from .table2_report import published_of
 
 __all__ = ["convergence_plot", "heavy_tail_plot", "triangulations_plot"]
@@ -33,11 +33,11 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     Parameters
     ----------
     summary : DataFrame
-        :func:`experiments.table2_report.summarize`.
+        :func:`experiments.paper.table2_report.summarize`.
     published : DataFrame or None
         The paper's table (hollow markers, dotted).
     fits : DataFrame
-        :func:`experiments.table2_report.fit_orders` (slope over all levels in the legend).
+        :func:`experiments.paper.table2_report.fit_orders` (slope over all levels in the legend).
     """
     plt = mpl()
     fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=120)
@@ -78,7 +78,7 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
     Parameters
     ----------
     pooled : dict
-        :func:`experiments.table2_report.pool_vertex_errors`.
+        :func:`experiments.paper.table2_report.pool_vertex_errors`.
     scheme : str
         The scheme shown (G5 by default in the experiment).
     fraction : float

@@ -15,7 +15,7 @@ Outputs (``results/counterexample``):
   and the largest ``c``, with their bit-equality;
 * ``counterexample.png``; ``findings.md``; ``provenance.json``.
 
-Run ``python -m experiments.counterexample --config configs/counterexample.yaml --out results/counterexample``.
+Run ``python -m experiments.studies.counterexample --config configs/counterexample.yaml --out results/counterexample``.
 """
 
 from __future__ import annotations
@@ -25,10 +25,12 @@ import pandas as pd
 
 import curvature
 
-from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
-from ._schemes import exact_truths, schemes_check, spec_names, styles
-from .analysis import fit_power_law
-from .config import Field, list_of, positive, level_list
+from ..core.outcome import Outcome, cli
+from ..core.report import fmt, md_table
+from ..core.plots import mpl, save_figure
+from ..core.schemes import exact_truths, schemes_check, spec_names, styles
+from ..core.fitting import fit_power_law
+from ..core.config import Field, list_of, positive, level_list
 
 SCHEMA = {
     "c_values": Field(list_of(float), default=[float(c) for c in np.linspace(-3.0, 3.0, 25)], doc="values of c"),
@@ -210,8 +212,7 @@ def _plot(path, summary, limit, schemes):
     save_figure(fig, path)
 
 
-def main(argv=None) -> int:
-    return cli("counterexample", SCHEMA, compute, argv)
+main = cli("counterexample", SCHEMA, compute)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ constant, residual, err_finest), ``levels.csv`` (mean |error| per surface,
 valence, level, scheme), ``cubic_orders.png``, ``cubic_errors.png``,
 ``findings.md``, ``provenance.json``.
 
-Run ``python -m experiments.cubic --config configs/cubic.yaml --out results/cubic``.
+Run ``python -m experiments.studies.cubic --config configs/cubic.yaml --out results/cubic``.
 """
 
 from __future__ import annotations
@@ -30,12 +30,15 @@ import pandas as pd
 
 import curvature
 
-from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure
-from ._schemes import listed, schemes_check, spec_names
-from .sweep import sweep_means, sweep_regular
-from .config import Field, list_of, non_negative, one_of, positive
-from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, all_in_range, count_at_most, level_list
-from .runner import derive_seeds, run_tasks, runner_schema
+from ..core.outcome import Outcome, cli
+from ..core.fitting import fit_rows
+from ..core.report import fmt, fmt_order, md_table
+from ..core.plots import mpl, save_figure
+from ..core.schemes import listed, schemes_check, spec_names
+from ..core.sweep import sweep_means, sweep_regular
+from ..core.config import Field, list_of, non_negative, one_of, positive
+from ..core.config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, all_in_range, count_at_most, level_list
+from ..core.runner import derive_seeds, run_tasks, runner_schema
 
 SURFACES = ("quadratic", "cubic")
 
@@ -65,7 +68,7 @@ def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: lis
 
     Returns
     -------
-    dict ``kind ->`` :func:`experiments.sweep.sweep_regular` table (sums and counts per valence, level, scheme)
+    dict ``kind ->`` :func:`experiments.core.sweep.sweep_regular` table (sums and counts per valence, level, scheme)
     """
     rng = np.random.default_rng(seed)
     a = rng.uniform(-qscale, qscale, size=(n, 3))
@@ -239,8 +242,7 @@ def _plot_errors(path, lv, kinds, valences, schemes):
     save_figure(fig, path)
 
 
-def main(argv=None) -> int:
-    return cli("cubic", SCHEMA, compute, argv)
+main = cli("cubic", SCHEMA, compute)
 
 
 if __name__ == "__main__":

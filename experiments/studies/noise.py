@@ -41,7 +41,7 @@ Outputs (``results/noise``): ``summary.csv`` (setting, p, c, scheme, order,
 limit, converges, ...), ``levels.csv`` (error per level), ``noise.png``,
 ``findings.md``, ``provenance.json``.
 
-Run ``python -m experiments.noise --config configs/noise.yaml --out results/noise``.
+Run ``python -m experiments.studies.noise --config configs/noise.yaml --out results/noise``.
 """
 
 from __future__ import annotations
@@ -54,13 +54,15 @@ from curvature.generate import random_sphere
 from curvature.mesh import vertex_curvature
 from curvature.sampling import regular_rings, ring_truth
 
-from ._meshgen import mean_edge_length
-from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
-from ._schemes import exact_truths, schemes_check, spec_names, styles
-from .analysis import fit_power_law
-from .config import Field, all_positive, list_of, non_negative, one_of, positive
-from .config import MAX_SAMPLES, MAX_TRIALS, MAX_VALENCE, MAX_VERTICES, all_in_range, count_at_most, level_list
-from .runner import derive_seeds, run_tasks, runner_schema
+from ..core.meshes import mean_edge_length
+from ..core.outcome import Outcome, cli
+from ..core.report import fmt, md_table
+from ..core.plots import mpl, save_figure
+from ..core.schemes import exact_truths, schemes_check, spec_names, styles
+from ..core.fitting import fit_power_law
+from ..core.config import Field, all_positive, list_of, non_negative, one_of, positive
+from ..core.config import MAX_SAMPLES, MAX_TRIALS, MAX_VALENCE, MAX_VERTICES, all_in_range, count_at_most, level_list
+from ..core.runner import derive_seeds, run_tasks, runner_schema
 
 SETTINGS = ("regular", "sphere")
 
@@ -466,8 +468,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    return cli("noise", SCHEMA, compute, argv)
+main = cli("noise", SCHEMA, compute)
 
 
 if __name__ == "__main__":

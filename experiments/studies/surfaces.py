@@ -14,7 +14,7 @@ For every surface, vertex count ``N`` and trial, every scheme of the config's
 mesh-level) is evaluated at every vertex (:func:`curvature.mesh.vertex_curvature`)
 and compared with its truth, :meth:`curvature.Scheme.truth` of the exact ``K``
 and signed ``H`` (``|H|`` for unsigned schemes such as H1).  The meshes are
-oriented outward and ``H`` of :mod:`experiments._meshgen` is positive where the
+oriented outward and ``H`` of :mod:`experiments.core.meshes` is positive where the
 surface bends away from the outward normal: the library's sign convention
 (checked: ``H1_signed`` and ``H_mixed`` have the errors of ``H1``).  Statistics of
 ``|G - K|`` (mean, median, 95th percentile, max; relative ``|G - K| / |K|``
@@ -26,7 +26,7 @@ sign, statistics), ``fits.csv`` (power-law orders), ``meshes.csv`` (every
 mesh: chi, Gauss-Bonnet checks), ``surfaces.png``, ``findings.md``,
 ``provenance.json``.
 
-Run ``python -m experiments.surfaces --config configs/surfaces.yaml --out results/surfaces``.
+Run ``python -m experiments.studies.surfaces --config configs/surfaces.yaml --out results/surfaces``.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from scipy.stats import spearmanr
 import curvature
 from curvature.mesh import vertex_curvature
 
-from ._meshgen import (
+from ..core.meshes import (
     check_closed_manifold,
     ellipsoid_curvature,
     euler_characteristic,
@@ -47,12 +47,14 @@ from ._meshgen import (
     random_torus,
     torus_curvature,
 )
-from ._common import Outcome, cli, fmt, md_table, mpl, save_figure
-from ._schemes import exact_truths, schemes_check, spec_names, styles
-from .analysis import fit_power_law
-from .config import Field, list_of, non_negative, one_of, positive
-from .config import MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most
-from .runner import derive_seeds, run_tasks, runner_schema
+from ..core.outcome import Outcome, cli
+from ..core.report import fmt, md_table
+from ..core.plots import mpl, save_figure
+from ..core.schemes import exact_truths, schemes_check, spec_names, styles
+from ..core.fitting import fit_power_law
+from ..core.config import Field, list_of, non_negative, one_of, positive
+from ..core.config import MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most
+from ..core.runner import derive_seeds, run_tasks, runner_schema
 
 SURFACES = ("ellipsoid", "torus")
 STATS = ("mean", "trimmed_mean", "median", "p95", "p99", "max")
@@ -406,8 +408,7 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
-    return cli("surfaces", SCHEMA, compute, argv)
+main = cli("surfaces", SCHEMA, compute)
 
 
 if __name__ == "__main__":

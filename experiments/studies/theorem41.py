@@ -22,7 +22,7 @@ Outputs: ``summary.csv`` (scheme, order, constant, residual, ...),
 ``levels.csv`` (mean |error| per r and scheme), ``theorem41.png``,
 ``findings.md``, ``provenance.json``.
 
-Run ``python -m experiments.theorem41 --config configs/theorem41.yaml --out results/theorem41``.
+Run ``python -m experiments.studies.theorem41 --config configs/theorem41.yaml --out results/theorem41``.
 """
 
 from __future__ import annotations
@@ -32,11 +32,15 @@ import pandas as pd
 
 import curvature
 
-from ._common import MONOMIALS, Outcome, cli, fit_rows, fmt, fmt_order, graph_curvature, graph_heights, md_table, mpl, save_figure
-from ._schemes import exact_truths, schemes_check, spec_names, styles
-from .config import Field, list_of, non_negative, positive
-from .config import MAX_CHUNK, MAX_SAMPLES, count_at_most, level_list
-from .runner import derive_seeds, run_tasks, runner_schema
+from ..core.patches import MONOMIALS, graph_curvature, graph_heights
+from ..core.outcome import Outcome, cli
+from ..core.fitting import fit_rows
+from ..core.report import fmt, fmt_order, md_table
+from ..core.plots import mpl, save_figure
+from ..core.schemes import exact_truths, schemes_check, spec_names, styles
+from ..core.config import Field, list_of, non_negative, positive
+from ..core.config import MAX_CHUNK, MAX_SAMPLES, count_at_most, level_list
+from ..core.runner import derive_seeds, run_tasks, runner_schema
 
 
 def _range_check(x):
@@ -125,7 +129,7 @@ def graph_truth(coeffs: np.ndarray) -> dict:
 
     Parameters
     ----------
-    coeffs : (M, 14) float ndarray, columns as :data:`experiments._common.MONOMIALS`
+    coeffs : (M, 14) float ndarray, columns as :data:`experiments.core.patches.MONOMIALS`
 
     Returns
     -------
@@ -286,8 +290,7 @@ def _plot(path, lv, summary, schemes):
     save_figure(fig, path)
 
 
-def main(argv=None) -> int:
-    return cli("theorem41", SCHEMA, compute, argv)
+main = cli("theorem41", SCHEMA, compute)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ Outputs: ``summary.csv`` (pair, surface, quantity, method, converges, order,
 constant, residual, err_finest), ``levels.csv``, ``twomesh.png``,
 ``findings.md``, ``provenance.json``.
 
-Run ``python -m experiments.twomesh --config configs/twomesh.yaml --out results/twomesh``.
+Run ``python -m experiments.studies.twomesh --config configs/twomesh.yaml --out results/twomesh``.
 """
 
 from __future__ import annotations
@@ -42,12 +42,16 @@ import pandas as pd
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature
 
-from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure, unsigned_principal
-from ._schemes import schemes_check, spec_names
-from .sweep import sweep_means, sweep_regular
-from .config import Field, list_of, non_negative, one_of, positive
-from .config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, count_at_most, level_list
-from .runner import derive_seeds, run_tasks, runner_schema
+from ..core.outcome import Outcome, cli
+from ..core.fitting import fit_rows
+from ..core.report import fmt, fmt_order, md_table
+from ..core.plots import mpl, save_figure
+from ..core.patches import unsigned_principal
+from ..core.schemes import schemes_check, spec_names
+from ..core.sweep import sweep_means, sweep_regular
+from ..core.config import Field, list_of, non_negative, one_of, positive
+from ..core.config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, count_at_most, level_list
+from ..core.runner import derive_seeds, run_tasks, runner_schema
 
 SURFACES = ("quadratic", "cubic")
 
@@ -128,7 +132,7 @@ QUANTITIES = ("K", "H", "k_min", "k_max")
 
 def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, qscale: float, cscale: float,
                  seed: int) -> dict:
-    """One task: ``n`` random patches; :func:`experiments.sweep.sweep_regular` over the pairs' valences.
+    """One task: ``n`` random patches; :func:`experiments.core.sweep.sweep_regular` over the pairs' valences.
 
     ``schemes`` are the config's strings: their rows (per valence, quantity =
     registered name) are the methods ``s@n``; the two-valence method's rows
@@ -291,8 +295,7 @@ def _plot(path, lv, pairs, kinds, schemes):
     save_figure(fig, path)
 
 
-def main(argv=None) -> int:
-    return cli("twomesh", SCHEMA, compute, argv)
+main = cli("twomesh", SCHEMA, compute)
 
 
 if __name__ == "__main__":

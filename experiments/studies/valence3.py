@@ -47,7 +47,7 @@ number of distinct K consistent with the leading-order ring, all candidates),
 median |error|, G5's relative denominator), ``sphere_summary.csv`` (orders),
 ``valence3.png``, ``valence3_sphere.png``, ``findings.md``, ``provenance.json``.
 
-Run ``python -m experiments.valence3 --config configs/valence3.yaml --out results/valence3``.
+Run ``python -m experiments.studies.valence3 --config configs/valence3.yaml --out results/valence3``.
 """
 
 from __future__ import annotations
@@ -61,13 +61,16 @@ from curvature.mesh import gather_rings, one_rings
 from curvature.rings import RingGeometry
 from curvature.sampling import borrelli_coefficients, patch_curvature, quadratic_form_on_circle, regular_rings
 
-from ._common import Outcome, cli, fit_rows, fmt, fmt_order, md_table, mpl, save_figure
-from ._schemes import exact_truths, listed, schemes_check, spec_names
-from .sweep import sweep_means, sweep_regular
-from .analysis import fit_power_law
-from .config import Field, list_of, non_negative, one_of, positive
-from .config import MAX_CHUNK, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most, level_list
-from .runner import derive_seeds, run_tasks, runner_schema
+from ..core.outcome import Outcome, cli
+from ..core.fitting import fit_rows
+from ..core.report import fmt, fmt_order, md_table
+from ..core.plots import mpl, save_figure
+from ..core.schemes import exact_truths, listed, schemes_check, spec_names
+from ..core.sweep import sweep_means, sweep_regular
+from ..core.fitting import fit_power_law
+from ..core.config import Field, list_of, non_negative, one_of, positive
+from ..core.config import MAX_CHUNK, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most, level_list
+from ..core.runner import derive_seeds, run_tasks, runner_schema
 
 #: Diagnostics measured besides the schemes (rows of summary.csv) and what they are compared with.
 DIAGNOSTICS = {"G2_vs_H2": "H^2", "H_defect": "abs(H)", "G5_den_over_Sp": "0", "G5_num_over_Sp": "0", "m_k_error": "0"}
@@ -219,7 +222,7 @@ def chunk_errors(n: int, kinds: list, levels: list, schemes: list, qscale: float
 
     Returns
     -------
-    dict ``kind ->`` :func:`experiments.sweep.sweep_regular` table
+    dict ``kind ->`` :func:`experiments.core.sweep.sweep_regular` table
     """
     rng = np.random.default_rng(seed)
     a = rng.uniform(-qscale, qscale, size=(n, 3))
@@ -419,7 +422,7 @@ def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd
         n_rings, n_undefined, mean and median |error|, median and min of G5's ``|2A - S_p| / S_p``.
     fits : DataFrame
         sphere_summary.csv: per setting, delta and scheme, the fit of the mean (and median) |error|
-        against eta (:func:`experiments._common.fit_rows`).
+        against eta (:func:`experiments.core.fitting.fit_rows`).
     seeds : list of int
     """
     sp = cfg["sphere"]
@@ -784,8 +787,7 @@ def _plot_sphere(path, table, schemes):
     save_figure(fig, path)
 
 
-def main(argv=None) -> int:
-    return cli("valence3", SCHEMA, compute, argv)
+main = cli("valence3", SCHEMA, compute)
 
 
 if __name__ == "__main__":

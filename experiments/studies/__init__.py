@@ -1,0 +1,1 @@
+"""Studies beyond the tables, each ``python -m experiments.studies.<name>`` (``make <name>``)."""

@@ -1,0 +1,1 @@
+"""Repository tools that are not experiments (``python -m tools.readme``: splice results into README.md)."""
