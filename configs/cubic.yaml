@@ -3,14 +3,12 @@
 seed: 53101
 n_jobs: 2
 backend: loky
-n_surfaces: 2000
+M: 2000
 chunk: 500
 valences: [3, 4, 5, 6, 7, 8, 9, 10]
-levels: [0.125, 0.0625, 0.03125, 0.015625, 0.0078125, 0.00390625, 0.001953125, 0.0009765625]  # l1 = 2^-3 .. 2^-10
-fit_levels: 5
-min_order: 0.5
+levels: {coarsest: 0.125, n_levels: 8, ratio: 0.5}   # l1 = 2^-3 .. 2^-10 by halving
+fit: {n_finest: 5, min_order: 0.5}   # power-law fit over the 5 finest levels; order >= min_order converges
 linear_band: [0.75, 1.25]
 schemes: [G1, G2, G3, G4, G4_mixed, G5, H1, k_min, k_max]
 surfaces: [quadratic, cubic]
-quadratic_scale: 1.0
-cubic_scale: 1.0
+coefficients: {scale: 1.0, cubic_scale: 1.0}   # a20, a11, a02 ~ U(-scale, scale); cubic ones ~ U(-cubic_scale, cubic_scale)

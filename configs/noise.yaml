@@ -10,13 +10,13 @@ schemes: [G1, G2, G4, G5, H1]
 regular:
   valences: [6, 7]
   M: 2000
-  coeff_range: 1.0
-  l1: [0.125, 0.0625, 0.03125, 0.015625, 0.0078125, 0.00390625, 0.001953125, 0.0009765625]
+  coefficients: {scale: 1.0}   # a20, a11, a02 ~ U(-scale, scale)
+  levels: {coarsest: 0.125, n_levels: 8, ratio: 0.5}   # l1 = 2^-3 .. 2^-10 by halving
   displace_centre: true
 sphere:
   N: [500, 1000, 2000, 5000, 10000, 20000]
   trials: 2
 fit:
   n_finest: 4
-  converge_order: 0.3
+  min_order: 0.3
   agree_tol: 0.35

@@ -15,4 +15,4 @@ torus:
   r: 0.4
 fit:
   n_finest: 4
-  converge_order: 0.3
+  min_order: 0.3

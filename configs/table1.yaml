@@ -1,5 +1,5 @@
 # make table1: the paper's Table 1 (Section 7) at regular vertices.
-# Every key is checked (experiments/paper/table1.py SCHEMA); an unknown key is an error.
+# Every key is checked (experiments/paper/table1.py Config); an unknown key is an error.
 
 # Valences n of the regular vertex (the paper has 4..8).
 valences: [3, 4, 5, 6, 7, 8, 9, 10]
@@ -10,15 +10,16 @@ schemes: [G1, G2, G3, G4, G4_mixed, G5, H1]
 M: 10000
 # Coefficient vectors per task (each task draws its own a's from its own derived seed,
 # so the numbers do not depend on n_jobs or the backend).
-chunk_size: 2500
+chunk: 2500
 # The paper does not say how a is drawn.  Default: independent uniform on
 # [-10, 10], chosen so that the published valence-4 cells G2/G4/G5 (whose limit
 # is exactly E[a11^2]) are matched: E[a11^2] = 100/3 = 33.33, paper 33.57.
 # comparison.md also shows U[0, s] and N(0, s^2), each calibrated on the n = 4 G2 cell.
-coefficients: {family: uniform, scale: 10.0}   # family: uniform | uniform_positive (on [0, scale]) | normal (sd = scale)
+# family: uniform | uniform_positive (on [0, scale]) | normal (sd = scale); cubic_scale: the cubic terms' scale.
+coefficients: {family: uniform, scale: 10.0, cubic_scale: 10.0}
 # The paper's pure quadratic patch, or `cubic` adding a30 x^3 + ... + a03 y^3
-# drawn from the same family with scale cubic_scale.
-surface: {kind: quadratic, cubic_scale: 10.0}
+# drawn from the same family with scale coefficients.cubic_scale.
+surface: quadratic
 # l1 = coarsest * ratio^k, k = 0 .. n_levels-1  (1/8 down to 2^-12 by halving).
 levels: {coarsest: 0.125, n_levels: 10, ratio: 0.5}
 # Power-law fit over the n_finest smallest eta; order >= min_order counts as convergent.

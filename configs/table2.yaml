@@ -9,7 +9,7 @@ schemes: [G1, G2, G3, G4, G4_mixed, G5, H1]   # registered names or package.modu
 published: configs/published/table2.yaml   # the paper's numbers (null: no comparison)
 figure_scheme: null                # triangulations.png coloured by |G - 1| of this scheme (null: G2 if run, else the first)
 figure_max_n: 5000                 # draw trial 0 of every N <= this (paper's Fig. 3)
-fit_finest: 3                      # levels of the "finest" order fit
+fit: {n_finest: 3}                 # the "finest" order fit over the 3 largest N
 g5_starts: null                    # G5 with every ring start (g5_starts.csv); null: whenever G5 is run
 g5_starts_trials: 20               # ... on the first 20 trials of each N (null: all; the study costs 3x a trial)
 n_jobs: 2

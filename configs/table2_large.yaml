@@ -8,7 +8,7 @@ schemes: [G1, G2, G3, G4, G4_mixed, G5, H1]
 published: configs/published/table2.yaml
 figure_scheme: G2
 figure_max_n: 0                    # no triangulation figure (10^6 faces are not drawable)
-fit_finest: 3
+fit: {n_finest: 3}
 g5_starts: true                    # G5 with every ring start (g5_starts.csv)
 n_jobs: 2
 backend: loky

@@ -22,7 +22,7 @@ if _sys.argv[:1] == ["-m"]:  # `python -m experiments.<name>`: Ctrl-C while the 
 # ``experiments.runner``, ``python -m experiments.table1``, ... keep working: each old name is an
 # alias of the module's new place (the same module object, so module state is not duplicated).
 _MOVED = {
-    "config": "core.config", "runner": "core.runner", "analysis": "core.fitting", "_schemes": "core.schemes",
+    "config": "core._legacy_schema", "runner": "core.runner", "analysis": "core.fitting", "_schemes": "core.schemes",
     "sweep": "core.sweep", "_meshgen": "core.meshes", "readme": "tools.readme",
     **{k: f"paper.{k}" for k in ("table1", "table1_theory", "table2", "table2_report", "table2_plots")},
     **{k: f"studies.{k}" for k in ("counterexample", "theorem41", "cubic", "surfaces", "noise", "valence3",

@@ -2,12 +2,15 @@
 
 import json
 
+from typing import Annotated
+
 import pandas as pd
 import pytest
+from pydantic import Field
 
+from experiments.core.config import ConfigError, Model
 from experiments.core.outcome import Outcome, cli, run_cli, write_outcome
 from experiments.core.plots import mpl, save_figure
-from experiments.core.config import ConfigError, Field, positive
 
 
 def _outcome(**over):
@@ -80,7 +83,8 @@ def test_run_cli_defaults_and_success_line(capsys):
 
 
 def test_cli_validates_config_then_writes(tmp_path, capsys):
-    schema = {"m": Field(int, default=1, check=positive)}
+    class Demo(Model):
+        m: Annotated[int, Field(gt=0)] = 1
 
     def compute(cfg):
         """Demo."""
@@ -88,11 +92,11 @@ def test_cli_validates_config_then_writes(tmp_path, capsys):
 
     bad = tmp_path / "bad.yaml"
     bad.write_text("m: 0\n")
-    assert cli("demo", schema, compute, ["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert cli("demo", Demo, compute)(["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
     assert f"{bad}: m: must be > 0" in capsys.readouterr().err
     good = tmp_path / "good.yaml"
     good.write_text("m: 3\n")
-    assert cli("demo", schema, compute, ["--config", str(good), "--out", str(tmp_path / "o")]) == 0
+    assert cli("demo", Demo, compute)(["--config", str(good), "--out", str(tmp_path / "o")]) == 0
     assert (tmp_path / "o" / "findings.md").read_text() == "m = 3\n"
 
 

@@ -22,7 +22,7 @@ def handwritten():
 
 
 def tiny():
-    return validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "r_levels": [0.1, 0.01, 0.001]}, ce.SCHEMA)
+    return validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 3, "ratio": 0.1}}, ce.Config)
 
 
 def test_rings_and_values_are_c_independent_bit_for_bit():
@@ -49,7 +49,7 @@ def test_limits_are_those_of_c_zero():
 
 def test_cli_writes_outputs(tmp_path):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nr_levels: [0.1, 0.01]\n")
+    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\n")
     assert ce.main(["--config", str(cfg), "--out", str(tmp_path / "out")]) == 0
     for f in ("summary.csv", "limit.csv", "counterexample.png", "findings.md", "provenance.json"):
         assert (tmp_path / "out" / f).exists()
@@ -59,7 +59,7 @@ def test_config_is_strict(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("c_values: [0.0, 1.0]\nradius: 0.1\n")
     with pytest.raises(ConfigError, match="unknown key radius"):
-        load_config(bad, ce.SCHEMA)
+        load_config(bad, ce.Config)
     bad.write_text("r: -1.0\n")
     assert ce.main(["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -69,9 +69,9 @@ def test_config_is_strict(tmp_path, capsys):
 
 def test_plugin_schemes_give_the_builtins_numbers(handwritten):
     # hand-written G1 (ring level), H1 (ring level, unsigned) and G4_mixed (mesh level, through fan meshes)
-    cfg = validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "r_levels": [0.1, 0.01, 0.001],
+    cfg = validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 3, "ratio": 0.1},
                     "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",
-                                PLUGIN + "G4_mixed_mesh", "H1_signed"]}, ce.SCHEMA)
+                                PLUGIN + "G4_mixed_mesh", "H1_signed"]}, ce.Config)
     out = ce.compute(cfg)
     s, lim = out.tables["summary.csv"], out.tables["limit.csv"]
     for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
@@ -86,7 +86,7 @@ def test_plugin_schemes_give_the_builtins_numbers(handwritten):
 
 def test_bad_scheme_is_one_line_exit_2(tmp_path, capsys):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nr_levels: [0.1, 0.01]\nschemes: [G1, nope]\n")
+    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\nschemes: [G1, nope]\n")
     assert ce.main(["--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "schemes" in err[0] and "'nope'" in err[0]

@@ -12,15 +12,15 @@ from experiments.core.config import ConfigError, validate
 def summary():
     cfg = validate(
         {
-            "n_surfaces": 200,
+            "M": 200,
             "chunk": 100,
             "backend": "sequential",
             "valences": [3, 5, 6],
-            "levels": [2.0**-k for k in range(4, 9)],
-            "fit_levels": 4,
+            "levels": {"coarsest": 0.0625, "n_levels": 5, "ratio": 0.5},
+            "fit": {"n_finest": 4},
             "schemes": ["G5", "H1"],
         },
-        cubic.SCHEMA,
+        cubic.Config,
     )
     return cubic.compute(cfg).tables["summary.csv"].set_index(["surface", "valence", "scheme"])
 
@@ -41,9 +41,9 @@ def test_g5_linear_at_5_quadratic_at_6_with_cubic_terms(summary):
 
 def test_config_is_strict():
     with pytest.raises(ConfigError, match="valences"):
-        validate({"valences": [2, 5]}, cubic.SCHEMA, "c.yaml")
+        validate({"valences": [2, 5]}, cubic.Config, "c.yaml")
     with pytest.raises(ConfigError, match="surfaces"):
-        validate({"surfaces": ["quartic"]}, cubic.SCHEMA, "c.yaml")
+        validate({"surfaces": ["quartic"]}, cubic.Config, "c.yaml")
 
 
 PLUGIN = "tests.plugins.handwritten:"
@@ -62,8 +62,8 @@ def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
     import numpy as np
 
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("n_surfaces: 60\nchunk: 30\nn_jobs: 2\nvalences: [5, 6]\nlevels: [0.125, 0.0625, 0.03125]\n"
-                   "fit_levels: 3\nschemes: [G1, H1, G4_mixed, k_max_signed]\n")
+    cfg.write_text("M: 60\nchunk: 30\nn_jobs: 2\nvalences: [5, 6]\nlevels: {coarsest: 0.125, n_levels: 3, ratio: 0.5}\n"
+                   "fit: {n_finest: 3}\nschemes: [G1, H1, G4_mixed, k_max_signed]\n")
     out = tmp_path / "out"
     argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
             PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "k_max_signed"]

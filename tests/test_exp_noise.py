@@ -87,7 +87,7 @@ schemes: [G2, G5, H1]
 regular:
   valences: [7]
   M: 200
-  l1: [0.0625, 0.03125, 0.015625, 0.0078125, 0.00390625]
+  levels: {coarsest: 0.0625, n_levels: 5, ratio: 0.5}
 fit: {n_finest: 4}
 """
 
@@ -116,7 +116,7 @@ def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
         ("c: [-1.0]\n", "c"),
         ("regular: {M: 10, bogus: 1}\n", "unknown key regular.bogus"),
         ("settings: [plane]\n", "plane"),
-        ("regular: {l1: [0.1]}\nsettings: [regular]\n", "at least two levels"),
+        ("regular: {levels: {coarsest: 0.1, n_levels: 1, ratio: 0.5}}\nsettings: [regular]\n", "regular.levels.n_levels: must be >= 2"),
     ],
 )
 def test_config_strict(tmp_path, body, match):
@@ -135,7 +135,7 @@ def test_shipped_config_is_valid():
 
     from experiments.core.config import load_config
 
-    load_config(Path(__file__).resolve().parents[1] / "configs" / "noise.yaml", noise.SCHEMA)
+    load_config(Path(__file__).resolve().parents[1] / "configs" / "noise.yaml", noise.Config)
 
 
 PLUGIN = "tests.plugins.handwritten:"
@@ -154,7 +154,7 @@ def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
     # both settings: rings (G4_mixed_mesh through fan meshes) and sphere meshes (G1_copy, H1_copy through one-rings)
     cfg = tmp_path / "n.yaml"
     cfg.write_text("seed: 4\nn_jobs: 2\nsettings: [regular, sphere]\npowers: [2]\nc: [0.5]\nschemes: [G1]\n"
-                   "regular: {valences: [6], M: 100, l1: [0.0625, 0.03125, 0.015625]}\n"
+                   "regular: {valences: [6], M: 100, levels: {coarsest: 0.0625, n_levels: 3, ratio: 0.5}}\n"
                    "sphere: {N: [300, 600], trials: 1}\nfit: {n_finest: 2}\n")
     out = tmp_path / "out"
     argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",

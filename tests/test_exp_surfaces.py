@@ -153,7 +153,7 @@ backend: sequential
 N: [200, 400, 800]
 trials: 1
 schemes: [G2, G4_mixed, H1]
-fit: {n_finest: 3, converge_order: 0.3}
+fit: {n_finest: 3, min_order: 0.3}
 """
 
 
@@ -215,7 +215,7 @@ def test_shipped_config_is_valid():
 
     from experiments.core.config import load_config
 
-    cfg = load_config(Path(__file__).resolve().parents[1] / "configs" / "surfaces.yaml", surfaces.SCHEMA)
+    cfg = load_config(Path(__file__).resolve().parents[1] / "configs" / "surfaces.yaml", surfaces.Config)
     assert cfg["ellipsoid"]["axes"] == [1.0, 1.5, 2.0] and cfg["torus"] == {"R": 1.0, "r": 0.4}
 
 

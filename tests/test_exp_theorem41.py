@@ -28,8 +28,8 @@ def test_graph_curvature_of_a_tilted_paraboloid():
 
 def test_g1_g3_order_two_on_random_surfaces():
     cfg = validate(
-        {"n_surfaces": 300, "chunk": 150, "backend": "sequential", "levels": [2.0**-k for k in range(3, 8)], "fit_levels": 4},
-        t41.SCHEMA,
+        {"M": 300, "chunk": 150, "backend": "sequential", "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5}, "fit": {"n_finest": 4}},
+        t41.Config,
     )
     s = t41.compute(cfg).tables["summary.csv"].set_index("scheme")
     for scheme in ("G1", "G3"):
@@ -38,37 +38,37 @@ def test_g1_g3_order_two_on_random_surfaces():
 
 
 def test_results_do_not_depend_on_backend():
-    base = {"n_surfaces": 40, "chunk": 20, "levels": [0.1, 0.05], "fit_levels": 2, "schemes": ["G1"]}
-    a = t41.compute(validate({**base, "backend": "sequential"}, t41.SCHEMA)).tables["levels.csv"]
-    b = t41.compute(validate({**base, "backend": "threading", "n_jobs": 2}, t41.SCHEMA)).tables["levels.csv"]
+    base = {"M": 40, "chunk": 20, "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5}, "fit": {"n_finest": 2}, "schemes": ["G1"]}
+    a = t41.compute(validate({**base, "backend": "sequential"}, t41.Config)).tables["levels.csv"]
+    b = t41.compute(validate({**base, "backend": "threading", "n_jobs": 2}, t41.Config)).tables["levels.csv"]
     assert np.array_equal(a["err_G1"].to_numpy(), b["err_G1"].to_numpy())
 
 
 def test_config_rejects_bad_theta():
     with pytest.raises(ConfigError, match="ring.theta_deg"):
-        validate({"ring": {"theta_deg": [10.0, 190.0]}}, t41.SCHEMA, "x.yaml")
-    with pytest.raises(ConfigError, match="unknown key surface.sextic"):
-        validate({"surface": {"sextic": 1.0}}, t41.SCHEMA, "x.yaml")
+        validate({"ring": {"theta_deg": [10.0, 190.0]}}, t41.Config, "x.yaml")
+    with pytest.raises(ConfigError, match="unknown key coefficients.sextic"):
+        validate({"coefficients": {"sextic": 1.0}}, t41.Config, "x.yaml")
 
 
 def test_verdict_threshold_comes_from_the_config():
-    base = {"n_surfaces": 60, "chunk": 30, "backend": "sequential", "levels": [2.0**-k for k in range(3, 8)],
-            "fit_levels": 4, "schemes": ["G1", "G3", "G5"]}
-    out = t41.compute(validate(base, t41.SCHEMA))
+    base = {"M": 60, "chunk": 30, "backend": "sequential", "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5},
+            "fit": {"n_finest": 4}, "schemes": ["G1", "G3", "G5"]}
+    out = t41.compute(validate(base, t41.Config))
     order = out.tables["summary.csv"].set_index("scheme")["order"]
     assert (order[["G1", "G3"]] > 1.8).all()  # the measured orders the two verdicts below are judged on
     assert "The theorem holds" in out.findings
     assert "order >= claimed_order - order_tol = 2 - 0.2 = 1.8" in out.findings
-    strict = t41.compute(validate({**base, "claimed_order": 3.0, "order_tol": 0.1}, t41.SCHEMA))
+    strict = t41.compute(validate({**base, "claimed_order": 3.0, "order_tol": 0.1}, t41.Config))
     assert "The theorem does NOT hold" in strict.findings
     assert "(claimed 3; 'holds' means order >= claimed_order - order_tol = 3 - 0.1 = 2.9)" in strict.findings
 
 
 def test_config_rejects_bad_order_keys():
     with pytest.raises(ConfigError, match="claimed_order: must be > 0"):
-        validate({"claimed_order": 0.0}, t41.SCHEMA, "x.yaml")
+        validate({"claimed_order": 0.0}, t41.Config, "x.yaml")
     with pytest.raises(ConfigError, match="order_tol: must be >= 0"):
-        validate({"order_tol": -0.1}, t41.SCHEMA, "x.yaml")
+        validate({"order_tol": -0.1}, t41.Config, "x.yaml")
 
 
 PLUGIN = "tests.plugins.handwritten:"
@@ -85,9 +85,9 @@ def handwritten():
 
 def test_plugin_schemes_give_the_builtins_numbers(handwritten):
     # loky workers import the plugin module themselves (the config holds its package.module:function)
-    cfg = validate({"n_surfaces": 120, "chunk": 60, "n_jobs": 2, "backend": "loky", "levels": [2.0**-k for k in range(3, 7)],
-                    "fit_levels": 3, "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",
-                                                 PLUGIN + "G4_mixed_mesh", "H1_signed", "k_max_signed"]}, t41.SCHEMA)
+    cfg = validate({"M": 120, "chunk": 60, "n_jobs": 2, "backend": "loky", "levels": {"coarsest": 0.125, "n_levels": 4, "ratio": 0.5},
+                    "fit": {"n_finest": 3}, "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",
+                                                 PLUGIN + "G4_mixed_mesh", "H1_signed", "k_max_signed"]}, t41.Config)
     out = t41.compute(cfg)
     s, lv = out.tables["summary.csv"].set_index("scheme"), out.tables["levels.csv"]
     for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
@@ -100,9 +100,9 @@ def test_plugin_schemes_give_the_builtins_numbers(handwritten):
 
 
 def test_findings_without_g1_g3_g5():
-    out = t41.compute(validate({"n_surfaces": 20, "chunk": 20, "backend": "sequential", "levels": [0.1, 0.05],
-                                "fit_levels": 2, "schemes": ["G2", "H1_signed"]}, t41.SCHEMA))
+    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
+                                "fit": {"n_finest": 2}, "schemes": ["G2", "H1_signed"]}, t41.Config))
     assert "The theorem is not tested" in out.findings and "G5 is built" not in out.findings
-    out = t41.compute(validate({"n_surfaces": 20, "chunk": 20, "backend": "sequential", "levels": [0.1, 0.05],
-                                "fit_levels": 2, "schemes": ["G3"]}, t41.SCHEMA))
+    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
+                                "fit": {"n_finest": 2}, "schemes": ["G3"]}, t41.Config))
     assert "(G1 not run)" in out.findings

@@ -41,15 +41,15 @@ def test_recovers_known_quadratic_patch(pair):
 
 def test_compute_tiny_and_strict_config():
     cfg = validate(
-        {"n_surfaces": 100, "chunk": 50, "backend": "sequential", "pairs": [[5, 7]], "levels": [2.0**-k for k in range(4, 8)], "fit_levels": 3, "surfaces": ["quadratic"]},
-        tm.SCHEMA,
+        {"M": 100, "chunk": 50, "backend": "sequential", "pairs": [[5, 7]], "levels": {"coarsest": 0.0625, "n_levels": 4, "ratio": 0.5}, "fit": {"n_finest": 3}, "surfaces": ["quadratic"]},
+        tm.Config,
     )
     s = tm.compute(cfg).tables["summary.csv"].set_index(["quantity", "method"])
     assert s.loc[("K", "twomesh"), "order"] >= 1.8
     with pytest.raises(ConfigError, match="not 4"):
-        validate({"pairs": [[4, 6]]}, tm.SCHEMA, "t.yaml")
+        validate({"pairs": [[4, 6]]}, tm.Config, "t.yaml")
     with pytest.raises(ConfigError, match="must differ"):
-        validate({"pairs": [[5, 5]]}, tm.SCHEMA, "t.yaml")
+        validate({"pairs": [[5, 5]]}, tm.Config, "t.yaml")
 
 
 PLUGIN = "tests.plugins.handwritten:"
@@ -68,8 +68,8 @@ def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
     import pandas as pd
 
     cfg = tmp_path / "t.yaml"
-    cfg.write_text("n_surfaces: 60\nchunk: 30\nn_jobs: 2\npairs: [[5, 7]]\nlevels: [0.125, 0.0625, 0.03125]\n"
-                   "fit_levels: 3\nsurfaces: [quadratic]\n")
+    cfg.write_text("M: 60\nchunk: 30\nn_jobs: 2\npairs: [[5, 7]]\nlevels: {coarsest: 0.125, n_levels: 3, ratio: 0.5}\n"
+                   "fit: {n_finest: 3}\nsurfaces: [quadratic]\n")
     out = tmp_path / "out"
     argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
             PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "H1_signed"]
@@ -90,7 +90,7 @@ def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
 
 
 def test_findings_without_k_schemes():
-    cfg = validate({"n_surfaces": 20, "chunk": 20, "backend": "sequential", "pairs": [[5, 7]], "levels": [0.1, 0.05],
-                    "fit_levels": 2, "surfaces": ["quadratic"], "schemes": ["H1"]}, tm.SCHEMA)
+    cfg = validate({"M": 20, "chunk": 20, "backend": "sequential", "pairs": [[5, 7]], "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
+                    "fit": {"n_finest": 2}, "surfaces": ["quadratic"], "schemes": ["H1"]}, tm.Config)
     out = tm.compute(cfg)
     assert "One-ring schemes of K (none run)" in out.findings

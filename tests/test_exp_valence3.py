@@ -8,25 +8,25 @@ import pytest
 from curvature.rings import RingGeometry
 from curvature.sampling import quadratic_form_on_circle, regular_rings
 from experiments.studies import valence3 as v3
-from experiments.core.config import validate
+from experiments.core.config import level_values, validate
 
 
-SMALL_SPHERE = {"n_rings": 200, "perturbations": [0.0, 0.01, 1.0], "scaled_perturbations": [2], "N": [1000, 8000], "trials": 2}
+SMALL_SPHERE = {"M": 200, "perturbations": [0.0, 0.01, 1.0], "scaled_perturbations": [2], "N": [1000, 8000], "trials": 2}
 
 
 @pytest.fixture(scope="module")
 def out():
     cfg = validate(
         {
-            "n_surfaces": 150,
+            "M": 150,
             "chunk": 75,
             "backend": "sequential",
-            "levels": [2.0**-k for k in range(3, 8)],
-            "fit_levels": 4,
-            "ambiguity": {"n_patches": 40, "n_starts": 32},
+            "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5},
+            "fit": {"n_finest": 4},
+            "ambiguity": {"M": 40, "n_starts": 32},
             "sphere": SMALL_SPHERE,
         },
-        v3.SCHEMA,
+        v3.Config,
     )
     return v3.compute(cfg)
 
@@ -84,10 +84,10 @@ def handwritten():
 
 
 def test_plugin_schemes_give_the_builtins_numbers(handwritten):
-    cfg = validate({"n_surfaces": 60, "chunk": 30, "n_jobs": 2, "levels": [2.0**-k for k in range(3, 7)], "fit_levels": 3,
-                    "ambiguity": {"n_patches": 10, "n_starts": 16}, "sphere": SMALL_SPHERE,
+    cfg = validate({"M": 60, "chunk": 30, "n_jobs": 2, "levels": {"coarsest": 0.125, "n_levels": 4, "ratio": 0.5}, "fit": {"n_finest": 3},
+                    "ambiguity": {"M": 10, "n_starts": 16}, "sphere": SMALL_SPHERE,
                     "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh",
-                                "H1_signed"]}, v3.SCHEMA)
+                                "H1_signed"]}, v3.Config)
     out = v3.compute(cfg)
     s = out.tables["summary.csv"].set_index(["surface", "scheme"])
     lv = out.tables["levels.csv"]
@@ -128,11 +128,11 @@ def test_sphere_rings_regular_and_perturbed():
 
 
 def test_g5_fails_on_regular_and_converges_on_irregular_valence3_rings_of_the_sphere():
-    cfg = validate({"levels": [2.0**-k for k in range(3, 9)], "fit_levels": 4, "backend": "sequential",
+    cfg = validate({"levels": {"coarsest": 0.125, "n_levels": 6, "ratio": 0.5}, "fit": {"n_finest": 4}, "backend": "sequential",
                     "schemes": ["G5", "G2"],
-                    "sphere": {"n_rings": 300, "perturbations": [0.0, 1.0], "scaled_perturbations": [2],
-                               "N": [1000, 8000], "trials": 2}}, v3.SCHEMA)
-    table, fits, _ = v3.sphere_study(cfg, ["G5", "G2"], sorted(cfg["levels"], reverse=True))
+                    "sphere": {"M": 300, "perturbations": [0.0, 1.0], "scaled_perturbations": [2],
+                               "N": [1000, 8000], "trials": 2}}, v3.Config)
+    table, fits, _ = v3.sphere_study(cfg, ["G5", "G2"], sorted(level_values(cfg["levels"]).tolist(), reverse=True))
     f = fits[fits.scheme == "G5"].set_index(["setting", "delta"])
     regular, irregular = f.loc[("perturbed", 0.0)], f.loc[("perturbed", 1.0)]
     assert not regular["converges"] and regular["err_finest"] > 0.3  # the 0/0 of the regular ring
@@ -149,8 +149,8 @@ def test_g5_fails_on_regular_and_converges_on_irregular_valence3_rings_of_the_sp
 def test_sphere_findings_with_and_without_g5(out):
     assert "G5 on the sphere: regular and near-regular valence-3 rings fail, irregular ones converge" in out.findings
     assert {"sphere.csv", "sphere_summary.csv"} <= set(out.tables)
-    cfg = validate({"n_surfaces": 20, "chunk": 20, "backend": "sequential", "levels": [0.1, 0.05], "fit_levels": 2,
-                    "ambiguity": {"n_patches": 5, "n_starts": 8}, "schemes": ["H1"],
-                    "sphere": {"n_rings": 20, "perturbations": [0.0], "scaled_perturbations": [], "N": [500, 1000],
-                               "trials": 1}}, v3.SCHEMA)
+    cfg = validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5}, "fit": {"n_finest": 2},
+                    "ambiguity": {"M": 5, "n_starts": 8}, "schemes": ["H1"],
+                    "sphere": {"M": 20, "perturbations": [0.0], "scaled_perturbations": [], "N": [500, 1000],
+                               "trials": 1}}, v3.Config)
     assert "G5 not run" in v3.compute(cfg).findings

@@ -15,6 +15,7 @@ import sys
 import textwrap
 import time
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import pandas as pd
@@ -23,7 +24,7 @@ import pytest
 from experiments.paper import table1 as T
 from experiments.paper import table2 as T2
 from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
-from experiments.core.config import ConfigError, Field, list_of, load_config, one_of
+from experiments.core.config import ConfigError, Model, Runner, load_config
 from experiments.core.runner import (
     TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, clean_stale_temps, effective_n_jobs,
     run_tasks, runner_schema, write_provenance,
@@ -36,7 +37,7 @@ TINY1 = f"""
 valences: [5, 6]
 schemes: [G1, G2, G5, H1]
 M: 30
-chunk_size: 8
+chunk: 8
 levels: {{coarsest: 0.015625, n_levels: 4, ratio: 0.5}}
 fit: {{n_finest: 3, min_order: 0.5}}
 symmetry_check: {{enabled: false}}
@@ -452,11 +453,11 @@ def test_n_jobs_is_capped_at_the_cpu_count_with_one_warning(capsys):
 @pytest.mark.parametrize(
     "text, msg",
     [
-        ("valences: [4, 100000]\n", "valences: every entry must be <= 64"),
+        ("valences: [4, 100000]\n", "valences[1]: must be <= 64"),
         ("levels: {n_levels: 2000}\n", "levels.n_levels: must be <= 64"),
-        ("levels: {n_levels: 64, ratio: 0.01}\n", "levels: the finest l1"),
+        ("levels: {n_levels: 64, ratio: 0.01}\n", "levels: the finest level"),
         ("M: 100000000\n", "M: must be <= 1000000"),
-        ("chunk_size: 10000000\n", "chunk_size: must be <= 100000"),
+        ("chunk: 10000000\n", "chunk: must be <= 100000"),
         ("M: 1000000\nvalences: [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]\n", "M: 1000000 x 10 valences"),
     ],
 )
@@ -472,10 +473,10 @@ def test_table1_sizes_are_bounded_naming_the_key(text, msg, tmp_path):
 @pytest.mark.parametrize(
     "data, msg",
     [
-        ({"N": [1_000_000_000]}, "N: every entry must be <= 2000000"),
+        ({"N": [1_000_000_000]}, "N[0]: must be <= 2000000"),
         ({"N": [100], "trials": 100_000}, "trials: every entry must be <= 10000"),
         ({"N": [2_000_000, 1_000_000], "trials": 100}, "trials: N x trials adds up to"),
-        ({"N": [100, 200], "fit_finest": 3}, "fit_finest: 3 exceeds the number of N (2)"),
+        ({"N": [100, 200], "fit": {"n_finest": 3}}, "fit.n_finest: 3 exceeds the number of N (2)"),
     ],
 )
 def test_table2_sizes_and_fit_finest_are_checked_naming_the_key(data, msg):
@@ -490,11 +491,11 @@ def test_bounds_in_the_other_experiments_name_the_key(tmp_path):
     from experiments.studies import twomesh
 
     cases = [
-        (cubic.SCHEMA, "valences: [3, 100000]\n", "valences: every entry must be <= 64"),
-        (cubic.SCHEMA, "n_surfaces: 100000000\n", "n_surfaces: must be <= 1000000"),
-        (noise.SCHEMA, "sphere: {N: [1000000000]}\n", "sphere.N: every entry must be <= 2000000"),
-        (surfaces.SCHEMA, "trials: 1000000\n", "trials: must be <= 10000"),
-        (twomesh.SCHEMA, "pairs: [[3, 1000]]\n", "pairs: valences must be <= 64"),
+        (cubic.Config, "valences: [3, 100000]\n", r"valences\[1\]: must be <= 64"),
+        (cubic.Config, "M: 100000000\n", "M: must be <= 1000000"),
+        (noise.Config, "sphere: {N: [1000000000]}\n", r"sphere.N\[0\]: must be <= 2000000"),
+        (surfaces.Config, "trials: 1000000\n", "trials: must be <= 10000"),
+        (twomesh.Config, "pairs: [[3, 1000]]\n", "pairs: valences must be <= 64"),
     ]
     for schema, text, msg in cases:
         p = tmp_path / "c.yaml"
@@ -506,8 +507,12 @@ def test_bounds_in_the_other_experiments_name_the_key(tmp_path):
 # --- 5. messages naming the key or file; values no longer accepted silently -------------------------------
 
 
+class _M(Model):
+    m: int = 1
+
+
 def test_binary_and_empty_configs_name_the_file(tmp_path):
-    schema = {"m": Field(int, default=1)}
+    schema = _M
     for name, data in (("b.yaml", b"\x89PNG\r\n\x1a\n\xff\xfe"), ("z.yaml", b"m: 1\n\x00\x00")):
         p = tmp_path / name
         p.write_bytes(data)
@@ -523,7 +528,7 @@ def test_binary_and_empty_configs_name_the_file(tmp_path):
 
 
 def test_a_folder_device_or_huge_file_is_not_read_as_a_config(tmp_path):
-    schema = {"m": Field(int, default=1)}
+    schema = _M
     with pytest.raises(ConfigError, match=f"{tmp_path}: is a folder"):
         load_config(tmp_path, schema)
     if Path("/dev/zero").exists():
@@ -567,7 +572,9 @@ def test_table1_values_no_longer_silently_accepted(extra, msg, tmp_path):
 
 
 def test_scheduler_without_dask_is_refused_for_every_cli_experiment(tmp_path, capsys):
-    schema = {"m": Field(int, default=1), **runner_schema()}
+    class schema(Runner):
+        m: int = 1
+
     p = tmp_path / "c.yaml"
     p.write_text("backend: loky\nscheduler: tcp://127.0.0.1:8786\n")
     assert cli("demo", schema, lambda cfg: _outcome(), ["--config", str(p), "--out", str(tmp_path / "o")]) == 2
@@ -578,7 +585,9 @@ def test_scheduler_without_dask_is_refused_for_every_cli_experiment(tmp_path, ca
 
 
 def test_schemes_option_replaces_the_list_before_validation(tmp_path, capsys):
-    schema = {"schemes": Field(list_of(str), default=["G1", "G2"], check=one_of("G1", "G2", "G5"))}
+    class schema(Model):
+        schemes: list[Literal["G1", "G2", "G5"]] = ["G1", "G2"]
+
     p = tmp_path / "c.yaml"
     p.write_text("schemes: [G1]\n")
     seen = []
@@ -593,14 +602,14 @@ def test_schemes_option_replaces_the_list_before_validation(tmp_path, capsys):
     capsys.readouterr()
     assert cli("demo", schema, compute, ["--config", str(p), "--out", out, "--schemes", "G7"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and f"{p}: schemes: 'G7' is not one of G1, G2, G5" in err
+    assert err.count("\n") == 1 and f"{p}: schemes[0]: Input should be 'G1', 'G2' or 'G5' (got 'G7')" in err
     assert cli("demo", schema, compute, ["--config", str(p), "--out", out]) == 0 and seen[-1] == ["G1"]  # file again
 
 
 def test_schemes_option_for_an_experiment_without_schemes_says_so(tmp_path, capsys):
     p = tmp_path / "c.yaml"
     p.write_text("m: 2\n")
-    code = cli("demo", {"m": Field(int)}, lambda cfg: _outcome(), ["--config", str(p), "--out", str(tmp_path / "o"),
+    code = cli("demo", _M, lambda cfg: _outcome(), ["--config", str(p), "--out", str(tmp_path / "o"),
                                                                    "--schemes", "G2"])
     err = capsys.readouterr().err
     assert code == 2 and err == f"experiments.studies.demo: error: {p}: --schemes: this experiment has no 'schemes' key (its keys: m)\n"
@@ -626,16 +635,16 @@ def test_level_lists_are_bounded_in_every_experiment(tmp_path):
     from experiments.studies import twomesh
     from experiments.studies import valence3
 
-    many = "[" + ", ".join(str(2.0**-k) for k in range(1, 80)) + "]"
+    many = "{n_levels: 80}"
     for schema, text, key in [
-        (cubic.SCHEMA, f"levels: {many}\n", "levels"),
-        (theorem41.SCHEMA, f"levels: {many}\n", "levels"),
-        (twomesh.SCHEMA, f"levels: {many}\n", "levels"),
-        (valence3.SCHEMA, f"levels: {many}\n", "levels"),
-        (noise.SCHEMA, f"regular: {{l1: {many}}}\n", "regular.l1"),
-        (counterexample.SCHEMA, f"r_levels: {many}\n", "r_levels"),
+        (cubic.Config, f"levels: {many}\n", "levels"),
+        (theorem41.Config, f"levels: {many}\n", "levels"),
+        (twomesh.Config, f"levels: {many}\n", "levels"),
+        (valence3.Config, f"levels: {many}\n", "levels"),
+        (noise.Config, f"regular: {{levels: {many}}}\n", "regular.levels"),
+        (counterexample.Config, f"levels: {many}\n", "levels"),
     ]:
         p = tmp_path / "c.yaml"
         p.write_text(text)
-        with pytest.raises(ConfigError, match=f"{p}: {re.escape(key)}: at most 64 levels"):
+        with pytest.raises(ConfigError, match=f"{p}: {re.escape(key)}.n_levels: must be <= 64"):
             load_config(p, schema)

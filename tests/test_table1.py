@@ -21,7 +21,7 @@ TINY = """
 valences: [5, 6]
 schemes: [G1, G2, G5, H1]
 M: 30
-chunk_size: 8
+chunk: 8
 levels: {coarsest: 0.015625, n_levels: 4, ratio: 0.5}
 fit: {n_finest: 3, min_order: 0.5}
 symmetry_check: {enabled: false}
@@ -56,20 +56,20 @@ def _write(tmp_path, text, name="c.yaml"):
     [
         ("valences: [4, 5]\nbogus: 1\n", "unknown key bogus"),
         ("levels: {coarsest: 0.1, n_level: 3}\n", "unknown key levels.n_level"),
-        ("M: ten\n", "M: expected int"),
-        ("valences: 5\n", "valences: expected list of int"),
-        ("valences: [2, 5]\n", "valences: every entry must be >= 3"),
+        ("M: ten\n", "M: Input should be a valid integer"),
+        ("valences: 5\n", "valences: Input should be a valid list"),
+        ("valences: [2, 5]\n", "valences[0]: must be >= 3"),
         ("valences: [5, 5]\n", "valences: 5 is listed twice"),
         ("M: 0\n", "M: must be > 0"),
         ("levels: {coarsest: 0.0}\n", "levels.coarsest: must be > 0"),
         ("levels: {coarsest: -0.125}\n", "levels.coarsest: must be > 0"),
-        ("levels: {ratio: 1.5}\n", "levels.ratio: must be strictly between 0 and 1"),
+        ("levels: {ratio: 1.5}\n", "levels.ratio: must be < 1"),
         ("schemes: [G2, G7]\n", "schemes: scheme: unknown name 'G7'"),
         ("schemes: [G2, area_mixed]\n", "schemes: scheme 'area_mixed': an auxiliary quantity"),
         ("schemes: [G2, not_a_module_zz:f]\n", "schemes: scheme 'not_a_module_zz:f': cannot import module"),
-        ("coefficients: {family: cauchy}\n", "coefficients.family: 'cauchy' is not one of"),
-        ("surface: {kind: quartic}\n", "surface.kind: 'quartic' is not one of"),
-        ("backend: mpi\n", "backend: 'mpi' is not one of"),
+        ("coefficients: {family: cauchy}\n", "coefficients.family: Input should be 'uniform', 'uniform_positive' or 'normal'"),
+        ("surface: quartic\n", "surface: Input should be 'quadratic' or 'cubic'"),
+        ("backend: mpi\n", "backend: Input should be 'loky'"),
         ("fit: {n_finest: 20}\n", "fit.n_finest: 20 exceeds levels.n_levels"),
         ("valences: [4, 5\n", "malformed YAML"),
     ],
@@ -319,7 +319,7 @@ def test_ratio_theory_says_why_there_is_none():
 def test_g5_converges_for_valence_5_to_8_and_g2_only_at_6(tmp_path):
     p = _write(
         tmp_path,
-        "valences: [5, 6, 7, 8]\nschemes: [G2, G5]\nM: 40\nchunk_size: 20\n"
+        "valences: [5, 6, 7, 8]\nschemes: [G2, G5]\nM: 40\nchunk: 20\n"
         "levels: {coarsest: 0.0078125, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
         "symmetry_check: {enabled: false}\nbackend: sequential\n",
     )
@@ -338,7 +338,7 @@ def test_g5_converges_for_valence_5_to_8_and_g2_only_at_6(tmp_path):
 def test_cubic_terms_give_linear_order_at_valence_5_only(tmp_path):
     p = _write(
         tmp_path,
-        "valences: [5, 7]\nschemes: [G5]\nM: 40\nchunk_size: 20\nsurface: {kind: cubic, cubic_scale: 10.0}\n"
+        "valences: [5, 7]\nschemes: [G5]\nM: 40\nchunk: 20\nsurface: cubic\ncoefficients: {cubic_scale: 10.0}\n"
         "levels: {coarsest: 0.0078125, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
         "symmetry_check: {enabled: false}\nbackend: sequential\n",
     )
@@ -358,7 +358,7 @@ def _summary_of(tmp_path, text, name="c.yaml"):
 
 
 RATIO_RUN = (
-    "valences: [4, 5, 6, 7, 8]\nschemes: [G1, G2, G4, G5]\nM: 200\nchunk_size: 100\n"
+    "valences: [4, 5, 6, 7, 8]\nschemes: [G1, G2, G4, G5]\nM: 200\nchunk: 100\n"
     "levels: {coarsest: 0.00390625, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
     "symmetry_check: {enabled: false}\nbackend: sequential\npublished: %s\n"
 )
@@ -404,7 +404,7 @@ def test_g4_area_evidence_at_valence_4(tmp_path):
 
     pub_path = Path(__file__).resolve().parents[1] / PUBLISHED
     cfg = T.load_table1_config(_write(tmp_path, (
-        "valences: [4]\nschemes: [G2, G4, G4_mixed]\nM: 200\nchunk_size: 200\n"
+        "valences: [4]\nschemes: [G2, G4, G4_mixed]\nM: 200\nchunk: 200\n"
         "levels: {coarsest: 0.0078125, n_levels: 6, ratio: 0.5}\nfit: {n_finest: 3}\n"
         f"symmetry_check: {{enabled: false}}\nbackend: sequential\npublished: {pub_path}\n")))
     ev = T.g4_area_evidence(T.errors_frame(T.sample(cfg)), T.load_published(PUBLISHED))
@@ -480,7 +480,7 @@ def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tm
     # mixed-area scheme (run on fan meshes) G4_mixed's, cell by cell.
     cfg = T.load_table1_config(_write(tmp_path, (
         "valences: [3, 4, 5, 6]\nschemes: [G1, H1, G4_mixed, "
-        f"{HANDWRITTEN}G1_copy, {HANDWRITTEN}H1_copy, {HANDWRITTEN}G4_mixed_mesh]\nM: 60\nchunk_size: 30\n"
+        f"{HANDWRITTEN}G1_copy, {HANDWRITTEN}H1_copy, {HANDWRITTEN}G4_mixed_mesh]\nM: 60\nchunk: 30\n"
         "levels: {coarsest: 0.0078125, n_levels: 3, ratio: 0.5}\nfit: {n_finest: 3}\n"
         "symmetry_check: {enabled: false}\nbackend: sequential\n")))
     assert cfg["schemes"][3:] == ["G1_copy", "H1_copy", "G4_mixed_mesh"]

@@ -56,7 +56,7 @@ def test_default_config_matches_the_paper_sizes():
         ({"schemes": ["G1"], "figure_scheme": "G2"}, "figure_scheme"),
         ({"n_jobs": 0}, "n_jobs"),
         ({"backend": "mpi"}, "backend"),
-        ({"fit_finest": 1}, "fit_finest"),
+        ({"fit": {"n_finest": 1}}, "fit.n_finest"),
         ({"schemes": ["G2"], "g5_starts": True}, "g5_starts"),
         ({"g5_starts": "yes"}, "g5_starts"),
         ({"colour": "red"}, "colour"),
@@ -70,15 +70,15 @@ def test_bad_config_values_name_the_key(bad, key):
 @pytest.mark.parametrize(
     "bad, message",
     [
-        ({"N": [30, 3]}, "N: every entry must be >= 4, 3 is not"),
+        ({"N": [30, 3]}, "N[1]: must be >= 4 (got 3)"),
         ({"N": [30, 100, 30]}, "N: 30 is listed twice"),
         ({"N": []}, "N: must not be empty"),
         ({"schemes": ["G2", "G7"]}, "schemes: scheme: unknown name 'G7'"),
         ({"schemes": ["G2", "defect"]}, "schemes: scheme 'defect': an auxiliary quantity"),
         ({"schemes": ["G2", "no_such_module_xyz:f"]}, "schemes: scheme 'no_such_module_xyz:f': cannot import"),
-        ({"tail_fraction": 0.7}, "tail_fraction: must be strictly between 0 and 0.5"),
+        ({"tail_fraction": 0.7}, "tail_fraction: must be < 0.5 (got 0.7)"),
         ({"schemes": ["G2", "G5", "G2"]}, "schemes: 'G2' is listed twice"),
-        ({"fit_finest": 1}, "fit_finest: must be >= 2"),
+        ({"fit": {"n_finest": 1}}, "fit.n_finest: must be >= 2 (got 1)"),
         ({"trials": [2, 0, 2, 2, 2]}, "trials: every entry must be >= 1, 0 is not"),
     ],
 )
@@ -100,7 +100,7 @@ def test_cli_bad_config_exits_nonzero_with_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code != 0
     assert err.count("\n") == 1 and "N" in err and str(p) in err
-    assert err.startswith(f"experiments.paper.table2: error: {p}: N: every entry must be >= 4, 2 is not")
+    assert err.startswith(f"experiments.paper.table2: error: {p}: N[1]: must be >= 4 (got 2)")
     assert not (tmp_path / "out").exists()
 
 
@@ -331,7 +331,7 @@ def test_tables_render_every_size_and_column():
 # --- end to end ---------------------------------------------------------------------------
 
 TINY = {"N": [20, 60], "trials": [3, 2], "schemes": ["G1", "G2", "G4", "G4_mixed", "G5", "H1"], "seed": 11,
-        "figure_max_n": 60, "fit_finest": 2}
+        "figure_max_n": 60, "fit": {"n_finest": 2}}
 
 
 def _run(tmp_path, name, **over):

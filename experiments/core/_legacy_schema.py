@@ -1,4 +1,8 @@
-"""Small, strict YAML configs.
+"""The home-made validator of the flat layout, kept only for ``experiments/leaderboard.py``'s ``SCHEMA``.
+
+Delete this module once that config is a :class:`experiments.core.config.Model`; every other
+experiment uses :mod:`experiments.core.config` (pydantic).  It shares its ``ConfigError``, the
+``--schemes`` overrides and the repository root with that module.
 
 A config is a flat-ish mapping checked against a schema: an unknown key, a
 missing required key, a wrong type or a bad value is a :class:`ConfigError`
@@ -88,12 +92,7 @@ MAX_CONFIG_BYTES = 4 * 2**20
 #: Largest chunk (samples per task): bounds a task's memory.
 MAX_CHUNK = 100_000
 
-#: The repository root: relative paths inside configs are resolved against it.
-REPO_ROOT = Path(__file__).resolve().parents[2]
-
-
-class ConfigError(ValueError):
-    """A config problem; the message names the file and the key."""
+from .config import _OVERRIDES, REPO_ROOT, ConfigError  # noqa: E402  (one error type, one set of overrides)
 
 
 _NO_DEFAULT = object()
@@ -268,8 +267,6 @@ def resolve_path(path: str | Path) -> Path:
     return p if p.is_absolute() else REPO_ROOT / p
 
 
-#: Active overrides: (resolved config path, {key: value}, consumed flag) set by :func:`config_overrides`.
-_OVERRIDES: list = []
 
 
 @contextlib.contextmanager

@@ -320,10 +320,14 @@ def cli(name: str, config, compute: Callable[[dict], Outcome], argv=_MAIN, *,
     def work(config_path: str, out: str, t0: float) -> None:
         if load is not None:
             cfg = load(config_path)
-        else:
-            cfg = load_config(config_path, config)
+        elif isinstance(config, dict):  # a schema of the old validator (experiments/leaderboard.py)
+            from ._legacy_schema import load_config as load_legacy
+
+            cfg = load_legacy(config_path, config)
             if "backend" in cfg:
                 check_runner_config(cfg, str(config_path))
+        else:
+            cfg = load_config(config_path, config)
         outcome = compute(cfg)
         write_outcome(outcome, Path(out), cfg, str(config_path), t0, experiment=name)
         if outcome.stdout:

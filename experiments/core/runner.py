@@ -304,7 +304,7 @@ def _run_dask(func, calls, scheduler, desc, progress):
 
 def runner_schema():
     """The config keys every experiment shares (``seed``, ``n_jobs``, ``backend``, ``scheduler``)."""
-    from .config import Field, non_negative, one_of, positive
+    from ._legacy_schema import Field, non_negative, one_of, positive
 
     return {
         "seed": Field(int, default=20260101, check=non_negative, doc="master seed"),

@@ -27,6 +27,8 @@ Outputs (written atomically): ``errors.csv``, ``summary.csv``, ``ratios.csv``,
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import itertools
 import sys
 import time
@@ -34,28 +36,25 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from pydantic import Field
 
 import curvature
 from curvature.sampling import patch_curvature, regular_rings
 
-from ..core.fitting import check_table_schemes, classify_convergence, format_paper_cell, log_scale_factor, table_schemes
+from ..core.fitting import classify_convergence, format_paper_cell, log_scale_factor, table_schemes
 from ..core.config import (
-    MAX_CHUNK, MAX_LEVELS, MAX_SAMPLES, ConfigError, Field, all_at_least, all_of, count_at_most, existing_file, list_of,
-    load_config, no_duplicates, one_of, overridden, positive, resolve_path, validate, valences,
+    MAX_LIST, Chunk, ConfigError, CubicCoefficients, Distinct, ExistingFile, Fit, Levels, Model, Positive, Runner,
+    Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
 )  # fmt: skip
 from ..core.outcome import Outcome, cli, write_outcome
-from ..core.runner import check_output_dir, check_runner_config, derive_seeds, run_tasks, runner_schema, sha256_file
+from ..core.runner import check_output_dir, derive_seeds, run_tasks, sha256_file
 from . import table1_theory as theory
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
 
-__all__ = ["SCHEMA", "load_table1_config", "load_published", "sample", "compute", "analyse", "ratio_rows", "calibrations",
+__all__ = ["Config", "SCHEMA", "load_table1_config", "load_published", "sample", "compute", "analyse", "ratio_rows", "calibrations",
            "g4_area_evidence", "ranking", "run", "main"]
 
 FAMILIES = ("uniform", "uniform_positive", "normal")
-
-
-def _in_open_unit(x):
-    return None if 0.0 < x < 1.0 else "must be strictly between 0 and 1"
 
 
 def _cell_names(xs):
@@ -66,71 +65,49 @@ def _cell_names(xs):
     return None
 
 
-SCHEMA = {
-    "valences": Field(list_of(int), default=list(range(3, 11)), check=valences(3), doc="valences n >= 3"),
-    "schemes": Field(list_of(str), check=all_of(no_duplicates, check_table_schemes),
-                     doc="schemes: registered names or package.module:function (required)"),
-    "M": Field(int, default=10_000, check=count_at_most(MAX_SAMPLES), doc="number of coefficient vectors"),
-    "chunk_size": Field(int, default=2500, check=count_at_most(MAX_CHUNK), doc="coefficient vectors per task"),
-    "coefficients": Field(
-        dict,
-        default={},
-        schema={
-            "family": Field(str, default="uniform", check=one_of(*FAMILIES), doc="uniform on [-scale, scale], uniform_positive on [0, scale], or normal(0, scale^2)"),
-            "scale": Field(float, default=10.0, check=positive, doc="scale of a"),
-        },
-    ),
-    "surface": Field(
-        dict,
-        default={},
-        schema={
-            "kind": Field(str, default="quadratic", check=one_of("quadratic", "cubic"), doc="patch"),
-            "cubic_scale": Field(float, default=10.0, check=positive, doc="scale of the cubic coefficients"),
-        },
-    ),
-    "levels": Field(
-        dict,
-        default={},
-        schema={
-            "coarsest": Field(float, default=0.125, check=positive, doc="largest l1"),
-            "n_levels": Field(int, default=10, check=count_at_most(MAX_LEVELS, lo=2), doc="number of levels"),
-            "ratio": Field(float, default=0.5, check=_in_open_unit, doc="l1 ratio between levels"),
-        },
-    ),
-    "fit": Field(
-        dict,
-        default={},
-        schema={
-            "n_finest": Field(int, default=4, check=lambda x: None if x >= 2 else "must be >= 2", doc="levels in the fit"),
-            "min_order": Field(float, default=0.5, check=positive, doc="order counted as convergent"),
-        },
-    ),
-    "symmetry_check": Field(
-        dict,
-        default={},
-        schema={
-            "enabled": Field(bool, default=True, doc="run the other surface too"),
-            "M": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="coefficient vectors"),
-            "cubic_scale": Field(float, default=10.0, check=positive, doc="cubic scale"),
-        },
-    ),
-    "published": Field(str, default="configs/published/table1.yaml", check=existing_file, doc="published table"),
-    "calibration_cells": Field(
-        list_of(str), default=[], check=all_of(_cell_names, no_duplicates),
-        doc="published cells 'n:scheme' that were used to choose the coefficient distribution",
-    ),
-    **runner_schema(),
-}
+class Coefficients(CubicCoefficients):
+    """How ``a = (a20, a11, a02)`` (and the cubic ``a30 .. a03``) are drawn: uniform on [-scale, scale],
+    uniform_positive on [0, scale], or normal(0, scale^2)."""
 
-PUBLISHED_SCHEMA = {
-    "source": Field(str, default=""),
-    "columns": Field(dict, default={}),
-    "table": Field(dict, doc="valence -> scheme -> printed cell"),
-}
+    family: Literal[FAMILIES] = "uniform"
+    scale: Positive = 10.0
+    cubic_scale: Positive = 10.0
 
 
-#: Smallest l1 a config may reach (the errors are pure rounding long before).
-MIN_L1 = 1e-30
+class SymmetryCheck(Model):
+    """A second, smaller run on the other surface (cubic if the main one is quadratic)."""
+
+    enabled: bool = True
+    M: Samples = 2000
+    cubic_scale: Positive = 10.0
+
+
+class Config(Runner):
+    """``configs/table1.yaml`` (cross-key checks: :func:`load_table1_config`)."""
+
+    valences: Valences = list(range(3, 11))
+    schemes: Schemes  #: registered names or package.module:function (required)
+    M: Samples = 10_000  #: number of coefficient vectors
+    chunk: Chunk = 2500  #: coefficient vectors per task
+    coefficients: Coefficients = Coefficients()
+    surface: Literal["quadratic", "cubic"] = "quadratic"
+    levels: Levels = Levels(n_levels=10)  #: l1 = coarsest * ratio^k
+    fit: Fit = Fit(min_order=0.5)
+    symmetry_check: SymmetryCheck = SymmetryCheck()
+    published: ExistingFile = "configs/published/table1.yaml"
+    calibration_cells: Annotated[list[str], Field(max_length=MAX_LIST), check(_cell_names), Distinct] = []
+
+
+SCHEMA = Config  # (the name of the flat layout)
+
+class Published(Model):
+    """``configs/published/table1.yaml`` (the cells are checked by :func:`load_published`)."""
+
+    source: str = ""
+    columns: dict = {}
+    table: dict  #: valence -> scheme -> printed cell
+
+
 #: Largest number of errors a run keeps (M x valences x levels x schemes): 2*10^8 float64 = 1.6 GB.
 MAX_ERROR_VALUES = 200_000_000
 
@@ -138,27 +115,17 @@ MAX_ERROR_VALUES = 200_000_000
 def load_table1_config(path) -> dict:
     """Load and check ``configs/table1.yaml`` (strict; :class:`ConfigError` names file and key).
 
-    Besides the schema: ``fit.n_finest <= levels.n_levels``; the finest ``l1 >=`` :data:`MIN_L1`;
-    ``scheduler`` only with
-    ``backend: dask``; every ``calibration_cells`` entry names a valence and a scheme
+    Besides :class:`Config`: ``fit.n_finest <= levels.n_levels``; every ``calibration_cells`` entry names a valence and a scheme
     that are run (a scheme left out by ``--schemes`` drops its cells); ``M x valences x levels.n_levels x schemes <=`` :data:`MAX_ERROR_VALUES`
     (the errors are kept in memory), also for ``symmetry_check.M``.
     """
-    cfg = load_config(path, SCHEMA)
+    cfg = load_config(path, Config)
     # Registered names for the outputs; the names as written (package.module:function) for the workers.
     cfg["scheme_specs"] = list(cfg["schemes"])
     cfg["schemes"] = [r.name for r in table_schemes(cfg["schemes"])]
     if cfg["fit"]["n_finest"] > cfg["levels"]["n_levels"]:
         raise ConfigError(
             f"{path}: fit.n_finest: {cfg['fit']['n_finest']} exceeds levels.n_levels = {cfg['levels']['n_levels']}"
-        )
-    check_runner_config(cfg, str(path))
-    lv = cfg["levels"]
-    finest = lv["coarsest"] * lv["ratio"] ** (lv["n_levels"] - 1)
-    if finest < MIN_L1:
-        raise ConfigError(
-            f"{path}: levels: the finest l1 = coarsest x ratio^(n_levels - 1) = {finest:.3g} is below {MIN_L1:g} "
-            f"(far below rounding); use fewer levels.n_levels or a levels.ratio closer to 1"
         )
     for cell in cfg["calibration_cells"]:
         n, _, scheme = cell.partition(":")
@@ -189,7 +156,7 @@ def load_published(path) -> dict:
     ``published.columns`` (attribute of the returned dict subclass) keeps the
     paper's column order (``columns:`` of the YAML, else first appearance).
     """
-    data = load_config(path, PUBLISHED_SCHEMA)
+    data = load_config(path, Published)
     out = _Published()
     for n, row in data["table"].items():
         if isinstance(n, bool) or not isinstance(n, int) or n < 3:
@@ -247,8 +214,7 @@ def best_published(published: dict, n: int, estimates) -> tuple[str, dict] | Non
 
 def l1_levels(cfg: dict) -> np.ndarray:
     """``l1 = coarsest * ratio^k``, (L,)."""
-    lv = cfg["levels"]
-    return lv["coarsest"] * lv["ratio"] ** np.arange(lv["n_levels"])
+    return level_values(cfg["levels"])
 
 
 def _draw(rng: np.random.Generator, size: int, width: int, family: str, scale: float) -> np.ndarray:
@@ -304,9 +270,9 @@ def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale
 def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
     """Run every chunk through :func:`run_tasks`; concatenate along the sample axis."""
     M = cfg["M"] if M is None else M
-    surface = cfg["surface"]["kind"] if surface is None else surface
-    cubic_scale = cfg["surface"]["cubic_scale"] if cubic_scale is None else cubic_scale
-    cs = cfg["chunk_size"]
+    surface = cfg["surface"] if surface is None else surface
+    cubic_scale = cfg["coefficients"]["cubic_scale"] if cubic_scale is None else cubic_scale
+    cs = cfg["chunk"]
     sizes = [min(cs, M - s) for s in range(0, M, cs)]
     common = dict(
         valences=list(cfg["valences"]),
@@ -1012,7 +978,7 @@ _RESULT_COLUMNS = {
 }
 
 
-main = cli("table1", SCHEMA, compute, load=lambda path: load_table1_config(path), description=__doc__.splitlines()[0])
+main = cli("table1", Config, compute, load=lambda path: load_table1_config(path), description=__doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

@@ -32,23 +32,27 @@ writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``tails.csv``, ``g5_star
 
 from __future__ import annotations
 
+from typing import Annotated, Optional, Union
+
 import resource
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from pydantic import Field
 
 from ..core.outcome import Outcome, cli, write_outcome
 from ..core.meshes import mean_edge_length, unique_edges
-from ..core.fitting import check_table_schemes, table_schemes
+from ..core.fitting import table_schemes
 from ..core.config import (
-    MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_VERTICES, ConfigError, Field, all_at_least, all_in_range, all_of, at_least,
-    existing_file, list_of, load_config, no_duplicates, non_negative, one_of, resolve_path, validate,
+    MAX_LEVELS, MAX_TOTAL_VERTICES, MAX_TRIALS, ConfigError, ExistingFile, Fit, Float, Runner, Schemes, Sizes, Model,
+    load_config, resolve_path, validate,
 )
-from ..core.runner import derive_seeds, run_tasks, runner_schema
+from ..core.runner import derive_seeds, run_tasks
 
 __all__ = [
+    "Config",
     "schema",
     "load",
     "check_config",
@@ -75,39 +79,38 @@ MESH_COLUMNS = [
 ]
 
 
-def schema() -> dict:
-    """The strict schema of ``configs/table2*.yaml``."""
-    return {
-        "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000], check=all_of(all_in_range(4, MAX_VERTICES), no_duplicates),
-                   doc="numbers of vertices (each >= 4: a closed triangulation)"),
-        "trials": Field((int, list_of(int)), default=100, doc="trials per N: one int, or one per entry of N"),
-        "schemes": Field(list_of(str), check=all_of(no_duplicates, check_table_schemes),
-                         doc="schemes to evaluate: registered names or package.module:function (required)"),
-        "bootstrap": Field(dict, default={}, schema={
-            "resamples": Field(int, default=2000, check=at_least(100), doc="bootstrap resamples of the trials"),
-            "level": Field(float, default=0.95, check=lambda x: None if 0.5 <= x < 1.0 else "must be in [0.5, 1)",
-                           doc="coverage of the intervals"),
-        }, doc="bootstrap interval of the mean over trials"),
-        "tail_fraction": Field(float, default=0.001,
-                               check=lambda x: None if 0.0 < x < 0.5 else "must be strictly between 0 and 0.5",
-                               doc="share of worst vertices removed for the trimmed eps (heavy-tail study)"),
-        "published": Field((str, type(None)), default="configs/published/table2.yaml", check=existing_file,
-                           doc="the paper's Table 2 (YAML), or null"),
-        "figure_scheme": Field((str, type(None)), default=None,
-                               doc="scheme whose |error| colours triangulations.png (null: G2 if run, else the first)"),
-        "figure_max_n": Field(int, default=5000, check=non_negative,
-                              doc="draw trial 0 of every N <= this in triangulations.png (0: no figure)"),
-        "g5_starts": Field((bool, type(None)), default=None,
-                           doc="also evaluate G5 for every ring start (g5_starts.csv); true needs G5 in schemes, "
-                               "null: whenever G5 is run"),
-        "g5_starts_trials": Field((int, type(None)), default=20, check=lambda x: None if x is None or x >= 1 else
-                                  "must be >= 1 (or null: every trial)",
-                                  doc="the start study runs on the first this many trials of each N (null: all)"),
-        "fit_finest": Field((int, type(None)), default=None,
-                            check=lambda x: None if x is None or x >= 2 else "must be >= 2",
-                            doc="levels used for the 'asymptotic' order fit (the finest ones; null: 3, or every N if fewer)"),
-        **runner_schema(),
-    }
+class Bootstrap(Model):
+    """Bootstrap interval of the mean over trials."""
+
+    resamples: Annotated[int, Field(ge=100)] = 2000
+    level: Annotated[Float, Field(ge=0.5, lt=1.0)] = 0.95  #: coverage of the intervals
+
+
+class Fit2(Fit):
+    """The 'asymptotic' order fit over the ``n_finest`` largest N (null: 3, or every N if fewer)."""
+
+    n_finest: Optional[Annotated[int, Field(ge=2, le=MAX_LEVELS)]] = None
+
+
+class Config(Runner):
+    """``configs/table2*.yaml`` (cross-key checks: :func:`check_config`)."""
+
+    N: Annotated[Sizes, Field(min_length=1)] = [30, 100, 400, 1300, 5000]  #: numbers of vertices (>= 4)
+    trials: Union[int, list[int]] = 100  #: trials per N: one int, or one per entry of N
+    schemes: Schemes  #: registered names or package.module:function (required)
+    bootstrap: Bootstrap = Bootstrap()
+    tail_fraction: Annotated[Float, Field(gt=0.0, lt=0.5)] = 0.001  #: worst vertices removed (heavy-tail study)
+    published: Optional[ExistingFile] = "configs/published/table2.yaml"  #: the paper's Table 2, or null
+    figure_scheme: Optional[str] = None  #: colours triangulations.png (null: G2 if run, else the first)
+    figure_max_n: Annotated[int, Field(ge=0)] = 5000  #: draw trial 0 of every N <= this (0: no figure)
+    g5_starts: Optional[bool] = None  #: G5 with every ring start (true needs G5; null: whenever G5 is run)
+    g5_starts_trials: Optional[Annotated[int, Field(gt=0)]] = 20  #: ... on the first this many trials (null: all)
+    fit: Fit2 = Fit2()
+
+
+def schema() -> type[Config]:
+    """The config model of ``configs/table2*.yaml`` (:class:`Config`)."""
+    return Config
 
 
 def check_config(cfg: dict, source: str = "<config>") -> dict:
@@ -138,10 +141,10 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
             f"{source}: trials: N x trials adds up to {total:.3g} vertices, more than {MAX_TOTAL_VERTICES:.0e} "
             f"(a bound on run time); reduce N or trials"
         )
-    fit_finest = cfg["fit_finest"]
+    fit_finest = cfg["fit"]["n_finest"]
     if fit_finest is not None and len(ns) >= 2 and fit_finest > len(ns):  # (one N: no order fit at all)
         raise ConfigError(
-            f"{source}: fit_finest: {fit_finest} exceeds the number of N ({len(ns)}); set fit_finest <= {len(ns)}"
+            f"{source}: fit.n_finest: {fit_finest} exceeds the number of N ({len(ns)}); set fit.n_finest <= {len(ns)}"
         )
     names = [r.name for r in table_schemes(cfg["schemes"])]  # registered names (a:b -> b's registered name)
     schemes = names
@@ -156,11 +159,9 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
         )
     if cfg["g5_starts"] and "G5" not in schemes:
         raise ConfigError(f"{source}: g5_starts: true needs G5 in schemes")
-    if cfg["scheduler"] is not None and cfg["backend"] != "dask":
-        raise ConfigError(f"{source}: scheduler: only used with backend: dask (backend is {cfg['backend']!r})")
     out = dict(cfg)
     out["trials"] = list(trials)
-    out["fit_finest"] = fit_finest if fit_finest is not None else max(2, min(3, len(ns)))
+    out["fit"] = {**cfg["fit"], "n_finest": fit_finest if fit_finest is not None else max(2, min(3, len(ns)))}
     out["scheme_specs"] = list(cfg["schemes"])  # as written (what workers import)
     out["schemes"] = names
     return out
@@ -168,12 +169,12 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
 
 def load(path: str | Path) -> dict:
     """Load and check a Table 2 config file."""
-    return check_config(load_config(path, schema()), str(path))
+    return check_config(load_config(path, Config), str(path))
 
 
 def from_dict(data: dict, source: str = "<dict>") -> dict:
     """Validate and check a config given as a mapping (tests, notebooks)."""
-    return check_config(validate(data, schema(), source), source)
+    return check_config(validate(data, Config, source), source)
 
 
 # --- per-trial measures --------------------------------------------------------
@@ -425,7 +426,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     boot = {n: derive_seeds(cfg["seed"], 1, salt=(n, BOOTSTRAP_SALT))[0] for n in cfg["N"]}
     summary = report.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
                                resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"])
-    fits = report.fit_orders(summary, cfg["fit_finest"])
+    fits = report.fit_orders(summary, cfg["fit"]["n_finest"])
     pooled = report.pool_vertex_errors(results)
     tails = report.tail_table(pooled, cfg["tail_fraction"])
     # Per-vertex tail index of each cell (< 2: infinite variance, the interval of the mean is not reliable).
@@ -486,7 +487,7 @@ def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress:
     return Path(out)
 
 
-main = cli("table2", schema(), compute, load=load, description=__doc__.splitlines()[0])
+main = cli("table2", Config, compute, load=load, description=__doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

@@ -43,9 +43,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from pydantic import create_model
 
 from ..core.fitting import bootstrap_mean_ci, fit_power_law
-from ..core.config import ConfigError, Field, list_of, load_config, validate
+from ..core.config import ConfigError, Float, Model, load_config, validate
 
 __all__ = [
     "load_published",
@@ -92,11 +93,14 @@ def _tex_head(name: str) -> str:
 POISSON_DELAUNAY_C = 32.0 * math.sqrt(4.0 * math.pi) / (9.0 * math.pi)
 
 
-def _published_schema():
-    return {"source": Field(str), "caption": Field(str, default=""),
-            "columns": Field(dict, doc="paper column (a key of every row) -> the scheme it reports"),
-            "also_compare": Field(dict, default={}, doc="scheme -> paper column it is compared with as well"),
-            "rows": Field(list_of(dict))}
+class Published(Model):
+    """``configs/published/table2.yaml`` (the rows are checked against ``columns`` by :func:`load_published`)."""
+
+    source: str
+    caption: str = ""
+    columns: dict  #: paper column (a key of every row) -> the scheme it reports
+    also_compare: dict = {}  #: scheme -> paper column it is compared with as well
+    rows: list[dict]
 
 
 def load_published(path: str | Path) -> pd.DataFrame:
@@ -113,7 +117,7 @@ def load_published(path: str | Path) -> pd.DataFrame:
         Missing file, unknown/missing key, a scheme name that is not registered,
         or a non-numeric entry (naming the row).
     """
-    data = load_config(path, _published_schema())
+    data = load_config(path, Published)
     import curvature
 
     columns = data["columns"]
@@ -127,8 +131,8 @@ def load_published(path: str | Path) -> pd.DataFrame:
     for s, c in data["also_compare"].items():
         if c not in columns:
             raise ConfigError(f"{path}: also_compare.{s}: {c!r} is not one of the columns ({', '.join(columns)})")
-    row = {"N": Field(int), "eta": Field(float), **{c: Field(float) for c in columns}}
-    rows = [validate(r, row, str(path), f"rows[{i}].") for i, r in enumerate(data["rows"])]
+    row = create_model("Row", __base__=Model, N=(int, ...), eta=(Float, ...), **{c: (Float, ...) for c in columns})
+    rows = validate({"rows": data["rows"]}, create_model("Rows", __base__=Model, rows=(list[row], ...)), str(path))["rows"]
     if not rows:
         raise ConfigError(f"{path}: rows: must not be empty")
     df = pd.DataFrame(rows).set_index("N").sort_index()
@@ -725,7 +729,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     L += ["## Observed orders (ε ≈ C η^p, least squares in log–log over the N levels)", ""]
     fo = fits.copy()
     if published is not None:
-        po = published_orders(published, cfg["fit_finest"])
+        po = published_orders(published, cfg["fit"]["n_finest"])
         colmap = dict(zip(po["column"], po["order_all"]))
         colmap_f = dict(zip(po["column"], po["order_finest"]))
         fo["paper_order_all"] = [colmap.get(published_of(published, s), np.nan) for s in fo["scheme"]]
@@ -734,7 +738,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
                         "levels_finest", "paper_order_all", "paper_order_finest") if c in fo]
     L += _md_table(fo[keep], {"order_all": ".3f", "residual_all": ".3f", "order_finest": ".3f",
                               "residual_finest": ".3f", "paper_order_all": ".3f", "paper_order_finest": ".3f"})
-    L += ["", f"`finest` uses the {cfg['fit_finest']} smallest η; `residual` is the RMS log10 residual. "
+    L += ["", f"`finest` uses the {cfg['fit']['n_finest']} smallest η; `residual` is the RMS log10 residual. "
           "The paper's orders are fitted to its own printed η and ε.", ""]
 
     # G4 area

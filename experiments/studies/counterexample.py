@@ -28,17 +28,17 @@ import curvature
 from ..core.outcome import Outcome, cli
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, schemes_check, spec_names, styles
+from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import fit_power_law
-from ..core.config import Field, list_of, positive, level_list
+from ..core.config import Float, Levels, Model, Positive, Schemes, level_values, nonempty
 
-SCHEMA = {
-    "c_values": Field(list_of(float), default=[float(c) for c in np.linspace(-3.0, 3.0, 25)], doc="values of c"),
-    "r": Field(float, default=1e-3, check=positive, doc="ring radius of summary.csv"),
-    "r_levels": Field(list_of(float), default=[2.0**-k for k in range(2, 13)], check=level_list, doc="radii of the r -> 0 limit"),
-    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5"], check=schemes_check(),
-                     doc="schemes (any registered name or package.module:function)"),
-}
+class Config(Model):
+    """``configs/counterexample.yaml``."""
+
+    c_values: nonempty(Float) = [float(c) for c in np.linspace(-3.0, 3.0, 25)]  #: values of c
+    r: Positive = 1e-3  #: ring radius of summary.csv
+    levels: Levels = Levels(coarsest=0.25, n_levels=11)  #: radii of the r -> 0 limit
+    schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5"]
 
 
 def valence4_rings(c: np.ndarray, r: float) -> np.ndarray:
@@ -86,7 +86,7 @@ def compute(cfg: dict) -> Outcome:
         summary["H1"] = vals["H1"]
 
     # r -> 0: the two extreme c at every level.
-    r_levels = np.sort(np.asarray(cfg["r_levels"], dtype=float))[::-1]
+    r_levels = np.sort(level_values(cfg["levels"]))[::-1]
     c_ends = np.array([c.min(), c.max()])
     rows = []
     for r in r_levels:
@@ -212,7 +212,7 @@ def _plot(path, summary, limit, schemes):
     save_figure(fig, path)
 
 
-main = cli("counterexample", SCHEMA, compute)
+main = cli("counterexample", Config, compute)
 
 
 if __name__ == "__main__":

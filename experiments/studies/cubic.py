@@ -25,8 +25,11 @@ Run ``python -m experiments.studies.cubic --config configs/cubic.yaml --out resu
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import numpy as np
 import pandas as pd
+from pydantic import Field
 
 import curvature
 
@@ -34,29 +37,26 @@ from ..core.outcome import Outcome, cli
 from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
-from ..core.schemes import listed, schemes_check, spec_names
+from ..core.schemes import listed, spec_names
 from ..core.sweep import sweep_means, sweep_regular
-from ..core.config import Field, list_of, non_negative, one_of, positive
-from ..core.config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, all_in_range, count_at_most, level_list
-from ..core.runner import derive_seeds, run_tasks, runner_schema
+from ..core.config import Chunk, CubicCoefficients, Fit, Float, Levels, Runner, Samples, Schemes, Valences, level_values, nonempty
+from ..core.runner import derive_seeds, run_tasks
 
 SURFACES = ("quadratic", "cubic")
 
-SCHEMA = {
-    **runner_schema(),
-    "n_surfaces": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per surface kind"),
-    "chunk": Field(int, default=500, check=count_at_most(MAX_CHUNK), doc="patches per task"),
-    "valences": Field(list_of(int), default=list(range(3, 11)), check=all_in_range(3, MAX_VALENCE)),
-    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=level_list, doc="l_1 values"),
-    "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
-    "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
-    "linear_band": Field(list_of(float), default=[0.75, 1.25], doc="an order in this band counts as linear"),
-    "schemes": Field(list_of(str), default=list(curvature.schemes.DEFAULT_SCHEMES),
-                     check=schemes_check(), doc="schemes (any registered name or package.module:function)"),
-    "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
-    "quadratic_scale": Field(float, default=1.0, check=positive, doc="a20, a11, a02 ~ U(-s, s)"),
-    "cubic_scale": Field(float, default=1.0, check=non_negative, doc="a30, a21, a12, a03 ~ U(-s, s) (cubic kind)"),
-}
+
+class Config(Runner):
+    """``configs/cubic.yaml``."""
+
+    M: Samples = 2000  #: random patches per surface kind
+    chunk: Chunk = 500  #: patches per task
+    valences: Valences = list(range(3, 11))
+    levels: Levels = Levels()  #: l_1 = 2^-3 .. 2^-10
+    fit: Fit = Fit(n_finest=5)
+    linear_band: Annotated[list[Float], Field(min_length=2, max_length=2)] = [0.75, 1.25]  #: an order in it is linear
+    schemes: Schemes = list(curvature.schemes.DEFAULT_SCHEMES)
+    surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
+    coefficients: CubicCoefficients = CubicCoefficients()
 
 
 def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int) -> dict:
@@ -79,9 +79,9 @@ def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: lis
 
 def compute(cfg: dict) -> Outcome:
     """Observed orders per valence and scheme at regular vertices, quadratic vs cubic patches."""
-    levels = sorted(set(cfg["levels"]), reverse=True)
-    if len(levels) < 2 or cfg["fit_levels"] < 2:
-        raise ValueError("levels/fit_levels: a power-law fit needs at least 2 levels")
+    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
+    if len(levels) < 2 or cfg["fit"]["n_finest"] < 2:
+        raise ValueError("levels/fit.n_finest: a power-law fit needs at least 2 levels")
     band = cfg["linear_band"]
     if len(band) != 2 or not band[0] < band[1]:
         raise ValueError(f"linear_band: must be [low, high] with low < high, got {band!r}")
@@ -89,9 +89,9 @@ def compute(cfg: dict) -> Outcome:
     schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     valences = sorted(set(cfg["valences"]))
-    sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
+    sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
     tasks = [
-        dict(n=k, kinds=kinds, valences=valences, levels=levels, schemes=specs, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"])
+        dict(n=k, kinds=kinds, valences=valences, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"])
         for k in sizes
     ]
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="cubic")
@@ -100,7 +100,7 @@ def compute(cfg: dict) -> Outcome:
     for kind in kinds:
         for nv in valences:
             eta, mean_err = sweep_means([p[kind] for p in parts], nv, schemes)
-            for r in fit_rows(eta, mean_err, cfg["fit_levels"], cfg["min_order"]):
+            for r in fit_rows(eta, mean_err, cfg["fit"]["n_finest"], cfg["fit"]["min_order"]):
                 rows.append({"surface": kind, "valence": nv, **r})
             for li, l1 in enumerate(levels):
                 lv_rows.append({"surface": kind, "valence": nv, "l1": l1, "eta": eta[li], **{f"err_{s}": mean_err[s][li] for s in schemes}})
@@ -130,10 +130,10 @@ def _findings(cfg, summary, kinds, schemes, valences) -> str:
     lines = [
         "# Regular vertices with and without cubic terms",
         "",
-        f"{cfg['n_surfaces']} random patches per kind (a ~ U(+-{fmt(cfg['quadratic_scale'])})"
-        + (f", cubic terms ~ U(+-{fmt(cfg['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), valences {valences[0]}..{valences[-1]}, l1 = {fmt(max(cfg['levels']))} .. {fmt(min(cfg['levels']))}; "
-        f"orders fitted against eta on the {cfg['fit_levels']} finest levels; 'converges' means order >= {fmt(cfg['min_order'])}, "
+        f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
+        + (f", cubic terms ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
+        + f"), valences {valences[0]}..{valences[-1]}, l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}; "
+        f"orders fitted against eta on the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= {fmt(cfg['fit']['min_order'])}, "
         f"'linear' means converging with order in [{fmt(band[0])}, {fmt(band[1])}].",
         "",
     ]
@@ -242,7 +242,7 @@ def _plot_errors(path, lv, kinds, valences, schemes):
     save_figure(fig, path)
 
 
-main = cli("cubic", SCHEMA, compute)
+main = cli("cubic", Config, compute)
 
 
 if __name__ == "__main__":

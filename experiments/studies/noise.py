@@ -46,6 +46,8 @@ Run ``python -m experiments.studies.noise --config configs/noise.yaml --out resu
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import numpy as np
 import pandas as pd
 
@@ -58,11 +60,10 @@ from ..core.meshes import mean_edge_length
 from ..core.outcome import Outcome, cli
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, schemes_check, spec_names, styles
+from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import fit_power_law
-from ..core.config import Field, all_positive, list_of, non_negative, one_of, positive
-from ..core.config import MAX_SAMPLES, MAX_TRIALS, MAX_VALENCE, MAX_VERTICES, all_in_range, count_at_most, level_list
-from ..core.runner import derive_seeds, run_tasks, runner_schema
+from ..core.config import Coefficients, Fit, Levels, Model, NonNegative, Positive, Runner, Samples, Schemes, Sizes, Trials, Valences, check, level_values, nonempty
+from ..core.runner import derive_seeds, run_tasks
 
 SETTINGS = ("regular", "sphere")
 
@@ -74,34 +75,40 @@ def _powers_check(xs):
     return f"every power must be 1, 2 or 3, {bad[0]!r} is not" if bad else None
 
 
-SCHEMA = {
-    **runner_schema(),
-    "settings": Field(list_of(str), default=list(SETTINGS), check=one_of(*SETTINGS), doc="regular vertex and/or sphere"),
-    "powers": Field(list_of(int), default=[1, 2, 3], check=_powers_check, doc="p in sigma = c eta^p"),
-    "c": Field(list_of(float), default=[0.05, 0.5], check=all_positive, doc="c in sigma = c eta^p"),
-    "schemes": Field(list_of(str), default=["G1", "G2", "G4", "G5", "H1"], check=schemes_check(),
-                     doc="schemes (any registered name or package.module:function)"),
-    "regular": Field(dict, default={}, schema={
-        "valences": Field(list_of(int), default=[6, 7], check=all_in_range(3, MAX_VALENCE), doc="valences n"),
-        "M": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per valence"),
-        "coeff_range": Field(float, default=1.0, check=positive, doc="a20, a11, a02 uniform in [-range, range]"),
-        "l1": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=level_list,
-                    doc="l_1 of eq:lk per level"),
-        "displace_centre": Field(bool, default=True, doc="also displace the centre vertex"),
-    }),
-    "sphere": Field(dict, default={}, schema={
-        "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000], check=all_in_range(4, MAX_VERTICES),
-                   doc="vertex counts"),
-        "trials": Field(int, default=2, check=count_at_most(MAX_TRIALS), doc="random spheres per N"),
-    }),
-    "fit": Field(dict, default={}, schema={
-        "n_finest": Field((int, type(None)), default=4, doc="levels used by the power-law fits"),
-        "converge_order": Field(float, default=0.3, check=non_negative,
-                                doc="converges if order >= this; diverges if order <= -this"),
-        "agree_tol": Field(float, default=0.35, check=non_negative,
-                           doc="fitted order agrees with the prediction if within this"),
-    }),
-}
+class Regular(Model):
+    """Regular vertices: ``M`` random patches per valence, ``a ~ U(-scale, scale)``."""
+
+    valences: Valences = [6, 7]
+    M: Samples = 2000
+    coefficients: Coefficients = Coefficients()
+    levels: Levels = Levels()  #: l_1 of eq:lk
+    displace_centre: bool = True  #: also displace the centre vertex
+
+
+class Sphere(Model):
+    """Random spheres of ``N`` vertices, ``trials`` per N."""
+
+    N: Sizes = [500, 1000, 2000, 5000, 10000, 20000]
+    trials: Trials = 2
+
+
+class NoiseFit(Fit):
+    """``converges`` if order >= min_order, diverges if <= -min_order; agrees with the prediction within agree_tol."""
+
+    min_order: NonNegative = 0.3
+    agree_tol: NonNegative = 0.35
+
+
+class Config(Runner):
+    """``configs/noise.yaml``."""
+
+    settings: nonempty(Literal[SETTINGS]) = list(SETTINGS)  #: regular vertex and/or sphere
+    powers: Annotated[nonempty(int), check(_powers_check)] = [1, 2, 3]  #: p in sigma = c eta^p
+    c: nonempty(Positive) = [0.05, 0.5]  #: c in sigma = c eta^p
+    schemes: Schemes = ["G1", "G2", "G4", "G5", "H1"]
+    regular: Regular = Regular()
+    sphere: Sphere = Sphere()
+    fit: NoiseFit = NoiseFit()
 
 
 def noise_cases(powers, cs) -> list[tuple[int, float]]:
@@ -240,7 +247,7 @@ def compute(cfg: dict) -> Outcome:
     schemes = spec_names(specs)
     cases = noise_cases(sorted(set(cfg["powers"])), sorted(set(cfg["c"])))
     reg, sph = cfg["regular"], cfg["sphere"]
-    l1 = sorted(set(reg["l1"]), reverse=True)
+    l1 = sorted(set(level_values(reg["levels"]).tolist()), reverse=True)
     Ns = sorted(set(sph["N"]))
     if "regular" in settings and len(l1) < 2:
         raise ValueError("regular.l1: need at least two levels to fit convergence orders")
@@ -250,7 +257,7 @@ def compute(cfg: dict) -> Outcome:
     tasks, kinds = [], []
     if "regular" in settings:
         for n in dict.fromkeys(reg["valences"]):
-            tasks.append({"n": n, "M": reg["M"], "coeff_range": reg["coeff_range"], "l1": l1, "cases": cases,
+            tasks.append({"n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"], "l1": l1, "cases": cases,
                           "schemes": specs, "displace_centre": reg["displace_centre"]})
             kinds.append("regular")
     if "sphere" in settings:
@@ -283,7 +290,7 @@ def compute(cfg: dict) -> Outcome:
     levels = levels[["setting", "level", "eta", "p", "c", "sigma_mean", "scheme", "mean", "median", "n_undefined",
                      "n_samples"]]
 
-    nf, conv, tol = cfg["fit"]["n_finest"], cfg["fit"]["converge_order"], cfg["fit"]["agree_tol"]
+    nf, conv, tol = cfg["fit"]["n_finest"], cfg["fit"]["min_order"], cfg["fit"]["agree_tol"]
     rows = []
     for (setting, scheme), g0 in levels.groupby(["setting", "scheme"], sort=False):
         base = g0[g0.p == 0].sort_values("eta")
@@ -350,7 +357,7 @@ def _plot(path, levels, schemes, cases):
 
 
 def _findings(cfg, summary, levels, schemes) -> str:
-    conv = cfg["fit"]["converge_order"]
+    conv = cfg["fit"]["min_order"]
     settings = list(dict.fromkeys(summary["setting"]))
     powers = sorted(p for p in summary["p"].unique() if p > 0)
     cs = sorted(summary[summary.p > 0]["c"].unique())
@@ -468,7 +475,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
     return "\n".join(lines)
 
 
-main = cli("noise", SCHEMA, compute)
+main = cli("noise", Config, compute)
 
 
 if __name__ == "__main__":

@@ -31,8 +31,11 @@ Run ``python -m experiments.studies.surfaces --config configs/surfaces.yaml --ou
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import numpy as np
 import pandas as pd
+from pydantic import Field
 from scipy.stats import spearmanr
 
 import curvature
@@ -50,11 +53,10 @@ from ..core.meshes import (
 from ..core.outcome import Outcome, cli
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, schemes_check, spec_names, styles
+from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import fit_power_law
-from ..core.config import Field, list_of, non_negative, one_of, positive
-from ..core.config import MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most
-from ..core.runner import derive_seeds, run_tasks, runner_schema
+from ..core.config import MAX_VERTICES, Fit, Model, Positive, Runner, Schemes, Trials, check, nonempty
+from ..core.runner import derive_seeds, run_tasks
 
 SURFACES = ("ellipsoid", "torus")
 STATS = ("mean", "trimmed_mean", "median", "p95", "p99", "max")
@@ -66,28 +68,26 @@ def _axes_check(x):
     return None if all(a > 0 for a in x) else "every axis must be > 0"
 
 
-SCHEMA = {
-    **runner_schema(),
-    "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES), doc="surfaces to mesh"),
-    "N": Field(list_of(int), default=[500, 1000, 2000, 5000, 10000, 20000, 50000], check=all_in_range(100, MAX_VERTICES),
-               doc="vertex counts"),
-    "trials": Field(int, default=3, check=count_at_most(MAX_TRIALS), doc="random meshes per surface and N"),
-    "schemes": Field(list_of(str), default=list(curvature.schemes.DEFAULT_SCHEMES), check=schemes_check(),
-                     doc="schemes (any registered name or package.module:function; H1 vs |H|)"),
-    "area_uniform": Field(bool, default=True, doc="area-uniform vertices on the surface (else parameter-uniform)"),
-    "ellipsoid": Field(dict, default={}, schema={
-        "axes": Field(list_of(float), default=[1.0, 1.5, 2.0], check=_axes_check, doc="semi-axes a, b, c"),
-    }),
-    "torus": Field(dict, default={}, schema={
-        "R": Field(float, default=1.0, check=positive, doc="major radius"),
-        "r": Field(float, default=0.4, check=positive, doc="minor radius (< R)"),
-    }),
-    "fit": Field(dict, default={}, schema={
-        "n_finest": Field((int, type(None)), default=4, doc="levels (finest N) used by the power-law fits"),
-        "converge_order": Field(float, default=0.3, check=non_negative,
-                                doc="a statistic converges if its fitted order is >= this"),
-    }),
-}
+class Ellipsoid(Model):
+    axes: Annotated[list[Positive], check(_axes_check)] = [1.0, 1.5, 2.0]  #: semi-axes a, b, c
+
+
+class Torus(Model):
+    R: Positive = 1.0  #: major radius
+    r: Positive = 0.4  #: minor radius (< R)
+
+
+class Config(Runner):
+    """``configs/surfaces.yaml``."""
+
+    surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)  #: surfaces to mesh
+    N: nonempty(Annotated[int, Field(ge=100, le=MAX_VERTICES)]) = [500, 1000, 2000, 5000, 10000, 20000, 50000]
+    trials: Trials = 3  #: random meshes per surface and N
+    schemes: Schemes = list(curvature.schemes.DEFAULT_SCHEMES)  #: H1 compared with |H|
+    area_uniform: bool = True  #: area-uniform vertices on the surface (else parameter-uniform)
+    ellipsoid: Ellipsoid = Ellipsoid()
+    torus: Torus = Torus()
+    fit: Fit = Fit(min_order=0.3)  #: over the finest N
 
 
 def mesh_errors(surface: str, n_points: int, trial: int, schemes: list, area_uniform: bool,
@@ -209,7 +209,7 @@ def compute(cfg: dict) -> Outcome:
     summary = pd.DataFrame(rows)
 
     fit_rows = []
-    nf, conv = cfg["fit"]["n_finest"], cfg["fit"]["converge_order"]
+    nf, conv = cfg["fit"]["n_finest"], cfg["fit"]["min_order"]
     for (s, sc, sign), g in summary.groupby(["surface", "scheme", "sign"], sort=False):
         g = g.sort_values("eta")
         for stat in (*STATS, "rel_median", "bias_abs", "trimmed_bias_abs"):
@@ -282,7 +282,7 @@ def _label(s: str, sign: str) -> str:
 
 
 def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
-    conv = cfg["fit"]["converge_order"]
+    conv = cfg["fit"]["min_order"]
 
     def order(s, sc, sign, stat):
         r = fits[(fits.surface == s) & (fits.scheme == sc) & (fits.sign == sign) & (fits.statistic == stat)]
@@ -408,7 +408,7 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
     return "\n".join(lines)
 
 
-main = cli("surfaces", SCHEMA, compute)
+main = cli("surfaces", Config, compute)
 
 
 if __name__ == "__main__":

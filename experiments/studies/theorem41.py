@@ -27,6 +27,8 @@ Run ``python -m experiments.studies.theorem41 --config configs/theorem41.yaml --
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import numpy as np
 import pandas as pd
 
@@ -37,10 +39,9 @@ from ..core.outcome import Outcome, cli
 from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, schemes_check, spec_names, styles
-from ..core.config import Field, list_of, non_negative, positive
-from ..core.config import MAX_CHUNK, MAX_SAMPLES, count_at_most, level_list
-from ..core.runner import derive_seeds, run_tasks, runner_schema
+from ..core.schemes import exact_truths, spec_names, styles
+from ..core.config import Chunk, Fit, Float, Levels, Model, NonNegative, Positive, Runner, Samples, Schemes, check, level_values
+from ..core.runner import derive_seeds, run_tasks
 
 
 def _range_check(x):
@@ -58,39 +59,40 @@ def _theta_check(x):
     return None
 
 
-SCHEMA = {
-    **runner_schema(),
-    "n_surfaces": Field(int, default=4000, check=count_at_most(MAX_SAMPLES), doc="random surfaces (each one ring per level)"),
-    "chunk": Field(int, default=1000, check=count_at_most(MAX_CHUNK), doc="surfaces per task"),
-    "levels": Field(list_of(float), default=[2.0**-k for k in range(2, 11)], check=level_list, doc="ring scales r"),
-    "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
-    "min_order": Field(float, default=0.5, doc="a scheme 'converges' if its fitted order is at least this"),
-    "claimed_order": Field(float, default=2.0, check=positive, doc="the order Theorem 4.1 claims for G1 and G3"),
-    "order_tol": Field(
-        float, default=0.2, check=non_negative,
-        doc="'the theorem holds' if G1 and G3 have fitted order >= claimed_order - order_tol",
-    ),
-    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"],
-                     check=schemes_check(), doc="schemes (any registered name or package.module:function)"),
-    "surface": Field(
-        dict,
-        default={},
-        schema={
-            "gradient": Field(float, default=0.5, check=non_negative, doc="linear coefficients ~ U(-g, g): tilted tangent plane"),
-            "quadratic": Field(float, default=1.0, check=non_negative, doc="a20, a11, a02 ~ U(-s, s)"),
-            "cubic": Field(float, default=1.0, check=non_negative, doc="cubic coefficients ~ U(-s, s)"),
-            "quartic": Field(float, default=1.0, check=non_negative, doc="quartic coefficients ~ U(-s, s)"),
-        },
-    ),
-    "ring": Field(
-        dict,
-        default={},
-        schema={
-            "a": Field(list_of(float), default=[0.6, 1.6], check=_range_check, doc="|u_2| ~ U(low, high)"),
-            "theta_deg": Field(list_of(float), default=[50.0, 130.0], check=_theta_check, doc="angle of u_2 ~ U(low, high)"),
-        },
-    ),
-}
+class Coefficients(Model):
+    """Graph coefficients ~ U(-s, s) per degree; ``gradient != 0`` tilts the tangent plane."""
+
+    gradient: NonNegative = 0.5
+    scale: NonNegative = 1.0  #: quadratic
+    cubic_scale: NonNegative = 1.0
+    quartic_scale: NonNegative = 1.0
+
+
+class Ring(Model):
+    """``u_2 = a (cos theta, sin theta)``, ``a ~ U(low, high)``, ``theta ~ U(low, high)`` degrees."""
+
+    a: Annotated[list[Float], check(_range_check)] = [0.6, 1.6]
+    theta_deg: Annotated[list[Float], check(_theta_check)] = [50.0, 130.0]
+
+
+class Config(Runner):
+    """``configs/theorem41.yaml``."""
+
+    M: Samples = 4000  #: random surfaces (each one ring per level)
+    chunk: Chunk = 1000  #: surfaces per task
+    levels: Levels = Levels(coarsest=0.25, n_levels=9)  #: ring scales r
+    fit: Fit = Fit(n_finest=5)
+    claimed_order: Positive = 2.0  #: the order Theorem 4.1 claims for G1 and G3
+    order_tol: NonNegative = 0.2  #: 'the theorem holds' if G1, G3 have order >= claimed_order - order_tol
+    schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"]
+    coefficients: Coefficients = Coefficients()
+    ring: Ring = Ring()
+
+
+def _surface(cfg) -> dict:
+    """The per-degree scales of ``coefficients``: ``{gradient, quadratic, cubic, quartic}``."""
+    co = cfg["coefficients"]
+    return {"gradient": co["gradient"], "quadratic": co["scale"], "cubic": co["cubic_scale"], "quartic": co["quartic_scale"]}
 
 
 def parallelogram_ring(a: np.ndarray, theta: np.ndarray) -> np.ndarray:
@@ -175,29 +177,29 @@ def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: lis
 
 def compute(cfg: dict) -> Outcome:
     """Observed order of every scheme at valence-6 parallelogram rings (Theorem 4.1)."""
-    levels = sorted(set(cfg["levels"]), reverse=True)
+    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
     if len(levels) < 2:
         raise ValueError("levels: need at least two distinct ring scales r")
-    if cfg["fit_levels"] < 2:
-        raise ValueError("fit_levels: a power-law fit needs at least 2 levels")
+    if cfg["fit"]["n_finest"] < 2:
+        raise ValueError("fit.n_finest: a power-law fit needs at least 2 levels")
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
-    sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"])
-    if cfg["n_surfaces"] % cfg["chunk"]:
-        sizes.append(cfg["n_surfaces"] % cfg["chunk"])
-    tasks = [dict(n=k, levels=levels, surface=cfg["surface"], ring=cfg["ring"], schemes=specs) for k in sizes]
+    sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"])
+    if cfg["M"] % cfg["chunk"]:
+        sizes.append(cfg["M"] % cfg["chunk"])
+    tasks = [dict(n=k, levels=levels, surface=_surface(cfg), ring=cfg["ring"], schemes=specs) for k in sizes]
     parts = run_tasks(
         surface_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
         scheduler=cfg["scheduler"], desc="theorem41",
     )  # fmt: skip
     total = {s: sum(p["sum"][s] for p in parts) for s in schemes}
     count = {s: sum(p["count"][s] for p in parts) for s in schemes}
-    obtuse = sum(p["obtuse"] for p in parts) / cfg["n_surfaces"]
+    obtuse = sum(p["obtuse"] for p in parts) / cfg["M"]
     mean_err = {s: np.where(count[s] > 0, total[s] / np.maximum(count[s], 1), np.nan) for s in schemes}
     r = np.array(levels)
 
-    summary = pd.DataFrame(fit_rows(r, mean_err, cfg["fit_levels"], cfg["min_order"]))
-    summary.insert(1, "n_surfaces", cfg["n_surfaces"])
+    summary = pd.DataFrame(fit_rows(r, mean_err, cfg["fit"]["n_finest"], cfg["fit"]["min_order"]))
+    summary.insert(1, "n_surfaces", cfg["M"])
     lv = pd.DataFrame({"r": r, "obtuse_fraction": obtuse, **{f"err_{s}": mean_err[s] for s in schemes}})
 
     findings = _findings(cfg, summary, lv, schemes)
@@ -219,7 +221,7 @@ def _findings(cfg, summary, lv, schemes) -> str:
     holds = bool(gs) and all(by.loc[s, "order"] >= threshold for s in gs)
     conv = [s for s in schemes if by.loc[s, "converges"]]
     nonconv = [s for s in schemes if not by.loc[s, "converges"]]
-    surf = cfg["surface"]
+    surf = _surface(cfg)
     rmin = fmt(lv["r"].min())
     conv_txt = ", ".join(f"{s} (order {fmt_order(by.loc[s, 'order'])})" for s in conv) or "none"
     nonconv_txt = (
@@ -231,10 +233,10 @@ def _findings(cfg, summary, lv, schemes) -> str:
     lines = [
         "# Theorem 4.1: valence 6 under the parallelogram criterion",
         "",
-        f"{cfg['n_surfaces']} random graph surfaces (gradient ~ U(+-{fmt(surf['gradient'])}), quadratic ~ U(+-{fmt(surf['quadratic'])}), "
+        f"{cfg['M']} random graph surfaces (gradient ~ U(+-{fmt(surf['gradient'])}), quadratic ~ U(+-{fmt(surf['quadratic'])}), "
         f"cubic ~ U(+-{fmt(surf['cubic'])}), quartic ~ U(+-{fmt(surf['quartic'])})), each with its own parallelogram ring "
         f"(a ~ U{tuple(cfg['ring']['a'])}, theta ~ U{tuple(cfg['ring']['theta_deg'])} deg), r = {fmt(lv['r'].max())} .. {fmt(lv['r'].min())}; "
-        f"orders fitted on the {cfg['fit_levels']} finest levels; 'converges' means order >= {fmt(cfg['min_order'])}.",
+        f"orders fitted on the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= {fmt(cfg['fit']['min_order'])}.",
         "",
         (
             f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed {fmt(cfg['claimed_order'])}; "
@@ -290,7 +292,7 @@ def _plot(path, lv, summary, schemes):
     save_figure(fig, path)
 
 
-main = cli("theorem41", SCHEMA, compute)
+main = cli("theorem41", Config, compute)
 
 
 if __name__ == "__main__":

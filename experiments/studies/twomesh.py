@@ -36,6 +36,8 @@ Run ``python -m experiments.studies.twomesh --config configs/twomesh.yaml --out 
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import numpy as np
 import pandas as pd
 
@@ -47,11 +49,10 @@ from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
 from ..core.patches import unsigned_principal
-from ..core.schemes import schemes_check, spec_names
+from ..core.schemes import spec_names
 from ..core.sweep import sweep_means, sweep_regular
-from ..core.config import Field, list_of, non_negative, one_of, positive
-from ..core.config import MAX_CHUNK, MAX_SAMPLES, MAX_VALENCE, count_at_most, level_list
-from ..core.runner import derive_seeds, run_tasks, runner_schema
+from ..core.config import MAX_VALENCE, Chunk, CubicCoefficients, Fit, Levels, Runner, Samples, Schemes, check, level_values, nonempty
+from ..core.runner import derive_seeds, run_tasks
 
 SURFACES = ("quadratic", "cubic")
 
@@ -80,20 +81,17 @@ def borrelli_det(n1: int, n2: int) -> float:
     return float(a1 * b2 - a2 * b1)
 
 
-SCHEMA = {
-    **runner_schema(),
-    "n_surfaces": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="random patches per kind"),
-    "chunk": Field(int, default=500, check=count_at_most(MAX_CHUNK), doc="patches per task"),
-    "pairs": Field(list_of(list_of(int)), default=[[3, 5], [3, 7], [5, 6], [5, 7], [5, 8], [6, 8], [7, 9]], check=_pairs_check),
-    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=level_list, doc="l_1 values (same eta for both rings)"),
-    "fit_levels": Field(int, default=5, check=positive),
-    "min_order": Field(float, default=0.5),
-    "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
-    "schemes": Field(list_of(str), default=["G5", "H1", "k_min", "k_max"], check=schemes_check(),
-                     doc="one-ring schemes compared with the two-valence method on each ring (any registered name)"),
-    "quadratic_scale": Field(float, default=1.0, check=positive),
-    "cubic_scale": Field(float, default=1.0, check=non_negative),
-}
+class Config(Runner):
+    """``configs/twomesh.yaml``."""
+
+    M: Samples = 2000  #: random patches per kind
+    chunk: Chunk = 500  #: patches per task
+    pairs: Annotated[nonempty(list[int]), check(_pairs_check)] = [[3, 5], [3, 7], [5, 6], [5, 7], [5, 8], [6, 8], [7, 9]]
+    levels: Levels = Levels()  #: l_1 (same eta for both rings)
+    fit: Fit = Fit(n_finest=5)
+    surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
+    schemes: Schemes = ["G5", "H1", "k_min", "k_max"]  #: one-ring schemes compared on each ring
+    coefficients: CubicCoefficients = CubicCoefficients()
 
 
 def two_valence_curvature(defect1, defect2, eta2, n1: int, n2: int) -> dict:
@@ -167,15 +165,15 @@ def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, 
 
 def compute(cfg: dict) -> Outcome:
     """Errors and orders of the two-valence method against G5 at the same eta."""
-    levels = sorted(set(cfg["levels"]), reverse=True)
-    if len(levels) < 2 or cfg["fit_levels"] < 2:
-        raise ValueError("levels/fit_levels: a power-law fit needs at least 2 levels")
+    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
+    if len(levels) < 2 or cfg["fit"]["n_finest"] < 2:
+        raise ValueError("levels/fit.n_finest: a power-law fit needs at least 2 levels")
     pairs = [tuple(p) for p in cfg["pairs"]]
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
-    sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
-    tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, schemes=specs, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"]) for k in sizes]
+    sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
+    tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"]) for k in sizes]
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="twomesh")
     valences = sorted({v for p in pairs for v in p})
     estimates = {name: curvature.get_scheme(sp).estimates for name, sp in zip(schemes, specs)}
@@ -193,7 +191,7 @@ def compute(cfg: dict) -> Outcome:
                      if f"twomesh:{n1}-{n2}:{q}" in two]
             keys += [(n1, n2, f"{name}@{nv}", estimates[name], per_valence[nv][name]) for nv in (n1, n2) for name in schemes]
         for n1, n2, label, q, err in keys:
-            (r,) = fit_rows(eta, {label: err}, cfg["fit_levels"], cfg["min_order"])
+            (r,) = fit_rows(eta, {label: err}, cfg["fit"]["n_finest"], cfg["fit"]["min_order"])
             rows.append({"pair": f"{n1}-{n2}", "n1": n1, "n2": n2, "surface": kind, "quantity": q, "method": label, **{k: v for k, v in r.items() if k != "scheme"}})
             for li in range(len(levels)):
                 lv_rows.append({"pair": f"{n1}-{n2}", "surface": kind, "quantity": q, "method": label, "l1": levels[li], "eta": eta[li], "err": err[li]})
@@ -221,10 +219,10 @@ def _findings(cfg, summary, pairs, kinds, schemes) -> str:
     lines = [
         "# Two regular rings of different valences (Borrelli et al.'s expansion)",
         "",
-        f"{cfg['n_surfaces']} random patches per kind (a ~ U(+-{fmt(cfg['quadratic_scale'])})"
-        + (f", cubic ~ U(+-{fmt(cfg['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), pairs {', '.join(f'{a}-{b}' for a, b in pairs)}, l1 = {fmt(max(cfg['levels']))} .. {fmt(min(cfg['levels']))}, "
-        f"orders on the {cfg['fit_levels']} finest levels; s@n is the one-ring scheme s on the valence-n ring at the same "
+        f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
+        + (f", cubic ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
+        + f"), pairs {', '.join(f'{a}-{b}' for a, b in pairs)}, l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}, "
+        f"orders on the {cfg['fit']['n_finest']} finest levels; s@n is the one-ring scheme s on the valence-n ring at the same "
         f"eta (schemes {', '.join(schemes)}); "
         "H and the principal curvatures are unsigned (oriented so that H >= 0).",
         "",
@@ -295,7 +293,7 @@ def _plot(path, lv, pairs, kinds, schemes):
     save_figure(fig, path)
 
 
-main = cli("twomesh", SCHEMA, compute)
+main = cli("twomesh", Config, compute)
 
 
 if __name__ == "__main__":

@@ -52,8 +52,11 @@ Run ``python -m experiments.studies.valence3 --config configs/valence3.yaml --ou
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import numpy as np
 import pandas as pd
+from pydantic import Field
 
 import curvature
 from curvature.generate import random_sphere
@@ -65,12 +68,13 @@ from ..core.outcome import Outcome, cli
 from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, listed, schemes_check, spec_names
+from ..core.schemes import exact_truths, listed, spec_names
 from ..core.sweep import sweep_means, sweep_regular
 from ..core.fitting import fit_power_law
-from ..core.config import Field, list_of, non_negative, one_of, positive
-from ..core.config import MAX_CHUNK, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, all_in_range, count_at_most, level_list
-from ..core.runner import derive_seeds, run_tasks, runner_schema
+from ..core.config import (
+    MAX_LIST, MAX_VERTICES, Chunk, CubicCoefficients, Fit, Float, Levels, Model, Runner, Samples, Schemes, Trials, check, level_values, nonempty,
+)
+from ..core.runner import derive_seeds, run_tasks
 
 #: Diagnostics measured besides the schemes (rows of summary.csv) and what they are compared with.
 DIAGNOSTICS = {"G2_vs_H2": "H^2", "H_defect": "abs(H)", "G5_den_over_Sp": "0", "G5_num_over_Sp": "0", "m_k_error": "0"}
@@ -84,43 +88,36 @@ def _powers_check(xs):
     return f"every power must be 1, 2, 3 or 4, {bad[0]!r} is not" if bad else None
 
 
-SCHEMA = {
-    **runner_schema(),
-    "n_surfaces": Field(int, default=4000, check=count_at_most(MAX_SAMPLES), doc="random patches per kind"),
-    "chunk": Field(int, default=1000, check=count_at_most(MAX_CHUNK), doc="patches per task"),
-    "levels": Field(list_of(float), default=[2.0**-k for k in range(3, 11)], check=level_list, doc="l_1 values"),
-    "fit_levels": Field(int, default=5, check=positive, doc="finest levels used by the power-law fit"),
-    "min_order": Field(float, default=0.5, doc="'converges' if the fitted order is at least this"),
-    "surfaces": Field(list_of(str), default=list(SURFACES), check=one_of(*SURFACES)),
-    "schemes": Field(list_of(str), default=["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"],
-                     check=schemes_check(), doc="schemes (any registered name or package.module:function)"),
-    "quadratic_scale": Field(float, default=1.0, check=positive),
-    "cubic_scale": Field(float, default=1.0, check=non_negative),
-    "ambiguity": Field(
-        dict,
-        default={},
-        schema={
-            "n_patches": Field(int, default=500, check=count_at_most(MAX_SAMPLES), doc="patches whose leading-order ring is inverted"),
-            "n_starts": Field(int, default=64, check=count_at_most(4096), doc="Newton starts per patch"),
-            "max_iter": Field(int, default=60, check=count_at_most(10_000)),
-        },
-    ),
-    "sphere": Field(
-        dict,
-        default={},
-        schema={
-            "n_rings": Field(int, default=4000, check=count_at_most(MAX_SAMPLES),
-                             doc="valence-3 rings on the unit sphere per perturbation (levels: the l_1 values as eta)"),
-            "perturbations": Field(list_of(float), default=[0.0, 0.001, 0.01, 0.1, 1.0], check=all_in_range(0.0, 1.0, "a valid ring"),
-                                   doc="relative perturbation delta of the angles and edge lengths (0: regular)"),
-            "scaled_perturbations": Field(list_of(int), default=[1, 2], check=_powers_check,
-                                          doc="powers q of delta = eta^q (near-regular rings that become regular)"),
-            "N": Field(list_of(int), default=[1000, 4000, 16000, 64000], check=all_in_range(100, MAX_VERTICES),
-                       doc="random spheres (Table 2's meshes) whose valence-3 vertices are measured"),
-            "trials": Field(int, default=4, check=count_at_most(MAX_TRIALS), doc="random spheres per N"),
-        },
-    ),
-}
+class Ambiguity(Model):
+    """The leading-order ambiguity of K: ``M`` patches whose leading-order ring is inverted."""
+
+    M: Samples = 500
+    n_starts: Annotated[int, Field(ge=1, le=4096)] = 64  #: Newton starts per patch
+    max_iter: Annotated[int, Field(ge=1, le=10_000)] = 60
+
+
+class Sphere(Model):
+    """G5 on the unit sphere: ``M`` valence-3 rings per perturbation (levels: the l_1 values as eta), random spheres."""
+
+    M: Samples = 4000
+    perturbations: nonempty(Annotated[Float, Field(ge=0.0, le=1.0)]) = [0.0, 0.001, 0.01, 0.1, 1.0]  #: delta (0: regular)
+    scaled_perturbations: Annotated[list[int], Field(max_length=MAX_LIST), check(_powers_check)] = [1, 2]  #: q of delta = eta^q
+    N: nonempty(Annotated[int, Field(ge=100, le=MAX_VERTICES)]) = [1000, 4000, 16000, 64000]  #: Table 2's meshes
+    trials: Trials = 4  #: random spheres per N
+
+
+class Config(Runner):
+    """``configs/valence3.yaml``."""
+
+    M: Samples = 4000  #: random patches per kind
+    chunk: Chunk = 1000  #: patches per task
+    levels: Levels = Levels()  #: l_1 = 2^-3 .. 2^-10
+    fit: Fit = Fit(n_finest=5)
+    surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
+    schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"]
+    coefficients: CubicCoefficients = CubicCoefficients()
+    ambiguity: Ambiguity = Ambiguity()
+    sphere: Sphere = Sphere()
 
 
 # --- leading-order ring invariants --------------------------------------------
@@ -431,7 +428,7 @@ def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd
     n_pert = len(cases)
     seeds = derive_seeds(cfg["seed"], n_pert + len(Ns) * sp["trials"], salt=(3,))
     run = dict(n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"])
-    pert = run_tasks(sphere_perturbed, [dict(delta=d, power=q, n=sp["n_rings"], levels=levels, schemes=specs, seed=sd)
+    pert = run_tasks(sphere_perturbed, [dict(delta=d, power=q, n=sp["M"], levels=levels, schemes=specs, seed=sd)
                                         for (d, q), sd in zip(cases, seeds)], desc="valence3/sphere", **run)
     mesh_tasks = [dict(N=N, trial=t, schemes=specs) for N in Ns for t in range(sp["trials"])]
     for t, sd in zip(mesh_tasks, seeds[n_pert:]):
@@ -453,11 +450,11 @@ def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd
         names = list(dict.fromkeys(g["scheme"]))
         per = {s: g[g.scheme == s].sort_values("eta") for s in names}
         eta = per[names[0]]["eta"].to_numpy()
-        n_fit = min(cfg["fit_levels"], eta.size)
+        n_fit = min(cfg["fit"]["n_finest"], eta.size)
         if eta.size < 2:
             continue
-        med = {r["scheme"]: r for r in fit_rows(eta, {s: per[s]["median"].to_numpy() for s in names}, n_fit, cfg["min_order"])}
-        for r in fit_rows(eta, {s: per[s]["mean"].to_numpy() for s in names}, n_fit, cfg["min_order"]):
+        med = {r["scheme"]: r for r in fit_rows(eta, {s: per[s]["median"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"])}
+        for r in fit_rows(eta, {s: per[s]["mean"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"]):
             fin = per[r["scheme"]].iloc[0]
             fits.append({"setting": setting, "delta": delta, **r, "order_median": med[r["scheme"]]["order"],
                          "median_finest": float(fin["median"]), "eta_finest": float(fin["eta"]),
@@ -564,18 +561,18 @@ def _sphere_text(fits: pd.DataFrame, table: pd.DataFrame, schemes: list, min_ord
 
 def compute(cfg: dict) -> Outcome:
     """Every scheme at regular valence-3 vertices, G5's 0/0, and the leading-order ambiguity of K."""
-    levels = sorted(set(cfg["levels"]), reverse=True)
-    if len(levels) < 2 or cfg["fit_levels"] < 2:
-        raise ValueError("levels/fit_levels: a power-law fit needs at least 2 levels")
+    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
+    if len(levels) < 2 or cfg["fit"]["n_finest"] < 2:
+        raise ValueError("levels/fit.n_finest: a power-law fit needs at least 2 levels")
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
-    sizes = [cfg["chunk"]] * (cfg["n_surfaces"] // cfg["chunk"]) + ([cfg["n_surfaces"] % cfg["chunk"]] if cfg["n_surfaces"] % cfg["chunk"] else [])
-    tasks = [dict(n=k, kinds=kinds, levels=levels, schemes=specs, qscale=cfg["quadratic_scale"], cscale=cfg["cubic_scale"]) for k in sizes]
+    sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
+    tasks = [dict(n=k, kinds=kinds, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"]) for k in sizes]
     seeds = derive_seeds(cfg["seed"], len(tasks) + 1)
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="valence3")
     amb_cfg = cfg["ambiguity"]
-    amb, a_amb, a_alt = ambiguity(amb_cfg["n_patches"], amb_cfg["n_starts"], amb_cfg["max_iter"], cfg["quadratic_scale"], seeds[-1])
+    amb, a_amb, a_alt = ambiguity(amb_cfg["M"], amb_cfg["n_starts"], amb_cfg["max_iter"], cfg["coefficients"]["scale"], seeds[-1])
     has = np.isfinite(a_alt).all(axis=1)
     twins = twin_rings(a_amb[has], a_alt[has], levels) if has.any() else pd.DataFrame()
 
@@ -590,7 +587,7 @@ def compute(cfg: dict) -> Outcome:
         extra = {k: means.pop(k) for k in ("G5_den_over_Sp", "G5_num_over_Sp", "m_k_error")}
         names = list(means)  # the schemes, G2_vs_H2, H_defect
         mean_err = means
-        for r in fit_rows(eta, {**mean_err, **extra}, cfg["fit_levels"], cfg["min_order"]):
+        for r in fit_rows(eta, {**mean_err, **extra}, cfg["fit"]["n_finest"], cfg["fit"]["min_order"]):
             r["target"] = targets[r["scheme"]]
             rows.append({"surface": kind, **r})
         for li in range(len(levels)):
@@ -600,8 +597,8 @@ def compute(cfg: dict) -> Outcome:
     summary = pd.DataFrame(rows)[["surface", "scheme", "target", "converges", "order", "constant", "residual", "err_coarsest", "err_finest", "n_points"]]
     lv = pd.DataFrame(lv_rows)
     sph, sph_fits, sph_seeds = sphere_study(cfg, specs, levels)
-    findings = _findings(cfg, summary, lv, amb, kinds, twins, cfg["fit_levels"], schemes)
-    text = _sphere_text(sph_fits, sph, schemes, cfg["min_order"])
+    findings = _findings(cfg, summary, lv, amb, kinds, twins, cfg["fit"]["n_finest"], schemes)
+    text = _sphere_text(sph_fits, sph, schemes, cfg["fit"]["min_order"])
     if text:
         head, sep, rest = findings.partition("\n**Can any one-ring scheme work?**")
         findings = head + text + "\n" + sep + rest if sep else findings + "\n\n" + text
@@ -631,10 +628,10 @@ def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
     lines = [
         "# Regular vertices of valence 3 (the open problem of Section 6)",
         "",
-        f"{cfg['n_surfaces']} random patches per kind (a ~ U(+-{fmt(cfg['quadratic_scale'])})"
-        + (f", cubic ~ U(+-{fmt(cfg['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), l1 = {fmt(max(cfg['levels']))} .. {fmt(min(cfg['levels']))}, orders on the {cfg['fit_levels']} finest levels "
-        f"(fit against eta; 'converges' = order >= {fmt(cfg['min_order'])}).",
+        f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
+        + (f", cubic ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
+        + f"), l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}, orders on the {cfg['fit']['n_finest']} finest levels "
+        f"(fit against eta; 'converges' = order >= {fmt(cfg['fit']['min_order'])}).",
         "",
     ]
     for kind in kinds:
@@ -787,7 +784,7 @@ def _plot_sphere(path, table, schemes):
     save_figure(fig, path)
 
 
-main = cli("valence3", SCHEMA, compute)
+main = cli("valence3", Config, compute)
 
 
 if __name__ == "__main__":
