@@ -53,7 +53,8 @@ def test_strict_int_and_float_accepts_yaml_string(tmp_path):
         ({"req": "x", "xs": [3, "a"]}, "f.yaml: xs[1]: Input should be a valid integer"),
         ({"req": "x", "name": "c"}, "f.yaml: name: Input should be 'a' or 'b' (got 'c')"),
         ({"req": "x", "tol": float("inf")}, "f.yaml: tol: Input should be a finite number"),
-        ({"req": "x", "tol": "1e999"}, "f.yaml: tol: Input should be a valid number"),
+        ({"req": "x", "tol": "1e999"}, "f.yaml: tol: Input should be a finite number"),
+        ({"req": "x", "tol": "1e-3x"}, "f.yaml: tol: Input should be a valid number"),
         ([1, 2], "f.yaml: top level: expected a mapping, got list"),
     ],
 )
@@ -164,9 +165,9 @@ def test_long_lists_are_refused_and_duplicate_checks_are_linear(tmp_path):
     t = time.perf_counter()
     validate({"valences": list(range(3, 65))}, Shared)
     big = list(range(200_000))
-    from experiments.core.config import _distinct
+    from experiments.core.config import _twice
 
-    assert _distinct(big) is big  # quadratic: minutes
+    assert _twice(big) is None  # quadratic: minutes
     assert time.perf_counter() - t < 2.0
-    with pytest.raises(ValueError, match=r"\[3, 5\] is listed twice"):
-        _distinct([[3, 5], [5, 3], [3, 5]])
+    assert _twice([3, 4, 3]) == "3 is listed twice"
+    assert _twice([[3, 5], [5, 3], [3, 5]]) == "[3, 5] is listed twice"

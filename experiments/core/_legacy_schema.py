@@ -92,7 +92,7 @@ MAX_CONFIG_BYTES = 4 * 2**20
 #: Largest chunk (samples per task): bounds a task's memory.
 MAX_CHUNK = 100_000
 
-from .config import _OVERRIDES, REPO_ROOT, ConfigError  # noqa: E402  (one error type, one set of overrides)
+from .yamlfile import _OVERRIDES, REPO_ROOT, ConfigError  # noqa: E402  (one error type, one set of overrides)
 
 
 _NO_DEFAULT = object()

@@ -67,7 +67,7 @@ def study_schemes(names, estimates=("K", "H", "k_min", "k_max")) -> list:
 
 
 def schemes_check(estimates=("K", "H", "k_min", "k_max")):
-    """A :class:`experiments.core.config.Field` check of ``schemes:``: None, or the one-line problem."""
+    """A check of ``schemes:`` (:data:`experiments.core.config.Schemes`): None, or the one-line problem."""
 
     def check(names):
         if not names:

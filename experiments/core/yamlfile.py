@@ -1,0 +1,115 @@
+"""A config file: read safely (a regular UTF-8 text file of at most 4 MiB, strict YAML, not empty), its
+top-level keys replaced by the command line (:func:`config_overrides`, ``--schemes``), paths inside it.
+
+Every problem is one :class:`ConfigError` line naming the file: a missing,
+unreadable, binary (NUL bytes, not UTF-8), huge or special file (a folder, a FIFO, ``/dev/zero``),
+malformed YAML (with its line and column), a key given twice in one mapping, an empty document.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+#: Largest config file read (a config is a few hundred bytes).
+MAX_CONFIG_BYTES = 4 * 2**20
+#: The repository root: relative paths inside configs are resolved against it.
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+class ConfigError(ValueError):
+    """A config problem; the message names the file (and the key)."""
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a key given twice in one mapping."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                m = key_node.start_mark
+                raise ConfigError(f"key {key!r} is given twice (line {m.line + 1}, column {m.column + 1})")
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_yaml(path: Path, keys: str = "") -> Any:
+    """The YAML data of the file `path` (not empty); :class:`ConfigError` for a missing, binary, huge or bad file."""
+    try:
+        if path.is_dir() or (path.exists() and not path.is_file()):  # a FIFO or /dev/zero could block or never end
+            raise ConfigError(f"{path}: " + ("is a folder" if path.is_dir() else "not a regular file") + ", not a config file")
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_CONFIG_BYTES + 1)
+        if len(raw) > MAX_CONFIG_BYTES:
+            raise ConfigError(f"{path}: larger than {MAX_CONFIG_BYTES // 2**20} MiB, not a config file")
+        text = raw.decode("utf-8")
+        if "\0" in text:
+            raise ConfigError(f"{path}: not a YAML text file (it holds NUL bytes)")
+        data = yaml.load(text, Loader=_StrictLoader)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: config file not found") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read config ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a YAML text file (byte {exc.start} is not UTF-8 text)") from None
+    except ConfigError as exc:
+        raise ConfigError(str(exc) if str(exc).startswith(f"{path}: ") else f"{path}: {exc}") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        loc = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError(f"{path}: malformed YAML{loc}: {getattr(exc, 'problem', None) or str(exc).splitlines()[0]}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: malformed YAML: nested too deeply") from None
+    if data is None:
+        raise ConfigError(f"{path}: empty config (no keys); expected a YAML mapping of keys ({keys}); write {{}} to use every default")
+    return data
+
+
+def resolve_path(path: str | Path) -> Path:
+    """A path named in a config: absolute, or relative to the repository root."""
+    p = Path(path)
+    return p if p.is_absolute() else REPO_ROOT / p
+
+
+_OVERRIDES: list = []  # active config_overrides: {"path", "values", "used"}
+
+
+@contextlib.contextmanager
+def config_overrides(path: str | Path, values: dict):
+    """Within the block, :func:`load_config` of the file `path` (only that file) replaces the top-level keys
+    of `values` before validation (``--schemes``); yields a dict whose ``"used"`` tells whether it was loaded."""
+    _OVERRIDES.append(state := {"path": _same_file(path), "values": dict(values), "used": False})
+    try:
+        yield state
+    finally:
+        _OVERRIDES.remove(state)
+
+
+def overridden(path: str | Path) -> frozenset:
+    """The top-level keys that an active :func:`config_overrides` replaces in the config file `path`."""
+    return frozenset(k for s in _OVERRIDES if s["path"] == _same_file(path) for k in s["values"])
+
+
+def _same_file(path) -> str:
+    with contextlib.suppress(OSError, RuntimeError, ValueError):
+        return str(Path(path).resolve())
+    return str(path)
+
+
+def read_config_file(path: Path, keys: list) -> Any:
+    """:func:`read_yaml`, then the active :func:`config_overrides` of this file; `keys`: the valid top-level keys."""
+    data = read_yaml(path, ", ".join(keys[:8]) + (", ..." if len(keys) > 8 else ""))
+    for state in _OVERRIDES:
+        if state["values"] and state["path"] == _same_file(path) and isinstance(data, dict):
+            state["used"] = True
+            for key in state["values"]:
+                if key not in keys:
+                    raise ConfigError(f"{path}: --{key.replace('_', '-')}: this experiment has no {key!r} key "
+                                      f"(its keys: {', '.join(keys)})")
+            data = {**data, **state["values"]}
+    return data
