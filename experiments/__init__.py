@@ -1,8 +1,20 @@
-"""The experiment harness: configs, the shared runner, and one module per experiment.
+"""The experiment harness: one protocol, laid out by role.
 
-Run through make (``make table1``, ``make table2``, ``make experiments``); each
-experiment reads a strict YAML config from ``configs/`` and writes
-``results/<name>/`` atomically with a ``provenance.json``.
+    configs/<name>.yaml --load_config(Config)--> config dict --compute(config)--> Outcome --write_outcome--> results/<name>/
+
+* ``core/``: what every experiment shares: ``config`` (pydantic models and shared field types; the file
+  itself in ``yamlfile``), ``runner`` (seeded parallel tasks, atomic output folders, provenance),
+  ``outcome`` (:class:`~experiments.core.outcome.Outcome`, ``write_outcome``, the command line ``cli``),
+  ``sweep`` (the regular-vertex sweep), ``fitting`` (power-law fits, the one convergence verdict),
+  ``report``, ``plots``, ``patches``, ``schemes``, ``meshes``;
+* ``paper/``: the paper's tables (``table1``, ``table2`` and their theory/report/plot modules);
+* ``studies/``: the experiments beyond the paper (``counterexample``, ``theorem41``, ``cubic``, ...).
+
+Every experiment module exposes ``Config`` (its model), ``compute(config) -> Outcome`` and
+``main = cli(name, Config, compute)``; run it through make (``make table1``, ``make experiments``) or
+``python -m experiments.paper.table1`` / ``python -m experiments.studies.<name>``.  A new experiment
+is a module in ``studies/`` with those three names, a ``configs/<name>.yaml`` and a make target; a new
+scheme is registered in :mod:`curvature.schemes` (or given as ``package.module:function``).
 """
 
 import sys as _sys
