@@ -30,6 +30,7 @@ import csv
 import io as _io
 import os
 import re
+import signal
 import tempfile
 import threading
 import time
@@ -55,6 +56,31 @@ READ_SECONDS = (10.0, 5.0)
 
 class _ReadTimeout(BaseException):
     """Delivered into a reader that exceeded its time budget (see :func:`_bounded`)."""
+
+
+@contextlib.contextmanager
+def _remember_ctrl_c():
+    """Yield a list that gets an entry when Ctrl-C (SIGINT) arrives in the block (main thread only).
+
+    The signal still raises ``KeyboardInterrupt`` as usual; the list lets the caller raise it
+    again if a library swallowed it (trimesh's loaders have ``except BaseException``, so a
+    Ctrl-C during a PLY read was lost and the command ran to the end with exit status 0).
+    """
+    hits: list = []
+    prev = signal.getsignal(signal.SIGINT) if threading.current_thread() is threading.main_thread() else None
+    if not callable(prev):  # not the main thread, or Ctrl-C ignored / left to the OS
+        yield hits
+        return
+
+    def on_sigint(signum, frame):
+        hits.append(signum)
+        prev(signum, frame)
+
+    signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield hits
+    finally:
+        signal.signal(signal.SIGINT, prev)
 
 
 def _bounded(fn, name: str):
@@ -86,7 +112,11 @@ def _bounded(fn, name: str):
     try:
         watcher.start()
         try:
-            return fn()
+            with _remember_ctrl_c() as interrupted:
+                result = fn()
+            if interrupted:  # trimesh catches BaseException in its loaders: a Ctrl-C must not vanish there
+                raise KeyboardInterrupt
+            return result
         finally:
             done.set()
             watcher.join()
@@ -287,7 +317,7 @@ def _read_obj(name: str):
         any vertex count.
     """
     with open(name, "rb") as fh:
-        text = fh.read().decode("utf-8", errors="replace")
+        text = fh.read().decode("utf-8-sig", errors="replace")  # a byte-order mark is not part of line 1
     return _obj_lines(name, text)
 
 
@@ -364,6 +394,65 @@ def _check_ply_header(name: str) -> dict:
     return counts
 
 
+def _tokens_per_line(lines: list) -> np.ndarray:
+    """Number of whitespace-separated tokens on each of `lines`, vectorised over the joined bytes.
+
+    Returns
+    -------
+    (len(lines),) int64 ndarray
+    """
+    if not lines:
+        return np.zeros(0, dtype=np.int64)
+    b = np.frombuffer(("\n".join(lines) + "\n").encode("utf-8", errors="replace"), dtype=np.uint8)
+    space = (b <= 32) & ((b == 32) | ((b >= 9) & (b <= 13)))
+    start = np.flatnonzero(~space[1:] & space[:-1]) + 1  # first byte of every token but one at byte 0
+    if not space[0]:
+        start = np.concatenate([[0], start])
+    line = np.searchsorted(np.flatnonzero(b == 10), start)  # the line each token starts on
+    return np.bincount(line, minlength=len(lines)).astype(np.int64)[: len(lines)]
+
+
+def _check_ascii_ply_lists(name: str) -> None:
+    """Refuse an ASCII PLY whose face records do not hold the number of indices their list count says.
+
+    trimesh ignores the count when every record has the same length (``4 0 1 2`` was read as the
+    triangle 0 1 2, ``2 0 1 2`` as well).  Checked for the common layout only: elements ``vertex``
+    then ``face``, the face element a single list property, one element per line.
+    """
+    with open(name, "rb") as fh:
+        data = fh.read()
+    m = re.search(rb"^end_header[ \t]*\r?\n", data, flags=re.MULTILINE)
+    if m is None:
+        return
+    header = data[: m.start()].decode("ascii", errors="replace")
+    if not re.search(r"^format\s+ascii\b", header, flags=re.MULTILINE):
+        return
+    elements = []  # [name, count, properties]
+    for line in header.splitlines():
+        t = line.split()
+        if t[:1] == ["element"] and len(t) >= 3 and t[2].isdigit():
+            elements.append([t[1], int(t[2]), []])
+        elif t[:1] == ["property"] and elements:
+            elements[-1][2].append(t)
+    if [e[0] for e in elements] != ["vertex", "face"] or len(elements[1][2]) != 1 or elements[1][2][0][1:2] != ["list"]:
+        return
+    n_v, n_f = elements[0][1], elements[1][1]
+    lines = [line for line in data[m.end():].decode("utf-8", errors="replace").splitlines() if line.strip()]
+    if len(lines) != n_v + n_f:  # not one element per line: leave it to trimesh and the count checks
+        return
+    records = lines[n_v:]
+    have = _tokens_per_line(records) - 1
+    try:
+        said = np.asarray([r.split(None, 1)[0] for r in records], dtype=np.float64)
+    except ValueError:
+        return  # not numbers: trimesh reports it
+    bad = said != have
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: face {i} ({records[i].strip()[:80]!r}): its list count says {records[i].split()[0]} "
+                         f"indices, the record holds {int(have[i])} ({int(bad.sum())} such faces)")
+
+
 def _off_uniform(vertex_lines: list, face_lines: list):
     """``(points (V, 3), faces (F, k))`` if every vertex line is ``x y z`` and every face line ``k i_1 .. i_k``
     with one ``k >= 3``; else None (then the line-by-line path parses, and names any problem)."""
@@ -377,6 +466,8 @@ def _off_uniform(vertex_lines: list, face_lines: list):
     n_v, n_f = len(vertex_lines), len(face_lines)
     if pts.size != 3 * n_v or (n_f and idx.size % n_f):
         return None
+    if (_tokens_per_line(vertex_lines) != 3).any() or (n_f and (_tokens_per_line(face_lines) != idx.size // n_f).any()):
+        return None  # "0 0 0 1" next to "1 0" has the right total: count per line, or the numbers shift
     if idx.size and (idx.max() == np.iinfo(np.int64).max or idx.min() == np.iinfo(np.int64).min):
         return None  # np.fromstring clips numbers too large for int64: let the exact path report them
     if not n_f:
@@ -399,7 +490,7 @@ def _read_off(name: str):
     mixing triangles with polygons of 5 or more vertices).
     """
     with open(name, "rb") as fh:
-        text = fh.read().decode("utf-8", errors="replace")
+        text = fh.read().decode("utf-8-sig", errors="replace")  # a byte-order mark is not part of line 1
     raw = text.splitlines()
     if "#" in text:
         raw = [line.split("#", 1)[0] for line in raw]
@@ -454,6 +545,8 @@ def _read_trimesh(name: str, ext: str):
     import trimesh
 
     counts = _check_ply_header(name) if ext == ".ply" else {}
+    if ext == ".ply":
+        _check_ascii_ply_lists(name)
     kwargs = {"process": False, "force": "mesh"}
     if ext == ".ply":
         kwargs.update(fix_texture=False)
@@ -712,6 +805,38 @@ def _check_keys(name: str, keys, ply: bool) -> None:
         seen[text] = True
 
 
+def _writer_array(name: str, what: str, x) -> np.ndarray:
+    """`x` as a float64 array, or a ``ValueError`` naming the file and argument (no silent loss of an
+    imaginary part, no numpy message without the file)."""
+    raw = np.asarray(x)
+    if raw.dtype.kind not in "iufb":
+        raise ValueError(f"{name}: {what}: expected real numbers, got dtype {raw.dtype}")
+    return raw.astype(np.float64, copy=False)
+
+
+def _writer_faces(name: str, faces, nv: int) -> np.ndarray:
+    """`faces` checked for a PLY: ``(F, 3)`` integer-valued indices in ``[0, nv)``; a ``ValueError`` naming
+    the file and the first bad face otherwise (such a file could not be read back).
+
+    Returns
+    -------
+    (F, 3) int64 ndarray
+    """
+    f = np.asarray(faces)
+    if f.ndim != 2 or f.shape[1] != 3 or f.dtype == bool or f.dtype.kind not in "iuf":
+        raise ValueError(f"{name}: faces: expected an (F, 3) integer array, got shape {f.shape} and dtype {f.dtype}")
+    bad = np.zeros(f.shape[0], dtype=bool)
+    if f.dtype.kind == "f":
+        bad |= ~(np.isfinite(f) & (f == np.round(f))).all(axis=1)
+    with np.errstate(invalid="ignore"):
+        bad |= ((f < 0) | (f >= nv)).any(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: faces: face {i} = {f[i].tolist()} is not three vertex indices in 0..{nv - 1} "
+                         f"({int(bad.sum())} such faces)")
+    return f.astype(np.int64)
+
+
 def write_vertex_values(path, vertices, faces, values: dict, status=None) -> None:
     """Write per-vertex values as PLY vertex properties or as CSV, atomically.
 
@@ -743,8 +868,9 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
     ------
     ValueError
         For another extension, a reserved or unwritable key, arrays of the
-        wrong length, or status codes that are not integers in
-        ``[0, 2**32)``.
+        wrong shape, length or dtype (complex or non-numeric values), faces
+        (for PLY) that are not ``(F, 3)`` integer indices of existing
+        vertices, or status codes that are not integers in ``[0, 2**32)``.
     OSError
         If the file cannot be written (`path` is then untouched).
     """
@@ -755,12 +881,16 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
     ext = ".csv" if stream else os.path.splitext(name)[1].lower()
     if ext not in OUTPUT_FORMATS:
         raise ValueError(unsupported_output_message(name))
-    v = np.asarray(vertices, dtype=np.float64)
+    v = _writer_array(name, "vertices", vertices)
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise ValueError(f"{name}: vertices: expected shape (V, 3), got shape {v.shape}")
     nv = v.shape[0]
+    if ext == ".ply":
+        faces = _writer_faces(name, faces, nv)
     _check_keys(name, values.keys(), ply=ext == ".ply")
     cols = {}
     for key, val in values.items():
-        arr = np.asarray(val, dtype=np.float64)
+        arr = _writer_array(name, f"values[{key!r}]", val)
         if arr.shape != (nv,):
             raise ValueError(f"{name}: values[{key!r}] has shape {arr.shape}, expected ({nv},)")
         cols[key] = arr

@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
 
 from .schemes import schemes_check
-from .yamlfile import REPO_ROOT, ConfigError, config_overrides, overridden, read_config_file, resolve_path
+from .yamlfile import REPO_ROOT, ConfigError, config_overrides, overridden, read_config_file, resolve_path, show
 
 MAX_VALENCE, MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 64, 2_000_000, 1_000_000, 100_000  # bounds on time and memory
 MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_LEVELS, MAX_LIST = 50_000_000, 10_000, 64, 10_000
@@ -146,5 +146,5 @@ def _message(err: dict, model: type[Model]) -> str:
     if err["type"] in ("model_type", "dict_type"):
         return f"{loc or 'top level'}: expected a mapping, got {type(err['input']).__name__}"
     text = str(err["ctx"]["error"]) if err["type"] == "value_error" else _PHRASES.get(err["type"], err["msg"]).format(**err.get("ctx", {}))
-    got = "" if err["type"] in ("missing", "value_error", "too_long") else f" (got {err['input']!r})"
+    got = "" if err["type"] in ("missing", "value_error", "too_long") else f" (got {show(err['input'])})"
     return f"{loc}: {text}{got}" if loc else f"{text}{got}"

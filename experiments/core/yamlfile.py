@@ -24,16 +24,37 @@ class ConfigError(ValueError):
     """A config problem; the message names the file (and the key)."""
 
 
+def show(value) -> str:
+    """A short repr of a config value for messages: at most a few entries per level and 3 levels.
+
+    A YAML alias "bomb" (nested lists of aliases) is tiny in memory but its full
+    ``repr`` is exponentially long: printing it in an error would never end.
+    """
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 2, 4, 4, 4, 4
+    r.maxstring, r.maxother, r.maxlong = 60, 60, 40
+    text = r.repr(value)
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
 class _StrictLoader(yaml.SafeLoader):
     """``yaml.SafeLoader`` that refuses a key given twice in one mapping."""
 
     def construct_mapping(self, node, deep=False):
         seen = set()
-        for key_node, _ in node.value:
+        for key_node, _ in node.value if isinstance(node, yaml.MappingNode) else ():
+            if key_node.tag == "tag:yaml.org,2002:merge":  # ``<<: *defaults``: merged keys may be overridden
+                continue
             key = self.construct_object(key_node, deep=deep)
-            if key in seen:
+            try:
+                again = key in seen
+            except TypeError:  # an unhashable key: the base class names it with its line
+                continue
+            if again:
                 m = key_node.start_mark
-                raise ConfigError(f"key {key!r} is given twice (line {m.line + 1}, column {m.column + 1})")
+                raise ConfigError(f"key {show(key)} is given twice (line {m.line + 1}, column {m.column + 1})")
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
