@@ -49,7 +49,7 @@ table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yam
 	$(PY) -m experiments.paper.table2 --config $(CONFIG_DIR)/table2_large.yaml --out $(RESULTS_DIR)/table2_large $(WITH_SCHEMES)
 
 leaderboard: install ## the paper's schemes against libigl, trimesh, VTK and MeshLab on five protocols (configs/leaderboard.yaml -> results/leaderboard)
-	$(PY) -m experiments.leaderboard --config $(CONFIG_DIR)/leaderboard.yaml --out $(RESULTS_DIR)/leaderboard $(WITH_SCHEMES)
+	$(PY) -m experiments.studies.leaderboard --config $(CONFIG_DIR)/leaderboard.yaml --out $(RESULTS_DIR)/leaderboard $(WITH_SCHEMES)
 
 experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:
 counterexample: ## Section 6: the valence-4 ring does not see c in x^2 + cxy + y^2

@@ -38,7 +38,7 @@ _MOVED = {
     "sweep": "core.sweep", "_meshgen": "core.meshes", "readme": "tools.readme",
     **{k: f"paper.{k}" for k in ("table1", "table1_theory", "table2", "table2_report", "table2_plots")},
     **{k: f"studies.{k}" for k in ("counterexample", "theorem41", "cubic", "surfaces", "noise", "valence3",
-                                   "twomesh")},
+                                   "twomesh", "leaderboard")},
 }
 #: ``experiments._common`` was split into these modules.
 _COMMON = ("core.outcome", "core.patches", "core.fitting", "core.report", "core.plots")

@@ -63,7 +63,7 @@ SPECIAL = {"experiments", "bench", "readme"}
 NEEDS = {"leaderboard": ("igl", "pyvista", "pymeshlab")}
 #: Targets the Makefile does not have yet: the command they will run (as the other experiments do).
 PENDING = {
-    "leaderboard": "$(PY) -m experiments.leaderboard --config configs/leaderboard.yaml --out results/leaderboard",
+    "leaderboard": "$(PY) -m experiments.studies.leaderboard --config configs/leaderboard.yaml --out results/leaderboard",
 }
 #: The slowest smoke runs (~3-7 s each here), started first.
 SLOW_FIRST = ("leaderboard", "table2", "table2-large", "valence3", "surfaces", "noise")

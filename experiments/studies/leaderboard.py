@@ -58,13 +58,16 @@ import pandas as pd
 
 import curvature
 
-from ._common import Outcome, cli, fit_rows, fmt, fmt_order, mpl, save_figure
-from ._schemes import schemes_check, spec_names, study_schemes
-from .config import (
+from ..core.fitting import fit_rows
+from ..core.outcome import Outcome, cli
+from ..core.plots import mpl, save_figure
+from ..core.report import fmt, fmt_order
+from ..core.schemes import schemes_check, spec_names, study_schemes
+from ..core._legacy_schema import (
     MAX_LEVELS, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, Field, all_at_least, all_in_range, all_of, all_positive,
     at_least, in_range, list_of, no_duplicates, non_negative, one_of, positive, valences,
 )
-from .runner import derive_seeds, run_tasks, runner_schema
+from ..core.runner import derive_seeds, run_tasks, runner_schema
 
 PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
 #: The paper's schemes, Meyer et al.'s mixed-area pair, the signed variants and every default peer.
@@ -207,8 +210,8 @@ def sphere_task(N: int, trial: int, seed: int, schemes: list) -> dict:
     _peers()
     from curvature.peers import EQUIVALENT
 
-    from .table2 import sphere_curvature, sphere_truth
-    from ._meshgen import mean_edge_length
+    from ..paper.table2 import sphere_curvature, sphere_truth
+    from ..core.meshes import mean_edge_length
 
     names = spec_names(schemes)
     extra = [EQUIVALENT[s] for s in names if s in EQUIVALENT and EQUIVALENT[s] not in names]
