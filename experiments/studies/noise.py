@@ -61,7 +61,7 @@ from ..core.outcome import Outcome, cli
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
-from ..core.fitting import fit_power_law
+from ..core.fitting import converges, fit_power_law
 from ..core.config import Coefficients, Fit, Levels, Model, NonNegative, Positive, Runner, Samples, Schemes, Sizes, Trials, Valences, check, level_values, nonempty
 from ..core.runner import derive_seeds, run_tasks
 
@@ -237,7 +237,7 @@ def _behaviour(order: float, conv: float, noiseless_order: float) -> str:
         return "diverges"
     if order < conv:
         return "bounded"
-    return "converges" if np.isfinite(noiseless_order) and noiseless_order >= conv else "to noiseless limit"
+    return "converges" if converges(noiseless_order, conv) else "to noiseless limit"
 
 
 def compute(cfg: dict) -> Outcome:

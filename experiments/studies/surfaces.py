@@ -54,7 +54,7 @@ from ..core.outcome import Outcome, cli
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
-from ..core.fitting import fit_power_law
+from ..core.fitting import converges, fit_power_law
 from ..core.config import MAX_VERTICES, Fit, Model, Positive, Runner, Schemes, Trials, check, nonempty
 from ..core.runner import derive_seeds, run_tasks
 
@@ -218,7 +218,7 @@ def compute(cfg: dict) -> Outcome:
             fit_rows.append({"surface": s, "scheme": sc, "sign": sign, "statistic": stat, "order": fit.order,
                              "constant": fit.constant, "residual": fit.residual, "n_points": fit.n_points,
                              "value_coarsest": float(y[-1]), "value_finest": float(y[0]),
-                             "converges": bool(np.isfinite(fit.order) and fit.order >= conv)})
+                             "converges": converges(fit.order, conv)})
     fits = pd.DataFrame(fit_rows)
 
     # Does the error follow the anisotropy (k_max - k_min)^2?  Finest N, pooled trials.
