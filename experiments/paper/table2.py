@@ -51,6 +51,9 @@ from ..core.config import (
 )
 from ..core.runner import derive_seeds, run_tasks
 
+#: Most bootstrap resamples (``bootstrap.resamples``); each draws ``trials`` indices ((resamples, trials) int64 array).
+MAX_RESAMPLES = 100_000
+
 __all__ = [
     "Config",
     "schema",
@@ -82,7 +85,7 @@ MESH_COLUMNS = [
 class Bootstrap(Model):
     """Bootstrap interval of the mean over trials."""
 
-    resamples: Annotated[int, Field(ge=100)] = 2000
+    resamples: Annotated[int, Field(ge=100, le=MAX_RESAMPLES)] = 2000
     level: Annotated[Float, Field(ge=0.5, lt=1.0)] = 0.95  #: coverage of the intervals
 
 
