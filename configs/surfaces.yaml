@@ -1,5 +1,5 @@
-# experiments.surfaces: pointwise errors of G1-G5, G4_mixed, H1 on random irregular
-# meshes of two non-umbilic closed surfaces (see experiments/surfaces.py).
+# experiments.studies.surfaces: pointwise errors of G1-G5, G4_mixed, H1 on random irregular
+# meshes of two non-umbilic closed surfaces (see experiments/studies/surfaces.py).
 seed: 20260601
 n_jobs: 2
 backend: loky
@@ -15,4 +15,4 @@ torus:
   r: 0.4
 fit:
   n_finest: 4
-  converge_order: 0.3
+  min_order: 0.3

@@ -12,7 +12,7 @@ import pytest
 
 import curvature
 from curvature.cli import main
-from experiments.config import ConfigError, Field, list_of, load_config
+from experiments.core.config import ConfigError, Model, load_config
 
 TETRA = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
 TETRA_FACES = "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
@@ -123,9 +123,15 @@ def test_plugin_calling_sys_exit_is_an_error_not_a_silent_success(tetra_obj, plu
 
 # --- configs -------------------------------------------------------------------------------------
 
-SCHEMA = {"seed": Field(int, default=0), "names": Field(list_of(str), default=[]),
-          "inner": Field(dict, default={}, schema={"kind": Field(str, default="a")}),
-          "M": Field(int, default=1)}
+class _Inner(Model):
+    kind: str = "a"
+
+
+class SCHEMA(Model):
+    seed: int = 0
+    names: list[str] = []
+    inner: _Inner = _Inner()
+    M: int = 1
 
 
 def _bomb(levels: int = 9) -> str:
@@ -144,7 +150,7 @@ def test_alias_bomb_in_a_value_is_a_quick_short_error(tmp_path, text):
         load_config(p, SCHEMA)
     assert time.perf_counter() - t0 < 5
     msg = str(info.value)
-    assert msg.startswith(f"{p}: ") and "expected" in msg and len(msg) < 400 and "\n" not in msg
+    assert msg.startswith(f"{p}: ") and "Input should be" in msg and len(msg) < 400 and "\n" not in msg
 
 
 @pytest.mark.parametrize("text", ["? [a, b]\n: 1\n", "{[a]: 1}\n"])
@@ -182,10 +188,10 @@ def _table1_config(tmp_path: Path, scale: str) -> Path:
     root = Path(__file__).resolve().parents[1]
     text = (root / "configs" / "table1.yaml").read_text()
     for a, b in [("valences: [3, 4, 5, 6, 7, 8, 9, 10]", "valences: [4, 6]"), ("M: 10000", "M: 50"),
-                 ("chunk_size: 2500", "chunk_size: 50"), ("n_levels: 10", "n_levels: 4"),
+                 ("chunk: 2500", "chunk: 50"), ("n_levels: 10", "n_levels: 4"),
                  ("symmetry_check: {enabled: true", "symmetry_check: {enabled: false"),
                  ("n_jobs: 2", "n_jobs: 1"), ("backend: loky", "backend: sequential"),
-                 ("scale: 10.0}", f"scale: {scale}}}")]:
+                 ("scale: 10.0, cubic", f"scale: {scale}, cubic")]:
         assert a in text
         text = text.replace(a, b)
     p = tmp_path / "t1.yaml"
@@ -197,7 +203,7 @@ def _table1_config(tmp_path: Path, scale: str) -> Path:
 def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale, status):
     # Before: 1e-300 gave "internal error: ZeroDivisionError" (the n = 4 G2 limit underflows to 0),
     # 1e50 "internal error: KeyError: 'G4_mixed'" (a scheme NaN everywhere leaves pivot_table).
-    from experiments import table1
+    from experiments.paper import table1
 
     rc = table1.main(["--config", str(_table1_config(tmp_path, scale)), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
@@ -215,7 +221,7 @@ def test_loky_workers_start_with_ctrl_c_blocked():
     # ignores it), and each printed a "Fatal Python error" traceback of 20-50 lines.
     import signal
 
-    from experiments.runner import run_tasks
+    from experiments.core.runner import run_tasks
 
     status = run_tasks(Path.read_text, [dict(self=Path("/proc/self/status"))] * 4, n_jobs=2, backend="loky")
     for text in status:
@@ -309,12 +315,12 @@ def test_cubic_out_of_range_scale_is_no_finite_result_not_a_pandas_message(tmp_p
     # errors in the findings), exit status 2 as if the config were malformed, naming nothing.
     import yaml
 
-    from experiments import cubic
+    from experiments.studies import cubic
 
     root = Path(__file__).resolve().parents[1]
     cfg = yaml.safe_load((root / "configs" / "cubic.yaml").read_text())
-    cfg.update(n_surfaces=20, chunk=20, valences=[4, 6], levels=[2.0**-k for k in range(3, 7)], fit_levels=3,
-               n_jobs=1, backend="sequential", quadratic_scale=1e300)
+    cfg.update(M=20, chunk=20, valences=[4, 6], levels={"coarsest": 0.125, "n_levels": 4, "ratio": 0.5},
+               fit={"n_finest": 3}, n_jobs=1, backend="sequential", coefficients={"scale": 1e300, "cubic_scale": 1.0})
     p = tmp_path / "cubic.yaml"
     p.write_text(yaml.safe_dump(cfg))
     rc = cubic.main(["--config", str(p), "--out", str(tmp_path / "out")])
@@ -344,14 +350,15 @@ def test_ascii_ply_good_lists_still_read(tmp_path):
 def test_twomesh_duplicate_pair_and_table2_huge_resamples_are_config_errors(tmp_path):
     # Before: twomesh "The truth value of a Series is ambiguous" (exit 2, naming nothing);
     # table2 bootstrap.resamples: 2**70 "Maximum allowed dimension exceeded".
-    from experiments import table2, twomesh
+    from experiments.paper import table2
+    from experiments.studies import twomesh
 
     p = tmp_path / "c.yaml"
     p.write_text("pairs: [[5, 6], [5, 6]]\n")
     with pytest.raises(ConfigError, match=r"c.yaml: pairs: the pair \[5, 6\] is listed twice"):
-        load_config(p, twomesh.SCHEMA)
+        load_config(p, twomesh.Config)
     p.write_text("pairs: [[5, 6], [6, 8]]\n")
-    assert load_config(p, twomesh.SCHEMA)["pairs"] == [[5, 6], [6, 8]]
+    assert load_config(p, twomesh.Config)["pairs"] == [[5, 6], [6, 8]]
     p.write_text("schemes: [G2]\nbootstrap: {resamples: 1180591620717411303424}\n")
     with pytest.raises(ConfigError, match=r"c.yaml: bootstrap.resamples: must be <= 100000"):
         table2.load(p)

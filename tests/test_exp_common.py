@@ -1,12 +1,16 @@
-"""experiments._common: the shared command line, atomic writing with provenance, figures."""
+"""experiments.core.outcome: the shared command line, atomic writing with provenance, figures."""
 
 import json
 
+from typing import Annotated
+
 import pandas as pd
 import pytest
+from pydantic import Field
 
-from experiments._common import Outcome, cli, mpl, run_cli, save_figure, write_outcome
-from experiments.config import ConfigError, Field, positive
+from experiments.core.config import ConfigError, Model
+from experiments.core.outcome import Outcome, cli, run_cli, write_outcome
+from experiments.core.plots import mpl, save_figure
 
 
 def _outcome(**over):
@@ -63,7 +67,7 @@ def test_run_cli_error_is_one_line_and_exit_2(tmp_path, capsys):
 
     code = run_cli("demo", work, ["--config", "c.yaml", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
-    assert code == 2 and err == "experiments.demo: error: c.yaml: key: must be > 0\n"
+    assert code == 2 and err == "experiments.studies.demo: error: c.yaml: key: must be > 0\n"
     assert not (tmp_path / "o").exists()
 
 
@@ -75,11 +79,12 @@ def test_run_cli_defaults_and_success_line(capsys):
 
     assert run_cli("demo", work, []) == 0
     assert seen == {"config": "configs/demo.yaml", "out": "results/demo"}
-    assert capsys.readouterr().out.startswith("experiments.demo: wrote results/demo in ")
+    assert capsys.readouterr().out.startswith("experiments.studies.demo: wrote results/demo in ")
 
 
 def test_cli_validates_config_then_writes(tmp_path, capsys):
-    schema = {"m": Field(int, default=1, check=positive)}
+    class Demo(Model):
+        m: Annotated[int, Field(gt=0)] = 1
 
     def compute(cfg):
         """Demo."""
@@ -87,11 +92,11 @@ def test_cli_validates_config_then_writes(tmp_path, capsys):
 
     bad = tmp_path / "bad.yaml"
     bad.write_text("m: 0\n")
-    assert cli("demo", schema, compute, ["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert cli("demo", Demo, compute)(["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
     assert f"{bad}: m: must be > 0" in capsys.readouterr().err
     good = tmp_path / "good.yaml"
     good.write_text("m: 3\n")
-    assert cli("demo", schema, compute, ["--config", str(good), "--out", str(tmp_path / "o")]) == 0
+    assert cli("demo", Demo, compute)(["--config", str(good), "--out", str(tmp_path / "o")]) == 0
     assert (tmp_path / "o" / "findings.md").read_text() == "m = 3\n"
 
 
@@ -115,4 +120,4 @@ def test_usage_errors_are_one_line_exit_2(capsys):
         with pytest.raises(SystemExit) as exc:
             run_cli("demo", lambda c, o, t0: None, argv)
         err = capsys.readouterr().err
-        assert exc.value.code == 2 and err.count("\n") == 1 and err.startswith("python -m experiments.demo: error: ")
+        assert exc.value.code == 2 and err.count("\n") == 1 and err.startswith("python -m experiments.studies.demo: error: ")

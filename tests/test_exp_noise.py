@@ -1,4 +1,4 @@
-"""experiments.noise: normal noise sigma = c eta^p."""
+"""experiments.studies.noise: normal noise sigma = c eta^p."""
 
 import subprocess
 import sys
@@ -11,8 +11,8 @@ import curvature
 from curvature.generate import random_sphere
 from curvature.mesh import vertex_curvature
 from curvature.sampling import patch_curvature, regular_rings
-from experiments import noise
-from experiments._meshgen import mean_edge_length
+from experiments.studies import noise
+from experiments.core.meshes import mean_edge_length
 
 
 def test_patch_normals_are_normal():
@@ -87,7 +87,7 @@ schemes: [G2, G5, H1]
 regular:
   valences: [7]
   M: 200
-  l1: [0.0625, 0.03125, 0.015625, 0.0078125, 0.00390625]
+  levels: {coarsest: 0.0625, n_levels: 5, ratio: 0.5}
 fit: {n_finest: 4}
 """
 
@@ -116,13 +116,13 @@ def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
         ("c: [-1.0]\n", "c"),
         ("regular: {M: 10, bogus: 1}\n", "unknown key regular.bogus"),
         ("settings: [plane]\n", "plane"),
-        ("regular: {l1: [0.1]}\nsettings: [regular]\n", "at least two levels"),
+        ("regular: {levels: {coarsest: 0.1, n_levels: 1, ratio: 0.5}}\nsettings: [regular]\n", "regular.levels.n_levels: must be >= 2"),
     ],
 )
 def test_config_strict(tmp_path, body, match):
     p = tmp_path / "bad.yaml"
     p.write_text(body)
-    proc = subprocess.run([sys.executable, "-m", "experiments.noise", "--config", str(p), "--out", str(tmp_path / "o")],
+    proc = subprocess.run([sys.executable, "-m", "experiments.studies.noise", "--config", str(p), "--out", str(tmp_path / "o")],
                           capture_output=True, text=True)
     assert proc.returncode != 0
     lines = proc.stderr.strip().splitlines()
@@ -133,9 +133,9 @@ def test_config_strict(tmp_path, body, match):
 def test_shipped_config_is_valid():
     from pathlib import Path
 
-    from experiments.config import load_config
+    from experiments.core.config import load_config
 
-    load_config(Path(__file__).resolve().parents[1] / "configs" / "noise.yaml", noise.SCHEMA)
+    load_config(Path(__file__).resolve().parents[1] / "configs" / "noise.yaml", noise.Config)
 
 
 from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
@@ -145,7 +145,7 @@ def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
     # both settings: rings (G4_mixed_mesh through fan meshes) and sphere meshes (G1_copy, H1_copy through one-rings)
     cfg = tmp_path / "n.yaml"
     cfg.write_text("seed: 4\nn_jobs: 2\nsettings: [regular, sphere]\npowers: [2]\nc: [0.5]\nschemes: [G1]\n"
-                   "regular: {valences: [6], M: 100, l1: [0.0625, 0.03125, 0.015625]}\n"
+                   "regular: {valences: [6], M: 100, levels: {coarsest: 0.0625, n_levels: 3, ratio: 0.5}}\n"
                    "sphere: {N: [300, 600], trials: 1}\nfit: {n_finest: 2}\n")
     out = tmp_path / "out"
     argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",

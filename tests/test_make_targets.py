@@ -63,7 +63,7 @@ SPECIAL = {"experiments", "bench", "readme"}
 NEEDS = {"leaderboard": ("igl", "pyvista", "pymeshlab")}
 #: Targets the Makefile does not have yet: the command they will run (as the other experiments do).
 PENDING = {
-    "leaderboard": "$(PY) -m experiments.leaderboard --config configs/leaderboard.yaml --out results/leaderboard",
+    "leaderboard": "$(PY) -m experiments.studies.leaderboard --config configs/leaderboard.yaml --out results/leaderboard",
 }
 #: The slowest smoke runs (~3-7 s each here), started first.
 SLOW_FIRST = ("leaderboard", "table2", "table2-large", "valence3", "surfaces", "noise")
@@ -303,7 +303,7 @@ def test_experiments_target_runs_every_experiment():
     """`make experiments` is exactly the experiments' own recipes (each run above), in its order."""
     lines = make_recipe("experiments")
     assert len(lines) >= 7, lines
-    modules = [re.search(r"-m experiments\.(\w+)", line).group(1) for line in lines]
+    modules = [re.search(r"-m experiments\.(?:studies\.)?(\w+)", line).group(1) for line in lines]
     assert set(modules) >= {"counterexample", "theorem41", "cubic", "surfaces", "noise", "valence3", "twomesh"}
     for module, line in zip(modules, lines):
         assert make_recipe(module) == [line]
@@ -330,7 +330,7 @@ def test_readme_splices_the_smoke_tables_into_a_copy(smoke):
     real = hashlib.sha256((ROOT / "README.md").read_bytes()).hexdigest()
     (line,) = make_recipe("readme", README=str(copy))
     argv = shlex.split(line)
-    assert argv[0] == PY and argv[1:3] == ["-m", "experiments.readme"], line
+    assert argv[0] == PY and argv[1:3] == ["-m", "tools.readme"], line
     if "--readme" not in argv:
         argv += ["--readme", str(copy)]
     assert str(copy) in argv, f"make readme would not write the copy: {line}"

@@ -9,10 +9,10 @@ schemes: [G2, G5, H1]
 regular:
   valences: [6]
   M: 40
-  coeff_range: 1.0
-  l1: [0.125, 0.0625, 0.03125, 0.015625]
+  coefficients: {scale: 1.0}
+  levels: {coarsest: 0.125, n_levels: 4, ratio: 0.5}
   displace_centre: true
 sphere:
   N: [200, 400]
   trials: 1
-fit: {n_finest: 2, converge_order: 0.3, agree_tol: 0.35}
+fit: {n_finest: 2, min_order: 0.3, agree_tol: 0.35}

@@ -9,4 +9,4 @@ schemes: [G2, G4_mixed, G5, H1]
 area_uniform: true
 ellipsoid: {axes: [1.0, 1.5, 2.0]}
 torus: {R: 1.0, r: 0.4}
-fit: {n_finest: 2, converge_order: 0.3}
+fit: {n_finest: 2, min_order: 0.3}

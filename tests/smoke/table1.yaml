@@ -2,9 +2,9 @@
 valences: [4, 6]
 schemes: [G1, G2, G5, H1]
 M: 20
-chunk_size: 10
-coefficients: {family: uniform, scale: 10.0}
-surface: {kind: quadratic, cubic_scale: 10.0}
+chunk: 10
+coefficients: {family: uniform, scale: 10.0, cubic_scale: 10.0}
+surface: quadratic
 levels: {coarsest: 0.125, n_levels: 4, ratio: 0.5}
 fit: {n_finest: 3, min_order: 0.5}
 symmetry_check: {enabled: true, M: 10, cubic_scale: 10.0}

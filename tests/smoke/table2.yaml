@@ -8,7 +8,7 @@ schemes: [G1, G2, G3, G4, G4_mixed, G5, H1]
 published: configs/published/table2.yaml
 figure_scheme: null
 figure_max_n: 100
-fit_finest: 2
+fit: {n_finest: 2}
 g5_starts: null
 g5_starts_trials: 1
 n_jobs: 1

@@ -6,7 +6,7 @@ schemes: [G1, G2, G5, H1]
 published: configs/published/table2.yaml
 figure_scheme: G2
 figure_max_n: 0
-fit_finest: 2
+fit: {n_finest: 2}
 g5_starts: true
 n_jobs: 1
 backend: sequential

@@ -2,13 +2,12 @@
 seed: 41041
 n_jobs: 1
 backend: sequential
-n_surfaces: 40
+M: 40
 chunk: 20
-levels: [0.125, 0.0625, 0.03125, 0.015625]
-fit_levels: 3
-min_order: 0.5
+levels: {coarsest: 0.125, n_levels: 4, ratio: 0.5}
+fit: {n_finest: 3, min_order: 0.5}
 claimed_order: 2.0
 order_tol: 0.2
 schemes: [G1, G2, G3, G5, H1, k_min]
-surface: {gradient: 0.5, quadratic: 1.0, cubic: 1.0, quartic: 1.0}
+coefficients: {gradient: 0.5, scale: 1.0, cubic_scale: 1.0, quartic_scale: 1.0}
 ring: {a: [0.6, 1.6], theta_deg: [50.0, 130.0]}

@@ -2,13 +2,11 @@
 seed: 22022
 n_jobs: 1
 backend: sequential
-n_surfaces: 40
+M: 40
 chunk: 20
 pairs: [[3, 5], [5, 7]]
-levels: [0.125, 0.0625, 0.03125, 0.015625]
-fit_levels: 3
-min_order: 0.5
+levels: {coarsest: 0.125, n_levels: 4, ratio: 0.5}
+fit: {n_finest: 3, min_order: 0.5}
 surfaces: [quadratic, cubic]
 schemes: [G5, H1, k_min, k_max]
-quadratic_scale: 1.0
-cubic_scale: 1.0
+coefficients: {scale: 1.0, cubic_scale: 1.0}

@@ -1,6 +1,6 @@
 r"""Table 1 of Xu & Xu (Section 7): errors of the curvature schemes at regular vertices.
 
-``python -m experiments.table1 --config configs/table1.yaml --out results/table1``
+``python -m experiments.paper.table1 --config configs/table1.yaml --out results/table1``
 
 For ``M`` random coefficient vectors ``a`` and each valence ``n`` and level
 ``l1 = 1/8, 1/16, ...`` the regular ring of :func:`curvature.sampling.regular_rings`
@@ -10,7 +10,7 @@ run on fan meshes); the error is ``|G - truth|`` with ``Scheme.truth`` of the
 patch's curvatures (``K`` for G1..G5, ``|H|`` for H1).  Per valence and scheme
 we report mean (the paper's ``eps^(i)(n)``), median and max over the ``a``'s per
 level, decide convergence from a power-law fit over the finest levels, and
-compare with the leading-order theory (:mod:`experiments.table1_theory`; "no
+compare with the leading-order theory (:mod:`experiments.paper.table1_theory`; "no
 closed form" for a scheme it does not know) and with the published table
 (``configs/published/table1.yaml``): every cell gets the published number of
 that cell and its ratio to the best published scheme at that valence.
@@ -27,6 +27,8 @@ Outputs (written atomically): ``errors.csv``, ``summary.csv``, ``ratios.csv``,
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import itertools
 import sys
 import time
@@ -34,28 +36,25 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from pydantic import Field
 
 import curvature
 from curvature.sampling import patch_curvature, regular_rings
 
-from .analysis import check_table_schemes, classify_convergence, format_paper_cell, log_scale_factor, table_schemes
-from .config import (
-    MAX_CHUNK, MAX_LEVELS, MAX_SAMPLES, ConfigError, Field, all_at_least, all_of, count_at_most, existing_file, list_of,
-    load_config, no_duplicates, one_of, overridden, positive, resolve_path, validate, valences,
+from ..core.fitting import classify_convergence, format_paper_cell, log_scale_factor, table_schemes
+from ..core.config import (
+    MAX_LIST, Chunk, ConfigError, CubicCoefficients, Distinct, ExistingFile, Fit, Levels, Model, Positive, Runner,
+    Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
 )  # fmt: skip
-from ._common import Outcome, run_cli, write_outcome
-from .runner import check_output_dir, check_runner_config, derive_seeds, run_tasks, runner_schema, sha256_file
+from ..core.outcome import Outcome, cli, write_outcome
+from ..core.runner import check_output_dir, derive_seeds, run_tasks, sha256_file
 from . import table1_theory as theory
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
 
-__all__ = ["SCHEMA", "load_table1_config", "load_published", "compute", "analyse", "ratio_rows", "calibrations",
+__all__ = ["Config", "SCHEMA", "load_table1_config", "load_published", "sample", "compute", "analyse", "ratio_rows", "calibrations",
            "g4_area_evidence", "ranking", "run", "main"]
 
 FAMILIES = ("uniform", "uniform_positive", "normal")
-
-
-def _in_open_unit(x):
-    return None if 0.0 < x < 1.0 else "must be strictly between 0 and 1"
 
 
 def _cell_names(xs):
@@ -66,71 +65,49 @@ def _cell_names(xs):
     return None
 
 
-SCHEMA = {
-    "valences": Field(list_of(int), default=list(range(3, 11)), check=valences(3), doc="valences n >= 3"),
-    "schemes": Field(list_of(str), check=all_of(no_duplicates, check_table_schemes),
-                     doc="schemes: registered names or package.module:function (required)"),
-    "M": Field(int, default=10_000, check=count_at_most(MAX_SAMPLES), doc="number of coefficient vectors"),
-    "chunk_size": Field(int, default=2500, check=count_at_most(MAX_CHUNK), doc="coefficient vectors per task"),
-    "coefficients": Field(
-        dict,
-        default={},
-        schema={
-            "family": Field(str, default="uniform", check=one_of(*FAMILIES), doc="uniform on [-scale, scale], uniform_positive on [0, scale], or normal(0, scale^2)"),
-            "scale": Field(float, default=10.0, check=positive, doc="scale of a"),
-        },
-    ),
-    "surface": Field(
-        dict,
-        default={},
-        schema={
-            "kind": Field(str, default="quadratic", check=one_of("quadratic", "cubic"), doc="patch"),
-            "cubic_scale": Field(float, default=10.0, check=positive, doc="scale of the cubic coefficients"),
-        },
-    ),
-    "levels": Field(
-        dict,
-        default={},
-        schema={
-            "coarsest": Field(float, default=0.125, check=positive, doc="largest l1"),
-            "n_levels": Field(int, default=10, check=count_at_most(MAX_LEVELS, lo=2), doc="number of levels"),
-            "ratio": Field(float, default=0.5, check=_in_open_unit, doc="l1 ratio between levels"),
-        },
-    ),
-    "fit": Field(
-        dict,
-        default={},
-        schema={
-            "n_finest": Field(int, default=4, check=lambda x: None if x >= 2 else "must be >= 2", doc="levels in the fit"),
-            "min_order": Field(float, default=0.5, check=positive, doc="order counted as convergent"),
-        },
-    ),
-    "symmetry_check": Field(
-        dict,
-        default={},
-        schema={
-            "enabled": Field(bool, default=True, doc="run the other surface too"),
-            "M": Field(int, default=2000, check=count_at_most(MAX_SAMPLES), doc="coefficient vectors"),
-            "cubic_scale": Field(float, default=10.0, check=positive, doc="cubic scale"),
-        },
-    ),
-    "published": Field(str, default="configs/published/table1.yaml", check=existing_file, doc="published table"),
-    "calibration_cells": Field(
-        list_of(str), default=[], check=all_of(_cell_names, no_duplicates),
-        doc="published cells 'n:scheme' that were used to choose the coefficient distribution",
-    ),
-    **runner_schema(),
-}
+class Coefficients(CubicCoefficients):
+    """How ``a = (a20, a11, a02)`` (and the cubic ``a30 .. a03``) are drawn: uniform on [-scale, scale],
+    uniform_positive on [0, scale], or normal(0, scale^2)."""
 
-PUBLISHED_SCHEMA = {
-    "source": Field(str, default=""),
-    "columns": Field(dict, default={}),
-    "table": Field(dict, doc="valence -> scheme -> printed cell"),
-}
+    family: Literal[FAMILIES] = "uniform"
+    scale: Positive = 10.0
+    cubic_scale: Positive = 10.0
 
 
-#: Smallest l1 a config may reach (the errors are pure rounding long before).
-MIN_L1 = 1e-30
+class SymmetryCheck(Model):
+    """A second, smaller run on the other surface (cubic if the main one is quadratic)."""
+
+    enabled: bool = True
+    M: Samples = 2000
+    cubic_scale: Positive = 10.0
+
+
+class Config(Runner):
+    """``configs/table1.yaml`` (cross-key checks: :func:`load_table1_config`)."""
+
+    valences: Valences = list(range(3, 11))
+    schemes: Schemes  #: registered names or package.module:function (required)
+    M: Samples = 10_000  #: number of coefficient vectors
+    chunk: Chunk = 2500  #: coefficient vectors per task
+    coefficients: Coefficients = Coefficients()
+    surface: Literal["quadratic", "cubic"] = "quadratic"
+    levels: Levels = Levels(n_levels=10)  #: l1 = coarsest * ratio^k
+    fit: Fit = Fit(min_order=0.5)
+    symmetry_check: SymmetryCheck = SymmetryCheck()
+    published: ExistingFile = "configs/published/table1.yaml"
+    calibration_cells: Annotated[list[str], Field(max_length=MAX_LIST), check(_cell_names), Distinct] = []
+
+
+SCHEMA = Config  # (the name of the flat layout)
+
+class Published(Model):
+    """``configs/published/table1.yaml`` (the cells are checked by :func:`load_published`)."""
+
+    source: str = ""
+    columns: dict = {}
+    table: dict  #: valence -> scheme -> printed cell
+
+
 #: Largest number of errors a run keeps (M x valences x levels x schemes): 2*10^8 float64 = 1.6 GB.
 MAX_ERROR_VALUES = 200_000_000
 
@@ -138,27 +115,17 @@ MAX_ERROR_VALUES = 200_000_000
 def load_table1_config(path) -> dict:
     """Load and check ``configs/table1.yaml`` (strict; :class:`ConfigError` names file and key).
 
-    Besides the schema: ``fit.n_finest <= levels.n_levels``; the finest ``l1 >=`` :data:`MIN_L1`;
-    ``scheduler`` only with
-    ``backend: dask``; every ``calibration_cells`` entry names a valence and a scheme
+    Besides :class:`Config`: ``fit.n_finest <= levels.n_levels``; every ``calibration_cells`` entry names a valence and a scheme
     that are run (a scheme left out by ``--schemes`` drops its cells); ``M x valences x levels.n_levels x schemes <=`` :data:`MAX_ERROR_VALUES`
     (the errors are kept in memory), also for ``symmetry_check.M``.
     """
-    cfg = load_config(path, SCHEMA)
+    cfg = load_config(path, Config)
     # Registered names for the outputs; the names as written (package.module:function) for the workers.
     cfg["scheme_specs"] = list(cfg["schemes"])
     cfg["schemes"] = [r.name for r in table_schemes(cfg["schemes"])]
     if cfg["fit"]["n_finest"] > cfg["levels"]["n_levels"]:
         raise ConfigError(
             f"{path}: fit.n_finest: {cfg['fit']['n_finest']} exceeds levels.n_levels = {cfg['levels']['n_levels']}"
-        )
-    check_runner_config(cfg, str(path))
-    lv = cfg["levels"]
-    finest = lv["coarsest"] * lv["ratio"] ** (lv["n_levels"] - 1)
-    if finest < MIN_L1:
-        raise ConfigError(
-            f"{path}: levels: the finest l1 = coarsest x ratio^(n_levels - 1) = {finest:.3g} is below {MIN_L1:g} "
-            f"(far below rounding); use fewer levels.n_levels or a levels.ratio closer to 1"
         )
     for cell in cfg["calibration_cells"]:
         n, _, scheme = cell.partition(":")
@@ -189,7 +156,7 @@ def load_published(path) -> dict:
     ``published.columns`` (attribute of the returned dict subclass) keeps the
     paper's column order (``columns:`` of the YAML, else first appearance).
     """
-    data = load_config(path, PUBLISHED_SCHEMA)
+    data = load_config(path, Published)
     out = _Published()
     for n, row in data["table"].items():
         if isinstance(n, bool) or not isinstance(n, int) or n < 3:
@@ -247,8 +214,7 @@ def best_published(published: dict, n: int, estimates) -> tuple[str, dict] | Non
 
 def l1_levels(cfg: dict) -> np.ndarray:
     """``l1 = coarsest * ratio^k``, (L,)."""
-    lv = cfg["levels"]
-    return lv["coarsest"] * lv["ratio"] ** np.arange(lv["n_levels"])
+    return level_values(cfg["levels"])
 
 
 def _draw(rng: np.random.Generator, size: int, width: int, family: str, scale: float) -> np.ndarray:
@@ -301,12 +267,12 @@ def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale
     return {"errors": errors, "eta": eta, "theory": theory}
 
 
-def compute(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
+def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
     """Run every chunk through :func:`run_tasks`; concatenate along the sample axis."""
     M = cfg["M"] if M is None else M
-    surface = cfg["surface"]["kind"] if surface is None else surface
-    cubic_scale = cfg["surface"]["cubic_scale"] if cubic_scale is None else cubic_scale
-    cs = cfg["chunk_size"]
+    surface = cfg["surface"] if surface is None else surface
+    cubic_scale = cfg["coefficients"]["cubic_scale"] if cubic_scale is None else cubic_scale
+    cs = cfg["chunk"]
     sizes = [min(cs, M - s) for s in range(0, M, cs)]
     common = dict(
         valences=list(cfg["valences"]),
@@ -470,7 +436,7 @@ def ratio_rows(summary: pd.DataFrame, published: dict) -> list[dict]:
     """``eps(n) / eps(m)`` for every scheme run and every pair ``n < m`` of published valences (``ratios.csv``).
 
     A pair is listed when both of our cells have a constant (non-converging) limit.
-    ``theory``: the distribution-free ratio of :func:`experiments.table1_theory.ratio_theory`
+    ``theory``: the distribution-free ratio of :func:`experiments.paper.table1_theory.ratio_theory`
     (G1: ``|rho(n) - 1| / |rho(m) - 1|``; G2/G3/G4/G4_mixed: ``|beta(n)| / |beta(m)|``),
     NaN with the reason in ``theory_note`` where there is none (n = 4: the limit
     depends on how ``a`` is drawn; a scheme without closed form).  ``published``:
@@ -504,7 +470,7 @@ def family_calibrations(published: dict, seed: int, anchor=(4, "G2"), M: int = C
 
     For each family of :data:`FAMILIES` (at scale 1: U[-1, 1], U[0, 1], N(0, 1)) the
     mean limit error of every published constant cell with a closed-form law
-    (:func:`experiments.table1_theory.error_law`) is evaluated on `M` draws; all
+    (:func:`experiments.paper.table1_theory.error_law`) is evaluated on `M` draws; all
     of them are homogeneous of degree 2 in ``a``, so the scale of the family only
     multiplies them by ``s^2``, fixed here by the `anchor` cell (G2 at n = 4,
     whose limit is ``E[a11^2]``).
@@ -541,7 +507,7 @@ def calibrations(summary: pd.DataFrame, published: dict) -> dict:
     """Scale factors s^2 of the run's own family (limits are homogeneous of degree 2 in a).
 
     ``ls``: least squares in log over the published constant cells that have a
-    distribution-free theory ratio (:func:`experiments.table1_theory.ratio_theory`
+    distribution-free theory ratio (:func:`experiments.paper.table1_theory.ratio_theory`
     with n != 4: G1, G2, G4 at n in {5, 7, 8}); ``g2_n4``: the single cell G2 at
     n = 4, whose limit is exactly ``E[a11^2]``.
     """
@@ -724,7 +690,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         f"or C eta^p fitted over the {cfg['fit']['n_finest']} finest levels for converging ones "
         f"(order >= {cfg['fit']['min_order']}). 'theory' is the leading-order limit of the mean error from Borrelli et al.'s "
         f"expansion (n != 4) or the Gauss-map expansion (n = 4), evaluated on the same a's "
-        f"(experiments/table1_theory.py); '{NO_CLOSED_FORM}' for a scheme it has no formula for. "
+        f"(experiments/paper/table1_theory.py); '{NO_CLOSED_FORM}' for a scheme it has no formula for. "
         "'best published' is the paper's best scheme estimating the same quantity at that valence (a converging "
         "'C eta' cell beats any constant); 'vs best' = our finest-level error / ours of that scheme.\n"
     )
@@ -744,7 +710,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
     L.append("## Distribution-free ratios (ratios.csv)\n")
     L.append(
         "For n != 4 two schemes have a limit error that is a fixed multiple of one non-negative invariant of the patch, "
-        "so eps(n)/eps(m) does not depend on how a is drawn (experiments/table1_theory.py, `error_law`): "
+        "so eps(n)/eps(m) does not depend on how a is drawn (experiments/paper/table1_theory.py, `error_law`): "
         "G2 = G3 = G4 -> K + beta(n) (k_M - k_m)^2, beta = B'/S_p' (proof of Theorem 5.2), so "
         "|G2 - K| -> |beta(n)| (k_M - k_m)^2; and G1 -> rho (K + beta (k_M - k_m)^2) with rho = 3/(2(1 + cos theta)), "
         "theta = 2 pi/n, and the identity 8 B'/A(p) = rho - 1 give G1 - K -> (rho - 1)(3H^2 - K)/2, where "
@@ -940,25 +906,18 @@ def _table2_g4_rows(path="configs/published/table2.yaml"):
     return int((pub[c2] == pub[c4]).sum()), len(pub)
 
 
-def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None = None) -> pd.DataFrame:
-    """Compute, analyse and write every output into `out` (atomically, through
-    :func:`experiments._common.write_outcome`: `out` must be new, empty or a previous table1
-    output, and a run whose results are all NaN/inf fails, keeping the previous results).
-
-    `t0`: ``time.perf_counter()`` at the start (default: now), for the provenance's wall time.
-    """
-    t0 = time.perf_counter() if t0 is None else t0
-    check_output_dir(out, "table1")  # before computing
+def compute(cfg: dict) -> Outcome:
+    """The paper's Table 1 at regular vertices: every table, text and figure of a checked config."""
     published = load_published(resolve_path(cfg["published"]))
-    res = compute(cfg)
+    res = sample(cfg)
     summary = analyse(res, cfg, published)
     ef = errors_frame(res)
     sym_summary = None
     sym_res = None
     if cfg["symmetry_check"]["enabled"]:
         other = "cubic" if res["surface"] == "quadratic" else "quadratic"
-        sym_res = compute(cfg, M=cfg["symmetry_check"]["M"], surface=other,
-                          cubic_scale=cfg["symmetry_check"]["cubic_scale"], salt=1, desc="table1-symmetry")
+        sym_res = sample(cfg, M=cfg["symmetry_check"]["M"], surface=other,
+                         cubic_scale=cfg["symmetry_check"]["cubic_scale"], salt=1, desc="table1-symmetry")
         sym_summary = analyse(sym_res, cfg, {})
         sym_summary.attrs.update(surface=other, M=sym_res["M"])
     ratios = ratio_rows(summary, published)
@@ -986,7 +945,7 @@ def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None =
                                              area=area, table2_published=t2pub),
     }
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
-    outcome = Outcome(
+    return Outcome(
         tables=tables, texts=texts, findings=None, float_format=None,
         figures={"convergence.png": lambda path: plot_convergence(ef, path, title)},
         seeds={"master": cfg["seed"], "tasks": res["task_seeds"]},
@@ -995,11 +954,23 @@ def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None =
             published_sha256=sha256_file(resolve_path(cfg["published"])),
         ),
         result_columns=_RESULT_COLUMNS,
+        stdout=ours_md + "\n" + published_markdown(published),
     )
+
+
+def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None = None) -> pd.DataFrame:
+    """:func:`compute` and write every output into `out` (atomically, through
+    :func:`experiments.core.outcome.write_outcome`: `out` must be new, empty or a previous table1
+    output, and a run whose results are all NaN/inf fails, keeping the previous results); returns the summary.
+
+    `t0`: ``time.perf_counter()`` at the start (default: now), for the provenance's wall time.
+    """
+    t0 = time.perf_counter() if t0 is None else t0
+    check_output_dir(out, "table1")  # before computing
+    outcome = compute(cfg)
     write_outcome(outcome, Path(out), cfg, config_path, t0, experiment="table1")
-    print(ours_md)
-    print(published_markdown(published))
-    return summary
+    print(outcome.stdout)
+    return outcome.tables["summary.csv"]
 
 
 #: The measured numbers of table1's outputs (all NaN/inf: the run fails and keeps the previous results).
@@ -1009,14 +980,7 @@ _RESULT_COLUMNS = {
 }
 
 
-def main(argv=None) -> int:
-    """``python -m experiments.table1 [--config C] [--out O] [--schemes NAME ...]`` (:func:`experiments._common.run_cli`)."""
-    return run_cli(
-        "table1",
-        lambda config, out, t0: run(load_table1_config(config), Path(out), config_path=config, t0=t0),
-        argv,
-        description=__doc__.splitlines()[0],
-    )
+main = cli("table1", Config, compute, load=lambda path: load_table1_config(path), description=__doc__.splitlines()[0])
 
 
 if __name__ == "__main__":
