@@ -1,6 +1,6 @@
 # make leaderboard: the paper's schemes and the estimators of libigl, trimesh, VTK and MeshLab
 # (curvature.peers) on the same five protocols, and their speed on a 10^6-vertex sphere.
-# python -m experiments.leaderboard --config configs/leaderboard.yaml --out results/leaderboard
+# python -m experiments.studies.leaderboard --config configs/leaderboard.yaml --out results/leaderboard
 # Every key is checked (experiments/leaderboard.py SCHEMA); --schemes replaces `schemes`.
 seed: 20260101          # Table 2's master seed: sphere trial t of size N is Table 2's mesh
 n_jobs: 2

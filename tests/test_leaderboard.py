@@ -1,4 +1,4 @@
-"""experiments.leaderboard: a tiny run of every protocol, the peers, a user plugin through --schemes."""
+"""experiments.studies.leaderboard: a tiny run of every protocol, the peers, a user plugin through --schemes."""
 
 from __future__ import annotations
 
@@ -44,7 +44,7 @@ def _need_peers():
 
 
 def _run(args, cwd=ROOT, env=None):
-    return subprocess.run([sys.executable, "-m", "experiments.leaderboard", *args], cwd=cwd, capture_output=True,
+    return subprocess.run([sys.executable, "-m", "experiments.studies.leaderboard", *args], cwd=cwd, capture_output=True,
                           text=True, timeout=300, env=env)
 
 
@@ -96,7 +96,7 @@ def test_adapters_reproduce_the_builtins_on_table2_spheres(tiny):
 
 def test_sphere_numbers_are_table2s(tiny):
     """Trial 0 of N = 100 is Table 2's mesh (same seed rule): the mean |G2 - 1| recomputed here."""
-    from experiments.runner import derive_seeds
+    from experiments.core.runner import derive_seeds
 
     v, f = random_sphere(100, derive_seeds(20260101, 1, salt=(100,))[0])
     ref = np.mean(np.abs(curvature.vertex_curvature(v, f, "G2") - 1.0))

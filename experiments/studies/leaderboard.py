@@ -12,19 +12,19 @@ in the library's convention, ``+1`` on an outward unit sphere):
     :func:`curvature.ring_curvature`, i.e. on one-ring fan meshes.  Error: mean
     over the patches of ``|G - truth|``.
 ``sphere``
-    Table 2's random unit spheres (:func:`experiments.table2.sphere_curvature`,
+    Table 2's random unit spheres (:func:`experiments.paper.table2.sphere_curvature`,
     the same seeds rule, so with Table 2's master seed trial ``t`` of size ``N``
     is Table 2's mesh).  Error: mean over the vertices (and trials).
 ``ellipsoid``, ``torus``
-    Random irregular meshes of :mod:`experiments.surfaces`
-    (:func:`experiments.surfaces.mesh_errors`).  Error: median over the vertices.
+    Random irregular meshes of :mod:`experiments.studies.surfaces`
+    (:func:`experiments.studies.surfaces.mesh_errors`).  Error: median over the vertices.
 ``noise``
     Random spheres with radial noise ``sigma = c eta^p``
-    (:func:`experiments.noise.sphere_errors`); ``p = 0`` is the noiseless mesh.
+    (:func:`experiments.studies.noise.sphere_errors`); ``p = 0`` is the noiseless mesh.
 
 Per (protocol, case, scheme) the error of the protocol's statistic is fitted
 against the mean edge length ``eta`` over the finest levels
-(:func:`experiments._common.fit_rows`, the one convergence verdict:
+(:func:`experiments.core.fitting.fit_rows`, the one convergence verdict:
 ``converges`` = order >= ``fit.min_order``).  Schemes listed in ``slow:`` run
 only on meshes of at most ``slow_max_N`` vertices.
 
@@ -45,7 +45,7 @@ built-ins they reproduce), ``leaderboard.md`` (one table per quantity: K, H,
 principal), ``leaderboard.png``, ``findings.md`` ("which estimator when"),
 ``provenance.json``.
 
-Run ``python -m experiments.leaderboard --config configs/leaderboard.yaml --out results/leaderboard``.
+Run ``python -m experiments.studies.leaderboard --config configs/leaderboard.yaml --out results/leaderboard``.
 """
 
 from __future__ import annotations
@@ -236,7 +236,7 @@ def sphere_task(N: int, trial: int, seed: int, schemes: list) -> dict:
 
 
 def surface_task(surface: str, N: int, trial: int, seed: int, schemes: list, axes: tuple, R: float, r: float) -> dict:
-    """One random ellipsoid or torus (:func:`experiments.surfaces.mesh_errors`): error statistics per scheme."""
+    """One random ellipsoid or torus (:func:`experiments.studies.surfaces.mesh_errors`): error statistics per scheme."""
     _peers()
     from .surfaces import mesh_errors
 
@@ -249,7 +249,7 @@ def surface_task(surface: str, N: int, trial: int, seed: int, schemes: list, axe
 
 
 def noise_task(N: int, trial: int, cases: list, schemes: list, seed: int) -> dict:
-    """One noisy sphere per case (:func:`experiments.noise.sphere_errors`)."""
+    """One noisy sphere per case (:func:`experiments.studies.noise.sphere_errors`)."""
     _peers()
     from .noise import sphere_errors
 
