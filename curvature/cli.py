@@ -399,6 +399,8 @@ def main(argv: list[str] | None = None) -> int:
     """
     import signal
 
+    if os.getcwd() not in sys.path:  # `--scheme mymodule:fn` finds mymodule.py in the working folder, as `python -m` would
+        sys.path.append(os.getcwd())
     loading = getattr(sys.modules.get(__package__ or "curvature"), "_interrupted_while_loading", None)
     if loading is not None and signal.getsignal(signal.SIGINT) is loading:
         signal.signal(signal.SIGINT, signal.default_int_handler)  # loaded: Ctrl-C is KeyboardInterrupt again

@@ -383,3 +383,23 @@ def test_unexpected_exceptions_are_one_line(sphere_file, monkeypatch, capsys):
     monkeypatch.setattr(cio, "read_mesh", interrupt)
     assert main([str(sphere_file)]) == 130
     assert capsys.readouterr().err == "curvature: interrupted\n"
+
+
+def test_a_plugin_module_in_the_working_folder_is_found(tmp_path, monkeypatch):
+    """`curvature m.obj --scheme mymod:fn` from the folder holding mymod.py (console scripts do not add it)."""
+    import subprocess
+
+    (tmp_path / "cwdplug.py").write_text(
+        "import curvature\n\n@curvature.scheme(name='cwd_g1', estimates='K')\n"
+        "def g1(rings):\n    return curvature.ring_curvature(rings, 'G1')\n")
+    v, f = icosphere(1)
+    mesh = tmp_path / "m.obj"
+    mesh.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v) + "".join(f"f {a+1} {b+1} {c+1}\n" for a, b, c in f))
+    from pathlib import Path
+
+    script = Path(sys.executable).with_name("curvature")
+    out = subprocess.run([str(script), str(mesh), "--scheme", "cwdplug:g1", "G1"], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    rows = {line.split()[0]: line.split()[1:] for line in out.stdout.splitlines() if line.split()}
+    assert rows["cwd_g1"] == rows["G1"]
