@@ -1,7 +1,7 @@
 # make leaderboard: the paper's schemes and the estimators of libigl, trimesh, VTK and MeshLab
 # (curvature.peers) on the same five protocols, and their speed on a 10^6-vertex sphere.
 # python -m experiments.studies.leaderboard --config configs/leaderboard.yaml --out results/leaderboard
-# Every key is checked (experiments/leaderboard.py SCHEMA); --schemes replaces `schemes`.
+# Every key is checked (experiments/studies/leaderboard.py Config); --schemes replaces `schemes`.
 seed: 20260101          # Table 2's master seed: sphere trial t of size N is Table 2's mesh
 n_jobs: 2
 backend: loky           # loky | threading | sequential | dask
@@ -16,9 +16,8 @@ protocols: [regular, sphere, ellipsoid, torus, noise]
 regular:                # Table 1's regular vertices: a ~ U[-10, 10], l1 = 1/8 halving
   valences: [3, 4, 5, 6, 7, 8, 9, 10]
   M: 200
-  coeff_range: 10.0
-  coarsest: 0.125
-  n_levels: 8
+  coefficients: {scale: 10.0}
+  levels: {coarsest: 0.125, n_levels: 8, ratio: 0.5}
 sphere:                 # Table 2's random spheres, and larger ones
   N: [30, 100, 400, 1300, 5000, 20000, 100000]
   trials: [5, 5, 5, 5, 3, 2, 1]

@@ -27,7 +27,7 @@ from experiments.core.outcome import Outcome, ResultError, check_results, cli, r
 from experiments.core.config import ConfigError, Model, Runner, load_config
 from experiments.core.runner import (
     TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, clean_stale_temps, effective_n_jobs,
-    run_tasks, runner_schema, write_provenance,
+    run_tasks, write_provenance,
 )
 
 ROOT = Path(__file__).resolve().parents[1]

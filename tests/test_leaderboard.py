@@ -27,7 +27,7 @@ backend: sequential
 schemes: [G2, G4_mixed, H1_signed, k_max_signed, igl_K_mixed, igl_H, igl_quadric_k_min, trimesh_ball_K, vtk_K, meshlab_H]
 slow: [igl_quadric_k_min]
 slow_max_N: 300
-regular: {valences: [5, 6], M: 12, n_levels: 3}
+regular: {valences: [5, 6], M: 12, levels: {n_levels: 3}}
 sphere: {N: [100, 400], trials: 1}
 ellipsoid: {N: [200, 400]}
 torus: {N: [200, 400]}
@@ -152,3 +152,24 @@ def test_bad_scheme_is_one_line_and_exit_2(tmp_path):
     err = res.stderr.strip().splitlines()
     assert len(err) == 1 and "no_such_scheme" in err[0] and "Traceback" not in res.stderr
     assert not out.exists()
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    ("regular: {coeff_range: 10}\n", ["unknown key regular.coeff_range", "regular.coefficients"]),
+    ("torus: {R: 1.0, r: 2.0}\n", ["torus.r: must be < torus.R"]),
+    ("sphere: {N: [30, 100], trials: [1, 2, 3]}\n", ["sphere.trials: one count per N"]),
+    ("schemes: [G2, nosuchmod:f]\n", ["schemes", "nosuchmod"]),
+    ("noise: {powers: [4]}\n", ["noise.powers[0]"]),
+])
+def test_bad_configs_are_one_line_naming_the_key(tmp_path, text, words):
+    from experiments.core.config import ConfigError, load_config
+    from experiments.studies.leaderboard import Config
+
+    p = tmp_path / "lb.yaml"
+    p.write_text(text)
+    with pytest.raises(ConfigError) as info:
+        load_config(p, Config)
+    msg = str(info.value)
+    assert "\n" not in msg and str(p) in msg
+    for w in words:
+        assert w in msg, (w, msg)

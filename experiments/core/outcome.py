@@ -22,7 +22,7 @@ import pandas as pd
 
 from .config import ConfigError, config_overrides, load_config
 from .runner import (
-    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, check_runner_config, experiment_module,
+    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, experiment_module,
     one_line_showwarning,
     write_provenance,
 )
@@ -318,16 +318,7 @@ def cli(name: str, config, compute: Callable[[dict], Outcome], argv=_MAIN, *,
     """
 
     def work(config_path: str, out: str, t0: float) -> None:
-        if load is not None:
-            cfg = load(config_path)
-        elif isinstance(config, dict):  # a schema of the old validator (experiments/leaderboard.py)
-            from ._legacy_schema import load_config as load_legacy
-
-            cfg = load_legacy(config_path, config)
-            if "backend" in cfg:
-                check_runner_config(cfg, str(config_path))
-        else:
-            cfg = load_config(config_path, config)
+        cfg = load(config_path) if load is not None else load_config(config_path, config)
         outcome = compute(cfg)
         write_outcome(outcome, Path(out), cfg, str(config_path), t0, experiment=name)
         if outcome.stdout:

@@ -70,7 +70,6 @@ __all__ = [
     "provenance",
     "write_provenance",
     "sha256_file",
-    "runner_schema",
 ]
 
 BACKENDS = ("loky", "threading", "sequential", "dask")
@@ -329,33 +328,6 @@ def _run_dask(func, calls, scheduler, desc, progress):
         for fut in _progress(as_completed(futures), len(futures), desc, progress):
             out[index[fut.key]] = fut.result()
         return out
-
-
-def runner_schema():
-    """The config keys every experiment shares (``seed``, ``n_jobs``, ``backend``, ``scheduler``)."""
-    from ._legacy_schema import Field, non_negative, one_of, positive
-
-    return {
-        "seed": Field(int, default=20260101, check=non_negative, doc="master seed"),
-        "n_jobs": Field(int, default=2, check=positive, doc="parallel workers (capped at the CPU count, with a warning)"),
-        "backend": Field(str, default="loky", check=one_of(*BACKENDS), doc="joblib backend or dask"),
-        "scheduler": Field((str, type(None)), default=None, doc="dask scheduler address (backend: dask)"),
-    }
-
-
-def check_runner_config(cfg: dict, source: str = "<config>") -> dict:
-    """Cross-key checks of :func:`runner_schema`'s keys: ``scheduler`` only with ``backend: dask``.
-
-    Raises
-    ------
-    ConfigError
-        Naming `source` and the key.
-    """
-    from .config import ConfigError
-
-    if cfg.get("scheduler") is not None and cfg.get("backend") != "dask":
-        raise ConfigError(f"{source}: scheduler: only used with backend: dask (backend is {cfg.get('backend')!r})")
-    return cfg
 
 
 # --- output folders -------------------------------------------------------------------

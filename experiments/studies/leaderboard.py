@@ -52,9 +52,11 @@ from __future__ import annotations
 
 import time
 import warnings
+from typing import Annotated, Literal, Optional
 
 import numpy as np
 import pandas as pd
+from pydantic import model_validator
 
 import curvature
 
@@ -63,19 +65,14 @@ from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
 from ..core.schemes import schemes_check, spec_names, study_schemes
-from ..core._legacy_schema import (
-    MAX_LEVELS, MAX_SAMPLES, MAX_TRIALS, MAX_VERTICES, Field, all_at_least, all_in_range, all_of, all_positive,
-    at_least, in_range, list_of, no_duplicates, non_negative, one_of, positive, valences,
+from ..core.config import (
+    MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative, Positive, Runner,
+    Trials, Valences, check, level_values, nonempty,
 )
-from ..core.runner import derive_seeds, run_tasks, runner_schema
+from ..core.runner import derive_seeds, run_tasks
 
 PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
-#: The paper's schemes, Meyer et al.'s mixed-area pair, the signed variants and every default peer.
-SCHEMES = (
-    "G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max", "H1_signed", "H_mixed", "k_min_signed",
-    "k_max_signed", "igl_K_mixed", "igl_H", "igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min",
-    "igl_quadric_k_max", "trimesh_ball_K", "trimesh_ball_H", "vtk_K", "vtk_H", "meshlab_K", "meshlab_H",
-)
+#: Schemes run only on meshes of at most ``slow_max_N`` vertices (the quadric fit and trimesh's H ball).
 SLOW = ("igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "trimesh_ball_H")
 #: What each quantity's table holds.
 QUANTITIES = {"K": ("K",), "H": ("H",), "principal": ("k_min", "k_max")}
@@ -84,19 +81,14 @@ STATISTIC = {"regular": "mean", "sphere": "mean", "ellipsoid": "median", "torus"
 
 
 def _peers() -> None:
-    """Register the peer adapters (until the ``curvature.schemes`` entry points do it)."""
+    """Register the peer adapters (the ``curvature.schemes`` entry points do it too, where installed)."""
     import curvature.peers  # noqa: F401
 
 
-def _trials_check(x):
-    xs = x if isinstance(x, list) else [x]
-    bad = [t for t in xs if t < 1 or t > MAX_TRIALS]
-    return f"every entry must be in [1, {MAX_TRIALS}], {bad[0]!r} is not" if bad else None
-
-
-def _powers_check(xs):
-    bad = [p for p in xs if p not in (1, 2, 3)]
-    return "must not be empty" if not xs else (f"every power must be 1, 2 or 3, {bad[0]!r} is not" if bad else None)
+def default_schemes() -> list[str]:
+    """Every registered pointwise scheme: the built-ins, then the peers (and whatever else is registered)."""
+    _peers()
+    return [s for s in curvature.list_schemes() if curvature.get_scheme(s).estimates is not None]
 
 
 def _schemes_field_check(names):
@@ -104,65 +96,89 @@ def _schemes_field_check(names):
     return schemes_check()(names)
 
 
-_N = all_of(all_at_least(4), all_in_range(4, MAX_VERTICES, "the mesh size"), no_duplicates)
-_N100 = all_of(all_at_least(100), all_in_range(100, MAX_VERTICES, "the mesh size"), no_duplicates)
+Sizes = Annotated[nonempty(Annotated[int, Field(ge=4, le=MAX_VERTICES)]), check(lambda xs: _distinct(xs))]
+Sizes100 = Annotated[nonempty(Annotated[int, Field(ge=100, le=MAX_VERTICES)]), check(lambda xs: _distinct(xs))]
 
-SCHEMA = {
-    **runner_schema(),
-    "schemes": Field(list_of(str), default=list(SCHEMES), check=all_of(no_duplicates, _schemes_field_check),
-                     doc="schemes: registered names (peers included) or package.module:function"),
-    "slow": Field(list_of(str), default=list(SLOW), doc="registered names run only on meshes of <= slow_max_N vertices"),
-    "slow_max_N": Field(int, default=20000, check=in_range(4, MAX_VERTICES), doc="largest mesh for the slow schemes"),
-    "protocols": Field(list_of(str), default=list(PROTOCOLS), check=all_of(one_of(*PROTOCOLS), no_duplicates),
-                       doc="protocols to run"),
-    "regular": Field(dict, default={}, schema={
-        "valences": Field(list_of(int), default=list(range(3, 11)), check=valences(3), doc="valences n"),
-        "M": Field(int, default=200, check=in_range(1, MAX_SAMPLES), doc="random patches per valence"),
-        "coeff_range": Field(float, default=10.0, check=positive, doc="a20, a11, a02 ~ U[-range, range] (Table 1)"),
-        "coarsest": Field(float, default=0.125, check=positive, doc="l1 of the coarsest level"),
-        "n_levels": Field(int, default=8, check=in_range(2, MAX_LEVELS), doc="levels, l1 halving"),
-    }),
-    "sphere": Field(dict, default={}, schema={
-        "N": Field(list_of(int), default=[30, 100, 400, 1300, 5000, 20000, 100000], check=_N, doc="vertex counts"),
-        "trials": Field((int, list_of(int)), default=2, check=_trials_check, doc="trials: one int or one per N"),
-    }),
-    "ellipsoid": Field(dict, default={}, schema={
-        "axes": Field(list_of(float), default=[1.0, 1.5, 2.0],
-                      check=lambda x: None if len(x) == 3 and all(a > 0 for a in x) else "three positive semi-axes",
-                      doc="semi-axes"),
-        "N": Field(list_of(int), default=[1000, 4000, 16000, 64000], check=_N100, doc="vertex counts"),
-        "trials": Field(int, default=1, check=in_range(1, MAX_TRIALS), doc="meshes per N"),
-    }),
-    "torus": Field(dict, default={}, schema={
-        "R": Field(float, default=1.0, check=positive, doc="major radius"),
-        "r": Field(float, default=0.4, check=positive, doc="minor radius (< R)"),
-        "N": Field(list_of(int), default=[1000, 4000, 16000, 64000], check=_N100, doc="vertex counts"),
-        "trials": Field(int, default=1, check=in_range(1, MAX_TRIALS), doc="meshes per N"),
-    }),
-    "noise": Field(dict, default={}, schema={
-        "N": Field(list_of(int), default=[1000, 4000, 16000, 64000], check=_N, doc="vertex counts"),
-        "trials": Field(int, default=1, check=in_range(1, MAX_TRIALS), doc="noisy spheres per N"),
-        "powers": Field(list_of(int), default=[2, 3], check=_powers_check, doc="p in sigma = c eta^p"),
-        "c": Field(list_of(float), default=[0.5], check=all_positive, doc="c in sigma = c eta^p"),
-    }),
-    "fit": Field(dict, default={}, schema={
-        "n_finest": Field(int, default=4, check=at_least(2), doc="levels (finest) of the power-law fit"),
-        "min_order": Field(float, default=0.5, check=non_negative, doc="converges if the fitted order >= this"),
-        "rounding_floor": Field(float, default=1e-6, check=non_negative,
-                                doc="levels with error <= this x mean |truth| are at rounding: not fitted; all of them "
-                                    "there = exact"),
-    }),
-    "speed": Field(dict, default={}, schema={
-        "N": Field(int, default=1_000_000, check=in_range(100, MAX_VERTICES), doc="vertices of the timing sphere"),
-        "pilot_N": Field(int, default=100_000, check=in_range(100, MAX_VERTICES), doc="vertices of the pilot sphere"),
-        "budget_s": Field(float, default=30.0, check=positive, doc="seconds a scheme may take at speed.N"),
-        "margin": Field(float, default=0.5, check=in_range(0.01, 1.0),
-                        doc="a size is used if the pilot predicts at most margin x budget_s there"),
-    }),
-    "plot": Field(dict, default={}, schema={
-        "regular_valence": Field(int, default=6, check=in_range(3, 64), doc="valence drawn for the regular protocol"),
-    }),
-}
+
+def _distinct(xs):
+    return next((f"{x!r} is listed twice" for k, x in enumerate(xs) if x in xs[:k]), None)
+
+
+class Regular(Model):
+    """Table 1's regular vertices: ``a ~ U[-scale, scale]``, ``l1`` over the levels."""
+
+    valences: Valences = list(range(3, 11))
+    M: Annotated[int, Field(gt=0, le=1_000_000)] = 200  #: random patches per valence
+    coefficients: Coefficients = Coefficients(scale=10.0)
+    levels: Levels = Levels()
+
+
+class Sphere(Model):
+    N: Sizes = [30, 100, 400, 1300, 5000, 20000, 100000]  #: vertex counts
+    trials: Trials | nonempty(Trials) = 2  #: one count, or one per N
+
+
+class Ellipsoid(Model):
+    axes: Annotated[list[Positive], Field(min_length=3, max_length=3)] = [1.0, 1.5, 2.0]  #: semi-axes
+    N: Sizes100 = [1000, 4000, 16000, 64000]
+    trials: Trials = 1
+
+
+class Torus(Model):
+    R: Positive = 1.0  #: major radius
+    r: Positive = 0.4  #: minor radius (< R)
+    N: Sizes100 = [1000, 4000, 16000, 64000]
+    trials: Trials = 1
+
+
+class Noise(Model):
+    N: Sizes = [1000, 4000, 16000, 64000]
+    trials: Trials = 1
+    powers: nonempty(Literal[1, 2, 3]) = [2, 3]  #: p in sigma = c eta^p
+    c: nonempty(Positive) = [0.5]  #: c in sigma = c eta^p
+
+
+class LeaderboardFit(Fit):
+    #: levels with error <= this x mean |truth| are at rounding: not fitted; all of them there = exact
+    rounding_floor: NonNegative = 1e-6
+
+
+class Speed(Model):
+    N: Annotated[int, Field(ge=100, le=MAX_VERTICES)] = 1_000_000  #: vertices of the timing sphere
+    pilot_N: Annotated[int, Field(ge=100, le=MAX_VERTICES)] = 100_000  #: vertices of the pilot sphere
+    budget_s: Positive = 30.0  #: seconds a scheme may take at speed.N
+    margin: Annotated[Float, Field(ge=0.01, le=1.0)] = 0.5  #: a size is used if the pilot predicts <= margin x budget
+
+
+class Plot(Model):
+    regular_valence: Annotated[int, Field(ge=3, le=64)] = 6  #: valence drawn for the regular protocol
+
+
+class Config(Runner):
+    """``configs/leaderboard.yaml``."""
+
+    #: registered names (peers included) or package.module:function; default: every registered pointwise scheme
+    schemes: Optional[Annotated[nonempty(str), check(_distinct), check(_schemes_field_check)]] = None
+    slow: list[str] = list(SLOW)  #: registered names run only on meshes of <= slow_max_N vertices
+    slow_max_N: Annotated[int, Field(ge=4, le=MAX_VERTICES)] = 20000
+    protocols: Annotated[nonempty(Literal[PROTOCOLS]), check(_distinct)] = list(PROTOCOLS)
+    regular: Regular = Regular()
+    sphere: Sphere = Sphere()
+    ellipsoid: Ellipsoid = Ellipsoid()
+    torus: Torus = Torus()
+    noise: Noise = Noise()
+    fit: LeaderboardFit = LeaderboardFit()
+    speed: Speed = Speed()
+    plot: Plot = Plot()
+
+    @model_validator(mode="after")
+    def _checks(self):
+        if self.torus.r >= self.torus.R:
+            raise ValueError(f"torus.r: must be < torus.R, got R={self.torus.R!r}, r={self.torus.r!r}")
+        t = self.sphere.trials
+        if isinstance(t, list) and len(t) != len(self.sphere.N):
+            raise ValueError(f"sphere.trials: one count per N ({len(self.sphere.N)}), got {len(t)}")
+        return self
 
 
 # --- the tasks (run in workers: they resolve scheme names themselves) --------------------------------------------
@@ -400,14 +416,12 @@ def summarize(levels: pd.DataFrame, recs: list, cfg: dict) -> pd.DataFrame:
 def compute(cfg: dict) -> Outcome:
     """Every scheme on the five protocols, and its speed on a 10^6-vertex sphere."""
     _peers()
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    specs = list(dict.fromkeys(cfg["schemes"] or default_schemes()))
     recs = study_schemes(specs)
     names = [r.name for r in recs]
     slow = set(cfg["slow"])
     cap = cfg["slow_max_N"]
     protos = list(dict.fromkeys(cfg["protocols"]))
-    if cfg["torus"]["r"] >= cfg["torus"]["R"]:
-        raise ValueError(f"torus: r must be < R, got R={cfg['torus']['R']!r}, r={cfg['torus']['r']!r}")
 
     def at(n):  # the config strings of the schemes run on a mesh of n vertices
         return [s for s, r in zip(specs, recs) if n <= cap or r.name not in slow]
@@ -415,10 +429,10 @@ def compute(cfg: dict) -> Outcome:
     tasks = []
     if "regular" in protos:
         reg = cfg["regular"]
-        l1s = [reg["coarsest"] * 0.5**k for k in range(reg["n_levels"])]
+        l1s = [float(x) for x in level_values(reg["levels"])]
         for n, sd in zip(reg["valences"], derive_seeds(cfg["seed"], len(reg["valences"]), salt=(1,))):
-            tasks.append(({"kind": "regular", "n": n, "M": reg["M"], "coeff_range": reg["coeff_range"], "l1s": l1s,
-                           "schemes": specs, "seed": sd}, reg["M"] * reg["n_levels"] * n))
+            tasks.append(({"kind": "regular", "n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"],
+                           "l1s": l1s, "schemes": specs, "seed": sd}, reg["M"] * len(l1s) * n))
     if "sphere" in protos:
         sph = cfg["sphere"]
         trials = sph["trials"] if isinstance(sph["trials"], list) else [sph["trials"]] * len(sph["N"])
@@ -668,7 +682,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
             b6 = _best(n6[n6.converges]) if len(n6) else None
             lines.append(
                 f"- **Regular vertices** (valences {', '.join(map(str, reg['valences']))}, M = {reg['M']}, "
-                f"a ~ U[-{fmt(reg['coeff_range'])}, {fmt(reg['coeff_range'])}]): converging at the most valences "
+                f"a ~ U[-{fmt(reg['coefficients']['scale'])}, {fmt(reg['coefficients']['scale'])}]): converging at the most valences "
                 f"({most}): {', '.join(f'{s} (n = ' + ','.join(map(str, conv[s])) + ')' for s in top) or 'none'}."
                 + (f" At n = {cfg['plot']['regular_valence']} the smallest finest-level error among the converging "
                    f"schemes is {b6.scheme}'s ({fmt(_err(b6))}, "
@@ -784,7 +798,7 @@ def _recommend(q, sub, sp, protos) -> list[str]:
 
 def main(argv=None) -> int:
     _peers()
-    return cli("leaderboard", SCHEMA, compute, argv)
+    return cli("leaderboard", Config, compute, argv)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ backend: sequential
 schemes: [G2, G4_mixed, H1, igl_K_mixed, igl_quadric_K, trimesh_ball_K, vtk_K, meshlab_H]
 slow: [igl_quadric_K]
 slow_max_N: 200
-regular: {valences: [6], M: 12, n_levels: 3}
+regular: {valences: [6], M: 12, levels: {n_levels: 3}}
 sphere: {N: [100, 200], trials: 1}
 ellipsoid: {N: [100, 200]}
 torus: {N: [100, 200]}
