@@ -111,11 +111,6 @@ class VertexStatus(StatusFlags):
             out |= np.where(code & RingStatus[flag], cls[flag], 0)
         return out.astype(np.uint16)
 
-    @classmethod
-    def from_denominators(cls, bits: int) -> int:
-        """The vertex flags of a scheme's :class:`RingStatus` denominator bits."""
-        return int(cls.from_ring_status(np.array([bits]))[0]) & ~int(cls.DEGENERATE)
-
 
 #: Vertex flags that make every scheme NaN (the denominator flags concern single schemes).
 _UNUSABLE = (VertexStatus.BOUNDARY | VertexStatus.NON_MANIFOLD | VertexStatus.UNREFERENCED | VertexStatus.DEGENERATE)

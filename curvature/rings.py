@@ -678,20 +678,17 @@ def _blocked(rings: np.ndarray, recs: list, n_threads: int | None):
     values = {r.name: np.empty(m) for r in recs}
     status = np.empty(m, dtype=np.uint8)
 
-    def run(start: int, plugins: bool) -> None:
+    def run(start: int, part: list, plugins: bool) -> None:
         stop = min(start + _CHUNK, m)
-        part, code = _evaluate(rings[start:stop], recs, plugins=plugins)
-        for name, val in part.items():
+        vals, code = _evaluate(rings[start:stop], part, plugins=plugins)
+        for name, val in vals.items():
             values[name][start:stop] = val
         status[start:stop] = code
 
-    run_blocks(run, [(s, False) for s in _blocks(m)], n_threads)
+    run_blocks(run, [(s, recs, False) for s in _blocks(m)], n_threads)  # the built-ins, threaded
     plugins = [r for r in recs if r.kernel is None]
-    for s in _blocks(m) if plugins else ():
-        stop = min(s + _CHUNK, m)
-        part, _ = _evaluate(rings[s:stop], plugins)
-        for name, val in part.items():
-            values[name][s:stop] = val
+    for s in _blocks(m) if plugins else ():  # registered functions: serially, never from worker threads
+        run(s, plugins, True)
     return values, status
 
 
