@@ -1,11 +1,11 @@
-"""experiments.core.sweep: the one regular-vertex sweep (sums per valence, level and scheme)."""
+"""experiments.core.sweep: the one regular-vertex sweep (sums per valence, level and scheme, or every patch's error)."""
 
 import numpy as np
 import pytest
 
 import curvature
 from curvature.sampling import regular_rings, ring_truth
-from experiments.core.sweep import sweep_means, sweep_regular
+from experiments.core.sweep import sweep_means, sweep_regular, sweep_samples
 
 
 def _draw(seed, m=80):
@@ -74,3 +74,25 @@ def test_combine_sees_every_valence_of_a_level():
     c = t[t.valence == 0]
     assert list(c["quantity"]) == ["G2_5_minus_7"] * 2 and list(c["level"]) == [0, 1]
     assert (c["eta_sum"].to_numpy() == t[(t.valence == 5) & (t.quantity == "G2")]["eta_sum"].to_numpy()).all()
+
+
+def test_samples_are_the_terms_of_the_sums():
+    d = _draw(4, m=50)
+    levels, valences, schemes = [0.2, 0.1, 0.05], [3, 4, 7], ["G1", "G5", "H1_signed"]
+    s = sweep_samples(valences, levels, schemes, d)
+    t = sweep_regular(valences, levels, schemes, d)
+    assert s["schemes"] == schemes and s["errors"].shape == (3, 3, 3, 50) and s["eta"].shape == (3, 50)
+    for (i, nv), (li, l1), (k, q) in ((a, b, c) for a in enumerate(valences) for b in enumerate(levels)
+                                      for c in enumerate(schemes)):
+        e = s["errors"][i, li, k]
+        row = t[(t.valence == nv) & (t.level == li) & (t.quantity == q)].iloc[0]
+        ok = np.isfinite(e)
+        assert row["sum"] == e[ok].sum() and row["count"] == ok.sum()
+        if i == 0:
+            assert row["eta_sum"] == s["eta"][li].sum()
+    # the first valence's eta, |p_1| of its rings
+    rings = regular_rings(d["coeffs"], 3, 0.1, cubic=d["cubic"])
+    np.testing.assert_array_equal(s["eta"][1], np.linalg.norm(rings[:, 0], axis=-1))
+    # and the terms are |scheme - truth| of the rings themselves
+    vals = curvature.ring_curvature(rings, ["G1"])
+    np.testing.assert_array_equal(s["errors"][0, 1, 0], np.abs(vals["G1"] - ring_truth(d["coeffs"])["K"]))

@@ -1,7 +1,8 @@
 """The regular-vertex sweep: every valence, level and scheme on the paper's regular rings (Section 7).
 
-:func:`sweep_regular` is what cubic and valence3 repeat per chunk of random
-patches: build :func:`curvature.sampling.regular_rings` for every valence and
+:func:`sweep_regular` is what cubic, valence3 and twomesh run per chunk of random
+patches, and :func:`sweep_samples` what Table 1 runs (it keeps every patch's
+error, for medians and maxima).  Both are one loop (:func:`_sweep`): build :func:`curvature.sampling.regular_rings` for every valence and
 level ``l_1``, evaluate the schemes (any registered scheme, ring- or
 mesh-level), and sum ``|value - truth|`` over the patches, the truth being
 :meth:`curvature.Scheme.truth` of :func:`curvature.sampling.ring_truth`.  The
@@ -22,10 +23,44 @@ from curvature.sampling import regular_rings, ring_truth
 
 from .schemes import exact_truths, spec_names
 
-__all__ = ["sweep_regular", "sweep_means"]
+__all__ = ["sweep_regular", "sweep_samples", "sweep_means"]
 
 #: Columns of :func:`sweep_regular`'s table.
 COLUMNS = ["valence", "level", "l1", "quantity", "sum", "count", "eta_sum", "n"]
+
+
+def _sweep(valences, levels, schemes, draw: dict, extra: Callable | None, combine: Callable | None, n_threads: int):
+    """The one loop over levels and valences: yields ``(level index, l1, valence, errors, eta)``.
+
+    ``errors`` maps each quantity (the schemes by registered name, then
+    `extra`'s) to its per-patch ``|value - truth|`` (or the value itself where
+    the truth is None), ``(M,)``; ``eta`` is ``|p_1|`` per patch, ``(M,)``.
+    After the valences of a level comes, if `combine` is given, one item with
+    valence 0 and the first valence's ``eta``.
+    """
+    coeffs = np.asarray(draw["coeffs"], dtype=float)
+    cubic = draw.get("cubic")
+    names = spec_names(schemes)
+    truth = exact_truths(schemes, ring_truth(coeffs))
+
+    def errors(terms):
+        return {q: (v if t is None else np.abs(v - t)) for q, (v, t) in terms.items()}
+
+    for li, l1 in enumerate(levels):
+        by_rings, by_vals, first_eta = {}, {}, None
+        for nv in valences:
+            rings = regular_rings(coeffs, nv, l1, cubic=cubic)
+            eta = np.linalg.norm(rings[:, 0], axis=-1)
+            first_eta = eta if first_eta is None else first_eta
+            vals = curvature.ring_curvature(rings, list(schemes), n_threads=n_threads)
+            terms = {s: (vals[s], truth[s]) for s in names}
+            if extra is not None:
+                terms.update(extra(rings, vals))
+            yield li, l1, nv, errors(terms), eta
+            if combine is not None:
+                by_rings[nv], by_vals[nv] = rings, vals
+        if combine is not None:
+            yield li, l1, 0, errors(combine(by_rings, by_vals)), first_eta
 
 
 def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | None = None,
@@ -64,36 +99,49 @@ def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | No
         ones): ``valence``, ``level`` (index into `levels`), ``l1``,
         ``quantity``, ``sum`` (of the finite terms), ``count`` (finite terms),
         ``eta_sum`` (sum over the patches of ``eta = |p_1|``) and ``n`` (patches).
-    """
-    coeffs = np.asarray(draw["coeffs"], dtype=float)
-    cubic = draw.get("cubic")
-    names = spec_names(schemes)
-    truth = exact_truths(schemes, ring_truth(coeffs))
-    rows = []
 
-    def add(nv, li, l1, terms, eta_sum):
-        for q, (v, t) in terms.items():
-            err = v if t is None else np.abs(v - t)
+    See Also
+    --------
+    sweep_samples : the same sweep, every patch's error kept (Table 1's medians and maxima).
+    """
+    m = np.asarray(draw["coeffs"]).shape[0]
+    rows = []
+    for li, l1, nv, errs, eta in _sweep(valences, levels, schemes, draw, extra, combine, n_threads):
+        eta_sum = float(eta.sum())
+        for q, err in errs.items():
             ok = np.isfinite(err)
             rows.append({"valence": nv, "level": li, "l1": l1, "quantity": q, "sum": err[ok].sum(),
-                         "count": int(ok.sum()), "eta_sum": eta_sum, "n": coeffs.shape[0]})
-
-    for li, l1 in enumerate(levels):
-        by_rings, by_vals, first_eta = {}, {}, None
-        for nv in valences:
-            rings = regular_rings(coeffs, nv, l1, cubic=cubic)
-            eta_sum = float(np.linalg.norm(rings[:, 0], axis=-1).sum())
-            first_eta = eta_sum if first_eta is None else first_eta
-            vals = curvature.ring_curvature(rings, list(schemes), n_threads=n_threads)
-            terms = {s: (vals[s], truth[s]) for s in names}
-            if extra is not None:
-                terms.update(extra(rings, vals))
-            add(nv, li, l1, terms, eta_sum)
-            if combine is not None:
-                by_rings[nv], by_vals[nv] = rings, vals
-        if combine is not None:
-            add(0, li, l1, combine(by_rings, by_vals), first_eta)
+                         "count": int(ok.sum()), "eta_sum": eta_sum, "n": m})
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def sweep_samples(valences, levels, schemes, draw: dict, *, n_threads: int = 1) -> dict:
+    """Every patch's ``|scheme - truth|`` at regular vertices: :func:`sweep_regular` without the sums.
+
+    Parameters
+    ----------
+    valences, levels, schemes, draw, n_threads
+        As in :func:`sweep_regular`.
+
+    Returns
+    -------
+    dict
+        ``"errors"`` ``(V, L, S, M)`` float ndarray (valence, level, scheme in
+        the order of `schemes`, patch; NaN where a scheme gives NaN),
+        ``"eta"`` ``(L, M)`` (``|p_1|`` of the first valence's rings) and
+        ``"schemes"`` (the registered names).
+    """
+    names = spec_names(schemes)
+    m = np.asarray(draw["coeffs"]).shape[0]
+    vi = {nv: i for i, nv in enumerate(valences)}
+    errors = np.empty((len(valences), len(levels), len(names), m))
+    eta = np.empty((len(levels), m))
+    for li, _, nv, errs, e in _sweep(valences, levels, schemes, draw, None, None, n_threads):
+        if vi[nv] == 0:
+            eta[li] = e
+        for k, s in enumerate(names):
+            errors[vi[nv], li, k] = errs[s]
+    return {"errors": errors, "eta": eta, "schemes": names}
 
 
 def sweep_means(parts, valence: int, quantities=None) -> tuple[np.ndarray, dict]:

@@ -18,7 +18,9 @@ that cell and its ratio to the best published scheme at that valence.
 Orientation: the regular ring runs counter-clockwise about ``+z``; the library's
 signed mean curvature is positive when the surface bends away from the ring's
 normal (an outward sphere), so a signed scheme is compared with ``-H`` of
-:func:`curvature.sampling.patch_curvature` (whose ``H > 0`` bends towards ``+z``).
+:func:`curvature.sampling.patch_curvature` (whose ``H > 0`` bends towards ``+z``),
+which is :func:`curvature.sampling.ring_truth`.  The errors come from the one
+regular-vertex sweep (:func:`experiments.core.sweep.sweep_samples`).
 
 Outputs (written atomically): ``errors.csv``, ``summary.csv``, ``ratios.csv``,
 ``table1.md``, ``table1.tex``, ``comparison.md``, ``convergence.png``,
@@ -39,7 +41,6 @@ import pandas as pd
 from pydantic import Field
 
 import curvature
-from curvature.sampling import patch_curvature, regular_rings
 
 from ..core.fitting import classify_convergence, format_paper_cell, log_scale_factor, table_schemes
 from ..core.config import (
@@ -47,6 +48,7 @@ from ..core.config import (
     Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
 )  # fmt: skip
 from ..core.outcome import Outcome, cli, write_outcome
+from ..core.sweep import sweep_samples
 from ..core.runner import check_output_dir, derive_seeds, run_tasks, sha256_file
 from . import table1_theory as theory
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
@@ -225,46 +227,28 @@ def _draw(rng: np.random.Generator, size: int, width: int, family: str, scale: f
     return rng.normal(0.0, scale, (size, width))
 
 
-def patch_truth(rec, pc: dict) -> np.ndarray:
-    """What scheme record `rec` is compared with at the regular vertex, (M,).
-
-    `pc` is :func:`curvature.sampling.patch_curvature`; its ``H`` is positive when
-    the patch bends towards ``+z``, the ring's normal, where the library's signed
-    convention (positive on an outward sphere) is negative: ``H_lib = -H``.
-    """
-    return rec.truth({"K": pc["K"], "H": -pc["H"]})
-
-
 def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale, seed):
     """One task: ``size`` coefficient vectors drawn from `seed`, every valence and level.
 
     `schemes`: names as written in the config (``package.module:function`` is
-    imported here, in the worker).  Returns a dict with ``errors`` (V, L, S, size),
+    imported here, in the worker).  The errors are those of the one
+    regular-vertex sweep, :func:`experiments.core.sweep.sweep_samples` (truth:
+    :meth:`curvature.Scheme.truth` of :func:`curvature.sampling.ring_truth`, the
+    library's sign convention).  Returns a dict with ``errors`` (V, L, S, size),
     ``eta`` (L, size), ``theory`` (V, S, size) (leading-order limit errors, NaN
     without a closed form).
     """
     rng = np.random.default_rng(seed)
     a = _draw(rng, size, 3, family, scale)
     cubic = _draw(rng, size, 4, family, cubic_scale) if surface == "cubic" else None
-    pc = patch_curvature(a)
-    recs = table_schemes(schemes)
-    exact = {r.name: patch_truth(r, pc) for r in recs}
-    names = [r.name for r in recs]
-    errors = np.empty((len(valences), len(l1s), len(schemes), size))
-    eta = np.empty((len(l1s), size))
-    theory = np.empty((len(valences), len(schemes), size))
+    swept = sweep_samples(valences, l1s, schemes, {"coeffs": a, "cubic": cubic})
+    names = swept["schemes"]
+    theory = np.empty((len(valences), len(names), size))
     for i, n in enumerate(valences):
         th = theory_limit_errors(a, n, names)
         for k, s in enumerate(names):
             theory[i, k] = th[s]
-        for j, l1 in enumerate(l1s):
-            rings = regular_rings(a, n, float(l1), cubic=cubic)
-            if i == 0:
-                eta[j] = np.linalg.norm(rings[:, 0], axis=-1)
-            vals = curvature.ring_curvature(rings, list(schemes), n_threads=1)
-            for k, s in enumerate(names):
-                errors[i, j, k] = np.abs(vals[s] - exact[s])
-    return {"errors": errors, "eta": eta, "theory": theory}
+    return {"errors": swept["errors"], "eta": swept["eta"], "theory": theory}
 
 
 def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
