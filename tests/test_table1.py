@@ -11,8 +11,8 @@ from curvature.sampling import borrelli_coefficients, patch_curvature, regular_r
 from experiments.paper import table1 as T
 from experiments.core.config import ConfigError
 from experiments.paper.table1_theory import (
-    beta, error_law, law_quantity, leading_defect, ratio_theory, rho, ring_coefficients, theory_limit_errors,
-    theory_limits,
+    beta, error_law, has_closed_form, law_quantity, leading_defect, ratio_theory, rho, ring_coefficients,
+    theory_limit_errors, theory_limits,
 )
 
 PUBLISHED = "configs/published/table1.yaml"
@@ -294,7 +294,9 @@ def test_g1_ratios_are_distribution_free():
 @pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8])
 def test_error_laws_are_the_theory_limits(n):
     a = np.random.default_rng(0).normal(0, 4, (200, 3))
-    schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+    schemes = [s for s in curvature.list_schemes() if has_closed_form(s)]
+    assert schemes == ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]  # the paper's schemes, in registry order
+    assert set(theory_limits(a, n)) == set(schemes)
     te = theory_limit_errors(a, n, schemes)
     for s in schemes:
         law = error_law(s, n)
@@ -310,6 +312,7 @@ def test_ratio_theory_says_why_there_is_none():
     assert "distribution of a" in ratio_theory("G2", 4, 5)[1]  # a11^2 at n = 4, (k_M - k_m)^2 at 5
     assert "converging" in ratio_theory("G1", 5, 6)[1]  # rho(6) = 1
     assert ratio_theory("my_scheme", 5, 7)[1] == "no closed form"
+    assert not has_closed_form("my_scheme") and not has_closed_form("G1_copy")  # by name: a copy has none
     assert np.isnan(theory_limit_errors(A_FEW, 5, ["my_scheme"])["my_scheme"]).all()
 
 

@@ -342,7 +342,7 @@ def _verdict(conv, limit, published, calibration: bool = False) -> tuple[str, st
 def _theory_check(conv, limit, th, scheme: str = "") -> str:
     if not np.isfinite(th):
         return NO_CLOSED_FORM + (" (numerator and denominator vanish at leading order)"
-                                 if scheme in theory.KNOWN_SCHEMES else "")
+                                 if theory.has_closed_form(scheme) else "")
     theory_value = th
     if conv.converges:
         return ("agrees (theory 0, converges)" if theory_value <= 1e-9 * max(1.0, limit)

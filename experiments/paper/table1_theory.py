@@ -70,13 +70,11 @@ from curvature.sampling import patch_curvature, quadratic_form_on_circle
 
 __all__ = [
     "ring_coefficients", "beta", "rho", "leading_defect", "theory_limits", "theory_limit_errors", "ErrorLaw",
-    "error_law", "law_quantity", "ratio_theory", "NO_CLOSED_FORM", "KNOWN_SCHEMES",
+    "error_law", "law_quantity", "ratio_theory", "NO_CLOSED_FORM", "has_closed_form",
 ]
 
 #: What the theory columns say for a scheme (or cell) without a closed-form limit.
 NO_CLOSED_FORM = "no closed form"
-#: The schemes this module has closed forms for (by name: a registered copy under another name has none).
-KNOWN_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1")
 
 
 def ring_coefficients(n: int) -> dict:
@@ -205,6 +203,33 @@ def leading_defect(coeffs, n: int) -> np.ndarray:
     return 0.5 * (gx * gyn - gy * gxn).sum(axis=1)
 
 
+def _g5_limit(q):
+    a5 = q["A_sum"]  # = the paper's A' except at n = 4
+    den5 = 2.0 * a5 - q["S"]
+    if abs(den5) < 1e-12 * q["S"]:
+        return np.full_like(q["K"], np.nan)
+    return (q["defect"] - 2.0 * (q["S"] - a5) * q["H"] * q["H"]) / den5
+
+
+#: The closed-form leading-order limit of each scheme the theory covers, from the per-valence quantities ``q``
+#: (:func:`ring_coefficients` plus ``n``, ``defect``, ``K``, ``H``).  By name: a registered copy of a built-in under
+#: another name, or any other scheme, has none (:func:`has_closed_form`).
+_LIMITS = {
+    "G1": lambda q: 3.0 * q["defect"] / q["area"],                                # rho (K + beta (k_M - k_m)^2)
+    "G2": lambda q: q["defect"] / q["S"],                                          # K + beta (k_M - k_m)^2
+    "G3": lambda q: q["defect"] / q["S"],
+    "G4": lambda q: q["defect"] / q["S"],
+    "G4_mixed": lambda q: 2.0 * q["defect"] / q["area"] if q["n"] == 3 else q["defect"] / q["S"],  # n = 3: obtuse
+    "G5": _g5_limit,
+    "H1": lambda q: np.abs(q["H"]),                                                # Lemma 5.1
+}
+
+
+def has_closed_form(scheme: str) -> bool:
+    """Whether :func:`theory_limits` has a closed form for the registered name `scheme`."""
+    return scheme in _LIMITS
+
+
 def theory_limits(coeffs, n: int) -> dict:
     """Leading-order limits (eta -> 0) of each scheme's value, (M,) arrays.
 
@@ -212,22 +237,9 @@ def theory_limits(coeffs, n: int) -> dict:
     defect ``4 a20 a02`` (see the module docstring).  G5 at ``n = 3`` is NaN (0/0).
     """
     pc = patch_curvature(coeffs)
-    K, H = pc["K"], pc["H"]
-    b = ring_coefficients(n)
-    if n == 4:
-        defect = leading_defect(coeffs, n)
-    else:
-        defect = b["A"] * K + b["B"] * (pc["k_max"] ** 2 + pc["k_min"] ** 2)
-    g2 = defect / b["S"]
-    g1 = 3.0 * defect / b["area"]
-    a5 = b["A_sum"]  # = the paper's A' except at n = 4
-    den5 = 2.0 * a5 - b["S"]
-    if abs(den5) < 1e-12 * b["S"]:
-        g5 = np.full_like(K, np.nan)
-    else:
-        g5 = (defect - 2.0 * (b["S"] - a5) * H * H) / den5
-    g4m = 2.0 * defect / b["area"] if n == 3 else g2
-    return {"G1": g1, "G2": g2, "G3": g2, "G4": g2, "G4_mixed": g4m, "G5": g5, "H1": np.abs(H)}
+    q = dict(ring_coefficients(n), n=n, K=pc["K"], H=pc["H"])
+    q["defect"] = leading_defect(coeffs, n) if n == 4 else q["A"] * pc["K"] + q["B"] * (pc["k_max"] ** 2 + pc["k_min"] ** 2)
+    return {name: limit(q) for name, limit in _LIMITS.items()}
 
 
 def theory_limit_errors(coeffs, n: int, schemes) -> dict:
