@@ -10,6 +10,9 @@ are exactly those of :func:`curvature.ring_curvature` on the rings returned by
 
 Layout: :mod:`curvature._mesh_validate` checks the arrays,
 :mod:`curvature._topology` builds statuses and rings, this module evaluates.
+The mesh measures :func:`unique_edges`, :func:`euler_characteristic`,
+:func:`mean_edge_length` and :func:`check_closed_manifold` share the ring
+builder's edge pairing.
 """
 
 from __future__ import annotations
@@ -17,7 +20,10 @@ from __future__ import annotations
 import numpy as np
 
 from ._mesh_validate import validate_mesh
-from ._topology import _UNUSABLE, VertexStatus, _run, _topology, gather_rings, one_rings, orient_faces
+from ._topology import (
+    _UNUSABLE, VertexStatus, _run, _topology, check_closed_manifold, euler_characteristic, gather_rings,
+    mean_edge_length, one_rings, orient_faces, unique_edges,
+)
 from ._validate import as_n_threads
 from .rings import call_scheme, ring_curvature, ring_status
 
@@ -29,6 +35,10 @@ __all__ = [
     "gather_rings",
     "validate_mesh",
     "orient_faces",
+    "unique_edges",
+    "euler_characteristic",
+    "mean_edge_length",
+    "check_closed_manifold",
 ]
 
 

@@ -9,10 +9,9 @@ import pytest
 
 import curvature
 from curvature.generate import random_sphere
-from curvature.mesh import vertex_curvature
+from curvature.mesh import mean_edge_length, vertex_curvature
 from curvature.sampling import patch_curvature, regular_rings
 from experiments.studies import noise
-from experiments.core.meshes import mean_edge_length
 
 
 def test_patch_normals_are_normal():

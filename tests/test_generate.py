@@ -1,12 +1,18 @@
-"""Test-mesh generators: orientation, size and closedness."""
+"""Test-mesh generators: orientation, size, closedness, exact curvature; the mesh measures of curvature.mesh."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from scipy.integrate import quad
+
 import curvature
+from curvature import generate as mg
 from curvature.generate import grid_torus, icosphere, random_sphere
+from curvature.mesh import check_closed_manifold, euler_characteristic, vertex_curvature
+
+AXES = (1.0, 1.5, 2.0)
 
 
 def _signed_volume(v, f):
@@ -66,3 +72,131 @@ def test_outward_hull_faces_on_hulls_away_from_the_origin():
         assert curvature.orient_faces(f, 6)[1] == 0 and _signed_volume(p, f) > 0
         wrong_before += curvature.orient_faces(orient_outward(p, f), 6)[1] > 0 or _signed_volume(p, orient_outward(p, f)) < 0
     assert wrong_before > 0  # the old method really fails here
+
+
+# --- random ellipsoids and tori, their exact curvature -------------------------------------------------
+
+
+def _face_normals(v, f):
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    return np.cross(b - a, c - a), (a + b + c) / 3.0
+
+
+@pytest.mark.parametrize("n", [100, 400, 3000])
+def test_torus_closed_oriented_manifold(n):
+    v, f = mg.random_torus(n, seed=n)
+    assert v.shape == (n, 3) and f.shape == (2 * n, 3)  # chi = 0 and closed: F = 2V
+    check_closed_manifold(v, f, expected_chi=0)
+    assert euler_characteristic(v, f) == 0
+    # every edge in exactly two faces, opposite directions
+    he = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    assert np.unique(he, axis=0).shape[0] == he.shape[0]
+    assert {tuple(e) for e in he} == {tuple(e) for e in he[:, ::-1]}
+    # outward: positive enclosed volume (2 pi^2 R r^2 in the limit) ...
+    vol = _signed_volume(v, f) / (2 * np.pi**2 * 1.0 * 0.4**2)
+    assert 0.5 < vol < 1.1 and (n < 1000 or abs(vol - 1) < 0.02)
+    # ... and every face normal points away from the core circle
+    nrm, cen = _face_normals(v, f)
+    core = cen.copy()
+    core[:, 2] = 0.0
+    core[:, :2] /= np.linalg.norm(core[:, :2], axis=1, keepdims=True)
+    assert np.all(np.einsum("ij,ij->i", nrm, cen - core) > 0)
+    # vertices on the torus
+    R, r = 1.0, 0.4
+    assert np.allclose((np.hypot(v[:, 0], v[:, 1]) - R) ** 2 + v[:, 2] ** 2, r * r, atol=1e-14)
+
+
+def test_ellipsoid_mesh():
+    v, f = mg.random_ellipsoid(2000, seed=3, axes=AXES)
+    check_closed_manifold(v, f, expected_chi=2)
+    assert np.allclose(((v / np.array(AXES)) ** 2).sum(axis=1), 1.0, atol=1e-14)
+    nrm, cen = _face_normals(v, f)
+    assert np.all(np.einsum("ij,ij->i", nrm, cen) > 0)
+    assert _signed_volume(v, f) == pytest.approx(4 / 3 * np.pi * np.prod(AXES), rel=1e-2)
+
+
+def test_check_closed_manifold_rejects():
+    v, f = mg.random_torus(100, seed=1)
+    with pytest.raises(ValueError, match="single face"):
+        check_closed_manifold(v, f[1:])
+    g = f.copy()
+    g[0] = g[0, [0, 2, 1]]
+    with pytest.raises(ValueError, match="inconsistent orientation|single face"):
+        check_closed_manifold(v, g)
+    with pytest.raises(ValueError, match="Euler characteristic 0, expected 2"):
+        check_closed_manifold(v, f, expected_chi=2)
+
+
+def test_area_uniform_torus_sampling():
+    # fraction of the area with cos v > 0 is 1/2 + r / (pi R)
+    v, _ = mg.random_torus(20000, seed=11)
+    _, vv = mg.torus_uv(v)
+    frac = np.mean(np.cos(vv) > 0)
+    assert abs(frac - (0.5 + 0.4 / np.pi)) < 0.015
+    v2, _ = mg.random_torus(20000, seed=11, area_uniform=False)
+    _, vv2 = mg.torus_uv(v2)
+    assert abs(np.mean(np.cos(vv2) > 0) - 0.5) < 0.015
+
+
+def test_conformal_coordinate():
+    for x in (0.3, 2.0, 3.5, 6.0):
+        ref = quad(lambda t: 0.4 / (1.0 + 0.4 * np.cos(t)), 0.0, x)[0]
+        assert mg.torus_conformal_w(np.array([x]))[0] == pytest.approx(ref, rel=1e-12)
+
+
+def _fundamental_forms_K_H(F, s, t, h=1e-4):
+    """K and |H| of a parametrised surface by central differences (independent of the closed forms)."""
+    Fs = (F(s + h, t) - F(s - h, t)) / (2 * h)
+    Ft = (F(s, t + h) - F(s, t - h)) / (2 * h)
+    Fss = (F(s + h, t) - 2 * F(s, t) + F(s - h, t)) / h**2
+    Ftt = (F(s, t + h) - 2 * F(s, t) + F(s, t - h)) / h**2
+    Fst = (F(s + h, t + h) - F(s + h, t - h) - F(s - h, t + h) + F(s - h, t - h)) / (4 * h * h)
+    n = np.cross(Fs, Ft)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    E, Fm, G = (Fs * Fs).sum(-1), (Fs * Ft).sum(-1), (Ft * Ft).sum(-1)
+    L, M, N = (Fss * n).sum(-1), (Fst * n).sum(-1), (Ftt * n).sum(-1)
+    K = (L * N - M * M) / (E * G - Fm * Fm)
+    H = (E * N - 2 * Fm * M + G * L) / (2 * (E * G - Fm * Fm))
+    return K, np.abs(H)
+
+
+def test_analytic_curvatures_match_fundamental_forms():
+    rng = np.random.default_rng(0)
+    s, t = rng.uniform(0.3, 2.8, 20), rng.uniform(0, 2 * np.pi, 20)
+    a, b, c = AXES
+
+    def ell(s, t):
+        return np.stack([a * np.sin(s) * np.cos(t), b * np.sin(s) * np.sin(t), c * np.cos(s)], axis=-1)
+
+    K, H = mg.ellipsoid_curvature(ell(s, t), AXES)
+    Kf, Hf = _fundamental_forms_K_H(ell, s, t)
+    np.testing.assert_allclose(K, Kf, rtol=1e-5)
+    np.testing.assert_allclose(H, Hf, rtol=1e-5)
+    assert np.all(H > 0)
+
+    u, w = rng.uniform(0, 2 * np.pi, 20), rng.uniform(0, 2 * np.pi, 20)
+    K, H = mg.torus_curvature(mg.torus_point(u, w))
+    Kf, Hf = _fundamental_forms_K_H(lambda x, y: mg.torus_point(x, y), u, w)
+    np.testing.assert_allclose(K, Kf, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(np.abs(H), Hf, rtol=1e-5)
+    # sphere limit of the ellipsoid formula
+    K1, H1 = mg.ellipsoid_curvature(ell(s, t) / np.array(AXES), (1.0, 1.0, 1.0))
+    np.testing.assert_allclose(K1, 1.0, rtol=1e-14)
+    np.testing.assert_allclose(H1, 1.0, rtol=1e-14)
+
+
+@pytest.mark.parametrize("surface, chi", [("ellipsoid", 2), ("torus", 0)])
+def test_gauss_bonnet(surface, chi):
+    if surface == "ellipsoid":
+        v, f = mg.random_ellipsoid(8000, seed=5, axes=AXES)
+        K, _ = mg.ellipsoid_curvature(v, AXES)
+    else:
+        v, f = mg.random_torus(8000, seed=5)
+        K, _ = mg.torus_curvature(v)
+    vals = vertex_curvature(v, f, ["defect", "area_voronoi", "area_mixed"])
+    # angle defects: exactly 2 pi chi (to rounding)
+    assert abs(vals["defect"].sum() - 2 * np.pi * chi) < 1e-9
+    # the analytic K integrated with the Voronoi areas: 2 pi chi up to discretisation
+    assert abs((K * vals["area_voronoi"]).sum() - 2 * np.pi * chi) < 0.02 * 4 * np.pi
+    # the Voronoi areas tile the surface (ellipsoid area 4 pi * 1.5173... is not needed: compare with the mixed areas)
+    assert vals["area_voronoi"].sum() == pytest.approx(vals["area_mixed"].sum(), rel=1e-2)

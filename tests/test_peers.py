@@ -255,7 +255,7 @@ def test_trimesh_ball_is_the_measure_over_pi_r2(peers):
     _need("trimesh")
     from scipy.spatial import cKDTree
 
-    from experiments.core.meshes import mean_edge_length
+    from curvature.mesh import mean_edge_length
 
     v, f = random_sphere(1500, 8)
     r = peers.BALL_FACTOR * mean_edge_length(v, f)

@@ -12,7 +12,7 @@ import pytest
 
 import curvature
 from curvature.generate import icosphere, random_sphere
-from experiments.core import meshes as mg
+from curvature import mesh as mg
 from experiments.paper import table2 as t2
 from experiments.paper import table2_report as rep
 from experiments.core.config import ConfigError

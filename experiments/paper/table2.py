@@ -42,8 +42,9 @@ import numpy as np
 import pandas as pd
 from pydantic import Field
 
+from curvature.mesh import mean_edge_length, unique_edges
+
 from ..core.outcome import Outcome, cli, write_outcome
-from ..core.meshes import mean_edge_length, unique_edges
 from ..core.fitting import table_schemes
 from ..core.config import (
     MAX_LEVELS, MAX_TOTAL_VERTICES, MAX_TRIALS, ConfigError, ExistingFile, Fit, Float, Runner, Schemes, Sizes, Model,

@@ -227,7 +227,7 @@ def sphere_task(N: int, trial: int, seed: int, schemes: list) -> dict:
     from curvature.peers import EQUIVALENT
 
     from ..paper.table2 import sphere_curvature, sphere_truth
-    from ..core.meshes import mean_edge_length
+    from curvature.mesh import mean_edge_length
 
     names = spec_names(schemes)
     extra = [EQUIVALENT[s] for s in names if s in EQUIVALENT and EQUIVALENT[s] not in names]

@@ -53,10 +53,9 @@ import pandas as pd
 
 import curvature
 from curvature.generate import random_sphere
-from curvature.mesh import vertex_curvature
+from curvature.mesh import mean_edge_length, vertex_curvature
 from curvature.sampling import regular_rings, ring_truth
 
-from ..core.meshes import mean_edge_length
 from ..core.outcome import Outcome, cli
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure

@@ -14,7 +14,7 @@ For every surface, vertex count ``N`` and trial, every scheme of the config's
 mesh-level) is evaluated at every vertex (:func:`curvature.mesh.vertex_curvature`)
 and compared with its truth, :meth:`curvature.Scheme.truth` of the exact ``K``
 and signed ``H`` (``|H|`` for unsigned schemes such as H1).  The meshes are
-oriented outward and ``H`` of :mod:`experiments.core.meshes` is positive where the
+oriented outward and ``H`` of :mod:`curvature.generate` is positive where the
 surface bends away from the outward normal: the library's sign convention
 (checked: ``H1_signed`` and ``H_mixed`` have the errors of ``H1``).  Statistics of
 ``|G - K|`` (mean, median, 95th percentile, max; relative ``|G - K| / |K|``
@@ -39,17 +39,9 @@ from pydantic import Field
 from scipy.stats import spearmanr
 
 import curvature
-from curvature.mesh import vertex_curvature
+from curvature.generate import ellipsoid_curvature, random_ellipsoid, random_torus, torus_curvature
+from curvature.mesh import check_closed_manifold, euler_characteristic, mean_edge_length, vertex_curvature
 
-from ..core.meshes import (
-    check_closed_manifold,
-    ellipsoid_curvature,
-    euler_characteristic,
-    mean_edge_length,
-    random_ellipsoid,
-    random_torus,
-    torus_curvature,
-)
 from ..core.outcome import Outcome, cli
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
