@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "MAX_VALENCE",
     "regular_rings",
     "patch_curvature",
     "ring_truth",
@@ -42,6 +43,12 @@ __all__ = [
     "cubic_form_on_circle",
     "borrelli_coefficients",
 ]
+
+#: Largest valence :func:`regular_rings` builds.  The paper's regular vertices have valence 3 to about 10; 64
+#: (angles 2 pi / 64, under 6 degrees) is far beyond, and bounds the memory of a request (``M x n x 3`` floats, with
+#: ``(M, n)`` temporaries) so that a typo such as ``n=10**9`` is a ValueError, not an out-of-memory crash.  The
+#: harness' configs use the same bound.
+MAX_VALENCE = 64
 
 
 def _as_coeff_array(x, width: int, name: str) -> np.ndarray:
@@ -142,7 +149,7 @@ def regular_rings(coeffs, n: int, l1, cubic=None) -> np.ndarray:
         ``(a20, a11, a02)`` of ``f = a20 x^2 + a11 x y + a02 y^2``; a single
         ``(3,)`` vector is accepted as ``M = 1``.
     n : int
-        Valence, ``n >= 3``.
+        Valence, ``3 <= n <=`` :data:`MAX_VALENCE` (64).
     l1 : float or (M,) float array_like
         ``l_1 > 0``, the projected length of the first edge.
     cubic : (M, 4) float array_like, optional
@@ -161,7 +168,7 @@ def regular_rings(coeffs, n: int, l1, cubic=None) -> np.ndarray:
     Raises
     ------
     ValueError
-        ``n < 3`` or not an integer, ``l1 <= 0`` or non-finite, wrongly shaped or
+        ``n < 3``, ``n >`` :data:`MAX_VALENCE` or not an integer, ``l1 <= 0`` or non-finite, wrongly shaped or
         non-finite `coeffs` / `cubic`.
 
     Notes
@@ -175,6 +182,8 @@ def regular_rings(coeffs, n: int, l1, cubic=None) -> np.ndarray:
     n = int(n)
     if n < 3:
         raise ValueError(f"n: the valence must be >= 3, got {n}")
+    if n > MAX_VALENCE:
+        raise ValueError(f"n: the valence must be <= MAX_VALENCE = {MAX_VALENCE} (a bound on memory), got {n}")
     a = _as_coeff_array(coeffs, 3, "coeffs")
     m = a.shape[0]
     try:

@@ -134,6 +134,25 @@ def test_validation(args, match):
         regular_rings(**args)
 
 
+def test_valence_is_bounded_before_anything_is_allocated():
+    from curvature.sampling import MAX_VALENCE
+
+    with pytest.raises(ValueError, match=r"n: the valence must be <= MAX_VALENCE = 64 \(a bound on memory\), got 1000000000"):
+        regular_rings(np.ones((2, 3)), 10**9, 0.1)  # 24 GB per ring row if it were built
+    with pytest.raises(ValueError, match="got 65"):
+        regular_rings(np.ones((2, 3)), MAX_VALENCE + 1, 0.1)
+    rings = regular_rings(COEFFS, MAX_VALENCE, 0.01)  # the bound itself is a regular vertex
+    assert rings.shape == (COEFFS.shape[0], 64, 3)
+    assert _rel_spread(rings) < 1e-14
+
+
+def test_harness_configs_use_the_library_valence_bound():
+    from curvature.sampling import MAX_VALENCE
+    from experiments.core import config
+
+    assert config.MAX_VALENCE == MAX_VALENCE
+
+
 # --- Borrelli's A'(n), B'(n) (proof of Theorem 5.2) ---------------------------
 
 
