@@ -226,9 +226,15 @@ def clear_cache() -> None:
         _CACHE.clear()
 
 
-def _register(func, name: str, library: str, estimates: str, label: str, latex: str, reference: str) -> Scheme:
+# ``slow=True`` (:attr:`curvature.Scheme.slow`, experiments run it only on small meshes) marks the adapters that take
+# more than 30 us per vertex, i.e. over the leaderboard's speed budget of 30 s on a 10^6-vertex sphere.  Timed on
+# random spheres of 2e4 / 1e5 vertices (2 cores; seconds per mesh; the built-in G1 0.027 / 0.10): igl_quadric_*
+# 0.45-0.50 / 3.3-4.2 (superlinear) and trimesh_ball_H 1.3 / 11.6 are slow; meshlab_K/H 0.26-0.32 / 1.9-2.2,
+# trimesh_ball_K 0.27 / 1.35 and igl_K_mixed, igl_H, vtk_K, vtk_H (<= 0.05 / 0.30) are not.
+def _register(func, name: str, library: str, estimates: str, label: str, latex: str, reference: str,
+              slow: bool = False) -> Scheme:
     rec = register_scheme(func, name=name, estimates=estimates, level="mesh", signed=True, label=label, latex=latex,
-                          reference=reference)
+                          reference=reference, slow=slow)
     LIBRARY[name] = library
     return rec
 
@@ -351,7 +357,7 @@ def make_igl_quadric(radius: int = QUADRIC_RADIUS, *, suffix: str | None = None)
                                "NaN at the vertices libigl reports as bad and at unreferenced vertices.")
         latex = {"K": "K", "H": "H", "k_min": r"k_{\min}", "k_max": r"k_{\max}"}[q]
         return _register(scheme_func, name, "libigl", q, f"libigl quadric fit (radius {radius}), {q}",
-                         latex + r"^{\mathrm{igl,quad}" + (f",{radius}" if suffix else "") + "}", ref)
+                         latex + r"^{\mathrm{igl,quad}" + (f",{radius}" if suffix else "") + "}", ref, slow=True)
 
     return {q: quantity(q) for q in ("K", "H", "k_min", "k_max")}
 
@@ -429,7 +435,7 @@ def make_trimesh_ball(factor: float = BALL_FACTOR, *, suffix: str | None = None)
                                f"ball of radius {factor:g} x mean edge length, divided by pi r^2, (nV,) float64; NaN "
                                "where the ball contains a boundary vertex and at unreferenced vertices.")
         return _register(scheme_func, name, "trimesh", q, f"trimesh ball measure (r = {factor:g} eta), {q}",
-                         q + r"^{\mathrm{ball}}", ref)
+                         q + r"^{\mathrm{ball}}", ref, slow=q == "H")
 
     return {q: quantity(q) for q in ("K", "H")}
 

@@ -92,6 +92,10 @@ class Scheme:
         The value depends on which neighbour is ``rings[:, 0]`` (G5).
     label, latex, reference : str
         Short human label, LaTeX symbol (math mode, no ``$``), citation.
+    slow : bool
+        Costly: experiments run it only on small meshes (the leaderboard's
+        default ``slow:`` list is every registered scheme with ``slow=True``).
+        Informational; the library itself runs it like any other scheme.
     builtin : bool
         One of the library's own schemes.
     module : str
@@ -108,6 +112,7 @@ class Scheme:
     label: str = ""
     latex: str = ""
     reference: str = ""
+    slow: bool = False
     builtin: bool = False
     module: str = ""
     #: Built-ins only: ``kernel(geometry, cache) -> (M,)`` over the shared RingGeometry.
@@ -164,7 +169,8 @@ _REGISTRY: dict[str, Scheme] = {}
 _ENTRY_POINTS_LOADED = False
 
 
-def _clean(func, name, estimates, level, scale_power, signed, start_dependent, label, latex, reference) -> Scheme:
+def _clean(func, name, estimates, level, scale_power, signed, start_dependent, label, latex, reference,
+           slow=False) -> Scheme:
     module = getattr(func, "__module__", "") or ""
     if name is None:
         name = getattr(func, "__name__", None)
@@ -184,11 +190,13 @@ def _clean(func, name, estimates, level, scale_power, signed, start_dependent, l
         scale_power = _DEFAULT_POWER[estimates]
     if isinstance(scale_power, bool) or not isinstance(scale_power, (int, np.integer)):
         raise SchemeError(f"{where}: scale_power must be an integer, got {scale_power!r}")
+    if not isinstance(slow, (bool, np.bool_)):
+        raise SchemeError(f"{where}: slow must be True or False, got {slow!r}")
     return Scheme(
         name=name, func=func, level=level, estimates=estimates, signed=bool(signed),
         scale_power=int(scale_power), start_dependent=bool(start_dependent),
         label=label or name, latex=latex or r"\mathrm{" + name.replace("_", r"\_") + "}",
-        reference=reference or module, module=module,
+        reference=reference or module, module=module, slow=bool(slow),
     )
 
 
@@ -201,7 +209,7 @@ def _same_definition(a: Callable, b: Callable) -> bool:
 
 
 def register_scheme(func, *, name=None, estimates="K", level="ring", scale_power=None, signed=True,
-                    start_dependent=False, label=None, latex=None, reference=None) -> Scheme:
+                    start_dependent=False, label=None, latex=None, reference=None, slow=False) -> Scheme:
     """Register a curvature scheme so that every function, the CLI and every experiment accept it.
 
     Parameters
@@ -229,6 +237,9 @@ def register_scheme(func, *, name=None, estimates="K", level="ring", scale_power
         The value depends on which neighbour comes first (like G5).
     label, latex, reference : str, optional
         Human label, LaTeX symbol, citation.
+    slow : bool
+        Costly (e.g. a local fit per vertex): experiments run it only on
+        small meshes (:attr:`Scheme.slow`).
 
     Returns
     -------
@@ -241,7 +252,7 @@ def register_scheme(func, *, name=None, estimates="K", level="ring", scale_power
     SchemeError
         Bad metadata, or a name that clashes with a built-in or another function.
     """
-    rec = _clean(func, name, estimates, level, scale_power, signed, start_dependent, label, latex, reference)
+    rec = _clean(func, name, estimates, level, scale_power, signed, start_dependent, label, latex, reference, slow)
     with _LOCK:
         old = _REGISTRY.get(rec.name)
         if old is not None:
@@ -260,7 +271,7 @@ def register_scheme(func, *, name=None, estimates="K", level="ring", scale_power
 
 
 def scheme(*, name=None, estimates="K", level="ring", scale_power=None, signed=True, start_dependent=False,
-           label=None, latex=None, reference=None):
+           label=None, latex=None, reference=None, slow=False):
     """Decorator form of :func:`register_scheme` (same keywords); returns the function unchanged.
 
     Examples
@@ -276,7 +287,7 @@ def scheme(*, name=None, estimates="K", level="ring", scale_power=None, signed=T
 
     def wrap(func):
         register_scheme(func, name=name, estimates=estimates, level=level, scale_power=scale_power, signed=signed,
-                        start_dependent=start_dependent, label=label, latex=latex, reference=reference)
+                        start_dependent=start_dependent, label=label, latex=latex, reference=reference, slow=slow)
         return func
 
     return wrap

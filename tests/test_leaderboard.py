@@ -143,6 +143,52 @@ def test_user_plugin_through_schemes(tmp_path):
     assert sp.set_index("scheme").loc["lb_G1_copy", "library"] == "plugin (lb_plugin)"
 
 
+def test_slow_default_comes_from_the_registry(tmp_path):
+    from experiments.core.config import load_config
+    from experiments.studies import leaderboard as lb
+
+    assert not hasattr(lb, "SLOW")  # the one list of scheme names is the registry
+    p = tmp_path / "lb.yaml"
+    p.write_text("seed: 1\n")
+    assert load_config(p, lb.Config)["slow"] is None  # resolved in compute, after plugins are registered
+    assert set(lb.slow_schemes()) == {"igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max",
+                                      "trimesh_ball_H"}
+    assert all(curvature.get_scheme(s).slow for s in lb.slow_schemes())
+
+
+def test_a_plugin_registered_slow_is_skipped_on_big_meshes(tmp_path, monkeypatch):
+    """No slow: key: a plugin with slow=True runs only on meshes of <= slow_max_N vertices; the built-in on all."""
+    from curvature import schemes as registry
+    from experiments.core.config import validate
+    from experiments.studies import leaderboard as lb
+
+    monkeypatch.syspath_prepend(str(tmp_path))
+    (tmp_path / "lb_slow_plugin.py").write_text(textwrap.dedent('''
+        import curvature
+
+        @curvature.scheme(name="lb_slow_G1", estimates="K", slow=True)
+        def lb_slow_g1(rings):
+            g = curvature.RingGeometry(rings)
+            return 3.0 * g.defect / g.area
+    '''))
+    cfg = validate({"seed": 3, "n_jobs": 1, "backend": "sequential", "schemes": ["G1", "lb_slow_plugin:lb_slow_g1"],
+                    "slow_max_N": 300, "protocols": ["sphere"], "sphere": {"N": [100, 400], "trials": 1},
+                    "fit": {"n_finest": 2}, "speed": {"N": 1000, "pilot_N": 1000, "budget_s": 5.0}}, lb.Config)
+    try:
+        assert cfg["slow"] is None
+        out = lb.compute(cfg)
+    finally:
+        sys.modules.pop("lb_slow_plugin", None)
+        registry._REGISTRY.pop("lb_slow_G1", None)
+    lv = out.tables["levels.csv"]
+    assert sorted(lv[lv.scheme == "G1"]["size"]) == [100, 400]
+    assert list(lv[lv.scheme == "lb_slow_G1"]["size"]) == [100]
+    assert "lb_slow_G1" in out.extra["slow_schemes"]
+    # the same numbers where it ran: a copy of G1
+    g1 = lv[(lv.scheme == "G1") & (lv["size"] == 100)]
+    np.testing.assert_allclose(lv[lv.scheme == "lb_slow_G1"].error_mean.to_numpy(), g1.error_mean.to_numpy(), rtol=1e-12)
+
+
 def test_bad_scheme_is_one_line_and_exit_2(tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text(TINY)

@@ -237,6 +237,44 @@ def test_unknown_names_and_bad_metadata():
     assert "x_bad" not in curvature.list_schemes()
 
 
+def test_slow_round_trips_through_register_scheme_and_the_decorator(plugin_dir):
+    mod = plugin_dir("slow_plugin", """
+        import curvature
+
+        @curvature.scheme(name="slow_G1_deco", estimates="K", slow=True)
+        def slow_deco(rings):
+            g = curvature.RingGeometry(rings)
+            return 3.0 * g.defect / g.area
+
+        def slow_fn(rings):
+            g = curvature.RingGeometry(rings)
+            return 3.0 * g.defect / g.area
+
+        def fast_fn(rings):
+            return slow_fn(rings)
+    """)
+    m = __import__(mod)
+    assert get_scheme("slow_G1_deco").slow is True
+    rec = register_scheme(m.slow_fn, name="slow_G1_fn", slow=True)
+    assert rec.slow is True and get_scheme("slow_G1_fn") is rec
+    assert register_scheme(m.fast_fn, name="fast_G1_fn").slow is False  # the default
+    assert register_scheme(m.slow_fn, name="slow_G1_fn", slow=False).slow is False  # re-registering updates it
+    # the library runs a slow scheme like any other; slow is for the experiments to read
+    a, rings = _rings()
+    np.testing.assert_array_equal(ring_curvature(rings, "slow_G1_deco"), ring_curvature(rings, "G1"))
+    assert not any(get_scheme(s).slow for s in curvature.SCHEMES)  # the built-ins are all fast
+    with pytest.raises(SchemeError, match="slow must be True or False, got 'yes'"):
+        register_scheme(m.fast_fn, name="x_bad", slow="yes")
+
+
+def test_the_peers_costly_fits_are_registered_slow():
+    import curvature.peers  # noqa: F401
+
+    slow = {s for s in curvature.list_schemes(estimates=...) if get_scheme(s).slow}
+    assert {"igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "trimesh_ball_H"} <= slow
+    assert not slow & {"igl_K_mixed", "igl_H", "vtk_K", "vtk_H", "trimesh_ball_K", "meshlab_K", "meshlab_H"}
+
+
 def test_two_functions_cannot_share_a_name():
     def one(rings):
         return rings[:, 0, 0]

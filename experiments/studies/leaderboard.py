@@ -25,8 +25,9 @@ in the library's convention, ``+1`` on an outward unit sphere):
 Per (protocol, case, scheme) the error of the protocol's statistic is fitted
 against the mean edge length ``eta`` over the finest levels
 (:func:`experiments.core.fitting.fit_rows`, the one convergence verdict:
-``converges`` = order >= ``fit.min_order``).  Schemes listed in ``slow:`` run
-only on meshes of at most ``slow_max_N`` vertices.
+``converges`` = order >= ``fit.min_order``).  Schemes listed in ``slow:`` (default:
+every registered scheme with :attr:`curvature.Scheme.slow`) run only on meshes of at
+most ``slow_max_N`` vertices.
 
 Speed: every scheme is timed on a random sphere of ``speed.N`` (10^6) vertices:
 built-ins through :func:`curvature.vertex_curvature`, mesh-level schemes by
@@ -72,8 +73,6 @@ from ..core.config import (
 from ..core.runner import derive_seeds, run_tasks
 
 PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
-#: Schemes run only on meshes of at most ``slow_max_N`` vertices (the quadric fit and trimesh's H ball).
-SLOW = ("igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "trimesh_ball_H")
 #: What each quantity's table holds.
 QUANTITIES = {"K": ("K",), "H": ("H",), "principal": ("k_min", "k_max")}
 #: The statistic each protocol is judged by.
@@ -89,6 +88,12 @@ def default_schemes() -> list[str]:
     """Every registered pointwise scheme: the built-ins, then the peers (and whatever else is registered)."""
     _peers()
     return [s for s in curvature.list_schemes() if curvature.get_scheme(s).estimates is not None]
+
+
+def slow_schemes() -> list[str]:
+    """Every registered scheme with ``Scheme.slow`` (the default ``slow:``): the quadric fits, trimesh's H ball, plugins."""
+    _peers()
+    return [s for s in curvature.list_schemes(estimates=...) if curvature.get_scheme(s).slow]
 
 
 def _schemes_field_check(names):
@@ -159,7 +164,8 @@ class Config(Runner):
 
     #: registered names (peers included) or package.module:function; default: every registered pointwise scheme
     schemes: Optional[Annotated[nonempty(str), check(_distinct), check(_schemes_field_check)]] = None
-    slow: list[str] = list(SLOW)  #: registered names run only on meshes of <= slow_max_N vertices
+    #: registered names run only on meshes of <= slow_max_N vertices; default: every registered scheme with slow=True
+    slow: Optional[list[str]] = None
     slow_max_N: Annotated[int, Field(ge=4, le=MAX_VERTICES)] = 20000
     protocols: Annotated[nonempty(Literal[PROTOCOLS]), check(_distinct)] = list(PROTOCOLS)
     regular: Regular = Regular()
@@ -419,6 +425,8 @@ def compute(cfg: dict) -> Outcome:
     specs = list(dict.fromkeys(cfg["schemes"] or default_schemes()))
     recs = study_schemes(specs)
     names = [r.name for r in recs]
+    if cfg["slow"] is None:  # after study_schemes: plugins named in schemes: are registered by now
+        cfg = {**cfg, "slow": slow_schemes()}
     slow = set(cfg["slow"])
     cap = cfg["slow_max_N"]
     protos = list(dict.fromkeys(cfg["protocols"]))
@@ -481,7 +489,8 @@ def compute(cfg: dict) -> Outcome:
         findings=findings, texts=texts, float_format=None,
         seeds={"master": cfg["seed"], "rule": "sphere trial t of size N: derive_seeds(seed, trials, salt=(N,))[t] "
                "(Table 2's rule); regular: salt (1,); ellipsoid (2, N); torus (3, N); noise (4, N); speed (0x5EED,)"},
-        extra={"timing": {"protocols_s": round(t_protocols, 2), "speed_s": round(t_speed, 2)}},
+        extra={"timing": {"protocols_s": round(t_protocols, 2), "speed_s": round(t_speed, 2)},
+               "slow_schemes": sorted(slow)},  # the slow: list used (the registry's when the config gives none)
         result_columns={"summary.csv": ["error_mean", "error_median", "order"], "speed.csv": ["seconds"]},
     )
 
