@@ -199,17 +199,26 @@ def _table1_config(tmp_path: Path, scale: str) -> Path:
     return p
 
 
-@pytest.mark.parametrize("scale, status", [("1e-300", 0), ("1e50", 1)])
-def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale, status):
+@pytest.mark.parametrize("scale", ["1e-300", "1e50"])
+def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale):
     # Before: 1e-300 gave "internal error: ZeroDivisionError" (the n = 4 G2 limit underflows to 0),
     # 1e50 "internal error: KeyError: 'G4_mixed'" (a scheme NaN everywhere leaves pivot_table).
+    # Now the shared bound of Coefficients refuses both before computing (one line naming the key, exit 2) ...
+    from experiments.core.outcome import ResultError, check_results
     from experiments.paper import table1
 
-    rc = table1.main(["--config", str(_table1_config(tmp_path, scale)), "--out", str(tmp_path / "out")])
-    err = capsys.readouterr().err
-    assert rc == status and "internal error" not in err
-    if status:
-        assert "no finite result" in err and not (tmp_path / "out").exists()
+    path = _table1_config(tmp_path, scale)
+    rc = table1.main(["--config", str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.splitlines()
+    assert rc == 2 and len(err) == 1 and f"{path}: coefficients.scale: {float(scale):.3g} is outside" in err[0]
+    assert not (tmp_path / "out").exists()
+    # ... and compute itself, given such a scale anyway, still does not crash: finite results or none at all.
+    cfg = table1.load_table1_config(_table1_config(tmp_path, "10.0"))
+    cfg["coefficients"]["scale"] = float(scale)
+    out = table1.compute(cfg)
+    if scale == "1e50":
+        with pytest.raises(ResultError, match="no finite result"):
+            check_results(out)
 
 
 # --- runner --------------------------------------------------------------------------------------
@@ -324,8 +333,17 @@ def test_cubic_out_of_range_scale_is_no_finite_result_not_a_pandas_message(tmp_p
     p = tmp_path / "cubic.yaml"
     p.write_text(yaml.safe_dump(cfg))
     rc = cubic.main(["--config", str(p), "--out", str(tmp_path / "out")])
-    err = capsys.readouterr().err
-    assert rc == 1 and "no finite result" in err and "NA values" not in err
+    err = capsys.readouterr().err.splitlines()  # now refused by the shared bound of Coefficients, before computing
+    assert rc == 2 and err == [f"experiments.studies.cubic: error: {p}: coefficients.scale: 1e+300 is outside [0.001, 1000] (see Coefficients)"]
+    from experiments.core.config import load_config
+    from experiments.core.outcome import ResultError, check_results
+
+    cfg["coefficients"]["scale"] = 1.0
+    p.write_text(yaml.safe_dump(cfg))
+    good = load_config(p, cubic.Config)
+    good["coefficients"]["scale"] = 1e300  # compute given it anyway: all-NaN results, not a pandas message
+    with pytest.raises(ResultError, match="no finite result"):
+        check_results(cubic.compute(good))
 
 
 PLY_HEAD = ("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"

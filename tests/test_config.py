@@ -1,13 +1,16 @@
 """experiments.core.config: strict pydantic models, messages naming file and key."""
 
+import re
+from pathlib import Path
 from typing import Annotated, Literal
 
+import numpy as np
 import pytest
 from pydantic import Field
 
 from experiments.core.config import (
-    MAX_LIST, ConfigError, Fit, Float, Levels, Model, Runner, Schemes, Valences, level_values, load_config, nonempty,
-    validate,
+    MAX_LEVEL, MAX_LIST, MIN_LEVEL, Coefficients, ConfigError, CubicCoefficients, Fit, Float, Levels, Model, Positive,
+    Runner, Schemes, Valences, level_values, load_config, nonempty, validate,
 )
 
 
@@ -78,7 +81,12 @@ class Shared(Runner):
         ({"valences": [65]}, "f.yaml: valences[0]: must be <= 64 (a bound on run time and memory) (got 65)"),
         ({"levels": {"n_levels": 1}}, "f.yaml: levels.n_levels: must be >= 2 (got 1)"),
         ({"levels": {"ratio": 1.0}}, "f.yaml: levels.ratio: must be < 1 (got 1.0)"),
-        ({"levels": {"coarsest": 1e-20, "n_levels": 60, "ratio": 0.1}}, "f.yaml: levels: the finest level"),
+        ({"levels": {"coarsest": 0.125, "n_levels": 30, "ratio": 0.5}}, "f.yaml: levels: the finest level"),
+        ({"levels": {"coarsest": 0.125, "n_levels": 4, "ratio": 1e-300}}, "f.yaml: levels: the finest level"),
+        ({"levels": {"coarsest": 1e300}}, "f.yaml: levels.coarsest: 1e+300 is outside [1e-08, 100]"),
+        ({"levels": {"coarsest": 1e-300}}, "f.yaml: levels.coarsest: 1e-300 is outside [1e-08, 100]"),
+        ({"levels": {"coarsest": 101.0}}, "f.yaml: levels.coarsest: 101 is outside [1e-08, 100]"),
+        ({"levels": {"coarsest": 0.0}}, "f.yaml: levels.coarsest: must be > 0 (got 0.0)"),
         ({"fit": {"n_finest": 1}}, "f.yaml: fit.n_finest: must be >= 2 (got 1)"),
         ({"scheduler": "tcp://x:1"}, "f.yaml: scheduler: only used with backend: dask (backend is 'loky')"),
         ({"backend": "mpi"}, "f.yaml: backend: Input should be 'loky', 'threading', 'sequential' or 'dask'"),
@@ -95,6 +103,66 @@ def test_levels_are_coarsest_times_ratio_powers():
     lv = validate({}, Shared)["levels"]
     assert lv == {"coarsest": 0.125, "n_levels": 8, "ratio": 0.5}
     assert level_values(lv).tolist() == [2.0**-k for k in range(3, 11)]  # exactly the old level lists
+
+
+def test_levels_at_the_bounds_are_accepted():
+    # The bound is [MIN_LEVEL, MAX_LEVEL] on every level, both ends included; the finest level too.
+    for lv in ({"coarsest": 100.0, "n_levels": 2, "ratio": 0.5}, {"coarsest": 2e-8, "n_levels": 2, "ratio": 0.5},
+               {"coarsest": 0.125, "n_levels": 24, "ratio": 0.5}):  # finest 0.125 x 2^-23 = 1.49e-8
+        assert validate({"levels": lv}, Shared)["levels"] == lv
+    with pytest.raises(ConfigError, match=r"levels: the finest level .* = 7.45e-09 is below 1e-08"):
+        validate({"levels": {"coarsest": 0.125, "n_levels": 25, "ratio": 0.5}}, Shared)
+
+
+def test_the_level_bound_is_where_g2_keeps_no_digit():
+    # The documented measurement behind the bound (Levels' docstring): G2 on unit-coefficient regular rings
+    # keeps digits at 6e-8 and at 0.5 (relative error < 0.5), none at 3e-8 and at 32 (> 0.9), so [1e-8, 100]
+    # leaves a factor ~3 each way.
+    import curvature
+    from curvature.sampling import regular_rings, ring_truth
+
+    a = np.random.default_rng(1).uniform(-1, 1, (2000, 3))
+    K = ring_truth(a)["K"]
+
+    def rel(l1):
+        return float(np.median(np.abs(curvature.ring_curvature(regular_rings(a, 6, l1), "G2") - K) / np.abs(K)))
+
+    assert rel(6e-8) < 0.5 and rel(0.5) < 0.5
+    assert rel(2.0**-25) > 0.9 and rel(32.0) > 0.9  # 2^-25 = 2.98e-8
+    assert 2.0**-25 / MIN_LEVEL > 2.9 and MAX_LEVEL / 32.0 > 2.9  # the factor ~3
+
+
+class _Cubic(CubicCoefficients):  # like table1's: the fields redefined, the bound inherited
+    scale: Positive = 10.0
+    cubic_scale: Positive = 10.0
+
+
+@pytest.mark.parametrize("model", [Coefficients, CubicCoefficients, _Cubic])
+@pytest.mark.parametrize("key", ["scale", "cubic_scale"])
+def test_coefficient_scales_are_bounded(model, key):
+    if key not in model.model_fields:
+        return
+    for x in (1e-3, 1e3):
+        assert validate({key: x}, model)[key] == x
+    for x in (1e200, 1e-300, 1001.0):
+        with pytest.raises(ConfigError, match=re.escape(f"f.yaml: {key}: {x:.3g} is outside [0.001, 1000]")):
+            validate({key: x}, model, "f.yaml")
+    if key == "cubic_scale" and model is CubicCoefficients:
+        assert validate({key: 0.0}, model)[key] == 0.0  # no cubic terms
+
+
+def test_every_shipped_config_is_valid():
+    from importlib import import_module
+
+    from experiments.core.runner import experiment_module
+
+    root = Path(__file__).resolve().parents[1]
+    for folder in (root / "configs", root / "tests" / "smoke"):
+        for p in sorted(folder.glob("*.yaml")):
+            mod = import_module(experiment_module(p.stem.replace("table2_large", "table2")))
+            load = getattr(mod, "load_table1_config", None) or getattr(mod, "load", None)
+            cfg = load(p) if load is not None else load_config(p, mod.Config)
+            assert isinstance(cfg, dict) and cfg, p
 
 
 def test_schemes_are_checked_by_the_registry():

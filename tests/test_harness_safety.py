@@ -421,7 +421,8 @@ def test_default_result_columns_skip_inputs_and_references():
 
 
 @pytest.mark.parametrize("extra", ["coefficients: {family: uniform, scale: 1.0e200}\n", "levels: {coarsest: 1.0e300, n_levels: 4, ratio: 0.5}\n"])
-def test_table1_out_of_range_scales_fail_and_keep_previous_results(extra, tmp_path, capsys):
+def test_table1_out_of_range_scales_are_config_errors_and_keep_previous_results(extra, tmp_path, capsys):
+    # Before the shared bounds (Levels, Coefficients): "no finite result", exit 1, after computing NaN everywhere.
     good = tmp_path / "good.yaml"
     good.write_text(TINY1)
     out = tmp_path / "res"
@@ -430,10 +431,40 @@ def test_table1_out_of_range_scales_fail_and_keep_previous_results(extra, tmp_pa
     bad = tmp_path / "bad.yaml"
     bad.write_text(TINY1.replace("levels: {coarsest: 0.015625, n_levels: 4, ratio: 0.5}\n", "") + extra)
     capsys.readouterr()
-    assert T.main(["--config", str(bad), "--out", str(out)]) == 1
-    err = [ln for ln in capsys.readouterr().err.splitlines() if ": error: " in ln]
-    assert len(err) == 1 and "no finite result" in err[0]
+    assert T.main(["--config", str(bad), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.splitlines()
+    key = "coefficients.scale: 1e+200" if "scale" in extra else "levels.coarsest: 1e+300"
+    assert err == [f"experiments.paper.table1: error: {bad}: {key} is outside " + err[0].split(" is outside ")[1]]
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before and _temps(tmp_path) == []
+
+
+@pytest.mark.parametrize("name", ["counterexample", "theorem41", "cubic", "valence3"])
+def test_out_of_range_levels_are_one_line_naming_the_key_exit_2_and_keep_previous_results(name, tmp_path, capsys):
+    # Before: coarsest 1e300 gave NaN rows and exit 0 (counterexample), "no finite result" (theorem41, cubic),
+    # "l1: must be finite and > 0, got np.float64(nan)" without the file (valence3); 1e-300 and a ratio driving
+    # the finest level to underflow were refused only below 1e-30, far below where every digit is lost.
+    import importlib
+
+    main = importlib.import_module(f"experiments.studies.{name}").main
+    text = (ROOT / "tests" / "smoke" / f"{name}.yaml").read_text()
+    line = next(ln for ln in text.splitlines() if ln.startswith("levels:"))
+    out = tmp_path / "res"
+    assert main(["--config", str(ROOT / "tests" / "smoke" / f"{name}.yaml"), "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    for levels, msg in [
+        ("{coarsest: 1.0e300, n_levels: 4, ratio: 0.5}", "levels.coarsest: 1e+300 is outside [1e-08, 100]"),
+        ("{coarsest: 1.0e-300, n_levels: 4, ratio: 0.5}", "levels.coarsest: 1e-300 is outside [1e-08, 100]"),
+        ("{coarsest: 200.0, n_levels: 4, ratio: 0.5}", "levels.coarsest: 200 is outside [1e-08, 100]"),
+        ("{coarsest: 0.125, n_levels: 4, ratio: 1.0e-300}", "levels: the finest level coarsest x ratio^(n_levels - 1) = 0"),
+        ("{coarsest: 0.125, n_levels: 30, ratio: 0.5}", "levels: the finest level coarsest x ratio^(n_levels - 1) = 2.33e-10"),
+    ]:
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text.replace(line, f"levels: {levels}"))
+        capsys.readouterr()
+        assert main(["--config", str(bad), "--out", str(out)]) == 2, levels
+        err = capsys.readouterr().err.splitlines()
+        assert len(err) == 1 and err[0].startswith(f"experiments.studies.{name}: error: {bad}: {msg}"), (levels, err)
+        assert {p.name: p.read_bytes() for p in out.iterdir()} == before and _temps(tmp_path) == []
 
 
 # --- 3. bounded work --------------------------------------------------------------------------------------

@@ -7,19 +7,20 @@ min_order}``, ``levels: {coarsest, n_levels, ratio}``, ``M``, ``chunk``, ``coeff
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .schemes import schemes_check
-from .yamlfile import REPO_ROOT, ConfigError, config_overrides, overridden, read_config_file, resolve_path, show
+from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, missing_file, overridden, read_config_file, resolve_path, show,
+                       validation_message, yaml_number)
 
 MAX_VALENCE, MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 64, 2_000_000, 1_000_000, 100_000  # bounds on time and memory
 MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_LEVELS, MAX_LIST = 50_000_000, 10_000, 64, 10_000
-MIN_L1 = 1e-30  #: smallest level (errors are pure rounding long before)
+MIN_LEVEL, MAX_LEVEL = 1e-8, 100.0  #: the range of every level (lengths): see :class:`Levels`
+MIN_SCALE, MAX_SCALE = 1e-3, 1e3  #: the range of a coefficient scale: see :class:`Coefficients`
 BACKENDS = ("loky", "threading", "sequential", "dask")
 
 
@@ -50,13 +51,7 @@ def nonempty(item):
     return Annotated[list[item], Field(min_length=1, max_length=MAX_LIST)]
 
 
-def _missing(x):
-    p = resolve_path(x)
-    return None if p.is_file() else f"no such file {p}" if not p.exists() else f"{p} is not a file"
-
-
-_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")  # YAML 1.1 reads 1e-4 (no dot) as a string
-Float = Annotated[float, BeforeValidator(lambda v: float(v) if isinstance(v, str) and _NUMBER.fullmatch(v) else v)]
+Float = Annotated[float, BeforeValidator(yaml_number)]  # YAML 1.1 reads 1e-4 (no dot) as a string
 Positive, NonNegative, Unit = Annotated[Float, Field(gt=0)], Annotated[Float, Field(ge=0)], Annotated[Float, Field(gt=0, lt=1)]
 Samples, Chunk = Annotated[int, Field(gt=0, le=MAX_SAMPLES)], Annotated[int, Field(gt=0, le=MAX_CHUNK)]
 Trials = Annotated[int, Field(gt=0, le=MAX_TRIALS)]
@@ -64,7 +59,7 @@ Distinct = check(_twice)
 Valences = Annotated[nonempty(Annotated[int, Field(ge=3, le=MAX_VALENCE)]), Distinct]
 Sizes = Annotated[nonempty(Annotated[int, Field(ge=4, le=MAX_VERTICES)]), Distinct]
 Schemes = Annotated[nonempty(str), Distinct, check(schemes_check())]  #: registered names or package.module:function
-ExistingFile = Annotated[str, check(_missing)]
+ExistingFile = Annotated[str, check(missing_file)]
 
 
 class Runner(Model):
@@ -89,18 +84,33 @@ class Fit(Model):
     min_order: Float = 0.5
 
 
-class Levels(Model):
-    """Refinement levels ``coarsest * ratio^k``, ``k = 0 .. n_levels - 1`` (ring sizes ``l1``, radii)."""
+def _level_range(x):
+    if not MIN_LEVEL <= x <= MAX_LEVEL:
+        return f"{x:.3g} is outside [{MIN_LEVEL:g}, {MAX_LEVEL:g}], where the schemes keep no correct digit (see Levels)"
 
-    coarsest: Positive = 0.125
+
+Level = Annotated[Positive, check(_level_range)]  #: a length of the unit-scale patches: a ring size, a radius
+
+
+class Levels(Model):
+    """Refinement levels ``coarsest * ratio^k``, ``k = 0 .. n_levels - 1`` (ring sizes ``l1``, radii), all in
+    [:data:`MIN_LEVEL`, :data:`MAX_LEVEL`] = [1e-8, 100].
+
+    Measured: G2 on 4000 :func:`curvature.sampling.regular_rings` with coefficients ~ U(-1, 1) (valences 4, 6, 8,
+    cubic terms or not) has a median relative error < 0.5 for 6e-8 <= l1 <= 0.5 and > 0.9 (no digit) for l1 <= 3e-8
+    (the defect K l1^2 is below the rounding of 2 pi: G2 ~ 0) or l1 >= 32; it is NaN from l1 ~ 7e7 and below
+    ~1e-280.  ``(l1, a) -> (s l1, a / s)`` keeps relative errors: [1e-8, 100] is those no-digit points x 1/3 and x 3.
+    """
+
+    coarsest: Level = 0.125
     n_levels: Annotated[int, Field(ge=2, le=MAX_LEVELS)] = 8
     ratio: Unit = 0.5
 
     @model_validator(mode="after")
     def _finest(self):
-        if (finest := self.coarsest * self.ratio ** (self.n_levels - 1)) < MIN_L1:
-            raise ValueError(f"the finest level coarsest x ratio^(n_levels - 1) = {finest:.3g} is below {MIN_L1:g} "
-                             "(far below rounding); use fewer n_levels or a ratio closer to 1")
+        if (finest := self.coarsest * self.ratio ** (self.n_levels - 1)) < MIN_LEVEL:
+            raise ValueError(f"the finest level coarsest x ratio^(n_levels - 1) = {finest:.3g} is below {MIN_LEVEL:g}, "
+                             "where the schemes keep no correct digit (see Levels); use fewer n_levels or a ratio closer to 1")
         return self
 
 
@@ -110,7 +120,17 @@ def level_values(levels: dict) -> np.ndarray:
 
 
 class Coefficients(Model):
+    """``scale`` (a subclass's ``cubic_scale`` too, if > 0) in [1e-3, 1e3]: with any :class:`Levels`, ``l1 x scale``
+    is in [1e-11, 1e5], where every scheme is finite (1e200 gave NaN rows, 1e-300 an underflow to K = 0)."""
+
     scale: Positive = 1.0  #: the quadratic coefficients of a random patch ~ U(-scale, scale)
+
+    @field_validator("scale", "cubic_scale", check_fields=False)  # also where a subclass redefines them
+    @classmethod
+    def _range(cls, x):
+        if x and not MIN_SCALE <= x <= MAX_SCALE:
+            raise ValueError(f"{x:.3g} is outside [{MIN_SCALE:g}, {MAX_SCALE:g}] (see Coefficients)")
+        return x
 
 
 class CubicCoefficients(Coefficients):
@@ -127,24 +147,4 @@ def validate(data: Any, model: type[Model], source: str = "<config>") -> dict:
     try:
         return model.model_validate({} if data is None else data).model_dump()
     except ValidationError as exc:
-        raise ConfigError(f"{source}: {_message(exc.errors()[0], model)}") from None
-
-
-_PHRASES = {"greater_than": "must be > {gt}", "greater_than_equal": "must be >= {ge}", "less_than": "must be < {lt}",
-            "less_than_equal": "must be <= {le} (a bound on run time and memory)", "missing": "required key is missing",
-            "too_short": "must not be empty", "too_long": "at most {max_length} entries (a bound on run time)"}
-
-
-def _message(err: dict, model: type[Model]) -> str:
-    loc = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in err["loc"]).lstrip(".")
-    if err["type"] == "extra_forbidden":
-        for p in err["loc"][:-1]:  # the nested model holding the unknown key
-            ann = model.model_fields[p].annotation if isinstance(p, str) and p in model.model_fields else None
-            model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else model
-        prefix = loc.rpartition(".")[0]
-        return f"unknown key {loc}; valid keys: {', '.join((prefix + '.' if prefix else '') + k for k in model.model_fields)}"
-    if err["type"] in ("model_type", "dict_type"):
-        return f"{loc or 'top level'}: expected a mapping, got {type(err['input']).__name__}"
-    text = str(err["ctx"]["error"]) if err["type"] == "value_error" else _PHRASES.get(err["type"], err["msg"]).format(**err.get("ctx", {}))
-    got = "" if err["type"] in ("missing", "value_error", "too_long") else f" (got {show(err['input'])})"
-    return f"{loc}: {text}{got}" if loc else f"{text}{got}"
+        raise ConfigError(f"{source}: {validation_message(exc.errors()[0], model)}") from None

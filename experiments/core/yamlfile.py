@@ -1,5 +1,6 @@
 """A config file: read safely (a regular UTF-8 text file of at most 4 MiB, strict YAML, not empty), its
-top-level keys replaced by the command line (:func:`config_overrides`, ``--schemes``), paths inside it.
+top-level keys replaced by the command line (:func:`config_overrides`, ``--schemes``), paths and numbers inside
+it, and the one-line text of a validation error (:func:`validation_message`).
 
 Every problem is one :class:`ConfigError` line naming the file: a missing,
 unreadable, binary (NUL bytes, not UTF-8), huge or special file (a folder, a FIFO, ``/dev/zero``),
@@ -9,6 +10,7 @@ malformed YAML (with its line and column), a key given twice in one mapping, an 
 from __future__ import annotations
 
 import contextlib
+import re
 from pathlib import Path
 from typing import Any
 
@@ -97,6 +99,20 @@ def resolve_path(path: str | Path) -> Path:
     return p if p.is_absolute() else REPO_ROOT / p
 
 
+def missing_file(path: str) -> str | None:
+    """Why the file a config names (:func:`resolve_path`) cannot be read as one, or None if it is a file."""
+    p = resolve_path(path)
+    return None if p.is_file() else f"no such file {p}" if not p.exists() else f"{p} is not a file"
+
+
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
+
+
+def yaml_number(value):
+    """`value`, or the float it spells if it is a string like ``1e-4`` (YAML 1.1 reads a number without a dot as a string)."""
+    return float(value) if isinstance(value, str) and _NUMBER.fullmatch(value) else value
+
+
 _OVERRIDES: list = []  # active config_overrides: {"path", "values", "used"}
 
 
@@ -134,3 +150,27 @@ def read_config_file(path: Path, keys: list) -> Any:
                                       f"(its keys: {', '.join(keys)})")
             data = {**data, **state["values"]}
     return data
+
+
+_PHRASES = {"greater_than": "must be > {gt}", "greater_than_equal": "must be >= {ge}", "less_than": "must be < {lt}",
+            "less_than_equal": "must be <= {le} (a bound on run time and memory)", "missing": "required key is missing",
+            "too_short": "must not be empty", "too_long": "at most {max_length} entries (a bound on run time)"}
+
+
+def validation_message(err: dict, model) -> str:
+    """The one-line text of the pydantic error `err` (of ``ValidationError.errors()``) of the config model `model`:
+    ``<dotted key>: <problem> (got <value>)``; an unknown key lists the valid keys beside it."""
+    from pydantic import BaseModel
+
+    loc = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in err["loc"]).lstrip(".")
+    if err["type"] == "extra_forbidden":
+        for p in err["loc"][:-1]:  # the nested model holding the unknown key
+            ann = model.model_fields[p].annotation if isinstance(p, str) and p in model.model_fields else None
+            model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else model
+        prefix = loc.rpartition(".")[0]
+        return f"unknown key {loc}; valid keys: {', '.join((prefix + '.' if prefix else '') + k for k in model.model_fields)}"
+    if err["type"] in ("model_type", "dict_type"):
+        return f"{loc or 'top level'}: expected a mapping, got {type(err['input']).__name__}"
+    text = str(err["ctx"]["error"]) if err["type"] == "value_error" else _PHRASES.get(err["type"], err["msg"]).format(**err.get("ctx", {}))
+    got = "" if err["type"] in ("missing", "value_error", "too_long") else f" (got {show(err['input'])})"
+    return f"{loc}: {text}{got}" if loc else f"{text}{got}"
