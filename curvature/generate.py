@@ -41,6 +41,7 @@ __all__ = [
     "random_ellipsoid",
     "ellipsoid_curvature",
     "random_torus",
+    "check_torus",
     "torus_curvature",
     "torus_uv",
     "torus_point",
@@ -349,6 +350,75 @@ def _check_radii(R, r):
         raise ValueError(f"torus radii must satisfy R > r > 0, got R={R!r}, r={r!r}")
 
 
+#: :func:`random_torus` needs ``R / r >= TORUS_MIN_RATIO`` (see :func:`check_torus`).
+TORUS_MIN_RATIO = 1.5
+#: :func:`random_torus` needs ``N >= TORUS_POINTS_PER_CELL * sqrt((R / r)^2 - 1)`` vertices (see :func:`check_torus`).
+TORUS_POINTS_PER_CELL = 40
+#: :func:`random_torus` takes radii in ``[TORUS_SIZE[0], TORUS_SIZE[1]]`` (see :func:`check_torus`).
+TORUS_SIZE = (1e-100, 1e100)
+
+
+def check_torus(n_points: int, R, r) -> None:
+    """Raise ``ValueError`` unless :func:`random_torus` is well conditioned for these sizes.
+
+    The mesh is the periodic Delaunay triangulation of random points in the
+    conformal cell ``[0, 2 pi) x [0, 2 pi r / s)``, ``s = sqrt(R^2 - r^2)``.  It
+    is a closed manifold only if the points are dense enough everywhere in the
+    cell; otherwise a vertex is joined to its own periodic copy, or two
+    vertices by two edges, and the result is not a simplicial mesh (before
+    this check: qhull errors or "face repeats a vertex").  Three bounds, from
+    the failure rates of 100-200 seeds (both samplings) at each setting:
+
+    * ``R / r >= 1.5`` (:data:`TORUS_MIN_RATIO`): near a horn torus the points'
+      density in the conformal cell falls like ``(R + r cos v)^2``, to
+      ``((R - r) / (R + r))^2`` of its peak on the inner equator (1/25 at 1.5),
+      so the inner equator is left uncovered.  Measured at ``N = 100``:
+      ``R / r = 1.3`` fails 15 of 200 draws, 1.4 fails 2, 1.5 none.
+    * ``N >= 40 sqrt((R / r)^2 - 1)`` (:data:`TORUS_POINTS_PER_CELL`): the cell's
+      aspect ratio is ``sqrt((R / r)^2 - 1)``, so a thin tube needs that many
+      times more points to put a few across it.  Measured: 40 (R / r = 2.69,
+      10.05, 50.01 at N = 100, 400, 2000) fails in none of 200 draws; 34
+      (R / r = 6, N = 200) in 1 of 40; 17 in 19 of 40.  The default
+      ``R = 1, r = 0.4`` needs ``N >= 92``.
+    * ``1e-100 <= r < R <= 1e100`` (:data:`TORUS_SIZE`): the mesh does not depend
+      on the scale, but the generator and the truths square the radii
+      (``sqrt(R^2 - r^2)``, ``K = cos v / (r (R + r cos v))``), which overflows
+      past ``1e154``; within ``1e+-100`` these and the curvature values stay
+      normal doubles with a wide margin.
+
+    Parameters
+    ----------
+    n_points : int
+        Number of vertices ``N``.
+    R, r : float
+        Major and minor radii.
+
+    Raises
+    ------
+    ValueError
+        One line starting with the radius to change, ``"R: "`` or ``"r: "``.
+    """
+    for key, x in (("R", R), ("r", r)):
+        if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)) or not np.isfinite(x) or x <= 0:
+            raise ValueError(f"{key}: must be a positive finite number, got {x!r}")
+    lo, hi = TORUS_SIZE
+    for key, x in (("R", R), ("r", r)):
+        if not lo <= x <= hi:
+            raise ValueError(f"{key}: must be in [{lo:g}, {hi:g}] (the radii are squared; the mesh does not depend on "
+                             f"the scale), got {x!r}")
+    if not r < R:
+        raise ValueError(f"r: must be < R, got R={R!r}, r={r!r}")
+    ratio = R / r
+    if ratio < TORUS_MIN_RATIO:
+        raise ValueError(f"R: R/r = {ratio:.4g} is below {TORUS_MIN_RATIO:g} (near a horn torus random points leave "
+                         "the inner equator uncovered and the periodic triangulation is not a closed manifold)")
+    need = int(np.ceil(TORUS_POINTS_PER_CELL * np.sqrt(ratio * ratio - 1.0)))
+    if int(n_points) < need:
+        raise ValueError(f"R: R/r = {ratio:.4g} needs N >= {TORUS_POINTS_PER_CELL} sqrt((R/r)^2 - 1) = {need} "
+                         f"vertices, got N = {int(n_points)} (the tube is too thin for that many random points to "
+                         "cover it; use a smaller R/r or more vertices)")
+
+
 def torus_point(u, v, R=1.0, r=0.4) -> np.ndarray:
     """``F(u, v) = ((R + r cos v) cos u, (R + r cos v) sin u, r sin v)``, (..., 3)."""
     w = R + r * np.cos(v)
@@ -399,12 +469,14 @@ def random_torus(n_points: int, seed, R: float = 1.0, r: float = 0.4, area_unifo
     Parameters
     ----------
     n_points : int
-        Number of vertices, ``N >= 100`` (coarser periodic Delaunay
-        triangulations can join two vertices by two different edges, which is
-        not a simplicial mesh; this is detected and raised).
+        Number of vertices, ``N >= 100`` and ``N >= 40 sqrt((R/r)^2 - 1)``
+        (coarser periodic Delaunay triangulations can join two vertices by
+        two different edges, which is not a simplicial mesh; this is detected
+        and raised).
     seed : int, SeedSequence or Generator
     R, r : float
-        Major and minor radii.
+        Major and minor radii, ``1e-100 <= r``, ``R / r >= 1.5``,
+        ``R <= 1e100`` (:func:`check_torus` gives the reasons).
     area_uniform : bool
 
     Returns
@@ -417,13 +489,17 @@ def random_torus(n_points: int, seed, R: float = 1.0, r: float = 0.4, area_unifo
     Raises
     ------
     ValueError
-        If ``N < 100``, the radii are invalid, or the periodic triangulation is
-        not a closed manifold (names the failing check).
+        If ``N < 100``, the radii are out of the bounds of :func:`check_torus`,
+        or the periodic triangulation is not a closed manifold (names the
+        failing check).
     """
     n = int(n_points)
     if n < 100:
         raise ValueError(f"random_torus: n_points must be >= 100, got {n_points!r}")
-    _check_radii(R, r)
+    try:
+        check_torus(n, R, r)
+    except ValueError as exc:
+        raise ValueError(f"random_torus: {exc}") from None
     rng = np.random.default_rng(seed)
     two_pi = 2.0 * np.pi
     u = rng.random(n) * two_pi

@@ -57,7 +57,7 @@ def test_experiment_end_to_end(tmp_path):
         ("N: [20, 400]\n", "N"),
         ("N: [200]\n", "at least two"),
         ("N: [200, 400]\nschemes: [G9]\n", "G9"),
-        ("N: [200, 400]\ntorus: {R: 1.0, r: 2.0}\n", "r must be < R"),
+        ("N: [200, 400]\ntorus: {R: 1.0, r: 2.0}\n", "torus.r: must be < R"),
         ("N: [200, 400]\nellipsoid: {axes: [1.0, 2.0]}\n", "three"),
         ("N: [200, 400]\ntrials: two\n", "trials"),
     ],
@@ -73,6 +73,41 @@ def test_config_strict(tmp_path, body, match):
     err = proc.stderr.strip().splitlines()
     assert len(err) == 1 and match in err[0]
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    "torus, words",
+    [
+        # the audit's radii: were a qhull message or "face repeats a vertex"
+        ("{R: 1e3, r: 0.4}", ["torus.R: R/r = 2500 needs N >= 40 sqrt((R/r)^2 - 1) = 100000", "got N = 500"]),
+        ("{R: 1e300, r: 0.4}", ["torus.R: must be in [1e-100, 1e+100]", "1e+300"]),
+        ("{R: 1.2, r: 1.0}", ["torus.R: R/r = 1.2 is below 1.5", "horn torus"]),
+        ("{R: 1.0, r: 1e-120}", ["torus.r: must be in [1e-100, 1e+100]"]),
+    ],
+)
+def test_out_of_range_torus_is_refused_up_front(tmp_path, torus, words):
+    p = tmp_path / "bad.yaml"
+    p.write_text(f"N: [500, 1000]\ntorus: {torus}\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "experiments.studies.surfaces", "--config", str(p), "--out", str(tmp_path / "tmp")],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 2, proc.stderr
+    err = proc.stderr.strip().splitlines()
+    assert len(err) == 1 and str(p) in err[0] and "Traceback" not in proc.stderr, proc.stderr
+    for w in words:
+        assert w in err[0], (w, err[0])
+    assert not (tmp_path / "tmp").exists()
+
+
+def test_torus_bound_is_checked_only_where_the_torus_is_meshed():
+    from experiments.core.config import validate
+
+    ok = validate({"surfaces": ["ellipsoid"], "N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
+    assert ok["torus"]["R"] == 6.0  # not meshed: no N bound
+    with pytest.raises(Exception, match=r"torus.R: R/r = 6 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 237 vertices, got N = 100"):
+        validate({"N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
+    assert validate({"N": [237, 400], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)["N"] == [237, 400]
 
 
 def test_shipped_config_is_valid():

@@ -200,3 +200,45 @@ def test_gauss_bonnet(surface, chi):
     assert abs((K * vals["area_voronoi"]).sum() - 2 * np.pi * chi) < 0.02 * 4 * np.pi
     # the Voronoi areas tile the surface (ellipsoid area 4 pi * 1.5173... is not needed: compare with the mixed areas)
     assert vals["area_voronoi"].sum() == pytest.approx(vals["area_mixed"].sum(), rel=1e-2)
+
+
+# --- the torus generator's bounds (check_torus) ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "n, R, r, match",
+    [
+        (500, 1e3, 0.4, r"random_torus: R: R/r = 2500 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 100000 vertices, got N = 500"),
+        (500, 1e300, 0.4, r"random_torus: R: must be in \[1e-100, 1e\+100\]"),
+        (500, 1.0, 1e-101, r"random_torus: r: must be in \[1e-100, 1e\+100\]"),
+        (500, 1.4, 1.0, r"random_torus: R: R/r = 1.4 is below 1.5"),
+        (500, 1.0, 1.0, r"random_torus: r: must be < R"),
+        (500, np.inf, 1.0, r"random_torus: R: must be a positive finite number"),
+        (500, 1.0, -0.4, r"random_torus: r: must be a positive finite number"),
+        (236, 6.0, 1.0, r"needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 237 vertices, got N = 236"),
+    ],
+)
+def test_random_torus_refuses_ill_conditioned_radii_up_front(n, R, r, match):
+    with pytest.raises(ValueError, match=match):
+        mg.random_torus(n, 0, R=R, r=r)
+
+
+def test_random_torus_at_its_bounds_is_a_closed_torus():
+    """At the edge of the bounds (R/r = 1.5; N = 40 sqrt((R/r)^2 - 1)) every draw is a closed torus."""
+    for R, r, n in ((1.5, 1.0, 100), (6.0, 1.0, 237), (20.0, 1.0, 799)):  # 40 sqrt(20^2 - 1) = 799.0
+        mg.check_torus(n, R, r)
+        for seed in range(10):
+            for au in (True, False):
+                v, f = mg.random_torus(n, seed, R=R, r=r, area_uniform=au)
+                assert f.shape == (2 * n, 3)
+                check_closed_manifold(v, f, expected_chi=0)
+
+
+def test_random_torus_does_not_depend_on_the_scale():
+    """The bounds on the magnitudes are about squaring the radii, not the mesh: an exact rescaling rescales it."""
+    v, f = mg.random_torus(300, 4)
+    s = 2.0**300
+    vs, fs = mg.random_torus(300, 4, R=s, r=0.4 * s)
+    assert np.array_equal(fs, f) and np.array_equal(vs, v * s)
+    K, H = mg.torus_curvature(vs, s, 0.4 * s)
+    np.testing.assert_allclose(K * s * s, mg.torus_curvature(v)[0], rtol=1e-12)

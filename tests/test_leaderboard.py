@@ -202,7 +202,8 @@ def test_bad_scheme_is_one_line_and_exit_2(tmp_path):
 
 @pytest.mark.parametrize(("text", "words"), [
     ("regular: {coeff_range: 10}\n", ["unknown key regular.coeff_range", "regular.coefficients"]),
-    ("torus: {R: 1.0, r: 2.0}\n", ["torus.r: must be < torus.R"]),
+    ("torus: {R: 1.0, r: 2.0}\n", ["torus.r: must be < R"]),
+    ("torus: {R: 1000.0, r: 0.4}\n", ["torus.R: R/r = 2500 needs N >= 40 sqrt((R/r)^2 - 1) = 100000", "N = 1000"]),
     ("sphere: {N: [30, 100], trials: [1, 2, 3]}\n", ["sphere.trials: one count per N"]),
     ("schemes: [G2, nosuchmod:f]\n", ["schemes", "nosuchmod"]),
     ("noise: {powers: [4]}\n", ["noise.powers[0]"]),

@@ -179,8 +179,10 @@ class Config(Runner):
 
     @model_validator(mode="after")
     def _checks(self):
-        if self.torus.r >= self.torus.R:
-            raise ValueError(f"torus.r: must be < torus.R, got R={self.torus.R!r}, r={self.torus.r!r}")
+        if "torus" in self.protocols:
+            from .surfaces import torus_check
+
+            torus_check(self.torus, min(self.torus.N))
         t = self.sphere.trials
         if isinstance(t, list) and len(t) != len(self.sphere.N):
             raise ValueError(f"sphere.trials: one count per N ({len(self.sphere.N)}), got {len(t)}")

@@ -35,11 +35,11 @@ from typing import Annotated, Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import Field
+from pydantic import Field, model_validator
 from scipy.stats import spearmanr
 
 import curvature
-from curvature.generate import ellipsoid_curvature, random_ellipsoid, random_torus, torus_curvature
+from curvature.generate import check_torus, ellipsoid_curvature, random_ellipsoid, random_torus, torus_curvature
 from curvature.mesh import check_closed_manifold, euler_characteristic, mean_edge_length, vertex_curvature
 
 from ..core.outcome import Outcome, cli
@@ -65,8 +65,18 @@ class Ellipsoid(Model):
 
 
 class Torus(Model):
+    """Radii within :func:`curvature.generate.check_torus`'s bounds (R/r >= 1.5, N >= 40 sqrt((R/r)^2 - 1), 1e+-100)."""
+
     R: Positive = 1.0  #: major radius
     r: Positive = 0.4  #: minor radius (< R)
+
+
+def torus_check(torus: "Torus", n_min: int) -> None:
+    """``ValueError("torus.R: ...")`` unless the random torus of `n_min` vertices is well conditioned."""
+    try:
+        check_torus(n_min, torus.R, torus.r)
+    except ValueError as exc:
+        raise ValueError(f"torus.{exc}") from None
 
 
 class Config(Runner):
@@ -80,6 +90,12 @@ class Config(Runner):
     ellipsoid: Ellipsoid = Ellipsoid()
     torus: Torus = Torus()
     fit: Fit = Fit(min_order=0.3)  #: over the finest N
+
+    @model_validator(mode="after")
+    def _torus(self):
+        if "torus" in self.surfaces:
+            torus_check(self.torus, min(self.N))
+        return self
 
 
 def mesh_errors(surface: str, n_points: int, trial: int, schemes: list, area_uniform: bool,
@@ -162,8 +178,6 @@ def compute(cfg: dict) -> Outcome:
         raise ValueError("N: need at least two vertex counts to fit convergence orders")
     axes = tuple(cfg["ellipsoid"]["axes"])
     R, r = cfg["torus"]["R"], cfg["torus"]["r"]
-    if not R > r:
-        raise ValueError(f"torus: r must be < R, got R={R!r}, r={r!r}")
     tasks = [
         {"surface": s, "n_points": n, "trial": t, "schemes": specs, "area_uniform": cfg["area_uniform"],
          "axes": axes, "R": R, "r": r}
