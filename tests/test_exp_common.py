@@ -49,7 +49,7 @@ def test_write_outcome_needs_summary_and_leaves_old_folder_on_error(tmp_path):
     write_outcome(_outcome(findings=None, texts={"old.txt": "keep"}), out, {}, None, 0.0, experiment="demo")
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     assert sorted(before) == ["old.txt", "provenance.json", "summary.csv"]
-    with pytest.raises(ValueError, match="no summary.csv"):
+    with pytest.raises(RuntimeError, match="no summary.csv"):  # a bug of the experiment, not bad input (exit 1)
         write_outcome(_outcome(tables={"other.csv": pd.DataFrame()}), out, {}, None, 0.0, experiment="demo")
 
     def boom(path):
@@ -98,6 +98,66 @@ def test_cli_validates_config_then_writes(tmp_path, capsys):
     good.write_text("m: 3\n")
     assert cli("demo", Demo, compute)(["--config", str(good), "--out", str(tmp_path / "o")]) == 0
     assert (tmp_path / "o" / "findings.md").read_text() == "m = 3\n"
+
+
+def test_an_input_check_raised_while_computing_names_the_config_file(tmp_path, capsys):
+    # Before: "experiments.studies.counterexample: error: c_values: need at least two values ..." (no file).
+    from experiments.studies import counterexample
+
+    p = tmp_path / "ce.yaml"
+    p.write_text("c_values: [1.0]\n")  # valid for the model, refused by compute
+    assert counterexample.main(["--config", str(p), "--out", str(tmp_path / "o")]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        f"experiments.studies.counterexample: error: {p}: c_values: need at least two values of c to show c-independence"]
+    assert not (tmp_path / "o").exists()
+
+
+def _valence2(backend):
+    from curvature.sampling import regular_rings
+    from experiments.core.runner import run_tasks
+
+    return run_tasks(regular_rings, [dict(coeffs=[1.0, 0.0, 1.0], n=2, l1=0.1)] * 2, n_jobs=2, backend=backend)
+
+
+def _numpy_bug(backend):
+    import numpy as np
+
+    from experiments.core.runner import run_tasks
+
+    return run_tasks(np.ones, [dict(shape=-1)] * 2, n_jobs=2, backend=backend)
+
+
+@pytest.mark.parametrize("backend", ["sequential", "threading", "loky"])
+@pytest.mark.parametrize("fn, code, text", [
+    (_valence2, 2, "{cfg}: n: the valence must be >= 3, got 2"),  # the library's input check, in a worker or not
+    (_numpy_bug, 1, "internal error: ValueError: negative dimensions are not allowed (CURVATURE_TRACEBACK=1"),
+])
+def test_value_errors_of_compute_are_input_errors_only_when_our_checks_raise_them(fn, code, text, backend, tmp_path,
+                                                                                  capsys, monkeypatch):
+    monkeypatch.delenv("CURVATURE_TRACEBACK", raising=False)
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("{}\n")
+    assert cli("demo", Model, lambda c: fn(backend))(["--config", str(cfg), "--out", str(tmp_path / "o")]) == code
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("experiments.studies.demo: error: " + text.format(cfg=cfg)), err
+
+
+@pytest.mark.parametrize("bug", [
+    lambda: __import__("numpy").ones(3) + __import__("numpy").ones(2),  # broadcasting: an expression of ours
+    lambda: pd.DataFrame({"a": [1, 2], "b": [1]}),  # raised inside pandas
+    lambda: float("x"),  # a conversion
+])
+def test_a_value_error_of_a_bug_in_compute_is_an_internal_error_not_a_config_error(bug, tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("CURVATURE_TRACEBACK", raising=False)
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("{}\n")
+    assert cli("demo", Model, lambda c: bug())(["--config", str(cfg), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("experiments.studies.demo: error: internal error: ValueError: ")
+    assert str(cfg) not in err[0] and err[0].endswith("(CURVATURE_TRACEBACK=1 shows the traceback)")
+    monkeypatch.setenv("CURVATURE_TRACEBACK", "1")
+    with pytest.raises(ValueError):
+        cli("demo", Model, lambda c: bug())(["--config", str(cfg), "--out", str(tmp_path / "o")])
 
 
 def test_save_figure_writes_and_closes(tmp_path):

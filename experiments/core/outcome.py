@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.util
+import linecache
 import os
 import re
 import sys
@@ -95,8 +97,8 @@ def check_results(out: Outcome) -> None:
     values, named = [], []
     for name, cols in spec.items():
         df = out.tables.get(name)
-        if df is None:
-            raise ValueError(f"internal: result_columns names {name}, which the experiment did not produce")
+        if df is None:  # a bug of the experiment, not bad input
+            raise RuntimeError(f"result_columns names {name}, which the experiment did not produce")
         cols = [c for c in (cols if cols is not None else df.columns) if c in df.columns]
         for c in cols:
             v = pd.to_numeric(df[c], errors="coerce").to_numpy(dtype=float)
@@ -138,8 +140,8 @@ def write_outcome(
     untouched.  ``wall_time_s`` in the provenance is measured from `t0` (a
     ``time.perf_counter()`` value); ``files`` lists what was written.
     """
-    if "summary.csv" not in out.tables:
-        raise ValueError("internal: the experiment produced no summary.csv")
+    if "summary.csv" not in out.tables:  # a bug of the experiment, not bad input
+        raise RuntimeError("the experiment produced no summary.csv")
     check_results(out)
     if experiment is None and _RUNNING:
         experiment = _RUNNING[-1]
@@ -161,6 +163,39 @@ def write_outcome(
 
 def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
+
+
+#: The packages whose ``raise ValueError(...)`` statements check their input: the library and the experiments.
+_OUR_PACKAGES = (Path(__file__).resolve().parents[1], Path(importlib.util.find_spec("curvature").origin).resolve().parent)
+
+
+def raised_to_reject_input(exc: BaseException) -> bool:
+    """Whether `exc` was raised by a ``raise`` statement of :mod:`curvature` or :mod:`experiments` (a check of
+    the input, which names the key or quantity), not inside numpy, pandas, scipy ... or by an expression of ours
+    (a bug, such as a broadcasting error).  Works across joblib's workers (their traceback comes back as text)."""
+    remote = exc.__cause__ if type(exc.__cause__).__name__ == "_RemoteTraceback" else None
+    if remote is not None:
+        frames = re.findall(r'File "([^"]+)", line (\d+)', str(remote))
+        if not frames:
+            return False
+        file, line = frames[-1][0], int(frames[-1][1])
+    else:
+        tb = exc.__traceback__
+        while tb is not None and tb.tb_next is not None:
+            tb = tb.tb_next
+        if tb is None:
+            return False
+        file, line = tb.tb_frame.f_code.co_filename, tb.tb_lineno
+    try:
+        path = Path(file).resolve()
+    except (OSError, RuntimeError, ValueError):
+        return False
+    ours = any(path.is_relative_to(root) for root in _OUR_PACKAGES)
+    return ours and linecache.getline(file, line).lstrip().startswith("raise ")
+
+
+class _Bug(Exception):
+    """An exception of ``compute`` that is not about the input (see :func:`raised_to_reject_input`); ``__cause__``."""
 
 
 def _quiet_broken_pipe() -> None:
@@ -241,7 +276,8 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     ``--schemes`` replaces the config file's ``schemes`` key before validation
     (:func:`experiments.core.config.config_overrides`); an experiment without that
     key says so.  No traceback reaches the user: a ``ValueError``
-    (:class:`ConfigError`, :class:`OutputError` included) is one line on
+    (:class:`ConfigError`, :class:`OutputError` included; :func:`cli` turns those of
+    compute that are bugs into internal errors) is one line on
     stderr and exit status 2 (the output folder is then left untouched); a
     failed run (:class:`ResultError`, an unreachable scheduler, an ``OSError``,
     memory, any other error) one line and exit status 1; Ctrl-C one line and
@@ -288,8 +324,14 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     except BrokenPipeError:
         _quiet_broken_pipe()
         return EXIT_BROKEN_PIPE
-    except ValueError as exc:  # ConfigError, OutputError
+    except ValueError as exc:  # ConfigError, OutputError, an input check raised while computing (named by cli)
         return fail(_one_line(exc), 2)
+    except _Bug as bug:  # a ValueError from inside numpy, pandas ... while computing: a bug, not bad input
+        exc = bug.__cause__
+        if os.environ.get("CURVATURE_TRACEBACK"):
+            exc.__suppress_context__ = True  # its own traceback (and a worker's), not the _Bug wrapper's
+            raise exc
+        return fail(f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1)
     except RunError as exc:  # ResultError, unreachable scheduler
         return fail(_one_line(exc), 1)
     except MemoryError:
@@ -314,12 +356,22 @@ def cli(name: str, config, compute: Callable[[dict], Outcome], argv=_MAIN, *,
     ``main = cli("cubic", Config, compute)`` is the module's ``main(argv=None) -> int`` (:func:`run_cli`);
     with `argv` given (``cli(name, config, compute, argv)``) it runs at once and returns the exit status.
     The config file is read by ``load(path)`` when given, else by :func:`load_config` with `config`;
-    after writing, :attr:`Outcome.stdout` (if any) is printed.
+    after writing, :attr:`Outcome.stdout` (if any) is printed.  A ``ValueError`` raised while loading or
+    computing by an input check of ours (:func:`raised_to_reject_input`: "c_values: need at least two values",
+    the library's "l1: must be finite and > 0") is one line naming the config file too, ``<config>: <message>``,
+    exit status 2; one from inside numpy, pandas ... (a bug) is an internal error, exit status 1.
     """
 
     def work(config_path: str, out: str, t0: float) -> None:
-        cfg = load(config_path) if load is not None else load_config(config_path, config)
-        outcome = compute(cfg)
+        try:
+            cfg = load(config_path) if load is not None else load_config(config_path, config)
+            outcome = compute(cfg)
+        except (ConfigError, OutputError):  # name their file already
+            raise
+        except ValueError as exc:  # an input check names the config file too; anything else is a bug
+            if raised_to_reject_input(exc):
+                raise ConfigError(f"{config_path}: {_one_line(exc)}") from exc
+            raise _Bug from exc
         write_outcome(outcome, Path(out), cfg, str(config_path), t0, experiment=name)
         if outcome.stdout:
             print(outcome.stdout, flush=True)
