@@ -585,8 +585,9 @@ def mean_edge_length(vertices, faces, *, return_std: bool = False):
         Only with ``return_std``: their (population) standard deviation.
     """
     v, f = validate_mesh(vertices, faces)
-    e = unique_edges(f)
-    length = np.linalg.norm(v[e[:, 1]] - v[e[:, 0]], axis=1)
+    n = v.shape[0]
+    key = _edge_keys(f, n)  # the rows of unique_edges(f), in its order
+    length = np.linalg.norm(v[key % n] - v[key // n], axis=1)
     if return_std:
         return float(length.mean()), float(length.std())
     return float(length.mean())
