@@ -67,7 +67,7 @@ from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
 from ..core.schemes import schemes_check, spec_names, study_schemes
 from ..core.config import (
-    MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative, Positive, Runner,
+    MAX_VALENCE, MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative, Positive, Runner,
     Trials, Valences, check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
@@ -156,7 +156,7 @@ class Speed(Model):
 
 
 class Plot(Model):
-    regular_valence: Annotated[int, Field(ge=3, le=64)] = 6  #: valence drawn for the regular protocol
+    regular_valence: Annotated[int, Field(ge=3, le=MAX_VALENCE)] = 6  #: valence drawn for the regular protocol
 
 
 class Config(Runner):
