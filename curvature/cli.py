@@ -14,7 +14,9 @@ Exit status: 0 success; 1 an unreadable or invalid mesh, or a failure while
 computing or writing; 2 bad arguments (unknown scheme, unwritable or
 unsupported ``--out``/``--plot``: all checked before the mesh is read);
 130 interrupted (Ctrl-C); 141 the reader of standard output went away (e.g.
-``curvature m.obj | head -1``), silently.  Every error is one line on stderr.
+``curvature m.obj | head -1``), silently; standard output that cannot be written
+(``curvature m.obj > /dev/full``) is exit status 1, "cannot write to standard output".
+Every error is one line on stderr.
 
 G5 depends on the vertex numbering: each one-ring starts at its smallest-index neighbour.
 """
@@ -44,11 +46,40 @@ _UNSIGNED = {"H1", "k_min", "k_max", "discriminant", "area_voronoi", "area_mixed
 EXIT_USAGE, EXIT_ERROR, EXIT_INTERRUPT, EXIT_PIPE = 2, 1, 130, 141
 
 
+class _StdoutError(Exception):
+    """Standard output could not be written (a full disk, ``/dev/full``, an I/O error; not a closed pipe)."""
+
+
+@contextlib.contextmanager
+def _writing_stdout(active: bool = True):
+    """Within the block, an ``OSError`` (but a broken pipe) is :class:`_StdoutError` if `active`: we were writing stdout."""
+    try:
+        yield
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        if not active:
+            raise
+        raise _StdoutError(exc.strerror or str(exc)) from None
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (no usage block), exit status 2."""
+    """argparse with one-line errors (no usage block), exit status 2; --help / --version output that cannot be
+    written is an error too (argparse ignores it)."""
 
     def error(self, message):  # noqa: D102 - argparse API
         self.exit(EXIT_USAGE, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+    def _print_message(self, message, file=None):  # argparse API: --help, --version, usage errors
+        if not message:
+            return
+        if file is sys.stdout:
+            with _writing_stdout():
+                file.write(message)
+                file.flush()
+        else:  # stderr: nowhere left to complain
+            with contextlib.suppress(OSError, ValueError):
+                (file or sys.stderr).write(message)
 
 
 def _output_path(text: str) -> str:
@@ -358,24 +389,31 @@ def _run(args, parser) -> int:
         print(f"curvature: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
     shown = {n: values[n] for n in names}
-    print(f"{args.mesh}: {vertices.shape[0]} vertices, {faces.shape[0]} faces", file=report)
-    print(summarize(shown, status), file=report)
-    report.flush()
+    on_stdout = report is sys.stdout
+    with _writing_stdout(on_stdout):
+        print(f"{args.mesh}: {vertices.shape[0]} vertices, {faces.shape[0]} faces", file=report)
+        print(summarize(shown, status), file=report)
+        report.flush()
     try:
         if args.out:
-            write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
+            with _writing_stdout(args.out == "-"):
+                write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
+                sys.stdout.flush()
             if args.out != "-":
-                print(f"wrote {args.out}", file=report)
+                with _writing_stdout(on_stdout):
+                    print(f"wrote {args.out}", file=report)
         if args.plot:
             plot_mesh_values(args.plot, vertices, faces, values[plot_name], plot_name,
                              signed=_is_signed(plot_name, plot_rec, values[plot_name]))
-            print(f"wrote {args.plot}", file=report)
+            with _writing_stdout(on_stdout):
+                print(f"wrote {args.plot}", file=report)
     except (ValueError, OSError) as exc:
         if isinstance(exc, BrokenPipeError):
             raise
         print(f"curvature: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
-    sys.stdout.flush()
+    with _writing_stdout():
+        sys.stdout.flush()
     return 0
 
 
@@ -393,7 +431,8 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``curvature`` command; returns the exit status.
 
     0 on success, 2 for bad arguments (checked before the mesh is read), 1
-    for an unreadable / invalid mesh or an output that cannot be written, 130
+    for an unreadable / invalid mesh or an output that cannot be written
+    (standard output included: "cannot write to standard output: <reason>"), 130
     on Ctrl-C, 141 (quietly) when standard output is closed early.  Every
     error is one line on stderr, never a traceback.
     """
@@ -420,6 +459,10 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         _quiet_stdout()
         return EXIT_PIPE
+    except _StdoutError as exc:
+        _quiet_stdout()  # what is still buffered cannot be written either: no second complaint at exit
+        print(f"curvature: cannot write to standard output: {exc}", file=sys.stderr)
+        return EXIT_ERROR
     except Exception as exc:  # noqa: BLE001 - the last line of defence: one line, never a traceback
         text = " ".join(str(exc).split()) or "no message"
         print(f"curvature: error: {type(exc).__name__}: {text[:500]}", file=sys.stderr)

@@ -232,6 +232,20 @@ def test_broken_pipe_exits_quietly(tmp_path):
     assert r.returncode == 141 and "Traceback" not in r.stderr and "Error" not in r.stderr, r.stderr
 
 
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
+@pytest.mark.parametrize("extra", [[], ["--out", "-"], ["--help"], ["--version"]])
+def test_a_full_standard_output_is_one_line_saying_so_exit_1(sphere_file, extra):
+    # Before: "curvature: error: OSError: [Errno 28] No space left on device" (summary) or the errno text alone
+    # (--out -), not saying which output; --help and --version into /dev/full "succeeded" (argparse ignores it).
+    args = extra if extra[:1] in (["--help"], ["--version"]) else [str(sphere_file), *extra]
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([sys.executable, "-m", "curvature.cli", *args], stdout=full, stderr=subprocess.PIPE,
+                           text=True, timeout=120)
+    err = [ln for ln in r.stderr.splitlines() if ln.startswith("curvature:")]
+    assert r.returncode == 1 and err == ["curvature: cannot write to standard output: No space left on device"], r.stderr
+    assert "Traceback" not in r.stderr and "Exception ignored" not in r.stderr
+
+
 def test_ctrl_c_prints_one_line_and_exits_130(sphere_file, tmp_path):
     """A user scheme (package.module:function) that blocks; SIGINT while it runs."""
     import os

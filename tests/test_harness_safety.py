@@ -343,6 +343,23 @@ def test_broken_pipe_exits_quietly(tmp_path):
     assert p.returncode == 141 and err == b""
 
 
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
+@pytest.mark.parametrize("args", [["--help"], ["--config", str(ROOT / "tests" / "smoke" / "counterexample.yaml")]])
+def test_a_full_standard_output_is_one_line_saying_so_exit_1(args, tmp_path):
+    # Before: "experiments.studies.counterexample: error: No space left on device" (which output?); --help
+    # into /dev/full "succeeded" with exit 0 (argparse ignores the error).
+    out = tmp_path / "o"
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([PY, "-m", "experiments.studies.counterexample", *args, "--out", str(out)], cwd=ROOT,
+                           stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
+    msg = "experiments.studies.counterexample: error: cannot write to standard output: No space left on device"
+    if args == ["--help"]:
+        assert r.returncode == 1 and r.stderr.splitlines() == [msg] and not out.exists()
+    else:  # the results were written before the success line could not be
+        assert r.returncode == 1 and r.stderr.splitlines() == [f"{msg} (the results in {out} were written)"], r.stderr
+        assert (out / "provenance.json").is_file() and _temps(tmp_path) == []
+
+
 def test_unreachable_dask_scheduler_is_one_line_within_5_s(tmp_path, capsys):
     pytest.importorskip("dask.distributed")
     with socket.socket() as s:

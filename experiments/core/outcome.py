@@ -219,8 +219,31 @@ def _one_line_warnings(prog: str):
         warnings.showwarning = previous
 
 
+class _StdoutError(Exception):
+    """Standard output could not be written (a full disk, ``/dev/full``; not a closed pipe)."""
+
+
+def _print_out(text: str, file=None) -> None:
+    """Print `text` on standard output (flushed); an ``OSError`` other than a broken pipe is a :class:`_StdoutError`."""
+    try:
+        print(text, end="" if text.endswith("\n") else "\n", file=file or sys.stdout, flush=True)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise _StdoutError(exc.strerror or str(exc)) from None
+
+
 class _OneLineParser(argparse.ArgumentParser):
-    """argparse with its usage errors as one line (exit status 2), like every other error."""
+    """argparse with its usage errors as one line (exit status 2), like every other error; --help output that
+    cannot be written is an error too (argparse ignores it)."""
+
+    def _print_message(self, message, file=None):  # argparse API
+        if message:
+            if file is None or file is sys.stderr:
+                with contextlib.suppress(OSError, ValueError):
+                    print(message, end="", file=sys.stderr, flush=True)
+            else:
+                _print_out(message, file)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
@@ -283,7 +306,8 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     memory, any other error) one line and exit status 1; Ctrl-C one line and
     130, SIGTERM one line and 143 (temp folder and workers cleaned up in both
     cases); a broken stdout pipe exits quietly with 141; a Python warning is one
-    line (``<prog>: warning: <Category>: <message>``).  Set the environment
+    line (``<prog>: warning: <Category>: <message>``); standard output that cannot be
+    written (``> /dev/full``) is one line saying so and exit status 1.  Set the environment
     variable ``CURVATURE_TRACEBACK=1`` to get the traceback of an unexpected
     error instead.  Success prints one line on stdout.
     """
@@ -297,9 +321,18 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         "--schemes", nargs="+", metavar="NAME",
         help="schemes to run, replacing the config's schemes list (checked like the config)",
     )
-    args = parser.parse_args(argv)
-    t0 = time.perf_counter()
     prog = experiment_module(name)
+    try:
+        args = parser.parse_args(argv)
+    except BrokenPipeError:
+        _quiet_broken_pipe()
+        return EXIT_BROKEN_PIPE
+    except _StdoutError as exc:
+        _quiet_broken_pipe()
+        with contextlib.suppress(OSError, ValueError):
+            print(f"{prog}: error: cannot write to standard output: {exc}", file=sys.stderr, flush=True)
+        return 1
+    t0 = time.perf_counter()
     _default_ctrl_c()
 
     def fail(msg: str, code: int) -> int:
@@ -312,7 +345,7 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         overrides = {"schemes": list(args.schemes)} if args.schemes else {}
         with _sigterm_raises(), _running(name), _one_line_warnings(prog), config_overrides(args.config, overrides):
             work(args.config, args.out, t0)
-        print(f"{prog}: wrote {args.out} in {time.perf_counter() - t0:.1f} s", flush=True)
+        _print_out(f"{prog}: wrote {args.out} in {time.perf_counter() - t0:.1f} s")
     except KeyboardInterrupt:
         with contextlib.suppress(OSError, ValueError):
             print(f"{prog}: interrupted; {args.out} left as it was", file=sys.stderr, flush=True)
@@ -324,6 +357,9 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     except BrokenPipeError:
         _quiet_broken_pipe()
         return EXIT_BROKEN_PIPE
+    except _StdoutError as exc:  # only after writing the results (the one line on success, Outcome.stdout)
+        _quiet_broken_pipe()  # what is still buffered cannot be written either: no second complaint at exit
+        return fail(f"cannot write to standard output: {exc} (the results in {args.out} were written)", 1)
     except ValueError as exc:  # ConfigError, OutputError, an input check raised while computing (named by cli)
         return fail(_one_line(exc), 2)
     except _Bug as bug:  # a ValueError from inside numpy, pandas ... while computing: a bug, not bad input
@@ -374,7 +410,7 @@ def cli(name: str, config, compute: Callable[[dict], Outcome], argv=_MAIN, *,
             raise _Bug from exc
         write_outcome(outcome, Path(out), cfg, str(config_path), t0, experiment=name)
         if outcome.stdout:
-            print(outcome.stdout, flush=True)
+            _print_out(outcome.stdout)
 
     doc = description if description is not None else (compute.__doc__ or "").split("\n")[0]
 
