@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .schemes import schemes_check
-from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, missing_file, overridden, read_config_file, resolve_path, show,
+from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, missing_file, overridden, read_config_file, resolve_path,
                        validation_message, yaml_number)
 
 MAX_VALENCE, MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 64, 2_000_000, 1_000_000, 100_000  # bounds on time and memory
