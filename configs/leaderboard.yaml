@@ -9,8 +9,8 @@ scheduler: null
 schemes: [G1, G2, G3, G4, G4_mixed, G5, H1, k_min, k_max, H1_signed, H_mixed, k_min_signed, k_max_signed,
           igl_K_mixed, igl_H, igl_quadric_K, igl_quadric_H, igl_quadric_k_min, igl_quadric_k_max,
           trimesh_ball_K, trimesh_ball_H, vtk_K, vtk_H, meshlab_K, meshlab_H]
-# Schemes run only on meshes of at most slow_max_N vertices (accuracy protocols).
-slow: [igl_quadric_K, igl_quadric_H, igl_quadric_k_min, igl_quadric_k_max, trimesh_ball_H]
+# slow: (default: every registered scheme with slow=True, curvature.Scheme.slow) run only on meshes
+# of at most slow_max_N vertices (accuracy protocols).
 slow_max_N: 20000
 protocols: [regular, sphere, ellipsoid, torus, noise]
 regular:                # Table 1's regular vertices: a ~ U[-10, 10], l1 = 1/8 halving

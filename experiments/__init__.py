@@ -5,8 +5,9 @@
 * ``core/``: what every experiment shares: ``config`` (pydantic models and shared field types; the file
   itself in ``yamlfile``), ``runner`` (seeded parallel tasks, atomic output folders, provenance),
   ``outcome`` (:class:`~experiments.core.outcome.Outcome`, ``write_outcome``, the command line ``cli``),
-  ``sweep`` (the regular-vertex sweep), ``fitting`` (power-law fits, the one convergence verdict),
-  ``report``, ``plots``, ``patches``, ``schemes``, ``meshes``;
+  ``sweep`` (the one regular-vertex sweep), ``fitting`` (power-law fits, the one convergence verdict),
+  ``report``, ``plots``, ``patches``, ``schemes`` (the surfaces and their exact curvature are the
+  library's :mod:`curvature.generate`);
 * ``paper/``: the paper's tables (``table1``, ``table2`` and their theory/report/plot modules);
 * ``studies/``: the experiments beyond the paper (``counterexample``, ``theorem41``, ``cubic``, ...).
 
