@@ -24,3 +24,21 @@ def handwritten():
     mod = sys.modules.get("tests.plugins.handwritten")
     if mod is not None:
         mod.unregister()
+
+
+@pytest.fixture
+def run_main(capsys):
+    """``run_main(main, *argv) -> (exit status, stdout, stderr)``: an experiment's command line, in this process.
+
+    The same ``main(argv)`` as ``python -m experiments...`` (exceptions become its one line and exit status
+    there, not here), without the second of start-up a subprocess costs; the end-to-end runs stay in
+    tests/test_make_targets.py and tests/test_harness_safety.py.
+    """
+
+    def run(main, *argv):
+        capsys.readouterr()
+        rc = main([str(a) for a in argv])
+        cap = capsys.readouterr()
+        return rc, cap.out, cap.err
+
+    return run

@@ -1,7 +1,5 @@
 """experiments.studies.noise: normal noise sigma = c eta^p."""
 
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
@@ -118,14 +116,13 @@ def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
         ("regular: {levels: {coarsest: 0.1, n_levels: 1, ratio: 0.5}}\nsettings: [regular]\n", "regular.levels.n_levels: must be >= 2"),
     ],
 )
-def test_config_strict(tmp_path, body, match):
+def test_config_strict(tmp_path, run_main, body, match):
     p = tmp_path / "bad.yaml"
     p.write_text(body)
-    proc = subprocess.run([sys.executable, "-m", "experiments.studies.noise", "--config", str(p), "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True)
-    assert proc.returncode != 0
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and match in lines[0]
+    rc, _, stderr = run_main(noise.main, "--config", p, "--out", tmp_path / "o")
+    assert rc == 2
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0] and str(p) in lines[0]
     assert not (tmp_path / "o").exists()
 
 

@@ -1,8 +1,6 @@
 """experiments.studies.surfaces (its generators and their truths are tested in test_generate.py)."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
@@ -62,16 +60,13 @@ def test_experiment_end_to_end(tmp_path):
         ("N: [200, 400]\ntrials: two\n", "trials"),
     ],
 )
-def test_config_strict(tmp_path, body, match):
+def test_config_strict(tmp_path, run_main, body, match):
     p = tmp_path / "bad.yaml"
     p.write_text(body)
-    proc = subprocess.run(
-        [sys.executable, "-m", "experiments.studies.surfaces", "--config", str(p), "--out", str(tmp_path / "o")],
-        capture_output=True, text=True,
-    )
-    assert proc.returncode != 0
-    err = proc.stderr.strip().splitlines()
-    assert len(err) == 1 and match in err[0]
+    rc, _, stderr = run_main(surfaces.main, "--config", p, "--out", tmp_path / "o")
+    assert rc == 2
+    err = stderr.strip().splitlines()
+    assert len(err) == 1 and match in err[0] and str(p) in err[0]
     assert not (tmp_path / "o").exists()
 
 
@@ -85,16 +80,13 @@ def test_config_strict(tmp_path, body, match):
         ("{R: 1.0, r: 1e-120}", ["torus.r: must be in [1e-100, 1e+100]"]),
     ],
 )
-def test_out_of_range_torus_is_refused_up_front(tmp_path, torus, words):
+def test_out_of_range_torus_is_refused_up_front(tmp_path, run_main, torus, words):
     p = tmp_path / "bad.yaml"
     p.write_text(f"N: [500, 1000]\ntorus: {torus}\n")
-    proc = subprocess.run(
-        [sys.executable, "-m", "experiments.studies.surfaces", "--config", str(p), "--out", str(tmp_path / "tmp")],
-        capture_output=True, text=True, timeout=120,
-    )
-    assert proc.returncode == 2, proc.stderr
-    err = proc.stderr.strip().splitlines()
-    assert len(err) == 1 and str(p) in err[0] and "Traceback" not in proc.stderr, proc.stderr
+    rc, _, stderr = run_main(surfaces.main, "--config", p, "--out", tmp_path / "tmp")
+    assert rc == 2, stderr
+    err = stderr.strip().splitlines()
+    assert len(err) == 1 and str(p) in err[0] and "Traceback" not in stderr, stderr
     for w in words:
         assert w in err[0], (w, err[0])
     assert not (tmp_path / "tmp").exists()
