@@ -42,3 +42,16 @@ def run_main(capsys):
         return rc, cap.out, cap.err
 
     return run
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist's ``--dist loadgroup`` (``make test``), the tests of one module that share a
+    module- or session-scoped fixture run in one worker, so that fixture (a smoke run of every make
+    target, a 20k-vertex sphere through every peer) is built once, not once per worker."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        if any(fd.scope in ("module", "session") and fd.baseid.startswith(item.nodeid.split("::")[0])
+               for defs in info.name2fixturedefs.values() for fd in defs):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))

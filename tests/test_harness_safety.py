@@ -365,16 +365,20 @@ def test_unreachable_dask_scheduler_is_one_line_within_5_s(tmp_path, capsys):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]  # free once closed: nothing listens there
-    t = time.perf_counter()
-    with pytest.raises(RunError, match=f"scheduler: cannot reach the dask scheduler 'tcp://127.0.0.1:{port}'"):
-        run_tasks(_neg, [dict(x=1)], backend="dask", scheduler=f"tcp://127.0.0.1:{port}")
-    assert time.perf_counter() - t <= 5.0
+    raised = []
 
     def work(config, out, t0):
-        run_tasks(_neg, [dict(x=1)], backend="dask", scheduler=f"tcp://127.0.0.1:{port}")
+        try:
+            run_tasks(_neg, [dict(x=1)], backend="dask", scheduler=f"tcp://127.0.0.1:{port}")
+        except RunError as exc:
+            raised.append(exc)
+            raise
 
     capsys.readouterr()
+    t = time.perf_counter()
     assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == 1
+    assert time.perf_counter() - t <= 5.0
+    assert len(raised) == 1 and f"scheduler: cannot reach the dask scheduler 'tcp://127.0.0.1:{port}'" in str(raised[0])
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "cannot reach the dask scheduler" in err
 

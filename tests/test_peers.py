@@ -140,15 +140,15 @@ def test_vtk_K_is_G1(peers):
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_signs_on_outward_and_inward_spheres(name, peers, sphere, sphere_values):
+def test_signs_on_outward_and_inward_spheres(name, peers, sphere_values):
     _need(*NEEDS[name])
-    v, f = sphere
-    out = sphere_values[name]
-    assert np.nanmedian(out) > 0.5
+    assert np.nanmedian(sphere_values[name]) > 0.5  # the 20k-vertex outward sphere
     if curvature.get_scheme(name).estimates == "K":
         return
-    flipped = getattr(peers, name)(v, f[:, ::-1].copy())  # inward orientation: signed H and k flip
-    assert np.nanmedian(flipped) < -0.5
+    v, f = random_sphere(2000, 6)  # a sign needs no fine mesh
+    scheme = getattr(peers, name)
+    assert np.nanmedian(scheme(v, f)) > 0.5
+    assert np.nanmedian(scheme(v, f[:, ::-1].copy())) < -0.5  # inward orientation: signed H and k flip
 
 
 # The fits (quadrics, MeshLab) are accurate on a fine sphere; the one-ring defect/area and
