@@ -85,3 +85,35 @@ def test_bad_scheme_is_one_line_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "'area_mixed'" in err[0] and "auxiliary" in err[0]
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("body, msg", [
+    ("c_values: [-1.0, 1.0]\nr: 1.0e300\n", "r: 1e+300 is outside [1e-08, 100]"),  # was exit 1 after computing
+    ("c_values: [-1.0, 1.0]\nr: 1.0e-300\n", "r: 1e-300 is outside [1e-08, 100]"),  # was exit 0: r^2 = 0, a flat ring
+    ("c_values: [-1.0, 1.0e200]\nr: 1.0e-3\n", "c_values[1]: 1e+200 is outside [-1e+06, 1e+06]"),  # was K = -inf, exit 0
+    ("c_values: [-1000001.0, 1.0]\nr: 1.0e-3\n", "c_values[0]: -1e+06 is outside [-1e+06, 1e+06]"),
+])
+def test_out_of_range_r_and_c_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, body, msg):
+    out = tmp_path / "res"
+    good = tmp_path / "good.yaml"
+    good.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\n")
+    assert run_main(ce.main, "--config", good, "--out", out)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(body)
+    rc, _, err = run_main(ce.main, "--config", bad, "--out", out)
+    lines = err.splitlines()
+    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.studies.counterexample: error: {bad}: {msg}")
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_the_c_bound_is_where_k_keeps_its_four():
+    # MAX_C's documented measurement: the mesh does not see c, K = 4 - c^2 does; its 4 is kept to the spacing of
+    # doubles at c^2 (1.2e-4 at the bound), is gone bit for bit from 1.9e8 and K overflows past 1.34e154.
+    assert ce.MAX_C == 1e6 and np.spacing(ce.MAX_C**2) < 2e-4 and (4.0 - ce.MAX_C**2) + ce.MAX_C**2 == 4.0
+    assert 4.0 - 1.9e8**2 == -(1.9e8**2) and np.spacing(1e8**2) == 2.0
+    with np.errstate(over="ignore"):
+        assert np.isneginf(4.0 - np.float64(1.4e154) ** 2) and np.isfinite(4.0 - np.float64(1.3e154) ** 2)
+    cfg = validate({"c_values": [-ce.MAX_C, 0.0, ce.MAX_C], "r": 1e-3, "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.1}}, ce.Config)
+    s = ce.compute(cfg).tables["summary.csv"]
+    assert np.isfinite(s.to_numpy(dtype=float)).all() and s["K_exact"].tolist() == [4.0 - 1e12, 4.0, 4.0 - 1e12]

@@ -13,11 +13,12 @@ from typing import Annotated, Any, Literal, Optional
 import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from curvature.sampling import MAX_VALENCE  # the library's bound on a valence (memory), re-exported: one constant
 from .schemes import schemes_check
 from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, missing_file, overridden, read_config_file, resolve_path,
                        validation_message, yaml_number)
 
-MAX_VALENCE, MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 64, 2_000_000, 1_000_000, 100_000  # bounds on time and memory
+MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 2_000_000, 1_000_000, 100_000  # bounds on time and memory
 MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_LEVELS, MAX_LIST = 50_000_000, 10_000, 64, 10_000
 MIN_LEVEL, MAX_LEVEL = 1e-8, 100.0  #: the range of every level (lengths): see :class:`Levels`
 MIN_SCALE, MAX_SCALE = 1e-3, 1e3  #: the range of a coefficient scale: see :class:`Coefficients`
@@ -53,8 +54,7 @@ def nonempty(item):
 
 Float = Annotated[float, BeforeValidator(yaml_number)]  # YAML 1.1 reads 1e-4 (no dot) as a string
 Positive, NonNegative, Unit = Annotated[Float, Field(gt=0)], Annotated[Float, Field(ge=0)], Annotated[Float, Field(gt=0, lt=1)]
-Samples, Chunk = Annotated[int, Field(gt=0, le=MAX_SAMPLES)], Annotated[int, Field(gt=0, le=MAX_CHUNK)]
-Trials = Annotated[int, Field(gt=0, le=MAX_TRIALS)]
+Samples, Chunk, Trials = (Annotated[int, Field(gt=0, le=m)] for m in (MAX_SAMPLES, MAX_CHUNK, MAX_TRIALS))
 Distinct = check(_twice)
 Valences = Annotated[nonempty(Annotated[int, Field(ge=3, le=MAX_VALENCE)]), Distinct]
 Sizes = Annotated[nonempty(Annotated[int, Field(ge=4, le=MAX_VERTICES)]), Distinct]
@@ -120,14 +120,14 @@ def level_values(levels: dict) -> np.ndarray:
 
 
 class Coefficients(Model):
-    """``scale`` (a subclass's ``cubic_scale`` too, if > 0) in [1e-3, 1e3]: with any :class:`Levels`, ``l1 x scale``
-    is in [1e-11, 1e5], where every scheme is finite (1e200 gave NaN rows, 1e-300 an underflow to K = 0)."""
+    """``scale`` (a subclass's ``cubic_scale``, ``quartic_scale`` too, if > 0) in [1e-3, 1e3]: with any :class:`Levels`,
+    ``l1 x scale`` is in [1e-11, 1e5], where every scheme is finite (1e200 gave NaN rows, 1e-300 an underflow to K = 0)."""
 
     scale: Positive = 1.0  #: the quadratic coefficients of a random patch ~ U(-scale, scale)
 
-    @field_validator("scale", "cubic_scale", check_fields=False)  # also where a subclass redefines them
+    @field_validator("scale", "cubic_scale", "quartic_scale", check_fields=False)  # also where a subclass redefines them
     @classmethod
-    def _range(cls, x):
+    def check_scale(cls, x):  # also AfterValidator(Coefficients.check_scale) for a scale outside a coefficients block
         if x and not MIN_SCALE <= x <= MAX_SCALE:
             raise ValueError(f"{x:.3g} is outside [{MIN_SCALE:g}, {MAX_SCALE:g}] (see Coefficients)")
         return x

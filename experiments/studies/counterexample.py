@@ -30,13 +30,27 @@ from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import fit_power_law
-from ..core.config import Float, Levels, Model, Positive, Schemes, level_values, nonempty
+from typing import Annotated
+
+from ..core.config import Float, Level, Levels, Model, Schemes, check, level_values, nonempty
+
+#: The bound on ``|c|``.  The mesh does not depend on ``c``; only the exact values do, and ``K = 4 - c^2`` keeps
+#: the paraboloid's 4 to the spacing of doubles at ``c^2``: 1.2e-4 at ``|c| = 1e6`` (4 digits), 2 at 1e8 (none),
+#: and from ``|c| = 1.9e8`` it is ``-c^2`` bit for bit (``K`` of ``z = c x y``); past 1.34e154 it is ``-inf``
+#: (``c: [1e200]`` gave ``K_exact = -inf``, exit 0).  Within 1e6 the errors against ``K`` still tell the schemes'
+#: values (4, 6, ...) apart.
+MAX_C = 1e6
+
+
+def _c_range(c):
+    return None if abs(c) <= MAX_C else f"{c:.3g} is outside [-{MAX_C:g}, {MAX_C:g}], where K = 4 - c^2 loses its 4 (see counterexample.MAX_C)"
+
 
 class Config(Model):
-    """``configs/counterexample.yaml``."""
+    """``configs/counterexample.yaml``; ``r`` and the levels in [1e-8, 100] (:class:`experiments.core.config.Levels`)."""
 
-    c_values: nonempty(Float) = [float(c) for c in np.linspace(-3.0, 3.0, 25)]  #: values of c
-    r: Positive = 1e-3  #: ring radius of summary.csv
+    c_values: nonempty(Annotated[Float, check(_c_range)]) = [float(c) for c in np.linspace(-3.0, 3.0, 25)]  #: values of c
+    r: Level = 1e-3  #: ring radius of summary.csv
     levels: Levels = Levels(coarsest=0.25, n_levels=11)  #: radii of the r -> 0 limit
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5"]
 
