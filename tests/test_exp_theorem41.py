@@ -96,3 +96,48 @@ def test_findings_without_g1_g3_g5():
     out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
                                 "fit": {"n_finest": 2}, "schemes": ["G3"]}, t41.Config))
     assert "(G1 not run)" in out.findings
+
+
+@pytest.mark.parametrize("coeffs, msg", [
+    ("{gradient: 1.0e300}", "coefficients.gradient: 1e+300 is outside [0.001, 30]"),  # all four: exit 1 after computing
+    ("{gradient: 31.0}", "coefficients.gradient: 31 is outside [0.001, 30]"),
+    ("{gradient: 1.0e-4}", "coefficients.gradient: 0.0001 is outside [0.001, 30]"),
+    ("{quartic_scale: 1.0e300}", "coefficients.quartic_scale: 1e+300 is outside [0.001, 1000]"),
+    ("{quartic_scale: 1.0e4}", "coefficients.quartic_scale: 1e+04 is outside [0.001, 1000]"),
+    ("{cubic_scale: 1.0e300}", "coefficients.cubic_scale: 1e+300 is outside [0.001, 1000]"),
+    ("{scale: 1.0e300}", "coefficients.scale: 1e+300 is outside [0.001, 1000]"),
+    ("{scale: 1.0e-300}", "coefficients.scale: 1e-300 is outside [0.001, 1000]"),
+])
+def test_out_of_range_coefficients_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, coeffs, msg):
+    from pathlib import Path
+
+    smoke = (Path(__file__).parent / "smoke" / "theorem41.yaml").read_text()
+    line = next(ln for ln in smoke.splitlines() if ln.startswith("coefficients:"))
+    out = tmp_path / "res"
+    assert run_main(t41.main, "--config", Path(__file__).parent / "smoke" / "theorem41.yaml", "--out", out)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(smoke.replace(line, f"coefficients: {coeffs}"))
+    rc, _, err = run_main(t41.main, "--config", bad, "--out", out)
+    lines = err.splitlines()
+    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.studies.theorem41: error: {bad}: {msg}"), err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_zero_and_the_ends_of_the_coefficient_bounds_are_accepted():
+    for key, ends in (("gradient", (0.0, 1e-3, t41.MAX_GRADIENT)), ("quartic_scale", (0.0, 1e-3, 1e3)), ("scale", (0.0, 1e3))):
+        for x in ends:
+            assert validate({"coefficients": {key: x}}, t41.Config)["coefficients"][key] == x
+
+
+def test_the_gradient_bound_is_where_the_orders_stop_being_rounding():
+    # MAX_GRADIENT's documented measurement (one seed here): at the bound G1 and G3 still have order 2; ~30 times
+    # steeper, K ~ (1 + |grad f|^2)^-2 is at the rounding of the heights and G1's order is far from 2.
+    cfg = validate({"M": 400, "chunk": 400, "backend": "sequential", "schemes": ["G1", "G3"]}, t41.Config)
+
+    def orders(g):  # past the bound: the validated config with the gradient replaced
+        c = {**cfg, "coefficients": {**cfg["coefficients"], "gradient": g}}
+        return t41.compute(c).tables["summary.csv"].set_index("scheme")["order"]
+
+    assert (abs(orders(t41.MAX_GRADIENT) - 2.0) < 0.05).all()
+    assert orders(1e3)["G1"] < 1.6

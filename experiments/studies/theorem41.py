@@ -40,7 +40,8 @@ from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
-from ..core.config import Chunk, Fit, Float, Levels, Model, NonNegative, Positive, Runner, Samples, Schemes, check, level_values
+from ..core.config import MIN_SCALE, Chunk, Fit, Float, Levels, Model, NonNegative, Positive, Runner, Samples, Schemes, check, level_values
+from ..core.config import Coefficients as ScaleBounds
 from ..core.runner import derive_seeds, run_tasks
 
 
@@ -59,10 +60,31 @@ def _theta_check(x):
     return None
 
 
-class Coefficients(Model):
-    """Graph coefficients ~ U(-s, s) per degree; ``gradient != 0`` tilts the tangent plane."""
+#: The bound on ``coefficients.gradient``: 0 (no tilt) or in [1e-3, 30].  ``K`` falls like
+#: ``(1 + |grad f|^2)^-2`` while the ring's heights grow like ``|grad f| r``, so a steep tilt leaves ``K`` at the
+#: rounding of the heights.  Measured (the shipped levels and fit, 5 seeds each at M = 400, 1000, 4000): the
+#: fitted orders of G1 and G3 are 2.00 +- 0.01 up to gradient 30; at 100 G1's is 1.76 .. 2.00 (one seed in five
+#: below the claim's 1.8 from rounding alone), at 300 0.51 .. 1.91, at 1e3 -0.93 .. 1.18; NaN everywhere at
+#: 1e100 (1e300: exit 1 after computing).  30 is x 1/3 of the first tilt where an order is lost.  Below 1e-3 a
+#: tilt changes K by a factor (1 + |grad f|^2)^-2 > 1 - 1e-5: write 0 (as for the scales).
+MAX_GRADIENT = 30.0
 
-    gradient: NonNegative = 0.5
+
+def _gradient_range(g):
+    if g and not MIN_SCALE <= g <= MAX_GRADIENT:
+        return f"{g:.3g} is outside [{MIN_SCALE:g}, {MAX_GRADIENT:g}] (0: no tilt; see theorem41.MAX_GRADIENT)"
+    return None
+
+
+class Coefficients(ScaleBounds):
+    """Graph coefficients ~ U(-s, s) per degree; ``gradient != 0`` tilts the tangent plane (0 or in [1e-3, 30]:
+    :data:`MAX_GRADIENT`).  ``scale``, ``cubic_scale``, ``quartic_scale``: 0 (no such terms) or in [1e-3, 1e3],
+    the shared bound of :class:`experiments.core.config.Coefficients`; measured for ``quartic_scale`` (shipped
+    config, M = 1000, 5 seeds): G1 and G3 have order 2.00 up to 100, 2.02 .. 2.05 at 1e3 (the quartic terms
+    dominate the coarsest rings), 2.53 .. 2.56 at 1e4, no order from 1e8 (the errors grow as r falls); NaN at 1e100
+    (1e300: exit 1 after computing)."""
+
+    gradient: Annotated[NonNegative, check(_gradient_range)] = 0.5
     scale: NonNegative = 1.0  #: quadratic
     cubic_scale: NonNegative = 1.0
     quartic_scale: NonNegative = 1.0
