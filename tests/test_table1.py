@@ -509,3 +509,22 @@ def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, c
     assert sm.loc[(4, "G2"), "verdict"] == "calibration cell" and set(sm.index.get_level_values(1)) == {"G1", "G2"}
     with pytest.raises(ConfigError, match="names scheme G5, which is not run"):
         T.load_table1_config(_write(tmp_path, text.replace("schemes: [G1, G2, G5, H1]", "schemes: [G1, G2]"), "d.yaml"))
+
+
+@pytest.mark.parametrize("cubic, msg", [
+    ("1.0e300", "symmetry_check.cubic_scale: 1e+300 is outside [0.001, 1000]"),  # was exit 0 with 17 % of summary NaN
+    ("1.0e-300", "symmetry_check.cubic_scale: 1e-300 is outside [0.001, 1000]"),
+    ("1001.0", "symmetry_check.cubic_scale: 1e+03 is outside [0.001, 1000]"),
+])
+def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tmp_path, run_main, cubic, msg):
+    out = tmp_path / "res"
+    assert run_main(T.main, "--config", tiny, "--out", out)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    bad = _write(tmp_path, tiny.read_text().replace("symmetry_check: {enabled: false}",
+                                                    f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"), "bad.yaml")
+    rc, _, err = run_main(T.main, "--config", bad, "--out", out)
+    lines = err.splitlines()
+    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.paper.table1: error: {bad}: {msg}"), err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    ok = tiny.read_text().replace("symmetry_check: {enabled: false}", "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
+    assert T.load_table1_config(_write(tmp_path, ok, "ok.yaml"))["symmetry_check"]["cubic_scale"] == 1000.0

@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from pydantic import Field
+from pydantic import AfterValidator, Field
 
 import curvature
 
@@ -81,7 +81,7 @@ class SymmetryCheck(Model):
 
     enabled: bool = True
     M: Samples = 2000
-    cubic_scale: Positive = 10.0
+    cubic_scale: Annotated[Positive, AfterValidator(CubicCoefficients.check_scale)] = 10.0  #: the bound of coefficients.cubic_scale
 
 
 class Config(Runner):
