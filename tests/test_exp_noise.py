@@ -165,3 +165,37 @@ def test_predicted_order_follows_what_a_scheme_estimates():
     assert noise.predicted_noise_order("k_min", 1) == -1.0
     assert noise.predicted_noise_order("H1_signed", 3) == 1.0
     assert noise.predicted_noise_order("G4_mixed", 1) == -2.0
+
+
+@pytest.mark.parametrize("edit, msg", [
+    ("c: [1.0e300]", "c: 1e+300 gives sigma = c eta^p = 1e+300 eta at p = 1 on the coarsest mesh (eta ~ 0.125: "
+                     "regular.levels.coarsest = 0.125), more than 1 edge length"),  # was exit 0, a finite summary
+    ("c: [0.5, 1.5]", "c: 1.5 gives sigma = c eta^p = 1.5 eta at p = 1"),
+    ("c: [60.0]\npowers: [3]", "c: 60 gives sigma = c eta^p = 4.94 eta at p = 3 on the coarsest mesh (eta ~ 0.287: sphere.N = 200)"),
+])
+def test_noise_beyond_one_edge_length_is_one_line_exit_2_and_keeps_previous_results(tmp_path, run_main, edit, msg):
+    from pathlib import Path
+
+    smoke = Path(__file__).parent / "smoke" / "noise.yaml"
+    out = tmp_path / "res"
+    assert run_main(noise.main, "--config", smoke, "--out", out)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    keys = [ln.split(":")[0] + ":" for ln in edit.splitlines()]
+    text = "".join(ln + "\n" for ln in smoke.read_text().splitlines() if not any(ln.startswith(k) for k in keys)) + edit + "\n"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    rc, _, err = run_main(noise.main, "--config", bad, "--out", out)
+    lines = err.splitlines()
+    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.studies.noise: error: {bad}: {msg}"), err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_the_noise_bound_is_one_edge_length_on_the_coarsest_mesh():
+    # sigma = eta exactly is allowed; for p >= 2 the coarsest level is the worst (eta < 1), p = 1 is c itself
+    assert noise.noise_check([1.0], [1, 2, 3], 0.125, "x") is None and noise.noise_check([1.01], [1], 0.125, "x")
+    assert noise.noise_check([64.0], [2, 3], 1 / 64, "x") is None and noise.noise_check([65.0], [2], 1 / 64, "x")
+    assert noise.noise_check([0.5], [3], 2.0, "x") and noise.noise_check([0.25], [3], 2.0, "x") is None  # eta > 1: p = 3
+    # the sphere's edge-length estimate is an upper one, within 10 % for 30 <= N
+    for n in (10, 30, 200, 1000, 5000):
+        eta = max(mean_edge_length(*random_sphere(n, s)) for s in range(3))
+        assert eta <= noise.sphere_edge_length(n) and (n < 30 or eta > noise.sphere_edge_length(n) / 1.1), n

@@ -50,6 +50,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 import pandas as pd
+from pydantic import model_validator
 
 import curvature
 from curvature.generate import random_sphere
@@ -65,6 +66,46 @@ from ..core.config import Coefficients, Fit, Levels, Model, NonNegative, Positiv
 from ..core.runner import derive_seeds, run_tasks
 
 SETTINGS = ("regular", "sphere")
+
+#: ``sigma = c eta^p`` may be at most ``MAX_NOISE`` edge lengths ``eta`` on the coarsest mesh of every setting
+#: (:func:`noise_check`; for ``p >= 2`` the coarsest mesh, largest ``eta``, is the worst, for ``p = 1`` every mesh
+#: is alike: ``sigma / eta = c``).  The heuristic above expands the scheme values in ``sigma / eta``; a vertex
+#: moved by more than an edge length is no perturbation of the mesh (its triangles fold), and the summary is
+#: finite but meaningless (``c: [1e300]`` gave exit 0).  Measured (this config with M = 500 and spheres up to
+#: N = 5000; the fraction of the regular vertex's cases, scheme x valence, agreeing with the predicted order):
+#: p = 1: all at c = 0.05 and 0.5, 0.6 - 1.0 for c = 1 .. 16, 0.4 - 0.6 at 64, none at 1e3; p = 2: all up to
+#: c = 16 (sigma = 2 eta at the coarsest level), 0.2 - 0.4 at 64, none at 1e3.  So p = 1 reaches c = 1, p = 2 c = 8.
+MAX_NOISE = 1.0
+
+
+def sphere_edge_length(n: int) -> float:
+    """An upper estimate of the mean edge length of :func:`curvature.generate.random_sphere` ``(n)``.
+
+    Equilateral triangles of the sphere's area ``4 pi`` (``2 n - 4`` of them), x 1.06: measured over 5 seeds, the
+    mean edge length is 1.00 - 1.06 x that for ``30 <= n <= 20000`` and 0.55 - 0.88 x for smaller ``n``; at most 2
+    (a chord of the unit sphere).
+    """
+    return min(2.0, 1.06 * float(np.sqrt(16.0 * np.pi / (np.sqrt(3.0) * (2 * n - 4)))))
+
+
+def noise_check(cs, powers, eta: float, mesh: str) -> str | None:
+    """The problem (one line, no key) if some ``sigma = c eta^p`` exceeds :data:`MAX_NOISE` edge lengths.
+
+    Parameters
+    ----------
+    cs, powers : sequences of float, int
+        The amplitudes ``c`` and powers ``p``.
+    eta : float
+        The edge length of the coarsest mesh.
+    mesh : str
+        What that mesh is, for the message (``"regular.levels.coarsest = 0.125"``).
+    """
+    c, p = max(cs), max(powers, key=lambda q: eta ** (q - 1))
+    if c * eta ** (p - 1) > MAX_NOISE:
+        return (f"{c:.3g} gives sigma = c eta^p = {c * eta ** (p - 1):.3g} eta at p = {p} on the coarsest mesh "
+                f"(eta ~ {eta:.3g}: {mesh}), more than {MAX_NOISE:g} edge length, where the noise is no perturbation "
+                "(see noise.MAX_NOISE)")
+    return None
 
 
 def _powers_check(xs):
@@ -108,6 +149,15 @@ class Config(Runner):
     regular: Regular = Regular()
     sphere: Sphere = Sphere()
     fit: NoiseFit = NoiseFit()
+
+    @model_validator(mode="after")
+    def _noise(self):
+        meshes = {"regular": (self.regular.levels.coarsest, f"regular.levels.coarsest = {self.regular.levels.coarsest:g}"),
+                  "sphere": (sphere_edge_length(min(self.sphere.N)), f"sphere.N = {min(self.sphere.N)}")}
+        for setting in dict.fromkeys(self.settings):
+            if msg := noise_check(self.c, self.powers, *meshes[setting]):
+                raise ValueError(f"c: {msg}")
+        return self
 
 
 def noise_cases(powers, cs) -> list[tuple[int, float]]:
