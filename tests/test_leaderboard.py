@@ -220,3 +220,70 @@ def test_bad_configs_are_one_line_naming_the_key(tmp_path, text, words):
     assert "\n" not in msg and str(p) in msg
     for w in words:
         assert w in msg, (w, msg)
+
+
+CHEAP = """seed: 1
+n_jobs: 1
+backend: sequential
+schemes: [G2]
+protocols: [sphere]
+sphere: {N: [30, 100], trials: 1}
+fit: {n_finest: 2}
+speed: {N: 1000, pilot_N: 200, budget_s: 1.0}
+"""
+
+
+@pytest.mark.parametrize(("text", "msg"), [
+    ("ellipsoid: {axes: [1.0e300, 1.0e300, 1.0e300]}\n",  # was > 15 min at 4 GB (smoke config), no result
+     "ellipsoid.axes: [1e+300, 1e+300, 1e+300] has an axis outside [0.0001, 10000]"),
+    ("ellipsoid: {axes: [1.0e-300, 1.0, 1.0]}\n", "ellipsoid.axes: [1e-300, 1.0, 1.0] has an axis outside [0.0001, 10000]"),
+    ("ellipsoid: {axes: [1.0e-3, 1.0, 1.0e3]}\n", "ellipsoid.axes: [0.001, 1.0, 1000.0]: the aspect ratio max / min = 1e+06 exceeds 30"),
+    ("ellipsoid: {axes: [1.0, 2.0]}\n", "ellipsoid.axes: must be three semi-axes, got 2"),
+    ("protocols: [sphere, noise]\nnoise: {N: [1000, 4000], c: [1.0e300]}\n",  # was exit 0, a meaningless summary
+     "noise.c: 1e+300 gives sigma = c eta^p = 1.28e+299 eta at p = 2 on the coarsest mesh (eta ~ 0.128: noise.N = 1000)"),
+])
+def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, text, msg):
+    from experiments.studies import leaderboard as lb
+
+    good, out = tmp_path / "good.yaml", tmp_path / "res"
+    good.write_text(CHEAP)
+    assert run_main(lb.main, "--config", good, "--out", out)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(CHEAP.replace("protocols: [sphere]\n", "" if "protocols" in text else "protocols: [sphere]\n") + text)
+    rc, _, err = run_main(lb.main, "--config", bad, "--out", out)
+    lines = err.splitlines()
+    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.studies.leaderboard: error: {bad}: {msg}"), err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_ellipsoid_bounds_at_their_ends_and_the_shipped_configs():
+    from experiments.core.config import load_config, validate
+    from experiments.studies import leaderboard as lb
+
+    lo, hi = lb.ELLIPSOID_SIZE
+    for axes in ([lo, lo, lo], [hi, hi, hi], [1.0, 1.0, lb.ELLIPSOID_MAX_ASPECT], [hi / lb.ELLIPSOID_MAX_ASPECT, hi, hi]):
+        assert validate({"ellipsoid": {"axes": axes}}, lb.Config)["ellipsoid"]["axes"] == axes
+    assert lb.ellipsoid_check([1.0, 1.0, 1.01 * lb.ELLIPSOID_MAX_ASPECT]) and lb.ellipsoid_check([1.0, 1.0, 1.01 * hi])
+    for p in (ROOT / "configs" / "leaderboard.yaml", ROOT / "tests" / "smoke" / "leaderboard.yaml"):
+        assert load_config(p, lb.Config)["ellipsoid"]["axes"] == [1.0, 1.5, 2.0]
+
+
+def test_the_ellipsoid_size_bound_is_where_trimesh_ball_h_stops_being_scale_free():
+    # ELLIPSOID_SIZE's documented measurement, for the peer that fails first: trimesh's ball H on axes (1, 1.5, 2) x s
+    # gives H(s = 1) / s at s = 1e-5 .. 1e4 and is off by 16x at 1e-6.
+    from curvature.generate import random_ellipsoid
+
+    import curvature.peers  # noqa: F401  (registers the peers)
+
+    if importlib.util.find_spec("trimesh") is None:
+        pytest.skip("trimesh not installed")
+
+    def h(s):
+        v, f = random_ellipsoid(200, 7, axes=tuple(s * np.array([1.0, 1.5, 2.0])))
+        return curvature.vertex_curvature(v, f, "trimesh_ball_H") * s
+
+    ref = h(1.0)
+    for s in (1e-5, 1e-4, 1e4):
+        np.testing.assert_allclose(h(s), ref, rtol=1e-9)
+    assert np.max(np.abs(h(1e-6) / ref - 1.0)) > 10.0
