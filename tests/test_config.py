@@ -239,3 +239,38 @@ def test_long_lists_are_refused_and_duplicate_checks_are_linear(tmp_path):
     assert time.perf_counter() - t < 2.0
     assert _twice([3, 4, 3]) == "3 is listed twice"
     assert _twice([[3, 5], [5, 3], [3, 5]]) == "[3, 5] is listed twice"
+
+
+def test_max_valence_is_the_librarys_one_constant():
+    import curvature.sampling
+    from experiments.core import config
+
+    assert config.MAX_VALENCE is curvature.sampling.MAX_VALENCE
+    src = Path(config.__file__).read_text()
+    assert re.search(r"MAX_VALENCE\b[^\n]*=\s*\d", src) is None  # no second literal
+    with pytest.raises(ConfigError, match=rf"valences\[0\]: must be <= {curvature.sampling.MAX_VALENCE}"):
+        validate({"valences": [curvature.sampling.MAX_VALENCE + 1]}, Shared, "f.yaml")
+    assert len(src.splitlines()) <= 150
+
+
+class _Quartic(Coefficients):  # like theorem41's: a quartic scale gets the shared bound; 0 means no such terms
+    scale: float = 1.0
+    quartic_scale: float = 1.0
+
+
+def test_quartic_scale_and_check_scale_share_the_coefficient_bound():
+    from typing import Annotated
+
+    from pydantic import AfterValidator
+
+    for x in (0.0, 1e-3, 1e3):
+        assert validate({"quartic_scale": x}, _Quartic)["quartic_scale"] == x
+    with pytest.raises(ConfigError, match=re.escape("f.yaml: quartic_scale: 1e+300 is outside [0.001, 1000]")):
+        validate({"quartic_scale": 1e300}, _Quartic, "f.yaml")
+
+    class Elsewhere(Model):  # a scale outside a coefficients block (table1's symmetry_check.cubic_scale)
+        cubic_scale: Annotated[Positive, AfterValidator(Coefficients.check_scale)] = 10.0
+
+    with pytest.raises(ConfigError, match=re.escape("f.yaml: cubic_scale: 1e-300 is outside [0.001, 1000]")):
+        validate({"cubic_scale": 1e-300}, Elsewhere, "f.yaml")
+    assert validate({"cubic_scale": 1e3}, Elsewhere)["cubic_scale"] == 1e3
