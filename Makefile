@@ -19,6 +19,9 @@ CONFIG_DIR ?= configs
 RESULTS_DIR ?= results
 README ?= README.md
 BENCH_ARGS ?=
+# make test runs on every core (pytest-xdist; a module's tests that share a fixture stay in one worker).
+# TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
+TEST_ARGS ?= -n auto --dist loadgroup
 WITH_SCHEMES = $(if $(strip $(SCHEMES)),--schemes $(SCHEMES))
 .PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard readme $(EXPERIMENTS)
 
@@ -33,8 +36,8 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[harness,peers,dask,dev]'
 	touch $@
 
-test: install ## run the test suite
-	$(PY) -m pytest -q
+test: install ## run the test suite (on every core)
+	$(PY) -m pytest -q $(TEST_ARGS)
 
 bench: install ## speed benchmarks (ring schemes, whole meshes vs libigl)
 	$(PY) -m bench.run_bench $(BENCH_ARGS)
