@@ -167,7 +167,7 @@ class Noise(Model):
     N: Sizes = [1000, 4000, 16000, 64000]
     trials: Trials = 1
     powers: nonempty(Literal[1, 2, 3]) = [2, 3]  #: p in sigma = c eta^p
-    c: nonempty(Positive) = [0.5]  #: c in sigma = c eta^p
+    c: nonempty(Positive) = [0.5]  #: c in sigma = c eta^p; sigma <= one edge length of the smallest N (noise.MAX_NOISE)
 
 
 class LeaderboardFit(Fit):

@@ -144,7 +144,7 @@ class Config(Runner):
 
     settings: nonempty(Literal[SETTINGS]) = list(SETTINGS)  #: regular vertex and/or sphere
     powers: Annotated[nonempty(int), check(_powers_check)] = [1, 2, 3]  #: p in sigma = c eta^p
-    c: nonempty(Positive) = [0.05, 0.5]  #: c in sigma = c eta^p
+    c: nonempty(Positive) = [0.05, 0.5]  #: c in sigma = c eta^p; sigma <= one edge length on the coarsest mesh (MAX_NOISE)
     schemes: Schemes = ["G1", "G2", "G4", "G5", "H1"]
     regular: Regular = Regular()
     sphere: Sphere = Sphere()
