@@ -307,7 +307,8 @@ def random_ellipsoid(n_points: int, seed, axes=(1.0, 1.5, 2.0), area_uniform: bo
 
     if area_uniform:
         inv = 1.0 / ax
-        s = _sample_rejection(rng, n, propose, lambda s: np.linalg.norm(s * inv, axis=1) / inv.max())
+        inv = inv / inv.max()  # the weight's constant first: |s * inv| in [min/max, 1], never underflows to 0
+        s = _sample_rejection(rng, n, propose, lambda s: np.linalg.norm(s * inv, axis=1))
     else:
         s = propose(rng, n)
     faces = outward_hull_faces(s)

@@ -57,6 +57,9 @@ def test_experiment_end_to_end(tmp_path):
         ("N: [200, 400]\nschemes: [G9]\n", "G9"),
         ("N: [200, 400]\ntorus: {R: 1.0, r: 2.0}\n", "torus.r: must be < R"),
         ("N: [200, 400]\nellipsoid: {axes: [1.0, 2.0]}\n", "three"),
+        # was exit 1 "internal error: All-NaN slice" after computing; the leaderboard's bound, one copy
+        ("N: [200, 400]\nellipsoid: {axes: [1.0e-25, 1.0, 1.0e+25]}\n", "ellipsoid.axes: [1e-25, 1.0, 1e+25] has an axis outside"),
+        ("N: [200, 400]\nellipsoid: {axes: [1.0, 1.0, 100.0]}\n", "aspect ratio max / min = 100 exceeds 30"),
         ("N: [200, 400]\ntrials: two\n", "trials"),
     ],
 )

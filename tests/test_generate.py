@@ -242,3 +242,12 @@ def test_random_torus_does_not_depend_on_the_scale():
     assert np.array_equal(fs, f) and np.array_equal(vs, v * s)
     K, H = mg.torus_curvature(vs, s, 0.4 * s)
     np.testing.assert_allclose(K * s * s, mg.torus_curvature(v)[0], rtol=1e-12)
+
+
+def test_area_uniform_ellipsoid_never_hangs_on_huge_or_tiny_axes():
+    """The rejection weight |s / axes| / max(1 / axes) underflowed to 0 at axes 1e300: nothing was ever accepted."""
+    for scale in (1e-300, 1e300):
+        v, f = mg.random_ellipsoid(100, 0, axes=(scale, 1.5 * scale, 2 * scale))
+        assert v.shape == (100, 3) and f.shape == (196, 3) and np.isfinite(v).all()
+        ref, ref_f = mg.random_ellipsoid(100, 0, axes=(1.0, 1.5, 2.0))
+        np.testing.assert_array_equal(f, ref_f)  # the weight is scale-free: the same draws, the same mesh

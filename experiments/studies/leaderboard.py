@@ -71,6 +71,7 @@ from ..core.config import (
     Trials, Valences, check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
+from .surfaces import ELLIPSOID_MAX_ASPECT, ELLIPSOID_SIZE, ellipsoid_check  # noqa: F401  (one bound: the surfaces study's)
 
 PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
 #: What each quantity's table holds.
@@ -123,35 +124,8 @@ class Sphere(Model):
     trials: Trials | nonempty(Trials) = 2  #: one count, or one per N
 
 
-#: The ellipsoid's semi-axes: each in ``ELLIPSOID_SIZE``, ``max / min <= ELLIPSOID_MAX_ASPECT``.  Measured
-#: (N = 200, every registered scheme, axes (1, 1.5, 2) x s against s = 1): the peers are not scale-free, so the
-#: size bound is theirs.  Every scheme gives its s = 1 values (x s^-2 for K, s^-1 otherwise) to 5e-5 (MeshLab,
-#: float32) or better for 1e-5 <= s <= 1e8; trimesh's ball H is off by 16x at 1e-6 and 22x at 1e-8, MeshLab is
-#: NaN at every vertex from 1e+-10, igl's quadric fit off by 0.6 - 1 at 1e+-15, the truths inf / NaN beyond
-#: ~1e+-52, and 1e300 ran the smoke leaderboard for > 15 min at 4 GB.  [1e-4, 1e4]: x 100 inside the first failure (1e-6).
-#: The linear map of the sphere's Delaunay mesh is not Delaunay on the ellipsoid: with axes (1, 1, c), N = 2000,
-#: the vertices where the schemes are undefined are 0.4 % at c = 2, 9 % at 3, 42 % at 10 (median relative error
-#: of every scheme but G1 > 0.85: no digit), 48 % at 30, 49 % at 100 .. 1e8; at axes (1e-6, 1e-6, 1e6) k_min's
-#: truth rounds to 0, at (1e-25, 1, 1e25) every value is NaN (surfaces.mesh_errors: 'All-NaN slice', exit 1).
-#: 30 is the no-digit aspect x 3 (the convention of :class:`experiments.core.config.Levels`).
-ELLIPSOID_SIZE, ELLIPSOID_MAX_ASPECT = (1e-4, 1e4), 30.0
-
-
-def ellipsoid_check(axes) -> str | None:
-    """The problem with the semi-axes `axes` (three positive floats) as one line, or None (see :data:`ELLIPSOID_SIZE`)."""
-    if len(axes) != 3:
-        return f"must be three semi-axes, got {len(axes)}"
-    lo, hi = ELLIPSOID_SIZE
-    if not all(lo <= a <= hi for a in axes):
-        return f"{[float(a) for a in axes]} has an axis outside [{lo:g}, {hi:g}] (see leaderboard.ELLIPSOID_SIZE)"
-    if max(axes) / min(axes) > ELLIPSOID_MAX_ASPECT:
-        return (f"{[float(a) for a in axes]}: the aspect ratio max / min = {max(axes) / min(axes):.3g} exceeds "
-                f"{ELLIPSOID_MAX_ASPECT:g}, where no scheme keeps a digit (see leaderboard.ELLIPSOID_SIZE)")
-    return None
-
-
 class Ellipsoid(Model):
-    axes: Annotated[list[Positive], check(ellipsoid_check)] = [1.0, 1.5, 2.0]  #: semi-axes (see ellipsoid_check)
+    axes: Annotated[list[Positive], check(ellipsoid_check)] = [1.0, 1.5, 2.0]  #: semi-axes (surfaces.ellipsoid_check)
     N: Sizes100 = [1000, 4000, 16000, 64000]
     trials: Trials = 1
 
