@@ -22,7 +22,7 @@ MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 2_000_000, 1_000_000, 100_000  # bounds o
 MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_LEVELS, MAX_LIST = 50_000_000, 10_000, 64, 10_000
 MIN_LEVEL, MAX_LEVEL = 1e-8, 100.0  #: the range of every level (lengths): see :class:`Levels`
 MIN_SCALE, MAX_SCALE = 1e-3, 1e3  #: the range of a coefficient scale: see :class:`Coefficients`
-BACKENDS = ("loky", "threading", "sequential", "dask")
+from .runner import BACKENDS  # noqa: E402  (one list of backends: the runner's)
 
 
 class Model(BaseModel):
