@@ -32,7 +32,7 @@ def run_main(capsys):
 
     The same ``main(argv)`` as ``python -m experiments...`` (exceptions become its one line and exit status
     there, not here), without the second of start-up a subprocess costs; the end-to-end runs stay in
-    tests/test_make_targets.py and tests/test_harness_safety.py.
+    tests/harness/test_make_targets.py and tests/harness/test_harness_safety.py.
     """
 
     def run(main, *argv):

@@ -1,4 +1,4 @@
-# Smoke config of `make cubic` (tests/test_make_targets.py): seconds, not a result.
+# Smoke config of `make cubic` (tests/harness/test_make_targets.py): seconds, not a result.
 seed: 53101
 n_jobs: 1
 backend: sequential

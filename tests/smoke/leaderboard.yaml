@@ -1,4 +1,4 @@
-# Smoke config of `make leaderboard` (tests/test_make_targets.py): seconds, not a result.
+# Smoke config of `make leaderboard` (tests/harness/test_make_targets.py): seconds, not a result.
 # One scheme of each peer library (libigl, trimesh, VTK, MeshLab) and one slow one.
 seed: 20260101
 n_jobs: 1

@@ -1,4 +1,4 @@
-# Smoke config of `make surfaces` (tests/test_make_targets.py): seconds, not a result.
+# Smoke config of `make surfaces` (tests/harness/test_make_targets.py): seconds, not a result.
 seed: 20260601
 n_jobs: 1
 backend: sequential

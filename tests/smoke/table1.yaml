@@ -1,4 +1,4 @@
-# Smoke config of `make table1` (tests/test_make_targets.py): seconds, not a result.
+# Smoke config of `make table1` (tests/harness/test_make_targets.py): seconds, not a result.
 valences: [4, 6]
 schemes: [G1, G2, G5, H1]
 M: 20

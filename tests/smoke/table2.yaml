@@ -1,4 +1,4 @@
-# Smoke config of `make table2` (tests/test_make_targets.py): seconds, not a result.
+# Smoke config of `make table2` (tests/harness/test_make_targets.py): seconds, not a result.
 N: [30, 100]
 trials: 2
 bootstrap: {resamples: 100, level: 0.95}

@@ -1,4 +1,4 @@
-# Smoke config of `make table2-large` (tests/test_make_targets.py): seconds, not a result.
+# Smoke config of `make table2-large` (tests/harness/test_make_targets.py): seconds, not a result.
 N:      [100, 300]
 trials: [2, 1]
 seed: 20260101

@@ -1,4 +1,4 @@
-# Smoke config of `make twomesh` (tests/test_make_targets.py): seconds, not a result.
+# Smoke config of `make twomesh` (tests/harness/test_make_targets.py): seconds, not a result.
 seed: 22022
 n_jobs: 1
 backend: sequential

@@ -1,4 +1,4 @@
-# Smoke config of `make valence3` (tests/test_make_targets.py): seconds, not a result.
+# Smoke config of `make valence3` (tests/harness/test_make_targets.py): seconds, not a result.
 seed: 30303
 n_jobs: 1
 backend: sequential

@@ -131,7 +131,7 @@ def test_shipped_config_is_valid():
 
     from experiments.core.config import load_config
 
-    load_config(Path(__file__).resolve().parents[1] / "configs" / "noise.yaml", noise.Config)
+    load_config(Path(__file__).resolve().parents[2] / "configs" / "noise.yaml", noise.Config)
 
 
 from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
@@ -176,7 +176,7 @@ def test_predicted_order_follows_what_a_scheme_estimates():
 def test_noise_beyond_one_edge_length_is_one_line_exit_2_and_keeps_previous_results(tmp_path, run_main, edit, msg):
     from pathlib import Path
 
-    smoke = Path(__file__).parent / "smoke" / "noise.yaml"
+    smoke = Path(__file__).parents[1] / "smoke" / "noise.yaml"
     out = tmp_path / "res"
     assert run_main(noise.main, "--config", smoke, "--out", out)[0] == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}

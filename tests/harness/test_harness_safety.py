@@ -30,7 +30,7 @@ from experiments.core.runner import (
     run_tasks, write_provenance,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
 
 TINY1 = f"""

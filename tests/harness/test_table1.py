@@ -36,7 +36,7 @@ backend: sequential
 def tiny(tmp_path):
     from pathlib import Path
 
-    pub = Path(__file__).resolve().parents[1] / PUBLISHED
+    pub = Path(__file__).resolve().parents[2] / PUBLISHED
     p = tmp_path / "tiny.yaml"
     p.write_text(TINY % pub)
     return p
@@ -370,7 +370,7 @@ RATIO_RUN = (
 def test_ratio_rows_cover_g1_and_g2_for_every_pair_of_published_valences(tmp_path):
     from pathlib import Path
 
-    pub_path = Path(__file__).resolve().parents[1] / PUBLISHED
+    pub_path = Path(__file__).resolve().parents[2] / PUBLISHED
     cfg, res, sm = _summary_of(tmp_path, RATIO_RUN % pub_path)
     rows = pd.DataFrame(T.ratio_rows(sm, T.load_published(PUBLISHED)))
     assert list(rows.columns[:6]) == ["scheme", "n", "m", "theory", "ours", "published"]
@@ -405,7 +405,7 @@ def test_family_calibrations_reproduce_the_referee_numbers():
 def test_g4_area_evidence_at_valence_4(tmp_path):
     from pathlib import Path
 
-    pub_path = Path(__file__).resolve().parents[1] / PUBLISHED
+    pub_path = Path(__file__).resolve().parents[2] / PUBLISHED
     cfg = T.load_table1_config(_write(tmp_path, (
         "valences: [4]\nschemes: [G2, G4, G4_mixed]\nM: 200\nchunk: 200\n"
         "levels: {coarsest: 0.0078125, n_levels: 6, ratio: 0.5}\nfit: {n_finest: 3}\n"
@@ -446,7 +446,7 @@ def test_a_plugin_scheme_gets_every_column_of_a_builtin(tmp_path, monkeypatch):
 
     (tmp_path / "c_plugin_table1.py").write_text(PLUGIN)
     monkeypatch.syspath_prepend(str(tmp_path))
-    pub_path = Path(__file__).resolve().parents[1] / PUBLISHED
+    pub_path = Path(__file__).resolve().parents[2] / PUBLISHED
     text = (RATIO_RUN % pub_path).replace(
         "schemes: [G1, G2, G4, G5]",
         "schemes: [G1, G2, G5, H1, c_plugin_table1:my_g1, c_plugin_table1:my_h, c_plugin_table1:my_h_signed]")
@@ -499,7 +499,7 @@ def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tm
 
 def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, capsys):
     text = TINY.replace("valences: [5, 6]", "valences: [4, 5]") % (
-        __import__("pathlib").Path(__file__).resolve().parents[1] / PUBLISHED) + 'calibration_cells: ["4:G2", "4:G5"]\n'
+        __import__("pathlib").Path(__file__).resolve().parents[2] / PUBLISHED) + 'calibration_cells: ["4:G2", "4:G5"]\n'
     p = _write(tmp_path, text)
     assert T.load_table1_config(p)["calibration_cells"] == ["4:G2", "4:G5"]
     # make table1 SCHEMES="G1 G2": the G5 cell does not occur, no error; in the file itself it would be one.

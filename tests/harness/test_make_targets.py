@@ -38,7 +38,7 @@ import pytest
 
 pytestmark = pytest.mark.smoke
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "tests" / "smoke"
 PY = sys.executable
 MAKE = shutil.which("make")
@@ -269,7 +269,7 @@ def test_every_target_is_smoked():
             continue
         for line in make_recipe(target):
             assert "--config" in shlex.split(line), (
-                f"make {target}: no --config in `{line}`; give it a test in tests/test_make_targets.py "
+                f"make {target}: no --config in `{line}`; give it a test in tests/harness/test_make_targets.py "
                 f"or a reason in NOT_SMOKED"
             )
 

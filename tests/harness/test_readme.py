@@ -6,7 +6,7 @@ import pytest
 
 from tools import readme
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_readme_tables_match_results():

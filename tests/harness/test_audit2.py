@@ -185,7 +185,7 @@ def test_duplicate_key_still_refused(tmp_path):
 
 
 def _table1_config(tmp_path: Path, scale: str) -> Path:
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     text = (root / "configs" / "table1.yaml").read_text()
     for a, b in [("valences: [3, 4, 5, 6, 7, 8, 9, 10]", "valences: [4, 6]"), ("M: 10000", "M: 50"),
                  ("chunk: 2500", "chunk: 50"), ("n_levels: 10", "n_levels: 4"),
@@ -326,7 +326,7 @@ def test_cubic_out_of_range_scale_is_no_finite_result_not_a_pandas_message(tmp_p
 
     from experiments.studies import cubic
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     cfg = yaml.safe_load((root / "configs" / "cubic.yaml").read_text())
     cfg.update(M=20, chunk=20, valences=[4, 6], levels={"coarsest": 0.125, "n_levels": 4, "ratio": 0.5},
                fit={"n_finest": 3}, n_jobs=1, backend="sequential", coefficients={"scale": 1e300, "cubic_scale": 1.0})

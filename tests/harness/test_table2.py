@@ -17,7 +17,7 @@ from experiments.paper import table2 as t2
 from experiments.paper import table2_report as rep
 from experiments.core.config import ConfigError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
 
 

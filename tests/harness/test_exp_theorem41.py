@@ -111,10 +111,10 @@ def test_findings_without_g1_g3_g5():
 def test_out_of_range_coefficients_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, coeffs, msg):
     from pathlib import Path
 
-    smoke = (Path(__file__).parent / "smoke" / "theorem41.yaml").read_text()
+    smoke = (Path(__file__).parents[1] / "smoke" / "theorem41.yaml").read_text()
     line = next(ln for ln in smoke.splitlines() if ln.startswith("coefficients:"))
     out = tmp_path / "res"
-    assert run_main(t41.main, "--config", Path(__file__).parent / "smoke" / "theorem41.yaml", "--out", out)[0] == 0
+    assert run_main(t41.main, "--config", Path(__file__).parents[1] / "smoke" / "theorem41.yaml", "--out", out)[0] == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     bad = tmp_path / "bad.yaml"
     bad.write_text(smoke.replace(line, f"coefficients: {coeffs}"))

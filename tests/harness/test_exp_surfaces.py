@@ -110,7 +110,7 @@ def test_shipped_config_is_valid():
 
     from experiments.core.config import load_config
 
-    cfg = load_config(Path(__file__).resolve().parents[1] / "configs" / "surfaces.yaml", surfaces.Config)
+    cfg = load_config(Path(__file__).resolve().parents[2] / "configs" / "surfaces.yaml", surfaces.Config)
     assert cfg["ellipsoid"]["axes"] == [1.0, 1.5, 2.0] and cfg["torus"] == {"R": 1.0, "r": 0.4}
 
 

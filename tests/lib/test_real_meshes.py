@@ -18,7 +18,7 @@ import curvature
 from curvature import VertexStatus
 from curvature.io import read_mesh
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 REAL = ["scan_face_crop.ply", "airplane.ply", "ant.ply", "nut.ply"]
 CLOSED = {"ant.ply": 30, "nut.ply": 0}  # Euler characteristic
 TOPOLOGY = VertexStatus.BOUNDARY | VertexStatus.NON_MANIFOLD | VertexStatus.UNREFERENCED

@@ -17,7 +17,7 @@ import pytest
 import curvature
 from curvature.generate import random_sphere
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PEER_LIBS = ("igl", "pyvista", "pymeshlab")
 
 TINY = """

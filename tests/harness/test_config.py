@@ -156,7 +156,7 @@ def test_every_shipped_config_is_valid():
 
     from experiments.core.runner import experiment_module
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     for folder in (root / "configs", root / "tests" / "smoke"):
         for p in sorted(folder.glob("*.yaml")):
             mod = import_module(experiment_module(p.stem.replace("table2_large", "table2")))
