@@ -248,8 +248,8 @@ from experiments.core.runner import run_tasks
 def spin(k, folder):
     open(os.path.join(folder, f"w{{os.getpid()}}"), "w").close()
     t = time.time()
-    while time.time() - t < 60:
-        pass
+    while time.time() - t < 60:  # a long task (sleeping, so the two workers do not take both cores from the suite)
+        time.sleep(0.02)
     return k
 
 def work(config, out, t0):
