@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import io
 import json
-import os
-import subprocess
 import sys
 import textwrap
 from pathlib import Path
@@ -43,21 +43,34 @@ def _need_peers():
         pytest.skip(f"{', '.join(missing)} not installed (pip install curvature[peers])")
 
 
-def _run(args, cwd=ROOT, env=None):
-    return subprocess.run([sys.executable, "-m", "experiments.studies.leaderboard", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=300, env=env)
-
-
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
+    """One run of TINY through ``main(argv)`` in this process (the subprocess and Makefile path of the same
+    command is `make leaderboard`'s smoke run, tests/harness/test_make_targets.py)."""
+    from experiments.studies import leaderboard as lb
+
     _need_peers()
     d = tmp_path_factory.mktemp("leaderboard")
     cfg = d / "tiny.yaml"
     cfg.write_text(TINY)
     out = d / "out"
-    res = _run(["--config", str(cfg), "--out", str(out)])
-    assert res.returncode == 0, res.stderr[-3000:]
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        rc = lb.main(["--config", str(cfg), "--out", str(out)])
+    assert rc == 0, err.getvalue()[-3000:]
     return out
+
+
+@pytest.fixture
+def fresh_loky_workers():
+    """No loky worker of an earlier test is reused: the run's workers start with this process' sys.path (a plugin
+    folder put there by the test), as a new ``python -m ...`` process' workers would; they are killed afterwards
+    too (they hold the test's plugin module)."""
+    from experiments.core.runner import _kill_loky_workers
+
+    _kill_loky_workers()
+    yield
+    _kill_loky_workers()
 
 
 def test_outputs(tiny):
@@ -118,8 +131,11 @@ def test_every_scheme_timed(tiny):
     assert list(q["size"]) == [100]
 
 
-def test_user_plugin_through_schemes(tmp_path):
+def test_user_plugin_through_schemes(tmp_path, monkeypatch, run_main, fresh_loky_workers):
     """--schemes replaces the config's list; a plugin module (in worker processes too) is treated like a built-in."""
+    from curvature import schemes as registry
+    from experiments.studies import leaderboard as lb
+
     (tmp_path / "lb_plugin.py").write_text(textwrap.dedent('''
         import curvature
 
@@ -128,12 +144,18 @@ def test_user_plugin_through_schemes(tmp_path):
             g = curvature.RingGeometry(rings)
             return 3.0 * g.defect / g.area
     '''))
+    monkeypatch.syspath_prepend(str(tmp_path))
     cfg = tmp_path / "c.yaml"
-    cfg.write_text(TINY.replace("n_jobs: 1\nbackend: sequential", "n_jobs: 2\nbackend: loky"))
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(ROOT)]))
+    text = TINY.replace("n_jobs: 1\nbackend: sequential", "n_jobs: 2\nbackend: loky")
+    assert "backend: loky" in text
+    cfg.write_text(text)
     out = tmp_path / "out"
-    res = _run(["--config", str(cfg), "--out", str(out), "--schemes", "G1", "lb_plugin:lb_g1"], env=env)
-    assert res.returncode == 0, res.stderr[-3000:]
+    try:
+        rc, _, err = run_main(lb.main, "--config", cfg, "--out", out, "--schemes", "G1", "lb_plugin:lb_g1")
+    finally:
+        sys.modules.pop("lb_plugin", None)
+        registry._REGISTRY.pop("lb_G1_copy", None)
+    assert rc == 0, err[-3000:]
     lv = pd.read_csv(out / "levels.csv", keep_default_na=False, na_values=[""])
     assert set(lv.scheme) == {"G1", "lb_G1_copy"}
     a = lv[lv.scheme == "G1"].reset_index(drop=True)
@@ -189,14 +211,16 @@ def test_a_plugin_registered_slow_is_skipped_on_big_meshes(tmp_path, monkeypatch
     np.testing.assert_allclose(lv[lv.scheme == "lb_slow_G1"].error_mean.to_numpy(), g1.error_mean.to_numpy(), rtol=1e-12)
 
 
-def test_bad_scheme_is_one_line_and_exit_2(tmp_path):
+def test_bad_scheme_is_one_line_and_exit_2(tmp_path, run_main):
+    from experiments.studies import leaderboard as lb
+
     cfg = tmp_path / "c.yaml"
     cfg.write_text(TINY)
     out = tmp_path / "out"
-    res = _run(["--config", str(cfg), "--out", str(out), "--schemes", "G2", "no_such_scheme"])
-    assert res.returncode == 2
-    err = res.stderr.strip().splitlines()
-    assert len(err) == 1 and "no_such_scheme" in err[0] and "Traceback" not in res.stderr
+    rc, stdout, stderr = run_main(lb.main, "--config", cfg, "--out", out, "--schemes", "G2", "no_such_scheme")
+    assert rc == 2
+    err = stderr.strip().splitlines()
+    assert len(err) == 1 and "no_such_scheme" in err[0] and "Traceback" not in stderr
     assert not out.exists()
 
 
