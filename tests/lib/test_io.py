@@ -344,25 +344,161 @@ def test_ply_range_scan_with_camera_element(tmp_path):
         read_mesh(p)
 
 
-@pytest.mark.parametrize(
-    "content, message",
-    [
-        (b"ply\nformat ascii 1.0\n", r"incomplete PLY header \(no 'end_header' line before the end of the file\)"),
-        (b"ply\nformat ascii 1.0\nelement vertex 3\n" + b"comment x\n" * 8000,
-         r"incomplete PLY header \(no 'end_header' line in its first 65536 bytes\)"),
-        (b"ply\nformat weird 1.0\nend_header\n", "bad PLY header"),
-        (b"ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nend_header\n",
-         r"element 'vertex' has count '99999999999'"),
-        (b"solid x\n", "not a PLY file"),
-    ],
-)
-def test_ply_header_is_checked_before_parsing(tmp_path, content, message):
+# --- readers that could hang run in child processes --------------------------------------------------------
+# A reader that hangs where the watchdog cannot stop it (a loop inside C) must fail its test, not block the
+# suite, so these cases run in a child Python with a deadline per case.  Python's start-up and the readers'
+# lazy imports (~0.7 s) are paid once per test function, not per case: one child runs every case in turn and
+# reports each outcome as one JSON line; after a hang (the deadline passed: the child is killed) or a crash, a
+# fresh child goes on with the next case, so one bad case fails alone.
+
+_CHILD_HEAD = r"""
+import json, os, sys, traceback
+_report = os.fdopen(os.dup(1), "w")  # the JSON reports; anything a reader prints goes to stderr
+os.dup2(2, 1)
+sys.stdout = sys.stderr
+"""
+_CHILD_LOOP = r"""
+_cases = json.loads(sys.argv[1])
+for _i in range(int(sys.argv[2]), len(_cases)):
+    print(json.dumps({"start": _i}), file=_report, flush=True)
+    try:
+        _out = {"returned": run(*_cases[_i])}
+    except BaseException as _exc:  # reported: the parent asserts on the type and the message
+        _out = {"exception": traceback.format_exception_only(type(_exc), _exc)[-1].rstrip("\n"),
+                "traceback": traceback.format_exc()}
+    print(json.dumps({"done": _i, **_out}), file=_report, flush=True)
+"""
+
+
+def _run_cases_in_children(body, cases, timeout, tmp):
+    """``run(*case)`` of every case in a child Python; one outcome dict per case.
+
+    Parameters
+    ----------
+    body : str
+        Code defining ``run(*case)``; it returns a JSON-able value or raises.
+    cases : list of list
+        JSON-able arguments of ``run``.
+    timeout : float
+        Seconds each case may take (the first one's include the child's start-up).
+    tmp : pathlib.Path
+        Folder for the children's stderr.
+
+    Returns
+    -------
+    list of dict
+        Per case: ``{"returned": value}``, ``{"exception": "Type: message", "traceback": text}``, or
+        ``{"failed": why}`` (the case hung, and the child was killed, or the child died in it); every one
+        holds ``"stderr"``, the end of its child's stderr.
+    """
+    import json
+    import queue
+    import threading
+
+    results, start = [None] * len(cases), 0
+    while start < len(cases):
+        err_path = tmp / f"stderr-{start}.txt"
+        with open(err_path, "w") as err:
+            proc = subprocess.Popen([sys.executable, "-c", _CHILD_HEAD + body + _CHILD_LOOP, json.dumps(cases),
+                                     str(start)], stdout=subprocess.PIPE, stderr=err, text=True)
+        lines: queue.Queue = queue.Queue()
+
+        def pump(out=proc.stdout, q=lines):
+            for line in out:
+                q.put(line)
+            q.put(None)
+
+        reader = threading.Thread(target=pump, daemon=True)
+        reader.start()
+        current, deadline, failed = start, time.monotonic() + timeout, None
+        try:
+            while True:
+                try:
+                    line = lines.get(timeout=max(0.0, deadline - time.monotonic()))
+                except queue.Empty:
+                    failed = f"no outcome after {timeout} s: a hang (the child was killed)"
+                    break
+                if line is None:
+                    break
+                msg = json.loads(line)
+                if "start" in msg:
+                    current, deadline = msg["start"], time.monotonic() + timeout
+                else:
+                    results[msg.pop("done")] = msg
+        finally:
+            proc.kill()
+            proc.wait()
+            reader.join()
+            proc.stdout.close()
+        tail = err_path.read_text(errors="replace")[-2000:]
+        if results[current] is None:  # hung, or the child died in it (or before reaching it)
+            results[current] = {"failed": failed or f"the child died (exit status {proc.returncode})"}
+        for i in range(start, current + 1):
+            results[i].setdefault("stderr", tail)
+        start = current + 1
+    return results
+
+
+PLY_HEADERS = [
+    (b"ply\nformat ascii 1.0\n", r"incomplete PLY header \(no 'end_header' line before the end of the file\)"),
+    (b"ply\nformat ascii 1.0\nelement vertex 3\n" + b"comment x\n" * 8000,
+     r"incomplete PLY header \(no 'end_header' line in its first 65536 bytes\)"),
+    (b"ply\nformat weird 1.0\nend_header\n", "bad PLY header"),
+    (b"ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty float x\nend_header\n",
+     r"element 'vertex' has count '99999999999'"),
+    (b"solid x\n", "not a PLY file"),
+]
+
+_READ = r"""
+from curvature.io import read_mesh
+
+def run(path):
+    read_mesh(path)
+"""
+
+
+@pytest.fixture(scope="module")
+def ply_header_outcomes(tmp_path_factory):
+    """Each of PLY_HEADERS, as ``h.ply``, read by a child process (60 s each)."""
+    tmp = tmp_path_factory.mktemp("ply_headers")
+    paths = []
+    for i, (content, _) in enumerate(PLY_HEADERS):
+        (tmp / str(i)).mkdir()
+        (tmp / str(i) / "h.ply").write_bytes(content)
+        paths.append([str(tmp / str(i) / "h.ply")])
+    return _run_cases_in_children(_READ, paths, 60, tmp)
+
+
+@pytest.mark.parametrize("case", range(len(PLY_HEADERS)), ids=[m for _, m in PLY_HEADERS])
+def test_ply_header_is_checked_before_parsing(ply_header_outcomes, case):
     """The cut header hung meshio forever at 100% CPU; it must be one line, at once."""
-    p = tmp_path / "h.ply"
-    p.write_bytes(content)
-    r = subprocess.run([sys.executable, "-c", f"from curvature.io import read_mesh; read_mesh({str(p)!r})"],
-                       capture_output=True, text=True, timeout=60)
-    assert r.returncode == 1 and re.search(r"ValueError: .*h\.ply: (bad PLY header: )?" + message, r.stderr), r.stderr[-500:]
+    r, message = ply_header_outcomes[case], PLY_HEADERS[case][1]
+    assert "exception" in r and re.search(r"ValueError: .*h\.ply: (bad PLY header: )?" + message, r["exception"]), r
+
+
+def test_a_case_that_hangs_or_kills_its_child_fails_alone(tmp_path):
+    """The protection of the two tests above: a hang is cut at its deadline, a dead child is reported, and a
+    fresh child runs the cases after either; a case's output on stdout does not disturb the reports."""
+    body = r"""
+import time
+
+def run(x):
+    print("noise", x)
+    if x == 1:
+        time.sleep(60)
+    if x == 2:
+        os._exit(3)
+    if x == 3:
+        raise TypeError("bad")
+    return 10 * x
+"""
+    t0 = time.monotonic()
+    r = _run_cases_in_children(body, [[0], [1], [2], [3], [4]], 1.0, tmp_path)
+    assert time.monotonic() - t0 < 30
+    assert [c.get("returned") for c in r] == [0, None, None, None, 40]
+    assert r[1]["failed"] == "no outcome after 1.0 s: a hang (the child was killed)"
+    assert r[2]["failed"] == "the child died (exit status 3)"
+    assert r[3]["exception"] == "TypeError: bad" and "noise 3" in r[3]["stderr"]
 
 
 def test_watchdog_stops_a_reader_that_loops(tmp_path, monkeypatch):
@@ -387,39 +523,53 @@ def _write(path, v, f, **kw):
 
 
 _FUZZ = r"""
-import sys, warnings
+import warnings
 import curvature.io as cio
 from curvature.io import read_mesh
 cio.READ_SECONDS = (2.0, 0.0)
-src, out = sys.argv[1], sys.argv[2]
-data = open(src, "rb").read()
-cuts = sorted(set(range(0, len(data), max(1, len(data) // 60))) | {len(data) - 1})
-for n in cuts:
-    open(out, "wb").write(data[:n])
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            V, F = read_mesh(out)
-        print("read", n, len(F))
-    except ValueError as exc:
-        assert "\n" not in str(exc), repr(str(exc))
-        print("error", n)
+
+def run(src, out):
+    data = open(src, "rb").read()
+    cuts = sorted(set(range(0, len(data), max(1, len(data) // 60))) | {len(data) - 1})
+    lines = []
+    for n in cuts:
+        open(out, "wb").write(data[:n])
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                V, F = read_mesh(out)
+            lines.append(f"read {n} {len(F)}")
+        except ValueError as exc:
+            assert "\n" not in str(exc), repr(str(exc))
+            lines.append(f"error {n}")
+    return lines
 """
 
+TRUNCATED = [("s.obj", {}), ("a.ply", {"binary": False}), ("b.ply", {"binary": True}), ("s.off", {}),
+             ("a.stl", {"binary": False}), ("b.stl", {"binary": True}), ("s.vtk", {}), ("s.vtu", {}),
+             ("s.msh", {"file_format": "gmsh"})]
 
-@pytest.mark.parametrize("name, kw", [("s.obj", {}), ("a.ply", {"binary": False}), ("b.ply", {"binary": True}),
-                                      ("s.off", {}), ("a.stl", {"binary": False}), ("b.stl", {"binary": True}),
-                                      ("s.vtk", {}), ("s.vtu", {}), ("s.msh", {"file_format": "gmsh"})])
-def test_truncated_files_never_hang_or_escape(tmp_path, name, kw):
+
+@pytest.fixture(scope="module")
+def truncated_outcomes(tmp_path_factory):
+    """Each file of TRUNCATED cut at ~60 places, read by a child process (300 s per file)."""
+    tmp = tmp_path_factory.mktemp("truncated")
+    cases = []
+    for name, kw in TRUNCATED:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            src = _write(tmp / name, *icosphere(1), **kw)
+        cases.append([str(src), str(tmp / f"cut{src.suffix}")])
+    return _run_cases_in_children(_FUZZ, cases, 300, tmp)
+
+
+@pytest.mark.parametrize("case", range(len(TRUNCATED)), ids=[f"{n}-kw{i}" for i, (n, _) in enumerate(TRUNCATED)])
+def test_truncated_files_never_hang_or_escape(truncated_outcomes, case):
     """Every file cut at ~60 places: one-line ValueError or a mesh, never a hang or another exception;
     formats that announce their counts (PLY, OFF, binary STL) never give a smaller mesh."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        src = _write(tmp_path / name, *icosphere(1), **kw)
-    r = subprocess.run([sys.executable, "-c", _FUZZ, str(src), str(tmp_path / f"cut{src.suffix}")],
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr[-800:]
-    reads = [line.split() for line in r.stdout.splitlines() if line.startswith("read")]
+    name, r = TRUNCATED[case][0], truncated_outcomes[case]
+    assert "returned" in r, r
+    reads = [line.split() for line in r["returned"] if line.startswith("read")]
     if name in ("b.ply", "b.stl"):
         assert reads == []  # binary: any cut is missing data
     else:
