@@ -22,21 +22,37 @@ def _signed_volume(v, f):
 
 @pytest.mark.parametrize("n", [4, 5, 6, 10])
 def test_random_sphere_is_oriented_outward_for_every_seed(n):
-    """500 seeds: consistent orientation (nothing to flip), closed, outward (positive volume)."""
-    for seed in range(500):
-        v, f = random_sphere(n, seed)
+    """500 seeds: consistent orientation (nothing to flip), closed, outward (positive volume).
+
+    The 500 meshes are checked at once, as the disjoint union of their copies (mesh ``s`` holds vertices
+    ``s n .. s n + n - 1``): every check below is per connected component (orient_faces keeps each
+    component's majority orientation; the defect and status of a vertex depend on its own component only),
+    and a failure names its seeds.
+    """
+    seeds = np.arange(500)
+    meshes = [random_sphere(n, int(seed)) for seed in seeds]
+    for v, f in meshes:
         assert f.shape == (2 * n - 4, 3) and f.dtype == np.int64
-        _, n_flipped = curvature.orient_faces(curvature.validate_mesh(v, f)[1], n)
-        assert n_flipped == 0, (n, seed)
-        assert _signed_volume(v, f) > 0, (n, seed)
-        # every face's normal points away from the hull's interior (its vertex mean)
-        a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-        out = np.einsum("ij,ij->i", np.cross(b - a, c - a), (a + b + c) / 3 - v.mean(axis=0))
-        assert (out > 0).all(), (n, seed)
-        defect, status = curvature.vertex_curvature(v, f, "defect", return_status=True)  # raises if inconsistent
-        topo = curvature.VertexStatus.BOUNDARY | curvature.VertexStatus.NON_MANIFOLD
-        assert not (status & topo).any() and np.isfinite(defect).all(), (n, seed)  # closed, every vertex a disk
-        assert defect.sum() == pytest.approx(4 * np.pi, rel=1e-12)  # Gauss-Bonnet, chi = 2
+    v = np.concatenate([m[0] for m in meshes])
+    f = np.concatenate([m[1] + s * n for s, m in enumerate(meshes)])
+    seed_of_face, seed_of_vertex = np.repeat(seeds, 2 * n - 4), np.repeat(seeds, n)
+    oriented, _ = curvature.orient_faces(curvature.validate_mesh(v, f)[1], len(v))
+    flipped = np.unique(seed_of_face[(oriented != f).any(axis=1)])
+    assert flipped.size == 0, (n, flipped)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    volume = np.bincount(seed_of_face, np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0)
+    assert (volume > 0).all(), (n, seeds[~(volume > 0)])
+    # every face's normal points away from the hull's interior (its vertex mean)
+    centre = np.stack([m[0].mean(axis=0) for m in meshes])[seed_of_face]
+    out = np.einsum("ij,ij->i", np.cross(b - a, c - a), (a + b + c) / 3 - centre)
+    assert (out > 0).all(), (n, np.unique(seed_of_face[~(out > 0)]))
+    defect, status = curvature.vertex_curvature(v, f, "defect", return_status=True)  # raises if inconsistent
+    topo = curvature.VertexStatus.BOUNDARY | curvature.VertexStatus.NON_MANIFOLD
+    bad = (status & topo).astype(bool) | ~np.isfinite(defect)
+    assert not bad.any(), (n, np.unique(seed_of_vertex[bad]))  # closed, every vertex a disk
+    total = np.bincount(seed_of_vertex, defect)
+    off = np.abs(total - 4 * np.pi) > 1e-12 * 4 * np.pi  # Gauss-Bonnet, chi = 2 (pytest.approx's rel=1e-12)
+    assert not off.any(), (n, seeds[off], total[off])
 
 
 def test_random_sphere_large_and_seed_types():
@@ -127,15 +143,35 @@ def test_check_closed_manifold_rejects():
         check_closed_manifold(v, f, expected_chi=2)
 
 
+def _ks_distance(x, cdf):
+    """Kolmogorov-Smirnov distance ``sup |F_N - F|`` of the sample `x` (N,) to the continuous CDF `cdf`."""
+    f = cdf(np.sort(x))
+    k = np.arange(1, len(x) + 1) / len(x)
+    return float(max((k - f).max(), (f - (k - 1 / len(x))).max()))
+
+
 def test_area_uniform_torus_sampling():
-    # fraction of the area with cos v > 0 is 1/2 + r / (pi R)
-    v, _ = mg.random_torus(20000, seed=11)
-    _, vv = mg.torus_uv(v)
-    frac = np.mean(np.cos(vv) > 0)
-    assert abs(frac - (0.5 + 0.4 / np.pi)) < 0.015
-    v2, _ = mg.random_torus(20000, seed=11, area_uniform=False)
-    _, vv2 = mg.torus_uv(v2)
-    assert abs(np.mean(np.cos(vv2) > 0) - 0.5) < 0.015
+    """The tube angle v of the vertices follows the area density (R + r cos v) / (2 pi R), or is uniform.
+
+    N = 5000 (the periodic triangulation costs superlinearly: 20000 took ~1.5 s per torus).  The fraction
+    with cos v > 0, 1/2 + r / (pi R) (area) or 1/2, is checked to 4.4 binomial standard errors
+    sqrt(p (1 - p) / N) (0.030 and 0.031 here; the former 0.015 at N = 20000 was 4.4 of them).  The whole
+    distribution of v, and the uniform u, by the Kolmogorov-Smirnov distance D: by the Dvoretzky-Kiefer-Wolfowitz
+    inequality P(D > eps) <= 2 exp(-2 N eps^2) = 1e-3 for eps = 0.028; the other sampler's CDF (at distance
+    up to r / (2 pi R) = 0.064 from this one's) is rejected by the same test.
+    """
+    n, R, r = 5000, 1.0, 0.4
+    eps = np.sqrt(np.log(2 / 1e-3) / (2 * n))
+    area_cdf = lambda x: (x + r / R * np.sin(x)) / (2 * np.pi)  # noqa: E731
+    uniform_cdf = lambda x: x / (2 * np.pi)  # noqa: E731
+    for area_uniform, p, cdf, other in ((True, 0.5 + r / (np.pi * R), area_cdf, uniform_cdf),
+                                        (False, 0.5, uniform_cdf, area_cdf)):
+        v, _ = mg.random_torus(n, seed=11, area_uniform=area_uniform)
+        uu, vv = mg.torus_uv(v)
+        frac = np.mean(np.cos(vv) > 0)
+        assert abs(frac - p) < 4.4 * np.sqrt(p * (1 - p) / n), (area_uniform, frac, p)
+        d, d_u, d_other = _ks_distance(vv, cdf), _ks_distance(uu, uniform_cdf), _ks_distance(vv, other)
+        assert d < eps and d_u < eps and d_other > eps, (area_uniform, d, d_u, d_other, eps)
 
 
 def test_conformal_coordinate():
