@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import signal
 import sys
 
@@ -40,6 +42,21 @@ def run_main(capsys):
         rc = main([str(a) for a in argv])
         cap = capsys.readouterr()
         return rc, cap.out, cap.err
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def run_quiet():
+    """``run_quiet(main, *argv) -> (exit status, stdout, stderr)``: :func:`run_main` for module-scoped fixtures
+    (capsys is per test), e.g. one good run whose output several tests read, or copy (``shutil.copytree``)
+    as the previous results a refused run must keep."""
+
+    def run(main, *argv):
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            rc = main([str(a) for a in argv])
+        return rc, out.getvalue(), err.getvalue()
 
     return run
 

@@ -1,6 +1,7 @@
 """make table1: config strictness, reproducibility across backends, atomic output, theory, convergence."""
 
 import json
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -32,14 +33,29 @@ backend: sequential
 """
 
 
-@pytest.fixture
-def tiny(tmp_path):
+def _tiny_config(folder):
     from pathlib import Path
 
     pub = Path(__file__).resolve().parents[2] / PUBLISHED
-    p = tmp_path / "tiny.yaml"
+    p = folder / "tiny.yaml"
     p.write_text(TINY % pub)
     return p
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    return _tiny_config(tmp_path)
+
+
+@pytest.fixture(scope="module")
+def tiny_output(tmp_path_factory):
+    """One ``T.run`` of TINY (``<tmp>/res``, written by ``T.run(cfg, out, config_path=...)``), shared: tests read it,
+    or copy it (``shutil.copytree``) as the previous results a failed or refused run must keep."""
+    d = tmp_path_factory.mktemp("table1_tiny")
+    cfg_path = _tiny_config(d)
+    out = d / "res"
+    T.run(T.load_table1_config(cfg_path), out, config_path=str(cfg_path))
+    return out
 
 
 def _write(tmp_path, text, name="c.yaml"):
@@ -165,10 +181,8 @@ def test_identical_with_dask_local_cluster(tiny):
 # --- outputs --------------------------------------------------------------------------
 
 
-def test_run_writes_every_output(tiny, tmp_path):
-    cfg = T.load_table1_config(tiny)
-    out = tmp_path / "res"
-    T.run(cfg, out, config_path=str(tiny))
+def test_run_writes_every_output(tiny_output):
+    out = tiny_output
     names = {p.name for p in out.iterdir()}
     assert {"errors.csv", "summary.csv", "ratios.csv", "table1.md", "table1.tex", "comparison.md", "convergence.png",
             "provenance.json"} <= names
@@ -181,10 +195,10 @@ def test_run_writes_every_output(tiny, tmp_path):
     assert prov["wall_time_s"] > 0 and prov["config"]["M"] == 30
 
 
-def test_atomic_output_keeps_previous_results_on_failure(tiny, tmp_path, monkeypatch):
+def test_atomic_output_keeps_previous_results_on_failure(tiny, tiny_output, tmp_path, monkeypatch):
     cfg = T.load_table1_config(tiny)
     out = tmp_path / "res"
-    T.run(cfg, out)  # a previous table1 output (the harness only replaces its own outputs)
+    shutil.copytree(tiny_output, out)  # a previous table1 output (the harness only replaces its own outputs)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def boom(*a, **k):
@@ -516,9 +530,9 @@ def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, c
     ("1.0e-300", "symmetry_check.cubic_scale: 1e-300 is outside [0.001, 1000]"),
     ("1001.0", "symmetry_check.cubic_scale: 1e+03 is outside [0.001, 1000]"),
 ])
-def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tmp_path, run_main, cubic, msg):
+def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tiny_output, tmp_path, run_main, cubic, msg):
     out = tmp_path / "res"
-    assert run_main(T.main, "--config", tiny, "--out", out)[0] == 0
+    shutil.copytree(tiny_output, out)  # a previous table1 output
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     bad = _write(tmp_path, tiny.read_text().replace("symmetry_check: {enabled: false}",
                                                     f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"), "bad.yaml")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -339,8 +340,15 @@ def _run(tmp_path, name, **over):
     return t2.run(cfg, tmp_path / name, progress=False)
 
 
-def test_results_identical_for_one_and_two_jobs(tmp_path):
-    a = _run(tmp_path, "seq", n_jobs=1, backend="sequential")
+@pytest.fixture(scope="module")
+def seq_output(tmp_path_factory):
+    """One sequential run of TINY (``<tmp>/seq``), shared: tests read it, or copy it (``shutil.copytree``) as the
+    previous results a failed run must keep."""
+    return _run(tmp_path_factory.mktemp("table2_tiny"), "seq", n_jobs=1, backend="sequential")
+
+
+def test_results_identical_for_one_and_two_jobs(tmp_path, seq_output):
+    a = seq_output
     b = _run(tmp_path, "par", n_jobs=2, backend="loky")
     for name in ("errors.csv", "summary.csv", "g5_starts.csv", "table2.md", "table2.tex"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
@@ -375,8 +383,9 @@ def test_results_identical_for_one_and_two_jobs(tmp_path):
     assert mg.mean_edge_length(v, f) == row["eta"]
 
 
-def test_failed_run_leaves_previous_results(tmp_path, monkeypatch):
-    out = _run(tmp_path, "res", n_jobs=1, backend="sequential")
+def test_failed_run_leaves_previous_results(tmp_path, monkeypatch, seq_output):
+    out = tmp_path / "res"
+    shutil.copytree(seq_output, out)  # a previous table2 output
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     from experiments.paper import table2_plots
