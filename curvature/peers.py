@@ -202,6 +202,20 @@ _CACHE: dict[str, tuple] = {}
 
 
 def _mesh_key(v: np.ndarray, f: np.ndarray, params: tuple) -> tuple:
+    """The cache key of a computation on the mesh ``(v, f)`` with `params`: shapes, params, a hash of the bytes.
+
+    Keyed by content, not by the arrays' identity, so that an array changed in place (or a new array with
+    another mesh at a recycled address) never gets the values of the mesh it held before; the hash is
+    O(N), 1.6 ms on a 20k-vertex sphere against 0.45 s for its ``igl.principal_curvature`` fit.
+
+    Parameters
+    ----------
+    v : (nV, 3) float64 ndarray
+    f : (nF, 3) int64 ndarray
+        C-contiguous (as :class:`_Mesh` makes them).
+    params : tuple
+        Everything else the computation depends on (e.g. the fitting radius).
+    """
     h = hashlib.blake2b(digest_size=16)
     h.update(v.reshape(-1).view(np.uint8))
     h.update(f.reshape(-1).view(np.uint8))
@@ -209,6 +223,12 @@ def _mesh_key(v: np.ndarray, f: np.ndarray, params: tuple) -> tuple:
 
 
 def _cached(family: str, v: np.ndarray, f: np.ndarray, params: tuple, compute):
+    """``compute()``, or its value from the last call of this `family` if that had the same :func:`_mesh_key`.
+
+    One entry per family.  Thread-safe: the lookup and the store hold :data:`_CACHE_LOCK`, the computation
+    does not (two threads may both compute; each value is stored with its own key, so none is handed to
+    another mesh).  The cached value is shared by every caller: make its arrays read-only.
+    """
     key = _mesh_key(v, f, params)
     with _CACHE_LOCK:
         hit = _CACHE.get(family)
@@ -310,7 +330,10 @@ def _igl_principal(v: np.ndarray, f: np.ndarray, radius: int, who: str):
         mask = np.zeros(len(v), dtype=bool)
         mask[np.asarray(bad, dtype=np.int64)] = True
         # libigl returns (PV1, PV2) = (maximal, minimal), signed positive on an outward sphere
-        return np.minimum(pv1, pv2), np.maximum(pv1, pv2), mask
+        out = np.minimum(pv1, pv2), np.maximum(pv1, pv2), mask
+        for a in out:  # shared by every caller with this mesh (see _cached)
+            a.flags.writeable = False
+        return out
 
     return _cached("igl.principal_curvature", v, f, (int(radius),), compute)
 

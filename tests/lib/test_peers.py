@@ -44,20 +44,27 @@ def peers():
     return p
 
 
-@pytest.fixture(scope="module")
-def sphere():
-    return random_sphere(20000, 5)
+# The fits (quadrics, MeshLab) are accurate on a fine sphere; the one-ring defect/area and
+# dihedral-angle estimators and trimesh's balls of 2 edge lengths are not, and do not converge on random
+# spheres (measured medians of |value - 1|, N = 20000 / 5000: igl_K_mixed, igl_H 0.081 / 0.082,
+# trimesh_ball_K 0.073 / 0.072, trimesh_ball_H 0.034 / 0.034, vtk_K 0.16 / 0.16, vtk_H 0.20 / 0.20, VTK's mean
+# curvature biased by ~+20 %), but every estimator's median is near 1 (this catches a wrong factor or sign).
+# So the fits run on a 20000-vertex sphere and the others on a 5000-vertex one (the same numbers, a quarter
+# of the cost: trimesh_ball_H took 2.4 s at 20000).
+ACCURATE = ("igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "meshlab_K", "meshlab_H")
+FINE, COARSE = 20000, 5000
 
 
 @pytest.fixture(scope="module")
-def sphere_values(peers, sphere):
-    v, f = sphere
+def sphere_values(peers):
+    """Each installed peer on the outward random sphere: FINE vertices for ACCURATE, else COARSE."""
+    spheres = {n: random_sphere(n, 5) for n in (FINE, COARSE)}
     out = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         for name in ALL:
             if all(importlib.util.find_spec(m) is not None for m in NEEDS[name]):
-                out[name] = curvature.vertex_curvature(v, f, name)
+                out[name] = curvature.vertex_curvature(*spheres[FINE if name in ACCURATE else COARSE], name)
     return out
 
 
@@ -142,20 +149,13 @@ def test_vtk_K_is_G1(peers):
 @pytest.mark.parametrize("name", ALL)
 def test_signs_on_outward_and_inward_spheres(name, peers, sphere_values):
     _need(*NEEDS[name])
-    assert np.nanmedian(sphere_values[name]) > 0.5  # the 20k-vertex outward sphere
+    assert np.nanmedian(sphere_values[name]) > 0.5  # the outward random sphere
     if curvature.get_scheme(name).estimates == "K":
         return
     v, f = random_sphere(2000, 6)  # a sign needs no fine mesh
     scheme = getattr(peers, name)
     assert np.nanmedian(scheme(v, f)) > 0.5
     assert np.nanmedian(scheme(v, f[:, ::-1].copy())) < -0.5  # inward orientation: signed H and k flip
-
-
-# The fits (quadrics, MeshLab) are accurate on a fine sphere; the one-ring defect/area and
-# dihedral-angle estimators are not (measured medians of |value - 1| at N = 20000: 0.10-0.17,
-# VTK's mean curvature is biased by ~+20 %), but every estimator's median is near 1 (this
-# catches a wrong factor or sign).
-ACCURATE = ("igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "meshlab_K", "meshlab_H")
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -304,3 +304,38 @@ def test_one_quadric_fit_serves_all_four(peers, monkeypatch):
     k2 = peers.igl_quadric_K(v2, f)
     assert len(calls) == 2
     np.testing.assert_allclose(k2, out["igl_quadric_K"] / 4.0, rtol=1e-9)
+    # the shared fit gives exactly what each scheme computes alone
+    for q in ("K", "H", "k_min", "k_max"):
+        peers.clear_cache()
+        alone = getattr(peers, f"igl_quadric_{q}")(v, f)
+        assert np.array_equal(alone, out[f"igl_quadric_{q}"], equal_nan=True), q
+    # the same arrays changed in place: new values, not the cached ones
+    n_calls = len(calls)
+    h = peers.igl_quadric_H(v, f)
+    assert len(calls) == n_calls  # cached
+    v *= 0.5
+    np.testing.assert_allclose(peers.igl_quadric_H(v, f), 2.0 * h, rtol=1e-9)
+    assert len(calls) == n_calls + 1
+    f[:] = f[:, ::-1]  # inward orientation: the signed mean curvature flips
+    np.testing.assert_allclose(peers.igl_quadric_H(v, f), -2.0 * h, rtol=1e-9)
+    assert len(calls) == n_calls + 2
+
+
+def test_the_shared_quadric_fit_is_thread_safe(peers):
+    """Threads alternating two meshes get each mesh's own values (the cache never hands one to the other)."""
+    _need("igl")
+    from concurrent.futures import ThreadPoolExecutor
+
+    meshes = [random_sphere(400, 11), random_sphere(500, 12)]
+    names = ["igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max"]
+    ref = []
+    for v, f in meshes:
+        ref.append({})
+        for name in names:
+            peers.clear_cache()
+            ref[-1][name] = getattr(peers, name)(v, f)
+    jobs = [(i % 2, names[i % 4]) for i in range(32)]
+    with ThreadPoolExecutor(4) as pool:
+        got = list(pool.map(lambda job: getattr(peers, job[1])(*meshes[job[0]]), jobs))
+    for (m, name), val in zip(jobs, got):
+        assert np.array_equal(val, ref[m][name], equal_nan=True), (m, name)
