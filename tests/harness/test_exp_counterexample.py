@@ -1,5 +1,6 @@
 """Section 6 counterexample: the valence-4 ring does not see c."""
 
+import shutil
 import sys
 
 import numpy as np
@@ -38,12 +39,24 @@ def test_limits_are_those_of_c_zero():
     assert lim["H1_cmin"] == pytest.approx(2.0, abs=1e-4)
 
 
-def test_cli_writes_outputs(tmp_path):
-    cfg = tmp_path / "c.yaml"
-    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\n")
-    assert ce.main(["--config", str(cfg), "--out", str(tmp_path / "out")]) == 0
+GOOD = "c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\n"
+
+
+@pytest.fixture(scope="module")
+def good_output(tmp_path_factory, run_quiet):
+    """One command-line run of GOOD (``<tmp>/out``), shared: read by test_cli_writes_outputs, copied
+    (``shutil.copytree``) by the tests as the previous results a refused config must keep."""
+    d = tmp_path_factory.mktemp("counterexample_good")
+    cfg = d / "c.yaml"
+    cfg.write_text(GOOD)
+    rc, _, err = run_quiet(ce.main, "--config", cfg, "--out", d / "out")
+    assert rc == 0, err
+    return d / "out"
+
+
+def test_cli_writes_outputs(good_output):
     for f in ("summary.csv", "limit.csv", "counterexample.png", "findings.md", "provenance.json"):
-        assert (tmp_path / "out" / f).exists()
+        assert (good_output / f).exists()
 
 
 def test_config_is_strict(tmp_path, capsys):
@@ -93,11 +106,9 @@ def test_bad_scheme_is_one_line_exit_2(tmp_path, capsys):
     ("c_values: [-1.0, 1.0e200]\nr: 1.0e-3\n", "c_values[1]: 1e+200 is outside [-1e+06, 1e+06]"),  # was K = -inf, exit 0
     ("c_values: [-1000001.0, 1.0]\nr: 1.0e-3\n", "c_values[0]: -1e+06 is outside [-1e+06, 1e+06]"),
 ])
-def test_out_of_range_r_and_c_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, body, msg):
+def test_out_of_range_r_and_c_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, good_output, body, msg):
     out = tmp_path / "res"
-    good = tmp_path / "good.yaml"
-    good.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\n")
-    assert run_main(ce.main, "--config", good, "--out", out)[0] == 0
+    shutil.copytree(good_output, out)  # a previous counterexample output
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     bad = tmp_path / "bad.yaml"
     bad.write_text(body)

@@ -1,5 +1,7 @@
 """experiments.studies.noise: normal noise sigma = c eta^p."""
 
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -167,18 +169,30 @@ def test_predicted_order_follows_what_a_scheme_estimates():
     assert noise.predicted_noise_order("G4_mixed", 1) == -2.0
 
 
+SMOKE = Path(__file__).parents[1] / "smoke" / "noise.yaml"
+
+
+@pytest.fixture(scope="module")
+def smoke_output(tmp_path_factory, run_quiet):
+    """One run of tests/smoke/noise.yaml (``<tmp>/res``), copied by the tests as the previous results a refused
+    config must keep."""
+    out = tmp_path_factory.mktemp("noise_smoke") / "res"
+    rc, _, err = run_quiet(noise.main, "--config", SMOKE, "--out", out)
+    assert rc == 0, err
+    return out
+
+
 @pytest.mark.parametrize("edit, msg", [
     ("c: [1.0e300]", "c: 1e+300 gives sigma = c eta^p = 1e+300 eta at p = 1 on the coarsest mesh (eta ~ 0.125: "
                      "regular.levels.coarsest = 0.125), more than 1 edge length"),  # was exit 0, a finite summary
     ("c: [0.5, 1.5]", "c: 1.5 gives sigma = c eta^p = 1.5 eta at p = 1"),
     ("c: [60.0]\npowers: [3]", "c: 60 gives sigma = c eta^p = 4.94 eta at p = 3 on the coarsest mesh (eta ~ 0.287: sphere.N = 200)"),
 ])
-def test_noise_beyond_one_edge_length_is_one_line_exit_2_and_keeps_previous_results(tmp_path, run_main, edit, msg):
-    from pathlib import Path
-
-    smoke = Path(__file__).parents[1] / "smoke" / "noise.yaml"
+def test_noise_beyond_one_edge_length_is_one_line_exit_2_and_keeps_previous_results(tmp_path, run_main, smoke_output,
+                                                                                     edit, msg):
+    smoke = SMOKE
     out = tmp_path / "res"
-    assert run_main(noise.main, "--config", smoke, "--out", out)[0] == 0
+    shutil.copytree(smoke_output, out)  # a previous noise output
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     keys = [ln.split(":")[0] + ":" for ln in edit.splitlines()]
     text = "".join(ln + "\n" for ln in smoke.read_text().splitlines() if not any(ln.startswith(k) for k in keys)) + edit + "\n"

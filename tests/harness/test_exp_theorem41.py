@@ -1,5 +1,7 @@
 """Theorem 4.1: G1 and G3 converge quadratically at valence-6 parallelogram rings."""
 
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -98,6 +100,19 @@ def test_findings_without_g1_g3_g5():
     assert "(G1 not run)" in out.findings
 
 
+SMOKE = Path(__file__).parents[1] / "smoke" / "theorem41.yaml"
+
+
+@pytest.fixture(scope="module")
+def smoke_output(tmp_path_factory, run_quiet):
+    """One run of tests/smoke/theorem41.yaml (``<tmp>/res``), copied by the tests as the previous results a refused
+    config must keep."""
+    out = tmp_path_factory.mktemp("theorem41_smoke") / "res"
+    rc, _, err = run_quiet(t41.main, "--config", SMOKE, "--out", out)
+    assert rc == 0, err
+    return out
+
+
 @pytest.mark.parametrize("coeffs, msg", [
     ("{gradient: 1.0e300}", "coefficients.gradient: 1e+300 is outside [0.001, 30]"),  # all four: exit 1 after computing
     ("{gradient: 31.0}", "coefficients.gradient: 31 is outside [0.001, 30]"),
@@ -108,13 +123,12 @@ def test_findings_without_g1_g3_g5():
     ("{scale: 1.0e300}", "coefficients.scale: 1e+300 is outside [0.001, 1000]"),
     ("{scale: 1.0e-300}", "coefficients.scale: 1e-300 is outside [0.001, 1000]"),
 ])
-def test_out_of_range_coefficients_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, coeffs, msg):
-    from pathlib import Path
-
-    smoke = (Path(__file__).parents[1] / "smoke" / "theorem41.yaml").read_text()
+def test_out_of_range_coefficients_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, smoke_output,
+                                                                                 coeffs, msg):
+    smoke = SMOKE.read_text()
     line = next(ln for ln in smoke.splitlines() if ln.startswith("coefficients:"))
     out = tmp_path / "res"
-    assert run_main(t41.main, "--config", Path(__file__).parents[1] / "smoke" / "theorem41.yaml", "--out", out)[0] == 0
+    shutil.copytree(smoke_output, out)  # a previous theorem41 output
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     bad = tmp_path / "bad.yaml"
     bad.write_text(smoke.replace(line, f"coefficients: {coeffs}"))
