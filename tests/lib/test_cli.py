@@ -313,11 +313,15 @@ def test_merge_duplicates_flag(tmp_path, capsys):
         ("x.txt", "unsupported output format '.txt'"),
     ],
 )
-def test_bad_out_is_a_usage_error_before_reading_and_leaves_nothing(tmp_path, out, message):
+def test_bad_out_is_a_usage_error_before_reading_and_leaves_nothing(tmp_path, out, message, monkeypatch, capsys):
     (tmp_path / "sub").mkdir()
-    r = _cli(tmp_path / "missing.obj", "--out", out, cwd=tmp_path)
-    assert r.returncode == 2 and message in r.stderr and "no such file" not in r.stderr, r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1 and r.stdout == ""
+    # relative names are taken in the user's folder; run in this process (the entry point and its exit
+    # status are test_module_entry_point_no_traceback's), without a Python start-up per case
+    monkeypatch.chdir(tmp_path)
+    rc = main([str(tmp_path / "missing.obj"), "--out", out])
+    r = capsys.readouterr()
+    assert rc == 2 and message in r.err and "no such file" not in r.err, r.err
+    assert len(r.err.strip().splitlines()) == 1 and r.out == ""
     assert sorted(os.listdir(tmp_path)) == ["sub"] and os.listdir(tmp_path / "sub") == []
 
 
