@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -400,7 +402,8 @@ def _run_cases_in_children(body, cases, timeout, tmp):
         err_path = tmp / f"stderr-{start}.txt"
         with open(err_path, "w") as err:
             proc = subprocess.Popen([sys.executable, "-c", _CHILD_HEAD + body + _CHILD_LOOP, json.dumps(cases),
-                                     str(start)], stdout=subprocess.PIPE, stderr=err, text=True)
+                                     str(start)], stdout=subprocess.PIPE, stderr=err, text=True,
+                                    start_new_session=True)  # its own process group: killed with any children
         lines: queue.Queue = queue.Queue()
 
         def pump(out=proc.stdout, q=lines):
@@ -426,9 +429,10 @@ def _run_cases_in_children(body, cases, timeout, tmp):
                 else:
                     results[msg.pop("done")] = msg
         finally:
-            proc.kill()
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-            reader.join()
+            reader.join(10)
             proc.stdout.close()
         tail = err_path.read_text(errors="replace")[-2000:]
         if results[current] is None:  # hung, or the child died in it (or before reaching it)
@@ -477,14 +481,16 @@ def test_ply_header_is_checked_before_parsing(ply_header_outcomes, case):
 
 
 def test_a_case_that_hangs_or_kills_its_child_fails_alone(tmp_path):
-    """The protection of the two tests above: a hang is cut at its deadline, a dead child is reported, and a
-    fresh child runs the cases after either; a case's output on stdout does not disturb the reports."""
+    """The protection of the two tests above: a hang is cut at its deadline (with a forked grandchild that
+    holds the report pipe), a dead child is reported, and a fresh child runs the cases after either; a case's
+    output on stdout does not disturb the reports."""
     body = r"""
 import time
 
 def run(x):
     print("noise", x)
     if x == 1:
+        os.fork()
         time.sleep(60)
     if x == 2:
         os._exit(3)
@@ -494,7 +500,7 @@ def run(x):
 """
     t0 = time.monotonic()
     r = _run_cases_in_children(body, [[0], [1], [2], [3], [4]], 1.0, tmp_path)
-    assert time.monotonic() - t0 < 30
+    assert time.monotonic() - t0 < 8  # not the 10 s the report reader is given to end
     assert [c.get("returned") for c in r] == [0, None, None, None, 40]
     assert r[1]["failed"] == "no outcome after 1.0 s: a hang (the child was killed)"
     assert r[2]["failed"] == "the child died (exit status 3)"
