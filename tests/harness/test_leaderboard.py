@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
 import importlib.util
-import io
 import json
+import shutil
 import sys
 import textwrap
 from pathlib import Path
@@ -44,7 +43,7 @@ def _need_peers():
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
+def tiny(tmp_path_factory, run_quiet):
     """One run of TINY through ``main(argv)`` in this process (the subprocess and Makefile path of the same
     command is `make leaderboard`'s smoke run, tests/harness/test_make_targets.py)."""
     from experiments.studies import leaderboard as lb
@@ -54,10 +53,8 @@ def tiny(tmp_path_factory):
     cfg = d / "tiny.yaml"
     cfg.write_text(TINY)
     out = d / "out"
-    err = io.StringIO()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        rc = lb.main(["--config", str(cfg), "--out", str(out)])
-    assert rc == 0, err.getvalue()[-3000:]
+    rc, _, err = run_quiet(lb.main, "--config", cfg, "--out", out)
+    assert rc == 0, err[-3000:]
     return out
 
 
@@ -257,6 +254,20 @@ speed: {N: 1000, pilot_N: 200, budget_s: 1.0}
 """
 
 
+@pytest.fixture(scope="module")
+def cheap_output(tmp_path_factory, run_quiet):
+    """One command-line run of CHEAP (``<tmp>/res``), copied by the tests as the previous results a refused config
+    must keep."""
+    from experiments.studies import leaderboard as lb
+
+    d = tmp_path_factory.mktemp("leaderboard_cheap")
+    good = d / "good.yaml"
+    good.write_text(CHEAP)
+    rc, _, err = run_quiet(lb.main, "--config", good, "--out", d / "res")
+    assert rc == 0, err
+    return d / "res"
+
+
 @pytest.mark.parametrize(("text", "msg"), [
     ("ellipsoid: {axes: [1.0e300, 1.0e300, 1.0e300]}\n",  # was > 15 min at 4 GB (smoke config), no result
      "ellipsoid.axes: [1e+300, 1e+300, 1e+300] has an axis outside [0.0001, 10000]"),
@@ -266,12 +277,12 @@ speed: {N: 1000, pilot_N: 200, budget_s: 1.0}
     ("protocols: [sphere, noise]\nnoise: {N: [1000, 4000], c: [1.0e300]}\n",  # was exit 0, a meaningless summary
      "noise.c: 1e+300 gives sigma = c eta^p = 1.28e+299 eta at p = 2 on the coarsest mesh (eta ~ 0.128: noise.N = 1000)"),
 ])
-def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, text, msg):
+def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, cheap_output,
+                                                                                       text, msg):
     from experiments.studies import leaderboard as lb
 
-    good, out = tmp_path / "good.yaml", tmp_path / "res"
-    good.write_text(CHEAP)
-    assert run_main(lb.main, "--config", good, "--out", out)[0] == 0
+    out = tmp_path / "res"
+    shutil.copytree(cheap_output, out)  # a previous leaderboard output
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     bad = tmp_path / "bad.yaml"
     bad.write_text(CHEAP.replace("protocols: [sphere]\n", "" if "protocols" in text else "protocols: [sphere]\n") + text)
