@@ -265,8 +265,13 @@ def test_trimesh_ball_is_the_measure_over_pi_r2(peers):
     np.testing.assert_allclose(peers.trimesh_ball_K(v, f), ref, rtol=1e-12, atol=1e-12)
 
 
-def test_factories_register_other_parameters(peers):
+def test_factories_register_other_parameters(peers, monkeypatch):
     _need("igl", "trimesh")
+    from curvature import schemes as registry
+
+    # the registry and the peers' library map as they were after this test (the leaderboard's slow default reads them)
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
+    monkeypatch.setattr(peers, "LIBRARY", dict(peers.LIBRARY))
     recs = peers.make_igl_quadric(2)
     assert [r.name for r in recs.values()] == ["igl_quadric_r2_K", "igl_quadric_r2_H", "igl_quadric_r2_k_min",
                                                "igl_quadric_r2_k_max"]
