@@ -72,3 +72,7 @@ def pytest_collection_modifyitems(config, items):
         if any(fd.scope in ("module", "session") and fd.baseid.startswith(item.nodeid.split("::")[0])
                for defs in info.name2fixturedefs.values() for fd in defs):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+    # Longest first, so that no long group is the last thing running: the make-target smoke run (every target
+    # once), then the other groups (each a costly module fixture), then the single tests.
+    items.sort(key=lambda item: (not item.nodeid.startswith("tests/harness/test_make_targets.py"),
+                                 item.get_closest_marker("xdist_group") is None))
