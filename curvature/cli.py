@@ -33,6 +33,7 @@ import warnings
 
 import numpy as np
 
+from ._stdout import StdoutError, print_parser_message, quiet_stdout, writing_stdout
 from .schemes import DEFAULT_SCHEMES
 
 __all__ = ["main", "summarize", "plot_mesh_values"]
@@ -46,23 +47,6 @@ _UNSIGNED = {"H1", "k_min", "k_max", "discriminant", "area_voronoi", "area_mixed
 EXIT_USAGE, EXIT_ERROR, EXIT_INTERRUPT, EXIT_PIPE = 2, 1, 130, 141
 
 
-class _StdoutError(Exception):
-    """Standard output could not be written (a full disk, ``/dev/full``, an I/O error; not a closed pipe)."""
-
-
-@contextlib.contextmanager
-def _writing_stdout(active: bool = True):
-    """Within the block, an ``OSError`` (but a broken pipe) is :class:`_StdoutError` if `active`: we were writing stdout."""
-    try:
-        yield
-    except BrokenPipeError:
-        raise
-    except OSError as exc:
-        if not active:
-            raise
-        raise _StdoutError(exc.strerror or str(exc)) from None
-
-
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (no usage block), exit status 2; --help / --version output that cannot be
     written is an error too (argparse ignores it)."""
@@ -71,15 +55,7 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
 
     def _print_message(self, message, file=None):  # argparse API: --help, --version, usage errors
-        if not message:
-            return
-        if file is sys.stdout:
-            with _writing_stdout():
-                file.write(message)
-                file.flush()
-        else:  # stderr: nowhere left to complain
-            with contextlib.suppress(OSError, ValueError):
-                (file or sys.stderr).write(message)
+        print_parser_message(message, file)
 
 
 def _output_path(text: str) -> str:
@@ -390,41 +366,31 @@ def _run(args, parser) -> int:
         return EXIT_ERROR
     shown = {n: values[n] for n in names}
     on_stdout = report is sys.stdout
-    with _writing_stdout(on_stdout):
+    with writing_stdout(on_stdout):
         print(f"{args.mesh}: {vertices.shape[0]} vertices, {faces.shape[0]} faces", file=report)
         print(summarize(shown, status), file=report)
         report.flush()
     try:
         if args.out:
-            with _writing_stdout(args.out == "-"):
+            with writing_stdout(args.out == "-"):
                 write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
                 sys.stdout.flush()
             if args.out != "-":
-                with _writing_stdout(on_stdout):
+                with writing_stdout(on_stdout):
                     print(f"wrote {args.out}", file=report)
         if args.plot:
             plot_mesh_values(args.plot, vertices, faces, values[plot_name], plot_name,
                              signed=_is_signed(plot_name, plot_rec, values[plot_name]))
-            with _writing_stdout(on_stdout):
+            with writing_stdout(on_stdout):
                 print(f"wrote {args.plot}", file=report)
     except (ValueError, OSError) as exc:
         if isinstance(exc, BrokenPipeError):
             raise
         print(f"curvature: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
-    with _writing_stdout():
+    with writing_stdout():
         sys.stdout.flush()
     return 0
-
-
-def _quiet_stdout() -> None:
-    """After a broken pipe: point stdout at /dev/null so the interpreter's final flush stays silent."""
-    try:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        os.close(devnull)
-    except (OSError, ValueError, AttributeError):  # not a real file (e.g. captured in tests)
-        pass
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -457,10 +423,10 @@ def main(argv: list[str] | None = None) -> int:
         print("curvature: interrupted", file=sys.stderr)
         return EXIT_INTERRUPT
     except BrokenPipeError:
-        _quiet_stdout()
+        quiet_stdout()
         return EXIT_PIPE
-    except _StdoutError as exc:
-        _quiet_stdout()  # what is still buffered cannot be written either: no second complaint at exit
+    except StdoutError as exc:
+        quiet_stdout()  # what is still buffered cannot be written either: no second complaint at exit
         print(f"curvature: cannot write to standard output: {exc}", file=sys.stderr)
         return EXIT_ERROR
     except Exception as exc:  # noqa: BLE001 - the last line of defence: one line, never a traceback

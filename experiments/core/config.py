@@ -14,6 +14,7 @@ import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from curvature.sampling import MAX_VALENCE  # the library's bound on a valence (memory), re-exported: one constant
+from .runner import BACKENDS  # one list of backends: the runner's
 from .schemes import schemes_check
 from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, missing_file, overridden, read_config_file, resolve_path,
                        validation_message, yaml_number)
@@ -22,7 +23,6 @@ MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 2_000_000, 1_000_000, 100_000  # bounds o
 MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_LEVELS, MAX_LIST = 50_000_000, 10_000, 64, 10_000
 MIN_LEVEL, MAX_LEVEL = 1e-8, 100.0  #: the range of every level (lengths): see :class:`Levels`
 MIN_SCALE, MAX_SCALE = 1e-3, 1e3  #: the range of a coefficient scale: see :class:`Coefficients`
-from .runner import BACKENDS  # noqa: E402  (one list of backends: the runner's)
 
 
 class Model(BaseModel):

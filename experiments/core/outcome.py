@@ -22,6 +22,8 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
+from curvature._stdout import StdoutError, print_parser_message, quiet_stdout, writing_stdout  # shared with the library's CLI
+
 from .config import ConfigError, config_overrides, load_config
 from .runner import (
     TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, experiment_module,
@@ -198,13 +200,6 @@ class _Bug(Exception):
     """An exception of ``compute`` that is not about the input (see :func:`raised_to_reject_input`); ``__cause__``."""
 
 
-def _quiet_broken_pipe() -> None:
-    """stdout's reader went away: point stdout at /dev/null so that the final flush cannot complain."""
-    with contextlib.suppress(OSError, ValueError):
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-
-
 @contextlib.contextmanager
 def _one_line_warnings(prog: str):
     """Within the block, a Python warning is one line on stderr (``<prog>: warning: <Category>: <message>``),
@@ -219,18 +214,10 @@ def _one_line_warnings(prog: str):
         warnings.showwarning = previous
 
 
-class _StdoutError(Exception):
-    """Standard output could not be written (a full disk, ``/dev/full``; not a closed pipe)."""
-
-
 def _print_out(text: str, file=None) -> None:
-    """Print `text` on standard output (flushed); an ``OSError`` other than a broken pipe is a :class:`_StdoutError`."""
-    try:
+    """Print `text` on standard output (flushed); an ``OSError`` other than a broken pipe is a :class:`StdoutError`."""
+    with writing_stdout():
         print(text, end="" if text.endswith("\n") else "\n", file=file or sys.stdout, flush=True)
-    except BrokenPipeError:
-        raise
-    except OSError as exc:
-        raise _StdoutError(exc.strerror or str(exc)) from None
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -238,12 +225,7 @@ class _OneLineParser(argparse.ArgumentParser):
     cannot be written is an error too (argparse ignores it)."""
 
     def _print_message(self, message, file=None):  # argparse API
-        if message:
-            if file is None or file is sys.stderr:
-                with contextlib.suppress(OSError, ValueError):
-                    print(message, end="", file=sys.stderr, flush=True)
-            else:
-                _print_out(message, file)
+        print_parser_message(message, file)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
@@ -325,10 +307,10 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     try:
         args = parser.parse_args(argv)
     except BrokenPipeError:
-        _quiet_broken_pipe()
+        quiet_stdout()
         return EXIT_BROKEN_PIPE
-    except _StdoutError as exc:
-        _quiet_broken_pipe()
+    except StdoutError as exc:
+        quiet_stdout()
         with contextlib.suppress(OSError, ValueError):
             print(f"{prog}: error: cannot write to standard output: {exc}", file=sys.stderr, flush=True)
         return 1
@@ -355,10 +337,10 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
             print(f"{prog}: terminated; {args.out} left as it was", file=sys.stderr, flush=True)
         return EXIT_TERMINATED
     except BrokenPipeError:
-        _quiet_broken_pipe()
+        quiet_stdout()
         return EXIT_BROKEN_PIPE
-    except _StdoutError as exc:  # only after writing the results (the one line on success, Outcome.stdout)
-        _quiet_broken_pipe()  # what is still buffered cannot be written either: no second complaint at exit
+    except StdoutError as exc:  # only after writing the results (the one line on success, Outcome.stdout)
+        quiet_stdout()  # what is still buffered cannot be written either: no second complaint at exit
         return fail(f"cannot write to standard output: {exc} (the results in {args.out} were written)", 1)
     except ValueError as exc:  # ConfigError, OutputError, an input check raised while computing (named by cli)
         return fail(_one_line(exc), 2)

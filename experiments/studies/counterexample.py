@@ -20,6 +20,8 @@ Run ``python -m experiments.studies.counterexample --config configs/counterexamp
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import numpy as np
 import pandas as pd
 
@@ -30,8 +32,6 @@ from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import fit_power_law
-from typing import Annotated
-
 from ..core.config import Float, Level, Levels, Model, Schemes, check, level_values, nonempty
 
 #: The bound on ``|c|``.  The mesh does not depend on ``c``; only the exact values do, and ``K = 4 - c^2`` keeps

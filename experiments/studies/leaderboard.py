@@ -71,7 +71,7 @@ from ..core.config import (
     Trials, Valences, check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
-from .surfaces import ELLIPSOID_MAX_ASPECT, ELLIPSOID_SIZE, ellipsoid_check  # noqa: F401  (one bound: the surfaces study's)
+from .surfaces import ellipsoid_check, torus_check  # one bound for both studies: the surfaces study's
 
 PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
 #: What each quantity's table holds.
@@ -181,8 +181,6 @@ class Config(Runner):
     @model_validator(mode="after")
     def _checks(self):
         if "torus" in self.protocols:
-            from .surfaces import torus_check
-
             torus_check(self.torus, min(self.torus.N))
         if "noise" in self.protocols:
             from .noise import noise_check, sphere_edge_length

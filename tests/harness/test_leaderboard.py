@@ -295,11 +295,12 @@ def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_
 def test_ellipsoid_bounds_at_their_ends_and_the_shipped_configs():
     from experiments.core.config import load_config, validate
     from experiments.studies import leaderboard as lb
+    from experiments.studies import surfaces as sf  # the one ellipsoid bound, used by both studies
 
-    lo, hi = lb.ELLIPSOID_SIZE
-    for axes in ([lo, lo, lo], [hi, hi, hi], [1.0, 1.0, lb.ELLIPSOID_MAX_ASPECT], [hi / lb.ELLIPSOID_MAX_ASPECT, hi, hi]):
+    lo, hi = sf.ELLIPSOID_SIZE
+    for axes in ([lo, lo, lo], [hi, hi, hi], [1.0, 1.0, sf.ELLIPSOID_MAX_ASPECT], [hi / sf.ELLIPSOID_MAX_ASPECT, hi, hi]):
         assert validate({"ellipsoid": {"axes": axes}}, lb.Config)["ellipsoid"]["axes"] == axes
-    assert lb.ellipsoid_check([1.0, 1.0, 1.01 * lb.ELLIPSOID_MAX_ASPECT]) and lb.ellipsoid_check([1.0, 1.0, 1.01 * hi])
+    assert sf.ellipsoid_check([1.0, 1.0, 1.01 * sf.ELLIPSOID_MAX_ASPECT]) and sf.ellipsoid_check([1.0, 1.0, 1.01 * hi])
     for p in (ROOT / "configs" / "leaderboard.yaml", ROOT / "tests" / "smoke" / "leaderboard.yaml"):
         assert load_config(p, lb.Config)["ellipsoid"]["axes"] == [1.0, 1.5, 2.0]
 
