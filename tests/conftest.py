@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import shutil
 import signal
 import sys
 
@@ -59,6 +60,31 @@ def run_quiet():
         return rc, out.getvalue(), err.getvalue()
 
     return run
+
+
+def snapshot(folder) -> dict:
+    """``{name: bytes}`` of the files in `folder`: what a refused run must leave as it was."""
+    return {p.name: p.read_bytes() for p in folder.iterdir()}
+
+
+@pytest.fixture
+def assert_refused(tmp_path, run_main):
+    """``assert_refused(module, previous, text, msg)``: the config `text` (written to ``<tmp>/bad.yaml``) is refused
+    by ``module.main`` with exit status 2 and one line ``<module>: error: <bad.yaml>: <msg>...``, and a copy of the
+    output folder `previous` (a good run's, given as ``--out``) is left byte for byte as it was."""
+
+    def check(module, previous, text: str, msg: str) -> None:
+        out = tmp_path / "res"
+        shutil.copytree(previous, out)  # a previous output of the same experiment
+        before = snapshot(out)
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text)
+        rc, _, err = run_main(module.main, "--config", bad, "--out", out)
+        lines = err.splitlines()
+        assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"{module.__name__}: error: {bad}: {msg}"), err
+        assert snapshot(out) == before
+
+    return check
 
 
 def pytest_collection_modifyitems(config, items):

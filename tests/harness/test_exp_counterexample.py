@@ -106,16 +106,8 @@ def test_bad_scheme_is_one_line_exit_2(tmp_path, capsys):
     ("c_values: [-1.0, 1.0e200]\nr: 1.0e-3\n", "c_values[1]: 1e+200 is outside [-1e+06, 1e+06]"),  # was K = -inf, exit 0
     ("c_values: [-1000001.0, 1.0]\nr: 1.0e-3\n", "c_values[0]: -1e+06 is outside [-1e+06, 1e+06]"),
 ])
-def test_out_of_range_r_and_c_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, good_output, body, msg):
-    out = tmp_path / "res"
-    shutil.copytree(good_output, out)  # a previous counterexample output
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(body)
-    rc, _, err = run_main(ce.main, "--config", bad, "--out", out)
-    lines = err.splitlines()
-    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.studies.counterexample: error: {bad}: {msg}")
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+def test_out_of_range_r_and_c_are_one_line_exit_2_and_keep_previous_results(assert_refused, good_output, body, msg):
+    assert_refused(ce, good_output, body, msg)
 
 
 def test_the_c_bound_is_where_k_keeps_its_four():

@@ -1,6 +1,5 @@
 """experiments.studies.noise: normal noise sigma = c eta^p."""
 
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -188,20 +187,11 @@ def smoke_output(tmp_path_factory, run_quiet):
     ("c: [0.5, 1.5]", "c: 1.5 gives sigma = c eta^p = 1.5 eta at p = 1"),
     ("c: [60.0]\npowers: [3]", "c: 60 gives sigma = c eta^p = 4.94 eta at p = 3 on the coarsest mesh (eta ~ 0.287: sphere.N = 200)"),
 ])
-def test_noise_beyond_one_edge_length_is_one_line_exit_2_and_keeps_previous_results(tmp_path, run_main, smoke_output,
+def test_noise_beyond_one_edge_length_is_one_line_exit_2_and_keeps_previous_results(assert_refused, smoke_output,
                                                                                      edit, msg):
-    smoke = SMOKE
-    out = tmp_path / "res"
-    shutil.copytree(smoke_output, out)  # a previous noise output
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
     keys = [ln.split(":")[0] + ":" for ln in edit.splitlines()]
-    text = "".join(ln + "\n" for ln in smoke.read_text().splitlines() if not any(ln.startswith(k) for k in keys)) + edit + "\n"
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(text)
-    rc, _, err = run_main(noise.main, "--config", bad, "--out", out)
-    lines = err.splitlines()
-    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.studies.noise: error: {bad}: {msg}"), err
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    text = "".join(ln + "\n" for ln in SMOKE.read_text().splitlines() if not any(ln.startswith(k) for k in keys)) + edit + "\n"
+    assert_refused(noise, smoke_output, text, msg)
 
 
 def test_the_noise_bound_is_one_edge_length_on_the_coarsest_mesh():

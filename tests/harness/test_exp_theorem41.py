@@ -1,6 +1,5 @@
 """Theorem 4.1: G1 and G3 converge quadratically at valence-6 parallelogram rings."""
 
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -123,19 +122,11 @@ def smoke_output(tmp_path_factory, run_quiet):
     ("{scale: 1.0e300}", "coefficients.scale: 1e+300 is outside [0.001, 1000]"),
     ("{scale: 1.0e-300}", "coefficients.scale: 1e-300 is outside [0.001, 1000]"),
 ])
-def test_out_of_range_coefficients_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, smoke_output,
+def test_out_of_range_coefficients_are_one_line_exit_2_and_keep_previous_results(assert_refused, smoke_output,
                                                                                  coeffs, msg):
     smoke = SMOKE.read_text()
     line = next(ln for ln in smoke.splitlines() if ln.startswith("coefficients:"))
-    out = tmp_path / "res"
-    shutil.copytree(smoke_output, out)  # a previous theorem41 output
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(smoke.replace(line, f"coefficients: {coeffs}"))
-    rc, _, err = run_main(t41.main, "--config", bad, "--out", out)
-    lines = err.splitlines()
-    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.studies.theorem41: error: {bad}: {msg}"), err
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert_refused(t41, smoke_output, smoke.replace(line, f"coefficients: {coeffs}"), msg)
 
 
 def test_zero_and_the_ends_of_the_coefficient_bounds_are_accepted():

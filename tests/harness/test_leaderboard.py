@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import shutil
 import sys
 import textwrap
 from pathlib import Path
@@ -277,19 +276,12 @@ def cheap_output(tmp_path_factory, run_quiet):
     ("protocols: [sphere, noise]\nnoise: {N: [1000, 4000], c: [1.0e300]}\n",  # was exit 0, a meaningless summary
      "noise.c: 1e+300 gives sigma = c eta^p = 1.28e+299 eta at p = 2 on the coarsest mesh (eta ~ 0.128: noise.N = 1000)"),
 ])
-def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_results(tmp_path, run_main, cheap_output,
+def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_results(assert_refused, cheap_output,
                                                                                        text, msg):
     from experiments.studies import leaderboard as lb
 
-    out = tmp_path / "res"
-    shutil.copytree(cheap_output, out)  # a previous leaderboard output
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(CHEAP.replace("protocols: [sphere]\n", "" if "protocols" in text else "protocols: [sphere]\n") + text)
-    rc, _, err = run_main(lb.main, "--config", bad, "--out", out)
-    lines = err.splitlines()
-    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.studies.leaderboard: error: {bad}: {msg}"), err
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert_refused(lb, cheap_output,
+                   CHEAP.replace("protocols: [sphere]\n", "" if "protocols" in text else "protocols: [sphere]\n") + text, msg)
 
 
 def test_ellipsoid_bounds_at_their_ends_and_the_shipped_configs():

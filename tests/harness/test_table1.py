@@ -530,15 +530,8 @@ def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, c
     ("1.0e-300", "symmetry_check.cubic_scale: 1e-300 is outside [0.001, 1000]"),
     ("1001.0", "symmetry_check.cubic_scale: 1e+03 is outside [0.001, 1000]"),
 ])
-def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tiny_output, tmp_path, run_main, cubic, msg):
-    out = tmp_path / "res"
-    shutil.copytree(tiny_output, out)  # a previous table1 output
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
-    bad = _write(tmp_path, tiny.read_text().replace("symmetry_check: {enabled: false}",
-                                                    f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"), "bad.yaml")
-    rc, _, err = run_main(T.main, "--config", bad, "--out", out)
-    lines = err.splitlines()
-    assert rc == 2 and len(lines) == 1 and lines[0].startswith(f"experiments.paper.table1: error: {bad}: {msg}"), err
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tiny_output, tmp_path, assert_refused, cubic, msg):
+    assert_refused(T, tiny_output, tiny.read_text().replace("symmetry_check: {enabled: false}",
+                                                            f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"), msg)
     ok = tiny.read_text().replace("symmetry_check: {enabled: false}", "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
     assert T.load_table1_config(_write(tmp_path, ok, "ok.yaml"))["symmetry_check"]["cubic_scale"] == 1000.0
