@@ -577,9 +577,20 @@ def _styles(names, libraries):
     return {n: {"color": cmap(i % 20), "marker": markers[libraries[n]]} for i, n in enumerate(names)}
 
 
+def _style_log_axes(ax, title: str, xlabel: str) -> None:
+    """The leaderboard figure's look of one log-log panel: small title and labels, no minor tick labels, a grid."""
+    from matplotlib.ticker import NullFormatter
+
+    ax.set_title(title, fontsize=8)
+    ax.set_xlabel(xlabel, fontsize=7)
+    ax.tick_params(labelsize=6)
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())
+    ax.grid(True, which="both", alpha=0.25)
+
+
 def _plot(path, levels, summary, speed, names, cfg, protos):
     plt = mpl()
-    from matplotlib.ticker import NullFormatter
     libraries = dict(zip(summary.scheme, summary.library))
     st = _styles(names, libraries)
     panels = []
@@ -607,12 +618,7 @@ def _plot(path, levels, summary, speed, names, cfg, protos):
                 if np.isfinite(g[col]).any():
                     ax.loglog(g["eta"], g[col], "-", marker=st[n]["marker"], color=st[n]["color"], ms=3, lw=0.8,
                               label=n)
-            ax.set_title(f"{q}: {title}", fontsize=8)
-            ax.set_xlabel("mean edge length eta", fontsize=7)
-            ax.tick_params(labelsize=6)
-            ax.xaxis.set_minor_formatter(NullFormatter())
-            ax.yaxis.set_minor_formatter(NullFormatter())
-            ax.grid(True, which="both", alpha=0.25)
+            _style_log_axes(ax, f"{q}: {title}", "mean edge length eta")
         # accuracy against speed: sphere error at the largest N every member ran, seconds at 10^6
         ax = axs[i, -1]
         sph = summary[(summary.protocol == "sphere") & summary.scheme.isin(members)]
@@ -622,12 +628,7 @@ def _plot(path, levels, summary, speed, names, cfg, protos):
                 ax.loglog(spd.loc[r.scheme, "seconds"], r.error_mean, marker=st[r.scheme]["marker"],
                           color=st[r.scheme]["color"], ls="none", ms=5, label=r.scheme)
                 ax.annotate(r.scheme, (spd.loc[r.scheme, "seconds"], r.error_mean), fontsize=5)
-        ax.set_title(f"{q}: sphere error vs time", fontsize=8)
-        ax.set_xlabel("seconds per 10^6 vertices", fontsize=7)
-        ax.tick_params(labelsize=6)
-        ax.xaxis.set_minor_formatter(NullFormatter())
-        ax.yaxis.set_minor_formatter(NullFormatter())
-        ax.grid(True, which="both", alpha=0.25)
+        _style_log_axes(ax, f"{q}: sphere error vs time", "seconds per 10^6 vertices")
         axs[i, 0].set_ylabel("|error|", fontsize=7)
         axs[i, 0].legend(fontsize=5, ncol=2, loc="best")
     fig.suptitle("Leaderboard: error against mesh size per protocol (rows: K, H, principal curvatures; "
