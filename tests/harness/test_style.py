@@ -1,0 +1,22 @@
+"""Figures: one fixed style per scheme, derived from the registry."""
+
+import curvature
+from experiments.core.style import scheme_style
+
+
+def test_style_is_fixed_and_independent_of_other_schemes():
+    assert scheme_style("G5") == scheme_style("G5")
+    assert scheme_style("G5")["color"] != scheme_style("G2")["color"]
+    assert scheme_style("examples.quadric_fit:quadric_K") == scheme_style("quadric_K")
+
+
+def test_identical_builtins_are_distinguishable():
+    styles = [scheme_style(n) for n in ("G2", "G3", "G4")]
+    assert len({(s["marker"], s["linestyle"]) for s in styles}) == 3
+    assert len({s["color"] for s in styles}) == 3
+
+
+def test_every_builtin_has_its_own_colour():
+    names = curvature.list_schemes(builtin=True)
+    colours = [scheme_style(n)["color"] for n in names]
+    assert len(set(colours)) == len(colours)
