@@ -28,12 +28,14 @@ WITH_SCHEMES = $(if $(strip $(SCHEMES)),--schemes $(SCHEMES))
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
 
-install: $(STAMP) ## create .venv and install the package with every extra: harness, peers, dask, dev (only when needed)
+install: $(STAMP) ## create .venv and install the package with every extra: harness, peers, plot, vtk, progress, dask, dev, docs (only when needed)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[harness,peers,dask,dev]'
+	@# the distribution was called curvature before 0.2.0: drop that name from an older .venv
+	$(PY) -m pip uninstall --quiet --yes curvature 2>/dev/null || true
+	$(PY) -m pip install --quiet -e '.[harness,peers,plot,vtk,progress,dask,dev,docs]'
 	touch $@
 
 test: install ## run the test suite (on every core)

@@ -3,7 +3,10 @@
 Implements every scheme of Z. Xu and G. Xu, "Discrete Schemes for Gaussian
 Curvature and Their Convergence" (G1-G5, H1, principal curvatures) on batches
 of one-rings (:func:`ring_curvature`) and on whole meshes
-(:func:`vertex_curvature`), with mesh I/O (:func:`read_mesh`,
+(:func:`vertex_curvature`; :func:`gaussian_curvature`, :func:`mean_curvature` and
+:func:`principal_curvatures` with a documented default scheme each; ``trimesh`` and
+``pyvista`` meshes accepted in place of arrays, :func:`attach_values` to store results on
+them), with mesh I/O (:func:`read_mesh`,
 :func:`write_vertex_values`), surface generators (:mod:`curvature.generate`)
 and the paper's regular-vertex construction (:mod:`curvature.sampling`).
 """
@@ -23,6 +26,9 @@ if _sys.argv[:1] and _sys.argv[0].rsplit("/", 1)[-1] == "curvature":  # the cons
         _signal.signal(_signal.SIGINT, _interrupted_while_loading)
 
 from . import generate, sampling
+from ._mesh_objects import attach_values
+from ._pointwise import gaussian_curvature, mean_curvature, principal_curvatures
+from ._version import __version__
 from .io import merge_duplicate_vertices, read_mesh, write_vertex_values
 from .mesh import VertexStatus, gather_rings, one_rings, orient_faces, validate_mesh, vertex_curvature, vertex_status
 from .rings import DEGENERATE_SIN, RingGeometry, RingStatus, fan_mesh, ring_curvature, ring_status
@@ -30,6 +36,10 @@ from .schemes import SCHEMES, Scheme, SchemeError, get_scheme, list_schemes, reg
 from .sampling import borrelli_coefficients, patch_curvature, regular_rings
 
 __all__ = [
+    "gaussian_curvature",
+    "mean_curvature",
+    "principal_curvatures",
+    "attach_values",
     "SCHEMES",
     "Scheme",
     "SchemeError",
@@ -58,5 +68,5 @@ __all__ = [
     "borrelli_coefficients",
     "generate",
     "sampling",
+    "__version__",
 ]
-__version__ = "0.1.0"

@@ -456,12 +456,14 @@ def gather_rings(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndar
     return out
 
 
-def one_rings(vertices, faces, *, fix_orientation: bool = False, return_status: bool = False):
+def one_rings(vertices, faces=None, *, fix_orientation: bool = False, return_status: bool = False):
     """Ordered one-rings of the interior manifold vertices of a mesh, grouped by valence.
 
     Parameters
     ----------
-    vertices : (V, 3) float array_like
+    vertices : (V, 3) float array_like, or a mesh object
+        A ``trimesh.Trimesh``, triangulated ``pyvista.PolyData`` or object with
+        ``.vertices``/``.faces`` replaces both arrays.
     faces : (F, 3) int array_like
         Consistently oriented triangles (see `fix_orientation`).
     fix_orientation : bool
@@ -491,6 +493,9 @@ def one_rings(vertices, faces, *, fix_orientation: bool = False, return_status: 
         `fix_orientation`, two faces sharing an edge in the same direction
         (the message names both faces and the edge).
     """
+    from ._mesh_objects import split_mesh_args
+
+    vertices, faces, _ = split_mesh_args(vertices, faces, None, function="one_rings", rest_name=None)
     _, _, groups, status = _topology(vertices, faces, fix_orientation)
     parts = {}
     for n, vids, ring in groups:

@@ -34,12 +34,12 @@ import warnings
 import numpy as np
 
 from ._stdout import StdoutError, print_parser_message, quiet_stdout, writing_stdout
-from .schemes import DEFAULT_SCHEMES
+from .schemes import DEFAULT_SCHEMES, PREFERRED
 
 __all__ = ["main", "summarize", "plot_mesh_values"]
 
-#: Colours the ``--plot`` by default: a scheme that converges on irregular meshes.
-DEFAULT_PLOT_SCHEME = "G2"
+#: Colours the ``--plot`` by default: the preferred K scheme, which converges on irregular meshes.
+DEFAULT_PLOT_SCHEME = PREFERRED["K"]
 #: Printed by --help and under a summary that shows G5.
 G5_NOTE = "G5 depends on the vertex numbering: each one-ring starts at its smallest-index neighbour."
 #: Quantities that are never negative (sequential colour map); anything else is plotted centred at 0.
@@ -118,14 +118,9 @@ def _named(mesh: str, message: str) -> str:
 
 
 def _version() -> str:
-    try:
-        from importlib.metadata import version
+    from ._version import __version__
 
-        return version("curvature")
-    except Exception:  # not installed (run from a source tree)
-        from . import __version__
-
-        return __version__
+    return __version__
 
 
 def _parser() -> argparse.ArgumentParser:

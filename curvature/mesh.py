@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._mesh_objects import split_mesh_args
 from ._mesh_validate import validate_mesh
 from ._topology import (
     _UNUSABLE, VertexStatus, _run, _topology, check_closed_manifold, euler_characteristic, gather_rings,
@@ -42,14 +43,18 @@ __all__ = [
 ]
 
 
-def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fix_orientation: bool = False,
+def vertex_curvature(vertices, faces=None, scheme=None, *, return_status: bool = False, fix_orientation: bool = False,
                      n_threads: int | None = None):
     """Per-vertex discrete curvature of a triangle mesh.
 
     Parameters
     ----------
-    vertices : (V, 3) float array_like
-        Vertex positions (finite).
+    vertices : (V, 3) float array_like, or a mesh object
+        Vertex positions (finite).  Or, in place of ``vertices, faces``, one
+        ``trimesh.Trimesh``, triangulated ``pyvista.PolyData`` or any object
+        with ``.vertices`` and ``.faces``: ``vertex_curvature(mesh, "G2")``
+        gives the values of its arrays (neither library is imported
+        otherwise).
     faces : (F, 3) int array_like
         Triangles, consistently oriented.  The orientation fixes the ring
         direction (counter-clockwise about it) and so only affects G5 and
@@ -90,7 +95,9 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
         Invalid arrays, naming the vertex or face (see :func:`validate_mesh`);
         inconsistent orientation without `fix_orientation`, naming both faces
         and the edge; non-orientable component with `fix_orientation`;
-        unknown scheme names.
+        unknown scheme names; a PyVista mesh with non-triangular faces.
+    TypeError
+        No scheme, or no faces with arrays.
 
     Examples
     --------
@@ -103,6 +110,11 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
     """
     from .schemes import resolve_schemes
 
+    vertices, faces, scheme = split_mesh_args(vertices, faces, scheme, function="vertex_curvature",
+                                              rest_name="the scheme")
+    if scheme is None:
+        raise TypeError("vertex_curvature: missing scheme, e.g. 'G2' or ['G2', 'H1_signed'] (curvature.SCHEMES); "
+                        "curvature.gaussian_curvature / mean_curvature / principal_curvatures pick one for you")
     recs, single = resolve_schemes(scheme)
     n_threads = as_n_threads(n_threads)
     v, f, groups, status = _topology(vertices, faces, fix_orientation, n_threads)
@@ -128,12 +140,13 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
     return (result, status) if return_status else result
 
 
-def vertex_status(vertices, faces, *, fix_orientation: bool = False) -> np.ndarray:
+def vertex_status(vertices, faces=None, *, fix_orientation: bool = False) -> np.ndarray:
     """Per-vertex :class:`VertexStatus` codes: why a vertex's curvature is NaN.
 
     Parameters
     ----------
-    vertices : (V, 3) float array_like
+    vertices : (V, 3) float array_like, or a mesh object
+        As for :func:`vertex_curvature` (a mesh object replaces both arrays).
     faces : (F, 3) int array_like
     fix_orientation : bool
         As for :func:`vertex_curvature`.
@@ -147,6 +160,7 @@ def vertex_status(vertices, faces, *, fix_orientation: bool = False) -> np.ndarr
         ``VertexStatus.describe(code)`` gives words.  Identical to the status
         returned by ``vertex_curvature(..., return_status=True)``.
     """
+    vertices, faces, _ = split_mesh_args(vertices, faces, None, function="vertex_status", rest_name=None)
     v, _, groups, status = _topology(vertices, faces, fix_orientation)
 
     def evaluate(vids, ring):

@@ -6,7 +6,7 @@ function, the command line and every experiment accepts their names like the
 paper's schemes.  Each adapter imports its library only when it is called: the
 library :mod:`curvature` stays importable without them, and an adapter whose
 library is missing raises ``ImportError`` with one line naming the extra
-(``pip install curvature[peers]``).
+(``pip install 'discrete-curvature[peers]'``).
 
 Signed mean and principal curvatures follow the library's convention
 (:mod:`curvature.schemes`): positive on an outward-oriented sphere.  Every
@@ -83,6 +83,7 @@ import threading
 
 import numpy as np
 
+from ._extras import install_hint
 from .schemes import Scheme, register_scheme
 
 __all__ = [
@@ -110,7 +111,7 @@ __all__ = [
 ]
 
 #: How to install every peer library.
-EXTRA = "pip install curvature[peers]"
+EXTRA = install_hint("peers")
 #: Default ``radius`` of ``igl.principal_curvature`` (its own default; 1 = the one-ring).
 QUADRIC_RADIUS = 5
 #: Default ball radius of the trimesh measures, in mean edge lengths.

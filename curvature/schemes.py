@@ -98,6 +98,9 @@ class Scheme:
         Informational; the library itself runs it like any other scheme.
     builtin : bool
         One of the library's own schemes.
+    default : bool
+        Evaluated when no scheme is named (the ``curvature`` command, the
+        benchmarks): :data:`DEFAULT_SCHEMES`.  Built-ins only.
     module : str
         Where the function comes from.
     """
@@ -114,6 +117,7 @@ class Scheme:
     reference: str = ""
     slow: bool = False
     builtin: bool = False
+    default: bool = False
     module: str = ""
     #: Built-ins only: ``kernel(geometry, cache) -> (M,)`` over the shared RingGeometry.
     kernel: Callable | None = field(default=None, repr=False, compare=False)
@@ -294,13 +298,13 @@ def scheme(*, name=None, estimates="K", level="ring", scale_power=None, signed=T
 
 
 def _register_builtin(name, kernel, *, estimates, signed=True, scale_power=None, start_dependent=False,
-                      label, latex, reference, denominators=0):
+                      label, latex, reference, denominators=0, default=False):
     from .rings import _kernel_function
 
     rec = _clean(_kernel_function(name), name, estimates, "ring", scale_power, signed, start_dependent, label, latex,
                  reference)
     _REGISTRY[name] = Scheme(**{**rec.__dict__, "builtin": True, "module": "curvature", "kernel": kernel,
-                                "denominators": denominators})
+                                "denominators": denominators, "default": bool(default)})
 
 
 def _import(spec: str) -> Scheme:
@@ -434,6 +438,9 @@ def _register_builtins() -> None:
     vor, mixed, g5 = RingStatus.NONPOSITIVE_AREA, RingStatus.NONPOSITIVE_MIXED_AREA, RingStatus.G5_ILL_CONDITIONED
     paper = "Xu & Xu, Discrete Schemes for Gaussian Curvature and Their Convergence"
     meyer = "Meyer, Desbrun, Schroeder, Barr 2003, Discrete differential-geometry operators"
+    # default: the paper's schemes, G4_mixed (libigl's K) and H1_signed (the paper's H1 with the sign a
+    # libigl or trimesh user expects) are evaluated when no scheme is named.
+    default = {"G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "H1_signed"}
     table = [
         # name,     estimates, signed, start, denominators, label, latex, reference
         ("G1", "K", True, False, 0, "G1 (eq:k1)", r"K^{(1)}", f"{paper}, eq:k1"),
@@ -454,7 +461,7 @@ def _register_builtins() -> None:
     ]
     for name, est, signed, start, den, label, latex, ref in table:
         _register_builtin(name, KERNELS[name], estimates=est, signed=signed, start_dependent=start,
-                          label=label, latex=latex, reference=ref, denominators=int(den))
+                          label=label, latex=latex, reference=ref, denominators=int(den), default=name in default)
     aux = [
         ("discriminant", -2, True, vor | g5, "H1^2 - G5 (before the clamp)", r"H_1^2 - K^{(5)}"),
         ("defect", 0, False, 0, "angular defect (integrated, radians)", r"2\pi - \sum\gamma_i"),
@@ -470,6 +477,22 @@ _register_builtins()
 
 #: The built-in scheme names, in display order (``list_schemes()`` adds the registered ones).
 SCHEMES = list_schemes(builtin=True)
-#: What is evaluated when no scheme is named (the CLI, the benchmarks): the paper's schemes and G4_mixed.
-DEFAULT_SCHEMES = SCHEMES[:7]
-__all__ += ["SCHEMES", "DEFAULT_SCHEMES"]
+#: What is evaluated when no scheme is named (the CLI, the benchmarks): the records with ``default=True``,
+#: i.e. the paper's schemes, G4_mixed and H1_signed.
+DEFAULT_SCHEMES = tuple(n for n in SCHEMES if _REGISTRY[n].default)
+#: The scheme each pointwise entry point uses unless told otherwise (:func:`curvature.gaussian_curvature`,
+#: :func:`curvature.mean_curvature`, :func:`curvature.principal_curvatures`), chosen on the measurements of
+#: ``make leaderboard`` and ``make table2``:
+#:
+#: - ``K``: G2, the defect over the circumcentric area ``S_p`` (eq:k2): order 2 on random (irregular) spheres
+#:   and at umbilics, at every valence; G5 is as accurate at regular vertices but is undefined or wrong at
+#:   valences 3 and 4 and depends on the vertex numbering; libigl's mixed-area K (G4_mixed) does not converge
+#:   on random meshes.
+#: - ``H``: H1_signed, the cotangent mean curvature over ``S_p`` (eq:dism) with the sign of the library's
+#:   convention (positive on an outward-oriented sphere): order 2 on random spheres and at regular vertices of
+#:   every valence; libigl's mixed-area H (H_mixed) does not converge on random meshes.  Signed because a user
+#:   of libigl or trimesh expects concave regions to be negative; the paper's unsigned H1 is ``|H1_signed|``.
+#: - ``k_min``/``k_max``: the signed pair ``H1_signed -/+ sqrt(H1_signed^2 - G5)`` (remark after Theorem 5.2),
+#:   the only one-ring principal curvatures of the library; they inherit G5's limits (valences 3 and 4).
+PREFERRED = {"K": "G2", "H": "H1_signed", "k_min": "k_min_signed", "k_max": "k_max_signed"}
+__all__ += ["SCHEMES", "DEFAULT_SCHEMES", "PREFERRED"]

@@ -56,6 +56,8 @@ from typing import Any
 
 import numpy as np
 
+from curvature._version import DISTRIBUTION
+
 __all__ = [
     "BACKENDS",
     "OutputError",
@@ -289,7 +291,7 @@ def _run_dask(func, calls, scheduler, desc, progress):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:  # pragma: no cover - depends on the install
-        raise ValueError("backend: 'dask' needs the dask extra (pip install 'curvature[dask]')") from None
+        raise ValueError("backend: 'dask' needs the dask extra (pip install 'discrete-curvature[dask]')") from None
     import logging
 
     log = logging.getLogger("distributed")
@@ -604,7 +606,7 @@ def _git_commit() -> dict:
         return {"commit": None, "dirty": None}
 
 
-_PACKAGES = ("curvature", "numpy", "scipy", "pandas", "matplotlib", "joblib", "PyYAML", "tqdm", "meshio")
+_PACKAGES = (DISTRIBUTION, "numpy", "scipy", "pandas", "matplotlib", "joblib", "PyYAML", "tqdm", "meshio")
 
 
 def provenance(config: dict, *, config_path: str | None = None, seeds: Any = None, wall_time_s: float | None = None,

@@ -38,7 +38,7 @@ speed: {N: 3000, pilot_N: 1000, budget_s: 1.0}
 def _need_peers():
     missing = [m for m in PEER_LIBS if importlib.util.find_spec(m) is None]
     if missing:
-        pytest.skip(f"{', '.join(missing)} not installed (pip install curvature[peers])")
+        pytest.skip(f"{', '.join(missing)} not installed (pip install 'discrete-curvature[peers]')")
 
 
 @pytest.fixture(scope="module")

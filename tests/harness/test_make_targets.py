@@ -279,7 +279,7 @@ def test_target_runs_on_its_smoke_config(smoke, target):
     if target in smoke["_broken_recipes"]:
         pytest.fail(smoke["_broken_recipes"][target])
     if target in smoke["_skipped"]:
-        pytest.skip(f"make {target} needs {', '.join(NEEDS[target])} (pip install curvature[peers])")
+        pytest.skip(f"make {target} needs {', '.join(NEEDS[target])} (pip install 'discrete-curvature[peers]')")
     r = smoke[target]
     _check_ok(r)
     assert str(r.out) in r.stdout, f"no 'wrote {r.out}' line: {r.stdout[-500:]}"

@@ -34,7 +34,7 @@ H_LIKE = [n for n in ALL if n.endswith("_H")]
 def _need(*modules):
     missing = [m for m in modules if importlib.util.find_spec(m) is None]
     if missing:
-        pytest.skip(f"{', '.join(LIBS[m] for m in missing)} not installed (pip install curvature[peers])")
+        pytest.skip(f"{', '.join(LIBS[m] for m in missing)} not installed (pip install 'discrete-curvature[peers]')")
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +101,7 @@ for name in p.PEERS:
         getattr(p, name)(V, F)
     except ImportError as exc:
         msg = str(exc)
-        assert '\n' not in msg and 'pip install curvature[peers]' in msg and name in msg, msg
+        assert '\n' not in msg and "pip install 'discrete-curvature[peers]'" in msg and name in msg, msg
     else:
         raise AssertionError(name + ' ran without its library')
 print('ok')
