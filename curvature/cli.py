@@ -2,7 +2,7 @@
 
 Usage::
 
-    curvature MESH [--scheme NAME ...] [--out FILE.ply|FILE.csv|-] [--plot FILE.png]
+    curvature MESH [--scheme NAME ...] [--out FILE.ply|FILE.vtp|FILE.vtu|FILE.csv|-] [--plot FILE.png]
                    [--plot-scheme NAME] [--fix-orientation] [--merge-duplicates [TOL]]
                    [--n-threads N] [--version]
 
@@ -59,26 +59,33 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _output_path(text: str) -> str:
-    """argparse type of ``--out``: ``-`` or a writable .ply/.csv, checked before any work is done."""
+    """argparse type of ``--out``: ``-`` or a writable .ply/.vtp/.vtu/.csv whose extra is installed, checked
+    before any work is done."""
+    from ._extras import missing_extra
+    from ._vtk_out import VTK_FORMATS
     from .io import output_path_problem
 
     if text == "-":
         return text
     msg = output_path_problem(text)
+    extra = VTK_FORMATS.get(os.path.splitext(text)[1].lower())
+    if not msg and extra:
+        msg = missing_extra(extra, f"{text}: writing {os.path.splitext(text)[1].lower()}")
     if msg:
         raise argparse.ArgumentTypeError(msg)
     return text
 
 
 def _plot_path(text: str) -> str:
-    """argparse type of ``--plot``: a .png in a writable folder, checked before any work."""
+    """argparse type of ``--plot``: a .png in a writable folder, with matplotlib installed, checked before any work."""
+    from ._extras import missing_extra
     from .io import _folder_problem
 
     if not text:
         raise argparse.ArgumentTypeError("empty file name")
     if not text.lower().endswith(".png") or os.path.isdir(text):
         raise argparse.ArgumentTypeError(f"{text}: the plot is written as PNG; give a file name ending in .png")
-    msg = _folder_problem(text)
+    msg = _folder_problem(text) or missing_extra("plot", f"{text}: the plot")
     if msg:
         raise argparse.ArgumentTypeError(msg)
     return text
@@ -143,7 +150,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--out", metavar="FILE", type=_output_path,
-        help="write per-vertex values: .ply (vertex properties), .csv, or - (CSV on standard output; "
+        help="write per-vertex values: .ply (vertex properties), .vtp / .vtu (VTK point arrays, for ParaView; "
+        ".vtp needs the vtk extra), .csv, or - (CSV on standard output; "
         "the summary then goes to standard error); checked before the mesh is read",
     )
     p.add_argument("--plot", metavar="PNG", type=_plot_path,

@@ -41,7 +41,7 @@ import numpy as np
 __all__ = ["read_mesh", "merge_duplicate_vertices", "write_vertex_values", "output_path_problem", "OUTPUT_FORMATS"]
 
 #: File extensions :func:`write_vertex_values` writes.
-OUTPUT_FORMATS = (".ply", ".csv")
+OUTPUT_FORMATS = (".ply", ".csv", ".vtp", ".vtu")
 #: Extensions read with trimesh (``process=False``); ``.obj`` and ``.off`` have our own readers, the rest goes to meshio.
 TRIMESH_FORMATS = (".ply", ".stl", ".glb", ".gltf")
 #: Column / property names :func:`write_vertex_values` writes itself; a value key may not use them.
@@ -844,8 +844,16 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
     ----------
     path : str, os.PathLike or text file object
         Ending in ``.ply`` (binary PLY: the mesh, with one double vertex
-        property per entry of `values` and a ``uint32`` property ``status``)
-        or ``.csv`` (one row per vertex: ``vertex, x, y, z``, one column per
+        property per entry of `values` and a ``uint32`` property ``status``;
+        meshio reads every field as ``point_data``, trimesh as
+        ``mesh.metadata["_ply_raw"]["vertex"]["data"][name]`` (its PLY loader
+        fills no ``vertex_attributes``), PyVista with
+        ``pyvista.read(path, file_format="ply")``: VTK's own PLY reader keeps
+        only coordinates, normals, colours and texture coordinates),
+        ``.vtp`` / ``.vtu`` (VTK XML PolyData / UnstructuredGrid, for
+        ParaView: one float64 point array per entry of `values` and a
+        ``uint32`` point array ``status``; ``.vtp`` needs PyVista, the
+        ``vtk`` extra), or ``.csv`` (one row per vertex: ``vertex, x, y, z``, one column per
         entry of `values`, ``status`` code and ``reason`` text; written with
         the ``csv`` module, so a key or reason with a comma or quote is
         quoted).  A file object (e.g. ``sys.stdout``) gets the CSV.  A path is
@@ -885,7 +893,7 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
     if v.ndim != 2 or v.shape[1] != 3:
         raise ValueError(f"{name}: vertices: expected shape (V, 3), got shape {v.shape}")
     nv = v.shape[0]
-    if ext == ".ply":
+    if ext != ".csv":
         faces = _writer_faces(name, faces, nv)
     _check_keys(name, values.keys(), ply=ext == ".ply")
     cols = {}
@@ -905,6 +913,11 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
         if nv and (raw.min() < 0 or raw.max() >= 2**32):
             raise ValueError(f"{name}: status codes must lie in [0, 2**32), got {raw.min()} .. {raw.max()}")
         status = raw.astype(np.uint32)
+    if ext in (".vtp", ".vtu"):
+        from ._vtk_out import write_vtk
+
+        write_vtk(name, ext, v, faces, cols, status)
+        return
     if ext == ".ply":
         import meshio
 
