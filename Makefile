@@ -23,7 +23,7 @@ BENCH_ARGS ?=
 # TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
 TEST_ARGS ?= -n auto --dist loadgroup
 WITH_SCHEMES = $(if $(strip $(SCHEMES)),--schemes $(SCHEMES))
-.PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard readme $(EXPERIMENTS)
+.PHONY: help install test bench docs clean table1 table2 table2-large experiments leaderboard readme $(EXPERIMENTS)
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -68,8 +68,11 @@ twomesh: ## Borrelli et al.'s two-valence method against G5
 $(EXPERIMENTS): install
 	$(PY) -m experiments.studies.$@ --config $(CONFIG_DIR)/$@.yaml --out $(RESULTS_DIR)/$@ $(WITH_SCHEMES)
 
+docs: install ## build the documentation site into site/ (MkDocs Material; experiment pages generated from results/; warnings are errors)
+	$(PY) -m tools.docs --out site
+
 readme: install ## splice the generated tables from results/ into README.md
 	$(PY) -m tools.readme --readme $(README)
 
 clean: ## remove the virtual environment and caches
-	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info
+	rm -rf $(VENV) .pytest_cache .hypothesis *.egg-info site

@@ -324,7 +324,47 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
         plt.close(fig)
 
 
+#: Mesh files at least this large (bytes; about 3 * 10^5 vertices of binary PLY) report progress on stderr.
+BIG_MESH_BYTES = 16 << 20
+
+
+class _Stages:
+    """Progress over the command's steps (read, compute, write, plot) for a big mesh file (:data:`BIG_MESH_BYTES`):
+    a tqdm bar on a terminal, else a line per step or 10 s and a final line with the time (:mod:`curvature._progress`)."""
+
+    def __init__(self, args):
+        self.report = None
+        try:
+            big = os.path.getsize(args.mesh) >= BIG_MESH_BYTES
+        except OSError:  # reading it will say why
+            big = False
+        if big:
+            from ._progress import Progress
+
+            steps = 2 + bool(args.out) + bool(args.plot)
+            self.report = Progress(steps, f"curvature: {args.mesh}", unit="step").__enter__()
+
+    def step(self) -> None:
+        if self.report is not None:
+            self.report.update()
+
+    def close(self, ok: bool) -> None:
+        report, self.report = self.report, None
+        if report is not None:
+            report.__exit__(None if ok else RuntimeError, None, None)
+
+
 def _run(args, parser) -> int:
+    stages = _Stages(args)
+    try:
+        code = _steps(args, parser, stages)
+        stages.close(code == 0)
+        return code
+    finally:
+        stages.close(False)  # an exception: no final line (the error is the last word)
+
+
+def _steps(args, parser, stages) -> int:
     try:
         names, recs = _scheme_names(list(DEFAULT_SCHEMES) if args.scheme is None else args.scheme)
         pn, pr = _scheme_names([args.plot_scheme])  # checked even without --plot: a typo is not ignored
@@ -350,6 +390,7 @@ def _run(args, parser) -> int:
             warnings.simplefilter("always")
             try:
                 vertices, faces = read_mesh(args.mesh, merge_duplicates=args.merge_duplicates)  # errors name the file
+                stages.step()
                 wanted = names + ([plot_name] if plot_name and plot_name not in names else [])
                 try:
                     values, status = vertex_curvature(
@@ -367,6 +408,7 @@ def _run(args, parser) -> int:
     except ValueError as exc:
         print(f"curvature: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
+    stages.step()
     shown = {n: values[n] for n in names}
     on_stdout = report is sys.stdout
     with writing_stdout(on_stdout):
@@ -378,12 +420,14 @@ def _run(args, parser) -> int:
             with writing_stdout(args.out == "-"):
                 write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
                 sys.stdout.flush()
+            stages.step()
             if args.out != "-":
                 with writing_stdout(on_stdout):
                     print(f"wrote {args.out}", file=report)
         if args.plot:
             plot_mesh_values(args.plot, vertices, faces, values[plot_name], plot_name,
                              signed=_is_signed(plot_name, plot_rec, values[plot_name]))
+            stages.step()
             with writing_stdout(on_stdout):
                 print(f"wrote {args.plot}", file=report)
     except (ValueError, OSError) as exc:

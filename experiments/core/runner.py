@@ -56,6 +56,7 @@ from typing import Any
 
 import numpy as np
 
+from curvature._progress import progress as progress_report
 from curvature._version import DISTRIBUTION
 
 __all__ = [
@@ -169,12 +170,10 @@ def derive_seeds(seed: int, n: int, salt: Sequence[int] = ()) -> list[int]:
     return [int(c.generate_state(1, dtype=np.uint64)[0]) for c in ss.spawn(n)]
 
 
-def _progress(iterable, total: int, desc: str, show: bool):
-    if not show:
-        return iterable
-    from tqdm.auto import tqdm
-
-    return tqdm(iterable, total=total, desc=desc, unit="task", dynamic_ncols=True, file=sys.stderr)
+def _progress(iterable, total: int, desc: str, show: bool | None):
+    """The shared reporter (:mod:`curvature._progress`): a tqdm bar on a terminal, else a line every 10 % or 10 s
+    and a final line with the time; nothing with ``show=False``."""
+    return progress_report(iterable, total, desc, show=show, unit="task")
 
 
 def run_tasks(
@@ -205,8 +204,11 @@ def run_tasks(
     scheduler : str, optional
         ``dask`` only: scheduler address; ``None`` starts a local cluster.
     desc : str
-        Label of the tqdm progress bar (shown on stderr when it is a terminal,
-        or when `progress` is True).
+        Label of the progress report on stderr (:mod:`curvature._progress`): a
+        tqdm bar on a terminal, otherwise a line every 10 % or 10 s and a
+        final line with the time.
+    progress : bool, optional
+        False: no report; None or True: as just said.
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend: {backend!r} is not one of {', '.join(BACKENDS)}")
@@ -217,8 +219,6 @@ def run_tasks(
     if seed is not None:
         for t, s in zip(calls, derive_seeds(seed, len(calls))):
             t["seed"] = s
-    if progress is None:
-        progress = sys.stderr.isatty()
     if backend == "sequential" or (backend != "dask" and (n_jobs == 1 or len(calls) <= 1)):
         return [func(**t) for t in _progress(calls, len(calls), desc, progress)]
     if backend == "dask":

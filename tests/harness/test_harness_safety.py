@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from curvature._progress import without_progress
 from experiments.paper import table1 as T
 from experiments.paper import table2 as T2
 from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
@@ -322,7 +323,7 @@ def test_a_worker_that_dies_is_one_line(tmp_path, capsys):
         run_tasks(_die, [dict(k=k) for k in range(4)], n_jobs=2, backend="loky", desc="demo")
 
     assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == 1
-    err = capsys.readouterr().err
+    err = without_progress(capsys.readouterr().err)  # the progress lines before it are not the message
     assert err.count("\n") == 1 and "demo: a worker process died" in err and "reduce the sizes or n_jobs" in err
 
 
@@ -499,7 +500,7 @@ def test_n_jobs_is_capped_at_the_cpu_count_with_one_warning(capsys):
     err = capsys.readouterr().err
     assert err == f"experiments: warning: n_jobs: {cpus + 997} exceeds the {cpus} CPUs of this machine; using {cpus}\n"
     out = run_tasks(_neg, [dict(x=-k) for k in range(5)], n_jobs=cpus + 998, backend="threading")
-    assert out == list(range(5)) and capsys.readouterr().err.count("\n") == 1
+    assert out == list(range(5)) and without_progress(capsys.readouterr().err).count("\n") == 1
 
 
 @pytest.mark.parametrize(

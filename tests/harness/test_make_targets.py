@@ -58,7 +58,7 @@ NOT_SMOKED = {
     "clean": "deletes the venv",
 }
 #: Targets with a test of their own rather than the generic `--config/--out` run.
-SPECIAL = {"experiments", "bench", "readme"}
+SPECIAL = {"experiments", "bench", "readme", "docs"}  # docs: tests/harness/test_docs.py
 #: Modules a target needs; without them its test is skipped with the reason.
 NEEDS = {"leaderboard": ("igl", "pyvista", "pymeshlab")}
 #: Targets the Makefile does not have yet: the command they will run (as the other experiments do).
