@@ -31,6 +31,7 @@ plugins:
             members_order: source
             merge_init_into_class: true
             separate_signature: true
+            show_if_no_docstring: true
 nav:
   - Home: index.md
   - Quick start: quickstart.md
