@@ -1,10 +1,10 @@
-"""Whole-mesh benchmark: all seven schemes in one ``vertex_curvature`` call vs libigl.
+"""Whole-mesh benchmark: the default schemes in one ``vertex_curvature`` call vs libigl.
 
 On a random sphere triangulation (``curvature.generate.random_sphere``, default
 10^6 vertices) it times, in the same process and interleaved (best of
 ``--repeat``):
 
-* ours: ``vertex_curvature(V, F, [G1, G2, G3, G4, G4_mixed, G5, H1])``
+* ours: ``vertex_curvature(V, F, DEFAULT_SCHEMES)`` (curvature.schemes)
   (validation, orientation check, one-ring building and all schemes), with
   the default threads (``min(2, cpu_count)``) and, for reference, with
   ``n_threads=1`` (libigl's functions are single-threaded);
@@ -34,7 +34,7 @@ import numpy as np
 
 from curvature.schemes import DEFAULT_SCHEMES
 
-SEVEN = list(DEFAULT_SCHEMES)  # the paper's schemes and G4_mixed
+DEFAULTS = list(DEFAULT_SCHEMES)  # what the command evaluates by default: the paper's schemes, G4_mixed and H1_signed
 
 
 def _libigl(igl, v, f):
@@ -68,11 +68,11 @@ def main(argv: list[str] | None = None) -> int:
     ours_t, igl_t, rings_t, ours_c, igl_c, one_t = [], [], [], [], [], []
     for _ in range(max(1, args.repeat)):
         t0, c0 = time.perf_counter(), time.process_time()
-        ours = vertex_curvature(v, f, SEVEN)
+        ours = vertex_curvature(v, f, DEFAULTS)
         ours_t.append(time.perf_counter() - t0)
         ours_c.append(time.process_time() - c0)
         t0 = time.perf_counter()
-        vertex_curvature(v, f, SEVEN, n_threads=1)
+        vertex_curvature(v, f, DEFAULTS, n_threads=1)
         one_t.append(time.perf_counter() - t0)
         t0, c0 = time.perf_counter(), time.process_time()
         k_igl, h_igl = _libigl(igl, v, f)
@@ -85,13 +85,13 @@ def main(argv: list[str] | None = None) -> int:
     ratio = t_ours / t_igl
 
     tracemalloc.start()
-    vertex_curvature(v, f, SEVEN)
+    vertex_curvature(v, f, DEFAULTS)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
 
     dk = np.nanmax(np.abs(ours["G4_mixed"] - k_igl))  # values ~1 (unit sphere)
-    print(f"ours   vertex_curvature, 7 schemes (G1 G2 G3 G4 G4_mixed G5 H1): {t_ours:7.3f} s wall, "
+    print(f"ours   vertex_curvature, {len(DEFAULTS)} schemes ({' '.join(DEFAULTS)}): {t_ours:7.3f} s wall, "
           f"{min(ours_c):.3f} s CPU (one-ring building alone ~{t_rings:.3f} s wall); "
           f"n_threads=1: {min(one_t):.3f} s wall (ratio {min(one_t) / t_igl:.2f})")
     print(f"libigl gaussian_curvature + massmatrix(VORONOI) + cotmatrix |LV|/2M: {t_igl:7.3f} s wall, "
