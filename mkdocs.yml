@@ -1,6 +1,6 @@
 # The documentation site: `make docs` (tools/docs.py adds the experiment pages under nav and builds with --strict).
 site_name: discrete-curvature
-site_description: Discrete Gaussian- and mean-curvature schemes for triangle meshes (Xu & Xu), with a reproducible harness
+site_description: Discrete Gaussian- and mean-curvature schemes for triangle meshes (Xu & Xu)
 docs_dir: docs
 strict: true
 theme:

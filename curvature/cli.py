@@ -329,8 +329,9 @@ BIG_MESH_BYTES = 16 << 20
 
 
 class _Stages:
-    """Progress over the command's steps (read, compute, write, plot) for a big mesh file (:data:`BIG_MESH_BYTES`):
-    a tqdm bar on a terminal, else a line per step or 10 s and a final line with the time (:mod:`curvature._progress`)."""
+    """Progress over the command's steps (read, compute, write, plot) for a big mesh file
+    (:data:`BIG_MESH_BYTES`): a tqdm bar on a terminal, else a line per step or 10 s and a final line with the
+    time (:mod:`curvature._progress`)."""
 
     def __init__(self, args):
         self.report = None

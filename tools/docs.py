@@ -90,7 +90,8 @@ def build(out: Path, root: Path = ROOT) -> int:
         config = config.replace("  # experiments: generated\n", "  - Experiments:\n" + "".join(f"{n}\n" for n in nav))
         config = config.replace("docs_dir: docs", f"docs_dir: {src}")
         (Path(tmp) / "mkdocs.yml").write_text(config)
-        env = dict(os.environ, NO_MKDOCS_2_WARNING="1", PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]))
+        path = os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")])
+        env = dict(os.environ, NO_MKDOCS_2_WARNING="1", PYTHONPATH=path)
         cmd = [sys.executable, "-m", "mkdocs", "build", "--strict", "--quiet", "-f", str(Path(tmp) / "mkdocs.yml"),
                "-d", str(out.resolve())]
         return subprocess.run(cmd, cwd=root, env=env).returncode
