@@ -110,6 +110,9 @@ def split_mesh_args(vertices, faces, rest, *, function: str, rest_name: str | No
             rest = faces
         v, f = mesh_arrays(vertices)
         return v, f, rest
+    if _library(vertices) in ("trimesh", "open3d", "meshio"):  # e.g. a trimesh.Scene or PointCloud
+        raise TypeError(f"{function}: {_kind(vertices)} is not a triangle mesh with .vertices and .faces"
+                        + (" (a trimesh.Scene: scene.to_geometry())" if type(vertices).__name__ == "Scene" else ""))
     if faces is None:
         raise TypeError(f"{function}: missing faces; pass (vertices, faces) arrays or one mesh object "
                         "(trimesh.Trimesh, pyvista.PolyData, or anything with .vertices and .faces)")

@@ -96,6 +96,10 @@ def test_argument_mistakes_are_one_line():
         curvature.vertex_curvature(m, F, "G2")
     with pytest.raises(TypeError, match="pass no faces"):
         curvature.vertex_status(m, F)
+    with pytest.raises(TypeError, match="trimesh.PointCloud is not a triangle mesh"):
+        curvature.gaussian_curvature(trimesh.PointCloud(V))
+    with pytest.raises(TypeError, match=r"trimesh.Scene is not a triangle mesh .*scene.to_geometry\(\)"):
+        curvature.vertex_curvature(trimesh.Scene(m), "G2")
     with pytest.raises(SchemeError, match="'H1' estimates H, not K"):
         curvature.gaussian_curvature(m, scheme="H1")
     with pytest.raises(SchemeError, match="estimates K, not H"):

@@ -85,3 +85,28 @@ def test_without_progress_drops_exactly_the_reporters_lines():
             p.update()
     text = "x: error: 3/4 tasks failed\n" + buf.getvalue() + "warning: one line\n"
     assert without_progress(text) == "x: error: 3/4 tasks failed\nwarning: one line\n"
+
+
+def test_the_command_reports_its_steps_on_a_big_mesh_file(tmp_path, capsys, monkeypatch):
+    import curvature
+    from curvature import cli
+
+    V, F = curvature.generate.icosphere(2)
+    mesh = tmp_path / "m.obj"
+    mesh.write_text("".join(f"v {a!r} {b!r} {c!r}\n" for a, b, c in V.tolist())
+                    + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in F.tolist()))
+    assert cli.main([str(mesh), "--out", str(tmp_path / "v.csv")]) == 0
+    assert capsys.readouterr().err == ""  # a small file: no progress
+    monkeypatch.setattr(cli, "BIG_MESH_BYTES", 0)
+    assert cli.main([str(mesh), "--out", str(tmp_path / "v.csv")]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err[:2] == [f"curvature: {mesh}: 1/3 steps (33 %), " + err[0].rsplit(", ", 1)[1],
+                       f"curvature: {mesh}: 2/3 steps (66 %), " + err[1].rsplit(", ", 1)[1]]
+    assert re.fullmatch(rf"curvature: {re.escape(str(mesh))}: 3 steps in \d+\.\d s", err[-1]) and len(err) == 3
+    assert without_progress("\n".join(err) + "\n") == ""
+    # a failing step: the error is the last line, no final timing line
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 1 2\n")
+    assert cli.main([str(bad)]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith(f"curvature: error: {bad}")
