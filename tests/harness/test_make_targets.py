@@ -299,6 +299,21 @@ def test_target_runs_on_its_smoke_config(smoke, target):
     assert not [p.name for p in r.out.parent.iterdir() if p.name.startswith(".")], "temp files left behind"
 
 
+@pytest.mark.parametrize("target", ["leaderboard", "table2", "table1"])
+def test_a_redirected_target_prints_progress_lines_and_its_time(smoke, target):
+    """Its stderr is a pipe here, not a terminal: lines of the shared reporter (curvature._progress), ending
+    with one "<desc>: N tasks in T s" line per run of tasks."""
+    from curvature._progress import LINE
+
+    if target in smoke["_skipped"] or target not in smoke:
+        pytest.skip(f"make {target} was not run")
+    r = smoke[target]
+    _check_ok(r)
+    lines = [x for x in r.stderr.splitlines() if LINE.match(x)]
+    assert lines and any(re.search(r": \d+ tasks? in \d+\.\d s$", x) for x in lines), r.stderr[-2000:]
+    assert "\r" not in r.stderr  # no tqdm bar off a terminal
+
+
 def test_experiments_target_runs_every_experiment():
     """`make experiments` is exactly the experiments' own recipes (each run above), in its order."""
     lines = make_recipe("experiments")
