@@ -133,7 +133,9 @@ def attach_values(mesh, values, status=None):
         E.g. the dict of :func:`curvature.vertex_curvature`; a single array is
         stored as ``"curvature"``.
     status : (V,) int ndarray, optional
-        :class:`curvature.VertexStatus` codes, stored as ``"status"`` (uint16).
+        :class:`curvature.VertexStatus` codes, stored as ``"status"`` (uint32,
+        as in the library's files; trimesh's PLY export writes uint16 as
+        ``ushort``, which meshio cannot read).
 
     Returns
     -------
@@ -164,7 +166,7 @@ def attach_values(mesh, values, status=None):
         raise TypeError(f"attach_values: expected a trimesh.Trimesh or a pyvista mesh, got {_kind(mesh)}")
     items = dict(values) if isinstance(values, dict) else {"curvature": values}
     if status is not None:
-        items["status"] = np.asarray(status).astype(np.uint16)
+        items["status"] = np.asarray(status).astype(np.uint32)
     arrays = {}
     for key, val in items.items():
         if not isinstance(key, str) or not key:

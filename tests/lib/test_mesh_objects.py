@@ -136,7 +136,7 @@ def test_attach_values_to_trimesh_and_pyvista():
     vals, st = curvature.vertex_curvature(m, ["G2", "H1_signed"], return_status=True)
     assert curvature.attach_values(m, vals, st) is m
     np.testing.assert_array_equal(m.vertex_attributes["G2"], vals["G2"])
-    assert m.vertex_attributes["status"].dtype == np.uint16
+    assert m.vertex_attributes["status"].dtype == np.uint32
     curvature.attach_values(m, vals["G2"])
     np.testing.assert_array_equal(m.vertex_attributes["curvature"], vals["G2"])
     with pytest.raises(ValueError, match="'G2' has shape \\(3,\\), but the mesh has 162 vertices"):
@@ -148,3 +148,15 @@ def test_attach_values_to_trimesh_and_pyvista():
     s = pv.Sphere()
     curvature.attach_values(s, {"K": curvature.gaussian_curvature(s)})
     np.testing.assert_array_equal(s.point_data["K"], curvature.gaussian_curvature(s))
+
+
+def test_values_attached_to_a_trimesh_survive_its_ply_export(tmp_path):
+    meshio = pytest.importorskip("meshio")
+    m = trimesh.creation.icosphere(subdivisions=2)
+    vals, st = curvature.vertex_curvature(m, ["G2", "H1_signed"], return_status=True)
+    curvature.attach_values(m, vals, st)
+    m.export(tmp_path / "m.ply")
+    r = meshio.read(tmp_path / "m.ply")
+    for k in vals:
+        np.testing.assert_array_equal(r.point_data[k], vals[k])
+    np.testing.assert_array_equal(r.point_data["status"], st)
