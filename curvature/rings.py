@@ -580,17 +580,46 @@ def fan_mesh(rings: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return v.reshape(-1, 3), f.reshape(-1, 3).astype(np.int64)
 
 
-def call_scheme(rec, args: tuple, size: int) -> np.ndarray:
-    """Call a registered (non-built-in) scheme function and check what it returns.
+def readonly_inputs(args: tuple, fresh: bool = False) -> tuple:
+    """The arrays of `args` as read-only arrays of their own, for a registered scheme function.
+
+    A plugin that writes into its input (``V *= 3``, ``rings[...] = 0``) then
+    raises inside itself (``ValueError: assignment destination is read-only``),
+    which is reported as its error; neither the caller's arrays nor what later
+    schemes see can change.  Each array is copied (a view, even read-only,
+    could be made writable again), unless `fresh` (arrays made for this call
+    only, such as a fan mesh).
+    """
+    out = []
+    for a in args:
+        if isinstance(a, np.ndarray):
+            a = a if fresh else a.copy()
+            a.flags.writeable = False
+        out.append(a)
+    return tuple(out)
+
+
+def call_scheme(rec, args: tuple, size: int, *, fresh: bool = False) -> np.ndarray:
+    """Call a registered (non-built-in) scheme function on read-only inputs and check what it returns.
+
+    Parameters
+    ----------
+    rec : Scheme
+    args : tuple of ndarray
+        ``(rings,)`` or ``(V, F)``; passed as read-only copies (:func:`readonly_inputs`; `fresh`: not copied).
+    size : int
+        The expected length of the result.
 
     Raises
     ------
     SchemeError
-        If it raises, or returns anything but a real ``(size,)`` float array;
-        one line naming the scheme and its module.
+        If it raises (a write into its read-only input included), or returns
+        anything but a real ``(size,)`` float array; one line naming the
+        scheme and its module.
     """
     from .schemes import SchemeError
 
+    args = readonly_inputs(args, fresh)
     try:
         out = rec.func(*args)
     except KeyboardInterrupt:
@@ -639,11 +668,11 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True) -> tuple[dict
                 continue
             else:
                 x = rings if k is None else np.ldexp(rings, -k[:, None, None])
-                if rec.level == "ring":
-                    val = call_scheme(rec, (np.ascontiguousarray(x),), x.shape[0])
+                if rec.level == "ring":  # a read-only copy: the caller's array and later schemes are safe
+                    val = call_scheme(rec, (x,), x.shape[0])
                 else:
                     v, f = fan_mesh(x)
-                    val = call_scheme(rec, (v, f), v.shape[0])[:: x.shape[1] + 1]
+                    val = call_scheme(rec, (v, f), v.shape[0], fresh=True)[:: x.shape[1] + 1]
             if k is not None and rec.scale_power:  # undo the exact per-ring scaling by 2**-k
                 val = np.ldexp(val, rec.scale_power * k)
             mask = (status & (int(DEGENERACY) | rec.denominators)) != 0

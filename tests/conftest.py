@@ -7,6 +7,7 @@ import io
 import shutil
 import signal
 import sys
+import textwrap
 
 import pytest
 
@@ -27,6 +28,26 @@ def handwritten():
     mod = sys.modules.get("tests.plugins.handwritten")
     if mod is not None:
         mod.unregister()
+
+
+@pytest.fixture
+def plugin_dir(tmp_path, monkeypatch):
+    """A folder on sys.path; ``write(name, source)`` puts a module there (unloaded and unregistered afterwards)."""
+    from curvature import schemes as registry
+
+    monkeypatch.syspath_prepend(str(tmp_path))
+    written = []
+
+    def write(name: str, source: str) -> str:
+        (tmp_path / f"{name}.py").write_text(textwrap.dedent(source))
+        written.append(name)
+        return name
+
+    yield write
+    for name in written:
+        sys.modules.pop(name, None)
+        for key in [k for k, r in registry._REGISTRY.items() if r.module == name]:
+            del registry._REGISTRY[key]
 
 
 @pytest.fixture

@@ -83,38 +83,66 @@ def _default_result_columns(tables: dict) -> dict:
 
 
 def check_results(out: Outcome) -> None:
-    """Refuse an outcome whose numeric results are all NaN or inf.
+    """Refuse an outcome whose accuracy results are all NaN or inf, in all or for one scheme.
 
     The checked values are ``out.result_columns`` (default: the float columns
     of ``summary.csv`` named like results: errors, orders, limits, constants,
     statistics, scheme values; not the inputs or references such as ``eta``,
-    ``published``, ``theory``).  A table without any checked column passes.
+    ``published``, ``theory``; an experiment lists only accuracy columns, never
+    timings).  A table without any checked column passes.  Then per scheme:
+    the rows of each scheme (tables with a ``scheme`` column) and the columns
+    named like a registered scheme (wide tables) must hold a finite value
+    somewhere; a scheme with none gave no result at all (``--schemes
+    bad:as_nan``).
 
     Raises
     ------
     ResultError
-        One line naming the tables and columns.
+        One line naming the tables and columns, or the scheme.
     """
+    from curvature import list_schemes
+
     spec = out.result_columns if out.result_columns is not None else _default_result_columns(out.tables)
     values, named = [], []
+    per_scheme: dict[str, bool] = {}  # scheme -> has a finite accuracy value
+    where: dict[str, list] = {}
+    registered = set(list_schemes())
     for name, cols in spec.items():
         df = out.tables.get(name)
         if df is None:  # a bug of the experiment, not bad input
             raise RuntimeError(f"result_columns names {name}, which the experiment did not produce")
         cols = [c for c in (cols if cols is not None else df.columns) if c in df.columns]
-        for c in cols:
-            v = pd.to_numeric(df[c], errors="coerce").to_numpy(dtype=float)
-            values.append(v)
-            named.append(f"{name}:{c}")
+        if not cols:
+            continue
+        block = np.column_stack([pd.to_numeric(df[c], errors="coerce").to_numpy(dtype=float) for c in cols])
+        finite = np.isfinite(block)
+        values.append(block.ravel())
+        named.extend(f"{name}:{c}" for c in cols)
+        if "scheme" in df.columns:
+            rows = finite.any(axis=1)
+            for s, ok in pd.Series(rows, index=df.index).groupby(df["scheme"].astype(str)).any().items():
+                per_scheme[s] = per_scheme.get(s, False) or bool(ok)
+                where.setdefault(s, []).append(name)
+        for j, c in enumerate(cols):
+            if str(c) in registered:
+                per_scheme[str(c)] = per_scheme.get(str(c), False) or bool(finite[:, j].any())
+                where.setdefault(str(c), []).append(f"{name}:{c}")
     if not named:
         return
     allv = np.concatenate(values) if values else np.empty(0)
-    if allv.size == 0 or np.isfinite(allv).any():
-        return
-    shown = ", ".join(named[:6]) + (", ..." if len(named) > 6 else "")
-    raise ResultError(
-        f"no finite result: every value of {shown} is NaN or inf (scales or levels out of floating-point range?)"
-    )
+    bad = [s for s, ok in per_scheme.items() if not ok]
+    if allv.size and not np.isfinite(allv).any():
+        shown = ", ".join(named[:6]) + (", ..." if len(named) > 6 else "")
+        schemes = f" (scheme {', '.join(map(repr, bad[:6]))}{', ...' if len(bad) > 6 else ''})" if bad else ""
+        raise ResultError(
+            f"no finite result: every value of {shown} is NaN or inf{schemes} "
+            "(scales or levels out of floating-point range?)"
+        )
+    if bad:
+        raise ResultError(f"scheme {bad[0]!r} gave no finite result: every value of it in "
+                          f"{', '.join(dict.fromkeys(where[bad[0]]))} is NaN or inf"
+                          + (f" (also {', '.join(map(repr, bad[1:4]))}{', ...' if len(bad) > 4 else ''})"
+                             if len(bad) > 1 else ""))
 
 
 #: The experiment being run by :func:`run_cli` (its name is recorded in provenance and checked in --out).

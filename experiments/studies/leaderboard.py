@@ -299,13 +299,15 @@ def _task(kind: str, **kw):
 # --- speed ---------------------------------------------------------------------------------------------------------
 def _time_once(rec, v, f) -> float:
     from curvature.peers import clear_cache
+    from curvature.rings import readonly_inputs
 
     clear_cache()
+    args = readonly_inputs((v, f))  # as every scheme call: a plugin cannot change the mesh the next one times
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         if rec.level == "mesh" and not rec.builtin:
-            rec.func(v, f)
+            rec.func(*args)
         else:
             curvature.vertex_curvature(v, f, rec.name)
     return time.perf_counter() - t0
@@ -498,7 +500,8 @@ def compute(cfg: dict) -> Outcome:
                "(Table 2's rule); regular: salt (1,); ellipsoid (2, N); torus (3, N); noise (4, N); speed (0x5EED,)"},
         extra={"timing": {"protocols_s": round(t_protocols, 2), "speed_s": round(t_speed, 2)},
                "slow_schemes": sorted(slow)},  # the slow: list used (the registry's when the config gives none)
-        result_columns={"summary.csv": ["error_mean", "error_median", "order"], "speed.csv": ["seconds"]},
+        # accuracy only: a finite time is no result (check_results refuses a scheme whose every error is NaN/inf)
+        result_columns={"summary.csv": ["error_mean", "error_median", "order"]},
     )
 
 

@@ -15,24 +15,6 @@ from curvature.generate import random_sphere
 from curvature.sampling import regular_rings, ring_truth
 
 
-@pytest.fixture
-def plugin_dir(tmp_path, monkeypatch):
-    """A folder on sys.path; ``write(name, source)`` puts a module there."""
-    monkeypatch.syspath_prepend(str(tmp_path))
-    written = []
-
-    def write(name: str, source: str) -> str:
-        (tmp_path / f"{name}.py").write_text(textwrap.dedent(source))
-        written.append(name)
-        return name
-
-    yield write
-    for name in written:
-        sys.modules.pop(name, None)
-        for key in [k for k, r in registry._REGISTRY.items() if r.module == name]:
-            del registry._REGISTRY[key]
-
-
 def _rings():
     a = np.random.default_rng(0).uniform(-2, 2, (50, 3))
     return a, regular_rings(a, 7, 1e-2)

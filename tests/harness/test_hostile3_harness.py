@@ -1,0 +1,57 @@
+"""Issue 21 (hostile plugins, files and configs, round three): the harness."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from experiments.core.outcome import Outcome, ResultError, check_results
+
+ROOT = Path(__file__).resolve().parents[2]
+
+NAN_PLUGIN = """
+import numpy as np
+import curvature
+
+@curvature.scheme(name="as_nan", estimates="K")
+def as_nan(rings):
+    return np.full(rings.shape[0], np.nan)
+
+@curvature.scheme(name="as_inf", estimates="K")
+def as_inf(rings):
+    return np.full(rings.shape[0], np.inf)
+"""
+
+
+# --- 3. a scheme whose every accuracy value is NaN/inf is an error naming it, in every target ------------------------
+def test_one_scheme_all_nan_is_refused_by_name_in_long_and_wide_tables():
+    long = pd.DataFrame({"scheme": ["G2", "G2", "G1", "G1"], "eta": [0.1, 0.2, 0.1, 0.2],
+                         "err": [1e-3, 2e-3, np.nan, np.inf]})
+    with pytest.raises(ResultError, match=r"scheme 'G1' gave no finite result: every value of it in summary.csv"):
+        check_results(Outcome(tables={"summary.csv": long}, figures={}, findings=None))
+    wide = pd.DataFrame({"c": [1.0, 2.0], "G1": [1.0, 2.0], "G2": [np.nan, np.inf]})
+    with pytest.raises(ResultError, match=r"scheme 'G2' gave no finite result: every value of it in summary.csv:G2"):
+        check_results(Outcome(tables={"summary.csv": wide}, figures={}, findings=None))
+    long.loc[2, "err"] = 0.5  # one finite value of G1 somewhere: fine
+    check_results(Outcome(tables={"summary.csv": long}, figures={}, findings=None))
+
+
+@pytest.mark.parametrize("schemes", [["nanplug:as_nan"], ["nanplug:as_inf"], ["G2", "nanplug:as_nan"]])
+def test_the_leaderboard_refuses_all_nan_or_inf_schemes(tmp_path, monkeypatch, run_main, plugin_dir, schemes):
+    """The speed column is finite, so the leaderboard used to succeed; now it is exit 1 naming the scheme."""
+    from experiments.studies import leaderboard as lb
+
+    plugin_dir("nanplug", NAN_PLUGIN)
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text((ROOT / "tests" / "smoke" / "leaderboard.yaml").read_text())
+    rc, _, err = run_main(lb.main, "--config", cfg, "--out", tmp_path / "out", "--schemes", *schemes)
+    name = schemes[-1].split(":")[1]
+    lines = [ln for ln in err.splitlines() if "error" in ln]
+    assert rc == 1 and len(lines) == 1 and "no finite result" in lines[0], err[-2000:]
+    assert (f"scheme {name!r} gave" if len(schemes) > 1 else f"(scheme {name!r})") in lines[0], lines[0]
+    assert not (tmp_path / "out").exists()
+    sys.modules.pop("nanplug", None)
