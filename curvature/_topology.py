@@ -82,7 +82,11 @@ class VertexStatus(StatusFlags):
     denominator NaN (the :class:`RingStatus` flags of the same names):
     ``NONPOSITIVE_AREA`` (``S_p <= 0``: G2, G3, G4, H1, H1_signed, G5, principal
     curvatures), ``NONPOSITIVE_MIXED_AREA`` (G4_mixed, H_mixed),
-    ``G5_ILL_CONDITIONED`` (G5 and the principal curvatures).
+    ``G5_ILL_CONDITIONED`` (G5 and the principal curvatures), and
+    ``AREA_ILL_CONDITIONED`` (``S_p`` far from the ring's area, below
+    ``AREA_RTOL`` or above ``1 / AREA_RTOL`` times it: the schemes of
+    ``NONPOSITIVE_AREA``).  ``OVERFLOW``: a scheme asked for gave ``+-inf``
+    (beyond double precision) at a usable vertex; the value stays ``inf``.
     """
 
     OK = 0
@@ -97,6 +101,8 @@ class VertexStatus(StatusFlags):
     NONPOSITIVE_MIXED_AREA = 256
     G5_ILL_CONDITIONED = 512
     SCALE_RANGE = 1024
+    AREA_ILL_CONDITIONED = 2048
+    OVERFLOW = 4096
 
     @classmethod
     def from_ring_status(cls, code: np.ndarray) -> np.ndarray:
@@ -108,7 +114,7 @@ class VertexStatus(StatusFlags):
         code = np.asarray(code)
         out = np.where(code & DEGENERACY, cls.DEGENERATE, 0)
         for flag in ("ZERO_EDGE", "DEGENERATE_TRIANGLE", "SCALE_RANGE", "NONPOSITIVE_AREA", "NONPOSITIVE_MIXED_AREA",
-                     "G5_ILL_CONDITIONED"):
+                     "G5_ILL_CONDITIONED", "AREA_ILL_CONDITIONED", "OVERFLOW"):
             out |= np.where(code & RingStatus[flag], cls[flag], 0)
         return out.astype(np.uint16)
 

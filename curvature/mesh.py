@@ -43,7 +43,7 @@ __all__ = [
 
 
 def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fix_orientation: bool = False,
-                     n_threads: int | None = None):
+                     n_threads: int | None = None, return_bound: bool = False):
     """Per-vertex discrete curvature of a triangle mesh.
 
     Parameters
@@ -71,6 +71,11 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
         Threads over blocks of vertices (ring building and evaluation; numpy
         releases the GIL); default ``min(2, cpu_count)``.  Results do not
         depend on it.
+    return_bound : bool
+        Also return each vertex's rounding bound per scheme (absolute, in the
+        value's units; ``return_bound`` of :func:`curvature.ring_curvature`):
+        ``|value| <= bound`` means no correct digit.  NaN where the value is
+        NaN or no bound is derived (mesh-level schemes among them).
 
     Returns
     -------
@@ -83,6 +88,8 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
         degenerate rings.
     status : (V,) uint16 ndarray
         Only with ``return_status=True``; see :class:`VertexStatus`.
+    bound : (V,) float64 ndarray, or dict of str to (V,) float64 ndarray
+        Only with ``return_bound=True``, shaped like `values` (last).
 
     Raises
     ------
@@ -107,14 +114,19 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
     n_threads = as_n_threads(n_threads)
     v, f, groups, status = _topology(vertices, faces, fix_orientation, n_threads)
     out = {r.name: np.full(v.shape[0], np.nan) for r in recs}
+    bound = {r.name: np.full(v.shape[0], np.nan) for r in recs} if return_bound else None
     ring_level = [r for r in recs if r.level == "ring"]
 
     def evaluate(vids, ring):
         # mesh-level schemes are not evaluated here; [] still gives the ring status
-        vals, st = ring_curvature(gather_rings(v, vids, ring), ring_level or ["defect"], n_threads=1,
-                                  return_status=True)
+        vals, st, bnd = ring_curvature(gather_rings(v, vids, ring), ring_level or ["defect"], n_threads=1,
+                                       return_status=True, return_bound=True) if return_bound else (
+            *ring_curvature(gather_rings(v, vids, ring), ring_level or ["defect"], n_threads=1, return_status=True),
+            None)
         for r in ring_level:
             out[r.name][vids] = vals[r.name]
+            if bnd is not None:
+                bound[r.name][vids] = bnd[r.name]
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
 
@@ -124,8 +136,10 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
             with np.errstate(all="ignore"):
                 val = call_scheme(r, (v, f), v.shape[0])
             out[r.name] = np.where((status & int(_UNUSABLE)) != 0, np.nan, val)
+            status[np.isinf(out[r.name])] |= np.uint16(VertexStatus.OVERFLOW)
     result = out[recs[0].name] if single else out
-    return (result, status) if return_status else result
+    extra = ((status,) if return_status else ()) + (((bound[recs[0].name] if single else bound),) if return_bound else ())
+    return (result, *extra) if extra else result
 
 
 def vertex_status(vertices, faces, *, fix_orientation: bool = False) -> np.ndarray:

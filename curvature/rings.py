@@ -57,6 +57,8 @@ __all__ = [
     "ring_curvature",
     "ring_status",
     "DEGENERATE_SIN",
+    "AREA_RTOL",
+    "DEFECT_ROUNDING",
 ]
 
 TWO_PI = 2.0 * np.pi
@@ -111,6 +113,20 @@ class RingStatus(StatusFlags):
     ``NONPOSITIVE_MIXED_AREA``: the mixed area is ``<= 0``: G4_mixed, H_mixed.
     ``G5_ILL_CONDITIONED``: ``|2A - S_p| <= G5_RTOL * |S_p|``, the denominator of
     G5 is lost to cancellation: G5, the principal curvatures, the discriminant.
+    ``AREA_ILL_CONDITIONED``: ``S_p > 0`` but far from the ring's own area scale
+    ``A(p)`` (the total area of its triangles), on either side: ``S_p >=
+    A(p) / AREA_RTOL`` (a corner angle within about ``AREA_RTOL`` of pi, where
+    ``1 / sin(gamma_i)`` blows the module up: a centre angle with ``sin = 3e-9``
+    gave ``S_p = 1.4e8`` against a mixed area of 0.4, and G2, G5, H1 near 0), or
+    ``S_p <= AREA_RTOL * A(p)`` (the Voronoi sum cancels to almost nothing):
+    the same schemes as ``NONPOSITIVE_AREA``.
+
+    ``OVERFLOW`` is not about the ring but about a value: set by
+    :func:`ring_curvature` where a scheme asked for gives ``+-inf`` from
+    finite, usable geometry (its value is beyond double precision, e.g. ``K``
+    of a ring of radius ``1e-160``).  The value stays ``inf``; the flag says
+    it is not a number that was computed.  :func:`ring_status` (no scheme)
+    never sets it.
     """
 
     OK = 0
@@ -121,6 +137,8 @@ class RingStatus(StatusFlags):
     NONPOSITIVE_MIXED_AREA = 16
     G5_ILL_CONDITIONED = 32
     SCALE_RANGE = 64
+    AREA_ILL_CONDITIONED = 128
+    OVERFLOW = 256
 
 
 #: Status bits that make every scheme of a ring NaN (the ring itself is unusable).
@@ -129,6 +147,15 @@ DEGENERACY = RingStatus.NONFINITE | RingStatus.ZERO_EDGE | RingStatus.DEGENERATE
 #: G5's denominator ``2A - S_p`` is taken as lost to cancellation at or below this fraction of ``|S_p|``
 #: (rounding leaves it accurate to about ``1e-15 |S_p|``; at ``1e-9`` some six digits survive).
 G5_RTOL = 1e-9
+
+#: ``S_p`` is taken as ill-conditioned (:attr:`RingStatus.AREA_ILL_CONDITIONED`) outside
+#: ``[AREA_RTOL, 1 / AREA_RTOL]`` times the ring's area ``A(p)``.  On the random spheres of Table 2
+#: (10^6 vertices) ``S_p / A`` stays within [0.077, 12.5], on the paper's regular rings near 1/3.
+AREA_RTOL = 1e-6
+
+#: Absolute rounding bound of the angular defect ``2 pi - sum gamma_i`` (radians): ``4 eps 2 pi``
+#: (README, Accuracy; the tests check it against 50-digit arithmetic).
+DEFECT_ROUNDING = 4.0 * np.finfo(np.float64).eps * TWO_PI
 
 
 def _corner_sum(a: np.ndarray) -> np.ndarray:
@@ -456,7 +483,7 @@ class RingGeometry:
 
     @cached_property
     def status(self):
-        """:class:`RingStatus` codes, (M,) uint8.
+        """:class:`RingStatus` codes, (M,) uint16.
 
         ``NONFINITE`` alone for a ring with a NaN or infinite coordinate
         (its other tests are meaningless); otherwise ``ZERO_EDGE`` (a zero
@@ -464,7 +491,7 @@ class RingGeometry:
         ``SCALE_RANGE`` (a squared length underflows although no edge is zero),
         ``DEGENERATE_TRIANGLE`` (only when neither of those); on rings free of
         all these, the denominator flags ``NONPOSITIVE_AREA``,
-        ``NONPOSITIVE_MIXED_AREA`` and ``G5_ILL_CONDITIONED``.
+        ``NONPOSITIVE_MIXED_AREA``, ``G5_ILL_CONDITIONED`` and ``AREA_ILL_CONDITIONED``.
         """
         nonfinite = ~np.isfinite(self._e).all(axis=(0, 1))
         tiny = ((self._eta2 == 0.0) | (self._d2 == 0.0)).any(axis=0) & ~nonfinite
@@ -474,18 +501,21 @@ class RingGeometry:
             zero[tiny] = ((r == 0.0).all(axis=2) | (np.roll(r, -1, axis=1) == r).all(axis=2)).any(axis=1)
         lost = tiny & ~zero
         flat = ~(self._cross_norm > DEGENERATE_SIN * self._eta_eta).all(axis=0) & ~tiny & ~nonfinite
-        code = nonfinite * np.uint8(RingStatus.NONFINITE)
-        code |= zero * np.uint8(RingStatus.ZERO_EDGE)
-        code |= lost * np.uint8(RingStatus.SCALE_RANGE)
-        code |= flat * np.uint8(RingStatus.DEGENERATE_TRIANGLE)
+        code = nonfinite * np.uint16(RingStatus.NONFINITE)
+        code |= zero * np.uint16(RingStatus.ZERO_EDGE)
+        code |= lost * np.uint16(RingStatus.SCALE_RANGE)
+        code |= flat * np.uint16(RingStatus.DEGENERATE_TRIANGLE)
         ok = code == 0
         s_p = self.module
         code |= (ok & ((s_p <= 0) | (self.area_voronoi <= 0) | (self.area_k3 <= 0))) * np.uint8(
             RingStatus.NONPOSITIVE_AREA)
-        code |= (ok & (self.area_mixed <= 0)) * np.uint8(RingStatus.NONPOSITIVE_MIXED_AREA)
-        code |= (ok & (np.abs(2.0 * self.area_g5 - s_p) <= G5_RTOL * np.abs(s_p))) * np.uint8(
+        code |= (ok & (self.area_mixed <= 0)) * np.uint16(RingStatus.NONPOSITIVE_MIXED_AREA)
+        code |= (ok & (np.abs(2.0 * self.area_g5 - s_p) <= G5_RTOL * np.abs(s_p))) * np.uint16(
             RingStatus.G5_ILL_CONDITIONED)
-        return code.astype(np.uint8)
+        a = self.area
+        code |= (ok & (s_p > 0) & ((s_p >= a / AREA_RTOL) | (s_p <= AREA_RTOL * a))) * np.uint16(
+            RingStatus.AREA_ILL_CONDITIONED)
+        return code.astype(np.uint16)
 
 
 # --- the built-in schemes: each a few lines over the shared geometry ----------------
@@ -523,6 +553,28 @@ KERNELS = {
     "defect": lambda g, c: g.defect,
     "area_voronoi": lambda g, c: g.area_voronoi,
     "area_mixed": lambda g, c: g.area_mixed,
+}
+
+
+def _quotient_bound(g: RingGeometry, c: dict, name: str, numer: float, denom: np.ndarray) -> np.ndarray:
+    """Rounding bound of ``numer * defect / denom``: the defect's ``DEFECT_ROUNDING`` over the denominator, plus the
+    denominator's own rounding (``(n + 4) eps`` times its condition ``sum_i |part_i| / |denom|``) times the value."""
+    n = g._n
+    cond = _corner_sum(np.abs(g._voronoi_part)) / np.abs(denom) if name != "G1" else 1.0
+    return numer * DEFECT_ROUNDING / np.abs(denom) + (n + 4) * np.finfo(np.float64).eps * cond * np.abs(
+        KERNELS[name](g, c))
+
+
+#: Built-ins with a derived rounding bound, ``bound(g, cache) -> (M,)`` (absolute, in the value's units; the
+#: ``return_bound=True`` of :func:`ring_curvature`).  The defect-based Gaussian curvatures: the defect is exact to
+#: :data:`DEFECT_ROUNDING` radians, so ``defect / D`` to ``DEFECT_ROUNDING / |D|`` plus the rounding of ``D``.
+BOUNDS = {
+    "defect": lambda g, c: np.full(g._e.shape[2], DEFECT_ROUNDING),
+    "G1": lambda g, c: _quotient_bound(g, c, "G1", 3.0, g.area),
+    "G2": lambda g, c: _quotient_bound(g, c, "G2", 1.0, g.module),
+    "G3": lambda g, c: _quotient_bound(g, c, "G3", 1.0, g.area_k3),
+    "G4": lambda g, c: _quotient_bound(g, c, "G4", 1.0, g.area_voronoi),
+    "G4_mixed": lambda g, c: _quotient_bound(g, c, "G4_mixed", 1.0, g.area_mixed),
 }
 
 
@@ -637,11 +689,15 @@ def call_scheme(rec, args: tuple, size: int, *, fresh: bool = False) -> np.ndarr
     return arr.astype(np.float64, copy=False)
 
 
-def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True) -> tuple[dict, np.ndarray]:
+def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict | None = None
+              ) -> tuple[dict, np.ndarray]:
     """Every scheme of `recs` on one block of rings; NaN where the ring or the scheme's denominator is degenerate.
 
     With ``plugins=False`` only the built-ins are evaluated (the others are
-    called serially by :func:`_blocked`, never from worker threads).
+    called serially by :func:`_blocked`, never from worker threads).  With a
+    dict `bounds`, each scheme's rounding bound (:data:`BOUNDS`; NaN where none
+    is derived) is put there under its name.  A value that is ``+-inf`` where
+    the scheme is defined sets :attr:`RingStatus.OVERFLOW`.
     """
     g = RingGeometry(rings)
     k = None
@@ -660,7 +716,7 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True) -> tuple[dict
             mag = np.abs(rings).max(axis=(1, 2))
             sub = (mag > 0.0) & (mag < np.finfo(np.float64).tiny)
             if sub.any():
-                status = np.where(sub, np.uint8(RingStatus.SCALE_RANGE), status).astype(np.uint8)
+                status = np.where(sub, np.uint16(RingStatus.SCALE_RANGE), status).astype(np.uint16)
         for rec in recs:
             if rec.kernel is not None:
                 val = rec.kernel(g, cache)
@@ -673,10 +729,20 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True) -> tuple[dict
                 else:
                     v, f = fan_mesh(x)
                     val = call_scheme(rec, (v, f), v.shape[0], fresh=True)[:: x.shape[1] + 1]
+            bnd = None
+            if bounds is not None:
+                fb = BOUNDS.get(rec.name) if rec.kernel is not None else None
+                bnd = fb(g, cache) if fb is not None else np.full(val.shape, np.nan)
             if k is not None and rec.scale_power:  # undo the exact per-ring scaling by 2**-k
                 val = np.ldexp(val, rec.scale_power * k)
+                bnd = None if bnd is None else np.ldexp(bnd, rec.scale_power * k)
             mask = (status & (int(DEGENERACY) | rec.denominators)) != 0
+            over = np.isinf(val) & ~mask
+            if over.any():
+                status = status | (over * np.uint16(RingStatus.OVERFLOW))
             out[rec.name] = np.where(mask, np.nan, val) if mask.any() else val
+            if bnd is not None:
+                bounds[rec.name] = np.where(mask, np.nan, bnd)
     return out, status
 
 
@@ -699,20 +765,25 @@ def run_blocks(fn, tasks, n_threads: int | None) -> list:
         return list(pool.map(lambda t: fn(*t), tasks))
 
 
-def _blocked(rings: np.ndarray, recs: list, n_threads: int | None):
+def _blocked(rings: np.ndarray, recs: list, n_threads: int | None, bounds: dict | None = None):
     """Evaluate block by block: the built-ins on threads over blocks, the other schemes serially after them."""
     m = rings.shape[0]
     if m <= _CHUNK:
-        return _evaluate(rings, recs)
+        return _evaluate(rings, recs, bounds=bounds)
     values = {r.name: np.empty(m) for r in recs}
-    status = np.empty(m, dtype=np.uint8)
+    if bounds is not None:
+        bounds.update({r.name: np.empty(m) for r in recs})
+    status = np.zeros(m, dtype=np.uint16)
 
     def run(start: int, part: list, plugins: bool) -> None:
         stop = min(start + _CHUNK, m)
-        vals, code = _evaluate(rings[start:stop], part, plugins=plugins)
+        bnd = None if bounds is None else {}
+        vals, code = _evaluate(rings[start:stop], part, plugins=plugins, bounds=bnd)
         for name, val in vals.items():
             values[name][start:stop] = val
-        status[start:stop] = code
+            if bnd is not None:
+                bounds[name][start:stop] = bnd[name]
+        status[start:stop] |= code  # the plugins' pass adds its OVERFLOW flags to the built-ins'
 
     run_blocks(run, [(s, recs, False) for s in _blocks(m)], n_threads)  # the built-ins, threaded
     plugins = [r for r in recs if r.kernel is None]
@@ -721,7 +792,8 @@ def _blocked(rings: np.ndarray, recs: list, n_threads: int | None):
     return values, status
 
 
-def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status: bool = False):
+def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status: bool = False,
+                   return_bound: bool = False):
     """Discrete curvature of a batch of one-rings by one or several schemes.
 
     Parameters
@@ -775,7 +847,15 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         Threads over blocks of rings (numpy releases the GIL); default
         ``min(2, cpu_count)``.  Results do not depend on it.
     return_status : bool
-        Also return the ``(M,)`` uint8 :class:`RingStatus` codes.
+        Also return the ``(M,)`` uint16 :class:`RingStatus` codes.
+    return_bound : bool
+        Also return each value's rounding bound (:data:`BOUNDS`): the absolute
+        error rounding can have put in it, in the value's units; NaN where the
+        value is NaN or no bound is derived (the mean and principal
+        curvatures, G5, registered functions).  A value with ``|value| <=
+        bound`` has no correct digit: at ``l1 = 1e-10`` G2 of a ring of
+        ``z = x^2 + 0.3 xy + 2 y^2`` is exactly 0 with a bound of about 1e5,
+        while a flat unit hexagon is 0 with a bound of about 1e-14.
 
     Returns
     -------
@@ -786,8 +866,13 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         denominator is not positive (``NONPOSITIVE_AREA``,
         ``NONPOSITIVE_MIXED_AREA``, ``G5_ILL_CONDITIONED``) gives NaN in the
         schemes of that denominator only.  The other rings are unaffected.
-    status : (M,) uint8 ndarray
-        Only with ``return_status=True``.
+    status : (M,) uint16 ndarray
+        Only with ``return_status=True``.  Besides the ring's flags,
+        ``OVERFLOW`` where a scheme asked for gave ``+-inf`` (beyond double
+        precision) on a usable ring.
+    bound : (M,) float ndarray, or dict of str to (M,) float ndarray
+        Only with ``return_bound=True``, shaped like `values` (after `status`
+        when both are asked).
 
     Raises
     ------
@@ -811,9 +896,14 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
 
     recs, single = resolve_schemes(scheme)
     arr = as_rings(rings)
-    values, status = _blocked(arr, recs, as_n_threads(n_threads))
-    result = values[recs[0].name] if single else {r.name: values[r.name] for r in recs}
-    return (result, status) if return_status else result
+    bounds = {} if return_bound else None
+    values, status = _blocked(arr, recs, as_n_threads(n_threads), bounds)
+
+    def pick(d):
+        return d[recs[0].name] if single else {r.name: d[r.name] for r in recs}
+
+    result = (pick(values),) + ((status,) if return_status else ()) + ((pick(bounds),) if return_bound else ())
+    return result if len(result) > 1 else result[0]
 
 
 def ring_status(rings) -> np.ndarray:
@@ -826,7 +916,7 @@ def ring_status(rings) -> np.ndarray:
 
     Returns
     -------
-    status : (M,) uint8 ndarray
+    status : (M,) uint16 ndarray
         Bitwise OR of :class:`RingStatus` flags; 0 where the ring is usable.
         ``RingStatus.describe(code)`` turns a code into words.
     """

@@ -431,7 +431,8 @@ def list_schemes(*, estimates=..., level=None, builtin=None) -> tuple[str, ...]:
 def _register_builtins() -> None:
     from .rings import KERNELS, RingStatus
 
-    vor, mixed, g5 = RingStatus.NONPOSITIVE_AREA, RingStatus.NONPOSITIVE_MIXED_AREA, RingStatus.G5_ILL_CONDITIONED
+    vor = RingStatus.NONPOSITIVE_AREA | RingStatus.AREA_ILL_CONDITIONED  # S_p <= 0, or far from the ring's area
+    mixed, g5 = RingStatus.NONPOSITIVE_MIXED_AREA, RingStatus.G5_ILL_CONDITIONED
     paper = "Xu & Xu, Discrete Schemes for Gaussian Curvature and Their Convergence"
     meyer = "Meyer, Desbrun, Schroeder, Barr 2003, Discrete differential-geometry operators"
     table = [

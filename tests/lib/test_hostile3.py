@@ -89,3 +89,82 @@ def _has_igl() -> bool:
     except ImportError:
         return False
     return True
+
+
+# --- 4. ill-conditioned S_p, from both sides of the ring's own area scale ---------------------------------------------
+def _near_pi_ring(sin=3e-9):
+    d = np.arcsin(sin)
+    return np.array([[[1, 0, 0], [np.cos(np.pi - d), np.sin(np.pi - d), 0], [0, -1, 0.3], [0.7, -0.7, 0.2]]])
+
+
+#: A ring with several obtuse triangles; scaling its heights by s crosses S_p = 0 near s = 0.74554097.
+_OBTUSE = np.array([[0.27811890155522967, 0.00887313087872435, 1.475141235676153],
+                    [0.06077748085625767, 0.22963684143892082, 0.386653250431088],
+                    [-0.07486102048298336, 0.24632250243995413, 1.309142415433449],
+                    [-0.2725549844424944, 0.09605331024791668, 0.6989801824957391],
+                    [-0.4395047276636752, -0.4627240833752242, 1.194695055191092],
+                    [0.08804123294001492, -0.43214854747350806, 1.331637782180561]])
+
+
+@pytest.mark.parametrize("side", ["huge", "tiny"])
+def test_an_ill_conditioned_module_is_nan_with_a_status_in_its_schemes_only(side):
+    rings = _near_pi_ring() if side == "huge" else (_OBTUSE * [1, 1, 0.7455409])[None]
+    g = curvature.RingGeometry(rings)
+    ratio = float(g.module[0] / g.area[0])
+    assert (ratio > 1e6) if side == "huge" else (0 < ratio < 1e-6), ratio  # S_p = 1.7e8 against A = 1.25
+    names = ["G1", "G2", "G3", "G4", "G5", "H1", "H1_signed", "k_min", "G4_mixed", "H_mixed", "defect"]
+    vals, st = ring_curvature(rings, names, return_status=True)
+    assert st[0] == curvature.RingStatus.AREA_ILL_CONDITIONED
+    for n in ("G2", "G3", "G4", "G5", "H1", "H1_signed", "k_min"):
+        assert np.isnan(vals[n][0]), n
+    for n in ("G1", "G4_mixed", "H_mixed", "defect"):  # their denominators are fine
+        assert np.isfinite(vals[n][0]), n
+    v_st = curvature.VertexStatus.from_ring_status(st)
+    assert curvature.VertexStatus.describe(int(v_st[0])) == "area_ill_conditioned"
+
+
+def test_a_well_conditioned_obtuse_ring_keeps_its_value():
+    rings = (_OBTUSE * [1, 1, 0.74])[None]  # S_p / A = 4e-3: a large G2 that is the scheme's true value
+    vals, st = ring_curvature(rings, ["G2", "G4"], return_status=True)
+    assert st[0] == 0 and vals["G2"][0] == pytest.approx(700.15466, rel=1e-6)
+
+
+# --- 5. rounding bounds; overflow flagged --------------------------------------------------------------------------
+def test_the_rounding_bound_tells_flat_from_lost_and_covers_the_error():
+    a = np.array([[1.0, 0.3, 2.0]])
+    K = 4 * 1.0 * 2.0 - 0.3**2  # 7.91
+    for l1 in (1e-2, 1e-4, 1e-6, 1e-8, 1e-9, 1e-10):
+        vals, st, bnd = ring_curvature(regular_rings(a, 6, l1), ["G1", "G2", "G3", "G4", "G4_mixed", "defect"],
+                                       return_status=True, return_bound=True)
+        assert st[0] == 0
+        for n in ("G2", "G3", "G4"):  # second order (error 2.2e-3 at l1 = 1e-2), the rest is rounding
+            assert abs(vals[n][0] - K) <= bnd[n][0] + 30 * l1**2, (l1, n, vals[n][0], bnd[n][0])
+        lost = bnd["G2"][0] >= abs(vals["G2"][0])
+        assert lost == (l1 <= 1e-8), (l1, vals["G2"][0], bnd["G2"][0])  # 10.26 at 1e-8 and 0.0 at 1e-10: lost
+        assert bnd["defect"][0] == curvature.rings.DEFECT_ROUNDING
+    t = np.linspace(0, 2 * np.pi, 7)[:-1]
+    flat = np.stack([np.cos(t), np.sin(t), 0 * t], axis=-1)[None]
+    v, b = ring_curvature(flat, "G2", return_bound=True)
+    assert v[0] == 0.0 and 0 < b[0] < 1e-13  # flat to rounding, unlike 0 +- 6e5 at l1 = 1e-10
+    v, b = ring_curvature(flat, ["H1", "G5"], return_bound=True)
+    assert np.isnan(b["H1"]).all() and np.isnan(b["G5"]).all()  # no bound derived: NaN, never a made-up number
+
+
+def test_vertex_bounds_are_the_rings_and_nan_where_the_value_is():
+    v, f = icosphere(2)
+    f = f[v[f].mean(axis=1)[:, 2] < 0.7]  # open: boundary vertices
+    vals, st, bnd = vertex_curvature(v, f, ["G2", "H1"], return_status=True, return_bound=True)
+    ok = st == 0
+    assert np.isnan(bnd["G2"][~ok]).all() and (bnd["G2"][ok] > 0).all() and (bnd["G2"][ok] < 1e-12).all()
+    assert np.isnan(bnd["H1"]).all()
+
+
+def test_overflowed_values_are_flagged():
+    rings = regular_rings(np.array([[1.0, 0.3, 2.0]]), 6, 1e-2) * 1e-160
+    vals, st = ring_curvature(rings, ["G2", "H1", "defect"], return_status=True)
+    assert np.isinf(vals["G2"][0]) and np.isfinite(vals["H1"][0])
+    assert st[0] == curvature.RingStatus.OVERFLOW and curvature.RingStatus.describe(st[0]) == "overflow"
+    assert ring_curvature(rings, ["H1"], return_status=True)[1][0] == 0  # only values that overflow flag it
+    v, f = icosphere(2)
+    k, vst = vertex_curvature(v * 1e-160, f, "G2", return_status=True)
+    assert np.isinf(k).all() and (vst == curvature.VertexStatus.OVERFLOW).all()

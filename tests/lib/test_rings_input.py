@@ -116,7 +116,7 @@ def test_describe_and_flags():
     assert RingStatus.describe(0) == "ok"
     assert RingStatus.describe(RingStatus.ZERO_EDGE) == "zero_edge"
     assert RingStatus.describe(RingStatus.NONFINITE | RingStatus.DEGENERATE_TRIANGLE) == "nonfinite|degenerate_triangle"
-    assert ring_status(good_rings(np.random.default_rng(0), 5, 4)).dtype == np.uint8
+    assert ring_status(good_rings(np.random.default_rng(0), 5, 4)).dtype == np.uint16
 
 
 def test_integer_and_float32_input_are_converted():
@@ -220,8 +220,8 @@ def test_describe_names_unknown_bits():
     assert curvature.RingStatus.describe(0) == "ok"
     assert curvature.RingStatus.describe(3) == "nonfinite|zero_edge"
     assert curvature.RingStatus.describe(99) == "nonfinite|zero_edge|g5_ill_conditioned|scale_range"
-    assert curvature.RingStatus.describe(131) == "nonfinite|zero_edge|unknown(0x80)"
-    assert curvature.VertexStatus.describe(2048 + 128) == "nonpositive_area|unknown(0x800)"
+    assert curvature.RingStatus.describe(0x8003) == "nonfinite|zero_edge|unknown(0x8000)"
+    assert curvature.VertexStatus.describe(0x8000 + 128) == "nonpositive_area|unknown(0x8000)"
 
 
 def test_extreme_but_nonzero_edges_are_scale_range_not_zero_edge():

@@ -14,7 +14,12 @@ def test_power_of_two_scaling_is_exact_at_any_magnitude(exponent):
     rings = curvature.regular_rings(np.array([[1.0, 0.3, 0.5], [-0.7, 0.2, 0.4]]), 6, 0.01)
     base = curvature.ring_curvature(rings, list(POWER))
     scaled, status = curvature.ring_curvature(np.ldexp(rings, exponent), list(POWER), return_status=True)
-    assert (status == 0).all()
+    over = np.zeros(len(rings), bool)
+    for name, p in POWER.items():
+        with np.errstate(over="ignore"):
+            over |= np.isinf(np.ldexp(base[name], p * exponent))
+    # usable rings; OVERFLOW exactly where a value is beyond double precision (K at 2^-1000)
+    np.testing.assert_array_equal(status, over * np.uint16(curvature.RingStatus.OVERFLOW))
     for name, p in POWER.items():
         with np.errstate(over="ignore"):
             expect = np.ldexp(base[name], p * exponent)
