@@ -13,7 +13,12 @@ STAMP := $(VENV)/.installed
 
 EXPERIMENTS := counterexample theorem41 cubic surfaces noise valence3 twomesh
 # SCHEMES="G2 G5 mypkg.mod:fn" replaces the config's scheme list for one run (modules found on PYTHONPATH).
+# It reaches the experiment through the environment (CURVATURE_SCHEMES), never through a shell or a make
+# expansion: `$(value ...)` keeps `$(shell ...)` as text, the simple (:=) copy is exported as it is, and
+# the experiment refuses anything that is not a scheme name in one line.
 SCHEMES ?=
+override SCHEMES := $(value SCHEMES)
+export CURVATURE_SCHEMES := $(SCHEMES)
 # Where configs are read and results written (the smoke tests point these at tiny configs and a temp folder).
 CONFIG_DIR ?= configs
 RESULTS_DIR ?= results
@@ -22,7 +27,7 @@ BENCH_ARGS ?=
 # make test runs on every core (pytest-xdist; a module's tests that share a fixture stay in one worker).
 # TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
 TEST_ARGS ?= -n auto --dist loadgroup
-WITH_SCHEMES = $(if $(strip $(SCHEMES)),--schemes $(SCHEMES))
+WITH_SCHEMES = --schemes-env CURVATURE_SCHEMES
 .PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard readme $(EXPERIMENTS)
 
 help: ## list the targets

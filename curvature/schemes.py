@@ -59,6 +59,19 @@ LEVELS = ("ring", "mesh")
 ENTRY_POINT_GROUP = "curvature.schemes"
 _DEFAULT_POWER = {"K": -2, "H": -1, "k_min": -1, "k_max": -1}
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.+-]*$")
+#: ``package.module:function`` (dotted identifiers on both sides).
+_SPEC = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*(\.[A-Za-z_]\w*)*$", re.ASCII)
+
+
+def scheme_spec_problem(text) -> str | None:
+    """Why `text` cannot name a scheme (None if it can): a registered-style name or ``package.module:function``.
+
+    Only the syntax is checked (no import), so that a command line can refuse ``G*``, ``a'b`` or ``x;y``
+    in one line before any work.
+    """
+    if not isinstance(text, str) or not (_NAME.match(text) or _SPEC.match(text)):
+        return (f"{text!r} is not a scheme name (letters, digits, _ . + -) or package.module:function")
+    return None
 
 
 class SchemeError(ValueError):

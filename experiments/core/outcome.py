@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from curvature._stdout import StdoutError, print_parser_message, quiet_stdout, writing_stdout  # shared with the library's CLI
+from curvature.schemes import scheme_spec_problem
 
 from .config import ConfigError, config_overrides, load_config
 from .runner import (
@@ -331,6 +332,11 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         "--schemes", nargs="+", metavar="NAME",
         help="schemes to run, replacing the config's schemes list (checked like the config)",
     )
+    parser.add_argument(
+        "--schemes-env", metavar="VAR",
+        help="like --schemes, the whitespace-separated names in the environment variable VAR (make's SCHEMES=: "
+        "no shell or make ever interprets them); empty or unset: the config's list",
+    )
     prog = experiment_module(name)
     try:
         args = parser.parse_args(argv)
@@ -350,9 +356,15 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
             print(f"{prog}: error: {msg}", file=sys.stderr, flush=True)
         return code
 
+    schemes = list(args.schemes or [])
+    if args.schemes_env and not schemes:
+        schemes = os.environ.get(args.schemes_env, "").split()
+    bad = next((p for p in map(scheme_spec_problem, schemes) if p), None)
+    if bad:
+        return fail(f"--schemes: {bad}", 2)
     try:
         check_output_dir(args.out, name)
-        overrides = {"schemes": list(args.schemes)} if args.schemes else {}
+        overrides = {"schemes": schemes} if schemes else {}
         with _sigterm_raises(), _running(name), _one_line_warnings(prog), config_overrides(args.config, overrides):
             work(args.config, args.out, t0)
         _print_out(f"{prog}: wrote {args.out} in {time.perf_counter() - t0:.1f} s")

@@ -55,3 +55,47 @@ def test_the_leaderboard_refuses_all_nan_or_inf_schemes(tmp_path, monkeypatch, r
     assert (f"scheme {name!r} gave" if len(schemes) > 1 else f"(scheme {name!r})") in lines[0], lines[0]
     assert not (tmp_path / "out").exists()
     sys.modules.pop("nanplug", None)
+
+
+# --- 8. make ... SCHEMES=... reaches the experiment through the environment: no shell, no make expansion ------------
+@pytest.mark.parametrize("hostile", [  # each of these ran (or broke the recipe) when SCHEMES was pasted into it
+    "G2 $(info leaked) ;touch {m}/semicolon >{m}/redirect `touch {m}/backtick` $(shell touch {m}/make_shell) "
+    "$$(touch {m}/dollar) a'b",
+    "G*",
+])
+def test_make_schemes_is_never_interpreted_and_bad_names_are_one_line(tmp_path, hostile):
+    import shutil
+    import subprocess
+
+    m = tmp_path / "markers"
+    m.mkdir()
+    value = hostile.format(m=m)
+    env = {k: v for k, v in __import__("os").environ.items() if k not in ("MAKEFLAGS", "MAKELEVEL", "MFLAGS")}
+    before = sorted(p.name for p in ROOT.iterdir())
+    r = subprocess.run([shutil.which("make"), "--no-print-directory", "-o", ".venv/.installed", "counterexample",
+                        f"PY={sys.executable}", f"SCHEMES={value}", f"CONFIG_DIR={ROOT / 'tests' / 'smoke'}",
+                        f"RESULTS_DIR={tmp_path / 'res'}"], cwd=ROOT, env=env, capture_output=True, text=True,
+                       timeout=120)
+    assert list(m.iterdir()) == [] and sorted(p.name for p in ROOT.iterdir()) == before  # nothing ran, no file
+    assert "leaked" not in r.stdout + r.stderr
+    ours = [ln for ln in r.stderr.splitlines() if not ln.startswith("make")]
+    assert r.returncode == 2 and len(ours) == 1, r.stderr
+    first = "$(info" if hostile != "G*" else "G*"  # the first word that is not a scheme spec, as it was given
+    assert ours[0] == f"experiments.studies.counterexample: error: --schemes: {first!r} is not a scheme name " \
+        "(letters, digits, _ . + -) or package.module:function", ours[0]
+    assert not (tmp_path / "res").exists()
+
+
+def test_schemes_env_gives_the_same_names_as_schemes(tmp_path, monkeypatch, run_main):
+    from experiments.studies import counterexample
+
+    cfg = ROOT / "tests" / "smoke" / "counterexample.yaml"
+    monkeypatch.setenv("MY_SCHEMES", "  G2\tG5 \n")
+    rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "a", "--schemes-env", "MY_SCHEMES")
+    assert rc == 0, err
+    rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "b", "--schemes", "G2", "G5")
+    assert rc == 0, err
+    assert (tmp_path / "a" / "summary.csv").read_bytes() == (tmp_path / "b" / "summary.csv").read_bytes()
+    monkeypatch.setenv("MY_SCHEMES", "")  # empty: the config's list
+    rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "c", "--schemes-env", "MY_SCHEMES")
+    assert rc == 0, err

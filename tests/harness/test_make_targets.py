@@ -198,6 +198,8 @@ def smoke(tmp_path_factory):
             lines = recipe_of(target, **variables, **extra)
             assert len(lines) == 1, f"make {target}: expected one command, got {lines}"
             cmd, cfg, out = smoke_command(target, lines[0], out_parent, results)
+            if "SCHEMES" in extra:  # make exports it as CURVATURE_SCHEMES (make -n does not print the environment)
+                cmd = f"CURVATURE_SCHEMES={shlex.quote(extra['SCHEMES'])} {cmd}"
             jobs[name] = (cmd, out, cfg)
         except (AssertionError, pytest.fail.Exception) as exc:
             broken_recipes[name] = str(exc).splitlines()[0]
@@ -356,7 +358,8 @@ def test_schemes_pass_through_make_to_an_experiment(smoke):
     if "schemes" in smoke["_broken_recipes"]:
         pytest.fail(smoke["_broken_recipes"]["schemes"])
     r = smoke["schemes"]
-    assert r.cmd.endswith("--schemes G2 examples.quadric_fit:quadric_K"), r.cmd
+    assert r.cmd.startswith("CURVATURE_SCHEMES='G2 examples.quadric_fit:quadric_K' "), r.cmd
+    assert r.cmd.endswith("--schemes-env CURVATURE_SCHEMES"), r.cmd
     _check_ok(r)
     import pandas as pd
 
@@ -373,7 +376,7 @@ def test_a_broken_plugin_exits_2_with_one_line_and_keeps_the_previous_output(smo
         pytest.fail(smoke["_broken_recipes"]["broken"])
     _check_ok(smoke["counterexample"])
     before, r, after = smoke["broken"]
-    assert r.cmd.endswith("--schemes nosuchmod:f"), r.cmd
+    assert r.cmd.startswith("CURVATURE_SCHEMES=nosuchmod:f ") and r.cmd.endswith("--schemes-env CURVATURE_SCHEMES"), r.cmd
     assert r.returncode == 2, r.why()
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "nosuchmod" in lines[0], r.stderr
