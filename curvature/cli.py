@@ -12,7 +12,8 @@ vertices per status flag with its reason (:meth:`VertexStatus.describe`).
 
 Exit status: 0 success; 1 an unreadable or invalid mesh, or a failure while
 computing or writing; 2 bad arguments (unknown scheme, unwritable or
-unsupported ``--out``/``--plot``: all checked before the mesh is read);
+unsupported ``--out``/``--plot``: all checked before the mesh is read) or a
+plugin scheme that misbehaves (raises, exits, returns the wrong shape or dtype);
 130 interrupted (Ctrl-C); 141 the reader of standard output went away (e.g.
 ``curvature m.obj | head -1``), silently; standard output that cannot be written
 (``curvature m.obj > /dev/full``) is exit status 1, "cannot write to standard output".
@@ -134,7 +135,8 @@ def _parser() -> argparse.ArgumentParser:
         description="Per-vertex discrete Gaussian / mean curvature of a triangle mesh "
         "(OBJ, PLY, OFF, STL, GLB, VTK, VTU, ...), by the schemes of Xu & Xu and others.",
         epilog=f"{G5_NOTE} Exit status: 0 ok, 1 unreadable/invalid mesh or failed write, 2 bad arguments "
-        "(checked before the mesh is read), 130 interrupted, 141 standard output closed early (silent).",
+        "(checked before the mesh is read) or a misbehaving plugin scheme, 130 interrupted, 141 standard output "
+        "closed early (silent).",
     )
     p.add_argument("mesh", help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
     p.add_argument(
@@ -322,9 +324,12 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
 
 
 def _run(args, parser) -> int:
+    # With --out -, standard output is the CSV: whatever a plugin prints (at import too) goes to stderr instead.
+    chatter = (lambda: contextlib.redirect_stdout(sys.stderr)) if args.out == "-" else contextlib.nullcontext
     try:
-        names, recs = _scheme_names(list(DEFAULT_SCHEMES) if args.scheme is None else args.scheme)
-        pn, pr = _scheme_names([args.plot_scheme])  # checked even without --plot: a typo is not ignored
+        with chatter():
+            names, recs = _scheme_names(list(DEFAULT_SCHEMES) if args.scheme is None else args.scheme)
+            pn, pr = _scheme_names([args.plot_scheme])  # checked even without --plot: a typo is not ignored
         plot_name, plot_rec = (pn[0], pr.get(pn[0])) if args.plot else (None, None)
     except ValueError as exc:
         parser.error(f"argument --scheme/--plot-scheme: {exc}")
@@ -339,11 +344,11 @@ def _run(args, parser) -> int:
     from .io import read_mesh, write_vertex_values
     from .mesh import vertex_curvature
 
+    from .schemes import SchemeError
+
     report = sys.stderr if args.out == "-" else sys.stdout
-    # With --out -, standard output is the CSV: whatever a plugin scheme prints goes to stderr instead.
-    chatter = contextlib.redirect_stdout(sys.stderr) if args.out == "-" else contextlib.nullcontext()
     try:
-        with chatter, warnings.catch_warnings(record=True) as caught:
+        with chatter(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
                 vertices, faces = read_mesh(args.mesh, merge_duplicates=args.merge_duplicates)  # errors name the file
@@ -353,14 +358,16 @@ def _run(args, parser) -> int:
                         vertices, faces, wanted, return_status=True, fix_orientation=args.fix_orientation,
                         n_threads=args.n_threads,
                     )
+                except SchemeError:  # a plugin that raises or returns garbage: its one line, exit 2 (README)
+                    raise
                 except ValueError as exc:  # mesh validation: "faces: face 0 = ..." -> name the file
                     raise ValueError(_named(args.mesh, _cli_message(str(exc)))) from None
-                except SystemExit as exc:  # a plugin scheme called sys.exit(): not a success, not parser.error
-                    raise ValueError(_named(args.mesh, f"a scheme called sys.exit({exc.code!r}) while computing "
-                                            f"({', '.join(wanted)})")) from None
             finally:
                 for w in caught:
                     print(f"curvature: warning: {_named(args.mesh, str(w.message))}", file=sys.stderr)
+    except SchemeError as exc:
+        print(f"curvature: error: {_named(args.mesh, str(exc))}", file=sys.stderr)
+        return EXIT_USAGE
     except ValueError as exc:
         print(f"curvature: error: {exc}", file=sys.stderr)
         return EXIT_ERROR

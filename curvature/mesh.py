@@ -138,7 +138,9 @@ def vertex_curvature(vertices, faces, scheme, *, return_status: bool = False, fi
             out[r.name] = np.where((status & int(_UNUSABLE)) != 0, np.nan, val)
             status[np.isinf(out[r.name])] |= np.uint16(VertexStatus.OVERFLOW)
     result = out[recs[0].name] if single else out
-    extra = ((status,) if return_status else ()) + (((bound[recs[0].name] if single else bound),) if return_bound else ())
+    extra = (status,) if return_status else ()
+    if return_bound:
+        extra += (bound[recs[0].name] if single else bound,)
     return (result, *extra) if extra else result
 
 

@@ -676,7 +676,7 @@ def call_scheme(rec, args: tuple, size: int, *, fresh: bool = False) -> np.ndarr
         out = rec.func(*args)
     except KeyboardInterrupt:
         raise
-    except (Exception, SystemExit) as exc:  # noqa: BLE001 - a plugin may fail in any way (even exit): one line naming it
+    except BaseException as exc:  # noqa: BLE001 - a plugin may fail in any way (exit, GeneratorExit): one line
         msg = str(exc).splitlines()[0] if str(exc) else ""
         raise SchemeError(f"{rec.where} raised {type(exc).__name__}: {msg:.200}") from None
     arr = np.asarray(out) if isinstance(out, np.ndarray) or np.isscalar(out) or isinstance(out, (list, tuple)) else out

@@ -351,14 +351,21 @@ def _load_entry_points() -> None:
     _ENTRY_POINTS_LOADED = True
     from importlib.metadata import entry_points
 
-    for ep in entry_points(group=ENTRY_POINT_GROUP):
+    import warnings
+
+    for ep in entry_points(group=ENTRY_POINT_GROUP):  # one by one: a broken one is a warning, the others still load
+        where = f"entry point {ep.name!r} ({ep.value}) of group {ENTRY_POINT_GROUP}"
         try:
             obj = ep.load()
-        except Exception as exc:  # noqa: BLE001 - one line naming the entry point
-            raise SchemeError(f"entry point {ep.name!r} ({ep.value}) of group {ENTRY_POINT_GROUP}: cannot load "
-                              f"({type(exc).__name__}: {exc})") from None
-        if callable(obj) and not getattr(obj, "__curvature_scheme__", None):
-            register_scheme(obj, name=ep.name)
+            if not callable(obj):
+                raise SchemeError(f"{type(obj).__name__} is not callable")
+            if not getattr(obj, "__curvature_scheme__", None):
+                register_scheme(obj, name=ep.name)
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - an import may fail in any way (even sys.exit): one line
+            text = " ".join(str(exc).split())
+            warnings.warn(f"{where}: cannot load, skipped ({type(exc).__name__}: {text:.200})", stacklevel=2)
 
 
 def get_scheme(name) -> Scheme:

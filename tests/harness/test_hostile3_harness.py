@@ -99,3 +99,36 @@ def test_schemes_env_gives_the_same_names_as_schemes(tmp_path, monkeypatch, run_
     monkeypatch.setenv("MY_SCHEMES", "")  # empty: the config's list
     rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "c", "--schemes-env", "MY_SCHEMES")
     assert rc == 0, err
+
+
+# --- 2. BaseException from a plugin, in loky workers too: one line naming it, exit 2 --------------------------------
+BASE_PLUGIN = """
+class Odd(BaseException):
+    pass
+
+def gen_exit(rings):
+    raise GeneratorExit("closing")
+
+def odd(rings):
+    raise Odd("odd one")
+"""
+
+
+@pytest.mark.parametrize(("spec", "words"), [("baseplug:gen_exit", "raised GeneratorExit: closing"),
+                                             ("baseplug:odd", "raised Odd: odd one")])
+def test_a_base_exception_from_a_plugin_in_workers_is_one_line_and_exit_2(tmp_path, run_main, plugin_dir, spec, words):
+    from experiments.core.runner import _kill_loky_workers
+    from experiments.studies import theorem41
+
+    plugin_dir("baseplug", BASE_PLUGIN)
+    cfg = tmp_path / "c.yaml"
+    text = (ROOT / "tests" / "smoke" / "theorem41.yaml").read_text()
+    cfg.write_text(text.replace("n_jobs: 1\nbackend: sequential", "n_jobs: 2\nbackend: loky"))
+    _kill_loky_workers()  # fresh workers see the plugin folder on sys.path
+    try:
+        rc, _, err = run_main(theorem41.main, "--config", cfg, "--out", tmp_path / "out", "--schemes", "G2", spec)
+    finally:
+        _kill_loky_workers()
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1, err[-3000:]
+    assert f"scheme '{spec.split(':')[1]}' (module baseplug) {words}" in lines[0], lines[0]

@@ -168,3 +168,117 @@ def test_overflowed_values_are_flagged():
     v, f = icosphere(2)
     k, vst = vertex_curvature(v * 1e-160, f, "G2", return_status=True)
     assert np.isinf(k).all() and (vst == curvature.VertexStatus.OVERFLOW).all()
+
+
+# --- 2. imports and exits; 13. a misbehaving plugin is exit 2 in the CLI ---------------------------------------------
+def _obj(tmp_path):
+    v, f = icosphere(1)
+    p = tmp_path / "s.obj"
+    p.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v)
+                 + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f))
+    return p
+
+
+@pytest.mark.parametrize(("source", "spec", "words"), [
+    ("import sys\nsys.exit(0)\ndef f(r):\n    return r[:, 0, 0]", "exit0:f",
+     ["'exit0:f'", "cannot import module 'exit0'", "SystemExit: 0"]),
+    ("import sys\nsys.exit(3)\ndef f(r):\n    return r[:, 0, 0]", "exit3:f",
+     ["cannot import module 'exit3'", "SystemExit: 3"]),
+    ("def f(rings):\n    raise GeneratorExit('gen')", "genexit:f",
+     ["scheme 'f' (module genexit) raised GeneratorExit: gen"]),
+    ("class Odd(BaseException):\n    pass\ndef f(rings):\n    raise Odd('odd')", "oddexc:f",
+     ["scheme 'f' (module oddexc) raised Odd: odd"]),
+    ("def f(rings):\n    raise ValueError('v')", "raises2:f", ["scheme 'f' (module raises2) raised ValueError: v"]),
+    ("def f(rings):\n    return rings[:, 0, :]", "shape2:f", ["(module shape2) returned shape"]),
+    ("def f(rings):\n    return rings[:, 0, 0].astype(int)", "dtype2:f", ["(module dtype2) returned dtype int64"]),
+])
+def test_the_cli_gives_one_line_and_exit_2_for_any_misbehaving_plugin(tmp_path, plugin_dir, capsys, source, spec,
+                                                                      words):
+    from curvature.cli import main
+
+    plugin_dir(spec.split(":")[0], source)
+    mesh = _obj(tmp_path)
+    rc = main([str(mesh), "--scheme", "G2", spec])
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1, (rc, err)
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+def test_an_entry_point_that_exits_at_import_is_one_line_and_exit_2(tmp_path, plugin_dir, monkeypatch, capsys):
+    import importlib.metadata
+
+    from curvature import schemes as registry
+    from curvature.cli import main
+
+    mod = plugin_dir("ep_exit", "import sys\nsys.exit(0)\n")
+
+    class EP:
+        name, value = "ep_exit_scheme", f"{mod}:f"
+
+        def load(self):
+            import importlib
+            return importlib.import_module(mod).f
+
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        lambda group: [EP()] if group == "curvature.schemes" else [])
+    monkeypatch.setattr(registry, "_ENTRY_POINTS_LOADED", False)
+    rc = main([str(_obj(tmp_path)), "--scheme", "ep_exit_scheme"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "unknown name 'ep_exit_scheme'" in err[0], err
+    monkeypatch.setattr(registry, "_ENTRY_POINTS_LOADED", False)
+    with pytest.warns(UserWarning, match=r"entry point 'ep_exit_scheme' \(ep_exit:f\).*cannot load.*SystemExit"):
+        registry._load_entry_points()
+
+
+def test_printing_at_import_does_not_corrupt_out_dash(tmp_path, plugin_dir, capfd):
+    from curvature.cli import main
+
+    plugin_dir("chatty", "print('hello from chatty')\nimport curvature\n"
+               "def f(rings):\n    print('hello again')\n    return curvature.ring_curvature(rings, 'G2')\n")
+    mesh = _obj(tmp_path)
+    rc = main([str(mesh), "--scheme", "G2", "chatty:f", "--out", "-"])
+    out, err = capfd.readouterr()
+    assert rc == 0, err
+    assert out.splitlines()[0].startswith("vertex,") or out.splitlines()[0].split(",")[0] in ("x", "vertex"), out[:200]
+    assert "hello" not in out and "hello from chatty" in err and "hello again" in err
+
+
+# --- 12. entry points load one by one ------------------------------------------------------------------------------
+def test_a_broken_entry_point_is_one_warning_and_the_others_work(plugin_dir, monkeypatch):
+    import importlib
+    import importlib.metadata
+
+    from curvature import schemes as registry
+
+    good = plugin_dir("ep_good", "import curvature\ndef ep_good_scheme(rings):\n"
+                      "    return curvature.ring_curvature(rings, 'G2')\n")
+    plugin_dir("ep_value", "x = 3\n")
+
+    class EP:
+        def __init__(self, name, value, load):
+            self.name, self.value, self._load = name, value, load
+
+        def load(self):
+            return self._load()
+
+    def broken():
+        raise ImportError("no module named nothing")
+
+    eps = [EP("ep_broken", "nothing:f", broken),
+           EP("ep_x", "ep_value:x", lambda: importlib.import_module("ep_value").x),
+           EP("ep_good_scheme", f"{good}:ep_good_scheme", lambda: importlib.import_module(good).ep_good_scheme)]
+    monkeypatch.setattr(importlib.metadata, "entry_points", lambda group: eps if group == "curvature.schemes" else [])
+    monkeypatch.setattr(registry, "_ENTRY_POINTS_LOADED", False)
+    rings = _rings()
+    with pytest.warns(UserWarning) as rec:
+        got = ring_curvature(rings, "ep_good_scheme")
+    msgs = [str(w.message) for w in rec]
+    assert any("entry point 'ep_broken' (nothing:f)" in m and "ImportError: no module named nothing" in m for m in msgs)
+    assert any("entry point 'ep_x' (ep_value:x)" in m and "int is not callable" in m for m in msgs), msgs
+    assert all("\n" not in m for m in msgs)
+    np.testing.assert_array_equal(got, ring_curvature(rings, "G2"))
+    np.testing.assert_array_equal(ring_curvature(rings, "ep_good_scheme"), got)  # a second lookup works too
+    with pytest.raises(SchemeError, match="unknown name 'ep_broken'"):
+        ring_curvature(rings, "ep_broken")
