@@ -441,6 +441,13 @@ def _check_ascii_ply_lists(name: str) -> None:
     if len(lines) != n_v + n_f:  # not one element per line: leave it to trimesh and the count checks
         return
     records = lines[n_v:]
+    # an index that is not an integer (`3 0 1.7 2`) was truncated by trimesh: refuse it, as the OBJ/OFF readers do
+    body = "\n".join(records)
+    odd = re.search(r"(?:(?<=\s)|^)(?![-+]?\d+(?:\s|$))\S+", body)
+    if odd is not None:
+        i = body.count("\n", 0, odd.start())
+        raise ValueError(f"{name}: face {i} ({records[i].strip()[:80]!r}): {odd.group()!r} is not an integer "
+                         "vertex index")
     have = _tokens_per_line(records) - 1
     try:
         said = np.asarray([r.split(None, 1)[0] for r in records], dtype=np.float64)
@@ -571,6 +578,12 @@ def _read_trimesh(name: str, ext: str):
         if idx is not None and "face" in counts and len(idx) != counts["face"]:
             raise ValueError(f"{name}: the header announces {counts['face']} faces, the file holds "
                              f"{len(idx)} (truncated?)")
+        if isinstance(raw, np.ndarray) and raw.dtype.names:  # binary: a structured array (count, list) per face
+            key = next((k for k in ("vertex_indices", "vertex_index") if k in raw.dtype.names), None)
+            lists = raw[key] if key else None
+            _check_integer_indices(name, lists[lists.dtype.names[-1]] if lists is not None and lists.dtype.names
+                                   else lists)
+        _check_integer_indices(name, idx)
         if idx is not None and np.asarray(idx).dtype == object:
             sizes = np.fromiter((len(c) for c in idx), dtype=np.int64, count=len(idx))
             if (sizes < 3).any():
@@ -579,6 +592,28 @@ def _read_trimesh(name: str, ext: str):
                                  "truncated?)")
             polygons = dict(zip(*np.unique(sizes[sizes > 4], return_counts=True)))
     return points, [_PrecomputedTriangles(faces, {int(k): int(n) for k, n in polygons.items()})]
+
+
+def _check_integer_indices(name: str, idx) -> None:
+    """Refuse PLY face indices stored as floats that are not integers (binary ``float`` lists), naming the face;
+    trimesh truncated them."""
+    if idx is None:
+        return
+    arr = np.asarray(idx)
+    if arr.dtype == object:  # faces of several sizes: one flat array, and the face of each index
+        if not len(arr):
+            return
+        sizes = np.fromiter((len(c) for c in arr), dtype=np.int64, count=len(arr))
+        flat, face = np.concatenate([np.asarray(c).ravel() for c in arr]), np.repeat(np.arange(len(arr)), sizes)
+    else:
+        flat, face = arr.reshape(-1), np.repeat(np.arange(len(arr)), arr[0].size if arr.ndim > 1 and len(arr) else 1)
+    if flat.dtype.kind != "f":
+        return
+    bad = ~np.isfinite(flat) | (flat != np.round(flat))
+    if bad.any():
+        j = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: face {int(face[j])} has vertex index {float(flat[j])!r}, not an integer "
+                         f"({int(bad.sum())} such indices)")
 
 
 class _PrecomputedTriangles(_Cells):

@@ -282,3 +282,40 @@ def test_a_broken_entry_point_is_one_warning_and_the_others_work(plugin_dir, mon
     np.testing.assert_array_equal(ring_curvature(rings, "ep_good_scheme"), got)  # a second lookup works too
     with pytest.raises(SchemeError, match="unknown name 'ep_broken'"):
         ring_curvature(rings, "ep_broken")
+
+
+# --- 6. PLY face indices that are not integers -----------------------------------------------------------------------
+_PLY_HEAD = ("ply\nformat {fmt} 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+             "element face 2\nproperty list uchar {t} vertex_indices\nend_header\n")
+_TETRA = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+
+
+def _binary_ply(path, t: str, faces):
+    import struct
+
+    code = {"float": "f", "double": "d", "int": "i"}[t]
+    body = b"".join(struct.pack("<3f", *p) for p in _TETRA)
+    body += b"".join(struct.pack(f"<B3{code}", 3, *f) for f in faces)
+    path.write_bytes(_PLY_HEAD.format(fmt="binary_little_endian", t=t).encode() + body)
+    return path
+
+
+@pytest.mark.parametrize(("faces_text", "t", "bad"), [("3 0 1.7 2\n3 0 1 3\n", "int", "'1.7'"),
+                                                      ("3 0 1 3\n3 0 2 1e0\n", "float", "'1e0'")])
+def test_ascii_ply_indices_that_are_not_integers_are_refused(tmp_path, faces_text, t, bad):
+    from curvature.io import read_mesh
+
+    p = tmp_path / "m.ply"
+    p.write_text(_PLY_HEAD.format(fmt="ascii", t=t) + "".join(f"{x} {y} {z}\n" for x, y, z in _TETRA) + faces_text)
+    with pytest.raises(ValueError, match=rf"m.ply: face \d .*{bad} is not an integer vertex index"):
+        read_mesh(p)
+
+
+@pytest.mark.parametrize("t", ["float", "double"])
+def test_binary_ply_float_indices_must_be_integers(tmp_path, t):
+    from curvature.io import read_mesh
+
+    with pytest.raises(ValueError, match=r"m.ply: face 1 has vertex index 2.5, not an integer \(1 such indices\)"):
+        read_mesh(_binary_ply(tmp_path / "m.ply", t, [(0, 1, 3), (0, 2.5, 1)]))
+    _, f = read_mesh(_binary_ply(tmp_path / "ok.ply", t, [(0, 1, 3), (0, 2, 1)]))  # integral floats: fine
+    assert f.tolist() == [[0, 1, 3], [0, 2, 1]]
