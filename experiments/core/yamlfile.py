@@ -61,6 +61,38 @@ class _StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+# --- YAML 1.2 (core schema) scalars, not PyYAML's YAML 1.1 ones ----------------------------------------------------
+# YAML 1.1 reads `M: 1:20` as the sexagesimal 80, `M: 024` as the octal 20, `0b11` and `1_000` as numbers and
+# yes/no/on/off as booleans.  Configs are read with the YAML 1.2 core schema instead: `1:20` and `yes` are
+# strings (refused by the strict types), `024` is 24, `1e-4` is a float, `2026-01-01` a string, not a date.
+_CORE_TAGS = ("tag:yaml.org,2002:bool", "tag:yaml.org,2002:int", "tag:yaml.org,2002:float",
+              "tag:yaml.org,2002:timestamp")
+_StrictLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag not in _CORE_TAGS]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+                                    list("tTfF"))
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$"),
+                                    list("-+0123456789"))
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+               r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"),
+    list("-+0123456789."))
+
+
+def _construct_int12(loader, node):
+    """A YAML 1.2 core int: decimal (``024`` is 24), ``0o`` octal or ``0x`` hexadecimal."""
+    text = loader.construct_scalar(node)
+    if text.startswith(("0o", "0x")):
+        return int(text[2:], 8 if text[1] == "o" else 16)
+    return int(text, 10)
+
+
+_StrictLoader.add_constructor("tag:yaml.org,2002:int", _construct_int12)
+
+
 def read_yaml(path: Path, keys: str = "") -> Any:
     """The YAML data of the file `path` (not empty); :class:`ConfigError` for a missing, binary, huge or bad file."""
     try:

@@ -116,7 +116,7 @@ def test_plugin_output_does_not_corrupt_csv_on_stdout(tetra_obj, plugin, capsys)
 
 def test_plugin_calling_sys_exit_is_an_error_not_a_silent_success(tetra_obj, plugin, capsys):
     # Before: exit status 0 and no output at all (main took the SystemExit for argparse's).
-    assert main([str(tetra_obj), "--scheme", f"{plugin}:quits"]) == 1
+    assert main([str(tetra_obj), "--scheme", f"{plugin}:quits"]) == 2  # a misbehaving plugin: exit 2 (issue 21, 13)
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "t.obj: scheme 'quits' (module audit2_plugin) raised SystemExit: 0" in err[0]
 

@@ -132,3 +132,30 @@ def test_a_base_exception_from_a_plugin_in_workers_is_one_line_and_exit_2(tmp_pa
     lines = err.strip().splitlines()
     assert rc == 2 and len(lines) == 1, err[-3000:]
     assert f"scheme '{spec.split(':')[1]}' (module baseplug) {words}" in lines[0], lines[0]
+
+
+# --- 7. configs are YAML 1.2: no sexagesimal, octal, binary, underscores or yes/no ---------------------------------
+@pytest.mark.parametrize(("text", "expect"), [("M: 1:20", "1:20"), ("M: 024", 24), ("M: 0b11", "0b11"),
+                                              ("M: 1_000", "1_000"), ("M: yes", "yes"), ("M: 1e-4", 1e-4),
+                                              ("M: 0o17", 15), ("M: 2026-01-01", "2026-01-01")])
+def test_config_scalars_are_yaml_1_2(tmp_path, text, expect):
+    from experiments.core.yamlfile import read_yaml
+
+    p = tmp_path / "c.yaml"
+    p.write_text(text + "\n")
+    got = read_yaml(p)["M"]
+    assert got == expect and type(got) is type(expect), (text, got)
+
+
+def test_a_yaml_1_1_sexagesimal_is_refused_and_a_leading_zero_is_decimal(tmp_path, assert_refused, run_quiet):
+    from experiments.core.config import load_config
+    from experiments.studies import theorem41
+
+    smoke = (ROOT / "tests" / "smoke" / "theorem41.yaml").read_text()
+    assert "M: 40\n" in smoke
+    good = tmp_path / "good.yaml"
+    good.write_text(smoke.replace("M: 40\n", "M: 024\n"))
+    assert load_config(good, theorem41.Config)["M"] == 24  # YAML 1.1 read it as the octal 20
+    rc, _, err = run_quiet(theorem41.main, "--config", good, "--out", tmp_path / "prev")
+    assert rc == 0, err
+    assert_refused(theorem41, tmp_path / "prev", smoke.replace("M: 40\n", "M: 1:20\n"), "M:")  # was M = 80
