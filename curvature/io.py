@@ -31,6 +31,7 @@ import io as _io
 import os
 import re
 import signal
+import stat
 import tempfile
 import threading
 import time
@@ -50,6 +51,8 @@ RESERVED_KEYS = ("vertex", "x", "y", "z", "status", "reason")
 _PLY_HEADER_MAX = 1 << 16
 #: Largest vertex index accepted from a file (int64 arithmetic stays exact below it).
 _MAX_INDEX = 1 << 62
+#: Rows of a CSV written per block (Ctrl-C is looked at between blocks).
+_CSV_ROWS = 1 << 14
 #: Time budget of one trimesh / meshio read: ``READ_SECONDS[0] + READ_SECONDS[1] * megabytes``.
 READ_SECONDS = (10.0, 5.0)
 
@@ -797,18 +800,71 @@ def _folder_problem(name: str) -> str | None:
     return None
 
 
+def _pid_alive(pid: int) -> bool:
+    """Whether process `pid` exists (a process of another user counts)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # PermissionError: alive, someone else's
+        return True
+    return True
+
+
+def _temp_prefix(base: str, pid: int | None = None) -> str:
+    """Name prefix of :func:`_atomic`'s temp files: ``.<base>.curvature-<pid>-`` (then random letters, ``.tmp``)."""
+    return f".{base}.curvature-{os.getpid() if pid is None else pid}-"
+
+
+def remove_dead_temp_files(name: str) -> list[str]:
+    """Remove the temp files that killed writers of `name` left beside it; return their paths.
+
+    Only regular files (not links) of this user named ``.<base>.curvature-<pid>-<random>.tmp`` whose
+    process ``<pid>`` is dead are removed: what :func:`_atomic` writes, never anything else.
+    """
+    folder = os.path.dirname(os.path.abspath(name))
+    pat = re.compile(rf"^\.{re.escape(os.path.basename(name))}\.curvature-(\d+)-[A-Za-z0-9_]+\.tmp$")
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for e in entries:
+        m = pat.match(e.name)
+        if not m or int(m.group(1)) == os.getpid() or _pid_alive(int(m.group(1))):
+            continue
+        try:
+            st = os.lstat(e.path)
+            if stat.S_ISREG(st.st_mode) and st.st_uid == os.getuid():
+                os.unlink(e.path)
+                removed.append(e.path)
+        except OSError:
+            continue
+    return removed
+
+
 @contextlib.contextmanager
 def _atomic(name: str, mode: str):
     """Open a temp file beside `name`; on success move it onto `name` (``os.replace``), else delete it.
 
     The file gets the permissions a new file would get (``0o666 & ~umask``),
-    not ``mkstemp``'s ``0o600``.
+    not ``mkstemp``'s ``0o600``.  Its name carries our pid
+    (:func:`_temp_prefix`), so a later write of `name` removes what a killed
+    one left (:func:`remove_dead_temp_files`).  Ctrl-C stays effective while
+    the block runs (some C writers swallow it): it raises ``KeyboardInterrupt``
+    at the end of the block at the latest, and the temp file is deleted.
     """
     folder = os.path.dirname(os.path.abspath(name))
-    fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(name)}.", suffix=".tmp", dir=folder)
+    remove_dead_temp_files(name)
+    fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(os.path.basename(name)), suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, mode, **({"newline": ""} if "b" not in mode else {})) as fh:
-            yield fh, tmp
+        with _remember_ctrl_c() as ctrl_c:
+            with os.fdopen(fd, mode, **({"newline": ""} if "b" not in mode else {})) as fh:
+                yield fh, tmp
+            if ctrl_c:
+                raise KeyboardInterrupt
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
@@ -961,13 +1017,17 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
         reason = np.array([VertexStatus.describe(int(c)) for c in codes], dtype=object)[inv.reshape(-1)]
         text_cols += [status.astype(str), reason]
 
-    def dump(fh):
+    def dump(fh, ctrl_c):
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(header)
-        w.writerows(zip(*text_cols))
+        for start in range(0, nv, _CSV_ROWS):  # in blocks, so that Ctrl-C (csv swallows it) stops the writing
+            w.writerows(zip(*(c[start:start + _CSV_ROWS] for c in text_cols)))
+            if ctrl_c:
+                raise KeyboardInterrupt
 
-    if stream:
-        dump(path)
-        return
-    with _atomic(name, "w") as (fh, _):
-        dump(fh)
+    with _remember_ctrl_c() as ctrl_c:
+        if stream:
+            dump(path, ctrl_c)
+            return
+        with _atomic(name, "w") as (fh, _):
+            dump(fh, ctrl_c)

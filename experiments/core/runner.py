@@ -56,6 +56,8 @@ from typing import Any
 
 import numpy as np
 
+from curvature.io import _pid_alive  # one test of "is that process alive", shared with the library
+
 __all__ = [
     "BACKENDS",
     "OutputError",
@@ -455,18 +457,6 @@ def _check_output_dir(p: Path, text: str, experiment: str | None) -> Path:
     return p
 
 
-def _pid_alive(pid: int) -> bool:
-    if pid <= 0:
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    except OSError:  # pragma: no cover
-        return True
-    return True
 
 
 def _write_marker(folder: Path, pid: int, final: Path, role: str, experiment: str | None) -> None:

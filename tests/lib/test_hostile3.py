@@ -319,3 +319,67 @@ def test_binary_ply_float_indices_must_be_integers(tmp_path, t):
         read_mesh(_binary_ply(tmp_path / "m.ply", t, [(0, 1, 3), (0, 2.5, 1)]))
     _, f = read_mesh(_binary_ply(tmp_path / "ok.ply", t, [(0, 1, 3), (0, 2, 1)]))  # integral floats: fine
     assert f.tolist() == [[0, 1, 3], [0, 2, 1]]
+
+
+# --- 11. Ctrl-C while the output is written; 20. temp files of killed writers --------------------------------------
+class _SwallowingWriter:
+    """A csv writer inside which Ctrl-C arrives and is swallowed, as it was by C code while writing."""
+
+    def __init__(self, w):
+        self.w = w
+
+    def writerow(self, row):
+        self.w.writerow(row)
+
+    def writerows(self, rows):
+        import os
+        import signal
+        import time
+
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+        except KeyboardInterrupt:
+            pass
+        self.w.writerows(rows)
+
+
+def test_ctrl_c_while_writing_the_csv_exits_130_and_leaves_the_previous_file(tmp_path, monkeypatch, capsys):
+    import csv
+    import signal
+
+    from curvature.cli import main
+
+    if signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        pytest.skip("Ctrl-C is not KeyboardInterrupt in this process")
+    mesh, out = _obj(tmp_path), tmp_path / "v.csv"
+    out.write_text("previous\n")
+    real = csv.writer
+    monkeypatch.setattr(csv, "writer", lambda *a, **k: _SwallowingWriter(real(*a, **k)))
+    rc = main([str(mesh), "--scheme", "G2", "--out", str(out)])
+    cap = capsys.readouterr()
+    assert rc == 130 and "wrote" not in cap.out and cap.err.strip() == "curvature: interrupted", (rc, cap)
+    assert out.read_text() == "previous\n" and sorted(p.name for p in tmp_path.iterdir()) == ["s.obj", "v.csv"]
+
+
+def test_a_killed_writers_temp_file_is_removed_by_the_next_write_and_nothing_else(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from curvature.io import write_vertex_values
+
+    out = tmp_path / "v.csv"
+    code = ("import os, sys\nfrom curvature.io import _atomic\n"
+            "with _atomic(sys.argv[1], 'w') as (fh, tmp):\n    fh.write('x' * 100000)\n    fh.flush()\n"
+            "    print(tmp, flush=True)\n    os._exit(9)\n")
+    r = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, timeout=60)
+    left = r.stdout.strip()
+    assert r.returncode == 9 and os.path.basename(left).startswith(".v.csv.curvature-") and os.path.exists(left)
+    foreign = [tmp_path / ".v.csv.abcd1234.tmp", tmp_path / f".v.csv.curvature-{os.getppid()}-abcd.tmp",
+               tmp_path / ".w.csv.curvature-999999999-abcd.tmp"]  # not ours, a live pid, another file's
+    for f in foreign:
+        f.write_text("keep")
+    write_vertex_values(out, np.zeros((2, 3)), None, {"a": np.zeros(2)})
+    assert not os.path.exists(left)
+    assert all(f.read_text() == "keep" for f in foreign) and out.exists()
