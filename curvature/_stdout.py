@@ -12,7 +12,7 @@ import contextlib
 import os
 import sys
 
-__all__ = ["StdoutError", "writing_stdout", "quiet_stdout", "print_parser_message"]
+__all__ = ["StdoutError", "writing_stdout", "quiet_stdout", "print_parser_message", "require_stdout"]
 
 
 class StdoutError(Exception):
@@ -30,6 +30,16 @@ def writing_stdout(active: bool = True):
         if not active:
             raise
         raise StdoutError(exc.strerror or str(exc)) from None
+
+
+#: The reason given when there is no standard output at all (``1>&-``: Python's ``sys.stdout`` is None).
+CLOSED = "it is closed"
+
+
+def require_stdout() -> None:
+    """:class:`StdoutError` if standard output is closed (``cmd 1>&-``), before any work is done."""
+    if sys.stdout is None:
+        raise StdoutError(CLOSED)
 
 
 def quiet_stdout() -> None:

@@ -34,7 +34,7 @@ import warnings
 
 import numpy as np
 
-from ._stdout import StdoutError, print_parser_message, quiet_stdout, writing_stdout
+from ._stdout import StdoutError, print_parser_message, quiet_stdout, require_stdout, writing_stdout
 from .schemes import DEFAULT_SCHEMES
 
 __all__ = ["main", "summarize", "plot_mesh_values"]
@@ -422,6 +422,7 @@ def main(argv: list[str] | None = None) -> int:
             args = parser.parse_args(_bare_merge_flag(sys.argv[1:] if argv is None else argv))
         except SystemExit as exc:  # argparse already printed its message (or --help / --version)
             return int(exc.code or 0)
+        require_stdout()  # `curvature m.obj 1>&-`: one line now, not an AttributeError after the work
         try:
             return _run(args, parser)
         except SystemExit as exc:  # parser.error() in _run

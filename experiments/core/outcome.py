@@ -22,7 +22,9 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from curvature._stdout import StdoutError, print_parser_message, quiet_stdout, writing_stdout  # shared with the library's CLI
+from curvature._stdout import (  # shared with the library's CLI
+    StdoutError, print_parser_message, quiet_stdout, require_stdout, writing_stdout,
+)
 from curvature.schemes import scheme_spec_problem
 
 from .config import ConfigError, config_overrides, load_config
@@ -245,6 +247,8 @@ def _one_line_warnings(prog: str):
 
 def _print_out(text: str, file=None) -> None:
     """Print `text` on standard output (flushed); an ``OSError`` other than a broken pipe is a :class:`StdoutError`."""
+    if file is None:
+        require_stdout()  # closed (`1>&-`): print would drop the line silently
     with writing_stdout():
         print(text, end="" if text.endswith("\n") else "\n", file=file or sys.stdout, flush=True)
 

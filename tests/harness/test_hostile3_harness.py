@@ -159,3 +159,17 @@ def test_a_yaml_1_1_sexagesimal_is_refused_and_a_leading_zero_is_decimal(tmp_pat
     rc, _, err = run_quiet(theorem41.main, "--config", good, "--out", tmp_path / "prev")
     assert rc == 0, err
     assert_refused(theorem41, tmp_path / "prev", smoke.replace("M: 40\n", "M: 1:20\n"), "M:")  # was M = 80
+
+
+# --- 15. a closed standard output is one line, not a silent success -------------------------------------------------
+def test_an_experiment_with_stdout_closed_says_so(tmp_path):
+    import shlex
+    import subprocess
+
+    cmd = shlex.join([sys.executable, "-m", "experiments.studies.counterexample", "--config",
+                      str(ROOT / "tests" / "smoke" / "counterexample.yaml"), "--out", str(tmp_path / "o")])
+    r = subprocess.run(["bash", "-c", f"{cmd} 1>&-"], capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert r.returncode == 1 and r.stderr.splitlines() == [
+        f"experiments.studies.counterexample: error: cannot write to standard output: it is closed "
+        f"(the results in {tmp_path / 'o'} were written)"], r
+    assert (tmp_path / "o" / "summary.csv").exists()

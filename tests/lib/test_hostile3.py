@@ -383,3 +383,15 @@ def test_a_killed_writers_temp_file_is_removed_by_the_next_write_and_nothing_els
     write_vertex_values(out, np.zeros((2, 3)), None, {"a": np.zeros(2)})
     assert not os.path.exists(left)
     assert all(f.read_text() == "keep" for f in foreign) and out.exists()
+
+
+# --- 15. a closed standard output ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("extra", [[], ["--out", "-"]])
+def test_a_closed_stdout_is_one_line_and_exit_1(tmp_path, extra):
+    import shlex
+    import subprocess
+    import sys
+
+    cmd = shlex.join([sys.executable, "-m", "curvature.cli", str(_obj(tmp_path)), "--scheme", "G2", *extra])
+    r = subprocess.run(["bash", "-c", f"{cmd} 1>&-"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1 and r.stderr.splitlines() == ["curvature: cannot write to standard output: it is closed"], r
