@@ -65,6 +65,7 @@ def _output_path(text: str) -> str:
 
     if text == "-":
         return text
+    text = os.path.expanduser(text)  # paths one way everywhere: `~` is the home folder for every writer
     msg = output_path_problem(text)
     if msg:
         raise argparse.ArgumentTypeError(msg)
@@ -77,6 +78,7 @@ def _plot_path(text: str) -> str:
 
     if not text:
         raise argparse.ArgumentTypeError("empty file name")
+    text = os.path.expanduser(text)
     if not text.lower().endswith(".png") or os.path.isdir(text):
         raise argparse.ArgumentTypeError(f"{text}: the plot is written as PNG; give a file name ending in .png")
     msg = _folder_problem(text)
@@ -138,7 +140,7 @@ def _parser() -> argparse.ArgumentParser:
         "(checked before the mesh is read) or a misbehaving plugin scheme, 130 interrupted, 141 standard output "
         "closed early (silent).",
     )
-    p.add_argument("mesh", help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
+    p.add_argument("mesh", type=os.path.expanduser, help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
     p.add_argument(
         "--scheme",
         nargs="+",

@@ -352,6 +352,8 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         with contextlib.suppress(OSError, ValueError):
             print(f"{prog}: error: cannot write to standard output: {exc}", file=sys.stderr, flush=True)
         return 1
+    # Paths one way everywhere: `~` expanded here, so our folders and pandas' files agree (pandas expands it alone)
+    args.out, args.config = os.path.expanduser(args.out), os.path.expanduser(args.config)
     t0 = time.perf_counter()
     _default_ctrl_c()
 

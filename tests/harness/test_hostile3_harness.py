@@ -173,3 +173,23 @@ def test_an_experiment_with_stdout_closed_says_so(tmp_path):
         f"experiments.studies.counterexample: error: cannot write to standard output: it is closed "
         f"(the results in {tmp_path / 'o'} were written)"], r
     assert (tmp_path / "o" / "summary.csv").exists()
+
+
+# --- 14. `~` in paths: one meaning everywhere --------------------------------------------------------------------
+def test_a_tilde_out_is_the_home_folder_for_the_experiments_and_the_cli(tmp_path, monkeypatch, run_main, capsys):
+    from curvature.cli import main as curvature_main
+    from experiments.studies import counterexample
+
+    home, cwd = tmp_path / "home", tmp_path / "cwd"
+    home.mkdir()
+    cwd.mkdir()
+    monkeypatch.setenv("HOME", str(home))
+    monkeypatch.chdir(cwd)
+    rc, out, err = run_main(counterexample.main, "--config", ROOT / "tests" / "smoke" / "counterexample.yaml",
+                            "--out", "~/t1")
+    assert rc == 0, err
+    assert (home / "t1" / "summary.csv").exists() and list(cwd.iterdir()) == []
+    mesh = tmp_path / "m.obj"
+    mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    assert curvature_main(["~/../m.obj", "--scheme", "G2", "--out", "~/v.csv"]) == 0, capsys.readouterr().err
+    assert (home / "v.csv").exists() and list(cwd.iterdir()) == []
