@@ -395,7 +395,8 @@ def _run(args, parser) -> int:
     except (ValueError, OSError) as exc:
         if isinstance(exc, BrokenPipeError):
             raise
-        print(f"curvature: error: {exc}", file=sys.stderr)
+        text = f"{exc.filename}: {exc.strerror}" if isinstance(exc, OSError) and exc.filename and exc.strerror else exc
+        print(f"curvature: error: {text}", file=sys.stderr)
         return EXIT_ERROR
     with writing_stdout():
         sys.stdout.flush()

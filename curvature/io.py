@@ -869,9 +869,11 @@ def _atomic(name: str, mode: str):
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, name)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and not exc.filename:  # a full disk: say which file could not be written
+            raise OSError(exc.errno, exc.strerror or str(exc), name) from None
         raise
 
 

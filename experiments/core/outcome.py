@@ -178,7 +178,7 @@ def write_outcome(
     check_results(out)
     if experiment is None and _RUNNING:
         experiment = _RUNNING[-1]
-    with atomic_output_dir(folder, experiment) as tmp:
+    with atomic_output_dir(folder, experiment) as tmp, _naming_failed_writes(folder):
         for name, df in out.tables.items():
             df.to_csv(tmp / name, index=False, float_format=out.float_format)
         for name, text in out.texts.items():
@@ -192,6 +192,21 @@ def write_outcome(
             tmp, cfg, config_path=config_path, seeds=out.seeds, wall_time_s=round(time.perf_counter() - t0, 3),
             written_by=experiment, files=files, **out.extra,
         )
+
+
+@contextlib.contextmanager
+def _naming_failed_writes(folder):
+    """An ``OSError`` without a file name (a full disk: pandas and matplotlib say only "No space left on device")
+    gets `folder`'s, so its one line says where."""
+    try:
+        yield
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        if exc.filename:
+            raise
+        raise OSError(exc.errno, f"cannot write the results ({exc.strerror or _one_line(exc)})",
+                      os.fspath(folder)) from None
 
 
 def _one_line(exc: BaseException) -> str:

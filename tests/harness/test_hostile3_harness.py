@@ -193,3 +193,21 @@ def test_a_tilde_out_is_the_home_folder_for_the_experiments_and_the_cli(tmp_path
     mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
     assert curvature_main(["~/../m.obj", "--scheme", "G2", "--out", "~/v.csv"]) == 0, capsys.readouterr().err
     assert (home / "v.csv").exists() and list(cwd.iterdir()) == []
+
+
+# --- 16. a full disk names the results folder --------------------------------------------------------------------
+def test_a_full_disk_names_the_results_folder(tmp_path, monkeypatch, run_main):
+    import errno
+
+    from experiments.studies import counterexample
+
+    def full(self, *a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(pd.DataFrame, "to_csv", full)
+    out = tmp_path / "o"
+    rc, _, err = run_main(counterexample.main, "--config", ROOT / "tests" / "smoke" / "counterexample.yaml",
+                          "--out", out)
+    assert rc == 1 and err.splitlines() == [
+        f"experiments.studies.counterexample: error: {out}: cannot write the results (No space left on device)"], err
+    assert list(tmp_path.iterdir()) == []

@@ -395,3 +395,27 @@ def test_a_closed_stdout_is_one_line_and_exit_1(tmp_path, extra):
     cmd = shlex.join([sys.executable, "-m", "curvature.cli", str(_obj(tmp_path)), "--scheme", "G2", *extra])
     r = subprocess.run(["bash", "-c", f"{cmd} 1>&-"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 1 and r.stderr.splitlines() == ["curvature: cannot write to standard output: it is closed"], r
+
+
+# --- 16. a full disk names the file ------------------------------------------------------------------------------
+def test_a_full_disk_names_the_file(tmp_path, monkeypatch, capsys):
+    import csv
+    import errno
+
+    from curvature.cli import main
+
+    class Full:
+        def __init__(self, *a, **k):
+            pass
+
+        def writerow(self, row):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+        writerows = writerow
+
+    mesh, out = _obj(tmp_path), tmp_path / "v.csv"
+    monkeypatch.setattr(csv, "writer", Full)
+    assert main([str(mesh), "--scheme", "G2", "--out", str(out)]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f"curvature: error: {out}: No space left on device"], err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.obj"]
