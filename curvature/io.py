@@ -640,6 +640,61 @@ def _read_meshio(name: str):
     return mesh.points, mesh.cells
 
 
+def _missing_reason(name: str) -> str:
+    """Why `name` does not exist as a file: a symlink loop, a broken link, a missing folder, or no such file."""
+    import errno
+
+    try:
+        os.stat(name)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "a loop of symbolic links (it never reaches a file)"
+        if os.path.islink(name):
+            return f"a broken symbolic link (to {os.readlink(name)}, which does not exist)"
+        if exc.errno == errno.ENOTDIR:
+            return "no such file (a part of the path is not a folder)"
+        if exc.errno in (errno.EACCES, errno.EPERM):
+            return "cannot be reached (permission denied on a folder of the path)"
+    return "no such file"
+
+
+#: File signatures that mean "not a mesh in the named format": compressed or archived content.
+_MAGIC = ((b"\x1f\x8b", "gzip-compressed"), (b"BZh", "bzip2-compressed"), (b"\xfd7zXZ\x00", "xz-compressed"),
+          (b"\x28\xb5\x2f\xfd", "zstd-compressed"), (b"PK\x03\x04", "a zip archive"), (b"7z\xbc\xaf", "a 7-zip archive"))
+#: Text formats (a UTF-16 file or one with NUL bytes is not theirs).
+_TEXT_FORMATS = (".obj", ".off")
+
+
+def _check_content(name: str, ext: str) -> None:
+    """Refuse, naming what is wrong, a file whose first bytes say it is not a mesh of its extension's format.
+
+    An empty file; a compressed or archived one (gzip, bzip2, xz, zstd, zip, 7z); UTF-16 or NUL bytes in a text
+    format (OBJ, OFF); a binary STL shorter or longer than its triangle count says.  Without this, readers said
+    "holds no triangles" or "index 0 is out of bounds".
+    """
+    size = os.path.getsize(name)
+    if size == 0:
+        raise ValueError(f"{name}: the file is empty (0 bytes)")
+    with open(name, "rb") as fh:
+        head = fh.read(4096)
+    for magic, what in _MAGIC:
+        if head.startswith(magic):
+            raise ValueError(f"{name}: the file is {what}, not {ext[1:].upper() or 'mesh'} data; unpack it first")
+    if ext in _TEXT_FORMATS:
+        if head.startswith((b"\xff\xfe", b"\xfe\xff")) or (b"\x00" in head and head[1::2].count(0) > len(head) // 4):
+            raise ValueError(f"{name}: the file is UTF-16 text; save it as UTF-8 or ASCII")
+        if b"\x00" in head:
+            raise ValueError(f"{name}: not a {ext[1:].upper()} text file (it holds NUL bytes)")
+    if ext == ".stl" and size >= 84 and not head.lstrip().lower().startswith(b"solid"):
+        n = int(np.frombuffer(head[80:84], dtype="<u4")[0])
+        if size != 84 + 50 * n:
+            what = "truncated" if size < 84 + 50 * n else "longer than its header says"
+            raise ValueError(f"{name}: binary STL {what}: its header announces {n} triangles "
+                             f"({84 + 50 * n} bytes), the file has {size} bytes")
+    elif ext == ".stl" and size < 84 and not head.lstrip().lower().startswith(b"solid"):
+        raise ValueError(f"{name}: truncated STL ({size} bytes: not even the 84-byte binary header)")
+
+
 def read_mesh(path, *, merge_duplicates: bool | float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Read a triangle mesh from a file (OBJ, PLY, OFF, STL, GLB, VTK, VTU, ...).
 
@@ -687,12 +742,13 @@ def read_mesh(path, *, merge_duplicates: bool | float | None = None) -> tuple[np
     """
     name = os.fspath(path)
     if not os.path.exists(name):
-        raise ValueError(f"{name}: no such file")
+        raise ValueError(f"{name}: {_missing_reason(name)}")
     if os.path.isdir(name):
         raise ValueError(f"{name}: is a directory, not a mesh file")
     if not os.path.isfile(name):  # a FIFO or device could block a reader forever
         raise ValueError(f"{name}: not a regular file")
     ext = os.path.splitext(name)[1].lower()
+    _check_content(name, ext)
     try:
         if ext == ".obj":
             points, cells = _read_obj(name)  # a bounded loop over the lines

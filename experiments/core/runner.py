@@ -78,6 +78,9 @@ BACKENDS = ("loky", "threading", "sequential", "dask")
 
 #: Seconds to wait for a dask scheduler given by address.
 DASK_CONNECT_TIMEOUT_S = 3
+#: Seconds for the whole handshake with it (connect, then its reply): something that accepts TCP but never
+#: answers hung the run (300 s) despite the connect timeout.
+DASK_HANDSHAKE_TIMEOUT_S = 10
 
 #: ``provenance.json["written_by"]["tool"]`` of every output we write.
 TOOL = "curvature.experiments"
@@ -287,6 +290,32 @@ def _local_workers_quiet():
             os.environ["DASK_LOGGING__DISTRIBUTED"] = saved_env
 
 
+class _HandshakeTimeout(Exception):
+    """The dask handshake did not finish within :data:`DASK_HANDSHAKE_TIMEOUT_S`."""
+
+
+def _bounded_client(client_class, scheduler: str):
+    """``Client(scheduler)``, the whole handshake bounded by :data:`DASK_HANDSHAKE_TIMEOUT_S` (the connect by
+    :data:`DASK_CONNECT_TIMEOUT_S`); :class:`_HandshakeTimeout` past it (the connecting thread is abandoned,
+    a daemon)."""
+    box: dict = {}
+
+    def connect():
+        try:
+            box["client"] = client_class(scheduler, timeout=f"{DASK_CONNECT_TIMEOUT_S}s")
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            box["exc"] = exc
+
+    t = threading.Thread(target=connect, name="curvature-dask-handshake", daemon=True)
+    t.start()
+    t.join(DASK_HANDSHAKE_TIMEOUT_S)
+    if t.is_alive():
+        raise _HandshakeTimeout
+    if "exc" in box:
+        raise box["exc"]
+    return box["client"]
+
+
 def _run_dask(func, calls, scheduler, desc, progress):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
@@ -309,18 +338,29 @@ def _run_dask(func, calls, scheduler, desc, progress):
             level = log.level
             log.setLevel(logging.CRITICAL)  # distributed logs every failed attempt; we say it in one line
             try:
-                client = stack.enter_context(Client(scheduler, timeout=f"{DASK_CONNECT_TIMEOUT_S}s"))
+                from distributed.comm.addressing import parse_address
+
+                parse_address(scheduler)
+            except (ValueError, TypeError) as exc:  # the address itself: a config error
+                msg = " ".join(str(exc).split()) or type(exc).__name__
+                raise ValueError(f"scheduler: {scheduler!r} is not a dask scheduler address ({msg})") from None
+            try:
+                client = stack.enter_context(_bounded_client(Client, scheduler))
             except (OSError, TimeoutError) as exc:
                 raise RunError(
                     f"scheduler: cannot reach the dask scheduler {scheduler!r} within {DASK_CONNECT_TIMEOUT_S} s "
                     f"({type(exc).__name__})"
                 ) from None
-            except (ValueError, TypeError) as exc:
-                msg = " ".join(str(exc).split()) or type(exc).__name__
-                raise ValueError(f"scheduler: {scheduler!r} is not a dask scheduler address ({msg})") from None
-            except Exception as exc:  # e.g. MemoryError: something else answered on that port
+            except _HandshakeTimeout:
                 raise RunError(
-                    f"scheduler: {scheduler!r} did not answer as a dask scheduler ({type(exc).__name__})"
+                    f"scheduler: {scheduler!r} accepted the connection but gave no dask handshake within "
+                    f"{DASK_HANDSHAKE_TIMEOUT_S} s (not a dask scheduler, or a hung one)"
+                ) from None
+            except Exception as exc:  # e.g. MemoryError: something else answered on that port
+                why = ("its reply is not dask's protocol: it announced a message too large to hold"
+                       if isinstance(exc, MemoryError) else f"{type(exc).__name__}: {' '.join(str(exc).split())[:200]}")
+                raise RunError(
+                    f"scheduler: something at {scheduler!r} answered, but not as a dask scheduler ({why})"
                 ) from None
             finally:
                 log.setLevel(level)

@@ -211,3 +211,51 @@ def test_a_full_disk_names_the_results_folder(tmp_path, monkeypatch, run_main):
     assert rc == 1 and err.splitlines() == [
         f"experiments.studies.counterexample: error: {out}: cannot write the results (No space left on device)"], err
     assert list(tmp_path.iterdir()) == []
+
+
+# --- 9. a scheduler address that accepts TCP but never answers: the whole handshake is bounded ---------------------
+# --- 17. something else answering there is named as such, not "(MemoryError)" ---------------------------------------
+@pytest.mark.parametrize(("reply", "words"), [
+    (None, "accepted the connection but gave no dask handshake within 1 s"),
+    (b"\xff" * 64, "answered, but not as a dask scheduler"),
+], ids=["silent", "garbage"])
+def test_a_scheduler_that_never_answers_or_answers_garbage_is_one_line(tmp_path, monkeypatch, run_main, reply, words):
+    import socket
+    import threading
+    import time
+
+    pytest.importorskip("dask.distributed")
+    from experiments.core import runner
+    from experiments.studies import theorem41
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(8)
+    conns = []
+
+    def serve():
+        while True:
+            try:
+                c, _ = srv.accept()
+            except OSError:
+                return
+            conns.append(c)
+            if reply:
+                c.sendall(reply)
+
+    threading.Thread(target=serve, daemon=True).start()
+    monkeypatch.setattr(runner, "DASK_HANDSHAKE_TIMEOUT_S", 1)
+    cfg = tmp_path / "c.yaml"
+    text = (ROOT / "tests" / "smoke" / "theorem41.yaml").read_text()
+    cfg.write_text(text.replace("n_jobs: 1\nbackend: sequential",
+                                f"n_jobs: 1\nbackend: dask\nscheduler: tcp://127.0.0.1:{srv.getsockname()[1]}"))
+    t0 = time.monotonic()
+    try:
+        rc, _, err = run_main(theorem41.main, "--config", cfg, "--out", tmp_path / "out")
+    finally:
+        srv.close()
+        for c in conns:
+            c.close()
+    lines = err.strip().splitlines()
+    assert rc == 1 and len(lines) == 1 and words in lines[0] and "MemoryError" not in lines[0], err
+    assert time.monotonic() - t0 < 30

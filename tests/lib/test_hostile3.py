@@ -419,3 +419,39 @@ def test_a_full_disk_names_the_file(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.splitlines()
     assert err == [f"curvature: error: {out}: No space left on device"], err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.obj"]
+
+
+# --- 17. reader messages name what is wrong with the file ------------------------------------------------------------
+def test_reader_messages_name_what_is_wrong(tmp_path):
+    import gzip
+    import os
+
+    from curvature.io import read_mesh
+
+    obj = _obj(tmp_path)
+    (tmp_path / "loop1.obj").symlink_to("loop2.obj")
+    (tmp_path / "loop2.obj").symlink_to("loop1.obj")
+    (tmp_path / "broken.obj").symlink_to("nothere.obj")
+    (tmp_path / "gz.obj").write_bytes(gzip.compress(obj.read_bytes()))
+    (tmp_path / "u16.obj").write_bytes(obj.read_text().encode("utf-16"))
+    (tmp_path / "empty.glb").write_bytes(b"")
+    import trimesh
+
+    v, f = icosphere(1)
+    trimesh.Trimesh(v, f, process=False).export(tmp_path / "ok.stl")
+    data = (tmp_path / "ok.stl").read_bytes()
+    (tmp_path / "cut.stl").write_bytes(data[:-70])
+    cases = {
+        "loop1.obj": "a loop of symbolic links",
+        "broken.obj": "a broken symbolic link (to nothere.obj, which does not exist)",
+        "gz.obj": "the file is gzip-compressed, not OBJ data; unpack it first",
+        "u16.obj": "the file is UTF-16 text; save it as UTF-8 or ASCII",
+        "empty.glb": "the file is empty (0 bytes)",
+        "cut.stl": f"binary STL truncated: its header announces 80 triangles (4084 bytes), the file has {len(data) - 70}",
+    }
+    for name, words in cases.items():
+        with pytest.raises(ValueError) as info:
+            read_mesh(tmp_path / name)
+        assert str(info.value) == f"{tmp_path / name}: {words}" or str(info.value).startswith(
+            f"{tmp_path / name}: {words}"), (name, str(info.value))
+    assert read_mesh(tmp_path / "ok.stl")[1].shape == (80, 3) and os.path.getsize(tmp_path / "ok.stl") == 4084
