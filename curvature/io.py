@@ -660,7 +660,8 @@ def _missing_reason(name: str) -> str:
 
 #: File signatures that mean "not a mesh in the named format": compressed or archived content.
 _MAGIC = ((b"\x1f\x8b", "gzip-compressed"), (b"BZh", "bzip2-compressed"), (b"\xfd7zXZ\x00", "xz-compressed"),
-          (b"\x28\xb5\x2f\xfd", "zstd-compressed"), (b"PK\x03\x04", "a zip archive"), (b"7z\xbc\xaf", "a 7-zip archive"))
+          (b"\x28\xb5\x2f\xfd", "zstd-compressed"), (b"PK\x03\x04", "a zip archive"),
+          (b"7z\xbc\xaf", "a 7-zip archive"))
 #: Text formats (a UTF-16 file or one with NUL bytes is not theirs).
 _TEXT_FORMATS = (".obj", ".off")
 

@@ -394,7 +394,8 @@ def test_a_closed_stdout_is_one_line_and_exit_1(tmp_path, extra):
 
     cmd = shlex.join([sys.executable, "-m", "curvature.cli", str(_obj(tmp_path)), "--scheme", "G2", *extra])
     r = subprocess.run(["bash", "-c", f"{cmd} 1>&-"], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 1 and r.stderr.splitlines() == ["curvature: cannot write to standard output: it is closed"], r
+    assert r.returncode == 1, r
+    assert r.stderr.splitlines() == ["curvature: cannot write to standard output: it is closed"], r
 
 
 # --- 16. a full disk names the file ------------------------------------------------------------------------------
@@ -447,7 +448,8 @@ def test_reader_messages_name_what_is_wrong(tmp_path):
         "gz.obj": "the file is gzip-compressed, not OBJ data; unpack it first",
         "u16.obj": "the file is UTF-16 text; save it as UTF-8 or ASCII",
         "empty.glb": "the file is empty (0 bytes)",
-        "cut.stl": f"binary STL truncated: its header announces 80 triangles (4084 bytes), the file has {len(data) - 70}",
+        "cut.stl": "binary STL truncated: its header announces 80 triangles (4084 bytes), the file has "
+                   f"{len(data) - 70}",
     }
     for name, words in cases.items():
         with pytest.raises(ValueError) as info:
