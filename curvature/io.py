@@ -662,6 +662,8 @@ def _missing_reason(name: str) -> str:
 _MAGIC = ((b"\x1f\x8b", "gzip-compressed"), (b"BZh", "bzip2-compressed"), (b"\xfd7zXZ\x00", "xz-compressed"),
           (b"\x28\xb5\x2f\xfd", "zstd-compressed"), (b"PK\x03\x04", "a zip archive"),
           (b"7z\xbc\xaf", "a 7-zip archive"))
+#: Formats that are zip archives themselves.
+_ZIP_FORMATS = (".3mf", ".zae", ".zip")
 #: Text formats (a UTF-16 file or one with NUL bytes is not theirs).
 _TEXT_FORMATS = (".obj", ".off")
 
@@ -679,7 +681,7 @@ def _check_content(name: str, ext: str) -> None:
     with open(name, "rb") as fh:
         head = fh.read(4096)
     for magic, what in _MAGIC:
-        if head.startswith(magic):
+        if head.startswith(magic) and not (ext in _ZIP_FORMATS and magic.startswith(b"PK")):
             raise ValueError(f"{name}: the file is {what}, not {ext[1:].upper() or 'mesh'} data; unpack it first")
     if ext in _TEXT_FORMATS:
         if head.startswith((b"\xff\xfe", b"\xfe\xff")) or (b"\x00" in head and head[1::2].count(0) > len(head) // 4):
@@ -694,6 +696,45 @@ def _check_content(name: str, ext: str) -> None:
                              f"({84 + 50 * n} bytes), the file has {size} bytes")
     elif ext == ".stl" and size < 84 and not head.lstrip().lower().startswith(b"solid"):
         raise ValueError(f"{name}: truncated STL ({size} bytes: not even the 84-byte binary header)")
+    if ext == ".gltf":
+        _check_gltf_uris(name)
+
+
+def _check_gltf_uris(name: str) -> None:
+    """Refuse a glTF whose buffers or images name a file that is missing or not a regular file.
+
+    A reader blocked on a FIFO (or ``/dev/zero``) in C cannot be stopped by the watchdog of :func:`_bounded`, so
+    every file the glTF refers to is checked before it is read, as :func:`read_mesh` checks the mesh file itself.
+    """
+    import json
+    from urllib.parse import unquote
+
+    if os.path.getsize(name) > 64 * 2**20:
+        return  # not a plain JSON glTF of any sensible size: left to the reader and its watchdog
+    try:
+        with open(name, "rb") as fh:
+            doc = json.loads(fh.read().decode("utf-8"))
+    except (ValueError, UnicodeDecodeError):
+        return  # not JSON: the reader says so
+    if not isinstance(doc, dict):
+        return
+    folder = os.path.dirname(os.path.abspath(name))
+    for kind in ("buffers", "images"):
+        items = doc.get(kind)
+        for i, item in enumerate(items if isinstance(items, list) else []):
+            uri = item.get("uri") if isinstance(item, dict) else None
+            if not isinstance(uri, str) or uri.startswith("data:"):
+                continue
+            target = os.path.join(folder, unquote(uri))
+            if not os.path.exists(target):
+                why = f"cannot be opened: {_missing_reason(target)}"
+            elif os.path.isdir(target):
+                why = "is a directory"
+            elif not os.path.isfile(target):
+                why = "is not a regular file (a FIFO or device would block the reader)"
+            else:
+                continue
+            raise ValueError(f"{name}: {kind[:-1]} {i} refers to {uri!r}, which {why}")
 
 
 def read_mesh(path, *, merge_duplicates: bool | float | None = None) -> tuple[np.ndarray, np.ndarray]:

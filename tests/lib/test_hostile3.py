@@ -457,3 +457,30 @@ def test_reader_messages_name_what_is_wrong(tmp_path):
         assert str(info.value) == f"{tmp_path / name}: {words}" or str(info.value).startswith(
             f"{tmp_path / name}: {words}"), (name, str(info.value))
     assert read_mesh(tmp_path / "ok.stl")[1].shape == (80, 3) and os.path.getsize(tmp_path / "ok.stl") == 4084
+
+
+# --- 10. a glTF whose buffer is a FIFO (or missing) is refused before any read ----------------------------------------
+def test_gltf_buffers_must_be_regular_files(tmp_path):
+    import os
+    import time
+
+    import trimesh
+
+    from curvature.io import read_mesh
+
+    v, f = icosphere(1)
+    files = trimesh.Trimesh(v, f, process=False).export(file_type="gltf")
+    (gltf,) = [k for k in files if k.endswith(".gltf")]
+    buf = sorted(k for k in files if not k.endswith(".gltf"))[0]
+    for k, data in files.items():
+        (tmp_path / k).write_bytes(data)
+    assert read_mesh(tmp_path / gltf)[1].shape == (80, 3)
+    os.unlink(tmp_path / buf)
+    os.mkfifo(tmp_path / buf)  # a read of it would block forever, in C
+    t0 = time.monotonic()
+    with pytest.raises(ValueError, match=rf"{gltf}: buffer 0 refers to '{buf}', which is not a regular file"):
+        read_mesh(tmp_path / gltf)
+    assert time.monotonic() - t0 < 5
+    os.unlink(tmp_path / buf)
+    with pytest.raises(ValueError, match=rf"buffer 0 refers to '{buf}', which cannot be opened: no such file"):
+        read_mesh(tmp_path / gltf)
