@@ -201,6 +201,24 @@ def _scheme_names(names: list[str]) -> tuple[list[str], dict]:
     return list(recs), recs
 
 
+def _median(v: np.ndarray) -> float:
+    """The median of finite values, without overflow: the two middle values of ``1e308``-sized data averaged
+    as halves (numpy's mean of them is ``inf``)."""
+    s = np.sort(v)
+    n = s.shape[0]
+    return float(s[n // 2]) if n % 2 else float(s[n // 2 - 1] / 2 + s[n // 2] / 2)
+
+
+def _print_warnings(caught, mesh: str, seen: set) -> None:
+    """Each warning as one line ``curvature: warning: <mesh>: <message>``, every distinct message once (a plugin's
+    warning came once per valence group; numpy's and matplotlib's with their source lines)."""
+    for w in caught:
+        text = _named(mesh, " ".join(str(w.message).split()))
+        if text not in seen:
+            seen.add(text)
+            print(f"curvature: warning: {text}", file=sys.stderr)
+
+
 def summarize(values: dict, status: np.ndarray) -> str:
     """Text table: per scheme min / median / max over defined vertices, NaN count and reasons.
 
@@ -226,7 +244,7 @@ def summarize(values: dict, status: np.ndarray) -> str:
     for name, val in values.items():
         ok = np.isfinite(val)
         if ok.any():
-            lo, med, hi = np.min(val[ok]), np.median(val[ok]), np.max(val[ok])
+            lo, med, hi = np.min(val[ok]), _median(val[ok]), np.max(val[ok])
             row = f"{name:<12} {lo:>14.6g} {med:>14.6g} {hi:>14.6g}"
         else:
             row = f"{name:<12} {'-':>14} {'-':>14} {'-':>14}"
@@ -290,6 +308,9 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
     from .io import _atomic
 
     v = np.asarray(vertices, dtype=np.float64)
+    mag = float(np.abs(v).max()) if v.size else 0.0
+    if np.isfinite(mag) and mag > 0:  # exactly to [0.5, 1): the picture of a 1e308- or 1e-300-sized mesh
+        v = np.ldexp(v, -np.frexp(mag)[1])
     f = np.asarray(faces, dtype=np.int64)
     fv = np.asarray(values, dtype=np.float64)[f].mean(axis=1)
     finite = np.isfinite(fv)
@@ -343,12 +364,12 @@ def _run(args, parser) -> int:
     if args.out and args.out != "-" and os.path.exists(args.out) and os.path.exists(args.mesh) \
             and os.path.samefile(args.out, args.mesh):
         parser.error(f"argument --out: {args.out} is the input mesh; refusing to replace it")
-    from .io import read_mesh, write_vertex_values
+    from .io import read_mesh
     from .mesh import vertex_curvature
-
     from .schemes import SchemeError
 
     report = sys.stderr if args.out == "-" else sys.stdout
+    seen: set = set()
     try:
         with chatter(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -365,8 +386,7 @@ def _run(args, parser) -> int:
                 except ValueError as exc:  # mesh validation: "faces: face 0 = ..." -> name the file
                     raise ValueError(_named(args.mesh, _cli_message(str(exc)))) from None
             finally:
-                for w in caught:
-                    print(f"curvature: warning: {_named(args.mesh, str(w.message))}", file=sys.stderr)
+                _print_warnings(caught, args.mesh, seen)
     except SchemeError as exc:
         print(f"curvature: error: {_named(args.mesh, str(exc))}", file=sys.stderr)
         return EXIT_USAGE
@@ -380,24 +400,37 @@ def _run(args, parser) -> int:
         print(summarize(shown, status), file=report)
         report.flush()
     try:
-        if args.out:
-            with writing_stdout(args.out == "-"):
-                write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
-                sys.stdout.flush()
-            if args.out != "-":
-                with writing_stdout(on_stdout):
-                    print(f"wrote {args.out}", file=report)
-        if args.plot:
-            plot_mesh_values(args.plot, vertices, faces, values[plot_name], plot_name,
-                             signed=_is_signed(plot_name, plot_rec, values[plot_name]))
-            with writing_stdout(on_stdout):
-                print(f"wrote {args.plot}", file=report)
+        with warnings.catch_warnings(record=True) as caught:  # matplotlib's and numpy's too: one line, once
+            warnings.simplefilter("always")
+            try:
+                return _write_outputs(args, vertices, faces, values, shown, status, plot_name, plot_rec, report)
+            finally:
+                _print_warnings(caught, args.mesh, seen)
     except (ValueError, OSError) as exc:
         if isinstance(exc, BrokenPipeError):
             raise
         text = f"{exc.filename}: {exc.strerror}" if isinstance(exc, OSError) and exc.filename and exc.strerror else exc
         print(f"curvature: error: {text}", file=sys.stderr)
         return EXIT_ERROR
+
+
+def _write_outputs(args, vertices, faces, values, shown, status, plot_name, plot_rec, report) -> int:
+    """``--out`` and ``--plot`` of :func:`_run`; 0."""
+    from .io import write_vertex_values
+
+    on_stdout = report is sys.stdout
+    if args.out:
+        with writing_stdout(args.out == "-"):
+            write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
+            sys.stdout.flush()
+        if args.out != "-":
+            with writing_stdout(on_stdout):
+                print(f"wrote {args.out}", file=report)
+    if args.plot:
+        plot_mesh_values(args.plot, vertices, faces, values[plot_name], plot_name,
+                         signed=_is_signed(plot_name, plot_rec, values[plot_name]))
+        with writing_stdout(on_stdout):
+            print(f"wrote {args.plot}", file=report)
     with writing_stdout():
         sys.stdout.flush()
     return 0

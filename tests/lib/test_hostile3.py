@@ -484,3 +484,38 @@ def test_gltf_buffers_must_be_regular_files(tmp_path):
     os.unlink(tmp_path / buf)
     with pytest.raises(ValueError, match=rf"buffer 0 refers to '{buf}', which cannot be opened: no such file"):
         read_mesh(tmp_path / gltf)
+
+
+# --- 19. warnings: one line each, once --------------------------------------------------------------------------
+def test_a_plugins_warning_is_printed_once(tmp_path, plugin_dir, capsys):
+    from curvature.cli import main
+
+    plugin_dir("warner", "import warnings\nimport curvature\n"
+               "def f(rings):\n    warnings.warn('warner: careful\\n  second line')\n"
+               "    return curvature.ring_curvature(rings, 'G2')\n")
+    mesh = _obj(tmp_path)  # valences 5 and 6: two ring groups, two calls
+    assert main([str(mesh), "--scheme", "warner:f"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f"curvature: warning: {mesh}: warner: careful second line"], err
+
+
+def test_the_summary_median_of_huge_values_is_finite():
+    from curvature.cli import summarize
+
+    text = summarize({"a": np.array([1.5e308, 1.6e308, np.nan])}, np.zeros(3, np.uint16))
+    row = [ln for ln in text.splitlines() if ln.startswith("a ")][0].split()
+    assert row[1:4] == ["1.5e+308", "1.55e+308", "1.6e+308"], row
+
+
+def test_plotting_a_1e307_mesh_works_without_raw_warnings(tmp_path):
+    import subprocess
+    import sys
+
+    v, f = icosphere(2)
+    mesh = tmp_path / "huge.obj"
+    mesh.write_text("".join(f"v {float(x) * 1e307!r} {float(y) * 1e307!r} {float(z) * 1e307!r}\n" for x, y, z in v)
+                    + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f))
+    r = subprocess.run([sys.executable, "-m", "curvature.cli", str(mesh), "--scheme", "G2", "--plot",
+                        str(tmp_path / "h.png")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and (tmp_path / "h.png").stat().st_size > 0, r.stderr
+    assert all(ln.startswith("curvature: warning: ") for ln in r.stderr.splitlines()), r.stderr
