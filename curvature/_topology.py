@@ -78,7 +78,7 @@ class VertexStatus(StatusFlags):
     ``SCALE_RANGE``: the ring's edge lengths span more than double precision
     holds (with ``DEGENERATE``).
 
-    The next three are not ``DEGENERATE``: they make only the schemes of one
+    The next four are not ``DEGENERATE``: they make only the schemes of one
     denominator NaN (the :class:`RingStatus` flags of the same names):
     ``NONPOSITIVE_AREA`` (``S_p <= 0``: G2, G3, G4, H1, H1_signed, G5, principal
     curvatures), ``NONPOSITIVE_MIXED_AREA`` (G4_mixed, H_mixed),

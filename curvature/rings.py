@@ -101,7 +101,7 @@ class RingStatus(StatusFlags):
     so a squared length underflows; or every coordinate of the ring is
     subnormal (below ``2^-1022``), so its digits are lost.
 
-    These four make every scheme NaN.  The next three make only the schemes
+    These four make every scheme NaN.  The next four make only the schemes
     whose denominator they concern NaN (:attr:`curvature.Scheme.denominators`;
     the other schemes of the ring keep their values); they are set only on
     rings free of the four above:
@@ -863,9 +863,10 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         An array for a single name, a dict (in the order asked, keyed by the
         registered names) for a sequence.  Degenerate rings (see
         :func:`ring_status`) give NaN in every scheme; a ring whose scheme's
-        denominator is not positive (``NONPOSITIVE_AREA``,
-        ``NONPOSITIVE_MIXED_AREA``, ``G5_ILL_CONDITIONED``) gives NaN in the
-        schemes of that denominator only.  The other rings are unaffected.
+        denominator is not positive or ill-conditioned (``NONPOSITIVE_AREA``,
+        ``NONPOSITIVE_MIXED_AREA``, ``G5_ILL_CONDITIONED``,
+        ``AREA_ILL_CONDITIONED``) gives NaN in the schemes of that denominator
+        only.  The other rings are unaffected.
     status : (M,) uint16 ndarray
         Only with ``return_status=True``.  Besides the ring's flags,
         ``OVERFLOW`` where a scheme asked for gave ``+-inf`` (beyond double
