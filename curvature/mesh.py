@@ -161,7 +161,8 @@ def vertex_status(vertices, faces, *, fix_orientation: bool = False) -> np.ndarr
         ``NON_MANIFOLD``, ``UNREFERENCED``, ``DEGENERATE`` (with the ring
         reason ``ZERO_EDGE`` / ``DEGENERATE_TRIANGLE`` / ``LOW_VALENCE``).
         ``VertexStatus.describe(code)`` gives words.  Identical to the status
-        returned by ``vertex_curvature(..., return_status=True)``.
+        returned by ``vertex_curvature(..., return_status=True)``, except for
+        ``OVERFLOW``, which is about the values of the schemes asked there.
     """
     v, _, groups, status = _topology(vertices, faces, fix_orientation)
 
