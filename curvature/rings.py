@@ -679,6 +679,8 @@ def call_scheme(rec, args: tuple, size: int, *, fresh: bool = False) -> np.ndarr
     except BaseException as exc:  # noqa: BLE001 - a plugin may fail in any way (exit, GeneratorExit): one line
         msg = str(exc).splitlines()[0] if str(exc) else ""
         raise SchemeError(f"{rec.where} raised {type(exc).__name__}: {msg:.200}") from None
+    if isinstance(out, np.ma.MaskedArray):  # masked entries are undefined values, not their hidden data
+        out = out.astype(np.float64).filled(np.nan) if np.issubdtype(out.dtype, np.floating) else out
     arr = np.asarray(out) if isinstance(out, np.ndarray) or np.isscalar(out) or isinstance(out, (list, tuple)) else out
     if not isinstance(arr, np.ndarray):
         raise SchemeError(f"{rec.where} returned {type(out).__name__}; expected a ({size},) float array")
@@ -686,7 +688,8 @@ def call_scheme(rec, args: tuple, size: int, *, fresh: bool = False) -> np.ndarr
         raise SchemeError(f"{rec.where} returned dtype {arr.dtype}; expected a ({size},) float array")
     if arr.shape != (size,):
         raise SchemeError(f"{rec.where} returned shape {arr.shape}; expected ({size},)")
-    return arr.astype(np.float64, copy=False)
+    # a view of its read-only input (`return rings[:, 0, 0]`) must not reach the caller read-only
+    return arr.astype(np.float64, copy=not arr.flags.writeable)
 
 
 def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict | None = None

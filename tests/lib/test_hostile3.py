@@ -519,3 +519,17 @@ def test_plotting_a_1e307_mesh_works_without_raw_warnings(tmp_path):
                         str(tmp_path / "h.png")], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0 and (tmp_path / "h.png").stat().st_size > 0, r.stderr
     assert all(ln.startswith("curvature: warning: ") for ln in r.stderr.splitlines()), r.stderr
+
+
+# --- beyond the issue: what a plugin returns --------------------------------------------------------------------
+def test_a_plugin_returning_a_view_of_its_input_or_a_masked_array(plugin_dir):
+    plugin_dir("views", "import numpy as np\n"
+               "def view(rings):\n    return rings[:, 0, 0]\n"
+               "def masked(rings):\n"
+               "    return np.ma.masked_array(np.ones(len(rings)), mask=np.arange(len(rings)) % 2 == 0)\n")
+    rings = _rings()
+    v = ring_curvature(rings, "views:view")
+    v *= 2.0  # the caller's result is an array of its own, writable
+    np.testing.assert_array_equal(v, 2.0 * rings[:, 0, 0])
+    m = ring_curvature(rings, "views:masked")
+    assert np.isnan(m[::2]).all() and (m[1::2] == 1.0).all()  # masked: undefined, not the hidden data
