@@ -533,3 +533,17 @@ def test_a_plugin_returning_a_view_of_its_input_or_a_masked_array(plugin_dir):
     np.testing.assert_array_equal(v, 2.0 * rings[:, 0, 0])
     m = ring_curvature(rings, "views:masked")
     assert np.isnan(m[::2]).all() and (m[1::2] == 1.0).all()  # masked: undefined, not the hidden data
+
+
+def test_the_cli_writes_the_input_coordinates_whatever_a_mesh_plugin_does(tmp_path, plugin_dir, capsys):
+    import csv
+
+    from curvature.cli import main
+
+    plugin_dir("mut4", MUTATING)
+    mesh, out = _obj(tmp_path), tmp_path / "v.csv"
+    assert main([str(mesh), "--scheme", "mut4:sneaky_mesh", "G2", "--out", str(out)]) == 0, capsys.readouterr().err
+    rows = list(csv.DictReader(out.open()))
+    v, _ = icosphere(1)
+    got = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows])
+    np.testing.assert_array_equal(got, v)  # was 3 v: the plugin's V *= 3 reached the output
