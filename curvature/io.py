@@ -672,7 +672,7 @@ def _check_content(name: str, ext: str) -> None:
     """Refuse, naming what is wrong, a file whose first bytes say it is not a mesh of its extension's format.
 
     An empty file; a compressed or archived one (gzip, bzip2, xz, zstd, zip, 7z); UTF-16 or NUL bytes in a text
-    format (OBJ, OFF); a binary STL shorter or longer than its triangle count says.  Without this, readers said
+    format (OBJ, OFF); a binary STL shorter than its triangle count says.  Without this, readers said
     "holds no triangles" or "index 0 is out of bounds".
     """
     size = os.path.getsize(name)
@@ -690,9 +690,8 @@ def _check_content(name: str, ext: str) -> None:
             raise ValueError(f"{name}: not a {ext[1:].upper()} text file (it holds NUL bytes)")
     if ext == ".stl" and size >= 84 and not head.lstrip().lower().startswith(b"solid"):
         n = int(np.frombuffer(head[80:84], dtype="<u4")[0])
-        if size != 84 + 50 * n:
-            what = "truncated" if size < 84 + 50 * n else "longer than its header says"
-            raise ValueError(f"{name}: binary STL {what}: its header announces {n} triangles "
+        if size < 84 + 50 * n:  # (bytes after the last triangle, which some exporters add, are left alone)
+            raise ValueError(f"{name}: binary STL truncated: its header announces {n} triangles "
                              f"({84 + 50 * n} bytes), the file has {size} bytes")
     elif ext == ".stl" and size < 84 and not head.lstrip().lower().startswith(b"solid"):
         raise ValueError(f"{name}: truncated STL ({size} bytes: not even the 84-byte binary header)")
