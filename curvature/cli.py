@@ -12,7 +12,8 @@ vertices per status flag with its reason (:meth:`VertexStatus.describe`).
 
 Exit status: 0 success; 1 an unreadable or invalid mesh, or a failure while
 computing or writing; 2 bad arguments (unknown scheme, unwritable or
-unsupported ``--out``/``--plot``: all checked before the mesh is read);
+unsupported ``--out``/``--plot``: all checked before the mesh is read) or a
+plugin scheme that misbehaves (raises, exits, returns the wrong shape or dtype);
 130 interrupted (Ctrl-C); 141 the reader of standard output went away (e.g.
 ``curvature m.obj | head -1``), silently; standard output that cannot be written
 (``curvature m.obj > /dev/full``) is exit status 1, "cannot write to standard output".
@@ -33,7 +34,7 @@ import warnings
 
 import numpy as np
 
-from ._stdout import StdoutError, print_parser_message, quiet_stdout, writing_stdout
+from ._stdout import StdoutError, print_parser_message, quiet_stdout, require_stdout, writing_stdout
 from .schemes import DEFAULT_SCHEMES, PREFERRED
 
 __all__ = ["main", "summarize", "plot_mesh_values"]
@@ -67,6 +68,7 @@ def _output_path(text: str) -> str:
 
     if text == "-":
         return text
+    text = os.path.expanduser(text)  # paths one way everywhere: `~` is the home folder for every writer
     msg = output_path_problem(text)
     extra = VTK_FORMATS.get(os.path.splitext(text)[1].lower())
     if not msg and extra:
@@ -83,6 +85,7 @@ def _plot_path(text: str) -> str:
 
     if not text:
         raise argparse.ArgumentTypeError("empty file name")
+    text = os.path.expanduser(text)
     if not text.lower().endswith(".png") or os.path.isdir(text):
         raise argparse.ArgumentTypeError(f"{text}: the plot is written as PNG; give a file name ending in .png")
     msg = _folder_problem(text) or missing_extra("plot", f"{text}: the plot")
@@ -136,9 +139,10 @@ def _parser() -> argparse.ArgumentParser:
         description="Per-vertex discrete Gaussian / mean curvature of a triangle mesh "
         "(OBJ, PLY, OFF, STL, GLB, VTK, VTU, ...), by the schemes of Xu & Xu and others.",
         epilog=f"{G5_NOTE} Exit status: 0 ok, 1 unreadable/invalid mesh or failed write, 2 bad arguments "
-        "(checked before the mesh is read), 130 interrupted, 141 standard output closed early (silent).",
+        "(checked before the mesh is read) or a misbehaving plugin scheme, 130 interrupted, 141 standard output "
+        "closed early (silent).",
     )
-    p.add_argument("mesh", help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
+    p.add_argument("mesh", type=os.path.expanduser, help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
     p.add_argument(
         "--scheme",
         nargs="+",
@@ -200,6 +204,24 @@ def _scheme_names(names: list[str]) -> tuple[list[str], dict]:
     return list(recs), recs
 
 
+def _median(v: np.ndarray) -> float:
+    """The median of finite values, without overflow: the two middle values of ``1e308``-sized data averaged
+    as halves (numpy's mean of them is ``inf``)."""
+    s = np.sort(v)
+    n = s.shape[0]
+    return float(s[n // 2]) if n % 2 else float(s[n // 2 - 1] / 2 + s[n // 2] / 2)
+
+
+def _print_warnings(caught, mesh: str, seen: set) -> None:
+    """Each warning as one line ``curvature: warning: <mesh>: <message>``, every distinct message once (a plugin's
+    warning came once per valence group; numpy's and matplotlib's with their source lines)."""
+    for w in caught:
+        text = _named(mesh, " ".join(str(w.message).split()))
+        if text not in seen:
+            seen.add(text)
+            print(f"curvature: warning: {text}", file=sys.stderr)
+
+
 def summarize(values: dict, status: np.ndarray) -> str:
     """Text table: per scheme min / median / max over defined vertices, NaN count and reasons.
 
@@ -225,7 +247,7 @@ def summarize(values: dict, status: np.ndarray) -> str:
     for name, val in values.items():
         ok = np.isfinite(val)
         if ok.any():
-            lo, med, hi = np.min(val[ok]), np.median(val[ok]), np.max(val[ok])
+            lo, med, hi = np.min(val[ok]), _median(val[ok]), np.max(val[ok])
             row = f"{name:<12} {lo:>14.6g} {med:>14.6g} {hi:>14.6g}"
         else:
             row = f"{name:<12} {'-':>14} {'-':>14} {'-':>14}"
@@ -289,6 +311,9 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
     from .io import _atomic
 
     v = np.asarray(vertices, dtype=np.float64)
+    mag = float(np.abs(v).max()) if v.size else 0.0
+    if np.isfinite(mag) and mag > 0:  # exactly to [0.5, 1): the picture of a 1e308- or 1e-300-sized mesh
+        v = np.ldexp(v, -np.frexp(mag)[1])
     f = np.asarray(faces, dtype=np.int64)
     fv = np.asarray(values, dtype=np.float64)[f].mean(axis=1)
     finite = np.isfinite(fv)
@@ -366,9 +391,12 @@ def _run(args, parser) -> int:
 
 
 def _steps(args, parser, stages) -> int:
+    # With --out -, standard output is the CSV: whatever a plugin prints (at import too) goes to stderr instead.
+    chatter = (lambda: contextlib.redirect_stdout(sys.stderr)) if args.out == "-" else contextlib.nullcontext
     try:
-        names, recs = _scheme_names(list(DEFAULT_SCHEMES) if args.scheme is None else args.scheme)
-        pn, pr = _scheme_names([args.plot_scheme])  # checked even without --plot: a typo is not ignored
+        with chatter():
+            names, recs = _scheme_names(list(DEFAULT_SCHEMES) if args.scheme is None else args.scheme)
+            pn, pr = _scheme_names([args.plot_scheme])  # checked even without --plot: a typo is not ignored
         plot_name, plot_rec = (pn[0], pr.get(pn[0])) if args.plot else (None, None)
     except ValueError as exc:
         parser.error(f"argument --scheme/--plot-scheme: {exc}")
@@ -380,14 +408,14 @@ def _steps(args, parser, stages) -> int:
     if args.out and args.out != "-" and os.path.exists(args.out) and os.path.exists(args.mesh) \
             and os.path.samefile(args.out, args.mesh):
         parser.error(f"argument --out: {args.out} is the input mesh; refusing to replace it")
-    from .io import read_mesh, write_vertex_values
+    from .io import read_mesh
     from .mesh import vertex_curvature
+    from .schemes import SchemeError
 
     report = sys.stderr if args.out == "-" else sys.stdout
-    # With --out -, standard output is the CSV: whatever a plugin scheme prints goes to stderr instead.
-    chatter = contextlib.redirect_stdout(sys.stderr) if args.out == "-" else contextlib.nullcontext()
+    seen: set = set()
     try:
-        with chatter, warnings.catch_warnings(record=True) as caught:
+        with chatter(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
                 vertices, faces = read_mesh(args.mesh, merge_duplicates=args.merge_duplicates)  # errors name the file
@@ -398,14 +426,15 @@ def _steps(args, parser, stages) -> int:
                         vertices, faces, wanted, return_status=True, fix_orientation=args.fix_orientation,
                         n_threads=args.n_threads,
                     )
+                except SchemeError:  # a plugin that raises or returns garbage: its one line, exit 2 (README)
+                    raise
                 except ValueError as exc:  # mesh validation: "faces: face 0 = ..." -> name the file
                     raise ValueError(_named(args.mesh, _cli_message(str(exc)))) from None
-                except SystemExit as exc:  # a plugin scheme called sys.exit(): not a success, not parser.error
-                    raise ValueError(_named(args.mesh, f"a scheme called sys.exit({exc.code!r}) while computing "
-                                            f"({', '.join(wanted)})")) from None
             finally:
-                for w in caught:
-                    print(f"curvature: warning: {_named(args.mesh, str(w.message))}", file=sys.stderr)
+                _print_warnings(caught, args.mesh, seen)
+    except SchemeError as exc:
+        print(f"curvature: error: {_named(args.mesh, str(exc))}", file=sys.stderr)
+        return EXIT_USAGE
     except ValueError as exc:
         print(f"curvature: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
@@ -417,25 +446,40 @@ def _steps(args, parser, stages) -> int:
         print(summarize(shown, status), file=report)
         report.flush()
     try:
-        if args.out:
-            with writing_stdout(args.out == "-"):
-                write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
-                sys.stdout.flush()
-            stages.step()
-            if args.out != "-":
-                with writing_stdout(on_stdout):
-                    print(f"wrote {args.out}", file=report)
-        if args.plot:
-            plot_mesh_values(args.plot, vertices, faces, values[plot_name], plot_name,
-                             signed=_is_signed(plot_name, plot_rec, values[plot_name]))
-            stages.step()
-            with writing_stdout(on_stdout):
-                print(f"wrote {args.plot}", file=report)
+        with warnings.catch_warnings(record=True) as caught:  # matplotlib's and numpy's too: one line, once
+            warnings.simplefilter("always")
+            try:
+                return _write_outputs(args, vertices, faces, values, shown, status, plot_name, plot_rec, report,
+                                      stages)
+            finally:
+                _print_warnings(caught, args.mesh, seen)
     except (ValueError, OSError) as exc:
         if isinstance(exc, BrokenPipeError):
             raise
-        print(f"curvature: error: {exc}", file=sys.stderr)
+        text = f"{exc.filename}: {exc.strerror}" if isinstance(exc, OSError) and exc.filename and exc.strerror else exc
+        print(f"curvature: error: {text}", file=sys.stderr)
         return EXIT_ERROR
+
+
+def _write_outputs(args, vertices, faces, values, shown, status, plot_name, plot_rec, report, stages) -> int:
+    """``--out`` and ``--plot`` of :func:`_run` (each a step of `stages`); 0."""
+    from .io import write_vertex_values
+
+    on_stdout = report is sys.stdout
+    if args.out:
+        with writing_stdout(args.out == "-"):
+            write_vertex_values(sys.stdout if args.out == "-" else args.out, vertices, faces, shown, status)
+            sys.stdout.flush()
+        stages.step()
+        if args.out != "-":
+            with writing_stdout(on_stdout):
+                print(f"wrote {args.out}", file=report)
+    if args.plot:
+        plot_mesh_values(args.plot, vertices, faces, values[plot_name], plot_name,
+                         signed=_is_signed(plot_name, plot_rec, values[plot_name]))
+        stages.step()
+        with writing_stdout(on_stdout):
+            print(f"wrote {args.plot}", file=report)
     with writing_stdout():
         sys.stdout.flush()
     return 0
@@ -463,6 +507,7 @@ def main(argv: list[str] | None = None) -> int:
             args = parser.parse_args(_bare_merge_flag(sys.argv[1:] if argv is None else argv))
         except SystemExit as exc:  # argparse already printed its message (or --help / --version)
             return int(exc.code or 0)
+        require_stdout()  # `curvature m.obj 1>&-`: one line now, not an AttributeError after the work
         try:
             return _run(args, parser)
         except SystemExit as exc:  # parser.error() in _run
