@@ -22,6 +22,11 @@ coefficients: {family: uniform, scale: 10.0, cubic_scale: 10.0}
 surface: quadratic
 # l1 = coarsest * ratio^k, k = 0 .. n_levels-1  (1/8 down to 2^-12 by halving).
 levels: {coarsest: 0.125, n_levels: 10, ratio: 0.5}
+# Mesh-level schemes (f(V, F) -> (nV,), e.g. libigl's quadric fit) run on patches of this many rings
+# around each regular vertex (curvature.sampling.regular_patch: its one-ring is exactly the paper's ring),
+# never on a lone fan. 6 = one more than libigl's quadric radius (5 rings); a normal-based scheme needs 2.
+# A guard compares k with 2k rings on a subsample and warns if a scheme depends on more (at most 16).
+patch_rings: 6
 # Power-law fit over the n_finest smallest eta; order >= min_order counts as convergent.
 fit: {n_finest: 4, min_order: 0.5}
 # A second, smaller run on the other surface (cubic if the main one is quadratic)

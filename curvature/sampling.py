@@ -34,9 +34,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._patch import MAX_PATCH_RINGS, lattice_patch, polar_patch
+
 __all__ = [
     "MAX_VALENCE",
     "regular_rings",
+    "regular_patch",
+    "lattice_patch",
+    "polar_patch",
+    "DEFAULT_PATCH_RINGS",
+    "MAX_PATCH_RINGS",
+    "patch_height",
     "patch_curvature",
     "ring_truth",
     "quadratic_form_on_circle",
@@ -222,6 +230,107 @@ def regular_rings(coeffs, n: int, l1, cubic=None) -> np.ndarray:
     if c3 is not None:
         z = z + lk * lk * lk * c
     return np.stack([x, y, z], axis=-1)
+
+
+#: Default number of rings of :func:`regular_patch`: one more than libigl's quadric-fit radius (5 rings), and far
+#: more than a normal-based estimator needs (2 rings: the one-ring's vertex normals need their own one-rings).
+DEFAULT_PATCH_RINGS = 6
+
+
+def patch_height(coeffs, cubic=None):
+    """``height(x, y)`` of ``z = a20 x^2 + a11 x y + a02 y^2`` (+ the cubic terms), row ``m`` for patch ``m``.
+
+    Parameters
+    ----------
+    coeffs : (M, 3) float array_like
+    cubic : (M, 4) float array_like, optional
+
+    Returns
+    -------
+    callable
+        ``height(x, y)`` on ``(M, P)`` float arrays, returning ``(M, P)``.
+    """
+    a = _as_coeff_array(coeffs, 3, "coeffs")
+    c3 = None if cubic is None else _as_coeff_array(cubic, 4, "cubic")
+
+    def height(x, y):
+        z = a[:, 0:1] * (x * x) + a[:, 1:2] * (x * y) + a[:, 2:3] * (y * y)
+        if c3 is not None:
+            z = z + (c3[:, 0:1] * (x * x * x) + c3[:, 1:2] * (x * x * y)
+                     + c3[:, 2:3] * (x * y * y) + c3[:, 3:4] * (y * y * y))
+        return z
+
+    return height
+
+
+def regular_patch(coeffs, n: int, l1, rings: int = DEFAULT_PATCH_RINGS, cubic=None, *, separate: bool = False):
+    """A ``k``-ring patch around the paper's regular vertex: its one-ring is exactly :func:`regular_rings`.
+
+    What a mesh-level scheme (``f(V, F) -> (nV,)``) needs at the paper's
+    regular vertex: the centre's one-ring bit for bit that of
+    :func:`regular_rings` (``p_1`` first, counter-clockwise about ``+z``), and
+    ``k - 1`` more rings on the same surface ``z = f(x, y)``, so that the
+    neighbours are interior vertices with complete rings of their own (on a
+    lone fan, :func:`curvature.fan_mesh`, every neighbour is a boundary vertex).
+
+    Construction (:mod:`curvature._patch`): ``n = 6``, the triangular lattice of
+    basis ``l1 (1, 0)``, ``l1 (1/2, sqrt 3 / 2)``; ``n = 4``, the 4-8 lattice of
+    basis ``l1 (1, 0)``, ``l1 (0, 1)``; every other valence, polar rings (ring
+    ``j`` has ``n j`` vertices at radius ``j l1``).  Every vertex but the
+    one-ring (whose radii ``l_k`` are those of eq:lk) is at its lattice or
+    polar position, lifted onto ``z = f(x, y)``.
+
+    Parameters
+    ----------
+    coeffs, n, l1, cubic
+        As in :func:`regular_rings` (``l1`` a scalar or ``(M,)``).
+    rings : int
+        ``k``, the number of rings around the centre (default
+        :data:`DEFAULT_PATCH_RINGS`), ``1 <= k <= 32``; ``k = 1`` is the lone fan.
+    separate : bool
+        Translate the ``M`` patches apart on a grid (for estimators that search
+        space, such as trimesh's balls); the centre's ring offsets are then
+        rounded to the grid offset's ulp.  Default False: every patch at the
+        origin, the one-ring bit-exact.
+
+    Returns
+    -------
+    V : (M P, 3) float64 ndarray
+        Patch ``m`` is vertices ``m P .. m P + P - 1``; its centre ``m P`` is the
+        origin (unless `separate`), its one-ring vertices ``m P + 1 .. m P + n``
+        are ``regular_rings(...)[m]``.
+    F : (M T, 3) int64 ndarray
+        Counter-clockwise about ``+z``.
+    centres : (M,) int64 ndarray
+        The centres' vertex indices ``m P``.  At a centre, the one-ring of
+        :func:`curvature.one_rings` starts at ``p_1`` (the neighbour of smallest
+        index) and is the ring above, so every ring-level scheme (G5 included)
+        gives there through :func:`curvature.vertex_curvature` the same bits as
+        :func:`curvature.ring_curvature` on :func:`regular_rings`.
+
+    Raises
+    ------
+    ValueError
+        As :func:`regular_rings`, and for `rings` outside ``[1, 32]``.
+
+    Examples
+    --------
+    >>> import curvature
+    >>> V, F, c = curvature.sampling.regular_patch([[1.0, 0.3, 2.0]], n=6, l1=1e-3, rings=6)
+    >>> V.shape, F.shape, c.tolist()
+    ((127, 3), (216, 3), [0])
+    """
+    one_ring = regular_rings(coeffs, n, l1, cubic=cubic)
+    m = one_ring.shape[0]
+    l1a = np.broadcast_to(np.asarray(l1, dtype=np.float64), (m,))
+    height = patch_height(coeffs if np.ndim(coeffs) == 2 else np.asarray(coeffs, dtype=float)[None], cubic)
+    if n == 6:
+        basis = l1a[:, None, None] * np.array([[1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
+        return lattice_patch(basis, height, valence=6, rings=rings, one_ring=one_ring, separate=separate)
+    if n == 4:
+        basis = l1a[:, None, None] * np.eye(2)
+        return lattice_patch(basis, height, valence=4, rings=rings, one_ring=one_ring, separate=separate)
+    return polar_patch(one_ring, height, l1a, rings=rings, separate=separate)
 
 
 def patch_curvature(coeffs) -> dict:

@@ -60,6 +60,10 @@ Valences = Annotated[nonempty(Annotated[int, Field(ge=3, le=MAX_VALENCE)]), Dist
 Sizes = Annotated[nonempty(Annotated[int, Field(ge=4, le=MAX_VERTICES)]), Distinct]
 Schemes = Annotated[nonempty(str), Distinct, check(schemes_check())]  #: registered names or package.module:function
 ExistingFile = Annotated[str, check(missing_file)]
+#: ``patch_rings``: rings ``k`` of the patches on which a ring protocol evaluates mesh-level schemes
+#: (:mod:`experiments.core.patch_eval`; default 6, one more than libigl's quadric radius).  The guard builds ``2k``
+#: rings, so ``k <= 16`` (``2k`` within :data:`curvature.sampling.MAX_PATCH_RINGS`); ``k = 1`` would be a lone fan.
+PatchRings = Annotated[int, Field(ge=2, le=16)]
 
 
 class Runner(Model):

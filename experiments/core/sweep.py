@@ -3,8 +3,10 @@
 :func:`sweep_regular` is what cubic, valence3 and twomesh run per chunk of random
 patches, and :func:`sweep_samples` what Table 1 runs (it keeps every patch's
 error, for medians and maxima).  Both are one loop (:func:`_sweep`): build :func:`curvature.sampling.regular_rings` for every valence and
-level ``l_1``, evaluate the schemes (any registered scheme, ring- or
-mesh-level), and sum ``|value - truth|`` over the patches, the truth being
+level ``l_1``, evaluate the schemes (any registered scheme: ring-level ones on
+the rings, mesh-level ones on the ``k``-ring patches of
+:func:`curvature.sampling.regular_patch` around them, through
+:func:`experiments.core.patch_eval.evaluate_on_patches`), and sum ``|value - truth|`` over the patches, the truth being
 :meth:`curvature.Scheme.truth` of :func:`curvature.sampling.ring_truth`.  The
 result is a tidy table of *sums and counts*, so that the chunks of a run are
 combined by adding them in task order (the means are then bit-for-bit those
@@ -19,8 +21,9 @@ import numpy as np
 import pandas as pd
 
 import curvature
-from curvature.sampling import regular_rings, ring_truth
+from curvature.sampling import DEFAULT_PATCH_RINGS, regular_patch, regular_rings, ring_truth
 
+from .patch_eval import evaluate_on_patches
 from .schemes import exact_truths, spec_names
 
 __all__ = ["sweep_regular", "sweep_samples", "sweep_means"]
@@ -29,7 +32,8 @@ __all__ = ["sweep_regular", "sweep_samples", "sweep_means"]
 COLUMNS = ["valence", "level", "l1", "quantity", "sum", "count", "eta_sum", "n"]
 
 
-def _sweep(valences, levels, schemes, draw: dict, extra: Callable | None, combine: Callable | None, n_threads: int):
+def _sweep(valences, levels, schemes, draw: dict, extra: Callable | None, combine: Callable | None, n_threads: int,
+           patch_rings: int = DEFAULT_PATCH_RINGS):
     """The one loop over levels and valences: yields ``(level index, l1, valence, errors, eta)``.
 
     ``errors`` maps each quantity (the schemes by registered name, then
@@ -52,7 +56,10 @@ def _sweep(valences, levels, schemes, draw: dict, extra: Callable | None, combin
             rings = regular_rings(coeffs, nv, l1, cubic=cubic)
             eta = np.linalg.norm(rings[:, 0], axis=-1)
             first_eta = eta if first_eta is None else first_eta
-            vals = curvature.ring_curvature(rings, list(schemes), n_threads=n_threads)
+            vals = evaluate_on_patches(
+                rings, list(schemes), lambda k, nv=nv, l1=l1: regular_patch(coeffs, nv, l1, rings=k, cubic=cubic,
+                                                                            separate=True),
+                patch_rings, n_threads=n_threads)
             terms = {s: (vals[s], truth[s]) for s in names}
             if extra is not None:
                 terms.update(extra(rings, vals))
@@ -64,7 +71,8 @@ def _sweep(valences, levels, schemes, draw: dict, extra: Callable | None, combin
 
 
 def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | None = None,
-                  combine: Callable | None = None, n_threads: int = 1) -> pd.DataFrame:
+                  combine: Callable | None = None, n_threads: int = 1,
+                  patch_rings: int = DEFAULT_PATCH_RINGS) -> pd.DataFrame:
     """Sums of ``|scheme - truth|`` over random patches at regular vertices, per valence, level and scheme.
 
     Parameters
@@ -91,6 +99,9 @@ def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | No
         ``valence`` 0 and the first valence's ``eta_sum``.
     n_threads : int
         Threads of :func:`curvature.ring_curvature`.
+    patch_rings : int
+        ``k``: mesh-level schemes run on :func:`curvature.sampling.regular_patch`
+        of ``k`` rings (translated apart), the centres' values taken.
 
     Returns
     -------
@@ -106,7 +117,7 @@ def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | No
     """
     m = np.asarray(draw["coeffs"]).shape[0]
     rows = []
-    for li, l1, nv, errs, eta in _sweep(valences, levels, schemes, draw, extra, combine, n_threads):
+    for li, l1, nv, errs, eta in _sweep(valences, levels, schemes, draw, extra, combine, n_threads, patch_rings):
         eta_sum = float(eta.sum())
         for q, err in errs.items():
             ok = np.isfinite(err)
@@ -115,12 +126,13 @@ def sweep_regular(valences, levels, schemes, draw: dict, *, extra: Callable | No
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-def sweep_samples(valences, levels, schemes, draw: dict, *, n_threads: int = 1) -> dict:
+def sweep_samples(valences, levels, schemes, draw: dict, *, n_threads: int = 1,
+                  patch_rings: int = DEFAULT_PATCH_RINGS) -> dict:
     """Every patch's ``|scheme - truth|`` at regular vertices: :func:`sweep_regular` without the sums.
 
     Parameters
     ----------
-    valences, levels, schemes, draw, n_threads
+    valences, levels, schemes, draw, n_threads, patch_rings
         As in :func:`sweep_regular`.
 
     Returns
@@ -136,7 +148,7 @@ def sweep_samples(valences, levels, schemes, draw: dict, *, n_threads: int = 1) 
     vi = {nv: i for i, nv in enumerate(valences)}
     errors = np.empty((len(valences), len(levels), len(names), m))
     eta = np.empty((len(levels), m))
-    for li, _, nv, errs, e in _sweep(valences, levels, schemes, draw, None, None, n_threads):
+    for li, _, nv, errs, e in _sweep(valences, levels, schemes, draw, None, None, n_threads, patch_rings):
         if vi[nv] == 0:
             eta[li] = e
         for k, s in enumerate(names):

@@ -6,7 +6,8 @@ For ``M`` random coefficient vectors ``a`` and each valence ``n`` and level
 ``l1 = 1/8, 1/16, ...`` the regular ring of :func:`curvature.sampling.regular_rings`
 is evaluated by every scheme of ``schemes:`` (any registered name or
 ``package.module:function``, :func:`curvature.get_scheme`; mesh-level schemes
-run on fan meshes); the error is ``|G - truth|`` with ``Scheme.truth`` of the
+run on ``patch_rings``-ring patches around the same centres,
+:func:`curvature.sampling.regular_patch`, :mod:`experiments.core.patch_eval`); the error is ``|G - truth|`` with ``Scheme.truth`` of the
 patch's curvatures (``K`` for G1..G5, ``|H|`` for H1).  Per valence and scheme
 we report mean (the paper's ``eps^(i)(n)``), median and max over the ``a``'s per
 level, decide convergence from a power-law fit over the finest levels, and
@@ -45,9 +46,10 @@ import curvature
 from ..core.fitting import classify_convergence, format_paper_cell, log_scale_factor, table_schemes
 from ..core.config import (
     MAX_LIST, Chunk, ConfigError, CubicCoefficients, Distinct, ExistingFile, Fit, Levels, Model, Positive, Runner,
-    Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
+    PatchRings, Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
 )  # fmt: skip
 from ..core.outcome import Outcome, cli, write_outcome
+from ..core.patch_eval import GUARD_SAMPLES, guard_rng, patch_section, regular_guard
 from ..core.sweep import sweep_samples
 from ..core.runner import check_output_dir, derive_seeds, run_tasks, sha256_file
 from . import table1_theory as theory
@@ -57,6 +59,9 @@ __all__ = ["Config", "SCHEMA", "load_table1_config", "load_published", "sample",
            "g4_area_evidence", "ranking", "run", "main"]
 
 FAMILIES = ("uniform", "uniform_positive", "normal")
+#: How :func:`curvature.sampling.regular_patch` extends the regular ring (the report's words).
+PATCH_CONSTRUCTION = ("curvature.sampling.regular_patch: the triangular lattice at n = 6, the 4-8 lattice at n = 4, "
+                      "polar rings of n j vertices at radius j l1 at every other valence, lifted onto z = f(x, y)")
 
 
 def _cell_names(xs):
@@ -98,6 +103,7 @@ class Config(Runner):
     symmetry_check: SymmetryCheck = SymmetryCheck()
     published: ExistingFile = "configs/published/table1.yaml"
     calibration_cells: Annotated[list[str], Field(max_length=MAX_LIST), check(_cell_names), Distinct] = []
+    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run
 
 
 SCHEMA = Config  # (the name of the flat layout)
@@ -227,7 +233,7 @@ def _draw(rng: np.random.Generator, size: int, width: int, family: str, scale: f
     return rng.normal(0.0, scale, (size, width))
 
 
-def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale, seed):
+def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale, seed, patch_rings=6):
     """One task: ``size`` coefficient vectors drawn from `seed`, every valence and level.
 
     `schemes`: names as written in the config (``package.module:function`` is
@@ -241,7 +247,7 @@ def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale
     rng = np.random.default_rng(seed)
     a = _draw(rng, size, 3, family, scale)
     cubic = _draw(rng, size, 4, family, cubic_scale) if surface == "cubic" else None
-    swept = sweep_samples(valences, l1s, schemes, {"coeffs": a, "cubic": cubic})
+    swept = sweep_samples(valences, l1s, schemes, {"coeffs": a, "cubic": cubic}, patch_rings=patch_rings)
     names = swept["schemes"]
     theory = np.empty((len(valences), len(names), size))
     for i, n in enumerate(valences):
@@ -266,6 +272,7 @@ def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="t
         scale=cfg["coefficients"]["scale"],
         surface=surface,
         cubic_scale=cubic_scale,
+        patch_rings=cfg["patch_rings"],
     )
     tasks = [dict(size=s, **common) for s in sizes]
     seed = cfg["seed"] if salt == 0 else derive_seeds(cfg["seed"], 1, salt=(salt,))[0]
@@ -893,6 +900,12 @@ def _table2_g4_rows(path="configs/published/table2.yaml"):
 def compute(cfg: dict) -> Outcome:
     """The paper's Table 1 at regular vertices: every table, text and figure of a checked config."""
     published = load_published(resolve_path(cfg["published"]))
+    specs = list(cfg.get("scheme_specs", cfg["schemes"]))
+    g = guard_rng(cfg["seed"])
+    fam = cfg["coefficients"]
+    g_a = _draw(g, GUARD_SAMPLES, 3, fam["family"], fam["scale"])
+    g_c = _draw(g, GUARD_SAMPLES, 4, fam["family"], fam["cubic_scale"]) if cfg["surface"] == "cubic" else None
+    moved = regular_guard(specs, cfg["valences"], l1_levels(cfg), cfg["patch_rings"], g_a, cubic=g_c, where="table1")
     res = sample(cfg)
     summary = analyse(res, cfg, published)
     ef = errors_frame(res)
@@ -926,7 +939,8 @@ def compute(cfg: dict) -> Outcome:
         + ours_md + "\n" + published_markdown(published),
         "table1.tex": table_tex(summary, schemes),
         "comparison.md": comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, fam_cal=fam_cal,
-                                             area=area, table2_published=t2pub),
+                                             area=area, table2_published=t2pub)
+        + patch_section(specs, cfg["patch_rings"], moved, PATCH_CONSTRUCTION),
     }
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
     return Outcome(
