@@ -12,3 +12,7 @@ linear_band: [0.75, 1.25]
 schemes: [G1, G2, G3, G4, G4_mixed, G5, H1, k_min, k_max]
 surfaces: [quadratic, cubic]
 coefficients: {scale: 1.0, cubic_scale: 1.0}   # a20, a11, a02 ~ U(-scale, scale); cubic ones ~ U(-cubic_scale, cubic_scale)
+# Mesh-level schemes (f(V, F) -> (nV,)) run on patches of this many rings around each centre
+# (curvature.sampling.regular_patch), never on a lone fan;
+# 6 = one more than libigl's quadric radius. A guard compares k with 2k rings (k <= 16).
+patch_rings: 6

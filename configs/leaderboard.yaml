@@ -18,6 +18,9 @@ regular:                # Table 1's regular vertices: a ~ U[-10, 10], l1 = 1/8 h
   M: 200
   coefficients: {scale: 10.0}
   levels: {coarsest: 0.125, n_levels: 8, ratio: 0.5}
+  # mesh-level schemes (every peer) run on patches of this many rings around each regular vertex
+  # (curvature.sampling.regular_patch), never on lone fans; 6 = one more than libigl's quadric radius
+  patch_rings: 6
 sphere:                 # Table 2's random spheres, and larger ones
   N: [30, 100, 400, 1300, 5000, 20000, 100000]
   trials: [5, 5, 5, 5, 3, 2, 1]

@@ -18,3 +18,7 @@ coefficients:       # ~ U(-s, s) per degree; gradient != 0 tilts the tangent pla
 ring:               # u_2 = a (cos theta, sin theta)
   a: [0.6, 1.6]
   theta_deg: [50.0, 130.0]
+# Mesh-level schemes (f(V, F) -> (nV,)) run on patches of this many rings around each centre
+# (the parallelogram lattice, curvature.sampling.lattice_patch), never on a lone fan;
+# 6 = one more than libigl's quadric radius. A guard compares k with 2k rings (k <= 16).
+patch_rings: 6

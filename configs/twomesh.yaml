@@ -11,3 +11,7 @@ fit: {n_finest: 5, min_order: 0.5}   # power-law fit over the 5 finest levels; o
 surfaces: [quadratic, cubic]
 schemes: [G5, H1, k_min, k_max]   # one-ring schemes compared on each ring (s@n); any registered name
 coefficients: {scale: 1.0, cubic_scale: 1.0}
+# Mesh-level schemes (f(V, F) -> (nV,)) run on patches of this many rings around each centre
+# (curvature.sampling.regular_patch), never on a lone fan;
+# 6 = one more than libigl's quadric radius. A guard compares k with 2k rings (k <= 16).
+patch_rings: 6

@@ -19,3 +19,7 @@ sphere:                 # G5 on the unit sphere: regular, near-regular (small de
   scaled_perturbations: [1, 2]   # delta = eta^q: rings regular up to O(eta^q)
   N: [1000, 4000, 16000, 64000]   # random spheres (Table 2's meshes): their valence-3 vertices
   trials: 4
+# Mesh-level schemes (f(V, F) -> (nV,)) run on patches of this many rings around each centre
+# (curvature.sampling.regular_patch (polar rings at n = 3)), never on a lone fan;
+# 6 = one more than libigl's quadric radius. A guard compares k with 2k rings (k <= 16).
+patch_rings: 6

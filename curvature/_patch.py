@@ -50,7 +50,7 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["lattice_patch", "polar_patch", "MAX_PATCH_RINGS"]
+__all__ = ["lattice_patch", "polar_patch", "separate_patches", "MAX_PATCH_RINGS"]
 
 #: Largest number of rings a patch may have (bounds memory: a polar patch of valence 64 and 32 rings has 33 793
 #: vertices).
@@ -155,15 +155,35 @@ def _assemble(xy: np.ndarray, height, tri: np.ndarray, one_ring, separate: bool)
     if one_ring is not None:
         v[:, 1 : 1 + one_ring.shape[1]] = one_ring
     if separate:
-        size = float(np.abs(v).max()) if v.size else 1.0
-        spacing = 2.0 ** np.ceil(np.log2(6.0 * max(size, np.finfo(float).tiny)))
-        side = int(np.ceil(m ** (1.0 / 3.0)))
-        idx = np.arange(m)
-        grid = np.stack([idx % side, (idx // side) % side, idx // (side * side)], axis=-1) - (side - 1) // 2
-        v = v + (grid * spacing)[:, None, :]
+        v = separate_patches(v)
     base = (np.arange(m, dtype=np.int64) * p)[:, None, None]
     f = (tri[None] + base).reshape(-1, 3)
     return v.reshape(-1, 3), f, np.arange(m, dtype=np.int64) * p
+
+
+def separate_patches(v: np.ndarray) -> np.ndarray:
+    """Translate ``M`` patches apart: patch ``m`` to a point of a centred cubic grid (module docstring).
+
+    Parameters
+    ----------
+    v : (M, P, 3) float ndarray
+        The patches' vertices (each about its own origin).
+
+    Returns
+    -------
+    (M, P, 3) float ndarray
+        Spacing ``D``: the smallest power of two at least 6 times the largest
+        ``|coordinate|`` (so patches are at least 4 patch radii apart); ``D``
+        is exact, so the patches differ only by the rounding of ``v + D g``.
+    """
+    m = v.shape[0]
+    finite = v[np.isfinite(v)]
+    size = float(np.abs(finite).max()) if finite.size else 1.0
+    spacing = 2.0 ** np.ceil(np.log2(6.0 * max(size, np.finfo(float).tiny)))
+    side = max(int(np.ceil(m ** (1.0 / 3.0) - 1e-9)), 1)
+    idx = np.arange(m)
+    grid = np.stack([idx % side, (idx // side) % side, idx // (side * side)], axis=-1) - (side - 1) // 2
+    return v + (grid * spacing)[:, None, :]
 
 
 def lattice_patch(basis, height, *, valence: int = 6, rings: int = 6, one_ring=None, separate: bool = False):

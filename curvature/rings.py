@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import enum
 import os
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from functools import cached_property
 
@@ -556,8 +557,30 @@ def _exponents(rings: np.ndarray) -> np.ndarray:
     return np.frexp(np.where(np.isfinite(mag), mag, 0.0))[1]
 
 
+#: The one warning per process about mesh-level schemes on lone fans (:func:`ring_curvature`).
+FAN_WARNING = ("a mesh-level scheme evaluated on one-rings runs on lone fans (curvature.fan_mesh), whose "
+               "neighbours are all boundary vertices: its centre values are not the surface's (a normal-based "
+               "estimator gives K/4 at a regular valence-6 vertex); evaluate it on "
+               "curvature.sampling.regular_patch instead")
+_fan_warned = False
+
+
+def _warn_fans(rec) -> None:
+    """Warn once per process (:data:`FAN_WARNING`) that `rec` is being evaluated on lone fans."""
+    global _fan_warned
+    if not _fan_warned:
+        _fan_warned = True
+        warnings.warn(f"{rec.where}: {FAN_WARNING}", UserWarning, stacklevel=5)
+
+
 def fan_mesh(rings: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A batch of one-rings as one disjoint mesh of fans.
+    """A batch of one-rings as one disjoint mesh of fans: all that a one-ring alone can give a mesh-level scheme.
+
+    Every neighbour of a fan's centre is a boundary vertex (one face each side at most, no ring of its own), so a
+    mesh-level scheme that looks beyond the centre's faces (vertex normals, quadric fits over several rings, balls)
+    sees a truncated surface.  :func:`ring_curvature` uses it for mesh-level schemes (and warns once);
+    the harness never does: it evaluates them on :func:`curvature.sampling.regular_patch` and the other patch
+    builders, whose centres have the same one-ring and ``k`` complete rings around it.
 
     Parameters
     ----------
@@ -642,6 +665,7 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True) -> tuple[dict
                 if rec.level == "ring":
                     val = call_scheme(rec, (np.ascontiguousarray(x),), x.shape[0])
                 else:
+                    _warn_fans(rec)
                     v, f = fan_mesh(x)
                     val = call_scheme(rec, (v, f), v.shape[0])[:: x.shape[1] + 1]
             if k is not None and rec.scale_power:  # undo the exact per-ring scaling by 2**-k
@@ -709,7 +733,10 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         Registered ring-level schemes get the rescaled ring (tiny and huge rings
         are scaled by an exact power of two and the values scaled back by the
         scheme's ``scale_power``); mesh-level schemes run on the fan mesh of the
-        batch (:func:`fan_mesh`) and give the centres' values.  Built-in
+        batch (:func:`fan_mesh`) and give the centres' values, with one warning
+        per process: on a lone fan every neighbour is a boundary vertex, so the
+        value is not the surface's (evaluate them on
+        :func:`curvature.sampling.regular_patch` instead).  Built-in
         pointwise schemes:
 
         ``"G1"``  eq:k1, ``3 (2 pi - sum gamma_i) / A(p)``.

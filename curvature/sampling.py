@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._patch import MAX_PATCH_RINGS, lattice_patch, polar_patch
+from ._patch import MAX_PATCH_RINGS, lattice_patch, polar_patch, separate_patches
 
 __all__ = [
     "MAX_VALENCE",
@@ -42,6 +42,7 @@ __all__ = [
     "regular_patch",
     "lattice_patch",
     "polar_patch",
+    "separate_patches",
     "DEFAULT_PATCH_RINGS",
     "MAX_PATCH_RINGS",
     "patch_height",

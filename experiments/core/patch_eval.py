@@ -43,7 +43,8 @@ from curvature.sampling import DEFAULT_PATCH_RINGS, regular_patch
 from .runner import derive_seeds
 
 __all__ = ["DEFAULT_PATCH_RINGS", "GUARD_RTOL", "GUARD_SAMPLES", "split_levels", "evaluate_on_patches",
-           "mesh_values", "ring_guard", "regular_guard", "guard_note", "guard_rng", "patch_section"]
+           "mesh_values", "ring_guard", "regular_guard", "guard_note", "guard_rng", "patch_section",
+           "study_guard", "REGULAR_CONSTRUCTION"]
 
 #: Relative change of a centre value from ``k`` to ``2k`` patch rings above which the guard fires.  A scheme whose
 #: value depends only on the centre's ``j``-neighbourhood with ``j < k`` gives the same value to rounding (measured:
@@ -183,6 +184,26 @@ def regular_guard(schemes, valences, levels, k: int, coeffs: np.ndarray, *, cubi
     builds = [lambda kk, n=int(n), l1=l1: regular_patch(coeffs, n, l1, rings=kk, cubic=cubic, separate=True)
               for n in valences for l1 in lv]
     return ring_guard(schemes, builds, k, where=where)
+
+
+#: How :func:`curvature.sampling.regular_patch` extends the paper's regular ring (the reports' words).
+REGULAR_CONSTRUCTION = ("curvature.sampling.regular_patch: the triangular lattice at n = 6, the 4-8 lattice at n = 4, "
+                        "polar rings of n j vertices at radius j l1 at every other valence, lifted onto z = f(x, y)")
+
+
+def study_guard(cfg: dict, specs, valences, levels, kinds, *, where: str) -> dict:
+    """:func:`regular_guard` for a study of the regular-vertex sweep (cubic, valence3, twomesh).
+
+    The subsample: :data:`GUARD_SAMPLES` coefficient vectors ``~ U(-scale, scale)``
+    (cubic terms ``~ U(-cubic_scale, cubic_scale)`` if the study has the cubic
+    surface) from :func:`guard_rng` of the config's seed; ``k`` is
+    ``cfg["patch_rings"]``.
+    """
+    g = guard_rng(cfg["seed"])
+    co = cfg["coefficients"]
+    a = g.uniform(-co["scale"], co["scale"], (GUARD_SAMPLES, 3))
+    c3 = g.uniform(-co["cubic_scale"], co["cubic_scale"], (GUARD_SAMPLES, 4)) if "cubic" in kinds else None
+    return regular_guard(specs, valences, levels, cfg["patch_rings"], a, cubic=c3, where=where)
 
 
 def guard_note(moved: dict, k: int) -> str:

@@ -49,7 +49,7 @@ from ..core.config import (
     PatchRings, Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
 )  # fmt: skip
 from ..core.outcome import Outcome, cli, write_outcome
-from ..core.patch_eval import GUARD_SAMPLES, guard_rng, patch_section, regular_guard
+from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, guard_rng, patch_section, regular_guard
 from ..core.sweep import sweep_samples
 from ..core.runner import check_output_dir, derive_seeds, run_tasks, sha256_file
 from . import table1_theory as theory
@@ -59,9 +59,7 @@ __all__ = ["Config", "SCHEMA", "load_table1_config", "load_published", "sample",
            "g4_area_evidence", "ranking", "run", "main"]
 
 FAMILIES = ("uniform", "uniform_positive", "normal")
-#: How :func:`curvature.sampling.regular_patch` extends the regular ring (the report's words).
-PATCH_CONSTRUCTION = ("curvature.sampling.regular_patch: the triangular lattice at n = 6, the 4-8 lattice at n = 4, "
-                      "polar rings of n j vertices at radius j l1 at every other valence, lifted onto z = f(x, y)")
+
 
 
 def _cell_names(xs):
@@ -940,7 +938,7 @@ def compute(cfg: dict) -> Outcome:
         "table1.tex": table_tex(summary, schemes),
         "comparison.md": comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, fam_cal=fam_cal,
                                              area=area, table2_published=t2pub)
-        + patch_section(specs, cfg["patch_rings"], moved, PATCH_CONSTRUCTION),
+        + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
     }
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
     return Outcome(

@@ -27,12 +27,15 @@ import pandas as pd
 
 import curvature
 
+from curvature.sampling import lattice_patch
+
 from ..core.outcome import Outcome, cli
+from ..core.patch_eval import evaluate_on_patches, patch_section, ring_guard
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import fit_power_law
-from ..core.config import Float, Level, Levels, Model, Schemes, check, level_values, nonempty
+from ..core.config import Float, Level, Levels, Model, PatchRings, Schemes, check, level_values, nonempty
 
 #: The bound on ``|c|``.  The mesh does not depend on ``c``; only the exact values do, and ``K = 4 - c^2`` keeps
 #: the paraboloid's 4 to the spacing of doubles at ``c^2``: 1.2e-4 at ``|c| = 1e6`` (4 digits), 2 at 1e8 (none),
@@ -53,6 +56,7 @@ class Config(Model):
     r: Level = 1e-3  #: ring radius of summary.csv
     levels: Levels = Levels(coarsest=0.25, n_levels=11)  #: radii of the r -> 0 limit
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5"]
+    patch_rings: PatchRings = 6  #: rings of the 4-8 lattice patches on which mesh-level schemes run
 
 
 def valence4_rings(c: np.ndarray, r: float) -> np.ndarray:
@@ -76,6 +80,20 @@ def valence4_rings(c: np.ndarray, r: float) -> np.ndarray:
     return np.stack([x, y, z], axis=-1)
 
 
+#: How mesh-level schemes get their patches here (the report's words).
+CONSTRUCTION = ("curvature.sampling.lattice_patch: the 4-8 lattice of basis (r, 0), (0, r), whose centre has "
+                "exactly this valence-4 ring, lifted onto z = x^2 + c x y + y^2; unlike the one-ring, its outer "
+                "vertices depend on c")
+
+
+def patch_builder(c: np.ndarray, r: float):
+    """``build(k) -> (V, F, centres)``: the 4-8 lattice of basis ``(r, 0), (0, r)`` on ``z = x^2 + c x y + y^2``."""
+    basis = np.broadcast_to(r * np.eye(2), (c.size, 2, 2))
+    rings = valence4_rings(c, r)
+    return lambda k: lattice_patch(basis, lambda x, y: x * x + c[:, None] * x * y + y * y, valence=4, rings=k,
+                                   one_ring=rings, separate=True)
+
+
 def compute(cfg: dict) -> Outcome:
     """Scheme values at the valence-4 counterexample, for every c and every r."""
     c = np.asarray(cfg["c_values"], dtype=float)
@@ -90,8 +108,13 @@ def compute(cfg: dict) -> Outcome:
     K = 4.0 - c * c
     truth = exact_truths(specs_all, {"K": K, "H": np.full(c.size, -2.0)})
 
+    k = cfg["patch_rings"]
+    r_levels = np.sort(level_values(cfg["levels"]))[::-1]
+    c_ends = np.array([c.min(), c.max()])
+    moved = ring_guard(specs_all, [patch_builder(c_ends, float(r)) for r in (r_levels[0], r_levels[-1])], k,
+                       where="counterexample")
     rings = valence4_rings(c, cfg["r"])
-    vals = curvature.ring_curvature(rings, specs_all)
+    vals = evaluate_on_patches(rings, specs_all, patch_builder(c, cfg["r"]), k)
     summary = pd.DataFrame({"c": c, "K_exact": K})
     for s in schemes:
         summary[s] = vals[s]
@@ -100,11 +123,9 @@ def compute(cfg: dict) -> Outcome:
         summary["H1"] = vals["H1"]
 
     # r -> 0: the two extreme c at every level.
-    r_levels = np.sort(level_values(cfg["levels"]))[::-1]
-    c_ends = np.array([c.min(), c.max()])
     rows = []
     for r in r_levels:
-        v = curvature.ring_curvature(valence4_rings(c_ends, float(r)), specs_all)
+        v = evaluate_on_patches(valence4_rings(c_ends, float(r)), specs_all, patch_builder(c_ends, float(r)), k)
         row = {"r": r}
         for s in names:
             row[f"{s}_cmin"] = v[s][0]
@@ -173,7 +194,7 @@ def compute(cfg: dict) -> Outcome:
     return Outcome(
         tables={"summary.csv": summary, "limit.csv": limit},
         figures={"counterexample.png": lambda p: _plot(p, *fig_data)},
-        findings="\n".join(lines),
+        findings="\n".join(lines) + patch_section(specs_all, k, moved, CONSTRUCTION),
         seeds=None,
         extra={"experiment": "counterexample", "bit_equal_all": bit_equal_all},
     )

@@ -38,8 +38,9 @@ from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import listed, spec_names
+from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.sweep import sweep_means, sweep_regular
-from ..core.config import Chunk, CubicCoefficients, Fit, Float, Levels, Runner, Samples, Schemes, Valences, level_values, nonempty
+from ..core.config import Chunk, CubicCoefficients, PatchRings, Fit, Float, Levels, Runner, Samples, Schemes, Valences, level_values, nonempty
 from ..core.runner import derive_seeds, run_tasks
 
 SURFACES = ("quadratic", "cubic")
@@ -57,9 +58,11 @@ class Config(Runner):
     schemes: Schemes = list(curvature.schemes.DEFAULT_SCHEMES)
     surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
     coefficients: CubicCoefficients = CubicCoefficients()
+    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run (patch_eval)
 
 
-def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int) -> dict:
+def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int,
+                 patch_rings: int = 6) -> dict:
     """One task: ``n`` random patches; sums of |error| for every kind, valence, level and scheme.
 
     The same quadratic coefficients serve both kinds (the cubic kind adds
@@ -73,7 +76,8 @@ def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: lis
     rng = np.random.default_rng(seed)
     a = rng.uniform(-qscale, qscale, size=(n, 3))
     c3 = rng.uniform(-cscale, cscale, size=(n, 4))
-    return {kind: sweep_regular(valences, levels, schemes, {"coeffs": a, "cubic": c3 if kind == "cubic" else None})
+    return {kind: sweep_regular(valences, levels, schemes, {"coeffs": a, "cubic": c3 if kind == "cubic" else None},
+                          patch_rings=patch_rings)
             for kind in kinds}
 
 
@@ -91,9 +95,11 @@ def compute(cfg: dict) -> Outcome:
     valences = sorted(set(cfg["valences"]))
     sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
     tasks = [
-        dict(n=k, kinds=kinds, valences=valences, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"])
+        dict(n=k, kinds=kinds, valences=valences, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"],
+                  patch_rings=cfg["patch_rings"])
         for k in sizes
     ]
+    moved = study_guard(cfg, specs, valences, levels, kinds, where="cubic")
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="cubic")
 
     rows, lv_rows = [], []
@@ -115,7 +121,8 @@ def compute(cfg: dict) -> Outcome:
             "cubic_orders.png": lambda p: _plot_orders(p, summary, kinds, valences, schemes),
             "cubic_errors.png": lambda p: _plot_errors(p, lv, kinds, valences, schemes),
         },
-        findings=_findings(cfg, summary, kinds, schemes, valences),
+        findings=_findings(cfg, summary, kinds, schemes, valences)
+        + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
         seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
         extra={"experiment": "cubic"},
     )

@@ -60,6 +60,7 @@ import pandas as pd
 from pydantic import model_validator
 
 import curvature
+from curvature.sampling import regular_patch
 
 from ..core.fitting import fit_rows
 from ..core.outcome import Outcome, cli
@@ -67,10 +68,12 @@ from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
 from ..core.schemes import schemes_check, spec_names, study_schemes
 from ..core.config import (
-    MAX_VALENCE, MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative, Positive, Runner,
+    MAX_VALENCE, MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative, PatchRings, Positive, Runner,
     Trials, Valences, check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
+from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, evaluate_on_patches, guard_rng, patch_section
+from ..core.patch_eval import regular_guard
 from .surfaces import ellipsoid_check, torus_check  # one bound for both studies: the surfaces study's
 
 PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
@@ -117,6 +120,7 @@ class Regular(Model):
     M: Annotated[int, Field(gt=0, le=1_000_000)] = 200  #: random patches per valence
     coefficients: Coefficients = Coefficients(scale=10.0)
     levels: Levels = Levels()
+    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run (patch_eval)
 
 
 class Sphere(Model):
@@ -206,28 +210,33 @@ def _stats(err: np.ndarray, truth=1.0) -> dict:
             "n_undefined": int((~ok).sum()), "n_samples": int(err.size)}
 
 
-def regular_task(n: int, M: int, coeff_range: float, l1s: list, schemes: list, seed: int) -> list[dict]:
+def regular_task(n: int, M: int, coeff_range: float, l1s: list, schemes: list, seed: int,
+                 patch_rings: int = 6) -> list[dict]:
     """Mean/median ``|G - truth|`` over `M` random patches at the regular vertex of valence `n`, every level.
 
-    All levels go through one :func:`curvature.ring_curvature` call (mesh-level
-    schemes then see one fan mesh per block of rings).
+    Ring-level schemes run on :func:`curvature.regular_rings`; mesh-level ones
+    on the ``patch_rings``-ring :func:`curvature.sampling.regular_patch` of
+    each level (one disjoint mesh of `M` patches, the centres' values taken;
+    :func:`experiments.core.patch_eval.evaluate_on_patches`).
     """
     _peers()
     rng = np.random.default_rng(seed)
     a = rng.uniform(-coeff_range, coeff_range, (M, 3))
     exact = curvature.sampling.ring_truth(a)
-    rings = np.concatenate([curvature.regular_rings(a, n, float(l)) for l in l1s])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # MeshLab's aborts: NaN, counted as undefined
-        vals = curvature.ring_curvature(rings, list(schemes), n_threads=1)
+    vals, etas = [], []
+    for l in l1s:  # a loop over levels: each level's patches are one mesh
+        rings = curvature.regular_rings(a, n, float(l))
+        etas.append(float(np.linalg.norm(rings[:, 0], axis=-1).mean()))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # MeshLab's aborts: NaN, counted as undefined
+            vals.append(evaluate_on_patches(rings, list(schemes), lambda k, l=float(l): regular_patch(
+                a, n, l, rings=k, separate=True), patch_rings))
     rows = []
     for rec in study_schemes(schemes):
         truth = rec.truth(exact)
-        v = vals[rec.name].reshape(len(l1s), M)
         for k, l in enumerate(l1s):
-            eta = float(np.linalg.norm(rings[k * M: (k + 1) * M, 0], axis=-1).mean())
-            rows.append({"protocol": "regular", "case": f"n={n}", "level": k, "l1": float(l), "size": M, "eta": eta,
-                         "scheme": rec.name, **_stats(np.abs(v[k] - truth), truth)})
+            rows.append({"protocol": "regular", "case": f"n={n}", "level": k, "l1": float(l), "size": M,
+                         "eta": etas[k], "scheme": rec.name, **_stats(np.abs(vals[k][rec.name] - truth), truth)})
     return rows
 
 
@@ -447,7 +456,8 @@ def compute(cfg: dict) -> Outcome:
         l1s = [float(x) for x in level_values(reg["levels"])]
         for n, sd in zip(reg["valences"], derive_seeds(cfg["seed"], len(reg["valences"]), salt=(1,))):
             tasks.append(({"kind": "regular", "n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"],
-                           "l1s": l1s, "schemes": specs, "seed": sd}, reg["M"] * len(l1s) * n))
+                           "l1s": l1s, "schemes": specs, "seed": sd, "patch_rings": reg["patch_rings"]},
+                          reg["M"] * len(l1s) * n))
     if "sphere" in protos:
         sph = cfg["sphere"]
         trials = sph["trials"] if isinstance(sph["trials"], list) else [sph["trials"]] * len(sph["N"])
@@ -471,6 +481,13 @@ def compute(cfg: dict) -> Outcome:
             for i, sd in enumerate(derive_seeds(cfg["seed"], nz["trials"], salt=(4, N))):
                 tasks.append(({"kind": "noise", "N": N, "trial": i, "cases": cases, "seed": sd, "schemes": at(N)},
                               N * len(cases)))
+    moved = {}
+    if "regular" in protos:
+        g_a = guard_rng(cfg["seed"]).uniform(-reg["coefficients"]["scale"], reg["coefficients"]["scale"],
+                                             (GUARD_SAMPLES, 3))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # MeshLab's aborts: NaN
+            moved = regular_guard(specs, reg["valences"], l1s, reg["patch_rings"], g_a, where="leaderboard")
     tasks.sort(key=lambda t: -t[1])  # largest first: the two workers stay busy
     t0 = time.perf_counter()
     results = run_tasks(_task, [t for t, _ in tasks], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
@@ -490,6 +507,8 @@ def compute(cfg: dict) -> Outcome:
     t_speed = time.perf_counter() - t1
     texts = {"leaderboard.md": leaderboard_markdown(summary, speed, names, cfg)}
     findings = _findings(cfg, summary, speed, agree, names, protos)
+    if "regular" in protos:
+        findings += patch_section(specs, cfg["regular"]["patch_rings"], moved, REGULAR_CONSTRUCTION)
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": levels, "speed.csv": speed, "agreement.csv": agree},
         figures={"leaderboard.png": lambda path: _plot(path, levels, summary, speed, names, cfg, protos)},

@@ -55,14 +55,19 @@ from pydantic import model_validator
 import curvature
 from curvature.generate import random_sphere
 from curvature.mesh import mean_edge_length, vertex_curvature
-from curvature.sampling import regular_rings, ring_truth
+from curvature.sampling import regular_patch, regular_rings, ring_truth, separate_patches
 
 from ..core.outcome import Outcome, cli
+from ..core.patch_eval import REGULAR_CONSTRUCTION, evaluate_on_patches, guard_rng, patch_section, regular_guard
+from ..core.patch_eval import GUARD_SAMPLES, split_levels
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import converges, fit_power_law
-from ..core.config import Coefficients, Fit, Levels, Model, NonNegative, Positive, Runner, Samples, Schemes, Sizes, Trials, Valences, check, level_values, nonempty
+from ..core.config import (
+    Coefficients, Fit, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples, Schemes, Sizes, Trials, Valences,
+    check, level_values, nonempty,
+)
 from ..core.runner import derive_seeds, run_tasks
 
 SETTINGS = ("regular", "sphere")
@@ -123,6 +128,7 @@ class Regular(Model):
     coefficients: Coefficients = Coefficients()
     levels: Levels = Levels()  #: l_1 of eq:lk
     displace_centre: bool = True  #: also displace the centre vertex
+    patch_rings: PatchRings = 6  #: rings of the noisy patches on which mesh-level schemes run
 
 
 class Sphere(Model):
@@ -213,15 +219,52 @@ def noisy_rings(rings: np.ndarray, normals: np.ndarray, xi: np.ndarray, sigma: n
     return out
 
 
+def noisy_patch(coeffs: np.ndarray, n: int, l1: float, k: int, xi: np.ndarray, sigma: np.ndarray,
+                displace_centre: bool):
+    """The ``k``-ring :func:`curvature.sampling.regular_patch` with every vertex displaced by the noise law of the rings.
+
+    Vertex ``v`` of patch ``m`` moves by ``sigma[m] xi[m, v]`` along the patch's normal there (the centre along
+    ``e_z``, only if `displace_centre`), then the patch is translated so that its centre is the origin: its one-ring
+    is then :func:`noisy_rings` of the same ``xi[:, :n + 1]`` (to rounding).  The vertex order of a patch does not
+    depend on ``k`` beyond its size, so ``xi`` columns mean the same vertex for every ``k``.
+
+    Parameters
+    ----------
+    xi : (M, P') float ndarray, ``P' >= P`` (the patch's vertex count)
+    sigma : (M,) float ndarray
+
+    Returns
+    -------
+    V, F, centres
+        As :func:`curvature.sampling.regular_patch` (``separate=True``).
+    """
+    v, f, centres = regular_patch(coeffs, n, l1, rings=k)
+    m = coeffs.shape[0]
+    v = v.reshape(m, -1, 3)
+    p = v.shape[1]
+    normals = patch_normals(coeffs, v)
+    normals[:, 0] = (0.0, 0.0, 1.0)  # the centre moves along e_z, as in noisy_rings
+    w = sigma[:, None] * xi[:, :p]
+    if not displace_centre:
+        w[:, 0] = 0.0
+    v = v + w[..., None] * normals
+    v = v - v[:, :1]
+    return separate_patches(v).reshape(-1, 3), f, centres
+
+
 def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, schemes: list,
-                   displace_centre: bool, seed: int) -> list[dict]:
+                   displace_centre: bool, seed: int, patch_rings: int = 6) -> list[dict]:
     """Mean ``|G - K|`` over `M` random patches at the regular vertex of valence `n`, per level and noise case.
 
-    ``schemes`` are the config's strings; rows name the registered schemes.
+    ``schemes`` are the config's strings; rows name the registered schemes.  Mesh-level schemes run on
+    :func:`noisy_patch` (the outer vertices' ``xi`` drawn after every other draw, so the rings' noise is unchanged).
     """
     rng = np.random.default_rng(seed)
     coeffs = rng.uniform(-coeff_range, coeff_range, (M, 3))
     xi = rng.standard_normal((M, n + 1))
+    if split_levels(schemes)[1]:
+        size = regular_patch(coeffs[:1], n, 1.0, rings=patch_rings)[0].shape[0]
+        xi = np.concatenate([xi, rng.standard_normal((M, size - n - 1))], axis=1)
     truth = exact_truths(schemes, ring_truth(coeffs))
     names = spec_names(schemes)
     rows = []
@@ -231,7 +274,9 @@ def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, sc
         normals = patch_normals(coeffs, rings0)
         for p, c in cases:
             sigma = c * eta**p if p > 0 else np.zeros(M)
-            vals = curvature.ring_curvature(noisy_rings(rings0, normals, xi, sigma, displace_centre), schemes)
+            rings = noisy_rings(rings0, normals, xi[:, : n + 1], sigma, displace_centre)
+            vals = evaluate_on_patches(rings, schemes, lambda k, l=l, sigma=sigma: noisy_patch(
+                coeffs, n, l, k, xi, sigma, displace_centre), patch_rings)
             for s in names:
                 err = np.abs(vals[s] - truth[s])
                 ok = np.isfinite(err)
@@ -304,10 +349,16 @@ def compute(cfg: dict) -> Outcome:
         raise ValueError("sphere.N: need at least two vertex counts to fit convergence orders")
 
     tasks, kinds = [], []
+    moved = {}
     if "regular" in settings:
+        g = guard_rng(cfg["seed"])
+        g_a = g.uniform(-reg["coefficients"]["scale"], reg["coefficients"]["scale"], (GUARD_SAMPLES, 3))
+        moved = regular_guard(specs, list(dict.fromkeys(reg["valences"])), l1, reg["patch_rings"], g_a,
+                              where="noise")
         for n in dict.fromkeys(reg["valences"]):
             tasks.append({"n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"], "l1": l1, "cases": cases,
-                          "schemes": specs, "displace_centre": reg["displace_centre"]})
+                          "schemes": specs, "displace_centre": reg["displace_centre"],
+                          "patch_rings": reg["patch_rings"]})
             kinds.append("regular")
     if "sphere" in settings:
         for N in Ns:
@@ -363,6 +414,10 @@ def compute(cfg: dict) -> Outcome:
                          "n_undefined": int(g["n_undefined"].sum())})
     summary = pd.DataFrame(rows)
     findings = _findings(cfg, summary, levels, schemes)
+    if "regular" in settings:
+        findings += patch_section(specs, reg["patch_rings"], moved, REGULAR_CONSTRUCTION + "; every vertex "
+                                  "displaced along the normal by the same law as the ring's, sigma xi with its own "
+                                  "xi; the guard runs on the noise-free patches")
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": levels},
         figures={"noise.png": lambda path: _plot(path, levels, schemes, cases)},

@@ -34,13 +34,19 @@ import pandas as pd
 
 import curvature
 
+from curvature.sampling import lattice_patch
+
 from ..core.patches import MONOMIALS, graph_curvature, graph_heights
+from ..core.patch_eval import GUARD_SAMPLES, evaluate_on_patches, guard_rng, patch_section, ring_guard
 from ..core.outcome import Outcome, cli
 from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
-from ..core.config import MIN_SCALE, Chunk, Fit, Float, Levels, Model, NonNegative, Positive, Runner, Samples, Schemes, check, level_values
+from ..core.config import (
+    MIN_SCALE, Chunk, Fit, Float, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples, Schemes, check,
+    level_values,
+)
 from ..core.config import Coefficients as ScaleBounds
 from ..core.runner import derive_seeds, run_tasks
 
@@ -109,6 +115,7 @@ class Config(Runner):
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"]
     coefficients: Coefficients = Coefficients()
     ring: Ring = Ring()
+    patch_rings: PatchRings = 6  #: rings of the parallelogram-lattice patches on which mesh-level schemes run
 
 
 def _surface(cfg) -> dict:
@@ -163,7 +170,30 @@ def graph_truth(coeffs: np.ndarray) -> dict:
     return {"K": g["K"], "H": -g["H"]}
 
 
-def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: list, seed: int) -> dict:
+#: How mesh-level schemes get their patches here (the report's words).
+CONSTRUCTION = ("curvature.sampling.lattice_patch: the parallelogram lattice of basis r u_1, r u_2, whose one-ring is the "
+                "Theorem 4.1 ring, lifted onto the same graph z = f(x, y)")
+
+
+def patch_builder(coeffs: np.ndarray, u: np.ndarray, r: float, rings: np.ndarray | None = None):
+    """``build(k) -> (V, F, centres)``: the parallelogram lattice of basis ``r u_1``, ``r u_2`` on ``z = f(x, y)``.
+
+    Parameters
+    ----------
+    coeffs : (M, 14) float ndarray
+    u : (M, 6, 2) float ndarray
+        :func:`parallelogram_ring` (the lattice's one-ring, ``u_3 = u_2 - u_1``).
+    r : float
+    rings : (M, 6, 3) float ndarray, optional
+        The one-rings, put in place verbatim (default: the lifted lattice points, the same values).
+    """
+    basis = r * u[:, :2]
+    return lambda k: lattice_patch(basis, lambda x, y: graph_heights(coeffs, x, y), valence=6, rings=k,
+                                   one_ring=rings, separate=True)
+
+
+def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: list, seed: int,
+                   patch_rings: int = 6) -> dict:
     """One task: ``n`` random surfaces, every level; sums of |error| per level and scheme.
 
     ``schemes`` are the config's strings (names or ``package.module:function``);
@@ -187,7 +217,8 @@ def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: lis
     for li, r in enumerate(levels):  # loop over levels only
         x, y = r * u[..., 0], r * u[..., 1]
         rings = np.stack([x, y, graph_heights(coeffs, x, y)], axis=-1)
-        vals = curvature.ring_curvature(rings, list(schemes) + ["area_voronoi", "area_mixed"], n_threads=1)
+        vals = evaluate_on_patches(rings, list(schemes) + ["area_voronoi", "area_mixed"],
+                                   patch_builder(coeffs, u, r, rings), patch_rings)
         obtuse[li] = int(np.sum(vals["area_voronoi"] != vals["area_mixed"]))
         for s in names:
             err = np.abs(vals[s] - truth[s])
@@ -209,7 +240,14 @@ def compute(cfg: dict) -> Outcome:
     sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"])
     if cfg["M"] % cfg["chunk"]:
         sizes.append(cfg["M"] % cfg["chunk"])
-    tasks = [dict(n=k, levels=levels, surface=_surface(cfg), ring=cfg["ring"], schemes=specs) for k in sizes]
+    tasks = [dict(n=k, levels=levels, surface=_surface(cfg), ring=cfg["ring"], schemes=specs,
+                  patch_rings=cfg["patch_rings"]) for k in sizes]
+    g = guard_rng(cfg["seed"])
+    g_coeffs = random_surfaces(g, GUARD_SAMPLES, _surface(cfg))
+    g_u = parallelogram_ring(g.uniform(*cfg["ring"]["a"], size=GUARD_SAMPLES),
+                             np.deg2rad(g.uniform(*cfg["ring"]["theta_deg"], size=GUARD_SAMPLES)))
+    moved = ring_guard(specs, [patch_builder(g_coeffs, g_u, r) for r in (levels[0], levels[-1])], cfg["patch_rings"],
+                       where="theorem41")
     parts = run_tasks(
         surface_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
         scheduler=cfg["scheduler"], desc="theorem41",
@@ -224,7 +262,7 @@ def compute(cfg: dict) -> Outcome:
     summary.insert(1, "n_surfaces", cfg["M"])
     lv = pd.DataFrame({"r": r, "obtuse_fraction": obtuse, **{f"err_{s}": mean_err[s] for s in schemes}})
 
-    findings = _findings(cfg, summary, lv, schemes)
+    findings = _findings(cfg, summary, lv, schemes) + patch_section(specs, cfg["patch_rings"], moved, CONSTRUCTION)
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": lv},
         figures={"theorem41.png": lambda p: _plot(p, lv, summary, schemes)},

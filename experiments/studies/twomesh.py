@@ -50,8 +50,9 @@ from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
 from ..core.patches import unsigned_principal
 from ..core.schemes import spec_names
+from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.sweep import sweep_means, sweep_regular
-from ..core.config import MAX_VALENCE, Chunk, CubicCoefficients, Fit, Levels, Runner, Samples, Schemes, check, level_values, nonempty
+from ..core.config import MAX_VALENCE, Chunk, CubicCoefficients, PatchRings, Fit, Levels, Runner, Samples, Schemes, check, level_values, nonempty
 from ..core.runner import derive_seeds, run_tasks
 
 SURFACES = ("quadratic", "cubic")
@@ -98,6 +99,7 @@ class Config(Runner):
     surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
     schemes: Schemes = ["G5", "H1", "k_min", "k_max"]  #: one-ring schemes compared on each ring
     coefficients: CubicCoefficients = CubicCoefficients()
+    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run (patch_eval)
 
 
 def two_valence_curvature(defect1, defect2, eta2, n1: int, n2: int) -> dict:
@@ -135,7 +137,7 @@ QUANTITIES = ("K", "H", "k_min", "k_max")
 
 
 def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, qscale: float, cscale: float,
-                 seed: int) -> dict:
+                 seed: int, patch_rings: int = 6) -> dict:
     """One task: ``n`` random patches; :func:`experiments.core.sweep.sweep_regular` over the pairs' valences.
 
     ``schemes`` are the config's strings: their rows (per valence, quantity =
@@ -166,7 +168,7 @@ def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, 
         return out
 
     return {kind: sweep_regular(valences, levels, schemes, {"coeffs": a, "cubic": c3 if kind == "cubic" else None},
-                                combine=method) for kind in kinds}
+                                combine=method, patch_rings=patch_rings) for kind in kinds}
 
 
 def compute(cfg: dict) -> Outcome:
@@ -179,9 +181,11 @@ def compute(cfg: dict) -> Outcome:
     schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
-    tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"]) for k in sizes]
-    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="twomesh")
+    tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"],
+                  patch_rings=cfg["patch_rings"]) for k in sizes]
     valences = sorted({v for p in pairs for v in p})
+    moved = study_guard(cfg, specs, valences, levels, kinds, where="twomesh")
+    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="twomesh")
     estimates = {name: curvature.get_scheme(sp).estimates for name, sp in zip(schemes, specs)}
     rows, lv_rows = [], []
     for kind in kinds:
@@ -208,7 +212,8 @@ def compute(cfg: dict) -> Outcome:
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": lv},
         figures={"twomesh.png": lambda p: _plot(p, lv, pairs, kinds, schemes)},
-        findings=_findings(cfg, summary, pairs, kinds, schemes),
+        findings=_findings(cfg, summary, pairs, kinds, schemes)
+        + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
         seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
         extra={"experiment": "twomesh", "borrelli": {str(n): list(map(float, borrelli_coefficients(n))) for n in sorted({v for p in pairs for v in p})}},
     )

@@ -69,10 +69,12 @@ from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, listed, spec_names
+from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.sweep import sweep_means, sweep_regular
 from ..core.fitting import fit_power_law
 from ..core.config import (
-    MAX_LIST, MAX_VERTICES, Chunk, CubicCoefficients, Fit, Float, Levels, Model, Runner, Samples, Schemes, Trials, check, level_values, nonempty,
+    MAX_LIST, MAX_VERTICES, Chunk, CubicCoefficients, Fit, Float, Levels, Model, PatchRings, Runner, Samples, Schemes, Trials,
+    check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
 
@@ -116,6 +118,7 @@ class Config(Runner):
     surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"]
     coefficients: CubicCoefficients = CubicCoefficients()
+    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run (patch_eval)
     ambiguity: Ambiguity = Ambiguity()
     sphere: Sphere = Sphere()
 
@@ -207,7 +210,8 @@ def distinct_k(kc: np.ndarray, ok: np.ndarray, tol: float = 1e-6) -> tuple[np.nd
 # --- per-task work ---------------------------------------------------------------
 
 
-def chunk_errors(n: int, kinds: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int) -> dict:
+def chunk_errors(n: int, kinds: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int,
+                 patch_rings: int = 6) -> dict:
     """One task: ``n`` random patches at valence 3, every level; sums over the patches.
 
     ``schemes`` are the config's strings; the quantities are the registered
@@ -243,7 +247,7 @@ def chunk_errors(n: int, kinds: list, levels: list, schemes: list, qscale: float
                 "m_k_error": (np.abs(measured_m(rings) - m_exact).max(axis=1), None), "eta_rms": (np.sqrt(eta2), None)}
 
     return {kind: sweep_regular([3], levels, schemes, {"coeffs": a, "cubic": c3 if kind == "cubic" else None},
-                                extra=diagnostics) for kind in kinds}
+                                extra=diagnostics, patch_rings=patch_rings) for kind in kinds}
 
 
 def ambiguity(n_patches: int, n_starts: int, max_iter: int, qscale: float, seed: int) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
@@ -568,8 +572,10 @@ def compute(cfg: dict) -> Outcome:
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
     sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
-    tasks = [dict(n=k, kinds=kinds, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"]) for k in sizes]
+    tasks = [dict(n=k, kinds=kinds, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"],
+                  patch_rings=cfg["patch_rings"]) for k in sizes]
     seeds = derive_seeds(cfg["seed"], len(tasks) + 1)
+    moved = study_guard(cfg, specs, [3], levels, kinds, where="valence3")
     parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="valence3")
     amb_cfg = cfg["ambiguity"]
     amb, a_amb, a_alt = ambiguity(amb_cfg["M"], amb_cfg["n_starts"], amb_cfg["max_iter"], cfg["coefficients"]["scale"], seeds[-1])
@@ -602,6 +608,7 @@ def compute(cfg: dict) -> Outcome:
     if text:
         head, sep, rest = findings.partition("\n**Can any one-ring scheme work?**")
         findings = head + text + "\n" + sep + rest if sep else findings + "\n\n" + text
+    findings += patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION)
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": lv, "ambiguity.csv": amb, "twins.csv": twins,
                 "sphere.csv": sph, "sphere_summary.csv": sph_fits},
