@@ -62,14 +62,16 @@ import curvature
 from curvature.generate import random_sphere
 from curvature.mesh import gather_rings, one_rings
 from curvature.rings import RingGeometry
-from curvature.sampling import borrelli_coefficients, patch_curvature, quadratic_form_on_circle, regular_rings
+from curvature.sampling import (
+    DEFAULT_PATCH_RINGS, borrelli_coefficients, patch_curvature, polar_patch, quadratic_form_on_circle, regular_rings,
+)
 
 from ..core.outcome import Outcome, cli
 from ..core.fitting import fit_rows
 from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, listed, spec_names
-from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
+from ..core.patch_eval import REGULAR_CONSTRUCTION, evaluate_on_patches, patch_section, study_guard
 from ..core.sweep import sweep_means, sweep_regular
 from ..core.fitting import fit_power_law
 from ..core.config import (
@@ -354,9 +356,30 @@ def sphere_rings(eta: float, u: np.ndarray, v: np.ndarray, delta: float) -> np.n
     return np.stack([sp * np.cos(phi), sp * np.sin(phi), -2.0 * np.sin(0.5 * psi) ** 2], axis=-1)
 
 
-def _sphere_stats(rings: np.ndarray, schemes: list) -> dict:
-    """Per ring: |error| of every scheme against K = H = 1, G5's relative denominator and the mean edge length."""
-    vals = curvature.ring_curvature(rings, schemes, n_threads=1)
+def sphere_height(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The unit sphere through the origin, outward normal ``+z`` there: ``z = sqrt(1 - x^2 - y^2) - 1``."""
+    with np.errstate(invalid="ignore"):
+        return np.sqrt(1.0 - x * x - y * y) - 1.0
+
+
+def sphere_patches(rings: np.ndarray):
+    """``build(k') -> (V, F, centres)``: polar patches on the unit sphere around valence-3 rings at its pole.
+
+    The one-ring is `rings` verbatim; ring ``j`` has ``3 j`` vertices at radius ``j l1`` (``l1``: the ring's
+    mean projected radius) lifted onto the sphere; at most ``floor(0.9 / max l1)`` rings, so that the patch
+    stays on the upper hemisphere (at the paper's levels, ``l1 <= 1/8``, every ``k <= 7``).
+    """
+    l1 = np.hypot(rings[..., 0], rings[..., 1]).mean(axis=1)
+    cap = max(int(0.9 / float(l1.max())), 1)
+    return lambda kk: polar_patch(rings, sphere_height, l1, rings=min(kk, cap), separate=True)
+
+
+def _sphere_stats(rings: np.ndarray, schemes: list, build, k: int = DEFAULT_PATCH_RINGS) -> dict:
+    """Per ring: |error| of every scheme against K = H = 1, G5's relative denominator and the mean edge length.
+
+    ``build(k) -> (V, F, centres)`` gives the mesh on which mesh-level schemes run (a whole mesh ignores ``k``).
+    """
+    vals = evaluate_on_patches(rings, schemes, build, k)
     ones = np.ones(rings.shape[0])
     truth = exact_truths(schemes, {"K": ones, "H": ones})
     g = RingGeometry(rings)
@@ -366,7 +389,8 @@ def _sphere_stats(rings: np.ndarray, schemes: list) -> dict:
             "eta": np.sqrt(g.eta2).mean(axis=1)}
 
 
-def sphere_perturbed(delta: float, power: int, n: int, levels: list, schemes: list, seed: int) -> list:
+def sphere_perturbed(delta: float, power: int, n: int, levels: list, schemes: list, seed: int,
+                     patch_rings: int = 6) -> list:
     """One task: `n` rings of perturbation ``delta * eta^power`` at every level (the same draws at every level).
 
     ``power = 0``: a fixed relative perturbation ``delta`` (setting ``perturbed``);
@@ -382,7 +406,8 @@ def sphere_perturbed(delta: float, power: int, n: int, levels: list, schemes: li
     rows = []
     for li, eta in enumerate(levels):
         d = float(delta) if power == 0 else min(float(eta) ** power, 1.0)
-        st = _sphere_stats(sphere_rings(float(eta), u, v, d), schemes)
+        rings = sphere_rings(float(eta), u, v, d)
+        st = _sphere_stats(rings, schemes, sphere_patches(rings), patch_rings)
         key = ({"setting": "perturbed", "delta": float(delta)} if power == 0
                else {"setting": f"delta = eta^{power}", "delta": np.nan})
         rows += _sphere_rows(st, {**key, "N": 0, "level": li})
@@ -395,7 +420,9 @@ def sphere_mesh(N: int, trial: int, schemes: list, seed: int) -> dict:
     vid, rid = one_rings(v, f).get(3, (np.empty(0, np.int64), np.empty((0, 3), np.int64)))
     if vid.size == 0:
         return {"N": N, "trial": trial, "n": 0}
-    return {"N": N, "trial": trial, "n": int(vid.size), **_sphere_stats(gather_rings(v, vid, rid), schemes)}
+    # mesh-level schemes run on the sphere itself (their values at its valence-3 vertices)
+    return {"N": N, "trial": trial, "n": int(vid.size),
+            **_sphere_stats(gather_rings(v, vid, rid), schemes, lambda k: (v, f, vid))}
 
 
 def _sphere_rows(st: dict, key: dict) -> list:
@@ -432,7 +459,8 @@ def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd
     n_pert = len(cases)
     seeds = derive_seeds(cfg["seed"], n_pert + len(Ns) * sp["trials"], salt=(3,))
     run = dict(n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"])
-    pert = run_tasks(sphere_perturbed, [dict(delta=d, power=q, n=sp["M"], levels=levels, schemes=specs, seed=sd)
+    pert = run_tasks(sphere_perturbed, [dict(delta=d, power=q, n=sp["M"], levels=levels, schemes=specs, seed=sd,
+                                             patch_rings=cfg["patch_rings"])
                                         for (d, q), sd in zip(cases, seeds)], desc="valence3/sphere", **run)
     mesh_tasks = [dict(N=N, trial=t, schemes=specs) for N in Ns for t in range(sp["trials"])]
     for t, sd in zip(mesh_tasks, seeds[n_pert:]):
@@ -608,7 +636,9 @@ def compute(cfg: dict) -> Outcome:
     if text:
         head, sep, rest = findings.partition("\n**Can any one-ring scheme work?**")
         findings = head + text + "\n" + sep + rest if sep else findings + "\n\n" + text
-    findings += patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION)
+    findings += patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION + "; on the unit sphere, "
+                              "polar rings lifted onto the sphere around the perturbed rings (at most 0.9 / l1 "
+                              "rings), and the random spheres themselves at their valence-3 vertices")
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": lv, "ambiguity.csv": amb, "twins.csv": twins,
                 "sphere.csv": sph, "sphere_summary.csv": sph_fits},
