@@ -38,66 +38,54 @@ __all__ = ["second_fundamental_form", "rusink_K", "rusink_H"]
 
 
 def _dot(a, b):
-    return np.einsum("...i,...i->...", a, b)
+    return (a * b).sum(axis=-1)
 
 
 def _unit(a):
     with np.errstate(invalid="ignore", divide="ignore"):
-        return a / np.linalg.norm(a, axis=-1, keepdims=True)
+        return a / np.sqrt(_dot(a, a))[..., None]
 
 
-def _scatter(idx: np.ndarray, w: np.ndarray, n: int) -> np.ndarray:
-    """``out[v] = sum of w[..., c] over idx == v``; ``w`` (T, 3) or (T, 3, d) -> (n,) or (n, d)."""
-    flat = idx.ravel()
-    if w.ndim == 2:
-        return np.bincount(flat, weights=w.ravel(), minlength=n)
-    d = w.shape[-1]
-    wf = w.reshape(-1, d)
-    return np.stack([np.bincount(flat, weights=wf[:, c], minlength=n) for c in range(d)], axis=-1)
+def _sum3(idx: np.ndarray, w: np.ndarray, n: int) -> np.ndarray:
+    """``out[v] = sum of w[t] over idx[t] == v``: (T,) -> (n,) or (T, d) -> (n, d)."""
+    if w.ndim == 1:
+        return np.bincount(idx, weights=w, minlength=n)
+    return np.stack([np.bincount(idx, weights=w[:, c], minlength=n) for c in range(w.shape[1])], axis=-1)
 
 
-def _vertex_normals(v, f, n):
-    """Max (1999) weights: each corner adds ``(a x b) / (|a|^2 |b|^2)`` for its two edges ``a, b``."""
-    p = v[f]  # (T, 3, 3)
-    a = np.roll(p, -1, axis=1) - p  # to the next corner
-    b = np.roll(p, 1, axis=1) - p  # to the previous corner
-    cr = np.cross(a, b)
+def _corner_areas(l2, area, e):
+    """Meyer et al.'s mixed (Voronoi) area of each corner, [(T,)] * 3; ``e[i]`` opposite corner ``i``, ``l2[i]``."""
+    ew = [l2[i] * (l2[(i + 1) % 3] + l2[(i + 2) % 3] - l2[i]) for i in range(3)]  # > 0: acute at corner i
     with np.errstate(invalid="ignore", divide="ignore"):
-        w = cr / (_dot(a, a) * _dot(b, b))[..., None]
-    return _unit(_scatter(f, w, n))
-
-
-def _corner_areas(p):
-    """Meyer et al.'s mixed (Voronoi) area of each corner of each face, (T, 3)."""
-    e = np.roll(p, 1, axis=1) - np.roll(p, -1, axis=1)  # e[:, i] opposite corner i
-    area = 0.5 * np.linalg.norm(np.cross(e[:, 0], e[:, 1]), axis=-1)
-    l2 = _dot(e, e)
-    ew = l2 * (np.roll(l2, -1, axis=1) + np.roll(l2, 1, axis=1) - l2)  # > 0: the angle at corner i is acute
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scale = 0.5 * area / ew.sum(axis=1)
-        acute = scale[:, None] * (np.roll(ew, -1, axis=1) + np.roll(ew, 1, axis=1))
-        out = acute.copy()
-        for i in range(3):  # an obtuse corner i: the three corners of this face (a loop over the 3 corners)
+        scale = 0.5 * area / (ew[0] + ew[1] + ew[2])
+        out = [scale * (ew[(i + 1) % 3] + ew[(i + 2) % 3]) for i in range(3)]
+        for i in range(3):  # an obtuse corner i (at most one per face): its face's three corners
             j, k = (i + 1) % 3, (i + 2) % 3
-            ob = ew[:, i] <= 0.0
-            cj = -0.25 * l2[:, k] * area / _dot(e[:, i], e[:, k])
-            ck = -0.25 * l2[:, j] * area / _dot(e[:, i], e[:, j])
-            out[ob, j], out[ob, k], out[ob, i] = cj[ob], ck[ob], (area - cj - ck)[ob]
+            ob = ew[i] <= 0.0
+            if ob.any():
+                cj = -0.25 * l2[k] * area / _dot(e[i], e[k])
+                ck = -0.25 * l2[j] * area / _dot(e[i], e[j])
+                out[j], out[k], out[i] = (np.where(ob, cj, out[j]), np.where(ob, ck, out[k]),
+                                          np.where(ob, area - cj - ck, out[i]))
     return out
 
 
 def _rotate_frame(u, v, n_new):
     """Rotate the frame ``(u, v)`` (normal ``u x v``) about ``n_old x n_new`` so that its normal is ``n_new``."""
     n_old = np.cross(u, v)
-    d = _dot(n_old, n_new)[..., None]
+    d = _dot(n_old, n_new)[:, None]
     perp = n_new - d * n_old
     with np.errstate(invalid="ignore", divide="ignore"):
         dperp = (n_old + n_new) / (1.0 + d)
-    nu = u - dperp * _dot(perp, u)[..., None]
-    nv = v - dperp * _dot(perp, v)[..., None]
-    flip = (d <= -1.0)[..., 0]
-    nu[flip], nv[flip] = -u[flip], -v[flip]
+    nu = u - dperp * _dot(perp, u)[:, None]
+    nv = v - dperp * _dot(perp, v)[:, None]
+    flip = d[:, 0] <= -1.0
+    if flip.any():
+        nu[flip], nv[flip] = -u[flip], -v[flip]
     return nu, nv
+
+
+_CACHE: dict = {}
 
 
 def second_fundamental_form(V, F):
@@ -113,60 +101,82 @@ def second_fundamental_form(V, F):
     -------
     ii : (nV, 3) float ndarray
         ``(e, f, g)`` of ``II`` in the frame ``(u_p, v_p)`` of each vertex; NaN at
-        boundary and unreferenced vertices.
+        boundary and unreferenced vertices.  One result is cached (keyed by the
+        arrays' bytes), so ``rusink_K`` and ``rusink_H`` on one mesh fit once.
     """
-    v = np.asarray(V, dtype=np.float64)
-    f = np.asarray(F, dtype=np.int64)
+    import hashlib
+
+    v = np.ascontiguousarray(V, dtype=np.float64)
+    f = np.ascontiguousarray(F, dtype=np.int64)
+    key = (v.shape, f.shape, hashlib.blake2b(v.tobytes() + f.tobytes(), digest_size=16).digest())
+    if key in _CACHE:
+        return _CACHE[key].copy()
     n = v.shape[0]
-    normal = _vertex_normals(v, f, n)
-    p = v[f]
-    # per-vertex frame: u_p = (an edge of some face) x n_p, normalised; v_p = n_p x u_p
-    first = np.full(n, -1, dtype=np.int64)
-    first[f[::-1, 0]], first[f[::-1, 1]], first[f[::-1, 2]] = f[::-1, 1], f[::-1, 2], f[::-1, 0]
-    ref = np.where(first[:, None] >= 0, v[np.maximum(first, 0)] - v, np.array([1.0, 0.0, 0.0]))
+    p = [v[f[:, i]] for i in range(3)]
+    e = [p[2] - p[1], p[0] - p[2], p[1] - p[0]]  # e[i] = p[i-1] - p[i+1], opposite corner i
+    l2 = [_dot(x, x) for x in e]
+    nf = np.cross(e[0], e[1])  # twice the area times the unit normal
+    area = 0.5 * np.sqrt(_dot(nf, nf))
+    # vertex normals, Max (1999): corner i adds nf / (|a|^2 |b|^2) for its two edges
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = [1.0 / (l2[(i + 1) % 3] * l2[(i + 2) % 3]) for i in range(3)]
+    idx = f.T.ravel()
+    normal = _unit(_sum3(idx, np.concatenate([nf * w[i][:, None] for i in range(3)]), n))
+    # per-vertex frame: u_p = (an edge from p) x n_p normalised, v_p = n_p x u_p
+    nbr = np.full(n, -1, dtype=np.int64)
+    nbr[f[::-1, 0]], nbr[f[::-1, 1]], nbr[f[::-1, 2]] = f[::-1, 1], f[::-1, 2], f[::-1, 0]
+    ref = np.where(nbr[:, None] >= 0, v[np.maximum(nbr, 0)] - v, np.array([1.0, 0.0, 0.0]))
     up = _unit(np.cross(ref, normal))
     vp = np.cross(normal, up)
-    # per face: frame (t, b), least squares for (e, f, g) from the three edges
-    e = np.roll(p, 1, axis=1) - np.roll(p, -1, axis=1)  # e[:, i] = p[i-1] - p[i+1], opposite corner i
-    nf = np.cross(e[:, 0], e[:, 1])
-    t = _unit(e[:, 0])
+    # per face: frame (t, b); least squares for (e, f, g) from the three edges and their normal differences
+    t = _unit(e[0])
     b = _unit(np.cross(nf, t))
-    nf = np.cross(t, b)
-    nrm = normal[f]
-    dn = np.roll(nrm, 1, axis=1) - np.roll(nrm, -1, axis=1)
-    eu, ev = _dot(e, t[:, None]), _dot(e, b[:, None])
-    du, dv = _dot(dn, t[:, None]), _dot(dn, b[:, None])
-    w00, w01, w22 = (eu * eu).sum(1), (eu * ev).sum(1), (ev * ev).sum(1)
-    w = np.zeros((f.shape[0], 3, 3))
-    w[:, 0, 0], w[:, 0, 1], w[:, 1, 0] = w00, w01, w01
-    w[:, 1, 1], w[:, 1, 2], w[:, 2, 1], w[:, 2, 2] = w00 + w22, w01, w01, w22
-    rhs = np.stack([(du * eu).sum(1), (du * ev + dv * eu).sum(1), (dv * ev).sum(1)], axis=-1)
+    nfu = np.cross(t, b)
+    nrm = [normal[f[:, i]] for i in range(3)]
+    dn = [nrm[2] - nrm[1], nrm[0] - nrm[2], nrm[1] - nrm[0]]
+    eu, ev = [_dot(x, t) for x in e], [_dot(x, b) for x in e]
+    du, dv = [_dot(x, t) for x in dn], [_dot(x, b) for x in dn]
+    a = sum(x * x for x in eu)  # normal equations [[a, c, 0], [c, a + g, c], [0, c, g]] x = r
+    c = sum(x * y for x, y in zip(eu, ev))
+    g = sum(y * y for y in ev)
+    r0 = sum(x * y for x, y in zip(du, eu))
+    r1 = sum(x * y + z * q for x, y, z, q in zip(du, ev, dv, eu))
+    r2 = sum(x * y for x, y in zip(dv, ev))
     with np.errstate(invalid="ignore", divide="ignore"):
-        ok = np.isfinite(w).all(axis=(1, 2)) & (np.abs(np.linalg.det(w)) > 0)
-        sol = np.full((f.shape[0], 3), np.nan)
-        if ok.any():
-            sol[ok] = np.linalg.solve(w[ok], rhs[ok][..., None])[..., 0]
+        det = a * ((a + g) * g - c * c) - c * c * g
+        fe = (r0 * ((a + g) * g - c * c) - c * (r1 * g - c * r2)) / det  # Cramer's rule
+        ff = (a * (r1 * g - c * r2) - r0 * c * g) / det
+        fg = (a * ((a + g) * r2 - c * r1) - c * c * r2 + r0 * c * c) / det
+        singular = ~(np.abs(det) > 0)
+        fe[singular], ff[singular], fg[singular] = np.nan, np.nan, np.nan
     # per corner: the vertex frame rotated into the face's plane, II projected onto it
-    ru, rv = _rotate_frame(up[f], vp[f], np.broadcast_to(nf[:, None], (f.shape[0], 3, 3)))
-    u1, v1 = _dot(ru, t[:, None]), _dot(ru, b[:, None])
-    u2, v2 = _dot(rv, t[:, None]), _dot(rv, b[:, None])
-    fe, ff, fg = sol[:, 0:1], sol[:, 1:2], sol[:, 2:3]
-    ce = fe * u1 * u1 + ff * 2.0 * u1 * v1 + fg * v1 * v1
-    cf = fe * u1 * u2 + ff * (u1 * v2 + u2 * v1) + fg * v1 * v2
-    cg = fe * u2 * u2 + ff * 2.0 * u2 * v2 + fg * v2 * v2
-    wt = _corner_areas(p)
-    total = _scatter(f, wt, n)
+    wt = _corner_areas(l2, area, e)
+    acc = []
+    for i in range(3):  # a loop over the three corners of every face
+        ru, rv = _rotate_frame(up[f[:, i]], vp[f[:, i]], nfu)
+        u1, v1, u2, v2 = _dot(ru, t), _dot(ru, b), _dot(rv, t), _dot(rv, b)
+        acc.append(np.stack([fe * u1 * u1 + ff * 2.0 * u1 * v1 + fg * v1 * v1,
+                             fe * u1 * u2 + ff * (u1 * v2 + u2 * v1) + fg * v1 * v2,
+                             fe * u2 * u2 + ff * 2.0 * u2 * v2 + fg * v2 * v2], axis=-1) * wt[i][:, None])
+    total = _sum3(idx, np.concatenate(wt), n)
     with np.errstate(invalid="ignore", divide="ignore"):
-        ii = _scatter(f, np.stack([ce, cf, cg], axis=-1) * wt[..., None], n) / total[:, None]
+        ii = _sum3(idx, np.concatenate(acc), n) / total[:, None]
     # NaN at boundary vertices (an edge with a single face) and at unreferenced ones
-    edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-    uniq, count = np.unique(edges[:, 0] * n + edges[:, 1], return_counts=True)
-    bad = np.bincount(f.ravel(), minlength=n) == 0
-    once = uniq[count == 1]
+    lo = np.minimum(f, np.roll(f, -1, axis=1)).ravel()
+    hi = np.maximum(f, np.roll(f, -1, axis=1)).ravel()
+    keys = np.sort(lo * n + hi)
+    single = np.ones(keys.size, dtype=bool)
+    same = keys[1:] == keys[:-1]
+    single[1:] &= ~same
+    single[:-1] &= ~same
+    once = keys[single]
+    bad = np.bincount(idx, minlength=n) == 0
     bad[once // n] = True
     bad[once % n] = True
     ii[bad] = np.nan
-    return ii
+    _CACHE.clear()
+    _CACHE[key] = ii
+    return ii.copy()
 
 
 @curvature.scheme(name="rusink_K", estimates="K", level="mesh", label="Rusinkiewicz 2004, K",
