@@ -15,9 +15,11 @@ Two levels of scheme function:
 ``level="mesh"``
     ``f(V, F) -> values`` with ``V`` ``(nV, 3)`` float64, ``F`` ``(nF, 3)``
     int64 (consistently oriented) and ``values`` ``(nV,)`` float.  On rings it
-    runs on a *fan mesh*: the batch as one disjoint mesh of ``M`` fans, the
-    value of each fan's centre taken (so libigl-, trimesh- or VTK-style
-    estimators can be judged at the paper's regular vertices).
+    runs on a *fan mesh*: the batch as one disjoint mesh of ``M`` lone fans,
+    the value of each fan's centre taken, with one warning per process (every
+    neighbour of a fan's centre is a boundary vertex).  At the paper's regular
+    vertices, evaluate it on :func:`curvature.sampling.regular_patch` instead
+    (the harness does): ``k`` rings around the same one-ring.
 
 Wherever a scheme name is accepted, ``package.module:function`` names a
 function by import; its ``@scheme(...)`` metadata is used, else the defaults

@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal, Optional
 import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from curvature.sampling import MAX_VALENCE  # the library's bound on a valence (memory), re-exported: one constant
+from curvature.sampling import DEFAULT_PATCH_RINGS, MAX_PATCH_RINGS, MAX_VALENCE  # the library's bounds, re-exported
 from .runner import BACKENDS  # one list of backends: the runner's
 from .schemes import schemes_check
 from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, missing_file, overridden, read_config_file, resolve_path,
@@ -60,10 +60,7 @@ Valences = Annotated[nonempty(Annotated[int, Field(ge=3, le=MAX_VALENCE)]), Dist
 Sizes = Annotated[nonempty(Annotated[int, Field(ge=4, le=MAX_VERTICES)]), Distinct]
 Schemes = Annotated[nonempty(str), Distinct, check(schemes_check())]  #: registered names or package.module:function
 ExistingFile = Annotated[str, check(missing_file)]
-#: ``patch_rings``: rings ``k`` of the patches on which a ring protocol evaluates mesh-level schemes
-#: (:mod:`experiments.core.patch_eval`; default 6, one more than libigl's quadric radius).  The guard builds ``2k``
-#: rings, so ``k <= 16`` (``2k`` within :data:`curvature.sampling.MAX_PATCH_RINGS`); ``k = 1`` would be a lone fan.
-PatchRings = Annotated[int, Field(ge=2, le=16)]
+PatchRings = Annotated[int, Field(ge=2, le=MAX_PATCH_RINGS // 2)]  #: k of experiments.core.patch_eval (2k is built)
 
 
 class Runner(Model):

@@ -46,7 +46,8 @@ import curvature
 from ..core.fitting import classify_convergence, format_paper_cell, log_scale_factor, table_schemes
 from ..core.config import (
     MAX_LIST, Chunk, ConfigError, CubicCoefficients, Distinct, ExistingFile, Fit, Levels, Model, Positive, Runner,
-    PatchRings, Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
+    DEFAULT_PATCH_RINGS, PatchRings, Samples, Schemes, Valences, check, level_values, load_config, overridden,
+    resolve_path,
 )  # fmt: skip
 from ..core.outcome import Outcome, cli, write_outcome
 from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, guard_rng, patch_section, regular_guard
@@ -101,7 +102,7 @@ class Config(Runner):
     symmetry_check: SymmetryCheck = SymmetryCheck()
     published: ExistingFile = "configs/published/table1.yaml"
     calibration_cells: Annotated[list[str], Field(max_length=MAX_LIST), check(_cell_names), Distinct] = []
-    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the patches on which mesh-level schemes run
 
 
 SCHEMA = Config  # (the name of the flat layout)

@@ -35,7 +35,9 @@ from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import fit_power_law
-from ..core.config import Float, Level, Levels, Model, PatchRings, Schemes, check, level_values, nonempty
+from ..core.config import (
+    DEFAULT_PATCH_RINGS, Float, Level, Levels, Model, PatchRings, Schemes, check, level_values, nonempty,
+)
 
 #: The bound on ``|c|``.  The mesh does not depend on ``c``; only the exact values do, and ``K = 4 - c^2`` keeps
 #: the paraboloid's 4 to the spacing of doubles at ``c^2``: 1.2e-4 at ``|c| = 1e6`` (4 digits), 2 at 1e8 (none),
@@ -56,7 +58,7 @@ class Config(Model):
     r: Level = 1e-3  #: ring radius of summary.csv
     levels: Levels = Levels(coarsest=0.25, n_levels=11)  #: radii of the r -> 0 limit
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5"]
-    patch_rings: PatchRings = 6  #: rings of the 4-8 lattice patches on which mesh-level schemes run
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the 4-8 lattice patches on which mesh-level schemes run
 
 
 def valence4_rings(c: np.ndarray, r: float) -> np.ndarray:

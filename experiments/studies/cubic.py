@@ -40,7 +40,7 @@ from ..core.plots import mpl, save_figure
 from ..core.schemes import listed, spec_names
 from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.sweep import sweep_means, sweep_regular
-from ..core.config import Chunk, CubicCoefficients, PatchRings, Fit, Float, Levels, Runner, Samples, Schemes, Valences, level_values, nonempty
+from ..core.config import Chunk, CubicCoefficients, DEFAULT_PATCH_RINGS, PatchRings, Fit, Float, Levels, Runner, Samples, Schemes, Valences, level_values, nonempty
 from ..core.runner import derive_seeds, run_tasks
 
 SURFACES = ("quadratic", "cubic")
@@ -58,7 +58,7 @@ class Config(Runner):
     schemes: Schemes = list(curvature.schemes.DEFAULT_SCHEMES)
     surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
     coefficients: CubicCoefficients = CubicCoefficients()
-    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run (patch_eval)
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the patches on which mesh-level schemes run (patch_eval)
 
 
 def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int,

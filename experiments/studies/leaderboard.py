@@ -8,9 +8,11 @@ in the library's convention, ``+1`` on an outward unit sphere):
 ``regular``
     The paper's Table 1 regular vertices (:func:`curvature.regular_rings`,
     valences from the config, ``l1`` halving from ``coarsest``, ``a ~ U[-s, s]``,
-    :func:`curvature.sampling.ring_truth`); mesh-level schemes through
-    :func:`curvature.ring_curvature`, i.e. on one-ring fan meshes.  Error: mean
-    over the patches of ``|G - truth|``.
+    :func:`curvature.sampling.ring_truth`); ring-level schemes on the rings,
+    mesh-level schemes on ``regular.patch_rings``-ring patches around them
+    (:func:`curvature.sampling.regular_patch`,
+    :mod:`experiments.core.patch_eval`).  Error: mean over the patches of
+    ``|G - truth|``.
 ``sphere``
     Table 2's random unit spheres (:func:`experiments.paper.table2.sphere_curvature`,
     the same seeds rule, so with Table 2's master seed trial ``t`` of size ``N``
@@ -68,7 +70,8 @@ from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
 from ..core.schemes import schemes_check, spec_names, study_schemes
 from ..core.config import (
-    MAX_VALENCE, MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative, PatchRings, Positive, Runner,
+    DEFAULT_PATCH_RINGS, MAX_VALENCE, MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative,
+    PatchRings, Positive, Runner,
     Trials, Valences, check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
@@ -120,7 +123,7 @@ class Regular(Model):
     M: Annotated[int, Field(gt=0, le=1_000_000)] = 200  #: random patches per valence
     coefficients: Coefficients = Coefficients(scale=10.0)
     levels: Levels = Levels()
-    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run (patch_eval)
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the patches on which mesh-level schemes run (patch_eval)
 
 
 class Sphere(Model):

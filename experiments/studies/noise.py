@@ -65,7 +65,8 @@ from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import converges, fit_power_law
 from ..core.config import (
-    Coefficients, Fit, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples, Schemes, Sizes, Trials, Valences,
+    DEFAULT_PATCH_RINGS, Coefficients, Fit, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples, Schemes,
+    Sizes, Trials, Valences,
     check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
@@ -128,7 +129,7 @@ class Regular(Model):
     coefficients: Coefficients = Coefficients()
     levels: Levels = Levels()  #: l_1 of eq:lk
     displace_centre: bool = True  #: also displace the centre vertex
-    patch_rings: PatchRings = 6  #: rings of the noisy patches on which mesh-level schemes run
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the noisy patches on which mesh-level schemes run
 
 
 class Sphere(Model):

@@ -44,7 +44,8 @@ from ..core.report import fmt, fmt_order, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
 from ..core.config import (
-    MIN_SCALE, Chunk, Fit, Float, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples, Schemes, check,
+    DEFAULT_PATCH_RINGS, MIN_SCALE, Chunk, Fit, Float, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples,
+    Schemes, check,
     level_values,
 )
 from ..core.config import Coefficients as ScaleBounds
@@ -115,7 +116,7 @@ class Config(Runner):
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"]
     coefficients: Coefficients = Coefficients()
     ring: Ring = Ring()
-    patch_rings: PatchRings = 6  #: rings of the parallelogram-lattice patches on which mesh-level schemes run
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the lattice patches on which mesh-level schemes run
 
 
 def _surface(cfg) -> dict:

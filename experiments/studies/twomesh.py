@@ -52,7 +52,7 @@ from ..core.patches import unsigned_principal
 from ..core.schemes import spec_names
 from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.sweep import sweep_means, sweep_regular
-from ..core.config import MAX_VALENCE, Chunk, CubicCoefficients, PatchRings, Fit, Levels, Runner, Samples, Schemes, check, level_values, nonempty
+from ..core.config import MAX_VALENCE, Chunk, CubicCoefficients, DEFAULT_PATCH_RINGS, PatchRings, Fit, Levels, Runner, Samples, Schemes, check, level_values, nonempty
 from ..core.runner import derive_seeds, run_tasks
 
 SURFACES = ("quadratic", "cubic")
@@ -99,7 +99,7 @@ class Config(Runner):
     surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
     schemes: Schemes = ["G5", "H1", "k_min", "k_max"]  #: one-ring schemes compared on each ring
     coefficients: CubicCoefficients = CubicCoefficients()
-    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run (patch_eval)
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the patches on which mesh-level schemes run (patch_eval)
 
 
 def two_valence_curvature(defect1, defect2, eta2, n1: int, n2: int) -> dict:

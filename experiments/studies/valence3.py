@@ -75,7 +75,8 @@ from ..core.patch_eval import REGULAR_CONSTRUCTION, evaluate_on_patches, patch_s
 from ..core.sweep import sweep_means, sweep_regular
 from ..core.fitting import fit_power_law
 from ..core.config import (
-    MAX_LIST, MAX_VERTICES, Chunk, CubicCoefficients, Fit, Float, Levels, Model, PatchRings, Runner, Samples, Schemes, Trials,
+    DEFAULT_PATCH_RINGS, MAX_LIST, MAX_VERTICES, Chunk, CubicCoefficients, Fit, Float, Levels, Model, PatchRings, Runner,
+    Samples, Schemes, Trials,
     check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
@@ -120,7 +121,7 @@ class Config(Runner):
     surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max"]
     coefficients: CubicCoefficients = CubicCoefficients()
-    patch_rings: PatchRings = 6  #: rings of the patches on which mesh-level schemes run (patch_eval)
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the patches on which mesh-level schemes run (patch_eval)
     ambiguity: Ambiguity = Ambiguity()
     sphere: Sphere = Sphere()
 
