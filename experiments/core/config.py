@@ -59,8 +59,7 @@ Distinct = check(_twice)
 Valences = Annotated[nonempty(Annotated[int, Field(ge=3, le=MAX_VALENCE)]), Distinct]
 Sizes = Annotated[nonempty(Annotated[int, Field(ge=4, le=MAX_VERTICES)]), Distinct]
 Schemes = Annotated[nonempty(str), Distinct, check(schemes_check())]  #: registered names or package.module:function
-ExistingFile = Annotated[str, check(missing_file)]
-PatchRings = Annotated[int, Field(ge=2, le=MAX_PATCH_RINGS // 2)]  #: k of experiments.core.patch_eval (2k is built)
+ExistingFile, PatchRings = Annotated[str, check(missing_file)], Annotated[int, Field(ge=2, le=MAX_PATCH_RINGS // 2)]
 
 
 class Runner(Model):
