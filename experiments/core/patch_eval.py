@@ -123,6 +123,11 @@ def evaluate_on_patches(rings: np.ndarray, schemes, build: Callable, k: int = DE
     return {curvature.get_scheme(s).name: vals[curvature.get_scheme(s).name] for s in schemes}
 
 
+def _by(d: float) -> str:
+    """How far a centre value moved, in words: a relative change, or defined at only one of k, 2k."""
+    return "NaN with one of k, 2k rings only" if np.isinf(d) else f"by up to {d:.2g} relative"
+
+
 def _moved(a: np.ndarray, b: np.ndarray) -> float:
     """Largest relative change between two arrays of centre values (inf where exactly one is NaN)."""
     fa, fb = np.isfinite(a), np.isfinite(b)
@@ -165,7 +170,7 @@ def ring_guard(schemes, builds, k: int, *, where: str) -> dict:
             worst[name] = max(worst[name], _moved(a[name], b[name]))
     moved = {name: d for name, d in worst.items() if d > GUARD_RTOL}
     if moved:
-        what = ", ".join(f"{name} (by {d:.2g})" for name, d in moved.items())
+        what = ", ".join(f"{name} ({_by(d)})" for name, d in moved.items())
         print(f"{where}: warning: {what} depend on more than k = {k} patch rings (centre values move by more "
               f"than {GUARD_RTOL:g} relative from {k} to {2 * k} rings); see the experiment's report",
               file=sys.stderr, flush=True)
@@ -210,7 +215,7 @@ def guard_note(moved: dict, k: int) -> str:
     """The report's line about the guard (markdown), empty when no scheme moved."""
     if not moved:
         return ""
-    what = ", ".join(f"`{name}` (by up to {d:.2g} relative)" for name, d in moved.items())
+    what = ", ".join(f"`{name}` ({_by(d)})" for name, d in moved.items())
     return (f"**Depends on more than k = {k} rings:** {what}: the centre value changes from {k} to {2 * k} patch "
             f"rings by more than {GUARD_RTOL:g}, so its numbers here are those of a {k}-ring patch, not of the "
             "surface (raise `patch_rings`).")

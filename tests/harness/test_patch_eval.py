@@ -78,3 +78,11 @@ def test_counterexample_notes_a_scheme_that_depends_on_more_rings(capsys):
     s = out.tables["summary.csv"]
     np.testing.assert_allclose(s["rusink_K"], 4.0 - np.array([-2.0, 0.0, 3.0]) ** 2, atol=0.05)
     assert (s["G2"] == s["G2"].iloc[0]).all()
+
+
+def test_a_value_defined_at_only_one_of_k_and_2k_counts_as_moved():
+    nan = np.nan
+    assert pe._moved(np.array([1.0, nan]), np.array([1.0, nan])) == 0.0
+    assert pe._moved(np.array([1.0, nan]), np.array([1.0, 2.0])) == np.inf
+    assert pe._moved(np.array([2.0, 4.0]), np.array([2.0, 5.0])) == pytest.approx(0.2)
+    assert "NaN with one of k, 2k" in pe.guard_note({"x": np.inf}, 3)
