@@ -139,7 +139,7 @@ def _as_one_ring(one_ring, n: int | None = None) -> np.ndarray:
     return arr
 
 
-def _lift(x: np.ndarray, y: np.ndarray, height, m: int) -> np.ndarray:
+def _lift(x: np.ndarray, y: np.ndarray, height) -> np.ndarray:
     z = np.asarray(height(x, y), dtype=np.float64)
     if z.shape != x.shape:
         raise ValueError(f"height: expected an (M, P) = {x.shape} array of heights, got shape {z.shape}")
@@ -150,8 +150,8 @@ def _assemble(xy: np.ndarray, height, tri: np.ndarray, one_ring, separate: bool)
     """Lift ``xy`` (M, P, 2), put the exact one-ring in place, batch: ``(V, F, centres)``."""
     m, p, _ = xy.shape
     x, y = xy[..., 0], xy[..., 1]
-    v = np.stack([x, y, _lift(x, y, height, m)], axis=-1)
-    v[:, 0] = 0.0  # the centre: the origin (height(0, 0) is 0 for the surfaces here; the ring is relative to it)
+    v = np.stack([x, y, _lift(x, y, height)], axis=-1)
+    v[:, 0] = 0.0  # the centre is the origin (height(0, 0) = 0): the one-ring's offsets are then its coordinates
     if one_ring is not None:
         v[:, 1 : 1 + one_ring.shape[1]] = one_ring
     if separate:

@@ -28,6 +28,11 @@ identical
 which is accurate to a few ulps for every ``e_k`` (including 0).  With cubic
 terms ``|p_k| = eta`` is solved per ray by a vectorised, bracketed Newton
 iteration started from the quadratic solution.
+
+:func:`regular_patch` surrounds that one-ring by ``k - 1`` more rings on the same
+surface (for mesh-level schemes, which need the neighbours' own rings);
+:func:`lattice_patch` and :func:`polar_patch` (:mod:`curvature._patch`) build
+such patches around other rings.
 """
 
 from __future__ import annotations
@@ -324,7 +329,7 @@ def regular_patch(coeffs, n: int, l1, rings: int = DEFAULT_PATCH_RINGS, cubic=No
     one_ring = regular_rings(coeffs, n, l1, cubic=cubic)
     m = one_ring.shape[0]
     l1a = np.broadcast_to(np.asarray(l1, dtype=np.float64), (m,))
-    height = patch_height(coeffs if np.ndim(coeffs) == 2 else np.asarray(coeffs, dtype=float)[None], cubic)
+    height = patch_height(coeffs, cubic)
     if n == 6:
         basis = l1a[:, None, None] * np.array([[1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
         return lattice_patch(basis, height, valence=6, rings=rings, one_ring=one_ring, separate=separate)

@@ -20,7 +20,6 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-import curvature
 from curvature.sampling import DEFAULT_PATCH_RINGS, regular_patch, regular_rings, ring_truth
 
 from .patch_eval import evaluate_on_patches
