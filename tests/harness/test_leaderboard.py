@@ -88,10 +88,13 @@ def test_three_peer_libraries_on_all_five_protocols(tiny):
     finite = s[np.isfinite(s.error_mean)]
     full = [lib for lib, g in finite.groupby("library") if set(g.protocol) == {"regular", "sphere", "ellipsoid", "torus", "noise"}]
     assert {"libigl", "VTK", "MeshLab"} <= set(full)
-    # trimesh's ball leaves a lone one-ring: undefined at regular vertices, said so, not a number
+    # regular vertices: mesh-level schemes run on 6-ring patches, not lone fans, so trimesh's ball has a surface
+    # around the centre; its radius is tied to the patch's mean edge length, so the k-vs-2k guard says it depends on
+    # more than k rings (in findings.md), and the quadric fits are exact on the quadratic patches
     t = s[(s.scheme == "trimesh_ball_K") & (s.protocol == "regular")]
-    assert len(t) == 2 and t.error_mean.isna().all() and (t.n_levels_defined == 0).all()
-    assert "| trimesh_ball_K | trimesh | n/a |" in (tiny / "leaderboard.md").read_text()
+    assert len(t) == 2 and (t.n_levels_defined > 0).all()
+    f = (tiny / "findings.md").read_text()
+    assert "## Mesh-level schemes" in f and "Depends on more than k = 6 rings:** `trimesh_ball_K`" in f
 
 
 def test_adapters_reproduce_the_builtins_on_table2_spheres(tiny):
