@@ -15,7 +15,7 @@ slow_max_N: 20000
 protocols: [regular, sphere, ellipsoid, torus, noise]
 regular:                # Table 1's regular vertices: a ~ U[-10, 10], l1 = 1/8 halving
   valences: [3, 4, 5, 6, 7, 8, 9, 10]
-  M: 200
+  M: 32       # patches per valence and level: mesh-level schemes see 6-ring patches (up to 211 vertices each)
   coefficients: {scale: 10.0}
   levels: {coarsest: 0.125, n_levels: 8, ratio: 0.5}
   # mesh-level schemes (every peer) run on patches of this many rings around each regular vertex

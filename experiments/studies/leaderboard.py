@@ -460,7 +460,7 @@ def compute(cfg: dict) -> Outcome:
         for n, sd in zip(reg["valences"], derive_seeds(cfg["seed"], len(reg["valences"]), salt=(1,))):
             tasks.append(({"kind": "regular", "n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"],
                            "l1s": l1s, "schemes": specs, "seed": sd, "patch_rings": reg["patch_rings"]},
-                          reg["M"] * len(l1s) * n))
+                          reg["M"] * len(l1s) * n * reg["patch_rings"] ** 2))  # ~ vertices of the patches
     if "sphere" in protos:
         sph = cfg["sphere"]
         trials = sph["trials"] if isinstance(sph["trials"], list) else [sph["trials"]] * len(sph["N"])
