@@ -232,7 +232,7 @@ def _draw(rng: np.random.Generator, size: int, width: int, family: str, scale: f
     return rng.normal(0.0, scale, (size, width))
 
 
-def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale, seed, patch_rings=6):
+def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale, seed, patch_rings=DEFAULT_PATCH_RINGS):
     """One task: ``size`` coefficient vectors drawn from `seed`, every valence and level.
 
     `schemes`: names as written in the config (``package.module:function`` is

@@ -62,7 +62,7 @@ class Config(Runner):
 
 
 def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int,
-                 patch_rings: int = 6) -> dict:
+                 patch_rings: int = DEFAULT_PATCH_RINGS) -> dict:
     """One task: ``n`` random patches; sums of |error| for every kind, valence, level and scheme.
 
     The same quadratic coefficients serve both kinds (the cubic kind adds

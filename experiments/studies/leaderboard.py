@@ -214,7 +214,7 @@ def _stats(err: np.ndarray, truth=1.0) -> dict:
 
 
 def regular_task(n: int, M: int, coeff_range: float, l1s: list, schemes: list, seed: int,
-                 patch_rings: int = 6) -> list[dict]:
+                 patch_rings: int = DEFAULT_PATCH_RINGS) -> list[dict]:
     """Mean/median ``|G - truth|`` over `M` random patches at the regular vertex of valence `n`, every level.
 
     Ring-level schemes run on :func:`curvature.regular_rings`; mesh-level ones

@@ -254,7 +254,7 @@ def noisy_patch(coeffs: np.ndarray, n: int, l1: float, k: int, xi: np.ndarray, s
 
 
 def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, schemes: list,
-                   displace_centre: bool, seed: int, patch_rings: int = 6) -> list[dict]:
+                   displace_centre: bool, seed: int, patch_rings: int = DEFAULT_PATCH_RINGS) -> list[dict]:
     """Mean ``|G - K|`` over `M` random patches at the regular vertex of valence `n`, per level and noise case.
 
     ``schemes`` are the config's strings; rows name the registered schemes.  Mesh-level schemes run on

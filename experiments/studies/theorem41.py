@@ -194,7 +194,7 @@ def patch_builder(coeffs: np.ndarray, u: np.ndarray, r: float, rings: np.ndarray
 
 
 def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: list, seed: int,
-                   patch_rings: int = 6) -> dict:
+                   patch_rings: int = DEFAULT_PATCH_RINGS) -> dict:
     """One task: ``n`` random surfaces, every level; sums of |error| per level and scheme.
 
     ``schemes`` are the config's strings (names or ``package.module:function``);

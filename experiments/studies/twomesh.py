@@ -137,7 +137,7 @@ QUANTITIES = ("K", "H", "k_min", "k_max")
 
 
 def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, qscale: float, cscale: float,
-                 seed: int, patch_rings: int = 6) -> dict:
+                 seed: int, patch_rings: int = DEFAULT_PATCH_RINGS) -> dict:
     """One task: ``n`` random patches; :func:`experiments.core.sweep.sweep_regular` over the pairs' valences.
 
     ``schemes`` are the config's strings: their rows (per valence, quantity =

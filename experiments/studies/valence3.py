@@ -214,7 +214,7 @@ def distinct_k(kc: np.ndarray, ok: np.ndarray, tol: float = 1e-6) -> tuple[np.nd
 
 
 def chunk_errors(n: int, kinds: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int,
-                 patch_rings: int = 6) -> dict:
+                 patch_rings: int = DEFAULT_PATCH_RINGS) -> dict:
     """One task: ``n`` random patches at valence 3, every level; sums over the patches.
 
     ``schemes`` are the config's strings; the quantities are the registered
@@ -391,7 +391,7 @@ def _sphere_stats(rings: np.ndarray, schemes: list, build, k: int = DEFAULT_PATC
 
 
 def sphere_perturbed(delta: float, power: int, n: int, levels: list, schemes: list, seed: int,
-                     patch_rings: int = 6) -> list:
+                     patch_rings: int = DEFAULT_PATCH_RINGS) -> list:
     """One task: `n` rings of perturbation ``delta * eta^power`` at every level (the same draws at every level).
 
     ``power = 0``: a fixed relative perturbation ``delta`` (setting ``perturbed``);
