@@ -31,6 +31,7 @@ import io as _io
 import os
 import re
 import signal
+import stat
 import tempfile
 import threading
 import time
@@ -50,6 +51,8 @@ RESERVED_KEYS = ("vertex", "x", "y", "z", "status", "reason")
 _PLY_HEADER_MAX = 1 << 16
 #: Largest vertex index accepted from a file (int64 arithmetic stays exact below it).
 _MAX_INDEX = 1 << 62
+#: Rows of a CSV written per block (Ctrl-C is looked at between blocks).
+_CSV_ROWS = 1 << 14
 #: Time budget of one trimesh / meshio read: ``READ_SECONDS[0] + READ_SECONDS[1] * megabytes``.
 READ_SECONDS = (10.0, 5.0)
 
@@ -441,6 +444,13 @@ def _check_ascii_ply_lists(name: str) -> None:
     if len(lines) != n_v + n_f:  # not one element per line: leave it to trimesh and the count checks
         return
     records = lines[n_v:]
+    # an index that is not an integer (`3 0 1.7 2`) was truncated by trimesh: refuse it, as the OBJ/OFF readers do
+    body = "\n".join(records)
+    odd = re.search(r"(?:(?<=\s)|^)(?![-+]?\d+(?:\s|$))\S+", body)
+    if odd is not None:
+        i = body.count("\n", 0, odd.start())
+        raise ValueError(f"{name}: face {i} ({records[i].strip()[:80]!r}): {odd.group()!r} is not an integer "
+                         "vertex index")
     have = _tokens_per_line(records) - 1
     try:
         said = np.asarray([r.split(None, 1)[0] for r in records], dtype=np.float64)
@@ -571,6 +581,12 @@ def _read_trimesh(name: str, ext: str):
         if idx is not None and "face" in counts and len(idx) != counts["face"]:
             raise ValueError(f"{name}: the header announces {counts['face']} faces, the file holds "
                              f"{len(idx)} (truncated?)")
+        if isinstance(raw, np.ndarray) and raw.dtype.names:  # binary: a structured array (count, list) per face
+            key = next((k for k in ("vertex_indices", "vertex_index") if k in raw.dtype.names), None)
+            lists = raw[key] if key else None
+            _check_integer_indices(name, lists[lists.dtype.names[-1]] if lists is not None and lists.dtype.names
+                                   else lists)
+        _check_integer_indices(name, idx)
         if idx is not None and np.asarray(idx).dtype == object:
             sizes = np.fromiter((len(c) for c in idx), dtype=np.int64, count=len(idx))
             if (sizes < 3).any():
@@ -579,6 +595,28 @@ def _read_trimesh(name: str, ext: str):
                                  "truncated?)")
             polygons = dict(zip(*np.unique(sizes[sizes > 4], return_counts=True)))
     return points, [_PrecomputedTriangles(faces, {int(k): int(n) for k, n in polygons.items()})]
+
+
+def _check_integer_indices(name: str, idx) -> None:
+    """Refuse PLY face indices stored as floats that are not integers (binary ``float`` lists), naming the face;
+    trimesh truncated them."""
+    if idx is None:
+        return
+    arr = np.asarray(idx)
+    if arr.dtype == object:  # faces of several sizes: one flat array, and the face of each index
+        if not len(arr):
+            return
+        sizes = np.fromiter((len(c) for c in arr), dtype=np.int64, count=len(arr))
+        flat, face = np.concatenate([np.asarray(c).ravel() for c in arr]), np.repeat(np.arange(len(arr)), sizes)
+    else:
+        flat, face = arr.reshape(-1), np.repeat(np.arange(len(arr)), arr[0].size if arr.ndim > 1 and len(arr) else 1)
+    if flat.dtype.kind != "f":
+        return
+    bad = ~np.isfinite(flat) | (flat != np.round(flat))
+    if bad.any():
+        j = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}: face {int(face[j])} has vertex index {float(flat[j])!r}, not an integer "
+                         f"({int(bad.sum())} such indices)")
 
 
 class _PrecomputedTriangles(_Cells):
@@ -600,6 +638,102 @@ def _read_meshio(name: str):
     except SystemExit:  # meshio sys.exit()s on some files
         raise ValueError(" ".join(chatter.getvalue().split()) or "meshio gave up") from None
     return mesh.points, mesh.cells
+
+
+def _missing_reason(name: str) -> str:
+    """Why `name` does not exist as a file: a symlink loop, a broken link, a missing folder, or no such file."""
+    import errno
+
+    try:
+        os.stat(name)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "a loop of symbolic links (it never reaches a file)"
+        if os.path.islink(name):
+            return f"a broken symbolic link (to {os.readlink(name)}, which does not exist)"
+        if exc.errno == errno.ENOTDIR:
+            return "no such file (a part of the path is not a folder)"
+        if exc.errno in (errno.EACCES, errno.EPERM):
+            return "cannot be reached (permission denied on a folder of the path)"
+    return "no such file"
+
+
+#: File signatures that mean "not a mesh in the named format": compressed or archived content.
+_MAGIC = ((b"\x1f\x8b", "gzip-compressed"), (b"BZh", "bzip2-compressed"), (b"\xfd7zXZ\x00", "xz-compressed"),
+          (b"\x28\xb5\x2f\xfd", "zstd-compressed"), (b"PK\x03\x04", "a zip archive"),
+          (b"7z\xbc\xaf", "a 7-zip archive"))
+#: Formats that are zip archives themselves.
+_ZIP_FORMATS = (".3mf", ".zae", ".zip")
+#: Text formats (a UTF-16 file or one with NUL bytes is not theirs).
+_TEXT_FORMATS = (".obj", ".off")
+
+
+def _check_content(name: str, ext: str) -> None:
+    """Refuse, naming what is wrong, a file whose first bytes say it is not a mesh of its extension's format.
+
+    An empty file; a compressed or archived one (gzip, bzip2, xz, zstd, zip, 7z); UTF-16 or NUL bytes in a text
+    format (OBJ, OFF); a binary STL shorter than its triangle count says.  Without this, readers said
+    "holds no triangles" or "index 0 is out of bounds".
+    """
+    size = os.path.getsize(name)
+    if size == 0:
+        raise ValueError(f"{name}: the file is empty (0 bytes)")
+    with open(name, "rb") as fh:
+        head = fh.read(4096)
+    for magic, what in _MAGIC:
+        if head.startswith(magic) and not (ext in _ZIP_FORMATS and magic.startswith(b"PK")):
+            raise ValueError(f"{name}: the file is {what}, not {ext[1:].upper() or 'mesh'} data; unpack it first")
+    if ext in _TEXT_FORMATS:
+        if head.startswith((b"\xff\xfe", b"\xfe\xff")) or (b"\x00" in head and head[1::2].count(0) > len(head) // 4):
+            raise ValueError(f"{name}: the file is UTF-16 text; save it as UTF-8 or ASCII")
+        if b"\x00" in head:
+            raise ValueError(f"{name}: not a {ext[1:].upper()} text file (it holds NUL bytes)")
+    if ext == ".stl" and size >= 84 and not head.lstrip().lower().startswith(b"solid"):
+        n = int(np.frombuffer(head[80:84], dtype="<u4")[0])
+        if size < 84 + 50 * n:  # (bytes after the last triangle, which some exporters add, are left alone)
+            raise ValueError(f"{name}: binary STL truncated: its header announces {n} triangles "
+                             f"({84 + 50 * n} bytes), the file has {size} bytes")
+    elif ext == ".stl" and size < 84 and not head.lstrip().lower().startswith(b"solid"):
+        raise ValueError(f"{name}: truncated STL ({size} bytes: not even the 84-byte binary header)")
+    if ext == ".gltf":
+        _check_gltf_uris(name)
+
+
+def _check_gltf_uris(name: str) -> None:
+    """Refuse a glTF whose buffers or images name a file that is missing or not a regular file.
+
+    A reader blocked on a FIFO (or ``/dev/zero``) in C cannot be stopped by the watchdog of :func:`_bounded`, so
+    every file the glTF refers to is checked before it is read, as :func:`read_mesh` checks the mesh file itself.
+    """
+    import json
+    from urllib.parse import unquote
+
+    if os.path.getsize(name) > 64 * 2**20:
+        return  # not a plain JSON glTF of any sensible size: left to the reader and its watchdog
+    try:
+        with open(name, "rb") as fh:
+            doc = json.loads(fh.read().decode("utf-8"))
+    except (ValueError, UnicodeDecodeError):
+        return  # not JSON: the reader says so
+    if not isinstance(doc, dict):
+        return
+    folder = os.path.dirname(os.path.abspath(name))
+    for kind in ("buffers", "images"):
+        items = doc.get(kind)
+        for i, item in enumerate(items if isinstance(items, list) else []):
+            uri = item.get("uri") if isinstance(item, dict) else None
+            if not isinstance(uri, str) or uri.startswith("data:"):
+                continue
+            target = os.path.join(folder, unquote(uri))
+            if not os.path.exists(target):
+                why = f"cannot be opened: {_missing_reason(target)}"
+            elif os.path.isdir(target):
+                why = "is a directory"
+            elif not os.path.isfile(target):
+                why = "is not a regular file (a FIFO or device would block the reader)"
+            else:
+                continue
+            raise ValueError(f"{name}: {kind[:-1]} {i} refers to {uri!r}, which {why}")
 
 
 def read_mesh(path, *, merge_duplicates: bool | float | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -649,12 +783,13 @@ def read_mesh(path, *, merge_duplicates: bool | float | None = None) -> tuple[np
     """
     name = os.fspath(path)
     if not os.path.exists(name):
-        raise ValueError(f"{name}: no such file")
+        raise ValueError(f"{name}: {_missing_reason(name)}")
     if os.path.isdir(name):
         raise ValueError(f"{name}: is a directory, not a mesh file")
     if not os.path.isfile(name):  # a FIFO or device could block a reader forever
         raise ValueError(f"{name}: not a regular file")
     ext = os.path.splitext(name)[1].lower()
+    _check_content(name, ext)
     try:
         if ext == ".obj":
             points, cells = _read_obj(name)  # a bounded loop over the lines
@@ -762,25 +897,80 @@ def _folder_problem(name: str) -> str | None:
     return None
 
 
+def _pid_alive(pid: int) -> bool:
+    """Whether process `pid` exists (a process of another user counts)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # PermissionError: alive, someone else's
+        return True
+    return True
+
+
+def _temp_prefix(base: str, pid: int | None = None) -> str:
+    """Name prefix of :func:`_atomic`'s temp files: ``.<base>.curvature-<pid>-`` (then random letters, ``.tmp``)."""
+    return f".{base}.curvature-{os.getpid() if pid is None else pid}-"
+
+
+def remove_dead_temp_files(name: str) -> list[str]:
+    """Remove the temp files that killed writers of `name` left beside it; return their paths.
+
+    Only regular files (not links) of this user named ``.<base>.curvature-<pid>-<random>.tmp`` whose
+    process ``<pid>`` is dead are removed: what :func:`_atomic` writes, never anything else.
+    """
+    folder = os.path.dirname(os.path.abspath(name))
+    pat = re.compile(rf"^\.{re.escape(os.path.basename(name))}\.curvature-(\d+)-[A-Za-z0-9_]+\.tmp$")
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for e in entries:
+        m = pat.match(e.name)
+        if not m or int(m.group(1)) == os.getpid() or _pid_alive(int(m.group(1))):
+            continue
+        try:
+            st = os.lstat(e.path)
+            if stat.S_ISREG(st.st_mode) and st.st_uid == os.getuid():
+                os.unlink(e.path)
+                removed.append(e.path)
+        except OSError:
+            continue
+    return removed
+
+
 @contextlib.contextmanager
 def _atomic(name: str, mode: str):
     """Open a temp file beside `name`; on success move it onto `name` (``os.replace``), else delete it.
 
     The file gets the permissions a new file would get (``0o666 & ~umask``),
-    not ``mkstemp``'s ``0o600``.
+    not ``mkstemp``'s ``0o600``.  Its name carries our pid
+    (:func:`_temp_prefix`), so a later write of `name` removes what a killed
+    one left (:func:`remove_dead_temp_files`).  Ctrl-C stays effective while
+    the block runs (some C writers swallow it): it raises ``KeyboardInterrupt``
+    at the end of the block at the latest, and the temp file is deleted.
     """
     folder = os.path.dirname(os.path.abspath(name))
-    fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(name)}.", suffix=".tmp", dir=folder)
+    remove_dead_temp_files(name)
+    fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(os.path.basename(name)), suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, mode, **({"newline": ""} if "b" not in mode else {})) as fh:
-            yield fh, tmp
+        with _remember_ctrl_c() as ctrl_c:
+            with os.fdopen(fd, mode, **({"newline": ""} if "b" not in mode else {})) as fh:
+                yield fh, tmp
+            if ctrl_c:
+                raise KeyboardInterrupt
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, name)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and not exc.filename:  # a full disk: say which file could not be written
+            raise OSError(exc.errno, exc.strerror or str(exc), name) from None
         raise
 
 
@@ -926,13 +1116,17 @@ def write_vertex_values(path, vertices, faces, values: dict, status=None) -> Non
         reason = np.array([VertexStatus.describe(int(c)) for c in codes], dtype=object)[inv.reshape(-1)]
         text_cols += [status.astype(str), reason]
 
-    def dump(fh):
+    def dump(fh, ctrl_c):
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(header)
-        w.writerows(zip(*text_cols))
+        for start in range(0, nv, _CSV_ROWS):  # in blocks, so that Ctrl-C (csv swallows it) stops the writing
+            w.writerows(zip(*(c[start:start + _CSV_ROWS] for c in text_cols)))
+            if ctrl_c:
+                raise KeyboardInterrupt
 
-    if stream:
-        dump(path)
-        return
-    with _atomic(name, "w") as (fh, _):
-        dump(fh)
+    with _remember_ctrl_c() as ctrl_c:
+        if stream:
+            dump(path, ctrl_c)
+            return
+        with _atomic(name, "w") as (fh, _):
+            dump(fh, ctrl_c)
