@@ -94,7 +94,8 @@ def test_the_clean_install_names_the_missing_extra_in_one_line(clean_install, ar
 def test_the_clean_install_peer_schemes_name_the_peers_extra(clean_install):
     _, cli, work = clean_install
     r = _run(cli, "sphere.obj", "--scheme", "igl_H", cwd=work, check=False)
-    assert r.returncode == 1 and r.stderr.count("\n") == 1
+    # a scheme that raises is exit 2 (the command's rule for misbehaving schemes), its one line naming the extra
+    assert r.returncode == 2 and r.stderr.count("\n") == 1
     assert f"pip install '{DISTRIBUTION}[peers]'" in r.stderr, r.stderr
 
 
