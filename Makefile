@@ -23,7 +23,7 @@ BENCH_ARGS ?=
 # TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
 TEST_ARGS ?= -n auto --dist loadgroup
 WITH_SCHEMES = $(if $(strip $(SCHEMES)),--schemes $(SCHEMES))
-.PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard readme $(EXPERIMENTS)
+.PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard meshers readme $(EXPERIMENTS)
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -53,6 +53,9 @@ table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yam
 
 leaderboard: install ## the paper's schemes against libigl, trimesh, VTK and MeshLab on five protocols (configs/leaderboard.yaml -> results/leaderboard)
 	$(PY) -m experiments.studies.leaderboard --config $(CONFIG_DIR)/leaderboard.yaml --out $(RESULTS_DIR)/leaderboard $(WITH_SCHEMES)
+
+meshers: install ## every scheme on marching-cubes, gmsh, Loop, remeshed, CAD and random meshes of exact surfaces (configs/meshers.yaml -> results/meshers)
+	$(PY) -m experiments.studies.meshers --config $(CONFIG_DIR)/meshers.yaml --out $(RESULTS_DIR)/meshers $(WITH_SCHEMES)
 
 experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:
 counterexample: ## Section 6: the valence-4 ring does not see c in x^2 + cxy + y^2

@@ -309,9 +309,9 @@ def wobbly_torus(R: float = 1.0, r: float = 0.4, amplitude: float = 0.5) -> Impl
     """A genus-1 surface without symmetry: ``T(x) + amplitude * W(x) = 0``.
 
     ``T`` is the torus quartic of :func:`torus` and ``W`` the cubic :data:`WOBBLE`.  With the defaults the
-    surface lies within about 0.07 of the torus (``|W| / |grad T|``); measured on a marching-cubes mesh of
-    60^3 cells: one component, Euler characteristic 0, ``|grad F| >= 1.4`` on the surface, ``K`` in about
-    ``[-5.6, 2.4]``.  Larger amplitudes are refused (``amplitude <= 1``) because the surface may pinch.
+    surface lies within about 0.07 of the torus (``|W| / |grad T|``); measured on the closest points of a
+    marching-cubes mesh of 60^3 cells (13658 vertices): one component, Euler characteristic 0,
+    ``|grad F| >= 1.73`` on the surface, ``K`` in ``[-5.56, 2.09]``, ``H`` in ``[0.23, 1.78]``.  Larger amplitudes are refused (``amplitude <= 1``) because the surface may pinch.
 
     Parameters
     ----------

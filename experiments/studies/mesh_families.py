@@ -21,7 +21,7 @@ family             mesh (resolution: target edge length ``h``, or Loop's number 
 ``gmsh``           gmsh's surface mesher (default 2-D algorithm, ``Mesh.MeshSizeMin = Max = h``) on the OCC
                    sphere (dilated to the ellipsoid) or torus, run in-process, quiet, one thread.
 ``loop``           Loop subdivision (``trimesh.remesh.subdivide_loop``) of a coarse mesh (the icosphere of
-                   42 vertices; the 12 x 6 grid torus), every vertex projected onto the surface after each
+                   42 vertices; the 10 x 5 grid torus), every vertex projected onto the surface after each
                    level.  Valence 6 everywhere but at the coarse mesh's vertices.
 ``remeshed``       pymeshlab's ``meshing_isotropic_explicit_remeshing`` (target length ``h``, its other
                    parameters at their defaults: 10 iterations, reprojection onto the input) of a
@@ -46,6 +46,8 @@ import numpy as np
 from curvature import generate, implicit
 from curvature.mesh import check_closed_manifold
 
+from ..core.runner import RunError
+
 __all__ = ["FAMILIES", "ON_SURFACE", "PROJECTED", "SURFACES", "Target", "make_target", "family_mesh", "check_family_mesh",
            "signed_volume"]
 
@@ -58,7 +60,7 @@ PROJECTED = "_projected"
 SURFACES = ("sphere", "ellipsoid", "torus", "wobbly_torus")
 
 #: Loop's coarse meshes: icosphere subdivisions (genus 0), grid torus (n_major, n_minor) (genus 1).
-LOOP_ICOSPHERE, LOOP_GRID = 1, (12, 6)
+LOOP_ICOSPHERE, LOOP_GRID = 1, (10, 5)
 
 
 @dataclass(frozen=True)
@@ -157,7 +159,7 @@ def _gmsh(target: Target, h: float) -> tuple[np.ndarray, np.ndarray]:
     try:
         import gmsh
     except (ImportError, OSError) as exc:  # OSError: a system library of the wheel (libGLU, libX11) is missing
-        raise RuntimeError(f"family gmsh: cannot import gmsh ({type(exc).__name__}: {exc}); "
+        raise RunError(f"family gmsh: cannot import gmsh ({type(exc).__name__}: {exc}); "
                            "install the harness extra (pip install curvature[harness])") from None
     if gmsh.isInitialized():
         gmsh.finalize()

@@ -64,7 +64,7 @@ STATS = ("mean", "median", "p95")
 #: Finest and coarsest target edge lengths (length units of the unit-size surfaces): the finest keeps a mesh
 #: below ~3e5 vertices (the ellipsoid at h = 0.02: 8e4; its marching cubes 1.1e5), the coarsest above ~40.
 MIN_H, MAX_H = 0.02, 0.5
-#: Most Loop subdivisions (the genus-1 coarse mesh of 72 vertices has 72 x 4^6 = 3e5 after six).
+#: Most Loop subdivisions (the genus-1 coarse mesh of 50 vertices has 50 x 4^6 = 2e5 after six).
 MAX_LOOP = 6
 
 

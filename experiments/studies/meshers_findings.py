@@ -15,9 +15,11 @@ import curvature
 
 from ..core.report import fmt, fmt_order
 
-#: A family is "near-parallelogram" when at least this share of its finest mesh's vertices meets the criterion,
-#: and "valence-6 dominated" when at least this share has valence 6.
-NEAR_PARALLELOGRAM, VALENCE6_DOMINATED = 0.5, 0.7
+#: A family is a "lattice image" (near-parallelogram in the sense of Theorem 4.1) when its median parallelogram
+#: deviation falls with eta at order >= LATTICE_ORDER on every non-umbilic surface (1 for the image of a parameter
+#: lattice, 0 for an irregular mesh: experiments.studies.mesh_measures), and "valence-6 dominated" when at least
+#: VALENCE6_DOMINATED of its finest mesh's vertices have valence 6.
+LATTICE_ORDER, VALENCE6_DOMINATED = 0.8, 0.7
 
 
 def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -> str:
@@ -80,15 +82,19 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
 
     # --- the paper's predictions -------------------------------------------------------------------------
     lines += ["## The paper's predictions", ""]
-    near = [fam for fam in families if all(st.loc[(s, fam), "share_parallelogram"] >= NEAR_PARALLELOGRAM for s in curved)]
+    near = [fam for fam in families if all(st.loc[(s, fam), "delta_order"] >= LATTICE_ORDER for s in curved)]
     far = [fam for fam in families if fam not in near]
     if {"G1", "G3"} <= set(names):
         if near:
             held = [fam for fam in near if all(on_all(fam, sc, curved) for sc in ("G1", "G3"))]
             lines.append(
-                f"**Theorem 4.1 (G1, G3 converge at near-parallelogram valence-6 rings).** The families whose finest "
-                f"meshes have >= {fmt(100 * NEAR_PARALLELOGRAM)} % of their vertices meeting the criterion on every "
-                f"non-umbilic surface: {', '.join(near)}. There G1 and G3 "
+                f"**Theorem 4.1 (G1, G3 converge at near-parallelogram valence-6 rings).** The families that are "
+                f"lattice images (median parallelogram deviation falling with order >= {fmt(LATTICE_ORDER)} in eta on "
+                f"every non-umbilic surface): {', '.join(near)} (share of rings within delta <= "
+                f"{fmt(cfg['parallelogram_tol'])} at the finest resolution: "
+                + "; ".join(f"{fam} " + "/".join(f"{100 * st.loc[(s, fam), 'share_parallelogram']:.0f} %" for s in curved)
+                            for fam in near)
+                + "). There G1 and G3 "
                 + ("converge on every non-umbilic surface" if len(held) == len(near) else
                    f"converge on {', '.join(held) or 'none of them'}")
                 + " (median orders: " + "; ".join(f"{fam}: G1 {orders(fam, 'G1', curved)}, G3 {orders(fam, 'G3', curved)}"
@@ -98,13 +104,13 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
                 + ". " + ("The prediction holds." if len(held) == len(near) else "The prediction holds only in part.")
             )
         else:
-            lines.append("**Theorem 4.1.** No family has a majority of parallelogram rings here; the prediction is not tested.")
+            lines.append("**Theorem 4.1.** No family is a lattice image here; the prediction is not tested.")
         if far:
             conv_far = [fam for fam in far if all(on_all(fam, sc, curved) for sc in ("G1", "G3"))]
             lines.append("")
             lines.append(
-                "On the other families (parallelogram share at the finest resolution "
-                + ", ".join(f"{fam} " + "/".join(f"{100 * st.loc[(s, fam), 'share_parallelogram']:.0f} %" for s in curved)
+                "On the other families (delta order "
+                + ", ".join(f"{fam} " + "/".join(fmt_order(st.loc[(s, fam), 'delta_order']) for s in curved)
                             for fam in far)
                 + ") G1 and G3 converge on " + (", ".join(conv_far) if conv_far else "none")
                 + " (G1 median orders " + "; ".join(f"{fam}: {orders(fam, 'G1', curved)}" for fam in far) + ")."
@@ -173,30 +179,43 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
         proj = fam + "_projected"
         raw_ok = [sc for sc in names if on_all(fam, sc, surfaces)]
         proj_ok = [sc for sc in names if on_all(proj, sc, surfaces)]
-        sphere_ok = [sc for sc in ("G2", "G5", "H1") if "sphere" in surfaces and sc in names and ok("sphere", proj, sc)]
         d = structure[structure.family == fam]["dist_max_over_eta2"]
+        ring_k = [sc for sc in k_names if curvature.get_scheme(sc).level == "ring"]
+        raw_sphere = [sc for sc in ring_k if "sphere" in surfaces and ok("sphere", fam, sc)]
+        proj_sphere = [sc for sc in ring_k if "sphere" in surfaces and ok("sphere", proj, sc)]
+        proj_curved = [sc for sc in ring_k if on_all(proj, sc, curved)]
+        like_random = "random" in families and proj_sphere == [sc for sc in ring_k if "sphere" in surfaces
+                                                                 and ok("sphere", "random", sc)]
         lines.append(
-            f"- **{fam}: the positions, not the connectivity.** Its vertices lie off the surface by up to "
-            f"{fmt(float(d.max()), 2)} eta^2 (an O(h^2) error in position, which a curvature, a second derivative, "
-            f"turns into an O(1) error). As meshed, {len(raw_ok)} schemes converge on every surface "
-            f"({', '.join(raw_ok) or 'none'}); with every vertex moved to its closest surface point, {len(proj_ok)} "
-            f"({', '.join(proj_ok) or 'none'})"
-            + (f", and on the sphere the one-ring schemes {', '.join(sphere_ok)} recover Table 2's convergence" if sphere_ok else "")
-            + ". The fits that converge as meshed see the O(h^2) displacement over a wider stencil, where it is small "
-            "relative to the fit's size.")
+            f"- **{fam}: positions first, then connectivity.** Its vertices lie off the surface by up to "
+            f"{fmt(float(d.max()), 2)} eta^2: an O(h^2) error in position, which a one-ring curvature (a second "
+            f"difference over a ring of size h) turns into an O(1) error. As meshed, the one-ring K schemes converging "
+            f"on the sphere are {', '.join(raw_sphere) or 'none'}; with every vertex moved to its closest surface point "
+            f"(same connectivity) {', '.join(proj_sphere) or 'none'}"
+            + (", exactly those of the sphere's random meshes (Table 2)" if like_random and proj_sphere else "")
+            + f"; on the non-umbilic surfaces {', '.join(proj_curved) or 'none'} even then, since its rings are "
+            f"irregular (delta order " + "/".join(fmt_order(st.loc[(s, fam), 'delta_order']) for s in curved) + "). "
+            f"The schemes converging as meshed on every surface ({', '.join(raw_ok) or 'none'}) fit a surface over a "
+            f"wider stencil, where the O(h^2) displacement is small relative to the fit's size; projected, "
+            f"{', '.join(sc for sc in proj_ok if sc not in raw_ok) or 'no other scheme'} join them.")
     if "gmsh" in families and "G1" in names:
         par = [order(s, "gmsh", "G1", "parallelogram") for s in curved]
         allo = [order(s, "gmsh", "G1") for s in curved]
-        share = [st.loc[(s, "gmsh"), "share_parallelogram"] for s in curved]
+        g = meshes[meshes.family == "gmsh"].groupby(["surface", "level"])["share_parallelogram"].mean()
+        coarse = [float(g.loc[s].iloc[0]) for s in curved]
+        fine = [float(g.loc[s].iloc[-1]) for s in curved]
+        grows = all(b > a for a, b in zip(coarse, fine))
         lines.append(
             "- **gmsh: an order in between.** On the non-umbilic surfaces G1's median error falls with order "
             + ", ".join(fmt_order(x) for x in allo)
-            + f" (where a random mesh gives ~0 and a lattice 2). Second route: at the gmsh vertices that meet the "
+            + " (a random mesh gives ~0, a lattice image 2). Second route: at the gmsh vertices that meet the "
             "parallelogram criterion alone the order is " + ", ".join(fmt_order(x) for x in par)
-            + ", and the share of such vertices grows with the resolution (at the finest "
-            + ", ".join(f"{100 * x:.0f} %" for x in share)
-            + "): the frontal mesher's rings become more lattice-like as h falls, so the median vertex moves from the "
-            "irregular to the near-parallelogram population. The order is a mixture, not a rate of one kind of ring.")
+            + ", and the share of such vertices " + ("grows" if grows else "changes")
+            + " from the coarsest to the finest resolution ("
+            + ", ".join(f"{s} {100 * a:.0f} % -> {100 * b:.0f} %" for s, a, b in zip(curved, coarse, fine)) + ")"
+            + (": the frontal mesher's rings become more lattice-like as h falls, so the median vertex moves from the "
+               "irregular to the near-parallelogram population, and the fitted order is that of a mixture, not the "
+               "rate of one kind of ring." if grows else "."))
     if "cad" in families and "G5" in names:
         lines.append(
             "- **cad: long thin triangles do not hurt G1-G4.** The CAD-style grid (cells "
@@ -224,6 +243,5 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
     if mean_vs:
         lines += ["", f"The mean error does not converge in {len(mean_vs)} of the (family, surface, K scheme) cases where "
                   "the median does (e.g. " + ", ".join(f"{sc} on {fam} {s}" for fam, s, sc in mean_vs[:4])
-                  + "): a few bad rings (the coarse mesh's extraordinary vertices of Loop, the pole fans of the CAD "
-                  "grid, the irregular rings of gmsh) carry the mean; `fits.csv` has both orders."]
+                  + "): there the mean is carried by a minority of bad rings; `fits.csv` has both orders."]
     return "\n".join(lines) + "\n"
