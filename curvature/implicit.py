@@ -308,10 +308,12 @@ def _polynomial(terms):
 def wobbly_torus(R: float = 1.0, r: float = 0.4, amplitude: float = 0.5) -> ImplicitSurface:
     """A genus-1 surface without symmetry: ``T(x) + amplitude * W(x) = 0``.
 
-    ``T`` is the torus quartic of :func:`torus` and ``W`` the cubic :data:`WOBBLE`.  With the defaults the
-    surface lies within about 0.07 of the torus (``|W| / |grad T|``); measured on the closest points of a
-    marching-cubes mesh of 60^3 cells (13658 vertices): one component, Euler characteristic 0,
-    ``|grad F| >= 1.73`` on the surface, ``K`` in ``[-5.56, 2.09]``, ``H`` in ``[0.23, 1.78]``.  Larger amplitudes are refused (``amplitude <= 1``) because the surface may pinch.
+    ``T`` is the torus quartic of :func:`torus` and ``W`` the cubic :data:`WOBBLE`.  Measured on the closest
+    points of a marching-cubes mesh (spacing 0.03, 26592 vertices) with the defaults: one component, Euler
+    characteristic 0, within 0.098 of the torus, ``|grad F| >= 1.73``, ``K`` in ``[-5.56, 2.09]``, ``H`` in
+    ``[0.23, 1.78]``; at ``amplitude = 1``: still one component of genus 1, within 0.21 of the torus,
+    ``|grad F| >= 1.47``, ``K`` in ``[-8.5, 2.5]``, ``H`` down to 0.058 (nearly flat in the mean somewhere).
+    Amplitudes above 1 are refused: not checked, the surface may pinch.
 
     Parameters
     ----------

@@ -48,7 +48,8 @@ from curvature.mesh import check_closed_manifold
 
 from ..core.runner import RunError
 
-__all__ = ["FAMILIES", "ON_SURFACE", "PROJECTED", "SURFACES", "Target", "make_target", "family_mesh", "check_family_mesh",
+__all__ = ["FAMILIES", "ON_SURFACE", "PROJECTED", "SURFACES", "Target", "make_target", "family_mesh",
+           "check_family_mesh",
            "signed_volume"]
 
 FAMILIES = ("random", "marching_cubes", "gmsh", "loop", "remeshed", "cad")

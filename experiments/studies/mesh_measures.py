@@ -30,7 +30,8 @@ import numpy as np
 import curvature
 from curvature.mesh import gather_rings, one_rings
 
-__all__ = ["parallelogram_deviation", "ring_measures", "valence_counts", "obtuse_share", "nonpositive_area", "MAX_VALENCE_BIN"]
+__all__ = ["parallelogram_deviation", "ring_measures", "valence_counts", "obtuse_share", "nonpositive_area",
+           "MAX_VALENCE_BIN"]
 
 #: Valences above this are counted in one bin, ``>= MAX_VALENCE_BIN`` (pole fans of the CAD grid).
 MAX_VALENCE_BIN = 10

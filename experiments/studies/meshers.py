@@ -44,7 +44,8 @@ from pydantic import Field, model_validator
 import curvature
 from curvature.mesh import mean_edge_length, vertex_curvature
 
-from ..core.config import MAX_TOTAL_VERTICES, MAX_VERTICES, Fit, Levels, Model, Positive, Runner, Trials, Unit, check, nonempty
+from ..core.config import (MAX_TOTAL_VERTICES, MAX_VERTICES, Fit, Levels, Model, Positive, Runner, Trials, Unit, check,
+                           nonempty)
 from ..core.fitting import fit_power_law, fit_rows
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
@@ -308,7 +309,8 @@ def _structure(cfg, meshes: pd.DataFrame) -> pd.DataFrame:
                      "share_valence6": float(fine["share_valence6"]),
                      "share_parallelogram": float(fine["share_parallelogram"]),
                      "delta_median": float(fine["delta_median"]), "delta_order": delta_fit.order,
-                     "share_obtuse": float(fine["share_obtuse"]), "share_Sp_nonpositive": float(fine["share_Sp_nonpositive"]),
+                     "share_obtuse": float(fine["share_obtuse"]),
+                     "share_Sp_nonpositive": float(fine["share_Sp_nonpositive"]),
                      "dist_max": float(g["dist_max"].max()), "dist_max_over_eta2": float(g["dist_max_over_eta2"].max()),
                      "on_surface": bool(g["on_surface"].iloc[0])})
     return pd.DataFrame(rows)

@@ -71,7 +71,8 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
     for fam in families:
         every = [sc for sc in names if on_all(fam, sc, surfaces)]
         nonumb = [sc for sc in names if on_all(fam, sc, curved) and sc not in every]
-        sphere_only = [sc for sc in names if "sphere" in surfaces and ok("sphere", fam, sc) and not on_all(fam, sc, curved)]
+        sphere_only = [sc for sc in names
+                       if "sphere" in surfaces and ok("sphere", fam, sc) and not on_all(fam, sc, curved)]
         text = (f"- **{fam}**: on every surface " + (", ".join(every) if every else "no scheme"))
         if nonumb:
             text += "; on the non-umbilic ones also " + ", ".join(nonumb)
@@ -92,13 +93,13 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
                 f"lattice images (median parallelogram deviation falling with order >= {fmt(LATTICE_ORDER)} in eta on "
                 f"every non-umbilic surface): {', '.join(near)} (share of rings within delta <= "
                 f"{fmt(cfg['parallelogram_tol'])} at the finest resolution: "
-                + "; ".join(f"{fam} " + "/".join(f"{100 * st.loc[(s, fam), 'share_parallelogram']:.0f} %" for s in curved)
-                            for fam in near)
+                + "; ".join(f"{fam} " + "/".join(f"{100 * st.loc[(s, fam), 'share_parallelogram']:.0f} %"
+                                                 for s in curved) for fam in near)
                 + "). There G1 and G3 "
                 + ("converge on every non-umbilic surface" if len(held) == len(near) else
                    f"converge on {', '.join(held) or 'none of them'}")
-                + " (median orders: " + "; ".join(f"{fam}: G1 {orders(fam, 'G1', curved)}, G3 {orders(fam, 'G3', curved)}"
-                                                  for fam in near)
+                + " (median orders: "
+                + "; ".join(f"{fam}: G1 {orders(fam, 'G1', curved)}, G3 {orders(fam, 'G3', curved)}" for fam in near)
                 + "). Restricted to the vertices that meet the criterion the orders are "
                 + "; ".join(f"{fam}: G1 {orders(fam, 'G1', curved, 'parallelogram')}" for fam in near)
                 + ". " + ("The prediction holds." if len(held) == len(near) else "The prediction holds only in part.")
@@ -142,7 +143,8 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
         lines.append(
             "**Table 2 (random spheres).** On the sphere's random meshes (the paper's protocol) the median error "
             f"converges for {', '.join(rs) or 'no scheme'}"
-            + (f" (G2 order {fmt_order(order('sphere', 'random', 'G2'))}, G5 {fmt_order(order('sphere', 'random', 'G5'))})"
+            + (f" (G2 order {fmt_order(order('sphere', 'random', 'G2'))}, "
+               f"G5 {fmt_order(order('sphere', 'random', 'G5'))})"
                if {"G2", "G5"} <= set(names) else "")
             + "; on the non-umbilic surfaces' random meshes for "
             + (", ".join(sc for sc in names if on_all("random", sc, curved)) or "no scheme") + ".")
@@ -190,7 +192,8 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
             f"- **{fam}: positions first, then connectivity.** Its vertices lie off the surface by up to "
             f"{fmt(float(d.max()), 2)} eta^2: an O(h^2) error in position, which a one-ring curvature (a second "
             f"difference over a ring of size h) turns into an O(1) error. As meshed, the one-ring K schemes converging "
-            f"on the sphere are {', '.join(raw_sphere) or 'none'}; with every vertex moved to its closest surface point "
+            f"on the sphere are {', '.join(raw_sphere) or 'none'}; with every vertex moved to its closest surface "
+            "point "
             f"(same connectivity) {', '.join(proj_sphere) or 'none'}"
             + (", exactly those of the sphere's random meshes (Table 2)" if like_random and proj_sphere else "")
             + f"; on the non-umbilic surfaces {', '.join(proj_curved) or 'none'} even then, since its rings are "
@@ -219,9 +222,11 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
     if "cad" in families and "G5" in names:
         lines.append(
             "- **cad: long thin triangles do not hurt G1-G4.** The CAD-style grid (cells "
-            f"{fmt(cfg['cad_aspect'])} : 1, {fmt(100 * float(structure[structure.family == 'cad'].share_obtuse.mean()))} % "
+            f"{fmt(cfg['cad_aspect'])} : 1, "
+            f"{fmt(100 * float(structure[structure.family == 'cad'].share_obtuse.mean()))} % "
             f"obtuse triangles) is a lattice image, and G1 converges with order {orders('cad', 'G1', curved)}, "
-            f"while G5 (order {orders('cad', 'G5', curved)}), built for equal angles, does not on the non-umbilic surfaces.")
+            f"while G5 (order {orders('cad', 'G5', curved)}), built for equal angles, does not on the non-umbilic "
+            "surfaces.")
     lines += [""]
 
     # --- mesh structure ---------------------------------------------------------------------------------
@@ -231,17 +236,21 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
     lines.append(
         f"Vertices of the on-surface families lie within {fmt(float(on['dist_max'].max()), 2)} of the surface "
         "(the projection's tolerance); the off-surface ones up to "
-        f"{fmt(float(worst['dist_max']), 2)} ({worst['family']}, {worst['surface']}; {fmt(float(worst['dist_max_over_eta2']), 2)} "
+        f"{fmt(float(worst['dist_max']), 2)} ({worst['family']}, {worst['surface']}; "
+        f"{fmt(float(worst['dist_max_over_eta2']), 2)} "
         "eta^2). Median parallelogram deviation delta against eta (order 1 = a lattice image, 0 = irregular): "
-        + "; ".join(f"{fam} " + "/".join(fmt_order(st.loc[(s, fam), 'delta_order']) for s in surfaces) for fam in families)
+        + "; ".join(f"{fam} " + "/".join(fmt_order(st.loc[(s, fam), 'delta_order']) for s in surfaces)
+                    for fam in families)
         + f" ({' / '.join(surfaces)}). S_p <= 0 (G2-G4, H1 undefined) at the finest resolution at most "
         + f"{fmt(100 * float(structure['share_Sp_nonpositive'].max()), 2)} % of the vertices "
         f"({structure.loc[structure['share_Sp_nonpositive'].idxmax(), 'family']}); obtuse triangles from "
-        f"{fmt(100 * float(structure['share_obtuse'].min()), 2)} % to {fmt(100 * float(structure['share_obtuse'].max()), 2)} %.")
+        f"{fmt(100 * float(structure['share_obtuse'].min()), 2)} % to "
+        f"{fmt(100 * float(structure['share_obtuse'].max()), 2)} %.")
     mean_vs = [(fam, s, sc) for fam in families for s in curved for sc in k_names
                if ok(s, fam, sc) and not (order(s, fam, sc, table=fm) >= conv)]
     if mean_vs:
-        lines += ["", f"The mean error does not converge in {len(mean_vs)} of the (family, surface, K scheme) cases where "
+        lines += ["", f"The mean error does not converge in {len(mean_vs)} of the (family, surface, K scheme) cases "
+                  "where "
                   "the median does (e.g. " + ", ".join(f"{sc} on {fam} {s}" for fam, s, sc in mean_vs[:4])
                   + "): there the mean is carried by a minority of bad rings; `fits.csv` has both orders."]
     return "\n".join(lines) + "\n"

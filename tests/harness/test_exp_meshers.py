@@ -3,11 +3,9 @@ tested in test_mesh_families.py, the implicit surfaces in tests/lib/test_implici
 
 import json
 
-import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.core.report import fmt
 from experiments.studies import meshers
 
 TINY = """
@@ -57,7 +55,8 @@ def test_verdicts_are_the_fit_of_the_median(run):
     f = pd.read_csv(run / "fits.csv")
     from experiments.core.fitting import fit_power_law
 
-    g = s[(s.surface == "sphere") & (s.family == "random") & (s.scheme == "G2") & (s.subset == "all")].sort_values("eta")
+    g = s[(s.surface == "sphere") & (s.family == "random") & (s.scheme == "G2") & (s.subset == "all")]
+    g = g.sort_values("eta")
     fit = fit_power_law(g["eta"], g["median"], 3)
     r = f[(f.surface == "sphere") & (f.family == "random") & (f.scheme == "G2") & (f.subset == "all")
           & (f.statistic == "median")].iloc[0]

@@ -57,7 +57,8 @@ def test_goldman_derivatives_against_finite_differences():
     for k in range(3):
         e = np.zeros(3)
         e[k] = h
-        np.testing.assert_allclose((s.value(x + e) - s.value(x - e)) / (2 * h), s.gradient(x)[:, k], rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose((s.value(x + e) - s.value(x - e)) / (2 * h), s.gradient(x)[:, k],
+                                   rtol=1e-6, atol=1e-6)
         np.testing.assert_allclose((s.gradient(x + e) - s.gradient(x - e)) / (2 * h), s.hessian(x)[:, :, k],
                                    rtol=1e-6, atol=1e-5)
 
