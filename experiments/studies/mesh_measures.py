@@ -17,10 +17,14 @@ removes the normal part (projection onto the plane of the ring's normal, the nor
     ``delta = max_j |t_{j-1} + t_{j+1} - t_j| / mean_j |t_j|``   (``t_j``: ``e_j`` projected on the plane)
 
 ``delta = 0`` (to rounding) on a planar lattice, ``O(h)`` on the image of a lattice under a smooth map, and of
-order 1 on a random (Delaunay) ring.  A ring *meets the criterion* when its valence is 6 and ``delta <= tol``;
-the shipped ``tol = 0.1`` (configs/meshers.yaml ``parallelogram_tol``) is met by the lattice images of the
-study (Loop subdivision away from the coarse vertices, the CAD grid) at every resolution and by no ring of a
-random Delaunay mesh (measured: ``findings.md`` reports the share and the median ``delta`` of every mesh).
+order 1 on a random (Delaunay) ring.  A ring *meets the criterion* when its valence is 6 and ``delta <= tol``.
+Because ``delta = O(h)`` on a lattice image, the share of rings within a fixed tolerance grows with the
+resolution; the shipped ``tol = 0.1`` (configs/meshers.yaml ``parallelogram_tol``) is met, at the finest
+resolution of ``make meshers``, by 98-100 % of the Loop meshes' rings, 16-35 % of the CAD grid's (its 4 : 1
+cells give a larger ``delta`` at the same ``h``), 44-55 % of gmsh's, at most 3 % of the remeshed and 13 % of
+the marching-cubes rings, and by none of a random mesh's (``results/meshers/structure.csv``).  The measure free
+of a tolerance is the order of the median ``delta`` in ``eta``: about 1 on a lattice image, 0 on an irregular
+mesh (``structure.csv`` ``delta_order``).
 """
 
 from __future__ import annotations
