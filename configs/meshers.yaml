@@ -8,7 +8,7 @@ backend: loky             # loky | threading | sequential | dask
 scheduler: null
 surfaces: [sphere, ellipsoid, wobbly_torus]
 families: [random, marching_cubes, gmsh, loop, remeshed, cad]
-h: {coarsest: 0.2, n_levels: 4, ratio: 0.7071}   # target edge lengths 0.2 .. 0.07
+h: {coarsest: 0.2, n_levels: 4, ratio: 0.75}   # target edge lengths 0.2, 0.15, 0.1125, 0.084
 loop_levels: [1, 2, 3, 4]  # subdivisions of the coarse mesh (42 / 50 vertices)
 cad_aspect: 4.0            # cells 4 : 1 (long thin triangles)
 trials: 1
