@@ -20,8 +20,8 @@ removes the normal part (projection onto the plane of the ring's normal, the nor
 order 1 on a random (Delaunay) ring.  A ring *meets the criterion* when its valence is 6 and ``delta <= tol``.
 Because ``delta = O(h)`` on a lattice image, the share of rings within a fixed tolerance grows with the
 resolution; the shipped ``tol = 0.1`` (configs/meshers.yaml ``parallelogram_tol``) is met, at the finest
-resolution of ``make meshers``, by 98-100 % of the Loop meshes' rings, 16-35 % of the CAD grid's (its 4 : 1
-cells give a larger ``delta`` at the same ``h``), 44-55 % of gmsh's, at most 3 % of the remeshed and 13 % of
+resolution of ``make meshers``, by 98-100 % of the Loop meshes' rings, 12-22 % of the CAD grid's (its 4 : 1
+cells give a larger ``delta`` at the same ``h``), 40-46 % of gmsh's, at most 3 % of the remeshed and 12 % of
 the marching-cubes rings, and by none of a random mesh's (``results/meshers/structure.csv``).  The measure free
 of a tolerance is the order of the median ``delta`` in ``eta``: about 1 on a lattice image, 0 on an irregular
 mesh (``structure.csv`` ``delta_order``).
