@@ -359,6 +359,8 @@ def _tables(cfg, surfaces, families, names, fits, structure) -> str:
 
 def _plot(path, summary, surfaces, families, names):
     plt = mpl()
+    from matplotlib.ticker import NullFormatter
+
     k_schemes = [s for s in names if curvature.get_scheme(s).estimates == "K"]
     fig, axs = plt.subplots(len(surfaces), len(families), figsize=(2.6 * len(families), 2.5 * len(surfaces)),
                             squeeze=False, sharey="row")
@@ -375,7 +377,8 @@ def _plot(path, summary, surfaces, families, names):
                 ref = float(np.nanmedian(g["median"])) if g["median"].notna().any() else 1.0
                 ax.loglog([e0, e1], [ref * (e0 / e1) ** 2, ref], "k:", lw=0.8)
             ax.set_title(f"{fam}\n{s}", fontsize=8)
-            ax.tick_params(labelsize=6)
+            ax.xaxis.set_minor_formatter(NullFormatter())  # the minor labels of a short log axis overlap
+            ax.tick_params(which="both", labelsize=6)
             ax.grid(True, which="both", alpha=0.3)
             if i == len(surfaces) - 1:
                 ax.set_xlabel("mean edge length eta", fontsize=7)
