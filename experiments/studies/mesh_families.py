@@ -162,8 +162,11 @@ def _gmsh(target: Target, h: float) -> tuple[np.ndarray, np.ndarray]:
     except (ImportError, OSError) as exc:  # OSError: a system library of the wheel (libGLU, libX11) is missing
         raise RunError(f"family gmsh: cannot import gmsh ({type(exc).__name__}: {exc}); "
                            "install the harness extra (pip install curvature[harness])") from None
+    import locale
+
     if gmsh.isInitialized():
         gmsh.finalize()
+    saved = locale.setlocale(locale.LC_ALL, None)  # gmsh.initialize sets the process's locale from the environment
     gmsh.initialize(readConfigFiles=False, interruptible=False)  # leaves SIGINT to the harness
     try:
         gmsh.option.setNumber("General.Terminal", 0)
@@ -190,6 +193,7 @@ def _gmsh(target: Target, h: float) -> tuple[np.ndarray, np.ndarray]:
         _, elem_nodes = gmsh.model.mesh.getElementsByType(2)  # 3-node triangles
     finally:
         gmsh.finalize()
+        locale.setlocale(locale.LC_ALL, saved)
     v = np.asarray(coords, dtype=np.float64).reshape(-1, 3)
     index = np.full(int(np.max(tags)) + 1, -1, dtype=np.int64)
     index[np.asarray(tags, dtype=np.int64)] = np.arange(len(tags))

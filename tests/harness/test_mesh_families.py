@@ -42,6 +42,14 @@ def test_family_mesh_is_closed_outward_and_near_the_surface(targets, family, sur
         assert v.shape[0] == (162 if t.surface.chi == 2 else 200)
 
 
+def test_gmsh_leaves_the_locale_as_it_was(targets):
+    import locale
+
+    before = locale.setlocale(locale.LC_ALL, None)
+    mf.family_mesh("gmsh", targets["sphere"], 0.4)
+    assert locale.setlocale(locale.LC_ALL, None) == before
+
+
 def test_families_are_deterministic(targets):
     t = targets["ellipsoid"]
     for family in mf.FAMILIES:
