@@ -44,8 +44,8 @@ from pydantic import Field, model_validator
 import curvature
 from curvature.mesh import mean_edge_length, vertex_curvature
 
-from ..core.config import (MAX_TOTAL_VERTICES, MAX_VERTICES, Fit, Levels, Model, Positive, Runner, Trials, Unit, check,
-                           nonempty)
+from ..core.config import (MAX_TOTAL_VERTICES, MAX_VERTICES, Fit, Float, Levels, Model, Positive, Runner, Trials, Unit,
+                           check, nonempty)
 from ..core.fitting import fit_power_law, fit_rows
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
@@ -97,7 +97,7 @@ class Torus(Model):
 
     R: Annotated[Positive, Field(le=2.0)] = 1.0  #: major radius
     r: Annotated[Positive, Field(ge=0.25)] = 0.4  #: minor radius
-    amplitude: Annotated[float, Field(ge=0.0, le=1.0)] = 0.5  #: the wobbly torus's cubic (implicit.wobbly_torus)
+    amplitude: Annotated[Float, Field(ge=0.0, le=1.0)] = 0.5  #: the wobbly torus's cubic (implicit.wobbly_torus)
 
     @model_validator(mode="after")
     def _ratio(self):
@@ -114,7 +114,7 @@ class Config(Runner):
     families: Annotated[nonempty(Literal[FAMILIES]), check(_distinct)] = list(FAMILIES)
     h: Resolutions = Resolutions()  #: target edge lengths of every family but loop
     loop_levels: Annotated[nonempty(Annotated[int, Field(ge=0, le=MAX_LOOP)]), check(_distinct)] = [1, 2, 3, 4]
-    cad_aspect: Annotated[float, Field(ge=1.0, le=20.0)] = 4.0  #: cell aspect ratio of the cad family
+    cad_aspect: Annotated[Float, Field(ge=1.0, le=20.0)] = 4.0  #: cell aspect ratio of the cad family
     trials: Trials = 1  #: meshes per resolution of the random families (random, remeshed)
     #: registered names (peers included) or package.module:function; default: every registered pointwise scheme
     schemes: Optional[Annotated[nonempty(str), check(_distinct), check(_schemes_field_check)]] = None

@@ -91,6 +91,8 @@ def test_findings_and_tables_come_from_the_data(run):
     ("torus: {R: 1.0, r: 0.6}\n", "torus: R: R / r"),
     ("fit: {n_finest: 9}\n", "fit.n_finest: 9 exceeds"),
     ("surfaces: [sphere, sphere]\n", "surfaces: 'sphere' is listed twice"),
+    ("cad_aspect: 0.5\n", "cad_aspect: must be >= 1"),
+    ("torus: {amplitude: 2}\n", "torus.amplitude: must be <= 1"),
 ])
 def test_bad_configs_are_one_line_and_exit_2(run, assert_refused, body, msg):
     keys = {line.split(":")[0] for line in body.splitlines()}
