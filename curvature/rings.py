@@ -439,7 +439,23 @@ class RingGeometry:
         - cos(gamma_i) (eta_i^2 sin^2 phi_i + eta_{i+1}^2 sin^2 phi_{i+1}) / 4] / (4 sin gamma_i)``,
         with ``phi_{n+1} = phi_n + gamma_1`` and ``sin^2 phi = (1 - cos 2 phi) / 2``.
         """
-        c2 = self._cos2phi_wrap  # (n+1, M)
+        return self._area_g5_of(self._cos2phi_wrap)
+
+    @cached_property
+    def area_g5_cyclic(self):
+        """Section 5's ``A`` under the cyclic reading ``phi_{n+1} = phi_1`` (the ``G5_cyclic`` variant), (M,).
+
+        The same sum as :attr:`area_g5`; only the last term's ``phi_{n+1}`` differs: ``phi_1``
+        instead of ``phi_n + gamma_1 = phi_1 + 2 pi - defect``.  So ``cos 2 phi_{n+1}`` moves by
+        ``O(defect)``: the two readings agree to leading order and differ in the ``O(eta^2)``
+        relative correction, which decides G5 where ``2A - S_p`` is itself small (valence 3).
+        """
+        c2 = self._cos2phi_wrap.copy()
+        c2[-1] = c2[0]
+        return self._area_g5_of(c2)
+
+    def _area_g5_of(self, c2: np.ndarray) -> np.ndarray:
+        """Section 5's ``A`` from ``cos(2 phi_i)``, ``i = 1 .. n+1`` ((n+1, M) float ndarray), (M,)."""
         w = 1.0 - c2
         w *= 0.5  # sin^2(phi_i)
         w *= self._eta2_wrap  # eta_i^2 sin^2(phi_i), i = 1 .. n+1
@@ -499,6 +515,18 @@ def _g5(g: RingGeometry, c: dict):  # Section 5
     return c["G5"]
 
 
+def _g5_cyclic(g: RingGeometry, c: dict):
+    """G5 of Section 5 under the cyclic reading ``phi_{n+1} = phi_1`` (:attr:`RingGeometry.area_g5_cyclic`).
+
+    NaN where its own denominator is lost, ``|2A_cyc - S_p| <= G5_RTOL |S_p|`` (the test of
+    ``G5_ILL_CONDITIONED``, applied to this reading's ``A``; no status bit of its own).
+    """
+    s_p, a, h = g.module, g.area_g5_cyclic, g.mean_curvature
+    den = 2.0 * a - s_p
+    val = (g.defect - 2.0 * (s_p - a) * h * h) / den
+    return np.where(np.abs(den) <= G5_RTOL * np.abs(s_p), np.nan, val)
+
+
 def _principal(h: np.ndarray, g5: np.ndarray, sign: float) -> np.ndarray:
     """``h -/+ sqrt(max(h^2 - G5, 0))`` (remark after Theorem 5.2)."""
     return h + sign * np.sqrt(np.maximum(h * h - g5, 0.0))
@@ -512,6 +540,7 @@ KERNELS = {
     "G4": lambda g, c: g.defect / g.area_voronoi,  # remark after Theorem 4.1, pure circumcentric Voronoi area
     "G4_mixed": lambda g, c: g.defect / g.area_mixed,  # Meyer et al. 2003 mixed area
     "G5": _g5,
+    "G5_cyclic": _g5_cyclic,
     "H1": lambda g, c: g.mean_curvature,  # eq:dism
     "k_min": lambda g, c: _principal(g.mean_curvature, _g5(g, c), -1.0),
     "k_max": lambda g, c: _principal(g.mean_curvature, _g5(g, c), +1.0),
@@ -724,7 +753,13 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         ``phi_i = gamma_1 + ... + gamma_i``.  **The only scheme that depends on
         which neighbour comes first**: ``A`` measures the angles ``phi_i`` from
         ``p_1 = rings[:, 0]``.  At valence 3, ``2A - S_p -> 0`` (the paper's
-        ``A' - 2B' = 0``), so G5 is ill-conditioned there.
+        ``A' - 2B' = 0``), so G5 is ill-conditioned there.  ``phi_{n+1}`` is read as
+        ``phi_n + gamma_1`` (the sum continued with ``gamma_{n+1} = gamma_1``).
+        ``"G5_cyclic"`` the same with the cyclic reading ``phi_{n+1} = phi_1``
+        (:attr:`RingGeometry.area_g5_cyclic`): equal to G5 where the defect is 0,
+        ``O(eta^2)`` from it at regular vertices of valence >= 5, but its regular
+        valence-3 limit on the sphere diverges like ``eta^-2``.  NaN where its own
+        denominator is lost (``|2A - S_p| <= G5_RTOL |S_p|``; no status bit of its own).
         ``"H1"``  eq:dism, the unsigned cotangent mean curvature
         ``|sum_i (cot alpha_i + cot delta_i) e_i| / (4 S_p)``.
         ``"H1_signed"``: H1 with the sign of the mean curvature, positive on

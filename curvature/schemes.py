@@ -451,6 +451,9 @@ def _register_builtins() -> None:
          f"{paper}, remark after Theorem 5.2, signed"),
         ("k_max_signed", "k_max", True, True, vor | g5, "k_max signed (H1_signed, G5)", r"k_{\max,\pm}",
          f"{paper}, remark after Theorem 5.2, signed"),
+        # The cyclic reading of G5's phi_{n+1} (README, "G5's convention"); last, so DEFAULT_SCHEMES is unchanged.
+        ("G5_cyclic", "K", True, True, vor, "G5 cyclic (Section 5, phi_{n+1} = phi_1)", r"K^{(5c)}",
+         f"{paper}, Section 5, read with phi_(n+1) = phi_1"),
     ]
     for name, est, signed, start, den, label, latex, ref in table:
         _register_builtin(name, KERNELS[name], estimates=est, signed=signed, start_dependent=start,
