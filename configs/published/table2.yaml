@@ -9,11 +9,11 @@
 # (the paper prints no eps3).  Values are as printed (4 significant digits).
 # columns: which scheme each printed column reports (registered scheme names);
 # also_compare: schemes compared with a column as well (G4_mixed with eps4: is the
-# paper's G4 the mixed-area one?).  Every other scheme run is compared with the best
+# paper's G4 the mixed-area one?; G5_cyclic with eps5: the other reading of G5's phi_{n+1}).  Every other scheme run is compared with the best
 # published scheme estimating the same quantity.
 source: "Z. Xu and G. Xu, Discrete Schemes for Gaussian Curvature and Their Convergence, Table 2"
 columns: {eps1: G1, eps2: G2, eps4: G4, eps5: G5, epsH: H1}
-also_compare: {G4_mixed: eps4}
+also_compare: {G4_mixed: eps4, G5_cyclic: eps5}
 caption: "The asymptotic error eps^(i) over a sphere with very irregular connectivity."
 rows:
   - {N: 30,   eta: 0.710, eps1: 3.798e-01, eps2: 1.905e-01, eps4: 1.905e-01, eps5: 2.126e-01, epsH: 2.840e-02}

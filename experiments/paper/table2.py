@@ -26,7 +26,7 @@ Usage::
     python -m experiments.paper.table2 --config configs/table2.yaml --out results/table2
 
 writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``tails.csv``, ``g5_starts.csv``,
-``table2.md``, ``table2.tex``, ``comparison.md``, ``convergence.png``, ``heavy_tail.png``,
+``eta_normalised.csv``, ``seeds.csv`` (with ``replicate_seed``), ``voronoi.csv``, ``table2.md``, ``table2.tex``, ``comparison.md``, ``convergence.png``, ``heavy_tail.png``,
 ``triangulations.png`` and ``provenance.json`` into the output folder, atomically.
 """
 
@@ -110,6 +110,10 @@ class Config(Runner):
     g5_starts: Optional[bool] = None  #: G5 with every ring start (true needs G5; null: whenever G5 is run)
     g5_starts_trials: Optional[Annotated[int, Field(gt=0)]] = 20  #: ... on the first this many trials (null: all)
     fit: Fit2 = Fit2()
+    #: a second master seed: every trial again with it, to show which figures are stable across seeds (null: none)
+    replicate_seed: Optional[Annotated[int, Field(ge=0)]] = None
+    #: check defect = spherical Voronoi area on trial 0 of every N up to this (0: no check; scipy's SphericalVoronoi)
+    voronoi_check_max_n: Annotated[int, Field(ge=0, le=100_000)] = 5000
 
 
 def schema() -> type[Config]:
@@ -342,6 +346,48 @@ def g5_denominator_ratio(vertices, faces) -> np.ndarray:
     return out
 
 
+VORONOI_COLUMNS = ["N", "trial", "seed", "max_abs_diff", "max_rel_diff", "area_sum_minus_4pi", "eps2_voronoi",
+                   "eps2"]
+
+
+def voronoi_identity(vertices: np.ndarray, faces: np.ndarray) -> dict:
+    """On the convex hull of points on the unit sphere, the angular defect at a vertex is its spherical Voronoi area.
+
+    The face normals of the hull are the circumcentres of its (Delaunay) triangles on the
+    sphere, i.e. the vertices of the spherical Voronoi diagram; the Gauss image of a vertex,
+    whose area is its angular defect, is therefore exactly its Voronoi cell.  So G2 =
+    ``A_sph / S_p`` and ``eps2 = mean |A_sph / S_p - 1|``: G2's error on a random sphere is the
+    mismatch of the spherical and the planar (circumcentric) Voronoi areas.
+
+    Parameters
+    ----------
+    vertices : (N, 3) float ndarray
+        Points on the unit sphere (every one a hull vertex).
+    faces : (2N - 4, 3) int ndarray
+        Their convex hull, outward.
+
+    Returns
+    -------
+    dict
+        ``max_abs_diff`` (radians) and ``max_rel_diff`` of ``|defect - A_sph|`` over the
+        vertices, ``area_sum_minus_4pi`` (``sum A_sph - 4 pi``), ``eps2_voronoi`` =
+        ``mean |A_sph / S_p - 1|`` and ``eps2`` = ``mean |G2 - 1|`` (equal to rounding).
+        ``A_sph`` from :meth:`scipy.spatial.SphericalVoronoi.calculate_areas`.
+    """
+    from scipy.spatial import SphericalVoronoi
+
+    from curvature.mesh import vertex_curvature
+
+    v = np.asarray(vertices, dtype=np.float64)
+    a_sph = SphericalVoronoi(v, radius=1.0, center=np.zeros(3)).calculate_areas()
+    d = vertex_curvature(v, faces, ["defect", "area_voronoi", "G2"])
+    diff = np.abs(d["defect"] - a_sph)
+    return dict(max_abs_diff=float(diff.max()), max_rel_diff=float((diff / a_sph).max()),
+                area_sum_minus_4pi=float(a_sph.sum() - 4.0 * np.pi),
+                eps2_voronoi=float(np.mean(np.abs(a_sph / d["area_voronoi"] - 1.0))),
+                eps2=float(np.mean(np.abs(d["G2"] - 1.0))))
+
+
 def run_trial(N: int, trial: int, seed: int, schemes, n_threads: int | None = None, g5_starts: bool = False) -> dict:
     """One trial: mesh, ``eta``, and the error statistics of every scheme.
 
@@ -396,6 +442,34 @@ def trial_plan(cfg: dict) -> list[dict]:
     return tasks
 
 
+def _trials(cfg: dict, tasks: list, progress, desc: str):
+    """Every trial of `tasks` (:func:`trial_plan`), then errors, meshes, pooled vertex errors, tails and summary."""
+    from . import table2_report as report
+
+    results = run_tasks(run_trial, tasks, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
+                        desc=desc, progress=progress)
+    meshes = pd.DataFrame([r["mesh"] for r in results], columns=MESH_COLUMNS).sort_values(["N", "trial"])
+    errors = pd.DataFrame([row for r in results for row in r["errors"]], columns=ERROR_COLUMNS)
+    order = {s: i for i, s in enumerate(cfg["schemes"])}
+    errors = errors.assign(_o=errors["scheme"].map(order)).sort_values(["N", "trial", "_o"]).drop(columns="_o")
+    pooled = report.pool_vertex_errors(results)
+    tails = report.tail_table(pooled, cfg["tail_fraction"])
+    return results, meshes.reset_index(drop=True), errors.reset_index(drop=True), pooled, tails
+
+
+def _summary(cfg: dict, errors, tails, published, seed: int):
+    """:func:`experiments.paper.table2_report.summarize` with the bootstrap seeds of master `seed` and the tails."""
+    from . import table2_report as report
+
+    boot = {n: derive_seeds(seed, 1, salt=(n, BOOTSTRAP_SALT))[0] for n in cfg["N"]}
+    alpha = {(r.N, r.scheme): r.tail_index for r in tails.itertuples()}
+    summary = report.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
+                               resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"],
+                               tail_index=alpha)
+    # Per-vertex tail index of each cell (< 2: infinite variance, the interval of the mean is not reliable).
+    return summary.merge(tails[["N", "scheme", "tail_index"]], on=["N", "scheme"], how="left"), boot
+
+
 def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = None) -> Outcome:
     """The paper's Table 2 on random spheres: every trial, the summary, the tables and the figures of a checked config.
 
@@ -411,35 +485,41 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
         published = report.load_published(resolve_path(cfg["published"]))
     tasks = trial_plan(cfg)
     total_vertices = sum(n * t for n, t in zip(cfg["N"], cfg["trials"]))
-    results = run_tasks(
-        run_trial, tasks, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
-        desc=f"table2 ({len(tasks)} meshes, {total_vertices:,} vertices)", progress=progress,
-    )
+    results, meshes, errors, pooled, tails = _trials(
+        cfg, tasks, progress, f"table2 ({len(tasks)} meshes, {total_vertices:,} vertices)")
     t_trials = time.perf_counter() - t_start
-    meshes = pd.DataFrame([r["mesh"] for r in results], columns=MESH_COLUMNS).sort_values(["N", "trial"])
-    errors = pd.DataFrame([row for r in results for row in r["errors"]], columns=ERROR_COLUMNS)
-    order = {s: i for i, s in enumerate(cfg["schemes"])}
-    errors = errors.assign(_o=errors["scheme"].map(order)).sort_values(["N", "trial", "_o"]).drop(columns="_o")
-    meshes = meshes.reset_index(drop=True)
     g5 = None
     if cfg["g5_starts"]:
         g5 = pd.DataFrame([r["g5_starts"] for r in results if r["g5_starts"] is not None], columns=G5_START_COLUMNS)
         g5 = g5.sort_values(["N", "trial"]).reset_index(drop=True)
-    errors = errors.reset_index(drop=True)
-
-    boot = {n: derive_seeds(cfg["seed"], 1, salt=(n, BOOTSTRAP_SALT))[0] for n in cfg["N"]}
-    summary = report.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
-                               resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"])
+    del results
+    summary, boot = _summary(cfg, errors, tails, published, cfg["seed"])
     fits = report.fit_orders(summary, cfg["fit"]["n_finest"])
-    pooled = report.pool_vertex_errors(results)
-    tails = report.tail_table(pooled, cfg["tail_fraction"])
-    # Per-vertex tail index of each cell (< 2: infinite variance, the interval of the mean is not reliable).
-    summary = summary.merge(tails[["N", "scheme", "tail_index"]], on=["N", "scheme"], how="left")
+    normalised = report.eta_normalised(errors, published, summary, fits, boot,
+                                       resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"])
+    replicate = None
+    if cfg.get("replicate_seed") is not None:  # every trial again with another master seed: which figures are stable
+        rcfg = dict(cfg, seed=cfg["replicate_seed"], g5_starts=False)
+        _, _, rerr, rpooled, rtails = _trials(rcfg, trial_plan(rcfg), progress, f"table2 replicate ({len(tasks)} meshes)")
+        rsummary, _ = _summary(rcfg, rerr, rtails, published, cfg["replicate_seed"])
+        replicate = report.seed_stability({cfg["seed"]: (summary, tails, errors),
+                                           cfg["replicate_seed"]: (rsummary, rtails, rerr)})
+        del rpooled
+    voronoi = None
+    vor_ns = [n for n in cfg["N"] if n <= cfg.get("voronoi_check_max_n", 0)]
+    if vor_ns:
+        from curvature.generate import random_sphere
+
+        rows = []
+        for n in vor_ns:
+            s0 = derive_seeds(cfg["seed"], 1, salt=(n,))[0]  # trial 0 of size n
+            rows.append(dict(N=n, trial=0, seed=s0, **voronoi_identity(*random_sphere(n, s0))))
+        voronoi = pd.DataFrame(rows, columns=VORONOI_COLUMNS)
     figures = {"convergence.png": lambda path: plots.convergence_plot(summary, published, fits, path)}
     tail_scheme = "G5" if "G5" in cfg["schemes"] else cfg["schemes"][0]
     figures["heavy_tail.png"] = lambda path: plots.heavy_tail_plot(
         pooled, tail_scheme, cfg["tail_fraction"], path, reference="G2" if "G2" in cfg["schemes"] else None,
-        published=published)
+        published=published, summary=summary)
 
     t_fig = time.perf_counter()
     fig_ns = [n for n in cfg["N"] if n <= cfg["figure_max_n"]]
@@ -465,11 +545,18 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     tables = {"errors.csv": errors, "meshes.csv": meshes, "summary.csv": summary, "tails.csv": tails}
     if g5 is not None:
         tables["g5_starts.csv"] = g5
+    if len(normalised):
+        tables["eta_normalised.csv"] = normalised
+    if replicate is not None:
+        tables["seeds.csv"] = replicate
+    if voronoi is not None:
+        tables["voronoi.csv"] = voronoi
     texts = {
         "table2.md": report.table_markdown(summary, published, cfg["schemes"]),
         "table2.tex": report.table_latex(summary, published),
         "comparison.md": report.comparison_markdown(cfg, errors, meshes, summary, fits, published, timing=timing,
-                                                    memory=memory, g5_starts=g5, tails=tails, pooled=pooled),
+                                                    memory=memory, g5_starts=g5, tails=tails, pooled=pooled,
+                                                    normalised=normalised, replicate=replicate, voronoi=voronoi),
     }
     seeds = {str(n): derive_seeds(cfg["seed"], t, salt=(n,)) for n, t in zip(cfg["N"], cfg["trials"])}
     return Outcome(

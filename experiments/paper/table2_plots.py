@@ -72,7 +72,7 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
 
 
 def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path, reference: str | None = None,
-                    published=None) -> Path:
+                    published=None, summary: pd.DataFrame | None = None) -> Path:
     """The per-vertex distribution of ``|scheme - 1|``: survival function (log-log) and eps with the worst removed.
 
     Parameters
@@ -87,6 +87,9 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
         A second scheme drawn at the largest N for contrast (dashed).
     published : DataFrame, optional
         The paper's values of `scheme` in the right panel.
+    summary : DataFrame, optional
+        :func:`experiments.paper.table2_report.summarize`: the median trial of `scheme` (with the
+        distribution-free interval of the median) in the right panel, the statistic its verdicts use.
     """
     plt = mpl()
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.6), dpi=120)
@@ -135,11 +138,17 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
             trimmed.append(x[:-k].mean())
     bx.loglog(nn, full, "o-", color="tab:green", label=f"ε ({scheme}), all vertices")
     bx.loglog(nn, trimmed, "s--", color="tab:blue", label=f"ε ({scheme}), worst {fraction:.1%} removed")
+    if summary is not None and "median_trial" in summary:
+        d = summary[summary["scheme"] == scheme].sort_values("N")
+        if len(d):
+            yerr = np.vstack([d["median_trial"] - d["median_ci_low"], d["median_ci_high"] - d["median_trial"]])
+            bx.errorbar(d["N"], d["median_trial"], yerr=np.nan_to_num(yerr.clip(min=0.0)), fmt="^-", ms=5,
+                        color="tab:purple", capsize=2, label=f"ε ({scheme}), median trial (95 % interval)")
     col = published_of(published, scheme)
     if col is not None:
         bx.loglog(published.index, published[col], "D:", mfc="none", color="k", label=f"paper {col}")
     bx.set_xlabel("N")
-    bx.set_ylabel("ε (pooled over trials)")
+    bx.set_ylabel("ε (pooled over trials; median trial)")
     bx.set_title(f"ε with and without the worst {fraction:.1%}")
     bx.grid(True, which="both", alpha=0.3)
     bx.legend(fontsize=7, loc="upper right")

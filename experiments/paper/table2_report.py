@@ -179,14 +179,78 @@ def verdict(published: float, lo: float, hi: float, digits: int = 4, halfwidth: 
 
 
 def verdict_from_intervals(published: float, ci: tuple[float, float], trials: tuple[float, float],
-                           digits: int = 4) -> str:
-    """The verdict of the module docstring from the interval of the mean `ci` and the single-trial band `trials`."""
+                           digits: int = 4, halfwidth: float | None = None) -> str:
+    """The verdict of the module docstring from the interval of the mean `ci` and the single-trial band `trials`.
+
+    `halfwidth` overrides the rounding half-width ``half_unit(published, digits)`` (e.g. the
+    uncertainty of ``eps / eta^p`` that the 3 printed decimals of the paper's ``eta`` leave).
+    """
     if published is None or not np.isfinite(published):
         return "no published value"
-    h = half_unit(published, digits)
+    h = half_unit(published, digits) if halfwidth is None else halfwidth
     lo, hi = ci
     if published + h >= lo and published - h <= hi:
         return "consistent with our mean"
+    if published + h < trials[0]:
+        return "paper lower"
+    if published - h > trials[1]:
+        return "paper higher"
+    return "within single-trial scatter"
+
+
+# --- the heavy-tail rule ---------------------------------------------------------------
+
+#: A cell whose per-vertex errors have a measured tail index below this (:func:`tail_table`, Hill) has
+#: infinite variance: the mean over trials does not settle, and its verdict uses the median trial instead.
+HEAVY_TAIL_INDEX = 2.0
+
+#: Verdict of a heavy-tailed cell whose printed value meets the interval of our median trial.
+MEDIAN_VERDICT = "consistent with our median trial"
+
+
+def is_heavy_tailed(tail_index: float) -> bool:
+    """Whether a measured tail index (``P(error > x) ~ x^-alpha``) means infinite variance (``alpha < 2``).
+
+    Decided from the data of the cell (``tails.csv``), never from the scheme's name; an
+    unmeasured index (NaN) is not heavy.
+    """
+    return bool(np.isfinite(tail_index) and tail_index < HEAVY_TAIL_INDEX)
+
+
+def median_interval(x, level: float = 0.95) -> tuple[float, float]:
+    """Distribution-free ``level`` confidence interval of the median of `x` ((T,) float array_like).
+
+    From the order statistics of the sample (:func:`scipy.stats.quantile_test`, binomial):
+    valid whatever the tail, unlike a bootstrap of the mean.  ``(nan, nan)`` without
+    finite entries; the single value when there is one; the interval may be
+    unbounded (``-inf``/``inf``) for very few trials.
+    """
+    from scipy.stats import quantile_test
+
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return float("nan"), float("nan")
+    if x.size == 1 or np.all(x == x[0]):
+        return float(x[0]), float(x[0])
+    ci = quantile_test(x, q=float(np.median(x)), p=0.5).confidence_interval(level)
+    return float(ci.low), float(ci.high)
+
+
+def verdict_from_median(published: float, median_ci: tuple[float, float], trials: tuple[float, float],
+                        digits: int = 4) -> str:
+    """The verdict of a heavy-tailed cell: the median trial and the single-trial band.
+
+    ``consistent with our median trial`` if the printed value (± half a unit of its last
+    digit) meets `median_ci`; ``paper lower`` / ``paper higher`` if it lies below / above the
+    central band of single trials `trials`; ``within single-trial scatter`` otherwise.  The
+    percentile of the printed value among the trials (``frac_trials_le_paper``) goes with it.
+    """
+    if published is None or not np.isfinite(published):
+        return "no published value"
+    h = half_unit(published, digits)
+    if published + h >= median_ci[0] and published - h <= median_ci[1]:
+        return MEDIAN_VERDICT
     if published + h < trials[0]:
         return "paper lower"
     if published - h > trials[1]:
@@ -202,7 +266,7 @@ def _estimates(name: str):
 
 
 def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, bootstrap_seeds=None,
-              resamples: int = 2000, level: float = 0.95) -> pd.DataFrame:
+              resamples: int = 2000, level: float = 0.95, tail_index=None) -> pd.DataFrame:
     """Per N and scheme: trial statistics of the mean error and the comparison with the paper.
 
     Parameters
@@ -217,19 +281,26 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, 
         Seed of the bootstrap of size N (default: N itself).
     resamples, level : int, float
         Bootstrap resamples; coverage of both intervals.
+    tail_index : mapping (N, scheme) -> float, optional
+        Measured tail index of each cell (:func:`tail_table`).  A heavy-tailed cell
+        (:func:`is_heavy_tailed`) gets the median-trial verdict (:func:`verdict_from_median`)
+        and ``error_center`` = its median trial; every other cell the verdict of the mean
+        (:func:`verdict_from_intervals`) and ``error_center`` = the mean.
 
     Returns
     -------
     DataFrame
         ``N, scheme, eta_mean, error_mean, ci_low, ci_high, local_order, trials,
-        published, ratio, verdict`` (``local_order``: slope of log error against log
-        eta from the next coarser N; NaN at the coarsest) then ``error_std, trial_low, trial_high, frac_trials_le_paper,
+        published, ratio, verdict`` (``ratio`` = ``error_center`` / published: the median trial's for a
+        heavy-tailed cell; ``local_order``: slope of log ``error_center`` against log
+        eta from the next coarser N; NaN at the coarsest) then ``heavy_tail, verdict_basis, error_center,
+        median_trial, median_ci_low, median_ci_high, ratio_mean, error_std, trial_low, trial_high, frac_trials_le_paper,
         best_published_scheme, best_published, ratio_to_best_published,
         ratio_to_best_ours, eta_std, error_min, error_max, median_mean, p95_mean,
         max_mean, published_eta``.  ``best_published_scheme``: of the paper's
         schemes estimating the same quantity, the one with the smallest printed
-        error at that N; ``ratio_to_best_published`` = ours / its printed value,
-        ``ratio_to_best_ours`` = ours / our own mean of that scheme (NaN if not run).
+        error at that N; ``ratio_to_best_published`` = our ``error_center`` / its printed value,
+        ``ratio_to_best_ours`` = our ``error_center`` / ours of that scheme (NaN if not run).
     """
     g = errors.groupby(["N", "scheme"], sort=False)
     s = g.agg(
@@ -275,7 +346,6 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, 
         if np.isfinite(p) else np.nan for (n, sc), p in zip(keys, s["published"])
     ]
     # The best published scheme estimating the same quantity, per N.
-    ours = dict(zip(keys, s["error_mean"]))
     best_name, best_val = [], []
     for n, sc in keys:
         cands = []
@@ -288,21 +358,39 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, 
         best_val.append(v)
     s["best_published_scheme"] = best_name
     s["best_published"] = best_val
+    # The heavy-tail rule: the median trial (distribution-free interval) where the tail index is below 2.
+    med, med_ci = {}, {}
+    for (n, sc), d in errors.groupby(["N", "scheme"], sort=False):
+        x = d["mean_abs_error"].to_numpy(dtype=float)
+        med[(n, sc)] = float(np.nanmedian(x)) if np.isfinite(x).any() else np.nan
+        med_ci[(n, sc)] = median_interval(x, level)
+    alpha = {} if tail_index is None else dict(tail_index)
+    heavy = [is_heavy_tailed(alpha.get(k, np.nan)) for k in keys]
+    s["heavy_tail"] = heavy
+    s["verdict_basis"] = ["median trial (heavy tail)" if h else "mean" for h in heavy]
+    s["median_trial"] = [med[k] for k in keys]
+    s["median_ci_low"] = [med_ci[k][0] for k in keys]
+    s["median_ci_high"] = [med_ci[k][1] for k in keys]
+    s["error_center"] = np.where(heavy, s["median_trial"], s["error_mean"])
     with np.errstate(divide="ignore", invalid="ignore"):
-        s["ratio"] = s["error_mean"] / s["published"]
-        s["ratio_to_best_published"] = s["error_mean"] / s["best_published"]
+        s["ratio_mean"] = s["error_mean"] / s["published"]
+        s["ratio"] = s["error_center"] / s["published"]
+        s["ratio_to_best_published"] = s["error_center"] / s["best_published"]
+        ours = dict(zip(keys, s["error_center"]))
         s["ratio_to_best_ours"] = [e / ours.get((n, b), np.nan) if b else np.nan
-                                   for e, n, b in zip(s["error_mean"], s["N"], s["best_published_scheme"])]
-    s["verdict"] = [verdict_from_intervals(p, ci[k], band[k]) for p, k in zip(s["published"], keys)]
+                                   for e, n, b in zip(s["error_center"], s["N"], s["best_published_scheme"])]
+    s["verdict"] = [verdict_from_median(p, med_ci[k], band[k]) if h else verdict_from_intervals(p, ci[k], band[k])
+                    for p, k, h in zip(s["published"], keys, heavy)]
     # Local order of each cell: slope of log(error) against log(eta) from the next coarser N.
     s["local_order"] = np.nan
     for _, d in s.groupby("scheme", sort=False):
         d = d.sort_values("N")
         with np.errstate(divide="ignore", invalid="ignore"):
-            slope = np.diff(np.log(d["error_mean"].to_numpy())) / np.diff(np.log(d["eta_mean"].to_numpy()))
+            slope = np.diff(np.log(d["error_center"].to_numpy())) / np.diff(np.log(d["eta_mean"].to_numpy()))
         s.loc[d.index[1:], "local_order"] = slope
     first = ["N", "scheme", "eta_mean", "error_mean", "ci_low", "ci_high", "local_order", "trials", "published",
-             "ratio", "verdict",
+             "ratio", "verdict", "heavy_tail", "verdict_basis", "error_center", "median_trial", "median_ci_low",
+             "median_ci_high", "ratio_mean",
              "error_std", "trial_low", "trial_high", "frac_trials_le_paper", "best_published_scheme",
              "best_published", "ratio_to_best_published", "ratio_to_best_ours"]
     return s[first + [c for c in s.columns if c not in first]]
@@ -388,29 +476,38 @@ def tail_table(pooled: dict, fraction: float = 0.001) -> pd.DataFrame:
 
 
 def ranking(summary: pd.DataFrame) -> pd.DataFrame:
-    """Every scheme run at the largest N, ranked by mean error among the schemes estimating the same quantity.
+    """Every scheme run at the largest N, ranked by error among the schemes estimating the same quantity.
 
-    Columns ``rank, scheme, estimates, error_mean, ci_low, ci_high, vs_best``
-    (``vs_best``: ours / the best of the same kind in this run).
+    Columns ``rank, scheme, estimates, statistic, error, low, high, vs_best``: ``error`` is the
+    cell's ``error_center`` (the mean, or the median trial of a heavy-tailed cell: ``statistic``),
+    ``[low, high]`` its interval, ``vs_best``: ours / the best of the same kind in this run.
     """
-    cols = ["rank", "scheme", "estimates", "error_mean", "ci_low", "ci_high", "vs_best"]
+    cols = ["rank", "scheme", "estimates", "statistic", "error", "low", "high", "vs_best"]
     if summary.empty:
         return pd.DataFrame(columns=cols)
     n = summary["N"].max()
-    d = summary[summary["N"] == n][["scheme", "error_mean", "ci_low", "ci_high"]].copy()
-    d.insert(1, "estimates", [str(_estimates(s)) for s in d["scheme"]])
-    d = d.sort_values(["estimates", "error_mean"], na_position="last", kind="stable")
+    d = summary[summary["N"] == n].copy()
+    heavy = d["heavy_tail"].astype(bool) if "heavy_tail" in d else pd.Series(False, index=d.index)
+    center = d["error_center"] if "error_center" in d else d["error_mean"]
+    d = pd.DataFrame({
+        "scheme": d["scheme"], "estimates": [str(_estimates(s)) for s in d["scheme"]],
+        "statistic": np.where(heavy, "median trial", "mean"), "error": center,
+        "low": np.where(heavy, d.get("median_ci_low", np.nan), d["ci_low"]),
+        "high": np.where(heavy, d.get("median_ci_high", np.nan), d["ci_high"]),
+    })
+    d = d.sort_values(["estimates", "error"], na_position="last", kind="stable")
     # Equal to 1e-9 (G2, G3, G4 are one number by three formulas): one rank.
-    key = np.round(np.log10(d["error_mean"].where(d["error_mean"] > 0)), 9)
+    key = np.round(np.log10(d["error"].where(d["error"] > 0)), 9)
     d.insert(0, "rank", key.groupby(d["estimates"]).rank(method="min").astype("Int64"))
-    d["vs_best"] = d["error_mean"] / d.groupby("estimates")["error_mean"].transform("min")
+    d["vs_best"] = d["error"] / d.groupby("estimates")["error"].transform("min")
     d = d.reset_index(drop=True)[cols]
     d.attrs["N"] = int(n)
     return d
 
 
 def fit_orders(summary: pd.DataFrame, n_finest: int) -> pd.DataFrame:
-    """Observed order of every scheme: log-log fit of mean error against mean eta.
+    """Observed order of every scheme: log-log fit of the mean error (the median trial, at every N, for a scheme
+    with a heavy-tailed cell: :func:`is_heavy_tailed`) against mean eta.
 
     Returns
     -------
@@ -421,8 +518,10 @@ def fit_orders(summary: pd.DataFrame, n_finest: int) -> pd.DataFrame:
     """
     rows = []
     for scheme, d in summary.groupby("scheme", sort=False):
-        a = fit_power_law(d["eta_mean"], d["error_mean"])
-        f = fit_power_law(d["eta_mean"], d["error_mean"], n_finest=n_finest)
+        # The median trial at every N if any cell of the scheme is heavy-tailed (one statistic per fit).
+        y = d["median_trial"] if "heavy_tail" in d and d["heavy_tail"].astype(bool).any() else d["error_mean"]
+        a = fit_power_law(d["eta_mean"], y)
+        f = fit_power_law(d["eta_mean"], y, n_finest=n_finest)
         rows.append(dict(scheme=scheme, order_all=a.order, constant_all=a.constant, residual_all=a.residual,
                          levels_all=a.n_points, order_finest=f.order, constant_finest=f.constant,
                          residual_finest=f.residual, levels_finest=f.n_points))
@@ -438,6 +537,108 @@ def published_orders(published: pd.DataFrame, n_finest: int) -> pd.DataFrame:
         rows.append(dict(column=col, scheme=scheme, order_all=a.order, order_finest=f.order,
                          levels_all=a.n_points, levels_finest=f.n_points))
     return pd.DataFrame(rows)
+
+
+#: Columns of ``eta_normalised.csv``.
+NORMALISED_COLUMNS = ["scheme", "N", "p", "ours_mean", "ci_low", "ci_high", "trial_low", "trial_high", "paper",
+                      "paper_low", "paper_high", "ratio", "frac_trials_le_paper", "verdict_raw", "verdict"]
+
+
+def eta_normalised(errors: pd.DataFrame, published: pd.DataFrame | None, summary: pd.DataFrame,
+                   fits: pd.DataFrame, bootstrap_seeds=None, *, resamples: int = 2000,
+                   level: float = 0.95) -> pd.DataFrame:
+    """``eps / eta^p`` per trial against the paper's ``eps / eta^p`` with its own printed ``eta`` (``eta_normalised.csv``).
+
+    A scheme that converges like ``eta^p`` makes ``eps`` depend on the mesh size, and our
+    meshes are 1-3 % coarser than the paper's printed ``eta``; dividing by ``eta^p`` (each
+    trial by its own ``eta``, the paper's value by its printed one) takes that out.  Rows:
+    every scheme with a published column, no heavy-tailed cell (:func:`is_heavy_tailed`) and
+    a fitted order over the finest sizes (``fits.order_finest``) that rounds to ``p >= 1``.
+
+    Columns: ``ours_mean`` (mean over trials of ``eps_t / eta_t^p``) with its seeded bootstrap
+    interval ``[ci_low, ci_high]`` and the central band of single trials ``[trial_low,
+    trial_high]``; ``paper`` = printed ``eps / eta^p`` and ``[paper_low, paper_high]`` from the
+    3 printed decimals of ``eta`` (``eta ± 0.0005``); ``ratio`` = ours / paper;
+    ``frac_trials_le_paper``; ``verdict_raw`` (the un-normalised verdict of ``summary``) and
+    ``verdict`` (:func:`verdict_from_intervals` on the normalised values, with the half-width
+    of the paper's interval).
+    """
+    if published is None or not len(fits):
+        return pd.DataFrame(columns=NORMALISED_COLUMNS)
+    q = (50.0 * (1.0 - level), 50.0 * (1.0 + level))
+    order = dict(zip(fits["scheme"], fits["order_finest"]))
+    rows = []
+    for sc, d in summary.groupby("scheme", sort=False):
+        col = published_of(published, sc)
+        if col is None or published.attrs.get("columns", {}).get(col) != sc:  # its own column only
+            continue
+        if "heavy_tail" in d and d["heavy_tail"].astype(bool).any():
+            continue
+        o = order.get(sc, np.nan)
+        if not np.isfinite(o) or round(o) < 1:
+            continue
+        p = int(round(o))
+        for r in d.itertuples():
+            if r.N not in published.index:
+                continue
+            e = errors[(errors["N"] == r.N) & (errors["scheme"] == sc)]
+            x = (e["mean_abs_error"] / e["eta"] ** p).to_numpy(dtype=float)
+            seed = int(r.N) if bootstrap_seeds is None else int(bootstrap_seeds[r.N])
+            lo, hi = bootstrap_mean_ci(x, seed, resamples=resamples, level=level)
+            tl, th = np.nanpercentile(x, q)
+            pe, pv = float(published.loc[r.N, "eta"]), float(published.loc[r.N, col])
+            c, c_lo, c_hi = pv / pe**p, pv / (pe + 0.0005) ** p, pv / (pe - 0.0005) ** p
+            rows.append(dict(scheme=sc, N=int(r.N), p=p, ours_mean=float(np.nanmean(x)), ci_low=float(lo[0]),
+                             ci_high=float(hi[0]), trial_low=float(tl), trial_high=float(th), paper=c,
+                             paper_low=c_lo, paper_high=c_hi, ratio=float(np.nanmean(x)) / c,
+                             frac_trials_le_paper=float(np.mean(x <= c)), verdict_raw=r.verdict,
+                             verdict=verdict_from_intervals(c, (float(lo[0]), float(hi[0])), (float(tl), float(th)),
+                                                            halfwidth=max(c_hi - c, c - c_lo))))
+    return pd.DataFrame(rows, columns=NORMALISED_COLUMNS)
+
+
+#: Columns of ``seeds.csv``.
+SEED_COLUMNS = ["seed", "N", "scheme", "heavy_tail", "tail_index", "error_mean", "median_trial", "published",
+                "frac_trials_le_paper", "eps_trimmed", "worst_share", "max_trial", "verdict"]
+
+
+def seed_stability(runs: dict) -> pd.DataFrame:
+    """The figures of every cell under two (or more) master seeds, to tell stable figures from unstable ones.
+
+    Parameters
+    ----------
+    runs : dict
+        master seed -> ``(summary, tails, errors)`` of one full run (:func:`summarize`,
+        :func:`tail_table`, ``errors.csv``).
+
+    Returns
+    -------
+    DataFrame
+        ``seeds.csv``: per seed, N and scheme the mean over trials, the median trial, the
+        share of trials at or below the published value, the trimmed and pooled tail
+        figures (``eps_trimmed``, ``worst_share``, ``tail_index``), the largest trial mean
+        and the verdict.
+    """
+    rows = []
+    for seed, (summary, tails, errors) in runs.items():
+        t = tails.set_index(["N", "scheme"])
+        mx = errors.groupby(["N", "scheme"])["mean_abs_error"].max()
+        for r in summary.itertuples():
+            k = (r.N, r.scheme)
+            rows.append(dict(seed=seed, N=r.N, scheme=r.scheme, heavy_tail=bool(r.heavy_tail),
+                             tail_index=float(t.loc[k, "tail_index"]) if k in t.index else np.nan,
+                             error_mean=r.error_mean, median_trial=r.median_trial, published=r.published,
+                             frac_trials_le_paper=r.frac_trials_le_paper,
+                             eps_trimmed=float(t.loc[k, "eps_trimmed"]) if k in t.index else np.nan,
+                             worst_share=float(t.loc[k, "worst_share"]) if k in t.index else np.nan,
+                             max_trial=float(mx.get(k, np.nan)), verdict=r.verdict))
+    return pd.DataFrame(rows, columns=SEED_COLUMNS)
+
+
+def _spread(values) -> float:
+    """``(max - min) / mean`` of positive `values` (the relative spread of one figure across seeds)."""
+    v = np.asarray(values, dtype=float)
+    return float((v.max() - v.min()) / v.mean()) if v.size and np.all(np.isfinite(v)) and v.mean() > 0 else np.nan
 
 
 def g4_area_evidence(errors: pd.DataFrame, published: pd.DataFrame | None) -> pd.DataFrame | None:
@@ -524,7 +725,10 @@ def table_markdown(summary: pd.DataFrame, published: pd.DataFrame | None, scheme
         "Mean over vertices of |G - truth| (truth 1 for every scheme on the unit sphere); *ours* is the mean over "
         "the trials with its 95 % bootstrap interval (trials per N in brackets), *paper* the published value of "
         "that scheme (for a scheme without a column of its own: of the best published scheme estimating the same "
-        "quantity, named), *ratio* ours / paper. G4 is the circumcentric-Voronoi version (see comparison.md).",
+        "quantity, named), *ratio* ours / paper. G4 is the circumcentric-Voronoi version (see comparison.md). "
+        "† a heavy-tailed cell (per-vertex tail index below 2, `tails.csv`): *ours* is the median trial with the "
+        "distribution-free 95 % interval of the median, because the mean over trials does not settle there; "
+        "the ratio is the median trial's.",
         "",
         head,
         "|" + "---|" * (3 + len(cols)),
@@ -534,7 +738,8 @@ def table_markdown(summary: pd.DataFrame, published: pd.DataFrame | None, scheme
         eta = f"{any_row['eta_mean']:.4g} ± {any_row['eta_std']:.1e}" if np.isfinite(any_row["eta_std"]) else \
             f"{any_row['eta_mean']:.4g}"
         rows = [_cell(summary, n, s) for s in cols]
-        ours = [_ci(r["error_mean"], r["ci_low"], r["ci_high"]) for r in rows]
+        ours = [_ci(r["median_trial"], r["median_ci_low"], r["median_ci_high"]) + " †" if _heavy(r)
+                else _ci(r["error_mean"], r["ci_low"], r["ci_high"]) for r in rows]
         lines.append(f"| {n} | ours ({trials[n]}) | {eta} | " + " | ".join(ours) + " |")
         if published is not None and n in published.index:
             p = published.loc[n]
@@ -552,6 +757,11 @@ def table_markdown(summary: pd.DataFrame, published: pd.DataFrame | None, scheme
             lines.append(f"| | paper | {p['eta']:.3f} | " + " | ".join(paper) + " |")
             lines.append(f"| | ratio | {any_row['eta_mean'] / p['eta']:.3f} | " + " | ".join(ratio) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _heavy(r) -> bool:
+    """Whether a summary row is a heavy-tailed cell (its verdict and *ours* use the median trial)."""
+    return bool(r is not None and "heavy_tail" in r and r["heavy_tail"])
 
 
 def _ci(mean, lo, hi, latex=False) -> str:
@@ -573,7 +783,8 @@ def table_latex(summary: pd.DataFrame, published: pd.DataFrame | None, schemes=N
         "% Generated by python -m experiments.paper.table2; ours = mean over trials [95 % bootstrap interval].",
         r"\begin{table*}[h!]",
         r"\caption{The asymptotic error $\varepsilon^{(i)}$ over random triangulations of the unit sphere: "
-        r"ours (mean over trials and its 95\,\% bootstrap interval) and the published values.}",
+        r"ours (mean over trials and its 95\,\% bootstrap interval; $^\dagger$ heavy-tailed cells: median trial and "
+        r"the distribution-free 95\,\% interval of the median) and the published values.}",
         r"\centerline{",
         r"\begin{tabular}{c|c|c|" + "|".join("c" for _ in cols) + "}",
         r"\hline",
@@ -583,7 +794,8 @@ def table_latex(summary: pd.DataFrame, published: pd.DataFrame | None, schemes=N
     for n in ns:
         r0 = summary[summary["N"] == n].iloc[0]
         rows = [_cell(summary, n, s) for s in cols]
-        ours = [_ci(r["error_mean"], r["ci_low"], r["ci_high"], latex=True) for r in rows]
+        ours = [_ci(r["median_trial"], r["median_ci_low"], r["median_ci_high"], latex=True) + r"$^\dagger$"
+                if _heavy(r) else _ci(r["error_mean"], r["ci_low"], r["ci_high"], latex=True) for r in rows]
         lines.append(f"{n} & ours & {r0['eta_mean']:.3f} & " + " & ".join(ours) + r" \\")
         if published is not None and n in published.index:
             p = published.loc[n]
@@ -612,7 +824,8 @@ def _md_table(df: pd.DataFrame, formats: dict) -> list[str]:
 
 
 def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing=None, memory=None,
-                        g5_starts=None, tails=None, pooled=None) -> str:
+                        g5_starts=None, tails=None, pooled=None, normalised=None, replicate=None,
+                        voronoi=None) -> str:
     """The narrative comparison with the paper; every number is computed from the data passed in."""
     L: list[str] = []
     ns = list(cfg["N"])
@@ -677,12 +890,22 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
           f"{level:.0%} of single trials. Verdict: `consistent with our mean` if the printed value (± half a unit of "
           "its 4th significant digit) meets `ci`; `within single-trial scatter` if it misses `ci` but lies within "
           "the single-trial band (one mesh can give it); `paper lower` / `paper higher` if it lies below / above "
-          "that band. `≤ paper` = share of our trials whose ε is at most the printed value.", ""]
-    view = summary[["N", "scheme", "error_mean", "ci_low", "ci_high", "trial_low", "trial_high", "published",
-                    "ratio", "frac_trials_le_paper", "verdict"]].rename(
-        columns={"ci_low": "ci low", "ci_high": "ci high", "trial_low": "trials low", "trial_high": "trials high",
-                 "frac_trials_le_paper": "≤ paper"})
-    L += _md_table(view, {"error_mean": ".4e", "ci low": ".4e", "ci high": ".4e", "trials low": ".4e",
+          "that band. `≤ paper` = share of our trials whose ε is at most the printed value (the percentile of the "
+          f"printed value among our trials). **Heavy-tailed cells** (measured per-vertex tail index below "
+          f"{HEAVY_TAIL_INDEX:g}, `tails.csv`; `basis` = median trial): the variance is infinite and the mean over "
+          "trials does not settle, so the verdict uses the median trial instead of the mean: `consistent with our "
+          f"median trial` if the printed value meets the distribution-free {level:.0%} interval of the median "
+          "(`median low`, `median high`; order statistics), otherwise the single-trial band as above, and `ratio` "
+          "is the median trial's. The mean of such a cell is listed (`mean`) but settles nothing.", ""]
+    view = summary[["N", "scheme", "verdict_basis", "error_mean", "ci_low", "ci_high", "median_trial",
+                    "median_ci_low", "median_ci_high", "trial_low", "trial_high", "published", "ratio",
+                    "frac_trials_le_paper", "verdict"]].assign(
+        verdict_basis=lambda d: d["verdict_basis"].map(lambda b: "median" if b.startswith("median") else "mean")
+    ).rename(columns={"verdict_basis": "basis", "error_mean": "mean", "ci_low": "ci low", "ci_high": "ci high",
+                      "median_trial": "median trial", "median_ci_low": "median low", "median_ci_high": "median high",
+                      "trial_low": "trials low", "trial_high": "trials high", "frac_trials_le_paper": "≤ paper"})
+    L += _md_table(view, {"mean": ".4e", "ci low": ".4e", "ci high": ".4e", "median trial": ".4e",
+                          "median low": ".4e", "median high": ".4e", "trials low": ".4e",
                           "trials high": ".4e", "published": ".4e", "ratio": ".3f", "≤ paper": ".2f"})
     L.append("")
     compared = summary[summary["verdict"] != "no published value"]
@@ -691,20 +914,13 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
             lambda v: ", ".join(f"{k}: {c}" for k, c in v.value_counts().items()))
         L += ["Verdicts per scheme: " + "; ".join(f"{s} ({t})" for s, t in tally.items()) + ".", ""]
         n_mean = int((compared["verdict"] == "consistent with our mean").sum())
+        n_med = int((compared["verdict"] == MEDIAN_VERDICT).sum())
         n_scatter = int((compared["verdict"] == "within single-trial scatter").sum())
-        L += [f"Overall: {n_mean} of {len(compared)} published numbers are consistent with our mean, {n_scatter} more "
-              "lie within the scatter of single trials, "
-              f"{len(compared) - n_mean - n_scatter} outside it.", ""]
-    if "tail_index" in summary:
-        heavy = summary[(summary["tail_index"] < 2) & np.isfinite(summary["published"])]
-        if len(heavy):
-            L += ["**Heavy tails.** For " + ", ".join(f"{r.scheme} at N = {r.N}" for r in heavy.itertuples())
-                  + " the per-vertex errors have a tail index below 2 (`tails.csv`: P(error > x) ~ x^-α, α < 2), "
-                  "so their variance is infinite and a few vertices dominate a trial's ε; the bootstrap interval of "
-                  "the mean is then not reliable (it can even reach beyond the single-trial band). For these cells "
-                  "read the single-trial band and `≤ paper` instead: "
-                  + "; ".join(f"{r.scheme}, N = {r.N}: {r.frac_trials_le_paper:.0%} of our trials ≤ the paper's "
-                              f"{r.published:.3e}" for r in heavy.itertuples()) + ".", ""]
+        L += [f"Overall: {n_mean} of {len(compared)} published numbers are consistent with our mean, "
+              + (f"{n_med} (heavy-tailed cells) with our median trial, " if n_med else "")
+              + f"{n_scatter} more lie within the scatter of single trials, "
+              f"{len(compared) - n_mean - n_med - n_scatter} outside it.", ""]
+    L += _heavy_paragraph(summary)
     others = summary[~np.isfinite(summary["published"])]
     if len(others):
         L += ["Schemes without a published number of their own (a plug-in, G3, ...): compared with the best "
@@ -717,6 +933,8 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         L += _md_table(ov, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "best printed": ".4e",
                             "ours / best printed": ".3f", "ours / ours of best": ".3f"})
         L.append("")
+
+    L += _normalised_section(normalised, voronoi)
 
     # distribution of the vertex errors
     L += ["## Distribution over the vertices (means over trials)", ""]
@@ -752,18 +970,17 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         L.append("")
         L.append(_g4_conclusion(ev))
         L.append("")
-    L += ["The paper's Table 1 points the other way: at n = 4 it prints ε2 = 3.3571e+01 and ε4 = 3.3570e+01. "
-          "The circumcentric G4 equals G2 to rounding (~1e-16 relative) and cannot change the 5th digit; the mixed "
-          "area can (at n = 4 the corners at p are right angles only in the limit, so the mixed area departs from "
-          "S_p by O(η²) and its mean error is slightly smaller than G2's, as printed). See results/table1/"
-          "comparison.md, 'Which area the paper's G4 used'. So the two tables disagree on G4's area: Table 2 "
-          "needs the circumcentric one, Table 1's n = 4 row the mixed one (or a misprint).", ""]
+    L += ["Table 1 does not decide the question either way: its n = 4 row (ε2 = 3.3571e+01, ε4 = 3.3570e+01, "
+          "ε5 = 3.3593e+01) fits neither area at any level of our sweep (results/table1/comparison.md, 'The n = 4 "
+          "row'), so it is reported there as unexplained (a misprint or an unstated protocol).", ""]
 
     if g5_starts is not None and len(g5_starts):
         L += _g5_section(g5_starts, published)
 
     if tails is not None and len(tails):
         L += _tail_section(tails, summary, cfg)
+    L += _seeds_section(replicate, tails, cfg.get("tail_fraction", 0.001))
+    L += _readings_section(summary, replicate)
 
     L += ["## Notes", "",
           "* G2, G3 and G4 (circumcentric Voronoi area) are the same number computed by three formulas "
@@ -771,16 +988,159 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
           "* The paper's G5 (Section 5) depends on where the ring starts (phi_i = gamma_1 + ... + gamma_i); on "
           "meshes the ring of each vertex starts at its neighbour with the smallest vertex index "
           "(curvature.mesh), so G5 numbers depend on that convention, and the paper does not state its own.",
+          "* The paper's sum over i = 1..n needs phi_{n+1}; G5 reads it as phi_n + gamma_1 (the sum continued), "
+          "G5_cyclic (when run) as phi_1 (the index taken cyclically). The README says which is the default and why.",
           "* H1 is the unsigned cotangent mean curvature (eq:dism); on the unit sphere H = 1.",
           ""]
     rk = ranking(summary)
     if len(rk):
         L += [f"## Ranking at the finest level (N = {rk.attrs['N']})", "",
-              "Every scheme run, by mean error, within what it estimates; `vs_best` = ours / the best of the same kind "
-              "here. Schemes whose intervals overlap are not distinguished by this run.", ""]
-        L += _md_table(rk, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "vs_best": ".2f"})
+              "Every scheme run, within what it estimates, by its mean error over the trials with the bootstrap "
+              "interval, or (a heavy-tailed cell, `statistic` = median trial) by its median trial with the "
+              "distribution-free interval of the median; `vs_best` = ours / the best of the same kind here. Schemes "
+              "whose intervals overlap are not distinguished by this run.", ""]
+        L += _md_table(rk, {"error": ".4e", "low": ".4e", "high": ".4e", "vs_best": ".2f"})
         L.append("")
     return "\n".join(L)
+
+
+def _heavy_paragraph(summary: pd.DataFrame) -> list[str]:
+    """The heavy-tailed cells with a published value: median trial, percentile of the printed value, verdict."""
+    if "heavy_tail" not in summary:
+        return []
+    heavy = summary[summary["heavy_tail"].astype(bool) & np.isfinite(summary["published"])]
+    if not len(heavy):
+        return []
+    parts = [f"{r.scheme}, N = {r.N} (α = {r.tail_index:.2f}): paper {r.published:.3e} = {r.ratio:.2f}× our median "
+             f"trial {r.median_trial:.3e}, at the {r.frac_trials_le_paper:.0%} point of our trials; {r.verdict}"
+             for r in heavy.itertuples()]
+    return ["**Heavy tails: verdicts from the median trial.** " + "; ".join(parts) + ". (The means over trials of "
+            "these cells are in the table, but with a tail index near 1 they do not settle: a single vertex can "
+            "move them by a factor of 2, see 'Stable and unstable figures' below.)", ""]
+
+
+def _normalised_section(normalised: pd.DataFrame | None, voronoi: pd.DataFrame | None) -> list[str]:
+    """Why G2 converges like eta^2 on spheres (the Voronoi identity) and the verdicts with eps / eta^p."""
+    L: list[str] = []
+    if voronoi is not None and len(voronoi):
+        L += ["## G2 on spheres: the defect is the spherical Voronoi area (voronoi.csv)", "",
+              "On the convex hull of points on the unit sphere, the face normals are the circumcentres of the "
+              "spherical Delaunay triangles, i.e. the vertices of the spherical Voronoi diagram, so the Gauss image "
+              "of a vertex (whose area is its angular defect) is its Voronoi cell: defect = A_sph and G2 = A_sph / "
+              "S_p. Checked against scipy's SphericalVoronoi on trial 0 of every N: |defect − A_sph| ≤ "
+              f"{voronoi['max_abs_diff'].max():.1e} rad ({voronoi['max_rel_diff'].max():.1e} relative), and "
+              "mean |A_sph / S_p − 1| equals ε2 to "
+              f"{(voronoi['eps2_voronoi'] - voronoi['eps2']).abs().max():.1e}. So ε2 measures how far the planar "
+              "circumcentric cell S_p is from the spherical one, a relative O(η²) mismatch; the constant of ε2 / η² "
+              "is a property of the random cells, and a mesh that is slightly finer than ours gives a proportionally "
+              "smaller ε2.", ""]
+    if normalised is None or not len(normalised):
+        return L
+    L += ["## Normalised by η^p: the paper's finer meshes (eta_normalised.csv)", "",
+          "Our mean η is 1-3 % above the paper's printed η (table 'Mesh size η'), and a scheme converging like η^p "
+          "then has a proportionally larger ε. Each of our trials is divided by its own η^p and the paper's value by "
+          "its printed η^p (p: the fitted order over the finest sizes, rounded), with the interval that the 3 printed "
+          "decimals of η leave (η ± 0.0005); verdicts as above on the normalised values.", ""]
+    view = normalised.rename(columns={"ours_mean": "ours ε/η^p", "paper": "paper ε/η^p", "ci_low": "ci low",
+                                      "ci_high": "ci high", "trial_low": "trials low", "trial_high": "trials high",
+                                      "paper_low": "paper low", "paper_high": "paper high", "frac_trials_le_paper":
+                                      "≤ paper", "verdict_raw": "verdict of ε", "verdict": "verdict of ε/η^p"})
+    L += _md_table(view, {c: ".4f" for c in ("ours ε/η^p", "ci low", "ci high", "trials low", "trials high",
+                                              "paper ε/η^p", "paper low", "paper high")}
+                   | {"ratio": ".3f", "≤ paper": ".2f"})
+    L.append("")
+    rank = {"consistent with our mean": 0, "within single-trial scatter": 1, "paper lower": 2, "paper higher": 2}
+    better = normalised[normalised["verdict"].map(rank) < normalised["verdict_raw"].map(rank)]
+    worse = normalised[normalised["verdict"].map(rank) > normalised["verdict_raw"].map(rank)]
+    for sc, d in normalised.groupby("scheme", sort=False):
+        L.append(f"{sc}: ours/paper of ε/η^{int(d['p'].iloc[0])} = "
+                 + ", ".join(f"{r.ratio:.3f} (N = {r.N})" for r in d.itertuples()) + ".")
+    item = lambda r: (f"{r.scheme} at N = {r.N}: '{r.verdict_raw}' becomes '{r.verdict}' (paper/ours of ε/η^p = "  # noqa: E731
+                      f"{1.0 / r.ratio:.3f})")
+    L += ["", "Verdicts that η explains (closer once ε is divided by η^p): "
+          + ("; ".join(item(r) for r in better.itertuples()) if len(better) else "none") + "."]
+    L += ["", "Verdicts that η does not explain (farther once ε is divided by η^p: the paper's smaller η would call "
+          "for a smaller ε than it prints): " + ("; ".join(item(r) for r in worse.itertuples()) if len(worse)
+                                                 else "none") + "."]
+    L.append("")
+    return L
+
+
+def _seeds_section(replicate: pd.DataFrame | None, tails: pd.DataFrame | None, frac: float) -> list[str]:
+    """Which figures of the heavy-tailed cells are stable across two master seeds (seeds.csv)."""
+    if replicate is None or not len(replicate) or not replicate["heavy_tail"].any():
+        return []
+    seeds = list(dict.fromkeys(replicate["seed"]))
+    heavy = replicate[replicate["heavy_tail"].astype(bool)]
+    keys = list(dict.fromkeys(zip(heavy["N"], heavy["scheme"])))
+    L = ["## Stable and unstable figures: the heavy-tailed cells under two master seeds (seeds.csv)", "",
+         f"Every trial run again with master seed {seeds[1]} (the tables above use {seeds[0]}). Per cell and seed: "
+         "the mean over trials, the median trial, the percentile of the printed value among the trials, the "
+         f"ε with the worst {frac:.1%} of the pooled vertices removed (`trimmed`), their share of ε (`worst share`), "
+         "the tail index. `spread` = (max − min) / mean over the two seeds.", ""]
+    figures = (("error_mean", "mean", ".3e"), ("median_trial", "median trial", ".3e"),
+               ("frac_trials_le_paper", "≤ paper", ".0%"), ("eps_trimmed", "trimmed", ".3e"),
+               ("worst_share", "worst share", ".0%"), ("tail_index", "tail index", ".2f"))
+    L += ["| N | scheme | " + " | ".join(name for _, name, _ in figures) + " |", "|---|---|" + "---|" * len(figures)]
+    spread = {}
+    for n, sc in keys:
+        d = replicate[(replicate["N"] == n) & (replicate["scheme"] == sc)].set_index("seed")
+        if len(d) < 2:
+            continue
+        cells = []
+        for col, name, f in figures:
+            a, b = d.loc[seeds[0], col], d.loc[seeds[1], col]
+            sp = abs(a - b) if col == "frac_trials_le_paper" else _spread([a, b])
+            spread[(n, sc, name)] = sp
+            cells.append(f"{format(a, f)} / {format(b, f)} ({sp:.0%})")
+        L.append(f"| {n} | {sc} | " + " | ".join(cells) + " |")
+    L += ["", f"Each cell: seed {seeds[0]} / seed {seeds[1]} (spread; for `≤ paper` the difference).", ""]
+    n_max = max(n for n, _ in keys)
+    for sc in dict.fromkeys(sc for n, sc in keys if n == n_max):
+        d = replicate[(replicate["N"] == n_max) & (replicate["scheme"] == sc)].set_index("seed")
+        if len(d) < 2:
+            continue
+        v = lambda col, f, k: format(d.loc[seeds[k], col], f)  # noqa: E731
+        L.append(
+            f"At N = {n_max}, {sc}: the mean over trials is {v('error_mean', '.3e', 0)} with one seed and "
+            f"{v('error_mean', '.3e', 1)} with the other (spread {spread[(n_max, sc, 'mean')]:.0%}), and the worst "
+            f"{frac:.1%} of the vertices carry {v('worst_share', '.0%', 0)} of ε against {v('worst_share', '.0%', 1)}: "
+            "neither is a property of the scheme. Stable across the seeds: the median trial "
+            f"({v('median_trial', '.3e', 0)}, {v('median_trial', '.3e', 1)}; spread "
+            f"{spread[(n_max, sc, 'median trial')]:.0%}), the percentile of the printed value "
+            f"({v('frac_trials_le_paper', '.0%', 0)}, {v('frac_trials_le_paper', '.0%', 1)}), the trimmed ε "
+            f"({v('eps_trimmed', '.3e', 0)}, {v('eps_trimmed', '.3e', 1)}; spread "
+            f"{spread[(n_max, sc, 'trimmed')]:.1%}) and the tail index ({v('tail_index', '.2f', 0)}, "
+            f"{v('tail_index', '.2f', 1)}).")
+    L += ["", "The verdicts above use the stable ones (median trial, percentile).", ""]
+    return L
+
+
+def _readings_section(summary: pd.DataFrame, replicate: pd.DataFrame | None) -> list[str]:
+    """G5 against G5_cyclic (the two readings of Section 5's phi_{n+1}), when both were run."""
+    if not {"G5", "G5_cyclic"} <= set(summary["scheme"]):
+        return []
+    a = summary[summary["scheme"] == "G5"].set_index("N")
+    b = summary[summary["scheme"] == "G5_cyclic"].set_index("N")
+    ns = [n for n in a.index if n in b.index]
+    med = [b.loc[n, "median_trial"] / a.loc[n, "median_trial"] - 1.0 for n in ns]
+    mean = [b.loc[n, "error_mean"] / a.loc[n, "error_mean"] - 1.0 for n in ns]
+    L = ["## The two readings of G5's φ_{n+1} (G5, G5_cyclic)", "",
+         "G5 reads the paper's φ_{n+1} as φ_n + γ_1, G5_cyclic as φ_1. Change of G5_cyclic against G5: median trial "
+         + ", ".join(f"{m:+.1%} (N = {n})" for m, n in zip(med, ns)) + "; mean over trials "
+         + ", ".join(f"{m:+.1%}" for m in mean)]
+    if replicate is not None and len(replicate):
+        seeds = list(dict.fromkeys(replicate["seed"]))[1:]
+        for sd in seeds:
+            r = replicate[replicate["seed"] == sd]
+            ra, rb = r[r["scheme"] == "G5"].set_index("N"), r[r["scheme"] == "G5_cyclic"].set_index("N")
+            L[-1] += (f" (with seed {sd}: " + ", ".join(f"{rb.loc[n, 'error_mean'] / ra.loc[n, 'error_mean'] - 1:+.1%}"
+                                                      for n in ns if n in ra.index and n in rb.index) + ")")
+    L[-1] += (". The typical mesh hardly sees the reading; the mean moves by an amount that changes sign and size "
+              "with the seed, because both readings are heavy-tailed and their worst vertices differ. Where the "
+              "readings really differ is the regular valence-3 ring (results/valence3).")
+    L.append("")
+    return L
 
 
 def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg) -> list[str]:
@@ -799,13 +1159,15 @@ def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg) -> list[str]:
     g5 = tails[tails["scheme"] == "G5"]
     if len(g5):
         last = g5.iloc[-1]
-        others = tails[(tails["N"] == last["N"]) & (tails["scheme"] != "G5")]
+        others = tails[(tails["N"] == last["N"]) & ~tails["scheme"].isin(_heavy_schemes(summary))]
         L.append(
-            f"At N = {int(last['N'])} the worst {frac:.1%} of the vertices ({int(last['removed'])} of "
-            f"{int(last['vertices'])}) carry {last['worst_share']:.0%} of ε5 (trimmed ε5 = {last['eps_trimmed']:.3e} "
-            f"vs {last['eps']:.3e}); G5's tail index is {last['tail_index']:.2f}"
-            + (f" (other schemes: {others['tail_index'].min():.2f} .. {others['tail_index'].max():.2f})"
-               if len(others) else "") + "."
+            f"At N = {int(last['N'])} G5's tail index is {last['tail_index']:.2f}"
+            + (f" (schemes with a light tail: {others['tail_index'].min():.2f} .. {others['tail_index'].max():.2f})"
+               if len(others) else "")
+            + f"; removing the worst {frac:.1%} of the pooled vertices ({int(last['removed'])} of "
+            f"{int(last['vertices'])}) gives a trimmed ε5 = {last['eps_trimmed']:.3e}. The trimmed ε and the tail "
+            "index are stable across seeds; the share of ε5 that these vertices carry is not (it is set by the "
+            "largest few errors of the sample: 'Stable and unstable figures' below)."
         )
         if np.isfinite(last.get("den_median_worst", np.nan)):
             L.append(
@@ -815,28 +1177,30 @@ def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg) -> list[str]:
                 "|2A − S_p| / S_p = d gets an error of order 1/d, and a density of d that stays positive at 0 gives "
                 "exactly P(error > x) ~ 1/x. A tail index this close to 1 means that the expected ε5 over random "
                 "meshes is infinite or nearly so: ε5 of one mesh is finite, but averages over meshes do not settle, "
-                "and no number of trials pins the 'mean ε5' down."
+                "and no number of trials pins the 'mean ε5' down; the median trial does settle."
             )
         L.append("")
-        s5 = summary[(summary["scheme"] == "G5") & np.isfinite(summary["published"])]
-        if len(s5):
-            parts = [f"N = {int(r.N)}: {r.frac_trials_le_paper:.0%} of trials ≤ the paper's {r.published:.3e}"
-                     for r in s5.itertuples()]
-            L += ["So trial means of ε5 are skewed by single vertices and a z-score over few trials misleads; "
-                  "the share of our trials that reach the paper's ε5: " + "; ".join(parts) + ".", ""]
     return L
+
+
+def _heavy_schemes(summary: pd.DataFrame) -> list[str]:
+    """Schemes with at least one heavy-tailed cell (:func:`is_heavy_tailed`)."""
+    if "heavy_tail" not in summary:
+        return []
+    return list(dict.fromkeys(summary.loc[summary["heavy_tail"].astype(bool), "scheme"]))
 
 
 def _g5_section(g5: pd.DataFrame, published: pd.DataFrame | None) -> list[str]:
     cols = ["eps5_smallest", "eps5_random", "eps5_start_mean", "eps5_best", "eps5_worst", "start_spread_mean"]
-    t = g5.groupby("N")[cols].mean().reset_index()
+    t = g5.groupby("N")[cols].median().reset_index()  # the median trial: G5's tail makes means unsettled
     t.insert(1, "trials", g5.groupby("N").size().to_numpy())
     c5 = published_of(published, "G5")
     if published is not None and c5:
         t["paper_eps5"] = [published.loc[n, c5] if n in published.index else np.nan for n in t["N"]]
     L = ["## G5 and the ring start", "",
          "G5 of Section 5 uses phi_i = gamma_1 + ... + gamma_i, so it changes with the neighbour taken as p_1. "
-         "Each ring evaluated with every start (means over vertices, then over trials): `smallest` = the "
+         "Each ring evaluated with every start (means over vertices, then the median over trials, because G5's "
+         "heavy tail leaves means over trials unsettled): `smallest` = the "
          "mesh module's convention (the G5 column above), `random` = one uniformly random start per vertex, "
          "`start_mean` = averaged over all starts, `best`/`worst` = the start with the smallest/largest error "
          "per vertex, `start_spread_mean` = mean over vertices of max − min of G5 over the starts.", ""]
@@ -846,14 +1210,12 @@ def _g5_section(g5: pd.DataFrame, published: pd.DataFrame | None) -> list[str]:
         x = t[t["paper_eps5"].notna()]
         within = ((x["paper_eps5"] >= x["eps5_best"]) & (x["paper_eps5"] <= x["eps5_worst"])).sum()
         last = x.iloc[-1]
-        L += [f"The paper's ε5 lies between our best-start and worst-start means at {int(within)} of {len(x)} sizes; "
-              "that band is only a bound (no convention picks the best or worst start). At N = "
+        L += [f"The paper's ε5 lies between our best-start and worst-start median trials at {int(within)} of "
+              f"{len(x)} sizes; that band is only a bound (no convention picks the best or worst start). At N = "
               f"{int(last['N'])} the paper's ε5 is {last['paper_eps5'] / last['eps5_smallest']:.2f}× our "
               f"smallest-index start, {last['paper_eps5'] / last['eps5_random']:.2f}× a random start and "
-              f"{last['paper_eps5'] / last['eps5_worst']:.2f}× the worst start. These are means over the "
-              f"{int(last['trials'])} trials of the start study only; with the heavy tail of G5 (next section) a mean "
-              "over a few trials moves with the rare trial that holds an extreme vertex, so compare them with the "
-              "all-trial G5 interval above rather than read the factors as constants.", ""]
+              f"{last['paper_eps5'] / last['eps5_worst']:.2f}× the worst start (median trials of the "
+              f"{int(last['trials'])} trials of the start study).", ""]
     return L
 
 
