@@ -42,6 +42,7 @@ __all__ = [
     "quadratic_form_on_circle",
     "cubic_form_on_circle",
     "borrelli_coefficients",
+    "borrelli_valence4",
 ]
 
 #: Largest valence :func:`regular_rings` builds.  The paper's regular vertices have valence 3 to about 10; 64
@@ -332,3 +333,40 @@ def borrelli_coefficients(n):
     a = (2.0 * nn - nn * np.cos(2.0 * t) - nn * np.cos(t)) / s
     b = (nn + 0.5 * nn * np.cos(2.0 * t) - 1.5 * nn * np.cos(t)) / s
     return a, b
+
+
+def borrelli_valence4(coeffs, axis_angle=0.0) -> np.ndarray:
+    r"""Limit of ``defect / S_p`` at a regular valence-4 vertex (Borrelli, Cazals and Morvan 2003).
+
+    At ``n = 4`` the expansion of :func:`borrelli_coefficients` does not hold: the
+    defect depends on how the ring sits against the principal directions.  For a
+    regular valence-4 ring whose directions are ``axis_angle + k pi / 2``
+    (``S_p' = eta^2``),
+
+    .. math:: \frac{2\pi - \sum_i \gamma_i}{S_p} \to K + \frac{(k_1 - k_2)^2}{4}\sin^2 2\psi,
+
+    ``psi`` the angle between the ring's axes and the principal directions.  It
+    equals ``K`` only for rings aligned with the principal directions (``psi = 0``
+    or ``pi / 2``); at 45 degrees it is ``H^2``.  With ``f = a20 x^2 + a11 x y + a02 y^2``,
+    ``(k_1 - k_2)^2 / 4 = (a20 - a02)^2 + a11^2`` and ``tan 2 phi = a11 / (a20 - a02)`` for
+    a principal direction ``phi``, so the correction is
+    ``(a11 cos 2 alpha - (a20 - a02) sin 2 alpha)^2`` (``alpha = axis_angle``): ``a11^2`` for
+    the axis-aligned ring of Section 7, which the mesh cannot see (Section 6).
+
+    Parameters
+    ----------
+    coeffs : (M, 3) float array_like
+        ``(a20, a11, a02)`` (a single ``(3,)`` vector is ``M = 1``).
+    axis_angle : float or (M,) float array_like
+        Direction of the first ring neighbour from the x axis, radians.
+
+    Returns
+    -------
+    (M,) float ndarray
+        The pointwise limit of G2 (= G3 = G4 = G4_mixed = G5 at ``n = 4``) as ``eta -> 0``.
+    """
+    a = _as_coeff_array(coeffs, 3, "coeffs")
+    a20, a11, a02 = a[:, 0], a[:, 1], a[:, 2]
+    two_alpha = 2.0 * np.asarray(axis_angle, dtype=np.float64)
+    k = 4.0 * a20 * a02 - a11 * a11
+    return k + (a11 * np.cos(two_alpha) - (a20 - a02) * np.sin(two_alpha)) ** 2

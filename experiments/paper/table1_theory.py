@@ -48,15 +48,23 @@ Likewise ``|G2 - K| -> |beta| (k_M - k_m)^2`` (``n != 4``), and at ``n = 4``
 returns these laws ``factor(n) * Q(a)``; two cells of one scheme have a
 distribution-free ratio exactly when they share ``Q``.
 
-``n = 4`` is excluded from Borrelli's formula (the defect depends on the
-principal directions there).  Its leading term is obtained here from the Gauss
+``n = 4`` is excluded from Borrelli's formula above (the defect depends on the
+principal directions there).  Borrelli et al. give the valence-4 result separately:
+at a regular valence-4 vertex ``defect / S_p -> K + (k_1 - k_2)^2 sin^2(2 psi) / 4``,
+``psi`` the angle between the ring's axes and the principal directions
+(:func:`curvature.sampling.borrelli_valence4`, checked against the measured G2 to
+better than 1e-3 relative in ``tests/lib/test_valence4_limit.py``).  This is the closed
+form of every ``n = 4`` cell (:func:`theory_limits`): the ring of Section 7 lies on the
+axes (``psi`` = the angle of a principal direction), so the correction is ``a11^2``.
+An independent derivation of the same leading term comes from the Gauss
 map: in gnomonic coordinates the unit normal of triangle ``p_0 p_k p_{k+1}`` is
 ``-g_k`` (``g_k`` the gradient of the linear interpolant of ``f`` on the projected
 triangle), the defect is the area of the spherical polygon of these normals, so
 ``defect = eta^2 area(G_1 ... G_n) + O(eta^4)`` with ``u_k . G_k = e_k``,
 ``u_{k+1} . G_k = e_{k+1}``.  :func:`leading_defect` implements this for every
 ``n``; for ``n != 4`` it reproduces Borrelli's ``A' K + B' (k_M^2 + k_m^2)`` (tested),
-and at ``n = 4`` it gives ``4 a20 a02`` (the mesh does not see ``a11``: Section 6).
+and at ``n = 4`` it gives ``4 a20 a02 = K + a11^2``, Borrelli's valence-4 limit at
+``psi`` for the axis-aligned ring (tested; the mesh does not see ``a11``: Section 6).
 """
 
 from __future__ import annotations
@@ -233,12 +241,17 @@ def has_closed_form(scheme: str) -> bool:
 def theory_limits(coeffs, n: int) -> dict:
     """Leading-order limits (eta -> 0) of each scheme's value, (M,) arrays.
 
-    ``n != 4`` uses Borrelli's ``A' K + B' (k_M^2 + k_m^2)``; ``n = 4`` the Gauss-map
-    defect ``4 a20 a02`` (see the module docstring).  G5 at ``n = 3`` is NaN (0/0).
+    ``n != 4`` uses Borrelli's ``A' K + B' (k_M^2 + k_m^2)``; ``n = 4`` Borrelli et al.'s
+    valence-4 result ``defect / S_p -> K + (k_1 - k_2)^2 sin^2(2 psi) / 4`` with the ring's
+    first axis along x (:func:`curvature.sampling.borrelli_valence4`; ``S_p' = eta^2``).
+    G5 at ``n = 3`` is NaN (0/0).
     """
     pc = patch_curvature(coeffs)
     q = dict(ring_coefficients(n), n=n, K=pc["K"], H=pc["H"])
-    q["defect"] = leading_defect(coeffs, n) if n == 4 else q["A"] * pc["K"] + q["B"] * (pc["k_max"] ** 2 + pc["k_min"] ** 2)
+    if n == 4:
+        q["defect"] = q["S"] * sampling.borrelli_valence4(coeffs, axis_angle=0.0)
+    else:
+        q["defect"] = q["A"] * pc["K"] + q["B"] * (pc["k_max"] ** 2 + pc["k_min"] ** 2)
     return {name: limit(q) for name, limit in _LIMITS.items()}
 
 

@@ -9,7 +9,9 @@ the origin is ``K = 4 - c^2``.  Any scheme's value is therefore independent of
 Outputs (``results/counterexample``):
 
 * ``summary.csv``: ``c``, ``K_exact``, one column per scheme of the config's
-  ``schemes:`` (any registered scheme, ring- or mesh-level) at ``r``, and
+  ``schemes:`` (any registered scheme, ring- or mesh-level) at ``r``, its
+  closed-form limit ``<scheme>_theory`` (:func:`theory_limits`, Borrelli et al.'s
+  valence-4 result; NaN without one), and
   ``H_exact``, ``H1`` (the mean curvature, 2 for every ``c``, is not fooled);
 * ``limit.csv``: each scheme against ``r`` (levels), evaluated at the smallest
   and the largest ``c``, with their bit-equality;
@@ -76,6 +78,24 @@ def valence4_rings(c: np.ndarray, r: float) -> np.ndarray:
     return np.stack([x, y, z], axis=-1)
 
 
+def theory_limits(c: np.ndarray, schemes) -> dict:
+    """Closed-form ``r -> 0`` limit of each scheme at the Section 6 ring, (C,) per scheme (NaN: no closed form).
+
+    Borrelli et al.'s valence-4 result, ``defect / S_p -> K + (k_1 - k_2)^2 sin^2(2 psi) / 4``
+    (:func:`curvature.sampling.borrelli_valence4`): on ``x^2 + c x y + y^2`` the principal
+    directions are the diagonals (``psi = 45`` degrees) and ``(k_1 - k_2)^2 = 4 c^2``, so the
+    limit is ``4 - c^2 + c^2 = 4`` for every ``c``.  Each scheme's limit is that ratio
+    times its area's ratio to ``S_p`` (:func:`experiments.paper.table1_theory.theory_limits`:
+    G1 -> 3/2 of it, G5 -> G2 at ``n = 4``); a scheme without a closed form gets NaN.
+    """
+    from ..paper import table1_theory
+
+    coeffs = np.stack([np.ones_like(c), c, np.ones_like(c)], axis=1)
+    lim = table1_theory.theory_limits(coeffs, 4)
+    return {s: np.asarray(lim[s], dtype=float) if table1_theory.has_closed_form(s) else np.full(c.size, np.nan)
+            for s in schemes}
+
+
 def compute(cfg: dict) -> Outcome:
     """Scheme values at the valence-4 counterexample, for every c and every r."""
     c = np.asarray(cfg["c_values"], dtype=float)
@@ -95,6 +115,9 @@ def compute(cfg: dict) -> Outcome:
     summary = pd.DataFrame({"c": c, "K_exact": K})
     for s in schemes:
         summary[s] = vals[s]
+    theory = theory_limits(c, schemes)
+    for s in schemes:
+        summary[f"{s}_theory"] = theory[s]
     summary["H_exact"] = 2.0  # (f_xx + f_yy) / 2 at the origin, for every c
     if "H1" not in schemes:
         summary["H1"] = vals["H1"]
@@ -151,6 +174,8 @@ def compute(cfg: dict) -> Outcome:
         "",
         f"Mean curvature is not fooled: H = 2 for every c and H1 -> {fmt(lim['H1'], 6)}.",
         "",
+        _theory_text(schemes, theory, lim_x),
+        "",
         f"## Values at r = {fmt(cfg['r'])} (spread over c, max |error| over c)",
         "",
         md_table(
@@ -177,6 +202,23 @@ def compute(cfg: dict) -> Outcome:
         seeds=None,
         extra={"experiment": "counterexample", "bit_equal_all": bit_equal_all},
     )
+
+
+def _theory_text(schemes, theory: dict, lim_x: dict) -> str:
+    """How the Richardson-extrapolated limits compare with Borrelli et al.'s valence-4 closed form."""
+    have = [s for s in schemes if np.isfinite(theory[s]).all()]
+    if not have:
+        return "No scheme run has a closed-form valence-4 limit."
+    rel = {s: abs(lim_x[s] - float(theory[s][0])) / abs(float(theory[s][0])) for s in have}
+    return ("**Theory.** Borrelli et al.'s valence-4 result, defect / S_p -> K + (k_1 - k_2)^2 sin^2(2 psi) / 4 with psi "
+            "the angle between the ring's axes and the principal directions, gives here psi = 45 degrees and "
+            "(k_1 - k_2)^2 = 4 c^2, so defect / S_p -> 4 - c^2 + c^2 = 4 for every c: the c-independence is the "
+            "closed form's, and it equals K only where (k_1 - k_2) sin 2 psi = 0: here only at the umbilic c = 0. Closed-form limits "
+            "(column `<scheme>_theory` of summary.csv): "
+            + ", ".join(f"{s} {fmt(float(theory[s][0]), 6)}" for s in have)
+            + "; the extrapolated limits agree to " + ", ".join(f"{s} {rel[s]:.1e}" for s in have) + " (relative)"
+            + (f"; no closed form for {', '.join(s for s in schemes if s not in have)}" if len(have) < len(schemes)
+               else "") + ".")
 
 
 def _where_right(scheme: str, lim: float, truth=None, c=None, estimates: str = "K", tol: float = 1e-6) -> str:

@@ -120,3 +120,18 @@ def test_the_c_bound_is_where_k_keeps_its_four():
     cfg = validate({"c_values": [-ce.MAX_C, 0.0, ce.MAX_C], "r": 1e-3, "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.1}}, ce.Config)
     s = ce.compute(cfg).tables["summary.csv"]
     assert np.isfinite(s.to_numpy(dtype=float)).all() and s["K_exact"].tolist() == [4.0 - 1e12, 4.0, 4.0 - 1e12]
+
+
+def test_theory_column_is_borrelli_valence4_and_matches_the_limit():
+    # Borrelli et al. at n = 4: defect / S_p -> K + (k1 - k2)^2 sin^2(2 psi) / 4 = 4 - c^2 + c^2 (psi = 45 degrees).
+    import curvature
+
+    c = np.array([-2.0, 0.5, 3.0])
+    th = ce.theory_limits(c, ["G1", "G2", "G5", "H1_copy_without_closed_form"])
+    np.testing.assert_allclose(th["G2"], 4.0, rtol=1e-14)
+    np.testing.assert_allclose(th["G5"], th["G2"], rtol=1e-14)  # G5 -> G2 at n = 4
+    np.testing.assert_allclose(th["G1"], 6.0, rtol=1e-14)  # 3 S_p' / A(p) = 3/2
+    assert np.isnan(th["H1_copy_without_closed_form"]).all()
+    v = curvature.ring_curvature(ce.valence4_rings(c, 2.0**-12), ["G1", "G2", "G5"])
+    for s in ("G1", "G2", "G5"):
+        np.testing.assert_allclose(v[s], th[s], rtol=1e-3)

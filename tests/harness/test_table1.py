@@ -230,6 +230,11 @@ def test_gauss_map_defect_equals_borrelli(n):
 
 def test_valence4_defect_and_A():
     np.testing.assert_allclose(leading_defect(A_FEW, 4), 4 * A_FEW[:, 0] * A_FEW[:, 2], rtol=1e-13)
+    # The Gauss map and Borrelli et al.'s valence-4 result (the theory column at n = 4) agree: K + a11^2.
+    from curvature.sampling import borrelli_valence4
+
+    np.testing.assert_allclose(leading_defect(A_FEW, 4), borrelli_valence4(A_FEW), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(theory_limits(A_FEW, 4)["G2"], borrelli_valence4(A_FEW), rtol=1e-13)
     b = ring_coefficients(4)
     assert b["A"] == pytest.approx(0.75) and b["A_sum"] == pytest.approx(1.0)
 
