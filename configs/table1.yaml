@@ -27,6 +27,9 @@ fit: {n_finest: 4, min_order: 0.5}
 # A second, smaller run on the other surface (cubic if the main one is quadratic)
 # to test the parity argument: even orders only on pure quadratic patches.
 symmetry_check: {enabled: true, M: 2000, cubic_scale: 10.0}
+# Each coefficient family, calibrated on the n = 4 G2 cell, on twice the levels: does any (family, l1) give both
+# printed differences of the n = 4 row (n4_row.csv), and how the n = 5, 7, 8 ratios move before convergence.
+level_scan: {enabled: true, M: 4000}
 # The published numbers.
 published: configs/published/table1.yaml
 # Published cells that were used to choose `coefficients` above: they agree by

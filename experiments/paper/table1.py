@@ -54,7 +54,7 @@ from . import table1_theory as theory
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
 
 __all__ = ["Config", "SCHEMA", "load_table1_config", "load_published", "sample", "compute", "analyse", "ratio_rows", "calibrations",
-           "g4_area_evidence", "ranking", "run", "main"]
+           "level_scan", "n4_row_fits", "preasymptotic_ratios", "g4_area_evidence", "ranking", "run", "main"]
 
 FAMILIES = ("uniform", "uniform_positive", "normal")
 
@@ -84,6 +84,14 @@ class SymmetryCheck(Model):
     cubic_scale: Annotated[Positive, AfterValidator(CubicCoefficients.check_scale)] = 10.0  #: the bound of coefficients.cubic_scale
 
 
+class LevelScan(Model):
+    """Each coefficient family (calibrated on the n = 4 G2 cell) on a finer l1 grid: the n = 4 row and the
+    pre-asymptotic ratios of the printed n = 5, 7, 8 cells (:func:`level_scan`)."""
+
+    enabled: bool = True
+    M: Samples = 4000  #: coefficient vectors per family
+
+
 class Config(Runner):
     """``configs/table1.yaml`` (cross-key checks: :func:`load_table1_config`)."""
 
@@ -96,6 +104,7 @@ class Config(Runner):
     levels: Levels = Levels(n_levels=10)  #: l1 = coarsest * ratio^k
     fit: Fit = Fit(min_order=0.5)
     symmetry_check: SymmetryCheck = SymmetryCheck()
+    level_scan: LevelScan = LevelScan()
     published: ExistingFile = "configs/published/table1.yaml"
     calibration_cells: Annotated[list[str], Field(max_length=MAX_LIST), check(_cell_names), Distinct] = []
 
@@ -509,12 +518,112 @@ def calibrations(summary: pd.DataFrame, published: dict) -> dict:
     return out
 
 
+#: Schemes and valences of :func:`level_scan`: the n = 4 row (G2, G4 as G4_mixed, G5) and the distribution-free
+#: ratios of the printed constants (G1, G2 at n = 5, 7, 8).
+SCAN_SCHEMES = ("G1", "G2", "G4_mixed", "G5")
+SCAN_VALENCES = (4, 5, 7, 8)
+
+
+def _printed_range(pa: dict, pb: dict) -> tuple[float, float]:
+    """Range of ``(b - a) / a`` allowed by two printed constants (each its true value rounded to the digits shown)."""
+    ha = 0.5 * 10.0 ** (np.floor(np.log10(pa["value"])) - 4)  # 5 significant digits printed
+    hb = 0.5 * 10.0 ** (np.floor(np.log10(pb["value"])) - 4)
+    lo = (pb["value"] - hb - (pa["value"] + ha)) / (pa["value"] + ha)
+    hi = (pb["value"] + hb - (pa["value"] - ha)) / (pa["value"] - ha)
+    return tuple(0.0 if abs(x) < 1e-12 else float(x) for x in (lo, hi))  # rounding of the half-units
+
+
+def level_scan(cfg: dict, published: dict, fam_cal: pd.DataFrame) -> pd.DataFrame | None:
+    """Mean errors of :data:`SCAN_SCHEMES` at :data:`SCAN_VALENCES` per coefficient family and level.
+
+    Each family of :data:`FAMILIES` is drawn at the scale calibrated on the n = 4 G2 cell
+    (``sqrt(s^2)`` of :func:`family_calibrations`), ``level_scan.M`` vectors, on the config's
+    range of ``l1`` with twice the levels (ratio ``sqrt(levels.ratio)``).  Errors are
+    homogeneous in ``l1 a``, so this scans the pre-asymptotic regime of every scale too.
+
+    Returns
+    -------
+    DataFrame or None
+        ``family, scale, level, l1, valence, scheme, mean_abs_error`` (None when disabled, without
+        the calibration, or when G2 is not run).
+    """
+    sc = cfg.get("level_scan", {"enabled": False})
+    if not sc["enabled"] or fam_cal is None or not len(fam_cal) or "G2" not in cfg["schemes"]:
+        return None
+    schemes = [x for x in SCAN_SCHEMES if x in cfg["schemes"]]
+    valences = [n for n in SCAN_VALENCES if n in cfg["valences"]]
+    lv = cfg["levels"]
+    levels = dict(coarsest=lv["coarsest"], n_levels=2 * lv["n_levels"] - 1, ratio=float(np.sqrt(lv["ratio"])))
+    parts = []
+    for k, fam in enumerate(FAMILIES):
+        scale = float(np.sqrt(fam_cal.attrs["s2"][fam]))
+        sub = dict(cfg, valences=valences, schemes=schemes, scheme_specs=schemes, levels=levels,
+                   coefficients=dict(cfg["coefficients"], family=fam, scale=scale))
+        res = sample(sub, M=sc["M"], surface="quadratic", salt=30 + k, desc=f"table1-scan ({fam})")
+        ef = errors_frame(res)
+        parts.append(ef[["level", "l1", "valence", "scheme", "mean_abs_error"]].assign(family=fam, scale=scale))
+    out = pd.concat(parts, ignore_index=True)[["family", "scale", "level", "l1", "valence", "scheme", "mean_abs_error"]]
+    out.attrs["M"] = sc["M"]
+    return out
+
+
+def n4_row_fits(scan: pd.DataFrame | None, published: dict) -> pd.DataFrame | None:
+    """Per family and level: do our n = 4 mean errors reproduce both printed differences of the n = 4 row?
+
+    The row prints eps2, eps4 and eps5; rounded to the digits shown, ``(eps4 - eps2) / eps2`` and
+    ``(eps5 - eps2) / eps2`` each lie in a range (:func:`_printed_range`).  Columns ``rel4`` (the
+    mixed-area G4, the only area that can move the 5th digit) and ``rel5`` (G5), ``fits4``,
+    ``fits5``, ``fits_both``; ``attrs``: the two printed ranges.
+    """
+    if scan is None:
+        return None
+    p2, p4, p5 = (published.get((4, x)) for x in ("G2", "G4", "G5"))
+    if not (p2 and p4 and p5) or any(p["eta"] for p in (p2, p4, p5)):
+        return None
+    w = scan[scan.valence == 4].pivot_table(index=["family", "scale", "level", "l1"], columns="scheme",
+                                            values="mean_abs_error").reset_index()
+    if not {"G2", "G4_mixed", "G5"} <= set(w.columns):
+        return None
+    r4, r5 = _printed_range(p2, p4), _printed_range(p2, p5)
+    out = pd.DataFrame({"family": w["family"], "scale": w["scale"], "level": w["level"], "l1": w["l1"],
+                        "rel4": (w["G4_mixed"] - w["G2"]) / w["G2"], "rel5": (w["G5"] - w["G2"]) / w["G2"]})
+    out["fits4"] = (out["rel4"] >= r4[0]) & (out["rel4"] <= r4[1])
+    out["fits5"] = (out["rel5"] >= r5[0]) & (out["rel5"] <= r5[1])
+    out["fits_both"] = out["fits4"] & out["fits5"]
+    out.attrs.update(range4=r4, range5=r5, p2=p2["text"], p4=p4["text"], p5=p5["text"], M=scan.attrs.get("M"))
+    return out
+
+
+def preasymptotic_ratios(scan: pd.DataFrame | None, published: dict, pairs=((5, 7), (5, 8), (7, 8))) -> pd.DataFrame | None:
+    """Per family and level: ``eps(n) / eps(m)`` of G1 and G2 before convergence, beside the printed ratio.
+
+    The distribution-free ratios (:func:`experiments.paper.table1_theory.ratio_theory`) hold for the
+    converged limits; at a coarse ``l1`` the ratio still moves (and depends on the family).
+    """
+    if scan is None:
+        return None
+    rows = []
+    for (fam, lev, l1), d in scan.groupby(["family", "level", "l1"], sort=False):
+        e = d.set_index(["scheme", "valence"])["mean_abs_error"]
+        for s in ("G1", "G2"):
+            for n, m in pairs:
+                if (s, n) not in e.index or (s, m) not in e.index:
+                    continue
+                pn, pm = published.get((n, s)), published.get((m, s))
+                pub = pn["value"] / pm["value"] if pn and pm and not pn["eta"] and not pm["eta"] else np.nan
+                th, _ = theory.ratio_theory(s, n, m)
+                rows.append(dict(family=fam, level=lev, l1=l1, scheme=s, n=n, m=m, ours=e[(s, n)] / e[(s, m)],
+                                 theory=th, published=pub))
+    return pd.DataFrame(rows)
+
+
 def g4_area_evidence(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFrame | None:
-    """Per level at valence `n`: relative difference of the mean errors of G4 and G4_mixed from G2.
+    """Per level at valence `n`: relative difference of the mean errors of G4, G4_mixed and G5 from G2.
 
     Returns None unless G2 and G4_mixed were run at `n`.  ``attrs``: the printed
-    ``p2, p4`` and the range ``[lo, hi]`` of ``(e4 - e2) / e2`` the printed digits
-    allow (each printed value is its true value rounded to the last digit shown).
+    ``p2, p4`` (``p5``) and the range ``[lo, hi]`` of ``(e4 - e2) / e2`` (``[lo5, hi5]`` of
+    ``(e5 - e2) / e2``) the printed digits allow (each printed value is its true value
+    rounded to the last digit shown); ``in_printed_range`` / ``in_printed_range5`` per level.
     """
     sub = ef[ef.valence == n]
     have = set(sub.scheme)
@@ -527,15 +636,17 @@ def g4_area_evidence(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFr
                         "rel_mixed_minus_G2": (w["G4_mixed"] - w["G2"]) / w["G2"]})
     if "G4" in have:
         out["rel_G4_minus_G2"] = (w["G4"] - w["G2"]) / w["G2"]
-    p2, p4 = published.get((n, "G2")), published.get((n, "G4"))
+    p2, p4, p5 = published.get((n, "G2")), published.get((n, "G4")), published.get((n, "G5"))
     if p2 and p4 and not p2["eta"] and not p4["eta"]:
-        h2 = 0.5 * 10.0 ** (np.floor(np.log10(p2["value"])) - 4)  # 5 significant digits printed
-        h4 = 0.5 * 10.0 ** (np.floor(np.log10(p4["value"])) - 4)
-        lo = (p4["value"] - h4 - (p2["value"] + h2)) / (p2["value"] + h2)
-        hi = (p4["value"] + h4 - (p2["value"] - h2)) / (p2["value"] - h2)
-        lo, hi = (0.0 if abs(x) < 1e-12 else x for x in (lo, hi))  # rounding of the half-units
+        lo, hi = _printed_range(p2, p4)
         out["in_printed_range"] = (out["rel_mixed_minus_G2"] >= lo) & (out["rel_mixed_minus_G2"] <= hi)
         out.attrs.update(p2=p2["text"], p4=p4["text"], lo=lo, hi=hi)
+    if "G5" in w.columns:
+        out["rel_G5_minus_G2"] = (w["G5"] - w["G2"]) / w["G2"]
+        if p2 and p5 and not p2["eta"] and not p5["eta"]:
+            lo5, hi5 = _printed_range(p2, p5)
+            out["in_printed_range5"] = (out["rel_G5_minus_G2"] >= lo5) & (out["rel_G5_minus_G2"] <= hi5)
+            out.attrs.update(p5=p5["text"], lo5=lo5, hi5=hi5)
     return out
 
 
@@ -659,8 +770,140 @@ def _pct(x) -> str:
     return "" if not np.isfinite(x) else f"{x:+.1%}"
 
 
+def _n4_row_section(area, n4_fits, table2_published) -> list[str]:
+    """The n = 4 row: which of its printed differences our mean errors can reproduce, at which level."""
+    L = ["## The n = 4 row: unexplained\n"]
+    if area is None:
+        return L + ["Not determined: G2 and G4_mixed must both be run at n = 4.\n"]
+    has5 = "rel_G5_minus_G2" in area
+    L.append("Mean errors at n = 4 per level, relative to G2's (G4 = circumcentric Voronoi area, G4_mixed = mixed area "
+             "of Meyer et al.), with the default coefficient family, and whether they fall in the range the printed "
+             "digits allow:\n")
+    cols = ["level", "l1", "eta", "(G4_mixed - G2)/G2"] + (["(G4 - G2)/G2"] if "rel_G4_minus_G2" in area else []) \
+        + (["(G5 - G2)/G2"] if has5 else []) + (["fits eps4"] if "in_printed_range" in area else []) \
+        + (["fits eps5"] if "in_printed_range5" in area else [])
+    L.append("| " + " | ".join(cols) + " |")
+    L.append("|" + "---|" * len(cols))
+    yn = lambda b: "yes" if b else "no"  # noqa: E731
+    for r in area.itertuples():
+        cells = [str(r.level), f"{r.l1:.6g}", f"{r.eta:.4g}", f"{r.rel_mixed_minus_G2:+.2e}"]
+        if "rel_G4_minus_G2" in area:
+            cells.append(f"{r.rel_G4_minus_G2:+.1e}")
+        if has5:
+            cells.append(f"{r.rel_G5_minus_G2:+.2e}")
+        if "in_printed_range" in area:
+            cells.append(yn(r.in_printed_range))
+        if "in_printed_range5" in area:
+            cells.append(yn(r.in_printed_range5))
+        L.append("| " + " | ".join(cells) + " |")
+    L.append("")
+    if "lo" not in area.attrs:
+        return L
+    g4max = float(area["rel_G4_minus_G2"].abs().max()) if "rel_G4_minus_G2" in area else np.nan
+    fit4 = area[area.in_printed_range]
+    text = (f"The paper prints eps2 = {area.attrs['p2']}, eps4 = {area.attrs['p4']}"
+            + (f" and eps5 = {area.attrs['p5']}" if "p5" in area.attrs else "") + " at n = 4. Rounded to the digits "
+            f"shown, (eps4 - eps2)/eps2 lies in [{area.attrs['lo']:+.1e}, {area.attrs['hi']:+.1e}]"
+            + (f" and (eps5 - eps2)/eps2 in [{area.attrs['lo5']:+.2e}, {area.attrs['hi5']:+.2e}]" if "lo5" in area.attrs
+               else "") + ". "
+            + (("The circumcentric G4 equals G2 " + ("exactly" if g4max == 0 else f"to {g4max:.0e}")
+                + " at every level, so it cannot give the eps4 cell. ") if np.isfinite(g4max) else "")
+            + "The mixed-area difference falls in the eps4 range at "
+            + (", ".join(f"l1 = {r.l1:.6g}" for r in fit4.itertuples()) if len(fit4) else "no level") + ".")
+    if "in_printed_range5" in area:
+        fit5 = area[area.in_printed_range5]
+        both = area[area.in_printed_range & area.in_printed_range5]
+        at4 = fit4["rel_G5_minus_G2"]
+        text += (" But the eps5 cell needs G5 above G2 by a relative "
+                 f"{area.attrs['lo5']:+.2e} .. {area.attrs['hi5']:+.2e}, and "
+                 + (f"at the levels where the mixed area fits eps4 our (eps5 - eps2)/eps2 is {at4.max():+.1e} or "
+                    "smaller" if len(fit4) else "")
+                 + ("; " if len(fit4) else "")
+                 + "G5's difference falls in the eps5 range at "
+                 + (", ".join(f"l1 = {r.l1:.6g}" for r in fit5.itertuples()) if len(fit5) else "no level")
+                 + f"; both cells at {len(both)} level(s).")
+    L.append(text)
+    if n4_fits is not None and len(n4_fits):
+        labels = {"uniform": "U[-s, s]", "uniform_positive": "U[0, s]", "normal": "N(0, s^2)"}
+        parts = []
+        for fam, d in n4_fits.groupby("family", sort=False):
+            equal = d["rel4"].abs().max() < 1e-12
+            parts.append(f"{labels.get(fam, fam)} (s = {d['scale'].iloc[0]:.3g}): eps4 fits at {int(d.fits4.sum())}, "
+                         f"eps5 at {int(d.fits5.sum())}, both at {int(d.fits_both.sum())} of {len(d)} levels"
+                         + (f" (here max |(G4_mixed - G2)/G2| = {d['rel4'].abs().max():.1e}: no corner of the ring is "
+                            "obtuse, the mixed area is S_p, and eps4 = eps2 meets the printed range only at its "
+                            "boundary)" if equal else "")
+                         )
+        L.append(
+            " A scan with twice the levels (l1 = " + f"{n4_fits['l1'].max():.4g} .. {n4_fits['l1'].min():.4g}"
+            + f") under the three coefficient families, each calibrated on the n = 4 G2 cell "
+            f"({n4_fits.attrs.get('M')} samples per family; n4_row.csv): " + "; ".join(parts) + ".")
+        nb = int(n4_fits.fits_both.sum())
+        L.append(
+            (" No family and no level reproduces both printed differences of the row. " if nb == 0 else
+             f" {nb} (family, level) pairs reproduce both printed differences; see n4_scan in the results. ")
+            + "We therefore leave the n = 4 row unexplained: a misprint, or a protocol the paper does not state (a "
+            "different l1, coefficient distribution or area); in particular it is no evidence that the paper's G4 "
+            "used the mixed area.")
+    if table2_published is not None:
+        L.append(
+            f" Table 2 does decide the area: the paper prints eps4 = eps2 to all 4 digits in {table2_published[0]} "
+            f"of {table2_published[1]} rows, while on random spheres the mixed-area G4 differs from G2 far beyond "
+            "the 4th digit at every N and the circumcentric one not at all (results/table2/comparison.md, 'Which area "
+            "the paper's G4 used'): the circumcentric area.")
+    L.append("\n")
+    return L
+
+
+def _preasymptotic_section(pre: pd.DataFrame | None, ef: pd.DataFrame, published: dict, family: str) -> list[str]:
+    """The distribution-free ratios hold for converged limits: how they move before convergence."""
+    if pre is None or not len(pre):
+        return []
+    L = ["### Before convergence\n"]
+    labels = {"uniform": "U[-s, s]", "uniform_positive": "U[0, s]", "normal": "N(0, s^2)"}
+    d57 = pre[(pre.n == 5) & (pre.m == 7)]
+    pub = {s: d57[d57.scheme == s]["published"].iloc[0] for s in ("G1", "G2") if len(d57[d57.scheme == s])}
+    rows = []
+    for (fam, l1), d in d57.groupby(["family", "l1"], sort=False):
+        v = d.set_index("scheme")["ours"]
+        rows.append((fam, l1, v.get("G1", np.nan), v.get("G2", np.nan)))
+    L.append("The ratios above are those of the converged limits; the printed cells may be values at a finite l1 "
+             "(the paper does not give its levels), where the ratio still moves. eps(5)/eps(7) per level of the "
+             "scan (each family calibrated on the n = 4 G2 cell), printed: "
+             + ", ".join(f"{s} {v:.4f}" for s, v in pub.items()) + ":\n")
+    fams = list(dict.fromkeys(r[0] for r in rows))
+    L.append("| l1 | " + " | ".join(f"G1 {labels.get(f, f)} | G2 {labels.get(f, f)}" for f in fams) + " |")
+    L.append("|---|" + "---|---|" * len(fams))
+    for l1 in sorted({r[1] for r in rows}, reverse=True):
+        cells = []
+        for f in fams:
+            r = [x for x in rows if x[0] == f and x[1] == l1]
+            cells += [f"{r[0][2]:.4f}", f"{r[0][3]:.4f}"] if r else ["", ""]
+        L.append(f"| {l1:.6g} | " + " | ".join(cells) + " |")
+    sub = ef[(ef.scheme.isin(["G1", "G2"])) & (ef.valence.isin([5, 7]))]
+    w = sub.pivot_table(index=["l1", "scheme"], columns="valence", values="mean_abs_error").reset_index()
+    w["r"] = w[5] / w[7]
+    l64 = w[np.isclose(w["l1"], 1.0 / 64)]
+    if len(l64):
+        v = l64.set_index("scheme")["r"]
+        L.append(f"\nWith the default family ({family}, errors.csv, M = 10^4-sample means) at l1 = 1/64 the 5:7 ratio "
+                 "is " + ", ".join(f"{s} {v[s]:.3f}" for s in ("G2", "G1") if s in v)
+                 + " (printed " + ", ".join(f"{s} {pub[s]:.3f}" for s in ("G2", "G1") if s in pub) + ").")
+    if {"G1", "G2"} <= set(pub):
+        miss = [(max(abs(g1 / pub["G1"] - 1), abs(g2 / pub["G2"] - 1)), fam, l1, g1, g2) for fam, l1, g1, g2 in rows]
+        best = min(miss)
+        L.append(f" The level of the scan where both 5:7 ratios come closest to the printed ones at once: "
+                 f"{labels.get(best[1], best[1])}, l1 = {best[2]:.4g}: G1 {best[3]:.3f}, G2 {best[4]:.3f} (worst of "
+                 f"the two {best[0]:.0%} off). So the statement that the printed n = 5 column is inconsistent with "
+                 "the n = 7 and n = 8 columns holds for converged limits, whatever the distribution. Values at a "
+                 "coarse l1 move the ratios by tens of percent and can meet either printed ratio, but in this scan "
+                 f"no single level meets both (the closest is {best[0]:.0%} off).")
+    L.append("\n")
+    return L
+
+
 def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, *, fam_cal=None, area=None,
-                        table2_published=None) -> str:
+                        table2_published=None, n4_fits=None, pre=None, ef=None) -> str:
     L = []
     fam = cfg["coefficients"]
     L.append("# Table 1: ours vs the paper\n")
@@ -726,10 +969,13 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
                 f" Of the {len(pub)} published distribution-free ratios, {len(bad)} miss the theory by more than 10 %"
                 + (": " + ", ".join(f"{q['scheme']} {q['n']}:{q['m']} {q['published_vs_theory']:+.1%}" for q in bad)
                    if bad else "") +
-                ". Whatever the distribution of a, such printed columns cannot all be limits of the schemes they name: "
-                "this inconsistency is the one statement about the printed constants that does not depend on the "
-                "unknown distribution.")
+                ". Whatever the distribution of a, such printed columns cannot all be converged limits of the schemes "
+                "they name: for limits, this inconsistency is the one statement about the printed constants that does "
+                "not depend on the unknown distribution (values at a finite l1 behave differently: 'Before "
+                "convergence').")
         L.append("\n")
+    if ef is not None:
+        L += _preasymptotic_section(pre, ef, published, cfg["coefficients"]["family"])
     L.append("## Valence 4\n")
     b4 = ring_coefficients(4)
     lim = {(r.valence, r.scheme): r for r in summary.itertuples()}
@@ -748,47 +994,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
             f" paper {published.get((4, 'G2'), {}).get('text', '?')}, ours {lim[(4, 'G2')].limit:.4e} "
             f"(sample E[a11^2] = {lim[(4, 'G2')].theory_limit:.4e} for {fam['family']}(scale {fam['scale']})).\n"
         )
-    L.append("## Which area the paper's G4 used\n")
-    if area is None:
-        L.append("Not determined: G2 and G4_mixed must both be run at n = 4.\n")
-    else:
-        L.append("Mean errors at n = 4 per level, relative to G2's (G4 = circumcentric Voronoi area, G4_mixed = mixed "
-                 "area of Meyer et al.):\n")
-        L.append("| level | l1 | eta | (G4_mixed - G2)/G2 | " + ("(G4 - G2)/G2 | " if "rel_G4_minus_G2" in area else "")
-                 + ("inside the printed range |" if "in_printed_range" in area else ""))
-        L.append("|---|---|---|---|" + ("---|" if "rel_G4_minus_G2" in area else "") + ("---|" if "in_printed_range" in area else ""))
-        for r in area.itertuples():
-            L.append(f"| {r.level} | {r.l1:.6g} | {r.eta:.4g} | {r.rel_mixed_minus_G2:+.2e} | "
-                     + (f"{r.rel_G4_minus_G2:+.1e} | " if "rel_G4_minus_G2" in area else "")
-                     + (f"{'yes' if r.in_printed_range else 'no'} |" if "in_printed_range" in area else ""))
-        if "lo" in area.attrs:
-            inside = area[area.in_printed_range]
-            g4max = float(area["rel_G4_minus_G2"].abs().max()) if "rel_G4_minus_G2" in area else np.nan
-            L.append(
-                f"\nThe paper prints eps2 = {area.attrs['p2']} and eps4 = {area.attrs['p4']} at n = 4: rounded to the "
-                f"digits shown, (eps4 - eps2)/eps2 lies in [{area.attrs['lo']:+.1e}, {area.attrs['hi']:+.1e}], "
-                "so eps4 <= eps2, equal only if both true values sit exactly on the rounding boundary between the two "
-                "printed numbers. "
-                + (("The circumcentric G4 equals G2 " + ("exactly" if g4max == 0 else f"to {g4max:.0e}")
-                    + " at every level (the same S_p by another formula: rounding only), which cannot change the "
-                    "5th digit; ") if np.isfinite(g4max) else "")
-                + "the mixed area can: at n = 4 the corners at p are right angles only in the limit, so it departs "
-                "from S_p by O(eta^2), and its mean error is below G2's, as printed. Our mixed-area difference falls "
-                "in the printed range at "
-                + (", ".join(f"l1 = {r.l1:.6g}" for r in inside.itertuples()) if len(inside) else "no level")
-                + ". Table 1 alone therefore points to the mixed area."
-            )
-        if table2_published is not None:
-            L.append(
-                f" Table 2 points the other way: the paper prints eps4 = eps2 to all 4 digits in {table2_published[0]} "
-                f"of {table2_published[1]} rows, while on random spheres the mixed-area G4 differs from G2 by far "
-                "more than the 4th digit at every N and the circumcentric one not at all (results/table2/comparison.md, "
-                "'Which area the paper's G4 used'). Both pieces of evidence stand: Table 2 needs the circumcentric "
-                "area, Table 1's n = 4 row the mixed one (or a misprint of one digit); the paper does not say which "
-                "area its G4 uses."
-            )
-        L.append("\n")
-
+    L += _n4_row_section(area, n4_fits, table2_published)
     L.append("## Calibrations side by side (labelled: CALIBRATED)\n")
     L.append(
         "Every non-converging limit is homogeneous of degree 2 in a, so the scale of the (unknown) distribution "
@@ -912,6 +1118,9 @@ def compute(cfg: dict) -> Outcome:
     fam_cal = family_calibrations(published, cfg["seed"])
     area = g4_area_evidence(ef, published)
     t2pub = _table2_g4_rows()
+    scan = level_scan(cfg, published, fam_cal)
+    n4_fits = n4_row_fits(scan, published)
+    pre = preasymptotic_ratios(scan, published)
     if "ls" in cal:
         s = cal["ls"]["factor"]
         summary["calibrated_ratio_ls"] = [
@@ -921,6 +1130,10 @@ def compute(cfg: dict) -> Outcome:
     schemes = list(cfg["schemes"])
     ours_md = table_markdown(summary, schemes, f"Ours ({res['surface']} surface, M = {res['M']})")
     tables = {"errors.csv": ef, "summary.csv": summary, "ratios.csv": pd.DataFrame(ratios, columns=RATIO_COLUMNS)}
+    if scan is not None:
+        tables["level_scan.csv"] = scan
+    if n4_fits is not None:
+        tables["n4_row.csv"] = n4_fits
     if sym_res is not None:
         tables[f"errors_{sym_summary.attrs['surface']}.csv"] = errors_frame(sym_res)
     texts = {
@@ -929,7 +1142,7 @@ def compute(cfg: dict) -> Outcome:
         + ours_md + "\n" + published_markdown(published),
         "table1.tex": table_tex(summary, schemes),
         "comparison.md": comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, fam_cal=fam_cal,
-                                             area=area, table2_published=t2pub),
+                                             area=area, table2_published=t2pub, n4_fits=n4_fits, pre=pre, ef=ef),
     }
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
     return Outcome(

@@ -8,6 +8,7 @@ surface: quadratic
 levels: {coarsest: 0.125, n_levels: 4, ratio: 0.5}
 fit: {n_finest: 3, min_order: 0.5}
 symmetry_check: {enabled: true, M: 10, cubic_scale: 10.0}
+level_scan: {enabled: true, M: 10}
 published: configs/published/table1.yaml
 calibration_cells: ["4:G2", "4:G5"]
 seed: 7

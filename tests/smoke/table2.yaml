@@ -9,6 +9,8 @@ published: configs/published/table2.yaml
 figure_scheme: null
 figure_max_n: 100
 fit: {n_finest: 2}
+replicate_seed: 20260102
+voronoi_check_max_n: 100
 g5_starts: null
 g5_starts_trials: 1
 n_jobs: 1
