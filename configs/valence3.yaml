@@ -6,6 +6,8 @@ backend: loky
 M: 4000
 chunk: 1000
 levels: {coarsest: 0.125, n_levels: 8, ratio: 0.5}   # l1 = 2^-3 .. 2^-10 by halving
+# G5_cyclic: G5 with the cyclic reading phi_{n+1} = phi_1 (README, "G5's convention"); the readings differ here.
+schemes: [G1, G2, G3, G4, G4_mixed, G5, H1, k_min, k_max, G5_cyclic]
 fit: {n_finest: 5, min_order: 0.5}   # power-law fit over the 5 finest levels; order >= min_order converges
 surfaces: [quadratic, cubic]
 coefficients: {scale: 1.0, cubic_scale: 1.0}

@@ -599,6 +599,9 @@ def compute(cfg: dict) -> Outcome:
     sph, sph_fits, sph_seeds = sphere_study(cfg, specs, levels)
     findings = _findings(cfg, summary, lv, amb, kinds, twins, cfg["fit"]["n_finest"], schemes)
     text = _sphere_text(sph_fits, sph, schemes, cfg["fit"]["min_order"])
+    readings = _readings_text(sph, sph_fits, summary)
+    if readings:
+        text = (text + " " + readings) if text else readings
     if text:
         head, sep, rest = findings.partition("\n**Can any one-ring scheme work?**")
         findings = head + text + "\n" + sep + rest if sep else findings + "\n\n" + text
@@ -612,6 +615,41 @@ def compute(cfg: dict) -> Outcome:
         seeds={"master": cfg["seed"], "tasks": seeds[:-1], "ambiguity": seeds[-1], "sphere": sph_seeds},
         extra={"experiment": "valence3", "B3_over_eta2": B3},
     )
+
+
+def _readings_text(sph: pd.DataFrame, sph_fits: pd.DataFrame, summary: pd.DataFrame) -> str:
+    """G5 against G5_cyclic (the two readings of Section 5's phi_{n+1}) at the regular valence-3 ring, if both run."""
+    if sph.empty or not {"G5", "G5_cyclic"} <= set(sph.scheme):
+        return ""
+    reg = sph[(sph.setting == "perturbed") & (sph.delta == 0.0)]
+    c = reg[(reg.scheme == "G5_cyclic") & np.isfinite(reg["mean"])].sort_values("eta", ascending=False)
+    g5 = reg[reg.scheme == "G5"].sort_values("eta")
+    f = sph_fits[(sph_fits.setting == "perturbed") & (sph_fits.delta == 0.0)].set_index("scheme")
+    if c.empty or g5.empty or "G5_cyclic" not in f.index:
+        return ""
+    scaled = (c["mean"] * c["eta"] ** 2).to_numpy()
+    lost = reg[(reg.scheme == "G5_cyclic") & (reg.n_undefined == reg.n_rings)]
+    out = (f"**The two readings of G5's phi_(n+1).** G5 reads it as phi_n + gamma_1, G5_cyclic as phi_1. At the "
+           f"regular valence-3 ring of the unit sphere G5 tends to a wrong finite limit (mean |G5 - 1| = "
+           f"{fmt(float(g5['mean'].iloc[0]))} at eta = {fmt(float(g5['eta'].iloc[0]))}), while G5_cyclic diverges: "
+           f"mean |G5_cyclic - 1| = {', '.join(fmt(x) for x in c['mean'])} at eta = "
+           f"{', '.join(fmt(x) for x in c['eta'])} (fitted order {fmt_order(f.loc['G5_cyclic', 'order'])}, i.e. like "
+           f"eta^{fmt_order(f.loc['G5_cyclic', 'order'])}; |G5_cyclic - 1| eta^2 = "
+           f"{', '.join(fmt(x) for x in scaled)})")
+    if len(lost):
+        out += (f", and from eta = {fmt(float(lost['eta'].max()))} its denominator is lost to rounding "
+                "(|2A - S_p| <= 1e-9 S_p: NaN)")
+    s = summary.set_index(["surface", "scheme"])
+    quad = [k for k in s.index if k[1] == "G5_cyclic"]
+    if quad:
+        out += ("; on the quadratic and cubic patches neither reading converges (limit errors "
+                + ", ".join(f"{k[0]}: G5 {fmt(s.loc[(k[0], 'G5'), 'err_finest'])}, G5_cyclic "
+                            f"{fmt(s.loc[k, 'err_finest'])}" for k in quad if (k[0], "G5") in s.index) + ")")
+    rs = sph_fits[(sph_fits.setting == "random sphere")].set_index("scheme")
+    if {"G5", "G5_cyclic"} <= set(rs.index):
+        out += (f". At Table 2's irregular valence-3 vertices both converge (median order "
+                f"{fmt_order(rs.loc['G5', 'order_median'])} and {fmt_order(rs.loc['G5_cyclic', 'order_median'])})")
+    return out + ". The readings agree to leading order wherever 2A - S_p stays away from 0 (n >= 5)."
 
 
 def _scheme_text(s, name: str, what: str) -> str:
