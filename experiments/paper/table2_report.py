@@ -920,7 +920,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
               + (f"{n_med} (heavy-tailed cells) with our median trial, " if n_med else "")
               + f"{n_scatter} more lie within the scatter of single trials, "
               f"{len(compared) - n_mean - n_med - n_scatter} outside it.", ""]
-    L += _heavy_paragraph(summary)
+    L += _heavy_paragraph(summary, replicate is not None)
     others = summary[~np.isfinite(summary["published"])]
     if len(others):
         L += ["Schemes without a published number of their own (a plug-in, G3, ...): compared with the best "
@@ -978,7 +978,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         L += _g5_section(g5_starts, published)
 
     if tails is not None and len(tails):
-        L += _tail_section(tails, summary, cfg)
+        L += _tail_section(tails, summary, cfg, replicate is not None)
     L += _seeds_section(replicate, tails, cfg.get("tail_fraction", 0.001))
     L += _readings_section(summary, replicate)
 
@@ -1004,19 +1004,20 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     return "\n".join(L)
 
 
-def _heavy_paragraph(summary: pd.DataFrame) -> list[str]:
+def _heavy_paragraph(summary: pd.DataFrame, replicate: bool = False) -> list[str]:
     """The heavy-tailed cells with a published value: median trial, percentile of the printed value, verdict."""
     if "heavy_tail" not in summary:
         return []
     heavy = summary[summary["heavy_tail"].astype(bool) & np.isfinite(summary["published"])]
     if not len(heavy):
         return []
-    parts = [f"{r.scheme}, N = {r.N} (α = {r.tail_index:.2f}): paper {r.published:.3e} = {r.ratio:.2f}× our median "
-             f"trial {r.median_trial:.3e}, at the {r.frac_trials_le_paper:.0%} point of our trials; {r.verdict}"
+    parts = [f"{r.scheme}, N = {r.N} (α = {r.tail_index:.2f}): paper {r.published:.3e} = {1.0 / r.ratio:.2f}× our "
+             f"median trial {r.median_trial:.3e}, at the {r.frac_trials_le_paper:.0%} point of our trials; {r.verdict}"
              for r in heavy.itertuples()]
     return ["**Heavy tails: verdicts from the median trial.** " + "; ".join(parts) + ". (The means over trials of "
-            "these cells are in the table, but with a tail index near 1 they do not settle: a single vertex can "
-            "move them by a factor of 2, see 'Stable and unstable figures' below.)", ""]
+            "these cells are in the table, but with a tail index below 2 they do not settle"
+            + (": a single vertex can move them by a factor of 2, see 'Stable and unstable figures' below" if replicate
+               else "; run with `replicate_seed` to see them move between seeds") + ".)", ""]
 
 
 def _normalised_section(normalised: pd.DataFrame | None, voronoi: pd.DataFrame | None) -> list[str]:
@@ -1143,7 +1144,7 @@ def _readings_section(summary: pd.DataFrame, replicate: pd.DataFrame | None) -> 
     return L
 
 
-def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg) -> list[str]:
+def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg, replicate: bool = False) -> list[str]:
     frac = cfg.get("tail_fraction", 0.001)
     L = ["## Heavy tails of the per-vertex errors (heavy_tail.png, tails.csv)", "",
          f"Per-vertex errors pooled over all trials of one N. `eps_trimmed` = ε with the worst {frac:.1%} of the "
@@ -1165,9 +1166,11 @@ def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg) -> list[str]:
             + (f" (schemes with a light tail: {others['tail_index'].min():.2f} .. {others['tail_index'].max():.2f})"
                if len(others) else "")
             + f"; removing the worst {frac:.1%} of the pooled vertices ({int(last['removed'])} of "
-            f"{int(last['vertices'])}) gives a trimmed ε5 = {last['eps_trimmed']:.3e}. The trimmed ε and the tail "
-            "index are stable across seeds; the share of ε5 that these vertices carry is not (it is set by the "
-            "largest few errors of the sample: 'Stable and unstable figures' below)."
+            f"{int(last['vertices'])}) gives a trimmed ε5 = {last['eps_trimmed']:.3e}. "
+            + ("The trimmed ε and the tail index are stable across seeds; the share of ε5 that these vertices carry "
+               "is not (it is set by the largest few errors of the sample: 'Stable and unstable figures' below)."
+               if replicate else "The share of ε5 that these vertices carry (`worst_share`) is set by the largest few "
+               "errors of the sample and is not a property of the scheme (`replicate_seed` shows it moving).")
         )
         if np.isfinite(last.get("den_median_worst", np.nan)):
             L.append(
