@@ -1,6 +1,6 @@
 # Smoke config of `make table1` (tests/harness/test_make_targets.py): seconds, not a result.
 valences: [4, 6]
-schemes: [G1, G2, G5, H1]
+schemes: [G1, G2, G4_mixed, G5, H1]
 M: 20
 chunk: 10
 coefficients: {family: uniform, scale: 10.0, cubic_scale: 10.0}
