@@ -149,7 +149,7 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
         bx.loglog(published.index, published[col], "D:", mfc="none", color="k", label=f"paper {col}")
     bx.set_xlabel("N")
     bx.set_ylabel("ε (pooled over trials; median trial)")
-    bx.set_title(f"ε with and without the worst {fraction:.1%}")
+    bx.set_title(f"ε with and without the worst {fraction:.1%}; the median trial")
     bx.grid(True, which="both", alpha=0.3)
     bx.legend(fontsize=7, loc="upper right")
     save_figure(fig, path, dpi=None)

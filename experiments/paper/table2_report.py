@@ -23,11 +23,20 @@ Verdict (published value ``p`` printed with 4 significant digits stands for
 * ``no published value``: the paper has no such number.
 
 ``frac_trials_le_paper`` is the share of our trials whose error is at most the
-paper's number.  Where the per-vertex errors have a tail index below 2 (G5:
-about 1), their variance is infinite, the bootstrap of the mean is not reliable
-and the comparison text says to read the single-trial band and that share instead.  A z-score is not reported: per-vertex errors of G5 have a
-heavy tail (``P(|G5 - 1| > x) ~ 1/x``, see :func:`tail_table`), so trial means
-are skewed and a standard deviation from a few trials misleads.
+paper's number (the percentile of the printed value among our trials).
+
+**Heavy tails.**  Where the per-vertex errors of a cell have a measured tail index
+below 2 (:func:`is_heavy_tailed`, from :func:`tail_table`; G5: about 1), their variance
+is infinite and the mean over trials does not settle (a second master seed moves it by
+half, :func:`seed_stability`).  Such a cell is judged by its median trial instead
+(:func:`verdict_from_median`: the distribution-free interval of the median,
+:func:`median_interval`, then the single-trial band) and by that percentile; its
+``ratio``, its rank and its order fit use the median trial.  A z-score is not
+reported: trial means are skewed and a standard deviation from a few trials misleads.
+
+**eta.**  :func:`eta_normalised` divides each trial's ``eps`` by its ``eta^p`` and the
+paper's by its printed ``eta^p`` (``p`` the fitted order), so that the paper's slightly
+finer meshes are not mistaken for a smaller error.
 
 Which published number a scheme is compared with comes from the published YAML
 (``columns:`` paper column -> scheme, ``also_compare:`` scheme -> paper column),
@@ -540,8 +549,8 @@ def published_orders(published: pd.DataFrame, n_finest: int) -> pd.DataFrame:
 
 
 #: Columns of ``eta_normalised.csv``.
-NORMALISED_COLUMNS = ["scheme", "N", "p", "ours_mean", "ci_low", "ci_high", "trial_low", "trial_high", "paper",
-                      "paper_low", "paper_high", "ratio", "frac_trials_le_paper", "verdict_raw", "verdict"]
+NORMALISED_COLUMNS = ["scheme", "N", "p", "eta_ratio", "ours_mean", "ci_low", "ci_high", "trial_low", "trial_high",
+                      "paper", "paper_low", "paper_high", "ratio", "frac_trials_le_paper", "verdict_raw", "verdict"]
 
 
 def eta_normalised(errors: pd.DataFrame, published: pd.DataFrame | None, summary: pd.DataFrame,
@@ -555,7 +564,7 @@ def eta_normalised(errors: pd.DataFrame, published: pd.DataFrame | None, summary
     every scheme with a published column, no heavy-tailed cell (:func:`is_heavy_tailed`) and
     a fitted order over the finest sizes (``fits.order_finest``) that rounds to ``p >= 1``.
 
-    Columns: ``ours_mean`` (mean over trials of ``eps_t / eta_t^p``) with its seeded bootstrap
+    Columns: ``eta_ratio`` (our mean eta / the printed one), ``ours_mean`` (mean over trials of ``eps_t / eta_t^p``) with its seeded bootstrap
     interval ``[ci_low, ci_high]`` and the central band of single trials ``[trial_low,
     trial_high]``; ``paper`` = printed ``eps / eta^p`` and ``[paper_low, paper_high]`` from the
     3 printed decimals of ``eta`` (``eta ± 0.0005``); ``ratio`` = ours / paper;
@@ -588,7 +597,8 @@ def eta_normalised(errors: pd.DataFrame, published: pd.DataFrame | None, summary
             tl, th = np.nanpercentile(x, q)
             pe, pv = float(published.loc[r.N, "eta"]), float(published.loc[r.N, col])
             c, c_lo, c_hi = pv / pe**p, pv / (pe + 0.0005) ** p, pv / (pe - 0.0005) ** p
-            rows.append(dict(scheme=sc, N=int(r.N), p=p, ours_mean=float(np.nanmean(x)), ci_low=float(lo[0]),
+            rows.append(dict(scheme=sc, N=int(r.N), p=p, eta_ratio=float(e["eta"].mean()) / pe,
+                             ours_mean=float(np.nanmean(x)), ci_low=float(lo[0]),
                              ci_high=float(hi[0]), trial_low=float(tl), trial_high=float(th), paper=c,
                              paper_low=c_lo, paper_high=c_hi, ratio=float(np.nanmean(x)) / c,
                              frac_trials_le_paper=float(np.mean(x <= c)), verdict_raw=r.verdict,
@@ -1037,9 +1047,10 @@ def _normalised_section(normalised: pd.DataFrame | None, voronoi: pd.DataFrame |
               "smaller ε2.", ""]
     if normalised is None or not len(normalised):
         return L
+    er = normalised["eta_ratio"]
     L += ["## Normalised by η^p: the paper's finer meshes (eta_normalised.csv)", "",
-          "Our mean η is 1-3 % above the paper's printed η (table 'Mesh size η'), and a scheme converging like η^p "
-          "then has a proportionally larger ε. Each of our trials is divided by its own η^p and the paper's value by "
+          f"Our mean η is {er.min():.3f}-{er.max():.3f} times the paper's printed η (`eta_ratio`; table 'Mesh size "
+          "η'), and a scheme converging like η^p has an ε that scales with η^p. Each of our trials is divided by its own η^p and the paper's value by "
           "its printed η^p (p: the fitted order over the finest sizes, rounded), with the interval that the 3 printed "
           "decimals of η leave (η ± 0.0005); verdicts as above on the normalised values.", ""]
     view = normalised.rename(columns={"ours_mean": "ours ε/η^p", "paper": "paper ε/η^p", "ci_low": "ci low",
@@ -1048,7 +1059,7 @@ def _normalised_section(normalised: pd.DataFrame | None, voronoi: pd.DataFrame |
                                       "≤ paper", "verdict_raw": "verdict of ε", "verdict": "verdict of ε/η^p"})
     L += _md_table(view, {c: ".4f" for c in ("ours ε/η^p", "ci low", "ci high", "trials low", "trials high",
                                               "paper ε/η^p", "paper low", "paper high")}
-                   | {"ratio": ".3f", "≤ paper": ".2f"})
+                   | {"ratio": ".3f", "≤ paper": ".2f", "eta_ratio": ".3f"})
     L.append("")
     rank = {"consistent with our mean": 0, "within single-trial scatter": 1, "paper lower": 2, "paper higher": 2}
     better = normalised[normalised["verdict"].map(rank) < normalised["verdict_raw"].map(rank)]
