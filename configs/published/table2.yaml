@@ -9,7 +9,8 @@
 # (the paper prints no eps3).  Values are as printed (4 significant digits).
 # columns: which scheme each printed column reports (registered scheme names);
 # also_compare: schemes compared with a column as well (G4_mixed with eps4: is the
-# paper's G4 the mixed-area one?; G5_cyclic with eps5: the other reading of G5's phi_{n+1}).  Every other scheme run is compared with the best
+# paper's G4 the mixed-area one?; G5_cyclic with eps5: the other reading of
+# G5's phi_{n+1}).  Every other scheme run is compared with the best
 # published scheme estimating the same quantity.
 source: "Z. Xu and G. Xu, Discrete Schemes for Gaussian Curvature and Their Convergence, Table 2"
 columns: {eps1: G1, eps2: G2, eps4: G4, eps5: G5, epsH: H1}

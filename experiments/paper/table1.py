@@ -594,7 +594,8 @@ def n4_row_fits(scan: pd.DataFrame | None, published: dict) -> pd.DataFrame | No
     return out
 
 
-def preasymptotic_ratios(scan: pd.DataFrame | None, published: dict, pairs=((5, 7), (5, 8), (7, 8))) -> pd.DataFrame | None:
+def preasymptotic_ratios(scan: pd.DataFrame | None, published: dict,
+                         pairs=((5, 7), (5, 8), (7, 8))) -> pd.DataFrame | None:
     """Per family and level: ``eps(n) / eps(m)`` of G1 and G2 before convergence, beside the printed ratio.
 
     The distribution-free ratios (:func:`experiments.paper.table1_theory.ratio_theory`) hold for the
@@ -943,7 +944,8 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         "|G2 - K| -> |beta(n)| (k_M - k_m)^2; and G1 -> rho (K + beta (k_M - k_m)^2) with rho = 3/(2(1 + cos theta)), "
         "theta = 2 pi/n, and the identity 8 B'/A(p) = rho - 1 give G1 - K -> (rho - 1)(3H^2 - K)/2, where "
         "3H^2 - K = (3k_1^2 + 2k_1k_2 + 3k_2^2)/4 >= 0. So eps1(n)/eps1(m) = |rho(n) - 1|/|rho(m) - 1| and "
-        "eps2(n)/eps2(m) = |beta(n)|/|beta(m)|. G4_mixed equals G4 for n >= 4. At n = 4 (Borrelli et al.) the errors are "
+        "eps2(n)/eps2(m) = |beta(n)|/|beta(m)|. G4_mixed equals G4 for n >= 4. At n = 4 (Borrelli et al.) the "
+        "errors are "
         "a11^2 (G2, G4, G5) and |2 a20 a02 + a11^2| (G1): ratios with n = 4 depend on the distribution. "
         "beta(n): " + ", ".join(f"{beta(n):+.4f}" for n in res["valences"]) + "; rho(n) - 1: "
         + ", ".join(f"{theory.rho(n) - 1:+.4f}" for n in res["valences"]) + f" (n = {', '.join(map(str, res['valences']))}). "

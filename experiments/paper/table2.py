@@ -26,7 +26,8 @@ Usage::
     python -m experiments.paper.table2 --config configs/table2.yaml --out results/table2
 
 writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``tails.csv``, ``g5_starts.csv``,
-``eta_normalised.csv``, ``seeds.csv`` (with ``replicate_seed``), ``voronoi.csv``, ``table2.md``, ``table2.tex``, ``comparison.md``, ``convergence.png``, ``heavy_tail.png``,
+``eta_normalised.csv``, ``seeds.csv`` (with ``replicate_seed``), ``voronoi.csv``,
+``table2.md``, ``table2.tex``, ``comparison.md``, ``convergence.png``, ``heavy_tail.png``,
 ``triangulations.png`` and ``provenance.json`` into the output folder, atomically.
 """
 
@@ -500,7 +501,8 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     replicate = None
     if cfg.get("replicate_seed") is not None:  # every trial again with another master seed: which figures are stable
         rcfg = dict(cfg, seed=cfg["replicate_seed"], g5_starts=False)
-        _, _, rerr, rpooled, rtails = _trials(rcfg, trial_plan(rcfg), progress, f"table2 replicate ({len(tasks)} meshes)")
+        _, _, rerr, rpooled, rtails = _trials(rcfg, trial_plan(rcfg), progress,
+                                              f"table2 replicate ({len(tasks)} meshes)")
         rsummary, _ = _summary(rcfg, rerr, rtails, published, cfg["replicate_seed"])
         replicate = report.seed_stability({cfg["seed"]: (summary, tails, errors),
                                            cfg["replicate_seed"]: (rsummary, rtails, rerr)})

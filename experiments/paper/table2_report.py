@@ -556,7 +556,7 @@ NORMALISED_COLUMNS = ["scheme", "N", "p", "eta_ratio", "ours_mean", "ci_low", "c
 def eta_normalised(errors: pd.DataFrame, published: pd.DataFrame | None, summary: pd.DataFrame,
                    fits: pd.DataFrame, bootstrap_seeds=None, *, resamples: int = 2000,
                    level: float = 0.95) -> pd.DataFrame:
-    """``eps / eta^p`` per trial against the paper's ``eps / eta^p`` with its own printed ``eta`` (``eta_normalised.csv``).
+    """``eps / eta^p`` per trial against the paper's ``eps / eta^p`` with its printed ``eta`` (``eta_normalised.csv``).
 
     A scheme that converges like ``eta^p`` makes ``eps`` depend on the mesh size, and our
     meshes are 1-3 % coarser than the paper's printed ``eta``; dividing by ``eta^p`` (each
@@ -564,7 +564,8 @@ def eta_normalised(errors: pd.DataFrame, published: pd.DataFrame | None, summary
     every scheme with a published column, no heavy-tailed cell (:func:`is_heavy_tailed`) and
     a fitted order over the finest sizes (``fits.order_finest``) that rounds to ``p >= 1``.
 
-    Columns: ``eta_ratio`` (our mean eta / the printed one), ``ours_mean`` (mean over trials of ``eps_t / eta_t^p``) with its seeded bootstrap
+    Columns: ``eta_ratio`` (our mean eta / the printed one), ``ours_mean`` (mean over trials of
+    ``eps_t / eta_t^p``) with its seeded bootstrap
     interval ``[ci_low, ci_high]`` and the central band of single trials ``[trial_low,
     trial_high]``; ``paper`` = printed ``eps / eta^p`` and ``[paper_low, paper_high]`` from the
     3 printed decimals of ``eta`` (``eta ± 0.0005``); ``ratio`` = ours / paper;
@@ -1049,8 +1050,9 @@ def _normalised_section(normalised: pd.DataFrame | None, voronoi: pd.DataFrame |
         return L
     er = normalised["eta_ratio"]
     L += ["## Normalised by η^p: the paper's finer meshes (eta_normalised.csv)", "",
-          f"Our mean η is {er.min():.3f}-{er.max():.3f} times the paper's printed η (`eta_ratio`; table 'Mesh size "
-          "η'), and a scheme converging like η^p has an ε that scales with η^p. Each of our trials is divided by its own η^p and the paper's value by "
+          f"Our mean η is {er.min():.3f}-{er.max():.3f} times the paper's printed η (`eta_ratio`; table 'Mesh "
+          "size η'), and a scheme converging like η^p has an ε that scales with η^p. Each of our trials is divided "
+          "by its own η^p and the paper's value by "
           "its printed η^p (p: the fitted order over the finest sizes, rounded), with the interval that the 3 printed "
           "decimals of η leave (η ± 0.0005); verdicts as above on the normalised values.", ""]
     view = normalised.rename(columns={"ours_mean": "ours ε/η^p", "paper": "paper ε/η^p", "ci_low": "ci low",
@@ -1067,8 +1069,10 @@ def _normalised_section(normalised: pd.DataFrame | None, voronoi: pd.DataFrame |
     for sc, d in normalised.groupby("scheme", sort=False):
         L.append(f"{sc}: ours/paper of ε/η^{int(d['p'].iloc[0])} = "
                  + ", ".join(f"{r.ratio:.3f} (N = {r.N})" for r in d.itertuples()) + ".")
-    item = lambda r: (f"{r.scheme} at N = {r.N}: '{r.verdict_raw}' becomes '{r.verdict}' (paper/ours of ε/η^p = "  # noqa: E731
-                      f"{1.0 / r.ratio:.3f})")
+    def item(r):
+        return (f"{r.scheme} at N = {r.N}: '{r.verdict_raw}' becomes '{r.verdict}' "
+                f"(paper/ours of ε/η^p = {1 / r.ratio:.3f})")
+
     L += ["", "Verdicts that η explains (closer once ε is divided by η^p): "
           + ("; ".join(item(r) for r in better.itertuples()) if len(better) else "none") + "."]
     L += ["", "Verdicts that η does not explain (farther once ε is divided by η^p: the paper's smaller η would call "

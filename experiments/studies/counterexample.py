@@ -210,10 +210,11 @@ def _theory_text(schemes, theory: dict, lim_x: dict) -> str:
     if not have:
         return "No scheme run has a closed-form valence-4 limit."
     rel = {s: abs(lim_x[s] - float(theory[s][0])) / abs(float(theory[s][0])) for s in have}
-    return ("**Theory.** Borrelli et al.'s valence-4 result, defect / S_p -> K + (k_1 - k_2)^2 sin^2(2 psi) / 4 with psi "
-            "the angle between the ring's axes and the principal directions, gives here psi = 45 degrees and "
+    return ("**Theory.** Borrelli et al.'s valence-4 result, defect / S_p -> K + (k_1 - k_2)^2 sin^2(2 psi) / 4 "
+            "with psi the angle between the ring's axes and the principal directions, gives here psi = 45 degrees and "
             "(k_1 - k_2)^2 = 4 c^2, so defect / S_p -> 4 - c^2 + c^2 = 4 for every c: the c-independence is the "
-            "closed form's, and it equals K only where (k_1 - k_2) sin 2 psi = 0: here only at the umbilic c = 0. Closed-form limits "
+            "closed form's, and it equals K only where (k_1 - k_2) sin 2 psi = 0: here only at the umbilic c = 0. "
+            "Closed-form limits "
             "(column `<scheme>_theory` of summary.csv): "
             + ", ".join(f"{s} {fmt(float(theory[s][0]), 6)}" for s in have)
             + "; the extrapolated limits agree to " + ", ".join(f"{s} {rel[s]:.1e}" for s in have) + " (relative)"

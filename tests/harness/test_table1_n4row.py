@@ -41,8 +41,8 @@ def test_preasymptotic_ratios_against_the_printed_ones():
     for sc, vals in (("G1", {5: 4.0, 7: 2.0, 8: 3.0}), ("G2", {5: 6.0, 7: 3.0, 8: 4.0})):
         for n, e in vals.items():
             rows.append(dict(family="normal", scale=1.0, level=0, l1=0.5, valence=n, scheme=sc, mean_abs_error=e))
-    pub = {(n, s): _cell(v) for s, d in (("G1", {5: 8.2, 7: 3.8464, 8: 5.8387}), ("G2", {5: 9.3792, 7: 4.5783,
-                                                                                        8: 7.7628})) for n, v in d.items()}
+    printed = {"G1": {5: 8.2, 7: 3.8464, 8: 5.8387}, "G2": {5: 9.3792, 7: 4.5783, 8: 7.7628}}
+    pub = {(n, s): _cell(v) for s, d in printed.items() for n, v in d.items()}
     r = t1.preasymptotic_ratios(pd.DataFrame(rows), pub).set_index(["scheme", "n", "m"])
     assert r.loc[("G1", 5, 7), "ours"] == pytest.approx(2.0) and r.loc[("G2", 5, 8), "ours"] == pytest.approx(1.5)
     assert r.loc[("G2", 5, 7), "published"] == pytest.approx(9.3792 / 4.5783)

@@ -25,7 +25,7 @@ def test_median_interval_is_the_binomial_order_statistic_interval():
     lo, hi = rep.median_interval(x, 0.95)
     s = np.sort(x)
     assert lo <= np.median(x) <= hi
-    # Coverage of [x_(k), x_(n+1-k)] is P(k <= B < n+1-k), B ~ Bin(100, 1/2): at least 95 %, and it is the smallest such.
+    # Coverage of [x_(k), x_(n+1-k)] is P(k <= B < n+1-k), B ~ Bin(100, 1/2): at least 95 %, the smallest such.
     k = int(np.searchsorted(s, lo)) + 1  # 1-based rank of lo
     assert s[k - 1] == lo and s[100 - k] == hi
     cover = binom.cdf(100 - k, 100, 0.5) - binom.cdf(k - 1, 100, 0.5)
@@ -73,7 +73,8 @@ def test_summarize_uses_the_median_trial_for_heavy_tailed_cells_only():
     s = s.set_index("scheme")
     assert bool(s.loc["G5", "heavy_tail"]) and not bool(s.loc["G2", "heavy_tail"])
     assert s.loc["G5", "median_trial"] == pytest.approx(med)
-    assert s.loc["G5", "error_center"] == pytest.approx(med) and s.loc["G2", "error_center"] == s.loc["G2", "error_mean"]
+    assert s.loc["G5", "error_center"] == pytest.approx(med)
+    assert s.loc["G2", "error_center"] == s.loc["G2", "error_mean"]
     assert s.loc["G5", "ratio"] == pytest.approx(med / float(f"{med:.4g}"), rel=1e-3)  # median trial / printed
     assert s.loc["G5", "ratio_mean"] == pytest.approx(g5.mean() / med, rel=1e-3)
     assert s.loc["G5", "verdict"] == rep.MEDIAN_VERDICT and s.loc["G5", "verdict_basis"].startswith("median")

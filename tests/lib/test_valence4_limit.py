@@ -1,4 +1,4 @@
-"""Borrelli et al.'s valence-4 result: defect / S_p -> K + (k1 - k2)^2 sin^2(2 psi) / 4 at a regular valence-4 vertex."""
+"""Borrelli et al.'s valence-4 result: defect / S_p -> K + (k1 - k2)^2 sin^2(2 psi) / 4 at a regular valence 4."""
 
 import numpy as np
 import pytest
