@@ -59,6 +59,19 @@ LEVELS = ("ring", "mesh")
 ENTRY_POINT_GROUP = "curvature.schemes"
 _DEFAULT_POWER = {"K": -2, "H": -1, "k_min": -1, "k_max": -1}
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.+-]*$")
+#: ``package.module:function`` (dotted identifiers on both sides).
+_SPEC = re.compile(r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*(\.[A-Za-z_]\w*)*$", re.ASCII)
+
+
+def scheme_spec_problem(text) -> str | None:
+    """Why `text` cannot name a scheme (None if it can): a registered-style name or ``package.module:function``.
+
+    Only the syntax is checked (no import), so that a command line can refuse ``G*``, ``a'b`` or ``x;y``
+    in one line before any work.
+    """
+    if not isinstance(text, str) or not (_NAME.match(text) or _SPEC.match(text)):
+        return (f"{text!r} is not a scheme name (letters, digits, _ . + -) or package.module:function")
+    return None
 
 
 class SchemeError(ValueError):
@@ -338,14 +351,21 @@ def _load_entry_points() -> None:
     _ENTRY_POINTS_LOADED = True
     from importlib.metadata import entry_points
 
-    for ep in entry_points(group=ENTRY_POINT_GROUP):
+    import warnings
+
+    for ep in entry_points(group=ENTRY_POINT_GROUP):  # one by one: a broken one is a warning, the others still load
+        where = f"entry point {ep.name!r} ({ep.value}) of group {ENTRY_POINT_GROUP}"
         try:
             obj = ep.load()
-        except Exception as exc:  # noqa: BLE001 - one line naming the entry point
-            raise SchemeError(f"entry point {ep.name!r} ({ep.value}) of group {ENTRY_POINT_GROUP}: cannot load "
-                              f"({type(exc).__name__}: {exc})") from None
-        if callable(obj) and not getattr(obj, "__curvature_scheme__", None):
-            register_scheme(obj, name=ep.name)
+            if not callable(obj):
+                raise SchemeError(f"{type(obj).__name__} is not callable")
+            if not getattr(obj, "__curvature_scheme__", None):
+                register_scheme(obj, name=ep.name)
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - an import may fail in any way (even sys.exit): one line
+            text = " ".join(str(exc).split())
+            warnings.warn(f"{where}: cannot load, skipped ({type(exc).__name__}: {text:.200})", stacklevel=2)
 
 
 def get_scheme(name) -> Scheme:
@@ -431,7 +451,8 @@ def list_schemes(*, estimates=..., level=None, builtin=None) -> tuple[str, ...]:
 def _register_builtins() -> None:
     from .rings import KERNELS, RingStatus
 
-    vor, mixed, g5 = RingStatus.NONPOSITIVE_AREA, RingStatus.NONPOSITIVE_MIXED_AREA, RingStatus.G5_ILL_CONDITIONED
+    vor = RingStatus.NONPOSITIVE_AREA | RingStatus.AREA_ILL_CONDITIONED  # S_p <= 0, or far from the ring's area
+    mixed, g5 = RingStatus.NONPOSITIVE_MIXED_AREA, RingStatus.G5_ILL_CONDITIONED
     paper = "Xu & Xu, Discrete Schemes for Gaussian Curvature and Their Convergence"
     meyer = "Meyer, Desbrun, Schroeder, Barr 2003, Discrete differential-geometry operators"
     table = [
