@@ -15,9 +15,12 @@ slow_max_N: 20000
 protocols: [regular, sphere, ellipsoid, torus, noise]
 regular:                # Table 1's regular vertices: a ~ U[-10, 10], l1 = 1/8 halving
   valences: [3, 4, 5, 6, 7, 8, 9, 10]
-  M: 200
+  M: 32       # patches per valence and level: mesh-level schemes see 6-ring patches (up to 211 vertices each)
   coefficients: {scale: 10.0}
   levels: {coarsest: 0.125, n_levels: 8, ratio: 0.5}
+  # mesh-level schemes (every peer) run on patches of this many rings around each regular vertex
+  # (curvature.sampling.regular_patch), never on lone fans; 6 = one more than libigl's quadric radius
+  patch_rings: 6
 sphere:                 # Table 2's random spheres, and larger ones
   N: [30, 100, 400, 1300, 5000, 20000, 100000]
   trials: [5, 5, 5, 5, 3, 2, 1]
