@@ -20,14 +20,20 @@ import curvature
 from curvature.generate import random_sphere
 from curvature.sampling import regular_rings, ring_truth
 
-LIBS = {"igl": "libigl", "trimesh": "trimesh", "pyvista": "pyvista", "pymeshlab": "pymeshlab", "rtree": "rtree"}
+LIBS = {"igl": "libigl", "trimesh": "trimesh", "pyvista": "pyvista", "pymeshlab": "pymeshlab", "rtree": "rtree",
+        "gpytoolbox": "gpytoolbox", "robust_laplacian": "robust-laplacian"}
 NEEDS = {
     "igl_K_mixed": ["igl"], "igl_H": ["igl"], "igl_quadric_K": ["igl"], "igl_quadric_H": ["igl"],
     "igl_quadric_k_min": ["igl"], "igl_quadric_k_max": ["igl"], "trimesh_ball_K": ["trimesh"],
     "trimesh_ball_H": ["trimesh", "rtree"], "vtk_K": ["pyvista"], "vtk_H": ["pyvista"],
     "meshlab_K": ["pymeshlab"], "meshlab_H": ["pymeshlab"],
+    **{f"meshlab_{m}_{q}": ["pymeshlab"] for m in ("taubin", "nc", "pca", "sdq", "apss", "meyer") for q in "KH"},
+    "gpy_K_mixed": ["gpytoolbox"], "gpy_H": ["gpytoolbox"], "robust_H": ["robust_laplacian"],
 }
+#: MeshLab's PCA method, registered as shipped: its values are not curvatures (test_meshlab_pca_is_not_a_curvature)
+NOT_CURVATURES = ("meshlab_pca_K", "meshlab_pca_H")
 ALL = list(NEEDS)
+CURVATURES = [n for n in ALL if n not in NOT_CURVATURES]
 H_LIKE = [n for n in ALL if n.endswith("_H")]
 
 
@@ -52,6 +58,9 @@ def peers():
 # So the fits run on a 20000-vertex sphere and the others on a 5000-vertex one (the same numbers, a quarter
 # of the cost: trimesh_ball_H took 2.4 s at 20000).
 ACCURATE = ("igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "meshlab_K", "meshlab_H")
+# MeshLab's other methods, gpytoolbox and robust-laplacian on the COARSE sphere (measured medians of |value - 1| at
+# N = 5000: meshlab_taubin_K / _H 0.275 / 0.077, meshlab_nc 0.18 / 0.086, meshlab_sdq 0.046 / 0.023 (scale 10 %),
+# meshlab_apss 0.14 / 0.072, meshlab_meyer = gpy = igl_K_mixed / igl_H 0.085, robust_H 0.16)
 FINE, COARSE = 20000, 5000
 
 
@@ -74,8 +83,8 @@ def test_registered_as_mesh_level_signed_schemes(peers):
         rec = curvature.get_scheme(name)
         assert rec.level == "mesh" and rec.signed and not rec.builtin and rec.module == "curvature.peers"
         suffix = name[-5:] if name.endswith(("k_min", "k_max")) else name[-1]
-        assert rec.estimates == ("K" if name == "igl_K_mixed" else suffix)
-        assert peers.LIBRARY[name] in ("libigl", "trimesh", "VTK", "MeshLab")
+        assert rec.estimates == ("K" if name.endswith("_K_mixed") else suffix)
+        assert peers.LIBRARY[name] in ("libigl", "trimesh", "VTK", "MeshLab", "gpytoolbox", "robust-laplacian")
         # package.module:function names the same record (entry points use these)
         assert curvature.get_scheme(f"curvature.peers:{name}") is rec
 
@@ -86,13 +95,14 @@ def test_library_imports_without_the_peers_extra():
 import sys, importlib.abc
 class Block(importlib.abc.MetaPathFinder):
     def find_spec(self, name, path=None, target=None):
-        if name.split('.')[0] in ('igl', 'trimesh', 'pyvista', 'pymeshlab', 'vtk', 'rtree'):
+        if name.split('.')[0] in ('igl', 'trimesh', 'pyvista', 'pymeshlab', 'vtk', 'rtree', 'gpytoolbox',
+                                  'robust_laplacian'):
             raise ImportError(f'No module named {name!r} (blocked)')
         return None
 sys.meta_path.insert(0, Block())
 import numpy as np
 import curvature.generate, curvature.peers as p
-assert not [m for m in ('igl', 'pyvista', 'pymeshlab', 'vtk') if m in sys.modules]
+assert not [m for m in ('igl', 'pyvista', 'pymeshlab', 'vtk', 'gpytoolbox', 'robust_laplacian') if m in sys.modules]
 V = np.array([[1., 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]]); F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]])
 for name in p.PEERS:
     if name == 'trimesh_ball_K':  # trimesh is a dependency of curvature itself
@@ -146,11 +156,13 @@ def test_vtk_K_is_G1(peers):
         np.testing.assert_allclose(peers.vtk_K(v, f), g1, rtol=1e-11, atol=0)
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", CURVATURES)
 def test_signs_on_outward_and_inward_spheres(name, peers, sphere_values):
     _need(*NEEDS[name])
     assert np.nanmedian(sphere_values[name]) > 0.5  # the outward random sphere
     if curvature.get_scheme(name).estimates == "K":
+        return
+    if name == "meshlab_nc_H":  # MeshLab's Normal Cycles is not orientation-symmetric (documented, tested below)
         return
     v, f = random_sphere(2000, 6)  # a sign needs no fine mesh
     scheme = getattr(peers, name)
@@ -158,7 +170,7 @@ def test_signs_on_outward_and_inward_spheres(name, peers, sphere_values):
     assert np.nanmedian(scheme(v, f[:, ::-1].copy())) < -0.5  # inward orientation: signed H and k flip
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", CURVATURES)
 def test_close_to_one_on_a_fine_sphere(name, sphere_values):
     _need(*NEEDS[name])
     val = sphere_values[name]
@@ -283,6 +295,17 @@ def test_factories_register_other_parameters(peers, monkeypatch):
     assert not np.allclose(a["trimesh_ball_c1.5_K"], a["trimesh_ball_K"])
     with pytest.raises(ValueError, match="radius"):
         peers.make_igl_quadric(0)
+    with pytest.raises(ValueError, match="replaces 1 by 2"):  # libigl would silently fit the 2-ring
+        peers.make_igl_quadric(1)
+    with pytest.raises(ValueError, match="fraction"):
+        peers.make_trimesh_ball(fraction=1.5)
+    with pytest.raises(ValueError, match="method"):
+        peers.make_meshlab_principal("Quadric fitting")  # MeshLab's names are case-sensitive
+    with pytest.raises(ValueError, match="has no scale"):
+        peers.make_meshlab_principal("Taubin approximation", scale=2.0)
+    assert peers.make_meshlab_principal("Scale Dependent Quadric Fitting", scale=2.0)["K"].name == "meshlab_sdq_s2_K"
+    assert peers.make_meshlab_principal("Scale Dependent Quadric Fitting", scale=10.0)["H"].name == "meshlab_sdq_H"
+    assert peers.make_meshlab_apss(4.0)["H"].name == "meshlab_apss_f4_H"
     with pytest.raises(ValueError, match="factor"):
         peers.make_trimesh_ball(-1.0)
 
@@ -344,3 +367,111 @@ def test_the_shared_quadric_fit_is_thread_safe(peers):
         got = list(pool.map(lambda job: getattr(peers, job[1])(*meshes[job[0]]), jobs))
     for (m, name), val in zip(jobs, got):
         assert np.array_equal(val, ref[m][name], equal_nan=True), (m, name)
+
+
+def test_meshlab_meyer_and_gpytoolbox_reproduce_the_builtins(peers):
+    """gpytoolbox (double precision) equals G4_mixed / H_mixed to rounding; MeshLab's discrete filter is the same
+    formula in single precision: the K difference times the mixed area is the float rounding of the angle defect
+    (2 pi - sum of float angles, ~1e-7 rad), the H difference ~1e-5 relative."""
+    _need("gpytoolbox", "pymeshlab")
+    for n, seed in ((300, 0), (5000, 2)):
+        v, f = random_sphere(n, seed)
+        ours = curvature.vertex_curvature(v, f, ["G4_mixed", "H_mixed", "area_mixed"])
+        np.testing.assert_allclose(peers.gpy_K_mixed(v, f), ours["G4_mixed"], rtol=1e-9, atol=0)
+        np.testing.assert_allclose(peers.gpy_H(v, f), ours["H_mixed"], rtol=1e-9, atol=0)
+        dk = np.abs(peers.meshlab_meyer_K(v, f) - ours["G4_mixed"]) * ours["area_mixed"]
+        assert dk.max() < 2e-6, dk.max()
+        np.testing.assert_allclose(peers.meshlab_meyer_H(v, f), ours["H_mixed"], rtol=1e-4, atol=0)
+
+
+def test_gpytoolbox_and_robust_laplacian_are_undefined_at_the_boundary(peers):
+    """A lone one-ring: the centre is defined, its boundary neighbours are NaN (gpytoolbox would give a 0 defect)."""
+    _need("gpytoolbox", "robust_laplacian")
+    from curvature.rings import fan_mesh
+
+    v, f = fan_mesh(regular_rings(np.array([[1.0, 0.3, 2.0]]), 6, 1e-2))  # vertex 0 is the centre
+    for name in ("gpy_K_mixed", "gpy_H", "robust_H"):
+        out = getattr(peers, name)(v, f)
+        assert np.isfinite(out[0]) and np.isnan(out[1:]).all(), name
+
+
+def test_robust_laplacian_is_the_cotangent_H_over_the_barycentric_area(peers):
+    """On a Delaunay mesh Sharp & Crane's L is the cotangent Laplacian and M the barycentric area (mollified by 1e-5
+    of the mean edge length: equal to 1e-4 relative)."""
+    _need("robust_laplacian", "igl")
+    import igl
+
+    v, f = random_sphere(3000, 13)
+    lv = -(igl.cotmatrix(v, f) @ v)
+    bary = igl.massmatrix(v, f, igl.MASSMATRIX_TYPE_BARYCENTRIC).diagonal()
+    normal = igl.per_vertex_normals(v, f, igl.PER_VERTEX_NORMALS_WEIGHTING_TYPE_AREA)
+    ref = np.sign(np.einsum("ij,ij->i", lv, normal)) * 0.5 * np.linalg.norm(lv, axis=1) / bary
+    np.testing.assert_allclose(peers.robust_H(v, f), ref, rtol=1e-4)
+
+
+def test_meshlab_refuses_a_non_manifold_edge_with_nan_and_one_warning(peers):
+    """Issue 21, item 18: a fin on one edge makes every principal-curvature method refuse the mesh: NaN there and a
+    RuntimeWarning naming the reason, never an exception; robust_H is defined on the same mesh."""
+    _need("pymeshlab", "robust_laplacian")
+    v, f = random_sphere(300, 1)
+    v2 = np.vstack([v, [[3.0, 3.0, 3.0]]])
+    f2 = np.vstack([f, [[f[0, 0], f[0, 1], len(v)]]])
+    with pytest.warns(RuntimeWarning, match="2-manifold"):
+        out = peers.meshlab_K(v2, f2)
+    assert out.shape == (301,) and np.isnan(out).all()
+    assert np.isfinite(peers.robust_H(v2, f2)[:300]).mean() > 0.9
+
+
+def test_meshlab_normal_cycles_normalisation_and_orientation(peers):
+    """MeshLab's Normal Cycles is the spokes' integrated tensor: over 2 A_mixed it is H on a near-regular sphere
+    (icosphere, level 4: median within 0.5 %), K its square's scale.  Reversing the orientation does not just flip
+    the sign (the documented asymmetry: median H about -0.4 on the inward sphere)."""
+    _need("pymeshlab", "trimesh")
+    import trimesh
+
+    ico = trimesh.creation.icosphere(4)
+    v, f = np.asarray(ico.vertices, dtype=float), np.asarray(ico.faces, dtype=np.int64)
+    assert abs(np.median(peers.meshlab_nc_H(v, f)) - 1.0) < 5e-3
+    assert abs(np.median(peers.meshlab_nc_K(v, f)) - 1.0) < 1e-2
+    v, f = random_sphere(5000, 3)
+    assert abs(np.median(peers.meshlab_nc_H(v, f)) - 1.0) < 0.02
+    inward = np.median(peers.meshlab_nc_H(v, f[:, ::-1].copy()))
+    assert -0.6 < inward < -0.2, inward
+
+
+def test_meshlab_apss_mean_is_k1_plus_k2(peers):
+    """Why meshlab_apss_H halves MeshLab's APSS "Mean": it equals its K1 + K2 (and "Gauss" K1 K2), vertex by vertex."""
+    _need("pymeshlab")
+    v, f = random_sphere(1500, 14)
+    raw = {c: peers._meshlab_values(v, f, (peers._ML_APSS, {"curvaturetype": c})) for c in ("Mean", "Gauss", "K1", "K2")}
+    np.testing.assert_allclose(raw["Mean"], raw["K1"] + raw["K2"], rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(raw["Gauss"], raw["K1"] * raw["K2"], rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(peers.meshlab_apss_H(v, f), 0.5 * raw["Mean"], rtol=1e-12)
+
+
+def test_meshlab_pca_is_not_a_curvature_and_rimls_is_zero(peers):
+    """The documented reasons: MeshLab's PCA values are orders of magnitude off on the unit sphere; its RIMLS filter
+    returns 0 everywhere (not registered)."""
+    _need("pymeshlab")
+    v, f = random_sphere(2000, 15)
+    assert np.median(np.abs(peers.meshlab_pca_H(v, f) - 1.0)) > 10.0
+    rimls = peers._meshlab_values(v, f, ("compute_curvature_and_color_rimls_per_vertex", {"curvaturetype": "Mean"}))
+    assert np.all(rimls == 0.0)
+
+
+def test_trimesh_ball_at_a_fixed_fraction_of_the_diagonal(peers, monkeypatch):
+    """fraction=: r = fraction x bounding-box diagonal, whatever the mesh size; the measure recomputed here."""
+    _need("trimesh")
+    from scipy.spatial import cKDTree
+
+    from curvature import schemes as registry
+
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
+    monkeypatch.setattr(peers, "LIBRARY", dict(peers.LIBRARY))
+    rec = peers.make_trimesh_ball(fraction=0.1)["K"]
+    assert rec.name == "trimesh_ball_f0.1_K" and rec.slow
+    v, f = random_sphere(1500, 8)
+    r = 0.1 * np.linalg.norm(v.max(axis=0) - v.min(axis=0))
+    defect = curvature.vertex_curvature(v, f, "defect")
+    ref = np.array([defect[i].sum() for i in cKDTree(v).query_ball_point(v, r)]) / (np.pi * r * r)
+    np.testing.assert_allclose(rec.func(v, f), ref, rtol=1e-12, atol=1e-12)
