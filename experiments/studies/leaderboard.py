@@ -53,7 +53,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from typing import Annotated, Literal, Optional
+from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
 import pandas as pd
@@ -80,9 +80,110 @@ QUANTITIES = {"K": ("K",), "H": ("H",), "principal": ("k_min", "k_max")}
 STATISTIC = {"regular": "mean", "sphere": "mean", "ellipsoid": "median", "torus": "median", "noise": "mean"}
 
 
-def _peers() -> None:
-    """Register the peer adapters (the ``curvature.schemes`` entry points do it too, where installed)."""
+def _peers(tuning=()) -> None:
+    """Register the peer adapters (the ``curvature.schemes`` entry points do it too, where installed), and the
+    variants of every ``tuning:`` entry (:func:`tuning_variants`; workers call this before resolving names)."""
     import curvature.peers  # noqa: F401
+
+    if tuning:
+        tuning_variants(tuning)
+
+
+# --- tuning: a factory per parameterised scheme, swept over a grid ----------------------------------------------
+def _factory(spec: str):
+    """The callable named by ``package.module:function`` (one-line ValueError otherwise)."""
+    import importlib
+
+    mod, _, attr = spec.partition(":")
+    if not mod or not attr:
+        raise ValueError(f"factory {spec!r}: expected package.module:function")
+    try:
+        obj = importlib.import_module(mod)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"factory {spec!r}: cannot import it ({type(exc).__name__}: {exc})") from None
+    if not callable(obj):
+        raise ValueError(f"factory {spec!r}: not callable")
+    return obj
+
+
+def _records(out, spec: str, label: str) -> list:
+    """A factory's return value (dict of Scheme, list of Scheme or one Scheme) as a list of Scheme."""
+    vals = list(out.values()) if isinstance(out, dict) else list(out) if isinstance(out, (list, tuple)) else [out]
+    if not vals or not all(isinstance(r, curvature.Scheme) for r in vals):
+        raise ValueError(f"factory {spec!r} ({label}): must return registered curvature.Scheme records (a dict, a "
+                         f"list or one), got {type(out).__name__}")
+    return vals
+
+
+def _label(params: dict) -> str:
+    return ", ".join(f"{k}={fmt(v) if isinstance(v, float) else v}" for k, v in params.items())
+
+
+def tuning_variants(tuning) -> list[dict]:
+    """Every scheme the ``tuning:`` entries ask for: each factory at its default and at every grid item.
+
+    The one mechanism by which a scheme (a peer's or a user's) declares a
+    parameter: a *factory* ``f(value)`` or ``f(**params)`` that registers the
+    scheme(s) for that parameter and returns their :class:`curvature.Scheme`
+    records (a dict by quantity, a list, or one record), as
+    :func:`curvature.peers.make_igl_quadric` does.  ``f()`` is the default;
+    a grid item is a value for the factory's first parameter, or a mapping of
+    keyword arguments.
+
+    Parameters
+    ----------
+    tuning : list of dict
+        ``{"factory": "package.module:function", "grid": [...]}`` entries.
+
+    Returns
+    -------
+    list of dict
+        One per (entry, grid item, quantity): ``family`` (the default
+        record's name without its quantity), ``factory``, ``quantity``,
+        ``scheme`` (registered name), ``parameter`` (label such as
+        ``radius=2``), ``default`` (bool).  Items that give the default's
+        schemes are folded into the default.
+
+    Raises
+    ------
+    ValueError
+        One line naming the entry and grid item (unimportable factory, a
+        parameter the factory refuses, or a return value that is not records).
+    """
+    import inspect
+
+    rows = []
+    for i, t in enumerate(tuning):
+        spec = t["factory"]
+        try:
+            fac = _factory(spec)
+            first = next(iter(inspect.signature(fac).parameters.values()), None)
+        except (ValueError, TypeError) as exc:
+            raise ValueError(f"tuning[{i}]: {exc}") from None
+        if first is None or first.default is inspect.Parameter.empty:
+            raise ValueError(f"tuning[{i}]: factory {spec!r} must take its parameter with a default (f(value=...))")
+        calls = [({}, {first.name: first.default})] + [
+            (dict(g), dict(g)) if isinstance(g, dict) else ({first.name: g}, {first.name: g}) for g in t["grid"]]
+        seen, family = {}, None
+        for j, (kw, shown) in enumerate(calls):
+            where = f"tuning[{i}]" + (f".grid[{j - 1}]" if j else " (default)")
+            try:
+                recs = _records(fac(**kw), spec, _label(shown))
+            except (ValueError, TypeError) as exc:
+                raise ValueError(f"{where}: {spec}({_label(shown)}): {' '.join(str(exc).split())}") from None
+            if j == 0:
+                r0 = recs[0]
+                family = r0.name[: -len(r0.estimates) - 1] if r0.estimates and r0.name.endswith("_" + r0.estimates) \
+                    else r0.name
+            key = tuple(r.name for r in recs)
+            if key in seen:  # the default again (or an item listed twice): one variant
+                continue
+            seen[key] = j
+            rows += [{"family": family, "factory": spec, "quantity": r.estimates, "scheme": r.name,
+                      "parameter": _label(shown), "default": j == 0} for r in recs if r.estimates is not None]
+    return rows
 
 
 def default_schemes() -> list[str]:
@@ -160,6 +261,16 @@ class Plot(Model):
     regular_valence: Annotated[int, Field(ge=3, le=MAX_VALENCE)] = 6  #: valence drawn for the regular protocol
 
 
+Scalar = Union[int, Float, str]
+
+
+class Tuning(Model):
+    """One ``tuning:`` entry: a factory (``package.module:function``) and the grid it is swept over."""
+
+    factory: str
+    grid: Annotated[nonempty(Union[Scalar, dict[str, Scalar]]), check(lambda xs: _distinct(xs))]
+
+
 class Config(Runner):
     """``configs/leaderboard.yaml``."""
 
@@ -177,9 +288,14 @@ class Config(Runner):
     fit: LeaderboardFit = LeaderboardFit()
     speed: Speed = Speed()
     plot: Plot = Plot()
+    #: parameter sweeps (tuning_variants): the default and the tuned value of each family, per protocol
+    tuning: list[Tuning] = []
 
     @model_validator(mode="after")
     def _checks(self):
+        if self.tuning:
+            _peers()
+            tuning_variants([t.model_dump() for t in self.tuning])
         if "torus" in self.protocols:
             torus_check(self.torus, min(self.torus.N))
         if "noise" in self.protocols:
@@ -292,7 +408,8 @@ def noise_task(N: int, trial: int, cases: list, schemes: list, seed: int) -> dic
     return {"rows": rows}
 
 
-def _task(kind: str, **kw):
+def _task(kind: str, tuning=(), **kw):
+    _peers(tuning)  # a worker process registers the tuned variants before resolving their names
     return {"regular": regular_task, "sphere": sphere_task, "surface": surface_task, "noise": noise_task}[kind](**kw)
 
 
@@ -428,10 +545,18 @@ def summarize(levels: pd.DataFrame, recs: list, cfg: dict) -> pd.DataFrame:
 
 def compute(cfg: dict) -> Outcome:
     """Every scheme on the five protocols, and its speed on a 10^6-vertex sphere."""
-    _peers()
-    specs = list(dict.fromkeys(cfg["schemes"] or default_schemes()))
+    _peers(cfg["tuning"])
+    variants = tuning_variants(cfg["tuning"]) if cfg["tuning"] else []
+    swept = {v["scheme"] for v in variants if not v["default"]}
+    specs = list(dict.fromkeys(cfg["schemes"] or [s for s in default_schemes() if s not in swept]))
     recs = study_schemes(specs)
     names = [r.name for r in recs]
+    # a family is tuned for the quantities whose default scheme is listed (so --schemes with other schemes runs none);
+    # its variants not listed in schemes: run on every protocol too, shown in the tuning table only
+    tuned_defaults = {(v["family"], v["quantity"]) for v in variants if v["default"] and v["scheme"] in names}
+    variants = [v for v in variants if (v["family"], v["quantity"]) in tuned_defaults]
+    extra = list(dict.fromkeys(v["scheme"] for v in variants if v["scheme"] not in names))
+    specs_all, recs_all = specs + extra, recs + study_schemes(extra)
     if cfg["slow"] is None:  # after study_schemes: plugins named in schemes: are registered by now
         cfg = {**cfg, "slow": slow_schemes()}
     slow = set(cfg["slow"])
@@ -439,7 +564,9 @@ def compute(cfg: dict) -> Outcome:
     protos = list(dict.fromkeys(cfg["protocols"]))
 
     def at(n):  # the config strings of the schemes run on a mesh of n vertices
-        return [s for s, r in zip(specs, recs) if n <= cap or r.name not in slow]
+        return [s for s, r in zip(specs_all, recs_all) if n <= cap or r.name not in slow]
+
+    tuning = cfg["tuning"]
 
     tasks = []
     if "regular" in protos:
@@ -447,7 +574,7 @@ def compute(cfg: dict) -> Outcome:
         l1s = [float(x) for x in level_values(reg["levels"])]
         for n, sd in zip(reg["valences"], derive_seeds(cfg["seed"], len(reg["valences"]), salt=(1,))):
             tasks.append(({"kind": "regular", "n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"],
-                           "l1s": l1s, "schemes": specs, "seed": sd}, reg["M"] * len(l1s) * n))
+                           "l1s": l1s, "schemes": specs_all, "seed": sd, "tuning": tuning}, reg["M"] * len(l1s) * n))
     if "sphere" in protos:
         sph = cfg["sphere"]
         trials = sph["trials"] if isinstance(sph["trials"], list) else [sph["trials"]] * len(sph["N"])
@@ -455,7 +582,8 @@ def compute(cfg: dict) -> Outcome:
             raise ValueError(f"sphere.trials: a list must have one entry per N ({len(sph['N'])}), got {len(trials)}")
         for N, t in zip(sph["N"], trials):
             for i, sd in enumerate(derive_seeds(cfg["seed"], t, salt=(N,))):  # Table 2's rule
-                tasks.append(({"kind": "sphere", "N": N, "trial": i, "seed": sd, "schemes": at(N)}, N))
+                tasks.append(({"kind": "sphere", "N": N, "trial": i, "seed": sd, "schemes": at(N), "tuning": tuning},
+                              N))
     for surface in ("ellipsoid", "torus"):
         if surface in protos:
             sc = cfg[surface]
@@ -463,14 +591,14 @@ def compute(cfg: dict) -> Outcome:
                 for i, sd in enumerate(derive_seeds(cfg["seed"], sc["trials"], salt=(2 if surface == "ellipsoid" else 3, N))):
                     tasks.append(({"kind": "surface", "surface": surface, "N": N, "trial": i, "seed": sd,
                                    "schemes": at(N), "axes": tuple(cfg["ellipsoid"]["axes"]), "R": cfg["torus"]["R"],
-                                   "r": cfg["torus"]["r"]}, 2 * N))
+                                   "r": cfg["torus"]["r"], "tuning": tuning}, 2 * N))
     if "noise" in protos:
         nz = cfg["noise"]
         cases = [(0, 0.0)] + [(int(p), float(c)) for p in sorted(set(nz["powers"])) for c in sorted(set(nz["c"]))]
         for N in nz["N"]:
             for i, sd in enumerate(derive_seeds(cfg["seed"], nz["trials"], salt=(4, N))):
-                tasks.append(({"kind": "noise", "N": N, "trial": i, "cases": cases, "seed": sd, "schemes": at(N)},
-                              N * len(cases)))
+                tasks.append(({"kind": "noise", "N": N, "trial": i, "cases": cases, "seed": sd, "schemes": at(N),
+                               "tuning": tuning}, N * len(cases)))
     tasks.sort(key=lambda t: -t[1])  # largest first: the two workers stay busy
     t0 = time.perf_counter()
     results = run_tasks(_task, [t for t, _ in tasks], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
@@ -480,29 +608,154 @@ def compute(cfg: dict) -> Outcome:
     agree = pd.DataFrame([a for res in results if isinstance(res, dict) for a in res.get("agree", [])],
                          columns=EQUIVALENT_COLUMNS)
     levels = _levels(rows)
-    summary = summarize(levels, recs, cfg)
-    order = {s: i for i, s in enumerate(names)}
+    summary = summarize(levels, recs_all, cfg)
+    label = {v["scheme"]: v["parameter"] for v in variants}
+    summary["parameter"] = summary.scheme.map(lambda s: label.get(s, ""))  # the tuning label, "" if not tuned
+    summary["variant"] = ~summary.scheme.isin(names)  # a swept variant, not in schemes: (tuning table only)
+    order = {s: i for i, s in enumerate(names + extra)}
     summary = summary.assign(_p=summary.protocol.map({p: i for i, p in enumerate(PROTOCOLS)}),
                              _s=summary.scheme.map(order)).sort_values(["_p", "case", "_s"]).drop(columns=["_p", "_s"])
     summary = summary.reset_index(drop=True)
     t1 = time.perf_counter()
     speed = speed_table(specs, cfg, cfg["seed"])
     t_speed = time.perf_counter() - t1
-    texts = {"leaderboard.md": leaderboard_markdown(summary, speed, names, cfg)}
-    findings = _findings(cfg, summary, speed, agree, names, protos)
+    tuned = tuning_table(levels, summary, variants, cfg)
+    texts = {"leaderboard.md": leaderboard_markdown(summary, speed, names, cfg) + tuning_markdown(tuned, cfg)}
+    listed = summary[summary.scheme.isin(names)]
+    findings = _findings(cfg, listed, speed, agree, names, protos) + _tuning_findings(tuned, cfg)
+    figures = {f"leaderboard_{q}.png": (lambda path, q=q: _plot_quantity(path, q, levels, listed, names, cfg, protos))
+               for q in _quantities(listed)}
+    figures["leaderboard_speed.png"] = lambda path: _plot_speed(path, listed, speed, names)
     return Outcome(
-        tables={"summary.csv": summary, "levels.csv": levels, "speed.csv": speed, "agreement.csv": agree},
-        figures={"leaderboard.png": lambda path: _plot(path, levels, summary, speed, names, cfg, protos)},
+        tables={"summary.csv": summary, "levels.csv": levels, "speed.csv": speed, "agreement.csv": agree,
+                "tuning.csv": tuned},
+        figures=figures,
         findings=findings, texts=texts, float_format=None,
         seeds={"master": cfg["seed"], "rule": "sphere trial t of size N: derive_seeds(seed, trials, salt=(N,))[t] "
                "(Table 2's rule); regular: salt (1,); ellipsoid (2, N); torus (3, N); noise (4, N); speed (0x5EED,)"},
         extra={"timing": {"protocols_s": round(t_protocols, 2), "speed_s": round(t_speed, 2)},
-               "slow_schemes": sorted(slow)},  # the slow: list used (the registry's when the config gives none)
+               "slow_schemes": sorted(slow),  # the slow: list used (the registry's when the config gives none)
+               "tuning": {"entries": cfg["tuning"], "variants": variants, "selection": SELECTION}},
         result_columns={"summary.csv": ["error_mean", "error_median", "order"], "speed.csv": ["seconds"]},
     )
 
 
 # --- tables ----------------------------------------------------------------------------------------------------------
+#: How a tuned value is chosen (recorded in provenance and stated in findings.md).
+SELECTION = ("per (family, quantity, protocol, case): the variant with the smallest error of the protocol's statistic "
+             "at the selection level, the next-to-finest level that every variant of the family reached (the finest "
+             "when there is only one: then the choice is best-on-test, flagged); its finest-level error and order "
+             "are reported.  The finest level of the family is never used to select, but the fitted order includes "
+             "the selection level.")
+
+TUNING_COLUMNS = ["family", "quantity", "protocol", "case", "default_scheme", "default_parameter", "default_error",
+                  "default_order", "default_converges", "tuned_scheme", "tuned_parameter", "tuned_error", "tuned_order",
+                  "tuned_converges", "tuned_exact", "tuned_size", "selected_at", "selection_error", "best_on_test",
+                  "n_variants"]
+
+
+def tuning_table(levels: pd.DataFrame, summary: pd.DataFrame, variants: list, cfg: dict) -> pd.DataFrame:
+    """The default and the tuned variant of every family, per (quantity, protocol, case) (:data:`SELECTION`)."""
+    if not variants:
+        return pd.DataFrame(columns=TUNING_COLUMNS)
+    var = pd.DataFrame(variants)
+    rows = []
+    summ = summary.set_index(["scheme", "protocol", "case"])
+    for (fam, q), g in var.groupby(["family", "quantity"], sort=False):
+        members = list(g.scheme)
+        label = dict(zip(g.scheme, g.parameter))
+        default = g[g.default].scheme.iloc[0]
+        lv = levels[levels.scheme.isin(members)]
+        for (proto, case), h in lv.groupby(["protocol", "case"], sort=False):
+            col = f"error_{STATISTIC[proto]}"
+            key = "l1" if proto == "regular" else "size"
+            h = h[np.isfinite(h[col])]
+            # the levels every variant reached, finest (smallest eta) first
+            per = h.groupby(key)[col].count()
+            common = sorted(per[per == len(members)].index, reverse=key == "size")
+            if not common:
+                continue
+            usable = common[1:]  # the finest level all variants reached is held out of the selection
+            best_on_test = not usable
+            sel = (usable or common)[0]
+            at = h[h[key] == sel].set_index("scheme")[col]
+            best = str(at.idxmin())
+            d, b = summ.loc[(default, proto, case)], summ.loc[(best, proto, case)]
+            rows.append({"family": fam, "quantity": q, "protocol": proto, "case": case,
+                         "default_scheme": default, "default_parameter": label[default],
+                         "default_error": _err(d), "default_order": d.order, "default_converges": bool(d.converges),
+                         "tuned_scheme": best, "tuned_parameter": label[best], "tuned_error": _err(b),
+                         "tuned_order": b.order, "tuned_converges": bool(b.converges), "tuned_exact": bool(b.exact),
+                         "tuned_size": int(b["size"]), "selected_at": float(sel), "selection_error": float(at.min()),
+                         "best_on_test": best_on_test, "n_variants": len(members)})
+    return pd.DataFrame(rows, columns=TUNING_COLUMNS)
+
+
+def _tcell(err, order, conv, exact=False) -> str:
+    if not np.isfinite(err):
+        return "n/a"
+    if exact:
+        return f"{fmt(err)} (exact)"
+    return f"{fmt(err)} ({fmt_order(order)}{'' if conv else ', no'})"
+
+
+def tuning_markdown(tuned: pd.DataFrame, cfg: dict) -> str:
+    """One table per quantity: each family's default and tuned cell per protocol, labelled with the parameter."""
+    if tuned.empty:
+        return ""
+    valence = f"n={cfg['plot']['regular_valence']}"
+    t = tuned[(tuned.protocol != "regular") | (tuned.case == valence)]
+    t = t[~t.case.str.startswith("p=0")]
+    cols = list(dict.fromkeys(zip(t.protocol, t.case)))
+    head = ["family", "choice"] + [f"{p}{' ' + c if c else ''}" for p, c in cols]
+    lines = ["", "### Tuned peers: the default and the best swept parameter, per protocol", "",
+             "Each family runs at its default and over the grid of its `tuning:` entry (configs/leaderboard.yaml).  "
+             "Tuned: " + SELECTION + "  Cells: finest-level error (order; ', no' = does not converge) [parameter].  "
+             f"regular: valence {valence[2:]} only (every valence: tuning.csv).  '*': best-on-test.", ""]
+    for q in dict.fromkeys(t.quantity):
+        sub = t[t.quantity == q]
+        lines += [f"#### {q}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for fam, g in sub.groupby("family", sort=False):
+            for which in ("default", "tuned"):
+                cells = [fam, which]
+                for p, c in cols:
+                    r = g[(g.protocol == p) & (g.case == c)]
+                    if r.empty:
+                        cells.append("")
+                        continue
+                    r = r.iloc[0]
+                    exact = bool(r.tuned_exact) and which == "tuned"
+                    cells.append(_tcell(r[f"{which}_error"], r[f"{which}_order"], r[f"{which}_converges"], exact)
+                                 + f" [{r[f'{which}_parameter']}]" + ("*" if which == "tuned" and r.best_on_test else ""))
+                lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _tuning_findings(tuned: pd.DataFrame, cfg: dict) -> str:
+    """'Which choice wins where', from tuning.csv."""
+    if tuned.empty:
+        return ""
+    lines = ["", "## Tuned peers: which parameter wins where", "", "Selection rule: " + SELECTION, ""]
+    for (fam, q), g in tuned.groupby(["family", "quantity"], sort=False):
+        g = g[~g.case.str.startswith("p=0")]
+        if g.empty:
+            continue
+        parts = []
+        for r in g.itertuples():
+            where = f"{r.protocol}{' ' + r.case if r.case else ''}"
+            if r.tuned_scheme == r.default_scheme:
+                parts.append(f"{where}: the default [{r.default_parameter}] ({fmt(r.default_error)})")
+            else:
+                gain = r.default_error / r.tuned_error if r.tuned_error > 0 else np.inf
+                parts.append(f"{where}: [{r.tuned_parameter}] {fmt(r.tuned_error)} against the default's "
+                             f"{fmt(r.default_error)} ({fmt(gain)}x"
+                             + (", converges where the default does not" if r.tuned_converges and not
+                                r.default_converges else "") + (", best-on-test" if r.best_on_test else "") + ")")
+        lines.append(f"- **{fam} {q}** ({int(g.n_variants.iloc[0])} variants): " + "; ".join(parts) + ".")
+    return "\n".join(lines) + "\n"
+
+
 def _cell(r) -> str:
     if r is None or r.n_levels_defined == 0:
         return "n/a"
@@ -567,72 +820,93 @@ def leaderboard_markdown(summary: pd.DataFrame, speed: pd.DataFrame, names: list
 
 
 # --- figure ----------------------------------------------------------------------------------------------------------
-def _styles(names, libraries):
-    """A colour per scheme (tab20, in order) and a marker per library."""
-    import matplotlib
+#: Font sizes of the figures, in points (>= 10 at 100 %: 120 dpi).
+FONT = {"title": 12, "label": 11, "tick": 10, "legend": 10}
 
-    libs = list(dict.fromkeys(libraries[n] for n in names))
-    markers = dict(zip(libs, "os^vDx<>ph*" * 4))
-    cmap = matplotlib.colormaps["tab20"]
-    return {n: {"color": cmap(i % 20), "marker": markers[libraries[n]]} for i, n in enumerate(names)}
+
+def _quantities(summary: pd.DataFrame) -> list[str]:
+    return [q for q, ests in QUANTITIES.items() if summary.estimates.isin(ests).any()]
 
 
 def _style_log_axes(ax, title: str, xlabel: str) -> None:
-    """The leaderboard figure's look of one log-log panel: small title and labels, no minor tick labels, a grid."""
-    from matplotlib.ticker import NullFormatter
-
-    ax.set_title(title, fontsize=8)
-    ax.set_xlabel(xlabel, fontsize=7)
-    ax.tick_params(labelsize=6)
-    ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.yaxis.set_minor_formatter(NullFormatter())
+    """The look of one log-log panel: title, labels and tick labels at :data:`FONT` (matplotlib labels minor ticks
+    only where a panel spans less than a decade or two), a grid."""
+    ax.set_title(title, fontsize=FONT["title"])
+    ax.set_xlabel(xlabel, fontsize=FONT["label"])
+    ax.tick_params(which="both", labelsize=FONT["tick"])
     ax.grid(True, which="both", alpha=0.25)
 
 
-def _plot(path, levels, summary, speed, names, cfg, protos):
-    plt = mpl()
-    libraries = dict(zip(summary.scheme, summary.library))
-    st = _styles(names, libraries)
+def _panels(levels, cfg, protos) -> list[tuple]:
     panels = []
     if "regular" in protos:
-        panels.append(("regular", f"n={cfg['plot']['regular_valence']}", "regular vertex, n = "
-                       f"{cfg['plot']['regular_valence']} (mean)"))
+        n = cfg["plot"]["regular_valence"]
+        panels.append(("regular", f"n={n}", f"regular vertex, n = {n} (mean)"))
     for p in ("sphere", "ellipsoid", "torus"):
         if p in protos:
             panels.append((p, "", f"{p} ({STATISTIC[p]})"))
     for c in dict.fromkeys(levels[levels.protocol == "noise"].case):
         if not c.startswith("p=0"):
             panels.append(("noise", c, f"noisy sphere, {c} (mean)"))
-    groups = [q for q, ests in QUANTITIES.items() if summary.estimates.isin(ests).any()]
-    ncol = len(panels) + 1
-    fig, axs = plt.subplots(len(groups), ncol, figsize=(3.3 * ncol, 3.0 * len(groups)), squeeze=False)
+    return panels
+
+
+def _plot_quantity(path, q, levels, summary, names, cfg, protos):
+    """``leaderboard_<q>.png``: error against eta, one panel per protocol, every scheme estimating `q`."""
+    from ..core.style import scheme_style
+
+    plt = mpl()
     est_of = dict(zip(summary.scheme, summary.estimates))
-    for i, q in enumerate(groups):
-        members = [n for n in names if est_of.get(n) in QUANTITIES[q]]
-        for j, (p, c, title) in enumerate(panels):
-            ax = axs[i, j]
-            g0 = levels[(levels.protocol == p) & (levels.case == c)]
-            col = f"error_{STATISTIC[p]}"
-            for n in members:
-                g = g0[g0.scheme == n].sort_values("eta")
-                if np.isfinite(g[col]).any():
-                    ax.loglog(g["eta"], g[col], "-", marker=st[n]["marker"], color=st[n]["color"], ms=3, lw=0.8,
-                              label=n)
-            _style_log_axes(ax, f"{q}: {title}", "mean edge length eta")
-        # accuracy against speed: sphere error at the largest N every member ran, seconds at 10^6
-        ax = axs[i, -1]
-        sph = summary[(summary.protocol == "sphere") & summary.scheme.isin(members)]
-        spd = speed.set_index("scheme")
+    members = [n for n in names if est_of.get(n) in QUANTITIES[q]]
+    panels = _panels(levels, cfg, protos)
+    ncol = min(3, len(panels))
+    nrow = -(-len(panels) // ncol)
+    fig, axs = plt.subplots(nrow, ncol, figsize=(5.2 * ncol + 3.2, 4.4 * nrow), squeeze=False)
+    handles = {}
+    for j, (p, c, title) in enumerate(panels):
+        ax = axs.flat[j]
+        g0 = levels[(levels.protocol == p) & (levels.case == c)]
+        col = f"error_{STATISTIC[p]}"
+        for n in members:
+            g = g0[g0.scheme == n].sort_values("eta")
+            ok = np.isfinite(g[col]) & (g[col] > 0)
+            if ok.any():
+                (h,) = ax.loglog(g["eta"][ok], g[col][ok], ms=5, lw=1.2, label=n, **scheme_style(n))
+                handles.setdefault(n, h)
+        _style_log_axes(ax, title, "mean edge length eta")
+        if j % ncol == 0:
+            ax.set_ylabel(f"|error| of {q}", fontsize=FONT["label"])
+    for ax in list(axs.flat)[len(panels):]:
+        ax.set_visible(False)
+    order = [n for n in members if n in handles]
+    fig.legend([handles[n] for n in order], order, loc="center right", fontsize=FONT["legend"], frameon=False,
+               ncol=1 if len(order) <= 22 else 2)
+    fig.suptitle(f"Leaderboard, {q}: error against mesh size per protocol (fixed style per scheme; peers dashed)",
+                 fontsize=FONT["title"] + 1)
+    save_figure(fig, path, tight_layout={"rect": (0, 0, 1 - 3.0 / (5.2 * ncol + 3.2), 1)})
+
+
+def _plot_speed(path, summary, speed, names):
+    """``leaderboard_speed.png``: sphere error (largest N each ran) against seconds per 10^6 vertices, per quantity."""
+    from ..core.style import scheme_style
+
+    plt = mpl()
+    qs = _quantities(summary)
+    fig, axs = plt.subplots(1, len(qs), figsize=(6.4 * len(qs), 5.6), squeeze=False)
+    spd = speed.set_index("scheme")
+    for ax, q in zip(axs.flat, qs):
+        sph = summary[(summary.protocol == "sphere") & summary.estimates.isin(QUANTITIES[q])
+                      & summary.scheme.isin(names)]
         for r in sph.itertuples():
-            if r.scheme in spd.index and np.isfinite(r.error_mean):
-                ax.loglog(spd.loc[r.scheme, "seconds"], r.error_mean, marker=st[r.scheme]["marker"],
-                          color=st[r.scheme]["color"], ls="none", ms=5, label=r.scheme)
-                ax.annotate(r.scheme, (spd.loc[r.scheme, "seconds"], r.error_mean), fontsize=5)
-        _style_log_axes(ax, f"{q}: sphere error vs time", "seconds per 10^6 vertices")
-        axs[i, 0].set_ylabel("|error|", fontsize=7)
-        axs[i, 0].legend(fontsize=5, ncol=2, loc="best")
-    fig.suptitle("Leaderboard: error against mesh size per protocol (rows: K, H, principal curvatures; "
-                 "marker = library)", fontsize=10)
+            if r.scheme in spd.index and np.isfinite(r.error_mean) and r.error_mean > 0:
+                st = scheme_style(r.scheme)
+                x = spd.loc[r.scheme, "seconds"]
+                ax.loglog(x, r.error_mean, marker=st["marker"], color=st["color"], ls="none", ms=7)
+                ax.annotate(r.scheme, (x, r.error_mean), fontsize=FONT["tick"], xytext=(4, 2),
+                            textcoords="offset points")
+        _style_log_axes(ax, f"{q}: sphere error against time", "seconds per 10^6 vertices")
+        ax.set_ylabel("mean |error|, largest N run", fontsize=FONT["label"])
+    fig.suptitle("Leaderboard: accuracy against speed on random spheres", fontsize=FONT["title"] + 1)
     save_figure(fig, path)
 
 

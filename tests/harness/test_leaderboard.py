@@ -16,14 +16,15 @@ import curvature
 from curvature.generate import random_sphere
 
 ROOT = Path(__file__).resolve().parents[2]
-PEER_LIBS = ("igl", "pyvista", "pymeshlab")
+PEER_LIBS = ("igl", "pyvista", "pymeshlab", "gpytoolbox", "robust_laplacian")
 
 TINY = """
 seed: 20260101
 n_jobs: 1
 backend: sequential
-schemes: [G2, G4_mixed, H1_signed, k_max_signed, igl_K_mixed, igl_H, igl_quadric_k_min, trimesh_ball_K, vtk_K, meshlab_H]
-slow: [igl_quadric_k_min]
+schemes: [G2, G4_mixed, H1_signed, k_max_signed, igl_K_mixed, igl_H, igl_quadric_k_min, trimesh_ball_K, vtk_K, meshlab_H,
+          meshlab_meyer_K, gpy_H, robust_H]
+slow: [igl_quadric_k_min, igl_quadric_r2_k_min]
 slow_max_N: 300
 regular: {valences: [5, 6], M: 12, levels: {n_levels: 3}}
 sphere: {N: [100, 400], trials: 1}
@@ -32,6 +33,11 @@ torus: {N: [200, 400]}
 noise: {N: [200, 400], powers: [2, 3], c: [0.5]}
 fit: {n_finest: 2}
 speed: {N: 3000, pilot_N: 1000, budget_s: 1.0}
+tuning:
+  - factory: "curvature.peers:make_igl_quadric"
+    grid: [2, 5]
+  - factory: "curvature.peers:make_trimesh_ball"
+    grid: [{fraction: 0.2}]
 """
 
 
@@ -70,7 +76,8 @@ def fresh_loky_workers():
 
 
 def test_outputs(tiny):
-    for name in ("summary.csv", "levels.csv", "speed.csv", "agreement.csv", "leaderboard.md", "leaderboard.png",
+    for name in ("summary.csv", "levels.csv", "speed.csv", "agreement.csv", "tuning.csv", "leaderboard.md",
+                 "leaderboard_K.png", "leaderboard_H.png", "leaderboard_principal.png", "leaderboard_speed.png",
                  "findings.md", "provenance.json"):
         assert (tiny / name).is_file(), name
     s = pd.read_csv(tiny / "summary.csv", keep_default_na=False, na_values=[""])
@@ -97,10 +104,15 @@ def test_three_peer_libraries_on_all_five_protocols(tiny):
 def test_adapters_reproduce_the_builtins_on_table2_spheres(tiny):
     a = pd.read_csv(tiny / "agreement.csv")
     pairs = dict(zip(a.scheme, a.builtin))
-    assert pairs == {"igl_K_mixed": "G4_mixed", "igl_H": "H_mixed", "vtk_K": "G1"}
-    assert a.max_abs_diff.max() < 1e-10
+    # every adapter of TINY that equals a built-in (curvature.peers.EQUIVALENT), and only those
+    assert pairs == {"igl_K_mixed": "G4_mixed", "igl_H": "H_mixed", "vtk_K": "G1", "meshlab_meyer_K": "G4_mixed",
+                     "gpy_H": "H_mixed"}
+    double = a[a.scheme != "meshlab_meyer_K"]
+    assert double.max_abs_diff.max() < 1e-10
+    # MeshLab's single precision: the K difference times the mixed area is the float rounding of the defect
+    assert a[a.scheme == "meshlab_meyer_K"].max_diff_times_area.max() < 2e-6
     f = (tiny / "findings.md").read_text()
-    assert "igl_K_mixed = G4_mixed" in f and "vtk_K = G1" in f
+    assert "igl_K_mixed = G4_mixed" in f and "vtk_K = G1" in f and "meshlab_meyer_K = G4_mixed" in f
 
 
 def test_sphere_numbers_are_table2s(tiny):
@@ -117,7 +129,7 @@ def test_sphere_numbers_are_table2s(tiny):
 def test_every_scheme_timed(tiny):
     sp = pd.read_csv(tiny / "speed.csv")
     s = pd.read_csv(tiny / "summary.csv")
-    assert set(sp.scheme) == set(s.scheme)
+    assert set(sp.scheme) == set(s.scheme[~s.variant])  # the swept variants are not timed
     assert (sp.seconds > 0).all() and (sp.vertices == 3000).all()
     scaled = sp[sp.scaled]
     np.testing.assert_allclose(scaled.seconds, scaled.measured_seconds * 3000 / scaled.measured_vertices)
@@ -169,8 +181,12 @@ def test_slow_default_comes_from_the_registry(tmp_path):
     p = tmp_path / "lb.yaml"
     p.write_text("seed: 1\n")
     assert load_config(p, lb.Config)["slow"] is None  # resolved in compute, after plugins are registered
-    assert set(lb.slow_schemes()) == {"igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max",
-                                      "trimesh_ball_H"}
+    # the default peers' (variants registered by factories, e.g. by another test's tuning:, are slow too)
+    assert {"igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "trimesh_ball_H",
+            "meshlab_pca_K", "meshlab_pca_H", "meshlab_sdq_K", "meshlab_sdq_H"} <= set(lb.slow_schemes())
+    import curvature.peers as peers
+
+    assert {s for s in peers.PEERS if curvature.get_scheme(s).slow} <= set(lb.slow_schemes())
     assert all(curvature.get_scheme(s).slow for s in lb.slow_schemes())
 
 
@@ -227,6 +243,12 @@ def test_bad_scheme_is_one_line_and_exit_2(tmp_path, run_main):
     ("sphere: {N: [30, 100], trials: [1, 2, 3]}\n", ["sphere.trials: one count per N"]),
     ("schemes: [G2, nosuchmod:f]\n", ["schemes", "nosuchmod"]),
     ("noise: {powers: [4]}\n", ["noise.powers[0]"]),
+    ("tuning: [{factory: 'curvature.peers:make_igl_quadric', grid: [2, 1]}]\n",
+     ["tuning[0].grid[1]", "make_igl_quadric(radius=1)", "replaces 1 by 2"]),
+    ("tuning: [{factory: 'curvature.peers:no_such_factory', grid: [2]}]\n", ["tuning[0]", "no_such_factory"]),
+    ("tuning: [{factory: 'curvature.peers:make_trimesh_ball', grid: [{radius: 2.0}]}]\n",
+     ["tuning[0].grid[0]", "radius"]),
+    ("tuning: [{factory: 'curvature.peers:make_igl_quadric', grid: [2, 2]}]\n", ["tuning[0].grid: 2 is listed twice"]),
 ])
 def test_bad_configs_are_one_line_naming_the_key(tmp_path, text, words):
     from experiments.core.config import ConfigError, load_config
@@ -315,3 +337,87 @@ def test_the_ellipsoid_size_bound_is_where_trimesh_ball_h_stops_being_scale_free
     for s in (1e-5, 1e-4, 1e4):
         np.testing.assert_allclose(h(s), ref, rtol=1e-9)
     assert np.max(np.abs(h(1e-6) / ref - 1.0)) > 10.0
+
+
+def test_tuning_shows_the_default_and_the_tuned_variant_labelled(tiny):
+    """Every tuned family has a default and a tuned cell per protocol, each labelled with its parameter."""
+    t = pd.read_csv(tiny / "tuning.csv", keep_default_na=False, na_values=[""])
+    assert set(t.family) == {"igl_quadric", "trimesh_ball"}
+    # only the quantities whose default is in schemes: (igl_quadric_k_min, trimesh_ball_K)
+    assert set(zip(t.family, t.quantity)) == {("igl_quadric", "k_min"), ("trimesh_ball", "K")}
+    q = t[(t.family == "igl_quadric") & (t.quantity == "k_min")]
+    assert set(q.protocol) == {"regular", "sphere", "ellipsoid", "torus", "noise"}
+    assert set(q.default_parameter) == {"radius=5"} and set(q.tuned_parameter) <= {"radius=2", "radius=5"}
+    ball = t[(t.family == "trimesh_ball") & (t.protocol == "sphere")]
+    assert set(ball.default_parameter) == {"factor=2"} and set(ball.tuned_parameter) <= {"factor=2", "fraction=0.2"}
+    # radius 5 in the grid is the default itself: folded into it (2 variants, not 3)
+    assert (q.n_variants == 2).all()
+    md = (tiny / "leaderboard.md").read_text()
+    assert "### Tuned peers" in md and "| igl_quadric | default |" in md and "| igl_quadric | tuned |" in md
+    assert "[radius=5]" in md and "[factor=2]" in md
+    s = pd.read_csv(tiny / "summary.csv", keep_default_na=False, na_values=[""])
+    r2 = s[s.scheme == "igl_quadric_r2_k_min"]
+    assert r2.variant.all() and set(r2.parameter) == {"radius=2"}
+    assert (s[s.scheme == "igl_quadric_r2_k_min"].protocol == "sphere").any()
+    prov = json.loads((tiny / "provenance.json").read_text())
+    assert prov["tuning"]["entries"][0]["factory"] == "curvature.peers:make_igl_quadric"
+    assert {v["scheme"] for v in prov["tuning"]["variants"]} == {"igl_quadric_k_min", "igl_quadric_r2_k_min",
+                                                                 "trimesh_ball_K", "trimesh_ball_f0.2_K"}
+    assert "next-to-finest" in prov["tuning"]["selection"]
+    f = (tiny / "findings.md").read_text()
+    assert "## Tuned peers: which parameter wins where" in f and "next-to-finest" in f
+
+
+def test_tuning_selects_on_the_next_to_finest_level_not_the_finest():
+    """A variant best at the finest level but worse at the one before is not chosen (the finest is held out)."""
+    from experiments.studies import leaderboard as lb
+
+    variants = [{"family": "fam", "factory": "m:f", "quantity": "K", "scheme": s, "parameter": p, "default": d}
+                for s, p, d in (("a", "p=1", True), ("b", "p=2", False), ("c", "p=3", False))]
+    err = {"a": [0.4, 0.2, 0.1], "b": [0.3, 0.05, 0.001], "c": [0.2, 0.01, 0.05]}  # sizes 100, 400, 1600
+    levels = pd.DataFrame([{"protocol": "sphere", "case": "", "size": n, "scheme": s, "eta": 1.0 / n,
+                            "error_mean": e[k], "error_median": e[k]} for s, e in err.items()
+                           for k, n in enumerate((100, 400, 1600))])
+    summary = pd.DataFrame([{"scheme": s, "protocol": "sphere", "case": "", "statistic": "mean", "error_mean": e[-1],
+                             "error_median": e[-1], "order": 1.0, "converges": True, "exact": False, "size": 1600}
+                            for s, e in err.items()])
+    t = lb.tuning_table(levels, summary, variants, {"plot": {"regular_valence": 6}})
+    assert len(t) == 1
+    r = t.iloc[0]
+    assert r.tuned_scheme == "c" and r.selected_at == 400 and r.selection_error == 0.01 and not r.best_on_test
+    assert r.tuned_error == 0.05 and r.default_error == 0.1  # reported at the finest level
+    # one common level only: chosen there, and flagged
+    t1 = lb.tuning_table(levels[levels["size"] == 1600], summary, variants, {"plot": {"regular_valence": 6}})
+    assert t1.iloc[0].tuned_scheme == "b" and bool(t1.iloc[0].best_on_test)
+
+
+def test_a_users_factory_declares_its_grid_the_same_way(tmp_path, monkeypatch):
+    """tuning: accepts any package.module:function factory returning registered records."""
+    from curvature import schemes as registry
+    from experiments.core.config import validate
+    from experiments.studies import leaderboard as lb
+
+    monkeypatch.syspath_prepend(str(tmp_path))
+    (tmp_path / "lb_factory.py").write_text(textwrap.dedent('''
+        import curvature
+
+        def make_scaled_g1(c=3.0):
+            def f(rings):
+                g = curvature.RingGeometry(rings)
+                return c * g.defect / g.area
+            return {"K": curvature.register_scheme(f, name=f"lb_g1_c{c:g}", estimates="K")}
+    '''))
+    try:
+        cfg = validate({"seed": 3, "n_jobs": 1, "backend": "sequential", "schemes": ["G1"], "protocols": ["sphere"],
+                        "sphere": {"N": [100, 400, 1600], "trials": 1}, "fit": {"n_finest": 2},
+                        "speed": {"N": 1000, "pilot_N": 1000, "budget_s": 5.0},
+                        "tuning": [{"factory": "lb_factory:make_scaled_g1", "grid": [2.0, 4.0]}]}, lb.Config)
+        out = lb.compute(cfg)
+    finally:
+        sys.modules.pop("lb_factory", None)
+        for c in ("3", "2", "4"):
+            registry._REGISTRY.pop(f"lb_g1_c{c}", None)
+    t = out.tables["tuning.csv"]
+    assert len(t) == 1 and t.iloc[0].default_scheme == "lb_g1_c3" and t.iloc[0].default_parameter == "c=3"
+    assert t.iloc[0].tuned_parameter == "c=3"  # c = 3 is G1; c = 2 and 4 are off by a third
+    assert "lb_g1_c2" not in set(out.tables["speed.csv"].scheme)
