@@ -96,7 +96,13 @@ Where an estimator is undefined the value is NaN, for a documented reason:
   single one-ring, :func:`curvature.ring_curvature` of a mesh-level scheme,
   every centre is undefined);
 * ``meshlab_*``: the connected components on which MeshLab's filter aborts or
-  that it refuses (a non-manifold edge), with a RuntimeWarning (it runs in forked child processes for that reason,
+  that it refuses (a non-manifold edge), with a RuntimeWarning;
+* ``meshlab_pca_*``, ``meshlab_sdq_*``, ``meshlab_apss_*`` and ``trimesh_ball_f*``
+  (spatial neighbourhoods: a ball of a fixed fraction of the bounding-box
+  diagonal, APSS's point neighbourhood): every vertex of a mesh with more than
+  one connected component, with a RuntimeWarning (:data:`BALL_SPANS_PIECES`:
+  on :func:`curvature.ring_curvature`'s batch of fans the ball would hold other
+  fans; it was also quadratic there, 21 s per valence for PCA) (it runs in forked child processes for that reason,
   one bad component does not poison the others; :data:`MESHLAB_ABORT`);
 * every adapter: unreferenced vertices.
 
@@ -265,6 +271,25 @@ class _Mesh:
 
     def nan(self) -> np.ndarray:
         return np.full(self.n, np.nan)
+
+
+#: Why a ball-based estimator of a fixed size on the surface (MeshLab's scaled methods, trimesh's ``fraction`` balls)
+#: is NaN on a mesh of several connected components.
+BALL_SPANS_PIECES = ("a spatial neighbourhood (a ball of a fixed fraction of the bounding-box diagonal, APSS's point "
+                     "neighbourhood) needs one surface: on a mesh of several connected components (e.g. "
+                     "ring_curvature's batch of fans, all at the origin) it would span other pieces; values set to NaN")
+
+
+def _several_pieces(f: np.ndarray, n: int) -> bool:
+    """True if the faces `f` on `n` vertices form more than one connected component."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if f.shape[0] == 0:
+        return False
+    e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]]])
+    k, label = connected_components(coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)), directed=False)
+    return np.unique(label[np.unique(f)]).size > 1
 
 
 # --- a one-entry cache per computation, keyed by the mesh's bytes ---------------------------------------------
@@ -470,6 +495,9 @@ def _trimesh_ball(V, F, factor: float | None, fraction: float | None, which: str
         return m.nan()
     v, f = m.v, m.f
 
+    if fraction is not None and _several_pieces(f, len(v)):
+        warnings.warn(f"{who}: {BALL_SPANS_PIECES}", RuntimeWarning, stacklevel=3)
+        return m.nan()
     mesh = trimesh.Trimesh(vertices=v, faces=f, process=False, validate=False)
     if fraction is None:
         r = factor * float(mesh.edges_unique_length.mean())
@@ -770,6 +798,9 @@ def _meshlab(V, F, job: tuple, who: str, normalise=None) -> np.ndarray:
         return m.nan()
     if len(m.v) >= 2**31:
         raise ValueError(f"MeshLab takes at most 2^31 - 1 vertices, got {len(m.v)}")
+    if ("scale" in job[1] or job[0] == _ML_APSS) and _several_pieces(m.f, len(m.v)):
+        warnings.warn(f"{who}: {BALL_SPANS_PIECES}", RuntimeWarning, stacklevel=3)
+        return m.nan()
     if "fork" not in multiprocessing.get_all_start_methods():
         vals = _meshlab_values(m.v, m.f, job)
     else:

@@ -1,4 +1,5 @@
-"""The leaderboard: the paper's schemes and the estimators of libigl, trimesh, VTK and MeshLab on the same work.
+"""The leaderboard: the paper's schemes and the estimators of libigl, trimesh, VTK, MeshLab, gpytoolbox and
+robust-laplacian on the same work.
 
 Every scheme of ``schemes:`` (built-in, a peer of :mod:`curvature.peers`, or any
 registered or ``package.module:function`` scheme, ring- or mesh-level) runs on
@@ -38,13 +39,32 @@ from the pilot, with a margin: at most ``speed.margin`` of the budget), and
 its time is scaled linearly to ``speed.N`` (``scaled`` = True in ``speed.csv``).  Schemes that share
 one library call (the four ``igl_quadric_*``) are timed once.
 
+Tuning (``tuning:``): a scheme with a parameter declares it by a *factory*
+``f(value)`` / ``f(**params)`` that registers the scheme(s) for that value and
+returns their records, ``f()`` being the default (:func:`tuning_variants`;
+the peers' are :func:`curvature.peers.make_igl_quadric`,
+:func:`~curvature.peers.make_trimesh_ball`, :func:`~curvature.peers.make_meshlab_principal`,
+:func:`~curvature.peers.make_meshlab_apss`; a user's factory is named the same
+way, ``package.module:function``).  Each entry's grid is swept for the
+quantities whose default scheme is in ``schemes:``; every variant runs on every
+protocol (slow ones up to ``slow_max_N``).  Per (family, quantity, protocol,
+case) the tuned variant is chosen by :data:`SELECTION` (on the next-to-finest
+level, reported at the finest), and ``tuning.csv`` / ``leaderboard.md`` show the
+default and the tuned variant, each labelled with its parameter.  The entries,
+the variants and the rule are recorded in ``provenance.json``.
+
 Outputs (``results/leaderboard``): ``summary.csv`` (scheme, library, quantity,
-protocol, case, size, eta, error_mean, error_median, order, converges, ...),
-``levels.csv`` (every level), ``speed.csv`` (scheme, library, vertices,
-seconds, measured size and time), ``agreement.csv`` (adapters against the
-built-ins they reproduce), ``leaderboard.md`` (one table per quantity: K, H,
-principal), ``leaderboard.png``, ``findings.md`` ("which estimator when"),
-``provenance.json``.
+protocol, case, size, eta, error_mean, error_median, order, converges, ...,
+parameter, variant), ``levels.csv`` (every level), ``speed.csv`` (scheme,
+library, vertices, seconds, measured size and time; the swept variants are not
+timed), ``agreement.csv`` (every adapter against the built-in it reproduces,
+:data:`curvature.peers.EQUIVALENT`), ``tuning.csv``, ``leaderboard.md`` (one
+table per quantity: K, H, principal; then the tuned peers), the figures
+``leaderboard_K.png``, ``leaderboard_H.png``, ``leaderboard_principal.png``
+(error against eta, one panel per protocol, every scheme in its
+:func:`experiments.core.style.scheme_style`) and ``leaderboard_speed.png``
+(sphere error against seconds per 10^6 vertices), ``findings.md`` ("which
+estimator when", and which tuned parameter wins where), ``provenance.json``.
 
 Run ``python -m experiments.studies.leaderboard --config configs/leaderboard.yaml --out results/leaderboard``.
 """
@@ -725,8 +745,9 @@ def tuning_markdown(tuned: pd.DataFrame, cfg: dict) -> str:
                         continue
                     r = r.iloc[0]
                     exact = bool(r.tuned_exact) and which == "tuned"
+                    star = "*" if which == "tuned" and r.best_on_test else ""
                     cells.append(_tcell(r[f"{which}_error"], r[f"{which}_order"], r[f"{which}_converges"], exact)
-                                 + f" [{r[f'{which}_parameter']}]" + ("*" if which == "tuned" and r.best_on_test else ""))
+                                 + f" [{r[f'{which}_parameter']}]{star}")
                 lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)

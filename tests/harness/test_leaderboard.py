@@ -22,8 +22,8 @@ TINY = """
 seed: 20260101
 n_jobs: 1
 backend: sequential
-schemes: [G2, G4_mixed, H1_signed, k_max_signed, igl_K_mixed, igl_H, igl_quadric_k_min, trimesh_ball_K, vtk_K, meshlab_H,
-          meshlab_meyer_K, gpy_H, robust_H]
+schemes: [G2, G4_mixed, H1_signed, k_max_signed, igl_K_mixed, igl_H, igl_quadric_k_min, trimesh_ball_K, vtk_K,
+          meshlab_H, meshlab_meyer_K, gpy_H, robust_H]
 slow: [igl_quadric_k_min, igl_quadric_r2_k_min]
 slow_max_N: 300
 regular: {valences: [5, 6], M: 12, levels: {n_levels: 3}}

@@ -443,7 +443,8 @@ def test_meshlab_apss_mean_is_k1_plus_k2(peers):
     """Why meshlab_apss_H halves MeshLab's APSS "Mean": it equals its K1 + K2 (and "Gauss" K1 K2), vertex by vertex."""
     _need("pymeshlab")
     v, f = random_sphere(1500, 14)
-    raw = {c: peers._meshlab_values(v, f, (peers._ML_APSS, {"curvaturetype": c})) for c in ("Mean", "Gauss", "K1", "K2")}
+    raw = {c: peers._meshlab_values(v, f, (peers._ML_APSS, {"curvaturetype": c}))
+           for c in ("Mean", "Gauss", "K1", "K2")}
     np.testing.assert_allclose(raw["Mean"], raw["K1"] + raw["K2"], rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(raw["Gauss"], raw["K1"] * raw["K2"], rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(peers.meshlab_apss_H(v, f), 0.5 * raw["Mean"], rtol=1e-12)
@@ -475,3 +476,21 @@ def test_trimesh_ball_at_a_fixed_fraction_of_the_diagonal(peers, monkeypatch):
     defect = curvature.vertex_curvature(v, f, "defect")
     ref = np.array([defect[i].sum() for i in cKDTree(v).query_ball_point(v, r)]) / (np.pi * r * r)
     np.testing.assert_allclose(rec.func(v, f), ref, rtol=1e-12, atol=1e-12)
+
+
+def test_fixed_size_balls_are_undefined_on_a_batch_of_pieces(peers, monkeypatch):
+    """MeshLab's scaled methods and trimesh's fraction balls on ring_curvature's fans (all at the origin): NaN and a
+    warning, not a ball that spans other fans."""
+    _need("pymeshlab", "trimesh")
+    from curvature import schemes as registry
+
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
+    monkeypatch.setattr(peers, "LIBRARY", dict(peers.LIBRARY))
+    ball = peers.make_trimesh_ball(fraction=0.05)["K"].name
+    rings = regular_rings(np.random.default_rng(16).uniform(-1, 1, (6, 3)), 6, 0.1)
+    for name in ("meshlab_sdq_H", "meshlab_pca_K", "meshlab_apss_H", ball):
+        with pytest.warns(RuntimeWarning, match="connected components"):
+            out = curvature.ring_curvature(rings, name)
+        assert np.isnan(out).all(), name
+    v, f = random_sphere(500, 17)  # one surface: defined
+    assert np.isfinite(peers.meshlab_sdq_H(v, f)).all()
