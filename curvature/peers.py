@@ -188,6 +188,11 @@ EXTRA = "pip install curvature[peers]"
 QUADRIC_RADIUS = 5
 #: Default ball radius of the trimesh measures, in mean edge lengths.
 BALL_FACTOR = 2.0
+#: Adapters whose value changes (beyond a sign) when the orientation is reversed: MeshLab's Normal Cycles (see Notes).
+ORIENTATION_DEPENDENT = ("meshlab_nc_K", "meshlab_nc_H")
+#: Name prefixes of the adapters that look at a spatial neighbourhood, NaN on a mesh of several components
+#: (:data:`BALL_SPANS_PIECES`), so on every batch of one-ring fans; trimesh's balls are NaN on a lone fan anyway.
+SPATIAL = ("meshlab_pca", "meshlab_sdq", "meshlab_apss", "trimesh_ball_f")
 #: The built-in scheme each adapter equals (to rounding), where there is one.
 EQUIVALENT = {"igl_K_mixed": "G4_mixed", "igl_H": "H_mixed", "vtk_K": "G1", "meshlab_meyer_K": "G4_mixed",
               "meshlab_meyer_H": "H_mixed", "gpy_K_mixed": "G4_mixed", "gpy_H": "H_mixed"}
@@ -348,9 +353,9 @@ def clear_cache() -> None:
 # 0.45-0.50 / 3.3-4.2 (superlinear) and trimesh_ball_H 1.3 / 11.6 are slow; meshlab_K/H 0.26-0.32 / 1.9-2.2,
 # trimesh_ball_K 0.27 / 1.35 and igl_K_mixed, igl_H, vtk_K, vtk_H (<= 0.05 / 0.30) are not.
 def _register(func, name: str, library: str, estimates: str, label: str, latex: str, reference: str,
-              slow: bool = False) -> Scheme:
+              slow: bool = False, start_dependent: bool = False) -> Scheme:
     rec = register_scheme(func, name=name, estimates=estimates, level="mesh", signed=True, label=label, latex=latex,
-                          reference=reference, slow=slow)
+                          reference=reference, slow=slow, start_dependent=start_dependent)
     LIBRARY[name] = library
     return rec
 
@@ -844,6 +849,9 @@ def make_meshlab_principal(method: str = MESHLAB_METHOD, *, scale: float | None 
     ``"Taubin approximation"`` (``meshlab_taubin_*``)
         Taubin 1995: the tensor ``sum_i w_i k_i T_i T_i^t`` of the directional curvatures
         ``k_i = 2 N.(x - x_i) / |x - x_i|^2`` over the one-ring, area weights summing to 1; pointwise.
+        Registered ``start_dependent``: vcglib's weight of the first neighbour reads
+        ``vertices[(i - 1) % size]`` with an unsigned ``i = 0`` (not the last neighbour), so the value
+        depends on where MeshLab starts the ring (measured: a cyclic shift of a fan changes it).
     ``"Normal Cycles"`` (``meshlab_nc_*``)
         Cohen-Steiner & Morvan 2003: the eigenvalues of ``sum_e beta_e |e| e e^T`` over the spokes ``e`` of the
         vertex (``beta_e`` the signed dihedral angle).  MeshLab returns them unnormalised, i.e. *integrated*
@@ -910,7 +918,8 @@ def make_meshlab_principal(method: str = MESHLAB_METHOD, *, scale: float | None 
                                + "; NaN at unreferenced vertices and on components MeshLab fails on.")
         label = f"MeshLab {method[0].lower() + method[1:] if tag else 'quadric fitting'}{where}, {q}"
         return _register(scheme_func, name, "MeshLab", q, label,
-                         q + r"^{\mathrm{mlab" + (f",{tag}" if tag else "") + "}}", ref, slow=method in MESHLAB_SCALED)
+                         q + r"^{\mathrm{mlab" + (f",{tag}" if tag else "") + "}}", ref, slow=method in MESHLAB_SCALED,
+                         start_dependent=method == "Taubin approximation")
 
     return {q: quantity(q) for q in ("K", "H")}
 

@@ -1053,7 +1053,9 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
                   "NaN counts (vertices or patches over all levels): " + "; ".join(
                       f"{r.scheme} {r.protocol}{(' ' + r.case) if r.case else ''}: {r.n_undefined} of {r.n_samples}"
                       for r in und.itertuples()) + ".  Reasons: see the curvature.peers docstring (igl quadric: too "
-                  "few neighbours, n <= 4; trimesh balls leave a lone one-ring; MeshLab aborts on valence-4 fans) and "
+                  "few neighbours, n <= 4; trimesh balls leave a lone one-ring; MeshLab aborts on valence-4 fans; spatial "
+                  "neighbourhoods - fixed-fraction balls, MeshLab's scaled methods, APSS - are undefined on the batch of "
+                  "fans, which overlap at the origin) and "
                   "the built-ins' VertexStatus/RingStatus.", ""]
     scaled = speed[speed.scaled]
     lines += ["## Speed", "",

@@ -408,8 +408,11 @@ def test_a_users_factory_declares_its_grid_the_same_way(tmp_path, monkeypatch):
             return {"K": curvature.register_scheme(f, name=f"lb_g1_c{c:g}", estimates="K")}
     '''))
     try:
-        cfg = validate({"seed": 3, "n_jobs": 1, "backend": "sequential", "schemes": ["G1"], "protocols": ["sphere"],
-                        "sphere": {"N": [100, 400, 1600], "trials": 1}, "fit": {"n_finest": 2},
+        import lb_factory
+
+        lb_factory.make_scaled_g1()  # the default, listed in schemes: (a family is tuned where its default runs)
+        cfg = validate({"seed": 3, "n_jobs": 1, "backend": "sequential", "schemes": ["G1", "lb_g1_c3"],
+                        "protocols": ["sphere"], "sphere": {"N": [100, 400, 1600], "trials": 1}, "fit": {"n_finest": 2},
                         "speed": {"N": 1000, "pilot_N": 1000, "budget_s": 5.0},
                         "tuning": [{"factory": "lb_factory:make_scaled_g1", "grid": [2.0, 4.0]}]}, lb.Config)
         out = lb.compute(cfg)

@@ -29,6 +29,11 @@ except curvature.SchemeError:
 
 NAMES = curvature.list_schemes()
 PAIR = {"k_min": "k_max", "k_max": "k_min"}
+try:  # documented exceptions of the peers (curvature.peers.SPATIAL, ORIENTATION_DEPENDENT)
+    from curvature.peers import ORIENTATION_DEPENDENT, SPATIAL
+except ImportError:  # pragma: no cover
+    ORIENTATION_DEPENDENT, SPATIAL = (), ()
+_NAN_ON_FANS = ("trimesh_ball",) + tuple(SPATIAL)
 
 
 def _rings(n: int, m: int = 6, seed: int = 0) -> np.ndarray:
@@ -64,7 +69,7 @@ def test_output_shape_and_dtype(name, rings):
     out = _eval(name, rings)
     assert isinstance(out, np.ndarray) and out.shape == (rings.shape[0],) and out.dtype == np.float64
     rec = curvature.get_scheme(name)
-    if rec.name.startswith("trimesh_ball"):  # its ball always reaches a lone fan's boundary: NaN by design
+    if rec.name.startswith(_NAN_ON_FANS):  # a ball reaching a lone fan's boundary, or spanning other fans: NaN
         assert np.isnan(out).all(), name
     elif rec.name not in ("quadric_K", "quadric_H") or rings.shape[1] >= 5:
         assert np.isfinite(out).all(), name
@@ -111,6 +116,9 @@ def test_rigid_motions_and_reflections(name, reflect, rings):
     moved = rings @ Q.T
     a = _eval(name, rings)
     b = _flipped(name, moved) if reflect else _eval(name, moved)
+    if reflect and name in ORIENTATION_DEPENDENT:  # documented: not just a sign flip
+        assert not np.allclose(b, a, rtol=1e-3), f"{name} is documented orientation-dependent but is not"
+        return
     np.testing.assert_allclose(b, a, rtol=1e3 * _tol(rec), atol=1e3 * _tol(rec) * _scale(a), err_msg=name)
 
 
@@ -121,6 +129,9 @@ def test_reversal_flips_the_orientation(name, rings):
         pytest.skip(f"{name} depends on the ring's start")
     a = _eval(name, rings)
     b = _flipped(name, rings[:, ::-1].copy())
+    if name in ORIENTATION_DEPENDENT:  # documented: not just a sign flip
+        assert not np.allclose(b, a, rtol=1e-3), f"{name} is documented orientation-dependent but is not"
+        return
     np.testing.assert_allclose(b, a, rtol=1e3 * _tol(rec), atol=1e3 * _tol(rec) * _scale(a), err_msg=name)
 
 
@@ -145,7 +156,7 @@ def test_degenerate_rings_give_nan(name):
     bad[3, 4] = bad[3, 3]  # two neighbours coincide
     out = _eval(name, bad)
     assert np.isnan(out[1:]).all(), name
-    if not name.startswith("trimesh_ball"):
+    if not name.startswith(_NAN_ON_FANS):
         assert np.isfinite(out[0]), name
 
 
