@@ -4,7 +4,7 @@
 seed: 20260101
 n_jobs: 1
 backend: sequential
-schemes: [G2, G4_mixed, H1, igl_K_mixed, igl_quadric_K, trimesh_ball_K, vtk_K, meshlab_H, gpy_H, robust_H]
+schemes: [G2, G4_mixed, H1, k_max_signed, igl_K_mixed, igl_quadric_K, trimesh_ball_K, vtk_K, meshlab_H, gpy_H, robust_H]
 slow: [igl_quadric_K]
 slow_max_N: 200
 regular: {valences: [6], M: 12, levels: {n_levels: 3}}
