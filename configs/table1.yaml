@@ -22,11 +22,19 @@ coefficients: {family: uniform, scale: 10.0, cubic_scale: 10.0}
 surface: quadratic
 # l1 = coarsest * ratio^k, k = 0 .. n_levels-1  (1/8 down to 2^-12 by halving).
 levels: {coarsest: 0.125, n_levels: 10, ratio: 0.5}
+# Mesh-level schemes (f(V, F) -> (nV,), e.g. libigl's quadric fit) run on patches of this many rings
+# around each regular vertex (curvature.sampling.regular_patch: its one-ring is exactly the paper's ring),
+# never on a lone fan. 6 = one more than libigl's quadric radius (5 rings); a normal-based scheme needs 2.
+# A guard compares k with 2k rings on a subsample and warns if a scheme depends on more (at most 16).
+patch_rings: 6
 # Power-law fit over the n_finest smallest eta; order >= min_order counts as convergent.
 fit: {n_finest: 4, min_order: 0.5}
 # A second, smaller run on the other surface (cubic if the main one is quadratic)
 # to test the parity argument: even orders only on pure quadratic patches.
 symmetry_check: {enabled: true, M: 2000, cubic_scale: 10.0}
+# Each coefficient family, calibrated on the n = 4 G2 cell, on twice the levels: does any (family, l1) give both
+# printed differences of the n = 4 row (n4_row.csv), and how the n = 5, 7, 8 ratios move before convergence.
+level_scan: {enabled: true, M: 4000}
 # The published numbers.
 published: configs/published/table1.yaml
 # Published cells that were used to choose `coefficients` above: they agree by

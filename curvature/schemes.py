@@ -15,9 +15,11 @@ Two levels of scheme function:
 ``level="mesh"``
     ``f(V, F) -> values`` with ``V`` ``(nV, 3)`` float64, ``F`` ``(nF, 3)``
     int64 (consistently oriented) and ``values`` ``(nV,)`` float.  On rings it
-    runs on a *fan mesh*: the batch as one disjoint mesh of ``M`` fans, the
-    value of each fan's centre taken (so libigl-, trimesh- or VTK-style
-    estimators can be judged at the paper's regular vertices).
+    runs on a *fan mesh*: the batch as one disjoint mesh of ``M`` lone fans,
+    the value of each fan's centre taken, with one warning per process (every
+    neighbour of a fan's centre is a boundary vertex).  At the paper's regular
+    vertices, evaluate it on :func:`curvature.sampling.regular_patch` instead
+    (the harness does): ``k`` rings around the same one-ring.
 
 Wherever a scheme name is accepted, ``package.module:function`` names a
 function by import; its ``@scheme(...)`` metadata is used, else the defaults
@@ -472,6 +474,9 @@ def _register_builtins() -> None:
          f"{paper}, remark after Theorem 5.2, signed"),
         ("k_max_signed", "k_max", True, True, vor | g5, "k_max signed (H1_signed, G5)", r"k_{\max,\pm}",
          f"{paper}, remark after Theorem 5.2, signed"),
+        # The cyclic reading of G5's phi_{n+1} (README, "G5's convention"); last, so DEFAULT_SCHEMES is unchanged.
+        ("G5_cyclic", "K", True, True, vor, "G5 cyclic (Section 5, phi_{n+1} = phi_1)", r"K^{(5c)}",
+         f"{paper}, Section 5, read with phi_(n+1) = phi_1"),
     ]
     for name, est, signed, start, den, label, latex, ref in table:
         _register_builtin(name, KERNELS[name], estimates=est, signed=signed, start_dependent=start,

@@ -9,7 +9,9 @@ the origin is ``K = 4 - c^2``.  Any scheme's value is therefore independent of
 Outputs (``results/counterexample``):
 
 * ``summary.csv``: ``c``, ``K_exact``, one column per scheme of the config's
-  ``schemes:`` (any registered scheme, ring- or mesh-level) at ``r``, and
+  ``schemes:`` (any registered scheme, ring- or mesh-level) at ``r``, its
+  closed-form limit ``<scheme>_theory`` (:func:`theory_limits`, Borrelli et al.'s
+  valence-4 result; NaN without one), and
   ``H_exact``, ``H1`` (the mean curvature, 2 for every ``c``, is not fooled);
 * ``limit.csv``: each scheme against ``r`` (levels), evaluated at the smallest
   and the largest ``c``, with their bit-equality;
@@ -27,12 +29,17 @@ import pandas as pd
 
 import curvature
 
+from curvature.sampling import lattice_patch
+
 from ..core.outcome import Outcome, cli
+from ..core.patch_eval import evaluate_on_patches, patch_section, ring_guard
 from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
 from ..core.schemes import exact_truths, spec_names, styles
 from ..core.fitting import fit_power_law
-from ..core.config import Float, Level, Levels, Model, Schemes, check, level_values, nonempty
+from ..core.config import (
+    DEFAULT_PATCH_RINGS, Float, Level, Levels, Model, PatchRings, Schemes, check, level_values, nonempty,
+)
 
 #: The bound on ``|c|``.  The mesh does not depend on ``c``; only the exact values do, and ``K = 4 - c^2`` keeps
 #: the paraboloid's 4 to the spacing of doubles at ``c^2``: 1.2e-4 at ``|c| = 1e6`` (4 digits), 2 at 1e8 (none),
@@ -53,6 +60,7 @@ class Config(Model):
     r: Level = 1e-3  #: ring radius of summary.csv
     levels: Levels = Levels(coarsest=0.25, n_levels=11)  #: radii of the r -> 0 limit
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5"]
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the 4-8 lattice patches on which mesh-level schemes run
 
 
 def valence4_rings(c: np.ndarray, r: float) -> np.ndarray:
@@ -76,6 +84,38 @@ def valence4_rings(c: np.ndarray, r: float) -> np.ndarray:
     return np.stack([x, y, z], axis=-1)
 
 
+#: How mesh-level schemes get their patches here (the report's words).
+CONSTRUCTION = ("curvature.sampling.lattice_patch: the 4-8 lattice of basis (r, 0), (0, r), whose centre has "
+                "exactly this valence-4 ring, lifted onto z = x^2 + c x y + y^2; unlike the one-ring, its outer "
+                "vertices depend on c")
+
+
+def patch_builder(c: np.ndarray, r: float):
+    """``build(k) -> (V, F, centres)``: the 4-8 lattice of basis ``(r, 0), (0, r)`` on ``z = x^2 + c x y + y^2``."""
+    basis = np.broadcast_to(r * np.eye(2), (c.size, 2, 2))
+    rings = valence4_rings(c, r)
+    return lambda k: lattice_patch(basis, lambda x, y: x * x + c[:, None] * x * y + y * y, valence=4, rings=k,
+                                   one_ring=rings, separate=True)
+
+
+def theory_limits(c: np.ndarray, schemes) -> dict:
+    """Closed-form ``r -> 0`` limit of each scheme at the Section 6 ring, (C,) per scheme (NaN: no closed form).
+
+    Borrelli et al.'s valence-4 result, ``defect / S_p -> K + (k_1 - k_2)^2 sin^2(2 psi) / 4``
+    (:func:`curvature.sampling.borrelli_valence4`): on ``x^2 + c x y + y^2`` the principal
+    directions are the diagonals (``psi = 45`` degrees) and ``(k_1 - k_2)^2 = 4 c^2``, so the
+    limit is ``4 - c^2 + c^2 = 4`` for every ``c``.  Each scheme's limit is that ratio
+    times its area's ratio to ``S_p`` (:func:`experiments.paper.table1_theory.theory_limits`:
+    G1 -> 3/2 of it, G5 -> G2 at ``n = 4``); a scheme without a closed form gets NaN.
+    """
+    from ..paper import table1_theory
+
+    coeffs = np.stack([np.ones_like(c), c, np.ones_like(c)], axis=1)
+    lim = table1_theory.theory_limits(coeffs, 4)
+    return {s: np.asarray(lim[s], dtype=float) if table1_theory.has_closed_form(s) else np.full(c.size, np.nan)
+            for s in schemes}
+
+
 def compute(cfg: dict) -> Outcome:
     """Scheme values at the valence-4 counterexample, for every c and every r."""
     c = np.asarray(cfg["c_values"], dtype=float)
@@ -90,21 +130,27 @@ def compute(cfg: dict) -> Outcome:
     K = 4.0 - c * c
     truth = exact_truths(specs_all, {"K": K, "H": np.full(c.size, -2.0)})
 
+    k = cfg["patch_rings"]
+    r_levels = np.sort(level_values(cfg["levels"]))[::-1]
+    c_ends = np.array([c.min(), c.max()])
+    moved = ring_guard(specs_all, [patch_builder(c_ends, float(r)) for r in (r_levels[0], r_levels[-1])], k,
+                       where="counterexample")
     rings = valence4_rings(c, cfg["r"])
-    vals = curvature.ring_curvature(rings, specs_all)
+    vals = evaluate_on_patches(rings, specs_all, patch_builder(c, cfg["r"]), k)
     summary = pd.DataFrame({"c": c, "K_exact": K})
     for s in schemes:
         summary[s] = vals[s]
+    theory = theory_limits(c, schemes)
+    for s in schemes:
+        summary[f"{s}_theory"] = theory[s]
     summary["H_exact"] = 2.0  # (f_xx + f_yy) / 2 at the origin, for every c
     if "H1" not in schemes:
         summary["H1"] = vals["H1"]
 
     # r -> 0: the two extreme c at every level.
-    r_levels = np.sort(level_values(cfg["levels"]))[::-1]
-    c_ends = np.array([c.min(), c.max()])
     rows = []
     for r in r_levels:
-        v = curvature.ring_curvature(valence4_rings(c_ends, float(r)), specs_all)
+        v = evaluate_on_patches(valence4_rings(c_ends, float(r)), specs_all, patch_builder(c_ends, float(r)), k)
         row = {"r": r}
         for s in names:
             row[f"{s}_cmin"] = v[s][0]
@@ -151,6 +197,8 @@ def compute(cfg: dict) -> Outcome:
         "",
         f"Mean curvature is not fooled: H = 2 for every c and H1 -> {fmt(lim['H1'], 6)}.",
         "",
+        _theory_text(schemes, theory, lim_x),
+        "",
         f"## Values at r = {fmt(cfg['r'])} (spread over c, max |error| over c)",
         "",
         md_table(
@@ -173,10 +221,28 @@ def compute(cfg: dict) -> Outcome:
     return Outcome(
         tables={"summary.csv": summary, "limit.csv": limit},
         figures={"counterexample.png": lambda p: _plot(p, *fig_data)},
-        findings="\n".join(lines),
+        findings="\n".join(lines) + patch_section(specs_all, k, moved, CONSTRUCTION),
         seeds=None,
         extra={"experiment": "counterexample", "bit_equal_all": bit_equal_all},
     )
+
+
+def _theory_text(schemes, theory: dict, lim_x: dict) -> str:
+    """How the Richardson-extrapolated limits compare with Borrelli et al.'s valence-4 closed form."""
+    have = [s for s in schemes if np.isfinite(theory[s]).all()]
+    if not have:
+        return "No scheme run has a closed-form valence-4 limit."
+    rel = {s: abs(lim_x[s] - float(theory[s][0])) / abs(float(theory[s][0])) for s in have}
+    return ("**Theory.** Borrelli et al.'s valence-4 result, defect / S_p -> K + (k_1 - k_2)^2 sin^2(2 psi) / 4 "
+            "with psi the angle between the ring's axes and the principal directions, gives here psi = 45 degrees and "
+            "(k_1 - k_2)^2 = 4 c^2, so defect / S_p -> 4 - c^2 + c^2 = 4 for every c: the c-independence is the "
+            "closed form's, and it equals K only where (k_1 - k_2) sin 2 psi = 0: here only at the umbilic c = 0. "
+            "Closed-form limits "
+            "(column `<scheme>_theory` of summary.csv): "
+            + ", ".join(f"{s} {fmt(float(theory[s][0]), 6)}" for s in have)
+            + "; the extrapolated limits agree to " + ", ".join(f"{s} {rel[s]:.1e}" for s in have) + " (relative)"
+            + (f"; no closed form for {', '.join(s for s in schemes if s not in have)}" if len(have) < len(schemes)
+               else "") + ".")
 
 
 def _where_right(scheme: str, lim: float, truth=None, c=None, estimates: str = "K", tol: float = 1e-6) -> str:

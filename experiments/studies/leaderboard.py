@@ -9,9 +9,11 @@ in the library's convention, ``+1`` on an outward unit sphere):
 ``regular``
     The paper's Table 1 regular vertices (:func:`curvature.regular_rings`,
     valences from the config, ``l1`` halving from ``coarsest``, ``a ~ U[-s, s]``,
-    :func:`curvature.sampling.ring_truth`); mesh-level schemes through
-    :func:`curvature.ring_curvature`, i.e. on one-ring fan meshes.  Error: mean
-    over the patches of ``|G - truth|``.
+    :func:`curvature.sampling.ring_truth`); ring-level schemes on the rings,
+    mesh-level schemes on ``regular.patch_rings``-ring patches around them
+    (:func:`curvature.sampling.regular_patch`,
+    :mod:`experiments.core.patch_eval`).  Error: mean over the patches of
+    ``|G - truth|``.
 ``sphere``
     Table 2's random unit spheres (:func:`experiments.paper.table2.sphere_curvature`,
     the same seeds rule, so with Table 2's master seed trial ``t`` of size ``N``
@@ -80,6 +82,7 @@ import pandas as pd
 from pydantic import model_validator
 
 import curvature
+from curvature.sampling import regular_patch
 
 from ..core.fitting import fit_rows
 from ..core.outcome import Outcome, cli
@@ -87,10 +90,13 @@ from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
 from ..core.schemes import schemes_check, spec_names, study_schemes
 from ..core.config import (
-    MAX_VALENCE, MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative, Positive, Runner,
+    DEFAULT_PATCH_RINGS, MAX_VALENCE, MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative,
+    PatchRings, Positive, Runner,
     Trials, Valences, check, level_values, nonempty,
 )
 from ..core.runner import derive_seeds, run_tasks
+from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, evaluate_on_patches, guard_rng, patch_section
+from ..core.patch_eval import regular_guard
 from .surfaces import ellipsoid_check, torus_check  # one bound for both studies: the surfaces study's
 
 PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
@@ -238,6 +244,7 @@ class Regular(Model):
     M: Annotated[int, Field(gt=0, le=1_000_000)] = 200  #: random patches per valence
     coefficients: Coefficients = Coefficients(scale=10.0)
     levels: Levels = Levels()
+    patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the patches on which mesh-level schemes run (patch_eval)
 
 
 class Sphere(Model):
@@ -342,28 +349,33 @@ def _stats(err: np.ndarray, truth=1.0) -> dict:
             "n_undefined": int((~ok).sum()), "n_samples": int(err.size)}
 
 
-def regular_task(n: int, M: int, coeff_range: float, l1s: list, schemes: list, seed: int) -> list[dict]:
+def regular_task(n: int, M: int, coeff_range: float, l1s: list, schemes: list, seed: int,
+                 patch_rings: int = DEFAULT_PATCH_RINGS) -> list[dict]:
     """Mean/median ``|G - truth|`` over `M` random patches at the regular vertex of valence `n`, every level.
 
-    All levels go through one :func:`curvature.ring_curvature` call (mesh-level
-    schemes then see one fan mesh per block of rings).
+    Ring-level schemes run on :func:`curvature.regular_rings`; mesh-level ones
+    on the ``patch_rings``-ring :func:`curvature.sampling.regular_patch` of
+    each level (one disjoint mesh of `M` patches, the centres' values taken;
+    :func:`experiments.core.patch_eval.evaluate_on_patches`).
     """
     _peers()
     rng = np.random.default_rng(seed)
     a = rng.uniform(-coeff_range, coeff_range, (M, 3))
     exact = curvature.sampling.ring_truth(a)
-    rings = np.concatenate([curvature.regular_rings(a, n, float(l)) for l in l1s])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # MeshLab's aborts: NaN, counted as undefined
-        vals = curvature.ring_curvature(rings, list(schemes), n_threads=1)
+    vals, etas = [], []
+    for l in l1s:  # a loop over levels: each level's patches are one mesh
+        rings = curvature.regular_rings(a, n, float(l))
+        etas.append(float(np.linalg.norm(rings[:, 0], axis=-1).mean()))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # MeshLab's aborts: NaN, counted as undefined
+            vals.append(evaluate_on_patches(rings, list(schemes), lambda k, l=float(l): regular_patch(
+                a, n, l, rings=k, separate=True), patch_rings))
     rows = []
     for rec in study_schemes(schemes):
         truth = rec.truth(exact)
-        v = vals[rec.name].reshape(len(l1s), M)
         for k, l in enumerate(l1s):
-            eta = float(np.linalg.norm(rings[k * M: (k + 1) * M, 0], axis=-1).mean())
-            rows.append({"protocol": "regular", "case": f"n={n}", "level": k, "l1": float(l), "size": M, "eta": eta,
-                         "scheme": rec.name, **_stats(np.abs(v[k] - truth), truth)})
+            rows.append({"protocol": "regular", "case": f"n={n}", "level": k, "l1": float(l), "size": M,
+                         "eta": etas[k], "scheme": rec.name, **_stats(np.abs(vals[k][rec.name] - truth), truth)})
     return rows
 
 
@@ -596,7 +608,8 @@ def compute(cfg: dict) -> Outcome:
         l1s = [float(x) for x in level_values(reg["levels"])]
         for n, sd in zip(reg["valences"], derive_seeds(cfg["seed"], len(reg["valences"]), salt=(1,))):
             tasks.append(({"kind": "regular", "n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"],
-                           "l1s": l1s, "schemes": specs_all, "seed": sd, "tuning": tuning}, reg["M"] * len(l1s) * n))
+                           "l1s": l1s, "schemes": specs_all, "seed": sd, "patch_rings": reg["patch_rings"],
+                           "tuning": tuning}, reg["M"] * len(l1s) * n * reg["patch_rings"] ** 2))  # ~ patch vertices
     if "sphere" in protos:
         sph = cfg["sphere"]
         trials = sph["trials"] if isinstance(sph["trials"], list) else [sph["trials"]] * len(sph["N"])
@@ -621,6 +634,13 @@ def compute(cfg: dict) -> Outcome:
             for i, sd in enumerate(derive_seeds(cfg["seed"], nz["trials"], salt=(4, N))):
                 tasks.append(({"kind": "noise", "N": N, "trial": i, "cases": cases, "seed": sd, "schemes": at(N),
                                "tuning": tuning}, N * len(cases)))
+    moved = {}
+    if "regular" in protos:
+        g_a = guard_rng(cfg["seed"]).uniform(-reg["coefficients"]["scale"], reg["coefficients"]["scale"],
+                                             (GUARD_SAMPLES, 3))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # MeshLab's aborts: NaN
+            moved = regular_guard(specs, reg["valences"], l1s, reg["patch_rings"], g_a, where="leaderboard")
     tasks.sort(key=lambda t: -t[1])  # largest first: the two workers stay busy
     t0 = time.perf_counter()
     results = run_tasks(_task, [t for t, _ in tasks], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
@@ -645,6 +665,8 @@ def compute(cfg: dict) -> Outcome:
     texts = {"leaderboard.md": leaderboard_markdown(summary, speed, names, cfg) + tuning_markdown(tuned, cfg)}
     listed = summary[summary.scheme.isin(names)]
     findings = _findings(cfg, listed, speed, agree, names, protos) + _tuning_findings(tuned, cfg)
+    if "regular" in protos:
+        findings += patch_section(specs, cfg["regular"]["patch_rings"], moved, REGULAR_CONSTRUCTION)
     figures = {f"leaderboard_{q}.png": (lambda path, q=q: _plot_quantity(path, q, levels, listed, names, cfg, protos))
                for q in _quantities(listed)}
     figures["leaderboard_speed.png"] = lambda path: _plot_speed(path, listed, speed, names)
