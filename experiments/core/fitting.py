@@ -4,6 +4,19 @@
 scheme: order, constant, ``converges = order >= min_order``) and :func:`classify_convergence`
 (Table 1's wording) both decide convergence from that fit.  Also the table helpers shared by
 Table 1 and Table 2 (scale factors, paper cells, scheme checks, bootstrap intervals).
+
+**Exact to rounding.**  A level whose error is at most :func:`rounding_floor` of the truth's magnitude,
+``sqrt(eps) |truth| = 2^-26 |truth|`` by default (:data:`EXACT_REL`), is at rounding level: it is never
+fitted.  A sequence whose every level is at rounding level is **exact**: ``exact = converges = True``
+and ``order = NaN`` (never a negative order or a ratio printed as 0.00; figures clip such points
+to the floor and mark them).  Why ``sqrt(eps)``: a scheme that is exact in real arithmetic returns
+``truth (1 + delta)`` with ``|delta|`` a modest multiple of ``eps`` times the cancellation of its
+formula; the worst cancellation in our protocols is a second difference of coordinates at the finest
+level of Table 1 (``l1 = 2^-12``), a loss of ``1/l1^2 = 2^24``, so ``|delta| <= c eps 2^24`` with
+``c ~ 1..4``, below ``eps 2^26 = sqrt(eps)``.  A scheme that converges with order ``p`` has errors far
+above it at every level we run (the smallest are ~1e-6 |truth|, Table 2 at N = 10^6).  A scheme
+computed in single precision (MeshLab) needs ``rel = 1e-6`` (8 float32 eps; the leaderboard's
+``fit.rounding_floor``).  :func:`sign_hint` flags a signed quantity whose error is near ``2 |truth|``.
 """
 
 from __future__ import annotations
@@ -65,6 +78,69 @@ def converges(order: float, min_order: float) -> bool:
     return bool(np.isfinite(order) and order >= min_order)
 
 
+__all__ += ["EXACT_REL", "rounding_floor", "at_rounding", "exact_text", "sign_hint"]
+
+#: Relative error at or below which a value is "exact to rounding": sqrt(double eps) = 2^-26 (module docstring).
+EXACT_REL = float(np.sqrt(np.finfo(np.float64).eps))
+
+
+def rounding_floor(truth_scale, rel: float | None = None):
+    """The error at or below which a level is at rounding level: ``rel * |truth_scale|``.
+
+    Parameters
+    ----------
+    truth_scale : float or (L,) float array_like
+        Mean ``|truth|`` of the values the error is averaged over (1 on the unit sphere).
+    rel : float, optional
+        Relative floor; default :data:`EXACT_REL` (``sqrt(eps)`` of float64, see the module docstring).
+    """
+    rel = EXACT_REL if rel is None else float(rel)
+    return rel * np.abs(np.asarray(truth_scale, dtype=float))
+
+
+def at_rounding(err, truth_scale=1.0, rel: float | None = None) -> np.ndarray:
+    """Boolean mask, same shape as `err`: finite errors at or below :func:`rounding_floor` (NaN: False)."""
+    err = np.asarray(err, dtype=float)
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(err) & (err <= rounding_floor(truth_scale, rel))
+
+
+def exact_text(rel: float | None = None, quantity: str = "truth") -> str:
+    """The one wording of the exact verdict: ``"exact to rounding (error <= 1.5e-08 |truth|)"``."""
+    return f"exact to rounding (error <= {EXACT_REL if rel is None else rel:.1e} |{quantity}|)"
+
+
+def sign_hint(err: float, truth_scale: float, signed: bool, tol: float = 0.15) -> str | None:
+    """One line suggesting a flipped sign convention, or None.
+
+    A signed quantity (``signed``) compared with a truth of magnitude `truth_scale` whose error is within
+    ``tol`` (relative) of ``2 |truth|`` is what ``-truth`` gives: the scheme's sign convention may be the
+    opposite of the library's (``H > 0`` on an outward-oriented sphere).
+    """
+    if not signed or not (np.isfinite(err) and np.isfinite(truth_scale) and truth_scale > 0):
+        return None
+    r = float(err) / (2.0 * float(truth_scale))
+    if abs(r - 1.0) > tol:
+        return None
+    return (f"error {err:.3g} = {r:.2f} x 2|truth|: the sign convention may be flipped "
+            "(the library's H is positive on an outward-oriented sphere)")
+
+
+def _fit_above_floor(eta, err, n_finest, min_order, truth_scale, rel):
+    """(fit over the levels above the rounding floor, exact, mask of the levels at the floor)."""
+    eta = np.asarray(eta, dtype=float)
+    err = np.asarray(err, dtype=float)
+    if truth_scale is None:
+        floor = np.zeros(err.shape, dtype=bool)
+    else:
+        floor = at_rounding(err, np.broadcast_to(np.asarray(truth_scale, dtype=float), err.shape), rel)
+    finite = np.isfinite(err)
+    exact = bool(finite.any() and floor[finite].all())
+    keep = ~floor
+    fit = fit_power_law(eta[keep], err[keep], n_finest) if not exact else PowerFit(np.nan, np.nan, np.nan, 0)
+    return fit, exact, floor
+
+
 # --- convergence verdicts, calibration, paper-style formatting -------------------
 
 __all__ += ["Convergence", "classify_convergence", "log_scale_factor", "format_paper_cell"]
@@ -75,8 +151,9 @@ class Convergence:
     """Verdict on one error sequence ``err(eta)``.
 
     ``converges``: the fitted order over the finest levels is at least
-    ``min_order``.  ``order``, ``constant``, ``residual``, ``n_points``: the
-    :class:`PowerFit` over those levels (reported in every case).  ``limit``:
+    ``min_order``, or ``exact``.  ``order``, ``constant``, ``residual``, ``n_points``: the
+    :class:`PowerFit` over those levels above the rounding floor (NaN when ``exact``: every
+    level at rounding level, module docstring).  ``limit``:
     the error at the finest level (the estimate of ``eps_inf`` when it does not
     converge; 0 is not claimed when it does).  ``limit_change``: relative change
     of the error between the two finest levels (small for a settled limit).
@@ -89,9 +166,11 @@ class Convergence:
     n_points: int
     limit: float
     limit_change: float
+    exact: bool = False
 
 
-def classify_convergence(eta, err, n_finest: int = 4, min_order: float = 0.5) -> Convergence:
+def classify_convergence(eta, err, n_finest: int = 4, min_order: float = 0.5, truth_scale=None,
+                         rel: float | None = None) -> Convergence:
     """Fit ``err ~ C eta^p`` over the `n_finest` smallest ``eta`` and decide convergence.
 
     Parameters
@@ -103,17 +182,25 @@ def classify_convergence(eta, err, n_finest: int = 4, min_order: float = 0.5) ->
     min_order : float
         ``p >= min_order`` counts as convergent; a bounded, non-vanishing
         error has ``p ~ 0``.
+    truth_scale : float or (L,) float array_like, optional
+        Mean ``|truth|`` per level; with it, levels at :func:`rounding_floor` are not fitted and a
+        sequence at rounding level everywhere is ``exact``.  None: no floor (every level fitted).
+    rel : float, optional
+        The relative floor (default :data:`EXACT_REL`).
     """
     if n_finest < 2:
         raise ValueError(f"n_finest: need at least 2 levels for a fit, got {n_finest}")
     eta = np.asarray(eta, dtype=float)
     err = np.asarray(err, dtype=float)
-    fit = fit_power_law(eta, err, n_finest=n_finest)
+    fit, exact, _ = _fit_above_floor(eta, err, n_finest, min_order, truth_scale, rel)
     idx = np.argsort(eta)
     e_sorted = err[idx]
     limit = float(e_sorted[0]) if e_sorted.size else np.nan
     change = float(abs(e_sorted[0] - e_sorted[1]) / abs(e_sorted[1])) if e_sorted.size > 1 and e_sorted[1] != 0 else np.nan
-    return Convergence(converges(fit.order, min_order), fit.order, fit.constant, fit.residual, fit.n_points, limit, change)
+    if exact:
+        change = np.nan  # a ratio of two rounding errors says nothing
+    return Convergence(exact or converges(fit.order, min_order), fit.order, fit.constant, fit.residual, fit.n_points,
+                       limit, change, exact)
 
 
 def log_scale_factor(ours, reference) -> tuple[float, float]:
@@ -210,7 +297,8 @@ def bootstrap_mean_ci(x, seed: int, resamples: int = 2000, level: float = 0.95):
     return q[0], q[1]
 
 
-def fit_rows(eta: np.ndarray, errs: dict, n_finest: int | None, min_order: float) -> list[dict]:
+def fit_rows(eta: np.ndarray, errs: dict, n_finest: int | None, min_order: float, truth_scale=None,
+             rel: float | None = None) -> list[dict]:
     """One row per scheme: power-law fit of ``err(eta)`` plus the finest-level error.
 
     Parameters
@@ -222,16 +310,25 @@ def fit_rows(eta: np.ndarray, errs: dict, n_finest: int | None, min_order: float
     n_finest : int or None
         Levels used by the fit (the finest ones).
     min_order : float
-        ``converges`` is ``order >= min_order``.
+        ``converges`` is ``order >= min_order`` (or ``exact``).
+    truth_scale : float, (L,) array_like or dict of str to either, optional
+        Mean ``|truth|`` per level (per scheme if a dict).  With it, levels at
+        :func:`rounding_floor` are left out of the fit, ``n_levels_at_floor`` counts them, and a
+        scheme at rounding level at every level is ``exact`` (order NaN).  None: no floor.
+    rel : float, optional
+        The relative floor (default :data:`EXACT_REL`).
     """
     finest = int(np.argmin(eta))
     rows = []
     for s, e in errs.items():
-        fit = fit_power_law(eta, e, n_finest)
+        ts = truth_scale.get(s) if isinstance(truth_scale, dict) else truth_scale
+        fit, exact, floor = _fit_above_floor(eta, e, n_finest, min_order, ts, rel)
         rows.append(
             {
                 "scheme": s,
-                "converges": converges(fit.order, min_order),
+                "converges": exact or converges(fit.order, min_order),
+                "exact": exact,
+                "n_levels_at_floor": int(floor.sum()),
                 "order": fit.order,
                 "constant": fit.constant,
                 "residual": fit.residual,

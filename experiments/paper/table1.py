@@ -42,13 +42,15 @@ from pydantic import AfterValidator, Field
 
 import curvature
 
-from ..core.fitting import classify_convergence, format_paper_cell, log_scale_factor, table_schemes
+from ..core.fitting import classify_convergence, exact_text, sign_hint, format_paper_cell, log_scale_factor, table_schemes
 from ..core.config import (
     MAX_LIST, Chunk, ConfigError, CubicCoefficients, Distinct, ExistingFile, Fit, Levels, Model, Positive, Runner,
     Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
 )  # fmt: skip
 from ..core.outcome import Outcome, cli, write_outcome
+from ..core.schemes import exact_truths
 from ..core.sweep import sweep_samples
+from ..core.verdict import Measure, compare, half_unit
 from ..core.runner import check_output_dir, derive_seeds, run_tasks, sha256_file
 from . import table1_theory as theory
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
@@ -243,12 +245,16 @@ def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale
     cubic = _draw(rng, size, 4, family, cubic_scale) if surface == "cubic" else None
     swept = sweep_samples(valences, l1s, schemes, {"coeffs": a, "cubic": cubic})
     names = swept["schemes"]
+    # sum of |truth| over the patches, per scheme (the scale of the rounding floor; the cubic terms do not change
+    # the curvatures at the vertex)
+    truth = exact_truths(schemes, curvature.sampling.ring_truth(a))
+    truth_sum = np.array([float(np.abs(truth[s]).sum()) for s in names])
     theory = np.empty((len(valences), len(names), size))
     for i, n in enumerate(valences):
         th = theory_limit_errors(a, n, names)
         for k, s in enumerate(names):
             theory[i, k] = th[s]
-    return {"errors": swept["errors"], "eta": swept["eta"], "theory": theory}
+    return {"errors": swept["errors"], "eta": swept["eta"], "theory": theory, "truth_sum": truth_sum}
 
 
 def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
@@ -276,6 +282,7 @@ def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="t
         "errors": np.concatenate([p["errors"] for p in parts], axis=-1),
         "eta": np.concatenate([p["eta"] for p in parts], axis=-1),
         "theory": np.concatenate([p["theory"] for p in parts], axis=-1),
+        "truth_scale": np.sum([p["truth_sum"] for p in parts], axis=0) / M,  # (S,) mean |truth| per scheme
         "l1": common["l1s"],
         "valences": common["valences"],
         "schemes": [r.name for r in table_schemes(common["schemes"])],
@@ -365,13 +372,16 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
     for i, n in enumerate(res["valences"]):
         for k, s in enumerate(res["schemes"]):
             sub = ef[(ef.valence == n) & (ef.scheme == s)]
-            conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg["fit"]["n_finest"], cfg["fit"]["min_order"])
+            scale = float(res["truth_scale"][k]) if "truth_scale" in res else None
+            conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg["fit"]["n_finest"], cfg["fit"]["min_order"],
+                                        truth_scale=scale)
             th = float(theory_mean[i, k])
             pub = published.get((n, s))
             verdict, reason, ratio = _verdict(conv, conv.limit, pub, f"{n}:{s}" in cfg["calibration_cells"])
             rows.append(
                 dict(
-                    valence=n, scheme=s, converges=conv.converges,
+                    valence=n, scheme=s, converges=conv.converges, exact=conv.exact,
+                    truth_scale=scale if scale is not None else np.nan,
                     order=conv.order, constant=conv.constant, limit=conv.limit, theory_limit=th,
                     published=pub["text"] if pub else "", verdict=verdict,
                     fit_residual=conv.residual, fit_points=conv.n_points, limit_rel_change=conv.limit_change,
@@ -382,7 +392,56 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
                 )
             )
     out = pd.DataFrame(rows)
-    return _add_best_published(out, published)
+    return _add_published_verdicts(_add_best_published(out, published), published)
+
+
+def published_measures(published: dict, n: int, estimates) -> list:
+    """The paper's cells at valence `n` of the schemes estimating `estimates`, as :class:`Measure` s.
+
+    A constant cell is an error (printed with 5 significant digits: ``[p - h, p + h]``); a ``C eta`` cell
+    converges and its constant is not an error comparable with ours (value NaN).
+    """
+    out = []
+    for (m, name), cell in (published or {}).items():
+        if m != n or curvature.get_scheme(name).estimates != estimates:
+            continue
+        if cell["eta"]:
+            out.append(Measure(name, np.nan, converges=True, key=cell["value"]))
+        else:
+            out.append(Measure(name, cell["value"], halfwidth=half_unit(cell["value"], 5), converges=False))
+    return out
+
+
+def _add_published_verdicts(summary: pd.DataFrame, published: dict) -> pd.DataFrame:
+    """For every cell without a published number of its own: the verdict against the paper's schemes estimating the
+    same quantity at that valence (:func:`experiments.core.verdict.compare`), in ``verdict`` and ``reason`` (and
+    ``published_verdict``, ``published_verdict_ratio``, ``published_verdict_best``); ``published_verdict`` is empty
+    for the paper's own cells, which keep their cell-by-cell verdict."""
+    keys, ratios, bests, verdicts, reasons = [], [], [], list(summary.get("verdict", [])), list(summary.get("reason", []))
+    for i, r in enumerate(summary.itertuples()):
+        if r.published:
+            keys.append(""), ratios.append(np.nan), bests.append("")
+            continue
+        ours = Measure(r.scheme, r.limit, converges=bool(r.converges), exact=bool(r.exact))
+        v = compare(ours, published_measures(published, r.valence, curvature.get_scheme(r.scheme).estimates))
+        keys.append(v.verdict), ratios.append(v.ratio), bests.append(v.best or "")
+        verdicts[i] = v.verdict
+        rec = curvature.get_scheme(r.scheme)
+        hint = sign_hint(r.limit, r.truth_scale, rec.signed and rec.estimates != "K") if not r.converges else None
+        if v.key in ("none", "undefined"):
+            reasons[i] = ("the paper prints no cell of a scheme estimating the same quantity at this valence"
+                          if v.key == "none" else "NaN at every level (see the scheme's status flags)")
+            reasons[i] += f"; {hint}" if hint else ""
+            continue
+        cell = published[(r.valence, v.best)]
+        ours_txt = (exact_text() if r.exact else f"ours ~ {r.constant:.3e} eta^{r.order:.2f}" if r.converges
+                    else f"ours stays at {r.limit:.4e}")
+        reasons[i] = (f"{ours_txt}; best published {v.best}: {cell['text']}"
+                      + (f"; ours / {v.best} = {v.ratio:.3g}" if np.isfinite(v.ratio) and not r.exact else "")
+                      + ("; constants of different powers of eta are not comparable" if v.key == "both_converge" else "")
+                      + (f"; {hint}" if hint else ""))
+    return summary.assign(verdict=verdicts, reason=reasons, published_verdict=keys, published_verdict_ratio=ratios,
+                          published_verdict_best=bests)
 
 
 def _add_best_published(summary: pd.DataFrame, published: dict) -> pd.DataFrame:
@@ -563,6 +622,10 @@ def ranking(summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def _cell(r) -> str:
+    if getattr(r, "exact", False):
+        return f"exact ({r.limit:.1e})"
+    if not (r.converges or np.isfinite(r.limit)):
+        return "undefined"
     return format_paper_cell(r.constant, r.order) if r.converges else format_paper_cell(r.limit)
 
 
@@ -590,7 +653,9 @@ def table_tex(summary: pd.DataFrame, schemes) -> str:
     for n, g in summary.groupby("valence", sort=True):
         cells = {}
         for r in g.itertuples():
-            if r.converges:
+            if getattr(r, "exact", False):
+                cells[r.scheme] = r"exact"
+            elif r.converges:
                 p = round(r.order)
                 ps = f"{p}" if abs(r.order - p) <= 0.1 else f"{r.order:.2f}"
                 cells[r.scheme] = f"${r.constant:.4e}\\eta^{{{ps}}}$"
@@ -837,7 +902,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         "only at n = 3 and n = 5. Elsewhere even the cubic surface gives order 2 (for even n also by the symmetry "
         "(x, y) -> (-x, -y), which maps c to -c).\n"
     )
-    conv = summary[summary.converges]
+    conv = summary[summary.converges & ~summary.exact.astype(bool)]
     L.append("| n | scheme | order (" + res["surface"] + ") | C | fit residual |" + (" order (" + sym_summary.attrs["surface"] + ") | C |" if sym_summary is not None else ""))
     L.append("|---|---|---|---|---|" + ("---|---|" if sym_summary is not None else ""))
     for r in conv.itertuples():

@@ -45,7 +45,8 @@ import numpy as np
 import pandas as pd
 from pydantic import create_model
 
-from ..core.fitting import bootstrap_mean_ci, fit_power_law
+from ..core.fitting import at_rounding, bootstrap_mean_ci, exact_text, fit_power_law, sign_hint
+from ..core.verdict import Measure, compare, half_unit
 from ..core.config import ConfigError, Float, Model, load_config, validate
 
 __all__ = [
@@ -153,13 +154,6 @@ def paper_columns(published: pd.DataFrame | None) -> list[tuple[str, str]]:
 def published_of(published: pd.DataFrame | None, scheme: str) -> str | None:
     """The paper column `scheme` is compared with (published YAML), or None."""
     return None if published is None else published.attrs.get("compare", {}).get(scheme)
-
-
-def half_unit(p: float, digits: int = 4) -> float:
-    """Half a unit of the last printed digit of `p` shown with `digits` significant digits."""
-    if not np.isfinite(p) or p == 0:
-        return 0.0
-    return 0.5 * 10.0 ** (math.floor(math.log10(abs(p))) - digits + 1)
 
 
 def verdict(published: float, lo: float, hi: float, digits: int = 4, halfwidth: float | None = None) -> str:
@@ -294,18 +288,83 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, 
         s["ratio_to_best_ours"] = [e / ours.get((n, b), np.nan) if b else np.nan
                                    for e, n, b in zip(s["error_mean"], s["N"], s["best_published_scheme"])]
     s["verdict"] = [verdict_from_intervals(p, ci[k], band[k]) for p, k in zip(s["published"], keys)]
-    # Local order of each cell: slope of log(error) against log(eta) from the next coarser N.
+    # Exact to rounding: every trial's mean error at the floor (truth 1 on the unit sphere; fitting.rounding_floor).
+    s["exact"] = at_rounding(s["error_max"].to_numpy(), 1.0)
+    # Local order of each cell: slope of log(error) against log(eta) from the next coarser N (none at rounding level).
     s["local_order"] = np.nan
     for _, d in s.groupby("scheme", sort=False):
         d = d.sort_values("N")
         with np.errstate(divide="ignore", invalid="ignore"):
             slope = np.diff(np.log(d["error_mean"].to_numpy())) / np.diff(np.log(d["eta_mean"].to_numpy()))
-        s.loc[d.index[1:], "local_order"] = slope
+        ex = d["exact"].to_numpy()
+        s.loc[d.index[1:], "local_order"] = np.where(ex[1:] | ex[:-1], np.nan, slope)
+    s = add_published_verdicts(s, published)
     first = ["N", "scheme", "eta_mean", "error_mean", "ci_low", "ci_high", "local_order", "trials", "published",
              "ratio", "verdict",
              "error_std", "trial_low", "trial_high", "frac_trials_le_paper", "best_published_scheme",
-             "best_published", "ratio_to_best_published", "ratio_to_best_ours"]
+             "best_published", "ratio_to_best_published", "ratio_to_best_ours", "exact", "published_verdict"]
     return s[first + [c for c in s.columns if c not in first]]
+
+
+def published_measures(published: pd.DataFrame | None, n: int, estimates) -> list:
+    """The paper's numbers at size `n` of the schemes estimating `estimates`, as :class:`Measure` s (4 significant
+    digits: ``[p - h, p + h]``; no convergence: one size)."""
+    if published is None or n not in published.index:
+        return []
+    return [Measure(name, float(published.loc[n, c]), halfwidth=half_unit(float(published.loc[n, c]), 4))
+            for c, name in paper_columns(published)
+            if _estimates(name) == estimates and np.isfinite(published.loc[n, c])]
+
+
+def add_published_verdicts(s: pd.DataFrame, published: pd.DataFrame | None) -> pd.DataFrame:
+    """``published_verdict`` of every cell of a scheme without a published column of its own: our interval of the
+    mean (``ci_low``, ``ci_high``) against the paper's schemes estimating the same quantity at that N
+    (:func:`experiments.core.verdict.compare`); empty for the paper's own columns."""
+    out = []
+    for r in s.itertuples():
+        if np.isfinite(r.published):
+            out.append("")
+            continue
+        ours = Measure(r.scheme, r.error_mean, r.ci_low, r.ci_high, exact=bool(r.exact))
+        out.append(compare(ours, published_measures(published, r.N, _estimates(r.scheme))).verdict)
+    return s.assign(published_verdict=out)
+
+
+def over_n_verdicts(summary: pd.DataFrame, fits: pd.DataFrame, published: pd.DataFrame | None,
+                    min_order: float) -> pd.DataFrame:
+    """Per scheme without a published column: convergence over N against the paper's schemes (the ``finest`` order
+    fits, ours and :func:`published_orders`; converges = order >= `min_order`, or exact), and the error at the largest
+    N against the paper's there, through :func:`experiments.core.verdict.compare`.
+
+    Returns one row per such scheme: ``scheme, order, exact, N, error_mean, best, best_published, ratio, verdict``.
+    """
+    cols = ["scheme", "order", "exact", "N", "error_mean", "best", "best_published", "ratio", "verdict"]
+    if published is None or summary.empty:
+        return pd.DataFrame(columns=cols)
+    po = published_orders(published, fits.attrs.get("n_finest", 3) if hasattr(fits, "attrs") else 3)
+    paper_conv = {r.scheme: bool(np.isfinite(r.order_finest) and r.order_finest >= min_order) for r in po.itertuples()}
+    fo = fits.set_index("scheme")
+    rows = []
+    for scheme, d in summary.groupby("scheme", sort=False):
+        if np.isfinite(d["published"]).any():
+            continue
+        common = [n for n in d["N"] if n in published.index]
+        if not common:
+            continue
+        n = max(common)
+        r = d[d["N"] == n].iloc[0]
+        exact = bool(d["exact"].all())
+        order = float(fo.loc[scheme, "order_finest"]) if scheme in fo.index else np.nan
+        ours = Measure(scheme, r["error_mean"], r["ci_low"], r["ci_high"], exact=exact,
+                       converges=exact or bool(np.isfinite(order) and order >= min_order))
+        est = _estimates(scheme)
+        refs = [Measure(m.name, m.value, halfwidth=m.halfwidth, converges=paper_conv.get(m.name, False))
+                for m in published_measures(published, n, est)]
+        v = compare(ours, refs)
+        rows.append(dict(scheme=scheme, order=np.nan if exact else order, exact=exact, N=int(n),
+                         error_mean=r["error_mean"], best=v.best or "", best_published=v.best_value,
+                         ratio=v.ratio, verdict=v.verdict))
+    return pd.DataFrame(rows, columns=cols)
 
 
 # --- the heavy tail of the per-vertex errors ---------------------------------------
@@ -421,12 +480,17 @@ def fit_orders(summary: pd.DataFrame, n_finest: int) -> pd.DataFrame:
     """
     rows = []
     for scheme, d in summary.groupby("scheme", sort=False):
-        a = fit_power_law(d["eta_mean"], d["error_mean"])
-        f = fit_power_law(d["eta_mean"], d["error_mean"], n_finest=n_finest)
+        # sizes at rounding level are not fitted; a scheme exact at every N has no order (experiments.core.fitting)
+        exact_n = d["exact"].to_numpy() if "exact" in d else np.zeros(len(d), dtype=bool)
+        e = d[~exact_n]
+        a = fit_power_law(e["eta_mean"], e["error_mean"])
+        f = fit_power_law(e["eta_mean"], e["error_mean"], n_finest=n_finest)
         rows.append(dict(scheme=scheme, order_all=a.order, constant_all=a.constant, residual_all=a.residual,
                          levels_all=a.n_points, order_finest=f.order, constant_finest=f.constant,
-                         residual_finest=f.residual, levels_finest=f.n_points))
-    return pd.DataFrame(rows)
+                         residual_finest=f.residual, levels_finest=f.n_points, exact=bool(exact_n.all())))
+    out = pd.DataFrame(rows)
+    out.attrs["n_finest"] = n_finest
+    return out
 
 
 def published_orders(published: pd.DataFrame, n_finest: int) -> pd.DataFrame:
@@ -540,12 +604,13 @@ def table_markdown(summary: pd.DataFrame, published: pd.DataFrame | None, scheme
             p = published.loc[n]
             paper, ratio = [], []
             for r in rows:
+                exact = bool(r.get("exact", False))
                 if np.isfinite(r["published"]):
                     paper.append(_e(r["published"]))
-                    ratio.append(_f(r["ratio"], 2))
+                    ratio.append("exact" if exact else _f(r["ratio"], 2))
                 elif r["best_published_scheme"]:
                     paper.append(f"{_e(r['best_published'])} (best: {r['best_published_scheme']})")
-                    ratio.append(_f(r["ratio_to_best_published"], 2))
+                    ratio.append("exact" if exact else _f(r["ratio_to_best_published"], 2))
                 else:
                     paper.append("–")
                     ratio.append("–")
@@ -711,12 +776,32 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
               "published scheme estimating the same quantity at that N (`best`; its printed value and ours of it).",
               ""]
         ov = others[["N", "scheme", "error_mean", "ci_low", "ci_high", "best_published_scheme", "best_published",
-                     "ratio_to_best_published", "ratio_to_best_ours"]].rename(
-            columns={"best_published_scheme": "best", "best_published": "best printed",
-                     "ratio_to_best_published": "ours / best printed", "ratio_to_best_ours": "ours / ours of best"})
-        L += _md_table(ov, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "best printed": ".4e",
-                            "ours / best printed": ".3f", "ours / ours of best": ".3f"})
+                     "ratio_to_best_published", "ratio_to_best_ours", "published_verdict"]].copy()
+        for c in ("ratio_to_best_published", "ratio_to_best_ours"):  # an exact cell is "exact", never a 0.000 ratio
+            ov[c] = ["exact" if ex else _f(x, 3) for x, ex in zip(ov[c], others["exact"])]
+        ov = ov.rename(columns={"best_published_scheme": "best", "best_published": "best printed",
+                                "ratio_to_best_published": "ours / best printed",
+                                "ratio_to_best_ours": "ours / ours of best", "published_verdict": "verdict"})
+        L += _md_table(ov, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "best printed": ".4e"})
         L.append("")
+        over = over_n_verdicts(summary, fits, published, cfg["fit"].get("min_order", 0.5))
+        if len(over):
+            L += ["Over all N (convergence: the `finest` order fit, ours and the paper's, order >= "
+                  f"{cfg['fit'].get('min_order', 0.5)}; error: ours at the largest N, interval of the mean, against the "
+                  "paper's there; experiments/core/verdict.py):", ""]
+            ov2 = over.assign(order=["exact" if e else _f(o, 2) for o, e in zip(over["order"], over["exact"])],
+                              ratio=["exact" if e else _f(x, 3) for x, e in zip(over["ratio"], over["exact"])])
+            L += _md_table(ov2.drop(columns="exact"), {"error_mean": ".4e", "best_published": ".4e"})
+            L.append("")
+    hints = []
+    for scheme, d in summary.groupby("scheme", sort=False):
+        rec_signed = bool(_scheme(scheme).signed) and _estimates(scheme) != "K"
+        r = d.sort_values("N").iloc[-1]
+        hint = sign_hint(r["error_mean"], 1.0, rec_signed)
+        if hint:
+            hints.append(f"* **{scheme}** (N = {int(r['N'])}): {hint}.")
+    if hints:
+        L += ["**Sign convention.**", ""] + hints + [""]
 
     # distribution of the vertex errors
     L += ["## Distribution over the vertices (means over trials)", ""]
@@ -734,6 +819,9 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         colmap_f = dict(zip(po["column"], po["order_finest"]))
         fo["paper_order_all"] = [colmap.get(published_of(published, s), np.nan) for s in fo["scheme"]]
         fo["paper_order_finest"] = [colmap_f.get(published_of(published, s), np.nan) for s in fo["scheme"]]
+    if "exact" in fo:  # exact at every N: no order ("exact"), never a negative or nan one
+        for c in ("order_all", "order_finest"):
+            fo[c] = [exact_text() if e else _f(x, 3) for x, e in zip(fo[c], fo["exact"])]
     keep = [c for c in ("scheme", "order_all", "residual_all", "levels_all", "order_finest", "residual_finest",
                         "levels_finest", "paper_order_all", "paper_order_finest") if c in fo]
     L += _md_table(fo[keep], {"order_all": ".3f", "residual_all": ".3f", "order_finest": ".3f",

@@ -61,7 +61,7 @@ from pydantic import model_validator
 
 import curvature
 
-from ..core.fitting import fit_rows
+from ..core.fitting import fit_rows, sign_hint
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
@@ -405,22 +405,24 @@ def summarize(levels: pd.DataFrame, recs: list, cfg: dict) -> pd.DataFrame:
         g = g.sort_values("eta")
         col = f"error_{stat}"
         ok = g[np.isfinite(g[col])]
-        # levels whose error is at the rounding floor (relative to the truth) are not fitted: an exact scheme
-        # (a quadric fit on a quadratic patch, to double or MeshLab's single precision) is "exact", and a
-        # converging one is fitted on the levels above its floor
-        at_floor = (ok[col] <= floor * ok["truth_scale"]).to_numpy()
-        exact = len(ok) > 0 and bool(at_floor.all())
-        above = ok[~at_floor]
-        fit = fit_rows(above["eta"].to_numpy(), {scheme: above[col].to_numpy()}, nf, mo)[0] if len(above) else \
-            {"order": np.nan, "converges": False, "n_points": 0}
+        # levels at the rounding floor (relative to the truth) are not fitted, and a scheme there at every level is
+        # "exact" (a quadric fit on a quadratic patch, to double or MeshLab's single precision): the one verdict,
+        # experiments.core.fitting.fit_rows
+        if len(ok):
+            fit = fit_rows(ok["eta"].to_numpy(), {scheme: ok[col].to_numpy()}, nf, mo,
+                           truth_scale=ok["truth_scale"].to_numpy(), rel=floor)[0]
+        else:
+            fit = {"order": np.nan, "converges": False, "n_points": 0, "exact": False, "n_levels_at_floor": 0}
+        exact = bool(fit["exact"])
         fin = ok.iloc[0] if len(ok) else g.iloc[0]
         rows.append({"scheme": scheme, "library": _library(rec), "quantity": _quantity(rec),
                      "estimates": rec.estimates, "signed": rec.signed, "protocol": proto, "case": case,
                      "size": int(fin["size"]), "eta": float(fin["eta"]), "error_mean": float(fin["error_mean"]),
                      "error_median": float(fin["error_median"]), "statistic": stat,
-                     "order": np.nan if exact else fit["order"], "exact": exact,
-                     "converges": exact or (bool(fit["converges"]) and len(ok) > 0), "n_points": fit["n_points"],
-                     "n_levels_at_floor": int(at_floor.sum()),
+                     "truth_scale": float(fin["truth_scale"]),
+                     "order": fit["order"], "exact": exact,
+                     "converges": bool(fit["converges"]) and len(ok) > 0, "n_points": fit["n_points"],
+                     "n_levels_at_floor": int(fit["n_levels_at_floor"]),
                      "n_levels_defined": int(len(ok)), "n_undefined": int(g["n_undefined"].sum()),
                      "n_samples": int(g["n_samples"].sum())})
     return pd.DataFrame(rows)
@@ -652,6 +654,22 @@ def _err(r) -> float:
     return float(r.error_mean if r.statistic == "mean" else r.error_median)
 
 
+def _order_text(r) -> str:
+    """A converging row's order for the prose: ``"exact"`` for a scheme at rounding level (never "nan")."""
+    return "exact" if bool(r.exact) else fmt_order(r.order)
+
+
+def _sign_hints(sub: pd.DataFrame) -> list[str]:
+    """One line per signed scheme whose finest error on a protocol is near 2|truth| (experiments.core.fitting.sign_hint)."""
+    out = []
+    for r in sub.itertuples():
+        scale = getattr(r, "truth_scale", 1.0)
+        hint = sign_hint(_err(r), scale if np.isfinite(scale) else 1.0, bool(r.signed))
+        if hint:
+            out.append(f"- **{r.scheme}, {r.protocol}{(' ' + r.case) if r.case else ''}**: {hint}.")
+    return out
+
+
 def _findings(cfg, summary, speed, agree, names, protos) -> str:
     sp = speed.set_index("scheme")
     reg = cfg["regular"]
@@ -714,7 +732,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
             lv = r.sort_values("error_mean")
             conv = lv[lv.converges]
             lines.append(
-                f"- **Random spheres**: converging: {', '.join(f'{x.scheme} ({fmt_order(x.order)})' for x in conv.itertuples()) or 'none'}; "
+                f"- **Random spheres**: converging: {', '.join(f'{x.scheme} ({_order_text(x)})' for x in conv.itertuples()) or 'none'}; "
                 f"not converging: {', '.join(f'{x.scheme} ({fmt(x.error_mean)})' for x in lv[~lv.converges].itertuples()) or 'none'}. "
                 f"Smallest mean error at the finest N each ran: " + ", ".join(
                     f"{x.scheme} {fmt(x.error_mean)} (N = {x.size})" for x in lv.head(3).itertuples()) + "."
@@ -725,7 +743,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
                 conv = r[r.converges]
                 lines.append(
                     f"- **{p.capitalize()}** (irregular, non-umbilic; median |error|): converging pointwise: "
-                    f"{', '.join(f'{x.scheme} ({fmt_order(x.order)})' for x in conv.itertuples()) or 'none'}; smallest: "
+                    f"{', '.join(f'{x.scheme} ({_order_text(x)})' for x in conv.itertuples()) or 'none'}; smallest: "
                     + ", ".join(f"{x.scheme} {fmt(x.error_median)} (N = {x.size})" for x in r.head(3).itertuples())
                     + "; largest: " + ", ".join(f"{x.scheme} {fmt(x.error_median)}" for x in r.tail(2).itertuples()) + ".")
         if "noise" in protos:
@@ -746,6 +764,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
             lines.append("- **Speed** (10^6 vertices): fastest " + ", ".join(
                 f"{s} {fmt(t)} s" for s, t in fast.seconds.head(3).items()) + "; slowest " + ", ".join(
                 f"{s} {fmt(t)} s{' (scaled)' if fast.loc[s, 'scaled'] else ''}" for s, t in fast.seconds.tail(2).items()) + ".")
+        lines += _sign_hints(sub)
         lines.append("")
         lines += _recommend(q, sub, sp, protos) + [""]
     # 3. undefined values
@@ -789,12 +808,20 @@ def _recommend(q, sub, sp, protos) -> list[str]:
         r = r[np.isfinite(r.error_mean)]
         if len(r):
             r["seconds"] = [sp.loc[s, "seconds"] for s in r.scheme]
+            exact = r[r.exact.astype(bool)]
+            r = r[~r.exact.astype(bool)]  # exact on the sphere (it may build the sphere in): reported, not ranked
             pareto = [x for x in r.itertuples()
                       if not ((r.error_mean < x.error_mean) & (r.seconds <= x.seconds)).any()
                       and not ((r.error_mean <= x.error_mean) & (r.seconds < x.seconds)).any()]
             pareto.sort(key=lambda x: x.seconds)
-            out.append("- Accuracy against speed on random spheres (no scheme both faster and more accurate): "
-                       + ", ".join(f"{x.scheme} ({fmt(x.error_mean)} at N = {x.size}, {fmt(x.seconds)} s)" for x in pareto) + ".")
+            if len(r):
+                out.append("- Accuracy against speed on random spheres (no scheme both faster and more accurate): "
+                           + ", ".join(f"{x.scheme} ({fmt(x.error_mean)} at N = {x.size}, {fmt(x.seconds)} s)"
+                                       for x in pareto) + ".")
+            if len(exact):
+                out.append("- Exact to rounding on random spheres, so not ranked for accuracy there (a scheme can be "
+                           "exact on the sphere alone; judge it on the other protocols): "
+                           + ", ".join(f"{x.scheme} ({fmt(x.seconds)} s)" for x in exact.itertuples()) + ".")
     if "regular" in protos:
         r = sub[sub.protocol == "regular"]
         c = r[r.converges].groupby("scheme").agg(n=("case", "size"), err=("error_mean", lambda x: float(np.exp(np.mean(np.log(x))))))
