@@ -15,15 +15,19 @@ EXPERIMENTS := counterexample theorem41 cubic surfaces noise valence3 twomesh
 # SCHEMES="G2 G5 mypkg.mod:fn" replaces the config's scheme list for one run (modules found on PYTHONPATH).
 SCHEMES ?=
 # Where configs are read and results written (the smoke tests point these at tiny configs and a temp folder).
+# Only the default targets write the committed results/: a run with SCHEMES= (and every `make compare`) writes to
+# the git-ignored runs/<target>/ unless RESULTS_DIR= names another folder.
 CONFIG_DIR ?= configs
-RESULTS_DIR ?= results
+RESULTS_DIR ?= $(if $(strip $(SCHEMES)),runs,results)
+# make compare never writes results/: runs/ unless RESULTS_DIR= is given on the command line or in the environment.
+COMPARE_DIR = $(if $(filter file,$(origin RESULTS_DIR)),runs,$(RESULTS_DIR))
 README ?= README.md
 BENCH_ARGS ?=
 # make test runs on every core (pytest-xdist; a module's tests that share a fixture stay in one worker).
 # TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
 TEST_ARGS ?= -n auto --dist loadgroup
 WITH_SCHEMES = $(if $(strip $(SCHEMES)),--schemes $(SCHEMES))
-.PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard readme $(EXPERIMENTS)
+.PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard compare readme $(EXPERIMENTS)
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -53,6 +57,9 @@ table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yam
 
 leaderboard: install ## the paper's schemes against libigl, trimesh, VTK and MeshLab on five protocols (configs/leaderboard.yaml -> results/leaderboard)
 	$(PY) -m experiments.studies.leaderboard --config $(CONFIG_DIR)/leaderboard.yaml --out $(RESULTS_DIR)/leaderboard $(WITH_SCHEMES)
+
+compare: install ## your schemes against the paper, the built-ins and the peers: make compare SCHEMES="mymod:fn ..." -> runs/compare/scorecard.md
+	$(PY) -m experiments.studies.compare --config $(CONFIG_DIR)/compare.yaml --out $(COMPARE_DIR)/compare $(WITH_SCHEMES)
 
 experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:
 counterexample: ## Section 6: the valence-4 ring does not see c in x^2 + cxy + y^2

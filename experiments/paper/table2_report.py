@@ -404,7 +404,8 @@ def _hill(x: np.ndarray, k: int) -> float:
     if x.size <= k or k < 2:
         return float("nan")
     top = x[-k:]
-    return float(1.0 / np.mean(np.log(top / x[-k - 1])))
+    m = float(np.mean(np.log(top / x[-k - 1])))
+    return float(1.0 / m) if m > 0 else float("nan")  # all equal (e.g. an exact scheme's rounding errors): no tail
 
 
 def tail_table(pooled: dict, fraction: float = 0.001) -> pd.DataFrame:
