@@ -266,8 +266,10 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
     faces : (F, 3) int ndarray
     values : (V,) float ndarray
         Per-vertex values; faces touching a NaN vertex are grey.  The colour
-        range is the 2nd-98th percentile of the finite values, so a few
-        outliers do not wash out the picture.
+        range is the 2nd-98th percentile of the finite face values, so a few
+        outliers do not wash out the picture; values beyond it get the end
+        colours, the colour bar then has an arrow at that end, and the title
+        gives the percentiles and the full range.
     label : str
         Colour bar label.
     signed : bool
@@ -291,8 +293,10 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
     finite = np.isfinite(fv)
     if finite.any():
         lo, hi = np.percentile(fv[finite], [2.0, 98.0])
+        vmin, vmax = float(fv[finite].min()), float(fv[finite].max())
     else:
         lo, hi = 0.0, 1.0
+        vmin, vmax = np.nan, np.nan
     if signed:
         m = max(abs(lo), abs(hi)) or 1.0
         lo, hi = -m, m
@@ -313,8 +317,15 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
         ax.set_axis_off()
         sm = ScalarMappable(norm=norm, cmap=cmap)
         sm.set_array([])
-        fig.colorbar(sm, ax=ax, shrink=0.7, label=label)
-        ax.set_title(f"{label} (faces: mean of vertex values; grey: undefined)")
+        below, above = bool(vmin < norm.vmin), bool(vmax > norm.vmax)  # clipped ends: arrows on the colour bar
+        extend = {(False, False): "neither", (True, False): "min", (False, True): "max", (True, True): "both"}
+        fig.colorbar(sm, ax=ax, shrink=0.7, label=label, extend=extend[(below, above)])
+        where = ("\u00b1 the larger magnitude of the 2nd and 98th percentiles" if signed
+                 else "the 2nd-98th percentile")
+        clip = (f"\ncolours clipped to [{norm.vmin:.3g}, {norm.vmax:.3g}] ({where}; arrows); "
+                f"full range [{vmin:.3g}, {vmax:.3g}]" if below or above else
+                (f"\nfull range [{vmin:.3g}, {vmax:.3g}]" if np.isfinite(vmin) else ""))
+        ax.set_title(f"{label} (faces: mean of vertex values; grey: undefined){clip}", fontsize=10)
         with _atomic(os.fspath(path), "wb") as (fh, _):
             fig.savefig(fh, format="png", dpi=120, bbox_inches="tight")
     finally:

@@ -666,38 +666,62 @@ def table_tex(summary: pd.DataFrame, schemes) -> str:
     return "\n".join(out) + "\n"
 
 
-def plot_convergence(ef: pd.DataFrame, path: Path, title: str) -> None:
-    import matplotlib
+def plot_convergence(ef: pd.DataFrame, path: Path, title: str, published: dict | None = None,
+                     truth_scale: dict | None = None) -> None:
+    """Mean |error| against eta per valence, every scheme in its registry style (:func:`experiments.core.style.scheme_style`),
+    with the paper's cells: a constant as a horizontal line at its value, a ``C eta`` cell as the line ``C eta``
+    (hollow markers, the scheme's colour).  Errors at rounding level (:func:`experiments.core.fitting.rounding_floor` of
+    the scheme's mean |truth|, `truth_scale`) are drawn at the floor with a down-pointing marker, never below it."""
+    from ..core.fitting import rounding_floor
+    from ..core.plots import mpl, save_figure
+    from ..core.style import scheme_style
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = mpl()
     vals = sorted(ef.valence.unique())
     ncol = min(4, len(vals))
     nrow = int(np.ceil(len(vals) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 3.1 * nrow), squeeze=False, sharex=True)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.4 * ncol, 3.8 * nrow), squeeze=False, sharex=True)
+    handles = {}
     for ax, n in zip(axes.flat, vals):
         sub = ef[ef.valence == n]
-        for s, g in sub.groupby("scheme", sort=False):
+        for k, (s, g) in enumerate(sub.groupby("scheme", sort=False)):
             g = g.sort_values("eta")
-            ax.loglog(g.eta, g.mean_abs_error, marker=".", lw=1, label=s)
+            st = scheme_style(s)
+            y = g.mean_abs_error.to_numpy(dtype=float)
+            floor = float(rounding_floor((truth_scale or {}).get(s, 1.0)))
+            low = np.isfinite(y) & (y <= floor)
+            y = np.where(low, floor, y)
+            # identical curves (G2 = G3 = G4) stay visible: each its own marker and dashes, markers staggered
+            h, = ax.loglog(g.eta, y, color=st["color"], marker=st["marker"], ls=st["linestyle"], lw=1.2, ms=4,
+                           markevery=(k % 3, 3), label=s)
+            handles.setdefault(s, h)
+            if low.any():
+                ax.loglog(g.eta[low], y[low], ls="none", marker="v", ms=8, mfc="none", color=st["color"])
+            cell = (published or {}).get((n, s))
+            if cell is not None:
+                e = g.eta.to_numpy()
+                py = cell["value"] * e if cell["eta"] else np.full(e.shape, cell["value"])
+                hp, = ax.loglog(e, py, color=st["color"], ls=":", lw=1.6, marker=st["marker"], mfc="none", ms=6,
+                                markevery=[len(e) - 1], label=f"paper {s}" + (" (C eta)" if cell["eta"] else ""))
+                handles.setdefault(f"paper {s}", hp)
         e = np.sort(sub.eta.unique())
         y0 = np.nanmax(sub.mean_abs_error) if np.isfinite(sub.mean_abs_error).any() else 1.0
         for p, st in ((1, ":"), (2, "--")):
-            ax.loglog(e, 0.3 * y0 * (e / e[-1]) ** p, "k" + st, lw=0.8, label=f"slope {p}")
-        ax.set_title(f"n = {n}")
+            h, = ax.loglog(e, 0.3 * y0 * (e / e[-1]) ** p, "k" + st, lw=0.8, label=f"slope {p}")
+            handles.setdefault(f"slope {p}", h)
+        ax.set_title(f"n = {n}", fontsize=11)
+        ax.tick_params(labelsize=9)
         ax.grid(True, which="major", alpha=0.3)
     for ax in axes.flat[len(vals):]:
         ax.set_visible(False)
     for ax in axes[-1]:
-        ax.set_xlabel("eta")
+        ax.set_xlabel("eta", fontsize=10)
     for ax in axes[:, 0]:
-        ax.set_ylabel("mean |error|")
-    axes.flat[0].legend(fontsize=6, ncol=2)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+        ax.set_ylabel("mean |error|", fontsize=10)
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(8, len(handles)), fontsize=9,
+               frameon=False)
+    fig.suptitle(title + "; dotted, hollow: the paper's value (a constant, or C eta)", fontsize=12)
+    save_figure(fig, path, tight_layout={"rect": (0, 0.06 + 0.03 * (len(handles) // 8), 1, 0.97)})
 
 
 def _fmt(x, f=".4e"):
@@ -996,7 +1020,8 @@ def compute(cfg: dict) -> Outcome:
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
     return Outcome(
         tables=tables, texts=texts, findings=None, float_format=None,
-        figures={"convergence.png": lambda path: plot_convergence(ef, path, title)},
+        figures={"convergence.png": lambda path: plot_convergence(
+            ef, path, title, published, dict(zip(res["schemes"], res["truth_scale"])))},
         seeds={"master": cfg["seed"], "tasks": res["task_seeds"]},
         extra=dict(
             calibrations={k: {"factor": v["factor"], "rms_log10": v["rms_log10"]} for k, v in cal.items()},

@@ -11,19 +11,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..core.fitting import rounding_floor
 from ..core.plots import mpl, save_figure
+from ..core.style import scheme_style
 from .table2_report import published_of
 
 __all__ = ["convergence_plot", "heavy_tail_plot", "triangulations_plot"]
 
-_COLOURS = ("tab:red", "tab:blue", "tab:cyan", "tab:purple", "tab:orange", "tab:green", "tab:brown", "tab:olive",
-            "tab:gray", "tab:pink", "k")
-_MARKERS = ("o", "s", "v", "x", "^", "D", "P", "<", ">", "*", "h")
-
-
-def _style(k: int) -> tuple[str, str]:
-    """Colour and marker of the `k`-th scheme of a run (any scheme, in config order)."""
-    return _COLOURS[k % len(_COLOURS)], _MARKERS[(k // len(_COLOURS) + k) % len(_MARKERS)]
 
 
 def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits: pd.DataFrame,
@@ -43,12 +37,22 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=120)
     order = dict(zip(fits["scheme"], fits["order_all"]))
     shown_paper = set()
+    exact_of = dict(zip(fits["scheme"], fits["exact"])) if "exact" in fits else {}
+    floor = float(rounding_floor(1.0))  # truth 1 on the unit sphere
     for k, (scheme, d) in enumerate(summary.groupby("scheme", sort=False)):
-        c, mk = _style(k)
+        st = scheme_style(scheme)
+        c, mk = st["color"], st["marker"]
+        y = d["error_mean"].to_numpy(dtype=float)
+        low = np.isfinite(y) & (y <= floor)
+        if low.all() and low.any():  # exact to rounding: drawn at the floor, marked, never squashing the axis
+            ax.plot(d["eta_mean"], np.full(len(d), floor), color=c, marker="v", mfc="none", ms=8, ls=st["linestyle"],
+                    lw=1.0, label=f"{scheme}: exact (error <= {floor:.1e}, drawn at it)")
+            continue
         # Bars: the central 95 % of single trials (std bars cross zero on a log axis).
         err = np.vstack([d["error_mean"] - d["trial_low"], d["trial_high"] - d["error_mean"]]).clip(min=0.0)
-        ax.errorbar(d["eta_mean"], d["error_mean"], yerr=err, color=c, marker=mk, ms=5, lw=1.3, capsize=2,
-                    label=f"{scheme}: slope {order.get(scheme, np.nan):.2f}")
+        slope = "exact" if exact_of.get(scheme) else f"{order.get(scheme, np.nan):.2f}"
+        ax.errorbar(d["eta_mean"], np.where(low, floor, y), yerr=err, color=c, marker=mk, ls=st["linestyle"], ms=5,
+                    lw=1.3, capsize=2, label=f"{scheme}: slope {slope}")
         col = published_of(published, scheme)
         if published is not None and col is not None and col not in shown_paper:
             shown_paper.add(col)
