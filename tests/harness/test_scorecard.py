@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -122,13 +123,17 @@ def test_table2_calls_the_exact_scheme_exact_everywhere(table2_exact):
     assert len(k) and k.exact.all() and (k.published_verdict == "exact to rounding").all()
     assert k.local_order.isna().all()  # no order from rounding noise
     md = (table2_exact / "table2.md").read_text()
-    ratio_rows = [line for line in md.splitlines() if line.startswith("| | ratio")]
-    col = md.splitlines()[[i for i, line in enumerate(md.splitlines()) if line.startswith("| N |")][0]].split(" | ")
-    kcol = [i for i, c in enumerate(col) if "K_sphere" in c][0]
-    assert ratio_rows and all(r.split(" | ")[kcol] == "exact" for r in ratio_rows)
+    def cells(line):
+        return [c.strip() for c in line.strip().strip("|").split("|")]
+
+    ratio_rows = [cells(line) for line in md.splitlines() if line.startswith("| | ratio")]
+    head = cells(next(line for line in md.splitlines() if line.startswith("| N |")))
+    kcol = [i for i, c in enumerate(head) if "K_sphere" in c][0]
+    assert ratio_rows and all(r[kcol] == "exact" for r in ratio_rows)
     comp = (table2_exact / "comparison.md").read_text()
     lines = [line for line in comp.splitlines() if "K_sphere" in line]
-    assert lines and not any(" nan" in line or "| -" in line or "0.000" in line for line in lines), lines
+    zero_ratio = re.compile(r"(?<![\d.])0\.0+(?![\de])")  # "0.00" as a ratio (0.000e+00 is a median error of 0)
+    assert lines and not any(" nan" in line or "| -" in line or zero_ratio.search(line) for line in lines), lines
 
 
 def test_table2_hints_at_a_flipped_sign(table2_exact):
@@ -161,8 +166,12 @@ def test_leaderboard_calls_the_exact_scheme_exact(leaderboard_exact):
 # --- make compare --------------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def scorecard(tmp_path_factory):
-    out = tmp_path_factory.mktemp("cmp") / "compare"
-    res = _run("experiments.studies.compare", SMOKE / "compare.yaml", out, RING, MESH, EXACT)
+    tmp = tmp_path_factory.mktemp("cmp")
+    out, cfg = tmp / "compare", tmp / "compare.yaml"
+    text = (SMOKE / "compare.yaml").read_text()
+    cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:") else line
+                             for line in text.splitlines()) + "\n")
+    res = _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT)
     return out, res
 
 
