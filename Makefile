@@ -58,7 +58,7 @@ table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yam
 leaderboard: install ## the paper's schemes against libigl, trimesh, VTK and MeshLab on five protocols (configs/leaderboard.yaml -> results/leaderboard)
 	$(PY) -m experiments.studies.leaderboard --config $(CONFIG_DIR)/leaderboard.yaml --out $(RESULTS_DIR)/leaderboard $(WITH_SCHEMES)
 
-compare: install ## your schemes against the paper, the built-ins and the peers: make compare SCHEMES="mymod:fn ..." -> runs/compare/scorecard.md
+compare: install ## your schemes vs the paper, built-ins, peers: make compare SCHEMES="mod:fn ..." (runs/compare)
 	$(PY) -m experiments.studies.compare --config $(CONFIG_DIR)/compare.yaml --out $(COMPARE_DIR)/compare $(WITH_SCHEMES)
 
 experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:

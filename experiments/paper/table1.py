@@ -42,7 +42,9 @@ from pydantic import AfterValidator, Field
 
 import curvature
 
-from ..core.fitting import classify_convergence, exact_text, sign_hint, format_paper_cell, log_scale_factor, table_schemes
+from ..core.fitting import (
+    classify_convergence, exact_text, format_paper_cell, log_scale_factor, sign_hint, table_schemes,
+)
 from ..core.config import (
     MAX_LIST, Chunk, ConfigError, CubicCoefficients, Distinct, ExistingFile, Fit, Levels, Model, Positive, Runner,
     Samples, Schemes, Valences, check, level_values, load_config, overridden, resolve_path,
@@ -417,7 +419,8 @@ def _add_published_verdicts(summary: pd.DataFrame, published: dict) -> pd.DataFr
     same quantity at that valence (:func:`experiments.core.verdict.compare`), in ``verdict`` and ``reason`` (and
     ``published_verdict``, ``published_verdict_ratio``, ``published_verdict_best``); ``published_verdict`` is empty
     for the paper's own cells, which keep their cell-by-cell verdict."""
-    keys, ratios, bests, verdicts, reasons = [], [], [], list(summary.get("verdict", [])), list(summary.get("reason", []))
+    keys, ratios, bests = [], [], []
+    verdicts, reasons = list(summary.get("verdict", [])), list(summary.get("reason", []))
     for i, r in enumerate(summary.itertuples()):
         if r.published:
             keys.append(""), ratios.append(np.nan), bests.append("")
@@ -438,7 +441,8 @@ def _add_published_verdicts(summary: pd.DataFrame, published: dict) -> pd.DataFr
                     else f"ours stays at {r.limit:.4e}")
         reasons[i] = (f"{ours_txt}; best published {v.best}: {cell['text']}"
                       + (f"; ours / {v.best} = {v.ratio:.3g}" if np.isfinite(v.ratio) and not r.exact else "")
-                      + ("; constants of different powers of eta are not comparable" if v.key == "both_converge" else "")
+                      + ("; constants of different powers of eta are not comparable"
+                         if v.key == "both_converge" else "")
                       + (f"; {hint}" if hint else ""))
     return summary.assign(verdict=verdicts, reason=reasons, published_verdict=keys, published_verdict_ratio=ratios,
                           published_verdict_best=bests)
@@ -668,8 +672,8 @@ def table_tex(summary: pd.DataFrame, schemes) -> str:
 
 def plot_convergence(ef: pd.DataFrame, path: Path, title: str, published: dict | None = None,
                      truth_scale: dict | None = None) -> None:
-    """Mean |error| against eta per valence, every scheme in its registry style (:func:`experiments.core.style.scheme_style`),
-    with the paper's cells: a constant as a horizontal line at its value, a ``C eta`` cell as the line ``C eta``
+    """Mean |error| against eta per valence, every scheme in its registry style
+    (:func:`experiments.core.style.scheme_style`), with the paper's cells: a constant as a horizontal line at its value, a ``C eta`` cell as the line ``C eta``
     (hollow markers, the scheme's colour).  Errors at rounding level (:func:`experiments.core.fitting.rounding_floor` of
     the scheme's mean |truth|, `truth_scale`) are drawn at the floor with a down-pointing marker, never below it."""
     from ..core.fitting import rounding_floor

@@ -788,8 +788,8 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         over = over_n_verdicts(summary, fits, published, cfg["fit"].get("min_order", 0.5))
         if len(over):
             L += ["Over all N (convergence: the `finest` order fit, ours and the paper's, order >= "
-                  f"{cfg['fit'].get('min_order', 0.5)}; error: ours at the largest N, interval of the mean, against the "
-                  "paper's there; experiments/core/verdict.py):", ""]
+                  f"{cfg['fit'].get('min_order', 0.5)}; error: ours at the largest N, interval of the mean, "
+                  "against the paper's there; experiments/core/verdict.py):", ""]
             ov2 = over.assign(order=["exact" if e else _f(o, 2) for o, e in zip(over["order"], over["exact"])],
                               ratio=["exact" if e else _f(x, 3) for x, e in zip(over["ratio"], over["exact"])])
             L += _md_table(ov2.drop(columns="exact"), {"error_mean": ".4e", "best_published": ".4e"})

@@ -115,7 +115,8 @@ def reusable(target: str, path: str, folder: Path) -> tuple[dict | None, str]:
         return None, f"no readable {prov_path}"
     if (prov.get("written_by") or {}).get("experiment") != target:
         return None, f"{prov_path} was not written by {target}"
-    if not all((folder / f).is_file() for f in ("summary.csv",) + (("levels.csv", "speed.csv") if target == "leaderboard" else ())):
+    needed = ("summary.csv",) + (("levels.csv", "speed.csv") if target == "leaderboard" else ())
+    if not all((folder / f).is_file() for f in needed):
         return None, f"{folder} lacks its summary files"
     recorded = prov.get("config") or {}
     now = _load(target, path)  # the reference schemes as configured
@@ -135,7 +136,8 @@ def reusable(target: str, path: str, folder: Path) -> tuple[dict | None, str]:
 
 def _spot_check(target: str, name: str, new: dict, ref: dict) -> tuple[bool, float]:
     """The largest relative difference of `name`'s numbers between this run and the committed summary."""
-    key = {"table1": ["valence", "scheme"], "table2": ["N", "scheme"], "leaderboard": ["protocol", "case", "scheme"]}[target]
+    key = {"table1": ["valence", "scheme"], "table2": ["N", "scheme"],
+           "leaderboard": ["protocol", "case", "scheme"]}[target]
     col = {"table1": "limit", "table2": "error_mean", "leaderboard": "error_mean"}[target]
     a = new["summary"][new["summary"].scheme == name].set_index(key)[col]
     b = ref["summary"][ref["summary"].scheme == name].set_index(key)[col]
@@ -281,7 +283,8 @@ def table2_rows(run: dict) -> list[dict]:
         fo = run["new"]["fits"].set_index("scheme")
         rows.append(dict(protocol="table2", cell="all N", scheme=r.scheme, estimates=_estimates(r.scheme),
                          error=r.error_mean, lo=np.nan, hi=np.nan, order=r.order,
-                         converges=bool(r.exact or (np.isfinite(r.order) and r.order >= run["cfg"]["fit"]["min_order"])),
+                         converges=bool(r.exact or (np.isfinite(r.order)
+                                                    and r.order >= run["cfg"]["fit"]["min_order"])),
                          exact=bool(r.exact), rank="", vs_references="", best_reference="",
                          ratio_to_best_reference=np.nan, vs_published=r.verdict, best_published=r.best, hint=None)
                     if r.scheme in fo.index else {})
@@ -306,7 +309,8 @@ def leaderboard_rows(run: dict) -> list[dict]:
         ours = Measure(r.scheme, err, converges=bool(r.converges), exact=bool(r.exact))
         vr = compare(ours, refs, what="reference")
         mine = lev_new[(lev_new.protocol == r.protocol) & (lev_new.case == r.case) & (lev_new.scheme == r.scheme)]
-        rows.append(dict(protocol=f"leaderboard {r.protocol}", cell=r.case or f"N <= {int(r.size)}", scheme=r.scheme, estimates=est,
+        rows.append(dict(protocol=f"leaderboard {r.protocol}", cell=r.case or f"N <= {int(r.size)}",
+                         scheme=r.scheme, estimates=est,
                          error=err, lo=np.nan, hi=np.nan, order=r.order, converges=bool(r.converges),
                          exact=bool(r.exact), rank=_rank(err, [m.value for m in refs]), vs_references=vr.verdict,
                          best_reference=vr.best or "", ratio_to_best_reference=vr.ratio, vs_published="",
@@ -392,7 +396,8 @@ def scorecard_markdown(cfg: dict, runs: dict, rows: pd.DataFrame, speed: pd.Data
                     f"{r['vs_references'] or '–'} | {_ratio_cell(r)}"
                     + (f" ({r['best_reference']})" if r["best_reference"] else "") + " |")
             if pub:
-                line += f" {r['vs_published'] or '–'}" + (f" ({r['best_published']})" if r["best_published"] else "") + " |"
+                best = f" ({r['best_published']})" if r["best_published"] else ""
+                line += f" {r['vs_published'] or '–'}{best} |"
             L.append(line)
         L.append("")
     if speed is not None and len(speed):
@@ -432,7 +437,7 @@ def _panels(runs: dict) -> list:
             lr = lev_ref[(lev_ref.protocol == p) & (lev_ref.case == c)]
             out.append((f"{p}{' ' + c if c else ''} ({stat} |error|)", "mean edge length eta",
                         {s: (h.eta.to_numpy(), h[col].to_numpy()) for s, h in ln.groupby("scheme", sort=False)},
-                        _bands(lr, ln, "eta", col, by="size")))
+                        _bands(lr, ln, "eta", col, by="l1" if p == "regular" else "size")))
     return out
 
 
@@ -463,7 +468,10 @@ def plot_scorecard(runs: dict, path) -> None:
     for ax, (title, xlabel, curves, bands) in zip(axs.flat, panels):
         floor_y = []
         for est, (x, lo, hi) in bands.items():
-            ax.fill_between(x, lo, hi, color=shades.get(est, "0.85"), alpha=0.7, lw=0, label=f"built-ins and peers ({est})")
+            ax.fill_between(x, lo, hi, color=shades.get(est, "0.85"), alpha=0.7, lw=0,
+                            label=f"built-ins and peers ({est})")
+            for edge in (lo, hi):  # a band of one reference is a line
+                ax.plot(x, edge, color=shades.get(est, "0.85"), lw=1.5)
             floor_y.append(np.nanmin(lo))
         for s, (x, y) in curves.items():
             st = scheme_style(s)

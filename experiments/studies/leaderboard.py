@@ -660,7 +660,7 @@ def _order_text(r) -> str:
 
 
 def _sign_hints(sub: pd.DataFrame) -> list[str]:
-    """One line per signed scheme whose finest error on a protocol is near 2|truth| (experiments.core.fitting.sign_hint)."""
+    """One line per signed scheme whose finest error on a protocol is near 2|truth| (fitting.sign_hint)."""
     out = []
     for r in sub.itertuples():
         scale = getattr(r, "truth_scale", 1.0)
@@ -732,7 +732,8 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
             lv = r.sort_values("error_mean")
             conv = lv[lv.converges]
             lines.append(
-                f"- **Random spheres**: converging: {', '.join(f'{x.scheme} ({_order_text(x)})' for x in conv.itertuples()) or 'none'}; "
+                "- **Random spheres**: converging: "
+                f"{', '.join(f'{x.scheme} ({_order_text(x)})' for x in conv.itertuples()) or 'none'}; "
                 f"not converging: {', '.join(f'{x.scheme} ({fmt(x.error_mean)})' for x in lv[~lv.converges].itertuples()) or 'none'}. "
                 f"Smallest mean error at the finest N each ran: " + ", ".join(
                     f"{x.scheme} {fmt(x.error_mean)} (N = {x.size})" for x in lv.head(3).itertuples()) + "."

@@ -101,7 +101,8 @@ def test_verdict_against_constant_published_cells(ours, key):
 
 
 def test_verdict_against_converging_published_cells():
-    pub = PUB + [Measure("C", float("nan"), converges=True, key=12.0), Measure("D", float("nan"), converges=True, key=3.0)]
+    pub = PUB + [Measure("C", float("nan"), converges=True, key=12.0),
+                 Measure("D", float("nan"), converges=True, key=3.0)]
     assert compare(Measure("x", 5.0, converges=False), pub).key == "no_converge"
     v = compare(Measure("x", 1e-3, converges=True), pub)
     assert v.key == "both_converge" and v.best == "D" and math.isnan(v.ratio)  # C eta constants are not errors
@@ -264,9 +265,9 @@ def test_make_table1_with_schemes_leaves_git_status_clean():
     before = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout
     made_runs = not (ROOT / "runs").exists()
     try:
-        res = subprocess.run(["make", "--no-print-directory", "-o", ".venv/.installed", "table1", f"PY={sys.executable}",
-                              f"CONFIG_DIR={SMOKE}", f"SCHEMES=G2 {RING}"], cwd=ROOT, env=_env(), capture_output=True,
-                             text=True, timeout=300)
+        argv = ["make", "--no-print-directory", "-o", ".venv/.installed", "table1", f"PY={sys.executable}",
+                f"CONFIG_DIR={SMOKE}", f"SCHEMES=G2 {RING}"]
+        res = subprocess.run(argv, cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=300)
         assert res.returncode == 0, res.stderr[-2000:]
         assert "wrote runs/table1" in res.stdout
         after = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout
