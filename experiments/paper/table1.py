@@ -382,8 +382,7 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
             verdict, reason, ratio = _verdict(conv, conv.limit, pub, f"{n}:{s}" in cfg["calibration_cells"])
             rows.append(
                 dict(
-                    valence=n, scheme=s, converges=conv.converges, exact=conv.exact,
-                    truth_scale=scale if scale is not None else np.nan,
+                    valence=n, scheme=s, converges=conv.converges,
                     order=conv.order, constant=conv.constant, limit=conv.limit, theory_limit=th,
                     published=pub["text"] if pub else "", verdict=verdict,
                     fit_residual=conv.residual, fit_points=conv.n_points, limit_rel_change=conv.limit_change,
@@ -391,6 +390,7 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
                     published_value=pub["value"] if pub else np.nan, published_eta=bool(pub["eta"]) if pub else False,
                     median_limit=float(sub.sort_values("eta").median_abs_error.iloc[0]),
                     max_limit=float(sub.sort_values("eta").max_abs_error.iloc[0]),
+                    exact=conv.exact, truth_scale=scale if scale is not None else np.nan,
                 )
             )
     out = pd.DataFrame(rows)

@@ -141,8 +141,6 @@ def _spot_check(target: str, name: str, new: dict, ref: dict) -> tuple[bool, flo
     col = {"table1": "limit", "table2": "error_mean", "leaderboard": "error_mean"}[target]
     a = new["summary"][new["summary"].scheme == name].set_index(key)[col]
     b = ref["summary"][ref["summary"].scheme == name].set_index(key)[col]
-    if target == "leaderboard":
-        a = a[[not str(c).startswith("nan") for c in a.index.get_level_values("case")]]
     common = a.index.intersection(b.index)
     if len(common) == 0 or len(common) < len(b):
         return False, np.nan
@@ -154,11 +152,19 @@ def _spot_check(target: str, name: str, new: dict, ref: dict) -> tuple[bool, flo
     return bool(np.isfinite(worst) and worst <= SPOT_TOL), worst
 
 
+def _read_csv(path: Path) -> pd.DataFrame:
+    """A committed table; an empty ``case`` (the leaderboard's protocols without cases) stays ``""``."""
+    df = pd.read_csv(path)
+    if "case" in df:
+        df["case"] = df["case"].fillna("").astype(str)
+    return df
+
+
 def _read_ref(target: str, folder: Path) -> dict:
-    out = {"summary": pd.read_csv(folder / "summary.csv", keep_default_na=False, na_values=["", "nan", "NaN"])}
+    out = {"summary": _read_csv(folder / "summary.csv")}
     if target == "leaderboard":
-        out["levels"] = pd.read_csv(folder / "levels.csv", keep_default_na=False, na_values=["", "nan", "NaN"])
-        out["speed"] = pd.read_csv(folder / "speed.csv", keep_default_na=False, na_values=["", "nan", "NaN"])
+        out["levels"] = _read_csv(folder / "levels.csv")
+        out["speed"] = _read_csv(folder / "speed.csv")
         out["summary"]["case"] = out["summary"]["case"].astype(str)
         out["levels"]["case"] = out["levels"]["case"].astype(str)
     return out
