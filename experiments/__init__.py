@@ -5,11 +5,13 @@
 * ``core/``: what every experiment shares: ``config`` (pydantic models and shared field types; the file
   itself in ``yamlfile``), ``runner`` (seeded parallel tasks, atomic output folders, provenance),
   ``outcome`` (:class:`~experiments.core.outcome.Outcome`, ``write_outcome``, the command line ``cli``),
-  ``sweep`` (the one regular-vertex sweep), ``fitting`` (power-law fits, the one convergence verdict),
+  ``sweep`` (the one regular-vertex sweep), ``fitting`` (power-law fits, the one convergence verdict and
+  "exact to rounding"), ``verdict`` (the one verdict of a scheme against the published or reference schemes),
   ``report``, ``plots``, ``patches``, ``schemes`` (the surfaces and their exact curvature are the
   library's :mod:`curvature.generate`);
 * ``paper/``: the paper's tables (``table1``, ``table2`` and their theory/report/plot modules);
-* ``studies/``: the experiments beyond the paper (``counterexample``, ``theorem41``, ``cubic``, ...).
+* ``studies/``: the experiments beyond the paper (``counterexample``, ``theorem41``, ``cubic``, ...) and
+  ``compare`` (``make compare``: the scorecard of new schemes).
 
 Every experiment module exposes ``Config`` (its model), ``compute(config) -> Outcome`` and
 ``main = cli(name, Config, compute)``; run it through make (``make table1``, ``make experiments``) or
