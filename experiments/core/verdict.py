@@ -33,7 +33,7 @@ The verdict of `ours` against the references (in this order):
 
 ``published`` in the wording becomes ``reference`` when the references are our own runs
 (``what="reference"``).  ``ratio`` is ours / the best reference's number (the smallest among those of
-the best convergence status; NaN when either is not an error of the same kind).
+the best convergence status; NaN when either is not an error of the same kind, or the best is exact).
 """
 
 from __future__ import annotations
@@ -127,8 +127,9 @@ def compare(ours: Measure, refs, what: str = "published") -> Verdict:
     def out(key, ratio=math.nan, b=best):
         return Verdict(key, verdict_label(key, what), ratio, b.name, b.value)
 
-    def ratio_to(b):
-        return ours.value / b.value if np.isfinite(ours.value) and np.isfinite(b.value) and b.value > 0 else math.nan
+    def ratio_to(b):  # NaN against an exact reference: a ratio to rounding noise says nothing
+        ok = np.isfinite(ours.value) and np.isfinite(b.value) and b.value > 0 and not b.exact
+        return ours.value / b.value if ok else math.nan
 
     if not np.isfinite(ours.value) and not (ours.converges or ours.exact):
         return out("undefined")
