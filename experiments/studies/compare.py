@@ -464,7 +464,10 @@ def _bands(ref: pd.DataFrame, new: pd.DataFrame, x: str, y: str, by: str | None 
 
 def plot_scorecard(runs: dict, path) -> None:
     """One panel per protocol: each new scheme's error (its registry style) over the references' range per quantity;
-    points at rounding level are drawn at the floor with a down-pointing marker and labelled 'exact'."""
+    points at rounding level are drawn at the floor (:data:`EXACT_REL`) with a down-pointing marker and labelled
+    'exact', and the references' band is clipped there (exact references)."""
+    from matplotlib.ticker import NullFormatter
+
     plt = mpl()
     panels = _panels(runs)
     ncol = min(3, max(1, len(panels)))
@@ -474,6 +477,7 @@ def plot_scorecard(runs: dict, path) -> None:
     for ax, (title, xlabel, curves, bands) in zip(axs.flat, panels):
         floor_y = []
         for est, (x, lo, hi) in bands.items():
+            lo, hi = np.maximum(lo, EXACT_REL), np.maximum(hi, EXACT_REL)  # exact references: at the floor, not 1e-14
             ax.fill_between(x, lo, hi, color=shades.get(est, "0.85"), alpha=0.7, lw=0,
                             label=f"built-ins and peers ({est})")
             for edge in (lo, hi):  # a band of one reference is a line
@@ -497,6 +501,7 @@ def plot_scorecard(runs: dict, path) -> None:
         ax.set_title(title, fontsize=11)
         ax.set_xlabel(xlabel, fontsize=10)
         ax.tick_params(labelsize=9)
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.grid(True, which="major", alpha=0.3)
         ax.legend(fontsize=8, loc="best")
     for ax in list(axs.flat)[len(panels):]:
