@@ -769,7 +769,12 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         f"expansion (n != 4) or the Gauss-map expansion (n = 4), evaluated on the same a's "
         f"(experiments/paper/table1_theory.py); '{NO_CLOSED_FORM}' for a scheme it has no formula for. "
         "'best published' is the paper's best scheme estimating the same quantity at that valence (a converging "
-        "'C eta' cell beats any constant); 'vs best' = our finest-level error / ours of that scheme.\n"
+        "'C eta' cell beats any constant); 'vs best' = our finest-level error / ours of that scheme. A cell without a "
+        "published number of its own gets the verdict against the paper's schemes estimating the same quantity at "
+        "that valence (experiments/core/verdict.py): better than every published scheme there, within the published "
+        "range, worse than every one, does not converge where a published scheme does, converges where none does, "
+        "or converges as a published scheme does (a 'C eta' constant is not an error: not compared); "
+        f"'{exact_text()}' at every level is 'exact', with no order.\n"
     )
     L.append("## Every cell\n")
     L.append("| n | scheme | ours | median | theory | published | ours/paper | best published | vs best | verdict | theory check | reason |")
