@@ -394,7 +394,7 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
                 )
             )
     out = pd.DataFrame(rows)
-    return _add_published_verdicts(_add_best_published(out, published), published)
+    return _add_published_verdicts(_add_best_published(out, published), published, cfg.get("calibration_cells", ()))
 
 
 def published_measures(published: dict, n: int, estimates) -> list:
@@ -414,11 +414,12 @@ def published_measures(published: dict, n: int, estimates) -> list:
     return out
 
 
-def _add_published_verdicts(summary: pd.DataFrame, published: dict) -> pd.DataFrame:
+def _add_published_verdicts(summary: pd.DataFrame, published: dict, calibration=()) -> pd.DataFrame:
     """For every cell without a published number of its own: the verdict against the paper's schemes estimating the
     same quantity at that valence (:func:`experiments.core.verdict.compare`), in ``verdict`` and ``reason`` (and
     ``published_verdict``, ``published_verdict_ratio``, ``published_verdict_best``); ``published_verdict`` is empty
-    for the paper's own cells, which keep their cell-by-cell verdict."""
+    for the paper's own cells, which keep their cell-by-cell verdict.  Where the best published cell is one of the
+    `calibration` cells (``"n:scheme"``), the reason says that the agreement there is partly by construction."""
     keys, ratios, bests = [], [], []
     verdicts, reasons = list(summary.get("verdict", [])), list(summary.get("reason", []))
     for i, r in enumerate(summary.itertuples()):
@@ -443,7 +444,10 @@ def _add_published_verdicts(summary: pd.DataFrame, published: dict) -> pd.DataFr
                       + (f"; ours / {v.best} = {v.ratio:.3g}" if np.isfinite(v.ratio) and not r.exact else "")
                       + ("; constants of different powers of eta are not comparable"
                          if v.key == "both_converge" else "")
-                      + (f"; {hint}" if hint else ""))
+                      + (f"; {hint}" if hint else "")
+                      + (f"; the coefficient distribution was chosen to match {r.valence}:{v.best} (calibration cell), "
+                         "so this comparison is partly by construction" if f"{r.valence}:{v.best}" in calibration
+                         and v.key in ("better", "within", "worse") else ""))
     return summary.assign(verdict=verdicts, reason=reasons, published_verdict=keys, published_verdict_ratio=ratios,
                           published_verdict_best=bests)
 
