@@ -333,7 +333,9 @@ COLUMNS = ["protocol", "cell", "scheme", "estimates", "error", "lo", "hi", "orde
 def _order_cell(r) -> str:
     if r["exact"]:
         return "exact"
-    return fmt_order(r["order"]) if np.isfinite(r["order"]) else "–"
+    if not np.isfinite(r["order"]):
+        return "–"
+    return fmt_order(0.0 if abs(r["order"]) < 0.005 else r["order"])  # no "-0.00"
 
 
 def _error_cell(r) -> str:
