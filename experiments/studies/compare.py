@@ -250,7 +250,8 @@ def table1_rows(run: dict) -> list[dict]:
     rows = []
     for r in new.itertuples():
         est = _estimates(r.scheme)
-        peers = ref[(ref.valence == r.valence) & np.array([_estimates(s) == est for s in ref.scheme], dtype=bool)]
+        peers = ref[(ref.valence == r.valence) & (ref.scheme != r.scheme)
+                    & np.array([_estimates(s) == est for s in ref.scheme], dtype=bool)]
         refs = [Measure(p.scheme, p.limit, converges=bool(p.converges), exact=bool(getattr(p, "exact", False)))
                 for p in peers.itertuples()]
         ours = Measure(r.scheme, r.limit, converges=bool(r.converges), exact=bool(r.exact))
@@ -274,7 +275,8 @@ def table2_rows(run: dict) -> list[dict]:
     rows = []
     for r in new.itertuples():
         est = _estimates(r.scheme)
-        peers = ref[(ref.N == r.N) & np.array([_estimates(s) == est for s in ref.scheme], dtype=bool)]
+        peers = ref[(ref.N == r.N) & (ref.scheme != r.scheme)
+                    & np.array([_estimates(s) == est for s in ref.scheme], dtype=bool)]
         refs = [Measure(p.scheme, p.error_mean, p.ci_low, p.ci_high, exact=bool(getattr(p, "exact", False)))
                 for p in peers.itertuples()]
         ours = Measure(r.scheme, r.error_mean, r.ci_low, r.ci_high, exact=bool(r.exact))
@@ -304,7 +306,8 @@ def leaderboard_rows(run: dict) -> list[dict]:
     for r in new.itertuples():
         est = _estimates(r.scheme)
         col = f"error_{r.statistic}"
-        others = ref[(ref.protocol == r.protocol) & (ref.case == r.case) & (ref.estimates == est)]
+        others = ref[(ref.protocol == r.protocol) & (ref.case == r.case) & (ref.estimates == est)
+                     & (ref.scheme != r.scheme)]
         at = lev_ref[(lev_ref.protocol == r.protocol) & (lev_ref.case == r.case) & (lev_ref["size"] == r.size)]
         refs = []
         for p in others.itertuples():
