@@ -53,7 +53,7 @@ TARGETS = ("table1", "table2", "leaderboard")
 #: Config keys that do not change a target's numbers (the backends give identical results).
 _RUNTIME_KEYS = ("n_jobs", "backend", "scheduler")
 #: Keys derived from the scheme list when a target's config is loaded (not inputs of the reference numbers).
-_SCHEME_KEYS = ("schemes", "scheme_specs", "figure_scheme", "g5_starts", "slow")
+_SCHEME_KEYS = ("schemes", "scheme_specs", "figure_scheme", "g5_starts")
 #: Relative agreement the spot-checked reference scheme must reach with the committed numbers.
 SPOT_TOL = 1e-9
 
@@ -125,8 +125,6 @@ def reusable(target: str, path: str, folder: Path) -> tuple[dict | None, str]:
         keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
         return None, f"its config differs from {path} in {', '.join(keys)}"
     rec_schemes = recorded.get("schemes") or []
-    if target == "leaderboard":
-        rec_schemes = [s for s in (recorded.get("schemes") or [])]
     if _jsonable(list(rec_schemes)) != _jsonable(list(now.get("schemes") or rec_schemes)):
         return None, f"its schemes differ from those of {path}"
     if target == "table1" and prov.get("published_sha256") != sha256_file(resolve_path(now["published"])):
