@@ -39,7 +39,7 @@ import pandas as pd
 
 import curvature
 
-from ..core.config import ConfigError, ExistingFile, Model, Runner, Schemes, check, config_overrides, load_config
+from ..core.config import ExistingFile, Runner, Schemes, check, config_overrides, load_config
 from ..core.fitting import EXACT_REL, exact_text, sign_hint
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
