@@ -22,7 +22,10 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from curvature._stdout import StdoutError, print_parser_message, quiet_stdout, writing_stdout  # shared with the library's CLI
+from curvature._stdout import (  # shared with the library's CLI
+    StdoutError, print_parser_message, quiet_stdout, require_stdout, writing_stdout,
+)
+from curvature.schemes import scheme_spec_problem
 
 from .config import ConfigError, config_overrides, load_config
 from .runner import (
@@ -83,38 +86,66 @@ def _default_result_columns(tables: dict) -> dict:
 
 
 def check_results(out: Outcome) -> None:
-    """Refuse an outcome whose numeric results are all NaN or inf.
+    """Refuse an outcome whose accuracy results are all NaN or inf, in all or for one scheme.
 
     The checked values are ``out.result_columns`` (default: the float columns
     of ``summary.csv`` named like results: errors, orders, limits, constants,
     statistics, scheme values; not the inputs or references such as ``eta``,
-    ``published``, ``theory``).  A table without any checked column passes.
+    ``published``, ``theory``; an experiment lists only accuracy columns, never
+    timings).  A table without any checked column passes.  Then per scheme:
+    the rows of each scheme (tables with a ``scheme`` column) and the columns
+    named like a registered scheme (wide tables) must hold a finite value
+    somewhere; a scheme with none gave no result at all (``--schemes
+    bad:as_nan``).
 
     Raises
     ------
     ResultError
-        One line naming the tables and columns.
+        One line naming the tables and columns, or the scheme.
     """
+    from curvature import list_schemes
+
     spec = out.result_columns if out.result_columns is not None else _default_result_columns(out.tables)
     values, named = [], []
+    per_scheme: dict[str, bool] = {}  # scheme -> has a finite accuracy value
+    where: dict[str, list] = {}
+    registered = set(list_schemes())
     for name, cols in spec.items():
         df = out.tables.get(name)
         if df is None:  # a bug of the experiment, not bad input
             raise RuntimeError(f"result_columns names {name}, which the experiment did not produce")
         cols = [c for c in (cols if cols is not None else df.columns) if c in df.columns]
-        for c in cols:
-            v = pd.to_numeric(df[c], errors="coerce").to_numpy(dtype=float)
-            values.append(v)
-            named.append(f"{name}:{c}")
+        if not cols:
+            continue
+        block = np.column_stack([pd.to_numeric(df[c], errors="coerce").to_numpy(dtype=float) for c in cols])
+        finite = np.isfinite(block)
+        values.append(block.ravel())
+        named.extend(f"{name}:{c}" for c in cols)
+        if "scheme" in df.columns:
+            rows = finite.any(axis=1)
+            for s, ok in pd.Series(rows, index=df.index).groupby(df["scheme"].astype(str)).any().items():
+                per_scheme[s] = per_scheme.get(s, False) or bool(ok)
+                where.setdefault(s, []).append(name)
+        for j, c in enumerate(cols):
+            if str(c) in registered:
+                per_scheme[str(c)] = per_scheme.get(str(c), False) or bool(finite[:, j].any())
+                where.setdefault(str(c), []).append(f"{name}:{c}")
     if not named:
         return
     allv = np.concatenate(values) if values else np.empty(0)
-    if allv.size == 0 or np.isfinite(allv).any():
-        return
-    shown = ", ".join(named[:6]) + (", ..." if len(named) > 6 else "")
-    raise ResultError(
-        f"no finite result: every value of {shown} is NaN or inf (scales or levels out of floating-point range?)"
-    )
+    bad = [s for s, ok in per_scheme.items() if not ok]
+    if allv.size and not np.isfinite(allv).any():
+        shown = ", ".join(named[:6]) + (", ..." if len(named) > 6 else "")
+        schemes = f" (scheme {', '.join(map(repr, bad[:6]))}{', ...' if len(bad) > 6 else ''})" if bad else ""
+        raise ResultError(
+            f"no finite result: every value of {shown} is NaN or inf{schemes} "
+            "(scales or levels out of floating-point range?)"
+        )
+    if bad:
+        raise ResultError(f"scheme {bad[0]!r} gave no finite result: every value of it in "
+                          f"{', '.join(dict.fromkeys(where[bad[0]]))} is NaN or inf"
+                          + (f" (also {', '.join(map(repr, bad[1:4]))}{', ...' if len(bad) > 4 else ''})"
+                             if len(bad) > 1 else ""))
 
 
 #: The experiment being run by :func:`run_cli` (its name is recorded in provenance and checked in --out).
@@ -147,7 +178,7 @@ def write_outcome(
     check_results(out)
     if experiment is None and _RUNNING:
         experiment = _RUNNING[-1]
-    with atomic_output_dir(folder, experiment) as tmp:
+    with atomic_output_dir(folder, experiment) as tmp, _naming_failed_writes(folder):
         for name, df in out.tables.items():
             df.to_csv(tmp / name, index=False, float_format=out.float_format)
         for name, text in out.texts.items():
@@ -161,6 +192,21 @@ def write_outcome(
             tmp, cfg, config_path=config_path, seeds=out.seeds, wall_time_s=round(time.perf_counter() - t0, 3),
             written_by=experiment, files=files, **out.extra,
         )
+
+
+@contextlib.contextmanager
+def _naming_failed_writes(folder):
+    """An ``OSError`` without a file name (a full disk: pandas and matplotlib say only "No space left on device")
+    gets `folder`'s, so its one line says where."""
+    try:
+        yield
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        if exc.filename:
+            raise
+        raise OSError(exc.errno, f"cannot write the results ({exc.strerror or _one_line(exc)})",
+                      os.fspath(folder)) from None
 
 
 def _one_line(exc: BaseException) -> str:
@@ -216,6 +262,8 @@ def _one_line_warnings(prog: str):
 
 def _print_out(text: str, file=None) -> None:
     """Print `text` on standard output (flushed); an ``OSError`` other than a broken pipe is a :class:`StdoutError`."""
+    if file is None:
+        require_stdout()  # closed (`1>&-`): print would drop the line silently
     with writing_stdout():
         print(text, end="" if text.endswith("\n") else "\n", file=file or sys.stdout, flush=True)
 
@@ -303,6 +351,11 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         "--schemes", nargs="+", metavar="NAME",
         help="schemes to run, replacing the config's schemes list (checked like the config)",
     )
+    parser.add_argument(
+        "--schemes-env", metavar="VAR",
+        help="like --schemes, the whitespace-separated names in the environment variable VAR (make's SCHEMES=: "
+        "no shell or make ever interprets them); empty or unset: the config's list",
+    )
     prog = experiment_module(name)
     try:
         args = parser.parse_args(argv)
@@ -314,6 +367,8 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         with contextlib.suppress(OSError, ValueError):
             print(f"{prog}: error: cannot write to standard output: {exc}", file=sys.stderr, flush=True)
         return 1
+    # Paths one way everywhere: `~` expanded here, so our folders and pandas' files agree (pandas expands it alone)
+    args.out, args.config = os.path.expanduser(args.out), os.path.expanduser(args.config)
     t0 = time.perf_counter()
     _default_ctrl_c()
 
@@ -322,9 +377,15 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
             print(f"{prog}: error: {msg}", file=sys.stderr, flush=True)
         return code
 
+    schemes = list(args.schemes or [])
+    if args.schemes_env and not schemes:
+        schemes = os.environ.get(args.schemes_env, "").split()
+    bad = next((p for p in map(scheme_spec_problem, schemes) if p), None)
+    if bad:
+        return fail(f"--schemes: {bad}", 2)
     try:
         check_output_dir(args.out, name)
-        overrides = {"schemes": list(args.schemes)} if args.schemes else {}
+        overrides = {"schemes": schemes} if schemes else {}
         with _sigterm_raises(), _running(name), _one_line_warnings(prog), config_overrides(args.config, overrides):
             work(args.config, args.out, t0)
         _print_out(f"{prog}: wrote {args.out} in {time.perf_counter() - t0:.1f} s")
