@@ -29,7 +29,7 @@ SMOKE = ROOT / "tests" / "smoke"
 EXACT = "tests.plugins.exact_sphere:K_sphere"
 FLIPPED = "tests.plugins.exact_sphere:H_flipped"
 RING = "tests.plugins.handwritten:G1_copy"  # a ring-level plugin
-MESH = "tests.plugins.handwritten:G4_mixed_mesh"  # a mesh-level plugin
+MESH = "tests.plugins.rusinkiewicz:rusink_K"  # a mesh-level plugin (Rusinkiewicz 2004)
 
 
 def _env():
@@ -179,10 +179,10 @@ def scorecard(tmp_path_factory):
 def test_scorecard_has_a_published_verdict_for_every_table_cell(scorecard):
     out, _ = scorecard
     s = pd.read_csv(out / "summary.csv", keep_default_na=False, na_values=["", "nan"])
-    assert set(s.scheme) == {"G1_copy", "G4_mixed_mesh", "K_sphere"}
+    assert set(s.scheme) == {"G1_copy", "rusink_K", "K_sphere"}
     tables = s[s.protocol.isin(["table1", "table2"])]
     cells = {("table1", f"n={n}") for n in (4, 6)} | {("table2", f"N={n}") for n in (30, 100)}
-    for scheme in ("G1_copy", "G4_mixed_mesh"):
+    for scheme in ("G1_copy", "rusink_K"):
         mine = tables[tables.scheme == scheme]
         assert cells <= set(zip(mine.protocol, mine.cell))
         assert (mine.vs_published.str.len() > 0).all()
