@@ -32,7 +32,7 @@ BENCH_ARGS ?=
 # TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
 TEST_ARGS ?= -n auto --dist loadgroup
 WITH_SCHEMES = --schemes-env CURVATURE_SCHEMES
-.PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard compare readme $(EXPERIMENTS)
+.PHONY: help install test bench clean table1 table2 table2-large experiments leaderboard meshers compare readme $(EXPERIMENTS)
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -65,6 +65,9 @@ leaderboard: install ## the paper's schemes against libigl, trimesh, VTK and Mes
 
 compare: install ## your schemes vs the paper, built-ins, peers: make compare SCHEMES="mod:fn ..." (runs/compare)
 	$(PY) -m experiments.studies.compare --config $(CONFIG_DIR)/compare.yaml --out $(COMPARE_DIR)/compare $(WITH_SCHEMES)
+
+meshers: install ## every scheme on marching-cubes, gmsh, Loop, remeshed, CAD and random meshes of exact surfaces (configs/meshers.yaml -> results/meshers)
+	$(PY) -m experiments.studies.meshers --config $(CONFIG_DIR)/meshers.yaml --out $(RESULTS_DIR)/meshers $(WITH_SCHEMES)
 
 experiments: $(EXPERIMENTS) ## every experiment beyond the tables, each also a target of its own:
 counterexample: ## Section 6: the valence-4 ring does not see c in x^2 + cxy + y^2
