@@ -20,15 +20,19 @@ SCHEMES ?=
 override SCHEMES := $(value SCHEMES)
 export CURVATURE_SCHEMES := $(SCHEMES)
 # Where configs are read and results written (the smoke tests point these at tiny configs and a temp folder).
+# Only the default targets write the committed results/: a run with SCHEMES= (and every `make compare`) writes to
+# the git-ignored runs/<target>/ unless RESULTS_DIR= names another folder.
 CONFIG_DIR ?= configs
-RESULTS_DIR ?= results
+RESULTS_DIR ?= $(if $(strip $(SCHEMES)),runs,results)
+# make compare never writes results/: runs/ unless RESULTS_DIR= is given on the command line or in the environment.
+COMPARE_DIR = $(if $(filter file,$(origin RESULTS_DIR)),runs,$(RESULTS_DIR))
 README ?= README.md
 BENCH_ARGS ?=
 # make test runs on every core (pytest-xdist; a module's tests that share a fixture stay in one worker).
 # TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
 TEST_ARGS ?= -n auto --dist loadgroup
 WITH_SCHEMES = --schemes-env CURVATURE_SCHEMES
-.PHONY: help install test bench docs clean table1 table2 table2-large experiments leaderboard meshers readme $(EXPERIMENTS)
+.PHONY: help install test bench docs clean table1 table2 table2-large experiments leaderboard meshers compare readme $(EXPERIMENTS)
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -60,6 +64,9 @@ table2-large: install ## random spheres up to N = 10^6 (configs/table2_large.yam
 
 leaderboard: install ## the paper's schemes against libigl, trimesh, VTK and MeshLab on five protocols (configs/leaderboard.yaml -> results/leaderboard)
 	$(PY) -m experiments.studies.leaderboard --config $(CONFIG_DIR)/leaderboard.yaml --out $(RESULTS_DIR)/leaderboard $(WITH_SCHEMES)
+
+compare: install ## your schemes vs the paper, built-ins, peers: make compare SCHEMES="mod:fn ..." (runs/compare)
+	$(PY) -m experiments.studies.compare --config $(CONFIG_DIR)/compare.yaml --out $(COMPARE_DIR)/compare $(WITH_SCHEMES)
 
 meshers: install ## every scheme on marching-cubes, gmsh, Loop, remeshed, CAD and random meshes of exact surfaces (configs/meshers.yaml -> results/meshers)
 	$(PY) -m experiments.studies.meshers --config $(CONFIG_DIR)/meshers.yaml --out $(RESULTS_DIR)/meshers $(WITH_SCHEMES)

@@ -43,7 +43,9 @@ from pydantic import AfterValidator, Field
 
 import curvature
 
-from ..core.fitting import classify_convergence, format_paper_cell, log_scale_factor, table_schemes
+from ..core.fitting import (
+    classify_convergence, exact_text, format_paper_cell, log_scale_factor, sign_hint, table_schemes,
+)
 from ..core.config import (
     MAX_LIST, Chunk, ConfigError, CubicCoefficients, Distinct, ExistingFile, Fit, Levels, Model, Positive, Runner,
     DEFAULT_PATCH_RINGS, PatchRings, Samples, Schemes, Valences, check, level_values, load_config, overridden,
@@ -51,7 +53,9 @@ from ..core.config import (
 )  # fmt: skip
 from ..core.outcome import Outcome, cli, write_outcome
 from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, guard_rng, patch_section, regular_guard
+from ..core.schemes import exact_truths
 from ..core.sweep import sweep_samples
+from ..core.verdict import Measure, compare, half_unit
 from ..core.runner import check_output_dir, derive_seeds, run_tasks, sha256_file
 from . import table1_theory as theory
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
@@ -257,12 +261,16 @@ def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale
     cubic = _draw(rng, size, 4, family, cubic_scale) if surface == "cubic" else None
     swept = sweep_samples(valences, l1s, schemes, {"coeffs": a, "cubic": cubic}, patch_rings=patch_rings)
     names = swept["schemes"]
+    # sum of |truth| over the patches, per scheme (the scale of the rounding floor; the cubic terms do not change
+    # the curvatures at the vertex)
+    truth = exact_truths(schemes, curvature.sampling.ring_truth(a))
+    truth_sum = np.array([float(np.abs(truth[s]).sum()) for s in names])
     theory = np.empty((len(valences), len(names), size))
     for i, n in enumerate(valences):
         th = theory_limit_errors(a, n, names)
         for k, s in enumerate(names):
             theory[i, k] = th[s]
-    return {"errors": swept["errors"], "eta": swept["eta"], "theory": theory}
+    return {"errors": swept["errors"], "eta": swept["eta"], "theory": theory, "truth_sum": truth_sum}
 
 
 def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
@@ -291,6 +299,7 @@ def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="t
         "errors": np.concatenate([p["errors"] for p in parts], axis=-1),
         "eta": np.concatenate([p["eta"] for p in parts], axis=-1),
         "theory": np.concatenate([p["theory"] for p in parts], axis=-1),
+        "truth_scale": np.sum([p["truth_sum"] for p in parts], axis=0) / M,  # (S,) mean |truth| per scheme
         "l1": common["l1s"],
         "valences": common["valences"],
         "schemes": [r.name for r in table_schemes(common["schemes"])],
@@ -380,7 +389,9 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
     for i, n in enumerate(res["valences"]):
         for k, s in enumerate(res["schemes"]):
             sub = ef[(ef.valence == n) & (ef.scheme == s)]
-            conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg["fit"]["n_finest"], cfg["fit"]["min_order"])
+            scale = float(res["truth_scale"][k]) if "truth_scale" in res else None
+            conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg["fit"]["n_finest"], cfg["fit"]["min_order"],
+                                        truth_scale=scale)
             th = float(theory_mean[i, k])
             pub = published.get((n, s))
             verdict, reason, ratio = _verdict(conv, conv.limit, pub, f"{n}:{s}" in cfg["calibration_cells"])
@@ -394,10 +405,66 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
                     published_value=pub["value"] if pub else np.nan, published_eta=bool(pub["eta"]) if pub else False,
                     median_limit=float(sub.sort_values("eta").median_abs_error.iloc[0]),
                     max_limit=float(sub.sort_values("eta").max_abs_error.iloc[0]),
+                    exact=conv.exact, truth_scale=scale if scale is not None else np.nan,
                 )
             )
     out = pd.DataFrame(rows)
-    return _add_best_published(out, published)
+    return _add_published_verdicts(_add_best_published(out, published), published, cfg.get("calibration_cells", ()))
+
+
+def published_measures(published: dict, n: int, estimates) -> list:
+    """The paper's cells at valence `n` of the schemes estimating `estimates`, as :class:`Measure` s.
+
+    A constant cell is an error (printed with 5 significant digits: ``[p - h, p + h]``); a ``C eta`` cell
+    converges and its constant is not an error comparable with ours (value NaN).
+    """
+    out = []
+    for (m, name), cell in (published or {}).items():
+        if m != n or curvature.get_scheme(name).estimates != estimates:
+            continue
+        if cell["eta"]:
+            out.append(Measure(name, np.nan, converges=True, key=cell["value"]))
+        else:
+            out.append(Measure(name, cell["value"], halfwidth=half_unit(cell["value"], 5), converges=False))
+    return out
+
+
+def _add_published_verdicts(summary: pd.DataFrame, published: dict, calibration=()) -> pd.DataFrame:
+    """For every cell without a published number of its own: the verdict against the paper's schemes estimating the
+    same quantity at that valence (:func:`experiments.core.verdict.compare`), in ``verdict`` and ``reason`` (and
+    ``published_verdict``, ``published_verdict_ratio``, ``published_verdict_best``); ``published_verdict`` is empty
+    for the paper's own cells, which keep their cell-by-cell verdict.  Where the best published cell is one of the
+    `calibration` cells (``"n:scheme"``), the reason says that the agreement there is partly by construction."""
+    keys, ratios, bests = [], [], []
+    verdicts, reasons = list(summary.get("verdict", [])), list(summary.get("reason", []))
+    for i, r in enumerate(summary.itertuples()):
+        if r.published:
+            keys.append(""), ratios.append(np.nan), bests.append("")
+            continue
+        ours = Measure(r.scheme, r.limit, converges=bool(r.converges), exact=bool(r.exact))
+        v = compare(ours, published_measures(published, r.valence, curvature.get_scheme(r.scheme).estimates))
+        keys.append(v.verdict), ratios.append(v.ratio), bests.append(v.best or "")
+        verdicts[i] = v.verdict
+        rec = curvature.get_scheme(r.scheme)
+        hint = sign_hint(r.limit, r.truth_scale, rec.signed and rec.estimates != "K") if not r.converges else None
+        if v.key in ("none", "undefined"):
+            reasons[i] = ("the paper prints no cell of a scheme estimating the same quantity at this valence"
+                          if v.key == "none" else "NaN at every level (see the scheme's status flags)")
+            reasons[i] += f"; {hint}" if hint else ""
+            continue
+        cell = published[(r.valence, v.best)]
+        ours_txt = (exact_text() if r.exact else f"ours ~ {r.constant:.3e} eta^{r.order:.2f}" if r.converges
+                    else f"ours stays at {r.limit:.4e}")
+        reasons[i] = (f"{ours_txt}; best published {v.best}: {cell['text']}"
+                      + (f"; ours / {v.best} = {v.ratio:.3g}" if np.isfinite(v.ratio) and not r.exact else "")
+                      + ("; constants of different powers of eta are not comparable"
+                         if v.key == "both_converge" else "")
+                      + (f"; {hint}" if hint else "")
+                      + (f"; the coefficient distribution was chosen to match {r.valence}:{v.best} (calibration cell), "
+                         "so this comparison is partly by construction" if f"{r.valence}:{v.best}" in calibration
+                         and v.key in ("better", "within", "worse") else ""))
+    return summary.assign(verdict=verdicts, reason=reasons, published_verdict=keys, published_verdict_ratio=ratios,
+                          published_verdict_best=bests)
 
 
 def _add_best_published(summary: pd.DataFrame, published: dict) -> pd.DataFrame:
@@ -681,6 +748,10 @@ def ranking(summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def _cell(r) -> str:
+    if getattr(r, "exact", False):
+        return f"exact ({r.limit:.1e})"
+    if not (r.converges or np.isfinite(r.limit)):
+        return "undefined"
     return format_paper_cell(r.constant, r.order) if r.converges else format_paper_cell(r.limit)
 
 
@@ -708,7 +779,9 @@ def table_tex(summary: pd.DataFrame, schemes) -> str:
     for n, g in summary.groupby("valence", sort=True):
         cells = {}
         for r in g.itertuples():
-            if r.converges:
+            if getattr(r, "exact", False):
+                cells[r.scheme] = r"exact"
+            elif r.converges:
                 p = round(r.order)
                 ps = f"{p}" if abs(r.order - p) <= 0.1 else f"{r.order:.2f}"
                 cells[r.scheme] = f"${r.constant:.4e}\\eta^{{{ps}}}$"
@@ -719,38 +792,62 @@ def table_tex(summary: pd.DataFrame, schemes) -> str:
     return "\n".join(out) + "\n"
 
 
-def plot_convergence(ef: pd.DataFrame, path: Path, title: str) -> None:
-    import matplotlib
+def plot_convergence(ef: pd.DataFrame, path: Path, title: str, published: dict | None = None,
+                     truth_scale: dict | None = None) -> None:
+    """Mean |error| against eta per valence, every scheme in its registry style
+    (:func:`experiments.core.style.scheme_style`), with the paper's cells: a constant as a horizontal line at its value, a ``C eta`` cell as the line ``C eta``
+    (hollow markers, the scheme's colour).  Errors at rounding level (:func:`experiments.core.fitting.rounding_floor` of
+    the scheme's mean |truth|, `truth_scale`) are drawn at the floor with a down-pointing marker, never below it."""
+    from ..core.fitting import rounding_floor
+    from ..core.plots import mpl, save_figure
+    from ..core.style import scheme_style
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = mpl()
     vals = sorted(ef.valence.unique())
     ncol = min(4, len(vals))
     nrow = int(np.ceil(len(vals) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 3.1 * nrow), squeeze=False, sharex=True)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.4 * ncol, 3.8 * nrow), squeeze=False, sharex=True)
+    handles = {}
     for ax, n in zip(axes.flat, vals):
         sub = ef[ef.valence == n]
-        for s, g in sub.groupby("scheme", sort=False):
+        for k, (s, g) in enumerate(sub.groupby("scheme", sort=False)):
             g = g.sort_values("eta")
-            ax.loglog(g.eta, g.mean_abs_error, marker=".", lw=1, label=s)
+            st = scheme_style(s)
+            y = g.mean_abs_error.to_numpy(dtype=float)
+            floor = float(rounding_floor((truth_scale or {}).get(s, 1.0)))
+            low = np.isfinite(y) & (y <= floor)
+            y = np.where(low, floor, y)
+            # identical curves (G2 = G3 = G4) stay visible: each its own marker and dashes, markers staggered
+            h, = ax.loglog(g.eta, y, color=st["color"], marker=st["marker"], ls=st["linestyle"], lw=1.2, ms=4,
+                           markevery=(k % 3, 3), label=s)
+            handles.setdefault(s, h)
+            if low.any():
+                ax.loglog(g.eta[low], y[low], ls="none", marker="v", ms=8, mfc="none", color=st["color"])
+            cell = (published or {}).get((n, s))
+            if cell is not None:
+                e = g.eta.to_numpy()
+                py = cell["value"] * e if cell["eta"] else np.full(e.shape, cell["value"])
+                hp, = ax.loglog(e, py, color=st["color"], ls=":", lw=1.6, marker=st["marker"], mfc="none", ms=6,
+                                markevery=[len(e) - 1], label=f"paper {s}" + (" (C eta)" if cell["eta"] else ""))
+                handles.setdefault(f"paper {s}", hp)
         e = np.sort(sub.eta.unique())
         y0 = np.nanmax(sub.mean_abs_error) if np.isfinite(sub.mean_abs_error).any() else 1.0
         for p, st in ((1, ":"), (2, "--")):
-            ax.loglog(e, 0.3 * y0 * (e / e[-1]) ** p, "k" + st, lw=0.8, label=f"slope {p}")
-        ax.set_title(f"n = {n}")
+            h, = ax.loglog(e, 0.3 * y0 * (e / e[-1]) ** p, "k" + st, lw=0.8, label=f"slope {p}")
+            handles.setdefault(f"slope {p}", h)
+        ax.set_title(f"n = {n}", fontsize=11)
+        ax.tick_params(labelsize=9)
         ax.grid(True, which="major", alpha=0.3)
     for ax in axes.flat[len(vals):]:
         ax.set_visible(False)
     for ax in axes[-1]:
-        ax.set_xlabel("eta")
+        ax.set_xlabel("eta", fontsize=10)
     for ax in axes[:, 0]:
-        ax.set_ylabel("mean |error|")
-    axes.flat[0].legend(fontsize=6, ncol=2)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+        ax.set_ylabel("mean |error|", fontsize=10)
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(8, len(handles)), fontsize=9,
+               frameon=False)
+    fig.suptitle(title + "; dotted, hollow: the paper's value (a constant, or C eta)", fontsize=12)
+    save_figure(fig, path, tight_layout={"rect": (0, 0.06 + 0.03 * (len(handles) // 8), 1, 0.97)})
 
 
 def _fmt(x, f=".4e"):
@@ -927,7 +1024,12 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         f"(n = 4; psi = angle between the ring's axes and the principal directions), evaluated on the same a's "
         f"(experiments/paper/table1_theory.py); '{NO_CLOSED_FORM}' for a scheme it has no formula for. "
         "'best published' is the paper's best scheme estimating the same quantity at that valence (a converging "
-        "'C eta' cell beats any constant); 'vs best' = our finest-level error / ours of that scheme.\n"
+        "'C eta' cell beats any constant); 'vs best' = our finest-level error / ours of that scheme. A cell without a "
+        "published number of its own gets the verdict against the paper's schemes estimating the same quantity at "
+        "that valence (experiments/core/verdict.py): better than every published scheme there, within the published "
+        "range, worse than every one, does not converge where a published scheme does, converges where none does, "
+        "or converges as a published scheme does (a 'C eta' constant is not an error: not compared); "
+        f"'{exact_text()}' at every level is 'exact', with no order.\n"
     )
     L.append("## Every cell\n")
     L.append("| n | scheme | ours | median | theory | published | ours/paper | best published | vs best | verdict | theory check | reason |")
@@ -1054,7 +1156,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         "only at n = 3 and n = 5. Elsewhere even the cubic surface gives order 2 (for even n also by the symmetry "
         "(x, y) -> (-x, -y), which maps c to -c).\n"
     )
-    conv = summary[summary.converges]
+    conv = summary[summary.converges & ~summary.exact.astype(bool)]
     L.append("| n | scheme | order (" + res["surface"] + ") | C | fit residual |" + (" order (" + sym_summary.attrs["surface"] + ") | C |" if sym_summary is not None else ""))
     L.append("|---|---|---|---|---|" + ("---|---|" if sym_summary is not None else ""))
     for r in conv.itertuples():
@@ -1162,7 +1264,8 @@ def compute(cfg: dict) -> Outcome:
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
     return Outcome(
         tables=tables, texts=texts, findings=None, float_format=None,
-        figures={"convergence.png": lambda path: plot_convergence(ef, path, title)},
+        figures={"convergence.png": lambda path: plot_convergence(
+            ef, path, title, published, dict(zip(res["schemes"], res["truth_scale"])))},
         seeds={"master": cfg["seed"], "tasks": res["task_seeds"]},
         extra=dict(
             calibrations={k: {"factor": v["factor"], "rms_log10": v["rms_log10"]} for k, v in cal.items()},
