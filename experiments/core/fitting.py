@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import curvature
+
 __all__ = ["PowerFit", "fit_power_law", "converges", "fit_rows"]
 
 
@@ -110,10 +112,20 @@ def exact_text(rel: float | None = None, quantity: str = "truth") -> str:
     return f"exact to rounding (error <= {EXACT_REL if rel is None else rel:.1e} |{quantity}|)"
 
 
+def orientation_signed(scheme) -> bool:
+    """Whether a scheme's sign follows the surface's orientation convention: a signed ``H``, ``k_min`` or ``k_max``.
+
+    The one rule behind :func:`sign_hint`'s ``signed`` argument.  ``K`` is registered ``signed=True`` too, but its
+    sign does not depend on the orientation convention, so an error near ``2 |K|`` is no hint of a flipped sign.
+    """
+    rec = curvature.get_scheme(scheme)
+    return bool(rec.signed) and rec.estimates in ("H", "k_min", "k_max")
+
+
 def sign_hint(err: float, truth_scale: float, signed: bool, tol: float = 0.15) -> str | None:
     """One line suggesting a flipped sign convention, or None.
 
-    A signed quantity (``signed``) compared with a truth of magnitude `truth_scale` whose error is within
+    A signed quantity (``signed``: :func:`orientation_signed` of the scheme) compared with a truth of magnitude `truth_scale` whose error is within
     ``tol`` (relative) of ``2 |truth|`` is what ``-truth`` gives: the scheme's sign convention may be the
     opposite of the library's (``H > 0`` on an outward-oriented sphere).
     """

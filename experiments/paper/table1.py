@@ -44,7 +44,7 @@ from pydantic import AfterValidator, Field
 import curvature
 
 from ..core.fitting import (
-    classify_convergence, exact_text, format_paper_cell, log_scale_factor, sign_hint, table_schemes,
+    classify_convergence, exact_text, format_paper_cell, log_scale_factor, orientation_signed, sign_hint, table_schemes,
 )
 from ..core.config import (
     MAX_LIST, Chunk, ConfigError, CubicCoefficients, Distinct, ExistingFile, Fit, Levels, Model, Positive, Runner,
@@ -446,7 +446,7 @@ def _add_published_verdicts(summary: pd.DataFrame, published: dict, calibration=
         keys.append(v.verdict), ratios.append(v.ratio), bests.append(v.best or "")
         verdicts[i] = v.verdict
         rec = curvature.get_scheme(r.scheme)
-        hint = sign_hint(r.limit, r.truth_scale, rec.signed and rec.estimates != "K") if not r.converges else None
+        hint = sign_hint(r.limit, r.truth_scale, orientation_signed(rec)) if not r.converges else None
         if v.key in ("none", "undefined"):
             reasons[i] = ("the paper prints no cell of a scheme estimating the same quantity at this valence"
                           if v.key == "none" else "NaN at every level (see the scheme's status flags)")

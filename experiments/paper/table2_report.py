@@ -54,7 +54,7 @@ import numpy as np
 import pandas as pd
 from pydantic import create_model
 
-from ..core.fitting import at_rounding, bootstrap_mean_ci, exact_text, fit_power_law, sign_hint
+from ..core.fitting import at_rounding, bootstrap_mean_ci, exact_text, fit_power_law, orientation_signed, sign_hint
 from ..core.verdict import Measure, compare, half_unit
 from ..core.config import ConfigError, Float, Model, load_config, validate
 
@@ -1025,9 +1025,8 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
             L.append("")
     hints = []
     for scheme, d in summary.groupby("scheme", sort=False):
-        rec_signed = bool(_scheme(scheme).signed) and _estimates(scheme) != "K"
         r = d.sort_values("N").iloc[-1]
-        hint = sign_hint(r["error_mean"], 1.0, rec_signed)
+        hint = sign_hint(r["error_mean"], 1.0, orientation_signed(scheme))
         if hint:
             hints.append(f"* **{scheme}** (N = {int(r['N'])}): {hint}.")
     if hints:

@@ -40,7 +40,7 @@ import pandas as pd
 import curvature
 
 from ..core.config import ExistingFile, Runner, Schemes, check, config_overrides, load_config
-from ..core.fitting import EXACT_REL, exact_text, sign_hint
+from ..core.fitting import EXACT_REL, exact_text, orientation_signed, sign_hint
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
@@ -259,13 +259,8 @@ def table1_rows(run: dict) -> list[dict]:
                          exact=bool(r.exact), rank=_rank(r.limit, peers.limit), vs_references=vr.verdict,
                          best_reference=vr.best or "", ratio_to_best_reference=vr.ratio,
                          vs_published=r.published_verdict or r.verdict, best_published=r.published_verdict_best,
-                         hint=sign_hint(r.limit, r.truth_scale, _signed(r.scheme)) if not r.converges else None))
+                         hint=sign_hint(r.limit, r.truth_scale, orientation_signed(r.scheme)) if not r.converges else None))
     return rows
-
-
-def _signed(name) -> bool:
-    rec = curvature.get_scheme(name)
-    return bool(rec.signed) and rec.estimates != "K"
 
 
 def table2_rows(run: dict) -> list[dict]:
@@ -284,7 +279,7 @@ def table2_rows(run: dict) -> list[dict]:
                          rank=_rank(r.error_mean, peers.error_mean), vs_references=vr.verdict,
                          best_reference=vr.best or "", ratio_to_best_reference=vr.ratio,
                          vs_published=r.published_verdict or r.verdict, best_published=r.best_published_scheme,
-                         hint=sign_hint(r.error_mean, 1.0, _signed(r.scheme))))
+                         hint=sign_hint(r.error_mean, 1.0, orientation_signed(r.scheme))))
     for r in run["new"].get("over_n", pd.DataFrame()).itertuples():
         fo = run["new"]["fits"].set_index("scheme")
         rows.append(dict(protocol="table2", cell="all N", scheme=r.scheme, estimates=_estimates(r.scheme),
@@ -322,7 +317,7 @@ def leaderboard_rows(run: dict) -> list[dict]:
                          exact=bool(r.exact), rank=_rank(err, [m.value for m in refs]), vs_references=vr.verdict,
                          best_reference=vr.best or "", ratio_to_best_reference=vr.ratio, vs_published="",
                          best_published="", size=int(r.size), statistic=r.statistic, levels=len(mine),
-                         hint=sign_hint(err, float(getattr(r, "truth_scale", 1.0)), _signed(r.scheme))))
+                         hint=sign_hint(err, float(getattr(r, "truth_scale", 1.0)), orientation_signed(r.scheme))))
     return rows
 
 

@@ -84,7 +84,7 @@ from pydantic import model_validator
 import curvature
 from curvature.sampling import regular_patch
 
-from ..core.fitting import fit_rows, sign_hint
+from ..core.fitting import fit_rows, orientation_signed, sign_hint
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
@@ -984,7 +984,7 @@ def _sign_hints(sub: pd.DataFrame) -> list[str]:
     out = []
     for r in sub.itertuples():
         scale = getattr(r, "truth_scale", 1.0)
-        hint = sign_hint(_err(r), scale if np.isfinite(scale) else 1.0, bool(r.signed))
+        hint = sign_hint(_err(r), scale if np.isfinite(scale) else 1.0, orientation_signed(r.scheme))
         if hint:
             out.append(f"- **{r.scheme}, {r.protocol}{(' ' + r.case) if r.case else ''}**: {hint}.")
     return out

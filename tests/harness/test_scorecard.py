@@ -280,3 +280,11 @@ def test_make_table1_with_schemes_leaves_git_status_clean():
         shutil.rmtree(ROOT / "runs" / "table1", ignore_errors=True)
         if made_runs and (ROOT / "runs").is_dir() and not any((ROOT / "runs").iterdir()):
             (ROOT / "runs").rmdir()
+
+
+def test_sign_hint_only_for_orientation_signed_quantities():
+    """K is registered signed, but its sign does not follow the orientation: no hint for K at 2|K| (leaderboard)."""
+    from experiments.core.fitting import orientation_signed
+
+    assert orientation_signed("H1_signed") and orientation_signed("k_max_signed") and orientation_signed("H_mixed")
+    assert not orientation_signed("G5") and not orientation_signed("G4_mixed") and not orientation_signed("H1")
