@@ -9,7 +9,7 @@ mesh-level.  This module holds what the studies share about them:
 * :func:`study_schemes`, the records in config order;
 * :func:`exact_truths`, each scheme's truth from exact ``K`` and signed ``H``
   (:meth:`curvature.Scheme.truth`; ``H`` in the library sign convention);
-* :func:`styles`, a colour and a marker per scheme, generated from its position.
+* :func:`styles`, each scheme's fixed colour and marker (:mod:`experiments.core.style`).
 
 The workers of :func:`experiments.core.runner.run_tasks` get the config's *strings*
 (a worker process imports a plugin's module itself) and key their results by
@@ -22,10 +22,8 @@ import numpy as np
 
 import curvature
 
-__all__ = ["schemes_check", "study_schemes", "spec_names", "exact_truths", "styles", "listed", "MARKERS"]
+__all__ = ["schemes_check", "study_schemes", "spec_names", "exact_truths", "styles", "listed"]
 
-#: Markers cycled over the schemes of a plot, in config order.
-MARKERS = "os^vDx<>ph*"
 
 
 def study_schemes(names, estimates=("K", "H", "k_min", "k_max")) -> list:
@@ -105,8 +103,11 @@ def exact_truths(specs, exact: dict) -> dict:
 
 
 def styles(names) -> dict:
-    """A colour (``C0``, ``C1``, ...) and a marker per scheme, by position: name -> ``{"color", "marker"}``."""
-    return {s: {"color": f"C{i % 10}", "marker": MARKERS[i % len(MARKERS)]} for i, s in enumerate(names)}
+    """Each scheme's fixed style (:func:`experiments.core.style.scheme_style`, derived from the registry):
+    name -> ``{"color", "marker", "linestyle"}``, the same whatever else `names` holds."""
+    from .style import scheme_style
+
+    return {s: scheme_style(s) for s in names}
 
 
 def listed(wanted, names) -> list:
