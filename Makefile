@@ -28,11 +28,14 @@ RESULTS_DIR ?= $(if $(strip $(SCHEMES)),runs,results)
 COMPARE_DIR = $(if $(filter file,$(origin RESULTS_DIR)),runs,$(RESULTS_DIR))
 README ?= README.md
 BENCH_ARGS ?=
-# make test runs on every core (pytest-xdist; a module's tests that share a fixture stay in one worker).
+# make test runs on every core (pytest-xdist; a module's tests that share a fixture stay in one worker), without the
+# tests marked slow (make test-full runs every test, make test-slow only those; .ci/run runs both parts).
 # TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
 TEST_ARGS ?= -n auto --dist loadgroup
+# make test and make test-full run make lint first (ruff on the whole tree); LINT= skips it.
+LINT ?= lint
 WITH_SCHEMES = --schemes-env CURVATURE_SCHEMES
-.PHONY: help install test bench docs clean table1 table2 table2-large experiments leaderboard meshers compare readme $(EXPERIMENTS)
+.PHONY: help install lint test test-slow test-full bench docs clean table1 table2 table2-large experiments leaderboard meshers compare readme $(EXPERIMENTS)
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
@@ -47,7 +50,16 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[harness,peers,plot,vtk,progress,dask,dev,docs]'
 	touch $@
 
-test: install ## run the test suite (on every core)
+lint: install ## ruff on the whole tree (the rules of pyproject.toml)
+	$(VENV)/bin/ruff check .
+
+test: install $(LINT) ## run the test suite without its slow tests (on every core), after make lint
+	$(PY) -m pytest -q -m "not slow" $(TEST_ARGS)
+
+test-slow: install ## run only the slow tests (clean-venv install, docs build, signals, dask clusters)
+	$(PY) -m pytest -q -m slow $(TEST_ARGS)
+
+test-full: install $(LINT) ## run every test, the slow ones too
 	$(PY) -m pytest -q $(TEST_ARGS)
 
 bench: install ## speed benchmarks (ring schemes, whole meshes vs libigl)

@@ -123,3 +123,15 @@ def pytest_collection_modifyitems(config, items):
     # once), then the other groups (each a costly module fixture), then the single tests.
     items.sort(key=lambda item: (not item.nodeid.startswith("tests/harness/test_make_targets.py"),
                                  item.get_closest_marker("xdist_group") is None))
+
+
+@pytest.fixture(scope="session")
+def smoke_runs(tmp_path_factory):
+    """``smoke_runs(target) -> Run``: ``make <target>`` on its smoke config (tests/smoke/), run once per session in
+    this process and shared by every xdist worker (tests/harness/smokeruns.py); ``.out`` is its output folder.
+
+    Read it, never write into it: a test that changes an output copies it first (``shutil.copytree``)."""
+    from tests.harness import smokeruns
+
+    folder = smokeruns.shared_folder(tmp_path_factory)
+    return lambda target: smokeruns.smoke_run(target, folder)

@@ -1,6 +1,8 @@
 """experiments.core.config: strict pydantic models, messages naming file and key."""
 
 import re
+import textwrap
+import time
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -274,3 +276,64 @@ def test_quartic_scale_and_check_scale_share_the_coefficient_bound():
     with pytest.raises(ConfigError, match=re.escape("f.yaml: cubic_scale: 1e-300 is outside [0.001, 1000]")):
         validate({"cubic_scale": 1e-300}, Elsewhere, "f.yaml")
     assert validate({"cubic_scale": 1e3}, Elsewhere)["cubic_scale"] == 1e3
+
+
+# --- YAML: aliases, keys, merges (from the second hostile-input audit, issue 11: each test failed without its fix) ---
+
+
+class _Inner(Model):
+    kind: str = "a"
+
+
+class AuditSchema(Model):
+    seed: int = 0
+    names: list[str] = []
+    inner: _Inner = _Inner()
+    M: int = 1
+
+
+def _bomb(levels: int = 9) -> str:
+    parts = ["&l0 [3, 3, 3, 3, 3, 3, 3, 3, 3]"]
+    parts += [f"&l{k} [" + ", ".join([f"*l{k - 1}"] * 9) + "]" for k in range(1, levels)]
+    return "[" + ", ".join(parts) + "]"
+
+
+@pytest.mark.parametrize("text", [f"seed: {_bomb()}\n", f"inner: {{kind: {_bomb()}}}\n", f"names: [{_bomb()}]\n"])
+def test_alias_bomb_in_a_value_is_a_quick_short_error(tmp_path, text):
+    # Before: the message held repr(value), 9^9 entries long: the run never ended.
+    p = tmp_path / "bomb.yaml"
+    p.write_text(text)
+    t0 = time.perf_counter()
+    with pytest.raises(ConfigError) as info:
+        load_config(p, AuditSchema)
+    assert time.perf_counter() - t0 < 5
+    msg = str(info.value)
+    assert msg.startswith(f"{p}: ") and "Input should be" in msg and len(msg) < 400 and "\n" not in msg
+
+
+@pytest.mark.parametrize("text", ["? [a, b]\n: 1\n", "{[a]: 1}\n"])
+def test_unhashable_key_is_malformed_yaml_with_its_line(tmp_path, text):
+    # Before: "internal error: TypeError: unhashable type: 'list'".
+    p = tmp_path / "key.yaml"
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=r"malformed YAML at line 1, column \d+: found unhashable key"):
+        load_config(p, AuditSchema)
+
+
+def test_yaml_merge_key_works_and_explicit_keys_win(tmp_path):
+    # Before: "malformed YAML ... could not determine a constructor for the tag ...merge".
+    p = tmp_path / "merge.yaml"
+    p.write_text(textwrap.dedent("""\
+        inner: &d {kind: b}
+        <<: {seed: 5, M: 7}
+        M: 9
+        """))
+    cfg = load_config(p, AuditSchema)
+    assert (cfg["seed"], cfg["M"], cfg["inner"]["kind"]) == (5, 9, "b")
+
+
+def test_duplicate_key_still_refused(tmp_path):
+    p = tmp_path / "dup.yaml"
+    p.write_text("seed: 1\nseed: 2\n")
+    with pytest.raises(ConfigError, match=r"key 'seed' is given twice \(line 2"):
+        load_config(p, AuditSchema)

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 import curvature
+import experiments
 
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.xdist_group("docs")
@@ -31,6 +32,7 @@ def site(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # builds the site (make docs, strict)
 def test_every_experiment_has_a_generated_page_with_its_figures_and_findings(site):
     from tools.docs import experiments
 
@@ -49,6 +51,7 @@ def test_every_experiment_has_a_generated_page_with_its_figures_and_findings(sit
             assert all(w in page for w in words), (folder.name, words)
 
 
+@pytest.mark.slow  # builds the site (make docs, strict)
 def test_the_api_reference_documents_every_public_name(site):
     page = (site / "api" / "index.html").read_text()
     missing = [n for n in curvature.__all__ if n != "__version__" and f'id="curvature.{n}"' not in page]
@@ -58,6 +61,7 @@ def test_the_api_reference_documents_every_public_name(site):
         assert not missing, (mod.__name__, missing)
 
 
+@pytest.mark.slow  # builds the site (make docs, strict)
 def test_the_site_has_the_guide_pages(site):
     for page in ("quickstart", "library", "cli", "own-scheme", "changelog"):
         assert (site / page / "index.html").is_file(), page
@@ -65,14 +69,17 @@ def test_the_site_has_the_guide_pages(site):
     assert curvature.__version__ in (site / "changelog" / "index.html").read_text()
 
 
-@pytest.mark.parametrize("name", sorted(["curvature", *(m.name for m in pkgutil.walk_packages(curvature.__path__,
-                                                                                          "curvature."))]))
+def _modules(package) -> list[str]:
+    return [package.__name__, *(m.name for m in pkgutil.walk_packages(package.__path__, package.__name__ + "."))]
+
+
+@pytest.mark.parametrize("name", sorted(_modules(curvature) + _modules(experiments)))
 def test_docstring_examples_run(name):
     from curvature import schemes
 
+    mod = importlib.import_module(name)  # what importing registers (curvature.peers' adapters) stays registered
     before = set(schemes._REGISTRY)
     try:
-        mod = importlib.import_module(name)
         result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE, verbose=False)
     finally:  # an example that registers a scheme (curvature.scheme's) leaves the registry as it was
         for key in set(schemes._REGISTRY) - before:

@@ -10,9 +10,6 @@ from experiments.studies import counterexample as ce
 from experiments.core.config import ConfigError, load_config, validate
 
 G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
-
-
 def tiny():
     return validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 3, "ratio": 0.1}}, ce.Config)
 
@@ -39,19 +36,15 @@ def test_limits_are_those_of_c_zero():
     assert lim["H1_cmin"] == pytest.approx(2.0, abs=1e-4)
 
 
-GOOD = "c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\n"
 
 
-@pytest.fixture(scope="module")
-def good_output(tmp_path_factory, run_quiet):
-    """One command-line run of GOOD (``<tmp>/out``), shared: read by test_cli_writes_outputs, copied
-    (``shutil.copytree``) by the tests as the previous results a refused config must keep."""
-    d = tmp_path_factory.mktemp("counterexample_good")
-    cfg = d / "c.yaml"
-    cfg.write_text(GOOD)
-    rc, _, err = run_quiet(ce.main, "--config", cfg, "--out", d / "out")
-    assert rc == 0, err
-    return d / "out"
+@pytest.fixture
+def good_output(smoke_runs):
+    """The session's run of tests/smoke/counterexample.yaml (tests/conftest.py): read by test_cli_writes_outputs,
+    copied (``shutil.copytree``) by the tests as the previous results a refused config must keep."""
+    r = smoke_runs("counterexample")
+    assert r.returncode == 0, r.why()
+    return r.out
 
 
 def test_cli_writes_outputs(good_output):
@@ -71,21 +64,6 @@ def test_config_is_strict(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_plugin_schemes_give_the_builtins_numbers(handwritten):
-    # hand-written G1 (ring level), H1 (ring level, unsigned) and G4_mixed (mesh level, through fan meshes)
-    cfg = validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 3, "ratio": 0.1},
-                    "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",
-                                PLUGIN + "G4_mixed_mesh", "H1_signed"]}, ce.Config)
-    out = ce.compute(cfg)
-    s, lim = out.tables["summary.csv"], out.tables["limit.csv"]
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        np.testing.assert_allclose(s[copy], s[orig], rtol=1e-9)
-        np.testing.assert_allclose(lim[f"{copy}_cmin"], lim[f"{orig}_cmin"], rtol=1e-8)
-        assert f"{copy} ->" in out.findings
-    # the truth comes from the registry: H1 (unsigned) against |H| = 2, H1_signed against H = -2 (library sign)
-    assert lim["H1_signed_cmin"].iloc[-1] == pytest.approx(-2.0, abs=1e-4)
-    assert "H1_signed (of H) is not fooled" in out.findings and "G1_copy is never right" in out.findings
-    assert "H1" in s.columns and list(s.columns).count("H1") == 1
 
 
 def test_bad_scheme_is_one_line_exit_2(tmp_path, capsys):

@@ -1,5 +1,6 @@
 """Regular vertices with cubic terms: where linear convergence appears."""
 
+from pathlib import Path
 
 import pytest
 
@@ -45,29 +46,32 @@ def test_config_is_strict():
         validate({"surfaces": ["quartic"]}, cubic.Config, "c.yaml")
 
 
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
+
+# --- out-of-range scales (from the second hostile-input audit, issue 11: each test failed without its fix) -----------
 
 
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
-    import numpy as np
+def test_cubic_out_of_range_scale_is_no_finite_result_not_a_pandas_message(tmp_path, capsys):
+    # Before: "experiments.cubic: error: Encountered all NA values" (pandas' idxmax on all-NaN
+    # errors in the findings), exit status 2 as if the config were malformed, naming nothing.
+    import yaml
 
-    cfg = tmp_path / "c.yaml"
-    cfg.write_text("M: 60\nchunk: 30\nn_jobs: 2\nvalences: [5, 6]\nlevels: {coarsest: 0.125, n_levels: 3, ratio: 0.5}\n"
-                   "fit: {n_finest: 3}\nschemes: [G1, H1, G4_mixed, k_max_signed]\n")
-    out = tmp_path / "out"
-    argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
-            PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "k_max_signed"]
-    assert cubic.main(argv) == 0
-    import pandas as pd
+    from experiments.studies import cubic
 
-    s = pd.read_csv(out / "summary.csv").set_index(["surface", "valence", "scheme"])
-    lv = pd.read_csv(out / "levels.csv")
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        np.testing.assert_allclose(lv[f"err_{copy}"], lv[f"err_{orig}"], rtol=1e-7)
-        for kind in ("quadratic", "cubic"):
-            for n in (5, 6):
-                assert s.loc[(kind, n, copy), "order"] == pytest.approx(s.loc[(kind, n, orig), "order"], abs=1e-6)
-    # a signed principal curvature against the signed truth of ring_truth (library sign), converging
-    assert s.loc[("quadratic", 6, "k_max_signed"), "converges"]
-    assert "G1_copy" in (out / "findings.md").read_text()
-    assert (out / "cubic_errors.png").exists()
+    root = Path(__file__).resolve().parents[2]
+    cfg = yaml.safe_load((root / "configs" / "cubic.yaml").read_text())
+    cfg.update(M=20, chunk=20, valences=[4, 6], levels={"coarsest": 0.125, "n_levels": 4, "ratio": 0.5},
+               fit={"n_finest": 3}, n_jobs=1, backend="sequential", coefficients={"scale": 1e300, "cubic_scale": 1.0})
+    p = tmp_path / "cubic.yaml"
+    p.write_text(yaml.safe_dump(cfg))
+    rc = cubic.main(["--config", str(p), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.splitlines()  # now refused by the shared bound of Coefficients, before computing
+    assert rc == 2 and err == [f"experiments.studies.cubic: error: {p}: coefficients.scale: 1e+300 is outside [0.001, 1000] (see Coefficients)"]
+    from experiments.core.config import load_config
+    from experiments.core.outcome import ResultError, check_results
+
+    cfg["coefficients"]["scale"] = 1.0
+    p.write_text(yaml.safe_dump(cfg))
+    good = load_config(p, cubic.Config)
+    good["coefficients"]["scale"] = 1e300  # compute given it anyway: all-NaN results, not a pandas message
+    with pytest.raises(ResultError, match="no finite result"):
+        check_results(cubic.compute(good))

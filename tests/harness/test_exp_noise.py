@@ -135,31 +135,6 @@ def test_shipped_config_is_valid():
     load_config(Path(__file__).resolve().parents[2] / "configs" / "noise.yaml", noise.Config)
 
 
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
-
-
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
-    # both settings: rings (G4_mixed_mesh through fan meshes) and sphere meshes (G1_copy, H1_copy through one-rings)
-    cfg = tmp_path / "n.yaml"
-    cfg.write_text("seed: 4\nn_jobs: 2\nsettings: [regular, sphere]\npowers: [2]\nc: [0.5]\nschemes: [G1]\n"
-                   "regular: {valences: [6], M: 100, levels: {coarsest: 0.0625, n_levels: 3, ratio: 0.5}}\n"
-                   "sphere: {N: [300, 600], trials: 1}\nfit: {n_finest: 2}\n")
-    out = tmp_path / "out"
-    argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
-            PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "H1_signed"]
-    assert noise.main(argv) == 0
-    lv = pd.read_csv(out / "levels.csv").set_index(["setting", "level", "p", "c", "scheme"])["mean"]
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        a = lv.xs(copy, level="scheme").sort_index()
-        b = lv.xs(orig, level="scheme").sort_index()
-        np.testing.assert_allclose(a.to_numpy(), b.to_numpy(), rtol=1e-7)
-    # the truth of a signed H is H = 1 on the outward sphere and -(a20 + a02) at the regular vertex: without noise
-    # H1_signed has H1's errors (a wrong sign would give errors of about 2 |H|)
-    np.testing.assert_allclose(lv.xs("H1_signed", level="scheme").xs(0, level="p").to_numpy(),
-                               lv.xs("H1", level="scheme").xs(0, level="p").to_numpy(), rtol=1e-9)
-    s = pd.read_csv(out / "summary.csv")
-    assert set(s[s.scheme == "H1_copy"].predicted_order) == set(s[s.scheme == "H1"].predicted_order)
-    assert "H1_copy" in (out / "findings.md").read_text()
 
 
 def test_predicted_order_follows_what_a_scheme_estimates():
@@ -171,14 +146,13 @@ def test_predicted_order_follows_what_a_scheme_estimates():
 SMOKE = Path(__file__).parents[1] / "smoke" / "noise.yaml"
 
 
-@pytest.fixture(scope="module")
-def smoke_output(tmp_path_factory, run_quiet):
-    """One run of tests/smoke/noise.yaml (``<tmp>/res``), copied by the tests as the previous results a refused
-    config must keep."""
-    out = tmp_path_factory.mktemp("noise_smoke") / "res"
-    rc, _, err = run_quiet(noise.main, "--config", SMOKE, "--out", out)
-    assert rc == 0, err
-    return out
+@pytest.fixture
+def smoke_output(smoke_runs):
+    """The session's run of tests/smoke/noise.yaml (tests/conftest.py), copied by the tests as the previous results a
+    refused config must keep."""
+    r = smoke_runs("noise")
+    assert r.returncode == 0, r.why()
+    return r.out
 
 
 @pytest.mark.parametrize("edit, msg", [

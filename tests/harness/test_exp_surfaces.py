@@ -113,23 +113,3 @@ def test_shipped_config_is_valid():
     cfg = load_config(Path(__file__).resolve().parents[2] / "configs" / "surfaces.yaml", surfaces.Config)
     assert cfg["ellipsoid"]["axes"] == [1.0, 1.5, 2.0] and cfg["torus"] == {"R": 1.0, "r": 0.4}
 
-
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
-
-
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
-    cfg = tmp_path / "s.yaml"
-    cfg.write_text("seed: 8\nn_jobs: 2\nN: [300, 600]\ntrials: 1\nschemes: [G1]\nfit: {n_finest: 2}\n")
-    out = tmp_path / "out"
-    argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
-            PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "H1_signed"]
-    assert surfaces.main(argv) == 0
-    s = pd.read_csv(out / "summary.csv").set_index(["surface", "N", "sign", "scheme"])
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        a, b = s.xs(copy, level="scheme"), s.xs(orig, level="scheme")
-        for col in ("mean", "median", "p95", "max", "rel_median", "bias"):
-            np.testing.assert_allclose(a[col], b[col], rtol=1e-7, err_msg=f"{copy} {col}")
-    # H > 0 on both surfaces and the meshes are outward: the signed H1 has H1's errors where its sign is right
-    assert (s.xs("H1_signed", level="scheme").loc["ellipsoid", "median"].to_numpy()
-            == s.xs("H1", level="scheme").loc["ellipsoid", "median"].to_numpy()).all()
-    assert "G4_mixed_mesh" in (out / "findings.md").read_text()

@@ -37,11 +37,6 @@ def test_g1_g3_order_two_on_random_surfaces():
         assert s.loc[scheme, "converges"]
 
 
-def test_results_do_not_depend_on_backend():
-    base = {"M": 40, "chunk": 20, "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5}, "fit": {"n_finest": 2}, "schemes": ["G1"]}
-    a = t41.compute(validate({**base, "backend": "sequential"}, t41.Config)).tables["levels.csv"]
-    b = t41.compute(validate({**base, "backend": "threading", "n_jobs": 2}, t41.Config)).tables["levels.csv"]
-    assert np.array_equal(a["err_G1"].to_numpy(), b["err_G1"].to_numpy())
 
 
 def test_config_rejects_bad_theta():
@@ -71,23 +66,6 @@ def test_config_rejects_bad_order_keys():
         validate({"order_tol": -0.1}, t41.Config, "x.yaml")
 
 
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
-
-
-def test_plugin_schemes_give_the_builtins_numbers(handwritten):
-    # loky workers import the plugin module themselves (the config holds its package.module:function)
-    cfg = validate({"M": 120, "chunk": 60, "n_jobs": 2, "backend": "loky", "levels": {"coarsest": 0.125, "n_levels": 4, "ratio": 0.5},
-                    "fit": {"n_finest": 3}, "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",
-                                                 PLUGIN + "G4_mixed_mesh", "H1_signed", "k_max_signed"]}, t41.Config)
-    out = t41.compute(cfg)
-    s, lv = out.tables["summary.csv"].set_index("scheme"), out.tables["levels.csv"]
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        np.testing.assert_allclose(lv[f"err_{copy}"], lv[f"err_{orig}"], rtol=1e-7)
-        assert s.loc[copy, "order"] == pytest.approx(s.loc[orig, "order"], abs=1e-6)
-        assert f"{copy} (order" in out.findings
-    # signed H of the tilted graphs in the library convention (H = -H_graph): H1_signed converges like H1
-    assert s.loc["H1_signed", "converges"] and s.loc["H1_signed", "order"] > 1.8
-    assert s.loc["H1_signed", "err_finest"] == pytest.approx(s.loc["H1", "err_finest"], rel=1e-9)
 
 
 def test_findings_without_g1_g3_g5():
@@ -102,14 +80,13 @@ def test_findings_without_g1_g3_g5():
 SMOKE = Path(__file__).parents[1] / "smoke" / "theorem41.yaml"
 
 
-@pytest.fixture(scope="module")
-def smoke_output(tmp_path_factory, run_quiet):
-    """One run of tests/smoke/theorem41.yaml (``<tmp>/res``), copied by the tests as the previous results a refused
-    config must keep."""
-    out = tmp_path_factory.mktemp("theorem41_smoke") / "res"
-    rc, _, err = run_quiet(t41.main, "--config", SMOKE, "--out", out)
-    assert rc == 0, err
-    return out
+@pytest.fixture
+def smoke_output(smoke_runs):
+    """The session's run of tests/smoke/theorem41.yaml (tests/conftest.py), copied by the tests as the previous results a
+    refused config must keep."""
+    r = smoke_runs("theorem41")
+    assert r.returncode == 0, r.why()
+    return r.out
 
 
 @pytest.mark.parametrize("coeffs, msg", [

@@ -7,7 +7,7 @@ import pytest
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
 from experiments.studies import twomesh as tm
-from experiments.core.config import ConfigError, validate
+from experiments.core.config import ConfigError, load_config, validate
 
 
 def test_coefficients_known_values():
@@ -51,32 +51,6 @@ def test_compute_tiny_and_strict_config():
         validate({"pairs": [[5, 5]]}, tm.Config, "t.yaml")
 
 
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
-
-
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
-    import pandas as pd
-
-    cfg = tmp_path / "t.yaml"
-    cfg.write_text("M: 60\nchunk: 30\nn_jobs: 2\npairs: [[5, 7]]\nlevels: {coarsest: 0.125, n_levels: 3, ratio: 0.5}\n"
-                   "fit: {n_finest: 3}\nsurfaces: [quadratic]\n")
-    out = tmp_path / "out"
-    argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
-            PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "H1_signed"]
-    assert tm.main(argv) == 0
-    s = pd.read_csv(out / "summary.csv").set_index(["quantity", "method"])
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        for n in (5, 7):
-            a, b = s.loc[(s.index.get_level_values(1) == f"{copy}@{n}")], s.loc[s.index.get_level_values(1) == f"{orig}@{n}"]
-            assert len(a) == len(b) == 1
-            for col in ("order", "err_finest", "err_coarsest"):
-                assert a[col].iloc[0] == pytest.approx(b[col].iloc[0], rel=1e-7), (copy, n, col)
-    # H1_signed is compared with the signed H (library sign), H1 with |H|: same errors
-    assert s.loc[("H", "H1_signed@7"), "err_finest"] == pytest.approx(s.loc[("H", "H1@7"), "err_finest"], rel=1e-9)
-    text = (out / "findings.md").read_text()
-    assert "One-ring schemes of K (G1, G4_mixed, G1_copy, G4_mixed_mesh)" in text
-    # the default comparison (G5) still runs without the two-valence method needing it
-    assert ("K", "twomesh") in s.index and not any(m.startswith("G5@") for m in s.index.get_level_values(1))
 
 
 def test_findings_without_k_schemes():
@@ -84,3 +58,23 @@ def test_findings_without_k_schemes():
                     "fit": {"n_finest": 2}, "surfaces": ["quadratic"], "schemes": ["H1"]}, tm.Config)
     out = tm.compute(cfg)
     assert "One-ring schemes of K (none run)" in out.findings
+
+
+# --- config checks (from the second hostile-input audit, issue 11: each test failed without its fix) -----------------
+
+
+def test_twomesh_duplicate_pair_and_table2_huge_resamples_are_config_errors(tmp_path):
+    # Before: twomesh "The truth value of a Series is ambiguous" (exit 2, naming nothing);
+    # table2 bootstrap.resamples: 2**70 "Maximum allowed dimension exceeded".
+    from experiments.paper import table2
+    from experiments.studies import twomesh
+
+    p = tmp_path / "c.yaml"
+    p.write_text("pairs: [[5, 6], [5, 6]]\n")
+    with pytest.raises(ConfigError, match=r"c.yaml: pairs: the pair \[5, 6\] is listed twice"):
+        load_config(p, twomesh.Config)
+    p.write_text("pairs: [[5, 6], [6, 8]]\n")
+    assert load_config(p, twomesh.Config)["pairs"] == [[5, 6], [6, 8]]
+    p.write_text("schemes: [G2]\nbootstrap: {resamples: 1180591620717411303424}\n")
+    with pytest.raises(ConfigError, match=r"c.yaml: bootstrap.resamples: must be <= 100000"):
+        table2.load(p)

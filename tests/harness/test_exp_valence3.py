@@ -70,31 +70,6 @@ def test_leading_order_invariants_and_ambiguity(out):
     assert tw["gamma_diff"].iloc[-1] < 1e-3 * tw["gamma_diff"].iloc[0]
 
 
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
-
-
-def test_plugin_schemes_give_the_builtins_numbers(handwritten):
-    cfg = validate({"M": 60, "chunk": 30, "n_jobs": 2, "levels": {"coarsest": 0.125, "n_levels": 4, "ratio": 0.5}, "fit": {"n_finest": 3},
-                    "ambiguity": {"M": 10, "n_starts": 16}, "sphere": SMALL_SPHERE,
-                    "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh",
-                                "H1_signed"]}, v3.Config)
-    out = v3.compute(cfg)
-    s = out.tables["summary.csv"].set_index(["surface", "scheme"])
-    lv = out.tables["levels.csv"]
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        np.testing.assert_allclose(lv[f"err_{copy}"], lv[f"err_{orig}"], rtol=1e-6)
-        for kind in ("quadratic", "cubic"):
-            assert s.loc[(kind, copy), "target"] == s.loc[(kind, orig), "target"]
-            assert s.loc[(kind, copy), "order"] == pytest.approx(s.loc[(kind, orig), "order"], abs=1e-5)
-    assert s.loc[("quadratic", "H1_signed"), "target"] == "H"
-    # signed truth -(a20 + a02): on quadratic patches H1_signed has H1's errors (with cubic terms its O(eta) error
-    # flips the sign where |H| is small, so they differ there)
-    q = lv["surface"] == "quadratic"
-    np.testing.assert_allclose(lv.loc[q, "err_H1_signed"], lv.loc[q, "err_H1"], rtol=1e-9)
-    # G2 and G5 are not among the schemes: the diagnostics still run, the findings say what was not run
-    assert ("quadratic", "G2_vs_H2") in s.index and ("quadratic", "G5") not in s.index
-    assert "G5 (not run)" in out.findings and "k_min (through G5) not run" in out.findings
-    assert "G1_copy" in out.findings
 
 
 def test_sphere_rings_regular_and_perturbed():

@@ -42,6 +42,7 @@ chunk: 8
 levels: {{coarsest: 0.015625, n_levels: 4, ratio: 0.5}}
 fit: {{n_finest: 3, min_order: 0.5}}
 symmetry_check: {{enabled: false}}
+level_scan: {{enabled: false}}
 published: {ROOT / "configs/published/table1.yaml"}
 seed: 7
 n_jobs: 1
@@ -174,6 +175,7 @@ with atomic_output_dir({final!r}, "demo") as tmp:
 """
 
 
+@pytest.mark.slow  # SIGKILL to a subprocess
 def test_temp_folder_of_a_killed_run_is_removed_by_the_next_run_and_nothing_else(tmp_path):
     final = tmp_path / "res"
     p = subprocess.run([PY, "-c", _KILLED_WRITER.format(root=str(ROOT), final=str(final))])
@@ -281,6 +283,7 @@ def _wait_gone(pids, timeout=10.0):
     return [w for w in pids if _alive(w)]
 
 
+@pytest.mark.slow  # SIGKILL to a subprocess and its loky workers
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
 def test_loky_workers_die_when_the_main_process_is_killed(tmp_path):
     p, workers = _start_loky_parent(tmp_path)
@@ -292,6 +295,7 @@ def test_loky_workers_die_when_the_main_process_is_killed(tmp_path):
     assert not left
 
 
+@pytest.mark.slow  # signals to subprocesses, a dask cluster
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
 @pytest.mark.parametrize("backend, sig", [("loky", "INT"), ("dask", "INT"), ("loky", "TERM")])
 def test_ctrl_c_or_sigterm_is_one_line_exit_130_143_and_kills_the_workers(backend, sig, tmp_path):
@@ -327,6 +331,7 @@ def test_a_worker_that_dies_is_one_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "demo: a worker process died" in err and "reduce the sizes or n_jobs" in err
 
 
+@pytest.mark.slow  # a subprocess writing into a closed pipe
 def test_broken_pipe_exits_quietly(tmp_path):
     script = textwrap.dedent(f"""
         import sys
@@ -344,6 +349,7 @@ def test_broken_pipe_exits_quietly(tmp_path):
     assert p.returncode == 141 and err == b""
 
 
+@pytest.mark.slow  # subprocesses writing to /dev/full
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
 @pytest.mark.parametrize("args", [["--help"], ["--config", str(ROOT / "tests" / "smoke" / "counterexample.yaml")]])
 def test_a_full_standard_output_is_one_line_saying_so_exit_1(args, tmp_path):
@@ -361,6 +367,7 @@ def test_a_full_standard_output_is_one_line_saying_so_exit_1(args, tmp_path):
         assert (out / "provenance.json").is_file() and _temps(tmp_path) == []
 
 
+@pytest.mark.slow  # waits for dask's connect timeout
 def test_unreachable_dask_scheduler_is_one_line_within_5_s(tmp_path, capsys):
     pytest.importorskip("dask.distributed")
     with socket.socket() as s:

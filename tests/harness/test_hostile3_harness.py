@@ -162,6 +162,7 @@ def test_a_yaml_1_1_sexagesimal_is_refused_and_a_leading_zero_is_decimal(tmp_pat
 
 
 # --- 15. a closed standard output is one line, not a silent success -------------------------------------------------
+@pytest.mark.slow  # a subprocess with its standard output closed
 def test_an_experiment_with_stdout_closed_says_so(tmp_path):
     import shlex
     import subprocess

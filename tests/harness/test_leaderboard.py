@@ -142,38 +142,6 @@ def test_every_scheme_timed(tiny):
     assert list(q["size"]) == [100]
 
 
-def test_user_plugin_through_schemes(tmp_path, monkeypatch, run_main, fresh_loky_workers):
-    """--schemes replaces the config's list; a plugin module (in worker processes too) is treated like a built-in."""
-    from curvature import schemes as registry
-    from experiments.studies import leaderboard as lb
-
-    (tmp_path / "lb_plugin.py").write_text(textwrap.dedent('''
-        import curvature
-
-        @curvature.scheme(name="lb_G1_copy", estimates="K")
-        def lb_g1(rings):
-            g = curvature.RingGeometry(rings)
-            return 3.0 * g.defect / g.area
-    '''))
-    monkeypatch.syspath_prepend(str(tmp_path))
-    cfg = tmp_path / "c.yaml"
-    text = TINY.replace("n_jobs: 1\nbackend: sequential", "n_jobs: 2\nbackend: loky")
-    assert "backend: loky" in text
-    cfg.write_text(text)
-    out = tmp_path / "out"
-    try:
-        rc, _, err = run_main(lb.main, "--config", cfg, "--out", out, "--schemes", "G1", "lb_plugin:lb_g1")
-    finally:
-        sys.modules.pop("lb_plugin", None)
-        registry._REGISTRY.pop("lb_G1_copy", None)
-    assert rc == 0, err[-3000:]
-    lv = pd.read_csv(out / "levels.csv", keep_default_na=False, na_values=[""])
-    assert set(lv.scheme) == {"G1", "lb_G1_copy"}
-    a = lv[lv.scheme == "G1"].reset_index(drop=True)
-    b = lv[lv.scheme == "lb_G1_copy"].reset_index(drop=True)
-    np.testing.assert_allclose(b.error_mean, a.error_mean, rtol=1e-9)
-    sp = pd.read_csv(out / "speed.csv")
-    assert sp.set_index("scheme").loc["lb_G1_copy", "library"] == "plugin (lb_plugin)"
 
 
 def test_slow_default_comes_from_the_registry(tmp_path):

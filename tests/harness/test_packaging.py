@@ -17,7 +17,7 @@ import curvature
 from curvature._version import DISTRIBUTION
 
 ROOT = Path(__file__).resolve().parents[2]
-pytestmark = pytest.mark.xdist_group("packaging")
+pytestmark = [pytest.mark.xdist_group("packaging"), pytest.mark.slow]  # a clean venv and pip install
 
 
 def _run(*cmd, cwd=None, check=True):

@@ -1,6 +1,7 @@
 """experiments.core.runner: derived seeds, task order, backends, atomic output folders, provenance."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -141,3 +142,23 @@ def test_output_of_the_old_flat_layout_is_a_previous_output_of_the_moved_experim
         "argv": ["cubic.py", "--config", "configs/cubic.yaml"], "config": {}, "git": {}, "packages": {},
         "created_utc": "2026-11-01T00:00:00Z"}))
     assert is_previous_output(legacy, "cubic") and not is_previous_output(legacy, "noise")
+
+
+# --- Ctrl-C in loky workers (from the second hostile-input audit, issue 11: each test failed without its fix) --------
+
+
+@pytest.mark.slow  # loky workers' signal masks
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads the signal mask from /proc")
+def test_loky_workers_start_with_ctrl_c_blocked():
+    # Before: workers got the terminal's Ctrl-C while their interpreter started (before the initializer
+    # ignores it), and each printed a "Fatal Python error" traceback of 20-50 lines.
+    import signal
+
+    from experiments.core.runner import run_tasks
+
+    status = run_tasks(Path.read_text, [dict(self=Path("/proc/self/status"))] * 4, n_jobs=2, backend="loky")
+    for text in status:
+        blocked = int(next(line for line in text.splitlines() if line.startswith("SigBlk:")).split()[1], 16)
+        assert blocked & (1 << (signal.SIGINT - 1))
+    # ... and the main process is interruptible again afterwards
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())

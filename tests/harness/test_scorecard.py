@@ -23,6 +23,7 @@ import pytest
 
 from experiments.core.fitting import EXACT_REL, classify_convergence, fit_rows, rounding_floor, sign_hint
 from experiments.core.verdict import Measure, compare
+from tests.harness.smokeruns import in_process
 
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "tests" / "smoke"
@@ -208,13 +209,21 @@ def test_scorecard_calls_the_exact_plugin_exact(scorecard):
     assert rows and not any(" nan" in r or "| -" in r for r in rows)
 
 
-def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_path):
+def _compare(config: Path, out: Path) -> None:
+    """``python -m experiments.studies.compare --config <config> --out <out>``, in this process (a ring plugin only)."""
+    rc, _, err = in_process("experiments.studies.compare", ["--config", config, "--out", out])
+    assert rc == 0, err[-3000:]
+
+
+def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_path, smoke_runs):
     refs = tmp_path / "refs"
-    _run("experiments.paper.table1", SMOKE / "table1.yaml", refs / "table1")
+    table1 = smoke_runs("table1")  # the session's run of tests/smoke/table1.yaml, as committed results
+    assert table1.returncode == 0, table1.why()
+    shutil.copytree(table1.out, refs / "table1")
     cfg = tmp_path / "compare.yaml"
     cfg.write_text(f"schemes: ['{RING}']\ntargets: [table1]\ntable1: {SMOKE / 'table1.yaml'}\n"
                    f"references: {refs}\nn_jobs: 1\nbackend: sequential\n")
-    _run("experiments.studies.compare", cfg, tmp_path / "a")
+    _compare(cfg, tmp_path / "a")
     info = json.loads((tmp_path / "a" / "provenance.json").read_text())["references"]["table1"]
     assert info["reused"] and info["spot_check"] == "G1" and info["spot_check_rel_diff"] <= 1e-9
     a = pd.read_csv(tmp_path / "a" / "summary.csv")
@@ -223,7 +232,7 @@ def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_
     d = pd.read_csv(summ)
     d.loc[d.scheme == "G1", "limit"] *= 1.01
     d.to_csv(summ, index=False)
-    _run("experiments.studies.compare", cfg, tmp_path / "b")
+    _compare(cfg, tmp_path / "b")
     info = json.loads((tmp_path / "b" / "provenance.json").read_text())["references"]["table1"]
     assert not info["reused"] and "spot check failed" in info["why"]
     b = pd.read_csv(tmp_path / "b" / "summary.csv")
@@ -232,7 +241,7 @@ def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_
     other = tmp_path / "t1.yaml"
     other.write_text((SMOKE / "table1.yaml").read_text().replace("seed: 7", "seed: 8"))
     cfg.write_text(cfg.read_text().replace(str(SMOKE / "table1.yaml"), str(other)))
-    _run("experiments.studies.compare", cfg, tmp_path / "c")
+    _compare(cfg, tmp_path / "c")
     info = json.loads((tmp_path / "c" / "provenance.json").read_text())["references"]["table1"]
     assert not info["reused"] and "seed" in info["why"]
 

@@ -2,6 +2,7 @@
 
 import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -26,6 +27,7 @@ chunk: 8
 levels: {coarsest: 0.015625, n_levels: 4, ratio: 0.5}
 fit: {n_finest: 3, min_order: 0.5}
 symmetry_check: {enabled: false}
+level_scan: {enabled: false}
 published: %s
 seed: 7
 n_jobs: 1
@@ -156,20 +158,17 @@ def _numbers(cfg):
     return res["errors"], res["eta"]
 
 
-def test_identical_for_n_jobs_and_backends(tiny):
+def test_the_seed_sets_the_numbers(tiny):
+    # (the same numbers on every backend: tests/harness/test_experiment_contract.py and test_runner.py)
     cfg = T.load_table1_config(tiny)
     e1, eta1 = _numbers(cfg)
     assert e1.shape == (2, 4, 4, 30)
-    for backend, n_jobs in (("threading", 2), ("loky", 2), ("loky", 1)):
-        cfg2 = dict(cfg, backend=backend, n_jobs=n_jobs)
-        e2, eta2 = _numbers(cfg2)
-        np.testing.assert_array_equal(e1, e2)
-        np.testing.assert_array_equal(eta1, eta2)
     # a different seed gives different coefficients
     e3, _ = _numbers(dict(cfg, seed=8))
     assert not np.array_equal(e1, e3)
 
 
+@pytest.mark.slow  # a dask LocalCluster
 def test_identical_with_dask_local_cluster(tiny):
     pytest.importorskip("dask.distributed")
     cfg = T.load_table1_config(tiny)
@@ -382,7 +381,7 @@ def _summary_of(tmp_path, text, name="c.yaml"):
 RATIO_RUN = (
     "valences: [4, 5, 6, 7, 8]\nschemes: [G1, G2, G4, G5]\nM: 200\nchunk: 100\n"
     "levels: {coarsest: 0.00390625, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
-    "symmetry_check: {enabled: false}\nbackend: sequential\npublished: %s\n"
+    "symmetry_check: {enabled: false}\nlevel_scan: {enabled: false}\nbackend: sequential\npublished: %s\n"
 )
 
 
@@ -540,3 +539,44 @@ def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tiny_output
                                                             f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"), msg)
     ok = tiny.read_text().replace("symmetry_check: {enabled: false}", "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
     assert T.load_table1_config(_write(tmp_path, ok, "ok.yaml"))["symmetry_check"]["cubic_scale"] == 1000.0
+
+
+# --- extreme coefficient scales (from the second hostile-input audit, issue 11: each test failed without its fix) ----
+
+
+def _table1_config(tmp_path: Path, scale: str) -> Path:
+    root = Path(__file__).resolve().parents[2]
+    text = (root / "configs" / "table1.yaml").read_text()
+    for a, b in [("valences: [3, 4, 5, 6, 7, 8, 9, 10]", "valences: [4, 6]"), ("M: 10000", "M: 50"),
+                 ("chunk: 2500", "chunk: 50"), ("n_levels: 10", "n_levels: 4"),
+                 ("symmetry_check: {enabled: true", "symmetry_check: {enabled: false"),
+                 ("n_jobs: 2", "n_jobs: 1"),
+                 ("level_scan: {enabled: true, M: 4000}", "level_scan: {enabled: true, M: 10}"), ("backend: loky", "backend: sequential"),
+                 ("scale: 10.0, cubic", f"scale: {scale}, cubic")]:
+        assert a in text
+        text = text.replace(a, b)
+    p = tmp_path / "t1.yaml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("scale", ["1e-300", "1e50"])
+def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale):
+    # Before: 1e-300 gave "internal error: ZeroDivisionError" (the n = 4 G2 limit underflows to 0),
+    # 1e50 "internal error: KeyError: 'G4_mixed'" (a scheme NaN everywhere leaves pivot_table).
+    # Now the shared bound of Coefficients refuses both before computing (one line naming the key, exit 2) ...
+    from experiments.core.outcome import ResultError, check_results
+    from experiments.paper import table1
+
+    path = _table1_config(tmp_path, scale)
+    rc = table1.main(["--config", str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.splitlines()
+    assert rc == 2 and len(err) == 1 and f"{path}: coefficients.scale: {float(scale):.3g} is outside" in err[0]
+    assert not (tmp_path / "out").exists()
+    # ... and compute itself, given such a scale anyway, still does not crash: finite results or none at all.
+    cfg = table1.load_table1_config(_table1_config(tmp_path, "10.0"))
+    cfg["coefficients"]["scale"] = float(scale)
+    out = table1.compute(cfg)
+    if scale == "1e50":
+        with pytest.raises(ResultError, match="no finite result"):
+            check_results(out)

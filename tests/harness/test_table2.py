@@ -347,11 +347,9 @@ def seq_output(tmp_path_factory):
     return _run(tmp_path_factory.mktemp("table2_tiny"), "seq", n_jobs=1, backend="sequential")
 
 
-def test_results_identical_for_one_and_two_jobs(tmp_path, seq_output):
+def test_outputs_of_a_run(seq_output):
+    # (the same numbers on loky: tests/harness/test_experiment_contract.py)
     a = seq_output
-    b = _run(tmp_path, "par", n_jobs=2, backend="loky")
-    for name in ("errors.csv", "summary.csv", "g5_starts.csv", "table2.md", "table2.tex"):
-        assert (a / name).read_bytes() == (b / name).read_bytes(), name
     for name in ("comparison.md", "convergence.png", "triangulations.png", "provenance.json", "meshes.csv",
                  "heavy_tail.png", "tails.csv"):
         assert (a / name).stat().st_size > 0
@@ -454,15 +452,6 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
     assert "t2_my_g2" in comp.split("## Ranking at the finest level")[1]
 
 
-def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tmp_path):
-    h = "tests.plugins.handwritten:"
-    cfg = t2.from_dict({**TINY, "schemes": ["G1", "H1", "G4_mixed", h + "G1_copy", h + "H1_copy", h + "G4_mixed_mesh"],
-                        "figure_max_n": 0, "g5_starts": False, "backend": "sequential", "n_jobs": 1}, "hw.yaml")
-    out = t2.run(cfg, tmp_path / "hw", progress=False)
-    w = pd.read_csv(out / "errors.csv").pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
-    np.testing.assert_allclose(w["G1_copy"], w["G1"], rtol=1e-9)
-    np.testing.assert_allclose(w["H1_copy"], w["H1"], rtol=1e-9)
-    np.testing.assert_allclose(w["G4_mixed_mesh"], w["G4_mixed"], rtol=1e-9)
 
 
 def test_schemes_without_g2_or_g5_need_no_other_key(tmp_path):

@@ -222,6 +222,7 @@ def test_out_dash_writes_csv_to_stdout_and_the_summary_to_stderr(sphere_file):
     assert "vertices: 162" in r.stderr and "G2" in r.stderr
 
 
+@pytest.mark.slow  # a subprocess writing into a closed pipe
 def test_broken_pipe_exits_quietly(tmp_path):
     v, f = icosphere(5)
     p = tmp_path / "big.obj"
@@ -232,6 +233,7 @@ def test_broken_pipe_exits_quietly(tmp_path):
     assert r.returncode == 141 and "Traceback" not in r.stderr and "Error" not in r.stderr, r.stderr
 
 
+@pytest.mark.slow  # subprocesses writing to /dev/full
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
 @pytest.mark.parametrize("extra", [[], ["--out", "-"], ["--help"], ["--version"]])
 def test_a_full_standard_output_is_one_line_saying_so_exit_1(sphere_file, extra):
@@ -246,6 +248,7 @@ def test_a_full_standard_output_is_one_line_saying_so_exit_1(sphere_file, extra)
     assert "Traceback" not in r.stderr and "Exception ignored" not in r.stderr
 
 
+@pytest.mark.slow  # Ctrl-C to a subprocess
 def test_ctrl_c_prints_one_line_and_exits_130(sphere_file, tmp_path):
     """A user scheme (package.module:function) that blocks; SIGINT while it runs."""
     import os
@@ -421,3 +424,81 @@ def test_a_plugin_module_in_the_working_folder_is_found(tmp_path, monkeypatch):
     assert out.returncode == 0, out.stderr
     rows = {line.split()[0]: line.split()[1:] for line in out.stdout.splitlines() if line.split()}
     assert rows["cwd_g1"] == rows["G1"]
+
+
+# --- the command line (from the second hostile-input audit, issue 11: each test failed without its fix) --------------
+
+
+TETRA = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+TETRA_FACES = "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+AUDIT_PLUGIN = '''
+import sys
+import numpy as np
+
+def chatty(rings):
+    print("hello from a plugin")
+    return np.zeros(rings.shape[0])
+
+def quits(rings):
+    sys.exit(0)
+'''
+
+
+@pytest.fixture
+def tetra_obj(tmp_path):
+    p = tmp_path / "t.obj"
+    p.write_text(TETRA + TETRA_FACES)
+    return p
+
+
+@pytest.fixture
+def plugin(tmp_path, monkeypatch):
+    (tmp_path / "audit2_plugin.py").write_text(AUDIT_PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    yield "audit2_plugin"
+    sys.modules.pop("audit2_plugin", None)
+
+
+def test_repeated_scheme_option_runs_every_scheme(tetra_obj, capsys):
+    # Before: argparse's "store" kept only the last --scheme, silently dropping G2.
+    assert main([str(tetra_obj), "--scheme", "G2", "--scheme", "G1", "H1"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()[2:5]]
+    assert names == ["G2", "G1", "H1"]
+
+
+def test_default_schemes_unchanged(tetra_obj, capsys):
+    assert main([str(tetra_obj)]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()[2:9]]
+    assert names == ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
+
+
+def test_plugin_output_does_not_corrupt_csv_on_stdout(tetra_obj, plugin, capsys):
+    assert main([str(tetra_obj), "--scheme", f"{plugin}:chatty", "G1", "--out", "-"]) == 0
+    cap = capsys.readouterr()
+    assert cap.out.splitlines()[0] == "vertex,x,y,z,chatty,G1,status,reason"
+    assert len(cap.out.splitlines()) == 5
+    assert "hello from a plugin" in cap.err
+
+
+def test_plugin_calling_sys_exit_is_an_error_not_a_silent_success(tetra_obj, plugin, capsys):
+    # Before: exit status 0 and no output at all (main took the SystemExit for argparse's).
+    assert main([str(tetra_obj), "--scheme", f"{plugin}:quits"]) == 2  # a misbehaving plugin: exit 2 (issue 21, 13)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "t.obj: scheme 'quits' (module audit2_plugin) raised SystemExit: 0" in err[0]
+
+
+@pytest.mark.slow  # Ctrl-C to subprocesses
+def test_ctrl_c_while_the_command_loads_is_one_line_and_130():
+    # Before: Ctrl-C while `curvature` imported its modules (the first ~0.5 s) gave a traceback
+    # and exit status -2 (killed by SIGINT).
+    import subprocess
+
+    code = ("import sys, os, signal, time; sys.argv[0] = '/x/bin/curvature'; import curvature; "
+            "os.kill(os.getpid(), signal.SIGINT); time.sleep(5); print('not interrupted')")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert (r.returncode, r.stderr, r.stdout) == (130, "curvature: interrupted\n", "")
+    # main() puts Python's handler back, so that a Ctrl-C while computing is its own one line
+    code = ("import sys, signal; sys.argv[0] = '/x/bin/curvature'; import curvature.cli; "
+            "curvature.cli.main(['--version']); print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.stdout.splitlines()[-1] == "True"

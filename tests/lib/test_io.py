@@ -762,3 +762,129 @@ def test_merge_tolerance_must_be_small_against_the_edges(tmp_path):
     with pytest.raises(ValueError, match="not small against the edges"):
         merge_duplicate_vertices(v, f, tol=1e300)
     assert merge_duplicate_vertices(v, f, tol=1e-3)[0].shape == v.shape
+
+
+# --- reading and writing (from the second hostile-input audit, issue 11: each test failed without its fix) -----------
+
+
+TETRA = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+TETRA_FACES = "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+
+
+def test_obj_with_byte_order_mark_keeps_its_first_vertex(tmp_path):
+    # Before: the BOM made line 1 '\ufeffv ...', silently skipped: every index shifted by one and,
+    # with a spare vertex at the end, a wrong mesh was read without any error.
+    p = tmp_path / "bom.obj"
+    p.write_bytes(b"\xef\xbb\xbf" + (TETRA + "v 5 5 5\n" + TETRA_FACES).encode())
+    V, F = read_mesh(p)
+    assert V.shape == (5, 3)
+    np.testing.assert_array_equal(V[0], [0, 0, 0])
+    np.testing.assert_array_equal(F[0], [0, 2, 1])
+
+
+def test_off_with_byte_order_mark(tmp_path):
+    p = tmp_path / "bom.off"
+    p.write_bytes(b"\xef\xbb\xbfOFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    V, F = read_mesh(p)
+    assert V.shape == (3, 3) and F.tolist() == [[0, 1, 2]]
+
+
+def test_off_vertex_lines_of_unequal_length_are_not_reflowed(tmp_path):
+    # Before: "0 0 0 1" and "1 0" have 6 numbers in all, so the fast path read (0,0,0), (1,1,0):
+    # a silently wrong vertex.  The line-by-line path names the bad line.
+    p = tmp_path / "mix.off"
+    p.write_text("OFF\n3 1 0\n0 0 0 1\n1 0\n0 1 0\n3 0 1 2\n")
+    with pytest.raises(ValueError, match=r"mix.off: vertex 1 \('1 0'\) needs 3 coordinates"):
+        read_mesh(p)
+
+
+def test_off_face_records_of_unequal_length_are_not_reflowed(tmp_path):
+    # "3 0 1 2 3" (an extra number) then "3 1 2" (one index missing): 8 numbers, read as two faces
+    # (0,1,2) and (3,1,2) before.
+    p = tmp_path / "mixf.off"
+    p.write_text("OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2 3\n3 1 2\n")
+    with pytest.raises(ValueError, match=r"face record 1 \('3 1 2'\): fewer indices than its size"):
+        read_mesh(p)
+
+
+def test_off_token_counts_match_split():
+    from curvature.io import _tokens_per_line
+
+    lines = ["", " a  b ", "c", "\tx\ty z\r", "1\x0b2"]
+    assert _tokens_per_line(lines).tolist() == [len(s.split()) for s in lines]
+
+
+@pytest.mark.parametrize("faces, match", [
+    (lambda F: np.vstack([F, [[0, 1, 10**6]]]), r"face 20 = \[0, 1, 1000000\] is not three vertex indices in 0\.\.11"),
+    (lambda F: np.vstack([F, [[0, 1, -1]]]), r"face 20 = \[0, 1, -1\]"),
+    (lambda F: F + 0.5, r"face 0 = \[0\.5, "),
+    (lambda F: np.hstack([F, F[:, :1]]), r"expected an \(F, 3\) integer array, got shape \(20, 4\)"),
+    (lambda F: F.ravel(), r"got shape \(60,\)"),
+])
+def test_write_ply_refuses_faces_it_could_not_read_back(tmp_path, faces, match):
+    # Before: out-of-range or negative indices were written into a PLY that read_mesh refuses,
+    # x.5 indices were truncated silently, and (F, 4) / 1-D faces gave meshio's WriteError / IndexError.
+    V, F = icosphere(0)
+    p = tmp_path / "w.ply"
+    with pytest.raises(ValueError, match=rf"^{p}: faces: .*{match}"):
+        write_vertex_values(p, V, faces(F), {"G1": np.ones(len(V))})
+    assert not p.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_write_refuses_complex_values_and_flat_vertices(tmp_path):
+    V, F = icosphere(0)
+    p = tmp_path / "w.csv"
+    with pytest.raises(ValueError, match=r"w.csv: values\['G1'\]: expected real numbers, got dtype complex128"):
+        write_vertex_values(p, V, F, {"G1": np.ones(len(V)) * (1 + 1j)})  # was: imaginary part dropped
+    with pytest.raises(ValueError, match=r"w.csv: vertices: expected shape \(V, 3\), got shape \(12, 2\)"):
+        write_vertex_values(p, V[:, :2], F, {"G1": np.ones(len(V))})  # was: IndexError
+    write_vertex_values(p, V, F.astype(np.uint64), {"flag": np.ones(len(V), dtype=bool)})
+    assert p.read_text().splitlines()[1].split(",")[4] == "1.0"
+
+
+def test_ctrl_c_swallowed_by_trimesh_still_interrupts_read_mesh(tmp_path, monkeypatch):
+    # trimesh's loaders have `except BaseException`: before, a Ctrl-C during a PLY read vanished
+    # there and the command ran to the end with exit status 0.
+    import os
+    import signal
+
+    import trimesh
+
+    real_load = trimesh.load
+
+    def swallowing_load(*args, **kwargs):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.5)  # the handler runs here
+        except BaseException:  # noqa: BLE001 - what trimesh does
+            pass
+        return real_load(*args, **kwargs)
+
+    V, F = icosphere(1)
+    p = tmp_path / "s.ply"
+    write_vertex_values(p, V, F, {})
+    monkeypatch.setattr(trimesh, "load", swallowing_load)
+    with pytest.raises(KeyboardInterrupt):
+        read_mesh(p)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    monkeypatch.setattr(trimesh, "load", real_load)
+    assert read_mesh(p)[0].shape == V.shape
+
+
+PLY_HEAD = ("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+            "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n")
+
+
+@pytest.mark.parametrize("body, face", [("4 0 1 2\n3 0 2 3\n", 0), ("3 0 1 2\n2 0 2 3\n", 1), ("3 0 1 2\n3 0 2 3 1\n", 1)])
+def test_ascii_ply_list_count_must_match_its_record(tmp_path, body, face):
+    # Before: trimesh ignored the count of equally long records: '4 0 1 2' was read as triangle 0 1 2.
+    p = tmp_path / "c.ply"
+    p.write_text(PLY_HEAD + body)
+    with pytest.raises(ValueError, match=rf"c.ply: face {face} \('.*'\): its list count says \d indices, the record holds"):
+        read_mesh(p)
+
+
+def test_ascii_ply_good_lists_still_read(tmp_path):
+    p = tmp_path / "g.ply"
+    p.write_text(PLY_HEAD + "3 0 1 2\n3 0 2 3\n")
+    assert read_mesh(p)[1].tolist() == [[0, 1, 2], [0, 2, 3]]
