@@ -50,8 +50,9 @@ fit:
 speed:                  # seconds at N; a scheme predicted (from pilot_N) to exceed budget_s runs smaller, scaled to N
   N: 1000000
   pilot_N: 50000
-  budget_s: 30.0
-  margin: 0.5           # ... predicted from the pilot at most margin x budget_s (linear predictions are optimistic)
+  budget_s: 10.0        # 36 schemes: 30 s each made this protocol 400 s of the leaderboard's 621 s
+  margin: 0.3           # ... predicted from the pilot at most margin x budget_s (linear predictions are optimistic:
+                        # MeshLab's APSS took 4.9x its pilot's prediction at 10^6 vertices)
 plot:
   regular_valence: 6
 # Parameter sweeps (experiments/studies/leaderboard.py tuning_variants): a factory f(value) / f(**params) registers

@@ -8,9 +8,12 @@ Table 1's figure, the leaderboard and a user's ``make compare``).
   order (:func:`curvature.list_schemes` with ``builtin=True``); schemes that the
   paper proves identical (G2, G3, G4) get distinct markers and dash patterns, so
   curves drawn on top of each other stay distinguishable.
-* Every other registered scheme (peers, plugins) gets a colour and marker from
-  a hash of its name (CRC-32, stable across runs and machines), and a dashed
-  line: it is never confused with a built-in.
+* The peers shipped with the library (:mod:`curvature.peers`) take the colours
+  of :data:`_OTHER_COLOURS` in their registration order among the peers
+  estimating the same quantity, so the peers of one panel (K, H, principal
+  curvatures) never share a colour; a dashed line tells them from the built-ins.
+* Every other scheme (plugins, tuned variants) gets a colour and marker from a
+  hash of its name (CRC-32, stable across runs and machines), and a dashed line.
 """
 
 from __future__ import annotations
@@ -60,6 +63,21 @@ def scheme_style(name: str) -> dict:
         i = builtins.index(name)
         return {"color": _BUILTIN_COLOURS[i % len(_BUILTIN_COLOURS)], "marker": _MARKERS[i % len(_MARKERS)],
                 "linestyle": _DASHES[i % len(_DASHES)]}
+    peers = _peers_like(name)
+    if name in peers and peers.index(name) < len(_OTHER_COLOURS):
+        i = peers.index(name)
+        return {"color": _OTHER_COLOURS[i], "marker": _MARKERS[i % len(_MARKERS)], "linestyle": "--"}
     h = zlib.crc32(name.encode("utf-8"))
     return {"color": _OTHER_COLOURS[h % len(_OTHER_COLOURS)],
             "marker": _MARKERS[(h // len(_OTHER_COLOURS)) % len(_MARKERS)], "linestyle": "--"}
+
+
+def _peers_like(name: str) -> tuple[str, ...]:
+    """The library's peers (module ``curvature.peers...``) estimating what `name` estimates, in registration order;
+    empty if `name` is not registered."""
+    try:
+        est = curvature.get_scheme(name).estimates
+    except ValueError:
+        return ()
+    return tuple(n for n in curvature.list_schemes(estimates=est, builtin=False)
+                 if curvature.get_scheme(n).module.partition(".")[0] == "curvature")

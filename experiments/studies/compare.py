@@ -32,7 +32,7 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -70,6 +70,9 @@ class Config(Runner):
     table1: ExistingFile = "configs/table1.yaml"  #: Table 1's config (its schemes replaced)
     table2: ExistingFile = "configs/table2.yaml"  #: Table 2's config
     leaderboard: ExistingFile = "configs/leaderboard.yaml"  #: the leaderboard's config
+    #: top-level keys of a target's config replaced for this run (checked by that target's own model), e.g.
+    #: ``{table1: {M: 1000}}``; a reference whose committed config differs by them is recomputed
+    overrides: dict[Literal[TARGETS], dict[str, Any]] = {}
     references: str = "results"  #: folder of the committed results whose reference numbers may be reused
     reuse: bool = True  #: false: always recompute the references
 
@@ -86,10 +89,12 @@ def _module(target):
     return import_module(f"experiments.paper.{target}")
 
 
-def _load(target: str, path: str, schemes=None) -> dict:
-    """The target's config file, checked by its own loader, ``schemes`` replaced when given."""
+def _load(target: str, path: str, schemes=None, overrides=None) -> dict:
+    """The target's config file, checked by its own loader, the keys of `overrides` and ``schemes`` replaced when
+    given."""
     m = _module(target)
-    with config_overrides(path, {"schemes": list(schemes)} if schemes is not None else {}):
+    values = {**(overrides or {}), **({"schemes": list(schemes)} if schemes is not None else {})}
+    with config_overrides(path, values):
         if target == "table1":
             return m.load_table1_config(path)
         if target == "table2":
@@ -105,7 +110,7 @@ def _jsonable(x):
     return json.loads(json.dumps(x, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
 
 
-def reusable(target: str, path: str, folder: Path) -> tuple[dict | None, str]:
+def reusable(target: str, path: str, folder: Path, overrides=None) -> tuple[dict | None, str]:
     """``(provenance, why)``: the committed output of `target` in `folder` if its recorded config matches the config
     of `path` (module docstring), else ``(None, the reason)``."""
     prov_path = folder / "provenance.json"
@@ -119,11 +124,12 @@ def reusable(target: str, path: str, folder: Path) -> tuple[dict | None, str]:
     if not all((folder / f).is_file() for f in needed):
         return None, f"{folder} lacks its summary files"
     recorded = prov.get("config") or {}
-    now = _load(target, path)  # the reference schemes as configured
+    now = _load(target, path, overrides=overrides)  # the reference schemes as configured
     a, b = _jsonable(_comparable(recorded)), _jsonable(_comparable(now))
     if a != b:
         keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
-        return None, f"its config differs from {path} in {', '.join(keys)}"
+        return None, (f"its config differs from {path}" + (" with this run's `overrides`" if overrides else "")
+                      + f" in {', '.join(keys)}")
     rec_schemes = recorded.get("schemes") or []
     if _jsonable(list(rec_schemes)) != _jsonable(list(now.get("schemes") or rec_schemes)):
         return None, f"its schemes differ from those of {path}"
@@ -191,20 +197,20 @@ def _run(target: str, cfg: dict, n_jobs_cfg: dict) -> dict:
 
 def run_target(target: str, cfg: dict) -> dict:
     """Every number of the new schemes on `target`, and the references' (reused or recomputed)."""
-    path = cfg[target]
+    path, over = cfg[target], cfg["overrides"].get(target, {})
     specs = list(cfg["schemes"])
     new_names = [curvature.get_scheme(s).name for s in specs]
     runtime = {k: cfg[k] for k in _RUNTIME_KEYS}
-    ref_cfg = _load(target, path)
+    ref_cfg = _load(target, path, overrides=over)
     ref_specs = list(ref_cfg.get("scheme_specs") or ref_cfg.get("schemes") or _module(target).default_schemes())
     ref_specs = [s for s in ref_specs if curvature.get_scheme(s).name not in new_names]
     folder = resolve_path(cfg["references"]) / target
-    prov, why = reusable(target, path, folder) if cfg["reuse"] else (None, "reuse: false")
+    prov, why = reusable(target, path, folder, over) if cfg["reuse"] else (None, "reuse: false")
     t0 = time.perf_counter()
     info = {"target": target, "config": path, "references_from": str(folder), "reused": False, "why": why}
     if prov is not None:
         spot = ref_specs[0]
-        res = _run(target, _load(target, path, specs + [spot]), runtime)
+        res = _run(target, _load(target, path, specs + [spot], over), runtime)
         ref = _read_ref(target, folder)
         ok, worst = _spot_check(target, curvature.get_scheme(spot).name, res, ref)
         info.update(spot_check=curvature.get_scheme(spot).name, spot_check_rel_diff=worst,
@@ -219,7 +225,7 @@ def run_target(target: str, cfg: dict) -> dict:
             info["why"] = (f"the spot check failed: {curvature.get_scheme(spot).name} recomputed differs from the "
                            f"committed numbers by {fmt(worst)} (relative)")
     if not info["reused"]:
-        both = _run(target, _load(target, path, ref_specs + specs), runtime)
+        both = _run(target, _load(target, path, ref_specs + specs, over), runtime)
         res, ref = {}, {}
         for k, df in both.items():
             if isinstance(df, pd.DataFrame) and "scheme" in df:
@@ -360,8 +366,13 @@ def scorecard_markdown(cfg: dict, runs: dict, rows: pd.DataFrame, speed: pd.Data
          "finest levels; Table 2: local, from the next coarser N), `rank` among the new scheme and the built-ins and "
          "peers of that protocol estimating the same quantity (1 = smallest error), the verdict against them and "
          "against the paper's published numbers (experiments/core/verdict.py; 'exact' = "
-         f"{exact_text()} at every level, experiments/core/fitting.py).", "",
-         f"Wall time {wall:.1f} s.", ""]
+         f"{exact_text()} at every level, experiments/core/fitting.py).", ""]
+    for t, keys in cfg["overrides"].items():
+        if t in runs and keys:
+            L.append(f"**{t} at a smaller size**: " + ", ".join(f"`{k}: {_jsonable(v)}`" for k, v in keys.items())
+                     + f" replace those keys of `{cfg[t]}` in this run (configs/compare.yaml `overrides`); the new "
+                     f"and the reference schemes all run at it.")
+    L += [f"Wall time {wall:.1f} s.", ""]
     L += ["## Where the reference numbers come from", ""]
     for t, run in runs.items():
         i = run["info"]

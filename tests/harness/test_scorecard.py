@@ -235,6 +235,18 @@ def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_
     _run("experiments.studies.compare", cfg, tmp_path / "c")
     info = json.loads((tmp_path / "c" / "provenance.json").read_text())["references"]["table1"]
     assert not info["reused"] and "seed" in info["why"]
+    # overrides (make compare's smaller Table 1): the committed config no longer matches, so not reused; said
+    cfg.write_text(cfg.read_text().replace(str(other), str(SMOKE / "table1.yaml")) + "overrides: {table1: {M: 12}}\n")
+    _run("experiments.studies.compare", cfg, tmp_path / "d")
+    info = json.loads((tmp_path / "d" / "provenance.json").read_text())["references"]["table1"]
+    assert not info["reused"] and "overrides" in info["why"] and "M" in info["why"]
+    assert "**table1 at a smaller size**: `M: 12`" in (tmp_path / "d" / "scorecard.md").read_text()
+    # an override of a key the target does not have: one line naming it, exit 2
+    cfg.write_text(cfg.read_text().replace("{M: 12}", "{M: 12, bogus: 1}"))
+    res = subprocess.run([sys.executable, "-m", "experiments.studies.compare", "--config", str(cfg), "--out",
+                          str(tmp_path / "e")], cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=300)
+    assert res.returncode == 2 and "bogus" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "e").exists()
 
 
 # --- user runs never touch results/ -------------------------------------------------------------------------------

@@ -20,3 +20,15 @@ def test_every_builtin_has_its_own_colour():
     names = curvature.list_schemes(builtin=True)
     colours = [scheme_style(n)["color"] for n in names]
     assert len(set(colours)) == len(colours)
+
+
+def test_the_library_peers_of_one_quantity_have_distinct_colours():
+    from experiments.studies.leaderboard import _peers
+
+    _peers()
+    for est in ("K", "H"):
+        names = [n for n in curvature.list_schemes(estimates=est, builtin=False)
+                 if curvature.get_scheme(n).module.startswith("curvature.")]
+        assert len(names) >= 8
+        colours = [scheme_style(n)["color"] for n in names]
+        assert len(set(colours)) == len(colours), est
