@@ -11,8 +11,24 @@ import pytest
 from pydantic import Field
 
 from experiments.core.config import (
-    MAX_LEVEL, MAX_LIST, MIN_LEVEL, Coefficients, ConfigError, CubicCoefficients, Fit, Float, Levels, Model, Positive,
-    Runner, Schemes, Valences, level_values, load_config, nonempty, validate,
+    MAX_LEVEL,
+    MAX_LIST,
+    MIN_LEVEL,
+    Coefficients,
+    ConfigError,
+    CubicCoefficients,
+    Fit,
+    Float,
+    Levels,
+    Model,
+    Positive,
+    Runner,
+    Schemes,
+    Valences,
+    level_values,
+    load_config,
+    nonempty,
+    validate,
 )
 
 
@@ -221,7 +237,8 @@ def test_overrides_apply_to_one_file_and_are_reported(tmp_path):
         assert load_config(b, C)["schemes"] == ["G1"]  # another file: as written
         assert overridden(a) == {"schemes"} and overridden(b) == frozenset()
     assert load_config(a, C)["schemes"] == ["G1"] and overridden(a) == frozenset()
-    with config_overrides(a, {"n_jobs": 3}), pytest.raises(ConfigError, match="--n-jobs: this experiment has no 'n_jobs' key"):
+    with config_overrides(a, {"n_jobs": 3}), pytest.raises(ConfigError,
+                                                           match="--n-jobs: this experiment has no 'n_jobs' key"):
         load_config(a, C)
 
 

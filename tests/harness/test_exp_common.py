@@ -1,7 +1,6 @@
 """experiments.core.outcome: the shared command line, atomic writing with provenance, figures."""
 
 import json
-
 from typing import Annotated
 
 import pandas as pd
@@ -108,7 +107,8 @@ def test_an_input_check_raised_while_computing_names_the_config_file(tmp_path, c
     p.write_text("c_values: [1.0]\n")  # valid for the model, refused by compute
     assert counterexample.main(["--config", str(p), "--out", str(tmp_path / "o")]) == 2
     assert capsys.readouterr().err.splitlines() == [
-        f"experiments.studies.counterexample: error: {p}: c_values: need at least two values of c to show c-independence"]
+        f"experiments.studies.counterexample: error: {p}: c_values: need at least two values of c to show "
+        "c-independence"]
     assert not (tmp_path / "o").exists()
 
 
@@ -180,4 +180,5 @@ def test_usage_errors_are_one_line_exit_2(capsys):
         with pytest.raises(SystemExit) as exc:
             run_cli("demo", lambda c, o, t0: None, argv)
         err = capsys.readouterr().err
-        assert exc.value.code == 2 and err.count("\n") == 1 and err.startswith("python -m experiments.studies.demo: error: ")
+        assert exc.value.code == 2 and err.count("\n") == 1
+        assert err.startswith("python -m experiments.studies.demo: error: ")

@@ -1,17 +1,16 @@
 """Section 6 counterexample: the valence-4 ring does not see c."""
 
-import shutil
-import sys
 
 import numpy as np
 import pytest
 
-from experiments.studies import counterexample as ce
 from experiments.core.config import ConfigError, load_config, validate
+from experiments.studies import counterexample as ce
 
 G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
 def tiny():
-    return validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 3, "ratio": 0.1}}, ce.Config)
+    return validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 3,
+                                                                              "ratio": 0.1}}, ce.Config)
 
 
 def test_rings_and_values_are_c_independent_bit_for_bit():
@@ -68,7 +67,8 @@ def test_config_is_strict(tmp_path, capsys):
 
 def test_bad_scheme_is_one_line_exit_2(tmp_path, capsys):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\nschemes: [G1, nope]\n")
+    cfg.write_text("c_values: [-1.0, 1.0]\nr: 0.01\nlevels: {coarsest: 0.1, n_levels: 2, ratio: 0.1}\n"
+                   "schemes: [G1, nope]\n")
     assert ce.main(["--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "schemes" in err[0] and "'nope'" in err[0]
@@ -81,7 +81,8 @@ def test_bad_scheme_is_one_line_exit_2(tmp_path, capsys):
 @pytest.mark.parametrize("body, msg", [
     ("c_values: [-1.0, 1.0]\nr: 1.0e300\n", "r: 1e+300 is outside [1e-08, 100]"),  # was exit 1 after computing
     ("c_values: [-1.0, 1.0]\nr: 1.0e-300\n", "r: 1e-300 is outside [1e-08, 100]"),  # was exit 0: r^2 = 0, a flat ring
-    ("c_values: [-1.0, 1.0e200]\nr: 1.0e-3\n", "c_values[1]: 1e+200 is outside [-1e+06, 1e+06]"),  # was K = -inf, exit 0
+    ("c_values: [-1.0, 1.0e200]\nr: 1.0e-3\n",
+     "c_values[1]: 1e+200 is outside [-1e+06, 1e+06]"),  # was K = -inf, exit 0
     ("c_values: [-1000001.0, 1.0]\nr: 1.0e-3\n", "c_values[0]: -1e+06 is outside [-1e+06, 1e+06]"),
 ])
 def test_out_of_range_r_and_c_are_one_line_exit_2_and_keep_previous_results(assert_refused, good_output, body, msg):
@@ -95,7 +96,8 @@ def test_the_c_bound_is_where_k_keeps_its_four():
     assert 4.0 - 1.9e8**2 == -(1.9e8**2) and np.spacing(1e8**2) == 2.0
     with np.errstate(over="ignore"):
         assert np.isneginf(4.0 - np.float64(1.4e154) ** 2) and np.isfinite(4.0 - np.float64(1.3e154) ** 2)
-    cfg = validate({"c_values": [-ce.MAX_C, 0.0, ce.MAX_C], "r": 1e-3, "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.1}}, ce.Config)
+    cfg = validate({"c_values": [-ce.MAX_C, 0.0, ce.MAX_C], "r": 1e-3, "levels": {"coarsest": 0.1, "n_levels": 2,
+                                                                                  "ratio": 0.1}}, ce.Config)
     s = ce.compute(cfg).tables["summary.csv"]
     assert np.isfinite(s.to_numpy(dtype=float)).all() and s["K_exact"].tolist() == [4.0 - 1e12, 4.0, 4.0 - 1e12]
 

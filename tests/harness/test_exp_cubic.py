@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from experiments.studies import cubic
 from experiments.core.config import ConfigError, validate
+from experiments.studies import cubic
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,8 @@ def test_cubic_out_of_range_scale_is_no_finite_result_not_a_pandas_message(tmp_p
     p.write_text(yaml.safe_dump(cfg))
     rc = cubic.main(["--config", str(p), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err.splitlines()  # now refused by the shared bound of Coefficients, before computing
-    assert rc == 2 and err == [f"experiments.studies.cubic: error: {p}: coefficients.scale: 1e+300 is outside [0.001, 1000] (see Coefficients)"]
+    assert rc == 2 and err == [f"experiments.studies.cubic: error: {p}: coefficients.scale: 1e+300 is outside "
+                               "[0.001, 1000] (see Coefficients)"]
     from experiments.core.config import load_config
     from experiments.core.outcome import ResultError, check_results
 

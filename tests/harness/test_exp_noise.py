@@ -50,8 +50,8 @@ def test_sigma_zero_reproduces_noiseless_regular():
     rng = np.random.default_rng(123)
     a = rng.uniform(-1.0, 1.0, (64, 3))
     ex = patch_curvature(a)
-    for level, l in enumerate(l1):
-        vals = curvature.ring_curvature(regular_rings(a, 7, l), ["G2", "G5", "H1"])
+    for level, l1_level in enumerate(l1):
+        vals = curvature.ring_curvature(regular_rings(a, 7, l1_level), ["G2", "G5", "H1"])
         for s in ("G2", "G5", "H1"):
             ref = np.mean(np.abs(vals[s] - (np.abs(ex["H"]) if s == "H1" else ex["K"])))
             got = rows[(rows.level == level) & (rows.scheme == s)]["mean"].to_numpy()
@@ -114,7 +114,8 @@ def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
         ("c: [-1.0]\n", "c"),
         ("regular: {M: 10, bogus: 1}\n", "unknown key regular.bogus"),
         ("settings: [plane]\n", "plane"),
-        ("regular: {levels: {coarsest: 0.1, n_levels: 1, ratio: 0.5}}\nsettings: [regular]\n", "regular.levels.n_levels: must be >= 2"),
+        ("regular: {levels: {coarsest: 0.1, n_levels: 1, ratio: 0.5}}\nsettings: [regular]\n",
+         "regular.levels.n_levels: must be >= 2"),
     ],
 )
 def test_config_strict(tmp_path, run_main, body, match):
@@ -159,12 +160,14 @@ def smoke_output(smoke_runs):
     ("c: [1.0e300]", "c: 1e+300 gives sigma = c eta^p = 1e+300 eta at p = 1 on the coarsest mesh (eta ~ 0.125: "
                      "regular.levels.coarsest = 0.125), more than 1 edge length"),  # was exit 0, a finite summary
     ("c: [0.5, 1.5]", "c: 1.5 gives sigma = c eta^p = 1.5 eta at p = 1"),
-    ("c: [60.0]\npowers: [3]", "c: 60 gives sigma = c eta^p = 4.94 eta at p = 3 on the coarsest mesh (eta ~ 0.287: sphere.N = 200)"),
+    ("c: [60.0]\npowers: [3]",
+     "c: 60 gives sigma = c eta^p = 4.94 eta at p = 3 on the coarsest mesh (eta ~ 0.287: sphere.N = 200)"),
 ])
 def test_noise_beyond_one_edge_length_is_one_line_exit_2_and_keeps_previous_results(assert_refused, smoke_output,
                                                                                      edit, msg):
     keys = [ln.split(":")[0] + ":" for ln in edit.splitlines()]
-    text = "".join(ln + "\n" for ln in SMOKE.read_text().splitlines() if not any(ln.startswith(k) for k in keys)) + edit + "\n"
+    kept = [ln for ln in SMOKE.read_text().splitlines() if not any(ln.startswith(k) for k in keys)]
+    text = "".join(ln + "\n" for ln in kept) + edit + "\n"
     assert_refused(noise, smoke_output, text, msg)
 
 
@@ -172,7 +175,8 @@ def test_the_noise_bound_is_one_edge_length_on_the_coarsest_mesh():
     # sigma = eta exactly is allowed; for p >= 2 the coarsest level is the worst (eta < 1), p = 1 is c itself
     assert noise.noise_check([1.0], [1, 2, 3], 0.125, "x") is None and noise.noise_check([1.01], [1], 0.125, "x")
     assert noise.noise_check([64.0], [2, 3], 1 / 64, "x") is None and noise.noise_check([65.0], [2], 1 / 64, "x")
-    assert noise.noise_check([0.5], [3], 2.0, "x") and noise.noise_check([0.25], [3], 2.0, "x") is None  # eta > 1: p = 3
+    assert noise.noise_check([0.5], [3], 2.0, "x") and noise.noise_check([0.25], [3], 2.0,
+                                                                         "x") is None  # eta > 1: p = 3
     # the sphere's edge-length estimate is an upper one, within 10 % for 30 <= N
     for n in (10, 30, 200, 1000, 5000):
         eta = max(mean_edge_length(*random_sphere(n, s)) for s in range(3))

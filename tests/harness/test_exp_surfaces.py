@@ -2,12 +2,10 @@
 
 import json
 
-import numpy as np
 import pandas as pd
 import pytest
 
 from experiments.studies import surfaces
-
 
 TINY = """
 seed: 7
@@ -58,7 +56,8 @@ def test_experiment_end_to_end(tmp_path):
         ("N: [200, 400]\ntorus: {R: 1.0, r: 2.0}\n", "torus.r: must be < R"),
         ("N: [200, 400]\nellipsoid: {axes: [1.0, 2.0]}\n", "three"),
         # was exit 1 "internal error: All-NaN slice" after computing; the leaderboard's bound, one copy
-        ("N: [200, 400]\nellipsoid: {axes: [1.0e-25, 1.0, 1.0e+25]}\n", "ellipsoid.axes: [1e-25, 1.0, 1e+25] has an axis outside"),
+        ("N: [200, 400]\nellipsoid: {axes: [1.0e-25, 1.0, 1.0e+25]}\n",
+         "ellipsoid.axes: [1e-25, 1.0, 1e+25] has an axis outside"),
         ("N: [200, 400]\nellipsoid: {axes: [1.0, 1.0, 100.0]}\n", "aspect ratio max / min = 100 exceeds 30"),
         ("N: [200, 400]\ntrials: two\n", "trials"),
     ],
@@ -100,7 +99,8 @@ def test_torus_bound_is_checked_only_where_the_torus_is_meshed():
 
     ok = validate({"surfaces": ["ellipsoid"], "N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
     assert ok["torus"]["R"] == 6.0  # not meshed: no N bound
-    with pytest.raises(Exception, match=r"torus.R: R/r = 6 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 237 vertices, got N = 100"):
+    with pytest.raises(Exception,
+                       match=r"torus.R: R/r = 6 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 237 vertices, got N = 100"):
         validate({"N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
     assert validate({"N": [237, 400], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)["N"] == [237, 400]
 

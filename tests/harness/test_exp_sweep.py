@@ -82,7 +82,7 @@ def test_samples_are_the_terms_of_the_sums():
     s = sweep_samples(valences, levels, schemes, d)
     t = sweep_regular(valences, levels, schemes, d)
     assert s["schemes"] == schemes and s["errors"].shape == (3, 3, 3, 50) and s["eta"].shape == (3, 50)
-    for (i, nv), (li, l1), (k, q) in ((a, b, c) for a in enumerate(valences) for b in enumerate(levels)
+    for (i, nv), (li, _l1), (k, q) in ((a, b, c) for a in enumerate(valences) for b in enumerate(levels)
                                       for c in enumerate(schemes)):
         e = s["errors"][i, li, k]
         row = t[(t.valence == nv) & (t.level == li) & (t.quantity == q)].iloc[0]

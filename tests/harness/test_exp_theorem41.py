@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.studies import theorem41 as t41
-from experiments.core.patches import graph_curvature
 from experiments.core.config import ConfigError, validate
+from experiments.core.patches import graph_curvature
+from experiments.studies import theorem41 as t41
 
 
 def test_parallelogram_criterion_holds():
@@ -28,7 +28,8 @@ def test_graph_curvature_of_a_tilted_paraboloid():
 
 def test_g1_g3_order_two_on_random_surfaces():
     cfg = validate(
-        {"M": 300, "chunk": 150, "backend": "sequential", "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5}, "fit": {"n_finest": 4}},
+        {"M": 300, "chunk": 150, "backend": "sequential", "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5},
+         "fit": {"n_finest": 4}},
         t41.Config,
     )
     s = t41.compute(cfg).tables["summary.csv"].set_index("scheme")
@@ -69,10 +70,12 @@ def test_config_rejects_bad_order_keys():
 
 
 def test_findings_without_g1_g3_g5():
-    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
+    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1,
+                                                                                          "n_levels": 2, "ratio": 0.5},
                                 "fit": {"n_finest": 2}, "schemes": ["G2", "H1_signed"]}, t41.Config))
     assert "The theorem is not tested" in out.findings and "G5 is built" not in out.findings
-    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
+    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1,
+                                                                                          "n_levels": 2, "ratio": 0.5},
                                 "fit": {"n_finest": 2}, "schemes": ["G3"]}, t41.Config))
     assert "(G1 not run)" in out.findings
 
@@ -82,8 +85,8 @@ SMOKE = Path(__file__).parents[1] / "smoke" / "theorem41.yaml"
 
 @pytest.fixture
 def smoke_output(smoke_runs):
-    """The session's run of tests/smoke/theorem41.yaml (tests/conftest.py), copied by the tests as the previous results a
-    refused config must keep."""
+    """The session's run of tests/smoke/theorem41.yaml (tests/conftest.py), copied by the tests as the previous
+    results a refused config must keep."""
     r = smoke_runs("theorem41")
     assert r.returncode == 0, r.why()
     return r.out
@@ -107,7 +110,8 @@ def test_out_of_range_coefficients_are_one_line_exit_2_and_keep_previous_results
 
 
 def test_zero_and_the_ends_of_the_coefficient_bounds_are_accepted():
-    for key, ends in (("gradient", (0.0, 1e-3, t41.MAX_GRADIENT)), ("quartic_scale", (0.0, 1e-3, 1e3)), ("scale", (0.0, 1e3))):
+    for key, ends in (("gradient", (0.0, 1e-3, t41.MAX_GRADIENT)), ("quartic_scale", (0.0, 1e-3, 1e3)), ("scale",
+                                                                                                         (0.0, 1e3))):
         for x in ends:
             assert validate({"coefficients": {key: x}}, t41.Config)["coefficients"][key] == x
 

@@ -6,8 +6,8 @@ import pytest
 
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
-from experiments.studies import twomesh as tm
 from experiments.core.config import ConfigError, load_config, validate
+from experiments.studies import twomesh as tm
 
 
 def test_coefficients_known_values():
@@ -32,7 +32,8 @@ def test_recovers_known_quadratic_patch(pair):
         est = tm.two_valence_curvature(d[pair[0]], d[pair[1]], eta2, *pair)
         kmin = np.where(ex["H"] < 0, -ex["k_max"], ex["k_min"])
         kmax = np.where(ex["H"] < 0, -ex["k_min"], ex["k_max"])
-        errs.append([np.abs(est["K"] - ex["K"]).max(), np.abs(est["k_min"] - kmin).max(), np.abs(est["k_max"] - kmax).max()])
+        errs.append([np.abs(est["K"] - ex["K"]).max(), np.abs(est["k_min"] - kmin).max(),
+                     np.abs(est["k_max"] - kmax).max()])
     errs = np.array(errs)
     assert (errs[1] < 1e-3).all()
     assert (errs[0] / errs[1] > 3.0).all()  # O(eta^2): halving eta divides the error by ~4
@@ -40,7 +41,9 @@ def test_recovers_known_quadratic_patch(pair):
 
 def test_compute_tiny_and_strict_config():
     cfg = validate(
-        {"M": 100, "chunk": 50, "backend": "sequential", "pairs": [[5, 7]], "levels": {"coarsest": 0.0625, "n_levels": 4, "ratio": 0.5}, "fit": {"n_finest": 3}, "surfaces": ["quadratic"]},
+        {"M": 100, "chunk": 50, "backend": "sequential", "pairs": [[5, 7]],
+         "levels": {"coarsest": 0.0625, "n_levels": 4, "ratio": 0.5}, "fit": {"n_finest": 3},
+         "surfaces": ["quadratic"]},
         tm.Config,
     )
     s = tm.compute(cfg).tables["summary.csv"].set_index(["quantity", "method"])
@@ -54,7 +57,8 @@ def test_compute_tiny_and_strict_config():
 
 
 def test_findings_without_k_schemes():
-    cfg = validate({"M": 20, "chunk": 20, "backend": "sequential", "pairs": [[5, 7]], "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
+    cfg = validate({"M": 20, "chunk": 20, "backend": "sequential", "pairs": [[5, 7]],
+                    "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
                     "fit": {"n_finest": 2}, "surfaces": ["quadratic"], "schemes": ["H1"]}, tm.Config)
     out = tm.compute(cfg)
     assert "One-ring schemes of K (none run)" in out.findings

@@ -41,7 +41,8 @@ REFERENCE = re.compile(r"theory|published|paper|^ratio|reference")
 FIT = re.compile(r"^(order|constant|residual|order_median|local_order|n_points|n_levels_at_floor)$")
 ERROR = re.compile(r"^(err|error|mean|median)")
 EXPERIMENTS = smokeruns.experiments()
-pytestmark = pytest.mark.skipif(smokeruns.MAKE is None, reason="needs make (the experiments are read from the Makefile)")
+pytestmark = pytest.mark.skipif(smokeruns.MAKE is None,
+                                reason="needs make (the experiments are read from the Makefile)")
 
 
 def _config(tmp_path, name: str, backend: str, n_jobs: int):
@@ -134,7 +135,8 @@ def _compare_rows(name, fname, df, text, copy, orig) -> int:
     assert len(m) == min(len(a), len(b)) > 0, f"{name} {fname}: rows of {copy} and {orig} do not match on {keys}"
     numbers = [c for c in _numbers(df) if c not in keys and not REFERENCE.search(c)]
     errors = [c for c in numbers if ERROR.search(c) and pd.api.types.is_float_dtype(df[c])]
-    at_rounding = (m[[f"{c}_orig" for c in errors]].abs() <= 1e-12).all(axis=1) if errors else pd.Series(False, index=m.index)
+    at_rounding = (m[[f"{c}_orig" for c in errors]].abs() <= 1e-12).all(axis=1) if errors else pd.Series(False,
+                                                                                                         index=m.index)
     for col in numbers:
         rows = ~at_rounding if FIT.match(col) else slice(None)
         _assert_same(m.loc[rows, col], m.loc[rows, f"{col}_orig"], f"{name} {fname}: {col} of {copy} vs {orig}")

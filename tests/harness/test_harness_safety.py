@@ -22,14 +22,20 @@ import pandas as pd
 import pytest
 
 from curvature._progress import without_progress
+from experiments.core.config import ConfigError, Model, Runner, load_config
+from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
+from experiments.core.runner import (
+    TEMP_MARKER,
+    OutputError,
+    RunError,
+    atomic_output_dir,
+    check_output_dir,
+    clean_stale_temps,
+    effective_n_jobs,
+    run_tasks,
+)
 from experiments.paper import table1 as T
 from experiments.paper import table2 as T2
-from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
-from experiments.core.config import ConfigError, Model, Runner, load_config
-from experiments.core.runner import (
-    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, clean_stale_temps, effective_n_jobs,
-    run_tasks, write_provenance,
-)
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
@@ -445,11 +451,14 @@ def test_default_result_columns_skip_inputs_and_references():
     with pytest.raises(ResultError, match="summary.csv:order, summary.csv:mean is NaN"):
         check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None))
     with pytest.raises(ResultError):  # explicit columns
-        check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None, result_columns={"summary.csv": ["order"]}))
-    check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None, result_columns={"summary.csv": ["eta"]}))
+        check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None,
+                              result_columns={"summary.csv": ["order"]}))
+    check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None,
+                          result_columns={"summary.csv": ["eta"]}))
 
 
-@pytest.mark.parametrize("extra", ["coefficients: {family: uniform, scale: 1.0e200}\n", "levels: {coarsest: 1.0e300, n_levels: 4, ratio: 0.5}\n"])
+@pytest.mark.parametrize("extra", ["coefficients: {family: uniform, scale: 1.0e200}\n",
+                                   "levels: {coarsest: 1.0e300, n_levels: 4, ratio: 0.5}\n"])
 def test_table1_out_of_range_scales_are_config_errors_and_keep_previous_results(extra, tmp_path, capsys):
     # Before the shared bounds (Levels, Coefficients): "no finite result", exit 1, after computing NaN everywhere.
     good = tmp_path / "good.yaml"
@@ -484,8 +493,10 @@ def test_out_of_range_levels_are_one_line_naming_the_key_exit_2_and_keep_previou
         ("{coarsest: 1.0e300, n_levels: 4, ratio: 0.5}", "levels.coarsest: 1e+300 is outside [1e-08, 100]"),
         ("{coarsest: 1.0e-300, n_levels: 4, ratio: 0.5}", "levels.coarsest: 1e-300 is outside [1e-08, 100]"),
         ("{coarsest: 200.0, n_levels: 4, ratio: 0.5}", "levels.coarsest: 200 is outside [1e-08, 100]"),
-        ("{coarsest: 0.125, n_levels: 4, ratio: 1.0e-300}", "levels: the finest level coarsest x ratio^(n_levels - 1) = 0"),
-        ("{coarsest: 0.125, n_levels: 30, ratio: 0.5}", "levels: the finest level coarsest x ratio^(n_levels - 1) = 2.33e-10"),
+        ("{coarsest: 0.125, n_levels: 4, ratio: 1.0e-300}",
+         "levels: the finest level coarsest x ratio^(n_levels - 1) = 0"),
+        ("{coarsest: 0.125, n_levels: 30, ratio: 0.5}",
+         "levels: the finest level coarsest x ratio^(n_levels - 1) = 2.33e-10"),
     ]:
         bad = tmp_path / "bad.yaml"
         bad.write_text(text.replace(line, f"levels: {levels}"))
@@ -541,14 +552,12 @@ def test_table1_sizes_are_bounded_naming_the_key(text, msg, tmp_path):
 )
 def test_table2_sizes_and_fit_finest_are_checked_naming_the_key(data, msg):
     with pytest.raises(ConfigError, match=re.escape(msg)):
-        T2.check_config(T2.validate(dict({"schemes": ["G2"], "g5_starts": False}, **data), T2.schema(), "t.yaml"), "t.yaml")
+        T2.check_config(T2.validate(dict({"schemes": ["G2"], "g5_starts": False}, **data), T2.schema(), "t.yaml"),
+                        "t.yaml")
 
 
 def test_bounds_in_the_other_experiments_name_the_key(tmp_path):
-    from experiments.studies import cubic
-    from experiments.studies import noise
-    from experiments.studies import surfaces
-    from experiments.studies import twomesh
+    from experiments.studies import cubic, noise, surfaces, twomesh
 
     cases = [
         (cubic.Config, "valences: [3, 100000]\n", r"valences\[1\]: must be <= 64"),
@@ -658,7 +667,8 @@ def test_schemes_option_replaces_the_list_before_validation(tmp_path, capsys):
 
     out = str(tmp_path / "o")
     assert cli("demo", schema, compute, ["--config", str(p), "--out", out, "--schemes", "G2", "G5"]) == 0
-    assert seen == [["G2", "G5"]] and json.loads((tmp_path / "o" / "provenance.json").read_text())["config"]["schemes"] == ["G2", "G5"]
+    assert seen == [["G2", "G5"]]
+    assert json.loads((tmp_path / "o" / "provenance.json").read_text())["config"]["schemes"] == ["G2", "G5"]
     capsys.readouterr()
     assert cli("demo", schema, compute, ["--config", str(p), "--out", out, "--schemes", "G7"]) == 2
     err = capsys.readouterr().err
@@ -672,7 +682,8 @@ def test_schemes_option_for_an_experiment_without_schemes_says_so(tmp_path, caps
     code = cli("demo", _M, lambda cfg: _outcome(), ["--config", str(p), "--out", str(tmp_path / "o"),
                                                                    "--schemes", "G2"])
     err = capsys.readouterr().err
-    assert code == 2 and err == f"experiments.studies.demo: error: {p}: --schemes: this experiment has no 'schemes' key (its keys: m)\n"
+    assert code == 2 and err == (f"experiments.studies.demo: error: {p}: --schemes: this experiment has no "
+                                 "'schemes' key (its keys: m)\n")
     assert not (tmp_path / "o").exists()
 
 
@@ -688,12 +699,7 @@ def test_table1_takes_schemes_through_the_shared_cli(tmp_path):
 
 
 def test_level_lists_are_bounded_in_every_experiment(tmp_path):
-    from experiments.studies import counterexample
-    from experiments.studies import cubic
-    from experiments.studies import noise
-    from experiments.studies import theorem41
-    from experiments.studies import twomesh
-    from experiments.studies import valence3
+    from experiments.studies import counterexample, cubic, noise, theorem41, twomesh, valence3
 
     many = "{n_levels: 80}"
     for schema, text, key in [

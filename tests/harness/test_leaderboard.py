@@ -63,25 +63,14 @@ def tiny(tmp_path_factory, run_quiet):
     return out
 
 
-@pytest.fixture
-def fresh_loky_workers():
-    """No loky worker of an earlier test is reused: the run's workers start with this process' sys.path (a plugin
-    folder put there by the test), as a new ``python -m ...`` process' workers would; they are killed afterwards
-    too (they hold the test's plugin module)."""
-    from experiments.core.runner import _kill_loky_workers
-
-    _kill_loky_workers()
-    yield
-    _kill_loky_workers()
-
-
 def test_outputs(tiny):
     for name in ("summary.csv", "levels.csv", "speed.csv", "agreement.csv", "tuning.csv", "leaderboard.md",
                  "leaderboard_K.png", "leaderboard_H.png", "leaderboard_principal.png", "leaderboard_speed.png",
                  "findings.md", "provenance.json"):
         assert (tiny / name).is_file(), name
     s = pd.read_csv(tiny / "summary.csv", keep_default_na=False, na_values=[""])
-    for col in ("scheme", "library", "quantity", "protocol", "size", "error_mean", "error_median", "order", "converges"):
+    for col in ("scheme", "library", "quantity", "protocol", "size", "error_mean", "error_median", "order",
+                "converges"):
         assert col in s.columns
     assert set(s.protocol) == {"regular", "sphere", "ellipsoid", "torus", "noise"}
     prov = json.loads((tiny / "provenance.json").read_text())
@@ -93,7 +82,8 @@ def test_outputs(tiny):
 def test_three_peer_libraries_on_all_five_protocols(tiny):
     s = pd.read_csv(tiny / "summary.csv")
     finite = s[np.isfinite(s.error_mean)]
-    full = [lib for lib, g in finite.groupby("library") if set(g.protocol) == {"regular", "sphere", "ellipsoid", "torus", "noise"}]
+    full = [lib for lib, g in finite.groupby("library") if set(g.protocol) == {"regular", "sphere", "ellipsoid",
+                                                                               "torus", "noise"}]
     assert {"libigl", "VTK", "MeshLab"} <= set(full)
     # regular vertices: mesh-level schemes run on 6-ring patches, not lone fans, so trimesh's ball has a surface
     # around the centre; its radius is tied to the patch's mean edge length, so the k-vs-2k guard says it depends on
@@ -191,7 +181,8 @@ def test_a_plugin_registered_slow_is_skipped_on_big_meshes(tmp_path, monkeypatch
     assert "lb_slow_G1" in out.extra["slow_schemes"]
     # the same numbers where it ran: a copy of G1
     g1 = lv[(lv.scheme == "G1") & (lv["size"] == 100)]
-    np.testing.assert_allclose(lv[lv.scheme == "lb_slow_G1"].error_mean.to_numpy(), g1.error_mean.to_numpy(), rtol=1e-12)
+    np.testing.assert_allclose(lv[lv.scheme == "lb_slow_G1"].error_mean.to_numpy(), g1.error_mean.to_numpy(),
+                               rtol=1e-12)
 
 
 def test_bad_scheme_is_one_line_and_exit_2(tmp_path, run_main):
@@ -263,18 +254,22 @@ def cheap_output(tmp_path_factory, run_quiet):
 @pytest.mark.parametrize(("text", "msg"), [
     ("ellipsoid: {axes: [1.0e300, 1.0e300, 1.0e300]}\n",  # was > 15 min at 4 GB (smoke config), no result
      "ellipsoid.axes: [1e+300, 1e+300, 1e+300] has an axis outside [0.0001, 10000]"),
-    ("ellipsoid: {axes: [1.0e-300, 1.0, 1.0]}\n", "ellipsoid.axes: [1e-300, 1.0, 1.0] has an axis outside [0.0001, 10000]"),
-    ("ellipsoid: {axes: [1.0e-3, 1.0, 1.0e3]}\n", "ellipsoid.axes: [0.001, 1.0, 1000.0]: the aspect ratio max / min = 1e+06 exceeds 30"),
+    ("ellipsoid: {axes: [1.0e-300, 1.0, 1.0]}\n",
+     "ellipsoid.axes: [1e-300, 1.0, 1.0] has an axis outside [0.0001, 10000]"),
+    ("ellipsoid: {axes: [1.0e-3, 1.0, 1.0e3]}\n",
+     "ellipsoid.axes: [0.001, 1.0, 1000.0]: the aspect ratio max / min = 1e+06 exceeds 30"),
     ("ellipsoid: {axes: [1.0, 2.0]}\n", "ellipsoid.axes: must be three semi-axes, got 2"),
     ("protocols: [sphere, noise]\nnoise: {N: [1000, 4000], c: [1.0e300]}\n",  # was exit 0, a meaningless summary
-     "noise.c: 1e+300 gives sigma = c eta^p = 1.28e+299 eta at p = 2 on the coarsest mesh (eta ~ 0.128: noise.N = 1000)"),
+     "noise.c: 1e+300 gives sigma = c eta^p = 1.28e+299 eta at p = 2 on the coarsest mesh "
+     "(eta ~ 0.128: noise.N = 1000)"),
 ])
 def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_results(assert_refused, cheap_output,
                                                                                        text, msg):
     from experiments.studies import leaderboard as lb
 
     assert_refused(lb, cheap_output,
-                   CHEAP.replace("protocols: [sphere]\n", "" if "protocols" in text else "protocols: [sphere]\n") + text, msg)
+                   CHEAP.replace("protocols: [sphere]\n",
+                                 "" if "protocols" in text else "protocols: [sphere]\n") + text, msg)
 
 
 def test_ellipsoid_bounds_at_their_ends_and_the_shipped_configs():
@@ -283,7 +278,8 @@ def test_ellipsoid_bounds_at_their_ends_and_the_shipped_configs():
     from experiments.studies import surfaces as sf  # the one ellipsoid bound, used by both studies
 
     lo, hi = sf.ELLIPSOID_SIZE
-    for axes in ([lo, lo, lo], [hi, hi, hi], [1.0, 1.0, sf.ELLIPSOID_MAX_ASPECT], [hi / sf.ELLIPSOID_MAX_ASPECT, hi, hi]):
+    for axes in ([lo, lo, lo], [hi, hi, hi], [1.0, 1.0, sf.ELLIPSOID_MAX_ASPECT], [hi / sf.ELLIPSOID_MAX_ASPECT, hi,
+                                                                                   hi]):
         assert validate({"ellipsoid": {"axes": axes}}, lb.Config)["ellipsoid"]["axes"] == axes
     assert sf.ellipsoid_check([1.0, 1.0, 1.01 * sf.ELLIPSOID_MAX_ASPECT]) and sf.ellipsoid_check([1.0, 1.0, 1.01 * hi])
     for p in (ROOT / "configs" / "leaderboard.yaml", ROOT / "tests" / "smoke" / "leaderboard.yaml"):
@@ -293,9 +289,8 @@ def test_ellipsoid_bounds_at_their_ends_and_the_shipped_configs():
 def test_the_ellipsoid_size_bound_is_where_trimesh_ball_h_stops_being_scale_free():
     # ELLIPSOID_SIZE's documented measurement, for the peer that fails first: trimesh's ball H on axes (1, 1.5, 2) x s
     # gives H(s = 1) / s at s = 1e-5 .. 1e4 and is off by 16x at 1e-6.
-    from curvature.generate import random_ellipsoid
-
     import curvature.peers  # noqa: F401  (registers the peers)
+    from curvature.generate import random_ellipsoid
 
     if importlib.util.find_spec("trimesh") is None:
         pytest.skip("trimesh not installed")

@@ -31,7 +31,17 @@ import pytest
 import yaml
 
 from tests.harness.smokeruns import (
-    MAKE, NOT_SMOKED, PY, ROOT, SMOKE, SPECIAL, Run, generic_targets, make_env, make_help_targets, make_recipe,
+    MAKE,
+    NOT_SMOKED,
+    PY,
+    ROOT,
+    SMOKE,
+    SPECIAL,
+    Run,
+    generic_targets,
+    make_env,
+    make_help_targets,
+    make_recipe,
 )
 
 pytestmark = pytest.mark.smoke
@@ -240,7 +250,8 @@ def test_a_broken_plugin_exits_2_with_one_line_and_keeps_the_previous_output(smo
     before = snapshot(out)
     r = run("counterexample", cmd, out, cfg)
     after = snapshot(out)
-    assert r.cmd.startswith("CURVATURE_SCHEMES=nosuchmod:f ") and r.cmd.endswith("--schemes-env CURVATURE_SCHEMES"), r.cmd
+    assert r.cmd.startswith("CURVATURE_SCHEMES=nosuchmod:f "), r.cmd
+    assert r.cmd.endswith("--schemes-env CURVATURE_SCHEMES"), r.cmd
     assert r.returncode == 2, r.why()
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "nosuchmod" in lines[0], r.stderr

@@ -68,7 +68,8 @@ def test_atomic_output_dir_keeps_previous_on_error(tmp_path):
 
 
 def test_provenance_record(tmp_path):
-    p = write_provenance(tmp_path, {"M": np.int64(3)}, config_path="c.yaml", seeds=[1, 2], wall_time_s=1.5, extra=np.float64(2.0))
+    p = write_provenance(tmp_path, {"M": np.int64(3)}, config_path="c.yaml", seeds=[1, 2], wall_time_s=1.5,
+                         extra=np.float64(2.0))
     rec = json.loads(p.read_text())
     assert rec["config"] == {"M": 3} and rec["seeds"] == [1, 2] and rec["wall_time_s"] == 1.5 and rec["extra"] == 2.0
     assert rec["packages"]["numpy"] == np.__version__

@@ -10,11 +10,19 @@ import pytest
 
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
-from experiments.paper import table1 as T
 from experiments.core.config import ConfigError
+from experiments.paper import table1 as T
 from experiments.paper.table1_theory import (
-    beta, error_law, has_closed_form, law_quantity, leading_defect, ratio_theory, rho, ring_coefficients,
-    theory_limit_errors, theory_limits,
+    beta,
+    error_law,
+    has_closed_form,
+    law_quantity,
+    leading_defect,
+    ratio_theory,
+    rho,
+    ring_coefficients,
+    theory_limit_errors,
+    theory_limits,
 )
 
 PUBLISHED = "configs/published/table1.yaml"
@@ -85,7 +93,8 @@ def _write(tmp_path, text, name="c.yaml"):
         ("schemes: [G2, G7]\n", "schemes: scheme: unknown name 'G7'"),
         ("schemes: [G2, area_mixed]\n", "schemes: scheme 'area_mixed': an auxiliary quantity"),
         ("schemes: [G2, not_a_module_zz:f]\n", "schemes: scheme 'not_a_module_zz:f': cannot import module"),
-        ("coefficients: {family: cauchy}\n", "coefficients.family: Input should be 'uniform', 'uniform_positive' or 'normal'"),
+        ("coefficients: {family: cauchy}\n",
+         "coefficients.family: Input should be 'uniform', 'uniform_positive' or 'normal'"),
         ("surface: quartic\n", "surface: Input should be 'quadratic' or 'cubic'"),
         ("backend: mpi\n", "backend: Input should be 'loky'"),
         ("fit: {n_finest: 20}\n", "fit.n_finest: 20 exceeds levels.n_levels"),
@@ -186,10 +195,12 @@ def test_run_writes_every_output(tiny_output):
     assert {"errors.csv", "summary.csv", "ratios.csv", "table1.md", "table1.tex", "comparison.md", "convergence.png",
             "provenance.json"} <= names
     ef = pd.read_csv(out / "errors.csv")
-    assert list(ef.columns) == ["valence", "scheme", "level", "l1", "eta", "mean_abs_error", "median_abs_error", "max_abs_error", "n_samples"]
+    assert list(ef.columns) == ["valence", "scheme", "level", "l1", "eta", "mean_abs_error", "median_abs_error",
+                                "max_abs_error", "n_samples"]
     assert len(ef) == 2 * 4 * 4 and (ef.n_samples == 30).all()
     sm = pd.read_csv(out / "summary.csv")
-    assert list(sm.columns[:9]) == ["valence", "scheme", "converges", "order", "constant", "limit", "theory_limit", "published", "verdict"]
+    assert list(sm.columns[:9]) == ["valence", "scheme", "converges", "order", "constant", "limit", "theory_limit",
+                                    "published", "verdict"]
     prov = json.loads((out / "provenance.json").read_text())
     assert prov["wall_time_s"] > 0 and prov["config"]["M"] == 30
 
@@ -535,9 +546,10 @@ def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, c
     ("1001.0", "symmetry_check.cubic_scale: 1e+03 is outside [0.001, 1000]"),
 ])
 def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tiny_output, tmp_path, assert_refused, cubic, msg):
-    assert_refused(T, tiny_output, tiny.read_text().replace("symmetry_check: {enabled: false}",
-                                                            f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"), msg)
-    ok = tiny.read_text().replace("symmetry_check: {enabled: false}", "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
+    bad = f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"
+    assert_refused(T, tiny_output, tiny.read_text().replace("symmetry_check: {enabled: false}", bad), msg)
+    ok = tiny.read_text().replace("symmetry_check: {enabled: false}",
+                                  "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
     assert T.load_table1_config(_write(tmp_path, ok, "ok.yaml"))["symmetry_check"]["cubic_scale"] == 1000.0
 
 
@@ -551,7 +563,8 @@ def _table1_config(tmp_path: Path, scale: str) -> Path:
                  ("chunk: 2500", "chunk: 50"), ("n_levels: 10", "n_levels: 4"),
                  ("symmetry_check: {enabled: true", "symmetry_check: {enabled: false"),
                  ("n_jobs: 2", "n_jobs: 1"),
-                 ("level_scan: {enabled: true, M: 4000}", "level_scan: {enabled: true, M: 10}"), ("backend: loky", "backend: sequential"),
+                 ("level_scan: {enabled: true, M: 4000}", "level_scan: {enabled: true, M: 10}"),
+                 ("backend: loky", "backend: sequential"),
                  ("scale: 10.0, cubic", f"scale: {scale}, cubic")]:
         assert a in text
         text = text.replace(a, b)

@@ -12,11 +12,11 @@ import pandas as pd
 import pytest
 
 import curvature
-from curvature.generate import icosphere, random_sphere
 from curvature import mesh as mg
+from curvature.generate import icosphere, random_sphere
+from experiments.core.config import ConfigError
 from experiments.paper import table2 as t2
 from experiments.paper import table2_report as rep
-from experiments.core.config import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
