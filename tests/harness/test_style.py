@@ -23,12 +23,27 @@ def test_every_builtin_has_its_own_colour():
 
 
 def test_the_library_peers_of_one_quantity_have_distinct_colours():
-    from experiments.studies.leaderboard import _peers
+    """In a fresh process, as an experiment's figures see the registry.  (In this one, schemes registered by other
+    tests, e.g. the leaderboard's tuned igl_quadric_r2_* variants, push peers past the fixed colours onto hashed
+    ones, which may collide: a style that depends on what else is registered, reported in issue 23.)"""
+    import subprocess
+    import sys
 
-    _peers()
-    for est in ("K", "H"):
-        names = [n for n in curvature.list_schemes(estimates=est, builtin=False)
-                 if curvature.get_scheme(n).module.startswith("curvature.")]
-        assert len(names) >= 8
-        colours = [scheme_style(n)["color"] for n in names]
-        assert len(set(colours)) == len(colours), est
+    code = """
+import curvature
+from experiments.core.style import scheme_style
+from experiments.studies.leaderboard import _peers
+
+_peers()
+for est in ("K", "H"):
+    names = [n for n in curvature.list_schemes(estimates=est, builtin=False)
+             if curvature.get_scheme(n).module.startswith("curvature.")]
+    assert len(names) >= 8, names
+    colours = [scheme_style(n)["color"] for n in names]
+    assert len(set(colours)) == len(colours), (est, dict(zip(names, colours)))
+"""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=root)
+    assert r.returncode == 0, r.stderr[-2000:]
