@@ -1,5 +1,7 @@
 """Figures: one fixed style per scheme, derived from the registry."""
 
+from pathlib import Path
+
 import curvature
 from experiments.core.style import scheme_style
 
@@ -23,12 +25,15 @@ def test_every_builtin_has_its_own_colour():
 
 
 def test_the_library_peers_of_one_quantity_have_distinct_colours():
+    """The leaderboard's peers, per quantity (tuned variants registered later by other tests do not shift them)."""
+    import yaml
+
     from experiments.studies.leaderboard import _peers
 
     _peers()
+    listed = yaml.safe_load((Path(__file__).parents[2] / "configs" / "leaderboard.yaml").read_text())["schemes"]
     for est in ("K", "H"):
-        names = [n for n in curvature.list_schemes(estimates=est, builtin=False)
-                 if curvature.get_scheme(n).module.startswith("curvature.")]
+        names = [n for n in listed if n in curvature.list_schemes(estimates=est, builtin=False)]
         assert len(names) >= 8
         colours = [scheme_style(n)["color"] for n in names]
         assert len(set(colours)) == len(colours), est
