@@ -61,7 +61,7 @@ def write_vtk(name: str, ext: str, v: np.ndarray, f: np.ndarray, cols: dict, sta
         The file cannot be written (`name` is then untouched).
     """
     from ._extras import require_extra
-    from .io import _atomic
+    from .atomic import atomic_write
 
     extra = VTK_FORMATS[ext]
     if extra:
@@ -70,6 +70,6 @@ def write_vtk(name: str, ext: str, v: np.ndarray, f: np.ndarray, cols: dict, sta
     if status is not None:
         point_data["status"] = np.asarray(status, dtype=np.uint32)
     write = _vtp if ext == ".vtp" else _vtu
-    with _atomic(name, "wb") as (fh, tmp):
+    with atomic_write(name, "wb") as (fh, tmp):
         fh.close()
         write(tmp, v, np.asarray(f, dtype=np.int64), point_data)

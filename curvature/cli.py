@@ -43,8 +43,6 @@ __all__ = ["main", "summarize", "plot_mesh_values"]
 DEFAULT_PLOT_SCHEME = PREFERRED["K"]
 #: Printed by --help and under a summary that shows G5.
 G5_NOTE = "G5 depends on the vertex numbering: each one-ring starts at its smallest-index neighbour."
-#: Quantities that are never negative (sequential colour map); anything else is plotted centred at 0.
-_UNSIGNED = {"H1", "k_min", "k_max", "discriminant", "area_voronoi", "area_mixed"}
 EXIT_USAGE, EXIT_ERROR, EXIT_INTERRUPT, EXIT_PIPE = 2, 1, 130, 141
 
 
@@ -64,7 +62,7 @@ def _output_path(text: str) -> str:
     before any work is done."""
     from ._extras import missing_extra
     from ._vtk_out import VTK_FORMATS
-    from .io import output_path_problem
+    from .writers import output_path_problem
 
     if text == "-":
         return text
@@ -81,14 +79,14 @@ def _output_path(text: str) -> str:
 def _plot_path(text: str) -> str:
     """argparse type of ``--plot``: a .png in a writable folder, with matplotlib installed, checked before any work."""
     from ._extras import missing_extra
-    from .io import _folder_problem
+    from .writers import folder_problem
 
     if not text:
         raise argparse.ArgumentTypeError("empty file name")
     text = os.path.expanduser(text)
     if not text.lower().endswith(".png") or os.path.isdir(text):
         raise argparse.ArgumentTypeError(f"{text}: the plot is written as PNG; give a file name ending in .png")
-    msg = _folder_problem(text) or missing_extra("plot", f"{text}: the plot")
+    msg = folder_problem(text) or missing_extra("plot", f"{text}: the plot")
     if msg:
         raise argparse.ArgumentTypeError(msg)
     return text
@@ -268,16 +266,12 @@ def summarize(values: dict, status: np.ndarray) -> str:
 
 
 def _is_signed(name: str, rec, values: np.ndarray) -> bool:
-    """Plot `values` with a diverging map centred at 0?  Yes unless the quantity is known never to be negative."""
+    """Plot `values` with a diverging map centred at 0?  Yes if they change sign, else unless the scheme's record says
+    its sign is not what to centre on (:attr:`Scheme.signed` False: an unsigned H or principal pair, an area)."""
     finite = values[np.isfinite(values)]
     if finite.size and finite.min() < 0 < finite.max():
         return True
-    if rec is not None:
-        if rec.estimates in ("H", "k_min", "k_max") and not rec.signed:
-            return False
-        if rec.estimates is not None:
-            return True
-    return name not in _UNSIGNED
+    return rec is None or rec.estimates == "K" or rec.signed
 
 
 def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, signed: bool = False) -> None:
@@ -310,7 +304,7 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
     from matplotlib.colors import Normalize
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from .io import _atomic
+    from .atomic import atomic_write
 
     v = np.asarray(vertices, dtype=np.float64)
     mag = float(np.abs(v).max()) if v.size else 0.0
@@ -354,7 +348,7 @@ def plot_mesh_values(path, vertices, faces, values: np.ndarray, label: str, *, s
                 f"full range [{vmin:.3g}, {vmax:.3g}]" if below or above else
                 (f"\nfull range [{vmin:.3g}, {vmax:.3g}]" if np.isfinite(vmin) else ""))
         ax.set_title(f"{label} (faces: mean of vertex values; grey: undefined){clip}", fontsize=10)
-        with _atomic(os.fspath(path), "wb") as (fh, _):
+        with atomic_write(os.fspath(path), "wb") as (fh, _):
             fig.savefig(fh, format="png", dpi=120, bbox_inches="tight")
     finally:
         plt.close(fig)
@@ -411,7 +405,7 @@ def _steps(args, parser, stages) -> int:
         plot_name, plot_rec = (pn[0], pr.get(pn[0])) if args.plot else (None, None)
     except ValueError as exc:
         parser.error(f"argument --scheme/--plot-scheme: {exc}")
-    from .io import RESERVED_KEYS
+    from .writers import RESERVED_KEYS
 
     clash = sorted(set(names) & set(RESERVED_KEYS))
     if args.out and clash:
@@ -419,7 +413,7 @@ def _steps(args, parser, stages) -> int:
     if args.out and args.out != "-" and os.path.exists(args.out) and os.path.exists(args.mesh) \
             and os.path.samefile(args.out, args.mesh):
         parser.error(f"argument --out: {args.out} is the input mesh; refusing to replace it")
-    from .io import read_mesh
+    from .readers import read_mesh
     from .mesh import vertex_curvature
     from .schemes import SchemeError
 
@@ -474,7 +468,7 @@ def _steps(args, parser, stages) -> int:
 
 def _write_outputs(args, vertices, faces, values, shown, status, plot_name, plot_rec, report, stages) -> int:
     """``--out`` and ``--plot`` of :func:`_run` (each a step of `stages`); 0."""
-    from .io import write_vertex_values
+    from .writers import write_vertex_values
 
     on_stdout = report is sys.stdout
     if args.out:
@@ -505,13 +499,8 @@ def main(argv: list[str] | None = None) -> int:
     on Ctrl-C, 141 (quietly) when standard output is closed early.  Every
     error is one line on stderr, never a traceback.
     """
-    import signal
-
     if os.getcwd() not in sys.path:  # `--scheme mymodule:fn` finds mymodule.py in the working folder, as `python -m` would
         sys.path.append(os.getcwd())
-    loading = getattr(sys.modules.get(__package__ or "curvature"), "_interrupted_while_loading", None)
-    if loading is not None and signal.getsignal(signal.SIGINT) is loading:
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # loaded: Ctrl-C is KeyboardInterrupt again
     parser = _parser()
     try:
         try:

@@ -26,7 +26,7 @@ from ._topology import (
     mean_edge_length, one_rings, orient_faces, unique_edges,
 )
 from ._validate import as_n_threads
-from .rings import call_scheme, ring_curvature, ring_status
+from .evaluate import call_scheme, ring_curvature, ring_status
 
 __all__ = [
     "VertexStatus",

@@ -1,0 +1,398 @@
+"""MeshLab's curvature filters (pymeshlab), each run in a forked child process: principal-curvature methods,
+APSS and the discrete (Meyer) curvatures.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import warnings
+
+import numpy as np
+
+from ..schemes import Scheme
+from ._common import BALL_SPANS_PIECES, PeerMesh, import_library, register, several_pieces
+
+__all__ = [
+    "MESHLAB_METHOD", "MESHLAB_METHODS", "MESHLAB_SCALED", "MESHLAB_SCALE", "APSS_SCALE", "MESHLAB_ABORT",
+    "MESHLAB_GIVE_UP", "make_meshlab_principal", "make_meshlab_apss", "meshlab_K", "meshlab_H", "meshlab_taubin_K",
+    "meshlab_taubin_H", "meshlab_nc_K", "meshlab_nc_H", "meshlab_pca_K", "meshlab_pca_H", "meshlab_sdq_K",
+    "meshlab_sdq_H", "meshlab_apss_K", "meshlab_apss_H", "meshlab_meyer_K", "meshlab_meyer_H",
+]
+
+
+# --- MeshLab (pymeshlab) -----------------------------------------------------------------------------------------
+#: The method of MeshLab's principal-curvature filter used by ``meshlab_K`` / ``meshlab_H`` (its default).
+MESHLAB_METHOD = "Quadric Fitting"
+#: The methods of ``compute_curvature_principal_directions_per_vertex`` (pymeshlab 2025.07) -> name tag.
+MESHLAB_METHODS = {"Quadric Fitting": "", "Taubin approximation": "taubin", "Normal Cycles": "nc",
+                   "Principal Component Analysis": "pca", "Scale Dependent Quadric Fitting": "sdq"}
+#: The methods that read the filter's ``scale`` (a percentage of the bounding-box diagonal; its default 10 %).
+MESHLAB_SCALED = ("Principal Component Analysis", "Scale Dependent Quadric Fitting")
+MESHLAB_SCALE = 10.0
+#: Default ``filterscale`` of MeshLab's APSS curvature filter (a multiple of the local point spacing).
+APSS_SCALE = 2.0
+_ML_PRINCIPAL = "compute_curvature_principal_directions_per_vertex"
+_ML_DISCRETE = "compute_scalar_by_discrete_curvature_per_vertex"
+_ML_APSS = "compute_curvature_and_color_apss_per_vertex"
+
+
+def _meshlab_values(v: np.ndarray, f: np.ndarray, job: tuple) -> np.ndarray:
+    """MeshLab's filter ``job = (filter name, keyword arguments)`` on one mesh, in this process; the vertex quality.
+
+    It may abort the process: see :func:`_meshlab`.  A ``scale`` keyword is a
+    percentage (``pymeshlab.PercentageValue``).
+    """
+    import pymeshlab
+
+    filt, kwargs = job
+    kwargs = dict(kwargs)
+    if "scale" in kwargs:
+        kwargs["scale"] = pymeshlab.PercentageValue(float(kwargs["scale"]))
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=f.astype(np.int32)))
+    getattr(ms, filt)(**kwargs)
+    m = ms.current_mesh()
+    if m.vertex_number() != len(v):
+        raise ValueError(f"MeshLab kept {m.vertex_number()} of {len(v)} vertices")
+    return np.asarray(m.vertex_scalar_array(), dtype=np.float64)
+
+
+def _meshlab_child(conn, v, f, job) -> None:
+    import faulthandler
+    import os
+
+    faulthandler.disable()  # an abort here is expected and reported by the parent
+
+    # an abort's "double free or corruption" goes to this child's stderr: silence it (the parent warns)
+    os.environ["LIBC_FATAL_STDERR_"] = "1"
+    # and its progress lines ("average vertex num in each fit") go to this child's stdout: silence that too
+    with contextlib.suppress(OSError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.dup2(devnull, 1)
+    try:
+        conn.send(("ok", _meshlab_values(v, f, job)))
+    except BaseException as exc:  # noqa: BLE001 - reported to the parent in one line
+        refused = type(exc).__name__ == "PyMeshLabException"  # the filter declined this mesh (non-manifold, ...)
+        conn.send(("refused" if refused else "error", " ".join(f"{type(exc).__name__}: {exc}".split())))
+    finally:
+        conn.close()
+
+
+#: Why a MeshLab value can be NaN for a whole connected component (its filter aborted the process that ran it,
+#: or refused the mesh).
+MESHLAB_ABORT = ("MeshLab's filter aborted (Quadric Fitting does on some meshes with valence-4 vertices, e.g. the "
+                 "octahedron, on every valence-4 one-ring fan and on some fans with a gap) or refused the mesh "
+                 "(e.g. 'not 2-manifold faces'); values set to NaN")
+
+
+def _meshlab_forked(v: np.ndarray, f: np.ndarray, job: tuple, reasons: list):
+    """MeshLab's values on one mesh, computed in a forked child; None if the child aborted or the filter refused."""
+    import multiprocessing
+    import warnings
+
+    ctx = multiprocessing.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # Python >= 3.12: fork of a threaded process
+        proc = ctx.Process(target=_meshlab_child, args=(send, v, f, job), daemon=True)
+        proc.start()
+    send.close()
+    try:
+        status, payload = recv.recv()
+    except EOFError:
+        status, payload = "abort", None
+    finally:
+        recv.close()
+        proc.join()
+    if status == "error":
+        raise RuntimeError(payload)
+    if status == "refused":
+        reasons.append(payload)
+    return payload if status == "ok" else None
+
+
+#: An aborting group of at least this many connected components whose two halves both abort is given up
+#: (NaN) instead of being split further.
+MESHLAB_GIVE_UP = 16
+
+
+def _meshlab_by_components(v: np.ndarray, f: np.ndarray, job: tuple, reasons: list) -> tuple[np.ndarray, int]:
+    """After an abort: the values per group of connected components, bisecting the groups that abort.
+
+    Returns the values (NaN on the components of aborting groups) and the
+    number of such components.  A group of :data:`MESHLAB_GIVE_UP` or more
+    components whose two halves both abort is not split further.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(v)
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]]])
+    _, label = connected_components(coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n)),
+                                    directed=False)
+    face_label = label[f[:, 0]]
+    out = np.full(n, np.nan)
+    lost = [0]
+
+    def run(group):
+        keep = np.isin(face_label, group)
+        used = np.unique(f[keep])
+        compact = np.zeros(n, dtype=np.int64)
+        compact[used] = np.arange(used.size)
+        vals = _meshlab_forked(np.ascontiguousarray(v[used]), np.ascontiguousarray(compact[f[keep]]), job, reasons)
+        if vals is not None:
+            out[used] = vals
+        return vals is not None
+
+    def bisect(group):  # `group` is known to abort
+        if len(group) == 1:
+            lost[0] += 1
+            return
+        left, right = group[: len(group) // 2], group[len(group) // 2:]
+        ok_left, ok_right = run(left), run(right)
+        if not ok_left and not ok_right and len(group) >= MESHLAB_GIVE_UP:
+            lost[0] += len(group)
+            return
+        for ok, half in ((ok_left, left), (ok_right, right)):
+            if not ok:
+                bisect(half)
+
+    groups = np.unique(label[f.ravel()])
+    if groups.size > 1:
+        bisect(groups)
+    else:
+        lost[0] = 1
+    return out, lost[0]
+
+
+def _meshlab(V, F, job: tuple, who: str, normalise=None) -> np.ndarray:
+    """Run one MeshLab filter in a forked child process where the platform has ``fork`` (Linux, macOS).
+
+    MeshLab's quadric fitting aborts the whole process on some meshes ("double
+    free or corruption"), and every principal-curvature method refuses a mesh
+    with a non-manifold edge; in a child either only costs the child.  The mesh
+    is then split into its connected components, bisecting the groups that fail,
+    so that one bad component (a degenerate ring in a batch of fans) does not
+    cost the others their values; the components of failing groups get NaN,
+    with a RuntimeWarning saying why (:data:`MESHLAB_ABORT`).  Without ``fork``
+    the filter runs in this process.
+
+    Parameters
+    ----------
+    job : (str, dict)
+        The pymeshlab filter and its keyword arguments; the result is the vertex quality.
+    normalise : callable, optional
+        ``normalise(values (nU,), v, f) -> (nU,)`` on the compacted mesh (Normal Cycles' area).
+    """
+    import multiprocessing
+    import warnings
+
+    import_library("pymeshlab", who)
+    # MeshLab aborts on unreferenced vertices and on faces with two coincident corners: it sees neither
+    m = PeerMesh(V, F, drop_coincident=True)
+    if m.empty:
+        return m.nan()
+    if len(m.v) >= 2**31:
+        raise ValueError(f"MeshLab takes at most 2^31 - 1 vertices, got {len(m.v)}")
+    if ("scale" in job[1] or job[0] == _ML_APSS) and several_pieces(m.f, len(m.v)):
+        warnings.warn(f"{who}: {BALL_SPANS_PIECES}", RuntimeWarning, stacklevel=3)
+        return m.nan()
+    if "fork" not in multiprocessing.get_all_start_methods():
+        vals = _meshlab_values(m.v, m.f, job)
+    else:
+        reasons: list[str] = []
+        vals = _meshlab_forked(m.v, m.f, job, reasons)
+        if vals is None:
+            vals, lost = _meshlab_by_components(m.v, m.f, job, reasons)
+            why = f" ({reasons[0]})" if reasons else ""
+            warnings.warn(f"{who}: {MESHLAB_ABORT} on {lost} connected component(s){why}", RuntimeWarning,
+                          stacklevel=3)
+    if normalise is not None:
+        vals = normalise(vals, m.v, m.f)
+    return m.expand(vals)
+
+
+def _double_mixed_area(power: int):
+    """Normal Cycles' normalisation: divide by ``(2 A_mixed)**power`` (NaN where the mixed area is not positive)."""
+
+    def normalise(vals, v, f):
+        from ..mesh import vertex_curvature
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            area = np.asarray(vertex_curvature(v, f, "area_mixed"), dtype=np.float64)
+        with np.errstate(all="ignore"):
+            return np.where(area > 0, vals / (2.0 * area) ** power, np.nan)
+
+    return normalise
+
+
+def make_meshlab_principal(method: str = MESHLAB_METHOD, *, scale: float | None = None,
+                           suffix: str | None = None) -> dict[str, Scheme]:
+    """Register ``K`` and ``H`` of MeshLab's principal-curvature filter for one method (and scale).
+
+    ``compute_curvature_principal_directions_per_vertex(method=..., curvcolormethod="Gaussian Curvature" / "Mean
+    Curvature")`` in pymeshlab, single precision.  The quality MeshLab writes is ``K1 K2`` and ``(K1 + K2) / 2``
+    (checked against its "Min" and "Max" colours), signed by its vertex normal (positive on an outward sphere).
+
+    ``"Quadric Fitting"`` (default; ``meshlab_K`` / ``meshlab_H``)
+        a quadric fitted to the one-ring, pointwise.
+    ``"Taubin approximation"`` (``meshlab_taubin_*``)
+        Taubin 1995: the tensor ``sum_i w_i k_i T_i T_i^t`` of the directional curvatures
+        ``k_i = 2 N.(x - x_i) / |x - x_i|^2`` over the one-ring, area weights summing to 1; pointwise.
+        Registered ``start_dependent``: vcglib's weight of the first neighbour reads
+        ``vertices[(i - 1) % size]`` with an unsigned ``i = 0`` (not the last neighbour), so the value
+        depends on where MeshLab starts the ring (measured: a cyclic shift of a fan changes it).
+    ``"Normal Cycles"`` (``meshlab_nc_*``)
+        Cohen-Steiner & Morvan 2003: the eigenvalues of ``sum_e beta_e |e| e e^T`` over the spokes ``e`` of the
+        vertex (``beta_e`` the signed dihedral angle).  MeshLab returns them unnormalised, i.e. *integrated*
+        over a region of about twice the vertex's area (each spoke is counted at both ends: the trace is
+        ``2 sum beta |e| ~ 4 H A``).  We divide ``H`` by ``2 A_mixed`` and ``K`` by ``(2 A_mixed)^2`` (the
+        built-in ``area_mixed``): on an icosphere the raw ``H / A_mixed`` is 1.999 (median, level 4).
+    ``"Principal Component Analysis"`` (``meshlab_pca_*``)
+        Yang et al. 2006: from the eigenvalues of the covariance of Monte-Carlo samples within a ball of radius
+        ``scale`` % of the bounding-box diagonal.  On the unit sphere MeshLab's values are not curvatures
+        (median H about -600 at the default 10 %, and not 1 at any scale we tried): registered as shipped.
+    ``"Scale Dependent Quadric Fitting"`` (``meshlab_sdq[_s<scale>]_*``)
+        a quadric fitted to the vertices within ``scale`` % of the bounding-box diagonal.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`MESHLAB_METHODS`.
+    scale : float, optional
+        Only for :data:`MESHLAB_SCALED` methods: the filter's ``scale`` in percent of the bounding-box diagonal
+        (of the mesh passed: on a batch of disjoint patches, of the batch); default :data:`MESHLAB_SCALE`.
+    suffix : str, optional
+        Name part after ``meshlab``; default from the method tag and, if not the default, the scale.
+
+    Returns
+    -------
+    dict of str to Scheme
+        ``"K"``, ``"H"`` -> the registered records.
+    """
+    if method not in MESHLAB_METHODS:
+        raise ValueError(f"make_meshlab_principal: method must be one of {', '.join(map(repr, MESHLAB_METHODS))}, "
+                         f"got {method!r}")
+    if scale is not None:
+        if method not in MESHLAB_SCALED:
+            raise ValueError(f"make_meshlab_principal: method {method!r} has no scale (only "
+                             f"{' and '.join(MESHLAB_SCALED)})")
+        scale = float(scale)
+        if not (np.isfinite(scale) and 0 < scale <= 100):
+            raise ValueError(f"make_meshlab_principal: scale must be a percentage in (0, 100], got {scale!r}")
+        if scale == MESHLAB_SCALE:
+            scale = None
+    tag = MESHLAB_METHODS[method]
+    if suffix is None:
+        suffix = (f"_{tag}" if tag else "") + (f"_s{scale:g}" if scale is not None else "")
+    base = f"meshlab{suffix}"
+    pct = MESHLAB_SCALE if scale is None else scale
+    where = f" (scale {pct:g} % of the bounding-box diagonal)" if method in MESHLAB_SCALED else ""
+    ref = f"MeshLab compute_curvature_principal_directions_per_vertex, method '{method}'{where} (pymeshlab)"
+    kwargs = {"method": method, "autoclean": False}
+    if method in MESHLAB_SCALED:
+        kwargs["scale"] = pct
+
+    def quantity(q: str):
+        name = f"{base}_{q}"
+        job = (_ML_PRINCIPAL, {**kwargs, "curvcolormethod": "Gaussian Curvature" if q == "K" else "Mean Curvature"})
+        normalise = _double_mixed_area(2 if q == "K" else 1) if method == "Normal Cycles" else None
+
+        def scheme_func(V, F):
+            return _meshlab(V, F, job, name, normalise)
+
+        scheme_func.__name__ = scheme_func.__qualname__ = name
+        scheme_func.__doc__ = (f"{'Gaussian' if q == 'K' else 'Mean (signed)'} curvature of MeshLab's principal-"
+                               f"curvature filter, method {method!r}{where}, (nV,) float64, pointwise"
+                               + (" (divided by 2 A_mixed per principal value)" if normalise else "")
+                               + "; NaN at unreferenced vertices and on components MeshLab fails on.")
+        label = f"MeshLab {method[0].lower() + method[1:] if tag else 'quadric fitting'}{where}, {q}"
+        return register(scheme_func, name, "MeshLab", q, label,
+                         q + r"^{\mathrm{mlab" + (f",{tag}" if tag else "") + "}}", ref, slow=method in MESHLAB_SCALED,
+                         start_dependent=method == "Taubin approximation", requires=("pymeshlab",))
+
+    return {q: quantity(q) for q in ("K", "H")}
+
+
+def make_meshlab_apss(filterscale: float = APSS_SCALE, *, suffix: str | None = None) -> dict[str, Scheme]:
+    """Register ``K`` and ``H`` of MeshLab's APSS curvature (``compute_curvature_and_color_apss_per_vertex``).
+
+    Guennebaud & Gross 2007: an algebraic sphere fitted (moving least squares)
+    to the points within ``filterscale`` times the local point spacing, its
+    curvature at the projected vertex; pointwise.  ``K`` is its ``"Gauss"``
+    output; ``H`` is *half* its ``"Mean"`` output (MeshLab's APSS "Mean" is
+    ``K1 + K2``: about 2.14 on the unit sphere, where its K1 and K2 are 1.16 and
+    0.98).  Signed as MeshLab's vertex normals (positive on an outward sphere).
+
+    Parameters
+    ----------
+    filterscale : float
+        MeshLab's ``filterscale`` (> 0; its default :data:`APSS_SCALE`).
+
+    Returns
+    -------
+    dict of str to Scheme
+        ``"K"``, ``"H"`` -> the registered records (``meshlab_apss[_f<filterscale>]_K`` ...).
+    """
+    filterscale = float(filterscale)
+    if not (np.isfinite(filterscale) and filterscale > 0):
+        raise ValueError(f"make_meshlab_apss: filterscale must be a positive number, got {filterscale!r}")
+    if suffix is None:
+        suffix = "" if filterscale == APSS_SCALE else f"_f{filterscale:g}"
+    base = f"meshlab_apss{suffix}"
+    ref = f"MeshLab compute_curvature_and_color_apss_per_vertex, filterscale {filterscale:g} (APSS; pymeshlab)"
+
+    def quantity(q: str):
+        name = f"{base}_{q}"
+        job = (_ML_APSS, {"filterscale": filterscale, "curvaturetype": "Gauss" if q == "K" else "Mean"})
+        half = (lambda vals, v, f: 0.5 * vals) if q == "H" else None
+
+        def scheme_func(V, F):
+            return _meshlab(V, F, job, name, half)
+
+        scheme_func.__name__ = scheme_func.__qualname__ = name
+        scheme_func.__doc__ = (f"MeshLab's APSS {'Gaussian' if q == 'K' else 'mean (half its Mean)'} curvature, "
+                               f"filterscale {filterscale:g}, (nV,) float64, pointwise; NaN at unreferenced vertices.")
+        return register(scheme_func, name, "MeshLab", q, f"MeshLab APSS (filterscale {filterscale:g}), {q}",
+                         q + r"^{\mathrm{apss}}", ref, requires=("pymeshlab",))
+
+    return {q: quantity(q) for q in ("K", "H")}
+
+
+def meshlab_meyer_K(V, F):
+    """MeshLab's ``compute_scalar_by_discrete_curvature_per_vertex`` "Gaussian Curvature", (nV,) float64, pointwise.
+
+    vcglib's ``MeanAndGaussian``: the angle defect over Meyer et al.'s mixed
+    area, i.e. the built-in ``G4_mixed`` computed in single precision (the
+    defect ``2 pi - sum`` of float angles loses about ``1e-7`` rad: relative
+    differences of ~1e-3 on fine meshes, where the defect is small).  NaN at
+    unreferenced vertices.
+    """
+    return _meshlab(V, F, (_ML_DISCRETE, {"curvaturetype": "Gaussian Curvature"}), "meshlab_meyer_K")
+
+
+def meshlab_meyer_H(V, F):
+    """MeshLab's discrete "Mean Curvature" (Meyer et al.'s cotangent operator), (nV,) float64, pointwise.
+
+    ``|sum cot-weighted edges| / (4 A_mixed)`` signed by MeshLab's vertex normal: the built-in ``H_mixed`` in single
+    precision (positive on an outward sphere).  NaN at unreferenced vertices.
+    """
+    return _meshlab(V, F, (_ML_DISCRETE, {"curvaturetype": "Mean Curvature"}), "meshlab_meyer_H")
+
+
+_ml = {m: make_meshlab_principal(m) for m in ("Quadric Fitting", "Taubin approximation", "Normal Cycles",
+                                               "Principal Component Analysis", "Scale Dependent Quadric Fitting")}
+meshlab_K, meshlab_H = _ml["Quadric Fitting"]["K"].func, _ml["Quadric Fitting"]["H"].func
+meshlab_taubin_K, meshlab_taubin_H = _ml["Taubin approximation"]["K"].func, _ml["Taubin approximation"]["H"].func
+meshlab_nc_K, meshlab_nc_H = _ml["Normal Cycles"]["K"].func, _ml["Normal Cycles"]["H"].func
+meshlab_pca_K, meshlab_pca_H = (_ml["Principal Component Analysis"][q].func for q in ("K", "H"))
+meshlab_sdq_K, meshlab_sdq_H = (_ml["Scale Dependent Quadric Fitting"][q].func for q in ("K", "H"))
+_apss = make_meshlab_apss(APSS_SCALE)
+meshlab_apss_K, meshlab_apss_H = _apss["K"].func, _apss["H"].func
+_MESHLAB_MEYER = "MeshLab compute_scalar_by_discrete_curvature_per_vertex (vcglib MeanAndGaussian; Meyer et al. 2003)"
+register(meshlab_meyer_K, "meshlab_meyer_K", "MeshLab", "K", "MeshLab discrete K (Meyer, mixed area)",
+          r"K^{\mathrm{mlab,Meyer}}", _MESHLAB_MEYER, requires=("pymeshlab",))
+register(meshlab_meyer_H, "meshlab_meyer_H", "MeshLab", "H", "MeshLab discrete H (Meyer, mixed area)",
+          r"H^{\mathrm{mlab,Meyer}}", _MESHLAB_MEYER, requires=("pymeshlab",))
