@@ -350,9 +350,8 @@ def _load_entry_points() -> None:
     if _ENTRY_POINTS_LOADED:
         return
     _ENTRY_POINTS_LOADED = True
-    from importlib.metadata import entry_points
-
     import warnings
+    from importlib.metadata import entry_points
 
     for ep in entry_points(group=ENTRY_POINT_GROUP):  # one by one: a broken one is a warning, the others still load
         where = f"entry point {ep.name!r} ({ep.value}) of group {ENTRY_POINT_GROUP}"

@@ -413,8 +413,8 @@ def _steps(args, parser, stages) -> int:
     if args.out and args.out != "-" and os.path.exists(args.out) and os.path.exists(args.mesh) \
             and os.path.samefile(args.out, args.mesh):
         parser.error(f"argument --out: {args.out} is the input mesh; refusing to replace it")
-    from .readers import read_mesh
     from .mesh import vertex_curvature
+    from .readers import read_mesh
     from .schemes import SchemeError
 
     report = sys.stderr if args.out == "-" else sys.stdout

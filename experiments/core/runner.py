@@ -58,7 +58,7 @@ import numpy as np
 
 from curvature._progress import progress as progress_report
 from curvature._version import DISTRIBUTION
-from curvature.io import _pid_alive  # one test of "is that process alive", shared with the library
+from curvature.atomic import pid_alive as _pid_alive  # one test of "is that process alive", shared with the library
 
 __all__ = [
     "BACKENDS",

@@ -69,7 +69,7 @@ def test_off_face_records_of_unequal_length_are_not_reflowed(tmp_path):
 
 
 def test_off_token_counts_match_split():
-    from curvature.io import _tokens_per_line
+    from curvature._cells import tokens_per_line as _tokens_per_line
 
     lines = ["", " a  b ", "c", "\tx\ty z\r", "1\x0b2"]
     assert _tokens_per_line(lines).tolist() == [len(s.split()) for s in lines]
@@ -308,8 +308,8 @@ def test_ctrl_c_while_the_command_loads_is_one_line_and_130():
     # and exit status -2 (killed by SIGINT).
     import subprocess
 
-    code = ("import sys, os, signal, time; sys.argv[0] = '/x/bin/curvature'; import curvature; "
-            "os.kill(os.getpid(), signal.SIGINT); time.sleep(5); print('not interrupted')")
+    code = ("import sys, os, signal, time; from curvature.__main__ import install_loading_handler; "
+            "install_loading_handler(); os.kill(os.getpid(), signal.SIGINT); time.sleep(5); print('not interrupted')")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert (r.returncode, r.stderr, r.stdout) == (130, "curvature: interrupted\n", "")
     # main() puts Python's handler back, so that a Ctrl-C while computing is its own one line

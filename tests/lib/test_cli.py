@@ -167,7 +167,6 @@ def test_g5_numbering_note_in_help_and_summary(sphere_file, capsys):
 def test_g5_really_depends_on_the_numbering(tmp_path):
     """What the note says: renumbering the vertices moves G5 (not G2)."""
     from curvature.generate import random_sphere
-    from curvature.io import read_mesh
 
     v, f = random_sphere(200, 3)
     perm = np.random.default_rng(0).permutation(len(v))  # new index of old vertex i: inv[i]
@@ -386,19 +385,19 @@ def test_summary_counts_every_status_flag_generically():
 
 
 def test_unexpected_exceptions_are_one_line(sphere_file, monkeypatch, capsys):
-    import curvature.io as cio
+    import curvature.readers as readers
 
     def boom(*a, **k):
         raise RuntimeError("something\nbroke")
 
-    monkeypatch.setattr(cio, "read_mesh", boom)
+    monkeypatch.setattr(readers, "read_mesh", boom)
     assert main([str(sphere_file)]) == 1
     assert capsys.readouterr().err == "curvature: error: RuntimeError: something broke\n"
 
     def interrupt(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cio, "read_mesh", interrupt)
+    monkeypatch.setattr(readers, "read_mesh", interrupt)
     assert main([str(sphere_file)]) == 130
     assert capsys.readouterr().err == "curvature: interrupted\n"
 

@@ -84,8 +84,9 @@ def test_a_mesh_plugin_cannot_change_the_mesh_of_later_schemes_or_the_caller(plu
 
 def _has_igl() -> bool:
     try:
-        import curvature.peers  # noqa: F401
         import igl  # noqa: F401
+
+        import curvature.peers  # noqa: F401
     except ImportError:
         return False
     return True
@@ -209,7 +210,7 @@ def test_the_cli_gives_one_line_and_exit_2_for_any_misbehaving_plugin(tmp_path, 
 def test_an_entry_point_that_exits_at_import_is_one_line_and_exit_2(tmp_path, plugin_dir, monkeypatch, capsys):
     import importlib.metadata
 
-    from curvature import schemes as registry
+    from curvature import _registry as registry
     from curvature.cli import main
 
     mod = plugin_dir("ep_exit", "import sys\nsys.exit(0)\n")
@@ -250,7 +251,7 @@ def test_a_broken_entry_point_is_one_warning_and_the_others_work(plugin_dir, mon
     import importlib
     import importlib.metadata
 
-    from curvature import schemes as registry
+    from curvature import _registry as registry
 
     good = plugin_dir("ep_good", "import curvature\ndef ep_good_scheme(rings):\n"
                       "    return curvature.ring_curvature(rings, 'G2')\n")
@@ -370,8 +371,8 @@ def test_a_killed_writers_temp_file_is_removed_by_the_next_write_and_nothing_els
     from curvature.io import write_vertex_values
 
     out = tmp_path / "v.csv"
-    code = ("import os, sys\nfrom curvature.io import _atomic\n"
-            "with _atomic(sys.argv[1], 'w') as (fh, tmp):\n    fh.write('x' * 100000)\n    fh.flush()\n"
+    code = ("import os, sys\nfrom curvature.atomic import atomic_write\n"
+            "with atomic_write(sys.argv[1], 'w') as (fh, tmp):\n    fh.write('x' * 100000)\n    fh.flush()\n"
             "    print(tmp, flush=True)\n    os._exit(9)\n")
     r = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, timeout=60)
     left = r.stdout.strip()

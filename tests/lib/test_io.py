@@ -509,9 +509,9 @@ def run(x):
 
 def test_watchdog_stops_a_reader_that_loops(tmp_path, monkeypatch):
     """meshio's ANSYS reader loops forever on a cut .msh; the watchdog turns that into one line."""
-    import curvature.io as cio
+    import curvature._budget as budget
 
-    monkeypatch.setattr(cio, "READ_SECONDS", (0.5, 0.0))
+    monkeypatch.setattr(budget, "READ_SECONDS", (0.5, 0.0))
     p = tmp_path / "cut.msh"
     p.write_bytes(b'(1 "m')
     t0 = time.monotonic()
@@ -530,9 +530,9 @@ def _write(path, v, f, **kw):
 
 _FUZZ = r"""
 import warnings
-import curvature.io as cio
+import curvature._budget as budget
 from curvature.io import read_mesh
-cio.READ_SECONDS = (2.0, 0.0)
+budget.READ_SECONDS = (2.0, 0.0)
 
 def run(src, out):
     data = open(src, "rb").read()

@@ -15,7 +15,13 @@ import curvature
 from curvature import SCHEMES
 from curvature.mesh import VertexStatus
 from curvature.sampling import (
-    MAX_PATCH_RINGS, lattice_patch, patch_height, polar_patch, regular_patch, regular_rings, separate_patches,
+    MAX_PATCH_RINGS,
+    lattice_patch,
+    patch_height,
+    polar_patch,
+    regular_patch,
+    regular_rings,
+    separate_patches,
 )  # fmt: skip
 
 RNG = np.random.default_rng(17)

@@ -1,9 +1,9 @@
 """curvature.peers: the estimators of libigl, trimesh, VTK (PyVista) and MeshLab as mesh-level schemes.
 
 Each test needing a library is skipped with a reason when it is missing (``make test``
-installs the ``peers`` extra).  ``curvature.peers`` is imported inside the tests, not at
-collection time, so that the registry seen by the contract tests does not depend on
-this file.
+installs the ``peers`` extra).  ``curvature.peers`` is imported at collection: the adapters' own
+records say what each needs (:attr:`curvature.Scheme.requires`).  The contract tests load every entry point
+themselves, so the registry they see does not depend on this file.
 """
 
 from __future__ import annotations
@@ -22,14 +22,10 @@ from curvature.sampling import regular_rings, ring_truth
 
 LIBS = {"igl": "libigl", "trimesh": "trimesh", "pyvista": "pyvista", "pymeshlab": "pymeshlab", "rtree": "rtree",
         "gpytoolbox": "gpytoolbox", "robust_laplacian": "robust-laplacian"}
-NEEDS = {
-    "igl_K_mixed": ["igl"], "igl_H": ["igl"], "igl_quadric_K": ["igl"], "igl_quadric_H": ["igl"],
-    "igl_quadric_k_min": ["igl"], "igl_quadric_k_max": ["igl"], "trimesh_ball_K": ["trimesh"],
-    "trimesh_ball_H": ["trimesh", "rtree"], "vtk_K": ["pyvista"], "vtk_H": ["pyvista"],
-    "meshlab_K": ["pymeshlab"], "meshlab_H": ["pymeshlab"],
-    **{f"meshlab_{m}_{q}": ["pymeshlab"] for m in ("taubin", "nc", "pca", "sdq", "apss", "meyer") for q in "KH"},
-    "gpy_K_mixed": ["gpytoolbox"], "gpy_H": ["gpytoolbox"], "robust_H": ["robust_laplacian"],
-}
+import curvature.peers  # noqa: E402 - registers the adapters whose records are read below
+
+#: What each adapter needs, as its registration declares it (:attr:`curvature.Scheme.requires`).
+NEEDS = {name: curvature.get_scheme(name).requires for name in curvature.peers.PEERS}
 #: MeshLab's PCA method, registered as shipped: its values are not curvatures (test_meshlab_pca_is_not_a_curvature)
 NOT_CURVATURES = ("meshlab_pca_K", "meshlab_pca_H")
 ALL = list(NEEDS)
@@ -78,7 +74,12 @@ def sphere_values(peers):
 
 
 def test_registered_as_mesh_level_signed_schemes(peers):
-    assert set(peers.PEERS) == set(ALL)
+    assert len(ALL) == 27 and ALL[0] == "igl_K_mixed" and ALL[-1] == "robust_H"  # the display order
+    package = {"libigl": "igl", "trimesh": "trimesh", "VTK": "pyvista", "MeshLab": "pymeshlab",
+               "gpytoolbox": "gpytoolbox", "robust-laplacian": "robust_laplacian"}
+    for name in ALL:  # each declares the package of its library first, and only packages of the extra
+        assert NEEDS[name][0] == package[peers.LIBRARY[name]] and set(NEEDS[name]) <= set(LIBS), name
+    assert NEEDS["trimesh_ball_H"] == ("trimesh", "rtree")  # trimesh's edge tree
     for name in ALL:
         rec = curvature.get_scheme(name)
         assert rec.level == "mesh" and rec.signed and not rec.builtin and rec.module == "curvature.peers"
@@ -279,11 +280,14 @@ def test_trimesh_ball_is_the_measure_over_pi_r2(peers):
 
 def test_factories_register_other_parameters(peers, monkeypatch):
     _need("igl", "trimesh")
-    from curvature import schemes as registry
+    from curvature import _registry as registry
 
     # the registry and the peers' library map as they were after this test (the leaderboard's slow default reads them)
     monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
-    monkeypatch.setattr(peers, "LIBRARY", dict(peers.LIBRARY))
+    from curvature.peers import _common
+
+    monkeypatch.setattr(_common, "LIBRARY", dict(_common.LIBRARY))  # where register() fills it
+    monkeypatch.setattr(peers, "LIBRARY", _common.LIBRARY)
     recs = peers.make_igl_quadric(2)
     assert [r.name for r in recs.values()] == ["igl_quadric_r2_K", "igl_quadric_r2_H", "igl_quadric_r2_k_min",
                                                "igl_quadric_r2_k_max"]
@@ -387,7 +391,7 @@ def test_meshlab_meyer_and_gpytoolbox_reproduce_the_builtins(peers):
 def test_gpytoolbox_and_robust_laplacian_are_undefined_at_the_boundary(peers):
     """A lone one-ring: the centre is defined, its boundary neighbours are NaN (gpytoolbox would give a 0 defect)."""
     _need("gpytoolbox", "robust_laplacian")
-    from curvature.rings import fan_mesh
+    from curvature.evaluate import fan_mesh
 
     v, f = fan_mesh(regular_rings(np.array([[1.0, 0.3, 2.0]]), 6, 1e-2))  # vertex 0 is the centre
     for name in ("gpy_K_mixed", "gpy_H", "robust_H"):
@@ -443,7 +447,7 @@ def test_meshlab_apss_mean_is_k1_plus_k2(peers):
     """Why meshlab_apss_H halves MeshLab's APSS "Mean": it equals its K1 + K2 (and "Gauss" K1 K2), vertex by vertex."""
     _need("pymeshlab")
     v, f = random_sphere(1500, 14)
-    raw = {c: peers._meshlab_values(v, f, (peers._ML_APSS, {"curvaturetype": c}))
+    raw = {c: peers.meshlab._meshlab_values(v, f, (peers.meshlab._ML_APSS, {"curvaturetype": c}))
            for c in ("Mean", "Gauss", "K1", "K2")}
     np.testing.assert_allclose(raw["Mean"], raw["K1"] + raw["K2"], rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(raw["Gauss"], raw["K1"] * raw["K2"], rtol=1e-5, atol=1e-6)
@@ -456,7 +460,7 @@ def test_meshlab_pca_is_not_a_curvature_and_rimls_is_zero(peers):
     _need("pymeshlab")
     v, f = random_sphere(2000, 15)
     assert np.median(np.abs(peers.meshlab_pca_H(v, f) - 1.0)) > 10.0
-    rimls = peers._meshlab_values(v, f, ("compute_curvature_and_color_rimls_per_vertex", {"curvaturetype": "Mean"}))
+    rimls = peers.meshlab._meshlab_values(v, f, ("compute_curvature_and_color_rimls_per_vertex", {"curvaturetype": "Mean"}))
     assert np.all(rimls == 0.0)
 
 
@@ -465,10 +469,13 @@ def test_trimesh_ball_at_a_fixed_fraction_of_the_diagonal(peers, monkeypatch):
     _need("trimesh")
     from scipy.spatial import cKDTree
 
-    from curvature import schemes as registry
+    from curvature import _registry as registry
 
     monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
-    monkeypatch.setattr(peers, "LIBRARY", dict(peers.LIBRARY))
+    from curvature.peers import _common
+
+    monkeypatch.setattr(_common, "LIBRARY", dict(_common.LIBRARY))  # where register() fills it
+    monkeypatch.setattr(peers, "LIBRARY", _common.LIBRARY)
     rec = peers.make_trimesh_ball(fraction=0.1)["K"]
     assert rec.name == "trimesh_ball_f0.1_K" and rec.slow
     v, f = random_sphere(1500, 8)
@@ -482,10 +489,13 @@ def test_fixed_size_balls_are_undefined_on_a_batch_of_pieces(peers, monkeypatch)
     """MeshLab's scaled methods and trimesh's fraction balls on ring_curvature's fans (all at the origin): NaN and a
     warning, not a ball that spans other fans."""
     _need("pymeshlab", "trimesh")
-    from curvature import schemes as registry
+    from curvature import _registry as registry
 
     monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
-    monkeypatch.setattr(peers, "LIBRARY", dict(peers.LIBRARY))
+    from curvature.peers import _common
+
+    monkeypatch.setattr(_common, "LIBRARY", dict(_common.LIBRARY))  # where register() fills it
+    monkeypatch.setattr(peers, "LIBRARY", _common.LIBRARY)
     ball = peers.make_trimesh_ball(fraction=0.05)["K"].name
     rings = regular_rings(np.random.default_rng(16).uniform(-1, 1, (6, 3)), 6, 0.1)
     for name in ("meshlab_sdq_H", "meshlab_pca_K", "meshlab_apss_H", ball):

@@ -8,7 +8,7 @@ import pytest
 
 import curvature
 from curvature import SCHEMES, RingStatus, ring_curvature, ring_status
-from curvature.rings import _CHUNK
+from curvature.evaluate import CHUNK as _CHUNK
 
 ALL = list(SCHEMES)
 

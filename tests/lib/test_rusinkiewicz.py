@@ -38,7 +38,7 @@ def test_the_issue_number_on_the_regular_patch():
 
 
 def test_on_a_lone_fan_it_gives_K_over_4_with_one_warning():
-    import curvature.rings as rings_mod
+    import curvature.evaluate as rings_mod
 
     rings_mod._fan_warned = False
     r = regular_rings([[1.0, 0.3, 2.0]], 6, 1e-3)

@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import sys
-import textwrap
-
 import numpy as np
 import pytest
 
 import curvature
-from curvature import SchemeError, get_scheme, register_scheme, ring_curvature, vertex_curvature
+from curvature import SchemeError, _registry, get_scheme, register_scheme, ring_curvature, vertex_curvature
 from curvature import schemes as registry
 from curvature.generate import random_sphere
 from curvature.sampling import regular_rings, ring_truth
@@ -170,9 +167,41 @@ def test_entry_points_register_installed_schemes(plugin_dir, monkeypatch):
     import importlib.metadata
 
     monkeypatch.setattr(importlib.metadata, "entry_points", lambda group: [EP()] if group == "curvature.schemes" else [])
-    monkeypatch.setattr(registry, "_ENTRY_POINTS_LOADED", False)
+    monkeypatch.setattr(_registry, "_ENTRY_POINTS_LOADED", False)
     _, rings = _rings()
     np.testing.assert_array_equal(ring_curvature(rings, "ep_scheme"), ring_curvature(rings, "G2"))
+
+
+def test_a_module_entry_point_registers_every_scheme_it_decorates(plugin_dir, monkeypatch):
+    """One entry point per module (how the peers register): loading it imports the module, which registers all."""
+    mod = plugin_dir("ep_module_plugin", """
+        import curvature
+
+        @curvature.scheme(name="ep_mod_a", estimates="K")
+        def a(rings):
+            return curvature.ring_curvature(rings, "G2")
+
+        @curvature.scheme(name="ep_mod_b", estimates="H", requires=("numpy",))
+        def b(rings):
+            return curvature.ring_curvature(rings, "H1_signed")
+    """)
+
+    class EP:
+        name, value = "whatever", mod
+
+        def load(self):
+            import importlib
+            return importlib.import_module(mod)  # what importlib.metadata does for a value without ':'
+
+    import importlib.metadata
+
+    monkeypatch.setattr(importlib.metadata, "entry_points", lambda group: [EP()] if group == "curvature.schemes" else [])
+    monkeypatch.setattr(_registry, "_ENTRY_POINTS_LOADED", False)
+    _, rings = _rings()
+    np.testing.assert_array_equal(ring_curvature(rings, "ep_mod_b"), ring_curvature(rings, "H1_signed"))
+    assert get_scheme("ep_mod_a").module == mod and get_scheme("ep_mod_b").requires == ("numpy",)
+    with pytest.raises(SchemeError, match="unknown name 'whatever'"):  # the module's entry-point name is no scheme
+        get_scheme("whatever")
 
 
 # --- plugins that misbehave: one line naming the scheme and its module -------------------------
