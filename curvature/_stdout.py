@@ -21,7 +21,8 @@ class StdoutError(Exception):
 
 @contextlib.contextmanager
 def writing_stdout(active: bool = True):
-    """Within the block, an ``OSError`` (but a broken pipe) is :class:`StdoutError` if `active`: we were writing stdout."""
+    """Within the block, an ``OSError`` (but a broken pipe) is :class:`StdoutError` if `active`: we were writing
+    standard output."""
     try:
         yield
     except BrokenPipeError:

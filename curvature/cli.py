@@ -140,7 +140,8 @@ def _parser() -> argparse.ArgumentParser:
         "(checked before the mesh is read) or a misbehaving plugin scheme, 130 interrupted, 141 standard output "
         "closed early (silent).",
     )
-    p.add_argument("mesh", type=os.path.expanduser, help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
+    p.add_argument("mesh", type=os.path.expanduser,
+                   help="mesh file (OBJ/OFF: own readers; PLY/STL/GLB: trimesh; others: meshio)")
     p.add_argument(
         "--scheme",
         nargs="+",
@@ -499,7 +500,8 @@ def main(argv: list[str] | None = None) -> int:
     on Ctrl-C, 141 (quietly) when standard output is closed early.  Every
     error is one line on stderr, never a traceback.
     """
-    if os.getcwd() not in sys.path:  # `--scheme mymodule:fn` finds mymodule.py in the working folder, as `python -m` would
+    # `--scheme mymodule:fn` finds mymodule.py in the working folder, as `python -m` would
+    if os.getcwd() not in sys.path:
         sys.path.append(os.getcwd())
     parser = _parser()
     try:

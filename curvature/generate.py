@@ -400,7 +400,8 @@ def check_torus(n_points: int, R, r) -> None:
         One line starting with the radius to change, ``"R: "`` or ``"r: "``.
     """
     for key, x in (("R", R), ("r", r)):
-        if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)) or not np.isfinite(x) or x <= 0:
+        number = isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
+        if not number or not np.isfinite(x) or x <= 0:
             raise ValueError(f"{key}: must be a positive finite number, got {x!r}")
     lo, hi = TORUS_SIZE
     for key, x in (("R", R), ("r", r)):

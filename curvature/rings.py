@@ -348,13 +348,17 @@ class RingGeometry:
     cross_norm = property(lambda self: self._cross_norm.T, doc="``|e_i x e_{i+1}| = 2 area(p_i p p_{i+1})``, (M, n).")
     dot = property(lambda self: self._dot.T, doc="``e_i . e_{i+1}``, (M, n).")
     d2 = property(lambda self: self._d2.T, doc="``d_i^2 = |p_{i+1} - p_i|^2``, (M, n).")
-    gamma = property(lambda self: self._gamma.T, doc="Corner angle ``gamma_i = atan2(|e_i x e_{i+1}|, e_i . e_{i+1})``, (M, n).")
+    gamma = property(lambda self: self._gamma.T,
+                     doc="Corner angle ``gamma_i = atan2(|e_i x e_{i+1}|, e_i . e_{i+1})``, (M, n).")
     sin_gamma = property(lambda self: self._sin_gamma.T, doc="``sin(gamma_i)``, (M, n).")
     cos_gamma = property(lambda self: self._cos_gamma.T, doc="``cos(gamma_i)``, (M, n).")
     cot_p = property(lambda self: self._cot_p.T, doc="Cotangent of the angle at ``p`` (``gamma_i``), (M, n).")
-    cot_a = property(lambda self: self._cot_a.T, doc="Cotangent of the angle at ``p_i`` of triangle ``i`` (opposite edge ``p p_{i+1}``), (M, n).")
-    cot_b = property(lambda self: self._cot_b.T, doc="Cotangent of the angle at ``p_{i+1}`` of triangle ``i`` (opposite edge ``p p_i``), (M, n).")
-    voronoi_part = property(lambda self: self._voronoi_part.T, doc="Circumcentric Voronoi part of triangle ``i`` at ``p`` (signed), (M, n).")
+    cot_a = property(lambda self: self._cot_a.T,
+                     doc="Cotangent of the angle at ``p_i`` of triangle ``i`` (opposite edge ``p p_{i+1}``), (M, n).")
+    cot_b = property(lambda self: self._cot_b.T,
+                     doc="Cotangent of the angle at ``p_{i+1}`` of triangle ``i`` (opposite edge ``p p_i``), (M, n).")
+    voronoi_part = property(lambda self: self._voronoi_part.T,
+                            doc="Circumcentric Voronoi part of triangle ``i`` at ``p`` (signed), (M, n).")
 
     @cached_property
     def edge_weight(self):

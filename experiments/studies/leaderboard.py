@@ -448,7 +448,7 @@ def _task(kind: str, tuning=(), **kw):
 # --- speed ---------------------------------------------------------------------------------------------------------
 def _time_once(rec, v, f) -> float:
     from curvature.peers import clear_cache
-    from curvature.rings import readonly_inputs
+    from curvature.evaluate import readonly_inputs
 
     clear_cache()
     args = readonly_inputs((v, f))  # as every scheme call: a plugin cannot change the mesh the next one times

@@ -241,7 +241,8 @@ def test_a_full_standard_output_is_one_line_saying_so_exit_1(sphere_file, extra)
         r = subprocess.run([sys.executable, "-m", "curvature.cli", *args], stdout=full, stderr=subprocess.PIPE,
                            text=True, timeout=120)
     err = [ln for ln in r.stderr.splitlines() if ln.startswith("curvature:")]
-    assert r.returncode == 1 and err == ["curvature: cannot write to standard output: No space left on device"], r.stderr
+    assert r.returncode == 1, r.stderr
+    assert err == ["curvature: cannot write to standard output: No space left on device"], r.stderr
     assert "Traceback" not in r.stderr and "Exception ignored" not in r.stderr
 
 

@@ -30,7 +30,7 @@ def test_random_sphere_is_oriented_outward_for_every_seed(n):
     """
     seeds = np.arange(500)
     meshes = [random_sphere(n, int(seed)) for seed in seeds]
-    for v, f in meshes:
+    for _v, f in meshes:
         assert f.shape == (2 * n - 4, 3) and f.dtype == np.int64
     v = np.concatenate([m[0] for m in meshes])
     f = np.concatenate([m[1] + s * n for s, m in enumerate(meshes)])
@@ -85,7 +85,8 @@ def test_outward_hull_faces_on_hulls_away_from_the_origin():
         p = rng.standard_normal((6, 3)) + np.array([5.0, 0.0, 0.0])  # the origin is outside the hull
         f = outward_hull_faces(p)
         assert curvature.orient_faces(f, 6)[1] == 0 and _signed_volume(p, f) > 0
-        wrong_before += curvature.orient_faces(orient_outward(p, f), 6)[1] > 0 or _signed_volume(p, orient_outward(p, f)) < 0
+        old = orient_outward(p, f)
+        wrong_before += curvature.orient_faces(old, 6)[1] > 0 or _signed_volume(p, old) < 0
     assert wrong_before > 0  # the old method really fails here
 
 
@@ -243,7 +244,8 @@ def test_gauss_bonnet(surface, chi):
 @pytest.mark.parametrize(
     "n, R, r, match",
     [
-        (500, 1e3, 0.4, r"random_torus: R: R/r = 2500 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 100000 vertices, got N = 500"),
+        (500, 1e3, 0.4,
+         r"random_torus: R: R/r = 2500 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 100000 vertices, got N = 500"),
         (500, 1e300, 0.4, r"random_torus: R: must be in \[1e-100, 1e\+100\]"),
         (500, 1.0, 1e-101, r"random_torus: r: must be in \[1e-100, 1e\+100\]"),
         (500, 1.4, 1.0, r"random_torus: R: R/r = 1.4 is below 1.5"),

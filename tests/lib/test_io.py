@@ -95,7 +95,8 @@ def test_pentagon_among_triangles_is_fan_triangulated(tmp_path):
     sides = [[k, (k + 1) % 5, 5] for k in range(5)]
     base = [4, 3, 2, 1, 0]  # clockwise seen from +z: outward on the bottom
     path = _obj(tmp_path / "pyramid.obj", v, sides[:2] + [base] + sides[2:])
-    with pytest.warns(UserWarning, match=r"pyramid\.obj: fan-triangulated 1 polygon cell \(1 with 5 vertices\) into 3 triangles"):
+    with pytest.warns(UserWarning, match=r"pyramid\.obj: fan-triangulated 1 polygon cell \(1 with 5 vertices\) "
+                                         r"into 3 triangles"):
         rv, rf = read_mesh(path)
     assert np.array_equal(rf, sides[:2] + [[4, 3, 2], [4, 2, 1], [4, 1, 0]] + sides[2:])  # file order kept
     values, status = vertex_curvature(rv, rf, ["defect", "G2"], return_status=True)
@@ -116,7 +117,8 @@ def test_lines_and_vertices_are_skipped_with_a_warning(tmp_path, sphere):
     path = tmp_path / "mixed.vtk"
     cells = [("triangle", f), ("line", np.array([[0, 1], [1, 2]])), ("vertex", np.array([[3]]))]
     meshio.write(path, meshio.Mesh(v, cells))
-    with pytest.warns(UserWarning, match=r"mixed\.vtk: skipped 2 'line' cells, 1 'vertex' cell \(not surface polygons\)"):
+    with pytest.warns(UserWarning, match=r"mixed\.vtk: skipped 2 'line' cells, 1 'vertex' cell \(not surface "
+                                         r"polygons\)"):
         rv, rf = read_mesh(path)
     assert np.array_equal(rf, f) and np.array_equal(rv, v)
 
@@ -260,7 +262,8 @@ def test_obj_vertex_colours_texture_normals_objects_and_materials(tmp_path):
 @pytest.mark.parametrize(
     "line, message",
     [
-        ("f 1 2 123456789012345678901", r"line 4: 'f 1 2 123456789012345678901': vertex index 123456789012345678901 is out of range"),
+        ("f 1 2 123456789012345678901", r"line 4: 'f 1 2 123456789012345678901': vertex index "
+                                        r"123456789012345678901 is out of range"),
         ("f 1 2 -7", r"line 4: 'f 1 2 -7': relative index -7 points before the first vertex \(3 vertices"),
         ("f 0 1 2", r"line 4: 'f 0 1 2': vertex index 0 \(OBJ indices start at 1\)"),
         ("f 1 2 x", r"line 4: 'f 1 2 x': a face entry is not an integer index"),
@@ -301,7 +304,8 @@ def test_off_with_quads_and_a_pentagon(tmp_path):
 def test_off_truncated_face_list_is_an_error(tmp_path):
     p = tmp_path / "cut.off"
     p.write_text("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n")
-    with pytest.raises(ValueError, match=r"cut\.off: the header announces 4 vertices and 4 faces, the file holds 7 lines of data \(truncated\?\)"):
+    with pytest.raises(ValueError, match=r"cut\.off: the header announces 4 vertices and 4 faces, the file "
+                                         r"holds 7 lines of data \(truncated\?\)"):
         read_mesh(p)
     p.write_text("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3\n")
     with pytest.raises(ValueError, match=r"cut\.off: face record 3 \('3 0 3'\): fewer indices than its size"):
@@ -623,10 +627,14 @@ def test_merge_tolerance_semantics():
 @pytest.mark.parametrize(
     "faces, message",
     [
-        (np.array([[0, 1, 2**63 + 5]], dtype=np.uint64), r"face 0 = \[0, 1, 9223372036854775813\] has a vertex index out of range \(uint64 indices\)"),
-        (np.array([[0.0, 1.0, 1e19]]), r"face 0 = \[0.0, 1.0, 1e\+19\] has a vertex index out of range \(float64 indices\)"),
-        (np.array([[0.0, 1.0, -1e19]]), r"face 0 = \[0.0, 1.0, -1e\+19\] has a negative vertex index \(float64 indices\)"),
-        (np.array([[0, 1, 3]], dtype=np.uint8), r"face 0 = \[0, 1, 3\] has a vertex index out of range \(uint8 indices\)"),
+        (np.array([[0, 1, 2**63 + 5]], dtype=np.uint64), r"face 0 = \[0, 1, 9223372036854775813\] has a vertex "
+                                                         r"index out of range \(uint64 indices\)"),
+        (np.array([[0.0, 1.0, 1e19]]), r"face 0 = \[0.0, 1.0, 1e\+19\] has a vertex index out of range "
+                                       r"\(float64 indices\)"),
+        (np.array([[0.0, 1.0, -1e19]]), r"face 0 = \[0.0, 1.0, -1e\+19\] has a negative vertex index \(float64 "
+                                        r"indices\)"),
+        (np.array([[0, 1, 3]], dtype=np.uint8), r"face 0 = \[0, 1, 3\] has a vertex index out of range \(uint8 "
+                                                r"indices\)"),
     ],
 )
 def test_huge_float_and_unsigned_faces_are_reported_as_given(faces, message):

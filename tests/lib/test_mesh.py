@@ -92,14 +92,14 @@ def _circumcentric_voronoi_area(v, f):
     """Pure circumcentric Voronoi area per vertex, from the faces (independent code)."""
     area = np.zeros(v.shape[0])
     for k in range(3):
-        i, j, l = f[:, k], f[:, (k + 1) % 3], f[:, (k + 2) % 3]
-        # angle at j (opposite edge i-l) and at l (opposite edge i-j)
+        i, j, m = f[:, k], f[:, (k + 1) % 3], f[:, (k + 2) % 3]
+        # angle at j (opposite edge i-m) and at m (opposite edge i-j)
         def cot(at, p, q):
             a, b = v[p] - v[at], v[q] - v[at]
             return np.einsum("ij,ij->i", a, b) / np.linalg.norm(np.cross(a, b), axis=1)
         eij = np.sum((v[j] - v[i]) ** 2, axis=1)
-        eil = np.sum((v[l] - v[i]) ** 2, axis=1)
-        np.add.at(area, i, (eij * cot(l, i, j) + eil * cot(j, i, l)) / 8.0)
+        eil = np.sum((v[m] - v[i]) ** 2, axis=1)
+        np.add.at(area, i, (eij * cot(m, i, j) + eil * cot(j, i, m)) / 8.0)
     return area
 
 
@@ -545,7 +545,7 @@ def test_vertex_ids_wider_than_the_packed_sort_key():
         exp = np.take_along_axis(exp, (start[:, None] + np.arange(n)) % n, axis=1)
         assert np.array_equal(ring, exp)
     out = vertex_curvature(vb, ids[f], SEVEN)
-    for n, (vids, ring) in rings.items():
+    for vids, ring in rings.values():
         exact = ring_curvature(gather_rings(vb, vids, ring), SEVEN)
         assert all(np.array_equal(out[s][vids], exact[s]) for s in SEVEN)
     for s in ["G1", "H1", "G4_mixed"]:  # other ring starts: equal up to rounding

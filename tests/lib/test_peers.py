@@ -91,7 +91,8 @@ def test_registered_as_mesh_level_signed_schemes(peers):
 
 
 def test_library_imports_without_the_peers_extra():
-    """`import curvature.peers` imports no peer library; an adapter without its library says which extra, in one line."""
+    """`import curvature.peers` imports no peer library; an adapter without its library says which extra, in one
+    line."""
     code = r"""
 import sys, importlib.abc
 class Block(importlib.abc.MetaPathFinder):
@@ -460,7 +461,8 @@ def test_meshlab_pca_is_not_a_curvature_and_rimls_is_zero(peers):
     _need("pymeshlab")
     v, f = random_sphere(2000, 15)
     assert np.median(np.abs(peers.meshlab_pca_H(v, f) - 1.0)) > 10.0
-    rimls = peers.meshlab._meshlab_values(v, f, ("compute_curvature_and_color_rimls_per_vertex", {"curvaturetype": "Mean"}))
+    rimls = peers.meshlab._meshlab_values(v, f, ("compute_curvature_and_color_rimls_per_vertex",
+                                                 {"curvaturetype": "Mean"}))
     assert np.all(rimls == 0.0)
 
 

@@ -26,7 +26,8 @@ ALL = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1", "k_min", "k_max", "defect
 
 
 def random_ring(rng, n, *, irregular=0.4, z_scale=0.4, r_range=(0.3, 1.5)):
-    """A star-shaped ring: angular gaps ``2 pi / n * (1 +- irregular)`` (all < 0.9 pi), radii in `r_range`, heights ``z_scale * r * N(0, 1)``."""
+    """A star-shaped ring: angular gaps ``2 pi / n * (1 +- irregular)`` (all < 0.9 pi), radii in `r_range`,
+    heights ``z_scale * r * N(0, 1)``."""
     while True:  # star-shaped: every angular gap below 0.9 pi
         gaps = 2 * np.pi / n * (1 + irregular * rng.uniform(-1, 1, n))
         gaps *= 2 * np.pi / gaps.sum()
@@ -70,7 +71,8 @@ def _mp_reference(ring):
         defect = 2 * mpmath.pi - sum(gam)
         area = sum(tri)
         s_p = sum(
-            (eta[i] * eta[nxt(i)] - mpmath.cos(gam[i]) / 2 * (eta[i] ** 2 + eta[nxt(i)] ** 2)) / (4 * mpmath.sin(gam[i]))
+            (eta[i] * eta[nxt(i)] - mpmath.cos(gam[i]) / 2 * (eta[i] ** 2 + eta[nxt(i)] ** 2))
+            / (4 * mpmath.sin(gam[i]))
             for i in range(n)
         )
         d2 = [dot(P[nxt(i)] - P[i], P[nxt(i)] - P[i]) for i in range(n)]
@@ -93,7 +95,8 @@ def _mp_reference(ring):
         a5 = sum(
             (
                 eta[i] * eta[nxt(i)] / 2 * (1 - mpmath.cos(2 * phi[i]) * mpmath.cos(2 * phi[i + 1]))
-                - mpmath.cos(gam[i]) / 4 * (eta[i] ** 2 * mpmath.sin(phi[i]) ** 2 + eta[nxt(i)] ** 2 * mpmath.sin(phi[i + 1]) ** 2)
+                - mpmath.cos(gam[i]) / 4
+                * (eta[i] ** 2 * mpmath.sin(phi[i]) ** 2 + eta[nxt(i)] ** 2 * mpmath.sin(phi[i + 1]) ** 2)
             )
             / (4 * mpmath.sin(gam[i]))
             for i in range(n)

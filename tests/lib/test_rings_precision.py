@@ -86,7 +86,7 @@ def test_g2_relative_error_is_the_cancellation_bound_over_the_defect():
     a = (0.7, -0.3, 0.4)
     rings = np.stack([regular_quadratic_ring(a, 6, eta) for eta in ETAS])
     got = ring_curvature(rings, ["G2", "defect"])
-    for ring, g2, d in zip(rings, got["G2"], got["defect"]):
+    for ring, g2, _d in zip(rings, got["G2"], got["defect"]):
         with mpmath.workdps(50):
             ref_d = mp_defect(ring)
             P = [[mpmath.mpf(float(c)) for c in p] for p in ring]

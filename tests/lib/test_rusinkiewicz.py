@@ -57,8 +57,8 @@ def test_order_two_at_regular_lattice_vertices_on_quadratic_patches(n):
     truth = ring_truth(a)
     l1 = 2.0 ** -np.arange(4, 9)
     err = {"K": [], "H": []}
-    for l in l1:
-        v, f, c = regular_patch(a, n, l, rings=3)
+    for eta in l1:
+        v, f, c = regular_patch(a, n, eta, rings=3)
         err["K"].append(np.mean(np.abs(R.rusink_K(v, f)[c] - truth["K"])))
         err["H"].append(np.mean(np.abs(R.rusink_H(v, f)[c] - truth["H"])))
     for q, e in err.items():

@@ -49,7 +49,8 @@ def test_zero_e_k_on_axes():
             assert _rel_spread(rings) < 1e-14
             # on the axes the point stays in the plane and l_k = eta
             assert abs(rings[0, n // 4, 2]) < 1e-15 * l1**2  # cos(pi/2) is not exactly 0 in floating point
-            np.testing.assert_allclose(np.hypot(rings[0, n // 4, 0], rings[0, n // 4, 1]), np.linalg.norm(rings[0, 0]), rtol=1e-15)
+            np.testing.assert_allclose(np.hypot(rings[0, n // 4, 0], rings[0, n // 4, 1]), np.linalg.norm(rings[0, 0]),
+                                       rtol=1e-15)
             rings_c = regular_rings(a, n, l1, cubic=np.array([[0.0, 2.0, -3.0, 0.0]]))
             assert _rel_spread(rings_c) < 1e-14
 
@@ -70,7 +71,8 @@ def test_points_lie_on_the_surface():
     rings = regular_rings(COEFFS, 7, 0.1, cubic=CUBIC)
     x, y, z = rings[..., 0], rings[..., 1], rings[..., 2]
     a, c = COEFFS[:, :, None], CUBIC[:, :, None]
-    f = a[:, 0] * x**2 + a[:, 1] * x * y + a[:, 2] * y**2 + c[:, 0] * x**3 + c[:, 1] * x**2 * y + c[:, 2] * x * y**2 + c[:, 3] * y**3
+    f = (a[:, 0] * x**2 + a[:, 1] * x * y + a[:, 2] * y**2
+         + c[:, 0] * x**3 + c[:, 1] * x**2 * y + c[:, 2] * x * y**2 + c[:, 3] * y**3)
     np.testing.assert_allclose(z, f, rtol=1e-13, atol=1e-16)
 
 
@@ -137,7 +139,8 @@ def test_validation(args, match):
 def test_valence_is_bounded_before_anything_is_allocated():
     from curvature.sampling import MAX_VALENCE
 
-    with pytest.raises(ValueError, match=r"n: the valence must be <= MAX_VALENCE = 64 \(a bound on memory\), got 1000000000"):
+    with pytest.raises(ValueError, match=r"n: the valence must be <= MAX_VALENCE = 64 \(a bound on memory\), "
+                                         r"got 1000000000"):
         regular_rings(np.ones((2, 3)), 10**9, 0.1)  # 24 GB per ring row if it were built
     with pytest.raises(ValueError, match="got 65"):
         regular_rings(np.ones((2, 3)), MAX_VALENCE + 1, 0.1)

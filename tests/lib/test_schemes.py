@@ -166,7 +166,8 @@ def test_entry_points_register_installed_schemes(plugin_dir, monkeypatch):
 
     import importlib.metadata
 
-    monkeypatch.setattr(importlib.metadata, "entry_points", lambda group: [EP()] if group == "curvature.schemes" else [])
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        lambda group: [EP()] if group == "curvature.schemes" else [])
     monkeypatch.setattr(_registry, "_ENTRY_POINTS_LOADED", False)
     _, rings = _rings()
     np.testing.assert_array_equal(ring_curvature(rings, "ep_scheme"), ring_curvature(rings, "G2"))
@@ -195,7 +196,8 @@ def test_a_module_entry_point_registers_every_scheme_it_decorates(plugin_dir, mo
 
     import importlib.metadata
 
-    monkeypatch.setattr(importlib.metadata, "entry_points", lambda group: [EP()] if group == "curvature.schemes" else [])
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        lambda group: [EP()] if group == "curvature.schemes" else [])
     monkeypatch.setattr(_registry, "_ENTRY_POINTS_LOADED", False)
     _, rings = _rings()
     np.testing.assert_array_equal(ring_curvature(rings, "ep_mod_b"), ring_curvature(rings, "H1_signed"))
@@ -208,13 +210,17 @@ def test_a_module_entry_point_registers_every_scheme_it_decorates(plugin_dir, mo
 
 
 @pytest.mark.parametrize(("source", "spec", "words"), [
-    ("raise ImportError('no such thing')", "broken_import:f", ["'broken_import:f'", "cannot import module 'broken_import'",
+    ("raise ImportError('no such thing')", "broken_import:f", ["'broken_import:f'", "cannot import module "
+                                                                                    "'broken_import'",
                                                               "ImportError: no such thing"]),
     ("x = 3", "not_callable:x", ["'not_callable:x'", "is a int, not a function"]),
     ("def f(r):\n    return r", "no_attr:g", ["module 'no_attr' has no attribute 'g'"]),
-    ("def f(rings):\n    raise ZeroDivisionError('boom')", "raises:f", ["scheme 'f' (module raises) raised ZeroDivisionError: boom"]),
-    ("def f(rings):\n    return rings[:, 0, 0].astype(int)", "int_dtype:f", ["(module int_dtype) returned dtype int64"]),
-    ("def f(rings):\n    return rings[:, :, 0]", "bad_shape:f", ["(module bad_shape) returned shape (50, 7); expected (50,)"]),
+    ("def f(rings):\n    raise ZeroDivisionError('boom')", "raises:f", ["scheme 'f' (module raises) raised "
+                                                                        "ZeroDivisionError: boom"]),
+    ("def f(rings):\n    return rings[:, 0, 0].astype(int)", "int_dtype:f", ["(module int_dtype) returned dtype "
+                                                                             "int64"]),
+    ("def f(rings):\n    return rings[:, :, 0]", "bad_shape:f", ["(module bad_shape) returned shape (50, 7); "
+                                                                 "expected (50,)"]),
     ("def f(rings):\n    return None", "returns_none:f", ["returned NoneType"]),
     ("import sys\ndef f(rings):\n    sys.exit(0)", "exits:f", ["scheme 'f' (module exits) raised SystemExit"]),
     ("import curvature\n@curvature.scheme(name='G1')\ndef f(rings):\n    return rings[:, 0, 0]", "clash:f",

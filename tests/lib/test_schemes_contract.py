@@ -11,15 +11,25 @@ Each scheme must honour what its registry record declares:
   principal pair becomes ``(-k_max, -k_min)``;
 * invariance under cyclic shifts of the ring, unless ``start_dependent``;
 * NaN for degenerate rings (a zero edge, a non-finite coordinate).
+
+The built-ins are checked further on random rings (hypothesis; the tables come from their records: the scale
+power, the start dependence, the signedness): rigid motions of the whole configuration (applied to absolute
+points, so the offsets are recomputed in floating point) and reflections; scaling, bit-exact for ``s = 2^k``;
+reversal and cyclic shifts, unless ``start_dependent``.  G5 (and everything built on it: the principal pairs,
+the discriminant, G5_cyclic) is start dependent: the paper's ``phi_i = gamma_1 + ... + gamma_i`` measure angles
+from ``p_1``, so G5 changes on an irregular ring when the ring is shifted (documented in ``ring_curvature``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 import curvature
-from curvature.schemes import _load_entry_points
+from curvature import RingGeometry, ring_curvature
+from curvature._registry import _load_entry_points
 
 pytest.importorskip("examples.quadric_fit")  # the example plugin registers quadric_K, quadric_H
 try:  # the peers (an extra) register through the entry points
@@ -167,3 +177,160 @@ def test_every_registered_scheme_is_covered():
     except ImportError:
         return
     assert {"igl_K_mixed", "igl_H", "vtk_K"} <= set(NAMES)  # the peers, through the entry points
+
+
+# --- the built-ins on random rings (hypothesis), every table from the registry ---------------------------------
+BUILTINS = curvature.list_schemes(builtin=True)
+SYMMETRIC = [s for s in BUILTINS if not curvature.get_scheme(s).start_dependent]
+#: value(s ring) = s^POWER value(ring)
+POWER = {s: curvature.get_scheme(s).scale_power for s in BUILTINS}
+#: the schemes built on G5 (whose tolerance carries G5's conditioning): the start-dependent ones
+G5_BASED = [s for s in BUILTINS if curvature.get_scheme(s).start_dependent]
+
+SETTINGS = settings(max_examples=50, deadline=None)
+
+
+def random_ring(rng, n, irregular, z_scale):
+    """Star-shaped ring (angular gaps < 0.9 pi), radii in [0.4, 1.5], heights z_scale * r * N(0, 1)."""
+    while True:
+        gaps = 2 * np.pi / n * (1 + irregular * rng.uniform(-1, 1, n))
+        gaps *= 2 * np.pi / gaps.sum()
+        if gaps.max() < 0.9 * np.pi:
+            break
+    t = rng.uniform(0, 2 * np.pi) + np.cumsum(gaps)
+    r = rng.uniform(0.4, 1.5, n)
+    return np.column_stack([r * np.cos(t), r * np.sin(t), z_scale * r * rng.standard_normal(n)])
+
+
+def rotation(rng):
+    q = rng.standard_normal(4)
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+rings_params = st.tuples(
+    st.integers(3, 10),  # valence
+    st.integers(0, 2**32 - 1),  # seed of the geometry
+    st.floats(0.0, 0.6),  # irregularity of the angles
+    st.floats(0.0, 1.0),  # height scale (0: flat)
+)
+
+
+def condition(ring):
+    """Scale-free sizes used in tolerances: L = max |e_i|, and G5's conditioning |S_p| / |2A - S_p| (both readings)."""
+    geo = RingGeometry(ring[None])
+    c = max(float(np.abs(geo.module / (2 * a - geo.module))[0]) for a in (geo.area_g5, geo.area_g5_cyclic))
+    return np.linalg.norm(ring, axis=1).max(), c
+
+
+def assert_same(a, b, ring, names, *, rtol):
+    """a[name] == b[name] up to rounding, compared in scale-free units (G L^2, H L, ...)."""
+    L, cond5 = condition(ring)
+    for k in names:
+        x, y = a[k] * L ** -POWER[k], b[k] * L ** -POWER[k]
+        if np.isnan(x) and np.isnan(y):  # undefined in both (a denominator <= 0): the same verdict
+            continue
+        tol = rtol * (1 + abs(x)) * (1 + cond5 if k in G5_BASED else 1)
+        if curvature.get_scheme(k).estimates in ("k_min", "k_max"):  # sqrt(max(H^2 - G5, 0)) near 0 amplifies
+            tol = max(tol, np.sqrt(rtol) * (1 + abs(x)))  # rounding to ~sqrt(eps)
+        assert abs(x - y) <= tol, (k, x, y)
+
+
+def evaluate(ring, names=BUILTINS):
+    out = ring_curvature(ring[None], names)
+    return {k: float(v[0]) for k, v in out.items()}
+
+
+def as_flipped(values: dict) -> dict:
+    """What each built-in gives on the orientation-flipped ring, from its values on the ring (:func:`_flipped`)."""
+    out = {}
+    for name, v in values.items():
+        rec = curvature.get_scheme(name)
+        if rec.signed and rec.estimates == "H":
+            out[name] = -v
+        elif rec.signed and rec.estimates in PAIR:
+            out[name] = -values[name.replace(rec.estimates, PAIR[rec.estimates])]
+        else:
+            out[name] = v
+    return out
+
+
+@SETTINGS
+@given(rings_params, st.integers(0, 2**32 - 1), st.booleans())
+def test_builtins_under_random_rigid_motions_and_reflections(params, seed, reflect):
+    n, gseed, irregular, z_scale = params
+    ring = random_ring(np.random.default_rng(gseed), n, irregular, z_scale)
+    rng = np.random.default_rng(seed)
+    Q = rotation(rng)
+    if reflect:
+        Q = Q @ np.diag([1.0, 1.0, -1.0])
+    p = rng.uniform(-5, 5, 3)  # absolute position of the centre
+    t = rng.uniform(-5, 5, 3)
+    moved = ((ring + p) @ Q.T + t) - (p @ Q.T + t)  # offsets recomputed after the motion
+    a = evaluate(ring)
+    assert_same(as_flipped(a) if reflect else a, evaluate(moved), ring, BUILTINS, rtol=1e-9)
+
+
+@SETTINGS
+@given(rings_params, st.integers(-30, 30))
+def test_builtins_power_of_two_scaling_is_bit_exact(params, k):
+    n, gseed, irregular, z_scale = params
+    ring = random_ring(np.random.default_rng(gseed), n, irregular, z_scale)
+    s = 2.0**k
+    # the claim is about an exactly scaled ring: not one whose subnormal coordinates lost digits in s * ring
+    # (a flat ring with heights of 5e-324 becomes exactly flat at s = 1/2, and the sign of its H is then 0)
+    assume(np.array_equal((s * ring) / s, ring))
+    a, b = evaluate(ring), evaluate(s * ring)
+    tiny = np.finfo(float).tiny
+    for name in BUILTINS:
+        if min(abs(a[name]), abs(b[name])) < tiny:  # a subnormal value has fewer digits: exactness cannot hold
+            assert abs(b[name] * s ** -POWER[name] - a[name]) <= 2.0 ** abs(POWER[name] * k) * 2 * tiny, name
+            continue
+        assert np.array_equal(b[name] * s ** -POWER[name], a[name], equal_nan=True), name
+
+
+@SETTINGS
+@given(rings_params, st.floats(1e-3, 1e3))
+def test_builtins_scaling(params, s):
+    n, gseed, irregular, z_scale = params
+    ring = random_ring(np.random.default_rng(gseed), n, irregular, z_scale)
+    a, b = evaluate(ring), evaluate(s * ring)
+    scaled = {k: b[k] * s ** -POWER[k] for k in BUILTINS}
+    assert_same(a, scaled, ring, BUILTINS, rtol=1e-11)
+
+
+@SETTINGS
+@given(rings_params, st.integers(1, 9))
+def test_builtins_reversal_and_cyclic_shift(params, shift):
+    n, gseed, irregular, z_scale = params
+    ring = random_ring(np.random.default_rng(gseed), n, irregular, z_scale)
+    a = evaluate(ring, SYMMETRIC)
+    assert_same(as_flipped(a), evaluate(ring[::-1].copy(), SYMMETRIC), ring, SYMMETRIC, rtol=1e-11)
+    assert_same(a, evaluate(np.roll(ring, shift % n, axis=0), SYMMETRIC), ring, SYMMETRIC, rtol=1e-11)
+
+
+def test_the_tables_come_from_the_records():
+    assert POWER["G2"] == -2 and POWER["H1"] == -1 and POWER["defect"] == 0 and POWER["area_mixed"] == 2
+    assert "G5" not in SYMMETRIC and "G1" in SYMMETRIC and {"G5", "k_min", "k_max", "G5_cyclic"} <= set(G5_BASED)
+
+
+def test_g5_depends_on_the_first_neighbour_of_an_irregular_ring():
+    rng = np.random.default_rng(3)
+    rings = np.stack([random_ring(rng, 6, 0.5, 0.5) for _ in range(200)])
+    g5 = ring_curvature(rings, "G5")
+    shifted = ring_curvature(np.roll(rings, 1, axis=1), "G5")
+    rel = np.abs(shifted - g5) / np.abs(g5)
+    assert np.mean(rel > 1e-6) > 0.95
+    assert np.median(rel) > 1e-2  # not a rounding effect: a different number
+    # ... whereas G5 of the shifted ring is still invariant under rigid motions (checked above)
+    # and, on a regular ring of a symmetric surface (a sphere), does not change with the shift:
+    t = 2 * np.pi * np.arange(6) / 6
+    a = 0.1
+    sph = np.column_stack([np.sin(a) * np.cos(t), np.sin(a) * np.sin(t), np.full(6, np.cos(a) - 1.0)])[None]
+    assert ring_curvature(np.roll(sph, 2, axis=1), "G5")[0] == pytest.approx(ring_curvature(sph, "G5")[0], rel=1e-12)
