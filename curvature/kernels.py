@@ -5,6 +5,10 @@ of rings; ``cache`` holds what the kernels of the same block already computed (G
 curvatures and the discriminant).  :data:`BUILTINS` is the one list of the built-ins, in display order:
 :mod:`curvature.evaluate` registers every row (:class:`curvature.Scheme`, ``builtin=True``) and the registry
 (:mod:`curvature.schemes`) is the source of truth from then on; nothing else lists built-in names.
+
+The kernels and the rounding bounds read the geometry's corner-major arrays (``g._voronoi_part``, ``g._n``,
+``g._e``: private to :mod:`curvature.rings` and this module, which were one module before), so that every sum
+runs in the same order as before the split: the values are bit-identical.
 """
 
 from __future__ import annotations
