@@ -126,3 +126,19 @@ def test_the_console_script_runs_through_the_entry_module():
     assert ep.value == "curvature.__main__:main"
     r = subprocess.run([sys.executable, "-m", "curvature", "--version"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and r.stdout.startswith("curvature ") and r.stderr == ""
+
+
+def test_ctrl_c_while_the_console_script_loads_the_command_is_one_line_and_130():
+    # the SIGINT arrives while the command (curvature.cli) imports numpy, after main() installed its handler
+    code = ("import builtins, os, signal, sys\n"
+            "real = builtins.__import__\n"
+            "def spy(name, *a, **k):\n"
+            "    if name == 'numpy':\n"
+            "        os.kill(os.getpid(), signal.SIGINT)\n"
+            "    return real(name, *a, **k)\n"
+            "builtins.__import__ = spy\n"
+            "from curvature.__main__ import main\n"
+            "assert 'numpy' not in sys.modules\n"
+            "sys.exit(main(['--version']))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert (r.returncode, r.stderr, r.stdout) == (130, "curvature: interrupted\n", "")
