@@ -38,7 +38,7 @@ def test_the_issue_number_on_the_regular_patch():
 
 
 def test_on_a_lone_fan_it_gives_K_over_4_with_one_warning():
-    import curvature.rings as rings_mod
+    import curvature.evaluate as rings_mod
 
     rings_mod._fan_warned = False
     r = regular_rings([[1.0, 0.3, 2.0]], 6, 1e-3)
@@ -57,8 +57,8 @@ def test_order_two_at_regular_lattice_vertices_on_quadratic_patches(n):
     truth = ring_truth(a)
     l1 = 2.0 ** -np.arange(4, 9)
     err = {"K": [], "H": []}
-    for l in l1:
-        v, f, c = regular_patch(a, n, l, rings=3)
+    for eta in l1:
+        v, f, c = regular_patch(a, n, eta, rings=3)
         err["K"].append(np.mean(np.abs(R.rusink_K(v, f)[c] - truth["K"])))
         err["H"].append(np.mean(np.abs(R.rusink_H(v, f)[c] - truth["H"])))
     for q, e in err.items():
