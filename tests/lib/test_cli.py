@@ -167,7 +167,6 @@ def test_g5_numbering_note_in_help_and_summary(sphere_file, capsys):
 def test_g5_really_depends_on_the_numbering(tmp_path):
     """What the note says: renumbering the vertices moves G5 (not G2)."""
     from curvature.generate import random_sphere
-    from curvature.io import read_mesh
 
     v, f = random_sphere(200, 3)
     perm = np.random.default_rng(0).permutation(len(v))  # new index of old vertex i: inv[i]
@@ -244,7 +243,8 @@ def test_a_full_standard_output_is_one_line_saying_so_exit_1(sphere_file, extra)
         r = subprocess.run([sys.executable, "-m", "curvature.cli", *args], stdout=full, stderr=subprocess.PIPE,
                            text=True, timeout=120)
     err = [ln for ln in r.stderr.splitlines() if ln.startswith("curvature:")]
-    assert r.returncode == 1 and err == ["curvature: cannot write to standard output: No space left on device"], r.stderr
+    assert r.returncode == 1, r.stderr
+    assert err == ["curvature: cannot write to standard output: No space left on device"], r.stderr
     assert "Traceback" not in r.stderr and "Exception ignored" not in r.stderr
 
 
@@ -389,19 +389,19 @@ def test_summary_counts_every_status_flag_generically():
 
 
 def test_unexpected_exceptions_are_one_line(sphere_file, monkeypatch, capsys):
-    import curvature.io as cio
+    import curvature.readers as readers
 
     def boom(*a, **k):
         raise RuntimeError("something\nbroke")
 
-    monkeypatch.setattr(cio, "read_mesh", boom)
+    monkeypatch.setattr(readers, "read_mesh", boom)
     assert main([str(sphere_file)]) == 1
     assert capsys.readouterr().err == "curvature: error: RuntimeError: something broke\n"
 
     def interrupt(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cio, "read_mesh", interrupt)
+    monkeypatch.setattr(readers, "read_mesh", interrupt)
     assert main([str(sphere_file)]) == 130
     assert capsys.readouterr().err == "curvature: interrupted\n"
 
@@ -493,8 +493,8 @@ def test_ctrl_c_while_the_command_loads_is_one_line_and_130():
     # and exit status -2 (killed by SIGINT).
     import subprocess
 
-    code = ("import sys, os, signal, time; sys.argv[0] = '/x/bin/curvature'; import curvature; "
-            "os.kill(os.getpid(), signal.SIGINT); time.sleep(5); print('not interrupted')")
+    code = ("import sys, os, signal, time; from curvature.__main__ import install_loading_handler; "
+            "install_loading_handler(); os.kill(os.getpid(), signal.SIGINT); time.sleep(5); print('not interrupted')")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert (r.returncode, r.stderr, r.stdout) == (130, "curvature: interrupted\n", "")
     # main() puts Python's handler back, so that a Ctrl-C while computing is its own one line
