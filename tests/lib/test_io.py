@@ -883,12 +883,14 @@ PLY_HEAD = ("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty
             "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n")
 
 
-@pytest.mark.parametrize("body, face", [("4 0 1 2\n3 0 2 3\n", 0), ("3 0 1 2\n2 0 2 3\n", 1), ("3 0 1 2\n3 0 2 3 1\n", 1)])
+@pytest.mark.parametrize("body, face", [("4 0 1 2\n3 0 2 3\n", 0), ("3 0 1 2\n2 0 2 3\n", 1),
+                                        ("3 0 1 2\n3 0 2 3 1\n", 1)])
 def test_ascii_ply_list_count_must_match_its_record(tmp_path, body, face):
     # Before: trimesh ignored the count of equally long records: '4 0 1 2' was read as triangle 0 1 2.
     p = tmp_path / "c.ply"
     p.write_text(PLY_HEAD + body)
-    with pytest.raises(ValueError, match=rf"c.ply: face {face} \('.*'\): its list count says \d indices, the record holds"):
+    says = r"its list count says \d indices, the record holds"
+    with pytest.raises(ValueError, match=rf"c.ply: face {face} \('.*'\): {says}"):
         read_mesh(p)
 
 
