@@ -4,12 +4,14 @@
   ``H1_copy`` of an unsigned H, ``G4_mixed_mesh`` at mesh level, run on fan meshes where the experiment has rings)
   give the built-ins' numbers in every table, and are named in the findings like them.
 * **Backends**: the same config run sequentially and on loky's process pool (two workers, which import the plugin
-  module themselves) writes the same tables, value for value (timings aside).
+  module themselves) writes the same tables, value for value (timings aside).  In ``make test`` for the experiments
+  of :data:`FAST_BACKEND`, for every experiment in ``make test-slow`` (a second run of each, on a process pool).
 * **Refused configs**: an unknown key or a bad ``n_jobs`` is one line naming the key and the file, exit status 2,
   and a previous output in the ``--out`` folder is left byte for byte as it was.
 
 Each experiment runs on its smoke config (tests/smoke/<name>.yaml) with the scheme list replaced by the built-ins and
-their copies; the previous output of the refusals is the session's shared smoke run (tests/conftest.py).
+their copies; the previous output of the refusals is the session's shared smoke run (tests/conftest.py).  The parity
+runs of the costliest experiments (:data:`COSTLY`) are in ``make test-slow`` (and CI) only.
 """
 
 from __future__ import annotations
@@ -41,6 +43,24 @@ REFERENCE = re.compile(r"theory|published|paper|^ratio|reference")
 FIT = re.compile(r"^(order|constant|residual|order_median|local_order|n_points|n_levels_at_floor)$")
 ERROR = re.compile(r"^(err|error|mean|median)")
 EXPERIMENTS = smokeruns.experiments()
+#: The experiments whose two parity runs (sequential and loky, on their smoke configs with the plugin copies) cost the
+#: most (measured under load: leaderboard 54 s, compare 28 s, meshers 21 s, the rest a few seconds each): their
+#: parity, backend and signed-scheme checks run in ``make test-slow`` (and CI), the refusals in ``make test``.
+COSTLY = ("compare", "leaderboard", "meshers")
+
+
+#: The experiments whose loky run (a second run, on a pool of two worker processes that import the library and the
+#: plugin) is in ``make test``: two cheap ones with a backend key (table1's own smoke run is on loky too); the loky
+#: runs of the others are in ``make test-slow`` (and CI).
+FAST_BACKEND = ("table1", "theorem41")
+
+
+def _params(names, fast=None):
+    """`names`, sorted, the :data:`COSTLY` ones (and those not in `fast`, if given) marked slow."""
+    return [pytest.param(n, marks=pytest.mark.slow) if n in COSTLY or (fast is not None and n not in fast) else n
+            for n in sorted(names)]
+
+
 pytestmark = pytest.mark.skipif(smokeruns.MAKE is None,
                                 reason="needs make (the experiments are read from the Makefile)")
 
@@ -57,25 +77,27 @@ def _config(tmp_path, name: str, backend: str, n_jobs: int):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """``runs(name) -> (sequential output, loky output)``: the parity runs of experiment `name`, computed once."""
+    """``runs(name, backend="sequential") -> output folder`` (None for loky if the experiment has no backend key): the
+    parity run of experiment `name` on `backend` (loky: two workers), computed once."""
     from experiments.core.runner import _kill_loky_workers
 
     done = {}
 
-    def get(name):
-        if name not in done:
-            tmp = tmp_path_factory.mktemp(name)
+    def get(name, backend="sequential"):
+        if (name, backend) not in done:
             module = smokeruns.recipe_module(EXPERIMENTS[name])
-            outs = []
             has_backend = "backend" in yaml.safe_load(smokeruns.smoke_config(EXPERIMENTS[name]).read_text())
-            for backend, n_jobs in (("sequential", 1), ("loky", 2))[:2 if has_backend else 1]:
-                out = tmp / f"out-{backend}"
-                argv = ["--config", _config(tmp, name, backend, n_jobs), "--out", out, "--schemes", *SCHEMES]
-                rc, _, err = smokeruns.in_process(module, argv)
-                assert rc == 0, f"{module} {' '.join(map(str, argv))}: exit {rc}\n{err[-3000:]}"
-                outs.append(out)
-            done[name] = (*outs, None)[:2]
-        return done[name]
+            if backend != "sequential" and not has_backend:
+                done[name, backend] = None
+                return None
+            tmp = tmp_path_factory.mktemp(f"{name}-{backend}")
+            out = tmp / f"out-{backend}"
+            n_jobs = 1 if backend == "sequential" else 2
+            argv = ["--config", _config(tmp, name, backend, n_jobs), "--out", out, "--schemes", *SCHEMES]
+            rc, _, err = smokeruns.in_process(module, argv)
+            assert rc == 0, f"{module} {' '.join(map(str, argv))}: exit {rc}\n{err[-3000:]}"
+            done[name, backend] = out
+        return done[name, backend]
 
     _kill_loky_workers()  # the pool's workers start with this process' sys.path and import the plugin afresh
     yield get
@@ -143,9 +165,9 @@ def _compare_rows(name, fname, df, text, copy, orig) -> int:
     return 1
 
 
-@pytest.mark.parametrize("name", sorted(EXPERIMENTS))
+@pytest.mark.parametrize("name", _params(EXPERIMENTS))
 def test_plugin_copies_give_the_builtins_numbers(runs, name):
-    seq, _ = runs(name)
+    seq = runs(name)
     compared = 0
     for fname, df in _tables(seq).items():
         text = [c for c in df.columns if c not in _numbers(df) and not TIMING.search(c)]
@@ -252,10 +274,10 @@ SPECIFIC = {"counterexample": _counterexample, "cubic": _cubic, "leaderboard": _
             "surfaces": _surfaces, "theorem41": _theorem41, "twomesh": _twomesh, "valence3": _valence3}
 
 
-@pytest.mark.parametrize("name", sorted(SPECIFIC))
+@pytest.mark.parametrize("name", _params(SPECIFIC))
 def test_signed_schemes_and_plugins_in_the_parity_run(runs, name):
     assert name in EXPERIMENTS, f"{name} is no longer a make target"
-    SPECIFIC[name](runs(name)[0])
+    SPECIFIC[name](runs(name))
 
 
 #: Rows that differ from run to run, whatever the backend (a bug to fix, left out here, reported): pymeshlab's
@@ -263,9 +285,9 @@ def test_signed_schemes_and_plugins_in_the_parity_run(runs, name):
 UNSTABLE = {"meshers": ("family", re.compile(r"remeshed"))}
 
 
-@pytest.mark.parametrize("name", sorted(EXPERIMENTS))
+@pytest.mark.parametrize("name", _params(EXPERIMENTS, fast=FAST_BACKEND))
 def test_loky_gives_the_sequential_numbers(runs, name):
-    seq, loky = runs(name)
+    seq, loky = runs(name), runs(name, "loky")
     if loky is None:
         pytest.skip(f"{name} has no backend key (it runs in its own process only)")
     a, b = _tables(seq), _tables(loky)

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 import curvature
 from curvature.generate import random_sphere
@@ -18,27 +19,9 @@ from curvature.generate import random_sphere
 ROOT = Path(__file__).resolve().parents[2]
 PEER_LIBS = ("igl", "pyvista", "pymeshlab", "gpytoolbox", "robust_laplacian")
 
-TINY = """
-seed: 20260101
-n_jobs: 1
-backend: sequential
-schemes: [G2, G4_mixed, H1_signed, k_max_signed, igl_K_mixed, igl_H, igl_quadric_k_min, trimesh_ball_K, vtk_K,
-          meshlab_H, meshlab_meyer_K, gpy_H, robust_H]
-slow: [igl_quadric_k_min, igl_quadric_r2_k_min]
-slow_max_N: 300
-regular: {valences: [5, 6], M: 12, levels: {n_levels: 3}}
-sphere: {N: [100, 400], trials: 1}
-ellipsoid: {N: [200, 400]}
-torus: {N: [200, 400]}
-noise: {N: [200, 400], powers: [2, 3], c: [0.5]}
-fit: {n_finest: 2}
-speed: {N: 3000, pilot_N: 1000, budget_s: 1.0}
-tuning:
-  - factory: "curvature.peers:make_igl_quadric"
-    grid: [2, 5]
-  - factory: "curvature.peers:make_trimesh_ball"
-    grid: [{fraction: 0.2}]
-"""
+#: The run the tests below read: the session's shared smoke run of `make leaderboard` (tests/conftest.py
+#: ``smoke_runs``), on this config.
+SMOKE_CONFIG = ROOT / "tests" / "smoke" / "leaderboard.yaml"
 
 
 def _need_peers():
@@ -48,19 +31,13 @@ def _need_peers():
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory, run_quiet):
-    """One run of TINY through ``main(argv)`` in this process (the subprocess and Makefile path of the same
-    command is `make leaderboard`'s smoke run, tests/harness/test_make_targets.py)."""
-    from experiments.studies import leaderboard as lb
-
+def tiny(smoke_runs):
+    """The output folder of `make leaderboard` on tests/smoke/leaderboard.yaml, run once per session in this process
+    and shared with tests/harness/test_make_targets.py (which tests its command line and Makefile path)."""
     _need_peers()
-    d = tmp_path_factory.mktemp("leaderboard")
-    cfg = d / "tiny.yaml"
-    cfg.write_text(TINY)
-    out = d / "out"
-    rc, _, err = run_quiet(lb.main, "--config", cfg, "--out", out)
-    assert rc == 0, err[-3000:]
-    return out
+    r = smoke_runs("leaderboard")
+    assert r.returncode == 0, r.why()
+    return r.out
 
 
 def test_outputs(tiny):
@@ -97,7 +74,7 @@ def test_three_peer_libraries_on_all_five_protocols(tiny):
 def test_adapters_reproduce_the_builtins_on_table2_spheres(tiny):
     a = pd.read_csv(tiny / "agreement.csv")
     pairs = dict(zip(a.scheme, a.builtin))
-    # every adapter of TINY that equals a built-in (curvature.peers.EQUIVALENT), and only those
+    # every adapter of the smoke config that equals a built-in (curvature.peers.EQUIVALENT), and only those
     assert pairs == {"igl_K_mixed": "G4_mixed", "igl_H": "H_mixed", "vtk_K": "G1", "meshlab_meyer_K": "G4_mixed",
                      "gpy_H": "H_mixed"}
     double = a[a.scheme != "meshlab_meyer_K"]
@@ -122,16 +99,17 @@ def test_sphere_numbers_are_table2s(tiny):
 def test_every_scheme_timed(tiny):
     sp = pd.read_csv(tiny / "speed.csv")
     s = pd.read_csv(tiny / "summary.csv")
+    cfg = yaml.safe_load(SMOKE_CONFIG.read_text())
+    n = cfg["speed"]["N"]
     assert set(sp.scheme) == set(s.scheme[~s.variant])  # the swept variants are not timed
-    assert (sp.seconds > 0).all() and (sp.vertices == 3000).all()
+    assert (sp.seconds > 0).all() and (sp.vertices == n).all()
     scaled = sp[sp.scaled]
-    np.testing.assert_allclose(scaled.seconds, scaled.measured_seconds * 3000 / scaled.measured_vertices)
-    # slow schemes stopped at slow_max_N in the accuracy protocols
+    np.testing.assert_allclose(scaled.seconds, scaled.measured_seconds * n / scaled.measured_vertices)
+    # slow schemes stopped at slow_max_N in the accuracy protocols (the sphere's other sizes are above it)
+    assert "igl_quadric_k_min" in cfg["slow"] and max(cfg["sphere"]["N"]) > cfg["slow_max_N"]
     lv = pd.read_csv(tiny / "levels.csv")
     q = lv[(lv.scheme == "igl_quadric_k_min") & (lv.protocol == "sphere")]
-    assert list(q["size"]) == [100]
-
-
+    assert list(q["size"]) == [m for m in cfg["sphere"]["N"] if m <= cfg["slow_max_N"]] == [100]
 
 
 def test_slow_default_comes_from_the_registry(tmp_path):
@@ -188,10 +166,8 @@ def test_a_plugin_registered_slow_is_skipped_on_big_meshes(tmp_path, monkeypatch
 def test_bad_scheme_is_one_line_and_exit_2(tmp_path, run_main):
     from experiments.studies import leaderboard as lb
 
-    cfg = tmp_path / "c.yaml"
-    cfg.write_text(TINY)
     out = tmp_path / "out"
-    rc, stdout, stderr = run_main(lb.main, "--config", cfg, "--out", out, "--schemes", "G2", "no_such_scheme")
+    rc, stdout, stderr = run_main(lb.main, "--config", SMOKE_CONFIG, "--out", out, "--schemes", "G2", "no_such_scheme")
     assert rc == 2
     err = stderr.strip().splitlines()
     assert len(err) == 1 and "no_such_scheme" in err[0] and "Traceback" not in stderr

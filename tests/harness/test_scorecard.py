@@ -1,9 +1,10 @@
 """Issue 18: one published verdict (experiments/core/verdict.py), one "exact to rounding" verdict
 (experiments/core/fitting.py), the sign hint, ``make compare`` and user runs that never touch results/.
 
-The plugins of ``tests/plugins/exact_sphere.py`` are run in subprocesses only (``K_sphere`` = 1/|v|^2 is exact on
-every origin-centred sphere and not translation invariant, so it must not enter this process's registry, where
-the scheme contract test would pick it up).
+The experiments run in this process (their ``main(argv)``, :func:`_run`); the plugins of
+``tests/plugins/exact_sphere.py`` are unregistered after each run (``K_sphere`` = 1/|v|^2 is exact on every
+origin-centred sphere and not translation invariant, so it must not stay in this process's registry, where the scheme
+contract test would pick it up).  One run (an override naming a key the target lacks: exit 2) is a subprocess.
 """
 
 from __future__ import annotations
@@ -39,13 +40,26 @@ def _env():
     return env
 
 
-def _run(module: str, config: Path, out: Path, *schemes: str) -> subprocess.CompletedProcess:
-    argv = [sys.executable, "-m", module, "--config", str(config), "--out", str(out)]
+#: The plugin modules :func:`_run` may load, unregistered after it.
+PLUGIN_MODULES = ("tests.plugins.exact_sphere", "tests.plugins.handwritten", "tests.plugins.rusinkiewicz")
+
+
+def _run(module: str, config: Path, out: Path, *schemes: str) -> None:
+    """``python -m <module> --config <config> --out <out> [--schemes ...]``, in this process (``main(argv)``); the
+    plugin modules it loaded are unregistered afterwards (:data:`PLUGIN_MODULES`)."""
+    from curvature import schemes as registry
+
+    argv = ["--config", config, "--out", out]
     if schemes:
         argv += ["--schemes", *schemes]
-    res = subprocess.run(argv, cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr[-3000:]
-    return res
+    try:
+        rc, _, err = in_process(module, argv)
+    finally:
+        for name in PLUGIN_MODULES:
+            sys.modules.pop(name, None)
+            for key in [k for k, r in registry._REGISTRY.items() if r.module == name]:
+                del registry._REGISTRY[key]
+    assert rc == 0, err[-3000:]
 
 
 # --- the exact verdict and the sign hint (analytic) -------------------------------------------------------------
@@ -111,7 +125,7 @@ def test_verdict_against_converging_published_cells():
     assert compare(Measure("x", 1.0), [], what="reference").verdict == "no reference scheme here"
 
 
-# --- the exact plugin in Table 2 and the leaderboard (subprocesses) ----------------------------------------------
+# --- the exact plugin in Table 2 and the leaderboard ------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def table2_exact(tmp_path_factory):
     out = tmp_path_factory.mktemp("t2") / "table2"
@@ -173,12 +187,12 @@ def scorecard(tmp_path_factory):
     text = (SMOKE / "compare.yaml").read_text()
     cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:") else line
                              for line in text.splitlines()) + "\n")
-    res = _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT)
-    return out, res
+    _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT)
+    return out
 
 
 def test_scorecard_has_a_published_verdict_for_every_table_cell(scorecard):
-    out, _ = scorecard
+    out = scorecard
     s = pd.read_csv(out / "summary.csv", keep_default_na=False, na_values=["", "nan"])
     assert set(s.scheme) == {"G1_copy", "rusink_K", "K_sphere"}
     tables = s[s.protocol.isin(["table1", "table2"])]
@@ -199,7 +213,7 @@ def test_scorecard_has_a_published_verdict_for_every_table_cell(scorecard):
 
 
 def test_scorecard_calls_the_exact_plugin_exact(scorecard):
-    out, _ = scorecard
+    out = scorecard
     s = pd.read_csv(out / "summary.csv", keep_default_na=False, na_values=["", "nan"])
     k = s[(s.scheme == "K_sphere") & s.protocol.isin(["table2", "leaderboard sphere"])]
     assert len(k) and k.exact.all()
@@ -210,9 +224,8 @@ def test_scorecard_calls_the_exact_plugin_exact(scorecard):
 
 
 def _compare(config: Path, out: Path) -> None:
-    """``python -m experiments.studies.compare --config <config> --out <out>``, in this process (a ring plugin only)."""
-    rc, _, err = in_process("experiments.studies.compare", ["--config", config, "--out", out])
-    assert rc == 0, err[-3000:]
+    """``python -m experiments.studies.compare --config <config> --out <out>``, in this process."""
+    _run("experiments.studies.compare", config, out)
 
 
 def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_path, smoke_runs):
@@ -246,7 +259,7 @@ def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_
     assert not info["reused"] and "seed" in info["why"]
     # overrides (make compare's smaller Table 1): the committed config no longer matches, so not reused; said
     cfg.write_text(cfg.read_text().replace(str(other), str(SMOKE / "table1.yaml")) + "overrides: {table1: {M: 12}}\n")
-    _run("experiments.studies.compare", cfg, tmp_path / "d")
+    _compare(cfg, tmp_path / "d")
     info = json.loads((tmp_path / "d" / "provenance.json").read_text())["references"]["table1"]
     assert not info["reused"] and "overrides" in info["why"] and "M" in info["why"]
     assert "**table1 at a smaller size**: `M: 12`" in (tmp_path / "d" / "scorecard.md").read_text()
