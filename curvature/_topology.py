@@ -50,6 +50,7 @@ threaded (numpy releases the GIL); results do not depend on the blocks.
 
 from __future__ import annotations
 
+import os
 import warnings
 
 import numpy as np
@@ -253,14 +254,23 @@ def orient_faces(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, int]:
     return out, int(do_flip.sum())
 
 
-def _sorted_corners(faces: np.ndarray, rank: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Corner wedges sorted by ``(rank[vertex], head, third)``: ``heads, thirds`` ``(3F,)``.
+def _sorted_corners(faces: np.ndarray, rank: np.ndarray, split: tuple[int, int] | None = None,
+                    n_threads: int | None = None):
+    """Corner wedges sorted by ``(rank[vertex], head, third)``: ``wedges(sl) -> (heads, thirds)``.
 
     Corner ``3 f + k`` sits at ``faces[f, k]``; its wedge runs from its head
     ``faces[f, k + 1]`` to its third vertex ``faces[f, k + 2]``.  `rank` ``(V,)``
     is a permutation of the vertices; after the sort the corners of the vertex
     of rank ``r`` are contiguous, in increasing head order, after those of the
-    vertices of rank ``< r``.  Vertex ids come back as int32 when they fit.
+    vertices of rank ``< r``.  The returned function gives the heads and third
+    vertices of the sorted corners of a slice (int32 when the ids fit): the
+    packed sort keys are unpacked block by block (on the threads of the fan
+    walk) instead of into two more arrays of all ``3 F`` corners.
+
+    With ``split = (r, c)`` (``c`` the number of corners at the vertices of rank
+    ``< r``), the corners are first split into those two sets, which are sorted
+    at the same time on two threads (`n_threads`); the slices asked of
+    ``wedges`` must then not straddle corner ``c``.  The result is the same.
     """
     n_vertices = rank.shape[0]
     bits = max(1, int(n_vertices - 1).bit_length())
@@ -276,17 +286,31 @@ def _sorted_corners(faces: np.ndarray, rank: np.ndarray) -> tuple[np.ndarray, np
             key[:, k] |= fu[:, (k + 1) % 3] << sh1
             key[:, k] |= fu[:, (k + 2) % 3]
         key = key.ravel()
-        key.sort()
+        if split is None:
+            key.sort()
+            parts, first = [key], [0]
+        else:
+            low = key < (np.uint64(split[0]) << sh2)
+            parts, first = [key[low], key[~low]], [0, split[1]]
+            del key, low
+            run_blocks(np.ndarray.sort, [(p,) for p in parts], n_threads)  # numpy's sort releases the GIL
         mask = np.uint64((1 << bits) - 1)
-        heads, thirds = np.empty(key.shape, dtype=dtype), np.empty(key.shape, dtype=dtype)
-        np.bitwise_and(key, mask, out=thirds, casting="unsafe")  # no uint64 temporaries
-        key >>= sh1
-        np.bitwise_and(key, mask, out=heads, casting="unsafe")
-        return heads, thirds
+
+        def wedges(sl: slice) -> tuple[np.ndarray, np.ndarray]:
+            i = len(first) - 1 if sl.start >= first[-1] else 0
+            part = parts[i][sl.start - first[i] : sl.stop - first[i]]
+            heads, thirds = np.empty(part.shape, dtype=dtype), np.empty(part.shape, dtype=dtype)
+            np.bitwise_and(part, mask, out=thirds, casting="unsafe")  # no uint64 temporaries
+            np.right_shift(part, sh1, out=part)  # each block is unpacked once
+            np.bitwise_and(part, mask, out=heads, casting="unsafe")
+            return heads, thirds
+
+        return wedges
     head = faces[:, [1, 2, 0]].ravel()
     third = faces[:, [2, 0, 1]].ravel()
     order = np.lexsort((third, head, rank.take(faces.ravel())))
-    return head[order].astype(dtype), third[order].astype(dtype)
+    head, third = head[order].astype(dtype), third[order].astype(dtype)
+    return lambda sl: (head[sl], third[sl])
 
 
 def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -300,8 +324,10 @@ def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
     Returns
     -------
-    ring : (M, n) int64 ndarray
-        The neighbours counter-clockwise from the smallest one; meaningful where `ok`.
+    ring : (n, M) int ndarray
+        Corner-major: ``ring[i, m]`` is the ``i``-th neighbour of vertex ``m``,
+        counter-clockwise from the smallest one (the dtype of `heads`: int32
+        when the ids fit); meaningful where `ok`.
     ok : (M,) bool ndarray
         The wedges form one closed fan: every neighbour is the head of exactly
         one wedge and the third vertex of exactly one (each incident edge has
@@ -315,25 +341,27 @@ def _fans(heads: np.ndarray, thirds: np.ndarray) -> tuple[np.ndarray, np.ndarray
     # below fails; where heads[m, k] == heads[m, k + 1], no rank is k, so nxt is not
     # a permutation and the walk fails.
     nxt = np.zeros((m, n), dtype=np.min_scalar_type(n))
+    le = np.empty((m, n), dtype=bool)
     for k in range(1, n):
-        nxt += heads[:, k : k + 1] <= thirds
+        np.less_equal(heads[:, k : k + 1], thirds, out=le)
+        nxt += le
     base = np.arange(0, m * n, n)
     nxt = (nxt + base[:, None]).ravel()  # flat indices into heads.ravel()
     flat_heads = heads.ravel()
     ok = np.ones(m, dtype=bool)
-    ok[np.flatnonzero(flat_heads[nxt] != thirds.ravel()) // n] = False
+    ok[np.flatnonzero(flat_heads.take(nxt) != thirds.ravel()) // n] = False
     # Walk from wedge 0 (smallest head).  Its cycle has length L = the first return
     # to wedge 0; it is back at step n iff L divides n, and then L < n iff it is
     # back at some proper divisor of n (namely L): only those steps are tested.
-    ring = np.empty((m, n), dtype=np.int64)
-    ring[:, 0] = heads[:, 0]
+    ring = np.empty((n, m), dtype=heads.dtype)
+    ring[0] = heads[:, 0]
     pos = base
     for i in range(1, n):
-        pos = nxt[pos]
-        ring[:, i] = flat_heads[pos]
+        pos = nxt.take(pos)
+        ring[i] = flat_heads.take(pos)
         if n % i == 0:
             ok &= pos != base
-    ok &= nxt[pos] == base
+    ok &= nxt.take(pos) == base
     return ring, ok
 
 
@@ -364,19 +392,38 @@ _BLOCK = 1 << 15
 _THREADS_FROM = 1 << 16
 
 
+#: Vertices per task of the mesh evaluation: the ring evaluation's chunk, so that each task's
+#: offsets and ring geometry stay small (in cache, and little memory per thread).
+_EVAL_BLOCK = 1 << 13
+
+
+def _eval_tasks(groups: list) -> list:
+    """``(vertex_ids (m,), ring_ids (n, m))`` tasks of at most ``_EVAL_BLOCK`` vertices from `groups`."""
+    return [(vids[s : s + _EVAL_BLOCK], ring[:, s : s + _EVAL_BLOCK])
+            for _, vids, ring in groups for s in range(0, vids.shape[0], _EVAL_BLOCK)]
+
+
+def _threads(n_threads: int | None, n_vertices: int) -> int:
+    """The threads :func:`_run` uses for a mesh of `n_vertices` (`n_threads` None: ``min(2, cpu_count)``)."""
+    if n_vertices < _THREADS_FROM:
+        return 1
+    return min(2, os.cpu_count() or 1) if n_threads is None else n_threads
+
+
 def _run(fn, tasks: list, n_threads: int | None, n_vertices: int) -> list:
-    """``[fn(*task) for task in tasks]`` on `n_threads` threads (default ``min(2, cpu_count)``).
+    """``[fn(*task) for task in tasks]`` on :func:`_threads` threads.
 
     The tasks cover `n_vertices` disjoint vertices, so `fn` may write its own
     vertices' entries of shared arrays; numpy releases the GIL in the heavy loops.
     """
-    return run_blocks(fn, tasks, 1 if n_vertices < _THREADS_FROM else n_threads)
+    return run_blocks(fn, tasks, _threads(n_threads, n_vertices))
 
 
 def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = None):
     """Validate and build the rings: ``(v, f, groups, status)``.
 
-    ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (M, n))``, blocks
+    ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (n, M))`` (ring ids
+    corner-major, as :func:`_offsets` takes them, int32 when they fit), blocks
     of at most ``_BLOCK`` vertices (ascending; a valence may span several
     blocks) with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
     uint16 holds the topological :class:`VertexStatus` flags.
@@ -393,9 +440,10 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
     # one valence are then one block of the sorted corners, an (M, n) array.
     small = np.uint16 if valence.max() < 2**16 else np.int64  # 16-bit keys: radix sort
     by_valence = np.argsort(valence.astype(small), kind="stable")
+    if nv <= 2**31:  # the vertex ids of the groups are views of it: int32 halves what they hold
+        by_valence = by_valence.astype(np.int32)
     rank = np.empty(nv, dtype=np.int64)
     rank[by_valence] = np.arange(nv)
-    heads, thirds = _sorted_corners(f, rank)
     per_valence = np.bincount(valence)
     stop_vertex = np.cumsum(per_valence)
     tasks = []  # (n, vertex ids, their corners)
@@ -406,10 +454,16 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
             vids = by_valence[start : min(start + _BLOCK, stop)]
             tasks.append((n, vids, slice(corner, corner + vids.shape[0] * n)))
             corner += vids.shape[0] * n
+    split = None
+    if len(tasks) > 1 and _threads(n_threads, nv) > 1:  # two sorts at once, split at the task nearest half
+        i = min(range(1, len(tasks)), key=lambda j: abs(2 * tasks[j][2].start - corner))
+        split = (int(rank[tasks[i][1][0]]), tasks[i][2].start)
+    wedges = _sorted_corners(f, rank, split, n_threads)
     closed = np.zeros(nv, dtype=bool)  # one closed fan with two consistent faces per edge
 
     def walk(n, vids, corners):
-        ring, ok = _fans(heads[corners].reshape(-1, n), thirds[corners].reshape(-1, n))
+        heads, thirds = wedges(corners)
+        ring, ok = _fans(heads.reshape(-1, n), thirds.reshape(-1, n))
         closed[vids] = ok
         return n, vids, ring, ok
 
@@ -437,7 +491,7 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
         status[(status == 0) & (valence > 0) & ~closed] |= np.uint8(VertexStatus.NON_MANIFOLD)
     low = (status == 0) & (valence > 0) & (valence < 3)
     status[low] |= np.uint8(VertexStatus.DEGENERATE | VertexStatus.LOW_VALENCE)
-    groups = [(n, vids[ok], ring[ok]) if not ok.all() else (n, vids, ring)
+    groups = [(n, vids[ok], ring[:, ok]) if not ok.all() else (n, vids, ring)
               for n, vids, ring, ok in fans if n >= 3 and ok.any()]
     return v, f, groups, status
 
@@ -460,6 +514,31 @@ def gather_rings(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndar
     out = v.take(ring_ids, axis=0)  # take: about twice as fast as v[ring_ids]
     out -= v.take(vertex_ids, axis=0)[:, None, :]
     return out
+
+
+def _offsets(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndarray) -> np.ndarray:
+    """:func:`gather_rings` from corner-major ids: ``rings[m, i] = vertices[ring_ids[i, m]] - vertices[vertex_ids[m]]``.
+
+    Parameters
+    ----------
+    vertices : (V, 3) float64 ndarray
+    vertex_ids : (M,) int ndarray
+    ring_ids : (n, M) int ndarray
+        Corner-major ring ids (the ``groups`` of :func:`_topology`).
+
+    Returns
+    -------
+    rings : (M, n, 3) float64 ndarray
+        Equal to ``gather_rings(vertices, vertex_ids, ring_ids.T)``, element for
+        element (the same subtraction), as a view of a contiguous ``(n, M, 3)``
+        array: one gather of whole rows (one cache line per neighbour, where a
+        gather per coordinate touches three), and the corner-major order in which
+        :class:`curvature.RingGeometry` copies it (its ``(3, n, M)`` layout is then
+        a transpose of a small block, in cache).
+    """
+    e = vertices.take(ring_ids, axis=0)  # (n, M, 3)
+    e -= vertices.take(vertex_ids, axis=0)
+    return e.transpose(1, 0, 2)
 
 
 def one_rings(vertices, faces=None, *, fix_orientation: bool = False, return_status: bool = False):
@@ -506,7 +585,10 @@ def one_rings(vertices, faces=None, *, fix_orientation: bool = False, return_sta
     parts = {}
     for n, vids, ring in groups:
         parts.setdefault(n, []).append((vids, ring))
-    rings = {n: p[0] if len(p) == 1 else tuple(np.concatenate(x) for x in zip(*p)) for n, p in parts.items()}
+    # ring ids are kept corner-major and int32 inside; the API gives (M, n) int64
+    rings = {n: (np.concatenate([x[0] for x in p]).astype(np.int64),
+                 np.concatenate([x[1] for x in p], axis=1).T.astype(np.int64, order="C"))
+             for n, p in parts.items()}
     return (rings, status) if return_status else rings
 
 

@@ -22,8 +22,19 @@ import numpy as np
 from ._mesh_objects import split_mesh_args
 from ._mesh_validate import validate_mesh
 from ._topology import (
-    _UNUSABLE, VertexStatus, _run, _topology, check_closed_manifold, euler_characteristic, gather_rings,
-    mean_edge_length, one_rings, orient_faces, unique_edges,
+    _UNUSABLE,
+    VertexStatus,
+    _eval_tasks,
+    _offsets,
+    _run,
+    _topology,
+    check_closed_manifold,
+    euler_characteristic,
+    gather_rings,
+    mean_edge_length,
+    one_rings,
+    orient_faces,
+    unique_edges,
 )
 from ._validate import as_n_threads
 from .rings import call_scheme, ring_curvature, ring_status
@@ -131,10 +142,10 @@ def vertex_curvature(vertices, faces=None, scheme=None, *, return_status: bool =
 
     def evaluate(vids, ring):
         # mesh-level schemes are not evaluated here; [] still gives the ring status
-        vals, st, bnd = ring_curvature(gather_rings(v, vids, ring), ring_level or ["defect"], n_threads=1,
-                                       return_status=True, return_bound=True) if return_bound else (
-            *ring_curvature(gather_rings(v, vids, ring), ring_level or ["defect"], n_threads=1, return_status=True),
-            None)
+        rings = _offsets(v, vids, ring)
+        vals, st, bnd = ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True,
+                                       return_bound=True) if return_bound else (
+            *ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True), None)
         for r in ring_level:
             out[r.name][vids] = vals[r.name]
             if bnd is not None:
@@ -142,7 +153,7 @@ def vertex_curvature(vertices, faces=None, scheme=None, *, return_status: bool =
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
 
-    _run(evaluate, [(vids, ring) for _, vids, ring in groups], n_threads, sum(g[1].shape[0] for g in groups))
+    _run(evaluate, _eval_tasks(groups), n_threads, sum(g[1].shape[0] for g in groups))
     for r in recs:
         if r.level == "mesh":  # the whole mesh at once; NaN where the vertex or its ring is unusable
             with np.errstate(all="ignore"):
@@ -181,9 +192,9 @@ def vertex_status(vertices, faces=None, *, fix_orientation: bool = False) -> np.
     v, _, groups, status = _topology(vertices, faces, fix_orientation)
 
     def evaluate(vids, ring):
-        st = ring_status(gather_rings(v, vids, ring))
+        st = ring_status(_offsets(v, vids, ring))
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
 
-    _run(evaluate, [(vids, ring) for _, vids, ring in groups], None, sum(g[1].shape[0] for g in groups))
+    _run(evaluate, _eval_tasks(groups), None, sum(g[1].shape[0] for g in groups))
     return status
