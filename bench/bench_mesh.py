@@ -2,31 +2,41 @@
 
 On a random sphere triangulation (``curvature.generate.random_sphere``, default
 10^6 vertices) it times, in the same process and interleaved (best of
-``--repeat``):
+``--repeat``, default 5):
 
 * ours: ``vertex_curvature(V, F, DEFAULT_SCHEMES)`` (curvature.schemes)
   (validation, orientation check, one-ring building and all schemes), with
-  the default threads (``min(2, cpu_count)``) and, for reference, with
-  ``n_threads=1`` (libigl's functions are single-threaded);
+  the default threads (``min(2, cpu_count)``) and with ``n_threads=1``
+  (libigl's functions are single-threaded);
 * libigl: ``igl.gaussian_curvature`` + ``igl.massmatrix(VORONOI)`` +
   ``igl.cotmatrix`` with the mean curvature ``|L V| / (2 mass)`` and the
   pointwise Gaussian curvature ``K / mass``: three quantities.
 
-It prints the times, the ratio ours/libigl (default threads; must be <= 1.0; goal 0.5),
-the peak memory traced by ``tracemalloc`` during one extra call of ours
-(numpy allocations), the process's peak RSS, and a consistency check
-(G4_mixed against libigl's ``K / mass``).
+It prints the times, the ratios ours/libigl against their targets (issue 24:
+at most :data:`TARGET_RATIO` with the default threads, :data:`TARGET_RATIO_1`
+with one thread), the peak memory traced by ``tracemalloc`` during one extra
+call of ours (numpy allocations; target :data:`TARGET_TRACED_MIB`), the
+process's peak RSS, a consistency check (G4_mixed against libigl's
+``K / mass``), and the linear cost: the time per 10^6 vertices of our call at
+10^5, 10^6 and 4·10^6 vertices (the last the 10^6 sphere subdivided once, see
+:func:`subdivide`), with the peak RSS of a fresh process making that call
+(target :data:`TARGET_RSS_MIB`).  The machine's load average is printed with
+the figures: on a shared machine only the ratios of one run mean much.
 
-Usage: ``python -m bench.bench_mesh [--n N] [--repeat R] [--seed S]``; run by
-``make bench`` through ``bench/run_bench.py``.  Returns 1 if the ratio
-exceeds 1.0 on a mesh of at least 10^5 vertices.
+Usage: ``python -m bench.bench_mesh [--n N] [--repeat R] [--seed S] [--no-linear]``;
+run by ``make bench`` through ``bench/run_bench.py``.  Returns 1 if the ratio
+exceeds 1.0 on a mesh of at least 10^5 vertices (the targets are reported, not
+enforced: timings of a shared machine are too noisy for that).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
+import subprocess
 import sys
+import tempfile
 import time
 import tracemalloc
 
@@ -35,6 +45,10 @@ import numpy as np
 from curvature.schemes import DEFAULT_SCHEMES
 
 DEFAULTS = list(DEFAULT_SCHEMES)  # what the command evaluates by default: the paper's schemes, G4_mixed and H1_signed
+TARGET_RATIO = 0.15  # ours / libigl, default threads
+TARGET_RATIO_1 = 0.25  # ours / libigl, n_threads=1
+TARGET_TRACED_MIB = 150.0
+TARGET_RSS_MIB = 1024.0  # peak RSS of a process making our call at 4e6 vertices
 
 
 def _libigl(igl, v, f):
@@ -45,11 +59,104 @@ def _libigl(igl, v, f):
     return k / mass, h
 
 
+def subdivide(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One midpoint subdivision of a unit-sphere mesh, the new vertices projected onto the sphere.
+
+    Parameters
+    ----------
+    v : (V, 3) float ndarray
+    f : (F, 3) int ndarray
+        Consistently oriented triangles.
+
+    Returns
+    -------
+    v : (V + E, 3) float64 ndarray
+        The old vertices, then one per edge (its midpoint, normalised).
+    f : (4 F, 3) int64 ndarray
+        Each face ``(a, b, c)`` split into ``(a, ab, ca)``, ``(ab, b, bc)``,
+        ``(ca, bc, c)``, ``(ab, bc, ca)``: the same orientation.
+    """
+    n = v.shape[0]
+    a, b = f, np.roll(f, -1, axis=1)  # half-edge k of face i: f[i, k] -> f[i, k + 1]
+    keys, edge = np.unique((np.minimum(a, b) * n + np.maximum(a, b)).ravel(), return_inverse=True)
+    mid = v[keys // n] + v[keys % n]
+    mid /= np.linalg.norm(mid, axis=1, keepdims=True)
+    m = (edge.reshape(f.shape) + n).astype(np.int64)  # m[:, 0] = ab, m[:, 1] = bc, m[:, 2] = ca
+    f = f.astype(np.int64)
+    out = np.concatenate([
+        np.stack([f[:, 0], m[:, 0], m[:, 2]], axis=1),
+        np.stack([m[:, 0], f[:, 1], m[:, 1]], axis=1),
+        np.stack([m[:, 2], m[:, 1], f[:, 2]], axis=1),
+        m,
+    ])
+    return np.concatenate([v, mid]), out
+
+
+_CHILD = """
+import resource, sys, time
+import numpy as np
+from curvature.mesh import vertex_curvature
+d = np.load(sys.argv[1])
+v, f = d["v"], d["f"]
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+vertex_curvature(v, f, sys.argv[2].split())
+print(base, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+
+
+def _child_rss(v: np.ndarray, f: np.ndarray) -> tuple[float, float]:
+    """Peak RSS (MiB) of a fresh process before and after one call of ours on ``(v, f)``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "mesh.npz")
+        np.savez(path, v=v, f=f)
+        out = subprocess.run([sys.executable, "-c", _CHILD, path, " ".join(DEFAULTS)], capture_output=True,
+                             text=True, check=True)
+    base, peak = (int(x) / 1024.0 for x in out.stdout.split())  # KiB on Linux
+    return base, peak
+
+
+def _best(fn, repeat: int) -> float:
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _load() -> str:
+    return "load average {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
+
+
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "MISSED"
+
+
+def linear_cost(v: np.ndarray, f: np.ndarray, seed: int, repeat: int) -> None:
+    """Print the time per 10^6 vertices at 10^5, 10^6 (`v`, `f`) and 4·10^6 vertices, and the RSS at 4·10^6."""
+    from curvature.generate import random_sphere
+    from curvature.mesh import vertex_curvature
+
+    small = random_sphere(100_000, seed)
+    big = subdivide(v, f)
+    parts = []
+    for vv, ff in (small, (v, f), big):
+        t = _best(lambda: vertex_curvature(vv, ff, DEFAULTS), repeat)  # noqa: B023 - called at once
+        parts.append(f"{vv.shape[0]:.1e} vertices {t / vv.shape[0] * 1e6:.3f} s")
+    print(f"linear cost (default threads, best of {repeat}), time per 10^6 vertices: " + "; ".join(parts)
+          + f"  ({_load()})")
+    base, peak = _child_rss(*big)
+    print(f"peak RSS of a fresh process calling ours at {big[0].shape[0]:.1e} vertices: {peak:.0f} MiB "
+          f"({base:.0f} MiB with the mesh loaded, before the call; target < {TARGET_RSS_MIB:.0f} MiB: "
+          f"{_verdict(peak < TARGET_RSS_MIB)})")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="bench_mesh", description=__doc__.splitlines()[0])
     p.add_argument("--n", type=int, default=1_000_000, help="vertices of the random sphere (default 10^6)")
-    p.add_argument("--repeat", type=int, default=3, help="timed runs of each side, best taken (default 3)")
+    p.add_argument("--repeat", type=int, default=5, help="timed runs of each side, best taken (default 5)")
     p.add_argument("--seed", type=int, default=2024)
+    p.add_argument("--no-linear", action="store_true", help="skip the linear-cost runs (10^5 and 4e6 vertices)")
     args, _ = p.parse_known_args(argv)  # run_bench passes one argv to every bench module
 
     try:
@@ -81,8 +188,8 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         one_rings(v, f)
         rings_t.append(time.perf_counter() - t0)
-    t_ours, t_igl, t_rings = min(ours_t), min(igl_t), min(rings_t)
-    ratio = t_ours / t_igl
+    t_ours, t_igl, t_rings, t_one = min(ours_t), min(igl_t), min(rings_t), min(one_t)
+    ratio, ratio_1 = t_ours / t_igl, t_one / t_igl
 
     tracemalloc.start()
     vertex_curvature(v, f, DEFAULTS)
@@ -93,14 +200,19 @@ def main(argv: list[str] | None = None) -> int:
     dk = np.nanmax(np.abs(ours["G4_mixed"] - k_igl))  # values ~1 (unit sphere)
     print(f"ours   vertex_curvature, {len(DEFAULTS)} schemes ({' '.join(DEFAULTS)}): {t_ours:7.3f} s wall, "
           f"{min(ours_c):.3f} s CPU (one-ring building alone ~{t_rings:.3f} s wall); "
-          f"n_threads=1: {min(one_t):.3f} s wall (ratio {min(one_t) / t_igl:.2f})")
+          f"n_threads=1: {t_one:.3f} s wall")
     print(f"libigl gaussian_curvature + massmatrix(VORONOI) + cotmatrix |LV|/2M: {t_igl:7.3f} s wall, "
           f"{min(igl_c):.3f} s CPU")
-    print(f"ratio ours/libigl (wall): {ratio:.2f}  (must be <= 1.0, goal 0.5); CPU-time ratio "
-          f"{min(ours_c) / min(igl_c):.2f}; best of {len(ours_t)} interleaved runs")
-    print(f"peak memory: ours {peak / 2**20:.0f} MiB traced (tracemalloc, one call); "
+    print(f"ratio ours/libigl (wall, best of {len(ours_t)} interleaved runs; {_load()}): "
+          f"default threads {ratio:.3f} (target <= {TARGET_RATIO}: {_verdict(ratio <= TARGET_RATIO)}), "
+          f"n_threads=1 {ratio_1:.3f} (target <= {TARGET_RATIO_1}: {_verdict(ratio_1 <= TARGET_RATIO_1)}); "
+          f"CPU-time ratio {min(ours_c) / min(igl_c):.3f}; must be <= 1.0")
+    print(f"peak memory: ours {peak / 2**20:.0f} MiB traced (tracemalloc, one call; target <= "
+          f"{TARGET_TRACED_MIB:.0f} MiB: {_verdict(peak / 2**20 <= TARGET_TRACED_MIB)}); "
           f"process peak RSS {rss:.0f} MiB")
-    print(f"check: max |G4_mixed - K_igl/M_igl| = {dk:.1e} (exact curvature 1)")
+    print(f"check: max |G4_mixed - K_igl/M_igl| = {dk:.1e} (exact curvature 1)", flush=True)
+    if not args.no_linear:
+        linear_cost(v, f, args.seed, max(1, min(args.repeat, 3)))
     if ratio > 1.0:
         if v.shape[0] < 100_000:
             print("note: ratio > 1 at this small size (fixed per-call overheads dominate); enforced from 10^5 vertices")

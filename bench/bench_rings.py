@@ -5,7 +5,7 @@
 Evaluates G1 G2 G3 G4 G4_mixed G5 H1 k_min k_max together on ``--rings``
 random valence-6 rings (seeded), best of ``--repeats`` wall-clock runs, once
 with ``n_threads=1`` and once with the default thread count, and prints
-rings/second.  The target is >= 1e6 rings/s (default threads); ``--strict``
+rings/second.  The target is >= 5e6 rings/s (default threads; issue 24); ``--strict``
 makes a miss a non-zero exit status (timings are noisy on a shared machine, so
 by default the run only reports).
 """
@@ -24,7 +24,7 @@ import numpy as np
 from curvature import SCHEMES, get_scheme, ring_curvature
 
 NAMES = [s for s in SCHEMES if get_scheme(s).estimates is not None]  # every built-in pointwise scheme
-TARGET = 1e6
+TARGET = 5e6
 
 
 def random_rings(m: int, n: int = 6, seed: int = 0) -> np.ndarray:
@@ -68,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         rate[label] = args.rings / t
         print(f"{label:18s} best of {args.repeats}: {t:.3f} s  ->  {rate[label]:.3e} rings/s", flush=True)
     ok = rate["n_threads=default"] >= TARGET
-    print(f"target >= {TARGET:.1e} rings/s (default threads): {'met' if ok else 'MISSED'}")
+    load = "load average {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
+    print(f"target >= {TARGET:.1e} rings/s (default threads): {'met' if ok else 'MISSED'}  ({load})")
     return 0 if ok or not args.strict else 1
 
 

@@ -300,9 +300,8 @@ def _sorted_corners(faces: np.ndarray, rank: np.ndarray, split: tuple[int, int] 
             i = len(first) - 1 if sl.start >= first[-1] else 0
             part = parts[i][sl.start - first[i] : sl.stop - first[i]]
             heads, thirds = np.empty(part.shape, dtype=dtype), np.empty(part.shape, dtype=dtype)
-            np.bitwise_and(part, mask, out=thirds, casting="unsafe")  # no uint64 temporaries
-            np.right_shift(part, sh1, out=part)  # each block is unpacked once
-            np.bitwise_and(part, mask, out=heads, casting="unsafe")
+            np.bitwise_and(part, mask, out=thirds, casting="unsafe")
+            np.bitwise_and(part >> sh1, mask, out=heads, casting="unsafe")  # one block-sized uint64 temporary
             return heads, thirds
 
         return wedges

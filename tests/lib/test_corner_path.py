@@ -1,0 +1,137 @@
+"""The mesh path's corner-major layout against the ring path, on hostile meshes (issue 24).
+
+``vertex_curvature`` builds its rings corner-major (``_topology`` groups of ``(n, M)`` int32 ring ids,
+``_offsets`` gathering whole rows into an ``(n, M, 3)`` block) and, with two threads, sorts the corners in
+two parts at once.  None of this may change a value, a NaN or a status: every vertex must get, bit for bit,
+what :func:`curvature.ring_curvature` gives on its one-ring from :func:`curvature.one_rings` and
+:func:`curvature.gather_rings` (the ring path), on meshes with boundaries, non-manifold vertices, degenerate
+and obtuse faces, tiny coordinates and the real meshes of tests/data.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import curvature
+import curvature._topology as topology
+from curvature import VertexStatus, gather_rings, one_rings, ring_curvature, vertex_curvature, vertex_status
+from curvature.generate import icosphere, random_sphere
+from curvature.io import read_mesh
+
+ALL = list(curvature.SCHEMES)
+DATA = Path(__file__).parents[1] / "data"
+
+
+def _cut(v, f):
+    return f[v[f].mean(axis=1)[:, 2] < 0.6]  # a hole: boundary vertices
+
+
+def _glued(v, f):
+    """Two copies of a sphere sharing vertex 0: it has two closed fans (NON_MANIFOLD)."""
+    n = v.shape[0]
+    w = v + np.array([2.0, 0.0, 0.0])
+    w[0] = v[0]
+    g = f + n
+    g[g == n] = 0
+    return np.concatenate([v, w]), np.concatenate([f, g])
+
+
+def _meshes():
+    v, f = random_sphere(3000, 5)
+    out = {"sphere": (v, f), "holed": (v, _cut(v, f)), "glued": _glued(v, f)}
+    w = v.copy()
+    w[f[0, 0]] = w[f[0, 1]]  # coincident points: ZERO_EDGE
+    a, b, c = f[10]
+    w[a] = 0.5 * (w[b] + w[c])  # a flat triangle: DEGENERATE_TRIANGLE
+    out["degenerate"] = (w, f)
+    rng = np.random.default_rng(1)
+    out["noisy"] = (v + rng.normal(0, 0.02, v.shape), f)  # obtuse fans: NONPOSITIVE_AREA and the like
+    out["tiny"] = (v * 1e-170, f)  # exact rescaling in the ring path
+    out["duplicate face"] = (v, np.concatenate([f, f[:1, [1, 2, 0]]]))  # an edge of 3 faces: NON_MANIFOLD
+    out["icosphere"] = icosphere(3)
+    for name in ("scan_face_crop.ply", "airplane.ply", "ant.ply", "nut.ply"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out[name] = read_mesh(DATA / name)
+    return out
+
+
+MESHES = _meshes()
+
+
+@pytest.mark.parametrize("name", sorted(MESHES))
+def test_mesh_path_is_the_ring_path_bit_for_bit(name):
+    v, f = MESHES[name]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the duplicate face is named in a warning
+        values, status, bound = vertex_curvature(v, f, ALL, return_status=True, return_bound=True)
+        rings, topo = one_rings(v, f, return_status=True)
+        st = vertex_status(v, f)
+    v = np.asarray(v, dtype=np.float64)
+    expected = topo.copy()
+    seen = np.zeros(v.shape[0], dtype=bool)
+    for vids, ring in rings.values():
+        assert vids.dtype == np.int64 and ring.dtype == np.int64 and ring.flags.c_contiguous
+        ref, code, ref_bound = ring_curvature(gather_rings(v, vids, ring), ALL, return_status=True,
+                                              return_bound=True)
+        expected[vids] |= VertexStatus.from_ring_status(code)
+        seen[vids] = True
+        for s in ALL:
+            assert np.array_equal(values[s][vids], ref[s], equal_nan=True), s
+            assert np.array_equal(bound[s][vids], ref_bound[s], equal_nan=True), s
+    assert np.array_equal(status, expected)
+    # vertex_status has no OVERFLOW (that is about the values asked for)
+    assert np.array_equal(st, expected & ~np.uint16(VertexStatus.OVERFLOW))
+    for s in ALL:  # no ring: NaN, and a status that says why
+        assert np.isnan(values[s][~seen]).all()
+    assert (status[~seen] != 0).all()
+
+
+@pytest.mark.parametrize("name", ["sphere", "holed", "degenerate", "glued"])
+def test_offsets_are_gather_rings_in_the_corner_major_layout(name):
+    v, f = MESHES[name]
+    v = np.asarray(v, dtype=np.float64)
+    _, _, groups, _ = topology._topology(v, f, False)
+    assert groups
+    for n, vids, ring in groups:
+        assert ring.shape == (n, vids.shape[0]) and ring.dtype == np.int32
+        off = topology._offsets(v, vids, ring)
+        assert off.shape == (vids.shape[0], n, 3)
+        assert off.transpose(1, 0, 2).flags.c_contiguous  # the (n, M, 3) block RingGeometry copies row by row
+        assert np.array_equal(off, gather_rings(v, vids, ring.T))
+
+
+def test_split_sort_gives_the_same_wedges():
+    v, f = MESHES["glued"]
+    nv = v.shape[0]
+    valence = np.bincount(f.ravel(), minlength=nv)
+    order = np.argsort(valence, kind="stable")
+    rank = np.empty(nv, dtype=np.int64)
+    rank[order] = np.arange(nv)
+    cum = np.concatenate([[0], np.cumsum(valence[order])])
+    whole = topology._sorted_corners(f, rank)
+    for r in (1, nv // 3, nv - 1):  # split before the vertex of rank r
+        c = int(cum[r])
+        parts = topology._sorted_corners(f, rank, (r, c), 2)
+        for sl in (slice(0, c), slice(c, cum[-1]), slice(0, min(5, c)), slice(c, c + 7)):
+            a, b = whole(sl), parts(sl)
+            assert all(np.array_equal(x, y) for x, y in zip(a, b)), (r, sl)
+
+
+def test_threads_and_blocks_give_the_same_bits(monkeypatch):
+    for name in ("holed", "glued", "degenerate"):
+        v, f = MESHES[name]
+        ref = vertex_curvature(v, f, ALL, n_threads=1, return_status=True)
+        monkeypatch.setattr(topology, "_THREADS_FROM", 0)  # threads and the split sort on a small mesh
+        monkeypatch.setattr(topology, "_BLOCK", 5)
+        monkeypatch.setattr(topology, "_EVAL_BLOCK", 3)
+        for threads in (2, 3):
+            out = vertex_curvature(v, f, ALL, n_threads=threads, return_status=True)
+            assert np.array_equal(out[1], ref[1])
+            for s in ALL:
+                assert np.array_equal(out[0][s], ref[0][s], equal_nan=True), (name, threads, s)
+        monkeypatch.undo()
