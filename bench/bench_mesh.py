@@ -93,25 +93,32 @@ def subdivide(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 _CHILD = """
-import resource, sys, time
+import sys
 import numpy as np
 from curvature.mesh import vertex_curvature
+
+
+def hwm():  # peak RSS of this process image, KiB (ru_maxrss would include the parent's, kept across exec)
+    with open("/proc/self/status") as fh:
+        return next(int(line.split()[1]) for line in fh if line.startswith("VmHWM:"))
+
+
 d = np.load(sys.argv[1])
 v, f = d["v"], d["f"]
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+base = hwm()
 vertex_curvature(v, f, sys.argv[2].split())
-print(base, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+print(base, hwm())
 """
 
 
 def _child_rss(v: np.ndarray, f: np.ndarray) -> tuple[float, float]:
-    """Peak RSS (MiB) of a fresh process before and after one call of ours on ``(v, f)``."""
+    """Peak RSS (MiB) of a fresh process with the mesh loaded, before and after one call of ours on ``(v, f)``."""
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "mesh.npz")
         np.savez(path, v=v, f=f)
         out = subprocess.run([sys.executable, "-c", _CHILD, path, " ".join(DEFAULTS)], capture_output=True,
                              text=True, check=True)
-    base, peak = (int(x) / 1024.0 for x in out.stdout.split())  # KiB on Linux
+    base, peak = (int(x) / 1024.0 for x in out.stdout.split())
     return base, peak
 
 
@@ -146,7 +153,7 @@ def linear_cost(v: np.ndarray, f: np.ndarray, seed: int, repeat: int) -> None:
     print(f"linear cost (default threads, best of {repeat}), time per 10^6 vertices: " + "; ".join(parts)
           + f"  ({_load()})")
     base, peak = _child_rss(*big)
-    print(f"peak RSS of a fresh process calling ours at {big[0].shape[0]:.1e} vertices: {peak:.0f} MiB "
+    print(f"peak RSS (VmHWM) of a fresh process calling ours at {big[0].shape[0]:.1e} vertices: {peak:.0f} MiB "
           f"({base:.0f} MiB with the mesh loaded, before the call; target < {TARGET_RSS_MIB:.0f} MiB: "
           f"{_verdict(peak < TARGET_RSS_MIB)})")
 

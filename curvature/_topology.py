@@ -254,8 +254,13 @@ def orient_faces(faces: np.ndarray, n_vertices: int) -> tuple[np.ndarray, int]:
     return out, int(do_flip.sum())
 
 
-def _sorted_corners(faces: np.ndarray, rank: np.ndarray, split: tuple[int, int] | None = None,
-                    n_threads: int | None = None):
+def _key_bits(n_vertices: int) -> tuple[int, int]:
+    """``(bits, rank_bits)``: bits of a vertex id, and of the rank left in a packed 64-bit corner key."""
+    bits = max(1, int(n_vertices - 1).bit_length())
+    return bits, 64 - 2 * bits
+
+
+def _sorted_corners(faces: np.ndarray, rank: np.ndarray, splits: list | None = None, n_threads: int | None = None):
     """Corner wedges sorted by ``(rank[vertex], head, third)``: ``wedges(sl) -> (heads, thirds)``.
 
     Corner ``3 f + k`` sits at ``faces[f, k]``; its wedge runs from its head
@@ -267,41 +272,57 @@ def _sorted_corners(faces: np.ndarray, rank: np.ndarray, split: tuple[int, int] 
     packed sort keys are unpacked block by block (on the threads of the fan
     walk) instead of into two more arrays of all ``3 F`` corners.
 
-    With ``split = (r, c)`` (``c`` the number of corners at the vertices of rank
-    ``< r``), the corners are first split into those two sets, which are sorted
-    at the same time on two threads (`n_threads`); the slices asked of
-    ``wedges`` must then not straddle corner ``c``.  The result is the same.
+    `splits`, ascending ``(r, c)`` pairs (``c`` the number of corners at the
+    vertices of rank ``< r``; the first, ``c = 0``, at the first rank with
+    corners), cut the corners into parts by rank, which are sorted separately,
+    on `n_threads` threads (numpy's sort releases the GIL); the slices asked of
+    ``wedges`` must then not straddle a cut.  In a part the
+    key holds the rank relative to the part's first one, so a part may span
+    ``2 ** rank_bits`` ranks (:func:`_key_bits`): with more than ``2^21``
+    vertices, three ids no longer fit one key, but a part's relative rank and
+    two ids do.  The result does not depend on the cuts.  Without cuts and
+    with ranks that do not fit, a lexsort (slower, more memory).
     """
+    splits = list(splits or [])
     n_vertices = rank.shape[0]
-    bits = max(1, int(n_vertices - 1).bit_length())
+    bits, rank_bits = _key_bits(n_vertices)
     dtype = np.int32 if n_vertices <= 2**31 else np.int64
-    if 3 * bits <= 64:
+    starts = [r for r, _ in splits] or [0]
+    spans = np.diff(starts + [n_vertices])
+    if rank_bits > 0 and (spans <= 2**rank_bits).all():
         # Pack (rank, head, third) into one uint64 and sort values: numpy's SIMD
         # sort of integers is several times faster than argsort or lexsort.
         sh2, sh1 = np.uint64(2 * bits), np.uint64(bits)
         fu = faces.view(np.uint64)  # validated indices are non-negative
-        key = rank.take(faces).view(np.uint64)
+        if splits:  # ranks below the first part have no corners: put in part 0, their key is never made
+            small = np.uint8 if len(starts) <= 256 else np.uint16
+            part = np.repeat(np.arange(len(starts), dtype=small), np.diff([0] + starts[1:] + [n_vertices]))
+            rel = rank - np.asarray(starts, dtype=np.int64).take(part).take(rank)  # rank in its part
+            key = rel.take(faces).view(np.uint64)
+        else:
+            key = rank.take(faces).view(np.uint64)
         key <<= sh2
         for k in range(3):
             key[:, k] |= fu[:, (k + 1) % 3] << sh1
             key[:, k] |= fu[:, (k + 2) % 3]
         key = key.ravel()
-        if split is None:
-            key.sort()
-            parts, first = [key], [0]
+        if len(starts) > 1:
+            of = part.take(rank).take(faces).ravel()  # each corner's part
+            parts = [key.take(np.flatnonzero(of == i)) for i in range(len(starts))]  # reads only part i's keys
+            del key, of
+            run_blocks(np.ndarray.sort, [(x,) for x in parts], n_threads)
         else:
-            low = key < (np.uint64(split[0]) << sh2)
-            parts, first = [key[low], key[~low]], [0, split[1]]
-            del key, low
-            run_blocks(np.ndarray.sort, [(p,) for p in parts], n_threads)  # numpy's sort releases the GIL
+            key.sort()
+            parts = [key]
+        first = [c for _, c in splits] or [0]
         mask = np.uint64((1 << bits) - 1)
 
         def wedges(sl: slice) -> tuple[np.ndarray, np.ndarray]:
-            i = len(first) - 1 if sl.start >= first[-1] else 0
-            part = parts[i][sl.start - first[i] : sl.stop - first[i]]
-            heads, thirds = np.empty(part.shape, dtype=dtype), np.empty(part.shape, dtype=dtype)
-            np.bitwise_and(part, mask, out=thirds, casting="unsafe")
-            np.bitwise_and(part >> sh1, mask, out=heads, casting="unsafe")  # one block-sized uint64 temporary
+            i = int(np.searchsorted(first, sl.start, side="right")) - 1
+            block = parts[i][sl.start - first[i] : sl.stop - first[i]]
+            heads, thirds = np.empty(block.shape, dtype=dtype), np.empty(block.shape, dtype=dtype)
+            np.bitwise_and(block, mask, out=thirds, casting="unsafe")
+            np.bitwise_and(block >> sh1, mask, out=heads, casting="unsafe")  # one block-sized uint64 temporary
             return heads, thirds
 
         return wedges
@@ -418,6 +439,27 @@ def _run(fn, tasks: list, n_threads: int | None, n_vertices: int) -> list:
     return run_blocks(fn, tasks, _threads(n_threads, n_vertices))
 
 
+def _splits(cuts: list, n_vertices: int, n_corners: int, n_threads: int) -> list:
+    """Where :func:`_sorted_corners` cuts the corners: a subset of the task starts `cuts` (``(rank, corner)``).
+
+    As few parts as the packed keys allow (each spans at most ``2 ** rank_bits``
+    ranks, :func:`_key_bits`), and at least two with two threads or more (cut at
+    the task start nearest half the corners), so that two sorts run at once.
+    """
+    _, rank_bits = _key_bits(n_vertices)
+    if 2**max(rank_bits, 0) < _BLOCK or not cuts:  # a part could not hold a task (beyond 2^24 vertices): lexsort
+        return []
+    out = [cuts[0]]  # the first rank with corners (the unreferenced vertices come before it)
+    if n_vertices - cuts[0][0] > 2**rank_bits:
+        for i in range(1, len(cuts)):
+            stop = cuts[i + 1][0] if i + 1 < len(cuts) else n_vertices  # the end of task i
+            if stop - out[-1][0] > 2**rank_bits:  # task i starts a new part
+                out.append(cuts[i])
+    elif n_threads > 1 and len(cuts) > 1:
+        out.append(min(cuts[1:], key=lambda c: abs(2 * c[1] - n_corners)))
+    return out if len(out) > 1 or n_vertices > 2**rank_bits else []
+
+
 def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = None):
     """Validate and build the rings: ``(v, f, groups, status)``.
 
@@ -446,18 +488,16 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
     per_valence = np.bincount(valence)
     stop_vertex = np.cumsum(per_valence)
     tasks = []  # (n, vertex ids, their corners)
+    cuts = []  # (rank, corner) where each task starts
     corner = 0
     for n in np.flatnonzero(per_valence[1:]) + 1:
         n, stop = int(n), stop_vertex[n]
         for start in range(stop - per_valence[n], stop, _BLOCK):
             vids = by_valence[start : min(start + _BLOCK, stop)]
             tasks.append((n, vids, slice(corner, corner + vids.shape[0] * n)))
+            cuts.append((start, corner))
             corner += vids.shape[0] * n
-    split = None
-    if len(tasks) > 1 and _threads(n_threads, nv) > 1:  # two sorts at once, split at the task nearest half
-        i = min(range(1, len(tasks)), key=lambda j: abs(2 * tasks[j][2].start - corner))
-        split = (int(rank[tasks[i][1][0]]), tasks[i][2].start)
-    wedges = _sorted_corners(f, rank, split, n_threads)
+    wedges = _sorted_corners(f, rank, _splits(cuts, nv, corner, _threads(n_threads, nv)), n_threads)
     closed = np.zeros(nv, dtype=bool)  # one closed fan with two consistent faces per edge
 
     def walk(n, vids, corners):

@@ -113,10 +113,12 @@ def test_split_sort_gives_the_same_wedges():
     rank = np.empty(nv, dtype=np.int64)
     rank[order] = np.arange(nv)
     cum = np.concatenate([[0], np.cumsum(valence[order])])
+    r0 = int(np.count_nonzero(valence == 0))  # the first rank with corners
+    assert r0 == 1
     whole = topology._sorted_corners(f, rank)
-    for r in (1, nv // 3, nv - 1):  # split before the vertex of rank r
+    for r in (r0 + 1, nv // 3, nv - 1):  # split before the vertex of rank r
         c = int(cum[r])
-        parts = topology._sorted_corners(f, rank, (r, c), 2)
+        parts = topology._sorted_corners(f, rank, [(r0, 0), (r, c)], 2)
         for sl in (slice(0, c), slice(c, cum[-1]), slice(0, min(5, c)), slice(c, c + 7)):
             a, b = whole(sl), parts(sl)
             assert all(np.array_equal(x, y) for x, y in zip(a, b)), (r, sl)
@@ -135,3 +137,32 @@ def test_threads_and_blocks_give_the_same_bits(monkeypatch):
             for s in ALL:
                 assert np.array_equal(out[0][s], ref[0][s], equal_nan=True), (name, threads, s)
         monkeypatch.undo()
+
+
+def test_keys_of_many_parts_give_the_same_bits(monkeypatch):
+    # Beyond 2^21 vertices three ids no longer fit a key and the corners are sorted in parts of at most
+    # 2^rank_bits ranks; here parts of 16 ranks (tasks of 5 vertices) on small meshes, against one sort.
+    for name in ("glued", "degenerate", "airplane.ply"):
+        v, f = MESHES[name]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ref = vertex_curvature(v, f, ALL, return_status=True, n_threads=1)
+            ref_rings = one_rings(v, f)
+        bits = topology._key_bits(np.asarray(v).shape[0])[0]
+        monkeypatch.setattr(topology, "_key_bits", lambda n, _b=bits: (_b, 4))
+        monkeypatch.setattr(topology, "_BLOCK", 5)
+        calls = []
+        sorted_corners = topology._sorted_corners
+        monkeypatch.setattr(topology, "_sorted_corners",
+                            lambda *a, _c=calls, _s=sorted_corners: _c.append(len(a[2])) or _s(*a))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = vertex_curvature(v, f, ALL, return_status=True, n_threads=1)
+            rings = one_rings(v, f)
+        monkeypatch.undo()
+        assert min(calls) > 10  # many parts
+        assert np.array_equal(out[1], ref[1])
+        assert list(rings) == list(ref_rings)
+        assert all(np.array_equal(a, b) for n in rings for a, b in zip(rings[n], ref_rings[n]))
+        for s in ALL:
+            assert np.array_equal(out[0][s], ref[0][s], equal_nan=True), (name, s)
