@@ -308,7 +308,9 @@ def _sorted_corners(faces: np.ndarray, rank: np.ndarray, splits: list | None = N
         key = key.ravel()
         if len(starts) > 1:
             of = part.take(rank).take(faces).ravel()  # each corner's part
-            parts = [key.take(np.flatnonzero(of == i)) for i in range(len(starts))]  # reads only part i's keys
+            # two parts (threads): compress; more (big meshes): gather each part's keys, not all keys per part
+            parts = ([key[of == i] for i in range(2)] if len(starts) == 2 else
+                     [key.take(np.flatnonzero(of == i)) for i in range(len(starts))])
             del key, of
             run_blocks(np.ndarray.sort, [(x,) for x in parts], n_threads)
         else:
