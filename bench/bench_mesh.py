@@ -18,8 +18,8 @@ with one thread), the peak memory traced by ``tracemalloc`` during one extra
 call of ours (numpy allocations; target :data:`TARGET_TRACED_MIB`), the
 process's peak RSS, a consistency check (G4_mixed against libigl's
 ``K / mass``), and the linear cost: the time per 10^6 vertices of our call at
-10^5, 10^6 and 4·10^6 vertices (the last the 10^6 sphere subdivided once, see
-:func:`subdivide`), with the peak RSS of a fresh process making that call
+10^5, 10^6 and 4·10^6 vertices (``--n`` / 10, ``--n`` and the ``--n`` sphere
+subdivided once, see :func:`subdivide`), with the peak RSS of a fresh process making that call
 (target :data:`TARGET_RSS_MIB`).  The machine's load average is printed with
 the figures: on a shared machine only the ratios of one run mean much.
 
@@ -140,11 +140,14 @@ def _verdict(ok: bool) -> str:
 
 
 def linear_cost(v: np.ndarray, f: np.ndarray, seed: int, repeat: int) -> None:
-    """Print the time per 10^6 vertices at 10^5, 10^6 (`v`, `f`) and 4·10^6 vertices, and the RSS at 4·10^6."""
+    """Print the time per 10^6 vertices at N / 10, N (`v`, `f`) and 4 N vertices, and the RSS at 4 N.
+
+    With the default ``N = 10^6``: 10^5, 10^6 and 4·10^6 vertices (the last `v`, `f` subdivided once).
+    """
     from curvature.generate import random_sphere
     from curvature.mesh import vertex_curvature
 
-    small = random_sphere(100_000, seed)
+    small = random_sphere(max(4, v.shape[0] // 10), seed)
     big = subdivide(v, f)
     parts = []
     for vv, ff in (small, (v, f), big):
@@ -152,6 +155,9 @@ def linear_cost(v: np.ndarray, f: np.ndarray, seed: int, repeat: int) -> None:
         parts.append(f"{vv.shape[0]:.1e} vertices {t / vv.shape[0] * 1e6:.3f} s")
     print(f"linear cost (default threads, best of {repeat}), time per 10^6 vertices: " + "; ".join(parts)
           + f"  ({_load()})")
+    if v.shape[0] < 100_000:  # a fresh interpreter costs more than such a call: not worth it
+        print("peak RSS of a fresh process: measured from --n 100000 on")
+        return
     base, peak = _child_rss(*big)
     print(f"peak RSS (VmHWM) of a fresh process calling ours at {big[0].shape[0]:.1e} vertices: {peak:.0f} MiB "
           f"({base:.0f} MiB with the mesh loaded, before the call; target < {TARGET_RSS_MIB:.0f} MiB: "
@@ -163,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--n", type=int, default=1_000_000, help="vertices of the random sphere (default 10^6)")
     p.add_argument("--repeat", type=int, default=5, help="timed runs of each side, best taken (default 5)")
     p.add_argument("--seed", type=int, default=2024)
-    p.add_argument("--no-linear", action="store_true", help="skip the linear-cost runs (10^5 and 4e6 vertices)")
+    p.add_argument("--no-linear", action="store_true", help="skip the linear-cost runs (N/10 and 4N vertices)")
     args, _ = p.parse_known_args(argv)  # run_bench passes one argv to every bench module
 
     try:
