@@ -40,25 +40,23 @@ def _env():
     return env
 
 
-#: The plugin modules :func:`_run` may load, unregistered after it.
-PLUGIN_MODULES = ("tests.plugins.exact_sphere", "tests.plugins.handwritten", "tests.plugins.rusinkiewicz")
-
-
 def _run(module: str, config: Path, out: Path, *schemes: str) -> None:
     """``python -m <module> --config <config> --out <out> [--schemes ...]``, in this process (``main(argv)``); the
-    plugin modules it loaded are unregistered afterwards (:data:`PLUGIN_MODULES`)."""
+    schemes and plugin modules it registered or loaded are unregistered afterwards (those registered before, e.g. a
+    plugin another test module imported, stay)."""
     from curvature import schemes as registry
 
     argv = ["--config", config, "--out", out]
     if schemes:
         argv += ["--schemes", *schemes]
+    known, loaded = set(registry._REGISTRY), {m for m in sys.modules if m.startswith("tests.plugins.")}
     try:
         rc, _, err = in_process(module, argv)
     finally:
-        for name in PLUGIN_MODULES:
-            sys.modules.pop(name, None)
-            for key in [k for k, r in registry._REGISTRY.items() if r.module == name]:
-                del registry._REGISTRY[key]
+        for name in [m for m in sys.modules if m.startswith("tests.plugins.") and m not in loaded]:
+            del sys.modules[name]
+        for key in set(registry._REGISTRY) - known:
+            del registry._REGISTRY[key]
     assert rc == 0, err[-3000:]
 
 
