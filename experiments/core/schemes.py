@@ -9,7 +9,10 @@ mesh-level.  This module holds what the studies share about them:
 * :func:`study_schemes`, the records in config order;
 * :func:`exact_truths`, each scheme's truth from exact ``K`` and signed ``H``
   (:meth:`curvature.Scheme.truth`; ``H`` in the library sign convention);
-* :func:`styles`, each scheme's fixed colour and marker (:mod:`experiments.core.style`).
+* :func:`styles`, each scheme's fixed colour and marker (:mod:`experiments.core.style`);
+* :func:`default_schemes` (every registered pointwise scheme, the peers included) and
+  :func:`peer_schemes_check`, the ``schemes:`` check of the studies that default to it (leaderboard, meshers);
+* :func:`import_object`, the ``package.module:function`` import of a factory.
 
 The workers of :func:`experiments.core.runner.run_tasks` get the config's *strings*
 (a worker process imports a plugin's module itself) and key their results by
@@ -22,8 +25,8 @@ import numpy as np
 
 import curvature
 
-__all__ = ["schemes_check", "study_schemes", "spec_names", "exact_truths", "styles", "listed"]
-
+__all__ = ["schemes_check", "study_schemes", "spec_names", "exact_truths", "styles", "listed", "register_peers",
+           "default_schemes", "peer_schemes_check", "import_object"]
 
 
 def study_schemes(names, estimates=("K", "H", "k_min", "k_max")) -> list:
@@ -115,3 +118,46 @@ def listed(wanted, names) -> list:
     names = set(names)
     return [s for s in wanted if s in names]
 
+
+def register_peers() -> None:
+    """Register the peer adapters (:mod:`curvature.peers`; the ``curvature.schemes`` entry points do it too)."""
+    import curvature.peers  # noqa: F401  (registers on import)
+
+
+def default_schemes() -> list[str]:
+    """Every registered pointwise scheme: the built-ins, then the peers (and whatever else is registered)."""
+    register_peers()
+    return [s for s in curvature.list_schemes() if curvature.get_scheme(s).estimates is not None]
+
+
+def peer_schemes_check(names):
+    """:func:`schemes_check` with the peers registered first: None, or the one-line problem."""
+    register_peers()
+    return schemes_check()(names)
+
+
+def import_object(spec: str, what: str = "factory"):
+    """The callable named by ``package.module:function`` (`what` names it in the message).
+
+    The library resolves scheme specs itself (``curvature.schemes``, private, registering what it imports); this
+    is the harness's one import walk for everything else (the leaderboard's tuning factories).
+
+    Raises
+    ------
+    ValueError
+        One line: not ``package.module:function``, not importable, or not callable.
+    """
+    import importlib
+
+    mod, _, attr = spec.partition(":")
+    if not mod or not attr:
+        raise ValueError(f"{what} {spec!r}: expected package.module:function")
+    try:
+        obj = importlib.import_module(mod)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"{what} {spec!r}: cannot import it ({type(exc).__name__}: {exc})") from None
+    if not callable(obj):
+        raise ValueError(f"{what} {spec!r}: not callable")
+    return obj

@@ -51,6 +51,7 @@ from ..core.config import (
     MAX_LEVELS, MAX_TOTAL_VERTICES, MAX_TRIALS, ConfigError, ExistingFile, Fit, Float, Runner, Schemes, Sizes, Model,
     load_config, resolve_path, validate,
 )
+from ..core.random_spheres import sphere_curvature, sphere_mesh, sphere_truth, trial_seeds
 from ..core.runner import derive_seeds, run_tasks
 
 #: Most bootstrap resamples (``bootstrap.resamples``); each draws ``trials`` indices ((resamples, trials) int64 array).
@@ -247,31 +248,6 @@ def _maxrss_mib(who=resource.RUSAGE_SELF) -> float:
     return resource.getrusage(who).ru_maxrss / 1024.0  # Linux: KiB
 
 
-def sphere_curvature(n_points: int, seed: int, schemes, n_threads: int | None = None):
-    """One random sphere and the pointwise values of `schemes` at its vertices.
-
-    `n_threads` goes to :func:`curvature.mesh.vertex_curvature` (values are
-    bit-identical for any thread count).
-
-    Returns
-    -------
-    vertices : (N, 3) float ndarray
-    faces : (2N - 4, 3) int64 ndarray
-    values : dict name -> (N,) float ndarray
-    hull_time_s : float
-    """
-    from curvature.generate import random_sphere
-    from curvature.mesh import vertex_curvature
-
-    t0 = time.perf_counter()
-    v, f = random_sphere(n_points, seed)
-    t_hull = time.perf_counter() - t0
-    vals = vertex_curvature(v, f, list(schemes), n_threads=n_threads)
-    if not isinstance(vals, dict):  # a single scheme
-        vals = {list(schemes)[0]: vals}
-    return v, f, vals, t_hull
-
-
 G5_START_COLUMNS = ["N", "trial", "seed", "eps5_smallest", "eps5_random", "eps5_start_mean", "eps5_best",
                     "eps5_worst", "start_spread_mean"]
 
@@ -321,12 +297,6 @@ def g5_start_study(vertices, faces, seed, n_threads: int | None = None) -> dict:
     out = {k: float(np.concatenate(v).mean()) for k, v in parts.items()}
     return dict(eps5_smallest=out["smallest"], eps5_random=out["random"], eps5_start_mean=out["mean"],
                 eps5_best=out["best"], eps5_worst=out["worst"], start_spread_mean=out["spread"])
-
-
-def sphere_truth(rec, n: int) -> np.ndarray:
-    """What scheme record `rec` is compared with on the outward unit sphere (``K = H = 1``), (n,)."""
-    one = np.ones(n)
-    return rec.truth({"K": one, "H": one, "k_min": one, "k_max": one})
 
 
 def g5_denominator_ratio(vertices, faces) -> np.ndarray:
@@ -434,7 +404,7 @@ def trial_plan(cfg: dict) -> list[dict]:
     # Worker processes share the 2 cores: one thread each; a single worker may use them all.
     n_threads = 1 if cfg["n_jobs"] > 1 and cfg["backend"] != "sequential" else None
     for n, t in zip(cfg["N"], cfg["trials"]):
-        for i, s in enumerate(derive_seeds(cfg["seed"], t, salt=(n,))):
+        for i, s in enumerate(trial_seeds(cfg["seed"], n, t)):
             k = cfg.get("g5_starts_trials")
             tasks.append(dict(N=n, trial=i, seed=s, schemes=tuple(cfg.get("scheme_specs", cfg["schemes"])),
                               n_threads=n_threads, g5_starts=cfg["g5_starts"] and (k is None or i < k)))
@@ -510,12 +480,10 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     voronoi = None
     vor_ns = [n for n in cfg["N"] if n <= cfg.get("voronoi_check_max_n", 0)]
     if vor_ns:
-        from curvature.generate import random_sphere
-
         rows = []
         for n in vor_ns:
-            s0 = derive_seeds(cfg["seed"], 1, salt=(n,))[0]  # trial 0 of size n
-            rows.append(dict(N=n, trial=0, seed=s0, **voronoi_identity(*random_sphere(n, s0))))
+            s0 = trial_seeds(cfg["seed"], n, 1)[0]  # trial 0 of size n
+            rows.append(dict(N=n, trial=0, seed=s0, **voronoi_identity(*sphere_mesh(n, s0))))
         voronoi = pd.DataFrame(rows, columns=VORONOI_COLUMNS)
     figures = {"convergence.png": lambda path: plots.convergence_plot(summary, published, fits, path)}
     tail_scheme = "G5" if "G5" in cfg["schemes"] else cfg["schemes"][0]
@@ -526,7 +494,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     t_fig = time.perf_counter()
     fig_ns = [n for n in cfg["N"] if n <= cfg["figure_max_n"]]
     if fig_ns:
-        seeds0 = {n: derive_seeds(cfg["seed"], 1, salt=(n,))[0] for n in fig_ns}
+        seeds0 = {n: trial_seeds(cfg["seed"], n, 1)[0] for n in fig_ns}
         drawn = []
         for n in fig_ns:
             v, f, vals, _ = sphere_curvature(n, seeds0[n], [cfg["figure_scheme"]])
@@ -560,7 +528,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
                                                     memory=memory, g5_starts=g5, tails=tails, pooled=pooled,
                                                     normalised=normalised, replicate=replicate, voronoi=voronoi),
     }
-    seeds = {str(n): derive_seeds(cfg["seed"], t, salt=(n,)) for n, t in zip(cfg["N"], cfg["trials"])}
+    seeds = {str(n): trial_seeds(cfg["seed"], n, t) for n, t in zip(cfg["N"], cfg["trials"])}
     return Outcome(
         tables=tables, texts=texts, figures=figures, findings=None, seeds=seeds, float_format=None,
         extra=dict(

@@ -15,7 +15,7 @@ in the library's convention, ``+1`` on an outward unit sphere):
     :mod:`experiments.core.patch_eval`).  Error: mean over the patches of
     ``|G - truth|``.
 ``sphere``
-    Table 2's random unit spheres (:func:`experiments.paper.table2.sphere_curvature`,
+    Table 2's random unit spheres (:func:`experiments.core.random_spheres.sphere_curvature`,
     the same seeds rule, so with Table 2's master seed trial ``t`` of size ``N``
     is Table 2's mesh).  Error: mean over the vertices (and trials).
 ``ellipsoid``, ``torus``
@@ -88,12 +88,14 @@ from ..core.fitting import fit_rows, orientation_signed, sign_hint
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
-from ..core.schemes import schemes_check, spec_names, study_schemes
+from ..core.schemes import (default_schemes, import_object, peer_schemes_check, register_peers, schemes_check, spec_names,
+                            study_schemes)
 from ..core.config import (
     DEFAULT_PATCH_RINGS, MAX_VALENCE, MAX_VERTICES, Coefficients, Field, Fit, Float, Levels, Model, NonNegative,
     PatchRings, Positive, Runner,
     Trials, Valences, check, level_values, nonempty,
 )
+from ..core.random_spheres import trial_seeds
 from ..core.runner import derive_seeds, run_tasks
 from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, evaluate_on_patches, guard_rng, patch_section
 from ..core.patch_eval import regular_guard
@@ -109,31 +111,12 @@ STATISTIC = {"regular": "mean", "sphere": "mean", "ellipsoid": "median", "torus"
 def _peers(tuning=()) -> None:
     """Register the peer adapters (the ``curvature.schemes`` entry points do it too, where installed), and the
     variants of every ``tuning:`` entry (:func:`tuning_variants`; workers call this before resolving names)."""
-    import curvature.peers  # noqa: F401
-
+    register_peers()
     if tuning:
         tuning_variants(tuning)
 
 
 # --- tuning: a factory per parameterised scheme, swept over a grid ----------------------------------------------
-def _factory(spec: str):
-    """The callable named by ``package.module:function`` (one-line ValueError otherwise)."""
-    import importlib
-
-    mod, _, attr = spec.partition(":")
-    if not mod or not attr:
-        raise ValueError(f"factory {spec!r}: expected package.module:function")
-    try:
-        obj = importlib.import_module(mod)
-        for part in attr.split("."):
-            obj = getattr(obj, part)
-    except (ImportError, AttributeError) as exc:
-        raise ValueError(f"factory {spec!r}: cannot import it ({type(exc).__name__}: {exc})") from None
-    if not callable(obj):
-        raise ValueError(f"factory {spec!r}: not callable")
-    return obj
-
-
 def _records(out, spec: str, label: str) -> list:
     """A factory's return value (dict of Scheme, list of Scheme or one Scheme) as a list of Scheme."""
     vals = list(out.values()) if isinstance(out, dict) else list(out) if isinstance(out, (list, tuple)) else [out]
@@ -184,7 +167,7 @@ def tuning_variants(tuning) -> list[dict]:
     for i, t in enumerate(tuning):
         spec = t["factory"]
         try:
-            fac = _factory(spec)
+            fac = import_object(spec)
             first = next(iter(inspect.signature(fac).parameters.values()), None)
         except (ValueError, TypeError) as exc:
             raise ValueError(f"tuning[{i}]: {exc}") from None
@@ -212,21 +195,10 @@ def tuning_variants(tuning) -> list[dict]:
     return rows
 
 
-def default_schemes() -> list[str]:
-    """Every registered pointwise scheme: the built-ins, then the peers (and whatever else is registered)."""
-    _peers()
-    return [s for s in curvature.list_schemes() if curvature.get_scheme(s).estimates is not None]
-
-
 def slow_schemes() -> list[str]:
     """Every registered scheme with ``Scheme.slow`` (the default ``slow:``): the quadric fits, trimesh's H ball, plugins."""
     _peers()
     return [s for s in curvature.list_schemes(estimates=...) if curvature.get_scheme(s).slow]
-
-
-def _schemes_field_check(names):
-    _peers()
-    return schemes_check()(names)
 
 
 Sizes = Annotated[nonempty(Annotated[int, Field(ge=4, le=MAX_VERTICES)]), check(lambda xs: _distinct(xs))]
@@ -302,7 +274,7 @@ class Config(Runner):
     """``configs/leaderboard.yaml``."""
 
     #: registered names (peers included) or package.module:function; default: every registered pointwise scheme
-    schemes: Optional[Annotated[nonempty(str), check(_distinct), check(_schemes_field_check)]] = None
+    schemes: Optional[Annotated[nonempty(str), check(_distinct), check(peer_schemes_check)]] = None
     #: registered names run only on meshes of <= slow_max_N vertices; default: every registered scheme with slow=True
     slow: Optional[list[str]] = None
     slow_max_N: Annotated[int, Field(ge=4, le=MAX_VERTICES)] = 20000
@@ -326,7 +298,8 @@ class Config(Runner):
         if "torus" in self.protocols:
             torus_check(self.torus, min(self.torus.N))
         if "noise" in self.protocols:
-            from .noise import noise_check, sphere_edge_length
+            from ..core.random_spheres import sphere_edge_length
+            from .noise import noise_check
 
             n = min(self.noise.N)
             if msg := noise_check(self.noise.c, self.noise.powers, sphere_edge_length(n), f"noise.N = {n}"):
@@ -387,7 +360,7 @@ def sphere_task(N: int, trial: int, seed: int, schemes: list) -> dict:
     _peers()
     from curvature.peers import EQUIVALENT
 
-    from ..paper.table2 import sphere_curvature, sphere_truth
+    from ..core.random_spheres import sphere_curvature, sphere_truth
     from curvature.mesh import mean_edge_length
 
     names = spec_names(schemes)
@@ -474,7 +447,7 @@ def _shared_call(name: str) -> str | None:
 
 def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
     """Seconds of every scheme on a ``speed.N``-vertex random sphere (measured, or scaled from a smaller one)."""
-    from curvature.generate import random_sphere
+    from ..core.random_spheres import sphere_mesh
 
     sp = cfg["speed"]
     n_full, n_pilot, budget = sp["N"], min(sp["pilot_N"], sp["N"]), sp["budget_s"]
@@ -484,11 +457,11 @@ def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
 
     def mesh(n):  # one random sphere per size, made when first needed
         if n not in meshes:
-            meshes[n] = random_sphere(n, derive_seeds(seeds, 1, salt=(n,))[0])
+            meshes[n] = sphere_mesh(n, trial_seeds(seeds, n, 1)[0])
         return meshes[n]
 
     recs = study_schemes(schemes)
-    warm = random_sphere(500, derive_seeds(seeds, 1, salt=(500,))[0])
+    warm = sphere_mesh(500, trial_seeds(seeds, 500, 1)[0])
     for rec in recs:  # import each library and build its caches before any timing
         _time_once(rec, *warm)
     rows, done = [], {}
@@ -618,7 +591,7 @@ def compute(cfg: dict) -> Outcome:
         if len(trials) != len(sph["N"]):
             raise ValueError(f"sphere.trials: a list must have one entry per N ({len(sph['N'])}), got {len(trials)}")
         for N, t in zip(sph["N"], trials):
-            for i, sd in enumerate(derive_seeds(cfg["seed"], t, salt=(N,))):  # Table 2's rule
+            for i, sd in enumerate(trial_seeds(cfg["seed"], N, t)):  # Table 2's rule
                 tasks.append(({"kind": "sphere", "N": N, "trial": i, "seed": sd, "schemes": at(N), "tuning": tuning},
                               N))
     for surface in ("ellipsoid", "torus"):

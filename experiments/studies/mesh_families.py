@@ -46,6 +46,7 @@ import numpy as np
 from curvature import generate, implicit
 from curvature.mesh import check_closed_manifold
 
+from ..core.random_spheres import sphere_mesh
 from ..core.runner import RunError
 
 __all__ = ["FAMILIES", "ON_SURFACE", "PROJECTED", "SURFACES", "Target", "make_target", "family_mesh",
@@ -123,7 +124,7 @@ def _random_template(target: Target, n: int, seed) -> tuple[np.ndarray, np.ndarr
     if target.genus0_axes is not None:
         ax = target.genus0_axes
         if ax[0] == ax[1] == ax[2]:
-            return generate.random_sphere(n, seed)  # Table 2's mesh
+            return sphere_mesh(n, seed)  # Table 2's mesh (experiments.core.random_spheres)
         v, f = generate.random_ellipsoid(n, seed, axes=ax, area_uniform=True)
         return v / np.asarray(ax), f  # back on the template (mapped again by _onto)
     R, r = target.torus

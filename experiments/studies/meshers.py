@@ -51,9 +51,8 @@ from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
-from ..core.schemes import exact_truths, spec_names, study_schemes
+from ..core.schemes import default_schemes, exact_truths, peer_schemes_check, spec_names, study_schemes
 from ..core.style import scheme_style
-from .leaderboard import _schemes_field_check, default_schemes
 from .mesh_families import FAMILIES, ON_SURFACE, PROJECTED, SURFACES, family_mesh, make_target, random_count
 from .meshers_findings import findings as _findings
 from .mesh_measures import nonpositive_area, obtuse_share, ring_measures, valence_counts
@@ -117,7 +116,7 @@ class Config(Runner):
     cad_aspect: Annotated[Float, Field(ge=1.0, le=20.0)] = 4.0  #: cell aspect ratio of the cad family
     trials: Trials = 1  #: meshes per resolution of the random families (random, remeshed)
     #: registered names (peers included) or package.module:function; default: every registered pointwise scheme
-    schemes: Optional[Annotated[nonempty(str), check(_distinct), check(_schemes_field_check)]] = None
+    schemes: Optional[Annotated[nonempty(str), check(_distinct), check(peer_schemes_check)]] = None
     parallelogram_tol: Unit = 0.1  #: a valence-6 ring meets Theorem 4.1's criterion if delta <= this (mesh_measures)
     ellipsoid: Ellipsoid = Ellipsoid()
     torus: Torus = Torus()

@@ -53,7 +53,6 @@ import pandas as pd
 from pydantic import model_validator
 
 import curvature
-from curvature.generate import random_sphere
 from curvature.mesh import mean_edge_length, vertex_curvature
 from curvature.sampling import regular_patch, regular_rings, ring_truth, separate_patches
 
@@ -69,6 +68,7 @@ from ..core.config import (
     Sizes, Trials, Valences,
     check, level_values, nonempty,
 )
+from ..core.random_spheres import sphere_edge_length, sphere_exact, sphere_mesh
 from ..core.runner import derive_seeds, run_tasks
 
 SETTINGS = ("regular", "sphere")
@@ -82,16 +82,6 @@ SETTINGS = ("regular", "sphere")
 #: p = 1: all at c = 0.05 and 0.5, 0.6 - 1.0 for c = 1 .. 16, 0.4 - 0.6 at 64, none at 1e3; p = 2: all up to
 #: c = 16 (sigma = 2 eta at the coarsest level), 0.2 - 0.4 at 64, none at 1e3.  So p = 1 reaches c = 1, p = 2 c = 8.
 MAX_NOISE = 1.0
-
-
-def sphere_edge_length(n: int) -> float:
-    """An upper estimate of the mean edge length of :func:`curvature.generate.random_sphere` ``(n)``.
-
-    Equilateral triangles of the sphere's area ``4 pi`` (``2 n - 4`` of them), x 1.06: measured over 5 seeds, the
-    mean edge length is 1.00 - 1.06 x that for ``30 <= n <= 20000`` and 0.55 - 0.88 x for smaller ``n``; at most 2
-    (a chord of the unit sphere).
-    """
-    return min(2.0, 1.06 * float(np.sqrt(16.0 * np.pi / (np.sqrt(3.0) * (2 * n - 4)))))
 
 
 def noise_check(cs, powers, eta: float, mesh: str) -> str | None:
@@ -296,10 +286,10 @@ def sphere_errors(N: int, trial: int, cases: list, schemes: list, seed: int) -> 
     principal curvatures 1).
     """
     mesh_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
-    v, f = random_sphere(N, mesh_seed)
+    v, f = sphere_mesh(N, mesh_seed)
     xi = np.random.default_rng(noise_seed).standard_normal(N)
     eta = mean_edge_length(v, f)
-    truth = exact_truths(schemes, {"K": np.ones(v.shape[0]), "H": np.ones(v.shape[0])})
+    truth = exact_truths(schemes, sphere_exact(v.shape[0]))
     names = spec_names(schemes)
     rows = []
     for p, c in cases:

@@ -59,7 +59,6 @@ import pandas as pd
 from pydantic import Field
 
 import curvature
-from curvature.generate import random_sphere
 from curvature.mesh import gather_rings, one_rings
 from curvature.rings import RingGeometry
 from curvature.sampling import (
@@ -79,6 +78,7 @@ from ..core.config import (
     Samples, Schemes, Trials,
     check, level_values, nonempty,
 )
+from ..core.random_spheres import sphere_exact, sphere_mesh
 from ..core.runner import derive_seeds, run_tasks
 
 #: Diagnostics measured besides the schemes (rows of summary.csv) and what they are compared with.
@@ -381,8 +381,7 @@ def _sphere_stats(rings: np.ndarray, schemes: list, build, k: int = DEFAULT_PATC
     ``build(k) -> (V, F, centres)`` gives the mesh on which mesh-level schemes run (a whole mesh ignores ``k``).
     """
     vals = evaluate_on_patches(rings, schemes, build, k)
-    ones = np.ones(rings.shape[0])
-    truth = exact_truths(schemes, {"K": ones, "H": ones})
+    truth = exact_truths(schemes, sphere_exact(rings.shape[0]))
     g = RingGeometry(rings)
     with np.errstate(all="ignore"):
         den = np.abs(2.0 * g.area_g5 - g.module) / g.module
@@ -417,7 +416,7 @@ def sphere_perturbed(delta: float, power: int, n: int, levels: list, schemes: li
 
 def sphere_mesh(N: int, trial: int, schemes: list, seed: int) -> dict:
     """One task: the valence-3 vertices of one random unit sphere (outward), per-ring statistics."""
-    v, f = random_sphere(N, seed)
+    v, f = sphere_mesh(N, seed)
     vid, rid = one_rings(v, f).get(3, (np.empty(0, np.int64), np.empty((0, 3), np.int64)))
     if vid.size == 0:
         return {"N": N, "trial": trial, "n": 0}
