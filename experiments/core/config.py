@@ -11,13 +11,13 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
 from curvature.sampling import DEFAULT_PATCH_RINGS, MAX_PATCH_RINGS, MAX_VALENCE  # the library's bounds, re-exported
 from .runner import BACKENDS  # one list of backends: the runner's
 from .schemes import schemes_check
-from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, missing_file, overridden, read_config_file, resolve_path,
-                       validation_message, yaml_number)
+from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, load_model, missing_file, overridden,  # noqa: F401
+                       resolve_path, validate_model, yaml_number)  # (re-exported: the harness imports them from here)
 
 MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 2_000_000, 1_000_000, 100_000  # bounds on time and memory
 MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_LEVELS, MAX_LIST = 50_000_000, 10_000, 64, 10_000
@@ -139,12 +139,9 @@ class CubicCoefficients(Coefficients):
 
 def load_config(path: str | Path, model: type[Model]) -> dict:
     """Read the YAML file `path`, apply :func:`config_overrides`, validate against `model`; a plain dict."""
-    return validate(read_config_file(Path(path), list(model.model_fields)), model, str(path))
+    return load_model(path, model).model_dump()
 
 
 def validate(data: Any, model: type[Model], source: str = "<config>") -> dict:
     """`data` checked against `model`, defaults filled in, as a plain dict; :class:`ConfigError` naming `source` and the key."""
-    try:
-        return model.model_validate({} if data is None else data).model_dump()
-    except ValidationError as exc:
-        raise ConfigError(f"{source}: {validation_message(exc.errors()[0], model)}") from None
+    return validate_model(data, model, source).model_dump()

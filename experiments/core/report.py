@@ -1,11 +1,13 @@
-"""Number formatting and Markdown tables for findings.md."""
+"""Number formatting and Markdown tables: the one set of formatters of findings.md, the tables' reports and the
+leaderboard (:func:`fmt`, :func:`fmt_order`, :func:`fmt_spec`, :func:`fmt_sci`, :func:`fmt_fixed`, :func:`fmt_pct`;
+:func:`md_table`, :func:`md_table_spec`)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["fmt", "fmt_order", "md_table"]
+__all__ = ["fmt", "fmt_order", "fmt_spec", "fmt_sci", "fmt_fixed", "fmt_pct", "md_table", "md_table_spec"]
 
 
 def fmt(x, digits: int = 3) -> str:
@@ -28,6 +30,28 @@ def fmt_order(x) -> str:
     return f"{x:.2f}" if np.isfinite(x) else "nan"
 
 
+def fmt_spec(x, spec: str = ".4e", missing: str = "") -> str:
+    """`x` through the format spec `spec` (``".4e"``, ``".3g"``); `missing` for None, NaN or inf."""
+    if x is None or (isinstance(x, (float, np.floating)) and not np.isfinite(x)):
+        return missing
+    return format(x, spec)
+
+
+def fmt_sci(x, digits: int = 3, missing: str = "–") -> str:
+    """`x` in scientific notation with `digits` decimals (``1.234e-02``); `missing` for None, NaN or inf."""
+    return missing if x is None or not np.isfinite(x) else f"{x:.{digits}e}"
+
+
+def fmt_fixed(x, digits: int = 3, missing: str = "–") -> str:
+    """`x` with `digits` decimals; `missing` for None, NaN or inf."""
+    return missing if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
+
+
+def fmt_pct(x) -> str:
+    """A signed percentage with one decimal (``+1.2%``); empty for NaN or inf."""
+    return "" if not np.isfinite(x) else f"{x:+.1%}"
+
+
 def md_table(df: pd.DataFrame, digits: int = 3) -> str:
     """A pipe table of `df` with every number through :func:`fmt`."""
     cols = list(df.columns)
@@ -36,3 +60,22 @@ def md_table(df: pd.DataFrame, digits: int = 3) -> str:
         cells = [fmt(v, digits) if isinstance(v, (float, int, np.floating, np.integer, bool, np.bool_)) else str(v) for v in row]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def md_table_spec(df: pd.DataFrame, formats: dict) -> list[str]:
+    """The lines of a pipe table of `df`: a float through its column's spec in `formats` (else ``str``), "–" for
+    None, NaN or inf, ints kept as ints."""
+    cols = list(df.columns)
+    out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in df.astype(object).itertuples(index=False):  # object: keep ints as ints
+        cells = []
+        for c, v in zip(cols, r):
+            spec = formats.get(c)
+            if v is None or (isinstance(v, (float, np.floating)) and not np.isfinite(v)):
+                cells.append("–")
+            elif spec is not None and isinstance(v, (float, np.floating)):
+                cells.append(format(v, spec))
+            else:
+                cells.append(str(v))
+        out.append("| " + " | ".join(cells) + " |")
+    return out

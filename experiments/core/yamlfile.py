@@ -206,3 +206,19 @@ def validation_message(err: dict, model) -> str:
     text = str(err["ctx"]["error"]) if err["type"] == "value_error" else _PHRASES.get(err["type"], err["msg"]).format(**err.get("ctx", {}))
     got = "" if err["type"] in ("missing", "value_error", "too_long") else f" (got {show(err['input'])})"
     return f"{loc}: {text}{got}" if loc else f"{text}{got}"
+
+
+def load_model(path: str | Path, model):
+    """Read the YAML file `path` (:func:`read_config_file`: overrides applied), validated: the `model` instance."""
+    return validate_model(read_config_file(Path(path), list(model.model_fields)), model, str(path))
+
+
+def validate_model(data: Any, model, source: str = "<config>"):
+    """`data` checked against the pydantic `model`, defaults filled in: the instance; :class:`ConfigError` naming
+    `source` and the key (:func:`validation_message`)."""
+    from pydantic import ValidationError
+
+    try:
+        return model.model_validate({} if data is None else data)
+    except ValidationError as exc:
+        raise ConfigError(f"{source}: {validation_message(exc.errors()[0], model)}") from None

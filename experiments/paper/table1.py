@@ -55,8 +55,10 @@ from ..core.outcome import Outcome, cli, write_outcome
 from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, guard_rng, patch_section, regular_guard
 from ..core.schemes import exact_truths
 from ..core.sweep import sweep_samples
-from ..core.verdict import Measure, compare, half_unit
+from ..core.verdict import Measure, compare
 from ..core.runner import check_output_dir, derive_seeds, run_tasks, sha256_file
+from ..core.report import fmt_pct, fmt_spec
+from . import published as published_tables
 from . import table1_theory as theory
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients, theory_limit_errors
 
@@ -120,14 +122,6 @@ class Config(Runner):
 
 SCHEMA = Config  # (the name of the flat layout)
 
-class Published(Model):
-    """``configs/published/table1.yaml`` (the cells are checked by :func:`load_published`)."""
-
-    source: str = ""
-    columns: dict = {}
-    table: dict  #: valence -> scheme -> printed cell
-
-
 #: Largest number of errors a run keeps (M x valences x levels x schemes): 2*10^8 float64 = 1.6 GB.
 MAX_ERROR_VALUES = 200_000_000
 
@@ -170,66 +164,24 @@ def load_table1_config(path) -> dict:
 
 
 def load_published(path) -> dict:
-    """The published table: ``{(n, scheme): {"value": float, "eta": bool, "text": str}}``.
-
-    Scheme keys must be registered scheme names (:func:`curvature.get_scheme`).
-    ``published.columns`` (attribute of the returned dict subclass) keeps the
-    paper's column order (``columns:`` of the YAML, else first appearance).
-    """
-    data = load_config(path, Published)
-    out = _Published()
-    for n, row in data["table"].items():
-        if isinstance(n, bool) or not isinstance(n, int) or n < 3:
-            raise ConfigError(f"{path}: table.{n}: valence keys must be integers >= 3")
-        if not isinstance(row, dict):
-            raise ConfigError(f"{path}: table.{n}: expected a mapping scheme -> cell")
-        for s, text in row.items():
-            where = f"{path}: table.{n}.{s}"
-            try:
-                curvature.get_scheme(s)
-            except ValueError as exc:
-                raise ConfigError(f"{where}: {exc}") from None
-            if not isinstance(text, str):
-                raise ConfigError(f"{where}: expected the printed cell as a quoted string, got {text!r}")
-            parts = text.split()
-            if len(parts) not in (1, 2) or (len(parts) == 2 and parts[1] != "eta"):
-                raise ConfigError(f"{where}: expected '<number>' or '<number> eta', got {text!r}")
-            try:
-                value = float(parts[0])
-            except ValueError:
-                raise ConfigError(f"{where}: {parts[0]!r} is not a number") from None
-            out[(n, s)] = {"value": value, "eta": len(parts) == 2, "text": text}
-    cols = [c for c in data["columns"].values() if isinstance(c, str)]
-    out.columns = list(dict.fromkeys(cols + [s for _, s in out]))
-    return out
+    """The published table (:mod:`.published`): ``{(n, scheme): {"value": float, "eta": bool, "text": str}}``, with
+    ``columns``, the paper's schemes in its column order."""
+    return published_tables.cells_by_scheme(published_tables.load(path))
 
 
-class _Published(dict):
-    """``{(n, scheme): cell}`` plus ``columns``: the paper's schemes in its column order."""
-
-    columns: list = []
+def _estimates(name: str):
+    try:
+        return curvature.get_scheme(name).estimates
+    except ValueError:
+        return None
 
 
 def best_published(published: dict, n: int, estimates) -> tuple[str, dict] | None:
-    """The paper's best scheme at valence `n` among those estimating `estimates`: ``(name, cell)`` or None.
-
-    A converging cell (``C eta``) beats every constant; among converging cells the
-    smallest ``C``, among constants the smallest value.
-    """
-    cands = []
-    for (m, name), cell in published.items():
-        if m != n:
-            continue
-        try:
-            est = curvature.get_scheme(name).estimates
-        except ValueError:
-            continue
-        if est == estimates:
-            cands.append(((0 if cell["eta"] else 1, cell["value"]), name, cell))
-    if not cands:
-        return None
-    _, name, cell = min(cands, key=lambda c: c[0])
-    return name, cell
+    """The paper's best scheme at valence `n` among those estimating `estimates` (:func:`.published.best_published`):
+    ``(name, cell)`` or None."""
+    row = [(name, cell["value"], cell["eta"]) for (m, name), cell in published.items() if m == n]
+    best = published_tables.best_published(row, _estimates, estimates)
+    return None if best is None else (best[0], published[(n, best[0])])
 
 
 def l1_levels(cfg: dict) -> np.ndarray:
@@ -425,7 +377,8 @@ def published_measures(published: dict, n: int, estimates) -> list:
         if cell["eta"]:
             out.append(Measure(name, np.nan, converges=True, key=cell["value"]))
         else:
-            out.append(Measure(name, cell["value"], halfwidth=half_unit(cell["value"], 5), converges=False))
+            out.append(Measure(name, cell["value"], halfwidth=published_tables.text_halfwidth(cell["text"]),
+                                converges=False))
     return out
 
 
@@ -599,8 +552,7 @@ SCAN_VALENCES = (4, 5, 7, 8)
 
 def _printed_range(pa: dict, pb: dict) -> tuple[float, float]:
     """Range of ``(b - a) / a`` allowed by two printed constants (each its true value rounded to the digits shown)."""
-    ha = 0.5 * 10.0 ** (np.floor(np.log10(pa["value"])) - 4)  # 5 significant digits printed
-    hb = 0.5 * 10.0 ** (np.floor(np.log10(pb["value"])) - 4)
+    ha, hb = published_tables.text_halfwidth(pa["text"]), published_tables.text_halfwidth(pb["text"])
     lo = (pb["value"] - hb - (pa["value"] + ha)) / (pa["value"] + ha)
     hi = (pb["value"] + hb - (pa["value"] - ha)) / (pa["value"] - ha)
     return tuple(0.0 if abs(x) < 1e-12 else float(x) for x in (lo, hi))  # rounding of the half-units
@@ -850,10 +802,6 @@ def plot_convergence(ef: pd.DataFrame, path: Path, title: str, published: dict |
     save_figure(fig, path, tight_layout={"rect": (0, 0.06 + 0.03 * (len(handles) // 8), 1, 0.97)})
 
 
-def _fmt(x, f=".4e"):
-    return "" if x is None or (isinstance(x, float) and not np.isfinite(x)) else format(x, f)
-
-
 def _label(name: str) -> str:
     lab = curvature.get_scheme(name).label
     return lab if lab.startswith(name) else f"{name} ({lab})"
@@ -867,11 +815,7 @@ def _truth_name(name: str) -> str:
 
 
 def _theory_cell(r) -> str:
-    return _fmt(r.theory_limit) if np.isfinite(r.theory_limit) else NO_CLOSED_FORM
-
-
-def _pct(x) -> str:
-    return "" if not np.isfinite(x) else f"{x:+.1%}"
+    return fmt_spec(r.theory_limit) if np.isfinite(r.theory_limit) else NO_CLOSED_FORM
 
 
 def _n4_row_section(area, n4_fits, table2_published) -> list[str]:
@@ -1037,8 +981,8 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
     for r in summary.itertuples():
         best = f"{r.best_published_scheme}: {r.best_published}" if r.best_published_scheme else ""
         L.append(
-            f"| {r.valence} | {r.scheme} | {_cell(r)} | {_fmt(r.median_limit)} | {_theory_cell(r)} | {r.published} | "
-            f"{_fmt(r.ratio_to_published, '.3f')} | {best} | {_fmt(r.ratio_to_best_ours, '.3g')} | {r.verdict} | "
+            f"| {r.valence} | {r.scheme} | {_cell(r)} | {fmt_spec(r.median_limit)} | {_theory_cell(r)} | {r.published} | "
+            f"{fmt_spec(r.ratio_to_published, '.3f')} | {best} | {fmt_spec(r.ratio_to_best_ours, '.3g')} | {r.verdict} | "
             f"{r.theory_check} | {r.reason} |"
         )
     counts = summary[summary.published != ""].verdict.value_counts()
@@ -1065,8 +1009,8 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         pv = q["published_vs_theory"]
         pvs = "" if not np.isfinite(pv) else f"{pv:+.1%} ({'agrees' if abs(pv) <= 0.1 else 'disagrees'})"
         th = f"{q['theory']:.4f}" if np.isfinite(q["theory"]) else NO_CLOSED_FORM
-        L.append(f"| {q['scheme']} | {q['n']} | {q['m']} | {th} | {q['ours']:.4f} | {_fmt(q['published'], '.4f')} | "
-                 f"{_pct(q['ours_vs_theory'])} | {pvs} | {q['theory_note']} |")
+        L.append(f"| {q['scheme']} | {q['n']} | {q['m']} | {th} | {q['ours']:.4f} | {fmt_spec(q['published'], '.4f')} | "
+                 f"{fmt_pct(q['ours_vs_theory'])} | {pvs} | {q['theory_note']} |")
     df = [q for q in ratios if np.isfinite(q["theory"])]
     if df:
         worst = max(abs(q["ours_vs_theory"]) for q in df)

@@ -52,11 +52,11 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from pydantic import create_model
 
 from ..core.fitting import at_rounding, bootstrap_mean_ci, exact_text, fit_power_law, orientation_signed, sign_hint
 from ..core.verdict import Measure, compare, half_unit
-from ..core.config import ConfigError, Float, Model, load_config, validate
+from ..core.report import fmt_fixed, fmt_sci, md_table_spec
+from . import published as published_tables
 
 __all__ = [
     "load_published",
@@ -103,23 +103,14 @@ def _tex_head(name: str) -> str:
 POISSON_DELAUNAY_C = 32.0 * math.sqrt(4.0 * math.pi) / (9.0 * math.pi)
 
 
-class Published(Model):
-    """``configs/published/table2.yaml`` (the rows are checked against ``columns`` by :func:`load_published`)."""
-
-    source: str
-    caption: str = ""
-    columns: dict  #: paper column (a key of every row) -> the scheme it reports
-    also_compare: dict = {}  #: scheme -> paper column it is compared with as well
-    rows: list[dict]
-
-
 def load_published(path: str | Path) -> pd.DataFrame:
-    """The transcribed Table 2 (``configs/published/table2.yaml``) as a DataFrame indexed by N.
+    """The transcribed Table 2 (``configs/published/table2.yaml``, :mod:`.published`) as a DataFrame indexed by N.
 
     Columns ``eta`` and the paper's columns (``eps1, eps2, eps4, eps5, epsH``;
     floats, as printed).  ``attrs["columns"]``: paper column -> scheme;
     ``attrs["compare"]``: scheme -> paper column (``columns`` inverted, plus
-    ``also_compare``); ``attrs["columns_of"]``: scheme -> its own column only.
+    ``also_compare``); ``attrs["columns_of"]``: scheme -> its own column only;
+    ``attrs["halfwidths"]``: ``(N, column)`` -> half a unit of the last printed digit.
 
     Raises
     ------
@@ -127,32 +118,7 @@ def load_published(path: str | Path) -> pd.DataFrame:
         Missing file, unknown/missing key, a scheme name that is not registered,
         or a non-numeric entry (naming the row).
     """
-    data = load_config(path, Published)
-    import curvature
-
-    columns = data["columns"]
-    for col, name in list(columns.items()) + [(c, s) for s, c in data["also_compare"].items()]:
-        if not isinstance(name, str) or not isinstance(col, str):
-            raise ConfigError(f"{path}: columns: expected 'column: scheme' strings, got {col!r}: {name!r}")
-        try:
-            curvature.get_scheme(name)
-        except ValueError as exc:
-            raise ConfigError(f"{path}: columns.{col}: {exc}") from None
-    for s, c in data["also_compare"].items():
-        if c not in columns:
-            raise ConfigError(f"{path}: also_compare.{s}: {c!r} is not one of the columns ({', '.join(columns)})")
-    row = create_model("Row", __base__=Model, N=(int, ...), eta=(Float, ...), **{c: (Float, ...) for c in columns})
-    rows = validate({"rows": data["rows"]}, create_model("Rows", __base__=Model, rows=(list[row], ...)), str(path))["rows"]
-    if not rows:
-        raise ConfigError(f"{path}: rows: must not be empty")
-    df = pd.DataFrame(rows).set_index("N").sort_index()
-    if df.index.has_duplicates:
-        raise ConfigError(f"{path}: rows: duplicate N {df.index[df.index.duplicated()][0]}")
-    df.attrs["source"] = data["source"]
-    df.attrs["columns"] = dict(columns)
-    df.attrs["columns_of"] = {s: c for c, s in columns.items()}
-    df.attrs["compare"] = {**df.attrs["columns_of"], **data["also_compare"]}
-    return df
+    return published_tables.as_frame(published_tables.load(path))
 
 
 def paper_columns(published: pd.DataFrame | None) -> list[tuple[str, str]]:
@@ -351,12 +317,11 @@ def summarize(errors: pd.DataFrame, published: pd.DataFrame | None, schemes, *, 
     # The best published scheme estimating the same quantity, per N.
     best_name, best_val = [], []
     for n, sc in keys:
-        cands = []
+        best = None
         if published is not None and n in published.index:
-            est = _estimates(sc)
-            cands = [(float(published.loc[n, c]), name) for c, name in paper_columns(published)
-                     if _estimates(name) == est and np.isfinite(published.loc[n, c])]
-        v, name = min(cands) if cands else (np.nan, "")
+            row = [(name, float(published.loc[n, c]), False) for c, name in paper_columns(published)]
+            best = published_tables.best_published(row, _estimates, _estimates(sc))
+        name, v = (best[0], best[1]) if best else ("", np.nan)
         best_name.append(name)
         best_val.append(v)
     s["best_published_scheme"] = best_name
@@ -408,7 +373,7 @@ def published_measures(published: pd.DataFrame | None, n: int, estimates) -> lis
     digits: ``[p - h, p + h]``; no convergence: one size)."""
     if published is None or n not in published.index:
         return []
-    return [Measure(name, float(published.loc[n, c]), halfwidth=half_unit(float(published.loc[n, c]), 4))
+    return [Measure(name, float(published.loc[n, c]), halfwidth=published_tables.frame_halfwidth(published, n, c))
             for c, name in paper_columns(published)
             if _estimates(name) == estimates and np.isfinite(published.loc[n, c])]
 
@@ -736,7 +701,7 @@ def g4_area_evidence(errors: pd.DataFrame, published: pd.DataFrame | None) -> pd
         return None
     w = errors.pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
     rel_mixed = (w["G4_mixed"] - w["G2"]).abs() / w["G2"]
-    same = np.array([_sig(a) == _sig(b) for a, b in zip(w["G4_mixed"], w["G2"])])
+    same = np.array([published_tables.printed(a) == published_tables.printed(b) for a, b in zip(w["G4_mixed"], w["G2"])])
     d = pd.DataFrame({"rel_mixed": rel_mixed, "same": same})
     if "G4" in have:
         d["rel_g4"] = (w["G4"] - w["G2"]).abs() / w["G2"]
@@ -749,25 +714,10 @@ def g4_area_evidence(errors: pd.DataFrame, published: pd.DataFrame | None) -> pd
         c2, c4 = published_of(published, "G2"), published_of(published, "G4")
         if published is not None and n in published.index and c2 and c4:
             p2, p4 = published.loc[n, c2], published.loc[n, c4]
-            r["paper_same_4_digits"] = bool(_sig(p2) == _sig(p4))
+            r["paper_same_4_digits"] = bool(published_tables.printed(p2) == published_tables.printed(p4))
             r["paper_rel_diff"] = abs(p4 - p2) / p2
         rows.append(r)
     return pd.DataFrame(rows)
-
-
-def _sig(x: float, digits: int = 4) -> str:
-    return f"{x:.{digits - 1}e}"
-
-
-# --- formatting -----------------------------------------------------------------
-
-
-def _e(x, digits=3) -> str:
-    return "–" if x is None or not np.isfinite(x) else f"{x:.{digits}e}"
-
-
-def _f(x, digits=3) -> str:
-    return "–" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
 
 
 def _pm(mean, std, latex=False) -> str:
@@ -825,11 +775,11 @@ def table_markdown(summary: pd.DataFrame, published: pd.DataFrame | None, scheme
             for r in rows:
                 exact = bool(r.get("exact", False))
                 if np.isfinite(r["published"]):
-                    paper.append(_e(r["published"]))
-                    ratio.append("exact" if exact else _f(r["ratio"], 2))
+                    paper.append(fmt_sci(r["published"]))
+                    ratio.append("exact" if exact else fmt_fixed(r["ratio"], 2))
                 elif r["best_published_scheme"]:
-                    paper.append(f"{_e(r['best_published'])} (best: {r['best_published_scheme']})")
-                    ratio.append("exact" if exact else _f(r["ratio_to_best_published"], 2))
+                    paper.append(f"{fmt_sci(r['best_published'])} (best: {r['best_published_scheme']})")
+                    ratio.append("exact" if exact else fmt_fixed(r["ratio_to_best_published"], 2))
                 else:
                     paper.append("–")
                     ratio.append("–")
@@ -885,23 +835,6 @@ def table_latex(summary: pd.DataFrame, published: pd.DataFrame | None, schemes=N
     return "\n".join(lines) + "\n"
 
 
-def _md_table(df: pd.DataFrame, formats: dict) -> list[str]:
-    cols = list(df.columns)
-    out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for r in df.astype(object).itertuples(index=False):  # object: keep ints as ints
-        cells = []
-        for c, v in zip(cols, r):
-            fmt = formats.get(c)
-            if v is None or (isinstance(v, (float, np.floating)) and not np.isfinite(v)):
-                cells.append("–")
-            elif fmt is not None and isinstance(v, (float, np.floating)):
-                cells.append(format(v, fmt))
-            else:
-                cells.append(str(v))
-        out.append("| " + " | ".join(cells) + " |")
-    return out
-
-
 def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing=None, memory=None,
                         g5_starts=None, tails=None, pooled=None, normalised=None, replicate=None,
                         voronoi=None) -> str:
@@ -947,7 +880,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
                                  meshes.groupby("N")["eta"].min().reindex(m["N"]).to_numpy(),
                                  meshes.groupby("N")["eta"].max().reindex(m["N"]).to_numpy())
         ]
-    L += _md_table(m, {"eta_mean": ".4f", "eta_std": ".4f", "obtuse": ".3f", "eta_sqrtN": ".3f",
+    L += md_table_spec(m, {"eta_mean": ".4f", "eta_std": ".4f", "obtuse": ".3f", "eta_sqrtN": ".3f",
                        "paper_eta": ".3f", "ratio": ".3f"})
     L += ["",
           f"`eta_sqrtN` = η·√N; the planar Poisson–Delaunay limit is 32·√(4π)/(9π) = {POISSON_DELAUNAY_C:.3f}. "
@@ -983,7 +916,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     ).rename(columns={"verdict_basis": "basis", "error_mean": "mean", "ci_low": "ci low", "ci_high": "ci high",
                       "median_trial": "median trial", "median_ci_low": "median low", "median_ci_high": "median high",
                       "trial_low": "trials low", "trial_high": "trials high", "frac_trials_le_paper": "≤ paper"})
-    L += _md_table(view, {"mean": ".4e", "ci low": ".4e", "ci high": ".4e", "median trial": ".4e",
+    L += md_table_spec(view, {"mean": ".4e", "ci low": ".4e", "ci high": ".4e", "median trial": ".4e",
                           "median low": ".4e", "median high": ".4e", "trials low": ".4e",
                           "trials high": ".4e", "published": ".4e", "ratio": ".3f", "≤ paper": ".2f"})
     L.append("")
@@ -1008,20 +941,20 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         ov = others[["N", "scheme", "error_mean", "ci_low", "ci_high", "best_published_scheme", "best_published",
                      "ratio_to_best_published", "ratio_to_best_ours", "published_verdict"]].copy()
         for c in ("ratio_to_best_published", "ratio_to_best_ours"):  # an exact cell is "exact", never a 0.000 ratio
-            ov[c] = ["exact" if ex else _f(x, 3) for x, ex in zip(ov[c], others["exact"])]
+            ov[c] = ["exact" if ex else fmt_fixed(x, 3) for x, ex in zip(ov[c], others["exact"])]
         ov = ov.rename(columns={"best_published_scheme": "best", "best_published": "best printed",
                                 "ratio_to_best_published": "ours / best printed",
                                 "ratio_to_best_ours": "ours / ours of best", "published_verdict": "verdict"})
-        L += _md_table(ov, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "best printed": ".4e"})
+        L += md_table_spec(ov, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "best printed": ".4e"})
         L.append("")
         over = over_n_verdicts(summary, fits, published, cfg["fit"].get("min_order", 0.5))
         if len(over):
             L += ["Over all N (convergence: the `finest` order fit, ours and the paper's, order >= "
                   f"{cfg['fit'].get('min_order', 0.5)}; error: ours at the largest N, interval of the mean, "
                   "against the paper's there; experiments/core/verdict.py):", ""]
-            ov2 = over.assign(order=["exact" if e else _f(o, 2) for o, e in zip(over["order"], over["exact"])],
-                              ratio=["exact" if e else _f(x, 3) for x, e in zip(over["ratio"], over["exact"])])
-            L += _md_table(ov2.drop(columns="exact"), {"error_mean": ".4e", "best_published": ".4e"})
+            ov2 = over.assign(order=["exact" if e else fmt_fixed(o, 2) for o, e in zip(over["order"], over["exact"])],
+                              ratio=["exact" if e else fmt_fixed(x, 3) for x, e in zip(over["ratio"], over["exact"])])
+            L += md_table_spec(ov2.drop(columns="exact"), {"error_mean": ".4e", "best_published": ".4e"})
             L.append("")
     hints = []
     for scheme, d in summary.groupby("scheme", sort=False):
@@ -1038,7 +971,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     L += ["## Distribution over the vertices (means over trials)", ""]
     dist = summary[["N", "scheme", "error_mean", "median_mean", "p95_mean", "max_mean"]].rename(
         columns={"error_mean": "mean", "median_mean": "median", "p95_mean": "p95", "max_mean": "max"})
-    L += _md_table(dist, {c: ".3e" for c in ("mean", "median", "p95", "max")})
+    L += md_table_spec(dist, {c: ".3e" for c in ("mean", "median", "p95", "max")})
     L.append("")
 
     # orders
@@ -1052,10 +985,10 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         fo["paper_order_finest"] = [colmap_f.get(published_of(published, s), np.nan) for s in fo["scheme"]]
     if "exact" in fo:  # exact at every N: no order ("exact"), never a negative or nan one
         for c in ("order_all", "order_finest"):
-            fo[c] = [exact_text() if e else _f(x, 3) for x, e in zip(fo[c], fo["exact"])]
+            fo[c] = [exact_text() if e else fmt_fixed(x, 3) for x, e in zip(fo[c], fo["exact"])]
     keep = [c for c in ("scheme", "order_all", "residual_all", "levels_all", "order_finest", "residual_finest",
                         "levels_finest", "paper_order_all", "paper_order_finest") if c in fo]
-    L += _md_table(fo[keep], {"order_all": ".3f", "residual_all": ".3f", "order_finest": ".3f",
+    L += md_table_spec(fo[keep], {"order_all": ".3f", "residual_all": ".3f", "order_finest": ".3f",
                               "residual_finest": ".3f", "paper_order_all": ".3f", "paper_order_finest": ".3f"})
     L += ["", f"`finest` uses the {cfg['fit']['n_finest']} smallest η; `residual` is the RMS log10 residual. "
           "The paper's orders are fitted to its own printed η and ε.", ""]
@@ -1066,7 +999,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     if ev is None:
         L += ["Not determined: G2 and G4_mixed must both be in `schemes`.", ""]
     else:
-        L += _md_table(ev, {"rel_diff_mixed_G2_min": ".2e", "rel_diff_mixed_G2_mean": ".2e",
+        L += md_table_spec(ev, {"rel_diff_mixed_G2_min": ".2e", "rel_diff_mixed_G2_mean": ".2e",
                             "rel_diff_G4_G2_max": ".1e", "paper_rel_diff": ".1e"})
         L.append("")
         L.append(_g4_conclusion(ev))
@@ -1100,7 +1033,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
               "interval, or (a heavy-tailed cell, `statistic` = median trial) by its median trial with the "
               "distribution-free interval of the median; `vs_best` = ours / the best of the same kind here. Schemes "
               "whose intervals overlap are not distinguished by this run.", ""]
-        L += _md_table(rk, {"error": ".4e", "low": ".4e", "high": ".4e", "vs_best": ".2f"})
+        L += md_table_spec(rk, {"error": ".4e", "low": ".4e", "high": ".4e", "vs_best": ".2f"})
         L.append("")
     return "\n".join(L)
 
@@ -1149,7 +1082,7 @@ def _normalised_section(normalised: pd.DataFrame | None, voronoi: pd.DataFrame |
                                       "ci_high": "ci high", "trial_low": "trials low", "trial_high": "trials high",
                                       "paper_low": "paper low", "paper_high": "paper high", "frac_trials_le_paper":
                                       "≤ paper", "verdict_raw": "verdict of ε", "verdict": "verdict of ε/η^p"})
-    L += _md_table(view, {c: ".4f" for c in ("ours ε/η^p", "ci low", "ci high", "trials low", "trials high",
+    L += md_table_spec(view, {c: ".4f" for c in ("ours ε/η^p", "ci low", "ci high", "trials low", "trials high",
                                               "paper ε/η^p", "paper low", "paper high")}
                    | {"ratio": ".3f", "≤ paper": ".2f", "eta_ratio": ".3f"})
     L.append("")
@@ -1259,7 +1192,7 @@ def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg, replicate: bo
          "vertices and grows with the number averaged; α well above 2: a light tail). For G5, `den_*` is "
          "|2A − S_p| / S_p, "
          "G5's denominator relative to the Voronoi area, over all vertices (median) and over the worst ones.", ""]
-    L += _md_table(tails, {"eps": ".4e", "eps_trimmed": ".4e", "worst_share": ".3f", "tail_index": ".2f",
+    L += md_table_spec(tails, {"eps": ".4e", "eps_trimmed": ".4e", "worst_share": ".3f", "tail_index": ".2f",
                            "den_median_all": ".3f", "den_median_worst": ".2e", "den_max_worst": ".2e"})
     L.append("")
     g5 = tails[tails["scheme"] == "G5"]
@@ -1312,7 +1245,7 @@ def _g5_section(g5: pd.DataFrame, published: pd.DataFrame | None) -> list[str]:
          "mesh module's convention (the G5 column above), `random` = one uniformly random start per vertex, "
          "`start_mean` = averaged over all starts, `best`/`worst` = the start with the smallest/largest error "
          "per vertex, `start_spread_mean` = mean over vertices of max − min of G5 over the starts.", ""]
-    L += _md_table(t, {c: ".3e" for c in cols + ["paper_eps5"]})
+    L += md_table_spec(t, {c: ".3e" for c in cols + ["paper_eps5"]})
     L.append("")
     if "paper_eps5" in t and t["paper_eps5"].notna().any():
         x = t[t["paper_eps5"].notna()]

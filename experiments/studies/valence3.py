@@ -78,7 +78,8 @@ from ..core.config import (
     Samples, Schemes, Trials,
     check, level_values, nonempty,
 )
-from ..core.random_spheres import sphere_exact, sphere_mesh
+from ..core import random_spheres
+from ..core.random_spheres import sphere_exact
 from ..core.runner import derive_seeds, run_tasks
 
 #: Diagnostics measured besides the schemes (rows of summary.csv) and what they are compared with.
@@ -416,7 +417,7 @@ def sphere_perturbed(delta: float, power: int, n: int, levels: list, schemes: li
 
 def sphere_mesh(N: int, trial: int, schemes: list, seed: int) -> dict:
     """One task: the valence-3 vertices of one random unit sphere (outward), per-ring statistics."""
-    v, f = sphere_mesh(N, seed)
+    v, f = random_spheres.sphere_mesh(N, seed)
     vid, rid = one_rings(v, f).get(3, (np.empty(0, np.int64), np.empty((0, 3), np.int64)))
     if vid.size == 0:
         return {"N": N, "trial": trial, "n": 0}

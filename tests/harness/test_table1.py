@@ -143,7 +143,7 @@ def test_published_table_transcription():
     [('"1.0 eps"', "expected '<number>' or '<number> eta'"), ("1.0", "quoted string"), ('"x eta"', "is not a number")],
 )
 def test_published_table_rejects_bad_cells(tmp_path, cell, match):
-    p = _write(tmp_path, f"table:\n  5: {{G2: {cell}}}\n")
+    p = _write(tmp_path, f"source: x\nkey: n\ncolumns: {{eps2: G2}}\nrows:\n  - {{n: 5, eps2: {cell}}}\n")
     with pytest.raises(ConfigError, match=match):
         T.load_published(p)
 

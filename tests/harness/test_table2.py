@@ -125,8 +125,8 @@ def test_published_table_structure_and_paper_identity():
 
 def test_published_bad_entry_is_a_config_error(tmp_path):
     p = tmp_path / "pub.yaml"
-    p.write_text("source: x\ncolumns: {eps1: G1, eps2: G2, eps4: G4, eps5: G5, epsH: H1}\n"
-                 "rows:\n  - {N: 30, eta: 0.7, eps1: 1, eps2: 1, eps4: 1, eps5: one, epsH: 1}\n")
+    p.write_text("source: x\nkey: N\nquantities: [eta]\ncolumns: {eps1: G1, eps2: G2, eps4: G4, eps5: G5, epsH: H1}\n"
+                 "rows:\n  - {N: 30, eta: '0.7', eps1: '1', eps2: '1', eps4: '1', eps5: one, epsH: '1'}\n")
     with pytest.raises(ConfigError, match=r"rows\[0\]\.eps5"):
         rep.load_published(p)
 
