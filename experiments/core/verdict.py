@@ -1,6 +1,6 @@
 """The one verdict of a scheme against a set of others in one cell: the published schemes, or the built-ins and peers.
 
-Table 1 (:mod:`experiments.paper.table1`), Table 2 (:mod:`experiments.paper.table2_report`) and the
+Table 1 (:mod:`experiments.paper.table1`), Table 2 (:mod:`experiments.paper.table2_analysis`) and the
 scorecard of ``make compare`` (:mod:`experiments.compare`) all call :func:`compare`; nothing else
 decides "better", "within", "worse" or a convergence contradiction.
 

@@ -11,11 +11,11 @@ on the unit sphere are triangulated by their convex hull
 the paper's ``eps`` is its mean over the vertices, ``eta`` the mean length of the
 (unique) edges.  Per trial we also keep the median, the 95th percentile and the
 maximum over the vertices, and (pooled over the trials of one ``N``) the
-per-vertex errors for the heavy-tail study (:mod:`experiments.paper.table2_report`).
+per-vertex errors for the heavy-tail study (:mod:`experiments.paper.table2_analysis`).
 
 Statistics over trials: a seeded percentile-bootstrap 95 % interval of the mean
 (``ci_low``, ``ci_high``) and the central 95 % of single trials; the verdicts
-come from these intervals (:func:`experiments.paper.table2_report.verdict_from_intervals`).
+come from these intervals (:func:`experiments.paper.table2_analysis.verdict_from_intervals`).
 
 Seeds: trial ``t`` of size ``N`` uses ``derive_seeds(seed, trials_N, salt=(N,))[t]``
 (:func:`experiments.core.runner.derive_seeds`), so a mesh depends only on
@@ -33,11 +33,10 @@ writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``tails.csv``, ``g5_star
 
 from __future__ import annotations
 
-from typing import Annotated, Optional, Union
-
 import resource
 import time
 from pathlib import Path
+from typing import Annotated, Optional, Union
 
 import numpy as np
 import pandas as pd
@@ -45,12 +44,24 @@ from pydantic import Field
 
 from curvature.mesh import mean_edge_length, unique_edges
 
-from ..core.outcome import Outcome, cli, write_outcome
-from ..core.fitting import table_schemes
 from ..core.config import (
-    MAX_LEVELS, MAX_TOTAL_VERTICES, MAX_TRIALS, ConfigError, ExistingFile, Fit, Float, Runner, Schemes, Sizes, Model,
-    load_config, resolve_path, validate,
+    MAX_LEVELS,
+    MAX_TOTAL_VERTICES,
+    MAX_TRIALS,
+    ConfigError,
+    ExistingFile,
+    Fit,
+    Float,
+    Model,
+    Runner,
+    Schemes,
+    Sizes,
+    load_config,
+    resolve_path,
+    validate,
 )
+from ..core.fitting import table_schemes
+from ..core.outcome import Outcome, cli, write_outcome
 from ..core.random_spheres import sphere_curvature, sphere_mesh, sphere_truth, trial_seeds
 from ..core.runner import derive_seeds, run_tasks
 
@@ -415,7 +426,7 @@ def trial_plan(cfg: dict) -> list[dict]:
 
 def _trials(cfg: dict, tasks: list, progress, desc: str):
     """Every trial of `tasks` (:func:`trial_plan`), then errors, meshes, pooled vertex errors, tails and summary."""
-    from . import table2_report as report
+    from . import table2_tails as tails_
 
     results = run_tasks(run_trial, tasks, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
                         desc=desc, progress=progress)
@@ -423,18 +434,18 @@ def _trials(cfg: dict, tasks: list, progress, desc: str):
     errors = pd.DataFrame([row for r in results for row in r["errors"]], columns=ERROR_COLUMNS)
     order = {s: i for i, s in enumerate(cfg["schemes"])}
     errors = errors.assign(_o=errors["scheme"].map(order)).sort_values(["N", "trial", "_o"]).drop(columns="_o")
-    pooled = report.pool_vertex_errors(results)
-    tails = report.tail_table(pooled, cfg["tail_fraction"])
+    pooled = tails_.pool_vertex_errors(results)
+    tails = tails_.tail_table(pooled, cfg["tail_fraction"])
     return results, meshes.reset_index(drop=True), errors.reset_index(drop=True), pooled, tails
 
 
 def _summary(cfg: dict, errors, tails, published, seed: int):
-    """:func:`experiments.paper.table2_report.summarize` with the bootstrap seeds of master `seed` and the tails."""
-    from . import table2_report as report
+    """:func:`experiments.paper.table2_analysis.summarize` with the bootstrap seeds of master `seed` and the tails."""
+    from . import table2_analysis as analysis
 
     boot = {n: derive_seeds(seed, 1, salt=(n, BOOTSTRAP_SALT))[0] for n in cfg["N"]}
     alpha = {(r.N, r.scheme): r.tail_index for r in tails.itertuples()}
-    summary = report.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
+    summary = analysis.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
                                resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"],
                                tail_index=alpha)
     # Per-vertex tail index of each cell (< 2: infinite variance, the interval of the mean is not reliable).
@@ -447,13 +458,15 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     `t_start` (a ``time.perf_counter()`` value, default now) is where the
     wall time in ``comparison.md`` is counted from.
     """
+    from . import table2_analysis as analysis
+    from . import table2_tails as tails_
     from . import table2_plots as plots
     from . import table2_report as report
 
     t_start = time.perf_counter() if t_start is None else t_start
     published = None
     if cfg["published"] is not None:
-        published = report.load_published(resolve_path(cfg["published"]))
+        published = analysis.load_published(resolve_path(cfg["published"]))
     tasks = trial_plan(cfg)
     total_vertices = sum(n * t for n, t in zip(cfg["N"], cfg["trials"]))
     results, meshes, errors, pooled, tails = _trials(
@@ -465,8 +478,8 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
         g5 = g5.sort_values(["N", "trial"]).reset_index(drop=True)
     del results
     summary, boot = _summary(cfg, errors, tails, published, cfg["seed"])
-    fits = report.fit_orders(summary, cfg["fit"]["n_finest"])
-    normalised = report.eta_normalised(errors, published, summary, fits, boot,
+    fits = analysis.fit_orders(summary, cfg["fit"]["n_finest"])
+    normalised = analysis.eta_normalised(errors, published, summary, fits, boot,
                                        resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"])
     replicate = None
     if cfg.get("replicate_seed") is not None:  # every trial again with another master seed: which figures are stable
@@ -474,7 +487,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
         _, _, rerr, rpooled, rtails = _trials(rcfg, trial_plan(rcfg), progress,
                                               f"table2 replicate ({len(tasks)} meshes)")
         rsummary, _ = _summary(rcfg, rerr, rtails, published, cfg["replicate_seed"])
-        replicate = report.seed_stability({cfg["seed"]: (summary, tails, errors),
+        replicate = tails_.seed_stability({cfg["seed"]: (summary, tails, errors),
                                            cfg["replicate_seed"]: (rsummary, rtails, rerr)})
         del rpooled
     voronoi = None

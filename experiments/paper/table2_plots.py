@@ -14,7 +14,7 @@ import pandas as pd
 from ..core.fitting import rounding_floor
 from ..core.plots import mpl, save_figure
 from ..core.style import scheme_style
-from .table2_report import published_of
+from .table2_analysis import published_of
 
 __all__ = ["convergence_plot", "heavy_tail_plot", "triangulations_plot"]
 
@@ -27,11 +27,11 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     Parameters
     ----------
     summary : DataFrame
-        :func:`experiments.paper.table2_report.summarize`.
+        :func:`experiments.paper.table2_analysis.summarize`.
     published : DataFrame or None
         The paper's table (hollow markers, dotted).
     fits : DataFrame
-        :func:`experiments.paper.table2_report.fit_orders` (slope over all levels in the legend).
+        :func:`experiments.paper.table2_analysis.fit_orders` (slope over all levels in the legend).
     """
     plt = mpl()
     fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=120)
@@ -82,7 +82,7 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
     Parameters
     ----------
     pooled : dict
-        :func:`experiments.paper.table2_report.pool_vertex_errors`.
+        :func:`experiments.paper.table2_analysis.pool_vertex_errors`.
     scheme : str
         The scheme shown (G5 by default in the experiment).
     fraction : float
@@ -92,7 +92,7 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
     published : DataFrame, optional
         The paper's values of `scheme` in the right panel.
     summary : DataFrame, optional
-        :func:`experiments.paper.table2_report.summarize`: the median trial of `scheme` (with the
+        :func:`experiments.paper.table2_analysis.summarize`: the median trial of `scheme` (with the
         distribution-free interval of the median) in the right panel, the statistic its verdicts use.
     """
     plt = mpl()

@@ -180,7 +180,7 @@ def _run(target: str, cfg: dict, n_jobs_cfg: dict) -> dict:
         out["summary"]["case"] = out["summary"]["case"].fillna("").astype(str)
         out["levels"]["case"] = out["levels"]["case"].fillna("").astype(str)
     if target == "table2":
-        from ..paper import table2_report as report
+        from ..paper import table2_analysis as report
 
         fits = report.fit_orders(out["summary"], cfg["fit"]["n_finest"])
         published = report.load_published(resolve_path(cfg["published"])) if cfg["published"] else None

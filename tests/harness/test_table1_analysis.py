@@ -63,7 +63,7 @@ def test_format_like_the_paper():
 def test_calibration_cells_are_not_counted_as_reproduced():
     from types import SimpleNamespace
 
-    from experiments.paper.table1 import _verdict
+    from experiments.paper.table1_analysis import _verdict
 
     conv = SimpleNamespace(converges=False, order=0.0, constant=float("nan"))
     pub = {"value": 33.571, "eta": False, "text": "3.3571e+01"}

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.paper import table1 as t1
+from experiments.paper import table1_analysis as t1
 
 
 def _cell(v):

@@ -15,7 +15,9 @@ import curvature
 from curvature.generate import icosphere, random_sphere
 from curvature import mesh as mg
 from experiments.paper import table2 as t2
-from experiments.paper import table2_report as rep
+from experiments.paper import table2_analysis as rep
+from experiments.paper import table2_report as rep_text
+from experiments.paper import table2_tails as rep_tails
 from experiments.core.config import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -281,7 +283,7 @@ def test_tail_table_on_a_pareto_sample():
     pareto = 1.0 / rng.uniform(size=200_000)  # P(X > x) = 1/x for x >= 1
     light = np.abs(rng.normal(size=200_000))
     pooled = {100: {"errors": {"G5": pareto, "G2": light}, "g5_denominator": 1.0 / pareto}}
-    t = rep.tail_table(pooled, 0.001).set_index("scheme")
+    t = rep_tails.tail_table(pooled, 0.001).set_index("scheme")
     assert t.loc["G5", "tail_index"] == pytest.approx(1.0, abs=0.1)
     assert t.loc["G2", "tail_index"] > 3
     x = np.sort(pareto)
@@ -319,13 +321,13 @@ def test_tables_render_every_size_and_column():
     err = _synthetic_errors()
     pub = _published(eps1=[1.0] * 4, eps2=[1.0] * 4)
     s = rep.summarize(err, pub, ["G1", "G2"])
-    md = rep.table_markdown(s, pub, ["G1", "G2"])
-    tex = rep.table_latex(s, pub)
+    md = rep_text.table_markdown(s, pub, ["G1", "G2"])
+    tex = rep_text.table_latex(s, pub)
     for n in (30, 100, 400, 1300):
         assert f"| {n} |" in md and f"{n} & ours" in tex
     assert "ε1 (G1)" in md and "ε2 (G2)" in md and "ε5" not in md
     assert r"\varepsilon(" + curvature.get_scheme("G2").latex + ")" in tex
-    md0 = rep.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
+    md0 = rep_text.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
     assert "ε (G1)" in md0 and "paper" not in md0.split("\n", 4)[-1]
 
 

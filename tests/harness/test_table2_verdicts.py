@@ -11,7 +11,8 @@ from scipy.stats import binom
 
 from curvature.generate import random_sphere
 from experiments.paper import table2 as t2
-from experiments.paper import table2_report as rep
+from experiments.paper import table2_analysis as rep
+from experiments.paper import table2_tails
 
 
 def test_heavy_tail_is_decided_from_the_tail_index():
@@ -136,7 +137,7 @@ def test_seed_stability_table():
         tails = pd.DataFrame({"N": [100, 100], "scheme": ["G2", "G5"], "tail_index": [8.0, 1.0],
                               "eps_trimmed": [1e-3, 2e-3], "worst_share": [0.01, 0.5]})
         runs[seed] = (s, tails, e)
-    t = rep.seed_stability(runs)
+    t = table2_tails.seed_stability(runs)
     assert len(t) == 4 and set(t["seed"]) == {1, 2}
     r = t[(t["seed"] == 2) & (t["scheme"] == "G5")].iloc[0]
     assert r["median_trial"] == pytest.approx(np.median(b[b["scheme"] == "G5"]["mean_abs_error"]))
