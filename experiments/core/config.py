@@ -13,11 +13,21 @@ from typing import Annotated, Any, Literal, Optional
 import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
-from curvature.sampling import DEFAULT_PATCH_RINGS, MAX_PATCH_RINGS, MAX_VALENCE  # the library's bounds, re-exported
+from curvature.sampling import MAX_PATCH_RINGS, MAX_VALENCE  # the library's bounds, re-exported
+
 from .runner import BACKENDS  # one list of backends: the runner's
 from .schemes import schemes_check
-from .yamlfile import (REPO_ROOT, ConfigError, config_overrides, load_model, missing_file, overridden,  # noqa: F401
-                       resolve_path, validate_model, yaml_number)  # (re-exported: the harness imports them from here)
+from .yamlfile import (  # noqa: F401
+    REPO_ROOT,
+    ConfigError,
+    config_overrides,
+    load_model,
+    missing_file,
+    overridden,
+    resolve_path,  # (re-exported: the harness imports them from here)
+    validate_model,
+    yaml_number,
+)
 
 MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 2_000_000, 1_000_000, 100_000  # bounds on time and memory
 MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_LEVELS, MAX_LIST = 50_000_000, 10_000, 64, 10_000

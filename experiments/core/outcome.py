@@ -23,13 +23,22 @@ import numpy as np
 import pandas as pd
 
 from curvature._stdout import (  # shared with the library's CLI
-    StdoutError, print_parser_message, quiet_stdout, require_stdout, writing_stdout,
+    StdoutError,
+    print_parser_message,
+    quiet_stdout,
+    require_stdout,
+    writing_stdout,
 )
 from curvature.schemes import scheme_spec_problem
 
 from .config import ConfigError, config_overrides, load_config
 from .runner import (
-    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, experiment_module,
+    TEMP_MARKER,
+    OutputError,
+    RunError,
+    atomic_output_dir,
+    check_output_dir,
+    experiment_module,
     one_line_showwarning,
     write_provenance,
 )
@@ -409,7 +418,7 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         exc = bug.__cause__
         if os.environ.get("CURVATURE_TRACEBACK"):
             exc.__suppress_context__ = True  # its own traceback (and a worker's), not the _Bug wrapper's
-            raise exc
+            raise exc from exc.__cause__
         return fail(f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1)
     except RunError as exc:  # ResultError, unreachable scheduler
         return fail(_one_line(exc), 1)

@@ -21,8 +21,6 @@ the registered names (:func:`spec_names`).
 
 from __future__ import annotations
 
-import numpy as np
-
 import curvature
 
 __all__ = ["schemes_check", "study_schemes", "spec_names", "exact_truths", "styles", "listed", "register_peers",

@@ -459,9 +459,9 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     wall time in ``comparison.md`` is counted from.
     """
     from . import table2_analysis as analysis
-    from . import table2_tails as tails_
     from . import table2_plots as plots
     from . import table2_report as report
+    from . import table2_tails as tails_
 
     t_start = time.perf_counter() if t_start is None else t_start
     published = None

@@ -39,7 +39,7 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     shown_paper = set()
     exact_of = dict(zip(fits["scheme"], fits["exact"])) if "exact" in fits else {}
     floor = float(rounding_floor(1.0))  # truth 1 on the unit sphere
-    for k, (scheme, d) in enumerate(summary.groupby("scheme", sort=False)):
+    for scheme, d in summary.groupby("scheme", sort=False):
         st = scheme_style(scheme)
         c, mk = st["color"], st["marker"]
         y = d["error_mean"].to_numpy(dtype=float)
@@ -184,7 +184,7 @@ def triangulations_plot(meshes, scheme: str, path: str | Path) -> Path:
     k = len(meshes)
     fig = plt.figure(figsize=(3.0 * k + 1.0, 3.4), dpi=120)
     face_err = []
-    for _, v, f, e in meshes:
+    for _, _v, f, e in meshes:
         with np.errstate(invalid="ignore"):
             face_err.append(np.nanmean(e[f], axis=1))
     allv = np.concatenate(face_err)

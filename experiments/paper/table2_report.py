@@ -457,7 +457,9 @@ def _seeds_section(replicate: pd.DataFrame | None, tails: pd.DataFrame | None, f
         d = replicate[(replicate["N"] == n_max) & (replicate["scheme"] == sc)].set_index("seed")
         if len(d) < 2:
             continue
-        v = lambda col, f, k: format(d.loc[seeds[k], col], f)  # noqa: E731
+        def v(col, f, k, d=d):
+            return format(d.loc[seeds[k], col], f)
+
         L.append(
             f"At N = {n_max}, {sc}: the mean over trials is {v('error_mean', '.3e', 0)} with one seed and "
             f"{v('error_mean', '.3e', 1)} with the other (spread {spread[(n_max, sc, 'mean')]:.0%}), and the worst "

@@ -28,18 +28,26 @@ import numpy as np
 import pandas as pd
 
 import curvature
-
 from curvature.sampling import lattice_patch
 
+from ..core.config import (
+    DEFAULT_PATCH_RINGS,
+    Float,
+    Level,
+    Levels,
+    Model,
+    PatchRings,
+    Schemes,
+    check,
+    level_values,
+    nonempty,
+)
+from ..core.fitting import fit_power_law
 from ..core.outcome import Outcome, cli
 from ..core.patch_eval import evaluate_on_patches, patch_section, ring_guard
-from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
+from ..core.report import fmt, md_table
 from ..core.schemes import exact_truths, spec_names, styles
-from ..core.fitting import fit_power_law
-from ..core.config import (
-    DEFAULT_PATCH_RINGS, Float, Level, Levels, Model, PatchRings, Schemes, check, level_values, nonempty,
-)
 
 #: The bound on ``|c|``.  The mesh does not depend on ``c``; only the exact values do, and ``K = 4 - c^2`` keeps
 #: the paraboloid's 4 to the spacing of doubles at ``c^2``: 1.2e-4 at ``|c| = 1e6`` (4 digits), 2 at 1e8 (none),

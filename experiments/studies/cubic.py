@@ -33,15 +33,29 @@ from pydantic import Field
 
 import curvature
 
-from ..core.outcome import Outcome, cli
+from ..core.config import (
+    DEFAULT_PATCH_RINGS,
+    Chunk,
+    CubicCoefficients,
+    Fit,
+    Float,
+    Levels,
+    PatchRings,
+    Runner,
+    Samples,
+    Schemes,
+    Valences,
+    level_values,
+    nonempty,
+)
 from ..core.fitting import fit_rows
-from ..core.report import fmt, fmt_order, md_table
-from ..core.plots import mpl, save_figure
-from ..core.schemes import listed, spec_names
+from ..core.outcome import Outcome, cli
 from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
-from ..core.sweep import sweep_means, sweep_regular
-from ..core.config import Chunk, CubicCoefficients, DEFAULT_PATCH_RINGS, PatchRings, Fit, Float, Levels, Runner, Samples, Schemes, Valences, level_values, nonempty
+from ..core.plots import mpl, save_figure
+from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
+from ..core.schemes import listed, spec_names
+from ..core.sweep import sweep_means, sweep_regular
 
 SURFACES = ("quadratic", "cubic")
 

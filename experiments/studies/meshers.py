@@ -44,8 +44,20 @@ from pydantic import Field, model_validator
 import curvature
 from curvature.mesh import mean_edge_length, vertex_curvature
 
-from ..core.config import (MAX_TOTAL_VERTICES, MAX_VERTICES, Fit, Float, Levels, Model, Positive, Runner, Trials, Unit,
-                           check, nonempty)
+from ..core.config import (
+    MAX_TOTAL_VERTICES,
+    MAX_VERTICES,
+    Fit,
+    Float,
+    Levels,
+    Model,
+    Positive,
+    Runner,
+    Trials,
+    Unit,
+    check,
+    nonempty,
+)
 from ..core.fitting import fit_power_law, fit_rows
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
@@ -54,8 +66,8 @@ from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import default_schemes, exact_truths, peer_schemes_check, spec_names, study_schemes
 from ..core.style import scheme_style
 from .mesh_families import FAMILIES, ON_SURFACE, PROJECTED, SURFACES, family_mesh, make_target, random_count
-from .meshers_findings import findings as _findings
 from .mesh_measures import nonpositive_area, obtuse_share, ring_measures, valence_counts
+from .meshers_findings import findings as _findings
 from .surfaces import ellipsoid_check
 
 #: The vertex subsets whose errors are reported: every vertex, the valence-6 ones, the parallelogram ones.
@@ -232,7 +244,7 @@ def compute(cfg: dict) -> Outcome:
     surfaces, families = list(cfg["surfaces"]), list(cfg["families"])
     geometry = _geometry(cfg)
     tasks = []
-    for si, s in enumerate(surfaces):
+    for s in surfaces:
         for fam in families:
             for li, res in enumerate(_resolutions(cfg, fam)):
                 # one seed per surface, resolution and trial, shared by the families: the remeshed mesh is the

@@ -56,20 +56,41 @@ import curvature
 from curvature.mesh import mean_edge_length, vertex_curvature
 from curvature.sampling import regular_patch, regular_rings, ring_truth, separate_patches
 
-from ..core.outcome import Outcome, cli
-from ..core.patch_eval import REGULAR_CONSTRUCTION, evaluate_on_patches, guard_rng, patch_section, regular_guard
-from ..core.patch_eval import GUARD_SAMPLES, split_levels
-from ..core.report import fmt, md_table
-from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, spec_names, styles
-from ..core.fitting import converges, fit_power_law
 from ..core.config import (
-    DEFAULT_PATCH_RINGS, Coefficients, Fit, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples, Schemes,
-    Sizes, Trials, Valences,
-    check, level_values, nonempty,
+    DEFAULT_PATCH_RINGS,
+    Coefficients,
+    Fit,
+    Levels,
+    Model,
+    NonNegative,
+    PatchRings,
+    Positive,
+    Runner,
+    Samples,
+    Schemes,
+    Sizes,
+    Trials,
+    Valences,
+    check,
+    level_values,
+    nonempty,
 )
+from ..core.fitting import converges, fit_power_law
+from ..core.outcome import Outcome, cli
+from ..core.patch_eval import (
+    GUARD_SAMPLES,
+    REGULAR_CONSTRUCTION,
+    evaluate_on_patches,
+    guard_rng,
+    patch_section,
+    regular_guard,
+    split_levels,
+)
+from ..core.plots import mpl, save_figure
 from ..core.random_spheres import sphere_edge_length, sphere_exact, sphere_mesh
+from ..core.report import fmt, md_table
 from ..core.runner import derive_seeds, run_tasks
+from ..core.schemes import exact_truths, spec_names, styles
 
 SETTINGS = ("regular", "sphere")
 
@@ -259,15 +280,15 @@ def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, sc
     truth = exact_truths(schemes, ring_truth(coeffs))
     names = spec_names(schemes)
     rows = []
-    for level, l in enumerate(l1):
-        rings0 = regular_rings(coeffs, n, l)
+    for level, lv in enumerate(l1):
+        rings0 = regular_rings(coeffs, n, lv)
         eta = np.linalg.norm(rings0[:, 0], axis=-1)  # every edge has this length (regular vertex)
         normals = patch_normals(coeffs, rings0)
         for p, c in cases:
             sigma = c * eta**p if p > 0 else np.zeros(M)
             rings = noisy_rings(rings0, normals, xi[:, : n + 1], sigma, displace_centre)
-            vals = evaluate_on_patches(rings, schemes, lambda k, l=l, sigma=sigma: noisy_patch(
-                coeffs, n, l, k, xi, sigma, displace_centre), patch_rings)
+            vals = evaluate_on_patches(rings, schemes, lambda k, lv=lv, sigma=sigma: noisy_patch(
+                coeffs, n, lv, k, xi, sigma, displace_centre), patch_rings)
             for s in names:
                 err = np.abs(vals[s] - truth[s])
                 ok = np.isfinite(err)

@@ -42,13 +42,13 @@ import curvature
 from curvature.generate import check_torus, ellipsoid_curvature, random_ellipsoid, random_torus, torus_curvature
 from curvature.mesh import check_closed_manifold, euler_characteristic, mean_edge_length, vertex_curvature
 
-from ..core.outcome import Outcome, cli
-from ..core.report import fmt, md_table
-from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, spec_names, styles
-from ..core.fitting import converges, fit_power_law
 from ..core.config import MAX_VERTICES, Fit, Model, Positive, Runner, Schemes, Trials, check, nonempty
+from ..core.fitting import converges, fit_power_law
+from ..core.outcome import Outcome, cli
+from ..core.plots import mpl, save_figure
+from ..core.report import fmt, md_table
 from ..core.runner import derive_seeds, run_tasks
+from ..core.schemes import exact_truths, spec_names, styles
 
 SURFACES = ("ellipsoid", "torus")
 STATS = ("mean", "trimmed_mean", "median", "p95", "p99", "max")
@@ -366,7 +366,7 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
         )
         + ". "
         + (
-            f"The mean error does not behave like on the sphere either: the 1 %-trimmed mean shrinks for "
+            "The mean error does not behave like on the sphere either: the 1 %-trimmed mean shrinks for "
             + (", ".join(trimmed) if trimmed else "no scheme")
             + f" (orders {orders('trimmed_mean')})."
         ),

@@ -32,24 +32,34 @@ from typing import Annotated
 import numpy as np
 import pandas as pd
 
-import curvature
-
 from curvature.sampling import lattice_patch
 
-from ..core.patches import MONOMIALS, graph_curvature, graph_heights
-from ..core.patch_eval import GUARD_SAMPLES, evaluate_on_patches, guard_rng, patch_section, ring_guard
-from ..core.outcome import Outcome, cli
-from ..core.fitting import fit_rows
-from ..core.report import fmt, fmt_order, md_table
-from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, spec_names, styles
 from ..core.config import (
-    DEFAULT_PATCH_RINGS, MIN_SCALE, Chunk, Fit, Float, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples,
-    Schemes, check,
+    DEFAULT_PATCH_RINGS,
+    MIN_SCALE,
+    Chunk,
+    Fit,
+    Float,
+    Levels,
+    Model,
+    NonNegative,
+    PatchRings,
+    Positive,
+    Runner,
+    Samples,
+    Schemes,
+    check,
     level_values,
 )
 from ..core.config import Coefficients as ScaleBounds
+from ..core.fitting import fit_rows
+from ..core.outcome import Outcome, cli
+from ..core.patch_eval import GUARD_SAMPLES, evaluate_on_patches, guard_rng, patch_section, ring_guard
+from ..core.patches import MONOMIALS, graph_curvature, graph_heights
+from ..core.plots import mpl, save_figure
+from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
+from ..core.schemes import exact_truths, spec_names, styles
 
 
 def _range_check(x):

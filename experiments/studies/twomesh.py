@@ -44,16 +44,30 @@ import pandas as pd
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature
 
-from ..core.outcome import Outcome, cli
+from ..core.config import (
+    DEFAULT_PATCH_RINGS,
+    MAX_VALENCE,
+    Chunk,
+    CubicCoefficients,
+    Fit,
+    Levels,
+    PatchRings,
+    Runner,
+    Samples,
+    Schemes,
+    check,
+    level_values,
+    nonempty,
+)
 from ..core.fitting import fit_rows
-from ..core.report import fmt, fmt_order, md_table
-from ..core.plots import mpl, save_figure
-from ..core.patches import unsigned_principal
-from ..core.schemes import spec_names
+from ..core.outcome import Outcome, cli
 from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
-from ..core.sweep import sweep_means, sweep_regular
-from ..core.config import MAX_VALENCE, Chunk, CubicCoefficients, DEFAULT_PATCH_RINGS, PatchRings, Fit, Levels, Runner, Samples, Schemes, check, level_values, nonempty
+from ..core.patches import unsigned_principal
+from ..core.plots import mpl, save_figure
+from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
+from ..core.schemes import spec_names
+from ..core.sweep import sweep_means, sweep_regular
 
 SURFACES = ("quadratic", "cubic")
 

@@ -59,33 +59,45 @@ import pandas as pd
 from pydantic import Field
 
 import curvature
-from curvature.mesh import gather_rings, one_rings
 from curvature.rings import RingGeometry
 from curvature.sampling import (
-    DEFAULT_PATCH_RINGS, borrelli_coefficients, patch_curvature, polar_patch, quadratic_form_on_circle, regular_rings,
+    DEFAULT_PATCH_RINGS,
+    borrelli_coefficients,
+    patch_curvature,
+    quadratic_form_on_circle,
+    regular_rings,
 )
 
-from ..core.outcome import Outcome, cli
-from ..core.fitting import fit_rows
-from ..core.report import fmt, fmt_order, md_table
-from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, listed, spec_names
-from ..core.patch_eval import REGULAR_CONSTRUCTION, evaluate_on_patches, patch_section, study_guard
-from ..core.sweep import sweep_means, sweep_regular
-from ..core.fitting import fit_power_law
 from ..core.config import (
-    DEFAULT_PATCH_RINGS, MAX_LIST, MAX_VERTICES, Chunk, CubicCoefficients, Fit, Float, Levels, Model, PatchRings, Runner,
-    Samples, Schemes, Trials,
-    check, level_values, nonempty,
+    MAX_LIST,
+    MAX_VERTICES,
+    Chunk,
+    CubicCoefficients,
+    Fit,
+    Float,
+    Levels,
+    Model,
+    PatchRings,
+    Runner,
+    Samples,
+    Schemes,
+    Trials,
+    check,
+    level_values,
+    nonempty,
 )
-from ..core import random_spheres
-from ..core.random_spheres import sphere_exact
+from ..core.fitting import fit_rows
+from ..core.outcome import Outcome, cli
+from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.runner import derive_seeds, run_tasks
+from ..core.schemes import spec_names
+from ..core.sweep import sweep_means, sweep_regular
+from .valence3_report import _findings, _plot, _plot_sphere, _readings_text
+from .valence3_sphere import THETA3, _sphere_text, sphere_study
 
 #: Diagnostics measured besides the schemes (rows of summary.csv) and what they are compared with.
 DIAGNOSTICS = {"G2_vs_H2": "H^2", "H_defect": "abs(H)", "G5_den_over_Sp": "0", "G5_num_over_Sp": "0", "m_k_error": "0"}
 SURFACES = ("quadratic", "cubic")
-THETA3 = 2.0 * np.pi * np.arange(3) / 3.0
 #: B'_3 / eta^2 of the proof of Theorem 5.2 at n = 3 (theta = 2 pi / 3).
 B3 = borrelli_coefficients(3)[1]
 
@@ -330,268 +342,6 @@ def twin_rings(a: np.ndarray, a_alt: np.ndarray, levels: list) -> pd.DataFrame:
 # --- valence 3 on the unit sphere: regular, near-regular, irregular -----------------
 
 
-def sphere_rings(eta: float, u: np.ndarray, v: np.ndarray, delta: float) -> np.ndarray:
-    """Valence-3 one-rings on the unit sphere about ``p = (0, 0, 1)``, counter-clockwise about the outward normal.
-
-    Neighbour ``k`` lies at the geodesic distance ``psi_k = eta (1 + delta v_k / 2)``
-    in the direction ``phi_k = 2 pi k / 3 + delta (pi / 6) u_k``; ``delta = 0``
-    is a regular vertex (Definition 2.1), and for ``delta <= 1`` consecutive
-    directions stay between ``pi / 3`` and ``pi`` apart.
-
-    Parameters
-    ----------
-    eta : float
-        Geodesic edge length of the regular ring.
-    u, v : (M, 3) float ndarray
-        Perturbation draws in ``[-1, 1]``.
-    delta : float
-        Relative perturbation, ``0 <= delta <= 1``.
-
-    Returns
-    -------
-    rings : (M, 3, 3) float ndarray
-        ``p_k - p``.
-    """
-    phi = THETA3[None, :] + delta * (np.pi / 6.0) * u
-    psi = eta * (1.0 + 0.5 * delta * v)
-    sp = np.sin(psi)
-    return np.stack([sp * np.cos(phi), sp * np.sin(phi), -2.0 * np.sin(0.5 * psi) ** 2], axis=-1)
-
-
-def sphere_height(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """The unit sphere through the origin, outward normal ``+z`` there: ``z = sqrt(1 - x^2 - y^2) - 1``."""
-    with np.errstate(invalid="ignore"):
-        return np.sqrt(1.0 - x * x - y * y) - 1.0
-
-
-def sphere_patches(rings: np.ndarray):
-    """``build(k') -> (V, F, centres)``: polar patches on the unit sphere around valence-3 rings at its pole.
-
-    The one-ring is `rings` verbatim; ring ``j`` has ``3 j`` vertices at radius ``j l1`` (``l1``: the ring's
-    mean projected radius) lifted onto the sphere; at most ``floor(0.9 / max l1)`` rings, so that the patch
-    stays on the upper hemisphere (at the paper's levels, ``l1 <= 1/8``, every ``k <= 7``).
-    """
-    l1 = np.hypot(rings[..., 0], rings[..., 1]).mean(axis=1)
-    cap = max(int(0.9 / float(l1.max())), 1)
-    return lambda kk: polar_patch(rings, sphere_height, l1, rings=min(kk, cap), separate=True)
-
-
-def _sphere_stats(rings: np.ndarray, schemes: list, build, k: int = DEFAULT_PATCH_RINGS) -> dict:
-    """Per ring: |error| of every scheme against K = H = 1, G5's relative denominator and the mean edge length.
-
-    ``build(k) -> (V, F, centres)`` gives the mesh on which mesh-level schemes run (a whole mesh ignores ``k``).
-    """
-    vals = evaluate_on_patches(rings, schemes, build, k)
-    truth = exact_truths(schemes, sphere_exact(rings.shape[0]))
-    g = RingGeometry(rings)
-    with np.errstate(all="ignore"):
-        den = np.abs(2.0 * g.area_g5 - g.module) / g.module
-    return {"err": {s: np.abs(vals[s] - truth[s]) for s in truth}, "den": den,
-            "eta": np.sqrt(g.eta2).mean(axis=1)}
-
-
-def sphere_perturbed(delta: float, power: int, n: int, levels: list, schemes: list, seed: int,
-                     patch_rings: int = DEFAULT_PATCH_RINGS) -> list:
-    """One task: `n` rings of perturbation ``delta * eta^power`` at every level (the same draws at every level).
-
-    ``power = 0``: a fixed relative perturbation ``delta`` (setting ``perturbed``);
-    ``power = q > 0``: ``delta = eta^q`` (setting ``delta = eta^q``, column delta NaN).
-
-    Returns
-    -------
-    list of dict
-        One row per level and scheme (see :func:`_sphere_rows`).
-    """
-    rng = np.random.default_rng(seed)
-    u, v = rng.uniform(-1.0, 1.0, size=(2, n, 3))
-    rows = []
-    for li, eta in enumerate(levels):
-        d = float(delta) if power == 0 else min(float(eta) ** power, 1.0)
-        rings = sphere_rings(float(eta), u, v, d)
-        st = _sphere_stats(rings, schemes, sphere_patches(rings), patch_rings)
-        key = ({"setting": "perturbed", "delta": float(delta)} if power == 0
-               else {"setting": f"delta = eta^{power}", "delta": np.nan})
-        rows += _sphere_rows(st, {**key, "N": 0, "level": li})
-    return rows
-
-
-def sphere_mesh(N: int, trial: int, schemes: list, seed: int) -> dict:
-    """One task: the valence-3 vertices of one random unit sphere (outward), per-ring statistics."""
-    v, f = random_spheres.sphere_mesh(N, seed)
-    vid, rid = one_rings(v, f).get(3, (np.empty(0, np.int64), np.empty((0, 3), np.int64)))
-    if vid.size == 0:
-        return {"N": N, "trial": trial, "n": 0}
-    # mesh-level schemes run on the sphere itself (their values at its valence-3 vertices)
-    return {"N": N, "trial": trial, "n": int(vid.size),
-            **_sphere_stats(gather_rings(v, vid, rid), schemes, lambda k: (v, f, vid))}
-
-
-def _sphere_rows(st: dict, key: dict) -> list:
-    """Rows of sphere.csv from per-ring statistics `st` (mean and median |error| over the finite values)."""
-    rows = []
-    den = st["den"][np.isfinite(st["den"])]
-    for s, e in st["err"].items():
-        ok = np.isfinite(e)
-        rows.append({**key, "eta": float(st["eta"].mean()), "scheme": s, "n_rings": int(e.size),
-                     "n_undefined": int((~ok).sum()),
-                     "mean": float(e[ok].mean()) if ok.any() else np.nan,
-                     "median": float(np.median(e[ok])) if ok.any() else np.nan,
-                     "G5_den_over_Sp_median": float(np.median(den)) if den.size else np.nan,
-                     "G5_den_over_Sp_min": float(den.min()) if den.size else np.nan})
-    return rows
-
-
-def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd.DataFrame, list]:
-    """Every scheme at valence-3 vertices of the unit sphere: perturbed rings and random spheres.
-
-    Returns
-    -------
-    table : DataFrame
-        sphere.csv: setting (``perturbed`` / ``random sphere``), delta, N, level, eta, scheme,
-        n_rings, n_undefined, mean and median |error|, median and min of G5's ``|2A - S_p| / S_p``.
-    fits : DataFrame
-        sphere_summary.csv: per setting, delta and scheme, the fit of the mean (and median) |error|
-        against eta (:func:`experiments.core.fitting.fit_rows`).
-    seeds : list of int
-    """
-    sp = cfg["sphere"]
-    cases = [(d, 0) for d in sorted(set(sp["perturbations"]))] + [(1.0, q) for q in sorted(set(sp["scaled_perturbations"]))]
-    Ns = sorted(set(sp["N"]))
-    n_pert = len(cases)
-    seeds = derive_seeds(cfg["seed"], n_pert + len(Ns) * sp["trials"], salt=(3,))
-    run = dict(n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"])
-    pert = run_tasks(sphere_perturbed, [dict(delta=d, power=q, n=sp["M"], levels=levels, schemes=specs, seed=sd,
-                                             patch_rings=cfg["patch_rings"])
-                                        for (d, q), sd in zip(cases, seeds)], desc="valence3/sphere", **run)
-    mesh_tasks = [dict(N=N, trial=t, schemes=specs) for N in Ns for t in range(sp["trials"])]
-    for t, sd in zip(mesh_tasks, seeds[n_pert:]):
-        t["seed"] = sd
-    meshes = run_tasks(sphere_mesh, mesh_tasks, desc="valence3/random spheres", **run)
-    rows = [r for part in pert for r in part]
-    tail = {}
-    for li, N in enumerate(Ns):
-        got = [m for m in meshes if m["N"] == N and m["n"] > 0]
-        if not got:
-            continue
-        st = {"err": {s: np.concatenate([m["err"][s] for m in got]) for s in got[0]["err"]},
-              "den": np.concatenate([m["den"] for m in got]), "eta": np.concatenate([m["eta"] for m in got])}
-        rows += _sphere_rows(st, {"setting": "random sphere", "delta": np.nan, "N": int(N), "level": li})
-        tail = {s: _tail(e, st["den"]) for s, e in st["err"].items()}  # at the largest N
-    table = pd.DataFrame(rows)
-    fits = []
-    for (setting, delta), g in table.groupby(["setting", "delta"], sort=False, dropna=False):
-        names = list(dict.fromkeys(g["scheme"]))
-        per = {s: g[g.scheme == s].sort_values("eta") for s in names}
-        eta = per[names[0]]["eta"].to_numpy()
-        n_fit = min(cfg["fit"]["n_finest"], eta.size)
-        if eta.size < 2:
-            continue
-        med = {r["scheme"]: r for r in fit_rows(eta, {s: per[s]["median"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"])}
-        for r in fit_rows(eta, {s: per[s]["mean"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"]):
-            fin = per[r["scheme"]].iloc[0]
-            fits.append({"setting": setting, "delta": delta, **r, "order_median": med[r["scheme"]]["order"],
-                         "median_finest": float(fin["median"]), "eta_finest": float(fin["eta"]),
-                         "n_rings_finest": int(fin["n_rings"]),
-                         "G5_den_over_Sp_median_finest": float(fin["G5_den_over_Sp_median"]),
-                         **(tail.get(r["scheme"], {}) if setting == "random sphere" else {})})
-    return table, pd.DataFrame(fits), seeds
-
-
-def _tail(err: np.ndarray, den: np.ndarray) -> dict:
-    """How much of the mean |error| the worst 1 % of the rings carry, how regular they are, and the rank correlation
-    of |error| with G5's relative denominator (finite values)."""
-    from scipy.stats import spearmanr
-
-    ok = np.isfinite(err) & np.isfinite(den)
-    e, d = err[ok], den[ok]
-    if e.size < 2 or e.sum() == 0.0:
-        return {"worst1pct_share": np.nan, "worst1pct_den_median": np.nan, "spearman_err_den": np.nan}
-    k = max(1, int(np.ceil(0.01 * e.size)))
-    worst = np.argsort(-e)[:k]
-    return {"worst1pct_share": float(e[worst].sum() / e.sum()), "worst1pct_den_median": float(np.median(d[worst])),
-            "spearman_err_den": float(spearmanr(e, d).statistic)}
-
-
-def _sphere_text(fits: pd.DataFrame, table: pd.DataFrame, schemes: list, min_order: float) -> str:
-    """The findings paragraph of the sphere measurement (G5 if run, and every scheme's verdict)."""
-    if fits.empty:
-        return ""
-    pert = fits[fits.setting == "perturbed"]
-    scaled = fits[fits.setting.str.startswith("delta = eta^")]
-    mesh = fits[fits.setting == "random sphere"]
-
-    def verdict(rows):
-        return "; ".join(
-            f"{r.scheme} exact to rounding (mean |error| {fmt(r.err_finest)})"
-            if max(abs(r.err_finest), abs(r.err_coarsest)) < 1e-12 else
-            f"{r.scheme} {'converges' if r.converges else 'does not converge'} (order {fmt_order(r.order)}, "
-            f"mean |error| {fmt(r.err_coarsest)} -> {fmt(r.err_finest)})" for r in rows.itertuples())
-
-    parts = []
-    if "G5" in schemes:
-        g5 = pert[pert.scheme == "G5"]
-        by = ", ".join(
-            f"delta = {fmt(r.delta)}: {'converges' if r.converges else 'fails'} (order {fmt_order(r.order)}, mean |G5 - 1| "
-            f"{fmt(r.err_coarsest)} -> {fmt(r.err_finest)}, median {fmt(r.median_finest)}; median |2A - S_p| / S_p "
-            f"{fmt(r.G5_den_over_Sp_median_finest)})" for r in g5.itertuples())
-        gs = scaled[scaled.scheme == "G5"]
-        by_s = ", ".join(
-            f"{r.setting}: {'converges' if r.converges else 'fails'} (order {fmt_order(r.order)}, mean |G5 - 1| "
-            f"{fmt(r.err_coarsest)} -> {fmt(r.err_finest)}; median |2A - S_p| / S_p {fmt(r.G5_den_over_Sp_median_finest)})"
-            for r in gs.itertuples())
-        fail = [r for r in g5.itertuples() if not r.converges]
-        conv = [r for r in g5.itertuples() if r.converges]
-        big = [r for r in conv if r.err_coarsest > 0.1]
-        eta_f = fmt(float(g5["eta_finest"].iloc[0])) if len(g5) else "nan"
-        eta_c = fmt(float(table[table.setting == "perturbed"]["eta"].max())) if len(g5) else "nan"
-        gm = mesh[mesh.scheme == "G5"]
-        sq = gs[gs.setting == "delta = eta^2"]
-        # at the random spheres' vertices the verdict is on the median (the typical, irregular vertex): the mean is
-        # carried by the few nearly regular ones (reported below)
-        med_conv = bool(len(gm)) and bool((gm["order_median"] >= min_order).all())
-        claim = (len(fail) > 0 and min(r.delta for r in fail) == 0.0 and med_conv
-                 and (sq.empty or not bool(sq["converges"].any())))
-        parts.append(
-            ("**G5 on the sphere: regular and near-regular valence-3 rings fail, irregular ones converge.** " if claim
-             else "**G5 at valence-3 vertices of the sphere.** ")
-            + f"Valence-3 rings on the unit sphere (K = H = 1), edge lengths eta down to {eta_f}, perturbed by a relative "
-            f"delta (angles 2 pi k / 3 + delta (pi / 6) u_k, lengths eta (1 + delta v_k / 2), u, v ~ U(-1, 1)): {by}"
-            + (f"; with a perturbation that vanishes as the ring shrinks, {by_s}" if by_s else "") + ". "
-            + ((f"So G5 fails on the regular ring (delta = 0)" if max(r.delta for r in fail) == 0.0
-                else f"So G5 fails at delta <= {fmt(max(r.delta for r in fail))}") if fail
-               else "G5 converges at every fixed delta")
-            + (f"; at a fixed delta > 0 it converges eventually, with a constant that grows as delta shrinks "
-               f"(mean error >= 0.1 at eta = {eta_c} for delta = {', '.join(fmt(r.delta) for r in big)})" if big else "")
-            + ". The denominator 2A - S_p is O(delta) + O(eta^2) relative to S_p: G5 is the 0/0 of the regular ring "
-            "until eta^2 is small against delta, so rings that are regular up to O(eta^2) never leave it.")
-        if len(gm):
-            r = gm.iloc[0]
-            mt = table[(table.setting == "random sphere") & (table.scheme == "G5")].sort_values("N")
-            parts.append(
-                f"On Table 2's random spheres (N = {', '.join(str(int(n)) for n in mt['N'])}; "
-                f"{', '.join(str(int(n)) for n in mt['n_rings'])} valence-3 vertices pooled over the trials), the "
-                f"valence-3 vertices are irregular (median |2A - S_p| / S_p = {fmt(r.G5_den_over_Sp_median_finest)} at the "
-                f"finest N, smallest {fmt(float(mt['G5_den_over_Sp_min'].iloc[-1]))}) and G5 "
-                f"{'converges' if med_conv else 'does not converge'} there (typical vertex: median order "
-                f"{fmt_order(r.order_median)}; mean {'converging' if r.converges else 'not converging'}): mean |G5 - 1| "
-                f"{', '.join(fmt(x) for x in mt['mean'])} (order {fmt_order(r.order)} in eta; median "
-                f"{', '.join(fmt(x) for x in mt['median'])}, order {fmt_order(r.order_median)}"
-                + f"; at the finest N the worst 1 % of these vertices carry {fmt(100 * r.worst1pct_share)} % of the mean, "
-                f"with median |2A - S_p| / S_p = {fmt(r.worst1pct_den_median)}: the nearly regular ones; Spearman "
-                f"correlation of |G5 - 1| with |2A - S_p| / S_p {fmt(r.spearman_err_den, 2)}).")
-    else:
-        parts.append("**Valence 3 on the sphere.** G5 not run (not among the schemes).")
-    reg = pert[pert.delta == pert.delta.min()] if len(pert) else pert
-    if len(reg):
-        parts.append(f"All schemes at delta = {fmt(float(reg.delta.iloc[0]))}: {verdict(reg)}.")
-    if len(mesh):
-        parts.append(f"At the random spheres' valence-3 vertices: {verdict(mesh)}.")
-    if "G2" in schemes:
-        parts.append("(On the sphere every point is umbilic, H^2 = K, so G2 = defect / S_p -> H^2 is right there even at "
-                     "the regular ring; on the non-umbilic patches above it is not.)")
-    return " ".join(parts)
-
-
 def compute(cfg: dict) -> Outcome:
     """Every scheme at regular valence-3 vertices, G5's 0/0, and the leading-order ambiguity of K."""
     levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
@@ -653,211 +403,6 @@ def compute(cfg: dict) -> Outcome:
         seeds={"master": cfg["seed"], "tasks": seeds[:-1], "ambiguity": seeds[-1], "sphere": sph_seeds},
         extra={"experiment": "valence3", "B3_over_eta2": B3},
     )
-
-
-def _readings_text(sph: pd.DataFrame, sph_fits: pd.DataFrame, summary: pd.DataFrame) -> str:
-    """G5 against G5_cyclic (the two readings of Section 5's phi_{n+1}) at the regular valence-3 ring, if both run."""
-    if sph.empty or not {"G5", "G5_cyclic"} <= set(sph.scheme):
-        return ""
-    reg = sph[(sph.setting == "perturbed") & (sph.delta == 0.0)]
-    c = reg[(reg.scheme == "G5_cyclic") & np.isfinite(reg["mean"])].sort_values("eta", ascending=False)
-    g5 = reg[reg.scheme == "G5"].sort_values("eta")
-    f = sph_fits[(sph_fits.setting == "perturbed") & (sph_fits.delta == 0.0)].set_index("scheme")
-    if c.empty or g5.empty or "G5_cyclic" not in f.index:
-        return ""
-    scaled = (c["mean"] * c["eta"] ** 2).to_numpy()
-    lost = reg[(reg.scheme == "G5_cyclic") & (reg.n_undefined == reg.n_rings)]
-    out = (f"**The two readings of G5's phi_(n+1).** G5 reads it as phi_n + gamma_1, G5_cyclic as phi_1. At the "
-           f"regular valence-3 ring of the unit sphere G5 tends to a wrong finite limit (mean |G5 - 1| = "
-           f"{fmt(float(g5['mean'].iloc[0]))} at eta = {fmt(float(g5['eta'].iloc[0]))}), while G5_cyclic diverges: "
-           f"mean |G5_cyclic - 1| = {', '.join(fmt(x) for x in c['mean'])} at eta = "
-           f"{', '.join(fmt(x) for x in c['eta'])} (fitted order {fmt_order(f.loc['G5_cyclic', 'order'])}, i.e. like "
-           f"eta^{fmt_order(f.loc['G5_cyclic', 'order'])}; |G5_cyclic - 1| eta^2 = "
-           f"{', '.join(fmt(x) for x in scaled)})")
-    if len(lost):
-        out += (f", and from eta = {fmt(float(lost['eta'].max()))} its denominator is lost to rounding "
-                "(|2A - S_p| <= 1e-9 S_p: NaN)")
-    s = summary.set_index(["surface", "scheme"])
-    quad = [k for k in s.index if k[1] == "G5_cyclic"]
-    if quad:
-        out += ("; on the quadratic and cubic patches neither reading converges (limit errors "
-                + ", ".join(f"{k[0]}: G5 {fmt(s.loc[(k[0], 'G5'), 'err_finest'])}, G5_cyclic "
-                            f"{fmt(s.loc[k, 'err_finest'])}" for k in quad if (k[0], "G5") in s.index) + ")")
-    rs = sph_fits[(sph_fits.setting == "random sphere")].set_index("scheme")
-    if {"G5", "G5_cyclic"} <= set(rs.index):
-        out += (f". At Table 2's irregular valence-3 vertices both converge (median order "
-                f"{fmt_order(rs.loc['G5', 'order_median'])} and {fmt_order(rs.loc['G5_cyclic', 'order_median'])})")
-    return out + ". The readings agree to leading order wherever 2A - S_p stays away from 0 (n >= 5)."
-
-
-def _scheme_text(s, name: str, what: str) -> str:
-    """``name``'s order and limit error from the summary rows `s` (indexed by scheme), or 'not run'."""
-    if name not in s.index:
-        return f"{name} ({what}) not run"
-    return (f"{name} {'converges' if s.loc[name, 'converges'] else 'does not converge'} (order "
-            f"{fmt_order(s.loc[name, 'order'])}, limit error {fmt(s.loc[name, 'err_finest'])})")
-
-
-def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
-    k_schemes = [x for x in schemes if curvature.get_scheme(x).estimates == "K"]
-    others = [x for x in schemes if x not in k_schemes and x not in ("H1", "k_min", "k_max")]
-    lines = [
-        "# Regular vertices of valence 3 (the open problem of Section 6)",
-        "",
-        f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
-        + (f", cubic ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}, orders on the {cfg['fit']['n_finest']} finest levels "
-        f"(fit against eta; 'converges' = order >= {fmt(cfg['fit']['min_order'])}).",
-        "",
-    ]
-    for kind in kinds:
-        s = summary[summary["surface"] == kind].set_index("scheme")
-        conv_g = [x for x in k_schemes if s.loc[x, "converges"]]
-        h1 = (f"H1 converges with order {fmt_order(s.loc['H1', 'order'])}" if "H1" in s.index and s.loc["H1", "converges"]
-              else _scheme_text(s, "H1", "unsigned H"))
-        if "k_min" in s.index and "k_max" in s.index:
-            kk = (f"k_min/k_max (through G5) "
-                  f"{'converge' if s.loc['k_min', 'converges'] and s.loc['k_max', 'converges'] else 'do not converge'} "
-                  f"(limit errors {fmt(s.loc['k_min', 'err_finest'])}, {fmt(s.loc['k_max', 'err_finest'])})")
-        else:
-            kk = "; ".join(_scheme_text(s, x, "through G5") for x in ("k_min", "k_max"))
-        g5 = (f"G5 is a 0/0 quotient whose limit is wrong (error {fmt(s.loc['G5', 'err_finest'])}, order "
-              f"{fmt_order(s.loc['G5', 'order'])}) rather than a blow-up" if "G5" in s.index
-              else "G5 (not run) is a 0/0 quotient")
-        lines += [
-            f"**{kind} patches.** Gaussian-curvature schemes converging: {', '.join(conv_g) or 'none'}; limit errors "
-            + (", ".join(f"{x} {fmt(s.loc[x, 'err_finest'])}" for x in k_schemes) or "none (no scheme of K run)")
-            + f" (mean |K| = {fmt(amb['K_true'].abs().mean())} on the ambiguity sample). "
-            f"{h1}; {kk}. "
-            + ("".join(f"{_scheme_text(s, x, curvature.get_scheme(x).estimates)}; " for x in others))
-            + f"G5's denominator: mean |2A - S_p| / S_p falls with order {fmt_order(s.loc['G5_den_over_Sp', 'order'])} "
-            f"(to {fmt(s.loc['G5_den_over_Sp', 'err_finest'])}), and so does its numerator / S_p (order {fmt_order(s.loc['G5_num_over_Sp', 'order'])}): "
-            f"{g5}. The defect sees only H: |G2 - H^2| -> 0 with order {fmt_order(s.loc['G2_vs_H2', 'order'])} "
-            f"(error {fmt(s.loc['G2_vs_H2', 'err_finest'])}), and sqrt(defect / 4B'_3) recovers |H| with order {fmt_order(s.loc['H_defect', 'order'])}.",
-            "",
-        ]
-    n_amb = int((amb["n_distinct_K"] > 1).sum())
-    found = float(amb["true_K_found"].mean())
-    cnt = amb["n_distinct_K"].value_counts().sort_index()
-    kc = amb[[c for c in amb.columns if c.startswith("K_candidate_")]].to_numpy()
-    spread = np.nanmax(kc, axis=1) - np.nanmin(kc, axis=1)
-    kt = amb["K_true"].to_numpy()
-    is_max = float(np.mean(np.abs(np.nanmax(kc, axis=1) - kt) <= 1e-6 * (1.0 + np.abs(kt))))
-    mk = summary[summary["scheme"] == "m_k_error"].set_index("surface")
-    lines += [
-        "**Can any one-ring scheme work?** To leading order a regular valence-3 ring is (eta, m_1, m_2, m_3) with "
-        "m_k = (e_k^2 + e_{k+1}^2)/2 + 2 e_k e_{k+1} (checked: the measured m_k converge to it with order "
-        + ", ".join(f"{fmt_order(mk.loc[k, 'order'])} on {k}" for k in kinds)
-        + f" patches). Inverting m for {len(amb)} random quadratic patches ({cfg['ambiguity']['n_starts']} Newton starts each; "
-        f"the true K was among the solutions for {fmt(100 * found)} % of them): {n_amb} patches ({fmt(100 * n_amb / len(amb))} %) "
-        "admit more than one quadratic patch, with different K, giving the same leading-order ring; "
-        + "counts of distinct K: "
-        + ", ".join(f"{int(k)}: {int(v)}" for k, v in cnt.items())
-        + f"; median spread max K - min K = {fmt(np.median(spread))}. The true K is the largest candidate for "
-        f"{fmt(100 * is_max)} % of the patches, so not even a selection rule like 'take the largest' recovers it always. "
-        + _twin_text(twins, n_fit)
-        + "So, unlike valence 4, the valence-3 ring does depend on the surface beyond H, but only up to a finite ambiguity: "
-        "K is not a function of the leading-order ring geometry, and a convergent scheme would have to separate candidates "
-        "from O(eta^2)-relative corrections of the angles, which cubic terms perturb at O(eta). No linear combination of the "
-        "defect, H1 and the areas can do it (the defect and S_p carry H^2 only, as above). This is evidence, not a proof, "
-        "that no convergent one-ring scheme exists at regular valence-3 vertices.",
-        "",
-        "## Summary",
-        "",
-        md_table(summary),
-    ]
-    return "\n".join(lines)
-
-
-def _twin_text(twins, n_fit) -> str:
-    if twins.empty:
-        return ""
-    eta = twins["eta"].to_numpy()
-    fo = {c: fit_power_law(eta, twins[c].to_numpy(), n_fit).order for c in ("d_rel_diff", "gamma_diff", "defect_rel_diff", "G2_diff", "G5_diff")}
-    fin = twins.iloc[int(np.argmin(eta))]
-    g5min = twins.iloc[int(np.argmin(twins["G5_diff"].to_numpy()))]
-    return (
-        f"Built explicitly (each patch against its farthest twin, mean |K - K'| = {fmt(fin['K_diff'])}), the two regular rings "
-        f"at equal eta differ in edge lengths by {fmt(fin['d_rel_diff'])} eta (order {fmt_order(fo['d_rel_diff'])}) and in corner "
-        f"angles by {fmt(fin['gamma_diff'])} rad (order {fmt_order(fo['gamma_diff'])}) at eta = {fmt(fin['eta'])}; their defects "
-        f"differ by a relative {fmt(fin['defect_rel_diff'])} (order {fmt_order(fo['defect_rel_diff'])}), |G2 - G2'| = "
-        f"{fmt(fin['G2_diff'])} (order {fmt_order(fo['G2_diff'])}; G1, G3, G4 divide the same defects by areas that are functions of eta and the d_k, which agree to relative O(eta^4)), "
-        f"and |G5 - G5'| falls to {fmt(g5min['G5_diff'])} at eta = {fmt(g5min['eta'])} before round-off in its 0/0 quotient takes over "
-        f"({fmt(fin['G5_diff'])} at the finest level): the schemes give both twins the same limit. "
-    )
-
-
-def _plot(path, lv, amb, kinds, schemes):
-    plt = mpl()
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.6))
-    ax = axes[0]
-    styles = {"quadratic": "-", "cubic": "--"}
-    cmap = plt.get_cmap("tab10")
-    shown = listed(["G1", "G2", "G4_mixed", "G5", "H1", "k_min"], schemes)
-    shown += [x for x in schemes if not curvature.get_scheme(x).builtin] + ["G2_vs_H2"]
-    for kind in kinds:
-        d = lv[lv["surface"] == kind]
-        for j, s in enumerate(shown):
-            ax.loglog(d["eta"], d[f"err_{s}"], styles[kind], color=cmap(j), label=(s if s != "G2_vs_H2" else "|G2 - H^2|") if kind == kinds[0] else None)
-    ax.set_xlabel("eta")
-    ax.set_ylabel("mean |error|")
-    ax.set_title("valence 3: errors (solid quadratic, dashed cubic)", fontsize=9)
-    ax.legend(fontsize=7)
-    ax = axes[1]
-    for kind in kinds:
-        d = lv[lv["surface"] == kind]
-        ax.loglog(d["eta"], d["G5_den_over_Sp"], styles[kind], color="C0", label="|2A - S_p| / S_p" if kind == kinds[0] else None)
-        ax.loglog(d["eta"], d["G5_num_over_Sp"], styles[kind], color="C3", label="|defect - 2(S_p - A) H1^2| / S_p" if kind == kinds[0] else None)
-        if "err_G5" in d.columns:
-            ax.loglog(d["eta"], d["err_G5"], styles[kind], color="C2", label="|G5 - K|" if kind == kinds[0] else None)
-    ax.set_xlabel("eta")
-    ax.set_title("G5 at n = 3: numerator and denominator both -> 0", fontsize=9)
-    ax.legend(fontsize=7)
-    ax = axes[2]
-    kc = amb[[c for c in amb.columns if c.startswith("K_candidate_")]].to_numpy()
-    kt = np.repeat(amb["K_true"].to_numpy()[:, None], kc.shape[1], axis=1)
-    ax.plot(kt.ravel(), kc.ravel(), ".", ms=2, color="0.4", label="K of another patch with the same leading-order ring")
-    lim = [np.nanmin(amb["K_true"]), np.nanmax(amb["K_true"])]
-    ax.plot(lim, lim, "r-", lw=1, label="true K")
-    ax.set_xlabel("true K")
-    ax.set_ylabel("K consistent with the ring (leading order)")
-    ax.set_title("valence 3: K is not determined by the ring", fontsize=9)
-    ax.legend(fontsize=7)
-    save_figure(fig, path)
-
-
-def _plot_sphere(path, table, schemes):
-    """Mean |error| against eta on the sphere: G5 (if run, else the first scheme) per perturbation, and at the
-    random spheres' valence-3 vertices; right panel: G5's relative denominator."""
-    plt = mpl()
-    shown = "G5" if "G5" in schemes else schemes[0]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
-    cmap = plt.get_cmap("viridis")
-    pert = table[table.setting == "perturbed"]
-    deltas = sorted(pert["delta"].unique())
-    for j, d in enumerate(deltas):
-        g = pert[(pert.delta == d) & (pert.scheme == shown)].sort_values("eta")
-        col = cmap(j / max(len(deltas) - 1, 1))
-        axes[0].loglog(g["eta"], g["mean"], "o-", ms=3, color=col, label=f"delta = {d:g}")
-        axes[1].loglog(g["eta"], g["G5_den_over_Sp_median"], "o-", ms=3, color=col, label=f"delta = {d:g}")
-    for k, st in enumerate(x for x in dict.fromkeys(table["setting"]) if x.startswith("delta = eta^")):
-        g = table[(table.setting == st) & (table.scheme == shown)].sort_values("eta")
-        ls = ":" if k % 2 else "-."
-        axes[0].loglog(g["eta"], g["mean"], ls, color="0.4", label=st)
-        axes[1].loglog(g["eta"], g["G5_den_over_Sp_median"], ls, color="0.4", label=st)
-    m = table[(table.setting == "random sphere") & (table.scheme == shown)].sort_values("eta")
-    if len(m):
-        axes[0].loglog(m["eta"], m["mean"], "s--", color="C3", label="random spheres (valence-3 vertices)")
-        axes[1].loglog(m["eta"], m["G5_den_over_Sp_median"], "s--", color="C3", label="random spheres")
-    axes[0].set_xlabel("eta")
-    axes[0].set_ylabel(f"mean |{shown} - 1|")
-    axes[0].set_title(f"valence 3 on the unit sphere: {shown}", fontsize=9)
-    axes[0].legend(fontsize=7)
-    axes[1].set_xlabel("eta")
-    axes[1].set_ylabel("median |2A - S_p| / S_p")
-    axes[1].set_title("G5's relative denominator", fontsize=9)
-    axes[1].legend(fontsize=7)
-    save_figure(fig, path)
 
 
 main = cli("valence3", Config, compute)

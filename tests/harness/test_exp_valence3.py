@@ -7,6 +7,7 @@ import pytest
 from curvature.rings import RingGeometry
 from curvature.sampling import quadratic_form_on_circle, regular_rings
 from experiments.studies import valence3 as v3
+from experiments.studies import valence3_sphere as v3s
 from experiments.core.config import level_values, validate
 
 
@@ -100,13 +101,13 @@ def test_plugin_schemes_give_the_builtins_numbers(handwritten):
 def test_sphere_rings_regular_and_perturbed():
     rng = np.random.default_rng(5)
     u, v = rng.uniform(-1, 1, (2, 30, 3))
-    reg = v3.sphere_rings(0.05, u, v, 0.0)
+    reg = v3s.sphere_rings(0.05, u, v, 0.0)
     p = reg + np.array([0.0, 0.0, 1.0])
     assert np.allclose(np.linalg.norm(p, axis=-1), 1.0, atol=1e-15)  # on the unit sphere
     d = np.linalg.norm(reg, axis=-1)
     assert np.allclose(d, d[:, :1], rtol=1e-14)  # regular: equal edges, projected angles 2 pi / 3
     assert np.allclose(np.arctan2(reg[..., 1], reg[..., 0]) % (2 * np.pi), v3.THETA3, atol=1e-14)
-    pert = v3.sphere_rings(0.05, u, v, 1.0)
+    pert = v3s.sphere_rings(0.05, u, v, 1.0)
     a, b = pert[..., :2], np.roll(pert[..., :2], -1, axis=1)  # consecutive projected neighbours
     gaps = np.arctan2(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0], (a * b).sum(axis=-1))
     assert (gaps > np.pi / 3 - 1e-12).all() and (gaps < np.pi + 1e-12).all()  # a valid fan, counter-clockwise
