@@ -13,26 +13,19 @@ from typing import Annotated, Any, Literal, Optional
 import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
-from curvature.sampling import MAX_PATCH_RINGS, MAX_VALENCE  # the library's bounds, re-exported
+from curvature.sampling import DEFAULT_PATCH_RINGS, MAX_PATCH_RINGS, MAX_VALENCE  # noqa: F401 (re-exported bounds)
 
+from . import yamlfile as _yaml
 from .runner import BACKENDS  # one list of backends: the runner's
 from .schemes import schemes_check
-from .yamlfile import (  # noqa: F401
-    REPO_ROOT,
-    ConfigError,
-    config_overrides,
-    load_model,
-    missing_file,
-    overridden,
-    resolve_path,  # (re-exported: the harness imports them from here)
-    validate_model,
-    yaml_number,
-)
+from .yamlfile import load_model, missing_file, validate_model, yaml_number
+
+REPO_ROOT, ConfigError, config_overrides, overridden, resolve_path = (  # re-exported: the harness imports them here
+    _yaml.REPO_ROOT, _yaml.ConfigError, _yaml.config_overrides, _yaml.overridden, _yaml.resolve_path)
 
 MAX_VERTICES, MAX_SAMPLES, MAX_CHUNK = 2_000_000, 1_000_000, 100_000  # bounds on time and memory
 MAX_TOTAL_VERTICES, MAX_TRIALS, MAX_LEVELS, MAX_LIST = 50_000_000, 10_000, 64, 10_000
-MIN_LEVEL, MAX_LEVEL = 1e-8, 100.0  #: the range of every level (lengths): see :class:`Levels`
-MIN_SCALE, MAX_SCALE = 1e-3, 1e3  #: the range of a coefficient scale: see :class:`Coefficients`
+MIN_LEVEL, MAX_LEVEL, MIN_SCALE, MAX_SCALE = 1e-8, 100.0, 1e-3, 1e3  #: ranges: :class:`Levels`, :class:`Coefficients`
 
 
 class Model(BaseModel):
@@ -43,12 +36,10 @@ class Model(BaseModel):
 
 def check(fn):
     """An ``Annotated`` validator from ``fn(value) -> None | str`` (the one-line problem)."""
-
     def run(x):
         if msg := fn(x):
             raise ValueError(msg)
         return x
-
     return AfterValidator(run)
 
 
@@ -63,9 +54,9 @@ def nonempty(item):
 
 
 Float = Annotated[float, BeforeValidator(yaml_number)]  # YAML 1.1 reads 1e-4 (no dot) as a string
-Positive, NonNegative, Unit = Annotated[Float, Field(gt=0)], Annotated[Float, Field(ge=0)], Annotated[Float, Field(gt=0, lt=1)]
+Positive, NonNegative = Annotated[Float, Field(gt=0)], Annotated[Float, Field(ge=0)]
 Samples, Chunk, Trials = (Annotated[int, Field(gt=0, le=m)] for m in (MAX_SAMPLES, MAX_CHUNK, MAX_TRIALS))
-Distinct = check(_twice)
+Unit, Distinct = Annotated[Float, Field(gt=0, lt=1)], check(_twice)
 Valences = Annotated[nonempty(Annotated[int, Field(ge=3, le=MAX_VALENCE)]), Distinct]
 Sizes = Annotated[nonempty(Annotated[int, Field(ge=4, le=MAX_VERTICES)]), Distinct]
 Schemes = Annotated[nonempty(str), Distinct, check(schemes_check())]  #: registered names or package.module:function
@@ -96,7 +87,8 @@ class Fit(Model):
 
 def _level_range(x):
     if not MIN_LEVEL <= x <= MAX_LEVEL:
-        return f"{x:.3g} is outside [{MIN_LEVEL:g}, {MAX_LEVEL:g}], where the schemes keep no correct digit (see Levels)"
+        return (f"{x:.3g} is outside [{MIN_LEVEL:g}, {MAX_LEVEL:g}], where the schemes keep no correct digit "
+                "(see Levels)")
 
 
 Level = Annotated[Positive, check(_level_range)]  #: a length of the unit-scale patches: a ring size, a radius
@@ -106,10 +98,10 @@ class Levels(Model):
     """Refinement levels ``coarsest * ratio^k``, ``k = 0 .. n_levels - 1`` (ring sizes ``l1``, radii), all in
     [:data:`MIN_LEVEL`, :data:`MAX_LEVEL`] = [1e-8, 100].
 
-    Measured: G2 on 4000 :func:`curvature.sampling.regular_rings` with coefficients ~ U(-1, 1) (valences 4, 6, 8,
-    cubic terms or not) has a median relative error < 0.5 for 6e-8 <= l1 <= 0.5 and > 0.9 (no digit) for l1 <= 3e-8
-    (the defect K l1^2 is below the rounding of 2 pi: G2 ~ 0) or l1 >= 32; it is NaN from l1 ~ 7e7 and below
-    ~1e-280.  ``(l1, a) -> (s l1, a / s)`` keeps relative errors: [1e-8, 100] is those no-digit points x 1/3 and x 3.
+    Measured: G2 on 4000 :func:`curvature.sampling.regular_rings` with coefficients ~ U(-1, 1) (valences 4, 6, 8, cubic
+    terms or not) has a median relative error < 0.5 for 6e-8 <= l1 <= 0.5 and > 0.9 (no digit) for l1 <= 3e-8 (the
+    defect K l1^2 is below the rounding of 2 pi: G2 ~ 0) or l1 >= 32; NaN from l1 ~ 7e7 and below ~1e-280.
+    ``(l1, a) -> (s l1, a / s)`` keeps relative errors: [1e-8, 100] is those no-digit points x 1/3 and x 3.
     """
 
     coarsest: Level = 0.125
@@ -120,7 +112,8 @@ class Levels(Model):
     def _finest(self):
         if (finest := self.coarsest * self.ratio ** (self.n_levels - 1)) < MIN_LEVEL:
             raise ValueError(f"the finest level coarsest x ratio^(n_levels - 1) = {finest:.3g} is below {MIN_LEVEL:g}, "
-                             "where the schemes keep no correct digit (see Levels); use fewer n_levels or a ratio closer to 1")
+                             "where the schemes keep no correct digit (see Levels); use fewer n_levels or a ratio "
+                             "closer to 1")
         return self
 
 
@@ -131,11 +124,11 @@ def level_values(levels: dict) -> np.ndarray:
 
 class Coefficients(Model):
     """``scale`` (a subclass's ``cubic_scale``, ``quartic_scale`` too, if > 0) in [1e-3, 1e3]: with any :class:`Levels`,
-    ``l1 x scale`` is in [1e-11, 1e5], where every scheme is finite (1e200 gave NaN rows, 1e-300 an underflow to K = 0)."""
+    ``l1 x scale`` is in [1e-11, 1e5], where every scheme is finite (1e200 gave NaN rows, 1e-300 K = 0: underflow)."""
 
     scale: Positive = 1.0  #: the quadratic coefficients of a random patch ~ U(-scale, scale)
 
-    @field_validator("scale", "cubic_scale", "quartic_scale", check_fields=False)  # also where a subclass redefines them
+    @field_validator("scale", "cubic_scale", "quartic_scale", check_fields=False)  # also a subclass's redefinitions
     @classmethod
     def check_scale(cls, x):  # also AfterValidator(Coefficients.check_scale) for a scale outside a coefficients block
         if x and not MIN_SCALE <= x <= MAX_SCALE:
@@ -153,5 +146,5 @@ def load_config(path: str | Path, model: type[Model]) -> dict:
 
 
 def validate(data: Any, model: type[Model], source: str = "<config>") -> dict:
-    """`data` checked against `model`, defaults filled in, as a plain dict; :class:`ConfigError` naming `source` and the key."""
+    """`data` checked against `model`, defaults filled in, as a plain dict; :class:`ConfigError` names `source`, key."""
     return validate_model(data, model, source).model_dump()
