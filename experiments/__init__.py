@@ -1,6 +1,7 @@
 """The experiment harness: one protocol, laid out by role.
 
-    configs/<name>.yaml --load_config(Config)--> config dict --compute(config)--> Outcome --write_outcome--> results/<name>/
+    configs/<name>.yaml --load_config(Config)--> config dict --compute(config)--> Outcome --write_outcome-->
+    results/<name>/
 
 * ``core/``: what every experiment shares: ``config`` (pydantic models and shared field types; the file
   itself in ``yamlfile``), ``runner`` (seeded parallel tasks, atomic output folders, provenance),

@@ -125,7 +125,8 @@ def orientation_signed(scheme) -> bool:
 def sign_hint(err: float, truth_scale: float, signed: bool, tol: float = 0.15) -> str | None:
     """One line suggesting a flipped sign convention, or None.
 
-    A signed quantity (``signed``: :func:`orientation_signed` of the scheme) compared with a truth of magnitude `truth_scale` whose error is within
+    A signed quantity (``signed``: :func:`orientation_signed` of the scheme) compared with a truth of magnitude
+    `truth_scale` whose error is within
     ``tol`` (relative) of ``2 |truth|`` is what ``-truth`` gives: the scheme's sign convention may be the
     opposite of the library's (``H > 0`` on an outward-oriented sphere).
     """
@@ -208,7 +209,9 @@ def classify_convergence(eta, err, n_finest: int = 4, min_order: float = 0.5, tr
     idx = np.argsort(eta)
     e_sorted = err[idx]
     limit = float(e_sorted[0]) if e_sorted.size else np.nan
-    change = float(abs(e_sorted[0] - e_sorted[1]) / abs(e_sorted[1])) if e_sorted.size > 1 and e_sorted[1] != 0 else np.nan
+    change = (
+        float(abs(e_sorted[0] - e_sorted[1]) / abs(e_sorted[1])) if e_sorted.size > 1 and e_sorted[1] != 0 else np.nan
+    )
     if exact:
         change = np.nan  # a ratio of two rounding errors says nothing
     return Convergence(exact or converges(fit.order, min_order), fit.order, fit.constant, fit.residual, fit.n_points,

@@ -223,7 +223,10 @@ def _one_line(exc: BaseException) -> str:
 
 
 #: The packages whose ``raise ValueError(...)`` statements check their input: the library and the experiments.
-_OUR_PACKAGES = (Path(__file__).resolve().parents[1], Path(importlib.util.find_spec("curvature").origin).resolve().parent)
+_OUR_PACKAGES = (
+    Path(__file__).resolve().parents[1],
+    Path(importlib.util.find_spec("curvature").origin).resolve().parent,
+)
 
 
 def raised_to_reject_input(exc: BaseException) -> bool:
@@ -353,8 +356,10 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     parser = _OneLineParser(prog=f"python -m {experiment_module(name)}", description=description)
     parser.add_argument("--config", default=f"configs/{name}.yaml", help="strict YAML config (default: %(default)s)")
     parser.add_argument(
-        "--out", default=f"results/{name}",
-        help="results folder: new, empty, or a previous output of this experiment; replaced atomically (default: %(default)s)",
+        "--out",
+        default=f"results/{name}",
+        help="results folder: new, empty, or a previous output of this experiment; replaced atomically (default: "
+             "%(default)s)",
     )
     parser.add_argument(
         "--schemes", nargs="+", metavar="NAME",
@@ -419,7 +424,9 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         if os.environ.get("CURVATURE_TRACEBACK"):
             exc.__suppress_context__ = True  # its own traceback (and a worker's), not the _Bug wrapper's
             raise exc from exc.__cause__
-        return fail(f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1)
+        return fail(
+            f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1
+        )
     except RunError as exc:  # ResultError, unreachable scheduler
         return fail(_one_line(exc), 1)
     except MemoryError:
@@ -430,7 +437,9 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     except Exception as exc:  # a bug: still one line, the traceback on request
         if os.environ.get("CURVATURE_TRACEBACK"):
             raise
-        return fail(f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1)
+        return fail(
+            f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1
+        )
     return 0
 
 
@@ -469,5 +478,7 @@ def cli(name: str, config, compute: Callable[[dict], Outcome], argv=_MAIN, *,
     def main(argv=None) -> int:
         return run_cli(name, work, argv, description=doc)
 
-    main.__doc__ = f"``python -m {experiment_module(name)} [--config C] [--out O] [--schemes NAME ...]``: the exit status."
+    main.__doc__ = (
+        f"``python -m {experiment_module(name)} [--config C] [--out O] [--schemes NAME ...]``: the exit status."
+    )
     return main if argv is _MAIN else main(argv)

@@ -178,7 +178,8 @@ def ring_guard(schemes, builds, k: int, *, where: str) -> dict:
 
 
 def regular_guard(schemes, valences, levels, k: int, coeffs: np.ndarray, *, cubic=None, where: str) -> dict:
-    """:func:`ring_guard` on :func:`curvature.sampling.regular_patch` of every valence, at the coarsest and finest level.
+    """:func:`ring_guard` on :func:`curvature.sampling.regular_patch` of every valence, at the coarsest and finest
+    level.
 
     Parameters
     ----------

@@ -57,7 +57,10 @@ def md_table(df: pd.DataFrame, digits: int = 3) -> str:
     cols = list(df.columns)
     lines = ["| " + " | ".join(map(str, cols)) + " |", "|" + "---|" * len(cols)]
     for _, row in df.iterrows():
-        cells = [fmt(v, digits) if isinstance(v, (float, int, np.floating, np.integer, bool, np.bool_)) else str(v) for v in row]
+        cells = [
+            fmt(v, digits) if isinstance(v, (float, int, np.floating, np.integer, bool, np.bool_)) else str(v)
+            for v in row
+        ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

@@ -467,7 +467,9 @@ def _check_output_dir(p: Path, text: str, experiment: str | None) -> Path:
         if names:
             if not is_previous_output(p, experiment):
                 if experiment is not None and is_previous_output(p):
-                    raise OutputError(f"--out {text}: holds the output of another experiment, not of {who}; choose another folder")
+                    raise OutputError(
+                        f"--out {text}: holds the output of another experiment, not of {who}; choose another folder"
+                    )
                 raise OutputError(
                     f"--out {text}: folder is not empty and is not a previous output of {who} (no provenance.json "
                     f"of ours); refusing to delete its files: choose a new folder or empty this one"
@@ -627,7 +629,10 @@ def _git_commit() -> dict:
         ).stdout.strip()
         dirty = bool(
             subprocess.run(
-                ["git", "status", "--porcelain", "--", ".", ":(exclude)results"], cwd=root, capture_output=True, text=True
+                ["git", "status", "--porcelain", "--", ".", ":(exclude)results"],
+                cwd=root,
+                capture_output=True,
+                text=True,
             ).stdout.strip()
         )
         return {"commit": commit, "dirty": dirty}

@@ -2,7 +2,8 @@
 
 :func:`sweep_regular` is what cubic, valence3 and twomesh run per chunk of random
 patches, and :func:`sweep_samples` what Table 1 runs (it keeps every patch's
-error, for medians and maxima).  Both are one loop (:func:`_sweep`): build :func:`curvature.sampling.regular_rings` for every valence and
+error, for medians and maxima).  Both are one loop (:func:`_sweep`): build :func:`curvature.sampling.regular_rings`
+for every valence and
 level ``l_1``, evaluate the schemes (any registered scheme: ring-level ones on
 the rings, mesh-level ones on the ``k``-ring patches of
 :func:`curvature.sampling.regular_patch` around them, through

@@ -97,7 +97,9 @@ def read_yaml(path: Path, keys: str = "") -> Any:
     """The YAML data of the file `path` (not empty); :class:`ConfigError` for a missing, binary, huge or bad file."""
     try:
         if path.is_dir() or (path.exists() and not path.is_file()):  # a FIFO or /dev/zero could block or never end
-            raise ConfigError(f"{path}: " + ("is a folder" if path.is_dir() else "not a regular file") + ", not a config file")
+            raise ConfigError(
+                f"{path}: " + ("is a folder" if path.is_dir() else "not a regular file") + ", not a config file"
+            )
         with open(path, "rb") as fh:
             raw = fh.read(MAX_CONFIG_BYTES + 1)
         if len(raw) > MAX_CONFIG_BYTES:
@@ -117,11 +119,15 @@ def read_yaml(path: Path, keys: str = "") -> Any:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         loc = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}: malformed YAML{loc}: {getattr(exc, 'problem', None) or str(exc).splitlines()[0]}") from None
+        raise ConfigError(
+            f"{path}: malformed YAML{loc}: {getattr(exc, 'problem', None) or str(exc).splitlines()[0]}"
+        ) from None
     except RecursionError:
         raise ConfigError(f"{path}: malformed YAML: nested too deeply") from None
     if data is None:
-        raise ConfigError(f"{path}: empty config (no keys); expected a YAML mapping of keys ({keys}); write {{}} to use every default")
+        raise ConfigError(
+            f"{path}: empty config (no keys); expected a YAML mapping of keys ({keys}); write {{}} to use every default"
+        )
     return data
 
 
@@ -141,7 +147,8 @@ _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 
 
 def yaml_number(value):
-    """`value`, or the float it spells if it is a string like ``1e-4`` (YAML 1.1 reads a number without a dot as a string)."""
+    """`value`, or the float it spells if it is a string like ``1e-4`` (YAML 1.1 reads a number without a dot as a
+    string)."""
     return float(value) if isinstance(value, str) and _NUMBER.fullmatch(value) else value
 
 
@@ -200,10 +207,15 @@ def validation_message(err: dict, model) -> str:
             ann = model.model_fields[p].annotation if isinstance(p, str) and p in model.model_fields else None
             model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else model
         prefix = loc.rpartition(".")[0]
-        return f"unknown key {loc}; valid keys: {', '.join((prefix + '.' if prefix else '') + k for k in model.model_fields)}"
+        valid = ", ".join((prefix + "." if prefix else "") + k for k in model.model_fields)
+        return f"unknown key {loc}; valid keys: {valid}"
     if err["type"] in ("model_type", "dict_type"):
         return f"{loc or 'top level'}: expected a mapping, got {type(err['input']).__name__}"
-    text = str(err["ctx"]["error"]) if err["type"] == "value_error" else _PHRASES.get(err["type"], err["msg"]).format(**err.get("ctx", {}))
+    text = (
+        str(err["ctx"]["error"])
+        if err["type"] == "value_error"
+        else _PHRASES.get(err["type"], err["msg"]).format(**err.get("ctx", {}))
+    )
     got = "" if err["type"] in ("missing", "value_error", "too_long") else f" (got {show(err['input'])})"
     return f"{loc}: {text}{got}" if loc else f"{text}{got}"
 

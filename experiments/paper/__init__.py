@@ -1,1 +1,2 @@
-"""The paper's tables: Table 1 (regular vertices) and Table 2 (random spheres), each ``python -m experiments.paper.<name>``."""
+"""The paper's tables: Table 1 (regular vertices) and Table 2 (random spheres), each
+``python -m experiments.paper.<name>``."""

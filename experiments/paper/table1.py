@@ -7,7 +7,8 @@ For ``M`` random coefficient vectors ``a`` and each valence ``n`` and level
 is evaluated by every scheme of ``schemes:`` (any registered name or
 ``package.module:function``, :func:`curvature.get_scheme`; mesh-level schemes
 run on ``patch_rings``-ring patches around the same centres,
-:func:`curvature.sampling.regular_patch`, :mod:`experiments.core.patch_eval`); the error is ``|G - truth|`` with ``Scheme.truth`` of the
+:func:`curvature.sampling.regular_patch`, :mod:`experiments.core.patch_eval`); the error is ``|G - truth|`` with
+``Scheme.truth`` of the
 patch's curvatures (``K`` for G1..G5, ``|H|`` for H1).  Per valence and scheme
 we report mean (the paper's ``eps^(i)(n)``), median and max over the ``a``'s per
 level, decide convergence from a power-law fit over the finest levels, and
@@ -110,7 +111,9 @@ class SymmetryCheck(Model):
 
     enabled: bool = True
     M: Samples = 2000
-    cubic_scale: Annotated[Positive, AfterValidator(CubicCoefficients.check_scale)] = 10.0  #: the bound of coefficients.cubic_scale
+    cubic_scale: Annotated[Positive, AfterValidator(CubicCoefficients.check_scale)] = (
+        10.0  #: the bound of coefficients.cubic_scale
+    )
 
 
 class LevelScan(Model):
@@ -148,8 +151,10 @@ MAX_ERROR_VALUES = 200_000_000
 def load_table1_config(path) -> dict:
     """Load and check ``configs/table1.yaml`` (strict; :class:`ConfigError` names file and key).
 
-    Besides :class:`Config`: ``fit.n_finest <= levels.n_levels``; every ``calibration_cells`` entry names a valence and a scheme
-    that are run (a scheme left out by ``--schemes`` drops its cells); ``M x valences x levels.n_levels x schemes <=`` :data:`MAX_ERROR_VALUES`
+    Besides :class:`Config`: ``fit.n_finest <= levels.n_levels``; every ``calibration_cells`` entry names a valence
+    and a scheme
+    that are run (a scheme left out by ``--schemes`` drops its cells); ``M x valences x levels.n_levels x schemes <=``
+    :data:`MAX_ERROR_VALUES`
     (the errors are kept in memory), also for ``symmetry_check.M``.
     """
     cfg = load_config(path, Config)
@@ -171,7 +176,9 @@ def load_table1_config(path) -> dict:
             raise ConfigError(f"{path}: calibration_cells: {cell!r} names scheme {scheme}, which is not run "
                               f"(schemes: {', '.join(cfg['schemes'])})")
     per_sample = len(cfg["valences"]) * cfg["levels"]["n_levels"] * len(cfg["schemes"])
-    sizes = [("M", cfg["M"])] + ([("symmetry_check.M", cfg["symmetry_check"]["M"])] if cfg["symmetry_check"]["enabled"] else [])
+    sizes = [("M", cfg["M"])] + (
+        [("symmetry_check.M", cfg["symmetry_check"]["M"])] if cfg["symmetry_check"]["enabled"] else []
+    )
     for key, m in sizes:
         if m * per_sample > MAX_ERROR_VALUES:
             raise ConfigError(

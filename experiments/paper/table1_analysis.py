@@ -69,14 +69,23 @@ def _verdict(conv, limit, published, calibration: bool = False) -> tuple[str, st
                 f"(order 1): constants of different powers of eta are not comparable",
                 np.nan,
             )
-        return "contradicts", f"the paper says it converges ({published['text']}); ours stays at {limit:.4e} (order {conv.order:.2f})", np.nan
+        return (
+            "contradicts",
+            f"the paper says it converges ({published['text']}); ours stays at {limit:.4e} (order {conv.order:.2f})",
+            np.nan,
+        )
     if conv.converges:
-        return "contradicts", f"the paper gives a constant error {published['text']}; ours converges (order {conv.order:.2f})", np.nan
+        return (
+            "contradicts",
+            f"the paper gives a constant error {published['text']}; ours converges (order {conv.order:.2f})",
+            np.nan,
+        )
     r = limit / pv
     if calibration:
         return (
             "calibration cell",
-            f"the coefficient distribution was chosen to match this cell, so agreement is by construction; ours/paper = {r:.3f}",
+            "the coefficient distribution was chosen to match this cell, so agreement is by construction; "
+            f"ours/paper = {r:.3f}",
             r,
         )
     if abs(r - 1.0) <= 0.10:

@@ -70,7 +70,8 @@ def table_tex(summary: pd.DataFrame, schemes) -> str:
 def plot_convergence(ef: pd.DataFrame, path: Path, title: str, published: dict | None = None,
                      truth_scale: dict | None = None) -> None:
     """Mean |error| against eta per valence, every scheme in its registry style
-    (:func:`experiments.core.style.scheme_style`), with the paper's cells: a constant as a horizontal line at its value, a ``C eta`` cell as the line ``C eta``
+    (:func:`experiments.core.style.scheme_style`), with the paper's cells: a constant as a horizontal line at its
+    value, a ``C eta`` cell as the line ``C eta``
     (hollow markers, the scheme's colour).  Errors at rounding level (:func:`experiments.core.fitting.rounding_floor` of
     the scheme's mean |truth|, `truth_scale`) are drawn at the floor with a down-pointing marker, never below it."""
     from ..core.fitting import rounding_floor
@@ -134,7 +135,11 @@ def _truth_name(name: str) -> str:
     rec = curvature.get_scheme(name)
     if rec.estimates in ("K", None):
         return str(rec.estimates)
-    return rec.estimates if rec.signed else {"H": "|H|", "k_min": "k_min (H >= 0)", "k_max": "k_max (H >= 0)"}[rec.estimates]
+    return (
+        rec.estimates
+        if rec.signed
+        else {"H": "|H|", "k_min": "k_min (H >= 0)", "k_max": "k_max (H >= 0)"}[rec.estimates]
+    )
 
 
 def _theory_cell(r) -> str:
@@ -279,14 +284,16 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
     fam = cfg["coefficients"]
     L.append("# Table 1: ours vs the paper\n")
     L.append(
-        f"Regular vertices (Section 7) on z = f_a(x, y), surface `{res['surface']}`, M = {res['M']} coefficient vectors "
+        f"Regular vertices (Section 7) on z = f_a(x, y), surface `{res['surface']}`, M = {res['M']} coefficient "
+        "vectors "
         f"a ~ {fam['family']}(scale {fam['scale']}) (the paper does not say how a is drawn), "
         f"l1 = {res['l1'][0]:.6g} ... {res['l1'][-1]:.6g} ({len(res['l1'])} levels). Schemes, each compared with "
         "the truth of what it estimates (registry `Scheme.truth`): "
         + ", ".join(f"{_label(s)} vs {_truth_name(s)}" for s in res["schemes"]) + ". "
         f"'ours' is the mean |error| at the finest level for non-converging cells, "
         f"or C eta^p fitted over the {cfg['fit']['n_finest']} finest levels for converging ones "
-        f"(order >= {cfg['fit']['min_order']}). 'theory' is the leading-order limit of the mean error from Borrelli et al.'s "
+        f"(order >= {cfg['fit']['min_order']}). 'theory' is the leading-order limit of the mean error from Borrelli "
+        "et al.'s "
         f"expansion (n != 4) or Borrelli et al.'s valence-4 result defect/S_p -> K + (k_1 - k_2)^2 sin^2(2 psi)/4 "
         f"(n = 4; psi = angle between the ring's axes and the principal directions), evaluated on the same a's "
         f"(experiments/paper/table1_theory.py); '{NO_CLOSED_FORM}' for a scheme it has no formula for. "
@@ -299,13 +306,18 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         f"'{exact_text()}' at every level is 'exact', with no order.\n"
     )
     L.append("## Every cell\n")
-    L.append("| n | scheme | ours | median | theory | published | ours/paper | best published | vs best | verdict | theory check | reason |")
+    L.append(
+        "| n | scheme | ours | median | theory | published | ours/paper | best published | vs best | verdict | "
+        "theory check | reason |"
+    )
     L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in summary.itertuples():
         best = f"{r.best_published_scheme}: {r.best_published}" if r.best_published_scheme else ""
         L.append(
-            f"| {r.valence} | {r.scheme} | {_cell(r)} | {fmt_spec(r.median_limit)} | {_theory_cell(r)} | {r.published} | "
-            f"{fmt_spec(r.ratio_to_published, '.3f')} | {best} | {fmt_spec(r.ratio_to_best_ours, '.3g')} | {r.verdict} | "
+            f"| {r.valence} | {r.scheme} | {_cell(r)} | {fmt_spec(r.median_limit)} | {_theory_cell(r)} | "
+            f"{r.published} | "
+            f"{fmt_spec(r.ratio_to_published, '.3f')} | {best} | {fmt_spec(r.ratio_to_best_ours, '.3g')} | "
+            f"{r.verdict} | "
             f"{r.theory_check} | {r.reason} |"
         )
     counts = summary[summary.published != ""].verdict.value_counts()
@@ -313,7 +325,8 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
 
     L.append("## Distribution-free ratios (ratios.csv)\n")
     L.append(
-        "For n != 4 two schemes have a limit error that is a fixed multiple of one non-negative invariant of the patch, "
+        "For n != 4 two schemes have a limit error that is a fixed multiple of one non-negative invariant of the "
+        "patch, "
         "so eps(n)/eps(m) does not depend on how a is drawn (experiments/paper/table1_theory.py, `error_law`): "
         "G2 = G3 = G4 -> K + beta(n) (k_M - k_m)^2, beta = B'/S_p' (proof of Theorem 5.2), so "
         "|G2 - K| -> |beta(n)| (k_M - k_m)^2; and G1 -> rho (K + beta (k_M - k_m)^2) with rho = 3/(2(1 + cos theta)), "
@@ -322,8 +335,11 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         "eps2(n)/eps2(m) = |beta(n)|/|beta(m)|. G4_mixed equals G4 for n >= 4. At n = 4 (Borrelli et al.) the "
         "errors are "
         "a11^2 (G2, G4, G5) and |2 a20 a02 + a11^2| (G1): ratios with n = 4 depend on the distribution. "
-        "beta(n): " + ", ".join(f"{beta(n):+.4f}" for n in res["valences"]) + "; rho(n) - 1: "
-        + ", ".join(f"{theory.rho(n) - 1:+.4f}" for n in res["valences"]) + f" (n = {', '.join(map(str, res['valences']))}). "
+        "beta(n): "
+        + ", ".join(f"{beta(n):+.4f}" for n in res["valences"])
+        + "; rho(n) - 1: "
+        + ", ".join(f"{theory.rho(n) - 1:+.4f}" for n in res["valences"])
+        + f" (n = {', '.join(map(str, res['valences']))}). "
         "Rows: every scheme run, every pair of published valences where both of our cells have a constant limit.\n"
     )
     L.append("| scheme | n | m | theory | ours | published | ours vs theory | published vs theory | note |")
@@ -332,8 +348,10 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         pv = q["published_vs_theory"]
         pvs = "" if not np.isfinite(pv) else f"{pv:+.1%} ({'agrees' if abs(pv) <= 0.1 else 'disagrees'})"
         th = f"{q['theory']:.4f}" if np.isfinite(q["theory"]) else NO_CLOSED_FORM
-        L.append(f"| {q['scheme']} | {q['n']} | {q['m']} | {th} | {q['ours']:.4f} | {fmt_spec(q['published'], '.4f')} | "
-                 f"{fmt_pct(q['ours_vs_theory'])} | {pvs} | {q['theory_note']} |")
+        L.append(
+            f"| {q['scheme']} | {q['n']} | {q['m']} | {th} | {q['ours']:.4f} | {fmt_spec(q['published'], '.4f')} | "
+            f"{fmt_pct(q['ours_vs_theory'])} | {pvs} | {q['theory_note']} |"
+        )
     df = [q for q in ratios if np.isfinite(q["theory"])]
     if df:
         worst = max(abs(q["ours_vs_theory"]) for q in df)
@@ -413,18 +431,29 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         L.append("Not computed: the published table has no constant G2 cell at n = 4.\n")
     L.append("## Orders and the z -> -z symmetry\n")
     L.append(
-        "A pure quadratic patch satisfies ring(-a, l1) = mirror image of ring(a, l1), and ring(a, l1) = l1 ring(l1 a, 1); "
-        "every scheme is invariant under the mirror and scales like 1/length^2 (1/length for H1, whose square is analytic), "
-        "so G(a, l1) = F(l1 a)/l1^2 with F even: the error expansion has only even powers of eta (eta = l1 times an even "
-        "function of l1). Converging cells should show order 2, not the paper's 'eta'. Cubic terms c break the symmetry: "
-        "the term linear in l1 is bilinear in (a, c). To first order it is a sum over the ring of circulant weights times "
+        "A pure quadratic patch satisfies ring(-a, l1) = mirror image of ring(a, l1), and ring(a, l1) = l1 ring(l1 "
+        "a, 1); "
+        "every scheme is invariant under the mirror and scales like 1/length^2 (1/length for H1, whose square is "
+        "analytic), "
+        "so G(a, l1) = F(l1 a)/l1^2 with F even: the error expansion has only even powers of eta (eta = l1 times an "
+        "even "
+        "function of l1). Converging cells should show order 2, not the paper's 'eta'. Cubic terms c break the "
+        "symmetry: "
+        "the term linear in l1 is bilinear in (a, c). To first order it is a sum over the ring of circulant weights "
+        "times "
         "e_j c_k; the quadratic form has angular frequencies 0, +-2 and the cubic one +-1, +-3, so only frequency "
-        "differences 1, 3, 5 can occur and ring sums of exp(i m theta_k) vanish unless n divides m: a linear term can survive "
+        "differences 1, 3, 5 can occur and ring sums of exp(i m theta_k) vanish unless n divides m: a linear term "
+        "can survive "
         "only at n = 3 and n = 5. Elsewhere even the cubic surface gives order 2 (for even n also by the symmetry "
         "(x, y) -> (-x, -y), which maps c to -c).\n"
     )
     conv = summary[summary.converges & ~summary.exact.astype(bool)]
-    L.append("| n | scheme | order (" + res["surface"] + ") | C | fit residual |" + (" order (" + sym_summary.attrs["surface"] + ") | C |" if sym_summary is not None else ""))
+    L.append(
+        "| n | scheme | order ("
+        + res["surface"]
+        + ") | C | fit residual |"
+        + (" order (" + sym_summary.attrs["surface"] + ") | C |" if sym_summary is not None else "")
+    )
     L.append("|---|---|---|---|---|" + ("---|---|" if sym_summary is not None else ""))
     for r in conv.itertuples():
         extra = ""
@@ -442,9 +471,13 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
         sc = sym_summary[sym_summary.converges]
         if len(sc):
             low = sc[sc.order < 1.5]
-            L.append(f" On the {sym_summary.attrs['surface']} surface (M = {sym_summary.attrs['M']}) the {len(sc)} converging cells "
-                     f"have orders {sc.order.min():.3f} .. {sc.order.max():.3f}; order < 1.5 only at: "
-                     + (", ".join(f"n = {r.valence} {r.scheme} ({r.order:.3f})" for r in low.itertuples()) or "none") + ".")
+            L.append(
+                f" On the {sym_summary.attrs['surface']} surface (M = {sym_summary.attrs['M']}) the {len(sc)} "
+                "converging cells "
+                f"have orders {sc.order.min():.3f} .. {sc.order.max():.3f}; order < 1.5 only at: "
+                + (", ".join(f"n = {r.valence} {r.scheme} ({r.order:.3f})" for r in low.itertuples()) or "none")
+                + "."
+            )
     L.append("\n")
     rk = ranking(summary)
     if len(rk):

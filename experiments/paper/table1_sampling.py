@@ -39,7 +39,9 @@ def _draw(rng: np.random.Generator, size: int, width: int, family: str, scale: f
     return rng.normal(0.0, scale, (size, width))
 
 
-def chunk_task(size, valences, l1s, schemes, family, scale, surface, cubic_scale, seed, patch_rings=DEFAULT_PATCH_RINGS):
+def chunk_task(
+    size, valences, l1s, schemes, family, scale, surface, cubic_scale, seed, patch_rings=DEFAULT_PATCH_RINGS
+):
     """One task: ``size`` coefficient vectors drawn from `seed`, every valence and level.
 
     `schemes`: names as written in the config (``package.module:function`` is
@@ -87,7 +89,13 @@ def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="t
     tasks = [dict(size=s, **common) for s in sizes]
     seed = cfg["seed"] if salt == 0 else derive_seeds(cfg["seed"], 1, salt=(salt,))[0]
     parts = run_tasks(
-        chunk_task, tasks, seed=seed, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc=desc
+        chunk_task,
+        tasks,
+        seed=seed,
+        n_jobs=cfg["n_jobs"],
+        backend=cfg["backend"],
+        scheduler=cfg["scheduler"],
+        desc=desc,
     )
     return {
         "errors": np.concatenate([p["errors"] for p in parts], axis=-1),

@@ -192,7 +192,9 @@ def ratio_theory(scheme: str, n: int, m: int) -> tuple[float, str]:
     if ln.factor == 0.0 or lm.factor == 0.0:
         return float("nan"), "a converging cell (limit error 0)"
     if ln.quantity != lm.quantity:
-        return float("nan"), f"depends on the distribution of a (Q = {ln.quantity} at n = {n}, {lm.quantity} at n = {m})"
+        return float(
+            "nan"
+        ), f"depends on the distribution of a (Q = {ln.quantity} at n = {n}, {lm.quantity} at n = {m})"
     return ln.factor / lm.factor, ""
 
 

@@ -155,7 +155,9 @@ def check_config(cfg: dict, source: str = "<config>") -> dict:
         raise ConfigError(f"{source}: trials: every entry must be >= 1, {bad[0]!r} is not")
     big = [t for t in trials if t > MAX_TRIALS]
     if big:
-        raise ConfigError(f"{source}: trials: every entry must be <= {MAX_TRIALS} (a bound on run time), {big[0]!r} is not")
+        raise ConfigError(
+            f"{source}: trials: every entry must be <= {MAX_TRIALS} (a bound on run time), {big[0]!r} is not"
+        )
     total = sum(n * t for n, t in zip(ns, trials))
     if total > MAX_TOTAL_VERTICES:
         raise ConfigError(

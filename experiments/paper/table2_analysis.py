@@ -362,7 +362,8 @@ def published_measures(published: pd.DataFrame | None, n: int, estimates) -> lis
 
 def add_published_verdicts(s: pd.DataFrame, published: pd.DataFrame | None) -> pd.DataFrame:
     """``published_verdict`` of every cell of a scheme without a published column of its own: our interval of the
-    mean (``ci_low``, ``ci_high``; for a heavy-tailed cell the median trial and its interval) against the paper's schemes estimating the same quantity at that N
+    mean (``ci_low``, ``ci_high``; for a heavy-tailed cell the median trial and its interval) against the paper's
+    schemes estimating the same quantity at that N
     (:func:`experiments.core.verdict.compare`); empty for the paper's own columns."""
     out = []
     for r in s.itertuples():
@@ -562,7 +563,9 @@ def g4_area_evidence(errors: pd.DataFrame, published: pd.DataFrame | None) -> pd
         return None
     w = errors.pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
     rel_mixed = (w["G4_mixed"] - w["G2"]).abs() / w["G2"]
-    same = np.array([published_tables.printed(a) == published_tables.printed(b) for a, b in zip(w["G4_mixed"], w["G2"])])
+    same = np.array(
+        [published_tables.printed(a) == published_tables.printed(b) for a, b in zip(w["G4_mixed"], w["G2"])]
+    )
     d = pd.DataFrame({"rel_mixed": rel_mixed, "same": same})
     if "G4" in have:
         d["rel_g4"] = (w["G4"] - w["G2"]).abs() / w["G2"]

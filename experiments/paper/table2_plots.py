@@ -109,7 +109,9 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
             continue
         i_s = _log_spaced(x.size)
         sf = 1.0 - i_s / x.size  # P(error >= x_i)
-        ax.loglog(x[i_s], sf, color=cmap(i / max(1, len(ns) - 1)), lw=1.2, label=f"{scheme}, N = {n} ({x.size} vertices)")
+        ax.loglog(
+            x[i_s], sf, color=cmap(i / max(1, len(ns) - 1)), lw=1.2, label=f"{scheme}, N = {n} ({x.size} vertices)"
+        )
         xs_all.append(x)
     if reference is not None and ns and reference in pooled[ns[-1]]["errors"]:
         e = pooled[ns[-1]]["errors"][reference]

@@ -171,7 +171,8 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
         L.append(
             f"Wall time {timing['total_s']:.1f} s before writing the files (trials {timing['trials_s']:.1f} s with "
             f"n_jobs = {cfg['n_jobs']}, backend {cfg['backend']}; summed over trials: convex hulls "
-            f"{timing['hull_time_s_sum']:.1f} s, vertex_curvature {timing['curvature_time_s_sum']:.1f} s; meshes of the "
+            f"{timing['hull_time_s_sum']:.1f} s, vertex_curvature {timing['curvature_time_s_sum']:.1f} s; meshes of "
+            "the "
             f"triangulation figure {timing['triangulations_figure_s']:.1f} s)."
         )
     if memory is not None:
@@ -216,7 +217,8 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     L += ["## ε per scheme against the paper", "",
           f"The paper's numbers come from one triangulation per N; ours from {', '.join(map(str, cfg['trials']))} "
           f"trials. `ci` = {level:.0%} percentile-bootstrap interval of our mean "
-          f"({cfg.get('bootstrap', {}).get('resamples', 2000)} resamples of the trials, seeded); `trials` = the central "
+          f"({cfg.get('bootstrap', {}).get('resamples', 2000)} resamples of the trials, seeded); `trials` = the "
+          "central "
           f"{level:.0%} of single trials. Verdict: `consistent with our mean` if the printed value (± half a unit of "
           "its 4th significant digit) meets `ci`; `within single-trial scatter` if it misses `ci` but lies within "
           "the single-trial band (one mesh can give it); `paper lower` / `paper higher` if it lies below / above "

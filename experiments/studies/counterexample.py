@@ -58,13 +58,20 @@ MAX_C = 1e6
 
 
 def _c_range(c):
-    return None if abs(c) <= MAX_C else f"{c:.3g} is outside [-{MAX_C:g}, {MAX_C:g}], where K = 4 - c^2 loses its 4 (see counterexample.MAX_C)"
+    return (
+        None
+        if abs(c) <= MAX_C
+        else f"{c:.3g} is outside [-{MAX_C:g}, {MAX_C:g}], where K = 4 - c^2 loses its 4 (see counterexample.MAX_C)"
+    )
 
 
 class Config(Model):
-    """``configs/counterexample.yaml``; ``r`` and the levels in [1e-8, 100] (:class:`experiments.core.config.Levels`)."""
+    """``configs/counterexample.yaml``; ``r`` and the levels in [1e-8, 100]
+    (:class:`experiments.core.config.Levels`)."""
 
-    c_values: nonempty(Annotated[Float, check(_c_range)]) = [float(c) for c in np.linspace(-3.0, 3.0, 25)]  #: values of c
+    c_values: nonempty(Annotated[Float, check(_c_range)]) = [
+        float(c) for c in np.linspace(-3.0, 3.0, 25)
+    ]  #: values of c
     r: Level = 1e-3  #: ring radius of summary.csv
     levels: Levels = Levels(coarsest=0.25, n_levels=11)  #: radii of the r -> 0 limit
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5"]
@@ -192,7 +199,11 @@ def compute(cfg: dict) -> Outcome:
         f"[{fmt(K.min())}, {fmt(K.max())}].",
         "",
         "**Finding.** The rings are bit-identical for every c, so every scheme returns one value for all c: "
-        + ("all scheme values are bit-equal across c at every r (spread 0)" if bit_equal_all else "NOT all values are bit-equal (check)")
+        + (
+            "all scheme values are bit-equal across c at every r (spread 0)"
+            if bit_equal_all
+            else "NOT all values are bit-equal (check)"
+        )
         + f". As r -> 0 (r down to {fmt(r_levels.min())}) the values tend to c-independent limits: "
         + ", ".join(f"{s} -> {fmt(lim[s], 6)}" for s in schemes)
         + " (Richardson-extrapolated: "
@@ -268,7 +279,11 @@ def _where_right(scheme: str, lim: float, truth=None, c=None, estimates: str = "
         order = np.argsort(c)
         cs, d = np.asarray(c, dtype=float)[order], truth[order] - lim
         at = [f"{fmt(cs[i], 3)}" for i in range(cs.size) if abs(d[i]) <= tol]
-        at += [f"({fmt(cs[i], 3)}, {fmt(cs[i + 1], 3)})" for i in range(cs.size - 1) if d[i] * d[i + 1] < 0 and min(abs(d[i]), abs(d[i + 1])) > tol]
+        at += [
+            f"({fmt(cs[i], 3)}, {fmt(cs[i + 1], 3)})"
+            for i in range(cs.size - 1)
+            if d[i] * d[i + 1] < 0 and min(abs(d[i]), abs(d[i + 1])) > tol
+        ]
         return (f"{scheme} (of {estimates}, exact value {fmt(float(truth.min()))}..{fmt(float(truth.max()))} over c) "
                 + (f"is right only at c in {', '.join(at)}" if at else "is never right on the c grid"))
     if lim > 4.0 + tol:

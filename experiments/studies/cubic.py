@@ -75,8 +75,17 @@ class Config(Runner):
     patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the patches on which mesh-level schemes run (patch_eval)
 
 
-def chunk_errors(n: int, kinds: list, valences: list, levels: list, schemes: list, qscale: float, cscale: float, seed: int,
-                 patch_rings: int = DEFAULT_PATCH_RINGS) -> dict:
+def chunk_errors(
+    n: int,
+    kinds: list,
+    valences: list,
+    levels: list,
+    schemes: list,
+    qscale: float,
+    cscale: float,
+    seed: int,
+    patch_rings: int = DEFAULT_PATCH_RINGS,
+) -> dict:
     """One task: ``n`` random patches; sums of |error| for every kind, valence, level and scheme.
 
     The same quadratic coefficients serve both kinds (the cubic kind adds
@@ -109,12 +118,28 @@ def compute(cfg: dict) -> Outcome:
     valences = sorted(set(cfg["valences"]))
     sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
     tasks = [
-        dict(n=k, kinds=kinds, valences=valences, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"],
-                  patch_rings=cfg["patch_rings"])
+        dict(
+            n=k,
+            kinds=kinds,
+            valences=valences,
+            levels=levels,
+            schemes=specs,
+            qscale=cfg["coefficients"]["scale"],
+            cscale=cfg["coefficients"]["cubic_scale"],
+            patch_rings=cfg["patch_rings"],
+        )
         for k in sizes
     ]
     moved = study_guard(cfg, specs, valences, levels, kinds, where="cubic")
-    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="cubic")
+    parts = run_tasks(
+        chunk_errors,
+        tasks,
+        seed=cfg["seed"],
+        n_jobs=cfg["n_jobs"],
+        backend=cfg["backend"],
+        scheduler=cfg["scheduler"],
+        desc="cubic",
+    )
 
     rows, lv_rows = [], []
     for kind in kinds:
@@ -123,10 +148,30 @@ def compute(cfg: dict) -> Outcome:
             for r in fit_rows(eta, mean_err, cfg["fit"]["n_finest"], cfg["fit"]["min_order"]):
                 rows.append({"surface": kind, "valence": nv, **r})
             for li, l1 in enumerate(levels):
-                lv_rows.append({"surface": kind, "valence": nv, "l1": l1, "eta": eta[li], **{f"err_{s}": mean_err[s][li] for s in schemes}})
+                lv_rows.append(
+                    {
+                        "surface": kind,
+                        "valence": nv,
+                        "l1": l1,
+                        "eta": eta[li],
+                        **{f"err_{s}": mean_err[s][li] for s in schemes},
+                    }
+                )
     summary = pd.DataFrame(rows)
     summary["linear"] = summary["converges"] & summary["order"].between(band[0], band[1])
-    cols = ["surface", "valence", "scheme", "converges", "order", "constant", "residual", "linear", "err_coarsest", "err_finest", "n_points"]
+    cols = [
+        "surface",
+        "valence",
+        "scheme",
+        "converges",
+        "order",
+        "constant",
+        "residual",
+        "linear",
+        "err_coarsest",
+        "err_finest",
+        "n_points",
+    ]
     summary = summary[cols]
     lv = pd.DataFrame(lv_rows)
     return Outcome(
@@ -153,8 +198,10 @@ def _findings(cfg, summary, kinds, schemes, valences) -> str:
         "",
         f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
         + (f", cubic terms ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), valences {valences[0]}..{valences[-1]}, l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}; "
-        f"orders fitted against eta on the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= {fmt(cfg['fit']['min_order'])}, "
+        + f"), valences {valences[0]}..{valences[-1]}, l1 = {fmt(max(level_values(cfg['levels'])))} .. "
+          f"{fmt(min(level_values(cfg['levels'])))}; "
+        f"orders fitted against eta on the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
+        f"{fmt(cfg['fit']['min_order'])}, "
         f"'linear' means converging with order in [{fmt(band[0])}, {fmt(band[1])}].",
         "",
     ]
@@ -167,7 +214,8 @@ def _findings(cfg, summary, kinds, schemes, valences) -> str:
         parts.append(
             f"on {kind} patches {len(c)} of {int((summary['surface'] == kind).sum())} (scheme@valence) cells converge; "
             f"linear ones: {_cells(lin)}; the other {len(rest)} have orders "
-            f"{fmt_order(rest['order'].min()) if len(rest) else 'nan'}..{fmt_order(rest['order'].max()) if len(rest) else 'nan'}"
+            f"{fmt_order(rest['order'].min()) if len(rest) else 'nan'}.."
+            f"{fmt_order(rest['order'].max()) if len(rest) else 'nan'}"
         )
     text = "; ".join(parts)
     lines += ["**Finding.** " + text[:1].upper() + text[1:] + ".", ""]
@@ -175,12 +223,18 @@ def _findings(cfg, summary, kinds, schemes, valences) -> str:
         cc = conv[conv["surface"] == "cubic"]
         lin_n = sorted(set(cc[cc["linear"]]["valence"]))
         lines += [
-            "So the expectation 'cubic terms give order 1 for H1 and for the converging G-schemes' holds only at valence(s) "
-            f"{', '.join(map(str, lin_n)) or 'none'}; elsewhere the order stays 2. This matches a symmetry/scaling argument: the "
-            "O(eta) error term is odd under z -> -z, hence linear in the cubic coefficients c; by scaling it is c times a "
-            "polynomial of degree (d - 1) in the quadratic coefficients a, where d = 1 for H1 and d = 2 for G; the cubic form on "
-            "the circle has angular harmonics 1 and 3 and the quadratic form 0 and 2, so H1's O(eta) term has harmonics 1, 3 and "
-            "G's 1, 3, 5; a sum over n equally spaced directions keeps harmonic m only if n divides m. Hence linear terms survive "
+            "So the expectation 'cubic terms give order 1 for H1 and for the converging G-schemes' holds only at "
+            "valence(s) "
+            f"{', '.join(map(str, lin_n)) or 'none'}; elsewhere the order stays 2. This matches a symmetry/scaling "
+            "argument: the "
+            "O(eta) error term is odd under z -> -z, hence linear in the cubic coefficients c; by scaling it is c "
+            "times a "
+            "polynomial of degree (d - 1) in the quadratic coefficients a, where d = 1 for H1 and d = 2 for G; the "
+            "cubic form on "
+            "the circle has angular harmonics 1 and 3 and the quadratic form 0 and 2, so H1's O(eta) term has "
+            "harmonics 1, 3 and "
+            "G's 1, 3, 5; a sum over n equally spaced directions keeps harmonic m only if n divides m. Hence linear "
+            "terms survive "
             "for H1 only at n = 3 and for G (G5, and k_min/k_max through it) only at n = 3 or 5.",
             "",
             "Converging schemes per valence (cubic patches): "
@@ -204,8 +258,10 @@ def _findings(cfg, summary, kinds, schemes, valences) -> str:
         if rel.notna().any():  # NaN everywhere (errors out of floating-point range): no sentence, not a crash
             worst = rel.idxmax()
             lines += [
-                f"Non-converging cells ({int(nc.sum())}) have nearly the same limit error with or without cubic terms (the limit is "
-                f"set by the quadratic part): median relative difference {fmt(rel.median())}, largest {fmt(rel.max())} at "
+                f"Non-converging cells ({int(nc.sum())}) have nearly the same limit error with or without cubic "
+                "terms (the limit is "
+                f"set by the quadratic part): median relative difference {fmt(rel.median())}, largest "
+                f"{fmt(rel.max())} at "
                 f"{worst[1]}@{worst[0]}.",
                 "",
             ]
@@ -213,11 +269,16 @@ def _findings(cfg, summary, kinds, schemes, valences) -> str:
     for kind in kinds:
         nc = summary[(summary["surface"] == kind) & ~summary["converges"]]
         lines.append(
-            f"- {kind}: " + (", ".join(f"{r.scheme}@{r.valence} ({fmt(r.err_finest)})" for r in nc.itertuples()) or "none")
+            f"- {kind}: "
+            + (", ".join(f"{r.scheme}@{r.valence} ({fmt(r.err_finest)})" for r in nc.itertuples()) or "none")
         )
     lines += ["", "## Orders (all cells)", ""]
     for kind in kinds:
-        piv = summary[summary["surface"] == kind].pivot(index="valence", columns="scheme", values="order")[schemes].reset_index()
+        piv = (
+            summary[summary["surface"] == kind]
+            .pivot(index="valence", columns="scheme", values="order")[schemes]
+            .reset_index()
+        )
         lines += [f"### {kind}", "", md_table(piv, digits=3), ""]
     return "\n".join(lines)
 
@@ -228,13 +289,26 @@ def _plot_orders(path, summary, kinds, valences, schemes):
     for ax, kind in zip(axes[0], kinds):
         d = summary[summary["surface"] == kind]
         order = d.pivot(index="valence", columns="scheme", values="order").loc[valences, schemes].to_numpy()
-        conv = d.pivot(index="valence", columns="scheme", values="converges").loc[valences, schemes].to_numpy().astype(bool)
+        conv = (
+            d.pivot(index="valence", columns="scheme", values="converges")
+            .loc[valences, schemes]
+            .to_numpy()
+            .astype(bool)
+        )
         shown = np.where(conv, order, np.nan)
         im = ax.imshow(shown, vmin=0.0, vmax=2.5, cmap="viridis", aspect="auto")
         for i in range(len(valences)):
             for j in range(len(schemes)):
                 txt = f"{order[i, j]:.2f}" if conv[i, j] else "x"
-                ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w" if conv[i, j] and order[i, j] < 1.5 else "k")
+                ax.text(
+                    j,
+                    i,
+                    txt,
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="w" if conv[i, j] and order[i, j] < 1.5 else "k",
+                )
         ax.set_xticks(range(len(schemes)), schemes, rotation=45, fontsize=8)
         ax.set_yticks(range(len(valences)), valences)
         ax.set_ylabel("valence")
@@ -244,7 +318,8 @@ def _plot_orders(path, summary, kinds, valences, schemes):
 
 
 def _plot_errors(path, lv, kinds, valences, schemes):
-    """Error against eta per valence: G5 and H1 (those run), then every scheme that is not a built-in (else the first two)."""
+    """Error against eta per valence: G5 and H1 (those run), then every scheme that is not a built-in (else the first
+    two)."""
     plt = mpl()
     shown = listed(["G5", "H1"], schemes) + [s for s in schemes if not curvature.get_scheme(s).builtin]
     shown = shown or schemes[:2]  # neither G5 nor H1 nor a plugin run: the first schemes
@@ -255,7 +330,13 @@ def _plot_errors(path, lv, kinds, valences, schemes):
         for k, nv in enumerate(valences):
             for kind in kinds:
                 d = lv[(lv["surface"] == kind) & (lv["valence"] == nv)]
-                ax.loglog(d["eta"], d[f"err_{s}"], styles[kind], color=cmap(k % 10), label=f"n={nv}" if kind == kinds[0] else None)
+                ax.loglog(
+                    d["eta"],
+                    d[f"err_{s}"],
+                    styles[kind],
+                    color=cmap(k % 10),
+                    label=f"n={nv}" if kind == kinds[0] else None,
+                )
         ax.set_xlabel("eta")
         ax.set_ylabel(f"mean |error| of {s}")
         ax.set_title(f"{s}: solid quadratic, dashed cubic", fontsize=9)

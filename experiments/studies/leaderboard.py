@@ -132,7 +132,8 @@ from .surfaces import ellipsoid_check, torus_check  # one bound for both studies
 
 
 def slow_schemes() -> list[str]:
-    """Every registered scheme with ``Scheme.slow`` (the default ``slow:``): the quadric fits, trimesh's H ball, plugins."""
+    """Every registered scheme with ``Scheme.slow`` (the default ``slow:``): the quadric fits, trimesh's H ball,
+    plugins."""
     _peers()
     return [s for s in curvature.list_schemes(estimates=...) if curvature.get_scheme(s).slow]
 
@@ -307,11 +308,21 @@ def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
         fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= sp["margin"] * budget]
         n = max(fits)
         t = t_pilot if n == n_pilot else _time_once(rec, *mesh(n))
-        row = {"scheme": rec.name, "library": lib, "vertices": n_full, "seconds": t * n_full / n,
-               "measured_vertices": n, "measured_seconds": t, "scaled": n != n_full,
-               "pilot_vertices": n_pilot, "pilot_seconds": t_pilot,
-               "call": "curvature.vertex_curvature" if rec.builtin or rec.level == "ring" else f"{rec.module}.{rec.func.__name__}",
-               "note": ""}
+        row = {
+            "scheme": rec.name,
+            "library": lib,
+            "vertices": n_full,
+            "seconds": t * n_full / n,
+            "measured_vertices": n,
+            "measured_seconds": t,
+            "scaled": n != n_full,
+            "pilot_vertices": n_pilot,
+            "pilot_seconds": t_pilot,
+            "call": "curvature.vertex_curvature"
+            if rec.builtin or rec.level == "ring"
+            else f"{rec.module}.{rec.func.__name__}",
+            "note": "",
+        }
         rows.append(row)
         done[rec.name] = row
     return pd.DataFrame(rows)
@@ -363,7 +374,9 @@ def compute(cfg: dict) -> Outcome:
         if surface in protos:
             sc = cfg[surface]
             for N in sc["N"]:
-                for i, sd in enumerate(derive_seeds(cfg["seed"], sc["trials"], salt=(2 if surface == "ellipsoid" else 3, N))):
+                for i, sd in enumerate(
+                    derive_seeds(cfg["seed"], sc["trials"], salt=(2 if surface == "ellipsoid" else 3, N))
+                ):
                     tasks.append(({"kind": "surface", "surface": surface, "N": N, "trial": i, "seed": sd,
                                    "schemes": at(N), "axes": tuple(cfg["ellipsoid"]["axes"]), "R": cfg["torus"]["R"],
                                    "r": cfg["torus"]["r"], "tuning": tuning}, 2 * N))

@@ -242,15 +242,28 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
             b6 = _best(n6[n6.converges]) if len(n6) else None
             lines.append(
                 f"- **Regular vertices** (valences {', '.join(map(str, reg['valences']))}, M = {reg['M']}, "
-                f"a ~ U[-{fmt(reg['coefficients']['scale'])}, {fmt(reg['coefficients']['scale'])}]): converging at the most valences "
+                f"a ~ U[-{fmt(reg['coefficients']['scale'])}, {fmt(reg['coefficients']['scale'])}]): converging at "
+                "the most valences "
                 f"({most}): {', '.join(f'{s} (n = ' + ','.join(map(str, conv[s])) + ')' for s in top) or 'none'}."
-                + (f" At n = {cfg['plot']['regular_valence']} the smallest finest-level error among the converging "
-                   f"schemes is {b6.scheme}'s ({fmt(_err(b6))}, "
-                   + ("exact to rounding" if b6.exact else f"order {fmt_order(b6.order)}") + ")." if b6 is not None else "")
+                + (
+                    f" At n = {cfg['plot']['regular_valence']} the smallest finest-level error among the converging "
+                    f"schemes is {b6.scheme}'s ({fmt(_err(b6))}, "
+                    + ("exact to rounding" if b6.exact else f"order {fmt_order(b6.order)}")
+                    + ")."
+                    if b6 is not None
+                    else ""
+                )
                 + (f" Undefined on a lone one-ring (NaN by design): {', '.join(undefined)}." if undefined else "")
-                + (" Exact to rounding (every level within " + fmt(cfg["fit"]["rounding_floor"]) + " x |truth|): "
-                   + "; ".join(f"{s} at n = {','.join(map(str, v))}" for s, v in exact.items() if v) + "."
-                   if any(exact.values()) else ""))
+                + (
+                    " Exact to rounding (every level within "
+                    + fmt(cfg["fit"]["rounding_floor"])
+                    + " x |truth|): "
+                    + "; ".join(f"{s} at n = {','.join(map(str, v))}" for s, v in exact.items() if v)
+                    + "."
+                    if any(exact.values())
+                    else ""
+                )
+            )
         if "sphere" in protos:
             r = sub[sub.protocol == "sphere"]
             nmin = int(r[r.n_levels_defined > 0]["size"].min()) if (r.n_levels_defined > 0).any() else 0
@@ -259,7 +272,8 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
             lines.append(
                 "- **Random spheres**: converging: "
                 f"{', '.join(f'{x.scheme} ({_order_text(x)})' for x in conv.itertuples()) or 'none'}; "
-                f"not converging: {', '.join(f'{x.scheme} ({fmt(x.error_mean)})' for x in lv[~lv.converges].itertuples()) or 'none'}. "
+                "not converging: "
+                f"{', '.join(f'{x.scheme} ({fmt(x.error_mean)})' for x in lv[~lv.converges].itertuples()) or 'none'}. "
                 f"Smallest mean error at the finest N each ran: " + ", ".join(
                     f"{x.scheme} {fmt(x.error_mean)} (N = {x.size})" for x in lv.head(3).itertuples()) + "."
                 + (f" (Slow schemes stop at N = {nmin}.)" if nmin and nmin < int(r["size"].max()) else ""))
@@ -271,7 +285,10 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
                     f"- **{p.capitalize()}** (irregular, non-umbilic; median |error|): converging pointwise: "
                     f"{', '.join(f'{x.scheme} ({_order_text(x)})' for x in conv.itertuples()) or 'none'}; smallest: "
                     + ", ".join(f"{x.scheme} {fmt(x.error_median)} (N = {x.size})" for x in r.head(3).itertuples())
-                    + "; largest: " + ", ".join(f"{x.scheme} {fmt(x.error_median)}" for x in r.tail(2).itertuples()) + ".")
+                    + "; largest: "
+                    + ", ".join(f"{x.scheme} {fmt(x.error_median)}" for x in r.tail(2).itertuples())
+                    + "."
+                )
         if "noise" in protos:
             r = sub[sub.protocol == "noise"]
             parts = []
@@ -281,15 +298,24 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
                 g = r[r.case == c].sort_values("error_mean")
                 conv = g[g.converges]
                 grow = g[g.order <= -cfg["fit"]["min_order"]]
-                parts.append(f"{c}: converging {', '.join(conv.scheme) or 'none'}; growing "
-                             f"{', '.join(grow.scheme) or 'none'}; smallest {g.scheme.iloc[0]} ({fmt(g.error_mean.iloc[0])})")
+                parts.append(
+                    f"{c}: converging {', '.join(conv.scheme) or 'none'}; growing "
+                    f"{', '.join(grow.scheme) or 'none'}; smallest {g.scheme.iloc[0]} ({fmt(g.error_mean.iloc[0])})"
+                )
             lines.append("- **Noisy spheres**: " + "; ".join(parts) + ".")
         s_rows = sp[sp.index.isin(sub.scheme.unique())]
         if len(s_rows):
             fast = s_rows.sort_values("seconds")
-            lines.append("- **Speed** (10^6 vertices): fastest " + ", ".join(
-                f"{s} {fmt(t)} s" for s, t in fast.seconds.head(3).items()) + "; slowest " + ", ".join(
-                f"{s} {fmt(t)} s{' (scaled)' if fast.loc[s, 'scaled'] else ''}" for s, t in fast.seconds.tail(2).items()) + ".")
+            lines.append(
+                "- **Speed** (10^6 vertices): fastest "
+                + ", ".join(f"{s} {fmt(t)} s" for s, t in fast.seconds.head(3).items())
+                + "; slowest "
+                + ", ".join(
+                    f"{s} {fmt(t)} s{' (scaled)' if fast.loc[s, 'scaled'] else ''}"
+                    for s, t in fast.seconds.tail(2).items()
+                )
+                + "."
+            )
         lines += _sign_hints(sub)
         lines.append("")
         lines += _recommend(q, sub, sp, protos) + [""]
@@ -300,21 +326,37 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
                   "NaN counts (vertices or patches over all levels): " + "; ".join(
                       f"{r.scheme} {r.protocol}{(' ' + r.case) if r.case else ''}: {r.n_undefined} of {r.n_samples}"
                       for r in und.itertuples()) + ".  Reasons: see the curvature.peers docstring (igl quadric: too "
-                  "few neighbours, n <= 4; trimesh balls leave a lone one-ring; MeshLab aborts on valence-4 fans; spatial "
-                  "neighbourhoods - fixed-fraction balls, MeshLab's scaled methods, APSS - are undefined on the batch of "
+                  "few neighbours, n <= 4; trimesh balls leave a lone one-ring; MeshLab aborts on valence-4 fans; "
+                  "spatial "
+                  "neighbourhoods - fixed-fraction balls, MeshLab's scaled methods, APSS - are undefined on the "
+                  "batch of "
                   "fans, which overlap at the origin) and "
                   "the built-ins' VertexStatus/RingStatus.", ""]
     scaled = speed[speed.scaled]
-    lines += ["## Speed", "",
-              f"Timed on a random sphere of {int(speed.vertices.iloc[0]):,} vertices, one run each (built-ins through "
-              "vertex_curvature, which builds the one-rings; peers by calling their function), after a warm-up and a "
-              "pilot on "
-              f"{int(speed.pilot_vertices.iloc[0]):,} vertices.  "
-              + ((f"Scaled linearly to {int(speed.vertices.iloc[0]):,} vertices from the largest size (of the pilot, N/10, N/4, N/2) whose time the pilot "
-                  f"predicts within {fmt(cfg['speed']['margin'])} x {fmt(cfg['speed']['budget_s'])} s: "
-                  + ", ".join(f"{r.scheme} (measured {fmt(r.measured_seconds)} s at {r.measured_vertices:,})"
-                              for r in scaled.itertuples()) + ".") if len(scaled) else "No scheme needed scaling.")
-              + "  The four igl_quadric schemes are one libigl call, timed once.", ""]
+    lines += [
+        "## Speed",
+        "",
+        f"Timed on a random sphere of {int(speed.vertices.iloc[0]):,} vertices, one run each (built-ins through "
+        "vertex_curvature, which builds the one-rings; peers by calling their function), after a warm-up and a "
+        "pilot on "
+        f"{int(speed.pilot_vertices.iloc[0]):,} vertices.  "
+        + (
+            (
+                f"Scaled linearly to {int(speed.vertices.iloc[0]):,} vertices from the largest size (of the pilot, "
+                "N/10, N/4, N/2) whose time the pilot "
+                f"predicts within {fmt(cfg['speed']['margin'])} x {fmt(cfg['speed']['budget_s'])} s: "
+                + ", ".join(
+                    f"{r.scheme} (measured {fmt(r.measured_seconds)} s at {r.measured_vertices:,})"
+                    for r in scaled.itertuples()
+                )
+                + "."
+            )
+            if len(scaled)
+            else "No scheme needed scaling."
+        )
+        + "  The four igl_quadric schemes are one libigl call, timed once.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -329,8 +371,10 @@ def _recommend(q, sub, sp, protos) -> list[str]:
         if len(g):
             s = g.index[0]
             t = f", {fmt(sp.loc[s, 'seconds'])} s per 10^6 vertices" if s in sp.index else ""
-            out.append(f"- General irregular meshes: **{s}** (geometric-mean median error {fmt(g.iloc[0])} over "
-                       f"{' and '.join(irregular)}{t}); next {', '.join(f'{k} ({fmt(v)})' for k, v in g.iloc[1:3].items())}.")
+            out.append(
+                f"- General irregular meshes: **{s}** (geometric-mean median error {fmt(g.iloc[0])} over "
+                f"{' and '.join(irregular)}{t}); next {', '.join(f'{k} ({fmt(v)})' for k, v in g.iloc[1:3].items())}."
+            )
     if "sphere" in protos and len(sp):
         r = sub[(sub.protocol == "sphere") & sub.scheme.isin(sp.index)].copy()
         r = r[np.isfinite(r.error_mean)]
@@ -352,7 +396,11 @@ def _recommend(q, sub, sp, protos) -> list[str]:
                            + ", ".join(f"{x.scheme} ({fmt(x.seconds)} s)" for x in exact.itertuples()) + ".")
     if "regular" in protos:
         r = sub[sub.protocol == "regular"]
-        c = r[r.converges].groupby("scheme").agg(n=("case", "size"), err=("error_mean", lambda x: float(np.exp(np.mean(np.log(x))))))
+        c = (
+            r[r.converges]
+            .groupby("scheme")
+            .agg(n=("case", "size"), err=("error_mean", lambda x: float(np.exp(np.mean(np.log(x))))))
+        )
         if len(c):
             c = c.sort_values(["n", "err"], ascending=[False, True])
             out.append(f"- Regular (structured) meshes: **{c.index[0]}** converges at {int(c.n.iloc[0])} of "
@@ -364,5 +412,7 @@ def _recommend(q, sub, sp, protos) -> list[str]:
         for c in dict.fromkeys(r.case):
             g = r[r.case == c].sort_values("error_mean")
             if len(g) and np.isfinite(g.error_mean.iloc[0]):
-                out.append(f"- Noisy data ({c}): **{g.scheme.iloc[0]}** has the smallest error ({fmt(g.error_mean.iloc[0])}).")
+                out.append(
+                    f"- Noisy data ({c}): **{g.scheme.iloc[0]}** has the smallest error ({fmt(g.error_mean.iloc[0])})."
+                )
     return out

@@ -185,7 +185,8 @@ def _levels(rows: list[dict]) -> pd.DataFrame:
 
 
 def summarize(levels: pd.DataFrame, recs: list, cfg: dict) -> pd.DataFrame:
-    """One row per (protocol, case, scheme): the finest defined level and the power-law fit of the protocol's statistic."""
+    """One row per (protocol, case, scheme): the finest defined level and the power-law fit of the protocol's
+    statistic."""
     by = {r.name: r for r in recs}
     rows = []
     nf, mo, floor = cfg["fit"]["n_finest"], cfg["fit"]["min_order"], cfg["fit"]["rounding_floor"]

@@ -162,7 +162,10 @@ class Config(Runner):
 
     settings: nonempty(Literal[SETTINGS]) = list(SETTINGS)  #: regular vertex and/or sphere
     powers: Annotated[nonempty(int), check(_powers_check)] = [1, 2, 3]  #: p in sigma = c eta^p
-    c: nonempty(Positive) = [0.05, 0.5]  #: c in sigma = c eta^p; sigma <= one edge length on the coarsest mesh (MAX_NOISE)
+    c: nonempty(Positive) = [
+        0.05,
+        0.5,
+    ]  #: c in sigma = c eta^p; sigma <= one edge length on the coarsest mesh (MAX_NOISE)
     schemes: Schemes = ["G1", "G2", "G4", "G5", "H1"]
     regular: Regular = Regular()
     sphere: Sphere = Sphere()
@@ -170,8 +173,10 @@ class Config(Runner):
 
     @model_validator(mode="after")
     def _noise(self):
-        meshes = {"regular": (self.regular.levels.coarsest, f"regular.levels.coarsest = {self.regular.levels.coarsest:g}"),
-                  "sphere": (sphere_edge_length(min(self.sphere.N)), f"sphere.N = {min(self.sphere.N)}")}
+        meshes = {
+            "regular": (self.regular.levels.coarsest, f"regular.levels.coarsest = {self.regular.levels.coarsest:g}"),
+            "sphere": (sphere_edge_length(min(self.sphere.N)), f"sphere.N = {min(self.sphere.N)}"),
+        }
         for setting in dict.fromkeys(self.settings):
             if msg := noise_check(self.c, self.powers, *meshes[setting]):
                 raise ValueError(f"c: {msg}")
@@ -233,7 +238,8 @@ def noisy_rings(rings: np.ndarray, normals: np.ndarray, xi: np.ndarray, sigma: n
 
 def noisy_patch(coeffs: np.ndarray, n: int, l1: float, k: int, xi: np.ndarray, sigma: np.ndarray,
                 displace_centre: bool):
-    """The ``k``-ring :func:`curvature.sampling.regular_patch` with every vertex displaced by the noise law of the rings.
+    """The ``k``-ring :func:`curvature.sampling.regular_patch` with every vertex displaced by the noise law of the
+    rings.
 
     Vertex ``v`` of patch ``m`` moves by ``sigma[m] xi[m, v]`` along the patch's normal there (the centre along
     ``e_z``, only if `displace_centre`), then the patch is translated so that its centre is the origin: its one-ring
@@ -434,7 +440,10 @@ def compute(cfg: dict) -> Outcome:
         tables={"summary.csv": summary, "levels.csv": levels},
         figures={"noise.png": lambda path: _plot(path, levels, schemes, cases)},
         findings=findings,
-        seeds={"master": cfg["seed"], "per_task": [{k: t[k] for k in ("n", "N", "trial", "seed") if k in t} for t in tasks]},
+        seeds={
+            "master": cfg["seed"],
+            "per_task": [{k: t[k] for k in ("n", "N", "trial", "seed") if k in t} for t in tasks],
+        },
     )
 
 
@@ -465,9 +474,15 @@ def _plot(path, levels, schemes, cases):
             ax.grid(True, which="both", alpha=0.3)
             ax.xaxis.set_minor_formatter(NullFormatter())
     handles, labels = axs[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(schemes), fontsize=8,
-               title="thin lines: noiseless; " + ", ".join(f"'{styles_c[k % 4]}' c = {fmt(c)}" for k, c in enumerate(cs)),
-               title_fontsize=8)
+    fig.legend(
+        handles,
+        labels,
+        loc="lower center",
+        ncol=len(schemes),
+        fontsize=8,
+        title="thin lines: noiseless; " + ", ".join(f"'{styles_c[k % 4]}' c = {fmt(c)}" for k, c in enumerate(cs)),
+        title_fontsize=8,
+    )
     fig.suptitle("Errors under normal noise sigma = c eta^p")
     save_figure(fig, path, tight_layout={"rect": (0, 0.06, 1, 1)})
 
@@ -492,7 +507,8 @@ def _findings(cfg, summary, levels, schemes) -> str:
     lines = [
         "# Normal noise sigma = c eta^p",
         "",
-        f"Settings: {', '.join(settings)}; p in {{{', '.join(map(str, powers))}}}, c in {{{', '.join(fmt(c) for c in cs)}}}; "
+        f"Settings: {', '.join(settings)}; p in {{{', '.join(map(str, powers))}}}, c in "
+        f"{{{', '.join(fmt(c) for c in cs)}}}; "
         f"schemes {', '.join(schemes)}. Error: mean |G - K| per level (each scheme against its own truth: K, or |H| "
         f"for an unsigned mean curvature such as H1); orders are least-squares slopes "
         f"of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
@@ -543,8 +559,10 @@ def _findings(cfg, summary, levels, schemes) -> str:
                     f"{fmt(ex.order_median.max(), 2)}]")
         verdict.append(txt + ")")
     if 3 in powers:
-        verdict.append(f"p = 3 keeps convergence, at order ~1, for {'exactly ' if same and all(same) else ''}the schemes that "
-                       "converge without noise" + ("" if not same or all(same) else " (not exactly: see the table)"))
+        verdict.append(
+            f"p = 3 keeps convergence, at order ~1, for {'exactly ' if same and all(same) else ''}the schemes that "
+            "converge without noise" + ("" if not same or all(same) else " (not exactly: see the table)")
+        )
     lines += [
         "**Finding.** "
         + ("; ".join(verdict) + ". " if verdict else "")
@@ -567,7 +585,8 @@ def _findings(cfg, summary, levels, schemes) -> str:
         lines += [
             f"**p = 2 leaves an O(1) error.** Error at the finest level for c = {fmt(cs[0])} -> c = {fmt(cs[-1])}: "
             + "; ".join(parts)
-            + ". A c-exponent near 1 means the linear kappa sigma / eta^2 term dominates, near 2 the sigma^2 / eta^4 term "
+            + ". A c-exponent near 1 means the linear kappa sigma / eta^2 term dominates, near 2 the sigma^2 / eta^4 "
+              "term "
             "(the exponent is meaningful only where the noise error exceeds the noiseless one).",
             "",
         ]
@@ -576,8 +595,10 @@ def _findings(cfg, summary, levels, schemes) -> str:
         lines += [
             "**Disagreements with the prediction** (|order - predicted| > "
             f"{fmt(cfg['fit']['agree_tol'])}): "
-            + "; ".join(f"{r.setting} p={r.p} c={fmt(r.c)} {r.scheme}: order {fmt(r.order, 2)} vs {fmt(r.predicted_order, 2)}"
-                        for r in disagree.itertuples())
+            + "; ".join(
+                f"{r.setting} p={r.p} c={fmt(r.c)} {r.scheme}: order {fmt(r.order, 2)} vs {fmt(r.predicted_order, 2)}"
+                for r in disagree.itertuples()
+            )
             + ".",
             "",
         ]

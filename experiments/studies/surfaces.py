@@ -59,7 +59,8 @@ STATS = ("mean", "trimmed_mean", "median", "p95", "p99", "max")
 #: size bound is theirs.  Every scheme gives its s = 1 values (x s^-2 for K, s^-1 otherwise) to 5e-5 (MeshLab,
 #: float32) or better for 1e-5 <= s <= 1e8; trimesh's ball H is off by 16x at 1e-6 and 22x at 1e-8, MeshLab is
 #: NaN at every vertex from 1e+-10, igl's quadric fit off by 0.6 - 1 at 1e+-15, the truths inf / NaN beyond
-#: ~1e+-52, and 1e300 ran the smoke leaderboard for > 15 min at 4 GB.  [1e-4, 1e4]: x 100 inside the first failure (1e-6).
+#: ~1e+-52, and 1e300 ran the smoke leaderboard for > 15 min at 4 GB.  [1e-4, 1e4]: x 100 inside the first failure
+#: (1e-6).
 #: The linear map of the sphere's Delaunay mesh is not Delaunay on the ellipsoid: with axes (1, 1, c), N = 2000,
 #: the vertices where the schemes are undefined are 0.4 % at c = 2, 9 % at 3, 42 % at 10 (median relative error
 #: of every scheme but G1 > 0.85: no digit), 48 % at 30, 49 % at 100 .. 1e8; at axes (1e-6, 1e-6, 1e6) k_min's
@@ -69,7 +70,8 @@ ELLIPSOID_SIZE, ELLIPSOID_MAX_ASPECT = (1e-4, 1e4), 30.0
 
 
 def ellipsoid_check(axes) -> str | None:
-    """The problem with the semi-axes `axes` (three positive floats) as one line, or None (see :data:`ELLIPSOID_SIZE`)."""
+    """The problem with the semi-axes `axes` (three positive floats) as one line, or None (see
+    :data:`ELLIPSOID_SIZE`)."""
     if len(axes) != 3:
         return f"must be three semi-axes, got {len(axes)}"
     lo, hi = ELLIPSOID_SIZE
@@ -331,7 +333,9 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
     # pointwise convergence: the median AND the 95th percentile shrink
     pointwise = [f"{sc} ({_label(s, sg)})" for s, sg in regions for sc in schemes
                  if order(s, sc, sg, "median") >= conv and order(s, sc, sg, "p95") >= conv]
-    trimmed = [f"{sc} ({_label(s, sg)})" for s, sg in regions for sc in schemes if order(s, sc, sg, "trimmed_mean") >= conv]
+    trimmed = [
+        f"{sc} ({_label(s, sg)})" for s, sg in regions for sc in schemes if order(s, sc, sg, "trimmed_mean") >= conv
+    ]
     weak = [f"{sc} ({_label(s, sg)})" for s, sg in regions for sc in schemes
             if order(s, sc, sg, "trimmed_bias_abs") >= conv]
     k_schemes = [sc for sc in schemes if curvature.get_scheme(sc).estimates == "K"]
@@ -344,8 +348,10 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
         "",
         f"Surfaces: {', '.join(surfaces)}; N = {', '.join(map(str, Ns))} vertices, {cfg['trials']} random meshes each "
         f"(mean edge length eta from {fmt(eta_max)} down to {fmt(eta_min)}); "
-        f"ellipsoid semi-axes {', '.join(fmt(a) for a in cfg['ellipsoid']['axes'])}, torus R = {fmt(cfg['torus']['R'])}, "
-        f"r = {fmt(cfg['torus']['r'])}. Errors |G - K| per vertex, pooled over the meshes of each N; each scheme is compared with its own truth "
+        f"ellipsoid semi-axes {', '.join(fmt(a) for a in cfg['ellipsoid']['axes'])}, torus R = "
+        f"{fmt(cfg['torus']['R'])}, "
+        f"r = {fmt(cfg['torus']['r'])}. Errors |G - K| per vertex, pooled over the meshes of each N; each scheme is "
+        "compared with its own truth "
         f"(K, or |H| for an unsigned mean curvature such as H1). "
         f"Orders are least-squares slopes of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest N "
         f"(positive = the error shrinks with eta); 'converges' means order >= {fmt(conv)}.",
@@ -358,11 +364,14 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
             else "Pointwise convergence (median and p95 shrinking) only for " + ", ".join(pointwise)
         )
         + f" (median orders {orders('median')}). At the finest N the median error of {g2} is "
-        + ", ".join(f"{fmt(finest(s, g2, sg, 'median'))} ({_label(s, sg)}, {fmt(finest(s, g2, sg, 'rel_median'))} of |K|)"
-                    for s, sg in regions)
+        + ", ".join(
+            f"{fmt(finest(s, g2, sg, 'median'))} ({_label(s, sg)}, {fmt(finest(s, g2, sg, 'rel_median'))} of |K|)"
+            for s, sg in regions
+        )
         + (
             ", and of H1 " + ", ".join(f"{fmt(finest(s, 'H1', sg, 'median'))} ({_label(s, sg)})" for s, sg in regions)
-            if "H1" in schemes else ""
+            if "H1" in schemes
+            else ""
         )
         + ". "
         + (
@@ -373,14 +382,19 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
         "",
         "**The error follows the anisotropy.** At the finest N the error correlates with (k_max - k_min)^2 "
         "(Spearman rank correlation "
-        + "; ".join(f"{s}: " + ", ".join(f"{r.scheme} {fmt(r.spearman_err_vs_aniso, 2)}" for r in aniso[aniso.surface == s].itertuples())
-                    for s in surfaces)
+        + "; ".join(
+            f"{s}: "
+            + ", ".join(f"{r.scheme} {fmt(r.spearman_err_vs_aniso, 2)}" for r in aniso[aniso.surface == s].itertuples())
+            for s in surfaces
+        )
         + "); median error in the most / least anisotropic quartile of vertices: "
         + "; ".join(
             f"{s} {g2} {fmt(float(a.median_err_highest_quartile))} / {fmt(float(a.median_err_lowest_quartile))}"
-            for s in surfaces for a in aniso[(aniso.surface == s) & (aniso.scheme == g2)].itertuples()
+            for s in surfaces
+            for a in aniso[(aniso.surface == s) & (aniso.scheme == g2)].itertuples()
         )
-        + ". The ellipsoid's umbilic points (k_max = k_min) are where the error is smallest, consistent with the sphere "
+        + ". The ellipsoid's umbilic points (k_max = k_min) are where the error is smallest, consistent with the "
+          "sphere "
         "(all umbilic) being the case where G2/G4/H1 converge.",
         "",
         "**Plain means are outlier-dominated** on the ellipsoid. Its mesh is the convex hull of the points (the "
@@ -390,8 +404,10 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
         f"{fmt(float(np.abs(ell_fine.voronoi_over_mixed_at_worst_G4).max()))} over the meshes (G2 and G3 coincide with "
         "G4, and H1's denominator is 8 A_voronoi). At the finest N, mean / median / max of "
         + ", ".join(
-            f"{sc} {fmt(finest(s, sc, sg, 'mean'))} / {fmt(finest(s, sc, sg, 'median'))} / {fmt(finest(s, sc, sg, 'max'))}"
-            for s, sg in regions[:1] for sc in schemes
+            f"{sc} {fmt(finest(s, sc, sg, 'mean'))} / {fmt(finest(s, sc, sg, 'median'))} / "
+            f"{fmt(finest(s, sc, sg, 'max'))}"
+            for s, sg in regions[:1]
+            for sc in schemes
         )
         + f" ({_label(*regions[0])}). The plain mean therefore jumps with the worst ring of each sample and its fitted "
         f"orders ({orders('mean')}) measure the outliers, not convergence; the trimmed mean above is the usable one.",
@@ -400,9 +416,10 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
         "above: 'bias') "
         + ("shrinks for " + ", ".join(weak) if weak else "shrinks for no scheme")
         + f" (|bias| orders {orders('trimmed_bias_abs')}); at the finest N |bias| = "
-        + "; ".join(f"{_label(s, sg)}: " + ", ".join(f"{sc} {fmt(abs(finest(s, sc, sg, 'trimmed_bias')), 2)}"
-                                                   for sc in schemes)
-                    for s, sg in regions)
+        + "; ".join(
+            f"{_label(s, sg)}: " + ", ".join(f"{sc} {fmt(abs(finest(s, sc, sg, 'trimmed_bias')), 2)}" for sc in schemes)
+            for s, sg in regions
+        )
         + ".",
         "",
         "## Errors at the finest N",
@@ -421,7 +438,8 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
     lines += [md_table(pd.DataFrame(rows)), "", "## Mesh checks", ""]
     gb = float(np.max(np.abs(meshes["defect_sum_minus_2pi_chi"])))
     lines.append(
-        f"{len(meshes)} meshes, every one checked to be a closed oriented manifold with the expected Euler characteristic "
+        f"{len(meshes)} meshes, every one checked to be a closed oriented manifold with the expected Euler "
+        "characteristic "
         f"(chi = {', '.join(f'{s} {int(meshes[meshes.surface == s].chi.iloc[0])}' for s in surfaces)}). "
         f"Gauss-Bonnet with angle defects holds to rounding: max |sum defect - 2 pi chi| = {fmt(gb, 2)}. "
         "The analytic K integrated with the Voronoi areas, sum K A_voronoi, at the finest N: "

@@ -132,7 +132,12 @@ class Config(Runner):
 def _surface(cfg) -> dict:
     """The per-degree scales of ``coefficients``: ``{gradient, quadratic, cubic, quartic}``."""
     co = cfg["coefficients"]
-    return {"gradient": co["gradient"], "quadratic": co["scale"], "cubic": co["cubic_scale"], "quartic": co["quartic_scale"]}
+    return {
+        "gradient": co["gradient"],
+        "quadratic": co["scale"],
+        "cubic": co["cubic_scale"],
+        "quartic": co["quartic_scale"],
+    }
 
 
 def parallelogram_ring(a: np.ndarray, theta: np.ndarray) -> np.ndarray:
@@ -182,8 +187,10 @@ def graph_truth(coeffs: np.ndarray) -> dict:
 
 
 #: How mesh-level schemes get their patches here (the report's words).
-CONSTRUCTION = ("curvature.sampling.lattice_patch: the parallelogram lattice of basis r u_1, r u_2, whose one-ring is the "
-                "Theorem 4.1 ring, lifted onto the same graph z = f(x, y)")
+CONSTRUCTION = (
+    "curvature.sampling.lattice_patch: the parallelogram lattice of basis r u_1, r u_2, whose one-ring is the "
+    "Theorem 4.1 ring, lifted onto the same graph z = f(x, y)"
+)
 
 
 def patch_builder(coeffs: np.ndarray, u: np.ndarray, r: float, rings: np.ndarray | None = None):
@@ -297,40 +304,57 @@ def _findings(cfg, summary, lv, schemes) -> str:
     conv_txt = ", ".join(f"{s} (order {fmt_order(by.loc[s, 'order'])})" for s in conv) or "none"
     nonconv_txt = (
         ", ".join(
-            f"{s} (mean error {fmt(by.loc[s, 'err_finest'])} at r = {rmin}, order {fmt_order(by.loc[s, 'order'])})" for s in nonconv
+            f"{s} (mean error {fmt(by.loc[s, 'err_finest'])} at r = {rmin}, order {fmt_order(by.loc[s, 'order'])})"
+            for s in nonconv
         )
         or "none"
     )
     lines = [
         "# Theorem 4.1: valence 6 under the parallelogram criterion",
         "",
-        f"{cfg['M']} random graph surfaces (gradient ~ U(+-{fmt(surf['gradient'])}), quadratic ~ U(+-{fmt(surf['quadratic'])}), "
-        f"cubic ~ U(+-{fmt(surf['cubic'])}), quartic ~ U(+-{fmt(surf['quartic'])})), each with its own parallelogram ring "
-        f"(a ~ U{tuple(cfg['ring']['a'])}, theta ~ U{tuple(cfg['ring']['theta_deg'])} deg), r = {fmt(lv['r'].max())} .. {fmt(lv['r'].min())}; "
-        f"orders fitted on the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= {fmt(cfg['fit']['min_order'])}.",
+        f"{cfg['M']} random graph surfaces (gradient ~ U(+-{fmt(surf['gradient'])}), quadratic ~ "
+        f"U(+-{fmt(surf['quadratic'])}), "
+        f"cubic ~ U(+-{fmt(surf['cubic'])}), quartic ~ U(+-{fmt(surf['quartic'])})), each with its own parallelogram "
+        "ring "
+        f"(a ~ U{tuple(cfg['ring']['a'])}, theta ~ U{tuple(cfg['ring']['theta_deg'])} deg), r = {fmt(lv['r'].max())} "
+        f".. {fmt(lv['r'].min())}; "
+        f"orders fitted on the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
+        f"{fmt(cfg['fit']['min_order'])}.",
         "",
         (
-            f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed {fmt(cfg['claimed_order'])}; "
+            f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed "
+            f"{fmt(cfg['claimed_order'])}; "
             if gs
-            else f"**Finding.** The theorem is not tested (neither G1 nor G3 is among the schemes; claimed {fmt(cfg['claimed_order'])}; "
+            else "**Finding.** The theorem is not tested (neither G1 nor G3 is among the schemes; claimed "
+                 f"{fmt(cfg['claimed_order'])}; "
         )
-        + f"'holds' means order >= claimed_order - order_tol = {fmt(cfg['claimed_order'])} - {fmt(cfg['order_tol'])} = {fmt(threshold)}). "
+        + f"'holds' means order >= claimed_order - order_tol = {fmt(cfg['claimed_order'])} - {fmt(cfg['order_tol'])} "
+          f"= {fmt(threshold)}). "
         + f"Converging: {conv_txt}. Not converging: {nonconv_txt}.",
         "",
     ]  # fmt: skip
     if "G4_mixed" in by.index:
+        g4m = by.loc["G4_mixed"]
+        g4m_text = f"converges with order {fmt_order(g4m['order'])}" if g4m["converges"] else "does not converge"
         lines += [
-            f"G4_mixed differs from G4 only on rings with an obtuse angle; here {fmt(100 * lv['obtuse_fraction'].iloc[-1])} % of the rings "
-            f"have one (at the finest r), yet G4_mixed {'converges with order ' + fmt_order(by.loc['G4_mixed', 'order']) if by.loc['G4_mixed', 'converges'] else 'does not converge'}: "
-            "a parallelogram ring is (to first order) a lattice triangulation, whose six triangles are congruent to one triangle T; "
-            "if T is obtuse, two of the six are obtuse at p (mixed area T/2 each) and four elsewhere (T/4 each), total 2T = A/3, "
+            "G4_mixed differs from G4 only on rings with an obtuse angle; here "
+            f"{fmt(100 * lv['obtuse_fraction'].iloc[-1])} % of the rings "
+            "have one (at the finest r), yet G4_mixed "
+            f"{g4m_text}: "
+            "a parallelogram ring is (to first order) a lattice triangulation, whose six triangles are congruent to "
+            "one triangle T; "
+            "if T is obtuse, two of the six are obtuse at p (mixed area T/2 each) and four elsewhere (T/4 each), "
+            "total 2T = A/3, "
             "the same as the Voronoi area, so the mixed area does not spoil the leading term.",
             "",
         ]
     if "G5" in by.index:
+        g5 = by.loc["G5"]
+        g5_text = (f"converges with order {fmt_order(g5['order'])}" if g5["converges"]
+                   else f"does not converge: its mean error tends to {fmt(g5['err_finest'])}")
         lines += [
             f"G5 is built for regular vertices (equal edge lengths, equal angles); a parallelogram ring is neither, "
-            f"and G5 {'converges with order ' + fmt_order(by.loc['G5', 'order']) if by.loc['G5', 'converges'] else 'does not converge: its mean error tends to ' + fmt(by.loc['G5', 'err_finest'])}.",
+            f"and G5 {g5_text}.",
             "",
         ]
     lines += [

@@ -107,7 +107,15 @@ class Config(Runner):
 
     M: Samples = 2000  #: random patches per kind
     chunk: Chunk = 500  #: patches per task
-    pairs: Annotated[nonempty(list[int]), check(_pairs_check)] = [[3, 5], [3, 7], [5, 6], [5, 7], [5, 8], [6, 8], [7, 9]]
+    pairs: Annotated[nonempty(list[int]), check(_pairs_check)] = [
+        [3, 5],
+        [3, 7],
+        [5, 6],
+        [5, 7],
+        [5, 8],
+        [6, 8],
+        [7, 9],
+    ]
     levels: Levels = Levels()  #: l_1 (same eta for both rings)
     fit: Fit = Fit(n_finest=5)
     surfaces: nonempty(Literal[SURFACES]) = list(SURFACES)
@@ -195,11 +203,30 @@ def compute(cfg: dict) -> Outcome:
     schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
-    tasks = [dict(n=k, kinds=kinds, pairs=pairs, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"],
-                  patch_rings=cfg["patch_rings"]) for k in sizes]
+    tasks = [
+        dict(
+            n=k,
+            kinds=kinds,
+            pairs=pairs,
+            levels=levels,
+            schemes=specs,
+            qscale=cfg["coefficients"]["scale"],
+            cscale=cfg["coefficients"]["cubic_scale"],
+            patch_rings=cfg["patch_rings"],
+        )
+        for k in sizes
+    ]
     valences = sorted({v for p in pairs for v in p})
     moved = study_guard(cfg, specs, valences, levels, kinds, where="twomesh")
-    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="twomesh")
+    parts = run_tasks(
+        chunk_errors,
+        tasks,
+        seed=cfg["seed"],
+        n_jobs=cfg["n_jobs"],
+        backend=cfg["backend"],
+        scheduler=cfg["scheduler"],
+        desc="twomesh",
+    )
     estimates = {name: curvature.get_scheme(sp).estimates for name, sp in zip(schemes, specs)}
     rows, lv_rows = [], []
     for kind in kinds:
@@ -213,15 +240,52 @@ def compute(cfg: dict) -> Outcome:
         for n1, n2 in pairs:
             keys += [(n1, n2, "twomesh", q, two[f"twomesh:{n1}-{n2}:{q}"]) for q in QUANTITIES
                      if f"twomesh:{n1}-{n2}:{q}" in two]
-            keys += [(n1, n2, f"{name}@{nv}", estimates[name], per_valence[nv][name]) for nv in (n1, n2) for name in schemes]
+            keys += [
+                (n1, n2, f"{name}@{nv}", estimates[name], per_valence[nv][name]) for nv in (n1, n2) for name in schemes
+            ]
         for n1, n2, label, q, err in keys:
             (r,) = fit_rows(eta, {label: err}, cfg["fit"]["n_finest"], cfg["fit"]["min_order"])
-            rows.append({"pair": f"{n1}-{n2}", "n1": n1, "n2": n2, "surface": kind, "quantity": q, "method": label, **{k: v for k, v in r.items() if k != "scheme"}})
+            rows.append(
+                {
+                    "pair": f"{n1}-{n2}",
+                    "n1": n1,
+                    "n2": n2,
+                    "surface": kind,
+                    "quantity": q,
+                    "method": label,
+                    **{k: v for k, v in r.items() if k != "scheme"},
+                }
+            )
             for li in range(len(levels)):
-                lv_rows.append({"pair": f"{n1}-{n2}", "surface": kind, "quantity": q, "method": label, "l1": levels[li], "eta": eta[li], "err": err[li]})
+                lv_rows.append(
+                    {
+                        "pair": f"{n1}-{n2}",
+                        "surface": kind,
+                        "quantity": q,
+                        "method": label,
+                        "l1": levels[li],
+                        "eta": eta[li],
+                        "err": err[li],
+                    }
+                )
     summary = pd.DataFrame(rows)
     summary["det"] = [borrelli_det(a, b) for a, b in zip(summary["n1"], summary["n2"])]
-    summary = summary[["pair", "surface", "quantity", "method", "converges", "order", "constant", "residual", "err_coarsest", "err_finest", "n_points", "det"]]
+    summary = summary[
+        [
+            "pair",
+            "surface",
+            "quantity",
+            "method",
+            "converges",
+            "order",
+            "constant",
+            "residual",
+            "err_coarsest",
+            "err_finest",
+            "n_points",
+            "det",
+        ]
+    ]
     lv = pd.DataFrame(lv_rows)
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": lv},
@@ -229,7 +293,12 @@ def compute(cfg: dict) -> Outcome:
         findings=_findings(cfg, summary, pairs, kinds, schemes)
         + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
         seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
-        extra={"experiment": "twomesh", "borrelli": {str(n): list(map(float, borrelli_coefficients(n))) for n in sorted({v for p in pairs for v in p})}},
+        extra={
+            "experiment": "twomesh",
+            "borrelli": {
+                str(n): list(map(float, borrelli_coefficients(n))) for n in sorted({v for p in pairs for v in p})
+            },
+        },
     )
 
 
@@ -246,8 +315,10 @@ def _findings(cfg, summary, pairs, kinds, schemes) -> str:
         "",
         f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
         + (f", cubic ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), pairs {', '.join(f'{a}-{b}' for a, b in pairs)}, l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}, "
-        f"orders on the {cfg['fit']['n_finest']} finest levels; s@n is the one-ring scheme s on the valence-n ring at the same "
+        + f"), pairs {', '.join(f'{a}-{b}' for a, b in pairs)}, l1 = {fmt(max(level_values(cfg['levels'])))} .. "
+          f"{fmt(min(level_values(cfg['levels'])))}, "
+        f"orders on the {cfg['fit']['n_finest']} finest levels; s@n is the one-ring scheme s on the valence-n ring "
+        "at the same "
         f"eta (schemes {', '.join(schemes)}); "
         "H and the principal curvatures are unsigned (oriented so that H >= 0).",
         "",
@@ -267,14 +338,18 @@ def _findings(cfg, summary, pairs, kinds, schemes) -> str:
         lin = tk[tk["converges"] & (tk["order"] < 1.5)]
         lines += [
             f"**{kind} patches.** The two-valence K converges for "
-            f"{int(tk['converges'].sum())} of {len(tk)} pairs, orders {fmt_order(tk['order'].min())}..{fmt_order(tk['order'].max())}; "
+            f"{int(tk['converges'].sum())} of {len(tk)} pairs, orders "
+            f"{fmt_order(tk['order'].min())}..{fmt_order(tk['order'].max())}; "
             f"finest-level mean |error| {fmt(tk['err_finest'].min())}..{fmt(tk['err_finest'].max())}; "
             f"its k_min/k_max converge with orders {fmt_order(tm['order'].min())}..{fmt_order(tm['order'].max())}. "
-            f"One-ring schemes of K ({k_txt}) on the same rings: orders of the converging ones {fmt_order(g5c['order'].min()) if len(g5c) else 'nan'}.."
+            f"One-ring schemes of K ({k_txt}) on the same rings: orders of the converging ones "
+            f"{fmt_order(g5c['order'].min()) if len(g5c) else 'nan'}.."
             f"{fmt_order(g5c['order'].max()) if len(g5c) else 'nan'}; not converging: "
             + (", ".join(sorted(set(g5[~g5["converges"]]["method"]))) or "none")
-            + f". Against the best converging one-ring K of each pair, the two-valence K is more accurate at the finest level for "
-            f"{sum(better)} of {len(better)} pairs (error ratio two-valence / best one-ring: median {fmt(np.median(ratio)) if ratio else 'nan'}, "
+            + ". Against the best converging one-ring K of each pair, the two-valence K is more accurate at the "
+              "finest level for "
+            f"{sum(better)} of {len(better)} pairs (error ratio two-valence / best one-ring: median "
+            f"{fmt(np.median(ratio)) if ratio else 'nan'}, "
             f"range {fmt(min(ratio)) if ratio else 'nan'}..{fmt(max(ratio)) if ratio else 'nan'}). "
             f"Pairs with a linear K: {', '.join(lin.index) or 'none'}.",
             "",
@@ -284,12 +359,16 @@ def _findings(cfg, summary, pairs, kinds, schemes) -> str:
         piv = d[(d["method"] == "twomesh") & (d["quantity"] != "K")][["pair", "quantity", "order", "err_finest"]]
         lines += [f"### {kind}: two-valence H, k_min, k_max", "", md_table(piv), ""]
     lines += [
-        "Notes. With valence 6 in a pair, B'_6 = 0 and K comes from the valence-6 defect alone (K = defect_6 / A'_6, the "
-        "classical G1/G4 at a regular hexagon), while S needs the other ring. On cubic patches the defect of a valence-3 or "
-        "valence-5 ring has an O(eta) term (see the cubic experiment), which enters K unless the pair contains 6, and enters S "
+        "Notes. With valence 6 in a pair, B'_6 = 0 and K comes from the valence-6 defect alone (K = defect_6 / A'_6, "
+        "the "
+        "classical G1/G4 at a regular hexagon), while S needs the other ring. On cubic patches the defect of a "
+        "valence-3 or "
+        "valence-5 ring has an O(eta) term (see the cubic experiment), which enters K unless the pair contains 6, "
+        "and enters S "
         "(hence H, k_min, k_max) for every pair containing 3 or 5. H, k_min and k_max come through square roots of "
         "S + 2K = (k1 + k2)^2 and S - 2K = (k1 - k2)^2; near H = 0 or near umbilics an O(eta^p) error there becomes "
-        "O(eta^(p/2)), which is why their mean-error orders sit a little below those of K. A valence-3 ring, useless alone "
+        "O(eta^(p/2)), which is why their mean-error orders sit a little below those of K. A valence-3 ring, useless "
+        "alone "
         "(see valence3), is a valid partner: the pair (3, n) determines K.",
     ]
     return "\n".join(lines)

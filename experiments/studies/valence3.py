@@ -118,8 +118,17 @@ class Sphere(Model):
     """G5 on the unit sphere: ``M`` valence-3 rings per perturbation (levels: the l_1 values as eta), random spheres."""
 
     M: Samples = 4000
-    perturbations: nonempty(Annotated[Float, Field(ge=0.0, le=1.0)]) = [0.0, 0.001, 0.01, 0.1, 1.0]  #: delta (0: regular)
-    scaled_perturbations: Annotated[list[int], Field(max_length=MAX_LIST), check(_powers_check)] = [1, 2]  #: q of delta = eta^q
+    perturbations: nonempty(Annotated[Float, Field(ge=0.0, le=1.0)]) = [
+        0.0,
+        0.001,
+        0.01,
+        0.1,
+        1.0,
+    ]  #: delta (0: regular)
+    scaled_perturbations: Annotated[list[int], Field(max_length=MAX_LIST), check(_powers_check)] = [
+        1,
+        2,
+    ]  #: q of delta = eta^q
     N: nonempty(Annotated[int, Field(ge=100, le=MAX_VERTICES)]) = [1000, 4000, 16000, 64000]  #: Table 2's meshes
     trials: Trials = 4  #: random spheres per N
 
@@ -196,7 +205,9 @@ def solve_e(m: np.ndarray, starts: np.ndarray, max_iter: int) -> tuple[np.ndarra
             try:
                 step = np.linalg.solve(jac, res[..., None])[..., 0]
             except np.linalg.LinAlgError:
-                step = np.linalg.lstsq(jac.reshape(-1, 3, 3)[0], res.reshape(-1, 3)[0], rcond=None)[0]  # pragma: no cover
+                step = np.linalg.lstsq(jac.reshape(-1, 3, 3)[0], res.reshape(-1, 3)[0], rcond=None)[
+                    0
+                ]  # pragma: no cover
         step = np.where(np.isfinite(step), step, 0.0)
         e = e - step
     res = np.abs(m_of_e(e) - mm).max(axis=-1)
@@ -266,7 +277,9 @@ def chunk_errors(n: int, kinds: list, levels: list, schemes: list, qscale: float
                                 extra=diagnostics, patch_rings=patch_rings) for kind in kinds}
 
 
-def ambiguity(n_patches: int, n_starts: int, max_iter: int, qscale: float, seed: int) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
+def ambiguity(
+    n_patches: int, n_starts: int, max_iter: int, qscale: float, seed: int
+) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
     """Distinct K consistent with the leading-order data of a regular valence-3 ring, per patch.
 
     Returns
@@ -351,13 +364,33 @@ def compute(cfg: dict) -> Outcome:
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
     sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
-    tasks = [dict(n=k, kinds=kinds, levels=levels, schemes=specs, qscale=cfg["coefficients"]["scale"], cscale=cfg["coefficients"]["cubic_scale"],
-                  patch_rings=cfg["patch_rings"]) for k in sizes]
+    tasks = [
+        dict(
+            n=k,
+            kinds=kinds,
+            levels=levels,
+            schemes=specs,
+            qscale=cfg["coefficients"]["scale"],
+            cscale=cfg["coefficients"]["cubic_scale"],
+            patch_rings=cfg["patch_rings"],
+        )
+        for k in sizes
+    ]
     seeds = derive_seeds(cfg["seed"], len(tasks) + 1)
     moved = study_guard(cfg, specs, [3], levels, kinds, where="valence3")
-    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"], desc="valence3")
+    parts = run_tasks(
+        chunk_errors,
+        tasks,
+        seed=cfg["seed"],
+        n_jobs=cfg["n_jobs"],
+        backend=cfg["backend"],
+        scheduler=cfg["scheduler"],
+        desc="valence3",
+    )
     amb_cfg = cfg["ambiguity"]
-    amb, a_amb, a_alt = ambiguity(amb_cfg["M"], amb_cfg["n_starts"], amb_cfg["max_iter"], cfg["coefficients"]["scale"], seeds[-1])
+    amb, a_amb, a_alt = ambiguity(
+        amb_cfg["M"], amb_cfg["n_starts"], amb_cfg["max_iter"], cfg["coefficients"]["scale"], seeds[-1]
+    )
     has = np.isfinite(a_alt).all(axis=1)
     twins = twin_rings(a_amb[has], a_alt[has], levels) if has.any() else pd.DataFrame()
 
@@ -377,9 +410,28 @@ def compute(cfg: dict) -> Outcome:
             rows.append({"surface": kind, **r})
         for li in range(len(levels)):
             lv_rows.append(
-                {"surface": kind, "l1": levels[li], "eta": eta[li], **{f"err_{s}": mean_err[s][li] for s in names}, **{k: v[li] for k, v in extra.items()}}
+                {
+                    "surface": kind,
+                    "l1": levels[li],
+                    "eta": eta[li],
+                    **{f"err_{s}": mean_err[s][li] for s in names},
+                    **{k: v[li] for k, v in extra.items()},
+                }
             )
-    summary = pd.DataFrame(rows)[["surface", "scheme", "target", "converges", "order", "constant", "residual", "err_coarsest", "err_finest", "n_points"]]
+    summary = pd.DataFrame(rows)[
+        [
+            "surface",
+            "scheme",
+            "target",
+            "converges",
+            "order",
+            "constant",
+            "residual",
+            "err_coarsest",
+            "err_finest",
+            "n_points",
+        ]
+    ]
     lv = pd.DataFrame(lv_rows)
     sph, sph_fits, sph_seeds = sphere_study(cfg, specs, levels)
     findings = _findings(cfg, summary, lv, amb, kinds, twins, cfg["fit"]["n_finest"], schemes)

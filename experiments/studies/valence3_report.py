@@ -68,15 +68,19 @@ def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
         "",
         f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
         + (f", cubic ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}, orders on the {cfg['fit']['n_finest']} finest levels "
+        + f"), l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}, orders on "
+          f"the {cfg['fit']['n_finest']} finest levels "
         f"(fit against eta; 'converges' = order >= {fmt(cfg['fit']['min_order'])}).",
         "",
     ]
     for kind in kinds:
         s = summary[summary["surface"] == kind].set_index("scheme")
         conv_g = [x for x in k_schemes if s.loc[x, "converges"]]
-        h1 = (f"H1 converges with order {fmt_order(s.loc['H1', 'order'])}" if "H1" in s.index and s.loc["H1", "converges"]
-              else _scheme_text(s, "H1", "unsigned H"))
+        h1 = (
+            f"H1 converges with order {fmt_order(s.loc['H1', 'order'])}"
+            if "H1" in s.index and s.loc["H1", "converges"]
+            else _scheme_text(s, "H1", "unsigned H")
+        )
         if "k_min" in s.index and "k_max" in s.index:
             kk = (f"k_min/k_max (through G5) "
                   f"{'converge' if s.loc['k_min', 'converges'] and s.loc['k_max', 'converges'] else 'do not converge'} "
@@ -93,9 +97,11 @@ def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
             f"{h1}; {kk}. "
             + ("".join(f"{_scheme_text(s, x, curvature.get_scheme(x).estimates)}; " for x in others))
             + f"G5's denominator: mean |2A - S_p| / S_p falls with order {fmt_order(s.loc['G5_den_over_Sp', 'order'])} "
-            f"(to {fmt(s.loc['G5_den_over_Sp', 'err_finest'])}), and so does its numerator / S_p (order {fmt_order(s.loc['G5_num_over_Sp', 'order'])}): "
+            f"(to {fmt(s.loc['G5_den_over_Sp', 'err_finest'])}), and so does its numerator / S_p (order "
+            f"{fmt_order(s.loc['G5_num_over_Sp', 'order'])}): "
             f"{g5}. The defect sees only H: |G2 - H^2| -> 0 with order {fmt_order(s.loc['G2_vs_H2', 'order'])} "
-            f"(error {fmt(s.loc['G2_vs_H2', 'err_finest'])}), and sqrt(defect / 4B'_3) recovers |H| with order {fmt_order(s.loc['H_defect', 'order'])}.",
+            f"(error {fmt(s.loc['G2_vs_H2', 'err_finest'])}), and sqrt(defect / 4B'_3) recovers |H| with order "
+            f"{fmt_order(s.loc['H_defect', 'order'])}.",
             "",
         ]
     n_amb = int((amb["n_distinct_K"] > 1).sum())
@@ -110,18 +116,25 @@ def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
         "**Can any one-ring scheme work?** To leading order a regular valence-3 ring is (eta, m_1, m_2, m_3) with "
         "m_k = (e_k^2 + e_{k+1}^2)/2 + 2 e_k e_{k+1} (checked: the measured m_k converge to it with order "
         + ", ".join(f"{fmt_order(mk.loc[k, 'order'])} on {k}" for k in kinds)
-        + f" patches). Inverting m for {len(amb)} random quadratic patches ({cfg['ambiguity']['n_starts']} Newton starts each; "
-        f"the true K was among the solutions for {fmt(100 * found)} % of them): {n_amb} patches ({fmt(100 * n_amb / len(amb))} %) "
+        + f" patches). Inverting m for {len(amb)} random quadratic patches ({cfg['ambiguity']['n_starts']} Newton "
+          "starts each; "
+        f"the true K was among the solutions for {fmt(100 * found)} % of them): {n_amb} patches "
+        f"({fmt(100 * n_amb / len(amb))} %) "
         "admit more than one quadratic patch, with different K, giving the same leading-order ring; "
         + "counts of distinct K: "
         + ", ".join(f"{int(k)}: {int(v)}" for k, v in cnt.items())
         + f"; median spread max K - min K = {fmt(np.median(spread))}. The true K is the largest candidate for "
-        f"{fmt(100 * is_max)} % of the patches, so not even a selection rule like 'take the largest' recovers it always. "
+        f"{fmt(100 * is_max)} % of the patches, so not even a selection rule like 'take the largest' recovers it "
+        "always. "
         + _twin_text(twins, n_fit)
-        + "So, unlike valence 4, the valence-3 ring does depend on the surface beyond H, but only up to a finite ambiguity: "
-        "K is not a function of the leading-order ring geometry, and a convergent scheme would have to separate candidates "
-        "from O(eta^2)-relative corrections of the angles, which cubic terms perturb at O(eta). No linear combination of the "
-        "defect, H1 and the areas can do it (the defect and S_p carry H^2 only, as above). This is evidence, not a proof, "
+        + "So, unlike valence 4, the valence-3 ring does depend on the surface beyond H, but only up to a finite "
+          "ambiguity: "
+        "K is not a function of the leading-order ring geometry, and a convergent scheme would have to separate "
+        "candidates "
+        "from O(eta^2)-relative corrections of the angles, which cubic terms perturb at O(eta). No linear "
+        "combination of the "
+        "defect, H1 and the areas can do it (the defect and S_p carry H^2 only, as above). This is evidence, not a "
+        "proof, "
         "that no convergent one-ring scheme exists at regular valence-3 vertices.",
         "",
         "## Summary",
@@ -135,16 +148,24 @@ def _twin_text(twins, n_fit) -> str:
     if twins.empty:
         return ""
     eta = twins["eta"].to_numpy()
-    fo = {c: fit_power_law(eta, twins[c].to_numpy(), n_fit).order for c in ("d_rel_diff", "gamma_diff", "defect_rel_diff", "G2_diff", "G5_diff")}
+    fo = {
+        c: fit_power_law(eta, twins[c].to_numpy(), n_fit).order
+        for c in ("d_rel_diff", "gamma_diff", "defect_rel_diff", "G2_diff", "G5_diff")
+    }
     fin = twins.iloc[int(np.argmin(eta))]
     g5min = twins.iloc[int(np.argmin(twins["G5_diff"].to_numpy()))]
     return (
-        f"Built explicitly (each patch against its farthest twin, mean |K - K'| = {fmt(fin['K_diff'])}), the two regular rings "
-        f"at equal eta differ in edge lengths by {fmt(fin['d_rel_diff'])} eta (order {fmt_order(fo['d_rel_diff'])}) and in corner "
-        f"angles by {fmt(fin['gamma_diff'])} rad (order {fmt_order(fo['gamma_diff'])}) at eta = {fmt(fin['eta'])}; their defects "
+        f"Built explicitly (each patch against its farthest twin, mean |K - K'| = {fmt(fin['K_diff'])}), the two "
+        "regular rings "
+        f"at equal eta differ in edge lengths by {fmt(fin['d_rel_diff'])} eta (order {fmt_order(fo['d_rel_diff'])}) "
+        "and in corner "
+        f"angles by {fmt(fin['gamma_diff'])} rad (order {fmt_order(fo['gamma_diff'])}) at eta = {fmt(fin['eta'])}; "
+        "their defects "
         f"differ by a relative {fmt(fin['defect_rel_diff'])} (order {fmt_order(fo['defect_rel_diff'])}), |G2 - G2'| = "
-        f"{fmt(fin['G2_diff'])} (order {fmt_order(fo['G2_diff'])}; G1, G3, G4 divide the same defects by areas that are functions of eta and the d_k, which agree to relative O(eta^4)), "
-        f"and |G5 - G5'| falls to {fmt(g5min['G5_diff'])} at eta = {fmt(g5min['eta'])} before round-off in its 0/0 quotient takes over "
+        f"{fmt(fin['G2_diff'])} (order {fmt_order(fo['G2_diff'])}; G1, G3, G4 divide the same defects by areas that "
+        "are functions of eta and the d_k, which agree to relative O(eta^4)), "
+        f"and |G5 - G5'| falls to {fmt(g5min['G5_diff'])} at eta = {fmt(g5min['eta'])} before round-off in its 0/0 "
+        "quotient takes over "
         f"({fmt(fin['G5_diff'])} at the finest level): the schemes give both twins the same limit. "
     )
 
@@ -160,7 +181,13 @@ def _plot(path, lv, amb, kinds, schemes):
     for kind in kinds:
         d = lv[lv["surface"] == kind]
         for j, s in enumerate(shown):
-            ax.loglog(d["eta"], d[f"err_{s}"], styles[kind], color=cmap(j), label=(s if s != "G2_vs_H2" else "|G2 - H^2|") if kind == kinds[0] else None)
+            ax.loglog(
+                d["eta"],
+                d[f"err_{s}"],
+                styles[kind],
+                color=cmap(j),
+                label=(s if s != "G2_vs_H2" else "|G2 - H^2|") if kind == kinds[0] else None,
+            )
     ax.set_xlabel("eta")
     ax.set_ylabel("mean |error|")
     ax.set_title("valence 3: errors (solid quadratic, dashed cubic)", fontsize=9)
@@ -168,8 +195,20 @@ def _plot(path, lv, amb, kinds, schemes):
     ax = axes[1]
     for kind in kinds:
         d = lv[lv["surface"] == kind]
-        ax.loglog(d["eta"], d["G5_den_over_Sp"], styles[kind], color="C0", label="|2A - S_p| / S_p" if kind == kinds[0] else None)
-        ax.loglog(d["eta"], d["G5_num_over_Sp"], styles[kind], color="C3", label="|defect - 2(S_p - A) H1^2| / S_p" if kind == kinds[0] else None)
+        ax.loglog(
+            d["eta"],
+            d["G5_den_over_Sp"],
+            styles[kind],
+            color="C0",
+            label="|2A - S_p| / S_p" if kind == kinds[0] else None,
+        )
+        ax.loglog(
+            d["eta"],
+            d["G5_num_over_Sp"],
+            styles[kind],
+            color="C3",
+            label="|defect - 2(S_p - A) H1^2| / S_p" if kind == kinds[0] else None,
+        )
         if "err_G5" in d.columns:
             ax.loglog(d["eta"], d["err_G5"], styles[kind], color="C2", label="|G5 - K|" if kind == kinds[0] else None)
     ax.set_xlabel("eta")

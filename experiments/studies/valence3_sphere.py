@@ -150,7 +150,9 @@ def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd
     seeds : list of int
     """
     sp = cfg["sphere"]
-    cases = [(d, 0) for d in sorted(set(sp["perturbations"]))] + [(1.0, q) for q in sorted(set(sp["scaled_perturbations"]))]
+    cases = [(d, 0) for d in sorted(set(sp["perturbations"]))] + [
+        (1.0, q) for q in sorted(set(sp["scaled_perturbations"]))
+    ]
     Ns = sorted(set(sp["N"]))
     n_pert = len(cases)
     seeds = derive_seeds(cfg["seed"], n_pert + len(Ns) * sp["trials"], salt=(3,))
@@ -181,7 +183,10 @@ def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd
         n_fit = min(cfg["fit"]["n_finest"], eta.size)
         if eta.size < 2:
             continue
-        med = {r["scheme"]: r for r in fit_rows(eta, {s: per[s]["median"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"])}
+        med = {
+            r["scheme"]: r
+            for r in fit_rows(eta, {s: per[s]["median"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"])
+        }
         for r in fit_rows(eta, {s: per[s]["mean"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"]):
             fin = per[r["scheme"]].iloc[0]
             fits.append({"setting": setting, "delta": delta, **r, "order_median": med[r["scheme"]]["order"],
@@ -226,13 +231,15 @@ def _sphere_text(fits: pd.DataFrame, table: pd.DataFrame, schemes: list, min_ord
     if "G5" in schemes:
         g5 = pert[pert.scheme == "G5"]
         by = ", ".join(
-            f"delta = {fmt(r.delta)}: {'converges' if r.converges else 'fails'} (order {fmt_order(r.order)}, mean |G5 - 1| "
+            f"delta = {fmt(r.delta)}: {'converges' if r.converges else 'fails'} (order {fmt_order(r.order)}, mean "
+            "|G5 - 1| "
             f"{fmt(r.err_coarsest)} -> {fmt(r.err_finest)}, median {fmt(r.median_finest)}; median |2A - S_p| / S_p "
             f"{fmt(r.G5_den_over_Sp_median_finest)})" for r in g5.itertuples())
         gs = scaled[scaled.scheme == "G5"]
         by_s = ", ".join(
             f"{r.setting}: {'converges' if r.converges else 'fails'} (order {fmt_order(r.order)}, mean |G5 - 1| "
-            f"{fmt(r.err_coarsest)} -> {fmt(r.err_finest)}; median |2A - S_p| / S_p {fmt(r.G5_den_over_Sp_median_finest)})"
+            f"{fmt(r.err_coarsest)} -> {fmt(r.err_finest)}; median |2A - S_p| / S_p "
+            f"{fmt(r.G5_den_over_Sp_median_finest)})"
             for r in gs.itertuples())
         fail = [r for r in g5.itertuples() if not r.converges]
         conv = [r for r in g5.itertuples() if r.converges]
@@ -247,33 +254,53 @@ def _sphere_text(fits: pd.DataFrame, table: pd.DataFrame, schemes: list, min_ord
         claim = (len(fail) > 0 and min(r.delta for r in fail) == 0.0 and med_conv
                  and (sq.empty or not bool(sq["converges"].any())))
         parts.append(
-            ("**G5 on the sphere: regular and near-regular valence-3 rings fail, irregular ones converge.** " if claim
-             else "**G5 at valence-3 vertices of the sphere.** ")
-            + f"Valence-3 rings on the unit sphere (K = H = 1), edge lengths eta down to {eta_f}, perturbed by a relative "
+            (
+                "**G5 on the sphere: regular and near-regular valence-3 rings fail, irregular ones converge.** "
+                if claim
+                else "**G5 at valence-3 vertices of the sphere.** "
+            )
+            + f"Valence-3 rings on the unit sphere (K = H = 1), edge lengths eta down to {eta_f}, perturbed by a "
+              "relative "
             f"delta (angles 2 pi k / 3 + delta (pi / 6) u_k, lengths eta (1 + delta v_k / 2), u, v ~ U(-1, 1)): {by}"
-            + (f"; with a perturbation that vanishes as the ring shrinks, {by_s}" if by_s else "") + ". "
-            + (("So G5 fails on the regular ring (delta = 0)" if max(r.delta for r in fail) == 0.0
-                else f"So G5 fails at delta <= {fmt(max(r.delta for r in fail))}") if fail
-               else "G5 converges at every fixed delta")
-            + (f"; at a fixed delta > 0 it converges eventually, with a constant that grows as delta shrinks "
-               f"(mean error >= 0.1 at eta = {eta_c} for delta = {', '.join(fmt(r.delta) for r in big)})" if big else "")
+            + (f"; with a perturbation that vanishes as the ring shrinks, {by_s}" if by_s else "")
+            + ". "
+            + (
+                (
+                    "So G5 fails on the regular ring (delta = 0)"
+                    if max(r.delta for r in fail) == 0.0
+                    else f"So G5 fails at delta <= {fmt(max(r.delta for r in fail))}"
+                )
+                if fail
+                else "G5 converges at every fixed delta"
+            )
+            + (
+                f"; at a fixed delta > 0 it converges eventually, with a constant that grows as delta shrinks "
+                f"(mean error >= 0.1 at eta = {eta_c} for delta = {', '.join(fmt(r.delta) for r in big)})"
+                if big
+                else ""
+            )
             + ". The denominator 2A - S_p is O(delta) + O(eta^2) relative to S_p: G5 is the 0/0 of the regular ring "
-            "until eta^2 is small against delta, so rings that are regular up to O(eta^2) never leave it.")
+            "until eta^2 is small against delta, so rings that are regular up to O(eta^2) never leave it."
+        )
         if len(gm):
             r = gm.iloc[0]
             mt = table[(table.setting == "random sphere") & (table.scheme == "G5")].sort_values("N")
             parts.append(
                 f"On Table 2's random spheres (N = {', '.join(str(int(n)) for n in mt['N'])}; "
                 f"{', '.join(str(int(n)) for n in mt['n_rings'])} valence-3 vertices pooled over the trials), the "
-                f"valence-3 vertices are irregular (median |2A - S_p| / S_p = {fmt(r.G5_den_over_Sp_median_finest)} at the "
+                f"valence-3 vertices are irregular (median |2A - S_p| / S_p = {fmt(r.G5_den_over_Sp_median_finest)} "
+                "at the "
                 f"finest N, smallest {fmt(float(mt['G5_den_over_Sp_min'].iloc[-1]))}) and G5 "
                 f"{'converges' if med_conv else 'does not converge'} there (typical vertex: median order "
-                f"{fmt_order(r.order_median)}; mean {'converging' if r.converges else 'not converging'}): mean |G5 - 1| "
+                f"{fmt_order(r.order_median)}; mean {'converging' if r.converges else 'not converging'}): mean |G5 - "
+                "1| "
                 f"{', '.join(fmt(x) for x in mt['mean'])} (order {fmt_order(r.order)} in eta; median "
                 f"{', '.join(fmt(x) for x in mt['median'])}, order {fmt_order(r.order_median)}"
-                + f"; at the finest N the worst 1 % of these vertices carry {fmt(100 * r.worst1pct_share)} % of the mean, "
+                + f"; at the finest N the worst 1 % of these vertices carry {fmt(100 * r.worst1pct_share)} % of the "
+                  "mean, "
                 f"with median |2A - S_p| / S_p = {fmt(r.worst1pct_den_median)}: the nearly regular ones; Spearman "
-                f"correlation of |G5 - 1| with |2A - S_p| / S_p {fmt(r.spearman_err_den, 2)}).")
+                f"correlation of |G5 - 1| with |2A - S_p| / S_p {fmt(r.spearman_err_den, 2)})."
+            )
     else:
         parts.append("**Valence 3 on the sphere.** G5 not run (not among the schemes).")
     reg = pert[pert.delta == pert.delta.min()] if len(pert) else pert
@@ -282,6 +309,8 @@ def _sphere_text(fits: pd.DataFrame, table: pd.DataFrame, schemes: list, min_ord
     if len(mesh):
         parts.append(f"At the random spheres' valence-3 vertices: {verdict(mesh)}.")
     if "G2" in schemes:
-        parts.append("(On the sphere every point is umbilic, H^2 = K, so G2 = defect / S_p -> H^2 is right there even at "
-                     "the regular ring; on the non-umbilic patches above it is not.)")
+        parts.append(
+            "(On the sphere every point is umbilic, H^2 = K, so G2 = defect / S_p -> H^2 is right there even at "
+            "the regular ring; on the non-umbilic patches above it is not.)"
+        )
     return " ".join(parts)
