@@ -227,10 +227,32 @@ def load_model(path: str | Path, model):
 
 def validate_model(data: Any, model, source: str = "<config>"):
     """`data` checked against the pydantic `model`, defaults filled in: the instance; :class:`ConfigError` naming
-    `source` and the key (:func:`validation_message`)."""
+    `source` and the key (:func:`validation_message`).  A cross-key ``model_validator`` finds
+    ``{"source": source, "overridden": overridden(source)}`` in its ``info.context``."""
     from pydantic import ValidationError
 
     try:
-        return model.model_validate({} if data is None else data)
+        return model.model_validate({} if data is None else data,
+                                    context={"source": source, "overridden": overridden(source)})
     except ValidationError as exc:
         raise ConfigError(f"{source}: {validation_message(exc.errors()[0], model)}") from None
+
+
+def experiment_loader(model, derive=None):
+    """The one loading convention of the experiments: ``load_config = experiment_loader(Config[, derive])``.
+
+    Returns ``load_config(source, name=None) -> dict``: `source` a YAML file (:func:`load_model`: overrides
+    applied) or a mapping (tests, notebooks; `name` names it in messages), validated against `model` (its
+    cross-key ``model_validator`` s included), as a plain dict, then ``derive(cfg)`` (the keys an experiment
+    derives from the checked ones, such as registered scheme names) when given.
+    """
+
+    def load_config(source, name: str | None = None) -> dict:
+        if isinstance(source, dict):
+            cfg = validate_model(source, model, name or "<dict>").model_dump()
+        else:
+            cfg = load_model(source, model).model_dump()
+        return derive(cfg) if derive is not None else cfg
+
+    load_config.model = model
+    return load_config

@@ -38,7 +38,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import AfterValidator, Field
+from pydantic import AfterValidator, Field, ValidationInfo, model_validator
 
 import curvature
 
@@ -46,7 +46,6 @@ from ..core.config import (
     DEFAULT_PATCH_RINGS,
     MAX_LIST,
     Chunk,
-    ConfigError,
     CubicCoefficients,
     Distinct,
     ExistingFile,
@@ -60,8 +59,6 @@ from ..core.config import (
     Schemes,
     Valences,
     check,
-    load_config,
-    overridden,
     resolve_path,
 )  # fmt: skip
 from ..core.fitting import (
@@ -70,6 +67,7 @@ from ..core.fitting import (
 from ..core.outcome import Outcome, cli, write_outcome
 from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, guard_rng, patch_section, regular_guard
 from ..core.runner import check_output_dir, sha256_file
+from ..core.yamlfile import experiment_loader
 from .table1_analysis import (
     RATIO_COLUMNS,
     _table2_g4_rows,
@@ -86,7 +84,7 @@ from .table1_analysis import (
 from .table1_report import comparison_markdown, plot_convergence, published_markdown, table_markdown, table_tex
 from .table1_sampling import FAMILIES, _draw, errors_frame, l1_levels, sample
 
-__all__ = ["Config", "SCHEMA", "load_table1_config", "compute", "run", "main"]
+__all__ = ["Config", "load_config", "compute", "run", "main"]
 
 
 def _cell_names(xs):
@@ -95,6 +93,10 @@ def _cell_names(xs):
         if not n.isdigit() or not scheme:
             return f"{x!r} is not of the form 'n:scheme' with a valence n and a scheme name"
     return None
+
+
+#: Largest number of errors a run keeps (M x valences x levels x schemes): 2*10^8 float64 = 1.6 GB.
+MAX_ERROR_VALUES = 200_000_000
 
 
 class Coefficients(CubicCoefficients):
@@ -125,7 +127,7 @@ class LevelScan(Model):
 
 
 class Config(Runner):
-    """``configs/table1.yaml`` (cross-key checks: :func:`load_table1_config`)."""
+    """``configs/table1.yaml`` (cross-key checks: :meth:`_cross_keys`)."""
 
     valences: Valences = list(range(3, 11))
     schemes: Schemes  #: registered names or package.module:function (required)
@@ -141,58 +143,47 @@ class Config(Runner):
     calibration_cells: Annotated[list[str], Field(max_length=MAX_LIST), check(_cell_names), Distinct] = []
     patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the patches on which mesh-level schemes run
 
-
-SCHEMA = Config  # (the name of the flat layout)
-
-#: Largest number of errors a run keeps (M x valences x levels x schemes): 2*10^8 float64 = 1.6 GB.
-MAX_ERROR_VALUES = 200_000_000
-
-
-def load_table1_config(path) -> dict:
-    """Load and check ``configs/table1.yaml`` (strict; :class:`ConfigError` names file and key).
-
-    Besides :class:`Config`: ``fit.n_finest <= levels.n_levels``; every ``calibration_cells`` entry names a valence
-    and a scheme
-    that are run (a scheme left out by ``--schemes`` drops its cells); ``M x valences x levels.n_levels x schemes <=``
-    :data:`MAX_ERROR_VALUES`
-    (the errors are kept in memory), also for ``symmetry_check.M``.
-    """
-    cfg = load_config(path, Config)
-    # Registered names for the outputs; the names as written (package.module:function) for the workers.
-    cfg["scheme_specs"] = list(cfg["schemes"])
-    cfg["schemes"] = [r.name for r in table_schemes(cfg["schemes"])]
-    if cfg["fit"]["n_finest"] > cfg["levels"]["n_levels"]:
-        raise ConfigError(
-            f"{path}: fit.n_finest: {cfg['fit']['n_finest']} exceeds levels.n_levels = {cfg['levels']['n_levels']}"
-        )
-    for cell in cfg["calibration_cells"]:
-        n, _, scheme = cell.partition(":")
-        if int(n) not in cfg["valences"]:
-            raise ConfigError(f"{path}: calibration_cells: {cell!r} names valence {n}, which is not run "
-                              f"(valences: {', '.join(map(str, cfg['valences']))})")
-        if scheme not in cfg["schemes"]:
-            if "schemes" in overridden(path) and scheme in curvature.list_schemes():
-                continue  # --schemes / SCHEMES= without this scheme: its cell simply does not occur
-            raise ConfigError(f"{path}: calibration_cells: {cell!r} names scheme {scheme}, which is not run "
-                              f"(schemes: {', '.join(cfg['schemes'])})")
-    per_sample = len(cfg["valences"]) * cfg["levels"]["n_levels"] * len(cfg["schemes"])
-    sizes = [("M", cfg["M"])] + (
-        [("symmetry_check.M", cfg["symmetry_check"]["M"])] if cfg["symmetry_check"]["enabled"] else []
-    )
-    for key, m in sizes:
-        if m * per_sample > MAX_ERROR_VALUES:
-            raise ConfigError(
-                f"{path}: {key}: {m} x {len(cfg['valences'])} valences x {cfg['levels']['n_levels']} levels x "
-                f"{len(cfg['schemes'])} schemes = {m * per_sample:.3g} errors exceeds {MAX_ERROR_VALUES:.0e} "
-                f"(a bound on memory); reduce {key}, valences, levels.n_levels or schemes"
-            )
-    return cfg
+    @model_validator(mode="after")
+    def _cross_keys(self, info: ValidationInfo):
+        """``fit.n_finest <= levels.n_levels``; every ``calibration_cells`` entry names a valence and a scheme that
+        are run (a scheme left out by ``--schemes`` drops its cells); ``M x valences x levels.n_levels x schemes <=``
+        :data:`MAX_ERROR_VALUES` (the errors are kept in memory), also for ``symmetry_check.M``."""
+        names = [r.name for r in table_schemes(self.schemes)]
+        if self.fit.n_finest > self.levels.n_levels:
+            raise ValueError(f"fit.n_finest: {self.fit.n_finest} exceeds levels.n_levels = {self.levels.n_levels}")
+        for cell in self.calibration_cells:
+            n, _, scheme = cell.partition(":")
+            if int(n) not in self.valences:
+                raise ValueError(f"calibration_cells: {cell!r} names valence {n}, which is not run "
+                                 f"(valences: {', '.join(map(str, self.valences))})")
+            if scheme not in names:
+                if "schemes" in (info.context or {}).get("overridden", ()) and scheme in curvature.list_schemes():
+                    continue  # --schemes / SCHEMES= without this scheme: its cell simply does not occur
+                raise ValueError(f"calibration_cells: {cell!r} names scheme {scheme}, which is not run "
+                                 f"(schemes: {', '.join(names)})")
+        per_sample = len(self.valences) * self.levels.n_levels * len(names)
+        sizes = [("M", self.M)] + ([("symmetry_check.M", self.symmetry_check.M)] if self.symmetry_check.enabled else [])
+        for key, m in sizes:
+            if m * per_sample > MAX_ERROR_VALUES:
+                raise ValueError(
+                    f"{key}: {m} x {len(self.valences)} valences x {self.levels.n_levels} levels x "
+                    f"{len(names)} schemes = {m * per_sample:.3g} errors exceeds {MAX_ERROR_VALUES:.0e} "
+                    f"(a bound on memory); reduce {key}, valences, levels.n_levels or schemes"
+                )
+        return self
 
 
-# --- ratio analysis and calibration ------------------------------------------------
 
 
-# --- output ---------------------------------------------------------------------------
+
+def _derive(cfg: dict) -> dict:
+    """Registered names for the outputs (``schemes``); the names as written (package.module:function) for the
+    workers (``scheme_specs``)."""
+    return {**cfg, "scheme_specs": list(cfg["schemes"]), "schemes": [r.name for r in table_schemes(cfg["schemes"])]}
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config` with its cross-key checks, then :func:`_derive`.
+load_config = experiment_loader(Config, _derive)
 
 
 def compute(cfg: dict) -> Outcome:
@@ -284,7 +275,7 @@ _RESULT_COLUMNS = {
 }
 
 
-main = cli("table1", Config, compute, load=lambda path: load_table1_config(path), description=__doc__.splitlines()[0])
+main = cli("table1", Config, compute, load=load_config, description=__doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ from typing import Annotated, Optional, Union
 
 import numpy as np
 import pandas as pd
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from curvature.mesh import mean_edge_length, unique_edges
 
@@ -48,7 +48,6 @@ from ..core.config import (
     MAX_LEVELS,
     MAX_TOTAL_VERTICES,
     MAX_TRIALS,
-    ConfigError,
     ExistingFile,
     Fit,
     Float,
@@ -56,23 +55,20 @@ from ..core.config import (
     Runner,
     Schemes,
     Sizes,
-    load_config,
     resolve_path,
-    validate,
 )
 from ..core.fitting import table_schemes
 from ..core.outcome import Outcome, cli, write_outcome
 from ..core.random_spheres import sphere_curvature, sphere_mesh, sphere_truth, trial_seeds
 from ..core.runner import derive_seeds, run_tasks
+from ..core.yamlfile import experiment_loader
 
 #: Most bootstrap resamples (``bootstrap.resamples``); each draws ``trials`` indices ((resamples, trials) int64 array).
 MAX_RESAMPLES = 100_000
 
 __all__ = [
     "Config",
-    "schema",
-    "load",
-    "check_config",
+    "load_config",
     "obtuse_fraction",
     "error_stats",
     "run_trial",
@@ -110,7 +106,7 @@ class Fit2(Fit):
 
 
 class Config(Runner):
-    """``configs/table2*.yaml`` (cross-key checks: :func:`check_config`)."""
+    """``configs/table2*.yaml`` (cross-key checks: :meth:`_cross_keys`)."""
 
     N: Annotated[Sizes, Field(min_length=1)] = [30, 100, 400, 1300, 5000]  #: numbers of vertices (>= 4)
     trials: Union[int, list[int]] = 100  #: trials per N: one int, or one per entry of N
@@ -128,76 +124,62 @@ class Config(Runner):
     #: check defect = spherical Voronoi area on trial 0 of every N up to this (0: no check; scipy's SphericalVoronoi)
     voronoi_check_max_n: Annotated[int, Field(ge=0, le=100_000)] = 5000
 
+    @model_validator(mode="after")
+    def _cross_keys(self):
+        """``trials`` (one per N, each in [1, MAX_TRIALS], N x trials bounded), ``fit.n_finest`` (at most the number
+        of N), ``figure_scheme`` (a scheme run, where a figure is drawn) and ``g5_starts`` (true needs G5)."""
+        ns, trials = self.N, self.trials  # N: non-empty, every entry >= 4, no duplicates: checked by the field
+        if isinstance(trials, int):
+            trials = [trials] * len(ns)
+        elif len(trials) != len(ns):
+            raise ValueError(f"trials: a list must have one entry per N ({len(ns)} entries), got {len(trials)}")
+        bad = [t for t in trials if t < 1]
+        if bad:
+            raise ValueError(f"trials: every entry must be >= 1, {bad[0]!r} is not")
+        big = [t for t in trials if t > MAX_TRIALS]
+        if big:
+            raise ValueError(f"trials: every entry must be <= {MAX_TRIALS} (a bound on run time), {big[0]!r} is not")
+        total = sum(n * t for n, t in zip(ns, trials))
+        if total > MAX_TOTAL_VERTICES:
+            raise ValueError(f"trials: N x trials adds up to {total:.3g} vertices, more than {MAX_TOTAL_VERTICES:.0e} "
+                             f"(a bound on run time); reduce N or trials")
+        fit_finest = self.fit.n_finest
+        if fit_finest is not None and len(ns) >= 2 and fit_finest > len(ns):  # (one N: no order fit at all)
+            raise ValueError(f"fit.n_finest: {fit_finest} exceeds the number of N ({len(ns)}); set fit.n_finest <= "
+                             f"{len(ns)}")
+        schemes = [r.name for r in table_schemes(self.schemes)]  # registered names (a:b -> b's registered name)
+        figure = self.figure_scheme
+        if figure is None:  # auto: G2 if run, else the first scheme (so --schemes never trips on it)
+            figure = "G2" if "G2" in schemes else schemes[0]
+        g5 = ("G5" in schemes) if self.g5_starts is None else self.g5_starts
+        if self.figure_max_n > 0 and any(n <= self.figure_max_n for n in ns) and figure not in schemes:
+            raise ValueError(f"figure_scheme: {figure!r} is not one of the configured schemes ({', '.join(schemes)})")
+        if g5 and "G5" not in schemes:
+            raise ValueError("g5_starts: true needs G5 in schemes")
+        return self
 
-def schema() -> type[Config]:
-    """The config model of ``configs/table2*.yaml`` (:class:`Config`)."""
-    return Config
 
-
-def check_config(cfg: dict, source: str = "<config>") -> dict:
-    """Cross-key checks after :func:`experiments.core.config.validate`; returns `cfg` with ``trials`` as a list.
-
-    Raises
-    ------
-    ConfigError
-        Naming `source` and the key.
-    """
-    ns = cfg["N"]  # non-empty, every entry >= 4, no duplicates: checked by the schema
-    trials = cfg["trials"]
-    if isinstance(trials, int):
-        trials = [trials] * len(ns)
-    elif len(trials) != len(ns):
-        raise ConfigError(
-            f"{source}: trials: a list must have one entry per N ({len(ns)} entries), got {len(trials)}"
-        )
-    bad = [t for t in trials if t < 1]
-    if bad:
-        raise ConfigError(f"{source}: trials: every entry must be >= 1, {bad[0]!r} is not")
-    big = [t for t in trials if t > MAX_TRIALS]
-    if big:
-        raise ConfigError(
-            f"{source}: trials: every entry must be <= {MAX_TRIALS} (a bound on run time), {big[0]!r} is not"
-        )
-    total = sum(n * t for n, t in zip(ns, trials))
-    if total > MAX_TOTAL_VERTICES:
-        raise ConfigError(
-            f"{source}: trials: N x trials adds up to {total:.3g} vertices, more than {MAX_TOTAL_VERTICES:.0e} "
-            f"(a bound on run time); reduce N or trials"
-        )
-    fit_finest = cfg["fit"]["n_finest"]
-    if fit_finest is not None and len(ns) >= 2 and fit_finest > len(ns):  # (one N: no order fit at all)
-        raise ConfigError(
-            f"{source}: fit.n_finest: {fit_finest} exceeds the number of N ({len(ns)}); set fit.n_finest <= {len(ns)}"
-        )
-    names = [r.name for r in table_schemes(cfg["schemes"])]  # registered names (a:b -> b's registered name)
-    schemes = names
-    if cfg["figure_scheme"] is None:  # auto: G2 if run, else the first scheme (so --schemes never trips on it)
-        cfg = dict(cfg, figure_scheme="G2" if "G2" in schemes else schemes[0])
-    if cfg["g5_starts"] is None:
-        cfg = dict(cfg, g5_starts="G5" in schemes)
-    if cfg["figure_max_n"] > 0 and any(n <= cfg["figure_max_n"] for n in ns) and cfg["figure_scheme"] not in schemes:
-        raise ConfigError(
-            f"{source}: figure_scheme: {cfg['figure_scheme']!r} is not one of the configured schemes "
-            f"({', '.join(schemes)})"
-        )
-    if cfg["g5_starts"] and "G5" not in schemes:
-        raise ConfigError(f"{source}: g5_starts: true needs G5 in schemes")
+def _derive(cfg: dict) -> dict:
+    """The keys derived from a checked config: ``trials`` one entry per N; ``fit.n_finest`` (null: 3, or every N if
+    fewer); ``figure_scheme`` (null: G2 if run, else the first scheme) and ``g5_starts`` (null: whether G5 is run);
+    ``schemes`` the registered names, ``scheme_specs`` the names as written (what workers import)."""
+    ns, trials = cfg["N"], cfg["trials"]
+    names = [r.name for r in table_schemes(cfg["schemes"])]
     out = dict(cfg)
-    out["trials"] = list(trials)
+    out["trials"] = [trials] * len(ns) if isinstance(trials, int) else list(trials)
+    fit_finest = cfg["fit"]["n_finest"]
     out["fit"] = {**cfg["fit"], "n_finest": fit_finest if fit_finest is not None else max(2, min(3, len(ns)))}
-    out["scheme_specs"] = list(cfg["schemes"])  # as written (what workers import)
+    if cfg["figure_scheme"] is None:  # auto: G2 if run, else the first scheme (so --schemes never trips on it)
+        out["figure_scheme"] = "G2" if "G2" in names else names[0]
+    if cfg["g5_starts"] is None:
+        out["g5_starts"] = "G5" in names
+    out["scheme_specs"] = list(cfg["schemes"])
     out["schemes"] = names
     return out
 
 
-def load(path: str | Path) -> dict:
-    """Load and check a Table 2 config file."""
-    return check_config(load_config(path, Config), str(path))
-
-
-def from_dict(data: dict, source: str = "<dict>") -> dict:
-    """Validate and check a config given as a mapping (tests, notebooks)."""
-    return check_config(validate(data, Config, source), source)
+#: ``load_config(path)`` (or a mapping): :class:`Config` with its cross-key checks, then :func:`_derive`.
+load_config = experiment_loader(Config, _derive)
 
 
 # --- per-trial measures --------------------------------------------------------
@@ -563,7 +545,7 @@ def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress:
     return Path(out)
 
 
-main = cli("table2", Config, compute, load=load, description=__doc__.splitlines()[0])
+main = cli("table2", Config, compute, load=load_config, description=__doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ import pandas as pd
 
 import curvature
 
-from ..core.config import ExistingFile, Runner, Schemes, check, config_overrides, load_config
+from ..core.config import ExistingFile, Runner, Schemes, check, config_overrides
 from ..core.fitting import EXACT_REL, exact_text, orientation_signed, sign_hint
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
@@ -47,7 +47,7 @@ from ..core.report import fmt, fmt_order
 from ..core.runner import sha256_file
 from ..core.style import scheme_style
 from ..core.verdict import Measure, compare
-from ..core.yamlfile import resolve_path
+from ..core.yamlfile import experiment_loader, resolve_path
 
 TARGETS = ("table1", "table2", "leaderboard")
 #: Config keys that do not change a target's numbers (the backends give identical results).
@@ -95,11 +95,7 @@ def _load(target: str, path: str, schemes=None, overrides=None) -> dict:
     m = _module(target)
     values = {**(overrides or {}), **({"schemes": list(schemes)} if schemes is not None else {})}
     with config_overrides(path, values):
-        if target == "table1":
-            return m.load_table1_config(path)
-        if target == "table2":
-            return m.load(path)
-        return load_config(path, m.Config)
+        return m.load_config(path)
 
 
 def _comparable(cfg: dict) -> dict:
@@ -563,6 +559,10 @@ def compute(cfg: dict) -> Outcome:
                    result_columns={"summary.csv": ["error"]},
                    extra={"references": {t: run["info"] for t, run in runs.items()}},
                    stdout=text.split("\n## Where")[0].strip())
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("compare", Config, compute, description=__doc__.splitlines()[0])

@@ -48,6 +48,7 @@ from ..core.patch_eval import evaluate_on_patches, patch_section, ring_guard
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, md_table
 from ..core.schemes import exact_truths, spec_names, styles
+from ..core.yamlfile import experiment_loader
 
 #: The bound on ``|c|``.  The mesh does not depend on ``c``; only the exact values do, and ``K = 4 - c^2`` keeps
 #: the paraboloid's 4 to the spacing of doubles at ``c^2``: 1.2e-4 at ``|c| = 1e6`` (4 digits), 2 at 1e8 (none),
@@ -313,6 +314,10 @@ def _plot(path, summary, limit, schemes):
     ax2.set_title("r -> 0: c-independent limits")
     ax2.legend(fontsize=8)
     save_figure(fig, path)
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("counterexample", Config, compute)

@@ -56,6 +56,7 @@ from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import listed, spec_names
 from ..core.sweep import sweep_means, sweep_regular
+from ..core.yamlfile import experiment_loader
 
 SURFACES = ("quadratic", "cubic")
 
@@ -342,6 +343,10 @@ def _plot_errors(path, lv, kinds, valences, schemes):
         ax.set_title(f"{s}: solid quadratic, dashed cubic", fontsize=9)
         ax.legend(fontsize=6, ncol=2)
     save_figure(fig, path)
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("cubic", Config, compute)

@@ -117,6 +117,7 @@ from ..core.schemes import (
     peer_schemes_check,
     study_schemes,
 )
+from ..core.yamlfile import experiment_loader
 from .leaderboard_report import _findings, _plot_quantity, _plot_speed, _quantities, leaderboard_markdown
 from .leaderboard_tasks import (
     EQUIVALENT_COLUMNS,
@@ -436,6 +437,10 @@ def compute(cfg: dict) -> Outcome:
         # accuracy only: a finite time is no result (check_results refuses a scheme whose every error is NaN/inf)
         result_columns={"summary.csv": ["error_mean", "error_median", "order"]},
     )
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 def main(argv=None) -> int:

@@ -65,6 +65,7 @@ from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import default_schemes, exact_truths, peer_schemes_check, spec_names, study_schemes
 from ..core.style import scheme_style
+from ..core.yamlfile import experiment_loader
 from .mesh_families import FAMILIES, ON_SURFACE, PROJECTED, SURFACES, family_mesh, make_target, random_count
 from .mesh_measures import nonpositive_area, obtuse_share, ring_measures, valence_counts
 from .meshers_findings import findings as _findings
@@ -399,6 +400,10 @@ def _plot(path, summary, surfaces, families, names):
     fig.legend(handles, labels, loc="lower center", ncol=min(8, len(labels)), fontsize=7)
     fig.suptitle("Median error of every Gaussian-curvature scheme on each mesh family (dotted: slope 2)", fontsize=10)
     save_figure(fig, path, tight_layout={"rect": (0, 0.07, 1, 0.97)})
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("meshers", Config, compute)

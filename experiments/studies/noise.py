@@ -91,6 +91,7 @@ from ..core.random_spheres import sphere_edge_length, sphere_exact, sphere_mesh
 from ..core.report import fmt, md_table
 from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import exact_truths, spec_names, styles
+from ..core.yamlfile import experiment_loader
 
 SETTINGS = ("regular", "sphere")
 
@@ -610,6 +611,10 @@ def _findings(cfg, summary, levels, schemes) -> str:
     und = int(summary["n_undefined"].sum())
     lines.append(f"Undefined values (degenerate noisy rings) over all levels and cases: {und}.")
     return "\n".join(lines)
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("noise", Config, compute)

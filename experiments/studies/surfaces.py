@@ -49,6 +49,7 @@ from ..core.plots import mpl, save_figure
 from ..core.report import fmt, md_table
 from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import exact_truths, spec_names, styles
+from ..core.yamlfile import experiment_loader
 
 SURFACES = ("ellipsoid", "torus")
 STATS = ("mean", "trimmed_mean", "median", "p95", "p99", "max")
@@ -451,6 +452,10 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
         + "."
     )
     return "\n".join(lines)
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("surfaces", Config, compute)

@@ -60,6 +60,7 @@ from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import exact_truths, spec_names, styles
+from ..core.yamlfile import experiment_loader
 
 
 def _range_check(x):
@@ -385,6 +386,10 @@ def _plot(path, lv, summary, schemes):
     ax.set_title("valence 6, parallelogram criterion (Theorem 4.1)")
     ax.legend(fontsize=7)
     save_figure(fig, path)
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("theorem41", Config, compute)

@@ -68,6 +68,7 @@ from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import spec_names
 from ..core.sweep import sweep_means, sweep_regular
+from ..core.yamlfile import experiment_loader
 
 SURFACES = ("quadratic", "cubic")
 
@@ -395,6 +396,10 @@ def _plot(path, lv, pairs, kinds, schemes):
         ax.set_title(f"{kind} patches: two-valence K (solid)" + (f" vs {ref} (dotted)" if ref else ""), fontsize=9)
         ax.legend(fontsize=6, ncol=2)
     save_figure(fig, path)
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("twomesh", Config, compute)

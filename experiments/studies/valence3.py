@@ -92,6 +92,7 @@ from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import spec_names
 from ..core.sweep import sweep_means, sweep_regular
+from ..core.yamlfile import experiment_loader
 from .valence3_report import _findings, _plot, _plot_sphere, _readings_text
 from .valence3_sphere import THETA3, _sphere_text, sphere_study
 
@@ -455,6 +456,10 @@ def compute(cfg: dict) -> Outcome:
         seeds={"master": cfg["seed"], "tasks": seeds[:-1], "ambiguity": seeds[-1], "sphere": sph_seeds},
         extra={"experiment": "valence3", "B3_over_eta2": B3},
     )
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("valence3", Config, compute)

@@ -213,7 +213,7 @@ def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale):
     assert rc == 2 and len(err) == 1 and f"{path}: coefficients.scale: {float(scale):.3g} is outside" in err[0]
     assert not (tmp_path / "out").exists()
     # ... and compute itself, given such a scale anyway, still does not crash: finite results or none at all.
-    cfg = table1.load_table1_config(_table1_config(tmp_path, "10.0"))
+    cfg = table1.load_config(_table1_config(tmp_path, "10.0"))
     cfg["coefficients"]["scale"] = float(scale)
     out = table1.compute(cfg)
     if scale == "1e50":
@@ -379,4 +379,4 @@ def test_twomesh_duplicate_pair_and_table2_huge_resamples_are_config_errors(tmp_
     assert load_config(p, twomesh.Config)["pairs"] == [[5, 6], [6, 8]]
     p.write_text("schemes: [G2]\nbootstrap: {resamples: 1180591620717411303424}\n")
     with pytest.raises(ConfigError, match=r"c.yaml: bootstrap.resamples: must be <= 100000"):
-        table2.load(p)
+        table2.load_config(p)

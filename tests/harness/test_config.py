@@ -160,8 +160,7 @@ def test_every_shipped_config_is_valid():
     for folder in (root / "configs", root / "tests" / "smoke"):
         for p in sorted(folder.glob("*.yaml")):
             mod = import_module(experiment_module(p.stem.replace("table2_large", "table2")))
-            load = getattr(mod, "load_table1_config", None) or getattr(mod, "load", None)
-            cfg = load(p) if load is not None else load_config(p, mod.Config)
+            cfg = mod.load_config(p)
             assert isinstance(cfg, dict) and cfg, p
 
 

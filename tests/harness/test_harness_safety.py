@@ -518,7 +518,7 @@ def test_table1_sizes_are_bounded_naming_the_key(text, msg, tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text(f"schemes: [G1, G2, G3, G4, G4_mixed, G5, H1]\n{text}")
     with pytest.raises(ConfigError) as exc:
-        T.load_table1_config(p)
+        T.load_config(p)
     assert msg in str(exc.value) and str(p) in str(exc.value)
     assert "l1: must be finite" not in str(exc.value)
 
@@ -534,7 +534,7 @@ def test_table1_sizes_are_bounded_naming_the_key(text, msg, tmp_path):
 )
 def test_table2_sizes_and_fit_finest_are_checked_naming_the_key(data, msg):
     with pytest.raises(ConfigError, match=re.escape(msg)):
-        T2.check_config(T2.validate(dict({"schemes": ["G2"], "g5_starts": False}, **data), T2.schema(), "t.yaml"), "t.yaml")
+        T2.load_config(dict({"schemes": ["G2"], "g5_starts": False}, **data), "t.yaml")
 
 
 def test_bounds_in_the_other_experiments_name_the_key(tmp_path):
@@ -603,10 +603,9 @@ def test_missing_published_file_names_its_key(tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text(TINY1.replace(str(ROOT / "configs/published/table1.yaml"), str(tmp_path / "nope.yaml")))
     with pytest.raises(ConfigError, match=f"{p}: published: no such file {tmp_path / 'nope.yaml'}"):
-        T.load_table1_config(p)
+        T.load_config(p)
     with pytest.raises(ConfigError, match="published: no such file"):
-        T2.check_config(T2.validate({"schemes": ["G2"], "g5_starts": False, "published": str(tmp_path / "x.yaml")},
-                                    T2.schema(), "t.yaml"), "t.yaml")
+        T2.load_config({"schemes": ["G2"], "g5_starts": False, "published": str(tmp_path / "x.yaml")}, "t.yaml")
 
 
 @pytest.mark.parametrize(
@@ -621,7 +620,7 @@ def test_table1_values_no_longer_silently_accepted(extra, msg, tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text(TINY1 + extra)
     with pytest.raises(ConfigError, match=re.escape(msg)):
-        T.load_table1_config(p)
+        T.load_config(p)
 
 
 def test_scheduler_without_dask_is_refused_for_every_cli_experiment(tmp_path, capsys):

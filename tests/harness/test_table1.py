@@ -54,7 +54,7 @@ def tiny_output(tmp_path_factory):
     d = tmp_path_factory.mktemp("table1_tiny")
     cfg_path = _tiny_config(d)
     out = d / "res"
-    T.run(T.load_table1_config(cfg_path), out, config_path=str(cfg_path))
+    T.run(T.load_config(cfg_path), out, config_path=str(cfg_path))
     return out
 
 
@@ -95,7 +95,7 @@ def test_config_errors_name_key_and_file(tmp_path, text, key):
         text = "schemes: [G2, G5]\n" + text  # the required key
     p = _write(tmp_path, text)
     with pytest.raises(ConfigError) as exc:
-        T.load_table1_config(p)
+        T.load_config(p)
     msg = str(exc.value)
     assert key in msg
     assert str(p) in msg
@@ -103,7 +103,7 @@ def test_config_errors_name_key_and_file(tmp_path, text, key):
 
 
 def test_default_config_loads_and_matches_defaults():
-    cfg = T.load_table1_config("configs/table1.yaml")
+    cfg = T.load_config("configs/table1.yaml")
     assert cfg["valences"] == list(range(3, 11))
     assert cfg["M"] == 10_000
     assert list(T.l1_levels(cfg)) == [2.0**-k for k in range(3, 13)]
@@ -157,7 +157,7 @@ def _numbers(cfg):
 
 
 def test_identical_for_n_jobs_and_backends(tiny):
-    cfg = T.load_table1_config(tiny)
+    cfg = T.load_config(tiny)
     e1, eta1 = _numbers(cfg)
     assert e1.shape == (2, 4, 4, 30)
     for backend, n_jobs in (("threading", 2), ("loky", 2), ("loky", 1)):
@@ -172,7 +172,7 @@ def test_identical_for_n_jobs_and_backends(tiny):
 
 def test_identical_with_dask_local_cluster(tiny):
     pytest.importorskip("dask.distributed")
-    cfg = T.load_table1_config(tiny)
+    cfg = T.load_config(tiny)
     e1, _ = _numbers(cfg)
     e2, _ = _numbers(dict(cfg, backend="dask", scheduler=None))
     np.testing.assert_array_equal(e1, e2)
@@ -196,7 +196,7 @@ def test_run_writes_every_output(tiny_output):
 
 
 def test_atomic_output_keeps_previous_results_on_failure(tiny, tiny_output, tmp_path, monkeypatch):
-    cfg = T.load_table1_config(tiny)
+    cfg = T.load_config(tiny)
     out = tmp_path / "res"
     shutil.copytree(tiny_output, out)  # a previous table1 output (the harness only replaces its own outputs)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
@@ -345,7 +345,7 @@ def test_g5_converges_for_valence_5_to_8_and_g2_only_at_6(tmp_path):
         "levels: {coarsest: 0.0078125, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
         "symmetry_check: {enabled: false}\nbackend: sequential\n",
     )
-    cfg = T.load_table1_config(p)
+    cfg = T.load_config(p)
     res = T.sample(cfg)
     sm = T.analyse(res, cfg, {}).set_index(["valence", "scheme"])
     for n in (5, 6, 7, 8):
@@ -364,7 +364,7 @@ def test_cubic_terms_give_linear_order_at_valence_5_only(tmp_path):
         "levels: {coarsest: 0.0078125, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
         "symmetry_check: {enabled: false}\nbackend: sequential\n",
     )
-    cfg = T.load_table1_config(p)
+    cfg = T.load_config(p)
     sm = T.analyse(T.sample(cfg), cfg, {}).set_index(["valence", "scheme"])
     assert sm.loc[(5, "G5"), "order"] == pytest.approx(1.0, abs=0.15)
     assert sm.loc[(7, "G5"), "order"] == pytest.approx(2.0, abs=0.15)
@@ -374,7 +374,7 @@ def test_cubic_terms_give_linear_order_at_valence_5_only(tmp_path):
 
 
 def _summary_of(tmp_path, text, name="c.yaml"):
-    cfg = T.load_table1_config(_write(tmp_path, text, name))
+    cfg = T.load_config(_write(tmp_path, text, name))
     res = T.sample(cfg)
     return cfg, res, T.analyse(res, cfg, T.load_published(PUBLISHED))
 
@@ -425,7 +425,7 @@ def test_g4_area_evidence_at_valence_4(tmp_path):
     from pathlib import Path
 
     pub_path = Path(__file__).resolve().parents[2] / PUBLISHED
-    cfg = T.load_table1_config(_write(tmp_path, (
+    cfg = T.load_config(_write(tmp_path, (
         "valences: [4]\nschemes: [G2, G4, G4_mixed]\nM: 200\nchunk: 200\n"
         "levels: {coarsest: 0.0078125, n_levels: 6, ratio: 0.5}\nfit: {n_finest: 3}\n"
         f"symmetry_check: {{enabled: false}}\nbackend: sequential\npublished: {pub_path}\n")))
@@ -469,7 +469,7 @@ def test_a_plugin_scheme_gets_every_column_of_a_builtin(tmp_path, monkeypatch):
     text = (RATIO_RUN % pub_path).replace(
         "schemes: [G1, G2, G4, G5]",
         "schemes: [G1, G2, G5, H1, c_plugin_table1:my_g1, c_plugin_table1:my_h, c_plugin_table1:my_h_signed]")
-    cfg = T.load_table1_config(_write(tmp_path, text))
+    cfg = T.load_config(_write(tmp_path, text))
     assert cfg["schemes"][-3:] == ["my_g1", "my_h", "my_h_signed"]
     out = tmp_path / "res"
     T.run(cfg, out)
@@ -500,7 +500,7 @@ HANDWRITTEN = "tests.plugins.handwritten:"
 def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tmp_path):
     # Issue 9: a hand-written G1 gives G1's numbers, an estimates="H" copy H1's, and a mesh-level
     # mixed-area scheme (run on fan meshes) G4_mixed's, cell by cell.
-    cfg = T.load_table1_config(_write(tmp_path, (
+    cfg = T.load_config(_write(tmp_path, (
         "valences: [3, 4, 5, 6]\nschemes: [G1, H1, G4_mixed, "
         f"{HANDWRITTEN}G1_copy, {HANDWRITTEN}H1_copy, {HANDWRITTEN}G4_mixed_mesh]\nM: 60\nchunk: 30\n"
         "levels: {coarsest: 0.0078125, n_levels: 3, ratio: 0.5}\nfit: {n_finest: 3}\n"
@@ -520,14 +520,14 @@ def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, c
     text = TINY.replace("valences: [5, 6]", "valences: [4, 5]") % (
         __import__("pathlib").Path(__file__).resolve().parents[2] / PUBLISHED) + 'calibration_cells: ["4:G2", "4:G5"]\n'
     p = _write(tmp_path, text)
-    assert T.load_table1_config(p)["calibration_cells"] == ["4:G2", "4:G5"]
+    assert T.load_config(p)["calibration_cells"] == ["4:G2", "4:G5"]
     # make table1 SCHEMES="G1 G2": the G5 cell does not occur, no error; in the file itself it would be one.
     rc = T.main(["--config", str(p), "--out", str(tmp_path / "out"), "--schemes", "G1", "G2"])
     assert rc == 0, capsys.readouterr().err
     sm = pd.read_csv(tmp_path / "out" / "summary.csv").set_index(["valence", "scheme"])
     assert sm.loc[(4, "G2"), "verdict"] == "calibration cell" and set(sm.index.get_level_values(1)) == {"G1", "G2"}
     with pytest.raises(ConfigError, match="names scheme G5, which is not run"):
-        T.load_table1_config(_write(tmp_path, text.replace("schemes: [G1, G2, G5, H1]", "schemes: [G1, G2]"), "d.yaml"))
+        T.load_config(_write(tmp_path, text.replace("schemes: [G1, G2, G5, H1]", "schemes: [G1, G2]"), "d.yaml"))
 
 
 @pytest.mark.parametrize("cubic, msg", [
@@ -539,4 +539,4 @@ def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tiny_output
     assert_refused(T, tiny_output, tiny.read_text().replace("symmetry_check: {enabled: false}",
                                                             f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"), msg)
     ok = tiny.read_text().replace("symmetry_check: {enabled: false}", "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
-    assert T.load_table1_config(_write(tmp_path, ok, "ok.yaml"))["symmetry_check"]["cubic_scale"] == 1000.0
+    assert T.load_config(_write(tmp_path, ok, "ok.yaml"))["symmetry_check"]["cubic_scale"] == 1000.0

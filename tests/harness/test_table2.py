@@ -25,7 +25,7 @@ SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
 
 
 def _cfg(d, source="<dict>"):
-    return t2.from_dict({"schemes": SCHEMES, **d}, source)
+    return t2.load_config({"schemes": SCHEMES, **d}, source)
 
 
 # --- config ----------------------------------------------------------------------
@@ -33,14 +33,14 @@ def _cfg(d, source="<dict>"):
 
 @pytest.mark.parametrize("name", ["table2.yaml", "table2_large.yaml"])
 def test_shipped_configs_are_valid(name):
-    cfg = t2.load(ROOT / "configs" / name)
+    cfg = t2.load_config(ROOT / "configs" / name)
     assert len(cfg["trials"]) == len(cfg["N"])
     assert set(cfg["schemes"]) <= set(curvature.list_schemes())
     assert cfg["trials"] == [100] * 5 or name != "table2.yaml"  # issue 13: at least 100 trials per N
 
 
 def test_default_config_matches_the_paper_sizes():
-    cfg = t2.load(ROOT / "configs" / "table2.yaml")
+    cfg = t2.load_config(ROOT / "configs" / "table2.yaml")
     pub = rep.load_published(ROOT / "configs" / "published" / "table2.yaml")
     assert cfg["N"] == list(pub.index)
 
@@ -93,7 +93,7 @@ def test_bad_config_messages_are_precise(bad, message):
 
 def test_schemes_key_is_required():
     with pytest.raises(ConfigError, match="schemes"):
-        t2.from_dict({"N": [30]}, "cfg.yaml")
+        t2.load_config({"N": [30]}, "cfg.yaml")
 
 
 def test_cli_bad_config_exits_nonzero_with_one_line(tmp_path, capsys):
@@ -338,7 +338,7 @@ TINY = {"N": [20, 60], "trials": [3, 2], "schemes": ["G1", "G2", "G4", "G4_mixed
 
 
 def _run(tmp_path, name, **over):
-    cfg = t2.from_dict({**TINY, **over}, f"{name}.yaml")
+    cfg = t2.load_config({**TINY, **over}, f"{name}.yaml")
     return t2.run(cfg, tmp_path / name, progress=False)
 
 
@@ -433,7 +433,7 @@ def my_h(rings):
 def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
     (tmp_path / "c_plugin_table2.py").write_text(PLUGIN)
     monkeypatch.syspath_prepend(str(tmp_path))
-    cfg = t2.from_dict({**TINY, "schemes": ["G2", "c_plugin_table2:my_g2", "H1", "c_plugin_table2:my_h", "G5"],
+    cfg = t2.load_config({**TINY, "schemes": ["G2", "c_plugin_table2:my_g2", "H1", "c_plugin_table2:my_h", "G5"],
                         "published": str(ROOT / "configs" / "published" / "table2.yaml"), "N": [30, 100],
                         "trials": [3, 2], "figure_max_n": 0, "backend": "sequential", "n_jobs": 1},
                        "plugin.yaml")
@@ -458,7 +458,7 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
 
 def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tmp_path):
     h = "tests.plugins.handwritten:"
-    cfg = t2.from_dict({**TINY, "schemes": ["G1", "H1", "G4_mixed", h + "G1_copy", h + "H1_copy", h + "G4_mixed_mesh"],
+    cfg = t2.load_config({**TINY, "schemes": ["G1", "H1", "G4_mixed", h + "G1_copy", h + "H1_copy", h + "G4_mixed_mesh"],
                         "figure_max_n": 0, "g5_starts": False, "backend": "sequential", "n_jobs": 1}, "hw.yaml")
     out = t2.run(cfg, tmp_path / "hw", progress=False)
     w = pd.read_csv(out / "errors.csv").pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
