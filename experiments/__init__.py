@@ -1,23 +1,29 @@
 """The experiment harness: one protocol, laid out by role.
 
-    configs/<name>.yaml --load_config(Config)--> config dict --compute(config)--> Outcome --write_outcome-->
+    configs/<name>.yaml --load_config--> config dict --compute(config)--> Outcome --write_outcome-->
     results/<name>/
 
 * ``core/``: what every experiment shares: ``config`` (pydantic models and shared field types; the file
-  itself in ``yamlfile``), ``runner`` (seeded parallel tasks, atomic output folders, provenance),
-  ``outcome`` (:class:`~experiments.core.outcome.Outcome`, ``write_outcome``, the command line ``cli``),
-  ``sweep`` (the one regular-vertex sweep), ``fitting`` (power-law fits, the one convergence verdict and
-  "exact to rounding"), ``verdict`` (the one verdict of a scheme against the published or reference schemes),
-  ``report``, ``plots``, ``patches``, ``schemes`` (the surfaces and their exact curvature are the
-  library's :mod:`curvature.generate`);
-* ``paper/``: the paper's tables (``table1``, ``table2`` and their theory/report/plot modules);
-* ``studies/``: the experiments beyond the paper (``counterexample``, ``theorem41``, ``cubic``, ...) and
-  ``compare`` (``make compare``: the scorecard of new schemes).
+  itself, the typed loaders and the one loading convention ``experiment_loader`` in ``yamlfile``), ``runner``
+  (seeded parallel tasks, atomic output folders, provenance), ``outcome``
+  (:class:`~experiments.core.outcome.Outcome`, ``write_outcome``, the command line ``cli``), ``sweep`` (the one
+  regular-vertex sweep), ``random_spheres`` (the one random-sphere protocol of Table 2), ``fitting`` (power-law
+  fits, the one convergence verdict and "exact to rounding"), ``verdict`` (the one verdict of a scheme against the
+  published or reference schemes), ``report`` (the one set of number formatters), ``plots``, ``patches``,
+  ``schemes`` (the surfaces and their exact curvature are the library's :mod:`curvature.generate`);
+* ``paper/``: the paper's tables: ``published`` (the one shape and loader of the published tables), ``table1``
+  (config, compute) with ``table1_sampling``, ``table1_analysis`` (statistics), ``table1_report`` (rendering),
+  ``table1_theory``; ``table2`` (config, trials, compute) with ``table2_analysis`` (statistics),
+  ``table2_tails``, ``table2_report`` (rendering), ``table2_plots``;
+* ``studies/``: the experiments beyond the paper (``counterexample``, ``theorem41``, ``cubic``, ...; the
+  leaderboard with ``leaderboard_tasks``, ``leaderboard_tuning``, ``leaderboard_report``; valence3 with
+  ``valence3_sphere``, ``valence3_report``) and ``compare`` (``make compare``: the scorecard of new schemes).
 
-Every experiment module exposes ``Config`` (its model), ``compute(config) -> Outcome`` and
-``main = cli(name, Config, compute)``; run it through make (``make table1``, ``make experiments``) or
-``python -m experiments.paper.table1`` / ``python -m experiments.studies.<name>``.  A new experiment
-is a module in ``studies/`` with those three names, a ``configs/<name>.yaml`` and a make target; a new
+Every experiment module exposes ``Config`` (its model, cross-key checks as ``model_validator`` s),
+``load_config = experiment_loader(Config[, derive])`` (a path or a mapping -> the checked config dict),
+``compute(config) -> Outcome`` and ``main = cli(name, Config, compute)``; run it through make (``make table1``,
+``make experiments``) or ``python -m experiments.paper.table1`` / ``python -m experiments.studies.<name>``.  A
+new experiment is a module in ``studies/`` with those names, a ``configs/<name>.yaml`` and a make target; a new
 scheme is registered in :mod:`curvature.schemes` (or given as ``package.module:function``).
 """
 

@@ -43,7 +43,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Measure", "Verdict", "compare", "VERDICTS", "verdict_label", "half_unit"]
+__all__ = ["Measure", "Verdict", "compare", "VERDICTS", "verdict_label", "half_unit", "rank_key"]
+
+
+def rank_key(errors):
+    """The key that ranks errors (a pandas Series): ``log10`` rounded to 9 decimals, so that errors equal to 1e-9
+    relative (G2, G3, G4: one number by three formulas) share a rank (``rank(method="min")``); NaN for errors <= 0."""
+    return np.round(np.log10(errors.where(errors > 0)), 9)
 
 
 def half_unit(p: float, digits: int = 4) -> float:

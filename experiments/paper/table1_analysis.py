@@ -23,7 +23,7 @@ from ..core.fitting import (
     sign_hint,
 )
 from ..core.runner import derive_seeds
-from ..core.verdict import Measure, compare
+from ..core.verdict import Measure, compare, rank_key
 from . import published as published_tables
 from . import table1_theory as theory
 from .table1_sampling import FAMILIES, _draw, errors_frame, sample
@@ -463,7 +463,7 @@ def ranking(summary: pd.DataFrame) -> pd.DataFrame:
     """
     d = summary[["valence", "scheme", "limit"]].copy()
     d["estimates"] = [str(curvature.get_scheme(s).estimates) for s in d.scheme]
-    d["key"] = np.round(np.log10(d["limit"].where(d["limit"] > 0)), 9)
+    d["key"] = rank_key(d["limit"])
     d["rank"] = d.groupby(["estimates", "valence"])["key"].rank(method="min")
     rows = []
     for s, g in d.groupby("scheme", sort=False):

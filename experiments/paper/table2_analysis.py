@@ -55,7 +55,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.fitting import at_rounding, bootstrap_mean_ci, fit_power_law
-from ..core.verdict import Measure, compare, half_unit
+from ..core.verdict import Measure, compare, half_unit, rank_key
 from . import published as published_tables
 
 __all__ = [
@@ -439,7 +439,7 @@ def ranking(summary: pd.DataFrame) -> pd.DataFrame:
     })
     d = d.sort_values(["estimates", "error"], na_position="last", kind="stable")
     # Equal to 1e-9 (G2, G3, G4 are one number by three formulas): one rank.
-    key = np.round(np.log10(d["error"].where(d["error"] > 0)), 9)
+    key = rank_key(d["error"])
     d.insert(0, "rank", key.groupby(d["estimates"]).rank(method="min").astype("Int64"))
     d["vs_best"] = d["error"] / d.groupby("estimates")["error"].transform("min")
     d = d.reset_index(drop=True)[cols]
