@@ -256,27 +256,13 @@ def table1_rows(run: dict) -> list[dict]:
                 for p in peers.itertuples()]
         ours = Measure(r.scheme, r.limit, converges=bool(r.converges), exact=bool(r.exact))
         vr = compare(ours, refs, what="reference")
-        rows.append(
-            dict(
-                protocol="table1",
-                cell=f"n={r.valence}",
-                scheme=r.scheme,
-                estimates=est,
-                error=r.limit,
-                lo=np.nan,
-                hi=np.nan,
-                order=r.order,
-                converges=bool(r.converges),
-                exact=bool(r.exact),
-                rank=_rank(r.limit, peers.limit),
-                vs_references=vr.verdict,
-                best_reference=vr.best or "",
-                ratio_to_best_reference=vr.ratio,
-                vs_published=r.published_verdict or r.verdict,
-                best_published=r.published_verdict_best,
-                hint=sign_hint(r.limit, r.truth_scale, orientation_signed(r.scheme)) if not r.converges else None,
-            )
-        )
+        rows.append(dict(protocol="table1", cell=f"n={r.valence}", scheme=r.scheme, estimates=est,
+                         error=r.limit, lo=np.nan, hi=np.nan, order=r.order, converges=bool(r.converges),
+                         exact=bool(r.exact), rank=_rank(r.limit, peers.limit), vs_references=vr.verdict,
+                         best_reference=vr.best or "", ratio_to_best_reference=vr.ratio,
+                         vs_published=r.published_verdict or r.verdict, best_published=r.published_verdict_best,
+                         hint=(sign_hint(r.limit, r.truth_scale, orientation_signed(r.scheme))
+                               if not r.converges else None)))
     return rows
 
 
