@@ -118,8 +118,15 @@ def listed(wanted, names) -> list:
 
 
 def register_peers() -> None:
-    """Register the peer adapters (:mod:`curvature.peers`; the ``curvature.schemes`` entry points do it too)."""
-    import curvature.peers  # noqa: F401  (registers on import)
+    """Register the peer adapters (:mod:`curvature.peers` registers them on import; the ``curvature.schemes`` entry
+    points import it too).  Idempotent, and again after a registry was emptied of them (the module then imported
+    already: it is reloaded, which the registry accepts as the same definitions)."""
+    import importlib
+
+    import curvature.peers as peers
+
+    if not set(peers.PEERS) <= set(curvature.list_schemes(estimates=...)):
+        importlib.reload(peers)
 
 
 def default_schemes() -> list[str]:
