@@ -250,8 +250,8 @@ class Config(Runner):
 
 # --- speed ---------------------------------------------------------------------------------------------------------
 def _time_once(rec, v, f) -> float:
-    from curvature.peers import clear_cache
     from curvature.evaluate import readonly_inputs
+    from curvature.peers import clear_cache
 
     clear_cache()
     args = readonly_inputs((v, f))  # as every scheme call: a plugin cannot change the mesh the next one times
