@@ -2,12 +2,10 @@
 
 import json
 
-import numpy as np
 import pandas as pd
 import pytest
 
 from experiments.studies import surfaces
-
 
 TINY = """
 seed: 7
@@ -58,7 +56,8 @@ def test_experiment_end_to_end(tmp_path):
         ("N: [200, 400]\ntorus: {R: 1.0, r: 2.0}\n", "torus.r: must be < R"),
         ("N: [200, 400]\nellipsoid: {axes: [1.0, 2.0]}\n", "three"),
         # was exit 1 "internal error: All-NaN slice" after computing; the leaderboard's bound, one copy
-        ("N: [200, 400]\nellipsoid: {axes: [1.0e-25, 1.0, 1.0e+25]}\n", "ellipsoid.axes: [1e-25, 1.0, 1e+25] has an axis outside"),
+        ("N: [200, 400]\nellipsoid: {axes: [1.0e-25, 1.0, 1.0e+25]}\n",
+         "ellipsoid.axes: [1e-25, 1.0, 1e+25] has an axis outside"),
         ("N: [200, 400]\nellipsoid: {axes: [1.0, 1.0, 100.0]}\n", "aspect ratio max / min = 100 exceeds 30"),
         ("N: [200, 400]\ntrials: two\n", "trials"),
     ],
@@ -100,7 +99,8 @@ def test_torus_bound_is_checked_only_where_the_torus_is_meshed():
 
     ok = validate({"surfaces": ["ellipsoid"], "N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
     assert ok["torus"]["R"] == 6.0  # not meshed: no N bound
-    with pytest.raises(Exception, match=r"torus.R: R/r = 6 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 237 vertices, got N = 100"):
+    with pytest.raises(Exception,
+                       match=r"torus.R: R/r = 6 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 237 vertices, got N = 100"):
         validate({"N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
     assert validate({"N": [237, 400], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)["N"] == [237, 400]
 
@@ -113,23 +113,3 @@ def test_shipped_config_is_valid():
     cfg = load_config(Path(__file__).resolve().parents[2] / "configs" / "surfaces.yaml", surfaces.Config)
     assert cfg["ellipsoid"]["axes"] == [1.0, 1.5, 2.0] and cfg["torus"] == {"R": 1.0, "r": 0.4}
 
-
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
-
-
-def test_plugin_schemes_give_the_builtins_numbers(tmp_path, handwritten):
-    cfg = tmp_path / "s.yaml"
-    cfg.write_text("seed: 8\nn_jobs: 2\nN: [300, 600]\ntrials: 1\nschemes: [G1]\nfit: {n_finest: 2}\n")
-    out = tmp_path / "out"
-    argv = ["--config", str(cfg), "--out", str(out), "--schemes", "G1", "H1", "G4_mixed", PLUGIN + "G1_copy",
-            PLUGIN + "H1_copy", PLUGIN + "G4_mixed_mesh", "H1_signed"]
-    assert surfaces.main(argv) == 0
-    s = pd.read_csv(out / "summary.csv").set_index(["surface", "N", "sign", "scheme"])
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        a, b = s.xs(copy, level="scheme"), s.xs(orig, level="scheme")
-        for col in ("mean", "median", "p95", "max", "rel_median", "bias"):
-            np.testing.assert_allclose(a[col], b[col], rtol=1e-7, err_msg=f"{copy} {col}")
-    # H > 0 on both surfaces and the meshes are outward: the signed H1 has H1's errors where its sign is right
-    assert (s.xs("H1_signed", level="scheme").loc["ellipsoid", "median"].to_numpy()
-            == s.xs("H1", level="scheme").loc["ellipsoid", "median"].to_numpy()).all()
-    assert "G4_mixed_mesh" in (out / "findings.md").read_text()

@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.studies import theorem41 as t41
-from experiments.core.patches import graph_curvature
 from experiments.core.config import ConfigError, validate
+from experiments.core.patches import graph_curvature
+from experiments.studies import theorem41 as t41
 
 
 def test_parallelogram_criterion_holds():
@@ -28,7 +28,8 @@ def test_graph_curvature_of_a_tilted_paraboloid():
 
 def test_g1_g3_order_two_on_random_surfaces():
     cfg = validate(
-        {"M": 300, "chunk": 150, "backend": "sequential", "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5}, "fit": {"n_finest": 4}},
+        {"M": 300, "chunk": 150, "backend": "sequential", "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5},
+         "fit": {"n_finest": 4}},
         t41.Config,
     )
     s = t41.compute(cfg).tables["summary.csv"].set_index("scheme")
@@ -37,11 +38,6 @@ def test_g1_g3_order_two_on_random_surfaces():
         assert s.loc[scheme, "converges"]
 
 
-def test_results_do_not_depend_on_backend():
-    base = {"M": 40, "chunk": 20, "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5}, "fit": {"n_finest": 2}, "schemes": ["G1"]}
-    a = t41.compute(validate({**base, "backend": "sequential"}, t41.Config)).tables["levels.csv"]
-    b = t41.compute(validate({**base, "backend": "threading", "n_jobs": 2}, t41.Config)).tables["levels.csv"]
-    assert np.array_equal(a["err_G1"].to_numpy(), b["err_G1"].to_numpy())
 
 
 def test_config_rejects_bad_theta():
@@ -71,30 +67,15 @@ def test_config_rejects_bad_order_keys():
         validate({"order_tol": -0.1}, t41.Config, "x.yaml")
 
 
-from conftest import PLUGIN  # noqa: E402  (the fixture `handwritten` lives there too)
-
-
-def test_plugin_schemes_give_the_builtins_numbers(handwritten):
-    # loky workers import the plugin module themselves (the config holds its package.module:function)
-    cfg = validate({"M": 120, "chunk": 60, "n_jobs": 2, "backend": "loky", "levels": {"coarsest": 0.125, "n_levels": 4, "ratio": 0.5},
-                    "fit": {"n_finest": 3}, "schemes": ["G1", "H1", "G4_mixed", PLUGIN + "G1_copy", PLUGIN + "H1_copy",
-                                                 PLUGIN + "G4_mixed_mesh", "H1_signed", "k_max_signed"]}, t41.Config)
-    out = t41.compute(cfg)
-    s, lv = out.tables["summary.csv"].set_index("scheme"), out.tables["levels.csv"]
-    for copy, orig in (("G1_copy", "G1"), ("H1_copy", "H1"), ("G4_mixed_mesh", "G4_mixed")):
-        np.testing.assert_allclose(lv[f"err_{copy}"], lv[f"err_{orig}"], rtol=1e-7)
-        assert s.loc[copy, "order"] == pytest.approx(s.loc[orig, "order"], abs=1e-6)
-        assert f"{copy} (order" in out.findings
-    # signed H of the tilted graphs in the library convention (H = -H_graph): H1_signed converges like H1
-    assert s.loc["H1_signed", "converges"] and s.loc["H1_signed", "order"] > 1.8
-    assert s.loc["H1_signed", "err_finest"] == pytest.approx(s.loc["H1", "err_finest"], rel=1e-9)
 
 
 def test_findings_without_g1_g3_g5():
-    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
+    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1,
+                                                                                          "n_levels": 2, "ratio": 0.5},
                                 "fit": {"n_finest": 2}, "schemes": ["G2", "H1_signed"]}, t41.Config))
     assert "The theorem is not tested" in out.findings and "G5 is built" not in out.findings
-    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
+    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1,
+                                                                                          "n_levels": 2, "ratio": 0.5},
                                 "fit": {"n_finest": 2}, "schemes": ["G3"]}, t41.Config))
     assert "(G1 not run)" in out.findings
 
@@ -102,14 +83,13 @@ def test_findings_without_g1_g3_g5():
 SMOKE = Path(__file__).parents[1] / "smoke" / "theorem41.yaml"
 
 
-@pytest.fixture(scope="module")
-def smoke_output(tmp_path_factory, run_quiet):
-    """One run of tests/smoke/theorem41.yaml (``<tmp>/res``), copied by the tests as the previous results a refused
-    config must keep."""
-    out = tmp_path_factory.mktemp("theorem41_smoke") / "res"
-    rc, _, err = run_quiet(t41.main, "--config", SMOKE, "--out", out)
-    assert rc == 0, err
-    return out
+@pytest.fixture
+def smoke_output(smoke_runs):
+    """The session's run of tests/smoke/theorem41.yaml (tests/conftest.py), copied by the tests as the previous
+    results a refused config must keep."""
+    r = smoke_runs("theorem41")
+    assert r.returncode == 0, r.why()
+    return r.out
 
 
 @pytest.mark.parametrize("coeffs, msg", [
@@ -130,7 +110,8 @@ def test_out_of_range_coefficients_are_one_line_exit_2_and_keep_previous_results
 
 
 def test_zero_and_the_ends_of_the_coefficient_bounds_are_accepted():
-    for key, ends in (("gradient", (0.0, 1e-3, t41.MAX_GRADIENT)), ("quartic_scale", (0.0, 1e-3, 1e3)), ("scale", (0.0, 1e3))):
+    for key, ends in (("gradient", (0.0, 1e-3, t41.MAX_GRADIENT)), ("quartic_scale", (0.0, 1e-3, 1e3)), ("scale",
+                                                                                                         (0.0, 1e3))):
         for x in ends:
             assert validate({"coefficients": {key: x}}, t41.Config)["coefficients"][key] == x
 

@@ -22,14 +22,20 @@ import pandas as pd
 import pytest
 
 from curvature._progress import without_progress
+from experiments.core.config import ConfigError, Model, Runner, load_config
+from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
+from experiments.core.runner import (
+    TEMP_MARKER,
+    OutputError,
+    RunError,
+    atomic_output_dir,
+    check_output_dir,
+    clean_stale_temps,
+    effective_n_jobs,
+    run_tasks,
+)
 from experiments.paper import table1 as T
 from experiments.paper import table2 as T2
-from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
-from experiments.core.config import ConfigError, Model, Runner, load_config
-from experiments.core.runner import (
-    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, clean_stale_temps, effective_n_jobs,
-    run_tasks, write_provenance,
-)
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
@@ -42,6 +48,7 @@ chunk: 8
 levels: {{coarsest: 0.015625, n_levels: 4, ratio: 0.5}}
 fit: {{n_finest: 3, min_order: 0.5}}
 symmetry_check: {{enabled: false}}
+level_scan: {{enabled: false}}
 published: {ROOT / "configs/published/table1.yaml"}
 seed: 7
 n_jobs: 1
@@ -174,6 +181,7 @@ with atomic_output_dir({final!r}, "demo") as tmp:
 """
 
 
+@pytest.mark.slow  # SIGKILL to a subprocess
 def test_temp_folder_of_a_killed_run_is_removed_by_the_next_run_and_nothing_else(tmp_path):
     final = tmp_path / "res"
     p = subprocess.run([PY, "-c", _KILLED_WRITER.format(root=str(ROOT), final=str(final))])
@@ -281,6 +289,7 @@ def _wait_gone(pids, timeout=10.0):
     return [w for w in pids if _alive(w)]
 
 
+@pytest.mark.slow  # SIGKILL to a subprocess and its loky workers
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
 def test_loky_workers_die_when_the_main_process_is_killed(tmp_path):
     p, workers = _start_loky_parent(tmp_path)
@@ -292,6 +301,7 @@ def test_loky_workers_die_when_the_main_process_is_killed(tmp_path):
     assert not left
 
 
+@pytest.mark.slow  # signals to subprocesses, a dask cluster
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
 @pytest.mark.parametrize("backend, sig", [("loky", "INT"), ("dask", "INT"), ("loky", "TERM")])
 def test_ctrl_c_or_sigterm_is_one_line_exit_130_143_and_kills_the_workers(backend, sig, tmp_path):
@@ -327,6 +337,7 @@ def test_a_worker_that_dies_is_one_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "demo: a worker process died" in err and "reduce the sizes or n_jobs" in err
 
 
+@pytest.mark.slow  # a subprocess writing into a closed pipe
 def test_broken_pipe_exits_quietly(tmp_path):
     script = textwrap.dedent(f"""
         import sys
@@ -344,6 +355,7 @@ def test_broken_pipe_exits_quietly(tmp_path):
     assert p.returncode == 141 and err == b""
 
 
+@pytest.mark.slow  # subprocesses writing to /dev/full
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
 @pytest.mark.parametrize("args", [["--help"], ["--config", str(ROOT / "tests" / "smoke" / "counterexample.yaml")]])
 def test_a_full_standard_output_is_one_line_saying_so_exit_1(args, tmp_path):
@@ -361,6 +373,7 @@ def test_a_full_standard_output_is_one_line_saying_so_exit_1(args, tmp_path):
         assert (out / "provenance.json").is_file() and _temps(tmp_path) == []
 
 
+@pytest.mark.slow  # waits for dask's connect timeout
 def test_unreachable_dask_scheduler_is_one_line_within_5_s(tmp_path, capsys):
     pytest.importorskip("dask.distributed")
     with socket.socket() as s:
@@ -438,11 +451,14 @@ def test_default_result_columns_skip_inputs_and_references():
     with pytest.raises(ResultError, match="summary.csv:order, summary.csv:mean is NaN"):
         check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None))
     with pytest.raises(ResultError):  # explicit columns
-        check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None, result_columns={"summary.csv": ["order"]}))
-    check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None, result_columns={"summary.csv": ["eta"]}))
+        check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None,
+                              result_columns={"summary.csv": ["order"]}))
+    check_results(Outcome(tables={"summary.csv": df}, figures={}, findings=None,
+                          result_columns={"summary.csv": ["eta"]}))
 
 
-@pytest.mark.parametrize("extra", ["coefficients: {family: uniform, scale: 1.0e200}\n", "levels: {coarsest: 1.0e300, n_levels: 4, ratio: 0.5}\n"])
+@pytest.mark.parametrize("extra", ["coefficients: {family: uniform, scale: 1.0e200}\n",
+                                   "levels: {coarsest: 1.0e300, n_levels: 4, ratio: 0.5}\n"])
 def test_table1_out_of_range_scales_are_config_errors_and_keep_previous_results(extra, tmp_path, capsys):
     # Before the shared bounds (Levels, Coefficients): "no finite result", exit 1, after computing NaN everywhere.
     good = tmp_path / "good.yaml"
@@ -477,8 +493,10 @@ def test_out_of_range_levels_are_one_line_naming_the_key_exit_2_and_keep_previou
         ("{coarsest: 1.0e300, n_levels: 4, ratio: 0.5}", "levels.coarsest: 1e+300 is outside [1e-08, 100]"),
         ("{coarsest: 1.0e-300, n_levels: 4, ratio: 0.5}", "levels.coarsest: 1e-300 is outside [1e-08, 100]"),
         ("{coarsest: 200.0, n_levels: 4, ratio: 0.5}", "levels.coarsest: 200 is outside [1e-08, 100]"),
-        ("{coarsest: 0.125, n_levels: 4, ratio: 1.0e-300}", "levels: the finest level coarsest x ratio^(n_levels - 1) = 0"),
-        ("{coarsest: 0.125, n_levels: 30, ratio: 0.5}", "levels: the finest level coarsest x ratio^(n_levels - 1) = 2.33e-10"),
+        ("{coarsest: 0.125, n_levels: 4, ratio: 1.0e-300}",
+         "levels: the finest level coarsest x ratio^(n_levels - 1) = 0"),
+        ("{coarsest: 0.125, n_levels: 30, ratio: 0.5}",
+         "levels: the finest level coarsest x ratio^(n_levels - 1) = 2.33e-10"),
     ]:
         bad = tmp_path / "bad.yaml"
         bad.write_text(text.replace(line, f"levels: {levels}"))
@@ -538,10 +556,7 @@ def test_table2_sizes_and_fit_finest_are_checked_naming_the_key(data, msg):
 
 
 def test_bounds_in_the_other_experiments_name_the_key(tmp_path):
-    from experiments.studies import cubic
-    from experiments.studies import noise
-    from experiments.studies import surfaces
-    from experiments.studies import twomesh
+    from experiments.studies import cubic, noise, surfaces, twomesh
 
     cases = [
         (cubic.Config, "valences: [3, 100000]\n", r"valences\[1\]: must be <= 64"),
@@ -650,7 +665,8 @@ def test_schemes_option_replaces_the_list_before_validation(tmp_path, capsys):
 
     out = str(tmp_path / "o")
     assert cli("demo", schema, compute, ["--config", str(p), "--out", out, "--schemes", "G2", "G5"]) == 0
-    assert seen == [["G2", "G5"]] and json.loads((tmp_path / "o" / "provenance.json").read_text())["config"]["schemes"] == ["G2", "G5"]
+    assert seen == [["G2", "G5"]]
+    assert json.loads((tmp_path / "o" / "provenance.json").read_text())["config"]["schemes"] == ["G2", "G5"]
     capsys.readouterr()
     assert cli("demo", schema, compute, ["--config", str(p), "--out", out, "--schemes", "G7"]) == 2
     err = capsys.readouterr().err
@@ -664,7 +680,8 @@ def test_schemes_option_for_an_experiment_without_schemes_says_so(tmp_path, caps
     code = cli("demo", _M, lambda cfg: _outcome(), ["--config", str(p), "--out", str(tmp_path / "o"),
                                                                    "--schemes", "G2"])
     err = capsys.readouterr().err
-    assert code == 2 and err == f"experiments.studies.demo: error: {p}: --schemes: this experiment has no 'schemes' key (its keys: m)\n"
+    assert code == 2 and err == (f"experiments.studies.demo: error: {p}: --schemes: this experiment has no "
+                                 "'schemes' key (its keys: m)\n")
     assert not (tmp_path / "o").exists()
 
 
@@ -680,12 +697,7 @@ def test_table1_takes_schemes_through_the_shared_cli(tmp_path):
 
 
 def test_level_lists_are_bounded_in_every_experiment(tmp_path):
-    from experiments.studies import counterexample
-    from experiments.studies import cubic
-    from experiments.studies import noise
-    from experiments.studies import theorem41
-    from experiments.studies import twomesh
-    from experiments.studies import valence3
+    from experiments.studies import counterexample, cubic, noise, theorem41, twomesh, valence3
 
     many = "{n_levels: 80}"
     for schema, text, key in [

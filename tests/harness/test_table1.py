@@ -2,6 +2,7 @@
 
 import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -9,11 +10,19 @@ import pytest
 
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
-from experiments.paper import table1 as T
 from experiments.core.config import ConfigError
+from experiments.paper import table1 as T
 from experiments.paper.table1_theory import (
-    beta, error_law, has_closed_form, law_quantity, leading_defect, ratio_theory, rho, ring_coefficients,
-    theory_limit_errors, theory_limits,
+    beta,
+    error_law,
+    has_closed_form,
+    law_quantity,
+    leading_defect,
+    ratio_theory,
+    rho,
+    ring_coefficients,
+    theory_limit_errors,
+    theory_limits,
 )
 
 PUBLISHED = "configs/published/table1.yaml"
@@ -26,6 +35,7 @@ chunk: 8
 levels: {coarsest: 0.015625, n_levels: 4, ratio: 0.5}
 fit: {n_finest: 3, min_order: 0.5}
 symmetry_check: {enabled: false}
+level_scan: {enabled: false}
 published: %s
 seed: 7
 n_jobs: 1
@@ -83,7 +93,8 @@ def _write(tmp_path, text, name="c.yaml"):
         ("schemes: [G2, G7]\n", "schemes: scheme: unknown name 'G7'"),
         ("schemes: [G2, area_mixed]\n", "schemes: scheme 'area_mixed': an auxiliary quantity"),
         ("schemes: [G2, not_a_module_zz:f]\n", "schemes: scheme 'not_a_module_zz:f': cannot import module"),
-        ("coefficients: {family: cauchy}\n", "coefficients.family: Input should be 'uniform', 'uniform_positive' or 'normal'"),
+        ("coefficients: {family: cauchy}\n",
+         "coefficients.family: Input should be 'uniform', 'uniform_positive' or 'normal'"),
         ("surface: quartic\n", "surface: Input should be 'quadratic' or 'cubic'"),
         ("backend: mpi\n", "backend: Input should be 'loky'"),
         ("fit: {n_finest: 20}\n", "fit.n_finest: 20 exceeds levels.n_levels"),
@@ -156,20 +167,17 @@ def _numbers(cfg):
     return res["errors"], res["eta"]
 
 
-def test_identical_for_n_jobs_and_backends(tiny):
+def test_the_seed_sets_the_numbers(tiny):
+    # (the same numbers on every backend: tests/harness/test_experiment_contract.py and test_runner.py)
     cfg = T.load_config(tiny)
     e1, eta1 = _numbers(cfg)
     assert e1.shape == (2, 4, 4, 30)
-    for backend, n_jobs in (("threading", 2), ("loky", 2), ("loky", 1)):
-        cfg2 = dict(cfg, backend=backend, n_jobs=n_jobs)
-        e2, eta2 = _numbers(cfg2)
-        np.testing.assert_array_equal(e1, e2)
-        np.testing.assert_array_equal(eta1, eta2)
     # a different seed gives different coefficients
     e3, _ = _numbers(dict(cfg, seed=8))
     assert not np.array_equal(e1, e3)
 
 
+@pytest.mark.slow  # a dask LocalCluster
 def test_identical_with_dask_local_cluster(tiny):
     pytest.importorskip("dask.distributed")
     cfg = T.load_config(tiny)
@@ -187,10 +195,12 @@ def test_run_writes_every_output(tiny_output):
     assert {"errors.csv", "summary.csv", "ratios.csv", "table1.md", "table1.tex", "comparison.md", "convergence.png",
             "provenance.json"} <= names
     ef = pd.read_csv(out / "errors.csv")
-    assert list(ef.columns) == ["valence", "scheme", "level", "l1", "eta", "mean_abs_error", "median_abs_error", "max_abs_error", "n_samples"]
+    assert list(ef.columns) == ["valence", "scheme", "level", "l1", "eta", "mean_abs_error", "median_abs_error",
+                                "max_abs_error", "n_samples"]
     assert len(ef) == 2 * 4 * 4 and (ef.n_samples == 30).all()
     sm = pd.read_csv(out / "summary.csv")
-    assert list(sm.columns[:9]) == ["valence", "scheme", "converges", "order", "constant", "limit", "theory_limit", "published", "verdict"]
+    assert list(sm.columns[:9]) == ["valence", "scheme", "converges", "order", "constant", "limit", "theory_limit",
+                                    "published", "verdict"]
     prov = json.loads((out / "provenance.json").read_text())
     assert prov["wall_time_s"] > 0 and prov["config"]["M"] == 30
 
@@ -382,7 +392,7 @@ def _summary_of(tmp_path, text, name="c.yaml"):
 RATIO_RUN = (
     "valences: [4, 5, 6, 7, 8]\nschemes: [G1, G2, G4, G5]\nM: 200\nchunk: 100\n"
     "levels: {coarsest: 0.00390625, n_levels: 4, ratio: 0.5}\nfit: {n_finest: 3}\n"
-    "symmetry_check: {enabled: false}\nbackend: sequential\npublished: %s\n"
+    "symmetry_check: {enabled: false}\nlevel_scan: {enabled: false}\nbackend: sequential\npublished: %s\n"
 )
 
 
@@ -536,7 +546,50 @@ def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, c
     ("1001.0", "symmetry_check.cubic_scale: 1e+03 is outside [0.001, 1000]"),
 ])
 def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tiny_output, tmp_path, assert_refused, cubic, msg):
-    assert_refused(T, tiny_output, tiny.read_text().replace("symmetry_check: {enabled: false}",
-                                                            f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"), msg)
-    ok = tiny.read_text().replace("symmetry_check: {enabled: false}", "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
+    bad = f"symmetry_check: {{enabled: true, M: 20, cubic_scale: {cubic}}}"
+    assert_refused(T, tiny_output, tiny.read_text().replace("symmetry_check: {enabled: false}", bad), msg)
+    ok = tiny.read_text().replace("symmetry_check: {enabled: false}",
+                                  "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
     assert T.load_config(_write(tmp_path, ok, "ok.yaml"))["symmetry_check"]["cubic_scale"] == 1000.0
+
+
+# --- extreme coefficient scales (from the second hostile-input audit, issue 11: each test failed without its fix) ----
+
+
+def _table1_config(tmp_path: Path, scale: str) -> Path:
+    root = Path(__file__).resolve().parents[2]
+    text = (root / "configs" / "table1.yaml").read_text()
+    for a, b in [("valences: [3, 4, 5, 6, 7, 8, 9, 10]", "valences: [4, 6]"), ("M: 10000", "M: 50"),
+                 ("chunk: 2500", "chunk: 50"), ("n_levels: 10", "n_levels: 4"),
+                 ("symmetry_check: {enabled: true", "symmetry_check: {enabled: false"),
+                 ("n_jobs: 2", "n_jobs: 1"),
+                 ("level_scan: {enabled: true, M: 4000}", "level_scan: {enabled: true, M: 10}"),
+                 ("backend: loky", "backend: sequential"),
+                 ("scale: 10.0, cubic", f"scale: {scale}, cubic")]:
+        assert a in text
+        text = text.replace(a, b)
+    p = tmp_path / "t1.yaml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("scale", ["1e-300", "1e50"])
+def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale):
+    # Before: 1e-300 gave "internal error: ZeroDivisionError" (the n = 4 G2 limit underflows to 0),
+    # 1e50 "internal error: KeyError: 'G4_mixed'" (a scheme NaN everywhere leaves pivot_table).
+    # Now the shared bound of Coefficients refuses both before computing (one line naming the key, exit 2) ...
+    from experiments.core.outcome import ResultError, check_results
+    from experiments.paper import table1
+
+    path = _table1_config(tmp_path, scale)
+    rc = table1.main(["--config", str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.splitlines()
+    assert rc == 2 and len(err) == 1 and f"{path}: coefficients.scale: {float(scale):.3g} is outside" in err[0]
+    assert not (tmp_path / "out").exists()
+    # ... and compute itself, given such a scale anyway, still does not crash: finite results or none at all.
+    cfg = table1.load_config(_table1_config(tmp_path, "10.0"))
+    cfg["coefficients"]["scale"] = float(scale)
+    out = table1.compute(cfg)
+    if scale == "1e50":
+        with pytest.raises(ResultError, match="no finite result"):
+            check_results(out)
