@@ -23,13 +23,22 @@ import numpy as np
 import pandas as pd
 
 from curvature._stdout import (  # shared with the library's CLI
-    StdoutError, print_parser_message, quiet_stdout, require_stdout, writing_stdout,
+    StdoutError,
+    print_parser_message,
+    quiet_stdout,
+    require_stdout,
+    writing_stdout,
 )
 from curvature.schemes import scheme_spec_problem
 
 from .config import ConfigError, config_overrides, load_config
 from .runner import (
-    TEMP_MARKER, OutputError, RunError, atomic_output_dir, check_output_dir, experiment_module,
+    TEMP_MARKER,
+    OutputError,
+    RunError,
+    atomic_output_dir,
+    check_output_dir,
+    experiment_module,
     one_line_showwarning,
     write_provenance,
 )
@@ -214,7 +223,10 @@ def _one_line(exc: BaseException) -> str:
 
 
 #: The packages whose ``raise ValueError(...)`` statements check their input: the library and the experiments.
-_OUR_PACKAGES = (Path(__file__).resolve().parents[1], Path(importlib.util.find_spec("curvature").origin).resolve().parent)
+_OUR_PACKAGES = (
+    Path(__file__).resolve().parents[1],
+    Path(importlib.util.find_spec("curvature").origin).resolve().parent,
+)
 
 
 def raised_to_reject_input(exc: BaseException) -> bool:
@@ -344,8 +356,10 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     parser = _OneLineParser(prog=f"python -m {experiment_module(name)}", description=description)
     parser.add_argument("--config", default=f"configs/{name}.yaml", help="strict YAML config (default: %(default)s)")
     parser.add_argument(
-        "--out", default=f"results/{name}",
-        help="results folder: new, empty, or a previous output of this experiment; replaced atomically (default: %(default)s)",
+        "--out",
+        default=f"results/{name}",
+        help="results folder: new, empty, or a previous output of this experiment; replaced atomically (default: "
+             "%(default)s)",
     )
     parser.add_argument(
         "--schemes", nargs="+", metavar="NAME",
@@ -409,8 +423,10 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
         exc = bug.__cause__
         if os.environ.get("CURVATURE_TRACEBACK"):
             exc.__suppress_context__ = True  # its own traceback (and a worker's), not the _Bug wrapper's
-            raise exc
-        return fail(f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1)
+            raise exc from exc.__cause__
+        return fail(
+            f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1
+        )
     except RunError as exc:  # ResultError, unreachable scheduler
         return fail(_one_line(exc), 1)
     except MemoryError:
@@ -421,7 +437,9 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     except Exception as exc:  # a bug: still one line, the traceback on request
         if os.environ.get("CURVATURE_TRACEBACK"):
             raise
-        return fail(f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1)
+        return fail(
+            f"internal error: {type(exc).__name__}: {_one_line(exc)} (CURVATURE_TRACEBACK=1 shows the traceback)", 1
+        )
     return 0
 
 
@@ -460,5 +478,7 @@ def cli(name: str, config, compute: Callable[[dict], Outcome], argv=_MAIN, *,
     def main(argv=None) -> int:
         return run_cli(name, work, argv, description=doc)
 
-    main.__doc__ = f"``python -m {experiment_module(name)} [--config C] [--out O] [--schemes NAME ...]``: the exit status."
+    main.__doc__ = (
+        f"``python -m {experiment_module(name)} [--config C] [--out O] [--schemes NAME ...]``: the exit status."
+    )
     return main if argv is _MAIN else main(argv)

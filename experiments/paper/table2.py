@@ -11,11 +11,11 @@ on the unit sphere are triangulated by their convex hull
 the paper's ``eps`` is its mean over the vertices, ``eta`` the mean length of the
 (unique) edges.  Per trial we also keep the median, the 95th percentile and the
 maximum over the vertices, and (pooled over the trials of one ``N``) the
-per-vertex errors for the heavy-tail study (:mod:`experiments.paper.table2_report`).
+per-vertex errors for the heavy-tail study (:mod:`experiments.paper.table2_analysis`).
 
 Statistics over trials: a seeded percentile-bootstrap 95 % interval of the mean
 (``ci_low``, ``ci_high``) and the central 95 % of single trials; the verdicts
-come from these intervals (:func:`experiments.paper.table2_report.verdict_from_intervals`).
+come from these intervals (:func:`experiments.paper.table2_analysis.verdict_from_intervals`).
 
 Seeds: trial ``t`` of size ``N`` uses ``derive_seeds(seed, trials_N, salt=(N,))[t]``
 (:func:`experiments.core.runner.derive_seeds`), so a mesh depends only on
@@ -33,34 +33,42 @@ writes ``errors.csv``, ``meshes.csv``, ``summary.csv``, ``tails.csv``, ``g5_star
 
 from __future__ import annotations
 
-from typing import Annotated, Optional, Union
-
 import resource
 import time
 from pathlib import Path
+from typing import Annotated, Optional, Union
 
 import numpy as np
 import pandas as pd
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from curvature.mesh import mean_edge_length, unique_edges
 
-from ..core.outcome import Outcome, cli, write_outcome
-from ..core.fitting import table_schemes
 from ..core.config import (
-    MAX_LEVELS, MAX_TOTAL_VERTICES, MAX_TRIALS, ConfigError, ExistingFile, Fit, Float, Runner, Schemes, Sizes, Model,
-    load_config, resolve_path, validate,
+    MAX_LEVELS,
+    MAX_TOTAL_VERTICES,
+    MAX_TRIALS,
+    ExistingFile,
+    Fit,
+    Float,
+    Model,
+    Runner,
+    Schemes,
+    Sizes,
+    resolve_path,
 )
+from ..core.fitting import table_schemes
+from ..core.outcome import Outcome, cli, write_outcome
+from ..core.random_spheres import sphere_curvature, sphere_mesh, sphere_truth, trial_seeds
 from ..core.runner import derive_seeds, run_tasks
+from ..core.yamlfile import experiment_loader
 
 #: Most bootstrap resamples (``bootstrap.resamples``); each draws ``trials`` indices ((resamples, trials) int64 array).
 MAX_RESAMPLES = 100_000
 
 __all__ = [
     "Config",
-    "schema",
-    "load",
-    "check_config",
+    "load_config",
     "obtuse_fraction",
     "error_stats",
     "run_trial",
@@ -98,7 +106,7 @@ class Fit2(Fit):
 
 
 class Config(Runner):
-    """``configs/table2*.yaml`` (cross-key checks: :func:`check_config`)."""
+    """``configs/table2*.yaml`` (cross-key checks: :meth:`_cross_keys`)."""
 
     N: Annotated[Sizes, Field(min_length=1)] = [30, 100, 400, 1300, 5000]  #: numbers of vertices (>= 4)
     trials: Union[int, list[int]] = 100  #: trials per N: one int, or one per entry of N
@@ -116,74 +124,62 @@ class Config(Runner):
     #: check defect = spherical Voronoi area on trial 0 of every N up to this (0: no check; scipy's SphericalVoronoi)
     voronoi_check_max_n: Annotated[int, Field(ge=0, le=100_000)] = 5000
 
+    @model_validator(mode="after")
+    def _cross_keys(self):
+        """``trials`` (one per N, each in [1, MAX_TRIALS], N x trials bounded), ``fit.n_finest`` (at most the number
+        of N), ``figure_scheme`` (a scheme run, where a figure is drawn) and ``g5_starts`` (true needs G5)."""
+        ns, trials = self.N, self.trials  # N: non-empty, every entry >= 4, no duplicates: checked by the field
+        if isinstance(trials, int):
+            trials = [trials] * len(ns)
+        elif len(trials) != len(ns):
+            raise ValueError(f"trials: a list must have one entry per N ({len(ns)} entries), got {len(trials)}")
+        bad = [t for t in trials if t < 1]
+        if bad:
+            raise ValueError(f"trials: every entry must be >= 1, {bad[0]!r} is not")
+        big = [t for t in trials if t > MAX_TRIALS]
+        if big:
+            raise ValueError(f"trials: every entry must be <= {MAX_TRIALS} (a bound on run time), {big[0]!r} is not")
+        total = sum(n * t for n, t in zip(ns, trials))
+        if total > MAX_TOTAL_VERTICES:
+            raise ValueError(f"trials: N x trials adds up to {total:.3g} vertices, more than {MAX_TOTAL_VERTICES:.0e} "
+                             f"(a bound on run time); reduce N or trials")
+        fit_finest = self.fit.n_finest
+        if fit_finest is not None and len(ns) >= 2 and fit_finest > len(ns):  # (one N: no order fit at all)
+            raise ValueError(f"fit.n_finest: {fit_finest} exceeds the number of N ({len(ns)}); set fit.n_finest <= "
+                             f"{len(ns)}")
+        schemes = [r.name for r in table_schemes(self.schemes)]  # registered names (a:b -> b's registered name)
+        figure = self.figure_scheme
+        if figure is None:  # auto: G2 if run, else the first scheme (so --schemes never trips on it)
+            figure = "G2" if "G2" in schemes else schemes[0]
+        g5 = ("G5" in schemes) if self.g5_starts is None else self.g5_starts
+        if self.figure_max_n > 0 and any(n <= self.figure_max_n for n in ns) and figure not in schemes:
+            raise ValueError(f"figure_scheme: {figure!r} is not one of the configured schemes ({', '.join(schemes)})")
+        if g5 and "G5" not in schemes:
+            raise ValueError("g5_starts: true needs G5 in schemes")
+        return self
 
-def schema() -> type[Config]:
-    """The config model of ``configs/table2*.yaml`` (:class:`Config`)."""
-    return Config
 
-
-def check_config(cfg: dict, source: str = "<config>") -> dict:
-    """Cross-key checks after :func:`experiments.core.config.validate`; returns `cfg` with ``trials`` as a list.
-
-    Raises
-    ------
-    ConfigError
-        Naming `source` and the key.
-    """
-    ns = cfg["N"]  # non-empty, every entry >= 4, no duplicates: checked by the schema
-    trials = cfg["trials"]
-    if isinstance(trials, int):
-        trials = [trials] * len(ns)
-    elif len(trials) != len(ns):
-        raise ConfigError(
-            f"{source}: trials: a list must have one entry per N ({len(ns)} entries), got {len(trials)}"
-        )
-    bad = [t for t in trials if t < 1]
-    if bad:
-        raise ConfigError(f"{source}: trials: every entry must be >= 1, {bad[0]!r} is not")
-    big = [t for t in trials if t > MAX_TRIALS]
-    if big:
-        raise ConfigError(f"{source}: trials: every entry must be <= {MAX_TRIALS} (a bound on run time), {big[0]!r} is not")
-    total = sum(n * t for n, t in zip(ns, trials))
-    if total > MAX_TOTAL_VERTICES:
-        raise ConfigError(
-            f"{source}: trials: N x trials adds up to {total:.3g} vertices, more than {MAX_TOTAL_VERTICES:.0e} "
-            f"(a bound on run time); reduce N or trials"
-        )
-    fit_finest = cfg["fit"]["n_finest"]
-    if fit_finest is not None and len(ns) >= 2 and fit_finest > len(ns):  # (one N: no order fit at all)
-        raise ConfigError(
-            f"{source}: fit.n_finest: {fit_finest} exceeds the number of N ({len(ns)}); set fit.n_finest <= {len(ns)}"
-        )
-    names = [r.name for r in table_schemes(cfg["schemes"])]  # registered names (a:b -> b's registered name)
-    schemes = names
-    if cfg["figure_scheme"] is None:  # auto: G2 if run, else the first scheme (so --schemes never trips on it)
-        cfg = dict(cfg, figure_scheme="G2" if "G2" in schemes else schemes[0])
-    if cfg["g5_starts"] is None:
-        cfg = dict(cfg, g5_starts="G5" in schemes)
-    if cfg["figure_max_n"] > 0 and any(n <= cfg["figure_max_n"] for n in ns) and cfg["figure_scheme"] not in schemes:
-        raise ConfigError(
-            f"{source}: figure_scheme: {cfg['figure_scheme']!r} is not one of the configured schemes "
-            f"({', '.join(schemes)})"
-        )
-    if cfg["g5_starts"] and "G5" not in schemes:
-        raise ConfigError(f"{source}: g5_starts: true needs G5 in schemes")
+def _derive(cfg: dict) -> dict:
+    """The keys derived from a checked config: ``trials`` one entry per N; ``fit.n_finest`` (null: 3, or every N if
+    fewer); ``figure_scheme`` (null: G2 if run, else the first scheme) and ``g5_starts`` (null: whether G5 is run);
+    ``schemes`` the registered names, ``scheme_specs`` the names as written (what workers import)."""
+    ns, trials = cfg["N"], cfg["trials"]
+    names = [r.name for r in table_schemes(cfg["schemes"])]
     out = dict(cfg)
-    out["trials"] = list(trials)
+    out["trials"] = [trials] * len(ns) if isinstance(trials, int) else list(trials)
+    fit_finest = cfg["fit"]["n_finest"]
     out["fit"] = {**cfg["fit"], "n_finest": fit_finest if fit_finest is not None else max(2, min(3, len(ns)))}
-    out["scheme_specs"] = list(cfg["schemes"])  # as written (what workers import)
+    if cfg["figure_scheme"] is None:  # auto: G2 if run, else the first scheme (so --schemes never trips on it)
+        out["figure_scheme"] = "G2" if "G2" in names else names[0]
+    if cfg["g5_starts"] is None:
+        out["g5_starts"] = "G5" in names
+    out["scheme_specs"] = list(cfg["schemes"])
     out["schemes"] = names
     return out
 
 
-def load(path: str | Path) -> dict:
-    """Load and check a Table 2 config file."""
-    return check_config(load_config(path, Config), str(path))
-
-
-def from_dict(data: dict, source: str = "<dict>") -> dict:
-    """Validate and check a config given as a mapping (tests, notebooks)."""
-    return check_config(validate(data, Config, source), source)
+#: ``load_config(path)`` (or a mapping): :class:`Config` with its cross-key checks, then :func:`_derive`.
+load_config = experiment_loader(Config, _derive)
 
 
 # --- per-trial measures --------------------------------------------------------
@@ -247,31 +243,6 @@ def _maxrss_mib(who=resource.RUSAGE_SELF) -> float:
     return resource.getrusage(who).ru_maxrss / 1024.0  # Linux: KiB
 
 
-def sphere_curvature(n_points: int, seed: int, schemes, n_threads: int | None = None):
-    """One random sphere and the pointwise values of `schemes` at its vertices.
-
-    `n_threads` goes to :func:`curvature.mesh.vertex_curvature` (values are
-    bit-identical for any thread count).
-
-    Returns
-    -------
-    vertices : (N, 3) float ndarray
-    faces : (2N - 4, 3) int64 ndarray
-    values : dict name -> (N,) float ndarray
-    hull_time_s : float
-    """
-    from curvature.generate import random_sphere
-    from curvature.mesh import vertex_curvature
-
-    t0 = time.perf_counter()
-    v, f = random_sphere(n_points, seed)
-    t_hull = time.perf_counter() - t0
-    vals = vertex_curvature(v, f, list(schemes), n_threads=n_threads)
-    if not isinstance(vals, dict):  # a single scheme
-        vals = {list(schemes)[0]: vals}
-    return v, f, vals, t_hull
-
-
 G5_START_COLUMNS = ["N", "trial", "seed", "eps5_smallest", "eps5_random", "eps5_start_mean", "eps5_best",
                     "eps5_worst", "start_spread_mean"]
 
@@ -321,12 +292,6 @@ def g5_start_study(vertices, faces, seed, n_threads: int | None = None) -> dict:
     out = {k: float(np.concatenate(v).mean()) for k, v in parts.items()}
     return dict(eps5_smallest=out["smallest"], eps5_random=out["random"], eps5_start_mean=out["mean"],
                 eps5_best=out["best"], eps5_worst=out["worst"], start_spread_mean=out["spread"])
-
-
-def sphere_truth(rec, n: int) -> np.ndarray:
-    """What scheme record `rec` is compared with on the outward unit sphere (``K = H = 1``), (n,)."""
-    one = np.ones(n)
-    return rec.truth({"K": one, "H": one, "k_min": one, "k_max": one})
 
 
 def g5_denominator_ratio(vertices, faces) -> np.ndarray:
@@ -434,7 +399,7 @@ def trial_plan(cfg: dict) -> list[dict]:
     # Worker processes share the 2 cores: one thread each; a single worker may use them all.
     n_threads = 1 if cfg["n_jobs"] > 1 and cfg["backend"] != "sequential" else None
     for n, t in zip(cfg["N"], cfg["trials"]):
-        for i, s in enumerate(derive_seeds(cfg["seed"], t, salt=(n,))):
+        for i, s in enumerate(trial_seeds(cfg["seed"], n, t)):
             k = cfg.get("g5_starts_trials")
             tasks.append(dict(N=n, trial=i, seed=s, schemes=tuple(cfg.get("scheme_specs", cfg["schemes"])),
                               n_threads=n_threads, g5_starts=cfg["g5_starts"] and (k is None or i < k)))
@@ -445,7 +410,7 @@ def trial_plan(cfg: dict) -> list[dict]:
 
 def _trials(cfg: dict, tasks: list, progress, desc: str):
     """Every trial of `tasks` (:func:`trial_plan`), then errors, meshes, pooled vertex errors, tails and summary."""
-    from . import table2_report as report
+    from . import table2_tails as tails_
 
     results = run_tasks(run_trial, tasks, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
                         desc=desc, progress=progress)
@@ -453,18 +418,18 @@ def _trials(cfg: dict, tasks: list, progress, desc: str):
     errors = pd.DataFrame([row for r in results for row in r["errors"]], columns=ERROR_COLUMNS)
     order = {s: i for i, s in enumerate(cfg["schemes"])}
     errors = errors.assign(_o=errors["scheme"].map(order)).sort_values(["N", "trial", "_o"]).drop(columns="_o")
-    pooled = report.pool_vertex_errors(results)
-    tails = report.tail_table(pooled, cfg["tail_fraction"])
+    pooled = tails_.pool_vertex_errors(results)
+    tails = tails_.tail_table(pooled, cfg["tail_fraction"])
     return results, meshes.reset_index(drop=True), errors.reset_index(drop=True), pooled, tails
 
 
 def _summary(cfg: dict, errors, tails, published, seed: int):
-    """:func:`experiments.paper.table2_report.summarize` with the bootstrap seeds of master `seed` and the tails."""
-    from . import table2_report as report
+    """:func:`experiments.paper.table2_analysis.summarize` with the bootstrap seeds of master `seed` and the tails."""
+    from . import table2_analysis as analysis
 
     boot = {n: derive_seeds(seed, 1, salt=(n, BOOTSTRAP_SALT))[0] for n in cfg["N"]}
     alpha = {(r.N, r.scheme): r.tail_index for r in tails.itertuples()}
-    summary = report.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
+    summary = analysis.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
                                resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"],
                                tail_index=alpha)
     # Per-vertex tail index of each cell (< 2: infinite variance, the interval of the mean is not reliable).
@@ -477,13 +442,15 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     `t_start` (a ``time.perf_counter()`` value, default now) is where the
     wall time in ``comparison.md`` is counted from.
     """
+    from . import table2_analysis as analysis
     from . import table2_plots as plots
     from . import table2_report as report
+    from . import table2_tails as tails_
 
     t_start = time.perf_counter() if t_start is None else t_start
     published = None
     if cfg["published"] is not None:
-        published = report.load_published(resolve_path(cfg["published"]))
+        published = analysis.load_published(resolve_path(cfg["published"]))
     tasks = trial_plan(cfg)
     total_vertices = sum(n * t for n, t in zip(cfg["N"], cfg["trials"]))
     results, meshes, errors, pooled, tails = _trials(
@@ -495,8 +462,8 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
         g5 = g5.sort_values(["N", "trial"]).reset_index(drop=True)
     del results
     summary, boot = _summary(cfg, errors, tails, published, cfg["seed"])
-    fits = report.fit_orders(summary, cfg["fit"]["n_finest"])
-    normalised = report.eta_normalised(errors, published, summary, fits, boot,
+    fits = analysis.fit_orders(summary, cfg["fit"]["n_finest"])
+    normalised = analysis.eta_normalised(errors, published, summary, fits, boot,
                                        resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"])
     replicate = None
     if cfg.get("replicate_seed") is not None:  # every trial again with another master seed: which figures are stable
@@ -504,18 +471,16 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
         _, _, rerr, rpooled, rtails = _trials(rcfg, trial_plan(rcfg), progress,
                                               f"table2 replicate ({len(tasks)} meshes)")
         rsummary, _ = _summary(rcfg, rerr, rtails, published, cfg["replicate_seed"])
-        replicate = report.seed_stability({cfg["seed"]: (summary, tails, errors),
+        replicate = tails_.seed_stability({cfg["seed"]: (summary, tails, errors),
                                            cfg["replicate_seed"]: (rsummary, rtails, rerr)})
         del rpooled
     voronoi = None
     vor_ns = [n for n in cfg["N"] if n <= cfg.get("voronoi_check_max_n", 0)]
     if vor_ns:
-        from curvature.generate import random_sphere
-
         rows = []
         for n in vor_ns:
-            s0 = derive_seeds(cfg["seed"], 1, salt=(n,))[0]  # trial 0 of size n
-            rows.append(dict(N=n, trial=0, seed=s0, **voronoi_identity(*random_sphere(n, s0))))
+            s0 = trial_seeds(cfg["seed"], n, 1)[0]  # trial 0 of size n
+            rows.append(dict(N=n, trial=0, seed=s0, **voronoi_identity(*sphere_mesh(n, s0))))
         voronoi = pd.DataFrame(rows, columns=VORONOI_COLUMNS)
     figures = {"convergence.png": lambda path: plots.convergence_plot(summary, published, fits, path)}
     tail_scheme = "G5" if "G5" in cfg["schemes"] else cfg["schemes"][0]
@@ -526,7 +491,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     t_fig = time.perf_counter()
     fig_ns = [n for n in cfg["N"] if n <= cfg["figure_max_n"]]
     if fig_ns:
-        seeds0 = {n: derive_seeds(cfg["seed"], 1, salt=(n,))[0] for n in fig_ns}
+        seeds0 = {n: trial_seeds(cfg["seed"], n, 1)[0] for n in fig_ns}
         drawn = []
         for n in fig_ns:
             v, f, vals, _ = sphere_curvature(n, seeds0[n], [cfg["figure_scheme"]])
@@ -560,7 +525,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
                                                     memory=memory, g5_starts=g5, tails=tails, pooled=pooled,
                                                     normalised=normalised, replicate=replicate, voronoi=voronoi),
     }
-    seeds = {str(n): derive_seeds(cfg["seed"], t, salt=(n,)) for n, t in zip(cfg["N"], cfg["trials"])}
+    seeds = {str(n): trial_seeds(cfg["seed"], n, t) for n, t in zip(cfg["N"], cfg["trials"])}
     return Outcome(
         tables=tables, texts=texts, figures=figures, findings=None, seeds=seeds, float_format=None,
         extra=dict(
@@ -580,7 +545,7 @@ def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress:
     return Path(out)
 
 
-main = cli("table2", Config, compute, load=load, description=__doc__.splitlines()[0])
+main = cli("table2", Config, compute, load=load_config, description=__doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ import pandas as pd
 from ..core.fitting import rounding_floor
 from ..core.plots import mpl, save_figure
 from ..core.style import scheme_style
-from .table2_report import published_of
+from .table2_analysis import published_of
 
 __all__ = ["convergence_plot", "heavy_tail_plot", "triangulations_plot"]
 
@@ -27,11 +27,11 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     Parameters
     ----------
     summary : DataFrame
-        :func:`experiments.paper.table2_report.summarize`.
+        :func:`experiments.paper.table2_analysis.summarize`.
     published : DataFrame or None
         The paper's table (hollow markers, dotted).
     fits : DataFrame
-        :func:`experiments.paper.table2_report.fit_orders` (slope over all levels in the legend).
+        :func:`experiments.paper.table2_analysis.fit_orders` (slope over all levels in the legend).
     """
     plt = mpl()
     fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=120)
@@ -39,7 +39,7 @@ def convergence_plot(summary: pd.DataFrame, published: pd.DataFrame | None, fits
     shown_paper = set()
     exact_of = dict(zip(fits["scheme"], fits["exact"])) if "exact" in fits else {}
     floor = float(rounding_floor(1.0))  # truth 1 on the unit sphere
-    for k, (scheme, d) in enumerate(summary.groupby("scheme", sort=False)):
+    for scheme, d in summary.groupby("scheme", sort=False):
         st = scheme_style(scheme)
         c, mk = st["color"], st["marker"]
         y = d["error_mean"].to_numpy(dtype=float)
@@ -82,7 +82,7 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
     Parameters
     ----------
     pooled : dict
-        :func:`experiments.paper.table2_report.pool_vertex_errors`.
+        :func:`experiments.paper.table2_analysis.pool_vertex_errors`.
     scheme : str
         The scheme shown (G5 by default in the experiment).
     fraction : float
@@ -92,7 +92,7 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
     published : DataFrame, optional
         The paper's values of `scheme` in the right panel.
     summary : DataFrame, optional
-        :func:`experiments.paper.table2_report.summarize`: the median trial of `scheme` (with the
+        :func:`experiments.paper.table2_analysis.summarize`: the median trial of `scheme` (with the
         distribution-free interval of the median) in the right panel, the statistic its verdicts use.
     """
     plt = mpl()
@@ -109,7 +109,9 @@ def heavy_tail_plot(pooled: dict, scheme: str, fraction: float, path: str | Path
             continue
         i_s = _log_spaced(x.size)
         sf = 1.0 - i_s / x.size  # P(error >= x_i)
-        ax.loglog(x[i_s], sf, color=cmap(i / max(1, len(ns) - 1)), lw=1.2, label=f"{scheme}, N = {n} ({x.size} vertices)")
+        ax.loglog(
+            x[i_s], sf, color=cmap(i / max(1, len(ns) - 1)), lw=1.2, label=f"{scheme}, N = {n} ({x.size} vertices)"
+        )
         xs_all.append(x)
     if reference is not None and ns and reference in pooled[ns[-1]]["errors"]:
         e = pooled[ns[-1]]["errors"][reference]
@@ -184,7 +186,7 @@ def triangulations_plot(meshes, scheme: str, path: str | Path) -> Path:
     k = len(meshes)
     fig = plt.figure(figsize=(3.0 * k + 1.0, 3.4), dpi=120)
     face_err = []
-    for _, v, f, e in meshes:
+    for _, _v, f, e in meshes:
         with np.errstate(invalid="ignore"):
             face_err.append(np.nanmean(e[f], axis=1))
     allv = np.concatenate(face_err)

@@ -28,18 +28,27 @@ import numpy as np
 import pandas as pd
 
 import curvature
-
 from curvature.sampling import lattice_patch
 
+from ..core.config import (
+    DEFAULT_PATCH_RINGS,
+    Float,
+    Level,
+    Levels,
+    Model,
+    PatchRings,
+    Schemes,
+    check,
+    level_values,
+    nonempty,
+)
+from ..core.fitting import fit_power_law
 from ..core.outcome import Outcome, cli
 from ..core.patch_eval import evaluate_on_patches, patch_section, ring_guard
-from ..core.report import fmt, md_table
 from ..core.plots import mpl, save_figure
+from ..core.report import fmt, md_table
 from ..core.schemes import exact_truths, spec_names, styles
-from ..core.fitting import fit_power_law
-from ..core.config import (
-    DEFAULT_PATCH_RINGS, Float, Level, Levels, Model, PatchRings, Schemes, check, level_values, nonempty,
-)
+from ..core.yamlfile import experiment_loader
 
 #: The bound on ``|c|``.  The mesh does not depend on ``c``; only the exact values do, and ``K = 4 - c^2`` keeps
 #: the paraboloid's 4 to the spacing of doubles at ``c^2``: 1.2e-4 at ``|c| = 1e6`` (4 digits), 2 at 1e8 (none),
@@ -50,13 +59,20 @@ MAX_C = 1e6
 
 
 def _c_range(c):
-    return None if abs(c) <= MAX_C else f"{c:.3g} is outside [-{MAX_C:g}, {MAX_C:g}], where K = 4 - c^2 loses its 4 (see counterexample.MAX_C)"
+    return (
+        None
+        if abs(c) <= MAX_C
+        else f"{c:.3g} is outside [-{MAX_C:g}, {MAX_C:g}], where K = 4 - c^2 loses its 4 (see counterexample.MAX_C)"
+    )
 
 
 class Config(Model):
-    """``configs/counterexample.yaml``; ``r`` and the levels in [1e-8, 100] (:class:`experiments.core.config.Levels`)."""
+    """``configs/counterexample.yaml``; ``r`` and the levels in [1e-8, 100]
+    (:class:`experiments.core.config.Levels`)."""
 
-    c_values: nonempty(Annotated[Float, check(_c_range)]) = [float(c) for c in np.linspace(-3.0, 3.0, 25)]  #: values of c
+    c_values: nonempty(Annotated[Float, check(_c_range)]) = [
+        float(c) for c in np.linspace(-3.0, 3.0, 25)
+    ]  #: values of c
     r: Level = 1e-3  #: ring radius of summary.csv
     levels: Levels = Levels(coarsest=0.25, n_levels=11)  #: radii of the r -> 0 limit
     schemes: Schemes = ["G1", "G2", "G3", "G4", "G4_mixed", "G5"]
@@ -184,7 +200,11 @@ def compute(cfg: dict) -> Outcome:
         f"[{fmt(K.min())}, {fmt(K.max())}].",
         "",
         "**Finding.** The rings are bit-identical for every c, so every scheme returns one value for all c: "
-        + ("all scheme values are bit-equal across c at every r (spread 0)" if bit_equal_all else "NOT all values are bit-equal (check)")
+        + (
+            "all scheme values are bit-equal across c at every r (spread 0)"
+            if bit_equal_all
+            else "NOT all values are bit-equal (check)"
+        )
         + f". As r -> 0 (r down to {fmt(r_levels.min())}) the values tend to c-independent limits: "
         + ", ".join(f"{s} -> {fmt(lim[s], 6)}" for s in schemes)
         + " (Richardson-extrapolated: "
@@ -260,7 +280,11 @@ def _where_right(scheme: str, lim: float, truth=None, c=None, estimates: str = "
         order = np.argsort(c)
         cs, d = np.asarray(c, dtype=float)[order], truth[order] - lim
         at = [f"{fmt(cs[i], 3)}" for i in range(cs.size) if abs(d[i]) <= tol]
-        at += [f"({fmt(cs[i], 3)}, {fmt(cs[i + 1], 3)})" for i in range(cs.size - 1) if d[i] * d[i + 1] < 0 and min(abs(d[i]), abs(d[i + 1])) > tol]
+        at += [
+            f"({fmt(cs[i], 3)}, {fmt(cs[i + 1], 3)})"
+            for i in range(cs.size - 1)
+            if d[i] * d[i + 1] < 0 and min(abs(d[i]), abs(d[i + 1])) > tol
+        ]
         return (f"{scheme} (of {estimates}, exact value {fmt(float(truth.min()))}..{fmt(float(truth.max()))} over c) "
                 + (f"is right only at c in {', '.join(at)}" if at else "is never right on the c grid"))
     if lim > 4.0 + tol:
@@ -290,6 +314,10 @@ def _plot(path, summary, limit, schemes):
     ax2.set_title("r -> 0: c-independent limits")
     ax2.legend(fontsize=8)
     save_figure(fig, path)
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("counterexample", Config, compute)

@@ -44,19 +44,31 @@ from pydantic import Field, model_validator
 import curvature
 from curvature.mesh import mean_edge_length, vertex_curvature
 
-from ..core.config import (MAX_TOTAL_VERTICES, MAX_VERTICES, Fit, Float, Levels, Model, Positive, Runner, Trials, Unit,
-                           check, nonempty)
+from ..core.config import (
+    MAX_TOTAL_VERTICES,
+    MAX_VERTICES,
+    Fit,
+    Float,
+    Levels,
+    Model,
+    Positive,
+    Runner,
+    Trials,
+    Unit,
+    check,
+    nonempty,
+)
 from ..core.fitting import fit_power_law, fit_rows
 from ..core.outcome import Outcome, cli
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order, md_table
 from ..core.runner import derive_seeds, run_tasks
-from ..core.schemes import exact_truths, spec_names, study_schemes
+from ..core.schemes import default_schemes, exact_truths, peer_schemes_check, spec_names, study_schemes
 from ..core.style import scheme_style
-from .leaderboard import _schemes_field_check, default_schemes
+from ..core.yamlfile import experiment_loader
 from .mesh_families import FAMILIES, ON_SURFACE, PROJECTED, SURFACES, family_mesh, make_target, random_count
-from .meshers_findings import findings as _findings
 from .mesh_measures import nonpositive_area, obtuse_share, ring_measures, valence_counts
+from .meshers_findings import findings as _findings
 from .surfaces import ellipsoid_check
 
 #: The vertex subsets whose errors are reported: every vertex, the valence-6 ones, the parallelogram ones.
@@ -117,7 +129,7 @@ class Config(Runner):
     cad_aspect: Annotated[Float, Field(ge=1.0, le=20.0)] = 4.0  #: cell aspect ratio of the cad family
     trials: Trials = 1  #: meshes per resolution of the random families (random, remeshed)
     #: registered names (peers included) or package.module:function; default: every registered pointwise scheme
-    schemes: Optional[Annotated[nonempty(str), check(_distinct), check(_schemes_field_check)]] = None
+    schemes: Optional[Annotated[nonempty(str), check(_distinct), check(peer_schemes_check)]] = None
     parallelogram_tol: Unit = 0.1  #: a valence-6 ring meets Theorem 4.1's criterion if delta <= this (mesh_measures)
     ellipsoid: Ellipsoid = Ellipsoid()
     torus: Torus = Torus()
@@ -233,7 +245,7 @@ def compute(cfg: dict) -> Outcome:
     surfaces, families = list(cfg["surfaces"]), list(cfg["families"])
     geometry = _geometry(cfg)
     tasks = []
-    for si, s in enumerate(surfaces):
+    for s in surfaces:
         for fam in families:
             for li, res in enumerate(_resolutions(cfg, fam)):
                 # one seed per surface, resolution and trial, shared by the families: the remeshed mesh is the
@@ -388,6 +400,10 @@ def _plot(path, summary, surfaces, families, names):
     fig.legend(handles, labels, loc="lower center", ncol=min(8, len(labels)), fontsize=7)
     fig.suptitle("Median error of every Gaussian-curvature scheme on each mesh family (dotted: slope 2)", fontsize=10)
     save_figure(fig, path, tight_layout={"rect": (0, 0.07, 1, 0.97)})
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("meshers", Config, compute)

@@ -53,23 +53,45 @@ import pandas as pd
 from pydantic import model_validator
 
 import curvature
-from curvature.generate import random_sphere
 from curvature.mesh import mean_edge_length, vertex_curvature
 from curvature.sampling import regular_patch, regular_rings, ring_truth, separate_patches
 
-from ..core.outcome import Outcome, cli
-from ..core.patch_eval import REGULAR_CONSTRUCTION, evaluate_on_patches, guard_rng, patch_section, regular_guard
-from ..core.patch_eval import GUARD_SAMPLES, split_levels
-from ..core.report import fmt, md_table
-from ..core.plots import mpl, save_figure
-from ..core.schemes import exact_truths, spec_names, styles
-from ..core.fitting import converges, fit_power_law
 from ..core.config import (
-    DEFAULT_PATCH_RINGS, Coefficients, Fit, Levels, Model, NonNegative, PatchRings, Positive, Runner, Samples, Schemes,
-    Sizes, Trials, Valences,
-    check, level_values, nonempty,
+    DEFAULT_PATCH_RINGS,
+    Coefficients,
+    Fit,
+    Levels,
+    Model,
+    NonNegative,
+    PatchRings,
+    Positive,
+    Runner,
+    Samples,
+    Schemes,
+    Sizes,
+    Trials,
+    Valences,
+    check,
+    level_values,
+    nonempty,
 )
+from ..core.fitting import converges, fit_power_law
+from ..core.outcome import Outcome, cli
+from ..core.patch_eval import (
+    GUARD_SAMPLES,
+    REGULAR_CONSTRUCTION,
+    evaluate_on_patches,
+    guard_rng,
+    patch_section,
+    regular_guard,
+    split_levels,
+)
+from ..core.plots import mpl, save_figure
+from ..core.random_spheres import sphere_edge_length, sphere_exact, sphere_mesh
+from ..core.report import fmt, md_table
 from ..core.runner import derive_seeds, run_tasks
+from ..core.schemes import exact_truths, spec_names, styles
+from ..core.yamlfile import experiment_loader
 
 SETTINGS = ("regular", "sphere")
 
@@ -82,16 +104,6 @@ SETTINGS = ("regular", "sphere")
 #: p = 1: all at c = 0.05 and 0.5, 0.6 - 1.0 for c = 1 .. 16, 0.4 - 0.6 at 64, none at 1e3; p = 2: all up to
 #: c = 16 (sigma = 2 eta at the coarsest level), 0.2 - 0.4 at 64, none at 1e3.  So p = 1 reaches c = 1, p = 2 c = 8.
 MAX_NOISE = 1.0
-
-
-def sphere_edge_length(n: int) -> float:
-    """An upper estimate of the mean edge length of :func:`curvature.generate.random_sphere` ``(n)``.
-
-    Equilateral triangles of the sphere's area ``4 pi`` (``2 n - 4`` of them), x 1.06: measured over 5 seeds, the
-    mean edge length is 1.00 - 1.06 x that for ``30 <= n <= 20000`` and 0.55 - 0.88 x for smaller ``n``; at most 2
-    (a chord of the unit sphere).
-    """
-    return min(2.0, 1.06 * float(np.sqrt(16.0 * np.pi / (np.sqrt(3.0) * (2 * n - 4)))))
 
 
 def noise_check(cs, powers, eta: float, mesh: str) -> str | None:
@@ -151,7 +163,10 @@ class Config(Runner):
 
     settings: nonempty(Literal[SETTINGS]) = list(SETTINGS)  #: regular vertex and/or sphere
     powers: Annotated[nonempty(int), check(_powers_check)] = [1, 2, 3]  #: p in sigma = c eta^p
-    c: nonempty(Positive) = [0.05, 0.5]  #: c in sigma = c eta^p; sigma <= one edge length on the coarsest mesh (MAX_NOISE)
+    c: nonempty(Positive) = [
+        0.05,
+        0.5,
+    ]  #: c in sigma = c eta^p; sigma <= one edge length on the coarsest mesh (MAX_NOISE)
     schemes: Schemes = ["G1", "G2", "G4", "G5", "H1"]
     regular: Regular = Regular()
     sphere: Sphere = Sphere()
@@ -159,8 +174,10 @@ class Config(Runner):
 
     @model_validator(mode="after")
     def _noise(self):
-        meshes = {"regular": (self.regular.levels.coarsest, f"regular.levels.coarsest = {self.regular.levels.coarsest:g}"),
-                  "sphere": (sphere_edge_length(min(self.sphere.N)), f"sphere.N = {min(self.sphere.N)}")}
+        meshes = {
+            "regular": (self.regular.levels.coarsest, f"regular.levels.coarsest = {self.regular.levels.coarsest:g}"),
+            "sphere": (sphere_edge_length(min(self.sphere.N)), f"sphere.N = {min(self.sphere.N)}"),
+        }
         for setting in dict.fromkeys(self.settings):
             if msg := noise_check(self.c, self.powers, *meshes[setting]):
                 raise ValueError(f"c: {msg}")
@@ -222,7 +239,8 @@ def noisy_rings(rings: np.ndarray, normals: np.ndarray, xi: np.ndarray, sigma: n
 
 def noisy_patch(coeffs: np.ndarray, n: int, l1: float, k: int, xi: np.ndarray, sigma: np.ndarray,
                 displace_centre: bool):
-    """The ``k``-ring :func:`curvature.sampling.regular_patch` with every vertex displaced by the noise law of the rings.
+    """The ``k``-ring :func:`curvature.sampling.regular_patch` with every vertex displaced by the noise law of the
+    rings.
 
     Vertex ``v`` of patch ``m`` moves by ``sigma[m] xi[m, v]`` along the patch's normal there (the centre along
     ``e_z``, only if `displace_centre`), then the patch is translated so that its centre is the origin: its one-ring
@@ -269,15 +287,15 @@ def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, sc
     truth = exact_truths(schemes, ring_truth(coeffs))
     names = spec_names(schemes)
     rows = []
-    for level, l in enumerate(l1):
-        rings0 = regular_rings(coeffs, n, l)
+    for level, lv in enumerate(l1):
+        rings0 = regular_rings(coeffs, n, lv)
         eta = np.linalg.norm(rings0[:, 0], axis=-1)  # every edge has this length (regular vertex)
         normals = patch_normals(coeffs, rings0)
         for p, c in cases:
             sigma = c * eta**p if p > 0 else np.zeros(M)
             rings = noisy_rings(rings0, normals, xi[:, : n + 1], sigma, displace_centre)
-            vals = evaluate_on_patches(rings, schemes, lambda k, l=l, sigma=sigma: noisy_patch(
-                coeffs, n, l, k, xi, sigma, displace_centre), patch_rings)
+            vals = evaluate_on_patches(rings, schemes, lambda k, lv=lv, sigma=sigma: noisy_patch(
+                coeffs, n, lv, k, xi, sigma, displace_centre), patch_rings)
             for s in names:
                 err = np.abs(vals[s] - truth[s])
                 ok = np.isfinite(err)
@@ -296,10 +314,10 @@ def sphere_errors(N: int, trial: int, cases: list, schemes: list, seed: int) -> 
     principal curvatures 1).
     """
     mesh_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
-    v, f = random_sphere(N, mesh_seed)
+    v, f = sphere_mesh(N, mesh_seed)
     xi = np.random.default_rng(noise_seed).standard_normal(N)
     eta = mean_edge_length(v, f)
-    truth = exact_truths(schemes, {"K": np.ones(v.shape[0]), "H": np.ones(v.shape[0])})
+    truth = exact_truths(schemes, sphere_exact(v.shape[0]))
     names = spec_names(schemes)
     rows = []
     for p, c in cases:
@@ -423,7 +441,10 @@ def compute(cfg: dict) -> Outcome:
         tables={"summary.csv": summary, "levels.csv": levels},
         figures={"noise.png": lambda path: _plot(path, levels, schemes, cases)},
         findings=findings,
-        seeds={"master": cfg["seed"], "per_task": [{k: t[k] for k in ("n", "N", "trial", "seed") if k in t} for t in tasks]},
+        seeds={
+            "master": cfg["seed"],
+            "per_task": [{k: t[k] for k in ("n", "N", "trial", "seed") if k in t} for t in tasks],
+        },
     )
 
 
@@ -454,9 +475,15 @@ def _plot(path, levels, schemes, cases):
             ax.grid(True, which="both", alpha=0.3)
             ax.xaxis.set_minor_formatter(NullFormatter())
     handles, labels = axs[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(schemes), fontsize=8,
-               title="thin lines: noiseless; " + ", ".join(f"'{styles_c[k % 4]}' c = {fmt(c)}" for k, c in enumerate(cs)),
-               title_fontsize=8)
+    fig.legend(
+        handles,
+        labels,
+        loc="lower center",
+        ncol=len(schemes),
+        fontsize=8,
+        title="thin lines: noiseless; " + ", ".join(f"'{styles_c[k % 4]}' c = {fmt(c)}" for k, c in enumerate(cs)),
+        title_fontsize=8,
+    )
     fig.suptitle("Errors under normal noise sigma = c eta^p")
     save_figure(fig, path, tight_layout={"rect": (0, 0.06, 1, 1)})
 
@@ -481,7 +508,8 @@ def _findings(cfg, summary, levels, schemes) -> str:
     lines = [
         "# Normal noise sigma = c eta^p",
         "",
-        f"Settings: {', '.join(settings)}; p in {{{', '.join(map(str, powers))}}}, c in {{{', '.join(fmt(c) for c in cs)}}}; "
+        f"Settings: {', '.join(settings)}; p in {{{', '.join(map(str, powers))}}}, c in "
+        f"{{{', '.join(fmt(c) for c in cs)}}}; "
         f"schemes {', '.join(schemes)}. Error: mean |G - K| per level (each scheme against its own truth: K, or |H| "
         f"for an unsigned mean curvature such as H1); orders are least-squares slopes "
         f"of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
@@ -532,8 +560,10 @@ def _findings(cfg, summary, levels, schemes) -> str:
                     f"{fmt(ex.order_median.max(), 2)}]")
         verdict.append(txt + ")")
     if 3 in powers:
-        verdict.append(f"p = 3 keeps convergence, at order ~1, for {'exactly ' if same and all(same) else ''}the schemes that "
-                       "converge without noise" + ("" if not same or all(same) else " (not exactly: see the table)"))
+        verdict.append(
+            f"p = 3 keeps convergence, at order ~1, for {'exactly ' if same and all(same) else ''}the schemes that "
+            "converge without noise" + ("" if not same or all(same) else " (not exactly: see the table)")
+        )
     lines += [
         "**Finding.** "
         + ("; ".join(verdict) + ". " if verdict else "")
@@ -556,7 +586,8 @@ def _findings(cfg, summary, levels, schemes) -> str:
         lines += [
             f"**p = 2 leaves an O(1) error.** Error at the finest level for c = {fmt(cs[0])} -> c = {fmt(cs[-1])}: "
             + "; ".join(parts)
-            + ". A c-exponent near 1 means the linear kappa sigma / eta^2 term dominates, near 2 the sigma^2 / eta^4 term "
+            + ". A c-exponent near 1 means the linear kappa sigma / eta^2 term dominates, near 2 the sigma^2 / eta^4 "
+              "term "
             "(the exponent is meaningful only where the noise error exceeds the noiseless one).",
             "",
         ]
@@ -565,8 +596,10 @@ def _findings(cfg, summary, levels, schemes) -> str:
         lines += [
             "**Disagreements with the prediction** (|order - predicted| > "
             f"{fmt(cfg['fit']['agree_tol'])}): "
-            + "; ".join(f"{r.setting} p={r.p} c={fmt(r.c)} {r.scheme}: order {fmt(r.order, 2)} vs {fmt(r.predicted_order, 2)}"
-                        for r in disagree.itertuples())
+            + "; ".join(
+                f"{r.setting} p={r.p} c={fmt(r.c)} {r.scheme}: order {fmt(r.order, 2)} vs {fmt(r.predicted_order, 2)}"
+                for r in disagree.itertuples()
+            )
             + ".",
             "",
         ]
@@ -578,6 +611,10 @@ def _findings(cfg, summary, levels, schemes) -> str:
     und = int(summary["n_undefined"].sum())
     lines.append(f"Undefined values (degenerate noisy rings) over all levels and cases: {und}.")
     return "\n".join(lines)
+
+
+#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+load_config = experiment_loader(Config)
 
 
 main = cli("noise", Config, compute)

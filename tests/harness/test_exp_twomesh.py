@@ -81,4 +81,4 @@ def test_twomesh_duplicate_pair_and_table2_huge_resamples_are_config_errors(tmp_
     assert load_config(p, twomesh.Config)["pairs"] == [[5, 6], [6, 8]]
     p.write_text("schemes: [G2]\nbootstrap: {resamples: 1180591620717411303424}\n")
     with pytest.raises(ConfigError, match=r"c.yaml: bootstrap.resamples: must be <= 100000"):
-        table2.load(p)
+        table2.load_config(p)

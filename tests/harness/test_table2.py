@@ -16,14 +16,16 @@ from curvature import mesh as mg
 from curvature.generate import icosphere, random_sphere
 from experiments.core.config import ConfigError
 from experiments.paper import table2 as t2
-from experiments.paper import table2_report as rep
+from experiments.paper import table2_analysis as rep
+from experiments.paper import table2_report as rep_text
+from experiments.paper import table2_tails as rep_tails
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
 
 
 def _cfg(d, source="<dict>"):
-    return t2.from_dict({"schemes": SCHEMES, **d}, source)
+    return t2.load_config({"schemes": SCHEMES, **d}, source)
 
 
 # --- config ----------------------------------------------------------------------
@@ -31,14 +33,14 @@ def _cfg(d, source="<dict>"):
 
 @pytest.mark.parametrize("name", ["table2.yaml", "table2_large.yaml"])
 def test_shipped_configs_are_valid(name):
-    cfg = t2.load(ROOT / "configs" / name)
+    cfg = t2.load_config(ROOT / "configs" / name)
     assert len(cfg["trials"]) == len(cfg["N"])
     assert set(cfg["schemes"]) <= set(curvature.list_schemes())
     assert cfg["trials"] == [100] * 5 or name != "table2.yaml"  # issue 13: at least 100 trials per N
 
 
 def test_default_config_matches_the_paper_sizes():
-    cfg = t2.load(ROOT / "configs" / "table2.yaml")
+    cfg = t2.load_config(ROOT / "configs" / "table2.yaml")
     pub = rep.load_published(ROOT / "configs" / "published" / "table2.yaml")
     assert cfg["N"] == list(pub.index)
 
@@ -91,7 +93,7 @@ def test_bad_config_messages_are_precise(bad, message):
 
 def test_schemes_key_is_required():
     with pytest.raises(ConfigError, match="schemes"):
-        t2.from_dict({"N": [30]}, "cfg.yaml")
+        t2.load_config({"N": [30]}, "cfg.yaml")
 
 
 def test_cli_bad_config_exits_nonzero_with_one_line(tmp_path, capsys):
@@ -125,8 +127,8 @@ def test_published_table_structure_and_paper_identity():
 
 def test_published_bad_entry_is_a_config_error(tmp_path):
     p = tmp_path / "pub.yaml"
-    p.write_text("source: x\ncolumns: {eps1: G1, eps2: G2, eps4: G4, eps5: G5, epsH: H1}\n"
-                 "rows:\n  - {N: 30, eta: 0.7, eps1: 1, eps2: 1, eps4: 1, eps5: one, epsH: 1}\n")
+    p.write_text("source: x\nkey: N\nquantities: [eta]\ncolumns: {eps1: G1, eps2: G2, eps4: G4, eps5: G5, epsH: H1}\n"
+                 "rows:\n  - {N: 30, eta: '0.7', eps1: '1', eps2: '1', eps4: '1', eps5: one, epsH: '1'}\n")
     with pytest.raises(ConfigError, match=r"rows\[0\]\.eps5"):
         rep.load_published(p)
 
@@ -281,7 +283,7 @@ def test_tail_table_on_a_pareto_sample():
     pareto = 1.0 / rng.uniform(size=200_000)  # P(X > x) = 1/x for x >= 1
     light = np.abs(rng.normal(size=200_000))
     pooled = {100: {"errors": {"G5": pareto, "G2": light}, "g5_denominator": 1.0 / pareto}}
-    t = rep.tail_table(pooled, 0.001).set_index("scheme")
+    t = rep_tails.tail_table(pooled, 0.001).set_index("scheme")
     assert t.loc["G5", "tail_index"] == pytest.approx(1.0, abs=0.1)
     assert t.loc["G2", "tail_index"] > 3
     x = np.sort(pareto)
@@ -319,13 +321,13 @@ def test_tables_render_every_size_and_column():
     err = _synthetic_errors()
     pub = _published(eps1=[1.0] * 4, eps2=[1.0] * 4)
     s = rep.summarize(err, pub, ["G1", "G2"])
-    md = rep.table_markdown(s, pub, ["G1", "G2"])
-    tex = rep.table_latex(s, pub)
+    md = rep_text.table_markdown(s, pub, ["G1", "G2"])
+    tex = rep_text.table_latex(s, pub)
     for n in (30, 100, 400, 1300):
         assert f"| {n} |" in md and f"{n} & ours" in tex
     assert "ε1 (G1)" in md and "ε2 (G2)" in md and "ε5" not in md
     assert r"\varepsilon(" + curvature.get_scheme("G2").latex + ")" in tex
-    md0 = rep.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
+    md0 = rep_text.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
     assert "ε (G1)" in md0 and "paper" not in md0.split("\n", 4)[-1]
 
 
@@ -336,7 +338,7 @@ TINY = {"N": [20, 60], "trials": [3, 2], "schemes": ["G1", "G2", "G4", "G4_mixed
 
 
 def _run(tmp_path, name, **over):
-    cfg = t2.from_dict({**TINY, **over}, f"{name}.yaml")
+    cfg = t2.load_config({**TINY, **over}, f"{name}.yaml")
     return t2.run(cfg, tmp_path / name, progress=False)
 
 
@@ -429,7 +431,7 @@ def my_h(rings):
 def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
     (tmp_path / "c_plugin_table2.py").write_text(PLUGIN)
     monkeypatch.syspath_prepend(str(tmp_path))
-    cfg = t2.from_dict({**TINY, "schemes": ["G2", "c_plugin_table2:my_g2", "H1", "c_plugin_table2:my_h", "G5"],
+    cfg = t2.load_config({**TINY, "schemes": ["G2", "c_plugin_table2:my_g2", "H1", "c_plugin_table2:my_h", "G5"],
                         "published": str(ROOT / "configs" / "published" / "table2.yaml"), "N": [30, 100],
                         "trials": [3, 2], "figure_max_n": 0, "backend": "sequential", "n_jobs": 1},
                        "plugin.yaml")
