@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._topology import check_closed_manifold
+from ._measures import check_closed_manifold
 
 __all__ = [
     "random_sphere",

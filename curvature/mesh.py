@@ -19,24 +19,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._measures import check_closed_manifold, euler_characteristic, mean_edge_length, unique_edges
 from ._mesh_objects import split_mesh_args
 from ._mesh_validate import validate_mesh
 from ._topology import (
-    _UNUSABLE,
-    VertexStatus,
     _eval_tasks,
     _offsets,
     _run,
     _topology,
-    check_closed_manifold,
-    euler_characteristic,
     gather_rings,
-    mean_edge_length,
     one_rings,
     orient_faces,
-    unique_edges,
 )
 from ._validate import as_n_threads
+from ._vertex_status import _UNUSABLE, VertexStatus
 from .evaluate import call_scheme, ring_curvature, ring_status
 
 __all__ = [

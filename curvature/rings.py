@@ -48,7 +48,6 @@ from functools import cached_property
 
 import numpy as np
 
-from ._threads import run_blocks  # noqa: F401 - curvature._topology imports it from here
 from ._validate import as_rings
 
 __all__ = [

@@ -32,16 +32,8 @@ from curvature._stdout import (  # shared with the library's CLI
 from curvature.schemes import scheme_spec_problem
 
 from .config import ConfigError, config_overrides, load_config
-from .runner import (
-    TEMP_MARKER,
-    OutputError,
-    RunError,
-    atomic_output_dir,
-    check_output_dir,
-    experiment_module,
-    one_line_showwarning,
-    write_provenance,
-)
+from .outputs import TEMP_MARKER, OutputError, atomic_output_dir, check_output_dir, experiment_module, write_provenance
+from .runner import RunError, one_line_showwarning
 
 __all__ = [
     "Outcome",
@@ -176,7 +168,7 @@ def write_outcome(
     """Write every table, text, figure and findings.md, then ``provenance.json``, into `folder`.
 
     First :func:`check_results` (all-NaN/inf results: :class:`ResultError`).
-    The folder is replaced atomically (:func:`experiments.core.runner.atomic_output_dir`):
+    The folder is replaced atomically (:func:`experiments.core.outputs.atomic_output_dir`):
     it must be missing, empty or a previous output of `experiment` (default:
     the experiment :func:`run_cli` is running), and on any error it is left
     untouched.  ``wall_time_s`` in the provenance is measured from `t0` (a
@@ -337,7 +329,7 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
 
     ``work(config_path, out, t0)`` loads the config and writes the results
     folder (``t0``: ``time.perf_counter()`` at the start).  Before it runs,
-    ``--out`` is checked (:func:`experiments.core.runner.check_output_dir`).
+    ``--out`` is checked (:func:`experiments.core.outputs.check_output_dir`).
     ``--schemes`` replaces the config file's ``schemes`` key before validation
     (:func:`experiments.core.config.config_overrides`); an experiment without that
     key says so.  No traceback reaches the user: a ``ValueError``

@@ -65,8 +65,8 @@ from ..core.fitting import (
     table_schemes,
 )
 from ..core.outcome import Outcome, cli, write_outcome
+from ..core.outputs import check_output_dir, sha256_file
 from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, guard_rng, patch_section, regular_guard
-from ..core.runner import check_output_dir, sha256_file
 from ..core.yamlfile import experiment_loader
 from .table1_analysis import (
     RATIO_COLUMNS,

@@ -42,9 +42,9 @@ import curvature
 from ..core.config import ExistingFile, Runner, Schemes, check, config_overrides
 from ..core.fitting import EXACT_REL, exact_text, orientation_signed, sign_hint
 from ..core.outcome import Outcome, cli
+from ..core.outputs import sha256_file
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
-from ..core.runner import sha256_file
 from ..core.style import scheme_style
 from ..core.verdict import Measure, compare
 from ..core.yamlfile import experiment_loader, resolve_path

@@ -172,7 +172,7 @@ def test_coefficient_scales_are_bounded(model, key):
 def test_every_shipped_config_is_valid():
     from importlib import import_module
 
-    from experiments.core.runner import experiment_module
+    from experiments.core.outputs import experiment_module
 
     root = Path(__file__).resolve().parents[2]
     for folder in (root / "configs", root / "tests" / "smoke"):

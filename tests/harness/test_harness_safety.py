@@ -24,16 +24,8 @@ import pytest
 from curvature._progress import without_progress
 from experiments.core.config import ConfigError, Model, Runner, load_config
 from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
-from experiments.core.runner import (
-    TEMP_MARKER,
-    OutputError,
-    RunError,
-    atomic_output_dir,
-    check_output_dir,
-    clean_stale_temps,
-    effective_n_jobs,
-    run_tasks,
-)
+from experiments.core.outputs import TEMP_MARKER, OutputError, atomic_output_dir, check_output_dir, clean_stale_temps
+from experiments.core.runner import RunError, effective_n_jobs, run_tasks
 from experiments.paper import table1 as T
 from experiments.paper import table2 as T2
 
@@ -174,7 +166,7 @@ def test_failed_run_keeps_previous_results_and_leaves_no_temp(tmp_path):
 _KILLED_WRITER = """
 import os, signal, sys
 sys.path.insert(0, {root!r})
-from experiments.core.runner import atomic_output_dir
+from experiments.core.outputs import atomic_output_dir
 with atomic_output_dir({final!r}, "demo") as tmp:
     (tmp / "half.csv").write_text("half")
     os.kill(os.getpid(), signal.SIGKILL)

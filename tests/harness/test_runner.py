@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.core.runner import atomic_output_dir, derive_seeds, run_tasks, write_provenance
+from experiments.core.outputs import atomic_output_dir, write_provenance
+from experiments.core.runner import derive_seeds, run_tasks
 
 
 def _draw(k, seed):
@@ -100,7 +101,7 @@ def test_dask_backend_with_a_scheduler_address_on_loopback():
 
 
 def test_previous_output_is_recognised_by_its_provenance(tmp_path):
-    from experiments.core.runner import is_previous_output
+    from experiments.core.outputs import is_previous_output
 
     a = tmp_path / "a"
     a.mkdir()
@@ -122,7 +123,7 @@ def test_output_of_the_old_flat_layout_is_a_previous_output_of_the_moved_experim
     """`python -m experiments.table1` (before experiments/paper/) wrote results/table1; the moved module reuses it."""
     import json
 
-    from experiments.core.runner import TOOL, OutputError, check_output_dir, experiment_module, is_previous_output
+    from experiments.core.outputs import TOOL, OutputError, check_output_dir, experiment_module, is_previous_output
 
     assert experiment_module("table1") == "experiments.paper.table1"
     assert experiment_module("cubic") == "experiments.studies.cubic"
