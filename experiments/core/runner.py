@@ -44,6 +44,7 @@ __all__ = [
     "RunError",
     "effective_n_jobs",
     "derive_seeds",
+    "chunk_sizes",
     "run_tasks",
 ]
 
@@ -125,6 +126,11 @@ def _kill_loky_workers() -> None:
             executor.shutdown(wait=False, kill_workers=True)
     except Exception:  # pragma: no cover - private loky API; best effort
         pass
+
+
+def chunk_sizes(total: int, chunk: int) -> list[int]:
+    """Task sizes that split `total` samples into chunks of `chunk` (the last one smaller if it does not divide)."""
+    return [min(chunk, total - start) for start in range(0, total, chunk)]
 
 
 def derive_seeds(seed: int, n: int, salt: Sequence[int] = ()) -> list[int]:

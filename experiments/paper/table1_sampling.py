@@ -18,7 +18,7 @@ from ..core.config import (
 from ..core.fitting import (
     table_schemes,
 )
-from ..core.runner import derive_seeds, run_tasks
+from ..core.runner import chunk_sizes, derive_seeds, run_tasks
 from ..core.schemes import exact_truths
 from ..core.sweep import sweep_samples
 from .table1_theory import theory_limit_errors
@@ -75,7 +75,7 @@ def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="t
     surface = cfg["surface"] if surface is None else surface
     cubic_scale = cfg["coefficients"]["cubic_scale"] if cubic_scale is None else cubic_scale
     cs = cfg["chunk"]
-    sizes = [min(cs, M - s) for s in range(0, M, cs)]
+    sizes = chunk_sizes(M, cs)
     common = dict(
         valences=list(cfg["valences"]),
         l1s=l1_levels(cfg),

@@ -53,7 +53,7 @@ from ..core.outcome import Outcome, cli
 from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order, md_table
-from ..core.runner import derive_seeds, run_tasks
+from ..core.runner import chunk_sizes, derive_seeds, run_tasks
 from ..core.schemes import listed, spec_names
 from ..core.sweep import sweep_means, sweep_regular
 from ..core.yamlfile import experiment_loader
@@ -117,7 +117,7 @@ def compute(cfg: dict) -> Outcome:
     schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     valences = sorted(set(cfg["valences"]))
-    sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
+    sizes = chunk_sizes(cfg["M"], cfg["chunk"])
     tasks = [
         dict(
             n=k,

@@ -65,7 +65,7 @@ from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
 from ..core.patches import unsigned_principal
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order, md_table
-from ..core.runner import derive_seeds, run_tasks
+from ..core.runner import chunk_sizes, derive_seeds, run_tasks
 from ..core.schemes import spec_names
 from ..core.sweep import sweep_means, sweep_regular
 from ..core.yamlfile import experiment_loader
@@ -203,7 +203,7 @@ def compute(cfg: dict) -> Outcome:
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
-    sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
+    sizes = chunk_sizes(cfg["M"], cfg["chunk"])
     tasks = [
         dict(
             n=k,

@@ -89,7 +89,7 @@ from ..core.config import (
 from ..core.fitting import fit_rows
 from ..core.outcome import Outcome, cli
 from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
-from ..core.runner import derive_seeds, run_tasks
+from ..core.runner import chunk_sizes, derive_seeds, run_tasks
 from ..core.schemes import spec_names
 from ..core.sweep import sweep_means, sweep_regular
 from ..core.yamlfile import experiment_loader
@@ -364,7 +364,7 @@ def compute(cfg: dict) -> Outcome:
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
-    sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"]) + ([cfg["M"] % cfg["chunk"]] if cfg["M"] % cfg["chunk"] else [])
+    sizes = chunk_sizes(cfg["M"], cfg["chunk"])
     tasks = [
         dict(
             n=k,

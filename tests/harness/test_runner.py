@@ -164,3 +164,12 @@ def test_loky_workers_start_with_ctrl_c_blocked():
         assert blocked & (1 << (signal.SIGINT - 1))
     # ... and the main process is interruptible again afterwards
     assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+
+
+def test_chunk_sizes_cover_the_samples_once():
+    from experiments.core.runner import chunk_sizes
+
+    assert chunk_sizes(10, 4) == [4, 4, 2]
+    assert chunk_sizes(8, 4) == [4, 4]
+    assert chunk_sizes(3, 2500) == [3]
+    assert chunk_sizes(0, 5) == []
