@@ -23,10 +23,12 @@ import pandas as pd
 
 from curvature.sampling import DEFAULT_PATCH_RINGS, regular_patch, regular_rings, ring_truth
 
-from .patch_eval import evaluate_on_patches
+from .config import level_values
+from .patch_eval import evaluate_on_patches, study_guard
+from .runner import chunk_sizes, run_tasks
 from .schemes import exact_truths, spec_names
 
-__all__ = ["sweep_regular", "sweep_samples", "sweep_means"]
+__all__ = ["sweep_regular", "sweep_samples", "sweep_means", "sweep_levels", "run_study_sweep"]
 
 #: Columns of :func:`sweep_regular`'s table.
 COLUMNS = ["valence", "level", "l1", "quantity", "sum", "count", "eta_sum", "n"]
@@ -188,3 +190,39 @@ def sweep_means(parts, valence: int, quantities=None) -> tuple[np.ndarray, dict]
         cnt = sum(b[q]["count"].to_numpy() for b in by)
         means[q] = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
     return eta / n, means
+
+
+def sweep_levels(cfg: dict) -> list:
+    """A study's levels ``l1``, distinct and coarsest first; at least two, and ``fit.n_finest >= 2``."""
+    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
+    if len(levels) < 2 or cfg["fit"]["n_finest"] < 2:
+        raise ValueError("levels/fit.n_finest: a power-law fit needs at least 2 levels")
+    return levels
+
+
+def run_study_sweep(cfg: dict, chunk_errors: Callable, specs, guard_valences, levels, kinds, *, where: str,
+                    **fields) -> tuple[list, dict, int]:
+    """The chunked regular-vertex sweep of a study (cubic, valence3, twomesh), and its k vs 2k guard.
+
+    One task per :func:`experiments.core.runner.chunk_sizes` chunk of ``cfg["M"]``, calling
+    ``chunk_errors(n=size, kinds, levels, schemes=specs, qscale, cscale, patch_rings, **fields, seed)``
+    (``qscale``/``cscale``: the config's coefficient scales); :func:`experiments.core.patch_eval.study_guard`
+    on `guard_valences` (the valences the study evaluates).
+
+    Returns
+    -------
+    parts : list
+        The tasks' results, in task order.
+    moved : dict
+        The guard's schemes that depend on more than ``patch_rings`` rings.
+    n_tasks : int
+        The number of tasks (task ``i`` ran with ``derive_seeds(cfg["seed"], n_tasks)[i]``).
+    """
+    co = cfg["coefficients"]
+    tasks = [dict(n=size, kinds=kinds, **fields, levels=levels, schemes=specs, qscale=co["scale"],
+                  cscale=co["cubic_scale"], patch_rings=cfg["patch_rings"])
+             for size in chunk_sizes(cfg["M"], cfg["chunk"])]
+    moved = study_guard(cfg, specs, guard_valences, levels, kinds, where=where)
+    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
+                      scheduler=cfg["scheduler"], desc=where)
+    return parts, moved, len(tasks)

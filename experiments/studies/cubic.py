@@ -50,12 +50,12 @@ from ..core.config import (
 )
 from ..core.fitting import fit_rows
 from ..core.outcome import Outcome, cli
-from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
+from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order, md_table
-from ..core.runner import chunk_sizes, derive_seeds, run_tasks
+from ..core.runner import derive_seeds
 from ..core.schemes import listed, spec_names
-from ..core.sweep import sweep_means, sweep_regular
+from ..core.sweep import run_study_sweep, sweep_levels, sweep_means, sweep_regular
 from ..core.yamlfile import experiment_loader
 
 SURFACES = ("quadratic", "cubic")
@@ -107,9 +107,7 @@ def chunk_errors(
 
 def compute(cfg: dict) -> Outcome:
     """Observed orders per valence and scheme at regular vertices, quadratic vs cubic patches."""
-    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
-    if len(levels) < 2 or cfg["fit"]["n_finest"] < 2:
-        raise ValueError("levels/fit.n_finest: a power-law fit needs at least 2 levels")
+    levels = sweep_levels(cfg)
     band = cfg["linear_band"]
     if len(band) != 2 or not band[0] < band[1]:
         raise ValueError(f"linear_band: must be [low, high] with low < high, got {band!r}")
@@ -117,30 +115,8 @@ def compute(cfg: dict) -> Outcome:
     schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     valences = sorted(set(cfg["valences"]))
-    sizes = chunk_sizes(cfg["M"], cfg["chunk"])
-    tasks = [
-        dict(
-            n=k,
-            kinds=kinds,
-            valences=valences,
-            levels=levels,
-            schemes=specs,
-            qscale=cfg["coefficients"]["scale"],
-            cscale=cfg["coefficients"]["cubic_scale"],
-            patch_rings=cfg["patch_rings"],
-        )
-        for k in sizes
-    ]
-    moved = study_guard(cfg, specs, valences, levels, kinds, where="cubic")
-    parts = run_tasks(
-        chunk_errors,
-        tasks,
-        seed=cfg["seed"],
-        n_jobs=cfg["n_jobs"],
-        backend=cfg["backend"],
-        scheduler=cfg["scheduler"],
-        desc="cubic",
-    )
+    parts, moved, n_tasks = run_study_sweep(cfg, chunk_errors, specs, valences, levels, kinds, where="cubic",
+                                   valences=valences)
 
     rows, lv_rows = [], []
     for kind in kinds:
@@ -183,7 +159,7 @@ def compute(cfg: dict) -> Outcome:
         },
         findings=_findings(cfg, summary, kinds, schemes, valences)
         + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
-        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
+        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], n_tasks)},
         extra={"experiment": "cubic"},
     )
 

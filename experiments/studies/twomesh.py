@@ -61,13 +61,13 @@ from ..core.config import (
 )
 from ..core.fitting import fit_rows
 from ..core.outcome import Outcome, cli
-from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
+from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section
 from ..core.patches import unsigned_principal
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order, md_table
-from ..core.runner import chunk_sizes, derive_seeds, run_tasks
+from ..core.runner import derive_seeds
 from ..core.schemes import spec_names
-from ..core.sweep import sweep_means, sweep_regular
+from ..core.sweep import run_study_sweep, sweep_levels, sweep_means, sweep_regular
 from ..core.yamlfile import experiment_loader
 
 SURFACES = ("quadratic", "cubic")
@@ -196,38 +196,14 @@ def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, 
 
 def compute(cfg: dict) -> Outcome:
     """Errors and orders of the two-valence method against G5 at the same eta."""
-    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
-    if len(levels) < 2 or cfg["fit"]["n_finest"] < 2:
-        raise ValueError("levels/fit.n_finest: a power-law fit needs at least 2 levels")
+    levels = sweep_levels(cfg)
     pairs = [tuple(p) for p in cfg["pairs"]]
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
-    sizes = chunk_sizes(cfg["M"], cfg["chunk"])
-    tasks = [
-        dict(
-            n=k,
-            kinds=kinds,
-            pairs=pairs,
-            levels=levels,
-            schemes=specs,
-            qscale=cfg["coefficients"]["scale"],
-            cscale=cfg["coefficients"]["cubic_scale"],
-            patch_rings=cfg["patch_rings"],
-        )
-        for k in sizes
-    ]
     valences = sorted({v for p in pairs for v in p})
-    moved = study_guard(cfg, specs, valences, levels, kinds, where="twomesh")
-    parts = run_tasks(
-        chunk_errors,
-        tasks,
-        seed=cfg["seed"],
-        n_jobs=cfg["n_jobs"],
-        backend=cfg["backend"],
-        scheduler=cfg["scheduler"],
-        desc="twomesh",
-    )
+    parts, moved, n_tasks = run_study_sweep(cfg, chunk_errors, specs, valences, levels, kinds, where="twomesh",
+                                            pairs=pairs)
     estimates = {name: curvature.get_scheme(sp).estimates for name, sp in zip(schemes, specs)}
     rows, lv_rows = [], []
     for kind in kinds:
@@ -293,7 +269,7 @@ def compute(cfg: dict) -> Outcome:
         figures={"twomesh.png": lambda p: _plot(p, lv, pairs, kinds, schemes)},
         findings=_findings(cfg, summary, pairs, kinds, schemes)
         + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
-        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
+        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], n_tasks)},
         extra={
             "experiment": "twomesh",
             "borrelli": {

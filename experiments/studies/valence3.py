@@ -83,15 +83,14 @@ from ..core.config import (
     Schemes,
     Trials,
     check,
-    level_values,
     nonempty,
 )
 from ..core.fitting import fit_rows
 from ..core.outcome import Outcome, cli
-from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section, study_guard
-from ..core.runner import chunk_sizes, derive_seeds, run_tasks
+from ..core.patch_eval import REGULAR_CONSTRUCTION, patch_section
+from ..core.runner import derive_seeds
 from ..core.schemes import spec_names
-from ..core.sweep import sweep_means, sweep_regular
+from ..core.sweep import run_study_sweep, sweep_levels, sweep_means, sweep_regular
 from ..core.yamlfile import experiment_loader
 from .valence3_report import _findings, _plot, _plot_sphere, _readings_text
 from .valence3_sphere import THETA3, _sphere_text, sphere_study
@@ -358,36 +357,12 @@ def twin_rings(a: np.ndarray, a_alt: np.ndarray, levels: list) -> pd.DataFrame:
 
 def compute(cfg: dict) -> Outcome:
     """Every scheme at regular valence-3 vertices, G5's 0/0, and the leading-order ambiguity of K."""
-    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
-    if len(levels) < 2 or cfg["fit"]["n_finest"] < 2:
-        raise ValueError("levels/fit.n_finest: a power-law fit needs at least 2 levels")
+    levels = sweep_levels(cfg)
     kinds = list(dict.fromkeys(cfg["surfaces"]))
     specs = list(dict.fromkeys(cfg["schemes"]))
     schemes = spec_names(specs)
-    sizes = chunk_sizes(cfg["M"], cfg["chunk"])
-    tasks = [
-        dict(
-            n=k,
-            kinds=kinds,
-            levels=levels,
-            schemes=specs,
-            qscale=cfg["coefficients"]["scale"],
-            cscale=cfg["coefficients"]["cubic_scale"],
-            patch_rings=cfg["patch_rings"],
-        )
-        for k in sizes
-    ]
-    seeds = derive_seeds(cfg["seed"], len(tasks) + 1)
-    moved = study_guard(cfg, specs, [3], levels, kinds, where="valence3")
-    parts = run_tasks(
-        chunk_errors,
-        tasks,
-        seed=cfg["seed"],
-        n_jobs=cfg["n_jobs"],
-        backend=cfg["backend"],
-        scheduler=cfg["scheduler"],
-        desc="valence3",
-    )
+    parts, moved, n_tasks = run_study_sweep(cfg, chunk_errors, specs, [3], levels, kinds, where="valence3")
+    seeds = derive_seeds(cfg["seed"], n_tasks + 1)  # the tasks' seeds, then the ambiguity's
     amb_cfg = cfg["ambiguity"]
     amb, a_amb, a_alt = ambiguity(
         amb_cfg["M"], amb_cfg["n_starts"], amb_cfg["max_iter"], cfg["coefficients"]["scale"], seeds[-1]
