@@ -40,14 +40,14 @@ WITH_SCHEMES = --schemes-env CURVATURE_SCHEMES
 help: ## list the targets
 	@grep -hE '^[a-zA-Z0-9_-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "}; {printf "  %-16s %s\n", $$1, $$2}'
 
-install: $(STAMP) ## create .venv and install the package with every extra: harness, peers, plot, vtk, progress, dask, dev, docs (only when needed)
+install: $(STAMP) ## create .venv and install the package with every extra: harness, peers, plot, vtk, progress, fast, dask, dev, docs (only when needed)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	@# the distribution was called curvature before 0.2.0: drop that name from an older .venv
 	$(PY) -m pip uninstall --quiet --yes curvature 2>/dev/null || true
-	$(PY) -m pip install --quiet -e '.[harness,peers,plot,vtk,progress,dask,dev,docs]'
+	$(PY) -m pip install --quiet -e '.[harness,peers,plot,vtk,progress,fast,dask,dev,docs]'
 	touch $@
 
 lint: install ## ruff on the whole tree (the rules of pyproject.toml)
