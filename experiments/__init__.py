@@ -14,10 +14,11 @@
 * ``paper/``: the paper's tables: ``published`` (the one shape and loader of the published tables), ``table1``
   (config, compute) with ``table1_sampling``, ``table1_analysis`` (statistics), ``table1_report`` (rendering),
   ``table1_theory``; ``table2`` (config, trials, compute) with ``table2_analysis`` (statistics),
-  ``table2_tails``, ``table2_report`` (rendering), ``table2_plots``;
+  ``table2_tails``, ``table2_tables`` (the printed tables), ``table2_report`` (the comparison), ``table2_plots``;
 * ``studies/``: the experiments beyond the paper (``counterexample``, ``theorem41``, ``cubic``, ...; the
   leaderboard with ``leaderboard_tasks``, ``leaderboard_tuning``, ``leaderboard_report``; valence3 with
-  ``valence3_sphere``, ``valence3_report``) and ``compare`` (``make compare``: the scorecard of new schemes).
+  ``valence3_sphere``, ``valence3_report``; noise with ``noise_sampling``) and ``compare`` (``make compare``: the
+  scorecard of new schemes).
 
 Every experiment module exposes ``Config`` (its model, cross-key checks as ``model_validator`` s),
 ``load_config = experiment_loader(Config[, derive])`` (a path or a mapping -> the checked config dict),

@@ -74,7 +74,7 @@ from .table1_analysis import (
     analyse,
     calibrations,
     family_calibrations,
-    g4_area_evidence,
+    g4_g2_gap_per_level,
     level_scan,
     load_published,
     n4_row_fits,
@@ -209,7 +209,7 @@ def compute(cfg: dict) -> Outcome:
     ratios = ratio_rows(summary, published)
     cal = calibrations(summary, published)
     fam_cal = family_calibrations(published, cfg["seed"])
-    area = g4_area_evidence(ef, published)
+    area = g4_g2_gap_per_level(ef, published)
     t2pub = _table2_g4_rows()
     scan = level_scan(cfg, published, fam_cal)
     n4_fits = n4_row_fits(scan, published)

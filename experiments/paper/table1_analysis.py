@@ -421,8 +421,11 @@ def preasymptotic_ratios(scan: pd.DataFrame | None, published: dict,
     return pd.DataFrame(rows)
 
 
-def g4_area_evidence(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFrame | None:
+def g4_g2_gap_per_level(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFrame | None:
     """Per level at valence `n`: relative difference of the mean errors of G4, G4_mixed and G5 from G2.
+
+    Regular vertices (Table 1), signed, against the range the printed digits allow; the random-sphere
+    counterpart, per N over trials, is :func:`experiments.paper.table2_analysis.g4_g2_gap_per_size`.
 
     Returns None unless G2 and G4_mixed were run at `n`.  ``attrs``: the printed
     ``p2, p4`` (``p5``) and the range ``[lo, hi]`` of ``(e4 - e2) / e2`` (``[lo5, hi5]`` of

@@ -445,6 +445,7 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     from . import table2_analysis as analysis
     from . import table2_plots as plots
     from . import table2_report as report
+    from . import table2_tables as printed
     from . import table2_tails as tails_
 
     t_start = time.perf_counter() if t_start is None else t_start
@@ -519,8 +520,8 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     if voronoi is not None:
         tables["voronoi.csv"] = voronoi
     texts = {
-        "table2.md": report.table_markdown(summary, published, cfg["schemes"]),
-        "table2.tex": report.table_latex(summary, published),
+        "table2.md": printed.table_markdown(summary, published, cfg["schemes"]),
+        "table2.tex": printed.table_latex(summary, published),
         "comparison.md": report.comparison_markdown(cfg, errors, meshes, summary, fits, published, timing=timing,
                                                     memory=memory, g5_starts=g5, tails=tails, pooled=pooled,
                                                     normalised=normalised, replicate=replicate, voronoi=voronoi),

@@ -69,7 +69,7 @@ __all__ = [
     "ranking",
     "fit_orders",
     "published_orders",
-    "g4_area_evidence",
+    "g4_g2_gap_per_size",
 ]
 
 
@@ -546,8 +546,11 @@ def eta_normalised(errors: pd.DataFrame, published: pd.DataFrame | None, summary
     return pd.DataFrame(rows, columns=NORMALISED_COLUMNS)
 
 
-def g4_area_evidence(errors: pd.DataFrame, published: pd.DataFrame | None) -> pd.DataFrame | None:
+def g4_g2_gap_per_size(errors: pd.DataFrame, published: pd.DataFrame | None) -> pd.DataFrame | None:
     """Per N: how far the mixed-area G4 is from G2 on the same meshes, against the paper's eps4 == eps2.
+
+    Random spheres (Table 2), absolute, over the trials of each N, with agreement to 4 printed digits; the
+    regular-vertex counterpart, per level, is :func:`experiments.paper.table1_analysis.g4_g2_gap_per_level`.
 
     Returns
     -------

@@ -23,7 +23,7 @@ in the library's convention, ``+1`` on an outward unit sphere):
     (:func:`experiments.studies.surfaces.mesh_errors`).  Error: median over the vertices.
 ``noise``
     Random spheres with radial noise ``sigma = c eta^p``
-    (:func:`experiments.studies.noise.sphere_errors`); ``p = 0`` is the noiseless mesh.
+    (:func:`experiments.studies.noise_sampling.sphere_errors`); ``p = 0`` is the noiseless mesh.
 
 Per (protocol, case, scheme) the error of the protocol's statistic is fitted
 against the mean edge length ``eta`` over the finest levels

@@ -136,9 +136,9 @@ def surface_task(surface: str, N: int, trial: int, seed: int, schemes: list, axe
 
 
 def noise_task(N: int, trial: int, cases: list, schemes: list, seed: int) -> dict:
-    """One noisy sphere per case (:func:`experiments.studies.noise.sphere_errors`)."""
+    """One noisy sphere per case (:func:`experiments.studies.noise_sampling.sphere_errors`)."""
     _peers()
-    from .noise import sphere_errors
+    from .noise_sampling import sphere_errors
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)

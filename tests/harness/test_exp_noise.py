@@ -10,14 +10,14 @@ import curvature
 from curvature.generate import random_sphere
 from curvature.mesh import mean_edge_length, vertex_curvature
 from curvature.sampling import patch_curvature, regular_rings
-from experiments.studies import noise
+from experiments.studies import noise, noise_sampling
 
 
 def test_patch_normals_are_normal():
     rng = np.random.default_rng(1)
     a = rng.uniform(-2, 2, (50, 3))
     rings = regular_rings(a, 7, 0.3)
-    nrm = noise.patch_normals(a, rings)
+    nrm = noise_sampling.patch_normals(a, rings)
     x, y = rings[..., 0], rings[..., 1]
     fx = 2 * a[:, :1] * x + a[:, 1:2] * y
     fy = a[:, 1:2] * x + 2 * a[:, 2:] * y
@@ -32,21 +32,21 @@ def test_noisy_rings_displacement():
     rng = np.random.default_rng(2)
     a = rng.uniform(-1, 1, (20, 3))
     rings = regular_rings(a, 6, 0.1)
-    nrm = noise.patch_normals(a, rings)
+    nrm = noise_sampling.patch_normals(a, rings)
     xi = rng.standard_normal((20, 7))
     sigma = np.full(20, 1e-3)
     # sigma = 0 is bit-identical
-    assert np.array_equal(noise.noisy_rings(rings, nrm, xi, np.zeros(20), True), rings)
-    out = noise.noisy_rings(rings, nrm, xi, sigma, False)
+    assert np.array_equal(noise_sampling.noisy_rings(rings, nrm, xi, np.zeros(20), True), rings)
+    out = noise_sampling.noisy_rings(rings, nrm, xi, sigma, False)
     np.testing.assert_allclose(out - rings, 1e-3 * xi[:, 1:, None] * nrm, atol=1e-18)
-    out_c = noise.noisy_rings(rings, nrm, xi, sigma, True)
+    out_c = noise_sampling.noisy_rings(rings, nrm, xi, sigma, True)
     np.testing.assert_allclose((out_c - out)[..., 2], -1e-3 * np.repeat(xi[:, :1], 6, axis=1), atol=1e-18)
 
 
 def test_sigma_zero_reproduces_noiseless_regular():
     cases = [(0, 0.0), (3, 0.0), (1, 0.0)]  # c = 0: sigma = 0 whatever p
     l1 = [0.1, 0.05]
-    rows = pd.DataFrame(noise.regular_errors(7, 64, 1.0, l1, cases, ["G2", "G5", "H1"], True, seed=123))
+    rows = pd.DataFrame(noise_sampling.regular_errors(7, 64, 1.0, l1, cases, ["G2", "G5", "H1"], True, seed=123))
     rng = np.random.default_rng(123)
     a = rng.uniform(-1.0, 1.0, (64, 3))
     ex = patch_curvature(a)
@@ -59,7 +59,7 @@ def test_sigma_zero_reproduces_noiseless_regular():
 
 
 def test_sigma_zero_reproduces_noiseless_sphere():
-    rows = pd.DataFrame(noise.sphere_errors(300, 0, [(0, 0.0), (2, 0.0)], ["G2", "G4", "H1"], seed=99))
+    rows = pd.DataFrame(noise_sampling.sphere_errors(300, 0, [(0, 0.0), (2, 0.0)], ["G2", "G4", "H1"], seed=99))
     mesh_seed, _ = np.random.SeedSequence(99).spawn(2)
     v, f = random_sphere(300, mesh_seed)
     vals = vertex_curvature(v, f, ["G2", "G4", "H1"])

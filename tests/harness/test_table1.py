@@ -431,7 +431,7 @@ def test_family_calibrations_reproduce_the_referee_numbers():
     assert fc.loc[(5, "G2"), "uniform_ratio"] == pytest.approx(2.05, abs=0.05)
 
 
-def test_g4_area_evidence_at_valence_4(tmp_path):
+def test_g4_g2_gap_per_level_at_valence_4(tmp_path):
     from pathlib import Path
 
     pub_path = Path(__file__).resolve().parents[2] / PUBLISHED
@@ -439,7 +439,7 @@ def test_g4_area_evidence_at_valence_4(tmp_path):
         "valences: [4]\nschemes: [G2, G4, G4_mixed]\nM: 200\nchunk: 200\n"
         "levels: {coarsest: 0.0078125, n_levels: 6, ratio: 0.5}\nfit: {n_finest: 3}\n"
         f"symmetry_check: {{enabled: false}}\nbackend: sequential\npublished: {pub_path}\n")))
-    ev = T.g4_area_evidence(T.errors_frame(T.sample(cfg)), T.load_published(PUBLISHED))
+    ev = T.g4_g2_gap_per_level(T.errors_frame(T.sample(cfg)), T.load_published(PUBLISHED))
     assert (ev.rel_G4_minus_G2.abs() < 1e-13).all()  # circumcentric = S_p: the printed 33.570 vs 33.571 is impossible
     d = -ev.rel_mixed_minus_G2.to_numpy()
     assert (d > 0).all()  # the mixed area lowers the mean error, as printed

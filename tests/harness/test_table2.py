@@ -17,7 +17,7 @@ from curvature.generate import icosphere, random_sphere
 from experiments.core.config import ConfigError
 from experiments.paper import table2 as t2
 from experiments.paper import table2_analysis as rep
-from experiments.paper import table2_report as rep_text
+from experiments.paper import table2_tables as rep_tables
 from experiments.paper import table2_tails as rep_tails
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -305,29 +305,29 @@ def test_verdict_uses_the_printed_rounding():
     assert rep.verdict(0.056, 0.0565, 0.057, halfwidth=5e-4) == "inside"
 
 
-def test_g4_area_evidence_detects_identical_and_different_areas():
+def test_g4_g2_gap_per_size_detects_identical_and_different_areas():
     err = _synthetic_errors()
     g4 = err[err["scheme"] == "G2"].assign(scheme="G4")
     mixed = err[err["scheme"] == "G2"].assign(scheme="G4_mixed")
     mixed["mean_abs_error"] *= 1.01
-    ev = rep.g4_area_evidence(pd.concat([err, g4, mixed]), None)
+    ev = rep.g4_g2_gap_per_size(pd.concat([err, g4, mixed]), None)
     assert (ev["rel_diff_G4_G2_max"] == 0).all()
     assert ev["rel_diff_mixed_G2_min"].to_numpy() == pytest.approx(0.01)
     assert (ev["same_4_digits_mixed"] == 0).all()
-    assert rep.g4_area_evidence(err, None) is None
+    assert rep.g4_g2_gap_per_size(err, None) is None
 
 
 def test_tables_render_every_size_and_column():
     err = _synthetic_errors()
     pub = _published(eps1=[1.0] * 4, eps2=[1.0] * 4)
     s = rep.summarize(err, pub, ["G1", "G2"])
-    md = rep_text.table_markdown(s, pub, ["G1", "G2"])
-    tex = rep_text.table_latex(s, pub)
+    md = rep_tables.table_markdown(s, pub, ["G1", "G2"])
+    tex = rep_tables.table_latex(s, pub)
     for n in (30, 100, 400, 1300):
         assert f"| {n} |" in md and f"{n} & ours" in tex
     assert "ε1 (G1)" in md and "ε2 (G2)" in md and "ε5" not in md
     assert r"\varepsilon(" + curvature.get_scheme("G2").latex + ")" in tex
-    md0 = rep_text.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
+    md0 = rep_tables.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
     assert "ε (G1)" in md0 and "paper" not in md0.split("\n", 4)[-1]
 
 
