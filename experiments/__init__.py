@@ -1,6 +1,6 @@
 """The experiment harness: one protocol, laid out by role.
 
-    configs/<name>.yaml --load_config--> config dict --compute(config)--> Outcome --write_outcome-->
+    configs/<name>.yaml --load_config--> Config --compute(config)--> Outcome --write_outcome-->
     results/<name>/
 
 * ``core/``: what every experiment shares: ``config`` (pydantic models and shared field types; the file
@@ -21,7 +21,8 @@
   scorecard of new schemes).
 
 Every experiment module exposes ``Config`` (its model, cross-key checks as ``model_validator`` s),
-``load_config = experiment_loader(Config[, derive])`` (a path or a mapping -> the checked config dict),
+``load_config = experiment_loader(Config[, derive])`` (a path or a mapping -> the checked
+``Config`` instance, which ``compute`` receives; its ``model_dump()`` goes to the provenance),
 ``compute(config) -> Outcome`` and ``main = cli(name, Config, compute)``; run it through make (``make table1``,
 ``make experiments``) or ``python -m experiments.paper.table1`` / ``python -m experiments.studies.<name>``.  A
 new experiment is a module in ``studies/`` with those names, a ``configs/<name>.yaml`` and a make target; a new

@@ -7,8 +7,7 @@ min_order}``, ``levels: {coarsest, n_levels, ratio}``, ``M``, ``chunk``, ``coeff
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Annotated, Any, Literal, Optional
+from typing import Annotated, Literal, Optional
 
 import numpy as np
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
@@ -117,9 +116,9 @@ class Levels(Model):
         return self
 
 
-def level_values(levels: dict) -> np.ndarray:
+def level_values(levels: Levels) -> np.ndarray:
     """The levels of a :class:`Levels` block, coarsest first: (n_levels,) float ndarray."""
-    return levels["coarsest"] * levels["ratio"] ** np.arange(levels["n_levels"])
+    return levels.coarsest * levels.ratio ** np.arange(levels.n_levels)
 
 
 class Coefficients(Model):
@@ -140,11 +139,6 @@ class CubicCoefficients(Coefficients):
     cubic_scale: NonNegative = 1.0  #: the cubic ones ~ U(-cubic_scale, cubic_scale)
 
 
-def load_config(path: str | Path, model: type[Model]) -> dict:
-    """Read the YAML file `path`, apply :func:`config_overrides`, validate against `model`; a plain dict."""
-    return load_model(path, model).model_dump()
-
-
-def validate(data: Any, model: type[Model], source: str = "<config>") -> dict:
-    """`data` checked against `model`, defaults filled in, as a plain dict; :class:`ConfigError` names `source`, key."""
-    return validate_model(data, model, source).model_dump()
+#: ``load_config(path, model)``: the YAML file (:func:`config_overrides` applied) checked against `model`, the instance;
+#: ``validate(data, model, source="<config>")``: a mapping checked likewise; :class:`ConfigError` names the source, key.
+load_config, validate = load_model, validate_model

@@ -31,7 +31,7 @@ from curvature._stdout import (  # shared with the library's CLI
 )
 from curvature.schemes import scheme_spec_problem
 
-from .config import ConfigError, config_overrides, load_config
+from .config import ConfigError, Model, config_overrides, load_config
 from .outputs import TEMP_MARKER, OutputError, atomic_output_dir, check_output_dir, experiment_module, write_provenance
 from .runner import RunError, one_line_showwarning
 
@@ -163,7 +163,7 @@ def _running(name: str):
 
 
 def write_outcome(
-    out: Outcome, folder: Path, cfg: dict, config_path: str | None, t0: float, experiment: str | None = None
+    out: Outcome, folder: Path, cfg: Model, config_path: str | None, t0: float, experiment: str | None = None
 ) -> None:
     """Write every table, text, figure and findings.md, then ``provenance.json``, into `folder`.
 
@@ -172,7 +172,8 @@ def write_outcome(
     it must be missing, empty or a previous output of `experiment` (default:
     the experiment :func:`run_cli` is running), and on any error it is left
     untouched.  ``wall_time_s`` in the provenance is measured from `t0` (a
-    ``time.perf_counter()`` value); ``files`` lists what was written.
+    ``time.perf_counter()`` value); ``files`` lists what was written; ``config`` is ``cfg.model_dump()`` (the
+    config `compute` ran, derived keys included).
     """
     if "summary.csv" not in out.tables:  # a bug of the experiment, not bad input
         raise RuntimeError("the experiment produced no summary.csv")
@@ -190,8 +191,8 @@ def write_outcome(
             (tmp / "findings.md").write_text(out.findings.rstrip() + "\n")
         files = [p.name for p in tmp.iterdir() if p.name != TEMP_MARKER] + ["provenance.json"]
         write_provenance(
-            tmp, cfg, config_path=config_path, seeds=out.seeds, wall_time_s=round(time.perf_counter() - t0, 3),
-            written_by=experiment, files=files, **out.extra,
+            tmp, cfg.model_dump(), config_path=config_path, seeds=out.seeds,
+            wall_time_s=round(time.perf_counter() - t0, 3), written_by=experiment, files=files, **out.extra,
         )
 
 
@@ -438,8 +439,8 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
 _MAIN = object()
 
 
-def cli(name: str, config, compute: Callable[[dict], Outcome], argv=_MAIN, *,
-        load: Callable[[str], dict] | None = None, description: str | None = None):
+def cli(name: str, config, compute: Callable[[Model], Outcome], argv=_MAIN, *,
+        load: Callable[[str], Model] | None = None, description: str | None = None):
     """The command line of an experiment given as its config and ``compute(config) -> Outcome``.
 
     ``main = cli("cubic", Config, compute)`` is the module's ``main(argv=None) -> int`` (:func:`run_cli`);

@@ -33,7 +33,7 @@ experiment says so in its ``comparison.md`` / ``findings.md``
 from __future__ import annotations
 
 import sys
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -41,6 +41,9 @@ import curvature
 from curvature.sampling import DEFAULT_PATCH_RINGS, regular_patch
 
 from .runner import derive_seeds
+
+if TYPE_CHECKING:  # the config models import pydantic; the workers need not
+    from .config import Model
 
 __all__ = ["DEFAULT_PATCH_RINGS", "GUARD_RTOL", "GUARD_SAMPLES", "split_levels", "evaluate_on_patches",
            "mesh_values", "ring_guard", "regular_guard", "guard_note", "guard_rng", "patch_section",
@@ -197,19 +200,19 @@ REGULAR_CONSTRUCTION = ("curvature.sampling.regular_patch: the triangular lattic
                         "polar rings of n j vertices at radius j l1 at every other valence, lifted onto z = f(x, y)")
 
 
-def study_guard(cfg: dict, specs, valences, levels, kinds, *, where: str) -> dict:
+def study_guard(cfg: Model, specs, valences, levels, kinds, *, where: str) -> dict:
     """:func:`regular_guard` for a study of the regular-vertex sweep (cubic, valence3, twomesh).
 
     The subsample: :data:`GUARD_SAMPLES` coefficient vectors ``~ U(-scale, scale)``
     (cubic terms ``~ U(-cubic_scale, cubic_scale)`` if the study has the cubic
     surface) from :func:`guard_rng` of the config's seed; ``k`` is
-    ``cfg["patch_rings"]``.
+    ``cfg.patch_rings``.
     """
-    g = guard_rng(cfg["seed"])
-    co = cfg["coefficients"]
-    a = g.uniform(-co["scale"], co["scale"], (GUARD_SAMPLES, 3))
-    c3 = g.uniform(-co["cubic_scale"], co["cubic_scale"], (GUARD_SAMPLES, 4)) if "cubic" in kinds else None
-    return regular_guard(specs, valences, levels, cfg["patch_rings"], a, cubic=c3, where=where)
+    g = guard_rng(cfg.seed)
+    co = cfg.coefficients
+    a = g.uniform(-co.scale, co.scale, (GUARD_SAMPLES, 3))
+    c3 = g.uniform(-co.cubic_scale, co.cubic_scale, (GUARD_SAMPLES, 4)) if "cubic" in kinds else None
+    return regular_guard(specs, valences, levels, cfg.patch_rings, a, cubic=c3, where=where)
 
 
 def guard_note(moved: dict, k: int) -> str:

@@ -23,7 +23,7 @@ import pandas as pd
 
 from curvature.sampling import DEFAULT_PATCH_RINGS, regular_patch, regular_rings, ring_truth
 
-from .config import level_values
+from .config import Model, level_values
 from .patch_eval import evaluate_on_patches, study_guard
 from .runner import chunk_sizes, run_tasks
 from .schemes import exact_truths, spec_names
@@ -192,19 +192,19 @@ def sweep_means(parts, valence: int, quantities=None) -> tuple[np.ndarray, dict]
     return eta / n, means
 
 
-def sweep_levels(cfg: dict) -> list:
+def sweep_levels(cfg: Model) -> list:
     """A study's levels ``l1``, distinct and coarsest first; at least two, and ``fit.n_finest >= 2``."""
-    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
-    if len(levels) < 2 or cfg["fit"]["n_finest"] < 2:
+    levels = sorted(set(level_values(cfg.levels).tolist()), reverse=True)
+    if len(levels) < 2 or cfg.fit.n_finest < 2:
         raise ValueError("levels/fit.n_finest: a power-law fit needs at least 2 levels")
     return levels
 
 
-def run_study_sweep(cfg: dict, chunk_errors: Callable, specs, guard_valences, levels, kinds, *, where: str,
+def run_study_sweep(cfg: Model, chunk_errors: Callable, specs, guard_valences, levels, kinds, *, where: str,
                     **fields) -> tuple[list, dict, int]:
     """The chunked regular-vertex sweep of a study (cubic, valence3, twomesh), and its k vs 2k guard.
 
-    One task per :func:`experiments.core.runner.chunk_sizes` chunk of ``cfg["M"]``, calling
+    One task per :func:`experiments.core.runner.chunk_sizes` chunk of ``cfg.M``, calling
     ``chunk_errors(n=size, kinds, levels, schemes=specs, qscale, cscale, patch_rings, **fields, seed)``
     (``qscale``/``cscale``: the config's coefficient scales); :func:`experiments.core.patch_eval.study_guard`
     on `guard_valences` (the valences the study evaluates).
@@ -216,13 +216,13 @@ def run_study_sweep(cfg: dict, chunk_errors: Callable, specs, guard_valences, le
     moved : dict
         The guard's schemes that depend on more than ``patch_rings`` rings.
     n_tasks : int
-        The number of tasks (task ``i`` ran with ``derive_seeds(cfg["seed"], n_tasks)[i]``).
+        The number of tasks (task ``i`` ran with ``derive_seeds(cfg.seed, n_tasks)[i]``).
     """
-    co = cfg["coefficients"]
-    tasks = [dict(n=size, kinds=kinds, **fields, levels=levels, schemes=specs, qscale=co["scale"],
-                  cscale=co["cubic_scale"], patch_rings=cfg["patch_rings"])
-             for size in chunk_sizes(cfg["M"], cfg["chunk"])]
+    co = cfg.coefficients
+    tasks = [dict(n=size, kinds=kinds, **fields, levels=levels, schemes=specs, qscale=co.scale,
+                  cscale=co.cubic_scale, patch_rings=cfg.patch_rings)
+             for size in chunk_sizes(cfg.M, cfg.chunk)]
     moved = study_guard(cfg, specs, guard_valences, levels, kinds, where=where)
-    parts = run_tasks(chunk_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
-                      scheduler=cfg["scheduler"], desc=where)
+    parts = run_tasks(chunk_errors, tasks, seed=cfg.seed, n_jobs=cfg.n_jobs, backend=cfg.backend,
+                      scheduler=cfg.scheduler, desc=where)
     return parts, moved, len(tasks)

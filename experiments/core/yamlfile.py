@@ -241,18 +241,31 @@ def validate_model(data: Any, model, source: str = "<config>"):
 def experiment_loader(model, derive=None):
     """The one loading convention of the experiments: ``load_config = experiment_loader(Config[, derive])``.
 
-    Returns ``load_config(source, name=None) -> dict``: `source` a YAML file (:func:`load_model`: overrides
-    applied) or a mapping (tests, notebooks; `name` names it in messages), validated against `model` (its
-    cross-key ``model_validator`` s included), as a plain dict, then ``derive(cfg)`` (the keys an experiment
-    derives from the checked ones, such as registered scheme names) when given.
+    Returns ``load_config(source, name=None)``: `source` a YAML file (:func:`load_model`: overrides applied) or
+    a mapping (tests, notebooks; `name` names it in messages), validated against `model` (its cross-key
+    ``model_validator`` s included): the `model` instance, or ``derive(cfg)`` when given (the same config with the
+    keys an experiment derives from the checked ones, such as registered scheme names:
+    :func:`derived`).  What ``compute`` receives; its ``model_dump()`` is the config the
+    provenance records.
     """
 
-    def load_config(source, name: str | None = None) -> dict:
+    def load_config(source, name: str | None = None):
         if isinstance(source, dict):
-            cfg = validate_model(source, model, name or "<dict>").model_dump()
+            cfg = validate_model(source, model, name or "<dict>")
         else:
-            cfg = load_model(source, model).model_dump()
+            cfg = load_model(source, model)
         return derive(cfg) if derive is not None else cfg
 
     load_config.model = model
     return load_config
+
+
+def derived(cfg, model: type, **values):
+    """`cfg` as an instance of `model` (a subclass of its class that adds the keys an experiment derives from the
+    checked ones, such as the registered scheme names), the fields of `values` replaced or added.
+
+    Not validated again (`cfg` is checked, `values` come from it); ``model_dump()`` gives `cfg`'s keys in their
+    order, replaced values in place, then the added keys in the order `model` declares them.
+    """
+    fields = {k: getattr(cfg, k) for k in type(cfg).model_fields}
+    return model.model_construct(_fields_set=cfg.model_fields_set | set(values), **{**fields, **values})

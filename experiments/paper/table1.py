@@ -67,7 +67,7 @@ from ..core.fitting import (
 from ..core.outcome import Outcome, cli, write_outcome
 from ..core.outputs import check_output_dir, sha256_file
 from ..core.patch_eval import GUARD_SAMPLES, REGULAR_CONSTRUCTION, guard_rng, patch_section, regular_guard
-from ..core.yamlfile import experiment_loader
+from ..core.yamlfile import derived, experiment_loader
 from .table1_analysis import (
     RATIO_COLUMNS,
     _table2_g4_rows,
@@ -84,7 +84,7 @@ from .table1_analysis import (
 from .table1_report import comparison_markdown, plot_convergence, published_markdown, table_markdown, table_tex
 from .table1_sampling import FAMILIES, _draw, errors_frame, l1_levels, sample
 
-__all__ = ["Config", "load_config", "compute", "run", "main"]
+__all__ = ["Config", "RunConfig", "load_config", "compute", "run", "main"]
 
 
 def _cell_names(xs):
@@ -173,42 +173,46 @@ class Config(Runner):
         return self
 
 
+class RunConfig(Config):
+    """A checked :class:`Config` with the keys :func:`_derive` adds: what :func:`compute` runs (never read from a
+    file)."""
+
+    scheme_specs: list[str]  #: the names as written (package.module:function), what the workers import
 
 
-
-def _derive(cfg: dict) -> dict:
+def _derive(cfg: Config) -> RunConfig:
     """Registered names for the outputs (``schemes``); the names as written (package.module:function) for the
     workers (``scheme_specs``)."""
-    return {**cfg, "scheme_specs": list(cfg["schemes"]), "schemes": [r.name for r in table_schemes(cfg["schemes"])]}
+    return derived(cfg, RunConfig, scheme_specs=list(cfg.schemes), schemes=[r.name for r in table_schemes(cfg.schemes)])
 
 
 #: ``load_config(path)`` (or a mapping): :class:`Config` with its cross-key checks, then :func:`_derive`.
 load_config = experiment_loader(Config, _derive)
 
 
-def compute(cfg: dict) -> Outcome:
-    """The paper's Table 1 at regular vertices: every table, text and figure of a checked config."""
-    published = load_published(resolve_path(cfg["published"]))
-    specs = list(cfg.get("scheme_specs", cfg["schemes"]))
-    g = guard_rng(cfg["seed"])
-    fam = cfg["coefficients"]
-    g_a = _draw(g, GUARD_SAMPLES, 3, fam["family"], fam["scale"])
-    g_c = _draw(g, GUARD_SAMPLES, 4, fam["family"], fam["cubic_scale"]) if cfg["surface"] == "cubic" else None
-    moved = regular_guard(specs, cfg["valences"], l1_levels(cfg), cfg["patch_rings"], g_a, cubic=g_c, where="table1")
+def compute(cfg: RunConfig) -> Outcome:
+    """The paper's Table 1 at regular vertices: every table, text and figure of a config of :data:`load_config`."""
+    published = load_published(resolve_path(cfg.published))
+    specs = list(cfg.scheme_specs)
+    g = guard_rng(cfg.seed)
+    fam = cfg.coefficients
+    g_a = _draw(g, GUARD_SAMPLES, 3, fam.family, fam.scale)
+    g_c = _draw(g, GUARD_SAMPLES, 4, fam.family, fam.cubic_scale) if cfg.surface == "cubic" else None
+    moved = regular_guard(specs, cfg.valences, l1_levels(cfg), cfg.patch_rings, g_a, cubic=g_c, where="table1")
     res = sample(cfg)
     summary = analyse(res, cfg, published)
     ef = errors_frame(res)
     sym_summary = None
     sym_res = None
-    if cfg["symmetry_check"]["enabled"]:
+    if cfg.symmetry_check.enabled:
         other = "cubic" if res["surface"] == "quadratic" else "quadratic"
-        sym_res = sample(cfg, M=cfg["symmetry_check"]["M"], surface=other,
-                         cubic_scale=cfg["symmetry_check"]["cubic_scale"], salt=1, desc="table1-symmetry")
+        sym_res = sample(cfg, M=cfg.symmetry_check.M, surface=other,
+                         cubic_scale=cfg.symmetry_check.cubic_scale, salt=1, desc="table1-symmetry")
         sym_summary = analyse(sym_res, cfg, {})
         sym_summary.attrs.update(surface=other, M=sym_res["M"])
     ratios = ratio_rows(summary, published)
     cal = calibrations(summary, published)
-    fam_cal = family_calibrations(published, cfg["seed"])
+    fam_cal = family_calibrations(published, cfg.seed)
     area = g4_g2_gap_per_level(ef, published)
     t2pub = _table2_g4_rows()
     scan = level_scan(cfg, published, fam_cal)
@@ -220,7 +224,7 @@ def compute(cfg: dict) -> Outcome:
             s * r.limit / r.published_value if (r.published and not r.published_eta and not r.converges) else np.nan
             for r in summary.itertuples()
         ]
-    schemes = list(cfg["schemes"])
+    schemes = list(cfg.schemes)
     ours_md = table_markdown(summary, schemes, f"Ours ({res['surface']} surface, M = {res['M']})")
     tables = {"errors.csv": ef, "summary.csv": summary, "ratios.csv": pd.DataFrame(ratios, columns=RATIO_COLUMNS)}
     if scan is not None:
@@ -236,24 +240,24 @@ def compute(cfg: dict) -> Outcome:
         "table1.tex": table_tex(summary, schemes),
         "comparison.md": comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, fam_cal=fam_cal,
                                              area=area, table2_published=t2pub, n4_fits=n4_fits, pre=pre, ef=ef)
-        + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
+        + patch_section(specs, cfg.patch_rings, moved, REGULAR_CONSTRUCTION),
     }
     title = f"mean error vs eta, {res['surface']} surface, M = {res['M']}"
     return Outcome(
         tables=tables, texts=texts, findings=None, float_format=None,
         figures={"convergence.png": lambda path: plot_convergence(
             ef, path, title, published, dict(zip(res["schemes"], res["truth_scale"])))},
-        seeds={"master": cfg["seed"], "tasks": res["task_seeds"]},
+        seeds={"master": cfg.seed, "tasks": res["task_seeds"]},
         extra=dict(
             calibrations={k: {"factor": v["factor"], "rms_log10": v["rms_log10"]} for k, v in cal.items()},
-            published_sha256=sha256_file(resolve_path(cfg["published"])),
+            published_sha256=sha256_file(resolve_path(cfg.published)),
         ),
         result_columns=_RESULT_COLUMNS,
         stdout=ours_md + "\n" + published_markdown(published),
     )
 
 
-def run(cfg: dict, out: Path, config_path: str | None = None, t0: float | None = None) -> pd.DataFrame:
+def run(cfg: RunConfig, out: Path, config_path: str | None = None, t0: float | None = None) -> pd.DataFrame:
     """:func:`compute` and write every output into `out` (atomically, through
     :func:`experiments.core.outcome.write_outcome`: `out` must be new, empty or a previous table1
     output, and a run whose results are all NaN/inf fails, keeping the previous results); returns the summary.

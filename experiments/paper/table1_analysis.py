@@ -6,6 +6,7 @@ distribution, the level scan of the n = 4 row, the G4-area evidence and the rank
 from __future__ import annotations
 
 import itertools
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -28,6 +29,9 @@ from . import published as published_tables
 from . import table1_theory as theory
 from .table1_sampling import FAMILIES, _draw, errors_frame, sample
 from .table1_theory import NO_CLOSED_FORM
+
+if TYPE_CHECKING:  # table1 imports this module
+    from .table1 import RunConfig
 
 
 def load_published(path) -> dict:
@@ -107,7 +111,7 @@ def _theory_check(conv, limit, th, scheme: str = "") -> str:
     return f"{'agrees' if d <= 0.02 else 'disagrees'} (rel. diff {d:.1e})"
 
 
-def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
+def analyse(res: dict, cfg: RunConfig, published: dict) -> pd.DataFrame:
     """Per (valence, scheme): convergence verdict, order, constant, limit, theory, published, verdict."""
     ef = errors_frame(res)
     import warnings
@@ -120,11 +124,11 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
         for k, s in enumerate(res["schemes"]):
             sub = ef[(ef.valence == n) & (ef.scheme == s)]
             scale = float(res["truth_scale"][k]) if "truth_scale" in res else None
-            conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg["fit"]["n_finest"], cfg["fit"]["min_order"],
+            conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg.fit.n_finest, cfg.fit.min_order,
                                         truth_scale=scale)
             th = float(theory_mean[i, k])
             pub = published.get((n, s))
-            verdict, reason, ratio = _verdict(conv, conv.limit, pub, f"{n}:{s}" in cfg["calibration_cells"])
+            verdict, reason, ratio = _verdict(conv, conv.limit, pub, f"{n}:{s}" in cfg.calibration_cells)
             rows.append(
                 dict(
                     valence=n, scheme=s, converges=conv.converges,
@@ -139,7 +143,7 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
                 )
             )
     out = pd.DataFrame(rows)
-    return _add_published_verdicts(_add_best_published(out, published), published, cfg.get("calibration_cells", ()))
+    return _add_published_verdicts(_add_best_published(out, published), published, cfg.calibration_cells)
 
 
 def published_measures(published: dict, n: int, estimates) -> list:
@@ -336,7 +340,7 @@ def _printed_range(pa: dict, pb: dict) -> tuple[float, float]:
     return tuple(0.0 if abs(x) < 1e-12 else float(x) for x in (lo, hi))  # rounding of the half-units
 
 
-def level_scan(cfg: dict, published: dict, fam_cal: pd.DataFrame) -> pd.DataFrame | None:
+def level_scan(cfg: RunConfig, published: dict, fam_cal: pd.DataFrame) -> pd.DataFrame | None:
     """Mean errors of :data:`SCAN_SCHEMES` at :data:`SCAN_VALENCES` per coefficient family and level.
 
     Each family of :data:`FAMILIES` is drawn at the scale calibrated on the n = 4 G2 cell
@@ -350,23 +354,24 @@ def level_scan(cfg: dict, published: dict, fam_cal: pd.DataFrame) -> pd.DataFram
         ``family, scale, level, l1, valence, scheme, mean_abs_error`` (None when disabled, without
         the calibration, or when G2 is not run).
     """
-    sc = cfg.get("level_scan", {"enabled": False})
-    if not sc["enabled"] or fam_cal is None or not len(fam_cal) or "G2" not in cfg["schemes"]:
+    sc = cfg.level_scan
+    if not sc.enabled or fam_cal is None or not len(fam_cal) or "G2" not in cfg.schemes:
         return None
-    schemes = [x for x in SCAN_SCHEMES if x in cfg["schemes"]]
-    valences = [n for n in SCAN_VALENCES if n in cfg["valences"]]
-    lv = cfg["levels"]
-    levels = dict(coarsest=lv["coarsest"], n_levels=2 * lv["n_levels"] - 1, ratio=float(np.sqrt(lv["ratio"])))
+    schemes = [x for x in SCAN_SCHEMES if x in cfg.schemes]
+    valences = [n for n in SCAN_VALENCES if n in cfg.valences]
+    lv = cfg.levels
+    levels = lv.model_copy(update=dict(n_levels=2 * lv.n_levels - 1, ratio=float(np.sqrt(lv.ratio))))
     parts = []
     for k, fam in enumerate(FAMILIES):
         scale = float(np.sqrt(fam_cal.attrs["s2"][fam]))
-        sub = dict(cfg, valences=valences, schemes=schemes, scheme_specs=schemes, levels=levels,
-                   coefficients=dict(cfg["coefficients"], family=fam, scale=scale))
-        res = sample(sub, M=sc["M"], surface="quadratic", salt=30 + k, desc=f"table1-scan ({fam})")
+        sub = cfg.model_copy(update=dict(valences=valences, schemes=schemes, scheme_specs=schemes, levels=levels,
+                                         coefficients=cfg.coefficients.model_copy(update=dict(family=fam,
+                                                                                              scale=scale))))
+        res = sample(sub, M=sc.M, surface="quadratic", salt=30 + k, desc=f"table1-scan ({fam})")
         ef = errors_frame(res)
         parts.append(ef[["level", "l1", "valence", "scheme", "mean_abs_error"]].assign(family=fam, scale=scale))
     out = pd.concat(parts, ignore_index=True)[["family", "scale", "level", "l1", "valence", "scheme", "mean_abs_error"]]
-    out.attrs["M"] = sc["M"]
+    out.attrs["M"] = sc.M
     return out
 
 

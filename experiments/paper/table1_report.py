@@ -281,18 +281,18 @@ def _preasymptotic_section(pre: pd.DataFrame | None, ef: pd.DataFrame, published
 def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, *, fam_cal=None, area=None,
                         table2_published=None, n4_fits=None, pre=None, ef=None) -> str:
     L = []
-    fam = cfg["coefficients"]
+    fam = cfg.coefficients
     L.append("# Table 1: ours vs the paper\n")
     L.append(
         f"Regular vertices (Section 7) on z = f_a(x, y), surface `{res['surface']}`, M = {res['M']} coefficient "
         "vectors "
-        f"a ~ {fam['family']}(scale {fam['scale']}) (the paper does not say how a is drawn), "
+        f"a ~ {fam.family}(scale {fam.scale}) (the paper does not say how a is drawn), "
         f"l1 = {res['l1'][0]:.6g} ... {res['l1'][-1]:.6g} ({len(res['l1'])} levels). Schemes, each compared with "
         "the truth of what it estimates (registry `Scheme.truth`): "
         + ", ".join(f"{_label(s)} vs {_truth_name(s)}" for s in res["schemes"]) + ". "
         f"'ours' is the mean |error| at the finest level for non-converging cells, "
-        f"or C eta^p fitted over the {cfg['fit']['n_finest']} finest levels for converging ones "
-        f"(order >= {cfg['fit']['min_order']}). 'theory' is the leading-order limit of the mean error from Borrelli "
+        f"or C eta^p fitted over the {cfg.fit.n_finest} finest levels for converging ones "
+        f"(order >= {cfg.fit.min_order}). 'theory' is the leading-order limit of the mean error from Borrelli "
         "et al.'s "
         f"expansion (n != 4) or Borrelli et al.'s valence-4 result defect/S_p -> K + (k_1 - k_2)^2 sin^2(2 psi)/4 "
         f"(n = 4; psi = angle between the ring's axes and the principal directions), evaluated on the same a's "
@@ -370,7 +370,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
                 "convergence').")
         L.append("\n")
     if ef is not None:
-        L += _preasymptotic_section(pre, ef, published, cfg["coefficients"]["family"])
+        L += _preasymptotic_section(pre, ef, published, cfg.coefficients.family)
     L.append("## Valence 4\n")
     b4 = ring_coefficients(4)
     lim = {(r.valence, r.scheme): r for r in summary.itertuples()}
@@ -387,7 +387,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
     if (4, "G2") in lim:
         L.append(
             f" paper {published.get((4, 'G2'), {}).get('text', '?')}, ours {lim[(4, 'G2')].limit:.4e} "
-            f"(sample E[a11^2] = {lim[(4, 'G2')].theory_limit:.4e} for {fam['family']}(scale {fam['scale']})).\n"
+            f"(sample E[a11^2] = {lim[(4, 'G2')].theory_limit:.4e} for {fam.family}(scale {fam.scale})).\n"
         )
     L += _n4_row_section(area, n4_fits, table2_published)
     L.append("## Calibrations side by side (labelled: CALIBRATED)\n")
@@ -417,7 +417,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
             L.append(f" {labels[f]}: away from n = 4, ratios {rr.min():.2f} .. {rr.max():.2f}; within 10 % at "
                      + (", ".join(f"n = {r.n} {r.scheme}" for r in within.itertuples()) or "no cell") + ".")
         if "ls" in cal:
-            L.append(f" The run's own family ({fam['family']}) calibrated instead by least squares in log over the "
+            L.append(f" The run's own family ({fam.family}) calibrated instead by least squares in log over the "
                      f"distribution-free printed cells (G2, G4 at n = 5, 7, 8): s^2 = {cal['ls']['factor']:.4f}, "
                      f"rms log10 misfit {cal['ls']['rms_log10']:.3f}.")
         L.append(

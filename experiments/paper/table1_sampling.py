@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import itertools
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -23,12 +24,15 @@ from ..core.schemes import exact_truths
 from ..core.sweep import sweep_samples
 from .table1_theory import theory_limit_errors
 
+if TYPE_CHECKING:  # table1 imports this module
+    from .table1 import RunConfig
+
 FAMILIES = ("uniform", "uniform_positive", "normal")
 
 
-def l1_levels(cfg: dict) -> np.ndarray:
+def l1_levels(cfg: RunConfig) -> np.ndarray:
     """``l1 = coarsest * ratio^k``, (L,)."""
-    return level_values(cfg["levels"])
+    return level_values(cfg.levels)
 
 
 def _draw(rng: np.random.Generator, size: int, width: int, family: str, scale: float) -> np.ndarray:
@@ -69,32 +73,32 @@ def chunk_task(
     return {"errors": swept["errors"], "eta": swept["eta"], "theory": theory, "truth_sum": truth_sum}
 
 
-def sample(cfg: dict, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
+def sample(cfg: RunConfig, *, M=None, surface=None, cubic_scale=None, salt=0, desc="table1") -> dict:
     """Run every chunk through :func:`run_tasks`; concatenate along the sample axis."""
-    M = cfg["M"] if M is None else M
-    surface = cfg["surface"] if surface is None else surface
-    cubic_scale = cfg["coefficients"]["cubic_scale"] if cubic_scale is None else cubic_scale
-    cs = cfg["chunk"]
+    M = cfg.M if M is None else M
+    surface = cfg.surface if surface is None else surface
+    cubic_scale = cfg.coefficients.cubic_scale if cubic_scale is None else cubic_scale
+    cs = cfg.chunk
     sizes = chunk_sizes(M, cs)
     common = dict(
-        valences=list(cfg["valences"]),
+        valences=list(cfg.valences),
         l1s=l1_levels(cfg),
-        schemes=list(cfg.get("scheme_specs", cfg["schemes"])),
-        family=cfg["coefficients"]["family"],
-        scale=cfg["coefficients"]["scale"],
+        schemes=list(cfg.scheme_specs),
+        family=cfg.coefficients.family,
+        scale=cfg.coefficients.scale,
         surface=surface,
         cubic_scale=cubic_scale,
-        patch_rings=cfg["patch_rings"],
+        patch_rings=cfg.patch_rings,
     )
     tasks = [dict(size=s, **common) for s in sizes]
-    seed = cfg["seed"] if salt == 0 else derive_seeds(cfg["seed"], 1, salt=(salt,))[0]
+    seed = cfg.seed if salt == 0 else derive_seeds(cfg.seed, 1, salt=(salt,))[0]
     parts = run_tasks(
         chunk_task,
         tasks,
         seed=seed,
-        n_jobs=cfg["n_jobs"],
-        backend=cfg["backend"],
-        scheduler=cfg["scheduler"],
+        n_jobs=cfg.n_jobs,
+        backend=cfg.backend,
+        scheduler=cfg.scheduler,
         desc=desc,
     )
     return {

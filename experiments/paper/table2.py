@@ -61,13 +61,14 @@ from ..core.fitting import table_schemes
 from ..core.outcome import Outcome, cli, write_outcome
 from ..core.random_spheres import sphere_curvature, sphere_mesh, sphere_truth, trial_seeds
 from ..core.runner import derive_seeds, run_tasks
-from ..core.yamlfile import experiment_loader
+from ..core.yamlfile import derived, experiment_loader
 
 #: Most bootstrap resamples (``bootstrap.resamples``); each draws ``trials`` indices ((resamples, trials) int64 array).
 MAX_RESAMPLES = 100_000
 
 __all__ = [
     "Config",
+    "RunConfig",
     "load_config",
     "obtuse_fraction",
     "error_stats",
@@ -159,23 +160,34 @@ class Config(Runner):
         return self
 
 
-def _derive(cfg: dict) -> dict:
+class RunConfig(Config):
+    """A checked :class:`Config` with the keys :func:`_derive` fills in or adds: what :func:`compute` runs (never
+    read from a file)."""
+
+    trials: list[int]  #: one entry per N
+    fit: Fit2  #: ``n_finest`` an int
+    figure_scheme: str
+    g5_starts: bool
+    scheme_specs: list[str]  #: the names as written (package.module:function), what the workers import
+
+
+def _derive(cfg: Config) -> RunConfig:
     """The keys derived from a checked config: ``trials`` one entry per N; ``fit.n_finest`` (null: 3, or every N if
     fewer); ``figure_scheme`` (null: G2 if run, else the first scheme) and ``g5_starts`` (null: whether G5 is run);
     ``schemes`` the registered names, ``scheme_specs`` the names as written (what workers import)."""
-    ns, trials = cfg["N"], cfg["trials"]
-    names = [r.name for r in table_schemes(cfg["schemes"])]
-    out = dict(cfg)
-    out["trials"] = [trials] * len(ns) if isinstance(trials, int) else list(trials)
-    fit_finest = cfg["fit"]["n_finest"]
-    out["fit"] = {**cfg["fit"], "n_finest": fit_finest if fit_finest is not None else max(2, min(3, len(ns)))}
-    if cfg["figure_scheme"] is None:  # auto: G2 if run, else the first scheme (so --schemes never trips on it)
-        out["figure_scheme"] = "G2" if "G2" in names else names[0]
-    if cfg["g5_starts"] is None:
-        out["g5_starts"] = "G5" in names
-    out["scheme_specs"] = list(cfg["schemes"])
-    out["schemes"] = names
-    return out
+    ns, trials = cfg.N, cfg.trials
+    names = [r.name for r in table_schemes(cfg.schemes)]
+    fit_finest = cfg.fit.n_finest
+    return derived(
+        cfg, RunConfig,
+        trials=[trials] * len(ns) if isinstance(trials, int) else list(trials),
+        fit=cfg.fit.model_copy(update={"n_finest": fit_finest if fit_finest is not None else max(2, min(3, len(ns)))}),
+        # auto: G2 if run, else the first scheme (so --schemes never trips on it)
+        figure_scheme=("G2" if "G2" in names else names[0]) if cfg.figure_scheme is None else cfg.figure_scheme,
+        g5_starts=("G5" in names) if cfg.g5_starts is None else cfg.g5_starts,
+        scheme_specs=list(cfg.schemes),
+        schemes=names,
+    )
 
 
 #: ``load_config(path)`` (or a mapping): :class:`Config` with its cross-key checks, then :func:`_derive`.
@@ -393,50 +405,50 @@ def run_trial(N: int, trial: int, seed: int, schemes, n_threads: int | None = No
     return {"mesh": mesh, "errors": rows, "g5_starts": g5, "vertex_errors": verr, "g5_denominator": den}
 
 
-def trial_plan(cfg: dict) -> list[dict]:
+def trial_plan(cfg: RunConfig) -> list[dict]:
     """The tasks of a checked config: one dict ``(N, trial, seed, schemes, n_threads)`` per trial, largest N first."""
     tasks = []
     # Worker processes share the 2 cores: one thread each; a single worker may use them all.
-    n_threads = 1 if cfg["n_jobs"] > 1 and cfg["backend"] != "sequential" else None
-    for n, t in zip(cfg["N"], cfg["trials"]):
-        for i, s in enumerate(trial_seeds(cfg["seed"], n, t)):
-            k = cfg.get("g5_starts_trials")
-            tasks.append(dict(N=n, trial=i, seed=s, schemes=tuple(cfg.get("scheme_specs", cfg["schemes"])),
-                              n_threads=n_threads, g5_starts=cfg["g5_starts"] and (k is None or i < k)))
+    n_threads = 1 if cfg.n_jobs > 1 and cfg.backend != "sequential" else None
+    for n, t in zip(cfg.N, cfg.trials):
+        for i, s in enumerate(trial_seeds(cfg.seed, n, t)):
+            k = cfg.g5_starts_trials
+            tasks.append(dict(N=n, trial=i, seed=s, schemes=tuple(cfg.scheme_specs),
+                              n_threads=n_threads, g5_starts=cfg.g5_starts and (k is None or i < k)))
     # Largest meshes first: better load balance across workers.
     tasks.sort(key=lambda d: (-d["N"], d["trial"]))
     return tasks
 
 
-def _trials(cfg: dict, tasks: list, progress, desc: str):
+def _trials(cfg: RunConfig, tasks: list, progress, desc: str):
     """Every trial of `tasks` (:func:`trial_plan`), then errors, meshes, pooled vertex errors, tails and summary."""
     from . import table2_tails as tails_
 
-    results = run_tasks(run_trial, tasks, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
+    results = run_tasks(run_trial, tasks, n_jobs=cfg.n_jobs, backend=cfg.backend, scheduler=cfg.scheduler,
                         desc=desc, progress=progress)
     meshes = pd.DataFrame([r["mesh"] for r in results], columns=MESH_COLUMNS).sort_values(["N", "trial"])
     errors = pd.DataFrame([row for r in results for row in r["errors"]], columns=ERROR_COLUMNS)
-    order = {s: i for i, s in enumerate(cfg["schemes"])}
+    order = {s: i for i, s in enumerate(cfg.schemes)}
     errors = errors.assign(_o=errors["scheme"].map(order)).sort_values(["N", "trial", "_o"]).drop(columns="_o")
     pooled = tails_.pool_vertex_errors(results)
-    tails = tails_.tail_table(pooled, cfg["tail_fraction"])
+    tails = tails_.tail_table(pooled, cfg.tail_fraction)
     return results, meshes.reset_index(drop=True), errors.reset_index(drop=True), pooled, tails
 
 
-def _summary(cfg: dict, errors, tails, published, seed: int):
+def _summary(cfg: RunConfig, errors, tails, published, seed: int):
     """:func:`experiments.paper.table2_analysis.summarize` with the bootstrap seeds of master `seed` and the tails."""
     from . import table2_analysis as analysis
 
-    boot = {n: derive_seeds(seed, 1, salt=(n, BOOTSTRAP_SALT))[0] for n in cfg["N"]}
+    boot = {n: derive_seeds(seed, 1, salt=(n, BOOTSTRAP_SALT))[0] for n in cfg.N}
     alpha = {(r.N, r.scheme): r.tail_index for r in tails.itertuples()}
-    summary = analysis.summarize(errors, published, cfg["schemes"], bootstrap_seeds=boot,
-                               resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"],
+    summary = analysis.summarize(errors, published, cfg.schemes, bootstrap_seeds=boot,
+                               resamples=cfg.bootstrap.resamples, level=cfg.bootstrap.level,
                                tail_index=alpha)
     # Per-vertex tail index of each cell (< 2: infinite variance, the interval of the mean is not reliable).
     return summary.merge(tails[["N", "scheme", "tail_index"]], on=["N", "scheme"], how="left"), boot
 
 
-def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = None) -> Outcome:
+def compute(cfg: RunConfig, *, progress: bool | None = None, t_start: float | None = None) -> Outcome:
     """The paper's Table 2 on random spheres: every trial, the summary, the tables and the figures of a checked config.
 
     `t_start` (a ``time.perf_counter()`` value, default now) is where the
@@ -450,54 +462,54 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
 
     t_start = time.perf_counter() if t_start is None else t_start
     published = None
-    if cfg["published"] is not None:
-        published = analysis.load_published(resolve_path(cfg["published"]))
+    if cfg.published is not None:
+        published = analysis.load_published(resolve_path(cfg.published))
     tasks = trial_plan(cfg)
-    total_vertices = sum(n * t for n, t in zip(cfg["N"], cfg["trials"]))
+    total_vertices = sum(n * t for n, t in zip(cfg.N, cfg.trials))
     results, meshes, errors, pooled, tails = _trials(
         cfg, tasks, progress, f"table2 ({len(tasks)} meshes, {total_vertices:,} vertices)")
     t_trials = time.perf_counter() - t_start
     g5 = None
-    if cfg["g5_starts"]:
+    if cfg.g5_starts:
         g5 = pd.DataFrame([r["g5_starts"] for r in results if r["g5_starts"] is not None], columns=G5_START_COLUMNS)
         g5 = g5.sort_values(["N", "trial"]).reset_index(drop=True)
     del results
-    summary, boot = _summary(cfg, errors, tails, published, cfg["seed"])
-    fits = analysis.fit_orders(summary, cfg["fit"]["n_finest"])
+    summary, boot = _summary(cfg, errors, tails, published, cfg.seed)
+    fits = analysis.fit_orders(summary, cfg.fit.n_finest)
     normalised = analysis.eta_normalised(errors, published, summary, fits, boot,
-                                       resamples=cfg["bootstrap"]["resamples"], level=cfg["bootstrap"]["level"])
+                                       resamples=cfg.bootstrap.resamples, level=cfg.bootstrap.level)
     replicate = None
-    if cfg.get("replicate_seed") is not None:  # every trial again with another master seed: which figures are stable
-        rcfg = dict(cfg, seed=cfg["replicate_seed"], g5_starts=False)
+    if cfg.replicate_seed is not None:  # every trial again with another master seed: which figures are stable
+        rcfg = cfg.model_copy(update=dict(seed=cfg.replicate_seed, g5_starts=False))
         _, _, rerr, rpooled, rtails = _trials(rcfg, trial_plan(rcfg), progress,
                                               f"table2 replicate ({len(tasks)} meshes)")
-        rsummary, _ = _summary(rcfg, rerr, rtails, published, cfg["replicate_seed"])
-        replicate = tails_.seed_stability({cfg["seed"]: (summary, tails, errors),
-                                           cfg["replicate_seed"]: (rsummary, rtails, rerr)})
+        rsummary, _ = _summary(rcfg, rerr, rtails, published, cfg.replicate_seed)
+        replicate = tails_.seed_stability({cfg.seed: (summary, tails, errors),
+                                           cfg.replicate_seed: (rsummary, rtails, rerr)})
         del rpooled
     voronoi = None
-    vor_ns = [n for n in cfg["N"] if n <= cfg.get("voronoi_check_max_n", 0)]
+    vor_ns = [n for n in cfg.N if n <= cfg.voronoi_check_max_n]
     if vor_ns:
         rows = []
         for n in vor_ns:
-            s0 = trial_seeds(cfg["seed"], n, 1)[0]  # trial 0 of size n
+            s0 = trial_seeds(cfg.seed, n, 1)[0]  # trial 0 of size n
             rows.append(dict(N=n, trial=0, seed=s0, **voronoi_identity(*sphere_mesh(n, s0))))
         voronoi = pd.DataFrame(rows, columns=VORONOI_COLUMNS)
     figures = {"convergence.png": lambda path: plots.convergence_plot(summary, published, fits, path)}
-    tail_scheme = "G5" if "G5" in cfg["schemes"] else cfg["schemes"][0]
+    tail_scheme = "G5" if "G5" in cfg.schemes else cfg.schemes[0]
     figures["heavy_tail.png"] = lambda path: plots.heavy_tail_plot(
-        pooled, tail_scheme, cfg["tail_fraction"], path, reference="G2" if "G2" in cfg["schemes"] else None,
+        pooled, tail_scheme, cfg.tail_fraction, path, reference="G2" if "G2" in cfg.schemes else None,
         published=published, summary=summary)
 
     t_fig = time.perf_counter()
-    fig_ns = [n for n in cfg["N"] if n <= cfg["figure_max_n"]]
+    fig_ns = [n for n in cfg.N if n <= cfg.figure_max_n]
     if fig_ns:
-        seeds0 = {n: trial_seeds(cfg["seed"], n, 1)[0] for n in fig_ns}
+        seeds0 = {n: trial_seeds(cfg.seed, n, 1)[0] for n in fig_ns}
         drawn = []
         for n in fig_ns:
-            v, f, vals, _ = sphere_curvature(n, seeds0[n], [cfg["figure_scheme"]])
-            drawn.append((n, v, f, np.abs(vals[cfg["figure_scheme"]] - 1.0)))
-        figures["triangulations.png"] = lambda path: plots.triangulations_plot(drawn, cfg["figure_scheme"], path)
+            v, f, vals, _ = sphere_curvature(n, seeds0[n], [cfg.figure_scheme])
+            drawn.append((n, v, f, np.abs(vals[cfg.figure_scheme] - 1.0)))
+        figures["triangulations.png"] = lambda path: plots.triangulations_plot(drawn, cfg.figure_scheme, path)
     t_fig = time.perf_counter() - t_fig
     wall = time.perf_counter() - t_start
     memory = {
@@ -520,25 +532,25 @@ def compute(cfg: dict, *, progress: bool | None = None, t_start: float | None = 
     if voronoi is not None:
         tables["voronoi.csv"] = voronoi
     texts = {
-        "table2.md": printed.table_markdown(summary, published, cfg["schemes"]),
+        "table2.md": printed.table_markdown(summary, published, cfg.schemes),
         "table2.tex": printed.table_latex(summary, published),
         "comparison.md": report.comparison_markdown(cfg, errors, meshes, summary, fits, published, timing=timing,
                                                     memory=memory, g5_starts=g5, tails=tails, pooled=pooled,
                                                     normalised=normalised, replicate=replicate, voronoi=voronoi),
     }
-    seeds = {str(n): trial_seeds(cfg["seed"], n, t) for n, t in zip(cfg["N"], cfg["trials"])}
+    seeds = {str(n): trial_seeds(cfg.seed, n, t) for n, t in zip(cfg.N, cfg.trials)}
     return Outcome(
         tables=tables, texts=texts, figures=figures, findings=None, seeds=seeds, float_format=None,
         extra=dict(
             seed_rule="trial t of size N: experiments.core.runner.derive_seeds(seed, trials_N, salt=(N,))[t]",
             bootstrap_seed_rule=f"intervals of size N: derive_seeds(seed, 1, salt=(N, {BOOTSTRAP_SALT}))[0]",
             bootstrap_seeds={str(n): b for n, b in boot.items()},
-            timing=timing, peak_memory=memory, published=str(cfg["published"]) if cfg["published"] else None,
+            timing=timing, peak_memory=memory, published=str(cfg.published) if cfg.published else None,
         ),
     )
 
 
-def run(cfg: dict, out: str | Path, *, config_path: str | None = None, progress: bool | None = None,
+def run(cfg: RunConfig, out: str | Path, *, config_path: str | None = None, progress: bool | None = None,
         t_start: float | None = None) -> Path:
     """Run the experiment of a checked config and write the results folder `out` atomically."""
     t_start = time.perf_counter() if t_start is None else t_start

@@ -28,19 +28,19 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
                         voronoi=None) -> str:
     """The narrative comparison with the paper; every number is computed from the data passed in."""
     L: list[str] = []
-    ns = list(cfg["N"])
+    ns = list(cfg.N)
     L += [
         "# Table 2 (random spheres): comparison with the paper",
         "",
-        f"Sizes N = {', '.join(map(str, ns))}; trials per N = {', '.join(map(str, cfg['trials']))}; "
-        f"master seed {cfg['seed']}; schemes {', '.join(cfg['schemes'])}.",
+        f"Sizes N = {', '.join(map(str, ns))}; trials per N = {', '.join(map(str, cfg.trials))}; "
+        f"master seed {cfg.seed}; schemes {', '.join(cfg.schemes)}.",
         "Per trial: N independent uniform points on the unit sphere, their convex hull (faces outward); "
         "η = mean length of the unique edges; ε = mean over vertices of |G − 1| (|H1 − 1| for H1).",
     ]
     if timing is not None:
         L.append(
             f"Wall time {timing['total_s']:.1f} s before writing the files (trials {timing['trials_s']:.1f} s with "
-            f"n_jobs = {cfg['n_jobs']}, backend {cfg['backend']}; summed over trials: convex hulls "
+            f"n_jobs = {cfg.n_jobs}, backend {cfg.backend}; summed over trials: convex hulls "
             f"{timing['hull_time_s_sum']:.1f} s, vertex_curvature {timing['curvature_time_s_sum']:.1f} s; meshes of "
             "the "
             f"triangulation figure {timing['triangulations_figure_s']:.1f} s)."
@@ -83,11 +83,11 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
             L += [f"The paper's η·√N: {', '.join(f'{x:.3f}' for x in c)} (N = {', '.join(map(str, common))}).", ""]
 
     # per scheme comparison
-    level = cfg.get("bootstrap", {}).get("level", 0.95)
+    level = cfg.bootstrap.level
     L += ["## ε per scheme against the paper", "",
-          f"The paper's numbers come from one triangulation per N; ours from {', '.join(map(str, cfg['trials']))} "
+          f"The paper's numbers come from one triangulation per N; ours from {', '.join(map(str, cfg.trials))} "
           f"trials. `ci` = {level:.0%} percentile-bootstrap interval of our mean "
-          f"({cfg.get('bootstrap', {}).get('resamples', 2000)} resamples of the trials, seeded); `trials` = the "
+          f"({cfg.bootstrap.resamples} resamples of the trials, seeded); `trials` = the "
           "central "
           f"{level:.0%} of single trials. Verdict: `consistent with our mean` if the printed value (± half a unit of "
           "its 4th significant digit) meets `ci`; `within single-trial scatter` if it misses `ci` but lies within "
@@ -137,10 +137,10 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
                                 "ratio_to_best_ours": "ours / ours of best", "published_verdict": "verdict"})
         L += md_table_spec(ov, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "best printed": ".4e"})
         L.append("")
-        over = over_n_verdicts(summary, fits, published, cfg["fit"].get("min_order", 0.5))
+        over = over_n_verdicts(summary, fits, published, cfg.fit.min_order)
         if len(over):
             L += ["Over all N (convergence: the `finest` order fit, ours and the paper's, order >= "
-                  f"{cfg['fit'].get('min_order', 0.5)}; error: ours at the largest N, interval of the mean, "
+                  f"{cfg.fit.min_order}; error: ours at the largest N, interval of the mean, "
                   "against the paper's there; experiments/core/verdict.py):", ""]
             ov2 = over.assign(order=["exact" if e else fmt_fixed(o, 2) for o, e in zip(over["order"], over["exact"])],
                               ratio=["exact" if e else fmt_fixed(x, 3) for x, e in zip(over["ratio"], over["exact"])])
@@ -168,7 +168,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     L += ["## Observed orders (ε ≈ C η^p, least squares in log–log over the N levels)", ""]
     fo = fits.copy()
     if published is not None:
-        po = published_orders(published, cfg["fit"]["n_finest"])
+        po = published_orders(published, cfg.fit.n_finest)
         colmap = dict(zip(po["column"], po["order_all"]))
         colmap_f = dict(zip(po["column"], po["order_finest"]))
         fo["paper_order_all"] = [colmap.get(published_of(published, s), np.nan) for s in fo["scheme"]]
@@ -180,7 +180,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
                         "levels_finest", "paper_order_all", "paper_order_finest") if c in fo]
     L += md_table_spec(fo[keep], {"order_all": ".3f", "residual_all": ".3f", "order_finest": ".3f",
                               "residual_finest": ".3f", "paper_order_all": ".3f", "paper_order_finest": ".3f"})
-    L += ["", f"`finest` uses the {cfg['fit']['n_finest']} smallest η; `residual` is the RMS log10 residual. "
+    L += ["", f"`finest` uses the {cfg.fit.n_finest} smallest η; `residual` is the RMS log10 residual. "
           "The paper's orders are fitted to its own printed η and ε.", ""]
 
     # G4 area
@@ -203,7 +203,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
 
     if tails is not None and len(tails):
         L += _tail_section(tails, summary, cfg, replicate is not None)
-    L += _seeds_section(replicate, tails, cfg.get("tail_fraction", 0.001))
+    L += _seeds_section(replicate, tails, cfg.tail_fraction)
     L += _readings_section(summary, replicate)
 
     L += ["## Notes", "",
@@ -375,7 +375,7 @@ def _readings_section(summary: pd.DataFrame, replicate: pd.DataFrame | None) -> 
 
 
 def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg, replicate: bool = False) -> list[str]:
-    frac = cfg.get("tail_fraction", 0.001)
+    frac = cfg.tail_fraction
     L = ["## Heavy tails of the per-vertex errors (heavy_tail.png, tails.csv)", "",
          f"Per-vertex errors pooled over all trials of one N. `eps_trimmed` = ε with the worst {frac:.1%} of the "
          f"pooled vertices removed (`removed` of them); `worst_share` = their share of ε; `tail_index` = Hill "

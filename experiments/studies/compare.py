@@ -39,7 +39,7 @@ import pandas as pd
 
 import curvature
 
-from ..core.config import ExistingFile, Runner, Schemes, check, config_overrides
+from ..core.config import ExistingFile, Model, Runner, Schemes, check, config_overrides
 from ..core.fitting import EXACT_REL, exact_text, orientation_signed, sign_hint
 from ..core.outcome import Outcome, cli
 from ..core.outputs import sha256_file
@@ -89,7 +89,7 @@ def _module(target):
     return import_module(f"experiments.paper.{target}")
 
 
-def _load(target: str, path: str, schemes=None, overrides=None) -> dict:
+def _load(target: str, path: str, schemes=None, overrides=None) -> Model:
     """The target's config file, checked by its own loader, the keys of `overrides` and ``schemes`` replaced when
     given."""
     m = _module(target)
@@ -99,6 +99,7 @@ def _load(target: str, path: str, schemes=None, overrides=None) -> dict:
 
 
 def _comparable(cfg: dict) -> dict:
+    """The keys of a config (``model_dump()``, or the one a provenance records) that decide the numbers."""
     return {k: v for k, v in cfg.items() if k not in _RUNTIME_KEYS + _SCHEME_KEYS}
 
 
@@ -121,15 +122,15 @@ def reusable(target: str, path: str, folder: Path, overrides=None) -> tuple[dict
         return None, f"{folder} lacks its summary files"
     recorded = prov.get("config") or {}
     now = _load(target, path, overrides=overrides)  # the reference schemes as configured
-    a, b = _jsonable(_comparable(recorded)), _jsonable(_comparable(now))
+    a, b = _jsonable(_comparable(recorded)), _jsonable(_comparable(now.model_dump()))
     if a != b:
         keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
         return None, (f"its config differs from {path}" + (" with this run's `overrides`" if overrides else "")
                       + f" in {', '.join(keys)}")
     rec_schemes = recorded.get("schemes") or []
-    if _jsonable(list(rec_schemes)) != _jsonable(list(now.get("schemes") or rec_schemes)):
+    if _jsonable(list(rec_schemes)) != _jsonable(list(now.schemes or rec_schemes)):
         return None, f"its schemes differ from those of {path}"
-    if target == "table1" and prov.get("published_sha256") != sha256_file(resolve_path(now["published"])):
+    if target == "table1" and prov.get("published_sha256") != sha256_file(resolve_path(now.published)):
         return None, "the published table changed since it was written"
     return prov, "config and seed identical"
 
@@ -170,10 +171,11 @@ def _read_ref(target: str, folder: Path) -> dict:
     return out
 
 
-def _run(target: str, cfg: dict, n_jobs_cfg: dict) -> dict:
-    """``compute`` of the target on `cfg`: its summary (and the leaderboard's levels and speed)."""
+def _run(target: str, cfg: Model, n_jobs_cfg: dict) -> dict:
+    """``compute`` of the target on `cfg` (its loaded config) with the runtime keys `n_jobs_cfg`: its summary (and
+    the leaderboard's levels and speed)."""
     m = _module(target)
-    cfg = {**cfg, **n_jobs_cfg}
+    cfg = cfg.model_copy(update=n_jobs_cfg)
     outcome = m.compute(cfg)
     out = {"summary": outcome.tables["summary.csv"].copy()}
     if target == "leaderboard":
@@ -184,24 +186,24 @@ def _run(target: str, cfg: dict, n_jobs_cfg: dict) -> dict:
     if target == "table2":
         from ..paper import table2_analysis as report
 
-        fits = report.fit_orders(out["summary"], cfg["fit"]["n_finest"])
-        published = report.load_published(resolve_path(cfg["published"])) if cfg["published"] else None
-        out["over_n"] = report.over_n_verdicts(out["summary"], fits, published, cfg["fit"]["min_order"])
+        fits = report.fit_orders(out["summary"], cfg.fit.n_finest)
+        published = report.load_published(resolve_path(cfg.published)) if cfg.published else None
+        out["over_n"] = report.over_n_verdicts(out["summary"], fits, published, cfg.fit.min_order)
         out["fits"] = fits
     return out
 
 
-def run_target(target: str, cfg: dict) -> dict:
+def run_target(target: str, cfg: Config) -> dict:
     """Every number of the new schemes on `target`, and the references' (reused or recomputed)."""
-    path, over = cfg[target], cfg["overrides"].get(target, {})
-    specs = list(cfg["schemes"])
+    path, over = getattr(cfg, target), cfg.overrides.get(target, {})
+    specs = list(cfg.schemes)
     new_names = [curvature.get_scheme(s).name for s in specs]
-    runtime = {k: cfg[k] for k in _RUNTIME_KEYS}
+    runtime = {k: getattr(cfg, k) for k in _RUNTIME_KEYS}
     ref_cfg = _load(target, path, overrides=over)
-    ref_specs = list(ref_cfg.get("scheme_specs") or ref_cfg.get("schemes") or _module(target).default_schemes())
+    ref_specs = list(getattr(ref_cfg, "scheme_specs", None) or ref_cfg.schemes or _module(target).default_schemes())
     ref_specs = [s for s in ref_specs if curvature.get_scheme(s).name not in new_names]
-    folder = resolve_path(cfg["references"]) / target
-    prov, why = reusable(target, path, folder, over) if cfg["reuse"] else (None, "reuse: false")
+    folder = resolve_path(cfg.references) / target
+    prov, why = reusable(target, path, folder, over) if cfg.reuse else (None, "reuse: false")
     t0 = time.perf_counter()
     info = {"target": target, "config": path, "references_from": str(folder), "reused": False, "why": why}
     if prov is not None:
@@ -288,7 +290,7 @@ def table2_rows(run: dict) -> list[dict]:
         rows.append(dict(protocol="table2", cell="all N", scheme=r.scheme, estimates=_estimates(r.scheme),
                          error=r.error_mean, lo=np.nan, hi=np.nan, order=r.order,
                          converges=bool(r.exact or (np.isfinite(r.order)
-                                                    and r.order >= run["cfg"]["fit"]["min_order"])),
+                                                    and r.order >= run["cfg"].fit.min_order)),
                          exact=bool(r.exact), rank="", vs_references="", best_reference="",
                          ratio_to_best_reference=np.nan, vs_published=r.verdict, best_published=r.best, hint=None)
                     if r.scheme in fo.index else {})
@@ -353,10 +355,10 @@ def _ratio_cell(r) -> str:
     return fmt(x) if np.isfinite(x) else "–"
 
 
-def scorecard_markdown(cfg: dict, runs: dict, rows: pd.DataFrame, speed: pd.DataFrame | None, wall: float) -> str:
+def scorecard_markdown(cfg: Config, runs: dict, rows: pd.DataFrame, speed: pd.DataFrame | None, wall: float) -> str:
     names = list(dict.fromkeys(rows.scheme)) if len(rows) else []
     L = ["# Scorecard: " + ", ".join(names), "",
-         f"New schemes {', '.join(cfg['schemes'])} through the protocols of {', '.join(cfg['targets'])}, each with the "
+         f"New schemes {', '.join(cfg.schemes)} through the protocols of {', '.join(cfg.targets)}, each with the "
          "config of that make target (only `schemes` replaced).  Per cell: the error (Table 1: mean |error| at the "
          "finest level; Table 2: mean over trials with its 95 % bootstrap interval; leaderboard: the protocol's "
          "statistic at the finest level the scheme ran), the order (Table 1 and the leaderboard: fitted over the "
@@ -364,17 +366,17 @@ def scorecard_markdown(cfg: dict, runs: dict, rows: pd.DataFrame, speed: pd.Data
          "peers of that protocol estimating the same quantity (1 = smallest error), the verdict against them and "
          "against the paper's published numbers (experiments/core/verdict.py; 'exact' = "
          f"{exact_text()} at every level, experiments/core/fitting.py).", ""]
-    for t, keys in cfg["overrides"].items():
+    for t, keys in cfg.overrides.items():
         if t in runs and keys:
             L.append(f"**{t} at a smaller size**: " + ", ".join(f"`{k}: {_jsonable(v)}`" for k, v in keys.items())
-                     + f" replace those keys of `{cfg[t]}` in this run (configs/compare.yaml `overrides`); the new "
-                     f"and the reference schemes all run at it.")
+                     + f" replace those keys of `{getattr(cfg, t)}` in this run (configs/compare.yaml `overrides`); "
+                     f"the new and the reference schemes all run at it.")
     L += [f"Wall time {wall:.1f} s.", ""]
     L += ["## Where the reference numbers come from", ""]
     for t, run in runs.items():
         i = run["info"]
         if i["reused"]:
-            L.append(f"- **{t}**: reused from `{Path(i['references_from']).name}` of `{cfg['references']}` (written "
+            L.append(f"- **{t}**: reused from `{Path(i['references_from']).name}` of `{cfg.references}` (written "
                      f"{i.get('committed_utc')}, commit {str(i.get('committed_commit'))[:10]}): {i['why']} with "
                      f"`{i['config']}`; spot check: {i['spot_check']} recomputed in this run agrees to "
                      f"{fmt(i['spot_check_rel_diff'])} (relative, bound {fmt(SPOT_TOL)}).  {fmt(i['seconds'])} s.")
@@ -441,7 +443,7 @@ def _panels(runs: dict) -> list:
         r = runs["leaderboard"]
         lev_new, lev_ref, summ = r["new"]["levels"], r["ref"]["levels"], r["new"]["summary"]
         for (p, c), g in summ.groupby(["protocol", "case"], sort=False):
-            if p == "regular" and c != f"n={r['cfg']['plot']['regular_valence']}":
+            if p == "regular" and c != f"n={r['cfg'].plot.regular_valence}":
                 continue
             stat = g.statistic.iloc[0]
             col = f"error_{stat}"
@@ -517,12 +519,12 @@ def plot_scorecard(runs: dict, path) -> None:
 
 
 # --- compute -------------------------------------------------------------------------------------------------------
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Run the new schemes through every target's protocol and build the scorecard."""
     t0 = time.perf_counter()
-    for s in cfg["schemes"]:
+    for s in cfg.schemes:
         curvature.get_scheme(s)  # imports package.module:function (one line if it fails)
-    runs = {t: run_target(t, cfg) for t in cfg["targets"]}
+    runs = {t: run_target(t, cfg) for t in cfg.targets}
     rows = []
     if "table1" in runs:
         rows += table1_rows(runs["table1"])
@@ -547,7 +549,7 @@ def compute(cfg: dict) -> Outcome:
                    stdout=text.split("\n## Where")[0].strip())
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

@@ -132,12 +132,12 @@ def theory_limits(c: np.ndarray, schemes) -> dict:
             for s in schemes}
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Scheme values at the valence-4 counterexample, for every c and every r."""
-    c = np.asarray(cfg["c_values"], dtype=float)
+    c = np.asarray(cfg.c_values, dtype=float)
     if c.size < 2:
         raise ValueError("c_values: need at least two values of c to show c-independence")
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    specs = list(dict.fromkeys(cfg.schemes))
     schemes = spec_names(specs)
     names = schemes + ([] if "H1" in schemes else ["H1"])
     specs_all = specs + ([] if "H1" in schemes else ["H1"])
@@ -146,13 +146,13 @@ def compute(cfg: dict) -> Outcome:
     K = 4.0 - c * c
     truth = exact_truths(specs_all, {"K": K, "H": np.full(c.size, -2.0)})
 
-    k = cfg["patch_rings"]
-    r_levels = np.sort(level_values(cfg["levels"]))[::-1]
+    k = cfg.patch_rings
+    r_levels = np.sort(level_values(cfg.levels))[::-1]
     c_ends = np.array([c.min(), c.max()])
     moved = ring_guard(specs_all, [patch_builder(c_ends, float(r)) for r in (r_levels[0], r_levels[-1])], k,
                        where="counterexample")
-    rings = valence4_rings(c, cfg["r"])
-    vals = evaluate_on_patches(rings, specs_all, patch_builder(c, cfg["r"]), k)
+    rings = valence4_rings(c, cfg.r)
+    vals = evaluate_on_patches(rings, specs_all, patch_builder(c, cfg.r), k)
     summary = pd.DataFrame({"c": c, "K_exact": K})
     for s in schemes:
         summary[s] = vals[s]
@@ -196,7 +196,7 @@ def compute(cfg: dict) -> Outcome:
         "# Counterexample: the regular valence-4 vertex (Section 6)",
         "",
         f"Ring q = (r,0), (0,r), (-r,0), (0,-r) on z = x^2 + c x y + y^2, {c.size} values of c in "
-        f"[{fmt(c.min())}, {fmt(c.max())}], r = {fmt(cfg['r'])}; exact K = 4 - c^2 ranges over "
+        f"[{fmt(c.min())}, {fmt(c.max())}], r = {fmt(cfg.r)}; exact K = 4 - c^2 ranges over "
         f"[{fmt(K.min())}, {fmt(K.max())}].",
         "",
         "**Finding.** The rings are bit-identical for every c, so every scheme returns one value for all c: "
@@ -211,7 +211,7 @@ def compute(cfg: dict) -> Outcome:
         + ", ".join(f"{s} {fmt(lim_x[s], 9)}" for s in schemes)
         + "). A limit L is correct only where its exact value (4 - c^2 for K) equals L, so "
         + "; ".join(_where_right(s, lim_x[s], truth[s], c, kinds[s]) for s in schemes)
-        + f"; at every other c the error does not vanish (at r = {fmt(cfg['r'])} the largest error over c is "
+        + f"; at every other c the error does not vanish (at r = {fmt(cfg.r)} the largest error over c is "
         + ", ".join(f"{s} {fmt(np.max(np.abs(summary[s].to_numpy() - truth[s])))}" for s in schemes)
         + ").",
         "",
@@ -219,7 +219,7 @@ def compute(cfg: dict) -> Outcome:
         "",
         _theory_text(schemes, theory, lim_x),
         "",
-        f"## Values at r = {fmt(cfg['r'])} (spread over c, max |error| over c)",
+        f"## Values at r = {fmt(cfg.r)} (spread over c, max |error| over c)",
         "",
         md_table(
             pd.DataFrame(
@@ -316,7 +316,7 @@ def _plot(path, summary, limit, schemes):
     save_figure(fig, path)
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

@@ -105,16 +105,16 @@ def chunk_errors(
             for kind in kinds}
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Observed orders per valence and scheme at regular vertices, quadratic vs cubic patches."""
     levels = sweep_levels(cfg)
-    band = cfg["linear_band"]
+    band = cfg.linear_band
     if len(band) != 2 or not band[0] < band[1]:
         raise ValueError(f"linear_band: must be [low, high] with low < high, got {band!r}")
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    specs = list(dict.fromkeys(cfg.schemes))
     schemes = spec_names(specs)
-    kinds = list(dict.fromkeys(cfg["surfaces"]))
-    valences = sorted(set(cfg["valences"]))
+    kinds = list(dict.fromkeys(cfg.surfaces))
+    valences = sorted(set(cfg.valences))
     parts, moved, n_tasks = run_study_sweep(cfg, chunk_errors, specs, valences, levels, kinds, where="cubic",
                                    valences=valences)
 
@@ -122,7 +122,7 @@ def compute(cfg: dict) -> Outcome:
     for kind in kinds:
         for nv in valences:
             eta, mean_err = sweep_means([p[kind] for p in parts], nv, schemes)
-            for r in fit_rows(eta, mean_err, cfg["fit"]["n_finest"], cfg["fit"]["min_order"]):
+            for r in fit_rows(eta, mean_err, cfg.fit.n_finest, cfg.fit.min_order):
                 rows.append({"surface": kind, "valence": nv, **r})
             for li, l1 in enumerate(levels):
                 lv_rows.append(
@@ -158,8 +158,8 @@ def compute(cfg: dict) -> Outcome:
             "cubic_errors.png": lambda p: _plot_errors(p, lv, kinds, valences, schemes),
         },
         findings=_findings(cfg, summary, kinds, schemes, valences)
-        + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
-        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], n_tasks)},
+        + patch_section(specs, cfg.patch_rings, moved, REGULAR_CONSTRUCTION),
+        seeds={"master": cfg.seed, "tasks": derive_seeds(cfg.seed, n_tasks)},
         extra={"experiment": "cubic"},
     )
 
@@ -169,16 +169,16 @@ def _cells(df) -> str:
 
 
 def _findings(cfg, summary, kinds, schemes, valences) -> str:
-    band = cfg["linear_band"]
+    band = cfg.linear_band
     lines = [
         "# Regular vertices with and without cubic terms",
         "",
-        f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
-        + (f", cubic terms ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), valences {valences[0]}..{valences[-1]}, l1 = {fmt(max(level_values(cfg['levels'])))} .. "
-          f"{fmt(min(level_values(cfg['levels'])))}; "
-        f"orders fitted against eta on the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
-        f"{fmt(cfg['fit']['min_order'])}, "
+        f"{cfg.M} random patches per kind (a ~ U(+-{fmt(cfg.coefficients.scale)})"
+        + (f", cubic terms ~ U(+-{fmt(cfg.coefficients.cubic_scale)})" if "cubic" in kinds else "")
+        + f"), valences {valences[0]}..{valences[-1]}, l1 = {fmt(max(level_values(cfg.levels)))} .. "
+          f"{fmt(min(level_values(cfg.levels)))}; "
+        f"orders fitted against eta on the {cfg.fit.n_finest} finest levels; 'converges' means order >= "
+        f"{fmt(cfg.fit.min_order)}, "
         f"'linear' means converging with order in [{fmt(band[0])}, {fmt(band[1])}].",
         "",
     ]
@@ -321,7 +321,7 @@ def _plot_errors(path, lv, kinds, valences, schemes):
     save_figure(fig, path)
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

@@ -275,12 +275,12 @@ def _shared_call(name: str) -> str | None:
     return None
 
 
-def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
+def speed_table(schemes: list, cfg: Config, seed: int) -> pd.DataFrame:
     """Seconds of every scheme on a ``speed.N``-vertex random sphere (measured, or scaled from a smaller one)."""
     from ..core.random_spheres import sphere_mesh
 
-    sp = cfg["speed"]
-    n_full, n_pilot, budget = sp["N"], min(sp["pilot_N"], sp["N"]), sp["budget_s"]
+    sp = cfg.speed
+    n_full, n_pilot, budget = sp.N, min(sp.pilot_N, sp.N), sp.budget_s
     seeds = derive_seeds(seed, 1, salt=(0x5EED,))[0]
     ladder = sorted({n_pilot, *(n for n in (n_full // 10, n_full // 4, n_full // 2, n_full) if n > n_pilot)})
     meshes: dict[int, tuple] = {}
@@ -306,7 +306,7 @@ def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
         t_pilot = _time_once(rec, *mesh(n_pilot))
         # the largest size of the ladder (pilot, N/10, N/4, N/2, N) the pilot predicts within the budget, with a
         # margin (a linear prediction from the pilot is optimistic for superlinear or cache-bound codes)
-        fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= sp["margin"] * budget]
+        fits = [n for n in ladder if n == n_pilot or t_pilot * n / n_pilot <= sp.margin * budget]
         n = max(fits)
         t = t_pilot if n == n_pilot else _time_once(rec, *mesh(n))
         row = {
@@ -329,12 +329,13 @@ def speed_table(schemes: list, cfg: dict, seed: int) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Every scheme on the five protocols, and its speed on a 10^6-vertex sphere."""
-    _peers(cfg["tuning"])
-    variants = tuning_variants(cfg["tuning"]) if cfg["tuning"] else []
+    tuning = [t.model_dump() for t in cfg.tuning]  # plain data: the workers' task arguments, the provenance
+    _peers(tuning)
+    variants = tuning_variants(tuning) if tuning else []
     swept = {v["scheme"] for v in variants if not v["default"]}
-    specs = list(dict.fromkeys(cfg["schemes"] or [s for s in default_schemes() if s not in swept]))
+    specs = list(dict.fromkeys(cfg.schemes or [s for s in default_schemes() if s not in swept]))
     recs = study_schemes(specs)
     names = [r.name for r in recs]
     # a family is tuned for the quantities whose default scheme is listed (so --schemes with other schemes runs none);
@@ -343,62 +344,60 @@ def compute(cfg: dict) -> Outcome:
     variants = [v for v in variants if (v["family"], v["quantity"]) in tuned_defaults]
     extra = list(dict.fromkeys(v["scheme"] for v in variants if v["scheme"] not in names))
     specs_all, recs_all = specs + extra, recs + study_schemes(extra)
-    if cfg["slow"] is None:  # after study_schemes: plugins named in schemes: are registered by now
-        cfg = {**cfg, "slow": slow_schemes()}
-    slow = set(cfg["slow"])
-    cap = cfg["slow_max_N"]
-    protos = list(dict.fromkeys(cfg["protocols"]))
+    if cfg.slow is None:  # after study_schemes: plugins named in schemes: are registered by now
+        cfg = cfg.model_copy(update={"slow": slow_schemes()})
+    slow = set(cfg.slow)
+    cap = cfg.slow_max_N
+    protos = list(dict.fromkeys(cfg.protocols))
 
     def at(n):  # the config strings of the schemes run on a mesh of n vertices
         return [s for s, r in zip(specs_all, recs_all) if n <= cap or r.name not in slow]
 
-    tuning = cfg["tuning"]
-
     tasks = []
     if "regular" in protos:
-        reg = cfg["regular"]
-        l1s = [float(x) for x in level_values(reg["levels"])]
-        for n, sd in zip(reg["valences"], derive_seeds(cfg["seed"], len(reg["valences"]), salt=(1,))):
-            tasks.append(({"kind": "regular", "n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"],
-                           "l1s": l1s, "schemes": specs_all, "seed": sd, "patch_rings": reg["patch_rings"],
-                           "tuning": tuning}, reg["M"] * len(l1s) * n * reg["patch_rings"] ** 2))  # ~ patch vertices
+        reg = cfg.regular
+        l1s = [float(x) for x in level_values(reg.levels)]
+        for n, sd in zip(reg.valences, derive_seeds(cfg.seed, len(reg.valences), salt=(1,))):
+            tasks.append(({"kind": "regular", "n": n, "M": reg.M, "coeff_range": reg.coefficients.scale,
+                           "l1s": l1s, "schemes": specs_all, "seed": sd, "patch_rings": reg.patch_rings,
+                           "tuning": tuning}, reg.M * len(l1s) * n * reg.patch_rings ** 2))  # ~ patch vertices
     if "sphere" in protos:
-        sph = cfg["sphere"]
-        trials = sph["trials"] if isinstance(sph["trials"], list) else [sph["trials"]] * len(sph["N"])
-        if len(trials) != len(sph["N"]):
-            raise ValueError(f"sphere.trials: a list must have one entry per N ({len(sph['N'])}), got {len(trials)}")
-        for N, t in zip(sph["N"], trials):
-            for i, sd in enumerate(trial_seeds(cfg["seed"], N, t)):  # Table 2's rule
+        sph = cfg.sphere
+        trials = sph.trials if isinstance(sph.trials, list) else [sph.trials] * len(sph.N)
+        if len(trials) != len(sph.N):
+            raise ValueError(f"sphere.trials: a list must have one entry per N ({len(sph.N)}), got {len(trials)}")
+        for N, t in zip(sph.N, trials):
+            for i, sd in enumerate(trial_seeds(cfg.seed, N, t)):  # Table 2's rule
                 tasks.append(({"kind": "sphere", "N": N, "trial": i, "seed": sd, "schemes": at(N), "tuning": tuning},
                               N))
     for surface in ("ellipsoid", "torus"):
         if surface in protos:
-            sc = cfg[surface]
-            for N in sc["N"]:
+            sc = getattr(cfg, surface)
+            for N in sc.N:
                 for i, sd in enumerate(
-                    derive_seeds(cfg["seed"], sc["trials"], salt=(2 if surface == "ellipsoid" else 3, N))
+                    derive_seeds(cfg.seed, sc.trials, salt=(2 if surface == "ellipsoid" else 3, N))
                 ):
                     tasks.append(({"kind": "surface", "surface": surface, "N": N, "trial": i, "seed": sd,
-                                   "schemes": at(N), "axes": tuple(cfg["ellipsoid"]["axes"]), "R": cfg["torus"]["R"],
-                                   "r": cfg["torus"]["r"], "tuning": tuning}, 2 * N))
+                                   "schemes": at(N), "axes": tuple(cfg.ellipsoid.axes), "R": cfg.torus.R,
+                                   "r": cfg.torus.r, "tuning": tuning}, 2 * N))
     if "noise" in protos:
-        nz = cfg["noise"]
-        cases = [(0, 0.0)] + [(int(p), float(c)) for p in sorted(set(nz["powers"])) for c in sorted(set(nz["c"]))]
-        for N in nz["N"]:
-            for i, sd in enumerate(derive_seeds(cfg["seed"], nz["trials"], salt=(4, N))):
+        nz = cfg.noise
+        cases = [(0, 0.0)] + [(int(p), float(c)) for p in sorted(set(nz.powers)) for c in sorted(set(nz.c))]
+        for N in nz.N:
+            for i, sd in enumerate(derive_seeds(cfg.seed, nz.trials, salt=(4, N))):
                 tasks.append(({"kind": "noise", "N": N, "trial": i, "cases": cases, "seed": sd, "schemes": at(N),
                                "tuning": tuning}, N * len(cases)))
     moved = {}
     if "regular" in protos:
-        g_a = guard_rng(cfg["seed"]).uniform(-reg["coefficients"]["scale"], reg["coefficients"]["scale"],
+        g_a = guard_rng(cfg.seed).uniform(-reg.coefficients.scale, reg.coefficients.scale,
                                              (GUARD_SAMPLES, 3))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # MeshLab's aborts: NaN
-            moved = regular_guard(specs, reg["valences"], l1s, reg["patch_rings"], g_a, where="leaderboard")
+            moved = regular_guard(specs, reg.valences, l1s, reg.patch_rings, g_a, where="leaderboard")
     tasks.sort(key=lambda t: -t[1])  # largest first: the two workers stay busy
     t0 = time.perf_counter()
-    results = run_tasks(_task, [t for t, _ in tasks], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
-                        scheduler=cfg["scheduler"], desc="leaderboard")
+    results = run_tasks(_task, [t for t, _ in tasks], n_jobs=cfg.n_jobs, backend=cfg.backend,
+                        scheduler=cfg.scheduler, desc="leaderboard")
     t_protocols = time.perf_counter() - t0
     rows = [r for res in results for r in (res if isinstance(res, list) else res["rows"])]
     agree = pd.DataFrame([a for res in results if isinstance(res, dict) for a in res.get("agree", [])],
@@ -413,14 +412,14 @@ def compute(cfg: dict) -> Outcome:
                              _s=summary.scheme.map(order)).sort_values(["_p", "case", "_s"]).drop(columns=["_p", "_s"])
     summary = summary.reset_index(drop=True)
     t1 = time.perf_counter()
-    speed = speed_table(specs, cfg, cfg["seed"])
+    speed = speed_table(specs, cfg, cfg.seed)
     t_speed = time.perf_counter() - t1
     tuned = tuning_table(levels, summary, variants, cfg)
     texts = {"leaderboard.md": leaderboard_markdown(summary, speed, names, cfg) + tuning_markdown(tuned, cfg)}
     listed = summary[summary.scheme.isin(names)]
     findings = _findings(cfg, listed, speed, agree, names, protos) + _tuning_findings(tuned, cfg)
     if "regular" in protos:
-        findings += patch_section(specs, cfg["regular"]["patch_rings"], moved, REGULAR_CONSTRUCTION)
+        findings += patch_section(specs, cfg.regular.patch_rings, moved, REGULAR_CONSTRUCTION)
     figures = {f"leaderboard_{q}.png": (lambda path, q=q: _plot_quantity(path, q, levels, listed, names, cfg, protos))
                for q in _quantities(listed)}
     figures["leaderboard_speed.png"] = lambda path: _plot_speed(path, listed, speed, names)
@@ -429,17 +428,17 @@ def compute(cfg: dict) -> Outcome:
                 "tuning.csv": tuned},
         figures=figures,
         findings=findings, texts=texts, float_format=None,
-        seeds={"master": cfg["seed"], "rule": "sphere trial t of size N: derive_seeds(seed, trials, salt=(N,))[t] "
+        seeds={"master": cfg.seed, "rule": "sphere trial t of size N: derive_seeds(seed, trials, salt=(N,))[t] "
                "(Table 2's rule); regular: salt (1,); ellipsoid (2, N); torus (3, N); noise (4, N); speed (0x5EED,)"},
         extra={"timing": {"protocols_s": round(t_protocols, 2), "speed_s": round(t_speed, 2)},
                "slow_schemes": sorted(slow),  # the slow: list used (the registry's when the config gives none)
-               "tuning": {"entries": cfg["tuning"], "variants": variants, "selection": SELECTION}},
+               "tuning": {"entries": tuning, "variants": variants, "selection": SELECTION}},
         # accuracy only: a finite time is no result (check_results refuses a scheme whose every error is NaN/inf)
         result_columns={"summary.csv": ["error_mean", "error_median", "order"]},
     )
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

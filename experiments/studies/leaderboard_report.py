@@ -4,6 +4,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
@@ -11,6 +13,9 @@ from ..core.fitting import orientation_signed, sign_hint
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order
 from .leaderboard_tasks import QUANTITIES, STATISTIC, _err
+
+if TYPE_CHECKING:  # that module imports this one
+    from .leaderboard import Config
 
 
 def _cell(r) -> str:
@@ -31,14 +36,14 @@ def _regular_cell(g: pd.DataFrame) -> str:
     return ",".join(f"{n}{'=' if e else ''}" for n, e in zip(c.n, c.exact))
 
 
-def leaderboard_markdown(summary: pd.DataFrame, speed: pd.DataFrame, names: list, cfg: dict) -> str:
+def leaderboard_markdown(summary: pd.DataFrame, speed: pd.DataFrame, names: list, cfg: Config) -> str:
     """One table per quantity (K, H, principal): every scheme's cell per protocol and its time at 10^6 vertices."""
     sp = speed.set_index("scheme")
     protos = list(dict.fromkeys(summary.protocol))
     noise_cases = [c for c in dict.fromkeys(summary[summary.protocol == "noise"].case) if not c.startswith("p=0")]
     lines = ["### Leaderboard: the paper's schemes and the peer libraries on the same work", "",
              "Cells: error at the finest level (fitted order; ', no' = does not converge, order < "
-             f"{fmt(cfg['fit']['min_order'])}; 'exact' = every level within {fmt(cfg['fit']['rounding_floor'])} x "
+             f"{fmt(cfg.fit.min_order)}; 'exact' = every level within {fmt(cfg.fit.rounding_floor)} x "
              "|truth|, i.e. rounding).  regular: valences n at which the scheme converges ('=': exact, to rounding) "
              "(mean |error| over patches); sphere: mean |error| over vertices at the largest N the scheme ran; "
              "ellipsoid, torus: median |error|; noise: mean |error| on noisy spheres; n/a: undefined everywhere "
@@ -97,7 +102,7 @@ def _style_log_axes(ax, title: str, xlabel: str) -> None:
 def _panels(levels, cfg, protos) -> list[tuple]:
     panels = []
     if "regular" in protos:
-        n = cfg["plot"]["regular_valence"]
+        n = cfg.plot.regular_valence
         panels.append(("regular", f"n={n}", f"regular vertex, n = {n} (mean)"))
     for p in ("sphere", "ellipsoid", "torus"):
         if p in protos:
@@ -197,14 +202,14 @@ def _sign_hints(sub: pd.DataFrame) -> list[str]:
 
 def _findings(cfg, summary, speed, agree, names, protos) -> str:
     sp = speed.set_index("scheme")
-    reg = cfg["regular"]
+    reg = cfg.regular
     lines = [
         "# Leaderboard: which estimator when", "",
         f"{len(names)} schemes ({', '.join(names)}) on the protocols {', '.join(protos)}.  Errors against "
         "Scheme.truth (signed H: library convention, +1 on the outward unit sphere); orders fitted against eta over "
-        f"the {cfg['fit']['n_finest']} finest levels, 'converges' = order >= {fmt(cfg['fit']['min_order'])}.  "
-        f"Slow schemes ({', '.join(s for s in cfg['slow'] if s in names) or 'none'}) ran on meshes of at most "
-        f"{cfg['slow_max_N']} vertices.  Every number below is computed from summary.csv, speed.csv and "
+        f"the {cfg.fit.n_finest} finest levels, 'converges' = order >= {fmt(cfg.fit.min_order)}.  "
+        f"Slow schemes ({', '.join(s for s in cfg.slow if s in names) or 'none'}) ran on meshes of at most "
+        f"{cfg.slow_max_N} vertices.  Every number below is computed from summary.csv, speed.csv and "
         "agreement.csv.", "",
     ]
     # 1. adapters that reproduce a built-in
@@ -238,15 +243,15 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
             undefined = [s for s, g in r.groupby("scheme", sort=False) if (g.n_levels_defined == 0).all()]
             most = max((len(v) for v in conv.values()), default=0)
             top = [s for s, v in conv.items() if len(v) == most and most > 0]
-            n6 = r[r.case == f"n={cfg['plot']['regular_valence']}"]
+            n6 = r[r.case == f"n={cfg.plot.regular_valence}"]
             b6 = _best(n6[n6.converges]) if len(n6) else None
             lines.append(
-                f"- **Regular vertices** (valences {', '.join(map(str, reg['valences']))}, M = {reg['M']}, "
-                f"a ~ U[-{fmt(reg['coefficients']['scale'])}, {fmt(reg['coefficients']['scale'])}]): converging at "
+                f"- **Regular vertices** (valences {', '.join(map(str, reg.valences))}, M = {reg.M}, "
+                f"a ~ U[-{fmt(reg.coefficients.scale)}, {fmt(reg.coefficients.scale)}]): converging at "
                 "the most valences "
                 f"({most}): {', '.join(f'{s} (n = ' + ','.join(map(str, conv[s])) + ')' for s in top) or 'none'}."
                 + (
-                    f" At n = {cfg['plot']['regular_valence']} the smallest finest-level error among the converging "
+                    f" At n = {cfg.plot.regular_valence} the smallest finest-level error among the converging "
                     f"schemes is {b6.scheme}'s ({fmt(_err(b6))}, "
                     + ("exact to rounding" if b6.exact else f"order {fmt_order(b6.order)}")
                     + ")."
@@ -256,7 +261,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
                 + (f" Undefined on a lone one-ring (NaN by design): {', '.join(undefined)}." if undefined else "")
                 + (
                     " Exact to rounding (every level within "
-                    + fmt(cfg["fit"]["rounding_floor"])
+                    + fmt(cfg.fit.rounding_floor)
                     + " x |truth|): "
                     + "; ".join(f"{s} at n = {','.join(map(str, v))}" for s, v in exact.items() if v)
                     + "."
@@ -297,7 +302,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
                     continue
                 g = r[r.case == c].sort_values("error_mean")
                 conv = g[g.converges]
-                grow = g[g.order <= -cfg["fit"]["min_order"]]
+                grow = g[g.order <= -cfg.fit.min_order]
                 parts.append(
                     f"{c}: converging {', '.join(conv.scheme) or 'none'}; growing "
                     f"{', '.join(grow.scheme) or 'none'}; smallest {g.scheme.iloc[0]} ({fmt(g.error_mean.iloc[0])})"
@@ -344,7 +349,7 @@ def _findings(cfg, summary, speed, agree, names, protos) -> str:
             (
                 f"Scaled linearly to {int(speed.vertices.iloc[0]):,} vertices from the largest size (of the pilot, "
                 "N/10, N/4, N/2) whose time the pilot "
-                f"predicts within {fmt(cfg['speed']['margin'])} x {fmt(cfg['speed']['budget_s'])} s: "
+                f"predicts within {fmt(cfg.speed.margin)} x {fmt(cfg.speed.budget_s)} s: "
                 + ", ".join(
                     f"{r.scheme} (measured {fmt(r.measured_seconds)} s at {r.measured_vertices:,})"
                     for r in scaled.itertuples()

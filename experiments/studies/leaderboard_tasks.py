@@ -5,6 +5,7 @@ aggregation of their rows into ``levels.csv`` and ``summary.csv``.
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -25,6 +26,9 @@ from ..core.schemes import (
     spec_names,
     study_schemes,
 )
+
+if TYPE_CHECKING:  # that module imports this one
+    from .leaderboard import Config
 
 PROTOCOLS = ("regular", "sphere", "ellipsoid", "torus", "noise")
 
@@ -184,12 +188,12 @@ def _levels(rows: list[dict]) -> pd.DataFrame:
     return out
 
 
-def summarize(levels: pd.DataFrame, recs: list, cfg: dict) -> pd.DataFrame:
+def summarize(levels: pd.DataFrame, recs: list, cfg: Config) -> pd.DataFrame:
     """One row per (protocol, case, scheme): the finest defined level and the power-law fit of the protocol's
     statistic."""
     by = {r.name: r for r in recs}
     rows = []
-    nf, mo, floor = cfg["fit"]["n_finest"], cfg["fit"]["min_order"], cfg["fit"]["rounding_floor"]
+    nf, mo, floor = cfg.fit.n_finest, cfg.fit.min_order, cfg.fit.rounding_floor
     for (proto, case, scheme), g in levels.groupby(["protocol", "case", "scheme"], sort=False):
         rec = by[scheme]
         stat = STATISTIC[proto]

@@ -4,6 +4,8 @@ registers, and the tuned-against-default table (``tuning.csv``, ``tuning.md``).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
@@ -14,6 +16,9 @@ from ..core.schemes import (
     import_object,
 )
 from .leaderboard_tasks import STATISTIC, _err
+
+if TYPE_CHECKING:  # that module imports this one
+    from .leaderboard import Config
 
 
 # --- tuning: a factory per parameterised scheme, swept over a grid ----------------------------------------------
@@ -110,7 +115,7 @@ TUNING_COLUMNS = ["family", "quantity", "protocol", "case", "default_scheme", "d
                   "n_variants"]
 
 
-def tuning_table(levels: pd.DataFrame, summary: pd.DataFrame, variants: list, cfg: dict) -> pd.DataFrame:
+def tuning_table(levels: pd.DataFrame, summary: pd.DataFrame, variants: list, cfg: Config) -> pd.DataFrame:
     """The default and the tuned variant of every family, per (quantity, protocol, case) (:data:`SELECTION`)."""
     if not variants:
         return pd.DataFrame(columns=TUNING_COLUMNS)
@@ -155,11 +160,11 @@ def _tcell(err, order, conv, exact=False) -> str:
     return f"{fmt(err)} ({fmt_order(order)}{'' if conv else ', no'})"
 
 
-def tuning_markdown(tuned: pd.DataFrame, cfg: dict) -> str:
+def tuning_markdown(tuned: pd.DataFrame, cfg: Config) -> str:
     """One table per quantity: each family's default and tuned cell per protocol, labelled with the parameter."""
     if tuned.empty:
         return ""
-    valence = f"n={cfg['plot']['regular_valence']}"
+    valence = f"n={cfg.plot.regular_valence}"
     t = tuned[(tuned.protocol != "regular") | (tuned.case == valence)]
     t = t[~t.case.str.startswith("p=0")]
     cols = list(dict.fromkeys(zip(t.protocol, t.case)))
@@ -189,7 +194,7 @@ def tuning_markdown(tuned: pd.DataFrame, cfg: dict) -> str:
     return "\n".join(lines)
 
 
-def _tuning_findings(tuned: pd.DataFrame, cfg: dict) -> str:
+def _tuning_findings(tuned: pd.DataFrame, cfg: Config) -> str:
     """'Which choice wins where', from tuning.csv."""
     if tuned.empty:
         return ""

@@ -56,6 +56,7 @@ from ..core.config import (
     Trials,
     Unit,
     check,
+    level_values,
     nonempty,
 )
 from ..core.fitting import fit_power_law, fit_rows
@@ -226,23 +227,22 @@ def mesh_task(surface: str, family: str, level: int, resolution, trial: int, sch
 
 
 def _geometry(cfg) -> dict:
-    return {"axes": list(cfg["ellipsoid"]["axes"]), "R": cfg["torus"]["R"], "r": cfg["torus"]["r"],
-            "amplitude": cfg["torus"]["amplitude"]}
+    return {"axes": list(cfg.ellipsoid.axes), "R": cfg.torus.R, "r": cfg.torus.r,
+            "amplitude": cfg.torus.amplitude}
 
 
 def _resolutions(cfg, family: str) -> list:
     if family == "loop":
-        return sorted(set(cfg["loop_levels"]))
-    h = cfg["h"]
-    return [float(x) for x in h["coarsest"] * h["ratio"] ** np.arange(h["n_levels"])]
+        return sorted(set(cfg.loop_levels))
+    return [float(x) for x in level_values(cfg.h)]
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Every scheme on six kinds of meshes users have, against exact curvature: structure, errors, orders."""
-    specs = list(dict.fromkeys(cfg["schemes"] or default_schemes()))
+    specs = list(dict.fromkeys(cfg.schemes or default_schemes()))
     study_schemes(specs)
     names = spec_names(specs)
-    surfaces, families = list(cfg["surfaces"]), list(cfg["families"])
+    surfaces, families = list(cfg.surfaces), list(cfg.families)
     geometry = _geometry(cfg)
     tasks = []
     for s in surfaces:
@@ -250,11 +250,11 @@ def compute(cfg: dict) -> Outcome:
             for li, res in enumerate(_resolutions(cfg, fam)):
                 # one seed per surface, resolution and trial, shared by the families: the remeshed mesh is the
                 # remeshing of the random family's mesh of the same h
-                seeds = derive_seeds(cfg["seed"], cfg["trials"], salt=(SURFACES.index(s), li))
-                for t in range(cfg["trials"] if fam in ("random", "remeshed") else 1):
+                seeds = derive_seeds(cfg.seed, cfg.trials, salt=(SURFACES.index(s), li))
+                for t in range(cfg.trials if fam in ("random", "remeshed") else 1):
                     tasks.append({"surface": s, "family": fam, "level": li, "resolution": res, "trial": t,
-                                  "schemes": specs, "geometry": geometry, "aspect": cfg["cad_aspect"],
-                                  "tol": cfg["parallelogram_tol"], "seed": seeds[t]})
+                                  "schemes": specs, "geometry": geometry, "aspect": cfg.cad_aspect,
+                                  "tol": cfg.parallelogram_tol, "seed": seeds[t]})
 
     def size(t):
         if t["family"] == "loop":
@@ -263,8 +263,8 @@ def compute(cfg: dict) -> Outcome:
                                     geometry["amplitude"]), t["resolution"]) / 160.0
 
     order = sorted(range(len(tasks)), key=lambda i: -size(tasks[i]))  # large meshes first: both workers stay busy
-    out = run_tasks(mesh_task, [tasks[i] for i in order], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
-                    scheduler=cfg["scheduler"], desc="meshers")
+    out = run_tasks(mesh_task, [tasks[i] for i in order], n_jobs=cfg.n_jobs, backend=cfg.backend,
+                    scheduler=cfg.scheduler, desc="meshers")
     results = [None] * len(tasks)
     for i, res in zip(order, out):
         results[i] = res
@@ -291,7 +291,7 @@ def compute(cfg: dict) -> Outcome:
         figures={"meshers.png": lambda path: _plot(path, summary, surfaces, shown, names)},
         findings=findings,
         texts={"meshers.md": md},
-        seeds={"master": cfg["seed"], "per_mesh": [{k: t[k] for k in ("surface", "family", "level", "trial", "seed")}
+        seeds={"master": cfg.seed, "per_mesh": [{k: t[k] for k in ("surface", "family", "level", "trial", "seed")}
                                                     for t in tasks]},
         result_columns={"summary.csv": list(STATS)},
     )
@@ -300,7 +300,7 @@ def compute(cfg: dict) -> Outcome:
 def _fits(cfg, summary: pd.DataFrame) -> pd.DataFrame:
     """One row per surface, family, subset, statistic and scheme: :func:`fit_rows` of the error against eta."""
     rows = []
-    nf, conv = cfg["fit"]["n_finest"], cfg["fit"]["min_order"]
+    nf, conv = cfg.fit.n_finest, cfg.fit.min_order
     for (s, fam, sub), g in summary.groupby(["surface", "family", "subset"], sort=False):
         by = {sc: gg.sort_values("level") for sc, gg in g.groupby("scheme", sort=False)}
         eta = next(iter(by.values()))["eta"].to_numpy()
@@ -316,7 +316,7 @@ def _structure(cfg, meshes: pd.DataFrame) -> pd.DataFrame:
     for (s, fam), g in meshes.groupby(["surface", "family"], sort=False):
         per = g.groupby("level").mean(numeric_only=True).sort_values("eta")
         fine = per.iloc[0]
-        delta_fit = fit_power_law(per["eta"], per["delta_median"], cfg["fit"]["n_finest"])
+        delta_fit = fit_power_law(per["eta"], per["delta_median"], cfg.fit.n_finest)
         rows.append({"surface": s, "family": fam, "V_finest": int(fine["V"]), "eta_finest": float(fine["eta"]),
                      "share_valence6": float(fine["share_valence6"]),
                      "share_parallelogram": float(fine["share_parallelogram"]),
@@ -339,7 +339,7 @@ def _tables(cfg, surfaces, families, names, fits, structure) -> str:
     abbrev = {s: s[0].upper() if s != "wobbly_torus" else "W" for s in surfaces}
     lines = ["# The meshes users have: structure and convergence", "",
              "Structure of the finest mesh of each family (valence 6, parallelogram criterion of Theorem 4.1 at "
-             f"delta <= {fmt(cfg['parallelogram_tol'])}, obtuse triangles, S_p <= 0: shares of vertices or triangles; "
+             f"delta <= {fmt(cfg.parallelogram_tol)}, obtuse triangles, S_p <= 0: shares of vertices or triangles; "
              "delta order: the slope of the median parallelogram deviation against eta, 1 for a lattice image, 0 for "
              "an irregular mesh; off surface: the largest vertex distance from the surface over eta^2).", ""]
     rows = []
@@ -354,7 +354,7 @@ def _tables(cfg, surfaces, families, names, fits, structure) -> str:
                      "off surface / eta^2": " / ".join(fmt(x, 2) for x in g["dist_max_over_eta2"])})
     lines += [f"Each cell: {' / '.join(surfaces)}.", "", md_table(pd.DataFrame(rows)), ""]
     lines += ["Convergence of the median error (order >= "
-              f"{fmt(cfg['fit']['min_order'])} over the {cfg['fit']['n_finest']} finest resolutions): the surfaces on "
+              f"{fmt(cfg.fit.min_order)} over the {cfg.fit.n_finest} finest resolutions): the surfaces on "
               f"which a scheme converges ({', '.join(f'{v} = {k}' for k, v in abbrev.items())}; '-' none), and its "
               "median order over the surfaces.", ""]
     rows = []
@@ -402,7 +402,7 @@ def _plot(path, summary, surfaces, families, names):
     save_figure(fig, path, tight_layout={"rect": (0, 0.07, 1, 0.97)})
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

@@ -23,7 +23,7 @@ LATTICE_ORDER, VALENCE6_DOMINATED = 0.8, 0.7
 
 
 def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -> str:
-    conv = cfg["fit"]["min_order"]
+    conv = cfg.fit.min_order
     curved = [s for s in surfaces if s != "sphere"] or list(surfaces)
     est = {sc: curvature.get_scheme(sc).estimates for sc in names}
     k_names = [sc for sc in names if est[sc] == "K"]
@@ -63,7 +63,7 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
         f"{len(names)} schemes ({len(k_names)} for K, {len(h_names)} for H, the rest principal curvatures). "
         "Truth: the exact K and H (Goldman's formulas on the implicit surface) at each vertex's closest surface point "
         "(Newton projection, tolerance 1e-12 x the surface's size). Verdicts: the median error's order over the "
-        f"{cfg['fit']['n_finest']} finest resolutions, converging when >= {fmt(conv)} (the verdict of every table).",
+        f"{cfg.fit.n_finest} finest resolutions, converging when >= {fmt(conv)} (the verdict of every table).",
         "",
         "## Which schemes converge on which family",
         "",
@@ -92,7 +92,7 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
                 f"**Theorem 4.1 (G1, G3 converge at near-parallelogram valence-6 rings).** The families that are "
                 f"lattice images (median parallelogram deviation falling with order >= {fmt(LATTICE_ORDER)} in eta on "
                 f"every non-umbilic surface): {', '.join(near)} (share of rings within delta <= "
-                f"{fmt(cfg['parallelogram_tol'])} at the finest resolution: "
+                f"{fmt(cfg.parallelogram_tol)} at the finest resolution: "
                 + "; ".join(f"{fam} " + "/".join(f"{100 * st.loc[(s, fam), 'share_parallelogram']:.0f} %"
                                                  for s in curved) for fam in near)
                 + "). There G1 and G3 "
@@ -222,7 +222,7 @@ def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -
     if "cad" in families and "G5" in names:
         lines.append(
             "- **cad: long thin triangles do not hurt G1-G4.** The CAD-style grid (cells "
-            f"{fmt(cfg['cad_aspect'])} : 1, "
+            f"{fmt(cfg.cad_aspect)} : 1, "
             f"{fmt(100 * float(structure[structure.family == 'cad'].share_obtuse.mean()))} % "
             f"obtuse triangles) is a lattice image, and G1 converges with order {orders('cad', 'G1', curved)}, "
             f"while G5 (order {orders('cad', 'G5', curved)}), built for equal angles, does not on the non-umbilic "

@@ -201,15 +201,15 @@ def _behaviour(order: float, conv: float, noiseless_order: float) -> str:
     return "converges" if converges(noiseless_order, conv) else "to noiseless limit"
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Errors of the schemes under normal noise sigma = c eta^p, regular vertices and random spheres."""
-    settings = list(dict.fromkeys(cfg["settings"]))
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    settings = list(dict.fromkeys(cfg.settings))
+    specs = list(dict.fromkeys(cfg.schemes))
     schemes = spec_names(specs)
-    cases = noise_cases(sorted(set(cfg["powers"])), sorted(set(cfg["c"])))
-    reg, sph = cfg["regular"], cfg["sphere"]
-    l1 = sorted(set(level_values(reg["levels"]).tolist()), reverse=True)
-    Ns = sorted(set(sph["N"]))
+    cases = noise_cases(sorted(set(cfg.powers)), sorted(set(cfg.c)))
+    reg, sph = cfg.regular, cfg.sphere
+    l1 = sorted(set(level_values(reg.levels).tolist()), reverse=True)
+    Ns = sorted(set(sph.N))
     if "regular" in settings and len(l1) < 2:
         raise ValueError("regular.l1: need at least two levels to fit convergence orders")
     if "sphere" in settings and len(Ns) < 2:
@@ -218,21 +218,21 @@ def compute(cfg: dict) -> Outcome:
     tasks, kinds = [], []
     moved = {}
     if "regular" in settings:
-        g = guard_rng(cfg["seed"])
-        g_a = g.uniform(-reg["coefficients"]["scale"], reg["coefficients"]["scale"], (GUARD_SAMPLES, 3))
-        moved = regular_guard(specs, list(dict.fromkeys(reg["valences"])), l1, reg["patch_rings"], g_a,
+        g = guard_rng(cfg.seed)
+        g_a = g.uniform(-reg.coefficients.scale, reg.coefficients.scale, (GUARD_SAMPLES, 3))
+        moved = regular_guard(specs, list(dict.fromkeys(reg.valences)), l1, reg.patch_rings, g_a,
                               where="noise")
-        for n in dict.fromkeys(reg["valences"]):
-            tasks.append({"n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"], "l1": l1, "cases": cases,
-                          "schemes": specs, "displace_centre": reg["displace_centre"],
-                          "patch_rings": reg["patch_rings"]})
+        for n in dict.fromkeys(reg.valences):
+            tasks.append({"n": n, "M": reg.M, "coeff_range": reg.coefficients.scale, "l1": l1, "cases": cases,
+                          "schemes": specs, "displace_centre": reg.displace_centre,
+                          "patch_rings": reg.patch_rings})
             kinds.append("regular")
     if "sphere" in settings:
         for N in Ns:
-            for t in range(sph["trials"]):
+            for t in range(sph.trials):
                 tasks.append({"N": N, "trial": t, "cases": cases, "schemes": specs})
                 kinds.append("sphere")
-    seeds = derive_seeds(cfg["seed"], len(tasks))
+    seeds = derive_seeds(cfg.seed, len(tasks))
     for t, s in zip(tasks, seeds):
         t["seed"] = s
     # one runner call per kind (different functions); seeds fixed above per task index
@@ -240,7 +240,7 @@ def compute(cfg: dict) -> Outcome:
     for kind, func in (("regular", regular_errors), ("sphere", sphere_errors)):
         sub = [t for t, k in zip(tasks, kinds) if k == kind]
         if sub:
-            for r in run_tasks(func, sub, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
+            for r in run_tasks(func, sub, n_jobs=cfg.n_jobs, backend=cfg.backend, scheduler=cfg.scheduler,
                                desc=f"noise/{kind}"):
                 results.extend(r)
     raw = pd.DataFrame(results)
@@ -257,7 +257,7 @@ def compute(cfg: dict) -> Outcome:
     levels = levels[["setting", "level", "eta", "p", "c", "sigma_mean", "scheme", "mean", "median", "n_undefined",
                      "n_samples"]]
 
-    nf, conv, tol = cfg["fit"]["n_finest"], cfg["fit"]["min_order"], cfg["fit"]["agree_tol"]
+    nf, conv, tol = cfg.fit.n_finest, cfg.fit.min_order, cfg.fit.agree_tol
     rows = []
     for (setting, scheme), g0 in levels.groupby(["setting", "scheme"], sort=False):
         base = g0[g0.p == 0].sort_values("eta")
@@ -282,7 +282,7 @@ def compute(cfg: dict) -> Outcome:
     summary = pd.DataFrame(rows)
     findings = _findings(cfg, summary, levels, schemes)
     if "regular" in settings:
-        findings += patch_section(specs, reg["patch_rings"], moved, REGULAR_CONSTRUCTION + "; every vertex "
+        findings += patch_section(specs, reg.patch_rings, moved, REGULAR_CONSTRUCTION + "; every vertex "
                                   "displaced along the normal by the same law as the ring's, sigma xi with its own "
                                   "xi; the guard runs on the noise-free patches")
     return Outcome(
@@ -290,7 +290,7 @@ def compute(cfg: dict) -> Outcome:
         figures={"noise.png": lambda path: _plot(path, levels, schemes, cases)},
         findings=findings,
         seeds={
-            "master": cfg["seed"],
+            "master": cfg.seed,
             "per_task": [{k: t[k] for k in ("n", "N", "trial", "seed") if k in t} for t in tasks],
         },
     )
@@ -337,7 +337,7 @@ def _plot(path, levels, schemes, cases):
 
 
 def _findings(cfg, summary, levels, schemes) -> str:
-    conv = cfg["fit"]["min_order"]
+    conv = cfg.fit.min_order
     settings = list(dict.fromkeys(summary["setting"]))
     powers = sorted(p for p in summary["p"].unique() if p > 0)
     cs = sorted(summary[summary.p > 0]["c"].unique())
@@ -360,7 +360,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
         f"{{{', '.join(fmt(c) for c in cs)}}}; "
         f"schemes {', '.join(schemes)}. Error: mean |G - K| per level (each scheme against its own truth: K, or |H| "
         f"for an unsigned mean curvature such as H1); orders are least-squares slopes "
-        f"of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
+        f"of log(error) against log(eta) over the {cfg.fit.n_finest} finest levels; 'converges' means order >= "
         f"{fmt(conv)} for a scheme that also converges without noise ('to noiseless limit' if it does not), 'diverges' "
         f"order <= -{fmt(conv)}, else 'bounded'. Predicted order: min(p - 2, 2p - 4) for schemes of K (defect change "
         "kappa sigma + sigma^2 / eta^2 over an eta^2 area), p - 2 for schemes of H (H1) and of principal curvatures, "
@@ -416,7 +416,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
         "**Finding.** "
         + ("; ".join(verdict) + ". " if verdict else "")
         + ". ".join(head)
-        + f". The fitted orders agree with the prediction (within {fmt(cfg['fit']['agree_tol'])}) in {n_agree} of "
+        + f". The fitted orders agree with the prediction (within {fmt(cfg.fit.agree_tol)}) in {n_agree} of "
         f"{n_total} (setting, p, c, scheme) cases.",
         "",
     ]
@@ -443,7 +443,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
     if len(disagree):
         lines += [
             "**Disagreements with the prediction** (|order - predicted| > "
-            f"{fmt(cfg['fit']['agree_tol'])}): "
+            f"{fmt(cfg.fit.agree_tol)}): "
             + "; ".join(
                 f"{r.setting} p={r.p} c={fmt(r.c)} {r.scheme}: order {fmt(r.order, 2)} vs {fmt(r.predicted_order, 2)}"
                 for r in disagree.itertuples()
@@ -461,7 +461,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
     return "\n".join(lines)
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

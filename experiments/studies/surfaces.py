@@ -192,28 +192,28 @@ def _stats(signed: np.ndarray, ref: np.ndarray) -> dict:
     return out
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Pointwise errors of every scheme on random ellipsoids and tori."""
-    surfaces = list(dict.fromkeys(cfg["surfaces"]))
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    surfaces = list(dict.fromkeys(cfg.surfaces))
+    specs = list(dict.fromkeys(cfg.schemes))
     schemes = spec_names(specs)
-    Ns = sorted(set(cfg["N"]))
+    Ns = sorted(set(cfg.N))
     if len(Ns) < 2:
         raise ValueError("N: need at least two vertex counts to fit convergence orders")
-    axes = tuple(cfg["ellipsoid"]["axes"])
-    R, r = cfg["torus"]["R"], cfg["torus"]["r"]
+    axes = tuple(cfg.ellipsoid.axes)
+    R, r = cfg.torus.R, cfg.torus.r
     tasks = [
-        {"surface": s, "n_points": n, "trial": t, "schemes": specs, "area_uniform": cfg["area_uniform"],
+        {"surface": s, "n_points": n, "trial": t, "schemes": specs, "area_uniform": cfg.area_uniform,
          "axes": axes, "R": R, "r": r}
-        for s in surfaces for n in Ns for t in range(cfg["trials"])
+        for s in surfaces for n in Ns for t in range(cfg.trials)
     ]
-    seeds = derive_seeds(cfg["seed"], len(tasks))
+    seeds = derive_seeds(cfg.seed, len(tasks))
     for t, sd in zip(tasks, seeds):
         t["seed"] = sd
     # Large meshes first so the two workers stay busy.
     order = sorted(range(len(tasks)), key=lambda i: -tasks[i]["n_points"])
-    res_sorted = run_tasks(mesh_errors, [tasks[i] for i in order], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
-                           scheduler=cfg["scheduler"], desc="surfaces")
+    res_sorted = run_tasks(mesh_errors, [tasks[i] for i in order], n_jobs=cfg.n_jobs, backend=cfg.backend,
+                           scheduler=cfg.scheduler, desc="surfaces")
     results = [None] * len(tasks)
     for i, res in zip(order, res_sorted):
         results[i] = res
@@ -239,7 +239,7 @@ def compute(cfg: dict) -> Outcome:
     summary = pd.DataFrame(rows)
 
     fit_rows = []
-    nf, conv = cfg["fit"]["n_finest"], cfg["fit"]["min_order"]
+    nf, conv = cfg.fit.n_finest, cfg.fit.min_order
     for (s, sc, sign), g in summary.groupby(["surface", "scheme", "sign"], sort=False):
         g = g.sort_values("eta")
         for stat in (*STATS, "rel_median", "bias_abs", "trimmed_bias_abs"):
@@ -272,7 +272,7 @@ def compute(cfg: dict) -> Outcome:
         tables={"summary.csv": summary, "fits.csv": fits, "meshes.csv": meshes, "anisotropy.csv": aniso},
         figures={"surfaces.png": lambda path: _plot(path, summary, surfaces, schemes)},
         findings=findings,
-        seeds={"master": cfg["seed"], "per_mesh": [{"surface": t["surface"], "N": t["n_points"], "trial": t["trial"],
+        seeds={"master": cfg.seed, "per_mesh": [{"surface": t["surface"], "N": t["n_points"], "trial": t["trial"],
                                                     "seed": t["seed"]} for t in tasks]},
     )
 
@@ -312,7 +312,7 @@ def _label(s: str, sign: str) -> str:
 
 
 def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
-    conv = cfg["fit"]["min_order"]
+    conv = cfg.fit.min_order
 
     def order(s, sc, sign, stat):
         r = fits[(fits.surface == s) & (fits.scheme == sc) & (fits.sign == sign) & (fits.statistic == stat)]
@@ -347,14 +347,14 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
     lines = [
         "# Non-umbilic surfaces: ellipsoid and torus, random irregular meshes",
         "",
-        f"Surfaces: {', '.join(surfaces)}; N = {', '.join(map(str, Ns))} vertices, {cfg['trials']} random meshes each "
+        f"Surfaces: {', '.join(surfaces)}; N = {', '.join(map(str, Ns))} vertices, {cfg.trials} random meshes each "
         f"(mean edge length eta from {fmt(eta_max)} down to {fmt(eta_min)}); "
-        f"ellipsoid semi-axes {', '.join(fmt(a) for a in cfg['ellipsoid']['axes'])}, torus R = "
-        f"{fmt(cfg['torus']['R'])}, "
-        f"r = {fmt(cfg['torus']['r'])}. Errors |G - K| per vertex, pooled over the meshes of each N; each scheme is "
+        f"ellipsoid semi-axes {', '.join(fmt(a) for a in cfg.ellipsoid.axes)}, torus R = "
+        f"{fmt(cfg.torus.R)}, "
+        f"r = {fmt(cfg.torus.r)}. Errors |G - K| per vertex, pooled over the meshes of each N; each scheme is "
         "compared with its own truth "
         f"(K, or |H| for an unsigned mean curvature such as H1). "
-        f"Orders are least-squares slopes of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest N "
+        f"Orders are least-squares slopes of log(error) against log(eta) over the {cfg.fit.n_finest} finest N "
         f"(positive = the error shrinks with eta); 'converges' means order >= {fmt(conv)}.",
         "",
         "**Finding.** "
@@ -454,7 +454,7 @@ def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
     return "\n".join(lines)
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

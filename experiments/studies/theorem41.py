@@ -132,12 +132,12 @@ class Config(Runner):
 
 def _surface(cfg) -> dict:
     """The per-degree scales of ``coefficients``: ``{gradient, quadratic, cubic, quartic}``."""
-    co = cfg["coefficients"]
+    co = cfg.coefficients
     return {
-        "gradient": co["gradient"],
-        "quadratic": co["scale"],
-        "cubic": co["cubic_scale"],
-        "quartic": co["quartic_scale"],
+        "gradient": co.gradient,
+        "quadratic": co.scale,
+        "cubic": co.cubic_scale,
+        "quartic": co.quartic_scale,
     }
 
 
@@ -247,46 +247,46 @@ def surface_errors(n: int, levels: list, surface: dict, ring: dict, schemes: lis
     return {"sum": out_sum, "count": out_cnt, "obtuse": obtuse, "n": n}
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Observed order of every scheme at valence-6 parallelogram rings (Theorem 4.1)."""
-    levels = sorted(set(level_values(cfg["levels"]).tolist()), reverse=True)
+    levels = sorted(set(level_values(cfg.levels).tolist()), reverse=True)
     if len(levels) < 2:
         raise ValueError("levels: need at least two distinct ring scales r")
-    if cfg["fit"]["n_finest"] < 2:
+    if cfg.fit.n_finest < 2:
         raise ValueError("fit.n_finest: a power-law fit needs at least 2 levels")
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    specs = list(dict.fromkeys(cfg.schemes))
     schemes = spec_names(specs)
-    sizes = [cfg["chunk"]] * (cfg["M"] // cfg["chunk"])
-    if cfg["M"] % cfg["chunk"]:
-        sizes.append(cfg["M"] % cfg["chunk"])
-    tasks = [dict(n=k, levels=levels, surface=_surface(cfg), ring=cfg["ring"], schemes=specs,
-                  patch_rings=cfg["patch_rings"]) for k in sizes]
-    g = guard_rng(cfg["seed"])
+    sizes = [cfg.chunk] * (cfg.M // cfg.chunk)
+    if cfg.M % cfg.chunk:
+        sizes.append(cfg.M % cfg.chunk)
+    tasks = [dict(n=k, levels=levels, surface=_surface(cfg), ring=cfg.ring.model_dump(), schemes=specs,
+                  patch_rings=cfg.patch_rings) for k in sizes]
+    g = guard_rng(cfg.seed)
     g_coeffs = random_surfaces(g, GUARD_SAMPLES, _surface(cfg))
-    g_u = parallelogram_ring(g.uniform(*cfg["ring"]["a"], size=GUARD_SAMPLES),
-                             np.deg2rad(g.uniform(*cfg["ring"]["theta_deg"], size=GUARD_SAMPLES)))
-    moved = ring_guard(specs, [patch_builder(g_coeffs, g_u, r) for r in (levels[0], levels[-1])], cfg["patch_rings"],
+    g_u = parallelogram_ring(g.uniform(*cfg.ring.a, size=GUARD_SAMPLES),
+                             np.deg2rad(g.uniform(*cfg.ring.theta_deg, size=GUARD_SAMPLES)))
+    moved = ring_guard(specs, [patch_builder(g_coeffs, g_u, r) for r in (levels[0], levels[-1])], cfg.patch_rings,
                        where="theorem41")
     parts = run_tasks(
-        surface_errors, tasks, seed=cfg["seed"], n_jobs=cfg["n_jobs"], backend=cfg["backend"],
-        scheduler=cfg["scheduler"], desc="theorem41",
+        surface_errors, tasks, seed=cfg.seed, n_jobs=cfg.n_jobs, backend=cfg.backend,
+        scheduler=cfg.scheduler, desc="theorem41",
     )  # fmt: skip
     total = {s: sum(p["sum"][s] for p in parts) for s in schemes}
     count = {s: sum(p["count"][s] for p in parts) for s in schemes}
-    obtuse = sum(p["obtuse"] for p in parts) / cfg["M"]
+    obtuse = sum(p["obtuse"] for p in parts) / cfg.M
     mean_err = {s: np.where(count[s] > 0, total[s] / np.maximum(count[s], 1), np.nan) for s in schemes}
     r = np.array(levels)
 
-    summary = pd.DataFrame(fit_rows(r, mean_err, cfg["fit"]["n_finest"], cfg["fit"]["min_order"]))
-    summary.insert(1, "n_surfaces", cfg["M"])
+    summary = pd.DataFrame(fit_rows(r, mean_err, cfg.fit.n_finest, cfg.fit.min_order))
+    summary.insert(1, "n_surfaces", cfg.M)
     lv = pd.DataFrame({"r": r, "obtuse_fraction": obtuse, **{f"err_{s}": mean_err[s] for s in schemes}})
 
-    findings = _findings(cfg, summary, lv, schemes) + patch_section(specs, cfg["patch_rings"], moved, CONSTRUCTION)
+    findings = _findings(cfg, summary, lv, schemes) + patch_section(specs, cfg.patch_rings, moved, CONSTRUCTION)
     return Outcome(
         tables={"summary.csv": summary, "levels.csv": lv},
         figures={"theorem41.png": lambda p: _plot(p, lv, summary, schemes)},
         findings=findings,
-        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], len(tasks))},
+        seeds={"master": cfg.seed, "tasks": derive_seeds(cfg.seed, len(tasks))},
         extra={"experiment": "theorem41"},
     )
 
@@ -296,7 +296,7 @@ def _findings(cfg, summary, lv, schemes) -> str:
     gs = [s for s in ("G1", "G3") if s in by.index]
     claim = " and ".join(f"{s} has order {fmt_order(by.loc[s, 'order'])}" for s in gs)
     claim += "".join(f" ({s} not run)" for s in ("G1", "G3") if s not in by.index) if gs else ""
-    threshold = cfg["claimed_order"] - cfg["order_tol"]
+    threshold = cfg.claimed_order - cfg.order_tol
     holds = bool(gs) and all(by.loc[s, "order"] >= threshold for s in gs)
     conv = [s for s in schemes if by.loc[s, "converges"]]
     nonconv = [s for s in schemes if not by.loc[s, "converges"]]
@@ -313,23 +313,23 @@ def _findings(cfg, summary, lv, schemes) -> str:
     lines = [
         "# Theorem 4.1: valence 6 under the parallelogram criterion",
         "",
-        f"{cfg['M']} random graph surfaces (gradient ~ U(+-{fmt(surf['gradient'])}), quadratic ~ "
+        f"{cfg.M} random graph surfaces (gradient ~ U(+-{fmt(surf['gradient'])}), quadratic ~ "
         f"U(+-{fmt(surf['quadratic'])}), "
         f"cubic ~ U(+-{fmt(surf['cubic'])}), quartic ~ U(+-{fmt(surf['quartic'])})), each with its own parallelogram "
         "ring "
-        f"(a ~ U{tuple(cfg['ring']['a'])}, theta ~ U{tuple(cfg['ring']['theta_deg'])} deg), r = {fmt(lv['r'].max())} "
+        f"(a ~ U{tuple(cfg.ring.a)}, theta ~ U{tuple(cfg.ring.theta_deg)} deg), r = {fmt(lv['r'].max())} "
         f".. {fmt(lv['r'].min())}; "
-        f"orders fitted on the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
-        f"{fmt(cfg['fit']['min_order'])}.",
+        f"orders fitted on the {cfg.fit.n_finest} finest levels; 'converges' means order >= "
+        f"{fmt(cfg.fit.min_order)}.",
         "",
         (
             f"**Finding.** The theorem {'holds' if holds else 'does NOT hold'}: {claim} (claimed "
-            f"{fmt(cfg['claimed_order'])}; "
+            f"{fmt(cfg.claimed_order)}; "
             if gs
             else "**Finding.** The theorem is not tested (neither G1 nor G3 is among the schemes; claimed "
-                 f"{fmt(cfg['claimed_order'])}; "
+                 f"{fmt(cfg.claimed_order)}; "
         )
-        + f"'holds' means order >= claimed_order - order_tol = {fmt(cfg['claimed_order'])} - {fmt(cfg['order_tol'])} "
+        + f"'holds' means order >= claimed_order - order_tol = {fmt(cfg.claimed_order)} - {fmt(cfg.order_tol)} "
           f"= {fmt(threshold)}). "
         + f"Converging: {conv_txt}. Not converging: {nonconv_txt}.",
         "",
@@ -388,7 +388,7 @@ def _plot(path, lv, summary, schemes):
     save_figure(fig, path)
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

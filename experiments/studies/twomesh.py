@@ -194,13 +194,13 @@ def chunk_errors(n: int, kinds: list, pairs: list, levels: list, schemes: list, 
                                 combine=method, patch_rings=patch_rings) for kind in kinds}
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Errors and orders of the two-valence method against G5 at the same eta."""
     levels = sweep_levels(cfg)
-    pairs = [tuple(p) for p in cfg["pairs"]]
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    pairs = [tuple(p) for p in cfg.pairs]
+    specs = list(dict.fromkeys(cfg.schemes))
     schemes = spec_names(specs)
-    kinds = list(dict.fromkeys(cfg["surfaces"]))
+    kinds = list(dict.fromkeys(cfg.surfaces))
     valences = sorted({v for p in pairs for v in p})
     parts, moved, n_tasks = run_study_sweep(cfg, chunk_errors, specs, valences, levels, kinds, where="twomesh",
                                             pairs=pairs)
@@ -221,7 +221,7 @@ def compute(cfg: dict) -> Outcome:
                 (n1, n2, f"{name}@{nv}", estimates[name], per_valence[nv][name]) for nv in (n1, n2) for name in schemes
             ]
         for n1, n2, label, q, err in keys:
-            (r,) = fit_rows(eta, {label: err}, cfg["fit"]["n_finest"], cfg["fit"]["min_order"])
+            (r,) = fit_rows(eta, {label: err}, cfg.fit.n_finest, cfg.fit.min_order)
             rows.append(
                 {
                     "pair": f"{n1}-{n2}",
@@ -268,8 +268,8 @@ def compute(cfg: dict) -> Outcome:
         tables={"summary.csv": summary, "levels.csv": lv},
         figures={"twomesh.png": lambda p: _plot(p, lv, pairs, kinds, schemes)},
         findings=_findings(cfg, summary, pairs, kinds, schemes)
-        + patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION),
-        seeds={"master": cfg["seed"], "tasks": derive_seeds(cfg["seed"], n_tasks)},
+        + patch_section(specs, cfg.patch_rings, moved, REGULAR_CONSTRUCTION),
+        seeds={"master": cfg.seed, "tasks": derive_seeds(cfg.seed, n_tasks)},
         extra={
             "experiment": "twomesh",
             "borrelli": {
@@ -290,11 +290,11 @@ def _findings(cfg, summary, pairs, kinds, schemes) -> str:
     lines = [
         "# Two regular rings of different valences (Borrelli et al.'s expansion)",
         "",
-        f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
-        + (f", cubic ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), pairs {', '.join(f'{a}-{b}' for a, b in pairs)}, l1 = {fmt(max(level_values(cfg['levels'])))} .. "
-          f"{fmt(min(level_values(cfg['levels'])))}, "
-        f"orders on the {cfg['fit']['n_finest']} finest levels; s@n is the one-ring scheme s on the valence-n ring "
+        f"{cfg.M} random patches per kind (a ~ U(+-{fmt(cfg.coefficients.scale)})"
+        + (f", cubic ~ U(+-{fmt(cfg.coefficients.cubic_scale)})" if "cubic" in kinds else "")
+        + f"), pairs {', '.join(f'{a}-{b}' for a, b in pairs)}, l1 = {fmt(max(level_values(cfg.levels)))} .. "
+          f"{fmt(min(level_values(cfg.levels)))}, "
+        f"orders on the {cfg.fit.n_finest} finest levels; s@n is the one-ring scheme s on the valence-n ring "
         "at the same "
         f"eta (schemes {', '.join(schemes)}); "
         "H and the principal curvatures are unsigned (oriented so that H >= 0).",
@@ -374,7 +374,7 @@ def _plot(path, lv, pairs, kinds, schemes):
     save_figure(fig, path)
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

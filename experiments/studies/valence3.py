@@ -355,17 +355,17 @@ def twin_rings(a: np.ndarray, a_alt: np.ndarray, levels: list) -> pd.DataFrame:
 # --- valence 3 on the unit sphere: regular, near-regular, irregular -----------------
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Every scheme at regular valence-3 vertices, G5's 0/0, and the leading-order ambiguity of K."""
     levels = sweep_levels(cfg)
-    kinds = list(dict.fromkeys(cfg["surfaces"]))
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    kinds = list(dict.fromkeys(cfg.surfaces))
+    specs = list(dict.fromkeys(cfg.schemes))
     schemes = spec_names(specs)
     parts, moved, n_tasks = run_study_sweep(cfg, chunk_errors, specs, [3], levels, kinds, where="valence3")
-    seeds = derive_seeds(cfg["seed"], n_tasks + 1)  # the tasks' seeds, then the ambiguity's
-    amb_cfg = cfg["ambiguity"]
+    seeds = derive_seeds(cfg.seed, n_tasks + 1)  # the tasks' seeds, then the ambiguity's
+    amb_cfg = cfg.ambiguity
     amb, a_amb, a_alt = ambiguity(
-        amb_cfg["M"], amb_cfg["n_starts"], amb_cfg["max_iter"], cfg["coefficients"]["scale"], seeds[-1]
+        amb_cfg.M, amb_cfg.n_starts, amb_cfg.max_iter, cfg.coefficients.scale, seeds[-1]
     )
     has = np.isfinite(a_alt).all(axis=1)
     twins = twin_rings(a_amb[has], a_alt[has], levels) if has.any() else pd.DataFrame()
@@ -381,7 +381,7 @@ def compute(cfg: dict) -> Outcome:
         extra = {k: means.pop(k) for k in ("G5_den_over_Sp", "G5_num_over_Sp", "m_k_error")}
         names = list(means)  # the schemes, G2_vs_H2, H_defect
         mean_err = means
-        for r in fit_rows(eta, {**mean_err, **extra}, cfg["fit"]["n_finest"], cfg["fit"]["min_order"]):
+        for r in fit_rows(eta, {**mean_err, **extra}, cfg.fit.n_finest, cfg.fit.min_order):
             r["target"] = targets[r["scheme"]]
             rows.append({"surface": kind, **r})
         for li in range(len(levels)):
@@ -410,15 +410,15 @@ def compute(cfg: dict) -> Outcome:
     ]
     lv = pd.DataFrame(lv_rows)
     sph, sph_fits, sph_seeds = sphere_study(cfg, specs, levels)
-    findings = _findings(cfg, summary, lv, amb, kinds, twins, cfg["fit"]["n_finest"], schemes)
-    text = _sphere_text(sph_fits, sph, schemes, cfg["fit"]["min_order"])
+    findings = _findings(cfg, summary, lv, amb, kinds, twins, cfg.fit.n_finest, schemes)
+    text = _sphere_text(sph_fits, sph, schemes, cfg.fit.min_order)
     readings = _readings_text(sph, sph_fits, summary)
     if readings:
         text = (text + " " + readings) if text else readings
     if text:
         head, sep, rest = findings.partition("\n**Can any one-ring scheme work?**")
         findings = head + text + "\n" + sep + rest if sep else findings + "\n\n" + text
-    findings += patch_section(specs, cfg["patch_rings"], moved, REGULAR_CONSTRUCTION + "; on the unit sphere, "
+    findings += patch_section(specs, cfg.patch_rings, moved, REGULAR_CONSTRUCTION + "; on the unit sphere, "
                               "polar rings lifted onto the sphere around the perturbed rings (at most 0.9 / l1 "
                               "rings), and the random spheres themselves at their valence-3 vertices")
     return Outcome(
@@ -428,12 +428,12 @@ def compute(cfg: dict) -> Outcome:
                  "valence3_sphere.png": lambda p: _plot_sphere(p, sph, schemes)},
         findings=findings,
         result_columns={"summary.csv": ["order", "err_finest"], "sphere.csv": ["mean", "median"]},
-        seeds={"master": cfg["seed"], "tasks": seeds[:-1], "ambiguity": seeds[-1], "sphere": sph_seeds},
+        seeds={"master": cfg.seed, "tasks": seeds[:-1], "ambiguity": seeds[-1], "sphere": sph_seeds},
         extra={"experiment": "valence3", "B3_over_eta2": B3},
     )
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

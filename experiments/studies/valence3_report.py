@@ -66,11 +66,11 @@ def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
     lines = [
         "# Regular vertices of valence 3 (the open problem of Section 6)",
         "",
-        f"{cfg['M']} random patches per kind (a ~ U(+-{fmt(cfg['coefficients']['scale'])})"
-        + (f", cubic ~ U(+-{fmt(cfg['coefficients']['cubic_scale'])})" if "cubic" in kinds else "")
-        + f"), l1 = {fmt(max(level_values(cfg['levels'])))} .. {fmt(min(level_values(cfg['levels'])))}, orders on "
-          f"the {cfg['fit']['n_finest']} finest levels "
-        f"(fit against eta; 'converges' = order >= {fmt(cfg['fit']['min_order'])}).",
+        f"{cfg.M} random patches per kind (a ~ U(+-{fmt(cfg.coefficients.scale)})"
+        + (f", cubic ~ U(+-{fmt(cfg.coefficients.cubic_scale)})" if "cubic" in kinds else "")
+        + f"), l1 = {fmt(max(level_values(cfg.levels)))} .. {fmt(min(level_values(cfg.levels)))}, orders on "
+          f"the {cfg.fit.n_finest} finest levels "
+        f"(fit against eta; 'converges' = order >= {fmt(cfg.fit.min_order)}).",
         "",
     ]
     for kind in kinds:
@@ -116,7 +116,7 @@ def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
         "**Can any one-ring scheme work?** To leading order a regular valence-3 ring is (eta, m_1, m_2, m_3) with "
         "m_k = (e_k^2 + e_{k+1}^2)/2 + 2 e_k e_{k+1} (checked: the measured m_k converge to it with order "
         + ", ".join(f"{fmt_order(mk.loc[k, 'order'])} on {k}" for k in kinds)
-        + f" patches). Inverting m for {len(amb)} random quadratic patches ({cfg['ambiguity']['n_starts']} Newton "
+        + f" patches). Inverting m for {len(amb)} random quadratic patches ({cfg.ambiguity.n_starts} Newton "
           "starts each; "
         f"the true K was among the solutions for {fmt(100 * found)} % of them): {n_amb} patches "
         f"({fmt(100 * n_amb / len(amb))} %) "

@@ -4,6 +4,8 @@ rings, per-ring statistics, the order fits and their text (``sphere.csv``, ``sph
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
@@ -21,6 +23,9 @@ from ..core.random_spheres import sphere_exact
 from ..core.report import fmt, fmt_order
 from ..core.runner import derive_seeds, run_tasks
 from ..core.schemes import exact_truths
+
+if TYPE_CHECKING:  # that module imports this one
+    from .valence3 import Config
 
 THETA3 = 2.0 * np.pi * np.arange(3) / 3.0
 
@@ -136,7 +141,7 @@ def _sphere_rows(st: dict, key: dict) -> list:
     return rows
 
 
-def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd.DataFrame, list]:
+def sphere_study(cfg: Config, specs: list, levels: list) -> tuple[pd.DataFrame, pd.DataFrame, list]:
     """Every scheme at valence-3 vertices of the unit sphere: perturbed rings and random spheres.
 
     Returns
@@ -149,18 +154,18 @@ def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd
         against eta (:func:`experiments.core.fitting.fit_rows`).
     seeds : list of int
     """
-    sp = cfg["sphere"]
-    cases = [(d, 0) for d in sorted(set(sp["perturbations"]))] + [
-        (1.0, q) for q in sorted(set(sp["scaled_perturbations"]))
+    sp = cfg.sphere
+    cases = [(d, 0) for d in sorted(set(sp.perturbations))] + [
+        (1.0, q) for q in sorted(set(sp.scaled_perturbations))
     ]
-    Ns = sorted(set(sp["N"]))
+    Ns = sorted(set(sp.N))
     n_pert = len(cases)
-    seeds = derive_seeds(cfg["seed"], n_pert + len(Ns) * sp["trials"], salt=(3,))
-    run = dict(n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"])
-    pert = run_tasks(sphere_perturbed, [dict(delta=d, power=q, n=sp["M"], levels=levels, schemes=specs, seed=sd,
-                                             patch_rings=cfg["patch_rings"])
+    seeds = derive_seeds(cfg.seed, n_pert + len(Ns) * sp.trials, salt=(3,))
+    run = dict(n_jobs=cfg.n_jobs, backend=cfg.backend, scheduler=cfg.scheduler)
+    pert = run_tasks(sphere_perturbed, [dict(delta=d, power=q, n=sp.M, levels=levels, schemes=specs, seed=sd,
+                                             patch_rings=cfg.patch_rings)
                                         for (d, q), sd in zip(cases, seeds)], desc="valence3/sphere", **run)
-    mesh_tasks = [dict(N=N, trial=t, schemes=specs) for N in Ns for t in range(sp["trials"])]
+    mesh_tasks = [dict(N=N, trial=t, schemes=specs) for N in Ns for t in range(sp.trials)]
     for t, sd in zip(mesh_tasks, seeds[n_pert:]):
         t["seed"] = sd
     meshes = run_tasks(sphere_mesh, mesh_tasks, desc="valence3/random spheres", **run)
@@ -180,14 +185,14 @@ def sphere_study(cfg: dict, specs: list, levels: list) -> tuple[pd.DataFrame, pd
         names = list(dict.fromkeys(g["scheme"]))
         per = {s: g[g.scheme == s].sort_values("eta") for s in names}
         eta = per[names[0]]["eta"].to_numpy()
-        n_fit = min(cfg["fit"]["n_finest"], eta.size)
+        n_fit = min(cfg.fit.n_finest, eta.size)
         if eta.size < 2:
             continue
         med = {
             r["scheme"]: r
-            for r in fit_rows(eta, {s: per[s]["median"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"])
+            for r in fit_rows(eta, {s: per[s]["median"].to_numpy() for s in names}, n_fit, cfg.fit.min_order)
         }
-        for r in fit_rows(eta, {s: per[s]["mean"].to_numpy() for s in names}, n_fit, cfg["fit"]["min_order"]):
+        for r in fit_rows(eta, {s: per[s]["mean"].to_numpy() for s in names}, n_fit, cfg.fit.min_order):
             fin = per[r["scheme"]].iloc[0]
             fits.append({"setting": setting, "delta": delta, **r, "order_median": med[r["scheme"]]["order"],
                          "median_finest": float(fin["median"]), "eta_finest": float(fin["eta"]),

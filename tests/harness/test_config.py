@@ -47,14 +47,14 @@ class Demo(Model):
 
 def test_defaults_filled_and_nested():
     out = validate({"req": "x"}, Demo, "f.yaml")
-    assert out == {"n": 3, "xs": [3], "name": "a", "tol": 1e-3, "sub": {"k": 1}, "req": "x"}
+    assert out.model_dump() == {"n": 3, "xs": [3], "name": "a", "tol": 1e-3, "sub": {"k": 1}, "req": "x"}
 
 
 def test_strict_int_and_float_accepts_yaml_string(tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text("req: x\nn: 4\ntol: 1e-4\n")  # YAML 1.1 reads 1e-4 as a string
     out = load_config(p, Demo)
-    assert out["n"] == 4 and isinstance(out["n"], int) and out["tol"] == 1e-4
+    assert out.n == 4 and isinstance(out.n, int) and out.tol == 1e-4
     p.write_text("req: x\nn: 4.0\n")  # strict: no silent float -> int
     with pytest.raises(ConfigError, match=r"c\.yaml: n: .*integer"):
         load_config(p, Demo)
@@ -118,8 +118,8 @@ def test_shared_field_types(data, msg):
 
 
 def test_levels_are_coarsest_times_ratio_powers():
-    lv = validate({}, Shared)["levels"]
-    assert lv == {"coarsest": 0.125, "n_levels": 8, "ratio": 0.5}
+    lv = validate({}, Shared).levels
+    assert lv.model_dump() == {"coarsest": 0.125, "n_levels": 8, "ratio": 0.5}
     assert level_values(lv).tolist() == [2.0**-k for k in range(3, 11)]  # exactly the old level lists
 
 
@@ -127,7 +127,7 @@ def test_levels_at_the_bounds_are_accepted():
     # The bound is [MIN_LEVEL, MAX_LEVEL] on every level, both ends included; the finest level too.
     for lv in ({"coarsest": 100.0, "n_levels": 2, "ratio": 0.5}, {"coarsest": 2e-8, "n_levels": 2, "ratio": 0.5},
                {"coarsest": 0.125, "n_levels": 24, "ratio": 0.5}):  # finest 0.125 x 2^-23 = 1.49e-8
-        assert validate({"levels": lv}, Shared)["levels"] == lv
+        assert validate({"levels": lv}, Shared).levels.model_dump() == lv
     with pytest.raises(ConfigError, match=r"levels: the finest level .* = 7.45e-09 is below 1e-08"):
         validate({"levels": {"coarsest": 0.125, "n_levels": 25, "ratio": 0.5}}, Shared)
 
@@ -161,12 +161,12 @@ def test_coefficient_scales_are_bounded(model, key):
     if key not in model.model_fields:
         return
     for x in (1e-3, 1e3):
-        assert validate({key: x}, model)[key] == x
+        assert getattr(validate({key: x}, model), key) == x
     for x in (1e200, 1e-300, 1001.0):
         with pytest.raises(ConfigError, match=re.escape(f"f.yaml: {key}: {x:.3g} is outside [0.001, 1000]")):
             validate({key: x}, model, "f.yaml")
     if key == "cubic_scale" and model is CubicCoefficients:
-        assert validate({key: 0.0}, model)[key] == 0.0  # no cubic terms
+        assert getattr(validate({key: 0.0}, model), key) == 0.0  # no cubic terms
 
 
 def test_every_shipped_config_is_valid():
@@ -179,14 +179,14 @@ def test_every_shipped_config_is_valid():
         for p in sorted(folder.glob("*.yaml")):
             mod = import_module(experiment_module(p.stem.replace("table2_large", "table2")))
             cfg = mod.load_config(p)
-            assert isinstance(cfg, dict) and cfg, p
+            assert isinstance(cfg, mod.Config) and cfg.model_dump(), p
 
 
 def test_schemes_are_checked_by_the_registry():
     class S(Model):
         schemes: Schemes = ["G1"]
 
-    assert validate({"schemes": ["G2", "H1"]}, S)["schemes"] == ["G2", "H1"]
+    assert validate({"schemes": ["G2", "H1"]}, S).schemes == ["G2", "H1"]
     with pytest.raises(ConfigError, match=r"f\.yaml: schemes: .*'nope'"):
         validate({"schemes": ["G1", "nope"]}, S, "f.yaml")
 
@@ -232,10 +232,10 @@ def test_overrides_apply_to_one_file_and_are_reported(tmp_path):
     a.write_text("schemes: [G1]\nm: 2\n")
     b.write_text("schemes: [G1]\n")
     with config_overrides(a, {"schemes": ["G5"]}) as state:
-        assert load_config(a, C) == {"schemes": ["G5"], "m": 2} and state["used"]
-        assert load_config(b, C)["schemes"] == ["G1"]  # another file: as written
+        assert load_config(a, C).model_dump() == {"schemes": ["G5"], "m": 2} and state["used"]
+        assert load_config(b, C).schemes == ["G1"]  # another file: as written
         assert overridden(a) == {"schemes"} and overridden(b) == frozenset()
-    assert load_config(a, C)["schemes"] == ["G1"] and overridden(a) == frozenset()
+    assert load_config(a, C).schemes == ["G1"] and overridden(a) == frozenset()
     with config_overrides(a, {"n_jobs": 3}), pytest.raises(ConfigError,
                                                            match="--n-jobs: this experiment has no 'n_jobs' key"):
         load_config(a, C)
@@ -282,7 +282,7 @@ def test_quartic_scale_and_check_scale_share_the_coefficient_bound():
     from pydantic import AfterValidator
 
     for x in (0.0, 1e-3, 1e3):
-        assert validate({"quartic_scale": x}, _Quartic)["quartic_scale"] == x
+        assert validate({"quartic_scale": x}, _Quartic).quartic_scale == x
     with pytest.raises(ConfigError, match=re.escape("f.yaml: quartic_scale: 1e+300 is outside [0.001, 1000]")):
         validate({"quartic_scale": 1e300}, _Quartic, "f.yaml")
 
@@ -291,7 +291,7 @@ def test_quartic_scale_and_check_scale_share_the_coefficient_bound():
 
     with pytest.raises(ConfigError, match=re.escape("f.yaml: cubic_scale: 1e-300 is outside [0.001, 1000]")):
         validate({"cubic_scale": 1e-300}, Elsewhere, "f.yaml")
-    assert validate({"cubic_scale": 1e3}, Elsewhere)["cubic_scale"] == 1e3
+    assert validate({"cubic_scale": 1e3}, Elsewhere).cubic_scale == 1e3
 
 
 # --- YAML: aliases, keys, merges (from the second hostile-input audit, issue 11: each test failed without its fix) ---
@@ -345,7 +345,7 @@ def test_yaml_merge_key_works_and_explicit_keys_win(tmp_path):
         M: 9
         """))
     cfg = load_config(p, AuditSchema)
-    assert (cfg["seed"], cfg["M"], cfg["inner"]["kind"]) == (5, 9, "b")
+    assert (cfg.seed, cfg.M, cfg.inner.kind) == (5, 9, "b")
 
 
 def test_duplicate_key_still_refused(tmp_path):

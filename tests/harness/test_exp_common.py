@@ -26,7 +26,10 @@ def _outcome(**over):
 
 
 def test_write_outcome_files_and_provenance(tmp_path):
-    write_outcome(_outcome(), tmp_path / "out", {"k": 1}, "c.yaml", 0.0)
+    class K(Model):
+        k: int = 1
+
+    write_outcome(_outcome(), tmp_path / "out", K(), "c.yaml", 0.0)
     out = tmp_path / "out"
     assert sorted(p.name for p in out.iterdir()) == ["findings.md", "note.txt", "provenance.json", "summary.csv"]
     assert (out / "summary.csv").read_text() == "x\n0.1\n0.3333333333\n"  # %.10g by default
@@ -38,24 +41,24 @@ def test_write_outcome_files_and_provenance(tmp_path):
 
 
 def test_write_outcome_without_findings_and_full_precision(tmp_path):
-    write_outcome(_outcome(findings=None, texts={}, float_format=None), tmp_path / "o", {}, None, 0.0)
+    write_outcome(_outcome(findings=None, texts={}, float_format=None), tmp_path / "o", Model(), None, 0.0)
     assert not (tmp_path / "o" / "findings.md").exists()
     assert (tmp_path / "o" / "summary.csv").read_text() == f"x\n0.1\n{1 / 3!r}\n"
 
 
 def test_write_outcome_needs_summary_and_leaves_old_folder_on_error(tmp_path):
     out = tmp_path / "o"
-    write_outcome(_outcome(findings=None, texts={"old.txt": "keep"}), out, {}, None, 0.0, experiment="demo")
+    write_outcome(_outcome(findings=None, texts={"old.txt": "keep"}), out, Model(), None, 0.0, experiment="demo")
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     assert sorted(before) == ["old.txt", "provenance.json", "summary.csv"]
     with pytest.raises(RuntimeError, match="no summary.csv"):  # a bug of the experiment, not bad input (exit 1)
-        write_outcome(_outcome(tables={"other.csv": pd.DataFrame()}), out, {}, None, 0.0, experiment="demo")
+        write_outcome(_outcome(tables={"other.csv": pd.DataFrame()}), out, Model(), None, 0.0, experiment="demo")
 
     def boom(path):
         raise RuntimeError("plot failed")
 
     with pytest.raises(RuntimeError, match="plot failed"):
-        write_outcome(_outcome(figures={"f.png": boom}), out, {}, None, 0.0, experiment="demo")
+        write_outcome(_outcome(figures={"f.png": boom}), out, Model(), None, 0.0, experiment="demo")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert [p.name for p in tmp_path.iterdir()] == ["o"]  # no temporary folder left behind
 
@@ -87,7 +90,7 @@ def test_cli_validates_config_then_writes(tmp_path, capsys):
 
     def compute(cfg):
         """Demo."""
-        return _outcome(findings=f"m = {cfg['m']}")
+        return _outcome(findings=f"m = {cfg.m}")
 
     bad = tmp_path / "bad.yaml"
     bad.write_text("m: 0\n")

@@ -73,6 +73,6 @@ def test_cubic_out_of_range_scale_is_no_finite_result_not_a_pandas_message(tmp_p
     cfg["coefficients"]["scale"] = 1.0
     p.write_text(yaml.safe_dump(cfg))
     good = load_config(p, cubic.Config)
-    good["coefficients"]["scale"] = 1e300  # compute given it anyway: all-NaN results, not a pandas message
+    good.coefficients.scale = 1e300  # compute given it anyway: all-NaN results, not a pandas message
     with pytest.raises(ResultError, match="no finite result"):
         check_results(cubic.compute(good))

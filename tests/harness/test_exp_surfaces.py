@@ -98,11 +98,11 @@ def test_torus_bound_is_checked_only_where_the_torus_is_meshed():
     from experiments.core.config import validate
 
     ok = validate({"surfaces": ["ellipsoid"], "N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
-    assert ok["torus"]["R"] == 6.0  # not meshed: no N bound
+    assert ok.torus.R == 6.0  # not meshed: no N bound
     with pytest.raises(Exception,
                        match=r"torus.R: R/r = 6 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 237 vertices, got N = 100"):
         validate({"N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
-    assert validate({"N": [237, 400], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)["N"] == [237, 400]
+    assert validate({"N": [237, 400], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config).N == [237, 400]
 
 
 def test_shipped_config_is_valid():
@@ -111,5 +111,5 @@ def test_shipped_config_is_valid():
     from experiments.core.config import load_config
 
     cfg = load_config(Path(__file__).resolve().parents[2] / "configs" / "surfaces.yaml", surfaces.Config)
-    assert cfg["ellipsoid"]["axes"] == [1.0, 1.5, 2.0] and cfg["torus"] == {"R": 1.0, "r": 0.4}
+    assert cfg.ellipsoid.axes == [1.0, 1.5, 2.0] and cfg.torus.model_dump() == {"R": 1.0, "r": 0.4}
 

@@ -113,7 +113,7 @@ def test_zero_and_the_ends_of_the_coefficient_bounds_are_accepted():
     for key, ends in (("gradient", (0.0, 1e-3, t41.MAX_GRADIENT)), ("quartic_scale", (0.0, 1e-3, 1e3)), ("scale",
                                                                                                          (0.0, 1e3))):
         for x in ends:
-            assert validate({"coefficients": {key: x}}, t41.Config)["coefficients"][key] == x
+            assert getattr(validate({"coefficients": {key: x}}, t41.Config).coefficients, key) == x
 
 
 def test_the_gradient_bound_is_where_the_orders_stop_being_rounding():
@@ -122,7 +122,7 @@ def test_the_gradient_bound_is_where_the_orders_stop_being_rounding():
     cfg = validate({"M": 400, "chunk": 400, "backend": "sequential", "schemes": ["G1", "G3"]}, t41.Config)
 
     def orders(g):  # past the bound: the validated config with the gradient replaced
-        c = {**cfg, "coefficients": {**cfg["coefficients"], "gradient": g}}
+        c = cfg.model_copy(update={"coefficients": cfg.coefficients.model_copy(update={"gradient": g})})
         return t41.compute(c).tables["summary.csv"].set_index("scheme")["order"]
 
     assert (abs(orders(t41.MAX_GRADIENT) - 2.0) < 0.05).all()

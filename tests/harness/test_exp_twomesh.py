@@ -78,7 +78,7 @@ def test_twomesh_duplicate_pair_and_table2_huge_resamples_are_config_errors(tmp_
     with pytest.raises(ConfigError, match=r"c.yaml: pairs: the pair \[5, 6\] is listed twice"):
         load_config(p, twomesh.Config)
     p.write_text("pairs: [[5, 6], [6, 8]]\n")
-    assert load_config(p, twomesh.Config)["pairs"] == [[5, 6], [6, 8]]
+    assert load_config(p, twomesh.Config).pairs == [[5, 6], [6, 8]]
     p.write_text("schemes: [G2]\nbootstrap: {resamples: 1180591620717411303424}\n")
     with pytest.raises(ConfigError, match=r"c.yaml: bootstrap.resamples: must be <= 100000"):
         table2.load_config(p)

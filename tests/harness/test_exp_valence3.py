@@ -99,7 +99,7 @@ def test_g5_fails_on_regular_and_converges_on_irregular_valence3_rings_of_the_sp
                     "schemes": ["G5", "G2"],
                     "sphere": {"M": 300, "perturbations": [0.0, 1.0], "scaled_perturbations": [2],
                                "N": [1000, 8000], "trials": 2}}, v3.Config)
-    table, fits, _ = v3.sphere_study(cfg, ["G5", "G2"], sorted(level_values(cfg["levels"]).tolist(), reverse=True))
+    table, fits, _ = v3.sphere_study(cfg, ["G5", "G2"], sorted(level_values(cfg.levels).tolist(), reverse=True))
     f = fits[fits.scheme == "G5"].set_index(["setting", "delta"])
     regular, irregular = f.loc[("perturbed", 0.0)], f.loc[("perturbed", 1.0)]
     assert not regular["converges"] and regular["err_finest"] > 0.3  # the 0/0 of the regular ring

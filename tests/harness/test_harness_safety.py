@@ -79,9 +79,9 @@ def test_bad_out_is_one_line_exit_2_before_computing(case, tmp_path, monkeypatch
     (tmp_path / "user").mkdir()
     (tmp_path / "user" / "notes.txt").write_text("mine\n")
     other = tmp_path / "other"
-    write_outcome(_outcome(), other, {}, None, 0.0, experiment="cubic")
+    write_outcome(_outcome(), other, Model(), None, 0.0, experiment="cubic")
     own = tmp_path / "own"
-    write_outcome(_outcome(), own, {}, None, 0.0, experiment="demo")
+    write_outcome(_outcome(), own, Model(), None, 0.0, experiment="demo")
     (own / "mine.txt").write_text("added by the user\n")
     (tmp_path / "link").symlink_to(tmp_path / "user")
     out, expect = {
@@ -123,15 +123,15 @@ def test_unwritable_parent_is_refused_before_computing(tmp_path, capsys):
 def test_out_may_be_new_empty_or_a_previous_output_and_the_rest_is_untouched(tmp_path):
     (tmp_path / "keep.txt").write_text("beside the output\n")
     out = tmp_path / "new" / "deeper"
-    write_outcome(_outcome(), out, {}, None, 0.0, experiment="demo")  # new, parents created
+    write_outcome(_outcome(), out, Model(), None, 0.0, experiment="demo")  # new, parents created
     prov = json.loads((out / "provenance.json").read_text())
     assert prov["written_by"] == {"tool": "curvature.experiments", "experiment": "demo"}
     assert prov["files"] == ["findings.md", "provenance.json", "summary.csv"]
-    write_outcome(_outcome(values=(0.5,)), out, {}, None, 0.0, experiment="demo")  # previous output: replaced
+    write_outcome(_outcome(values=(0.5,)), out, Model(), None, 0.0, experiment="demo")  # previous output: replaced
     assert pd.read_csv(out / "summary.csv").err_finest.tolist() == [0.5]
     empty = tmp_path / "empty"
     empty.mkdir()
-    write_outcome(_outcome(), empty, {}, None, 0.0, experiment="demo")
+    write_outcome(_outcome(), empty, Model(), None, 0.0, experiment="demo")
     assert (empty / "summary.csv").exists()
     assert (tmp_path / "keep.txt").read_text() == "beside the output\n"
     assert _temps(tmp_path, tmp_path / "new") == []
@@ -151,14 +151,14 @@ def test_previous_output_written_before_written_by_existed_is_recognised(tmp_pat
 
 def test_failed_run_keeps_previous_results_and_leaves_no_temp(tmp_path):
     out = tmp_path / "res"
-    write_outcome(_outcome(), out, {}, None, 0.0, experiment="demo")
+    write_outcome(_outcome(), out, Model(), None, 0.0, experiment="demo")
     before = {p.name: p.read_bytes() for p in out.iterdir()}
 
     def boom(path):
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        write_outcome(_outcome(figures={"f.png": boom}), out, {}, None, 0.0, experiment="demo")
+        write_outcome(_outcome(figures={"f.png": boom}), out, Model(), None, 0.0, experiment="demo")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert _temps(tmp_path) == []
 
@@ -211,7 +211,7 @@ def test_swap_folder_of_a_run_killed_mid_rename_is_restored(tmp_path):
     final = tmp_path / "res"
     dead = _dead_pid()
     old = tmp_path / f".tmp-old-res-{dead}-abc123"
-    write_outcome(_outcome(), old, {}, None, 0.0, experiment="demo")
+    write_outcome(_outcome(), old, Model(), None, 0.0, experiment="demo")
     assert not final.exists()
     clean_stale_temps(final, "demo")
     assert (final / "summary.csv").exists() and not old.exists()
@@ -219,7 +219,7 @@ def test_swap_folder_of_a_run_killed_mid_rename_is_restored(tmp_path):
 
 def test_half_removed_swap_folder_of_a_killed_run_is_removed_when_the_output_exists(tmp_path):
     final = tmp_path / "res"
-    write_outcome(_outcome(), final, {}, None, 0.0, experiment="demo")
+    write_outcome(_outcome(), final, Model(), None, 0.0, experiment="demo")
     dead = _dead_pid()
     half = tmp_path / f".tmp-old-res-{dead}-half01"  # killed while removing the previous output: provenance gone
     half.mkdir()
@@ -428,11 +428,11 @@ def test_warnings_are_one_line_each(tmp_path, capsys):
 
 def test_all_nan_results_fail_and_keep_the_previous_results(tmp_path):
     out = tmp_path / "res"
-    write_outcome(_outcome(), out, {}, None, 0.0, experiment="demo")
+    write_outcome(_outcome(), out, Model(), None, 0.0, experiment="demo")
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     for bad in ((np.nan, np.nan), (np.inf, -np.inf, np.nan)):
         with pytest.raises(ResultError, match="no finite result: every value of summary.csv:err_finest is NaN or inf"):
-            write_outcome(_outcome(values=bad), out, {}, None, 0.0, experiment="demo")
+            write_outcome(_outcome(values=bad), out, Model(), None, 0.0, experiment="demo")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before and _temps(tmp_path) == []
     check_results(_outcome(values=(np.nan, 1.0)))  # some finite result: fine
 
@@ -584,7 +584,7 @@ def test_binary_and_empty_configs_name_the_file(tmp_path):
         with pytest.raises(ConfigError, match=rf"{p}: empty config \(no keys\); expected a YAML mapping of keys \(m\)"):
             load_config(p, schema)
     p.write_text("{}\n")  # explicitly every default
-    assert load_config(p, schema) == {"m": 1}
+    assert load_config(p, schema).model_dump() == {"m": 1}
 
 
 def test_a_folder_device_or_huge_file_is_not_read_as_a_config(tmp_path):
@@ -652,7 +652,7 @@ def test_schemes_option_replaces_the_list_before_validation(tmp_path, capsys):
     seen = []
 
     def compute(cfg):
-        seen.append(cfg["schemes"])
+        seen.append(cfg.schemes)
         return _outcome()
 
     out = str(tmp_path / "o")

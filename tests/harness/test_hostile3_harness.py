@@ -155,7 +155,7 @@ def test_a_yaml_1_1_sexagesimal_is_refused_and_a_leading_zero_is_decimal(tmp_pat
     assert "M: 40\n" in smoke
     good = tmp_path / "good.yaml"
     good.write_text(smoke.replace("M: 40\n", "M: 024\n"))
-    assert load_config(good, theorem41.Config)["M"] == 24  # YAML 1.1 read it as the octal 20
+    assert load_config(good, theorem41.Config).M == 24  # YAML 1.1 read it as the octal 20
     rc, _, err = run_quiet(theorem41.main, "--config", good, "--out", tmp_path / "prev")
     assert rc == 0, err
     assert_refused(theorem41, tmp_path / "prev", smoke.replace("M: 40\n", "M: 1:20\n"), "M:")  # was M = 80

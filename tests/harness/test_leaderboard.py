@@ -119,7 +119,7 @@ def test_slow_default_comes_from_the_registry(tmp_path):
     assert not hasattr(lb, "SLOW")  # the one list of scheme names is the registry
     p = tmp_path / "lb.yaml"
     p.write_text("seed: 1\n")
-    assert load_config(p, lb.Config)["slow"] is None  # resolved in compute, after plugins are registered
+    assert load_config(p, lb.Config).slow is None  # resolved in compute, after plugins are registered
     # the default peers' (variants registered by factories, e.g. by another test's tuning:, are slow too)
     assert {"igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "trimesh_ball_H",
             "meshlab_pca_K", "meshlab_pca_H", "meshlab_sdq_K", "meshlab_sdq_H"} <= set(lb.slow_schemes())
@@ -148,7 +148,7 @@ def test_a_plugin_registered_slow_is_skipped_on_big_meshes(tmp_path, monkeypatch
                     "slow_max_N": 300, "protocols": ["sphere"], "sphere": {"N": [100, 400], "trials": 1},
                     "fit": {"n_finest": 2}, "speed": {"N": 1000, "pilot_N": 1000, "budget_s": 5.0}}, lb.Config)
     try:
-        assert cfg["slow"] is None
+        assert cfg.slow is None
         out = lb.compute(cfg)
     finally:
         sys.modules.pop("lb_slow_plugin", None)
@@ -256,10 +256,10 @@ def test_ellipsoid_bounds_at_their_ends_and_the_shipped_configs():
     lo, hi = sf.ELLIPSOID_SIZE
     for axes in ([lo, lo, lo], [hi, hi, hi], [1.0, 1.0, sf.ELLIPSOID_MAX_ASPECT], [hi / sf.ELLIPSOID_MAX_ASPECT, hi,
                                                                                    hi]):
-        assert validate({"ellipsoid": {"axes": axes}}, lb.Config)["ellipsoid"]["axes"] == axes
+        assert validate({"ellipsoid": {"axes": axes}}, lb.Config).ellipsoid.axes == axes
     assert sf.ellipsoid_check([1.0, 1.0, 1.01 * sf.ELLIPSOID_MAX_ASPECT]) and sf.ellipsoid_check([1.0, 1.0, 1.01 * hi])
     for p in (ROOT / "configs" / "leaderboard.yaml", ROOT / "tests" / "smoke" / "leaderboard.yaml"):
-        assert load_config(p, lb.Config)["ellipsoid"]["axes"] == [1.0, 1.5, 2.0]
+        assert load_config(p, lb.Config).ellipsoid.axes == [1.0, 1.5, 2.0]
 
 
 def test_the_ellipsoid_size_bound_is_where_trimesh_ball_h_stops_being_scale_free():

@@ -115,10 +115,10 @@ def test_config_errors_name_key_and_file(tmp_path, text, key):
 
 def test_default_config_loads_and_matches_defaults():
     cfg = T.load_config("configs/table1.yaml")
-    assert cfg["valences"] == list(range(3, 11))
-    assert cfg["M"] == 10_000
+    assert cfg.valences == list(range(3, 11))
+    assert cfg.M == 10_000
     assert list(T.l1_levels(cfg)) == [2.0**-k for k in range(3, 13)]
-    assert cfg["schemes"] == ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]  # the YAML's list, not code
+    assert cfg.schemes == ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]  # the YAML's list, not code
 
 
 def test_cli_bad_config_one_line_no_traceback(tmp_path, capsys):
@@ -173,7 +173,7 @@ def test_the_seed_sets_the_numbers(tiny):
     e1, eta1 = _numbers(cfg)
     assert e1.shape == (2, 4, 4, 30)
     # a different seed gives different coefficients
-    e3, _ = _numbers(dict(cfg, seed=8))
+    e3, _ = _numbers(cfg.model_copy(update={"seed": 8}))
     assert not np.array_equal(e1, e3)
 
 
@@ -182,7 +182,7 @@ def test_identical_with_dask_local_cluster(tiny):
     pytest.importorskip("dask.distributed")
     cfg = T.load_config(tiny)
     e1, _ = _numbers(cfg)
-    e2, _ = _numbers(dict(cfg, backend="dask", scheduler=None))
+    e2, _ = _numbers(cfg.model_copy(update={"backend": "dask", "scheduler": None}))
     np.testing.assert_array_equal(e1, e2)
 
 
@@ -216,7 +216,7 @@ def test_atomic_output_keeps_previous_results_on_failure(tiny, tiny_output, tmp_
 
     monkeypatch.setattr(T, "plot_convergence", boom)
     with pytest.raises(RuntimeError, match="plot failed"):
-        T.run(dict(cfg, seed=8), out)
+        T.run(cfg.model_copy(update={"seed": 8}), out)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert [p.name for p in tmp_path.iterdir() if p.name != "tiny.yaml"] == ["res"]  # no temporary folder left
 
@@ -480,7 +480,7 @@ def test_a_plugin_scheme_gets_every_column_of_a_builtin(tmp_path, monkeypatch):
         "schemes: [G1, G2, G4, G5]",
         "schemes: [G1, G2, G5, H1, c_plugin_table1:my_g1, c_plugin_table1:my_h, c_plugin_table1:my_h_signed]")
     cfg = T.load_config(_write(tmp_path, text))
-    assert cfg["schemes"][-3:] == ["my_g1", "my_h", "my_h_signed"]
+    assert cfg.schemes[-3:] == ["my_g1", "my_h", "my_h_signed"]
     out = tmp_path / "res"
     T.run(cfg, out)
     ef = pd.read_csv(out / "errors.csv")
@@ -515,7 +515,7 @@ def test_handwritten_copies_and_a_mesh_level_scheme_give_the_builtins_numbers(tm
         f"{HANDWRITTEN}G1_copy, {HANDWRITTEN}H1_copy, {HANDWRITTEN}G4_mixed_mesh]\nM: 60\nchunk: 30\n"
         "levels: {coarsest: 0.0078125, n_levels: 3, ratio: 0.5}\nfit: {n_finest: 3}\n"
         "symmetry_check: {enabled: false}\nbackend: sequential\n")))
-    assert cfg["schemes"][3:] == ["G1_copy", "H1_copy", "G4_mixed_mesh"]
+    assert cfg.schemes[3:] == ["G1_copy", "H1_copy", "G4_mixed_mesh"]
     res = T.sample(cfg)
     w = T.errors_frame(res).pivot_table(index=["valence", "level"], columns="scheme", values="mean_abs_error")
     np.testing.assert_allclose(w["G1_copy"], w["G1"], rtol=1e-9)
@@ -530,7 +530,7 @@ def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, c
     text = TINY.replace("valences: [5, 6]", "valences: [4, 5]") % (
         __import__("pathlib").Path(__file__).resolve().parents[2] / PUBLISHED) + 'calibration_cells: ["4:G2", "4:G5"]\n'
     p = _write(tmp_path, text)
-    assert T.load_config(p)["calibration_cells"] == ["4:G2", "4:G5"]
+    assert T.load_config(p).calibration_cells == ["4:G2", "4:G5"]
     # make table1 SCHEMES="G1 G2": the G5 cell does not occur, no error; in the file itself it would be one.
     rc = T.main(["--config", str(p), "--out", str(tmp_path / "out"), "--schemes", "G1", "G2"])
     assert rc == 0, capsys.readouterr().err
@@ -550,7 +550,7 @@ def test_symmetry_check_cubic_scale_has_the_coefficients_bound(tiny, tiny_output
     assert_refused(T, tiny_output, tiny.read_text().replace("symmetry_check: {enabled: false}", bad), msg)
     ok = tiny.read_text().replace("symmetry_check: {enabled: false}",
                                   "symmetry_check: {enabled: true, M: 20, cubic_scale: 1000.0}")
-    assert T.load_config(_write(tmp_path, ok, "ok.yaml"))["symmetry_check"]["cubic_scale"] == 1000.0
+    assert T.load_config(_write(tmp_path, ok, "ok.yaml")).symmetry_check.cubic_scale == 1000.0
 
 
 # --- extreme coefficient scales (from the second hostile-input audit, issue 11: each test failed without its fix) ----
@@ -588,7 +588,7 @@ def test_table1_extreme_scales_do_not_crash(tmp_path, capsys, scale):
     assert not (tmp_path / "out").exists()
     # ... and compute itself, given such a scale anyway, still does not crash: finite results or none at all.
     cfg = table1.load_config(_table1_config(tmp_path, "10.0"))
-    cfg["coefficients"]["scale"] = float(scale)
+    cfg.coefficients.scale = float(scale)
     out = table1.compute(cfg)
     if scale == "1e50":
         with pytest.raises(ResultError, match="no finite result"):

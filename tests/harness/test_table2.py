@@ -34,15 +34,15 @@ def _cfg(d, source="<dict>"):
 @pytest.mark.parametrize("name", ["table2.yaml", "table2_large.yaml"])
 def test_shipped_configs_are_valid(name):
     cfg = t2.load_config(ROOT / "configs" / name)
-    assert len(cfg["trials"]) == len(cfg["N"])
-    assert set(cfg["schemes"]) <= set(curvature.list_schemes())
-    assert cfg["trials"] == [100] * 5 or name != "table2.yaml"  # issue 13: at least 100 trials per N
+    assert len(cfg.trials) == len(cfg.N)
+    assert set(cfg.schemes) <= set(curvature.list_schemes())
+    assert cfg.trials == [100] * 5 or name != "table2.yaml"  # issue 13: at least 100 trials per N
 
 
 def test_default_config_matches_the_paper_sizes():
     cfg = t2.load_config(ROOT / "configs" / "table2.yaml")
     pub = rep.load_published(ROOT / "configs" / "published" / "table2.yaml")
-    assert cfg["N"] == list(pub.index)
+    assert cfg.N == list(pub.index)
 
 
 @pytest.mark.parametrize(
@@ -435,7 +435,7 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
                         "published": str(ROOT / "configs" / "published" / "table2.yaml"), "N": [30, 100],
                         "trials": [3, 2], "figure_max_n": 0, "backend": "sequential", "n_jobs": 1},
                        "plugin.yaml")
-    assert cfg["schemes"] == ["G2", "t2_my_g2", "H1", "t2_my_h", "G5"]  # outputs use the registered names
+    assert cfg.schemes == ["G2", "t2_my_g2", "H1", "t2_my_h", "G5"]  # outputs use the registered names
     out = t2.run(cfg, tmp_path / "res", progress=False)
     err = pd.read_csv(out / "errors.csv")
     w = err.pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
@@ -459,7 +459,7 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
 def test_schemes_without_g2_or_g5_need_no_other_key(tmp_path):
     # make table2 SCHEMES="G1 H1": the triangulation figure takes the first scheme, no G5 start study.
     cfg = _cfg({**TINY, "schemes": ["G1", "H1"], "backend": "sequential", "n_jobs": 1})
-    assert cfg["figure_scheme"] == "G1" and cfg["g5_starts"] is False
+    assert cfg.figure_scheme == "G1" and cfg.g5_starts is False
     out = t2.run(cfg, tmp_path / "o", progress=False)
     assert not (out / "g5_starts.csv").exists() and (out / "triangulations.png").exists()
     with pytest.raises(ConfigError, match="g5_starts: true needs G5"):
