@@ -43,13 +43,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Measure", "Verdict", "compare", "VERDICTS", "verdict_label", "half_unit", "rank_key"]
+__all__ = ["Measure", "Verdict", "compare", "VERDICTS", "verdict_label", "half_unit", "rank_key", "rank_within"]
 
 
 def rank_key(errors):
     """The key that ranks errors (a pandas Series): ``log10`` rounded to 9 decimals, so that errors equal to 1e-9
     relative (G2, G3, G4: one number by three formulas) share a rank (``rank(method="min")``); NaN for errors <= 0."""
     return np.round(np.log10(errors.where(errors > 0)), 9)
+
+
+def rank_within(errors, by):
+    """Rank 1, 2, ... of `errors` (a pandas Series) within each group of `by` (what :meth:`Series.groupby` takes:
+    the quantity a scheme estimates, and the cell), smallest first; equal by :func:`rank_key` share a rank, NaN
+    (no error > 0) has none."""
+    return rank_key(errors).groupby(by).rank(method="min")
 
 
 def half_unit(p: float, digits: int = 4) -> float:

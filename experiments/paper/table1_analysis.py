@@ -24,7 +24,7 @@ from ..core.fitting import (
     sign_hint,
 )
 from ..core.runner import derive_seeds
-from ..core.verdict import Measure, compare, rank_key
+from ..core.verdict import Measure, compare, rank_within
 from . import published as published_tables
 from . import table1_theory as theory
 from .table1_sampling import FAMILIES, _draw, errors_frame, sample
@@ -462,8 +462,12 @@ def g4_g2_gap_per_level(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.Dat
     return out
 
 
-def ranking(summary: pd.DataFrame) -> pd.DataFrame:
+def ranking_per_valence(summary: pd.DataFrame) -> pd.DataFrame:
     """Every scheme run, by its finest-level mean error at each valence (rank within what it estimates).
+
+    Table 1's ranking (regular vertices, every valence, mean rank); Table 2's, at the largest N with intervals,
+    is :func:`experiments.paper.table2_analysis.ranking_at_largest_n`; both rank by
+    :func:`experiments.core.verdict.rank_within`.
 
     Returns one row per scheme: ``scheme, estimates, mean_rank`` and per valence
     ``n=<v>`` (``"<error> (<rank>)"``), sorted by ``estimates`` then ``mean_rank``.
@@ -471,8 +475,7 @@ def ranking(summary: pd.DataFrame) -> pd.DataFrame:
     """
     d = summary[["valence", "scheme", "limit"]].copy()
     d["estimates"] = [str(curvature.get_scheme(s).estimates) for s in d.scheme]
-    d["key"] = rank_key(d["limit"])
-    d["rank"] = d.groupby(["estimates", "valence"])["key"].rank(method="min")
+    d["rank"] = rank_within(d["limit"], [d["estimates"], d["valence"]])
     rows = []
     for s, g in d.groupby("scheme", sort=False):
         row = {"scheme": s, "estimates": g.estimates.iloc[0], "mean_rank": float(g["rank"].mean())}

@@ -17,7 +17,7 @@ from ..core.fitting import (
 )
 from ..core.report import fmt_pct, fmt_spec
 from . import table1_theory as theory
-from .table1_analysis import CALIBRATION_M, ranking
+from .table1_analysis import CALIBRATION_M, ranking_per_valence
 from .table1_sampling import FAMILIES
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients
 
@@ -479,7 +479,7 @@ def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, 
                 + "."
             )
     L.append("\n")
-    rk = ranking(summary)
+    rk = ranking_per_valence(summary)
     if len(rk):
         vcols = [c for c in rk.columns if c.startswith("n=")]
         L.append(f"## Ranking at the finest level (l1 = {res['l1'][-1]:.6g})\n")

@@ -55,7 +55,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.fitting import at_rounding, bootstrap_mean_ci, fit_power_law
-from ..core.verdict import Measure, compare, half_unit, rank_key
+from ..core.verdict import Measure, compare, half_unit, rank_within
 from . import published as published_tables
 
 __all__ = [
@@ -66,7 +66,7 @@ __all__ = [
     "verdict",
     "verdict_from_intervals",
     "summarize",
-    "ranking",
+    "ranking_at_largest_n",
     "fit_orders",
     "published_orders",
     "g4_g2_gap_per_size",
@@ -417,8 +417,12 @@ def over_n_verdicts(summary: pd.DataFrame, fits: pd.DataFrame, published: pd.Dat
 # --- the heavy tail of the per-vertex errors ---------------------------------------
 
 
-def ranking(summary: pd.DataFrame) -> pd.DataFrame:
+def ranking_at_largest_n(summary: pd.DataFrame) -> pd.DataFrame:
     """Every scheme run at the largest N, ranked by error among the schemes estimating the same quantity.
+
+    Table 2's ranking (random spheres, with the intervals); Table 1's, per valence, is
+    :func:`experiments.paper.table1_analysis.ranking_per_valence`; both rank by
+    :func:`experiments.core.verdict.rank_within`.
 
     Columns ``rank, scheme, estimates, statistic, error, low, high, vs_best``: ``error`` is the
     cell's ``error_center`` (the mean, or the median trial of a heavy-tailed cell: ``statistic``),
@@ -439,8 +443,7 @@ def ranking(summary: pd.DataFrame) -> pd.DataFrame:
     })
     d = d.sort_values(["estimates", "error"], na_position="last", kind="stable")
     # Equal to 1e-9 (G2, G3, G4 are one number by three formulas): one rank.
-    key = rank_key(d["error"])
-    d.insert(0, "rank", key.groupby(d["estimates"]).rank(method="min").astype("Int64"))
+    d.insert(0, "rank", rank_within(d["error"], d["estimates"]).astype("Int64"))
     d["vs_best"] = d["error"] / d.groupby("estimates")["error"].transform("min")
     d = d.reset_index(drop=True)[cols]
     d.attrs["N"] = int(n)

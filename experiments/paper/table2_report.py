@@ -17,7 +17,7 @@ from .table2_analysis import (
     over_n_verdicts,
     published_of,
     published_orders,
-    ranking,
+    ranking_at_largest_n,
     verdict,
 )
 from .table2_tails import _spread
@@ -216,7 +216,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
           "G5_cyclic (when run) as phi_1 (the index taken cyclically). The README says which is the default and why.",
           "* H1 is the unsigned cotangent mean curvature (eq:dism); on the unit sphere H = 1.",
           ""]
-    rk = ranking(summary)
+    rk = ranking_at_largest_n(summary)
     if len(rk):
         L += [f"## Ranking at the finest level (N = {rk.attrs['N']})", "",
               "Every scheme run, within what it estimates, by its mean error over the trials with the bootstrap "

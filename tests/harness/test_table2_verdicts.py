@@ -90,7 +90,7 @@ def test_summarize_uses_the_median_trial_for_heavy_tailed_cells_only():
 def test_ranking_and_orders_use_the_median_of_heavy_tailed_schemes():
     err = _pareto_errors()
     s = rep.summarize(err, None, ["G2", "G5"], tail_index={(100, "G5"): 1.0})
-    rk = rep.ranking(s).set_index("scheme")
+    rk = rep.ranking_at_largest_n(s).set_index("scheme")
     assert rk.loc["G5", "statistic"] == "median trial" and rk.loc["G2", "statistic"] == "mean"
     assert rk.loc["G5", "error"] == pytest.approx(s.set_index("scheme").loc["G5", "median_trial"])
 
