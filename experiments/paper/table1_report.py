@@ -5,6 +5,7 @@ statistics of :mod:`.table1_analysis`.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -20,6 +21,9 @@ from . import table1_theory as theory
 from .table1_analysis import CALIBRATION_M, ranking_per_valence
 from .table1_sampling import FAMILIES
 from .table1_theory import NO_CLOSED_FORM, beta, ring_coefficients
+
+if TYPE_CHECKING:  # that module imports this one
+    from .table1 import RunConfig
 
 
 def _cell(r) -> str:
@@ -278,7 +282,7 @@ def _preasymptotic_section(pre: pd.DataFrame | None, ef: pd.DataFrame, published
     return L
 
 
-def comparison_markdown(summary, ratios, cal, sym_summary, cfg, res, published, *, fam_cal=None, area=None,
+def comparison_markdown(summary, ratios, cal, sym_summary, cfg: RunConfig, res, published, *, fam_cal=None, area=None,
                         table2_published=None, n4_fits=None, pre=None, ef=None) -> str:
     L = []
     fam = cfg.coefficients

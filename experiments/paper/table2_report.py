@@ -4,6 +4,8 @@ and intervals are described there); the printed tables ``table2.md`` and ``table
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
@@ -22,8 +24,11 @@ from .table2_analysis import (
 )
 from .table2_tails import _spread
 
+if TYPE_CHECKING:  # that module imports this one
+    from .table2 import RunConfig
 
-def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing=None, memory=None,
+
+def comparison_markdown(cfg: RunConfig, errors, meshes, summary, fits, published, *, timing=None, memory=None,
                         g5_starts=None, tails=None, pooled=None, normalised=None, replicate=None,
                         voronoi=None) -> str:
     """The narrative comparison with the paper; every number is computed from the data passed in."""
@@ -374,7 +379,7 @@ def _readings_section(summary: pd.DataFrame, replicate: pd.DataFrame | None) -> 
     return L
 
 
-def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg, replicate: bool = False) -> list[str]:
+def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg: RunConfig, replicate: bool = False) -> list[str]:
     frac = cfg.tail_fraction
     L = ["## Heavy tails of the per-vertex errors (heavy_tail.png, tails.csv)", "",
          f"Per-vertex errors pooled over all trials of one N. `eps_trimmed` = ε with the worst {frac:.1%} of the "

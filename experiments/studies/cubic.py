@@ -168,7 +168,7 @@ def _cells(df) -> str:
     return ", ".join(f"{r.scheme}@{r.valence} ({fmt_order(r.order)})" for r in df.itertuples()) or "none"
 
 
-def _findings(cfg, summary, kinds, schemes, valences) -> str:
+def _findings(cfg: Config, summary, kinds, schemes, valences) -> str:
     band = cfg.linear_band
     lines = [
         "# Regular vertices with and without cubic terms",

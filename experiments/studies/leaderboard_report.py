@@ -99,7 +99,7 @@ def _style_log_axes(ax, title: str, xlabel: str) -> None:
     ax.grid(True, which="both", alpha=0.25)
 
 
-def _panels(levels, cfg, protos) -> list[tuple]:
+def _panels(levels, cfg: Config, protos) -> list[tuple]:
     panels = []
     if "regular" in protos:
         n = cfg.plot.regular_valence
@@ -113,7 +113,7 @@ def _panels(levels, cfg, protos) -> list[tuple]:
     return panels
 
 
-def _plot_quantity(path, q, levels, summary, names, cfg, protos):
+def _plot_quantity(path, q, levels, summary, names, cfg: Config, protos):
     """``leaderboard_<q>.png``: error against eta, one panel per protocol, every scheme estimating `q`."""
     from ..core.style import scheme_style
 
@@ -200,7 +200,7 @@ def _sign_hints(sub: pd.DataFrame) -> list[str]:
     return out
 
 
-def _findings(cfg, summary, speed, agree, names, protos) -> str:
+def _findings(cfg: Config, summary, speed, agree, names, protos) -> str:
     sp = speed.set_index("scheme")
     reg = cfg.regular
     lines = [

@@ -226,12 +226,12 @@ def mesh_task(surface: str, family: str, level: int, resolution, trial: int, sch
     return out
 
 
-def _geometry(cfg) -> dict:
+def _geometry(cfg: Config) -> dict:
     return {"axes": list(cfg.ellipsoid.axes), "R": cfg.torus.R, "r": cfg.torus.r,
             "amplitude": cfg.torus.amplitude}
 
 
-def _resolutions(cfg, family: str) -> list:
+def _resolutions(cfg: Config, family: str) -> list:
     if family == "loop":
         return sorted(set(cfg.loop_levels))
     return [float(x) for x in level_values(cfg.h)]
@@ -297,7 +297,7 @@ def compute(cfg: Config) -> Outcome:
     )
 
 
-def _fits(cfg, summary: pd.DataFrame) -> pd.DataFrame:
+def _fits(cfg: Config, summary: pd.DataFrame) -> pd.DataFrame:
     """One row per surface, family, subset, statistic and scheme: :func:`fit_rows` of the error against eta."""
     rows = []
     nf, conv = cfg.fit.n_finest, cfg.fit.min_order
@@ -310,7 +310,7 @@ def _fits(cfg, summary: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _structure(cfg, meshes: pd.DataFrame) -> pd.DataFrame:
+def _structure(cfg: Config, meshes: pd.DataFrame) -> pd.DataFrame:
     """Per surface and family: the finest mesh's structure, and the order of the median parallelogram deviation."""
     rows = []
     for (s, fam), g in meshes.groupby(["surface", "family"], sort=False):
@@ -334,7 +334,7 @@ def _verdict(fits, s, fam, sc, sub="all", stat="median"):
     return r.iloc[0] if len(r) else None
 
 
-def _tables(cfg, surfaces, families, names, fits, structure) -> str:
+def _tables(cfg: Config, surfaces, families, names, fits, structure) -> str:
     """meshers.md: the structure table and the verdict table (spliced into the README)."""
     abbrev = {s: s[0].upper() if s != "wobbly_torus" else "W" for s in surfaces}
     lines = ["# The meshes users have: structure and convergence", "",

@@ -8,12 +8,17 @@ paper's Table 2).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
 import curvature
 
 from ..core.report import fmt, fmt_order
+
+if TYPE_CHECKING:  # that module imports this one
+    from .meshers import Config
 
 #: A family is a "lattice image" (near-parallelogram in the sense of Theorem 4.1) when its median parallelogram
 #: deviation falls with eta at order >= LATTICE_ORDER on every non-umbilic surface (1 for the image of a parameter
@@ -22,7 +27,7 @@ from ..core.report import fmt, fmt_order
 LATTICE_ORDER, VALENCE6_DOMINATED = 0.8, 0.7
 
 
-def findings(cfg, surfaces, families, names, summary, fits, structure, meshes) -> str:
+def findings(cfg: Config, surfaces, families, names, summary, fits, structure, meshes) -> str:
     conv = cfg.fit.min_order
     curved = [s for s in surfaces if s != "sphere"] or list(surfaces)
     est = {sc: curvature.get_scheme(sc).estimates for sc in names}

@@ -336,7 +336,7 @@ def _plot(path, levels, schemes, cases):
     save_figure(fig, path, tight_layout={"rect": (0, 0.06, 1, 1)})
 
 
-def _findings(cfg, summary, levels, schemes) -> str:
+def _findings(cfg: Config, summary, levels, schemes) -> str:
     conv = cfg.fit.min_order
     settings = list(dict.fromkeys(summary["setting"]))
     powers = sorted(p for p in summary["p"].unique() if p > 0)

@@ -311,7 +311,7 @@ def _label(s: str, sign: str) -> str:
     return s if sign == "all" else f"{s} K{'>' if sign == 'pos' else '<'}0"
 
 
-def _findings(cfg, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
+def _findings(cfg: Config, summary, fits, meshes, aniso, surfaces, schemes, Ns) -> str:
     conv = cfg.fit.min_order
 
     def order(s, sc, sign, stat):

@@ -130,7 +130,7 @@ class Config(Runner):
     patch_rings: PatchRings = DEFAULT_PATCH_RINGS  #: rings of the lattice patches on which mesh-level schemes run
 
 
-def _surface(cfg) -> dict:
+def _surface(cfg: Config) -> dict:
     """The per-degree scales of ``coefficients``: ``{gradient, quadratic, cubic, quartic}``."""
     co = cfg.coefficients
     return {
@@ -291,7 +291,7 @@ def compute(cfg: Config) -> Outcome:
     )
 
 
-def _findings(cfg, summary, lv, schemes) -> str:
+def _findings(cfg: Config, summary, lv, schemes) -> str:
     by = summary.set_index("scheme")
     gs = [s for s in ("G1", "G3") if s in by.index]
     claim = " and ".join(f"{s} has order {fmt_order(by.loc[s, 'order'])}" for s in gs)

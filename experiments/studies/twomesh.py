@@ -284,7 +284,7 @@ def _k_schemes(schemes) -> list:
     return [s for s in schemes if curvature.get_scheme(s).estimates == "K"]
 
 
-def _findings(cfg, summary, pairs, kinds, schemes) -> str:
+def _findings(cfg: Config, summary, pairs, kinds, schemes) -> str:
     k_schemes = _k_schemes(schemes)
     k_txt = ", ".join(k_schemes) or "none run"
     lines = [

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
@@ -15,6 +17,9 @@ from ..core.fitting import fit_power_law
 from ..core.plots import mpl, save_figure
 from ..core.report import fmt, fmt_order, md_table
 from ..core.schemes import listed
+
+if TYPE_CHECKING:  # that module imports this one
+    from .valence3 import Config
 
 
 def _readings_text(sph: pd.DataFrame, sph_fits: pd.DataFrame, summary: pd.DataFrame) -> str:
@@ -60,7 +65,7 @@ def _scheme_text(s, name: str, what: str) -> str:
             f"{fmt_order(s.loc[name, 'order'])}, limit error {fmt(s.loc[name, 'err_finest'])})")
 
 
-def _findings(cfg, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
+def _findings(cfg: Config, summary, lv, amb, kinds, twins, n_fit, schemes) -> str:
     k_schemes = [x for x in schemes if curvature.get_scheme(x).estimates == "K"]
     others = [x for x in schemes if x not in k_schemes and x not in ("H1", "k_min", "k_max")]
     lines = [
