@@ -1,6 +1,6 @@
 """The experiment harness: one protocol, laid out by role.
 
-    configs/<name>.yaml --load_config--> config dict --compute(config)--> Outcome --write_outcome-->
+    configs/<name>.yaml --load_config--> Config --compute(config)--> Outcome --write_outcome-->
     results/<name>/
 
 * ``core/``: what every experiment shares: ``config`` (pydantic models and shared field types; the file
@@ -14,13 +14,15 @@
 * ``paper/``: the paper's tables: ``published`` (the one shape and loader of the published tables), ``table1``
   (config, compute) with ``table1_sampling``, ``table1_analysis`` (statistics), ``table1_report`` (rendering),
   ``table1_theory``; ``table2`` (config, trials, compute) with ``table2_analysis`` (statistics),
-  ``table2_tails``, ``table2_report`` (rendering), ``table2_plots``;
+  ``table2_tails``, ``table2_tables`` (the printed tables), ``table2_report`` (the comparison), ``table2_plots``;
 * ``studies/``: the experiments beyond the paper (``counterexample``, ``theorem41``, ``cubic``, ...; the
   leaderboard with ``leaderboard_tasks``, ``leaderboard_tuning``, ``leaderboard_report``; valence3 with
-  ``valence3_sphere``, ``valence3_report``) and ``compare`` (``make compare``: the scorecard of new schemes).
+  ``valence3_sphere``, ``valence3_report``; noise with ``noise_sampling``) and ``compare`` (``make compare``: the
+  scorecard of new schemes).
 
 Every experiment module exposes ``Config`` (its model, cross-key checks as ``model_validator`` s),
-``load_config = experiment_loader(Config[, derive])`` (a path or a mapping -> the checked config dict),
+``load_config = experiment_loader(Config[, derive])`` (a path or a mapping -> the checked
+``Config`` instance, which ``compute`` receives; its ``model_dump()`` goes to the provenance),
 ``compute(config) -> Outcome`` and ``main = cli(name, Config, compute)``; run it through make (``make table1``,
 ``make experiments``) or ``python -m experiments.paper.table1`` / ``python -m experiments.studies.<name>``.  A
 new experiment is a module in ``studies/`` with those names, a ``configs/<name>.yaml`` and a make target; a new

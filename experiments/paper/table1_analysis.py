@@ -6,6 +6,7 @@ distribution, the level scan of the n = 4 row, the G4-area evidence and the rank
 from __future__ import annotations
 
 import itertools
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -23,11 +24,14 @@ from ..core.fitting import (
     sign_hint,
 )
 from ..core.runner import derive_seeds
-from ..core.verdict import Measure, compare, rank_key
+from ..core.verdict import Measure, compare, rank_within
 from . import published as published_tables
 from . import table1_theory as theory
 from .table1_sampling import FAMILIES, _draw, errors_frame, sample
 from .table1_theory import NO_CLOSED_FORM
+
+if TYPE_CHECKING:  # table1 imports this module
+    from .table1 import RunConfig
 
 
 def load_published(path) -> dict:
@@ -107,7 +111,7 @@ def _theory_check(conv, limit, th, scheme: str = "") -> str:
     return f"{'agrees' if d <= 0.02 else 'disagrees'} (rel. diff {d:.1e})"
 
 
-def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
+def analyse(res: dict, cfg: RunConfig, published: dict) -> pd.DataFrame:
     """Per (valence, scheme): convergence verdict, order, constant, limit, theory, published, verdict."""
     ef = errors_frame(res)
     import warnings
@@ -120,11 +124,11 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
         for k, s in enumerate(res["schemes"]):
             sub = ef[(ef.valence == n) & (ef.scheme == s)]
             scale = float(res["truth_scale"][k]) if "truth_scale" in res else None
-            conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg["fit"]["n_finest"], cfg["fit"]["min_order"],
+            conv = classify_convergence(sub.eta, sub.mean_abs_error, cfg.fit.n_finest, cfg.fit.min_order,
                                         truth_scale=scale)
             th = float(theory_mean[i, k])
             pub = published.get((n, s))
-            verdict, reason, ratio = _verdict(conv, conv.limit, pub, f"{n}:{s}" in cfg["calibration_cells"])
+            verdict, reason, ratio = _verdict(conv, conv.limit, pub, f"{n}:{s}" in cfg.calibration_cells)
             rows.append(
                 dict(
                     valence=n, scheme=s, converges=conv.converges,
@@ -139,7 +143,7 @@ def analyse(res: dict, cfg: dict, published: dict) -> pd.DataFrame:
                 )
             )
     out = pd.DataFrame(rows)
-    return _add_published_verdicts(_add_best_published(out, published), published, cfg.get("calibration_cells", ()))
+    return _add_published_verdicts(_add_best_published(out, published), published, cfg.calibration_cells)
 
 
 def published_measures(published: dict, n: int, estimates) -> list:
@@ -336,7 +340,7 @@ def _printed_range(pa: dict, pb: dict) -> tuple[float, float]:
     return tuple(0.0 if abs(x) < 1e-12 else float(x) for x in (lo, hi))  # rounding of the half-units
 
 
-def level_scan(cfg: dict, published: dict, fam_cal: pd.DataFrame) -> pd.DataFrame | None:
+def level_scan(cfg: RunConfig, published: dict, fam_cal: pd.DataFrame) -> pd.DataFrame | None:
     """Mean errors of :data:`SCAN_SCHEMES` at :data:`SCAN_VALENCES` per coefficient family and level.
 
     Each family of :data:`FAMILIES` is drawn at the scale calibrated on the n = 4 G2 cell
@@ -350,23 +354,24 @@ def level_scan(cfg: dict, published: dict, fam_cal: pd.DataFrame) -> pd.DataFram
         ``family, scale, level, l1, valence, scheme, mean_abs_error`` (None when disabled, without
         the calibration, or when G2 is not run).
     """
-    sc = cfg.get("level_scan", {"enabled": False})
-    if not sc["enabled"] or fam_cal is None or not len(fam_cal) or "G2" not in cfg["schemes"]:
+    sc = cfg.level_scan
+    if not sc.enabled or fam_cal is None or not len(fam_cal) or "G2" not in cfg.schemes:
         return None
-    schemes = [x for x in SCAN_SCHEMES if x in cfg["schemes"]]
-    valences = [n for n in SCAN_VALENCES if n in cfg["valences"]]
-    lv = cfg["levels"]
-    levels = dict(coarsest=lv["coarsest"], n_levels=2 * lv["n_levels"] - 1, ratio=float(np.sqrt(lv["ratio"])))
+    schemes = [x for x in SCAN_SCHEMES if x in cfg.schemes]
+    valences = [n for n in SCAN_VALENCES if n in cfg.valences]
+    lv = cfg.levels
+    levels = lv.model_copy(update=dict(n_levels=2 * lv.n_levels - 1, ratio=float(np.sqrt(lv.ratio))))
     parts = []
     for k, fam in enumerate(FAMILIES):
         scale = float(np.sqrt(fam_cal.attrs["s2"][fam]))
-        sub = dict(cfg, valences=valences, schemes=schemes, scheme_specs=schemes, levels=levels,
-                   coefficients=dict(cfg["coefficients"], family=fam, scale=scale))
-        res = sample(sub, M=sc["M"], surface="quadratic", salt=30 + k, desc=f"table1-scan ({fam})")
+        sub = cfg.model_copy(update=dict(valences=valences, schemes=schemes, scheme_specs=schemes, levels=levels,
+                                         coefficients=cfg.coefficients.model_copy(update=dict(family=fam,
+                                                                                              scale=scale))))
+        res = sample(sub, M=sc.M, surface="quadratic", salt=30 + k, desc=f"table1-scan ({fam})")
         ef = errors_frame(res)
         parts.append(ef[["level", "l1", "valence", "scheme", "mean_abs_error"]].assign(family=fam, scale=scale))
     out = pd.concat(parts, ignore_index=True)[["family", "scale", "level", "l1", "valence", "scheme", "mean_abs_error"]]
-    out.attrs["M"] = sc["M"]
+    out.attrs["M"] = sc.M
     return out
 
 
@@ -421,8 +426,11 @@ def preasymptotic_ratios(scan: pd.DataFrame | None, published: dict,
     return pd.DataFrame(rows)
 
 
-def g4_area_evidence(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFrame | None:
+def g4_g2_gap_per_level(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFrame | None:
     """Per level at valence `n`: relative difference of the mean errors of G4, G4_mixed and G5 from G2.
+
+    Regular vertices (Table 1), signed, against the range the printed digits allow; the random-sphere
+    counterpart, per N over trials, is :func:`experiments.paper.table2_analysis.g4_g2_gap_per_size`.
 
     Returns None unless G2 and G4_mixed were run at `n`.  ``attrs``: the printed
     ``p2, p4`` (``p5``) and the range ``[lo, hi]`` of ``(e4 - e2) / e2`` (``[lo5, hi5]`` of
@@ -454,8 +462,12 @@ def g4_area_evidence(ef: pd.DataFrame, published: dict, n: int = 4) -> pd.DataFr
     return out
 
 
-def ranking(summary: pd.DataFrame) -> pd.DataFrame:
+def ranking_per_valence(summary: pd.DataFrame) -> pd.DataFrame:
     """Every scheme run, by its finest-level mean error at each valence (rank within what it estimates).
+
+    Table 1's ranking (regular vertices, every valence, mean rank); Table 2's, at the largest N with intervals,
+    is :func:`experiments.paper.table2_analysis.ranking_at_largest_n`; both rank by
+    :func:`experiments.core.verdict.rank_within`.
 
     Returns one row per scheme: ``scheme, estimates, mean_rank`` and per valence
     ``n=<v>`` (``"<error> (<rank>)"``), sorted by ``estimates`` then ``mean_rank``.
@@ -463,8 +475,7 @@ def ranking(summary: pd.DataFrame) -> pd.DataFrame:
     """
     d = summary[["valence", "scheme", "limit"]].copy()
     d["estimates"] = [str(curvature.get_scheme(s).estimates) for s in d.scheme]
-    d["key"] = rank_key(d["limit"])
-    d["rank"] = d.groupby(["estimates", "valence"])["key"].rank(method="min")
+    d["rank"] = rank_within(d["limit"], [d["estimates"], d["valence"]])
     rows = []
     for s, g in d.groupby("scheme", sort=False):
         row = {"scheme": s, "estimates": g.estimates.iloc[0], "mean_rank": float(g["rank"].mean())}

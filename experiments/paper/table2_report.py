@@ -1,176 +1,51 @@
-"""Table 2's rendering: ``table2.md``, ``table2.tex`` and ``comparison.md`` from the statistics of
-:mod:`.table2_analysis` (the verdicts and intervals are described there).
+"""Table 2's comparison document ``comparison.md`` from the statistics of :mod:`.table2_analysis` (the verdicts
+and intervals are described there); the printed tables ``table2.md`` and ``table2.tex``: :mod:`.table2_tables`.
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from ..core.fitting import exact_text, orientation_signed, sign_hint
-from ..core.report import fmt_fixed, fmt_sci, md_table_spec
+from ..core.report import fmt_fixed, md_table_spec
 from .table2_analysis import (
     HEAVY_TAIL_INDEX,
     MEDIAN_VERDICT,
     POISSON_DELAUNAY_C,
-    _scheme,
-    g4_area_evidence,
+    g4_g2_gap_per_size,
     over_n_verdicts,
-    paper_columns,
     published_of,
     published_orders,
-    ranking,
+    ranking_at_largest_n,
     verdict,
 )
 from .table2_tails import _spread
 
-
-def _md_head(name: str, published) -> str:
-    """Markdown column head of a scheme: ``ε1 (G1)`` for the paper's columns, ``ε (name)`` otherwise."""
-    col = published.attrs.get("columns_of", {}).get(name) if published is not None else None
-    if col is not None and col.startswith("eps"):
-        return f"ε{col[3:]} ({name})"
-    return f"ε ({name})"
+if TYPE_CHECKING:  # that module imports this one
+    from .table2 import RunConfig
 
 
-def _tex_head(name: str) -> str:
-    """LaTeX column head: ``$\\varepsilon(<the scheme's LaTeX symbol>)$`` (registry ``latex``)."""
-    return r"$\varepsilon(" + _scheme(name).latex + ")$"
-
-
-def _pm(mean, std, latex=False) -> str:
-    if not np.isfinite(mean):
-        return "–"
-    sep = r" \pm " if latex else " ± "
-    if not np.isfinite(std):
-        return f"${mean:.3e}$" if latex else f"{mean:.3e}"
-    body = f"{mean:.3e}{sep}{std:.1e}"
-    return f"${body}$" if latex else body
-
-
-def _cell(summary, n, scheme):
-    r = summary[(summary["N"] == n) & (summary["scheme"] == scheme)]
-    return None if r.empty else r.iloc[0]
-
-
-def table_markdown(summary: pd.DataFrame, published: pd.DataFrame | None, schemes) -> str:
-    """Table 2 in the paper's layout: rows N (ours, paper, ratio), one column per scheme run.
-
-    Schemes with a column of the paper come first (its order), then the others
-    (their ratio row is to the best published scheme of the same kind).
-    """
-    ns = sorted(summary["N"].unique())
-    trials = summary.groupby("N")["trials"].first()
-    run = list(dict.fromkeys(summary["scheme"]))
-    own = [s for _, s in paper_columns(published) if s in run]
-    cols = own + [s for s in schemes if s in run and s not in own]
-    head = "| N | | η | " + " | ".join(_md_head(s, published) for s in cols) + " |"
-    lines = [
-        "# Table 2: random triangulations of the unit sphere",
-        "",
-        "Mean over vertices of |G - truth| (truth 1 for every scheme on the unit sphere); *ours* is the mean over "
-        "the trials with its 95 % bootstrap interval (trials per N in brackets), *paper* the published value of "
-        "that scheme (for a scheme without a column of its own: of the best published scheme estimating the same "
-        "quantity, named), *ratio* ours / paper. G4 is the circumcentric-Voronoi version (see comparison.md). "
-        "† a heavy-tailed cell (per-vertex tail index below 2, `tails.csv`): *ours* is the median trial with the "
-        "distribution-free 95 % interval of the median, because the mean over trials does not settle there; "
-        "the ratio is the median trial's.",
-        "",
-        head,
-        "|" + "---|" * (3 + len(cols)),
-    ]
-    for n in ns:
-        any_row = summary[summary["N"] == n].iloc[0]
-        eta = f"{any_row['eta_mean']:.4g} ± {any_row['eta_std']:.1e}" if np.isfinite(any_row["eta_std"]) else \
-            f"{any_row['eta_mean']:.4g}"
-        rows = [_cell(summary, n, s) for s in cols]
-        ours = [_ci(r["median_trial"], r["median_ci_low"], r["median_ci_high"]) + " †" if _heavy(r)
-                else _ci(r["error_mean"], r["ci_low"], r["ci_high"]) for r in rows]
-        lines.append(f"| {n} | ours ({trials[n]}) | {eta} | " + " | ".join(ours) + " |")
-        if published is not None and n in published.index:
-            p = published.loc[n]
-            paper, ratio = [], []
-            for r in rows:
-                exact = bool(r.get("exact", False))
-                if np.isfinite(r["published"]):
-                    paper.append(fmt_sci(r["published"]))
-                    ratio.append("exact" if exact else fmt_fixed(r["ratio"], 2))
-                elif r["best_published_scheme"]:
-                    paper.append(f"{fmt_sci(r['best_published'])} (best: {r['best_published_scheme']})")
-                    ratio.append("exact" if exact else fmt_fixed(r["ratio_to_best_published"], 2))
-                else:
-                    paper.append("–")
-                    ratio.append("–")
-            lines.append(f"| | paper | {p['eta']:.3f} | " + " | ".join(paper) + " |")
-            lines.append(f"| | ratio | {any_row['eta_mean'] / p['eta']:.3f} | " + " | ".join(ratio) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def _heavy(r) -> bool:
-    """Whether a summary row is a heavy-tailed cell (its verdict and *ours* use the median trial)."""
-    return bool(r is not None and "heavy_tail" in r and r["heavy_tail"])
-
-
-def _ci(mean, lo, hi, latex=False) -> str:
-    if not np.isfinite(mean):
-        return "–"
-    if not (np.isfinite(lo) and np.isfinite(hi)):
-        return f"${mean:.3e}$" if latex else f"{mean:.3e}"
-    body = f"{mean:.3e}\\,[{lo:.3e}, {hi:.3e}]" if latex else f"{mean:.3e} [{lo:.3e}, {hi:.3e}]"
-    return f"${body}$" if latex else body
-
-
-def table_latex(summary: pd.DataFrame, published: pd.DataFrame | None, schemes=None) -> str:
-    """Table 2 as a LaTeX ``tabular`` in the paper's layout (ours: mean [95 % interval], then the paper's row)."""
-    ns = sorted(summary["N"].unique())
-    run = list(dict.fromkeys(summary["scheme"]))
-    own = [s for _, s in paper_columns(published) if s in run]
-    cols = own + [s for s in (schemes or run) if s in run and s not in own]
-    lines = [
-        "% Generated by python -m experiments.paper.table2; ours = mean over trials [95 % bootstrap interval].",
-        r"\begin{table*}[h!]",
-        r"\caption{The asymptotic error $\varepsilon^{(i)}$ over random triangulations of the unit sphere: "
-        r"ours (mean over trials and its 95\,\% bootstrap interval; $^\dagger$ heavy-tailed cells: median trial and "
-        r"the distribution-free 95\,\% interval of the median) and the published values.}",
-        r"\centerline{",
-        r"\begin{tabular}{c|c|c|" + "|".join("c" for _ in cols) + "}",
-        r"\hline",
-        r"N & & $\eta$ & " + " & ".join(_tex_head(s) for s in cols) + r" \\",
-        r"\hline",
-    ]
-    for n in ns:
-        r0 = summary[summary["N"] == n].iloc[0]
-        rows = [_cell(summary, n, s) for s in cols]
-        ours = [_ci(r["median_trial"], r["median_ci_low"], r["median_ci_high"], latex=True) + r"$^\dagger$"
-                if _heavy(r) else _ci(r["error_mean"], r["ci_low"], r["ci_high"], latex=True) for r in rows]
-        lines.append(f"{n} & ours & {r0['eta_mean']:.3f} & " + " & ".join(ours) + r" \\")
-        if published is not None and n in published.index:
-            p = published.loc[n]
-            pv = [f"${r['published']:.3e}$" if np.isfinite(r["published"]) else "--" for r in rows]
-            lines.append(f" & paper & {p['eta']:.3f} & " + " & ".join(pv) + r" \\")
-        lines.append(r"\hline")
-    lines += [r"\end{tabular}", "}", r"\end{table*}"]
-    return "\n".join(lines) + "\n"
-
-
-def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing=None, memory=None,
+def comparison_markdown(cfg: RunConfig, errors, meshes, summary, fits, published, *, timing=None, memory=None,
                         g5_starts=None, tails=None, pooled=None, normalised=None, replicate=None,
                         voronoi=None) -> str:
     """The narrative comparison with the paper; every number is computed from the data passed in."""
     L: list[str] = []
-    ns = list(cfg["N"])
+    ns = list(cfg.N)
     L += [
         "# Table 2 (random spheres): comparison with the paper",
         "",
-        f"Sizes N = {', '.join(map(str, ns))}; trials per N = {', '.join(map(str, cfg['trials']))}; "
-        f"master seed {cfg['seed']}; schemes {', '.join(cfg['schemes'])}.",
+        f"Sizes N = {', '.join(map(str, ns))}; trials per N = {', '.join(map(str, cfg.trials))}; "
+        f"master seed {cfg.seed}; schemes {', '.join(cfg.schemes)}.",
         "Per trial: N independent uniform points on the unit sphere, their convex hull (faces outward); "
         "η = mean length of the unique edges; ε = mean over vertices of |G − 1| (|H1 − 1| for H1).",
     ]
     if timing is not None:
         L.append(
             f"Wall time {timing['total_s']:.1f} s before writing the files (trials {timing['trials_s']:.1f} s with "
-            f"n_jobs = {cfg['n_jobs']}, backend {cfg['backend']}; summed over trials: convex hulls "
+            f"n_jobs = {cfg.n_jobs}, backend {cfg.backend}; summed over trials: convex hulls "
             f"{timing['hull_time_s_sum']:.1f} s, vertex_curvature {timing['curvature_time_s_sum']:.1f} s; meshes of "
             "the "
             f"triangulation figure {timing['triangulations_figure_s']:.1f} s)."
@@ -213,11 +88,11 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
             L += [f"The paper's η·√N: {', '.join(f'{x:.3f}' for x in c)} (N = {', '.join(map(str, common))}).", ""]
 
     # per scheme comparison
-    level = cfg.get("bootstrap", {}).get("level", 0.95)
+    level = cfg.bootstrap.level
     L += ["## ε per scheme against the paper", "",
-          f"The paper's numbers come from one triangulation per N; ours from {', '.join(map(str, cfg['trials']))} "
+          f"The paper's numbers come from one triangulation per N; ours from {', '.join(map(str, cfg.trials))} "
           f"trials. `ci` = {level:.0%} percentile-bootstrap interval of our mean "
-          f"({cfg.get('bootstrap', {}).get('resamples', 2000)} resamples of the trials, seeded); `trials` = the "
+          f"({cfg.bootstrap.resamples} resamples of the trials, seeded); `trials` = the "
           "central "
           f"{level:.0%} of single trials. Verdict: `consistent with our mean` if the printed value (± half a unit of "
           "its 4th significant digit) meets `ci`; `within single-trial scatter` if it misses `ci` but lies within "
@@ -267,10 +142,10 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
                                 "ratio_to_best_ours": "ours / ours of best", "published_verdict": "verdict"})
         L += md_table_spec(ov, {"error_mean": ".4e", "ci_low": ".4e", "ci_high": ".4e", "best printed": ".4e"})
         L.append("")
-        over = over_n_verdicts(summary, fits, published, cfg["fit"].get("min_order", 0.5))
+        over = over_n_verdicts(summary, fits, published, cfg.fit.min_order)
         if len(over):
             L += ["Over all N (convergence: the `finest` order fit, ours and the paper's, order >= "
-                  f"{cfg['fit'].get('min_order', 0.5)}; error: ours at the largest N, interval of the mean, "
+                  f"{cfg.fit.min_order}; error: ours at the largest N, interval of the mean, "
                   "against the paper's there; experiments/core/verdict.py):", ""]
             ov2 = over.assign(order=["exact" if e else fmt_fixed(o, 2) for o, e in zip(over["order"], over["exact"])],
                               ratio=["exact" if e else fmt_fixed(x, 3) for x, e in zip(over["ratio"], over["exact"])])
@@ -298,7 +173,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
     L += ["## Observed orders (ε ≈ C η^p, least squares in log–log over the N levels)", ""]
     fo = fits.copy()
     if published is not None:
-        po = published_orders(published, cfg["fit"]["n_finest"])
+        po = published_orders(published, cfg.fit.n_finest)
         colmap = dict(zip(po["column"], po["order_all"]))
         colmap_f = dict(zip(po["column"], po["order_finest"]))
         fo["paper_order_all"] = [colmap.get(published_of(published, s), np.nan) for s in fo["scheme"]]
@@ -310,11 +185,11 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
                         "levels_finest", "paper_order_all", "paper_order_finest") if c in fo]
     L += md_table_spec(fo[keep], {"order_all": ".3f", "residual_all": ".3f", "order_finest": ".3f",
                               "residual_finest": ".3f", "paper_order_all": ".3f", "paper_order_finest": ".3f"})
-    L += ["", f"`finest` uses the {cfg['fit']['n_finest']} smallest η; `residual` is the RMS log10 residual. "
+    L += ["", f"`finest` uses the {cfg.fit.n_finest} smallest η; `residual` is the RMS log10 residual. "
           "The paper's orders are fitted to its own printed η and ε.", ""]
 
     # G4 area
-    ev = g4_area_evidence(errors, published)
+    ev = g4_g2_gap_per_size(errors, published)
     L += ["## Which area the paper's G4 used", ""]
     if ev is None:
         L += ["Not determined: G2 and G4_mixed must both be in `schemes`.", ""]
@@ -333,7 +208,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
 
     if tails is not None and len(tails):
         L += _tail_section(tails, summary, cfg, replicate is not None)
-    L += _seeds_section(replicate, tails, cfg.get("tail_fraction", 0.001))
+    L += _seeds_section(replicate, tails, cfg.tail_fraction)
     L += _readings_section(summary, replicate)
 
     L += ["## Notes", "",
@@ -346,7 +221,7 @@ def comparison_markdown(cfg, errors, meshes, summary, fits, published, *, timing
           "G5_cyclic (when run) as phi_1 (the index taken cyclically). The README says which is the default and why.",
           "* H1 is the unsigned cotangent mean curvature (eq:dism); on the unit sphere H = 1.",
           ""]
-    rk = ranking(summary)
+    rk = ranking_at_largest_n(summary)
     if len(rk):
         L += [f"## Ranking at the finest level (N = {rk.attrs['N']})", "",
               "Every scheme run, within what it estimates, by its mean error over the trials with the bootstrap "
@@ -504,8 +379,8 @@ def _readings_section(summary: pd.DataFrame, replicate: pd.DataFrame | None) -> 
     return L
 
 
-def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg, replicate: bool = False) -> list[str]:
-    frac = cfg.get("tail_fraction", 0.001)
+def _tail_section(tails: pd.DataFrame, summary: pd.DataFrame, cfg: RunConfig, replicate: bool = False) -> list[str]:
+    frac = cfg.tail_fraction
     L = ["## Heavy tails of the per-vertex errors (heavy_tail.png, tails.csv)", "",
          f"Per-vertex errors pooled over all trials of one N. `eps_trimmed` = ε with the worst {frac:.1%} of the "
          f"pooled vertices removed (`removed` of them); `worst_share` = their share of ε; `tail_index` = Hill "

@@ -53,8 +53,6 @@ import pandas as pd
 from pydantic import model_validator
 
 import curvature
-from curvature.mesh import mean_edge_length, vertex_curvature
-from curvature.sampling import regular_patch, regular_rings, ring_truth, separate_patches
 
 from ..core.config import (
     DEFAULT_PATCH_RINGS,
@@ -80,18 +78,17 @@ from ..core.outcome import Outcome, cli
 from ..core.patch_eval import (
     GUARD_SAMPLES,
     REGULAR_CONSTRUCTION,
-    evaluate_on_patches,
     guard_rng,
     patch_section,
     regular_guard,
-    split_levels,
 )
 from ..core.plots import mpl, save_figure
-from ..core.random_spheres import sphere_edge_length, sphere_exact, sphere_mesh
+from ..core.random_spheres import sphere_edge_length
 from ..core.report import fmt, md_table
 from ..core.runner import derive_seeds, run_tasks
-from ..core.schemes import exact_truths, spec_names, styles
+from ..core.schemes import spec_names, styles
 from ..core.yamlfile import experiment_loader
+from .noise_sampling import noise_cases, regular_errors, sphere_errors
 
 SETTINGS = ("regular", "sphere")
 
@@ -184,155 +181,6 @@ class Config(Runner):
         return self
 
 
-def noise_cases(powers, cs) -> list[tuple[int, float]]:
-    """``(p, c)`` pairs, the noiseless case ``(0, 0.0)`` first."""
-    return [(0, 0.0)] + [(int(p), float(c)) for p in powers for c in cs]
-
-
-def patch_normals(coeffs: np.ndarray, rings: np.ndarray) -> np.ndarray:
-    """Unit normals ``(-f_x, -f_y, 1) / |.|`` of ``z = f_a(x, y)`` at the ring vertices.
-
-    Parameters
-    ----------
-    coeffs : (M, 3) float ndarray
-    rings : (M, n, 3) float ndarray
-        Ring vertices (the centre is the origin).
-
-    Returns
-    -------
-    (M, n, 3) float ndarray
-    """
-    a20, a11, a02 = (coeffs[:, k : k + 1] for k in range(3))
-    x, y = rings[..., 0], rings[..., 1]
-    fx = 2.0 * a20 * x + a11 * y
-    fy = a11 * x + 2.0 * a02 * y
-    nrm = np.stack([-fx, -fy, np.ones_like(fx)], axis=-1)
-    return nrm / np.linalg.norm(nrm, axis=-1, keepdims=True)
-
-
-def noisy_rings(rings: np.ndarray, normals: np.ndarray, xi: np.ndarray, sigma: np.ndarray, displace_centre: bool):
-    """Ring offsets after displacing the vertices along their normals.
-
-    Parameters
-    ----------
-    rings : (M, n, 3) float ndarray
-        Noiseless ``p_i - p`` with the centre ``p`` at the origin, normal ``+z``.
-    normals : (M, n, 3) float ndarray
-        Unit normals at the ring vertices.
-    xi : (M, n + 1) float ndarray
-        Standard normal draws; column 0 for the centre.
-    sigma : (M,) float ndarray
-        Noise level per ring.
-    displace_centre : bool
-
-    Returns
-    -------
-    (M, n, 3) float ndarray
-        ``(p_i + sigma xi_i n_i) - (p + sigma xi_0 e_z)`` (no centre term if
-        not `displace_centre`); exactly `rings` where ``sigma = 0``.
-    """
-    out = rings + (sigma[:, None] * xi[:, 1:])[..., None] * normals
-    if displace_centre:
-        out[..., 2] -= (sigma * xi[:, 0])[:, None]
-    return out
-
-
-def noisy_patch(coeffs: np.ndarray, n: int, l1: float, k: int, xi: np.ndarray, sigma: np.ndarray,
-                displace_centre: bool):
-    """The ``k``-ring :func:`curvature.sampling.regular_patch` with every vertex displaced by the noise law of the
-    rings.
-
-    Vertex ``v`` of patch ``m`` moves by ``sigma[m] xi[m, v]`` along the patch's normal there (the centre along
-    ``e_z``, only if `displace_centre`), then the patch is translated so that its centre is the origin: its one-ring
-    is then :func:`noisy_rings` of the same ``xi[:, :n + 1]`` (to rounding).  The vertex order of a patch does not
-    depend on ``k`` beyond its size, so ``xi`` columns mean the same vertex for every ``k``.
-
-    Parameters
-    ----------
-    xi : (M, P') float ndarray, ``P' >= P`` (the patch's vertex count)
-    sigma : (M,) float ndarray
-
-    Returns
-    -------
-    V, F, centres
-        As :func:`curvature.sampling.regular_patch` (``separate=True``).
-    """
-    v, f, centres = regular_patch(coeffs, n, l1, rings=k)
-    m = coeffs.shape[0]
-    v = v.reshape(m, -1, 3)
-    p = v.shape[1]
-    normals = patch_normals(coeffs, v)
-    normals[:, 0] = (0.0, 0.0, 1.0)  # the centre moves along e_z, as in noisy_rings
-    w = sigma[:, None] * xi[:, :p]
-    if not displace_centre:
-        w[:, 0] = 0.0
-    v = v + w[..., None] * normals
-    v = v - v[:, :1]
-    return separate_patches(v).reshape(-1, 3), f, centres
-
-
-def regular_errors(n: int, M: int, coeff_range: float, l1: list, cases: list, schemes: list,
-                   displace_centre: bool, seed: int, patch_rings: int = DEFAULT_PATCH_RINGS) -> list[dict]:
-    """Mean ``|G - K|`` over `M` random patches at the regular vertex of valence `n`, per level and noise case.
-
-    ``schemes`` are the config's strings; rows name the registered schemes.  Mesh-level schemes run on
-    :func:`noisy_patch` (the outer vertices' ``xi`` drawn after every other draw, so the rings' noise is unchanged).
-    """
-    rng = np.random.default_rng(seed)
-    coeffs = rng.uniform(-coeff_range, coeff_range, (M, 3))
-    xi = rng.standard_normal((M, n + 1))
-    if split_levels(schemes)[1]:
-        size = regular_patch(coeffs[:1], n, 1.0, rings=patch_rings)[0].shape[0]
-        xi = np.concatenate([xi, rng.standard_normal((M, size - n - 1))], axis=1)
-    truth = exact_truths(schemes, ring_truth(coeffs))
-    names = spec_names(schemes)
-    rows = []
-    for level, lv in enumerate(l1):
-        rings0 = regular_rings(coeffs, n, lv)
-        eta = np.linalg.norm(rings0[:, 0], axis=-1)  # every edge has this length (regular vertex)
-        normals = patch_normals(coeffs, rings0)
-        for p, c in cases:
-            sigma = c * eta**p if p > 0 else np.zeros(M)
-            rings = noisy_rings(rings0, normals, xi[:, : n + 1], sigma, displace_centre)
-            vals = evaluate_on_patches(rings, schemes, lambda k, lv=lv, sigma=sigma: noisy_patch(
-                coeffs, n, lv, k, xi, sigma, displace_centre), patch_rings)
-            for s in names:
-                err = np.abs(vals[s] - truth[s])
-                ok = np.isfinite(err)
-                rows.append({"setting": f"regular n={n}", "level": level, "eta": float(eta.mean()), "p": p, "c": c,
-                             "sigma_mean": float(sigma.mean()), "scheme": s,
-                             "mean": float(err[ok].mean()) if ok.any() else np.nan,
-                             "median": float(np.median(err[ok])) if ok.any() else np.nan,
-                             "n_undefined": int((~ok).sum()), "n_samples": int(M)})
-    return rows
-
-
-def sphere_errors(N: int, trial: int, cases: list, schemes: list, seed: int) -> list[dict]:
-    """Mean ``|G - 1|`` over the vertices of one random unit sphere, per noise case (radial noise).
-
-    The sphere is oriented outward, so every scheme's truth is 1 (``K = H = 1``,
-    principal curvatures 1).
-    """
-    mesh_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
-    v, f = sphere_mesh(N, mesh_seed)
-    xi = np.random.default_rng(noise_seed).standard_normal(N)
-    eta = mean_edge_length(v, f)
-    truth = exact_truths(schemes, sphere_exact(v.shape[0]))
-    names = spec_names(schemes)
-    rows = []
-    for p, c in cases:
-        sigma = c * eta**p if p > 0 else 0.0
-        vals = vertex_curvature(v * (1.0 + sigma * xi)[:, None], f, schemes)
-        for s in names:
-            err = np.abs(vals[s] - truth[s])
-            ok = np.isfinite(err)
-            rows.append({"setting": "sphere", "N": N, "trial": trial, "eta": eta, "p": p, "c": c, "sigma_mean": sigma,
-                         "scheme": s, "mean": float(err[ok].mean()) if ok.any() else np.nan,
-                         "median": float(np.median(err[ok])) if ok.any() else np.nan,
-                         "n_undefined": int((~ok).sum()), "n_samples": int(N)})
-    return rows
-
-
 def predicted_noise_order(scheme: str, p: int) -> float:
     """Order in ``eta`` of the noise-induced error: ``min(p - 2, 2 p - 4)`` for a scheme of K, else ``p - 2``.
 
@@ -353,15 +201,15 @@ def _behaviour(order: float, conv: float, noiseless_order: float) -> str:
     return "converges" if converges(noiseless_order, conv) else "to noiseless limit"
 
 
-def compute(cfg: dict) -> Outcome:
+def compute(cfg: Config) -> Outcome:
     """Errors of the schemes under normal noise sigma = c eta^p, regular vertices and random spheres."""
-    settings = list(dict.fromkeys(cfg["settings"]))
-    specs = list(dict.fromkeys(cfg["schemes"]))
+    settings = list(dict.fromkeys(cfg.settings))
+    specs = list(dict.fromkeys(cfg.schemes))
     schemes = spec_names(specs)
-    cases = noise_cases(sorted(set(cfg["powers"])), sorted(set(cfg["c"])))
-    reg, sph = cfg["regular"], cfg["sphere"]
-    l1 = sorted(set(level_values(reg["levels"]).tolist()), reverse=True)
-    Ns = sorted(set(sph["N"]))
+    cases = noise_cases(sorted(set(cfg.powers)), sorted(set(cfg.c)))
+    reg, sph = cfg.regular, cfg.sphere
+    l1 = sorted(set(level_values(reg.levels).tolist()), reverse=True)
+    Ns = sorted(set(sph.N))
     if "regular" in settings and len(l1) < 2:
         raise ValueError("regular.l1: need at least two levels to fit convergence orders")
     if "sphere" in settings and len(Ns) < 2:
@@ -370,21 +218,21 @@ def compute(cfg: dict) -> Outcome:
     tasks, kinds = [], []
     moved = {}
     if "regular" in settings:
-        g = guard_rng(cfg["seed"])
-        g_a = g.uniform(-reg["coefficients"]["scale"], reg["coefficients"]["scale"], (GUARD_SAMPLES, 3))
-        moved = regular_guard(specs, list(dict.fromkeys(reg["valences"])), l1, reg["patch_rings"], g_a,
+        g = guard_rng(cfg.seed)
+        g_a = g.uniform(-reg.coefficients.scale, reg.coefficients.scale, (GUARD_SAMPLES, 3))
+        moved = regular_guard(specs, list(dict.fromkeys(reg.valences)), l1, reg.patch_rings, g_a,
                               where="noise")
-        for n in dict.fromkeys(reg["valences"]):
-            tasks.append({"n": n, "M": reg["M"], "coeff_range": reg["coefficients"]["scale"], "l1": l1, "cases": cases,
-                          "schemes": specs, "displace_centre": reg["displace_centre"],
-                          "patch_rings": reg["patch_rings"]})
+        for n in dict.fromkeys(reg.valences):
+            tasks.append({"n": n, "M": reg.M, "coeff_range": reg.coefficients.scale, "l1": l1, "cases": cases,
+                          "schemes": specs, "displace_centre": reg.displace_centre,
+                          "patch_rings": reg.patch_rings})
             kinds.append("regular")
     if "sphere" in settings:
         for N in Ns:
-            for t in range(sph["trials"]):
+            for t in range(sph.trials):
                 tasks.append({"N": N, "trial": t, "cases": cases, "schemes": specs})
                 kinds.append("sphere")
-    seeds = derive_seeds(cfg["seed"], len(tasks))
+    seeds = derive_seeds(cfg.seed, len(tasks))
     for t, s in zip(tasks, seeds):
         t["seed"] = s
     # one runner call per kind (different functions); seeds fixed above per task index
@@ -392,7 +240,7 @@ def compute(cfg: dict) -> Outcome:
     for kind, func in (("regular", regular_errors), ("sphere", sphere_errors)):
         sub = [t for t, k in zip(tasks, kinds) if k == kind]
         if sub:
-            for r in run_tasks(func, sub, n_jobs=cfg["n_jobs"], backend=cfg["backend"], scheduler=cfg["scheduler"],
+            for r in run_tasks(func, sub, n_jobs=cfg.n_jobs, backend=cfg.backend, scheduler=cfg.scheduler,
                                desc=f"noise/{kind}"):
                 results.extend(r)
     raw = pd.DataFrame(results)
@@ -409,7 +257,7 @@ def compute(cfg: dict) -> Outcome:
     levels = levels[["setting", "level", "eta", "p", "c", "sigma_mean", "scheme", "mean", "median", "n_undefined",
                      "n_samples"]]
 
-    nf, conv, tol = cfg["fit"]["n_finest"], cfg["fit"]["min_order"], cfg["fit"]["agree_tol"]
+    nf, conv, tol = cfg.fit.n_finest, cfg.fit.min_order, cfg.fit.agree_tol
     rows = []
     for (setting, scheme), g0 in levels.groupby(["setting", "scheme"], sort=False):
         base = g0[g0.p == 0].sort_values("eta")
@@ -434,7 +282,7 @@ def compute(cfg: dict) -> Outcome:
     summary = pd.DataFrame(rows)
     findings = _findings(cfg, summary, levels, schemes)
     if "regular" in settings:
-        findings += patch_section(specs, reg["patch_rings"], moved, REGULAR_CONSTRUCTION + "; every vertex "
+        findings += patch_section(specs, reg.patch_rings, moved, REGULAR_CONSTRUCTION + "; every vertex "
                                   "displaced along the normal by the same law as the ring's, sigma xi with its own "
                                   "xi; the guard runs on the noise-free patches")
     return Outcome(
@@ -442,7 +290,7 @@ def compute(cfg: dict) -> Outcome:
         figures={"noise.png": lambda path: _plot(path, levels, schemes, cases)},
         findings=findings,
         seeds={
-            "master": cfg["seed"],
+            "master": cfg.seed,
             "per_task": [{k: t[k] for k in ("n", "N", "trial", "seed") if k in t} for t in tasks],
         },
     )
@@ -488,8 +336,8 @@ def _plot(path, levels, schemes, cases):
     save_figure(fig, path, tight_layout={"rect": (0, 0.06, 1, 1)})
 
 
-def _findings(cfg, summary, levels, schemes) -> str:
-    conv = cfg["fit"]["min_order"]
+def _findings(cfg: Config, summary, levels, schemes) -> str:
+    conv = cfg.fit.min_order
     settings = list(dict.fromkeys(summary["setting"]))
     powers = sorted(p for p in summary["p"].unique() if p > 0)
     cs = sorted(summary[summary.p > 0]["c"].unique())
@@ -512,7 +360,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
         f"{{{', '.join(fmt(c) for c in cs)}}}; "
         f"schemes {', '.join(schemes)}. Error: mean |G - K| per level (each scheme against its own truth: K, or |H| "
         f"for an unsigned mean curvature such as H1); orders are least-squares slopes "
-        f"of log(error) against log(eta) over the {cfg['fit']['n_finest']} finest levels; 'converges' means order >= "
+        f"of log(error) against log(eta) over the {cfg.fit.n_finest} finest levels; 'converges' means order >= "
         f"{fmt(conv)} for a scheme that also converges without noise ('to noiseless limit' if it does not), 'diverges' "
         f"order <= -{fmt(conv)}, else 'bounded'. Predicted order: min(p - 2, 2p - 4) for schemes of K (defect change "
         "kappa sigma + sigma^2 / eta^2 over an eta^2 area), p - 2 for schemes of H (H1) and of principal curvatures, "
@@ -568,7 +416,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
         "**Finding.** "
         + ("; ".join(verdict) + ". " if verdict else "")
         + ". ".join(head)
-        + f". The fitted orders agree with the prediction (within {fmt(cfg['fit']['agree_tol'])}) in {n_agree} of "
+        + f". The fitted orders agree with the prediction (within {fmt(cfg.fit.agree_tol)}) in {n_agree} of "
         f"{n_total} (setting, p, c, scheme) cases.",
         "",
     ]
@@ -595,7 +443,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
     if len(disagree):
         lines += [
             "**Disagreements with the prediction** (|order - predicted| > "
-            f"{fmt(cfg['fit']['agree_tol'])}): "
+            f"{fmt(cfg.fit.agree_tol)}): "
             + "; ".join(
                 f"{r.setting} p={r.p} c={fmt(r.c)} {r.scheme}: order {fmt(r.order, 2)} vs {fmt(r.predicted_order, 2)}"
                 for r in disagree.itertuples()
@@ -613,7 +461,7 @@ def _findings(cfg, summary, levels, schemes) -> str:
     return "\n".join(lines)
 
 
-#: ``load_config(path)`` (or a mapping): :class:`Config`, as a plain dict (the one loading convention).
+#: ``load_config(path)`` (or a mapping): the checked :class:`Config` instance (the one loading convention).
 load_config = experiment_loader(Config)
 
 

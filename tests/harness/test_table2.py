@@ -17,7 +17,7 @@ from curvature.generate import icosphere, random_sphere
 from experiments.core.config import ConfigError
 from experiments.paper import table2 as t2
 from experiments.paper import table2_analysis as rep
-from experiments.paper import table2_report as rep_text
+from experiments.paper import table2_tables as rep_tables
 from experiments.paper import table2_tails as rep_tails
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,15 +34,15 @@ def _cfg(d, source="<dict>"):
 @pytest.mark.parametrize("name", ["table2.yaml", "table2_large.yaml"])
 def test_shipped_configs_are_valid(name):
     cfg = t2.load_config(ROOT / "configs" / name)
-    assert len(cfg["trials"]) == len(cfg["N"])
-    assert set(cfg["schemes"]) <= set(curvature.list_schemes())
-    assert cfg["trials"] == [100] * 5 or name != "table2.yaml"  # issue 13: at least 100 trials per N
+    assert len(cfg.trials) == len(cfg.N)
+    assert set(cfg.schemes) <= set(curvature.list_schemes())
+    assert cfg.trials == [100] * 5 or name != "table2.yaml"  # issue 13: at least 100 trials per N
 
 
 def test_default_config_matches_the_paper_sizes():
     cfg = t2.load_config(ROOT / "configs" / "table2.yaml")
     pub = rep.load_published(ROOT / "configs" / "published" / "table2.yaml")
-    assert cfg["N"] == list(pub.index)
+    assert cfg.N == list(pub.index)
 
 
 @pytest.mark.parametrize(
@@ -305,29 +305,29 @@ def test_verdict_uses_the_printed_rounding():
     assert rep.verdict(0.056, 0.0565, 0.057, halfwidth=5e-4) == "inside"
 
 
-def test_g4_area_evidence_detects_identical_and_different_areas():
+def test_g4_g2_gap_per_size_detects_identical_and_different_areas():
     err = _synthetic_errors()
     g4 = err[err["scheme"] == "G2"].assign(scheme="G4")
     mixed = err[err["scheme"] == "G2"].assign(scheme="G4_mixed")
     mixed["mean_abs_error"] *= 1.01
-    ev = rep.g4_area_evidence(pd.concat([err, g4, mixed]), None)
+    ev = rep.g4_g2_gap_per_size(pd.concat([err, g4, mixed]), None)
     assert (ev["rel_diff_G4_G2_max"] == 0).all()
     assert ev["rel_diff_mixed_G2_min"].to_numpy() == pytest.approx(0.01)
     assert (ev["same_4_digits_mixed"] == 0).all()
-    assert rep.g4_area_evidence(err, None) is None
+    assert rep.g4_g2_gap_per_size(err, None) is None
 
 
 def test_tables_render_every_size_and_column():
     err = _synthetic_errors()
     pub = _published(eps1=[1.0] * 4, eps2=[1.0] * 4)
     s = rep.summarize(err, pub, ["G1", "G2"])
-    md = rep_text.table_markdown(s, pub, ["G1", "G2"])
-    tex = rep_text.table_latex(s, pub)
+    md = rep_tables.table_markdown(s, pub, ["G1", "G2"])
+    tex = rep_tables.table_latex(s, pub)
     for n in (30, 100, 400, 1300):
         assert f"| {n} |" in md and f"{n} & ours" in tex
     assert "ε1 (G1)" in md and "ε2 (G2)" in md and "ε5" not in md
     assert r"\varepsilon(" + curvature.get_scheme("G2").latex + ")" in tex
-    md0 = rep_text.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
+    md0 = rep_tables.table_markdown(rep.summarize(err, None, ["G1", "G2"]), None, ["G1", "G2"])
     assert "ε (G1)" in md0 and "paper" not in md0.split("\n", 4)[-1]
 
 
@@ -435,7 +435,7 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
                         "published": str(ROOT / "configs" / "published" / "table2.yaml"), "N": [30, 100],
                         "trials": [3, 2], "figure_max_n": 0, "backend": "sequential", "n_jobs": 1},
                        "plugin.yaml")
-    assert cfg["schemes"] == ["G2", "t2_my_g2", "H1", "t2_my_h", "G5"]  # outputs use the registered names
+    assert cfg.schemes == ["G2", "t2_my_g2", "H1", "t2_my_h", "G5"]  # outputs use the registered names
     out = t2.run(cfg, tmp_path / "res", progress=False)
     err = pd.read_csv(out / "errors.csv")
     w = err.pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
@@ -459,7 +459,7 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
 def test_schemes_without_g2_or_g5_need_no_other_key(tmp_path):
     # make table2 SCHEMES="G1 H1": the triangulation figure takes the first scheme, no G5 start study.
     cfg = _cfg({**TINY, "schemes": ["G1", "H1"], "backend": "sequential", "n_jobs": 1})
-    assert cfg["figure_scheme"] == "G1" and cfg["g5_starts"] is False
+    assert cfg.figure_scheme == "G1" and cfg.g5_starts is False
     out = t2.run(cfg, tmp_path / "o", progress=False)
     assert not (out / "g5_starts.csv").exists() and (out / "triangulations.png").exists()
     with pytest.raises(ConfigError, match="g5_starts: true needs G5"):
