@@ -129,6 +129,31 @@ class Run:
         return f"`{self.cmd}` exited {self.returncode}; stderr:\n{self.stderr[-3000:]}\nstdout:\n{self.stdout[-1500:]}"
 
 
+@contextlib.contextmanager
+def without_figures():
+    """Inside, every :class:`experiments.core.outcome.Outcome` is built with no figures, so a run writes its tables,
+    texts, findings and provenance but renders no PNG (matplotlib's layout and drawing are most of a smoke run's CPU
+    time, tests/smoke/README.md).
+
+    For the runs whose tests read tables and text only (the plugin-parity runs, the scorecard's verdict runs): every
+    figure is still rendered by the session's smoke run of its target (:func:`smoke_run`, checked by
+    tests/harness/test_make_targets.py), and with plugin schemes by the runs that check a figure (the scorecard's
+    ``scorecard.png``, cubic's parity run, table2's plugin run)."""
+    from experiments.core.outcome import Outcome
+
+    init = Outcome.__init__
+
+    def tables_only(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self.figures = {}
+
+    Outcome.__init__ = tables_only
+    try:
+        yield
+    finally:
+        Outcome.__init__ = init
+
+
 def in_process(module: str, argv: list[str], env: dict | None = None) -> tuple[int, str, str]:
     """``module.main(argv)`` in this process with stdout and stderr captured and the variables `env` set for the
     call: ``(exit status, stdout, stderr)``."""

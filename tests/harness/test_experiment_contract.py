@@ -16,6 +16,7 @@ runs of the costliest experiments (:data:`COSTLY`) are in ``make test-slow`` (an
 
 from __future__ import annotations
 
+import contextlib
 import re
 import shutil
 
@@ -47,6 +48,10 @@ EXPERIMENTS = smokeruns.experiments()
 #: most (measured under load: leaderboard 54 s, compare 28 s, meshers 21 s, the rest a few seconds each): their
 #: parity, backend and signed-scheme checks run in ``make test-slow`` (and CI), the refusals in ``make test``.
 COSTLY = ("compare", "leaderboard", "meshers")
+#: The experiments whose parity run draws its figures (a check of :data:`SPECIFIC` reads one); the other parity runs
+#: write their tables, texts and findings only (:func:`smokeruns.without_figures`): the tests here read nothing else,
+#: and every figure is drawn by the target's smoke run.
+FIGURES = ("cubic",)
 
 
 #: The experiments whose loky run (a second run, on a pool of two worker processes that import the library and the
@@ -94,7 +99,8 @@ def runs(tmp_path_factory):
             out = tmp / f"out-{backend}"
             n_jobs = 1 if backend == "sequential" else 2
             argv = ["--config", _config(tmp, name, backend, n_jobs), "--out", out, "--schemes", *SCHEMES]
-            rc, _, err = smokeruns.in_process(module, argv)
+            with contextlib.nullcontext() if name in FIGURES else smokeruns.without_figures():
+                rc, _, err = smokeruns.in_process(module, argv)
             assert rc == 0, f"{module} {' '.join(map(str, argv))}: exit {rc}\n{err[-3000:]}"
             done[name, backend] = out
         return done[name, backend]

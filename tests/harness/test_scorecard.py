@@ -9,6 +9,7 @@ contract test would pick it up).  One run (an override naming a key the target l
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -24,7 +25,7 @@ import pytest
 
 from experiments.core.fitting import EXACT_REL, classify_convergence, fit_rows, rounding_floor, sign_hint
 from experiments.core.verdict import Measure, compare
-from tests.harness.smokeruns import in_process
+from tests.harness.smokeruns import in_process, without_figures
 
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "tests" / "smoke"
@@ -40,10 +41,11 @@ def _env():
     return env
 
 
-def _run(module: str, config: Path, out: Path, *schemes: str) -> None:
+def _run(module: str, config: Path, out: Path, *schemes: str, figures: bool = False) -> None:
     """``python -m <module> --config <config> --out <out> [--schemes ...]``, in this process (``main(argv)``); the
     schemes and plugin modules it registered or loaded are unregistered afterwards (those registered before, e.g. a
-    plugin another test module imported, stay)."""
+    plugin another test module imported, stay).  Without `figures` the run draws none (``without_figures``: the
+    tests read its tables and text; the smoke runs draw every target's figures)."""
     from curvature import schemes as registry
 
     argv = ["--config", config, "--out", out]
@@ -51,12 +53,14 @@ def _run(module: str, config: Path, out: Path, *schemes: str) -> None:
         argv += ["--schemes", *schemes]
     known, loaded = set(registry._REGISTRY), {m for m in sys.modules if m.startswith("tests.plugins.")}
     try:
-        rc, _, err = in_process(module, argv)
+        with contextlib.nullcontext() if figures else without_figures():
+            rc, _, err = in_process(module, argv)
     finally:
         for name in [m for m in sys.modules if m.startswith("tests.plugins.") and m not in loaded]:
             del sys.modules[name]
-        for key in set(registry._REGISTRY) - known:
-            del registry._REGISTRY[key]
+        for key in set(registry._REGISTRY) - known:  # the plugins', not the peers' (curvature.peers stays imported)
+            if registry._REGISTRY[key].module.startswith("tests.plugins."):
+                del registry._REGISTRY[key]
     assert rc == 0, err[-3000:]
 
 
@@ -185,7 +189,7 @@ def scorecard(tmp_path_factory):
     text = (SMOKE / "compare.yaml").read_text()
     cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:") else line
                              for line in text.splitlines()) + "\n")
-    _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT)
+    _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT, figures=True)  # scorecard.png is checked
     return out
 
 
