@@ -8,6 +8,7 @@ dask), messages naming the key or file, ``--schemes``.
 import json
 import os
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -28,6 +29,7 @@ from experiments.core.outputs import TEMP_MARKER, OutputError, atomic_output_dir
 from experiments.core.runner import RunError, effective_n_jobs, run_tasks
 from experiments.paper import table1 as T
 from experiments.paper import table2 as T2
+from tests.harness.smokeruns import without_figures
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
@@ -451,12 +453,12 @@ def test_default_result_columns_skip_inputs_and_references():
 
 @pytest.mark.parametrize("extra", ["coefficients: {family: uniform, scale: 1.0e200}\n",
                                    "levels: {coarsest: 1.0e300, n_levels: 4, ratio: 0.5}\n"])
-def test_table1_out_of_range_scales_are_config_errors_and_keep_previous_results(extra, tmp_path, capsys):
+def test_table1_out_of_range_scales_are_config_errors_and_keep_previous_results(extra, tmp_path, capsys, smoke_runs):
     # Before the shared bounds (Levels, Coefficients): "no finite result", exit 1, after computing NaN everywhere.
-    good = tmp_path / "good.yaml"
-    good.write_text(TINY1)
+    good = smoke_runs("table1")  # a previous table1 output: (a copy of) the session's smoke run
+    assert good.returncode == 0, good.why()
     out = tmp_path / "res"
-    assert T.main(["--config", str(good), "--out", str(out)]) == 0
+    shutil.copytree(good.out, out)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     bad = tmp_path / "bad.yaml"
     bad.write_text(TINY1.replace("levels: {coarsest: 0.015625, n_levels: 4, ratio: 0.5}\n", "") + extra)
@@ -469,7 +471,8 @@ def test_table1_out_of_range_scales_are_config_errors_and_keep_previous_results(
 
 
 @pytest.mark.parametrize("name", ["counterexample", "theorem41", "cubic", "valence3"])
-def test_out_of_range_levels_are_one_line_naming_the_key_exit_2_and_keep_previous_results(name, tmp_path, capsys):
+def test_out_of_range_levels_are_one_line_naming_the_key_exit_2_and_keep_previous_results(name, tmp_path, capsys,
+                                                                                           smoke_runs):
     # Before: coarsest 1e300 gave NaN rows and exit 0 (counterexample), "no finite result" (theorem41, cubic),
     # "l1: must be finite and > 0, got np.float64(nan)" without the file (valence3); 1e-300 and a ratio driving
     # the finest level to underflow were refused only below 1e-30, far below where every digit is lost.
@@ -478,8 +481,10 @@ def test_out_of_range_levels_are_one_line_naming_the_key_exit_2_and_keep_previou
     main = importlib.import_module(f"experiments.studies.{name}").main
     text = (ROOT / "tests" / "smoke" / f"{name}.yaml").read_text()
     line = next(ln for ln in text.splitlines() if ln.startswith("levels:"))
+    good = smoke_runs(name)  # the session's run of tests/smoke/<name>.yaml: (a copy of) it is the previous output
+    assert good.returncode == 0, good.why()
     out = tmp_path / "res"
-    assert main(["--config", str(ROOT / "tests" / "smoke" / f"{name}.yaml"), "--out", str(out)]) == 0
+    shutil.copytree(good.out, out)
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     for levels, msg in [
         ("{coarsest: 1.0e300, n_levels: 4, ratio: 0.5}", "levels.coarsest: 1e+300 is outside [1e-08, 100]"),
@@ -681,7 +686,8 @@ def test_table1_takes_schemes_through_the_shared_cli(tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text(TINY1)
     out = tmp_path / "res"
-    assert T.main(["--config", str(p), "--out", str(out), "--schemes", "G2", "H1"]) == 0
+    with without_figures():  # the tables and provenance are read; the smoke run draws table1's figures
+        assert T.main(["--config", str(p), "--out", str(out), "--schemes", "G2", "H1"]) == 0
     sm = pd.read_csv(out / "summary.csv")
     assert sorted(set(sm.scheme)) == ["G2", "H1"]
     prov = json.loads((out / "provenance.json").read_text())

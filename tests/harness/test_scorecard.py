@@ -4,7 +4,8 @@
 The experiments run in this process (their ``main(argv)``, :func:`_run`); the plugins of
 ``tests/plugins/exact_sphere.py`` are unregistered after each run (``K_sphere`` = 1/|v|^2 is exact on every
 origin-centred sphere and not translation invariant, so it must not stay in this process's registry, where the scheme
-contract test would pick it up).  One run (an override naming a key the target lacks: exit 2) is a subprocess.
+contract test would pick it up).  ``make table1 SCHEMES=...`` in a subprocess (git status stays clean) is in
+``make test-slow``.
 """
 
 from __future__ import annotations
@@ -41,11 +42,12 @@ def _env():
     return env
 
 
-def _run(module: str, config: Path, out: Path, *schemes: str, figures: bool = False) -> None:
-    """``python -m <module> --config <config> --out <out> [--schemes ...]``, in this process (``main(argv)``); the
-    schemes and plugin modules it registered or loaded are unregistered afterwards (those registered before, e.g. a
-    plugin another test module imported, stay).  Without `figures` the run draws none (``without_figures``: the
-    tests read its tables and text; the smoke runs draw every target's figures)."""
+def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool = False) -> tuple[int, str]:
+    """``python -m <module> --config <config> --out <out> [--schemes ...]``, in this process (``main(argv)``):
+    ``(exit status, stderr)``.  The plugin modules of tests/plugins/ it loaded, and the schemes they registered, are
+    unregistered afterwards (those registered before, e.g. a plugin another test module imported, stay; so do the
+    peers, registered when curvature.peers is first imported).  Without `figures` the run draws none
+    (``without_figures``: the tests read its tables and text; the smoke runs draw every target's figures)."""
     from curvature import schemes as registry
 
     argv = ["--config", config, "--out", out]
@@ -58,9 +60,15 @@ def _run(module: str, config: Path, out: Path, *schemes: str, figures: bool = Fa
     finally:
         for name in [m for m in sys.modules if m.startswith("tests.plugins.") and m not in loaded]:
             del sys.modules[name]
-        for key in set(registry._REGISTRY) - known:  # the plugins', not the peers' (curvature.peers stays imported)
+        for key in set(registry._REGISTRY) - known:
             if registry._REGISTRY[key].module.startswith("tests.plugins."):
                 del registry._REGISTRY[key]
+    return rc, err
+
+
+def _run(module: str, config: Path, out: Path, *schemes: str, figures: bool = False) -> None:
+    """:func:`_main`, which must succeed."""
+    rc, err = _main(module, config, out, *schemes, figures=figures)
     assert rc == 0, err[-3000:]
 
 
@@ -267,9 +275,8 @@ def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_
     assert "**table1 at a smaller size**: `M: 12`" in (tmp_path / "d" / "scorecard.md").read_text()
     # an override of a key the target does not have: one line naming it, exit 2
     cfg.write_text(cfg.read_text().replace("{M: 12}", "{M: 12, bogus: 1}"))
-    res = subprocess.run([sys.executable, "-m", "experiments.studies.compare", "--config", str(cfg), "--out",
-                          str(tmp_path / "e")], cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=300)
-    assert res.returncode == 2 and "bogus" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    rc, err = _main("experiments.studies.compare", cfg, tmp_path / "e")
+    assert rc == 2 and "bogus" in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "e").exists()
 
 
@@ -292,6 +299,8 @@ def test_make_writes_user_runs_to_runs_unless_results_dir_is_given():
     assert "runs/" in (ROOT / ".gitignore").read_text().split()
 
 
+@pytest.mark.slow  # make and a table1 run in a subprocess; the routing to runs/ and its .gitignore line are checked by
+# test_make_writes_user_runs_to_runs_unless_results_dir_is_given in make test
 @pytest.mark.skipif(shutil.which("make") is None or shutil.which("git") is None, reason="needs make and git")
 def test_make_table1_with_schemes_leaves_git_status_clean():
     if (ROOT / "runs" / "table1").exists():

@@ -69,6 +69,20 @@ def _eval(name, rings):
     return curvature.ring_curvature(rings, name)
 
 
+_BASE: dict = {}
+
+
+def _base(name, rings):
+    """``_eval(name, rings)`` on the unmoved rings of the `rings` fixture, computed once per scheme (record) and ring
+    set and shared, read-only, by the tests below that compare a transformed evaluation with it."""
+    key = (name, curvature.get_scheme(name).func, rings.shape, rings.tobytes())
+    if key not in _BASE:
+        out = _eval(name, rings)
+        out.flags.writeable = False
+        _BASE[key] = out
+    return _BASE[key]
+
+
 @pytest.fixture(scope="module", params=[6, 7])
 def rings(request):
     return _rings(request.param)
@@ -76,7 +90,7 @@ def rings(request):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_output_shape_and_dtype(name, rings):
-    out = _eval(name, rings)
+    out = _base(name, rings)
     assert isinstance(out, np.ndarray) and out.shape == (rings.shape[0],) and out.dtype == np.float64
     rec = curvature.get_scheme(name)
     if rec.name.startswith(_NAN_ON_FANS):  # a ball reaching a lone fan's boundary, or spanning other fans: NaN
@@ -89,7 +103,7 @@ def test_output_shape_and_dtype(name, rings):
 @pytest.mark.parametrize("k", [300, -300, 7])
 def test_declared_scale_power_is_the_measured_one(name, k, rings):
     rec = curvature.get_scheme(name)
-    a = _eval(name, rings)
+    a = _base(name, rings)
     b = _eval(name, np.ldexp(rings, k))
     back = np.ldexp(b, -rec.scale_power * k)
     np.testing.assert_allclose(back, a, rtol=_tol(rec), atol=_tol(rec) * _scale(a), err_msg=name)
@@ -124,7 +138,7 @@ def test_rigid_motions_and_reflections(name, reflect, rings):
     if reflect:
         Q = Q @ np.diag([1.0, 1.0, -1.0])
     moved = rings @ Q.T
-    a = _eval(name, rings)
+    a = _base(name, rings)
     b = _flipped(name, moved) if reflect else _eval(name, moved)
     if reflect and name in ORIENTATION_DEPENDENT:  # documented: not just a sign flip
         assert not np.allclose(b, a, rtol=1e-3), f"{name} is documented orientation-dependent but is not"
@@ -137,7 +151,7 @@ def test_reversal_flips_the_orientation(name, rings):
     rec = curvature.get_scheme(name)
     if rec.start_dependent:
         pytest.skip(f"{name} depends on the ring's start")
-    a = _eval(name, rings)
+    a = _base(name, rings)
     b = _flipped(name, rings[:, ::-1].copy())
     if name in ORIENTATION_DEPENDENT:  # documented: not just a sign flip
         assert not np.allclose(b, a, rtol=1e-3), f"{name} is documented orientation-dependent but is not"
@@ -148,7 +162,7 @@ def test_reversal_flips_the_orientation(name, rings):
 @pytest.mark.parametrize("name", NAMES)
 def test_cyclic_shift(name, rings):
     rec = curvature.get_scheme(name)
-    a = _eval(name, rings)
+    a = _base(name, rings)
     b = _eval(name, np.roll(rings, 2, axis=1))
     if rec.start_dependent:
         if name.startswith("G5") or name in ("discriminant",):
