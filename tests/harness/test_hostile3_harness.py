@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from experiments.core.outcome import Outcome, ResultError, check_results
+from tests.harness.smokeruns import without_figures
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -91,14 +92,17 @@ def test_schemes_env_gives_the_same_names_as_schemes(tmp_path, monkeypatch, run_
 
     cfg = ROOT / "tests" / "smoke" / "counterexample.yaml"
     monkeypatch.setenv("MY_SCHEMES", "  G2\tG5 \n")
-    rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "a", "--schemes-env", "MY_SCHEMES")
-    assert rc == 0, err
-    rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "b", "--schemes", "G2", "G5")
-    assert rc == 0, err
-    assert (tmp_path / "a" / "summary.csv").read_bytes() == (tmp_path / "b" / "summary.csv").read_bytes()
-    monkeypatch.setenv("MY_SCHEMES", "")  # empty: the config's list
-    rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "c", "--schemes-env", "MY_SCHEMES")
-    assert rc == 0, err
+    with without_figures():  # the tables are compared; the smoke run draws counterexample's figure
+        rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "a", "--schemes-env",
+                              "MY_SCHEMES")
+        assert rc == 0, err
+        rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "b", "--schemes", "G2", "G5")
+        assert rc == 0, err
+        assert (tmp_path / "a" / "summary.csv").read_bytes() == (tmp_path / "b" / "summary.csv").read_bytes()
+        monkeypatch.setenv("MY_SCHEMES", "")  # empty: the config's list
+        rc, _, err = run_main(counterexample.main, "--config", cfg, "--out", tmp_path / "c", "--schemes-env",
+                              "MY_SCHEMES")
+        assert rc == 0, err
 
 
 # --- 2. BaseException from a plugin, in loky workers too: one line naming it, exit 2 --------------------------------
@@ -156,7 +160,8 @@ def test_a_yaml_1_1_sexagesimal_is_refused_and_a_leading_zero_is_decimal(tmp_pat
     good = tmp_path / "good.yaml"
     good.write_text(smoke.replace("M: 40\n", "M: 024\n"))
     assert load_config(good, theorem41.Config)["M"] == 24  # YAML 1.1 read it as the octal 20
-    rc, _, err = run_quiet(theorem41.main, "--config", good, "--out", tmp_path / "prev")
+    with without_figures():  # a previous output to keep (tables and text are enough)
+        rc, _, err = run_quiet(theorem41.main, "--config", good, "--out", tmp_path / "prev")
     assert rc == 0, err
     assert_refused(theorem41, tmp_path / "prev", smoke.replace("M: 40\n", "M: 1:20\n"), "M:")  # was M = 80
 
@@ -186,8 +191,9 @@ def test_a_tilde_out_is_the_home_folder_for_the_experiments_and_the_cli(tmp_path
     cwd.mkdir()
     monkeypatch.setenv("HOME", str(home))
     monkeypatch.chdir(cwd)
-    rc, out, err = run_main(counterexample.main, "--config", ROOT / "tests" / "smoke" / "counterexample.yaml",
-                            "--out", "~/t1")
+    with without_figures():  # where the folder goes is checked, not what is drawn
+        rc, out, err = run_main(counterexample.main, "--config", ROOT / "tests" / "smoke" / "counterexample.yaml",
+                                "--out", "~/t1")
     assert rc == 0, err
     assert (home / "t1" / "summary.csv").exists() and list(cwd.iterdir()) == []
     mesh = tmp_path / "m.obj"
