@@ -130,10 +130,10 @@ class Run:
 
 
 @contextlib.contextmanager
-def without_figures():
-    """Inside, every :class:`experiments.core.outcome.Outcome` is built with no figures, so a run writes its tables,
-    texts, findings and provenance but renders no PNG (matplotlib's layout and drawing are most of a smoke run's CPU
-    time, tests/smoke/README.md).
+def without_figures(keep: tuple[str, ...] = ()):
+    """Inside, every :class:`experiments.core.outcome.Outcome` is built with no figures but those named in `keep`, so
+    a run writes its tables, texts, findings and provenance but renders no other PNG (matplotlib's layout and drawing
+    are most of a smoke run's CPU time, tests/smoke/README.md).
 
     For the runs whose tests read tables and text only (the plugin-parity runs, the scorecard's verdict runs): every
     figure is still rendered by the session's smoke run of its target (:func:`smoke_run`, checked by
@@ -145,7 +145,7 @@ def without_figures():
 
     def tables_only(self, *args, **kwargs):
         init(self, *args, **kwargs)
-        self.figures = {}
+        self.figures = {name: plot for name, plot in self.figures.items() if name in keep}
 
     Outcome.__init__ = tables_only
     try:

@@ -19,6 +19,7 @@ from experiments.paper import table2 as t2
 from experiments.paper import table2_analysis as rep
 from experiments.paper import table2_report as rep_text
 from experiments.paper import table2_tails as rep_tails
+from tests.harness.smokeruns import without_figures
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMES = ["G1", "G2", "G3", "G4", "G4_mixed", "G5", "H1"]
@@ -393,7 +394,7 @@ def test_failed_run_leaves_previous_results(tmp_path, monkeypatch, seq_output):
     def boom(*a, **k):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(table2_plots, "triangulations_plot", boom)
+    monkeypatch.setattr(table2_plots, "convergence_plot", boom)  # the first figure, written after the tables
     with pytest.raises(RuntimeError, match="disk full"):
         _run(tmp_path, "res", n_jobs=1, backend="sequential", seed=12)
     after = {p.name: p.read_bytes() for p in out.iterdir()}
@@ -460,7 +461,8 @@ def test_schemes_without_g2_or_g5_need_no_other_key(tmp_path):
     # make table2 SCHEMES="G1 H1": the triangulation figure takes the first scheme, no G5 start study.
     cfg = _cfg({**TINY, "schemes": ["G1", "H1"], "backend": "sequential", "n_jobs": 1})
     assert cfg["figure_scheme"] == "G1" and cfg["g5_starts"] is False
-    out = t2.run(cfg, tmp_path / "o", progress=False)
+    with without_figures(keep=("triangulations.png",)):  # the figure checked here; the smoke run draws the others
+        out = t2.run(cfg, tmp_path / "o", progress=False)
     assert not (out / "g5_starts.csv").exists() and (out / "triangulations.png").exists()
     with pytest.raises(ConfigError, match="g5_starts: true needs G5"):
         _cfg({"schemes": ["G1"], "g5_starts": True})
