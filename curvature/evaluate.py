@@ -17,7 +17,9 @@ import warnings
 
 import numpy as np
 
+from . import _jit
 from ._registry import SchemeError, register_builtin, resolve_schemes
+from ._rings_jit import CompiledRings
 from ._threads import run_blocks
 from ._validate import as_n_threads, as_rings
 from .kernels import BUILTINS
@@ -26,8 +28,12 @@ from .rings import DEGENERACY, RingGeometry, RingStatus
 __all__ = ["ring_curvature", "ring_status", "fan_mesh", "call_scheme", "readonly_inputs",
            "FAN_WARNING", "CHUNK"]
 
-#: Chunk length (rings) of the blocked evaluation; keeps temporaries in cache.
+#: Chunk length (rings) of the blocked evaluation; keeps temporaries in cache.  Also the unit in which tiny and
+#: huge rings are rescaled (:func:`_evaluate`), on both paths.
 CHUNK = 8192
+#: Block length (rings) of the compiled path (:mod:`curvature._rings_jit`): a multiple of :data:`CHUNK`, long
+#: enough that the per-block numpy work on ``(M,)`` arrays (the kernels, masks) costs little per ring.
+JIT_BLOCK = 8 * CHUNK
 _BOUNDS = {b.name: b.bound for b in BUILTINS if b.bound is not None}
 
 #: ``max eta_i^2`` of a ring within this range: no intermediate (at most
@@ -152,27 +158,25 @@ def call_scheme(rec, args: tuple, size: int, *, fresh: bool = False) -> np.ndarr
     return arr.astype(np.float64, copy=not arr.flags.writeable)
 
 
-def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict | None = None
-              ) -> tuple[dict, np.ndarray]:
-    """Every scheme of `recs` on one block of rings; NaN where the ring or the scheme's denominator is degenerate.
+def _geometry(rings: np.ndarray, compiled: bool):
+    """The per-ring quantities of a block, its scaling exponents (None: not scaled) and its status codes.
 
-    With ``plugins=False`` only the built-ins are evaluated (the others are
-    called serially by :func:`_blocked`, never from worker threads).  With a
-    dict `bounds`, each scheme's rounding bound (:attr:`curvature.kernels.Builtin.bound`; NaN where none
-    is derived) is put there under its name.  A value that is ``+-inf`` where
-    the scheme is defined sets :attr:`RingStatus.OVERFLOW`.
+    If some ring's ``max eta_i^2`` is outside :data:`_SAFE_ETA2` (tiny, huge or non-finite), every ring of the
+    block is scaled exactly to ``[0.5, 1)`` (:func:`_exponents`); in the safe range the scaled and unscaled
+    evaluations are bit-identical.  `compiled`: by :class:`curvature._rings_jit.CompiledRings` (the same numbers,
+    the scaling decided per :data:`CHUNK` rings from the block's start, as here), else by
+    :class:`RingGeometry`.
     """
+    if compiled:
+        g = CompiledRings(rings, CHUNK, _SAFE_ETA2)
+        return g, g.exponent, g.status
     g = RingGeometry(rings)
     k = None
     with np.errstate(all="ignore"):
         big = g._eta2.max(axis=0)  # max eta_i^2 per ring
     if not ((big > _SAFE_ETA2[0]) & (big < _SAFE_ETA2[1])).all():
-        # Some ring is tiny, huge or non-finite: scale every ring exactly to [0.5, 1).
-        # In the safe range the scaled and unscaled evaluations are bit-identical.
         k = _exponents(rings)
         g = RingGeometry(rings, _exponent=k)
-    out: dict[str, np.ndarray] = {}
-    cache: dict[str, np.ndarray] = {}
     with np.errstate(all="ignore"):
         status = g.status
         if k is not None:  # a ring whose every coordinate is subnormal has lost its digits: SCALE_RANGE
@@ -180,6 +184,24 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict 
             sub = (mag > 0.0) & (mag < np.finfo(np.float64).tiny)
             if sub.any():
                 status = np.where(sub, np.uint16(RingStatus.SCALE_RANGE), status).astype(np.uint16)
+    return g, k, status
+
+
+def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict | None = None,
+              compiled: bool = False) -> tuple[dict, np.ndarray]:
+    """Every scheme of `recs` on one block of rings; NaN where the ring or the scheme's denominator is degenerate.
+
+    With ``plugins=False`` only the built-ins are evaluated (the others are
+    called serially by :func:`_blocked`, never from worker threads).  With a
+    dict `bounds`, each scheme's rounding bound (:attr:`curvature.kernels.Builtin.bound`; NaN where none
+    is derived) is put there under its name.  A value that is ``+-inf`` where
+    the scheme is defined sets :attr:`RingStatus.OVERFLOW`.  `compiled`: the per-ring quantities by the compiled
+    path (:func:`_geometry`).
+    """
+    g, k, status = _geometry(rings, compiled)
+    out: dict[str, np.ndarray] = {}
+    cache: dict[str, np.ndarray] = {}
+    with np.errstate(all="ignore"):
         for rec in recs:
             if rec.kernel is not None:
                 val = rec.kernel(g, cache)
@@ -210,39 +232,53 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict 
     return out, status
 
 
-def _blocks(m: int):
-    return range(0, m, CHUNK)
+def _blocks(m: int, size: int = CHUNK):
+    return range(0, m, size)
 
 
-def _blocked(rings: np.ndarray, recs: list, n_threads: int | None, bounds: dict | None = None):
-    """Evaluate block by block: the built-ins on threads over blocks, the other schemes serially after them."""
+def _blocked(rings: np.ndarray, recs: list, n_threads: int | None, bounds: dict | None = None,
+             compiled: bool = False):
+    """Evaluate block by block: the built-ins on threads over blocks, the other schemes serially after them.
+
+    `compiled`: the per-ring quantities by the compiled path, in blocks of :data:`JIT_BLOCK` rings (a multiple
+    of :data:`CHUNK`, so that rings are rescaled in the same blocks as on the numpy path).
+    """
     m = rings.shape[0]
+    size = JIT_BLOCK if compiled else CHUNK
     if m <= CHUNK:
-        return _evaluate(rings, recs, bounds=bounds)
+        return _evaluate(rings, recs, bounds=bounds, compiled=compiled)
     values = {r.name: np.empty(m) for r in recs}
     if bounds is not None:
         bounds.update({r.name: np.empty(m) for r in recs})
     status = np.zeros(m, dtype=np.uint16)
 
-    def run(start: int, part: list, plugins: bool) -> None:
-        stop = min(start + CHUNK, m)
+    def run(start: int, part: list, plugins: bool, size: int = CHUNK) -> None:
+        stop = min(start + size, m)
         bnd = None if bounds is None else {}
-        vals, code = _evaluate(rings[start:stop], part, plugins=plugins, bounds=bnd)
+        vals, code = _evaluate(rings[start:stop], part, plugins=plugins, bounds=bnd, compiled=compiled)
         for name, val in vals.items():
             values[name][start:stop] = val
             if bnd is not None:
                 bounds[name][start:stop] = bnd[name]
         status[start:stop] |= code  # the plugins' pass adds its OVERFLOW flags to the built-ins'
 
-    run_blocks(run, [(s, recs, False) for s in _blocks(m)], n_threads)  # the built-ins, threaded
+    run_blocks(run, [(s, recs, False, size) for s in _blocks(m, size)], n_threads)  # the built-ins, threaded
     plugins = [r for r in recs if r.kernel is None]
     for s in _blocks(m) if plugins else ():  # registered functions: serially, never from worker threads
         run(s, plugins, True)
     return values, status
 
 
+def _compiled(m: int, jit_size) -> bool:
+    """Whether a call on `m` rings, part of a computation of `jit_size` items (None: `m`), takes the compiled path."""
+    if jit_size is not None and (isinstance(jit_size, bool) or not isinstance(jit_size, (int, np.integer))
+                                 or jit_size < 0):
+        raise ValueError(f"jit_size: expected None or a non-negative integer, got {jit_size!r:.80}")
+    return _jit.enabled(m if jit_size is None else int(jit_size))
+
+
 def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status: bool = False,
-                   return_bound: bool = False):
+                   return_bound: bool = False, jit_size: int | None = None):
     """Discrete curvature of a batch of one-rings by one or several schemes.
 
     Parameters
@@ -314,6 +350,12 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
         bound`` has no correct digit: at ``l1 = 1e-10`` G2 of a ring of
         ``z = x^2 + 0.3 xy + 2 y^2`` is exactly 0 with a bound of about 1e5,
         while a flat unit hexagon is 0 with a bound of about 1e-14.
+    jit_size : int, optional
+        The size of the whole computation this batch is part of, for the choice of the compiled path
+        (:func:`curvature._jit.enabled`: numba, for at least ``curvature._jit.MIN_SIZE`` items); default
+        ``M``.  A caller that evaluates a large mesh in small batches passes the mesh's vertex count, so
+        that every batch takes the same path.  The values, statuses and bounds are the same on both paths,
+        bit for bit.
 
     Returns
     -------
@@ -337,7 +379,7 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     ------
     ValueError
         If `rings` is not a non-empty numeric ``(M, n, 3)`` array with
-        ``n >= 3``, or `n_threads` is not None or a positive integer.
+        ``n >= 3``, or `n_threads` (`jit_size`) is not None or a positive (non-negative) integer.
     SchemeError
         (a ``ValueError``) for an unknown or unimportable scheme, or a
         registered function that raises or returns anything but ``(M,)``
@@ -354,7 +396,7 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     recs, single = resolve_schemes(scheme)
     arr = as_rings(rings)
     bounds = {} if return_bound else None
-    values, status = _blocked(arr, recs, as_n_threads(n_threads), bounds)
+    values, status = _blocked(arr, recs, as_n_threads(n_threads), bounds, _compiled(arr.shape[0], jit_size))
 
     def pick(d):
         return d[recs[0].name] if single else {r.name: d[r.name] for r in recs}
@@ -363,13 +405,15 @@ def ring_curvature(rings, scheme, *, n_threads: int | None = None, return_status
     return result if len(result) > 1 else result[0]
 
 
-def ring_status(rings) -> np.ndarray:
+def ring_status(rings, *, jit_size: int | None = None) -> np.ndarray:
     """Per-ring degeneracy codes, the mask behind the NaNs of :func:`ring_curvature`.
 
     Parameters
     ----------
     rings : (M, n, 3) float array_like
         As for :func:`ring_curvature`.
+    jit_size : int, optional
+        As for :func:`ring_curvature`: the size of the whole computation, for the choice of the compiled path.
 
     Returns
     -------
@@ -378,9 +422,11 @@ def ring_status(rings) -> np.ndarray:
         ``RingStatus.describe(code)`` turns a code into words.
     """
     arr = as_rings(rings)
+    compiled = _compiled(arr.shape[0], jit_size)
+    size = JIT_BLOCK if compiled else CHUNK
     with np.errstate(all="ignore"):
-        blocks = (arr[s : s + CHUNK] for s in range(0, arr.shape[0], CHUNK))
-        return np.concatenate([_evaluate(b, [])[1] for b in blocks])
+        blocks = (arr[s : s + size] for s in range(0, arr.shape[0], size))
+        return np.concatenate([_geometry(b, compiled)[2] for b in blocks])
 
 
 def _builtin_function(name: str):

@@ -1,14 +1,15 @@
 """The built-in schemes: each one's kernel beside its metadata row.
 
-A kernel is ``kernel(g, cache) -> (M,)`` over the shared :class:`curvature.rings.RingGeometry` ``g`` of a block
-of rings; ``cache`` holds what the kernels of the same block already computed (G5, used by the principal
-curvatures and the discriminant).  :data:`BUILTINS` is the one list of the built-ins, in display order:
-:mod:`curvature.evaluate` registers every row (:class:`curvature.Scheme`, ``builtin=True``) and the registry
-(:mod:`curvature.schemes`) is the source of truth from then on; nothing else lists built-in names.
+A kernel is ``kernel(g, cache) -> (M,)`` over the per-ring quantities ``g`` of a block of rings
+(:class:`curvature.rings.RingQuantities`: a :class:`curvature.rings.RingGeometry`, the numpy reference, or a
+:class:`curvature._rings_jit.CompiledRings`, the compiled path, bit-identical); ``cache`` holds what the kernels
+of the same block already computed (G5, used by the principal curvatures and the discriminant).
+:data:`BUILTINS` is the one list of the built-ins, in display order: :mod:`curvature.evaluate` registers every
+row (:class:`curvature.Scheme`, ``builtin=True``) and the registry (:mod:`curvature.schemes`) is the source of
+truth from then on; nothing else lists built-in names.
 
-The kernels and the rounding bounds read the geometry's corner-major arrays (``g._voronoi_part``, ``g._n``,
-``g._e``: private to :mod:`curvature.rings` and this module, which were one module before), so that every sum
-runs in the same order as before the split: the values are bit-identical.
+The kernels and the rounding bounds read only per-ring ``(M,)`` quantities (``g.defect``, ``g.module``,
+``g.area_voronoi_abs``, ...), so each scheme is one line over them, whichever path computed them.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from .rings import DEFECT_ROUNDING, G5_RTOL, RingGeometry, RingStatus, corner_sum
+from .rings import DEFECT_ROUNDING, G5_RTOL, RingQuantities, RingStatus
 
 __all__ = ["Builtin", "BUILTINS"]
 
@@ -39,7 +40,7 @@ class Builtin:
     name, estimates, signed, start_dependent, label, latex, reference, denominators, default
         As on :class:`curvature.Scheme`.
     kernel : callable
-        ``kernel(g: RingGeometry, cache: dict) -> (M,) float ndarray``.
+        ``kernel(g: RingQuantities, cache: dict) -> (M,) float ndarray``.
     scale_power : int or None
         As on :class:`curvature.Scheme`; None: the default of `estimates` (-2 for K, -1 otherwise).
     bound : callable or None
@@ -61,14 +62,14 @@ class Builtin:
     bound: Callable | None = None
 
 
-def _g5(g: RingGeometry, c: dict):  # Section 5
+def _g5(g: RingQuantities, c: dict):  # Section 5
     if "G5" not in c:
         s_p, a, h = g.module, g.area_g5, g.mean_curvature
         c["G5"] = (g.defect - 2.0 * (s_p - a) * h * h) / (2.0 * a - s_p)
     return c["G5"]
 
 
-def _g5_cyclic(g: RingGeometry, c: dict):
+def _g5_cyclic(g: RingQuantities, c: dict):
     """G5 of Section 5 under the cyclic reading ``phi_{n+1} = phi_1`` (:attr:`RingGeometry.area_g5_cyclic`).
 
     NaN where its own denominator is lost, ``|2A_cyc - S_p| <= G5_RTOL |S_p|`` (the test of
@@ -91,11 +92,10 @@ def _quotient_bound(kernel: Callable, numer: float, denom: Callable, conditioned
     `conditioned`) times the value.  The defect is exact to :data:`DEFECT_ROUNDING` radians, so ``defect / D`` to
     ``DEFECT_ROUNDING / |D|`` plus the rounding of ``D``."""
 
-    def bound(g: RingGeometry, c: dict) -> np.ndarray:
+    def bound(g: RingQuantities, c: dict) -> np.ndarray:
         d = denom(g)
-        n = g._n
-        cond = corner_sum(np.abs(g._voronoi_part)) / np.abs(d) if conditioned else 1.0
-        return numer * DEFECT_ROUNDING / np.abs(d) + (n + 4) * np.finfo(np.float64).eps * cond * np.abs(kernel(g, c))
+        cond = g.area_voronoi_abs / np.abs(d) if conditioned else 1.0
+        return numer * DEFECT_ROUNDING / np.abs(d) + (g.n + 4) * np.finfo(np.float64).eps * cond * np.abs(kernel(g, c))
 
     return bound
 
@@ -160,7 +160,7 @@ BUILTINS: tuple[Builtin, ...] = (
     Builtin("discriminant", lambda g, c: g.mean_curvature**2 - _g5(g, c), None, "H1^2 - G5 (before the clamp)",
             r"H_1^2 - K^{(5)}", PAPER, signed=False, scale_power=-2, start_dependent=True, denominators=VOR | G5_DEN),
     Builtin("defect", lambda g, c: g.defect, None, "angular defect (integrated, radians)", r"2\pi - \sum\gamma_i",
-            PAPER, scale_power=0, bound=lambda g, c: np.full(g._e.shape[2], DEFECT_ROUNDING)),
+            PAPER, scale_power=0, bound=lambda g, c: np.full(g.defect.shape, DEFECT_ROUNDING)),
     Builtin("area_voronoi", lambda g, c: g.area_voronoi, None, "circumcentric Voronoi area S_p", r"S_p", PAPER,
             signed=False, scale_power=2),
     Builtin("area_mixed", lambda g, c: g.area_mixed, None, "mixed Voronoi area", r"A_{\mathrm{mixed}}", PAPER,

@@ -53,6 +53,7 @@ from ._validate import as_rings
 __all__ = [
     "RingStatus",
     "RingGeometry",
+    "RingQuantities",
     "DEGENERATE_SIN",
     "AREA_RTOL",
     "DEFECT_ROUNDING",
@@ -164,7 +165,32 @@ def corner_sum(a: np.ndarray) -> np.ndarray:
     return s
 
 
-class RingGeometry:
+class RingQuantities:
+    """The per-ring quantities the scheme kernels are written in, and those derived from them, (M,) each.
+
+    Subclasses provide ``defect``, ``area``, ``module``, ``area_k3``, ``area_voronoi``, ``area_mixed``,
+    ``area_g5``, ``area_g5_cyclic``, ``orientation``, ``_laplacian_norm``, ``area_voronoi_abs``, ``status``
+    and ``n`` (the valence): :class:`RingGeometry` from its corners with numpy (the reference), and
+    :class:`curvature._rings_jit.CompiledRings` by one compiled loop (the same values, bit for bit).  The
+    kernels of :mod:`curvature.kernels` read only these, so each scheme's formula is written once.
+    """
+
+    @cached_property
+    def mean_curvature(self):
+        """``H1`` of eq:dism (unsigned), ``|laplacian| / (4 S_p)``, (M,).  Undefined (masked) where ``S_p <= 0``."""
+        return self._laplacian_norm / (4.0 * self.area_voronoi)
+
+    @cached_property
+    def mean_curvature_mixed(self):
+        """Meyer et al.'s mean curvature, ``|laplacian| / (4 A_mixed)`` with the sign of :attr:`orientation`, (M,).
+
+        This is libigl's ``0.5 |M^-1 L V|`` (Voronoi mass matrix, cotangent
+        matrix), signed.
+        """
+        return self.orientation * self._laplacian_norm / (4.0 * self.area_mixed)
+
+
+class RingGeometry(RingQuantities):
     """Shared per-ring quantities of a batch, each computed once, on demand.
 
     Parameters
@@ -198,6 +224,7 @@ class RingGeometry:
             np.ldexp(e[:, :n], -_exponent, out=e[:, :n])
         e[:, n] = e[:, 0]  # wrap-around: p_{n+1} = p_1
         self._n = n
+        self.n = n  # the valence
         self._e = e  # (3, n+1, M)
         self._cur = e[:, :n]  # e_i,     (3, n, M)
         self._nxt = e[:, 1:]  # e_{i+1}, (3, n, M)
@@ -399,6 +426,11 @@ class RingGeometry:
         return corner_sum(self._voronoi_part)
 
     @cached_property
+    def area_voronoi_abs(self):
+        """``sum_i |voronoi part_i|``: the condition scale of :attr:`area_voronoi`'s sum (rounding bounds), (M,)."""
+        return corner_sum(np.abs(self._voronoi_part))
+
+    @cached_property
     def area_mixed(self):
         """Mixed Voronoi area of Meyer et al. 2003 (obtuse triangles: area/2 or area/4), (M,)."""
         tri = 0.5 * self._cross_norm
@@ -440,20 +472,6 @@ class RingGeometry:
         nrm = corner_sum(self._cross.transpose(1, 0, 2))  # (3, M)
         v = self._laplacian
         return -np.sign(nrm[0] * v[0] + nrm[1] * v[1] + nrm[2] * v[2])
-
-    @cached_property
-    def mean_curvature(self):
-        """``H1`` of eq:dism (unsigned), ``|laplacian| / (4 S_p)``, (M,).  Undefined (masked) where ``S_p <= 0``."""
-        return self._laplacian_norm / (4.0 * self.area_voronoi)
-
-    @cached_property
-    def mean_curvature_mixed(self):
-        """Meyer et al.'s mean curvature, ``|laplacian| / (4 A_mixed)`` with the sign of :attr:`orientation`, (M,).
-
-        This is libigl's ``0.5 |M^-1 L V|`` (Voronoi mass matrix, cotangent
-        matrix), signed.
-        """
-        return self.orientation * self._laplacian_norm / (4.0 * self.area_mixed)
 
     @cached_property
     def area_g5(self):
