@@ -53,22 +53,41 @@ _SCALE_RANGE = int(RingStatus.SCALE_RANGE)
 _AREA_ILL = int(RingStatus.AREA_ILL_CONDITIONED)
 _TINY = float(np.finfo(np.float64).tiny)
 
-# scratch rows, (_NSCRATCH, n + 1): coordinates of e_i (wrapped), eta_i^2, eta_i, cos gamma_i, sin gamma_i,
-# cos 2 phi_i (the paper's sum), cos 2 phi_i (cyclic reading)
-_X, _Y, _Z, _ETA2, _ETA, _COS, _SIN, _C2PHI, _C2CYC = range(9)
-_NSCRATCH = 9
+#: Rings per tile: the compiled loop runs corner by corner over a tile of rings, as numpy does over a block, but
+#: on rows short enough to stay in the first-level caches, in loops simple enough to be vectorised across rings.
+TILE = 64
+
+# per-corner scratch rows of a tile, (_NW, n + 1, TILE): coordinates of e_i (row n repeats row 0), eta_i^2, eta_i,
+# sin gamma_i, cos gamma_i, cos 2 phi_i
+_X, _Y, _Z, _ETA2, _ETA, _SIN, _COS, _C2PHI = range(8)
+_NW = 8
+# per-ring scratch rows of a tile, (_NA, TILE): the current corner's quantities, the sums over the corners (from
+# -0.0, so that the first term stays as it is: -0.0 + x is x), the rotation exp(2 i phi), the input tests
+(_CX, _CY, _CZ, _CROSS, _DOT, _D2, _COTA, _COTB, _PART,
+ _GAMMA, _AREA2, _MOD, _K3, _VOR, _VOR_ABS, _MIX, _LX, _LY, _LZ, _NX, _NY, _NZ, _G5S, _G5C,
+ _RE, _IM, _MAG, _FINITE, _TINY_EDGE, _FLAT) = range(30)
+_NA = 30
 
 
 @jit(error_model="numpy")
-def _ring_sums(rings, chunk, lo, hi, out, status, exps, w):  # pragma: no cover - compiled (the tests run it)
+def _ring_sums(rings, chunk, lo, hi, out, status, exps, w, a):  # pragma: no cover - compiled (the tests run it)
     """Per-ring quantities and :class:`RingStatus` codes of `rings` (``(M, n, 3)`` float64, C order).
 
     Writes ``out`` (``(len(ROWS), M)`` float64), ``status`` (``(M,)`` uint16) and ``exps`` (``(M,)`` int64, the
-    exponent ``k`` each ring was scaled by, ``2**-k``; 0 where it was not); ``w`` is scratch, ``(9, n + 1)``.
-    Blocks of `chunk` rings from the start are scaled or not as a whole, as :func:`curvature.evaluate._evaluate`
-    does (every ring to ``[0.5, 1)`` by its exponent, unless each ``max eta_i^2`` of the block is in ``(lo, hi)``).
+    exponent ``k`` each ring was scaled by, ``2**-k``; 0 where it was not); ``w`` (``(8, n + 1, TILE)``) and
+    ``a`` (``(30, TILE)``) are scratch.  Blocks of `chunk` rings from the start are scaled or not as a whole, as
+    :func:`curvature.evaluate._geometry` does (every ring to ``[0.5, 1)`` by its exponent, unless each
+    ``max eta_i^2`` of the block is in ``(lo, hi)``).  Each operation is RingGeometry's, in its order.
     """
     m, n, _ = rings.shape
+    x_, y_, z_, eta2_, eta_, sin_, cos_, c2phi_ = w[_X], w[_Y], w[_Z], w[_ETA2], w[_ETA], w[_SIN], w[_COS], w[_C2PHI]
+    cx_, cy_, cz_, cross_, dot_, d2_, cot_a_, cot_b_, part_ = (a[_CX], a[_CY], a[_CZ], a[_CROSS], a[_DOT], a[_D2],
+                                                               a[_COTA], a[_COTB], a[_PART])
+    gamma_, area2_, mod_, k3_ = a[_GAMMA], a[_AREA2], a[_MOD], a[_K3]
+    vor_, vor_abs_, mix_ = a[_VOR], a[_VOR_ABS], a[_MIX]
+    lx_, ly_, lz_, nx_, ny_, nz_ = a[_LX], a[_LY], a[_LZ], a[_NX], a[_NY], a[_NZ]
+    g5s_, g5c_, re_, im_ = a[_G5S], a[_G5C], a[_RE], a[_IM]
+    mag_, finite_, tiny_edge_, flat_ = a[_MAG], a[_FINITE], a[_TINY_EDGE], a[_FLAT]
     for start in range(0, m, chunk):
         stop = min(start + chunk, m)
         scaled = False  # does the block hold a tiny, huge or non-finite ring?
@@ -83,140 +102,168 @@ def _ring_sums(rings, chunk, lo, hi, out, status, exps, w):  # pragma: no cover 
             if scaled or not above:
                 scaled = True
                 break
-        for r in range(start, stop):
-            # --- coordinates (exactly scaled by 2**-k), the input tests --------------------------------------
-            k = 0
-            mag = 0.0
-            if scaled:  # max |coordinate| (NaN if one is NaN, as numpy's max) = f 2**k, 0.5 <= f < 1
+        for r0 in range(start, stop, TILE):  # a tile of nt rings
+            nt = min(TILE, stop - r0)
+            # coordinates, exactly scaled by 2**-k (k of max |coordinate| = f 2**k, 0.5 <= f < 1)
+            for t in range(nt):
+                r = r0 + t
+                k = 0
+                mag = 0.0
+                if scaled:
+                    for i in range(n):
+                        for c in range(3):
+                            v = abs(rings[r, i, c])
+                            if v > mag or v != v:  # numpy's max: once NaN, stays NaN
+                                mag = v
+                    if math.isfinite(mag):
+                        k = math.frexp(mag)[1]
+                exps[r] = k
+                mag_[t] = mag
+                finite = 1.0
                 for i in range(n):
                     for c in range(3):
-                        a = abs(rings[r, i, c])
-                        if a > mag or a != a:  # once NaN, stays NaN
-                            mag = a
-                if math.isfinite(mag):
-                    k = math.frexp(mag)[1]
-            exps[r] = k
-            finite = True
-            zero = False  # a zero edge in the input, tested exactly: p_i = p or p_{i+1} = p_i
-            for i in range(n):
-                j = (i + 1) % n
-                x, y, z = rings[r, i, 0], rings[r, i, 1], rings[r, i, 2]
-                if x == 0.0 and y == 0.0 and z == 0.0:
-                    zero = True
-                if x == rings[r, j, 0] and y == rings[r, j, 1] and z == rings[r, j, 2]:
-                    zero = True
-                w[_X, i] = math.ldexp(x, -k) if k != 0 else x
-                w[_Y, i] = math.ldexp(y, -k) if k != 0 else y
-                w[_Z, i] = math.ldexp(z, -k) if k != 0 else z
-                finite = finite and math.isfinite(w[_X, i]) and math.isfinite(w[_Y, i]) and math.isfinite(w[_Z, i])
-            w[_X, n], w[_Y, n], w[_Z, n] = w[_X, 0], w[_Y, 0], w[_Z, 0]  # p_{n+1} = p_1
+                        v = math.ldexp(rings[r, i, c], -k) if k != 0 else rings[r, i, c]
+                        w[c, i, t] = v
+                        if not math.isfinite(v):
+                            finite = 0.0
+                for c in range(3):
+                    w[c, n, t] = w[c, 0, t]  # p_{n+1} = p_1
+                finite_[t] = finite
+            for q in range(_GAMMA, _G5C + 1):
+                for t in range(nt):
+                    a[q, t] = -0.0
+            for q in (_TINY_EDGE, _FLAT):
+                for t in range(nt):
+                    a[q, t] = 0.0
             for i in range(n + 1):
-                w[_ETA2, i] = w[_X, i] * w[_X, i] + w[_Y, i] * w[_Y, i] + w[_Z, i] * w[_Z, i]
-                w[_ETA, i] = math.sqrt(w[_ETA2, i])
-            # --- the corners i = triangle p_i p p_{i+1}: sums from -0.0, so that the first term stays as it is
-            tiny = False  # eta_i^2 = 0 or d_i^2 = 0
-            flat = False  # sin(gamma_i) <= DEGENERATE_SIN
-            gamma_sum = area2 = module = k3 = voronoi = mixed = voronoi_abs = -0.0
-            lx = ly = lz = nx = ny = nz = -0.0
+                for t in range(nt):
+                    e2 = x_[i, t] * x_[i, t] + y_[i, t] * y_[i, t] + z_[i, t] * z_[i, t]
+                    eta2_[i, t] = e2  # eta_i^2
+                    eta_[i, t] = math.sqrt(e2)
+            # the corners, triangle p_i p p_{i+1}, one at a time: its quantities, then its terms of the sums
             for i in range(n):
-                x, y, z = w[_X, i], w[_Y, i], w[_Z, i]
-                xn, yn, zn = w[_X, i + 1], w[_Y, i + 1], w[_Z, i + 1]
-                eta2, eta2n = w[_ETA2, i], w[_ETA2, i + 1]
-                eta_eta = w[_ETA, i] * w[_ETA, i + 1]
-                cx = y * zn - z * yn  # e_i x e_{i+1}: twice the oriented area of the triangle
-                cy = z * xn - x * zn
-                cz = x * yn - y * xn
-                cross = math.sqrt(cx * cx + cy * cy + cz * cz)  # |e_i x e_{i+1}|
-                dot = x * xn + y * yn + z * zn  # e_i . e_{i+1}
-                dx, dy, dz = xn - x, yn - y, zn - z
-                d2 = dx * dx + dy * dy + dz * dz  # d_i^2
-                if eta2 == 0.0 or d2 == 0.0:
-                    tiny = True
-                if not cross > DEGENERATE_SIN * eta_eta:
-                    flat = True
-                sin = cross / eta_eta
-                cos = dot / eta_eta
-                w[_SIN, i], w[_COS, i] = sin, cos
-                inv_cross = 1.0 / cross  # the three cotangents' common denominator
-                cot_p = dot * inv_cross  # at p (gamma_i)
-                cot_a = (eta2 - dot) * inv_cross  # at p_i
-                cot_b = (eta2n - dot) * inv_cross  # at p_{i+1}
-                part = (eta2 * cot_b + eta2n * cot_a) * 0.125  # the triangle's circumcentric Voronoi part at p
-                gamma_sum += math.atan2(cross, dot)  # gamma_i
-                area2 += cross
-                module += ((eta2 + eta2n) * cos * -0.5 + eta_eta) / sin  # the i-th term of S_p (eq:k2)
-                k3 += cot_p * d2  # eq:k3
-                voronoi += part
-                voronoi_abs += abs(part)
-                if dot < 0.0:  # mixed area (Meyer et al.): obtuse at p, half the triangle ...
-                    mixed += 0.5 * (0.5 * cross)
-                elif cot_a < 0.0 or cot_b < 0.0:  # ... obtuse at p_i or p_{i+1}: a quarter of it
-                    mixed += 0.25 * (0.5 * cross)
-                else:
-                    mixed += part
-                lx += x * cot_b + xn * cot_a  # cot_b_i e_i + cot_a_i e_{i+1}: the cotangent Laplacian (eq:dism)
-                ly += y * cot_b + yn * cot_a
-                lz += z * cot_b + zn * cot_a
-                nx += cx  # the fan normal
-                ny += cy
-                nz += cz
-            area = 0.5 * area2
-            s_p = 0.25 * module
-            area_k3 = 0.5 * area - 0.125 * k3
-            # --- Section 5's A: cos 2 phi_i by rotations, phi_i = gamma_1 + ... + gamma_i -----------------------
-            re = im = 0.0
+                for t in range(nt):  # e_i x e_{i+1}: twice the oriented area of the triangle
+                    x, y, z = x_[i, t], y_[i, t], z_[i, t]
+                    xn, yn, zn = x_[i + 1, t], y_[i + 1, t], z_[i + 1, t]
+                    cx, cy, cz = y * zn - z * yn, z * xn - x * zn, x * yn - y * xn
+                    cx_[t], cy_[t], cz_[t] = cx, cy, cz
+                    cross_[t] = math.sqrt(cx * cx + cy * cy + cz * cz)  # |e_i x e_{i+1}|
+                for t in range(nt):
+                    x, y, z = x_[i, t], y_[i, t], z_[i, t]
+                    xn, yn, zn = x_[i + 1, t], y_[i + 1, t], z_[i + 1, t]
+                    dot = x * xn + y * yn + z * zn  # e_i . e_{i+1}
+                    dx, dy, dz = xn - x, yn - y, zn - z
+                    d2_[t] = dx * dx + dy * dy + dz * dz  # d_i^2
+                    eta_eta = eta_[i, t] * eta_[i + 1, t]
+                    dot_[t] = dot
+                    sin_[i, t] = cross_[t] / eta_eta  # sin gamma_i
+                    cos_[i, t] = dot / eta_eta  # cos gamma_i
+                for t in range(nt):  # the cotangents share the denominator |e_i x e_{i+1}|
+                    inv_cross = 1.0 / cross_[t]
+                    dot, eta2, eta2n = dot_[t], eta2_[i, t], eta2_[i + 1, t]
+                    cot_a = (eta2 - dot) * inv_cross  # at p_i
+                    cot_b = (eta2n - dot) * inv_cross  # at p_{i+1}
+                    cot_a_[t], cot_b_[t] = cot_a, cot_b
+                    part_[t] = (eta2 * cot_b + eta2n * cot_a) * 0.125  # the circumcentric Voronoi part at p
+                    k3_[t] += dot * inv_cross * d2_[t]  # cot(gamma_i) d_i^2, eq:k3
+                for t in range(nt):
+                    cross, part = cross_[t], part_[t]
+                    area2_[t] += cross
+                    vor_[t] += part
+                    vor_abs_[t] += abs(part)
+                    # mixed area (Meyer et al.): half the triangle if obtuse at p, a quarter if obtuse at p_i, p_{i+1}
+                    quarter = (cot_a_[t] < 0.0) | (cot_b_[t] < 0.0)
+                    mix_[t] += 0.5 * (0.5 * cross) if dot_[t] < 0.0 else (0.25 * (0.5 * cross) if quarter else part)
+                for t in range(nt):  # the i-th term of S_p (eq:k2)
+                    mod_[t] += ((eta2_[i, t] + eta2_[i + 1, t]) * cos_[i, t] * -0.5
+                                   + eta_[i, t] * eta_[i + 1, t]) / sin_[i, t]
+                for t in range(nt):  # cot_b_i e_i + cot_a_i e_{i+1}: the Laplacian of eq:dism
+                    lx_[t] += x_[i, t] * cot_b_[t] + x_[i + 1, t] * cot_a_[t]
+                    ly_[t] += y_[i, t] * cot_b_[t] + y_[i + 1, t] * cot_a_[t]
+                    lz_[t] += z_[i, t] * cot_b_[t] + z_[i + 1, t] * cot_a_[t]
+                for t in range(nt):  # the fan normal
+                    nx_[t] += cx_[t]
+                    ny_[t] += cy_[t]
+                    nz_[t] += cz_[t]
+                for t in range(nt):
+                    tiny_edge_[t] += 1.0 if (eta2_[i, t] == 0.0) | (d2_[t] == 0.0) else 0.0
+                    flat_[t] += 0.0 if cross_[t] > DEGENERATE_SIN * eta_[i, t] * eta_[i + 1, t] else 1.0
+                for t in range(nt):
+                    gamma_[t] += math.atan2(cross_[t], dot_[t])  # gamma_i
+            # Section 5's A: cos 2 phi_i by rotations by 2 gamma_j, phi_i = gamma_1 + ... + gamma_i
             for i in range(n + 1):
-                j = i % n  # gamma_{n+1} = gamma_1
-                c, s = w[_COS, j], w[_SIN, j]
-                c2 = (c - s) * (c + s)  # cos 2 gamma_j
-                s2 = 2.0 * s * c  # sin 2 gamma_j
-                if i == 0:
-                    re, im = c2, s2
+                j = i if i < n else 0  # gamma_{n+1} = gamma_1
+                for t in range(nt):
+                    c, s = cos_[j, t], sin_[j, t]
+                    c2 = (c - s) * (c + s)  # cos 2 gamma_j
+                    s2 = 2.0 * s * c  # sin 2 gamma_j
+                    re, im = re_[t], im_[t]
+                    if i > 0:
+                        c2, s2 = re * c2 - im * s2, re * s2 + im * c2
+                    re_[t], im_[t] = c2, s2
+                    c2phi_[i, t] = c2
+            # the n terms of A (before its factor 1/4), then (step n) the cyclic reading phi_{n+1} = phi_1, whose
+            # sum differs in its last term only: the first n - 1 terms plus that term with row n = row 0
+            for step in range(n + 1):
+                i = min(step, n - 1)
+                if step == n - 1:
+                    for t in range(nt):
+                        g5c_[t] = g5s_[t]
+                if step == n:
+                    for t in range(nt):
+                        c2phi_[n, t] = c2phi_[0, t]
+                acc = g5s_ if step < n else g5c_
+                for t in range(nt):
+                    c2a, c2b = c2phi_[i, t], c2phi_[i + 1, t]
+                    b = ((1.0 - c2a) * 0.5 * eta2_[i, t] + (1.0 - c2b) * 0.5 * eta2_[i + 1, t]) * cos_[i, t] * -0.25
+                    acc[t] += ((1.0 - c2a * c2b) * (eta_[i, t] * eta_[i + 1, t]) * 0.5 + b) / sin_[i, t]
+            # per ring: the quantities and the status, as RingGeometry.status
+            for t in range(nt):
+                r = r0 + t
+                area = 0.5 * area2_[t]
+                s_p = 0.25 * mod_[t]
+                area_k3 = 0.5 * area - 0.125 * k3_[t]
+                voronoi, mixed = vor_[t], mix_[t]
+                area_g5 = 0.25 * g5s_[t]
+                lx, ly, lz = lx_[t], ly_[t], lz_[t]
+                o = nx_[t] * lx + ny_[t] * ly + nz_[t] * lz
+                out[_DEFECT, r] = TWO_PI - gamma_[t]
+                out[_AREA, r] = area
+                out[_MODULE, r] = s_p
+                out[_AREA_K3, r] = area_k3
+                out[_VORONOI, r] = voronoi
+                out[_MIXED, r] = mixed
+                out[_G5, r] = area_g5
+                out[_G5_CYCLIC, r] = 0.25 * g5c_[t]
+                out[_LAP_NORM, r] = math.sqrt(lx * lx + ly * ly + lz * lz)
+                out[_ORIENT, r] = -1.0 if o > 0.0 else (1.0 if o < 0.0 else (-0.0 if o == 0.0 else o))  # -sign(o)
+                out[_VORONOI_ABS, r] = vor_abs_[t]
+                code = 0
+                if finite_[t] == 0.0:
+                    code = _NONFINITE
+                elif tiny_edge_[t] != 0.0:  # eta_i^2 = 0 or d_i^2 = 0: a zero edge in the input, tested exactly?
+                    code = _SCALE_RANGE
+                    for i in range(n):
+                        j = i + 1 if i + 1 < n else 0
+                        if (rings[r, i, 0] == 0.0 and rings[r, i, 1] == 0.0 and rings[r, i, 2] == 0.0) or (
+                                rings[r, i, 0] == rings[r, j, 0] and rings[r, i, 1] == rings[r, j, 1]
+                                and rings[r, i, 2] == rings[r, j, 2]):
+                            code = _ZERO_EDGE
+                elif flat_[t] != 0.0:
+                    code = _DEGENERATE_TRIANGLE
                 else:
-                    re, im = re * c2 - im * s2, re * s2 + im * c2
-                w[_C2PHI, i] = re
-                w[_C2CYC, i] = re
-            w[_C2CYC, n] = w[_C2CYC, 0]  # the cyclic reading phi_{n+1} = phi_1
-            for row in (_C2PHI, _C2CYC):
-                t_sum = -0.0
-                for i in range(n):
-                    c2a, c2b = w[row, i], w[row, i + 1]
-                    sa = (1.0 - c2a) * 0.5 * w[_ETA2, i]  # eta_i^2 sin^2 phi_i
-                    sb = (1.0 - c2b) * 0.5 * w[_ETA2, i + 1]
-                    b = (sa + sb) * w[_COS, i] * -0.25
-                    t_sum += ((1.0 - c2a * c2b) * (w[_ETA, i] * w[_ETA, i + 1]) * 0.5 + b) / w[_SIN, i]
-                out[_G5 if row == _C2PHI else _G5_CYCLIC, r] = 0.25 * t_sum
-            lap_norm = math.sqrt(lx * lx + ly * ly + lz * lz)
-            o = nx * lx + ny * ly + nz * lz
-            out[_DEFECT, r] = TWO_PI - gamma_sum
-            out[_AREA, r] = area
-            out[_MODULE, r] = s_p
-            out[_AREA_K3, r] = area_k3
-            out[_VORONOI, r] = voronoi
-            out[_MIXED, r] = mixed
-            out[_LAP_NORM, r] = lap_norm
-            out[_ORIENT, r] = -1.0 if o > 0.0 else (1.0 if o < 0.0 else (-0.0 if o == 0.0 else o))  # -sign
-            out[_VORONOI_ABS, r] = voronoi_abs
-            # --- the status, as RingGeometry.status ----------------------------------------------------------
-            code = 0
-            if not finite:
-                code = _NONFINITE
-            elif tiny:
-                code = _ZERO_EDGE if zero else _SCALE_RANGE
-            elif flat:
-                code = _DEGENERATE_TRIANGLE
-            else:
-                if s_p <= 0 or voronoi <= 0 or area_k3 <= 0:
-                    code |= _NONPOSITIVE_AREA
-                if mixed <= 0:
-                    code |= _NONPOSITIVE_MIXED_AREA
-                if abs(2.0 * out[_G5, r] - s_p) <= G5_RTOL * abs(s_p):
-                    code |= _G5_ILL
-                if s_p > 0 and (s_p >= area / AREA_RTOL or s_p <= AREA_RTOL * area):
-                    code |= _AREA_ILL
-            if scaled and mag > 0.0 and mag < _TINY:  # every coordinate subnormal: its digits are lost
-                code = _SCALE_RANGE
-            status[r] = code
+                    if s_p <= 0 or voronoi <= 0 or area_k3 <= 0:
+                        code |= _NONPOSITIVE_AREA
+                    if mixed <= 0:
+                        code |= _NONPOSITIVE_MIXED_AREA
+                    if abs(2.0 * area_g5 - s_p) <= G5_RTOL * abs(s_p):
+                        code |= _G5_ILL
+                    if s_p > 0 and (s_p >= area / AREA_RTOL or s_p <= AREA_RTOL * area):
+                        code |= _AREA_ILL
+                mag = mag_[t]
+                if scaled and mag > 0.0 and mag < _TINY:  # every coordinate subnormal: its digits are lost
+                    code = _SCALE_RANGE
+                status[r] = code
 
 
 class CompiledRings(RingQuantities):
@@ -253,7 +300,7 @@ class CompiledRings(RingQuantities):
         self.status = np.empty(m, dtype=np.uint16)
         exps = np.empty(m, dtype=np.int64)
         _ring_sums(rings, chunk, float(safe[0]), float(safe[1]), out, self.status, exps,
-                   np.empty((_NSCRATCH, n + 1)))
+                   np.empty((_NW, n + 1, TILE)), np.empty((_NA, TILE)))
         for name, row in zip(ROWS, out):
             setattr(self, name, row)
         self.exponent = exps if exps.any() else None

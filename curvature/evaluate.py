@@ -187,8 +187,19 @@ def _geometry(rings: np.ndarray, compiled: bool):
     return g, k, status
 
 
+def _store(out: dict, name: str, val: np.ndarray, mask: np.ndarray | None) -> None:
+    """``out[name] = val`` with NaN where `mask` (None: nowhere); into the array ``out[name]`` if it holds one."""
+    dst = out.get(name)
+    if dst is None:
+        out[name] = val if mask is None else np.where(mask, np.nan, val)
+    else:
+        np.copyto(dst, val)
+        if mask is not None:
+            dst[mask] = np.nan
+
+
 def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict | None = None,
-              compiled: bool = False) -> tuple[dict, np.ndarray]:
+              compiled: bool = False, dest: dict | None = None) -> tuple[dict, np.ndarray]:
     """Every scheme of `recs` on one block of rings; NaN where the ring or the scheme's denominator is degenerate.
 
     With ``plugins=False`` only the built-ins are evaluated (the others are
@@ -196,11 +207,13 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict 
     dict `bounds`, each scheme's rounding bound (:attr:`curvature.kernels.Builtin.bound`; NaN where none
     is derived) is put there under its name.  A value that is ``+-inf`` where
     the scheme is defined sets :attr:`RingStatus.OVERFLOW`.  `compiled`: the per-ring quantities by the compiled
-    path (:func:`_geometry`).
+    path (:func:`_geometry`).  `dest`: arrays (by scheme name, and in `bounds`) to write the values into, returned
+    as the values.
     """
     g, k, status = _geometry(rings, compiled)
-    out: dict[str, np.ndarray] = {}
+    out: dict[str, np.ndarray] = {} if dest is None else dest
     cache: dict[str, np.ndarray] = {}
+    masks: dict[int, np.ndarray | None] = {}  # by the status bits that make a scheme NaN: where, None if nowhere
     with np.errstate(all="ignore"):
         for rec in recs:
             if rec.kernel is not None:
@@ -222,13 +235,18 @@ def _evaluate(rings: np.ndarray, recs: list, plugins: bool = True, bounds: dict 
             if k is not None and rec.scale_power:  # undo the exact per-ring scaling by 2**-k
                 val = np.ldexp(val, rec.scale_power * k)
                 bnd = None if bnd is None else np.ldexp(bnd, rec.scale_power * k)
-            mask = (status & (int(DEGENERACY) | rec.denominators)) != 0
-            over = np.isinf(val) & ~mask
-            if over.any():
+            bits = int(DEGENERACY) | rec.denominators  # never OVERFLOW: the masks stay valid as it is set
+            if bits not in masks:
+                mask = (status & bits) != 0
+                masks[bits] = mask if mask.any() else None
+            mask = masks[bits]
+            inf = np.isinf(val)
+            if inf.any():
+                over = inf if mask is None else inf & ~mask
                 status = status | (over * np.uint16(RingStatus.OVERFLOW))
-            out[rec.name] = np.where(mask, np.nan, val) if mask.any() else val
+            _store(out, rec.name, val, mask)
             if bnd is not None:
-                bounds[rec.name] = np.where(mask, np.nan, bnd)
+                _store(bounds, rec.name, bnd, mask)
     return out, status
 
 
@@ -254,12 +272,9 @@ def _blocked(rings: np.ndarray, recs: list, n_threads: int | None, bounds: dict 
 
     def run(start: int, part: list, plugins: bool, size: int = CHUNK) -> None:
         stop = min(start + size, m)
-        bnd = None if bounds is None else {}
-        vals, code = _evaluate(rings[start:stop], part, plugins=plugins, bounds=bnd, compiled=compiled)
-        for name, val in vals.items():
-            values[name][start:stop] = val
-            if bnd is not None:
-                bounds[name][start:stop] = bnd[name]
+        bnd = None if bounds is None else {r.name: bounds[r.name][start:stop] for r in part}
+        _, code = _evaluate(rings[start:stop], part, plugins=plugins, bounds=bnd, compiled=compiled,
+                            dest={r.name: values[r.name][start:stop] for r in part})
         status[start:stop] |= code  # the plugins' pass adds its OVERFLOW flags to the built-ins'
 
     run_blocks(run, [(s, recs, False, size) for s in _blocks(m, size)], n_threads)  # the built-ins, threaded
