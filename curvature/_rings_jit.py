@@ -65,7 +65,7 @@ _NW = 8
 # -0.0, so that the first term stays as it is: -0.0 + x is x), the rotation exp(2 i phi), the input tests
 (_CX, _CY, _CZ, _CROSS, _DOT, _D2, _COTA, _COTB, _PART,
  _GAMMA, _AREA2, _MOD, _K3, _VOR, _VOR_ABS, _MIX, _LX, _LY, _LZ, _NX, _NY, _NZ, _G5S, _G5C,
- _RE, _IM, _MAG, _FINITE, _TINY_EDGE, _FLAT) = range(30)
+ _RE, _IM, _MAG, _NOT_FINITE, _TINY_EDGE, _FLAT) = range(30)
 _NA = 30
 
 
@@ -87,7 +87,7 @@ def _ring_sums(rings, chunk, lo, hi, out, status, exps, w, a):  # pragma: no cov
     vor_, vor_abs_, mix_ = a[_VOR], a[_VOR_ABS], a[_MIX]
     lx_, ly_, lz_, nx_, ny_, nz_ = a[_LX], a[_LY], a[_LZ], a[_NX], a[_NY], a[_NZ]
     g5s_, g5c_, re_, im_ = a[_G5S], a[_G5C], a[_RE], a[_IM]
-    mag_, finite_, tiny_edge_, flat_ = a[_MAG], a[_FINITE], a[_TINY_EDGE], a[_FLAT]
+    mag_, not_finite_, tiny_edge_, flat_ = a[_MAG], a[_NOT_FINITE], a[_TINY_EDGE], a[_FLAT]
     for start in range(0, m, chunk):
         stop = min(start + chunk, m)
         scaled = False  # does the block hold a tiny, huge or non-finite ring?
@@ -104,35 +104,35 @@ def _ring_sums(rings, chunk, lo, hi, out, status, exps, w, a):  # pragma: no cov
                 break
         for r0 in range(start, stop, TILE):  # a tile of nt rings
             nt = min(TILE, stop - r0)
-            # coordinates, exactly scaled by 2**-k (k of max |coordinate| = f 2**k, 0.5 <= f < 1)
+            # coordinates, exactly scaled by 2**-k where the chunk is scaled (k of max |coordinate| = f 2**k,
+            # 0.5 <= f < 1); p_{n+1} = p_1
+            for i in range(n + 1):
+                for c in range(3):
+                    row = w[c, i]
+                    for t in range(nt):
+                        row[t] = rings[r0 + t, i if i < n else 0, c]
             for t in range(nt):
-                r = r0 + t
-                k = 0
-                mag = 0.0
-                if scaled:
+                exps[r0 + t] = 0
+                mag_[t] = 0.0
+            if scaled:
+                for t in range(nt):
+                    mag = 0.0
                     for i in range(n):
                         for c in range(3):
-                            v = abs(rings[r, i, c])
+                            v = abs(w[c, i, t])
                             if v > mag or v != v:  # numpy's max: once NaN, stays NaN
                                 mag = v
+                    mag_[t] = mag
                     if math.isfinite(mag):
                         k = math.frexp(mag)[1]
-                exps[r] = k
-                mag_[t] = mag
-                finite = 1.0
-                for i in range(n):
-                    for c in range(3):
-                        v = math.ldexp(rings[r, i, c], -k) if k != 0 else rings[r, i, c]
-                        w[c, i, t] = v
-                        if not math.isfinite(v):
-                            finite = 0.0
-                for c in range(3):
-                    w[c, n, t] = w[c, 0, t]  # p_{n+1} = p_1
-                finite_[t] = finite
+                        exps[r0 + t] = k
+                        for i in range(n + 1):
+                            for c in range(3):
+                                w[c, i, t] = math.ldexp(w[c, i, t], -k)
             for q in range(_GAMMA, _G5C + 1):
                 for t in range(nt):
                     a[q, t] = -0.0
-            for q in (_TINY_EDGE, _FLAT):
+            for q in (_NOT_FINITE, _TINY_EDGE, _FLAT):
                 for t in range(nt):
                     a[q, t] = 0.0
             for i in range(n + 1):
@@ -140,6 +140,11 @@ def _ring_sums(rings, chunk, lo, hi, out, status, exps, w, a):  # pragma: no cov
                     e2 = x_[i, t] * x_[i, t] + y_[i, t] * y_[i, t] + z_[i, t] * z_[i, t]
                     eta2_[i, t] = e2  # eta_i^2
                     eta_[i, t] = math.sqrt(e2)
+            # a ring has a non-finite coordinate iff an eta_i^2 is not finite: a NaN or inf coordinate makes its
+            # sum of squares NaN or inf, and a finite ring's eta_i^2 is < hi (unscaled chunk) or <= 3 (scaled)
+            for i in range(n):
+                for t in range(nt):
+                    not_finite_[t] += 0.0 if eta2_[i, t] < math.inf else 1.0  # the count of non-finite eta_i^2
             # the corners, triangle p_i p p_{i+1}, one at a time: its quantities, then its terms of the sums
             for i in range(n):
                 for t in range(nt):  # e_i x e_{i+1}: twice the oriented area of the triangle
@@ -217,29 +222,29 @@ def _ring_sums(rings, chunk, lo, hi, out, status, exps, w, a):  # pragma: no cov
                     c2a, c2b = c2phi_[i, t], c2phi_[i + 1, t]
                     b = ((1.0 - c2a) * 0.5 * eta2_[i, t] + (1.0 - c2b) * 0.5 * eta2_[i + 1, t]) * cos_[i, t] * -0.25
                     acc[t] += ((1.0 - c2a * c2b) * (eta_[i, t] * eta_[i + 1, t]) * 0.5 + b) / sin_[i, t]
-            # per ring: the quantities and the status, as RingGeometry.status
+            # per ring: the quantities, then the status, as RingGeometry.status
             for t in range(nt):
                 r = r0 + t
                 area = 0.5 * area2_[t]
                 s_p = 0.25 * mod_[t]
-                area_k3 = 0.5 * area - 0.125 * k3_[t]
-                voronoi, mixed = vor_[t], mix_[t]
-                area_g5 = 0.25 * g5s_[t]
                 lx, ly, lz = lx_[t], ly_[t], lz_[t]
                 o = nx_[t] * lx + ny_[t] * ly + nz_[t] * lz
                 out[_DEFECT, r] = TWO_PI - gamma_[t]
                 out[_AREA, r] = area
                 out[_MODULE, r] = s_p
-                out[_AREA_K3, r] = area_k3
-                out[_VORONOI, r] = voronoi
-                out[_MIXED, r] = mixed
-                out[_G5, r] = area_g5
+                out[_AREA_K3, r] = 0.5 * area - 0.125 * k3_[t]
+                out[_VORONOI, r] = vor_[t]
+                out[_MIXED, r] = mix_[t]
+                out[_G5, r] = 0.25 * g5s_[t]
                 out[_G5_CYCLIC, r] = 0.25 * g5c_[t]
                 out[_LAP_NORM, r] = math.sqrt(lx * lx + ly * ly + lz * lz)
                 out[_ORIENT, r] = -1.0 if o > 0.0 else (1.0 if o < 0.0 else (-0.0 if o == 0.0 else o))  # -sign(o)
                 out[_VORONOI_ABS, r] = vor_abs_[t]
+            for t in range(nt):
+                r = r0 + t
+                s_p, area = out[_MODULE, r], out[_AREA, r]
                 code = 0
-                if finite_[t] == 0.0:
+                if not_finite_[t] != 0.0:
                     code = _NONFINITE
                 elif tiny_edge_[t] != 0.0:  # eta_i^2 = 0 or d_i^2 = 0: a zero edge in the input, tested exactly?
                     code = _SCALE_RANGE
@@ -252,11 +257,11 @@ def _ring_sums(rings, chunk, lo, hi, out, status, exps, w, a):  # pragma: no cov
                 elif flat_[t] != 0.0:
                     code = _DEGENERATE_TRIANGLE
                 else:
-                    if s_p <= 0 or voronoi <= 0 or area_k3 <= 0:
+                    if s_p <= 0 or out[_VORONOI, r] <= 0 or out[_AREA_K3, r] <= 0:
                         code |= _NONPOSITIVE_AREA
-                    if mixed <= 0:
+                    if out[_MIXED, r] <= 0:
                         code |= _NONPOSITIVE_MIXED_AREA
-                    if abs(2.0 * area_g5 - s_p) <= G5_RTOL * abs(s_p):
+                    if abs(2.0 * out[_G5, r] - s_p) <= G5_RTOL * abs(s_p):
                         code |= _G5_ILL
                     if s_p > 0 and (s_p >= area / AREA_RTOL or s_p <= AREA_RTOL * area):
                         code |= _AREA_ILL
@@ -293,7 +298,7 @@ class CompiledRings(RingQuantities):
     """
 
     def __init__(self, rings: np.ndarray, chunk: int, safe: tuple[float, float]):
-        rings = np.ascontiguousarray(rings, dtype=np.float64)
+        rings = np.asarray(rings, dtype=np.float64)  # any strides (the mesh path gives a transposed view)
         m, n, _ = rings.shape
         self.n = n
         out = np.empty((_NS, m))
