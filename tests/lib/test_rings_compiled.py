@@ -9,6 +9,11 @@ precision, subnormal rings and values that overflow; in batches longer than a bl
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -77,9 +82,12 @@ def _same_bits(a: np.ndarray, b: np.ndarray, what: str) -> None:
     assert a[~nan].tobytes() == b[~nan].tobytes(), what
 
 
+@pytest.mark.parametrize("layout", ["C", "corner-major"])
 @pytest.mark.parametrize("n", VALENCES)
-def test_every_scheme_bound_and_status_is_bit_identical_on_both_paths(n, monkeypatch):
+def test_every_scheme_bound_and_status_is_bit_identical_on_both_paths(n, layout, monkeypatch):
     rings = _hostile(n)
+    if layout != "C":  # the mesh path's rings: an (M, n, 3) view of an (n, M, 3) array
+        rings = np.ascontiguousarray(rings.transpose(1, 0, 2)).transpose(1, 0, 2)
     (v0, s0, b0), (v1, s1, b1) = _both(
         monkeypatch, lambda: ring_curvature(rings, NAMES, return_status=True, return_bound=True))
     np.testing.assert_array_equal(s0, s1)
@@ -155,3 +163,16 @@ def test_jit_size_chooses_the_path_for_a_small_batch(monkeypatch):
     for bad in (-1, 1.5, True, "10"):
         with pytest.raises(ValueError, match="jit_size"):
             ring_curvature(rings, "G2", jit_size=bad)
+
+
+def test_small_calls_never_import_numba():
+    code = ("import sys, numpy as np, curvature\n"
+            "from curvature.kernels import BUILTINS\n"
+            "rings = curvature.regular_rings(np.array([[1.0, 0.3, 0.5]] * 100), 6, 0.1)\n"
+            "curvature.ring_curvature(rings, [b.name for b in BUILTINS], return_status=True, return_bound=True)\n"
+            "curvature.ring_status(rings)\n"
+            "curvature.vertex_curvature(*curvature.generate.icosphere(3), list(curvature.schemes.DEFAULT_SCHEMES))\n"
+            "assert 'numba' not in sys.modules, 'numba imported'\n")
+    root = Path(__file__).parents[2]
+    env = {k: v for k, v in os.environ.items() if k != "CURVATURE_NUMBA"} | {"PYTHONPATH": str(root)}
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=root, env=env, timeout=120)
