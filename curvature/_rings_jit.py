@@ -1,20 +1,26 @@
-r"""The compiled path of :mod:`curvature.rings`: every per-ring quantity and status of a batch in one loop.
+r"""The compiled path of :mod:`curvature.rings`: every per-ring quantity and status of a batch in one call.
 
 :class:`CompiledRings` has the per-ring attributes of :class:`curvature.rings.RingGeometry` that the kernels of
 :mod:`curvature.kernels` read (``defect``, ``area``, ``module``, ``area_k3``, ``area_voronoi``, ``area_mixed``,
 ``area_g5``, ``area_g5_cyclic``, ``orientation``, ``mean_curvature``, ``mean_curvature_mixed``, ``status``, ...),
-computed by one compiled loop over the rings (:func:`_ring_sums`, numba through :mod:`curvature._jit`) instead of
-numpy's corner-major arrays.  The kernels, masks and scalings of :mod:`curvature.evaluate` then run on them
-unchanged, so each scheme's formula exists once.
+computed by one compiled function (:func:`_ring_sums`, numba through :mod:`curvature._jit`) instead of numpy's
+corner-major arrays.  The kernels, masks and scalings of :mod:`curvature.evaluate` then run on them unchanged, so
+each scheme's formula exists once; what is compiled is the shared part, the per-corner quantities (eta_i,
+gamma_i, the cotangents, the Voronoi parts) and their sums over the corners (the defect, ``A(p)`` of eq:k1,
+``S_p`` of eq:k2, the denominator of eq:k3, the areas, the Laplacian of eq:dism, Section 5's ``A``), and the
+status tests.  It runs corner by corner over tiles of :data:`TILE` rings, as numpy runs over a block, but on rows
+that stay in the first-level cache and in loops that LLVM vectorises across the rings of a tile.
 
-The numpy code of :class:`curvature.rings.RingGeometry` is the reference; the loop repeats each of its
-operations in the same order (same operands, the same association, corners summed left to right like
-:func:`curvature.rings.corner_sum`, no ``fastmath`` so no contraction into fused multiply-adds), and ``+``,
-``*``, ``/`` and ``sqrt`` are correctly rounded in both while ``atan2`` is the same libm function, so the values
-are bit-identical to numpy's (the tests compare both paths bit for bit, ``tests/lib/test_rings_compiled.py``).
+The numpy code of :class:`curvature.rings.RingGeometry` is the reference; the compiled code repeats each of its
+operations on the same operands with the same association, sums the corners left to right like
+:func:`curvature.rings.corner_sum`, and never contracts into fused multiply-adds (no ``fastmath``).  ``+``,
+``*``, ``/`` and ``sqrt`` are correctly rounded in both, and ``atan2`` is the same libm function (numpy calls it
+too on CPUs without AVX-512; with AVX-512 numpy may use its own vectorised ``arctan2``, and the two paths could
+then differ in the last bit of ``gamma_i``), so the values, statuses and bounds are bit-identical to numpy's:
+``tests/lib/test_rings_compiled.py`` compares both paths bit for bit.
 
-Every output is allocated by numpy before the compiled call (the compiled code allocates nothing), so
-``tracemalloc`` sees the memory of this path too.
+Every output and scratch array is allocated by numpy before the compiled call (the compiled code allocates
+nothing), so ``tracemalloc`` sees the memory of this path too.
 """
 
 from __future__ import annotations
@@ -71,7 +77,7 @@ _NA = 30
 
 @jit(error_model="numpy")
 def _ring_sums(rings, chunk, lo, hi, out, status, exps, w, a):  # pragma: no cover - compiled (the tests run it)
-    """Per-ring quantities and :class:`RingStatus` codes of `rings` (``(M, n, 3)`` float64, C order).
+    """Per-ring quantities and :class:`RingStatus` codes of `rings` (``(M, n, 3)`` float64, any strides).
 
     Writes ``out`` (``(len(ROWS), M)`` float64), ``status`` (``(M,)`` uint16) and ``exps`` (``(M,)`` int64, the
     exponent ``k`` each ring was scaled by, ``2**-k``; 0 where it was not); ``w`` (``(8, n + 1, TILE)``) and
