@@ -55,6 +55,7 @@ import warnings
 
 import numpy as np
 
+from . import _jit
 from ._mesh_validate import _warn_duplicate_faces, validate_mesh
 from ._threads import run_blocks
 from ._vertex_status import VertexStatus
@@ -400,23 +401,19 @@ def _splits(cuts: list, n_vertices: int, n_corners: int, n_threads: int) -> list
     return out if len(out) > 1 or n_vertices > 2**rank_bits else []
 
 
-def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = None):
-    """Validate and build the rings: ``(v, f, groups, status)``.
+def _compiled(n_vertices: int) -> bool:
+    """Whether a mesh of `n_vertices` takes the compiled path (:mod:`curvature._topology_jit`) for its rings."""
+    return _jit.enabled(n_vertices)
 
-    ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (n, M))`` (ring ids
-    corner-major, as :func:`_offsets` takes them, int32 when they fit), blocks
-    of at most ``_BLOCK`` vertices (ascending; a valence may span several
-    blocks) with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
-    uint16 holds the topological :class:`VertexStatus` flags.
 
-    Every vertex's wedges are checked locally (:func:`_fans`); a vertex passes
-    iff all its edges have two consistently oriented faces and its faces form
-    one fan.  Only if some referenced vertex fails is the global edge pairing
-    (:class:`_Edges`) built, for the orientation check and the flags.
+def _numpy_fans(f: np.ndarray, valence: np.ndarray, per_valence: np.ndarray, n_threads: int | None):
+    """The numpy path of :func:`_topology`: ``(fans, closed)``, ``fans`` a list of ``(n, vids, ring, ok)``.
+
+    The vertices ordered by valence, the corners sorted by packed keys (:func:`_sorted_corners`), the fans
+    walked in blocks of ``_BLOCK`` vertices of one valence (:func:`_fans`); ``closed`` ``(V,)`` bool says
+    which vertices have one closed fan with two consistent faces per edge.
     """
-    v, f = validate_mesh(vertices, faces)
-    nv = v.shape[0]
-    valence = np.bincount(f.ravel(), minlength=nv)
+    nv = valence.shape[0]
     # Vertices ordered by valence (ascending ids within a valence): the corners of
     # one valence are then one block of the sorted corners, an (M, n) array.
     small = np.uint16 if valence.max() < 2**16 else np.int64  # 16-bit keys: radix sort
@@ -425,7 +422,6 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
         by_valence = by_valence.astype(np.int32)
     rank = np.empty(nv, dtype=np.int64)
     rank[by_valence] = np.arange(nv)
-    per_valence = np.bincount(valence)
     stop_vertex = np.cumsum(per_valence)
     tasks = []  # (n, vertex ids, their corners)
     cuts = []  # (rank, corner) where each task starts
@@ -438,7 +434,7 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
             cuts.append((start, corner))
             corner += vids.shape[0] * n
     wedges = _sorted_corners(f, rank, _splits(cuts, nv, corner, _threads(n_threads, nv)), n_threads)
-    closed = np.zeros(nv, dtype=bool)  # one closed fan with two consistent faces per edge
+    closed = np.zeros(nv, dtype=bool)
 
     def walk(n, vids, corners):
         heads, thirds = wedges(corners)
@@ -446,7 +442,65 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
         closed[vids] = ok
         return n, vids, ring, ok
 
-    fans = _run(walk, tasks, n_threads, nv)
+    return _run(walk, tasks, n_threads, nv), closed
+
+
+def _compiled_fans(f: np.ndarray, valence: np.ndarray, per_valence: np.ndarray, n_threads: int | None):
+    """The compiled path of :func:`_topology`, the same ``(fans, closed)`` as :func:`_numpy_fans`, bit for bit.
+
+    A counting sort of the vertices by valence and of the corners by vertex, then the fan walk in blocks of
+    ``_BLOCK`` ranks on the threads (:mod:`curvature._topology_jit`); one ``(n, vids, ring, ok)`` per valence,
+    ``ring`` ``(n, M)`` a transposed view of the rings written over the sorted heads, and ``ok`` None where
+    every vertex passed.  All arrays are allocated here, with numpy.
+    """
+    from . import _topology_jit as jt
+
+    nv = valence.shape[0]
+    dtype = np.int32 if nv <= 2**31 else np.int64
+    first_rank = np.zeros(per_valence.shape[0], dtype=np.int64)
+    np.cumsum(per_valence[:-1], out=first_rank[1:])
+    first_corner = np.zeros(per_valence.shape[0], dtype=np.int64)
+    np.cumsum(per_valence[:-1] * np.arange(per_valence.shape[0] - 1), out=first_corner[1:])
+    by_valence, cursor = np.empty(nv, dtype=dtype), np.empty(nv, dtype=np.int64)
+    jt.order_vertices(valence, first_rank.copy(), first_corner.copy(), by_valence, cursor)
+    heads, thirds = np.empty(3 * f.shape[0], dtype=dtype), np.empty(3 * f.shape[0], dtype=dtype)
+    jt.scatter_corners(f, cursor, heads, thirds)
+    closed = np.zeros(nv, dtype=bool)
+    top = per_valence.shape[0] - 1
+    tasks = [(r, min(r + _BLOCK, nv)) for r in range(int(per_valence[0]), nv, _BLOCK)]
+    failed = sum(_run(lambda r0, r1: jt.walk_fans(by_valence, cursor, valence, heads, thirds, r0, r1, top, closed),
+                      tasks, n_threads, nv))
+    fans = []
+    for n in np.flatnonzero(per_valence[1:]) + 1:
+        r, c = int(first_rank[n]), int(first_corner[n])
+        m = int(per_valence[n])
+        vids = by_valence[r : r + m]
+        fans.append((int(n), vids, heads[c : c + m * n].reshape(m, n).T, closed[vids] if failed else None))
+    return fans, closed
+
+
+def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = None):
+    """Validate and build the rings: ``(v, f, groups, status)``.
+
+    ``groups`` is a list of ``(n, vertex_ids (M,), ring_ids (n, M))`` (ring ids
+    corner-major, as :func:`_offsets` takes them, int32 when they fit), blocks
+    of vertices of one valence (ascending; a valence may span several
+    blocks) with a closed disk fan of ``n >= 3`` faces; ``status`` ``(V,)``
+    uint16 holds the topological :class:`VertexStatus` flags.  On the compiled
+    path (:func:`_compiled`) the ring ids are transposed views of ``(M, n)``
+    rows, one group per valence; the rings and their starts are the same.
+
+    Every vertex's wedges are checked locally (:func:`_fans`); a vertex passes
+    iff all its edges have two consistently oriented faces and its faces form
+    one fan.  Only if some referenced vertex fails is the global edge pairing
+    (:class:`_Edges`) built, for the orientation check and the flags.
+    """
+    v, f = validate_mesh(vertices, faces)
+    nv = v.shape[0]
+    valence = np.bincount(f.ravel(), minlength=nv)
+    per_valence = np.bincount(valence)
+    compiled = _compiled(nv)
+    fans, closed = (_compiled_fans if compiled else _numpy_fans)(f, valence, per_valence, n_threads)
 
     status = np.zeros(nv, dtype=np.uint16)
     status[valence == 0] |= np.uint8(VertexStatus.UNREFERENCED)
@@ -470,8 +524,9 @@ def _topology(vertices, faces, fix_orientation: bool, n_threads: int | None = No
         status[(status == 0) & (valence > 0) & ~closed] |= np.uint8(VertexStatus.NON_MANIFOLD)
     low = (status == 0) & (valence > 0) & (valence < 3)
     status[low] |= np.uint8(VertexStatus.DEGENERATE | VertexStatus.LOW_VALENCE)
-    groups = [(n, vids[ok], ring[:, ok]) if not ok.all() else (n, vids, ring)
-              for n, vids, ring, ok in fans if n >= 3 and ok.any()]
+    groups = [(n, vids, ring) if ok is None or ok.all() else
+              (n, vids[ok], ring.T[ok].T if compiled else ring[:, ok])  # keep the compiled path's (M, n) rows
+              for n, vids, ring, ok in fans if n >= 3 and (ok is None or ok.any())]
     return v, f, groups, status
 
 
@@ -495,7 +550,7 @@ def gather_rings(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndar
     return out
 
 
-def _offsets(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndarray) -> np.ndarray:
+def _offsets(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndarray, compiled: bool = False) -> np.ndarray:
     """:func:`gather_rings` from corner-major ids: ``rings[m, i] = vertices[ring_ids[i, m]] - vertices[vertex_ids[m]]``.
 
     Parameters
@@ -504,6 +559,9 @@ def _offsets(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndarray)
     vertex_ids : (M,) int ndarray
     ring_ids : (n, M) int ndarray
         Corner-major ring ids (the ``groups`` of :func:`_topology`).
+    compiled : bool
+        Gather with :func:`curvature._topology_jit.gather_offsets` (the groups of the compiled path, whose
+        ``ring_ids.T`` are C-contiguous rows); the same bits.
 
     Returns
     -------
@@ -515,8 +573,14 @@ def _offsets(vertices: np.ndarray, vertex_ids: np.ndarray, ring_ids: np.ndarray)
         :class:`curvature.RingGeometry` copies it (its ``(3, n, M)`` layout is then
         a transpose of a small block, in cache).
     """
-    e = vertices.take(ring_ids, axis=0)  # (n, M, 3)
-    e -= vertices.take(vertex_ids, axis=0)
+    if compiled:
+        from ._topology_jit import gather_offsets
+
+        e = np.empty(ring_ids.shape + (3,))
+        gather_offsets(vertices, vertex_ids, ring_ids.T, e)
+    else:
+        e = vertices.take(ring_ids, axis=0)  # (n, M, 3)
+        e -= vertices.take(vertex_ids, axis=0)
     return e.transpose(1, 0, 2)
 
 

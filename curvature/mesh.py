@@ -23,6 +23,7 @@ from ._measures import check_closed_manifold, euler_characteristic, mean_edge_le
 from ._mesh_objects import split_mesh_args
 from ._mesh_validate import validate_mesh
 from ._topology import (
+    _compiled,
     _eval_tasks,
     _offsets,
     _run,
@@ -135,10 +136,11 @@ def vertex_curvature(vertices, faces=None, scheme=None, *, return_status: bool =
     out = {r.name: np.full(v.shape[0], np.nan) for r in recs}
     bound = {r.name: np.full(v.shape[0], np.nan) for r in recs} if return_bound else None
     ring_level = [r for r in recs if r.level == "ring"]
+    compiled = _compiled(v.shape[0])
 
     def evaluate(vids, ring):
         # mesh-level schemes are not evaluated here; [] still gives the ring status
-        rings = _offsets(v, vids, ring)
+        rings = _offsets(v, vids, ring, compiled)
         vals, st, bnd = ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True,
                                        return_bound=True) if return_bound else (
             *ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True), None)
@@ -186,9 +188,10 @@ def vertex_status(vertices, faces=None, *, fix_orientation: bool = False) -> np.
     """
     vertices, faces, _ = split_mesh_args(vertices, faces, None, function="vertex_status", rest_name=None)
     v, _, groups, status = _topology(vertices, faces, fix_orientation)
+    compiled = _compiled(v.shape[0])
 
     def evaluate(vids, ring):
-        st = ring_status(_offsets(v, vids, ring))
+        st = ring_status(_offsets(v, vids, ring, compiled))
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
 
