@@ -365,10 +365,11 @@ def _eval_tasks(groups: list) -> list:
 
 
 def _threads(n_threads: int | None, n_vertices: int) -> int:
-    """The threads :func:`_run` uses for a mesh of `n_vertices` (`n_threads` None: ``min(2, cpu_count)``)."""
+    """The threads :func:`_run` uses for a mesh of `n_vertices`: `n_threads` (None: 2), at most ``cpu_count``."""
     if n_vertices < _THREADS_FROM:
         return 1
-    return min(2, os.cpu_count() or 1) if n_threads is None else n_threads
+    cpus = os.cpu_count() or 1
+    return min(2, cpus) if n_threads is None else max(1, min(n_threads, cpus))
 
 
 def _run(fn, tasks: list, n_threads: int | None, n_vertices: int) -> list:
@@ -401,9 +402,23 @@ def _splits(cuts: list, n_vertices: int, n_corners: int, n_threads: int) -> list
     return out if len(out) > 1 or n_vertices > 2**rank_bits else []
 
 
+def _bucket_bits(n_vertices: int) -> tuple[int, int]:
+    """``(bits, shift)`` of the compiled path: bits of a vertex id, and of a rank within a bucket of ranks.
+
+    At most 256 buckets up to ``2^23`` vertices; a wedge ``(head, third, rank within its bucket)`` is packed
+    into ``2 bits + shift <= 63`` bits of an int64 (:func:`curvature._topology_jit.partition_corners`).
+    """
+    bits = max(1, int(n_vertices - 1).bit_length())
+    return bits, min(16, max(0, bits - 8))
+
+
 def _compiled(n_vertices: int) -> bool:
-    """Whether a mesh of `n_vertices` takes the compiled path (:mod:`curvature._topology_jit`) for its rings."""
-    return _jit.enabled(n_vertices)
+    """Whether a mesh of `n_vertices` takes the compiled path (:mod:`curvature._topology_jit`) for its rings.
+
+    :func:`curvature._jit.enabled`, for meshes whose packed wedges fit 63 bits (up to ``2^23`` vertices).
+    """
+    bits, shift = _bucket_bits(n_vertices)
+    return 2 * bits + shift <= 63 and _jit.enabled(n_vertices)
 
 
 def _numpy_fans(f: np.ndarray, valence: np.ndarray, per_valence: np.ndarray, n_threads: int | None):
@@ -461,15 +476,35 @@ def _compiled_fans(f: np.ndarray, valence: np.ndarray, per_valence: np.ndarray, 
     np.cumsum(per_valence[:-1], out=first_rank[1:])
     first_corner = np.zeros(per_valence.shape[0], dtype=np.int64)
     np.cumsum(per_valence[:-1] * np.arange(per_valence.shape[0] - 1), out=first_corner[1:])
-    by_valence, cursor = np.empty(nv, dtype=dtype), np.empty(nv, dtype=np.int64)
-    jt.order_vertices(valence, first_rank.copy(), first_corner.copy(), by_valence, cursor)
-    heads, thirds = np.empty(3 * f.shape[0], dtype=dtype), np.empty(3 * f.shape[0], dtype=dtype)
-    jt.scatter_corners(f, cursor, heads, thirds)
+    bits, shift = _bucket_bits(nv)
+    n_buckets = -(-nv // (1 << shift))
+    by_valence, rank = np.empty(nv, dtype=dtype), np.empty(nv, dtype=dtype)
+    bucket_start = np.empty(n_buckets + 1, dtype=np.int64)
+    jt.order_vertices(valence, first_rank.copy(), first_corner.copy(), shift, by_valence, rank, bucket_start)
+    threads = _threads(n_threads, nv)
+    nf = f.shape[0]
+    cuts = [nf * i // threads for i in range(threads + 1)]  # the faces in one part per thread
+    parts = [(i,) for i in range(threads)]
+    if threads > 1:
+        counts = np.zeros((threads, n_buckets), dtype=np.int64)
+        _run(lambda i: jt.count_corners(f, cuts[i], cuts[i + 1], rank, shift, counts[i]), parts, threads, nv)
+        cursors = np.cumsum(counts, axis=0) - counts + bucket_start[:-1]  # part i after parts < i, in each bucket
+    else:
+        cursors = bucket_start[None, :-1].copy()
+    wedges = np.empty(3 * nf, dtype=np.int64)
+    _run(lambda i: jt.partition_corners(f, cuts[i], cuts[i + 1], rank, bits, shift, cursors[i], wedges), parts,
+         threads, nv)
     closed = np.zeros(nv, dtype=bool)
-    top = per_valence.shape[0] - 1
-    tasks = [(r, min(r + _BLOCK, nv)) for r in range(int(per_valence[0]), nv, _BLOCK)]
-    failed = sum(_run(lambda r0, r1: jt.walk_fans(by_valence, cursor, valence, heads, thirds, r0, r1, top, closed),
-                      tasks, n_threads, nv))
+    heads = np.empty(3 * nf, dtype=dtype)  # the rings, at their vertices' corners
+    per_task = max(1, _BLOCK >> shift)  # buckets per task
+    rows = int(np.diff(bucket_start).max()) + (1 << shift) + 2 * jt._SCAN
+
+    def walk(b0, b1):
+        scratch = np.empty(rows, dtype=np.int64)  # one per task: a bucket's wedges, in cache
+        return jt.walk_fans(by_valence, valence, bits, shift, bucket_start, b0, b1, wedges, scratch, heads, closed)
+
+    failed = sum(_run(walk, [(b, min(b + per_task, n_buckets)) for b in range(0, n_buckets, per_task)],
+                      n_threads, nv))
     fans = []
     for n in np.flatnonzero(per_valence[1:]) + 1:
         r, c = int(first_rank[n]), int(first_corner[n])

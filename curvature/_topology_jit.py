@@ -28,7 +28,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["order_vertices", "scatter_corners", "walk_fans", "gather_offsets"]
+__all__ = ["order_vertices", "count_corners", "partition_corners", "walk_fans", "gather_offsets"]
 
 #: Fans of up to this many wedges are walked by linear scans; larger ones are sorted first (a scan per step
 #: would cost ``n^2``).
@@ -36,8 +36,8 @@ _SCAN = 32
 
 
 @jit()
-def order_vertices(valence, first_rank, first_corner, by_valence, cursor):  # pragma: no cover - compiled
-    """Counting sort of the vertices by valence.
+def order_vertices(valence, first_rank, first_corner, shift, by_valence, rank, bucket_start):  # pragma: no cover
+    """Counting sort of the vertices by valence, and where each bucket of ``2 ** shift`` ranks starts.
 
     Parameters
     ----------
@@ -45,71 +45,103 @@ def order_vertices(valence, first_rank, first_corner, by_valence, cursor):  # pr
     first_rank, first_corner : (N + 1,) int64 ndarray
         The first rank and the first corner of each valence (exclusive prefix sums of the counts of each valence
         and of the corners they hold); used as cursors, so overwritten.
+    shift : int
     by_valence : (V,) int32 or int64 ndarray, out
         The vertices by valence, ascending ids within a valence.
-    cursor : (V,) int64 ndarray, out
-        Each vertex's first corner in that order.
+    rank : (V,) int32 or int64 ndarray, out
+        Its inverse: each vertex's rank.
+    bucket_start : (B + 1,) int64 ndarray, out
+        The first corner of the ranks ``b * 2 ** shift`` (``B = ceil(V / 2 ** shift)``), then the corner count.
     """
+    mask = (1 << shift) - 1
     for p in range(valence.shape[0]):
         n = valence[p]
         r = first_rank[n]
         first_rank[n] = r + 1
         by_valence[r] = p
-        cursor[p] = first_corner[n]
+        rank[p] = r
+        if r & mask == 0:
+            bucket_start[r >> shift] = first_corner[n]
         first_corner[n] += n
+    bucket_start[-1] = first_corner[-1]
 
 
 @jit()
-def scatter_corners(faces, cursor, heads, thirds):  # pragma: no cover - compiled
-    """Write every corner's wedge at its vertex's next slot: a counting sort of the corners by vertex.
+def count_corners(faces, f0, f1, rank, shift, counts):  # pragma: no cover - compiled
+    """``counts[b]`` += the corners of faces ``f0 .. f1 - 1`` whose vertex's rank is in bucket ``b``."""
+    for f in range(f0, f1):
+        for k in range(3):
+            counts[rank[faces[f, k]] >> shift] += 1
 
-    Corner ``k`` of face ``f`` sits at ``faces[f, k]``; its wedge runs from its head ``faces[f, k + 1]`` to its
-    third vertex ``faces[f, k + 2]``.
+
+@jit()
+def partition_corners(faces, f0, f1, rank, bits, shift, bucket_cursor, wedges):  # pragma: no cover - compiled
+    """Write the wedges of the corners of faces ``f0 .. f1 - 1`` in the buckets of their vertices' ranks.
+
+    The first pass of a counting sort of the corners by vertex.  Corner ``k`` of face ``f`` sits at
+    ``p = faces[f, k]``; its wedge runs from its head ``faces[f, k + 1]`` to its third vertex
+    ``faces[f, k + 2]``.  A bucket holds the corners of ``2 ** shift`` consecutive ranks, in the range they take
+    in the sorted order; writing to a few hundred buckets in turn stays in cache, where writing each corner at
+    its final place would miss the cache at nearly every corner.
 
     Parameters
     ----------
     faces : (F, 3) int64 ndarray
-    cursor : (V,) int64 ndarray
-        Each vertex's first corner (:func:`order_vertices`); advanced, so each vertex's corners end at its
-        cursor afterwards.
-    heads, thirds : (3 F,) int32 or int64 ndarray, out
+    f0, f1 : int
+    rank : (V,) int ndarray
+    bits, shift : int
+        Bits of a vertex id, and of a rank within a bucket (``2 bits + shift <= 63``).
+    bucket_cursor : (B,) int64 ndarray
+        Where these faces' corners of each bucket go; advanced.
+    wedges : (3 F,) int64 ndarray, out
+        ``head << (bits + shift) | third << shift | (rank within the bucket)``.
     """
-    for f in range(faces.shape[0]):
+    mask = (1 << shift) - 1
+    sh_head = bits + shift
+    for f in range(f0, f1):
         a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
-        i = cursor[a]
-        heads[i], thirds[i] = b, c
-        cursor[a] = i + 1
-        i = cursor[b]
-        heads[i], thirds[i] = c, a
-        cursor[b] = i + 1
-        i = cursor[c]
-        heads[i], thirds[i] = a, b
-        cursor[c] = i + 1
+        r = rank[a]
+        i = bucket_cursor[r >> shift]
+        bucket_cursor[r >> shift] = i + 1
+        wedges[i] = (b << sh_head) | (c << shift) | (r & mask)
+        r = rank[b]
+        i = bucket_cursor[r >> shift]
+        bucket_cursor[r >> shift] = i + 1
+        wedges[i] = (c << sh_head) | (a << shift) | (r & mask)
+        r = rank[c]
+        i = bucket_cursor[r >> shift]
+        bucket_cursor[r >> shift] = i + 1
+        wedges[i] = (a << sh_head) | (b << shift) | (r & mask)
 
 
 @jit()
-def walk_fans(by_valence, cursor, valence, heads, thirds, r0, r1, max_valence, closed):  # pragma: no cover - compiled
-    """Walk the fans of the vertices of ranks ``r0 .. r1 - 1``; the heads become their rings.
+def walk_fans(by_valence, valence, bits, shift, bucket_start, b0, b1, wedges, scratch, ring, closed
+              ):  # pragma: no cover - compiled
+    """Sort the corners of buckets ``b0 .. b1 - 1`` by vertex and walk their fans into `ring`.
 
-    A vertex of valence ``n`` passes (``closed``) iff its ``n`` heads are distinct and, from the wedge of the
-    smallest head, following "the wedge whose head is my third vertex" first comes back after exactly ``n``
-    steps: then every neighbour is the head of one wedge and the third vertex of one, and the wedges form one
-    closed fan (the verdict of :func:`curvature._topology._fans`).  Its heads are then overwritten by its ring,
-    the heads in the walk's order: counter-clockwise from the smallest neighbour.
+    In each bucket the wedges are put in rank order (the second pass of the counting sort, within the bucket's
+    range, through `scratch`), then each vertex's fan is walked.  A vertex of valence ``n`` passes (``closed``)
+    iff, from the wedge of its smallest head, following "the wedge whose head is my third vertex" (exactly one
+    at each step) first comes back after exactly ``n`` steps: then its ``n`` heads are distinct, every
+    neighbour is the head of one wedge and the third vertex of one, and the wedges form one closed fan (the
+    verdict of :func:`curvature._topology._fans`).  Its ring is then the heads in the walk's order:
+    counter-clockwise from the smallest neighbour.
 
     Parameters
     ----------
-    by_valence, cursor, valence : (V,) ndarray
-        From :func:`order_vertices` and :func:`scatter_corners` (the corners of vertex ``p`` are
-        ``cursor[p] - valence[p] .. cursor[p] - 1``).
-    heads, thirds : (3 F,) int ndarray
-        From :func:`scatter_corners`; the corners of these vertices are sorted by head in place and the heads
-        of the passing vertices replaced by their rings.
-    r0, r1 : int
-    max_valence : int
-        At least the largest valence of these vertices (the length of a scratch ring).
+    by_valence, valence : (V,) ndarray
+    bits, shift : int
+    bucket_start : (B + 1,) int64 ndarray
+        From :func:`order_vertices`.
+    b0, b1 : int
+    wedges : (3 F,) int64 ndarray
+        From :func:`partition_corners`; the wedges of these buckets are rearranged in place.
+    scratch : (S,) int64 ndarray
+        ``S`` at least the corners of a bucket plus ``2 ** shift + 2 * _SCAN``.
+    ring : (3 F,) int32 or int64 ndarray, out
+        The rings of the passing vertices, each at its vertex's corners.
     closed : (V,) bool ndarray, out
-        Written at the vertices of these ranks.
+        Written at the vertices of these buckets.
 
     Returns
     -------
@@ -117,68 +149,91 @@ def walk_fans(by_valence, cursor, valence, heads, thirds, r0, r1, max_valence, c
         The number of these vertices that do not pass.
     """
     failed = 0
-    ring = np.empty(max(max_valence, 1), dtype=heads.dtype)  # one ring: at most the largest valence
-    nxt = np.empty(_SCAN, dtype=np.int64)
-    for r in range(r0, r1):
-        p = by_valence[r]
-        n = valence[p]
-        s = cursor[p] - n
-        ok = True
-        if n <= _SCAN:
-            # Linear scans, no sort and few branches to mispredict: the wedge following each wedge is the one
-            # whose head is its third vertex (exactly one, or it fails); then the walk from the smallest head.
-            start = s
-            for j in range(s, s + n):
-                t = thirds[j]
-                found = 0
-                k = 0
+    n_ranks = by_valence.shape[0]
+    size = 1 << shift
+    mask = size - 1
+    id_mask = (1 << bits) - 1
+    sh_head = bits + shift
+    for b in range(b0, b1):
+        lo, hi = bucket_start[b], bucket_start[b + 1]
+        r0 = b << shift
+        r1 = min(r0 + size, n_ranks)
+        m = hi - lo
+        # where each rank's corners start (a prefix sum of the valences), then every wedge moved there
+        start = scratch[m : m + size]
+        c = lo
+        for r in range(r0, r1):
+            start[r - r0] = c
+            c += valence[by_valence[r]]
+        scratch[:m] = wedges[lo:hi]
+        for i in range(m):
+            x = scratch[i]
+            q = x & mask
+            j = start[q]
+            start[q] = j + 1
+            wedges[j] = x
+        heads = scratch[m + size : m + size + _SCAN]  # one fan at a time, unpacked
+        nxt = scratch[m + size + _SCAN : m + size + 2 * _SCAN]
+        e = lo
+        for r in range(r0, r1):
+            p = by_valence[r]
+            n = valence[p]
+            s = e
+            e = s + n
+            if n == 0:
+                continue
+            ok = True
+            if n <= _SCAN:
+                # Linear scans, no sort and few branches to mispredict: the wedge following each wedge is the
+                # one whose head is its third vertex (exactly one, or it fails); then the walk from the
+                # smallest head.
+                first = 0
                 for i in range(n):
-                    hit = heads[s + i] == t
-                    found += hit
-                    k = i if hit else k
-                ok &= found == 1
-                nxt[j - s] = k
-                start = j if heads[j] < heads[start] else start
-            cur = start - s
-            ring[0] = heads[start]
-            for i in range(1, n):
-                cur = nxt[cur]
-                ok &= cur != start - s  # back at the start too early: more than one cycle
-                ring[i] = heads[s + cur]
-            ok &= nxt[cur] == start - s
-        else:
-            # A large fan: its wedges sorted by head (in place; a head twice fails), binary searches.
-            order = np.argsort(heads[s : s + n]) + s
-            hs, ts = heads[order], thirds[order]
-            heads[s : s + n] = hs
-            thirds[s : s + n] = ts
-            for j in range(s + 1, s + n):
-                if heads[j] == heads[j - 1]:
-                    ok = False
-            cur = 0
-            ring[0] = heads[s]
-            for i in range(1, n + 1):
-                if not ok:
-                    break
-                t = thirds[s + cur]
-                lo, hi = 0, n
-                while lo < hi:
-                    mid = (lo + hi) >> 1
-                    if heads[s + mid] < t:
-                        lo = mid + 1
-                    else:
-                        hi = mid
-                if lo == n or heads[s + lo] != t or (lo == 0) != (i == n):
-                    ok = False
-                elif i < n:
-                    ring[i] = t
-                cur = lo
-        if ok:
-            for i in range(n):
-                heads[s + i] = ring[i]
-        else:
-            failed += 1
-        closed[p] = ok
+                    heads[i] = wedges[s + i] >> sh_head
+                    first = i if heads[i] < heads[first] else first
+                for j in range(n):
+                    t = (wedges[s + j] >> shift) & id_mask
+                    found = 0
+                    k = 0
+                    for i in range(n):
+                        hit = heads[i] == t
+                        found += hit
+                        k = i if hit else k
+                    ok &= found == 1
+                    nxt[j] = k
+                cur = first
+                ring[s] = heads[first]
+                for i in range(1, n):
+                    cur = nxt[cur]
+                    ok &= cur != first  # back at the start too early: more than one cycle
+                    ring[s + i] = heads[cur]
+                ok &= nxt[cur] == first
+            else:
+                # A large fan: its wedges sorted by head (a head twice fails), binary searches.
+                srt = np.sort(wedges[s:e])
+                for j in range(1, n):
+                    if srt[j] >> sh_head == srt[j - 1] >> sh_head:
+                        ok = False
+                cur = 0
+                ring[s] = srt[0] >> sh_head
+                for i in range(1, n + 1):
+                    if not ok:
+                        break
+                    t = (srt[cur] >> shift) & id_mask
+                    lo_, hi_ = 0, n
+                    while lo_ < hi_:
+                        mid = (lo_ + hi_) >> 1
+                        if srt[mid] >> sh_head < t:
+                            lo_ = mid + 1
+                        else:
+                            hi_ = mid
+                    if lo_ == n or srt[lo_] >> sh_head != t or (lo_ == 0) != (i == n):
+                        ok = False
+                    elif i < n:
+                        ring[s + i] = t
+                    cur = lo_
+            failed += not ok
+            closed[p] = ok
     return failed
 
 

@@ -82,8 +82,8 @@ def vertex_curvature(vertices, faces=None, scheme=None, *, return_status: bool =
         instead of raising ``ValueError``.
     n_threads : int, optional
         Threads over blocks of vertices (ring building and evaluation; numpy
-        releases the GIL); default ``min(2, cpu_count)``.  Results do not
-        depend on it.
+        and the compiled path release the GIL); default ``min(2, cpu_count)``,
+        never more than ``cpu_count``.  Results do not depend on it.
     return_bound : bool
         Also return each vertex's rounding bound per scheme (absolute, in the
         value's units; ``return_bound`` of :func:`curvature.ring_curvature`):
