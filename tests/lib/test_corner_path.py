@@ -5,11 +5,14 @@
 two parts at once.  None of this may change a value, a NaN or a status: every vertex must get, bit for bit,
 what :func:`curvature.ring_curvature` gives on its one-ring from :func:`curvature.one_rings` and
 :func:`curvature.gather_rings` (the ring path), on meshes with boundaries, non-manifold vertices, degenerate
-and obtuse faces, tiny coordinates and the real meshes of tests/data.
+and obtuse faces, tiny coordinates, fans of many faces and the real meshes of tests/data.  The compiled path
+(numba, ``CURVATURE_NUMBA=1``; :mod:`curvature._topology_jit`) must give the numpy path's rings, values and
+statuses, bit for bit, whatever the threads and buckets.
 """
 
 from __future__ import annotations
 
+import os
 import warnings
 from pathlib import Path
 
@@ -30,14 +33,24 @@ def _cut(v, f):
     return f[v[f].mean(axis=1)[:, 2] < 0.6]  # a hole: boundary vertices
 
 
-def _glued(v, f):
-    """Two copies of a sphere sharing vertex 0: it has two closed fans (NON_MANIFOLD)."""
+def _glued(v, f, shared=0):
+    """Two copies of a sphere sharing vertex `shared`: it has two closed fans (NON_MANIFOLD)."""
     n = v.shape[0]
     w = v + np.array([2.0, 0.0, 0.0])
-    w[0] = v[0]
+    w[shared] = v[shared]
     g = f + n
-    g[g == n] = 0
+    g[g == n + shared] = shared
     return np.concatenate([v, w]), np.concatenate([f, g])
+
+
+def _bipyramid(n):
+    """Two apexes of valence `n` (above ``_topology_jit._SCAN``: the compiled path's large-fan walk)."""
+    t = 2 * np.pi * np.arange(n) / n
+    v = np.concatenate([np.stack([np.cos(t), np.sin(t), 0.3 * np.sin(3 * t)], axis=1), [[0, 0, 1], [0, 0, -1]]])
+    i = np.arange(n)
+    j = (i + 1) % n
+    f = np.concatenate([np.stack([i, j, np.full(n, n)], axis=1), np.stack([j, i, np.full(n, n + 1)], axis=1)])
+    return v, f
 
 
 def _meshes():
@@ -53,6 +66,11 @@ def _meshes():
     out["tiny"] = (v * 1e-170, f)  # exact rescaling in the ring path
     out["duplicate face"] = (v, np.concatenate([f, f[:1, [1, 2, 0]]]))  # an edge of 3 faces: NON_MANIFOLD
     out["icosphere"] = icosphere(3)
+    bv, bf = _bipyramid(40)
+    out["bipyramid"] = (bv, bf)
+    out["bipyramid, open fan"] = (bv, bf[1:])  # apex n's fan open: BOUNDARY
+    out["bipyramid, duplicate face"] = (bv, np.concatenate([bf, bf[:1]]))  # a head twice in the apex's fan
+    out["bipyramids glued"] = _glued(bv, bf, 40)  # an apex with two closed fans of 40 faces
     for name in ("scan_face_crop.ply", "airplane.ply", "ant.ply", "nut.ply"):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -124,18 +142,70 @@ def test_split_sort_gives_the_same_wedges():
             assert all(np.array_equal(x, y) for x, y in zip(a, b)), (r, sl)
 
 
-def test_threads_and_blocks_give_the_same_bits(monkeypatch):
-    for name in ("holed", "glued", "degenerate"):
+def _everything(v, f, threads=None, status=True):
+    """Values, bounds and status of every scheme, the one-rings and (`status`) vertex_status; warnings ignored."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the duplicate face is named in a warning
+        return (vertex_curvature(v, f, ALL, n_threads=threads, return_status=True, return_bound=True),
+                one_rings(v, f, return_status=True), vertex_status(v, f) if status else None)
+
+
+def _assert_same(out, ref, what):
+    (values, status, bound), (rings, topo), st = out
+    (ref_values, ref_status, ref_bound), (ref_rings, ref_topo), ref_st = ref
+    assert np.array_equal(status, ref_status) and np.array_equal(topo, ref_topo), what
+    assert st is None or np.array_equal(st, ref_st), what
+    assert list(rings) == list(ref_rings), what
+    for n in rings:
+        for a, b in zip(rings[n], ref_rings[n]):
+            assert a.dtype == b.dtype and np.array_equal(a, b), (what, n)
+    for s in ALL:
+        assert np.array_equal(values[s], ref_values[s], equal_nan=True), (what, s)
+        assert np.array_equal(bound[s], ref_bound[s], equal_nan=True), (what, s)
+
+
+def _spy_compiled(monkeypatch) -> list:
+    """Count the calls of the compiled fan builder (so that a test knows the compiled path ran)."""
+    calls = []
+    compiled = topology._compiled_fans
+    monkeypatch.setattr(topology, "_compiled_fans", lambda *a, _c=calls, _f=compiled: _c.append(1) or _f(*a))
+    return calls
+
+
+@pytest.mark.parametrize("name", sorted(MESHES))
+def test_compiled_path_is_the_numpy_path_bit_for_bit(name, monkeypatch):
+    pytest.importorskip("numba")
+    v, f = MESHES[name]
+    monkeypatch.setenv("CURVATURE_NUMBA", "0")
+    ref = _everything(v, f)
+    monkeypatch.setenv("CURVATURE_NUMBA", "1")  # every size
+    calls = _spy_compiled(monkeypatch)
+    _assert_same(_everything(v, f), ref, name)
+    assert len(calls) == 3  # vertex_curvature, one_rings, vertex_status: all on the compiled path
+
+
+@pytest.mark.parametrize("path", ["numpy", "compiled"])
+def test_threads_and_blocks_give_the_same_bits(monkeypatch, path):
+    # Blocks of 64 vertices (several per valence) evaluated 29 at a time, threads from the first vertex, and
+    # (compiled path) buckets of 4 ranks and one part of the faces per thread, on small meshes; against one
+    # thread and the default blocks.  (vertex_status runs on the default threads: the first test has it.)
+    if path == "compiled":
+        pytest.importorskip("numba")
+    flag = "1" if path == "compiled" else "0"
+    threads = [t for t in (2, 3) if t <= (os.cpu_count() or 1)] or [2]  # n_threads is capped at cpu_count
+    for name in ("holed", "glued", "degenerate", "bipyramids glued"):
         v, f = MESHES[name]
-        ref = vertex_curvature(v, f, ALL, n_threads=1, return_status=True)
-        monkeypatch.setattr(topology, "_THREADS_FROM", 0)  # threads and the split sort on a small mesh
-        monkeypatch.setattr(topology, "_BLOCK", 5)
-        monkeypatch.setattr(topology, "_EVAL_BLOCK", 3)
-        for threads in (2, 3):
-            out = vertex_curvature(v, f, ALL, n_threads=threads, return_status=True)
-            assert np.array_equal(out[1], ref[1])
-            for s in ALL:
-                assert np.array_equal(out[0][s], ref[0][s], equal_nan=True), (name, threads, s)
+        monkeypatch.setenv("CURVATURE_NUMBA", flag)
+        ref = _everything(v, f, threads=1, status=False)
+        monkeypatch.setattr(topology, "_THREADS_FROM", 0)
+        monkeypatch.setattr(topology, "_BLOCK", 64)
+        monkeypatch.setattr(topology, "_EVAL_BLOCK", 29)
+        bits = topology._bucket_bits(np.asarray(v).shape[0])[0]
+        monkeypatch.setattr(topology, "_bucket_bits", lambda n, _b=bits: (_b, 2))
+        calls = _spy_compiled(monkeypatch)
+        for t in threads:
+            _assert_same(_everything(v, f, t, status=False), ref, (name, t))
+        assert len(calls) == (2 * len(threads) if path == "compiled" else 0)
         monkeypatch.undo()
 
 
