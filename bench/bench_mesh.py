@@ -17,7 +17,10 @@ at most :data:`TARGET_RATIO` with the default threads, :data:`TARGET_RATIO_1`
 with one thread), the peak memory traced by ``tracemalloc`` during one extra
 call of ours (numpy allocations; target :data:`TARGET_TRACED_MIB`), the
 process's peak RSS, a consistency check (G4_mixed against libigl's
-``K / mass``), and the linear cost: the time per 10^6 vertices of our call at
+``K / mass``), which path ran (``compiled (numba)`` from
+:data:`curvature._jit.MIN_SIZE` vertices if numba is installed, else ``numpy``), the first call's time in a fresh
+process (compiling with an empty numba cache, then with the cache; the timed runs above exclude it) with that
+process's peak RSS, and the linear cost: the time per 10^6 vertices of our call at
 10^5, 10^6 and 4·10^6 vertices (``--n`` / 10, ``--n`` and the ``--n`` sphere
 subdivided once, see :func:`subdivide`), with the peak RSS of a fresh process making that call
 (target :data:`TARGET_RSS_MIB`).  The machine's load average is printed with
@@ -94,7 +97,9 @@ def subdivide(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 _CHILD = """
 import sys
+import time
 import numpy as np
+from curvature._topology import _compiled
 from curvature.mesh import vertex_curvature
 
 
@@ -106,20 +111,38 @@ def hwm():  # peak RSS of this process image, KiB (ru_maxrss would include the p
 d = np.load(sys.argv[1])
 v, f = d["v"], d["f"]
 base = hwm()
+t0 = time.perf_counter()
 vertex_curvature(v, f, sys.argv[2].split())
-print(base, hwm())
+t1 = time.perf_counter()
+peak = hwm()
+vertex_curvature(v, f, sys.argv[2].split())
+print(base, peak, t1 - t0, time.perf_counter() - t1, int(_compiled(v.shape[0])))
 """
 
 
-def _child_rss(v: np.ndarray, f: np.ndarray) -> tuple[float, float]:
-    """Peak RSS (MiB) of a fresh process with the mesh loaded, before and after one call of ours on ``(v, f)``."""
+def _child(v: np.ndarray, f: np.ndarray, cold_cache: bool = False) -> tuple[float, float, float, float, bool]:
+    """A fresh process with the mesh loaded making our call twice on ``(v, f)``.
+
+    Returns its peak RSS (MiB) before and after the first call, the first and second calls' times (s), and
+    whether the compiled path ran.  With `cold_cache`, numba's cache is an empty folder, so that the first call
+    compiles the compiled path's functions.
+    """
+    env = dict(os.environ)
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "mesh.npz")
         np.savez(path, v=v, f=f)
+        if cold_cache:
+            env["NUMBA_CACHE_DIR"] = os.path.join(tmp, "numba-cache")
         out = subprocess.run([sys.executable, "-c", _CHILD, path, " ".join(DEFAULTS)], capture_output=True,
-                             text=True, check=True)
-    base, peak = (int(x) / 1024.0 for x in out.stdout.split())
-    return base, peak
+                             text=True, check=True, env=env)
+    base, peak, first, second, compiled = out.stdout.split()
+    return int(base) / 1024.0, int(peak) / 1024.0, float(first), float(second), compiled == "1"
+
+
+def _path(n_vertices: int) -> str:
+    from curvature._topology import _compiled
+
+    return "compiled (numba)" if _compiled(n_vertices) else "numpy"
 
 
 def _best(fn, repeat: int) -> float:
@@ -152,16 +175,31 @@ def linear_cost(v: np.ndarray, f: np.ndarray, seed: int, repeat: int) -> None:
     parts = []
     for vv, ff in (small, (v, f), big):
         t = _best(lambda: vertex_curvature(vv, ff, DEFAULTS), repeat)  # noqa: B023 - called at once
-        parts.append(f"{vv.shape[0]:.1e} vertices {t / vv.shape[0] * 1e6:.3f} s")
+        parts.append(f"{vv.shape[0]:.1e} vertices {t / vv.shape[0] * 1e6:.3f} s ({_path(vv.shape[0])})")
     print(f"linear cost (default threads, best of {repeat}), time per 10^6 vertices: " + "; ".join(parts)
           + f"  ({_load()})")
     if v.shape[0] < 100_000:  # a fresh interpreter costs more than such a call: not worth it
         print("peak RSS of a fresh process: measured from --n 100000 on")
         return
-    base, peak = _child_rss(*big)
+    base, peak, _, _, _ = _child(*big)
     print(f"peak RSS (VmHWM) of a fresh process calling ours at {big[0].shape[0]:.1e} vertices: {peak:.0f} MiB "
           f"({base:.0f} MiB with the mesh loaded, before the call; target < {TARGET_RSS_MIB:.0f} MiB: "
           f"{_verdict(peak < TARGET_RSS_MIB)})")
+
+
+def first_calls(v: np.ndarray, f: np.ndarray) -> None:
+    """Print the first call's time in a fresh process (compiling, then with the cache) and its peak RSS."""
+    if not _path(v.shape[0]).startswith("compiled"):
+        base, peak, first, second, _ = _child(v, f)
+        print(f"fresh process, numpy path: first call {first:.3f} s, second {second:.3f} s; peak RSS {peak:.0f} MiB "
+              f"({base:.0f} MiB before the call)")
+        return
+    _, _, cold, _, _ = _child(v, f, cold_cache=True)
+    base, peak, warm, second, _ = _child(v, f)
+    print(f"fresh process, compiled path: first call {cold:.3f} s compiling (empty numba cache; ~{cold - second:.1f} s "
+          f"of compilation, once per install), {warm:.3f} s with the cache, {second:.3f} s for the second call "
+          f"(the timings above exclude the first call); peak RSS {peak:.0f} MiB ({base:.0f} MiB before the call: "
+          f"the compiled path's arrays are allocated by numpy, so tracemalloc sees them)")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -211,7 +249,8 @@ def main(argv: list[str] | None = None) -> int:
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
 
     dk = np.nanmax(np.abs(ours["G4_mixed"] - k_igl))  # values ~1 (unit sphere)
-    print(f"ours   vertex_curvature, {len(DEFAULTS)} schemes ({' '.join(DEFAULTS)}): {t_ours:7.3f} s wall, "
+    print(f"ours   vertex_curvature, {len(DEFAULTS)} schemes ({' '.join(DEFAULTS)}), {_path(v.shape[0])} path: "
+          f"{t_ours:7.3f} s wall, "
           f"{min(ours_c):.3f} s CPU (one-ring building alone ~{t_rings:.3f} s wall); "
           f"n_threads=1: {t_one:.3f} s wall")
     print(f"libigl gaussian_curvature + massmatrix(VORONOI) + cotmatrix |LV|/2M: {t_igl:7.3f} s wall, "
@@ -224,6 +263,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{TARGET_TRACED_MIB:.0f} MiB: {_verdict(peak / 2**20 <= TARGET_TRACED_MIB)}); "
           f"process peak RSS {rss:.0f} MiB")
     print(f"check: max |G4_mixed - K_igl/M_igl| = {dk:.1e} (exact curvature 1)", flush=True)
+    first_calls(v, f)
     if not args.no_linear:
         linear_cost(v, f, args.seed, max(1, min(args.repeat, 3)))
     if ratio > 1.0:
