@@ -141,9 +141,11 @@ def vertex_curvature(vertices, faces=None, scheme=None, *, return_status: bool =
     def evaluate(vids, ring):
         # mesh-level schemes are not evaluated here; [] still gives the ring status
         rings = _offsets(v, vids, ring, compiled)
+        # jit_size: the mesh's vertex count chooses the compiled ring path, as it chose the topology's
         vals, st, bnd = ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True,
-                                       return_bound=True) if return_bound else (
-            *ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True), None)
+                                       return_bound=True, jit_size=v.shape[0]) if return_bound else (
+            *ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True,
+                            jit_size=v.shape[0]), None)
         for r in ring_level:
             out[r.name][vids] = vals[r.name]
             if bnd is not None:
@@ -191,7 +193,7 @@ def vertex_status(vertices, faces=None, *, fix_orientation: bool = False) -> np.
     compiled = _compiled(v.shape[0])
 
     def evaluate(vids, ring):
-        st = ring_status(_offsets(v, vids, ring, compiled))
+        st = ring_status(_offsets(v, vids, ring, compiled), jit_size=v.shape[0])
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
 

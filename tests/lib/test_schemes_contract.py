@@ -300,6 +300,11 @@ def test_builtins_power_of_two_scaling_is_bit_exact(params, k):
     # the claim is about an exactly scaled ring: not one whose subnormal coordinates lost digits in s * ring
     # (a flat ring with heights of 5e-324 becomes exactly flat at s = 1/2, and the sign of its H is then 0)
     assume(np.array_equal((s * ring) / s, ring))
+    # and about arithmetic that neither underflows: a product of up to four coordinates of the ring or of s * ring
+    # stays normal when every nonzero coordinate is at least 2^-200 (2^-230 at s = 2^-30, 2^-920 to the fourth).
+    # Below, a product can flush to 0 at one scale and not at the other: heights of 5e-324 on an 8-ring give
+    # H1_signed = -0.0 (the sign's dot product underflows), and 2.1e-19 at s = 2^10 (2.1e-16 scaled back).
+    assume(not np.any((ring != 0) & (np.abs(ring) < 2.0**-200)))
     a, b = evaluate(ring), evaluate(s * ring)
     tiny = np.finfo(float).tiny
     for name in BUILTINS:
