@@ -48,6 +48,8 @@ $(STAMP): pyproject.toml
 	@# the distribution was called curvature before 0.2.0: drop that name from an older .venv
 	$(PY) -m pip uninstall --quiet --yes curvature 2>/dev/null || true
 	$(PY) -m pip install --quiet -e '.[harness,peers,plot,vtk,progress,fast,dask,dev,docs]'
+	@# compile the optional numba path into its cache now (~20 s), not inside a user's first call on a large mesh
+	$(PY) -m curvature._jit_warm
 	touch $@
 
 lint: install ## ruff on the whole tree (the rules of pyproject.toml)
