@@ -197,7 +197,8 @@ def first_calls(v: np.ndarray, f: np.ndarray) -> None:
     _, _, cold, _, _ = _child(v, f, cold_cache=True)
     base, peak, warm, second, _ = _child(v, f)
     print(f"fresh process, compiled path: first call {cold:.3f} s compiling (empty numba cache; ~{cold - second:.1f} s "
-          f"of compilation, which make install does beforehand: python -m curvature._jit_warm), {warm:.3f} s with the cache, {second:.3f} s for the second call "
+          f"of compilation, which make install does beforehand: python -m curvature._jit_warm), {warm:.3f} s with "
+          f"the cache, {second:.3f} s for the second call "
           f"(the timings above exclude the first call); peak RSS {peak:.0f} MiB ({base:.0f} MiB before the call: "
           f"the compiled path's arrays are allocated by numpy, so tracemalloc sees them)")
 
