@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._edges import _Edges
 from ._mesh_validate import _as_faces, validate_mesh
-from ._topology import _Edges, _topology
+from ._topology import _topology
 from ._vertex_status import VertexStatus
 
 __all__ = ["unique_edges", "euler_characteristic", "mean_edge_length", "check_closed_manifold"]

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._edges import orient_faces
 from ._measures import check_closed_manifold, euler_characteristic, mean_edge_length, unique_edges
 from ._mesh_objects import split_mesh_args
 from ._mesh_validate import validate_mesh
@@ -30,7 +31,6 @@ from ._topology import (
     _topology,
     gather_rings,
     one_rings,
-    orient_faces,
 )
 from ._validate import as_n_threads
 from ._vertex_status import _UNUSABLE, VertexStatus
