@@ -10,6 +10,14 @@ import sys
 import textwrap
 
 import pytest
+from hypothesis import Phase, settings
+
+# Hypothesis without its explain phase: after a failure it would run every shrinking example under sys.settrace
+# (Python 3.11) to say which lines the failure covers.  On the first `make test` of 2026-12-22 a failing property
+# test sat 15 minutes in that traced phase inside an xdist worker (py-spy: execute_once, explain on) instead of
+# failing; alone the same failure shrinks in under a second.  The minimal failing example is still reported.
+settings.register_profile("curvature", phases=[phase for phase in Phase if phase is not Phase.explain])
+settings.load_profile("curvature")
 
 # Started in the background (nohup, `cmd &` from a script, some CI runners), this process and every child
 # it starts would ignore SIGINT, and the Ctrl-C tests would test nothing. Take Ctrl-C back, as a terminal
