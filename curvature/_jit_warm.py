@@ -22,18 +22,24 @@ import time
 
 def warm() -> int:
     """Compile every compiled-path kernel the public functions reach; the number of schemes evaluated."""
-    os.environ["CURVATURE_NUMBA"] = "1"
     from . import SCHEMES, gather_rings, one_rings, ring_curvature, vertex_curvature, vertex_status
     from ._registry import get_scheme
     from .generate import icosphere
 
     names = [name for name in SCHEMES if get_scheme(name).level == "ring"]
     v, f = icosphere(3)
-    vertex_curvature(v, f, names, return_status=True, return_bound=True)
-    vertex_curvature(v, f, names)
-    vertex_status(v, f)
-    for vids, ring in one_rings(v, f).values():  # valences 5 and 6: C-ordered ring batches
-        ring_curvature(gather_rings(v, vids, ring), names, return_status=True, return_bound=True)
+    before = os.environ.get("CURVATURE_NUMBA")
+    os.environ["CURVATURE_NUMBA"] = "1"  # the compiled path at this small size
+    try:
+        vertex_curvature(v, f, names, return_status=True, return_bound=True)  # the mesh path's corner-major rings
+        vertex_status(v, f)
+        for vids, ring in one_rings(v, f).values():  # valences 5 and 6: C-ordered ring batches
+            ring_curvature(gather_rings(v, vids, ring), names, return_status=True, return_bound=True)
+    finally:
+        if before is None:
+            del os.environ["CURVATURE_NUMBA"]
+        else:
+            os.environ["CURVATURE_NUMBA"] = before
     return len(names)
 
 
