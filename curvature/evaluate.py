@@ -440,7 +440,7 @@ def ring_status(rings, *, jit_size: int | None = None) -> np.ndarray:
     compiled = _compiled(arr.shape[0], jit_size)
     size = JIT_BLOCK if compiled else CHUNK
     with np.errstate(all="ignore"):
-        blocks = (arr[s : s + size] for s in range(0, arr.shape[0], size))
+        blocks = (arr[s : s + size] for s in _blocks(arr.shape[0], size))
         return np.concatenate([_geometry(b, compiled)[2] for b in blocks])
 
 
