@@ -1,4 +1,5 @@
-"""Config models (pydantic v2, ``extra="forbid"``, strict types) and :func:`load_config` (file: :mod:`.yamlfile`).
+"""Config models (pydantic v2, ``extra="forbid"``, strict types); :func:`load_model` and :func:`validate_model`
+(re-exported from :mod:`.yamlfile`) check a file or a mapping against one.
 
 A problem is one :class:`ConfigError` line naming the file and the dotted key (``x.yaml: levels.n_levels: must
 be >= 2 (got 1)``).  The shared types bound sizes alike everywhere and give one vocabulary: ``fit: {n_finest,
@@ -17,7 +18,7 @@ from curvature.sampling import DEFAULT_PATCH_RINGS, MAX_PATCH_RINGS, MAX_VALENCE
 from . import yamlfile as _yaml
 from .runner import BACKENDS  # one list of backends: the runner's
 from .schemes import schemes_check
-from .yamlfile import load_model, missing_file, validate_model, yaml_number
+from .yamlfile import load_model, missing_file, validate_model, yaml_number  # noqa: F401 (re-exported)
 
 REPO_ROOT, ConfigError, config_overrides, overridden, resolve_path = (  # re-exported: the harness imports them here
     _yaml.REPO_ROOT, _yaml.ConfigError, _yaml.config_overrides, _yaml.overridden, _yaml.resolve_path)
@@ -139,6 +140,3 @@ class CubicCoefficients(Coefficients):
     cubic_scale: NonNegative = 1.0  #: the cubic ones ~ U(-cubic_scale, cubic_scale)
 
 
-#: ``load_config(path, model)``: the YAML file (:func:`config_overrides` applied) checked against `model`, the instance;
-#: ``validate(data, model, source="<config>")``: a mapping checked likewise; :class:`ConfigError` names the source, key.
-load_config, validate = load_model, validate_model

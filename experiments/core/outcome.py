@@ -31,7 +31,7 @@ from curvature._stdout import (  # shared with the library's CLI
 )
 from curvature.schemes import scheme_spec_problem
 
-from .config import ConfigError, Model, config_overrides, load_config
+from .config import ConfigError, Model, config_overrides, load_model
 from .outputs import TEMP_MARKER, OutputError, atomic_output_dir, check_output_dir, experiment_module, write_provenance
 from .runner import RunError, one_line_showwarning
 
@@ -445,7 +445,7 @@ def cli(name: str, config, compute: Callable[[Model], Outcome], argv=_MAIN, *,
 
     ``main = cli("cubic", Config, compute)`` is the module's ``main(argv=None) -> int`` (:func:`run_cli`);
     with `argv` given (``cli(name, config, compute, argv)``) it runs at once and returns the exit status.
-    The config file is read by ``load(path)`` when given, else by :func:`load_config` with `config`;
+    The config file is read by ``load(path)`` when given, else by :func:`load_model` with `config`;
     after writing, :attr:`Outcome.stdout` (if any) is printed.  A ``ValueError`` raised while loading or
     computing by an input check of ours (:func:`raised_to_reject_input`: "c_values: need at least two values",
     the library's "l1: must be finite and > 0") is one line naming the config file too, ``<config>: <message>``,
@@ -454,7 +454,7 @@ def cli(name: str, config, compute: Callable[[Model], Outcome], argv=_MAIN, *,
 
     def work(config_path: str, out: str, t0: float) -> None:
         try:
-            cfg = load(config_path) if load is not None else load_config(config_path, config)
+            cfg = load(config_path) if load is not None else load_model(config_path, config)
             outcome = compute(cfg)
         except (ConfigError, OutputError):  # name their file already
             raise

@@ -157,7 +157,7 @@ _OVERRIDES: list = []  # active config_overrides: {"path", "values", "used"}
 
 @contextlib.contextmanager
 def config_overrides(path: str | Path, values: dict):
-    """Within the block, :func:`load_config` of the file `path` (only that file) replaces the top-level keys
+    """Within the block, :func:`load_model` of the file `path` (only that file) replaces the top-level keys
     of `values` before validation (``--schemes``); yields a dict whose ``"used"`` tells whether it was loaded."""
     _OVERRIDES.append(state := {"path": _same_file(path), "values": dict(values), "used": False})
     try:

@@ -26,9 +26,9 @@ from experiments.core.config import (
     Schemes,
     Valences,
     level_values,
-    load_config,
+    load_model,
     nonempty,
-    validate,
+    validate_model,
 )
 
 
@@ -46,18 +46,18 @@ class Demo(Model):
 
 
 def test_defaults_filled_and_nested():
-    out = validate({"req": "x"}, Demo, "f.yaml")
+    out = validate_model({"req": "x"}, Demo, "f.yaml")
     assert out.model_dump() == {"n": 3, "xs": [3], "name": "a", "tol": 1e-3, "sub": {"k": 1}, "req": "x"}
 
 
 def test_strict_int_and_float_accepts_yaml_string(tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text("req: x\nn: 4\ntol: 1e-4\n")  # YAML 1.1 reads 1e-4 as a string
-    out = load_config(p, Demo)
+    out = load_model(p, Demo)
     assert out.n == 4 and isinstance(out.n, int) and out.tol == 1e-4
     p.write_text("req: x\nn: 4.0\n")  # strict: no silent float -> int
     with pytest.raises(ConfigError, match=r"c\.yaml: n: .*integer"):
-        load_config(p, Demo)
+        load_model(p, Demo)
 
 
 @pytest.mark.parametrize(
@@ -81,7 +81,7 @@ def test_strict_int_and_float_accepts_yaml_string(tmp_path):
 )
 def test_errors(data, msg):
     with pytest.raises(ConfigError) as exc:
-        validate(data, Demo, "f.yaml")
+        validate_model(data, Demo, "f.yaml")
     assert msg in str(exc.value) and "\n" not in str(exc.value)
 
 
@@ -113,12 +113,12 @@ class Shared(Runner):
 )
 def test_shared_field_types(data, msg):
     with pytest.raises(ConfigError) as exc:
-        validate(data, Shared, "f.yaml")
+        validate_model(data, Shared, "f.yaml")
     assert msg in str(exc.value)
 
 
 def test_levels_are_coarsest_times_ratio_powers():
-    lv = validate({}, Shared).levels
+    lv = validate_model({}, Shared).levels
     assert lv.model_dump() == {"coarsest": 0.125, "n_levels": 8, "ratio": 0.5}
     assert level_values(lv).tolist() == [2.0**-k for k in range(3, 11)]  # exactly the old level lists
 
@@ -127,9 +127,9 @@ def test_levels_at_the_bounds_are_accepted():
     # The bound is [MIN_LEVEL, MAX_LEVEL] on every level, both ends included; the finest level too.
     for lv in ({"coarsest": 100.0, "n_levels": 2, "ratio": 0.5}, {"coarsest": 2e-8, "n_levels": 2, "ratio": 0.5},
                {"coarsest": 0.125, "n_levels": 24, "ratio": 0.5}):  # finest 0.125 x 2^-23 = 1.49e-8
-        assert validate({"levels": lv}, Shared).levels.model_dump() == lv
+        assert validate_model({"levels": lv}, Shared).levels.model_dump() == lv
     with pytest.raises(ConfigError, match=r"levels: the finest level .* = 7.45e-09 is below 1e-08"):
-        validate({"levels": {"coarsest": 0.125, "n_levels": 25, "ratio": 0.5}}, Shared)
+        validate_model({"levels": {"coarsest": 0.125, "n_levels": 25, "ratio": 0.5}}, Shared)
 
 
 def test_the_level_bound_is_where_g2_keeps_no_digit():
@@ -161,12 +161,12 @@ def test_coefficient_scales_are_bounded(model, key):
     if key not in model.model_fields:
         return
     for x in (1e-3, 1e3):
-        assert getattr(validate({key: x}, model), key) == x
+        assert getattr(validate_model({key: x}, model), key) == x
     for x in (1e200, 1e-300, 1001.0):
         with pytest.raises(ConfigError, match=re.escape(f"f.yaml: {key}: {x:.3g} is outside [0.001, 1000]")):
-            validate({key: x}, model, "f.yaml")
+            validate_model({key: x}, model, "f.yaml")
     if key == "cubic_scale" and model is CubicCoefficients:
-        assert getattr(validate({key: 0.0}, model), key) == 0.0  # no cubic terms
+        assert getattr(validate_model({key: 0.0}, model), key) == 0.0  # no cubic terms
 
 
 def test_every_shipped_config_is_valid():
@@ -186,18 +186,18 @@ def test_schemes_are_checked_by_the_registry():
     class S(Model):
         schemes: Schemes = ["G1"]
 
-    assert validate({"schemes": ["G2", "H1"]}, S).schemes == ["G2", "H1"]
+    assert validate_model({"schemes": ["G2", "H1"]}, S).schemes == ["G2", "H1"]
     with pytest.raises(ConfigError, match=r"f\.yaml: schemes: .*'nope'"):
-        validate({"schemes": ["G1", "nope"]}, S, "f.yaml")
+        validate_model({"schemes": ["G1", "nope"]}, S, "f.yaml")
 
 
 def test_malformed_yaml_and_missing_file(tmp_path):
     p = tmp_path / "bad.yaml"
     p.write_text("req: [x\n")
     with pytest.raises(ConfigError, match=r"bad.yaml: malformed YAML at line \d+"):
-        load_config(p, Demo)
+        load_model(p, Demo)
     with pytest.raises(ConfigError, match="config file not found"):
-        load_config(tmp_path / "none.yaml", Demo)
+        load_model(tmp_path / "none.yaml", Demo)
     assert issubclass(ConfigError, ValueError)
 
 
@@ -209,7 +209,7 @@ def test_duplicate_key_is_an_error_naming_key_line_and_file(tmp_path):
     p = tmp_path / "dup.yaml"
     p.write_text("seed: 1\nM: 3\nseed: 2\n")
     with pytest.raises(ConfigError, match=r"dup\.yaml: key 'seed' is given twice \(line 3"):
-        load_config(p, C)
+        load_model(p, C)
 
 
 def test_resolve_path_is_relative_to_the_repository(tmp_path, monkeypatch):
@@ -232,13 +232,13 @@ def test_overrides_apply_to_one_file_and_are_reported(tmp_path):
     a.write_text("schemes: [G1]\nm: 2\n")
     b.write_text("schemes: [G1]\n")
     with config_overrides(a, {"schemes": ["G5"]}) as state:
-        assert load_config(a, C).model_dump() == {"schemes": ["G5"], "m": 2} and state["used"]
-        assert load_config(b, C).schemes == ["G1"]  # another file: as written
+        assert load_model(a, C).model_dump() == {"schemes": ["G5"], "m": 2} and state["used"]
+        assert load_model(b, C).schemes == ["G1"]  # another file: as written
         assert overridden(a) == {"schemes"} and overridden(b) == frozenset()
-    assert load_config(a, C).schemes == ["G1"] and overridden(a) == frozenset()
+    assert load_model(a, C).schemes == ["G1"] and overridden(a) == frozenset()
     with config_overrides(a, {"n_jobs": 3}), pytest.raises(ConfigError,
                                                            match="--n-jobs: this experiment has no 'n_jobs' key"):
-        load_config(a, C)
+        load_model(a, C)
 
 
 def test_long_lists_are_refused_and_duplicate_checks_are_linear(tmp_path):
@@ -247,9 +247,9 @@ def test_long_lists_are_refused_and_duplicate_checks_are_linear(tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text("req: x\nxs: [" + ", ".join(["3"] * (MAX_LIST + 1)) + "]\n")
     with pytest.raises(ConfigError, match=f"xs: at most {MAX_LIST} entries"):
-        load_config(p, Demo)
+        load_model(p, Demo)
     t = time.perf_counter()
-    validate({"valences": list(range(3, 65))}, Shared)
+    validate_model({"valences": list(range(3, 65))}, Shared)
     big = list(range(200_000))
     from experiments.core.config import _twice
 
@@ -267,7 +267,7 @@ def test_max_valence_is_the_librarys_one_constant():
     src = Path(config.__file__).read_text()
     assert re.search(r"MAX_VALENCE\b[^\n]*=\s*\d", src) is None  # no second literal
     with pytest.raises(ConfigError, match=rf"valences\[0\]: must be <= {curvature.sampling.MAX_VALENCE}"):
-        validate({"valences": [curvature.sampling.MAX_VALENCE + 1]}, Shared, "f.yaml")
+        validate_model({"valences": [curvature.sampling.MAX_VALENCE + 1]}, Shared, "f.yaml")
     assert len(src.splitlines()) <= 150
 
 
@@ -282,16 +282,16 @@ def test_quartic_scale_and_check_scale_share_the_coefficient_bound():
     from pydantic import AfterValidator
 
     for x in (0.0, 1e-3, 1e3):
-        assert validate({"quartic_scale": x}, _Quartic).quartic_scale == x
+        assert validate_model({"quartic_scale": x}, _Quartic).quartic_scale == x
     with pytest.raises(ConfigError, match=re.escape("f.yaml: quartic_scale: 1e+300 is outside [0.001, 1000]")):
-        validate({"quartic_scale": 1e300}, _Quartic, "f.yaml")
+        validate_model({"quartic_scale": 1e300}, _Quartic, "f.yaml")
 
     class Elsewhere(Model):  # a scale outside a coefficients block (table1's symmetry_check.cubic_scale)
         cubic_scale: Annotated[Positive, AfterValidator(Coefficients.check_scale)] = 10.0
 
     with pytest.raises(ConfigError, match=re.escape("f.yaml: cubic_scale: 1e-300 is outside [0.001, 1000]")):
-        validate({"cubic_scale": 1e-300}, Elsewhere, "f.yaml")
-    assert validate({"cubic_scale": 1e3}, Elsewhere).cubic_scale == 1e3
+        validate_model({"cubic_scale": 1e-300}, Elsewhere, "f.yaml")
+    assert validate_model({"cubic_scale": 1e3}, Elsewhere).cubic_scale == 1e3
 
 
 # --- YAML: aliases, keys, merges (from the second hostile-input audit, issue 11: each test failed without its fix) ---
@@ -321,7 +321,7 @@ def test_alias_bomb_in_a_value_is_a_quick_short_error(tmp_path, text):
     p.write_text(text)
     t0 = time.perf_counter()
     with pytest.raises(ConfigError) as info:
-        load_config(p, AuditSchema)
+        load_model(p, AuditSchema)
     assert time.perf_counter() - t0 < 5
     msg = str(info.value)
     assert msg.startswith(f"{p}: ") and "Input should be" in msg and len(msg) < 400 and "\n" not in msg
@@ -333,7 +333,7 @@ def test_unhashable_key_is_malformed_yaml_with_its_line(tmp_path, text):
     p = tmp_path / "key.yaml"
     p.write_text(text)
     with pytest.raises(ConfigError, match=r"malformed YAML at line 1, column \d+: found unhashable key"):
-        load_config(p, AuditSchema)
+        load_model(p, AuditSchema)
 
 
 def test_yaml_merge_key_works_and_explicit_keys_win(tmp_path):
@@ -344,7 +344,7 @@ def test_yaml_merge_key_works_and_explicit_keys_win(tmp_path):
         <<: {seed: 5, M: 7}
         M: 9
         """))
-    cfg = load_config(p, AuditSchema)
+    cfg = load_model(p, AuditSchema)
     assert (cfg.seed, cfg.M, cfg.inner.kind) == (5, 9, "b")
 
 
@@ -352,4 +352,4 @@ def test_duplicate_key_still_refused(tmp_path):
     p = tmp_path / "dup.yaml"
     p.write_text("seed: 1\nseed: 2\n")
     with pytest.raises(ConfigError, match=r"key 'seed' is given twice \(line 2"):
-        load_config(p, AuditSchema)
+        load_model(p, AuditSchema)

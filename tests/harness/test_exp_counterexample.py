@@ -4,12 +4,12 @@
 import numpy as np
 import pytest
 
-from experiments.core.config import ConfigError, load_config, validate
+from experiments.core.config import ConfigError, load_model, validate_model
 from experiments.studies import counterexample as ce
 
 G_SCHEMES = ("G1", "G2", "G3", "G4", "G4_mixed", "G5")
 def tiny():
-    return validate({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 3,
+    return validate_model({"c_values": [-2.0, 0.0, 0.7, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 3,
                                                                               "ratio": 0.1}}, ce.Config)
 
 
@@ -55,7 +55,7 @@ def test_config_is_strict(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("c_values: [0.0, 1.0]\nradius: 0.1\n")
     with pytest.raises(ConfigError, match="unknown key radius"):
-        load_config(bad, ce.Config)
+        load_model(bad, ce.Config)
     bad.write_text("r: -1.0\n")
     assert ce.main(["--config", str(bad), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -96,7 +96,7 @@ def test_the_c_bound_is_where_k_keeps_its_four():
     assert 4.0 - 1.9e8**2 == -(1.9e8**2) and np.spacing(1e8**2) == 2.0
     with np.errstate(over="ignore"):
         assert np.isneginf(4.0 - np.float64(1.4e154) ** 2) and np.isfinite(4.0 - np.float64(1.3e154) ** 2)
-    cfg = validate({"c_values": [-ce.MAX_C, 0.0, ce.MAX_C], "r": 1e-3, "levels": {"coarsest": 0.1, "n_levels": 2,
+    cfg = validate_model({"c_values": [-ce.MAX_C, 0.0, ce.MAX_C], "r": 1e-3, "levels": {"coarsest": 0.1, "n_levels": 2,
                                                                                   "ratio": 0.1}}, ce.Config)
     s = ce.compute(cfg).tables["summary.csv"]
     assert np.isfinite(s.to_numpy(dtype=float)).all() and s["K_exact"].tolist() == [4.0 - 1e12, 4.0, 4.0 - 1e12]

@@ -4,13 +4,13 @@ from pathlib import Path
 
 import pytest
 
-from experiments.core.config import ConfigError, validate
+from experiments.core.config import ConfigError, validate_model
 from experiments.studies import cubic
 
 
 @pytest.fixture(scope="module")
 def summary():
-    cfg = validate(
+    cfg = validate_model(
         {
             "M": 200,
             "chunk": 100,
@@ -41,9 +41,9 @@ def test_g5_linear_at_5_quadratic_at_6_with_cubic_terms(summary):
 
 def test_config_is_strict():
     with pytest.raises(ConfigError, match="valences"):
-        validate({"valences": [2, 5]}, cubic.Config, "c.yaml")
+        validate_model({"valences": [2, 5]}, cubic.Config, "c.yaml")
     with pytest.raises(ConfigError, match="surfaces"):
-        validate({"surfaces": ["quartic"]}, cubic.Config, "c.yaml")
+        validate_model({"surfaces": ["quartic"]}, cubic.Config, "c.yaml")
 
 
 
@@ -67,12 +67,12 @@ def test_cubic_out_of_range_scale_is_no_finite_result_not_a_pandas_message(tmp_p
     err = capsys.readouterr().err.splitlines()  # now refused by the shared bound of Coefficients, before computing
     assert rc == 2 and err == [f"experiments.studies.cubic: error: {p}: coefficients.scale: 1e+300 is outside "
                                "[0.001, 1000] (see Coefficients)"]
-    from experiments.core.config import load_config
+    from experiments.core.config import load_model
     from experiments.core.outcome import ResultError, check_results
 
     cfg["coefficients"]["scale"] = 1.0
     p.write_text(yaml.safe_dump(cfg))
-    good = load_config(p, cubic.Config)
+    good = load_model(p, cubic.Config)
     good.coefficients.scale = 1e300  # compute given it anyway: all-NaN results, not a pandas message
     with pytest.raises(ResultError, match="no finite result"):
         check_results(cubic.compute(good))

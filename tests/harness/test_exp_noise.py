@@ -131,9 +131,9 @@ def test_config_strict(tmp_path, run_main, body, match):
 def test_shipped_config_is_valid():
     from pathlib import Path
 
-    from experiments.core.config import load_config
+    from experiments.core.config import load_model
 
-    load_config(Path(__file__).resolve().parents[2] / "configs" / "noise.yaml", noise.Config)
+    load_model(Path(__file__).resolve().parents[2] / "configs" / "noise.yaml", noise.Config)
 
 
 

@@ -95,21 +95,21 @@ def test_out_of_range_torus_is_refused_up_front(tmp_path, run_main, torus, words
 
 
 def test_torus_bound_is_checked_only_where_the_torus_is_meshed():
-    from experiments.core.config import validate
+    from experiments.core.config import validate_model
 
-    ok = validate({"surfaces": ["ellipsoid"], "N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
+    ok = validate_model({"surfaces": ["ellipsoid"], "N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
     assert ok.torus.R == 6.0  # not meshed: no N bound
     with pytest.raises(Exception,
                        match=r"torus.R: R/r = 6 needs N >= 40 sqrt\(\(R/r\)\^2 - 1\) = 237 vertices, got N = 100"):
-        validate({"N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
-    assert validate({"N": [237, 400], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config).N == [237, 400]
+        validate_model({"N": [100, 200], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config)
+    assert validate_model({"N": [237, 400], "torus": {"R": 6.0, "r": 1.0}}, surfaces.Config).N == [237, 400]
 
 
 def test_shipped_config_is_valid():
     from pathlib import Path
 
-    from experiments.core.config import load_config
+    from experiments.core.config import load_model
 
-    cfg = load_config(Path(__file__).resolve().parents[2] / "configs" / "surfaces.yaml", surfaces.Config)
+    cfg = load_model(Path(__file__).resolve().parents[2] / "configs" / "surfaces.yaml", surfaces.Config)
     assert cfg.ellipsoid.axes == [1.0, 1.5, 2.0] and cfg.torus.model_dump() == {"R": 1.0, "r": 0.4}
 

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.core.config import ConfigError, validate
+from experiments.core.config import ConfigError, validate_model
 from experiments.core.patches import graph_curvature
 from experiments.studies import theorem41 as t41
 
@@ -27,7 +27,7 @@ def test_graph_curvature_of_a_tilted_paraboloid():
 
 
 def test_g1_g3_order_two_on_random_surfaces():
-    cfg = validate(
+    cfg = validate_model(
         {"M": 300, "chunk": 150, "backend": "sequential", "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5},
          "fit": {"n_finest": 4}},
         t41.Config,
@@ -42,39 +42,39 @@ def test_g1_g3_order_two_on_random_surfaces():
 
 def test_config_rejects_bad_theta():
     with pytest.raises(ConfigError, match="ring.theta_deg"):
-        validate({"ring": {"theta_deg": [10.0, 190.0]}}, t41.Config, "x.yaml")
+        validate_model({"ring": {"theta_deg": [10.0, 190.0]}}, t41.Config, "x.yaml")
     with pytest.raises(ConfigError, match="unknown key coefficients.sextic"):
-        validate({"coefficients": {"sextic": 1.0}}, t41.Config, "x.yaml")
+        validate_model({"coefficients": {"sextic": 1.0}}, t41.Config, "x.yaml")
 
 
 def test_verdict_threshold_comes_from_the_config():
     base = {"M": 60, "chunk": 30, "backend": "sequential", "levels": {"coarsest": 0.125, "n_levels": 5, "ratio": 0.5},
             "fit": {"n_finest": 4}, "schemes": ["G1", "G3", "G5"]}
-    out = t41.compute(validate(base, t41.Config))
+    out = t41.compute(validate_model(base, t41.Config))
     order = out.tables["summary.csv"].set_index("scheme")["order"]
     assert (order[["G1", "G3"]] > 1.8).all()  # the measured orders the two verdicts below are judged on
     assert "The theorem holds" in out.findings
     assert "order >= claimed_order - order_tol = 2 - 0.2 = 1.8" in out.findings
-    strict = t41.compute(validate({**base, "claimed_order": 3.0, "order_tol": 0.1}, t41.Config))
+    strict = t41.compute(validate_model({**base, "claimed_order": 3.0, "order_tol": 0.1}, t41.Config))
     assert "The theorem does NOT hold" in strict.findings
     assert "(claimed 3; 'holds' means order >= claimed_order - order_tol = 3 - 0.1 = 2.9)" in strict.findings
 
 
 def test_config_rejects_bad_order_keys():
     with pytest.raises(ConfigError, match="claimed_order: must be > 0"):
-        validate({"claimed_order": 0.0}, t41.Config, "x.yaml")
+        validate_model({"claimed_order": 0.0}, t41.Config, "x.yaml")
     with pytest.raises(ConfigError, match="order_tol: must be >= 0"):
-        validate({"order_tol": -0.1}, t41.Config, "x.yaml")
+        validate_model({"order_tol": -0.1}, t41.Config, "x.yaml")
 
 
 
 
 def test_findings_without_g1_g3_g5():
-    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1,
+    out = t41.compute(validate_model({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1,
                                                                                           "n_levels": 2, "ratio": 0.5},
                                 "fit": {"n_finest": 2}, "schemes": ["G2", "H1_signed"]}, t41.Config))
     assert "The theorem is not tested" in out.findings and "G5 is built" not in out.findings
-    out = t41.compute(validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1,
+    out = t41.compute(validate_model({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1,
                                                                                           "n_levels": 2, "ratio": 0.5},
                                 "fit": {"n_finest": 2}, "schemes": ["G3"]}, t41.Config))
     assert "(G1 not run)" in out.findings
@@ -113,13 +113,13 @@ def test_zero_and_the_ends_of_the_coefficient_bounds_are_accepted():
     for key, ends in (("gradient", (0.0, 1e-3, t41.MAX_GRADIENT)), ("quartic_scale", (0.0, 1e-3, 1e3)), ("scale",
                                                                                                          (0.0, 1e3))):
         for x in ends:
-            assert getattr(validate({"coefficients": {key: x}}, t41.Config).coefficients, key) == x
+            assert getattr(validate_model({"coefficients": {key: x}}, t41.Config).coefficients, key) == x
 
 
 def test_the_gradient_bound_is_where_the_orders_stop_being_rounding():
     # MAX_GRADIENT's documented measurement (one seed here): at the bound G1 and G3 still have order 2; ~30 times
     # steeper, K ~ (1 + |grad f|^2)^-2 is at the rounding of the heights and G1's order is far from 2.
-    cfg = validate({"M": 400, "chunk": 400, "backend": "sequential", "schemes": ["G1", "G3"]}, t41.Config)
+    cfg = validate_model({"M": 400, "chunk": 400, "backend": "sequential", "schemes": ["G1", "G3"]}, t41.Config)
 
     def orders(g):  # past the bound: the validated config with the gradient replaced
         c = cfg.model_copy(update={"coefficients": cfg.coefficients.model_copy(update={"gradient": g})})

@@ -6,7 +6,7 @@ import pytest
 
 import curvature
 from curvature.sampling import borrelli_coefficients, patch_curvature, regular_rings
-from experiments.core.config import ConfigError, load_config, validate
+from experiments.core.config import ConfigError, load_model, validate_model
 from experiments.studies import twomesh as tm
 
 
@@ -40,7 +40,7 @@ def test_recovers_known_quadratic_patch(pair):
 
 
 def test_compute_tiny_and_strict_config():
-    cfg = validate(
+    cfg = validate_model(
         {"M": 100, "chunk": 50, "backend": "sequential", "pairs": [[5, 7]],
          "levels": {"coarsest": 0.0625, "n_levels": 4, "ratio": 0.5}, "fit": {"n_finest": 3},
          "surfaces": ["quadratic"]},
@@ -49,15 +49,15 @@ def test_compute_tiny_and_strict_config():
     s = tm.compute(cfg).tables["summary.csv"].set_index(["quantity", "method"])
     assert s.loc[("K", "twomesh"), "order"] >= 1.8
     with pytest.raises(ConfigError, match="not 4"):
-        validate({"pairs": [[4, 6]]}, tm.Config, "t.yaml")
+        validate_model({"pairs": [[4, 6]]}, tm.Config, "t.yaml")
     with pytest.raises(ConfigError, match="must differ"):
-        validate({"pairs": [[5, 5]]}, tm.Config, "t.yaml")
+        validate_model({"pairs": [[5, 5]]}, tm.Config, "t.yaml")
 
 
 
 
 def test_findings_without_k_schemes():
-    cfg = validate({"M": 20, "chunk": 20, "backend": "sequential", "pairs": [[5, 7]],
+    cfg = validate_model({"M": 20, "chunk": 20, "backend": "sequential", "pairs": [[5, 7]],
                     "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.5},
                     "fit": {"n_finest": 2}, "surfaces": ["quadratic"], "schemes": ["H1"]}, tm.Config)
     out = tm.compute(cfg)
@@ -76,9 +76,9 @@ def test_twomesh_duplicate_pair_and_table2_huge_resamples_are_config_errors(tmp_
     p = tmp_path / "c.yaml"
     p.write_text("pairs: [[5, 6], [5, 6]]\n")
     with pytest.raises(ConfigError, match=r"c.yaml: pairs: the pair \[5, 6\] is listed twice"):
-        load_config(p, twomesh.Config)
+        load_model(p, twomesh.Config)
     p.write_text("pairs: [[5, 6], [6, 8]]\n")
-    assert load_config(p, twomesh.Config).pairs == [[5, 6], [6, 8]]
+    assert load_model(p, twomesh.Config).pairs == [[5, 6], [6, 8]]
     p.write_text("schemes: [G2]\nbootstrap: {resamples: 1180591620717411303424}\n")
     with pytest.raises(ConfigError, match=r"c.yaml: bootstrap.resamples: must be <= 100000"):
         table2.load_config(p)

@@ -6,7 +6,7 @@ import pytest
 
 from curvature.rings import RingGeometry
 from curvature.sampling import quadratic_form_on_circle, regular_rings
-from experiments.core.config import level_values, validate
+from experiments.core.config import level_values, validate_model
 from experiments.studies import valence3 as v3
 from experiments.studies import valence3_sphere as v3s
 
@@ -16,7 +16,7 @@ SMALL_SPHERE = {"M": 200, "perturbations": [0.0, 0.01, 1.0], "scaled_perturbatio
 
 @pytest.fixture(scope="module")
 def out():
-    cfg = validate(
+    cfg = validate_model(
         {
             "M": 150,
             "chunk": 75,
@@ -94,7 +94,7 @@ def test_sphere_rings_regular_and_perturbed():
 
 
 def test_g5_fails_on_regular_and_converges_on_irregular_valence3_rings_of_the_sphere():
-    cfg = validate({"levels": {"coarsest": 0.125, "n_levels": 6, "ratio": 0.5}, "fit": {"n_finest": 4},
+    cfg = validate_model({"levels": {"coarsest": 0.125, "n_levels": 6, "ratio": 0.5}, "fit": {"n_finest": 4},
                     "backend": "sequential",
                     "schemes": ["G5", "G2"],
                     "sphere": {"M": 300, "perturbations": [0.0, 1.0], "scaled_perturbations": [2],
@@ -116,7 +116,7 @@ def test_g5_fails_on_regular_and_converges_on_irregular_valence3_rings_of_the_sp
 def test_sphere_findings_with_and_without_g5(out):
     assert "G5 on the sphere: regular and near-regular valence-3 rings fail, irregular ones converge" in out.findings
     assert {"sphere.csv", "sphere_summary.csv"} <= set(out.tables)
-    cfg = validate({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2,
+    cfg = validate_model({"M": 20, "chunk": 20, "backend": "sequential", "levels": {"coarsest": 0.1, "n_levels": 2,
                                                                               "ratio": 0.5}, "fit": {"n_finest": 2},
                     "ambiguity": {"M": 5, "n_starts": 8}, "schemes": ["H1"],
                     "sphere": {"M": 20, "perturbations": [0.0], "scaled_perturbations": [], "N": [500, 1000],

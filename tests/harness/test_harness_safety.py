@@ -23,7 +23,7 @@ import pandas as pd
 import pytest
 
 from curvature._progress import without_progress
-from experiments.core.config import ConfigError, Model, Runner, load_config
+from experiments.core.config import ConfigError, Model, Runner, load_model
 from experiments.core.outcome import Outcome, ResultError, check_results, cli, run_cli, write_outcome
 from experiments.core.outputs import TEMP_MARKER, OutputError, atomic_output_dir, check_output_dir, clean_stale_temps
 from experiments.core.runner import RunError, effective_n_jobs, run_tasks
@@ -566,7 +566,7 @@ def test_bounds_in_the_other_experiments_name_the_key(tmp_path):
         p = tmp_path / "c.yaml"
         p.write_text(text)
         with pytest.raises(ConfigError, match=msg):
-            load_config(p, schema)
+            load_model(p, schema)
 
 
 # --- 5. messages naming the key or file; values no longer accepted silently -------------------------------
@@ -582,33 +582,33 @@ def test_binary_and_empty_configs_name_the_file(tmp_path):
         p = tmp_path / name
         p.write_bytes(data)
         with pytest.raises(ConfigError, match=f"{p}: not a YAML text file"):
-            load_config(p, schema)
+            load_model(p, schema)
     for text in ("", "# only a comment\n", "\n\n"):
         p = tmp_path / "e.yaml"
         p.write_text(text)
         with pytest.raises(ConfigError, match=rf"{p}: empty config \(no keys\); expected a YAML mapping of keys \(m\)"):
-            load_config(p, schema)
+            load_model(p, schema)
     p.write_text("{}\n")  # explicitly every default
-    assert load_config(p, schema).model_dump() == {"m": 1}
+    assert load_model(p, schema).model_dump() == {"m": 1}
 
 
 def test_a_folder_device_or_huge_file_is_not_read_as_a_config(tmp_path):
     schema = _M
     with pytest.raises(ConfigError, match=f"{tmp_path}: is a folder"):
-        load_config(tmp_path, schema)
+        load_model(tmp_path, schema)
     if Path("/dev/zero").exists():
         t = time.perf_counter()
         with pytest.raises(ConfigError, match="/dev/zero: not a regular file"):
-            load_config("/dev/zero", schema)
+            load_model("/dev/zero", schema)
         assert time.perf_counter() - t < 1.0
     fifo = tmp_path / "fifo.yaml"
     os.mkfifo(fifo)
     with pytest.raises(ConfigError, match="not a regular file"):  # would block in open() otherwise
-        load_config(fifo, schema)
+        load_model(fifo, schema)
     big = tmp_path / "big.yaml"
     big.write_text("# " + "x" * (5 * 2**20) + "\nm: 1\n")
     with pytest.raises(ConfigError, match="larger than 4 MiB"):
-        load_config(big, schema)
+        load_model(big, schema)
 
 
 def test_missing_published_file_names_its_key(tmp_path):
@@ -709,4 +709,4 @@ def test_level_lists_are_bounded_in_every_experiment(tmp_path):
         p = tmp_path / "c.yaml"
         p.write_text(text)
         with pytest.raises(ConfigError, match=f"{p}: {re.escape(key)}.n_levels: must be <= 64"):
-            load_config(p, schema)
+            load_model(p, schema)

@@ -152,14 +152,14 @@ def test_config_scalars_are_yaml_1_2(tmp_path, text, expect):
 
 
 def test_a_yaml_1_1_sexagesimal_is_refused_and_a_leading_zero_is_decimal(tmp_path, assert_refused, run_quiet):
-    from experiments.core.config import load_config
+    from experiments.core.config import load_model
     from experiments.studies import theorem41
 
     smoke = (ROOT / "tests" / "smoke" / "theorem41.yaml").read_text()
     assert "M: 40\n" in smoke
     good = tmp_path / "good.yaml"
     good.write_text(smoke.replace("M: 40\n", "M: 024\n"))
-    assert load_config(good, theorem41.Config).M == 24  # YAML 1.1 read it as the octal 20
+    assert load_model(good, theorem41.Config).M == 24  # YAML 1.1 read it as the octal 20
     with without_figures():  # a previous output to keep (tables and text are enough)
         rc, _, err = run_quiet(theorem41.main, "--config", good, "--out", tmp_path / "prev")
     assert rc == 0, err

@@ -113,13 +113,13 @@ def test_every_scheme_timed(tiny):
 
 
 def test_slow_default_comes_from_the_registry(tmp_path):
-    from experiments.core.config import load_config
+    from experiments.core.config import load_model
     from experiments.studies import leaderboard as lb
 
     assert not hasattr(lb, "SLOW")  # the one list of scheme names is the registry
     p = tmp_path / "lb.yaml"
     p.write_text("seed: 1\n")
-    assert load_config(p, lb.Config).slow is None  # resolved in compute, after plugins are registered
+    assert load_model(p, lb.Config).slow is None  # resolved in compute, after plugins are registered
     # the default peers' (variants registered by factories, e.g. by another test's tuning:, are slow too)
     assert {"igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "trimesh_ball_H",
             "meshlab_pca_K", "meshlab_pca_H", "meshlab_sdq_K", "meshlab_sdq_H"} <= set(lb.slow_schemes())
@@ -132,7 +132,7 @@ def test_slow_default_comes_from_the_registry(tmp_path):
 def test_a_plugin_registered_slow_is_skipped_on_big_meshes(tmp_path, monkeypatch):
     """No slow: key: a plugin with slow=True runs only on meshes of <= slow_max_N vertices; the built-in on all."""
     from curvature import schemes as registry
-    from experiments.core.config import validate
+    from experiments.core.config import validate_model
     from experiments.studies import leaderboard as lb
 
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -144,9 +144,11 @@ def test_a_plugin_registered_slow_is_skipped_on_big_meshes(tmp_path, monkeypatch
             g = curvature.RingGeometry(rings)
             return 3.0 * g.defect / g.area
     '''))
-    cfg = validate({"seed": 3, "n_jobs": 1, "backend": "sequential", "schemes": ["G1", "lb_slow_plugin:lb_slow_g1"],
-                    "slow_max_N": 300, "protocols": ["sphere"], "sphere": {"N": [100, 400], "trials": 1},
-                    "fit": {"n_finest": 2}, "speed": {"N": 1000, "pilot_N": 1000, "budget_s": 5.0}}, lb.Config)
+    cfg = validate_model({"seed": 3, "n_jobs": 1, "backend": "sequential",
+                          "schemes": ["G1", "lb_slow_plugin:lb_slow_g1"], "slow_max_N": 300, "protocols": ["sphere"],
+                          "sphere": {"N": [100, 400], "trials": 1},
+                          "fit": {"n_finest": 2}, "speed": {"N": 1000, "pilot_N": 1000, "budget_s": 5.0}},
+                         lb.Config)
     try:
         assert cfg.slow is None
         out = lb.compute(cfg)
@@ -189,13 +191,13 @@ def test_bad_scheme_is_one_line_and_exit_2(tmp_path, run_main):
     ("tuning: [{factory: 'curvature.peers:make_igl_quadric', grid: [2, 2]}]\n", ["tuning[0].grid: 2 is listed twice"]),
 ])
 def test_bad_configs_are_one_line_naming_the_key(tmp_path, text, words):
-    from experiments.core.config import ConfigError, load_config
+    from experiments.core.config import ConfigError, load_model
     from experiments.studies.leaderboard import Config
 
     p = tmp_path / "lb.yaml"
     p.write_text(text)
     with pytest.raises(ConfigError) as info:
-        load_config(p, Config)
+        load_model(p, Config)
     msg = str(info.value)
     assert "\n" not in msg and str(p) in msg
     for w in words:
@@ -249,17 +251,17 @@ def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_
 
 
 def test_ellipsoid_bounds_at_their_ends_and_the_shipped_configs():
-    from experiments.core.config import load_config, validate
+    from experiments.core.config import load_model, validate_model
     from experiments.studies import leaderboard as lb
     from experiments.studies import surfaces as sf  # the one ellipsoid bound, used by both studies
 
     lo, hi = sf.ELLIPSOID_SIZE
     for axes in ([lo, lo, lo], [hi, hi, hi], [1.0, 1.0, sf.ELLIPSOID_MAX_ASPECT], [hi / sf.ELLIPSOID_MAX_ASPECT, hi,
                                                                                    hi]):
-        assert validate({"ellipsoid": {"axes": axes}}, lb.Config).ellipsoid.axes == axes
+        assert validate_model({"ellipsoid": {"axes": axes}}, lb.Config).ellipsoid.axes == axes
     assert sf.ellipsoid_check([1.0, 1.0, 1.01 * sf.ELLIPSOID_MAX_ASPECT]) and sf.ellipsoid_check([1.0, 1.0, 1.01 * hi])
     for p in (ROOT / "configs" / "leaderboard.yaml", ROOT / "tests" / "smoke" / "leaderboard.yaml"):
-        assert load_config(p, lb.Config).ellipsoid.axes == [1.0, 1.5, 2.0]
+        assert load_model(p, lb.Config).ellipsoid.axes == [1.0, 1.5, 2.0]
 
 
 def test_the_ellipsoid_size_bound_is_where_trimesh_ball_h_stops_being_scale_free():
@@ -336,7 +338,7 @@ def test_tuning_selects_on_the_next_to_finest_level_not_the_finest():
 def test_a_users_factory_declares_its_grid_the_same_way(tmp_path, monkeypatch):
     """tuning: accepts any package.module:function factory returning registered records."""
     from curvature import schemes as registry
-    from experiments.core.config import validate
+    from experiments.core.config import validate_model
     from experiments.studies import leaderboard as lb
 
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -353,7 +355,7 @@ def test_a_users_factory_declares_its_grid_the_same_way(tmp_path, monkeypatch):
         import lb_factory
 
         lb_factory.make_scaled_g1()  # the default, listed in schemes: (a family is tuned where its default runs)
-        cfg = validate({"seed": 3, "n_jobs": 1, "backend": "sequential", "schemes": ["G1", "lb_g1_c3"],
+        cfg = validate_model({"seed": 3, "n_jobs": 1, "backend": "sequential", "schemes": ["G1", "lb_g1_c3"],
                         "protocols": ["sphere"], "sphere": {"N": [100, 400, 1600], "trials": 1}, "fit": {"n_finest": 2},
                         "speed": {"N": 1000, "pilot_N": 1000, "budget_s": 5.0},
                         "tuning": [{"factory": "lb_factory:make_scaled_g1", "grid": [2.0, 4.0]}]}, lb.Config)

@@ -9,7 +9,7 @@ import pytest
 import curvature
 from curvature.sampling import regular_patch, regular_rings, ring_truth
 from experiments.core import patch_eval as pe
-from experiments.core.config import validate
+from experiments.core.config import validate_model
 from experiments.core.sweep import sweep_means, sweep_regular
 from experiments.studies import counterexample as ce
 
@@ -68,8 +68,9 @@ def test_the_sweep_judges_a_mesh_level_scheme_on_patches_and_keeps_the_builtins_
 
 
 def test_counterexample_notes_a_scheme_that_depends_on_more_rings(capsys):
-    cfg = validate({"c_values": [-2.0, 0.0, 3.0], "r": 1e-2, "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.1},
-                    "schemes": ["G2", FAR, RUS + "rusink_K"], "patch_rings": 2}, ce.Config)
+    cfg = validate_model({"c_values": [-2.0, 0.0, 3.0], "r": 1e-2,
+                          "levels": {"coarsest": 0.1, "n_levels": 2, "ratio": 0.1},
+                          "schemes": ["G2", FAR, RUS + "rusink_K"], "patch_rings": 2}, ce.Config)
     out = ce.compute(cfg)
     assert "counterexample: warning: component_mean_G2" in capsys.readouterr().err
     assert "Depends on more than k = 2 rings" in out.findings and "`rusink_K`" in out.findings
