@@ -27,6 +27,7 @@ Output folders and provenance: :mod:`experiments.core.outputs`.
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import signal
 import sys
@@ -273,7 +274,18 @@ def _bounded_client(client_class, scheduler: str):
         try:
             box["client"] = client_class(scheduler, timeout=f"{DASK_CONNECT_TIMEOUT_S}s")
         except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            # The half-built Client is kept alive by the tracebacks' frames, then is cyclic garbage whose __del__
+            # closes it under a lock all of distributed's clients share (LoopRunner._lock).  Collected later, from
+            # the thread a LoopRunner.start() holding that lock waits for, it deadlocks the process (seen in
+            # make test: a LocalCluster start hung).  Drop the tracebacks and finalise it here, in this thread.
+            err, seen = exc, set()
+            while err is not None and id(err) not in seen:
+                seen.add(id(err))
+                err.__traceback__ = None
+                err = err.__cause__ or err.__context__
             box["exc"] = exc
+            del exc
+            gc.collect()
 
     t = threading.Thread(target=connect, name="curvature-dask-handshake", daemon=True)
     t.start()
