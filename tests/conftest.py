@@ -135,11 +135,12 @@ def pytest_collection_modifyitems(config, items):
 
 @pytest.fixture(scope="session")
 def smoke_runs(tmp_path_factory):
-    """``smoke_runs(target) -> Run``: ``make <target>`` on its smoke config (tests/smoke/), run once per session in
-    this process and shared by every xdist worker (tests/harness/smokeruns.py); ``.out`` is its output folder.
+    """``smoke_runs(target, figures=False) -> Run``: ``make <target>`` on its smoke config (tests/smoke/), run once
+    per session in this process and shared by every xdist worker (tests/harness/smokeruns.py); ``.out`` is its output
+    folder.  Without `figures` the run renders no figure; ``figures=True`` is a complete run (for tests marked slow).
 
     Read it, never write into it: a test that changes an output copies it first (``shutil.copytree``)."""
     from tests.harness import smokeruns
 
     folder = smokeruns.shared_folder(tmp_path_factory)
-    return lambda target: smokeruns.smoke_run(target, folder)
+    return lambda target, figures=False: smokeruns.smoke_run(target, folder, figures)

@@ -192,13 +192,20 @@ def _locked(path: Path):
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
-def smoke_run(target: str, folder: Path) -> Run:
+def smoke_run(target: str, folder: Path, figures: bool = False) -> Run:
     """``make <target> CONFIG_DIR=tests/smoke RESULTS_DIR=<folder>/<target>``, its one recipe line run in this
-    process, once per session (the first caller runs it under a lock, the others read its record)."""
-    results = folder / target  # a folder of its own: a check for temp files left next to it sees its run only
+    process, once per session (the first caller runs it under a lock, the others read its record).
+
+    Without `figures` (``make test``) the run writes every table, text, findings.md and provenance.json but renders
+    no figure (:func:`without_figures`: matplotlib's layout and drawing are two thirds of the smoke runs' CPU time);
+    with `figures` (the slow tier: ``make test-slow``, ``make test-full`` and CI) it is a second, complete run of the
+    target into ``<folder>/figures/<target>``, whose figures tests/harness/test_make_targets.py checks."""
+    parent = folder / "figures" if figures else folder
+    parent.mkdir(exist_ok=True)
+    results = parent / target  # a folder of its own: a check for temp files left next to it sees its run only
     results.mkdir(exist_ok=True)
-    record = folder / f"{target}.json"
-    with _locked(folder / f"{target}.lock"):
+    record = parent / f"{target}.json"
+    with _locked(parent / f"{target}.lock"):
         if record.is_file():
             d = json.loads(record.read_text())
             return Run(**{**d, "out": Path(d["out"]), "cfg": Path(d["cfg"])})
@@ -209,7 +216,8 @@ def smoke_run(target: str, folder: Path) -> Run:
         out = Path(argv[argv.index("--out") + 1])
         t0 = time.perf_counter()
         # make exports SCHEMES (empty here) as CURVATURE_SCHEMES, which the recipe's --schemes-env reads
-        rc, so, se = in_process(argv[2], argv[3:], env={"CURVATURE_SCHEMES": ""})
+        with contextlib.nullcontext() if figures else without_figures():
+            rc, so, se = in_process(argv[2], argv[3:], env={"CURVATURE_SCHEMES": ""})
         run = Run(target, line, out, cfg, rc, so, se, time.perf_counter() - t0)
         record.write_text(json.dumps({**asdict(run), "out": str(out), "cfg": str(cfg)}))
         return run

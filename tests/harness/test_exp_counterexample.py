@@ -47,7 +47,7 @@ def good_output(smoke_runs):
 
 
 def test_cli_writes_outputs(good_output):
-    for f in ("summary.csv", "limit.csv", "counterexample.png", "findings.md", "provenance.json"):
+    for f in ("summary.csv", "limit.csv", "findings.md", "provenance.json"):  # its figure: test_make_targets.py
         assert (good_output / f).exists()
 
 

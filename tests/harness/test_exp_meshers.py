@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 from experiments.studies import meshers
+from tests.harness.smokeruns import without_figures
 
 TINY = """
 seed: 7
@@ -26,12 +27,13 @@ def run(tmp_path_factory):
     d = tmp_path_factory.mktemp("meshers")
     (d / "m.yaml").write_text(TINY)
     out = d / "out"
-    assert meshers.main(["--config", str(d / "m.yaml"), "--out", str(out)]) == 0
+    with without_figures():  # meshers.png: the smoke run's (tests/harness/test_make_targets.py)
+        assert meshers.main(["--config", str(d / "m.yaml"), "--out", str(out)]) == 0
     return out
 
 
 def test_outputs_and_their_columns(run):
-    for name in ("summary.csv", "fits.csv", "meshes.csv", "structure.csv", "valence.csv", "meshers.md", "meshers.png",
+    for name in ("summary.csv", "fits.csv", "meshes.csv", "structure.csv", "valence.csv", "meshers.md",
                  "findings.md", "provenance.json"):
         assert (run / name).is_file(), name
     s = pd.read_csv(run / "summary.csv")

@@ -103,7 +103,7 @@ def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
     g2 = s[(s.scheme == "G2")].set_index("p")
     assert not g2.loc[3, "converges"]  # G2 does not converge at n = 7 even without noise
     assert {"setting", "p", "c", "scheme", "order", "limit", "converges"} <= set(s.columns)
-    for name in ("levels.csv", "noise.png", "findings.md", "provenance.json"):
+    for name in ("levels.csv", "findings.md", "provenance.json"):  # noise.png: test_target_renders_its_figures
         assert (out / name).is_file()
 
 

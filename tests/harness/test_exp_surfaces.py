@@ -6,6 +6,7 @@ import pandas as pd
 import pytest
 
 from experiments.studies import surfaces
+from tests.harness.smokeruns import without_figures
 
 TINY = """
 seed: 7
@@ -22,9 +23,9 @@ def test_experiment_end_to_end(tmp_path):
     cfg_path = tmp_path / "s.yaml"
     cfg_path.write_text(TINY)
     out = tmp_path / "out"
-    assert surfaces.main(["--config", str(cfg_path), "--out", str(out)]) == 0
-    for name in ("summary.csv", "fits.csv", "meshes.csv", "anisotropy.csv", "surfaces.png", "findings.md",
-                 "provenance.json"):
+    with without_figures():  # surfaces.png: the smoke run's (tests/harness/test_make_targets.py)
+        assert surfaces.main(["--config", str(cfg_path), "--out", str(out)]) == 0
+    for name in ("summary.csv", "fits.csv", "meshes.csv", "anisotropy.csv", "findings.md", "provenance.json"):
         assert (out / name).is_file()
     s = pd.read_csv(out / "summary.csv")
     assert list(s.columns[:5]) == ["surface", "N", "eta", "scheme", "sign"]

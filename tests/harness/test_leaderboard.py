@@ -41,8 +41,8 @@ def tiny(smoke_runs):
 
 
 def test_outputs(tiny):
+    # (its four figures: tests/harness/test_make_targets.py::test_target_renders_its_figures)
     for name in ("summary.csv", "levels.csv", "speed.csv", "agreement.csv", "tuning.csv", "leaderboard.md",
-                 "leaderboard_K.png", "leaderboard_H.png", "leaderboard_principal.png", "leaderboard_speed.png",
                  "findings.md", "provenance.json"):
         assert (tiny / name).is_file(), name
     s = pd.read_csv(tiny / "summary.csv", keep_default_na=False, na_values=[""])

@@ -94,11 +94,11 @@ def snapshot(folder: Path) -> dict:
     return {"files": files, "siblings": sorted(p.name for p in folder.parent.iterdir() if folder.name in p.name)}
 
 
-def _smoke(smoke_runs, target: str) -> Run:
+def _smoke(smoke_runs, target: str, figures: bool = False) -> Run:
     missing = [m for m in NEEDS.get(target, ()) if importlib.util.find_spec(m) is None]
     if missing:
         pytest.skip(f"make {target} needs {', '.join(missing)} (pip install 'discrete-curvature[peers]')")
-    return smoke_runs(target)
+    return smoke_runs(target, figures)
 
 
 def _check_ok(r: Run):
@@ -138,10 +138,9 @@ def test_target_runs_on_its_smoke_config(smoke_runs, target):
     assert str(r.out) in r.stdout, f"no 'wrote {r.out}' line: {r.stdout[-500:]}"
     made = {p.name for p in r.out.iterdir()}
     assert made, f"make {target} wrote nothing into {r.out}"
-    committed = ROOT / "results" / r.out.name
-    if committed.is_dir():  # the same outputs as the committed results (read only)
-        expected = {p.name for p in committed.iterdir() if p.is_file() and not p.name.startswith(".")}
-        assert expected <= made, f"make {target}: missing {sorted(expected - made)} (results/{r.out.name} has them)"
+    assert not {n for n in made if n.endswith(".png")}, "the fast smoke run renders no figure"
+    expected = {n for n in _committed(r) if not n.endswith(".png")}  # the figures: test_target_renders_its_figures
+    assert expected <= made, f"make {target}: missing {sorted(expected - made)} (results/{r.out.name} has them)"
     prov = json.loads((r.out / "provenance.json").read_text())
     assert Path(prov["config_path"]) == r.cfg, f"provenance.json names {prov['config_path']}, not the smoke config"
     import pandas as pd
@@ -150,6 +149,36 @@ def test_target_runs_on_its_smoke_config(smoke_runs, target):
         assert len(pd.read_csv(csv).columns) > 0, f"{csv.name} has no columns"
     assert len(pd.read_csv(r.out / "summary.csv")) > 0, "summary.csv has no rows"
     assert not [p.name for p in r.out.parent.iterdir() if p.name.startswith(".")], "temp files left behind"
+
+
+@pytest.mark.slow  # renders every figure of every target (two thirds of a smoke run's CPU time)
+@pytest.mark.parametrize("target", generic_targets())
+def test_target_renders_its_figures(smoke_runs, target):
+    """The complete run of the target (figures rendered) writes what the fast one does, plus every figure of its
+    committed results, each a PNG image that provenance.json lists."""
+    r = _smoke(smoke_runs, target, figures=True)
+    _check_ok(r)
+    made = {p.name for p in r.out.iterdir()}
+    figures = {n for n in made if n.endswith(".png")}
+    assert figures, f"make {target} rendered no figure"
+    assert {n for n in _committed(r) if n.endswith(".png")} <= figures, f"make {target}: a figure is missing"
+    assert made - figures == {p.name for p in _smoke(smoke_runs, target).out.iterdir()}
+    assert figures <= set(json.loads((r.out / "provenance.json").read_text())["files"])
+    import numpy as np
+    from PIL import Image
+
+    for name in sorted(figures):
+        with Image.open(r.out / name) as im:
+            assert im.format == "PNG" and min(im.size) >= 200, f"{name}: {im.format} {im.size}"
+            assert np.unique(np.asarray(im.convert("L"))).size > 2, f"{name} is blank"
+
+
+def _committed(r: Run) -> set[str]:
+    """The file names of the committed results of `r`'s target (``results/<its folder name>``; read only)."""
+    committed = ROOT / "results" / r.out.name
+    if not committed.is_dir():
+        return set()
+    return {p.name for p in committed.iterdir() if p.is_file() and not p.name.startswith(".")}
 
 
 @pytest.mark.parametrize("target", ["leaderboard", "table2", "table1"])

@@ -42,12 +42,13 @@ def _env():
     return env
 
 
-def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool = False) -> tuple[int, str]:
+def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool | tuple = False) -> tuple[int, str]:
     """``python -m <module> --config <config> --out <out> [--schemes ...]``, in this process (``main(argv)``):
     ``(exit status, stderr)``.  The plugin modules of tests/plugins/ it loaded, and the schemes they registered, are
     unregistered afterwards (those registered before, e.g. a plugin another test module imported, stay; so do the
     peers, registered when curvature.peers is first imported).  Without `figures` the run draws none
-    (``without_figures``: the tests read its tables and text; the smoke runs draw every target's figures)."""
+    (``without_figures``: the tests read its tables and text; the slow smoke runs draw every target's figures); a
+    tuple of file names draws those only."""
     from curvature import schemes as registry
 
     argv = ["--config", config, "--out", out]
@@ -55,7 +56,7 @@ def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool = F
         argv += ["--schemes", *schemes]
     known, loaded = set(registry._REGISTRY), {m for m in sys.modules if m.startswith("tests.plugins.")}
     try:
-        with contextlib.nullcontext() if figures else without_figures():
+        with contextlib.nullcontext() if figures is True else without_figures(keep=figures or ()):
             rc, _, err = in_process(module, argv)
     finally:
         for name in [m for m in sys.modules if m.startswith("tests.plugins.") and m not in loaded]:
@@ -66,7 +67,7 @@ def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool = F
     return rc, err
 
 
-def _run(module: str, config: Path, out: Path, *schemes: str, figures: bool = False) -> None:
+def _run(module: str, config: Path, out: Path, *schemes: str, figures: bool | tuple = False) -> None:
     """:func:`_main`, which must succeed."""
     rc, err = _main(module, config, out, *schemes, figures=figures)
     assert rc == 0, err[-3000:]
@@ -197,7 +198,7 @@ def scorecard(tmp_path_factory):
     text = (SMOKE / "compare.yaml").read_text()
     cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:") else line
                              for line in text.splitlines()) + "\n")
-    _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT, figures=True)  # scorecard.png is checked
+    _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT, figures=("scorecard.png",))  # checked below
     return out
 
 

@@ -24,6 +24,7 @@ from experiments.paper.table1_theory import (
     theory_limit_errors,
     theory_limits,
 )
+from tests.harness.smokeruns import without_figures
 
 PUBLISHED = "configs/published/table1.yaml"
 
@@ -64,7 +65,8 @@ def tiny_output(tmp_path_factory):
     d = tmp_path_factory.mktemp("table1_tiny")
     cfg_path = _tiny_config(d)
     out = d / "res"
-    T.run(T.load_config(cfg_path), out, config_path=str(cfg_path))
+    with without_figures():  # convergence.png: the smoke run's (tests/harness/test_make_targets.py)
+        T.run(T.load_config(cfg_path), out, config_path=str(cfg_path))
     return out
 
 
@@ -192,7 +194,7 @@ def test_identical_with_dask_local_cluster(tiny):
 def test_run_writes_every_output(tiny_output):
     out = tiny_output
     names = {p.name for p in out.iterdir()}
-    assert {"errors.csv", "summary.csv", "ratios.csv", "table1.md", "table1.tex", "comparison.md", "convergence.png",
+    assert {"errors.csv", "summary.csv", "ratios.csv", "table1.md", "table1.tex", "comparison.md",
             "provenance.json"} <= names
     ef = pd.read_csv(out / "errors.csv")
     assert list(ef.columns) == ["valence", "scheme", "level", "l1", "eta", "mean_abs_error", "median_abs_error",

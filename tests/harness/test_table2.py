@@ -347,14 +347,14 @@ def _run(tmp_path, name, **over):
 def seq_output(tmp_path_factory):
     """One sequential run of TINY (``<tmp>/seq``), shared: tests read it, or copy it (``shutil.copytree``) as the
     previous results a failed run must keep."""
-    return _run(tmp_path_factory.mktemp("table2_tiny"), "seq", n_jobs=1, backend="sequential")
+    with without_figures():  # its figures: the smoke run's (tests/harness/test_make_targets.py)
+        return _run(tmp_path_factory.mktemp("table2_tiny"), "seq", n_jobs=1, backend="sequential")
 
 
 def test_outputs_of_a_run(seq_output):
     # (the same numbers on loky: tests/harness/test_experiment_contract.py)
     a = seq_output
-    for name in ("comparison.md", "convergence.png", "triangulations.png", "provenance.json", "meshes.csv",
-                 "heavy_tail.png", "tails.csv"):
+    for name in ("comparison.md", "provenance.json", "meshes.csv", "tails.csv"):
         assert (a / name).stat().st_size > 0
     sm = pd.read_csv(a / "summary.csv")
     assert ((sm["ci_low"] <= sm["error_mean"] + 1e-15) & (sm["error_mean"] <= sm["ci_high"] + 1e-15)).all()
