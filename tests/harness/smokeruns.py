@@ -135,10 +135,10 @@ def without_figures(keep: tuple[str, ...] = ()):
     a run writes its tables, texts, findings and provenance but renders no other PNG (matplotlib's layout and drawing
     are most of a smoke run's CPU time, tests/smoke/README.md).
 
-    For the runs whose tests read tables and text only (the plugin-parity runs, the scorecard's verdict runs): every
-    figure is still rendered by the session's smoke run of its target (:func:`smoke_run`, checked by
-    tests/harness/test_make_targets.py), and with plugin schemes by the runs that check a figure (the scorecard's
-    ``scorecard.png``, cubic's parity run, table2's plugin run)."""
+    For the runs whose tests read tables and text only (the fast smoke runs, the plugin-parity runs, the module
+    tests' own runs): every figure is rendered by the slow tier's complete smoke run of its target
+    (``smoke_run(..., figures=True)``, checked by tests/harness/test_make_targets.py), and with plugin schemes by
+    the runs that check a figure (the scorecard's ``scorecard.png``, cubic's parity run, in the slow tier)."""
     from experiments.core.outcome import Outcome
 
     init = Outcome.__init__

@@ -45,9 +45,10 @@ FIT = re.compile(r"^(order|constant|residual|order_median|local_order|n_points|n
 ERROR = re.compile(r"^(err|error|mean|median)")
 EXPERIMENTS = smokeruns.experiments()
 #: The experiments whose two parity runs (sequential and loky, on their smoke configs with the plugin copies) cost the
-#: most (measured under load: leaderboard 54 s, compare 28 s, meshers 21 s, the rest a few seconds each): their
-#: parity, backend and signed-scheme checks run in ``make test-slow`` (and CI), the refusals in ``make test``.
-COSTLY = ("compare", "leaderboard", "meshers")
+#: most (measured under load: leaderboard 54 s, compare 28 s, meshers 21 s, the rest a few seconds each; cubic's, which
+#: draws its figures, 2.4 s on a quiet machine): their parity, backend and signed-scheme checks run in
+#: ``make test-slow`` (and CI), the refusals in ``make test``.
+COSTLY = ("compare", "cubic", "leaderboard", "meshers")
 #: The experiments whose parity run draws its figures (a check of :data:`SPECIFIC` reads one); the other parity runs
 #: write their tables, texts and findings only (:func:`smokeruns.without_figures`): the tests here read nothing else,
 #: and every figure is drawn by the target's smoke run.
@@ -55,9 +56,9 @@ FIGURES = ("cubic",)
 
 
 #: The experiments whose loky run (a second run, on a pool of two worker processes that import the library and the
-#: plugin) is in ``make test``: two cheap ones with a backend key (table1's own smoke run is on loky too); the loky
-#: runs of the others are in ``make test-slow`` (and CI).
-FAST_BACKEND = ("table1", "theorem41")
+#: plugin) is in ``make test``: a cheap one with a backend key (table1's own smoke run is on loky too, with the
+#: built-ins); the loky runs of the others are in ``make test-slow`` (and CI).
+FAST_BACKEND = ("theorem41",)
 
 
 def _params(names, fast=None):

@@ -58,6 +58,7 @@ def test_the_leaderboard_refuses_all_nan_or_inf_schemes(tmp_path, monkeypatch, r
     sys.modules.pop("nanplug", None)
 
 
+@pytest.mark.slow  # make in subprocesses (a bad name through make in one: test_make_targets.py, broken plugin)
 # --- 8. make ... SCHEMES=... reaches the experiment through the environment: no shell, no make expansion ------------
 @pytest.mark.parametrize("hostile", [  # each of these ran (or broke the recipe) when SCHEMES was pasted into it
     "G2 $(info leaked) ;touch {m}/semicolon >{m}/redirect `touch {m}/backtick` $(shell touch {m}/make_shell) "
@@ -118,6 +119,7 @@ def odd(rings):
 """
 
 
+@pytest.mark.slow  # a loky pool per case
 @pytest.mark.parametrize(("spec", "words"), [("baseplug:gen_exit", "raised GeneratorExit: closing"),
                                              ("baseplug:odd", "raised Odd: odd one")])
 def test_a_base_exception_from_a_plugin_in_workers_is_one_line_and_exit_2(tmp_path, run_main, plugin_dir, spec, words):
@@ -220,6 +222,7 @@ def test_a_full_disk_names_the_results_folder(tmp_path, monkeypatch, run_main):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow  # waits for the 1 s handshake bound, a dask client per case
 # --- 9. a scheduler address that accepts TCP but never answers: the whole handshake is bounded ---------------------
 # --- 17. something else answering there is named as such, not "(MemoryError)" ---------------------------------------
 @pytest.mark.parametrize(("reply", "words"), [

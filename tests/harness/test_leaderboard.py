@@ -215,20 +215,6 @@ speed: {N: 1000, pilot_N: 200, budget_s: 1.0}
 """
 
 
-@pytest.fixture(scope="module")
-def cheap_output(tmp_path_factory, run_quiet):
-    """One command-line run of CHEAP (``<tmp>/res``), copied by the tests as the previous results a refused config
-    must keep."""
-    from experiments.studies import leaderboard as lb
-
-    d = tmp_path_factory.mktemp("leaderboard_cheap")
-    good = d / "good.yaml"
-    good.write_text(CHEAP)
-    rc, _, err = run_quiet(lb.main, "--config", good, "--out", d / "res")
-    assert rc == 0, err
-    return d / "res"
-
-
 @pytest.mark.parametrize(("text", "msg"), [
     ("ellipsoid: {axes: [1.0e300, 1.0e300, 1.0e300]}\n",  # was > 15 min at 4 GB (smoke config), no result
      "ellipsoid.axes: [1e+300, 1e+300, 1e+300] has an axis outside [0.0001, 10000]"),
@@ -241,11 +227,12 @@ def cheap_output(tmp_path_factory, run_quiet):
      "noise.c: 1e+300 gives sigma = c eta^p = 1.28e+299 eta at p = 2 on the coarsest mesh "
      "(eta ~ 0.128: noise.N = 1000)"),
 ])
-def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_results(assert_refused, cheap_output,
-                                                                                       text, msg):
+def test_out_of_range_ellipsoid_and_noise_are_one_line_exit_2_and_keep_previous_results(assert_refused, tiny, text,
+                                                                                       msg):
+    """Refused before any work; the previous results (a copy of the session's smoke run) are kept."""
     from experiments.studies import leaderboard as lb
 
-    assert_refused(lb, cheap_output,
+    assert_refused(lb, tiny,
                    CHEAP.replace("protocols: [sphere]\n",
                                  "" if "protocols" in text else "protocols: [sphere]\n") + text, msg)
 

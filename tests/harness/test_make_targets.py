@@ -205,6 +205,7 @@ def test_experiments_target_runs_every_experiment():
         assert module in generic_targets()
 
 
+@pytest.mark.slow  # make bench in a subprocess
 def test_bench_runs_both_benchmarks_at_a_tiny_size():
     (bench,) = make_recipe("bench", BENCH_ARGS=BENCH_ARGS)
     if "--rings" not in shlex.split(bench):
@@ -218,6 +219,7 @@ def test_bench_runs_both_benchmarks_at_a_tiny_size():
         assert "ratio ours/libigl" in r.stdout
 
 
+@pytest.mark.slow  # make readme in subprocesses (tools.readme itself: tests/harness/test_readme.py)
 def test_readme_splices_the_smoke_tables_into_a_copy(smoke_runs, tmp_path):
     """`make readme` on a copy of README.md next to (copies of) the smoke results; the real README is not touched."""
     results = tmp_path / "results"
@@ -252,6 +254,7 @@ def test_readme_splices_the_smoke_tables_into_a_copy(smoke_runs, tmp_path):
 # --- SCHEMES through make -------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # make and the experiment in a subprocess (a broken plugin through make: the next test)
 def test_schemes_pass_through_make_to_an_experiment(tmp_path):
     """``make theorem41 SCHEMES="G2 examples.quadric_fit:quadric_K"`` replaces the config's schemes (a subprocess,
     as make runs it)."""

@@ -192,11 +192,19 @@ def test_leaderboard_calls_the_exact_scheme_exact(leaderboard_exact):
 
 # --- make compare --------------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
-def scorecard(tmp_path_factory):
+def scorecard(tmp_path_factory, smoke_runs):
+    """``make compare`` of three plugins on the three targets' smoke configs, against references that are (copies of)
+    the session's smoke runs of those configs: compare checks and reuses them, as it does the committed results (its
+    recomputing of references that do not match: test_compare_reuses_checked_committed_results_and_refuses_...)."""
     tmp = tmp_path_factory.mktemp("cmp")
-    out, cfg = tmp / "compare", tmp / "compare.yaml"
+    out, cfg, refs = tmp / "compare", tmp / "compare.yaml", tmp / "refs"
+    for target in ("table1", "table2", "leaderboard"):
+        r = smoke_runs(target)
+        assert r.returncode == 0, r.why()
+        shutil.copytree(r.out, refs / target)
     text = (SMOKE / "compare.yaml").read_text()
-    cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:") else line
+    cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:")
+                             else f"references: {refs}" if line.startswith("references:") else line
                              for line in text.splitlines()) + "\n")
     _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT, figures=("scorecard.png",))  # checked below
     return out
@@ -221,6 +229,8 @@ def test_scorecard_has_a_published_verdict_for_every_table_cell(scorecard):
     md = (out / "scorecard.md").read_text()
     assert "## table1" in md and "## table2" in md and "## leaderboard sphere" in md
     assert (out / "scorecard.png").stat().st_size > 10_000
+    refs = json.loads((out / "provenance.json").read_text())["references"]
+    assert all(refs[t]["reused"] for t in ("table1", "table2", "leaderboard")), refs
 
 
 def test_scorecard_calls_the_exact_plugin_exact(scorecard):

@@ -484,7 +484,8 @@ def test_a_plugin_scheme_gets_every_column_of_a_builtin(tmp_path, monkeypatch):
     cfg = T.load_config(_write(tmp_path, text))
     assert cfg.schemes[-3:] == ["my_g1", "my_h", "my_h_signed"]
     out = tmp_path / "res"
-    T.run(cfg, out)
+    with without_figures():  # tables and text are checked; figures with plugin names: the cubic parity run's
+        T.run(cfg, out)
     ef = pd.read_csv(out / "errors.csv")
     w = ef.pivot_table(index=["valence", "level"], columns="scheme", values="mean_abs_error")
     np.testing.assert_allclose(w["my_g1"], w["G1"], rtol=1e-12)  # a copy of G1 gives G1's numbers
@@ -534,7 +535,8 @@ def test_schemes_override_drops_calibration_cells_of_schemes_not_run(tmp_path, c
     p = _write(tmp_path, text)
     assert T.load_config(p).calibration_cells == ["4:G2", "4:G5"]
     # make table1 SCHEMES="G1 G2": the G5 cell does not occur, no error; in the file itself it would be one.
-    rc = T.main(["--config", str(p), "--out", str(tmp_path / "out"), "--schemes", "G1", "G2"])
+    with without_figures():
+        rc = T.main(["--config", str(p), "--out", str(tmp_path / "out"), "--schemes", "G1", "G2"])
     assert rc == 0, capsys.readouterr().err
     sm = pd.read_csv(tmp_path / "out" / "summary.csv").set_index(["valence", "scheme"])
     assert sm.loc[(4, "G2"), "verdict"] == "calibration cell" and set(sm.index.get_level_values(1)) == {"G1", "G2"}

@@ -437,7 +437,8 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
                         "trials": [3, 2], "figure_max_n": 0, "backend": "sequential", "n_jobs": 1},
                        "plugin.yaml")
     assert cfg.schemes == ["G2", "t2_my_g2", "H1", "t2_my_h", "G5"]  # outputs use the registered names
-    out = t2.run(cfg, tmp_path / "res", progress=False)
+    with without_figures():  # tables and text are checked; figures with plugin names: the cubic parity run's
+        out = t2.run(cfg, tmp_path / "res", progress=False)
     err = pd.read_csv(out / "errors.csv")
     w = err.pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
     np.testing.assert_allclose(w["t2_my_g2"], w["G2"], rtol=1e-12)  # a copy of G2 gives G2's numbers

@@ -508,6 +508,7 @@ def test_the_summary_median_of_huge_values_is_finite():
     assert row[1:4] == ["1.5e+308", "1.55e+308", "1.6e+308"], row
 
 
+@pytest.mark.slow  # renders a figure
 def test_plotting_a_1e307_mesh_works_without_raw_warnings(tmp_path):
     import subprocess
     import sys

@@ -90,6 +90,7 @@ def test_registered_as_mesh_level_signed_schemes(peers):
         assert curvature.get_scheme(f"curvature.peers:{name}") is rec
 
 
+@pytest.mark.slow  # a subprocess importing the library
 def test_library_imports_without_the_peers_extra():
     """`import curvature.peers` imports no peer library; an adapter without its library says which extra, in one
     line."""
