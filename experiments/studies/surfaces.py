@@ -36,7 +36,6 @@ from typing import Annotated, Literal
 import numpy as np
 import pandas as pd
 from pydantic import Field, model_validator
-from scipy.stats import spearmanr
 
 import curvature
 from curvature.generate import check_torus, ellipsoid_curvature, random_ellipsoid, random_torus, torus_curvature
@@ -252,6 +251,8 @@ def compute(cfg: Config) -> Outcome:
     fits = pd.DataFrame(fit_rows)
 
     # Does the error follow the anisotropy (k_max - k_min)^2?  Finest N, pooled trials.
+    from scipy.stats import spearmanr  # here, not at import: scipy.stats takes 0.75 s to import
+
     aniso_rows = []
     for s in surfaces:
         group = [res for res in results if res["meta"]["surface"] == s and res["meta"]["N"] == Ns[-1]]

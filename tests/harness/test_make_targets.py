@@ -161,6 +161,8 @@ def test_target_renders_its_figures(smoke_runs, target):
     made = {p.name for p in r.out.iterdir()}
     figures = {n for n in made if n.endswith(".png")}
     assert figures, f"make {target} rendered no figure"
+    if target == "compare":  # (no committed results: runs/compare is the user's)
+        assert "scorecard.png" in figures
     assert {n for n in _committed(r) if n.endswith(".png")} <= figures, f"make {target}: a figure is missing"
     assert made - figures == {p.name for p in _smoke(smoke_runs, target).out.iterdir()}
     assert figures <= set(json.loads((r.out / "provenance.json").read_text())["files"])

@@ -10,7 +10,6 @@ contract test would pick it up).  ``make table1 SCHEMES=...`` in a subprocess (g
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 import os
@@ -42,13 +41,12 @@ def _env():
     return env
 
 
-def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool | tuple = False) -> tuple[int, str]:
+def _main(module: str, config: Path, out: Path, *schemes: str) -> tuple[int, str]:
     """``python -m <module> --config <config> --out <out> [--schemes ...]``, in this process (``main(argv)``):
     ``(exit status, stderr)``.  The plugin modules of tests/plugins/ it loaded, and the schemes they registered, are
     unregistered afterwards (those registered before, e.g. a plugin another test module imported, stay; so do the
-    peers, registered when curvature.peers is first imported).  Without `figures` the run draws none
-    (``without_figures``: the tests read its tables and text; the slow smoke runs draw every target's figures); a
-    tuple of file names draws those only."""
+    peers, registered when curvature.peers is first imported).  The run draws no figure (``without_figures``: the
+    tests read its tables and text; the slow tier's smoke runs draw every target's figures)."""
     from curvature import schemes as registry
 
     argv = ["--config", config, "--out", out]
@@ -56,7 +54,7 @@ def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool | t
         argv += ["--schemes", *schemes]
     known, loaded = set(registry._REGISTRY), {m for m in sys.modules if m.startswith("tests.plugins.")}
     try:
-        with contextlib.nullcontext() if figures is True else without_figures(keep=figures or ()):
+        with without_figures():
             rc, _, err = in_process(module, argv)
     finally:
         for name in [m for m in sys.modules if m.startswith("tests.plugins.") and m not in loaded]:
@@ -67,9 +65,9 @@ def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool | t
     return rc, err
 
 
-def _run(module: str, config: Path, out: Path, *schemes: str, figures: bool | tuple = False) -> None:
+def _run(module: str, config: Path, out: Path, *schemes: str) -> None:
     """:func:`_main`, which must succeed."""
-    rc, err = _main(module, config, out, *schemes, figures=figures)
+    rc, err = _main(module, config, out, *schemes)
     assert rc == 0, err[-3000:]
 
 
@@ -206,7 +204,9 @@ def scorecard(tmp_path_factory, smoke_runs):
     cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:")
                              else f"references: {refs}" if line.startswith("references:") else line
                              for line in text.splitlines()) + "\n")
-    _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT, figures=("scorecard.png",))  # checked below
+    # no figure: scorecard.png (two thirds of this run's CPU time) is rendered by the slow tier's smoke run of
+    # make compare (tests/harness/test_make_targets.py::test_target_renders_its_figures)
+    _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT)
     return out
 
 
@@ -228,7 +228,6 @@ def test_scorecard_has_a_published_verdict_for_every_table_cell(scorecard):
     assert (t1["rank"].str.len() > 0).all()
     md = (out / "scorecard.md").read_text()
     assert "## table1" in md and "## table2" in md and "## leaderboard sphere" in md
-    assert (out / "scorecard.png").stat().st_size > 10_000
     refs = json.loads((out / "provenance.json").read_text())["references"]
     assert all(refs[t]["reused"] for t in ("table1", "table2", "leaderboard")), refs
 

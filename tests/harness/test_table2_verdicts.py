@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from scipy.stats import binom
 
 from curvature.generate import random_sphere
 from experiments.paper import table2 as t2
@@ -22,6 +21,8 @@ def test_heavy_tail_is_decided_from_the_tail_index():
 
 
 def test_median_interval_is_the_binomial_order_statistic_interval():
+    from scipy.stats import binom  # here: scipy.stats takes 0.7 s to import, at collection in every worker
+
     x = np.random.default_rng(0).standard_cauchy(100)  # no mean at all
     lo, hi = rep.median_interval(x, 0.95)
     s = np.sort(x)
