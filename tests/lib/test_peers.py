@@ -51,8 +51,9 @@ def peers():
 # spheres (measured medians of |value - 1|, N = 20000 / 5000: igl_K_mixed, igl_H 0.081 / 0.082,
 # trimesh_ball_K 0.073 / 0.072, trimesh_ball_H 0.034 / 0.034, vtk_K 0.16 / 0.16, vtk_H 0.20 / 0.20, VTK's mean
 # curvature biased by ~+20 %), but every estimator's median is near 1 (this catches a wrong factor or sign).
-# So the fits run on a 20000-vertex sphere and the others on a 5000-vertex one (the same numbers, a quarter
-# of the cost: trimesh_ball_H took 2.4 s at 20000).
+# So every peer runs on a 5000-vertex sphere (signs, medians near 1: make test), and the fits' accuracy is checked
+# on a 20000-vertex one (the slow tier: 1.2-2.8 s for the six fits here; the others' numbers are the same there,
+# at four times the cost: trimesh_ball_H took 2.4 s at 20000).
 ACCURATE = ("igl_quadric_K", "igl_quadric_H", "igl_quadric_k_min", "igl_quadric_k_max", "meshlab_K", "meshlab_H")
 # MeshLab's other methods, gpytoolbox and robust-laplacian on the COARSE sphere (measured medians of |value - 1| at
 # N = 5000: meshlab_taubin_K / _H 0.275 / 0.077, meshlab_nc 0.18 / 0.086, meshlab_sdq 0.046 / 0.023 (scale 10 %),
@@ -62,14 +63,19 @@ FINE, COARSE = 20000, 5000
 
 @pytest.fixture(scope="module")
 def sphere_values(peers):
-    """Each installed peer on the outward random sphere: FINE vertices for ACCURATE, else COARSE."""
-    spheres = {n: random_sphere(n, 5) for n in (FINE, COARSE)}
+    """Each installed peer on the outward random sphere of COARSE vertices."""
+    return _on_sphere(COARSE, ALL)
+
+
+def _on_sphere(n: int, names) -> dict:
+    """``{name: values}`` of each installed peer of `names` on the outward random sphere of `n` vertices (seed 5)."""
+    v, f = random_sphere(n, 5)
     out = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        for name in ALL:
+        for name in names:
             if all(importlib.util.find_spec(m) is not None for m in NEEDS[name]):
-                out[name] = curvature.vertex_curvature(*spheres[FINE if name in ACCURATE else COARSE], name)
+                out[name] = curvature.vertex_curvature(v, f, name)
     return out
 
 
@@ -174,12 +180,22 @@ def test_signs_on_outward_and_inward_spheres(name, peers, sphere_values):
 
 
 @pytest.mark.parametrize("name", CURVATURES)
-def test_close_to_one_on_a_fine_sphere(name, sphere_values):
+def test_close_to_one_on_a_sphere(name, sphere_values):
     _need(*NEEDS[name])
     val = sphere_values[name]
     assert np.isfinite(val).all()
     assert abs(np.median(val) - 1.0) < 0.25, (name, np.median(val))
-    assert np.median(np.abs(val - 1.0)) < (0.02 if name in ACCURATE else 0.35), (name, np.median(np.abs(val - 1.0)))
+    assert np.median(np.abs(val - 1.0)) < 0.35, (name, np.median(np.abs(val - 1.0)))
+
+
+@pytest.mark.slow  # the six fits on a 20000-vertex sphere
+def test_fits_are_accurate_on_a_fine_sphere():
+    fine = _on_sphere(FINE, ACCURATE)
+    if not fine:
+        pytest.skip("no peer library installed (pip install 'discrete-curvature[peers]')")
+    for name, val in fine.items():
+        assert np.isfinite(val).all()
+        assert np.median(np.abs(val - 1.0)) < 0.02, (name, np.median(np.abs(val - 1.0)))
 
 
 def test_quadric_fits_are_exact_on_quadratic_regular_rings(peers):
