@@ -484,6 +484,7 @@ def test_ply_header_is_checked_before_parsing(ply_header_outcomes, case):
     assert "exception" in r and re.search(r"ValueError: .*h\.ply: (bad PLY header: )?" + message, r["exception"]), r
 
 
+@pytest.mark.slow  # a test of the helper above: waits out a 1 s hang, three child processes
 def test_a_case_that_hangs_or_kills_its_child_fails_alone(tmp_path):
     """The protection of the two tests above: a hang is cut at its deadline (with a forked grandchild that
     holds the report pipe), a dead child is reported, and a fresh child runs the cases after either; a case's
