@@ -11,6 +11,7 @@ from curvature.generate import random_sphere
 from curvature.mesh import mean_edge_length, vertex_curvature
 from curvature.sampling import patch_curvature, regular_rings
 from experiments.studies import noise, noise_sampling
+from tests.harness.smokeruns import without_figures
 
 
 def test_patch_normals_are_normal():
@@ -94,7 +95,8 @@ def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
     cfg = tmp_path / "n.yaml"
     cfg.write_text(TINY)
     out = tmp_path / "out"
-    assert noise.main(["--config", str(cfg), "--out", str(out)]) == 0
+    with without_figures():  # noise.png: the slow tier's smoke run (tests/harness/test_make_targets.py)
+        assert noise.main(["--config", str(cfg), "--out", str(out)]) == 0
     s = pd.read_csv(out / "summary.csv")
     r = s[(s.setting == "regular n=7") & (s.scheme == "G5")].set_index("p")
     assert bool(r.loc[3, "converges"]) and abs(r.loc[3, "order"] - 1.0) < 0.2  # sigma = c eta^3: O(eta)
@@ -103,7 +105,7 @@ def test_p3_keeps_g5_convergence_at_valence_7(tmp_path):
     g2 = s[(s.scheme == "G2")].set_index("p")
     assert not g2.loc[3, "converges"]  # G2 does not converge at n = 7 even without noise
     assert {"setting", "p", "c", "scheme", "order", "limit", "converges"} <= set(s.columns)
-    for name in ("levels.csv", "findings.md", "provenance.json"):  # noise.png: test_target_renders_its_figures
+    for name in ("levels.csv", "findings.md", "provenance.json"):
         assert (out / name).is_file()
 
 
