@@ -142,6 +142,7 @@ def table2_exact(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # a table2 run of its own (the exact verdict in the scorecard: make test)
 def test_table2_calls_the_exact_scheme_exact_everywhere(table2_exact):
     s = pd.read_csv(table2_exact / "summary.csv")
     k = s[s.scheme == "K_sphere"]
@@ -161,6 +162,7 @@ def test_table2_calls_the_exact_scheme_exact_everywhere(table2_exact):
     assert lines and not any(" nan" in line or "| -" in line or zero_ratio.search(line) for line in lines), lines
 
 
+@pytest.mark.slow  # the same table2 run (sign_hint itself: the analytic tests above)
 def test_table2_hints_at_a_flipped_sign(table2_exact):
     comp = (table2_exact / "comparison.md").read_text()
     assert any("H_flipped" in line and "sign convention may be flipped" in line for line in comp.splitlines())
@@ -177,6 +179,7 @@ def leaderboard_exact(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow  # a leaderboard run of its own (the exact verdict in the scorecard: make test)
 def test_leaderboard_calls_the_exact_scheme_exact(leaderboard_exact):
     s = pd.read_csv(leaderboard_exact / "summary.csv", keep_default_na=False, na_values=["", "nan"])
     sph = s[(s.scheme == "K_sphere") & (s.protocol == "sphere")]
@@ -248,6 +251,7 @@ def _compare(config: Path, out: Path) -> None:
     _run("experiments.studies.compare", config, out)
 
 
+@pytest.mark.slow  # four recomputes of Table 1 (a reuse that passes its checks: the scorecard, make test)
 def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_path, smoke_runs):
     refs = tmp_path / "refs"
     table1 = smoke_runs("table1")  # the session's run of tests/smoke/table1.yaml, as committed results
