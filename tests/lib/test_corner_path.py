@@ -209,6 +209,7 @@ def test_threads_and_blocks_give_the_same_bits(monkeypatch, path):
         monkeypatch.undo()
 
 
+@pytest.mark.slow  # emulates a mesh of > 2^21 vertices: hundreds of sorted parts per mesh
 def test_keys_of_many_parts_give_the_same_bits(monkeypatch):
     # Beyond 2^21 vertices three ids no longer fit a key and the corners are sorted in parts of at most
     # 2^rank_bits ranks; here parts of 16 ranks (tasks of 5 vertices) on small meshes, against one sort.

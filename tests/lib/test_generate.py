@@ -260,6 +260,7 @@ def test_random_torus_refuses_ill_conditioned_radii_up_front(n, R, r, match):
         mg.random_torus(n, 0, R=R, r=r)
 
 
+@pytest.mark.slow  # 60 tori at the bounds (the refusals just beyond them: the test above)
 def test_random_torus_at_its_bounds_is_a_closed_torus():
     """At the edge of the bounds (R/r = 1.5; N = 40 sqrt((R/r)^2 - 1)) every draw is a closed torus."""
     for R, r, n in ((1.5, 1.0, 100), (6.0, 1.0, 237), (20.0, 1.0, 799)):  # 40 sqrt(20^2 - 1) = 799.0
