@@ -29,7 +29,8 @@ COMPARE_DIR = $(if $(filter file,$(origin RESULTS_DIR)),runs,$(RESULTS_DIR))
 README ?= README.md
 BENCH_ARGS ?=
 # make test runs on every core (pytest-xdist; a module's tests that share a fixture stay in one worker), without the
-# tests marked slow (make test-full runs every test, make test-slow only those; .ci/run runs both parts).
+# tests marked slow: its smoke runs render no figure (make test-full runs every test, make test-slow only the slow
+# ones, every target's figures among them; .ci/run runs both parts).
 # TEST_ARGS="-n 0" runs serially; TEST_ARGS="-n 0 -k table1" one part.
 TEST_ARGS ?= -n auto --dist loadgroup
 # make test and make test-full run make lint first (ruff on the whole tree); LINT= skips it.
@@ -58,7 +59,7 @@ lint: install ## ruff on the whole tree (the rules of pyproject.toml)
 test: install $(LINT) ## run the test suite without its slow tests (on every core), after make lint
 	$(PY) -m pytest -q -m "not slow" $(TEST_ARGS)
 
-test-slow: install ## run only the slow tests (clean-venv install, docs build, signals, dask clusters)
+test-slow: install ## run only the slow tests (every target's figures, clean-venv install, docs build, subprocesses, pools, clusters)
 	$(PY) -m pytest -q -m slow $(TEST_ARGS)
 
 test-full: install $(LINT) ## run every test, the slow ones too

@@ -155,7 +155,7 @@ def _compare_rows(name, fname, df, text, copy, orig) -> int:
         b[c] = b[c].astype(str)
     if len(a) == len(b):  # the same rows, in the same order
         a, b = a.reset_index(drop=True), b.reset_index(drop=True)
-        m = a.join(b, rsuffix="_orig")
+        m = a.merge(b, left_index=True, right_index=True, suffixes=("", "_orig"))
         keys = []
     else:  # rows of user schemes only (compare's 'all N'): matched on the key columns before the first float one
         first = next((i for i, c in enumerate(df.columns) if pd.api.types.is_float_dtype(df[c])), len(df.columns))
