@@ -13,7 +13,8 @@ import curvature
 from curvature.generate import random_sphere
 
 
-@pytest.mark.parametrize("n, seed", [(20, 0), (300, 1), (4000, 2), (20000, 3)])
+@pytest.mark.parametrize("n, seed", [(20, 0), (300, 1), (4000, 2),
+                                     pytest.param(20000, 3, marks=pytest.mark.slow)])  # slow: a larger input
 def test_defect_equals_spherical_voronoi_area(n, seed):
     v, f = random_sphere(n, seed=seed)
     a = SphericalVoronoi(v, radius=1.0, center=np.zeros(3)).calculate_areas()
