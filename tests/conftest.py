@@ -119,7 +119,7 @@ def assert_refused(tmp_path, run_main):
 def pytest_collection_modifyitems(config, items):
     """Under pytest-xdist's ``--dist loadgroup`` (``make test``), the tests of one module that share a
     module- or session-scoped fixture run in one worker, so that fixture (a smoke run of every make
-    target, a 20k-vertex sphere through every peer) is built once, not once per worker."""
+    target, a 5000-vertex sphere through every peer) is built once, not once per worker."""
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         if info is None:

@@ -138,7 +138,9 @@ def without_figures(keep: tuple[str, ...] = ()):
     For the runs whose tests read tables and text only (the fast smoke runs, the plugin-parity runs, the module
     tests' own runs): every figure is rendered by the slow tier's complete smoke run of its target
     (``smoke_run(..., figures=True)``, checked by tests/harness/test_make_targets.py), and with plugin schemes by
-    the runs that check a figure (the scorecard's ``scorecard.png``, cubic's parity run, in the slow tier)."""
+    the runs that keep a figure: table2's plugin test (``convergence.png``, make test), and in the slow tier the
+    smoke run of ``make compare`` and the scorecard with recomputed references (``scorecard.png``) and
+    ``make table1 SCHEMES=...`` (tests/harness/test_scorecard.py)."""
     from experiments.core.outcome import Outcome
 
     init = Outcome.__init__
@@ -199,8 +201,8 @@ def smoke_run(target: str, folder: Path, figures: bool = False) -> Run:
     Without `figures` (``make test``) the run writes every table, text, findings.md and provenance.json but renders
     no figure (:func:`without_figures`: matplotlib's layout and drawing are two thirds of the smoke runs' CPU time);
     with `figures` (the slow tier: ``make test-slow``, ``make test-full`` and CI) it is a second, complete run of the
-    target into ``<folder>/figures/<target>``, whose figures tests/harness/test_make_targets.py checks."""
-    parent = folder / "figures" if figures else folder
+    target into ``<folder>/figure-runs/<target>``, whose figures tests/harness/test_make_targets.py checks."""
+    parent = folder / "figure-runs" if figures else folder
     parent.mkdir(exist_ok=True)
     results = parent / target  # a folder of its own: a check for temp files left next to it sees its run only
     results.mkdir(exist_ok=True)

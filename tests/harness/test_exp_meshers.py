@@ -27,7 +27,7 @@ def run(tmp_path_factory):
     d = tmp_path_factory.mktemp("meshers")
     (d / "m.yaml").write_text(TINY)
     out = d / "out"
-    with without_figures():  # meshers.png: the smoke run's (tests/harness/test_make_targets.py)
+    with without_figures():  # meshers.png: the slow tier's smoke run (tests/harness/test_make_targets.py)
         assert meshers.main(["--config", str(d / "m.yaml"), "--out", str(out)]) == 0
     return out
 

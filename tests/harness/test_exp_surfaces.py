@@ -23,7 +23,7 @@ def test_experiment_end_to_end(tmp_path):
     cfg_path = tmp_path / "s.yaml"
     cfg_path.write_text(TINY)
     out = tmp_path / "out"
-    with without_figures():  # surfaces.png: the smoke run's (tests/harness/test_make_targets.py)
+    with without_figures():  # surfaces.png: the slow tier's smoke run (tests/harness/test_make_targets.py)
         assert surfaces.main(["--config", str(cfg_path), "--out", str(out)]) == 0
     for name in ("summary.csv", "fits.csv", "meshes.csv", "anisotropy.csv", "findings.md", "provenance.json"):
         assert (out / name).is_file()

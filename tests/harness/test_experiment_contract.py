@@ -16,7 +16,6 @@ runs of the costliest experiments (:data:`COSTLY`) are in ``make test-slow`` (an
 
 from __future__ import annotations
 
-import contextlib
 import re
 import shutil
 
@@ -45,14 +44,11 @@ FIT = re.compile(r"^(order|constant|residual|order_median|local_order|n_points|n
 ERROR = re.compile(r"^(err|error|mean|median)")
 EXPERIMENTS = smokeruns.experiments()
 #: The experiments whose two parity runs (sequential and loky, on their smoke configs with the plugin copies) cost the
-#: most (measured under load: leaderboard 54 s, compare 28 s, meshers 21 s, the rest a few seconds each; cubic's, which
-#: draws its figures, 2.4 s on a quiet machine): their parity, backend and signed-scheme checks run in
-#: ``make test-slow`` (and CI), the refusals in ``make test``.
-COSTLY = ("compare", "cubic", "leaderboard", "meshers")
-#: The experiments whose parity run draws its figures (a check of :data:`SPECIFIC` reads one); the other parity runs
-#: write their tables, texts and findings only (:func:`smokeruns.without_figures`): the tests here read nothing else,
-#: and every figure is drawn by the target's smoke run.
-FIGURES = ("cubic",)
+#: most (measured under load: leaderboard 54 s, compare 28 s, meshers 21 s, the rest a few seconds each): their
+#: parity, backend and signed-scheme checks run in ``make test-slow`` (and CI), the refusals in ``make test``.
+COSTLY = ("compare", "leaderboard", "meshers")
+#: The parity runs write their tables, texts and findings only (:func:`smokeruns.without_figures`): the tests here
+#: read nothing else, and every figure is drawn by the slow tier's smoke run of its target.
 
 
 #: The experiments whose loky run (a second run, on a pool of two worker processes that import the library and the
@@ -100,7 +96,7 @@ def runs(tmp_path_factory):
             out = tmp / f"out-{backend}"
             n_jobs = 1 if backend == "sequential" else 2
             argv = ["--config", _config(tmp, name, backend, n_jobs), "--out", out, "--schemes", *SCHEMES]
-            with contextlib.nullcontext() if name in FIGURES else smokeruns.without_figures():
+            with smokeruns.without_figures():
                 rc, _, err = smokeruns.in_process(module, argv)
             assert rc == 0, f"{module} {' '.join(map(str, argv))}: exit {rc}\n{err[-3000:]}"
             done[name, backend] = out
@@ -215,7 +211,6 @@ def _cubic(out):
     s = _read(out, "summary.csv").set_index(["surface", "valence", "scheme"])
     # a signed principal curvature against the signed truth of ring_truth (library sign), converging
     assert s.loc[("quadratic", 6, "k_max_signed"), "converges"]
-    assert (out / "cubic_errors.png").exists()
 
 
 def _leaderboard(out):

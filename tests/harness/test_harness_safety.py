@@ -322,7 +322,7 @@ def _die(k):
     return k
 
 
-@pytest.mark.slow  # a loky pool whose worker is killed
+@pytest.mark.slow  # a loky pool whose worker dies
 def test_a_worker_that_dies_is_one_line(tmp_path, capsys):
     def work(config, out, t0):
         run_tasks(_die, [dict(k=k) for k in range(4)], n_jobs=2, backend="loky", desc="demo")

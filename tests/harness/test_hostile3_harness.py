@@ -58,8 +58,8 @@ def test_the_leaderboard_refuses_all_nan_or_inf_schemes(tmp_path, monkeypatch, r
     sys.modules.pop("nanplug", None)
 
 
-@pytest.mark.slow  # make in subprocesses (a bad name through make in one: test_make_targets.py, broken plugin)
 # --- 8. make ... SCHEMES=... reaches the experiment through the environment: no shell, no make expansion ------------
+@pytest.mark.slow  # make in subprocesses (make test passes an unimportable name through make: test_make_targets.py)
 @pytest.mark.parametrize("hostile", [  # each of these ran (or broke the recipe) when SCHEMES was pasted into it
     "G2 $(info leaked) ;touch {m}/semicolon >{m}/redirect `touch {m}/backtick` $(shell touch {m}/make_shell) "
     "$$(touch {m}/dollar) a'b",
@@ -222,9 +222,9 @@ def test_a_full_disk_names_the_results_folder(tmp_path, monkeypatch, run_main):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.slow  # waits for the 1 s handshake bound, a dask client per case
 # --- 9. a scheduler address that accepts TCP but never answers: the whole handshake is bounded ---------------------
 # --- 17. something else answering there is named as such, not "(MemoryError)" ---------------------------------------
+@pytest.mark.slow  # waits for the 1 s handshake bound, a dask client per case
 @pytest.mark.parametrize(("reply", "words"), [
     (None, "accepted the connection but gave no dask handshake within 1 s"),
     (b"\xff" * 64, "answered, but not as a dask scheduler"),

@@ -1,12 +1,13 @@
-"""CI smoke: every user-facing make target runs, on tiny configs, inside ``make test`` (issue 10).
+"""CI smoke: every user-facing make target runs, on tiny configs (issue 10).
 
 Each target's command is read from the Makefile itself (``make -n <target> PY=<this python> CONFIG_DIR=tests/smoke
 RESULTS_DIR=<tmp>``, the install stamp taken as up to date; tests/harness/smokeruns.py), so a broken Makefile line
 fails here as well as a broken module.  The experiments' lines are run in this process (the session's shared smoke
 runs, tests/conftest.py ``smoke_runs``: the module's ``main`` on the line's arguments, read by the experiments'
-own tests too); ``SCHEMES=`` through make, a broken plugin over a previous output, ``make bench`` and ``make readme``
-run as make's recipe shell runs them, in subprocesses.  Nothing is written into ``results/``, ``configs/`` or
-README.md.
+own tests too): in ``make test`` once each without rendering figures, in the slow tier (``make test-slow``, CI) a
+second time, complete, with every figure checked.  A broken plugin over a previous output runs through make in
+``make test``; ``SCHEMES=`` through make, ``make bench`` and ``make readme`` run as make's recipe shell runs them,
+in subprocesses, in the slow tier.  Nothing is written into ``results/``, ``configs/`` or README.md.
 
 Every target listed by ``make help`` is run except those of :data:`NOT_SMOKED` (which says why); a new target needs a
 smoke config ``tests/smoke/<name>.yaml`` or a test of its own, else :func:`test_every_target_is_smoked` fails.  The
@@ -156,16 +157,18 @@ def test_target_runs_on_its_smoke_config(smoke_runs, target):
 def test_target_renders_its_figures(smoke_runs, target):
     """The complete run of the target (figures rendered) writes what the fast one does, plus every figure of its
     committed results, each a PNG image that provenance.json lists."""
-    r = _smoke(smoke_runs, target, figures=True)
+    r, fast = _smoke(smoke_runs, target, figures=True), _smoke(smoke_runs, target)
     _check_ok(r)
+    _check_ok(fast)
     made = {p.name for p in r.out.iterdir()}
     figures = {n for n in made if n.endswith(".png")}
     assert figures, f"make {target} rendered no figure"
     if target == "compare":  # (no committed results: runs/compare is the user's)
         assert "scorecard.png" in figures
     assert {n for n in _committed(r) if n.endswith(".png")} <= figures, f"make {target}: a figure is missing"
-    assert made - figures == {p.name for p in _smoke(smoke_runs, target).out.iterdir()}
+    assert made - figures == {p.name for p in fast.out.iterdir()}
     assert figures <= set(json.loads((r.out / "provenance.json").read_text())["files"])
+    assert not [p.name for p in r.out.parent.iterdir() if p.name.startswith(".")], "temp files left behind"
     import numpy as np
     from PIL import Image
 

@@ -235,6 +235,32 @@ def test_scorecard_has_a_published_verdict_for_every_table_cell(scorecard):
     assert all(refs[t]["reused"] for t in ("table1", "table2", "leaderboard")), refs
 
 
+@pytest.mark.slow  # recomputes three references and draws scorecard.png (the leaderboard's panels among them)
+def test_recomputed_references_give_the_same_scorecard_and_draw_every_panel(scorecard, tmp_path):
+    """The scorecard's run with ``references: results`` (the committed results, which do not match the smoke
+    configs: every reference recomputed, the leaderboard's split by protocol) and its figure: the same rows and
+    numbers as against the reused references."""
+    cfg = tmp_path / "compare.yaml"
+    text = (SMOKE / "compare.yaml").read_text()
+    cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:") else line
+                             for line in text.splitlines()) + "\n")
+    out = tmp_path / "compare"
+    argv = ["--config", cfg, "--out", out, "--schemes", RING, MESH, EXACT]
+    rc, _, err = in_process("experiments.studies.compare", argv)  # figures drawn
+    assert rc == 0, err[-3000:]
+    refs = json.loads((out / "provenance.json").read_text())["references"]
+    assert not any(refs[t]["reused"] for t in ("table1", "table2", "leaderboard")), refs
+    assert (out / "scorecard.png").stat().st_size > 10_000
+    a = pd.read_csv(scorecard / "summary.csv", keep_default_na=False, na_values=["", "nan"])
+    b = pd.read_csv(out / "summary.csv", keep_default_na=False, na_values=["", "nan"])
+    assert list(a.columns) == list(b.columns) and len(a) == len(b)
+    for c in a.columns:
+        if pd.api.types.is_float_dtype(a[c]):
+            np.testing.assert_allclose(b[c], a[c], rtol=1e-9, equal_nan=True, err_msg=c)
+        else:
+            assert list(a[c]) == list(b[c]), c
+
+
 def test_scorecard_calls_the_exact_plugin_exact(scorecard):
     out = scorecard
     s = pd.read_csv(out / "summary.csv", keep_default_na=False, na_values=["", "nan"])
@@ -251,7 +277,7 @@ def _compare(config: Path, out: Path) -> None:
     _run("experiments.studies.compare", config, out)
 
 
-@pytest.mark.slow  # four recomputes of Table 1 (a reuse that passes its checks: the scorecard, make test)
+@pytest.mark.slow  # five compare runs, three recomputing Table 1 (a reuse that passes its checks: the scorecard)
 def test_compare_reuses_checked_committed_results_and_refuses_tampered_ones(tmp_path, smoke_runs):
     refs = tmp_path / "refs"
     table1 = smoke_runs("table1")  # the session's run of tests/smoke/table1.yaml, as committed results

@@ -65,7 +65,7 @@ def tiny_output(tmp_path_factory):
     d = tmp_path_factory.mktemp("table1_tiny")
     cfg_path = _tiny_config(d)
     out = d / "res"
-    with without_figures():  # convergence.png: the smoke run's (tests/harness/test_make_targets.py)
+    with without_figures():  # convergence.png: the slow tier's smoke run (tests/harness/test_make_targets.py)
         T.run(T.load_config(cfg_path), out, config_path=str(cfg_path))
     return out
 
@@ -484,7 +484,7 @@ def test_a_plugin_scheme_gets_every_column_of_a_builtin(tmp_path, monkeypatch):
     cfg = T.load_config(_write(tmp_path, text))
     assert cfg.schemes[-3:] == ["my_g1", "my_h", "my_h_signed"]
     out = tmp_path / "res"
-    with without_figures():  # tables and text are checked; figures with plugin names: the cubic parity run's
+    with without_figures():  # (convergence.png with a plugin: test_scorecard.py's make table1 SCHEMES=..., slow)
         T.run(cfg, out)
     ef = pd.read_csv(out / "errors.csv")
     w = ef.pivot_table(index=["valence", "level"], columns="scheme", values="mean_abs_error")

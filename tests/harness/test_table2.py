@@ -347,7 +347,7 @@ def _run(tmp_path, name, **over):
 def seq_output(tmp_path_factory):
     """One sequential run of TINY (``<tmp>/seq``), shared: tests read it, or copy it (``shutil.copytree``) as the
     previous results a failed run must keep."""
-    with without_figures():  # its figures: the smoke run's (tests/harness/test_make_targets.py)
+    with without_figures():  # its figures: the slow tier's smoke run (tests/harness/test_make_targets.py)
         return _run(tmp_path_factory.mktemp("table2_tiny"), "seq", n_jobs=1, backend="sequential")
 
 
@@ -437,8 +437,9 @@ def test_a_plugin_scheme_is_treated_like_a_builtin(tmp_path, monkeypatch):
                         "trials": [3, 2], "figure_max_n": 0, "backend": "sequential", "n_jobs": 1},
                        "plugin.yaml")
     assert cfg.schemes == ["G2", "t2_my_g2", "H1", "t2_my_h", "G5"]  # outputs use the registered names
-    with without_figures():  # tables and text are checked; figures with plugin names: the cubic parity run's
+    with without_figures(keep=("convergence.png",)):  # the others: the slow tier's smoke run
         out = t2.run(cfg, tmp_path / "res", progress=False)
+    assert (out / "convergence.png").stat().st_size > 10_000  # drawn with the plugins' names and the paper's values
     err = pd.read_csv(out / "errors.csv")
     w = err.pivot_table(index=["N", "trial"], columns="scheme", values="mean_abs_error")
     np.testing.assert_allclose(w["t2_my_g2"], w["G2"], rtol=1e-12)  # a copy of G2 gives G2's numbers
