@@ -10,8 +10,9 @@
   and a previous output in the ``--out`` folder is left byte for byte as it was.
 
 Each experiment runs on its smoke config (tests/smoke/<name>.yaml) with the scheme list replaced by the built-ins and
-their copies; the previous output of the refusals is the session's shared smoke run (tests/conftest.py).  The parity
-runs of the costliest experiments (:data:`COSTLY`) are in ``make test-slow`` (and CI) only.
+their copies; the previous output of the refusals is the session's shared smoke run (tests/conftest.py).  The
+refusals run for every experiment in ``make test``; the parity runs of the experiments of :data:`FAST_PARITY` there
+too, the others' in ``make test-slow`` (and CI) only.
 """
 
 from __future__ import annotations
@@ -43,10 +44,12 @@ REFERENCE = re.compile(r"theory|published|paper|^ratio|reference")
 FIT = re.compile(r"^(order|constant|residual|order_median|local_order|n_points|n_levels_at_floor)$")
 ERROR = re.compile(r"^(err|error|mean|median)")
 EXPERIMENTS = smokeruns.experiments()
-#: The experiments whose two parity runs (sequential and loky, on their smoke configs with the plugin copies) cost the
-#: most (measured under load: leaderboard 54 s, compare 28 s, meshers 21 s, the rest a few seconds each): their
-#: parity, backend and signed-scheme checks run in ``make test-slow`` (and CI), the refusals in ``make test``.
-COSTLY = ("compare", "leaderboard", "meshers")
+#: The experiments whose parity run (on their smoke configs with the plugin copies) is in ``make test``, one per way a
+#: scheme is evaluated: the regular-vertex sweep (table1; cubic, noise, valence3 and twomesh evaluate through the same
+#: sweep), random meshes (table2), mesh-level and signed schemes on closed surfaces (surfaces), and two cheap ones with
+#: checks of their own.  The others' parity and signed-scheme checks are in ``make test-slow`` (and CI): the costliest
+#: (measured under load: leaderboard 54 s, compare 28 s, meshers 21 s) and the sweep's other users (0.5-0.7 s each).
+FAST_PARITY = ("counterexample", "surfaces", "table1", "table2", "theorem41")
 #: The parity runs write their tables, texts and findings only (:func:`smokeruns.without_figures`): the tests here
 #: read nothing else, and every figure is drawn by the slow tier's smoke run of its target.
 
@@ -57,10 +60,9 @@ COSTLY = ("compare", "leaderboard", "meshers")
 FAST_BACKEND = ("theorem41",)
 
 
-def _params(names, fast=None):
-    """`names`, sorted, the :data:`COSTLY` ones (and those not in `fast`, if given) marked slow."""
-    return [pytest.param(n, marks=pytest.mark.slow) if n in COSTLY or (fast is not None and n not in fast) else n
-            for n in sorted(names)]
+def _params(names, fast):
+    """`names`, sorted, those not in `fast` marked slow."""
+    return [n if n in fast else pytest.param(n, marks=pytest.mark.slow) for n in sorted(names)]
 
 
 pytestmark = pytest.mark.skipif(smokeruns.MAKE is None,
@@ -168,7 +170,7 @@ def _compare_rows(name, fname, df, text, copy, orig) -> int:
     return 1
 
 
-@pytest.mark.parametrize("name", _params(EXPERIMENTS))
+@pytest.mark.parametrize("name", _params(EXPERIMENTS, FAST_PARITY))
 def test_plugin_copies_give_the_builtins_numbers(runs, name):
     seq = runs(name)
     compared = 0
@@ -276,7 +278,7 @@ SPECIFIC = {"counterexample": _counterexample, "cubic": _cubic, "leaderboard": _
             "surfaces": _surfaces, "theorem41": _theorem41, "twomesh": _twomesh, "valence3": _valence3}
 
 
-@pytest.mark.parametrize("name", _params(SPECIFIC))
+@pytest.mark.parametrize("name", _params(SPECIFIC, FAST_PARITY))
 def test_signed_schemes_and_plugins_in_the_parity_run(runs, name):
     assert name in EXPERIMENTS, f"{name} is no longer a make target"
     SPECIFIC[name](runs(name))
@@ -287,7 +289,7 @@ def test_signed_schemes_and_plugins_in_the_parity_run(runs, name):
 UNSTABLE = {"meshers": ("family", re.compile(r"remeshed"))}
 
 
-@pytest.mark.parametrize("name", _params(EXPERIMENTS, fast=FAST_BACKEND))
+@pytest.mark.parametrize("name", _params(EXPERIMENTS, FAST_BACKEND))
 def test_loky_gives_the_sequential_numbers(runs, name):
     seq, loky = runs(name), runs(name, "loky")
     if loky is None:
