@@ -10,6 +10,7 @@ contract test would pick it up).  ``make table1 SCHEMES=...`` in a subprocess (g
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -41,12 +42,12 @@ def _env():
     return env
 
 
-def _main(module: str, config: Path, out: Path, *schemes: str) -> tuple[int, str]:
+def _main(module: str, config: Path, out: Path, *schemes: str, figures: bool = False) -> tuple[int, str]:
     """``python -m <module> --config <config> --out <out> [--schemes ...]``, in this process (``main(argv)``):
     ``(exit status, stderr)``.  The plugin modules of tests/plugins/ it loaded, and the schemes they registered, are
     unregistered afterwards (those registered before, e.g. a plugin another test module imported, stay; so do the
-    peers, registered when curvature.peers is first imported).  The run draws no figure (``without_figures``: the
-    tests read its tables and text; the slow tier's smoke runs draw every target's figures)."""
+    peers, registered when curvature.peers is first imported).  Without `figures` the run draws none
+    (``without_figures``: the tests read its tables and text; the slow tier's smoke runs draw every target's)."""
     from curvature import schemes as registry
 
     argv = ["--config", config, "--out", out]
@@ -54,7 +55,7 @@ def _main(module: str, config: Path, out: Path, *schemes: str) -> tuple[int, str
         argv += ["--schemes", *schemes]
     known, loaded = set(registry._REGISTRY), {m for m in sys.modules if m.startswith("tests.plugins.")}
     try:
-        with without_figures():
+        with contextlib.nullcontext() if figures else without_figures():
             rc, _, err = in_process(module, argv)
     finally:
         for name in [m for m in sys.modules if m.startswith("tests.plugins.") and m not in loaded]:
@@ -65,9 +66,9 @@ def _main(module: str, config: Path, out: Path, *schemes: str) -> tuple[int, str
     return rc, err
 
 
-def _run(module: str, config: Path, out: Path, *schemes: str) -> None:
+def _run(module: str, config: Path, out: Path, *schemes: str, figures: bool = False) -> None:
     """:func:`_main`, which must succeed."""
-    rc, err = _main(module, config, out, *schemes)
+    rc, err = _main(module, config, out, *schemes, figures=figures)
     assert rc == 0, err[-3000:]
 
 
@@ -192,21 +193,28 @@ def test_leaderboard_calls_the_exact_scheme_exact(leaderboard_exact):
 
 
 # --- make compare --------------------------------------------------------------------------------------------------
+def _three_targets(path: Path, references: Path | None = None) -> Path:
+    """tests/smoke/compare.yaml with ``targets: [table1, table2, leaderboard]`` (and `references`, if given), at
+    `path`."""
+    lines = ["targets: [table1, table2, leaderboard]" if line.startswith("targets:")
+             else f"references: {references}" if references is not None and line.startswith("references:") else line
+             for line in (SMOKE / "compare.yaml").read_text().splitlines()]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
 @pytest.fixture(scope="module")
 def scorecard(tmp_path_factory, smoke_runs):
     """``make compare`` of three plugins on the three targets' smoke configs, against references that are (copies of)
     the session's smoke runs of those configs: compare checks and reuses them, as it does the committed results (its
     recomputing of references that do not match: test_compare_reuses_checked_committed_results_and_refuses_...)."""
     tmp = tmp_path_factory.mktemp("cmp")
-    out, cfg, refs = tmp / "compare", tmp / "compare.yaml", tmp / "refs"
+    out, refs = tmp / "compare", tmp / "refs"
     for target in ("table1", "table2", "leaderboard"):
         r = smoke_runs(target)
         assert r.returncode == 0, r.why()
         shutil.copytree(r.out, refs / target)
-    text = (SMOKE / "compare.yaml").read_text()
-    cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:")
-                             else f"references: {refs}" if line.startswith("references:") else line
-                             for line in text.splitlines()) + "\n")
+    cfg = _three_targets(tmp / "compare.yaml", refs)
     # no figure: scorecard.png (two thirds of this run's CPU time) is rendered by the slow tier's smoke run of
     # make compare (tests/harness/test_make_targets.py::test_target_renders_its_figures)
     _run("experiments.studies.compare", cfg, out, RING, MESH, EXACT)
@@ -240,14 +248,9 @@ def test_recomputed_references_give_the_same_scorecard_and_draw_every_panel(scor
     """The scorecard's run with ``references: results`` (the committed results, which do not match the smoke
     configs: every reference recomputed, the leaderboard's split by protocol) and its figure: the same rows and
     numbers as against the reused references."""
-    cfg = tmp_path / "compare.yaml"
-    text = (SMOKE / "compare.yaml").read_text()
-    cfg.write_text("\n".join("targets: [table1, table2, leaderboard]" if line.startswith("targets:") else line
-                             for line in text.splitlines()) + "\n")
     out = tmp_path / "compare"
-    argv = ["--config", cfg, "--out", out, "--schemes", RING, MESH, EXACT]
-    rc, _, err = in_process("experiments.studies.compare", argv)  # figures drawn
-    assert rc == 0, err[-3000:]
+    _run("experiments.studies.compare", _three_targets(tmp_path / "compare.yaml"), out, RING, MESH, EXACT,
+         figures=True)
     refs = json.loads((out / "provenance.json").read_text())["references"]
     assert not any(refs[t]["reused"] for t in ("table1", "table2", "leaderboard")), refs
     assert (out / "scorecard.png").stat().st_size > 10_000
