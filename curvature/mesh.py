@@ -142,14 +142,12 @@ def vertex_curvature(vertices, faces=None, scheme=None, *, return_status: bool =
         # mesh-level schemes are not evaluated here; [] still gives the ring status
         rings = _offsets(v, vids, ring, compiled)
         # jit_size: the mesh's vertex count chooses the compiled ring path, as it chose the topology's
-        vals, st, bnd = ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True,
-                                       return_bound=True, jit_size=v.shape[0]) if return_bound else (
-            *ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True,
-                            jit_size=v.shape[0]), None)
+        vals, st, *bnd = ring_curvature(rings, ring_level or ["defect"], n_threads=1, return_status=True,
+                                        return_bound=return_bound, jit_size=v.shape[0])
         for r in ring_level:
             out[r.name][vids] = vals[r.name]
-            if bnd is not None:
-                bound[r.name][vids] = bnd[r.name]
+            if bnd:
+                bound[r.name][vids] = bnd[0][r.name]
         if st.any():
             status[vids] |= VertexStatus.from_ring_status(st)
 
