@@ -287,12 +287,11 @@ def family_calibrations(published: dict, seed: int, anchor=(4, "G2"), M: int = C
     out = pd.DataFrame({"n": [c[0] for c in cells], "scheme": [c[1] for c in cells],
                         "published": [published[c]["value"] for c in cells]})
     s2 = {}
+    laws = {c: theory.error_law(c[1], c[0]) for c in cells}
     for k, fam in enumerate(FAMILIES):
         a = _draw(np.random.default_rng(derive_seeds(seed, 1, salt=(2, k))[0]), M, 3, fam, 1.0)
-        unit = {}
-        for n, sc in cells:
-            law = theory.error_law(sc, n)
-            unit[(n, sc)] = float(np.mean(law.factor * theory.law_quantity(law.quantity, a)))
+        q = theory.law_quantities({law.quantity for law in laws.values()}, a)  # each Q once, not once per cell
+        unit = {c: float(np.mean(law.factor * q[law.quantity])) for c, law in laws.items()}
         f = published[anchor]["value"] / unit[anchor]
         s2[fam] = f
         out[fam] = [f * unit[c] for c in cells]

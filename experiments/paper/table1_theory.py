@@ -78,7 +78,7 @@ from curvature.sampling import patch_curvature, quadratic_form_on_circle
 
 __all__ = [
     "ring_coefficients", "beta", "rho", "leading_defect", "theory_limits", "theory_limit_errors", "ErrorLaw",
-    "error_law", "law_quantity", "ratio_theory", "NO_CLOSED_FORM", "has_closed_form",
+    "error_law", "law_quantity", "law_quantities", "ratio_theory", "NO_CLOSED_FORM", "has_closed_form",
 ]
 
 #: What the theory columns say for a scheme (or cell) without a closed-form limit.
@@ -144,8 +144,15 @@ _QUANTITIES = {
 
 def law_quantity(name: str, coeffs) -> np.ndarray:
     """``Q(a)`` of an :class:`ErrorLaw` for coefficient vectors ``coeffs`` (M, 3), (M,)."""
+    return law_quantities([name], coeffs)[name]
+
+
+def law_quantities(names, coeffs) -> dict[str, np.ndarray]:
+    """``{name: Q(a)}`` of several :class:`ErrorLaw` quantities, the exact curvatures of ``coeffs`` (M, 3) computed
+    once for all of them; each ``(M,)``, the same array as :func:`law_quantity` gives."""
     a = np.atleast_2d(np.asarray(coeffs, dtype=np.float64))
-    return _QUANTITIES[name](patch_curvature(a), a)
+    pc = patch_curvature(a)
+    return {name: _QUANTITIES[name](pc, a) for name in names}
 
 
 def error_law(scheme: str, n: int) -> ErrorLaw | None:
