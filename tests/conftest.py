@@ -122,7 +122,7 @@ def pytest_collection_modifyitems(config, items):
     target, a 5000-vertex sphere through every peer) is built once, not once per worker."""
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
-        if info is None:
+        if info is None or item.get_closest_marker("xdist_group") is not None:  # a module's own group
             continue
         if any(fd.scope in ("module", "session") and fd.baseid.startswith(item.nodeid.split("::")[0])
                for defs in info.name2fixturedefs.values() for fd in defs):

@@ -26,6 +26,9 @@ from curvature.generate import icosphere, random_sphere
 from curvature.io import read_mesh
 
 ALL = list(curvature.SCHEMES)
+#: One xdist worker runs this module and tests/lib/test_rings_compiled.py: it alone builds the meshes below,
+#: imports numba and loads the compiled kernels.
+pytestmark = pytest.mark.xdist_group("numba")
 DATA = Path(__file__).parents[1] / "data"
 
 
@@ -78,12 +81,23 @@ def _meshes():
     return out
 
 
-MESHES = _meshes()
+#: The names of :func:`_meshes` (the parameters of the tests; the meshes are built once, by the fixture).
+NAMES = ("airplane.ply", "ant.ply", "bipyramid", "bipyramid, duplicate face", "bipyramid, open fan",
+         "bipyramids glued", "degenerate", "duplicate face", "glued", "holed", "icosphere", "noisy", "nut.ply",
+         "scan_face_crop.ply", "sphere", "tiny")
 
 
-@pytest.mark.parametrize("name", sorted(MESHES))
-def test_mesh_path_is_the_ring_path_bit_for_bit(name):
-    v, f = MESHES[name]
+@pytest.fixture(scope="module")
+def meshes():
+    """``{name: (V, F)}`` of :data:`NAMES`, built once for the module (and so in one xdist worker)."""
+    out = _meshes()
+    assert tuple(sorted(out)) == NAMES
+    return out
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_mesh_path_is_the_ring_path_bit_for_bit(meshes, name):
+    v, f = meshes[name]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the duplicate face is named in a warning
         values, status, bound = vertex_curvature(v, f, ALL, return_status=True, return_bound=True)
@@ -110,8 +124,8 @@ def test_mesh_path_is_the_ring_path_bit_for_bit(name):
 
 
 @pytest.mark.parametrize("name", ["sphere", "holed", "degenerate", "glued"])
-def test_offsets_are_gather_rings_in_the_corner_major_layout(name):
-    v, f = MESHES[name]
+def test_offsets_are_gather_rings_in_the_corner_major_layout(meshes, name):
+    v, f = meshes[name]
     v = np.asarray(v, dtype=np.float64)
     _, _, groups, _ = topology._topology(v, f, False)
     assert groups
@@ -123,8 +137,8 @@ def test_offsets_are_gather_rings_in_the_corner_major_layout(name):
         assert np.array_equal(off, gather_rings(v, vids, ring.T))
 
 
-def test_split_sort_gives_the_same_wedges():
-    v, f = MESHES["glued"]
+def test_split_sort_gives_the_same_wedges(meshes):
+    v, f = meshes["glued"]
     nv = v.shape[0]
     valence = np.bincount(f.ravel(), minlength=nv)
     order = np.argsort(valence, kind="stable")
@@ -172,10 +186,10 @@ def _spy_compiled(monkeypatch) -> list:
     return calls
 
 
-@pytest.mark.parametrize("name", sorted(MESHES))
-def test_compiled_path_is_the_numpy_path_bit_for_bit(name, monkeypatch):
+@pytest.mark.parametrize("name", NAMES)
+def test_compiled_path_is_the_numpy_path_bit_for_bit(meshes, name, monkeypatch):
     pytest.importorskip("numba")
-    v, f = MESHES[name]
+    v, f = meshes[name]
     monkeypatch.setenv("CURVATURE_NUMBA", "0")
     ref = _everything(v, f)
     monkeypatch.setenv("CURVATURE_NUMBA", "1")  # every size
@@ -185,7 +199,7 @@ def test_compiled_path_is_the_numpy_path_bit_for_bit(name, monkeypatch):
 
 
 @pytest.mark.parametrize("path", ["numpy", "compiled"])
-def test_threads_and_blocks_give_the_same_bits(monkeypatch, path):
+def test_threads_and_blocks_give_the_same_bits(meshes, monkeypatch, path):
     # Blocks of 64 vertices (several per valence) evaluated 29 at a time, threads from the first vertex, and
     # (compiled path) buckets of 4 ranks and one part of the faces per thread, on small meshes; against one
     # thread and the default blocks.  (vertex_status runs on the default threads: the first test has it.)
@@ -194,7 +208,7 @@ def test_threads_and_blocks_give_the_same_bits(monkeypatch, path):
     flag = "1" if path == "compiled" else "0"
     threads = [t for t in (2, 3) if t <= (os.cpu_count() or 1)] or [2]  # n_threads is capped at cpu_count
     for name in ("holed", "glued", "degenerate", "bipyramids glued"):
-        v, f = MESHES[name]
+        v, f = meshes[name]
         monkeypatch.setenv("CURVATURE_NUMBA", flag)
         ref = _everything(v, f, threads=1, status=False)
         monkeypatch.setattr(topology, "_THREADS_FROM", 0)
@@ -210,11 +224,11 @@ def test_threads_and_blocks_give_the_same_bits(monkeypatch, path):
 
 
 @pytest.mark.slow  # emulates a mesh of > 2^21 vertices: hundreds of sorted parts per mesh
-def test_keys_of_many_parts_give_the_same_bits(monkeypatch):
+def test_keys_of_many_parts_give_the_same_bits(meshes, monkeypatch):
     # Beyond 2^21 vertices three ids no longer fit a key and the corners are sorted in parts of at most
     # 2^rank_bits ranks; here parts of 16 ranks (tasks of 5 vertices) on small meshes, against one sort.
     for name in ("glued", "degenerate", "airplane.ply"):
-        v, f = MESHES[name]
+        v, f = meshes[name]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             ref = vertex_curvature(v, f, ALL, return_status=True, n_threads=1)

@@ -9,6 +9,7 @@ precision, subnormal rings and values that overflow; in batches longer than a bl
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -20,12 +21,15 @@ import pytest
 import curvature
 import curvature.evaluate as evaluate
 from curvature import RingGeometry, RingStatus, regular_rings, ring_curvature, ring_status
+from curvature._rings_jit import ROWS, CompiledRings  # (imports no numba: its kernels compile at the first call)
 from curvature.kernels import BUILTINS
 from tests.lib.test_hostile3 import _OBTUSE, _near_pi_ring
 from tests.lib.test_rings_input import DEGENERATE, good_rings
 
-pytest.importorskip("numba")
-from curvature._rings_jit import ROWS, CompiledRings  # noqa: E402
+#: Without numba there is no compiled path to test.  With it, these tests and the compiled ones of
+#: tests/lib/test_corner_path.py run in one xdist worker, which alone imports numba and loads the kernels.
+pytestmark = [pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="numba not installed"),
+              pytest.mark.xdist_group("numba")]
 
 NAMES = [b.name for b in BUILTINS]
 VALENCES = [3, 4, 5, 6, 7, 9, 12]
