@@ -130,7 +130,8 @@ def _numpy_bug(backend):
     return run_tasks(np.ones, [dict(shape=-1)] * 2, n_jobs=2, backend=backend)
 
 
-@pytest.mark.parametrize("backend", ["sequential", "threading", "loky"])
+@pytest.mark.parametrize("backend", ["sequential", "threading",
+                                     pytest.param("loky", marks=pytest.mark.slow)])  # slow: a loky pool per case
 @pytest.mark.parametrize("fn, code, text", [
     (_valence2, 2, "{cfg}: n: the valence must be >= 3, got 2"),  # the library's input check, in a worker or not
     (_numpy_bug, 1, "internal error: ValueError: negative dimensions are not allowed (CURVATURE_TRACEBACK=1"),
