@@ -16,6 +16,7 @@ from experiments.paper.table1_theory import (
     beta,
     error_law,
     has_closed_form,
+    law_quantities,
     law_quantity,
     leading_defect,
     ratio_theory,
@@ -336,6 +337,9 @@ def test_error_laws_are_the_theory_limits(n):
             continue
         np.testing.assert_allclose(law.factor * law_quantity(law.quantity, a), te[s], rtol=1e-10, atol=1e-9)
         assert (law_quantity(law.quantity, a) >= 0).all()
+    names = {law.quantity for s in schemes if (law := error_law(s, n)) is not None}
+    for name, q in law_quantities(names, a).items():  # all at once (the family calibrations): the same bits
+        assert np.array_equal(q, law_quantity(name, a)), name
 
 
 def test_ratio_theory_says_why_there_is_none():
