@@ -9,7 +9,6 @@ precision, subnormal rings and values that overflow; in batches longer than a bl
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import subprocess
 import sys
@@ -26,10 +25,15 @@ from curvature.kernels import BUILTINS
 from tests.lib.test_hostile3 import _OBTUSE, _near_pi_ring
 from tests.lib.test_rings_input import DEGENERATE, good_rings
 
-#: Without numba there is no compiled path to test.  With it, these tests and the compiled ones of
-#: tests/lib/test_corner_path.py run in one xdist worker, which alone imports numba and loads the kernels.
-pytestmark = [pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="numba not installed"),
-              pytest.mark.xdist_group("numba")]
+#: These tests and the compiled ones of tests/lib/test_corner_path.py run in one xdist worker, which alone imports
+#: numba (:func:`_numba`, not at collection) and loads the kernels.
+pytestmark = pytest.mark.xdist_group("numba")
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _numba():
+    """Without numba, or with one that does not import, there is no compiled path to test: the module is skipped."""
+    return pytest.importorskip("numba")
 
 NAMES = [b.name for b in BUILTINS]
 VALENCES = [3, 4, 5, 6, 7, 9, 12]
