@@ -306,23 +306,19 @@ def atomic_output_dir(final: str | Path, experiment: str | None = None) -> Itera
         (final / TEMP_MARKER).unlink()  # kept until now so that a kill never leaves an unmarked temp folder
 
 
-def _git_commit() -> dict:
-    root = Path(__file__).resolve().parents[2]
+def _git_commit(root: Path | None = None) -> dict:
+    """``{"commit": HEAD's hash, "dirty": any change outside results/, untracked files included}`` of the work tree
+    at `root` (default: this repository), from one ``git status --porcelain=v2 --branch``; both None outside a
+    git work tree or without git (and the commit None before the first one)."""
+    root = Path(__file__).resolve().parents[2] if root is None else root
     try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = bool(
-            subprocess.run(
-                ["git", "status", "--porcelain", "--", ".", ":(exclude)results"],
-                cwd=root,
-                capture_output=True,
-                text=True,
-            ).stdout.strip()
-        )
-        return {"commit": commit, "dirty": dirty}
+        out = subprocess.run(["git", "status", "--porcelain=v2", "--branch", "--", ".", ":(exclude)results"],
+                             cwd=root, capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return {"commit": None, "dirty": None}
+    lines = out.splitlines()
+    oid = next((line.split()[2] for line in lines if line.startswith("# branch.oid ")), None)
+    return {"commit": None if oid == "(initial)" else oid, "dirty": any(not line.startswith("#") for line in lines)}
 
 
 _PACKAGES = (DISTRIBUTION, "numpy", "scipy", "pandas", "matplotlib", "joblib", "PyYAML", "tqdm", "meshio")

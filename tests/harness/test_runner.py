@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.core.outputs import atomic_output_dir, write_provenance
+from experiments.core.outputs import _git_commit, atomic_output_dir, write_provenance
 from experiments.core.runner import derive_seeds, run_tasks
 
 
@@ -86,6 +86,41 @@ def test_provenance_hashes_the_config_file_and_records_the_command(tmp_path):
     assert rec["config_sha256"] == hashlib.sha256(b"seed: 1\n").hexdigest()
     assert isinstance(rec["argv"], list) and rec["argv"]
     assert set(rec["git"]) == {"commit", "dirty"}
+
+
+def test_provenance_git_commit_and_dirty_flag(tmp_path):
+    """The commit is HEAD's; dirty means a change outside results/ (tracked, staged or untracked), as `git status`
+    sees it; outside a work tree both are None."""
+    import shutil
+    import subprocess
+
+    if shutil.which("git") is None:
+        pytest.skip("git not installed")
+
+    def git(*args):
+        return subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=tmp_path,
+                              capture_output=True, text=True, check=True).stdout.strip()
+
+    assert _git_commit(tmp_path) == {"commit": None, "dirty": None}  # not a work tree
+    git("init", "-q")
+    assert _git_commit(tmp_path) == {"commit": None, "dirty": False}  # no commit yet
+    (tmp_path / "a.txt").write_text("a\n")
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "r.csv").write_text("1\n")
+    git("add", "-A")
+    git("commit", "-q", "-m", "one")
+    head = git("rev-parse", "HEAD")
+    assert _git_commit(tmp_path) == {"commit": head, "dirty": False}
+    (tmp_path / "results" / "r.csv").write_text("2\n")
+    (tmp_path / "results" / "new.csv").write_text("3\n")
+    assert _git_commit(tmp_path) == {"commit": head, "dirty": False}  # results/ does not count
+    (tmp_path / "b.txt").write_text("b\n")
+    assert _git_commit(tmp_path) == {"commit": head, "dirty": True}  # untracked
+    (tmp_path / "b.txt").unlink()
+    (tmp_path / "a.txt").write_text("changed\n")
+    assert _git_commit(tmp_path) == {"commit": head, "dirty": True}  # modified
+    git("add", "a.txt")
+    assert _git_commit(tmp_path) == {"commit": head, "dirty": True}  # staged
 
 
 def test_dask_backend_with_a_scheduler_address_on_loopback():
