@@ -102,14 +102,16 @@ Where an estimator is undefined the value is NaN, for a documented reason:
   single one-ring, :func:`curvature.ring_curvature` of a mesh-level scheme,
   every centre is undefined);
 * ``meshlab_*``: the connected components on which MeshLab's filter aborts or
-  that it refuses (a non-manifold edge), with a RuntimeWarning;
+  that it refuses (a non-manifold edge), with a RuntimeWarning
+  (:data:`MESHLAB_ABORT`; each call runs in a child process of a lean MeshLab
+  server, :class:`curvature.peers.meshlab.MeshLabServer`, so an abort costs
+  only that child, and one bad component does not poison the others);
 * ``meshlab_pca_*``, ``meshlab_sdq_*``, ``meshlab_apss_*`` and ``trimesh_ball_f*``
   (spatial neighbourhoods: a ball of a fixed fraction of the bounding-box
   diagonal, APSS's point neighbourhood): every vertex of a mesh with more than
   one connected component, with a RuntimeWarning (:data:`BALL_SPANS_PIECES`:
   on :func:`curvature.ring_curvature`'s batch of fans the ball would hold other
-  fans; it was also quadratic there, 21 s per valence for PCA) (it runs in forked child processes for that reason,
-  one bad component does not poison the others; :data:`MESHLAB_ABORT`);
+  fans; it was also quadratic there, 21 s per valence for PCA);
 * every adapter: unreferenced vertices.
 
 Factories register the same estimators with other parameters:

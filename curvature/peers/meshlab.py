@@ -1,16 +1,30 @@
-"""MeshLab's curvature filters (pymeshlab), each run in a forked child process: principal-curvature methods,
-APSS and the discrete (Meyer) curvatures.
+"""MeshLab's curvature filters (pymeshlab), each run in a child process of a lean MeshLab server
+(:class:`MeshLabServer`, :mod:`curvature.peers._meshlab_server`): principal-curvature methods, APSS and the discrete
+(Meyer) curvatures.
 """
 
 from __future__ import annotations
 
+import atexit
 import contextlib
+import os
+import threading
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..schemes import Scheme
 from ._common import BALL_SPANS_PIECES, PeerMesh, import_library, register, several_pieces
+from ._meshlab_server import CALL as _CALL
+from ._meshlab_server import READY as _READY
+from ._meshlab_server import answer as _answer
+from ._meshlab_server import identity as _identity
+from ._meshlab_server import meshlab_values as _meshlab_values
+
+if TYPE_CHECKING:
+    import socket
+    import subprocess
 
 __all__ = [
     "MESHLAB_METHOD", "MESHLAB_METHODS", "MESHLAB_SCALED", "MESHLAB_SCALE", "APSS_SCALE", "MESHLAB_ABORT",
@@ -36,28 +50,8 @@ _ML_DISCRETE = "compute_scalar_by_discrete_curvature_per_vertex"
 _ML_APSS = "compute_curvature_and_color_apss_per_vertex"
 
 
-def _meshlab_values(v: np.ndarray, f: np.ndarray, job: tuple) -> np.ndarray:
-    """MeshLab's filter ``job = (filter name, keyword arguments)`` on one mesh, in this process; the vertex quality.
-
-    It may abort the process: see :func:`_meshlab`.  A ``scale`` keyword is a
-    percentage (``pymeshlab.PercentageValue``).
-    """
-    import pymeshlab
-
-    filt, kwargs = job
-    kwargs = dict(kwargs)
-    if "scale" in kwargs:
-        kwargs["scale"] = pymeshlab.PercentageValue(float(kwargs["scale"]))
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=f.astype(np.int32)))
-    getattr(ms, filt)(**kwargs)
-    m = ms.current_mesh()
-    if m.vertex_number() != len(v):
-        raise ValueError(f"MeshLab kept {m.vertex_number()} of {len(v)} vertices")
-    return np.asarray(m.vertex_scalar_array(), dtype=np.float64)
-
-
 def _meshlab_child(conn, v, f, job) -> None:
+    """The child forked from the caller itself (no server): answer one call, silenced."""
     import faulthandler
     import os
 
@@ -71,12 +65,162 @@ def _meshlab_child(conn, v, f, job) -> None:
         os.dup2(devnull, 2)
         os.dup2(devnull, 1)
     try:
-        conn.send(("ok", _meshlab_values(v, f, job)))
-    except BaseException as exc:  # noqa: BLE001 - reported to the parent in one line
-        refused = type(exc).__name__ == "PyMeshLabException"  # the filter declined this mesh (non-manifold, ...)
-        conn.send(("refused" if refused else "error", " ".join(f"{type(exc).__name__}: {exc}".split())))
+        _answer(conn, v, f, job)
     finally:
         conn.close()
+
+
+class MeshLabServer:
+    """The caller's side of :mod:`curvature.peers._meshlab_server`: a lean process that forks a child per call.
+
+    The server is started on first use (about 0.3 s: an interpreter importing numpy and pymeshlab) and again if it
+    has died; it exits when this process closes its control socket (at exit, or :meth:`stop`).  Calls from several
+    threads each get a child of their own.  A process forked from this one starts its own server when it needs
+    one.  If the server cannot be started (no usable ``sys.executable``, a pymeshlab the fresh interpreter cannot
+    import, another Python or pymeshlab than this process's, ...), :meth:`call` returns None and
+    :func:`_meshlab_forked` forks this process instead: the same values, at this process's fork cost.
+    """
+
+    #: Seconds the server may take to import numpy and pymeshlab.
+    START_TIMEOUT = 60.0
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._proc: subprocess.Popen | None = None
+        self._ctrl: socket.socket | None = None
+        self._failed = False
+        self._hooked = False
+        self._inherited: list = []  # servers of the process this one was forked from: not ours to wait for
+
+    def call(self, v: np.ndarray, f: np.ndarray, job: tuple) -> tuple[str, object] | None:
+        """``(status, payload)`` of MeshLab's filter `job` on ``(v, f)``, computed in a child of the server.
+
+        `status` is ``"ok"`` (payload: the values), ``"refused"`` or ``"error"`` (payload: the reason) or
+        ``"abort"`` (the child died before answering).  None: no server could be started.
+        """
+        import socket
+        from multiprocessing.connection import Connection
+
+        for _ in range(2):  # a server found dead is started again, once
+            ctrl = self._control()
+            if ctrl is None:
+                return None
+            ours, theirs = socket.socketpair()
+            try:
+                with self._lock:
+                    socket.send_fds(ctrl, [_CALL], [theirs.fileno()])
+            except OSError:
+                ours.close()
+                self._dead(ctrl)
+                continue
+            finally:
+                theirs.close()
+            conn = Connection(ours.detach())
+            try:
+                try:
+                    conn.recv()  # the child's ("pid", pid): the server forked it
+                except (EOFError, OSError):  # the server died before forking
+                    self._dead(ctrl)
+                    continue
+                try:
+                    conn.send((v, f, job))
+                    return conn.recv()
+                except (EOFError, OSError):
+                    return "abort", None
+            finally:
+                conn.close()
+        return None
+
+    def stop(self) -> None:
+        """Close the control socket and wait for the server to exit (it is started again by the next call)."""
+        with self._lock:
+            self._close()
+
+    def _control(self) -> socket.socket | None:
+        with self._lock:
+            if self._proc is not None and self._proc.poll() is not None:
+                self._close()
+            if self._ctrl is None and not self._failed:
+                self._failed = not self._start()
+            return self._ctrl
+
+    def _start(self) -> bool:
+        import json
+        import socket
+        import subprocess
+        import sys
+        from pathlib import Path
+
+        if not sys.executable:
+            return False
+        try:
+            code = Path(__file__).with_name("_meshlab_server.py").read_text(encoding="utf-8")
+        except OSError:
+            return False
+        ours, theirs = socket.socketpair()
+        path = [str(p) for p in sys.path if isinstance(p, (str, os.PathLike))]  # the caller's pymeshlab
+        try:
+            proc = subprocess.Popen([sys.executable, "-c", code, str(theirs.fileno()), json.dumps(path)],
+                                    pass_fds=(theirs.fileno(),), stdin=subprocess.DEVNULL,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                    env={**os.environ, "LIBC_FATAL_STDERR_": "1"})
+        except (OSError, ValueError):
+            ours.close()
+            return False
+        finally:
+            theirs.close()
+        import pymeshlab  # imported by the adapter already (import_library)
+
+        ours.settimeout(self.START_TIMEOUT)
+        expected = _READY + _identity(pymeshlab) + b"\n"
+        got = b""
+        try:
+            while len(got) < len(expected) and (chunk := ours.recv(len(expected) - len(got))):
+                got += chunk
+        except OSError:
+            pass
+        if got != expected:  # not started, or another Python or pymeshlab than this process's
+            ours.close()
+            proc.kill()
+            proc.wait()
+            return False
+        ours.settimeout(None)
+        self._proc, self._ctrl = proc, ours
+        if not self._hooked:  # at exit the server is stopped; a forked child forgets it
+            atexit.register(self.stop)
+            os.register_at_fork(after_in_child=self._after_fork_in_child)
+            self._hooked = True
+        return True
+
+    def _dead(self, ctrl: socket.socket) -> None:
+        with self._lock:
+            if self._ctrl is ctrl:
+                self._close()
+
+    def _close(self) -> None:  # with the lock held
+        import subprocess
+
+        if self._ctrl is not None:
+            self._ctrl.close()
+            self._ctrl = None
+        if self._proc is not None:
+            try:
+                self._proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self._proc.kill()
+                self._proc.wait()
+            self._proc = None
+
+    def _after_fork_in_child(self) -> None:
+        self._lock = threading.Lock()
+        if self._ctrl is not None:
+            self._ctrl.close()  # the server exits when the parent closes its end, whatever this child does
+        self._inherited.append(self._proc)
+        self._proc = self._ctrl = None
+
+
+#: The server of this process (:class:`MeshLabServer`).
+SERVER = MeshLabServer()
 
 
 #: Why a MeshLab value can be NaN for a whole connected component (its filter aborted the process that ran it,
@@ -87,7 +231,19 @@ MESHLAB_ABORT = ("MeshLab's filter aborted (Quadric Fitting does on some meshes 
 
 
 def _meshlab_forked(v: np.ndarray, f: np.ndarray, job: tuple, reasons: list):
-    """MeshLab's values on one mesh, computed in a forked child; None if the child aborted or the filter refused."""
+    """MeshLab's values on one mesh, computed in a child process (of :data:`SERVER`, or else of this process); None
+    if the child aborted or the filter refused."""
+    res = SERVER.call(v, f, job)
+    status, payload = res if res is not None else _forked_here(v, f, job)
+    if status == "error":
+        raise RuntimeError(payload)
+    if status == "refused":
+        reasons.append(payload)
+    return payload if status == "ok" else None
+
+
+def _forked_here(v: np.ndarray, f: np.ndarray, job: tuple) -> tuple[str, object]:
+    """``(status, payload)`` of one call in a child forked from this process (:meth:`MeshLabServer.call`)."""
     import multiprocessing
     import warnings
 
@@ -99,17 +255,12 @@ def _meshlab_forked(v: np.ndarray, f: np.ndarray, job: tuple, reasons: list):
         proc.start()
     send.close()
     try:
-        status, payload = recv.recv()
+        return recv.recv()
     except EOFError:
-        status, payload = "abort", None
+        return "abort", None
     finally:
         recv.close()
         proc.join()
-    if status == "error":
-        raise RuntimeError(payload)
-    if status == "refused":
-        reasons.append(payload)
-    return payload if status == "ok" else None
 
 
 #: An aborting group of at least this many connected components whose two halves both abort is given up
@@ -167,7 +318,8 @@ def _meshlab_by_components(v: np.ndarray, f: np.ndarray, job: tuple, reasons: li
 
 
 def _meshlab(V, F, job: tuple, who: str, normalise=None) -> np.ndarray:
-    """Run one MeshLab filter in a forked child process where the platform has ``fork`` (Linux, macOS).
+    """Run one MeshLab filter in a child process where the platform has ``fork`` (Linux, macOS): a child of the
+    MeshLab server (:class:`MeshLabServer`), or else of this process.
 
     MeshLab's quadric fitting aborts the whole process on some meshes ("double
     free or corruption"), and every principal-curvature method refuses a mesh

@@ -465,7 +465,9 @@ def test_meshlab_apss_mean_is_k1_plus_k2(peers):
     """Why meshlab_apss_H halves MeshLab's APSS "Mean": it equals its K1 + K2 (and "Gauss" K1 K2), vertex by vertex."""
     _need("pymeshlab")
     v, f = random_sphere(1500, 14)
-    raw = {c: peers.meshlab._meshlab_values(v, f, (peers.meshlab._ML_APSS, {"curvaturetype": c}))
+    # through the adapters' own path (a child process): MeshLab's APSS values move by about 3e-8 relative with the
+    # state of the process that runs it (measured: in this process against a child of the MeshLab server)
+    raw = {c: peers.meshlab._meshlab_forked(v, f, (peers.meshlab._ML_APSS, {"curvaturetype": c}), [])
            for c in ("Mean", "Gauss", "K1", "K2")}
     np.testing.assert_allclose(raw["Mean"], raw["K1"] + raw["K2"], rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(raw["Gauss"], raw["K1"] * raw["K2"], rtol=1e-5, atol=1e-6)

@@ -1,0 +1,267 @@
+"""The MeshLab server (curvature/peers/_meshlab_server.py, curvature.peers.meshlab.MeshLabServer): every MeshLab call
+runs in a child of a lean process, with the values a child of this process gives, and the server lives and dies with
+its caller: started on first use and again after it died, a forked caller's own, gone when its caller is.
+
+What MeshLab's values are (signs, aborts, refusals, the bisection over components) is tests/lib/test_peers.py's.
+"""
+
+from __future__ import annotations
+
+import ast
+import multiprocessing
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import curvature
+from curvature.generate import random_sphere
+
+#: A scheme of each kind of MeshLab filter whose values do not depend on the process that runs it.
+SCHEMES = ("meshlab_H", "meshlab_meyer_K", "meshlab_taubin_K", "meshlab_nc_H", "meshlab_sdq_H")
+#: APSS's values move with the state of the process that runs it (measured on this sphere: up to 3.5e-6 relative
+#: between a child of the server and a child of this pytest worker; the same within one process).
+APSS = ("meshlab_apss_K", "meshlab_apss_H")
+OCTAHEDRON = (np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float),
+              np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]]))
+
+
+@pytest.fixture(scope="module")
+def ml():
+    pytest.importorskip("pymeshlab")
+    from curvature.peers import meshlab
+
+    return meshlab
+
+
+@pytest.fixture
+def server_only(ml, monkeypatch):
+    """The process's server, with the fallback (a child of this process) made an error."""
+
+    def forbidden(*args):
+        raise AssertionError("MeshLab ran in a child of this process, not of the server")
+
+    monkeypatch.setattr(ml, "_forked_here", forbidden)
+    return ml.SERVER
+
+
+@pytest.fixture
+def no_server(ml, monkeypatch):
+    """A server that cannot start: every call falls back to a child of this process."""
+    server = ml.MeshLabServer()
+    server._failed = True
+    monkeypatch.setattr(ml, "SERVER", server)
+    return server
+
+
+def _values(names, v, f) -> dict:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return {name: curvature.vertex_curvature(v, f, name) for name in names}
+
+
+def _same(a: dict, b: dict) -> None:
+    assert a.keys() == b.keys()
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+def test_the_server_gives_the_bits_of_a_child_of_this_process(ml, monkeypatch):
+    v, f = random_sphere(400, 3)
+    ours = _values(SCHEMES + APSS, v, f)
+    assert ml.SERVER._proc is not None and ml.SERVER._proc.poll() is None  # the server ran them
+    server = ml.MeshLabServer()
+    server._failed = True
+    monkeypatch.setattr(ml, "SERVER", server)
+    theirs = _values(SCHEMES + APSS, v, f)
+    assert server._proc is None
+    for name in APSS:
+        np.testing.assert_allclose(ours.pop(name), theirs.pop(name), rtol=1e-5, err_msg=name)
+    _same(ours, theirs)
+
+
+def test_an_abort_costs_the_child_only(ml, server_only):
+    v, f = random_sphere(400, 4)
+    before = _values(["meshlab_H"], v, f)
+    pid = server_only._proc.pid
+    with pytest.warns(RuntimeWarning, match="aborted"):
+        k = curvature.vertex_curvature(*OCTAHEDRON, "meshlab_K")
+    assert np.isnan(k).all()
+    assert server_only._proc.pid == pid and server_only._proc.poll() is None  # the same server lives on
+    _same(before, _values(["meshlab_H"], v, f))
+
+
+@pytest.mark.parametrize("reaped", [True, False], ids=["found-dead", "dies-unnoticed"])
+def test_a_dead_server_is_started_again(ml, server_only, reaped):
+    """Killed and reaped, the next call sees it dead and starts another; killed but not yet reaped, the call's
+    message is lost with it, and the call starts another and runs there (not an abort)."""
+    v, f = random_sphere(400, 5)
+    before = _values(["meshlab_H"], v, f)
+    old = server_only._proc
+    old.kill()
+    if reaped:
+        old.wait()
+    else:
+        assert _wait_gone(old.pid)  # a zombie: dead, not yet waited for (poll() would reap it, so watch /proc)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no "aborted"
+        _same(before, _values(["meshlab_H"], v, f))
+    assert server_only._proc is not old and server_only._proc.poll() is None and old.returncode is not None
+
+
+def test_threads_share_the_server(ml, server_only):
+    meshes = [random_sphere(300 + 50 * i, 10 + i) for i in range(6)]
+    alone = [_values(["meshlab_H", "meshlab_meyer_K"], v, f) for v, f in meshes]
+    got: dict = {}
+
+    def work(i):
+        got[i] = _values(["meshlab_H", "meshlab_meyer_K"], *meshes[i])
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(len(meshes))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for i, values in enumerate(alone):
+        _same(values, got[i])
+
+
+def _in_forked_child(conn, v, f):
+    from curvature.peers import meshlab
+
+    assert meshlab.SERVER._proc is None  # forgotten at the fork
+    values = _values(["meshlab_H"], v, f)
+    conn.send((values, meshlab.SERVER._proc.pid, os.getpid()))
+    conn.close()
+
+
+def test_a_forked_caller_starts_a_server_of_its_own(ml, server_only):
+    v, f = random_sphere(400, 6)
+    before = _values(["meshlab_H"], v, f)
+    pid = server_only._proc.pid
+    ctx = multiprocessing.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # Python >= 3.12: fork of a threaded process
+        child = ctx.Process(target=_in_forked_child, args=(send, v, f))
+        child.start()
+    send.close()
+    values, child_server, child_pid = recv.recv()
+    child.join(timeout=60)
+    assert child.exitcode == 0
+    _same(before, values)
+    assert child_pid != os.getpid() and child_server != pid
+    assert _wait_gone(child_server), "the forked caller's server outlived it"
+    assert server_only._proc.pid == pid
+    _same(before, _values(["meshlab_H"], v, f))  # this process's server was not disturbed
+
+
+@pytest.mark.parametrize("why", ["no executable", "another pymeshlab"])
+def test_without_a_server_a_child_of_this_process_computes_the_values(ml, monkeypatch, why):
+    v, f = random_sphere(400, 7)
+    before = _values(["meshlab_H"], v, f)
+    server = ml.MeshLabServer()
+    monkeypatch.setattr(ml, "SERVER", server)
+    if why == "no executable":
+        monkeypatch.setattr(sys, "executable", "")
+    else:  # the fresh interpreter reports another identity: it is killed, not used
+        monkeypatch.setattr(ml, "_identity", lambda pymeshlab: b'["another", "pymeshlab"]')
+    _same(before, _values(["meshlab_H"], v, f))
+    assert server._failed and server._proc is None and server._ctrl is None
+
+
+def test_the_server_program_imports_nothing_of_curvature():
+    """It runs as ``python -c <its text>``: stdlib, numpy and pymeshlab only, and no relative import."""
+    tree = ast.parse(Path(curvature.__file__).with_name("peers").joinpath("_meshlab_server.py").read_text())
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            assert node.level == 0, ast.unparse(node)
+            found.add(node.module.split(".")[0])
+        elif isinstance(node, ast.Import):
+            found.update(alias.name.split(".")[0] for alias in node.names)
+    assert found - set(sys.stdlib_module_names) == {"numpy", "pymeshlab"}, found
+
+
+def _gone(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] == "Z"
+    except FileNotFoundError:
+        return True
+
+
+def _wait_gone(pid: int, timeout: float = 20.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if _gone(pid):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.slow  # three interpreters importing curvature and pymeshlab
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+@pytest.mark.parametrize("end", ["exit", "SIGKILL", "Ctrl-C"])
+def test_the_server_goes_with_its_caller(ml, end):
+    """At exit the caller stops its server; killed, its server sees the control socket close and exits; a Ctrl-C
+    (SIGINT to the caller's process group: the server ignores it, a call in progress ends) gives the caller's
+    KeyboardInterrupt and leaves no process behind."""
+    code = textwrap.dedent(f"""
+        import sys, time
+        import curvature, curvature.peers
+        from curvature.generate import random_sphere
+        from curvature.peers import meshlab
+        v, f = random_sphere(400, 1)
+        curvature.vertex_curvature(v, f, "meshlab_H")
+        print(meshlab.SERVER._proc.pid, flush=True)
+        if {end!r} == "exit":
+            sys.exit(0)
+        v, f = random_sphere(200000, 2)
+        print("busy", flush=True)
+        try:
+            while True:
+                curvature.vertex_curvature(v, f, "meshlab_H")
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(130)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        server = int(proc.stdout.readline())
+        if end != "exit":
+            assert proc.stdout.readline().strip() == "busy"
+            children: list = []
+            end_by = time.monotonic() + 30
+            while not children and time.monotonic() < end_by:  # into a call: the server has a child
+                time.sleep(0.05)
+                children = Path(f"/proc/{server}/task/{server}/children").read_text().split()
+            assert children, "no call in progress"
+            if end == "Ctrl-C":
+                os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
+            else:
+                proc.kill()
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    if end == "exit":
+        assert proc.returncode == 0, err
+        assert _gone(server)  # stopped and waited for by the caller
+        return
+    if end == "Ctrl-C":
+        assert proc.returncode == 130 and out.strip() == "interrupted", (proc.returncode, out, err)
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    assert _wait_gone(server), f"the server {server} outlived its caller"
+    for pid in map(int, children):
+        assert _wait_gone(pid), f"the call's child {pid} outlived the caller"
