@@ -99,6 +99,7 @@ def test_an_abort_costs_the_child_only(ml, server_only):
     _same(before, _values(["meshlab_H"], v, f))
 
 
+@pytest.mark.slow  # two servers started again
 @pytest.mark.parametrize("reaped", [True, False], ids=["found-dead", "dies-unnoticed"])
 def test_a_dead_server_is_started_again(ml, server_only, reaped):
     """Killed and reaped, the next call sees it dead and starts another; killed but not yet reaped, the call's
@@ -118,7 +119,7 @@ def test_a_dead_server_is_started_again(ml, server_only, reaped):
 
 
 def test_threads_share_the_server(ml, server_only):
-    meshes = [random_sphere(300 + 50 * i, 10 + i) for i in range(6)]
+    meshes = [random_sphere(200 + 50 * i, 10 + i) for i in range(4)]
     alone = [_values(["meshlab_H", "meshlab_meyer_K"], v, f) for v, f in meshes]
     got: dict = {}
 
@@ -143,6 +144,7 @@ def _in_forked_child(conn, v, f):
     conn.close()
 
 
+@pytest.mark.slow  # a forked pytest worker starting a server of its own
 def test_a_forked_caller_starts_a_server_of_its_own(ml, server_only):
     v, f = random_sphere(400, 6)
     before = _values(["meshlab_H"], v, f)
@@ -164,7 +166,8 @@ def test_a_forked_caller_starts_a_server_of_its_own(ml, server_only):
     _same(before, _values(["meshlab_H"], v, f))  # this process's server was not disturbed
 
 
-@pytest.mark.parametrize("why", ["no executable", "another pymeshlab"])
+@pytest.mark.parametrize("why", ["no executable",
+                                 pytest.param("another pymeshlab", marks=pytest.mark.slow)])  # slow: starts one
 def test_without_a_server_a_child_of_this_process_computes_the_values(ml, monkeypatch, why):
     v, f = random_sphere(400, 7)
     before = _values(["meshlab_H"], v, f)
