@@ -35,6 +35,10 @@ BENCH_ARGS ?=
 TEST_ARGS ?= -n auto --dist loadgroup
 # make test and make test-full run make lint first (ruff on the whole tree); LINT= skips it.
 LINT ?= lint
+# The test targets keep bytecode (the package's, and pytest's assert-rewritten test modules, in the git-ignored
+# __pycache__/ folders) even where PYTHONDONTWRITEBYTECODE is set: otherwise every run compiles and rewrites every
+# test module again, in each worker (2.2 s of a worker's 3 s collection here).
+TEST_ENV := PYTHONDONTWRITEBYTECODE=
 WITH_SCHEMES = --schemes-env CURVATURE_SCHEMES
 .PHONY: help install lint test test-slow test-full bench docs clean table1 table2 table2-large experiments leaderboard meshers compare readme $(EXPERIMENTS)
 
@@ -57,13 +61,13 @@ lint: install ## ruff on the whole tree (the rules of pyproject.toml)
 	$(VENV)/bin/ruff check .
 
 test: install $(LINT) ## run the test suite without its slow tests (on every core), after make lint
-	$(PY) -m pytest -q -m "not slow" $(TEST_ARGS)
+	$(TEST_ENV) $(PY) -m pytest -q -m "not slow" $(TEST_ARGS)
 
 test-slow: install ## run only the slow tests (every target's figures, clean-venv install, docs build, subprocesses, pools, clusters)
-	$(PY) -m pytest -q -m slow $(TEST_ARGS)
+	$(TEST_ENV) $(PY) -m pytest -q -m slow $(TEST_ARGS)
 
 test-full: install $(LINT) ## run every test, the slow ones too
-	$(PY) -m pytest -q $(TEST_ARGS)
+	$(TEST_ENV) $(PY) -m pytest -q $(TEST_ARGS)
 
 bench: install ## speed benchmarks (ring schemes, whole meshes vs libigl)
 	$(PY) -m bench.run_bench $(BENCH_ARGS)
