@@ -144,3 +144,15 @@ def smoke_runs(tmp_path_factory):
 
     folder = smokeruns.shared_folder(tmp_path_factory)
     return lambda target, figures=False: smokeruns.smoke_run(target, folder, figures)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    """Every test and fixture is done: freeze the heap (:func:`gc.freeze`), so that the interpreter's exit does not
+    walk it again.  The atexit handlers and the modules' teardown run as always; only reference cycles still alive
+    at exit are not collected, which Python does not promise either.  A worker holds every library and fixture of
+    its share of the suite, and walking its heap at exit was most of the 1-2 s the session waited for the workers to
+    end (docs/architecture.md, "Two tiers")."""
+    import gc
+
+    gc.freeze()
