@@ -465,7 +465,7 @@ def test_meshlab_apss_mean_is_k1_plus_k2(peers):
     """Why meshlab_apss_H halves MeshLab's APSS "Mean": it equals its K1 + K2 (and "Gauss" K1 K2), vertex by vertex."""
     _need("pymeshlab")
     v, f = random_sphere(1500, 14)
-    # through the adapters' own path (a child process): MeshLab's APSS values move by about 3e-8 relative with the
+    # through the adapters' own path (a child process): MeshLab's APSS values move by up to ~3e-5 relative with the
     # state of the process that runs it (measured: in this process against a child of the MeshLab server)
     raw = {c: peers.meshlab._meshlab_forked(v, f, (peers.meshlab._ML_APSS, {"curvaturetype": c}), [])
            for c in ("Mean", "Gauss", "K1", "K2")}
