@@ -34,13 +34,18 @@ def install_loading_handler() -> bool:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the console script: the loading handler, then :func:`curvature.cli.main`; the exit status."""
+    """Entry point of the console script: the loading handler, then :func:`curvature.cli.main`; the exit status.
+
+    For the console script and ``python -m curvature`` only: before returning, it freezes the heap so that the exit
+    does not walk it (:func:`curvature._exit.leaving`); a program calls :func:`curvature.cli.main` instead."""
     installed = install_loading_handler()
     from .cli import main as cli_main
 
     if installed and signal.getsignal(signal.SIGINT) is _interrupted_while_loading:
         signal.signal(signal.SIGINT, signal.default_int_handler)  # loaded: Ctrl-C is KeyboardInterrupt again
-    return cli_main(argv)
+    from ._exit import leaving
+
+    return leaving(cli_main(argv))  # the process exits next (curvature._exit)
 
 
 if __name__ == "__main__":

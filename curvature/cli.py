@@ -531,4 +531,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from ._exit import leaving
+
+    sys.exit(leaving(main()))

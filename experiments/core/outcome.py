@@ -22,6 +22,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
+from curvature._exit import is_entry_point, leaving
 from curvature._stdout import (  # shared with the library's CLI
     StdoutError,
     print_parser_message,
@@ -345,7 +346,15 @@ def run_cli(name: str, work: Callable[[str, str, float], object], argv=None, des
     written (``> /dev/full``) is one line saying so and exit status 1.  Set the environment
     variable ``CURVATURE_TRACEBACK=1`` to get the traceback of an unexpected
     error instead.  Success prints one line on stdout.
+
+    Run as the process's ``__main__``, it freezes the heap before returning, so that the exit does not walk it
+    (:func:`curvature._exit.leaving`); called from a program, it does not.
     """
+    status = _run_cli(name, work, argv, description)
+    return leaving(status) if is_entry_point(experiment_module(name)) else status
+
+
+def _run_cli(name: str, work: Callable[[str, str, float], object], argv, description: str) -> int:
     parser = _OneLineParser(prog=f"python -m {experiment_module(name)}", description=description)
     parser.add_argument("--config", default=f"configs/{name}.yaml", help="strict YAML config (default: %(default)s)")
     parser.add_argument(

@@ -84,6 +84,35 @@ def test_run_cli_defaults_and_success_line(capsys):
     assert capsys.readouterr().out.startswith("experiments.studies.demo: wrote results/demo in ")
 
 
+def test_a_run_called_from_a_program_leaves_the_garbage_collector_alone(tmp_path, capsys, monkeypatch):
+    """Only a process's entry point freezes its heap before it exits (curvature._exit): run_cli and the library's
+    command called in-process, as here, on success and on error, do not; as ``__main__`` they do."""
+    import gc
+    import sys
+    import types
+
+    import curvature.cli
+
+    def work(config, out, t0):
+        if config == "bad.yaml":
+            raise ConfigError("bad.yaml: no")
+
+    before = gc.get_freeze_count()
+    assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == 0
+    assert run_cli("demo", work, ["--config", "bad.yaml", "--out", str(tmp_path / "o")]) == 2
+    assert curvature.cli.main([str(tmp_path / "missing.ply")]) != 0  # a missing mesh file
+    assert gc.get_freeze_count() == before
+    # run as python -m experiments.studies.demo: frozen (thawed again here)
+    main = types.ModuleType("__main__")
+    main.__spec__ = types.SimpleNamespace(name="experiments.studies.demo")
+    monkeypatch.setitem(sys.modules, "__main__", main)
+    try:
+        assert run_cli("demo", work, ["--out", str(tmp_path / "o")]) == 0
+        assert gc.get_freeze_count() > before
+    finally:
+        gc.unfreeze()
+
+
 def test_cli_validates_config_then_writes(tmp_path, capsys):
     class Demo(Model):
         m: Annotated[int, Field(gt=0)] = 1
