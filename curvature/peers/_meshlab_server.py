@@ -15,22 +15,24 @@ is :class:`curvature.peers.meshlab.MeshLabServer`.
 
 Protocol
 --------
-* The caller passes one end of a Unix socket pair (the control socket) and its ``sys.path`` (so that the server
-  imports the same pymeshlab as the caller).  The server imports numpy and pymeshlab, then sends ``b"r"`` and
-  one line, :func:`identity`; the caller uses the server only if that line is its own.
-* For each call the caller sends one byte on the control socket with one end of a new socket pair attached
-  (``SCM_RIGHTS``); the server forks a child that owns that end, and closes its own copy.
+* The caller starts the server in a session of its own (a Ctrl-C in the terminal reaches the caller alone, which
+  decides what it ends), passing one end of a Unix socket pair (the control socket) and its ``sys.path`` (so that
+  the server imports the same pymeshlab).  The server imports numpy and pymeshlab, then sends ``b"r"`` and one
+  line, :func:`identity`; the caller uses the server only if that line is its own.
+* Control messages are :data:`FRAME` bytes (:func:`frame`).  For a call the caller sends :data:`CALL` with one
+  end of a new socket pair attached (``SCM_RIGHTS``); the server forks a child that owns that end, and closes its
+  own copy.
 * The child sends ``("pid", pid)``, receives ``(v, f, job)`` and answers ``("ok", values)``, ``("refused",
   reason)`` (the filter declined the mesh) or ``("error", reason)``, each a
   :class:`multiprocessing.connection.Connection` message; an end of file instead of the answer means the child
   aborted.
-* End of file on the control socket means the caller has gone: the server exits.
+* The caller then sends :data:`DONE` with the child's pid, or :data:`KILL` if it gave the call up (an exception,
+  Ctrl-C among them, while it waited); the server waits for that child (after killing it).  A child is waited
+  for only when the caller names it, so the pid the caller names is never another process's.
+* End of file on the control socket means the caller has gone: the server kills its children and exits.
 
-The server ignores SIGINT (a Ctrl-C in the terminal interrupts the caller, which then closes the control socket);
-its children take SIGINT's default action, so a Ctrl-C also ends a call in progress.  Children are reaped by the
-kernel (SIGCHLD ignored).  The server's and its children's standard output and error are the null device: MeshLab
-prints progress lines, and an abort's "double free or corruption" (``LIBC_FATAL_STDERR_``) is reported by the
-caller as a warning.
+The server's and its children's standard output and error are the null device: MeshLab prints progress lines,
+and an abort's "double free or corruption" (``LIBC_FATAL_STDERR_``) is reported by the caller as a warning.
 """
 
 from __future__ import annotations
@@ -40,7 +42,10 @@ import signal
 import sys
 
 READY = b"r"  # the server's first byte on the control socket: numpy and pymeshlab are imported
-CALL = b"c"  # the byte that carries a call's socket
+CALL = b"c"  # a call: its message carries the call's socket
+KILL = b"k"  # the caller gave up a call: kill its child and wait for it
+DONE = b"d"  # a call has its answer: wait for its child
+FRAME = 9  # bytes of a control message: its kind and a child's pid (:func:`frame`)
 
 
 def meshlab_values(v, f, job: tuple):
@@ -88,7 +93,6 @@ def answer(conn, v, f, job: tuple) -> None:
 def _child(fd: int) -> None:
     from multiprocessing.connection import Connection
 
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # a Ctrl-C ends the call (the caller reports it)
     signal.signal(signal.SIGCHLD, signal.SIG_DFL)  # the filter's own children, if any, are its to wait for
     conn = Connection(fd)
     conn.send(("pid", os.getpid()))
@@ -97,42 +101,74 @@ def _child(fd: int) -> None:
     conn.close()
 
 
+def frame(kind: bytes, pid: int = 0) -> bytes:
+    """One control message (:data:`FRAME` bytes): its kind (:data:`CALL`, :data:`KILL`, :data:`DONE`), a pid."""
+    return kind + pid.to_bytes(8, "little")
+
+
 def serve(ctrl_fd: int) -> None:
     """Fork a child for each call received on the control socket `ctrl_fd`, until the caller closes it."""
     import socket
     from multiprocessing import connection  # noqa: F401 - imported once here, not in every child
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # the kernel reaps the children
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the caller decides what a Ctrl-C ends (KILL)
     ctrl = socket.socket(fileno=ctrl_fd)
     import numpy  # noqa: F401 - imported once here, not in every child
     import pymeshlab
 
     ctrl.sendall(READY + identity(pymeshlab) + b"\n")
+    children: set[int] = set()  # forked, not yet waited for: a pid the caller names is one of ours, never reused
     while True:
-        msg, fds, _, _ = socket.recv_fds(ctrl, 1, 1)
-        if not msg:  # the caller has gone
-            return
-        for fd in fds:
-            try:
-                pid = os.fork()
-            except OSError:  # no child: the caller sees the end of file before the child's first message
-                pid = -1
-            if pid == 0:
-                status = 1
+        msg, fds = b"", []
+        while len(msg) < FRAME:
+            part, got, _, _ = socket.recv_fds(ctrl, FRAME - len(msg), 1)
+            if not part:  # the caller has gone: so do its calls in progress, and this server
+                for pid in children:
+                    _kill(pid)
+                os._exit(0)
+            msg, fds = msg + part, fds + list(got)
+        kind, pid = msg[:1], int.from_bytes(msg[1:], "little")
+        if kind == CALL:
+            for fd in fds:
                 try:
-                    ctrl.close()
-                    _child(fd)
-                    status = 0
-                finally:
-                    os._exit(status)  # no interpreter shutdown in a child: nothing of it is ours to clean up
-            os.close(fd)
+                    child = os.fork()
+                except OSError:  # no child: the caller sees the end of file before the child's first message
+                    child = -1
+                if child == 0:
+                    status = 1
+                    try:
+                        ctrl.close()
+                        _child(fd)
+                        status = 0
+                    finally:
+                        os._exit(status)  # no interpreter shutdown in a child: nothing of it is ours to clean up
+                os.close(fd)
+                if child > 0:
+                    children.add(child)
+        elif kind in (KILL, DONE) and pid in children:
+            if kind == KILL:
+                _kill(pid)
+            os.waitpid(pid, 0)
+            children.discard(pid)
+
+
+def _kill(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
 
 
 def identity(pymeshlab) -> bytes:
-    """What the caller checks before it uses the server: the same Python and the same pymeshlab files (one line)."""
+    """What the caller checks before it uses the server: the same Python, numpy and pymeshlab files (one line)."""
     import json
 
-    return json.dumps([sys.version, os.path.realpath(pymeshlab.__file__)]).encode()
+    import numpy
+
+    here = os.path.dirname(os.path.realpath(pymeshlab.__file__))
+    built = sorted(name for name in os.listdir(here) if name.startswith("pmeshlab"))
+    stats = [(name, os.stat(os.path.join(here, name)).st_mtime_ns) for name in built]
+    return json.dumps([sys.version, numpy.__version__, here, stats]).encode()
 
 
 if __name__ == "__main__":

@@ -17,8 +17,11 @@ import numpy as np
 from ..schemes import Scheme
 from ._common import BALL_SPANS_PIECES, PeerMesh, import_library, register, several_pieces
 from ._meshlab_server import CALL as _CALL
+from ._meshlab_server import DONE as _DONE
+from ._meshlab_server import KILL as _KILL
 from ._meshlab_server import READY as _READY
 from ._meshlab_server import answer as _answer
+from ._meshlab_server import frame as _frame
 from ._meshlab_server import identity as _identity
 from ._meshlab_server import meshlab_values as _meshlab_values
 
@@ -73,21 +76,26 @@ def _meshlab_child(conn, v, f, job) -> None:
 class MeshLabServer:
     """The caller's side of :mod:`curvature.peers._meshlab_server`: a lean process that forks a child per call.
 
-    The server is started on first use (about 0.3 s: an interpreter importing numpy and pymeshlab) and again if it
-    has died; it exits when this process closes its control socket (at exit, or :meth:`stop`).  Calls from several
-    threads each get a child of their own.  A process forked from this one starts its own server when it needs
-    one.  If the server cannot be started (no usable ``sys.executable``, a pymeshlab the fresh interpreter cannot
-    import, another Python or pymeshlab than this process's, ...), :meth:`call` returns None and
-    :func:`_meshlab_forked` forks this process instead: the same values, at this process's fork cost.
+    The server is started on first use (about 0.3 s: an interpreter importing numpy and pymeshlab), in a session of
+    its own, and again if it has died or stopped answering; it exits, killing any call in progress, when this
+    process closes its control socket (at exit, or :meth:`stop`).  Calls from several threads each get a child of
+    their own; a call given up (an exception while it waits, Ctrl-C among them) has its child killed.  A process
+    forked from this one starts its own server when it needs one.  If the server cannot be started (no usable
+    ``sys.executable``, a frozen application, a pymeshlab the fresh interpreter cannot import, another Python,
+    numpy or pymeshlab than this process's, ...), :meth:`call` returns None and :func:`_meshlab_forked` forks this
+    process instead, for the rest of this process: the same values, at this process's fork cost.
     """
 
     #: Seconds the server may take to import numpy and pymeshlab.
     START_TIMEOUT = 60.0
+    #: Seconds a call may wait for its child's first message before the server is taken as hung (killed, restarted).
+    FORK_TIMEOUT = 30.0
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._proc: subprocess.Popen | None = None
         self._ctrl: socket.socket | None = None
+        self._starting: socket.socket | None = None  # the control socket of a server being started
         self._failed = False
         self._hooked = False
         self._inherited: list = []  # servers of the process this one was forked from: not ours to wait for
@@ -99,42 +107,77 @@ class MeshLabServer:
         ``"abort"`` (the child died before answering).  None: no server could be started.
         """
         import socket
+        import sys
         from multiprocessing.connection import Connection
 
-        for _ in range(2):  # a server found dead is started again, once
+        f = np.ascontiguousarray(f, dtype=np.int32)  # what MeshLab takes (fewer than 2^31 vertices: _meshlab)
+        for _ in range(2):  # a server found dead or hung is started again, once
             ctrl = self._control()
             if ctrl is None:
                 return None
             ours, theirs = socket.socketpair()
-            try:
-                with self._lock:
-                    socket.send_fds(ctrl, [_CALL], [theirs.fileno()])
-            except OSError:
-                ours.close()
-                self._dead(ctrl)
-                continue
-            finally:
-                theirs.close()
             conn = Connection(ours.detach())
+            child = None
             try:
                 try:
-                    conn.recv()  # the child's ("pid", pid): the server forked it
-                except (EOFError, OSError):  # the server died before forking
+                    with self._lock:
+                        socket.send_fds(ctrl, [_frame(_CALL)], [theirs.fileno()])
+                except OSError:
                     self._dead(ctrl)
                     continue
+                finally:
+                    # macOS may drop a socket closed before the server received it (CPython bpo-14669): there it is
+                    # kept open until the child's first message, which the bounded wait below allows
+                    if sys.platform != "darwin":
+                        theirs.close()
+                child = self._first_message(conn, ctrl)
+                if child is None:  # the server died or hung before forking
+                    self._dead(ctrl, kill=True)
+                    continue
+                theirs.close()
                 try:
                     conn.send((v, f, job))
-                    return conn.recv()
+                    answer = conn.recv()
                 except (EOFError, OSError):
-                    return "abort", None
+                    answer = ("abort", None)
+                self._tell(ctrl, _DONE, child)
+                child = None
+                return answer
             finally:
+                theirs.close()
                 conn.close()
+                if child is not None:  # given up while it ran (an exception here, Ctrl-C among them)
+                    self._tell(ctrl, _KILL, child)
         return None
 
     def stop(self) -> None:
         """Close the control socket and wait for the server to exit (it is started again by the next call)."""
         with self._lock:
             self._close()
+
+    def _first_message(self, conn, ctrl) -> int | None:
+        """The pid the call's child sends first; None if the server died, or sent nothing in :data:`FORK_TIMEOUT`."""
+        import time
+
+        end = time.monotonic() + self.FORK_TIMEOUT
+        while time.monotonic() < end:
+            try:
+                if conn.poll(0.05):
+                    tag, pid = conn.recv()
+                    return int(pid) if tag == "pid" else None
+            except (EOFError, OSError):
+                return None
+            proc = self._proc
+            if self._ctrl is not ctrl or proc is None or proc.poll() is not None:
+                return None
+        return None
+
+    def _tell(self, ctrl, kind: bytes, pid: int) -> None:
+        import socket
+
+        with self._lock, contextlib.suppress(OSError):  # a dead server has nothing left to wait for
+            if self._ctrl is ctrl:
+                socket.send_fds(ctrl, [_frame(kind, pid)], [])
 
     def _control(self) -> socket.socket | None:
         with self._lock:
@@ -144,57 +187,64 @@ class MeshLabServer:
                 self._failed = not self._start()
             return self._ctrl
 
-    def _start(self) -> bool:
+    def _start(self) -> bool:  # with the lock held
         import json
         import socket
         import subprocess
         import sys
         from pathlib import Path
 
-        if not sys.executable:
+        if not sys.executable or getattr(sys, "frozen", False):  # a frozen application's executable is not Python
             return False
         try:
             code = Path(__file__).with_name("_meshlab_server.py").read_text(encoding="utf-8")
         except OSError:
             return False
-        ours, theirs = socket.socketpair()
-        path = [str(p) for p in sys.path if isinstance(p, (str, os.PathLike))]  # the caller's pymeshlab
-        try:
-            proc = subprocess.Popen([sys.executable, "-c", code, str(theirs.fileno()), json.dumps(path)],
-                                    pass_fds=(theirs.fileno(),), stdin=subprocess.DEVNULL,
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                    env={**os.environ, "LIBC_FATAL_STDERR_": "1"})
-        except (OSError, ValueError):
-            ours.close()
-            return False
-        finally:
-            theirs.close()
-        import pymeshlab  # imported by the adapter already (import_library)
-
-        ours.settimeout(self.START_TIMEOUT)
-        expected = _READY + _identity(pymeshlab) + b"\n"
-        got = b""
-        try:
-            while len(got) < len(expected) and (chunk := ours.recv(len(expected) - len(got))):
-                got += chunk
-        except OSError:
-            pass
-        if got != expected:  # not started, or another Python or pymeshlab than this process's
-            ours.close()
-            proc.kill()
-            proc.wait()
-            return False
-        ours.settimeout(None)
-        self._proc, self._ctrl = proc, ours
-        if not self._hooked:  # at exit the server is stopped; a forked child forgets it
+        if not self._hooked:  # at exit the server is stopped; a forked child forgets it (and one being started)
             atexit.register(self.stop)
             os.register_at_fork(after_in_child=self._after_fork_in_child)
             self._hooked = True
-        return True
+        import pymeshlab  # imported by the adapter already (import_library)
 
-    def _dead(self, ctrl: socket.socket) -> None:
+        expected = _READY + _identity(pymeshlab) + b"\n"
+        ours, theirs = socket.socketpair()
+        self._starting = ours
+        path = [str(p) for p in sys.path if isinstance(p, (str, os.PathLike))]  # the caller's pymeshlab
+        proc = None
+        try:
+            try:
+                proc = subprocess.Popen([sys.executable, "-c", code, str(theirs.fileno()), json.dumps(path)],
+                                        pass_fds=(theirs.fileno(),), stdin=subprocess.DEVNULL,
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                        env={**os.environ, "LIBC_FATAL_STDERR_": "1"}, start_new_session=True)
+            except (OSError, ValueError):
+                return False
+            finally:
+                theirs.close()
+            ours.settimeout(self.START_TIMEOUT)
+            got = b""
+            with contextlib.suppress(OSError):  # a timeout, or the server gone
+                while not got.endswith(b"\n") and len(got) <= len(expected) and (chunk := ours.recv(65536)):
+                    got += chunk
+            if got != expected:  # not started, or another Python, numpy or pymeshlab than this process's
+                return False
+            ours.settimeout(None)
+            self._proc, self._ctrl = proc, ours
+            proc = ours = None  # kept
+            return True
+        finally:
+            self._starting = None
+            if ours is not None:
+                ours.close()
+            if proc is not None:  # not kept (refused, or an exception such as Ctrl-C while it started)
+                proc.kill()
+                proc.wait()
+
+    def _dead(self, ctrl: socket.socket, kill: bool = False) -> None:
         with self._lock:
             if self._ctrl is ctrl:
+                if kill and self._proc is not None:
+                    self._proc.kill()
                 self._close()
 
     def _close(self) -> None:  # with the lock held
@@ -213,10 +263,11 @@ class MeshLabServer:
 
     def _after_fork_in_child(self) -> None:
         self._lock = threading.Lock()
-        if self._ctrl is not None:
-            self._ctrl.close()  # the server exits when the parent closes its end, whatever this child does
+        for sock in (self._ctrl, self._starting):
+            if sock is not None:  # the server exits when the parent closes its end, whatever this child does
+                sock.close()
         self._inherited.append(self._proc)
-        self._proc = self._ctrl = None
+        self._proc = self._ctrl = self._starting = None
 
 
 #: The server of this process (:class:`MeshLabServer`).

@@ -312,7 +312,8 @@ def _git_commit(root: Path | None = None) -> dict:
     git work tree or without git (and the commit None before the first one)."""
     root = Path(__file__).resolve().parents[2] if root is None else root
     try:
-        out = subprocess.run(["git", "status", "--porcelain=v2", "--branch", "--", ".", ":(exclude)results"],
+        out = subprocess.run(["git", "status", "--porcelain=v2", "--branch", "--untracked-files=normal", "--", ".",
+                              ":(exclude)results"],
                              cwd=root, capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return {"commit": None, "dirty": None}

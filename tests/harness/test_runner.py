@@ -88,39 +88,48 @@ def test_provenance_hashes_the_config_file_and_records_the_command(tmp_path):
     assert set(rec["git"]) == {"commit", "dirty"}
 
 
-def test_provenance_git_commit_and_dirty_flag(tmp_path):
-    """The commit is HEAD's; dirty means a change outside results/ (tracked, staged or untracked), as `git status`
-    sees it; outside a work tree both are None."""
+def test_provenance_git_commit_and_dirty_flag(tmp_path, monkeypatch):
+    """The commit is HEAD's; dirty means a change outside results/ (tracked, staged or untracked, whatever the
+    user's status.showUntrackedFiles), as `git status` sees it; outside a work tree both are None."""
+    import os
     import shutil
     import subprocess
 
     if shutil.which("git") is None:
         pytest.skip("git not installed")
+    for key in [k for k in os.environ if k.startswith("GIT_")]:  # e.g. GIT_DIR when run from a git hook
+        monkeypatch.delenv(key)
+    monkeypatch.setenv("GIT_CONFIG_NOSYSTEM", "1")
+    home, repo = tmp_path / "home", tmp_path / "repo"
+    home.mkdir()
+    repo.mkdir()
+    monkeypatch.setenv("HOME", str(home))  # no global config of the user's (signing, hooks), but this one:
+    (home / ".gitconfig").write_text("[status]\n\tshowUntrackedFiles = no\n")
 
     def git(*args):
-        return subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=tmp_path,
+        return subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=repo,
                               capture_output=True, text=True, check=True).stdout.strip()
 
-    assert _git_commit(tmp_path) == {"commit": None, "dirty": None}  # not a work tree
+    assert _git_commit(repo) == {"commit": None, "dirty": None}  # not a work tree
     git("init", "-q")
-    assert _git_commit(tmp_path) == {"commit": None, "dirty": False}  # no commit yet
-    (tmp_path / "a.txt").write_text("a\n")
-    (tmp_path / "results").mkdir()
-    (tmp_path / "results" / "r.csv").write_text("1\n")
+    assert _git_commit(repo) == {"commit": None, "dirty": False}  # no commit yet
+    (repo / "a.txt").write_text("a\n")
+    (repo / "results").mkdir()
+    (repo / "results" / "r.csv").write_text("1\n")
     git("add", "-A")
     git("commit", "-q", "-m", "one")
     head = git("rev-parse", "HEAD")
-    assert _git_commit(tmp_path) == {"commit": head, "dirty": False}
-    (tmp_path / "results" / "r.csv").write_text("2\n")
-    (tmp_path / "results" / "new.csv").write_text("3\n")
-    assert _git_commit(tmp_path) == {"commit": head, "dirty": False}  # results/ does not count
-    (tmp_path / "b.txt").write_text("b\n")
-    assert _git_commit(tmp_path) == {"commit": head, "dirty": True}  # untracked
-    (tmp_path / "b.txt").unlink()
-    (tmp_path / "a.txt").write_text("changed\n")
-    assert _git_commit(tmp_path) == {"commit": head, "dirty": True}  # modified
+    assert _git_commit(repo) == {"commit": head, "dirty": False}
+    (repo / "results" / "r.csv").write_text("2\n")
+    (repo / "results" / "new.csv").write_text("3\n")
+    assert _git_commit(repo) == {"commit": head, "dirty": False}  # results/ does not count
+    (repo / "b.txt").write_text("b\n")
+    assert _git_commit(repo) == {"commit": head, "dirty": True}  # untracked
+    (repo / "b.txt").unlink()
+    (repo / "a.txt").write_text("changed\n")
+    assert _git_commit(repo) == {"commit": head, "dirty": True}  # modified
     git("add", "a.txt")
-    assert _git_commit(tmp_path) == {"commit": head, "dirty": True}  # staged
+    assert _git_commit(repo) == {"commit": head, "dirty": True}  # staged
 
 
 def test_dask_backend_with_a_scheduler_address_on_loopback():

@@ -8,6 +8,7 @@ What MeshLab's values are (signs, aborts, refusals, the bisection over component
 from __future__ import annotations
 
 import ast
+import contextlib
 import multiprocessing
 import os
 import signal
@@ -34,6 +35,10 @@ SCHEMES = ("meshlab_H", "meshlab_meyer_K", "meshlab_taubin_K", "meshlab_nc_H", "
 APSS = ("meshlab_apss_K", "meshlab_apss_H")
 OCTAHEDRON = (np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float),
               np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]]))
+
+
+#: The lifecycle tests read process states from /proc (Linux).
+NEEDS_PROC = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads process states from /proc")
 
 
 @pytest.fixture(scope="module")
@@ -102,6 +107,7 @@ def test_an_abort_costs_the_child_only(ml, server_only):
 
 
 @pytest.mark.slow  # two servers started again
+@NEEDS_PROC
 @pytest.mark.parametrize("reaped", [True, False], ids=["found-dead", "dies-unnoticed"])
 def test_a_dead_server_is_started_again(ml, server_only, reaped):
     """Killed and reaped, the next call sees it dead and starts another; killed but not yet reaped, the call's
@@ -147,6 +153,7 @@ def _in_forked_child(conn, v, f):
 
 
 @pytest.mark.slow  # a forked pytest worker starting a server of its own
+@NEEDS_PROC
 def test_a_forked_caller_starts_a_server_of_its_own(ml, server_only):
     v, f = random_sphere(400, 6)
     before = _values(["meshlab_H"], v, f)
@@ -168,9 +175,11 @@ def test_a_forked_caller_starts_a_server_of_its_own(ml, server_only):
     _same(before, _values(["meshlab_H"], v, f))  # this process's server was not disturbed
 
 
-@pytest.mark.parametrize("why", ["no executable",
-                                 pytest.param("another pymeshlab", marks=pytest.mark.slow)])  # slow: starts one
+@pytest.mark.parametrize("why", ["no executable", pytest.param("another pymeshlab", marks=pytest.mark.slow),
+                                 pytest.param("a longer identity", marks=pytest.mark.slow)])  # slow: starts one
 def test_without_a_server_a_child_of_this_process_computes_the_values(ml, monkeypatch, why):
+    """Without a server the values are the same, and deciding so is quick: an impostor whose identity line is
+    shorter than this process's is refused when its line ends, not after START_TIMEOUT."""
     v, f = random_sphere(400, 7)
     before = _values(["meshlab_H"], v, f)
     server = ml.MeshLabServer()
@@ -178,9 +187,66 @@ def test_without_a_server_a_child_of_this_process_computes_the_values(ml, monkey
     if why == "no executable":
         monkeypatch.setattr(sys, "executable", "")
     else:  # the fresh interpreter reports another identity: it is killed, not used
-        monkeypatch.setattr(ml, "_identity", lambda pymeshlab: b'["another", "pymeshlab"]')
+        other = b'["another", "pymeshlab"]' if why == "another pymeshlab" else b'["' + b"x" * 20000 + b'"]'
+        monkeypatch.setattr(ml, "_identity", lambda pymeshlab: other)
+    server.START_TIMEOUT = 30.0
+    t0 = time.monotonic()
     _same(before, _values(["meshlab_H"], v, f))
+    assert time.monotonic() - t0 < 15  # not the start timeout
     assert server._failed and server._proc is None and server._ctrl is None
+
+
+@pytest.mark.slow  # a 200000-vertex call
+@NEEDS_PROC
+def test_a_call_given_up_has_its_child_killed(ml, server_only, monkeypatch):
+    """An exception while the call waits for its answer (here a KeyboardInterrupt, as a Ctrl-C in a notebook gives)
+    kills the call's child at once, instead of leaving it to finish a filter nobody waits for; the server goes on."""
+    from multiprocessing.connection import Connection
+
+    v, f = random_sphere(200000, 2)
+    job = (ml._ML_PRINCIPAL, {"method": "Quadric Fitting", "autoclean": False, "curvcolormethod": "Mean Curvature"})
+    t0 = time.monotonic()
+    assert server_only.call(v, f, job)[0] == "ok"
+    busy = time.monotonic() - t0
+    pids, recv = [], Connection.recv
+
+    def interrupted(self):
+        out = recv(self)
+        if isinstance(out, tuple) and out[0] == "pid":  # the child's first message; the answer is next
+            pids.append(out[1])
+            monkeypatch.setattr(Connection, "recv", lambda self: (_ for _ in ()).throw(KeyboardInterrupt))
+        return out
+
+    monkeypatch.setattr(Connection, "recv", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        server_only.call(v, f, job)
+    monkeypatch.setattr(Connection, "recv", recv)
+    t1 = time.monotonic()
+    assert pids and _wait_gone(pids[0], timeout=busy)
+    assert time.monotonic() - t1 < busy / 2, "the child was not killed, it finished its filter"
+    v, f = random_sphere(400, 9)
+    _values(["meshlab_H"], v, f)  # and the same server goes on
+    assert server_only._proc.poll() is None
+
+
+@pytest.mark.slow  # a server stopped, waited out and replaced
+@NEEDS_PROC
+def test_a_server_that_stops_answering_is_replaced(ml, server_only, monkeypatch):
+    """A server that forks no child within FORK_TIMEOUT (here: stopped with SIGSTOP) is killed and replaced; the
+    call runs in the new one."""
+    v, f = random_sphere(400, 8)
+    before = _values(["meshlab_H"], v, f)
+    old = server_only._proc
+    monkeypatch.setattr(server_only, "FORK_TIMEOUT", 1.0)
+    os.kill(old.pid, signal.SIGSTOP)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)  # no "aborted"
+            _same(before, _values(["meshlab_H"], v, f))
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(old.pid, signal.SIGCONT)
+    assert old.returncode == -signal.SIGKILL and server_only._proc is not old and server_only._proc.poll() is None
 
 
 def test_the_server_program_imports_nothing_of_curvature():
@@ -212,13 +278,14 @@ def _wait_gone(pid: int, timeout: float = 20.0) -> bool:
     return False
 
 
-@pytest.mark.slow  # three interpreters importing curvature and pymeshlab
-@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
-@pytest.mark.parametrize("end", ["exit", "SIGKILL", "Ctrl-C"])
+@pytest.mark.slow  # four interpreters importing curvature and pymeshlab
+@NEEDS_PROC
+@pytest.mark.parametrize("end", ["exit", "SIGKILL", "Ctrl-C", "ignored Ctrl-C"])
 def test_the_server_goes_with_its_caller(ml, end):
-    """At exit the caller stops its server; killed, its server sees the control socket close and exits; a Ctrl-C
-    (SIGINT to the caller's process group: the server ignores it, a call in progress ends) gives the caller's
-    KeyboardInterrupt and leaves no process behind."""
+    """At exit the caller stops its server; killed, its server sees the control socket close, kills the call in
+    progress and exits; a Ctrl-C (SIGINT to the caller's process group, which the server, in a session of its own,
+    does not get) gives the caller's KeyboardInterrupt, its call's child killed and no process left behind; a caller
+    that ignores SIGINT gets its call's values."""
     code = textwrap.dedent(f"""
         import sys, time
         import curvature, curvature.peers
@@ -230,6 +297,13 @@ def test_the_server_goes_with_its_caller(ml, end):
         if {end!r} == "exit":
             sys.exit(0)
         v, f = random_sphere(200000, 2)
+        if {end!r} == "ignored Ctrl-C":
+            import signal
+            import numpy as np
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            print("busy", flush=True)
+            print("nan", int(np.isnan(curvature.vertex_curvature(v, f, "meshlab_H")).sum()), flush=True)
+            sys.exit(0)
         print("busy", flush=True)
         try:
             while True:
@@ -250,7 +324,7 @@ def test_the_server_goes_with_its_caller(ml, end):
                 time.sleep(0.05)
                 children = Path(f"/proc/{server}/task/{server}/children").read_text().split()
             assert children, "no call in progress"
-            if end == "Ctrl-C":
+            if end.endswith("Ctrl-C"):
                 os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
             else:
                 proc.kill()
@@ -259,9 +333,11 @@ def test_the_server_goes_with_its_caller(ml, end):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    if end == "exit":
+    if end in ("exit", "ignored Ctrl-C"):
         assert proc.returncode == 0, err
         assert _gone(server)  # stopped and waited for by the caller
+        if end == "ignored Ctrl-C":
+            assert out.splitlines()[-1] == "nan 0", out  # the call was not lost
         return
     if end == "Ctrl-C":
         assert proc.returncode == 130 and out.strip() == "interrupted", (proc.returncode, out, err)
