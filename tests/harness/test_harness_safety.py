@@ -30,6 +30,7 @@ from experiments.core.runner import RunError, effective_n_jobs, run_tasks
 from experiments.paper import table1 as T
 from experiments.paper import table2 as T2
 from tests.harness.smokeruns import without_figures
+from tests.processes import alive, wait_gone
 
 ROOT = Path(__file__).resolve().parents[2]
 PY = sys.executable
@@ -234,14 +235,6 @@ def test_half_removed_swap_folder_of_a_killed_run_is_removed_when_the_output_exi
     assert not half.exists() and unmarked.exists() and (final / "summary.csv").exists()
 
 
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/status").read_text()
-    except OSError:
-        return False
-    return "\nState:\tZ" not in state
-
-
 _LOKY_PARENT = """
 import os, sys, time
 sys.path.insert(0, {root!r})
@@ -272,15 +265,8 @@ def _start_loky_parent(tmp_path, backend="loky"):
     while len(list(folder.iterdir())) < 2 and time.time() < deadline:
         time.sleep(0.1)
     workers = [int(q.name[1:]) for q in folder.iterdir()]
-    assert len(workers) == 2 and all(_alive(w) for w in workers)
+    assert len(workers) == 2 and all(alive(w) for w in workers)
     return p, workers
-
-
-def _wait_gone(pids, timeout=10.0):
-    deadline = time.time() + timeout
-    while any(_alive(w) for w in pids) and time.time() < deadline:
-        time.sleep(0.1)
-    return [w for w in pids if _alive(w)]
 
 
 @pytest.mark.slow  # SIGKILL to a subprocess and its loky workers
@@ -289,7 +275,7 @@ def test_loky_workers_die_when_the_main_process_is_killed(tmp_path):
     p, workers = _start_loky_parent(tmp_path)
     os.kill(p.pid, signal.SIGKILL)
     p.communicate()
-    left = _wait_gone(workers)
+    left = wait_gone(workers)
     for w in left:  # clean up before failing
         os.kill(w, signal.SIGKILL)
     assert not left
@@ -307,7 +293,7 @@ def test_ctrl_c_or_sigterm_is_one_line_exit_130_143_and_kills_the_workers(backen
     else:
         os.kill(p.pid, signal.SIGTERM)  # what kill and timeout do: the main process only
     out, err = p.communicate(timeout=30)
-    left = _wait_gone(workers)
+    left = wait_gone(workers)
     for w in left:
         os.kill(w, signal.SIGKILL)
     word, code = {"INT": ("interrupted", 130), "TERM": ("terminated", 143)}[sig]

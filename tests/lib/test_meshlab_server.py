@@ -25,6 +25,7 @@ import pytest
 
 import curvature
 from curvature.generate import random_sphere
+from tests.processes import alive, wait_gone
 
 #: A scheme of each kind of MeshLab filter whose values do not depend on the process that runs it.
 SCHEMES = ("meshlab_H", "meshlab_meyer_K", "meshlab_taubin_K", "meshlab_nc_H", "meshlab_sdq_H")
@@ -119,7 +120,7 @@ def test_a_dead_server_is_started_again(ml, server_only, reaped):
     if reaped:
         old.wait()
     else:
-        assert _wait_gone(old.pid)  # a zombie: dead, not yet waited for (poll() would reap it, so watch /proc)
+        assert not wait_gone([old.pid], 20.0)  # a zombie: dead, not waited for (poll() would reap it: watch /proc)
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)  # no "aborted"
         _same(before, _values(["meshlab_H"], v, f))
@@ -170,7 +171,7 @@ def test_a_forked_caller_starts_a_server_of_its_own(ml, server_only):
     assert child.exitcode == 0
     _same(before, values)
     assert child_pid != os.getpid() and child_server != pid
-    assert _wait_gone(child_server), "the forked caller's server outlived it"
+    assert not wait_gone([child_server], 20.0), "the forked caller's server outlived it"
     assert server_only._proc.pid == pid
     _same(before, _values(["meshlab_H"], v, f))  # this process's server was not disturbed
 
@@ -222,7 +223,7 @@ def test_a_call_given_up_has_its_child_killed(ml, server_only, monkeypatch):
         server_only.call(v, f, job)
     monkeypatch.setattr(Connection, "recv", recv)
     t1 = time.monotonic()
-    assert pids and _wait_gone(pids[0], timeout=busy)
+    assert pids and not wait_gone(pids[:1], timeout=busy)
     assert time.monotonic() - t1 < busy / 2, "the child was not killed, it finished its filter"
     v, f = random_sphere(400, 9)
     _values(["meshlab_H"], v, f)  # and the same server goes on
@@ -260,22 +261,6 @@ def test_the_server_program_imports_nothing_of_curvature():
         elif isinstance(node, ast.Import):
             found.update(alias.name.split(".")[0] for alias in node.names)
     assert found - set(sys.stdlib_module_names) == {"numpy", "pymeshlab"}, found
-
-
-def _gone(pid: int) -> bool:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] == "Z"
-    except FileNotFoundError:
-        return True
-
-
-def _wait_gone(pid: int, timeout: float = 20.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if _gone(pid):
-            return True
-        time.sleep(0.05)
-    return False
 
 
 @pytest.mark.slow  # four interpreters importing curvature and pymeshlab
@@ -335,7 +320,7 @@ def test_the_server_goes_with_its_caller(ml, end):
             proc.wait()
     if end in ("exit", "ignored Ctrl-C"):
         assert proc.returncode == 0, err
-        assert _gone(server)  # stopped and waited for by the caller
+        assert not alive(server)  # stopped and waited for by the caller
         if end == "ignored Ctrl-C":
             assert out.splitlines()[-1] == "nan 0", out  # the call was not lost
         return
@@ -343,6 +328,6 @@ def test_the_server_goes_with_its_caller(ml, end):
         assert proc.returncode == 130 and out.strip() == "interrupted", (proc.returncode, out, err)
     else:
         assert proc.returncode == -signal.SIGKILL
-    assert _wait_gone(server), f"the server {server} outlived its caller"
+    assert not wait_gone([server], 20.0), f"the server {server} outlived its caller"
     for pid in map(int, children):
-        assert _wait_gone(pid), f"the call's child {pid} outlived the caller"
+        assert not wait_gone([pid], 20.0), f"the call's child {pid} outlived the caller"
